@@ -1,0 +1,5 @@
+//! # armature-scenegraph
+//!
+//! The core of Armature (work in progress).
+
+pub mod math;

@@ -1,0 +1,9 @@
+//! The lecture's rotation and transformation mathematics, built on glam.
+//!
+//! One topic a module. glam's [`glam::Quat`], [`glam::Mat3A`], [`glam::Affine3A`] and
+//! [`glam::Mat4`] are the value types; these modules add what the lecture teaches and glam
+//! leaves out (normal matrices with a defined answer for singular input, and more).
+
+pub mod normal;
+
+pub use normal::{NormalMatrix, normal_matrix};
