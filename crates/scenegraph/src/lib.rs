@@ -1,5 +1,60 @@
 //! # armature-scenegraph
 //!
-//! The core of Armature (work in progress).
+//! The core of Armature: an ECS-style node hierarchy with fast transform propagation, on
+//! top of the lecture's rotation and transformation mathematics ([`math`]).
+//!
+//! * [`Scene`] owns the nodes. A [`NodeId`] is a generational slotmap key: a stale or
+//!   foreign id is an error ([`SceneError`]), never a panic or a wrong node.
+//! * Each node has an optional name, a parent, ordered children and a local
+//!   [`Transform`] (TRS, or a general affine matrix kept exactly).
+//! * Components are any `Send + Sync + 'static` type, stored per type in slotmap
+//!   secondary maps: [`Scene::insert`], [`Scene::get`], [`Scene::query`].
+//! * [`Scene::update`] propagates transforms over a dense parent-before-child order with
+//!   dirty tracking ([`propagate`]); [`Scene::traverse`] is the lecture's matrix-stack
+//!   traversal, the reference the fast path is tested against.
+//!
+//! ```
+//! use armature_scenegraph::{Scene, Transform};
+//! use glam::{Quat, Vec3};
+//!
+//! // The lecture's robot: base, upper arm rotated by α about y, lower arm by β about x.
+//! let mut scene = Scene::new();
+//! let base = scene.spawn_named("base", None, Transform::IDENTITY)?;
+//! let upper = scene.spawn_named("upper_arm", Some(base),
+//!     Transform::from_translation(Vec3::new(0.0, 10.0, 0.0))
+//!         .with_rotation(Quat::from_rotation_y(30f32.to_radians())))?;
+//! let lower = scene.spawn_named("lower_arm", Some(upper),
+//!     Transform::from_translation(Vec3::new(0.0, 5.0, 0.0))
+//!         .with_rotation(Quat::from_rotation_x(90f32.to_radians())))?;
+//! let hand = scene.spawn_named("hand", Some(lower), Transform::from_translation(Vec3::new(0.0, 4.0, 0.0)))?;
+//! scene.update();
+//! // The lower arm points along the rotated z axis after β = 90° about x.
+//! let p = Vec3::from(scene.world(hand)?.translation);
+//! let expected = Vec3::new(0.0, 15.0, 0.0) + Quat::from_rotation_y(30f32.to_radians()) * Vec3::new(0.0, 0.0, 4.0);
+//! assert!(p.abs_diff_eq(expected, 1e-5));
+//! # Ok::<(), armature_scenegraph::SceneError>(())
+//! ```
 
+pub mod component;
+mod display;
+mod error;
+mod hierarchy;
+mod id;
 pub mod math;
+pub mod pose;
+pub mod propagate;
+pub mod query;
+mod scene;
+pub mod transform;
+pub mod traverse;
+
+pub use component::{Component, Query};
+pub use error::{Result, SceneError};
+pub use id::NodeId;
+pub use pose::Axes;
+pub use propagate::UpdateStats;
+pub use scene::Scene;
+pub use transform::Transform;
+pub use traverse::{Visitor, Walk};
+
+pub use glam;

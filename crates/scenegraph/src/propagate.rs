@@ -1,0 +1,453 @@
+//! Transform propagation: turning local transforms into world and normal matrices.
+//!
+//! The scene keeps, beside the slotmap, a dense copy of the hierarchy in depth-first
+//! pre-order (parents before children): per node its slot key, the dense index of its
+//! parent, the end of its subtree, its local matrix, and the results (world matrix,
+//! normal matrix, flags). Index 0 is a sentinel with the identity as world matrix: roots
+//! point at it, so the inner loop is one branch-free line,
+//! `world[i] = world[parent[i]] * local[i]`.
+//!
+//! * The order is rebuilt only when the topology changes (spawn, despawn, re-link,
+//!   reorder); [`Scene::set_local`] writes the dense local in place and records the node as
+//!   dirty.
+//! * [`Scene::update`] sorts the dirty list (already sorted when nodes were set in
+//!   hierarchy order) and recomputes the subtree of each dirty node that is not already
+//!   inside a recomputed subtree. A subtree is a contiguous range in pre-order, so one
+//!   moved node costs its subtree, and a frame where nothing moved returns at once.
+//! * When most of a large scene must be recomputed, the `parallel` feature splits the
+//!   order into disjoint contiguous ranges of sibling subtrees ("tasks") below a small
+//!   serial "spine", and runs the tasks on rayon with `join` over split slices (safe code,
+//!   no allocation per frame).
+//!
+//! The reference algorithm, the lecture's matrix stack, is [`Scene::traverse`]; tests
+//! check that both give bit-identical matrices.
+
+use std::ops::Range;
+
+use glam::{Affine3A, Mat3A};
+use slotmap::{Key, SlotMap};
+
+use crate::Scene;
+use crate::id::NodeKey;
+use crate::math::normal::cofactor;
+use crate::scene::{NONE, Node};
+use crate::transform::Transform;
+
+const FLAG_MIRRORED: u8 = 1;
+const FLAG_SINGULAR: u8 = 2;
+
+/// Scenes smaller than this are always propagated on the calling thread.
+#[cfg(feature = "parallel")]
+const PARALLEL_MIN_NODES: usize = 16 * 1024;
+/// The smallest range of nodes worth a rayon task.
+#[cfg(feature = "parallel")]
+const MIN_TASK_NODES: usize = 4096;
+
+/// What one [`Scene::update`] did.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct UpdateStats {
+    /// The depth-first order was rebuilt (the topology had changed).
+    pub rebuilt: bool,
+    /// How many nodes had their world matrix recomputed.
+    pub recomputed: usize,
+    /// The recomputation ran on rayon's pool.
+    pub parallel: bool,
+}
+
+#[derive(Clone, Copy, Debug)]
+struct Task {
+    start: u32,
+    end: u32,
+    parent: u32,
+}
+
+#[derive(Default)]
+pub(crate) struct Propagation {
+    /// The dense order matches the topology.
+    valid: bool,
+    /// The dense arrays hold the result of an update.
+    propagated: bool,
+    /// Normal matrices are computed by `update` (default) or on request.
+    skip_normals: bool,
+    /// `normal`/`flags` match `world`.
+    normals_fresh: bool,
+    keys: Vec<NodeKey>,
+    parent: Vec<u32>,
+    end: Vec<u32>,
+    local: Vec<Affine3A>,
+    world: Vec<Affine3A>,
+    normal: Vec<Mat3A>,
+    flags: Vec<u8>,
+    marked: Vec<bool>,
+    dirty: Vec<u32>,
+    changed: Vec<Range<usize>>,
+    generation: u64,
+    stack: Vec<(NodeKey, u32)>,
+    spine: Vec<u32>,
+    tasks: Vec<Task>,
+    task_parent_world: Vec<Affine3A>,
+}
+
+impl Propagation {
+    pub(crate) fn reserve(&mut self, n: usize) {
+        let n = n + 1;
+        self.keys.reserve(n);
+        self.parent.reserve(n);
+        self.end.reserve(n);
+        self.local.reserve(n);
+        self.world.reserve(n);
+        self.normal.reserve(n);
+        self.flags.reserve(n);
+        self.marked.reserve(n);
+    }
+
+    pub(crate) fn invalidate(&mut self) {
+        self.valid = false;
+    }
+
+    #[inline]
+    pub(crate) fn local_changed(&mut self, dense: u32, local: &Transform) {
+        if !self.valid || dense == NONE {
+            return;
+        }
+        let i = dense as usize;
+        self.local[i] = local.to_affine();
+        if !self.marked[i] {
+            self.marked[i] = true;
+            self.dirty.push(dense);
+        }
+    }
+
+    #[inline]
+    fn index(&self, dense: u32) -> Option<usize> {
+        (self.propagated && dense != NONE && (dense as usize) < self.world.len()).then_some(dense as usize)
+    }
+
+    pub(crate) fn world(&self, dense: u32) -> Option<Affine3A> {
+        self.index(dense).map(|i| self.world[i])
+    }
+
+    pub(crate) fn normal(&self, dense: u32) -> Option<Mat3A> {
+        let i = self.index(dense)?;
+        Some(if self.normals_fresh {
+            self.normal[i]
+        } else {
+            crate::math::normal_matrix(self.world[i].matrix3).matrix
+        })
+    }
+
+    pub(crate) fn mirrored(&self, dense: u32) -> Option<bool> {
+        let i = self.index(dense)?;
+        Some(if self.normals_fresh {
+            self.flags[i] & FLAG_MIRRORED != 0
+        } else {
+            self.world[i].matrix3.determinant() < 0.0
+        })
+    }
+
+    /// Rebuilds the dense pre-order from the slotmap. Allocates only when the scene grew.
+    fn rebuild(&mut self, nodes: &mut SlotMap<NodeKey, Node>, roots: &[NodeKey]) {
+        let n = nodes.len() + 1;
+        self.keys.clear();
+        self.parent.clear();
+        self.local.clear();
+        self.keys.push(NodeKey::null());
+        self.parent.push(0);
+        self.local.push(Affine3A::IDENTITY);
+        self.stack.clear();
+        self.stack.extend(roots.iter().rev().map(|&k| (k, 0u32)));
+        while let Some((k, p)) = self.stack.pop() {
+            let i = self.keys.len() as u32;
+            let node = &mut nodes[k];
+            node.dense = i;
+            self.keys.push(k);
+            self.parent.push(p);
+            self.local.push(node.local.to_affine());
+            self.stack.extend(node.children.iter().rev().map(|&c| (c, i)));
+        }
+        debug_assert_eq!(self.keys.len(), n, "every node is reachable from a root");
+        self.end.clear();
+        self.end.extend((0..n as u32).map(|i| i + 1));
+        self.end[0] = n as u32;
+        for i in (1..n).rev() {
+            let p = self.parent[i] as usize;
+            if self.end[i] > self.end[p] {
+                self.end[p] = self.end[i];
+            }
+        }
+        self.world.resize(n, Affine3A::IDENTITY);
+        self.normal.resize(n, Mat3A::IDENTITY);
+        self.flags.resize(n, 0);
+        self.marked.clear();
+        self.marked.resize(n, false);
+        self.dirty.clear();
+        self.world[0] = Affine3A::IDENTITY;
+        self.normal[0] = Mat3A::IDENTITY;
+        self.plan();
+        self.valid = true;
+        self.generation += 1;
+    }
+
+    /// Splits the order into a serial spine and parallel tasks (see the module docs).
+    fn plan(&mut self) {
+        self.spine.clear();
+        self.tasks.clear();
+        #[cfg(feature = "parallel")]
+        {
+            let n = self.keys.len();
+            if n < PARALLEL_MIN_NODES {
+                return;
+            }
+            let target = (n / 64).max(MIN_TASK_NODES) as u32;
+            let mut i = 1u32;
+            while (i as usize) < n {
+                let size = self.end[i as usize] - i;
+                if size <= target {
+                    let p = self.parent[i as usize];
+                    let start = i;
+                    let mut e = self.end[i as usize];
+                    while (e as usize) < n
+                        && self.parent[e as usize] == p
+                        && self.end[e as usize] - start <= target
+                    {
+                        e = self.end[e as usize];
+                    }
+                    self.tasks.push(Task { start, end: e, parent: p });
+                    i = e;
+                } else {
+                    self.spine.push(i);
+                    i += 1;
+                }
+            }
+            self.task_parent_world.resize(self.tasks.len(), Affine3A::IDENTITY);
+        }
+    }
+
+    /// Recomputes `range` serially. The parent of `range.start` must be up to date.
+    fn run_range(&mut self, range: Range<usize>) {
+        let normals = !self.skip_normals;
+        for i in range {
+            let w = self.world[self.parent[i] as usize] * self.local[i];
+            self.world[i] = w;
+            if normals {
+                let (n, f) = normal_and_flags(&w);
+                self.normal[i] = n;
+                self.flags[i] = f;
+            }
+        }
+    }
+
+    #[cfg(feature = "parallel")]
+    fn run_parallel(&mut self) {
+        let normals = !self.skip_normals;
+        for s in 0..self.spine.len() {
+            let i = self.spine[s] as usize;
+            self.run_range(i..i + 1);
+        }
+        for (t, task) in self.tasks.iter().enumerate() {
+            self.task_parent_world[t] = self.world[task.parent as usize];
+        }
+        let Some(first) = self.tasks.first() else { return };
+        let base = first.start as usize;
+        let n = self.world.len();
+        run_tasks(
+            &self.tasks,
+            &self.task_parent_world,
+            base,
+            Out {
+                world: &mut self.world[base..n],
+                normal: &mut self.normal[base..n],
+                flags: &mut self.flags[base..n],
+            },
+            &self.local,
+            &self.parent,
+            normals,
+        );
+    }
+
+    fn run_all(&mut self) -> bool {
+        let n = self.keys.len();
+        #[cfg(feature = "parallel")]
+        if !self.tasks.is_empty() && n >= PARALLEL_MIN_NODES && rayon::current_num_threads() > 1 {
+            self.run_parallel();
+            return true;
+        }
+        self.run_range(1..n);
+        false
+    }
+
+    fn update(&mut self, nodes: &mut SlotMap<NodeKey, Node>, roots: &[NodeKey]) -> UpdateStats {
+        let mut stats = UpdateStats::default();
+        self.changed.clear();
+        let n_total = nodes.len() + 1;
+        // Normals were off and are wanted again: every node needs them.
+        let normals_stale = !self.skip_normals && !self.normals_fresh;
+        if !self.valid {
+            self.rebuild(nodes, roots);
+            stats.rebuilt = true;
+        }
+        if stats.rebuilt || (normals_stale && self.propagated) {
+            stats.parallel = self.run_all();
+            stats.recomputed = n_total - 1;
+            self.changed.push(0..n_total - 1);
+        } else if !self.dirty.is_empty() {
+            self.dirty.sort_unstable();
+            let mut covered = 0u32;
+            let mut total = 0usize;
+            for &i in &self.dirty {
+                if i >= covered {
+                    covered = self.end[i as usize];
+                    total += (covered - i) as usize;
+                }
+            }
+            stats.recomputed = total;
+            if total * 2 > n_total {
+                stats.parallel = self.run_all();
+                self.changed.push(0..n_total - 1);
+            } else {
+                let mut covered = 0u32;
+                for d in 0..self.dirty.len() {
+                    let i = self.dirty[d];
+                    if i >= covered {
+                        covered = self.end[i as usize];
+                        self.run_range(i as usize..covered as usize);
+                        self.changed.push(i as usize - 1..covered as usize - 1);
+                    }
+                }
+            }
+        }
+        for &i in &self.dirty {
+            self.marked[i as usize] = false;
+        }
+        self.dirty.clear();
+        self.normals_fresh = !self.skip_normals;
+        self.propagated = true;
+        stats
+    }
+}
+
+#[inline(always)]
+fn normal_and_flags(w: &Affine3A) -> (Mat3A, u8) {
+    let (c, det) = cofactor(w.matrix3);
+    let scale = w.matrix3.x_axis.length_squared() * w.matrix3.y_axis.length_squared() * w.matrix3.z_axis.length_squared();
+    // |det| <= 1e-7·|a||b||c|, compared squared to avoid three square roots.
+    if det * det > 1e-14 * scale && det.is_finite() {
+        (c * (1.0 / det), if det < 0.0 { FLAG_MIRRORED } else { 0 })
+    } else {
+        (c, FLAG_SINGULAR)
+    }
+}
+
+#[cfg(feature = "parallel")]
+struct Out<'a> {
+    world: &'a mut [Affine3A],
+    normal: &'a mut [Mat3A],
+    flags: &'a mut [u8],
+}
+
+/// Runs `tasks` (sorted, disjoint) whose nodes lie in `out`, which starts at dense index
+/// `base`, splitting both in halves with `rayon::join`.
+#[cfg(feature = "parallel")]
+fn run_tasks(
+    tasks: &[Task],
+    parent_world: &[Affine3A],
+    base: usize,
+    out: Out<'_>,
+    local: &[Affine3A],
+    parent: &[u32],
+    normals: bool,
+) {
+    if let [task] = tasks {
+        let pw = parent_world[0];
+        let start = task.start as usize;
+        for j in start..task.end as usize {
+            let p = parent[j] as usize;
+            let pwj = if p < start { pw } else { out.world[p - base] };
+            let w = pwj * local[j];
+            out.world[j - base] = w;
+            if normals {
+                let (n, f) = normal_and_flags(&w);
+                out.normal[j - base] = n;
+                out.flags[j - base] = f;
+            }
+        }
+        return;
+    }
+    let mid = tasks.len() / 2;
+    let split = tasks[mid].start as usize - base;
+    let (wl, wr) = out.world.split_at_mut(split);
+    let (nl, nr) = out.normal.split_at_mut(split);
+    let (fl, fr) = out.flags.split_at_mut(split);
+    let (tl, tr) = tasks.split_at(mid);
+    let (pl, pr) = parent_world.split_at(mid);
+    rayon::join(
+        || run_tasks(tl, pl, base, Out { world: wl, normal: nl, flags: fl }, local, parent, normals),
+        || {
+            run_tasks(
+                tr,
+                pr,
+                base + split,
+                Out { world: wr, normal: nr, flags: fr },
+                local,
+                parent,
+                normals,
+            )
+        },
+    );
+}
+
+impl Scene {
+    /// Propagates transforms: recomputes the world matrix (and, unless turned off with
+    /// [`Scene::set_compute_normals`], the normal matrix and mirror flag) of every node
+    /// whose local transform or ancestor changed since the last update.
+    ///
+    /// Costs nothing measurable when nothing changed, a moved node's subtree when one
+    /// node moved, and a linear pass over dense arrays (on rayon's pool for large scenes,
+    /// with the `parallel` feature) when most nodes moved or the topology changed. Does not
+    /// allocate unless the scene grew.
+    pub fn update(&mut self) -> UpdateStats {
+        self.prop.update(&mut self.nodes, &self.roots)
+    }
+
+    /// Turns the computation of normal matrices and mirror flags during [`Scene::update`]
+    /// on (the default) or off. When off, [`Scene::normal_matrix`] and
+    /// [`Scene::is_mirrored`] compute their answer from the stored world matrix on request.
+    pub fn set_compute_normals(&mut self, on: bool) {
+        if self.prop.skip_normals == on {
+            self.prop.skip_normals = !on;
+            if !on {
+                self.prop.normals_fresh = false;
+            }
+        }
+    }
+
+    /// The world matrices of the last update in dense depth-first pre-order (the order of
+    /// [`Scene::propagated_ids`]). Empty before the first update.
+    pub fn world_matrices(&self) -> &[Affine3A] {
+        if self.prop.propagated { &self.prop.world[1..] } else { &[] }
+    }
+
+    /// The ids of the nodes of [`Scene::world_matrices`], in the same order.
+    pub fn propagated_ids(&self) -> impl ExactSizeIterator<Item = crate::NodeId> + '_ {
+        let keys: &[NodeKey] = if self.prop.propagated { &self.prop.keys[1..] } else { &[] };
+        keys.iter().map(|&k| self.id(k))
+    }
+
+    /// The node's position in [`Scene::world_matrices`], if it was propagated.
+    pub fn dense_index(&self, id: crate::NodeId) -> crate::Result<Option<usize>> {
+        let node = self.node(id)?;
+        Ok(self.prop.index(node.dense).map(|i| i - 1))
+    }
+
+    /// The ranges of [`Scene::world_matrices`] that the last update rewrote (for uploading
+    /// only what changed).
+    pub fn changed_ranges(&self) -> &[Range<usize>] {
+        &self.prop.changed
+    }
+
+    /// A counter that increases whenever the dense order is rebuilt; dense indices from an
+    /// older generation are invalid.
+    pub fn order_generation(&self) -> u64 {
+        self.prop.generation
+    }
+}
