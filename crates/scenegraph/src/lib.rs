@@ -9,6 +9,9 @@
 //!   [`Transform`] (TRS, or a general affine matrix kept exactly).
 //! * Components are any `Send + Sync + 'static` type, stored per type in slotmap
 //!   secondary maps: [`Scene::insert`], [`Scene::get`], [`Scene::query`].
+//! * Meshes, materials and textures live once in the scene's [`Assets`] and are
+//!   referenced from nodes by the [`MeshRef`] and [`MaterialRef`] components; cameras
+//!   and lights are components too.
 //! * [`Scene::update`] propagates transforms over a dense parent-before-child order with
 //!   dirty tracking ([`propagate`]); [`Scene::traverse`] is the lecture's matrix-stack
 //!   traversal, the reference the fast path is tested against.
@@ -35,12 +38,17 @@
 //! # Ok::<(), armature_scenegraph::SceneError>(())
 //! ```
 
+pub mod assets;
+pub mod camera;
 pub mod component;
 mod display;
 mod error;
 mod hierarchy;
 mod id;
+pub mod light;
+pub mod material;
 pub mod math;
+pub mod mesh;
 pub mod pose;
 pub mod propagate;
 pub mod query;
@@ -48,9 +56,14 @@ mod scene;
 pub mod transform;
 pub mod traverse;
 
+pub use assets::{Assets, MaterialId, MeshId, TextureId};
+pub use camera::{Camera, Projection};
 pub use component::{Component, Query};
 pub use error::{Result, SceneError};
 pub use id::NodeId;
+pub use light::{Light, LightKind};
+pub use material::{AlphaMode, Material, MaterialRef, Texture, TextureRef};
+pub use mesh::{Aabb, Mesh, MeshRef, Primitive, Topology};
 pub use pose::Axes;
 pub use propagate::UpdateStats;
 pub use scene::Scene;

@@ -58,6 +58,8 @@ pub struct Scene {
     pub(crate) roots: Vec<NodeKey>,
     pub(crate) components: Components,
     pub(crate) prop: Propagation,
+    /// The meshes, materials and textures that nodes refer to.
+    pub assets: crate::Assets,
 }
 
 impl Default for Scene {
@@ -75,6 +77,7 @@ impl Scene {
             roots: Vec::new(),
             components: Components::default(),
             prop: Propagation::default(),
+            assets: crate::Assets::default(),
         }
     }
 
