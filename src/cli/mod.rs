@@ -1,0 +1,6 @@
+//! One module per subcommand.
+
+pub mod inspect;
+
+/// The error type of the CLI: anything printable on one line.
+pub type CliError = Box<dyn std::error::Error + Send + Sync>;
