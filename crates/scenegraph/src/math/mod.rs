@@ -4,6 +4,14 @@
 //! [`glam::Mat4`] are the value types; these modules add what the lecture teaches and glam
 //! leaves out (normal matrices with a defined answer for singular input, and more).
 
+pub mod axis_angle;
+pub mod error;
+pub mod euler;
 pub mod normal;
+pub mod quat;
+pub mod rotation;
 
+pub use axis_angle::AxisAngle;
+pub use error::MathError;
+pub use euler::{Axis, EulerAngles, EulerOrder, Frame};
 pub use normal::{NormalMatrix, normal_matrix};
