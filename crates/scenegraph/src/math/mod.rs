@@ -7,9 +7,11 @@
 pub mod axis_angle;
 pub mod error;
 pub mod euler;
+pub mod interpolate;
 pub mod normal;
 pub mod quat;
 pub mod rotation;
+pub mod trackball;
 
 pub use axis_angle::AxisAngle;
 pub use error::MathError;

@@ -119,7 +119,7 @@ pub fn detect_linear_kind(m: Mat3A, tolerance: f32) -> LinearKind {
 /// * [`LinearKind::Rigid`]: `N = M` (no inverse at all);
 /// * [`LinearKind::UniformScale`]: `N = M / s²`; a zero or non-finite `s` falls back to
 ///   the general path;
-/// * [`LinearKind::General`]: [`normal_matrix`].
+/// * [`LinearKind::General`]: the general [`normal_matrix`].
 ///
 /// The caller vouches for `kind` (see [`detect_linear_kind`]); a wrong claim gives a wrong
 /// matrix, never a panic. `determinant` is always computed from `m`.
@@ -253,7 +253,7 @@ mod tests {
         }
 
         fn arb_vec() -> impl Strategy<Value = Vec3A> {
-            proptest::array::uniform3(-1.0f32..1.0).prop_map(|a| Vec3A::from_array(a))
+            proptest::array::uniform3(-1.0f32..1.0).prop_map(Vec3A::from_array)
         }
 
         proptest! {
