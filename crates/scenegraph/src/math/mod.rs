@@ -8,8 +8,10 @@ pub mod axis_angle;
 pub mod error;
 pub mod euler;
 pub mod interpolate;
+pub mod matrix_stack;
 pub mod normal;
 pub mod quat;
+pub mod rigid;
 pub mod rotation;
 pub mod trackball;
 
@@ -17,3 +19,5 @@ pub use axis_angle::AxisAngle;
 pub use error::MathError;
 pub use euler::{Axis, EulerAngles, EulerOrder, Frame};
 pub use normal::{NormalMatrix, normal_matrix};
+pub use rigid::RigidTransform;
+pub use matrix_stack::MatrixStack;
