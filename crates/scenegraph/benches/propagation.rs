@@ -1,1 +1,392 @@
-fn main() {}
+//! Transform propagation benchmarks.
+//!
+//! Shapes: a chain 10 000 deep, one root with 100 000 children, 4-ary trees of 100 000 and
+//! 1 000 000 nodes, 1 000 robot arms of 8 links; random TRS with non-uniform scales.
+//!
+//! Cases per shape, all measured in the same run:
+//! * `ideal`: the baseline, a plain loop over pre-sorted flat arrays
+//!   (`world[i] = world[parent[i]] * compose(trs[i])`, glam `Affine3A`), world matrices only;
+//! * `update_all`: `Scene::update()` when every node is dirty (marking them is not timed);
+//! * `update_all_no_normals`: the same without normal matrices and mirror flags;
+//! * `set_all_and_update`: `set_local` on every node plus `update()` (what an animation
+//!   system that moves everything pays);
+//! * `one_leaf`: `set_local` on one leaf plus `update()`;
+//! * `nothing`: `update()` when nothing changed.
+//! * on the 1 M tree also `update_all` on rayon pools of 1 and 2 threads.
+//!
+//! At the end a table prints ns/node and the ratio to `ideal` (means over all timed
+//! iterations). Run: `cargo bench -p armature-scenegraph --bench propagation`.
+
+use std::cell::RefCell;
+use std::collections::BTreeMap;
+use std::hint::black_box;
+use std::time::{Duration, Instant};
+
+use armature_scenegraph::glam::{Affine3A, Quat, Vec3};
+use armature_scenegraph::{NodeId, Scene, Transform};
+use criterion::{Criterion, criterion_group};
+
+/// A tiny deterministic generator (xorshift), so every run measures the same scenes.
+struct Rng(u64);
+impl Rng {
+    fn f(&mut self) -> f32 {
+        self.0 ^= self.0 << 13;
+        self.0 ^= self.0 >> 7;
+        self.0 ^= self.0 << 17;
+        (self.0 >> 40) as f32 / (1u64 << 24) as f32
+    }
+    fn range(&mut self, lo: f32, hi: f32) -> f32 {
+        lo + (hi - lo) * self.f()
+    }
+    fn trs(&mut self, scale_spread: f32) -> (Vec3, Quat, Vec3) {
+        let t = Vec3::new(
+            self.range(-1.0, 1.0),
+            self.range(-1.0, 1.0),
+            self.range(-1.0, 1.0),
+        );
+        let axis = Vec3::new(
+            self.range(-1.0, 1.0),
+            self.range(-1.0, 1.0),
+            self.range(-1.0, 1.0),
+        )
+        .try_normalize()
+        .unwrap_or(Vec3::Y);
+        let r = Quat::from_axis_angle(axis, self.range(-3.0, 3.0));
+        let s = Vec3::new(
+            self.range(1.0 - scale_spread, 1.0 + scale_spread),
+            self.range(1.0 - scale_spread, 1.0 + scale_spread),
+            self.range(1.0 - scale_spread, 1.0 + scale_spread),
+        );
+        (t, r, s)
+    }
+}
+
+/// A shape as a parent list in depth-first pre-order (`u32::MAX` for roots).
+struct Shape {
+    name: &'static str,
+    parent: Vec<u32>,
+    scale_spread: f32,
+}
+
+fn chain(n: usize) -> Vec<u32> {
+    (0..n)
+        .map(|i| if i == 0 { u32::MAX } else { i as u32 - 1 })
+        .collect()
+}
+
+fn fan(children: usize) -> Vec<u32> {
+    (0..=children)
+        .map(|i| if i == 0 { u32::MAX } else { 0 })
+        .collect()
+}
+
+/// A k-ary tree of n nodes, in pre-order.
+fn kary(k: usize, n: usize) -> Vec<u32> {
+    // Build breadth-first (parent = (i-1)/k), then renumber in pre-order.
+    let mut children = vec![Vec::new(); n];
+    for i in 1..n {
+        children[(i - 1) / k].push(i);
+    }
+    let mut order = Vec::with_capacity(n);
+    let mut new_index = vec![0u32; n];
+    let mut stack = vec![0usize];
+    while let Some(i) = stack.pop() {
+        new_index[i] = order.len() as u32;
+        order.push(i);
+        stack.extend(children[i].iter().rev());
+    }
+    order
+        .iter()
+        .map(|&i| {
+            if i == 0 {
+                u32::MAX
+            } else {
+                new_index[(i - 1) / k]
+            }
+        })
+        .collect()
+}
+
+fn arms(count: usize, links: usize) -> Vec<u32> {
+    let mut p = Vec::with_capacity(count * links);
+    for _ in 0..count {
+        let base = p.len() as u32;
+        for l in 0..links {
+            p.push(if l == 0 {
+                u32::MAX
+            } else {
+                base + l as u32 - 1
+            });
+        }
+    }
+    p
+}
+
+struct Built {
+    scene: Scene,
+    ids: Vec<NodeId>,
+    trs: Vec<(Vec3, Quat, Vec3)>,
+    leaf: NodeId,
+}
+
+fn build(shape: &Shape) -> Built {
+    let mut rng = Rng(0x9E37_79B9_7F4A_7C15);
+    let n = shape.parent.len();
+    let mut scene = Scene::with_capacity(n);
+    let mut ids = Vec::with_capacity(n);
+    let mut trs = Vec::with_capacity(n);
+    for &p in &shape.parent {
+        let t = rng.trs(shape.scale_spread);
+        let parent = (p != u32::MAX).then(|| ids[p as usize]);
+        ids.push(
+            scene
+                .spawn(parent, Transform::from_trs(t.0, t.1, t.2))
+                .unwrap(),
+        );
+        trs.push(t);
+    }
+    scene.update();
+    let leaf = *ids.last().unwrap();
+    Built {
+        scene,
+        ids,
+        trs,
+        leaf,
+    }
+}
+
+fn ideal_kernel(parent: &[u32], trs: &[(Vec3, Quat, Vec3)], world: &mut [Affine3A]) {
+    for i in 0..parent.len() {
+        let (t, r, s) = trs[i];
+        let local = Affine3A::from_scale_rotation_translation(s, r, t);
+        let p = parent[i];
+        world[i] = if p == u32::MAX {
+            local
+        } else {
+            world[p as usize] * local
+        };
+    }
+}
+
+fn mark_all(b: &mut Built) {
+    for (id, t) in b.ids.iter().zip(&b.trs) {
+        b.scene
+            .set_local(*id, Transform::from_trs(t.0, t.1, t.2))
+            .unwrap();
+    }
+}
+
+thread_local! {
+    static RESULTS: RefCell<BTreeMap<(String, String), (Duration, u64, usize)>> = RefCell::new(BTreeMap::new());
+}
+
+fn record(shape: &str, case: &str, d: Duration, iters: u64, nodes: usize) {
+    RESULTS.with(|r| {
+        let mut r = r.borrow_mut();
+        let e = r
+            .entry((shape.to_owned(), case.to_owned()))
+            .or_insert((Duration::ZERO, 0, nodes));
+        e.0 += d;
+        e.1 += iters;
+    });
+}
+
+fn timed(
+    shape: &str,
+    case: &str,
+    nodes: usize,
+    iters: u64,
+    mut f: impl FnMut() -> Duration,
+) -> Duration {
+    let mut total = Duration::ZERO;
+    for _ in 0..iters {
+        total += f();
+    }
+    record(shape, case, total, iters, nodes);
+    total
+}
+
+fn shapes() -> Vec<Shape> {
+    vec![
+        Shape {
+            name: "chain_10k",
+            parent: chain(10_000),
+            scale_spread: 0.02,
+        },
+        Shape {
+            name: "fan_100k",
+            parent: fan(100_000),
+            scale_spread: 0.5,
+        },
+        Shape {
+            name: "tree4_100k",
+            parent: kary(4, 100_000),
+            scale_spread: 0.5,
+        },
+        Shape {
+            name: "tree4_1m",
+            parent: kary(4, 1_000_000),
+            scale_spread: 0.5,
+        },
+        Shape {
+            name: "arms_1000x8",
+            parent: arms(1000, 8),
+            scale_spread: 0.5,
+        },
+    ]
+}
+
+fn bench_propagation(c: &mut Criterion) {
+    let one = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    let two = rayon::ThreadPoolBuilder::new()
+        .num_threads(2)
+        .build()
+        .unwrap();
+    for shape in shapes() {
+        let n = shape.parent.len();
+        let name = shape.name;
+        let mut b = build(&shape);
+        let mut g = c.benchmark_group(name);
+        g.sample_size(if n >= 1_000_000 { 10 } else { 30 });
+        g.measurement_time(Duration::from_secs(if n >= 1_000_000 { 4 } else { 2 }));
+        g.warm_up_time(Duration::from_millis(500));
+
+        let mut world = vec![Affine3A::IDENTITY; n];
+        g.bench_function("ideal", |bch| {
+            bch.iter_custom(|iters| {
+                timed(name, "ideal", n, iters, || {
+                    let t = Instant::now();
+                    ideal_kernel(black_box(&shape.parent), black_box(&b.trs), &mut world);
+                    t.elapsed()
+                })
+            })
+        });
+        black_box(&world);
+
+        // Runs on the single-threaded pool, so every ratio compares one thread with one thread.
+        for (case, normals) in [("update_all", true), ("update_all_no_normals", false)] {
+            b.scene.set_compute_normals(normals);
+            b.scene.update();
+            g.bench_function(case, |bch| {
+                bch.iter_custom(|iters| {
+                    timed(name, case, n, iters, || {
+                        one.install(|| {
+                            mark_all(&mut b);
+                            let t = Instant::now();
+                            black_box(b.scene.update());
+                            t.elapsed()
+                        })
+                    })
+                })
+            });
+        }
+        b.scene.set_compute_normals(true);
+        b.scene.update();
+        g.bench_function("set_all_and_update", |bch| {
+            bch.iter_custom(|iters| {
+                timed(name, "set_all_and_update", n, iters, || {
+                    one.install(|| {
+                        let t = Instant::now();
+                        mark_all(&mut b);
+                        black_box(b.scene.update());
+                        t.elapsed()
+                    })
+                })
+            })
+        });
+        let leaf = b.leaf;
+        let leaf_t = b.scene.local(leaf).unwrap();
+        g.bench_function("one_leaf", |bch| {
+            bch.iter_custom(|iters| {
+                timed(name, "one_leaf", n, iters, || {
+                    let t = Instant::now();
+                    b.scene.set_local(leaf, leaf_t).unwrap();
+                    black_box(b.scene.update());
+                    t.elapsed()
+                })
+            })
+        });
+        g.bench_function("nothing", |bch| {
+            bch.iter_custom(|iters| {
+                timed(name, "nothing", n, iters, || {
+                    let t = Instant::now();
+                    black_box(b.scene.update());
+                    t.elapsed()
+                })
+            })
+        });
+        if n >= 1_000_000 {
+            for (case, pool) in [
+                ("update_all_1_thread", &one),
+                ("update_all_2_threads", &two),
+            ] {
+                g.bench_function(case, |bch| {
+                    bch.iter_custom(|iters| {
+                        timed(name, case, n, iters, || {
+                            pool.install(|| {
+                                mark_all(&mut b);
+                                let t = Instant::now();
+                                black_box(b.scene.update());
+                                t.elapsed()
+                            })
+                        })
+                    })
+                });
+            }
+        }
+        g.finish();
+    }
+}
+
+fn print_table() {
+    RESULTS.with(|r| {
+        let r = r.borrow();
+        println!("\n| shape | case | time/update | ns/node | ratio to ideal |");
+        println!("|---|---|---:|---:|---:|");
+        let mut shapes: Vec<&String> = r.keys().map(|(s, _)| s).collect();
+        shapes.dedup();
+        for shape in shapes {
+            let mean = |case: &str| {
+                r.get(&(shape.clone(), case.to_owned()))
+                    .map(|(d, it, n)| (d.as_secs_f64() / *it as f64, *n))
+            };
+            let Some((ideal, _)) = mean("ideal") else {
+                continue;
+            };
+            for case in [
+                "ideal",
+                "update_all",
+                "update_all_no_normals",
+                "set_all_and_update",
+                "update_all_1_thread",
+                "update_all_2_threads",
+                "one_leaf",
+                "nothing",
+            ] {
+                if let Some((t, n)) = mean(case) {
+                    let per_node = t * 1e9 / n as f64;
+                    let time = if t >= 1e-3 {
+                        format!("{:.2} ms", t * 1e3)
+                    } else {
+                        format!("{:.2} µs", t * 1e6)
+                    };
+                    println!(
+                        "| {shape} | {case} | {time} | {per_node:.2} | {:.2}× |",
+                        t / ideal
+                    );
+                }
+            }
+        }
+    });
+}
+
+criterion_group!(benches, bench_propagation);
+
+fn main() {
+    benches();
+    Criterion::default().configure_from_args().final_summary();
+    print_table();
+}

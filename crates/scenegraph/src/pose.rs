@@ -42,9 +42,16 @@ impl Scene {
     /// Sets the node's local transform (validated: no NaN, unit quaternion). Marks the
     /// node's subtree for the next [`Scene::update`].
     pub fn set_local(&mut self, id: NodeId, local: impl Into<Transform>) -> Result<()> {
-        let k = self.key(id)?;
         let local = local.into().validated().map_err(|e| with_node(e, id))?;
-        self.write_local(k, local);
+        if id.scene != self.tag {
+            return Err(SceneError::ForeignNode(id));
+        }
+        let node = self
+            .nodes
+            .get_mut(id.key)
+            .ok_or(SceneError::StaleNode(id))?;
+        node.local = local;
+        self.prop.local_changed(node.dense, &local);
         Ok(())
     }
 
@@ -60,21 +67,27 @@ impl Scene {
     /// changed since then still returns the old value. See [`Scene::compute_world`].
     pub fn world(&self, id: NodeId) -> Result<Affine3A> {
         let node = self.node(id)?;
-        self.prop.world(node.dense).ok_or(SceneError::NotPropagated(id))
+        self.prop
+            .world(node.dense)
+            .ok_or(SceneError::NotPropagated(id))
     }
 
     /// The normal matrix `(M⁻¹)ᵀ` of the world matrix from the last update (see
     /// [`crate::math::normal`]; for a singular world matrix, the cofactor matrix).
     pub fn normal_matrix(&self, id: NodeId) -> Result<Mat3A> {
         let node = self.node(id)?;
-        self.prop.normal(node.dense).ok_or(SceneError::NotPropagated(id))
+        self.prop
+            .normal(node.dense)
+            .ok_or(SceneError::NotPropagated(id))
     }
 
     /// `true` when the node's last propagated world matrix mirrors (negative determinant):
     /// its triangles must be drawn with the opposite winding.
     pub fn is_mirrored(&self, id: NodeId) -> Result<bool> {
         let node = self.node(id)?;
-        self.prop.mirrored(node.dense).ok_or(SceneError::NotPropagated(id))
+        self.prop
+            .mirrored(node.dense)
+            .ok_or(SceneError::NotPropagated(id))
     }
 
     /// A fresh world matrix: the product of the locals from the root down to the node.
@@ -129,7 +142,10 @@ impl Scene {
                 pw.inverse() * world
             }
         };
-        let local = self.solved_local(k, local).validated().map_err(|e| with_node(e, id))?;
+        let local = self
+            .solved_local(k, local)
+            .validated()
+            .map_err(|e| with_node(e, id))?;
         self.write_local(k, local);
         Ok(())
     }
@@ -212,7 +228,9 @@ impl Scene {
 
     /// Transforms a world-space point into the node's local frame.
     pub fn world_to_local_point(&self, id: NodeId, p: Vec3) -> Result<Vec3> {
-        Ok(self.inverse_world(id, "map a world point into this node's frame")?.transform_point3(p))
+        Ok(self
+            .inverse_world(id, "map a world point into this node's frame")?
+            .transform_point3(p))
     }
 
     /// Transforms a world-space direction into the node's local frame.
@@ -254,7 +272,11 @@ impl Scene {
         let eye = Vec3::from(w.translation);
         let fwd = target - eye;
         let right = fwd.cross(up);
-        if !fwd.is_finite() || !up.is_finite() || fwd.length_squared() < 1e-12 || right.length_squared() < 1e-12 * fwd.length_squared() * up.length_squared() {
+        if !fwd.is_finite()
+            || !up.is_finite()
+            || fwd.length_squared() < 1e-12
+            || right.length_squared() < 1e-12 * fwd.length_squared() * up.length_squared()
+        {
             return Err(SceneError::InvalidTransform {
                 node: Some(id),
                 reason: format!(

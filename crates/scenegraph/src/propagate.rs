@@ -82,6 +82,8 @@ pub(crate) struct Propagation {
     dirty: Vec<u32>,
     changed: Vec<Range<usize>>,
     generation: u64,
+    /// How many times `update` ran.
+    updates: u64,
     stack: Vec<(NodeKey, u32)>,
     spine: Vec<u32>,
     tasks: Vec<Task>,
@@ -120,7 +122,8 @@ impl Propagation {
 
     #[inline]
     fn index(&self, dense: u32) -> Option<usize> {
-        (self.propagated && dense != NONE && (dense as usize) < self.world.len()).then_some(dense as usize)
+        (self.propagated && dense != NONE && (dense as usize) < self.world.len())
+            .then_some(dense as usize)
     }
 
     pub(crate) fn world(&self, dense: u32) -> Option<Affine3A> {
@@ -163,7 +166,8 @@ impl Propagation {
             self.keys.push(k);
             self.parent.push(p);
             self.local.push(node.local.to_affine());
-            self.stack.extend(node.children.iter().rev().map(|&c| (c, i)));
+            self.stack
+                .extend(node.children.iter().rev().map(|&c| (c, i)));
         }
         debug_assert_eq!(self.keys.len(), n, "every node is reachable from a root");
         self.end.clear();
@@ -212,27 +216,41 @@ impl Propagation {
                     {
                         e = self.end[e as usize];
                     }
-                    self.tasks.push(Task { start, end: e, parent: p });
+                    self.tasks.push(Task {
+                        start,
+                        end: e,
+                        parent: p,
+                    });
                     i = e;
                 } else {
                     self.spine.push(i);
                     i += 1;
                 }
             }
-            self.task_parent_world.resize(self.tasks.len(), Affine3A::IDENTITY);
+            self.task_parent_world
+                .resize(self.tasks.len(), Affine3A::IDENTITY);
         }
     }
 
     /// Recomputes `range` serially. The parent of `range.start` must be up to date.
     fn run_range(&mut self, range: Range<usize>) {
-        let normals = !self.skip_normals;
-        for i in range {
-            let w = self.world[self.parent[i] as usize] * self.local[i];
-            self.world[i] = w;
-            if normals {
+        let (start, end) = (range.start, range.end);
+        let parent = &self.parent[start..end];
+        let local = &self.local[start..end];
+        let world = &mut self.world[..end];
+        if self.skip_normals {
+            for (k, (&p, l)) in parent.iter().zip(local).enumerate() {
+                world[start + k] = world[p as usize] * *l;
+            }
+        } else {
+            let normal = &mut self.normal[start..end];
+            let flags = &mut self.flags[start..end];
+            for (k, (&p, l)) in parent.iter().zip(local).enumerate() {
+                let w = world[p as usize] * *l;
+                world[start + k] = w;
                 let (n, f) = normal_and_flags(&w);
-                self.normal[i] = n;
-                self.flags[i] = f;
+                normal[k] = n;
+                flags[k] = f;
             }
         }
     }
@@ -247,7 +265,9 @@ impl Propagation {
         for (t, task) in self.tasks.iter().enumerate() {
             self.task_parent_world[t] = self.world[task.parent as usize];
         }
-        let Some(first) = self.tasks.first() else { return };
+        let Some(first) = self.tasks.first() else {
+            return;
+        };
         let base = first.start as usize;
         let n = self.world.len();
         run_tasks(
@@ -278,6 +298,7 @@ impl Propagation {
 
     fn update(&mut self, nodes: &mut SlotMap<NodeKey, Node>, roots: &[NodeKey]) -> UpdateStats {
         let mut stats = UpdateStats::default();
+        self.updates += 1;
         self.changed.clear();
         let n_total = nodes.len() + 1;
         // Normals were off and are wanted again: every node needs them.
@@ -290,6 +311,13 @@ impl Propagation {
             stats.parallel = self.run_all();
             stats.recomputed = n_total - 1;
             self.changed.push(0..n_total - 1);
+        } else if self.dirty.len() * 2 > n_total {
+            // Most nodes were set one by one: a full pass is cheaper than sorting them.
+            stats.parallel = self.run_all();
+            stats.recomputed = n_total - 1;
+            self.changed.push(0..n_total - 1);
+            self.marked.fill(false);
+            self.dirty.clear();
         } else if !self.dirty.is_empty() {
             self.dirty.sort_unstable();
             let mut covered = 0u32;
@@ -329,7 +357,9 @@ impl Propagation {
 #[inline(always)]
 fn normal_and_flags(w: &Affine3A) -> (Mat3A, u8) {
     let (c, det) = cofactor(w.matrix3);
-    let scale = w.matrix3.x_axis.length_squared() * w.matrix3.y_axis.length_squared() * w.matrix3.z_axis.length_squared();
+    let scale = w.matrix3.x_axis.length_squared()
+        * w.matrix3.y_axis.length_squared()
+        * w.matrix3.z_axis.length_squared();
     // |det| <= 1e-7·|a||b||c|, compared squared to avoid three square roots.
     if det * det > 1e-14 * scale && det.is_finite() {
         (c * (1.0 / det), if det < 0.0 { FLAG_MIRRORED } else { 0 })
@@ -381,13 +411,31 @@ fn run_tasks(
     let (tl, tr) = tasks.split_at(mid);
     let (pl, pr) = parent_world.split_at(mid);
     rayon::join(
-        || run_tasks(tl, pl, base, Out { world: wl, normal: nl, flags: fl }, local, parent, normals),
+        || {
+            run_tasks(
+                tl,
+                pl,
+                base,
+                Out {
+                    world: wl,
+                    normal: nl,
+                    flags: fl,
+                },
+                local,
+                parent,
+                normals,
+            )
+        },
         || {
             run_tasks(
                 tr,
                 pr,
                 base + split,
-                Out { world: wr, normal: nr, flags: fr },
+                Out {
+                    world: wr,
+                    normal: nr,
+                    flags: fr,
+                },
                 local,
                 parent,
                 normals,
@@ -424,12 +472,20 @@ impl Scene {
     /// The world matrices of the last update in dense depth-first pre-order (the order of
     /// [`Scene::propagated_ids`]). Empty before the first update.
     pub fn world_matrices(&self) -> &[Affine3A] {
-        if self.prop.propagated { &self.prop.world[1..] } else { &[] }
+        if self.prop.propagated {
+            &self.prop.world[1..]
+        } else {
+            &[]
+        }
     }
 
     /// The ids of the nodes of [`Scene::world_matrices`], in the same order.
     pub fn propagated_ids(&self) -> impl ExactSizeIterator<Item = crate::NodeId> + '_ {
-        let keys: &[NodeKey] = if self.prop.propagated { &self.prop.keys[1..] } else { &[] };
+        let keys: &[NodeKey] = if self.prop.propagated {
+            &self.prop.keys[1..]
+        } else {
+            &[]
+        };
         keys.iter().map(|&k| self.id(k))
     }
 
@@ -449,5 +505,57 @@ impl Scene {
     /// older generation are invalid.
     pub fn order_generation(&self) -> u64 {
         self.prop.generation
+    }
+
+    /// A counter that increases by one with every [`Scene::update`]. A consumer of
+    /// [`Scene::changed_ranges`] (a renderer uploading only what changed) compares it with
+    /// the count it last saw: one more means the ranges describe everything that changed
+    /// since; more than one means an update was missed and everything must be re-read.
+    pub fn update_count(&self) -> u64 {
+        self.prop.updates
+    }
+
+    /// The normal matrices of the last update, in the order of [`Scene::world_matrices`],
+    /// or `None` when they were not computed (see [`Scene::set_compute_normals`]; then use
+    /// [`Scene::normal_matrix`], which computes them on request). A singular world matrix
+    /// has its cofactor matrix here, as [`Scene::normal_matrix`] returns.
+    pub fn normal_matrices(&self) -> Option<&[Mat3A]> {
+        (self.prop.propagated && self.prop.normals_fresh).then(|| &self.prop.normal[1..])
+    }
+}
+
+#[cfg(test)]
+mod dense_accessor_tests {
+    use glam::{Quat, Vec3};
+
+    use crate::{Scene, Transform};
+
+    #[test]
+    fn normal_matrices_and_update_count_follow_updates() {
+        let mut scene = Scene::new();
+        let a = scene
+            .spawn(None, Transform::from_scale(Vec3::new(2.0, -1.0, 0.5)))
+            .unwrap();
+        let b = scene
+            .spawn(
+                Some(a),
+                Transform::from_rotation(Quat::from_rotation_z(0.3)),
+            )
+            .unwrap();
+        assert_eq!(scene.update_count(), 0);
+        assert!(scene.normal_matrices().is_none());
+        scene.update();
+        assert_eq!(scene.update_count(), 1);
+        let normals = scene.normal_matrices().unwrap();
+        for id in [a, b] {
+            let i = scene.dense_index(id).unwrap().unwrap();
+            assert_eq!(normals[i], scene.normal_matrix(id).unwrap());
+            let m = scene.world(id).unwrap().matrix3;
+            assert!(normals[i].abs_diff_eq(m.inverse().transpose(), 1e-6));
+        }
+        scene.set_compute_normals(false);
+        scene.update();
+        assert_eq!(scene.update_count(), 2);
+        assert!(scene.normal_matrices().is_none());
     }
 }

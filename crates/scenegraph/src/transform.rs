@@ -107,7 +107,9 @@ impl Transform {
     /// Replaces the translation, keeping a matrix a matrix.
     pub fn with_translation(self, translation: Vec3) -> Self {
         match self {
-            Transform::Trs { rotation, scale, .. } => Self::from_trs(translation, rotation, scale),
+            Transform::Trs {
+                rotation, scale, ..
+            } => Self::from_trs(translation, rotation, scale),
             Transform::Matrix(mut m) => {
                 m.translation = translation.into();
                 Transform::Matrix(m)
@@ -182,15 +184,22 @@ impl Transform {
                         "NaN or infinite value in translation {translation}, rotation {rotation} or scale {scale}"
                     )));
                 }
-                let len = rotation.length();
-                if (len - 1.0).abs() > 1e-3 {
+                // Compare squared lengths: no square root for the usual unit quaternion.
+                let len2 = rotation.length_squared();
+                if (len2 - 1.0).abs() > 2e-3 {
                     return Err(invalid(format!(
-                        "rotation quaternion {rotation} has length {len}, not 1: normalise it (a zero quaternion is no rotation)"
+                        "rotation quaternion {rotation} has length {}, not 1: normalise it (a zero quaternion is no rotation)",
+                        len2.sqrt()
                     )));
                 }
+                let rotation = if (len2 - 1.0).abs() > 4.0 * f32::EPSILON {
+                    rotation / len2.sqrt()
+                } else {
+                    rotation
+                };
                 Ok(Transform::Trs {
                     translation,
-                    rotation: rotation / len,
+                    rotation,
                     scale,
                 })
             }
@@ -209,7 +218,8 @@ impl Transform {
     pub fn fit(m: Affine3A, tolerance: f32) -> Self {
         let (scale, rotation, translation) = m.to_scale_rotation_translation();
         let trs = Affine3A::from_scale_rotation_translation(scale, rotation, translation);
-        let size = m.matrix3.x_axis.length() + m.matrix3.y_axis.length() + m.matrix3.z_axis.length();
+        let size =
+            m.matrix3.x_axis.length() + m.matrix3.y_axis.length() + m.matrix3.z_axis.length();
         let tol = tolerance * size.max(1e-30);
         let ok = trs.matrix3.abs_diff_eq(m.matrix3, tol)
             && rotation.is_finite()
@@ -252,7 +262,9 @@ mod tests {
 
     #[test]
     fn fit_keeps_shear_as_matrix() {
-        let shear = Affine3A::from_cols_array(&[1.0, 0.0, 0.0, 0.5, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0]);
+        let shear = Affine3A::from_cols_array(&[
+            1.0, 0.0, 0.0, 0.5, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0,
+        ]);
         assert!(Transform::fit(shear, 1e-5).is_matrix());
         let trs = Affine3A::from_scale_rotation_translation(
             Vec3::new(1.0, 2.0, 3.0),
@@ -267,7 +279,11 @@ mod tests {
     #[test]
     fn validation_rejects_nan_zero_quaternion_and_projective() {
         assert!(Transform::from_translation(Vec3::NAN).validated().is_err());
-        assert!(Transform::from_rotation(Quat::from_xyzw(0.0, 0.0, 0.0, 0.0)).validated().is_err());
+        assert!(
+            Transform::from_rotation(Quat::from_xyzw(0.0, 0.0, 0.0, 0.0))
+                .validated()
+                .is_err()
+        );
         let mut m = Mat4::IDENTITY;
         m.x_axis.w = 0.5;
         assert!(Transform::from_mat4(m).is_err());
