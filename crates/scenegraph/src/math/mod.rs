@@ -5,6 +5,7 @@
 //! leaves out (normal matrices with a defined answer for singular input, and more).
 
 pub mod axis_angle;
+pub mod classify;
 pub mod error;
 pub mod euler;
 pub mod interpolate;
@@ -16,8 +17,9 @@ pub mod rotation;
 pub mod trackball;
 
 pub use axis_angle::AxisAngle;
+pub use classify::{Classification, Preserved, TransformClass, classify_2d, classify_3d};
 pub use error::MathError;
 pub use euler::{Axis, EulerAngles, EulerOrder, Frame};
+pub use matrix_stack::MatrixStack;
 pub use normal::{NormalMatrix, normal_matrix};
 pub use rigid::RigidTransform;
-pub use matrix_stack::MatrixStack;
