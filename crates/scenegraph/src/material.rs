@@ -90,6 +90,19 @@ pub struct Material {
     pub double_sided: bool,
     /// KHR_materials_unlit: draw the base colour without lighting.
     pub unlit: bool,
+    /// Metalness (blue channel) and roughness (green channel) texture, multiplied with
+    /// the factors.
+    pub metallic_roughness_texture: Option<TextureRef>,
+    /// Tangent-space normal map.
+    pub normal_texture: Option<TextureRef>,
+    /// Scale of the normal map's x and y.
+    pub normal_scale: f32,
+    /// Ambient-occlusion texture (red channel).
+    pub occlusion_texture: Option<TextureRef>,
+    /// How strongly the occlusion texture applies, 0 to 1.
+    pub occlusion_strength: f32,
+    /// Emissive texture (sRGB), multiplied with the emissive colour.
+    pub emissive_texture: Option<TextureRef>,
 }
 
 impl Default for Material {
@@ -106,6 +119,12 @@ impl Default for Material {
             alpha_mode: AlphaMode::Opaque,
             double_sided: false,
             unlit: false,
+            metallic_roughness_texture: None,
+            normal_texture: None,
+            normal_scale: 1.0,
+            occlusion_texture: None,
+            occlusion_strength: 1.0,
+            emissive_texture: None,
         }
     }
 }
