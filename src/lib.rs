@@ -5,3 +5,8 @@
 pub use armature_loader as loader;
 pub use armature_render as render;
 pub use armature_scenegraph as scenegraph;
+
+/// The README's Rust examples, compiled and run as doctests.
+#[doc = include_str!("../README.md")]
+#[cfg(doctest)]
+pub struct ReadmeDoctests;
