@@ -120,6 +120,24 @@ impl Propagation {
         }
     }
 
+    /// Makes the order valid without computing anything (for the reference algorithm).
+    fn ensure_order(&mut self, nodes: &mut SlotMap<NodeKey, Node>, roots: &[NodeKey]) -> bool {
+        let rebuilt = !self.valid;
+        if rebuilt {
+            self.rebuild(nodes, roots);
+        }
+        rebuilt
+    }
+
+    /// Stores a world matrix computed elsewhere (the matrix-stack traversal).
+    fn store(&mut self, dense: u32, world: Affine3A) {
+        let i = dense as usize;
+        self.world[i] = world;
+        let (n, f) = normal_and_flags(&world);
+        self.normal[i] = n;
+        self.flags[i] = f;
+    }
+
     #[inline]
     fn index(&self, dense: u32) -> Option<usize> {
         (self.propagated && dense != NONE && (dense as usize) < self.world.len())
@@ -354,6 +372,17 @@ impl Propagation {
     }
 }
 
+impl Propagation {
+    fn finish_reference(&mut self) {
+        self.marked.fill(false);
+        self.dirty.clear();
+        self.changed.clear();
+        self.changed.push(0..self.keys.len() - 1);
+        self.normals_fresh = true;
+        self.propagated = true;
+    }
+}
+
 #[inline(always)]
 fn normal_and_flags(w: &Affine3A) -> (Mat3A, u8) {
     let (c, det) = cofactor(w.matrix3);
@@ -455,6 +484,27 @@ impl Scene {
     /// allocate unless the scene grew.
     pub fn update(&mut self) -> UpdateStats {
         self.prop.update(&mut self.nodes, &self.roots)
+    }
+
+    /// Propagates with the lecture's reference algorithm instead of the dense fast path:
+    /// the depth-first matrix-stack traversal of [`Scene::traverse`], writing every node's
+    /// world matrix, normal matrix and mirror flag into the same storage that
+    /// [`Scene::update`] fills. Always recomputes every node (it is the reference, not the
+    /// fast path); the results are bit-identical to `update()`'s.
+    pub fn update_with_matrix_stack(&mut self) -> UpdateStats {
+        let rebuilt = self.prop.ensure_order(&mut self.nodes, &self.roots);
+        let mut results = Vec::with_capacity(self.nodes.len());
+        self.traverse(|id, world, _| results.push((id.key, *world)));
+        for (k, w) in results {
+            let dense = self.nodes[k].dense;
+            self.prop.store(dense, w);
+        }
+        self.prop.finish_reference();
+        UpdateStats {
+            rebuilt,
+            recomputed: self.nodes.len(),
+            parallel: false,
+        }
     }
 
     /// Turns the computation of normal matrices and mirror flags during [`Scene::update`]

@@ -10,7 +10,11 @@ fn trs(i: usize) -> Transform {
     Transform::from_trs(
         Vec3::new((f * 0.37).sin(), (f * 0.11).cos(), 0.5),
         Quat::from_axis_angle(Vec3::new(1.0, f.sin(), 0.3).normalize(), f * 0.01),
-        Vec3::new(1.0 + 0.01 * (f * 0.7).sin(), 1.0, 1.0 - 0.01 * (f * 0.3).cos()),
+        Vec3::new(
+            1.0 + 0.01 * (f * 0.7).sin(),
+            1.0,
+            1.0 - 0.01 * (f * 0.3).cos(),
+        ),
     )
 }
 
@@ -53,7 +57,10 @@ fn assert_matches_traversal(s: &Scene) {
 
 #[test]
 fn parallel_update_is_bit_identical() {
-    let pool = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap();
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(2)
+        .build()
+        .unwrap();
     pool.install(|| {
         let (mut s, ids) = big_scene();
         let stats = s.update();
@@ -73,4 +80,32 @@ fn parallel_update_is_bit_identical() {
         assert_matches_traversal(&s);
         assert_eq!(s.update().recomputed, 0);
     });
+}
+
+#[test]
+fn matrix_stack_reference_writes_the_same_results() {
+    let (mut fast, fast_ids) = big_scene();
+    let (mut reference, ref_ids) = big_scene();
+    fast.update();
+    assert_eq!(
+        reference.update_with_matrix_stack().recomputed,
+        reference.node_count()
+    );
+    assert_eq!(fast.world_matrices(), reference.world_matrices());
+    for (&a, &b) in fast_ids.iter().zip(&ref_ids).step_by(97) {
+        assert_eq!(
+            fast.normal_matrix(a).unwrap(),
+            reference.normal_matrix(b).unwrap()
+        );
+        assert_eq!(
+            fast.is_mirrored(a).unwrap(),
+            reference.is_mirrored(b).unwrap()
+        );
+    }
+    // After the reference pass the fast path carries on incrementally.
+    reference.set_local(ref_ids[5], trs(1)).unwrap();
+    fast.set_local(fast_ids[5], trs(1)).unwrap();
+    assert!(reference.update().recomputed < reference.node_count());
+    fast.update();
+    assert_eq!(fast.world_matrices(), reference.world_matrices());
 }
