@@ -244,8 +244,8 @@ pub fn classify_2d(m: Mat3, tolerance: f32) -> Result<Classification, MathError>
     classify::<2, 3>(rows, tolerance)
 }
 
-/// Determinant by Gaussian elimination with partial pivoting.
-fn det<const N: usize>(mut a: [[f64; N]; N]) -> f64 {
+/// Determinant by Gaussian elimination with partial pivoting (any small `N`, `f64`).
+pub(crate) fn det<const N: usize>(mut a: [[f64; N]; N]) -> f64 {
     let mut d = 1.0;
     for col in 0..N {
         let pivot = (col..N)
@@ -258,11 +258,12 @@ fn det<const N: usize>(mut a: [[f64; N]; N]) -> f64 {
             a.swap(pivot, col);
             d = -d;
         }
-        d *= a[col][col];
-        for r in col + 1..N {
-            let f = a[r][col] / a[col][col];
-            for k in col..N {
-                a[r][k] -= f * a[col][k];
+        let p = a[col];
+        d *= p[col];
+        for row in a.iter_mut().skip(col + 1) {
+            let f = row[col] / p[col];
+            for (x, y) in row.iter_mut().zip(p.iter()).skip(col) {
+                *x -= f * y;
             }
         }
     }
@@ -610,6 +611,20 @@ mod tests {
             Err(MathError::InvalidParameter { .. })
         ));
         assert!(classify_2d(Mat3::ZERO, TOL).is_err());
+    }
+
+    #[test]
+    fn determinant_by_elimination() {
+        // Needs a row swap (zero pivot): det [[0, 2], [3, 4]] = −6.
+        assert_eq!(det([[0.0, 2.0], [3.0, 4.0]]), -6.0);
+        assert_eq!(
+            det([[2.0, 0.0, 0.0], [0.0, 3.0, 0.0], [0.0, 0.0, 4.0]]),
+            24.0
+        );
+        assert_eq!(det([[1.0, 2.0], [2.0, 4.0]]), 0.0);
+        let m = [[1.0, 2.0, 3.0], [0.5, -1.0, 2.0], [4.0, 0.0, 1.0]];
+        let glam = glam::DMat3::from_cols_array_2d(&m).determinant(); // transposed: same det
+        assert!((det(m) - glam).abs() < 1e-12);
     }
 
     #[test]

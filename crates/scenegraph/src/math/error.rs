@@ -128,6 +128,11 @@ pub enum MathError {
         result: &'static str,
     },
 
+    /// Four points that should be collinear (for a cross ratio) are not, or two of them
+    /// coincide.
+    #[error("{0}")]
+    NotCollinear(&'static str),
+
     /// Five points do not determine a unique conic (four of them are collinear, or two
     /// coincide).
     #[error(
@@ -141,6 +146,13 @@ pub enum MathError {
         /// The homogeneous coordinates `[x, y, w]`.
         coords: [f32; 3],
     },
+
+    /// A point of a degenerate conic where it has no tangent (where its two lines cross,
+    /// or any point of a repeated line): `C·x = 0`.
+    #[error(
+        "the point is a singular point of the degenerate conic (C·x = 0, e.g. where its two lines cross), so it has no tangent line"
+    )]
+    NoTangent,
 
     /// The zero vector or zero matrix was given where a projective object was expected
     /// (it represents no point, line or conic).
