@@ -1,6 +1,89 @@
 //! # armature-render
 //!
-//! **Skeleton.** This crate will hold a thin wgpu backend that draws what transform
-//! propagation produced (world matrix, normal matrix, determinant sign, mesh and material
-//! per drawable node), headless into an image or into a window. It is filled by the
-//! renderer issue; today it exports nothing.
+//! A thin wgpu (30.x) backend for Armature scenes. The scene graph owns the hierarchy and
+//! propagation; the renderer consumes what [`Scene::update`] produced (the dense world
+//! matrices, normal matrices and mirror signs) and draws it:
+//!
+//! * every mesh is uploaded once ([`gpu_mesh`]) and drawn instanced;
+//! * all node matrices live in one storage buffer in the scene's dense order
+//!   ([`instances`]), written once per frame and only where [`Scene::changed_ranges`]
+//!   says something moved;
+//! * draw calls are one per distinct (mesh primitive, material, mirrored) group
+//!   ([`draw`]), whatever the number of nodes, and [`FrameStats`] counts them;
+//! * shading ([`shader.wgsl`](https://example.invalid)): base colour factor × sRGB
+//!   texture × vertex colour, Lambert diffuse + GGX specular (metallic-roughness), the
+//!   scene's KHR_lights_punctual lights ([`lights`]) or a headlight with ambient, normals
+//!   by the normal matrix, sRGB output, depth test, back-face culling unless double-sided,
+//!   mirrored nodes drawn by pipelines whose front face is clockwise ([`pipeline`]), and
+//!   points and lines as such;
+//! * cameras ([`camera`]): the scene's cameras by index or name, or one framing the
+//!   scene's bounds; [`OrbitController`] turns one with a virtual trackball.
+//!
+//! Embed it with your own device ([`Renderer::new`], [`Renderer::render`] into any
+//! texture view), or let [`HeadlessRenderer`] own a device and hand back images.
+//! Every failure is a [`RenderError`] with advice (no adapter: install Mesa's
+//! `mesa-vulkan-drivers`).
+//!
+//! Choosing the camera and predicting where a point lands needs no GPU:
+//!
+//! ```
+//! use armature_render::RenderCamera;
+//! use armature_scenegraph::{Mesh, MeshRef, Primitive, Scene, Transform};
+//! use glam::Vec3;
+//!
+//! let mut scene = Scene::new();
+//! let tri = scene.assets.meshes.insert(Mesh::from_primitive(
+//!     None,
+//!     Primitive::triangles(vec![Vec3::ZERO, Vec3::X, Vec3::Y], vec![0, 1, 2]),
+//! ));
+//! let node = scene.spawn(None, Transform::from_translation(Vec3::new(5.0, 0.0, 0.0)))?;
+//! scene.insert(node, MeshRef(tri))?;
+//! scene.update();
+//!
+//! // The default camera frames the world bounding box: its centre lands mid-image.
+//! let camera = RenderCamera::default_for(&scene, 4.0 / 3.0);
+//! let (x, y, depth) = camera.project(Vec3::new(5.5, 0.5, 0.0), 640, 480).unwrap();
+//! assert!((x - 320.0).abs() < 1e-2 && (y - 240.0).abs() < 1e-2);
+//! assert!((0.0..1.0).contains(&depth));
+//! # Ok::<(), armature_scenegraph::SceneError>(())
+//! ```
+//!
+//! Drawing it (needs a GPU, or Mesa's software Vulkan driver):
+//!
+//! ```no_run
+//! # use armature_render::{GpuOptions, HeadlessRenderer, RenderCamera, RendererOptions};
+//! # let mut scene = armature_scenegraph::Scene::new();
+//! # scene.update();
+//! let mut renderer = HeadlessRenderer::new(&GpuOptions::any(), 640, 480, RendererOptions::default())?;
+//! let camera = RenderCamera::default_for(&scene, 640.0 / 480.0);
+//! let (image, stats) = renderer.render_with_stats(&scene, &camera)?;
+//! image.save("scene.png").unwrap();
+//! println!("{} draw calls, {} triangles", stats.draw_calls, stats.triangles);
+//! # Ok::<(), armature_render::RenderError>(())
+//! ```
+//!
+//! [`Scene::update`]: armature_scenegraph::Scene::update
+//! [`Scene::changed_ranges`]: armature_scenegraph::Scene::changed_ranges
+
+pub mod camera;
+pub mod controller;
+pub mod draw;
+mod error;
+pub mod gpu;
+pub mod gpu_mesh;
+pub mod headless;
+pub mod instances;
+pub mod lights;
+pub mod materials;
+pub mod pipeline;
+pub mod renderer;
+
+pub use camera::{CameraSelector, RenderCamera, scene_bounds, scene_cameras};
+pub use controller::OrbitController;
+pub use error::{RenderError, Result};
+pub use gpu::{Gpu, GpuOptions};
+pub use headless::HeadlessRenderer;
+pub use renderer::{FrameStats, Renderer, RendererOptions, ShadingMode, srgb8_to_linear};
+
+pub use image;
+pub use wgpu;

@@ -1,0 +1,161 @@
+//! Draw groups: the scene's drawable nodes bucketed by (mesh primitive, material, mirrored).
+//!
+//! Each group is one instanced draw call, whatever its number of nodes. A group lists the
+//! dense indices of its nodes (into [`crate::instances::InstanceBuffer`]); all groups'
+//! lists are concatenated in one small `u32` vertex buffer read per instance.
+//!
+//! The list is rebuilt only when something it depends on changed: the scene's dense order
+//! (a spawn, despawn or re-parent), the set of nodes with [`MeshRef`] / [`MaterialRef`]
+//! or their values (checked each frame by one pass over the components, no allocation), or
+//! a node's mirror state.
+
+use std::collections::BTreeMap;
+
+use armature_scenegraph::{MaterialId, MaterialRef, MeshId, MeshRef, NodeId, Scene};
+
+/// What a draw call draws: one primitive of one mesh with one material, front faces wound
+/// counter-clockwise (`mirrored == false`) or clockwise.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub struct DrawKey {
+    /// The mesh.
+    pub mesh: MeshId,
+    /// The primitive's index in the mesh.
+    pub primitive: u32,
+    /// The material (the node's [`MaterialRef`], else the primitive's), or `None` for the
+    /// default material.
+    pub material: Option<MaterialId>,
+    /// The nodes' world matrices have a negative determinant.
+    pub mirrored: bool,
+}
+
+/// One instanced draw.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct DrawGroup {
+    /// What is drawn.
+    pub key: DrawKey,
+    /// The group's first entry in [`DrawList::nodes`].
+    pub first: u32,
+    /// How many nodes (instances).
+    pub count: u32,
+}
+
+type Fingerprint = (NodeId, MeshId, Option<MaterialId>);
+
+/// Every draw of a frame.
+#[derive(Debug, Default)]
+pub struct DrawList {
+    /// The groups, in key order.
+    pub groups: Vec<DrawGroup>,
+    /// The dense node indices of all groups, concatenated.
+    pub nodes: Vec<u32>,
+    /// Nodes skipped because their mesh is not in `scene.assets.meshes`.
+    pub missing_meshes: usize,
+    fingerprint: Vec<Fingerprint>,
+    generation: u64,
+}
+
+impl DrawList {
+    /// Buckets the drawable nodes of a propagated scene. `mirrored(dense)` tells whether a
+    /// node's world matrix mirrors.
+    pub fn build(scene: &Scene, mirrored: impl Fn(usize) -> bool) -> DrawList {
+        let mut buckets: BTreeMap<DrawKey, Vec<u32>> = BTreeMap::new();
+        let mut fingerprint = Vec::new();
+        let mut missing_meshes = 0;
+        for (id, (mesh_ref, material_ref)) in scene.query::<(&MeshRef, Option<&MaterialRef>)>() {
+            let material_override = material_ref.map(|m| m.0);
+            fingerprint.push((id, mesh_ref.0, material_override));
+            let Ok(Some(dense)) = scene.dense_index(id) else { continue };
+            let Some(mesh) = scene.assets.meshes.get(mesh_ref.0) else {
+                missing_meshes += 1;
+                continue;
+            };
+            let mirrored = mirrored(dense);
+            for (p, prim) in mesh.primitives.iter().enumerate() {
+                let material = material_override
+                    .or(prim.material)
+                    .filter(|m| scene.assets.materials.contains_key(*m));
+                let key = DrawKey {
+                    mesh: mesh_ref.0,
+                    primitive: p as u32,
+                    material,
+                    mirrored,
+                };
+                buckets.entry(key).or_default().push(dense as u32);
+            }
+        }
+        let mut groups = Vec::with_capacity(buckets.len());
+        let mut nodes = Vec::with_capacity(buckets.values().map(Vec::len).sum());
+        for (key, mut list) in buckets {
+            list.sort_unstable();
+            groups.push(DrawGroup {
+                key,
+                first: nodes.len() as u32,
+                count: list.len() as u32,
+            });
+            nodes.extend_from_slice(&list);
+        }
+        DrawList {
+            groups,
+            nodes,
+            missing_meshes,
+            fingerprint,
+            generation: scene.order_generation(),
+        }
+    }
+
+    /// `true` when the scene's drawables are still those this list was built from.
+    pub fn is_current(&self, scene: &Scene) -> bool {
+        if self.generation != scene.order_generation() {
+            return false;
+        }
+        let mut expected = self.fingerprint.iter();
+        for (id, (mesh_ref, material_ref)) in scene.query::<(&MeshRef, Option<&MaterialRef>)>() {
+            if expected.next() != Some(&(id, mesh_ref.0, material_ref.map(|m| m.0))) {
+                return false;
+            }
+        }
+        expected.next().is_none()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use armature_scenegraph::{Material, Mesh, Primitive, Transform};
+    use glam::Vec3;
+
+    fn tri() -> Mesh {
+        Mesh::from_primitive(None, Primitive::triangles(vec![Vec3::ZERO, Vec3::X, Vec3::Y], vec![0, 1, 2]))
+    }
+
+    #[test]
+    fn groups_are_distinct_mesh_material_pairs() {
+        let mut scene = Scene::new();
+        let a = scene.assets.meshes.insert(tri());
+        let b = scene.assets.meshes.insert(tri());
+        let red = scene.assets.materials.insert(Material::from_color(Vec3::X));
+        let mut spawn = |mesh, mat: Option<MaterialId>, x: f32| {
+            let n = scene.spawn(None, Transform::from_translation(Vec3::X * x)).unwrap();
+            scene.insert(n, MeshRef(mesh)).unwrap();
+            if let Some(m) = mat {
+                scene.insert(n, MaterialRef(m)).unwrap();
+            }
+        };
+        spawn(a, None, 0.0);
+        spawn(a, None, 1.0);
+        spawn(a, Some(red), 2.0);
+        spawn(b, Some(red), 3.0);
+        spawn(b, Some(red), 4.0);
+        scene.update();
+        let list = DrawList::build(&scene, |_| false);
+        assert_eq!(list.groups.len(), 3);
+        assert_eq!(list.groups.iter().map(|g| g.count).sum::<u32>(), 5);
+        assert!(list.is_current(&scene));
+        let n = scene.propagated_ids().next().unwrap();
+        scene.insert(n, MaterialRef(red)).unwrap();
+        assert!(!list.is_current(&scene));
+        let list = DrawList::build(&scene, |_| false);
+        assert_eq!(list.groups.len(), 3);
+        assert!(list.is_current(&scene));
+    }
+}

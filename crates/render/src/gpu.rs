@@ -1,0 +1,138 @@
+//! Finding an adapter and opening a device, with errors that say what to install.
+
+use crate::error::{RenderError, Result};
+
+/// Which adapters to consider.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct GpuOptions {
+    /// The backends to search.
+    pub backends: wgpu::Backends,
+    /// Accept only a software (CPU) adapter, such as Mesa's lavapipe or llvmpipe: pixel
+    /// output is then the same on every machine with the same Mesa version.
+    pub software: bool,
+}
+
+impl GpuOptions {
+    /// Any adapter of any backend, hardware preferred.
+    pub fn any() -> Self {
+        GpuOptions {
+            backends: wgpu::Backends::all(),
+            software: false,
+        }
+    }
+
+    /// Mesa's software Vulkan driver (lavapipe) only: what golden-image tests pin.
+    pub fn software_vulkan() -> Self {
+        GpuOptions {
+            backends: wgpu::Backends::VULKAN,
+            software: true,
+        }
+    }
+}
+
+impl Default for GpuOptions {
+    fn default() -> Self {
+        Self::any()
+    }
+}
+
+/// An adapter with its open device and queue.
+#[derive(Debug)]
+pub struct Gpu {
+    /// The instance the adapter came from (needed to make window surfaces).
+    pub instance: wgpu::Instance,
+    /// The adapter.
+    pub adapter: wgpu::Adapter,
+    /// The device.
+    pub device: wgpu::Device,
+    /// Its queue.
+    pub queue: wgpu::Queue,
+}
+
+fn rank(info: &wgpu::AdapterInfo) -> u8 {
+    match info.device_type {
+        wgpu::DeviceType::DiscreteGpu => 0,
+        wgpu::DeviceType::IntegratedGpu => 1,
+        wgpu::DeviceType::VirtualGpu => 2,
+        wgpu::DeviceType::Other => 3,
+        wgpu::DeviceType::Cpu => 4,
+    }
+}
+
+/// Picks the best adapter `options` allow from `instance`.
+///
+/// # Errors
+/// [`RenderError::NoAdapter`] naming what was found, with the advice to install Mesa's
+/// software drivers.
+pub fn pick_adapter(instance: &wgpu::Instance, options: &GpuOptions) -> Result<wgpu::Adapter> {
+    let adapters = pollster::block_on(instance.enumerate_adapters(options.backends));
+    let mut found = Vec::new();
+    let mut best: Option<(u8, wgpu::Adapter)> = None;
+    for a in adapters {
+        let info = a.get_info();
+        found.push(format!("{} ({:?}, {:?})", info.name, info.backend, info.device_type));
+        if options.software && info.device_type != wgpu::DeviceType::Cpu {
+            continue;
+        }
+        let r = rank(&info);
+        if best.as_ref().is_none_or(|(b, _)| r < *b) {
+            best = Some((r, a));
+        }
+    }
+    best.map(|(_, a)| a).ok_or_else(|| RenderError::NoAdapter {
+        backends: format!("{:?}{}", options.backends, if options.software { ", software only" } else { "" }),
+        found: if found.is_empty() {
+            String::new()
+        } else {
+            format!(", found only: {}", found.join(", "))
+        },
+    })
+}
+
+impl Gpu {
+    /// Opens the best adapter `options` allow, with the adapter's own limits and the
+    /// optional features the renderer uses when present (`POLYGON_MODE_LINE`).
+    ///
+    /// # Errors
+    /// [`RenderError::NoAdapter`], [`RenderError::RequestDevice`].
+    pub fn new(options: &GpuOptions) -> Result<Gpu> {
+        let instance = wgpu::Instance::new(wgpu::InstanceDescriptor {
+            backends: options.backends,
+            ..wgpu::InstanceDescriptor::new_without_display_handle()
+        });
+        Self::with_instance(instance, options)
+    }
+
+    /// As [`Gpu::new`] with an instance made by the caller (e.g. with a display handle).
+    ///
+    /// # Errors
+    /// As [`Gpu::new`].
+    pub fn with_instance(instance: wgpu::Instance, options: &GpuOptions) -> Result<Gpu> {
+        let adapter = pick_adapter(&instance, options)?;
+        let (device, queue) = open_device(&adapter)?;
+        Ok(Gpu {
+            instance,
+            adapter,
+            device,
+            queue,
+        })
+    }
+}
+
+/// Opens a device on `adapter` with its limits and `POLYGON_MODE_LINE` when available.
+///
+/// # Errors
+/// [`RenderError::RequestDevice`].
+pub fn open_device(adapter: &wgpu::Adapter) -> Result<(wgpu::Device, wgpu::Queue)> {
+    let features = adapter.features() & wgpu::Features::POLYGON_MODE_LINE;
+    pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
+        label: Some("armature"),
+        required_features: features,
+        required_limits: adapter.limits(),
+        ..Default::default()
+    }))
+    .map_err(|e| RenderError::RequestDevice {
+        adapter: adapter.get_info().name,
+        reason: e.to_string(),
+    })
+}

@@ -1,0 +1,162 @@
+//! Meshes on the GPU: one interleaved vertex buffer and one index buffer per primitive,
+//! uploaded once per [`MeshId`] and shared by every node that draws the mesh.
+
+use armature_scenegraph::{Mesh, MeshId, Primitive, Topology};
+use bytemuck::{Pod, Zeroable};
+use glam::{Vec2, Vec3, Vec4};
+use wgpu::util::DeviceExt;
+
+use crate::error::{RenderError, Result};
+
+/// One interleaved vertex as the shader reads it (48 bytes).
+///
+/// A primitive without normals gets zero normals, which the shader replaces by the flat
+/// normal of the triangle (glTF: "flat normals when NORMAL is missing"); one without
+/// texture coordinates gets (0, 0); one without colours gets white.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct Vertex {
+    /// Object-space position.
+    pub position: [f32; 3],
+    /// Object-space normal, or zero.
+    pub normal: [f32; 3],
+    /// Texture coordinates (set 0).
+    pub uv: [f32; 2],
+    /// Linear RGBA vertex colour.
+    pub color: [f32; 4],
+}
+
+impl Vertex {
+    /// The vertex buffer layout matching the shader's locations 0–3.
+    pub const LAYOUT: wgpu::VertexBufferLayout<'static> = wgpu::VertexBufferLayout {
+        array_stride: std::mem::size_of::<Vertex>() as u64,
+        step_mode: wgpu::VertexStepMode::Vertex,
+        attributes: &wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x3, 2 => Float32x2, 3 => Float32x4],
+    };
+}
+
+/// Interleaves a primitive's attributes (validated first).
+pub fn interleave(p: &Primitive) -> Vec<Vertex> {
+    let get = |v: &[Vec3], i: usize, d: Vec3| v.get(i).copied().unwrap_or(d);
+    (0..p.positions.len())
+        .map(|i| Vertex {
+            position: p.positions[i].to_array(),
+            normal: get(&p.normals, i, Vec3::ZERO).to_array(),
+            uv: p.uvs.get(i).copied().unwrap_or(Vec2::ZERO).to_array(),
+            color: p.colors.get(i).copied().unwrap_or(Vec4::ONE).to_array(),
+        })
+        .collect()
+}
+
+/// One primitive on the GPU.
+#[derive(Debug)]
+pub struct GpuPrimitive {
+    /// Interleaved [`Vertex`] data.
+    pub vertices: wgpu::Buffer,
+    /// `u32` indices, or `None` to draw the vertices in order.
+    pub indices: Option<wgpu::Buffer>,
+    /// Vertices drawn per instance (indices, or vertices when not indexed).
+    pub count: u32,
+    /// Points, lines or triangles.
+    pub topology: Topology,
+}
+
+impl GpuPrimitive {
+    /// Triangles (or lines, or points) drawn per instance.
+    pub fn elements(&self) -> u32 {
+        match self.topology {
+            Topology::Triangles => self.count / 3,
+            Topology::Lines => self.count / 2,
+            Topology::Points => self.count,
+        }
+    }
+}
+
+/// A mesh on the GPU: its primitives in the mesh's order (`None` for an empty primitive).
+#[derive(Debug)]
+pub struct GpuMesh {
+    /// The primitives.
+    pub primitives: Vec<Option<GpuPrimitive>>,
+}
+
+/// A name for messages: the mesh's name, or its id.
+pub(crate) fn mesh_label(id: MeshId, mesh: &Mesh) -> String {
+    match &mesh.name {
+        Some(n) => format!("\"{n}\""),
+        None => format!("#{id:?}"),
+    }
+}
+
+impl GpuMesh {
+    /// Validates and uploads every primitive of `mesh`.
+    ///
+    /// # Errors
+    /// [`RenderError::InvalidMesh`] for inconsistent data, [`RenderError::MeshTooBig`] when a
+    /// buffer would exceed the device's `max_buffer_size` (or the index count `u32::MAX`).
+    pub fn upload(device: &wgpu::Device, id: MeshId, mesh: &Mesh) -> Result<GpuMesh> {
+        let limit = device.limits().max_buffer_size;
+        let mut primitives = Vec::with_capacity(mesh.primitives.len());
+        for (index, p) in mesh.primitives.iter().enumerate() {
+            p.validate().map_err(|source| RenderError::InvalidMesh {
+                mesh: mesh_label(id, mesh),
+                primitive: index,
+                source,
+            })?;
+            let count = p.element_count();
+            if p.positions.is_empty() || count == 0 {
+                primitives.push(None);
+                continue;
+            }
+            let vbytes = (p.positions.len() as u64).saturating_mul(std::mem::size_of::<Vertex>() as u64);
+            let ibytes = p.indices.as_ref().map_or(0, |i| (i.len() as u64).saturating_mul(4));
+            let bytes = vbytes.max(ibytes);
+            if bytes > limit || count > u32::MAX as usize {
+                return Err(RenderError::MeshTooBig {
+                    mesh: mesh_label(id, mesh),
+                    primitive: index,
+                    bytes,
+                    limit,
+                });
+            }
+            let label = mesh.name.as_deref();
+            let vertices = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                label,
+                contents: bytemuck::cast_slice(&interleave(p)),
+                usage: wgpu::BufferUsages::VERTEX,
+            });
+            let indices = p.indices.as_ref().map(|i| {
+                device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                    label,
+                    contents: bytemuck::cast_slice(i),
+                    usage: wgpu::BufferUsages::INDEX,
+                })
+            });
+            primitives.push(Some(GpuPrimitive {
+                vertices,
+                indices,
+                count: count as u32,
+                topology: p.topology,
+            }));
+        }
+        Ok(GpuMesh { primitives })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn interleave_fills_missing_attributes() {
+        let mut p = Primitive::triangles(vec![Vec3::ZERO, Vec3::X, Vec3::Y], vec![0, 1, 2]);
+        p.colors = vec![Vec4::new(1.0, 0.0, 0.0, 1.0); 3];
+        let v = interleave(&p);
+        assert_eq!(std::mem::size_of::<Vertex>(), 48);
+        assert_eq!(v[1].position, [1.0, 0.0, 0.0]);
+        assert_eq!(v[1].normal, [0.0; 3]);
+        assert_eq!(v[1].uv, [0.0; 2]);
+        assert_eq!(v[2].color, [1.0, 0.0, 0.0, 1.0]);
+        p.colors.clear();
+        assert_eq!(interleave(&p)[0].color, [1.0; 4]);
+    }
+}

@@ -1,0 +1,310 @@
+//! Materials and textures on the GPU: a uniform buffer and bind group per material, each
+//! texture uploaded once (sRGB, with mipmaps), samplers shared by their settings.
+
+use std::collections::HashMap;
+
+use armature_scenegraph::material::{Filter, Sampler, Wrap};
+use armature_scenegraph::{AlphaMode, Material, MaterialId, Scene, Texture, TextureId};
+use bytemuck::{Pod, Zeroable};
+use wgpu::util::DeviceExt;
+
+use crate::error::{RenderError, Result};
+
+/// A material as the shader reads it (96 bytes).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct MaterialUniform {
+    /// Linear RGBA base colour factor.
+    pub base_color: [f32; 4],
+    /// rgb: emissive × strength.
+    pub emissive: [f32; 4],
+    /// metallic, roughness, alpha cutoff, unlit (0/1).
+    pub params: [f32; 4],
+    /// Texture transform row 0 acting on (u, v, 1).
+    pub uv_row0: [f32; 4],
+    /// Texture transform row 1.
+    pub uv_row1: [f32; 4],
+    /// textured (0/1), alpha mode (0 opaque, 1 mask, 2 blend), double-sided (0/1).
+    pub flags: [f32; 4],
+}
+
+impl MaterialUniform {
+    /// Packs a material; `textured` tells whether its base colour texture is bound.
+    pub fn new(m: &Material, textured: bool) -> Self {
+        let (mode, cutoff) = match m.alpha_mode {
+            AlphaMode::Opaque => (0.0, 0.0),
+            AlphaMode::Mask { cutoff } => (1.0, cutoff),
+            AlphaMode::Blend => (2.0, 0.0),
+        };
+        let t = m
+            .base_color_texture
+            .and_then(|t| t.transform)
+            .map(|t| t.matrix())
+            .unwrap_or(glam::Mat3::IDENTITY);
+        MaterialUniform {
+            base_color: m.base_color.to_array(),
+            emissive: (m.emissive * m.emissive_strength).extend(0.0).to_array(),
+            params: [m.metallic, m.roughness, cutoff, if m.unlit { 1.0 } else { 0.0 }],
+            uv_row0: [t.x_axis.x, t.y_axis.x, t.z_axis.x, 0.0],
+            uv_row1: [t.x_axis.y, t.y_axis.y, t.z_axis.y, 0.0],
+            flags: [
+                if textured { 1.0 } else { 0.0 },
+                mode,
+                if m.double_sided { 1.0 } else { 0.0 },
+                0.0,
+            ],
+        }
+    }
+}
+
+struct GpuMaterial {
+    source: Material,
+    buffer: wgpu::Buffer,
+    bind_group: wgpu::BindGroup,
+}
+
+/// The GPU side of the scene's materials and textures.
+pub struct Materials {
+    default: GpuMaterial,
+    materials: HashMap<MaterialId, GpuMaterial>,
+    textures: HashMap<TextureId, wgpu::TextureView>,
+    samplers: HashMap<Sampler, wgpu::Sampler>,
+    white: wgpu::TextureView,
+}
+
+fn texture_label(id: TextureId, t: &Texture) -> String {
+    match &t.name {
+        Some(n) => format!("\"{n}\""),
+        None => format!("#{id:?}"),
+    }
+}
+
+fn address(w: Wrap) -> wgpu::AddressMode {
+    match w {
+        Wrap::Repeat => wgpu::AddressMode::Repeat,
+        Wrap::MirroredRepeat => wgpu::AddressMode::MirrorRepeat,
+        Wrap::ClampToEdge => wgpu::AddressMode::ClampToEdge,
+    }
+}
+
+fn filter(f: Filter) -> wgpu::FilterMode {
+    match f {
+        Filter::Nearest => wgpu::FilterMode::Nearest,
+        Filter::Linear => wgpu::FilterMode::Linear,
+    }
+}
+
+fn mip_filter(f: Filter) -> wgpu::MipmapFilterMode {
+    match f {
+        Filter::Nearest => wgpu::MipmapFilterMode::Nearest,
+        Filter::Linear => wgpu::MipmapFilterMode::Linear,
+    }
+}
+
+/// Uploads an sRGB texture with a full mip chain (box-filtered on the CPU).
+fn upload_texture(device: &wgpu::Device, queue: &wgpu::Queue, id: TextureId, t: &Texture) -> Result<wgpu::TextureView> {
+    let max = device.limits().max_texture_dimension_2d;
+    let bad = |reason: String| RenderError::InvalidTexture {
+        texture: texture_label(id, t),
+        reason,
+    };
+    if t.width == 0 || t.height == 0 || t.width > max || t.height > max {
+        return Err(bad(format!(
+            "its size {}x{} is not between 1 and {max} pixels a side",
+            t.width, t.height
+        )));
+    }
+    let expected = t.width as usize * t.height as usize * 4;
+    if t.rgba8.len() != expected {
+        return Err(bad(format!(
+            "it has {} bytes but {}x{} RGBA needs {expected}",
+            t.rgba8.len(),
+            t.width,
+            t.height
+        )));
+    }
+    let base = image::RgbaImage::from_raw(t.width, t.height, t.rgba8.clone())
+        .ok_or_else(|| bad("its pixel data does not match its size".into()))?;
+    let mut levels = vec![base];
+    while let Some(last) = levels.last().filter(|l| l.width() > 1 || l.height() > 1) {
+        let (w, h) = ((last.width() / 2).max(1), (last.height() / 2).max(1));
+        let next = image::imageops::resize(last, w, h, image::imageops::FilterType::Triangle);
+        levels.push(next);
+    }
+    let data: Vec<u8> = levels.iter().flat_map(|l| l.as_raw().iter().copied()).collect();
+    let texture = device.create_texture_with_data(
+        queue,
+        &wgpu::TextureDescriptor {
+            label: t.name.as_deref(),
+            size: wgpu::Extent3d {
+                width: t.width,
+                height: t.height,
+                depth_or_array_layers: 1,
+            },
+            mip_level_count: levels.len() as u32,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: wgpu::TextureFormat::Rgba8UnormSrgb,
+            usage: wgpu::TextureUsages::TEXTURE_BINDING,
+            view_formats: &[],
+        },
+        wgpu::util::TextureDataOrder::LayerMajor,
+        &data,
+    );
+    Ok(texture.create_view(&wgpu::TextureViewDescriptor::default()))
+}
+
+impl Materials {
+    /// The default material and a 1×1 white texture for untextured materials.
+    pub fn new(device: &wgpu::Device, queue: &wgpu::Queue, layout: &wgpu::BindGroupLayout) -> Self {
+        let white = device
+            .create_texture_with_data(
+                queue,
+                &wgpu::TextureDescriptor {
+                    label: Some("armature white"),
+                    size: wgpu::Extent3d {
+                        width: 1,
+                        height: 1,
+                        depth_or_array_layers: 1,
+                    },
+                    mip_level_count: 1,
+                    sample_count: 1,
+                    dimension: wgpu::TextureDimension::D2,
+                    format: wgpu::TextureFormat::Rgba8UnormSrgb,
+                    usage: wgpu::TextureUsages::TEXTURE_BINDING,
+                    view_formats: &[],
+                },
+                wgpu::util::TextureDataOrder::LayerMajor,
+                &[255; 4],
+            )
+            .create_view(&wgpu::TextureViewDescriptor::default());
+        let mut samplers = HashMap::new();
+        let default = Self::make(device, layout, &mut samplers, &white, None, &Material::default());
+        Materials {
+            default,
+            materials: HashMap::new(),
+            textures: HashMap::new(),
+            samplers,
+            white,
+        }
+    }
+
+    fn make(
+        device: &wgpu::Device,
+        layout: &wgpu::BindGroupLayout,
+        samplers: &mut HashMap<Sampler, wgpu::Sampler>,
+        white: &wgpu::TextureView,
+        texture: Option<(&wgpu::TextureView, Sampler)>,
+        m: &Material,
+    ) -> GpuMaterial {
+        let buffer = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label: m.name.as_deref(),
+            contents: bytemuck::bytes_of(&MaterialUniform::new(m, texture.is_some())),
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+        });
+        let sampler_key = texture.map(|t| t.1).unwrap_or_default();
+        let sampler = samplers.entry(sampler_key).or_insert_with(|| {
+            device.create_sampler(&wgpu::SamplerDescriptor {
+                label: Some("armature sampler"),
+                address_mode_u: address(sampler_key.wrap_u),
+                address_mode_v: address(sampler_key.wrap_v),
+                mag_filter: filter(sampler_key.mag_filter),
+                min_filter: filter(sampler_key.min_filter),
+                mipmap_filter: if sampler_key.mipmaps {
+                    mip_filter(sampler_key.min_filter)
+                } else {
+                    wgpu::MipmapFilterMode::Nearest
+                },
+                lod_max_clamp: if sampler_key.mipmaps { 32.0 } else { 0.0 },
+                ..Default::default()
+            })
+        });
+        let view = texture.map_or(white, |t| t.0);
+        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: m.name.as_deref(),
+            layout,
+            entries: &[
+                wgpu::BindGroupEntry {
+                    binding: 0,
+                    resource: buffer.as_entire_binding(),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 1,
+                    resource: wgpu::BindingResource::TextureView(view),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 2,
+                    resource: wgpu::BindingResource::Sampler(sampler),
+                },
+            ],
+        });
+        GpuMaterial {
+            source: m.clone(),
+            buffer,
+            bind_group,
+        }
+    }
+
+    /// Makes sure `id` (or the default material for `None` or a missing id) is on the GPU
+    /// and matches the scene's copy: a changed material is rewritten, a new texture uploaded.
+    pub fn prepare(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        layout: &wgpu::BindGroupLayout,
+        scene: &Scene,
+        id: Option<MaterialId>,
+    ) -> Result<()> {
+        let Some((id, m)) = id.and_then(|id| scene.assets.materials.get(id).map(|m| (id, m))) else {
+            return Ok(());
+        };
+        if let Some(g) = self.materials.get(&id) {
+            if g.source == *m {
+                return Ok(());
+            }
+            if g.source.base_color_texture == m.base_color_texture {
+                let textured = m.base_color_texture.is_some_and(|t| self.textures.contains_key(&t.texture));
+                queue.write_buffer(&g.buffer, 0, bytemuck::bytes_of(&MaterialUniform::new(m, textured)));
+                self.materials.get_mut(&id).expect("checked above").source = m.clone();
+                return Ok(());
+            }
+        }
+        let mut texture = None;
+        if let Some(tref) = m.base_color_texture {
+            if let Some(t) = scene.assets.textures.get(tref.texture) {
+                if !self.textures.contains_key(&tref.texture) {
+                    let view = upload_texture(device, queue, tref.texture, t)?;
+                    self.textures.insert(tref.texture, view);
+                }
+                texture = Some((&self.textures[&tref.texture], t.sampler));
+            }
+        }
+        let g = Self::make(device, layout, &mut self.samplers, &self.white, texture, m);
+        self.materials.insert(id, g);
+        Ok(())
+    }
+
+    /// The bind group of a prepared material (the default one for `None` or an unknown id).
+    pub fn bind_group(&self, id: Option<MaterialId>) -> &wgpu::BindGroup {
+        id.and_then(|id| self.materials.get(&id))
+            .map_or(&self.default.bind_group, |g| &g.bind_group)
+    }
+
+    /// The material drawn for `id` (the default one for `None` or an unknown id).
+    pub fn material(&self, id: Option<MaterialId>) -> &Material {
+        id.and_then(|id| self.materials.get(&id))
+            .map_or(&self.default.source, |g| &g.source)
+    }
+
+    /// Drops every uploaded material and texture.
+    pub fn clear(&mut self) {
+        self.materials.clear();
+        self.textures.clear();
+    }
+
+    /// Drops materials and textures no longer in the scene's assets.
+    pub fn retain_present(&mut self, scene: &Scene) {
+        self.materials.retain(|id, _| scene.assets.materials.contains_key(*id));
+        self.textures.retain(|id, _| scene.assets.textures.contains_key(*id));
+    }
+}

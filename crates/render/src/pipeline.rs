@@ -1,0 +1,223 @@
+//! Render pipelines: one per (topology, culling, winding, blending, polygon mode),
+//! created when first needed and kept.
+
+use std::collections::HashMap;
+
+use armature_scenegraph::Topology;
+
+use crate::gpu_mesh::Vertex;
+
+/// The depth buffer's format.
+pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
+
+/// What distinguishes one pipeline from another.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct PipelineKey {
+    /// Points, lines or triangles.
+    pub topology: Topology,
+    /// Cull back faces (single-sided material).
+    pub cull: bool,
+    /// Front faces are clockwise: the nodes are mirrored.
+    pub mirrored: bool,
+    /// Alpha blending, without depth writes.
+    pub blend: bool,
+    /// Draw triangle edges only.
+    pub wireframe: bool,
+}
+
+impl PipelineKey {
+    /// The primitive state: the winding that counts as front flips for mirrored nodes, and
+    /// the culled face stays the back one.
+    pub fn primitive_state(&self) -> wgpu::PrimitiveState {
+        let tris = self.topology == Topology::Triangles;
+        wgpu::PrimitiveState {
+            topology: match self.topology {
+                Topology::Points => wgpu::PrimitiveTopology::PointList,
+                Topology::Lines => wgpu::PrimitiveTopology::LineList,
+                Topology::Triangles => wgpu::PrimitiveTopology::TriangleList,
+            },
+            strip_index_format: None,
+            front_face: if self.mirrored { wgpu::FrontFace::Cw } else { wgpu::FrontFace::Ccw },
+            cull_mode: (tris && self.cull && !self.wireframe).then_some(wgpu::Face::Back),
+            unclipped_depth: false,
+            polygon_mode: if tris && self.wireframe {
+                wgpu::PolygonMode::Line
+            } else {
+                wgpu::PolygonMode::Fill
+            },
+            conservative: false,
+        }
+    }
+}
+
+/// The bind group layouts, the shader and the pipelines made so far.
+pub struct Pipelines {
+    /// Group 0: frame uniforms and the instance storage buffer.
+    pub frame_layout: wgpu::BindGroupLayout,
+    /// Group 1: material uniforms, base colour texture and sampler.
+    pub material_layout: wgpu::BindGroupLayout,
+    layout: wgpu::PipelineLayout,
+    shader: wgpu::ShaderModule,
+    format: wgpu::TextureFormat,
+    samples: u32,
+    cache: HashMap<PipelineKey, wgpu::RenderPipeline>,
+}
+
+impl Pipelines {
+    /// Compiles the shader and makes the layouts for targets of `format` with `samples`
+    /// samples per pixel.
+    pub fn new(device: &wgpu::Device, format: wgpu::TextureFormat, samples: u32) -> Self {
+        let uniform = |binding, visibility| wgpu::BindGroupLayoutEntry {
+            binding,
+            visibility,
+            ty: wgpu::BindingType::Buffer {
+                ty: wgpu::BufferBindingType::Uniform,
+                has_dynamic_offset: false,
+                min_binding_size: None,
+            },
+            count: None,
+        };
+        let frame_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("armature frame"),
+            entries: &[
+                uniform(0, wgpu::ShaderStages::VERTEX_FRAGMENT),
+                wgpu::BindGroupLayoutEntry {
+                    binding: 1,
+                    visibility: wgpu::ShaderStages::VERTEX,
+                    ty: wgpu::BindingType::Buffer {
+                        ty: wgpu::BufferBindingType::Storage { read_only: true },
+                        has_dynamic_offset: false,
+                        min_binding_size: None,
+                    },
+                    count: None,
+                },
+            ],
+        });
+        let material_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("armature material"),
+            entries: &[
+                uniform(0, wgpu::ShaderStages::FRAGMENT),
+                wgpu::BindGroupLayoutEntry {
+                    binding: 1,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Texture {
+                        sample_type: wgpu::TextureSampleType::Float { filterable: true },
+                        view_dimension: wgpu::TextureViewDimension::D2,
+                        multisampled: false,
+                    },
+                    count: None,
+                },
+                wgpu::BindGroupLayoutEntry {
+                    binding: 2,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
+                    count: None,
+                },
+            ],
+        });
+        let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("armature"),
+            bind_group_layouts: &[Some(&frame_layout), Some(&material_layout)],
+            immediate_size: 0,
+        });
+        let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("armature shader"),
+            source: wgpu::ShaderSource::Wgsl(include_str!("shader.wgsl").into()),
+        });
+        Pipelines {
+            frame_layout,
+            material_layout,
+            layout,
+            shader,
+            format,
+            samples,
+            cache: HashMap::new(),
+        }
+    }
+
+    /// The number of pipelines created so far.
+    pub fn len(&self) -> usize {
+        self.cache.len()
+    }
+
+    /// `true` before the first pipeline is made.
+    pub fn is_empty(&self) -> bool {
+        self.cache.is_empty()
+    }
+
+    /// The pipeline for `key`, made on first use.
+    pub fn get(&mut self, device: &wgpu::Device, key: PipelineKey) -> &wgpu::RenderPipeline {
+        let (layout, shader, format, samples) = (&self.layout, &self.shader, self.format, self.samples);
+        self.cache.entry(key).or_insert_with(|| {
+            let triangles = [("TRIANGLES", if key.topology == Topology::Triangles { 1.0 } else { 0.0 })];
+            let instance_layout = wgpu::VertexBufferLayout {
+                array_stride: 4,
+                step_mode: wgpu::VertexStepMode::Instance,
+                attributes: &wgpu::vertex_attr_array![4 => Uint32],
+            };
+            device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+                label: Some("armature pipeline"),
+                layout: Some(layout),
+                vertex: wgpu::VertexState {
+                    module: shader,
+                    entry_point: Some("vs_main"),
+                    compilation_options: wgpu::PipelineCompilationOptions::default(),
+                    buffers: &[Some(Vertex::LAYOUT), Some(instance_layout)],
+                },
+                primitive: key.primitive_state(),
+                depth_stencil: Some(wgpu::DepthStencilState {
+                    format: DEPTH_FORMAT,
+                    depth_write_enabled: Some(!key.blend),
+                    depth_compare: Some(wgpu::CompareFunction::LessEqual),
+                    stencil: wgpu::StencilState::default(),
+                    bias: wgpu::DepthBiasState::default(),
+                }),
+                multisample: wgpu::MultisampleState {
+                    count: samples,
+                    mask: !0,
+                    alpha_to_coverage_enabled: false,
+                },
+                fragment: Some(wgpu::FragmentState {
+                    module: shader,
+                    entry_point: Some("fs_main"),
+                    compilation_options: wgpu::PipelineCompilationOptions {
+                        constants: &triangles,
+                        ..Default::default()
+                    },
+                    targets: &[Some(wgpu::ColorTargetState {
+                        format,
+                        blend: key.blend.then_some(wgpu::BlendState::ALPHA_BLENDING),
+                        write_mask: wgpu::ColorWrites::ALL,
+                    })],
+                }),
+                multiview_mask: None,
+                cache: None,
+            })
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn mirrored_nodes_flip_the_front_face_not_the_culled_face() {
+        let key = PipelineKey {
+            topology: Topology::Triangles,
+            cull: true,
+            mirrored: false,
+            blend: false,
+            wireframe: false,
+        };
+        let plain = key.primitive_state();
+        let mirrored = PipelineKey { mirrored: true, ..key }.primitive_state();
+        assert_eq!(plain.front_face, wgpu::FrontFace::Ccw);
+        assert_eq!(mirrored.front_face, wgpu::FrontFace::Cw);
+        assert_eq!(plain.cull_mode, Some(wgpu::Face::Back));
+        assert_eq!(mirrored.cull_mode, Some(wgpu::Face::Back));
+        let lines = PipelineKey { topology: Topology::Lines, ..key }.primitive_state();
+        assert_eq!(lines.topology, wgpu::PrimitiveTopology::LineList);
+        assert_eq!(lines.cull_mode, None);
+    }
+}

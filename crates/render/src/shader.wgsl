@@ -1,0 +1,212 @@
+// Armature's one shader: instanced meshes lit by punctual lights with a small
+// metallic-roughness BRDF (GGX specular, Lambert diffuse).
+//
+// Light units: the π of the BRDF is folded into the light, so a directional light of
+// intensity 1 on a white Lambert surface facing it gives white (as three.js does).
+
+const MAX_LIGHTS: u32 = 16u;
+const PI: f32 = 3.14159265;
+
+struct Light {
+    // xyz: world position (point, spot); w: range (0: infinite).
+    position: vec4<f32>,
+    // xyz: the direction the light travels (directional, spot); w: kind (0 dir, 1 point, 2 spot).
+    direction: vec4<f32>,
+    // rgb: colour × intensity.
+    color: vec4<f32>,
+    // x: spot angle scale, y: spot angle offset (KHR_lights_punctual).
+    cone: vec4<f32>,
+}
+
+struct Frame {
+    view_proj: mat4x4<f32>,
+    // xyz: camera position; w: 1 perspective, 0 orthographic.
+    camera_pos: vec4<f32>,
+    // xyz: the camera's viewing direction.
+    camera_dir: vec4<f32>,
+    // rgb: ambient light; w: number of lights.
+    ambient: vec4<f32>,
+    // x: shading mode (0 lit, 1 normals); y: 1 to encode sRGB in the shader.
+    options: vec4<f32>,
+    lights: array<Light, MAX_LIGHTS>,
+}
+
+// One node: the rows of its world matrix (3×4) and its normal matrix (inverse transpose).
+struct Instance {
+    world: mat3x4<f32>,
+    normal: mat3x3<f32>,
+}
+
+struct Material {
+    base_color: vec4<f32>,
+    // rgb: emissive × strength.
+    emissive: vec4<f32>,
+    // x: metallic, y: roughness, z: alpha cutoff, w: 1 when unlit.
+    params: vec4<f32>,
+    // The texture transform's first two rows, acting on (u, v, 1).
+    uv_row0: vec4<f32>,
+    uv_row1: vec4<f32>,
+    // x: 1 when textured, y: alpha mode (0 opaque, 1 mask, 2 blend), z: 1 when double-sided.
+    flags: vec4<f32>,
+}
+
+@group(0) @binding(0) var<uniform> frame: Frame;
+@group(0) @binding(1) var<storage, read> instances: array<Instance>;
+@group(1) @binding(0) var<uniform> material: Material;
+@group(1) @binding(1) var base_texture: texture_2d<f32>;
+@group(1) @binding(2) var base_sampler: sampler;
+
+// True for triangle pipelines; points and lines without normals are drawn unlit.
+override TRIANGLES: bool = true;
+
+struct VertexIn {
+    @location(0) position: vec3<f32>,
+    @location(1) normal: vec3<f32>,
+    @location(2) uv: vec2<f32>,
+    @location(3) color: vec4<f32>,
+    @location(4) node: u32,
+}
+
+struct VertexOut {
+    @builtin(position) clip: vec4<f32>,
+    @location(0) world_pos: vec3<f32>,
+    @location(1) normal: vec3<f32>,
+    @location(2) uv: vec2<f32>,
+    @location(3) color: vec4<f32>,
+}
+
+@vertex
+fn vs_main(v: VertexIn) -> VertexOut {
+    let inst = instances[v.node];
+    let world_pos = vec4<f32>(v.position, 1.0) * inst.world;
+    var out: VertexOut;
+    out.clip = frame.view_proj * vec4<f32>(world_pos, 1.0);
+    out.world_pos = world_pos;
+    out.normal = inst.normal * v.normal;
+    out.uv = v.uv;
+    out.color = v.color;
+    return out;
+}
+
+fn srgb_encode(c: vec3<f32>) -> vec3<f32> {
+    let lo = c * 12.92;
+    let hi = 1.055 * pow(c, vec3<f32>(1.0 / 2.4)) - 0.055;
+    return select(hi, lo, c <= vec3<f32>(0.0031308));
+}
+
+// Radiance reflected towards `v` from light arriving along `l` (both unit, pointing away
+// from the surface), times π (see the header).
+fn brdf(n: vec3<f32>, v: vec3<f32>, l: vec3<f32>, diffuse: vec3<f32>, f0: vec3<f32>, alpha: f32) -> vec3<f32> {
+    let n_l = max(dot(n, l), 0.0);
+    if n_l <= 0.0 {
+        return vec3<f32>(0.0);
+    }
+    let h = normalize(l + v);
+    let n_v = max(dot(n, v), 1e-4);
+    let n_h = max(dot(n, h), 0.0);
+    let v_h = max(dot(v, h), 0.0);
+    let f = f0 + (vec3<f32>(1.0) - f0) * pow(1.0 - v_h, 5.0);
+    let a2 = alpha * alpha;
+    let d_denom = n_h * n_h * (a2 - 1.0) + 1.0;
+    let d = a2 / (PI * d_denom * d_denom);
+    let vis = 0.5 / (n_l * sqrt(n_v * n_v * (1.0 - a2) + a2) + n_v * sqrt(n_l * n_l * (1.0 - a2) + a2));
+    let specular = f * d * vis;
+    let diff = (vec3<f32>(1.0) - f) * diffuse / PI;
+    return (diff + specular) * n_l * PI;
+}
+
+@fragment
+fn fs_main(in: VertexOut, @builtin(front_facing) front: bool) -> @location(0) vec4<f32> {
+    // Derivatives and texture samples first, in uniform control flow.
+    let face = cross(dpdx(in.world_pos), dpdy(in.world_pos));
+    let uv = vec2<f32>(
+        dot(material.uv_row0.xyz, vec3<f32>(in.uv, 1.0)),
+        dot(material.uv_row1.xyz, vec3<f32>(in.uv, 1.0)),
+    );
+    let texel = textureSample(base_texture, base_sampler, uv);
+
+    var base = material.base_color * in.color;
+    if material.flags.x > 0.5 {
+        base = base * texel;
+    }
+    if material.flags.y == 1.0 && base.a < material.params.z {
+        discard;
+    }
+    let alpha = select(1.0, base.a, material.flags.y == 2.0);
+
+    // The view direction: towards the eye, or against the view axis when orthographic.
+    var v = -frame.camera_dir.xyz;
+    if frame.camera_pos.w > 0.5 {
+        v = normalize(frame.camera_pos.xyz - in.world_pos);
+    }
+
+    var n = in.normal;
+    let has_normal = dot(n, n) > 1e-12;
+    if has_normal {
+        n = normalize(n);
+        // A double-sided material shows its back face with the normal turned around.
+        if !front {
+            n = -n;
+        }
+    } else if TRIANGLES {
+        // No NORMAL attribute: the flat normal of the triangle, facing the viewer.
+        n = normalize(face);
+        if dot(n, v) < 0.0 {
+            n = -n;
+        }
+    }
+    let lit = has_normal || TRIANGLES;
+
+    if frame.options.x == 1.0 {
+        // Normals view: the world-space normal mapped to colour.
+        var c = select(vec3<f32>(0.5), n * 0.5 + vec3<f32>(0.5), lit);
+        if frame.options.y > 0.5 {
+            c = srgb_encode(c);
+        }
+        return vec4<f32>(c, 1.0);
+    }
+
+    var color = base.rgb;
+    if lit && material.params.w < 0.5 {
+        let metallic = clamp(material.params.x, 0.0, 1.0);
+        let roughness = clamp(material.params.y, 0.045, 1.0);
+        let a = roughness * roughness;
+        let diffuse = base.rgb * (1.0 - metallic);
+        let f0 = mix(vec3<f32>(0.04), base.rgb, metallic);
+        var sum = frame.ambient.rgb * (diffuse + f0 * (1.0 - 0.5 * roughness));
+        let count = min(u32(frame.ambient.w), MAX_LIGHTS);
+        for (var i = 0u; i < count; i++) {
+            let light = frame.lights[i];
+            let kind = light.direction.w;
+            var l: vec3<f32>;
+            var radiance = light.color.rgb;
+            if kind == 0.0 {
+                l = -light.direction.xyz;
+            } else {
+                let to_light = light.position.xyz - in.world_pos;
+                let d2 = max(dot(to_light, to_light), 1e-8);
+                l = to_light * inverseSqrt(d2);
+                var falloff = 1.0 / d2;
+                let range = light.position.w;
+                if range > 0.0 {
+                    let r = d2 / (range * range);
+                    falloff = falloff * clamp(1.0 - r * r, 0.0, 1.0);
+                }
+                if kind == 2.0 {
+                    let cd = dot(light.direction.xyz, -l);
+                    let s = clamp(cd * light.cone.x + light.cone.y, 0.0, 1.0);
+                    falloff = falloff * s * s;
+                }
+                radiance = radiance * falloff;
+            }
+            sum = sum + brdf(n, v, l, diffuse, f0, a) * radiance;
+        }
+        color = sum;
+    }
+    color = color + material.emissive.rgb;
+    color = clamp(color, vec3<f32>(0.0), vec3<f32>(1.0));
+    if frame.options.y > 0.5 {
+        color = srgb_encode(color);
+    }
+    return vec4<f32>(color, alpha);
+}
