@@ -1,5 +1,55 @@
 //! # armature-loader
 //!
-//! **Skeleton.** This crate will load glTF 2.0 files (through the `gltf` crate) and
-//! Armature's own RON scene files into an [`armature_scenegraph::Scene`], and write scenes
-//! back out. It is filled by the glTF-loader and RON/robot issues; today it exports nothing.
+//! Loads scene files into an [`armature_scenegraph::Scene`] and writes scenes back out.
+//!
+//! * [`load`] reads a file, choosing the format by its extension; [`load_bytes`] reads
+//!   bytes, choosing by content. Both return a [`Loaded`]: the scene (already
+//!   propagated), the map between the file's node indices and [`NodeId`]s
+//!   ([`SourceMap`]), the chosen scene, skins, animations, unreachable nodes and
+//!   warnings.
+//! * glTF 2.0 ([`gltf`]): `.gltf` with external or embedded (`data:`) buffers and
+//!   images, and `.glb`. Meshes, materials and textures go into `scene.assets` once and
+//!   nodes refer to them ([`MeshRef`](armature_scenegraph::MeshRef)); cameras and
+//!   KHR_lights_punctual lights are node components; a node `matrix` stays a matrix.
+//! * Loading is safe for untrusted files: external URIs must be relative and stay
+//!   inside the file's folder ([`LoadOptions::allow_outside_root`] lifts that), no
+//!   network access ever, and declared sizes are checked against the data present and
+//!   against [`Limits`] before anything is allocated. Whatever the bytes, the result is
+//!   `Ok` or a typed [`LoadError`], never a panic.
+//! * [`gltf::write`] writes a scene as `.gltf` or `.glb`.
+//!
+//! ```
+//! use armature_loader::{load_bytes, LoadOptions};
+//!
+//! let gltf = br#"{
+//!     "asset": {"version": "2.0"},
+//!     "scene": 0,
+//!     "scenes": [{"nodes": [0]}],
+//!     "nodes": [
+//!         {"name": "base", "translation": [0, 10, 0], "children": [1]},
+//!         {"name": "arm", "matrix": [0,1,0,0, -1,0,0,0, 0,0,1,0, 5,0,0,1]}
+//!     ]
+//! }"#;
+//! let loaded = load_bytes(gltf, &LoadOptions::default())?;
+//! let arm = loaded.nodes.node(1).expect("node 1 is in scene 0");
+//! assert_eq!(loaded.scene.name(arm)?, Some("arm"));
+//! assert!(loaded.scene.local(arm)?.is_matrix());
+//! let p = loaded.scene.world(arm)?.translation;
+//! assert_eq!(p, glam::Vec3A::new(5.0, 10.0, 0.0));
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+
+mod error;
+pub mod gltf;
+mod load;
+mod loaded;
+mod options;
+
+pub use armature_scenegraph::NodeId;
+pub use error::{LoadError, Result, WriteError};
+pub use gltf::animation::{Animation, Channel, Interpolation, Keyframes};
+pub use gltf::morph::MorphWeights;
+pub use gltf::skin::{Skin, SkinRef};
+pub use load::{load, load_bytes, load_bytes_as, sniff};
+pub use loaded::{Format, Loaded, NodeSource, SceneInfo, SourceMap};
+pub use options::{Limits, LoadOptions, SceneSelection};

@@ -1,0 +1,303 @@
+//! The loader's error type: one variant per way a file can be rejected.
+//!
+//! Every message names what was wrong and where (the file, the glTF object by its JSON
+//! path, the URI, the byte offset), so a person can find it in the file.
+
+use std::path::PathBuf;
+
+/// Why a file could not be loaded.
+///
+/// Loading never panics; every problem in the input is one of these. Problems that do not
+/// stop the scene from loading (a missing texture, an unknown extension) are warnings in
+/// [`Loaded::warnings`](crate::Loaded::warnings) instead.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum LoadError {
+    /// The file (or a buffer or image it names) could not be read.
+    #[error("cannot read {}: {source}", path.display())]
+    Io {
+        /// The file that could not be read.
+        path: PathBuf,
+        /// The operating system's error.
+        #[source]
+        source: std::io::Error,
+    },
+    /// The file's extension names no format this loader reads.
+    #[error("unsupported file format {extension:?}: Armature reads .gltf and .glb files")]
+    UnsupportedFormat {
+        /// The extension (without the dot), or an empty string when there is none.
+        extension: String,
+    },
+    /// The bytes are neither a binary glTF (`glTF` magic) nor a JSON object.
+    #[error("not a glTF file: {reason}")]
+    NotGltf {
+        /// What was found instead.
+        reason: String,
+    },
+    /// The glTF JSON is malformed or does not match the glTF schema.
+    #[error("bad glTF JSON at line {line}, column {column}: {message}")]
+    Json {
+        /// 1-based line of the problem.
+        line: usize,
+        /// 1-based column of the problem.
+        column: usize,
+        /// serde_json's description.
+        message: String,
+    },
+    /// The asset declares a glTF version other than 2.x.
+    #[error("unsupported glTF version {version:?}: only glTF 2.x is supported")]
+    UnsupportedVersion {
+        /// The `asset.version` string.
+        version: String,
+    },
+    /// The file uses an extension listed in `extensionsRequired` that Armature cannot load.
+    #[error("the file requires the extension {extension}, which Armature does not support")]
+    UnsupportedExtension {
+        /// The extension's name.
+        extension: String,
+    },
+    /// A binary glTF container whose header or chunks are cut off or inconsistent.
+    #[error("bad .glb container: {reason}")]
+    Glb {
+        /// What is wrong with the container.
+        reason: String,
+    },
+    /// An index in the JSON points past the end of the array it refers to.
+    #[error("index out of range at {path}: it refers to an object that does not exist")]
+    IndexOutOfRange {
+        /// The JSON path of the bad index, e.g. `meshes[0].primitives[0].material`.
+        path: String,
+    },
+    /// The JSON breaks a rule of the glTF schema that was found while validating it.
+    #[error("invalid glTF at {path}: {problem}")]
+    Invalid {
+        /// The JSON path of the problem.
+        path: String,
+        /// What is wrong there.
+        problem: String,
+    },
+    /// A buffer's data is missing or shorter than its declared `byteLength`.
+    #[error(
+        "buffer {buffer} declares {declared} bytes but only {available} bytes of data are present"
+    )]
+    BufferTooShort {
+        /// The buffer index.
+        buffer: usize,
+        /// `byteLength`.
+        declared: u64,
+        /// The bytes actually present.
+        available: u64,
+    },
+    /// A buffer view or accessor reaches past the end of the data it reads.
+    #[error(
+        "{what} reaches past the end of its data: bytes {start}..{end} requested, {len} available"
+    )]
+    OutOfBounds {
+        /// Which object, e.g. `bufferViews[3]` or `accessors[7]`.
+        what: String,
+        /// First byte requested.
+        start: u64,
+        /// One past the last byte requested.
+        end: u64,
+        /// Bytes available.
+        len: u64,
+    },
+    /// An accessor cannot be read as what it is used for.
+    #[error("bad accessor {accessor} ({usage}): {reason}")]
+    BadAccessor {
+        /// The accessor index.
+        accessor: usize,
+        /// What it is used for, e.g. `meshes[0].primitives[1].attributes.POSITION`.
+        usage: String,
+        /// What is wrong.
+        reason: String,
+    },
+    /// A vertex index points past the last vertex of its primitive.
+    #[error(
+        "{primitive}: index {index} at position {at} is out of range, the primitive has {vertices} vertices"
+    )]
+    VertexIndexOutOfRange {
+        /// The primitive, e.g. `meshes[2].primitives[0]`.
+        primitive: String,
+        /// The bad index value.
+        index: u32,
+        /// Where in the index list.
+        at: usize,
+        /// The number of vertices.
+        vertices: usize,
+    },
+    /// A primitive's data is inconsistent (attribute lengths differ, no POSITION, …).
+    #[error("{primitive}: {reason}")]
+    BadPrimitive {
+        /// The primitive, e.g. `meshes[2].primitives[0]`.
+        primitive: String,
+        /// What is wrong.
+        reason: String,
+    },
+    /// A node is listed as a child of two nodes (or twice by one), which makes the
+    /// hierarchy a graph instead of a tree.
+    #[error("node {node} has two parents: it is a child of node {first} and of node {second}")]
+    TwoParents {
+        /// The node.
+        node: usize,
+        /// The first parent found.
+        first: usize,
+        /// The second parent found.
+        second: usize,
+    },
+    /// Following `children` from a node leads back to it.
+    #[error("the node hierarchy has a cycle through node {node}")]
+    Cycle {
+        /// A node on the cycle.
+        node: usize,
+    },
+    /// A scene lists a node that is not a root (it has a parent), or lists it twice.
+    #[error("scene {scene} lists node {node} as a root, but {reason}")]
+    BadSceneRoot {
+        /// The scene index.
+        scene: usize,
+        /// The node index.
+        node: usize,
+        /// Why it cannot be a root.
+        reason: String,
+    },
+    /// A node's transform is unusable (NaN, zero quaternion, projective matrix).
+    #[error("node {node} has an invalid transform: {reason}")]
+    InvalidTransform {
+        /// The node index.
+        node: usize,
+        /// What is wrong.
+        reason: String,
+    },
+    /// The requested scene does not exist.
+    #[error("no scene {wanted}: the file has {available}")]
+    NoSuchScene {
+        /// What was asked for (an index or a quoted name).
+        wanted: String,
+        /// What the file has, e.g. `2 scenes ("a", "b")`.
+        available: String,
+    },
+    /// An external URI that the trust rules refuse (absolute path, a scheme other than
+    /// `data:`, or `..` leaving the root folder). See
+    /// [`LoadOptions::allow_outside_root`](crate::LoadOptions::allow_outside_root).
+    #[error("refused URI {uri:?}: {reason}")]
+    UriRefused {
+        /// The URI as written in the file.
+        uri: String,
+        /// Why it was refused.
+        reason: String,
+    },
+    /// A URI that is not valid (bad percent-encoding, bad base64 in a data URI, …).
+    #[error("bad URI {uri:?}: {reason}")]
+    BadUri {
+        /// The URI (data URIs shortened).
+        uri: String,
+        /// What is wrong.
+        reason: String,
+    },
+    /// Loading from bytes, the file names an external resource but no folder was given
+    /// to resolve it against.
+    #[error(
+        "the file refers to the external file {uri:?}, but it was loaded from bytes without a folder: use load() on the path, or LoadOptions::root"
+    )]
+    NoBaseFolder {
+        /// The URI.
+        uri: String,
+    },
+    /// A declared size exceeds a limit of [`Limits`](crate::Limits).
+    #[error(
+        "{what} is {size} {unit}, over the limit of {limit} (raise LoadOptions::limits to load it)"
+    )]
+    LimitExceeded {
+        /// What was too large.
+        what: String,
+        /// Its size.
+        size: u64,
+        /// The limit.
+        limit: u64,
+        /// The unit of both numbers (`bytes`, `nodes`, `pixels`, …).
+        unit: &'static str,
+    },
+}
+
+/// Shorthand for `Result<T, LoadError>`.
+pub type Result<T, E = LoadError> = std::result::Result<T, E>;
+
+impl LoadError {
+    /// An [`LoadError::Io`] for `path`.
+    pub fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
+        LoadError::Io {
+            path: path.into(),
+            source,
+        }
+    }
+
+    pub(crate) fn limit(
+        what: impl Into<String>,
+        size: u64,
+        limit: u64,
+        unit: &'static str,
+    ) -> Self {
+        LoadError::LimitExceeded {
+            what: what.into(),
+            size,
+            limit,
+            unit,
+        }
+    }
+
+    pub(crate) fn accessor(accessor: usize, usage: &str, reason: impl Into<String>) -> Self {
+        LoadError::BadAccessor {
+            accessor,
+            usage: usage.to_owned(),
+            reason: reason.into(),
+        }
+    }
+}
+
+/// Why a scene could not be written.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum WriteError {
+    /// The output file could not be written.
+    #[error("cannot write {}: {source}", path.display())]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The operating system's error.
+        #[source]
+        source: std::io::Error,
+    },
+    /// The output file's extension is neither `.gltf` nor `.glb`.
+    #[error("cannot write {extension:?} files: use a .gltf or .glb file name")]
+    UnsupportedFormat {
+        /// The extension (without the dot).
+        extension: String,
+    },
+    /// A mesh primitive is inconsistent (see `Primitive::validate`).
+    #[error("mesh {mesh:?} primitive {primitive}: {reason}")]
+    BadMesh {
+        /// The mesh's name.
+        mesh: Option<String>,
+        /// The primitive's position in the mesh.
+        primitive: usize,
+        /// What is wrong.
+        reason: String,
+    },
+    /// A texture could not be encoded as PNG.
+    #[error("texture {texture:?} cannot be encoded: {reason}")]
+    Texture {
+        /// The texture's name.
+        texture: Option<String>,
+        /// What went wrong.
+        reason: String,
+    },
+    /// The binary data would exceed the 4 GiB that a .glb can hold.
+    #[error(
+        "the scene's binary data ({bytes} bytes) does not fit a .glb container (4 GiB at most)"
+    )]
+    TooLarge {
+        /// The data's size.
+        bytes: u64,
+    },
+}

@@ -1,0 +1,381 @@
+//! Reading accessors: strided and interleaved buffer views, sparse substitution,
+//! normalized integers, and every component type, with each range checked before
+//! anything is allocated.
+
+use std::borrow::Cow;
+
+use glam::Mat4;
+use gltf::Accessor;
+use gltf::accessor::{DataType, Dimensions};
+
+use crate::error::{LoadError, Result};
+use crate::gltf::document::Buffers;
+use crate::options::Limits;
+
+/// Reads accessors out of resolved buffers.
+pub struct Reader<'b, 'a> {
+    buffers: &'b Buffers<'a>,
+    limits: Limits,
+}
+
+/// An accessor's elements, tightly packed (sparse values applied).
+struct Packed<'b> {
+    ty: DataType,
+    normalized: bool,
+    comps: usize,
+    count: usize,
+    bytes: Cow<'b, [u8]>,
+}
+
+fn comp_size(ty: DataType) -> usize {
+    match ty {
+        DataType::I8 | DataType::U8 => 1,
+        DataType::I16 | DataType::U16 => 2,
+        DataType::U32 | DataType::F32 => 4,
+    }
+}
+
+fn multiplicity(d: Dimensions) -> usize {
+    match d {
+        Dimensions::Scalar => 1,
+        Dimensions::Vec2 => 2,
+        Dimensions::Vec3 => 3,
+        Dimensions::Vec4 => 4,
+        Dimensions::Mat2 => 4,
+        Dimensions::Mat3 => 9,
+        Dimensions::Mat4 => 16,
+    }
+}
+
+/// Reads component `i` of an element as `f32`, applying glTF's normalization rules.
+#[inline]
+fn comp_f32(ty: DataType, normalized: bool, b: &[u8], i: usize) -> f32 {
+    match ty {
+        DataType::F32 => f32::from_le_bytes([b[4 * i], b[4 * i + 1], b[4 * i + 2], b[4 * i + 3]]),
+        DataType::U8 => {
+            let v = b[i] as f32;
+            if normalized { v / 255.0 } else { v }
+        }
+        DataType::I8 => {
+            let v = b[i] as i8 as f32;
+            if normalized { (v / 127.0).max(-1.0) } else { v }
+        }
+        DataType::U16 => {
+            let v = u16::from_le_bytes([b[2 * i], b[2 * i + 1]]) as f32;
+            if normalized { v / 65535.0 } else { v }
+        }
+        DataType::I16 => {
+            let v = i16::from_le_bytes([b[2 * i], b[2 * i + 1]]) as f32;
+            if normalized {
+                (v / 32767.0).max(-1.0)
+            } else {
+                v
+            }
+        }
+        DataType::U32 => {
+            let v = u32::from_le_bytes([b[4 * i], b[4 * i + 1], b[4 * i + 2], b[4 * i + 3]]);
+            if normalized {
+                (v as f64 / u32::MAX as f64) as f32
+            } else {
+                v as f32
+            }
+        }
+    }
+}
+
+/// Reads component `i` of an element as an unsigned integer (`None` for floats and
+/// signed types).
+#[inline]
+fn comp_u32(ty: DataType, b: &[u8], i: usize) -> Option<u32> {
+    match ty {
+        DataType::U8 => Some(b[i] as u32),
+        DataType::U16 => Some(u16::from_le_bytes([b[2 * i], b[2 * i + 1]]) as u32),
+        DataType::U32 => Some(u32::from_le_bytes([
+            b[4 * i],
+            b[4 * i + 1],
+            b[4 * i + 2],
+            b[4 * i + 3],
+        ])),
+        _ => None,
+    }
+}
+
+impl<'b, 'a> Reader<'b, 'a> {
+    /// A reader over resolved buffers.
+    pub fn new(buffers: &'b Buffers<'a>, limits: Limits) -> Self {
+        Reader { buffers, limits }
+    }
+
+    fn packed(&self, acc: &Accessor<'_>, usage: &str) -> Result<Packed<'b>> {
+        let idx = acc.index();
+        let ty = acc.data_type();
+        let dims = acc.dimensions();
+        let comps = multiplicity(dims);
+        let csize = comp_size(ty);
+        if matches!(
+            (dims, csize),
+            (Dimensions::Mat2, 1) | (Dimensions::Mat3, 1 | 2)
+        ) {
+            return Err(LoadError::accessor(
+                idx,
+                usage,
+                "matrices of 8- or 16-bit components (with column padding) are not supported",
+            ));
+        }
+        let elem = comps * csize;
+        let count = acc.count();
+        let total = (count as u64).checked_mul(elem as u64).unwrap_or(u64::MAX);
+        let mut bytes: Cow<'b, [u8]> = match acc.view() {
+            Some(view) => {
+                let data = self.buffers.view(&view)?;
+                let stride = view.stride().unwrap_or(elem);
+                if stride < elem {
+                    return Err(LoadError::accessor(
+                        idx,
+                        usage,
+                        format!(
+                            "bufferViews[{}].byteStride {stride} is smaller than one element ({elem} bytes)",
+                            view.index()
+                        ),
+                    ));
+                }
+                let start = acc.offset() as u64;
+                let span = if count == 0 {
+                    0
+                } else {
+                    (stride as u64)
+                        .checked_mul(count as u64 - 1)
+                        .and_then(|s| s.checked_add(elem as u64))
+                        .unwrap_or(u64::MAX)
+                };
+                let end = start.saturating_add(span);
+                if end > data.len() as u64 {
+                    return Err(LoadError::OutOfBounds {
+                        what: format!(
+                            "accessors[{idx}] ({usage}) in bufferViews[{}]",
+                            view.index()
+                        ),
+                        start,
+                        end,
+                        len: data.len() as u64,
+                    });
+                }
+                let data = &data[start as usize..end as usize];
+                if stride == elem {
+                    Cow::Borrowed(data)
+                } else {
+                    let mut out = Vec::with_capacity(total as usize);
+                    for i in 0..count {
+                        out.extend_from_slice(&data[i * stride..i * stride + elem]);
+                    }
+                    Cow::Owned(out)
+                }
+            }
+            None => {
+                // No buffer view: all zeros (then usually sparse). Nothing backs the
+                // declared count, so it is bounded by the buffer limit.
+                if total > self.limits.max_buffer_bytes {
+                    return Err(LoadError::limit(
+                        format!("accessors[{idx}] ({usage}) without a buffer view"),
+                        total,
+                        self.limits.max_buffer_bytes,
+                        "bytes",
+                    ));
+                }
+                Cow::Owned(vec![0; total as usize])
+            }
+        };
+        if let Some(sparse) = acc.sparse() {
+            let n = sparse.count();
+            if n > count {
+                return Err(LoadError::accessor(
+                    idx,
+                    usage,
+                    format!("sparse.count {n} exceeds the accessor's count {count}"),
+                ));
+            }
+            let iv = sparse.indices();
+            let isize = match iv.index_type() {
+                gltf::accessor::sparse::IndexType::U8 => 1,
+                gltf::accessor::sparse::IndexType::U16 => 2,
+                gltf::accessor::sparse::IndexType::U32 => 4,
+            };
+            let idata = self.buffers.view(&iv.view())?;
+            let istart = iv.offset() as u64;
+            let iend = istart.saturating_add(n as u64 * isize as u64);
+            if iend > idata.len() as u64 {
+                return Err(LoadError::OutOfBounds {
+                    what: format!("accessors[{idx}].sparse.indices"),
+                    start: istart,
+                    end: iend,
+                    len: idata.len() as u64,
+                });
+            }
+            let vv = sparse.values();
+            let vdata = self.buffers.view(&vv.view())?;
+            let vstart = vv.offset() as u64;
+            let vend = vstart.saturating_add(n as u64 * elem as u64);
+            if vend > vdata.len() as u64 {
+                return Err(LoadError::OutOfBounds {
+                    what: format!("accessors[{idx}].sparse.values"),
+                    start: vstart,
+                    end: vend,
+                    len: vdata.len() as u64,
+                });
+            }
+            let ib = &idata[istart as usize..iend as usize];
+            let vb = &vdata[vstart as usize..vend as usize];
+            let out = bytes.to_mut();
+            for k in 0..n {
+                let target = match isize {
+                    1 => ib[k] as usize,
+                    2 => u16::from_le_bytes([ib[2 * k], ib[2 * k + 1]]) as usize,
+                    _ => {
+                        u32::from_le_bytes([ib[4 * k], ib[4 * k + 1], ib[4 * k + 2], ib[4 * k + 3]])
+                            as usize
+                    }
+                };
+                if target >= count {
+                    return Err(LoadError::accessor(
+                        idx,
+                        usage,
+                        format!(
+                            "sparse index {target} (entry {k}) is out of range for {count} elements"
+                        ),
+                    ));
+                }
+                out[target * elem..(target + 1) * elem]
+                    .copy_from_slice(&vb[k * elem..(k + 1) * elem]);
+            }
+        }
+        Ok(Packed {
+            ty,
+            normalized: acc.normalized(),
+            comps,
+            count,
+            bytes,
+        })
+    }
+
+    /// Reads an accessor of `N` components per element as floats (integers are
+    /// normalized when the accessor says so).
+    pub fn floats<const N: usize>(&self, acc: &Accessor<'_>, usage: &str) -> Result<Vec<[f32; N]>> {
+        let p = self.packed(acc, usage)?;
+        if p.comps != N {
+            return Err(LoadError::accessor(
+                acc.index(),
+                usage,
+                format!(
+                    "expected {N} components per element, found {:?}",
+                    acc.dimensions()
+                ),
+            ));
+        }
+        let elem = N * comp_size(p.ty);
+        let mut out = Vec::with_capacity(p.count);
+        for e in p.bytes.chunks_exact(elem) {
+            out.push(std::array::from_fn(|i| comp_f32(p.ty, p.normalized, e, i)));
+        }
+        Ok(out)
+    }
+
+    /// Like [`Reader::floats`], but also accepts fewer components, filling the rest from
+    /// `fill` (e.g. RGB colours get alpha 1).
+    pub fn floats_padded<const N: usize>(
+        &self,
+        acc: &Accessor<'_>,
+        usage: &str,
+        min: usize,
+        fill: [f32; N],
+    ) -> Result<Vec<[f32; N]>> {
+        let p = self.packed(acc, usage)?;
+        if p.comps < min || p.comps > N {
+            return Err(LoadError::accessor(
+                acc.index(),
+                usage,
+                format!(
+                    "expected {min} to {N} components per element, found {:?}",
+                    acc.dimensions()
+                ),
+            ));
+        }
+        let elem = p.comps * comp_size(p.ty);
+        let mut out = Vec::with_capacity(p.count);
+        for e in p.bytes.chunks_exact(elem) {
+            out.push(std::array::from_fn(|i| {
+                if i < p.comps {
+                    comp_f32(p.ty, p.normalized, e, i)
+                } else {
+                    fill[i]
+                }
+            }));
+        }
+        Ok(out)
+    }
+
+    /// Reads an accessor of unsigned integers with `N` components (indices, joints).
+    pub fn uints<const N: usize>(&self, acc: &Accessor<'_>, usage: &str) -> Result<Vec<[u32; N]>> {
+        let p = self.packed(acc, usage)?;
+        if p.comps != N {
+            return Err(LoadError::accessor(
+                acc.index(),
+                usage,
+                format!(
+                    "expected {N} components per element, found {:?}",
+                    acc.dimensions()
+                ),
+            ));
+        }
+        if p.normalized || !matches!(p.ty, DataType::U8 | DataType::U16 | DataType::U32) {
+            return Err(LoadError::accessor(
+                acc.index(),
+                usage,
+                format!(
+                    "expected unsigned integers, found {:?}{}",
+                    p.ty,
+                    if p.normalized { " (normalized)" } else { "" }
+                ),
+            ));
+        }
+        let elem = N * comp_size(p.ty);
+        let mut out = Vec::with_capacity(p.count);
+        for e in p.bytes.chunks_exact(elem) {
+            out.push(std::array::from_fn(|i| comp_u32(p.ty, e, i).unwrap_or(0)));
+        }
+        Ok(out)
+    }
+
+    /// Reads a scalar unsigned-integer accessor (vertex indices).
+    pub fn indices(&self, acc: &Accessor<'_>, usage: &str) -> Result<Vec<u32>> {
+        Ok(self
+            .uints::<1>(acc, usage)?
+            .into_iter()
+            .map(|[i]| i)
+            .collect())
+    }
+
+    /// Reads a scalar float accessor (animation times, morph weights).
+    pub fn scalars(&self, acc: &Accessor<'_>, usage: &str) -> Result<Vec<f32>> {
+        Ok(self
+            .floats::<1>(acc, usage)?
+            .into_iter()
+            .map(|[v]| v)
+            .collect())
+    }
+
+    /// Reads a MAT4 accessor (column-major).
+    pub fn mat4s(&self, acc: &Accessor<'_>, usage: &str) -> Result<Vec<Mat4>> {
+        if acc.dimensions() != Dimensions::Mat4 {
+            return Err(LoadError::accessor(
+                acc.index(),
+                usage,
+                format!("expected MAT4, found {:?}", acc.dimensions()),
+            ));
+        }
+        Ok(self
+            .floats::<16>(acc, usage)?
+            .iter()
+            .map(Mat4::from_cols_array)
+            .collect())
+    }
+}

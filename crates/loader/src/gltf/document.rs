@@ -1,0 +1,261 @@
+//! Importing a glTF document: container detection, JSON parsing with positions,
+//! schema validation, version and extension checks, and buffer resolution under the
+//! trust rules and size limits.
+//!
+//! `gltf::import` is deliberately not used: it reads any path a file names. Buffers and
+//! images are resolved here instead, through [`Resolver`].
+
+use std::borrow::Cow;
+
+use gltf::Document;
+use gltf::json::validation;
+
+use crate::error::{LoadError, Result};
+use crate::gltf::glb;
+use crate::gltf::uri::Resolver;
+
+/// Extensions whose data the loader understands (or that change nothing it reads).
+pub const SUPPORTED_EXTENSIONS: &[&str] = &[
+    "KHR_lights_punctual",
+    "KHR_materials_emissive_strength",
+    "KHR_materials_unlit",
+    "KHR_texture_transform",
+    "KHR_mesh_quantization",
+];
+
+/// A parsed and validated document with its binary chunk.
+pub struct Imported<'a> {
+    /// The validated document.
+    pub document: Document,
+    /// The `.glb` BIN chunk, if any.
+    pub bin: Option<&'a [u8]>,
+    /// `true` when the bytes were a `.glb` container.
+    pub is_glb: bool,
+}
+
+/// Parses `.gltf` JSON or a `.glb` container and validates the document.
+pub fn parse<'a>(bytes: &'a [u8], warnings: &mut Vec<String>) -> Result<Imported<'a>> {
+    let (json, bin, is_glb) = if glb::is_glb(bytes) {
+        let g = glb::parse(bytes)?;
+        (g.json, g.bin, true)
+    } else {
+        let body = bytes.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(bytes);
+        match body.iter().find(|b| !b.is_ascii_whitespace()) {
+            Some(b'{') => {}
+            Some(_) => {
+                let what = if bytes.len() >= 4 {
+                    format!("{:02X?}", &bytes[..4])
+                } else {
+                    format!("{bytes:02X?}")
+                };
+                return Err(LoadError::NotGltf {
+                    reason: format!(
+                        "it starts with the bytes {what}: neither the binary magic \"glTF\" nor a JSON object"
+                    ),
+                });
+            }
+            None => {
+                return Err(LoadError::NotGltf {
+                    reason: "the file is empty".into(),
+                });
+            }
+        }
+        (body, None, false)
+    };
+    let root = gltf::json::Root::from_slice(json).map_err(|e| json_error(&e, json))?;
+    check_version(&root.asset.version)?;
+    if let Some(ext) = root
+        .extensions_required
+        .iter()
+        .find(|e| !SUPPORTED_EXTENSIONS.contains(&e.as_str()))
+    {
+        return Err(LoadError::UnsupportedExtension {
+            extension: ext.clone(),
+        });
+    }
+    for ext in &root.extensions_used {
+        if !SUPPORTED_EXTENSIONS.contains(&ext.as_str()) {
+            warnings.push(format!(
+                "extension {ext} is used by the file but not supported; its data is ignored"
+            ));
+        }
+    }
+    let document = Document::from_json(root).map_err(validation_error)?;
+    Ok(Imported {
+        document,
+        bin,
+        is_glb,
+    })
+}
+
+fn check_version(version: &str) -> Result<()> {
+    let major = version.split('.').next().unwrap_or("");
+    if major == "2" {
+        Ok(())
+    } else {
+        Err(LoadError::UnsupportedVersion {
+            version: version.to_owned(),
+        })
+    }
+}
+
+fn json_error(e: &serde_json::Error, json: &[u8]) -> LoadError {
+    use serde_json::error::Category;
+    let message = e.to_string();
+    // serde_json appends " at line L column C"; the variant carries them separately.
+    let message = match message.rfind(" at line ") {
+        Some(i) => message[..i].to_owned(),
+        None => message,
+    };
+    if e.classify() == Category::Data
+        && !json.is_empty()
+        && e.line() <= 1
+        && message.contains("missing field `asset`")
+    {
+        return LoadError::NotGltf {
+            reason: "it is JSON but has no \"asset\" object, which every glTF file has".into(),
+        };
+    }
+    LoadError::Json {
+        line: e.line(),
+        column: e.column(),
+        message,
+    }
+}
+
+fn validation_error(e: gltf::Error) -> LoadError {
+    match e {
+        gltf::Error::Validation(list) => {
+            let Some((path, err)) = list.into_iter().next() else {
+                return LoadError::Invalid {
+                    path: "(document)".into(),
+                    problem: "validation failed".into(),
+                };
+            };
+            let path = path.to_string();
+            match err {
+                validation::Error::IndexOutOfBounds => LoadError::IndexOutOfRange { path },
+                validation::Error::Missing => LoadError::Invalid {
+                    path,
+                    problem: "a required property is missing".into(),
+                },
+                validation::Error::Invalid => LoadError::Invalid {
+                    path,
+                    problem: "the value is not allowed here".into(),
+                },
+                validation::Error::Oversize => LoadError::Invalid {
+                    path,
+                    problem: "the value is too large for this machine".into(),
+                },
+                validation::Error::Unsupported => LoadError::Invalid {
+                    path,
+                    problem: "not supported".into(),
+                },
+            }
+        }
+        other => LoadError::Invalid {
+            path: "(document)".into(),
+            problem: other.to_string(),
+        },
+    }
+}
+
+/// The data of every buffer, each exactly `byteLength` bytes long.
+pub struct Buffers<'a> {
+    data: Vec<Cow<'a, [u8]>>,
+}
+
+impl<'a> Buffers<'a> {
+    /// Loads every buffer: the `.glb` BIN chunk, data URIs, external files. Sizes are
+    /// checked against the limits before anything is read or decoded, and the data
+    /// present must cover `byteLength`.
+    pub fn resolve(doc: &Document, bin: Option<&'a [u8]>, resolver: &Resolver<'_>) -> Result<Self> {
+        let limits = &resolver.options.limits;
+        let mut total = 0u64;
+        for b in doc.buffers() {
+            let len = b.length() as u64;
+            if len > limits.max_buffer_bytes {
+                return Err(LoadError::limit(
+                    format!("buffer {}", b.index()),
+                    len,
+                    limits.max_buffer_bytes,
+                    "bytes",
+                ));
+            }
+            total = total.saturating_add(len);
+        }
+        if total > limits.max_total_buffer_bytes {
+            return Err(LoadError::limit(
+                "the buffers together",
+                total,
+                limits.max_total_buffer_bytes,
+                "bytes",
+            ));
+        }
+        let mut data = Vec::with_capacity(doc.buffers().len());
+        for b in doc.buffers() {
+            let declared = b.length() as u64;
+            let bytes: Cow<'a, [u8]> = match b.source() {
+                gltf::buffer::Source::Bin => {
+                    match bin {
+                        Some(bin) if b.index() == 0 => Cow::Borrowed(bin),
+                        Some(_) => {
+                            return Err(LoadError::Invalid {
+                            path: format!("buffers[{}]", b.index()),
+                            problem: "only buffer 0 may refer to the .glb BIN chunk; this one has no uri".into(),
+                        });
+                        }
+                        None => {
+                            return Err(LoadError::BufferTooShort {
+                                buffer: b.index(),
+                                declared,
+                                available: 0,
+                            });
+                        }
+                    }
+                }
+                gltf::buffer::Source::Uri(uri) => {
+                    let max = limits.max_file_bytes;
+                    let what = format!("buffer {}", b.index());
+                    Cow::Owned(resolver.read(uri, max, &what)?)
+                }
+            };
+            if (bytes.len() as u64) < declared {
+                return Err(LoadError::BufferTooShort {
+                    buffer: b.index(),
+                    declared,
+                    available: bytes.len() as u64,
+                });
+            }
+            let bytes = match bytes {
+                Cow::Borrowed(s) => Cow::Borrowed(&s[..declared as usize]),
+                Cow::Owned(mut v) => {
+                    v.truncate(declared as usize);
+                    Cow::Owned(v)
+                }
+            };
+            data.push(bytes);
+        }
+        Ok(Buffers { data })
+    }
+
+    /// The bytes of a buffer view, checked against its buffer.
+    pub fn view(&self, view: &gltf::buffer::View<'_>) -> Result<&[u8]> {
+        let buffer = self
+            .data
+            .get(view.buffer().index())
+            .map(|c| &**c)
+            .unwrap_or(&[]);
+        let start = view.offset() as u64;
+        let end = start.saturating_add(view.length() as u64);
+        if end > buffer.len() as u64 {
+            return Err(LoadError::OutOfBounds {
+                what: format!("bufferViews[{}]", view.index()),
+                start,
+                end,
+                len: buffer.len() as u64,
+            });
+        }
+        Ok(&buffer[start as usize..end as usize])
+    }
+}

@@ -1,0 +1,192 @@
+//! What a load returns: the [`Scene`] and everything needed to relate it to the file.
+
+use std::collections::HashMap;
+
+use armature_scenegraph::{MaterialId, MeshId, NodeId, Scene, TextureId};
+
+use crate::gltf::animation::Animation;
+use crate::gltf::skin::Skin;
+
+/// The file formats the loader knows.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[non_exhaustive]
+pub enum Format {
+    /// glTF 2.0 JSON (`.gltf`), with external or embedded buffers.
+    Gltf,
+    /// Binary glTF 2.0 (`.glb`).
+    Glb,
+}
+
+impl Format {
+    /// The format for a file extension (case-insensitive, without the dot).
+    pub fn from_extension(ext: &str) -> Option<Format> {
+        match ext.to_ascii_lowercase().as_str() {
+            "gltf" => Some(Format::Gltf),
+            "glb" => Some(Format::Glb),
+            _ => None,
+        }
+    }
+}
+
+/// Where a scene node came from in the file.
+#[derive(Clone, Debug, PartialEq, Eq, Hash)]
+pub struct NodeSource {
+    /// The node's index in the file (glTF: its index in `nodes`).
+    pub index: usize,
+    /// The source index of its parent, `None` for a root.
+    pub parent: Option<usize>,
+    /// The file's mesh index the node draws, if any.
+    pub mesh: Option<usize>,
+    /// The file's skin index, if any.
+    pub skin: Option<usize>,
+    /// The file's camera index, if any.
+    pub camera: Option<usize>,
+    /// The file's light index (KHR_lights_punctual), if any.
+    pub light: Option<usize>,
+}
+
+impl NodeSource {
+    /// A source record with only an index and a parent.
+    pub fn new(index: usize, parent: Option<usize>) -> Self {
+        NodeSource {
+            index,
+            parent,
+            mesh: None,
+            skin: None,
+            camera: None,
+            light: None,
+        }
+    }
+}
+
+/// The two-way map between the file's node indices and the scene's [`NodeId`]s.
+#[derive(Clone, Debug, Default)]
+pub struct SourceMap {
+    by_index: Vec<Option<NodeId>>,
+    by_node: HashMap<NodeId, NodeSource>,
+}
+
+impl SourceMap {
+    /// An empty map for a file with `source_nodes` nodes.
+    pub fn with_source_len(source_nodes: usize) -> Self {
+        SourceMap {
+            by_index: vec![None; source_nodes],
+            by_node: HashMap::with_capacity(source_nodes),
+        }
+    }
+
+    /// Records that the scene node `id` came from `source`. Grows the index table when
+    /// the index is past its end.
+    pub fn insert(&mut self, id: NodeId, source: NodeSource) {
+        if source.index >= self.by_index.len() {
+            self.by_index.resize(source.index + 1, None);
+        }
+        self.by_index[source.index] = Some(id);
+        self.by_node.insert(id, source);
+    }
+
+    /// The scene node made from the file's node `index`; `None` when that node was not
+    /// loaded (not in the chosen scene) or does not exist.
+    pub fn node(&self, index: usize) -> Option<NodeId> {
+        self.by_index.get(index).copied().flatten()
+    }
+
+    /// Where the scene node came from.
+    pub fn source(&self, id: NodeId) -> Option<&NodeSource> {
+        self.by_node.get(&id)
+    }
+
+    /// The file's node index of a scene node.
+    pub fn index_of(&self, id: NodeId) -> Option<usize> {
+        self.by_node.get(&id).map(|s| s.index)
+    }
+
+    /// The number of nodes the file has (loaded or not).
+    pub fn source_len(&self) -> usize {
+        self.by_index.len()
+    }
+
+    /// The number of nodes loaded.
+    pub fn len(&self) -> usize {
+        self.by_node.len()
+    }
+
+    /// `true` when no node was loaded.
+    pub fn is_empty(&self) -> bool {
+        self.by_node.is_empty()
+    }
+
+    /// Every loaded node with its source, in the file's node order.
+    pub fn iter(&self) -> impl Iterator<Item = (NodeId, &NodeSource)> + '_ {
+        self.by_index
+            .iter()
+            .flatten()
+            .map(|id| (*id, &self.by_node[id]))
+    }
+}
+
+/// One scene of the file.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct SceneInfo {
+    /// The scene's name.
+    pub name: Option<String>,
+    /// Its root nodes (source indices), in order.
+    pub roots: Vec<usize>,
+}
+
+/// A loaded file: the scene and what relates it to the file.
+pub struct Loaded {
+    /// The scene, already propagated ([`Scene::update`] was called), so world matrices
+    /// can be read at once.
+    pub scene: Scene,
+    /// The format the file was read as.
+    pub format: Format,
+    /// The file's scenes.
+    pub scenes: Vec<SceneInfo>,
+    /// The file's default scene (glTF `scene`, else 0; `None` without scenes).
+    pub default_scene: Option<usize>,
+    /// The scene that was loaded (`None`: the file has no scenes, so every root node was
+    /// loaded).
+    pub scene_index: Option<usize>,
+    /// File node index ↔ scene node.
+    pub nodes: SourceMap,
+    /// The file's nodes that no scene reaches. They are reported, not loaded (except for a
+    /// file without scenes, where every node is loaded and this is empty).
+    pub unreachable: Vec<usize>,
+    /// The file's meshes, by index, as stored in `scene.assets.meshes`.
+    pub meshes: Vec<MeshId>,
+    /// The file's materials, by index, as stored in `scene.assets.materials`.
+    pub materials: Vec<MaterialId>,
+    /// The file's textures, by index; `None` where the image was missing or could not be
+    /// decoded (see the warnings) or was not needed.
+    pub textures: Vec<Option<TextureId>>,
+    /// Skins (joints, inverse bind matrices).
+    pub skins: Vec<Skin>,
+    /// Animations (keyframes per channel).
+    pub animations: Vec<Animation>,
+    /// Problems that did not stop the load (missing images, unknown extensions, …).
+    pub warnings: Vec<String>,
+}
+
+impl std::fmt::Debug for Loaded {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Loaded")
+            .field("format", &self.format)
+            .field("nodes", &self.scene.node_count())
+            .field("scene_index", &self.scene_index)
+            .field("scenes", &self.scenes)
+            .field("unreachable", &self.unreachable)
+            .field("meshes", &self.meshes.len())
+            .field("skins", &self.skins.len())
+            .field("animations", &self.animations.len())
+            .field("warnings", &self.warnings)
+            .finish_non_exhaustive()
+    }
+}
+
+impl Loaded {
+    /// The file's mesh index of a mesh asset.
+    pub fn mesh_index(&self, id: MeshId) -> Option<usize> {
+        self.meshes.iter().position(|&m| m == id)
+    }
+}

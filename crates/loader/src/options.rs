@@ -1,0 +1,109 @@
+//! Options for loading: which scene, where external files may come from, size limits.
+
+use std::path::PathBuf;
+
+/// Which of a file's scenes to load.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub enum SceneSelection {
+    /// The file's default scene: glTF's `scene` property, else scene 0. A file without
+    /// scenes loads every root node.
+    #[default]
+    Default,
+    /// The scene at this index.
+    Index(usize),
+    /// The first scene with this name.
+    Name(String),
+}
+
+impl SceneSelection {
+    /// Parses a command-line value: a number selects by index, anything else by name.
+    ///
+    /// ```
+    /// use armature_loader::SceneSelection;
+    /// assert_eq!(SceneSelection::parse("1"), SceneSelection::Index(1));
+    /// assert_eq!(SceneSelection::parse("Lobby"), SceneSelection::Name("Lobby".into()));
+    /// ```
+    pub fn parse(s: &str) -> Self {
+        match s.parse::<usize>() {
+            Ok(i) => SceneSelection::Index(i),
+            Err(_) => SceneSelection::Name(s.to_owned()),
+        }
+    }
+}
+
+/// Upper bounds on what a file may make the loader allocate. Every declared size is
+/// checked against these (and against the data actually present) before anything is
+/// allocated, so a small hostile file cannot make the loader allocate gigabytes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Limits {
+    /// Largest file read (the .gltf/.glb itself, and each external buffer or image).
+    pub max_file_bytes: u64,
+    /// Largest single buffer (`byteLength`).
+    pub max_buffer_bytes: u64,
+    /// Largest sum of all buffers' `byteLength`.
+    pub max_total_buffer_bytes: u64,
+    /// Most nodes a file may have.
+    pub max_nodes: usize,
+    /// Largest image side, in pixels.
+    pub max_image_dimension: u32,
+    /// Most pixels of one image (width × height).
+    pub max_image_pixels: u64,
+}
+
+impl Default for Limits {
+    /// 1 GiB files and buffers, 2 GiB of buffers in all, 16 million nodes, images up to
+    /// 16384 pixels a side and 64 megapixels.
+    fn default() -> Self {
+        Limits {
+            max_file_bytes: 1 << 30,
+            max_buffer_bytes: 1 << 30,
+            max_total_buffer_bytes: 2 << 30,
+            max_nodes: 1 << 24,
+            max_image_dimension: 16_384,
+            max_image_pixels: 64 << 20,
+        }
+    }
+}
+
+/// How to load a file.
+///
+/// The defaults are safe for files from untrusted sources: external buffers and images
+/// must lie inside the file's own folder, named by relative URIs; no network access
+/// ever happens.
+///
+/// ```
+/// use armature_loader::{LoadOptions, SceneSelection};
+/// let opts = LoadOptions::default().with_scene(SceneSelection::Index(1));
+/// assert!(!opts.allow_outside_root);
+/// ```
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct LoadOptions {
+    /// Which scene to load.
+    pub scene: SceneSelection,
+    /// The folder external URIs must stay inside. `None`: the folder of the loaded file.
+    /// When loading from bytes it is also the folder relative URIs resolve against (the
+    /// base folder passed to [`load_bytes`](crate::load_bytes) takes precedence for that).
+    pub root: Option<PathBuf>,
+    /// Lift the trust rules: allow absolute paths, `file:` URIs and `..` leaving the root
+    /// folder. Other schemes (`http:`, …) stay refused: there is no network access.
+    pub allow_outside_root: bool,
+    /// Size limits.
+    pub limits: Limits,
+    /// Decode images into textures (default). Off: materials keep their factors only,
+    /// which is faster when only the hierarchy matters.
+    pub skip_images: bool,
+}
+
+impl LoadOptions {
+    /// The options with another scene selection.
+    pub fn with_scene(mut self, scene: SceneSelection) -> Self {
+        self.scene = scene;
+        self
+    }
+
+    /// The options with the trust rules lifted (see [`LoadOptions::allow_outside_root`]).
+    pub fn allowing_outside_root(mut self, allow: bool) -> Self {
+        self.allow_outside_root = allow;
+        self
+    }
+}
