@@ -38,6 +38,8 @@
 //! # Ok::<(), armature_scenegraph::SceneError>(())
 //! ```
 
+#![warn(missing_docs)]
+
 pub mod assets;
 pub mod camera;
 pub mod component;
@@ -45,6 +47,7 @@ mod display;
 mod error;
 mod hierarchy;
 mod id;
+pub mod kinematics;
 pub mod light;
 pub mod material;
 pub mod math;
@@ -53,6 +56,7 @@ pub mod pose;
 pub mod propagate;
 pub mod query;
 mod scene;
+pub mod shapes;
 pub mod transform;
 pub mod traverse;
 
