@@ -13,7 +13,10 @@ fn fmt_transform(t: &Transform, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         } => {
             let mut parts = Vec::new();
             if *translation != glam::Vec3::ZERO {
-                parts.push(format!("t=({:.4}, {:.4}, {:.4})", translation.x, translation.y, translation.z));
+                parts.push(format!(
+                    "t=({:.4}, {:.4}, {:.4})",
+                    translation.x, translation.y, translation.z
+                ));
             }
             if *rotation != glam::Quat::IDENTITY {
                 let (axis, angle) = rotation.to_axis_angle();
@@ -26,7 +29,10 @@ fn fmt_transform(t: &Transform, f: &mut fmt::Formatter<'_>) -> fmt::Result {
                 ));
             }
             if *scale != glam::Vec3::ONE {
-                parts.push(format!("s=({:.4}, {:.4}, {:.4})", scale.x, scale.y, scale.z));
+                parts.push(format!(
+                    "s=({:.4}, {:.4}, {:.4})",
+                    scale.x, scale.y, scale.z
+                ));
             }
             if parts.is_empty() {
                 write!(f, "identity")
@@ -62,10 +68,20 @@ impl fmt::Display for Scene {
         let mut visitor = |node, _world: &glam::Affine3A, depth: usize| -> Walk {
             let n = &self.nodes[crate::NodeId::key_of(node)];
             let r = (|| {
-                write!(f, "{:indent$}{} {node}: {}", "", n.name.as_deref().unwrap_or("<unnamed>"), n.local, indent = depth * 2)?;
+                write!(
+                    f,
+                    "{:indent$}{} {node}: {}",
+                    "",
+                    n.name.as_deref().unwrap_or("<unnamed>"),
+                    n.local,
+                    indent = depth * 2
+                )?;
                 let comps = self.components.names_of(crate::NodeId::key_of(node));
                 if !comps.is_empty() {
-                    let short: Vec<&str> = comps.iter().map(|c| c.rsplit("::").next().unwrap_or(c)).collect();
+                    let short: Vec<&str> = comps
+                        .iter()
+                        .map(|c| c.rsplit("::").next().unwrap_or(c))
+                        .collect();
                     write!(f, " [{}]", short.join(", "))?;
                 }
                 writeln!(f)

@@ -29,7 +29,12 @@ impl Scene {
         self.spawn_inner(Some(name.into()), parent, local)
     }
 
-    fn spawn_inner(&mut self, name: Option<String>, parent: Option<NodeId>, local: Transform) -> Result<NodeId> {
+    fn spawn_inner(
+        &mut self,
+        name: Option<String>,
+        parent: Option<NodeId>,
+        local: Transform,
+    ) -> Result<NodeId> {
         let parent = parent.map(|p| self.key(p)).transpose()?;
         let local = local.validated()?;
         let key = self.nodes.insert(Node {
@@ -106,7 +111,12 @@ impl Scene {
 
     /// Inserts `child` under `parent` (or among the roots) at position `index` of the
     /// sibling list, keeping its local transform. `index` may be the list's length.
-    pub fn insert_child(&mut self, parent: Option<NodeId>, index: usize, child: NodeId) -> Result<()> {
+    pub fn insert_child(
+        &mut self,
+        parent: Option<NodeId>,
+        index: usize,
+        child: NodeId,
+    ) -> Result<()> {
         let (c, p) = self.check_move(child, parent)?;
         let len = self.siblings(p).iter().filter(|&&k| k != c).count();
         if index > len {
@@ -125,7 +135,10 @@ impl Scene {
             return Err(SceneError::IndexOutOfRange { index, len });
         }
         let list = self.siblings_mut(p);
-        let from = list.iter().position(|&x| x == k).expect("node is in its parent's list");
+        let from = list
+            .iter()
+            .position(|&x| x == k)
+            .expect("node is in its parent's list");
         let item = list.remove(from);
         list.insert(index, item);
         self.prop.invalidate();
@@ -136,7 +149,11 @@ impl Scene {
     pub fn sibling_index(&self, id: NodeId) -> Result<usize> {
         let k = self.key(id)?;
         let p = self.nodes[k].parent;
-        Ok(self.siblings(p).iter().position(|&x| x == k).expect("node is in its parent's list"))
+        Ok(self
+            .siblings(p)
+            .iter()
+            .position(|&x| x == k)
+            .expect("node is in its parent's list"))
     }
 
     /// Despawns one node and its components. Its children take its place in its parent's
@@ -156,7 +173,10 @@ impl Scene {
             self.nodes[c].parent = parent;
         }
         let list = self.siblings_mut(parent);
-        let at = list.iter().position(|&x| x == k).expect("node is in its parent's list");
+        let at = list
+            .iter()
+            .position(|&x| x == k)
+            .expect("node is in its parent's list");
         list.splice(at..=at, children);
         self.components.remove_node(k);
         self.nodes.remove(k);
@@ -170,7 +190,10 @@ impl Scene {
         let k = self.key(id)?;
         let parent = self.nodes[k].parent;
         let list = self.siblings_mut(parent);
-        let at = list.iter().position(|&x| x == k).expect("node is in its parent's list");
+        let at = list
+            .iter()
+            .position(|&x| x == k)
+            .expect("node is in its parent's list");
         list.remove(at);
         let mut stack = vec![k];
         let mut removed = 0;
@@ -195,7 +218,11 @@ impl Scene {
     // ----- helpers ----------------------------------------------------------------------
 
     /// Validates a move of `child` under `parent`: both ids live, and no cycle.
-    fn check_move(&self, child: NodeId, parent: Option<NodeId>) -> Result<(NodeKey, Option<NodeKey>)> {
+    fn check_move(
+        &self,
+        child: NodeId,
+        parent: Option<NodeId>,
+    ) -> Result<(NodeKey, Option<NodeKey>)> {
         let c = self.key(child)?;
         let p = match parent {
             None => None,
@@ -218,7 +245,10 @@ impl Scene {
     fn relink(&mut self, c: NodeKey, p: Option<NodeKey>, index: Option<usize>) {
         let old = self.nodes[c].parent;
         let list = self.siblings_mut(old);
-        let at = list.iter().position(|&x| x == c).expect("node is in its parent's list");
+        let at = list
+            .iter()
+            .position(|&x| x == c)
+            .expect("node is in its parent's list");
         list.remove(at);
         self.nodes[c].parent = p;
         let list = self.siblings_mut(p);

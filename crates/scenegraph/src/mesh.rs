@@ -131,7 +131,9 @@ pub enum MeshError {
         vertices: usize,
     },
     /// An index points past the last vertex.
-    #[error("index {index} at position {at} is out of range: the primitive has {vertices} vertices")]
+    #[error(
+        "index {index} at position {at} is out of range: the primitive has {vertices} vertices"
+    )]
     IndexOutOfRange {
         /// The bad index.
         index: u32,
@@ -192,7 +194,11 @@ impl Primitive {
         }
         if let Some(idx) = &self.indices {
             if let Some((at, &index)) = idx.iter().enumerate().find(|&(_, &i)| i as usize >= n) {
-                return Err(MeshError::IndexOutOfRange { index, at, vertices: n });
+                return Err(MeshError::IndexOutOfRange {
+                    index,
+                    at,
+                    vertices: n,
+                });
             }
         }
         let count = self.element_count();
@@ -280,7 +286,10 @@ impl Mesh {
 
     /// The bounding box of all primitives.
     pub fn bounds(&self) -> Option<Aabb> {
-        self.primitives.iter().filter_map(Primitive::bounds).reduce(Aabb::union)
+        self.primitives
+            .iter()
+            .filter_map(Primitive::bounds)
+            .reduce(Aabb::union)
     }
 }
 
@@ -290,7 +299,10 @@ mod tests {
 
     #[test]
     fn flat_normals_of_a_ccw_triangle_point_up() {
-        let mut p = Primitive::triangles(vec![Vec3::ZERO, Vec3::X, Vec3::Y, Vec3::Z], vec![0, 1, 2, 0, 2, 3]);
+        let mut p = Primitive::triangles(
+            vec![Vec3::ZERO, Vec3::X, Vec3::Y, Vec3::Z],
+            vec![0, 1, 2, 0, 2, 3],
+        );
         p.generate_flat_normals();
         assert_eq!(p.positions.len(), 6);
         assert!(p.indices.is_none());
@@ -302,17 +314,33 @@ mod tests {
     #[test]
     fn validation_catches_bad_data() {
         let mut p = Primitive::triangles(vec![Vec3::ZERO, Vec3::X, Vec3::Y], vec![0, 1, 3]);
-        assert!(matches!(p.validate(), Err(MeshError::IndexOutOfRange { index: 3, at: 2, .. })));
+        assert!(matches!(
+            p.validate(),
+            Err(MeshError::IndexOutOfRange {
+                index: 3,
+                at: 2,
+                ..
+            })
+        ));
         p.indices = Some(vec![0, 1]);
         assert!(matches!(p.validate(), Err(MeshError::Incomplete { .. })));
         p.indices = None;
         p.normals = vec![Vec3::Z];
-        assert!(matches!(p.validate(), Err(MeshError::AttributeLength { attribute: "NORMAL", .. })));
+        assert!(matches!(
+            p.validate(),
+            Err(MeshError::AttributeLength {
+                attribute: "NORMAL",
+                ..
+            })
+        ));
     }
 
     #[test]
     fn bounds_transform() {
-        let b = Aabb { min: Vec3::splat(-1.0), max: Vec3::splat(1.0) };
+        let b = Aabb {
+            min: Vec3::splat(-1.0),
+            max: Vec3::splat(1.0),
+        };
         let t = b.transformed(&glam::Affine3A::from_translation(Vec3::X * 2.0));
         assert_eq!(t.min, Vec3::new(1.0, -1.0, -1.0));
     }

@@ -90,7 +90,8 @@ impl Scene {
 
     /// The first node (in pre-order) named `name`.
     pub fn find_by_name(&self, name: &str) -> Option<NodeId> {
-        self.iter_pre_order().find(|&id| self.nodes[id.key].name.as_deref() == Some(name))
+        self.iter_pre_order()
+            .find(|&id| self.nodes[id.key].name.as_deref() == Some(name))
     }
 
     /// Every node named `name`, in pre-order.
@@ -144,7 +145,10 @@ impl Scene {
                 Some(n) => n.clone(),
                 None => format!(
                     "#{}",
-                    self.siblings(node.parent).iter().position(|&x| x == k).unwrap_or(0)
+                    self.siblings(node.parent)
+                        .iter()
+                        .position(|&x| x == k)
+                        .unwrap_or(0)
                 ),
             });
             cur = node.parent;

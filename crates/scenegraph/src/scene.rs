@@ -194,7 +194,10 @@ impl Scene {
     /// `true` if the node has a component of type `T`.
     pub fn has<T: Component>(&self, id: NodeId) -> Result<bool> {
         let k = self.key(id)?;
-        Ok(self.components.map::<T>().is_some_and(|m| m.contains_key(k)))
+        Ok(self
+            .components
+            .map::<T>()
+            .is_some_and(|m| m.contains_key(k)))
     }
 
     /// Removes and returns the node's component of type `T`, if it had one.
@@ -251,7 +254,9 @@ impl Scene {
         } else {
             Q::driver(comps).unwrap_or_else(|| Box::new(self.nodes.keys()))
         };
-        keys.filter_map(move |key| Q::fetch(comps, key).map(|item| (NodeId { key, scene: tag }, item)))
+        keys.filter_map(move |key| {
+            Q::fetch(comps, key).map(|item| (NodeId { key, scene: tag }, item))
+        })
     }
 
     /// The type names of the components on a node (for debugging and tree dumps).

@@ -22,7 +22,8 @@ fn sample() -> (Scene, [NodeId; 6]) {
 }
 
 fn names(s: &Scene, ids: impl Iterator<Item = NodeId>) -> Vec<String> {
-    ids.map(|id| s.name(id).unwrap().unwrap_or("?").to_owned()).collect()
+    ids.map(|id| s.name(id).unwrap().unwrap_or("?").to_owned())
+        .collect()
 }
 
 /// Topology, names and locals, to check that rejected operations change nothing.
@@ -31,7 +32,9 @@ fn snapshot(s: &Scene) -> Vec<(String, Option<String>, Vec<String>, Transform)> 
         .map(|id| {
             (
                 s.name(id).unwrap().unwrap_or("").to_owned(),
-                s.parent(id).unwrap().map(|p| s.name(p).unwrap().unwrap_or("").to_owned()),
+                s.parent(id)
+                    .unwrap()
+                    .map(|p| s.name(p).unwrap().unwrap_or("").to_owned()),
                 names(s, s.children(id).unwrap()),
                 s.local(id).unwrap(),
             )
@@ -42,9 +45,18 @@ fn snapshot(s: &Scene) -> Vec<(String, Option<String>, Vec<String>, Transform)> 
 #[test]
 fn walks_in_every_order() {
     let (s, [root, a, a1, _a2, _b, b1]) = sample();
-    assert_eq!(names(&s, s.pre_order(root).unwrap()), ["root", "a", "a1", "a2", "b", "b1"]);
-    assert_eq!(names(&s, s.post_order(root).unwrap()), ["a1", "a2", "a", "b1", "b", "root"]);
-    assert_eq!(names(&s, s.breadth_first(root).unwrap()), ["root", "a", "b", "a1", "a2", "b1"]);
+    assert_eq!(
+        names(&s, s.pre_order(root).unwrap()),
+        ["root", "a", "a1", "a2", "b", "b1"]
+    );
+    assert_eq!(
+        names(&s, s.post_order(root).unwrap()),
+        ["a1", "a2", "a", "b1", "b", "root"]
+    );
+    assert_eq!(
+        names(&s, s.breadth_first(root).unwrap()),
+        ["root", "a", "b", "a1", "a2", "b1"]
+    );
     assert_eq!(names(&s, s.descendants(a).unwrap()), ["a1", "a2"]);
     assert_eq!(names(&s, s.ancestors(b1).unwrap()), ["b", "root"]);
     assert_eq!(names(&s, s.children(root).unwrap()), ["a", "b"]);
@@ -72,7 +84,12 @@ fn display_dumps_the_tree() {
     let lines: Vec<&str> = dump.lines().collect();
     assert_eq!(lines.len(), 6);
     assert!(lines[0].starts_with("root #"), "{dump}");
-    assert!(lines[1].starts_with("  a #") && lines[1].contains("t=(0.0000, 1.0000, 0.0000)") && lines[1].ends_with("[u32]"), "{dump}");
+    assert!(
+        lines[1].starts_with("  a #")
+            && lines[1].contains("t=(0.0000, 1.0000, 0.0000)")
+            && lines[1].ends_with("[u32]"),
+        "{dump}"
+    );
     assert!(lines[2].starts_with("    a1 #"), "{dump}");
 }
 
@@ -82,7 +99,10 @@ fn reparent_keeping_local_and_keeping_world() {
     s.update();
     // Keep local: a1 moves with its new parent b: (1,0,0)+(0,2,0)+(0,0,1).
     s.set_parent(a1, Some(b)).unwrap();
-    assert_eq!(s.compute_world(a1).unwrap().translation, Vec3::new(1.0, 2.0, 1.0).into());
+    assert_eq!(
+        s.compute_world(a1).unwrap().translation,
+        Vec3::new(1.0, 2.0, 1.0).into()
+    );
     assert_eq!(names(&s, s.children(b).unwrap()), ["b1", "a1"]);
     // Keep world: move a1 back under a without moving it in the world.
     let before = s.compute_world(a1).unwrap();
@@ -91,19 +111,30 @@ fn reparent_keeping_local_and_keeping_world() {
     assert_eq!(s.local(a1).unwrap(), t(0.0, 1.0, 1.0));
     // Detach keeps the local; detach in place keeps the world.
     s.detach(a1).unwrap();
-    assert_eq!(s.compute_world(a1).unwrap().translation, Vec3::new(0.0, 1.0, 1.0).into());
+    assert_eq!(
+        s.compute_world(a1).unwrap().translation,
+        Vec3::new(0.0, 1.0, 1.0).into()
+    );
     assert_eq!(s.roots().count(), 2);
     s.set_parent(a1, Some(root)).unwrap();
     s.set_parent_in_place(a1, None).unwrap();
-    assert_eq!(s.compute_world(a1).unwrap().translation, Vec3::new(1.0, 1.0, 1.0).into());
+    assert_eq!(
+        s.compute_world(a1).unwrap().translation,
+        Vec3::new(1.0, 1.0, 1.0).into()
+    );
 }
 
 #[test]
 fn reparent_in_place_under_non_uniform_scale_keeps_the_world_matrix_exactly() {
     let mut s = Scene::new();
-    let squash = s.spawn(None, Transform::from_scale(Vec3::new(2.0, 1.0, 1.0))).unwrap();
+    let squash = s
+        .spawn(None, Transform::from_scale(Vec3::new(2.0, 1.0, 1.0)))
+        .unwrap();
     let spun = s
-        .spawn(None, Transform::from_rotation(Quat::from_rotation_z(0.7)).with_translation(Vec3::X))
+        .spawn(
+            None,
+            Transform::from_rotation(Quat::from_rotation_z(0.7)).with_translation(Vec3::X),
+        )
         .unwrap();
     let world = s.compute_world(spun).unwrap();
     s.set_parent_in_place(spun, Some(squash)).unwrap();
@@ -111,8 +142,12 @@ fn reparent_in_place_under_non_uniform_scale_keeps_the_world_matrix_exactly() {
     assert!(s.local(spun).unwrap().is_matrix());
     assert!(s.compute_world(spun).unwrap().abs_diff_eq(world, 1e-6));
     // Under a uniform scale it stays TRS.
-    let uni = s.spawn(None, Transform::from_scale(Vec3::splat(2.0))).unwrap();
-    let other = s.spawn(None, Transform::from_rotation(Quat::from_rotation_z(0.7))).unwrap();
+    let uni = s
+        .spawn(None, Transform::from_scale(Vec3::splat(2.0)))
+        .unwrap();
+    let other = s
+        .spawn(None, Transform::from_rotation(Quat::from_rotation_z(0.7)))
+        .unwrap();
     let w = s.compute_world(other).unwrap();
     s.set_parent_in_place(other, Some(uni)).unwrap();
     assert!(!s.local(other).unwrap().is_matrix());
@@ -163,23 +198,38 @@ fn stale_and_foreign_ids_are_errors() {
 fn despawn_keeps_children_world_pose_and_order() {
     let mut s = Scene::new();
     let root = s.spawn_named("root", None, Transform::IDENTITY).unwrap();
-    let first = s.spawn_named("first", Some(root), Transform::IDENTITY).unwrap();
+    let first = s
+        .spawn_named("first", Some(root), Transform::IDENTITY)
+        .unwrap();
     let mid = s
         .spawn_named(
             "mid",
             Some(root),
-            Transform::from_trs(Vec3::new(0.0, 1.0, 0.0), Quat::from_rotation_y(0.5), Vec3::new(1.0, 3.0, 1.0)),
+            Transform::from_trs(
+                Vec3::new(0.0, 1.0, 0.0),
+                Quat::from_rotation_y(0.5),
+                Vec3::new(1.0, 3.0, 1.0),
+            ),
         )
         .unwrap();
-    let last = s.spawn_named("last", Some(root), Transform::IDENTITY).unwrap();
+    let last = s
+        .spawn_named("last", Some(root), Transform::IDENTITY)
+        .unwrap();
     let c1 = s.spawn_named("c1", Some(mid), t(1.0, 0.0, 0.0)).unwrap();
     let c2 = s
-        .spawn_named("c2", Some(mid), Transform::from_rotation(Quat::from_rotation_x(0.3)))
+        .spawn_named(
+            "c2",
+            Some(mid),
+            Transform::from_rotation(Quat::from_rotation_x(0.3)),
+        )
         .unwrap();
     s.insert(mid, "tag").unwrap();
     let (w1, w2) = (s.compute_world(c1).unwrap(), s.compute_world(c2).unwrap());
     s.despawn(mid).unwrap();
-    assert_eq!(names(&s, s.children(root).unwrap()), ["first", "c1", "c2", "last"]);
+    assert_eq!(
+        names(&s, s.children(root).unwrap()),
+        ["first", "c1", "c2", "last"]
+    );
     assert!(s.compute_world(c1).unwrap().abs_diff_eq(w1, 1e-6));
     assert!(s.compute_world(c2).unwrap().abs_diff_eq(w2, 1e-6));
     assert_eq!(s.iter::<&str>().count(), 0, "components went with the node");
@@ -197,7 +247,10 @@ fn despawn_recursive_removes_subtree_and_components() {
     for gone in [a, a1, a2] {
         assert!(!s.contains(gone));
     }
-    assert_eq!(s.iter::<u8>().map(|(id, v)| (id, *v)).collect::<Vec<_>>(), [(b1, 2)]);
+    assert_eq!(
+        s.iter::<u8>().map(|(id, v)| (id, *v)).collect::<Vec<_>>(),
+        [(b1, 2)]
+    );
     assert_eq!(names(&s, s.pre_order(root).unwrap()), ["root", "b", "b1"]);
     let _ = b;
 }
@@ -208,12 +261,18 @@ fn sibling_order_can_be_changed() {
     s.set_sibling_index(b, 0).unwrap();
     assert_eq!(names(&s, s.children(root).unwrap()), ["b", "a"]);
     assert_eq!(s.sibling_index(a).unwrap(), 1);
-    assert_eq!(s.set_sibling_index(b, 2), Err(SceneError::IndexOutOfRange { index: 2, len: 2 }));
+    assert_eq!(
+        s.set_sibling_index(b, 2),
+        Err(SceneError::IndexOutOfRange { index: 2, len: 2 })
+    );
     s.insert_child(Some(root), 1, a2).unwrap();
     assert_eq!(names(&s, s.children(root).unwrap()), ["b", "a2", "a"]);
     assert!(s.insert_child(Some(root), 4, a2).is_err());
     s.update();
-    assert_eq!(names(&s, s.propagated_ids()), ["root", "b", "b1", "a2", "a", "a1"]);
+    assert_eq!(
+        names(&s, s.propagated_ids()),
+        ["root", "b", "b1", "a2", "a", "a1"]
+    );
 }
 
 #[test]
@@ -229,7 +288,10 @@ fn components_and_queries() {
     s.insert(a1, Material("red")).unwrap();
     s.insert(b, Material("blue")).unwrap();
     assert_eq!(s.insert(a2, Mesh(4)).unwrap(), Some(Mesh(3)));
-    let mut both: Vec<_> = s.query::<(&Mesh, &Material)>().map(|(id, (m, mat))| (id, m.0, mat.0)).collect();
+    let mut both: Vec<_> = s
+        .query::<(&Mesh, &Material)>()
+        .map(|(id, (m, mat))| (id, m.0, mat.0))
+        .collect();
     both.sort();
     assert_eq!(both, [(a1, 2, "red")]);
     let mut opt: Vec<_> = s
@@ -242,7 +304,10 @@ fn components_and_queries() {
         m.0 *= 10;
     }
     assert_eq!(s.get::<Mesh>(a2).unwrap(), &Mesh(40));
-    assert!(matches!(s.get::<Mesh>(root), Err(SceneError::MissingComponent { .. })));
+    assert!(matches!(
+        s.get::<Mesh>(root),
+        Err(SceneError::MissingComponent { .. })
+    ));
     assert!(s.has::<Material>(b).unwrap());
     assert_eq!(s.remove::<Material>(b).unwrap(), Some(Material("blue")));
     assert!(!s.has::<Material>(b).unwrap());
@@ -253,7 +318,11 @@ fn components_and_queries() {
 #[test]
 fn set_world_transform_between_and_frame_conversions() {
     let (mut s, [root, a, a1, _, b, b1]) = sample();
-    let target = Affine3A::from_scale_rotation_translation(Vec3::ONE, Quat::from_rotation_z(1.0), Vec3::new(5.0, 6.0, 7.0));
+    let target = Affine3A::from_scale_rotation_translation(
+        Vec3::ONE,
+        Quat::from_rotation_z(1.0),
+        Vec3::new(5.0, 6.0, 7.0),
+    );
     s.set_world(a1, target).unwrap();
     assert!(s.compute_world(a1).unwrap().abs_diff_eq(target, 1e-5));
     assert!(!s.local(a1).unwrap().is_matrix());
@@ -264,8 +333,15 @@ fn set_world_transform_between_and_frame_conversions() {
     assert_eq!(s.lowest_common_ancestor(a1, b1).unwrap(), Some(root));
     assert_eq!(s.lowest_common_ancestor(b1, b).unwrap(), Some(b));
     // A point at b1's origin: (1,0,0)+(0,2,0)+(3,0,0) = (4,2,0).
-    assert_eq!(s.local_to_world_point(b1, Vec3::ZERO).unwrap(), Vec3::new(4.0, 2.0, 0.0));
-    assert_eq!(s.world_to_local_point(b1, Vec3::new(4.0, 2.0, 1.0)).unwrap(), Vec3::Z);
+    assert_eq!(
+        s.local_to_world_point(b1, Vec3::ZERO).unwrap(),
+        Vec3::new(4.0, 2.0, 0.0)
+    );
+    assert_eq!(
+        s.world_to_local_point(b1, Vec3::new(4.0, 2.0, 1.0))
+            .unwrap(),
+        Vec3::Z
+    );
     assert_eq!(s.local_to_world_vector(b1, Vec3::X).unwrap(), Vec3::X);
     let _ = a;
 }
@@ -273,13 +349,24 @@ fn set_world_transform_between_and_frame_conversions() {
 #[test]
 fn singular_parent_rejects_world_space_requests() {
     let mut s = Scene::new();
-    let flat = s.spawn(None, Transform::from_scale(Vec3::new(1.0, 0.0, 1.0))).unwrap();
+    let flat = s
+        .spawn(None, Transform::from_scale(Vec3::new(1.0, 0.0, 1.0)))
+        .unwrap();
     let child = s.spawn(Some(flat), t(1.0, 0.0, 0.0)).unwrap();
     let loose = s.spawn(None, t(0.0, 5.0, 0.0)).unwrap();
     let before = s.local(child).unwrap();
-    assert!(matches!(s.set_world(child, Affine3A::IDENTITY), Err(SceneError::Singular { .. })));
-    assert!(matches!(s.set_parent_in_place(loose, Some(flat)), Err(SceneError::Singular { .. })));
-    assert!(matches!(s.world_to_local_point(child, Vec3::ONE), Err(SceneError::Singular { .. })));
+    assert!(matches!(
+        s.set_world(child, Affine3A::IDENTITY),
+        Err(SceneError::Singular { .. })
+    ));
+    assert!(matches!(
+        s.set_parent_in_place(loose, Some(flat)),
+        Err(SceneError::Singular { .. })
+    ));
+    assert!(matches!(
+        s.world_to_local_point(child, Vec3::ONE),
+        Err(SceneError::Singular { .. })
+    ));
     assert_eq!(s.local(child).unwrap(), before);
     assert_eq!(s.parent(loose).unwrap(), None);
     assert!(err_message(s.set_world(child, Affine3A::IDENTITY)).contains("singular"));
@@ -293,16 +380,33 @@ fn nan_transforms_are_rejected() {
         s.set_local(root, Transform::from_translation(Vec3::new(f32::NAN, 0.0, 0.0))),
         Err(SceneError::InvalidTransform { node: Some(n), .. }) if n == root
     ));
-    assert!(s.set_local(root, Transform::from_rotation(Quat::from_xyzw(0.0, 0.0, 0.0, 0.0))).is_err());
-    assert!(s.set_world(root, Affine3A::from_translation(Vec3::INFINITY)).is_err());
-    assert!(s.spawn(Some(root), Transform::from_scale(Vec3::NAN)).is_err());
+    assert!(
+        s.set_local(
+            root,
+            Transform::from_rotation(Quat::from_xyzw(0.0, 0.0, 0.0, 0.0))
+        )
+        .is_err()
+    );
+    assert!(
+        s.set_world(root, Affine3A::from_translation(Vec3::INFINITY))
+            .is_err()
+    );
+    assert!(
+        s.spawn(Some(root), Transform::from_scale(Vec3::NAN))
+            .is_err()
+    );
     assert_eq!(snapshot(&s), before);
 }
 
 #[test]
 fn look_at_turns_minus_z_to_the_target() {
     let mut s = Scene::new();
-    let parent = s.spawn(None, Transform::from_rotation(Quat::from_rotation_y(0.4)).with_translation(Vec3::X)).unwrap();
+    let parent = s
+        .spawn(
+            None,
+            Transform::from_rotation(Quat::from_rotation_y(0.4)).with_translation(Vec3::X),
+        )
+        .unwrap();
     let cam = s.spawn(Some(parent), t(0.0, 0.0, 5.0)).unwrap();
     let eye = s.local_to_world_point(cam, Vec3::ZERO).unwrap();
     let target = Vec3::new(3.0, 2.0, -1.0);
@@ -310,7 +414,10 @@ fn look_at_turns_minus_z_to_the_target() {
     let axes = s.axes(cam).unwrap();
     assert!(axes.origin.abs_diff_eq(eye, 1e-5));
     assert!((-axes.z).abs_diff_eq((target - eye).normalize(), 1e-5));
-    assert!(axes.x.dot(Vec3::Y).abs() < 1e-5, "no roll: x stays horizontal");
+    assert!(
+        axes.x.dot(Vec3::Y).abs() < 1e-5,
+        "no roll: x stays horizontal"
+    );
     assert!(s.look_at(cam, eye, Vec3::Y).is_err());
     assert!(s.look_at(cam, eye + Vec3::Y, Vec3::Y).is_err());
 }
@@ -319,24 +426,63 @@ fn look_at_turns_minus_z_to_the_target() {
 fn moves_in_local_and_world_space() {
     let mut s = Scene::new();
     let parent = s
-        .spawn(None, Transform::from_trs(Vec3::ZERO, Quat::from_rotation_z(std::f32::consts::FRAC_PI_2), Vec3::splat(2.0)))
+        .spawn(
+            None,
+            Transform::from_trs(
+                Vec3::ZERO,
+                Quat::from_rotation_z(std::f32::consts::FRAC_PI_2),
+                Vec3::splat(2.0),
+            ),
+        )
         .unwrap();
     let n = s.spawn(Some(parent), t(1.0, 0.0, 0.0)).unwrap();
     // Parent maps x → 2y: node at world (0,2,0).
-    assert!(s.local_to_world_point(n, Vec3::ZERO).unwrap().abs_diff_eq(Vec3::new(0.0, 2.0, 0.0), 1e-6));
+    assert!(
+        s.local_to_world_point(n, Vec3::ZERO)
+            .unwrap()
+            .abs_diff_eq(Vec3::new(0.0, 2.0, 0.0), 1e-6)
+    );
     s.translate_world(n, Vec3::new(1.0, 0.0, 0.0)).unwrap();
-    assert!(s.local_to_world_point(n, Vec3::ZERO).unwrap().abs_diff_eq(Vec3::new(1.0, 2.0, 0.0), 1e-6));
+    assert!(
+        s.local_to_world_point(n, Vec3::ZERO)
+            .unwrap()
+            .abs_diff_eq(Vec3::new(1.0, 2.0, 0.0), 1e-6)
+    );
     s.translate_local(n, Vec3::new(0.0, 1.0, 0.0)).unwrap();
     // One local unit along local y is parent-scaled: world −x by 2.
-    assert!(s.local_to_world_point(n, Vec3::ZERO).unwrap().abs_diff_eq(Vec3::new(-1.0, 2.0, 0.0), 1e-5));
+    assert!(
+        s.local_to_world_point(n, Vec3::ZERO)
+            .unwrap()
+            .abs_diff_eq(Vec3::new(-1.0, 2.0, 0.0), 1e-5)
+    );
     s.rotate_world(n, Quat::from_rotation_z(0.3)).unwrap();
-    assert!(s.local_to_world_point(n, Vec3::ZERO).unwrap().abs_diff_eq(Vec3::new(-1.0, 2.0, 0.0), 1e-5));
+    assert!(
+        s.local_to_world_point(n, Vec3::ZERO)
+            .unwrap()
+            .abs_diff_eq(Vec3::new(-1.0, 2.0, 0.0), 1e-5)
+    );
     let x = s.axes(n).unwrap().x;
-    assert!(x.abs_diff_eq(Quat::from_rotation_z(std::f32::consts::FRAC_PI_2 + 0.3) * Vec3::X, 1e-5));
-    s.rotate_around(n, Vec3::new(0.0, 2.0, 0.0), Quat::from_rotation_z(std::f32::consts::PI)).unwrap();
-    assert!(s.local_to_world_point(n, Vec3::ZERO).unwrap().abs_diff_eq(Vec3::new(1.0, 2.0, 0.0), 1e-5));
+    assert!(x.abs_diff_eq(
+        Quat::from_rotation_z(std::f32::consts::FRAC_PI_2 + 0.3) * Vec3::X,
+        1e-5
+    ));
+    s.rotate_around(
+        n,
+        Vec3::new(0.0, 2.0, 0.0),
+        Quat::from_rotation_z(std::f32::consts::PI),
+    )
+    .unwrap();
+    assert!(
+        s.local_to_world_point(n, Vec3::ZERO)
+            .unwrap()
+            .abs_diff_eq(Vec3::new(1.0, 2.0, 0.0), 1e-5)
+    );
     s.rotate_local(n, Quat::from_rotation_x(0.2)).unwrap();
-    assert!(s.local_to_world_point(n, Vec3::ZERO).unwrap().abs_diff_eq(Vec3::new(1.0, 2.0, 0.0), 1e-5));
+    assert!(
+        s.local_to_world_point(n, Vec3::ZERO)
+            .unwrap()
+            .abs_diff_eq(Vec3::new(1.0, 2.0, 0.0), 1e-5)
+    );
 }
 
 #[test]
@@ -347,20 +493,32 @@ fn world_before_first_update_and_for_new_nodes() {
     s.update();
     let b = s.spawn(Some(a), t(1.0, 0.0, 0.0)).unwrap();
     assert_eq!(s.world(b), Err(SceneError::NotPropagated(b)));
-    assert_eq!(s.world(a).unwrap().translation, Vec3::X.into(), "old results stay readable");
+    assert_eq!(
+        s.world(a).unwrap().translation,
+        Vec3::X.into(),
+        "old results stay readable"
+    );
     let stats = s.update();
     assert!(stats.rebuilt);
-    assert_eq!(s.world(b).unwrap().translation, Vec3::new(2.0, 0.0, 0.0).into());
+    assert_eq!(
+        s.world(b).unwrap().translation,
+        Vec3::new(2.0, 0.0, 0.0).into()
+    );
 }
 
 #[test]
 fn normals_can_be_turned_off_and_on() {
     let mut s = Scene::new();
-    let a = s.spawn(None, Transform::from_scale(Vec3::new(2.0, 4.0, -1.0))).unwrap();
+    let a = s
+        .spawn(None, Transform::from_scale(Vec3::new(2.0, 4.0, -1.0)))
+        .unwrap();
     s.set_compute_normals(false);
     s.update();
     let expected = armature_scenegraph::glam::Mat3A::from_diagonal(Vec3::new(0.5, 0.25, -1.0));
-    assert!(s.normal_matrix(a).unwrap().abs_diff_eq(expected, 1e-6), "computed on request");
+    assert!(
+        s.normal_matrix(a).unwrap().abs_diff_eq(expected, 1e-6),
+        "computed on request"
+    );
     assert!(s.is_mirrored(a).unwrap());
     s.set_compute_normals(true);
     assert_eq!(s.update().recomputed, 1, "normals refreshed for every node");

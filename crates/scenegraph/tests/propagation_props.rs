@@ -37,7 +37,11 @@ fn arb_transform() -> impl Strategy<Value = Transform> {
     )
         .prop_map(|((x, y, z), (ax, ay, az, angle), (sx, sy, sz), shear)| {
             let axis = Vec3::new(ax, ay, az).try_normalize().unwrap_or(Vec3::Y);
-            let trs = Transform::from_trs(Vec3::new(x, y, z), Quat::from_axis_angle(axis, angle), Vec3::new(sx, sy, sz));
+            let trs = Transform::from_trs(
+                Vec3::new(x, y, z),
+                Quat::from_axis_angle(axis, angle),
+                Vec3::new(sx, sy, sz),
+            );
             if shear {
                 let mut m = trs.to_affine();
                 m.matrix3.y_axis.x += 0.3;
@@ -112,7 +116,9 @@ impl Model {
 }
 
 fn snapshot(s: &Scene) -> Vec<(NodeId, Option<NodeId>, Transform)> {
-    s.iter_pre_order().map(|id| (id, s.parent(id).unwrap(), s.local(id).unwrap())).collect()
+    s.iter_pre_order()
+        .map(|id| (id, s.parent(id).unwrap(), s.local(id).unwrap()))
+        .collect()
 }
 
 fn dworld(s: &Scene, id: NodeId) -> DMat4 {
@@ -127,7 +133,9 @@ fn dworld(s: &Scene, id: NodeId) -> DMat4 {
 }
 
 fn close(a: &Affine3A, b: &DMat4, what: &str) -> Result<(), TestCaseError> {
-    let a = armature_scenegraph::glam::Mat4::from(*a).as_dmat4().to_cols_array();
+    let a = armature_scenegraph::glam::Mat4::from(*a)
+        .as_dmat4()
+        .to_cols_array();
     let b = b.to_cols_array();
     let scale = b.iter().fold(1.0f64, |m, v| m.max(v.abs()));
     for (x, y) in a.iter().zip(b.iter()) {
@@ -158,13 +166,30 @@ fn check_worlds(s: &Scene) -> Result<(), TestCaseError> {
     });
     prop_assert_eq!(traversed.len(), s.node_count());
     for (id, (w, depth)) in traversed {
-        prop_assert_eq!(s.world(id).unwrap(), w, "update() and the matrix stack differ bit-wise");
+        prop_assert_eq!(
+            s.world(id).unwrap(),
+            w,
+            "update() and the matrix stack differ bit-wise"
+        );
         prop_assert_eq!(s.depth(id).unwrap(), depth);
-        close(&s.compute_world(id).unwrap(), &dworld(s, id), "compute_world vs f64 path product")?;
+        close(
+            &s.compute_world(id).unwrap(),
+            &dworld(s, id),
+            "compute_world vs f64 path product",
+        )?;
         close(&w, &dworld(s, id), "world vs f64 path product")?;
         let n = s.normal_matrix(id).unwrap();
         let expected = armature_scenegraph::math::normal_matrix(w.matrix3).matrix;
-        prop_assert!(n.abs_diff_eq(expected, 1e-6 * expected.abs().to_cols_array().iter().fold(1.0, |a: f32, &b| a.max(b))));
+        prop_assert!(
+            n.abs_diff_eq(
+                expected,
+                1e-6 * expected
+                    .abs()
+                    .to_cols_array()
+                    .iter()
+                    .fold(1.0, |a: f32, &b| a.max(b))
+            )
+        );
         prop_assert_eq!(s.is_mirrored(id).unwrap(), w.matrix3.determinant() < 0.0);
     }
     Ok(())
@@ -189,7 +214,11 @@ fn run(ops: Vec<Op>) -> Result<(), TestCaseError> {
                 let Some(c) = m.pick(child) else { continue };
                 let p = parent.and_then(|i| m.pick(i));
                 let world_before = s.compute_world(c).unwrap();
-                let r = if in_place { s.set_parent_in_place(c, p) } else { s.set_parent(c, p) };
+                let r = if in_place {
+                    s.set_parent_in_place(c, p)
+                } else {
+                    s.set_parent(c, p)
+                };
                 let cycle = p.is_some_and(|p| m.is_ancestor_or_self(c, p));
                 prop_assert_eq!(r.is_err(), cycle, "{:?}", r);
                 if r.is_ok() {
@@ -197,7 +226,11 @@ fn run(ops: Vec<Op>) -> Result<(), TestCaseError> {
                     m.link(c, p, None);
                     if in_place {
                         let after = s.compute_world(c).unwrap();
-                        close(&after, &Mat4Ext::d(&world_before), "world kept by set_parent_in_place")?;
+                        close(
+                            &after,
+                            &Mat4Ext::d(&world_before),
+                            "world kept by set_parent_in_place",
+                        )?;
                     }
                 }
                 r.is_err()
@@ -216,7 +249,11 @@ fn run(ops: Vec<Op>) -> Result<(), TestCaseError> {
                 m.parent.remove(&n);
                 m.live.retain(|&x| x != n);
                 for (k, w) in kids.iter().zip(worlds) {
-                    close(&s.compute_world(*k).unwrap(), &Mat4Ext::d(&w), "despawn keeps children's world")?;
+                    close(
+                        &s.compute_world(*k).unwrap(),
+                        &Mat4Ext::d(&w),
+                        "despawn keeps children's world",
+                    )?;
                 }
                 stale.push(n);
                 false
@@ -240,7 +277,11 @@ fn run(ops: Vec<Op>) -> Result<(), TestCaseError> {
                 let target = t.to_affine();
                 match s.set_world(n, target) {
                     Ok(()) => {
-                        close(&s.compute_world(n).unwrap(), &Mat4Ext::d(&target), "set_world reaches the target")?;
+                        close(
+                            &s.compute_world(n).unwrap(),
+                            &Mat4Ext::d(&target),
+                            "set_world reaches the target",
+                        )?;
                         false
                     }
                     Err(_) => true,
@@ -273,7 +314,11 @@ fn run(ops: Vec<Op>) -> Result<(), TestCaseError> {
             }
         };
         if rejected {
-            prop_assert_eq!(snapshot(&s), before, "a rejected operation changed the scene");
+            prop_assert_eq!(
+                snapshot(&s),
+                before,
+                "a rejected operation changed the scene"
+            );
         }
         check_topology(&s, &m)?;
     }

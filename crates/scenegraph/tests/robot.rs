@@ -19,7 +19,9 @@ struct Robot {
 /// glTranslate(0,5,0); glRotate(β,1,0,0); lower arm; glTranslate(4,0,0); hand.
 fn robot(pos: Vec3, alpha_deg: f32, beta_deg: f32) -> Robot {
     let mut scene = Scene::new();
-    let base = scene.spawn_named("base", None, Transform::from_translation(pos)).unwrap();
+    let base = scene
+        .spawn_named("base", None, Transform::from_translation(pos))
+        .unwrap();
     let upper = scene
         .spawn_named(
             "upper_arm",
@@ -43,7 +45,11 @@ fn robot(pos: Vec3, alpha_deg: f32, beta_deg: f32) -> Robot {
         )
         .unwrap();
     let hand = scene
-        .spawn_named("hand", Some(lower), Transform::from_translation(Vec3::new(LOWER_ARM, 0.0, 0.0)))
+        .spawn_named(
+            "hand",
+            Some(lower),
+            Transform::from_translation(Vec3::new(LOWER_ARM, 0.0, 0.0)),
+        )
         .unwrap();
     scene.update();
     Robot {
@@ -67,10 +73,22 @@ fn assert_close(a: Affine3A, b: Affine3A) {
 fn lecture_robot_at_rest() {
     let r = robot(Vec3::new(2.0, 0.0, 3.0), 0.0, 0.0);
     let s = &r.scene;
-    assert_close(s.world(r.base).unwrap(), Affine3A::from_translation(Vec3::new(2.0, 0.0, 3.0)));
-    assert_close(s.world(r.upper).unwrap(), Affine3A::from_translation(Vec3::new(2.0, 10.0, 3.0)));
-    assert_close(s.world(r.lower).unwrap(), Affine3A::from_translation(Vec3::new(2.0, 15.0, 3.0)));
-    assert_close(s.world(r.hand).unwrap(), Affine3A::from_translation(Vec3::new(6.0, 15.0, 3.0)));
+    assert_close(
+        s.world(r.base).unwrap(),
+        Affine3A::from_translation(Vec3::new(2.0, 0.0, 3.0)),
+    );
+    assert_close(
+        s.world(r.upper).unwrap(),
+        Affine3A::from_translation(Vec3::new(2.0, 10.0, 3.0)),
+    );
+    assert_close(
+        s.world(r.lower).unwrap(),
+        Affine3A::from_translation(Vec3::new(2.0, 15.0, 3.0)),
+    );
+    assert_close(
+        s.world(r.hand).unwrap(),
+        Affine3A::from_translation(Vec3::new(6.0, 15.0, 3.0)),
+    );
 }
 
 #[test]
@@ -80,7 +98,12 @@ fn lecture_robot_alpha_90_beta_90() {
     // Ry(90): x → −z, z → x.
     assert_close(
         s.world(r.upper).unwrap(),
-        affine([[0.0, 0.0, -1.0], [0.0, 1.0, 0.0], [1.0, 0.0, 0.0], [2.0, 10.0, 3.0]]),
+        affine([
+            [0.0, 0.0, -1.0],
+            [0.0, 1.0, 0.0],
+            [1.0, 0.0, 0.0],
+            [2.0, 10.0, 3.0],
+        ]),
     );
     // Ry(90)·Rx(90): x → −z, y → x, z → −y.
     let rot = [[0.0, 0.0, -1.0], [1.0, 0.0, 0.0], [0.0, -1.0, 0.0]];
@@ -89,7 +112,10 @@ fn lecture_robot_alpha_90_beta_90() {
         affine([rot[0], rot[1], rot[2], [2.0, 15.0, 3.0]]),
     );
     // The hand sits 4 along the lower arm's x, which points along world −z.
-    assert_close(s.world(r.hand).unwrap(), affine([rot[0], rot[1], rot[2], [2.0, 15.0, -1.0]]));
+    assert_close(
+        s.world(r.hand).unwrap(),
+        affine([rot[0], rot[1], rot[2], [2.0, 15.0, -1.0]]),
+    );
     // Rigid: the normal matrix is the rotation itself.
     let n = s.normal_matrix(r.hand).unwrap();
     assert!(Mat3::from(n).abs_diff_eq(Mat3::from_cols_array_2d(&rot), 1e-6));
@@ -102,7 +128,10 @@ fn lecture_robot_alpha_30_beta_minus_45() {
     let (c30, s30) = (30f32.to_radians().cos(), 30f32.to_radians().sin());
     let p = Vec3::from(r.scene.world(r.hand).unwrap().translation);
     // The x rotation does not move a point on the x axis: hand = (0,15,0) + Ry(30)·(4,0,0).
-    assert!(p.abs_diff_eq(Vec3::new(4.0 * c30, 15.0, -4.0 * s30), 1e-5), "{p}");
+    assert!(
+        p.abs_diff_eq(Vec3::new(4.0 * c30, 15.0, -4.0 * s30), 1e-5),
+        "{p}"
+    );
     // A point 1 up the lower arm's y: Ry(30)·Rx(−45)·(0,1,0) = Ry(30)·(0, cos45, −sin45).
     let h = std::f32::consts::FRAC_1_SQRT_2;
     let q = r.scene.local_to_world_point(r.lower, Vec3::Y).unwrap();
@@ -115,15 +144,29 @@ fn moving_a_joint_moves_only_its_subtree() {
     let mut r = robot(Vec3::ZERO, 0.0, 0.0);
     let lower_local = r.scene.local(r.lower).unwrap();
     r.scene
-        .set_local(r.lower, lower_local.with_rotation(Quat::from_rotation_x(90f32.to_radians())))
+        .set_local(
+            r.lower,
+            lower_local.with_rotation(Quat::from_rotation_x(90f32.to_radians())),
+        )
         .unwrap();
     let stats = r.scene.update();
     assert_eq!(stats.recomputed, 2, "lower arm and hand");
     assert!(!stats.rebuilt);
-    assert_close(r.scene.world(r.upper).unwrap(), Affine3A::from_translation(Vec3::new(0.0, 10.0, 0.0)));
+    assert_close(
+        r.scene.world(r.upper).unwrap(),
+        Affine3A::from_translation(Vec3::new(0.0, 10.0, 0.0)),
+    );
     // x is untouched by a rotation about x: the hand stays at (4,15,0), but its y is now z.
     let w = r.scene.world(r.hand).unwrap();
-    assert_close(w, affine([[1.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.0, -1.0, 0.0], [4.0, 15.0, 0.0]]));
+    assert_close(
+        w,
+        affine([
+            [1.0, 0.0, 0.0],
+            [0.0, 0.0, 1.0],
+            [0.0, -1.0, 0.0],
+            [4.0, 15.0, 0.0],
+        ]),
+    );
     assert_eq!(r.scene.update().recomputed, 0, "nothing moved");
 }
 
@@ -133,13 +176,25 @@ fn moving_a_joint_moves_only_its_subtree() {
 fn two_armed_robot_right_arm_is_relative_to_the_base() {
     let mut scene = Scene::new();
     let base = scene
-        .spawn_named("base", None, Transform::from_translation(Vec3::new(5.0, 0.0, 0.0)))
+        .spawn_named(
+            "base",
+            None,
+            Transform::from_translation(Vec3::new(5.0, 0.0, 0.0)),
+        )
         .unwrap();
     let left = scene
-        .spawn_named("left_arm", Some(base), Transform::from_rotation(Quat::from_rotation_y(75f32.to_radians())))
+        .spawn_named(
+            "left_arm",
+            Some(base),
+            Transform::from_rotation(Quat::from_rotation_y(75f32.to_radians())),
+        )
         .unwrap();
     let right = scene
-        .spawn_named("right_arm", Some(base), Transform::from_rotation(Quat::from_rotation_y(-75f32.to_radians())))
+        .spawn_named(
+            "right_arm",
+            Some(base),
+            Transform::from_rotation(Quat::from_rotation_y(-75f32.to_radians())),
+        )
         .unwrap();
     scene.update();
 
@@ -191,19 +246,31 @@ fn two_armed_robot_right_arm_is_relative_to_the_base() {
 #[test]
 fn non_uniform_scale_normal_matrix_and_mirror_flag() {
     let mut scene = Scene::new();
-    let parent = scene.spawn(None, Transform::from_scale(Vec3::new(2.0, 1.0, 1.0))).unwrap();
-    let child = scene
-        .spawn(Some(parent), Transform::from_rotation(Quat::from_rotation_z(45f32.to_radians())))
+    let parent = scene
+        .spawn(None, Transform::from_scale(Vec3::new(2.0, 1.0, 1.0)))
         .unwrap();
-    let mirrored = scene.spawn(None, Transform::from_scale(Vec3::new(-1.0, 1.0, 1.0))).unwrap();
-    let flat = scene.spawn(None, Transform::from_scale(Vec3::new(1.0, 1.0, 0.0))).unwrap();
+    let child = scene
+        .spawn(
+            Some(parent),
+            Transform::from_rotation(Quat::from_rotation_z(45f32.to_radians())),
+        )
+        .unwrap();
+    let mirrored = scene
+        .spawn(None, Transform::from_scale(Vec3::new(-1.0, 1.0, 1.0)))
+        .unwrap();
+    let flat = scene
+        .spawn(None, Transform::from_scale(Vec3::new(1.0, 1.0, 0.0)))
+        .unwrap();
     scene.update();
     let w = scene.world(child).unwrap();
     let n = scene.normal_matrix(child).unwrap();
     // N = (M⁻¹)ᵀ: a tangent t and normal nrm stay perpendicular after mapping.
     let (t, nrm) = (Vec3::X, Vec3::Y);
     assert!(w.transform_vector3(t).dot(n.mul_vec3(nrm)).abs() < 1e-6);
-    assert!(w.transform_vector3(t).dot(w.transform_vector3(nrm)).abs() > 0.5, "M itself is wrong for normals");
+    assert!(
+        w.transform_vector3(t).dot(w.transform_vector3(nrm)).abs() > 0.5,
+        "M itself is wrong for normals"
+    );
     assert!(scene.is_mirrored(mirrored).unwrap());
     assert!(!scene.is_mirrored(child).unwrap());
     assert!(scene.normal_matrix(flat).unwrap().is_finite());
