@@ -60,6 +60,9 @@ impl fmt::Display for Transform {
     }
 }
 
+/// Indentation stops growing at this depth.
+const MAX_INDENT: usize = 32;
+
 /// Prints one line per node, indented by depth: name (or `<unnamed>`), id, local
 /// transform, and the short names of its components.
 impl fmt::Display for Scene {
@@ -68,13 +71,17 @@ impl fmt::Display for Scene {
         let mut visitor = |node, _world: &glam::Affine3A, depth: usize| -> Walk {
             let n = &self.nodes[crate::NodeId::key_of(node)];
             let r = (|| {
+                // Deep trees: indentation stops growing, the depth is printed instead.
+                if depth > MAX_INDENT {
+                    write!(f, "{:w$}[depth {depth}] ", "", w = MAX_INDENT * 2)?;
+                } else {
+                    write!(f, "{:w$}", "", w = depth * 2)?;
+                }
                 write!(
                     f,
-                    "{:indent$}{} {node}: {}",
-                    "",
+                    "{} {node}: {}",
                     n.name.as_deref().unwrap_or("<unnamed>"),
-                    n.local,
-                    indent = depth * 2
+                    n.local
                 )?;
                 let comps = self.components.names_of(crate::NodeId::key_of(node));
                 if !comps.is_empty() {

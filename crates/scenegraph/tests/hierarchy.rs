@@ -524,3 +524,24 @@ fn normals_can_be_turned_off_and_on() {
     assert_eq!(s.update().recomputed, 1, "normals refreshed for every node");
     assert!(s.normal_matrix(a).unwrap().abs_diff_eq(expected, 1e-6));
 }
+
+#[test]
+fn a_very_deep_chain_needs_no_recursion() {
+    let mut s = Scene::new();
+    let mut last = s.spawn(None, t(0.0, 0.0, 0.0)).unwrap();
+    let first = last;
+    for _ in 0..100_000 {
+        last = s.spawn(Some(last), t(0.001, 0.0, 0.0)).unwrap();
+    }
+    s.update();
+    assert!((s.world(last).unwrap().translation.x - 100.0).abs() < 0.05);
+    assert_eq!(s.depth(last).unwrap(), 100_000);
+    assert_eq!(s.pre_order(first).unwrap().count(), 100_001);
+    assert_eq!(s.post_order(first).unwrap().next(), Some(last));
+    let mut deepest = 0;
+    s.traverse(|_, _, d| deepest = deepest.max(d));
+    assert_eq!(deepest, 100_000);
+    assert_eq!(s.to_string().lines().count(), 100_001);
+    assert_eq!(s.despawn_recursive(first).unwrap(), 100_001);
+    assert!(s.is_empty());
+}
