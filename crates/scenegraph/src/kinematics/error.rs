@@ -1,0 +1,107 @@
+//! Errors of joints, robots and inverse kinematics.
+
+use crate::{NodeId, SceneError};
+
+/// Why a joint operation or a kinematic query was rejected. A rejected operation leaves
+/// the joint, robot or scene exactly as it was.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum KinematicsError {
+    /// A joint axis of zero length, NaN or infinity.
+    #[error("joint {joint:?}: the axis {axis:?} cannot be normalised (zero length or NaN)")]
+    BadAxis {
+        /// The joint's name.
+        joint: String,
+        /// The axis given.
+        axis: [f32; 3],
+    },
+    /// Limits with `lower > upper`, NaN, or limits on a joint type that has none.
+    #[error("joint {joint:?}: invalid limits [{lower}, {upper}]: {reason}")]
+    BadLimits {
+        /// The joint's name.
+        joint: String,
+        /// The lower limit given.
+        lower: f32,
+        /// The upper limit given.
+        upper: f32,
+        /// What is wrong.
+        reason: &'static str,
+    },
+    /// A position vector of the wrong length for the joint type.
+    #[error("joint {joint:?} ({kind}) takes {expected} position value(s), got {got}")]
+    PositionLength {
+        /// The joint's name.
+        joint: String,
+        /// The joint type.
+        kind: &'static str,
+        /// How many values it takes.
+        expected: usize,
+        /// How many were given.
+        got: usize,
+    },
+    /// A NaN or infinite position, or a zero quaternion for a floating joint.
+    #[error("joint {joint:?}: position {values:?} is not valid: {reason}")]
+    BadPosition {
+        /// The joint's name.
+        joint: String,
+        /// The values given.
+        values: Vec<f32>,
+        /// What is wrong.
+        reason: &'static str,
+    },
+    /// A position outside the joint's limits (the checked setters).
+    #[error("joint {joint:?}: position {value} is outside the limits [{lower}, {upper}]")]
+    OutOfLimits {
+        /// The joint's name.
+        joint: String,
+        /// The value given.
+        value: f32,
+        /// The lower limit.
+        lower: f32,
+        /// The upper limit.
+        upper: f32,
+    },
+    /// A robot's whole position vector has the wrong length.
+    #[error("the robot has {expected} independent position values, got {got}")]
+    PositionsLength {
+        /// The robot's number of independent position values.
+        expected: usize,
+        /// How many were given.
+        got: usize,
+    },
+    /// A mimic relation that cannot be used.
+    #[error("joint {joint:?}: bad mimic relation: {reason}")]
+    BadMimic {
+        /// The mimic joint's name.
+        joint: String,
+        /// What is wrong.
+        reason: String,
+    },
+    /// No joint of that name in the robot.
+    #[error("no joint named {0:?} in the robot")]
+    UnknownJoint(String),
+    /// No link of that name (or index) in the robot.
+    #[error("no link {0} in the robot")]
+    UnknownLink(String),
+    /// The node is not one of the robot's links.
+    #[error("node {0} is not a link of this robot")]
+    NotALink(NodeId),
+    /// IK was asked for a chain whose tip is not below its base.
+    #[error(
+        "link {tip:?} is not a descendant of link {base:?}: there is no serial chain between them"
+    )]
+    NotAChain {
+        /// The base link's name.
+        base: String,
+        /// The tip link's name.
+        tip: String,
+    },
+    /// A singular frame had to be inverted (a zero scale in a link's origin).
+    #[error("the frame of link {0:?} is singular (a zero scale?) and cannot be inverted")]
+    Singular(String),
+    /// An IK target with NaN or infinite entries.
+    #[error("the IK target has NaN or infinite entries")]
+    BadTarget,
+    /// A scene operation failed.
+    #[error(transparent)]
+    Scene(#[from] SceneError),
+}

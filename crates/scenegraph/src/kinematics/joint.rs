@@ -1,0 +1,736 @@
+//! The [`Joint`] component: how a link moves relative to its parent.
+
+use glam::{Affine3A, Quat, Vec3};
+
+use super::KinematicsError;
+use crate::{NodeId, Transform};
+
+/// The kind of a joint, as URDF defines them.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum JointKind {
+    /// No motion: the link is rigidly attached (position length 0).
+    Fixed,
+    /// Rotation about the axis by `q` radians, within limits (length 1).
+    Revolute,
+    /// Rotation about the axis by `q` radians without limits (length 1).
+    Continuous,
+    /// Translation along the axis by `q` (length 1), within limits.
+    Prismatic,
+    /// Free motion: `[x, y, z, qx, qy, qz, qw]`, a translation then a rotation given as a
+    /// unit quaternion (length 7, 6 degrees of freedom).
+    Floating,
+    /// Motion in the plane perpendicular to the axis: `[x, y, θ]`, a translation in the
+    /// plane then a rotation by θ about the axis (length 3). For the axis `+Z` the plane's
+    /// x and y are the joint frame's; for another axis `n` they are the images of x and y
+    /// under the shortest rotation taking `+Z` to `n`.
+    Planar,
+}
+
+impl JointKind {
+    /// Every kind, in declaration order.
+    pub const ALL: [JointKind; 6] = [
+        JointKind::Fixed,
+        JointKind::Revolute,
+        JointKind::Continuous,
+        JointKind::Prismatic,
+        JointKind::Floating,
+        JointKind::Planar,
+    ];
+
+    /// How many numbers a position of this kind has (0, 1, 3 or 7).
+    pub const fn position_len(self) -> usize {
+        match self {
+            JointKind::Fixed => 0,
+            JointKind::Revolute | JointKind::Continuous | JointKind::Prismatic => 1,
+            JointKind::Planar => 3,
+            JointKind::Floating => 7,
+        }
+    }
+
+    /// Degrees of freedom (the size of a velocity): like [`Self::position_len`] except
+    /// that a floating joint has 6.
+    pub const fn dof(self) -> usize {
+        match self {
+            JointKind::Floating => 6,
+            k => k.position_len(),
+        }
+    }
+
+    /// `false` only for [`JointKind::Fixed`].
+    pub const fn is_movable(self) -> bool {
+        !matches!(self, JointKind::Fixed)
+    }
+
+    /// `true` for the kinds that can have position limits (revolute and prismatic).
+    pub const fn can_have_limits(self) -> bool {
+        matches!(self, JointKind::Revolute | JointKind::Prismatic)
+    }
+
+    /// `true` for the kinds whose joint axis matters (revolute, continuous, prismatic,
+    /// planar).
+    pub const fn uses_axis(self) -> bool {
+        !matches!(self, JointKind::Fixed | JointKind::Floating)
+    }
+
+    /// The URDF name: `"fixed"`, `"revolute"`, `"continuous"`, `"prismatic"`,
+    /// `"floating"`, `"planar"`.
+    pub const fn name(self) -> &'static str {
+        match self {
+            JointKind::Fixed => "fixed",
+            JointKind::Revolute => "revolute",
+            JointKind::Continuous => "continuous",
+            JointKind::Prismatic => "prismatic",
+            JointKind::Floating => "floating",
+            JointKind::Planar => "planar",
+        }
+    }
+
+    /// The kind of a URDF name (see [`Self::name`]).
+    pub fn from_name(name: &str) -> Option<JointKind> {
+        JointKind::ALL.into_iter().find(|k| k.name() == name)
+    }
+}
+
+impl std::fmt::Display for JointKind {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// Position limits of a revolute or prismatic joint (radians or scene units).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Limits {
+    /// The smallest allowed position.
+    pub lower: f32,
+    /// The largest allowed position.
+    pub upper: f32,
+}
+
+impl Limits {
+    /// `true` when `lower ≤ q ≤ upper`.
+    pub fn contains(&self, q: f32) -> bool {
+        self.lower <= q && q <= self.upper
+    }
+
+    /// `q` clamped into the limits.
+    pub fn clamp(&self, q: f32) -> f32 {
+        q.clamp(self.lower, self.upper)
+    }
+}
+
+/// A mimic relation: the joint's position is `multiplier · q_leader + offset`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Mimic {
+    /// The node carrying the leader joint.
+    pub leader: NodeId,
+    /// Factor applied to the leader's position (URDF default 1).
+    pub multiplier: f32,
+    /// Added after the factor (URDF default 0).
+    pub offset: f32,
+}
+
+/// Component: the joint that connects a node (a robot link) to its parent.
+///
+/// The node's local transform is `origin · motion(q)`: the origin places the joint frame
+/// in the parent's frame, and the motion moves the link in the joint frame (a rotation
+/// about or a translation along the unit axis, a planar or a free motion). The local is
+/// written from the joint by [`set_joint_position`](super::set_joint_position),
+/// [`apply_joints`](super::apply_joints) or [`Robot::apply`](super::Robot::apply), before
+/// propagation.
+///
+/// Positions have three setters: [`Joint::set_position`] rejects values outside the
+/// limits with a typed error, [`Joint::set_position_clamped`] clamps them into the limits
+/// and [`Joint::set_position_unchecked`] stores them as given (for simulation code that
+/// handles limits itself).
+///
+/// ```
+/// use armature_scenegraph::kinematics::{Joint, JointKind};
+/// use glam::Vec3;
+/// let mut elbow = Joint::revolute("elbow", Vec3::X, -1.0, 2.0)?;
+/// elbow.set_position(&[0.5])?;
+/// assert!(elbow.set_position(&[3.0]).is_err());
+/// elbow.set_position_clamped(&[3.0])?;
+/// assert_eq!(elbow.position(), &[2.0]);
+/// assert_eq!(elbow.kind(), JointKind::Revolute);
+/// # Ok::<(), armature_scenegraph::kinematics::KinematicsError>(())
+/// ```
+#[derive(Clone, Debug, PartialEq)]
+pub struct Joint {
+    name: String,
+    kind: JointKind,
+    axis: Vec3,
+    origin: Transform,
+    position: [f32; 7],
+    limits: Option<Limits>,
+    velocity_limit: Option<f32>,
+    effort_limit: Option<f32>,
+    mimic: Option<Mimic>,
+}
+
+const ZERO_POSITION: [f32; 7] = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0];
+
+impl Joint {
+    /// A joint of any kind with the given axis (normalised; ignored by fixed and floating
+    /// joints, the plane normal of a planar joint), identity origin, zero position and no
+    /// limits.
+    pub fn new(
+        name: impl Into<String>,
+        kind: JointKind,
+        axis: Vec3,
+    ) -> Result<Joint, KinematicsError> {
+        let name = name.into();
+        let axis = if kind.uses_axis() {
+            let n = axis
+                .try_normalize()
+                .ok_or_else(|| KinematicsError::BadAxis {
+                    joint: name.clone(),
+                    axis: axis.to_array(),
+                })?;
+            // Exactly unit axes (±x, ±y, ±z) stay exact.
+            if axis.length_squared() == 1.0 {
+                axis
+            } else {
+                n
+            }
+        } else {
+            Vec3::X
+        };
+        let mut position = [0.0; 7];
+        if kind == JointKind::Floating {
+            position = ZERO_POSITION;
+        }
+        Ok(Joint {
+            name,
+            kind,
+            axis,
+            origin: Transform::IDENTITY,
+            position,
+            limits: None,
+            velocity_limit: None,
+            effort_limit: None,
+            mimic: None,
+        })
+    }
+
+    /// A fixed joint.
+    pub fn fixed(name: impl Into<String>) -> Joint {
+        Joint::new(name, JointKind::Fixed, Vec3::X).expect("fixed joints have no axis to check")
+    }
+
+    /// A revolute joint about `axis` limited to `[lower, upper]` radians.
+    pub fn revolute(
+        name: impl Into<String>,
+        axis: Vec3,
+        lower: f32,
+        upper: f32,
+    ) -> Result<Joint, KinematicsError> {
+        Joint::new(name, JointKind::Revolute, axis)?.with_limits(lower, upper)
+    }
+
+    /// An unlimited revolute joint about `axis`.
+    pub fn continuous(name: impl Into<String>, axis: Vec3) -> Result<Joint, KinematicsError> {
+        Joint::new(name, JointKind::Continuous, axis)
+    }
+
+    /// A prismatic joint along `axis` limited to `[lower, upper]`.
+    pub fn prismatic(
+        name: impl Into<String>,
+        axis: Vec3,
+        lower: f32,
+        upper: f32,
+    ) -> Result<Joint, KinematicsError> {
+        Joint::new(name, JointKind::Prismatic, axis)?.with_limits(lower, upper)
+    }
+
+    /// A free 6-DoF joint.
+    pub fn floating(name: impl Into<String>) -> Joint {
+        Joint::new(name, JointKind::Floating, Vec3::X)
+            .expect("floating joints have no axis to check")
+    }
+
+    /// A planar joint moving in the plane perpendicular to `normal`.
+    pub fn planar(name: impl Into<String>, normal: Vec3) -> Result<Joint, KinematicsError> {
+        Joint::new(name, JointKind::Planar, normal)
+    }
+
+    /// Sets the origin: the joint frame in the parent's frame (validated).
+    pub fn with_origin(mut self, origin: impl Into<Transform>) -> Result<Joint, KinematicsError> {
+        self.set_origin(origin)?;
+        Ok(self)
+    }
+
+    /// Sets position limits (revolute and prismatic joints only, `lower ≤ upper`, not NaN;
+    /// infinite values are allowed and mean "no limit on that side"). A current position
+    /// outside the new limits is kept (it is not silently moved).
+    pub fn with_limits(mut self, lower: f32, upper: f32) -> Result<Joint, KinematicsError> {
+        self.set_limits(Some(Limits { lower, upper }))?;
+        Ok(self)
+    }
+
+    /// Sets the velocity limit (stored for simulation and export; not used by FK/IK).
+    pub fn with_velocity_limit(mut self, v: f32) -> Joint {
+        self.velocity_limit = Some(v);
+        self
+    }
+
+    /// Sets the effort limit (stored for simulation and export).
+    pub fn with_effort_limit(mut self, e: f32) -> Joint {
+        self.effort_limit = Some(e);
+        self
+    }
+
+    /// Makes the joint follow `leader`: `q = multiplier · q_leader + offset`. Only 1-DoF
+    /// joints can mimic.
+    pub fn with_mimic(
+        mut self,
+        leader: NodeId,
+        multiplier: f32,
+        offset: f32,
+    ) -> Result<Joint, KinematicsError> {
+        self.set_mimic(Some(Mimic {
+            leader,
+            multiplier,
+            offset,
+        }))?;
+        Ok(self)
+    }
+
+    /// The joint's name (URDF joint names are distinct from link names).
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// Renames the joint.
+    pub fn set_name(&mut self, name: impl Into<String>) {
+        self.name = name.into();
+    }
+
+    /// The kind.
+    pub fn kind(&self) -> JointKind {
+        self.kind
+    }
+
+    /// The unit axis in the joint frame (`+X` for fixed and floating joints).
+    pub fn axis(&self) -> Vec3 {
+        self.axis
+    }
+
+    /// The origin: the joint frame in the parent link's frame.
+    pub fn origin(&self) -> Transform {
+        self.origin
+    }
+
+    /// Sets the origin (validated: finite, unit quaternion).
+    pub fn set_origin(&mut self, origin: impl Into<Transform>) -> Result<(), KinematicsError> {
+        self.origin = origin.into().validated()?;
+        Ok(())
+    }
+
+    /// The position limits, if any.
+    pub fn limits(&self) -> Option<Limits> {
+        self.limits
+    }
+
+    /// Sets or removes the limits (see [`Self::with_limits`]).
+    pub fn set_limits(&mut self, limits: Option<Limits>) -> Result<(), KinematicsError> {
+        if let Some(Limits { lower, upper }) = limits {
+            let bad = |reason| KinematicsError::BadLimits {
+                joint: self.name.clone(),
+                lower,
+                upper,
+                reason,
+            };
+            if !self.kind.can_have_limits() {
+                return Err(bad(
+                    "only revolute and prismatic joints have position limits",
+                ));
+            }
+            if lower.is_nan() || upper.is_nan() {
+                return Err(bad("a limit is NaN"));
+            }
+            if lower > upper {
+                return Err(bad("the lower limit is above the upper one"));
+            }
+        }
+        self.limits = limits;
+        Ok(())
+    }
+
+    /// The velocity limit, if stored.
+    pub fn velocity_limit(&self) -> Option<f32> {
+        self.velocity_limit
+    }
+
+    /// Sets or clears the velocity limit.
+    pub fn set_velocity_limit(&mut self, v: Option<f32>) {
+        self.velocity_limit = v;
+    }
+
+    /// The effort limit, if stored.
+    pub fn effort_limit(&self) -> Option<f32> {
+        self.effort_limit
+    }
+
+    /// Sets or clears the effort limit.
+    pub fn set_effort_limit(&mut self, e: Option<f32>) {
+        self.effort_limit = e;
+    }
+
+    /// The mimic relation, if the joint follows another one.
+    pub fn mimic(&self) -> Option<Mimic> {
+        self.mimic
+    }
+
+    /// Sets or removes the mimic relation (1-DoF joints only, finite factors).
+    pub fn set_mimic(&mut self, mimic: Option<Mimic>) -> Result<(), KinematicsError> {
+        if let Some(m) = mimic {
+            let bad = |reason: &str| KinematicsError::BadMimic {
+                joint: self.name.clone(),
+                reason: reason.to_owned(),
+            };
+            if self.kind.position_len() != 1 {
+                return Err(bad(
+                    "only revolute, continuous and prismatic joints can mimic another joint",
+                ));
+            }
+            if !m.multiplier.is_finite() || !m.offset.is_finite() {
+                return Err(bad("the multiplier and offset must be finite"));
+            }
+        }
+        self.mimic = mimic;
+        Ok(())
+    }
+
+    /// The current position (as many values as [`JointKind::position_len`]).
+    pub fn position(&self) -> &[f32] {
+        &self.position[..self.kind.position_len()]
+    }
+
+    /// The position of a 1-DoF joint (0 for the others).
+    pub fn value(&self) -> f32 {
+        if self.kind.position_len() == 1 {
+            self.position[0]
+        } else {
+            0.0
+        }
+    }
+
+    /// The zero ("neutral") position of the kind: zeros, and the identity quaternion for
+    /// a floating joint.
+    pub fn neutral_position(kind: JointKind) -> &'static [f32] {
+        match kind {
+            JointKind::Floating => &ZERO_POSITION,
+            k => &[0.0; 7][..k.position_len()],
+        }
+    }
+
+    fn check_len(&self, q: &[f32]) -> Result<(), KinematicsError> {
+        let expected = self.kind.position_len();
+        if q.len() != expected {
+            return Err(KinematicsError::PositionLength {
+                joint: self.name.clone(),
+                kind: self.kind.name(),
+                expected,
+                got: q.len(),
+            });
+        }
+        Ok(())
+    }
+
+    /// Validates finiteness and normalises a floating joint's quaternion.
+    fn cleaned(&self, q: &[f32]) -> Result<[f32; 7], KinematicsError> {
+        self.check_len(q)?;
+        let bad = |reason| KinematicsError::BadPosition {
+            joint: self.name.clone(),
+            values: q.to_vec(),
+            reason,
+        };
+        if q.iter().any(|v| !v.is_finite()) {
+            return Err(bad("NaN or infinite value"));
+        }
+        let mut out = [0.0; 7];
+        out[..q.len()].copy_from_slice(q);
+        if self.kind == JointKind::Floating {
+            let quat = Quat::from_xyzw(q[3], q[4], q[5], q[6]);
+            let len = quat.length();
+            if len.is_nan() || len <= 1e-6 {
+                return Err(bad("the quaternion [qx, qy, qz, qw] has zero length"));
+            }
+            let n = quat / len;
+            out[3..7].copy_from_slice(&n.to_array());
+        }
+        Ok(out)
+    }
+
+    /// Sets the position, rejecting wrong lengths, NaN, zero quaternions and values
+    /// outside the limits ([`KinematicsError::OutOfLimits`]). A floating joint's
+    /// quaternion is normalised.
+    pub fn set_position(&mut self, q: &[f32]) -> Result<(), KinematicsError> {
+        let p = self.cleaned(q)?;
+        if let Some(l) = self.limits {
+            if !l.contains(p[0]) {
+                return Err(KinematicsError::OutOfLimits {
+                    joint: self.name.clone(),
+                    value: p[0],
+                    lower: l.lower,
+                    upper: l.upper,
+                });
+            }
+        }
+        self.position = p;
+        Ok(())
+    }
+
+    /// Sets the position, clamping it into the limits. Returns `true` when it had to
+    /// clamp. Wrong lengths, NaN and zero quaternions are still errors.
+    pub fn set_position_clamped(&mut self, q: &[f32]) -> Result<bool, KinematicsError> {
+        let mut p = self.cleaned(q)?;
+        let mut clamped = false;
+        if let Some(l) = self.limits {
+            let c = l.clamp(p[0]);
+            clamped = c != p[0];
+            p[0] = c;
+        }
+        self.position = p;
+        Ok(clamped)
+    }
+
+    /// Sets the position without looking at the limits or the values (only the length is
+    /// checked). NaN values are caught later, when the local transform is written to a
+    /// scene.
+    pub fn set_position_unchecked(&mut self, q: &[f32]) -> Result<(), KinematicsError> {
+        self.check_len(q)?;
+        self.position[..q.len()].copy_from_slice(q);
+        Ok(())
+    }
+
+    /// The motion at the current position, in the joint frame.
+    pub fn motion(&self) -> Affine3A {
+        motion(self.kind, self.axis, self.position())
+    }
+
+    /// The node's local transform for the current position: `origin · motion(q)`. Stays
+    /// TRS when the origin is TRS with a uniform scale (the usual case), else a matrix.
+    pub fn local_transform(&self) -> Transform {
+        compose(self.origin, self.kind, self.axis, self.position())
+    }
+}
+
+/// The unit vectors spanning a planar joint's plane (x and y of the joint frame for the
+/// normal `+Z`).
+pub fn plane_basis(normal: Vec3) -> (Vec3, Vec3) {
+    let r = Quat::from_rotation_arc(Vec3::Z, normal);
+    (r * Vec3::X, r * Vec3::Y)
+}
+
+/// The rigid motion of a joint of `kind` about/along the unit `axis` at position `q`
+/// (`q` must have the kind's length; missing values count as zero).
+pub fn motion(kind: JointKind, axis: Vec3, q: &[f32]) -> Affine3A {
+    let v = |i: usize| q.get(i).copied().unwrap_or(0.0);
+    match kind {
+        JointKind::Fixed => Affine3A::IDENTITY,
+        JointKind::Revolute | JointKind::Continuous => Affine3A::from_axis_angle(axis, v(0)),
+        JointKind::Prismatic => Affine3A::from_translation(axis * v(0)),
+        JointKind::Floating => {
+            let rot = unit_quat(v(3), v(4), v(5), v(6));
+            Affine3A::from_rotation_translation(rot, Vec3::new(v(0), v(1), v(2)))
+        }
+        JointKind::Planar => {
+            let (u, w) = plane_basis(axis);
+            let t = u * v(0) + w * v(1);
+            Affine3A::from_rotation_translation(Quat::from_axis_angle(axis, v(2)), t)
+        }
+    }
+}
+
+/// The normalised quaternion, or the identity for a zero or non-finite one.
+fn unit_quat(x: f32, y: f32, z: f32, w: f32) -> Quat {
+    let q = Quat::from_xyzw(x, y, z, w);
+    let len = q.length();
+    if len > 1e-12 && len.is_finite() {
+        q / len
+    } else {
+        Quat::IDENTITY
+    }
+}
+
+fn motion_trs(kind: JointKind, axis: Vec3, q: &[f32]) -> (Vec3, Quat) {
+    let v = |i: usize| q.get(i).copied().unwrap_or(0.0);
+    match kind {
+        JointKind::Fixed => (Vec3::ZERO, Quat::IDENTITY),
+        JointKind::Revolute | JointKind::Continuous => {
+            (Vec3::ZERO, Quat::from_axis_angle(axis, v(0)))
+        }
+        JointKind::Prismatic => (axis * v(0), Quat::IDENTITY),
+        JointKind::Floating => (
+            Vec3::new(v(0), v(1), v(2)),
+            unit_quat(v(3), v(4), v(5), v(6)),
+        ),
+        JointKind::Planar => {
+            let (u, w) = plane_basis(axis);
+            (u * v(0) + w * v(1), Quat::from_axis_angle(axis, v(2)))
+        }
+    }
+}
+
+/// `origin · motion(q)` as a transform: TRS when the origin is TRS with a uniform scale,
+/// a matrix otherwise.
+pub(crate) fn compose(origin: Transform, kind: JointKind, axis: Vec3, q: &[f32]) -> Transform {
+    match origin {
+        Transform::Trs {
+            translation,
+            rotation,
+            scale,
+        } if scale.x == scale.y && scale.y == scale.z => {
+            if kind == JointKind::Fixed {
+                return origin;
+            }
+            let (t, r) = motion_trs(kind, axis, q);
+            Transform::Trs {
+                translation: translation + rotation * (scale * t),
+                rotation: (rotation * r).normalize(),
+                scale,
+            }
+        }
+        _ => Transform::Matrix(origin.to_affine() * motion(kind, axis, q)),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::f32::consts::FRAC_PI_2;
+
+    #[test]
+    fn position_lengths_and_setters() {
+        let mut j = Joint::prismatic("p", Vec3::new(0.0, 0.0, 2.0), 0.0, 0.5).unwrap();
+        assert_eq!(j.axis(), Vec3::Z);
+        assert!(
+            matches!(j.set_position(&[0.6]), Err(KinematicsError::OutOfLimits { value, .. }) if value == 0.6)
+        );
+        assert_eq!(
+            j.position(),
+            &[0.0],
+            "a rejected set leaves the joint as it was"
+        );
+        assert!(matches!(
+            j.set_position(&[0.1, 0.2]),
+            Err(KinematicsError::PositionLength {
+                expected: 1,
+                got: 2,
+                ..
+            })
+        ));
+        assert!(matches!(
+            j.set_position(&[f32::NAN]),
+            Err(KinematicsError::BadPosition { .. })
+        ));
+        assert!(j.set_position_clamped(&[-1.0]).unwrap());
+        assert_eq!(j.value(), 0.0);
+        j.set_position_unchecked(&[7.0]).unwrap();
+        assert_eq!(j.value(), 7.0);
+        assert!(j.set_position_unchecked(&[]).is_err());
+
+        let mut f = Joint::floating("f");
+        assert_eq!(f.position(), &[0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0]);
+        f.set_position(&[1.0, 2.0, 3.0, 0.0, 0.0, 0.0, 2.0])
+            .unwrap();
+        assert_eq!(f.position()[6], 1.0, "quaternion normalised");
+        assert!(f.set_position(&[0.0; 7]).is_err(), "zero quaternion");
+        let mut c = Joint::continuous("c", Vec3::Y).unwrap();
+        c.set_position(&[100.0]).unwrap();
+        assert_eq!(Joint::planar("pl", Vec3::Z).unwrap().position().len(), 3);
+    }
+
+    #[test]
+    fn bad_construction_is_rejected() {
+        assert!(matches!(
+            Joint::continuous("c", Vec3::ZERO),
+            Err(KinematicsError::BadAxis { .. })
+        ));
+        assert!(Joint::continuous("c", Vec3::NAN).is_err());
+        assert!(matches!(
+            Joint::revolute("r", Vec3::X, 1.0, -1.0),
+            Err(KinematicsError::BadLimits { .. })
+        ));
+        assert!(Joint::revolute("r", Vec3::X, f32::NAN, 1.0).is_err());
+        assert!(
+            Joint::continuous("c", Vec3::X)
+                .unwrap()
+                .with_limits(-1.0, 1.0)
+                .is_err()
+        );
+        let leader = {
+            let mut s = crate::Scene::new();
+            s.spawn(None, Transform::IDENTITY).unwrap()
+        };
+        assert!(Joint::floating("f").with_mimic(leader, 1.0, 0.0).is_err());
+        assert!(
+            Joint::continuous("c", Vec3::X)
+                .unwrap()
+                .with_mimic(leader, f32::NAN, 0.0)
+                .is_err()
+        );
+        assert!(
+            Joint::fixed("x")
+                .with_origin(Transform::from_translation(Vec3::NAN))
+                .is_err()
+        );
+        assert_eq!(JointKind::from_name("planar"), Some(JointKind::Planar));
+        assert_eq!(JointKind::from_name("ball"), None);
+    }
+
+    #[test]
+    fn motions_by_hand() {
+        let p = motion(JointKind::Revolute, Vec3::Z, &[FRAC_PI_2]).transform_point3(Vec3::X);
+        assert!(p.abs_diff_eq(Vec3::Y, 1e-6));
+        let p = motion(JointKind::Prismatic, Vec3::Y, &[2.0]).transform_point3(Vec3::X);
+        assert_eq!(p, Vec3::new(1.0, 2.0, 0.0));
+        // Planar about z: translate (1, 2) then rotate by 90°.
+        let m = motion(JointKind::Planar, Vec3::Z, &[1.0, 2.0, FRAC_PI_2]);
+        assert!(
+            m.transform_point3(Vec3::X)
+                .abs_diff_eq(Vec3::new(1.0, 3.0, 0.0), 1e-6)
+        );
+        // Floating: translation then rotation.
+        let q = Quat::from_rotation_x(FRAC_PI_2);
+        let m = motion(
+            JointKind::Floating,
+            Vec3::X,
+            &[1.0, 0.0, 0.0, q.x, q.y, q.z, q.w],
+        );
+        assert!(
+            m.transform_point3(Vec3::Y)
+                .abs_diff_eq(Vec3::new(1.0, 0.0, 1.0), 1e-6)
+        );
+    }
+
+    #[test]
+    fn local_is_origin_times_motion_and_stays_trs() {
+        let origin = Transform::from_trs(
+            Vec3::new(0.0, 10.0, 0.0),
+            Quat::from_rotation_z(0.3),
+            Vec3::splat(2.0),
+        );
+        for kind in JointKind::ALL {
+            let mut j = Joint::new("j", kind, Vec3::new(1.0, 2.0, 2.0))
+                .unwrap()
+                .with_origin(origin)
+                .unwrap();
+            let q: Vec<f32> = (0..kind.position_len())
+                .map(|i| 0.1 + 0.2 * i as f32)
+                .collect();
+            j.set_position_unchecked(&q).unwrap();
+            let local = j.local_transform();
+            assert!(!local.is_matrix(), "{kind}");
+            let expected = origin.to_affine() * j.motion();
+            assert!(local.to_affine().abs_diff_eq(expected, 1e-5), "{kind}");
+        }
+        let sheared = Transform::from_scale(Vec3::new(1.0, 2.0, 3.0));
+        let j = Joint::continuous("c", Vec3::X)
+            .unwrap()
+            .with_origin(sheared)
+            .unwrap();
+        assert!(j.local_transform().is_matrix());
+    }
+}

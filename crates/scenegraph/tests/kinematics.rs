@@ -1,0 +1,578 @@
+//! Joints, the Robot view, forward kinematics by hand, Jacobians by finite differences,
+//! and inverse kinematics.
+
+use std::f32::consts::{FRAC_PI_2, PI};
+
+use armature_scenegraph::glam::{Affine3A, Mat3, Quat, Vec3, Vec3A};
+use armature_scenegraph::kinematics::{
+    self, IkOptions, IkTarget, Joint, JointKind, KinematicsError, Robot,
+};
+use armature_scenegraph::{NodeId, Scene, Transform};
+use proptest::prelude::*;
+
+const BASE_HEIGHT: f32 = 10.0;
+const UPPER_ARM: f32 = 5.0;
+const LOWER_ARM: f32 = 4.0;
+
+/// The lecture robot with joints: upper arm α about y (origin 10 up), lower arm β about x
+/// (origin 5 up), hand fixed 4 along x.
+fn lecture_robot(pos: Vec3) -> (Scene, NodeId, NodeId) {
+    let mut s = Scene::new();
+    let base = s
+        .spawn_named("base", None, Transform::from_translation(pos))
+        .unwrap();
+    let upper = s
+        .spawn_named("upper_arm", Some(base), Transform::IDENTITY)
+        .unwrap();
+    s.insert(
+        upper,
+        Joint::revolute("alpha", Vec3::Y, -PI, PI)
+            .unwrap()
+            .with_origin(Transform::from_translation(Vec3::Y * BASE_HEIGHT))
+            .unwrap(),
+    )
+    .unwrap();
+    let lower = s
+        .spawn_named("lower_arm", Some(upper), Transform::IDENTITY)
+        .unwrap();
+    s.insert(
+        lower,
+        Joint::revolute("beta", Vec3::X, -PI, PI)
+            .unwrap()
+            .with_origin(Transform::from_translation(Vec3::Y * UPPER_ARM))
+            .unwrap(),
+    )
+    .unwrap();
+    let hand = s
+        .spawn_named(
+            "hand",
+            Some(lower),
+            Transform::from_translation(Vec3::X * LOWER_ARM),
+        )
+        .unwrap();
+    kinematics::apply_joints(&mut s).unwrap();
+    (s, base, hand)
+}
+
+fn close(a: Affine3A, b: Affine3A, tol: f32) -> bool {
+    a.abs_diff_eq(b, tol)
+}
+
+/// Ry(α)·Rx(β) written out by hand.
+fn ry_rx(alpha: f32, beta: f32) -> Mat3 {
+    let (sa, ca) = alpha.sin_cos();
+    let (sb, cb) = beta.sin_cos();
+    Mat3::from_cols(
+        Vec3::new(ca, 0.0, -sa),
+        Vec3::new(sa * sb, cb, ca * sb),
+        Vec3::new(sa * cb, -sb, ca * cb),
+    )
+}
+
+#[test]
+fn lecture_robot_forward_kinematics_by_hand() {
+    let p = Vec3::new(2.0, 0.0, 3.0);
+    let (mut scene, base, hand) = lecture_robot(p);
+    let mut robot = Robot::from_scene(&scene, base).unwrap();
+    assert_eq!(robot.joints().len(), 2);
+    assert_eq!(robot.positions(), &[0.0, 0.0]);
+    let (upper, lower, h) = (
+        robot.link("upper_arm").unwrap(),
+        robot.link("lower_arm").unwrap(),
+        robot.link("hand").unwrap(),
+    );
+    for (a_deg, b_deg) in [
+        (0.0, 0.0),
+        (90.0, 90.0),
+        (30.0, -45.0),
+        (-120.0, 10.0),
+        (45.0, 180.0),
+    ] {
+        let (a, b): (f32, f32) = (f32::to_radians(a_deg), f32::to_radians(b_deg));
+        robot.set_positions(&[a, b]).unwrap();
+        let poses = robot.forward_kinematics().to_vec();
+        let (sa, ca) = a.sin_cos();
+        // Upper arm: at p + (0,10,0), rotated Ry(α).
+        let up = Affine3A::from_mat3_translation(Mat3::from_rotation_y(a), p + Vec3::Y * 10.0);
+        assert!(close(poses[upper], up, 1e-5), "({a_deg}, {b_deg}) upper");
+        // Lower arm: Ry(α) keeps the y axis, so it sits at p + (0,15,0), rotated Ry(α)Rx(β).
+        let lo = Affine3A::from_mat3_translation(ry_rx(a, b), p + Vec3::Y * 15.0);
+        assert!(close(poses[lower], lo, 1e-5), "({a_deg}, {b_deg}) lower");
+        // Hand: 4 along the lower arm's x axis = Ry(α)·x = (cos α, 0, −sin α).
+        let hp = p + Vec3::new(4.0 * ca, 15.0, -4.0 * sa);
+        let hm = Affine3A::from_mat3_translation(ry_rx(a, b), hp);
+        assert!(
+            close(poses[h], hm, 1e-5),
+            "({a_deg}, {b_deg}) hand {:?}",
+            poses[h]
+        );
+        // The single-link query agrees with the full pass, and so does the scene.
+        assert!(close(robot.link_pose(h), hm, 1e-5));
+        robot.apply(&mut scene).unwrap();
+        scene.update();
+        assert!(close(scene.world(hand).unwrap(), hm, 1e-5));
+        // Pose of the hand in the upper arm's frame: Translate(0,5,0)·Rx(β)·Translate(4,0,0).
+        let rel = robot.link_pose_in(h, upper).unwrap();
+        let expected = Affine3A::from_translation(Vec3::Y * 5.0)
+            * Affine3A::from_rotation_x(b)
+            * Affine3A::from_translation(Vec3::X * 4.0);
+        assert!(close(rel, expected, 1e-5), "({a_deg}, {b_deg}) relative");
+    }
+}
+
+#[test]
+fn scene_level_joint_setters_write_locals_and_follow_mimics() {
+    let (mut scene, base, hand) = lecture_robot(Vec3::ZERO);
+    let upper = scene.find_by_name("upper_arm").unwrap();
+    let lower = scene.find_by_name("lower_arm").unwrap();
+    // beta mimics alpha: β = −2α + 0.1
+    let j = scene
+        .get::<Joint>(lower)
+        .unwrap()
+        .clone()
+        .with_mimic(upper, -2.0, 0.1)
+        .unwrap();
+    scene.insert(lower, j).unwrap();
+    kinematics::set_joint_position(&mut scene, upper, &[0.5]).unwrap();
+    assert_eq!(scene.get::<Joint>(lower).unwrap().value(), -2.0 * 0.5 + 0.1);
+    scene.update();
+    let expected = Affine3A::from_mat3_translation(
+        ry_rx(0.5, -0.9),
+        Vec3::new(4.0 * 0.5f32.cos(), 15.0, -4.0 * 0.5f32.sin()),
+    );
+    assert!(close(scene.world(hand).unwrap(), expected, 1e-5));
+    // Errors leave the scene unchanged.
+    let before = scene.local(upper).unwrap();
+    assert!(matches!(
+        kinematics::set_joint_position(&mut scene, upper, &[4.0]),
+        Err(KinematicsError::OutOfLimits { .. })
+    ));
+    assert!(matches!(
+        kinematics::set_joint_position(&mut scene, lower, &[0.0]),
+        Err(KinematicsError::BadMimic { .. })
+    ));
+    assert!(
+        kinematics::set_joint_position(&mut scene, base, &[0.0]).is_err(),
+        "no joint on the base"
+    );
+    assert_eq!(scene.local(upper).unwrap(), before);
+    assert_eq!(kinematics::find_joint(&scene, "beta"), Some(lower));
+    // The robot folds the mimic into its model: one independent value.
+    let mut robot = Robot::from_scene(&scene, base).unwrap();
+    assert_eq!(robot.positions(), &[0.5]);
+    let m = robot.joints()[1].mimic.unwrap();
+    assert_eq!((m.leader, m.multiplier, m.offset), (0, -2.0, 0.1));
+    robot.set_positions(&[-0.25]).unwrap();
+    assert_eq!(robot.joint_position(1).unwrap(), vec![0.6]);
+    assert!(robot.set_joint_position(1, &[0.0]).is_err());
+}
+
+#[test]
+fn robot_setters_check_and_leave_positions_alone_on_error() {
+    let (scene, base, _) = lecture_robot(Vec3::ZERO);
+    let mut robot = Robot::from_scene(&scene, base).unwrap();
+    robot.set_positions(&[0.1, 0.2]).unwrap();
+    assert!(matches!(
+        robot.set_positions(&[0.1]),
+        Err(KinematicsError::PositionsLength {
+            expected: 2,
+            got: 1
+        })
+    ));
+    assert!(matches!(
+        robot.set_positions(&[0.0, 4.0]),
+        Err(KinematicsError::OutOfLimits { .. })
+    ));
+    assert!(robot.set_positions(&[f32::NAN, 0.0]).is_err());
+    assert_eq!(robot.positions(), &[0.1, 0.2]);
+    robot.set_positions_clamped(&[0.0, 4.0]).unwrap();
+    assert_eq!(robot.positions(), &[0.0, PI]);
+    robot.set_positions_unchecked(&[9.0, 9.0]).unwrap();
+    assert_eq!(robot.positions(), &[9.0, 9.0]);
+    robot.set_joint_position_by_name("alpha", &[1.0]).unwrap();
+    assert!(matches!(
+        robot.set_joint_position_by_name("gamma", &[1.0]),
+        Err(KinematicsError::UnknownJoint(_))
+    ));
+    assert!(robot.link_pose_in(99, 0).is_err());
+}
+
+#[test]
+fn apply_rejects_nan_without_touching_the_scene() {
+    let (mut scene, base, _) = lecture_robot(Vec3::ZERO);
+    let mut robot = Robot::from_scene(&scene, base).unwrap();
+    let upper = scene.find_by_name("upper_arm").unwrap();
+    let before = scene.local(upper).unwrap();
+    robot.set_positions_unchecked(&[0.3, f32::NAN]).unwrap();
+    assert!(robot.apply(&mut scene).is_err());
+    assert_eq!(scene.local(upper).unwrap(), before);
+    assert_eq!(scene.get::<Joint>(upper).unwrap().value(), 0.0);
+}
+
+#[test]
+fn bad_mimic_relations_are_errors() {
+    let mut s = Scene::new();
+    let root = s.spawn(None, Transform::IDENTITY).unwrap();
+    let a = s.spawn(Some(root), Transform::IDENTITY).unwrap();
+    let b = s.spawn(Some(a), Transform::IDENTITY).unwrap();
+    let outside = s.spawn(None, Transform::IDENTITY).unwrap();
+    s.insert(outside, Joint::continuous("out", Vec3::Z).unwrap())
+        .unwrap();
+    s.insert(
+        a,
+        Joint::continuous("a", Vec3::Z)
+            .unwrap()
+            .with_mimic(b, 1.0, 0.0)
+            .unwrap(),
+    )
+    .unwrap();
+    s.insert(
+        b,
+        Joint::continuous("b", Vec3::Z)
+            .unwrap()
+            .with_mimic(a, 1.0, 0.0)
+            .unwrap(),
+    )
+    .unwrap();
+    let e = Robot::from_scene(&s, root).unwrap_err();
+    assert!(e.to_string().contains("cycle"), "{e}");
+    assert!(
+        kinematics::apply_joints(&mut s)
+            .unwrap_err()
+            .to_string()
+            .contains("cycle")
+    );
+    s.insert(
+        b,
+        Joint::continuous("b", Vec3::Z)
+            .unwrap()
+            .with_mimic(outside, 1.0, 0.0)
+            .unwrap(),
+    )
+    .unwrap();
+    let e = Robot::from_scene(&s, root).unwrap_err();
+    assert!(e.to_string().contains("outside"), "{e}");
+    s.insert(
+        b,
+        Joint::continuous("b", Vec3::Z)
+            .unwrap()
+            .with_mimic(root, 1.0, 0.0)
+            .unwrap(),
+    )
+    .unwrap();
+    let e = Robot::from_scene(&s, root).unwrap_err();
+    assert!(e.to_string().contains("fixed link"), "{e}");
+}
+
+/// A 7-DoF arm (axes z y z y z y z, like a Panda/iiwa) with links of 0.3–0.4.
+fn seven_dof(limits: f32) -> (Scene, NodeId) {
+    let mut s = Scene::new();
+    let base = s.spawn_named("base", None, Transform::IDENTITY).unwrap();
+    let mut parent = base;
+    let axes = [
+        Vec3::Z,
+        Vec3::Y,
+        Vec3::Z,
+        Vec3::Y,
+        Vec3::Z,
+        Vec3::Y,
+        Vec3::Z,
+    ];
+    let lengths = [0.3, 0.0, 0.4, 0.0, 0.4, 0.0, 0.1];
+    for (i, (axis, len)) in axes.into_iter().zip(lengths).enumerate() {
+        let n = s
+            .spawn_named(format!("link{}", i + 1), Some(parent), Transform::IDENTITY)
+            .unwrap();
+        let origin = if i == 0 {
+            Vec3::ZERO
+        } else {
+            Vec3::Z * lengths[i - 1]
+        };
+        s.insert(
+            n,
+            Joint::revolute(format!("j{}", i + 1), axis, -limits, limits)
+                .unwrap()
+                .with_origin(Transform::from_translation(origin))
+                .unwrap(),
+        )
+        .unwrap();
+        parent = n;
+        let _ = len;
+    }
+    s.spawn_named(
+        "tool",
+        Some(parent),
+        Transform::from_translation(Vec3::Z * 0.1),
+    )
+    .unwrap();
+    kinematics::apply_joints(&mut s).unwrap();
+    (s, base)
+}
+
+#[test]
+fn jacobian_matches_finite_differences() {
+    let (scene, base) = seven_dof(PI);
+    let mut robot = Robot::from_scene(&scene, base).unwrap();
+    let q0 = [0.3, -0.5, 0.8, 1.1, -0.4, 0.7, 0.2];
+    robot.set_positions(&q0).unwrap();
+    let chain = robot.chain_by_name("base", "tool").unwrap();
+    assert_eq!(chain.variables().len(), 7);
+    let jac = robot.jacobian(&chain).unwrap();
+    let tip = chain.tip();
+    let p0 = robot.link_pose(tip);
+    let h = 1e-3;
+    for c in 0..7 {
+        let mut q = q0;
+        q[c] += h;
+        robot.set_positions(&q).unwrap();
+        let p1 = robot.link_pose(tip);
+        let lin = (Vec3::from(p1.translation) - Vec3::from(p0.translation)) / h;
+        assert!(
+            lin.abs_diff_eq(jac.linear(c), 2e-3),
+            "column {c}: {lin} vs {}",
+            jac.linear(c)
+        );
+        // Angular: R1·R0ᵀ ≈ I + [ω h]×
+        let (_, r0, _) = p0.to_scale_rotation_translation();
+        let (_, r1, _) = p1.to_scale_rotation_translation();
+        let w = (r1 * r0.inverse()).to_scaled_axis() / h;
+        assert!(
+            w.abs_diff_eq(jac.angular(c), 2e-3),
+            "column {c}: {w} vs {}",
+            jac.angular(c)
+        );
+    }
+}
+
+fn random_config(seed: u32, limit: f32) -> [f32; 7] {
+    // A small deterministic generator (no extra dependency).
+    let mut x = seed.wrapping_mul(2654435761).wrapping_add(12345);
+    std::array::from_fn(|_| {
+        x ^= x << 13;
+        x ^= x >> 17;
+        x ^= x << 5;
+        (x as f32 / u32::MAX as f32 * 2.0 - 1.0) * limit
+    })
+}
+
+#[test]
+fn ik_reaches_reachable_targets_position_and_pose() {
+    // Limits of ±2π (like UR5's): with ±π some random goals sit behind a limit that a
+    // local solver cannot cross from the start (a local minimum, reported as such).
+    let (scene, base) = seven_dof(2.0 * PI);
+    let mut robot = Robot::from_scene(&scene, base).unwrap();
+    let chain = robot.chain_by_name("base", "tool").unwrap();
+    let tip = chain.tip();
+    let opts = IkOptions::default();
+    for seed in 1..=40 {
+        // A target made by FK from a random configuration is reachable.
+        let goal = random_config(seed, 2.0);
+        robot.set_positions(&goal).unwrap();
+        let target = robot.link_pose(tip);
+        robot
+            .set_positions(&random_config(seed + 100, 0.3))
+            .unwrap();
+        let full = seed % 2 == 0;
+        let t = if full {
+            IkTarget::from_affine(target)
+        } else {
+            IkTarget::Position(target.translation.into())
+        };
+        let r = robot.solve_ik(&chain, t, &opts).unwrap();
+        assert!(r.converged, "seed {seed} full {full}: {r:?}");
+        // Check independently with a fresh FK.
+        let reached = robot.link_pose(tip);
+        assert!(
+            (reached.translation - target.translation).length() < 1e-4,
+            "seed {seed}"
+        );
+        if full {
+            assert!(
+                reached.matrix3.abs_diff_eq(target.matrix3, 1e-3),
+                "seed {seed}"
+            );
+        }
+        assert!(r.position_error < 1e-4);
+    }
+}
+
+#[test]
+fn ik_reports_unreachable_targets_and_respects_limits() {
+    let (scene, base) = seven_dof(1.0);
+    let mut robot = Robot::from_scene(&scene, base).unwrap();
+    let chain = robot.chain_by_name("base", "tool").unwrap();
+    // The arm's reach is 0.3 + 0.4 + 0.4 + 0.1 + 0.1 = 1.3 from the base.
+    let far = Vec3::new(2.0, 1.0, 1.0);
+    let r = robot
+        .solve_ik(&chain, IkTarget::Position(far), &IkOptions::default())
+        .unwrap();
+    assert!(!r.converged);
+    let reached = robot.link_pose(chain.tip());
+    let dist = (Vec3::from(reached.translation) - far).length();
+    assert!(
+        (r.position_error - dist).abs() < 1e-4,
+        "reported error is the real one"
+    );
+    assert!(r.position_error > far.length() - 1.3 - 1e-3);
+    for &q in robot.positions() {
+        assert!((-1.0..=1.0).contains(&q), "limit violated: {q}");
+    }
+    // A target straight behind the arm needs more than ±1 rad: not reached, limits kept.
+    let behind = Vec3::new(0.0, 0.0, -0.5);
+    let r = robot
+        .solve_ik(&chain, IkTarget::Position(behind), &IkOptions::default())
+        .unwrap();
+    assert!(!r.converged, "{r:?}");
+    assert!(robot.positions().iter().all(|q| (-1.0..=1.0).contains(q)));
+    // Bad input is an error, not a result.
+    assert!(matches!(
+        robot.solve_ik(&chain, IkTarget::Position(Vec3::NAN), &IkOptions::default()),
+        Err(KinematicsError::BadTarget)
+    ));
+    let wrong = robot.chain(chain.tip(), 0);
+    assert!(matches!(wrong, Err(KinematicsError::NotAChain { .. })));
+}
+
+#[test]
+fn ik_on_the_lecture_robot_and_ccd() {
+    let (scene, base, _) = lecture_robot(Vec3::ZERO);
+    let mut robot = Robot::from_scene(&scene, base).unwrap();
+    let chain = robot.chain_by_name("base", "hand").unwrap();
+    // The hand can reach any point on the circle of radius 4 at height 15.
+    let target = Vec3::new(4.0 * 0.3f32.cos(), 15.0, -4.0 * 0.3f32.sin());
+    let r = robot
+        .solve_ik(&chain, IkTarget::Position(target), &IkOptions::default())
+        .unwrap();
+    assert!(r.converged && r.position_error < 1e-4, "{r:?}");
+    assert!((robot.positions()[0] - 0.3).abs() < 1e-3);
+    robot.set_positions(&[0.0, 0.0]).unwrap();
+    let r = robot
+        .solve_ccd(&chain, target, &IkOptions::default())
+        .unwrap();
+    assert!(r.converged, "{r:?}");
+    // Off the circle: unreachable.
+    let r = robot
+        .solve_ik(
+            &chain,
+            IkTarget::Position(Vec3::new(0.0, 20.0, 0.0)),
+            &IkOptions::default(),
+        )
+        .unwrap();
+    assert!(
+        !r.converged && (r.position_error - (25.0f32 + 16.0).sqrt()).abs() < 1e-3,
+        "{r:?}"
+    );
+}
+
+#[test]
+fn floating_and_planar_joints_in_ik_and_fk() {
+    let mut s = Scene::new();
+    let root = s.spawn_named("world", None, Transform::IDENTITY).unwrap();
+    let body = s
+        .spawn_named("body", Some(root), Transform::IDENTITY)
+        .unwrap();
+    s.insert(
+        body,
+        Joint::floating("free")
+            .with_origin(Transform::from_translation(Vec3::Z))
+            .unwrap(),
+    )
+    .unwrap();
+    let sled = s
+        .spawn_named("sled", Some(body), Transform::IDENTITY)
+        .unwrap();
+    s.insert(sled, Joint::planar("plane", Vec3::Z).unwrap())
+        .unwrap();
+    let tip = s
+        .spawn_named("tip", Some(sled), Transform::from_translation(Vec3::X))
+        .unwrap();
+    kinematics::apply_joints(&mut s).unwrap();
+    let mut robot = Robot::from_scene(&s, root).unwrap();
+    assert_eq!(robot.position_len(), 10);
+    assert_eq!(
+        robot.neutral_positions(),
+        vec![0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0]
+    );
+    let q = Quat::from_rotation_x(FRAC_PI_2);
+    robot
+        .set_positions(&[1.0, 2.0, 3.0, q.x, q.y, q.z, q.w, 0.5, 0.0, FRAC_PI_2])
+        .unwrap();
+    // body: (1,2,4) rotated Rx(90); sled: +0.5 along body x, rotated 90° about body z;
+    // tip: 1 along sled x = body y = world z.
+    let t = robot.link_pose(robot.link("tip").unwrap());
+    assert!(
+        Vec3::from(t.translation).abs_diff_eq(Vec3::new(1.5, 2.0, 5.0), 1e-5),
+        "{t:?}"
+    );
+    robot.apply(&mut s).unwrap();
+    s.update();
+    assert!(s.world(tip).unwrap().abs_diff_eq(t, 1e-5));
+    let chain = robot.chain_by_name("world", "tip").unwrap();
+    assert_eq!(chain.variables().len(), 9);
+    let goal = IkTarget::Pose {
+        position: Vec3::new(-1.0, 0.5, 2.0),
+        rotation: Quat::from_rotation_y(0.7),
+    };
+    let r = robot.solve_ik(&chain, goal, &IkOptions::default()).unwrap();
+    assert!(r.converged, "{r:?}");
+    let qn = robot.positions();
+    let quat_len = Quat::from_xyzw(qn[3], qn[4], qn[5], qn[6]).length();
+    assert!((quat_len - 1.0).abs() < 1e-5);
+}
+
+#[test]
+fn robot_over_a_subtree_uses_the_parent_world_as_base() {
+    let (scene, _, _) = lecture_robot(Vec3::new(1.0, 2.0, 3.0));
+    let upper = scene.find_by_name("upper_arm").unwrap();
+    let robot = Robot::from_scene(&scene, upper).unwrap();
+    assert_eq!(robot.links().len(), 3);
+    assert_eq!(
+        robot.base(),
+        Affine3A::from_translation(Vec3::new(1.0, 2.0, 3.0))
+    );
+    let hand = robot.link("hand").unwrap();
+    assert_eq!(
+        robot.link_pose(hand).translation,
+        Vec3A::new(5.0, 17.0, 3.0)
+    );
+    assert_eq!(robot.link_of_node(upper), Some(0));
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 64, ..ProptestConfig::default() })]
+
+    /// Robot FK, the single-link query and the scene's propagation agree for any
+    /// positions.
+    #[test]
+    fn fk_agrees_with_scene_propagation(q in prop::array::uniform7(-3.0f32..3.0)) {
+        let (mut scene, base) = seven_dof(PI);
+        let mut robot = Robot::from_scene(&scene, base).unwrap();
+        robot.set_positions(&q).unwrap();
+        let poses = robot.forward_kinematics().to_vec();
+        robot.apply(&mut scene).unwrap();
+        scene.update();
+        for (i, l) in robot.links().iter().enumerate() {
+            let w = scene.world(l.node).unwrap();
+            prop_assert!(w.abs_diff_eq(poses[i], 1e-5), "link {i}");
+            prop_assert!(robot.link_pose(i).abs_diff_eq(poses[i], 1e-5));
+        }
+        let mut out = vec![Affine3A::IDENTITY; poses.len()];
+        robot.forward_kinematics_into(&q, &mut out).unwrap();
+        prop_assert_eq!(out, poses);
+    }
+
+    /// Every kind's motion is rigid and origin · motion is what the scene stores.
+    #[test]
+    fn joint_locals_are_rigid(kind in prop::sample::select(JointKind::ALL.to_vec()),
+                              axis in prop::array::uniform3(-1.0f32..1.0),
+                              q in prop::array::uniform7(-2.0f32..2.0)) {
+        let axis = Vec3::from(axis);
+        prop_assume!(axis.length() > 0.1);
+        let mut j = Joint::new("j", kind, axis).unwrap();
+        j.set_position(&q[..kind.position_len()]).ok();
+        let m = j.motion();
+        prop_assert!((m.matrix3.determinant() - 1.0).abs() < 1e-4);
+        let rtr = Mat3::from(m.matrix3).transpose() * Mat3::from(m.matrix3);
+        prop_assert!(rtr.abs_diff_eq(Mat3::IDENTITY, 1e-4));
+    }
+}
