@@ -80,7 +80,27 @@ pub fn parse<'a>(bytes: &'a [u8], warnings: &mut Vec<String>) -> Result<Imported
             ));
         }
     }
-    let document = Document::from_json(root).map_err(validation_error)?;
+    let mut errors = Vec::new();
+    {
+        use gltf::json::validation::Validate;
+        root.validate(&root, gltf::json::Path::new, &mut |path, error| {
+            errors.push((path(), error))
+        });
+    }
+    // POSITION accessors must declare min/max, but many exporters omit them and nothing
+    // here needs them (bounds are computed from the data): a warning, not an error.
+    errors.retain(|(path, error)| {
+        let p = path.as_str();
+        let lenient = *error == validation::Error::Missing && (p.ends_with("\"POSITION\"].min") || p.ends_with("\"POSITION\"].max"));
+        if lenient {
+            warnings.push(format!("{p} is missing (required by glTF for POSITION accessors); bounds are computed from the data"));
+        }
+        !lenient
+    });
+    if !errors.is_empty() {
+        return Err(validation_error(gltf::Error::Validation(errors)));
+    }
+    let document = Document::from_json_without_validation(root);
     Ok(Imported {
         document,
         bin,

@@ -1,1 +1,628 @@
-//! placeholder
+//! Writing a [`Scene`] as glTF 2.0: `.glb`, `.gltf` with a `.bin` beside it, or a single
+//! self-contained `.gltf` (data URI).
+//!
+//! Written: the hierarchy (nodes in depth-first pre-order, roots as scene 0), names,
+//! local transforms (TRS as TRS, a matrix as `matrix`), meshes (positions, normals,
+//! tangents, texture coordinates, colours, indices, morph targets and default weights),
+//! materials with their textures (re-encoded as PNG) and samplers,
+//! KHR_texture_transform, KHR_materials_unlit, KHR_materials_emissive_strength, cameras
+//! and KHR_lights_punctual lights. Loading the result gives the same world matrices.
+//!
+//! Not written (reported in [`Export::warnings`]): skinning attributes (JOINTS_0 and
+//! WEIGHTS_0 need a skin, which lives outside the scene), per-node material overrides
+//! ([`MaterialRef`](armature_scenegraph::MaterialRef)) and other components.
+
+use std::collections::HashMap;
+use std::path::Path;
+
+use armature_scenegraph::material::{Filter, Sampler, Wrap};
+use armature_scenegraph::{
+    AlphaMode, Camera, Light, LightKind, MaterialId, MaterialRef, MeshId, MeshRef, NodeId,
+    Projection, Scene, TextureId, TextureRef, Topology, Transform,
+};
+use glam::{Quat, Vec3};
+use serde_json::{Map, Value, json};
+
+use crate::error::WriteError;
+use crate::gltf::glb;
+
+/// A scene converted to glTF: the JSON document and its binary buffer.
+#[derive(Clone, Debug)]
+pub struct Export {
+    /// The glTF JSON. Buffer 0 has no `uri` yet; the `to_*`/`write_*` methods set it.
+    pub json: Value,
+    /// The contents of buffer 0.
+    pub bin: Vec<u8>,
+    /// What could not be written faithfully.
+    pub warnings: Vec<String>,
+}
+
+const ARRAY_BUFFER: u32 = 34962;
+const ELEMENT_ARRAY_BUFFER: u32 = 34963;
+const FLOAT: u32 = 5126;
+const UNSIGNED_SHORT: u32 = 5123;
+const UNSIGNED_INT: u32 = 5125;
+
+#[derive(Default)]
+struct Builder {
+    bin: Vec<u8>,
+    views: Vec<Value>,
+    accessors: Vec<Value>,
+    warnings: Vec<String>,
+    extensions: std::collections::BTreeSet<&'static str>,
+}
+
+impl Builder {
+    /// Appends bytes as a new buffer view (4-byte aligned) and returns its index.
+    fn view(&mut self, bytes: &[u8], target: Option<u32>) -> usize {
+        while self.bin.len() % 4 != 0 {
+            self.bin.push(0);
+        }
+        let mut v = json!({"buffer": 0, "byteOffset": self.bin.len(), "byteLength": bytes.len()});
+        if let Some(t) = target {
+            v["target"] = json!(t);
+        }
+        self.bin.extend_from_slice(bytes);
+        self.views.push(v);
+        self.views.len() - 1
+    }
+
+    /// Writes float vectors as an accessor; `bounds` adds min/max (required for POSITION).
+    fn floats<const N: usize>(&mut self, data: &[[f32; N]], bounds: bool) -> usize {
+        let bytes: Vec<u8> = data
+            .iter()
+            .flatten()
+            .flat_map(|f| f.to_le_bytes())
+            .collect();
+        let view = self.view(&bytes, Some(ARRAY_BUFFER));
+        let ty = match N {
+            1 => "SCALAR",
+            2 => "VEC2",
+            3 => "VEC3",
+            _ => "VEC4",
+        };
+        let mut a =
+            json!({"bufferView": view, "componentType": FLOAT, "count": data.len(), "type": ty});
+        if bounds && !data.is_empty() {
+            let mut min = [f32::INFINITY; N];
+            let mut max = [f32::NEG_INFINITY; N];
+            for v in data {
+                for i in 0..N {
+                    min[i] = min[i].min(v[i]);
+                    max[i] = max[i].max(v[i]);
+                }
+            }
+            a["min"] = json!(min.as_slice());
+            a["max"] = json!(max.as_slice());
+        }
+        self.accessors.push(a);
+        self.accessors.len() - 1
+    }
+
+    /// Writes vertex indices as u16 when they fit (below the restart value), else u32.
+    fn indices(&mut self, idx: &[u32]) -> usize {
+        let max = idx.iter().copied().max().unwrap_or(0);
+        let (bytes, ct): (Vec<u8>, u32) = if max < u16::MAX as u32 {
+            (
+                idx.iter().flat_map(|&i| (i as u16).to_le_bytes()).collect(),
+                UNSIGNED_SHORT,
+            )
+        } else {
+            (
+                idx.iter().flat_map(|i| i.to_le_bytes()).collect(),
+                UNSIGNED_INT,
+            )
+        };
+        let view = self.view(&bytes, Some(ELEMENT_ARRAY_BUFFER));
+        self.accessors.push(
+            json!({"bufferView": view, "componentType": ct, "count": idx.len(), "type": "SCALAR"}),
+        );
+        self.accessors.len() - 1
+    }
+}
+
+fn v3(v: Vec3) -> [f32; 3] {
+    v.to_array()
+}
+
+/// Converts a scene to a glTF document and binary buffer.
+pub fn export(scene: &Scene) -> Result<Export, WriteError> {
+    let mut b = Builder::default();
+
+    // Materials and their textures.
+    let mut texture_index: HashMap<TextureId, usize> = HashMap::new();
+    let mut textures = Vec::new();
+    let mut images = Vec::new();
+    let mut samplers: Vec<Sampler> = Vec::new();
+    let mut material_index: HashMap<MaterialId, usize> = HashMap::new();
+    let mut materials = Vec::new();
+    for (mid, m) in &scene.assets.materials {
+        let mut texref = |r: &TextureRef, b: &mut Builder| -> Result<Value, WriteError> {
+            let t = match texture_index.get(&r.texture) {
+                Some(&t) => t,
+                None => {
+                    let tex = scene.assets.textures.get(r.texture).ok_or_else(|| {
+                        WriteError::Texture {
+                            texture: None,
+                            reason: "the material refers to a texture that is not in scene.assets"
+                                .into(),
+                        }
+                    })?;
+                    let png = encode_png(tex)?;
+                    let view = b.view(&png, None);
+                    let mut img = json!({"bufferView": view, "mimeType": "image/png"});
+                    if let Some(n) = &tex.name {
+                        img["name"] = json!(n);
+                    }
+                    images.push(img);
+                    let s = match samplers.iter().position(|s| *s == tex.sampler) {
+                        Some(s) => s,
+                        None => {
+                            samplers.push(tex.sampler);
+                            samplers.len() - 1
+                        }
+                    };
+                    textures.push(json!({"sampler": s, "source": images.len() - 1}));
+                    texture_index.insert(r.texture, textures.len() - 1);
+                    textures.len() - 1
+                }
+            };
+            let mut info = json!({"index": t});
+            if r.tex_coord != 0 {
+                info["texCoord"] = json!(r.tex_coord);
+            }
+            if let Some(tt) = r.transform {
+                b.extensions.insert("KHR_texture_transform");
+                info["extensions"] = json!({"KHR_texture_transform": {
+                    "offset": tt.offset.to_array(), "rotation": tt.rotation, "scale": tt.scale.to_array()
+                }});
+            }
+            Ok(info)
+        };
+        let mut pbr = json!({
+            "baseColorFactor": m.base_color.to_array(),
+            "metallicFactor": m.metallic,
+            "roughnessFactor": m.roughness,
+        });
+        if let Some(r) = &m.base_color_texture {
+            pbr["baseColorTexture"] = texref(r, &mut b)?;
+        }
+        if let Some(r) = &m.metallic_roughness_texture {
+            pbr["metallicRoughnessTexture"] = texref(r, &mut b)?;
+        }
+        let mut mat = json!({"pbrMetallicRoughness": pbr});
+        if let Some(n) = &m.name {
+            mat["name"] = json!(n);
+        }
+        if let Some(r) = &m.normal_texture {
+            let mut info = texref(r, &mut b)?;
+            info["scale"] = json!(m.normal_scale);
+            mat["normalTexture"] = info;
+        }
+        if let Some(r) = &m.occlusion_texture {
+            let mut info = texref(r, &mut b)?;
+            info["strength"] = json!(m.occlusion_strength);
+            mat["occlusionTexture"] = info;
+        }
+        if let Some(r) = &m.emissive_texture {
+            mat["emissiveTexture"] = texref(r, &mut b)?;
+        }
+        if m.emissive != Vec3::ZERO {
+            mat["emissiveFactor"] = json!(v3(m.emissive));
+        }
+        match m.alpha_mode {
+            AlphaMode::Opaque => {}
+            AlphaMode::Mask { cutoff } => {
+                mat["alphaMode"] = json!("MASK");
+                mat["alphaCutoff"] = json!(cutoff);
+            }
+            AlphaMode::Blend => mat["alphaMode"] = json!("BLEND"),
+        }
+        if m.double_sided {
+            mat["doubleSided"] = json!(true);
+        }
+        let mut ext = Map::new();
+        if m.unlit {
+            b.extensions.insert("KHR_materials_unlit");
+            ext.insert("KHR_materials_unlit".into(), json!({}));
+        }
+        if m.emissive_strength != 1.0 {
+            b.extensions.insert("KHR_materials_emissive_strength");
+            ext.insert(
+                "KHR_materials_emissive_strength".into(),
+                json!({"emissiveStrength": m.emissive_strength}),
+            );
+        }
+        if !ext.is_empty() {
+            mat["extensions"] = Value::Object(ext);
+        }
+        material_index.insert(mid, materials.len());
+        materials.push(mat);
+    }
+
+    // Meshes.
+    let mut mesh_index: HashMap<MeshId, usize> = HashMap::new();
+    let mut meshes = Vec::new();
+    for (id, mesh) in &scene.assets.meshes {
+        let mut prims = Vec::new();
+        for (pi, p) in mesh.primitives.iter().enumerate() {
+            p.validate().map_err(|e| WriteError::BadMesh {
+                mesh: mesh.name.clone(),
+                primitive: pi,
+                reason: e.to_string(),
+            })?;
+            if p.positions.is_empty() || p.indices.as_ref().is_some_and(Vec::is_empty) {
+                b.warnings.push(format!(
+                    "mesh {:?} primitive {pi} is empty and was left out",
+                    mesh.name
+                ));
+                continue;
+            }
+            let mut attrs = Map::new();
+            let pos: Vec<[f32; 3]> = p.positions.iter().map(|v| v.to_array()).collect();
+            attrs.insert("POSITION".into(), json!(b.floats(&pos, true)));
+            if !p.normals.is_empty() {
+                let n: Vec<[f32; 3]> = p.normals.iter().map(|v| v.to_array()).collect();
+                attrs.insert("NORMAL".into(), json!(b.floats(&n, false)));
+            }
+            if !p.tangents.is_empty() {
+                let t: Vec<[f32; 4]> = p.tangents.iter().map(|v| v.to_array()).collect();
+                attrs.insert("TANGENT".into(), json!(b.floats(&t, false)));
+            }
+            if !p.uvs.is_empty() {
+                let t: Vec<[f32; 2]> = p.uvs.iter().map(|v| v.to_array()).collect();
+                attrs.insert("TEXCOORD_0".into(), json!(b.floats(&t, false)));
+            }
+            if !p.colors.is_empty() {
+                let c: Vec<[f32; 4]> = p.colors.iter().map(|v| v.to_array()).collect();
+                attrs.insert("COLOR_0".into(), json!(b.floats(&c, false)));
+            }
+            if !p.joints.is_empty() || !p.weights.is_empty() {
+                b.warnings.push(format!(
+                    "mesh {:?} primitive {pi}: JOINTS_0/WEIGHTS_0 are not written (skins are not part of the scene)",
+                    mesh.name
+                ));
+            }
+            let mut prim = json!({"attributes": attrs, "mode": match p.topology {
+                Topology::Points => 0,
+                Topology::Lines => 1,
+                Topology::Triangles => 4,
+            }});
+            if let Some(idx) = &p.indices {
+                prim["indices"] = json!(b.indices(idx));
+            }
+            if let Some(m) = p.material.and_then(|m| material_index.get(&m)) {
+                prim["material"] = json!(m);
+            }
+            if !p.morph_targets.is_empty() {
+                let targets: Vec<Value> = p
+                    .morph_targets
+                    .iter()
+                    .map(|t| {
+                        let mut o = Map::new();
+                        let mut put = |name: &str, v: &[Vec3], bounds: bool, b: &mut Builder| {
+                            if !v.is_empty() {
+                                let a: Vec<[f32; 3]> = v.iter().map(|x| x.to_array()).collect();
+                                o.insert(name.into(), json!(b.floats(&a, bounds)));
+                            }
+                        };
+                        put("POSITION", &t.positions, true, &mut b);
+                        put("NORMAL", &t.normals, false, &mut b);
+                        put("TANGENT", &t.tangents, false, &mut b);
+                        Value::Object(o)
+                    })
+                    .collect();
+                prim["targets"] = json!(targets);
+            }
+            prims.push(prim);
+        }
+        if prims.is_empty() {
+            b.warnings.push(format!(
+                "mesh {:?} has no drawable primitive and was left out",
+                mesh.name
+            ));
+            continue;
+        }
+        let mut m = json!({"primitives": prims});
+        if let Some(n) = &mesh.name {
+            m["name"] = json!(n);
+        }
+        if !mesh.weights.is_empty() {
+            m["weights"] = json!(mesh.weights);
+        }
+        mesh_index.insert(id, meshes.len());
+        meshes.push(m);
+    }
+
+    // Nodes in pre-order.
+    let order: Vec<NodeId> = scene.iter_pre_order().collect();
+    let index: HashMap<NodeId, usize> = order.iter().enumerate().map(|(i, &n)| (n, i)).collect();
+    let mut nodes = Vec::with_capacity(order.len());
+    let mut cameras = Vec::new();
+    let mut lights = Vec::new();
+    for &id in &order {
+        let mut n = Map::new();
+        if let Ok(Some(name)) = scene.name(id) {
+            n.insert("name".into(), json!(name));
+        }
+        let children: Vec<usize> = scene
+            .children(id)
+            .map(|c| c.map(|c| index[&c]).collect())
+            .unwrap_or_default();
+        if !children.is_empty() {
+            n.insert("children".into(), json!(children));
+        }
+        match scene.local(id).unwrap_or_default() {
+            Transform::Trs {
+                translation,
+                rotation,
+                scale,
+            } => {
+                if translation != Vec3::ZERO {
+                    n.insert("translation".into(), json!(v3(translation)));
+                }
+                if rotation != Quat::IDENTITY {
+                    n.insert("rotation".into(), json!(rotation.normalize().to_array()));
+                }
+                if scale != Vec3::ONE {
+                    n.insert("scale".into(), json!(v3(scale)));
+                }
+            }
+            Transform::Matrix(m) => {
+                if Transform::fit(m, 1e-4).is_matrix() {
+                    b.warnings.push(format!(
+                        "node {}: its matrix has shear, which glTF forbids (\"decomposable to TRS\"); it was written anyway so the world matrices stay exact",
+                        index[&id]
+                    ));
+                }
+                n.insert("matrix".into(), json!(glam::Mat4::from(m).to_cols_array()));
+            }
+        }
+        if let Ok(MeshRef(mid)) = scene.get::<MeshRef>(id) {
+            match mesh_index.get(mid) {
+                Some(&mi) => {
+                    n.insert("mesh".into(), json!(mi));
+                }
+                None => b.warnings.push(format!(
+                    "node {}: its mesh was not written (empty or missing)",
+                    index[&id]
+                )),
+            }
+        }
+        if scene.has::<MaterialRef>(id).unwrap_or(false) {
+            b.warnings.push(format!(
+                "node {}: the per-node material override (MaterialRef) has no glTF equivalent and was not written",
+                index[&id]
+            ));
+        }
+        if let Ok(c) = scene.get::<Camera>(id) {
+            n.insert("camera".into(), json!(cameras.len()));
+            cameras.push(camera_json(c));
+        }
+        if let Ok(l) = scene.get::<Light>(id) {
+            b.extensions.insert("KHR_lights_punctual");
+            n.insert(
+                "extensions".into(),
+                json!({"KHR_lights_punctual": {"light": lights.len()}}),
+            );
+            lights.push(light_json(l));
+        }
+        nodes.push(Value::Object(n));
+    }
+    let roots: Vec<usize> = scene.roots().map(|r| index[&r]).collect();
+
+    let mut doc = json!({
+        "asset": {"version": "2.0", "generator": concat!("Armature ", env!("CARGO_PKG_VERSION"))},
+        "scene": 0,
+        "scenes": [{"nodes": roots}],
+    });
+    let mut put = |key: &str, v: Vec<Value>| {
+        if !v.is_empty() {
+            doc[key] = Value::Array(v);
+        }
+    };
+    put("nodes", nodes);
+    put("meshes", meshes);
+    put("materials", materials);
+    put("textures", textures);
+    put("images", images);
+    put("samplers", samplers.iter().map(sampler_json).collect());
+    put("cameras", cameras);
+    put("accessors", std::mem::take(&mut b.accessors));
+    put("bufferViews", std::mem::take(&mut b.views));
+    while b.bin.len() % 4 != 0 {
+        b.bin.push(0);
+    }
+    if !b.bin.is_empty() {
+        doc["buffers"] = json!([{"byteLength": b.bin.len()}]);
+    }
+    if !lights.is_empty() {
+        doc["extensions"] = json!({"KHR_lights_punctual": {"lights": lights}});
+    }
+    if !b.extensions.is_empty() {
+        doc["extensionsUsed"] = json!(b.extensions.iter().collect::<Vec<_>>());
+    }
+    Ok(Export {
+        json: doc,
+        bin: b.bin,
+        warnings: b.warnings,
+    })
+}
+
+fn camera_json(c: &Camera) -> Value {
+    let mut v = match c.projection {
+        Projection::Perspective {
+            yfov,
+            aspect_ratio,
+            znear,
+            zfar,
+        } => {
+            let mut p = json!({"yfov": yfov, "znear": znear});
+            if let Some(a) = aspect_ratio {
+                p["aspectRatio"] = json!(a);
+            }
+            if let Some(f) = zfar {
+                p["zfar"] = json!(f);
+            }
+            json!({"type": "perspective", "perspective": p})
+        }
+        Projection::Orthographic {
+            xmag,
+            ymag,
+            znear,
+            zfar,
+        } => {
+            json!({"type": "orthographic", "orthographic": {"xmag": xmag, "ymag": ymag, "znear": znear, "zfar": zfar}})
+        }
+    };
+    if let Some(n) = &c.name {
+        v["name"] = json!(n);
+    }
+    v
+}
+
+fn light_json(l: &Light) -> Value {
+    let mut v = json!({"color": v3(l.color), "intensity": l.intensity});
+    match l.kind {
+        LightKind::Directional => v["type"] = json!("directional"),
+        LightKind::Point => v["type"] = json!("point"),
+        LightKind::Spot {
+            inner_cone_angle,
+            outer_cone_angle,
+        } => {
+            v["type"] = json!("spot");
+            v["spot"] =
+                json!({"innerConeAngle": inner_cone_angle, "outerConeAngle": outer_cone_angle});
+        }
+    }
+    if let (Some(r), false) = (l.range, l.kind == LightKind::Directional) {
+        v["range"] = json!(r);
+    }
+    if let Some(n) = &l.name {
+        v["name"] = json!(n);
+    }
+    v
+}
+
+fn sampler_json(s: &Sampler) -> Value {
+    let wrap = |w: Wrap| match w {
+        Wrap::Repeat => 10497,
+        Wrap::MirroredRepeat => 33648,
+        Wrap::ClampToEdge => 33071,
+    };
+    let mag = match s.mag_filter {
+        Filter::Nearest => 9728,
+        Filter::Linear => 9729,
+    };
+    let min = match (s.min_filter, s.mipmaps) {
+        (Filter::Nearest, false) => 9728,
+        (Filter::Linear, false) => 9729,
+        (Filter::Nearest, true) => 9986,
+        (Filter::Linear, true) => 9987,
+    };
+    json!({"magFilter": mag, "minFilter": min, "wrapS": wrap(s.wrap_u), "wrapT": wrap(s.wrap_v)})
+}
+
+fn encode_png(t: &armature_scenegraph::Texture) -> Result<Vec<u8>, WriteError> {
+    let err = |reason: String| WriteError::Texture {
+        texture: t.name.clone(),
+        reason,
+    };
+    if t.rgba8.len() as u64 != t.width as u64 * t.height as u64 * 4 || t.width == 0 || t.height == 0
+    {
+        return Err(err(format!(
+            "{} bytes of pixels for {}×{} RGBA8",
+            t.rgba8.len(),
+            t.width,
+            t.height
+        )));
+    }
+    let mut out = Vec::new();
+    image::codecs::png::PngEncoder::new(&mut out)
+        .write_image(&t.rgba8, t.width, t.height, image::ExtendedColorType::Rgba8)
+        .map_err(|e| err(e.to_string()))?;
+    Ok(out)
+}
+
+use image::ImageEncoder as _;
+
+impl Export {
+    /// The binary glTF container.
+    pub fn to_glb(&self) -> Result<Vec<u8>, WriteError> {
+        let json = serde_json::to_vec(&self.json).expect("a serde_json::Value always serialises");
+        let bin = (!self.bin.is_empty()).then_some(self.bin.as_slice());
+        glb::build(&json, bin).ok_or(WriteError::TooLarge {
+            bytes: (json.len() + self.bin.len()) as u64,
+        })
+    }
+
+    /// A single `.gltf` JSON text with the buffer embedded as a base64 data URI.
+    pub fn to_gltf_embedded(&self) -> String {
+        use base64::Engine;
+        let mut doc = self.json.clone();
+        if !self.bin.is_empty() {
+            let b64 = base64::engine::general_purpose::STANDARD.encode(&self.bin);
+            doc["buffers"][0]["uri"] = json!(format!("data:application/octet-stream;base64,{b64}"));
+        }
+        serde_json::to_string_pretty(&doc).expect("a serde_json::Value always serialises")
+    }
+
+    /// Writes `path` (`.gltf`) and, beside it, `<stem>.bin` with the binary data.
+    pub fn write_gltf(&self, path: &Path) -> Result<(), WriteError> {
+        let mut doc = self.json.clone();
+        if !self.bin.is_empty() {
+            let stem = path.file_stem().and_then(|s| s.to_str()).unwrap_or("scene");
+            let bin_name = format!("{stem}.bin");
+            let uri = percent_encoding::utf8_percent_encode(&bin_name, URI_UNSAFE).to_string();
+            doc["buffers"][0]["uri"] = json!(uri);
+            let bin_path = path.with_file_name(&bin_name);
+            std::fs::write(&bin_path, &self.bin).map_err(|source| WriteError::Io {
+                path: bin_path,
+                source,
+            })?;
+        }
+        let text =
+            serde_json::to_string_pretty(&doc).expect("a serde_json::Value always serialises");
+        std::fs::write(path, text).map_err(|source| WriteError::Io {
+            path: path.to_path_buf(),
+            source,
+        })
+    }
+
+    /// Writes a `.glb` file.
+    pub fn write_glb(&self, path: &Path) -> Result<(), WriteError> {
+        let bytes = self.to_glb()?;
+        std::fs::write(path, bytes).map_err(|source| WriteError::Io {
+            path: path.to_path_buf(),
+            source,
+        })
+    }
+}
+
+/// Characters percent-encoded in a written URI: everything but RFC 3986's unreserved set.
+const URI_UNSAFE: &percent_encoding::AsciiSet = &percent_encoding::NON_ALPHANUMERIC
+    .remove(b'-')
+    .remove(b'.')
+    .remove(b'_')
+    .remove(b'~');
+
+/// Writes a scene to `path`, as `.glb` or `.gltf` (+ `.bin`) by its extension. Returns
+/// the warnings of [`export`].
+pub fn write(scene: &Scene, path: impl AsRef<Path>) -> Result<Vec<String>, WriteError> {
+    let path = path.as_ref();
+    let ext = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .unwrap_or("")
+        .to_ascii_lowercase();
+    let e = match ext.as_str() {
+        "glb" | "gltf" => export(scene)?,
+        _ => return Err(WriteError::UnsupportedFormat { extension: ext }),
+    };
+    if ext == "glb" {
+        e.write_glb(path)?;
+    } else {
+        e.write_gltf(path)?;
+    }
+    Ok(e.warnings)
+}
