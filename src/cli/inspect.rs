@@ -1,13 +1,29 @@
-//! `armature inspect FILE [--scene N] [--json]`.
+//! `armature inspect FILE [--scene N] [--json] [--allow-outside-root]`.
+//!
+//! Loads a scene file and prints its hierarchy: a readable tree, or with `--json` one
+//! JSON object on stdout (the machine interface documented in README.md, section
+//! "armature inspect --json"). Warnings go to stderr as `warning: …` lines and into the
+//! JSON's `warnings` array.
+//!
+//! The output is built from [`NodeRow`]s, one per scene node in depth-first pre-order,
+//! each carrying the node's source index from the loader's [`SourceMap`]; any format the
+//! loader reads prints the same way.
 
-use std::path::PathBuf;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use armature_loader::{LoadOptions, Loaded, SceneSelection, SourceMap};
+use armature_scenegraph::math::normal_matrix;
+use armature_scenegraph::{Camera, Light, LightKind, NodeId, Projection, Scene, Transform};
+use glam::{Affine3A, Mat3A, Mat4};
+use serde_json::{Value, json};
 
 use super::CliError;
 
 /// Arguments of `armature inspect`.
 #[derive(clap::Args)]
 pub struct Args {
-    /// The scene file (.gltf, .glb, .ron, .urdf).
+    /// The scene file (.gltf, .glb).
     pub file: PathBuf,
     /// Which scene of a glTF file (index or name); default: the file's default scene.
     #[arg(long)]
@@ -15,13 +31,231 @@ pub struct Args {
     /// Print one JSON object instead of a tree.
     #[arg(long)]
     pub json: bool,
+    /// Let the file name buffers and images outside its own folder (absolute paths,
+    /// `file:` URIs, `..`). Off by default: files from others cannot read your files.
+    #[arg(long)]
+    pub allow_outside_root: bool,
 }
 
 /// Runs the subcommand.
 pub fn run(args: Args) -> Result<(), CliError> {
-    Err(format!(
-        "cannot inspect {}: file loading is not implemented yet",
-        args.file.display()
-    )
-    .into())
+    let opts = LoadOptions {
+        scene: args.scene.as_deref().map(SceneSelection::parse).unwrap_or_default(),
+        allow_outside_root: args.allow_outside_root,
+        ..Default::default()
+    };
+    let loaded = armature_loader::load(&args.file, &opts)?;
+    for w in &loaded.warnings {
+        eprintln!("warning: {w}");
+    }
+    let rows = rows(&loaded.scene, &loaded.nodes);
+    let text = if args.json {
+        format!("{}\n", to_json(&args.file, &loaded, &rows))
+    } else {
+        to_tree(&args.file, &loaded, &rows)
+    };
+    write_stdout(&text)
+}
+
+/// Writes to stdout; a closed pipe (`armature inspect … | head`) is not an error.
+fn write_stdout(text: &str) -> Result<(), CliError> {
+    use std::io::Write;
+    let mut out = std::io::stdout().lock();
+    match out.write_all(text.as_bytes()).and_then(|()| out.flush()) {
+        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => Err(format!("cannot write to stdout: {e}").into()),
+        _ => Ok(()),
+    }
+}
+
+/// One node of the output.
+#[derive(Clone, Debug)]
+pub struct NodeRow {
+    /// The scene node.
+    pub id: NodeId,
+    /// Its index in the file.
+    pub index: usize,
+    /// Its name.
+    pub name: Option<String>,
+    /// The parent's index in the file.
+    pub parent: Option<usize>,
+    /// Depth below its root (0 for roots).
+    pub depth: usize,
+    /// The local transform.
+    pub local: Transform,
+    /// The world matrix.
+    pub world: Affine3A,
+    /// `(world⁻¹)ᵀ` of the 3×3 part, `None` if singular.
+    pub normal: Option<Mat3A>,
+    /// Determinant of the world 3×3 (negative: mirrored).
+    pub det: f32,
+    /// The file's mesh index.
+    pub mesh: Option<usize>,
+    /// The file's skin index.
+    pub skin: Option<usize>,
+    /// The file's camera index.
+    pub camera: Option<usize>,
+    /// The file's light index.
+    pub light: Option<usize>,
+}
+
+/// The scene's nodes in depth-first pre-order (roots in order, children in order),
+/// with their source indices from `map`. Nodes `map` does not know get `usize::MAX`.
+pub fn rows(scene: &Scene, map: &SourceMap) -> Vec<NodeRow> {
+    let mut out = Vec::with_capacity(scene.node_count());
+    scene.traverse(|id, world, depth| {
+        let src = map.source(id);
+        let nm = normal_matrix(world.matrix3);
+        out.push(NodeRow {
+            id,
+            index: src.map_or(usize::MAX, |s| s.index),
+            name: scene.name(id).ok().flatten().map(str::to_owned),
+            parent: scene.parent(id).ok().flatten().and_then(|p| map.index_of(p)),
+            depth,
+            local: scene.local(id).unwrap_or_default(),
+            world: *world,
+            normal: (!nm.singular).then_some(nm.matrix),
+            det: nm.determinant,
+            mesh: src.and_then(|s| s.mesh),
+            skin: src.and_then(|s| s.skin),
+            camera: src.and_then(|s| s.camera),
+            light: src.and_then(|s| s.light),
+        });
+    });
+    out
+}
+
+/// The JSON object of `inspect --json`.
+pub fn to_json(file: &Path, loaded: &Loaded, rows: &[NodeRow]) -> Value {
+    let nodes: Vec<Value> = rows
+        .iter()
+        .map(|r| {
+            json!({
+                "index": r.index,
+                "name": r.name,
+                "parent": r.parent,
+                "depth": r.depth,
+                "local": r.local.to_mat4().to_cols_array(),
+                "world": Mat4::from(r.world).to_cols_array(),
+                "normal": r.normal.map(|n| n.to_cols_array()),
+                "world_det": r.det,
+                "mesh": r.mesh,
+                "skin": r.skin,
+                "camera": r.camera,
+                "light": r.light,
+            })
+        })
+        .collect();
+    json!({
+        "file": file.display().to_string(),
+        "format": format!("{:?}", loaded.format).to_lowercase(),
+        "node_count": loaded.nodes.source_len(),
+        "scene_count": loaded.scenes.len(),
+        "scene": loaded.scene_index,
+        "nodes": nodes,
+        "unreachable": loaded.unreachable,
+        "warnings": loaded.warnings,
+    })
+}
+
+fn fmt_v(v: &[f32]) -> String {
+    let parts: Vec<String> = v.iter().map(|x| format!("{}", (x * 1e5).round() / 1e5 + 0.0)).collect();
+    format!("({})", parts.join(", "))
+}
+
+fn transform_text(t: &Transform) -> String {
+    match *t {
+        Transform::Trs {
+            translation,
+            rotation,
+            scale,
+        } => format!(
+            "T{} R{} S{}",
+            fmt_v(&translation.to_array()),
+            fmt_v(&rotation.to_array()),
+            fmt_v(&scale.to_array())
+        ),
+        Transform::Matrix(m) => {
+            let (t, r, s) = t.to_trs();
+            let exact = !Transform::fit(m, 1e-5).is_matrix();
+            format!(
+                "matrix{} T{} R{} S{}",
+                if exact { " =" } else { " (has shear) ≈" },
+                fmt_v(&t.to_array()),
+                fmt_v(&r.to_array()),
+                fmt_v(&s.to_array())
+            )
+        }
+    }
+}
+
+/// The readable tree of `inspect` without `--json`.
+pub fn to_tree(file: &Path, loaded: &Loaded, rows: &[NodeRow]) -> String {
+    let mut s = String::new();
+    let scene = match loaded.scene_index {
+        Some(i) => {
+            let name = loaded.scenes[i]
+                .name
+                .as_deref()
+                .map(|n| format!(" {n:?}"))
+                .unwrap_or_default();
+            format!("scene {i}{name} of {}", loaded.scenes.len())
+        }
+        None => "no scenes, all root nodes".to_owned(),
+    };
+    let _ = writeln!(
+        s,
+        "{} ({:?}, {scene}, {} of {} nodes, {} meshes, {} materials)",
+        file.display(),
+        loaded.format,
+        rows.len(),
+        loaded.nodes.source_len(),
+        loaded.meshes.len(),
+        loaded.materials.len()
+    );
+    // `open[d]`: at depth d a later sibling follows, so draw a vertical bar there.
+    let mut open: Vec<bool> = Vec::new();
+    for (i, r) in rows.iter().enumerate() {
+        let last = !rows[i + 1..]
+            .iter()
+            .take_while(|n| n.depth >= r.depth)
+            .any(|n| n.depth == r.depth);
+        open.truncate(r.depth);
+        let mut line: String = open.iter().map(|&o| if o { "│  " } else { "   " }).collect();
+        line.push_str(if last { "└─ " } else { "├─ " });
+        open.push(!last);
+        let _ = write!(line, "[{}] {}", r.index, r.name.as_deref().unwrap_or("(unnamed)"));
+        if let Some(m) = r.mesh {
+            let _ = write!(line, "  mesh {m}");
+        }
+        if let Some(k) = r.skin {
+            let _ = write!(line, "  skin {k}");
+        }
+        if let Ok(c) = loaded.scene.get::<Camera>(r.id) {
+            let kind = match c.projection {
+                Projection::Perspective { .. } => "perspective",
+                Projection::Orthographic { .. } => "orthographic",
+            };
+            let _ = write!(line, "  camera {} ({kind})", r.camera.unwrap_or(0));
+        }
+        if let Ok(l) = loaded.scene.get::<Light>(r.id) {
+            let kind = match l.kind {
+                LightKind::Directional => "directional",
+                LightKind::Point => "point",
+                LightKind::Spot { .. } => "spot",
+            };
+            let _ = write!(line, "  light {} ({kind})", r.light.unwrap_or(0));
+        }
+        if r.det < 0.0 {
+            line.push_str("  mirrored");
+        }
+        let _ = writeln!(s, "{line}  {}", transform_text(&r.local));
+    }
+    if !loaded.unreachable.is_empty() {
+        let _ = writeln!(
+            s,
+            "unreachable nodes (in no scene, not loaded): {:?}",
+            loaded.unreachable
+        );
+    }
+    s
 }
