@@ -159,6 +159,9 @@ pub struct VelocitySample {
     pub orthogonality_error: f32,
 }
 
+/// The most samples [`angular_velocity`] takes (it allocates one entry per sample).
+pub const MAX_SAMPLES: usize = 1_000_000;
+
 /// Half the width of the central difference in [`angular_velocity`].
 const SPEED_STEP: f32 = 0.005;
 
@@ -168,19 +171,19 @@ const SPEED_STEP: f32 = 0.005;
 /// factor) of the interpolated matrix. Angles are measured in `f64`.
 ///
 /// # Errors
-/// [`MathError::InvalidParameter`] for fewer than 2 samples; as [`nlerp`] for bad
-/// quaternions.
+/// [`MathError::InvalidParameter`] for fewer than 2 or more than [`MAX_SAMPLES`]
+/// samples; as [`nlerp`] for bad quaternions.
 pub fn angular_velocity(
     method: Interpolation,
     a: Quat,
     b: Quat,
     samples: usize,
 ) -> Result<Vec<VelocitySample>, MathError> {
-    if samples < 2 {
+    if !(2..=MAX_SAMPLES).contains(&samples) {
         return Err(MathError::InvalidParameter {
             name: "samples",
             value: samples as f32,
-            expected: "at least 2 (both ends)",
+            expected: "between 2 (both ends) and 1 000 000",
         });
     }
     let (a, b) = (quat::normalize(a)?, quat::normalize(b)?);
@@ -418,6 +421,15 @@ mod tests {
             Err(MathError::EulerOrderMismatch { .. })
         ));
         assert!(angular_velocity(Interpolation::Slerp, Quat::IDENTITY, Quat::IDENTITY, 1).is_err());
+        assert!(
+            angular_velocity(
+                Interpolation::Slerp,
+                Quat::IDENTITY,
+                Quat::IDENTITY,
+                usize::MAX
+            )
+            .is_err()
+        );
     }
 
     fn arb_unit() -> impl Strategy<Value = Quat> {
