@@ -23,7 +23,7 @@ pub enum LoadError {
         source: std::io::Error,
     },
     /// The file's extension names no format this loader reads.
-    #[error("unsupported file format {extension:?}: Armature reads .gltf and .glb files")]
+    #[error("unsupported file format {extension:?}: Armature reads .gltf, .glb, .ron and .urdf files")]
     UnsupportedFormat {
         /// The extension (without the dot), or an empty string when there is none.
         extension: String,
@@ -218,6 +218,13 @@ pub enum LoadError {
         /// The unit of both numbers (`bytes`, `nodes`, `pixels`, …).
         unit: &'static str,
     },
+    /// A RON scene file could not be read (syntax, version, values, glTF references).
+    #[error(transparent)]
+    Ron(#[from] crate::ron::RonError),
+    /// A URDF file could not be imported.
+    #[cfg(feature = "urdf")]
+    #[error(transparent)]
+    Urdf(#[from] crate::urdf::UrdfError),
 }
 
 /// Shorthand for `Result<T, LoadError>`.

@@ -44,6 +44,9 @@ pub mod gltf;
 mod load;
 mod loaded;
 mod options;
+pub mod ron;
+#[cfg(feature = "urdf")]
+pub mod urdf;
 
 pub use armature_scenegraph::NodeId;
 pub use error::{LoadError, Result, WriteError};

@@ -17,6 +17,12 @@ pub fn load(path: impl AsRef<Path>, opts: &LoadOptions) -> Result<Loaded> {
     let format = Format::from_extension(ext).ok_or_else(|| LoadError::UnsupportedFormat {
         extension: ext.to_owned(),
     })?;
+    match format {
+        Format::Ron => return crate::ron::load(path, opts),
+        #[cfg(feature = "urdf")]
+        Format::Urdf => return crate::urdf::load(path, &crate::urdf::UrdfOptions::default()).map(crate::urdf::Imported::into_loaded).map_err(Into::into),
+        _ => {}
+    }
     let bytes = crate::gltf::uri::read_file_limited(path, opts.limits.max_file_bytes, "the file")?;
     let base = match path.parent() {
         Some(p) if !p.as_os_str().is_empty() => p,
@@ -49,6 +55,26 @@ pub fn load_bytes_as(
 ) -> Result<Loaded> {
     match format {
         Format::Gltf | Format::Glb => crate::gltf::load_from_slice(bytes, base, opts),
+        Format::Ron => {
+            let text = std::str::from_utf8(bytes).map_err(|e| LoadError::NotGltf {
+                reason: format!("a RON file must be UTF-8 text: {e}"),
+            })?;
+            crate::ron::from_str(text, base, opts)
+        }
+        #[cfg(feature = "urdf")]
+        Format::Urdf => {
+            let text = std::str::from_utf8(bytes).map_err(|e| LoadError::NotGltf {
+                reason: format!("a URDF file must be UTF-8 text: {e}"),
+            })?;
+            let options = crate::urdf::UrdfOptions::default();
+            crate::urdf::from_str(text, base, &options)
+                .map(crate::urdf::Imported::into_loaded)
+                .map_err(Into::into)
+        }
+        #[cfg(not(feature = "urdf"))]
+        Format::Urdf => Err(LoadError::UnsupportedFormat {
+            extension: "urdf (built without the `urdf` feature)".to_owned(),
+        }),
     }
 }
 

@@ -15,6 +15,10 @@ pub enum Format {
     Gltf,
     /// Binary glTF 2.0 (`.glb`).
     Glb,
+    /// Armature's RON scene format (`.ron`), see [`crate::ron`].
+    Ron,
+    /// A URDF robot description (`.urdf`), see `crate::urdf` (feature `urdf`).
+    Urdf,
 }
 
 impl Format {
@@ -23,6 +27,8 @@ impl Format {
         match ext.to_ascii_lowercase().as_str() {
             "gltf" => Some(Format::Gltf),
             "glb" => Some(Format::Glb),
+            "ron" => Some(Format::Ron),
+            "urdf" => Some(Format::Urdf),
             _ => None,
         }
     }

@@ -1,0 +1,668 @@
+//! Reading RON scene files.
+
+use std::collections::HashMap;
+use std::path::{Component, Path, PathBuf};
+
+use armature_scenegraph::kinematics::{self, Joint, JointKind};
+use armature_scenegraph::shapes::Shape;
+use armature_scenegraph::{
+    AlphaMode, Camera, Light, LightKind, Material, MaterialId, MaterialRef, Mesh, MeshId, MeshRef, NodeId,
+    Primitive, Projection, Scene, TextureId, Transform,
+};
+use glam::{Mat4, Quat, Vec2, Vec3, Vec4};
+
+use super::error::{RonError, VersionFound, syntax};
+use super::format::*;
+use super::{GltfInclude, GltfMesh, resolve};
+use crate::{Format, LoadError, LoadOptions, Loaded, NodeSource, SourceMap};
+
+fn ron_options() -> ::ron::Options {
+    ::ron::Options::default().with_default_extension(::ron::extensions::Extensions::IMPLICIT_SOME)
+}
+
+/// Loads a RON scene file. glTF files it names resolve relative to its folder.
+pub fn load(path: impl AsRef<Path>, opts: &LoadOptions) -> Result<Loaded, LoadError> {
+    let path = path.as_ref();
+    let text = std::fs::read_to_string(path).map_err(|source| RonError::Io {
+        action: "read",
+        path: path.to_owned(),
+        source,
+    })?;
+    let base = match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => Path::new("."),
+    };
+    parse(&text, &path.display().to_string(), Some(base), opts)
+}
+
+/// Loads a RON scene from text. `base` is the folder glTF paths resolve against (`None`:
+/// a file naming a glTF file is an error).
+pub fn from_str(text: &str, base: Option<&Path>, opts: &LoadOptions) -> Result<Loaded, LoadError> {
+    parse(text, "<string>", base, opts)
+}
+
+/// Parses the text into the format types (checking the version first).
+pub(crate) fn parse_file(text: &str, file: &str) -> Result<SceneFile, RonError> {
+    let opts = ron_options();
+    match opts.from_str::<VersionProbe>(text) {
+        Ok(VersionProbe { version: Some(VERSION) }) => {}
+        Ok(VersionProbe { version }) => {
+            return Err(RonError::UnsupportedVersion {
+                file: file.to_owned(),
+                version: version.map_or(VersionFound::Missing, VersionFound::Number),
+                supported: VERSION,
+            });
+        }
+        // A syntax error: report it from the full parse below, with the real message.
+        Err(_) => {}
+    }
+    opts.from_str::<SceneFile>(text).map_err(|e| syntax(file, e))
+}
+
+fn parse(text: &str, file: &str, base: Option<&Path>, opts: &LoadOptions) -> Result<Loaded, LoadError> {
+    let def = parse_file(text, file)?;
+    let mut b = Builder {
+        file: file.to_owned(),
+        base: base.map(Path::to_owned),
+        opts,
+        scene: Scene::new(),
+        materials: HashMap::new(),
+        shape_meshes: HashMap::new(),
+        gltf_files: HashMap::new(),
+        gltf_meshes: HashMap::new(),
+        mimics: Vec::new(),
+        joint_nodes: HashMap::new(),
+        source: SourceMap::default(),
+        count: 0,
+        warnings: Vec::new(),
+    };
+    for (i, n) in def.nodes.iter().enumerate() {
+        b.node(n, None, None, &format!("#{i}"))?;
+    }
+    b.resolve_mimics()?;
+    kinematics::apply_joints(&mut b.scene).map_err(|e| b.invalid("(joints)", e.to_string()))?;
+    b.scene.update();
+    let materials: Vec<MaterialId> = b.scene.assets.materials.keys().collect();
+    let meshes: Vec<MeshId> = b.scene.assets.meshes.keys().collect();
+    let textures: Vec<Option<TextureId>> = b.scene.assets.textures.keys().map(Some).collect();
+    Ok(Loaded {
+        scene: b.scene,
+        format: Format::Ron,
+        scenes: Vec::new(),
+        default_scene: None,
+        scene_index: None,
+        nodes: b.source,
+        unreachable: Vec::new(),
+        meshes,
+        materials,
+        textures,
+        skins: Vec::new(),
+        animations: Vec::new(),
+        warnings: b.warnings,
+    })
+}
+
+struct Builder<'a> {
+    file: String,
+    base: Option<PathBuf>,
+    opts: &'a LoadOptions,
+    scene: Scene,
+    /// Materials by their exact value (Debug text), shared between nodes.
+    materials: HashMap<String, MaterialId>,
+    /// Shape meshes by (shape, material).
+    shape_meshes: HashMap<String, MeshId>,
+    /// Loaded glTF files by resolved path.
+    gltf_files: HashMap<PathBuf, Loaded>,
+    /// Copied glTF meshes by (file, index).
+    gltf_meshes: HashMap<(PathBuf, usize), MeshId>,
+    /// (node, leader joint name, multiplier, offset, node path).
+    mimics: Vec<(NodeId, String, f32, f32, String)>,
+    /// Joint name → node.
+    joint_nodes: HashMap<String, NodeId>,
+    source: SourceMap,
+    count: usize,
+    warnings: Vec<String>,
+}
+
+impl Builder<'_> {
+    fn invalid(&self, node: &str, message: impl Into<String>) -> RonError {
+        RonError::Invalid {
+            file: self.file.clone(),
+            node: node.to_owned(),
+            message: message.into(),
+        }
+    }
+
+    fn node(&mut self, def: &NodeDef, parent: Option<NodeId>, parent_index: Option<usize>, fallback: &str) -> Result<NodeId, LoadError> {
+        let path = match (&def.name, parent) {
+            (Some(n), Some(p)) => format!("{}/{n}", self.scene.path_of(p).unwrap_or_default()),
+            (Some(n), None) => n.clone(),
+            (None, Some(p)) => format!("{}/{fallback}", self.scene.path_of(p).unwrap_or_default()),
+            (None, None) => fallback.to_owned(),
+        };
+        let transform = self.transform(def, &path)?;
+        let id = match &def.name {
+            Some(n) => self.scene.spawn_named(n.clone(), parent, transform),
+            None => self.scene.spawn(parent, transform),
+        }
+        .map_err(|e| self.invalid(&path, e.to_string()))?;
+        let index = self.count;
+        self.count += 1;
+        self.source.insert(id, NodeSource::new(index, parent_index));
+
+        let material = match &def.material {
+            Some(m) => Some(self.material(m, &path)?),
+            None => None,
+        };
+        match &def.mesh {
+            Some(MeshDef::Gltf { path: file, mesh }) => {
+                let mesh_id = self.gltf_mesh(file, mesh, &path)?;
+                self.scene.insert(id, MeshRef(mesh_id)).map_err(|e| self.invalid(&path, e.to_string()))?;
+                self.scene
+                    .insert(id, GltfMesh { path: file.clone(), mesh: mesh.clone() })
+                    .map_err(|e| self.invalid(&path, e.to_string()))?;
+                if let Some(m) = material {
+                    self.scene.insert(id, MaterialRef(m)).map_err(|e| self.invalid(&path, e.to_string()))?;
+                }
+            }
+            Some(MeshDef::Inline { name, primitives }) => {
+                let mut prims = Vec::with_capacity(primitives.len());
+                for (i, p) in primitives.iter().enumerate() {
+                    prims.push(self.primitive(p, &format!("{path} (primitive {i})"))?);
+                }
+                let mesh = Mesh {
+                    name: name.clone(),
+                    primitives: prims,
+                    weights: Vec::new(),
+                };
+                let mesh_id = self.scene.assets.meshes.insert(mesh);
+                self.scene.insert(id, MeshRef(mesh_id)).map_err(|e| self.invalid(&path, e.to_string()))?;
+                if let Some(m) = material {
+                    self.scene.insert(id, MaterialRef(m)).map_err(|e| self.invalid(&path, e.to_string()))?;
+                }
+            }
+            Some(shape_def) => {
+                let shape = shape_of(shape_def).expect("the other variants are handled above");
+                let key = format!("{shape:?}/{material:?}");
+                let mesh_id = match self.shape_meshes.get(&key) {
+                    Some(&m) => m,
+                    None => {
+                        let mut mesh = shape.mesh().map_err(|e| self.invalid(&path, e.to_string()))?;
+                        for p in &mut mesh.primitives {
+                            p.material = material;
+                        }
+                        let m = self.scene.assets.meshes.insert(mesh);
+                        self.shape_meshes.insert(key, m);
+                        m
+                    }
+                };
+                self.scene.insert(id, MeshRef(mesh_id)).map_err(|e| self.invalid(&path, e.to_string()))?;
+                self.scene.insert(id, shape).map_err(|e| self.invalid(&path, e.to_string()))?;
+            }
+            None => {
+                if let Some(m) = material {
+                    self.scene.insert(id, MaterialRef(m)).map_err(|e| self.invalid(&path, e.to_string()))?;
+                }
+            }
+        }
+        if let Some(c) = &def.camera {
+            let cam = camera(c).map_err(|m| self.invalid(&path, m))?;
+            self.scene.insert(id, cam).map_err(|e| self.invalid(&path, e.to_string()))?;
+        }
+        if let Some(l) = &def.light {
+            let light = light(l).map_err(|m| self.invalid(&path, m))?;
+            self.scene.insert(id, light).map_err(|e| self.invalid(&path, e.to_string()))?;
+        }
+        if let Some(j) = &def.joint {
+            let joint = self.joint(j, def, transform, &path)?;
+            if let Some(prev) = self.joint_nodes.insert(joint.name().to_owned(), id) {
+                let _ = prev;
+                return Err(self.invalid(&path, format!("a second joint named {:?}: joint names must be unique", joint.name())).into());
+            }
+            if let Some(m) = &j.mimic {
+                self.mimics.push((id, m.joint.clone(), m.multiplier, m.offset, path.clone()));
+            }
+            self.scene.insert(id, joint).map_err(|e| self.invalid(&path, e.to_string()))?;
+        }
+        if let Some(file) = &def.include {
+            self.include(id, index, file, &path)?;
+        }
+        for (i, c) in def.children.iter().enumerate() {
+            self.node(c, Some(id), Some(index), &format!("#{i}"))?;
+        }
+        Ok(id)
+    }
+
+    fn transform(&self, def: &NodeDef, path: &str) -> Result<Transform, RonError> {
+        if let Some(m) = &def.matrix {
+            if def.translation.is_some() || def.rotation.is_some() || def.scale.is_some() {
+                return Err(self.invalid(path, "give either `matrix` or translation/rotation/scale, not both"));
+            }
+            if m.len() != 16 {
+                return Err(self.invalid(path, format!("`matrix` needs 16 numbers (column-major 4×4), it has {}", m.len())));
+            }
+            let mat = Mat4::from_cols_slice(m);
+            return Transform::from_mat4(mat).map_err(|e| self.invalid(path, e.to_string()));
+        }
+        let translation = def.translation.map_or(Vec3::ZERO, |v| Vec3::from(v.0));
+        let scale = def.scale.map_or(Vec3::ONE, |v| Vec3::from(v.0));
+        let rotation = def.rotation.as_ref().map_or(Quat::IDENTITY, rotation);
+        Transform::from_trs(translation, rotation, scale)
+            .validated()
+            .map_err(|e| self.invalid(path, e.to_string()))
+    }
+
+    fn material(&mut self, m: &MaterialDef, path: &str) -> Result<MaterialId, RonError> {
+        let c = |v: f32, what: &str| -> Result<f32, RonError> {
+            if v.is_finite() { Ok(v) } else { Err(self.invalid(path, format!("material {what} must be finite"))) }
+        };
+        let (r, g, bl, a) = m.base_color;
+        let mat = Material {
+            name: m.name.clone(),
+            base_color: Vec4::new(c(r, "base_color")?, c(g, "base_color")?, c(bl, "base_color")?, c(a, "base_color")?),
+            metallic: c(m.metallic, "metallic")?,
+            roughness: c(m.roughness, "roughness")?,
+            emissive: Vec3::new(m.emissive.0, m.emissive.1, m.emissive.2),
+            emissive_strength: c(m.emissive_strength, "emissive_strength")?,
+            alpha_mode: match m.alpha {
+                AlphaDef::Opaque => AlphaMode::Opaque,
+                AlphaDef::Mask(cutoff) => AlphaMode::Mask { cutoff },
+                AlphaDef::Blend => AlphaMode::Blend,
+            },
+            double_sided: m.double_sided,
+            unlit: m.unlit,
+            ..Material::default()
+        };
+        let key = format!("{mat:?}");
+        if let Some(&id) = self.materials.get(&key) {
+            return Ok(id);
+        }
+        let id = self.scene.assets.materials.insert(mat);
+        self.materials.insert(key, id);
+        Ok(id)
+    }
+
+    fn primitive(&mut self, p: &PrimitiveDef, path: &str) -> Result<Primitive, RonError> {
+        let material = match &p.material {
+            Some(m) => Some(self.material(m, path)?),
+            None => None,
+        };
+        let prim = Primitive {
+            positions: p.positions.iter().map(|&(x, y, z)| Vec3::new(x, y, z)).collect(),
+            normals: p.normals.iter().map(|&(x, y, z)| Vec3::new(x, y, z)).collect(),
+            uvs: p.uvs.iter().map(|&(u, v)| Vec2::new(u, v)).collect(),
+            indices: p.indices.clone(),
+            material,
+            ..Default::default()
+        };
+        prim.validate().map_err(|e| self.invalid(path, e.to_string()))?;
+        Ok(prim)
+    }
+
+    fn checked_path(&self, file: &str, node: &str) -> Result<PathBuf, RonError> {
+        let p = Path::new(file);
+        if !self.opts.allow_outside_root
+            && (p.is_absolute() || p.components().any(|c| matches!(c, Component::ParentDir)))
+        {
+            return Err(self.invalid(
+                node,
+                format!("refused glTF path {file:?}: paths must stay inside the RON file's folder (LoadOptions::allow_outside_root lifts this)"),
+            ));
+        }
+        resolve(self.base.as_deref(), file).ok_or_else(|| {
+            self.invalid(node, format!("the scene names the glTF file {file:?} but was read from a string without a folder: load it from its path"))
+        })
+    }
+
+    fn gltf_file(&mut self, file: &str, node: &str) -> Result<PathBuf, RonError> {
+        let full = self.checked_path(file, node)?;
+        if !self.gltf_files.contains_key(&full) {
+            let loaded = crate::load(&full, self.opts).map_err(|e| RonError::Gltf {
+                file: self.file.clone(),
+                node: node.to_owned(),
+                path: full.clone(),
+                source: Box::new(e),
+            })?;
+            for w in &loaded.warnings {
+                self.warnings.push(format!("{}: {w}", full.display()));
+            }
+            self.gltf_files.insert(full.clone(), loaded);
+        }
+        Ok(full)
+    }
+
+    fn gltf_mesh(&mut self, file: &str, key: &GltfMeshKey, node: &str) -> Result<MeshId, RonError> {
+        let full = self.gltf_file(file, node)?;
+        let loaded = &self.gltf_files[&full];
+        let index = match key {
+            GltfMeshKey::Index(i) if *i < loaded.meshes.len() => *i,
+            GltfMeshKey::Name(n) => match loaded
+                .meshes
+                .iter()
+                .position(|&m| loaded.scene.assets.meshes.get(m).and_then(|m| m.name.as_deref()) == Some(n.as_str()))
+            {
+                Some(i) => i,
+                None => {
+                    let names: Vec<String> = loaded
+                        .meshes
+                        .iter()
+                        .enumerate()
+                        .map(|(i, &m)| match loaded.scene.assets.meshes.get(m).and_then(|m| m.name.clone()) {
+                            Some(n) => format!("{n:?}"),
+                            None => format!("#{i}"),
+                        })
+                        .collect();
+                    return Err(self.invalid(
+                        node,
+                        format!("{} has no mesh named {n:?}; its meshes are {}", full.display(), names.join(", ")),
+                    ));
+                }
+            },
+            GltfMeshKey::Index(i) => {
+                return Err(self.invalid(node, format!("{} has {} meshes, there is no mesh {i}", full.display(), loaded.meshes.len())));
+            }
+        };
+        if let Some(&m) = self.gltf_meshes.get(&(full.clone(), index)) {
+            return Ok(m);
+        }
+        let src_id = self.gltf_files[&full].meshes[index];
+        let mut copier = AssetCopier::default();
+        let m = copier.mesh(&self.gltf_files[&full].scene, src_id, &mut self.scene);
+        self.gltf_meshes.insert((full, index), m);
+        Ok(m)
+    }
+
+    fn include(&mut self, at: NodeId, at_index: usize, file: &str, node: &str) -> Result<(), RonError> {
+        let full = self.gltf_file(file, node)?;
+        let loaded = self.gltf_files.remove(&full).expect("just loaded");
+        if !loaded.skins.is_empty() || !loaded.animations.is_empty() {
+            self.warnings.push(format!(
+                "{}: skins and animations of included glTF files are not kept in the scene",
+                full.display()
+            ));
+        }
+        let mut copier = AssetCopier::default();
+        let mut roots = Vec::new();
+        let src_roots: Vec<NodeId> = loaded.scene.roots().collect();
+        for r in src_roots {
+            let n = self.copy_subtree(&loaded.scene, r, at, at_index, &mut copier).map_err(|e| self.invalid(node, e))?;
+            roots.push(n);
+        }
+        self.gltf_files.insert(full, loaded);
+        self.scene
+            .insert(at, GltfInclude { path: file.to_owned(), roots })
+            .map_err(|e| self.invalid(node, e.to_string()))?;
+        Ok(())
+    }
+
+    fn copy_subtree(&mut self, src: &Scene, node: NodeId, parent: NodeId, parent_index: usize, copier: &mut AssetCopier) -> Result<NodeId, String> {
+        let e = |e: armature_scenegraph::SceneError| e.to_string();
+        let local = src.local(node).map_err(e)?;
+        let id = match src.name(node).map_err(e)? {
+            Some(n) => self.scene.spawn_named(n, Some(parent), local),
+            None => self.scene.spawn(Some(parent), local),
+        }
+        .map_err(e)?;
+        let index = self.count;
+        self.count += 1;
+        self.source.insert(id, NodeSource::new(index, Some(parent_index)));
+        if let Ok(m) = src.get::<MeshRef>(node) {
+            let m = copier.mesh(src, m.0, &mut self.scene);
+            self.scene.insert(id, MeshRef(m)).map_err(e)?;
+        }
+        if let Ok(m) = src.get::<MaterialRef>(node) {
+            let m = copier.material(src, m.0, &mut self.scene);
+            self.scene.insert(id, MaterialRef(m)).map_err(e)?;
+        }
+        if let Ok(c) = src.get::<Camera>(node) {
+            self.scene.insert(id, c.clone()).map_err(e)?;
+        }
+        if let Ok(l) = src.get::<Light>(node) {
+            self.scene.insert(id, l.clone()).map_err(e)?;
+        }
+        let children: Vec<NodeId> = src.children(node).map_err(e)?.collect();
+        for c in children {
+            self.copy_subtree(src, c, id, index, copier)?;
+        }
+        Ok(id)
+    }
+
+    fn joint(&self, j: &JointDef, node: &NodeDef, origin: Transform, path: &str) -> Result<Joint, RonError> {
+        let name = j.name.clone().or_else(|| node.name.clone()).ok_or_else(|| {
+            self.invalid(path, "a joint needs a name: give the node or the joint a `name`")
+        })?;
+        let kind = match j.kind {
+            JointType::Fixed => JointKind::Fixed,
+            JointType::Revolute => JointKind::Revolute,
+            JointType::Continuous => JointKind::Continuous,
+            JointType::Prismatic => JointKind::Prismatic,
+            JointType::Floating => JointKind::Floating,
+            JointType::Planar => JointKind::Planar,
+        };
+        let bad = |e: armature_scenegraph::kinematics::KinematicsError| self.invalid(path, e.to_string());
+        let mut joint = Joint::new(name, kind, Vec3::from(j.axis.0)).map_err(bad)?.with_origin(origin).map_err(bad)?;
+        if let Some((lower, upper)) = j.limits {
+            joint = joint.with_limits(lower, upper).map_err(bad)?;
+        }
+        joint.set_velocity_limit(j.velocity);
+        joint.set_effort_limit(j.effort);
+        if let Some(p) = &j.position {
+            joint.set_position(&p.values()).map_err(bad)?;
+        }
+        if j.mimic.is_some() && kind.position_len() != 1 {
+            return Err(self.invalid(path, format!("a {kind} joint cannot mimic another joint (only 1-DoF joints can)")));
+        }
+        Ok(joint)
+    }
+
+    fn resolve_mimics(&mut self) -> Result<(), RonError> {
+        for (node, leader, mult, off, path) in std::mem::take(&mut self.mimics) {
+            let Some(&leader_node) = self.joint_nodes.get(&leader) else {
+                let mut names: Vec<&String> = self.joint_nodes.keys().collect();
+                names.sort();
+                return Err(self.invalid(&path, format!("the joint mimics {leader:?}, but there is no joint of that name (joints: {names:?})")));
+            };
+            let mut j = self.scene.get::<Joint>(node).map_err(|e| self.invalid(&path, e.to_string()))?.clone();
+            j.set_mimic(Some(kinematics::Mimic {
+                leader: leader_node,
+                multiplier: mult,
+                offset: off,
+            }))
+            .map_err(|e| self.invalid(&path, e.to_string()))?;
+            self.scene.insert(node, j).map_err(|e| self.invalid(&path, e.to_string()))?;
+        }
+        Ok(())
+    }
+}
+
+/// The scene-graph shape of a shape variant.
+pub(crate) fn shape_of(def: &MeshDef) -> Option<Shape> {
+    Some(match *def {
+        MeshDef::Box { size } => Shape::Box { size: Vec3::from(size.0) },
+        MeshDef::Sphere { radius, segments, rings } => Shape::Sphere { radius, segments, rings },
+        MeshDef::Cylinder { radius, height, segments } => Shape::Cylinder { radius, height, segments },
+        MeshDef::Capsule {
+            radius,
+            height,
+            segments,
+            rings,
+        } => Shape::Capsule {
+            radius,
+            height,
+            segments,
+            rings,
+        },
+        MeshDef::Cone { radius, height, segments } => Shape::Cone { radius, height, segments },
+        MeshDef::Plane { size, subdivisions } => Shape::Plane {
+            size: Vec2::new(size.0, size.1),
+            subdivisions,
+        },
+        MeshDef::Gltf { .. } | MeshDef::Inline { .. } => return None,
+    })
+}
+
+/// The quaternion of a rotation.
+pub(crate) fn rotation(r: &Rotation) -> Quat {
+    match *r {
+        Rotation::Quat([x, y, z, w]) => Quat::from_xyzw(x, y, z, w),
+        Rotation::Euler { order, degrees: [a, b, c] } => {
+            Quat::from_euler(order.to_glam(), a.to_radians(), b.to_radians(), c.to_radians())
+        }
+        Rotation::AxisAngle { axis, degrees } => Quat::from_axis_angle(Vec3::from(axis).normalize(), degrees.to_radians()),
+    }
+}
+
+fn finite_all(v: &[f32]) -> bool {
+    v.iter().all(|x| x.is_finite())
+}
+
+fn camera(c: &CameraDef) -> Result<Camera, String> {
+    Ok(match c {
+        CameraDef::Perspective {
+            name,
+            yfov,
+            aspect_ratio,
+            znear,
+            zfar,
+        } => {
+            if !(*yfov > 0.0 && *yfov < std::f32::consts::PI) {
+                return Err(format!("camera yfov {yfov} must be between 0 and π radians"));
+            }
+            if !(*znear > 0.0 && znear.is_finite()) || zfar.is_some_and(|f| !(f > *znear)) {
+                return Err(format!("camera planes must satisfy 0 < znear < zfar (znear {znear}, zfar {zfar:?})"));
+            }
+            Camera {
+                name: name.clone(),
+                projection: Projection::Perspective {
+                    yfov: *yfov,
+                    aspect_ratio: *aspect_ratio,
+                    znear: *znear,
+                    zfar: *zfar,
+                },
+            }
+        }
+        CameraDef::Orthographic {
+            name,
+            xmag,
+            ymag,
+            znear,
+            zfar,
+        } => {
+            if !finite_all(&[*xmag, *ymag, *znear, *zfar]) || *xmag == 0.0 || *ymag == 0.0 || zfar <= znear {
+                return Err("orthographic camera: xmag and ymag must be non-zero and znear < zfar".into());
+            }
+            Camera {
+                name: name.clone(),
+                projection: Projection::Orthographic {
+                    xmag: *xmag,
+                    ymag: *ymag,
+                    znear: *znear,
+                    zfar: *zfar,
+                },
+            }
+        }
+    })
+}
+
+fn light(l: &LightDef) -> Result<Light, String> {
+    let (name, color, intensity, range, kind) = match l {
+        LightDef::Directional { name, color, intensity } => (name, color, *intensity, None, LightKind::Directional),
+        LightDef::Point {
+            name,
+            color,
+            intensity,
+            range,
+        } => (name, color, *intensity, *range, LightKind::Point),
+        LightDef::Spot {
+            name,
+            color,
+            intensity,
+            range,
+            inner_cone_angle,
+            outer_cone_angle,
+        } => {
+            if !(0.0 <= *inner_cone_angle && inner_cone_angle < outer_cone_angle && *outer_cone_angle <= std::f32::consts::FRAC_PI_2) {
+                return Err(format!(
+                    "spot light cone angles must satisfy 0 ≤ inner < outer ≤ π/2 (inner {inner_cone_angle}, outer {outer_cone_angle})"
+                ));
+            }
+            (
+                name,
+                color,
+                *intensity,
+                *range,
+                LightKind::Spot {
+                    inner_cone_angle: *inner_cone_angle,
+                    outer_cone_angle: *outer_cone_angle,
+                },
+            )
+        }
+    };
+    if !(intensity >= 0.0 && intensity.is_finite()) || !finite_all(&[color.0, color.1, color.2]) {
+        return Err(format!("light intensity {intensity} must be finite and ≥ 0, and the colour finite"));
+    }
+    if range.is_some_and(|r| !(r > 0.0)) {
+        return Err(format!("light range {range:?} must be greater than 0"));
+    }
+    Ok(Light {
+        name: name.clone(),
+        color: Vec3::new(color.0, color.1, color.2),
+        intensity,
+        range,
+        kind,
+    })
+}
+
+/// Copies meshes, materials and textures from one scene's assets into another's, each
+/// once.
+#[derive(Default)]
+pub(crate) struct AssetCopier {
+    meshes: HashMap<MeshId, MeshId>,
+    materials: HashMap<MaterialId, MaterialId>,
+    textures: HashMap<TextureId, TextureId>,
+}
+
+impl AssetCopier {
+    pub(crate) fn mesh(&mut self, src: &Scene, id: MeshId, dst: &mut Scene) -> MeshId {
+        if let Some(&m) = self.meshes.get(&id) {
+            return m;
+        }
+        let mut mesh = src.assets.meshes.get(id).cloned().unwrap_or_default();
+        for p in &mut mesh.primitives {
+            p.material = p.material.map(|m| self.material(src, m, dst));
+        }
+        let m = dst.assets.meshes.insert(mesh);
+        self.meshes.insert(id, m);
+        m
+    }
+
+    pub(crate) fn material(&mut self, src: &Scene, id: MaterialId, dst: &mut Scene) -> MaterialId {
+        if let Some(&m) = self.materials.get(&id) {
+            return m;
+        }
+        let mut mat = src.assets.materials.get(id).cloned().unwrap_or_default();
+        for slot in [
+            &mut mat.base_color_texture,
+            &mut mat.metallic_roughness_texture,
+            &mut mat.normal_texture,
+            &mut mat.occlusion_texture,
+            &mut mat.emissive_texture,
+        ] {
+            if let Some(t) = slot {
+                match src.assets.textures.get(t.texture) {
+                    Some(tex) => {
+                        let new = *self
+                            .textures
+                            .entry(t.texture)
+                            .or_insert_with(|| dst.assets.textures.insert(tex.clone()));
+                        t.texture = new;
+                    }
+                    None => *slot = None,
+                }
+            }
+        }
+        let m = dst.assets.materials.insert(mat);
+        self.materials.insert(id, m);
+        m
+    }
+}

@@ -1,0 +1,358 @@
+//! Writing scenes as RON.
+
+use std::collections::HashSet;
+use std::path::Path;
+
+use armature_scenegraph::kinematics::{Joint, JointKind};
+use armature_scenegraph::shapes::Shape;
+use armature_scenegraph::{
+    AlphaMode, Camera, Light, LightKind, Material, MaterialId, MaterialRef, MeshRef, NodeId, Projection, Scene,
+    Transform,
+};
+use glam::{Mat4, Quat, Vec3};
+
+use super::error::RonError;
+use super::format::*;
+use super::{GltfInclude, GltfMesh};
+
+/// A scene written as RON, with what could not be written faithfully.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Saved {
+    /// The RON text.
+    pub text: String,
+    /// Scene content the format cannot express (textures, vertex colours, skins, other
+    /// components), one message each.
+    pub warnings: Vec<String>,
+}
+
+/// Writes the scene as pretty, stable RON: nodes in hierarchy order, fields in a fixed
+/// order, defaults left out, numbers in the shortest form that reads back to the same
+/// `f32`.
+pub fn to_string(scene: &Scene) -> Result<Saved, RonError> {
+    let mut w = Writer {
+        scene,
+        warnings: Vec::new(),
+    };
+    let mut nodes = Vec::new();
+    for root in scene.roots() {
+        nodes.push(w.node(root)?);
+    }
+    let file = SceneFile {
+        version: VERSION,
+        name: None,
+        nodes,
+    };
+    let config = ::ron::ser::PrettyConfig::new()
+        .indentor("    ")
+        .new_line("\n")
+        .struct_names(false)
+        .extensions(::ron::extensions::Extensions::IMPLICIT_SOME);
+    let mut text = ::ron::ser::to_string_pretty(&file, config).map_err(|e| RonError::Save(e.to_string()))?;
+    text.push('\n');
+    Ok(Saved {
+        text,
+        warnings: w.warnings,
+    })
+}
+
+/// Writes the scene to a `.ron` file (see [`to_string`]); returns the warnings.
+pub fn save(scene: &Scene, path: impl AsRef<Path>) -> Result<Vec<String>, RonError> {
+    let saved = to_string(scene)?;
+    std::fs::write(path.as_ref(), saved.text).map_err(|source| RonError::Io {
+        action: "write",
+        path: path.as_ref().to_owned(),
+        source,
+    })?;
+    Ok(saved.warnings)
+}
+
+struct Writer<'a> {
+    scene: &'a Scene,
+    warnings: Vec<String>,
+}
+
+fn v3(v: Vec3) -> V3 {
+    V3(v.to_array())
+}
+
+impl Writer<'_> {
+    fn err(&self, node: NodeId, e: impl std::fmt::Display) -> RonError {
+        RonError::Save(format!("node {}: {e}", self.scene.path_of(node).unwrap_or_default()))
+    }
+
+    fn node(&mut self, id: NodeId) -> Result<NodeDef, RonError> {
+        let s = self.scene;
+        let path = s.path_of(id).unwrap_or_default();
+        let e = |e: armature_scenegraph::SceneError| RonError::Save(format!("node {path}: {e}"));
+        let mut def = NodeDef {
+            name: s.name(id).map_err(e)?.map(str::to_owned),
+            ..Default::default()
+        };
+        let joint = s.get::<Joint>(id).ok();
+        let transform = match joint {
+            Some(j) => j.origin(),
+            None => s.local(id).map_err(e)?,
+        };
+        match transform {
+            Transform::Trs {
+                translation,
+                rotation,
+                scale,
+            } => {
+                def.translation = (translation != Vec3::ZERO).then(|| v3(translation));
+                def.rotation = (rotation != Quat::IDENTITY).then(|| Rotation::Quat(rotation.to_array()));
+                def.scale = (scale != Vec3::ONE).then(|| v3(scale));
+            }
+            Transform::Matrix(m) => def.matrix = Some(Mat4::from(m).to_cols_array().to_vec()),
+        }
+
+        // Mesh and material.
+        let mesh_ref = s.get::<MeshRef>(id).ok().copied();
+        let material_ref = s.get::<MaterialRef>(id).ok().copied();
+        if let Ok(shape) = s.get::<Shape>(id) {
+            def.mesh = Some(shape_def(shape));
+            let mat = mesh_ref
+                .and_then(|m| s.assets.meshes.get(m.0))
+                .and_then(|m| m.primitives.first())
+                .and_then(|p| p.material);
+            if let Some(m) = material_ref.map(|m| m.0).or(mat) {
+                def.material = Some(self.material(m, &path));
+            }
+        } else if let Ok(g) = s.get::<GltfMesh>(id) {
+            def.mesh = Some(MeshDef::Gltf {
+                path: g.path.clone(),
+                mesh: g.mesh.clone(),
+            });
+            if let Some(m) = material_ref {
+                def.material = Some(self.material(m.0, &path));
+            }
+        } else if let Some(m) = mesh_ref {
+            def.mesh = Some(self.inline(m, &path)?);
+            if let Some(m) = material_ref {
+                def.material = Some(self.material(m.0, &path));
+            }
+        } else if let Some(m) = material_ref {
+            def.material = Some(self.material(m.0, &path));
+        }
+        if let Ok(c) = s.get::<Camera>(id) {
+            def.camera = Some(camera_def(c));
+        }
+        if let Ok(l) = s.get::<Light>(id) {
+            def.light = Some(light_def(l));
+        }
+        if let Some(j) = joint {
+            def.joint = Some(self.joint(id, j, def.name.as_deref())?);
+        }
+        let mut skip = HashSet::new();
+        if let Ok(inc) = s.get::<GltfInclude>(id) {
+            def.include = Some(inc.path.clone());
+            skip.extend(inc.roots.iter().copied());
+        }
+        let children: Vec<NodeId> = s.children(id).map_err(e)?.filter(|c| !skip.contains(c)).collect();
+        for c in children {
+            def.children.push(self.node(c)?);
+        }
+        Ok(def)
+    }
+
+    fn material(&mut self, id: MaterialId, path: &str) -> MaterialDef {
+        let Some(m) = self.scene.assets.materials.get(id) else {
+            self.warnings.push(format!("node {path}: its material no longer exists; written as the default"));
+            return MaterialDef::default();
+        };
+        let d = Material::default();
+        let lost: Vec<&str> = [
+            (m.base_color_texture.is_some(), "base colour texture"),
+            (m.metallic_roughness_texture.is_some(), "metallic-roughness texture"),
+            (m.normal_texture.is_some(), "normal texture"),
+            (m.occlusion_texture.is_some(), "occlusion texture"),
+            (m.emissive_texture.is_some(), "emissive texture"),
+            (m.normal_scale != d.normal_scale, "normal scale"),
+            (m.occlusion_strength != d.occlusion_strength, "occlusion strength"),
+        ]
+        .into_iter()
+        .filter_map(|(lost, what)| lost.then_some(what))
+        .collect();
+        if !lost.is_empty() {
+            self.warnings.push(format!(
+                "node {path}: material {:?}: the RON format has no {} (left out)",
+                m.name.as_deref().unwrap_or(""),
+                lost.join(", ")
+            ));
+        }
+        MaterialDef {
+            name: m.name.clone(),
+            base_color: m.base_color.into(),
+            metallic: m.metallic,
+            roughness: m.roughness,
+            emissive: m.emissive.into(),
+            emissive_strength: m.emissive_strength,
+            alpha: match m.alpha_mode {
+                AlphaMode::Opaque => AlphaDef::Opaque,
+                AlphaMode::Mask { cutoff } => AlphaDef::Mask(cutoff),
+                AlphaMode::Blend => AlphaDef::Blend,
+            },
+            double_sided: m.double_sided,
+            unlit: m.unlit,
+        }
+    }
+
+    fn inline(&mut self, m: MeshRef, path: &str) -> Result<MeshDef, RonError> {
+        let Some(mesh) = self.scene.assets.meshes.get(m.0) else {
+            return Err(RonError::Save(format!("node {path}: its mesh no longer exists")));
+        };
+        let mut primitives = Vec::new();
+        for (i, p) in mesh.primitives.iter().enumerate() {
+            if p.topology != armature_scenegraph::Topology::Triangles {
+                self.warnings.push(format!("node {path}: primitive {i} is {:?}, not triangles: left out", p.topology));
+                continue;
+            }
+            let mut lost = Vec::new();
+            if !p.tangents.is_empty() {
+                lost.push("tangents");
+            }
+            if !p.colors.is_empty() {
+                lost.push("vertex colours");
+            }
+            if !p.joints.is_empty() || !p.weights.is_empty() {
+                lost.push("skinning weights");
+            }
+            if !p.morph_targets.is_empty() {
+                lost.push("morph targets");
+            }
+            if !lost.is_empty() {
+                self.warnings.push(format!("node {path}: primitive {i}: the RON format has no {} (left out)", lost.join(", ")));
+            }
+            primitives.push(PrimitiveDef {
+                positions: p.positions.iter().map(|v| (v.x, v.y, v.z)).collect(),
+                normals: p.normals.iter().map(|v| (v.x, v.y, v.z)).collect(),
+                uvs: p.uvs.iter().map(|v| (v.x, v.y)).collect(),
+                indices: p.indices.clone(),
+                material: p.material.map(|mat| self.material(mat, path)),
+            });
+        }
+        Ok(MeshDef::Inline {
+            name: mesh.name.clone(),
+            primitives,
+        })
+    }
+
+    fn joint(&mut self, id: NodeId, j: &Joint, node_name: Option<&str>) -> Result<JointDef, RonError> {
+        let kind = match j.kind() {
+            JointKind::Fixed => JointType::Fixed,
+            JointKind::Revolute => JointType::Revolute,
+            JointKind::Continuous => JointType::Continuous,
+            JointKind::Prismatic => JointType::Prismatic,
+            JointKind::Floating => JointType::Floating,
+            JointKind::Planar => JointType::Planar,
+        };
+        let mimic = match j.mimic() {
+            Some(m) => {
+                let leader = self
+                    .scene
+                    .get::<Joint>(m.leader)
+                    .map_err(|_| self.err(id, "its mimic leader has no joint (despawned?)"))?;
+                Some(MimicDef {
+                    joint: leader.name().to_owned(),
+                    multiplier: m.multiplier,
+                    offset: m.offset,
+                })
+            }
+            None => None,
+        };
+        let position = j.position();
+        let position = if mimic.is_some() || position == Joint::neutral_position(j.kind()) {
+            None
+        } else if position.len() == 1 {
+            Some(PositionDef::One(position[0]))
+        } else {
+            Some(PositionDef::Many(position.to_vec()))
+        };
+        Ok(JointDef {
+            name: (Some(j.name()) != node_name).then(|| j.name().to_owned()),
+            kind,
+            axis: if j.kind().uses_axis() { V3(j.axis().to_array()) } else { V3([1.0, 0.0, 0.0]) },
+            limits: j.limits().map(|l| (l.lower, l.upper)),
+            velocity: j.velocity_limit(),
+            effort: j.effort_limit(),
+            position,
+            mimic,
+        })
+    }
+}
+
+fn shape_def(s: &Shape) -> MeshDef {
+    match *s {
+        Shape::Box { size } => MeshDef::Box { size: v3(size) },
+        Shape::Sphere { radius, segments, rings } => MeshDef::Sphere { radius, segments, rings },
+        Shape::Cylinder { radius, height, segments } => MeshDef::Cylinder { radius, height, segments },
+        Shape::Capsule {
+            radius,
+            height,
+            segments,
+            rings,
+        } => MeshDef::Capsule {
+            radius,
+            height,
+            segments,
+            rings,
+        },
+        Shape::Cone { radius, height, segments } => MeshDef::Cone { radius, height, segments },
+        Shape::Plane { size, subdivisions } => MeshDef::Plane {
+            size: (size.x, size.y),
+            subdivisions,
+        },
+    }
+}
+
+fn camera_def(c: &Camera) -> CameraDef {
+    match c.projection {
+        Projection::Perspective {
+            yfov,
+            aspect_ratio,
+            znear,
+            zfar,
+        } => CameraDef::Perspective {
+            name: c.name.clone(),
+            yfov,
+            aspect_ratio,
+            znear,
+            zfar,
+        },
+        Projection::Orthographic { xmag, ymag, znear, zfar } => CameraDef::Orthographic {
+            name: c.name.clone(),
+            xmag,
+            ymag,
+            znear,
+            zfar,
+        },
+    }
+}
+
+fn light_def(l: &Light) -> LightDef {
+    let color = (l.color.x, l.color.y, l.color.z);
+    match l.kind {
+        LightKind::Directional => LightDef::Directional {
+            name: l.name.clone(),
+            color,
+            intensity: l.intensity,
+        },
+        LightKind::Point => LightDef::Point {
+            name: l.name.clone(),
+            color,
+            intensity: l.intensity,
+            range: l.range,
+        },
+        LightKind::Spot {
+            inner_cone_angle,
+            outer_cone_angle,
+        } => LightDef::Spot {
+            name: l.name.clone(),
+            color,
+            intensity: l.intensity,
+            range: l.range,
+            inner_cone_angle,
+            outer_cone_angle,
+        },
+    }
+}

@@ -1,0 +1,664 @@
+//! URDF robot import (feature `urdf`, on by default), through the `urdf-rs` crate.
+//!
+//! Every link becomes a node named after it, in a tree that follows the joints (each
+//! link's children in the order their joints appear in the file). The joint that leads
+//! to a link becomes a [`Joint`] component on the link's node — every URDF joint type,
+//! fixed ones included, with its origin (`xyz`, `rpy` as URDF defines them: fixed-axis
+//! roll about x, then pitch about y, then yaw about z), its unit axis (non-unit axes are
+//! normalised), limits, velocity and effort limits, and mimic relations (multiplier 1 and
+//! offset 0 when the attributes are missing). The node's local transform is
+//! `origin · motion(q)` at `q = 0`. So the scene has exactly one node per link, and
+//! [`Robot::from_scene`] on the root gives the robot's kinematics.
+//!
+//! Visual geometry is baked into one mesh per link (each `<visual>` one primitive, with
+//! its origin applied): boxes, cylinders (URDF cylinders lie along z), spheres and
+//! capsules become [`Shape`] meshes, `.stl` files are read with `stl_io`, `.gltf`/`.glb`
+//! files with this crate's glTF loader. Geometry that cannot be loaded (COLLADA `.dae`,
+//! `.obj`, a missing file) is skipped with a warning in [`Imported::warnings`], never an
+//! error. Collision geometry and inertia are not loaded.
+//!
+//! `package://NAME/path` resolves through [`UrdfOptions::package_paths`], then the
+//! folders of `ROS_PACKAGE_PATH`, then by walking up from the URDF file's folder: an
+//! ancestor folder that contains `NAME/path`, is itself called `NAME`, or contains
+//! `path` directly (the layout of description packages copied without their package
+//! name, such as example-robot-data's).
+//!
+//! [`Joint`]: armature_scenegraph::kinematics::Joint
+//! [`Robot::from_scene`]: armature_scenegraph::kinematics::Robot::from_scene
+//! [`Shape`]: armature_scenegraph::shapes::Shape
+
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+
+use armature_scenegraph::kinematics::{self, Joint, JointKind, KinematicsError, Mimic, Robot};
+use armature_scenegraph::shapes::Shape;
+use armature_scenegraph::{Material, MaterialId, Mesh, MeshRef, NodeId, Primitive, Scene, Transform};
+use glam::{Affine3A, DQuat, EulerRot, Mat3, Vec2, Vec3, Vec4};
+
+use crate::{Format, Loaded, NodeSource, SourceMap};
+
+/// Why a URDF file could not be imported.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum UrdfError {
+    /// The file could not be read.
+    #[error("cannot read {}: {source}", path.display())]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The operating system's error.
+        #[source]
+        source: std::io::Error,
+    },
+    /// The XML is malformed or does not follow the URDF schema.
+    #[error("{file}: not a valid URDF: {message}")]
+    Parse {
+        /// The file.
+        file: String,
+        /// urdf-rs's description.
+        message: String,
+    },
+    /// The links and joints do not form a tree.
+    #[error("{file}: {message}")]
+    Structure {
+        /// The file.
+        file: String,
+        /// What is wrong (unknown link, two parents, cycle, no root).
+        message: String,
+    },
+    /// A joint that cannot be represented.
+    #[error("{file}: joint {joint:?}: {message}")]
+    Joint {
+        /// The file.
+        file: String,
+        /// The joint's name.
+        joint: String,
+        /// What is wrong.
+        message: String,
+    },
+}
+
+/// Settings of the URDF importer.
+#[derive(Clone, Debug)]
+pub struct UrdfOptions {
+    /// Folders of ROS packages by package name, for `package://NAME/…` mesh paths.
+    pub package_paths: HashMap<String, PathBuf>,
+    /// Load visual geometry (default). Off: only links and joints, which is faster for
+    /// kinematics.
+    pub load_meshes: bool,
+    /// Look packages up in the `ROS_PACKAGE_PATH` environment variable (default).
+    pub use_ros_package_path: bool,
+}
+
+impl Default for UrdfOptions {
+    fn default() -> Self {
+        UrdfOptions {
+            package_paths: HashMap::new(),
+            load_meshes: true,
+            use_ros_package_path: true,
+        }
+    }
+}
+
+/// An imported robot.
+pub struct Imported {
+    /// The scene: one node per link, already propagated.
+    pub scene: Scene,
+    /// The robot's name (`<robot name>`).
+    pub name: String,
+    /// The root link's node (the first root when the file has several trees).
+    pub root: NodeId,
+    /// Every root link's node, in file order.
+    pub roots: Vec<NodeId>,
+    /// Link name → node.
+    pub links: HashMap<String, NodeId>,
+    /// Joint name → the node of its child link (where the [`Joint`] component is).
+    pub joints: HashMap<String, NodeId>,
+    /// Geometry that was skipped, and other problems that did not stop the import.
+    pub warnings: Vec<String>,
+}
+
+impl std::fmt::Debug for Imported {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Imported")
+            .field("name", &self.name)
+            .field("links", &self.links.len())
+            .field("joints", &self.joints.len())
+            .field("warnings", &self.warnings)
+            .finish_non_exhaustive()
+    }
+}
+
+impl Imported {
+    /// The kinematic model of the robot (from its root link).
+    pub fn robot(&self) -> Result<Robot, KinematicsError> {
+        Robot::from_scene(&self.scene, self.root)
+    }
+
+    /// The import as a generic [`Loaded`] (what [`crate::load`] returns for `.urdf`).
+    pub fn into_loaded(self) -> Loaded {
+        let mut nodes = SourceMap::default();
+        let mut index = HashMap::new();
+        for (i, id) in self.scene.iter_pre_order().enumerate() {
+            index.insert(id, i);
+            let parent = self.scene.parent(id).ok().flatten().and_then(|p| index.get(&p).copied());
+            nodes.insert(id, NodeSource::new(i, parent));
+        }
+        let meshes = self.scene.assets.meshes.keys().collect();
+        let materials = self.scene.assets.materials.keys().collect();
+        Loaded {
+            scene: self.scene,
+            format: Format::Urdf,
+            scenes: Vec::new(),
+            default_scene: None,
+            scene_index: None,
+            nodes,
+            unreachable: Vec::new(),
+            meshes,
+            materials,
+            textures: Vec::new(),
+            skins: Vec::new(),
+            animations: Vec::new(),
+            warnings: self.warnings,
+        }
+    }
+}
+
+/// Imports a URDF file; mesh paths resolve relative to its folder (see the module docs).
+pub fn load(path: impl AsRef<Path>, opts: &UrdfOptions) -> Result<Imported, UrdfError> {
+    let path = path.as_ref();
+    let text = std::fs::read_to_string(path).map_err(|source| UrdfError::Io {
+        path: path.to_owned(),
+        source,
+    })?;
+    let dir = match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => Path::new("."),
+    };
+    import(&text, &path.display().to_string(), Some(dir), opts)
+}
+
+/// Imports URDF text; `base` is the folder relative mesh paths resolve against.
+pub fn from_str(text: &str, base: Option<&Path>, opts: &UrdfOptions) -> Result<Imported, UrdfError> {
+    import(text, "<string>", base, opts)
+}
+
+/// A URDF pose as a transform: translation `xyz`, rotation `Rz(yaw)·Ry(pitch)·Rx(roll)`
+/// (computed in double precision).
+pub fn pose_transform(xyz: [f64; 3], rpy: [f64; 3]) -> Transform {
+    let q = DQuat::from_euler(EulerRot::ZYX, rpy[2], rpy[1], rpy[0]).normalize();
+    Transform::from_trs(
+        Vec3::new(xyz[0] as f32, xyz[1] as f32, xyz[2] as f32),
+        q.as_quat().normalize(),
+        Vec3::ONE,
+    )
+}
+
+fn pose(p: &urdf_rs::Pose) -> Transform {
+    pose_transform(p.xyz.0, p.rpy.0)
+}
+
+fn import(text: &str, file: &str, base: Option<&Path>, opts: &UrdfOptions) -> Result<Imported, UrdfError> {
+    let text = strip_empty_textures(text);
+    let robot = urdf_rs::read_from_string(&text).map_err(|e| UrdfError::Parse {
+        file: file.to_owned(),
+        message: e.to_string(),
+    })?;
+    let structure = |message: String| UrdfError::Structure {
+        file: file.to_owned(),
+        message,
+    };
+    let link_index: HashMap<&str, usize> = robot.links.iter().enumerate().map(|(i, l)| (l.name.as_str(), i)).collect();
+    if link_index.len() != robot.links.len() {
+        return Err(structure("two links have the same name".into()));
+    }
+    // parent joint of each link; child joints of each link in document order.
+    let mut parent_joint: Vec<Option<usize>> = vec![None; robot.links.len()];
+    let mut child_joints: Vec<Vec<usize>> = vec![Vec::new(); robot.links.len()];
+    let mut joint_names = HashMap::new();
+    for (ji, j) in robot.joints.iter().enumerate() {
+        if joint_names.insert(j.name.as_str(), ji).is_some() {
+            return Err(structure(format!("two joints are named {:?}", j.name)));
+        }
+        let p = *link_index
+            .get(j.parent.link.as_str())
+            .ok_or_else(|| structure(format!("joint {:?} names the parent link {:?}, which does not exist", j.name, j.parent.link)))?;
+        let c = *link_index
+            .get(j.child.link.as_str())
+            .ok_or_else(|| structure(format!("joint {:?} names the child link {:?}, which does not exist", j.name, j.child.link)))?;
+        if let Some(other) = parent_joint[c] {
+            return Err(structure(format!(
+                "link {:?} is the child of two joints, {:?} and {:?}",
+                j.child.link, robot.joints[other].name, j.name
+            )));
+        }
+        parent_joint[c] = Some(ji);
+        child_joints[p].push(ji);
+    }
+    let roots: Vec<usize> = (0..robot.links.len()).filter(|&l| parent_joint[l].is_none()).collect();
+    if roots.is_empty() {
+        return Err(structure("no root link: every link is a child of a joint, so the joints form a cycle".into()));
+    }
+
+    let mut b = Builder {
+        file: file.to_owned(),
+        base: base.map(Path::to_owned),
+        opts,
+        robot: &robot,
+        scene: Scene::with_capacity(robot.links.len()),
+        materials: HashMap::new(),
+        stl_cache: HashMap::new(),
+        warnings: Vec::new(),
+    };
+    let mut links = HashMap::new();
+    let mut joints = HashMap::new();
+    let mut root_nodes = Vec::new();
+    let mut visited = 0;
+    for &r in &roots {
+        // Iterative depth-first spawn (deep trees must not overflow the stack).
+        let mut stack: Vec<(usize, Option<NodeId>)> = vec![(r, None)];
+        while let Some((l, parent)) = stack.pop() {
+            visited += 1;
+            let link = &robot.links[l];
+            let node = b
+                .scene
+                .spawn_named(link.name.clone(), parent, Transform::IDENTITY)
+                .map_err(|e| structure(e.to_string()))?;
+            if parent.is_none() {
+                root_nodes.push(node);
+            }
+            links.insert(link.name.clone(), node);
+            if let Some(ji) = parent_joint[l] {
+                let joint = b.joint(&robot.joints[ji])?;
+                joints.insert(robot.joints[ji].name.clone(), node);
+                b.scene.insert(node, joint).map_err(|e| structure(e.to_string()))?;
+            }
+            if opts.load_meshes {
+                b.visuals(link, node);
+            }
+            for &cj in child_joints[l].iter().rev() {
+                stack.push((link_index[robot.joints[cj].child.link.as_str()], Some(node)));
+            }
+        }
+    }
+    if visited != robot.links.len() {
+        return Err(structure("some links are not reachable from a root: the joints form a cycle".into()));
+    }
+    // Mimic relations, by joint name.
+    for j in &robot.joints {
+        if let Some(m) = &j.mimic {
+            let node = joints[&j.name];
+            let leader = *joints.get(&m.joint).ok_or_else(|| UrdfError::Joint {
+                file: file.to_owned(),
+                joint: j.name.clone(),
+                message: format!("it mimics {:?}, which is not a joint of this robot", m.joint),
+            })?;
+            let mut joint = b.scene.get::<Joint>(node).map_err(|e| structure(e.to_string()))?.clone();
+            joint
+                .set_mimic(Some(Mimic {
+                    leader,
+                    multiplier: m.multiplier.unwrap_or(1.0) as f32,
+                    offset: m.offset.unwrap_or(0.0) as f32,
+                }))
+                .map_err(|e| UrdfError::Joint {
+                    file: file.to_owned(),
+                    joint: j.name.clone(),
+                    message: e.to_string(),
+                })?;
+            b.scene.insert(node, joint).map_err(|e| structure(e.to_string()))?;
+        }
+    }
+    kinematics::apply_joints(&mut b.scene).map_err(|e| structure(e.to_string()))?;
+    b.scene.update();
+    Ok(Imported {
+        scene: b.scene,
+        name: robot.name.clone(),
+        root: root_nodes[0],
+        roots: root_nodes,
+        links,
+        joints,
+        warnings: b.warnings,
+    })
+}
+
+struct Builder<'a> {
+    file: String,
+    base: Option<PathBuf>,
+    opts: &'a UrdfOptions,
+    robot: &'a urdf_rs::Robot,
+    scene: Scene,
+    materials: HashMap<String, MaterialId>,
+    stl_cache: HashMap<PathBuf, Primitive>,
+    warnings: Vec<String>,
+}
+
+impl Builder<'_> {
+    fn joint(&self, j: &urdf_rs::Joint) -> Result<Joint, UrdfError> {
+        use urdf_rs::JointType as T;
+        let err = |message: String| UrdfError::Joint {
+            file: self.file.clone(),
+            joint: j.name.clone(),
+            message,
+        };
+        let kind = match j.joint_type {
+            T::Fixed => JointKind::Fixed,
+            T::Revolute => JointKind::Revolute,
+            T::Continuous => JointKind::Continuous,
+            T::Prismatic => JointKind::Prismatic,
+            T::Floating => JointKind::Floating,
+            T::Planar => JointKind::Planar,
+            T::Spherical => {
+                return Err(err(
+                    "spherical joints are not part of URDF (urdfdom rejects them) and are not supported".into(),
+                ));
+            }
+        };
+        let a = j.axis.xyz.0;
+        let axis = Vec3::new(a[0] as f32, a[1] as f32, a[2] as f32);
+        // Normalise in double precision (Romeo's axes are 0.9999997 long).
+        let n = (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt();
+        let axis = if kind.uses_axis() && n > 0.0 {
+            Vec3::new((a[0] / n) as f32, (a[1] / n) as f32, (a[2] / n) as f32)
+        } else {
+            axis
+        };
+        let mut joint = Joint::new(j.name.clone(), kind, axis)
+            .map_err(|e| err(e.to_string()))?
+            .with_origin(pose(&j.origin))
+            .map_err(|e| err(e.to_string()))?;
+        if kind.can_have_limits() {
+            joint = joint
+                .with_limits(j.limit.lower as f32, j.limit.upper as f32)
+                .map_err(|e| err(e.to_string()))?;
+        }
+        if kind.is_movable() {
+            let finite = |v: f64| (v.is_finite()).then_some(v as f32);
+            joint.set_velocity_limit(finite(j.limit.velocity));
+            joint.set_effort_limit(finite(j.limit.effort));
+        }
+        Ok(joint)
+    }
+
+    fn material(&mut self, m: Option<&urdf_rs::Material>, link: &str) -> Option<MaterialId> {
+        let m = m?;
+        // A reference to a robot-level material by name, or an inline definition.
+        let def = match (&m.color, &m.texture) {
+            (None, None) => self.robot.materials.iter().find(|r| r.name == m.name).unwrap_or(m),
+            _ => m,
+        };
+        if def.texture.is_some() {
+            self.warnings.push(format!(
+                "link {link:?}: material {:?} has a texture, which is not loaded (its colour is used)",
+                def.name
+            ));
+        }
+        let key = format!("{}|{:?}", def.name, def.color.as_ref().map(|c| c.rgba.0));
+        if let Some(&id) = self.materials.get(&key) {
+            return Some(id);
+        }
+        let rgba = def.color.as_ref().map_or([1.0; 4], |c| c.rgba.0);
+        let mut mat = Material::from_color(Vec3::new(rgba[0] as f32, rgba[1] as f32, rgba[2] as f32));
+        mat.base_color.w = rgba[3] as f32;
+        if rgba[3] < 1.0 {
+            mat.alpha_mode = armature_scenegraph::AlphaMode::Blend;
+        }
+        mat.name = (!def.name.is_empty()).then(|| def.name.clone());
+        let id = self.scene.assets.materials.insert(mat);
+        self.materials.insert(key, id);
+        Some(id)
+    }
+
+    fn visuals(&mut self, link: &urdf_rs::Link, node: NodeId) {
+        let mut primitives = Vec::new();
+        for (vi, v) in link.visual.iter().enumerate() {
+            let origin = pose(&v.origin).to_affine();
+            let material = self.material(v.material.as_ref(), &link.name);
+            let what = format!("link {:?} visual {vi}", link.name);
+            let (prims, fix) = match &v.geometry {
+                urdf_rs::Geometry::Box { size } => (
+                    self.shape(Shape::Box {
+                        size: Vec3::new(size[0] as f32, size[1] as f32, size[2] as f32),
+                    }, &what),
+                    Affine3A::IDENTITY,
+                ),
+                urdf_rs::Geometry::Sphere { radius } => (
+                    self.shape(Shape::Sphere { radius: *radius as f32, segments: 32, rings: 16 }, &what),
+                    Affine3A::IDENTITY,
+                ),
+                // Armature's shapes lie along +Y, URDF's along +Z: Rx(90°) maps y to z.
+                urdf_rs::Geometry::Cylinder { radius, length } => (
+                    self.shape(Shape::Cylinder { radius: *radius as f32, height: *length as f32, segments: 32 }, &what),
+                    Affine3A::from_rotation_x(std::f32::consts::FRAC_PI_2),
+                ),
+                urdf_rs::Geometry::Capsule { radius, length } => (
+                    self.shape(
+                        Shape::Capsule { radius: *radius as f32, height: *length as f32, segments: 32, rings: 8 },
+                        &what,
+                    ),
+                    Affine3A::from_rotation_x(std::f32::consts::FRAC_PI_2),
+                ),
+                urdf_rs::Geometry::Mesh { filename, scale } => {
+                    let s = scale.map_or(Vec3::ONE, |s| Vec3::new(s[0] as f32, s[1] as f32, s[2] as f32));
+                    (self.mesh_file(filename, &what), Affine3A::from_scale(s))
+                }
+            };
+            let m = origin * fix;
+            for (mut p, local) in prims {
+                bake(&mut p, m * local);
+                if p.material.is_none() || material.is_some() {
+                    p.material = material;
+                }
+                primitives.push(p);
+            }
+        }
+        if !primitives.is_empty() {
+            let mesh = Mesh {
+                name: Some(link.name.clone()),
+                primitives,
+                weights: Vec::new(),
+            };
+            let id = self.scene.assets.meshes.insert(mesh);
+            let _ = self.scene.insert(node, MeshRef(id));
+        }
+    }
+
+    fn shape(&mut self, s: Shape, what: &str) -> Vec<(Primitive, Affine3A)> {
+        match s.primitive() {
+            Ok(p) => vec![(p, Affine3A::IDENTITY)],
+            Err(e) => {
+                self.warnings.push(format!("{what}: {e}; skipped"));
+                Vec::new()
+            }
+        }
+    }
+
+    /// The primitives of a mesh file, each with its transform inside the file.
+    fn mesh_file(&mut self, filename: &str, what: &str) -> Vec<(Primitive, Affine3A)> {
+        let path = match resolve_package(filename, self.base.as_deref(), self.opts) {
+            Ok(p) => p,
+            Err(reason) => {
+                self.warnings.push(format!("{what}: cannot resolve mesh {filename:?}: {reason}; skipped"));
+                return Vec::new();
+            }
+        };
+        let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("").to_ascii_lowercase();
+        match ext.as_str() {
+            "stl" => {
+                if let Some(p) = self.stl_cache.get(&path) {
+                    return vec![(p.clone(), Affine3A::IDENTITY)];
+                }
+                match read_stl(&path) {
+                    Ok(p) => {
+                        self.stl_cache.insert(path, p.clone());
+                        vec![(p, Affine3A::IDENTITY)]
+                    }
+                    Err(e) => {
+                        self.warnings.push(format!("{what}: cannot read STL mesh {}: {e}; skipped", path.display()));
+                        Vec::new()
+                    }
+                }
+            }
+            "gltf" | "glb" => match crate::load(&path, &crate::LoadOptions::default()) {
+                Ok(loaded) => {
+                    let mut out = Vec::new();
+                    let mut copier = crate::ron::AssetCopier::default();
+                    for (id, world) in loaded.scene.iter_pre_order().map(|id| (id, loaded.scene.world(id))) {
+                        let (Ok(m), Ok(world)) = (loaded.scene.get::<MeshRef>(id), world) else { continue };
+                        let Some(mesh) = loaded.scene.assets.meshes.get(m.0) else { continue };
+                        for p in &mesh.primitives {
+                            let mut p = p.clone();
+                            p.material = p.material.map(|mat| copier.material(&loaded.scene, mat, &mut self.scene));
+                            out.push((p, world));
+                        }
+                    }
+                    out
+                }
+                Err(e) => {
+                    self.warnings.push(format!("{what}: cannot load glTF mesh {}: {e}; skipped", path.display()));
+                    Vec::new()
+                }
+            },
+            "dae" => {
+                self.warnings.push(format!(
+                    "{what}: COLLADA mesh {} is not supported (convert it to glTF or STL); skipped",
+                    path.display()
+                ));
+                Vec::new()
+            }
+            other => {
+                self.warnings.push(format!("{what}: mesh format {other:?} of {} is not supported; skipped", path.display()));
+                Vec::new()
+            }
+        }
+    }
+}
+
+/// Removes `<texture/>` elements without a `filename` (iCub's files have them; urdfdom
+/// ignores them, urdf-rs rejects them).
+fn strip_empty_textures(text: &str) -> std::borrow::Cow<'_, str> {
+    if !text.contains("<texture") {
+        return std::borrow::Cow::Borrowed(text);
+    }
+    let mut out = String::with_capacity(text.len());
+    let mut rest = text;
+    while let Some(i) = rest.find("<texture") {
+        out.push_str(&rest[..i]);
+        let tail = &rest[i..];
+        match tail.find('>') {
+            Some(end) if tail[..end].ends_with('/') && !tail[..end].contains("filename") => {
+                rest = &tail[end + 1..];
+            }
+            Some(end) => {
+                out.push_str(&tail[..=end]);
+                rest = &tail[end + 1..];
+            }
+            None => {
+                out.push_str(tail);
+                rest = "";
+            }
+        }
+    }
+    out.push_str(rest);
+    std::borrow::Cow::Owned(out)
+}
+
+/// Transforms a primitive's positions and normals by `m` (reversing the winding when `m`
+/// mirrors).
+fn bake(p: &mut Primitive, m: Affine3A) {
+    if m == Affine3A::IDENTITY {
+        return;
+    }
+    let n = Mat3::from(m.matrix3).inverse().transpose();
+    for v in &mut p.positions {
+        *v = m.transform_point3(*v);
+    }
+    for v in &mut p.normals {
+        *v = (n * *v).normalize_or_zero();
+    }
+    if m.matrix3.determinant() < 0.0 {
+        if let Some(idx) = &mut p.indices {
+            for t in idx.chunks_exact_mut(3) {
+                t.swap(1, 2);
+            }
+        }
+    }
+}
+
+fn read_stl(path: &Path) -> Result<Primitive, String> {
+    let mut f = std::fs::File::open(path).map_err(|e| e.to_string())?;
+    let mesh = stl_io::read_stl(&mut f).map_err(|e| e.to_string())?;
+    let mut positions = Vec::with_capacity(mesh.faces.len() * 3);
+    let mut normals = Vec::with_capacity(mesh.faces.len() * 3);
+    for face in &mesh.faces {
+        let mut corner = [Vec3::ZERO; 3];
+        for (k, &vi) in face.vertices.iter().enumerate() {
+            let v = mesh.vertices.get(vi).ok_or("a face names a vertex that does not exist")?;
+            corner[k] = Vec3::from(v.0);
+        }
+        let geometric = (corner[1] - corner[0]).cross(corner[2] - corner[0]).normalize_or_zero();
+        let stored = Vec3::from(face.normal.0).normalize_or_zero();
+        // Trust the winding (glTF convention) when the stored normal is missing or odd.
+        let n = if stored.dot(geometric) > 0.0 { stored } else { geometric };
+        positions.extend_from_slice(&corner);
+        normals.extend_from_slice(&[n; 3]);
+    }
+    let count = positions.len() as u32;
+    Ok(Primitive {
+        positions,
+        normals,
+        uvs: Vec::<Vec2>::new(),
+        indices: Some((0..count).collect()),
+        colors: Vec::<Vec4>::new(),
+        ..Default::default()
+    })
+}
+
+/// Resolves a URDF mesh file name: `package://`, `file://`, absolute or relative to the
+/// URDF's folder.
+pub fn resolve_package(filename: &str, urdf_dir: Option<&Path>, opts: &UrdfOptions) -> Result<PathBuf, String> {
+    if let Some(rest) = filename.strip_prefix("package://") {
+        let rest = rest.trim_start_matches('/');
+        let (name, sub) = rest.split_once('/').unwrap_or((rest, ""));
+        if let Some(dir) = opts.package_paths.get(name) {
+            return Ok(dir.join(sub));
+        }
+        if opts.use_ros_package_path {
+            if let Some(paths) = std::env::var_os("ROS_PACKAGE_PATH") {
+                for d in std::env::split_paths(&paths) {
+                    if d.join(name).is_dir() {
+                        return Ok(d.join(name).join(sub));
+                    }
+                    if d.file_name().is_some_and(|f| f == name) {
+                        return Ok(d.join(sub));
+                    }
+                }
+            }
+        }
+        let mut dir = urdf_dir.map(Path::to_owned);
+        while let Some(d) = dir {
+            if d.join(name).join(sub).exists() {
+                return Ok(d.join(name).join(sub));
+            }
+            if d.file_name().is_some_and(|f| f == name) && d.join(sub).exists() {
+                return Ok(d.join(sub));
+            }
+            if !sub.is_empty() && d.join(sub).exists() {
+                return Ok(d.join(sub));
+            }
+            dir = d.parent().filter(|p| !p.as_os_str().is_empty()).map(Path::to_owned);
+        }
+        return Err(format!(
+            "package {name:?} not found (give it in UrdfOptions::package_paths or ROS_PACKAGE_PATH)"
+        ));
+    }
+    let plain = filename.strip_prefix("file://").unwrap_or(filename);
+    let p = Path::new(plain);
+    if p.is_absolute() {
+        return Ok(p.to_owned());
+    }
+    match urdf_dir {
+        Some(d) => Ok(d.join(p)),
+        None => Err("a relative path, but the URDF was read from a string without a folder".into()),
+    }
+}
+
