@@ -40,7 +40,11 @@ pub struct Args {
 /// Runs the subcommand.
 pub fn run(args: Args) -> Result<(), CliError> {
     let opts = LoadOptions {
-        scene: args.scene.as_deref().map(SceneSelection::parse).unwrap_or_default(),
+        scene: args
+            .scene
+            .as_deref()
+            .map(SceneSelection::parse)
+            .unwrap_or_default(),
         allow_outside_root: args.allow_outside_root,
         ..Default::default()
     };
@@ -62,7 +66,9 @@ fn write_stdout(text: &str) -> Result<(), CliError> {
     use std::io::Write;
     let mut out = std::io::stdout().lock();
     match out.write_all(text.as_bytes()).and_then(|()| out.flush()) {
-        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => Err(format!("cannot write to stdout: {e}").into()),
+        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => {
+            Err(format!("cannot write to stdout: {e}").into())
+        }
         _ => Ok(()),
     }
 }
@@ -109,7 +115,11 @@ pub fn rows(scene: &Scene, map: &SourceMap) -> Vec<NodeRow> {
             id,
             index: src.map_or(usize::MAX, |s| s.index),
             name: scene.name(id).ok().flatten().map(str::to_owned),
-            parent: scene.parent(id).ok().flatten().and_then(|p| map.index_of(p)),
+            parent: scene
+                .parent(id)
+                .ok()
+                .flatten()
+                .and_then(|p| map.index_of(p)),
             depth,
             local: scene.local(id).unwrap_or_default(),
             world: *world,
@@ -158,7 +168,10 @@ pub fn to_json(file: &Path, loaded: &Loaded, rows: &[NodeRow]) -> Value {
 }
 
 fn fmt_v(v: &[f32]) -> String {
-    let parts: Vec<String> = v.iter().map(|x| format!("{}", (x * 1e5).round() / 1e5 + 0.0)).collect();
+    let parts: Vec<String> = v
+        .iter()
+        .map(|x| format!("{}", (x * 1e5).round() / 1e5 + 0.0))
+        .collect();
     format!("({})", parts.join(", "))
 }
 
@@ -220,10 +233,18 @@ pub fn to_tree(file: &Path, loaded: &Loaded, rows: &[NodeRow]) -> String {
             .take_while(|n| n.depth >= r.depth)
             .any(|n| n.depth == r.depth);
         open.truncate(r.depth);
-        let mut line: String = open.iter().map(|&o| if o { "│  " } else { "   " }).collect();
+        let mut line: String = open
+            .iter()
+            .map(|&o| if o { "│  " } else { "   " })
+            .collect();
         line.push_str(if last { "└─ " } else { "├─ " });
         open.push(!last);
-        let _ = write!(line, "[{}] {}", r.index, r.name.as_deref().unwrap_or("(unnamed)"));
+        let _ = write!(
+            line,
+            "[{}] {}",
+            r.index,
+            r.name.as_deref().unwrap_or("(unnamed)")
+        );
         if let Some(m) = r.mesh {
             let _ = write!(line, "  mesh {m}");
         }

@@ -80,6 +80,7 @@ pub fn parse<'a>(bytes: &'a [u8], warnings: &mut Vec<String>) -> Result<Imported
             ));
         }
     }
+    precheck(&root)?;
     let mut errors = Vec::new();
     {
         use gltf::json::validation::Validate;
@@ -106,6 +107,28 @@ pub fn parse<'a>(bytes: &'a [u8], warnings: &mut Vec<String>) -> Result<Imported
         bin,
         is_glb,
     })
+}
+
+/// Index checks that must come before the `gltf` crate's validation, whose POSITION
+/// hook indexes the accessor array without checking (it would panic).
+fn precheck(root: &gltf::json::Root) -> Result<()> {
+    let accessors = root.accessors.len();
+    for (m, mesh) in root.meshes.iter().enumerate() {
+        for (p, prim) in mesh.primitives.iter().enumerate() {
+            for (semantic, index) in &prim.attributes {
+                if index.value() >= accessors {
+                    let name = match semantic {
+                        validation::Checked::Valid(s) => s.to_string(),
+                        validation::Checked::Invalid => "?".to_owned(),
+                    };
+                    return Err(LoadError::IndexOutOfRange {
+                        path: format!("meshes[{m}].primitives[{p}].attributes[\"{name}\"]"),
+                    });
+                }
+            }
+        }
+    }
+    Ok(())
 }
 
 fn check_version(version: &str) -> Result<()> {
