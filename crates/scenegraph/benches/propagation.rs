@@ -176,8 +176,11 @@ fn mark_all(b: &mut Built) {
     }
 }
 
+/// Total time, iterations and node count per (shape, case).
+type Results = BTreeMap<(String, String), (Duration, u64, usize)>;
+
 thread_local! {
-    static RESULTS: RefCell<BTreeMap<(String, String), (Duration, u64, usize)>> = RefCell::new(BTreeMap::new());
+    static RESULTS: RefCell<Results> = const { RefCell::new(BTreeMap::new()) };
 }
 
 fn record(shape: &str, case: &str, d: Duration, iters: u64, nodes: usize) {
