@@ -186,8 +186,9 @@ impl Joint {
                     joint: name.clone(),
                     axis: axis.to_array(),
                 })?;
-            // Exactly unit axes (±x, ±y, ±z) stay exact.
-            if axis.length_squared() == 1.0 {
+            // Axes that are already unit (to f32 rounding) are kept as given, so that
+            // normalising is idempotent and saved axes read back bit for bit.
+            if (axis.length_squared() - 1.0).abs() <= 4.0 * f32::EPSILON {
                 axis
             } else {
                 n
