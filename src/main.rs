@@ -20,6 +20,10 @@ struct Cli {
 enum Command {
     /// Print a scene's hierarchy with transforms (or JSON with --json).
     Inspect(cli::inspect::Args),
+    /// Render a scene (or the built-in robot) to a PNG image.
+    Render(cli::render::Args),
+    /// Open a scene in a window: drag to orbit, right-drag or shift-drag to pan, wheel to zoom.
+    View(cli::view::Args),
 }
 
 fn main() -> ExitCode {
@@ -34,6 +38,8 @@ fn main() -> ExitCode {
     };
     let result = match cli.command {
         Command::Inspect(args) => cli::inspect::run(args),
+        Command::Render(args) => cli::render::run(args),
+        Command::View(args) => cli::view::run(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -148,8 +148,8 @@ impl RenderCamera {
     /// (radians, see [`orbit_rotation`]) with vertical field of view `yfov`, for images of
     /// width / height `aspect`.
     pub fn framing(bounds: &Aabb, yaw: f32, pitch: f32, yfov: f32, aspect: f32) -> Self {
-        let (target, distance, radius) = framing_distance(bounds, yfov, aspect);
         let rotation = orbit_rotation(yaw, pitch);
+        let (target, distance, radius) = framing_distance(bounds, rotation, yfov, aspect);
         RenderCamera {
             rotation,
             position: target + rotation * Vec3::new(0.0, 0.0, distance),
@@ -195,13 +195,22 @@ impl RenderCamera {
     }
 }
 
-/// Centre, eye distance and bounding-sphere radius that fit `bounds` in the view.
-pub(crate) fn framing_distance(bounds: &Aabb, yfov: f32, aspect: f32) -> (Vec3, f32, f32) {
+/// Centre, eye distance and bounding-sphere radius for a camera with `rotation` looking
+/// at the centre of `bounds`: the smallest distance at which all eight corners are inside
+/// the view (plus a 5 % margin).
+pub(crate) fn framing_distance(bounds: &Aabb, rotation: Quat, yfov: f32, aspect: f32) -> (Vec3, f32, f32) {
     let target = bounds.center();
     let radius = ((bounds.max - bounds.min).length() * 0.5).max(1e-3);
-    let half_x = ((yfov * 0.5).tan() * aspect.max(1e-3)).atan();
-    let half = (yfov * 0.5).min(half_x);
-    let distance = radius / half.sin() * 1.05;
+    let tan_y = (yfov * 0.5).tan();
+    let tan_x = tan_y * aspect.max(1e-3);
+    let inv = rotation.inverse();
+    let mut distance: f32 = 0.0;
+    for c in bounds.corners() {
+        // The corner in camera axes relative to the target; the eye sits at +z = distance.
+        let p = inv * (c - target);
+        distance = distance.max(p.z + p.x.abs() / tan_x).max(p.z + p.y.abs() / tan_y);
+    }
+    let distance = (distance * 1.05).max(radius * 0.1);
     (target, distance, radius)
 }
 

@@ -62,8 +62,8 @@ impl OrbitController {
     /// A controller framing `bounds` from the orbit angles `yaw`, `pitch` (radians), as
     /// [`RenderCamera::framing`] does.
     pub fn framing(bounds: &Aabb, yaw: f32, pitch: f32, yfov: f32, aspect: f32) -> Self {
-        let (target, distance, radius) = framing_distance(bounds, yfov, aspect);
         let rotation = orbit_rotation(yaw, pitch);
+        let (target, distance, radius) = framing_distance(bounds, rotation, yfov, aspect);
         OrbitController {
             target,
             distance,

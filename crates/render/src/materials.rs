@@ -4,13 +4,24 @@
 use std::collections::HashMap;
 
 use armature_scenegraph::material::{Filter, Sampler, Wrap};
-use armature_scenegraph::{AlphaMode, Material, MaterialId, Scene, Texture, TextureId};
+use armature_scenegraph::{AlphaMode, Material, MaterialId, Scene, Texture, TextureId, TextureRef};
 use bytemuck::{Pod, Zeroable};
 use wgpu::util::DeviceExt;
 
 use crate::error::{RenderError, Result};
 
-/// A material as the shader reads it (96 bytes).
+/// The texture slots a material binds, in binding order.
+pub const SLOTS: usize = 4;
+/// Slot of the base colour texture (sRGB).
+pub const BASE: usize = 0;
+/// Slot of the metallic-roughness texture (linear; G roughness, B metallic).
+pub const METALLIC_ROUGHNESS: usize = 1;
+/// Slot of the occlusion texture (linear; R).
+pub const OCCLUSION: usize = 2;
+/// Slot of the emissive texture (sRGB).
+pub const EMISSIVE: usize = 3;
+
+/// A material as the shader reads it (224 bytes).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
 pub struct MaterialUniform {
@@ -20,39 +31,50 @@ pub struct MaterialUniform {
     pub emissive: [f32; 4],
     /// metallic, roughness, alpha cutoff, unlit (0/1).
     pub params: [f32; 4],
-    /// Texture transform row 0 acting on (u, v, 1).
-    pub uv_row0: [f32; 4],
-    /// Texture transform row 1.
-    pub uv_row1: [f32; 4],
-    /// textured (0/1), alpha mode (0 opaque, 1 mask, 2 blend), double-sided (0/1).
+    /// alpha mode (0 opaque, 1 mask, 2 blend), double-sided (0/1), occlusion strength.
     pub flags: [f32; 4],
+    /// Per slot: 1 when its texture is bound.
+    pub textured: [f32; 4],
+    /// Per slot: the texture transform's two rows acting on (u, v, 1).
+    pub uv: [[[f32; 4]; 2]; SLOTS],
+}
+
+fn slot_refs(m: &Material) -> [Option<TextureRef>; SLOTS] {
+    [m.base_color_texture, m.metallic_roughness_texture, m.occlusion_texture, m.emissive_texture]
+}
+
+/// Whether slot `i` holds colour (sRGB) data.
+fn slot_srgb(i: usize) -> bool {
+    i == BASE || i == EMISSIVE
 }
 
 impl MaterialUniform {
-    /// Packs a material; `textured` tells whether its base colour texture is bound.
-    pub fn new(m: &Material, textured: bool) -> Self {
+    /// Packs a material; `textured[i]` tells whether slot `i`'s texture is bound.
+    pub fn new(m: &Material, textured: [bool; SLOTS]) -> Self {
         let (mode, cutoff) = match m.alpha_mode {
             AlphaMode::Opaque => (0.0, 0.0),
             AlphaMode::Mask { cutoff } => (1.0, cutoff),
             AlphaMode::Blend => (2.0, 0.0),
         };
-        let t = m
-            .base_color_texture
-            .and_then(|t| t.transform)
-            .map(|t| t.matrix())
-            .unwrap_or(glam::Mat3::IDENTITY);
+        let refs = slot_refs(m);
+        let uv = std::array::from_fn(|i| {
+            let t = refs[i]
+                .and_then(|t| t.transform)
+                .map(|t| t.matrix())
+                .unwrap_or(glam::Mat3::IDENTITY);
+            [
+                [t.x_axis.x, t.y_axis.x, t.z_axis.x, 0.0],
+                [t.x_axis.y, t.y_axis.y, t.z_axis.y, 0.0],
+            ]
+        });
+        let on = |b: bool| if b { 1.0 } else { 0.0 };
         MaterialUniform {
             base_color: m.base_color.to_array(),
             emissive: (m.emissive * m.emissive_strength).extend(0.0).to_array(),
-            params: [m.metallic, m.roughness, cutoff, if m.unlit { 1.0 } else { 0.0 }],
-            uv_row0: [t.x_axis.x, t.y_axis.x, t.z_axis.x, 0.0],
-            uv_row1: [t.x_axis.y, t.y_axis.y, t.z_axis.y, 0.0],
-            flags: [
-                if textured { 1.0 } else { 0.0 },
-                mode,
-                if m.double_sided { 1.0 } else { 0.0 },
-                0.0,
-            ],
+            params: [m.metallic, m.roughness, cutoff, on(m.unlit)],
+            flags: [mode, on(m.double_sided), m.occlusion_strength, 0.0],
+            textured: textured.map(on),
+            uv,
         }
     }
 }
@@ -67,7 +89,7 @@ struct GpuMaterial {
 pub struct Materials {
     default: GpuMaterial,
     materials: HashMap<MaterialId, GpuMaterial>,
-    textures: HashMap<TextureId, wgpu::TextureView>,
+    textures: HashMap<(TextureId, bool), wgpu::TextureView>,
     samplers: HashMap<Sampler, wgpu::Sampler>,
     white: wgpu::TextureView,
 }
@@ -101,8 +123,32 @@ fn mip_filter(f: Filter) -> wgpu::MipmapFilterMode {
     }
 }
 
-/// Uploads an sRGB texture with a full mip chain (box-filtered on the CPU).
-fn upload_texture(device: &wgpu::Device, queue: &wgpu::Queue, id: TextureId, t: &Texture) -> Result<wgpu::TextureView> {
+/// Make a sampler for glTF sampler settings.
+fn make_sampler(device: &wgpu::Device, key: Sampler) -> wgpu::Sampler {
+    device.create_sampler(&wgpu::SamplerDescriptor {
+        label: Some("armature sampler"),
+        address_mode_u: address(key.wrap_u),
+        address_mode_v: address(key.wrap_v),
+        mag_filter: filter(key.mag_filter),
+        min_filter: filter(key.min_filter),
+        mipmap_filter: if key.mipmaps {
+            mip_filter(key.min_filter)
+        } else {
+            wgpu::MipmapFilterMode::Nearest
+        },
+        lod_max_clamp: if key.mipmaps { 32.0 } else { 0.0 },
+        ..Default::default()
+    })
+}
+
+/// Uploads a texture (sRGB or linear) with a full mip chain (box-filtered on the CPU).
+fn upload_texture(
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    id: TextureId,
+    t: &Texture,
+    srgb: bool,
+) -> Result<wgpu::TextureView> {
     let max = device.limits().max_texture_dimension_2d;
     let bad = |reason: String| RenderError::InvalidTexture {
         texture: texture_label(id, t),
@@ -144,7 +190,11 @@ fn upload_texture(device: &wgpu::Device, queue: &wgpu::Queue, id: TextureId, t: 
             mip_level_count: levels.len() as u32,
             sample_count: 1,
             dimension: wgpu::TextureDimension::D2,
-            format: wgpu::TextureFormat::Rgba8UnormSrgb,
+            format: if srgb {
+                wgpu::TextureFormat::Rgba8UnormSrgb
+            } else {
+                wgpu::TextureFormat::Rgba8Unorm
+            },
             usage: wgpu::TextureUsages::TEXTURE_BINDING,
             view_formats: &[],
         },
@@ -179,7 +229,7 @@ impl Materials {
             )
             .create_view(&wgpu::TextureViewDescriptor::default());
         let mut samplers = HashMap::new();
-        let default = Self::make(device, layout, &mut samplers, &white, None, &Material::default());
+        let default = Self::make(device, layout, &mut samplers, &white, [None; SLOTS], &Material::default());
         Materials {
             default,
             materials: HashMap::new(),
@@ -194,49 +244,37 @@ impl Materials {
         layout: &wgpu::BindGroupLayout,
         samplers: &mut HashMap<Sampler, wgpu::Sampler>,
         white: &wgpu::TextureView,
-        texture: Option<(&wgpu::TextureView, Sampler)>,
+        textures: [Option<(&wgpu::TextureView, Sampler)>; SLOTS],
         m: &Material,
     ) -> GpuMaterial {
         let buffer = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label: m.name.as_deref(),
-            contents: bytemuck::bytes_of(&MaterialUniform::new(m, texture.is_some())),
+            contents: bytemuck::bytes_of(&MaterialUniform::new(m, textures.map(|t| t.is_some()))),
             usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
         });
-        let sampler_key = texture.map(|t| t.1).unwrap_or_default();
-        let sampler = samplers.entry(sampler_key).or_insert_with(|| {
-            device.create_sampler(&wgpu::SamplerDescriptor {
-                label: Some("armature sampler"),
-                address_mode_u: address(sampler_key.wrap_u),
-                address_mode_v: address(sampler_key.wrap_v),
-                mag_filter: filter(sampler_key.mag_filter),
-                min_filter: filter(sampler_key.min_filter),
-                mipmap_filter: if sampler_key.mipmaps {
-                    mip_filter(sampler_key.min_filter)
-                } else {
-                    wgpu::MipmapFilterMode::Nearest
-                },
-                lod_max_clamp: if sampler_key.mipmaps { 32.0 } else { 0.0 },
-                ..Default::default()
-            })
-        });
-        let view = texture.map_or(white, |t| t.0);
+        for t in &textures {
+            let key = t.map(|t| t.1).unwrap_or_default();
+            samplers.entry(key).or_insert_with(|| make_sampler(device, key));
+        }
+        let mut entries = vec![wgpu::BindGroupEntry {
+            binding: 0,
+            resource: buffer.as_entire_binding(),
+        }];
+        for (i, t) in textures.iter().enumerate() {
+            let key = t.map(|t| t.1).unwrap_or_default();
+            entries.push(wgpu::BindGroupEntry {
+                binding: 1 + 2 * i as u32,
+                resource: wgpu::BindingResource::TextureView(t.map_or(white, |t| t.0)),
+            });
+            entries.push(wgpu::BindGroupEntry {
+                binding: 2 + 2 * i as u32,
+                resource: wgpu::BindingResource::Sampler(&samplers[&key]),
+            });
+        }
         let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: m.name.as_deref(),
             layout,
-            entries: &[
-                wgpu::BindGroupEntry {
-                    binding: 0,
-                    resource: buffer.as_entire_binding(),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 1,
-                    resource: wgpu::BindingResource::TextureView(view),
-                },
-                wgpu::BindGroupEntry {
-                    binding: 2,
-                    resource: wgpu::BindingResource::Sampler(sampler),
-                },
-            ],
+            entries: &entries,
         });
         GpuMaterial {
             source: m.clone(),
@@ -258,28 +296,38 @@ impl Materials {
         let Some((id, m)) = id.and_then(|id| scene.assets.materials.get(id).map(|m| (id, m))) else {
             return Ok(());
         };
+        let refs = slot_refs(m);
         if let Some(g) = self.materials.get(&id) {
             if g.source == *m {
                 return Ok(());
             }
-            if g.source.base_color_texture == m.base_color_texture {
-                let textured = m.base_color_texture.is_some_and(|t| self.textures.contains_key(&t.texture));
-                queue.write_buffer(&g.buffer, 0, bytemuck::bytes_of(&MaterialUniform::new(m, textured)));
+            if slot_refs(&g.source) == refs {
+                let bound = std::array::from_fn(|i| {
+                    refs[i].is_some_and(|t| self.textures.contains_key(&(t.texture, slot_srgb(i))))
+                });
+                queue.write_buffer(&g.buffer, 0, bytemuck::bytes_of(&MaterialUniform::new(m, bound)));
                 self.materials.get_mut(&id).expect("checked above").source = m.clone();
                 return Ok(());
             }
         }
-        let mut texture = None;
-        if let Some(tref) = m.base_color_texture {
-            if let Some(t) = scene.assets.textures.get(tref.texture) {
-                if !self.textures.contains_key(&tref.texture) {
-                    let view = upload_texture(device, queue, tref.texture, t)?;
-                    self.textures.insert(tref.texture, view);
-                }
-                texture = Some((&self.textures[&tref.texture], t.sampler));
+        let mut samplers = [Sampler::default(); SLOTS];
+        let mut present = [false; SLOTS];
+        for (i, r) in refs.iter().enumerate() {
+            let Some(tref) = r else { continue };
+            let Some(t) = scene.assets.textures.get(tref.texture) else { continue };
+            let key = (tref.texture, slot_srgb(i));
+            if !self.textures.contains_key(&key) {
+                let view = upload_texture(device, queue, tref.texture, t, key.1)?;
+                self.textures.insert(key, view);
             }
+            samplers[i] = t.sampler;
+            present[i] = true;
         }
-        let g = Self::make(device, layout, &mut self.samplers, &self.white, texture, m);
+        let textures: [Option<(&wgpu::TextureView, Sampler)>; SLOTS] = std::array::from_fn(|i| {
+            let r = refs[i].filter(|_| present[i])?;
+            Some((&self.textures[&(r.texture, slot_srgb(i))], samplers[i]))
+        });
+        let g = Self::make(device, layout, &mut self.samplers, &self.white, textures, m);
         self.materials.insert(id, g);
         Ok(())
     }
@@ -305,6 +353,6 @@ impl Materials {
     /// Drops materials and textures no longer in the scene's assets.
     pub fn retain_present(&mut self, scene: &Scene) {
         self.materials.retain(|id, _| scene.assets.materials.contains_key(*id));
-        self.textures.retain(|id, _| scene.assets.textures.contains_key(*id));
+        self.textures.retain(|(id, _), _| scene.assets.textures.contains_key(*id));
     }
 }

@@ -54,7 +54,8 @@ impl PipelineKey {
 pub struct Pipelines {
     /// Group 0: frame uniforms and the instance storage buffer.
     pub frame_layout: wgpu::BindGroupLayout,
-    /// Group 1: material uniforms, base colour texture and sampler.
+    /// Group 1: material uniforms and four (texture, sampler) pairs: base colour,
+    /// metallic-roughness, occlusion, emissive.
     pub material_layout: wgpu::BindGroupLayout,
     layout: wgpu::PipelineLayout,
     shader: wgpu::ShaderModule,
@@ -93,27 +94,28 @@ impl Pipelines {
                 },
             ],
         });
+        let mut material_entries = vec![uniform(0, wgpu::ShaderStages::FRAGMENT)];
+        for slot in 0..crate::materials::SLOTS as u32 {
+            material_entries.push(wgpu::BindGroupLayoutEntry {
+                binding: 1 + 2 * slot,
+                visibility: wgpu::ShaderStages::FRAGMENT,
+                ty: wgpu::BindingType::Texture {
+                    sample_type: wgpu::TextureSampleType::Float { filterable: true },
+                    view_dimension: wgpu::TextureViewDimension::D2,
+                    multisampled: false,
+                },
+                count: None,
+            });
+            material_entries.push(wgpu::BindGroupLayoutEntry {
+                binding: 2 + 2 * slot,
+                visibility: wgpu::ShaderStages::FRAGMENT,
+                ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
+                count: None,
+            });
+        }
         let material_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("armature material"),
-            entries: &[
-                uniform(0, wgpu::ShaderStages::FRAGMENT),
-                wgpu::BindGroupLayoutEntry {
-                    binding: 1,
-                    visibility: wgpu::ShaderStages::FRAGMENT,
-                    ty: wgpu::BindingType::Texture {
-                        sample_type: wgpu::TextureSampleType::Float { filterable: true },
-                        view_dimension: wgpu::TextureViewDimension::D2,
-                        multisampled: false,
-                    },
-                    count: None,
-                },
-                wgpu::BindGroupLayoutEntry {
-                    binding: 2,
-                    visibility: wgpu::ShaderStages::FRAGMENT,
-                    ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Filtering),
-                    count: None,
-                },
-            ],
+            entries: &material_entries,
         });
         let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("armature"),

@@ -43,11 +43,12 @@ struct Material {
     emissive: vec4<f32>,
     // x: metallic, y: roughness, z: alpha cutoff, w: 1 when unlit.
     params: vec4<f32>,
-    // The texture transform's first two rows, acting on (u, v, 1).
-    uv_row0: vec4<f32>,
-    uv_row1: vec4<f32>,
-    // x: 1 when textured, y: alpha mode (0 opaque, 1 mask, 2 blend), z: 1 when double-sided.
+    // x: alpha mode (0 opaque, 1 mask, 2 blend), y: 1 when double-sided, z: occlusion strength.
     flags: vec4<f32>,
+    // Per texture slot (base colour, metallic-roughness, occlusion, emissive): 1 when bound.
+    textured: vec4<f32>,
+    // Per slot: the texture transform's first two rows, acting on (u, v, 1).
+    uv: array<vec4<f32>, 8>,
 }
 
 @group(0) @binding(0) var<uniform> frame: Frame;
@@ -55,6 +56,17 @@ struct Material {
 @group(1) @binding(0) var<uniform> material: Material;
 @group(1) @binding(1) var base_texture: texture_2d<f32>;
 @group(1) @binding(2) var base_sampler: sampler;
+@group(1) @binding(3) var mr_texture: texture_2d<f32>;
+@group(1) @binding(4) var mr_sampler: sampler;
+@group(1) @binding(5) var occlusion_texture: texture_2d<f32>;
+@group(1) @binding(6) var occlusion_sampler: sampler;
+@group(1) @binding(7) var emissive_texture: texture_2d<f32>;
+@group(1) @binding(8) var emissive_sampler: sampler;
+
+fn slot_uv(slot: u32, uv: vec2<f32>) -> vec2<f32> {
+    let p = vec3<f32>(uv, 1.0);
+    return vec2<f32>(dot(material.uv[2u * slot].xyz, p), dot(material.uv[2u * slot + 1u].xyz, p));
+}
 
 // True for triangle pipelines; points and lines without normals are drawn unlit.
 override TRIANGLES: bool = true;
@@ -119,20 +131,19 @@ fn brdf(n: vec3<f32>, v: vec3<f32>, l: vec3<f32>, diffuse: vec3<f32>, f0: vec3<f
 fn fs_main(in: VertexOut, @builtin(front_facing) front: bool) -> @location(0) vec4<f32> {
     // Derivatives and texture samples first, in uniform control flow.
     let face = cross(dpdx(in.world_pos), dpdy(in.world_pos));
-    let uv = vec2<f32>(
-        dot(material.uv_row0.xyz, vec3<f32>(in.uv, 1.0)),
-        dot(material.uv_row1.xyz, vec3<f32>(in.uv, 1.0)),
-    );
-    let texel = textureSample(base_texture, base_sampler, uv);
+    let texel = textureSample(base_texture, base_sampler, slot_uv(0u, in.uv));
+    let mr = textureSample(mr_texture, mr_sampler, slot_uv(1u, in.uv));
+    let occlusion = textureSample(occlusion_texture, occlusion_sampler, slot_uv(2u, in.uv));
+    let emissive_texel = textureSample(emissive_texture, emissive_sampler, slot_uv(3u, in.uv));
 
     var base = material.base_color * in.color;
-    if material.flags.x > 0.5 {
+    if material.textured.x > 0.5 {
         base = base * texel;
     }
-    if material.flags.y == 1.0 && base.a < material.params.z {
+    if material.flags.x == 1.0 && base.a < material.params.z {
         discard;
     }
-    let alpha = select(1.0, base.a, material.flags.y == 2.0);
+    let alpha = select(1.0, base.a, material.flags.x == 2.0);
 
     // The view direction: towards the eye, or against the view axis when orthographic.
     var v = -frame.camera_dir.xyz;
@@ -168,12 +179,22 @@ fn fs_main(in: VertexOut, @builtin(front_facing) front: bool) -> @location(0) ve
 
     var color = base.rgb;
     if lit && material.params.w < 0.5 {
-        let metallic = clamp(material.params.x, 0.0, 1.0);
-        let roughness = clamp(material.params.y, 0.045, 1.0);
+        var metallic = material.params.x;
+        var roughness = material.params.y;
+        if material.textured.y > 0.5 {
+            roughness = roughness * mr.g;
+            metallic = metallic * mr.b;
+        }
+        metallic = clamp(metallic, 0.0, 1.0);
+        roughness = clamp(roughness, 0.045, 1.0);
+        var ao = 1.0;
+        if material.textured.z > 0.5 {
+            ao = 1.0 + material.flags.z * (occlusion.r - 1.0);
+        }
         let a = roughness * roughness;
         let diffuse = base.rgb * (1.0 - metallic);
         let f0 = mix(vec3<f32>(0.04), base.rgb, metallic);
-        var sum = frame.ambient.rgb * (diffuse + f0 * (1.0 - 0.5 * roughness));
+        var sum = frame.ambient.rgb * (diffuse + f0 * (1.0 - 0.5 * roughness)) * ao;
         let count = min(u32(frame.ambient.w), MAX_LIGHTS);
         for (var i = 0u; i < count; i++) {
             let light = frame.lights[i];
@@ -203,7 +224,11 @@ fn fs_main(in: VertexOut, @builtin(front_facing) front: bool) -> @location(0) ve
         }
         color = sum;
     }
-    color = color + material.emissive.rgb;
+    var emissive = material.emissive.rgb;
+    if material.textured.w > 0.5 {
+        emissive = emissive * emissive_texel.rgb;
+    }
+    color = color + emissive;
     color = clamp(color, vec3<f32>(0.0), vec3<f32>(1.0));
     if frame.options.y > 0.5 {
         color = srgb_encode(color);

@@ -1,0 +1,110 @@
+//! glTF samples from `../shared/gltf-samples` through `armature_loader`: instancing,
+//! mirrored nodes against their unmirrored twins, and golden images.
+
+mod common;
+
+use std::path::PathBuf;
+
+use armature_render::{RenderCamera, RendererOptions};
+use armature_scenegraph::{MeshRef, Projection, Scene, Transform};
+use glam::Vec3;
+
+fn samples() -> Option<PathBuf> {
+    armature_testdata::shared_dir("gltf-samples")
+}
+
+fn load(path: &std::path::Path) -> Scene {
+    let mut scene = armature_loader::load(path, &armature_loader::LoadOptions::default())
+        .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+        .scene;
+    scene.update();
+    scene
+}
+
+#[test]
+fn simple_meshes_draws_one_mesh_twice_in_one_call() {
+    let Some(dir) = samples() else { return };
+    let scene = load(&dir.join("glTF-Sample-Models/SimpleMeshes/glTF-Embedded/SimpleMeshes.gltf"));
+    let meshes: Vec<_> = scene.iter::<MeshRef>().map(|(_, m)| m.0).collect();
+    assert_eq!(meshes.len(), 2);
+    assert_eq!(meshes[0], meshes[1], "both nodes share the mesh");
+    let Some(mut r) = common::software(128, 128, RendererOptions::default()) else { return };
+    let camera = RenderCamera::default_for(&scene, 1.0);
+    let (img, stats) = r.render_with_stats(&scene, &camera).unwrap();
+    assert_eq!((stats.draw_calls, stats.instances, stats.triangles), (1, 2, 2));
+    common::check_golden("simple_meshes", &img);
+}
+
+/// Node_NegativeScale_NN with its mirrored child and, as the twin, the same file with the
+/// child's mirror taken out (its transform replaced by the translation alone). The
+/// reference node 0 is hidden so only the child is compared.
+fn negative_scale_pair(dir: &std::path::Path, n: u32) -> (Scene, Scene) {
+    let path = dir.join(format!("glTF-Asset-Generator/Node_NegativeScale/Node_NegativeScale_{n:02}.gltf"));
+    let mirrored = load(&path);
+    let mut twin = load(&path);
+    for scene in [&mut twin] {
+        let child = scene.find_by_name("Node1").expect("Node1");
+        let t = scene.world(child).unwrap().translation;
+        scene.set_local(child, Transform::from_translation(t.into())).unwrap();
+    }
+    let hide = |scene: &mut Scene| {
+        let base = scene.find_by_name("Node0").expect("Node0");
+        scene.remove::<MeshRef>(base).unwrap();
+        scene.update();
+    };
+    let mut mirrored = mirrored;
+    hide(&mut mirrored);
+    hide(&mut twin);
+    (mirrored, twin)
+}
+
+#[test]
+fn negative_scale_is_lit_as_the_mirror_image_of_its_twin() {
+    let Some(dir) = samples() else { return };
+    let Some(mut r) = common::software(128, 128, common::exact()) else { return };
+    // A camera in the plane x = 0 (the mirror plane), so mirroring the scene mirrors the image.
+    let camera = RenderCamera::look_at(
+        Vec3::new(0.0, 12.0, 24.0),
+        Vec3::new(0.0, 2.0, 0.0),
+        Projection::Perspective {
+            yfov: 0.9,
+            aspect_ratio: None,
+            znear: 0.5,
+            zfar: Some(100.0),
+        },
+    );
+    // 01: matrix diag(-1, 1, 1); 04: scale (-1, 1, 1); 07: the same with vertex normals;
+    // 10: with normals and tangents.
+    for n in [1, 4, 7, 10] {
+        let (mirrored, twin) = negative_scale_pair(&dir, n);
+        let child = mirrored.find_by_name("Node1").unwrap();
+        assert!(mirrored.is_mirrored(child).unwrap(), "file {n:02}");
+        let (img, stats) = r.render_with_stats(&mirrored, &camera).unwrap();
+        r.renderer().clear_cache();
+        assert_eq!(stats.draw_calls, 1);
+        let reference = r.render(&twin, &camera).unwrap();
+        r.renderer().clear_cache();
+        let covered = img.pixels().filter(|p| p.0[..3].iter().any(|&c| c > 0)).count();
+        assert!(covered > 1000, "file {n:02}: only {covered} pixels drawn");
+        let flipped = image::imageops::flip_horizontal(&reference);
+        let f = common::differing_fraction(&img, &flipped, 6);
+        assert!(f < 0.01, "file {n:02}: {:.2} % of the pixels differ from the mirrored twin", f * 100.0);
+        if n == 7 {
+            common::check_golden("node_negative_scale_07", &img);
+        }
+    }
+}
+
+#[test]
+fn two_cylinder_engine_golden() {
+    let Some(dir) = samples() else { return };
+    let scene = load(&dir.join("glTF-Sample-Models/2CylinderEngine/glTF-Binary/2CylinderEngine.glb"));
+    let Some(mut r) = common::software(256, 192, RendererOptions::default()) else { return };
+    let camera = RenderCamera::default_for(&scene, 256.0 / 192.0);
+    let (img, stats) = r.render_with_stats(&scene, &camera).unwrap();
+    // One draw per distinct (mesh primitive, material, mirrored) group, fewer than nodes.
+    let nodes = scene.iter::<MeshRef>().count();
+    assert!(stats.draw_calls < nodes, "{} draws for {nodes} nodes", stats.draw_calls);
+    assert!(stats.triangles > 100_000);
+    common::check_golden("2cylinder_engine", &img);
+}
