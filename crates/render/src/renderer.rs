@@ -108,8 +108,10 @@ struct Targets {
 ///
 /// The renderer keeps GPU copies of what it drew: each mesh once (by [`MeshId`]), each
 /// material and texture once, one storage buffer of node matrices in the scene's dense
-/// order, and the draw groups. One renderer serves one scene; to draw another scene call
-/// [`Renderer::clear_cache`] first (asset ids of different scenes may coincide).
+/// order, and the draw groups. Handed a different scene than last frame (see
+/// [`Scene::instance_id`]) it forgets them all, since asset ids of different scenes may
+/// coincide; alternating between two scenes therefore re-uploads everything each frame
+/// (use one renderer per scene for that).
 ///
 /// Meshes and textures are assumed immutable once uploaded: after changing one in place
 /// call [`Renderer::invalidate_mesh`] (or [`Renderer::clear_cache`]). Materials, the
@@ -132,6 +134,7 @@ pub struct Renderer {
     lost: Option<Arc<Mutex<Option<String>>>>,
     encode_srgb: bool,
     stats: FrameStats,
+    scene_id: Option<u32>,
 }
 
 fn check_format(format: wgpu::TextureFormat) -> Result<bool> {
@@ -216,6 +219,7 @@ impl Renderer {
                 lost: None,
                 encode_srgb,
                 stats: FrameStats::default(),
+                scene_id: None,
             })
         })
     }
@@ -395,6 +399,10 @@ impl Renderer {
         size: (u32, u32),
     ) -> Result<FrameStats> {
         let mut stats = FrameStats::default();
+        if self.scene_id != Some(scene.instance_id()) {
+            self.clear_cache();
+            self.scene_id = Some(scene.instance_id());
+        }
         let sync = self.instances.sync(&self.device, &self.queue, scene)?;
         stats.uploaded_bytes = sync.bytes;
         if sync.recreated {

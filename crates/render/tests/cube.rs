@@ -122,7 +122,6 @@ fn mirrored_cube_looks_the_same_as_the_plain_one() {
     for camera in cameras() {
         let plain = r.render(&cube_scene(Vec3::ONE), &camera).unwrap();
         let mirrored = r.render(&cube_scene(Vec3::new(-1.0, 1.0, 1.0)), &camera).unwrap();
-        r.renderer().clear_cache();
         let f = common::differing_fraction(&plain, &mirrored, 2);
         assert!(f < 0.001, "{:.2} % of the pixels differ", f * 100.0);
     }

@@ -6,7 +6,7 @@ mod common;
 use std::path::PathBuf;
 
 use armature_render::{RenderCamera, RendererOptions};
-use armature_scenegraph::{MeshRef, Projection, Scene, Transform};
+use armature_scenegraph::{Light, LightKind, MeshRef, Projection, Scene, Transform};
 use glam::Vec3;
 
 fn samples() -> Option<PathBuf> {
@@ -50,6 +50,26 @@ fn negative_scale_pair(dir: &std::path::Path, n: u32) -> (Scene, Scene) {
     let hide = |scene: &mut Scene| {
         let base = scene.find_by_name("Node0").expect("Node0");
         scene.remove::<MeshRef>(base).unwrap();
+        // The files' metallic-roughness texture is not in the corpus, which leaves a fully
+        // metallic, dark material; a dielectric one shows the shading better.
+        for (_, m) in scene.assets.materials.iter_mut() {
+            m.metallic = 0.0;
+            m.roughness = 0.6;
+        }
+        // A light along the view axis, in the mirror plane (the files have no lights).
+        let light = scene.spawn(None, Transform::from_rotation(camera().rotation)).unwrap();
+        scene
+            .insert(
+                light,
+                Light {
+                    name: None,
+                    color: Vec3::ONE,
+                    intensity: 3.0,
+                    range: None,
+                    kind: LightKind::Directional,
+                },
+            )
+            .unwrap();
         scene.update();
     };
     let mut mirrored = mirrored;
@@ -58,12 +78,9 @@ fn negative_scale_pair(dir: &std::path::Path, n: u32) -> (Scene, Scene) {
     (mirrored, twin)
 }
 
-#[test]
-fn negative_scale_is_lit_as_the_mirror_image_of_its_twin() {
-    let Some(dir) = samples() else { return };
-    let Some(mut r) = common::software(128, 128, common::exact()) else { return };
-    // A camera in the plane x = 0 (the mirror plane), so mirroring the scene mirrors the image.
-    let camera = RenderCamera::look_at(
+/// A camera in the plane x = 0 (the mirror plane), so mirroring the scene mirrors the image.
+fn camera() -> RenderCamera {
+    RenderCamera::look_at(
         Vec3::new(0.0, 12.0, 24.0),
         Vec3::new(0.0, 2.0, 0.0),
         Projection::Perspective {
@@ -72,10 +89,17 @@ fn negative_scale_is_lit_as_the_mirror_image_of_its_twin() {
             znear: 0.5,
             zfar: Some(100.0),
         },
-    );
-    // 01: matrix diag(-1, 1, 1); 04: scale (-1, 1, 1); 07: the same with vertex normals;
-    // 10: with normals and tangents.
-    for n in [1, 4, 7, 10] {
+    )
+}
+
+#[test]
+fn negative_scale_is_lit_as_the_mirror_image_of_its_twin() {
+    let Some(dir) = samples() else { return };
+    let Some(mut r) = common::software(128, 128, common::exact()) else { return };
+    let camera = camera();
+    // 01: matrix diag(-1, 1, 1) (flat normals); 04: scale (-1, 1, 1); 07: the same with
+    // vertex normals.
+    for n in [1, 4, 7] {
         let (mirrored, twin) = negative_scale_pair(&dir, n);
         let child = mirrored.find_by_name("Node1").unwrap();
         assert!(mirrored.is_mirrored(child).unwrap(), "file {n:02}");

@@ -14,7 +14,7 @@ slotmap::new_key_type! {
 /// Which [`Scene`](crate::Scene) issued an id. Every scene gets a fresh tag, so an id from
 /// another scene is recognised as foreign instead of silently naming an unrelated node.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
-pub(crate) struct SceneTag(u32);
+pub(crate) struct SceneTag(pub(crate) u32);
 
 static NEXT_TAG: AtomicU32 = AtomicU32::new(1);
 

@@ -116,6 +116,13 @@ impl Scene {
         Ok(&self.nodes[k])
     }
 
+    /// A number that tells this scene from every other scene made in this process. Caches
+    /// keyed by asset or node ids, such as a renderer's GPU copies, compare it to notice
+    /// that they are handed a different scene.
+    pub fn instance_id(&self) -> u32 {
+        self.tag.0
+    }
+
     /// `true` if `id` names a live node of this scene.
     pub fn contains(&self, id: NodeId) -> bool {
         self.key(id).is_ok()
