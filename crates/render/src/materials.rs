@@ -123,6 +123,53 @@ fn mip_filter(f: Filter) -> wgpu::MipmapFilterMode {
     }
 }
 
+/// Halves an RGBA8 image (each side rounded down, at least 1) with a 2×2 box filter;
+/// colour channels of sRGB data are averaged in linear light, alpha always linearly.
+pub fn downsample(src: &[u8], w: u32, h: u32, srgb: bool) -> Vec<u8> {
+    let to_linear: [f32; 256] = std::array::from_fn(|i| {
+        let c = i as f32 / 255.0;
+        if !srgb {
+            c
+        } else if c <= 0.04045 {
+            c / 12.92
+        } else {
+            ((c + 0.055) / 1.055).powf(2.4)
+        }
+    });
+    const STEPS: usize = 4096;
+    let from_linear: Vec<u8> = (0..=STEPS)
+        .map(|i| {
+            let c = i as f32 / STEPS as f32;
+            let e = if !srgb {
+                c
+            } else if c <= 0.0031308 {
+                c * 12.92
+            } else {
+                1.055 * c.powf(1.0 / 2.4) - 0.055
+            };
+            (e * 255.0 + 0.5) as u8
+        })
+        .collect();
+    let (nw, nh) = ((w / 2).max(1), (h / 2).max(1));
+    let (w, h) = (w as usize, h as usize);
+    let mut out = Vec::with_capacity(nw as usize * nh as usize * 4);
+    for y in 0..nh as usize {
+        let (y0, y1) = ((2 * y).min(h - 1), (2 * y + 1).min(h - 1));
+        for x in 0..nw as usize {
+            let (x0, x1) = ((2 * x).min(w - 1), (2 * x + 1).min(w - 1));
+            let px = |xx: usize, yy: usize| &src[(yy * w + xx) * 4..][..4];
+            let q = [px(x0, y0), px(x1, y0), px(x0, y1), px(x1, y1)];
+            for c in 0..3 {
+                let sum: f32 = q.iter().map(|p| to_linear[p[c] as usize]).sum();
+                out.push(from_linear[((sum * 0.25) * STEPS as f32 + 0.5) as usize]);
+            }
+            let a: u32 = q.iter().map(|p| p[3] as u32).sum();
+            out.push(((a + 2) / 4) as u8);
+        }
+    }
+    out
+}
+
 /// Make a sampler for glTF sampler settings.
 fn make_sampler(device: &wgpu::Device, key: Sampler) -> wgpu::Sampler {
     device.create_sampler(&wgpu::SamplerDescriptor {
@@ -169,15 +216,15 @@ fn upload_texture(
             t.height
         )));
     }
-    let base = image::RgbaImage::from_raw(t.width, t.height, t.rgba8.clone())
-        .ok_or_else(|| bad("its pixel data does not match its size".into()))?;
-    let mut levels = vec![base];
-    while let Some(last) = levels.last().filter(|l| l.width() > 1 || l.height() > 1) {
-        let (w, h) = ((last.width() / 2).max(1), (last.height() / 2).max(1));
-        let next = image::imageops::resize(last, w, h, image::imageops::FilterType::Triangle);
-        levels.push(next);
+    let mut levels = vec![(t.width, t.height, t.rgba8.clone())];
+    while let Some(&(w, h, ref last)) = levels.last().filter(|l| l.0 > 1 || l.1 > 1) {
+        let next = downsample(last, w, h, srgb);
+        levels.push(((w / 2).max(1), (h / 2).max(1), next));
     }
-    let data: Vec<u8> = levels.iter().flat_map(|l| l.as_raw().iter().copied()).collect();
+    let mut data = Vec::with_capacity(levels.iter().map(|l| l.2.len()).sum());
+    for l in &levels {
+        data.extend_from_slice(&l.2);
+    }
     let texture = device.create_texture_with_data(
         queue,
         &wgpu::TextureDescriptor {
@@ -354,5 +401,20 @@ impl Materials {
     pub fn retain_present(&mut self, scene: &Scene) {
         self.materials.retain(|id, _| scene.assets.materials.contains_key(*id));
         self.textures.retain(|(id, _), _| scene.assets.textures.contains_key(*id));
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn srgb_mips_average_in_linear_light() {
+        // Black and white average to 50 % linear grey, which is sRGB 188, not 128.
+        let src = [0, 0, 0, 255, 255, 255, 255, 255, 0, 0, 0, 255, 255, 255, 255, 255];
+        assert_eq!(downsample(&src, 2, 2, true), vec![188, 188, 188, 255]);
+        assert_eq!(downsample(&src, 2, 2, false), vec![128, 128, 128, 255]);
+        // Odd sizes round down; a 1×3 column keeps its width.
+        assert_eq!(downsample(&[10; 12], 1, 3, false).len(), 4);
     }
 }
