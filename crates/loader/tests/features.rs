@@ -593,3 +593,41 @@ fn lights_are_components() {
         Some(1)
     );
 }
+
+#[test]
+fn interleaved_buffers_with_mixed_component_types() {
+    let Some(dir) = corpus("glTF-Asset-Generator/Buffer_Interleaved") else {
+        return;
+    };
+    for i in 0..5 {
+        let p = dir.join(format!("Buffer_Interleaved_{i:02}.gltf"));
+        let g = gltf::Gltf::open(&p).unwrap();
+        // The files really interleave: some view has a stride larger than one element.
+        let strided = g.document.accessors().any(|a| {
+            a.view()
+                .and_then(|v| v.stride())
+                .is_some_and(|s| s > a.size())
+        });
+        assert!(strided, "{i}: expected an interleaved buffer view");
+        let l = load_ok(&p);
+        let prim = &l.scene.assets.meshes[l.meshes[0]].primitives[0];
+        let n = prim.positions.len();
+        assert!(
+            n > 0 && prim.uvs.len() == n && prim.colors.len() == n,
+            "{i}"
+        );
+        // Normalized integer colours and texture coordinates land in [0, 1].
+        assert!(
+            prim.colors
+                .iter()
+                .all(|c| c.cmpge(Vec4::ZERO).all() && c.cmple(Vec4::ONE).all()),
+            "{i}"
+        );
+        assert!(
+            prim.uvs
+                .iter()
+                .all(|t| t.cmpge(Vec2::ZERO).all() && t.cmple(Vec2::ONE).all()),
+            "{i}"
+        );
+    }
+}

@@ -159,7 +159,8 @@ fn apply(mut b: Vec<u8>, m: &Mutation) -> Vec<u8> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 4000, failure_persistence: None, ..ProptestConfig::default() })]
+    // ARMATURE_FUZZ_CASES=200000 (with --release) for a longer hunt.
+    #![proptest_config(ProptestConfig { cases: fuzz_cases(), failure_persistence: None, ..ProptestConfig::default() })]
 
     #[test]
     fn mutated_real_files_never_panic(seed in any::<usize>(), muts in proptest::collection::vec(mutation(), 1..4)) {
@@ -179,6 +180,13 @@ proptest! {
         b.extend(body);
         load(&b, &None);
     }
+}
+
+fn fuzz_cases() -> u32 {
+    std::env::var("ARMATURE_FUZZ_CASES")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(4000)
 }
 
 fn seeds_cached() -> &'static [(Vec<u8>, Option<PathBuf>)] {

@@ -415,3 +415,50 @@ fn attribute_lengths_must_agree() {
         "{r:?}"
     );
 }
+
+/// Regressions found by the fuzz tests: the `gltf` crate panics on these unless the
+/// loader checks them first.
+#[test]
+fn indices_the_gltf_crate_does_not_validate() {
+    match with(|v| v["meshes"][0]["primitives"][0]["attributes"]["POSITION"] = json!(5126)) {
+        Err(LoadError::IndexOutOfRange { path }) => {
+            assert_eq!(path, "meshes[0].primitives[0].attributes[\"POSITION\"]")
+        }
+        other => panic!("{other:?}"),
+    }
+    let anim = |node: u64, path: &str| {
+        let path = path.to_owned();
+        with(move |v| {
+            v["accessors"].as_array_mut().unwrap().push(
+                json!({"bufferView": 1, "componentType": 5126, "count": 1, "type": "SCALAR"}),
+            );
+            v["animations"] = json!([{"channels": [{"sampler": 0, "target": {"node": node, "path": path}}],
+                "samplers": [{"input": 2, "output": 2}]}]);
+        })
+    };
+    match anim(9, "scale") {
+        Err(LoadError::IndexOutOfRange { path }) => {
+            assert_eq!(path, "animations[0].channels[0].target.node")
+        }
+        other => panic!("{other:?}"),
+    }
+    assert!(matches!(anim(1, "colour"), Err(LoadError::Invalid { .. })));
+    let r = with(|v| {
+        v["cameras"] = json!([{"type": "orthographic", "perspective": {"yfov": 1, "znear": 0.1}}])
+    });
+    assert!(
+        matches!(r, Err(LoadError::Invalid { ref path, .. }) if path == "cameras[0]"),
+        "{r:?}"
+    );
+    for img in [
+        json!({}),
+        json!({"bufferView": 0}),
+        json!({"bufferView": 0, "uri": "a.png", "mimeType": "image/png"}),
+    ] {
+        let r = with(|v| v["images"] = json!([img]));
+        assert!(
+            matches!(r, Err(LoadError::Invalid { ref path, .. }) if path == "images[0]"),
+            "{r:?}"
+        );
+    }
+}

@@ -109,8 +109,10 @@ pub fn parse<'a>(bytes: &'a [u8], warnings: &mut Vec<String>) -> Result<Imported
     })
 }
 
-/// Index checks that must come before the `gltf` crate's validation, whose POSITION
-/// hook indexes the accessor array without checking (it would panic).
+/// Index checks the `gltf` crate's validation lacks: its POSITION hook indexes the
+/// accessor array without checking (it would panic), and it does not check animation
+/// channel targets, camera objects or image sources (its accessors would panic later).
+/// All found by fuzzing.
 fn precheck(root: &gltf::json::Root) -> Result<()> {
     let accessors = root.accessors.len();
     for (m, mesh) in root.meshes.iter().enumerate() {
@@ -125,6 +127,49 @@ fn precheck(root: &gltf::json::Root) -> Result<()> {
                         path: format!("meshes[{m}].primitives[{p}].attributes[\"{name}\"]"),
                     });
                 }
+            }
+        }
+    }
+    // Nor that a camera's object matches its type, nor an image's source.
+    for (i, cam) in root.cameras.iter().enumerate() {
+        use gltf::json::camera::Type;
+        let ok = match cam.type_ {
+            validation::Checked::Valid(Type::Perspective) => cam.perspective.is_some(),
+            validation::Checked::Valid(Type::Orthographic) => cam.orthographic.is_some(),
+            validation::Checked::Invalid => true, // reported by the validation
+        };
+        if !ok {
+            return Err(LoadError::Invalid {
+                path: format!("cameras[{i}]"),
+                problem: "the object named by \"type\" is missing".into(),
+            });
+        }
+    }
+    for (i, img) in root.images.iter().enumerate() {
+        let problem = match (&img.uri, &img.buffer_view, &img.mime_type) {
+            (Some(_), None, _) | (None, Some(_), Some(_)) => continue,
+            (None, None, _) => "an image needs a uri or a bufferView",
+            (Some(_), Some(_), _) => "an image has either a uri or a bufferView, not both",
+            (None, Some(_), None) => "an image in a bufferView needs a mimeType",
+        };
+        return Err(LoadError::Invalid {
+            path: format!("images[{i}]"),
+            problem: problem.into(),
+        });
+    }
+    // The gltf crate validates animation samplers but not channel targets.
+    for (a, anim) in root.animations.iter().enumerate() {
+        for (c, ch) in anim.channels.iter().enumerate() {
+            if ch.target.node.value() >= root.nodes.len() {
+                return Err(LoadError::IndexOutOfRange {
+                    path: format!("animations[{a}].channels[{c}].target.node"),
+                });
+            }
+            if matches!(ch.target.path, validation::Checked::Invalid) {
+                return Err(LoadError::Invalid {
+                    path: format!("animations[{a}].channels[{c}].target.path"),
+                    problem: "must be translation, rotation, scale or weights".into(),
+                });
             }
         }
     }

@@ -6,6 +6,7 @@
 //! no texture. A refused URI (see the trust rules) is an error.
 
 use std::io::Cursor;
+use std::rc::Rc;
 
 use armature_scenegraph::material::{Filter, Sampler, TextureTransform, Wrap};
 use armature_scenegraph::{AlphaMode, Material, Scene, Texture, TextureId, TextureRef};
@@ -25,7 +26,13 @@ pub struct Textures<'r, 'o, 'b, 'a> {
     pub buffers: &'b Buffers<'a>,
     /// `slots[i]`: `None` not tried yet, `Some(None)` failed, `Some(Some(id))` loaded.
     pub slots: Vec<Option<Option<TextureId>>>,
+    /// Decoded images by image index (textures sharing an image decode it once), with
+    /// the same three states.
+    pub images: Vec<Option<Option<Rc<Decoded>>>>,
 }
+
+/// A decoded image: width, height, RGBA8 pixels.
+pub type Decoded = (u32, u32, Vec<u8>);
 
 impl Textures<'_, '_, '_, '_> {
     /// The texture asset for a glTF texture, decoding its image the first time.
@@ -39,16 +46,26 @@ impl Textures<'_, '_, '_, '_> {
         if let Some(done) = self.slots.get(i).copied().flatten() {
             return Ok(done);
         }
-        let loaded = match self.decode(&tex.source(), warnings)? {
-            Some((width, height, rgba8)) => Some(scene.assets.textures.insert(Texture {
-                name: tex.name().or(tex.source().name()).map(str::to_owned),
-                width,
-                height,
-                rgba8,
-                sampler: sampler(&tex.sampler()),
-            })),
-            None => None,
+        let image = tex.source();
+        let decoded = match self.images.get(image.index()).cloned().flatten() {
+            Some(d) => d,
+            None => {
+                let d = self.decode(&image, warnings)?.map(Rc::new);
+                if let Some(slot) = self.images.get_mut(image.index()) {
+                    *slot = Some(d.clone());
+                }
+                d
+            }
         };
+        let loaded = decoded.map(|d| {
+            scene.assets.textures.insert(Texture {
+                name: tex.name().or(image.name()).map(str::to_owned),
+                width: d.0,
+                height: d.1,
+                rgba8: d.2.clone(),
+                sampler: sampler(&tex.sampler()),
+            })
+        });
         if let Some(slot) = self.slots.get_mut(i) {
             *slot = Some(loaded);
         }
@@ -60,7 +77,7 @@ impl Textures<'_, '_, '_, '_> {
         &self,
         image: &gltf::Image<'_>,
         warnings: &mut Vec<String>,
-    ) -> Result<Option<(u32, u32, Vec<u8>)>> {
+    ) -> Result<Option<Decoded>> {
         let limits = &self.resolver.options.limits;
         let label = format!("images[{}]", image.index());
         let (bytes, mime) = match image.source() {

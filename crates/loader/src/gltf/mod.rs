@@ -81,6 +81,7 @@ pub fn load_from_slice(bytes: &[u8], base: Option<&Path>, opts: &LoadOptions) ->
         resolver: &resolver,
         buffers: &buffers,
         slots: vec![None; doc.textures().len()],
+        images: vec![None; doc.images().len()],
     };
     let mut materials = Vec::with_capacity(doc.materials().len());
     for m in doc.materials() {

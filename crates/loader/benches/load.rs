@@ -1,0 +1,154 @@
+//! Loading speed: Armature's full load (parse, validate, resolve buffers, decode meshes,
+//! build and propagate the scene) against the baseline of parsing and validating the same
+//! bytes with the `gltf` crate alone, on a generated 100 000-node file and on
+//! `../shared/gltf-samples/.../2CylinderEngine.glb`. After the runs it prints the ratio
+//! of each pair's median times (see BENCHMARKS.md).
+//!
+//! `cargo bench -p armature-loader --bench load`
+
+use std::path::PathBuf;
+use std::time::Duration;
+
+use armature_loader::{LoadOptions, load_bytes};
+use criterion::{Criterion, criterion_group};
+use serde_json::json;
+
+/// A 100 000-node glTF: a 4-ary tree of TRS and matrix nodes, every 10th drawing one
+/// shared triangle mesh.
+fn generated(n: usize) -> Vec<u8> {
+    let mut nodes = Vec::with_capacity(n);
+    let mut children: Vec<Vec<usize>> = vec![Vec::new(); n];
+    for i in 1..n {
+        children[(i - 1) / 4].push(i);
+    }
+    for (i, c) in children.into_iter().enumerate() {
+        let f = i as f32;
+        let mut node = if i % 7 == 3 {
+            json!({"matrix": [1, 0, 0, 0, 0, 0, -1, 0, 0, 1, 0, 0, f * 0.01, 0.5, 0, 1]})
+        } else {
+            let (s, c) = (f * 0.001).sin_cos();
+            json!({"translation": [0.1, f * 0.001, 0.2], "rotation": [0, s, 0, c], "scale": [1, 1, 1]})
+        };
+        node["name"] = json!(format!("node{i}"));
+        if !c.is_empty() {
+            node["children"] = json!(c);
+        }
+        if i % 10 == 0 {
+            node["mesh"] = json!(0);
+        }
+        nodes.push(node);
+    }
+    let doc = json!({
+        "asset": {"version": "2.0"},
+        "scene": 0,
+        "scenes": [{"nodes": [0]}],
+        "nodes": nodes,
+        "meshes": [{"primitives": [{"attributes": {"POSITION": 0}}]}],
+        "accessors": [{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3", "min": [0, 0, 0], "max": [1, 1, 0]}],
+        "bufferViews": [{"buffer": 0, "byteLength": 36}],
+        "buffers": [{"byteLength": 36, "uri": "data:application/octet-stream;base64,AAAAAAAAAAAAAAAAAACAPwAAAAAAAAAAAAAAAAAAgD8AAAAA"}]
+    });
+    serde_json::to_vec(&doc).unwrap()
+}
+
+fn engine() -> Option<Vec<u8>> {
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared/gltf-samples");
+    std::fs::read(dir.join("glTF-Sample-Models/2CylinderEngine/glTF-Binary/2CylinderEngine.glb"))
+        .ok()
+}
+
+fn bench(c: &mut Criterion) {
+    let mut cases = vec![("generated_100k", generated(100_000))];
+    match engine() {
+        Some(b) => cases.push(("2CylinderEngine", b)),
+        None => eprintln!("skipping 2CylinderEngine: ../shared/gltf-samples not found"),
+    }
+    for (name, bytes) in &cases {
+        // Both paths must succeed on the input, or the comparison means nothing.
+        gltf::Gltf::from_slice(bytes).unwrap();
+        let l = load_bytes(bytes, &LoadOptions::default()).unwrap();
+        assert!(l.scene.node_count() > 0);
+        let mut g = c.benchmark_group(*name);
+        g.sample_size(15)
+            .measurement_time(Duration::from_secs(8))
+            .warm_up_time(Duration::from_secs(2));
+        g.bench_function("baseline_gltf_crate_parse", |b| {
+            b.iter(|| gltf::Gltf::from_slice(std::hint::black_box(bytes)).unwrap())
+        });
+        g.bench_function("baseline_gltf_crate_parse_and_read_vertices", |b| {
+            b.iter(|| parse_and_read(std::hint::black_box(bytes)))
+        });
+        g.bench_function("armature_load", |b| {
+            b.iter(|| load_bytes(std::hint::black_box(bytes), &LoadOptions::default()).unwrap())
+        });
+        g.finish();
+    }
+}
+
+/// The second baseline: the gltf crate parses, then its readers decode every
+/// primitive's positions, normals, texture coordinates and indices into vectors (what
+/// `gltf::import` does minus images), using the .glb BIN chunk or data URIs.
+fn parse_and_read(bytes: &[u8]) -> usize {
+    let g = gltf::Gltf::from_slice(bytes).unwrap();
+    let buffers = gltf::import_buffers(&g.document, None, g.blob.clone()).unwrap();
+    let mut n = 0;
+    for m in g.document.meshes() {
+        for p in m.primitives() {
+            let r = p.reader(|b| Some(&buffers[b.index()].0));
+            let pos: Vec<[f32; 3]> = r.read_positions().map(|i| i.collect()).unwrap_or_default();
+            let nor: Vec<[f32; 3]> = r.read_normals().map(|i| i.collect()).unwrap_or_default();
+            let uv: Vec<[f32; 2]> = r
+                .read_tex_coords(0)
+                .map(|i| i.into_f32().collect())
+                .unwrap_or_default();
+            let idx: Vec<u32> = r
+                .read_indices()
+                .map(|i| i.into_u32().collect())
+                .unwrap_or_default();
+            n += pos.len() + nor.len() + uv.len() + idx.len();
+        }
+    }
+    n
+}
+
+criterion_group!(benches, bench);
+
+/// The median of a finished benchmark, from criterion's estimates file.
+fn median_ns(group: &str, id: &str) -> Option<f64> {
+    let target = std::env::var("CARGO_TARGET_DIR")
+        .map(PathBuf::from)
+        .unwrap_or_else(|_| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../target"));
+    let text = std::fs::read_to_string(
+        target
+            .join("criterion")
+            .join(group)
+            .join(id)
+            .join("new/estimates.json"),
+    )
+    .ok()?;
+    let v: serde_json::Value = serde_json::from_str(&text).ok()?;
+    v["median"]["point_estimate"].as_f64()
+}
+
+fn main() {
+    benches();
+    Criterion::default().configure_from_args().final_summary();
+    println!(
+        "\n| input | gltf crate: parse (baseline) | gltf crate: parse + read vertices | Armature load | ratio to parse | ratio to parse + read |\n| --- | --- | --- | --- | --- | --- |"
+    );
+    for group in ["generated_100k", "2CylinderEngine"] {
+        let base = median_ns(group, "baseline_gltf_crate_parse");
+        let read = median_ns(group, "baseline_gltf_crate_parse_and_read_vertices");
+        let ours = median_ns(group, "armature_load");
+        if let (Some(base), Some(read), Some(ours)) = (base, read, ours) {
+            println!(
+                "| {group} | {:.2} ms | {:.2} ms | {:.2} ms | {:.2}× | {:.2}× |",
+                base / 1e6,
+                read / 1e6,
+                ours / 1e6,
+                ours / base,
+                ours / read
+            );
+        }
+    }
+}
