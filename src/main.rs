@@ -20,6 +20,9 @@ struct Cli {
 enum Command {
     /// Print a scene's hierarchy with transforms (or JSON with --json).
     Inspect(cli::inspect::Args),
+    /// Convert a scene between formats, chosen by the extensions (.gltf/.glb/.ron in,
+    /// also .urdf; .gltf/.glb/.ron out).
+    Convert(cli::convert::Args),
     /// Render a scene (or the built-in robot) to a PNG image.
     Render(cli::render::Args),
     /// Open a scene in a window: drag to orbit, right-drag or shift-drag to pan, wheel to zoom.
@@ -38,6 +41,7 @@ fn main() -> ExitCode {
     };
     let result = match cli.command {
         Command::Inspect(args) => cli::inspect::run(args),
+        Command::Convert(args) => cli::convert::run(args),
         Command::Render(args) => cli::render::run(args),
         Command::View(args) => cli::view::run(args),
     };

@@ -23,7 +23,7 @@ use super::CliError;
 /// Arguments of `armature inspect`.
 #[derive(clap::Args)]
 pub struct Args {
-    /// The scene file (.gltf, .glb).
+    /// The scene file (.gltf, .glb, .ron, .urdf).
     pub file: PathBuf,
     /// Which scene of a glTF file (index or name); default: the file's default scene.
     #[arg(long)]
@@ -35,6 +35,11 @@ pub struct Args {
     /// `file:` URIs, `..`). Off by default: files from others cannot read your files.
     #[arg(long)]
     pub allow_outside_root: bool,
+    /// Joint positions to set before printing, as a JSON object of joint name →
+    /// position: a number (radians or metres), `[x, y, z, qx, qy, qz, qw]` for a
+    /// floating joint, `[x, y, θ]` for a planar one. Mimic joints follow their leaders.
+    #[arg(long, value_name = "JSON")]
+    pub joints: Option<String>,
 }
 
 /// Runs the subcommand.
@@ -48,9 +53,12 @@ pub fn run(args: Args) -> Result<(), CliError> {
         allow_outside_root: args.allow_outside_root,
         ..Default::default()
     };
-    let loaded = armature_loader::load(&args.file, &opts)?;
+    let mut loaded = armature_loader::load(&args.file, &opts)?;
     for w in &loaded.warnings {
         eprintln!("warning: {w}");
+    }
+    if let Some(joints) = &args.joints {
+        super::joints::apply_json(&mut loaded.scene, joints)?;
     }
     let rows = rows(&loaded.scene, &loaded.nodes);
     let text = if args.json {

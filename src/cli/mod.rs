@@ -1,6 +1,8 @@
 //! One module per subcommand.
 
+pub mod convert;
 pub mod inspect;
+pub mod joints;
 pub mod render;
 pub mod view;
 

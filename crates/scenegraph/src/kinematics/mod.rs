@@ -144,18 +144,18 @@ pub fn set_joint_position(
         .iter::<Joint>()
         .filter(|(_, j)| j.mimic().is_some())
         .map(|(id, _)| id)
+        .filter(|&id| depends_on(scene, id, node))
         .collect();
     let mut writes = vec![(node, None, local)];
     for f in followers {
-        match resolved_position(scene, f) {
-            Ok(p) => {
-                let mut fj = scene.get::<Joint>(f)?.clone();
-                if fj.position() != p.as_slice() || depends_on(scene, f, node) {
-                    fj.set_position_unchecked(&p)?;
-                    let l = fj.local_transform().validated()?;
-                    writes.push((f, Some(fj), l));
-                }
-            }
+        let step = resolved_position(scene, f).and_then(|p| {
+            let mut fj = scene.get::<Joint>(f)?.clone();
+            fj.set_position_unchecked(&p)?;
+            let l = fj.local_transform().validated()?;
+            Ok((fj, l))
+        });
+        match step {
+            Ok((fj, l)) => writes.push((f, Some(fj), l)),
             Err(e) => {
                 *scene.get_mut::<Joint>(node)? = old;
                 return Err(e);
