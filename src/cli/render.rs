@@ -4,8 +4,8 @@
 use std::path::{Path, PathBuf};
 
 use armature_render::{
-    CameraSelector, GpuOptions, HeadlessRenderer, RenderCamera, RendererOptions, ShadingMode, scene_bounds,
-    srgb8_to_linear,
+    CameraSelector, GpuOptions, HeadlessRenderer, RenderCamera, RendererOptions, ShadingMode,
+    scene_bounds, srgb8_to_linear,
 };
 use armature_scenegraph::{Aabb, Scene};
 
@@ -46,9 +46,14 @@ pub struct Args {
 pub fn parse_size(s: &str) -> Result<(u32, u32), String> {
     let bad = || format!("size must look like 800x600, not {s:?}");
     let (w, h) = s.split_once(['x', 'X']).ok_or_else(bad)?;
-    let (w, h) = (w.trim().parse::<u32>().map_err(|_| bad())?, h.trim().parse::<u32>().map_err(|_| bad())?);
+    let (w, h) = (
+        w.trim().parse::<u32>().map_err(|_| bad())?,
+        h.trim().parse::<u32>().map_err(|_| bad())?,
+    );
     if w == 0 || h == 0 || w > 16384 || h > 16384 {
-        return Err(format!("size {w}x{h}: each side must be between 1 and 16384"));
+        return Err(format!(
+            "size {w}x{h}: each side must be between 1 and 16384"
+        ));
     }
     Ok((w, h))
 }
@@ -66,9 +71,14 @@ pub fn parse_samples(s: &str) -> Result<u32, String> {
 pub fn parse_orbit(s: &str) -> Result<(f32, f32), String> {
     let bad = || format!("orbit must be YAW,PITCH in degrees (e.g. 35,25), not {s:?}");
     let (y, p) = s.split_once(',').ok_or_else(bad)?;
-    let (y, p) = (y.trim().parse::<f32>().map_err(|_| bad())?, p.trim().parse::<f32>().map_err(|_| bad())?);
+    let (y, p) = (
+        y.trim().parse::<f32>().map_err(|_| bad())?,
+        p.trim().parse::<f32>().map_err(|_| bad())?,
+    );
     if !y.is_finite() || !p.is_finite() || p.abs() > 90.0 {
-        return Err(format!("orbit {s:?}: the pitch must be between -90 and 90 degrees"));
+        return Err(format!(
+            "orbit {s:?}: the pitch must be between -90 and 90 degrees"
+        ));
     }
     Ok((y, p))
 }
@@ -132,16 +142,29 @@ pub fn choose_camera(
 pub fn run(args: Args) -> Result<(), CliError> {
     let scene = load_scene(args.file.as_deref())?;
     let (w, h) = args.size;
-    let camera = choose_camera(&scene, args.camera.as_ref(), args.orbit, w as f32 / h as f32)?;
+    let camera = choose_camera(
+        &scene,
+        args.camera.as_ref(),
+        args.orbit,
+        w as f32 / h as f32,
+    )?;
     let mut options = RendererOptions {
         samples: args.samples,
-        shading: if args.normals { ShadingMode::Normals } else { ShadingMode::Lit },
+        shading: if args.normals {
+            ShadingMode::Normals
+        } else {
+            ShadingMode::Lit
+        },
         ..Default::default()
     };
     if let Some(bg) = args.background {
         options.background = srgb8_to_linear(bg);
     }
-    let gpu = if args.software { GpuOptions::software_vulkan() } else { GpuOptions::any() };
+    let gpu = if args.software {
+        GpuOptions::software_vulkan()
+    } else {
+        GpuOptions::any()
+    };
     let mut renderer = HeadlessRenderer::new(&gpu, w, h, options)?;
     let (image, stats) = renderer.render_with_stats(&scene, &camera)?;
     image

@@ -77,9 +77,9 @@ impl Viewer {
             .with_title(&self.title)
             .with_inner_size(LogicalSize::new(self.size.0, self.size.1));
         let window = Arc::new(event_loop.create_window(attrs)?);
-        let instance = wgpu::Instance::new(wgpu::InstanceDescriptor::new_with_display_handle(Box::new(
-            event_loop.owned_display_handle(),
-        )));
+        let instance = wgpu::Instance::new(wgpu::InstanceDescriptor::new_with_display_handle(
+            Box::new(event_loop.owned_display_handle()),
+        ));
         let surface = instance
             .create_surface(window.clone())
             .map_err(|e| format!("cannot draw into the window: {e}"))?;
@@ -129,7 +129,11 @@ impl Viewer {
                 aspect,
             ));
         }
-        eprintln!("viewing on {} ({:?})", adapter.get_info().name, adapter.get_info().backend);
+        eprintln!(
+            "viewing on {} ({:?})",
+            adapter.get_info().name,
+            adapter.get_info().backend
+        );
         self.state = Some(Surface {
             window,
             surface,
@@ -150,16 +154,21 @@ impl Viewer {
             return Ok(());
         };
         let frame = match s.surface.get_current_texture() {
-            wgpu::CurrentSurfaceTexture::Success(f) | wgpu::CurrentSurfaceTexture::Suboptimal(f) => f,
+            wgpu::CurrentSurfaceTexture::Success(f)
+            | wgpu::CurrentSurfaceTexture::Suboptimal(f) => f,
             wgpu::CurrentSurfaceTexture::Outdated | wgpu::CurrentSurfaceTexture::Lost => {
                 s.surface.configure(&s.gpu.device, &s.config);
                 s.window.request_redraw();
                 return Ok(());
             }
-            wgpu::CurrentSurfaceTexture::Timeout | wgpu::CurrentSurfaceTexture::Occluded => return Ok(()),
+            wgpu::CurrentSurfaceTexture::Timeout | wgpu::CurrentSurfaceTexture::Occluded => {
+                return Ok(());
+            }
             other => return Err(format!("the window's surface failed: {other:?}").into()),
         };
-        let view = frame.texture.create_view(&wgpu::TextureViewDescriptor::default());
+        let view = frame
+            .texture
+            .create_view(&wgpu::TextureViewDescriptor::default());
         s.renderer.render(&self.scene, &c.camera(), &view)?;
         self.frames += 1;
         let last = self.max_frames.is_some_and(|m| self.frames >= m);
@@ -176,14 +185,17 @@ impl Viewer {
 /// Copies a presented texture back and writes it as PNG (BGRA is swizzled).
 fn save_frame(gpu: &Gpu, texture: &wgpu::Texture, path: &std::path::Path) -> Result<(), CliError> {
     let (w, h) = (texture.width(), texture.height());
-    let row = (w * 4).div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
+    let row =
+        (w * 4).div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
     let buffer = gpu.device.create_buffer(&wgpu::BufferDescriptor {
         label: Some("screenshot"),
         size: row as u64 * h as u64,
         usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
         mapped_at_creation: false,
     });
-    let mut encoder = gpu.device.create_command_encoder(&wgpu::CommandEncoderDescriptor::default());
+    let mut encoder = gpu
+        .device
+        .create_command_encoder(&wgpu::CommandEncoderDescriptor::default());
     encoder.copy_texture_to_buffer(
         texture.as_image_copy(),
         wgpu::TexelCopyBufferInfo {
@@ -201,7 +213,9 @@ fn save_frame(gpu: &Gpu, texture: &wgpu::Texture, path: &std::path::Path) -> Res
     gpu.device
         .poll(wgpu::PollType::wait_indefinitely())
         .map_err(|e| format!("screenshot: {e}"))?;
-    let data = buffer.get_mapped_range(..).map_err(|e| format!("screenshot: {e}"))?;
+    let data = buffer
+        .get_mapped_range(..)
+        .map_err(|e| format!("screenshot: {e}"))?;
     let bgra = matches!(
         texture.format(),
         wgpu::TextureFormat::Bgra8Unorm | wgpu::TextureFormat::Bgra8UnormSrgb
@@ -209,12 +223,14 @@ fn save_frame(gpu: &Gpu, texture: &wgpu::Texture, path: &std::path::Path) -> Res
     let mut pixels = Vec::with_capacity((w * h * 4) as usize);
     for y in 0..h as usize {
         for px in data[y * row as usize..][..w as usize * 4].chunks_exact(4) {
-            let [a, b, c, d] = [px[0], px[1], px[2], px[3]];
-            pixels.extend(if bgra { [c, b, a, 255] } else { [a, b, c, d.max(255)] });
+            let [a, b, c] = [px[0], px[1], px[2]];
+            pixels.extend(if bgra { [c, b, a, 255] } else { [a, b, c, 255] });
         }
     }
-    let img = armature_render::image::RgbaImage::from_raw(w, h, pixels).ok_or("screenshot: short image")?;
-    img.save(path).map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+    let img = armature_render::image::RgbaImage::from_raw(w, h, pixels)
+        .ok_or("screenshot: short image")?;
+    img.save(path)
+        .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
     eprintln!("wrote {}", path.display());
     Ok(())
 }
@@ -233,13 +249,11 @@ impl ApplicationHandler for Viewer {
         let (w, h) = (s.config.width, s.config.height);
         match event {
             WindowEvent::CloseRequested => event_loop.exit(),
-            WindowEvent::Resized(size) => {
-                if size.width > 0 && size.height > 0 {
-                    s.config.width = size.width;
-                    s.config.height = size.height;
-                    s.surface.configure(&s.gpu.device, &s.config);
-                    s.window.request_redraw();
-                }
+            WindowEvent::Resized(size) if size.width > 0 && size.height > 0 => {
+                s.config.width = size.width;
+                s.config.height = size.height;
+                s.surface.configure(&s.gpu.device, &s.config);
+                s.window.request_redraw();
             }
             WindowEvent::ModifiersChanged(m) => self.modifiers = m.state(),
             WindowEvent::CursorMoved { position, .. } => {
@@ -303,7 +317,9 @@ impl ApplicationHandler for Viewer {
                         }
                         "w" => {
                             if !s.renderer.supports_wireframe() {
-                                eprintln!("wireframe needs the POLYGON_MODE_LINE feature, which this GPU lacks");
+                                eprintln!(
+                                    "wireframe needs the POLYGON_MODE_LINE feature, which this GPU lacks"
+                                );
                             }
                             let next = match s.renderer.options().shading {
                                 ShadingMode::Wireframe => ShadingMode::Lit,
@@ -346,7 +362,8 @@ pub fn run(args: Args) -> Result<(), CliError> {
         Some(f) => format!("armature view: {}", f.display()),
         None => "armature view: built-in robot".to_owned(),
     };
-    let event_loop = EventLoop::new().map_err(|e| format!("cannot open a window (is a display available?): {e}"))?;
+    let event_loop = EventLoop::new()
+        .map_err(|e| format!("cannot open a window (is a display available?): {e}"))?;
     let mut viewer = Viewer {
         scene,
         title,

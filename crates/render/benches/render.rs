@@ -31,7 +31,9 @@ thread_local! {
 fn record(group: &str, case: &str, d: Duration, iters: u64) {
     RESULTS.with(|r| {
         let mut r = r.borrow_mut();
-        let e = r.entry((group.to_owned(), case.to_owned())).or_insert((Duration::ZERO, 0));
+        let e = r
+            .entry((group.to_owned(), case.to_owned()))
+            .or_insert((Duration::ZERO, 0));
         e.0 += d;
         e.1 += iters;
     });
@@ -60,7 +62,10 @@ fn cube() -> Mesh {
         }
         indices.extend([b, b + 1, b + 2, b, b + 2, b + 3]);
     }
-    Mesh::from_primitive(Some("cube".into()), Primitive::triangles(positions, indices))
+    Mesh::from_primitive(
+        Some("cube".into()),
+        Primitive::triangles(positions, indices),
+    )
 }
 
 /// `n` cubes under 100 parents, on a grid, slightly rotated and scaled.
@@ -70,16 +75,20 @@ fn grid(n: usize) -> (Scene, Vec<armature_scenegraph::NodeId>) {
     let parents: Vec<_> = (0..100)
         .map(|i| {
             scene
-                .spawn(None, Transform::from_translation(Vec3::new(0.0, 0.0, -(i as f32) * 2.0)))
+                .spawn(
+                    None,
+                    Transform::from_translation(Vec3::new(0.0, 0.0, -(i as f32) * 2.0)),
+                )
                 .unwrap()
         })
         .collect();
     let side = (n / 100) as f32;
     let mut nodes = Vec::with_capacity(n);
     for i in 0..n {
-        let t = Transform::from_translation(Vec3::new((i % (n / 100)) as f32 - side / 2.0, 0.0, 0.0))
-            .with_rotation(Quat::from_rotation_y(i as f32 * 0.01))
-            .with_scale(Vec3::new(0.5, 0.8, 0.6));
+        let t =
+            Transform::from_translation(Vec3::new((i % (n / 100)) as f32 - side / 2.0, 0.0, 0.0))
+                .with_rotation(Quat::from_rotation_y(i as f32 * 0.01))
+                .with_scale(Vec3::new(0.5, 0.8, 0.6));
         let id = scene.spawn(Some(parents[i % 100]), t).unwrap();
         scene.insert(id, MeshRef(mesh)).unwrap();
         nodes.push(id);
@@ -89,7 +98,12 @@ fn grid(n: usize) -> (Scene, Vec<armature_scenegraph::NodeId>) {
 }
 
 fn bench_extract(c: &mut Criterion) {
-    let Ok(r) = HeadlessRenderer::new(&GpuOptions::software_vulkan(), 8, 8, RendererOptions::default()) else {
+    let Ok(r) = HeadlessRenderer::new(
+        &GpuOptions::software_vulkan(),
+        8,
+        8,
+        RendererOptions::default(),
+    ) else {
         eprintln!("skipping: no software adapter (apt-get install mesa-vulkan-drivers)");
         return;
     };
@@ -117,7 +131,7 @@ fn bench_extract(c: &mut Criterion) {
             })
         })
     });
-    let mut frame = |scene: &Scene, instances: &mut InstanceBuffer| {
+    let frame = |scene: &Scene, instances: &mut InstanceBuffer| {
         assert!(list.is_current(scene));
         let report = instances.sync(&device, &queue, scene).unwrap();
         queue.submit([]);
@@ -141,7 +155,10 @@ fn bench_extract(c: &mut Criterion) {
             timed(group, "one_moved", iters, || {
                 k = (k + 7919) % n;
                 scene
-                    .set_local(nodes[k], Transform::from_translation(Vec3::new(0.0, k as f32 * 1e-3, 0.0)))
+                    .set_local(
+                        nodes[k],
+                        Transform::from_translation(Vec3::new(0.0, k as f32 * 1e-3, 0.0)),
+                    )
                     .unwrap();
                 scene.update();
                 let t = Instant::now();
@@ -224,11 +241,18 @@ fn print_table() {
         let mut groups: Vec<&String> = r.keys().map(|(g, _)| g).collect();
         groups.dedup();
         for group in groups {
-            let mean = |case: &str| r.get(&(group.clone(), case.to_owned())).map(|(d, it)| d.as_secs_f64() / *it as f64);
+            let mean = |case: &str| {
+                r.get(&(group.clone(), case.to_owned()))
+                    .map(|(d, it)| d.as_secs_f64() / *it as f64)
+            };
             let base = mean("copy_baseline").or(mean("clear_baseline"));
             for ((gname, case), _) in r.iter().filter(|((g, _), _)| g == group) {
                 let t = mean(case).unwrap_or(0.0);
-                let time = if t >= 1e-3 { format!("{:.2} ms", t * 1e3) } else { format!("{:.1} µs", t * 1e6) };
+                let time = if t >= 1e-3 {
+                    format!("{:.2} ms", t * 1e3)
+                } else {
+                    format!("{:.1} µs", t * 1e6)
+                };
                 let ratio = base.map_or("-".into(), |b| format!("{:.1}×", t / b));
                 println!("| {gname} | {case} | {time} | {ratio} | {:.1} |", 1.0 / t);
             }

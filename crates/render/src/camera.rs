@@ -98,7 +98,11 @@ impl RenderCamera {
     /// straight up or down).
     pub fn look_at(eye: Vec3, target: Vec3, projection: Projection) -> Self {
         let forward = (target - eye).normalize_or(Vec3::NEG_Z);
-        let up = if forward.cross(Vec3::Y).length_squared() < 1e-8 { Vec3::Z } else { Vec3::Y };
+        let up = if forward.cross(Vec3::Y).length_squared() < 1e-8 {
+            Vec3::Z
+        } else {
+            Vec3::Y
+        };
         let z = -forward;
         let x = up.cross(z).normalize();
         let y = z.cross(x);
@@ -121,16 +125,22 @@ impl RenderCamera {
             CameraSelector::Name(n) => cameras
                 .iter()
                 .find(|(_, c)| c.name.as_deref() == Some(n.as_str()))
-                .or_else(|| cameras.iter().find(|(id, _)| scene.name(*id).ok().flatten() == Some(n.as_str()))),
+                .or_else(|| {
+                    cameras
+                        .iter()
+                        .find(|(id, _)| scene.name(*id).ok().flatten() == Some(n.as_str()))
+                }),
         };
         let Some((id, camera)) = found else {
             let names: Vec<String> = cameras
                 .iter()
                 .enumerate()
-                .map(|(i, (id, c))| match c.name.as_deref().or(scene.name(*id).ok().flatten()) {
-                    Some(n) => format!("{i}: \"{n}\""),
-                    None => format!("{i}"),
-                })
+                .map(
+                    |(i, (id, c))| match c.name.as_deref().or(scene.name(*id).ok().flatten()) {
+                        Some(n) => format!("{i}: \"{n}\""),
+                        None => format!("{i}"),
+                    },
+                )
                 .collect();
             return Err(RenderError::NoSuchCamera {
                 wanted: which.to_string(),
@@ -141,7 +151,10 @@ impl RenderCamera {
                 },
             });
         };
-        Ok(RenderCamera::from_world(&scene.world(*id)?, camera.projection))
+        Ok(RenderCamera::from_world(
+            &scene.world(*id)?,
+            camera.projection,
+        ))
     }
 
     /// A perspective camera that sees all of `bounds` from the orbit angles `yaw`, `pitch`
@@ -165,7 +178,13 @@ impl RenderCamera {
             min: Vec3::splat(-1.0),
             max: Vec3::splat(1.0),
         });
-        RenderCamera::framing(&bounds, yaw.to_radians(), pitch.to_radians(), DEFAULT_YFOV, aspect)
+        RenderCamera::framing(
+            &bounds,
+            yaw.to_radians(),
+            pitch.to_radians(),
+            DEFAULT_YFOV,
+            aspect,
+        )
     }
 
     /// The view matrix (world to camera).
@@ -191,14 +210,23 @@ impl RenderCamera {
             return None;
         }
         let ndc = clip.truncate() / clip.w;
-        Some(((ndc.x + 1.0) * 0.5 * width as f32, (1.0 - ndc.y) * 0.5 * height as f32, ndc.z))
+        Some((
+            (ndc.x + 1.0) * 0.5 * width as f32,
+            (1.0 - ndc.y) * 0.5 * height as f32,
+            ndc.z,
+        ))
     }
 }
 
 /// Centre, eye distance and bounding-sphere radius for a camera with `rotation` looking
 /// at the centre of `bounds`: the smallest distance at which all eight corners are inside
 /// the view (plus a 5 % margin).
-pub(crate) fn framing_distance(bounds: &Aabb, rotation: Quat, yfov: f32, aspect: f32) -> (Vec3, f32, f32) {
+pub(crate) fn framing_distance(
+    bounds: &Aabb,
+    rotation: Quat,
+    yfov: f32,
+    aspect: f32,
+) -> (Vec3, f32, f32) {
     let target = bounds.center();
     let radius = ((bounds.max - bounds.min).length() * 0.5).max(1e-3);
     let tan_y = (yfov * 0.5).tan();
@@ -208,7 +236,9 @@ pub(crate) fn framing_distance(bounds: &Aabb, rotation: Quat, yfov: f32, aspect:
     for c in bounds.corners() {
         // The corner in camera axes relative to the target; the eye sits at +z = distance.
         let p = inv * (c - target);
-        distance = distance.max(p.z + p.x.abs() / tan_x).max(p.z + p.y.abs() / tan_y);
+        distance = distance
+            .max(p.z + p.x.abs() / tan_x)
+            .max(p.z + p.y.abs() / tan_y);
     }
     let distance = (distance * 1.05).max(radius * 0.1);
     (target, distance, radius)
@@ -239,7 +269,10 @@ mod tests {
             let (w, h) = ((100.0 * aspect) as u32, 100);
             for c in b.corners() {
                 let (x, y, z) = cam.project(c, w, h).unwrap();
-                assert!((0.0..=w as f32).contains(&x) && (0.0..=h as f32).contains(&y), "{c} -> {x} {y}");
+                assert!(
+                    (0.0..=w as f32).contains(&x) && (0.0..=h as f32).contains(&y),
+                    "{c} -> {x} {y}"
+                );
                 assert!((0.0..=1.0).contains(&z));
             }
             // The centre projects to the image centre.
@@ -250,10 +283,20 @@ mod tests {
 
     #[test]
     fn look_at_points_the_camera_at_the_target() {
-        let cam = RenderCamera::look_at(Vec3::new(3.0, 4.0, 5.0), Vec3::ZERO, crate::camera::tests::persp());
-        assert!(cam.forward().abs_diff_eq(-Vec3::new(3.0, 4.0, 5.0).normalize(), 1e-5));
+        let cam = RenderCamera::look_at(
+            Vec3::new(3.0, 4.0, 5.0),
+            Vec3::ZERO,
+            crate::camera::tests::persp(),
+        );
+        assert!(
+            cam.forward()
+                .abs_diff_eq(-Vec3::new(3.0, 4.0, 5.0).normalize(), 1e-5)
+        );
         let v = cam.view().transform_point3(Vec3::ZERO);
-        assert!(v.abs_diff_eq(Vec3::new(0.0, 0.0, -Vec3::new(3.0, 4.0, 5.0).length()), 1e-4));
+        assert!(v.abs_diff_eq(
+            Vec3::new(0.0, 0.0, -Vec3::new(3.0, 4.0, 5.0).length()),
+            1e-4
+        ));
     }
 
     pub(crate) fn persp() -> Projection {
@@ -267,7 +310,13 @@ mod tests {
 
     #[test]
     fn selector_parses_numbers_as_indices() {
-        assert_eq!("2".parse::<CameraSelector>().unwrap(), CameraSelector::Index(2));
-        assert_eq!("top".parse::<CameraSelector>().unwrap(), CameraSelector::Name("top".into()));
+        assert_eq!(
+            "2".parse::<CameraSelector>().unwrap(),
+            CameraSelector::Index(2)
+        );
+        assert_eq!(
+            "top".parse::<CameraSelector>().unwrap(),
+            CameraSelector::Name("top".into())
+        );
     }
 }

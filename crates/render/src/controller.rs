@@ -170,7 +170,10 @@ mod tests {
         c.pan(from, to, 2.0);
         let (x, y, _) = c.camera().project(home.target, w, h).unwrap();
         let expect = ((to.x + 1.0) * 0.5 * w as f32, (1.0 - to.y) * 0.5 * h as f32);
-        assert!((x - expect.0).abs() < 1e-2 && (y - expect.1).abs() < 1e-2, "{x},{y} vs {expect:?}");
+        assert!(
+            (x - expect.0).abs() < 1e-2 && (y - expect.1).abs() < 1e-2,
+            "{x},{y} vs {expect:?}"
+        );
         c.zoom(3.0);
         assert!(c.distance < home.distance);
         c.reset();

@@ -64,7 +64,9 @@ impl DrawList {
         for (id, (mesh_ref, material_ref)) in scene.query::<(&MeshRef, Option<&MaterialRef>)>() {
             let material_override = material_ref.map(|m| m.0);
             fingerprint.push((id, mesh_ref.0, material_override));
-            let Ok(Some(dense)) = scene.dense_index(id) else { continue };
+            let Ok(Some(dense)) = scene.dense_index(id) else {
+                continue;
+            };
             let Some(mesh) = scene.assets.meshes.get(mesh_ref.0) else {
                 missing_meshes += 1;
                 continue;
@@ -125,7 +127,10 @@ mod tests {
     use glam::Vec3;
 
     fn tri() -> Mesh {
-        Mesh::from_primitive(None, Primitive::triangles(vec![Vec3::ZERO, Vec3::X, Vec3::Y], vec![0, 1, 2]))
+        Mesh::from_primitive(
+            None,
+            Primitive::triangles(vec![Vec3::ZERO, Vec3::X, Vec3::Y], vec![0, 1, 2]),
+        )
     }
 
     #[test]
@@ -135,7 +140,9 @@ mod tests {
         let b = scene.assets.meshes.insert(tri());
         let red = scene.assets.materials.insert(Material::from_color(Vec3::X));
         let mut spawn = |mesh, mat: Option<MaterialId>, x: f32| {
-            let n = scene.spawn(None, Transform::from_translation(Vec3::X * x)).unwrap();
+            let n = scene
+                .spawn(None, Transform::from_translation(Vec3::X * x))
+                .unwrap();
             scene.insert(n, MeshRef(mesh)).unwrap();
             if let Some(m) = mat {
                 scene.insert(n, MaterialRef(m)).unwrap();

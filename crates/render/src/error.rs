@@ -93,10 +93,14 @@ pub enum RenderError {
         max: u32,
     },
     /// The render target has a format the renderer cannot draw into.
-    #[error("cannot render into a {0:?} target: use an 8-bit RGBA/BGRA or 16-bit float colour format")]
+    #[error(
+        "cannot render into a {0:?} target: use an 8-bit RGBA/BGRA or 16-bit float colour format"
+    )]
     UnsupportedFormat(wgpu::TextureFormat),
     /// The scene was not propagated since nodes were added: call `scene.update()` first.
-    #[error("the scene has {nodes} nodes but no propagated transforms: call scene.update() before rendering")]
+    #[error(
+        "the scene has {nodes} nodes but no propagated transforms: call scene.update() before rendering"
+    )]
     NotPropagated {
         /// Nodes in the scene.
         nodes: usize,

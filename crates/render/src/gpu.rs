@@ -70,7 +70,10 @@ pub fn pick_adapter(instance: &wgpu::Instance, options: &GpuOptions) -> Result<w
     let mut best: Option<(u8, wgpu::Adapter)> = None;
     for a in adapters {
         let info = a.get_info();
-        found.push(format!("{} ({:?}, {:?})", info.name, info.backend, info.device_type));
+        found.push(format!(
+            "{} ({:?}, {:?})",
+            info.name, info.backend, info.device_type
+        ));
         if options.software && info.device_type != wgpu::DeviceType::Cpu {
             continue;
         }
@@ -80,7 +83,15 @@ pub fn pick_adapter(instance: &wgpu::Instance, options: &GpuOptions) -> Result<w
         }
     }
     best.map(|(_, a)| a).ok_or_else(|| RenderError::NoAdapter {
-        backends: format!("{:?}{}", options.backends, if options.software { ", software only" } else { "" }),
+        backends: format!(
+            "{:?}{}",
+            options.backends,
+            if options.software {
+                ", software only"
+            } else {
+                ""
+            }
+        ),
         found: if found.is_empty() {
             String::new()
         } else {

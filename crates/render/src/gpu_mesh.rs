@@ -107,8 +107,12 @@ impl GpuMesh {
                 primitives.push(None);
                 continue;
             }
-            let vbytes = (p.positions.len() as u64).saturating_mul(std::mem::size_of::<Vertex>() as u64);
-            let ibytes = p.indices.as_ref().map_or(0, |i| (i.len() as u64).saturating_mul(4));
+            let vbytes =
+                (p.positions.len() as u64).saturating_mul(std::mem::size_of::<Vertex>() as u64);
+            let ibytes = p
+                .indices
+                .as_ref()
+                .map_or(0, |i| (i.len() as u64).saturating_mul(4));
             let bytes = vbytes.max(ibytes);
             if bytes > limit || count > u32::MAX as usize {
                 return Err(RenderError::MeshTooBig {

@@ -46,7 +46,12 @@ impl HeadlessRenderer {
     /// # Errors
     /// [`RenderError::NoAdapter`] (with advice), [`RenderError::RequestDevice`],
     /// [`RenderError::InvalidSize`].
-    pub fn new(gpu: &GpuOptions, width: u32, height: u32, options: RendererOptions) -> Result<Self> {
+    pub fn new(
+        gpu: &GpuOptions,
+        width: u32,
+        height: u32,
+        options: RendererOptions,
+    ) -> Result<Self> {
         Self::from_gpu(Gpu::new(gpu)?, width, height, options)
     }
 
@@ -62,7 +67,8 @@ impl HeadlessRenderer {
                 *g = Some(format!("{reason:?}: {message}"));
             }
         });
-        let mut renderer = Renderer::with_options(&gpu.device, &gpu.queue, HEADLESS_FORMAT, options)?;
+        let mut renderer =
+            Renderer::with_options(&gpu.device, &gpu.queue, HEADLESS_FORMAT, options)?;
         renderer.watch_device_lost(lost.clone());
         let (target, view, readback) = Self::make_target(&gpu.device, width, height)?;
         Ok(HeadlessRenderer {
@@ -76,7 +82,11 @@ impl HeadlessRenderer {
         })
     }
 
-    fn make_target(device: &wgpu::Device, width: u32, height: u32) -> Result<(wgpu::Texture, wgpu::TextureView, wgpu::Buffer)> {
+    fn make_target(
+        device: &wgpu::Device,
+        width: u32,
+        height: u32,
+    ) -> Result<(wgpu::Texture, wgpu::TextureView, wgpu::Buffer)> {
         let max = device.limits().max_texture_dimension_2d;
         if width == 0 || height == 0 || width > max || height > max {
             return Err(RenderError::InvalidSize { width, height, max });
@@ -175,7 +185,11 @@ impl HeadlessRenderer {
     ///
     /// # Errors
     /// As [`HeadlessRenderer::render`].
-    pub fn render_with_stats(&mut self, scene: &Scene, camera: &RenderCamera) -> Result<(RgbaImage, FrameStats)> {
+    pub fn render_with_stats(
+        &mut self,
+        scene: &Scene,
+        camera: &RenderCamera,
+    ) -> Result<(RgbaImage, FrameStats)> {
         let stats = self.renderer.render(scene, camera, &self.view)?;
         let (w, h) = self.size;
         let row = padded_row(w);
@@ -228,7 +242,8 @@ impl HeadlessRenderer {
             }
         }
         self.readback.unmap();
-        let img = RgbaImage::from_raw(w, h, pixels).ok_or_else(|| RenderError::Readback("short image".into()))?;
+        let img = RgbaImage::from_raw(w, h, pixels)
+            .ok_or_else(|| RenderError::Readback("short image".into()))?;
         Ok((img, stats))
     }
 }

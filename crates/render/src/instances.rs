@@ -120,12 +120,20 @@ impl InstanceBuffer {
     /// # Errors
     /// [`RenderError::TooManyInstances`] when the scene exceeds the device's storage
     /// buffer binding size.
-    pub fn sync(&mut self, device: &wgpu::Device, queue: &wgpu::Queue, scene: &Scene) -> Result<SyncReport> {
+    pub fn sync(
+        &mut self,
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        scene: &Scene,
+    ) -> Result<SyncReport> {
         let mut report = SyncReport::default();
         let worlds = scene.world_matrices();
         let n = worlds.len();
         let limits = device.limits();
-        let max = (limits.max_storage_buffer_binding_size as u64).min(limits.max_buffer_size) / STRIDE;
+        let max = limits
+            .max_storage_buffer_binding_size
+            .min(limits.max_buffer_size)
+            / STRIDE;
         if n as u64 > max {
             return Err(RenderError::TooManyInstances { nodes: n, max });
         }
@@ -137,7 +145,9 @@ impl InstanceBuffer {
             report.recreated = true;
         }
         let count = scene.update_count();
-        let full = self.seen_update.is_none_or(|s| s + 1 != count && s != count)
+        let full = self
+            .seen_update
+            .is_none_or(|s| s + 1 != count && s != count)
             || self.seen_generation != scene.order_generation()
             || self.staging.len() != n;
         if !full && self.seen_update == Some(count) {
@@ -146,8 +156,9 @@ impl InstanceBuffer {
         self.staging.resize(n, InstanceData::default());
         self.mirrored.resize(n, false);
         let normals = scene.normal_matrices();
-        let all = [0..n];
-        let ranges: &[Range<usize>] = if full { &all } else { scene.changed_ranges() };
+        let everything = 0..n;
+        let all = std::slice::from_ref(&everything);
+        let ranges: &[Range<usize>] = if full { all } else { scene.changed_ranges() };
         for r in ranges {
             let r = r.start.min(n)..r.end.min(n);
             if r.is_empty() {
@@ -194,10 +205,16 @@ mod tests {
         let d = InstanceData::new(&w, &normal_matrix(w.matrix3).matrix);
         let p = Vec3::new(0.3, -1.0, 2.0);
         let row = |r: [f32; 4]| Vec4::from(r).dot(p.extend(1.0));
-        let got = Vec3::new(row(d.world_rows[0]), row(d.world_rows[1]), row(d.world_rows[2]));
+        let got = Vec3::new(
+            row(d.world_rows[0]),
+            row(d.world_rows[1]),
+            row(d.world_rows[2]),
+        );
         assert!(got.abs_diff_eq(w.transform_point3(p), 1e-5));
         let expected = w.matrix3.inverse().transpose();
-        assert!(Vec3::from_slice(&d.normal_cols[1][..3]).abs_diff_eq(Vec3::from(expected.y_axis), 1e-5));
+        assert!(
+            Vec3::from_slice(&d.normal_cols[1][..3]).abs_diff_eq(Vec3::from(expected.y_axis), 1e-5)
+        );
         assert_eq!(std::mem::size_of::<InstanceData>(), 96);
     }
 }

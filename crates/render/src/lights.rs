@@ -48,9 +48,13 @@ impl GpuLight {
             }
         };
         GpuLight {
-            position: position.extend(light.range.unwrap_or(0.0).max(0.0)).to_array(),
+            position: position
+                .extend(light.range.unwrap_or(0.0).max(0.0))
+                .to_array(),
             direction: direction.extend(kind).to_array(),
-            color: (light.color * light.intensity.max(0.0)).extend(0.0).to_array(),
+            color: (light.color * light.intensity.max(0.0))
+                .extend(0.0)
+                .to_array(),
             cone,
         }
     }
@@ -81,7 +85,9 @@ pub fn collect(scene: &Scene, camera: &RenderCamera) -> FrameLights {
         if lights.len() == MAX_LIGHTS {
             break;
         }
-        let (Ok(light), Ok(world)) = (scene.get::<Light>(id), scene.world(id)) else { continue };
+        let (Ok(light), Ok(world)) = (scene.get::<Light>(id), scene.world(id)) else {
+            continue;
+        };
         let direction = Vec3::from(world.matrix3 * glam::Vec3A::NEG_Z).normalize_or(Vec3::NEG_Z);
         lights.push(GpuLight::new(light, world.translation.into(), direction));
     }
@@ -95,7 +101,11 @@ pub fn collect(scene: &Scene, camera: &RenderCamera) -> FrameLights {
         };
         FrameLights {
             ambient: Vec3::splat(DEFAULT_AMBIENT),
-            lights: vec![GpuLight::new(&head, camera.position, headlight_direction(camera))],
+            lights: vec![GpuLight::new(
+                &head,
+                camera.position,
+                headlight_direction(camera),
+            )],
             headlight: true,
         }
     } else {
@@ -144,12 +154,16 @@ mod tests {
             )
             .unwrap();
         scene.update();
-        let cam = RenderCamera::look_at(Vec3::Z * 5.0, Vec3::ZERO, armature_scenegraph::Projection::Orthographic {
-            xmag: 1.0,
-            ymag: 1.0,
-            znear: 0.1,
-            zfar: 10.0,
-        });
+        let cam = RenderCamera::look_at(
+            Vec3::Z * 5.0,
+            Vec3::ZERO,
+            armature_scenegraph::Projection::Orthographic {
+                xmag: 1.0,
+                ymag: 1.0,
+                znear: 0.1,
+                zfar: 10.0,
+            },
+        );
         let l = collect(&scene, &cam);
         assert!(!l.headlight);
         let g = l.lights[0];

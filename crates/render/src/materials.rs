@@ -40,7 +40,12 @@ pub struct MaterialUniform {
 }
 
 fn slot_refs(m: &Material) -> [Option<TextureRef>; SLOTS] {
-    [m.base_color_texture, m.metallic_roughness_texture, m.occlusion_texture, m.emissive_texture]
+    [
+        m.base_color_texture,
+        m.metallic_roughness_texture,
+        m.occlusion_texture,
+        m.emissive_texture,
+    ]
 }
 
 /// Whether slot `i` holds colour (sRGB) data.
@@ -276,7 +281,14 @@ impl Materials {
             )
             .create_view(&wgpu::TextureViewDescriptor::default());
         let mut samplers = HashMap::new();
-        let default = Self::make(device, layout, &mut samplers, &white, [None; SLOTS], &Material::default());
+        let default = Self::make(
+            device,
+            layout,
+            &mut samplers,
+            &white,
+            [None; SLOTS],
+            &Material::default(),
+        );
         Materials {
             default,
             materials: HashMap::new(),
@@ -301,7 +313,9 @@ impl Materials {
         });
         for t in &textures {
             let key = t.map(|t| t.1).unwrap_or_default();
-            samplers.entry(key).or_insert_with(|| make_sampler(device, key));
+            samplers
+                .entry(key)
+                .or_insert_with(|| make_sampler(device, key));
         }
         let mut entries = vec![wgpu::BindGroupEntry {
             binding: 0,
@@ -340,7 +354,8 @@ impl Materials {
         scene: &Scene,
         id: Option<MaterialId>,
     ) -> Result<()> {
-        let Some((id, m)) = id.and_then(|id| scene.assets.materials.get(id).map(|m| (id, m))) else {
+        let Some((id, m)) = id.and_then(|id| scene.assets.materials.get(id).map(|m| (id, m)))
+        else {
             return Ok(());
         };
         let refs = slot_refs(m);
@@ -352,7 +367,11 @@ impl Materials {
                 let bound = std::array::from_fn(|i| {
                     refs[i].is_some_and(|t| self.textures.contains_key(&(t.texture, slot_srgb(i))))
                 });
-                queue.write_buffer(&g.buffer, 0, bytemuck::bytes_of(&MaterialUniform::new(m, bound)));
+                queue.write_buffer(
+                    &g.buffer,
+                    0,
+                    bytemuck::bytes_of(&MaterialUniform::new(m, bound)),
+                );
                 self.materials.get_mut(&id).expect("checked above").source = m.clone();
                 return Ok(());
             }
@@ -361,11 +380,12 @@ impl Materials {
         let mut present = [false; SLOTS];
         for (i, r) in refs.iter().enumerate() {
             let Some(tref) = r else { continue };
-            let Some(t) = scene.assets.textures.get(tref.texture) else { continue };
+            let Some(t) = scene.assets.textures.get(tref.texture) else {
+                continue;
+            };
             let key = (tref.texture, slot_srgb(i));
-            if !self.textures.contains_key(&key) {
-                let view = upload_texture(device, queue, tref.texture, t, key.1)?;
-                self.textures.insert(key, view);
+            if let std::collections::hash_map::Entry::Vacant(e) = self.textures.entry(key) {
+                e.insert(upload_texture(device, queue, tref.texture, t, key.1)?);
             }
             samplers[i] = t.sampler;
             present[i] = true;
@@ -399,8 +419,10 @@ impl Materials {
 
     /// Drops materials and textures no longer in the scene's assets.
     pub fn retain_present(&mut self, scene: &Scene) {
-        self.materials.retain(|id, _| scene.assets.materials.contains_key(*id));
-        self.textures.retain(|(id, _), _| scene.assets.textures.contains_key(*id));
+        self.materials
+            .retain(|id, _| scene.assets.materials.contains_key(*id));
+        self.textures
+            .retain(|(id, _), _| scene.assets.textures.contains_key(*id));
     }
 }
 
@@ -411,7 +433,9 @@ mod tests {
     #[test]
     fn srgb_mips_average_in_linear_light() {
         // Black and white average to 50 % linear grey, which is sRGB 188, not 128.
-        let src = [0, 0, 0, 255, 255, 255, 255, 255, 0, 0, 0, 255, 255, 255, 255, 255];
+        let src = [
+            0, 0, 0, 255, 255, 255, 255, 255, 0, 0, 0, 255, 255, 255, 255, 255,
+        ];
         assert_eq!(downsample(&src, 2, 2, true), vec![188, 188, 188, 255]);
         assert_eq!(downsample(&src, 2, 2, false), vec![128, 128, 128, 255]);
         // Odd sizes round down; a 1×3 column keeps its width.

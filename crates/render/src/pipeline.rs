@@ -37,7 +37,11 @@ impl PipelineKey {
                 Topology::Triangles => wgpu::PrimitiveTopology::TriangleList,
             },
             strip_index_format: None,
-            front_face: if self.mirrored { wgpu::FrontFace::Cw } else { wgpu::FrontFace::Ccw },
+            front_face: if self.mirrored {
+                wgpu::FrontFace::Cw
+            } else {
+                wgpu::FrontFace::Ccw
+            },
             cull_mode: (tris && self.cull && !self.wireframe).then_some(wgpu::Face::Back),
             unclipped_depth: false,
             polygon_mode: if tris && self.wireframe {
@@ -149,9 +153,17 @@ impl Pipelines {
 
     /// The pipeline for `key`, made on first use.
     pub fn get(&mut self, device: &wgpu::Device, key: PipelineKey) -> &wgpu::RenderPipeline {
-        let (layout, shader, format, samples) = (&self.layout, &self.shader, self.format, self.samples);
+        let (layout, shader, format, samples) =
+            (&self.layout, &self.shader, self.format, self.samples);
         self.cache.entry(key).or_insert_with(|| {
-            let triangles = [("TRIANGLES", if key.topology == Topology::Triangles { 1.0 } else { 0.0 })];
+            let triangles = [(
+                "TRIANGLES",
+                if key.topology == Topology::Triangles {
+                    1.0
+                } else {
+                    0.0
+                },
+            )];
             let instance_layout = wgpu::VertexBufferLayout {
                 array_stride: 4,
                 step_mode: wgpu::VertexStepMode::Instance,
@@ -213,12 +225,20 @@ mod tests {
             wireframe: false,
         };
         let plain = key.primitive_state();
-        let mirrored = PipelineKey { mirrored: true, ..key }.primitive_state();
+        let mirrored = PipelineKey {
+            mirrored: true,
+            ..key
+        }
+        .primitive_state();
         assert_eq!(plain.front_face, wgpu::FrontFace::Ccw);
         assert_eq!(mirrored.front_face, wgpu::FrontFace::Cw);
         assert_eq!(plain.cull_mode, Some(wgpu::Face::Back));
         assert_eq!(mirrored.cull_mode, Some(wgpu::Face::Back));
-        let lines = PipelineKey { topology: Topology::Lines, ..key }.primitive_state();
+        let lines = PipelineKey {
+            topology: Topology::Lines,
+            ..key
+        }
+        .primitive_state();
         assert_eq!(lines.topology, wgpu::PrimitiveTopology::LineList);
         assert_eq!(lines.cull_mode, None);
     }

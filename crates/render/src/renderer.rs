@@ -57,13 +57,21 @@ impl Default for RendererOptions {
 pub fn srgb8_to_linear(rgb: [u8; 3]) -> Vec4 {
     let f = |c: u8| {
         let c = c as f32 / 255.0;
-        if c <= 0.04045 { c / 12.92 } else { ((c + 0.055) / 1.055).powf(2.4) }
+        if c <= 0.04045 {
+            c / 12.92
+        } else {
+            ((c + 0.055) / 1.055).powf(2.4)
+        }
     };
     Vec4::new(f(rgb[0]), f(rgb[1]), f(rgb[2]), 1.0)
 }
 
 fn linear_to_srgb(c: f32) -> f32 {
-    if c <= 0.0031308 { c * 12.92 } else { 1.055 * c.powf(1.0 / 2.4) - 0.055 }
+    if c <= 0.0031308 {
+        c * 12.92
+    } else {
+        1.055 * c.powf(1.0 / 2.4) - 0.055
+    }
 }
 
 /// What one frame drew.
@@ -149,7 +157,11 @@ fn check_format(format: wgpu::TextureFormat) -> Result<bool> {
 
 /// Runs `f` inside validation and out-of-memory error scopes and turns a captured error
 /// into [`RenderError::Gpu`].
-pub(crate) fn scoped<T>(device: &wgpu::Device, what: &'static str, f: impl FnOnce() -> Result<T>) -> Result<T> {
+pub(crate) fn scoped<T>(
+    device: &wgpu::Device,
+    what: &'static str,
+    f: impl FnOnce() -> Result<T>,
+) -> Result<T> {
     let oom = device.push_error_scope(wgpu::ErrorFilter::OutOfMemory);
     let validation = device.push_error_scope(wgpu::ErrorFilter::Validation);
     let out = f();
@@ -171,7 +183,11 @@ impl Renderer {
     /// # Errors
     /// [`RenderError::UnsupportedFormat`] for other formats; [`RenderError::Gpu`] when the
     /// device rejects the shader or layouts.
-    pub fn new(device: &wgpu::Device, queue: &wgpu::Queue, format: wgpu::TextureFormat) -> Result<Self> {
+    pub fn new(
+        device: &wgpu::Device,
+        queue: &wgpu::Queue,
+        format: wgpu::TextureFormat,
+    ) -> Result<Self> {
         Self::with_options(device, queue, format, RendererOptions::default())
     }
 
@@ -198,7 +214,8 @@ impl Renderer {
                 usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
                 mapped_at_creation: false,
             });
-            let frame_bind_group = Self::frame_bind_group(device, &pipelines, &frame_buffer, &instances);
+            let frame_bind_group =
+                Self::frame_bind_group(device, &pipelines, &frame_buffer, &instances);
             let draw_nodes_capacity = 64;
             let draw_nodes = Self::draw_nodes_buffer(device, draw_nodes_capacity);
             Ok(Renderer {
@@ -283,7 +300,9 @@ impl Renderer {
 
     /// `true` when the device can draw [`ShadingMode::Wireframe`].
     pub fn supports_wireframe(&self) -> bool {
-        self.device.features().contains(wgpu::Features::POLYGON_MODE_LINE)
+        self.device
+            .features()
+            .contains(wgpu::Features::POLYGON_MODE_LINE)
     }
 
     /// What the last frame drew.
@@ -344,13 +363,15 @@ impl Renderer {
     fn regroup(&mut self, scene: &Scene) -> Result<()> {
         let instances = &self.instances;
         self.draw = DrawList::build(scene, |d| instances.is_mirrored(d));
-        self.meshes.retain(|id, _| scene.assets.meshes.contains_key(*id));
+        self.meshes
+            .retain(|id, _| scene.assets.meshes.contains_key(*id));
         self.materials.retain_present(scene);
         let needed: HashSet<MeshId> = self.draw.groups.iter().map(|g| g.key.mesh).collect();
         for id in needed {
             if !self.meshes.contains_key(&id) {
                 let mesh = &scene.assets.meshes[id];
-                self.meshes.insert(id, GpuMesh::upload(&self.device, id, mesh)?);
+                self.meshes
+                    .insert(id, GpuMesh::upload(&self.device, id, mesh)?);
             }
         }
         let n = self.draw.nodes.len() as u64;
@@ -374,8 +395,17 @@ impl Renderer {
     /// # Errors
     /// [`RenderError::NotPropagated`], [`RenderError::DeviceLost`], mesh and texture
     /// upload errors, and [`RenderError::Gpu`] for anything the device rejects.
-    pub fn render(&mut self, scene: &Scene, camera: &RenderCamera, target: &wgpu::TextureView) -> Result<FrameStats> {
-        if let Some(reason) = self.lost.as_ref().and_then(|l| l.lock().ok().and_then(|g| g.clone())) {
+    pub fn render(
+        &mut self,
+        scene: &Scene,
+        camera: &RenderCamera,
+        target: &wgpu::TextureView,
+    ) -> Result<FrameStats> {
+        if let Some(reason) = self
+            .lost
+            .as_ref()
+            .and_then(|l| l.lock().ok().and_then(|g| g.clone()))
+        {
             return Err(RenderError::DeviceLost(reason));
         }
         if scene.world_matrices().len() != scene.node_count() {
@@ -386,7 +416,9 @@ impl Renderer {
         let size = target.texture().size();
         let size = (size.width, size.height);
         let device = self.device.clone();
-        let stats = scoped(&device, "a frame", || self.render_inner(scene, camera, target, size))?;
+        let stats = scoped(&device, "a frame", || {
+            self.render_inner(scene, camera, target, size)
+        })?;
         self.stats = stats.clone();
         Ok(stats)
     }
@@ -406,8 +438,12 @@ impl Renderer {
         let sync = self.instances.sync(&self.device, &self.queue, scene)?;
         stats.uploaded_bytes = sync.bytes;
         if sync.recreated {
-            self.frame_bind_group =
-                Self::frame_bind_group(&self.device, &self.pipelines, &self.frame_buffer, &self.instances);
+            self.frame_bind_group = Self::frame_bind_group(
+                &self.device,
+                &self.pipelines,
+                &self.frame_buffer,
+                &self.instances,
+            );
         }
         if sync.mirror_changed || !self.draw.is_current(scene) {
             self.regroup(scene)?;
@@ -429,15 +465,21 @@ impl Renderer {
         let lights = lights::collect(scene, camera);
         let mut frame = FrameUniform {
             view_proj: camera.view_projection(aspect).to_cols_array_2d(),
-            camera_pos: camera.position.extend(match camera.projection {
-                armature_scenegraph::Projection::Perspective { .. } => 1.0,
-                armature_scenegraph::Projection::Orthographic { .. } => 0.0,
-            })
-            .to_array(),
+            camera_pos: camera
+                .position
+                .extend(match camera.projection {
+                    armature_scenegraph::Projection::Perspective { .. } => 1.0,
+                    armature_scenegraph::Projection::Orthographic { .. } => 0.0,
+                })
+                .to_array(),
             camera_dir: camera.forward().extend(0.0).to_array(),
             ambient: lights::ambient_field(&lights).to_array(),
             options: [
-                if self.options.shading == ShadingMode::Normals { 1.0 } else { 0.0 },
+                if self.options.shading == ShadingMode::Normals {
+                    1.0
+                } else {
+                    0.0
+                },
                 if self.encode_srgb { 1.0 } else { 0.0 },
                 0.0,
                 0.0,
@@ -447,13 +489,17 @@ impl Renderer {
         for (dst, src) in frame.lights.iter_mut().zip(&lights.lights) {
             *dst = *src;
         }
-        self.queue.write_buffer(&self.frame_buffer, 0, bytemuck::bytes_of(&frame));
+        self.queue
+            .write_buffer(&self.frame_buffer, 0, bytemuck::bytes_of(&frame));
 
         // Draw order: opaque groups, then blended ones.
         let wireframe = self.options.shading == ShadingMode::Wireframe && self.supports_wireframe();
         let mut order: Vec<(bool, usize, PipelineKey)> = Vec::with_capacity(self.draw.groups.len());
         for (i, g) in self.draw.groups.iter().enumerate() {
-            let Some(Some(prim)) = self.meshes.get(&g.key.mesh).and_then(|m| m.primitives.get(g.key.primitive as usize))
+            let Some(Some(prim)) = self
+                .meshes
+                .get(&g.key.mesh)
+                .and_then(|m| m.primitives.get(g.key.primitive as usize))
             else {
                 continue;
             };
@@ -486,7 +532,9 @@ impl Renderer {
         }
         let mut encoder = self
             .device
-            .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("armature frame") });
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("armature frame"),
+            });
         {
             let (view, resolve) = match &targets.msaa {
                 Some(msaa) => (msaa, Some(target)),

@@ -12,7 +12,10 @@ const SIZE: u32 = 128;
 fn cube_scene(scale: Vec3) -> Scene {
     let mut scene = Scene::new();
     let mesh = scene.assets.meshes.insert(common::unit_cube());
-    let mat = scene.assets.materials.insert(Material::from_color(Vec3::new(0.8, 0.6, 0.3)));
+    let mat = scene
+        .assets
+        .materials
+        .insert(Material::from_color(Vec3::new(0.8, 0.6, 0.3)));
     let n = scene.spawn(None, Transform::from_scale(scale)).unwrap();
     scene.insert(n, MeshRef(mesh)).unwrap();
     scene.insert(n, MaterialRef(mat)).unwrap();
@@ -81,7 +84,9 @@ fn signed_distance(h: &[Vec2], p: Vec2) -> f32 {
 
 #[test]
 fn silhouette_matches_the_cpu_projection_of_the_corners() {
-    let Some(mut r) = common::software(SIZE, SIZE, common::exact()) else { return };
+    let Some(mut r) = common::software(SIZE, SIZE, common::exact()) else {
+        return;
+    };
     let scene = cube_scene(Vec3::ONE);
     let corners = common::unit_cube().bounds().unwrap().corners();
     for camera in cameras() {
@@ -109,8 +114,14 @@ fn silhouette_matches_the_cpu_projection_of_the_corners() {
                 }
             }
         }
-        assert_eq!(wrong, 0, "{wrong} pixels disagree with the projected silhouette ({near_edge} on edges)");
-        assert!(inside > (SIZE * SIZE / 8) as usize, "the cube covers only {inside} pixels");
+        assert_eq!(
+            wrong, 0,
+            "{wrong} pixels disagree with the projected silhouette ({near_edge} on edges)"
+        );
+        assert!(
+            inside > (SIZE * SIZE / 8) as usize,
+            "the cube covers only {inside} pixels"
+        );
     }
 }
 
@@ -118,10 +129,14 @@ fn silhouette_matches_the_cpu_projection_of_the_corners() {
 fn mirrored_cube_looks_the_same_as_the_plain_one() {
     // The cube is symmetric under x ↦ −x, so a correct renderer draws the same image: the
     // front faces stay front (flipped winding) and the normals stay outward.
-    let Some(mut r) = common::software(SIZE, SIZE, common::exact()) else { return };
+    let Some(mut r) = common::software(SIZE, SIZE, common::exact()) else {
+        return;
+    };
     for camera in cameras() {
         let plain = r.render(&cube_scene(Vec3::ONE), &camera).unwrap();
-        let mirrored = r.render(&cube_scene(Vec3::new(-1.0, 1.0, 1.0)), &camera).unwrap();
+        let mirrored = r
+            .render(&cube_scene(Vec3::new(-1.0, 1.0, 1.0)), &camera)
+            .unwrap();
         let f = common::differing_fraction(&plain, &mirrored, 2);
         assert!(f < 0.001, "{:.2} % of the pixels differ", f * 100.0);
     }
@@ -129,7 +144,9 @@ fn mirrored_cube_looks_the_same_as_the_plain_one() {
 
 #[test]
 fn cube_golden() {
-    let Some(mut r) = common::software(SIZE, SIZE, RendererOptions::default()) else { return };
+    let Some(mut r) = common::software(SIZE, SIZE, RendererOptions::default()) else {
+        return;
+    };
     let scene = cube_scene(Vec3::ONE);
     let img = r.render(&scene, &cameras()[0]).unwrap();
     common::check_golden("cube", &img);

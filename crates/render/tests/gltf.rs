@@ -28,10 +28,15 @@ fn simple_meshes_draws_one_mesh_twice_in_one_call() {
     let meshes: Vec<_> = scene.iter::<MeshRef>().map(|(_, m)| m.0).collect();
     assert_eq!(meshes.len(), 2);
     assert_eq!(meshes[0], meshes[1], "both nodes share the mesh");
-    let Some(mut r) = common::software(128, 128, RendererOptions::default()) else { return };
+    let Some(mut r) = common::software(128, 128, RendererOptions::default()) else {
+        return;
+    };
     let camera = RenderCamera::default_for(&scene, 1.0);
     let (img, stats) = r.render_with_stats(&scene, &camera).unwrap();
-    assert_eq!((stats.draw_calls, stats.instances, stats.triangles), (1, 2, 2));
+    assert_eq!(
+        (stats.draw_calls, stats.instances, stats.triangles),
+        (1, 2, 2)
+    );
     common::check_golden("simple_meshes", &img);
 }
 
@@ -39,14 +44,15 @@ fn simple_meshes_draws_one_mesh_twice_in_one_call() {
 /// child's mirror taken out (its transform replaced by the translation alone). The
 /// reference node 0 is hidden so only the child is compared.
 fn negative_scale_pair(dir: &std::path::Path, n: u32) -> (Scene, Scene) {
-    let path = dir.join(format!("glTF-Asset-Generator/Node_NegativeScale/Node_NegativeScale_{n:02}.gltf"));
+    let path = dir.join(format!(
+        "glTF-Asset-Generator/Node_NegativeScale/Node_NegativeScale_{n:02}.gltf"
+    ));
     let mirrored = load(&path);
     let mut twin = load(&path);
-    for scene in [&mut twin] {
-        let child = scene.find_by_name("Node1").expect("Node1");
-        let t = scene.world(child).unwrap().translation;
-        scene.set_local(child, Transform::from_translation(t.into())).unwrap();
-    }
+    let child = twin.find_by_name("Node1").expect("Node1");
+    let t = twin.world(child).unwrap().translation;
+    twin.set_local(child, Transform::from_translation(t.into()))
+        .unwrap();
     let hide = |scene: &mut Scene| {
         let base = scene.find_by_name("Node0").expect("Node0");
         scene.remove::<MeshRef>(base).unwrap();
@@ -57,7 +63,9 @@ fn negative_scale_pair(dir: &std::path::Path, n: u32) -> (Scene, Scene) {
             m.roughness = 0.6;
         }
         // A light along the view axis, in the mirror plane (the files have no lights).
-        let light = scene.spawn(None, Transform::from_rotation(camera().rotation)).unwrap();
+        let light = scene
+            .spawn(None, Transform::from_rotation(camera().rotation))
+            .unwrap();
         scene
             .insert(
                 light,
@@ -95,7 +103,9 @@ fn camera() -> RenderCamera {
 #[test]
 fn negative_scale_is_lit_as_the_mirror_image_of_its_twin() {
     let Some(dir) = samples() else { return };
-    let Some(mut r) = common::software(128, 128, common::exact()) else { return };
+    let Some(mut r) = common::software(128, 128, common::exact()) else {
+        return;
+    };
     let camera = camera();
     // 01: matrix diag(-1, 1, 1) (flat normals); 04: scale (-1, 1, 1); 07: the same with
     // vertex normals.
@@ -108,11 +118,18 @@ fn negative_scale_is_lit_as_the_mirror_image_of_its_twin() {
         assert_eq!(stats.draw_calls, 1);
         let reference = r.render(&twin, &camera).unwrap();
         r.renderer().clear_cache();
-        let covered = img.pixels().filter(|p| p.0[..3].iter().any(|&c| c > 0)).count();
+        let covered = img
+            .pixels()
+            .filter(|p| p.0[..3].iter().any(|&c| c > 0))
+            .count();
         assert!(covered > 1000, "file {n:02}: only {covered} pixels drawn");
         let flipped = image::imageops::flip_horizontal(&reference);
         let f = common::differing_fraction(&img, &flipped, 6);
-        assert!(f < 0.01, "file {n:02}: {:.2} % of the pixels differ from the mirrored twin", f * 100.0);
+        assert!(
+            f < 0.01,
+            "file {n:02}: {:.2} % of the pixels differ from the mirrored twin",
+            f * 100.0
+        );
         if n == 7 {
             common::check_golden("node_negative_scale_07", &img);
         }
@@ -122,13 +139,20 @@ fn negative_scale_is_lit_as_the_mirror_image_of_its_twin() {
 #[test]
 fn two_cylinder_engine_golden() {
     let Some(dir) = samples() else { return };
-    let scene = load(&dir.join("glTF-Sample-Models/2CylinderEngine/glTF-Binary/2CylinderEngine.glb"));
-    let Some(mut r) = common::software(256, 192, RendererOptions::default()) else { return };
+    let scene =
+        load(&dir.join("glTF-Sample-Models/2CylinderEngine/glTF-Binary/2CylinderEngine.glb"));
+    let Some(mut r) = common::software(256, 192, RendererOptions::default()) else {
+        return;
+    };
     let camera = RenderCamera::default_for(&scene, 256.0 / 192.0);
     let (img, stats) = r.render_with_stats(&scene, &camera).unwrap();
     // One draw per distinct (mesh primitive, material, mirrored) group, fewer than nodes.
     let nodes = scene.iter::<MeshRef>().count();
-    assert!(stats.draw_calls < nodes, "{} draws for {nodes} nodes", stats.draw_calls);
+    assert!(
+        stats.draw_calls < nodes,
+        "{} draws for {nodes} nodes",
+        stats.draw_calls
+    );
     assert!(stats.triangles > 100_000);
     common::check_golden("2cylinder_engine", &img);
 }

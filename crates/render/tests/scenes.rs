@@ -6,8 +6,12 @@ mod common;
 
 use std::collections::HashSet;
 
-use armature_render::{GpuOptions, HeadlessRenderer, RenderCamera, RenderError, RendererOptions, ShadingMode};
-use armature_scenegraph::{Material, MaterialRef, Mesh, MeshRef, Primitive, Projection, Scene, Topology, Transform};
+use armature_render::{
+    GpuOptions, HeadlessRenderer, RenderCamera, RenderError, RendererOptions, ShadingMode,
+};
+use armature_scenegraph::{
+    Material, MaterialRef, Mesh, MeshRef, Primitive, Projection, Scene, Topology, Transform,
+};
 use glam::{Affine3A, Quat, Vec3, Vec4};
 
 const SIZE: u32 = 128;
@@ -27,7 +31,12 @@ fn ortho_front(half: f32) -> RenderCamera {
 
 fn srgb8(c: f32) -> f32 {
     let c = c.clamp(0.0, 1.0);
-    255.0 * if c <= 0.0031308 { c * 12.92 } else { 1.055 * c.powf(1.0 / 2.4) - 0.055 }
+    255.0
+        * if c <= 0.0031308 {
+            c * 12.92
+        } else {
+            1.055 * c.powf(1.0 / 2.4) - 0.055
+        }
 }
 
 /// A sphere rotated and scaled non-uniformly: an ellipsoid.
@@ -37,7 +46,10 @@ fn ellipsoid_world() -> Affine3A {
 
 fn ellipsoid_scene(world: Affine3A, radius: f32) -> Scene {
     let mut scene = Scene::new();
-    let mesh = scene.assets.meshes.insert(common::uv_sphere(radius, 96, 48));
+    let mesh = scene
+        .assets
+        .meshes
+        .insert(common::uv_sphere(radius, 96, 48));
     let n = scene.spawn(None, Transform::Matrix(world)).unwrap();
     scene.insert(n, MeshRef(mesh)).unwrap();
     scene.update();
@@ -93,10 +105,21 @@ fn non_uniform_scale_is_shaded_with_the_inverse_transpose() {
     }
     assert!(n > 2000, "only {n} pixels checked");
     let (mean_right, mean_wrong) = (err_right / n as f64, err_wrong / n as f64);
-    eprintln!("{n} pixels: mean error {mean_right:.2} (max {max_right}) with the normal matrix, {mean_wrong:.2} with M");
-    assert!(mean_right < 2.0, "mean error {mean_right:.2} levels against the inverse transpose");
-    assert!(max_right < 10.0, "max error {max_right:.1} levels against the inverse transpose");
-    assert!(mean_wrong > 10.0 * mean_right, "the world matrix itself would give {mean_wrong:.2}, right {mean_right:.2}");
+    eprintln!(
+        "{n} pixels: mean error {mean_right:.2} (max {max_right}) with the normal matrix, {mean_wrong:.2} with M"
+    );
+    assert!(
+        mean_right < 2.0,
+        "mean error {mean_right:.2} levels against the inverse transpose"
+    );
+    assert!(
+        max_right < 10.0,
+        "max error {max_right:.1} levels against the inverse transpose"
+    );
+    assert!(
+        mean_wrong > 10.0 * mean_right,
+        "the world matrix itself would give {mean_wrong:.2}, right {mean_right:.2}"
+    );
 }
 
 #[test]
@@ -109,7 +132,9 @@ fn non_uniform_sphere_lit_golden() {
     });
     let node = scene.propagated_ids().next().unwrap();
     scene.insert(node, MaterialRef(mat)).unwrap();
-    let Some(mut r) = common::software(SIZE, SIZE, RendererOptions::default()) else { return };
+    let Some(mut r) = common::software(SIZE, SIZE, RendererOptions::default()) else {
+        return;
+    };
     let img = r.render(&scene, &ortho_front(1.0)).unwrap();
     common::check_golden("ellipsoid", &img);
 }
@@ -126,7 +151,9 @@ fn mirrored_twins() -> Scene {
         .with_rotation(Quat::from_euler(glam::EulerRot::YXZ, 0.6, 0.4, 0.2))
         .with_scale(Vec3::new(0.9, 0.5, 0.7));
     let right = scene.spawn(None, Transform::IDENTITY).unwrap();
-    let left = scene.spawn(None, Transform::from_scale(Vec3::new(-1.0, 1.0, 1.0))).unwrap();
+    let left = scene
+        .spawn(None, Transform::from_scale(Vec3::new(-1.0, 1.0, 1.0)))
+        .unwrap();
     for parent in [right, left] {
         let n = scene.spawn(Some(parent), model).unwrap();
         scene.insert(n, MeshRef(cube)).unwrap();
@@ -139,7 +166,9 @@ fn mirrored_twins() -> Scene {
 #[test]
 fn mirrored_twin_is_lit_as_the_mirror_image() {
     let scene = mirrored_twins();
-    let Some(mut r) = common::software(SIZE, SIZE, common::exact()) else { return };
+    let Some(mut r) = common::software(SIZE, SIZE, common::exact()) else {
+        return;
+    };
     let camera = RenderCamera::look_at(
         Vec3::new(0.0, 0.6, 4.0),
         Vec3::ZERO,
@@ -151,29 +180,53 @@ fn mirrored_twin_is_lit_as_the_mirror_image() {
         },
     );
     let (img, stats) = r.render_with_stats(&scene, &camera).unwrap();
-    assert_eq!(stats.draw_calls, 2, "plain and mirrored nodes are separate draws");
+    assert_eq!(
+        stats.draw_calls, 2,
+        "plain and mirrored nodes are separate draws"
+    );
     let flipped = image::imageops::flip_horizontal(&img);
-    let covered = img.pixels().filter(|p| p.0[..3].iter().any(|&c| c > 0)).count();
+    let covered = img
+        .pixels()
+        .filter(|p| p.0[..3].iter().any(|&c| c > 0))
+        .count();
     assert!(covered > 1500, "{covered}");
     let f = common::differing_fraction(&img, &flipped, 3);
     // Only edge pixels may differ (the rasterizer's top-left rule is not mirror-symmetric).
-    assert!(f < 0.01, "{:.2} % of the pixels are not mirror-symmetric", f * 100.0);
+    assert!(
+        f < 0.01,
+        "{:.2} % of the pixels are not mirror-symmetric",
+        f * 100.0
+    );
     common::check_golden("mirrored_twins", &img);
 }
 
 /// `count` nodes in a row per (mesh, material) entry.
 fn grid(entries: &[(usize, usize, bool, usize)], meshes: usize, materials: usize) -> Scene {
     let mut scene = Scene::new();
-    let mesh_ids: Vec<_> = (0..meshes).map(|_| scene.assets.meshes.insert(common::unit_cube())).collect();
+    let mesh_ids: Vec<_> = (0..meshes)
+        .map(|_| scene.assets.meshes.insert(common::unit_cube()))
+        .collect();
     let mat_ids: Vec<_> = (0..materials)
-        .map(|i| scene.assets.materials.insert(Material::from_color(Vec3::new(i as f32 / 4.0, 0.5, 0.5))))
+        .map(|i| {
+            scene
+                .assets
+                .materials
+                .insert(Material::from_color(Vec3::new(i as f32 / 4.0, 0.5, 0.5)))
+        })
         .collect();
     let mut x = 0.0;
     for &(mesh, material, mirrored, count) in entries {
         for _ in 0..count {
-            let s = if mirrored { Vec3::new(1.0, -1.0, 1.0) } else { Vec3::ONE };
+            let s = if mirrored {
+                Vec3::new(1.0, -1.0, 1.0)
+            } else {
+                Vec3::ONE
+            };
             let n = scene
-                .spawn(None, Transform::from_translation(Vec3::new(x, 0.0, 0.0)).with_scale(s * 0.1))
+                .spawn(
+                    None,
+                    Transform::from_translation(Vec3::new(x, 0.0, 0.0)).with_scale(s * 0.1),
+                )
                 .unwrap();
             x += 0.15;
             scene.insert(n, MeshRef(mesh_ids[mesh])).unwrap();
@@ -188,9 +241,21 @@ fn grid(entries: &[(usize, usize, bool, usize)], meshes: usize, materials: usize
 
 #[test]
 fn draw_calls_equal_distinct_mesh_material_pairs() {
-    let Some(mut r) = common::software(64, 64, common::exact()) else { return };
+    let Some(mut r) = common::software(64, 64, common::exact()) else {
+        return;
+    };
     // (mesh, material (0 = default), mirrored, nodes)
-    let scene = grid(&[(0, 0, false, 30), (0, 1, false, 20), (1, 1, false, 5), (1, 2, false, 7), (1, 2, true, 3)], 2, 2);
+    let scene = grid(
+        &[
+            (0, 0, false, 30),
+            (0, 1, false, 20),
+            (1, 1, false, 5),
+            (1, 2, false, 7),
+            (1, 2, true, 3),
+        ],
+        2,
+        2,
+    );
     let camera = RenderCamera::default_for(&scene, 1.0);
     let (_, stats) = r.render_with_stats(&scene, &camera).unwrap();
     let distinct: HashSet<_> = scene
@@ -204,17 +269,26 @@ fn draw_calls_equal_distinct_mesh_material_pairs() {
 
     // Thousands of nodes of one mesh and material: still one draw call.
     let scene = grid(&[(0, 1, false, 2000)], 1, 1);
-    let (_, stats) = r.render_with_stats(&scene, &RenderCamera::default_for(&scene, 1.0)).unwrap();
+    let (_, stats) = r
+        .render_with_stats(&scene, &RenderCamera::default_for(&scene, 1.0))
+        .unwrap();
     r.renderer().clear_cache();
-    assert_eq!((stats.draw_calls, stats.instances, stats.triangles), (1, 2000, 24000));
+    assert_eq!(
+        (stats.draw_calls, stats.instances, stats.triangles),
+        (1, 2000, 24000)
+    );
 }
 
 #[test]
 fn only_changed_matrices_are_uploaded() {
-    let Some(mut r) = common::software(32, 32, common::exact()) else { return };
+    let Some(mut r) = common::software(32, 32, common::exact()) else {
+        return;
+    };
     let mut scene = grid(&[(0, 0, false, 10)], 1, 1);
     let ids: Vec<_> = scene.propagated_ids().collect();
-    let child = scene.spawn(Some(ids[3]), Transform::from_translation(Vec3::Y)).unwrap();
+    let child = scene
+        .spawn(Some(ids[3]), Transform::from_translation(Vec3::Y))
+        .unwrap();
     scene.update();
     let camera = RenderCamera::default_for(&scene, 1.0);
     let stride = 96;
@@ -226,22 +300,36 @@ fn only_changed_matrices_are_uploaded() {
     let idle = r.render_only(&scene, &camera).unwrap();
     assert_eq!((idle.uploaded_bytes, idle.regrouped), (0, false));
     // One node with one child moved: its subtree of two.
-    scene.set_local(ids[3], Transform::from_translation(Vec3::new(0.0, 2.0, 0.0))).unwrap();
+    scene
+        .set_local(
+            ids[3],
+            Transform::from_translation(Vec3::new(0.0, 2.0, 0.0)),
+        )
+        .unwrap();
     scene.update();
     let moved = r.render_only(&scene, &camera).unwrap();
     assert_eq!(moved.uploaded_bytes, 2 * stride);
     let d = scene.dense_index(child).unwrap().unwrap();
     let expected = scene.world(child).unwrap();
-    assert_eq!(r.renderer().instance_data()[d].world_rows[1][3], expected.translation.y);
+    assert_eq!(
+        r.renderer().instance_data()[d].world_rows[1][3],
+        expected.translation.y
+    );
     // Two updates between frames: the renderer cannot trust the last ranges, so all of it.
-    scene.set_local(ids[0], Transform::from_translation(Vec3::X)).unwrap();
+    scene
+        .set_local(ids[0], Transform::from_translation(Vec3::X))
+        .unwrap();
     scene.update();
-    scene.set_local(ids[1], Transform::from_translation(Vec3::X)).unwrap();
+    scene
+        .set_local(ids[1], Transform::from_translation(Vec3::X))
+        .unwrap();
     scene.update();
     let missed = r.render_only(&scene, &camera).unwrap();
     assert_eq!(missed.uploaded_bytes, 11 * stride);
     // A node turning mirrored regroups into a mirrored draw.
-    scene.set_local(ids[5], Transform::from_scale(Vec3::new(-0.1, 0.1, 0.1))).unwrap();
+    scene
+        .set_local(ids[5], Transform::from_scale(Vec3::new(-0.1, 0.1, 0.1)))
+        .unwrap();
     scene.update();
     let flipped = r.render_only(&scene, &camera).unwrap();
     assert!(flipped.regrouped);
@@ -255,7 +343,9 @@ fn only_changed_matrices_are_uploaded() {
 
 #[test]
 fn points_and_lines_are_drawn_as_such() {
-    let Some(mut r) = common::software(SIZE, SIZE, common::exact()) else { return };
+    let Some(mut r) = common::software(SIZE, SIZE, common::exact()) else {
+        return;
+    };
     let mut scene = Scene::new();
     let lines = scene.assets.meshes.insert(Mesh::from_primitive(
         None,
@@ -269,7 +359,11 @@ fn points_and_lines_are_drawn_as_such() {
         None,
         Primitive {
             topology: Topology::Points,
-            positions: vec![Vec3::new(-0.5, 0.5, 0.0), Vec3::new(0.5, 0.5, 0.0), Vec3::new(0.0, -0.5, 0.0)],
+            positions: vec![
+                Vec3::new(-0.5, 0.5, 0.0),
+                Vec3::new(0.5, 0.5, 0.0),
+                Vec3::new(0.0, -0.5, 0.0),
+            ],
             colors: vec![Vec4::new(1.0, 0.0, 0.0, 1.0); 3],
             ..Default::default()
         },
@@ -280,7 +374,10 @@ fn points_and_lines_are_drawn_as_such() {
     }
     scene.update();
     let (img, stats) = r.render_with_stats(&scene, &ortho_front(1.0)).unwrap();
-    assert_eq!((stats.lines, stats.points, stats.triangles, stats.draw_calls), (1, 3, 0, 2));
+    assert_eq!(
+        (stats.lines, stats.points, stats.triangles, stats.draw_calls),
+        (1, 3, 0, 2)
+    );
     // The line covers row 63 or 64 from x ≈ 13 to 115; nothing else but three points is lit.
     let lit = |x: u32, y: u32| img.get_pixel(x, y).0[..3].iter().any(|&c| c > 0);
     for x in 16..112 {
@@ -288,7 +385,10 @@ fn points_and_lines_are_drawn_as_such() {
     }
     let red = img.pixels().filter(|p| p.0[0] > 0 && p.0[1] == 0).count();
     assert_eq!(red, 3, "three red points");
-    let all = img.pixels().filter(|p| p.0[..3].iter().any(|&c| c > 0)).count();
+    let all = img
+        .pixels()
+        .filter(|p| p.0[..3].iter().any(|&c| c > 0))
+        .count();
     assert!(all <= 3 + 2 * 104, "{all} lit pixels");
 }
 
@@ -299,15 +399,26 @@ fn no_adapter_is_a_typed_error_with_advice() {
         backends: armature_render::wgpu::Backends::BROWSER_WEBGPU,
         software: false,
     };
-    let err = HeadlessRenderer::new(&opts, 16, 16, RendererOptions::default()).err().expect("no adapter");
+    let err = HeadlessRenderer::new(&opts, 16, 16, RendererOptions::default())
+        .err()
+        .expect("no adapter");
     assert!(matches!(err, RenderError::NoAdapter { .. }), "{err}");
-    assert!(err.to_string().contains("apt-get install mesa-vulkan-drivers"), "{err}");
+    assert!(
+        err.to_string()
+            .contains("apt-get install mesa-vulkan-drivers"),
+        "{err}"
+    );
 }
 
 #[test]
 fn bad_sizes_and_meshes_are_typed_errors() {
-    let Some(mut r) = common::software(16, 16, common::exact()) else { return };
-    assert!(matches!(r.resize(0, 10), Err(RenderError::InvalidSize { .. })));
+    let Some(mut r) = common::software(16, 16, common::exact()) else {
+        return;
+    };
+    assert!(matches!(
+        r.resize(0, 10),
+        Err(RenderError::InvalidSize { .. })
+    ));
     let mut scene = Scene::new();
     let bad = scene.assets.meshes.insert(Mesh::from_primitive(
         Some("broken".into()),

@@ -11,7 +11,8 @@ use image::RgbaImage;
 
 /// Golden images and the silhouette tests fail instead of skipping without an adapter.
 pub fn adapter_required() -> bool {
-    std::env::var("ARMATURE_REQUIRE_SHARED").as_deref() == Ok("1") || std::env::var_os("CI").is_some()
+    std::env::var("ARMATURE_REQUIRE_SHARED").as_deref() == Ok("1")
+        || std::env::var_os("CI").is_some()
 }
 
 /// A renderer on Mesa's lavapipe (Vulkan, CPU): the one backend goldens are made with.
@@ -124,7 +125,11 @@ pub fn uv_sphere(r: f32, seg: u32, rings: u32) -> Mesh {
         let theta = std::f32::consts::PI * i as f32 / rings as f32;
         for j in 0..=seg {
             let phi = std::f32::consts::TAU * j as f32 / seg as f32;
-            let n = Vec3::new(theta.sin() * phi.cos(), theta.cos(), -theta.sin() * phi.sin());
+            let n = Vec3::new(
+                theta.sin() * phi.cos(),
+                theta.cos(),
+                -theta.sin() * phi.sin(),
+            );
             positions.push(n * r);
             normals.push(n);
             uvs.push(Vec2::new(j as f32 / seg as f32, i as f32 / rings as f32));
@@ -134,7 +139,12 @@ pub fn uv_sphere(r: f32, seg: u32, rings: u32) -> Mesh {
     let row = seg + 1;
     for i in 0..rings {
         for j in 0..seg {
-            let (a, b, c, d) = (i * row + j, i * row + j + 1, (i + 1) * row + j, (i + 1) * row + j + 1);
+            let (a, b, c, d) = (
+                i * row + j,
+                i * row + j + 1,
+                (i + 1) * row + j,
+                (i + 1) * row + j + 1,
+            );
             indices.extend([a, c, b, b, c, d]);
         }
     }
