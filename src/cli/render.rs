@@ -110,8 +110,7 @@ pub fn load_scene(file: Option<&Path>) -> Result<Scene, CliError> {
 }
 
 fn builtin_robot() -> Result<Scene, CliError> {
-    // Switches to `armature::builtin::robot_scene()` when the robot scene lands.
-    Err("the built-in robot scene is not available in this build: pass a scene FILE".into())
+    Ok(armature::builtin::robot_scene())
 }
 
 /// The camera for `args`: the named scene camera, or the default framing from the orbit.
