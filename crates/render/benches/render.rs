@@ -6,8 +6,9 @@
 //!   write), without drawing. Baseline in the same run: a plain copy of the same world
 //!   matrices into a `Vec`. Cases: every node moved, one node moved, nothing moved.
 //! * `fps_1024x768`: whole frames (render and wait for the GPU) at 1024×768 on the
-//!   software adapter (Mesa lavapipe, 4× MSAA off), for 2CylinderEngine and the cube
-//!   grid; baseline in the same run: a frame of an empty scene (clear only).
+//!   software adapter (Mesa lavapipe, no MSAA), for the lecture robot (the built-in
+//!   robot scene's RON file), 2CylinderEngine and a grid of 10 000 cubes; baseline in the
+//!   same run: a frame of an empty scene (clear only).
 //!
 //! A table with ratios (and frames per second) prints at the end.
 //! Run: `cargo bench -p armature-render --bench render`.
@@ -203,6 +204,15 @@ fn bench_fps(c: &mut Criterion) {
             .scene;
         s.update();
         scenes.push(("2CylinderEngine", s));
+    }
+    let robot =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/scenes/robot.ron");
+    if let Ok(text) = std::fs::read_to_string(&robot) {
+        let mut s = armature_loader::ron::from_str(&text, robot.parent(), &Default::default())
+            .expect("robot.ron loads")
+            .scene;
+        s.update();
+        scenes.push(("robot", s));
     }
     scenes.push(("cubes_10k", grid(10_000).0));
     let mut g = c.benchmark_group(group);

@@ -431,3 +431,50 @@ fn bad_sizes_and_meshes_are_typed_errors() {
     assert!(matches!(err, RenderError::InvalidMesh { .. }), "{err}");
     assert!(err.to_string().contains("\"broken\""), "{err}");
 }
+
+#[test]
+fn wireframe_draws_edges_only_where_supported() {
+    let Some(mut r) = common::software(SIZE, SIZE, common::exact()) else {
+        return;
+    };
+    let mut scene = Scene::new();
+    let cube = scene.assets.meshes.insert(common::unit_cube());
+    let n = scene.spawn(None, Transform::IDENTITY).unwrap();
+    scene.insert(n, MeshRef(cube)).unwrap();
+    scene.update();
+    let camera = RenderCamera::look_at(
+        Vec3::new(1.5, 1.2, 2.0),
+        Vec3::ZERO,
+        Projection::Perspective {
+            yfov: 0.9,
+            aspect_ratio: None,
+            znear: 0.1,
+            zfar: Some(10.0),
+        },
+    );
+    let lit = |img: &image::RgbaImage| {
+        img.pixels()
+            .filter(|p| p.0[..3].iter().any(|&c| c > 0))
+            .count()
+    };
+    let filled = lit(&r.render(&scene, &camera).unwrap());
+    r.renderer().set_shading(ShadingMode::Wireframe);
+    let edges = lit(&r.render(&scene, &camera).unwrap());
+    eprintln!(
+        "wireframe supported: {}; {edges} edge pixels, {filled} filled",
+        r.renderer().supports_wireframe()
+    );
+    if r.renderer().supports_wireframe() {
+        // 18 edges are visible or hidden behind nothing (no culling in wireframe): a thin
+        // network of lines, far fewer pixels than the filled cube.
+        assert!(
+            edges > 200 && edges * 3 < filled,
+            "{edges} edge pixels, {filled} filled"
+        );
+    } else {
+        assert_eq!(
+            edges, filled,
+            "without POLYGON_MODE_LINE wireframe falls back to lit"
+        );
+    }
+}
