@@ -324,7 +324,8 @@ fn size_limits_reject_before_allocating() {
     };
     let text = base().to_string();
     let bytes = text.as_bytes();
-    let cases: [(fn(&mut Limits), &str); 4] = [
+    type Shrink = fn(&mut Limits);
+    let cases: [(Shrink, &str); 4] = [
         (|l| l.max_nodes = 1, "node count"),
         (|l| l.max_buffer_bytes = 43, "buffer 0"),
         (|l| l.max_total_buffer_bytes = 43, "buffers together"),

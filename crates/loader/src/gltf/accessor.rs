@@ -124,7 +124,7 @@ impl<'b, 'a> Reader<'b, 'a> {
         }
         let elem = comps * csize;
         let count = acc.count();
-        let total = (count as u64).checked_mul(elem as u64).unwrap_or(u64::MAX);
+        let total = (count as u64).saturating_mul(elem as u64);
         let mut bytes: Cow<'b, [u8]> = match acc.view() {
             Some(view) => {
                 let data = self.buffers.view(&view)?;

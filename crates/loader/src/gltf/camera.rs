@@ -11,13 +11,13 @@ pub fn convert(c: &gltf::Camera<'_>) -> Result<Camera, String> {
             if !(yfov > 0.0 && yfov < std::f32::consts::PI) {
                 return Err(format!("yfov {yfov} is not between 0 and π"));
             }
-            if !(znear > 0.0) {
+            if !positive(znear) {
                 return Err(format!("znear {znear} must be positive"));
             }
-            if let Some(f) = p.zfar().filter(|&f| !(f > znear)) {
+            if let Some(f) = p.zfar().filter(|&f| !positive(f - znear)) {
                 return Err(format!("zfar {f} must be greater than znear {znear}"));
             }
-            if let Some(a) = p.aspect_ratio().filter(|&a| !(a > 0.0)) {
+            if let Some(a) = p.aspect_ratio().filter(|&a| !positive(a)) {
                 return Err(format!("aspectRatio {a} must be positive"));
             }
             Projection::Perspective {
@@ -51,4 +51,9 @@ pub fn convert(c: &gltf::Camera<'_>) -> Result<Camera, String> {
         name: c.name().map(str::to_owned),
         projection,
     })
+}
+
+/// `x > 0`, false for NaN.
+pub(crate) fn positive(x: f32) -> bool {
+    x > 0.0
 }

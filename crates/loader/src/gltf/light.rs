@@ -14,7 +14,7 @@ pub fn convert(l: &gltf::khr_lights_punctual::Light<'_>) -> Result<Light, String
             "colour {color} and intensity {intensity} must be finite and non-negative"
         ));
     }
-    if let Some(r) = l.range().filter(|&r| !(r > 0.0)) {
+    if let Some(r) = l.range().filter(|&r| !crate::gltf::camera::positive(r)) {
         return Err(format!("range {r} must be positive"));
     }
     let kind = match l.kind() {

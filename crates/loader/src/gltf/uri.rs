@@ -99,15 +99,14 @@ pub fn classify<'a>(uri: &'a str, allow_outside_root: bool) -> Result<Uri<'a>> {
     // Strip a fragment or query: they never name a different file.
     let path_part = uri.split(['#', '?']).next().unwrap_or("");
     match scheme(path_part) {
-        Some(s) if s.len() == 1 => {
-            // `C:\…` or `C:/…`: a Windows drive letter, i.e. an absolute path.
-            if !allow_outside_root {
-                return Err(refused(
-                    uri,
-                    "absolute paths are not allowed (use a path relative to the file)",
-                ));
-            }
+        // `C:\…` or `C:/…`: a Windows drive letter, i.e. an absolute path.
+        Some(s) if s.len() == 1 && !allow_outside_root => {
+            return Err(refused(
+                uri,
+                "absolute paths are not allowed (use a path relative to the file)",
+            ));
         }
+        Some(s) if s.len() == 1 => {}
         Some(s) if s.eq_ignore_ascii_case("file") => {
             if !allow_outside_root {
                 return Err(refused(
