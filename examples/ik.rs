@@ -11,11 +11,20 @@ use armature::scenegraph::{Scene, Transform};
 fn main() -> Result<(), KinematicsError> {
     let mut scene = Scene::new();
     let base = scene.spawn_named("base", None, Transform::IDENTITY)?;
-    let axes = [Vec3::Z, Vec3::Y, Vec3::Z, Vec3::Y, Vec3::Z, Vec3::Y, Vec3::Z];
+    let axes = [
+        Vec3::Z,
+        Vec3::Y,
+        Vec3::Z,
+        Vec3::Y,
+        Vec3::Z,
+        Vec3::Y,
+        Vec3::Z,
+    ];
     let offsets = [0.0, 0.33, 0.0, 0.32, 0.0, 0.38, 0.0];
     let mut parent = base;
     for (i, (axis, up)) in axes.into_iter().zip(offsets).enumerate() {
-        let link = scene.spawn_named(format!("link{}", i + 1), Some(parent), Transform::IDENTITY)?;
+        let link =
+            scene.spawn_named(format!("link{}", i + 1), Some(parent), Transform::IDENTITY)?;
         let limit = if axis == Vec3::Y { 2.0 } else { 2.9 };
         scene.insert(
             link,
@@ -24,11 +33,19 @@ fn main() -> Result<(), KinematicsError> {
         )?;
         parent = link;
     }
-    scene.spawn_named("tool", Some(parent), Transform::from_translation(Vec3::Z * 0.1))?;
+    scene.spawn_named(
+        "tool",
+        Some(parent),
+        Transform::from_translation(Vec3::Z * 0.1),
+    )?;
 
     let mut robot = Robot::from_scene(&scene, base)?;
     let chain = robot.chain_by_name("base", "tool")?;
-    println!("{} links, {} joints, reach ≈ 1.13", robot.links().len(), robot.joints().len());
+    println!(
+        "{} links, {} joints, reach ≈ 1.13",
+        robot.links().len(),
+        robot.joints().len()
+    );
     let options = IkOptions {
         orientation_weight: 0.5,
         ..IkOptions::default()
@@ -36,8 +53,14 @@ fn main() -> Result<(), KinematicsError> {
     let down = Quat::from_rotation_x(std::f32::consts::PI);
     let targets = [
         IkTarget::Position(Vec3::new(0.5, 0.0, 0.5)),
-        IkTarget::Pose { position: Vec3::new(0.4, 0.3, 0.3), rotation: down },
-        IkTarget::Pose { position: Vec3::new(-0.3, 0.4, 0.6), rotation: Quat::from_rotation_y(1.2) },
+        IkTarget::Pose {
+            position: Vec3::new(0.4, 0.3, 0.3),
+            rotation: down,
+        },
+        IkTarget::Pose {
+            position: Vec3::new(-0.3, 0.4, 0.6),
+            rotation: Quat::from_rotation_y(1.2),
+        },
         IkTarget::Position(Vec3::new(0.0, -0.6, 0.2)),
         IkTarget::Position(Vec3::new(2.0, 0.0, 0.5)), // out of reach
     ];
@@ -50,7 +73,11 @@ fn main() -> Result<(), KinematicsError> {
         let tip = robot.link_pose(chain.tip()).translation;
         println!(
             "target {i}: {:<9} after {:3} iterations: position error {:.2e}, orientation error {:.2e}, tool at ({:.3}, {:.3}, {:.3})",
-            if r.converged { "reached" } else { "NOT reached" },
+            if r.converged {
+                "reached"
+            } else {
+                "NOT reached"
+            },
             r.iterations,
             r.position_error,
             r.orientation_error,
@@ -65,10 +92,21 @@ fn main() -> Result<(), KinematicsError> {
         let p = match *target {
             IkTarget::Position(p) | IkTarget::Pose { position: p, .. } => p,
         };
-        let r = robot.solve_ccd(&chain, p, &IkOptions { max_iterations: 500, ..options })?;
+        let r = robot.solve_ccd(
+            &chain,
+            p,
+            &IkOptions {
+                max_iterations: 500,
+                ..options
+            },
+        )?;
         println!(
             "target {i}: {:<9} after {:3} sweeps: position error {:.2e}",
-            if r.converged { "reached" } else { "NOT reached" },
+            if r.converged {
+                "reached"
+            } else {
+                "NOT reached"
+            },
             r.iterations,
             r.position_error
         );

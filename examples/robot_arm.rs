@@ -25,11 +25,18 @@ fn main() -> Result<(), KinematicsError> {
         Joint::revolute("beta", Vec3::X, -120f32.to_radians(), 120f32.to_radians())?
             .with_origin(Transform::from_translation(Vec3::new(0.0, 5.0, 0.0)))?,
     )?;
-    let hand = scene.spawn_named("hand", Some(lower), Transform::from_translation(Vec3::new(4.0, 0.0, 0.0)))?;
+    let hand = scene.spawn_named(
+        "hand",
+        Some(lower),
+        Transform::from_translation(Vec3::new(4.0, 0.0, 0.0)),
+    )?;
 
     let mut robot = Robot::from_scene(&scene, base)?;
     let h = robot.link("hand").expect("the hand is a link");
-    println!("{:>8} {:>8}   hand world position (x, y, z)   hand +y axis", "α [°]", "β [°]");
+    println!(
+        "{:>8} {:>8}   hand world position (x, y, z)   hand +y axis",
+        "α [°]", "β [°]"
+    );
     for step in 0..=8 {
         let alpha = -90.0 + 22.5 * step as f32;
         let beta = -90.0 + 22.5 * step as f32;

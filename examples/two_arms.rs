@@ -24,7 +24,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/scenes/two_arm_robot.ron");
     let scene = armature::loader::ron::load(&path, &Default::default())?.scene;
     let world = |name: &str| -> Result<Affine3A, Box<dyn std::error::Error>> {
-        let id = scene.find_by_name(name).ok_or(format!("no node {name:?}"))?;
+        let id = scene
+            .find_by_name(name)
+            .ok_or(format!("no node {name:?}"))?;
         Ok(scene.world(id)?)
     };
 
@@ -45,12 +47,24 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let left = base * top.inverse() * world("left_upper_arm")?;
     let right = base * top.inverse() * world("right_upper_arm")?;
 
-    let angle_y = |m: &Affine3A| m.matrix3.x_axis.z.atan2(m.matrix3.x_axis.x).to_degrees() * -1.0;
+    let angle_y = |m: &Affine3A| (-m.matrix3.x_axis.z).atan2(m.matrix3.x_axis.x).to_degrees();
     println!("                    rotation about y relative to the world");
     println!("                    wrong first attempt   scene graph (matrix stack)");
-    println!("base                {:>10.1}°           {:>10.1}°", angle_y(&wrong_base), angle_y(&base));
-    println!("left arm            {:>10.1}°           {:>10.1}°", angle_y(&wrong_left), angle_y(&left));
-    println!("right arm           {:>10.1}°           {:>10.1}°", angle_y(&wrong_right), angle_y(&right));
+    println!(
+        "base                {:>10.1}°           {:>10.1}°",
+        angle_y(&wrong_base),
+        angle_y(&base)
+    );
+    println!(
+        "left arm            {:>10.1}°           {:>10.1}°",
+        angle_y(&wrong_left),
+        angle_y(&left)
+    );
+    println!(
+        "right arm           {:>10.1}°           {:>10.1}°",
+        angle_y(&wrong_right),
+        angle_y(&right)
+    );
 
     // Both agree on the base and the left arm …
     assert!(wrong_base.abs_diff_eq(base, 1e-5));
@@ -58,11 +72,16 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     // … but the first attempt rotates the right arm relative to the LEFT arm: 75° − 75° =
     // 0° relative to the base, where the scene graph has −75°.
     assert!(wrong_right.abs_diff_eq(wrong_left * Affine3A::from_rotation_y(deg(-75.0)), 1e-5));
-    assert!(wrong_right.abs_diff_eq(base, 1e-5), "the wrong right arm is not rotated at all");
+    assert!(
+        wrong_right.abs_diff_eq(base, 1e-5),
+        "the wrong right arm is not rotated at all"
+    );
     assert!(right.abs_diff_eq(base * Affine3A::from_rotation_y(deg(-75.0)), 1e-5));
     // The difference is exactly the left arm's 75°.
     assert!(wrong_right.abs_diff_eq(right * Affine3A::from_rotation_y(deg(75.0)), 1e-5));
-    println!("\nthe first attempt's right arm is off by exactly +75°: the left arm's rotation leaked into it");
+    println!(
+        "\nthe first attempt's right arm is off by exactly +75°: the left arm's rotation leaked into it"
+    );
 
     // Where the hands end up (each arm: 10 up, 5 up, 4 along the lower arm's x).
     for side in ["left", "right"] {

@@ -32,10 +32,16 @@ pub struct Args {
 
 /// Runs the subcommand.
 pub fn run(args: Args) -> Result<(), CliError> {
-    let ext = args.output.extension().and_then(|e| e.to_str()).unwrap_or("");
+    let ext = args
+        .output
+        .extension()
+        .and_then(|e| e.to_str())
+        .unwrap_or("");
     let out_format = match Format::from_extension(ext) {
         Some(f @ (Format::Gltf | Format::Glb | Format::Ron)) => f,
-        Some(Format::Urdf) => return Err("writing URDF is not supported: convert to .ron, .gltf or .glb".into()),
+        Some(Format::Urdf) => {
+            return Err("writing URDF is not supported: convert to .ron, .gltf or .glb".into());
+        }
         _ => {
             return Err(format!(
                 "cannot write {:?} files: the output must end in .ron, .gltf or .glb",
@@ -66,7 +72,13 @@ pub fn run(args: Args) -> Result<(), CliError> {
                             .filter_map(|(id, m)| loaded.mesh_index(m.0).map(|i| (id, i)))
                             .collect();
                         for (id, index) in tagged {
-                            loaded.scene.insert(id, GltfMesh { path: rel.clone(), mesh: GltfMeshKey::Index(index) })?;
+                            loaded.scene.insert(
+                                id,
+                                GltfMesh {
+                                    path: rel.clone(),
+                                    mesh: GltfMeshKey::Index(index),
+                                },
+                            )?;
                         }
                     }
                     None => eprintln!(
@@ -88,13 +100,19 @@ pub fn run(args: Args) -> Result<(), CliError> {
 
 /// `input` as a path relative to `output`'s folder, when it lies in that folder or below.
 fn relative_to(input: &Path, output: &Path) -> Option<String> {
-    let dir = output.parent().filter(|p| !p.as_os_str().is_empty()).unwrap_or(Path::new("."));
+    let dir = output
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."));
     let dir = std::fs::canonicalize(dir).ok()?;
     let input = std::fs::canonicalize(input).ok()?;
     let rel = input.strip_prefix(&dir).ok()?;
     if rel.components().any(|c| !matches!(c, Component::Normal(_))) {
         return None;
     }
-    let parts: Vec<String> = rel.components().map(|c| c.as_os_str().to_string_lossy().into_owned()).collect();
+    let parts: Vec<String> = rel
+        .components()
+        .map(|c| c.as_os_str().to_string_lossy().into_owned())
+        .collect();
     Some(parts.join("/"))
 }

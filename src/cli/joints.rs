@@ -10,17 +10,28 @@ use super::CliError;
 /// array for floating and planar joints), checked against the limits; mimic joints
 /// follow. Updates the scene's world matrices. The scene is unchanged on error.
 pub fn apply_json(scene: &mut Scene, json: &str) -> Result<(), CliError> {
-    let value: Value = serde_json::from_str(json).map_err(|e| format!("--joints is not valid JSON: {e}"))?;
+    let value: Value =
+        serde_json::from_str(json).map_err(|e| format!("--joints is not valid JSON: {e}"))?;
     let Value::Object(map) = value else {
-        return Err("--joints must be a JSON object of joint name → position, e.g. '{\"elbow\": 0.5}'".into());
+        return Err(
+            "--joints must be a JSON object of joint name → position, e.g. '{\"elbow\": 0.5}'"
+                .into(),
+        );
     };
     // Resolve and check everything first, then write.
     let mut writes = Vec::with_capacity(map.len());
     for (name, v) in &map {
         let node = kinematics::find_joint(scene, name).ok_or_else(|| {
-            let mut names: Vec<&str> = scene.iter::<Joint>().filter(|(_, j)| j.kind().is_movable()).map(|(_, j)| j.name()).collect();
+            let mut names: Vec<&str> = scene
+                .iter::<Joint>()
+                .filter(|(_, j)| j.kind().is_movable())
+                .map(|(_, j)| j.name())
+                .collect();
             names.sort_unstable();
-            format!("--joints: the scene has no joint named {name:?} (movable joints: {})", names.join(", "))
+            format!(
+                "--joints: the scene has no joint named {name:?} (movable joints: {})",
+                names.join(", ")
+            )
         })?;
         let values: Vec<f32> = match v {
             Value::Number(n) => vec![n.as_f64().unwrap_or(f64::NAN) as f32],
@@ -29,7 +40,12 @@ pub fn apply_json(scene: &mut Scene, json: &str) -> Result<(), CliError> {
                 .map(|x| x.as_f64().map(|f| f as f32))
                 .collect::<Option<_>>()
                 .ok_or_else(|| format!("--joints: {name:?}: the array must hold numbers only"))?,
-            other => return Err(format!("--joints: {name:?}: expected a number or an array of numbers, got {other}").into()),
+            other => {
+                return Err(format!(
+                    "--joints: {name:?}: expected a number or an array of numbers, got {other}"
+                )
+                .into());
+            }
         };
         writes.push((node, values));
     }
@@ -44,7 +60,11 @@ pub fn apply_json(scene: &mut Scene, json: &str) -> Result<(), CliError> {
     Ok(())
 }
 
-type Backup = Vec<(armature_scenegraph::NodeId, Joint, armature_scenegraph::Transform)>;
+type Backup = Vec<(
+    armature_scenegraph::NodeId,
+    Joint,
+    armature_scenegraph::Transform,
+)>;
 
 fn scene_joint_state(scene: &Scene) -> Backup {
     scene

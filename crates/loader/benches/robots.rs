@@ -44,24 +44,51 @@ fn record(robot: &str, case: &str, d: Duration, iters: u64, joints: usize) {
     });
 }
 
-const ROBOTS: [(&str, &str, Option<(&str, &str)>); 5] = [
-    ("ur5", "ur5/robots/ur_description/urdf/ur5_robot.urdf", Some(("base_link", "tool0"))),
-    ("panda", "panda/robots/panda_description/urdf/panda.urdf", Some(("panda_link0", "panda_hand"))),
+/// (name, URDF path under the samples folder, IK chain from base link to tip link).
+type RobotCase = (
+    &'static str,
+    &'static str,
+    Option<(&'static str, &'static str)>,
+);
+
+const ROBOTS: [RobotCase; 5] = [
+    (
+        "ur5",
+        "ur5/robots/ur_description/urdf/ur5_robot.urdf",
+        Some(("base_link", "tool0")),
+    ),
+    (
+        "panda",
+        "panda/robots/panda_description/urdf/panda.urdf",
+        Some(("panda_link0", "panda_hand")),
+    ),
     ("pr2", "pr2/robots/pr2_description/urdf/pr2.urdf", None),
-    ("icub", "icub/robots/icub_description/robots/icub.urdf", None),
-    ("romeo", "romeo/robots/romeo_description/urdf/romeo.urdf", None),
+    (
+        "icub",
+        "icub/robots/icub_description/robots/icub.urdf",
+        None,
+    ),
+    (
+        "romeo",
+        "romeo/robots/romeo_description/urdf/romeo.urdf",
+        None,
+    ),
 ];
 
 /// Positions within the limits (a fixed pattern, the same every run).
 fn config(robot: &Robot, phase: f32) -> Vec<f32> {
     let mut q = robot.neutral_positions();
     for (k, j) in robot.joints().iter().enumerate() {
-        let (Some(i), JointKind::Revolute | JointKind::Continuous | JointKind::Prismatic) = (j.q_index, j.kind) else {
+        let (Some(i), JointKind::Revolute | JointKind::Continuous | JointKind::Prismatic) =
+            (j.q_index, j.kind)
+        else {
             continue;
         };
         let s = ((k as f32 * 1.7 + phase).sin() + 1.0) * 0.5;
         q[i] = match j.limits {
-            Some(l) if l.lower.is_finite() && l.upper.is_finite() => l.lower + (l.upper - l.lower) * (0.1 + 0.8 * s),
+            Some(l) if l.lower.is_finite() && l.upper.is_finite() => {
+                l.lower + (l.upper - l.lower) * (0.1 + 0.8 * s)
+            }
             _ => (s - 0.5) * 2.0,
         };
     }
@@ -69,7 +96,9 @@ fn config(robot: &Robot, phase: f32) -> Vec<f32> {
 }
 
 fn bench(c: &mut Criterion) {
-    let Some(dir) = armature_testdata::shared_dir("urdf-samples") else { return };
+    let Some(dir) = armature_testdata::shared_dir("urdf-samples") else {
+        return;
+    };
     let opts = UrdfOptions {
         load_meshes: false,
         ..Default::default()
@@ -83,12 +112,23 @@ fn bench(c: &mut Criterion) {
         robot.set_positions(&q).unwrap();
         let n = robot.links().len();
         let mut out = vec![Affine3A::IDENTITY; n];
-        let parent: Vec<u32> = robot.links().iter().map(|l| l.parent.map_or(u32::MAX, |p| p as u32)).collect();
-        let locals: Vec<Affine3A> = robot.local_transforms().iter().map(Transform::to_affine).collect();
+        let parent: Vec<u32> = robot
+            .links()
+            .iter()
+            .map(|l| l.parent.map_or(u32::MAX, |p| p as u32))
+            .collect();
+        let locals: Vec<Affine3A> = robot
+            .local_transforms()
+            .iter()
+            .map(Transform::to_affine)
+            .collect();
         let independent: Vec<(NodeId, usize, usize)> = robot
             .joints()
             .iter()
-            .filter_map(|j| j.q_index.map(|i| (robot.links()[j.link].node, i, j.kind.position_len())))
+            .filter_map(|j| {
+                j.q_index
+                    .map(|i| (robot.links()[j.link].node, i, j.kind.position_len()))
+            })
             .collect();
 
         let mut g = c.benchmark_group(name);
@@ -101,7 +141,11 @@ fn bench(c: &mut Criterion) {
                     let locals = black_box(&locals);
                     for i in 0..n {
                         let p = parent[i];
-                        out[i] = if p == u32::MAX { locals[i] } else { out[p as usize] * locals[i] };
+                        out[i] = if p == u32::MAX {
+                            locals[i]
+                        } else {
+                            out[p as usize] * locals[i]
+                        };
                     }
                     black_box(&out);
                 }
@@ -114,7 +158,9 @@ fn bench(c: &mut Criterion) {
             b.iter_custom(|iters| {
                 let t = Instant::now();
                 for _ in 0..iters {
-                    robot.forward_kinematics_into(black_box(&q), &mut out).unwrap();
+                    robot
+                        .forward_kinematics_into(black_box(&q), &mut out)
+                        .unwrap();
                     black_box(&out);
                 }
                 let d = t.elapsed();
@@ -162,10 +208,16 @@ fn bench(c: &mut Criterion) {
             });
         }
         g.finish();
-        println!("{name}: {n} links, {joints} movable joints, {} position values", robot.position_len());
+        println!(
+            "{name}: {n} links, {joints} movable joints, {} position values",
+            robot.position_len()
+        );
     }
 
-    println!("\n{:<8} {:<18} {:>12} {:>10} {:>11}", "robot", "case", "ns/call", "ns/joint", "× baseline");
+    println!(
+        "\n{:<8} {:<18} {:>12} {:>10} {:>11}",
+        "robot", "case", "ns/call", "ns/joint", "× baseline"
+    );
     RESULTS.with(|r| {
         let r = r.borrow();
         for (robot, case, d, iters, joints) in r.iter() {
@@ -174,8 +226,16 @@ fn bench(c: &mut Criterion) {
                 .iter()
                 .find(|e| &e.0 == robot && e.1 == "baseline_loop")
                 .map_or(f64::NAN, |e| e.2.as_nanos() as f64 / e.3 as f64);
-            let extra = if case == "ik_pose" { format!("  ({:.0} solves/s)", 1e9 / ns) } else { String::new() };
-            println!("{robot:<8} {case:<18} {ns:>12.1} {:>10.2} {:>11.2}{extra}", ns / *joints as f64, ns / base);
+            let extra = if case == "ik_pose" {
+                format!("  ({:.0} solves/s)", 1e9 / ns)
+            } else {
+                String::new()
+            };
+            println!(
+                "{robot:<8} {case:<18} {ns:>12.1} {:>10.2} {:>11.2}{extra}",
+                ns / *joints as f64,
+                ns / base
+            );
         }
     });
 }

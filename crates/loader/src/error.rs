@@ -23,7 +23,9 @@ pub enum LoadError {
         source: std::io::Error,
     },
     /// The file's extension names no format this loader reads.
-    #[error("unsupported file format {extension:?}: Armature reads .gltf, .glb, .ron and .urdf files")]
+    #[error(
+        "unsupported file format {extension:?}: Armature reads .gltf, .glb, .ron and .urdf files"
+    )]
     UnsupportedFormat {
         /// The extension (without the dot), or an empty string when there is none.
         extension: String,

@@ -20,7 +20,11 @@ pub fn load(path: impl AsRef<Path>, opts: &LoadOptions) -> Result<Loaded> {
     match format {
         Format::Ron => return crate::ron::load(path, opts),
         #[cfg(feature = "urdf")]
-        Format::Urdf => return crate::urdf::load(path, &crate::urdf::UrdfOptions::default()).map(crate::urdf::Imported::into_loaded).map_err(Into::into),
+        Format::Urdf => {
+            return crate::urdf::load(path, &crate::urdf::UrdfOptions::default())
+                .map(crate::urdf::Imported::into_loaded)
+                .map_err(Into::into);
+        }
         _ => {}
     }
     let bytes = crate::gltf::uri::read_file_limited(path, opts.limits.max_file_bytes, "the file")?;

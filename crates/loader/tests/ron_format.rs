@@ -8,7 +8,9 @@ use armature_loader::{LoadError, LoadOptions};
 use armature_scenegraph::glam::{Affine3A, Quat, Vec2, Vec3};
 use armature_scenegraph::kinematics::{Joint, JointKind, Robot};
 use armature_scenegraph::shapes::Shape;
-use armature_scenegraph::{Camera, Light, LightKind, Material, MeshRef, NodeId, Projection, Scene, Transform};
+use armature_scenegraph::{
+    Camera, Light, LightKind, Material, MeshRef, NodeId, Projection, Scene, Transform,
+};
 use proptest::prelude::*;
 
 fn opts() -> LoadOptions {
@@ -42,10 +44,26 @@ fn assert_same(a: &Scene, b: &Scene) {
         assert_eq!(a.name(x).unwrap(), b.name(y).unwrap());
         assert_eq!(a.depth(x).unwrap(), b.depth(y).unwrap(), "{path}");
         assert_eq!(a.local(x).unwrap(), b.local(y).unwrap(), "{path}: local");
-        assert_eq!(a.get::<Shape>(x).ok(), b.get::<Shape>(y).ok(), "{path}: shape");
-        assert_eq!(a.get::<Camera>(x).ok(), b.get::<Camera>(y).ok(), "{path}: camera");
-        assert_eq!(a.get::<Light>(x).ok(), b.get::<Light>(y).ok(), "{path}: light");
-        assert_eq!(a.get::<GltfMesh>(x).ok(), b.get::<GltfMesh>(y).ok(), "{path}: gltf mesh");
+        assert_eq!(
+            a.get::<Shape>(x).ok(),
+            b.get::<Shape>(y).ok(),
+            "{path}: shape"
+        );
+        assert_eq!(
+            a.get::<Camera>(x).ok(),
+            b.get::<Camera>(y).ok(),
+            "{path}: camera"
+        );
+        assert_eq!(
+            a.get::<Light>(x).ok(),
+            b.get::<Light>(y).ok(),
+            "{path}: light"
+        );
+        assert_eq!(
+            a.get::<GltfMesh>(x).ok(),
+            b.get::<GltfMesh>(y).ok(),
+            "{path}: gltf mesh"
+        );
         match (a.get::<MeshRef>(x).ok(), b.get::<MeshRef>(y).ok()) {
             (None, None) => {}
             (Some(ma), Some(mb)) => {
@@ -57,7 +75,9 @@ fn assert_same(a: &Scene, b: &Scene) {
                     assert_eq!(pa.normals, pb.normals, "{path}");
                     assert_eq!(pa.uvs, pb.uvs, "{path}");
                     assert_eq!(pa.indices, pb.indices, "{path}");
-                    let mat = |s: &Scene, m: Option<armature_scenegraph::MaterialId>| m.map(|m| s.assets.materials[m].clone());
+                    let mat = |s: &Scene, m: Option<armature_scenegraph::MaterialId>| {
+                        m.map(|m| s.assets.materials[m].clone())
+                    };
                     assert_eq!(mat(a, pa.material), mat(b, pb.material), "{path}: material");
                 }
             }
@@ -74,7 +94,15 @@ fn assert_same(a: &Scene, b: &Scene) {
                 assert_eq!(ja.limits(), jb.limits());
                 assert_eq!(ja.velocity_limit(), jb.velocity_limit());
                 assert_eq!(ja.effort_limit(), jb.effort_limit());
-                let leader = |s: &Scene, j: &Joint| j.mimic().map(|m| (s.get::<Joint>(m.leader).unwrap().name().to_owned(), m.multiplier, m.offset));
+                let leader = |s: &Scene, j: &Joint| {
+                    j.mimic().map(|m| {
+                        (
+                            s.get::<Joint>(m.leader).unwrap().name().to_owned(),
+                            m.multiplier,
+                            m.offset,
+                        )
+                    })
+                };
                 assert_eq!(leader(a, ja), leader(b, jb), "{path}: mimic");
             }
             other => panic!("{path}: joint {other:?}"),
@@ -84,7 +112,9 @@ fn assert_same(a: &Scene, b: &Scene) {
 
 fn round_trip(scene: &Scene) -> Scene {
     let saved = ron::to_string(scene).unwrap();
-    let again = ron::from_str(&saved.text, None, &opts()).unwrap_or_else(|e| panic!("{e}\n{}", saved.text)).scene;
+    let again = ron::from_str(&saved.text, None, &opts())
+        .unwrap_or_else(|e| panic!("{e}\n{}", saved.text))
+        .scene;
     assert_same(scene, &again);
     // Stable: the reloaded scene writes the same bytes.
     assert_eq!(ron::to_string(&again).unwrap().text, saved.text);
@@ -100,30 +130,72 @@ fn the_example_robot_loads_with_hand_computed_poses() {
     // α = 30°, β = −45°: the hand at (4 cos α, 15, −4 sin α) from the base.
     let a = 30f32.to_radians();
     let p = Vec3::from(s.world(hand).unwrap().translation);
-    assert!(p.abs_diff_eq(Vec3::new(4.0 * a.cos(), 15.0, -4.0 * a.sin()), 1e-5), "{p}");
+    assert!(
+        p.abs_diff_eq(Vec3::new(4.0 * a.cos(), 15.0, -4.0 * a.sin()), 1e-5),
+        "{p}"
+    );
     let robot = Robot::from_scene(s, s.find_by_name("base").unwrap()).unwrap();
     assert_eq!(robot.joints().len(), 2);
-    assert_eq!(robot.positions(), &[30f32.to_radians(), (-45f32).to_radians()]);
-    assert_eq!(s.get::<Joint>(s.find_by_name("upper_arm").unwrap()).unwrap().velocity_limit(), Some(2.0));
+    assert_eq!(
+        robot.positions(),
+        &[30f32.to_radians(), (-45f32).to_radians()]
+    );
+    assert_eq!(
+        s.get::<Joint>(s.find_by_name("upper_arm").unwrap())
+            .unwrap()
+            .velocity_limit(),
+        Some(2.0)
+    );
     // Materials are shared between nodes with equal definitions.
-    let orange: Vec<_> = s.assets.materials.values().filter(|m| m.name.as_deref() == Some("orange")).collect();
+    let orange: Vec<_> = s
+        .assets
+        .materials
+        .values()
+        .filter(|m| m.name.as_deref() == Some("orange"))
+        .collect();
     assert_eq!(orange.len(), 1);
     let shoulder = s.find_by_name("shoulder").unwrap();
-    assert_eq!(s.get::<Shape>(shoulder).unwrap(), &Shape::Sphere { radius: 1.1, segments: 32, rings: 16 });
-    assert!(matches!(s.get::<Camera>(s.find_by_name("camera").unwrap()).unwrap().projection, Projection::Perspective { zfar: Some(200.0), .. }));
-    assert_eq!(s.get::<Light>(s.find_by_name("sun").unwrap()).unwrap().kind, LightKind::Directional);
+    assert_eq!(
+        s.get::<Shape>(shoulder).unwrap(),
+        &Shape::Sphere {
+            radius: 1.1,
+            segments: 32,
+            rings: 16
+        }
+    );
+    assert!(matches!(
+        s.get::<Camera>(s.find_by_name("camera").unwrap())
+            .unwrap()
+            .projection,
+        Projection::Perspective {
+            zfar: Some(200.0),
+            ..
+        }
+    ));
+    assert_eq!(
+        s.get::<Light>(s.find_by_name("sun").unwrap()).unwrap().kind,
+        LightKind::Directional
+    );
     round_trip(s);
 }
 
 #[test]
 fn the_two_arm_robot_rotates_each_arm_relative_to_the_base() {
-    let s = ron::load(examples().join("two_arm_robot.ron"), &opts()).unwrap().scene;
+    let s = ron::load(examples().join("two_arm_robot.ron"), &opts())
+        .unwrap()
+        .scene;
     let base = s.world(s.find_by_name("base").unwrap()).unwrap();
     let left = s.world(s.find_by_name("left_upper_arm").unwrap()).unwrap();
     let right = s.world(s.find_by_name("right_upper_arm").unwrap()).unwrap();
     let up = Affine3A::from_translation(Vec3::Y * 10.0);
-    assert!(left.abs_diff_eq(base * up * Affine3A::from_rotation_y(75f32.to_radians()), 1e-5));
-    assert!(right.abs_diff_eq(base * up * Affine3A::from_rotation_y((-75f32).to_radians()), 1e-5));
+    assert!(left.abs_diff_eq(
+        base * up * Affine3A::from_rotation_y(75f32.to_radians()),
+        1e-5
+    ));
+    assert!(right.abs_diff_eq(
+        base * up * Affine3A::from_rotation_y((-75f32).to_radians()),
+        1e-5
+    ));
     round_trip(&s);
 }
 
@@ -132,7 +204,14 @@ fn a_minimal_file_is_short_and_defaults_apply() {
     let s = load_str("(version: 1, nodes: [(name: \"a\", mesh: Sphere(radius: 1))])").unwrap();
     let a = s.find_by_name("a").unwrap();
     assert_eq!(s.local(a).unwrap(), Transform::IDENTITY);
-    assert_eq!(s.get::<Shape>(a).unwrap(), &Shape::Sphere { radius: 1.0, segments: 32, rings: 16 });
+    assert_eq!(
+        s.get::<Shape>(a).unwrap(),
+        &Shape::Sphere {
+            radius: 1.0,
+            segments: 32,
+            rings: 16
+        }
+    );
     assert!(load_str("(version: 1)").unwrap().is_empty());
     // Rotation forms agree.
     let s = load_str(
@@ -147,14 +226,28 @@ fn a_minimal_file_is_short_and_defaults_apply() {
     let r = |n: &str| s.local(s.find_by_name(n).unwrap()).unwrap().to_affine();
     assert!(r("q").abs_diff_eq(r("e"), 1e-6) && r("e").abs_diff_eq(r("a"), 1e-6));
     assert!(r("e").abs_diff_eq(Affine3A::from_rotation_y(45f32.to_radians()), 1e-6));
-    assert_eq!(s.local(s.find_by_name("m").unwrap()).unwrap(), Transform::Matrix(Affine3A::from_translation(Vec3::new(1.0, 2.0, 3.0))));
+    assert_eq!(
+        s.local(s.find_by_name("m").unwrap()).unwrap(),
+        Transform::Matrix(Affine3A::from_translation(Vec3::new(1.0, 2.0, 3.0)))
+    );
 }
 
 /// A scene with every kind of content the format has, built in code.
 fn everything() -> Scene {
     let mut s = Scene::new();
-    let root = s.spawn_named("root", None, Transform::from_trs(Vec3::new(1.0, 2.0, 3.0), Quat::from_rotation_z(0.3), Vec3::splat(2.0))).unwrap();
-    let shear = Affine3A::from_cols_array(&[1.0, 0.0, 0.0, 0.5, 1.0, 0.0, 0.0, 0.0, 1.0, 0.1, 0.2, 0.3]);
+    let root = s
+        .spawn_named(
+            "root",
+            None,
+            Transform::from_trs(
+                Vec3::new(1.0, 2.0, 3.0),
+                Quat::from_rotation_z(0.3),
+                Vec3::splat(2.0),
+            ),
+        )
+        .unwrap();
+    let shear =
+        Affine3A::from_cols_array(&[1.0, 0.0, 0.0, 0.5, 1.0, 0.0, 0.0, 0.0, 1.0, 0.1, 0.2, 0.3]);
     let m = s.spawn(Some(root), Transform::Matrix(shear)).unwrap();
     let mat = s.assets.materials.insert(Material {
         name: Some("red".into()),
@@ -164,16 +257,42 @@ fn everything() -> Scene {
     });
     for (i, shape) in [
         Shape::cuboid(Vec3::new(1.0, 2.0, 3.0)),
-        Shape::Sphere { radius: 0.5, segments: 7, rings: 5 },
-        Shape::Cylinder { radius: 0.5, height: 2.0, segments: 32 },
-        Shape::Capsule { radius: 0.25, height: 1.0, segments: 9, rings: 3 },
-        Shape::Cone { radius: 1.0, height: 1.5, segments: 12 },
-        Shape::Plane { size: Vec2::new(3.0, 4.0), subdivisions: 2 },
+        Shape::Sphere {
+            radius: 0.5,
+            segments: 7,
+            rings: 5,
+        },
+        Shape::Cylinder {
+            radius: 0.5,
+            height: 2.0,
+            segments: 32,
+        },
+        Shape::Capsule {
+            radius: 0.25,
+            height: 1.0,
+            segments: 9,
+            rings: 3,
+        },
+        Shape::Cone {
+            radius: 1.0,
+            height: 1.5,
+            segments: 12,
+        },
+        Shape::Plane {
+            size: Vec2::new(3.0, 4.0),
+            subdivisions: 2,
+        },
     ]
     .into_iter()
     .enumerate()
     {
-        let n = s.spawn_named(format!("shape{i}"), Some(m), Transform::from_translation(Vec3::X * i as f32)).unwrap();
+        let n = s
+            .spawn_named(
+                format!("shape{i}"),
+                Some(m),
+                Transform::from_translation(Vec3::X * i as f32),
+            )
+            .unwrap();
         let mut mesh = shape.mesh().unwrap();
         if i % 2 == 0 {
             mesh.primitives[0].material = Some(mat);
@@ -183,45 +302,151 @@ fn everything() -> Scene {
         s.insert(n, shape).unwrap();
     }
     // A mesh with no shape: written inline.
-    let tri = s.spawn_named("triangle", Some(root), Transform::IDENTITY).unwrap();
-    let mut p = armature_scenegraph::Primitive::triangles(vec![Vec3::ZERO, Vec3::X, Vec3::Y], vec![0, 1, 2]);
+    let tri = s
+        .spawn_named("triangle", Some(root), Transform::IDENTITY)
+        .unwrap();
+    let mut p = armature_scenegraph::Primitive::triangles(
+        vec![Vec3::ZERO, Vec3::X, Vec3::Y],
+        vec![0, 1, 2],
+    );
     p.normals = vec![Vec3::Z; 3];
     p.material = Some(mat);
-    let id = s.assets.meshes.insert(armature_scenegraph::Mesh::from_primitive(Some("tri".into()), p));
+    let id = s
+        .assets
+        .meshes
+        .insert(armature_scenegraph::Mesh::from_primitive(
+            Some("tri".into()),
+            p,
+        ));
     s.insert(tri, MeshRef(id)).unwrap();
     // Camera and lights.
-    let cam = s.spawn_named("cam", Some(root), Transform::from_translation(Vec3::Z * 5.0)).unwrap();
-    s.insert(cam, Camera { name: Some("main".into()), projection: Projection::Perspective { yfov: 0.7, aspect_ratio: Some(1.5), znear: 0.05, zfar: None } }).unwrap();
-    let ortho = s.spawn_named("ortho", Some(root), Transform::IDENTITY).unwrap();
-    s.insert(ortho, Camera { name: None, projection: Projection::Orthographic { xmag: 2.0, ymag: 1.0, znear: 0.1, zfar: 10.0 } }).unwrap();
-    let spot = s.spawn_named("spot", Some(root), Transform::IDENTITY).unwrap();
-    s.insert(spot, Light { name: None, color: Vec3::new(1.0, 0.9, 0.8), intensity: 40.0, range: Some(12.0), kind: LightKind::Spot { inner_cone_angle: 0.1, outer_cone_angle: 0.6 } }).unwrap();
-    let point = s.spawn_named("point", Some(root), Transform::IDENTITY).unwrap();
-    s.insert(point, Light { name: Some("bulb".into()), color: Vec3::ONE, intensity: 5.0, range: None, kind: LightKind::Point }).unwrap();
+    let cam = s
+        .spawn_named(
+            "cam",
+            Some(root),
+            Transform::from_translation(Vec3::Z * 5.0),
+        )
+        .unwrap();
+    s.insert(
+        cam,
+        Camera {
+            name: Some("main".into()),
+            projection: Projection::Perspective {
+                yfov: 0.7,
+                aspect_ratio: Some(1.5),
+                znear: 0.05,
+                zfar: None,
+            },
+        },
+    )
+    .unwrap();
+    let ortho = s
+        .spawn_named("ortho", Some(root), Transform::IDENTITY)
+        .unwrap();
+    s.insert(
+        ortho,
+        Camera {
+            name: None,
+            projection: Projection::Orthographic {
+                xmag: 2.0,
+                ymag: 1.0,
+                znear: 0.1,
+                zfar: 10.0,
+            },
+        },
+    )
+    .unwrap();
+    let spot = s
+        .spawn_named("spot", Some(root), Transform::IDENTITY)
+        .unwrap();
+    s.insert(
+        spot,
+        Light {
+            name: None,
+            color: Vec3::new(1.0, 0.9, 0.8),
+            intensity: 40.0,
+            range: Some(12.0),
+            kind: LightKind::Spot {
+                inner_cone_angle: 0.1,
+                outer_cone_angle: 0.6,
+            },
+        },
+    )
+    .unwrap();
+    let point = s
+        .spawn_named("point", Some(root), Transform::IDENTITY)
+        .unwrap();
+    s.insert(
+        point,
+        Light {
+            name: Some("bulb".into()),
+            color: Vec3::ONE,
+            intensity: 5.0,
+            range: None,
+            kind: LightKind::Point,
+        },
+    )
+    .unwrap();
     // Joints of every kind, with a mimic (listed before its leader) and positions.
-    let arm = s.spawn_named("arm", Some(root), Transform::IDENTITY).unwrap();
-    let follower = s.spawn_named("follower", Some(arm), Transform::IDENTITY).unwrap();
-    let leader = s.spawn_named("leader", Some(arm), Transform::IDENTITY).unwrap();
-    let mut lj = Joint::revolute("leader_joint", Vec3::new(1.0, 2.0, 2.0), -1.0, 1.5).unwrap()
-        .with_origin(Transform::from_trs(Vec3::Y, Quat::from_rotation_x(0.2), Vec3::ONE)).unwrap()
+    let arm = s
+        .spawn_named("arm", Some(root), Transform::IDENTITY)
+        .unwrap();
+    let follower = s
+        .spawn_named("follower", Some(arm), Transform::IDENTITY)
+        .unwrap();
+    let leader = s
+        .spawn_named("leader", Some(arm), Transform::IDENTITY)
+        .unwrap();
+    let mut lj = Joint::revolute("leader_joint", Vec3::new(1.0, 2.0, 2.0), -1.0, 1.5)
+        .unwrap()
+        .with_origin(Transform::from_trs(
+            Vec3::Y,
+            Quat::from_rotation_x(0.2),
+            Vec3::ONE,
+        ))
+        .unwrap()
         .with_velocity_limit(3.0)
         .with_effort_limit(7.5);
     lj.set_position(&[0.25]).unwrap();
     s.insert(leader, lj).unwrap();
-    s.insert(follower, Joint::prismatic("follower", Vec3::Z, -0.5, 0.5).unwrap().with_mimic(leader, -1.5, 0.01).unwrap()).unwrap();
-    let free = s.spawn_named("free", Some(leader), Transform::IDENTITY).unwrap();
+    s.insert(
+        follower,
+        Joint::prismatic("follower", Vec3::Z, -0.5, 0.5)
+            .unwrap()
+            .with_mimic(leader, -1.5, 0.01)
+            .unwrap(),
+    )
+    .unwrap();
+    let free = s
+        .spawn_named("free", Some(leader), Transform::IDENTITY)
+        .unwrap();
     let mut fj = Joint::floating("free");
     let q = Quat::from_rotation_y(0.4);
-    fj.set_position(&[0.1, 0.2, 0.3, q.x, q.y, q.z, q.w]).unwrap();
+    fj.set_position(&[0.1, 0.2, 0.3, q.x, q.y, q.z, q.w])
+        .unwrap();
     s.insert(free, fj).unwrap();
-    let plane = s.spawn_named("plane", Some(free), Transform::IDENTITY).unwrap();
-    let mut pj = Joint::planar("planar", Vec3::Z).unwrap().with_origin(Transform::from_translation(Vec3::X)).unwrap();
+    let plane = s
+        .spawn_named("plane", Some(free), Transform::IDENTITY)
+        .unwrap();
+    let mut pj = Joint::planar("planar", Vec3::Z)
+        .unwrap()
+        .with_origin(Transform::from_translation(Vec3::X))
+        .unwrap();
     pj.set_position(&[0.5, -0.5, 1.0]).unwrap();
     s.insert(plane, pj).unwrap();
-    let c = s.spawn_named("wheel", Some(plane), Transform::IDENTITY).unwrap();
-    s.insert(c, Joint::continuous("wheel", Vec3::Y).unwrap()).unwrap();
+    let c = s
+        .spawn_named("wheel", Some(plane), Transform::IDENTITY)
+        .unwrap();
+    s.insert(c, Joint::continuous("wheel", Vec3::Y).unwrap())
+        .unwrap();
     let fixed = s.spawn_named("tool", Some(c), Transform::IDENTITY).unwrap();
-    s.insert(fixed, Joint::fixed("tool_joint").with_origin(Transform::from_translation(Vec3::Z)).unwrap()).unwrap();
+    s.insert(
+        fixed,
+        Joint::fixed("tool_joint")
+            .with_origin(Transform::from_translation(Vec3::Z))
+            .unwrap(),
+    )
+    .unwrap();
     armature_scenegraph::kinematics::apply_joints(&mut s).unwrap();
     s.update();
     s
@@ -233,14 +458,21 @@ fn everything_round_trips_exactly_and_stably() {
     let again = round_trip(&s);
     let saved = ron::to_string(&s).unwrap();
     assert!(saved.warnings.is_empty(), "{:?}", saved.warnings);
-    assert_eq!(ron::to_string(&s).unwrap().text, saved.text, "same scene, same bytes");
+    assert_eq!(
+        ron::to_string(&s).unwrap().text,
+        saved.text,
+        "same scene, same bytes"
+    );
     // World matrices agree too (the mimic joint followed its leader on load).
     for (x, y) in s.iter_pre_order().zip(again.iter_pre_order()) {
         assert_eq!(s.world(x).unwrap(), again.world(y).unwrap());
     }
     // Identical shape+material combinations share one mesh after loading.
     assert_eq!(again.assets.meshes.len(), s.assets.meshes.len());
-    let kinds: Vec<JointKind> = again.iter_pre_order().filter_map(|n| again.get::<Joint>(n).ok().map(Joint::kind)).collect();
+    let kinds: Vec<JointKind> = again
+        .iter_pre_order()
+        .filter_map(|n| again.get::<Joint>(n).ok().map(Joint::kind))
+        .collect();
     assert_eq!(kinds.len(), 6);
 }
 
@@ -248,17 +480,29 @@ fn everything_round_trips_exactly_and_stably() {
 fn content_ron_cannot_express_is_reported() {
     let mut s = Scene::new();
     let n = s.spawn(None, Transform::IDENTITY).unwrap();
-    let mut p = armature_scenegraph::Primitive::triangles(vec![Vec3::ZERO, Vec3::X, Vec3::Y], vec![0, 1, 2]);
+    let mut p = armature_scenegraph::Primitive::triangles(
+        vec![Vec3::ZERO, Vec3::X, Vec3::Y],
+        vec![0, 1, 2],
+    );
     p.colors = vec![armature_scenegraph::glam::Vec4::ONE; 3];
-    let id = s.assets.meshes.insert(armature_scenegraph::Mesh::from_primitive(None, p));
+    let id = s
+        .assets
+        .meshes
+        .insert(armature_scenegraph::Mesh::from_primitive(None, p));
     s.insert(n, MeshRef(id)).unwrap();
     let saved = ron::to_string(&s).unwrap();
-    assert!(saved.warnings.iter().any(|w| w.contains("vertex colours")), "{:?}", saved.warnings);
+    assert!(
+        saved.warnings.iter().any(|w| w.contains("vertex colours")),
+        "{:?}",
+        saved.warnings
+    );
 }
 
 #[test]
 fn syntax_errors_carry_line_column_and_what_was_expected() {
-    let e = ron_err("(\n    version: 1,\n    nodes: [(\n        name: \"a\",\n        rotaton: Quat(0, 0, 0, 1),\n    )],\n)");
+    let e = ron_err(
+        "(\n    version: 1,\n    nodes: [(\n        name: \"a\",\n        rotaton: Quat(0, 0, 0, 1),\n    )],\n)",
+    );
     let msg = e.to_string();
     match e {
         RonError::Syntax { line, column, .. } => assert_eq!((line, column), (5, 9), "{msg}"),
@@ -266,7 +510,10 @@ fn syntax_errors_carry_line_column_and_what_was_expected() {
     }
     assert!(msg.starts_with("<string>:5:9: unknown field \"rotaton\" in a node, expected one of \"name\", \"translation\", \"rotation\""), "{msg}");
     let e = ron_err("(version: 1, nodes: [(mesh: Blob(size: 1))])").to_string();
-    assert!(e.contains("unknown variant \"Blob\"") && e.contains("\"Box\""), "{e}");
+    assert!(
+        e.contains("unknown variant \"Blob\"") && e.contains("\"Box\""),
+        "{e}"
+    );
     let e = ron_err("(version: 1, nodes: [(joint: (axis: (0, 1, 0)))])").to_string();
     assert!(e.contains("missing field \"type\""), "{e}");
     let e = ron_err("(version: 1, nodes: [(translation: (1, 2))])").to_string();
@@ -282,7 +529,10 @@ fn syntax_errors_carry_line_column_and_what_was_expected() {
 #[test]
 fn versions_are_checked() {
     let e = ron_err("(version: 2, nodes: [(newfield: 1)])");
-    assert!(matches!(e, RonError::UnsupportedVersion { supported: 1, .. }), "{e}");
+    assert!(
+        matches!(e, RonError::UnsupportedVersion { supported: 1, .. }),
+        "{e}"
+    );
     assert!(e.to_string().contains("version 2"), "{e}");
     let e = ron_err("(nodes: [])");
     assert!(e.to_string().contains("missing: add `version: 1`"), "{e}");
@@ -291,33 +541,93 @@ fn versions_are_checked() {
 #[test]
 fn invalid_values_name_the_node() {
     let cases = [
-        ("(version: 1, nodes: [(name: \"b\", mesh: Sphere(radius: -1))])", "node b: sphere: radius must be"),
-        ("(version: 1, nodes: [(name: \"m\", matrix: [1,0,0,0, 0,1,0,0, 0,0,1,0, 0,0,0,1], translation: (1, 0, 0))])", "either `matrix`"),
-        ("(version: 1, nodes: [(name: \"m\", matrix: [1, 2, 3])])", "needs 16 numbers"),
-        ("(version: 1, nodes: [(name: \"m\", matrix: [1,0,0,0.5, 0,1,0,0, 0,0,1,0, 0,0,0,1])])", "last row"),
-        ("(version: 1, nodes: [(name: \"j\", joint: (type: Revolute, axis: (0, 0, 0)))])", "cannot be normalised"),
-        ("(version: 1, nodes: [(name: \"j\", joint: (type: Revolute, limits: (1, -1)))])", "lower limit is above"),
-        ("(version: 1, nodes: [(name: \"j\", joint: (type: Revolute, limits: (-1, 1), position: 2))])", "outside the limits"),
-        ("(version: 1, nodes: [(name: \"j\", joint: (type: Floating, position: [1, 2]))])", "takes 7 position value(s), got 2"),
-        ("(version: 1, nodes: [(name: \"j\", joint: (type: Revolute, mimic: (joint: \"ghost\")))])", "mimics \"ghost\""),
-        ("(version: 1, nodes: [(name: \"j\", joint: (type: Planar, mimic: (joint: \"j\")))])", "cannot mimic"),
-        ("(version: 1, nodes: [(joint: (type: Revolute))])", "needs a name"),
-        ("(version: 1, nodes: [(name: \"a\", joint: (type: Fixed)), (name: \"a\", joint: (type: Fixed))])", "second joint named"),
-        ("(version: 1, nodes: [(camera: Perspective(yfov: 4, znear: 0.1))])", "yfov"),
-        ("(version: 1, nodes: [(light: Spot(inner_cone_angle: 1, outer_cone_angle: 0.5))])", "cone angles"),
-        ("(version: 1, nodes: [(mesh: Inline(primitives: [(positions: [(0,0,0)], indices: [0, 1, 2])]))])", "out of range"),
-        ("(version: 1, nodes: [(name: \"g\", mesh: Gltf(path: \"arm.glb\", mesh: 0))])", "without a folder"),
+        (
+            "(version: 1, nodes: [(name: \"b\", mesh: Sphere(radius: -1))])",
+            "node b: sphere: radius must be",
+        ),
+        (
+            "(version: 1, nodes: [(name: \"m\", matrix: [1,0,0,0, 0,1,0,0, 0,0,1,0, 0,0,0,1], translation: (1, 0, 0))])",
+            "either `matrix`",
+        ),
+        (
+            "(version: 1, nodes: [(name: \"m\", matrix: [1, 2, 3])])",
+            "needs 16 numbers",
+        ),
+        (
+            "(version: 1, nodes: [(name: \"m\", matrix: [1,0,0,0.5, 0,1,0,0, 0,0,1,0, 0,0,0,1])])",
+            "last row",
+        ),
+        (
+            "(version: 1, nodes: [(name: \"j\", joint: (type: Revolute, axis: (0, 0, 0)))])",
+            "cannot be normalised",
+        ),
+        (
+            "(version: 1, nodes: [(name: \"j\", joint: (type: Revolute, limits: (1, -1)))])",
+            "lower limit is above",
+        ),
+        (
+            "(version: 1, nodes: [(name: \"j\", joint: (type: Revolute, limits: (-1, 1), position: 2))])",
+            "outside the limits",
+        ),
+        (
+            "(version: 1, nodes: [(name: \"j\", joint: (type: Floating, position: [1, 2]))])",
+            "takes 7 position value(s), got 2",
+        ),
+        (
+            "(version: 1, nodes: [(name: \"j\", joint: (type: Revolute, mimic: (joint: \"ghost\")))])",
+            "mimics \"ghost\"",
+        ),
+        (
+            "(version: 1, nodes: [(name: \"j\", joint: (type: Planar, mimic: (joint: \"j\")))])",
+            "cannot mimic",
+        ),
+        (
+            "(version: 1, nodes: [(joint: (type: Revolute))])",
+            "needs a name",
+        ),
+        (
+            "(version: 1, nodes: [(name: \"a\", joint: (type: Fixed)), (name: \"a\", joint: (type: Fixed))])",
+            "second joint named",
+        ),
+        (
+            "(version: 1, nodes: [(camera: Perspective(yfov: 4, znear: 0.1))])",
+            "yfov",
+        ),
+        (
+            "(version: 1, nodes: [(light: Spot(inner_cone_angle: 1, outer_cone_angle: 0.5))])",
+            "cone angles",
+        ),
+        (
+            "(version: 1, nodes: [(mesh: Inline(primitives: [(positions: [(0,0,0)], indices: [0, 1, 2])]))])",
+            "out of range",
+        ),
+        (
+            "(version: 1, nodes: [(name: \"g\", mesh: Gltf(path: \"arm.glb\", mesh: 0))])",
+            "without a folder",
+        ),
     ];
     for (text, needle) in cases {
         let e = ron_err(text);
         assert!(matches!(e, RonError::Invalid { .. }), "{text}: {e:?}");
-        assert!(e.to_string().contains(needle), "{text}: {e} should contain {needle:?}");
+        assert!(
+            e.to_string().contains(needle),
+            "{text}: {e} should contain {needle:?}"
+        );
     }
 }
 
 #[test]
 fn garbage_never_panics() {
-    for text in ["", "(", ")", "(version: 1, nodes: [(children: [(children: [(", "\u{0}", "(version: -1)", "[1, 2]", "(version: 1, nodes: 5)"] {
+    for text in [
+        "",
+        "(",
+        ")",
+        "(version: 1, nodes: [(children: [(children: [(",
+        "\u{0}",
+        "(version: -1)",
+        "[1, 2]",
+        "(version: 1, nodes: 5)",
+    ] {
         assert!(load_str(text).is_err(), "{text:?}");
     }
 }
@@ -325,12 +635,30 @@ fn garbage_never_panics() {
 /// A glTF file written next to a RON file in a temporary folder.
 fn gltf_fixture(dir: &Path) {
     let mut s = Scene::new();
-    let a = s.spawn_named("gripper", None, Transform::from_translation(Vec3::X)).unwrap();
-    let b = s.spawn_named("finger", Some(a), Transform::from_translation(Vec3::Y)).unwrap();
-    for (n, name, shape) in [(a, "palm", Shape::cuboid(Vec3::ONE)), (b, "forearm", Shape::Cylinder { radius: 0.1, height: 1.0, segments: 8 })] {
+    let a = s
+        .spawn_named("gripper", None, Transform::from_translation(Vec3::X))
+        .unwrap();
+    let b = s
+        .spawn_named("finger", Some(a), Transform::from_translation(Vec3::Y))
+        .unwrap();
+    for (n, name, shape) in [
+        (a, "palm", Shape::cuboid(Vec3::ONE)),
+        (
+            b,
+            "forearm",
+            Shape::Cylinder {
+                radius: 0.1,
+                height: 1.0,
+                segments: 8,
+            },
+        ),
+    ] {
         let mut mesh = shape.mesh().unwrap();
         mesh.name = Some(name.into());
-        let mat = s.assets.materials.insert(Material::from_color(Vec3::new(0.2, 0.4, 0.6)));
+        let mat = s
+            .assets
+            .materials
+            .insert(Material::from_color(Vec3::new(0.2, 0.4, 0.6)));
         mesh.primitives[0].material = Some(mat);
         let id = s.assets.meshes.insert(mesh);
         s.insert(n, MeshRef(id)).unwrap();
@@ -361,31 +689,68 @@ fn gltf_meshes_and_subtrees_are_referenced_relative_to_the_file() {
     let mat = &s.assets.materials[mesh.primitives[0].material.unwrap()];
     assert_eq!(mat.base_color.z, 0.6, "the glTF material comes along");
     let by_index = s.find_by_name("by_index").unwrap();
-    assert_eq!(s.assets.meshes[s.get::<MeshRef>(by_index).unwrap().0].name.as_deref(), Some("palm"));
+    assert_eq!(
+        s.assets.meshes[s.get::<MeshRef>(by_index).unwrap().0]
+            .name
+            .as_deref(),
+        Some("palm")
+    );
     // The included subtree sits under the holder, before its own children.
     let finger = s.find_path("holder/gripper/finger").unwrap();
-    assert_eq!(Vec3::from(s.world(finger).unwrap().translation), Vec3::new(1.0, 1.0, 5.0));
-    assert_eq!(s.get::<GltfInclude>(s.find_by_name("holder").unwrap()).unwrap().roots.len(), 1);
+    assert_eq!(
+        Vec3::from(s.world(finger).unwrap().translation),
+        Vec3::new(1.0, 1.0, 5.0)
+    );
+    assert_eq!(
+        s.get::<GltfInclude>(s.find_by_name("holder").unwrap())
+            .unwrap()
+            .roots
+            .len(),
+        1
+    );
     // Saving writes the references back, not the data.
     let saved = ron::to_string(s).unwrap().text;
     assert!(saved.contains("include: \"parts.glb\""), "{saved}");
-    assert!(saved.contains("mesh: Gltf(") && !saved.contains("Inline"), "{saved}");
-    assert!(!saved.contains("\"finger\""), "included nodes are not copied:\n{saved}");
+    assert!(
+        saved.contains("mesh: Gltf(") && !saved.contains("Inline"),
+        "{saved}"
+    );
+    assert!(
+        !saved.contains("\"finger\""),
+        "included nodes are not copied:\n{saved}"
+    );
     std::fs::write(tmp.path().join("again.ron"), &saved).unwrap();
     let again = armature_loader::load(tmp.path().join("again.ron"), &opts()).unwrap();
     assert_same(s, &again.scene);
 
     // A missing glTF file, an unknown mesh and a path leaving the folder are errors.
     let bad = [
-        (r#"(version: 1, nodes: [(name: "x", mesh: Gltf(path: "nope.glb", mesh: 0))])"#, "cannot load glTF file"),
-        (r#"(version: 1, nodes: [(name: "x", mesh: Gltf(path: "parts.glb", mesh: "wrist"))])"#, "no mesh named \"wrist\"; its meshes are \"palm\", \"forearm\""),
-        (r#"(version: 1, nodes: [(name: "x", mesh: Gltf(path: "parts.glb", mesh: 9))])"#, "there is no mesh 9"),
-        (r#"(version: 1, nodes: [(name: "x", include: "../parts.glb")])"#, "refused glTF path"),
-        (r#"(version: 1, nodes: [(name: "x", include: "missing.gltf")])"#, "node x: cannot load glTF file"),
+        (
+            r#"(version: 1, nodes: [(name: "x", mesh: Gltf(path: "nope.glb", mesh: 0))])"#,
+            "cannot load glTF file",
+        ),
+        (
+            r#"(version: 1, nodes: [(name: "x", mesh: Gltf(path: "parts.glb", mesh: "wrist"))])"#,
+            "no mesh named \"wrist\"; its meshes are \"palm\", \"forearm\"",
+        ),
+        (
+            r#"(version: 1, nodes: [(name: "x", mesh: Gltf(path: "parts.glb", mesh: 9))])"#,
+            "there is no mesh 9",
+        ),
+        (
+            r#"(version: 1, nodes: [(name: "x", include: "../parts.glb")])"#,
+            "refused glTF path",
+        ),
+        (
+            r#"(version: 1, nodes: [(name: "x", include: "missing.gltf")])"#,
+            "node x: cannot load glTF file",
+        ),
     ];
     for (text, needle) in bad {
         std::fs::write(&file, text).unwrap();
-        let e = armature_loader::load(&file, &opts()).unwrap_err().to_string();
+        let e = armature_loader::load(&file, &opts())
+            .unwrap_err()
+            .to_string();
         assert!(e.contains(needle), "{e} should contain {needle:?}");
         assert!(e.contains("scene.ron"), "{e} names the file");
     }
@@ -399,7 +764,8 @@ fn arb_transform() -> impl Strategy<Value = Transform> {
         let q = Quat::from_array(r);
         (q.length() > 0.1).then(|| Transform::from_trs(Vec3::from(t), q.normalize(), Vec3::from(s)))
     });
-    let mat = prop::array::uniform12(-10.0f32..10.0).prop_map(|m| Transform::Matrix(Affine3A::from_cols_array(&m)));
+    let mat = prop::array::uniform12(-10.0f32..10.0)
+        .prop_map(|m| Transform::Matrix(Affine3A::from_cols_array(&m)));
     prop_oneof![4 => trs, 1 => mat, 1 => Just(Transform::IDENTITY)]
 }
 
@@ -432,4 +798,25 @@ proptest! {
         s.update();
         round_trip(&s);
     }
+}
+
+#[test]
+fn the_documented_example_parses() {
+    let doc = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/ron-format.md"),
+    )
+    .unwrap();
+    let start = doc.find("```ron\n").unwrap() + 7;
+    let end = start + doc[start..].find("```").unwrap();
+    // The example's glTF include names a file that does not exist here.
+    let text: String = doc[start..end]
+        .lines()
+        .filter(|l| !l.trim_start().starts_with("include:"))
+        .map(|l| format!("{l}\n"))
+        .collect();
+    let s = load_str(&text).unwrap_or_else(|e| panic!("{e}"));
+    let arm = s.find_path("base/upper_arm").unwrap();
+    assert_eq!(s.get::<Joint>(arm).unwrap().name(), "shoulder");
+    assert_eq!(s.get::<Joint>(arm).unwrap().position(), &[0.5]);
+    assert!(s.get::<Light>(s.find_path("base/lamp").unwrap()).is_ok());
 }

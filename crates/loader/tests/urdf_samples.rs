@@ -49,12 +49,17 @@ fn no_meshes() -> UrdfOptions {
 fn every_sample_matches_pinocchio_in_every_configuration() {
     let Some(dir) = samples() else { return };
     let files = expected_files(&dir);
-    assert!(files.len() >= 32, "expected 4 configurations × 8 URDFs, found {}", files.len());
+    assert!(
+        files.len() >= 32,
+        "expected 4 configurations × 8 URDFs, found {}",
+        files.len()
+    );
     let mut checked_links = 0;
     for file in &files {
         let exp: Value = serde_json::from_str(&std::fs::read_to_string(file).unwrap()).unwrap();
         let urdf_path = dir.join(exp["urdf"].as_str().unwrap());
-        let imported = urdf::load(&urdf_path, &no_meshes()).unwrap_or_else(|e| panic!("{}: {e}", urdf_path.display()));
+        let imported = urdf::load(&urdf_path, &no_meshes())
+            .unwrap_or_else(|e| panic!("{}: {e}", urdf_path.display()));
         let scene = &imported.scene;
         let mut robot = imported.robot().unwrap();
         let ctx = file.file_name().unwrap().to_string_lossy().into_owned();
@@ -64,37 +69,86 @@ fn every_sample_matches_pinocchio_in_every_configuration() {
         let links = exp["links"].as_array().unwrap();
         assert_eq!(robot.joints().len(), joints.len(), "{ctx}: movable joints");
         assert_eq!(scene.node_count(), links.len(), "{ctx}: one node per link");
-        let fixed = scene.iter::<Joint>().filter(|(_, j)| j.kind() == JointKind::Fixed).count();
-        assert_eq!(fixed, links.len() - exp["root_links"].as_array().unwrap().len() - joints.len(), "{ctx}: fixed joints");
-        let q_len: usize = joints.iter().filter(|j| j["mimic"].is_null()).map(|j| j["nq"].as_u64().unwrap() as usize).sum();
-        assert_eq!(robot.position_len(), q_len, "{ctx}: independent position values");
+        let fixed = scene
+            .iter::<Joint>()
+            .filter(|(_, j)| j.kind() == JointKind::Fixed)
+            .count();
+        assert_eq!(
+            fixed,
+            links.len() - exp["root_links"].as_array().unwrap().len() - joints.len(),
+            "{ctx}: fixed joints"
+        );
+        let q_len: usize = joints
+            .iter()
+            .filter(|j| j["mimic"].is_null())
+            .map(|j| j["nq"].as_u64().unwrap() as usize)
+            .sum();
+        assert_eq!(
+            robot.position_len(),
+            q_len,
+            "{ctx}: independent position values"
+        );
         for j in joints {
             let name = j["name"].as_str().unwrap();
             let node = imported.joints[name];
             let joint = scene.get::<Joint>(node).unwrap();
-            assert_eq!(joint.kind().name(), j["type"].as_str().unwrap(), "{ctx}: {name} type");
-            assert_eq!(scene.name(node).unwrap(), j["child"].as_str(), "{ctx}: {name} child link");
+            assert_eq!(
+                joint.kind().name(),
+                j["type"].as_str().unwrap(),
+                "{ctx}: {name} type"
+            );
+            assert_eq!(
+                scene.name(node).unwrap(),
+                j["child"].as_str(),
+                "{ctx}: {name} child link"
+            );
             let parent = scene.parent(node).unwrap().unwrap();
-            assert_eq!(scene.name(parent).unwrap(), j["parent"].as_str(), "{ctx}: {name} parent link");
+            assert_eq!(
+                scene.name(parent).unwrap(),
+                j["parent"].as_str(),
+                "{ctx}: {name} parent link"
+            );
             if joint.kind().uses_axis() {
                 let a: Vec<f32> = j["axis"].as_array().unwrap().iter().map(f).collect();
                 let a = Vec3::new(a[0], a[1], a[2]).normalize();
-                assert!(joint.axis().abs_diff_eq(a, 1e-6), "{ctx}: {name} axis {} vs {a}", joint.axis());
+                assert!(
+                    joint.axis().abs_diff_eq(a, 1e-6),
+                    "{ctx}: {name} axis {} vs {a}",
+                    joint.axis()
+                );
             }
             match (j["lower"].as_f64(), j["upper"].as_f64()) {
                 (Some(lo), Some(hi)) => {
-                    let l = joint.limits().unwrap_or_else(|| panic!("{ctx}: {name} has no limits"));
-                    assert!(close(l.lower, lo as f32, 1e-6) && close(l.upper, hi as f32, 1e-6), "{ctx}: {name} limits");
+                    let l = joint
+                        .limits()
+                        .unwrap_or_else(|| panic!("{ctx}: {name} has no limits"));
+                    assert!(
+                        close(l.lower, lo as f32, 1e-6) && close(l.upper, hi as f32, 1e-6),
+                        "{ctx}: {name} limits"
+                    );
                 }
-                _ => assert!(joint.limits().is_none(), "{ctx}: {name} should have no limits"),
+                _ => assert!(
+                    joint.limits().is_none(),
+                    "{ctx}: {name} should have no limits"
+                ),
             }
             match j["mimic"].as_object() {
                 None => assert!(joint.mimic().is_none(), "{ctx}: {name} is no mimic joint"),
                 Some(m) => {
-                    let mm = joint.mimic().unwrap_or_else(|| panic!("{ctx}: {name} should mimic"));
+                    let mm = joint
+                        .mimic()
+                        .unwrap_or_else(|| panic!("{ctx}: {name} should mimic"));
                     let leader = scene.get::<Joint>(mm.leader).unwrap();
-                    assert_eq!(leader.name(), m["joint"].as_str().unwrap(), "{ctx}: {name} leader");
-                    assert_eq!(mm.multiplier, f(&m["multiplier"]), "{ctx}: {name} multiplier");
+                    assert_eq!(
+                        leader.name(),
+                        m["joint"].as_str().unwrap(),
+                        "{ctx}: {name} leader"
+                    );
+                    assert_eq!(
+                        mm.multiplier,
+                        f(&m["multiplier"]),
+                        "{ctx}: {name} multiplier"
+                    );
                     assert_eq!(mm.offset, f(&m["offset"]), "{ctx}: {name} offset");
                 }
             }
@@ -117,12 +171,17 @@ fn every_sample_matches_pinocchio_in_every_configuration() {
             robot.set_positions_unchecked(&q).unwrap();
         } else {
             // Random configurations within the limits: the checked setter accepts them.
-            robot.set_positions(&q).unwrap_or_else(|e| panic!("{ctx}: {e}"));
+            robot
+                .set_positions(&q)
+                .unwrap_or_else(|e| panic!("{ctx}: {e}"));
         }
         for j in joints.iter().filter(|j| !j["mimic"].is_null()) {
             let name = j["name"].as_str().unwrap();
             let got = robot.joint_position(robot.joint(name).unwrap()).unwrap()[0];
-            assert!(close(got, f(&q_by_name[name]), 1e-5), "{ctx}: mimic {name}: {got}");
+            assert!(
+                close(got, f(&q_by_name[name]), 1e-5),
+                "{ctx}: mimic {name}: {got}"
+            );
         }
 
         // World poses of every link, by FK and through the scene.
@@ -132,17 +191,32 @@ fn every_sample_matches_pinocchio_in_every_configuration() {
         scene.update();
         for l in links {
             let name = l["name"].as_str().unwrap();
-            let li = robot.link(name).unwrap_or_else(|| panic!("{ctx}: no link {name}"));
+            let li = robot
+                .link(name)
+                .unwrap_or_else(|| panic!("{ctx}: no link {name}"));
             let cols: Vec<f32> = l["world"].as_array().unwrap().iter().map(f).collect();
             let expected = Affine3A::from_mat4(Mat4::from_cols_slice(&cols));
             let got = Mat4::from(poses[li]).to_cols_array();
             for k in 0..16 {
-                assert!(close(got[k], cols[k], 1e-5), "{ctx}: link {name} entry {k}: {} vs {}", got[k], cols[k]);
+                assert!(
+                    close(got[k], cols[k], 1e-5),
+                    "{ctx}: link {name} entry {k}: {} vs {}",
+                    got[k],
+                    cols[k]
+                );
             }
             let via_scene = scene.world(robot.links()[li].node).unwrap();
-            assert!(via_scene.abs_diff_eq(expected, 2e-5), "{ctx}: link {name} through the scene");
+            assert!(
+                via_scene.abs_diff_eq(expected, 2e-5),
+                "{ctx}: link {name} through the scene"
+            );
             match l["parent"].as_str() {
-                Some(p) => assert_eq!(robot.links()[robot.links()[li].parent.unwrap()].name.as_deref(), Some(p)),
+                Some(p) => assert_eq!(
+                    robot.links()[robot.links()[li].parent.unwrap()]
+                        .name
+                        .as_deref(),
+                    Some(p)
+                ),
                 None => assert!(robot.links()[li].parent.is_none()),
             }
             checked_links += 1;
@@ -155,10 +229,24 @@ fn every_sample_matches_pinocchio_in_every_configuration() {
 fn meshes_load_with_warnings_for_collada() {
     let Some(dir) = samples() else { return };
     // UR5: visual meshes are COLLADA: warned about, not fatal.
-    let ur5 = urdf::load(dir.join("ur5/robots/ur_description/urdf/ur5_robot.urdf"), &UrdfOptions::default()).unwrap();
-    assert!(ur5.warnings.iter().any(|w| w.contains("COLLADA") && w.contains("base.dae")), "{:?}", ur5.warnings);
+    let ur5 = urdf::load(
+        dir.join("ur5/robots/ur_description/urdf/ur5_robot.urdf"),
+        &UrdfOptions::default(),
+    )
+    .unwrap();
+    assert!(
+        ur5.warnings
+            .iter()
+            .any(|w| w.contains("COLLADA") && w.contains("base.dae")),
+        "{:?}",
+        ur5.warnings
+    );
     // Solo12: STL meshes through package:// paths.
-    let solo = urdf::load(dir.join("solo12/robots/solo_description/robots/solo12.urdf"), &UrdfOptions::default()).unwrap();
+    let solo = urdf::load(
+        dir.join("solo12/robots/solo_description/robots/solo12.urdf"),
+        &UrdfOptions::default(),
+    )
+    .unwrap();
     assert!(solo.warnings.is_empty(), "{:?}", solo.warnings);
     let with_mesh = solo.scene.iter::<MeshRef>().count();
     assert!(with_mesh >= 13, "{with_mesh} links with meshes");
@@ -171,19 +259,33 @@ fn meshes_load_with_warnings_for_collada() {
     }
     // The synthetic file's primitives: a cylinder of radius 0.02, length 0.3 along z,
     // lifted 0.15: it spans z 0..0.3 in the link frame.
-    let zoo = urdf::load(dir.join("synthetic/joint_zoo.urdf"), &UrdfOptions::default()).unwrap();
+    let zoo = urdf::load(
+        dir.join("synthetic/joint_zoo.urdf"),
+        &UrdfOptions::default(),
+    )
+    .unwrap();
     let arm1 = zoo.links["arm1"];
     let mesh = &zoo.scene.assets.meshes[zoo.scene.get::<MeshRef>(arm1).unwrap().0];
     let b = mesh.bounds().unwrap();
-    assert!(b.min.abs_diff_eq(Vec3::new(-0.02, -0.02, 0.0), 1e-5) && b.max.abs_diff_eq(Vec3::new(0.02, 0.02, 0.3), 1e-5), "{b:?}");
+    assert!(
+        b.min.abs_diff_eq(Vec3::new(-0.02, -0.02, 0.0), 1e-5)
+            && b.max.abs_diff_eq(Vec3::new(0.02, 0.02, 0.3), 1e-5),
+        "{b:?}"
+    );
     let base = &zoo.scene.assets.meshes[zoo.scene.get::<MeshRef>(zoo.links["base"]).unwrap().0];
-    assert!(base.bounds().unwrap().max.abs_diff_eq(Vec3::new(0.1, 0.1, 0.05), 1e-6));
+    assert!(
+        base.bounds()
+            .unwrap()
+            .max
+            .abs_diff_eq(Vec3::new(0.1, 0.1, 0.05), 1e-6)
+    );
 }
 
 #[test]
 fn the_generic_loader_dispatches_urdf() {
     let Some(dir) = samples() else { return };
-    let loaded = armature_loader::load(dir.join("synthetic/joint_zoo.urdf"), &Default::default()).unwrap();
+    let loaded =
+        armature_loader::load(dir.join("synthetic/joint_zoo.urdf"), &Default::default()).unwrap();
     assert_eq!(loaded.format, armature_loader::Format::Urdf);
     assert_eq!(loaded.scene.node_count(), 11);
     assert_eq!(loaded.nodes.len(), 11);
@@ -265,19 +367,25 @@ fn package_paths_resolve_by_folder_and_by_option() {
     let urdf_dir = pkg.join("urdf");
     let opts = UrdfOptions::default();
     // An ancestor named like the package.
-    let p = urdf::resolve_package("package://my_robot/meshes/m.stl", Some(&urdf_dir), &opts).unwrap();
+    let p =
+        urdf::resolve_package("package://my_robot/meshes/m.stl", Some(&urdf_dir), &opts).unwrap();
     assert_eq!(p, pkg.join("meshes/m.stl"));
     // Three slashes (a leading '/' in the package name) are tolerated.
-    let p = urdf::resolve_package("package:///my_robot/meshes/m.stl", Some(&urdf_dir), &opts).unwrap();
+    let p =
+        urdf::resolve_package("package:///my_robot/meshes/m.stl", Some(&urdf_dir), &opts).unwrap();
     assert_eq!(p, pkg.join("meshes/m.stl"));
     // An explicit package folder wins.
     let mut opts = UrdfOptions::default();
-    opts.package_paths.insert("other".into(), PathBuf::from("/opt/other"));
+    opts.package_paths
+        .insert("other".into(), PathBuf::from("/opt/other"));
     let p = urdf::resolve_package("package://other/x.stl", Some(&urdf_dir), &opts).unwrap();
     assert_eq!(p, PathBuf::from("/opt/other/x.stl"));
     assert_eq!(
         urdf::resolve_package("file:///abs/x.stl", None, &opts).unwrap(),
         PathBuf::from("/abs/x.stl")
     );
-    assert_eq!(urdf::resolve_package("rel/x.stl", Some(Path::new("/d")), &opts).unwrap(), PathBuf::from("/d/rel/x.stl"));
+    assert_eq!(
+        urdf::resolve_package("rel/x.stl", Some(Path::new("/d")), &opts).unwrap(),
+        PathBuf::from("/d/rel/x.stl")
+    );
 }

@@ -43,12 +43,22 @@ fn record(case: &str, d: Duration, iters: u64) {
 fn arm() -> (Scene, NodeId, Vec<NodeId>) {
     let mut s = Scene::new();
     let base = s.spawn_named("base", None, Transform::IDENTITY).unwrap();
-    let axes = [Vec3::Z, Vec3::Y, Vec3::Z, Vec3::Y, Vec3::Z, Vec3::Y, Vec3::Z];
+    let axes = [
+        Vec3::Z,
+        Vec3::Y,
+        Vec3::Z,
+        Vec3::Y,
+        Vec3::Z,
+        Vec3::Y,
+        Vec3::Z,
+    ];
     let offsets = [0.0, 0.33, 0.0, 0.32, 0.0, 0.38, 0.0];
     let mut parent = base;
     let mut joints = Vec::new();
     for (i, (axis, up)) in axes.into_iter().zip(offsets).enumerate() {
-        let n = s.spawn_named(format!("link{i}"), Some(parent), Transform::IDENTITY).unwrap();
+        let n = s
+            .spawn_named(format!("link{i}"), Some(parent), Transform::IDENTITY)
+            .unwrap();
         s.insert(
             n,
             Joint::revolute(format!("j{i}"), axis, -2.9, 2.9)
@@ -60,7 +70,12 @@ fn arm() -> (Scene, NodeId, Vec<NodeId>) {
         joints.push(n);
         parent = n;
     }
-    s.spawn_named("tool", Some(parent), Transform::from_translation(Vec3::Z * 0.1)).unwrap();
+    s.spawn_named(
+        "tool",
+        Some(parent),
+        Transform::from_translation(Vec3::Z * 0.1),
+    )
+    .unwrap();
     kinematics::apply_joints(&mut s).unwrap();
     s.update();
     (s, base, joints)
@@ -73,8 +88,16 @@ fn bench(c: &mut Criterion) {
     robot.set_positions(&q).unwrap();
     let n = robot.links().len();
     let mut out = vec![Affine3A::IDENTITY; n];
-    let parent: Vec<u32> = robot.links().iter().map(|l| l.parent.map_or(u32::MAX, |p| p as u32)).collect();
-    let locals: Vec<Affine3A> = robot.local_transforms().iter().map(Transform::to_affine).collect();
+    let parent: Vec<u32> = robot
+        .links()
+        .iter()
+        .map(|l| l.parent.map_or(u32::MAX, |p| p as u32))
+        .collect();
+    let locals: Vec<Affine3A> = robot
+        .local_transforms()
+        .iter()
+        .map(Transform::to_affine)
+        .collect();
 
     let mut g = c.benchmark_group("arm7");
     g.measurement_time(Duration::from_secs(2));
@@ -86,7 +109,11 @@ fn bench(c: &mut Criterion) {
                 let locals = black_box(&locals);
                 for i in 0..n {
                     let p = parent[i];
-                    out[i] = if p == u32::MAX { locals[i] } else { out[p as usize] * locals[i] };
+                    out[i] = if p == u32::MAX {
+                        locals[i]
+                    } else {
+                        out[p as usize] * locals[i]
+                    };
                 }
                 black_box(&out);
             }
@@ -99,7 +126,9 @@ fn bench(c: &mut Criterion) {
         b.iter_custom(|iters| {
             let t = Instant::now();
             for _ in 0..iters {
-                robot.forward_kinematics_into(black_box(&q), &mut out).unwrap();
+                robot
+                    .forward_kinematics_into(black_box(&q), &mut out)
+                    .unwrap();
                 black_box(&out);
             }
             let d = t.elapsed();
@@ -136,7 +165,9 @@ fn bench(c: &mut Criterion) {
     });
     // IK: a reachable pose (made by FK), solved from the same start every time.
     let chain = robot.chain_by_name("base", "tool").unwrap();
-    robot.set_positions(&[0.8, 0.4, -0.6, 1.5, 0.7, -0.3, 0.9]).unwrap();
+    robot
+        .set_positions(&[0.8, 0.4, -0.6, 1.5, 0.7, -0.3, 0.9])
+        .unwrap();
     let target = IkTarget::from_affine(robot.link_pose(tool));
     let start = [0.0, 0.2, 0.0, 0.5, 0.0, 0.2, 0.0];
     let opts = IkOptions::default();
@@ -159,16 +190,31 @@ fn bench(c: &mut Criterion) {
     g.finish();
 
     let joints = robot.joints().len();
-    println!("\n7-DoF arm built in code: {n} links, {joints} revolute joints (IK: {iterations} iterations to 1e-5 / 1e-4 rad)");
-    println!("{:<18} {:>12} {:>14} {:>10}", "case", "ns/call", "ns/joint", "× baseline");
+    println!(
+        "\n7-DoF arm built in code: {n} links, {joints} revolute joints (IK: {iterations} iterations to 1e-5 / 1e-4 rad)"
+    );
+    println!(
+        "{:<18} {:>12} {:>14} {:>10}",
+        "case", "ns/call", "ns/joint", "× baseline"
+    );
     RESULTS.with(|r| {
         let r = r.borrow();
-        let base = r.iter().find(|(c, _, _)| c == "baseline_loop").map(|(_, d, i)| d.as_nanos() as f64 / *i as f64);
+        let base = r
+            .iter()
+            .find(|(c, _, _)| c == "baseline_loop")
+            .map(|(_, d, i)| d.as_nanos() as f64 / *i as f64);
         for (case, d, iters) in r.iter() {
             let ns = d.as_nanos() as f64 / *iters as f64;
             let ratio = base.map_or(f64::NAN, |b| ns / b);
-            let extra = if case == "ik_pose" { format!("   ({:.0} solves/s)", 1e9 / ns) } else { String::new() };
-            println!("{case:<18} {ns:>12.1} {:>14.2} {ratio:>10.2}{extra}", ns / joints as f64);
+            let extra = if case == "ik_pose" {
+                format!("   ({:.0} solves/s)", 1e9 / ns)
+            } else {
+                String::new()
+            };
+            println!(
+                "{case:<18} {ns:>12.1} {:>14.2} {ratio:>10.2}{extra}",
+                ns / joints as f64
+            );
         }
     });
 }

@@ -21,7 +21,9 @@ pub enum RonError {
         message: String,
     },
     /// The file has no version or a version this crate does not read.
-    #[error("{file}: unsupported scene format version {version}: this Armature reads version {supported}")]
+    #[error(
+        "{file}: unsupported scene format version {version}: this Armature reads version {supported}"
+    )]
     UnsupportedVersion {
         /// The file.
         file: String,
@@ -96,15 +98,41 @@ pub(crate) fn syntax(file: &str, e: ::ron::error::SpannedError) -> RonError {
         Some(o) => format!(" in {}", friendly(o)),
         None => String::new(),
     };
-    let list = |names: &[&str]| names.iter().map(|n| format!("{n:?}")).collect::<Vec<_>>().join(", ");
+    let list = |names: &[&str]| {
+        names
+            .iter()
+            .map(|n| format!("{n:?}"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
     let message = match &e.code {
-        E::NoSuchStructField { expected, found, outer } => {
-            format!("unknown field {found:?}{}, expected one of {}", outer_name(outer), list(expected))
+        E::NoSuchStructField {
+            expected,
+            found,
+            outer,
+        } => {
+            format!(
+                "unknown field {found:?}{}, expected one of {}",
+                outer_name(outer),
+                list(expected)
+            )
         }
-        E::MissingStructField { field, outer } => format!("missing field {field:?}{}", outer_name(outer)),
-        E::DuplicateStructField { field, outer } => format!("field {field:?} given twice{}", outer_name(outer)),
-        E::NoSuchEnumVariant { expected, found, outer } => {
-            format!("unknown variant {found:?}{}, expected one of {}", outer_name(outer), list(expected))
+        E::MissingStructField { field, outer } => {
+            format!("missing field {field:?}{}", outer_name(outer))
+        }
+        E::DuplicateStructField { field, outer } => {
+            format!("field {field:?} given twice{}", outer_name(outer))
+        }
+        E::NoSuchEnumVariant {
+            expected,
+            found,
+            outer,
+        } => {
+            format!(
+                "unknown variant {found:?}{}, expected one of {}",
+                outer_name(outer),
+                list(expected)
+            )
         }
         other => other.to_string(),
     };

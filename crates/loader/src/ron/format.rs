@@ -129,8 +129,14 @@ pub enum Rotation {
 #[serde(rename = "Rotation")]
 pub(crate) enum RawRotation {
     Quat(f32, f32, f32, f32),
-    Euler { order: EulerOrder, degrees: (f32, f32, f32) },
-    AxisAngle { axis: (f32, f32, f32), degrees: f32 },
+    Euler {
+        order: EulerOrder,
+        degrees: (f32, f32, f32),
+    },
+    AxisAngle {
+        axis: (f32, f32, f32),
+        degrees: f32,
+    },
 }
 
 impl TryFrom<RawRotation> for Rotation {
@@ -141,14 +147,19 @@ impl TryFrom<RawRotation> for Rotation {
                 let q = [x, y, z, w];
                 let len = q.iter().map(|v| v * v).sum::<f32>().sqrt();
                 if !len.is_finite() || q.iter().any(|v| !v.is_finite()) {
-                    return Err(format!("the quaternion ({x}, {y}, {z}, {w}) has a NaN or infinite component"));
+                    return Err(format!(
+                        "the quaternion ({x}, {y}, {z}, {w}) has a NaN or infinite component"
+                    ));
                 }
                 if len < 1e-6 {
                     return Err("the quaternion is zero: no rotation is Quat(0, 0, 0, 1)".into());
                 }
                 Ok(Rotation::Quat(q))
             }
-            RawRotation::Euler { order, degrees: (a, b, c) } => {
+            RawRotation::Euler {
+                order,
+                degrees: (a, b, c),
+            } => {
                 if !(a.is_finite() && b.is_finite() && c.is_finite()) {
                     return Err("Euler angles must be finite".into());
                 }
@@ -157,7 +168,10 @@ impl TryFrom<RawRotation> for Rotation {
                     degrees: [a, b, c],
                 })
             }
-            RawRotation::AxisAngle { axis: (x, y, z), degrees } => {
+            RawRotation::AxisAngle {
+                axis: (x, y, z),
+                degrees,
+            } => {
                 let l = (x * x + y * y + z * z).sqrt();
                 if !l.is_finite() || l < 1e-6 || !degrees.is_finite() {
                     return Err(format!(
@@ -177,11 +191,17 @@ impl From<Rotation> for RawRotation {
     fn from(r: Rotation) -> Self {
         match r {
             Rotation::Quat([x, y, z, w]) => RawRotation::Quat(x, y, z, w),
-            Rotation::Euler { order, degrees: [a, b, c] } => RawRotation::Euler {
+            Rotation::Euler {
+                order,
+                degrees: [a, b, c],
+            } => RawRotation::Euler {
                 order,
                 degrees: (a, b, c),
             },
-            Rotation::AxisAngle { axis: [x, y, z], degrees } => RawRotation::AxisAngle {
+            Rotation::AxisAngle {
+                axis: [x, y, z],
+                degrees,
+            } => RawRotation::AxisAngle {
                 axis: (x, y, z),
                 degrees,
             },
@@ -208,8 +228,8 @@ macro_rules! euler_orders {
 }
 
 euler_orders!(
-    ZYX, ZXY, YXZ, YZX, XYZ, XZY, ZYZ, ZXZ, YXY, YZY, XYX, XZX, ZYXEx, ZXYEx, YXZEx, YZXEx, XYZEx, XZYEx, ZYZEx,
-    ZXZEx, YXYEx, YZYEx, XYXEx, XZXEx,
+    ZYX, ZXY, YXZ, YZX, XYZ, XZY, ZYZ, ZXZ, YXY, YZY, XYX, XZX, ZYXEx, ZXYEx, YXZEx, YZXEx, XYZEx,
+    XZYEx, ZYZEx, ZXZEx, YXYEx, YZYEx, XYXEx, XZXEx,
 );
 
 fn is_default<T: Default + PartialEq>(v: &T) -> bool {

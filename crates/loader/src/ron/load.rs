@@ -6,8 +6,8 @@ use std::path::{Component, Path, PathBuf};
 use armature_scenegraph::kinematics::{self, Joint, JointKind};
 use armature_scenegraph::shapes::Shape;
 use armature_scenegraph::{
-    AlphaMode, Camera, Light, LightKind, Material, MaterialId, MaterialRef, Mesh, MeshId, MeshRef, NodeId,
-    Primitive, Projection, Scene, TextureId, Transform,
+    AlphaMode, Camera, Light, LightKind, Material, MaterialId, MaterialRef, Mesh, MeshId, MeshRef,
+    NodeId, Primitive, Projection, Scene, TextureId, Transform,
 };
 use glam::{Mat4, Quat, Vec2, Vec3, Vec4};
 
@@ -45,7 +45,9 @@ pub fn from_str(text: &str, base: Option<&Path>, opts: &LoadOptions) -> Result<L
 pub(crate) fn parse_file(text: &str, file: &str) -> Result<SceneFile, RonError> {
     let opts = ron_options();
     match opts.from_str::<VersionProbe>(text) {
-        Ok(VersionProbe { version: Some(VERSION) }) => {}
+        Ok(VersionProbe {
+            version: Some(VERSION),
+        }) => {}
         Ok(VersionProbe { version }) => {
             return Err(RonError::UnsupportedVersion {
                 file: file.to_owned(),
@@ -56,10 +58,16 @@ pub(crate) fn parse_file(text: &str, file: &str) -> Result<SceneFile, RonError> 
         // A syntax error: report it from the full parse below, with the real message.
         Err(_) => {}
     }
-    opts.from_str::<SceneFile>(text).map_err(|e| syntax(file, e))
+    opts.from_str::<SceneFile>(text)
+        .map_err(|e| syntax(file, e))
 }
 
-fn parse(text: &str, file: &str, base: Option<&Path>, opts: &LoadOptions) -> Result<Loaded, LoadError> {
+fn parse(
+    text: &str,
+    file: &str,
+    base: Option<&Path>,
+    opts: &LoadOptions,
+) -> Result<Loaded, LoadError> {
     let def = parse_file(text, file)?;
     let mut b = Builder {
         file: file.to_owned(),
@@ -133,7 +141,13 @@ impl Builder<'_> {
         }
     }
 
-    fn node(&mut self, def: &NodeDef, parent: Option<NodeId>, parent_index: Option<usize>, fallback: &str) -> Result<NodeId, LoadError> {
+    fn node(
+        &mut self,
+        def: &NodeDef,
+        parent: Option<NodeId>,
+        parent_index: Option<usize>,
+        fallback: &str,
+    ) -> Result<NodeId, LoadError> {
         let path = match (&def.name, parent) {
             (Some(n), Some(p)) => format!("{}/{n}", self.scene.path_of(p).unwrap_or_default()),
             (Some(n), None) => n.clone(),
@@ -157,12 +171,22 @@ impl Builder<'_> {
         match &def.mesh {
             Some(MeshDef::Gltf { path: file, mesh }) => {
                 let mesh_id = self.gltf_mesh(file, mesh, &path)?;
-                self.scene.insert(id, MeshRef(mesh_id)).map_err(|e| self.invalid(&path, e.to_string()))?;
                 self.scene
-                    .insert(id, GltfMesh { path: file.clone(), mesh: mesh.clone() })
+                    .insert(id, MeshRef(mesh_id))
+                    .map_err(|e| self.invalid(&path, e.to_string()))?;
+                self.scene
+                    .insert(
+                        id,
+                        GltfMesh {
+                            path: file.clone(),
+                            mesh: mesh.clone(),
+                        },
+                    )
                     .map_err(|e| self.invalid(&path, e.to_string()))?;
                 if let Some(m) = material {
-                    self.scene.insert(id, MaterialRef(m)).map_err(|e| self.invalid(&path, e.to_string()))?;
+                    self.scene
+                        .insert(id, MaterialRef(m))
+                        .map_err(|e| self.invalid(&path, e.to_string()))?;
                 }
             }
             Some(MeshDef::Inline { name, primitives }) => {
@@ -176,9 +200,13 @@ impl Builder<'_> {
                     weights: Vec::new(),
                 };
                 let mesh_id = self.scene.assets.meshes.insert(mesh);
-                self.scene.insert(id, MeshRef(mesh_id)).map_err(|e| self.invalid(&path, e.to_string()))?;
+                self.scene
+                    .insert(id, MeshRef(mesh_id))
+                    .map_err(|e| self.invalid(&path, e.to_string()))?;
                 if let Some(m) = material {
-                    self.scene.insert(id, MaterialRef(m)).map_err(|e| self.invalid(&path, e.to_string()))?;
+                    self.scene
+                        .insert(id, MaterialRef(m))
+                        .map_err(|e| self.invalid(&path, e.to_string()))?;
                 }
             }
             Some(shape_def) => {
@@ -187,7 +215,9 @@ impl Builder<'_> {
                 let mesh_id = match self.shape_meshes.get(&key) {
                     Some(&m) => m,
                     None => {
-                        let mut mesh = shape.mesh().map_err(|e| self.invalid(&path, e.to_string()))?;
+                        let mut mesh = shape
+                            .mesh()
+                            .map_err(|e| self.invalid(&path, e.to_string()))?;
                         for p in &mut mesh.primitives {
                             p.material = material;
                         }
@@ -196,33 +226,54 @@ impl Builder<'_> {
                         m
                     }
                 };
-                self.scene.insert(id, MeshRef(mesh_id)).map_err(|e| self.invalid(&path, e.to_string()))?;
-                self.scene.insert(id, shape).map_err(|e| self.invalid(&path, e.to_string()))?;
+                self.scene
+                    .insert(id, MeshRef(mesh_id))
+                    .map_err(|e| self.invalid(&path, e.to_string()))?;
+                self.scene
+                    .insert(id, shape)
+                    .map_err(|e| self.invalid(&path, e.to_string()))?;
             }
             None => {
                 if let Some(m) = material {
-                    self.scene.insert(id, MaterialRef(m)).map_err(|e| self.invalid(&path, e.to_string()))?;
+                    self.scene
+                        .insert(id, MaterialRef(m))
+                        .map_err(|e| self.invalid(&path, e.to_string()))?;
                 }
             }
         }
         if let Some(c) = &def.camera {
             let cam = camera(c).map_err(|m| self.invalid(&path, m))?;
-            self.scene.insert(id, cam).map_err(|e| self.invalid(&path, e.to_string()))?;
+            self.scene
+                .insert(id, cam)
+                .map_err(|e| self.invalid(&path, e.to_string()))?;
         }
         if let Some(l) = &def.light {
             let light = light(l).map_err(|m| self.invalid(&path, m))?;
-            self.scene.insert(id, light).map_err(|e| self.invalid(&path, e.to_string()))?;
+            self.scene
+                .insert(id, light)
+                .map_err(|e| self.invalid(&path, e.to_string()))?;
         }
         if let Some(j) = &def.joint {
             let joint = self.joint(j, def, transform, &path)?;
             if let Some(prev) = self.joint_nodes.insert(joint.name().to_owned(), id) {
                 let _ = prev;
-                return Err(self.invalid(&path, format!("a second joint named {:?}: joint names must be unique", joint.name())).into());
+                return Err(self
+                    .invalid(
+                        &path,
+                        format!(
+                            "a second joint named {:?}: joint names must be unique",
+                            joint.name()
+                        ),
+                    )
+                    .into());
             }
             if let Some(m) = &j.mimic {
-                self.mimics.push((id, m.joint.clone(), m.multiplier, m.offset, path.clone()));
+                self.mimics
+                    .push((id, m.joint.clone(), m.multiplier, m.offset, path.clone()));
             }
-            self.scene.insert(id, joint).map_err(|e| self.invalid(&path, e.to_string()))?;
+            self.scene
+                .insert(id, joint)
+                .map_err(|e| self.invalid(&path, e.to_string()))?;
         }
         if let Some(file) = &def.include {
             self.include(id, index, file, &path)?;
@@ -236,10 +287,19 @@ impl Builder<'_> {
     fn transform(&self, def: &NodeDef, path: &str) -> Result<Transform, RonError> {
         if let Some(m) = &def.matrix {
             if def.translation.is_some() || def.rotation.is_some() || def.scale.is_some() {
-                return Err(self.invalid(path, "give either `matrix` or translation/rotation/scale, not both"));
+                return Err(self.invalid(
+                    path,
+                    "give either `matrix` or translation/rotation/scale, not both",
+                ));
             }
             if m.len() != 16 {
-                return Err(self.invalid(path, format!("`matrix` needs 16 numbers (column-major 4×4), it has {}", m.len())));
+                return Err(self.invalid(
+                    path,
+                    format!(
+                        "`matrix` needs 16 numbers (column-major 4×4), it has {}",
+                        m.len()
+                    ),
+                ));
             }
             let mat = Mat4::from_cols_slice(m);
             return Transform::from_mat4(mat).map_err(|e| self.invalid(path, e.to_string()));
@@ -254,12 +314,21 @@ impl Builder<'_> {
 
     fn material(&mut self, m: &MaterialDef, path: &str) -> Result<MaterialId, RonError> {
         let c = |v: f32, what: &str| -> Result<f32, RonError> {
-            if v.is_finite() { Ok(v) } else { Err(self.invalid(path, format!("material {what} must be finite"))) }
+            if v.is_finite() {
+                Ok(v)
+            } else {
+                Err(self.invalid(path, format!("material {what} must be finite")))
+            }
         };
         let (r, g, bl, a) = m.base_color;
         let mat = Material {
             name: m.name.clone(),
-            base_color: Vec4::new(c(r, "base_color")?, c(g, "base_color")?, c(bl, "base_color")?, c(a, "base_color")?),
+            base_color: Vec4::new(
+                c(r, "base_color")?,
+                c(g, "base_color")?,
+                c(bl, "base_color")?,
+                c(a, "base_color")?,
+            ),
             metallic: c(m.metallic, "metallic")?,
             roughness: c(m.roughness, "roughness")?,
             emissive: Vec3::new(m.emissive.0, m.emissive.1, m.emissive.2),
@@ -288,14 +357,23 @@ impl Builder<'_> {
             None => None,
         };
         let prim = Primitive {
-            positions: p.positions.iter().map(|&(x, y, z)| Vec3::new(x, y, z)).collect(),
-            normals: p.normals.iter().map(|&(x, y, z)| Vec3::new(x, y, z)).collect(),
+            positions: p
+                .positions
+                .iter()
+                .map(|&(x, y, z)| Vec3::new(x, y, z))
+                .collect(),
+            normals: p
+                .normals
+                .iter()
+                .map(|&(x, y, z)| Vec3::new(x, y, z))
+                .collect(),
             uvs: p.uvs.iter().map(|&(u, v)| Vec2::new(u, v)).collect(),
             indices: p.indices.clone(),
             material,
             ..Default::default()
         };
-        prim.validate().map_err(|e| self.invalid(path, e.to_string()))?;
+        prim.validate()
+            .map_err(|e| self.invalid(path, e.to_string()))?;
         Ok(prim)
     }
 
@@ -336,30 +414,53 @@ impl Builder<'_> {
         let loaded = &self.gltf_files[&full];
         let index = match key {
             GltfMeshKey::Index(i) if *i < loaded.meshes.len() => *i,
-            GltfMeshKey::Name(n) => match loaded
-                .meshes
-                .iter()
-                .position(|&m| loaded.scene.assets.meshes.get(m).and_then(|m| m.name.as_deref()) == Some(n.as_str()))
-            {
+            GltfMeshKey::Name(n) => match loaded.meshes.iter().position(|&m| {
+                loaded
+                    .scene
+                    .assets
+                    .meshes
+                    .get(m)
+                    .and_then(|m| m.name.as_deref())
+                    == Some(n.as_str())
+            }) {
                 Some(i) => i,
                 None => {
                     let names: Vec<String> = loaded
                         .meshes
                         .iter()
                         .enumerate()
-                        .map(|(i, &m)| match loaded.scene.assets.meshes.get(m).and_then(|m| m.name.clone()) {
-                            Some(n) => format!("{n:?}"),
-                            None => format!("#{i}"),
+                        .map(|(i, &m)| {
+                            match loaded
+                                .scene
+                                .assets
+                                .meshes
+                                .get(m)
+                                .and_then(|m| m.name.clone())
+                            {
+                                Some(n) => format!("{n:?}"),
+                                None => format!("#{i}"),
+                            }
                         })
                         .collect();
                     return Err(self.invalid(
                         node,
-                        format!("{} has no mesh named {n:?}; its meshes are {}", full.display(), names.join(", ")),
+                        format!(
+                            "{} has no mesh named {n:?}; its meshes are {}",
+                            full.display(),
+                            names.join(", ")
+                        ),
                     ));
                 }
             },
             GltfMeshKey::Index(i) => {
-                return Err(self.invalid(node, format!("{} has {} meshes, there is no mesh {i}", full.display(), loaded.meshes.len())));
+                return Err(self.invalid(
+                    node,
+                    format!(
+                        "{} has {} meshes, there is no mesh {i}",
+                        full.display(),
+                        loaded.meshes.len()
+                    ),
+                ));
             }
         };
         if let Some(&m) = self.gltf_meshes.get(&(full.clone(), index)) {
@@ -372,7 +473,13 @@ impl Builder<'_> {
         Ok(m)
     }
 
-    fn include(&mut self, at: NodeId, at_index: usize, file: &str, node: &str) -> Result<(), RonError> {
+    fn include(
+        &mut self,
+        at: NodeId,
+        at_index: usize,
+        file: &str,
+        node: &str,
+    ) -> Result<(), RonError> {
         let full = self.gltf_file(file, node)?;
         let loaded = self.gltf_files.remove(&full).expect("just loaded");
         if !loaded.skins.is_empty() || !loaded.animations.is_empty() {
@@ -385,17 +492,32 @@ impl Builder<'_> {
         let mut roots = Vec::new();
         let src_roots: Vec<NodeId> = loaded.scene.roots().collect();
         for r in src_roots {
-            let n = self.copy_subtree(&loaded.scene, r, at, at_index, &mut copier).map_err(|e| self.invalid(node, e))?;
+            let n = self
+                .copy_subtree(&loaded.scene, r, at, at_index, &mut copier)
+                .map_err(|e| self.invalid(node, e))?;
             roots.push(n);
         }
         self.gltf_files.insert(full, loaded);
         self.scene
-            .insert(at, GltfInclude { path: file.to_owned(), roots })
+            .insert(
+                at,
+                GltfInclude {
+                    path: file.to_owned(),
+                    roots,
+                },
+            )
             .map_err(|e| self.invalid(node, e.to_string()))?;
         Ok(())
     }
 
-    fn copy_subtree(&mut self, src: &Scene, node: NodeId, parent: NodeId, parent_index: usize, copier: &mut AssetCopier) -> Result<NodeId, String> {
+    fn copy_subtree(
+        &mut self,
+        src: &Scene,
+        node: NodeId,
+        parent: NodeId,
+        parent_index: usize,
+        copier: &mut AssetCopier,
+    ) -> Result<NodeId, String> {
         let e = |e: armature_scenegraph::SceneError| e.to_string();
         let local = src.local(node).map_err(e)?;
         let id = match src.name(node).map_err(e)? {
@@ -405,7 +527,8 @@ impl Builder<'_> {
         .map_err(e)?;
         let index = self.count;
         self.count += 1;
-        self.source.insert(id, NodeSource::new(index, Some(parent_index)));
+        self.source
+            .insert(id, NodeSource::new(index, Some(parent_index)));
         if let Ok(m) = src.get::<MeshRef>(node) {
             let m = copier.mesh(src, m.0, &mut self.scene);
             self.scene.insert(id, MeshRef(m)).map_err(e)?;
@@ -427,10 +550,23 @@ impl Builder<'_> {
         Ok(id)
     }
 
-    fn joint(&self, j: &JointDef, node: &NodeDef, origin: Transform, path: &str) -> Result<Joint, RonError> {
-        let name = j.name.clone().or_else(|| node.name.clone()).ok_or_else(|| {
-            self.invalid(path, "a joint needs a name: give the node or the joint a `name`")
-        })?;
+    fn joint(
+        &self,
+        j: &JointDef,
+        node: &NodeDef,
+        origin: Transform,
+        path: &str,
+    ) -> Result<Joint, RonError> {
+        let name = j
+            .name
+            .clone()
+            .or_else(|| node.name.clone())
+            .ok_or_else(|| {
+                self.invalid(
+                    path,
+                    "a joint needs a name: give the node or the joint a `name`",
+                )
+            })?;
         let kind = match j.kind {
             JointType::Fixed => JointKind::Fixed,
             JointType::Revolute => JointKind::Revolute,
@@ -439,8 +575,12 @@ impl Builder<'_> {
             JointType::Floating => JointKind::Floating,
             JointType::Planar => JointKind::Planar,
         };
-        let bad = |e: armature_scenegraph::kinematics::KinematicsError| self.invalid(path, e.to_string());
-        let mut joint = Joint::new(name, kind, Vec3::from(j.axis.0)).map_err(bad)?.with_origin(origin).map_err(bad)?;
+        let bad =
+            |e: armature_scenegraph::kinematics::KinematicsError| self.invalid(path, e.to_string());
+        let mut joint = Joint::new(name, kind, Vec3::from(j.axis.0))
+            .map_err(bad)?
+            .with_origin(origin)
+            .map_err(bad)?;
         if let Some((lower, upper)) = j.limits {
             joint = joint.with_limits(lower, upper).map_err(bad)?;
         }
@@ -450,7 +590,10 @@ impl Builder<'_> {
             joint.set_position(&p.values()).map_err(bad)?;
         }
         if j.mimic.is_some() && kind.position_len() != 1 {
-            return Err(self.invalid(path, format!("a {kind} joint cannot mimic another joint (only 1-DoF joints can)")));
+            return Err(self.invalid(
+                path,
+                format!("a {kind} joint cannot mimic another joint (only 1-DoF joints can)"),
+            ));
         }
         Ok(joint)
     }
@@ -462,14 +605,20 @@ impl Builder<'_> {
                 names.sort();
                 return Err(self.invalid(&path, format!("the joint mimics {leader:?}, but there is no joint of that name (joints: {names:?})")));
             };
-            let mut j = self.scene.get::<Joint>(node).map_err(|e| self.invalid(&path, e.to_string()))?.clone();
+            let mut j = self
+                .scene
+                .get::<Joint>(node)
+                .map_err(|e| self.invalid(&path, e.to_string()))?
+                .clone();
             j.set_mimic(Some(kinematics::Mimic {
                 leader: leader_node,
                 multiplier: mult,
                 offset: off,
             }))
             .map_err(|e| self.invalid(&path, e.to_string()))?;
-            self.scene.insert(node, j).map_err(|e| self.invalid(&path, e.to_string()))?;
+            self.scene
+                .insert(node, j)
+                .map_err(|e| self.invalid(&path, e.to_string()))?;
         }
         Ok(())
     }
@@ -478,9 +627,27 @@ impl Builder<'_> {
 /// The scene-graph shape of a shape variant.
 pub(crate) fn shape_of(def: &MeshDef) -> Option<Shape> {
     Some(match *def {
-        MeshDef::Box { size } => Shape::Box { size: Vec3::from(size.0) },
-        MeshDef::Sphere { radius, segments, rings } => Shape::Sphere { radius, segments, rings },
-        MeshDef::Cylinder { radius, height, segments } => Shape::Cylinder { radius, height, segments },
+        MeshDef::Box { size } => Shape::Box {
+            size: Vec3::from(size.0),
+        },
+        MeshDef::Sphere {
+            radius,
+            segments,
+            rings,
+        } => Shape::Sphere {
+            radius,
+            segments,
+            rings,
+        },
+        MeshDef::Cylinder {
+            radius,
+            height,
+            segments,
+        } => Shape::Cylinder {
+            radius,
+            height,
+            segments,
+        },
         MeshDef::Capsule {
             radius,
             height,
@@ -492,7 +659,15 @@ pub(crate) fn shape_of(def: &MeshDef) -> Option<Shape> {
             segments,
             rings,
         },
-        MeshDef::Cone { radius, height, segments } => Shape::Cone { radius, height, segments },
+        MeshDef::Cone {
+            radius,
+            height,
+            segments,
+        } => Shape::Cone {
+            radius,
+            height,
+            segments,
+        },
         MeshDef::Plane { size, subdivisions } => Shape::Plane {
             size: Vec2::new(size.0, size.1),
             subdivisions,
@@ -505,10 +680,18 @@ pub(crate) fn shape_of(def: &MeshDef) -> Option<Shape> {
 pub(crate) fn rotation(r: &Rotation) -> Quat {
     match *r {
         Rotation::Quat([x, y, z, w]) => Quat::from_xyzw(x, y, z, w),
-        Rotation::Euler { order, degrees: [a, b, c] } => {
-            Quat::from_euler(order.to_glam(), a.to_radians(), b.to_radians(), c.to_radians())
+        Rotation::Euler {
+            order,
+            degrees: [a, b, c],
+        } => Quat::from_euler(
+            order.to_glam(),
+            a.to_radians(),
+            b.to_radians(),
+            c.to_radians(),
+        ),
+        Rotation::AxisAngle { axis, degrees } => {
+            Quat::from_axis_angle(Vec3::from(axis).normalize(), degrees.to_radians())
         }
-        Rotation::AxisAngle { axis, degrees } => Quat::from_axis_angle(Vec3::from(axis).normalize(), degrees.to_radians()),
     }
 }
 
@@ -526,10 +709,16 @@ fn camera(c: &CameraDef) -> Result<Camera, String> {
             zfar,
         } => {
             if !(*yfov > 0.0 && *yfov < std::f32::consts::PI) {
-                return Err(format!("camera yfov {yfov} must be between 0 and π radians"));
+                return Err(format!(
+                    "camera yfov {yfov} must be between 0 and π radians"
+                ));
             }
-            if !(*znear > 0.0 && znear.is_finite()) || zfar.is_some_and(|f| !(f > *znear)) {
-                return Err(format!("camera planes must satisfy 0 < znear < zfar (znear {znear}, zfar {zfar:?})"));
+            if !(*znear > 0.0 && znear.is_finite())
+                || zfar.is_some_and(|f| f.is_nan() || f <= *znear)
+            {
+                return Err(format!(
+                    "camera planes must satisfy 0 < znear < zfar (znear {znear}, zfar {zfar:?})"
+                ));
             }
             Camera {
                 name: name.clone(),
@@ -548,8 +737,14 @@ fn camera(c: &CameraDef) -> Result<Camera, String> {
             znear,
             zfar,
         } => {
-            if !finite_all(&[*xmag, *ymag, *znear, *zfar]) || *xmag == 0.0 || *ymag == 0.0 || zfar <= znear {
-                return Err("orthographic camera: xmag and ymag must be non-zero and znear < zfar".into());
+            if !finite_all(&[*xmag, *ymag, *znear, *zfar])
+                || *xmag == 0.0
+                || *ymag == 0.0
+                || zfar <= znear
+            {
+                return Err(
+                    "orthographic camera: xmag and ymag must be non-zero and znear < zfar".into(),
+                );
             }
             Camera {
                 name: name.clone(),
@@ -566,7 +761,11 @@ fn camera(c: &CameraDef) -> Result<Camera, String> {
 
 fn light(l: &LightDef) -> Result<Light, String> {
     let (name, color, intensity, range, kind) = match l {
-        LightDef::Directional { name, color, intensity } => (name, color, *intensity, None, LightKind::Directional),
+        LightDef::Directional {
+            name,
+            color,
+            intensity,
+        } => (name, color, *intensity, None, LightKind::Directional),
         LightDef::Point {
             name,
             color,
@@ -581,7 +780,10 @@ fn light(l: &LightDef) -> Result<Light, String> {
             inner_cone_angle,
             outer_cone_angle,
         } => {
-            if !(0.0 <= *inner_cone_angle && inner_cone_angle < outer_cone_angle && *outer_cone_angle <= std::f32::consts::FRAC_PI_2) {
+            if !(0.0 <= *inner_cone_angle
+                && inner_cone_angle < outer_cone_angle
+                && *outer_cone_angle <= std::f32::consts::FRAC_PI_2)
+            {
                 return Err(format!(
                     "spot light cone angles must satisfy 0 ≤ inner < outer ≤ π/2 (inner {inner_cone_angle}, outer {outer_cone_angle})"
                 ));
@@ -598,10 +800,12 @@ fn light(l: &LightDef) -> Result<Light, String> {
             )
         }
     };
-    if !(intensity >= 0.0 && intensity.is_finite()) || !finite_all(&[color.0, color.1, color.2]) {
-        return Err(format!("light intensity {intensity} must be finite and ≥ 0, and the colour finite"));
+    if !intensity.is_finite() || intensity < 0.0 || !finite_all(&[color.0, color.1, color.2]) {
+        return Err(format!(
+            "light intensity {intensity} must be finite and ≥ 0, and the colour finite"
+        ));
     }
-    if range.is_some_and(|r| !(r > 0.0)) {
+    if range.is_some_and(|r| r.is_nan() || r <= 0.0) {
         return Err(format!("light range {range:?} must be greater than 0"));
     }
     Ok(Light {

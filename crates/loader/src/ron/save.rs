@@ -6,8 +6,8 @@ use std::path::Path;
 use armature_scenegraph::kinematics::{Joint, JointKind};
 use armature_scenegraph::shapes::Shape;
 use armature_scenegraph::{
-    AlphaMode, Camera, Light, LightKind, Material, MaterialId, MaterialRef, MeshRef, NodeId, Projection, Scene,
-    Transform,
+    AlphaMode, Camera, Light, LightKind, Material, MaterialId, MaterialRef, MeshRef, NodeId,
+    Projection, Scene, Transform,
 };
 use glam::{Mat4, Quat, Vec3};
 
@@ -47,7 +47,8 @@ pub fn to_string(scene: &Scene) -> Result<Saved, RonError> {
         .new_line("\n")
         .struct_names(false)
         .extensions(::ron::extensions::Extensions::IMPLICIT_SOME);
-    let mut text = ::ron::ser::to_string_pretty(&file, config).map_err(|e| RonError::Save(e.to_string()))?;
+    let mut text =
+        ::ron::ser::to_string_pretty(&file, config).map_err(|e| RonError::Save(e.to_string()))?;
     text.push('\n');
     Ok(Saved {
         text,
@@ -77,7 +78,10 @@ fn v3(v: Vec3) -> V3 {
 
 impl Writer<'_> {
     fn err(&self, node: NodeId, e: impl std::fmt::Display) -> RonError {
-        RonError::Save(format!("node {}: {e}", self.scene.path_of(node).unwrap_or_default()))
+        RonError::Save(format!(
+            "node {}: {e}",
+            self.scene.path_of(node).unwrap_or_default()
+        ))
     }
 
     fn node(&mut self, id: NodeId) -> Result<NodeDef, RonError> {
@@ -100,7 +104,8 @@ impl Writer<'_> {
                 scale,
             } => {
                 def.translation = (translation != Vec3::ZERO).then(|| v3(translation));
-                def.rotation = (rotation != Quat::IDENTITY).then(|| Rotation::Quat(rotation.to_array()));
+                def.rotation =
+                    (rotation != Quat::IDENTITY).then(|| Rotation::Quat(rotation.to_array()));
                 def.scale = (scale != Vec3::ONE).then(|| v3(scale));
             }
             Transform::Matrix(m) => def.matrix = Some(Mat4::from(m).to_cols_array().to_vec()),
@@ -148,7 +153,11 @@ impl Writer<'_> {
             def.include = Some(inc.path.clone());
             skip.extend(inc.roots.iter().copied());
         }
-        let children: Vec<NodeId> = s.children(id).map_err(e)?.filter(|c| !skip.contains(c)).collect();
+        let children: Vec<NodeId> = s
+            .children(id)
+            .map_err(e)?
+            .filter(|c| !skip.contains(c))
+            .collect();
         for c in children {
             def.children.push(self.node(c)?);
         }
@@ -157,18 +166,26 @@ impl Writer<'_> {
 
     fn material(&mut self, id: MaterialId, path: &str) -> MaterialDef {
         let Some(m) = self.scene.assets.materials.get(id) else {
-            self.warnings.push(format!("node {path}: its material no longer exists; written as the default"));
+            self.warnings.push(format!(
+                "node {path}: its material no longer exists; written as the default"
+            ));
             return MaterialDef::default();
         };
         let d = Material::default();
         let lost: Vec<&str> = [
             (m.base_color_texture.is_some(), "base colour texture"),
-            (m.metallic_roughness_texture.is_some(), "metallic-roughness texture"),
+            (
+                m.metallic_roughness_texture.is_some(),
+                "metallic-roughness texture",
+            ),
             (m.normal_texture.is_some(), "normal texture"),
             (m.occlusion_texture.is_some(), "occlusion texture"),
             (m.emissive_texture.is_some(), "emissive texture"),
             (m.normal_scale != d.normal_scale, "normal scale"),
-            (m.occlusion_strength != d.occlusion_strength, "occlusion strength"),
+            (
+                m.occlusion_strength != d.occlusion_strength,
+                "occlusion strength",
+            ),
         ]
         .into_iter()
         .filter_map(|(lost, what)| lost.then_some(what))
@@ -199,12 +216,17 @@ impl Writer<'_> {
 
     fn inline(&mut self, m: MeshRef, path: &str) -> Result<MeshDef, RonError> {
         let Some(mesh) = self.scene.assets.meshes.get(m.0) else {
-            return Err(RonError::Save(format!("node {path}: its mesh no longer exists")));
+            return Err(RonError::Save(format!(
+                "node {path}: its mesh no longer exists"
+            )));
         };
         let mut primitives = Vec::new();
         for (i, p) in mesh.primitives.iter().enumerate() {
             if p.topology != armature_scenegraph::Topology::Triangles {
-                self.warnings.push(format!("node {path}: primitive {i} is {:?}, not triangles: left out", p.topology));
+                self.warnings.push(format!(
+                    "node {path}: primitive {i} is {:?}, not triangles: left out",
+                    p.topology
+                ));
                 continue;
             }
             let mut lost = Vec::new();
@@ -221,7 +243,10 @@ impl Writer<'_> {
                 lost.push("morph targets");
             }
             if !lost.is_empty() {
-                self.warnings.push(format!("node {path}: primitive {i}: the RON format has no {} (left out)", lost.join(", ")));
+                self.warnings.push(format!(
+                    "node {path}: primitive {i}: the RON format has no {} (left out)",
+                    lost.join(", ")
+                ));
             }
             primitives.push(PrimitiveDef {
                 positions: p.positions.iter().map(|v| (v.x, v.y, v.z)).collect(),
@@ -237,7 +262,12 @@ impl Writer<'_> {
         })
     }
 
-    fn joint(&mut self, id: NodeId, j: &Joint, node_name: Option<&str>) -> Result<JointDef, RonError> {
+    fn joint(
+        &mut self,
+        id: NodeId,
+        j: &Joint,
+        node_name: Option<&str>,
+    ) -> Result<JointDef, RonError> {
         let kind = match j.kind() {
             JointKind::Fixed => JointType::Fixed,
             JointKind::Revolute => JointType::Revolute,
@@ -271,7 +301,11 @@ impl Writer<'_> {
         Ok(JointDef {
             name: (Some(j.name()) != node_name).then(|| j.name().to_owned()),
             kind,
-            axis: if j.kind().uses_axis() { V3(j.axis().to_array()) } else { V3([1.0, 0.0, 0.0]) },
+            axis: if j.kind().uses_axis() {
+                V3(j.axis().to_array())
+            } else {
+                V3([1.0, 0.0, 0.0])
+            },
             limits: j.limits().map(|l| (l.lower, l.upper)),
             velocity: j.velocity_limit(),
             effort: j.effort_limit(),
@@ -284,8 +318,24 @@ impl Writer<'_> {
 fn shape_def(s: &Shape) -> MeshDef {
     match *s {
         Shape::Box { size } => MeshDef::Box { size: v3(size) },
-        Shape::Sphere { radius, segments, rings } => MeshDef::Sphere { radius, segments, rings },
-        Shape::Cylinder { radius, height, segments } => MeshDef::Cylinder { radius, height, segments },
+        Shape::Sphere {
+            radius,
+            segments,
+            rings,
+        } => MeshDef::Sphere {
+            radius,
+            segments,
+            rings,
+        },
+        Shape::Cylinder {
+            radius,
+            height,
+            segments,
+        } => MeshDef::Cylinder {
+            radius,
+            height,
+            segments,
+        },
         Shape::Capsule {
             radius,
             height,
@@ -297,7 +347,15 @@ fn shape_def(s: &Shape) -> MeshDef {
             segments,
             rings,
         },
-        Shape::Cone { radius, height, segments } => MeshDef::Cone { radius, height, segments },
+        Shape::Cone {
+            radius,
+            height,
+            segments,
+        } => MeshDef::Cone {
+            radius,
+            height,
+            segments,
+        },
         Shape::Plane { size, subdivisions } => MeshDef::Plane {
             size: (size.x, size.y),
             subdivisions,
@@ -319,7 +377,12 @@ fn camera_def(c: &Camera) -> CameraDef {
             znear,
             zfar,
         },
-        Projection::Orthographic { xmag, ymag, znear, zfar } => CameraDef::Orthographic {
+        Projection::Orthographic {
+            xmag,
+            ymag,
+            znear,
+            zfar,
+        } => CameraDef::Orthographic {
             name: c.name.clone(),
             xmag,
             ymag,

@@ -32,7 +32,9 @@ use std::path::{Path, PathBuf};
 
 use armature_scenegraph::kinematics::{self, Joint, JointKind, KinematicsError, Mimic, Robot};
 use armature_scenegraph::shapes::Shape;
-use armature_scenegraph::{Material, MaterialId, Mesh, MeshRef, NodeId, Primitive, Scene, Transform};
+use armature_scenegraph::{
+    Material, MaterialId, Mesh, MeshRef, NodeId, Primitive, Scene, Transform,
+};
 use glam::{Affine3A, DQuat, EulerRot, Mat3, Vec2, Vec3, Vec4};
 
 use crate::{Format, Loaded, NodeSource, SourceMap};
@@ -141,7 +143,12 @@ impl Imported {
         let mut index = HashMap::new();
         for (i, id) in self.scene.iter_pre_order().enumerate() {
             index.insert(id, i);
-            let parent = self.scene.parent(id).ok().flatten().and_then(|p| index.get(&p).copied());
+            let parent = self
+                .scene
+                .parent(id)
+                .ok()
+                .flatten()
+                .and_then(|p| index.get(&p).copied());
             nodes.insert(id, NodeSource::new(i, parent));
         }
         let meshes = self.scene.assets.meshes.keys().collect();
@@ -179,7 +186,11 @@ pub fn load(path: impl AsRef<Path>, opts: &UrdfOptions) -> Result<Imported, Urdf
 }
 
 /// Imports URDF text; `base` is the folder relative mesh paths resolve against.
-pub fn from_str(text: &str, base: Option<&Path>, opts: &UrdfOptions) -> Result<Imported, UrdfError> {
+pub fn from_str(
+    text: &str,
+    base: Option<&Path>,
+    opts: &UrdfOptions,
+) -> Result<Imported, UrdfError> {
     import(text, "<string>", base, opts)
 }
 
@@ -198,7 +209,12 @@ fn pose(p: &urdf_rs::Pose) -> Transform {
     pose_transform(p.xyz.0, p.rpy.0)
 }
 
-fn import(text: &str, file: &str, base: Option<&Path>, opts: &UrdfOptions) -> Result<Imported, UrdfError> {
+fn import(
+    text: &str,
+    file: &str,
+    base: Option<&Path>,
+    opts: &UrdfOptions,
+) -> Result<Imported, UrdfError> {
     let text = strip_empty_textures(text);
     let robot = urdf_rs::read_from_string(&text).map_err(|e| UrdfError::Parse {
         file: file.to_owned(),
@@ -208,7 +224,12 @@ fn import(text: &str, file: &str, base: Option<&Path>, opts: &UrdfOptions) -> Re
         file: file.to_owned(),
         message,
     };
-    let link_index: HashMap<&str, usize> = robot.links.iter().enumerate().map(|(i, l)| (l.name.as_str(), i)).collect();
+    let link_index: HashMap<&str, usize> = robot
+        .links
+        .iter()
+        .enumerate()
+        .map(|(i, l)| (l.name.as_str(), i))
+        .collect();
     if link_index.len() != robot.links.len() {
         return Err(structure("two links have the same name".into()));
     }
@@ -220,12 +241,18 @@ fn import(text: &str, file: &str, base: Option<&Path>, opts: &UrdfOptions) -> Re
         if joint_names.insert(j.name.as_str(), ji).is_some() {
             return Err(structure(format!("two joints are named {:?}", j.name)));
         }
-        let p = *link_index
-            .get(j.parent.link.as_str())
-            .ok_or_else(|| structure(format!("joint {:?} names the parent link {:?}, which does not exist", j.name, j.parent.link)))?;
-        let c = *link_index
-            .get(j.child.link.as_str())
-            .ok_or_else(|| structure(format!("joint {:?} names the child link {:?}, which does not exist", j.name, j.child.link)))?;
+        let p = *link_index.get(j.parent.link.as_str()).ok_or_else(|| {
+            structure(format!(
+                "joint {:?} names the parent link {:?}, which does not exist",
+                j.name, j.parent.link
+            ))
+        })?;
+        let c = *link_index.get(j.child.link.as_str()).ok_or_else(|| {
+            structure(format!(
+                "joint {:?} names the child link {:?}, which does not exist",
+                j.name, j.child.link
+            ))
+        })?;
         if let Some(other) = parent_joint[c] {
             return Err(structure(format!(
                 "link {:?} is the child of two joints, {:?} and {:?}",
@@ -235,9 +262,13 @@ fn import(text: &str, file: &str, base: Option<&Path>, opts: &UrdfOptions) -> Re
         parent_joint[c] = Some(ji);
         child_joints[p].push(ji);
     }
-    let roots: Vec<usize> = (0..robot.links.len()).filter(|&l| parent_joint[l].is_none()).collect();
+    let roots: Vec<usize> = (0..robot.links.len())
+        .filter(|&l| parent_joint[l].is_none())
+        .collect();
     if roots.is_empty() {
-        return Err(structure("no root link: every link is a child of a joint, so the joints form a cycle".into()));
+        return Err(structure(
+            "no root link: every link is a child of a joint, so the joints form a cycle".into(),
+        ));
     }
 
     let mut b = Builder {
@@ -271,7 +302,9 @@ fn import(text: &str, file: &str, base: Option<&Path>, opts: &UrdfOptions) -> Re
             if let Some(ji) = parent_joint[l] {
                 let joint = b.joint(&robot.joints[ji])?;
                 joints.insert(robot.joints[ji].name.clone(), node);
-                b.scene.insert(node, joint).map_err(|e| structure(e.to_string()))?;
+                b.scene
+                    .insert(node, joint)
+                    .map_err(|e| structure(e.to_string()))?;
             }
             if opts.load_meshes {
                 b.visuals(link, node);
@@ -282,7 +315,9 @@ fn import(text: &str, file: &str, base: Option<&Path>, opts: &UrdfOptions) -> Re
         }
     }
     if visited != robot.links.len() {
-        return Err(structure("some links are not reachable from a root: the joints form a cycle".into()));
+        return Err(structure(
+            "some links are not reachable from a root: the joints form a cycle".into(),
+        ));
     }
     // Mimic relations, by joint name.
     for j in &robot.joints {
@@ -291,9 +326,16 @@ fn import(text: &str, file: &str, base: Option<&Path>, opts: &UrdfOptions) -> Re
             let leader = *joints.get(&m.joint).ok_or_else(|| UrdfError::Joint {
                 file: file.to_owned(),
                 joint: j.name.clone(),
-                message: format!("it mimics {:?}, which is not a joint of this robot", m.joint),
+                message: format!(
+                    "it mimics {:?}, which is not a joint of this robot",
+                    m.joint
+                ),
             })?;
-            let mut joint = b.scene.get::<Joint>(node).map_err(|e| structure(e.to_string()))?.clone();
+            let mut joint = b
+                .scene
+                .get::<Joint>(node)
+                .map_err(|e| structure(e.to_string()))?
+                .clone();
             joint
                 .set_mimic(Some(Mimic {
                     leader,
@@ -305,7 +347,9 @@ fn import(text: &str, file: &str, base: Option<&Path>, opts: &UrdfOptions) -> Re
                     joint: j.name.clone(),
                     message: e.to_string(),
                 })?;
-            b.scene.insert(node, joint).map_err(|e| structure(e.to_string()))?;
+            b.scene
+                .insert(node, joint)
+                .map_err(|e| structure(e.to_string()))?;
         }
     }
     kinematics::apply_joints(&mut b.scene).map_err(|e| structure(e.to_string()))?;
@@ -383,7 +427,12 @@ impl Builder<'_> {
         let m = m?;
         // A reference to a robot-level material by name, or an inline definition.
         let def = match (&m.color, &m.texture) {
-            (None, None) => self.robot.materials.iter().find(|r| r.name == m.name).unwrap_or(m),
+            (None, None) => self
+                .robot
+                .materials
+                .iter()
+                .find(|r| r.name == m.name)
+                .unwrap_or(m),
             _ => m,
         };
         if def.texture.is_some() {
@@ -397,7 +446,8 @@ impl Builder<'_> {
             return Some(id);
         }
         let rgba = def.color.as_ref().map_or([1.0; 4], |c| c.rgba.0);
-        let mut mat = Material::from_color(Vec3::new(rgba[0] as f32, rgba[1] as f32, rgba[2] as f32));
+        let mut mat =
+            Material::from_color(Vec3::new(rgba[0] as f32, rgba[1] as f32, rgba[2] as f32));
         mat.base_color.w = rgba[3] as f32;
         if rgba[3] < 1.0 {
             mat.alpha_mode = armature_scenegraph::AlphaMode::Blend;
@@ -416,29 +466,53 @@ impl Builder<'_> {
             let what = format!("link {:?} visual {vi}", link.name);
             let (prims, fix) = match &v.geometry {
                 urdf_rs::Geometry::Box { size } => (
-                    self.shape(Shape::Box {
-                        size: Vec3::new(size[0] as f32, size[1] as f32, size[2] as f32),
-                    }, &what),
+                    self.shape(
+                        Shape::Box {
+                            size: Vec3::new(size[0] as f32, size[1] as f32, size[2] as f32),
+                        },
+                        &what,
+                    ),
                     Affine3A::IDENTITY,
                 ),
                 urdf_rs::Geometry::Sphere { radius } => (
-                    self.shape(Shape::Sphere { radius: *radius as f32, segments: 32, rings: 16 }, &what),
+                    self.shape(
+                        Shape::Sphere {
+                            radius: *radius as f32,
+                            segments: 32,
+                            rings: 16,
+                        },
+                        &what,
+                    ),
                     Affine3A::IDENTITY,
                 ),
                 // Armature's shapes lie along +Y, URDF's along +Z: Rx(90°) maps y to z.
                 urdf_rs::Geometry::Cylinder { radius, length } => (
-                    self.shape(Shape::Cylinder { radius: *radius as f32, height: *length as f32, segments: 32 }, &what),
+                    self.shape(
+                        Shape::Cylinder {
+                            radius: *radius as f32,
+                            height: *length as f32,
+                            segments: 32,
+                        },
+                        &what,
+                    ),
                     Affine3A::from_rotation_x(std::f32::consts::FRAC_PI_2),
                 ),
                 urdf_rs::Geometry::Capsule { radius, length } => (
                     self.shape(
-                        Shape::Capsule { radius: *radius as f32, height: *length as f32, segments: 32, rings: 8 },
+                        Shape::Capsule {
+                            radius: *radius as f32,
+                            height: *length as f32,
+                            segments: 32,
+                            rings: 8,
+                        },
                         &what,
                     ),
                     Affine3A::from_rotation_x(std::f32::consts::FRAC_PI_2),
                 ),
                 urdf_rs::Geometry::Mesh { filename, scale } => {
-                    let s = scale.map_or(Vec3::ONE, |s| Vec3::new(s[0] as f32, s[1] as f32, s[2] as f32));
+                    let s = scale.map_or(Vec3::ONE, |s| {
+                        Vec3::new(s[0] as f32, s[1] as f32, s[2] as f32)
+                    });
                     (self.mesh_file(filename, &what), Affine3A::from_scale(s))
                 }
             };
@@ -477,11 +551,17 @@ impl Builder<'_> {
         let path = match resolve_package(filename, self.base.as_deref(), self.opts) {
             Ok(p) => p,
             Err(reason) => {
-                self.warnings.push(format!("{what}: cannot resolve mesh {filename:?}: {reason}; skipped"));
+                self.warnings.push(format!(
+                    "{what}: cannot resolve mesh {filename:?}: {reason}; skipped"
+                ));
                 return Vec::new();
             }
         };
-        let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("").to_ascii_lowercase();
+        let ext = path
+            .extension()
+            .and_then(|e| e.to_str())
+            .unwrap_or("")
+            .to_ascii_lowercase();
         match ext.as_str() {
             "stl" => {
                 if let Some(p) = self.stl_cache.get(&path) {
@@ -493,7 +573,10 @@ impl Builder<'_> {
                         vec![(p, Affine3A::IDENTITY)]
                     }
                     Err(e) => {
-                        self.warnings.push(format!("{what}: cannot read STL mesh {}: {e}; skipped", path.display()));
+                        self.warnings.push(format!(
+                            "{what}: cannot read STL mesh {}: {e}; skipped",
+                            path.display()
+                        ));
                         Vec::new()
                     }
                 }
@@ -502,19 +585,32 @@ impl Builder<'_> {
                 Ok(loaded) => {
                     let mut out = Vec::new();
                     let mut copier = crate::ron::AssetCopier::default();
-                    for (id, world) in loaded.scene.iter_pre_order().map(|id| (id, loaded.scene.world(id))) {
-                        let (Ok(m), Ok(world)) = (loaded.scene.get::<MeshRef>(id), world) else { continue };
-                        let Some(mesh) = loaded.scene.assets.meshes.get(m.0) else { continue };
+                    for (id, world) in loaded
+                        .scene
+                        .iter_pre_order()
+                        .map(|id| (id, loaded.scene.world(id)))
+                    {
+                        let (Ok(m), Ok(world)) = (loaded.scene.get::<MeshRef>(id), world) else {
+                            continue;
+                        };
+                        let Some(mesh) = loaded.scene.assets.meshes.get(m.0) else {
+                            continue;
+                        };
                         for p in &mesh.primitives {
                             let mut p = p.clone();
-                            p.material = p.material.map(|mat| copier.material(&loaded.scene, mat, &mut self.scene));
+                            p.material = p
+                                .material
+                                .map(|mat| copier.material(&loaded.scene, mat, &mut self.scene));
                             out.push((p, world));
                         }
                     }
                     out
                 }
                 Err(e) => {
-                    self.warnings.push(format!("{what}: cannot load glTF mesh {}: {e}; skipped", path.display()));
+                    self.warnings.push(format!(
+                        "{what}: cannot load glTF mesh {}: {e}; skipped",
+                        path.display()
+                    ));
                     Vec::new()
                 }
             },
@@ -526,7 +622,10 @@ impl Builder<'_> {
                 Vec::new()
             }
             other => {
-                self.warnings.push(format!("{what}: mesh format {other:?} of {} is not supported; skipped", path.display()));
+                self.warnings.push(format!(
+                    "{what}: mesh format {other:?} of {} is not supported; skipped",
+                    path.display()
+                ));
                 Vec::new()
             }
         }
@@ -592,13 +691,22 @@ fn read_stl(path: &Path) -> Result<Primitive, String> {
     for face in &mesh.faces {
         let mut corner = [Vec3::ZERO; 3];
         for (k, &vi) in face.vertices.iter().enumerate() {
-            let v = mesh.vertices.get(vi).ok_or("a face names a vertex that does not exist")?;
+            let v = mesh
+                .vertices
+                .get(vi)
+                .ok_or("a face names a vertex that does not exist")?;
             corner[k] = Vec3::from(v.0);
         }
-        let geometric = (corner[1] - corner[0]).cross(corner[2] - corner[0]).normalize_or_zero();
+        let geometric = (corner[1] - corner[0])
+            .cross(corner[2] - corner[0])
+            .normalize_or_zero();
         let stored = Vec3::from(face.normal.0).normalize_or_zero();
         // Trust the winding (glTF convention) when the stored normal is missing or odd.
-        let n = if stored.dot(geometric) > 0.0 { stored } else { geometric };
+        let n = if stored.dot(geometric) > 0.0 {
+            stored
+        } else {
+            geometric
+        };
         positions.extend_from_slice(&corner);
         normals.extend_from_slice(&[n; 3]);
     }
@@ -615,7 +723,11 @@ fn read_stl(path: &Path) -> Result<Primitive, String> {
 
 /// Resolves a URDF mesh file name: `package://`, `file://`, absolute or relative to the
 /// URDF's folder.
-pub fn resolve_package(filename: &str, urdf_dir: Option<&Path>, opts: &UrdfOptions) -> Result<PathBuf, String> {
+pub fn resolve_package(
+    filename: &str,
+    urdf_dir: Option<&Path>,
+    opts: &UrdfOptions,
+) -> Result<PathBuf, String> {
     if let Some(rest) = filename.strip_prefix("package://") {
         let rest = rest.trim_start_matches('/');
         let (name, sub) = rest.split_once('/').unwrap_or((rest, ""));
@@ -645,7 +757,10 @@ pub fn resolve_package(filename: &str, urdf_dir: Option<&Path>, opts: &UrdfOptio
             if !sub.is_empty() && d.join(sub).exists() {
                 return Ok(d.join(sub));
             }
-            dir = d.parent().filter(|p| !p.as_os_str().is_empty()).map(Path::to_owned);
+            dir = d
+                .parent()
+                .filter(|p| !p.as_os_str().is_empty())
+                .map(Path::to_owned);
         }
         return Err(format!(
             "package {name:?} not found (give it in UrdfOptions::package_paths or ROS_PACKAGE_PATH)"
@@ -661,4 +776,3 @@ pub fn resolve_package(filename: &str, urdf_dir: Option<&Path>, opts: &UrdfOptio
         None => Err("a relative path, but the URDF was read from a string without a folder".into()),
     }
 }
-
