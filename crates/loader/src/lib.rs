@@ -17,6 +17,11 @@
 //!   against [`Limits`] before anything is allocated. Whatever the bytes, the result is
 //!   `Ok` or a typed [`LoadError`], never a panic.
 //! * [`gltf::write`] writes a scene as `.gltf` or `.glb`.
+//! * [`ron`]: Armature's own human-writable scene format (`.ron`): nodes, transforms,
+//!   built-in shapes, glTF mesh references and includes, materials, cameras, lights and
+//!   robot joints; [`ron::save`] writes it back exactly (see `docs/ron-format.md`).
+//! * `urdf` (feature `urdf`, on by default): URDF robots (`.urdf`), one node per link with
+//!   a [`Joint`](armature_scenegraph::kinematics::Joint) component per joint.
 //!
 //! ```
 //! use armature_loader::{load_bytes, LoadOptions};

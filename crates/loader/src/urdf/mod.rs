@@ -8,7 +8,9 @@
 //! normalised), limits, velocity and effort limits, and mimic relations (multiplier 1 and
 //! offset 0 when the attributes are missing). The node's local transform is
 //! `origin · motion(q)` at `q = 0`. So the scene has exactly one node per link, and
-//! [`Robot::from_scene`] on the root gives the robot's kinematics.
+//! [`Robot::from_scene`] on the root gives the robot's kinematics. Its position vector is
+//! in depth-first link order, not in the file's joint order (Pinocchio's): set joints by
+//! name ([`Robot::joint`]) to exchange configurations with other tools.
 //!
 //! Visual geometry is baked into one mesh per link (each `<visual>` one primitive, with
 //! its origin applied): boxes, cylinders (URDF cylinders lie along z), spheres and
@@ -25,6 +27,7 @@
 //!
 //! [`Joint`]: armature_scenegraph::kinematics::Joint
 //! [`Robot::from_scene`]: armature_scenegraph::kinematics::Robot::from_scene
+//! [`Robot::joint`]: armature_scenegraph::kinematics::Robot::joint
 //! [`Shape`]: armature_scenegraph::shapes::Shape
 
 use std::collections::HashMap;
