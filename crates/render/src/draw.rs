@@ -39,8 +39,6 @@ pub struct DrawGroup {
     pub count: u32,
 }
 
-type Fingerprint = (NodeId, MeshId, Option<MaterialId>);
-
 /// Every draw of a frame.
 #[derive(Debug, Default)]
 pub struct DrawList {
@@ -50,7 +48,8 @@ pub struct DrawList {
     pub nodes: Vec<u32>,
     /// Nodes skipped because their mesh is not in `scene.assets.meshes`.
     pub missing_meshes: usize,
-    fingerprint: Vec<Fingerprint>,
+    mesh_refs: Vec<(NodeId, MeshId)>,
+    material_refs: Vec<(NodeId, MaterialId)>,
     generation: u64,
 }
 
@@ -59,11 +58,9 @@ impl DrawList {
     /// node's world matrix mirrors.
     pub fn build(scene: &Scene, mirrored: impl Fn(usize) -> bool) -> DrawList {
         let mut buckets: BTreeMap<DrawKey, Vec<u32>> = BTreeMap::new();
-        let mut fingerprint = Vec::new();
         let mut missing_meshes = 0;
         for (id, (mesh_ref, material_ref)) in scene.query::<(&MeshRef, Option<&MaterialRef>)>() {
             let material_override = material_ref.map(|m| m.0);
-            fingerprint.push((id, mesh_ref.0, material_override));
             let Ok(Some(dense)) = scene.dense_index(id) else {
                 continue;
             };
@@ -100,23 +97,40 @@ impl DrawList {
             groups,
             nodes,
             missing_meshes,
-            fingerprint,
+            mesh_refs: scene.iter::<MeshRef>().map(|(id, m)| (id, m.0)).collect(),
+            material_refs: scene
+                .iter::<MaterialRef>()
+                .map(|(id, m)| (id, m.0))
+                .collect(),
             generation: scene.order_generation(),
         }
     }
 
-    /// `true` when the scene's drawables are still those this list was built from.
+    /// `true` when the scene's drawables are still those this list was built from: one
+    /// linear pass over each of the two component maps, without lookups.
     pub fn is_current(&self, scene: &Scene) -> bool {
-        if self.generation != scene.order_generation() {
-            return false;
-        }
-        let mut expected = self.fingerprint.iter();
-        for (id, (mesh_ref, material_ref)) in scene.query::<(&MeshRef, Option<&MaterialRef>)>() {
-            if expected.next() != Some(&(id, mesh_ref.0, material_ref.map(|m| m.0))) {
-                return false;
+        fn same<'a, T: PartialEq + 'a>(
+            expected: &[(NodeId, T)],
+            actual: impl Iterator<Item = (NodeId, &'a T)>,
+        ) -> bool {
+            let mut e = expected.iter();
+            for (id, v) in actual {
+                match e.next() {
+                    Some((eid, ev)) if *eid == id && ev == v => {}
+                    _ => return false,
+                }
             }
+            e.next().is_none()
         }
-        expected.next().is_none()
+        self.generation == scene.order_generation()
+            && same(
+                &self.mesh_refs,
+                scene.iter::<MeshRef>().map(|(id, m)| (id, &m.0)),
+            )
+            && same(
+                &self.material_refs,
+                scene.iter::<MaterialRef>().map(|(id, m)| (id, &m.0)),
+            )
     }
 }
 

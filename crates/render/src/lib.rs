@@ -10,8 +10,9 @@
 //!   says something moved;
 //! * draw calls are one per distinct (mesh primitive, material, mirrored) group
 //!   ([`draw`]), whatever the number of nodes, and [`FrameStats`] counts them;
-//! * shading ([`shader.wgsl`](https://example.invalid)): base colour factor × sRGB
-//!   texture × vertex colour, Lambert diffuse + GGX specular (metallic-roughness), the
+//! * shading (one WGSL shader, `src/shader.wgsl`): base colour factor × sRGB
+//!   texture × vertex colour, Lambert diffuse + GGX specular (metallic-roughness, with
+//!   its texture, occlusion and emissive textures; normal maps are not drawn), the
 //!   scene's KHR_lights_punctual lights ([`lights`]) or a headlight with ambient, normals
 //!   by the normal matrix, sRGB output, depth test, back-face culling unless double-sided,
 //!   mirrored nodes drawn by pipelines whose front face is clockwise ([`pipeline`]), and

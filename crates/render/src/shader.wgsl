@@ -129,17 +129,27 @@ fn brdf(n: vec3<f32>, v: vec3<f32>, l: vec3<f32>, diffuse: vec3<f32>, f0: vec3<f
 
 @fragment
 fn fs_main(in: VertexOut, @builtin(front_facing) front: bool) -> @location(0) vec4<f32> {
-    // Derivatives and texture samples first, in uniform control flow.
+    // Derivatives and texture samples first, in uniform control flow (the material's
+    // flags are uniform, so untextured slots cost nothing).
     let face = cross(dpdx(in.world_pos), dpdy(in.world_pos));
-    let texel = textureSample(base_texture, base_sampler, slot_uv(0u, in.uv));
-    let mr = textureSample(mr_texture, mr_sampler, slot_uv(1u, in.uv));
-    let occlusion = textureSample(occlusion_texture, occlusion_sampler, slot_uv(2u, in.uv));
-    let emissive_texel = textureSample(emissive_texture, emissive_sampler, slot_uv(3u, in.uv));
-
-    var base = material.base_color * in.color;
+    var texel = vec4<f32>(1.0);
+    var mr = vec4<f32>(1.0);
+    var occlusion = vec4<f32>(1.0);
+    var emissive_texel = vec4<f32>(1.0);
     if material.textured.x > 0.5 {
-        base = base * texel;
+        texel = textureSample(base_texture, base_sampler, slot_uv(0u, in.uv));
     }
+    if material.textured.y > 0.5 {
+        mr = textureSample(mr_texture, mr_sampler, slot_uv(1u, in.uv));
+    }
+    if material.textured.z > 0.5 {
+        occlusion = textureSample(occlusion_texture, occlusion_sampler, slot_uv(2u, in.uv));
+    }
+    if material.textured.w > 0.5 {
+        emissive_texel = textureSample(emissive_texture, emissive_sampler, slot_uv(3u, in.uv));
+    }
+
+    var base = material.base_color * in.color * texel;
     if material.flags.x == 1.0 && base.a < material.params.z {
         discard;
     }
