@@ -576,3 +576,43 @@ proptest! {
         prop_assert!(rtr.abs_diff_eq(Mat3::IDENTITY, 1e-4));
     }
 }
+
+#[test]
+fn restarts_escape_limit_minima() {
+    // With ±π limits some random goals are behind a limit from the start; restarts from
+    // random positions within the limits find them.
+    let (scene, base) = seven_dof(PI);
+    let mut robot = Robot::from_scene(&scene, base).unwrap();
+    let chain = robot.chain_by_name("base", "tool").unwrap();
+    let tip = chain.tip();
+    let once = IkOptions::default();
+    let with_restarts = IkOptions {
+        restarts: 8,
+        ..IkOptions::default()
+    };
+    let (mut failed_once, mut failed_restarts) = (0, 0);
+    for seed in 1..=60 {
+        robot.set_positions(&random_config(seed, 2.5)).unwrap();
+        let target = IkTarget::from_affine(robot.link_pose(tip));
+        let start = random_config(seed + 1000, 0.3);
+        robot.set_positions(&start).unwrap();
+        failed_once += usize::from(!robot.solve_ik(&chain, target, &once).unwrap().converged);
+        robot.set_positions(&start).unwrap();
+        let r = robot.solve_ik(&chain, target, &with_restarts).unwrap();
+        if r.converged {
+            let reached = robot.link_pose(tip);
+            let IkTarget::Pose { position, .. } = target else {
+                unreachable!()
+            };
+            assert!((Vec3::from(reached.translation) - position).length() < 1e-4);
+        } else {
+            failed_restarts += 1;
+        }
+        assert!(robot.positions().iter().all(|q| (-PI..=PI).contains(q)));
+    }
+    assert!(failed_once > 0, "the case is meant to have local minima");
+    assert_eq!(
+        failed_restarts, 0,
+        "restarts found every reachable pose (once: {failed_once} failures)"
+    );
+}

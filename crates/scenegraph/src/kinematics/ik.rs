@@ -14,7 +14,9 @@
 //! variable sitting at a limit that the error pushes further out is left out of the next
 //! step, so the others compensate. The solve stops when the error is within the
 //! tolerances (converged), when no step can lower it any more (a local minimum, e.g. an
-//! unreachable target) or after [`IkOptions::max_iterations`].
+//! unreachable target) or after [`IkOptions::max_iterations`]. With
+//! [`IkOptions::restarts`] a solve that ends in a local minimum starts again from
+//! pseudo-random positions within the limits and keeps the best result.
 
 use glam::{Affine3A, Quat, Vec3, Vec3A};
 
@@ -152,6 +154,11 @@ pub struct IkOptions {
     /// units); a longer step is scaled down. Keeps the solver from leaping across the
     /// workspace near singular configurations (a stretched arm).
     pub max_step: f32,
+    /// When a solve ends without converging (a local minimum, often against a joint
+    /// limit), start again this many times from pseudo-random positions of the chain's
+    /// joints within their limits (deterministic: the same call gives the same result),
+    /// keeping the best. 0 (default) solves once from the current positions.
+    pub restarts: u32,
 }
 
 impl Default for IkOptions {
@@ -163,11 +170,13 @@ impl Default for IkOptions {
             damping: 1e-2,
             orientation_weight: 1.0,
             max_step: 0.5,
+            restarts: 0,
         }
     }
 }
 
 /// The outcome of an IK solve. The robot keeps the best positions found either way.
+/// `iterations` counts every iteration, restarts included.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct IkResult {
     /// The target was reached within the tolerances.
@@ -337,6 +346,63 @@ impl Robot {
     ) -> Result<IkResult, KinematicsError> {
         self.check_chain(chain)?;
         target.validate()?;
+        let mut best = self.solve_once(chain, target, options);
+        if best.converged || options.restarts == 0 {
+            return Ok(best);
+        }
+        let cost = |r: &IkResult| {
+            let o = r.orientation_error * options.orientation_weight;
+            r.position_error * r.position_error + o * o
+        };
+        let mut best_q = self.q.clone();
+        let mut iterations = best.iterations;
+        let mut rng =
+            0x9E37_79B9_7F4A_7C15u64 ^ ((self.q.len() as u64) << 32) ^ chain.vars.len() as u64;
+        let mut uniform = move || {
+            rng ^= rng << 13;
+            rng ^= rng >> 7;
+            rng ^= rng << 17;
+            (rng >> 40) as f32 / (1u64 << 24) as f32
+        };
+        for _ in 0..options.restarts {
+            self.q.copy_from_slice(&best_q);
+            for &(ji, dof) in &chain.vars {
+                let j = &self.joints[ji];
+                let Some(qi) = j.q_index else { continue };
+                let range = match (j.kind, j.limits) {
+                    (_, Some(l)) if l.lower.is_finite() && l.upper.is_finite() => {
+                        Some((l.lower, l.upper))
+                    }
+                    (JointKind::Revolute | JointKind::Continuous, _) => {
+                        Some((-std::f32::consts::PI, std::f32::consts::PI))
+                    }
+                    (JointKind::Planar, _) if dof == 2 => {
+                        Some((-std::f32::consts::PI, std::f32::consts::PI))
+                    }
+                    _ => None,
+                };
+                if let Some((lo, hi)) = range {
+                    self.q[qi + dof] = lo + (hi - lo) * uniform();
+                }
+            }
+            let r = self.solve_once(chain, target, options);
+            iterations += r.iterations;
+            if (r.converged && !best.converged) || cost(&r) < cost(&best) {
+                best = r;
+                best_q.copy_from_slice(&self.q);
+            }
+            if best.converged {
+                break;
+            }
+        }
+        self.q.copy_from_slice(&best_q);
+        fk(&self.model, self.base, &self.q, &mut self.poses);
+        best.iterations = iterations;
+        Ok(best)
+    }
+
+    /// One damped-least-squares solve from the current positions.
+    fn solve_once(&mut self, chain: &Chain, target: IkTarget, options: &IkOptions) -> IkResult {
         let full = matches!(target, IkTarget::Pose { .. });
         let rows = if full { 6 } else { 3 };
         let w = options.orientation_weight;
@@ -419,12 +485,12 @@ impl Robot {
             }
         }
         fk(&self.model, self.base, &self.q, &mut self.poses);
-        Ok(IkResult {
+        IkResult {
             converged: done(pe, oe),
             iterations,
             position_error: pe,
             orientation_error: oe,
-        })
+        }
     }
 
     /// Adds a step in chain-variable space to the positions `q`, clamped into limits.
