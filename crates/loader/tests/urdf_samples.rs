@@ -389,3 +389,24 @@ fn package_paths_resolve_by_folder_and_by_option() {
         PathBuf::from("/d/rel/x.stl")
     );
 }
+
+#[test]
+fn y_up_turns_the_root_only() {
+    let Some(dir) = samples() else { return };
+    let path = dir.join("ur5/robots/ur_description/urdf/ur5_robot.urdf");
+    let z_up = urdf::load(&path, &no_meshes()).unwrap();
+    let y_up = urdf::load(
+        &path,
+        &UrdfOptions {
+            y_up: true,
+            ..no_meshes()
+        },
+    )
+    .unwrap();
+    let tool_z = z_up.scene.world(z_up.links["tool0"]).unwrap();
+    let tool_y = y_up.scene.world(y_up.links["tool0"]).unwrap();
+    let turn = Affine3A::from_rotation_x(-std::f32::consts::FRAC_PI_2);
+    assert!(tool_y.abs_diff_eq(turn * tool_z, 1e-6));
+    // URDF's up (+z) is now +y.
+    assert!(turn.transform_vector3(Vec3::Z).abs_diff_eq(Vec3::Y, 1e-6));
+}

@@ -93,6 +93,10 @@ pub struct UrdfOptions {
     pub load_meshes: bool,
     /// Look packages up in the `ROS_PACKAGE_PATH` environment variable (default).
     pub use_ros_package_path: bool,
+    /// Turn the robot from URDF's z-up (ROS) convention to glTF's y-up by giving each
+    /// root link the local transform `Rx(−90°)`, for viewers that assume y-up. Off by
+    /// default: link poses are then exactly those of the URDF (and of Pinocchio, ROS).
+    pub y_up: bool,
 }
 
 impl Default for UrdfOptions {
@@ -101,6 +105,7 @@ impl Default for UrdfOptions {
             package_paths: HashMap::new(),
             load_meshes: true,
             use_ros_package_path: true,
+            y_up: false,
         }
     }
 }
@@ -294,9 +299,14 @@ fn import(
         while let Some((l, parent)) = stack.pop() {
             visited += 1;
             let link = &robot.links[l];
+            let local = if parent.is_none() && opts.y_up {
+                Transform::from_rotation(glam::Quat::from_rotation_x(-std::f32::consts::FRAC_PI_2))
+            } else {
+                Transform::IDENTITY
+            };
             let node = b
                 .scene
-                .spawn_named(link.name.clone(), parent, Transform::IDENTITY)
+                .spawn_named(link.name.clone(), parent, local)
                 .map_err(|e| structure(e.to_string()))?;
             if parent.is_none() {
                 root_nodes.push(node);
