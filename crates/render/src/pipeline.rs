@@ -21,6 +21,8 @@ pub struct PipelineKey {
     pub mirrored: bool,
     /// Alpha blending, without depth writes.
     pub blend: bool,
+    /// Alpha masking: fragments below the material's cutoff are discarded.
+    pub mask: bool,
     /// Draw triangle edges only.
     pub wireframe: bool,
 }
@@ -156,14 +158,11 @@ impl Pipelines {
         let (layout, shader, format, samples) =
             (&self.layout, &self.shader, self.format, self.samples);
         self.cache.entry(key).or_insert_with(|| {
-            let triangles = [(
-                "TRIANGLES",
-                if key.topology == Topology::Triangles {
-                    1.0
-                } else {
-                    0.0
-                },
-            )];
+            let flag = |b: bool| if b { 1.0 } else { 0.0 };
+            let constants = [
+                ("TRIANGLES", flag(key.topology == Topology::Triangles)),
+                ("ALPHA_MASK", flag(key.mask)),
+            ];
             let instance_layout = wgpu::VertexBufferLayout {
                 array_stride: 4,
                 step_mode: wgpu::VertexStepMode::Instance,
@@ -195,7 +194,7 @@ impl Pipelines {
                     module: shader,
                     entry_point: Some("fs_main"),
                     compilation_options: wgpu::PipelineCompilationOptions {
-                        constants: &triangles,
+                        constants: &constants,
                         ..Default::default()
                     },
                     targets: &[Some(wgpu::ColorTargetState {
@@ -222,6 +221,7 @@ mod tests {
             cull: true,
             mirrored: false,
             blend: false,
+            mask: false,
             wireframe: false,
         };
         let plain = key.primitive_state();

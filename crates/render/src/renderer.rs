@@ -510,6 +510,7 @@ impl Renderer {
                 cull: !m.double_sided,
                 mirrored: g.key.mirrored,
                 blend,
+                mask: matches!(m.alpha_mode, AlphaMode::Mask { .. }),
                 wireframe,
             };
             order.push((blend, i, key));

@@ -70,6 +70,9 @@ fn slot_uv(slot: u32, uv: vec2<f32>) -> vec2<f32> {
 
 // True for triangle pipelines; points and lines without normals are drawn unlit.
 override TRIANGLES: bool = true;
+// True for pipelines of alpha-masked materials: only they may discard fragments, so every
+// other pipeline keeps early depth testing.
+override ALPHA_MASK: bool = false;
 
 struct VertexIn {
     @location(0) position: vec3<f32>,
@@ -150,7 +153,7 @@ fn fs_main(in: VertexOut, @builtin(front_facing) front: bool) -> @location(0) ve
     }
 
     var base = material.base_color * in.color * texel;
-    if material.flags.x == 1.0 && base.a < material.params.z {
+    if ALPHA_MASK && base.a < material.params.z {
         discard;
     }
     let alpha = select(1.0, base.a, material.flags.x == 2.0);

@@ -478,3 +478,58 @@ fn wireframe_draws_edges_only_where_supported() {
         );
     }
 }
+
+#[test]
+fn alpha_mask_discards_and_blend_mixes_with_the_background() {
+    use armature_scenegraph::AlphaMode;
+    let Some(mut r) = common::software(32, 32, common::exact()) else {
+        return;
+    };
+    let render = |r: &mut HeadlessRenderer, alpha_mode: AlphaMode| {
+        let mut scene = Scene::new();
+        let quad = scene.assets.meshes.insert(Mesh::from_primitive(
+            None,
+            Primitive::triangles(
+                vec![
+                    Vec3::new(-1.0, -1.0, 0.0),
+                    Vec3::new(1.0, -1.0, 0.0),
+                    Vec3::new(1.0, 1.0, 0.0),
+                    Vec3::new(-1.0, 1.0, 0.0),
+                ],
+                vec![0, 1, 2, 0, 2, 3],
+            ),
+        ));
+        let mat = scene.assets.materials.insert(Material {
+            base_color: Vec4::new(1.0, 1.0, 1.0, 0.3),
+            unlit: true,
+            alpha_mode,
+            ..Material::default()
+        });
+        let n = scene.spawn(None, Transform::IDENTITY).unwrap();
+        scene.insert(n, MeshRef(quad)).unwrap();
+        scene.insert(n, MaterialRef(mat)).unwrap();
+        scene.update();
+        r.render(&scene, &ortho_front(2.0))
+            .unwrap()
+            .get_pixel(16, 16)
+            .0
+    };
+    assert_eq!(
+        render(&mut r, AlphaMode::Mask { cutoff: 0.5 }),
+        [0, 0, 0, 255],
+        "masked out"
+    );
+    assert_eq!(
+        render(&mut r, AlphaMode::Mask { cutoff: 0.2 }),
+        [255, 255, 255, 255],
+        "kept"
+    );
+    assert_eq!(
+        render(&mut r, AlphaMode::Opaque),
+        [255, 255, 255, 255],
+        "alpha ignored"
+    );
+    // 30 % white over black, blended in linear light and stored as sRGB: 0.3 → 149.
+    let blended = render(&mut r, AlphaMode::Blend);
+    assert!((147..=151).contains(&blended[0]), "{blended:?}");
+}
