@@ -410,3 +410,42 @@ fn y_up_turns_the_root_only() {
     // URDF's up (+z) is now +y.
     assert!(turn.transform_vector3(Vec3::Z).abs_diff_eq(Vec3::Y, 1e-6));
 }
+
+#[test]
+fn gltf_meshes_are_loaded_and_placed_by_the_visual_origin() {
+    use armature_scenegraph::shapes::Shape;
+    use armature_scenegraph::{Scene, Transform};
+    let tmp = tempfile::tempdir().unwrap();
+    // A glTF with one unit box, 2 along x inside the file.
+    let mut s = Scene::new();
+    let n = s
+        .spawn_named("part", None, Transform::from_translation(Vec3::X * 2.0))
+        .unwrap();
+    let m = s
+        .assets
+        .meshes
+        .insert(Shape::cuboid(Vec3::ONE).mesh().unwrap());
+    s.insert(n, MeshRef(m)).unwrap();
+    s.update();
+    armature_loader::gltf::write::write(&s, tmp.path().join("part.glb")).unwrap();
+    let text =
+        "<robot name='r'><link name='a'><visual><origin xyz='0 0 1' rpy='0 0 1.5707963267948966'/>
+        <geometry><mesh filename='part.glb' scale='2 2 2'/></geometry></visual></link></robot>";
+    let r = urdf::from_str(text, Some(tmp.path()), &UrdfOptions::default()).unwrap();
+    assert!(r.warnings.is_empty(), "{:?}", r.warnings);
+    let mesh = &r.scene.assets.meshes[r.scene.get::<MeshRef>(r.root).unwrap().0];
+    // origin · scale · (file transform) · box: the box centre (2, 0, 0) → scaled (4, 0, 0)
+    // → turned 90° about z (0, 4, 0) → lifted (0, 4, 1); size 2.
+    let b = mesh.bounds().unwrap();
+    assert!(
+        b.center().abs_diff_eq(Vec3::new(0.0, 4.0, 1.0), 1e-5),
+        "{b:?}"
+    );
+    assert!((b.max - b.min).abs_diff_eq(Vec3::splat(2.0), 1e-5), "{b:?}");
+    for p in &mesh.primitives {
+        p.validate().unwrap();
+        for n in &p.normals {
+            assert!((n.length() - 1.0).abs() < 1e-5);
+        }
+    }
+}
