@@ -166,7 +166,8 @@ pub struct JointInfo {
 ///
 /// Poses are in world space: the root's parent world matrix at construction is the
 /// robot's base ([`Robot::set_base`] moves it). [`Robot::apply`] writes the positions
-/// back into the scene.
+/// back into the scene. The model is a snapshot of the subtree's structure, joint
+/// origins and fixed transforms: build a new one after editing those in the scene.
 ///
 /// ```
 /// use armature_scenegraph::kinematics::{Joint, Robot};
