@@ -28,7 +28,10 @@ mod tests {
     fn the_builtin_robot_has_geometry_materials_camera_and_light() {
         let s = super::robot_scene();
         let meshes = s.iter::<armature_scenegraph::MeshRef>().count();
-        assert_eq!(meshes, 7, "base, two arm segments, shoulder, elbow, hand, floor");
+        assert_eq!(
+            meshes, 7,
+            "base, two arm segments, shoulder, elbow, hand, floor"
+        );
         assert!(s.iter::<armature_scenegraph::Camera>().count() == 1);
         assert!(s.iter::<armature_scenegraph::Light>().count() == 1);
         for (_, m) in s.iter::<armature_scenegraph::MeshRef>() {
