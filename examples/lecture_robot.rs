@@ -17,14 +17,26 @@ fn main() -> Result<(), SceneError> {
     let upper = scene.spawn_named(
         "upper_arm",
         Some(base),
-        Transform::from_trs(Vec3::new(0.0, 10.0, 0.0), Quat::from_rotation_y(alpha.to_radians()), Vec3::ONE),
+        Transform::from_trs(
+            Vec3::new(0.0, 10.0, 0.0),
+            Quat::from_rotation_y(alpha.to_radians()),
+            Vec3::ONE,
+        ),
     )?;
     let lower = scene.spawn_named(
         "lower_arm",
         Some(upper),
-        Transform::from_trs(Vec3::new(0.0, 5.0, 0.0), Quat::from_rotation_x(beta.to_radians()), Vec3::ONE),
+        Transform::from_trs(
+            Vec3::new(0.0, 5.0, 0.0),
+            Quat::from_rotation_x(beta.to_radians()),
+            Vec3::ONE,
+        ),
     )?;
-    scene.spawn_named("hand", Some(lower), Transform::from_translation(Vec3::new(4.0, 0.0, 0.0)))?;
+    scene.spawn_named(
+        "hand",
+        Some(lower),
+        Transform::from_translation(Vec3::new(4.0, 0.0, 0.0)),
+    )?;
     scene.update();
 
     println!("lecture robot, α = {alpha}°, β = {beta}°\n");
@@ -35,7 +47,10 @@ fn main() -> Result<(), SceneError> {
         println!("{}:", scene.path_of(id)?);
         for r in 0..4 {
             let row = m.row(r);
-            println!("  [{:9.4} {:9.4} {:9.4} {:9.4}]", row.x, row.y, row.z, row.w);
+            println!(
+                "  [{:9.4} {:9.4} {:9.4} {:9.4}]",
+                row.x, row.y, row.z, row.w
+            );
         }
     }
     Ok(())
