@@ -240,6 +240,33 @@ fn bench_fps(c: &mut Criterion) {
             })
         });
     }
+    // Where 2CylinderEngine's time goes: the same frame with the cheapest fragment shading
+    // (normals view), and at a sixteenth of the pixels.
+    if let Some((_, engine)) = scenes.iter().find(|(n, _)| *n == "2CylinderEngine") {
+        let camera = RenderCamera::default_for(engine, w as f32 / h as f32);
+        r.renderer()
+            .set_shading(armature_render::ShadingMode::Normals);
+        g.bench_function("2CylinderEngine_normals_view", |b| {
+            b.iter_custom(|iters| {
+                timed(group, "2CylinderEngine_normals_view", iters, || {
+                    let t = Instant::now();
+                    black_box(r.render_only(engine, &camera).unwrap());
+                    t.elapsed()
+                })
+            })
+        });
+        r.renderer().set_shading(armature_render::ShadingMode::Lit);
+        r.resize(w / 4, h / 4).unwrap();
+        g.bench_function("2CylinderEngine_256x192", |b| {
+            b.iter_custom(|iters| {
+                timed(group, "2CylinderEngine_256x192", iters, || {
+                    let t = Instant::now();
+                    black_box(r.render_only(engine, &camera).unwrap());
+                    t.elapsed()
+                })
+            })
+        });
+    }
     g.finish();
 }
 
