@@ -7,7 +7,6 @@
 use std::path::PathBuf;
 use std::sync::Arc;
 
-use armature_render::controller::to_ndc;
 use armature_render::{Gpu, OrbitController, Renderer, RendererOptions, ShadingMode, scene_bounds};
 use armature_scenegraph::{Aabb, Scene};
 use glam::Vec2;
@@ -118,7 +117,6 @@ impl Viewer {
                 ..Default::default()
             },
         )?;
-        let aspect = width.max(1) as f32 / height.max(1) as f32;
         if self.controller.is_none() {
             let (yaw, pitch) = armature_render::camera::DEFAULT_ORBIT;
             self.controller = Some(OrbitController::framing(
@@ -126,7 +124,8 @@ impl Viewer {
                 yaw.to_radians(),
                 pitch.to_radians(),
                 armature_render::camera::DEFAULT_YFOV,
-                aspect,
+                width,
+                height,
             ));
         }
         eprintln!(
@@ -246,23 +245,25 @@ impl ApplicationHandler for Viewer {
 
     fn window_event(&mut self, event_loop: &ActiveEventLoop, _id: WindowId, event: WindowEvent) {
         let Some(s) = self.state.as_mut() else { return };
-        let (w, h) = (s.config.width, s.config.height);
         match event {
             WindowEvent::CloseRequested => event_loop.exit(),
             WindowEvent::Resized(size) if size.width > 0 && size.height > 0 => {
                 s.config.width = size.width;
                 s.config.height = size.height;
                 s.surface.configure(&s.gpu.device, &s.config);
+                if let Some(c) = self.controller.as_mut() {
+                    c.resize(size.width, size.height);
+                }
                 s.window.request_redraw();
             }
             WindowEvent::ModifiersChanged(m) => self.modifiers = m.state(),
             WindowEvent::CursorMoved { position, .. } => {
-                let p = to_ndc(position.x, position.y, w, h);
+                let p = Vec2::new(position.x as f32, position.y as f32);
                 self.cursor = p;
                 if let (Some((mode, last)), Some(c)) = (self.drag, self.controller.as_mut()) {
                     match mode {
                         Drag::Orbit => c.orbit(last, p),
-                        Drag::Pan => c.pan(last, p, w as f32 / h.max(1) as f32),
+                        Drag::Pan => c.pan(last, p),
                     }
                     self.drag = Some((mode, p));
                     s.window.request_redraw();

@@ -1,37 +1,15 @@
-//! An orbit camera controller: a virtual trackball rotates the camera about a target,
-//! dragging pans, the wheel zooms, and reset goes back to the framing it started with.
+//! An orbit camera controller: the virtual trackball of
+//! [`armature_scenegraph::math::trackball`] rotates the camera about a target, dragging
+//! pans, the wheel zooms, and reset goes back to the framing it started with.
 //!
-//! Pointer positions are normalised device coordinates: x right and y up in [-1, 1] over
-//! the window (see [`to_ndc`]).
+//! Pointer positions are window pixels (x right, y down, origin top left), as windowing
+//! libraries report them.
 
 use armature_scenegraph::Aabb;
+use armature_scenegraph::math::trackball::Trackball;
 use glam::{Quat, Vec2, Vec3};
 
 use crate::camera::{RenderCamera, framing_distance, orbit_rotation, perspective_for};
-
-/// The trackball the controller turns with: the rotation that carries the ball point under
-/// `from` to the one under `to` (normalised device coordinates, in camera space).
-///
-/// This is the virtual trackball of Bell (a sphere of radius 1 blended into a hyperbolic
-/// sheet outside it), so rotation is continuous everywhere in the window. It stands in for
-/// `armature_scenegraph::math::trackball` until that lands, with the same contract.
-pub fn trackball_rotation(from: Vec2, to: Vec2) -> Quat {
-    fn project(p: Vec2) -> Vec3 {
-        let r = 1.0f32;
-        let d2 = p.length_squared();
-        let z = if d2 <= r * r * 0.5 {
-            (r * r - d2).sqrt()
-        } else {
-            r * r * 0.5 / d2.sqrt()
-        };
-        Vec3::new(p.x, p.y, z).normalize()
-    }
-    let (a, b) = (project(from), project(to));
-    if !a.is_finite() || !b.is_finite() {
-        return Quat::IDENTITY;
-    }
-    Quat::from_rotation_arc(a, b)
-}
 
 /// Converts a pixel position (x right, y down) in a `width` × `height` window to normalised
 /// device coordinates (x right, y up, both in [-1, 1]).
@@ -53,40 +31,75 @@ pub struct OrbitController {
     pub rotation: Quat,
     /// Vertical field of view in radians.
     pub yfov: f32,
-    /// The scene's radius, for clip planes and pan speed.
+    /// The scene's radius, for clip planes and zoom limits.
     pub radius: f32,
+    /// The window size in pixels.
+    pub window: Vec2,
     home: (Vec3, f32, Quat),
 }
 
 impl OrbitController {
-    /// A controller framing `bounds` from the orbit angles `yaw`, `pitch` (radians), as
-    /// [`RenderCamera::framing`] does.
-    pub fn framing(bounds: &Aabb, yaw: f32, pitch: f32, yfov: f32, aspect: f32) -> Self {
+    /// A controller for a `width` × `height` pixel window framing `bounds` from the orbit
+    /// angles `yaw`, `pitch` (radians), as [`RenderCamera::framing`] does.
+    pub fn framing(
+        bounds: &Aabb,
+        yaw: f32,
+        pitch: f32,
+        yfov: f32,
+        width: u32,
+        height: u32,
+    ) -> Self {
+        let window = Vec2::new(width.max(1) as f32, height.max(1) as f32);
         let rotation = orbit_rotation(yaw, pitch);
-        let (target, distance, radius) = framing_distance(bounds, rotation, yfov, aspect);
+        let (target, distance, radius) =
+            framing_distance(bounds, rotation, yfov, window.x / window.y);
         OrbitController {
             target,
             distance,
             rotation,
             yfov,
             radius,
+            window,
             home: (target, distance, rotation),
         }
     }
 
-    /// Turns the camera about the target as if the scene were a ball dragged from `from` to
-    /// `to` (normalised device coordinates): the scene follows the pointer.
+    /// Follows a window resize.
+    pub fn resize(&mut self, width: u32, height: u32) {
+        self.window = Vec2::new(width.max(1) as f32, height.max(1) as f32);
+    }
+
+    /// Turns the camera about the target as if the scene were the trackball's sphere
+    /// dragged from `from` to `to` (window pixels): the scene follows the pointer.
+    /// Non-finite positions are ignored.
     pub fn orbit(&mut self, from: Vec2, to: Vec2) {
-        let q = trackball_rotation(from, to);
-        self.rotation = (self.rotation * q.inverse()).normalize();
+        let Ok(ball) = Trackball::new(self.window.x, self.window.y) else {
+            return;
+        };
+        let Ok(drag) = ball.drag(from, to) else {
+            return;
+        };
+        // The drag turns the scene in view space; the camera turns the opposite way.
+        self.rotation = (self.rotation * drag.rotation.inverse()).normalize();
     }
 
     /// Moves the target (and camera) so the scene point under `from` ends under `to`
-    /// (normalised device coordinates, at the target's depth).
-    pub fn pan(&mut self, from: Vec2, to: Vec2, aspect: f32) {
+    /// (window pixels, at the target's depth).
+    pub fn pan(&mut self, from: Vec2, to: Vec2) {
+        let ndc = |p: Vec2| {
+            to_ndc(
+                p.x as f64,
+                p.y as f64,
+                self.window.x as u32,
+                self.window.y as u32,
+            )
+        };
         let half_h = (self.yfov * 0.5).tan() * self.distance;
-        let d = (to - from) * Vec2::new(half_h * aspect, half_h);
-        self.target -= self.rotation * Vec3::new(d.x, d.y, 0.0);
+        let aspect = self.window.x / self.window.y;
+        let d = (ndc(to) - ndc(from)) * Vec2::new(half_h * aspect, half_h);
+        if d.is_finite() {
+            self.target -= self.rotation * Vec3::new(d.x, d.y, 0.0);
+        }
     }
 
     /// Zooms by `steps` wheel notches (positive: closer); each notch is 10 %.
@@ -131,48 +144,45 @@ mod tests {
     }
 
     #[test]
-    fn trackball_drag_across_the_centre_turns_about_the_vertical() {
-        let q = trackball_rotation(Vec2::new(-0.2, 0.0), Vec2::new(0.2, 0.0));
-        let (axis, angle) = q.to_axis_angle();
-        assert!(axis.abs_diff_eq(Vec3::Y, 1e-5), "{axis}");
-        assert!(angle > 0.0);
-        assert_eq!(trackball_rotation(Vec2::ONE, Vec2::ONE), Quat::IDENTITY);
-    }
-
-    #[test]
     fn orbit_keeps_the_distance_and_the_target_centred() {
-        let mut c = OrbitController::framing(&unit_box(), 0.3, 0.2, 0.8, 1.0);
+        let mut c = OrbitController::framing(&unit_box(), 0.3, 0.2, 0.8, 200, 100);
         let d = c.distance;
-        c.orbit(Vec2::new(0.1, 0.2), Vec2::new(-0.4, 0.5));
+        c.orbit(Vec2::new(110.0, 40.0), Vec2::new(60.0, 20.0));
         assert!((c.eye().distance(c.target) - d).abs() < 1e-4);
-        let cam = c.camera();
-        let (x, y, _) = cam.project(c.target, 200, 100).unwrap();
+        let (x, y, _) = c.camera().project(c.target, 200, 100).unwrap();
         assert!((x - 100.0).abs() < 1e-3 && (y - 50.0).abs() < 1e-3);
     }
 
     #[test]
-    fn dragging_right_moves_the_scene_right() {
-        let mut c = OrbitController::framing(&unit_box(), 0.0, 0.0, 0.8, 1.0);
+    fn dragging_right_moves_the_front_of_the_scene_right() {
+        let mut c = OrbitController::framing(&unit_box(), 0.0, 0.0, 0.8, 100, 100);
         let p = Vec3::new(0.0, 0.0, 1.0); // the front of the box, facing the camera
         let before = c.camera().project(p, 100, 100).unwrap().0;
-        c.orbit(Vec2::new(0.0, 0.0), Vec2::new(0.3, 0.0));
+        c.orbit(Vec2::new(50.0, 50.0), Vec2::new(65.0, 50.0));
         let after = c.camera().project(p, 100, 100).unwrap().0;
         assert!(after > before + 1.0, "{before} -> {after}");
+        // A drag along the equator by half the ball's radius turns by 30° about the view's y.
+        let mut c = OrbitController::framing(&unit_box(), 0.0, 0.0, 0.8, 100, 100);
+        c.orbit(Vec2::new(50.0, 50.0), Vec2::new(75.0, 50.0));
+        let (axis, angle) = c.rotation.to_axis_angle();
+        assert!(axis.abs_diff_eq(-Vec3::Y, 1e-5) && (angle.to_degrees() - 30.0).abs() < 1e-3);
+        // Non-finite input changes nothing.
+        let before = c;
+        c.orbit(Vec2::NAN, Vec2::ZERO);
+        assert_eq!(c, before);
     }
 
     #[test]
     fn pan_moves_the_point_under_the_pointer_with_it_and_reset_restores() {
-        let mut c = OrbitController::framing(&unit_box(), 0.5, 0.3, 0.8, 2.0);
-        let home = c;
         let (w, h) = (200, 100);
-        let from = Vec2::new(0.0, 0.0);
-        let to = Vec2::new(0.5, -0.25);
-        c.pan(from, to, 2.0);
+        let mut c = OrbitController::framing(&unit_box(), 0.5, 0.3, 0.8, w, h);
+        let home = c;
+        let (from, to) = (Vec2::new(100.0, 50.0), Vec2::new(150.0, 62.5));
+        c.pan(from, to);
         let (x, y, _) = c.camera().project(home.target, w, h).unwrap();
-        let expect = ((to.x + 1.0) * 0.5 * w as f32, (1.0 - to.y) * 0.5 * h as f32);
         assert!(
-            (x - expect.0).abs() < 1e-2 && (y - expect.1).abs() < 1e-2,
-            "{x},{y} vs {expect:?}"
+            (x - to.x).abs() < 1e-2 && (y - to.y).abs() < 1e-2,
+            "{x},{y} vs {to}"
         );
         c.zoom(3.0);
         assert!(c.distance < home.distance);
