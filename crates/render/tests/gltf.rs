@@ -5,7 +5,7 @@ mod common;
 
 use std::path::PathBuf;
 
-use armature_render::{RenderCamera, RendererOptions};
+use armature_render::{CameraSelector, RenderCamera, RendererOptions};
 use armature_scenegraph::{Light, LightKind, MeshRef, Projection, Scene, Transform};
 use glam::Vec3;
 
@@ -155,4 +155,67 @@ fn two_cylinder_engine_golden() {
     );
     assert!(stats.triangles > 100_000);
     common::check_golden("2cylinder_engine", &img);
+}
+
+#[test]
+fn the_scenes_perspective_and_orthographic_cameras_frame_what_they_project() {
+    let Some(dir) = samples() else { return };
+    let scene = load(&dir.join("glTF-Sample-Models/Cameras/glTF/Cameras.gltf"));
+    let Some(mut r) = common::software(96, 96, common::exact()) else {
+        return;
+    };
+    let (id, mesh) = scene.iter::<MeshRef>().next().unwrap();
+    let world = scene.world(id).unwrap();
+    let corners: Vec<Vec3> = scene.assets.meshes[mesh.0].primitives[0]
+        .positions
+        .iter()
+        .map(|&p| world.transform_point3(p))
+        .collect();
+    for index in [0, 1] {
+        let camera = RenderCamera::from_scene(&scene, &CameraSelector::Index(index)).unwrap();
+        let is_ortho = matches!(camera.projection, Projection::Orthographic { .. });
+        assert_eq!(is_ortho, index == 1);
+        let img = r.render(&scene, &camera).unwrap();
+        // The drawn pixels' bounding box is the projected vertices' bounding box.
+        let lit: Vec<(u32, u32)> = img
+            .enumerate_pixels()
+            .filter(|(_, _, p)| p.0[..3].iter().any(|&c| c > 0))
+            .map(|(x, y, _)| (x, y))
+            .collect();
+        assert!(lit.len() > 100, "camera {index}: {} pixels", lit.len());
+        let px: Vec<(f32, f32)> = corners
+            .iter()
+            .map(|&c| {
+                let (x, y, _) = camera.project(c, 96, 96).unwrap();
+                (x, y)
+            })
+            .collect();
+        let (min_x, max_x) = px
+            .iter()
+            .fold((f32::MAX, f32::MIN), |(a, b), p| (a.min(p.0), b.max(p.0)));
+        let (min_y, max_y) = px
+            .iter()
+            .fold((f32::MAX, f32::MIN), |(a, b), p| (a.min(p.1), b.max(p.1)));
+        let got_x = (
+            lit.iter().map(|p| p.0).min().unwrap(),
+            lit.iter().map(|p| p.0).max().unwrap(),
+        );
+        let got_y = (
+            lit.iter().map(|p| p.1).min().unwrap(),
+            lit.iter().map(|p| p.1).max().unwrap(),
+        );
+        let near = |pixel: u32, edge: f32| (pixel as f32 + 0.5 - edge).abs() <= 1.0;
+        assert!(
+            near(got_x.0, min_x)
+                && near(got_x.1, max_x)
+                && near(got_y.0, min_y)
+                && near(got_y.1, max_y),
+            "camera {index}: drawn x {got_x:?} y {got_y:?}, projected x {min_x}..{max_x} y {min_y}..{max_y}"
+        );
+    }
+    let err = RenderCamera::from_scene(&scene, &CameraSelector::Name("top".into())).unwrap_err();
+    assert_eq!(
+        err.to_string(),
+        "no camera \"top\" in the scene (it has cameras 0, 1)"
+    );
 }
