@@ -69,6 +69,8 @@ fn random_bytes_and_wrong_magic_are_not_gltf() {
         load_bytes(br#"{"foo": 1}"#, &LoadOptions::default()),
         Err(LoadError::NotGltf { .. })
     ));
+    let pretty = b"{\n  \"scenes\": [],\n  \"nodes\": []\n}\n";
+    assert!(matches!(load_bytes(pretty, &LoadOptions::default()), Err(LoadError::NotGltf { .. })));
 }
 
 #[test]

@@ -62,7 +62,7 @@ pub fn parse<'a>(bytes: &'a [u8], warnings: &mut Vec<String>) -> Result<Imported
         }
         (body, None, false)
     };
-    let root = gltf::json::Root::from_slice(json).map_err(|e| json_error(&e, json))?;
+    let root = gltf::json::Root::from_slice(json).map_err(|e| json_error(&e))?;
     check_version(&root.asset.version)?;
     if let Some(ext) = root
         .extensions_required
@@ -187,7 +187,7 @@ fn check_version(version: &str) -> Result<()> {
     }
 }
 
-fn json_error(e: &serde_json::Error, json: &[u8]) -> LoadError {
+fn json_error(e: &serde_json::Error) -> LoadError {
     use serde_json::error::Category;
     let message = e.to_string();
     // serde_json appends " at line L column C"; the variant carries them separately.
@@ -195,11 +195,8 @@ fn json_error(e: &serde_json::Error, json: &[u8]) -> LoadError {
         Some(i) => message[..i].to_owned(),
         None => message,
     };
-    if e.classify() == Category::Data
-        && !json.is_empty()
-        && e.line() <= 1
-        && message.contains("missing field `asset`")
-    {
+    // Only the root object has an `asset` field.
+    if e.classify() == Category::Data && message.contains("missing field `asset`") {
         return LoadError::NotGltf {
             reason: "it is JSON but has no \"asset\" object, which every glTF file has".into(),
         };
