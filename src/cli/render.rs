@@ -22,10 +22,12 @@ pub struct Args {
     /// Image size, WIDTHxHEIGHT.
     #[arg(long, default_value = "800x600", value_parser = parse_size)]
     pub size: (u32, u32),
-    /// Draw through the scene's camera with this name or index (hierarchy order).
+    /// Draw through the scene's camera with this name or index (hierarchy order). Default:
+    /// the scene's first camera, or a camera framing the whole scene when it has none.
     #[arg(long, conflicts_with = "orbit")]
     pub camera: Option<CameraSelector>,
-    /// Orbit angles of the default camera in degrees, YAW,PITCH (default 35,25).
+    /// Frame the whole scene from these orbit angles in degrees, YAW,PITCH (35,25 when the
+    /// scene has no camera).
     #[arg(long, value_parser = parse_orbit, allow_hyphen_values = true)]
     pub orbit: Option<(f32, f32)>,
     /// Background colour, #RRGGBB (sRGB).
@@ -113,7 +115,8 @@ fn builtin_robot() -> Result<Scene, CliError> {
     Ok(armature::builtin::robot_scene())
 }
 
-/// The camera for `args`: the named scene camera, or the default framing from the orbit.
+/// The camera for `args`: the selected scene camera; else, without `--orbit`, the scene's
+/// first camera; else a camera framing the scene from the orbit angles.
 pub fn choose_camera(
     scene: &Scene,
     camera: Option<&CameraSelector>,
@@ -122,6 +125,9 @@ pub fn choose_camera(
 ) -> Result<RenderCamera, CliError> {
     if let Some(which) = camera {
         return Ok(RenderCamera::from_scene(scene, which)?);
+    }
+    if orbit.is_none() && !armature_render::scene_cameras(scene).is_empty() {
+        return Ok(RenderCamera::from_scene(scene, &CameraSelector::Index(0))?);
     }
     let (yaw, pitch) = orbit.unwrap_or(armature_render::camera::DEFAULT_ORBIT);
     let bounds = scene_bounds(scene).unwrap_or(Aabb {
