@@ -87,6 +87,37 @@ pub(crate) fn mesh_label(id: MeshId, mesh: &Mesh) -> String {
     }
 }
 
+/// Checks that every primitive of `mesh` is consistent and that its vertex and index
+/// buffers fit `limit` bytes (and its index count a `u32`).
+///
+/// # Errors
+/// [`RenderError::InvalidMesh`], [`RenderError::MeshTooBig`].
+pub fn check_fits(id: MeshId, mesh: &Mesh, limit: u64) -> Result<()> {
+    for (index, p) in mesh.primitives.iter().enumerate() {
+        p.validate().map_err(|source| RenderError::InvalidMesh {
+            mesh: mesh_label(id, mesh),
+            primitive: index,
+            source,
+        })?;
+        let vbytes =
+            (p.positions.len() as u64).saturating_mul(std::mem::size_of::<Vertex>() as u64);
+        let ibytes = p
+            .indices
+            .as_ref()
+            .map_or(0, |i| (i.len() as u64).saturating_mul(4));
+        let bytes = vbytes.max(ibytes);
+        if bytes > limit || p.element_count() > u32::MAX as usize {
+            return Err(RenderError::MeshTooBig {
+                mesh: mesh_label(id, mesh),
+                primitive: index,
+                bytes,
+                limit,
+            });
+        }
+    }
+    Ok(())
+}
+
 impl GpuMesh {
     /// Validates and uploads every primitive of `mesh`.
     ///
@@ -94,33 +125,13 @@ impl GpuMesh {
     /// [`RenderError::InvalidMesh`] for inconsistent data, [`RenderError::MeshTooBig`] when a
     /// buffer would exceed the device's `max_buffer_size` (or the index count `u32::MAX`).
     pub fn upload(device: &wgpu::Device, id: MeshId, mesh: &Mesh) -> Result<GpuMesh> {
-        let limit = device.limits().max_buffer_size;
+        check_fits(id, mesh, device.limits().max_buffer_size)?;
         let mut primitives = Vec::with_capacity(mesh.primitives.len());
-        for (index, p) in mesh.primitives.iter().enumerate() {
-            p.validate().map_err(|source| RenderError::InvalidMesh {
-                mesh: mesh_label(id, mesh),
-                primitive: index,
-                source,
-            })?;
+        for p in &mesh.primitives {
             let count = p.element_count();
             if p.positions.is_empty() || count == 0 {
                 primitives.push(None);
                 continue;
-            }
-            let vbytes =
-                (p.positions.len() as u64).saturating_mul(std::mem::size_of::<Vertex>() as u64);
-            let ibytes = p
-                .indices
-                .as_ref()
-                .map_or(0, |i| (i.len() as u64).saturating_mul(4));
-            let bytes = vbytes.max(ibytes);
-            if bytes > limit || count > u32::MAX as usize {
-                return Err(RenderError::MeshTooBig {
-                    mesh: mesh_label(id, mesh),
-                    primitive: index,
-                    bytes,
-                    limit,
-                });
             }
             let label = mesh.name.as_deref();
             let vertices = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
@@ -162,5 +173,31 @@ mod tests {
         assert_eq!(v[2].color, [1.0, 0.0, 0.0, 1.0]);
         p.colors.clear();
         assert_eq!(interleave(&p)[0].color, [1.0; 4]);
+    }
+
+    #[test]
+    fn meshes_larger_than_the_buffer_limit_are_refused_with_advice() {
+        let mesh = Mesh::from_primitive(
+            Some("big".into()),
+            Primitive::triangles(vec![Vec3::ZERO, Vec3::X, Vec3::Y], vec![0, 1, 2]),
+        );
+        let id = armature_scenegraph::Assets::default()
+            .meshes
+            .insert(mesh.clone());
+        assert!(check_fits(id, &mesh, 3 * 48).is_ok());
+        let err = check_fits(id, &mesh, 100).unwrap_err();
+        assert!(
+            matches!(
+                err,
+                RenderError::MeshTooBig {
+                    bytes: 144,
+                    limit: 100,
+                    primitive: 0,
+                    ..
+                }
+            ),
+            "{err}"
+        );
+        assert!(err.to_string().contains("split the mesh"), "{err}");
     }
 }
