@@ -59,7 +59,7 @@ pub fn differing_fraction(a: &RgbaImage, b: &RgbaImage, tolerance: u8) -> f64 {
 
 /// Compares `img` with `tests/golden/<name>.png`: at most 0.5 % of the pixels may differ
 /// by more than 8 levels in a channel. `ARMATURE_UPDATE_GOLDEN=1` rewrites the golden; a
-/// missing golden is written (and fails under CI). A mismatch leaves `<name>.png.new`.
+/// missing golden is written (and fails under CI). A mismatch leaves `<name>.new.png`.
 pub fn check_golden(name: &str, img: &RgbaImage) {
     let path = golden_path(name);
     let update = std::env::var("ARMATURE_UPDATE_GOLDEN").as_deref() == Ok("1");
@@ -76,7 +76,7 @@ pub fn check_golden(name: &str, img: &RgbaImage) {
     let golden = image::open(&path).expect("read golden image").to_rgba8();
     let fraction = differing_fraction(img, &golden, 8);
     if fraction > 0.005 {
-        let new = path.with_extension("png.new");
+        let new = path.with_extension("new.png");
         img.save(&new).expect("write the new image");
         panic!(
             "{name}: {:.2} % of the pixels differ from {} (limit 0.5 %); the new image is {}",
