@@ -366,6 +366,17 @@ fn validator_accepts_the_written_files() {
         }
     }
     assert_eq!(count, written.len());
+    let warnings: u64 = text
+        .lines()
+        .map(|l| {
+            serde_json::from_str::<serde_json::Value>(l).unwrap()["warnings"]
+                .as_u64()
+                .unwrap()
+        })
+        .sum();
+    eprintln!(
+        "gltf-validator: {count} written files, 0 errors allowed, {warnings} warnings in all"
+    );
     assert!(
         failures.is_empty(),
         "validator errors:\n{}",
