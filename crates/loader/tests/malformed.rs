@@ -70,7 +70,10 @@ fn random_bytes_and_wrong_magic_are_not_gltf() {
         Err(LoadError::NotGltf { .. })
     ));
     let pretty = b"{\n  \"scenes\": [],\n  \"nodes\": []\n}\n";
-    assert!(matches!(load_bytes(pretty, &LoadOptions::default()), Err(LoadError::NotGltf { .. })));
+    assert!(matches!(
+        load_bytes(pretty, &LoadOptions::default()),
+        Err(LoadError::NotGltf { .. })
+    ));
 }
 
 #[test]
