@@ -631,3 +631,23 @@ fn interleaved_buffers_with_mixed_component_types() {
         );
     }
 }
+
+#[test]
+fn a_very_deep_chain_loads_without_recursion() {
+    // 20 000 nodes, each the only child of the previous one, each translated by +x.
+    let n = 20_000;
+    let nodes: Vec<serde_json::Value> = (0..n)
+        .map(|i| {
+            let mut v = serde_json::json!({"translation": [1.0, 0.0, 0.0]});
+            if i + 1 < n {
+                v["children"] = serde_json::json!([i + 1]);
+            }
+            v
+        })
+        .collect();
+    let doc = serde_json::json!({"asset": {"version": "2.0"}, "scenes": [{"nodes": [0]}], "nodes": nodes});
+    let l = load_bytes(doc.to_string().as_bytes(), &LoadOptions::default()).unwrap();
+    let last = l.nodes.node(n - 1).unwrap();
+    assert_eq!(l.scene.depth(last).unwrap(), n - 1);
+    assert_eq!(l.scene.world(last).unwrap().translation.x, n as f32);
+}
