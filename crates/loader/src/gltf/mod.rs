@@ -1,5 +1,5 @@
-//! glTF 2.0: loading `.gltf`/`.glb` into a [`Scene`](armature_scenegraph::Scene), and
-//! writing scenes back ([`write`]).
+//! glTF 2.0: loading `.gltf`/`.glb` into a [`Scene`], and
+//! writing scenes back ([`write`](mod@write)).
 //!
 //! One module per concept: [`document`] (parsing, validation, buffers), [`uri`] (the
 //! trust rules), [`glb`] (the binary container), [`accessor`], [`nodes`], [`mesh`],

@@ -10,7 +10,7 @@
 //!
 //! Not written (reported in [`Export::warnings`]): skinning attributes (JOINTS_0 and
 //! WEIGHTS_0 need a skin, which lives outside the scene), per-node material overrides
-//! ([`MaterialRef`](armature_scenegraph::MaterialRef)) and other components.
+//! ([`MaterialRef`]) and other components.
 
 use std::collections::HashMap;
 use std::path::Path;
