@@ -29,7 +29,20 @@ enum Command {
     View(cli::view::Args),
 }
 
+/// Mesa's drivers print `error: XDG_RUNTIME_DIR is invalid or not set in the environment.`
+/// on stderr when that variable is unset (headless machines, containers, CI), although
+/// rendering works; that would break the CLI's rule of one clear line on failure and none
+/// on success. Point it at the temporary folder when it is unset.
+fn quiet_mesa() {
+    if std::env::var_os("XDG_RUNTIME_DIR").is_none() {
+        // SAFETY: called first thing in `main`, before any other thread exists, so nothing
+        // can read the environment concurrently.
+        unsafe { std::env::set_var("XDG_RUNTIME_DIR", std::env::temp_dir()) };
+    }
+}
+
 fn main() -> ExitCode {
+    quiet_mesa();
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
         Err(e) => {

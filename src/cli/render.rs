@@ -97,18 +97,42 @@ pub fn parse_color(s: &str) -> Result<[u8; 3], String> {
 }
 
 /// Loads `file` (any format the loader knows) or builds the built-in robot scene, then
-/// propagates it.
+/// propagates it. URDF robots are z-up (ROS) while the renderer's cameras are y-up, so
+/// they are loaded turned upright (`UrdfOptions::y_up`).
 pub fn load_scene(file: Option<&Path>) -> Result<Scene, CliError> {
+    let is_urdf = file
+        .and_then(|p| p.extension())
+        .is_some_and(|e| e.eq_ignore_ascii_case("urdf"));
     let mut scene = match file {
-        Some(path) => {
-            armature_loader::load(path, &armature_loader::LoadOptions::default())
+        Some(path) if is_urdf => {
+            let options = armature_loader::urdf::UrdfOptions {
+                y_up: true,
+                ..Default::default()
+            };
+            let loaded = armature_loader::urdf::load(path, &options)
                 .map_err(|e| format!("cannot load {}: {e}", path.display()))?
-                .scene
+                .into_loaded();
+            print_warnings(&loaded.warnings);
+            loaded.scene
+        }
+        Some(path) => {
+            let loaded = armature_loader::load(path, &armature_loader::LoadOptions::default())
+                .map_err(|e| format!("cannot load {}: {e}", path.display()))?;
+            print_warnings(&loaded.warnings);
+            loaded.scene
         }
         None => builtin_robot()?,
     };
     scene.update();
     Ok(scene)
+}
+
+/// Problems that did not stop loading (a COLLADA mesh skipped, a missing texture), one
+/// `warning:` line each on stderr.
+fn print_warnings(warnings: &[String]) {
+    for w in warnings {
+        eprintln!("warning: {w}");
+    }
 }
 
 fn builtin_robot() -> Result<Scene, CliError> {
