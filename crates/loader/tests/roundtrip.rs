@@ -383,3 +383,52 @@ fn validator_accepts_the_written_files() {
         failures.join("\n")
     );
 }
+
+/// glTF has no per-node material: a `MaterialRef` override is written as a copy of the
+/// mesh with the override on its primitives, shared by every node with the same pair.
+#[test]
+fn per_node_material_overrides_become_mesh_variants() {
+    use armature_scenegraph::{MaterialRef, Mesh, Primitive};
+    let mut s = Scene::new();
+    let blue = s
+        .assets
+        .materials
+        .insert(Material::from_color(Vec3::new(0.0, 0.0, 1.0)));
+    let red = s
+        .assets
+        .materials
+        .insert(Material::from_color(Vec3::new(1.0, 0.0, 0.0)));
+    let mut tri = Primitive::triangles(vec![Vec3::ZERO, Vec3::X, Vec3::Y], vec![0, 1, 2]);
+    tri.material = Some(blue);
+    let mesh = s
+        .assets
+        .meshes
+        .insert(Mesh::from_primitive(Some("tri".into()), tri));
+    let names = ["plain", "red_a", "red_b"];
+    for (i, name) in names.iter().enumerate() {
+        let n = s
+            .spawn_named(*name, None, Transform::from_translation(Vec3::X * i as f32))
+            .unwrap();
+        s.insert(n, MeshRef(mesh)).unwrap();
+        if i > 0 {
+            s.insert(n, MaterialRef(red)).unwrap();
+        }
+    }
+    let exported = export(&s).unwrap();
+    assert!(exported.warnings.is_empty(), "{:?}", exported.warnings);
+    assert_eq!(
+        exported.json["meshes"].as_array().unwrap().len(),
+        2,
+        "one variant for both red nodes"
+    );
+    let back = load_bytes(&exported.to_glb().unwrap(), &no_images()).unwrap();
+    let color_of = |name: &str| {
+        let n = back.scene.find_by_name(name).unwrap();
+        let MeshRef(m) = *back.scene.get::<MeshRef>(n).unwrap();
+        let mat = back.scene.assets.meshes[m].primitives[0].material.unwrap();
+        back.scene.assets.materials[mat].base_color.truncate()
+    };
+    assert_eq!(color_of("plain"), Vec3::new(0.0, 0.0, 1.0));
+    assert_eq!(color_of("red_a"), Vec3::new(1.0, 0.0, 0.0));
+    assert_eq!(color_of("red_b"), Vec3::new(1.0, 0.0, 0.0));
+}

@@ -9,8 +9,9 @@
 //! and KHR_lights_punctual lights. Loading the result gives the same world matrices.
 //!
 //! Not written (reported in [`Export::warnings`]): skinning attributes (JOINTS_0 and
-//! WEIGHTS_0 need a skin, which lives outside the scene), per-node material overrides
-//! ([`MaterialRef`]) and other components.
+//! WEIGHTS_0 need a skin, which lives outside the scene) and other components. A per-node
+//! material override ([`MaterialRef`]) has no glTF equivalent; it is written as a copy of
+//! the node's mesh (sharing the accessors) with the override on every primitive.
 
 use std::collections::HashMap;
 use std::path::Path;
@@ -340,6 +341,7 @@ pub fn export(scene: &Scene) -> Result<Export, WriteError> {
     let mut nodes = Vec::with_capacity(order.len());
     let mut cameras = Vec::new();
     let mut lights = Vec::new();
+    let mut mesh_variants: HashMap<(usize, usize), usize> = HashMap::new();
     for &id in &order {
         let mut n = Map::new();
         if let Ok(Some(name)) = scene.name(id) {
@@ -378,20 +380,45 @@ pub fn export(scene: &Scene) -> Result<Export, WriteError> {
                 n.insert("matrix".into(), json!(glam::Mat4::from(m).to_cols_array()));
             }
         }
+        // glTF has no per-node material: a node whose MaterialRef overrides its mesh's
+        // materials gets a copy of the mesh (sharing the accessors) with the override on
+        // every primitive, one copy per (mesh, material) pair.
+        let override_material = scene
+            .get::<MaterialRef>(id)
+            .ok()
+            .map(|MaterialRef(m)| material_index.get(m).copied());
         if let Ok(MeshRef(mid)) = scene.get::<MeshRef>(id) {
-            match mesh_index.get(mid) {
-                Some(&mi) => {
+            match (mesh_index.get(mid), override_material) {
+                (Some(&mi), Some(Some(mat))) => {
+                    let variant = *mesh_variants.entry((mi, mat)).or_insert_with(|| {
+                        let mut copy = meshes[mi].clone();
+                        if let Some(prims) = copy["primitives"].as_array_mut() {
+                            for prim in prims {
+                                prim["material"] = json!(mat);
+                            }
+                        }
+                        meshes.push(copy);
+                        meshes.len() - 1
+                    });
+                    n.insert("mesh".into(), json!(variant));
+                }
+                (Some(&mi), override_material) => {
+                    if override_material == Some(None) {
+                        b.warnings.push(format!(
+                            "node {}: its material override names a material that is not in scene.assets; the mesh's own materials were written",
+                            index[&id]
+                        ));
+                    }
                     n.insert("mesh".into(), json!(mi));
                 }
-                None => b.warnings.push(format!(
+                (None, _) => b.warnings.push(format!(
                     "node {}: its mesh was not written (empty or missing)",
                     index[&id]
                 )),
             }
-        }
-        if scene.has::<MaterialRef>(id).unwrap_or(false) {
+        } else if override_material.is_some() {
             b.warnings.push(format!(
-                "node {}: the per-node material override (MaterialRef) has no glTF equivalent and was not written",
+                "node {}: it has a material override (MaterialRef) but no mesh; the override was not written",
                 index[&id]
             ));
         }
