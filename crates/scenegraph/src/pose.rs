@@ -81,6 +81,17 @@ impl Scene {
             .ok_or(SceneError::NotPropagated(id))
     }
 
+    /// `true` when the 3×3 part of the node's last propagated world matrix is singular (a
+    /// zero scale somewhere on its path): [`Scene::normal_matrix`] is then the cofactor
+    /// matrix instead of `(M⁻¹)ᵀ` (finite, never NaN; renormalise normals), and the node
+    /// cannot be the frame of world-space requests.
+    pub fn is_singular(&self, id: NodeId) -> Result<bool> {
+        let node = self.node(id)?;
+        self.prop
+            .singular(node.dense)
+            .ok_or(SceneError::NotPropagated(id))
+    }
+
     /// `true` when the node's last propagated world matrix mirrors (negative determinant):
     /// its triangles must be drawn with the opposite winding.
     pub fn is_mirrored(&self, id: NodeId) -> Result<bool> {

@@ -166,6 +166,15 @@ impl Propagation {
         })
     }
 
+    pub(crate) fn singular(&self, dense: u32) -> Option<bool> {
+        let i = self.index(dense)?;
+        Some(if self.normals_fresh {
+            self.flags[i] & FLAG_SINGULAR != 0
+        } else {
+            crate::math::normal_matrix(self.world[i].matrix3).singular
+        })
+    }
+
     /// Rebuilds the dense pre-order from the slotmap. Allocates only when the scene grew.
     fn rebuild(&mut self, nodes: &mut SlotMap<NodeKey, Node>, roots: &[NodeKey]) {
         let n = nodes.len() + 1;

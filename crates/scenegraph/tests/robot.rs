@@ -274,4 +274,9 @@ fn non_uniform_scale_normal_matrix_and_mirror_flag() {
     assert!(scene.is_mirrored(mirrored).unwrap());
     assert!(!scene.is_mirrored(child).unwrap());
     assert!(scene.normal_matrix(flat).unwrap().is_finite());
+    assert!(scene.is_singular(flat).unwrap());
+    assert!(!scene.is_singular(child).unwrap() && !scene.is_singular(mirrored).unwrap());
+    scene.set_compute_normals(false);
+    scene.update();
+    assert!(scene.is_singular(flat).unwrap(), "also answered on request");
 }
