@@ -60,7 +60,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
     if let Some(joints) = &args.joints {
         super::joints::apply_json(&mut loaded.scene, joints)?;
     }
-    let rows = rows(&loaded.scene, &loaded.nodes);
+    let rows = rows(&loaded.scene, &loaded.nodes, &loaded.meshes);
     let text = if args.json {
         format!("{}\n", to_json(&args.file, &loaded, &rows))
     } else {
@@ -114,7 +114,13 @@ pub struct NodeRow {
 
 /// The scene's nodes in depth-first pre-order (roots in order, children in order),
 /// with their source indices from `map`. Nodes `map` does not know get `usize::MAX`.
-pub fn rows(scene: &Scene, map: &SourceMap) -> Vec<NodeRow> {
+/// A node whose source names no mesh index (RON, URDF) but that draws a mesh gets the
+/// mesh's position in `meshes` (the loader's mesh list).
+pub fn rows(
+    scene: &Scene,
+    map: &SourceMap,
+    meshes: &[armature::scenegraph::MeshId],
+) -> Vec<NodeRow> {
     let mut out = Vec::with_capacity(scene.node_count());
     scene.traverse(|id, world, depth| {
         let src = map.source(id);
@@ -133,7 +139,10 @@ pub fn rows(scene: &Scene, map: &SourceMap) -> Vec<NodeRow> {
             world: *world,
             normal: (!nm.singular).then_some(nm.matrix),
             det: nm.determinant,
-            mesh: src.and_then(|s| s.mesh),
+            mesh: src.and_then(|s| s.mesh).or_else(|| {
+                let armature::scenegraph::MeshRef(m) = scene.get(id).ok()?;
+                meshes.iter().position(|x| x == m)
+            }),
             skin: src.and_then(|s| s.skin),
             camera: src.and_then(|s| s.camera),
             light: src.and_then(|s| s.light),
