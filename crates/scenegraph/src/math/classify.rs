@@ -667,10 +667,7 @@ mod tests {
     }
 
     fn arb_q() -> impl Strategy<Value = Quat> {
-        proptest::array::uniform4(-1.0f32..1.0).prop_filter_map("short", |a| {
-            let q = Quat::from_array(a);
-            (q.length() > 0.1).then(|| q.normalize())
-        })
+        crate::math::test_strategies::unit_quat()
     }
 
     proptest! {

@@ -433,10 +433,7 @@ mod tests {
     }
 
     fn arb_unit() -> impl Strategy<Value = Quat> {
-        proptest::array::uniform4(-1.0f32..1.0).prop_filter_map("short", |[x, y, z, w]| {
-            let q = Quat::from_xyzw(x, y, z, w);
-            (q.length() > 0.1).then(|| q.normalize())
-        })
+        crate::math::test_strategies::unit_quat()
     }
 
     proptest! {

@@ -56,3 +56,19 @@ pub use projective::{Conic, ConicKind, DualConic, HLine, HPoint, Hierarchy2d, cr
 pub use rigid::RigidTransform;
 pub use rotation::{nearest_rotation, orthogonality_error, quat_from_matrix, rotation_matrix};
 pub use trackball::{DragRotation, OutsideMode, Spin, Trackball};
+
+/// Proptest strategies shared by the math tests.
+#[cfg(test)]
+pub(crate) mod test_strategies {
+    use glam::Quat;
+    use proptest::prelude::*;
+
+    /// Unit quaternions, uniform enough: four components in [−1, 1], normalised, rejecting
+    /// those too short to normalise accurately.
+    pub(crate) fn unit_quat() -> impl Strategy<Value = Quat> {
+        proptest::array::uniform4(-1.0f32..1.0).prop_filter_map("too short to normalise", |a| {
+            let q = Quat::from_array(a);
+            (q.length() > 0.1).then(|| q.normalize())
+        })
+    }
+}
