@@ -259,6 +259,19 @@ fn bad_input_exits_1_with_one_error_line() {
     let other = dir.path().join("scene.obj");
     std::fs::write(&other, "v 0 0 0").unwrap();
     assert_one_line_error(&armature(&["inspect", other.to_str().unwrap()]), "obj");
+    // Usage errors from the argument parser are one line too.
+    assert_one_line_error(&armature(&["render", "--size", "abc"]), "800x600");
+    assert_one_line_error(
+        &armature(&["inspect", "--no-such-flag", "x.gltf"]),
+        "--no-such-flag",
+    );
+    assert_one_line_error(&armature(&["inspect"]), "FILE");
+    // --scene means nothing for a RON file: refused, not ignored.
+    let ron = armature_testdata::workspace_root().join("examples/scenes/robot.ron");
+    assert_one_line_error(
+        &armature(&["inspect", "--scene", "5", ron.to_str().unwrap()]),
+        "--scene",
+    );
     if let Some(root) = armature_testdata::shared_dir("gltf-samples") {
         let f = root.join("glTF-Sample-Models/Triangle/glTF-Embedded/Triangle.gltf");
         assert_one_line_error(

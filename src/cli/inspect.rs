@@ -54,6 +54,19 @@ pub fn run(args: Args) -> Result<(), CliError> {
         ..Default::default()
     };
     let mut loaded = armature_loader::load(&args.file, &opts)?;
+    if args.scene.is_some()
+        && matches!(
+            loaded.format,
+            armature_loader::Format::Ron | armature_loader::Format::Urdf
+        )
+    {
+        return Err(format!(
+            "--scene applies to glTF files; {} is a {:?} file, which has no scenes",
+            args.file.display(),
+            loaded.format
+        )
+        .into());
+    }
     for w in &loaded.warnings {
         eprintln!("warning: {w}");
     }

@@ -432,3 +432,37 @@ fn per_node_material_overrides_become_mesh_variants() {
     assert_eq!(color_of("red_a"), Vec3::new(1.0, 0.0, 0.0));
     assert_eq!(color_of("red_b"), Vec3::new(1.0, 0.0, 0.0));
 }
+
+/// glTF has no joints: writing a robot says so instead of dropping them silently, and the
+/// node keeps the joint's current pose.
+#[test]
+fn joints_are_reported_when_written_to_gltf() {
+    use armature_scenegraph::kinematics::Joint;
+    let mut s = Scene::new();
+    let base = s.spawn_named("base", None, Transform::IDENTITY).unwrap();
+    let arm = s
+        .spawn_named("arm", Some(base), Transform::IDENTITY)
+        .unwrap();
+    let mut joint = Joint::continuous("elbow", Vec3::Z)
+        .unwrap()
+        .with_origin(Transform::from_translation(Vec3::Y))
+        .unwrap();
+    joint.set_position(&[0.5]).unwrap();
+    s.set_local(arm, joint.local_transform()).unwrap();
+    s.insert(arm, joint).unwrap();
+    let exported = export(&s).unwrap();
+    assert_eq!(exported.warnings.len(), 1, "{:?}", exported.warnings);
+    assert!(
+        exported.warnings[0].contains("joint"),
+        "{:?}",
+        exported.warnings
+    );
+    let back = load_bytes(&exported.to_glb().unwrap(), &no_images()).unwrap();
+    let arm_back = back.scene.find_by_name("arm").unwrap();
+    assert!(
+        back.scene
+            .world(arm_back)
+            .unwrap()
+            .abs_diff_eq(s.compute_world(arm).unwrap(), 1e-6)
+    );
+}

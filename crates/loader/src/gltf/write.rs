@@ -9,7 +9,8 @@
 //! and KHR_lights_punctual lights. Loading the result gives the same world matrices.
 //!
 //! Not written (reported in [`Export::warnings`]): skinning attributes (JOINTS_0 and
-//! WEIGHTS_0 need a skin, which lives outside the scene) and other components. A per-node
+//! WEIGHTS_0 need a skin, which lives outside the scene), joints (glTF has none: the node
+//! keeps the joint's current pose) and other components. A per-node
 //! material override ([`MaterialRef`]) has no glTF equivalent; it is written as a copy of
 //! the node's mesh (sharing the accessors) with the override on every primitive.
 
@@ -419,6 +420,15 @@ pub fn export(scene: &Scene) -> Result<Export, WriteError> {
         } else if override_material.is_some() {
             b.warnings.push(format!(
                 "node {}: it has a material override (MaterialRef) but no mesh; the override was not written",
+                index[&id]
+            ));
+        }
+        if scene
+            .has::<armature_scenegraph::kinematics::Joint>(id)
+            .unwrap_or(false)
+        {
+            b.warnings.push(format!(
+                "node {}: its joint is not written (glTF has no joints); the node keeps the joint's current pose as a fixed transform",
                 index[&id]
             ));
         }
