@@ -449,3 +449,27 @@ fn gltf_meshes_are_loaded_and_placed_by_the_visual_origin() {
         }
     }
 }
+
+/// UR5's visuals are all COLLADA (not supported): each link is drawn with its STL
+/// collision mesh instead, with a warning saying so, rather than not at all.
+#[test]
+fn links_with_unloadable_visuals_fall_back_to_collision_geometry() {
+    let Some(dir) = samples() else { return };
+    let path = dir.join("ur5/robots/ur_description/urdf/ur5_robot.urdf");
+    let robot = urdf::load(&path, &UrdfOptions::default()).unwrap();
+    let drawn = robot.scene.iter::<MeshRef>().count();
+    let fallbacks = robot
+        .warnings
+        .iter()
+        .filter(|w| w.contains("collision geometry is drawn instead"))
+        .count();
+    assert_eq!(fallbacks, 7, "{:#?}", robot.warnings);
+    assert_eq!(
+        drawn, 7,
+        "base, shoulder, upper arm, forearm and three wrist links"
+    );
+    for (_, MeshRef(m)) in robot.scene.iter::<MeshRef>() {
+        let mesh: &Mesh = &robot.scene.assets.meshes[*m];
+        assert!(mesh.primitives.iter().all(|p| !p.positions.is_empty()));
+    }
+}

@@ -17,7 +17,9 @@
 //! capsules become [`Shape`] meshes, `.stl` files are read with `stl_io`, `.gltf`/`.glb`
 //! files with this crate's glTF loader. Geometry that cannot be loaded (COLLADA `.dae`,
 //! `.obj`, a missing file) is skipped with a warning in [`Imported::warnings`], never an
-//! error. Collision geometry and inertia are not loaded.
+//! error. A link whose visual geometry all failed to load is drawn with its collision
+//! geometry instead (when that loads), with a warning; otherwise collision geometry and
+//! inertia are not loaded.
 //!
 //! `package://NAME/path` resolves through [`UrdfOptions::package_paths`], then the
 //! folders of `ROS_PACKAGE_PATH`, then by walking up from the URDF file's folder: an
@@ -477,58 +479,7 @@ impl Builder<'_> {
             let origin = pose(&v.origin).to_affine();
             let material = self.material(v.material.as_ref(), &link.name);
             let what = format!("link {:?} visual {vi}", link.name);
-            let (prims, fix) = match &v.geometry {
-                urdf_rs::Geometry::Box { size } => (
-                    self.shape(
-                        Shape::Box {
-                            size: Vec3::new(size[0] as f32, size[1] as f32, size[2] as f32),
-                        },
-                        &what,
-                    ),
-                    Affine3A::IDENTITY,
-                ),
-                urdf_rs::Geometry::Sphere { radius } => (
-                    self.shape(
-                        Shape::Sphere {
-                            radius: *radius as f32,
-                            segments: 32,
-                            rings: 16,
-                        },
-                        &what,
-                    ),
-                    Affine3A::IDENTITY,
-                ),
-                // Armature's shapes lie along +Y, URDF's along +Z: Rx(90°) maps y to z.
-                urdf_rs::Geometry::Cylinder { radius, length } => (
-                    self.shape(
-                        Shape::Cylinder {
-                            radius: *radius as f32,
-                            height: *length as f32,
-                            segments: 32,
-                        },
-                        &what,
-                    ),
-                    Affine3A::from_rotation_x(std::f32::consts::FRAC_PI_2),
-                ),
-                urdf_rs::Geometry::Capsule { radius, length } => (
-                    self.shape(
-                        Shape::Capsule {
-                            radius: *radius as f32,
-                            height: *length as f32,
-                            segments: 32,
-                            rings: 8,
-                        },
-                        &what,
-                    ),
-                    Affine3A::from_rotation_x(std::f32::consts::FRAC_PI_2),
-                ),
-                urdf_rs::Geometry::Mesh { filename, scale } => {
-                    let s = scale.map_or(Vec3::ONE, |s| {
-                        Vec3::new(s[0] as f32, s[1] as f32, s[2] as f32)
-                    });
-                    (self.mesh_file(filename, &what), Affine3A::from_scale(s))
-                }
-            };
+            let (prims, fix) = self.geometry(&v.geometry, &what);
             let m = origin * fix;
             for (mut p, local) in prims {
                 bake(&mut p, m * local);
@@ -536,6 +487,25 @@ impl Builder<'_> {
                     p.material = material;
                 }
                 primitives.push(p);
+            }
+        }
+        // A link whose visual geometry all failed to load (typically COLLADA) is drawn with
+        // its collision geometry, when that loads, so the robot is not invisible.
+        if primitives.is_empty() && !link.visual.is_empty() && !link.collision.is_empty() {
+            for (ci, c) in link.collision.iter().enumerate() {
+                let what = format!("link {:?} collision {ci}", link.name);
+                let (prims, fix) = self.geometry(&c.geometry, &what);
+                let m = pose(&c.origin).to_affine() * fix;
+                for (mut p, local) in prims {
+                    bake(&mut p, m * local);
+                    primitives.push(p);
+                }
+            }
+            if !primitives.is_empty() {
+                self.warnings.push(format!(
+                    "link {:?}: no visual geometry could be loaded; its collision geometry is drawn instead",
+                    link.name
+                ));
             }
         }
         if !primitives.is_empty() {
@@ -546,6 +516,67 @@ impl Builder<'_> {
             };
             let id = self.scene.assets.meshes.insert(mesh);
             let _ = self.scene.insert(node, MeshRef(id));
+        }
+    }
+
+    /// The primitives of one `<geometry>` (each with its own placement) and the fix-up
+    /// from Armature's shape frame to URDF's.
+    fn geometry(
+        &mut self,
+        geometry: &urdf_rs::Geometry,
+        what: &str,
+    ) -> (Vec<(Primitive, Affine3A)>, Affine3A) {
+        match geometry {
+            urdf_rs::Geometry::Box { size } => (
+                self.shape(
+                    Shape::Box {
+                        size: Vec3::new(size[0] as f32, size[1] as f32, size[2] as f32),
+                    },
+                    what,
+                ),
+                Affine3A::IDENTITY,
+            ),
+            urdf_rs::Geometry::Sphere { radius } => (
+                self.shape(
+                    Shape::Sphere {
+                        radius: *radius as f32,
+                        segments: 32,
+                        rings: 16,
+                    },
+                    what,
+                ),
+                Affine3A::IDENTITY,
+            ),
+            // Armature's shapes lie along +Y, URDF's along +Z: Rx(90°) maps y to z.
+            urdf_rs::Geometry::Cylinder { radius, length } => (
+                self.shape(
+                    Shape::Cylinder {
+                        radius: *radius as f32,
+                        height: *length as f32,
+                        segments: 32,
+                    },
+                    what,
+                ),
+                Affine3A::from_rotation_x(std::f32::consts::FRAC_PI_2),
+            ),
+            urdf_rs::Geometry::Capsule { radius, length } => (
+                self.shape(
+                    Shape::Capsule {
+                        radius: *radius as f32,
+                        height: *length as f32,
+                        segments: 32,
+                        rings: 8,
+                    },
+                    what,
+                ),
+                Affine3A::from_rotation_x(std::f32::consts::FRAC_PI_2),
+            ),
+            urdf_rs::Geometry::Mesh { filename, scale } => {
+                let s = scale.map_or(Vec3::ONE, |s| {
+                    Vec3::new(s[0] as f32, s[1] as f32, s[2] as f32)
+                });
+                (self.mesh_file(filename, what), Affine3A::from_scale(s))
+            }
         }
     }
 
