@@ -78,16 +78,19 @@ pub fn headlight_direction(camera: &RenderCamera) -> Vec3 {
 }
 
 /// Collects the scene's lights (placed by their nodes' last propagated world matrices), or
-/// the headlight for `camera` when there are none.
+/// the headlight for `camera` when there are none. Visits only the nodes that have a
+/// [`Light`]; when there are more than [`MAX_LIGHTS`], the first in hierarchy order win.
 pub fn collect(scene: &Scene, camera: &RenderCamera) -> FrameLights {
-    let mut lights = Vec::new();
-    for id in scene.iter_pre_order() {
-        if lights.len() == MAX_LIGHTS {
-            break;
-        }
-        let (Ok(light), Ok(world)) = (scene.get::<Light>(id), scene.world(id)) else {
-            continue;
-        };
+    let mut placed: Vec<(usize, &Light, glam::Affine3A)> = scene
+        .iter::<Light>()
+        .filter_map(|(id, light)| {
+            let order = scene.dense_index(id).ok()??;
+            Some((order, light, scene.world(id).ok()?))
+        })
+        .collect();
+    placed.sort_unstable_by_key(|&(order, ..)| order);
+    let mut lights = Vec::with_capacity(placed.len().min(MAX_LIGHTS));
+    for (_, light, world) in placed.into_iter().take(MAX_LIGHTS) {
         let direction = Vec3::from(world.matrix3 * glam::Vec3A::NEG_Z).normalize_or(Vec3::NEG_Z);
         lights.push(GpuLight::new(light, world.translation.into(), direction));
     }
@@ -175,5 +178,56 @@ mod tests {
         let at = |cd: f32| (cd * g.cone[0] + g.cone[1]).clamp(0.0, 1.0);
         assert!((at(1.0) - 1.0).abs() < 1e-5);
         assert!(at(std::f32::consts::FRAC_PI_4.cos()).abs() < 1e-5);
+    }
+
+    /// More lights than the shader takes: the first in hierarchy order are kept, whatever
+    /// order the nodes were created in.
+    #[test]
+    fn the_first_lights_in_hierarchy_order_are_kept() {
+        let mut scene = Scene::new();
+        let first_root = scene.spawn(None, Transform::IDENTITY).unwrap();
+        let point = || Light {
+            name: None,
+            color: Vec3::ONE,
+            intensity: 1.0,
+            range: None,
+            kind: LightKind::Point,
+        };
+        // Spawned later, but under the first root: these come first in hierarchy order.
+        for i in 0..MAX_LIGHTS + 4 {
+            let n = scene
+                .spawn(
+                    None,
+                    Transform::from_translation(Vec3::X * (100 + i) as f32),
+                )
+                .unwrap();
+            scene.insert(n, point()).unwrap();
+        }
+        for i in 0..4 {
+            let n = scene
+                .spawn(
+                    Some(first_root),
+                    Transform::from_translation(Vec3::X * i as f32),
+                )
+                .unwrap();
+            scene.insert(n, point()).unwrap();
+        }
+        scene.update();
+        let cam = RenderCamera::look_at(
+            Vec3::Z * 5.0,
+            Vec3::ZERO,
+            armature_scenegraph::Projection::Orthographic {
+                xmag: 1.0,
+                ymag: 1.0,
+                znear: 0.1,
+                zfar: 10.0,
+            },
+        );
+        let l = collect(&scene, &cam);
+        assert_eq!(l.lights.len(), MAX_LIGHTS);
+        let xs: Vec<f32> = l.lights.iter().map(|g| g.position[0]).collect();
+        let mut expected: Vec<f32> = (0..4).map(|i| i as f32).collect();
+        expected.extend((0..MAX_LIGHTS - 4).map(|i| (100 + i) as f32));
+        assert_eq!(xs, expected);
     }
 }
