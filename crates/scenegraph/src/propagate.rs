@@ -29,7 +29,6 @@ use slotmap::{Key, SlotMap};
 
 use crate::Scene;
 use crate::id::NodeKey;
-use crate::math::normal::cofactor;
 use crate::scene::{NONE, Node};
 use crate::transform::Transform;
 
@@ -394,16 +393,15 @@ impl Propagation {
 
 #[inline(always)]
 fn normal_and_flags(w: &Affine3A) -> (Mat3A, u8) {
-    let (c, det) = cofactor(w.matrix3);
-    let scale = w.matrix3.x_axis.length_squared()
-        * w.matrix3.y_axis.length_squared()
-        * w.matrix3.z_axis.length_squared();
-    // |det| <= 1e-7·|a||b||c|, compared squared to avoid three square roots.
-    if det * det > 1e-14 * scale && det.is_finite() {
-        (c * (1.0 / det), if det < 0.0 { FLAG_MIRRORED } else { 0 })
+    let n = crate::math::normal_matrix(w.matrix3);
+    let flags = if n.singular {
+        FLAG_SINGULAR
+    } else if n.determinant < 0.0 {
+        FLAG_MIRRORED
     } else {
-        (c, FLAG_SINGULAR)
-    }
+        0
+    };
+    (n.matrix, flags)
 }
 
 #[cfg(feature = "parallel")]

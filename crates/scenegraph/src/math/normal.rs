@@ -26,7 +26,7 @@
 //! assert!(n.matrix.abs_diff_eq(m.inverse().transpose(), 1e-6));
 //! ```
 
-use glam::{Mat3A, Vec3A};
+use glam::Mat3A;
 
 /// The normal matrix of a transform, with what is known about how it was obtained.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -63,8 +63,12 @@ pub fn normal_matrix(m: Mat3A) -> NormalMatrix {
     let ca = c.cross(a);
     let ab = a.cross(b);
     let det = a.dot(bc);
-    let scale = a.length() * b.length() * c.length();
-    let singular = !det.is_finite() || !scale.is_finite() || det.abs() <= SINGULAR_EPS * scale;
+    // |det| <= EPS·|a||b||c|, compared squared to avoid three square roots (this runs for
+    // every node in propagation).
+    let scale2 = a.length_squared() * b.length_squared() * c.length_squared();
+    let singular = !det.is_finite()
+        || !scale2.is_finite()
+        || det * det <= SINGULAR_EPS * SINGULAR_EPS * scale2;
     let matrix = if singular {
         Mat3A::from_cols(bc, ca, ab)
     } else {
@@ -141,18 +145,10 @@ pub fn normal_matrix_for(m: Mat3A, kind: LinearKind) -> NormalMatrix {
     }
 }
 
-/// The cofactor columns without the division, for callers that renormalise anyway.
-#[inline]
-pub(crate) fn cofactor(m: Mat3A) -> (Mat3A, f32) {
-    let (a, b, c) = (m.x_axis, m.y_axis, m.z_axis);
-    let bc: Vec3A = b.cross(c);
-    (Mat3A::from_cols(bc, c.cross(a), a.cross(b)), a.dot(bc))
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-    use glam::{Quat, Vec3};
+    use glam::{Quat, Vec3, Vec3A};
 
     #[test]
     fn rotation_normal_matrix_is_the_rotation() {
@@ -172,8 +168,10 @@ mod tests {
         let n = normal_matrix(m);
         assert!(n.matrix.abs_diff_eq(m.inverse().transpose(), 1e-6));
         assert!((n.determinant - m.determinant()).abs() < 1e-6);
-        let (cof, det) = cofactor(m);
-        assert!((cof * (1.0 / det)).abs_diff_eq(n.matrix, 1e-6));
+        // The cofactor matrix [b×c, c×a, a×b] divided by det, written out by hand.
+        let (a, b, c) = (m.x_axis, m.y_axis, m.z_axis);
+        let cof = Mat3A::from_cols(b.cross(c), c.cross(a), a.cross(b));
+        assert!((cof * (1.0 / a.dot(b.cross(c)))).abs_diff_eq(n.matrix, 1e-6));
     }
 
     #[test]
