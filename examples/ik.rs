@@ -4,8 +4,8 @@
 //!
 //! Run: `cargo run --example ik`
 
+use armature::kinematics::{IkOptions, IkTarget, Joint, KinematicsError, Robot};
 use armature::scenegraph::glam::{Quat, Vec3};
-use armature::scenegraph::kinematics::{IkOptions, IkTarget, Joint, KinematicsError, Robot};
 use armature::scenegraph::{Scene, Transform};
 
 fn main() -> Result<(), KinematicsError> {

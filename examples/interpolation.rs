@@ -1,7 +1,7 @@
 //! Compares orientation interpolation methods and writes a PNG plot.
 //!
 //! Between two orientations 116° apart, samples with
-//! `armature::scenegraph::math::angular_velocity`:
+//! `armature::math::angular_velocity`:
 //!
 //! * top: the angular speed (radians per unit `t`) of slerp (constant), nlerp (faster in
 //!   the middle), Euler-angle lerp (intrinsic Z-Y-X) and naive matrix lerp (the rotation
@@ -14,8 +14,8 @@
 //!
 //! Run: `cargo run --example interpolation [OUTPUT.png]` (default `interpolation.png`).
 
-use armature::scenegraph::math::interpolate::interpolate;
-use armature::scenegraph::math::{
+use armature::math::interpolate::interpolate;
+use armature::math::{
     Axis, EulerAngles, EulerOrder, Frame, Interpolation, VelocitySample, angular_velocity,
     nearest_rotation, quat, quat_from_matrix,
 };

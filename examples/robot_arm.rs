@@ -6,8 +6,8 @@
 //!
 //! Run: `cargo run --example robot_arm`
 
+use armature::kinematics::{Joint, KinematicsError, Robot};
 use armature::scenegraph::glam::Vec3;
-use armature::scenegraph::kinematics::{Joint, KinematicsError, Robot};
 use armature::scenegraph::{Scene, Transform};
 
 fn main() -> Result<(), KinematicsError> {

@@ -8,7 +8,7 @@ pub const ROBOT_RON: &str = include_str!("../examples/scenes/robot.ron");
 /// The lecture's robot — a base of height 10, an upper arm of length 5 rotated by
 /// α = 30° about y, a lower arm rotated by β = −45° about x, and a hand — with visible
 /// primitive geometry and materials, a floor, a sun light and a camera. Joints `alpha`
-/// and `beta` move the arms ([`armature_scenegraph::kinematics`]). Already propagated.
+/// and `beta` move the arms ([`armature_kinematics`]). Already propagated.
 ///
 /// ```
 /// let scene = armature::builtin::robot_scene();

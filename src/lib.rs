@@ -4,7 +4,9 @@
 
 pub mod builtin;
 
+pub use armature_kinematics as kinematics;
 pub use armature_loader as loader;
+pub use armature_math as math;
 pub use armature_render as render;
 pub use armature_scenegraph as scenegraph;
 

@@ -13,7 +13,7 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use armature_loader::{LoadOptions, Loaded, SceneSelection, SourceMap};
-use armature_scenegraph::math::normal_matrix;
+use armature_math::normal_matrix;
 use armature_scenegraph::{Camera, Light, LightKind, NodeId, Projection, Scene, Transform};
 use glam::{Affine3A, Mat3A, Mat4};
 use serde_json::{Value, json};

@@ -1,7 +1,7 @@
 //! `--joints JSON`: setting joint positions by name from the command line.
 
+use armature_kinematics::{self as kinematics, Joint};
 use armature_scenegraph::Scene;
-use armature_scenegraph::kinematics::{self, Joint};
 use serde_json::Value;
 
 use super::CliError;

@@ -19,9 +19,9 @@ use std::cell::RefCell;
 use std::hint::black_box;
 use std::time::{Duration, Instant};
 
+use armature_kinematics::{self as kinematics, IkOptions, IkTarget, JointKind, Robot};
 use armature_loader::urdf::{self, UrdfOptions};
 use armature_scenegraph::glam::Affine3A;
-use armature_scenegraph::kinematics::{self, IkOptions, IkTarget, JointKind, Robot};
 use armature_scenegraph::{NodeId, Transform};
 use criterion::{Criterion, criterion_group};
 

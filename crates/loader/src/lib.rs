@@ -21,7 +21,7 @@
 //!   built-in shapes, glTF mesh references and includes, materials, cameras, lights and
 //!   robot joints; [`ron::save`] writes it back exactly (see `docs/ron-format.md`).
 //! * `urdf` (feature `urdf`, on by default): URDF robots (`.urdf`), one node per link with
-//!   a [`Joint`](armature_scenegraph::kinematics::Joint) component per joint.
+//!   a [`Joint`](armature_kinematics::Joint) component per joint.
 //!
 //! ```
 //! use armature_loader::{load_bytes, LoadOptions};

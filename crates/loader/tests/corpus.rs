@@ -6,7 +6,7 @@
 use std::path::{Path, PathBuf};
 
 use armature_loader::{LoadOptions, Loaded, load};
-use armature_scenegraph::math::normal_matrix;
+use armature_math::normal_matrix;
 use serde_json::Value;
 
 fn expected_files(dir: &Path, out: &mut Vec<PathBuf>) {

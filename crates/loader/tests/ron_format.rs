@@ -3,10 +3,10 @@
 
 use std::path::Path;
 
+use armature_kinematics::{Joint, JointKind, Robot};
 use armature_loader::ron::{self, GltfInclude, GltfMesh, RonError};
 use armature_loader::{LoadError, LoadOptions};
 use armature_scenegraph::glam::{Affine3A, Quat, Vec2, Vec3};
-use armature_scenegraph::kinematics::{Joint, JointKind, Robot};
 use armature_scenegraph::shapes::Shape;
 use armature_scenegraph::{
     Camera, Light, LightKind, Material, MeshRef, NodeId, Projection, Scene, Transform,
@@ -447,7 +447,7 @@ fn everything() -> Scene {
             .unwrap(),
     )
     .unwrap();
-    armature_scenegraph::kinematics::apply_joints(&mut s).unwrap();
+    armature_kinematics::apply_joints(&mut s).unwrap();
     s.update();
     s
 }
@@ -794,7 +794,7 @@ proptest! {
                 s.insert(n, j).unwrap();
             }
         }
-        armature_scenegraph::kinematics::apply_joints(&mut s).unwrap();
+        armature_kinematics::apply_joints(&mut s).unwrap();
         s.update();
         round_trip(&s);
     }

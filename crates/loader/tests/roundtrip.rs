@@ -437,7 +437,7 @@ fn per_node_material_overrides_become_mesh_variants() {
 /// node keeps the joint's current pose.
 #[test]
 fn joints_are_reported_when_written_to_gltf() {
-    use armature_scenegraph::kinematics::Joint;
+    use armature_kinematics::Joint;
     let mut s = Scene::new();
     let base = s.spawn_named("base", None, Transform::IDENTITY).unwrap();
     let arm = s

@@ -3,9 +3,9 @@
 
 use std::path::{Path, PathBuf};
 
+use armature_kinematics::{Joint, JointKind};
 use armature_loader::urdf::{self, UrdfError, UrdfOptions};
 use armature_scenegraph::glam::{Affine3A, Mat4, Vec3};
-use armature_scenegraph::kinematics::{Joint, JointKind};
 use armature_scenegraph::{Mesh, MeshRef};
 use serde_json::Value;
 

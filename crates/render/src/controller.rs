@@ -1,12 +1,12 @@
 //! An orbit camera controller: the virtual trackball of
-//! [`armature_scenegraph::math::trackball`] rotates the camera about a target, dragging
+//! [`armature_math::trackball`] rotates the camera about a target, dragging
 //! pans, the wheel zooms, and reset goes back to the framing it started with.
 //!
 //! Pointer positions are window pixels (x right, y down, origin top left), as windowing
 //! libraries report them.
 
+use armature_math::trackball::Trackball;
 use armature_scenegraph::Aabb;
-use armature_scenegraph::math::trackball::Trackball;
 use glam::{Quat, Vec2, Vec3};
 
 use crate::camera::{RenderCamera, framing_distance, orbit_rotation, perspective_for};

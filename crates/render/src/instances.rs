@@ -9,8 +9,8 @@
 
 use std::ops::Range;
 
+use armature_math::normal_matrix;
 use armature_scenegraph::Scene;
-use armature_scenegraph::math::normal_matrix;
 use bytemuck::{Pod, Zeroable};
 use glam::{Affine3A, Mat3A};
 

@@ -47,10 +47,8 @@ mod display;
 mod error;
 mod hierarchy;
 mod id;
-pub mod kinematics;
 pub mod light;
 pub mod material;
-pub mod math;
 pub mod mesh;
 pub mod pose;
 pub mod propagate;
@@ -74,4 +72,5 @@ pub use scene::Scene;
 pub use transform::Transform;
 pub use traverse::{Visitor, Walk};
 
+pub use armature_math as math;
 pub use glam;

@@ -423,10 +423,7 @@ pub fn export(scene: &Scene) -> Result<Export, WriteError> {
                 index[&id]
             ));
         }
-        if scene
-            .has::<armature_scenegraph::kinematics::Joint>(id)
-            .unwrap_or(false)
-        {
+        if scene.has::<armature_kinematics::Joint>(id).unwrap_or(false) {
             b.warnings.push(format!(
                 "node {}: its joint is not written (glTF has no joints); the node keeps the joint's current pose as a fixed transform",
                 index[&id]

@@ -3,7 +3,7 @@
 use std::collections::HashMap;
 use std::path::{Component, Path, PathBuf};
 
-use armature_scenegraph::kinematics::{self, Joint, JointKind};
+use armature_kinematics::{self as kinematics, Joint, JointKind};
 use armature_scenegraph::shapes::Shape;
 use armature_scenegraph::{
     AlphaMode, Camera, Light, LightKind, Material, MaterialId, MaterialRef, Mesh, MeshId, MeshRef,
@@ -575,8 +575,7 @@ impl Builder<'_> {
             JointType::Floating => JointKind::Floating,
             JointType::Planar => JointKind::Planar,
         };
-        let bad =
-            |e: armature_scenegraph::kinematics::KinematicsError| self.invalid(path, e.to_string());
+        let bad = |e: armature_kinematics::KinematicsError| self.invalid(path, e.to_string());
         let mut joint = Joint::new(name, kind, Vec3::from(j.axis.0))
             .map_err(bad)?
             .with_origin(origin)

@@ -3,7 +3,7 @@
 use std::collections::HashSet;
 use std::path::Path;
 
-use armature_scenegraph::kinematics::{Joint, JointKind};
+use armature_kinematics::{Joint, JointKind};
 use armature_scenegraph::shapes::Shape;
 use armature_scenegraph::{
     AlphaMode, Camera, Light, LightKind, Material, MaterialId, MaterialRef, MeshRef, NodeId,

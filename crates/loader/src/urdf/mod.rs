@@ -27,15 +27,15 @@
 //! `path` directly (the layout of description packages copied without their package
 //! name, such as example-robot-data's).
 //!
-//! [`Joint`]: armature_scenegraph::kinematics::Joint
-//! [`Robot::from_scene`]: armature_scenegraph::kinematics::Robot::from_scene
-//! [`Robot::joint`]: armature_scenegraph::kinematics::Robot::joint
+//! [`Joint`]: armature_kinematics::Joint
+//! [`Robot::from_scene`]: armature_kinematics::Robot::from_scene
+//! [`Robot::joint`]: armature_kinematics::Robot::joint
 //! [`Shape`]: armature_scenegraph::shapes::Shape
 
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
-use armature_scenegraph::kinematics::{self, Joint, JointKind, KinematicsError, Mimic, Robot};
+use armature_kinematics::{self as kinematics, Joint, JointKind, KinematicsError, Mimic, Robot};
 use armature_scenegraph::shapes::Shape;
 use armature_scenegraph::{
     Material, MaterialId, Mesh, MeshRef, NodeId, Primitive, Scene, Transform,

@@ -3,7 +3,7 @@
 use glam::{Affine3A, Quat, Vec3};
 
 use super::KinematicsError;
-use crate::{NodeId, Transform};
+use armature_scenegraph::{NodeId, Transform};
 
 /// The kind of a joint, as URDF defines them.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -144,7 +144,7 @@ pub struct Mimic {
 /// handles limits itself).
 ///
 /// ```
-/// use armature_scenegraph::kinematics::{Joint, JointKind};
+/// use armature_kinematics::{Joint, JointKind};
 /// use glam::Vec3;
 /// let mut elbow = Joint::revolute("elbow", Vec3::X, -1.0, 2.0)?;
 /// elbow.set_position(&[0.5])?;
@@ -152,7 +152,7 @@ pub struct Mimic {
 /// elbow.set_position_clamped(&[3.0])?;
 /// assert_eq!(elbow.position(), &[2.0]);
 /// assert_eq!(elbow.kind(), JointKind::Revolute);
-/// # Ok::<(), armature_scenegraph::kinematics::KinematicsError>(())
+/// # Ok::<(), armature_kinematics::KinematicsError>(())
 /// ```
 #[derive(Clone, Debug, PartialEq)]
 pub struct Joint {
@@ -662,7 +662,7 @@ mod tests {
                 .is_err()
         );
         let leader = {
-            let mut s = crate::Scene::new();
+            let mut s = armature_scenegraph::Scene::new();
             s.spawn(None, Transform::IDENTITY).unwrap()
         };
         assert!(Joint::floating("f").with_mimic(leader, 1.0, 0.0).is_err());

@@ -16,7 +16,7 @@
 //!   one, with `φ ∈ [0, π]`.
 //!
 //! ```
-//! use armature_scenegraph::math::AxisAngle;
+//! use armature_math::AxisAngle;
 //! use glam::{Quat, Vec3};
 //! let aa = AxisAngle::from_degrees(Vec3::new(0.0, 0.0, 2.0), 90.0).unwrap();
 //! assert_eq!(aa.axis(), Vec3::Z); // normalised for you

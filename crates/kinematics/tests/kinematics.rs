@@ -3,10 +3,10 @@
 
 use std::f32::consts::{FRAC_PI_2, PI};
 
-use armature_scenegraph::glam::{Affine3A, Mat3, Quat, Vec3, Vec3A};
-use armature_scenegraph::kinematics::{
-    self, IkOptions, IkTarget, Joint, JointKind, KinematicsError, Robot,
+use armature_kinematics::{
+    self as kinematics, IkOptions, IkTarget, Joint, JointKind, KinematicsError, Robot,
 };
+use armature_scenegraph::glam::{Affine3A, Mat3, Quat, Vec3, Vec3A};
 use armature_scenegraph::{NodeId, Scene, Transform};
 use proptest::prelude::*;
 

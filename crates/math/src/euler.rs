@@ -25,7 +25,7 @@
 //! accurate to `f32` precision there too, where the textbook `atan2` formulas lose digits.
 //!
 //! ```
-//! use armature_scenegraph::math::{Axis, EulerAngles, EulerOrder, Frame};
+//! use armature_math::{Axis, EulerAngles, EulerOrder, Frame};
 //! use glam::{Mat3, Vec3};
 //! // Intrinsic Z-Y-X (yaw, pitch, roll), in degrees.
 //! let order = EulerOrder::new(Axis::Z, Axis::Y, Axis::X, Frame::Intrinsic).unwrap();
@@ -668,7 +668,7 @@ mod tests {
     }
 
     fn arb_rotation() -> impl Strategy<Value = Quat> {
-        crate::math::test_strategies::unit_quat()
+        crate::test_strategies::unit_quat()
     }
 
     proptest! {

@@ -22,7 +22,7 @@
 //! read here); [`Trackball::with_lock`] restricts rotations to exactly the x, y or z axis.
 //!
 //! ```
-//! use armature_scenegraph::math::trackball::Trackball;
+//! use armature_math::trackball::Trackball;
 //! use glam::{Vec2, Vec3};
 //! // 800×600 window: the sphere has radius 300 px around (400, 300).
 //! let tb = Trackball::new(800.0, 600.0).unwrap();
@@ -395,7 +395,7 @@ impl Spin {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::math::quat;
+    use crate::quat;
     use proptest::prelude::*;
     use std::f32::consts::{FRAC_PI_2, PI};
 

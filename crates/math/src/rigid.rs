@@ -14,7 +14,7 @@
 //! Internally both are stored in the first form (rotation, translation applied after it).
 //!
 //! ```
-//! use armature_scenegraph::math::RigidTransform;
+//! use armature_math::RigidTransform;
 //! use glam::{Quat, Vec3};
 //! let r = Quat::from_rotation_z(std::f32::consts::FRAC_PI_2);
 //! let t = Vec3::new(1.0, 0.0, 0.0);

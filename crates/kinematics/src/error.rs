@@ -1,6 +1,6 @@
 //! Errors of joints, robots and inverse kinematics.
 
-use crate::{NodeId, SceneError};
+use armature_scenegraph::{NodeId, SceneError};
 
 /// Why a joint operation or a kinematic query was rejected. A rejected operation leaves
 /// the joint, robot or scene exactly as it was.

@@ -1,6 +1,6 @@
 //! The one error type of the math modules.
 //!
-//! Library code in [`crate::math`] never panics on bad input. Where an input has no
+//! Library code in this crate never panics on bad input. Where an input has no
 //! meaningful answer (a zero rotation axis, a singular matrix where an inverse is needed,
 //! a `pop` on a stack holding only its base matrix) the function returns a [`MathError`]
 //! whose message says what was wrong and what to pass instead. Where a *defined* answer
@@ -8,7 +8,7 @@
 //! returned instead and documented at the function.
 //!
 //! ```
-//! use armature_scenegraph::math::{AxisAngle, MathError};
+//! use armature_math::{AxisAngle, MathError};
 //! use glam::Vec3;
 //! let err = AxisAngle::new(Vec3::ZERO, 1.0).unwrap_err();
 //! assert!(matches!(err, MathError::DegenerateAxis { .. }));

@@ -20,7 +20,7 @@
 //! | [`error`] | [`MathError`], the one error type |
 //!
 //! ```
-//! use armature_scenegraph::math::{AxisAngle, EulerAngles, EulerOrder, MatrixStack};
+//! use armature_math::{AxisAngle, EulerAngles, EulerOrder, MatrixStack};
 //! use glam::{Quat, Vec3};
 //! let q = AxisAngle::from_degrees(Vec3::Z, 90.0).unwrap().to_quat();
 //! let e = EulerAngles::from_quat(q, EulerOrder::ALL[0]).unwrap(); // intrinsic X-Y-Z

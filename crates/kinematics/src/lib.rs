@@ -12,7 +12,7 @@
 //!   alternative.
 //!
 //! ```
-//! use armature_scenegraph::kinematics::{IkOptions, IkTarget, Joint, Robot};
+//! use armature_kinematics::{IkOptions, IkTarget, Joint, Robot};
 //! use armature_scenegraph::{Scene, Transform};
 //! use glam::Vec3;
 //!
@@ -33,7 +33,7 @@
 //! robot.apply(&mut scene)?;
 //! scene.update();
 //! assert!(scene.world(tip)?.translation.abs_diff_eq(glam::Vec3A::new(1.0, 1.0, 0.0), 1e-4));
-//! # Ok::<(), armature_scenegraph::kinematics::KinematicsError>(())
+//! # Ok::<(), armature_kinematics::KinematicsError>(())
 //! ```
 
 mod error;
@@ -46,7 +46,7 @@ pub use ik::{Chain, IkOptions, IkResult, IkTarget, Jacobian};
 pub use joint::{Joint, JointKind, Limits, Mimic, motion, plane_basis};
 pub use robot::{JointInfo, LinkInfo, Robot, RobotMimic};
 
-use crate::{NodeId, Scene};
+use armature_scenegraph::{NodeId, Scene};
 
 /// The node carrying the joint named `name` (the first in slot order).
 pub fn find_joint(scene: &Scene, name: &str) -> Option<NodeId> {

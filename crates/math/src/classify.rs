@@ -37,7 +37,7 @@
 //! a scale is compared) and on the translation.
 //!
 //! ```
-//! use armature_scenegraph::math::classify::{TransformClass, classify_3d};
+//! use armature_math::classify::{TransformClass, classify_3d};
 //! use glam::{Mat4, Quat, Vec3};
 //! let m = Mat4::from_scale_rotation_translation(Vec3::splat(2.0), Quat::from_rotation_y(1.0), Vec3::X);
 //! let c = classify_3d(m, 1e-5).unwrap();
@@ -667,7 +667,7 @@ mod tests {
     }
 
     fn arb_q() -> impl Strategy<Value = Quat> {
-        crate::math::test_strategies::unit_quat()
+        crate::test_strategies::unit_quat()
     }
 
     proptest! {

@@ -18,7 +18,7 @@
 //! scale times such a matrix (`M = s·Q`) `N = M / s²`.
 //!
 //! ```
-//! use armature_scenegraph::math::normal::{LinearKind, normal_matrix_for};
+//! use armature_math::normal::{LinearKind, normal_matrix_for};
 //! use glam::{Mat3A, Quat, Vec3, Vec3A};
 //! let m = Mat3A::from_quat(Quat::from_rotation_z(0.5)) * 3.0;
 //! let n = normal_matrix_for(m, LinearKind::UniformScale { scale: 3.0 });
@@ -48,7 +48,7 @@ const SINGULAR_EPS: f32 = 1e-7;
 /// singular.
 ///
 /// ```
-/// use armature_scenegraph::math::normal_matrix;
+/// use armature_math::normal_matrix;
 /// use glam::{Mat3A, Vec3A};
 /// // Non-uniform scale (2, 1, 1): normals scale by (1/2, 1, 1).
 /// let n = normal_matrix(Mat3A::from_diagonal(glam::Vec3::new(2.0, 1.0, 1.0)));

@@ -13,7 +13,7 @@
 //! input without checking.
 //!
 //! ```
-//! use armature_scenegraph::math::quat::{self, I, J, K};
+//! use armature_math::quat::{self, I, J, K};
 //! use glam::{Quat, Vec3};
 //! // ij = k but ji = −k.
 //! assert_eq!(quat::mul(I, J), K);

@@ -6,7 +6,7 @@ use glam::{Affine3A, Mat3A, Vec3, Vec3A};
 
 use super::KinematicsError;
 use super::joint::{Joint, JointKind, Limits, motion};
-use crate::{NodeId, Scene, Transform};
+use armature_scenegraph::{NodeId, Scene, Transform};
 
 const NONE: u32 = u32::MAX;
 
@@ -170,7 +170,7 @@ pub struct JointInfo {
 /// origins and fixed transforms: build a new one after editing those in the scene.
 ///
 /// ```
-/// use armature_scenegraph::kinematics::{Joint, Robot};
+/// use armature_kinematics::{Joint, Robot};
 /// use armature_scenegraph::{Scene, Transform};
 /// use glam::Vec3;
 ///
@@ -189,7 +189,7 @@ pub struct JointInfo {
 /// robot.apply(&mut scene)?;
 /// scene.update();
 /// assert!(scene.world(tip)?.abs_diff_eq(robot.link_pose(t), 1e-6));
-/// # Ok::<(), armature_scenegraph::kinematics::KinematicsError>(())
+/// # Ok::<(), armature_kinematics::KinematicsError>(())
 /// ```
 #[derive(Clone, Debug)]
 pub struct Robot {
@@ -627,7 +627,7 @@ impl Robot {
             }
             joint.set_position_unchecked(&values)?;
             let local = joint.local_transform().validated().map_err(|e| match e {
-                crate::SceneError::InvalidTransform { reason, .. } => {
+                armature_scenegraph::SceneError::InvalidTransform { reason, .. } => {
                     KinematicsError::BadPosition {
                         joint: j.name.clone(),
                         values: values.clone(),

@@ -16,7 +16,7 @@
 //! (not 3, 7, 11 as C's row-major reading of the printed matrix would suggest).
 //!
 //! ```
-//! use armature_scenegraph::math::MatrixStack;
+//! use armature_math::MatrixStack;
 //! use glam::Vec3;
 //! let mut s = MatrixStack::new();
 //! s.translate(Vec3::new(5.0, 0.0, 0.0)); // base

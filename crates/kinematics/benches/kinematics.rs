@@ -18,8 +18,8 @@ use std::cell::RefCell;
 use std::hint::black_box;
 use std::time::{Duration, Instant};
 
+use armature_kinematics::{self as kinematics, IkOptions, IkTarget, Joint, Robot};
 use armature_scenegraph::glam::{Affine3A, Vec3};
-use armature_scenegraph::kinematics::{self, IkOptions, IkTarget, Joint, Robot};
 use armature_scenegraph::{NodeId, Scene, Transform};
 use criterion::{Criterion, criterion_group};
 

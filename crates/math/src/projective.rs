@@ -21,7 +21,7 @@
 //!   lines as `l' = H⁻ᵀ·l`, conics as `C' = H⁻ᵀ·C·H⁻¹`.
 //!
 //! ```
-//! use armature_scenegraph::math::projective::{Conic, ConicKind, HLine, HPoint};
+//! use armature_math::projective::{Conic, ConicKind, HLine, HPoint};
 //! use glam::Vec2;
 //! // The lines x = 1 and y = 2 meet in (1, 2).
 //! let p = HLine::new(1.0, 0.0, -1.0).unwrap().intersection(HLine::new(0.0, 1.0, -2.0).unwrap()).unwrap();

@@ -17,7 +17,7 @@
 //! repairs matrices that drifted (the orthonormal polar factor).
 //!
 //! ```
-//! use armature_scenegraph::math::rotation::{quat_from_matrix, rotation_matrix};
+//! use armature_math::rotation::{quat_from_matrix, rotation_matrix};
 //! use glam::{Mat3, Quat};
 //! let q = Quat::from_rotation_y(0.5);
 //! let m = rotation_matrix(q).unwrap();
@@ -224,7 +224,7 @@ mod tests {
     }
 
     fn arb_unit() -> impl Strategy<Value = Quat> {
-        crate::math::test_strategies::unit_quat()
+        crate::test_strategies::unit_quat()
     }
 
     proptest! {

@@ -23,7 +23,7 @@
 //! (`q1·q2 = 0`) have two equally short arcs and `q2` is used as given.
 //!
 //! ```
-//! use armature_scenegraph::math::interpolate::{Interpolation, angular_velocity, slerp};
+//! use armature_math::interpolate::{Interpolation, angular_velocity, slerp};
 //! use glam::Quat;
 //! let (a, b) = (Quat::IDENTITY, Quat::from_rotation_z(2.0));
 //! assert!(slerp(a, b, 0.25).unwrap().abs_diff_eq(Quat::from_rotation_z(0.5), 1e-6));
@@ -231,7 +231,7 @@ fn angle_f64(a: DQuat, b: DQuat) -> f64 {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::math::euler::{Axis, Frame};
+    use crate::euler::{Axis, Frame};
     use glam::Vec3;
     use proptest::prelude::*;
 
@@ -433,7 +433,7 @@ mod tests {
     }
 
     fn arb_unit() -> impl Strategy<Value = Quat> {
-        crate::math::test_strategies::unit_quat()
+        crate::test_strategies::unit_quat()
     }
 
     proptest! {
