@@ -4,6 +4,7 @@
 
 pub mod builtin;
 
+pub use armature_animation as animation;
 pub use armature_kinematics as kinematics;
 pub use armature_loader as loader;
 pub use armature_math as math;
