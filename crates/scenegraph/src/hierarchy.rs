@@ -5,7 +5,7 @@
 //! invalidate the cached propagation order; the next [`Scene::update`] rebuilds it.
 
 use crate::id::NodeKey;
-use crate::scene::{NONE, Node};
+use crate::node::{NONE, Node};
 use crate::{NodeId, Result, Scene, SceneError, Transform};
 
 /// Tolerance (relative to the matrix's size) under which a solved local matrix is stored
@@ -97,7 +97,7 @@ impl Scene {
             }
         };
         let local = self.solved_local(c, local);
-        let local = local.validated().map_err(|e| with_node(e, child))?;
+        let local = local.validated_for(child)?;
         self.relink(c, p, None);
         self.write_local(c, local);
         Ok(())
@@ -134,11 +134,8 @@ impl Scene {
         if index >= len {
             return Err(SceneError::IndexOutOfRange { index, len });
         }
+        let from = self.sibling_position(k);
         let list = self.siblings_mut(p);
-        let from = list
-            .iter()
-            .position(|&x| x == k)
-            .expect("node is in its parent's list");
         let item = list.remove(from);
         list.insert(index, item);
         self.prop.invalidate();
@@ -148,12 +145,7 @@ impl Scene {
     /// The position of `id` among its siblings (or among the roots).
     pub fn sibling_index(&self, id: NodeId) -> Result<usize> {
         let k = self.key(id)?;
-        let p = self.nodes[k].parent;
-        Ok(self
-            .siblings(p)
-            .iter()
-            .position(|&x| x == k)
-            .expect("node is in its parent's list"))
+        Ok(self.sibling_position(k))
     }
 
     /// Despawns one node and its components. Its children take its place in its parent's
@@ -172,12 +164,8 @@ impl Scene {
         for &c in &children {
             self.nodes[c].parent = parent;
         }
-        let list = self.siblings_mut(parent);
-        let at = list
-            .iter()
-            .position(|&x| x == k)
-            .expect("node is in its parent's list");
-        list.splice(at..=at, children);
+        let at = self.sibling_position(k);
+        self.siblings_mut(parent).splice(at..=at, children);
         self.components.remove_node(k);
         self.nodes.remove(k);
         self.prop.invalidate();
@@ -189,19 +177,18 @@ impl Scene {
     pub fn despawn_recursive(&mut self, id: NodeId) -> Result<usize> {
         let k = self.key(id)?;
         let parent = self.nodes[k].parent;
-        let list = self.siblings_mut(parent);
-        let at = list
-            .iter()
-            .position(|&x| x == k)
-            .expect("node is in its parent's list");
-        list.remove(at);
+        let at = self.sibling_position(k);
+        self.siblings_mut(parent).remove(at);
         let mut stack = vec![k];
         let mut removed = 0;
         while let Some(n) = stack.pop() {
-            let node = self.nodes.remove(n).expect("descendant exists");
-            self.components.remove_node(n);
-            stack.extend(node.children);
-            removed += 1;
+            // Every key on the stack is a live descendant (the forest has no cycles and
+            // each node is listed once), so `remove` finds it.
+            if let Some(node) = self.nodes.remove(n) {
+                self.components.remove_node(n);
+                stack.extend(node.children);
+                removed += 1;
+            }
         }
         self.prop.invalidate();
         Ok(removed)
@@ -244,17 +231,28 @@ impl Scene {
     /// Unlinks `c` from its parent and links it under `p` at `index` (default: last).
     fn relink(&mut self, c: NodeKey, p: Option<NodeKey>, index: Option<usize>) {
         let old = self.nodes[c].parent;
-        let list = self.siblings_mut(old);
-        let at = list
-            .iter()
-            .position(|&x| x == c)
-            .expect("node is in its parent's list");
-        list.remove(at);
+        let at = self.sibling_position(c);
+        self.siblings_mut(old).remove(at);
         self.nodes[c].parent = p;
         let list = self.siblings_mut(p);
         let at = index.unwrap_or(list.len()).min(list.len());
         list.insert(at, c);
         self.prop.invalidate();
+    }
+
+    /// The position of live node `k` in its parent's child list (or among the roots).
+    ///
+    /// Infallible by the forest invariant, which every structural operation keeps: a node
+    /// is listed exactly once, in the child list of its `parent` (in `roots` when it has
+    /// none) — `spawn_inner` pushes it there, `relink` removes it from the old list before
+    /// inserting it into the new one, and `despawn`/`despawn_recursive` take it out of the
+    /// list before removing the node. The only place that looks a node up in its
+    /// siblings, so that invariant is checked here and nowhere else.
+    fn sibling_position(&self, k: NodeKey) -> usize {
+        self.siblings(self.nodes[k].parent)
+            .iter()
+            .position(|&x| x == k)
+            .expect("forest invariant: a node is listed in its parent's child list")
     }
 
     pub(crate) fn siblings(&self, parent: Option<NodeKey>) -> &Vec<NodeKey> {
@@ -279,15 +277,5 @@ impl Scene {
         } else {
             Transform::fit(m, FIT_TOLERANCE)
         }
-    }
-}
-
-pub(crate) fn with_node(e: SceneError, node: NodeId) -> SceneError {
-    match e {
-        SceneError::InvalidTransform { reason, .. } => SceneError::InvalidTransform {
-            node: Some(node),
-            reason,
-        },
-        other => other,
     }
 }

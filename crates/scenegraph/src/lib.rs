@@ -40,16 +40,19 @@
 
 #![warn(missing_docs)]
 
+mod asset_id;
 pub mod assets;
 pub mod camera;
 pub mod component;
 mod display;
 mod error;
+pub mod frame;
 mod hierarchy;
 mod id;
 pub mod light;
 pub mod material;
 pub mod mesh;
+mod node;
 pub mod pose;
 pub mod propagate;
 pub mod query;
@@ -58,10 +61,11 @@ pub mod shapes;
 pub mod transform;
 pub mod traverse;
 
-pub use assets::{Assets, MaterialId, MeshId, TextureId};
+pub use assets::{AssetMap, Assets, MaterialId, MeshId, TextureId};
 pub use camera::{Camera, Projection};
 pub use component::{Component, Query};
 pub use error::{Result, SceneError};
+pub use frame::{FrameChanges, FrameStamp, PropagatedFrame};
 pub use id::NodeId;
 pub use light::{Light, LightKind};
 pub use material::{AlphaMode, Material, MaterialRef, Texture, TextureRef};

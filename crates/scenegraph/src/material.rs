@@ -2,7 +2,7 @@
 
 use glam::{Vec2, Vec3, Vec4};
 
-use crate::assets::{MaterialId, TextureId};
+use crate::asset_id::{MaterialId, TextureId};
 
 /// Component: overrides the materials of the node's mesh primitives.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]

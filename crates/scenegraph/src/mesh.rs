@@ -6,7 +6,7 @@
 
 use glam::{Vec2, Vec3, Vec4};
 
-use crate::assets::{MaterialId, MeshId};
+use crate::asset_id::{MaterialId, MeshId};
 
 /// Component: the node draws this mesh with its world matrix.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]

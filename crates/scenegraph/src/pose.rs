@@ -9,7 +9,6 @@
 
 use glam::{Affine3A, Mat3A, Quat, Vec3};
 
-use crate::hierarchy::with_node;
 use crate::id::NodeKey;
 use crate::math::normal_matrix;
 use crate::{NodeId, Result, Scene, SceneError, Transform};
@@ -42,7 +41,7 @@ impl Scene {
     /// Sets the node's local transform (validated: no NaN, unit quaternion). Marks the
     /// node's subtree for the next [`Scene::update`].
     pub fn set_local(&mut self, id: NodeId, local: impl Into<Transform>) -> Result<()> {
-        let local = local.into().validated().map_err(|e| with_node(e, id))?;
+        let local = local.into().validated_for(id)?;
         if id.scene != self.tag {
             return Err(SceneError::ForeignNode(id));
         }
@@ -153,10 +152,7 @@ impl Scene {
                 pw.inverse() * world
             }
         };
-        let local = self
-            .solved_local(k, local)
-            .validated()
-            .map_err(|e| with_node(e, id))?;
+        let local = self.solved_local(k, local).validated_for(id)?;
         self.write_local(k, local);
         Ok(())
     }

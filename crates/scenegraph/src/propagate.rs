@@ -29,7 +29,7 @@ use slotmap::{Key, SlotMap};
 
 use crate::Scene;
 use crate::id::NodeKey;
-use crate::scene::{NONE, Node};
+use crate::node::{NONE, Node};
 use crate::transform::Transform;
 
 const FLAG_MIRRORED: u8 = 1;
@@ -104,6 +104,11 @@ impl Propagation {
 
     pub(crate) fn invalidate(&mut self) {
         self.valid = false;
+    }
+
+    /// The dense arrays hold a propagation of the current topology.
+    pub(crate) fn covers_topology(&self) -> bool {
+        self.valid && self.propagated
     }
 
     #[inline]
@@ -382,6 +387,7 @@ impl Propagation {
 
 impl Propagation {
     fn finish_reference(&mut self) {
+        self.updates += 1;
         self.marked.fill(false);
         self.dirty.clear();
         self.changed.clear();
@@ -546,6 +552,15 @@ impl Scene {
         keys.iter().map(|&k| self.id(k))
     }
 
+    /// The slot key at public dense index `i` of the last propagation.
+    pub(crate) fn propagated_key(&self, i: usize) -> Option<NodeKey> {
+        if self.prop.propagated {
+            self.prop.keys.get(i + 1).copied()
+        } else {
+            None
+        }
+    }
+
     /// The node's position in [`Scene::world_matrices`], if it was propagated.
     pub fn dense_index(&self, id: crate::NodeId) -> crate::Result<Option<usize>> {
         let node = self.node(id)?;
@@ -564,10 +579,13 @@ impl Scene {
         self.prop.generation
     }
 
-    /// A counter that increases by one with every [`Scene::update`]. A consumer of
+    /// A counter that increases by one with every [`Scene::update`] (and
+    /// [`Scene::update_with_matrix_stack`]). A consumer of
     /// [`Scene::changed_ranges`] (a renderer uploading only what changed) compares it with
     /// the count it last saw: one more means the ranges describe everything that changed
     /// since; more than one means an update was missed and everything must be re-read.
+    /// [`Scene::frame`]'s [`changes_since`](crate::PropagatedFrame::changes_since) makes
+    /// that decision.
     pub fn update_count(&self) -> u64 {
         self.prop.updates
     }

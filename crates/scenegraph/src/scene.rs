@@ -4,24 +4,11 @@ use slotmap::SlotMap;
 
 use crate::component::{Component, Components, Query};
 use crate::id::{NodeKey, SceneTag};
+use crate::node::Node;
 use crate::propagate::Propagation;
-use crate::{NodeId, Result, SceneError, Transform};
+use crate::{NodeId, Result, SceneError};
 
-/// One node's hierarchy data. Transforms and components live beside it.
-#[derive(Clone, Debug)]
-pub(crate) struct Node {
-    pub(crate) name: Option<String>,
-    pub(crate) parent: Option<NodeKey>,
-    pub(crate) children: Vec<NodeKey>,
-    pub(crate) local: Transform,
-    /// Index into the propagation cache's dense arrays, or `NONE` when the node was spawned
-    /// after the last rebuild of the order.
-    pub(crate) dense: u32,
-}
-
-pub(crate) const NONE: u32 = u32::MAX;
-
-/// A scene: a forest of nodes, each with an optional name, a local [`Transform`], ordered
+/// A scene: a forest of nodes, each with an optional name, a local [`Transform`](crate::Transform), ordered
 /// children and any number of typed components.
 ///
 /// Nodes are addressed by [`NodeId`]s. Every operation that takes an id checks it and

@@ -31,7 +31,12 @@ use glam::{Vec2, Vec3};
 use crate::mesh::{Mesh, Primitive, Topology};
 
 /// The most vertices one shape may have (its indices are `u32`; this keeps sizes sane).
+/// Every count is computed with saturating arithmetic and checked against this before
+/// anything is allocated, so huge segment counts are an error, never a wrapped count.
 pub const MAX_VERTICES: usize = 1 << 24;
+
+/// The bytes one generated vertex holds: position and normal (`Vec3`), uv (`Vec2`).
+pub const BYTES_PER_VERTEX: u64 = 12 + 12 + 8;
 
 /// A parametric primitive shape. Sizes are full extents (a box of size 1 spans −0.5..0.5).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -117,12 +122,12 @@ pub enum ShapeError {
     },
     /// The segment counts ask for more than [`MAX_VERTICES`] vertices.
     #[error(
-        "{shape}: {vertices} vertices is more than the limit of {MAX_VERTICES}; use fewer segments"
+        "{shape}: {vertices} vertices is more than the limit of {MAX_VERTICES} (shapes::MAX_VERTICES); use fewer segments"
     )]
     TooManyVertices {
         /// The shape's kind.
         shape: &'static str,
-        /// How many vertices it would have.
+        /// How many vertices it would have (`u64::MAX` when that does not fit a `u64`).
         vertices: u64,
     },
 }
@@ -233,13 +238,14 @@ impl Shape {
         Ok(())
     }
 
-    /// How many vertices [`Shape::primitive`] generates.
+    /// How many vertices [`Shape::primitive`] generates; `u64::MAX` when the count does
+    /// not fit a `u64` (the arithmetic saturates, it never wraps).
     pub fn vertex_count(&self) -> u64 {
         match *self {
             Shape::Box { .. } => 24,
             Shape::Sphere {
                 segments, rings, ..
-            } => (segments as u64 + 1) * (rings as u64 + 1),
+            } => (segments as u64 + 1).saturating_mul(rings as u64 + 1),
             Shape::Cylinder { segments, .. } => {
                 // side rows, then two caps of a centre and a ring each
                 let s = segments as u64;
@@ -256,24 +262,29 @@ impl Shape {
                 } else {
                     2 * rings as u64 + 1
                 };
-                (segments as u64 + 1) * rows
+                (segments as u64 + 1).saturating_mul(rows)
             }
             Shape::Cone { segments, .. } => {
                 // one apex per slice, the side's base ring, the cap
                 let s = segments as u64;
                 s + (s + 1) + (s + 2)
             }
-            Shape::Plane { subdivisions, .. } => (subdivisions as u64 + 1).pow(2),
+            Shape::Plane { subdivisions, .. } => {
+                let w = subdivisions as u64 + 1;
+                w.saturating_mul(w)
+            }
         }
     }
 
-    /// How many triangles [`Shape::primitive`] generates.
+    /// How many triangles [`Shape::primitive`] generates; `u64::MAX` when the count does
+    /// not fit a `u64`. Counts below a shape's minimum (see [`Shape::validate`]) give the
+    /// count of the nearest valid shape's formula, never a panic.
     pub fn triangle_count(&self) -> u64 {
         match *self {
             Shape::Box { .. } => 12,
             Shape::Sphere {
                 segments, rings, ..
-            } => 2 * segments as u64 * (rings as u64 - 1),
+            } => (2 * segments as u64).saturating_mul((rings as u64).saturating_sub(1)),
             Shape::Cylinder { segments, .. } => 4 * segments as u64,
             Shape::Capsule {
                 segments,
@@ -283,20 +294,38 @@ impl Shape {
             } => {
                 let (s, r) = (segments as u64, rings as u64);
                 if height > 0.0 {
-                    4 * r * s
+                    (4 * r).saturating_mul(s)
                 } else {
-                    s * (4 * r - 2)
+                    s.saturating_mul((4 * r).saturating_sub(2))
                 }
             }
             Shape::Cone { segments, .. } => 2 * segments as u64,
-            Shape::Plane { subdivisions, .. } => 2 * (subdivisions as u64).pow(2),
+            Shape::Plane { subdivisions, .. } => {
+                let n = subdivisions as u64;
+                (2 * n).saturating_mul(n)
+            }
         }
+    }
+
+    /// How many indices [`Shape::primitive`] generates (three per triangle; saturating).
+    pub fn index_count(&self) -> u64 {
+        self.triangle_count().saturating_mul(3)
+    }
+
+    /// The bytes [`Shape::primitive`] allocates for its vertex and index arrays
+    /// (saturating): what a loader charges against its memory budget before generating
+    /// the shape.
+    pub fn byte_size(&self) -> u64 {
+        self.vertex_count()
+            .saturating_mul(BYTES_PER_VERTEX)
+            .saturating_add(self.index_count().saturating_mul(4))
     }
 
     /// Generates the shape as an indexed triangle list with normals and UVs.
     pub fn primitive(&self) -> Result<Primitive, ShapeError> {
         self.validate()?;
-        let mut b = Builder::default();
+        // Validated: both counts are small enough to allocate exactly once.
+        let mut b = Builder::with_capacity(self.vertex_count() as usize, self.index_count() as usize);
         match *self {
             Shape::Box { size } => b.cuboid(size * 0.5),
             Shape::Sphere {
@@ -358,6 +387,15 @@ fn radial(phi: f32) -> Vec3 {
 }
 
 impl Builder {
+    fn with_capacity(vertices: usize, indices: usize) -> Self {
+        Builder {
+            positions: Vec::with_capacity(vertices),
+            normals: Vec::with_capacity(vertices),
+            uvs: Vec::with_capacity(vertices),
+            indices: Vec::with_capacity(indices),
+        }
+    }
+
     fn vertex(&mut self, p: Vec3, n: Vec3, uv: Vec2) -> u32 {
         let i = self.positions.len() as u32;
         self.positions.push(p);

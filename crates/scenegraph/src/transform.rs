@@ -170,6 +170,18 @@ impl Transform {
         matches!(self, Transform::Matrix(_))
     }
 
+    /// [`Transform::validated`] for the local transform of `node`: an
+    /// [`SceneError::InvalidTransform`] names the node.
+    pub(crate) fn validated_for(self, node: crate::NodeId) -> Result<Self> {
+        self.validated().map_err(|e| match e {
+            SceneError::InvalidTransform { reason, .. } => SceneError::InvalidTransform {
+                node: Some(node),
+                reason,
+            },
+            other => other,
+        })
+    }
+
     /// Checks that the transform is usable: finite, with a rotation quaternion of length 1
     /// (within 1e-3; it is then renormalised). Returns the cleaned transform.
     pub fn validated(self) -> Result<Self> {

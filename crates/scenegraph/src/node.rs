@@ -1,0 +1,20 @@
+//! The node record: one node's hierarchy data, shared by the scene's structural
+//! operations and by propagation.
+
+use crate::id::NodeKey;
+use crate::transform::Transform;
+
+/// One node's hierarchy data. Transforms and components live beside it.
+#[derive(Clone, Debug)]
+pub(crate) struct Node {
+    pub(crate) name: Option<String>,
+    pub(crate) parent: Option<NodeKey>,
+    pub(crate) children: Vec<NodeKey>,
+    pub(crate) local: Transform,
+    /// Index into the propagation cache's dense arrays, or [`NONE`] when the node was
+    /// spawned after the last rebuild of the order.
+    pub(crate) dense: u32,
+}
+
+/// The dense index of a node that is not (yet) in the propagation order.
+pub(crate) const NONE: u32 = u32::MAX;
