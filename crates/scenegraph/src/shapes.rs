@@ -325,7 +325,8 @@ impl Shape {
     pub fn primitive(&self) -> Result<Primitive, ShapeError> {
         self.validate()?;
         // Validated: both counts are small enough to allocate exactly once.
-        let mut b = Builder::with_capacity(self.vertex_count() as usize, self.index_count() as usize);
+        let mut b =
+            Builder::with_capacity(self.vertex_count() as usize, self.index_count() as usize);
         match *self {
             Shape::Box { size } => b.cuboid(size * 0.5),
             Shape::Sphere {
@@ -738,6 +739,136 @@ mod tests {
         for p in &s.positions {
             assert!((p.length() - 2.0).abs() < 1e-5);
         }
+    }
+
+    #[test]
+    fn huge_counts_are_errors_before_allocation_and_never_wrap() {
+        let max = u32::MAX;
+        let huge = [
+            Shape::Plane {
+                size: Vec2::ONE,
+                subdivisions: max,
+            },
+            Shape::Sphere {
+                radius: 1.0,
+                segments: max,
+                rings: max,
+            },
+            Shape::Capsule {
+                radius: 1.0,
+                height: 1.0,
+                segments: max,
+                rings: max,
+            },
+            Shape::Capsule {
+                radius: 1.0,
+                height: 0.0,
+                segments: max,
+                rings: max,
+            },
+        ];
+        for s in huge {
+            // (2³²)² does not fit a u64: the count saturates instead of wrapping to 0.
+            assert_eq!(s.vertex_count(), u64::MAX, "{s:?}");
+            assert_eq!(s.triangle_count(), u64::MAX, "{s:?}");
+            assert_eq!(s.byte_size(), u64::MAX, "{s:?}");
+            match s.primitive() {
+                Err(ShapeError::TooManyVertices { shape, vertices }) => {
+                    assert_eq!(shape, s.kind_name());
+                    assert_eq!(vertices, u64::MAX);
+                }
+                other => panic!("{s:?}: {other:?}"),
+            }
+            let msg = s.validate().unwrap_err().to_string();
+            assert!(
+                msg.contains("16777216") && msg.contains("MAX_VERTICES"),
+                "{msg}"
+            );
+        }
+        // Counts that fit are exact: 2(2³²) + 2(2³² + 1) for a cylinder.
+        let c = Shape::Cylinder {
+            radius: 1.0,
+            height: 1.0,
+            segments: max,
+        };
+        assert_eq!(c.vertex_count(), 4 * (1u64 << 32) + 2);
+        assert!(matches!(
+            c.validate(),
+            Err(ShapeError::TooManyVertices { vertices, .. }) if vertices == 4 * (1u64 << 32) + 2
+        ));
+        let cone = Shape::Cone {
+            radius: 1.0,
+            height: 1.0,
+            segments: max,
+        };
+        assert_eq!(cone.vertex_count(), 3 * (max as u64) + 3);
+        assert!(cone.validate().is_err());
+    }
+
+    #[test]
+    fn the_vertex_limit_is_inclusive() {
+        // 4096² = 2²⁴ vertices exactly: allowed (only validated here, not generated).
+        let at = Shape::Plane {
+            size: Vec2::ONE,
+            subdivisions: 4095,
+        };
+        assert_eq!(at.vertex_count(), MAX_VERTICES as u64);
+        at.validate().unwrap();
+        assert_eq!(
+            at.byte_size(),
+            (MAX_VERTICES as u64) * BYTES_PER_VERTEX + 2 * 4095 * 4095 * 3 * 4
+        );
+        let over = Shape::Plane {
+            size: Vec2::ONE,
+            subdivisions: 4096,
+        };
+        assert_eq!(over.vertex_count(), 4097 * 4097);
+        assert!(matches!(
+            over.validate(),
+            Err(ShapeError::TooManyVertices {
+                vertices: 16_785_409,
+                ..
+            })
+        ));
+    }
+
+    #[test]
+    fn byte_size_is_what_the_primitive_allocates() {
+        // Hand-counted: a 4×2 sphere has 5·3 = 15 vertices and 2·4·1 = 8 triangles.
+        let s = Shape::Sphere {
+            radius: 1.0,
+            segments: 4,
+            rings: 2,
+        };
+        assert_eq!(s.byte_size(), 15 * 32 + 8 * 3 * 4);
+        for s in all_shapes() {
+            let p = s.primitive().unwrap();
+            let actual = p.positions.len() * 12
+                + p.normals.len() * 12
+                + p.uvs.len() * 8
+                + p.indices.as_ref().unwrap().len() * 4;
+            assert_eq!(s.byte_size(), actual as u64, "{s:?}");
+            assert_eq!(s.index_count(), p.element_count() as u64, "{s:?}");
+        }
+    }
+
+    #[test]
+    fn counts_of_invalid_shapes_do_not_panic() {
+        let s = Shape::Sphere {
+            radius: 1.0,
+            segments: 3,
+            rings: 0,
+        };
+        assert_eq!(s.triangle_count(), 0);
+        assert!(s.validate().is_err());
+        let c = Shape::Capsule {
+            radius: 1.0,
+            height: 0.0,
+            segments: 3,
+            rings: 0,
+        };
+        assert_eq!(c.triangle_count(), 0);
+        assert!(c.validate().is_err());
     }
 
     #[test]
