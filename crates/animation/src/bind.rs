@@ -1,0 +1,299 @@
+//! Binding clips to a scene: resolve and validate every channel's target once, and
+//! capture the rest values that unanimated properties keep.
+//!
+//! A [`Binding`] turns the channels of a set of clips into *slots*, one per animated
+//! (node, property) pair across all clips, each with a place in one flat value buffer.
+//! Checks done here, once, and never again per frame: the target exists in this scene;
+//! a joint-position channel targets a node with a movable, non-mimic [`Joint`] of the
+//! matching width (1 revolute/prismatic/continuous, 3 planar, 7 floating); a node does
+//! not have both joint and transform channels (the joint writes the node's local, so one
+//! would be lost); all weights channels of a node have one width.
+//!
+//! Rest values are captured from the scene when binding: the node's local translation,
+//! rotation and scale (a matrix local is decomposed with
+//! [`Transform::to_trs`](armature_scenegraph::Transform::to_trs), so an animated node with
+//! a sheared local loses its shear — glTF forbids animating matrix nodes for that reason),
+//! the joint's current position, and zero morph weights (set others with
+//! [`Player::set_rest_weights`](crate::Player::set_rest_weights)).
+//!
+//! The nodes to write are kept sorted by their dense propagation index (when the scene was
+//! propagated) together with the scene's order generation at bind time: the frame's
+//! writes then run in the order of the scene's dense arrays, and a bulk write path can use
+//! the recorded indices directly while the generation is unchanged.
+
+use std::collections::HashMap;
+
+use armature_kinematics::{Joint, JointKind};
+use armature_scenegraph::{NodeId, Scene};
+use glam::{Quat, Vec3};
+
+use crate::clip::{Clip, Property};
+use crate::error::{AnimationError, Result};
+use crate::sampler::ValueKind;
+
+/// One animated (node, property) pair and where its values live.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Slot {
+    /// The node.
+    pub node: NodeId,
+    /// The property.
+    pub property: Property,
+    /// What a value is (its width and whether it holds a rotation).
+    pub kind: ValueKind,
+    /// Where its numbers start in the binding's flat buffers.
+    pub offset: usize,
+}
+
+/// How one animated node is written back.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(crate) enum NodeWrite {
+    /// A local TRS: the slots of the animated parts, rest values for the others.
+    Transform {
+        node: NodeId,
+        translation: Option<usize>,
+        rotation: Option<usize>,
+        scale: Option<usize>,
+        rest: (Vec3, Quat, Vec3),
+    },
+    /// A joint position (the joint component then writes the local).
+    Joint { node: NodeId, slot: usize },
+}
+
+impl NodeWrite {
+    pub(crate) fn node(&self) -> NodeId {
+        match *self {
+            NodeWrite::Transform { node, .. } | NodeWrite::Joint { node, .. } => node,
+        }
+    }
+}
+
+/// Clips bound to one scene. See the [module docs](self).
+#[derive(Clone, Debug)]
+pub struct Binding {
+    slots: Vec<Slot>,
+    rest: Vec<f32>,
+    lookup: HashMap<(NodeId, Property), usize>,
+    /// Per clip, per channel: the slot.
+    channel_slots: Vec<Vec<usize>>,
+    writes: Vec<NodeWrite>,
+    has_mimic: bool,
+    generation: u64,
+}
+
+impl Binding {
+    /// Binds `clips` to `scene`.
+    ///
+    /// # Errors
+    /// [`AnimationError::BadTarget`], [`AnimationError::BadJointChannel`],
+    /// [`AnimationError::ConflictingChannels`], [`AnimationError::WeightsWidth`].
+    pub fn new(scene: &Scene, clips: &[Clip]) -> Result<Binding> {
+        let mut b = Binding {
+            slots: Vec::new(),
+            rest: Vec::new(),
+            lookup: HashMap::new(),
+            channel_slots: Vec::with_capacity(clips.len()),
+            writes: Vec::new(),
+            has_mimic: scene.iter::<Joint>().any(|(_, j)| j.mimic().is_some()),
+            generation: scene.order_generation(),
+        };
+        for clip in clips {
+            let mut per_channel = Vec::with_capacity(clip.channels().len());
+            for (ci, ch) in clip.channels().iter().enumerate() {
+                per_channel.push(b.slot_for(
+                    scene,
+                    clip,
+                    ci,
+                    ch.property(),
+                    ch.sampler().kind(),
+                )?);
+            }
+            b.channel_slots.push(per_channel);
+        }
+        b.build_writes(scene)?;
+        Ok(b)
+    }
+
+    fn slot_for(
+        &mut self,
+        scene: &Scene,
+        clip: &Clip,
+        channel: usize,
+        property: Property,
+        kind: ValueKind,
+    ) -> Result<usize> {
+        let node = clip.channels()[channel].target();
+        let local = scene
+            .local(node)
+            .map_err(|source| AnimationError::BadTarget {
+                clip: clip.name().to_owned(),
+                channel,
+                source,
+            })?;
+        if let Some(&slot) = self.lookup.get(&(node, property)) {
+            let have = self.slots[slot].kind;
+            if have != kind {
+                return Err(match property {
+                    Property::Weights => AnimationError::WeightsWidth {
+                        node,
+                        first: have.width(),
+                        second: kind.width(),
+                    },
+                    // Joint widths are fixed by the joint, so this is a width error too.
+                    _ => joint_error(clip, channel, node, format!("takes {have}, not {kind}")),
+                });
+            }
+            return Ok(slot);
+        }
+        let (t, r, s) = local.to_trs();
+        let rest: Vec<f32> = match property {
+            Property::Translation => t.to_array().to_vec(),
+            Property::Rotation => r.to_array().to_vec(),
+            Property::Scale => s.to_array().to_vec(),
+            Property::Weights => vec![0.0; kind.width()],
+            Property::JointPosition => joint_rest(scene, clip, channel, node, kind)?,
+        };
+        let slot = self.slots.len();
+        self.slots.push(Slot {
+            node,
+            property,
+            kind,
+            offset: self.rest.len(),
+        });
+        self.rest.extend(rest);
+        self.lookup.insert((node, property), slot);
+        Ok(slot)
+    }
+
+    fn build_writes(&mut self, scene: &Scene) -> Result<()> {
+        let mut nodes: Vec<NodeId> = self.slots.iter().map(|s| s.node).collect();
+        nodes.sort_unstable();
+        nodes.dedup();
+        for node in nodes {
+            let get = |p| self.lookup.get(&(node, p)).copied();
+            let (t, r, s) = (
+                get(Property::Translation),
+                get(Property::Rotation),
+                get(Property::Scale),
+            );
+            let transform = t.is_some() || r.is_some() || s.is_some();
+            match get(Property::JointPosition) {
+                Some(_) if transform => return Err(AnimationError::ConflictingChannels { node }),
+                Some(slot) => self.writes.push(NodeWrite::Joint { node, slot }),
+                None if transform => self.writes.push(NodeWrite::Transform {
+                    node,
+                    translation: t,
+                    rotation: r,
+                    scale: s,
+                    rest: scene.local(node)?.to_trs(),
+                }),
+                None => {} // weights only: nothing to write into the scene
+            }
+        }
+        // Dense propagation order where known (unpropagated nodes last, in id order).
+        self.writes.sort_by_key(|w| {
+            scene
+                .dense_index(w.node())
+                .ok()
+                .flatten()
+                .unwrap_or(usize::MAX)
+        });
+        Ok(())
+    }
+
+    /// Every slot, in the order they were first met (clip by clip, channel by channel).
+    pub fn slots(&self) -> &[Slot] {
+        &self.slots
+    }
+
+    /// The slot of a (node, property) pair, if some clip animates it.
+    pub fn slot(&self, node: NodeId, property: Property) -> Option<&Slot> {
+        self.lookup.get(&(node, property)).map(|&i| &self.slots[i])
+    }
+
+    /// The rest values of all slots, flat (see [`Slot::offset`]).
+    pub fn rest(&self) -> &[f32] {
+        &self.rest
+    }
+
+    /// Overwrites the rest values of a slot; `values` must have the slot's width.
+    pub(crate) fn rest_mut(&mut self, slot: usize) -> &mut [f32] {
+        let s = self.slots[slot];
+        &mut self.rest[s.offset..s.offset + s.kind.width()]
+    }
+
+    pub(crate) fn slot_index(&self, node: NodeId, property: Property) -> Option<usize> {
+        self.lookup.get(&(node, property)).copied()
+    }
+
+    /// The total number of floats of all slots.
+    pub fn value_len(&self) -> usize {
+        self.rest.len()
+    }
+
+    /// For clip `clip`, the slot of each channel.
+    pub(crate) fn channel_slots(&self, clip: usize) -> &[usize] {
+        &self.channel_slots[clip]
+    }
+
+    pub(crate) fn writes(&self) -> &[NodeWrite] {
+        &self.writes
+    }
+
+    /// `true` when the scene has mimic joints (their positions follow leaders after a
+    /// joint write).
+    pub(crate) fn has_mimic(&self) -> bool {
+        self.has_mimic
+    }
+
+    /// The scene's order generation when the clips were bound.
+    pub fn order_generation(&self) -> u64 {
+        self.generation
+    }
+}
+
+fn joint_error(clip: &Clip, channel: usize, node: NodeId, reason: String) -> AnimationError {
+    AnimationError::BadJointChannel {
+        clip: clip.name().to_owned(),
+        channel,
+        node,
+        reason,
+    }
+}
+
+/// The joint's current position as the rest value, after checking the channel fits it.
+fn joint_rest(
+    scene: &Scene,
+    clip: &Clip,
+    channel: usize,
+    node: NodeId,
+    kind: ValueKind,
+) -> Result<Vec<f32>> {
+    let bad = |reason: String| joint_error(clip, channel, node, reason);
+    let joint = scene
+        .get::<Joint>(node)
+        .map_err(|_| bad("has no Joint component to animate".to_owned()))?;
+    let needs = match joint.kind() {
+        JointKind::Fixed => {
+            return Err(bad(format!(
+                "carries the fixed joint {:?}, which cannot move",
+                joint.name()
+            )));
+        }
+        JointKind::Floating => ValueKind::Floating,
+        k => ValueKind::Scalars(k.position_len()),
+    };
+    if joint.mimic().is_some() {
+        return Err(bad(format!(
+            "carries the mimic joint {:?}, which follows its leader; animate the leader",
+            joint.name()
+        )));
+    }
+    if needs != kind {
+        return Err(bad(format!(
+            "carries the {} joint {:?}, which takes {needs}, but the channel holds {kind}",
+            joint.kind(),
+            joint.name()
+        )));
+    }
+    Ok(joint.position().to_vec())
+}
