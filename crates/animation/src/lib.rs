@@ -50,9 +50,11 @@ pub mod clip;
 pub mod error;
 pub mod player;
 pub mod sampler;
+pub mod trajectory;
 
 pub use bind::{Binding, Slot};
 pub use clip::{Channel, Clip, Property};
 pub use error::{AnimationError, Result};
 pub use player::{Layer, LayerId, LoopMode, Player};
 pub use sampler::{Cursor, Interpolation, Sampler, ValueKind};
+pub use trajectory::{Trajectory, TrajectoryInterpolation};
