@@ -1,9 +1,19 @@
-//! The loader's error type: one variant per way a file can be rejected.
+//! The loader's error types: one variant per way a file can be rejected ([`LoadError`],
+//! and the format-specific [`RonError`] and [`UrdfError`] it wraps) or a scene cannot be
+//! written ([`WriteError`]). They live together, apart from the format modules, because
+//! they nest: a RON file that includes a glTF file reports the glTF file's [`LoadError`].
 //!
 //! Every message names what was wrong and where (the file, the glTF object by its JSON
 //! path, the URI, the byte offset), so a person can find it in the file.
 
 use std::path::PathBuf;
+
+use armature_kinematics::KinematicsError;
+use armature_scenegraph::SceneError;
+use armature_scenegraph::camera::ProjectionError;
+use armature_scenegraph::light::LightError;
+use armature_scenegraph::mesh::MeshError;
+use armature_scenegraph::shapes::ShapeError;
 
 /// Why a file could not be loaded.
 ///
@@ -222,11 +232,11 @@ pub enum LoadError {
     },
     /// A RON scene file could not be read (syntax, version, values, glTF references).
     #[error(transparent)]
-    Ron(#[from] crate::ron::RonError),
+    Ron(#[from] RonError),
     /// A URDF file could not be imported.
     #[cfg(feature = "urdf")]
     #[error(transparent)]
-    Urdf(#[from] crate::urdf::UrdfError),
+    Urdf(#[from] UrdfError),
 }
 
 /// Shorthand for `Result<T, LoadError>`.
@@ -308,5 +318,245 @@ pub enum WriteError {
     TooLarge {
         /// The data's size.
         bytes: u64,
+    },
+}
+
+/// Why a RON scene could not be read or written. Every message names the file, and for
+/// syntax and value errors the line and column (1-based).
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum RonError {
+    /// The text is not valid RON, or does not match the format (unknown field, missing
+    /// field, wrong type, bad value).
+    #[error("{file}:{line}:{column}: {message}")]
+    Syntax {
+        /// The file (or `<string>`).
+        file: String,
+        /// 1-based line.
+        line: usize,
+        /// 1-based column.
+        column: usize,
+        /// What was expected.
+        message: String,
+    },
+    /// The file has no version or a version this crate does not read.
+    #[error(
+        "{file}: unsupported scene format version {version}: this Armature reads version {supported}"
+    )]
+    UnsupportedVersion {
+        /// The file.
+        file: String,
+        /// The version found (`None`: the `version` field is missing).
+        version: VersionFound,
+        /// The version supported.
+        supported: u32,
+    },
+    /// The file is not UTF-8 text.
+    #[error("{file}: a RON scene file must be UTF-8 text: {source}")]
+    NotUtf8 {
+        /// The file (or `<bytes>`).
+        file: String,
+        /// Where the text stops being UTF-8.
+        #[source]
+        source: std::str::Utf8Error,
+    },
+    /// A value that parses but breaks a rule of the RON format (a joint without a name
+    /// or mimicking an unknown joint, a matrix given together with a translation, a
+    /// refused glTF path).
+    #[error("{file}: node {node}: {message}")]
+    Invalid {
+        /// The file.
+        file: String,
+        /// The node's path (`base/upper_arm`, or `#2` for an unnamed node).
+        node: String,
+        /// What is wrong.
+        message: String,
+    },
+    /// The scene graph refused a node's transform or components (a non-unit quaternion,
+    /// a projective matrix).
+    #[error("{file}: node {node}: {source}")]
+    Scene {
+        /// The file.
+        file: String,
+        /// The node's path.
+        node: String,
+        /// The scene graph's error.
+        #[source]
+        source: SceneError,
+    },
+    /// A built-in shape with unusable dimensions (a negative radius, too few segments).
+    #[error("{file}: node {node}: {source}")]
+    Shape {
+        /// The file.
+        file: String,
+        /// The node's path.
+        node: String,
+        /// What is wrong with the shape.
+        #[source]
+        source: ShapeError,
+    },
+    /// An inline mesh primitive is inconsistent (attribute lengths, indices out of range).
+    #[error("{file}: node {node}: {source}")]
+    Mesh {
+        /// The file.
+        file: String,
+        /// The node's path (and the primitive's position).
+        node: String,
+        /// What is wrong with the primitive.
+        #[source]
+        source: MeshError,
+    },
+    /// A camera breaks a rule of [`Projection::validate`](armature_scenegraph::Projection::validate).
+    #[error("{file}: node {node}: camera: {source}")]
+    Camera {
+        /// The file.
+        file: String,
+        /// The node's path.
+        node: String,
+        /// The broken rule.
+        #[source]
+        source: ProjectionError,
+    },
+    /// A light breaks a rule of [`Light::validate`](armature_scenegraph::Light::validate).
+    #[error("{file}: node {node}: {source}")]
+    Light {
+        /// The file.
+        file: String,
+        /// The node's path.
+        node: String,
+        /// The broken rule.
+        #[source]
+        source: LightError,
+    },
+    /// A joint (or mimic relation) the kinematics refuse: a zero axis, bad limits, a
+    /// position outside them, a mimic cycle.
+    #[error("{file}: node {node}: {source}")]
+    Kinematics {
+        /// The file.
+        file: String,
+        /// The node's path (`(joints)` for a problem found once all joints exist).
+        node: String,
+        /// The kinematics' error.
+        #[source]
+        source: KinematicsError,
+    },
+    /// A glTF file named by `Gltf(path:, …)` or `include:` could not be loaded.
+    #[error("{file}: node {node}: cannot load glTF file {}: {source}", path.display())]
+    Gltf {
+        /// The RON file.
+        file: String,
+        /// The node's path.
+        node: String,
+        /// The glTF file, resolved.
+        path: PathBuf,
+        /// Why.
+        #[source]
+        source: Box<LoadError>,
+    },
+    /// The RON file (or the output) could not be read or written.
+    #[error("cannot {action} {}: {source}", path.display())]
+    Io {
+        /// "read" or "write".
+        action: &'static str,
+        /// The file.
+        path: PathBuf,
+        /// The operating system's error.
+        #[source]
+        source: std::io::Error,
+    },
+    /// The scene cannot be written as RON.
+    #[error("cannot save the scene as RON: {0}")]
+    Save(String),
+}
+
+/// The version a file declared.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum VersionFound {
+    /// No `version` field.
+    Missing,
+    /// This number.
+    Number(u32),
+}
+
+impl std::fmt::Display for VersionFound {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            VersionFound::Missing => f.write_str("(missing: add `version: 1`)"),
+            VersionFound::Number(n) => write!(f, "{n}"),
+        }
+    }
+}
+
+/// Why a URDF file could not be imported.
+#[cfg(feature = "urdf")]
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum UrdfError {
+    /// The file could not be read.
+    #[error("cannot read {}: {source}", path.display())]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The operating system's error.
+        #[source]
+        source: std::io::Error,
+    },
+    /// The file is not UTF-8 text.
+    #[error("{file}: a URDF file must be UTF-8 text: {source}")]
+    NotUtf8 {
+        /// The file (or `<bytes>`).
+        file: String,
+        /// Where the text stops being UTF-8.
+        #[source]
+        source: std::str::Utf8Error,
+    },
+    /// The XML is malformed or does not follow the URDF schema.
+    #[error("{file}: not a valid URDF: {source}")]
+    Parse {
+        /// The file.
+        file: String,
+        /// urdf-rs's error.
+        #[source]
+        source: urdf_rs::UrdfError,
+    },
+    /// The links and joints do not form a tree.
+    #[error("{file}: {message}")]
+    Structure {
+        /// The file.
+        file: String,
+        /// What is wrong (unknown link, two parents, cycle, no root).
+        message: String,
+    },
+    /// A joint that URDF import cannot represent (a spherical joint, a mimic of a joint
+    /// that does not exist).
+    #[error("{file}: joint {joint:?}: {message}")]
+    Joint {
+        /// The file.
+        file: String,
+        /// The joint's name.
+        joint: String,
+        /// What is wrong.
+        message: String,
+    },
+    /// A joint or mimic relation the kinematics refuse: a zero axis, bad limits, a mimic
+    /// of a multi-DoF joint, a mimic cycle. The kinematics' message names the joint.
+    #[error("{file}: {source}")]
+    Kinematics {
+        /// The file.
+        file: String,
+        /// The kinematics' error.
+        #[source]
+        source: KinematicsError,
+    },
+    /// The scene graph refused a link's node or component.
+    #[error("{file}: link {link:?}: {source}")]
+    Scene {
+        /// The file.
+        file: String,
+        /// The link's name.
+        link: String,
+        /// The scene graph's error.
+        #[source]
+        source: SceneError,
     },
 }

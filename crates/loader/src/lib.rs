@@ -44,20 +44,29 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
+mod animation;
+mod asset_copy;
 mod error;
 pub mod gltf;
 mod load;
 mod loaded;
+mod mimic;
 mod options;
+mod paths;
 pub mod ron;
+mod skin;
+// Wired into every format once the loader refactor lands; until then only its tests use it.
+#[allow(dead_code, unused_imports)]
+mod trust;
 #[cfg(feature = "urdf")]
 pub mod urdf;
 
+pub use animation::{Animation, Channel, Interpolation, Keyframes};
 pub use armature_scenegraph::NodeId;
 pub use error::{LoadError, Result, WriteError};
-pub use gltf::animation::{Animation, Channel, Interpolation, Keyframes};
 pub use gltf::morph::MorphWeights;
-pub use gltf::skin::{Skin, SkinRef};
 pub use load::{load, load_bytes, load_bytes_as, sniff};
 pub use loaded::{Format, Loaded, NodeSource, SceneInfo, SourceMap};
 pub use options::{Limits, LoadOptions, SceneSelection};
+pub use paths::base_folder;
+pub use skin::{Skin, SkinRef};

@@ -7,10 +7,13 @@ use crate::error::{LoadError, Result};
 use crate::loaded::{Format, Loaded};
 use crate::options::LoadOptions;
 
-/// Loads a scene file, choosing the format by the file's extension (`.gltf`, `.glb`).
+/// Loads a scene file, choosing the format by the file's extension: `.gltf` and `.glb`
+/// (glTF 2.0), `.ron` (Armature's scene format, [`crate::ron`]) and `.urdf` (robots,
+/// `crate::urdf`, feature `urdf`; imported with the default `UrdfOptions`). The
+/// extension is case-insensitive; any other is [`LoadError::UnsupportedFormat`].
 ///
-/// External files the scene names resolve relative to the file's folder, under the
-/// trust rules of [`LoadOptions`].
+/// External files the scene names resolve relative to the file's folder (see
+/// [`base_folder`](crate::base_folder)), under the trust rules of [`LoadOptions`].
 pub fn load(path: impl AsRef<Path>, opts: &LoadOptions) -> Result<Loaded> {
     let path = path.as_ref();
     let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("");
@@ -18,21 +21,17 @@ pub fn load(path: impl AsRef<Path>, opts: &LoadOptions) -> Result<Loaded> {
         extension: ext.to_owned(),
     })?;
     match format {
-        Format::Ron => return crate::ron::load(path, opts),
+        Format::Gltf | Format::Glb => crate::gltf::load(path, opts),
+        Format::Ron => crate::ron::load(path, opts),
         #[cfg(feature = "urdf")]
-        Format::Urdf => {
-            return crate::urdf::load(path, &crate::urdf::UrdfOptions::default())
-                .map(crate::urdf::Imported::into_loaded)
-                .map_err(Into::into);
-        }
-        _ => {}
+        Format::Urdf => crate::urdf::load(path, &crate::urdf::UrdfOptions::default())
+            .map(crate::urdf::Imported::into_loaded)
+            .map_err(Into::into),
+        #[cfg(not(feature = "urdf"))]
+        Format::Urdf => Err(LoadError::UnsupportedFormat {
+            extension: "urdf (built without the `urdf` feature)".to_owned(),
+        }),
     }
-    let bytes = crate::gltf::uri::read_file_limited(path, opts.limits.max_file_bytes, "the file")?;
-    let base = match path.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p,
-        _ => Path::new("."),
-    };
-    load_bytes_as(&bytes, format, Some(base), opts)
 }
 
 /// Loads a scene from bytes, recognising the format by its content (binary glTF magic,
@@ -59,22 +58,11 @@ pub fn load_bytes_as(
 ) -> Result<Loaded> {
     match format {
         Format::Gltf | Format::Glb => crate::gltf::load_from_slice(bytes, base, opts),
-        Format::Ron => {
-            let text = std::str::from_utf8(bytes).map_err(|e| LoadError::NotGltf {
-                reason: format!("a RON file must be UTF-8 text: {e}"),
-            })?;
-            crate::ron::from_str(text, base, opts)
-        }
+        Format::Ron => crate::ron::from_bytes(bytes, base, opts),
         #[cfg(feature = "urdf")]
-        Format::Urdf => {
-            let text = std::str::from_utf8(bytes).map_err(|e| LoadError::NotGltf {
-                reason: format!("a URDF file must be UTF-8 text: {e}"),
-            })?;
-            let options = crate::urdf::UrdfOptions::default();
-            crate::urdf::from_str(text, base, &options)
-                .map(crate::urdf::Imported::into_loaded)
-                .map_err(Into::into)
-        }
+        Format::Urdf => crate::urdf::from_bytes(bytes, base, &crate::urdf::UrdfOptions::default())
+            .map(crate::urdf::Imported::into_loaded)
+            .map_err(Into::into),
         #[cfg(not(feature = "urdf"))]
         Format::Urdf => Err(LoadError::UnsupportedFormat {
             extension: "urdf (built without the `urdf` feature)".to_owned(),

@@ -4,8 +4,8 @@ use std::collections::HashMap;
 
 use armature_scenegraph::{MaterialId, MeshId, NodeId, Scene, TextureId};
 
-use crate::gltf::animation::Animation;
-use crate::gltf::skin::Skin;
+use crate::animation::Animation;
+use crate::skin::Skin;
 
 /// The file formats the loader knows.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]

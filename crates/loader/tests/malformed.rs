@@ -468,3 +468,67 @@ fn indices_the_gltf_crate_does_not_validate() {
         );
     }
 }
+
+#[test]
+fn unusable_cameras_and_lights_are_warnings_and_the_node_has_none() {
+    // The same rules as RON files (`Projection::validate`, `Light::validate`).
+    let cases = [
+        (
+            json!({"type": "orthographic", "orthographic": {"xmag": 1, "ymag": 1, "znear": -1, "zfar": 10}}),
+            "znear -1",
+        ),
+        (
+            json!({"type": "perspective", "perspective": {"yfov": 1, "aspectRatio": 0, "znear": 0.1}}),
+            "aspect ratio 0",
+        ),
+        (
+            json!({"type": "perspective", "perspective": {"yfov": 4, "znear": 0.1}}),
+            "yfov 4",
+        ),
+    ];
+    for (camera, needle) in cases {
+        let loaded = with(|v| {
+            v["cameras"] = json!([camera]);
+            v["nodes"][1]["camera"] = json!(0);
+        })
+        .unwrap();
+        let child = loaded.nodes.node(1).unwrap();
+        assert!(
+            loaded
+                .scene
+                .get::<armature_scenegraph::Camera>(child)
+                .is_err()
+        );
+        assert!(
+            loaded
+                .warnings
+                .iter()
+                .any(|w| w.starts_with("cameras[0] is ignored") && w.contains(needle)),
+            "{needle}: {:?}",
+            loaded.warnings
+        );
+    }
+    let loaded = with(|v| {
+        v["extensionsUsed"] = json!(["KHR_lights_punctual"]);
+        v["extensions"] = json!({"KHR_lights_punctual": {"lights": [
+            {"type": "spot", "spot": {"innerConeAngle": 0.8, "outerConeAngle": 0.5}}
+        ]}});
+        v["nodes"][1]["extensions"] = json!({"KHR_lights_punctual": {"light": 0}});
+    })
+    .unwrap();
+    let child = loaded.nodes.node(1).unwrap();
+    assert!(
+        loaded
+            .scene
+            .get::<armature_scenegraph::Light>(child)
+            .is_err()
+    );
+    assert!(
+        loaded
+            .warnings
+            .iter()
+            .any(|w| w.contains("lights[0] is ignored") && w.contains("cone angles")),
+        "{:?}",
+        loaded.warnings
+    );
+}

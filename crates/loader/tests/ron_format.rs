@@ -538,77 +538,146 @@ fn versions_are_checked() {
     assert!(e.to_string().contains("missing: add `version: 1`"), "{e}");
 }
 
+/// Which kind of [`RonError`] a value error is, with its source checked to be the error
+/// type of the layer that refused it.
+#[derive(Debug, PartialEq, Eq)]
+enum Kind {
+    Invalid,
+    Scene,
+    Shape,
+    Mesh,
+    Camera,
+    Light,
+    Kinematics,
+    Other,
+}
+
+impl Kind {
+    fn of(e: &RonError) -> Kind {
+        use std::error::Error;
+        let source_is = |check: fn(&(dyn Error + 'static)) -> bool| e.source().is_some_and(check);
+        match e {
+            RonError::Invalid { .. } => Kind::Invalid,
+            RonError::Scene { .. } if source_is(|s| s.is::<armature_scenegraph::SceneError>()) => {
+                Kind::Scene
+            }
+            RonError::Shape { .. }
+                if source_is(|s| s.is::<armature_scenegraph::shapes::ShapeError>()) =>
+            {
+                Kind::Shape
+            }
+            RonError::Mesh { .. }
+                if source_is(|s| s.is::<armature_scenegraph::mesh::MeshError>()) =>
+            {
+                Kind::Mesh
+            }
+            RonError::Camera { .. }
+                if source_is(|s| s.is::<armature_scenegraph::camera::ProjectionError>()) =>
+            {
+                Kind::Camera
+            }
+            RonError::Light { .. }
+                if source_is(|s| s.is::<armature_scenegraph::light::LightError>()) =>
+            {
+                Kind::Light
+            }
+            RonError::Kinematics { .. }
+                if source_is(|s| s.is::<armature_kinematics::KinematicsError>()) =>
+            {
+                Kind::Kinematics
+            }
+            _ => Kind::Other,
+        }
+    }
+}
+
 #[test]
 fn invalid_values_name_the_node() {
     let cases = [
         (
             "(version: 1, nodes: [(name: \"b\", mesh: Sphere(radius: -1))])",
             "node b: sphere: radius must be",
+            Kind::Shape,
         ),
         (
             "(version: 1, nodes: [(name: \"m\", matrix: [1,0,0,0, 0,1,0,0, 0,0,1,0, 0,0,0,1], translation: (1, 0, 0))])",
             "either `matrix`",
+            Kind::Invalid,
         ),
         (
             "(version: 1, nodes: [(name: \"m\", matrix: [1, 2, 3])])",
             "needs 16 numbers",
+            Kind::Invalid,
         ),
         (
             "(version: 1, nodes: [(name: \"m\", matrix: [1,0,0,0.5, 0,1,0,0, 0,0,1,0, 0,0,0,1])])",
             "last row",
+            Kind::Scene,
         ),
         (
             "(version: 1, nodes: [(name: \"j\", joint: (type: Revolute, axis: (0, 0, 0)))])",
             "cannot be normalised",
+            Kind::Kinematics,
         ),
         (
             "(version: 1, nodes: [(name: \"j\", joint: (type: Revolute, limits: (1, -1)))])",
             "lower limit is above",
+            Kind::Kinematics,
         ),
         (
             "(version: 1, nodes: [(name: \"j\", joint: (type: Revolute, limits: (-1, 1), position: 2))])",
             "outside the limits",
+            Kind::Kinematics,
         ),
         (
             "(version: 1, nodes: [(name: \"j\", joint: (type: Floating, position: [1, 2]))])",
             "takes 7 position value(s), got 2",
+            Kind::Kinematics,
         ),
         (
             "(version: 1, nodes: [(name: \"j\", joint: (type: Revolute, mimic: (joint: \"ghost\")))])",
             "mimics \"ghost\"",
+            Kind::Invalid,
         ),
         (
             "(version: 1, nodes: [(name: \"j\", joint: (type: Planar, mimic: (joint: \"j\")))])",
             "cannot mimic",
+            Kind::Invalid,
         ),
         (
             "(version: 1, nodes: [(joint: (type: Revolute))])",
             "needs a name",
+            Kind::Invalid,
         ),
         (
             "(version: 1, nodes: [(name: \"a\", joint: (type: Fixed)), (name: \"a\", joint: (type: Fixed))])",
             "second joint named",
+            Kind::Invalid,
         ),
         (
             "(version: 1, nodes: [(camera: Perspective(yfov: 4, znear: 0.1))])",
             "yfov",
+            Kind::Camera,
         ),
         (
             "(version: 1, nodes: [(light: Spot(inner_cone_angle: 1, outer_cone_angle: 0.5))])",
             "cone angles",
+            Kind::Light,
         ),
         (
             "(version: 1, nodes: [(mesh: Inline(primitives: [(positions: [(0,0,0)], indices: [0, 1, 2])]))])",
             "out of range",
+            Kind::Mesh,
         ),
         (
             "(version: 1, nodes: [(name: \"g\", mesh: Gltf(path: \"arm.glb\", mesh: 0))])",
             "without a folder",
+            Kind::Invalid,
         ),
     ];
-    for (text, needle) in cases {
+    for (text, needle, kind) in cases {
         let e = ron_err(text);
-        assert!(matches!(e, RonError::Invalid { .. }), "{text}: {e:?}");
+        assert_eq!(Kind::of(&e), kind, "{text}: {e:?}");
         assert!(
             e.to_string().contains(needle),
             "{text}: {e} should contain {needle:?}"
@@ -819,4 +888,118 @@ fn the_documented_example_parses() {
     assert_eq!(s.get::<Joint>(arm).unwrap().name(), "shoulder");
     assert_eq!(s.get::<Joint>(arm).unwrap().position(), &[0.5]);
     assert!(s.get::<Light>(s.find_path("base/lamp").unwrap()).is_ok());
+}
+
+#[test]
+fn cameras_follow_the_scene_graph_rules_that_gltf_files_follow() {
+    // The rules that only the glTF loader used to check.
+    let e = ron_err(
+        "(version: 1, nodes: [(camera: Orthographic(xmag: 1, ymag: 1, znear: -0.5, zfar: 10))])",
+    );
+    assert_eq!(Kind::of(&e), Kind::Camera, "{e:?}");
+    assert!(e.to_string().contains("znear -0.5"), "{e}");
+    let e = ron_err(
+        "(version: 1, nodes: [(camera: Perspective(yfov: 1, aspect_ratio: 0, znear: 0.1))])",
+    );
+    assert_eq!(Kind::of(&e), Kind::Camera, "{e:?}");
+    assert!(e.to_string().contains("aspect ratio 0"), "{e}");
+    // An orthographic near plane of 0 is allowed.
+    let scene = load_str(
+        "(version: 1, nodes: [(name: \"c\", camera: Orthographic(xmag: 2, ymag: 1, znear: 0, zfar: 10))])",
+    )
+    .unwrap();
+    let c = scene.find_by_name("c").unwrap();
+    assert_eq!(
+        scene.get::<Camera>(c).unwrap().projection,
+        Projection::Orthographic {
+            xmag: 2.0,
+            ymag: 1.0,
+            znear: 0.0,
+            zfar: 10.0
+        }
+    );
+    let e = ron_err("(version: 1, nodes: [(light: Point(intensity: 1, range: 0))])");
+    assert_eq!(Kind::of(&e), Kind::Light, "{e:?}");
+}
+
+#[test]
+fn a_mimic_cycle_is_a_kinematics_error_with_its_source() {
+    let e = ron_err(
+        "(version: 1, nodes: [(name: \"a\", joint: (type: Revolute, mimic: (joint: \"b\")), children: [(name: \"b\", joint: (type: Revolute, mimic: (joint: \"a\")))])])",
+    );
+    assert_eq!(Kind::of(&e), Kind::Kinematics, "{e:?}");
+    let source = std::error::Error::source(&e)
+        .and_then(|s| s.downcast_ref::<armature_kinematics::KinematicsError>())
+        .expect("the kinematics error is the source");
+    assert!(source.to_string().contains("cycle"), "{source}");
+}
+
+#[test]
+fn invalid_utf8_is_a_ron_error_not_a_gltf_one() {
+    let bytes = b"(version: 1, nodes: [(name: \"\xFF\")])";
+    let e = armature_loader::load_bytes_as(bytes, armature_loader::Format::Ron, None, &opts())
+        .unwrap_err();
+    match &e {
+        LoadError::Ron(RonError::NotUtf8 { source, .. }) => {
+            assert_eq!(source.valid_up_to(), 29, "{e}")
+        }
+        other => panic!("{other:?}"),
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("bad.ron");
+    std::fs::write(&path, bytes).unwrap();
+    let e = ron::load(&path, &opts()).unwrap_err();
+    assert!(
+        matches!(&e, LoadError::Ron(RonError::NotUtf8 { file, .. }) if file.ends_with("bad.ron")),
+        "{e:?}"
+    );
+}
+
+#[test]
+fn a_nearly_unit_quaternion_is_renormalised_and_a_non_unit_one_refused() {
+    // Length 1.0005: within 1e-3 of 1, so accepted and stored as a unit quaternion.
+    let scene =
+        load_str("(version: 1, nodes: [(name: \"q\", rotation: Quat(0, 0, 0.6003, 0.8004))])")
+            .unwrap();
+    let q = scene.find_by_name("q").unwrap();
+    let r = scene.local(q).unwrap().to_trs().1;
+    assert!((r.length() - 1.0).abs() < 1e-6, "{r}");
+    assert!((r.z - 0.6).abs() < 1e-6 && (r.w - 0.8).abs() < 1e-6, "{r}");
+    // Length 1.01 and 0.5: refused, with where and how long.
+    for (text, len) in [
+        (
+            "(version: 1, nodes: [(\n  rotation: Quat(0, 0, 0.606, 0.808))])",
+            "1.01",
+        ),
+        (
+            "(version: 1, nodes: [(\n  rotation: Quat(0, 0, 0, 0.5))])",
+            "0.5",
+        ),
+    ] {
+        let e = ron_err(text);
+        let msg = e.to_string();
+        assert!(
+            matches!(e, RonError::Syntax { line: 2, .. }),
+            "{text}: {e:?}"
+        );
+        assert!(msg.contains(&format!("length {len}")), "{msg}");
+    }
+}
+
+#[test]
+fn a_ron_file_naming_itself_as_a_gltf_file_is_an_error_not_a_recursion() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("self.ron");
+    std::fs::write(
+        &path,
+        "(version: 1, nodes: [(name: \"loop\", include: \"self.ron\")])",
+    )
+    .unwrap();
+    let e = ron::load(&path, &opts()).unwrap_err();
+    match &e {
+        LoadError::Ron(RonError::Gltf { source, .. }) => {
+            assert!(matches!(**source, LoadError::NotGltf { .. }), "{source:?}")
+        }
+        other => panic!("{other:?}"),
+    }
 }

@@ -295,45 +295,78 @@ fn import(text: &str) -> Result<urdf::Imported, UrdfError> {
     urdf::from_str(text, None, &UrdfOptions::default())
 }
 
+/// Which kind of [`UrdfError`] an import failed with; a kinematics error must carry the
+/// [`KinematicsError`](armature_kinematics::KinematicsError) as its source.
+#[derive(Debug, PartialEq, Eq)]
+enum Kind {
+    Parse,
+    Structure,
+    Joint,
+    Kinematics,
+    Other,
+}
+
+impl Kind {
+    fn of(e: &UrdfError) -> Kind {
+        let kinematics_source = std::error::Error::source(e)
+            .is_some_and(|s| s.is::<armature_kinematics::KinematicsError>());
+        match e {
+            UrdfError::Parse { .. } => Kind::Parse,
+            UrdfError::Structure { .. } => Kind::Structure,
+            UrdfError::Joint { .. } => Kind::Joint,
+            UrdfError::Kinematics { .. } if kinematics_source => Kind::Kinematics,
+            _ => Kind::Other,
+        }
+    }
+}
+
 #[test]
 fn malformed_files_are_clear_errors() {
     let cases = [
-        ("<robot name='r'><link name='a'/>", "not a valid URDF"),
+        ("<robot name='r'><link name='a'/>", "not a valid URDF", Kind::Parse),
         (
             "<robot name='r'><link name='a'/><joint name='j' type='fixed'><parent link='a'/><child link='b'/></joint></robot>",
             "\"b\", which does not exist",
+            Kind::Structure,
         ),
         (
             "<robot name='r'><link name='a'/><link name='b'/><link name='c'/>
              <joint name='j1' type='fixed'><parent link='a'/><child link='c'/></joint>
              <joint name='j2' type='fixed'><parent link='b'/><child link='c'/></joint></robot>",
             "child of two joints",
+            Kind::Structure,
         ),
         (
             "<robot name='r'><link name='a'/><link name='b'/>
              <joint name='j1' type='fixed'><parent link='a'/><child link='b'/></joint>
              <joint name='j2' type='fixed'><parent link='b'/><child link='a'/></joint></robot>",
             "cycle",
+            Kind::Structure,
         ),
         (
             "<robot name='r'><link name='a'/><link name='b'/>
              <joint name='j' type='revolute'><parent link='a'/><child link='b'/><limit lower='0' upper='1' effort='1' velocity='1'/>
              <mimic joint='nope'/></joint></robot>",
             "mimics \"nope\"",
+            Kind::Joint,
         ),
         (
             "<robot name='r'><link name='a'/><link name='b'/>
              <joint name='j' type='continuous'><parent link='a'/><child link='b'/><axis xyz='0 0 0'/></joint></robot>",
             "cannot be normalised",
+            Kind::Kinematics,
         ),
         (
             "<robot name='r'><link name='a'/><link name='b'/>
              <joint name='j' type='revolute'><parent link='a'/><child link='b'/><limit lower='1' upper='-1' effort='1' velocity='1'/></joint></robot>",
             "lower limit is above",
+            Kind::Kinematics,
         ),
     ];
-    for (text, needle) in cases {
-        let e = import(text).map(|_| ()).unwrap_err().to_string();
+    for (text, needle, kind) in cases {
+        let e = import(text).map(|_| ()).unwrap_err();
+        assert_eq!(Kind::of(&e), kind, "{e:?}");
+        let e = e.to_string();
         assert!(e.contains(needle), "{e:?} should mention {needle:?}");
     }
     let missing = urdf::load("/nonexistent/robot.urdf", &UrdfOptions::default()).unwrap_err();
@@ -472,4 +505,101 @@ fn links_with_unloadable_visuals_fall_back_to_collision_geometry() {
         let mesh: &Mesh = &robot.scene.assets.meshes[*m];
         assert!(mesh.primitives.iter().all(|p| !p.positions.is_empty()));
     }
+}
+
+#[test]
+fn a_mimic_cycle_is_a_kinematics_error_with_its_source() {
+    let text = "<robot name='r'><link name='a'/><link name='b'/><link name='c'/>
+        <joint name='j1' type='revolute'><parent link='a'/><child link='b'/><limit lower='-1' upper='1' effort='1' velocity='1'/><mimic joint='j2'/></joint>
+        <joint name='j2' type='revolute'><parent link='b'/><child link='c'/><limit lower='-1' upper='1' effort='1' velocity='1'/><mimic joint='j1'/></joint></robot>";
+    let e = import(text).unwrap_err();
+    assert_eq!(Kind::of(&e), Kind::Kinematics, "{e:?}");
+    let source = std::error::Error::source(&e)
+        .and_then(|s| s.downcast_ref::<armature_kinematics::KinematicsError>())
+        .unwrap();
+    assert!(source.to_string().contains("cycle"), "{source}");
+    // Through the generic loader it stays a URDF error with the same source.
+    let e = armature_loader::load_bytes_as(
+        text.as_bytes(),
+        armature_loader::Format::Urdf,
+        None,
+        &Default::default(),
+    )
+    .unwrap_err();
+    assert!(
+        matches!(&e, armature_loader::LoadError::Urdf(u) if Kind::of(u) == Kind::Kinematics),
+        "{e:?}"
+    );
+}
+
+#[test]
+fn invalid_utf8_is_a_urdf_error_not_a_gltf_one() {
+    let bytes = b"<robot name='\xC3'><link name='a'/></robot>";
+    let e = armature_loader::load_bytes_as(
+        bytes,
+        armature_loader::Format::Urdf,
+        None,
+        &Default::default(),
+    )
+    .unwrap_err();
+    assert!(
+        matches!(
+            &e,
+            armature_loader::LoadError::Urdf(UrdfError::NotUtf8 { source, .. }) if source.valid_up_to() == 13
+        ),
+        "{e:?}"
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("bad.urdf");
+    std::fs::write(&path, bytes).unwrap();
+    let e = urdf::load(&path, &UrdfOptions::default()).unwrap_err();
+    assert!(matches!(e, UrdfError::NotUtf8 { .. }), "{e:?}");
+}
+
+/// An ASCII STL file with one triangle in the plane x = 2, its normal +x.
+const FLAT_X_STL: &str = "solid t
+facet normal 1 0 0
+outer loop
+vertex 2 0 0
+vertex 2 1 0
+vertex 2 0 1
+endloop
+endfacet
+endsolid t
+";
+
+#[test]
+fn a_zero_mesh_scale_flattens_the_mesh_without_nan_normals() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("tri.stl"), FLAT_X_STL).unwrap();
+    let mesh_of = |scale: &str| {
+        let text = format!(
+            "<robot name='r'><link name='a'><visual><geometry><mesh filename='tri.stl' scale='{scale}'/></geometry></visual></link></robot>"
+        );
+        let imported = urdf::from_str(&text, Some(dir.path()), &UrdfOptions::default()).unwrap();
+        assert!(imported.warnings.is_empty(), "{:?}", imported.warnings);
+        let id = imported
+            .scene
+            .get::<MeshRef>(imported.links["a"])
+            .unwrap()
+            .0;
+        imported.scene.assets.meshes[id].primitives[0].clone()
+    };
+    // Scale x by 0: the triangle (already perpendicular to x) moves to x = 0 and keeps
+    // its normal +x; the old inverse-transpose gave NaN, normalised to zero.
+    let p = mesh_of("0 1 1");
+    assert_eq!(p.positions, vec![Vec3::ZERO, Vec3::Y, Vec3::Z]);
+    assert_eq!(p.normals, vec![Vec3::X; 3]);
+    // Scale y by 0: the triangle collapses to a segment; its normal (across no flattened
+    // axis) has no defined direction and becomes zero, not NaN.
+    let p = mesh_of("1 0 1");
+    assert!(
+        p.normals.iter().all(|n| *n == Vec3::ZERO),
+        "{:?}",
+        p.normals
+    );
+    // A mirroring scale flips the normal and the winding.
+    let p = mesh_of("-1 1 1");
+    assert_eq!(p.normals, vec![-Vec3::X; 3]);
+    assert_eq!(p.indices, Some(vec![0, 2, 1]));
 }

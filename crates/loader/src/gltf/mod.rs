@@ -27,6 +27,14 @@ use crate::error::{LoadError, Result};
 use crate::loaded::{Format, Loaded, NodeSource, SceneInfo, SourceMap};
 use crate::options::{LoadOptions, SceneSelection};
 
+/// Loads a `.gltf` or `.glb` file (by its content, whatever its extension). External
+/// files it names resolve relative to its folder, under the trust rules of
+/// [`LoadOptions`].
+pub fn load(path: &Path, opts: &LoadOptions) -> Result<Loaded> {
+    let bytes = uri::read_file_limited(path, opts.limits.max_file_bytes, "the file")?;
+    load_from_slice(&bytes, Some(crate::paths::base_folder(path)), opts)
+}
+
 /// Loads glTF (JSON or binary) from bytes. `base` is the folder relative URIs resolve
 /// against (normally the file's folder).
 pub fn load_from_slice(bytes: &[u8], base: Option<&Path>, opts: &LoadOptions) -> Result<Loaded> {

@@ -107,7 +107,8 @@ pub struct NodeDef {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(try_from = "RawRotation", into = "RawRotation")]
 pub enum Rotation {
-    /// `Quat(x, y, z, w)`, normalised when read (it must not be zero).
+    /// `Quat(x, y, z, w)`: a unit quaternion. A length within 1e-3 of 1 is accepted and
+    /// renormalised when loaded; any other length (zero included) is refused.
     Quat([f32; 4]),
     /// `Euler(order: YXZ, degrees: (a, b, c))`: the first angle about the first axis.
     Euler {
@@ -153,6 +154,13 @@ impl TryFrom<RawRotation> for Rotation {
                 }
                 if len < 1e-6 {
                     return Err("the quaternion is zero: no rotation is Quat(0, 0, 0, 1)".into());
+                }
+                // The scene graph's rule (`Transform::validated`): |len² − 1| ≤ 2e-3, that
+                // is a length within about 1e-3 of 1; such a quaternion is renormalised.
+                if (len * len - 1.0).abs() > 2e-3 {
+                    return Err(format!(
+                        "the quaternion ({x}, {y}, {z}, {w}) has length {len:.4}, not 1: a rotation must be a unit quaternion (within 1e-3; divide it by its length)"
+                    ));
                 }
                 Ok(Rotation::Quat(q))
             }

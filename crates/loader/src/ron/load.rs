@@ -3,17 +3,22 @@
 use std::collections::HashMap;
 use std::path::{Component, Path, PathBuf};
 
-use armature_kinematics::{self as kinematics, Joint, JointKind};
+use armature_kinematics::{self as kinematics, Joint, JointKind, KinematicsError};
 use armature_scenegraph::shapes::Shape;
 use armature_scenegraph::{
-    AlphaMode, Camera, Light, LightKind, Material, MaterialId, MaterialRef, Mesh, MeshId, MeshRef,
-    NodeId, Primitive, Projection, Scene, TextureId, Transform,
+    AlphaMode, Camera, Component as SceneComponent, Light, LightKind, Material, MaterialId,
+    MaterialRef, Mesh, MeshId, MeshRef, NodeId, Primitive, Projection, Scene, SceneError,
+    TextureId, Transform,
 };
 use glam::{Mat4, Quat, Vec2, Vec3, Vec4};
 
 use super::error::{RonError, VersionFound, syntax};
 use super::format::*;
-use super::{GltfInclude, GltfMesh, resolve};
+use super::keys::{MaterialKey, ShapeKey};
+use super::{GltfInclude, GltfMesh};
+use crate::asset_copy::AssetCopier;
+use crate::mimic::{self, MimicFailure, PendingMimic};
+use crate::paths::resolve;
 use crate::{Format, LoadError, LoadOptions, Loaded, NodeSource, SourceMap};
 
 fn ron_options() -> ::ron::Options {
@@ -23,22 +28,37 @@ fn ron_options() -> ::ron::Options {
 /// Loads a RON scene file. glTF files it names resolve relative to its folder.
 pub fn load(path: impl AsRef<Path>, opts: &LoadOptions) -> Result<Loaded, LoadError> {
     let path = path.as_ref();
-    let text = std::fs::read_to_string(path).map_err(|source| RonError::Io {
+    let bytes = std::fs::read(path).map_err(|source| RonError::Io {
         action: "read",
         path: path.to_owned(),
         source,
     })?;
-    let base = match path.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p,
-        _ => Path::new("."),
-    };
-    parse(&text, &path.display().to_string(), Some(base), opts)
+    let file = path.display().to_string();
+    let text = utf8(&bytes, &file)?;
+    parse(text, &file, Some(crate::paths::base_folder(path)), opts)
 }
 
 /// Loads a RON scene from text. `base` is the folder glTF paths resolve against (`None`:
 /// a file naming a glTF file is an error).
 pub fn from_str(text: &str, base: Option<&Path>, opts: &LoadOptions) -> Result<Loaded, LoadError> {
     parse(text, "<string>", base, opts)
+}
+
+/// Loads a RON scene from bytes, which must be UTF-8 text ([`RonError::NotUtf8`]
+/// otherwise). `base` is as for [`from_str`].
+pub(crate) fn from_bytes(
+    bytes: &[u8],
+    base: Option<&Path>,
+    opts: &LoadOptions,
+) -> Result<Loaded, LoadError> {
+    parse(utf8(bytes, "<bytes>")?, "<bytes>", base, opts)
+}
+
+fn utf8<'a>(bytes: &'a [u8], file: &str) -> Result<&'a str, RonError> {
+    std::str::from_utf8(bytes).map_err(|source| RonError::NotUtf8 {
+        file: file.to_owned(),
+        source,
+    })
 }
 
 /// Parses the text into the format types (checking the version first).
@@ -87,8 +107,8 @@ fn parse(
     for (i, n) in def.nodes.iter().enumerate() {
         b.node(n, None, None, &format!("#{i}"))?;
     }
-    b.resolve_mimics()?;
-    kinematics::apply_joints(&mut b.scene).map_err(|e| b.invalid("(joints)", e.to_string()))?;
+    b.wire_mimics()?;
+    kinematics::apply_joints(&mut b.scene).map_err(|e| b.kinematics_error("(joints)", e))?;
     b.scene.update();
     let materials: Vec<MaterialId> = b.scene.assets.materials.keys().collect();
     let meshes: Vec<MeshId> = b.scene.assets.meshes.keys().collect();
@@ -115,16 +135,16 @@ struct Builder<'a> {
     base: Option<PathBuf>,
     opts: &'a LoadOptions,
     scene: Scene,
-    /// Materials by their exact value (Debug text), shared between nodes.
-    materials: HashMap<String, MaterialId>,
+    /// Materials by their definition, shared between nodes.
+    materials: HashMap<MaterialKey, MaterialId>,
     /// Shape meshes by (shape, material).
-    shape_meshes: HashMap<String, MeshId>,
+    shape_meshes: HashMap<ShapeKey, MeshId>,
     /// Loaded glTF files by resolved path.
     gltf_files: HashMap<PathBuf, Loaded>,
     /// Copied glTF meshes by (file, index).
     gltf_meshes: HashMap<(PathBuf, usize), MeshId>,
-    /// (node, leader joint name, multiplier, offset, node path).
-    mimics: Vec<(NodeId, String, f32, f32, String)>,
+    /// Mimic relations, with the follower's node path.
+    mimics: Vec<PendingMimic<String>>,
     /// Joint name → node.
     joint_nodes: HashMap<String, NodeId>,
     source: SourceMap,
@@ -141,6 +161,32 @@ impl Builder<'_> {
         }
     }
 
+    fn scene_error(&self, node: &str, source: SceneError) -> RonError {
+        RonError::Scene {
+            file: self.file.clone(),
+            node: node.to_owned(),
+            source,
+        }
+    }
+
+    fn kinematics_error(&self, node: &str, source: KinematicsError) -> RonError {
+        RonError::Kinematics {
+            file: self.file.clone(),
+            node: node.to_owned(),
+            source,
+        }
+    }
+
+    /// Adds a component to a node of the scene being built.
+    fn insert<T: SceneComponent>(&mut self, id: NodeId, c: T, path: &str) -> Result<(), RonError> {
+        match self.scene.insert(id, c) {
+            Ok(_) => Ok(()),
+            Err(e) => Err(self.scene_error(path, e)),
+        }
+    }
+
+    /// Builds the node `def` and its subtree under `parent`; `fallback` names it in
+    /// messages when it has no name.
     fn node(
         &mut self,
         def: &NodeDef,
@@ -148,46 +194,75 @@ impl Builder<'_> {
         parent_index: Option<usize>,
         fallback: &str,
     ) -> Result<NodeId, LoadError> {
-        let path = match (&def.name, parent) {
-            (Some(n), Some(p)) => format!("{}/{n}", self.scene.path_of(p).unwrap_or_default()),
-            (Some(n), None) => n.clone(),
-            (None, Some(p)) => format!("{}/{fallback}", self.scene.path_of(p).unwrap_or_default()),
-            (None, None) => fallback.to_owned(),
-        };
+        let path = self.node_path(def, parent, fallback);
         let transform = self.transform(def, &path)?;
-        let id = match &def.name {
-            Some(n) => self.scene.spawn_named(n.clone(), parent, transform),
-            None => self.scene.spawn(parent, transform),
-        }
-        .map_err(|e| self.invalid(&path, e.to_string()))?;
-        let index = self.count;
-        self.count += 1;
-        self.source.insert(id, NodeSource::new(index, parent_index));
-
+        let (id, index) = self.spawn(def, parent, parent_index, transform, &path)?;
         let material = match &def.material {
             Some(m) => Some(self.material(m, &path)?),
             None => None,
         };
-        match &def.mesh {
+        self.attach_mesh(id, def.mesh.as_ref(), material, &path)?;
+        self.attach_camera_and_light(id, def, &path)?;
+        if let Some(j) = &def.joint {
+            self.attach_joint(id, j, def, transform, &path)?;
+        }
+        if let Some(file) = &def.include {
+            self.include(id, index, file, &path)?;
+        }
+        for (i, c) in def.children.iter().enumerate() {
+            self.node(c, Some(id), Some(index), &format!("#{i}"))?;
+        }
+        Ok(id)
+    }
+
+    /// The node's path in messages: `parent/name`, or the fallback `#i` for a node
+    /// without a name.
+    fn node_path(&self, def: &NodeDef, parent: Option<NodeId>, fallback: &str) -> String {
+        let own = def.name.as_deref().unwrap_or(fallback);
+        match parent {
+            Some(p) => format!("{}/{own}", self.scene.path_of(p).unwrap_or_default()),
+            None => own.to_owned(),
+        }
+    }
+
+    /// Spawns the node and records where it came from; returns it and its source index.
+    fn spawn(
+        &mut self,
+        def: &NodeDef,
+        parent: Option<NodeId>,
+        parent_index: Option<usize>,
+        transform: Transform,
+        path: &str,
+    ) -> Result<(NodeId, usize), RonError> {
+        let id = match &def.name {
+            Some(n) => self.scene.spawn_named(n.clone(), parent, transform),
+            None => self.scene.spawn(parent, transform),
+        }
+        .map_err(|e| self.scene_error(path, e))?;
+        let index = self.count;
+        self.count += 1;
+        self.source.insert(id, NodeSource::new(index, parent_index));
+        Ok((id, index))
+    }
+
+    /// The node's mesh: a glTF file's mesh, inline data or a built-in shape (shared
+    /// between nodes with the same shape and material), and its material.
+    fn attach_mesh(
+        &mut self,
+        id: NodeId,
+        mesh: Option<&MeshDef>,
+        material: Option<MaterialId>,
+        path: &str,
+    ) -> Result<(), RonError> {
+        match mesh {
             Some(MeshDef::Gltf { path: file, mesh }) => {
-                let mesh_id = self.gltf_mesh(file, mesh, &path)?;
-                self.scene
-                    .insert(id, MeshRef(mesh_id))
-                    .map_err(|e| self.invalid(&path, e.to_string()))?;
-                self.scene
-                    .insert(
-                        id,
-                        GltfMesh {
-                            path: file.clone(),
-                            mesh: mesh.clone(),
-                        },
-                    )
-                    .map_err(|e| self.invalid(&path, e.to_string()))?;
-                if let Some(m) = material {
-                    self.scene
-                        .insert(id, MaterialRef(m))
-                        .map_err(|e| self.invalid(&path, e.to_string()))?;
-                }
+                let mesh_id = self.gltf_mesh(file, mesh, path)?;
+                self.insert(id, MeshRef(mesh_id), path)?;
+                let source = GltfMesh {
+                    path: file.clone(),
+                    mesh: mesh.clone(),
+                };
+                self.insert(id, source, path)?;
             }
             Some(MeshDef::Inline { name, primitives }) => {
                 let mut prims = Vec::with_capacity(primitives.len());
@@ -200,88 +275,109 @@ impl Builder<'_> {
                     weights: Vec::new(),
                 };
                 let mesh_id = self.scene.assets.meshes.insert(mesh);
-                self.scene
-                    .insert(id, MeshRef(mesh_id))
-                    .map_err(|e| self.invalid(&path, e.to_string()))?;
-                if let Some(m) = material {
-                    self.scene
-                        .insert(id, MaterialRef(m))
-                        .map_err(|e| self.invalid(&path, e.to_string()))?;
-                }
+                self.insert(id, MeshRef(mesh_id), path)?;
             }
             Some(shape_def) => {
-                let shape = shape_of(shape_def).expect("the other variants are handled above");
-                let key = format!("{shape:?}/{material:?}");
-                let mesh_id = match self.shape_meshes.get(&key) {
-                    Some(&m) => m,
-                    None => {
-                        let mut mesh = shape
-                            .mesh()
-                            .map_err(|e| self.invalid(&path, e.to_string()))?;
-                        for p in &mut mesh.primitives {
-                            p.material = material;
-                        }
-                        let m = self.scene.assets.meshes.insert(mesh);
-                        self.shape_meshes.insert(key, m);
-                        m
-                    }
-                };
-                self.scene
-                    .insert(id, MeshRef(mesh_id))
-                    .map_err(|e| self.invalid(&path, e.to_string()))?;
-                self.scene
-                    .insert(id, shape)
-                    .map_err(|e| self.invalid(&path, e.to_string()))?;
+                let (mesh_id, shape) = self.shape_mesh(shape_def, material, path)?;
+                self.insert(id, MeshRef(mesh_id), path)?;
+                self.insert(id, shape, path)?;
+                // The material is baked into the shape's mesh.
+                return Ok(());
             }
-            None => {
-                if let Some(m) = material {
-                    self.scene
-                        .insert(id, MaterialRef(m))
-                        .map_err(|e| self.invalid(&path, e.to_string()))?;
-                }
-            }
+            None => {}
         }
+        if let Some(m) = material {
+            self.insert(id, MaterialRef(m), path)?;
+        }
+        Ok(())
+    }
+
+    /// The mesh of a built-in shape with `material`, made once per (shape, material).
+    fn shape_mesh(
+        &mut self,
+        def: &MeshDef,
+        material: Option<MaterialId>,
+        path: &str,
+    ) -> Result<(MeshId, Shape), RonError> {
+        let (Some(shape), Some(key)) = (shape_of(def), ShapeKey::new(def, material)) else {
+            return Err(self.invalid(path, "not a built-in shape"));
+        };
+        if let Some(&m) = self.shape_meshes.get(&key) {
+            return Ok((m, shape));
+        }
+        let mut mesh = shape.mesh().map_err(|source| RonError::Shape {
+            file: self.file.clone(),
+            node: path.to_owned(),
+            source,
+        })?;
+        for p in &mut mesh.primitives {
+            p.material = material;
+        }
+        let m = self.scene.assets.meshes.insert(mesh);
+        self.shape_meshes.insert(key, m);
+        Ok((m, shape))
+    }
+
+    fn attach_camera_and_light(
+        &mut self,
+        id: NodeId,
+        def: &NodeDef,
+        path: &str,
+    ) -> Result<(), RonError> {
         if let Some(c) = &def.camera {
-            let cam = camera(c).map_err(|m| self.invalid(&path, m))?;
-            self.scene
-                .insert(id, cam)
-                .map_err(|e| self.invalid(&path, e.to_string()))?;
+            let cam = camera(c);
+            cam.projection
+                .validate()
+                .map_err(|source| RonError::Camera {
+                    file: self.file.clone(),
+                    node: path.to_owned(),
+                    source,
+                })?;
+            self.insert(id, cam, path)?;
         }
         if let Some(l) = &def.light {
-            let light = light(l).map_err(|m| self.invalid(&path, m))?;
-            self.scene
-                .insert(id, light)
-                .map_err(|e| self.invalid(&path, e.to_string()))?;
+            let light = light(l);
+            light.validate().map_err(|source| RonError::Light {
+                file: self.file.clone(),
+                node: path.to_owned(),
+                source,
+            })?;
+            self.insert(id, light, path)?;
         }
-        if let Some(j) = &def.joint {
-            let joint = self.joint(j, def, transform, &path)?;
-            if let Some(prev) = self.joint_nodes.insert(joint.name().to_owned(), id) {
-                let _ = prev;
-                return Err(self
-                    .invalid(
-                        &path,
-                        format!(
-                            "a second joint named {:?}: joint names must be unique",
-                            joint.name()
-                        ),
-                    )
-                    .into());
-            }
-            if let Some(m) = &j.mimic {
-                self.mimics
-                    .push((id, m.joint.clone(), m.multiplier, m.offset, path.clone()));
-            }
-            self.scene
-                .insert(id, joint)
-                .map_err(|e| self.invalid(&path, e.to_string()))?;
+        Ok(())
+    }
+
+    /// The node's joint (its origin is the node's transform); a mimic relation waits
+    /// for [`Builder::wire_mimics`].
+    fn attach_joint(
+        &mut self,
+        id: NodeId,
+        j: &JointDef,
+        def: &NodeDef,
+        origin: Transform,
+        path: &str,
+    ) -> Result<(), RonError> {
+        let joint = self.joint(j, def, origin, path)?;
+        if self.joint_nodes.contains_key(joint.name()) {
+            return Err(self.invalid(
+                path,
+                format!(
+                    "a second joint named {:?}: joint names must be unique",
+                    joint.name()
+                ),
+            ));
         }
-        if let Some(file) = &def.include {
-            self.include(id, index, file, &path)?;
+        self.joint_nodes.insert(joint.name().to_owned(), id);
+        if let Some(m) = &j.mimic {
+            self.mimics.push(PendingMimic {
+                follower: id,
+                leader: m.joint.clone(),
+                multiplier: m.multiplier,
+                offset: m.offset,
+                context: path.to_owned(),
+            });
         }
-        for (i, c) in def.children.iter().enumerate() {
-            self.node(c, Some(id), Some(index), &format!("#{i}"))?;
-        }
-        Ok(id)
+        self.insert(id, joint, path)
     }
 
     fn transform(&self, def: &NodeDef, path: &str) -> Result<Transform, RonError> {
@@ -302,14 +398,14 @@ impl Builder<'_> {
                 ));
             }
             let mat = Mat4::from_cols_slice(m);
-            return Transform::from_mat4(mat).map_err(|e| self.invalid(path, e.to_string()));
+            return Transform::from_mat4(mat).map_err(|e| self.scene_error(path, e));
         }
         let translation = def.translation.map_or(Vec3::ZERO, |v| Vec3::from(v.0));
         let scale = def.scale.map_or(Vec3::ONE, |v| Vec3::from(v.0));
         let rotation = def.rotation.as_ref().map_or(Quat::IDENTITY, rotation);
         Transform::from_trs(translation, rotation, scale)
             .validated()
-            .map_err(|e| self.invalid(path, e.to_string()))
+            .map_err(|e| self.scene_error(path, e))
     }
 
     fn material(&mut self, m: &MaterialDef, path: &str) -> Result<MaterialId, RonError> {
@@ -342,7 +438,7 @@ impl Builder<'_> {
             unlit: m.unlit,
             ..Material::default()
         };
-        let key = format!("{mat:?}");
+        let key = MaterialKey::new(m);
         if let Some(&id) = self.materials.get(&key) {
             return Ok(id);
         }
@@ -372,8 +468,11 @@ impl Builder<'_> {
             material,
             ..Default::default()
         };
-        prim.validate()
-            .map_err(|e| self.invalid(path, e.to_string()))?;
+        prim.validate().map_err(|source| RonError::Mesh {
+            file: self.file.clone(),
+            node: path.to_owned(),
+            source,
+        })?;
         Ok(prim)
     }
 
@@ -395,7 +494,7 @@ impl Builder<'_> {
     fn gltf_file(&mut self, file: &str, node: &str) -> Result<PathBuf, RonError> {
         let full = self.checked_path(file, node)?;
         if !self.gltf_files.contains_key(&full) {
-            let loaded = crate::load(&full, self.opts).map_err(|e| RonError::Gltf {
+            let loaded = crate::gltf::load(&full, self.opts).map_err(|e| RonError::Gltf {
                 file: self.file.clone(),
                 node: node.to_owned(),
                 path: full.clone(),
@@ -494,20 +593,15 @@ impl Builder<'_> {
         for r in src_roots {
             let n = self
                 .copy_subtree(&loaded.scene, r, at, at_index, &mut copier)
-                .map_err(|e| self.invalid(node, e))?;
+                .map_err(|e| self.scene_error(node, e))?;
             roots.push(n);
         }
         self.gltf_files.insert(full, loaded);
-        self.scene
-            .insert(
-                at,
-                GltfInclude {
-                    path: file.to_owned(),
-                    roots,
-                },
-            )
-            .map_err(|e| self.invalid(node, e.to_string()))?;
-        Ok(())
+        let include = GltfInclude {
+            path: file.to_owned(),
+            roots,
+        };
+        self.insert(at, include, node)
     }
 
     fn copy_subtree(
@@ -517,33 +611,31 @@ impl Builder<'_> {
         parent: NodeId,
         parent_index: usize,
         copier: &mut AssetCopier,
-    ) -> Result<NodeId, String> {
-        let e = |e: armature_scenegraph::SceneError| e.to_string();
-        let local = src.local(node).map_err(e)?;
-        let id = match src.name(node).map_err(e)? {
+    ) -> Result<NodeId, SceneError> {
+        let local = src.local(node)?;
+        let id = match src.name(node)? {
             Some(n) => self.scene.spawn_named(n, Some(parent), local),
             None => self.scene.spawn(Some(parent), local),
-        }
-        .map_err(e)?;
+        }?;
         let index = self.count;
         self.count += 1;
         self.source
             .insert(id, NodeSource::new(index, Some(parent_index)));
         if let Ok(m) = src.get::<MeshRef>(node) {
             let m = copier.mesh(src, m.0, &mut self.scene);
-            self.scene.insert(id, MeshRef(m)).map_err(e)?;
+            self.scene.insert(id, MeshRef(m))?;
         }
         if let Ok(m) = src.get::<MaterialRef>(node) {
             let m = copier.material(src, m.0, &mut self.scene);
-            self.scene.insert(id, MaterialRef(m)).map_err(e)?;
+            self.scene.insert(id, MaterialRef(m))?;
         }
         if let Ok(c) = src.get::<Camera>(node) {
-            self.scene.insert(id, c.clone()).map_err(e)?;
+            self.scene.insert(id, c.clone())?;
         }
         if let Ok(l) = src.get::<Light>(node) {
-            self.scene.insert(id, l.clone()).map_err(e)?;
+            self.scene.insert(id, l.clone())?;
         }
-        let children: Vec<NodeId> = src.children(node).map_err(e)?.collect();
+        let children: Vec<NodeId> = src.children(node)?.collect();
         for c in children {
             self.copy_subtree(src, c, id, index, copier)?;
         }
@@ -575,7 +667,7 @@ impl Builder<'_> {
             JointType::Floating => JointKind::Floating,
             JointType::Planar => JointKind::Planar,
         };
-        let bad = |e: armature_kinematics::KinematicsError| self.invalid(path, e.to_string());
+        let bad = |e: KinematicsError| self.kinematics_error(path, e);
         let mut joint = Joint::new(name, kind, Vec3::from(j.axis.0))
             .map_err(bad)?
             .with_origin(origin)
@@ -597,29 +689,21 @@ impl Builder<'_> {
         Ok(joint)
     }
 
-    fn resolve_mimics(&mut self) -> Result<(), RonError> {
-        for (node, leader, mult, off, path) in std::mem::take(&mut self.mimics) {
-            let Some(&leader_node) = self.joint_nodes.get(&leader) else {
-                let mut names: Vec<&String> = self.joint_nodes.keys().collect();
-                names.sort();
-                return Err(self.invalid(&path, format!("the joint mimics {leader:?}, but there is no joint of that name (joints: {names:?})")));
-            };
-            let mut j = self
-                .scene
-                .get::<Joint>(node)
-                .map_err(|e| self.invalid(&path, e.to_string()))?
-                .clone();
-            j.set_mimic(Some(kinematics::Mimic {
-                leader: leader_node,
-                multiplier: mult,
-                offset: off,
-            }))
-            .map_err(|e| self.invalid(&path, e.to_string()))?;
-            self.scene
-                .insert(node, j)
-                .map_err(|e| self.invalid(&path, e.to_string()))?;
-        }
-        Ok(())
+    /// Points every mimicking joint at its leader, now that all joints exist.
+    fn wire_mimics(&mut self) -> Result<(), RonError> {
+        let pending = std::mem::take(&mut self.mimics);
+        mimic::wire(&mut self.scene, &self.joint_nodes, pending).map_err(|(path, failure)| {
+            match failure {
+                MimicFailure::UnknownLeader { leader, known } => self.invalid(
+                    &path,
+                    format!(
+                        "the joint mimics {leader:?}, but there is no joint of that name (joints: {known:?})"
+                    ),
+                ),
+                MimicFailure::Kinematics(e) => self.kinematics_error(&path, e),
+                MimicFailure::Scene(e) => self.scene_error(&path, e),
+            }
+        })
     }
 }
 
@@ -694,71 +778,44 @@ pub(crate) fn rotation(r: &Rotation) -> Quat {
     }
 }
 
-fn finite_all(v: &[f32]) -> bool {
-    v.iter().all(|x| x.is_finite())
-}
-
-fn camera(c: &CameraDef) -> Result<Camera, String> {
-    Ok(match c {
+/// The camera of a definition (not yet validated).
+fn camera(c: &CameraDef) -> Camera {
+    match c {
         CameraDef::Perspective {
             name,
             yfov,
             aspect_ratio,
             znear,
             zfar,
-        } => {
-            if !(*yfov > 0.0 && *yfov < std::f32::consts::PI) {
-                return Err(format!(
-                    "camera yfov {yfov} must be between 0 and π radians"
-                ));
-            }
-            if !(*znear > 0.0 && znear.is_finite())
-                || zfar.is_some_and(|f| f.is_nan() || f <= *znear)
-            {
-                return Err(format!(
-                    "camera planes must satisfy 0 < znear < zfar (znear {znear}, zfar {zfar:?})"
-                ));
-            }
-            Camera {
-                name: name.clone(),
-                projection: Projection::Perspective {
-                    yfov: *yfov,
-                    aspect_ratio: *aspect_ratio,
-                    znear: *znear,
-                    zfar: *zfar,
-                },
-            }
-        }
+        } => Camera {
+            name: name.clone(),
+            projection: Projection::Perspective {
+                yfov: *yfov,
+                aspect_ratio: *aspect_ratio,
+                znear: *znear,
+                zfar: *zfar,
+            },
+        },
         CameraDef::Orthographic {
             name,
             xmag,
             ymag,
             znear,
             zfar,
-        } => {
-            if !finite_all(&[*xmag, *ymag, *znear, *zfar])
-                || *xmag == 0.0
-                || *ymag == 0.0
-                || zfar <= znear
-            {
-                return Err(
-                    "orthographic camera: xmag and ymag must be non-zero and znear < zfar".into(),
-                );
-            }
-            Camera {
-                name: name.clone(),
-                projection: Projection::Orthographic {
-                    xmag: *xmag,
-                    ymag: *ymag,
-                    znear: *znear,
-                    zfar: *zfar,
-                },
-            }
-        }
-    })
+        } => Camera {
+            name: name.clone(),
+            projection: Projection::Orthographic {
+                xmag: *xmag,
+                ymag: *ymag,
+                znear: *znear,
+                zfar: *zfar,
+            },
+        },
+    }
 }
 
-fn light(l: &LightDef) -> Result<Light, String> {
+/// The light of a definition (not yet validated).
+fn light(l: &LightDef) -> Light {
     let (name, color, intensity, range, kind) = match l {
         LightDef::Directional {
             name,
@@ -778,94 +835,22 @@ fn light(l: &LightDef) -> Result<Light, String> {
             range,
             inner_cone_angle,
             outer_cone_angle,
-        } => {
-            if !(0.0 <= *inner_cone_angle
-                && inner_cone_angle < outer_cone_angle
-                && *outer_cone_angle <= std::f32::consts::FRAC_PI_2)
-            {
-                return Err(format!(
-                    "spot light cone angles must satisfy 0 ≤ inner < outer ≤ π/2 (inner {inner_cone_angle}, outer {outer_cone_angle})"
-                ));
-            }
-            (
-                name,
-                color,
-                *intensity,
-                *range,
-                LightKind::Spot {
-                    inner_cone_angle: *inner_cone_angle,
-                    outer_cone_angle: *outer_cone_angle,
-                },
-            )
-        }
+        } => (
+            name,
+            color,
+            *intensity,
+            *range,
+            LightKind::Spot {
+                inner_cone_angle: *inner_cone_angle,
+                outer_cone_angle: *outer_cone_angle,
+            },
+        ),
     };
-    if !intensity.is_finite() || intensity < 0.0 || !finite_all(&[color.0, color.1, color.2]) {
-        return Err(format!(
-            "light intensity {intensity} must be finite and ≥ 0, and the colour finite"
-        ));
-    }
-    if range.is_some_and(|r| r.is_nan() || r <= 0.0) {
-        return Err(format!("light range {range:?} must be greater than 0"));
-    }
-    Ok(Light {
+    Light {
         name: name.clone(),
         color: Vec3::new(color.0, color.1, color.2),
         intensity,
         range,
         kind,
-    })
-}
-
-/// Copies meshes, materials and textures from one scene's assets into another's, each
-/// once.
-#[derive(Default)]
-pub(crate) struct AssetCopier {
-    meshes: HashMap<MeshId, MeshId>,
-    materials: HashMap<MaterialId, MaterialId>,
-    textures: HashMap<TextureId, TextureId>,
-}
-
-impl AssetCopier {
-    pub(crate) fn mesh(&mut self, src: &Scene, id: MeshId, dst: &mut Scene) -> MeshId {
-        if let Some(&m) = self.meshes.get(&id) {
-            return m;
-        }
-        let mut mesh = src.assets.meshes.get(id).cloned().unwrap_or_default();
-        for p in &mut mesh.primitives {
-            p.material = p.material.map(|m| self.material(src, m, dst));
-        }
-        let m = dst.assets.meshes.insert(mesh);
-        self.meshes.insert(id, m);
-        m
-    }
-
-    pub(crate) fn material(&mut self, src: &Scene, id: MaterialId, dst: &mut Scene) -> MaterialId {
-        if let Some(&m) = self.materials.get(&id) {
-            return m;
-        }
-        let mut mat = src.assets.materials.get(id).cloned().unwrap_or_default();
-        for slot in [
-            &mut mat.base_color_texture,
-            &mut mat.metallic_roughness_texture,
-            &mut mat.normal_texture,
-            &mut mat.occlusion_texture,
-            &mut mat.emissive_texture,
-        ] {
-            if let Some(t) = slot {
-                match src.assets.textures.get(t.texture) {
-                    Some(tex) => {
-                        let new = *self
-                            .textures
-                            .entry(t.texture)
-                            .or_insert_with(|| dst.assets.textures.insert(tex.clone()));
-                        t.texture = new;
-                    }
-                    None => *slot = None,
-                }
-            }
-        }
-        let m = dst.assets.materials.insert(mat);
-        self.materials.insert(id, m);
-        m
     }
 }

@@ -43,14 +43,13 @@
 
 mod error;
 pub mod format;
+mod keys;
 mod load;
 mod save;
 
-use std::path::PathBuf;
-
 pub use error::{RonError, VersionFound};
 pub use format::GltfMeshKey;
-pub(crate) use load::AssetCopier;
+pub(crate) use load::from_bytes;
 pub use load::{from_str, load};
 pub use save::{Saved, save, to_string};
 
@@ -76,13 +75,4 @@ pub struct GltfInclude {
     pub path: String,
     /// The included root nodes.
     pub roots: Vec<NodeId>,
-}
-
-/// The glTF file `path` resolved against the RON file's folder.
-pub(crate) fn resolve(base: Option<&std::path::Path>, path: &str) -> Option<PathBuf> {
-    let p = std::path::Path::new(path);
-    if p.is_absolute() {
-        return Some(p.to_owned());
-    }
-    base.map(|b| b.join(p))
 }

@@ -35,55 +35,18 @@
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
-use armature_kinematics::{self as kinematics, Joint, JointKind, KinematicsError, Mimic, Robot};
+use armature_kinematics::{self as kinematics, Joint, JointKind, KinematicsError, Robot};
 use armature_scenegraph::shapes::Shape;
 use armature_scenegraph::{
     Material, MaterialId, Mesh, MeshRef, NodeId, Primitive, Scene, Transform,
 };
-use glam::{Affine3A, DQuat, EulerRot, Mat3, Vec2, Vec3, Vec4};
+use armature_math::normal_matrix;
+use glam::{Affine3A, DQuat, EulerRot, Vec2, Vec3, Vec3A, Vec4};
 
+use crate::mimic::{self, MimicFailure, PendingMimic};
 use crate::{Format, Loaded, NodeSource, SourceMap};
 
-/// Why a URDF file could not be imported.
-#[derive(Debug, thiserror::Error)]
-#[non_exhaustive]
-pub enum UrdfError {
-    /// The file could not be read.
-    #[error("cannot read {}: {source}", path.display())]
-    Io {
-        /// The file.
-        path: PathBuf,
-        /// The operating system's error.
-        #[source]
-        source: std::io::Error,
-    },
-    /// The XML is malformed or does not follow the URDF schema.
-    #[error("{file}: not a valid URDF: {message}")]
-    Parse {
-        /// The file.
-        file: String,
-        /// urdf-rs's description.
-        message: String,
-    },
-    /// The links and joints do not form a tree.
-    #[error("{file}: {message}")]
-    Structure {
-        /// The file.
-        file: String,
-        /// What is wrong (unknown link, two parents, cycle, no root).
-        message: String,
-    },
-    /// A joint that cannot be represented.
-    #[error("{file}: joint {joint:?}: {message}")]
-    Joint {
-        /// The file.
-        file: String,
-        /// The joint's name.
-        joint: String,
-        /// What is wrong.
-        message: String,
-    },
-}
+pub use crate::error::UrdfError;
 
 /// Settings of the URDF importer.
 #[derive(Clone, Debug)]
@@ -184,15 +147,13 @@ impl Imported {
 /// Imports a URDF file; mesh paths resolve relative to its folder (see the module docs).
 pub fn load(path: impl AsRef<Path>, opts: &UrdfOptions) -> Result<Imported, UrdfError> {
     let path = path.as_ref();
-    let text = std::fs::read_to_string(path).map_err(|source| UrdfError::Io {
+    let bytes = std::fs::read(path).map_err(|source| UrdfError::Io {
         path: path.to_owned(),
         source,
     })?;
-    let dir = match path.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p,
-        _ => Path::new("."),
-    };
-    import(&text, &path.display().to_string(), Some(dir), opts)
+    let file = path.display().to_string();
+    let text = utf8(&bytes, &file)?;
+    import(text, &file, Some(crate::paths::base_folder(path)), opts)
 }
 
 /// Imports URDF text; `base` is the folder relative mesh paths resolve against.
@@ -202,6 +163,23 @@ pub fn from_str(
     opts: &UrdfOptions,
 ) -> Result<Imported, UrdfError> {
     import(text, "<string>", base, opts)
+}
+
+/// Imports URDF bytes, which must be UTF-8 text ([`UrdfError::NotUtf8`] otherwise);
+/// `base` is as for [`from_str`].
+pub fn from_bytes(
+    bytes: &[u8],
+    base: Option<&Path>,
+    opts: &UrdfOptions,
+) -> Result<Imported, UrdfError> {
+    import(utf8(bytes, "<bytes>")?, "<bytes>", base, opts)
+}
+
+fn utf8<'a>(bytes: &'a [u8], file: &str) -> Result<&'a str, UrdfError> {
+    std::str::from_utf8(bytes).map_err(|source| UrdfError::NotUtf8 {
+        file: file.to_owned(),
+        source,
+    })
 }
 
 /// A URDF pose as a transform: translation `xyz`, rotation `Rz(yaw)·Ry(pitch)·Rx(roll)`
@@ -226,13 +204,22 @@ fn import(
     opts: &UrdfOptions,
 ) -> Result<Imported, UrdfError> {
     let text = strip_empty_textures(text);
-    let robot = urdf_rs::read_from_string(&text).map_err(|e| UrdfError::Parse {
+    let robot = urdf_rs::read_from_string(&text).map_err(|source| UrdfError::Parse {
         file: file.to_owned(),
-        message: e.to_string(),
+        source,
     })?;
     let structure = |message: String| UrdfError::Structure {
         file: file.to_owned(),
         message,
+    };
+    let scene_error = |link: &str, source| UrdfError::Scene {
+        file: file.to_owned(),
+        link: link.to_owned(),
+        source,
+    };
+    let kinematics_error = |source| UrdfError::Kinematics {
+        file: file.to_owned(),
+        source,
     };
     let link_index: HashMap<&str, usize> = robot
         .links
@@ -309,7 +296,7 @@ fn import(
             let node = b
                 .scene
                 .spawn_named(link.name.clone(), parent, local)
-                .map_err(|e| structure(e.to_string()))?;
+                .map_err(|e| scene_error(&link.name, e))?;
             if parent.is_none() {
                 root_nodes.push(node);
             }
@@ -319,7 +306,7 @@ fn import(
                 joints.insert(robot.joints[ji].name.clone(), node);
                 b.scene
                     .insert(node, joint)
-                    .map_err(|e| structure(e.to_string()))?;
+                    .map_err(|e| scene_error(&link.name, e))?;
             }
             if opts.load_meshes {
                 b.visuals(link, node);
@@ -335,39 +322,30 @@ fn import(
         ));
     }
     // Mimic relations, by joint name.
-    for j in &robot.joints {
-        if let Some(m) = &j.mimic {
-            let node = joints[&j.name];
-            let leader = *joints.get(&m.joint).ok_or_else(|| UrdfError::Joint {
-                file: file.to_owned(),
-                joint: j.name.clone(),
-                message: format!(
-                    "it mimics {:?}, which is not a joint of this robot",
-                    m.joint
-                ),
-            })?;
-            let mut joint = b
-                .scene
-                .get::<Joint>(node)
-                .map_err(|e| structure(e.to_string()))?
-                .clone();
-            joint
-                .set_mimic(Some(Mimic {
-                    leader,
-                    multiplier: m.multiplier.unwrap_or(1.0) as f32,
-                    offset: m.offset.unwrap_or(0.0) as f32,
-                }))
-                .map_err(|e| UrdfError::Joint {
-                    file: file.to_owned(),
-                    joint: j.name.clone(),
-                    message: e.to_string(),
-                })?;
-            b.scene
-                .insert(node, joint)
-                .map_err(|e| structure(e.to_string()))?;
-        }
-    }
-    kinematics::apply_joints(&mut b.scene).map_err(|e| structure(e.to_string()))?;
+    let pending = robot
+        .joints
+        .iter()
+        .filter_map(|j| {
+            let m = j.mimic.as_ref()?;
+            Some(PendingMimic {
+                follower: joints[&j.name],
+                leader: m.joint.clone(),
+                multiplier: m.multiplier.unwrap_or(1.0) as f32,
+                offset: m.offset.unwrap_or(0.0) as f32,
+                context: j.name.clone(),
+            })
+        })
+        .collect();
+    mimic::wire(&mut b.scene, &joints, pending).map_err(|(joint, failure)| match failure {
+        MimicFailure::UnknownLeader { leader, .. } => UrdfError::Joint {
+            file: file.to_owned(),
+            joint,
+            message: format!("it mimics {leader:?}, which is not a joint of this robot"),
+        },
+        MimicFailure::Kinematics(e) => kinematics_error(e),
+        MimicFailure::Scene(e) => scene_error(&joint, e),
+    })?;
+    kinematics::apply_joints(&mut b.scene).map_err(kinematics_error)?;
     b.scene.update();
     Ok(Imported {
         scene: b.scene,
@@ -399,6 +377,10 @@ impl Builder<'_> {
             joint: j.name.clone(),
             message,
         };
+        let refused = |source| UrdfError::Kinematics {
+            file: self.file.clone(),
+            source,
+        };
         let kind = match j.joint_type {
             T::Fixed => JointKind::Fixed,
             T::Revolute => JointKind::Revolute,
@@ -422,13 +404,13 @@ impl Builder<'_> {
             axis
         };
         let mut joint = Joint::new(j.name.clone(), kind, axis)
-            .map_err(|e| err(e.to_string()))?
+            .map_err(refused)?
             .with_origin(pose(&j.origin))
-            .map_err(|e| err(e.to_string()))?;
+            .map_err(refused)?;
         if kind.can_have_limits() {
             joint = joint
                 .with_limits(j.limit.lower as f32, j.limit.upper as f32)
-                .map_err(|e| err(e.to_string()))?;
+                .map_err(refused)?;
         }
         if kind.is_movable() {
             let finite = |v: f64| (v.is_finite()).then_some(v as f32);
@@ -625,10 +607,10 @@ impl Builder<'_> {
                     }
                 }
             }
-            "gltf" | "glb" => match crate::load(&path, &crate::LoadOptions::default()) {
+            "gltf" | "glb" => match crate::gltf::load(&path, &crate::LoadOptions::default()) {
                 Ok(loaded) => {
                     let mut out = Vec::new();
-                    let mut copier = crate::ron::AssetCopier::default();
+                    let mut copier = crate::asset_copy::AssetCopier::default();
                     for (id, world) in loaded
                         .scene
                         .iter_pre_order()
@@ -706,19 +688,21 @@ fn strip_empty_textures(text: &str) -> std::borrow::Cow<'_, str> {
 }
 
 /// Transforms a primitive's positions and normals by `m` (reversing the winding when `m`
-/// mirrors).
+/// mirrors). A singular `m` (a zero mesh scale) flattens the mesh; normals then go
+/// through the cofactor matrix ([`normal_matrix`]), so those across the flattened axis
+/// survive and the others become zero, never NaN.
 fn bake(p: &mut Primitive, m: Affine3A) {
     if m == Affine3A::IDENTITY {
         return;
     }
-    let n = Mat3::from(m.matrix3).inverse().transpose();
+    let n = normal_matrix(m.matrix3);
     for v in &mut p.positions {
         *v = m.transform_point3(*v);
     }
     for v in &mut p.normals {
-        *v = (n * *v).normalize_or_zero();
+        *v = Vec3::from(n.matrix * Vec3A::from(*v)).normalize_or_zero();
     }
-    if m.matrix3.determinant() < 0.0 {
+    if n.determinant < 0.0 {
         if let Some(idx) = &mut p.indices {
             for t in idx.chunks_exact_mut(3) {
                 t.swap(1, 2);
