@@ -5,6 +5,7 @@ use armature_scenegraph::{NodeId, SceneError};
 /// Why a joint operation or a kinematic query was rejected. A rejected operation leaves
 /// the joint, robot or scene exactly as it was.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[non_exhaustive]
 pub enum KinematicsError {
     /// A joint axis of zero length, NaN or infinity.
     #[error("joint {joint:?}: the axis {axis:?} cannot be normalised (zero length or NaN)")]
@@ -101,6 +102,26 @@ pub enum KinematicsError {
     /// An IK target with NaN or infinite entries.
     #[error("the IK target has NaN or infinite entries")]
     BadTarget,
+    /// A [`JointIndex`](crate::JointIndex) used on a scene whose joints no longer match
+    /// it (or on another scene): build a new index.
+    #[error("the joint index is out of date ({0}): build a new JointIndex")]
+    StaleJointIndex(String),
+    /// A robot's base frame with NaN or infinite entries.
+    #[error("the robot's base frame has NaN or infinite entries")]
+    BadBase,
+    /// The scene's joint component on a robot's link is not of the kind the robot was
+    /// built with (the scene changed since; build the robot again).
+    #[error(
+        "node {node}: the scene's joint is {found}, the robot was built with {expected}: rebuild the robot"
+    )]
+    JointKindChanged {
+        /// The link's node.
+        node: NodeId,
+        /// The kind the robot was built with.
+        expected: &'static str,
+        /// The kind in the scene now.
+        found: &'static str,
+    },
     /// A scene operation failed.
     #[error(transparent)]
     Scene(#[from] SceneError),

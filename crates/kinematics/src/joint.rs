@@ -467,19 +467,40 @@ impl Joint {
     /// outside the limits ([`KinematicsError::OutOfLimits`]). A floating joint's
     /// quaternion is normalised.
     pub fn set_position(&mut self, q: &[f32]) -> Result<(), KinematicsError> {
-        let p = self.cleaned(q)?;
-        if let Some(l) = self.limits {
-            if !l.contains(p[0]) {
-                return Err(KinematicsError::OutOfLimits {
-                    joint: self.name.clone(),
-                    value: p[0],
-                    lower: l.lower,
-                    upper: l.upper,
-                });
-            }
-        }
-        self.position = p;
+        self.position = self.checked_position(q)?;
         Ok(())
+    }
+
+    /// The position [`Joint::set_position`] would store for `q`, or its error; changes
+    /// nothing.
+    pub(crate) fn checked_position(&self, q: &[f32]) -> Result<[f32; 7], KinematicsError> {
+        let p = self.cleaned(q)?;
+        if let Some(l) = self.limits
+            && !l.contains(p[0])
+        {
+            return Err(KinematicsError::OutOfLimits {
+                joint: self.name.clone(),
+                value: p[0],
+                lower: l.lower,
+                upper: l.upper,
+            });
+        }
+        Ok(p)
+    }
+
+    /// Stores a position made by [`Joint::checked_position`] (or a mimic value).
+    pub(crate) fn store_position(&mut self, p: [f32; 7]) {
+        self.position = p;
+    }
+
+    /// The local transform at position `p` instead of the current one.
+    pub(crate) fn local_transform_at(&self, p: &[f32; 7]) -> Transform {
+        compose(
+            self.origin,
+            self.kind,
+            self.axis,
+            &p[..self.kind.position_len()],
+        )
     }
 
     /// Sets the position, clamping it into the limits. Returns `true` when it had to

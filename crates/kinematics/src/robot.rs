@@ -6,6 +6,7 @@ use glam::{Affine3A, Mat3A, Vec3, Vec3A};
 
 use super::KinematicsError;
 use super::joint::{Joint, JointKind, Limits, motion};
+use crate::mimic::{self, Relation};
 use armature_scenegraph::{NodeId, Scene, Transform};
 
 const NONE: u32 = u32::MAX;
@@ -214,136 +215,24 @@ impl Robot {
             Some(p) => scene.compute_world(p)?,
             None => Affine3A::IDENTITY,
         };
-        let mut model = Vec::with_capacity(order.len());
-        let mut links = Vec::with_capacity(order.len());
-        let mut joints = Vec::new();
-        let mut q = Vec::new();
-        let mut mimics: Vec<(usize, NodeId, f32, f32)> = Vec::new();
+        let mut parts = Parts::default();
         for (i, &node) in order.iter().enumerate() {
             let parent = if i == 0 {
                 None
             } else {
                 scene.parent(node)?.map(|p| index[&p])
             };
-            let parent_u32 = parent.map_or(NONE, |p| p as u32);
-            let joint = if scene.has::<Joint>(node)? {
-                Some(scene.get::<Joint>(node)?)
-            } else {
-                None
-            };
-            let mut info = LinkInfo {
-                name: scene.name(node)?.map(str::to_owned),
-                node,
-                parent,
-                joint: None,
-            };
-            match joint {
-                Some(j) if j.kind().is_movable() => {
-                    let mut m =
-                        LinkModel::new(j.origin().to_affine(), j.kind(), j.axis(), parent_u32);
-                    let ji = joints.len();
-                    let q_index = if let Some(mim) = j.mimic() {
-                        mimics.push((ji, mim.leader, mim.multiplier, mim.offset));
-                        None
-                    } else {
-                        m.q = q.len() as u32;
-                        let k = q.len();
-                        q.extend_from_slice(j.position());
-                        Some(k)
-                    };
-                    joints.push(JointInfo {
-                        name: j.name().to_owned(),
-                        kind: j.kind(),
-                        axis: j.axis(),
-                        link: i,
-                        q_index,
-                        limits: j.limits(),
-                        mimic: None,
-                    });
-                    info.joint = Some(ji);
-                    model.push(m);
-                }
-                Some(j) => model.push(LinkModel::new(
-                    j.origin().to_affine(),
-                    JointKind::Fixed,
-                    Vec3::X,
-                    parent_u32,
-                )),
-                None => model.push(LinkModel::new(
-                    scene.local(node)?.to_affine(),
-                    JointKind::Fixed,
-                    Vec3::X,
-                    parent_u32,
-                )),
-            }
-            links.push(info);
+            parts.add_link(scene, node, i, parent)?;
         }
-        // Resolve mimic leaders (node → joint index), folding chains.
-        let joint_of_node: HashMap<NodeId, usize> = joints
-            .iter()
-            .enumerate()
-            .map(|(ji, j)| (links[j.link].node, ji))
-            .collect();
-        let direct: HashMap<usize, (usize, f32, f32)> = mimics
-            .iter()
-            .map(|&(ji, leader, mult, off)| {
-                let bad = |reason: String| KinematicsError::BadMimic {
-                    joint: joints[ji].name.clone(),
-                    reason,
-                };
-                let li = *joint_of_node.get(&leader).ok_or_else(|| {
-                    bad(if index.contains_key(&leader) {
-                        "its leader is a fixed link, not a movable joint".to_owned()
-                    } else {
-                        "its leader is not a joint of this robot (outside the subtree or despawned)"
-                            .to_owned()
-                    })
-                })?;
-                if joints[li].kind.position_len() != 1 {
-                    return Err(bad(format!(
-                        "its leader {:?} is a {} joint, not a 1-DoF one",
-                        joints[li].name, joints[li].kind
-                    )));
-                }
-                Ok((ji, (li, mult, off)))
-            })
-            .collect::<Result<_, _>>()?;
-        for &(ji, ..) in &mimics {
-            let (mut leader, mut mult, mut off) = direct[&ji];
-            let mut steps = 0;
-            while let Some(&(next, m2, o2)) = direct.get(&leader) {
-                // q_leader = m2 · q_next + o2
-                off += mult * o2;
-                mult *= m2;
-                leader = next;
-                steps += 1;
-                if steps > mimics.len() {
-                    return Err(KinematicsError::BadMimic {
-                        joint: joints[ji].name.clone(),
-                        reason: "the mimic relations form a cycle".to_owned(),
-                    });
-                }
-            }
-            joints[ji].mimic = Some(RobotMimic {
-                leader,
-                multiplier: mult,
-                offset: off,
-            });
-            let lm = &mut model[joints[ji].link];
-            lm.q = joints[leader]
-                .q_index
-                .expect("a folded leader is independent") as u32;
-            lm.mult = mult;
-            lm.offset = off;
-        }
-        let n = model.len();
+        parts.resolve_mimics(&index)?;
+        let n = parts.model.len();
         let mut robot = Robot {
             root,
             base,
-            model,
-            links,
-            joints,
-            q,
+            model: parts.model,
+            links: parts.links,
+            joints: parts.joints,
+            q: parts.q,
             poses: vec![Affine3A::IDENTITY; n],
         };
         robot.forward_kinematics();
@@ -361,9 +250,12 @@ impl Robot {
     }
 
     /// Moves the robot's base (the root's parent frame).
+    ///
+    /// # Errors
+    /// [`KinematicsError::BadBase`] for a frame with NaN or infinite entries.
     pub fn set_base(&mut self, base: Affine3A) -> Result<(), KinematicsError> {
         if !base.is_finite() {
-            return Err(KinematicsError::BadTarget);
+            return Err(KinematicsError::BadBase);
         }
         self.base = base;
         Ok(())
@@ -622,24 +514,16 @@ impl Robot {
             let node = self.links[j.link].node;
             let values = self.joint_position(ji)?;
             let mut joint = scene.get::<Joint>(node)?.clone();
-            if joint.kind() != j.kind {
-                return Err(KinematicsError::NotALink(node));
+            check_kind(node, j.kind, &joint)?;
+            if values.iter().any(|v| !v.is_finite()) {
+                return Err(KinematicsError::BadPosition {
+                    joint: j.name.clone(),
+                    values,
+                    reason: "NaN or infinite value",
+                });
             }
             joint.set_position_unchecked(&values)?;
-            let local = joint.local_transform().validated().map_err(|e| match e {
-                armature_scenegraph::SceneError::InvalidTransform { reason, .. } => {
-                    KinematicsError::BadPosition {
-                        joint: j.name.clone(),
-                        values: values.clone(),
-                        reason: if reason.contains("NaN") {
-                            "NaN or infinite value"
-                        } else {
-                            "the resulting transform is invalid"
-                        },
-                    }
-                }
-                other => other.into(),
-            })?;
+            let local = joint.local_transform().validated()?;
             writes.push((node, joint, local));
         }
         for (node, joint, local) in writes {
@@ -654,11 +538,10 @@ impl Robot {
         let mut q = self.q.clone();
         for j in &self.joints {
             if let Some(i) = j.q_index {
-                let joint = scene.get::<Joint>(self.links[j.link].node)?;
+                let node = self.links[j.link].node;
+                let joint = scene.get::<Joint>(node)?;
+                check_kind(node, j.kind, joint)?;
                 let p = joint.position();
-                if p.len() != j.kind.position_len() {
-                    return Err(KinematicsError::NotALink(self.links[j.link].node));
-                }
                 q[i..i + p.len()].copy_from_slice(p);
             }
         }
@@ -673,6 +556,154 @@ impl Robot {
             .iter()
             .map(|m| Transform::Matrix(m.local(&self.q)))
             .collect()
+    }
+}
+
+/// The scene's joint on `node` must still be of the kind the robot was built with.
+fn check_kind(node: NodeId, expected: JointKind, joint: &Joint) -> Result<(), KinematicsError> {
+    if joint.kind() == expected {
+        Ok(())
+    } else {
+        Err(KinematicsError::JointKindChanged {
+            node,
+            expected: expected.name(),
+            found: joint.kind().name(),
+        })
+    }
+}
+
+/// A robot under construction (see [`Robot::from_scene`]).
+#[derive(Default)]
+struct Parts {
+    model: Vec<LinkModel>,
+    links: Vec<LinkInfo>,
+    joints: Vec<JointInfo>,
+    q: Vec<f32>,
+    /// Mimic joints: (joint index, leader node, multiplier, offset).
+    mimics: Vec<(usize, NodeId, f32, f32)>,
+}
+
+impl Parts {
+    /// Adds link `i` (node `node`, under link `parent`): a movable joint, a fixed joint's
+    /// origin, or the node's own fixed local transform.
+    fn add_link(
+        &mut self,
+        scene: &Scene,
+        node: NodeId,
+        i: usize,
+        parent: Option<usize>,
+    ) -> Result<(), KinematicsError> {
+        let parent_u32 = parent.map_or(NONE, |p| p as u32);
+        let joint = if scene.has::<Joint>(node)? {
+            Some(scene.get::<Joint>(node)?)
+        } else {
+            None
+        };
+        let mut info = LinkInfo {
+            name: scene.name(node)?.map(str::to_owned),
+            node,
+            parent,
+            joint: None,
+        };
+        let fixed = |origin: Transform| {
+            LinkModel::new(origin.to_affine(), JointKind::Fixed, Vec3::X, parent_u32)
+        };
+        match joint {
+            Some(j) if j.kind().is_movable() => {
+                info.joint = Some(self.joints.len());
+                let model = self.add_joint(j, i, parent_u32);
+                self.model.push(model);
+            }
+            Some(j) => self.model.push(fixed(j.origin())),
+            None => self.model.push(fixed(scene.local(node)?)),
+        }
+        self.links.push(info);
+        Ok(())
+    }
+
+    /// Records movable joint `j` moving link `link`; returns the link's model.
+    fn add_joint(&mut self, j: &Joint, link: usize, parent: u32) -> LinkModel {
+        let mut m = LinkModel::new(j.origin().to_affine(), j.kind(), j.axis(), parent);
+        let ji = self.joints.len();
+        let q_index = if let Some(mim) = j.mimic() {
+            self.mimics
+                .push((ji, mim.leader, mim.multiplier, mim.offset));
+            None
+        } else {
+            m.q = self.q.len() as u32;
+            let k = self.q.len();
+            self.q.extend_from_slice(j.position());
+            Some(k)
+        };
+        self.joints.push(JointInfo {
+            name: j.name().to_owned(),
+            kind: j.kind(),
+            axis: j.axis(),
+            link,
+            q_index,
+            limits: j.limits(),
+            mimic: None,
+        });
+        m
+    }
+
+    /// Resolves every mimic joint's leader to a joint of the robot and folds chains of
+    /// mimic joints (linear time, [`crate::mimic::fold`]).
+    fn resolve_mimics(&mut self, index: &HashMap<NodeId, usize>) -> Result<(), KinematicsError> {
+        let joint_of_node: HashMap<NodeId, usize> = self
+            .joints
+            .iter()
+            .enumerate()
+            .map(|(ji, j)| (self.links[j.link].node, ji))
+            .collect();
+        let mut direct: Vec<Option<Relation>> = vec![None; self.joints.len()];
+        for &(ji, leader, multiplier, offset) in &self.mimics {
+            let bad = |reason: String| KinematicsError::BadMimic {
+                joint: self.joints[ji].name.clone(),
+                reason,
+            };
+            let li = *joint_of_node.get(&leader).ok_or_else(|| {
+                bad(if index.contains_key(&leader) {
+                    "its leader is a fixed link, not a movable joint".to_owned()
+                } else {
+                    "its leader is not a joint of this robot (outside the subtree or despawned)"
+                        .to_owned()
+                })
+            })?;
+            let l = &self.joints[li];
+            if l.kind.position_len() != 1 {
+                return Err(bad(format!(
+                    "its leader {:?} is a {} joint, not a 1-DoF one",
+                    l.name, l.kind
+                )));
+            }
+            direct[ji] = Some(Relation {
+                leader: li,
+                multiplier,
+                offset,
+            });
+        }
+        let folded = mimic::fold(&direct).map_err(|at| KinematicsError::BadMimic {
+            joint: self.joints[at].name.clone(),
+            reason: "the mimic relations form a cycle".to_owned(),
+        })?;
+        for (ji, r) in folded.into_iter().enumerate() {
+            let Some(r) = r else { continue };
+            // A folded leader is independent, so it has values of its own.
+            let Some(q) = self.joints[r.leader].q_index else {
+                continue;
+            };
+            self.joints[ji].mimic = Some(RobotMimic {
+                leader: r.leader,
+                multiplier: r.multiplier,
+                offset: r.offset,
+            });
+            let lm = &mut self.model[self.joints[ji].link];
+            lm.q = q as u32;
+            lm.mult = r.multiplier;
+            lm.offset = r.offset;
+        }
+        Ok(())
     }
 }
 

@@ -4,7 +4,7 @@
 use std::f32::consts::{FRAC_PI_2, PI};
 
 use armature_kinematics::{
-    self as kinematics, IkOptions, IkTarget, Joint, JointKind, KinematicsError, Robot,
+    self as kinematics, IkOptions, IkTarget, Joint, JointIndex, JointKind, KinematicsError, Robot,
 };
 use armature_scenegraph::glam::{Affine3A, Mat3, Quat, Vec3, Vec3A};
 use armature_scenegraph::{NodeId, Scene, Transform};
@@ -615,4 +615,164 @@ fn restarts_escape_limit_minima() {
         failed_restarts, 0,
         "restarts found every reachable pose (once: {failed_once} failures)"
     );
+}
+
+#[test]
+fn bulk_setter_is_all_or_nothing_and_follows_mimics() {
+    let (mut scene, base, _) = lecture_robot(Vec3::ZERO);
+    let upper = scene.find_by_name("upper_arm").unwrap();
+    let lower = scene.find_by_name("lower_arm").unwrap();
+    let before: Vec<_> = [upper, lower]
+        .iter()
+        .map(|&n| {
+            (
+                scene.local(n).unwrap(),
+                scene.get::<Joint>(n).unwrap().clone(),
+            )
+        })
+        .collect();
+    let snapshot = |s: &Scene| -> Vec<_> {
+        [upper, lower]
+            .iter()
+            .map(|&n| (s.local(n).unwrap(), s.get::<Joint>(n).unwrap().clone()))
+            .collect()
+    };
+    // The second value is out of limits ([−π, π]): the first is not written either.
+    let err = kinematics::set_joint_positions(&mut scene, &[(upper, &[0.5]), (lower, &[4.0])])
+        .unwrap_err();
+    assert!(matches!(err, KinematicsError::OutOfLimits { .. }), "{err}");
+    assert_eq!(snapshot(&scene), before);
+    // A node without a joint, a wrong length: also refused before any write.
+    assert!(
+        kinematics::set_joint_positions(&mut scene, &[(upper, &[0.5]), (base, &[0.0])]).is_err()
+    );
+    assert!(matches!(
+        kinematics::set_joint_positions(&mut scene, &[(upper, &[0.5]), (lower, &[0.1, 0.2])]),
+        Err(KinematicsError::PositionLength {
+            expected: 1,
+            got: 2,
+            ..
+        })
+    ));
+    assert_eq!(snapshot(&scene), before);
+    // Both valid: both written.
+    kinematics::set_joint_positions(&mut scene, &[(upper, &[0.5]), (lower, &[-0.25])]).unwrap();
+    assert_eq!(scene.get::<Joint>(upper).unwrap().value(), 0.5);
+    assert_eq!(scene.get::<Joint>(lower).unwrap().value(), -0.25);
+
+    // lower mimics upper: β = −2α + 0.1, through a kept index.
+    let j = scene
+        .get::<Joint>(lower)
+        .unwrap()
+        .clone()
+        .with_mimic(upper, -2.0, 0.1)
+        .unwrap();
+    scene.insert(lower, j).unwrap();
+    let index = JointIndex::new(&scene).unwrap();
+    assert_eq!(index.followers(upper).collect::<Vec<_>>(), [lower]);
+    assert_eq!(index.followers(lower).count(), 0);
+    index
+        .set_joint_positions(&mut scene, &[(upper, &[0.25])])
+        .unwrap();
+    assert_eq!(
+        scene.get::<Joint>(lower).unwrap().value(),
+        -2.0 * 0.25 + 0.1
+    );
+    let robot = Robot::from_scene(&scene, base).unwrap();
+    assert_eq!(
+        scene.local(lower).unwrap().to_affine(),
+        robot.local_transforms()[robot.link("lower_arm").unwrap()].to_affine()
+    );
+    // Setting the follower is refused; re-wiring the scene makes the index stale.
+    assert!(matches!(
+        index.set_joint_positions(&mut scene, &[(lower, &[0.0])]),
+        Err(KinematicsError::BadMimic { .. })
+    ));
+    let unwired = scene.get::<Joint>(lower).unwrap().clone();
+    let mut unwired = unwired;
+    unwired.set_mimic(None).unwrap();
+    scene.insert(lower, unwired).unwrap();
+    assert!(matches!(
+        index.set_joint_positions(&mut scene, &[(upper, &[0.0])]),
+        Err(KinematicsError::StaleJointIndex(_))
+    ));
+    assert_eq!(scene.get::<Joint>(upper).unwrap().value(), 0.25);
+    let other = Scene::new();
+    let mut other = other;
+    assert!(matches!(
+        index.set_joint_positions(&mut other, &[]),
+        Err(KinematicsError::StaleJointIndex(_))
+    ));
+}
+
+#[test]
+fn a_long_mimic_chain_resolves_in_linear_time() {
+    // Issue 10: 50 000 links, each mimicking the one before (q_k = q_{k−1} + 1/64).
+    let n = 50_000;
+    let mut scene = Scene::with_capacity(n + 1);
+    let root = scene.spawn(None, Transform::IDENTITY).unwrap();
+    let mut prev = scene.spawn(Some(root), Transform::IDENTITY).unwrap();
+    scene
+        .insert(prev, Joint::prismatic("j0", Vec3::X, -1e6, 1e6).unwrap())
+        .unwrap();
+    let first = prev;
+    let mut nodes = vec![prev];
+    for k in 1..n {
+        let node = scene.spawn(Some(root), Transform::IDENTITY).unwrap();
+        let j = Joint::continuous(format!("j{k}"), Vec3::Z)
+            .unwrap()
+            .with_mimic(prev, 1.0, 1.0 / 64.0)
+            .unwrap();
+        scene.insert(node, j).unwrap();
+        nodes.push(node);
+        prev = node;
+    }
+    let t = std::time::Instant::now();
+    kinematics::set_joint_positions(&mut scene, &[(first, &[2.0])]).unwrap();
+    kinematics::apply_joints(&mut scene).unwrap();
+    let robot = Robot::from_scene(&scene, root).unwrap();
+    // Quadratic resolution took 52 s; linear is well under a second even unoptimised.
+    assert!(t.elapsed().as_secs_f32() < 20.0, "{:?}", t.elapsed());
+    for k in [1, 2, 1000, n - 1] {
+        let want = 2.0 + k as f32 / 64.0;
+        assert_eq!(
+            scene.get::<Joint>(nodes[k]).unwrap().value(),
+            want,
+            "joint {k}"
+        );
+        let ji = robot.joint(&format!("j{k}")).unwrap();
+        assert_eq!(robot.joint_position(ji).unwrap(), vec![want]);
+        let m = robot.joints()[ji].mimic.unwrap();
+        assert_eq!(
+            (m.leader, m.multiplier, m.offset),
+            (0, 1.0, k as f32 / 64.0)
+        );
+    }
+    assert_eq!(robot.positions(), &[2.0]);
+}
+
+#[test]
+fn base_and_kind_errors_say_what_is_wrong() {
+    let (mut scene, base, _) = lecture_robot(Vec3::ZERO);
+    let mut robot = Robot::from_scene(&scene, base).unwrap();
+    let mut bad = Affine3A::IDENTITY;
+    bad.translation.x = f32::NAN;
+    assert_eq!(robot.set_base(bad), Err(KinematicsError::BadBase));
+    assert!(robot.set_base(Affine3A::from_translation(Vec3::X)).is_ok());
+    let upper = scene.find_by_name("upper_arm").unwrap();
+    scene
+        .insert(
+            upper,
+            Joint::prismatic("alpha", Vec3::X, -1.0, 1.0).unwrap(),
+        )
+        .unwrap();
+    let err = robot.apply(&mut scene).unwrap_err();
+    assert!(
+        matches!(err, KinematicsError::JointKindChanged { node, expected: "revolute", found: "prismatic" } if node == upper),
+        "{err}"
+    );
+    assert!(matches!(
+        robot.read_positions(&scene),
+        Err(KinematicsError::JointKindChanged { .. })
+    ));
 }
