@@ -359,7 +359,43 @@ impl Player {
     }
 
     /// Samples every layer of positive weight at its time and blends the pose.
+    ///
+    /// When exactly one layer has a positive weight and that weight is 1, its samples go
+    /// straight into the pose (the blend would return them unchanged, up to the rounding
+    /// of renormalising an already unit rotation); properties its clip does not animate
+    /// keep their rest values either way.
     pub fn evaluate(&mut self) {
+        let mut active = self
+            .layers
+            .iter()
+            .enumerate()
+            .filter(|(_, l)| l.weight > 0.0);
+        match (active.next(), active.next()) {
+            (Some((i, l)), None) if l.weight == 1.0 => self.evaluate_single(i),
+            _ => self.evaluate_blended(),
+        }
+    }
+
+    fn evaluate_single(&mut self, layer: usize) {
+        let b = &self.binding;
+        let layer = &mut self.layers[layer];
+        let clip = &self.clips[layer.clip];
+        // Channels are unique per (node, property), so a clip with as many channels as
+        // there are slots animates every slot.
+        if clip.channels().len() != b.slots().len() {
+            self.pose.copy_from_slice(b.rest());
+        }
+        let t = layer.time(clip.duration());
+        let slots = b.channel_slots(layer.clip);
+        for ((ch, cursor), &si) in clip.channels().iter().zip(&mut layer.cursors).zip(slots) {
+            let slot = &b.slots()[si];
+            let out = &mut self.pose[slot.offset..slot.offset + slot.kind.width()];
+            // Widths were matched when binding, so this cannot fail.
+            let _ = ch.sampler().sample(t, cursor, out);
+        }
+    }
+
+    fn evaluate_blended(&mut self) {
         let b = &self.binding;
         self.acc.reset(b.slots().len(), b.value_len());
         for layer in self.layers.iter_mut().filter(|l| l.weight > 0.0) {

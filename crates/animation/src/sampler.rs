@@ -359,8 +359,10 @@ impl Sampler {
         match self.interpolation {
             Interpolation::Step => out.copy_from_slice(a),
             Interpolation::Linear => {
-                for ((o, &x), &y) in out.iter_mut().zip(a).zip(b) {
-                    *o = x + s * (y - x);
+                if self.kind != ValueKind::Quat {
+                    for ((o, &x), &y) in out.iter_mut().zip(a).zip(b) {
+                        *o = x + s * (y - x);
+                    }
                 }
                 if let Some(r) = self.kind.rotation_offset() {
                     let q = slerp_unit(Quat::from_slice(&a[r..]), Quat::from_slice(&b[r..]), s);

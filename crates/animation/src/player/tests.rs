@@ -328,6 +328,49 @@ fn random_clip(a: NodeId, b: NodeId, vals: &[f32]) -> Clip {
 
 proptest! {
     #[test]
+    fn the_single_layer_path_equals_the_blend(
+        vals in prop::collection::vec(-2.0f32..2.0, 48),
+        t in 0.0f32..1.5,
+    ) {
+        let (mut s, a, b) = scene();
+        // Clip 1 animates only `a`: in the single-layer path `b` must keep its rest pose.
+        let only_a = Clip::new(
+            "a",
+            random_clip(a, b, &vals[24..]).channels()[..3].to_vec(),
+        )
+        .unwrap();
+        let clips = vec![random_clip(a, b, &vals), only_a];
+        let mut single = Player::new(&s, clips.clone()).unwrap();
+        let mut halves = Player::new(&s, clips).unwrap();
+        for clip in [0, 1] {
+            let l = single.add_layer(clip).unwrap();
+            single.seek(l, t).unwrap();
+            let h1 = halves.add_layer(clip).unwrap();
+            let h2 = halves.add_layer(clip).unwrap();
+            for h in [h1, h2] {
+                halves.seek(h, t).unwrap();
+                halves.set_weight(h, 0.5).unwrap();
+            }
+            if clip == 0 {
+                single.set_weight(l, 0.0).unwrap();
+                halves.set_weight(h1, 0.0).unwrap();
+                halves.set_weight(h2, 0.0).unwrap();
+            }
+        }
+        single.update(&mut s, 0.0).unwrap();
+        let fast = [s.local(a).unwrap(), s.local(b).unwrap()];
+        halves.update(&mut s, 0.0).unwrap();
+        let blended = [s.local(a).unwrap(), s.local(b).unwrap()];
+        prop_assert_eq!(fast[1], Transform::IDENTITY);
+        for (f, b) in fast.iter().zip(&blended) {
+            prop_assert!(f.to_affine().abs_diff_eq(b.to_affine(), 1e-5), "{:?} vs {:?}", f, b);
+        }
+    }
+
+}
+
+proptest! {
+    #[test]
     fn a_layer_of_weight_zero_changes_nothing(
         vals in prop::collection::vec(-2.0f32..2.0, 48),
         t in 0.0f32..1.5,
