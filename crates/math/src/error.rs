@@ -58,7 +58,7 @@ pub enum MathError {
 
     /// A matrix was expected to be a rotation (orthonormal, determinant +1) and is not.
     #[error(
-        "matrix is not a rotation: determinant {determinant}, orthogonality error |MᵀM − I| = {orthogonality_error:e}; remove scale/shear first (e.g. `orthonormalize`) or use a general transform"
+        "matrix is not a rotation: determinant {determinant}, orthogonality error |MᵀM − I| = {orthogonality_error:e}; `nearest_rotation` gives the closest rotation (it removes drift, scale and shear; a mirror has none), or use a general transform"
     )]
     NotARotation {
         /// `det M` of the 3×3 part.

@@ -148,7 +148,11 @@ pub struct VelocitySample {
     pub t: f32,
     /// Angular speed in radians per unit `t` (central difference over `t ± 0.005`, one-sided
     /// at the ends), of the rotation part of the interpolant. `NaN` where the interpolant
-    /// has no rotation part (a singular or mirroring interpolated matrix).
+    /// has no rotation part anywhere in that difference window (a singular interpolated
+    /// matrix): the rotation part jumps there, and a difference across the jump would be a
+    /// finite spike (π/0.01 ≈ 314 for a half turn), not a speed. Of the methods, only
+    /// [`Interpolation::MatrixLerp`] can be singular, and only at `t = ½` between
+    /// rotations 180° apart (see [`angular_velocity`]).
     pub angular_speed: f32,
     /// The angle (radians) of the rotation from the start orientation to the one at `t`
     /// (`NaN` as above).
@@ -169,6 +173,21 @@ const SPEED_STEP: f32 = 0.005;
 /// `t_i = i/(samples−1)`: angular speed, angle travelled, determinant and orthogonality
 /// error. For matrix interpolation the rotation part is the nearest rotation (polar
 /// factor) of the interpolated matrix. Angles are measured in `f64`.
+///
+/// Where the rotation part is undefined the speed is `NaN`. For [`Interpolation::MatrixLerp`]
+/// between rotations `A` and `B = A·R(θ)`, `det((1−t)·A + t·B) = |(1−t) + t·e^{iθ}|²`
+/// (the eigenvalues of `R(θ)` are `1, e^{±iθ}`), which is never negative and is smallest at
+/// `t = ½`, where it is `cos²(θ/2)`. So the interpolant is singular only at `t = ½` of a
+/// half turn, and every sample whose difference window `[t − 0.005, t + 0.005]` contains
+/// `t = ½` then has speed `NaN` (and the sample at `t = ½` itself also angle `NaN`).
+///
+/// ```
+/// use armature_math::interpolate::{Interpolation, angular_velocity};
+/// use glam::Quat;
+/// let half_turn = Quat::from_rotation_y(std::f32::consts::PI);
+/// let s = angular_velocity(Interpolation::MatrixLerp, Quat::IDENTITY, half_turn, 3).unwrap();
+/// assert!(s[1].angular_speed.is_nan() && s[1].angle_from_start.is_nan());
+/// ```
 ///
 /// # Errors
 /// [`MathError::InvalidParameter`] for fewer than 2 or more than [`MAX_SAMPLES`]
@@ -197,15 +216,20 @@ pub fn angular_velocity(
         })
     };
     let start = rot_at(0.0)?;
+    // The one place an interpolant can lose its rotation part between samples (see above).
+    let singular_at_half = method == Interpolation::MatrixLerp && rot_at(0.5)?.is_none();
     let mut out = Vec::with_capacity(samples);
     for i in 0..samples {
         let t = i as f32 / (samples - 1) as f32;
         let (t0, t1) = ((t - SPEED_STEP).max(0.0), (t + SPEED_STEP).min(1.0));
-        let speed = match (rot_at(t0)?, rot_at(t1)?) {
-            (Some(p), Some(q)) => (angle_f64(p, q) / f64::from(t1 - t0)) as f32,
+        let here = rot_at(t)?;
+        let jump_inside = singular_at_half && (t0..=t1).contains(&0.5);
+        let speed = match (rot_at(t0)?, here, rot_at(t1)?) {
+            (Some(p), Some(_), Some(q)) if !jump_inside => {
+                (angle_f64(p, q) / f64::from(t1 - t0)) as f32
+            }
             _ => f32::NAN,
         };
-        let here = rot_at(t)?;
         let angle = match (start, here) {
             (Some(s), Some(h)) => angle_f64(s, h) as f32,
             _ => f32::NAN,
@@ -384,6 +408,40 @@ mod tests {
         let s = angular_velocity(Interpolation::MatrixLerp, a, c, 3).unwrap();
         assert!(s[1].determinant.abs() < 1e-6);
         assert!(s[1].angle_from_start.is_nan());
+        assert!(s[1].angular_speed.is_nan(), "{}", s[1].angular_speed);
+    }
+
+    #[test]
+    fn matrix_lerp_through_a_half_turn_has_nan_speed_at_the_jump() {
+        // (1−t)·I + t·R_y(π) = diag(1−2t, 1, 1−2t): its rotation part is I for t < ½ and
+        // R_y(π) for t > ½ (constant: speed 0), undefined at t = ½. A difference across ½
+        // would report π/0.01 ≈ 314.16; the documented answer is NaN.
+        let c = Quat::from_rotation_y(std::f32::consts::PI);
+        // 101 samples hit t = ½ exactly; 250 samples have t = 124/249 ≈ 0.498 whose window
+        // [0.493, 0.503] straddles ½ without any sample being singular.
+        for (n, jump) in [(101usize, vec![50usize]), (250, vec![124, 125])] {
+            let s = angular_velocity(Interpolation::MatrixLerp, Quat::IDENTITY, c, n).unwrap();
+            for (i, x) in s.iter().enumerate() {
+                if jump.contains(&i) {
+                    assert!(x.angular_speed.is_nan(), "n {n} i {i}: {}", x.angular_speed);
+                } else {
+                    // Not exactly 0: f32 `π` leaves R_y a few 1e-8 off a half turn.
+                    assert!(
+                        x.angular_speed.abs() < 1e-2,
+                        "n {n} i {i}: {}",
+                        x.angular_speed
+                    );
+                    let expected = if x.t < 0.5 { 0.0 } else { std::f32::consts::PI };
+                    assert!((x.angle_from_start - expected).abs() < 1e-3);
+                }
+            }
+        }
+        // Just short of a half turn the interpolant stays invertible: a finite speed, large
+        // in the middle (the polar factor swings through quickly there).
+        let near = Quat::from_rotation_y(std::f32::consts::PI - 0.2);
+        let s = angular_velocity(Interpolation::MatrixLerp, Quat::IDENTITY, near, 101).unwrap();
+        assert!(s.iter().all(|x| x.angular_speed.is_finite()));
+        assert!(s[50].angular_speed > 10.0 * s[0].angular_speed);
     }
 
     #[test]

@@ -188,6 +188,9 @@ mod tests {
             quat_from_matrix(mirror, 1e-4),
             Err(MathError::NotARotation { determinant, .. }) if determinant == -1.0
         ));
+        // The message names the repair function that exists.
+        let msg = quat_from_matrix(mirror, 1e-4).unwrap_err().to_string();
+        assert!(msg.contains("`nearest_rotation`"), "{msg}");
         let shear = Mat3::from_cols(Vec3::X, Vec3::new(0.5, 1.0, 0.0), Vec3::Z);
         assert!(quat_from_matrix(shear, 1e-4).is_err());
         let nan = Mat3::from_diagonal(Vec3::new(f32::NAN, 1.0, 1.0));
