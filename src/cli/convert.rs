@@ -100,11 +100,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
 
 /// `input` as a path relative to `output`'s folder, when it lies in that folder or below.
 fn relative_to(input: &Path, output: &Path) -> Option<String> {
-    let dir = output
-        .parent()
-        .filter(|p| !p.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    let dir = std::fs::canonicalize(dir).ok()?;
+    let dir = std::fs::canonicalize(armature_loader::base_folder(output)).ok()?;
     let input = std::fs::canonicalize(input).ok()?;
     let rel = input.strip_prefix(&dir).ok()?;
     if rel.components().any(|c| !matches!(c, Component::Normal(_))) {

@@ -5,6 +5,7 @@ use crate::NodeId;
 /// Why a scene operation was rejected. A rejected operation leaves the scene exactly as
 /// it was.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
 pub enum SceneError {
     /// The id names a node that was despawned (or never existed in this scene's slots).
     #[error("node {0} no longer exists (it was despawned); ids of despawned nodes stay invalid")]
