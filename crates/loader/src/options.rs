@@ -89,8 +89,9 @@ pub struct LoadOptions {
     pub allow_outside_root: bool,
     /// Size limits.
     pub limits: Limits,
-    /// Decode images into textures (default). Off: materials keep their factors only,
-    /// which is faster when only the hierarchy matters.
+    /// Do not read or decode images: materials keep their factors but get no textures
+    /// (`Loaded::textures` is all `None`), which is faster when only the hierarchy
+    /// matters. Off by default: images are decoded into textures.
     pub skip_images: bool,
 }
 

@@ -21,7 +21,9 @@ pub mod write;
 
 use std::path::Path;
 
-use armature_scenegraph::{MeshRef, Scene};
+use armature_scenegraph::{Camera, Light, MaterialId, MeshId, MeshRef, NodeId, Scene, TextureId};
+
+use crate::animation::Animation;
 
 use crate::error::{LoadError, Result};
 use crate::loaded::{Format, Loaded, NodeSource, SceneInfo, SourceMap};
@@ -61,17 +63,7 @@ pub fn load_from_slice(bytes: &[u8], base: Option<&Path>, opts: &LoadOptions) ->
     }
     let hierarchy = nodes::Hierarchy::analyze(doc)?;
     hierarchy.check_scenes(doc)?;
-    let scenes: Vec<SceneInfo> = doc
-        .scenes()
-        .map(|s| SceneInfo {
-            name: s.name().map(str::to_owned),
-            roots: s.nodes().map(|n| n.index()).collect(),
-        })
-        .collect();
-    let default_scene = doc
-        .default_scene()
-        .map(|s| s.index())
-        .or((!scenes.is_empty()).then_some(0));
+    let (scenes, default_scene) = scene_infos(doc);
     let scene_index = choose_scene(&opts.scene, &scenes, default_scene)?;
     let unreachable = hierarchy.unreachable(doc);
 
@@ -83,130 +75,33 @@ pub fn load_from_slice(bytes: &[u8], base: Option<&Path>, opts: &LoadOptions) ->
     let buffers = document::Buffers::resolve(doc, imported.bin, &resolver)?;
     let reader = accessor::Reader::new(&buffers, limits);
     let mut scene = Scene::with_capacity(node_count);
-
-    // Materials (and, through them, textures).
-    let mut textures = material::Textures {
-        resolver: &resolver,
-        buffers: &buffers,
-        slots: vec![None; doc.textures().len()],
-        images: vec![None; doc.images().len()],
+    let (materials, textures) =
+        convert_materials(doc, &mut scene, &resolver, &buffers, opts, &mut warnings)?;
+    let meshes = convert_meshes(doc, &mut scene, &reader, &materials, &mut warnings)?;
+    let components = NodeComponents {
+        meshes: &meshes,
+        cameras: convert_cameras(doc, &mut warnings),
+        lights: convert_lights(doc, &mut warnings),
     };
-    let mut materials = Vec::with_capacity(doc.materials().len());
-    for m in doc.materials() {
-        let mat = material::convert(
-            &m,
-            &mut scene,
-            &mut textures,
-            opts.skip_images,
-            &mut warnings,
-        )?;
-        materials.push(scene.assets.materials.insert(mat));
-    }
-    let texture_ids = textures.slots.iter().map(|s| s.flatten()).collect();
-
-    // Meshes, each once.
-    let mut meshes = Vec::with_capacity(doc.meshes().len());
-    for m in doc.meshes() {
-        let mesh = mesh::convert(&m, &reader, &materials, &mut warnings)?;
-        meshes.push(scene.assets.meshes.insert(mesh));
-    }
-
-    // Cameras and lights, converted once per file object.
-    let cameras: Vec<_> = doc
-        .cameras()
-        .map(|c| {
-            camera::convert(&c).map_err(|reason| {
-                warnings.push(format!("cameras[{}] is ignored: {reason}", c.index()));
-            })
-        })
-        .collect();
-    let lights: Vec<_> = doc
-        .lights()
-        .into_iter()
-        .flatten()
-        .map(|l| {
-            light::convert(&l).map_err(|reason| {
-                warnings.push(format!(
-                    "KHR_lights_punctual lights[{}] is ignored: {reason}",
-                    l.index()
-                ));
-            })
-        })
-        .collect();
-
-    // Nodes, depth-first pre-order so that spawning appends children in file order.
     let roots: Vec<usize> = match scene_index {
         Some(i) => scenes[i].roots.clone(),
         None => (0..node_count)
             .filter(|&i| hierarchy.parent[i].is_none())
             .collect(),
     };
-    let gnodes: Vec<gltf::Node<'_>> = doc.nodes().collect();
-    let mut map = SourceMap::with_source_len(node_count);
-    let mut stack: Vec<(usize, Option<armature_scenegraph::NodeId>)> =
-        roots.iter().rev().map(|&r| (r, None)).collect();
-    while let Some((i, parent)) = stack.pop() {
-        let node = &gnodes[i];
-        let (local, warning) = nodes::transform(node)?;
-        warnings.extend(warning);
-        let id = match node.name() {
-            Some(name) => scene.spawn_named(name, parent, local),
-            None => scene.spawn(parent, local),
-        }
-        .map_err(|e| LoadError::InvalidTransform {
-            node: i,
-            reason: e.to_string(),
-        })?;
-        let mut source = NodeSource::new(i, hierarchy.parent[i]);
-        if let Some(m) = node.mesh() {
-            let mesh_id = meshes[m.index()];
-            scene.insert(id, MeshRef(mesh_id)).ok();
-            if let Some(w) = morph::initial_weights(node, &scene.assets.meshes[mesh_id]) {
-                scene.insert(id, w).ok();
-            }
-            source.mesh = Some(m.index());
-        }
-        if let Some(s) = node.skin() {
-            scene.insert(id, skin::SkinRef(s.index())).ok();
-            source.skin = Some(s.index());
-        }
-        if let Some(c) = node.camera() {
-            if let Some(Ok(cam)) = cameras.get(c.index()) {
-                scene.insert(id, cam.clone()).ok();
-            }
-            source.camera = Some(c.index());
-        }
-        if let Some(l) = node.light() {
-            if let Some(Ok(light)) = lights.get(l.index()) {
-                scene.insert(id, light.clone()).ok();
-            }
-            source.light = Some(l.index());
-        }
-        map.insert(id, source);
-        for child in node.children().collect::<Vec<_>>().into_iter().rev() {
-            stack.push((child.index(), Some(id)));
-        }
-    }
-
+    let map = spawn_nodes(
+        doc,
+        &hierarchy,
+        &roots,
+        &components,
+        &mut scene,
+        &mut warnings,
+    )?;
     let skins = doc
         .skins()
         .map(|s| skin::convert(&s, &reader, &map))
         .collect::<Result<Vec<_>>>()?;
-    let targets_of = |node: usize| {
-        gnodes[node]
-            .mesh()
-            .map(|m| {
-                m.primitives()
-                    .map(|p| p.morph_targets().len())
-                    .max()
-                    .unwrap_or(0)
-            })
-            .unwrap_or(0)
-    };
-    let animations = doc
-        .animations()
-        .map(|a| animation::convert(&a, &reader, &map, targets_of, &mut warnings))
-        .collect::<Result<Vec<_>>>()?;
+    let animations = convert_animations(doc, &reader, &map, &mut warnings)?;
 
     scene.update();
     Ok(Loaded {
@@ -223,11 +118,207 @@ pub fn load_from_slice(bytes: &[u8], base: Option<&Path>, opts: &LoadOptions) ->
         unreachable,
         meshes,
         materials,
-        textures: texture_ids,
+        textures,
         skins,
         animations,
         warnings,
     })
+}
+
+/// The file's scenes and its default scene (`scene`, else 0 when there are scenes).
+fn scene_infos(doc: &gltf::Document) -> (Vec<SceneInfo>, Option<usize>) {
+    let scenes: Vec<SceneInfo> = doc
+        .scenes()
+        .map(|s| SceneInfo {
+            name: s.name().map(str::to_owned),
+            roots: s.nodes().map(|n| n.index()).collect(),
+        })
+        .collect();
+    let default_scene = doc
+        .default_scene()
+        .map(|s| s.index())
+        .or((!scenes.is_empty()).then_some(0));
+    (scenes, default_scene)
+}
+
+/// Every material into `scene.assets` (and, through them, the textures they use, each
+/// image decoded once unless `skip_images`); returns the material ids by file index and
+/// the texture ids by file index.
+fn convert_materials(
+    doc: &gltf::Document,
+    scene: &mut Scene,
+    resolver: &uri::Resolver<'_>,
+    buffers: &document::Buffers<'_>,
+    opts: &LoadOptions,
+    warnings: &mut Vec<String>,
+) -> Result<(Vec<MaterialId>, Vec<Option<TextureId>>)> {
+    let mut textures = material::Textures {
+        resolver,
+        buffers,
+        slots: vec![None; doc.textures().len()],
+        images: vec![None; doc.images().len()],
+    };
+    let mut materials = Vec::with_capacity(doc.materials().len());
+    for m in doc.materials() {
+        let mat = material::convert(&m, scene, &mut textures, opts.skip_images, warnings)?;
+        materials.push(scene.assets.materials.insert(mat));
+    }
+    let texture_ids = textures.slots.iter().map(|s| s.flatten()).collect();
+    Ok((materials, texture_ids))
+}
+
+/// Every mesh into `scene.assets`, each once; returns the ids by file index.
+fn convert_meshes(
+    doc: &gltf::Document,
+    scene: &mut Scene,
+    reader: &accessor::Reader<'_, '_>,
+    materials: &[MaterialId],
+    warnings: &mut Vec<String>,
+) -> Result<Vec<MeshId>> {
+    let mut meshes = Vec::with_capacity(doc.meshes().len());
+    for m in doc.meshes() {
+        let mesh = mesh::convert(&m, reader, materials, warnings)?;
+        meshes.push(scene.assets.meshes.insert(mesh));
+    }
+    Ok(meshes)
+}
+
+/// Every camera, converted once per file object; `None` (with a warning) for one that
+/// breaks a rule of [`Projection::validate`](armature_scenegraph::Projection::validate).
+fn convert_cameras(doc: &gltf::Document, warnings: &mut Vec<String>) -> Vec<Option<Camera>> {
+    doc.cameras()
+        .map(|c| match camera::convert(&c) {
+            Ok(cam) => Some(cam),
+            Err(reason) => {
+                warnings.push(format!("cameras[{}] is ignored: {reason}", c.index()));
+                None
+            }
+        })
+        .collect()
+}
+
+/// Every KHR_lights_punctual light, converted once; `None` (with a warning) for one that
+/// breaks a rule of [`Light::validate`].
+fn convert_lights(doc: &gltf::Document, warnings: &mut Vec<String>) -> Vec<Option<Light>> {
+    doc.lights()
+        .into_iter()
+        .flatten()
+        .map(|l| match light::convert(&l) {
+            Ok(light) => Some(light),
+            Err(reason) => {
+                warnings.push(format!(
+                    "KHR_lights_punctual lights[{}] is ignored: {reason}",
+                    l.index()
+                ));
+                None
+            }
+        })
+        .collect()
+}
+
+/// What nodes refer to by file index: meshes (already in the scene's assets), cameras
+/// and lights (`None`: unusable, left off the node).
+struct NodeComponents<'m> {
+    meshes: &'m [MeshId],
+    cameras: Vec<Option<Camera>>,
+    lights: Vec<Option<Light>>,
+}
+
+/// Spawns the nodes reachable from `roots`, depth-first pre-order so that spawning
+/// appends children in file order, with their components; returns the source map.
+fn spawn_nodes(
+    doc: &gltf::Document,
+    hierarchy: &nodes::Hierarchy,
+    roots: &[usize],
+    components: &NodeComponents<'_>,
+    scene: &mut Scene,
+    warnings: &mut Vec<String>,
+) -> Result<SourceMap> {
+    let gnodes: Vec<gltf::Node<'_>> = doc.nodes().collect();
+    let mut map = SourceMap::with_source_len(gnodes.len());
+    let mut stack: Vec<(usize, Option<NodeId>)> = roots.iter().rev().map(|&r| (r, None)).collect();
+    while let Some((i, parent)) = stack.pop() {
+        let node = &gnodes[i];
+        let (local, warning) = nodes::transform(node)?;
+        warnings.extend(warning);
+        let id = match node.name() {
+            Some(name) => scene.spawn_named(name, parent, local),
+            None => scene.spawn(parent, local),
+        }
+        .map_err(|e| LoadError::InvalidTransform {
+            node: i,
+            reason: e.to_string(),
+        })?;
+        let source = attach_components(scene, id, node, hierarchy.parent[i], components);
+        map.insert(id, source);
+        for child in node.children().collect::<Vec<_>>().into_iter().rev() {
+            stack.push((child.index(), Some(id)));
+        }
+    }
+    Ok(map)
+}
+
+/// Puts a node's mesh (with its initial morph weights), skin, camera and light on the
+/// scene node `id`; returns where the node came from.
+fn attach_components(
+    scene: &mut Scene,
+    id: NodeId,
+    node: &gltf::Node<'_>,
+    parent: Option<usize>,
+    components: &NodeComponents<'_>,
+) -> NodeSource {
+    // The node is fresh and alive, so inserting its components cannot fail.
+    let mut source = NodeSource::new(node.index(), parent);
+    if let Some(m) = node.mesh() {
+        let mesh_id = components.meshes[m.index()];
+        scene.insert(id, MeshRef(mesh_id)).ok();
+        if let Some(w) = morph::initial_weights(node, &scene.assets.meshes[mesh_id]) {
+            scene.insert(id, w).ok();
+        }
+        source.mesh = Some(m.index());
+    }
+    if let Some(s) = node.skin() {
+        scene.insert(id, skin::SkinRef(s.index())).ok();
+        source.skin = Some(s.index());
+    }
+    if let Some(c) = node.camera() {
+        if let Some(Some(cam)) = components.cameras.get(c.index()) {
+            scene.insert(id, cam.clone()).ok();
+        }
+        source.camera = Some(c.index());
+    }
+    if let Some(l) = node.light() {
+        if let Some(Some(light)) = components.lights.get(l.index()) {
+            scene.insert(id, light.clone()).ok();
+        }
+        source.light = Some(l.index());
+    }
+    source
+}
+
+/// Every animation; `weights` channels are checked against the morph target count of
+/// their node's mesh.
+fn convert_animations(
+    doc: &gltf::Document,
+    reader: &accessor::Reader<'_, '_>,
+    map: &SourceMap,
+    warnings: &mut Vec<String>,
+) -> Result<Vec<Animation>> {
+    let gnodes: Vec<gltf::Node<'_>> = doc.nodes().collect();
+    let targets_of = |node: usize| {
+        gnodes[node]
+            .mesh()
+            .map(|m| {
+                m.primitives()
+                    .map(|p| p.morph_targets().len())
+                    .max()
+                    .unwrap_or(0)
+            })
+            .unwrap_or(0)
+    };
+    doc.animations()
+        .map(|a| animation::convert(&a, reader, map, targets_of, warnings))
+        .collect()
 }
 
 fn choose_scene(

@@ -19,8 +19,8 @@ use std::path::Path;
 
 use armature_scenegraph::material::{Filter, Sampler, Wrap};
 use armature_scenegraph::{
-    AlphaMode, Camera, Light, LightKind, MaterialId, MaterialRef, MeshId, MeshRef, NodeId,
-    Projection, Scene, TextureId, TextureRef, Topology, Transform,
+    AlphaMode, Camera, Light, LightKind, Material, MaterialId, MaterialRef, Mesh, MeshId, MeshRef,
+    NodeId, Primitive, Projection, Scene, TextureId, TextureRef, Topology, Transform,
 };
 use glam::{Quat, Vec3};
 use serde_json::{Map, Value, json};
@@ -45,6 +45,8 @@ const FLOAT: u32 = 5126;
 const UNSIGNED_SHORT: u32 = 5123;
 const UNSIGNED_INT: u32 = 5125;
 
+/// The document being built: the binary buffer with its views and accessors, and every
+/// top-level array, filled section by section (materials, meshes, nodes).
 #[derive(Default)]
 struct Builder {
     bin: Vec<u8>,
@@ -52,6 +54,19 @@ struct Builder {
     accessors: Vec<Value>,
     warnings: Vec<String>,
     extensions: std::collections::BTreeSet<&'static str>,
+    texture_index: HashMap<TextureId, usize>,
+    textures: Vec<Value>,
+    images: Vec<Value>,
+    samplers: Vec<Sampler>,
+    material_index: HashMap<MaterialId, usize>,
+    materials: Vec<Value>,
+    mesh_index: HashMap<MeshId, usize>,
+    meshes: Vec<Value>,
+    /// Copies of meshes with a node's material override, by (mesh, material).
+    mesh_variants: HashMap<(usize, usize), usize>,
+    nodes: Vec<Value>,
+    cameras: Vec<Value>,
+    lights: Vec<Value>,
 }
 
 impl Builder {
@@ -121,93 +136,46 @@ impl Builder {
         );
         self.accessors.len() - 1
     }
-}
 
-fn v3(v: Vec3) -> [f32; 3] {
-    v.to_array()
-}
+    /// Every material of the scene's assets, with its textures (re-encoded as PNG).
+    fn write_materials(&mut self, scene: &Scene) -> Result<(), WriteError> {
+        for (mid, m) in &scene.assets.materials {
+            let mat = self.material(scene, m)?;
+            self.material_index.insert(mid, self.materials.len());
+            self.materials.push(mat);
+        }
+        Ok(())
+    }
 
-/// Converts a scene to a glTF document and binary buffer.
-pub fn export(scene: &Scene) -> Result<Export, WriteError> {
-    let mut b = Builder::default();
-
-    // Materials and their textures.
-    let mut texture_index: HashMap<TextureId, usize> = HashMap::new();
-    let mut textures = Vec::new();
-    let mut images = Vec::new();
-    let mut samplers: Vec<Sampler> = Vec::new();
-    let mut material_index: HashMap<MaterialId, usize> = HashMap::new();
-    let mut materials = Vec::new();
-    for (mid, m) in &scene.assets.materials {
-        let mut texref = |r: &TextureRef, b: &mut Builder| -> Result<Value, WriteError> {
-            let t = match texture_index.get(&r.texture) {
-                Some(&t) => t,
-                None => {
-                    let tex = scene.assets.textures.get(r.texture).ok_or_else(|| {
-                        WriteError::Texture {
-                            texture: None,
-                            reason: "the material refers to a texture that is not in scene.assets"
-                                .into(),
-                        }
-                    })?;
-                    let png = encode_png(tex)?;
-                    let view = b.view(&png, None);
-                    let mut img = json!({"bufferView": view, "mimeType": "image/png"});
-                    if let Some(n) = &tex.name {
-                        img["name"] = json!(n);
-                    }
-                    images.push(img);
-                    let s = match samplers.iter().position(|s| *s == tex.sampler) {
-                        Some(s) => s,
-                        None => {
-                            samplers.push(tex.sampler);
-                            samplers.len() - 1
-                        }
-                    };
-                    textures.push(json!({"sampler": s, "source": images.len() - 1}));
-                    texture_index.insert(r.texture, textures.len() - 1);
-                    textures.len() - 1
-                }
-            };
-            let mut info = json!({"index": t});
-            if r.tex_coord != 0 {
-                info["texCoord"] = json!(r.tex_coord);
-            }
-            if let Some(tt) = r.transform {
-                b.extensions.insert("KHR_texture_transform");
-                info["extensions"] = json!({"KHR_texture_transform": {
-                    "offset": tt.offset.to_array(), "rotation": tt.rotation, "scale": tt.scale.to_array()
-                }});
-            }
-            Ok(info)
-        };
+    /// One material's JSON.
+    fn material(&mut self, scene: &Scene, m: &Material) -> Result<Value, WriteError> {
         let mut pbr = json!({
             "baseColorFactor": m.base_color.to_array(),
             "metallicFactor": m.metallic,
             "roughnessFactor": m.roughness,
         });
         if let Some(r) = &m.base_color_texture {
-            pbr["baseColorTexture"] = texref(r, &mut b)?;
+            pbr["baseColorTexture"] = self.texture_info(scene, r)?;
         }
         if let Some(r) = &m.metallic_roughness_texture {
-            pbr["metallicRoughnessTexture"] = texref(r, &mut b)?;
+            pbr["metallicRoughnessTexture"] = self.texture_info(scene, r)?;
         }
         let mut mat = json!({"pbrMetallicRoughness": pbr});
         if let Some(n) = &m.name {
             mat["name"] = json!(n);
         }
         if let Some(r) = &m.normal_texture {
-            let mut info = texref(r, &mut b)?;
+            let mut info = self.texture_info(scene, r)?;
             info["scale"] = json!(m.normal_scale);
             mat["normalTexture"] = info;
         }
         if let Some(r) = &m.occlusion_texture {
-            let mut info = texref(r, &mut b)?;
+            let mut info = self.texture_info(scene, r)?;
             info["strength"] = json!(m.occlusion_strength);
             mat["occlusionTexture"] = info;
         }
         if let Some(r) = &m.emissive_texture {
-            mat["emissiveTexture"] = texref(r, &mut b)?;
+            mat["emissiveTexture"] = self.texture_info(scene, r)?;
         }
         if m.emissive != Vec3::ZERO {
             mat["emissiveFactor"] = json!(v3(m.emissive));
@@ -225,11 +193,11 @@ pub fn export(scene: &Scene) -> Result<Export, WriteError> {
         }
         let mut ext = Map::new();
         if m.unlit {
-            b.extensions.insert("KHR_materials_unlit");
+            self.extensions.insert("KHR_materials_unlit");
             ext.insert("KHR_materials_unlit".into(), json!({}));
         }
         if m.emissive_strength != 1.0 {
-            b.extensions.insert("KHR_materials_emissive_strength");
+            self.extensions.insert("KHR_materials_emissive_strength");
             ext.insert(
                 "KHR_materials_emissive_strength".into(),
                 json!({"emissiveStrength": m.emissive_strength}),
@@ -238,112 +206,182 @@ pub fn export(scene: &Scene) -> Result<Export, WriteError> {
         if !ext.is_empty() {
             mat["extensions"] = Value::Object(ext);
         }
-        material_index.insert(mid, materials.len());
-        materials.push(mat);
+        Ok(mat)
     }
 
-    // Meshes.
-    let mut mesh_index: HashMap<MeshId, usize> = HashMap::new();
-    let mut meshes = Vec::new();
-    for (id, mesh) in &scene.assets.meshes {
-        let mut prims = Vec::new();
-        for (pi, p) in mesh.primitives.iter().enumerate() {
-            p.validate().map_err(|e| WriteError::BadMesh {
-                mesh: mesh.name.clone(),
-                primitive: pi,
-                reason: e.to_string(),
+    /// A material's texture reference (`textureInfo`), writing the texture on first use.
+    fn texture_info(&mut self, scene: &Scene, r: &TextureRef) -> Result<Value, WriteError> {
+        let t = self.texture(scene, r.texture)?;
+        let mut info = json!({"index": t});
+        if r.tex_coord != 0 {
+            info["texCoord"] = json!(r.tex_coord);
+        }
+        if let Some(tt) = r.transform {
+            self.extensions.insert("KHR_texture_transform");
+            info["extensions"] = json!({"KHR_texture_transform": {
+                "offset": tt.offset.to_array(), "rotation": tt.rotation, "scale": tt.scale.to_array()
+            }});
+        }
+        Ok(info)
+    }
+
+    /// The glTF texture index of a texture asset: its image (as PNG) and sampler are
+    /// written once.
+    fn texture(&mut self, scene: &Scene, id: TextureId) -> Result<usize, WriteError> {
+        if let Some(&t) = self.texture_index.get(&id) {
+            return Ok(t);
+        }
+        let tex = scene
+            .assets
+            .textures
+            .get(id)
+            .ok_or_else(|| WriteError::Texture {
+                texture: None,
+                reason: "the material refers to a texture that is not in scene.assets".into(),
             })?;
-            if p.positions.is_empty() || p.indices.as_ref().is_some_and(Vec::is_empty) {
-                b.warnings.push(format!(
-                    "mesh {:?} primitive {pi} is empty and was left out",
+        let png = encode_png(tex)?;
+        let view = self.view(&png, None);
+        let mut img = json!({"bufferView": view, "mimeType": "image/png"});
+        if let Some(n) = &tex.name {
+            img["name"] = json!(n);
+        }
+        self.images.push(img);
+        let s = match self.samplers.iter().position(|s| *s == tex.sampler) {
+            Some(s) => s,
+            None => {
+                self.samplers.push(tex.sampler);
+                self.samplers.len() - 1
+            }
+        };
+        self.textures
+            .push(json!({"sampler": s, "source": self.images.len() - 1}));
+        self.texture_index.insert(id, self.textures.len() - 1);
+        Ok(self.textures.len() - 1)
+    }
+
+    /// Every mesh of the scene's assets that has a drawable primitive.
+    fn write_meshes(&mut self, scene: &Scene) -> Result<(), WriteError> {
+        for (id, mesh) in &scene.assets.meshes {
+            let mut prims = Vec::new();
+            for (pi, p) in mesh.primitives.iter().enumerate() {
+                if let Some(prim) = self.primitive(mesh, pi, p)? {
+                    prims.push(prim);
+                }
+            }
+            if prims.is_empty() {
+                self.warnings.push(format!(
+                    "mesh {:?} has no drawable primitive and was left out",
                     mesh.name
                 ));
                 continue;
             }
-            let mut attrs = Map::new();
-            let pos: Vec<[f32; 3]> = p.positions.iter().map(|v| v.to_array()).collect();
-            attrs.insert("POSITION".into(), json!(b.floats(&pos, true)));
-            if !p.normals.is_empty() {
-                let n: Vec<[f32; 3]> = p.normals.iter().map(|v| v.to_array()).collect();
-                attrs.insert("NORMAL".into(), json!(b.floats(&n, false)));
+            let mut m = json!({"primitives": prims});
+            if let Some(n) = &mesh.name {
+                m["name"] = json!(n);
             }
-            if !p.tangents.is_empty() {
-                let t: Vec<[f32; 4]> = p.tangents.iter().map(|v| v.to_array()).collect();
-                attrs.insert("TANGENT".into(), json!(b.floats(&t, false)));
+            if !mesh.weights.is_empty() {
+                m["weights"] = json!(mesh.weights);
             }
-            if !p.uvs.is_empty() {
-                let t: Vec<[f32; 2]> = p.uvs.iter().map(|v| v.to_array()).collect();
-                attrs.insert("TEXCOORD_0".into(), json!(b.floats(&t, false)));
-            }
-            if !p.colors.is_empty() {
-                let c: Vec<[f32; 4]> = p.colors.iter().map(|v| v.to_array()).collect();
-                attrs.insert("COLOR_0".into(), json!(b.floats(&c, false)));
-            }
-            if !p.joints.is_empty() || !p.weights.is_empty() {
-                b.warnings.push(format!(
-                    "mesh {:?} primitive {pi}: JOINTS_0/WEIGHTS_0 are not written (skins are not part of the scene)",
-                    mesh.name
-                ));
-            }
-            let mut prim = json!({"attributes": attrs, "mode": match p.topology {
-                Topology::Points => 0,
-                Topology::Lines => 1,
-                Topology::Triangles => 4,
-            }});
-            if let Some(idx) = &p.indices {
-                prim["indices"] = json!(b.indices(idx));
-            }
-            if let Some(m) = p.material.and_then(|m| material_index.get(&m)) {
-                prim["material"] = json!(m);
-            }
-            if !p.morph_targets.is_empty() {
-                let targets: Vec<Value> = p
-                    .morph_targets
-                    .iter()
-                    .map(|t| {
-                        let mut o = Map::new();
-                        let mut put = |name: &str, v: &[Vec3], bounds: bool, b: &mut Builder| {
-                            if !v.is_empty() {
-                                let a: Vec<[f32; 3]> = v.iter().map(|x| x.to_array()).collect();
-                                o.insert(name.into(), json!(b.floats(&a, bounds)));
-                            }
-                        };
-                        put("POSITION", &t.positions, true, &mut b);
-                        put("NORMAL", &t.normals, false, &mut b);
-                        put("TANGENT", &t.tangents, false, &mut b);
-                        Value::Object(o)
-                    })
-                    .collect();
-                prim["targets"] = json!(targets);
-            }
-            prims.push(prim);
+            self.mesh_index.insert(id, self.meshes.len());
+            self.meshes.push(m);
         }
-        if prims.is_empty() {
-            b.warnings.push(format!(
-                "mesh {:?} has no drawable primitive and was left out",
-                mesh.name
-            ));
-            continue;
-        }
-        let mut m = json!({"primitives": prims});
-        if let Some(n) = &mesh.name {
-            m["name"] = json!(n);
-        }
-        if !mesh.weights.is_empty() {
-            m["weights"] = json!(mesh.weights);
-        }
-        mesh_index.insert(id, meshes.len());
-        meshes.push(m);
+        Ok(())
     }
 
-    // Nodes in pre-order.
-    let order: Vec<NodeId> = scene.iter_pre_order().collect();
-    let index: HashMap<NodeId, usize> = order.iter().enumerate().map(|(i, &n)| (n, i)).collect();
-    let mut nodes = Vec::with_capacity(order.len());
-    let mut cameras = Vec::new();
-    let mut lights = Vec::new();
-    let mut mesh_variants: HashMap<(usize, usize), usize> = HashMap::new();
-    for &id in &order {
+    /// One primitive's JSON, its data appended to the buffer; `None` (with a warning)
+    /// for an empty primitive.
+    fn primitive(
+        &mut self,
+        mesh: &Mesh,
+        pi: usize,
+        p: &Primitive,
+    ) -> Result<Option<Value>, WriteError> {
+        p.validate().map_err(|e| WriteError::BadMesh {
+            mesh: mesh.name.clone(),
+            primitive: pi,
+            reason: e.to_string(),
+        })?;
+        if p.positions.is_empty() || p.indices.as_ref().is_some_and(Vec::is_empty) {
+            self.warnings.push(format!(
+                "mesh {:?} primitive {pi} is empty and was left out",
+                mesh.name
+            ));
+            return Ok(None);
+        }
+        let mut attrs = Map::new();
+        let pos: Vec<[f32; 3]> = p.positions.iter().map(|v| v.to_array()).collect();
+        attrs.insert("POSITION".into(), json!(self.floats(&pos, true)));
+        if !p.normals.is_empty() {
+            let n: Vec<[f32; 3]> = p.normals.iter().map(|v| v.to_array()).collect();
+            attrs.insert("NORMAL".into(), json!(self.floats(&n, false)));
+        }
+        if !p.tangents.is_empty() {
+            let t: Vec<[f32; 4]> = p.tangents.iter().map(|v| v.to_array()).collect();
+            attrs.insert("TANGENT".into(), json!(self.floats(&t, false)));
+        }
+        if !p.uvs.is_empty() {
+            let t: Vec<[f32; 2]> = p.uvs.iter().map(|v| v.to_array()).collect();
+            attrs.insert("TEXCOORD_0".into(), json!(self.floats(&t, false)));
+        }
+        if !p.colors.is_empty() {
+            let c: Vec<[f32; 4]> = p.colors.iter().map(|v| v.to_array()).collect();
+            attrs.insert("COLOR_0".into(), json!(self.floats(&c, false)));
+        }
+        if !p.joints.is_empty() || !p.weights.is_empty() {
+            self.warnings.push(format!(
+                "mesh {:?} primitive {pi}: JOINTS_0/WEIGHTS_0 are not written (skins are not part of the scene)",
+                mesh.name
+            ));
+        }
+        let mut prim = json!({"attributes": attrs, "mode": match p.topology {
+            Topology::Points => 0,
+            Topology::Lines => 1,
+            Topology::Triangles => 4,
+        }});
+        if let Some(idx) = &p.indices {
+            prim["indices"] = json!(self.indices(idx));
+        }
+        if let Some(m) = p.material.and_then(|m| self.material_index.get(&m)) {
+            prim["material"] = json!(m);
+        }
+        if !p.morph_targets.is_empty() {
+            prim["targets"] = json!(self.morph_targets(p));
+        }
+        Ok(Some(prim))
+    }
+
+    /// A primitive's morph targets (position, normal and tangent displacements).
+    fn morph_targets(&mut self, p: &Primitive) -> Vec<Value> {
+        p.morph_targets
+            .iter()
+            .map(|t| {
+                let mut o = Map::new();
+                for (name, v, bounds) in [
+                    ("POSITION", &t.positions, true),
+                    ("NORMAL", &t.normals, false),
+                    ("TANGENT", &t.tangents, false),
+                ] {
+                    if !v.is_empty() {
+                        let a: Vec<[f32; 3]> = v.iter().map(|x| x.to_array()).collect();
+                        o.insert(name.into(), json!(self.floats(&a, bounds)));
+                    }
+                }
+                Value::Object(o)
+            })
+            .collect()
+    }
+
+    /// Every node, in depth-first pre-order (`index` gives each node's position).
+    fn write_nodes(&mut self, scene: &Scene, order: &[NodeId], index: &HashMap<NodeId, usize>) {
+        for &id in order {
+            let node = self.node(scene, id, index);
+            self.nodes.push(node);
+        }
+    }
+
+    /// One node's JSON: name, children, transform, mesh, camera and light.
+    fn node(&mut self, scene: &Scene, id: NodeId, index: &HashMap<NodeId, usize>) -> Value {
+        let i = index[&id];
         let mut n = Map::new();
         if let Ok(Some(name)) = scene.name(id) {
             n.insert("name".into(), json!(name));
@@ -355,7 +393,31 @@ pub fn export(scene: &Scene) -> Result<Export, WriteError> {
         if !children.is_empty() {
             n.insert("children".into(), json!(children));
         }
-        match scene.local(id).unwrap_or_default() {
+        self.node_transform(&mut n, scene.local(id).unwrap_or_default(), i);
+        self.node_mesh(&mut n, scene, id, i);
+        if scene.has::<armature_kinematics::Joint>(id).unwrap_or(false) {
+            self.warnings.push(format!(
+                "node {i}: its joint is not written (glTF has no joints); the node keeps the joint's current pose as a fixed transform"
+            ));
+        }
+        if let Ok(c) = scene.get::<Camera>(id) {
+            n.insert("camera".into(), json!(self.cameras.len()));
+            self.cameras.push(camera_json(c));
+        }
+        if let Ok(l) = scene.get::<Light>(id) {
+            self.extensions.insert("KHR_lights_punctual");
+            n.insert(
+                "extensions".into(),
+                json!({"KHR_lights_punctual": {"light": self.lights.len()}}),
+            );
+            self.lights.push(light_json(l));
+        }
+        Value::Object(n)
+    }
+
+    /// A node's local transform: TRS as TRS (defaults left out), a matrix as `matrix`.
+    fn node_transform(&mut self, n: &mut Map<String, Value>, local: Transform, i: usize) {
+        match local {
             Transform::Trs {
                 translation,
                 rotation,
@@ -373,114 +435,124 @@ pub fn export(scene: &Scene) -> Result<Export, WriteError> {
             }
             Transform::Matrix(m) => {
                 if Transform::fit(m, 1e-4).is_matrix() {
-                    b.warnings.push(format!(
-                        "node {}: its matrix has shear, which glTF forbids (\"decomposable to TRS\"); it was written anyway so the world matrices stay exact",
-                        index[&id]
+                    self.warnings.push(format!(
+                        "node {i}: its matrix has shear, which glTF forbids (\"decomposable to TRS\"); it was written anyway so the world matrices stay exact"
                     ));
                 }
                 n.insert("matrix".into(), json!(glam::Mat4::from(m).to_cols_array()));
             }
         }
-        // glTF has no per-node material: a node whose MaterialRef overrides its mesh's
-        // materials gets a copy of the mesh (sharing the accessors) with the override on
-        // every primitive, one copy per (mesh, material) pair.
+    }
+
+    /// A node's mesh. glTF has no per-node material: a node whose MaterialRef overrides
+    /// its mesh's materials gets a copy of the mesh (sharing the accessors) with the
+    /// override on every primitive, one copy per (mesh, material) pair.
+    fn node_mesh(&mut self, n: &mut Map<String, Value>, scene: &Scene, id: NodeId, i: usize) {
         let override_material = scene
             .get::<MaterialRef>(id)
             .ok()
-            .map(|MaterialRef(m)| material_index.get(m).copied());
-        if let Ok(MeshRef(mid)) = scene.get::<MeshRef>(id) {
-            match (mesh_index.get(mid), override_material) {
-                (Some(&mi), Some(Some(mat))) => {
-                    let variant = *mesh_variants.entry((mi, mat)).or_insert_with(|| {
-                        let mut copy = meshes[mi].clone();
-                        if let Some(prims) = copy["primitives"].as_array_mut() {
-                            for prim in prims {
-                                prim["material"] = json!(mat);
-                            }
-                        }
-                        meshes.push(copy);
-                        meshes.len() - 1
-                    });
-                    n.insert("mesh".into(), json!(variant));
-                }
-                (Some(&mi), override_material) => {
-                    if override_material == Some(None) {
-                        b.warnings.push(format!(
-                            "node {}: its material override names a material that is not in scene.assets; the mesh's own materials were written",
-                            index[&id]
-                        ));
-                    }
-                    n.insert("mesh".into(), json!(mi));
-                }
-                (None, _) => b.warnings.push(format!(
-                    "node {}: its mesh was not written (empty or missing)",
-                    index[&id]
-                )),
+            .map(|MaterialRef(m)| self.material_index.get(m).copied());
+        let Ok(MeshRef(mid)) = scene.get::<MeshRef>(id) else {
+            if override_material.is_some() {
+                self.warnings.push(format!(
+                    "node {i}: it has a material override (MaterialRef) but no mesh; the override was not written"
+                ));
             }
-        } else if override_material.is_some() {
-            b.warnings.push(format!(
-                "node {}: it has a material override (MaterialRef) but no mesh; the override was not written",
-                index[&id]
-            ));
+            return;
+        };
+        match (self.mesh_index.get(mid).copied(), override_material) {
+            (Some(mi), Some(Some(mat))) => {
+                let variant = self.mesh_variant(mi, mat);
+                n.insert("mesh".into(), json!(variant));
+            }
+            (Some(mi), override_material) => {
+                if override_material == Some(None) {
+                    self.warnings.push(format!(
+                        "node {i}: its material override names a material that is not in scene.assets; the mesh's own materials were written"
+                    ));
+                }
+                n.insert("mesh".into(), json!(mi));
+            }
+            (None, _) => self.warnings.push(format!(
+                "node {i}: its mesh was not written (empty or missing)"
+            )),
         }
-        if scene.has::<armature_kinematics::Joint>(id).unwrap_or(false) {
-            b.warnings.push(format!(
-                "node {}: its joint is not written (glTF has no joints); the node keeps the joint's current pose as a fixed transform",
-                index[&id]
-            ));
-        }
-        if let Ok(c) = scene.get::<Camera>(id) {
-            n.insert("camera".into(), json!(cameras.len()));
-            cameras.push(camera_json(c));
-        }
-        if let Ok(l) = scene.get::<Light>(id) {
-            b.extensions.insert("KHR_lights_punctual");
-            n.insert(
-                "extensions".into(),
-                json!({"KHR_lights_punctual": {"light": lights.len()}}),
-            );
-            lights.push(light_json(l));
-        }
-        nodes.push(Value::Object(n));
     }
-    let roots: Vec<usize> = scene.roots().map(|r| index[&r]).collect();
 
-    let mut doc = json!({
-        "asset": {"version": "2.0", "generator": concat!("Armature ", env!("CARGO_PKG_VERSION"))},
-        "scene": 0,
-        "scenes": [{"nodes": roots}],
-    });
-    let mut put = |key: &str, v: Vec<Value>| {
-        if !v.is_empty() {
-            doc[key] = Value::Array(v);
+    /// The copy of mesh `mi` with material `mat` on every primitive, made once.
+    fn mesh_variant(&mut self, mi: usize, mat: usize) -> usize {
+        if let Some(&v) = self.mesh_variants.get(&(mi, mat)) {
+            return v;
         }
-    };
-    put("nodes", nodes);
-    put("meshes", meshes);
-    put("materials", materials);
-    put("textures", textures);
-    put("images", images);
-    put("samplers", samplers.iter().map(sampler_json).collect());
-    put("cameras", cameras);
-    put("accessors", std::mem::take(&mut b.accessors));
-    put("bufferViews", std::mem::take(&mut b.views));
-    while b.bin.len() % 4 != 0 {
-        b.bin.push(0);
+        let mut copy = self.meshes[mi].clone();
+        if let Some(prims) = copy["primitives"].as_array_mut() {
+            for prim in prims {
+                prim["material"] = json!(mat);
+            }
+        }
+        self.meshes.push(copy);
+        let v = self.meshes.len() - 1;
+        self.mesh_variants.insert((mi, mat), v);
+        v
     }
-    if !b.bin.is_empty() {
-        doc["buffers"] = json!([{"byteLength": b.bin.len()}]);
+
+    /// The finished document: scene 0 with `roots`, every non-empty array, buffer 0
+    /// (padded to 4 bytes) and the extensions used.
+    fn finish(mut self, roots: Vec<usize>) -> Export {
+        let mut doc = json!({
+            "asset": {"version": "2.0", "generator": concat!("Armature ", env!("CARGO_PKG_VERSION"))},
+            "scene": 0,
+            "scenes": [{"nodes": roots}],
+        });
+        let mut put = |key: &str, v: Vec<Value>| {
+            if !v.is_empty() {
+                doc[key] = Value::Array(v);
+            }
+        };
+        put("nodes", self.nodes);
+        put("meshes", self.meshes);
+        put("materials", self.materials);
+        put("textures", self.textures);
+        put("images", self.images);
+        put("samplers", self.samplers.iter().map(sampler_json).collect());
+        put("cameras", self.cameras);
+        put("accessors", self.accessors);
+        put("bufferViews", self.views);
+        while self.bin.len() % 4 != 0 {
+            self.bin.push(0);
+        }
+        if !self.bin.is_empty() {
+            doc["buffers"] = json!([{"byteLength": self.bin.len()}]);
+        }
+        if !self.lights.is_empty() {
+            doc["extensions"] = json!({"KHR_lights_punctual": {"lights": self.lights}});
+        }
+        if !self.extensions.is_empty() {
+            doc["extensionsUsed"] = json!(self.extensions.iter().collect::<Vec<_>>());
+        }
+        Export {
+            json: doc,
+            bin: self.bin,
+            warnings: self.warnings,
+        }
     }
-    if !lights.is_empty() {
-        doc["extensions"] = json!({"KHR_lights_punctual": {"lights": lights}});
-    }
-    if !b.extensions.is_empty() {
-        doc["extensionsUsed"] = json!(b.extensions.iter().collect::<Vec<_>>());
-    }
-    Ok(Export {
-        json: doc,
-        bin: b.bin,
-        warnings: b.warnings,
-    })
+}
+
+fn v3(v: Vec3) -> [f32; 3] {
+    v.to_array()
+}
+
+/// Converts a scene to a glTF document and binary buffer: materials (with their
+/// textures), then meshes, then nodes in depth-first pre-order with the roots as scene 0.
+pub fn export(scene: &Scene) -> Result<Export, WriteError> {
+    let mut b = Builder::default();
+    b.write_materials(scene)?;
+    b.write_meshes(scene)?;
+    let order: Vec<NodeId> = scene.iter_pre_order().collect();
+    let index: HashMap<NodeId, usize> = order.iter().enumerate().map(|(i, &n)| (n, i)).collect();
+    b.write_nodes(scene, &order, &index);
+    let roots = scene.roots().map(|r| index[&r]).collect();
+    Ok(b.finish(roots))
 }
 
 fn camera_json(c: &Camera) -> Value {
