@@ -23,7 +23,7 @@
 
 use std::collections::HashMap;
 
-use armature_kinematics::{Joint, JointKind};
+use armature_kinematics::{Joint, JointIndex, JointKind};
 use armature_scenegraph::{NodeId, Scene};
 use glam::{Quat, Vec3};
 
@@ -55,8 +55,13 @@ pub(crate) enum NodeWrite {
         scale: Option<usize>,
         rest: (Vec3, Quat, Vec3),
     },
-    /// A joint position (the joint component then writes the local).
-    Joint { node: NodeId, slot: usize },
+    /// A joint position (the joint component then writes the local), clamped into the
+    /// limits the joint had when binding.
+    Joint {
+        node: NodeId,
+        slot: usize,
+        limits: Option<(f32, f32)>,
+    },
 }
 
 impl NodeWrite {
@@ -76,7 +81,8 @@ pub struct Binding {
     /// Per clip, per channel: the slot.
     channel_slots: Vec<Vec<usize>>,
     writes: Vec<NodeWrite>,
-    has_mimic: bool,
+    /// The scene's joints and mimic followers, when some clip animates a joint.
+    joints: Option<JointIndex>,
     generation: u64,
 }
 
@@ -93,7 +99,7 @@ impl Binding {
             lookup: HashMap::new(),
             channel_slots: Vec::with_capacity(clips.len()),
             writes: Vec::new(),
-            has_mimic: scene.iter::<Joint>().any(|(_, j)| j.mimic().is_some()),
+            joints: None,
             generation: scene.order_generation(),
         };
         for clip in clips {
@@ -178,7 +184,13 @@ impl Binding {
             let transform = t.is_some() || r.is_some() || s.is_some();
             match get(Property::JointPosition) {
                 Some(_) if transform => return Err(AnimationError::ConflictingChannels { node }),
-                Some(slot) => self.writes.push(NodeWrite::Joint { node, slot }),
+                Some(slot) => {
+                    let limits = scene
+                        .get::<Joint>(node)?
+                        .limits()
+                        .map(|l| (l.lower, l.upper));
+                    self.writes.push(NodeWrite::Joint { node, slot, limits });
+                }
                 None if transform => self.writes.push(NodeWrite::Transform {
                     node,
                     translation: t,
@@ -188,6 +200,13 @@ impl Binding {
                 }),
                 None => {} // weights only: nothing to write into the scene
             }
+        }
+        if self
+            .writes
+            .iter()
+            .any(|w| matches!(w, NodeWrite::Joint { .. }))
+        {
+            self.joints = Some(JointIndex::new(scene)?);
         }
         // Dense propagation order where known (unpropagated nodes last, in id order).
         self.writes.sort_by_key(|w| {
@@ -239,10 +258,10 @@ impl Binding {
         &self.writes
     }
 
-    /// `true` when the scene has mimic joints (their positions follow leaders after a
-    /// joint write).
-    pub(crate) fn has_mimic(&self) -> bool {
-        self.has_mimic
+    /// The index of the scene's joints (for writing joints with their mimic followers),
+    /// when some clip animates a joint.
+    pub(crate) fn joint_index(&self) -> Option<&JointIndex> {
+        self.joints.as_ref()
     }
 
     /// The scene's order generation when the clips were bound.

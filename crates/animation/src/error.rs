@@ -178,6 +178,12 @@ pub enum AnimationError {
         /// What the scene said.
         source: SceneError,
     },
+    /// The scene's joints were added, removed or re-wired since the player was built.
+    #[error("the scene's joints changed since the player was built ({reason}): build a new player")]
+    JointsChanged {
+        /// What changed.
+        reason: String,
+    },
     /// A scene operation failed.
     #[error(transparent)]
     Scene(#[from] SceneError),

@@ -187,6 +187,14 @@ fn joints_are_animated_clamped_and_mimics_follow() {
         1.0,
         "clamped into the limits"
     );
+    // The follower loses its joint: the next write is refused and changes nothing.
+    s.remove::<Joint>(l2).unwrap();
+    let before = s.local(l1).unwrap();
+    p.seek(layer, 0.25).unwrap();
+    let e = p.update(&mut s, 0.0).unwrap_err();
+    assert!(matches!(e, AnimationError::JointsChanged { .. }), "{e}");
+    assert_eq!(s.local(l1).unwrap(), before);
+    assert_eq!(s.get::<Joint>(l1).unwrap().value(), 1.0);
 }
 
 #[test]
