@@ -180,6 +180,9 @@ pub enum LoadError {
         node: usize,
         /// What is wrong.
         reason: String,
+        /// The scene graph's error, when the scene graph refused the transform.
+        #[source]
+        source: Option<SceneError>,
     },
     /// The requested scene does not exist.
     #[error("no scene {wanted}: the file has {available}")]
@@ -294,14 +297,15 @@ pub enum WriteError {
         extension: String,
     },
     /// A mesh primitive is inconsistent (see `Primitive::validate`).
-    #[error("mesh {mesh:?} primitive {primitive}: {reason}")]
+    #[error("mesh {mesh:?} primitive {primitive}: {source}")]
     BadMesh {
         /// The mesh's name.
         mesh: Option<String>,
         /// The primitive's position in the mesh.
         primitive: usize,
         /// What is wrong.
-        reason: String,
+        #[source]
+        source: MeshError,
     },
     /// A texture could not be encoded as PNG.
     #[error("texture {texture:?} cannot be encoded: {reason}")]

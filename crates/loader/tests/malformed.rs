@@ -208,6 +208,20 @@ fn unusable_transforms_are_rejected() {
         ),
         Err(LoadError::InvalidTransform { node: 1, .. })
     ));
+    // The scene graph's refusal of the projective matrix is kept as the source.
+    let e = with(|v| {
+        v["nodes"][1]["matrix"] = json!([1, 0, 0, 0.5, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1])
+    })
+    .unwrap_err();
+    let source = std::error::Error::source(&e)
+        .and_then(|s| s.downcast_ref::<armature_scenegraph::SceneError>());
+    assert!(
+        matches!(
+            source,
+            Some(armature_scenegraph::SceneError::InvalidTransform { .. })
+        ),
+        "{e:?}"
+    );
     // A slightly denormalised quaternion is renormalised with a warning.
     let l = with(|v| v["nodes"][1]["rotation"] = json!([0, 0, 0, 2])).unwrap();
     assert!(l.warnings.iter().any(|w| w.contains("normalised")));

@@ -466,3 +466,32 @@ fn joints_are_reported_when_written_to_gltf() {
             .abs_diff_eq(s.compute_world(arm).unwrap(), 1e-6)
     );
 }
+
+#[test]
+fn an_inconsistent_primitive_is_a_bad_mesh_error_with_the_mesh_error_as_source() {
+    use armature_scenegraph::{Mesh, Primitive};
+    let mut s = Scene::new();
+    let mesh = Mesh {
+        name: Some("broken".into()),
+        primitives: vec![Primitive {
+            positions: vec![Vec3::ZERO, Vec3::X, Vec3::Y],
+            indices: Some(vec![0, 1, 7]),
+            ..Default::default()
+        }],
+        weights: Vec::new(),
+    };
+    let id = s.assets.meshes.insert(mesh);
+    let n = s.spawn(None, Transform::IDENTITY).unwrap();
+    s.insert(n, MeshRef(id)).unwrap();
+    let e = export(&s).unwrap_err();
+    match &e {
+        armature_loader::WriteError::BadMesh {
+            mesh, primitive, ..
+        } => assert_eq!((mesh.as_deref(), *primitive), (Some("broken"), 0)),
+        other => panic!("{other:?}"),
+    }
+    let source = std::error::Error::source(&e)
+        .and_then(|s| s.downcast_ref::<armature_scenegraph::mesh::MeshError>());
+    assert!(source.is_some(), "{e:?}");
+    assert!(e.to_string().contains('7'), "{e}");
+}

@@ -248,6 +248,7 @@ fn spawn_nodes(
         .map_err(|e| LoadError::InvalidTransform {
             node: i,
             reason: e.to_string(),
+            source: Some(e),
         })?;
         let source = attach_components(scene, id, node, hierarchy.parent[i], components);
         map.insert(id, source);

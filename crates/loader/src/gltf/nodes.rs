@@ -2,7 +2,7 @@
 //! no cycle, scene roots really are roots), finds the nodes each scene reaches, and
 //! converts node transforms (`matrix` kept as a matrix, TRS as TRS).
 
-use armature_scenegraph::Transform;
+use armature_scenegraph::{SceneError, Transform};
 use glam::{Mat4, Quat, Vec3};
 use gltf::Document;
 
@@ -122,11 +122,20 @@ impl Hierarchy {
 /// Returns a warning when the rotation had to be renormalised.
 pub fn transform(node: &gltf::Node<'_>) -> Result<(Transform, Option<String>)> {
     let idx = node.index();
-    let invalid = |reason: String| LoadError::InvalidTransform { node: idx, reason };
+    let invalid = |reason: String| LoadError::InvalidTransform {
+        node: idx,
+        reason,
+        source: None,
+    };
+    let refused = |e: SceneError| LoadError::InvalidTransform {
+        node: idx,
+        reason: scene_reason(&e),
+        source: Some(e),
+    };
     match node.transform() {
         gltf::scene::Transform::Matrix { matrix } => {
             let m = Mat4::from_cols_array_2d(&matrix);
-            let t = Transform::from_mat4(m).map_err(|e| invalid(scene_reason(e)))?;
+            let t = Transform::from_mat4(m).map_err(refused)?;
             Ok((t, None))
         }
         gltf::scene::Transform::Decomposed {
@@ -152,15 +161,17 @@ pub fn transform(node: &gltf::Node<'_>) -> Result<(Transform, Option<String>)> {
                 format!("node {idx}: the rotation quaternion {rotation:?} has length {len}; it was normalised")
             });
             let trs = Transform::from_trs(t, q / len, s);
-            let trs = trs.validated().map_err(|e| invalid(scene_reason(e)))?;
+            let trs = trs.validated().map_err(refused)?;
             Ok((trs, warning))
         }
     }
 }
 
-fn scene_reason(e: armature_scenegraph::SceneError) -> String {
+/// The scene graph's reason without its node prefix (the loader's message names the
+/// file's node index instead).
+fn scene_reason(e: &SceneError) -> String {
     match e {
-        armature_scenegraph::SceneError::InvalidTransform { reason, .. } => reason,
+        SceneError::InvalidTransform { reason, .. } => reason.clone(),
         other => other.to_string(),
     }
 }

@@ -296,10 +296,10 @@ impl Builder {
         pi: usize,
         p: &Primitive,
     ) -> Result<Option<Value>, WriteError> {
-        p.validate().map_err(|e| WriteError::BadMesh {
+        p.validate().map_err(|source| WriteError::BadMesh {
             mesh: mesh.name.clone(),
             primitive: pi,
-            reason: e.to_string(),
+            source,
         })?;
         if p.positions.is_empty() || p.indices.as_ref().is_some_and(Vec::is_empty) {
             self.warnings.push(format!(
