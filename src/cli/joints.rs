@@ -18,7 +18,7 @@ pub fn apply_json(scene: &mut Scene, json: &str) -> Result<(), CliError> {
                 .into(),
         );
     };
-    // Resolve and check everything first, then write.
+    // Resolve the names here; the values are checked by the bulk setter.
     let mut writes = Vec::with_capacity(map.len());
     for (name, v) in &map {
         let node = kinematics::find_joint(scene, name).ok_or_else(|| {
@@ -49,33 +49,10 @@ pub fn apply_json(scene: &mut Scene, json: &str) -> Result<(), CliError> {
         };
         writes.push((node, values));
     }
-    let backup = scene_joint_state(scene);
-    for (node, values) in writes {
-        if let Err(e) = kinematics::set_joint_position(scene, node, &values) {
-            restore(scene, backup);
-            return Err(format!("--joints: {e}").into());
-        }
-    }
+    let values: Vec<(armature_scenegraph::NodeId, &[f32])> =
+        writes.iter().map(|(n, v)| (*n, v.as_slice())).collect();
+    // All or nothing: the library checks every joint and value before it writes.
+    kinematics::set_joint_positions(scene, &values).map_err(|e| format!("--joints: {e}"))?;
     scene.update();
     Ok(())
-}
-
-type Backup = Vec<(
-    armature_scenegraph::NodeId,
-    Joint,
-    armature_scenegraph::Transform,
-)>;
-
-fn scene_joint_state(scene: &Scene) -> Backup {
-    scene
-        .iter::<Joint>()
-        .map(|(id, j)| (id, j.clone(), scene.local(id).unwrap_or_default()))
-        .collect()
-}
-
-fn restore(scene: &mut Scene, backup: Backup) {
-    for (id, j, local) in backup {
-        let _ = scene.insert(id, j);
-        let _ = scene.set_local(id, local);
-    }
 }

@@ -181,53 +181,13 @@ impl Viewer {
     }
 }
 
-/// Copies a presented texture back and writes it as PNG (BGRA is swizzled).
+/// Copies a presented texture back (the render crate's readback) and writes it as PNG.
 fn save_frame(gpu: &Gpu, texture: &wgpu::Texture, path: &std::path::Path) -> Result<(), CliError> {
-    let (w, h) = (texture.width(), texture.height());
-    let row =
-        (w * 4).div_ceil(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT) * wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
-    let buffer = gpu.device.create_buffer(&wgpu::BufferDescriptor {
-        label: Some("screenshot"),
-        size: row as u64 * h as u64,
-        usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
-        mapped_at_creation: false,
-    });
-    let mut encoder = gpu
-        .device
-        .create_command_encoder(&wgpu::CommandEncoderDescriptor::default());
-    encoder.copy_texture_to_buffer(
-        texture.as_image_copy(),
-        wgpu::TexelCopyBufferInfo {
-            buffer: &buffer,
-            layout: wgpu::TexelCopyBufferLayout {
-                offset: 0,
-                bytes_per_row: Some(row),
-                rows_per_image: Some(h),
-            },
-        },
-        texture.size(),
-    );
-    gpu.queue.submit([encoder.finish()]);
-    buffer.map_async(wgpu::MapMode::Read, .., |_| {});
-    gpu.device
-        .poll(wgpu::PollType::wait_indefinitely())
-        .map_err(|e| format!("screenshot: {e}"))?;
-    let data = buffer
-        .get_mapped_range(..)
-        .map_err(|e| format!("screenshot: {e}"))?;
-    let bgra = matches!(
-        texture.format(),
-        wgpu::TextureFormat::Bgra8Unorm | wgpu::TextureFormat::Bgra8UnormSrgb
-    );
-    let mut pixels = Vec::with_capacity((w * h * 4) as usize);
-    for y in 0..h as usize {
-        for px in data[y * row as usize..][..w as usize * 4].chunks_exact(4) {
-            let [a, b, c] = [px[0], px[1], px[2]];
-            pixels.extend(if bgra { [c, b, a, 255] } else { [a, b, c, 255] });
-        }
+    let mut img = armature_render::readback::read_texture(&gpu.device, &gpu.queue, texture)?;
+    // A window is opaque whatever alpha the frame holds.
+    for p in img.pixels_mut() {
+        p.0[3] = 255;
     }
-    let img = armature_render::image::RgbaImage::from_raw(w, h, pixels)
-        .ok_or("screenshot: short image")?;
     img.save(path)
         .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
     eprintln!("wrote {}", path.display());

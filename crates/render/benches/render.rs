@@ -113,8 +113,8 @@ fn bench_extract(c: &mut Criterion) {
     let group = "extract_upload_100k";
     let (mut scene, nodes) = grid(n);
     let mut instances = InstanceBuffer::new(&device, n as u64 + 100);
-    instances.sync(&device, &queue, &scene).unwrap();
-    let list = DrawList::build(&scene, |d| instances.is_mirrored(d));
+    instances.sync(&device, &queue, &scene.frame()).unwrap();
+    let list = DrawList::build(&scene, |d| scene.frame().is_mirrored(d));
     assert_eq!(list.groups.len(), 1);
     let mut g = c.benchmark_group(group);
     g.sample_size(20);
@@ -134,7 +134,7 @@ fn bench_extract(c: &mut Criterion) {
     });
     let frame = |scene: &Scene, instances: &mut InstanceBuffer| {
         assert!(list.is_current(scene));
-        let report = instances.sync(&device, &queue, scene).unwrap();
+        let report = instances.sync(&device, &queue, &scene.frame()).unwrap();
         queue.submit([]);
         report.bytes
     };

@@ -8,6 +8,7 @@ use image::RgbaImage;
 use crate::camera::RenderCamera;
 use crate::error::{RenderError, Result};
 use crate::gpu::{Gpu, GpuOptions};
+use crate::readback::Readback;
 use crate::renderer::{FrameStats, Renderer, RendererOptions};
 
 /// The offscreen target's format.
@@ -30,14 +31,8 @@ pub struct HeadlessRenderer {
     size: (u32, u32),
     target: wgpu::Texture,
     view: wgpu::TextureView,
-    readback: wgpu::Buffer,
+    readback: Readback,
     lost: Arc<Mutex<Option<String>>>,
-}
-
-/// Bytes per row of the readback buffer: `width * 4` rounded up to wgpu's copy alignment.
-fn padded_row(width: u32) -> u32 {
-    let a = wgpu::COPY_BYTES_PER_ROW_ALIGNMENT;
-    (width * 4).div_ceil(a) * a
 }
 
 impl HeadlessRenderer {
@@ -86,7 +81,7 @@ impl HeadlessRenderer {
         device: &wgpu::Device,
         width: u32,
         height: u32,
-    ) -> Result<(wgpu::Texture, wgpu::TextureView, wgpu::Buffer)> {
+    ) -> Result<(wgpu::Texture, wgpu::TextureView, Readback)> {
         let max = device.limits().max_texture_dimension_2d;
         if width == 0 || height == 0 || width > max || height > max {
             return Err(RenderError::InvalidSize { width, height, max });
@@ -106,13 +101,7 @@ impl HeadlessRenderer {
             view_formats: &[],
         });
         let view = target.create_view(&wgpu::TextureViewDescriptor::default());
-        let readback = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("armature readback"),
-            size: padded_row(width) as u64 * height as u64,
-            usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
-            mapped_at_creation: false,
-        });
-        Ok((target, view, readback))
+        Ok((target, view, Readback::new(device, width, height)))
     }
 
     /// The image size.
@@ -191,59 +180,13 @@ impl HeadlessRenderer {
         camera: &RenderCamera,
     ) -> Result<(RgbaImage, FrameStats)> {
         let stats = self.renderer.render(scene, camera, &self.view)?;
-        let (w, h) = self.size;
-        let row = padded_row(w);
-        let device = self.gpu.device.clone();
-        crate::renderer::scoped(&device, "the image readback", || {
-            let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
-                label: Some("armature readback"),
-            });
-            encoder.copy_texture_to_buffer(
-                wgpu::TexelCopyTextureInfo {
-                    texture: &self.target,
-                    mip_level: 0,
-                    origin: wgpu::Origin3d::ZERO,
-                    aspect: wgpu::TextureAspect::All,
-                },
-                wgpu::TexelCopyBufferInfo {
-                    buffer: &self.readback,
-                    layout: wgpu::TexelCopyBufferLayout {
-                        offset: 0,
-                        bytes_per_row: Some(row),
-                        rows_per_image: Some(h),
-                    },
-                },
-                wgpu::Extent3d {
-                    width: w,
-                    height: h,
-                    depth_or_array_layers: 1,
-                },
-            );
-            self.gpu.queue.submit([encoder.finish()]);
-            Ok(())
-        })?;
-        let (tx, rx) = std::sync::mpsc::channel();
-        self.readback.map_async(wgpu::MapMode::Read, .., move |r| {
-            let _ = tx.send(r);
-        });
-        self.wait()?;
-        rx.recv()
-            .map_err(|e| RenderError::Readback(e.to_string()))?
-            .map_err(|e| self.lost_or(RenderError::Readback(e.to_string())))?;
-        let mut pixels = Vec::with_capacity(w as usize * h as usize * 4);
-        {
-            let data = self
-                .readback
-                .get_mapped_range(..)
-                .map_err(|e| RenderError::Readback(e.to_string()))?;
-            for y in 0..h as usize {
-                let start = y * row as usize;
-                pixels.extend_from_slice(&data[start..start + w as usize * 4]);
-            }
-        }
-        self.readback.unmap();
-        let img = RgbaImage::from_raw(w, h, pixels)
-            .ok_or_else(|| RenderError::Readback("short image".into()))?;
+        let img = self
+            .readback
+            .read(&self.gpu.device, &self.gpu.queue, &self.target)
+            .map_err(|e| match e {
+                RenderError::Readback(_) => self.lost_or(e),
+                other => other,
+            })?;
         Ok((img, stats))
     }
 }

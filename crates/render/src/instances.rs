@@ -1,16 +1,18 @@
 //! Per-node matrices on the GPU: one storage buffer in the scene's dense propagation order.
 //!
-//! Slot `i` of the buffer holds node `i` of [`Scene::world_matrices`]: the rows of its
-//! world matrix and its normal matrix. Because the order is the scene's own, the ranges that
-//! [`Scene::changed_ranges`] reports are the byte ranges to upload: a frame where one arm of
-//! a robot moved uploads that arm's subtree, a frame where nothing moved uploads nothing.
+//! Slot `i` of the buffer holds dense index `i` of the scene's [`PropagatedFrame`]: the rows
+//! of its world matrix and its normal matrix. Because the order is the scene's own, the
+//! ranges that [`PropagatedFrame::changes_since`] reports are the byte ranges to upload: a
+//! frame where one arm of a robot moved uploads that arm's subtree, a frame where nothing
+//! moved uploads nothing. Everything here is read from the frame (matrices, normals, the
+//! mirrored flag propagation stored, what changed since the last sync); nothing is
+//! recomputed or inferred from lengths.
 //! Draw groups refer to slots through a small per-group list of node indices
 //! ([`crate::draw::DrawList`]), so grouping by mesh and material never reorders this buffer.
 
 use std::ops::Range;
 
-use armature_math::normal_matrix;
-use armature_scenegraph::Scene;
+use armature_scenegraph::{FrameChanges, FrameStamp, PropagatedFrame};
 use bytemuck::{Pod, Zeroable};
 use glam::{Affine3A, Mat3A};
 
@@ -54,19 +56,21 @@ pub struct SyncReport {
     pub bytes: u64,
     /// The buffer was (re)created, so bind groups that use it must be rebuilt.
     pub recreated: bool,
-    /// Some node's mirror state (sign of its world determinant) changed.
+    /// Some node's mirror flag changed (or every node was rewritten), so draw groups that
+    /// split by it must be rebuilt.
     pub mirror_changed: bool,
 }
 
-/// The storage buffer of [`InstanceData`], its CPU copy and the mirror flag per node.
+/// The storage buffer of [`InstanceData`], its CPU copy and the mirror flags it was
+/// grouped with.
 pub struct InstanceBuffer {
     buffer: wgpu::Buffer,
     capacity: u64,
     staging: Vec<InstanceData>,
+    /// Propagation's mirrored flag per node as of the last sync (to notice a change).
     mirrored: Vec<bool>,
-    /// The scene's update count at the last sync, or `None` to force a full upload.
-    seen_update: Option<u64>,
-    seen_generation: u64,
+    /// The frame of the last sync, or `None` to force a full upload.
+    seen: Option<FrameStamp>,
 }
 
 const STRIDE: u64 = std::mem::size_of::<InstanceData>() as u64;
@@ -79,8 +83,7 @@ impl InstanceBuffer {
             capacity: capacity.max(1),
             staging: Vec::new(),
             mirrored: Vec::new(),
-            seen_update: None,
-            seen_generation: 0,
+            seen: None,
         }
     }
 
@@ -103,32 +106,76 @@ impl InstanceBuffer {
         &self.staging
     }
 
-    /// Whether node `dense` is mirrored (as of the last sync).
+    /// Whether node `dense` was mirrored at the last sync (propagation's flag).
     pub fn is_mirrored(&self, dense: usize) -> bool {
         self.mirrored.get(dense).copied().unwrap_or(false)
     }
 
     /// Forgets what was uploaded: the next sync writes every node.
     pub fn invalidate(&mut self) {
-        self.seen_update = None;
+        self.seen = None;
     }
 
-    /// Brings the GPU buffer up to date with the scene's last update: every node after a
-    /// rebuild, a missed update or [`InstanceBuffer::invalidate`]; the changed ranges when
-    /// exactly one update happened since the last sync; nothing when none did.
+    /// Brings the GPU buffer up to date with `frame`: every node after a rebuilt order, a
+    /// missed update, another scene or [`InstanceBuffer::invalidate`]; the changed ranges
+    /// when exactly one update happened since the last sync; nothing when none did.
     ///
     /// # Errors
-    /// [`RenderError::TooManyInstances`] when the scene exceeds the device's storage
+    /// [`RenderError::TooManyInstances`] when the frame exceeds the device's storage
     /// buffer binding size.
     pub fn sync(
         &mut self,
         device: &wgpu::Device,
         queue: &wgpu::Queue,
-        scene: &Scene,
+        frame: &PropagatedFrame<'_>,
     ) -> Result<SyncReport> {
         let mut report = SyncReport::default();
-        let worlds = scene.world_matrices();
-        let n = worlds.len();
+        let n = frame.len();
+        self.ensure_capacity(device, n, &mut report)?;
+        let everything = 0..n;
+        let ranges: &[Range<usize>] = match frame.changes_since(self.seen) {
+            FrameChanges::Everything => {
+                report.mirror_changed = true;
+                std::slice::from_ref(&everything)
+            }
+            FrameChanges::Ranges(r) => r,
+        };
+        self.staging.resize(n, InstanceData::default());
+        self.mirrored.resize(n, false);
+        let worlds = frame.world_matrices();
+        let normals = frame.normal_matrices();
+        for r in ranges {
+            let r = r.start.min(n)..r.end.min(n);
+            if r.is_empty() {
+                continue;
+            }
+            for i in r.clone() {
+                let normal = match normals {
+                    Some(stored) => stored[i],
+                    None => frame.normal_matrix(i).unwrap_or(Mat3A::IDENTITY),
+                };
+                self.staging[i] = InstanceData::new(&worlds[i], &normal);
+                let mirrored = frame.is_mirrored(i);
+                if mirrored != self.mirrored[i] {
+                    self.mirrored[i] = mirrored;
+                    report.mirror_changed = true;
+                }
+            }
+            let bytes: &[u8] = bytemuck::cast_slice(&self.staging[r.clone()]);
+            queue.write_buffer(&self.buffer, r.start as u64 * STRIDE, bytes);
+            report.bytes += bytes.len() as u64;
+        }
+        self.seen = Some(frame.stamp());
+        Ok(report)
+    }
+
+    /// Grows the GPU buffer to hold `n` nodes (forgetting what was uploaded).
+    fn ensure_capacity(
+        &mut self,
+        device: &wgpu::Device,
+        n: usize,
+        report: &mut SyncReport,
+    ) -> Result<()> {
         let limits = device.limits();
         let max = limits
             .max_storage_buffer_binding_size
@@ -141,58 +188,17 @@ impl InstanceBuffer {
             let capacity = (n as u64).next_power_of_two().min(max);
             self.buffer = Self::create(device, capacity);
             self.capacity = capacity;
-            self.seen_update = None;
+            self.seen = None;
             report.recreated = true;
         }
-        let count = scene.update_count();
-        let full = self
-            .seen_update
-            .is_none_or(|s| s + 1 != count && s != count)
-            || self.seen_generation != scene.order_generation()
-            || self.staging.len() != n;
-        if !full && self.seen_update == Some(count) {
-            return Ok(report);
-        }
-        self.staging.resize(n, InstanceData::default());
-        self.mirrored.resize(n, false);
-        let normals = scene.normal_matrices();
-        let everything = 0..n;
-        let all = std::slice::from_ref(&everything);
-        let ranges: &[Range<usize>] = if full { all } else { scene.changed_ranges() };
-        for r in ranges {
-            let r = r.start.min(n)..r.end.min(n);
-            if r.is_empty() {
-                continue;
-            }
-            for i in r.clone() {
-                let w = &worlds[i];
-                let nm = match normals {
-                    Some(nm) => nm[i],
-                    None => normal_matrix(w.matrix3).matrix,
-                };
-                self.staging[i] = InstanceData::new(w, &nm);
-                let m = w.matrix3.determinant() < 0.0;
-                if m != self.mirrored[i] {
-                    self.mirrored[i] = m;
-                    report.mirror_changed = true;
-                }
-            }
-            let bytes: &[u8] = bytemuck::cast_slice(&self.staging[r.clone()]);
-            queue.write_buffer(&self.buffer, r.start as u64 * STRIDE, bytes);
-            report.bytes += bytes.len() as u64;
-        }
-        if full {
-            report.mirror_changed = true;
-        }
-        self.seen_update = Some(count);
-        self.seen_generation = scene.order_generation();
-        Ok(report)
+        Ok(())
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use armature_math::normal_matrix;
     use glam::{Quat, Vec3, Vec4};
 
     #[test]

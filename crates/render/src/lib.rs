@@ -77,6 +77,7 @@ pub mod instances;
 pub mod lights;
 pub mod materials;
 pub mod pipeline;
+pub mod readback;
 pub mod renderer;
 
 pub use camera::{CameraSelector, RenderCamera, scene_bounds, scene_cameras};

@@ -86,6 +86,8 @@ impl MaterialUniform {
 
 struct GpuMaterial {
     source: Material,
+    /// The revision of each slot's texture when the bind group was made (`None`: unbound).
+    texture_revisions: [Option<u64>; SLOTS],
     buffer: wgpu::Buffer,
     bind_group: wgpu::BindGroup,
 }
@@ -94,7 +96,8 @@ struct GpuMaterial {
 pub struct Materials {
     default: GpuMaterial,
     materials: HashMap<MaterialId, GpuMaterial>,
-    textures: HashMap<(TextureId, bool), wgpu::TextureView>,
+    /// Uploaded textures by (id, sRGB), with the revision they were uploaded from.
+    textures: HashMap<(TextureId, bool), (u64, wgpu::TextureView)>,
     samplers: HashMap<Sampler, wgpu::Sampler>,
     white: wgpu::TextureView,
 }
@@ -339,13 +342,15 @@ impl Materials {
         });
         GpuMaterial {
             source: m.clone(),
+            texture_revisions: [None; SLOTS],
             buffer,
             bind_group,
         }
     }
 
     /// Makes sure `id` (or the default material for `None` or a missing id) is on the GPU
-    /// and matches the scene's copy: a changed material is rewritten, a new texture uploaded.
+    /// and matches the scene's copy: a changed material is rewritten, a new texture or one
+    /// changed since its upload (by its revision in the scene's assets) uploaded.
     pub fn prepare(
         &mut self,
         device: &wgpu::Device,
@@ -359,7 +364,10 @@ impl Materials {
             return Ok(());
         };
         let refs = slot_refs(m);
-        if let Some(g) = self.materials.get(&id) {
+        let revisions = refs.map(|r| r.and_then(|r| scene.assets.textures.revision(r.texture)));
+        if let Some(g) = self.materials.get(&id)
+            && g.texture_revisions == revisions
+        {
             if g.source == *m {
                 return Ok(());
             }
@@ -384,17 +392,20 @@ impl Materials {
                 continue;
             };
             let key = (tref.texture, slot_srgb(i));
-            if let std::collections::hash_map::Entry::Vacant(e) = self.textures.entry(key) {
-                e.insert(upload_texture(device, queue, tref.texture, t, key.1)?);
+            let revision = revisions[i].unwrap_or_default();
+            if self.textures.get(&key).is_none_or(|(r, _)| *r != revision) {
+                let view = upload_texture(device, queue, tref.texture, t, key.1)?;
+                self.textures.insert(key, (revision, view));
             }
             samplers[i] = t.sampler;
             present[i] = true;
         }
         let textures: [Option<(&wgpu::TextureView, Sampler)>; SLOTS] = std::array::from_fn(|i| {
             let r = refs[i].filter(|_| present[i])?;
-            Some((&self.textures[&(r.texture, slot_srgb(i))], samplers[i]))
+            Some((&self.textures[&(r.texture, slot_srgb(i))].1, samplers[i]))
         });
-        let g = Self::make(device, layout, &mut self.samplers, &self.white, textures, m);
+        let mut g = Self::make(device, layout, &mut self.samplers, &self.white, textures, m);
+        g.texture_revisions = std::array::from_fn(|i| revisions[i].filter(|_| present[i]));
         self.materials.insert(id, g);
         Ok(())
     }

@@ -10,7 +10,7 @@ use glam::Vec4;
 use crate::camera::RenderCamera;
 use crate::draw::DrawList;
 use crate::error::{RenderError, Result};
-use crate::gpu_mesh::GpuMesh;
+use crate::gpu_mesh::{GpuMesh, GpuPrimitive};
 use crate::instances::InstanceBuffer;
 use crate::lights::{self, GpuLight, MAX_LIGHTS};
 use crate::materials::Materials;
@@ -66,6 +66,18 @@ pub fn srgb8_to_linear(rgb: [u8; 3]) -> Vec4 {
     Vec4::new(f(rgb[0]), f(rgb[1]), f(rgb[2]), 1.0)
 }
 
+/// Adds one instanced draw of `instances` copies of `prim` to `stats`.
+fn count_draw(stats: &mut FrameStats, prim: &GpuPrimitive, instances: u32) {
+    stats.draw_calls += 1;
+    stats.instances += instances as usize;
+    let n = prim.elements() as u64 * instances as u64;
+    match prim.topology {
+        Topology::Triangles => stats.triangles += n,
+        Topology::Lines => stats.lines += n,
+        Topology::Points => stats.points += n,
+    }
+}
+
 fn linear_to_srgb(c: f32) -> f32 {
     if c <= 0.0031308 {
         c * 12.92
@@ -106,6 +118,15 @@ struct FrameUniform {
     lights: [GpuLight; MAX_LIGHTS],
 }
 
+/// A mesh on the GPU and the revision of the scene's mesh it was uploaded from.
+struct CachedMesh {
+    revision: u64,
+    gpu: GpuMesh,
+}
+
+/// The draws of a frame in submission order: (blended, group index, pipeline).
+type DrawOrder = Vec<(bool, usize, PipelineKey)>;
+
 struct Targets {
     size: (u32, u32),
     depth: wgpu::TextureView,
@@ -121,9 +142,11 @@ struct Targets {
 /// coincide; alternating between two scenes therefore re-uploads everything each frame
 /// (use one renderer per scene for that).
 ///
-/// Meshes and textures are assumed immutable once uploaded: after changing one in place
-/// call [`Renderer::invalidate_mesh`] (or [`Renderer::clear_cache`]). Materials, the
-/// drawable set and transforms are followed automatically.
+/// Everything is followed automatically: transforms and mirror flags through the scene's
+/// [`PropagatedFrame`](armature_scenegraph::PropagatedFrame), meshes and textures through
+/// their revisions in [`Assets`](armature_scenegraph::Assets) (a mesh changed in place is
+/// uploaded again on the next frame), materials by value, and the drawable set by one pass
+/// over the `MeshRef`/`MaterialRef` components.
 pub struct Renderer {
     device: wgpu::Device,
     queue: wgpu::Queue,
@@ -131,7 +154,9 @@ pub struct Renderer {
     options: RendererOptions,
     pipelines: Pipelines,
     materials: Materials,
-    meshes: HashMap<MeshId, GpuMesh>,
+    meshes: HashMap<MeshId, CachedMesh>,
+    /// `scene.assets.meshes.last_revision()` when the groups were last built.
+    seen_meshes: Option<u64>,
     instances: InstanceBuffer,
     frame_buffer: wgpu::Buffer,
     frame_bind_group: wgpu::BindGroup,
@@ -226,6 +251,7 @@ impl Renderer {
                 pipelines,
                 materials,
                 meshes: HashMap::new(),
+                seen_meshes: None,
                 instances,
                 frame_buffer,
                 frame_bind_group,
@@ -315,15 +341,11 @@ impl Renderer {
         &self.draw
     }
 
-    /// Re-uploads mesh `id` on the next frame (after changing it in place).
-    pub fn invalidate_mesh(&mut self, id: MeshId) {
-        self.meshes.remove(&id);
-    }
-
     /// Forgets every GPU copy (meshes, materials, textures, node matrices, groups), e.g.
     /// before drawing a different scene.
     pub fn clear_cache(&mut self) {
         self.meshes.clear();
+        self.seen_meshes = None;
         self.materials.clear();
         self.instances.invalidate();
         self.draw = DrawList::default();
@@ -359,21 +381,25 @@ impl Renderer {
         });
     }
 
-    /// Rebuilds the draw groups and uploads meshes they need.
+    /// Rebuilds the draw groups and uploads the meshes they need that are not on the GPU
+    /// or changed since (by their revision).
     fn regroup(&mut self, scene: &Scene) -> Result<()> {
-        let instances = &self.instances;
-        self.draw = DrawList::build(scene, |d| instances.is_mirrored(d));
-        self.meshes
-            .retain(|id, _| scene.assets.meshes.contains_key(*id));
+        let frame = scene.frame();
+        self.draw = DrawList::build(scene, |d| frame.is_mirrored(d));
+        let meshes = &scene.assets.meshes;
+        self.meshes.retain(|id, _| meshes.contains_key(*id));
         self.materials.retain_present(scene);
         let needed: HashSet<MeshId> = self.draw.groups.iter().map(|g| g.key.mesh).collect();
         for id in needed {
-            if !self.meshes.contains_key(&id) {
-                let mesh = &scene.assets.meshes[id];
-                self.meshes
-                    .insert(id, GpuMesh::upload(&self.device, id, mesh)?);
+            let (Some(mesh), Some(revision)) = (meshes.get(id), meshes.revision(id)) else {
+                continue;
+            };
+            if self.meshes.get(&id).is_none_or(|c| c.revision != revision) {
+                let gpu = GpuMesh::upload(&self.device, id, mesh)?;
+                self.meshes.insert(id, CachedMesh { revision, gpu });
             }
         }
+        self.seen_meshes = Some(meshes.last_revision());
         let n = self.draw.nodes.len() as u64;
         if n > self.draw_nodes_capacity {
             self.draw_nodes_capacity = n.next_power_of_two();
@@ -390,7 +416,11 @@ impl Renderer {
     /// renderer's format, with `RENDER_ATTACHMENT` usage), clearing it first.
     ///
     /// The scene must have been propagated ([`Scene::update`]) since its last structural
-    /// change. Node matrices are uploaded only where the scene's last update changed them.
+    /// change ([`PropagatedFrame::is_complete`]). Node matrices are uploaded only where the
+    /// scene's last update changed them; meshes and textures changed in place are uploaded
+    /// again.
+    ///
+    /// [`PropagatedFrame::is_complete`]: armature_scenegraph::PropagatedFrame::is_complete
     ///
     /// # Errors
     /// [`RenderError::NotPropagated`], [`RenderError::DeviceLost`], mesh and texture
@@ -408,7 +438,7 @@ impl Renderer {
         {
             return Err(RenderError::DeviceLost(reason));
         }
-        if scene.world_matrices().len() != scene.node_count() {
+        if !scene.frame().is_complete() && !scene.is_empty() {
             return Err(RenderError::NotPropagated {
                 nodes: scene.node_count(),
             });
@@ -423,6 +453,7 @@ impl Renderer {
         Ok(stats)
     }
 
+    /// One frame, in its steps.
     fn render_inner(
         &mut self,
         scene: &Scene,
@@ -430,12 +461,27 @@ impl Renderer {
         target: &wgpu::TextureView,
         size: (u32, u32),
     ) -> Result<FrameStats> {
+        let mut stats = self.sync_scene(scene)?;
+        self.prepare_materials(scene)?;
+        self.write_frame_uniform(scene, camera, size);
+        let order = self.draw_order();
+        self.ensure_targets(size);
+        self.encode_and_submit(target, &order, &mut stats);
+        Ok(stats)
+    }
+
+    /// Forgets the caches when handed another scene, uploads the node matrices that
+    /// changed, and rebuilds the draw groups when the drawables, a mirror flag or a mesh
+    /// changed.
+    fn sync_scene(&mut self, scene: &Scene) -> Result<FrameStats> {
         let mut stats = FrameStats::default();
         if self.scene_id != Some(scene.instance_id()) {
             self.clear_cache();
             self.scene_id = Some(scene.instance_id());
         }
-        let sync = self.instances.sync(&self.device, &self.queue, scene)?;
+        let sync = self
+            .instances
+            .sync(&self.device, &self.queue, &scene.frame())?;
         stats.uploaded_bytes = sync.bytes;
         if sync.recreated {
             self.frame_bind_group = Self::frame_bind_group(
@@ -445,11 +491,17 @@ impl Renderer {
                 &self.instances,
             );
         }
-        if sync.mirror_changed || !self.draw.is_current(scene) {
+        let meshes_changed = self.seen_meshes != Some(scene.assets.meshes.last_revision());
+        if sync.mirror_changed || meshes_changed || !self.draw.is_current(scene) {
             self.regroup(scene)?;
             stats.regrouped = true;
         }
         stats.missing_meshes = self.draw.missing_meshes;
+        Ok(stats)
+    }
+
+    /// Uploads (or rewrites) the material of every draw group.
+    fn prepare_materials(&mut self, scene: &Scene) -> Result<()> {
         for g in &self.draw.groups {
             self.materials.prepare(
                 &self.device,
@@ -459,28 +511,26 @@ impl Renderer {
                 g.key.material,
             )?;
         }
+        Ok(())
+    }
 
-        // Frame uniforms.
+    /// Writes the camera, lights and shading options into the frame uniform buffer.
+    fn write_frame_uniform(&self, scene: &Scene, camera: &RenderCamera, size: (u32, u32)) {
         let aspect = size.0 as f32 / size.1.max(1) as f32;
         let lights = lights::collect(scene, camera);
+        let flag = |on: bool| if on { 1.0 } else { 0.0 };
+        let perspective = matches!(
+            camera.projection,
+            armature_scenegraph::Projection::Perspective { .. }
+        );
         let mut frame = FrameUniform {
             view_proj: camera.view_projection(aspect).to_cols_array_2d(),
-            camera_pos: camera
-                .position
-                .extend(match camera.projection {
-                    armature_scenegraph::Projection::Perspective { .. } => 1.0,
-                    armature_scenegraph::Projection::Orthographic { .. } => 0.0,
-                })
-                .to_array(),
+            camera_pos: camera.position.extend(flag(perspective)).to_array(),
             camera_dir: camera.forward().extend(0.0).to_array(),
             ambient: lights::ambient_field(&lights).to_array(),
             options: [
-                if self.options.shading == ShadingMode::Normals {
-                    1.0
-                } else {
-                    0.0
-                },
-                if self.encode_srgb { 1.0 } else { 0.0 },
+                flag(self.options.shading == ShadingMode::Normals),
+                flag(self.encode_srgb),
                 0.0,
                 0.0,
             ],
@@ -491,16 +541,15 @@ impl Renderer {
         }
         self.queue
             .write_buffer(&self.frame_buffer, 0, bytemuck::bytes_of(&frame));
+    }
 
-        // Draw order: opaque groups, then blended ones.
+    /// The groups that can be drawn, opaque ones first, then blended ones, each with its
+    /// pipeline (created here if new).
+    fn draw_order(&mut self) -> DrawOrder {
         let wireframe = self.options.shading == ShadingMode::Wireframe && self.supports_wireframe();
-        let mut order: Vec<(bool, usize, PipelineKey)> = Vec::with_capacity(self.draw.groups.len());
+        let mut order: DrawOrder = Vec::with_capacity(self.draw.groups.len());
         for (i, g) in self.draw.groups.iter().enumerate() {
-            let Some(Some(prim)) = self
-                .meshes
-                .get(&g.key.mesh)
-                .and_then(|m| m.primitives.get(g.key.primitive as usize))
-            else {
+            let Some(prim) = Self::primitive(&self.meshes, g.key.mesh, g.key.primitive) else {
                 continue;
             };
             let m = self.materials.material(g.key.material);
@@ -519,18 +568,53 @@ impl Renderer {
         for &(_, _, key) in &order {
             self.pipelines.get(&self.device, key);
         }
+        order
+    }
 
-        self.ensure_targets(size);
-        let targets = self.targets.as_ref().expect("made above");
-        let mut clear = self.options.background;
+    /// The uploaded primitive `primitive` of mesh `mesh`, if it has anything to draw.
+    fn primitive(
+        meshes: &HashMap<MeshId, CachedMesh>,
+        mesh: MeshId,
+        primitive: u32,
+    ) -> Option<&GpuPrimitive> {
+        meshes
+            .get(&mesh)?
+            .gpu
+            .primitives
+            .get(primitive as usize)?
+            .as_ref()
+    }
+
+    /// The clear colour as the target stores it.
+    fn clear_color(&self) -> wgpu::Color {
+        let mut c = self.options.background;
         if self.encode_srgb {
-            clear = Vec4::new(
-                linear_to_srgb(clear.x),
-                linear_to_srgb(clear.y),
-                linear_to_srgb(clear.z),
-                clear.w,
+            c = Vec4::new(
+                linear_to_srgb(c.x),
+                linear_to_srgb(c.y),
+                linear_to_srgb(c.z),
+                c.w,
             );
         }
+        wgpu::Color {
+            r: c.x as f64,
+            g: c.y as f64,
+            b: c.z as f64,
+            a: c.w as f64,
+        }
+    }
+
+    /// Records the render pass (clear, then every draw of `order`) and submits it,
+    /// counting what was drawn into `stats`.
+    fn encode_and_submit(
+        &mut self,
+        target: &wgpu::TextureView,
+        order: &DrawOrder,
+        stats: &mut FrameStats,
+    ) {
+        let Some(targets) = self.targets.as_ref() else {
+            return;
+        };
         let mut encoder = self
             .device
             .create_command_encoder(&wgpu::CommandEncoderDescriptor {
@@ -548,12 +632,7 @@ impl Renderer {
                     depth_slice: None,
                     resolve_target: resolve,
                     ops: wgpu::Operations {
-                        load: wgpu::LoadOp::Clear(wgpu::Color {
-                            r: clear.x as f64,
-                            g: clear.y as f64,
-                            b: clear.z as f64,
-                            a: clear.w as f64,
-                        }),
+                        load: wgpu::LoadOp::Clear(self.clear_color()),
                         store: wgpu::StoreOp::Store,
                     },
                 })],
@@ -570,11 +649,12 @@ impl Renderer {
                 multiview_mask: None,
             });
             pass.set_bind_group(0, &self.frame_bind_group, &[]);
-            for &(_, i, key) in &order {
+            for &(_, i, key) in order {
                 let g = self.draw.groups[i];
-                let prim = self.meshes[&g.key.mesh].primitives[g.key.primitive as usize]
-                    .as_ref()
-                    .expect("filtered above");
+                // `draw_order` kept only groups whose primitive is uploaded.
+                let Some(prim) = Self::primitive(&self.meshes, g.key.mesh, g.key.primitive) else {
+                    continue;
+                };
                 pass.set_pipeline(self.pipelines.get(&self.device, key));
                 pass.set_bind_group(1, self.materials.bind_group(g.key.material), &[]);
                 pass.set_vertex_buffer(0, prim.vertices.slice(..));
@@ -587,18 +667,10 @@ impl Renderer {
                     }
                     None => pass.draw(0..prim.count, 0..g.count),
                 }
-                stats.draw_calls += 1;
-                stats.instances += g.count as usize;
-                let n = prim.elements() as u64 * g.count as u64;
-                match prim.topology {
-                    Topology::Triangles => stats.triangles += n,
-                    Topology::Lines => stats.lines += n,
-                    Topology::Points => stats.points += n,
-                }
+                count_draw(stats, prim, g.count);
             }
         }
         self.queue.submit([encoder.finish()]);
-        Ok(stats)
     }
 
     /// The device this renderer draws with.
