@@ -5,7 +5,9 @@
 //! [`JointIndex::set_joint_positions`](armature_kinematics::JointIndex::set_joint_positions)
 //! (built once when binding), which also moves mimic followers with their leaders.
 //! Joint positions are clamped into the limits the joints had when binding (a cubic
-//! trajectory may overshoot them between samples). The transform writes run in the
+//! trajectory may overshoot them between samples); that call takes a list of the joints'
+//! values, so a frame that writes joints allocates two small vectors (one entry per
+//! animated joint). The transform writes run in the
 //! binding's order, the scene's dense propagation order (see [`bind`](crate::bind)).
 //!
 //! `set_local` revalidates every value and looks the id up in the slotmap, although the

@@ -219,6 +219,50 @@ impl Binding {
         Ok(())
     }
 
+    /// Reads the rest values again from the scene's current locals and joint positions
+    /// (morph weights keep theirs), for when code outside the player moved animated nodes
+    /// and those values should now be the rest pose. All or nothing.
+    ///
+    /// # Errors
+    /// [`AnimationError::TargetGone`] for a node or joint removed since binding.
+    pub fn recapture_rest(&mut self, scene: &Scene) -> Result<()> {
+        let mut rest = self.rest.clone();
+        for slot in &self.slots {
+            let node = slot.node;
+            let gone = |source| AnimationError::TargetGone { node, source };
+            let out = &mut rest[slot.offset..slot.offset + slot.kind.width()];
+            let (t, r, s) = scene.local(node).map_err(gone)?.to_trs();
+            match slot.property {
+                Property::Translation => out.copy_from_slice(&t.to_array()),
+                Property::Rotation => out.copy_from_slice(&r.to_array()),
+                Property::Scale => out.copy_from_slice(&s.to_array()),
+                Property::Weights => {}
+                Property::JointPosition => {
+                    let joint = scene.get::<Joint>(node).map_err(gone)?;
+                    if joint.position().len() != out.len() {
+                        return Err(AnimationError::JointsChanged {
+                            reason: format!("joint {:?} changed kind", joint.name()),
+                        });
+                    }
+                    out.copy_from_slice(joint.position());
+                }
+            }
+        }
+        let mut writes = self.writes.clone();
+        for w in &mut writes {
+            if let NodeWrite::Transform { node, rest, .. } = w {
+                let node = *node;
+                *rest = scene
+                    .local(node)
+                    .map_err(|source| AnimationError::TargetGone { node, source })?
+                    .to_trs();
+            }
+        }
+        self.rest = rest;
+        self.writes = writes;
+        Ok(())
+    }
+
     /// Every slot, in the order they were first met (clip by clip, channel by channel).
     pub fn slots(&self) -> &[Slot] {
         &self.slots

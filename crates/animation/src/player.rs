@@ -450,6 +450,16 @@ impl Player {
         self.value(node, Property::Weights)
     }
 
+    /// Takes the scene's current locals and joint positions as the new rest pose (see
+    /// [`Binding::recapture_rest`]): the values that unanimated properties of animated
+    /// nodes keep, and that layers weighing less than 1 in total blend towards.
+    ///
+    /// # Errors
+    /// As [`Binding::recapture_rest`]; on error nothing changes.
+    pub fn capture_rest(&mut self, scene: &Scene) -> Result<()> {
+        self.binding.recapture_rest(scene)
+    }
+
     /// Sets the rest weights of `node` (used where no layer animates them; zeros by
     /// default), for example the mesh's default weights.
     ///

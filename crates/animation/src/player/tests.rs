@@ -46,6 +46,24 @@ fn unanimated_properties_keep_their_rest_values() {
     );
     assert_eq!(p.value(a, Property::Translation).unwrap(), &[3.0, 0.0, 0.0]);
     assert_eq!(p.value(a, Property::Rotation), None);
+    // Outside code turns `a`; the player keeps its captured rest rotation until told.
+    s.set_local(a, Transform::from_rotation(Quat::from_rotation_y(1.0)))
+        .unwrap();
+    p.update(&mut s, 0.0).unwrap();
+    assert_eq!(s.local(a).unwrap().to_trs().1, Quat::from_rotation_x(0.3));
+    s.set_local(a, Transform::from_rotation(Quat::from_rotation_y(1.0)))
+        .unwrap();
+    p.capture_rest(&s).unwrap();
+    p.update(&mut s, 0.0).unwrap();
+    let (t, r, sc) = s.local(a).unwrap().to_trs();
+    assert_eq!(
+        (t, r, sc),
+        (
+            Vec3::new(3.0, 0.0, 0.0),
+            Quat::from_rotation_y(1.0),
+            Vec3::ONE
+        )
+    );
 }
 
 #[test]
