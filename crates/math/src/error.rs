@@ -150,9 +150,19 @@ pub enum MathError {
     /// A point of a degenerate conic where it has no tangent (where its two lines cross,
     /// or any point of a repeated line): `C·x = 0`.
     #[error(
-        "the point is a singular point of the degenerate conic (C·x = 0, e.g. where its two lines cross), so it has no tangent line"
+        "the point is a singular point of the degenerate conic (C·x = 0, e.g. where its two lines cross), so it has no polar (tangent) line"
     )]
     NoTangent,
+
+    /// A conic that must be inverted (for the pole of a line) is degenerate: two lines or a
+    /// repeated line, whose matrix is singular.
+    #[error(
+        "the conic is degenerate ({kind:?}: its matrix has rank < 3), so it has no inverse and a line has no pole; use a non-degenerate conic (ellipse, parabola or hyperbola)"
+    )]
+    DegenerateConic {
+        /// What the conic classified as.
+        kind: super::projective::ConicKind,
+    },
 
     /// The zero vector or zero matrix was given where a projective object was expected
     /// (it represents no point, line or conic).

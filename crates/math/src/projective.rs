@@ -14,7 +14,9 @@
 //!   `C = [[a, b/2, d/2], [b/2, c, e/2], [d/2, e/2, f]]`. Five points in general position
 //!   determine it ([`Conic::through_five_points`]). Full rank: ellipse (circle), parabola
 //!   or hyperbola; rank 2: two lines; rank 1: a repeated line ([`Conic::classify`]).
-//!   The tangent at a point `x` of the conic is `l = C·x`; the **dual conic**
+//!   The **polar** of any point `x` is the line `l = C·x` ([`Conic::polar`]; for a point
+//!   of the conic, its tangent), the **pole** of a line `l` the point `C⁻¹·l`
+//!   ([`Conic::pole`]; none for a degenerate conic); the **dual conic**
 //!   `C* = adj(C) ∝ C⁻¹` contains exactly the tangent lines: `lᵀ·C*·l = 0`.
 //! * The plane transformations form a hierarchy ([`Hierarchy2d`]): isometry (3 degrees of
 //!   freedom) ⊂ similarity (4) ⊂ affine (6) ⊂ projective (8). Points map as `x' = H·x`,
@@ -300,6 +302,18 @@ pub enum ConicKind {
     RepeatedLine,
 }
 
+impl ConicKind {
+    /// Whether the matrix of a conic of this kind is singular (rank 2 or 1): line pairs and
+    /// the repeated line.
+    #[must_use]
+    pub fn is_degenerate(self) -> bool {
+        matches!(
+            self,
+            ConicKind::TwoLines | ConicKind::ImaginaryLines | ConicKind::RepeatedLine
+        )
+    }
+}
+
 /// A conic `xᵀ·C·x = 0` with a symmetric `C` (up to a factor).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Conic {
@@ -466,98 +480,95 @@ impl Conic {
     /// Classifies the conic. With `A` the upper-left 2×2 block (the quadratic part) and
     /// `δ = det A = ac − b²/4`: `δ > 0` ellipse (circle when `a = c`, `b = 0`), `δ = 0`
     /// parabola, `δ < 0` hyperbola; degenerate (rank < 3) cases are line pairs or a
-    /// repeated line. To be independent of where the conic lies, it is first moved to its
-    /// centre (or, for `δ = 0`, written in its axis frame), which changes neither kind nor
-    /// rank; `tol` is relative to the quadratic part. A conic without quadratic part
-    /// (`d·x + e·y + f = 0`) is the line pair "that line and the line at infinity".
+    /// repeated line. A conic without quadratic part (`d·x + e·y + f = 0`, `A = 0`) is the
+    /// line pair "that line and the line at infinity" (or the line at infinity twice when
+    /// only `f ≠ 0`).
+    ///
+    /// The problem is conditioned before any test: `C` is scaled so that `|A|_F = 1`, and
+    /// the conic is moved to its own centre (central conics, `C = [A, 0; 0, f']` with
+    /// `f' = f − gᵀA⁻¹g`) or onto its axis (`δ ≈ 0`), none of which changes kind or rank.
+    /// So a conic in pixel coordinates far from the origin classifies as the same conic at
+    /// the origin does, with the same `tol`: `|δ| ≤ tol` counts as parabolic, and a
+    /// constant `|f'| ≤ tol` (a squared semi-axis of at most `tol` coordinate units) as
+    /// degenerate.
     #[must_use]
     pub fn classify(&self, tol: f32) -> ConicKind {
         let c = self.matrix.as_dmat3();
-        let c = c * (1.0 / frob(c));
         let tol = f64::from(tol);
-        let (a, h, b) = (c.x_axis.x, c.y_axis.x, c.y_axis.y); // A = [[a, h], [h, b]]
         let g = glam::DVec2::new(c.z_axis.x, c.z_axis.y); // (d/2, e/2)
-        let f = c.z_axis.z;
-        let a_norm = (a * a + 2.0 * h * h + b * b).sqrt();
-        // No quadratic part (to f32 precision: it may legitimately be small relative to the
-        // rest for a conic far from the origin).
-        if a_norm <= 16.0 * f64::from(f32::EPSILON) {
-            return ConicKind::TwoLines;
-        }
-        let delta = a * b - h * h;
-        if delta.abs() > tol * a_norm * a_norm {
-            // Central conic: moved to its centre it is diag-block [A, 0; 0, f'] with
-            // f' = f − gᵀA⁻¹g = det(C)/det(A).
-            let inv_g = glam::DVec2::new(b * g.x - h * g.y, a * g.y - h * g.x) / delta;
-            let f_c = f - g.dot(inv_g);
-            if f_c.abs() <= tol * a_norm {
-                return if delta < 0.0 {
-                    ConicKind::TwoLines
-                } else {
-                    ConicKind::ImaginaryLines
-                };
-            }
-            if delta < 0.0 {
-                return ConicKind::Hyperbola;
-            }
-            // Ellipse: real iff the constant has the opposite sign of the (definite) A.
-            if f_c.signum() == (a + b).signum() {
-                return ConicKind::ImaginaryEllipse;
-            }
-            let circle = (a - b).abs() <= tol * a_norm && h.abs() <= tol * a_norm;
-            return if circle {
-                ConicKind::Circle
+        let a_norm = (c.x_axis.x.powi(2) + 2.0 * c.y_axis.x.powi(2) + c.y_axis.y.powi(2)).sqrt();
+        if a_norm == 0.0 {
+            return if g == glam::DVec2::ZERO {
+                ConicKind::RepeatedLine
             } else {
-                ConicKind::Ellipse
+                ConicKind::TwoLines
             };
         }
-        // δ ≈ 0: A = λ·u·uᵀ. In the frame (u, v), the conic reads
-        // λ·s² + 2(g·u)·s + 2(g·v)·r + f = 0.
-        let lambda = a + b;
-        let u = if a.abs() >= b.abs() {
-            glam::DVec2::new(a, h)
+        // |A|_F = 1 from here on.
+        let c = c * (1.0 / a_norm);
+        let (a, h, b) = (c.x_axis.x, c.y_axis.x, c.y_axis.y); // A = [[a, h], [h, b]]
+        let (g, f) = (glam::DVec2::new(c.z_axis.x, c.z_axis.y), c.z_axis.z);
+        let delta = a * b - h * h;
+        if delta.abs() > tol {
+            classify_central(a, h, b, g, f, delta, tol)
         } else {
-            glam::DVec2::new(h, b)
-        }
-        .normalize();
-        let v = u.perp();
-        let (gu, gv) = (g.dot(u), g.dot(v));
-        if gv.abs() > tol * a_norm.max(g.length()) {
-            return ConicKind::Parabola;
-        }
-        // Parallel lines λ·s² + 2·gu·s + f = 0: complete the square.
-        let f_c = f - gu * gu / lambda;
-        if f_c.abs() <= tol * a_norm.max(g.length()) {
-            ConicKind::RepeatedLine
-        } else if f_c.signum() != lambda.signum() {
-            ConicKind::TwoLines
-        } else {
-            ConicKind::ImaginaryLines
+            classify_parabolic(a, h, b, g, f, tol)
         }
     }
 
-    /// The polar line `C·x` of `p`; for a point on the conic, its tangent.
+    /// The polar line `l = C·x` of the point `p` with respect to the conic. For a point on
+    /// the conic it is the tangent there ([`Conic::tangent_at`]); for a point outside it
+    /// is the line through the two points of contact of the tangents from `p`; the polar
+    /// of the centre of a central conic is the line at infinity. [`Conic::pole`] inverts
+    /// it.
     ///
     /// # Errors
-    /// [`MathError::NoTangent`] when `C·x = 0` (a singular point of a degenerate conic).
-    pub fn tangent_at(&self, p: HPoint) -> Result<HLine, MathError> {
+    /// [`MathError::NoTangent`] when `C·x = 0`: `p` is a singular point of a degenerate
+    /// conic (where its two lines cross, or any point of a repeated line).
+    pub fn polar(&self, p: HPoint) -> Result<HLine, MathError> {
         let x = p.0.as_dvec3();
         let c = self.matrix.as_dmat3();
         let l = c * x;
-        if l.length() <= 1e-7 * frob(c) * x.length() {
+        if is_singular_point(c, x) {
             return Err(MathError::NoTangent);
         }
         Ok(HLine((l / l.length()).as_vec3()))
     }
 
-    /// The dual conic `C* = adj(C)`: `det(C)·C⁻¹`, i.e. `C⁻¹` up to scale, and still
-    /// defined (degenerate) for singular `C`.
+    /// The pole `x = C⁻¹·l` of the line `l`: the point whose [`Conic::polar`] is `l`. The
+    /// pole of a tangent is its point of contact; the pole of the line at infinity is the
+    /// centre. Computed as `adj(C)·l` (`C⁻¹` up to the factor `det C`), in `f64`, so a
+    /// conic far from the origin loses nothing to a small determinant.
+    ///
+    /// # Errors
+    /// [`MathError::DegenerateConic`] when the conic is degenerate ([`Conic::rank`]
+    /// below 3 with this `tol`): `C` has no inverse and lines have no pole.
+    pub fn pole(&self, l: HLine, tol: f32) -> Result<HPoint, MathError> {
+        let kind = self.classify(tol);
+        if kind.is_degenerate() {
+            return Err(MathError::DegenerateConic { kind });
+        }
+        let x = adjugate(self.matrix.as_dmat3()) * l.0.as_dvec3();
+        // adj(C) is invertible for a rank-3 C, so x ≠ 0.
+        Ok(HPoint((x / x.length()).as_vec3()))
+    }
+
+    /// The tangent at a point `p` of the conic: its [`Conic::polar`] (the same function,
+    /// named for this use; `p` is not checked to lie on the conic).
+    ///
+    /// # Errors
+    /// As [`Conic::polar`].
+    pub fn tangent_at(&self, p: HPoint) -> Result<HLine, MathError> {
+        self.polar(p)
+    }
+
+    /// The dual conic `C* = adj(C)`: `det(C)·C⁻¹`, i.e. `C⁻¹` up to scale (normalised to
+    /// unit Frobenius norm), and still defined for singular `C`: for a line pair meeting in
+    /// `x₀` it is `x₀·x₀ᵀ` (the lines through `x₀`, counted twice), and for a repeated line
+    /// it is the zero matrix, which contains no line (see [`DualConic::is_tangent`]).
     #[must_use]
     pub fn dual(&self) -> DualConic {
-        let c = self.matrix.as_dmat3();
-        let (a, b, cc) = (c.x_axis, c.y_axis, c.z_axis);
-        // adj(C) = cofactor(C)ᵀ; for symmetric C the cofactor matrix is symmetric.
-        let adj = DMat3::from_cols(b.cross(cc), cc.cross(a), a.cross(b)).transpose();
+        let adj = adjugate(self.matrix.as_dmat3());
         let n = frob(adj);
         let adj = if n > 0.0 { adj * (1.0 / n) } else { adj };
         DualConic {
@@ -591,16 +602,114 @@ impl DualConic {
     }
 
     /// The tangency test `|lᵀ·C*·l| ≤ tol·|C*|·|l|²`.
+    ///
+    /// For the dual of a line pair (`C* = x₀·x₀ᵀ`) it holds for the lines through the
+    /// crossing point `x₀`. The dual of a repeated line is the zero matrix, for which the
+    /// test would hold for every line; it is defined as `false` for every line instead: a
+    /// repeated line has no tangents (its polars are the line itself or undefined, see
+    /// [`Conic::polar`]).
     #[must_use]
     pub fn is_tangent(&self, l: HLine, tol: f32) -> bool {
+        if self.is_zero() {
+            return false;
+        }
         let v = l.0.as_dvec3();
         let c = self.matrix.as_dmat3();
         v.dot(c * v).abs() <= f64::from(tol) * frob(c) * v.length_squared()
     }
+
+    /// Whether `C*` is the zero matrix: the dual of a repeated line (rank 1), which
+    /// contains no line.
+    #[must_use]
+    pub fn is_zero(&self) -> bool {
+        self.matrix == Mat3::ZERO
+    }
+}
+
+/// Whether `C·x ≈ 0`. For a finite point the test is conditioned by moving the origin to
+/// the point: there `C·x` reads `(A·p + g, xᵀCx)` (half the gradient of the quadratic form
+/// and its value) and the conic's matrix `[A, A·p + g; ·, xᵀCx]`, and the point is singular
+/// when the former is below `1e-7` of the latter, wherever the point lies. A point at
+/// infinity is judged in the given frame: `|C·x| ≤ 1e-7·|C|·|x|`.
+fn is_singular_point(c: DMat3, x: DVec3) -> bool {
+    if x.z == 0.0 {
+        return (c * x).length() <= 1e-7 * frob(c) * x.length();
+    }
+    let e = x / x.z;
+    let l = c * e;
+    let (grad2, value) = (l.x * l.x + l.y * l.y, l.dot(e));
+    let a2 = c.x_axis.x.powi(2) + 2.0 * c.y_axis.x.powi(2) + c.y_axis.y.powi(2);
+    grad2 + value * value <= 1e-14 * (a2 + 2.0 * grad2 + value * value)
+}
+
+/// `adj(C) = cofactor(C)ᵀ = det(C)·C⁻¹`.
+fn adjugate(c: DMat3) -> DMat3 {
+    let (a, b, cc) = (c.x_axis, c.y_axis, c.z_axis);
+    DMat3::from_cols(b.cross(cc), cc.cross(a), a.cross(b)).transpose()
 }
 
 fn frob(m: DMat3) -> f64 {
     m.to_cols_array().iter().map(|v| v * v).sum::<f64>().sqrt()
+}
+
+/// [`Conic::classify`] for `|δ| > tol` (`|A|_F = 1`, `A = [[a, h], [h, b]]`): moved to its
+/// centre `p₀ = −A⁻¹g` the conic reads `xᵀAx + f' = 0` with `f' = f + g·p₀`.
+fn classify_central(
+    a: f64,
+    h: f64,
+    b: f64,
+    g: glam::DVec2,
+    f: f64,
+    delta: f64,
+    tol: f64,
+) -> ConicKind {
+    let centre = -glam::DVec2::new(b * g.x - h * g.y, a * g.y - h * g.x) / delta;
+    let f_c = f + g.dot(centre);
+    if f_c.abs() <= tol {
+        return if delta < 0.0 {
+            ConicKind::TwoLines
+        } else {
+            ConicKind::ImaginaryLines
+        };
+    }
+    if delta < 0.0 {
+        return ConicKind::Hyperbola;
+    }
+    // Ellipse: real iff the constant has the opposite sign of the (definite) A.
+    if f_c.signum() == (a + b).signum() {
+        return ConicKind::ImaginaryEllipse;
+    }
+    if (a - b).abs() <= tol && h.abs() <= tol {
+        ConicKind::Circle
+    } else {
+        ConicKind::Ellipse
+    }
+}
+
+/// [`Conic::classify`] for `|δ| ≤ tol` (`|A|_F = 1`): `A ≈ λ·u·uᵀ`, and in the frame
+/// `(u, v = u⊥)` the conic reads `λ·s² + 2(g·u)·s + 2(g·v)·r + f = 0`. Moved along `u` onto
+/// its axis (`s ↦ s − g·u/λ`) it is `λ·s² + 2(g·v)·r + f' = 0` with `f' = f − (g·u)²/λ`:
+/// a parabola when `g·v ≠ 0`, else the parallel lines `λ·s² + f' = 0`.
+fn classify_parabolic(a: f64, h: f64, b: f64, g: glam::DVec2, f: f64, tol: f64) -> ConicKind {
+    let lambda = a + b;
+    let u = if a.abs() >= b.abs() {
+        glam::DVec2::new(a, h)
+    } else {
+        glam::DVec2::new(h, b)
+    }
+    .normalize();
+    let (gu, gv) = (g.dot(u), g.dot(u.perp()));
+    if gv.abs() > tol {
+        return ConicKind::Parabola;
+    }
+    let f_c = f - gu * gu / lambda;
+    if f_c.abs() <= tol {
+        ConicKind::RepeatedLine
+    } else if f_c.signum() != lambda.signum() {
+        ConicKind::TwoLines
+    } else {
+        ConicKind::ImaginaryLines
+    }
 }
 
 /// The hierarchy of plane transformations (Hartley & Zisserman's): each level keeps what
@@ -805,6 +914,53 @@ mod tests {
         assert_eq!(k(-1.0, 0.0, -1.0, 0.0, 0.0, 1.0), ConicKind::Circle);
     }
 
+    /// The cases: conics in pixel coordinates, far from the origin.
+    #[test]
+    fn classification_far_from_the_origin() {
+        let k = |a, b, c, d, e, f| {
+            Conic::from_coefficients(a, b, c, d, e, f)
+                .unwrap()
+                .classify(1e-6)
+        };
+        // (x−800)² + (y−600)² = 25: x² + y² − 1600x − 1200y + 999975 (exact in f32).
+        assert_eq!(
+            k(1.0, 0.0, 1.0, -1600.0, -1200.0, 999_975.0),
+            ConicKind::Circle
+        );
+        // (x−1000)² + y² = 25.
+        assert_eq!(k(1.0, 0.0, 1.0, -2000.0, 0.0, 999_975.0), ConicKind::Circle);
+        // (x−800)(y−600) = 1: xy − 600x − 800y + 479999.
+        assert_eq!(
+            k(0.0, 1.0, 0.0, -600.0, -800.0, 479_999.0),
+            ConicKind::Hyperbola
+        );
+        // y − 600 = (x−800)²/10: x² − 1600x − 10y + 646000.
+        assert_eq!(
+            k(1.0, 0.0, 0.0, -1600.0, -10.0, 646_000.0),
+            ConicKind::Parabola
+        );
+        // Degenerate conics far away stay degenerate: (x−800)² − (y−600)² = 0 and
+        // (x−800)² = 0.
+        assert_eq!(
+            k(1.0, 0.0, -1.0, -1600.0, 1200.0, 280_000.0),
+            ConicKind::TwoLines
+        );
+        assert_eq!(
+            k(1.0, 0.0, 0.0, -1600.0, 0.0, 640_000.0),
+            ConicKind::RepeatedLine
+        );
+        assert_eq!(
+            k(1.0, 0.0, 1.0, -1600.0, -1200.0, 1_000_025.0),
+            ConicKind::ImaginaryEllipse
+        );
+        // Five points of the circle (x−800)² + (y−600)² = 25.
+        let pts = [0.3f32, 1.2, 2.0, 3.5, 5.0]
+            .map(|t| Vec2::new(800.0 + 5.0 * t.cos(), 600.0 + 5.0 * t.sin()));
+        let c = Conic::through_five_points(pts).unwrap();
+        assert_eq!(c.classify(1e-4), ConicKind::Circle);
+        assert!(c.contains(pt(805.0, 600.0), 1e-6), "{:?}", c.coefficients());
+    }
+
     #[test]
     fn five_points() {
         // Ellipse x²/4 + y² = 1 through five of its points.
@@ -888,6 +1044,91 @@ mod tests {
             pair.tangent_at(pt(2.0, 2.0))
                 .unwrap()
                 .same_as(HLine::new(1.0, -1.0, 0.0).unwrap(), 1e-6)
+        );
+    }
+
+    #[test]
+    fn pole_and_polar_by_hand() {
+        let circle = Conic::from_coefficients(1.0, 0.0, 1.0, 0.0, 0.0, -1.0).unwrap();
+        // Polar of (2, 0): C·(2, 0, 1) = (2, 0, −1), the line x = ½ through the points of
+        // contact (½, ±√3/2) of the two tangents from (2, 0).
+        let polar = circle.polar(pt(2.0, 0.0)).unwrap();
+        assert!(polar.same_as(HLine::new(1.0, 0.0, -0.5).unwrap(), 1e-6));
+        let contact = pt(0.5, 3f32.sqrt() / 2.0);
+        assert!(contact.lies_on(polar, 1e-6) && circle.contains(contact, 1e-6));
+        // And back: the pole of x = ½ is (2, 0).
+        let pole = circle.pole(polar, 1e-6).unwrap();
+        assert!(pole.same_as(pt(2.0, 0.0), 1e-6), "{pole:?}");
+        // tangent_at is the polar of a point on the conic.
+        assert_eq!(circle.tangent_at(pt(0.6, 0.8)), circle.polar(pt(0.6, 0.8)));
+        // Far from the origin: (x−800)² + (y−600)² = 25. The pole of the line at infinity is
+        // the centre, the polar of the centre the line at infinity, the pole of the tangent
+        // x = 805 its point of contact (805, 600).
+        let far = Conic::from_coefficients(1.0, 0.0, 1.0, -1600.0, -1200.0, 999_975.0).unwrap();
+        let infinity = HLine::new(0.0, 0.0, 1.0).unwrap();
+        assert!(
+            far.pole(infinity, 1e-6)
+                .unwrap()
+                .same_as(pt(800.0, 600.0), 1e-7)
+        );
+        assert!(far.polar(pt(800.0, 600.0)).unwrap().same_as(infinity, 1e-7));
+        let tangent = HLine::new(1.0, 0.0, -805.0).unwrap();
+        assert!(
+            far.pole(tangent, 1e-6)
+                .unwrap()
+                .same_as(pt(805.0, 600.0), 1e-7)
+        );
+        // Degenerate conics have no poles.
+        let pair = Conic::from_coefficients(1.0, 0.0, -1.0, 0.0, 0.0, 0.0).unwrap();
+        assert_eq!(
+            pair.pole(tangent, 1e-6),
+            Err(MathError::DegenerateConic {
+                kind: ConicKind::TwoLines
+            })
+        );
+        assert!(
+            pair.pole(tangent, 1e-6)
+                .unwrap_err()
+                .to_string()
+                .contains("TwoLines")
+        );
+    }
+
+    #[test]
+    fn degenerate_duals_have_defined_tangents() {
+        // (x + y)² = 0: the dual is the zero matrix, and no line counts as tangent (not
+        // every line, as |lᵀ·0·l| ≤ 0 would say).
+        let repeated = Conic::from_coefficients(1.0, 2.0, 1.0, 0.0, 0.0, 0.0).unwrap();
+        let dual = repeated.dual();
+        assert!(dual.is_zero());
+        for l in [(1.0, 1.0, 0.0), (1.0, 0.0, -1.0), (0.0, 0.0, 1.0)] {
+            assert!(!dual.is_tangent(HLine::new(l.0, l.1, l.2).unwrap(), 1e-3));
+        }
+        // Its polars: the line itself from a point off it, none from a point on it.
+        assert!(
+            repeated
+                .polar(pt(1.0, 0.0))
+                .unwrap()
+                .same_as(HLine::new(1.0, 1.0, 0.0).unwrap(), 1e-6)
+        );
+        assert_eq!(repeated.polar(pt(1.0, -1.0)), Err(MathError::NoTangent));
+        // y = ±x: the dual is e₃·e₃ᵀ (the crossing point (0, 0) twice), so exactly the lines
+        // through the origin are "tangent".
+        let pair = Conic::from_coefficients(1.0, 0.0, -1.0, 0.0, 0.0, 0.0).unwrap();
+        let dual = pair.dual();
+        assert!(!dual.is_zero());
+        assert!(
+            dual.matrix()
+                .abs_diff_eq(Mat3::from_diagonal(Vec3::new(0.0, 0.0, -1.0)), 1e-7)
+        );
+        assert!(dual.is_tangent(HLine::new(1.0, 2.0, 0.0).unwrap(), 1e-6));
+        assert!(!dual.is_tangent(HLine::new(1.0, 0.0, -1.0).unwrap(), 1e-3));
+        // A circle's dual is never zero.
+        assert!(
+            !Conic::from_coefficients(1.0, 0.0, 1.0, 0.0, 0.0, -1.0)
+                .unwrap()
+                .dual()
+                .is_zero()
         );
     }
 
@@ -1006,6 +1247,52 @@ mod tests {
             let circle = Conic::from_coefficients(1.0, 0.0, 1.0, 0.0, 0.0, -1.0).unwrap();
             let on = HPoint::from_euclidean(Vec2::new(t.cos(), t.sin())).unwrap();
             prop_assert!(circle.transform(h).unwrap().contains(tr(on), 1e-4));
+        }
+
+        /// Translating a conic by a pixel-scale offset does not change its class. Integer
+        /// coefficients and offsets keep the translated conic exact in f32, so any change
+        /// would be the classifier's.
+        #[test]
+        fn translation_keeps_the_class(
+            quad in proptest::array::uniform3(-3i32..=3),
+            lin in proptest::array::uniform2(-5i32..=5),
+            k in -50i32..=50,
+            t in proptest::array::uniform2(-1000i32..=1000),
+        ) {
+            let [p, q, r] = quad.map(|v| v as f32);
+            let [g0, g1] = lin.map(|v| v as f32);
+            let (k, tx, ty) = (k as f32, t[0] as f32, t[1] as f32);
+            prop_assume!(p != 0.0 || q != 0.0 || r != 0.0 || g0 != 0.0 || g1 != 0.0 || k != 0.0);
+            // xᵀAx + 2g·x + k at the origin; at offset t: A, g − A·t, tᵀAt − 2g·t + k.
+            let here = Conic::from_coefficients(p, 2.0 * q, r, 2.0 * g0, 2.0 * g1, k).unwrap();
+            let (at_x, at_y) = (p * tx + q * ty, q * tx + r * ty);
+            let moved = Conic::from_coefficients(
+                p, 2.0 * q, r,
+                2.0 * (g0 - at_x), 2.0 * (g1 - at_y),
+                tx * at_x + ty * at_y - 2.0 * (g0 * tx + g1 * ty) + k,
+            ).unwrap();
+            prop_assert_eq!(here.classify(1e-6), moved.classify(1e-6));
+            // The moved conic contains the moved points of the original.
+            if let Ok(pole) = here.pole(HLine::new(0.0, 0.0, 1.0).unwrap(), 1e-6) {
+                // Central conic: the centre moves with it.
+                if let (Ok(c0), Ok(c1)) = (pole.to_euclidean(), moved.pole(HLine::new(0.0, 0.0, 1.0).unwrap(), 1e-6).and_then(|x| x.to_euclidean())) {
+                    let want = c0 + Vec2::new(tx, ty);
+                    prop_assert!((c1 - want).length() <= 1e-4 * want.length().max(1.0), "{c1} vs {want}");
+                }
+            }
+        }
+
+        /// pole(polar(p)) = p for non-degenerate conics through five points.
+        #[test]
+        fn pole_inverts_polar(pts in proptest::array::uniform5(arb_p()), x in arb_p()) {
+            if let Ok(c) = Conic::through_five_points(pts) {
+                prop_assume!(!c.classify(1e-3).is_degenerate());
+                let p = HPoint::from_euclidean(x).unwrap();
+                if let Ok(l) = c.polar(p) {
+                    let back = c.pole(l, 1e-3).unwrap();
+                    prop_assert!(back.same_as(p, 1e-2), "{back:?} vs {p:?}");
+                }
+            }
         }
 
         /// Five random points: the conic passes through all of them, and its tangent at
