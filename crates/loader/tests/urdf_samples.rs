@@ -603,3 +603,32 @@ fn a_zero_mesh_scale_flattens_the_mesh_without_nan_normals() {
     assert_eq!(p.normals, vec![-Vec3::X; 3]);
     assert_eq!(p.indices, Some(vec![0, 2, 1]));
 }
+
+#[test]
+fn links_with_the_same_material_share_one_asset() {
+    let text = "<robot name='r'>
+        <material name='red'><color rgba='1 0 0 1'/></material>
+        <link name='a'><visual><geometry><box size='1 1 1'/></geometry><material name='red'/></visual></link>
+        <link name='b'><visual><geometry><box size='1 1 1'/></geometry><material name='red'><color rgba='1 0 0 1'/></material></visual></link>
+        <link name='c'><visual><geometry><box size='1 1 1'/></geometry><material name='red'><color rgba='1 0 0 0.5'/></material></visual></link>
+        <joint name='ab' type='fixed'><parent link='a'/><child link='b'/></joint>
+        <joint name='bc' type='fixed'><parent link='b'/><child link='c'/></joint></robot>";
+    let imported = import(text).unwrap();
+    let material_of = |link: &str| {
+        let id = imported
+            .scene
+            .get::<MeshRef>(imported.links[link])
+            .unwrap()
+            .0;
+        imported.scene.assets.meshes[id].primitives[0]
+            .material
+            .unwrap()
+    };
+    // The named reference and the identical inline definition are one material; the
+    // half-transparent one is another.
+    assert_eq!(material_of("a"), material_of("b"));
+    assert_ne!(material_of("b"), material_of("c"));
+    assert_eq!(imported.scene.assets.materials.len(), 2);
+    let c = &imported.scene.assets.materials[material_of("c")];
+    assert_eq!(c.base_color.w, 0.5);
+}

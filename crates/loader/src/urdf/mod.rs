@@ -36,11 +36,11 @@ use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
 use armature_kinematics::{self as kinematics, Joint, JointKind, KinematicsError, Robot};
+use armature_math::normal_matrix;
 use armature_scenegraph::shapes::Shape;
 use armature_scenegraph::{
     Material, MaterialId, Mesh, MeshRef, NodeId, Primitive, Scene, Transform,
 };
-use armature_math::normal_matrix;
 use glam::{Affine3A, DQuat, EulerRot, Vec2, Vec3, Vec3A, Vec4};
 
 use crate::mimic::{self, MimicFailure, PendingMimic};
@@ -364,7 +364,8 @@ struct Builder<'a> {
     opts: &'a UrdfOptions,
     robot: &'a urdf_rs::Robot,
     scene: Scene,
-    materials: HashMap<String, MaterialId>,
+    /// Materials by name and colour (bits), shared between links.
+    materials: HashMap<(String, Option<[u64; 4]>), MaterialId>,
     stl_cache: HashMap<PathBuf, Primitive>,
     warnings: Vec<String>,
 }
@@ -438,7 +439,10 @@ impl Builder<'_> {
                 def.name
             ));
         }
-        let key = format!("{}|{:?}", def.name, def.color.as_ref().map(|c| c.rgba.0));
+        let key = (
+            def.name.clone(),
+            def.color.as_ref().map(|c| c.rgba.0.map(f64::to_bits)),
+        );
         if let Some(&id) = self.materials.get(&key) {
             return Some(id);
         }
