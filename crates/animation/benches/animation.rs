@@ -9,7 +9,9 @@
 //! * `frame`: the player's whole frame — `advance` + `evaluate` (sample with cursors,
 //!   blend) + `apply` (write every local through `Scene::set_local`) — plus
 //!   `Scene::update()` with normal matrices;
-//! * `evaluate`, `apply`, `update`: the parts of `frame`, timed separately.
+//! * `evaluate`, `apply`, `update`: the parts of `frame`, timed separately;
+//! * `evaluate_random_seek`: `evaluate` after a seek to a random time every frame, so the
+//!   per-channel cursors miss and every key is found by binary search.
 //!
 //! A table at the end prints ns/node and the ratio to `ideal` (means over all timed
 //! iterations). Run: `cargo bench -p armature-animation --bench animation`.
@@ -211,7 +213,7 @@ fn bench_animation(c: &mut Criterion) {
     let (mut scene, parent, tracks, clip) = build();
     let duration = clip.duration();
     let mut player = Player::new(&scene, vec![clip]).unwrap();
-    player.add_layer(0).unwrap();
+    let layer = player.add_layer(0).unwrap();
 
     let mut g = c.benchmark_group("tree4_100k_trs");
     g.sample_size(10);
@@ -261,6 +263,19 @@ fn bench_animation(c: &mut Criterion) {
             })
         })
     });
+    // Every frame at an unrelated time: the cursors miss and every key is found by
+    // binary search, which shows what the cursors save in `evaluate`.
+    let mut jump = Rng(7);
+    g.bench_function("evaluate_random_seek", |b| {
+        b.iter_custom(|iters| {
+            timed("evaluate_random_seek", iters, || {
+                player.seek(layer, jump.range(0.0, duration)).unwrap();
+                let start = Instant::now();
+                player.evaluate();
+                start.elapsed()
+            })
+        })
+    });
     g.bench_function("apply", |b| {
         b.iter_custom(|iters| {
             timed("apply", iters, || {
@@ -294,7 +309,14 @@ fn print_table() {
             "\n| case (tree4_100k, T+R+S LINEAR, 8 keys) | time/frame | ns/node | ratio to ideal |"
         );
         println!("|---|---:|---:|---:|");
-        for case in ["ideal", "frame", "evaluate", "apply", "update"] {
+        for case in [
+            "ideal",
+            "frame",
+            "evaluate",
+            "evaluate_random_seek",
+            "apply",
+            "update",
+        ] {
             if let Some(t) = mean(case) {
                 println!(
                     "| {case} | {:.2} ms | {:.1} | {:.2}× |",
