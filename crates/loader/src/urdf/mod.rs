@@ -39,7 +39,7 @@ use armature_kinematics::{self as kinematics, Joint, JointKind, KinematicsError,
 use armature_math::normal_matrix;
 use armature_scenegraph::shapes::Shape;
 use armature_scenegraph::{
-    Material, MaterialId, Mesh, MeshRef, NodeId, Primitive, Scene, Transform,
+    Material, MaterialId, Mesh, MeshRef, NodeId, Primitive, Scene, SceneError, Transform,
 };
 use glam::{Affine3A, DQuat, EulerRot, Vec2, Vec3, Vec3A, Vec4};
 
@@ -208,66 +208,7 @@ fn import(
         file: file.to_owned(),
         source,
     })?;
-    let structure = |message: String| UrdfError::Structure {
-        file: file.to_owned(),
-        message,
-    };
-    let scene_error = |link: &str, source| UrdfError::Scene {
-        file: file.to_owned(),
-        link: link.to_owned(),
-        source,
-    };
-    let kinematics_error = |source| UrdfError::Kinematics {
-        file: file.to_owned(),
-        source,
-    };
-    let link_index: HashMap<&str, usize> = robot
-        .links
-        .iter()
-        .enumerate()
-        .map(|(i, l)| (l.name.as_str(), i))
-        .collect();
-    if link_index.len() != robot.links.len() {
-        return Err(structure("two links have the same name".into()));
-    }
-    // parent joint of each link; child joints of each link in document order.
-    let mut parent_joint: Vec<Option<usize>> = vec![None; robot.links.len()];
-    let mut child_joints: Vec<Vec<usize>> = vec![Vec::new(); robot.links.len()];
-    let mut joint_names = HashMap::new();
-    for (ji, j) in robot.joints.iter().enumerate() {
-        if joint_names.insert(j.name.as_str(), ji).is_some() {
-            return Err(structure(format!("two joints are named {:?}", j.name)));
-        }
-        let p = *link_index.get(j.parent.link.as_str()).ok_or_else(|| {
-            structure(format!(
-                "joint {:?} names the parent link {:?}, which does not exist",
-                j.name, j.parent.link
-            ))
-        })?;
-        let c = *link_index.get(j.child.link.as_str()).ok_or_else(|| {
-            structure(format!(
-                "joint {:?} names the child link {:?}, which does not exist",
-                j.name, j.child.link
-            ))
-        })?;
-        if let Some(other) = parent_joint[c] {
-            return Err(structure(format!(
-                "link {:?} is the child of two joints, {:?} and {:?}",
-                j.child.link, robot.joints[other].name, j.name
-            )));
-        }
-        parent_joint[c] = Some(ji);
-        child_joints[p].push(ji);
-    }
-    let roots: Vec<usize> = (0..robot.links.len())
-        .filter(|&l| parent_joint[l].is_none())
-        .collect();
-    if roots.is_empty() {
-        return Err(structure(
-            "no root link: every link is a child of a joint, so the joints form a cycle".into(),
-        ));
-    }
-
+    let tree = LinkTree::new(&robot, file)?;
     let mut b = Builder {
         file: file.to_owned(),
         base: base.map(Path::to_owned),
@@ -276,86 +217,97 @@ fn import(
         scene: Scene::with_capacity(robot.links.len()),
         materials: HashMap::new(),
         stl_cache: HashMap::new(),
+        links: HashMap::new(),
+        joints: HashMap::new(),
+        root_nodes: Vec::new(),
         warnings: Vec::new(),
     };
-    let mut links = HashMap::new();
-    let mut joints = HashMap::new();
-    let mut root_nodes = Vec::new();
-    let mut visited = 0;
-    for &r in &roots {
-        // Iterative depth-first spawn (deep trees must not overflow the stack).
-        let mut stack: Vec<(usize, Option<NodeId>)> = vec![(r, None)];
-        while let Some((l, parent)) = stack.pop() {
-            visited += 1;
-            let link = &robot.links[l];
-            let local = if parent.is_none() && opts.y_up {
-                Transform::from_rotation(glam::Quat::from_rotation_x(-std::f32::consts::FRAC_PI_2))
-            } else {
-                Transform::IDENTITY
-            };
-            let node = b
-                .scene
-                .spawn_named(link.name.clone(), parent, local)
-                .map_err(|e| scene_error(&link.name, e))?;
-            if parent.is_none() {
-                root_nodes.push(node);
-            }
-            links.insert(link.name.clone(), node);
-            if let Some(ji) = parent_joint[l] {
-                let joint = b.joint(&robot.joints[ji])?;
-                joints.insert(robot.joints[ji].name.clone(), node);
-                b.scene
-                    .insert(node, joint)
-                    .map_err(|e| scene_error(&link.name, e))?;
-            }
-            if opts.load_meshes {
-                b.visuals(link, node);
-            }
-            for &cj in child_joints[l].iter().rev() {
-                stack.push((link_index[robot.joints[cj].child.link.as_str()], Some(node)));
-            }
-        }
-    }
-    if visited != robot.links.len() {
-        return Err(structure(
-            "some links are not reachable from a root: the joints form a cycle".into(),
-        ));
-    }
-    // Mimic relations, by joint name.
-    let pending = robot
-        .joints
-        .iter()
-        .filter_map(|j| {
-            let m = j.mimic.as_ref()?;
-            Some(PendingMimic {
-                follower: joints[&j.name],
-                leader: m.joint.clone(),
-                multiplier: m.multiplier.unwrap_or(1.0) as f32,
-                offset: m.offset.unwrap_or(0.0) as f32,
-                context: j.name.clone(),
-            })
-        })
-        .collect();
-    mimic::wire(&mut b.scene, &joints, pending).map_err(|(joint, failure)| match failure {
-        MimicFailure::UnknownLeader { leader, .. } => UrdfError::Joint {
-            file: file.to_owned(),
-            joint,
-            message: format!("it mimics {leader:?}, which is not a joint of this robot"),
-        },
-        MimicFailure::Kinematics(e) => kinematics_error(e),
-        MimicFailure::Scene(e) => scene_error(&joint, e),
-    })?;
-    kinematics::apply_joints(&mut b.scene).map_err(kinematics_error)?;
+    b.spawn_links(&tree)?;
+    b.wire_mimics()?;
+    kinematics::apply_joints(&mut b.scene).map_err(|e| b.kinematics_error(e))?;
     b.scene.update();
     Ok(Imported {
         scene: b.scene,
         name: robot.name.clone(),
-        root: root_nodes[0],
-        roots: root_nodes,
-        links,
-        joints,
+        root: b.root_nodes[0],
+        roots: b.root_nodes,
+        links: b.links,
+        joints: b.joints,
         warnings: b.warnings,
     })
+}
+
+/// The links and joints as a checked forest: every link has at most one parent joint,
+/// every joint names existing links, names are unique, and there is a root.
+struct LinkTree<'r> {
+    /// Link name → its position in the file.
+    link_index: HashMap<&'r str, usize>,
+    /// The joint leading to each link (`None` for a root).
+    parent_joint: Vec<Option<usize>>,
+    /// The joints leaving each link, in document order.
+    child_joints: Vec<Vec<usize>>,
+    /// The root links, in file order.
+    roots: Vec<usize>,
+}
+
+impl<'r> LinkTree<'r> {
+    fn new(robot: &'r urdf_rs::Robot, file: &str) -> Result<Self, UrdfError> {
+        let structure = |message: String| UrdfError::Structure {
+            file: file.to_owned(),
+            message,
+        };
+        let link_index: HashMap<&str, usize> = robot
+            .links
+            .iter()
+            .enumerate()
+            .map(|(i, l)| (l.name.as_str(), i))
+            .collect();
+        if link_index.len() != robot.links.len() {
+            return Err(structure("two links have the same name".into()));
+        }
+        let mut parent_joint: Vec<Option<usize>> = vec![None; robot.links.len()];
+        let mut child_joints: Vec<Vec<usize>> = vec![Vec::new(); robot.links.len()];
+        let mut joint_names = HashMap::new();
+        for (ji, j) in robot.joints.iter().enumerate() {
+            if joint_names.insert(j.name.as_str(), ji).is_some() {
+                return Err(structure(format!("two joints are named {:?}", j.name)));
+            }
+            let p = *link_index.get(j.parent.link.as_str()).ok_or_else(|| {
+                structure(format!(
+                    "joint {:?} names the parent link {:?}, which does not exist",
+                    j.name, j.parent.link
+                ))
+            })?;
+            let c = *link_index.get(j.child.link.as_str()).ok_or_else(|| {
+                structure(format!(
+                    "joint {:?} names the child link {:?}, which does not exist",
+                    j.name, j.child.link
+                ))
+            })?;
+            if let Some(other) = parent_joint[c] {
+                return Err(structure(format!(
+                    "link {:?} is the child of two joints, {:?} and {:?}",
+                    j.child.link, robot.joints[other].name, j.name
+                )));
+            }
+            parent_joint[c] = Some(ji);
+            child_joints[p].push(ji);
+        }
+        let roots: Vec<usize> = (0..robot.links.len())
+            .filter(|&l| parent_joint[l].is_none())
+            .collect();
+        if roots.is_empty() {
+            return Err(structure(
+                "no root link: every link is a child of a joint, so the joints form a cycle".into(),
+            ));
+        }
+        Ok(LinkTree {
+            link_index,
+            parent_joint,
+            child_joints,
+            roots,
+        })
+    }
 }
 
 struct Builder<'a> {
@@ -367,10 +319,129 @@ struct Builder<'a> {
     /// Materials by name and colour (bits), shared between links.
     materials: HashMap<(String, Option<[u64; 4]>), MaterialId>,
     stl_cache: HashMap<PathBuf, Primitive>,
+    /// Link name → node.
+    links: HashMap<String, NodeId>,
+    /// Joint name → the node of its child link.
+    joints: HashMap<String, NodeId>,
+    /// The root links' nodes, in file order.
+    root_nodes: Vec<NodeId>,
     warnings: Vec<String>,
 }
 
 impl Builder<'_> {
+    fn scene_error(&self, link: &str, source: SceneError) -> UrdfError {
+        UrdfError::Scene {
+            file: self.file.clone(),
+            link: link.to_owned(),
+            source,
+        }
+    }
+
+    fn kinematics_error(&self, source: KinematicsError) -> UrdfError {
+        UrdfError::Kinematics {
+            file: self.file.clone(),
+            source,
+        }
+    }
+
+    /// Spawns every link reachable from a root, depth-first (iteratively: deep trees
+    /// must not overflow the stack), children in the order of their joints.
+    fn spawn_links(&mut self, tree: &LinkTree<'_>) -> Result<(), UrdfError> {
+        let mut visited = 0;
+        for &r in &tree.roots {
+            let mut stack: Vec<(usize, Option<NodeId>)> = vec![(r, None)];
+            while let Some((l, parent)) = stack.pop() {
+                visited += 1;
+                let node = self.spawn_link(l, parent, tree.parent_joint[l])?;
+                let robot = self.robot;
+                for &cj in tree.child_joints[l].iter().rev() {
+                    let child = tree.link_index[robot.joints[cj].child.link.as_str()];
+                    stack.push((child, Some(node)));
+                }
+            }
+        }
+        if visited != self.robot.links.len() {
+            return Err(UrdfError::Structure {
+                file: self.file.clone(),
+                message: "some links are not reachable from a root: the joints form a cycle".into(),
+            });
+        }
+        Ok(())
+    }
+
+    /// One link's node, with the joint that leads to it and its visual geometry.
+    fn spawn_link(
+        &mut self,
+        l: usize,
+        parent: Option<NodeId>,
+        parent_joint: Option<usize>,
+    ) -> Result<NodeId, UrdfError> {
+        let robot = self.robot;
+        let link = &robot.links[l];
+        let local = if parent.is_none() && self.opts.y_up {
+            Transform::from_rotation(glam::Quat::from_rotation_x(-std::f32::consts::FRAC_PI_2))
+        } else {
+            Transform::IDENTITY
+        };
+        let node = self
+            .scene
+            .spawn_named(link.name.clone(), parent, local)
+            .map_err(|e| self.scene_error(&link.name, e))?;
+        if parent.is_none() {
+            self.root_nodes.push(node);
+        }
+        self.links.insert(link.name.clone(), node);
+        if let Some(ji) = parent_joint {
+            let joint = self.joint(&robot.joints[ji])?;
+            self.joints.insert(robot.joints[ji].name.clone(), node);
+            self.scene
+                .insert(node, joint)
+                .map_err(|e| self.scene_error(&link.name, e))?;
+        }
+        if self.opts.load_meshes {
+            self.visuals(link, node);
+        }
+        Ok(node)
+    }
+
+    /// Mimic relations, by joint name (the multiplier defaults to 1, the offset to 0).
+    fn wire_mimics(&mut self) -> Result<(), UrdfError> {
+        let robot = self.robot;
+        let pending = robot
+            .joints
+            .iter()
+            .filter_map(|j| {
+                let m = j.mimic.as_ref()?;
+                Some(PendingMimic {
+                    follower: self.joints[&j.name],
+                    leader: m.joint.clone(),
+                    multiplier: m.multiplier.unwrap_or(1.0) as f32,
+                    offset: m.offset.unwrap_or(0.0) as f32,
+                    context: j.name.clone(),
+                })
+            })
+            .collect();
+        mimic::wire(&mut self.scene, &self.joints, pending).map_err(
+            |(joint, failure)| match failure {
+                MimicFailure::UnknownLeader { leader, .. } => UrdfError::Joint {
+                    file: self.file.clone(),
+                    joint,
+                    message: format!("it mimics {leader:?}, which is not a joint of this robot"),
+                },
+                MimicFailure::Kinematics(e) => self.kinematics_error(e),
+                MimicFailure::Scene(source) => UrdfError::Scene {
+                    file: self.file.clone(),
+                    link: robot
+                        .joints
+                        .iter()
+                        .find(|j| j.name == joint)
+                        .map_or(joint.clone(), |j| j.child.link.clone()),
+                    source,
+                },
+            },
+        )
+    }
+
     fn joint(&self, j: &urdf_rs::Joint) -> Result<Joint, UrdfError> {
         use urdf_rs::JointType as T;
         let err = |message: String| UrdfError::Joint {
