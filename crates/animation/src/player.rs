@@ -325,7 +325,8 @@ impl Player {
         Ok(())
     }
 
-    /// Moves every playing layer's time by `dt · speed` and every crossfade by `dt`.
+    /// Moves every playing layer's time by `dt · speed` and every crossfade by `|dt|`
+    /// (a fade runs in wall-clock time, whichever way the clips play).
     ///
     /// # Errors
     /// [`AnimationError::BadParameter`] for a non-finite `dt` (nothing changes).

@@ -16,7 +16,7 @@
 //! * `Linear`: `(1−s)·v_k + s·v_{k+1}` with `s = (t − t_k)/(t_{k+1} − t_k)`; rotations by
 //!   slerp along the shorter arc (`v_{k+1}` negated when `v_k·v_{k+1} < 0`), with a
 //!   normalised lerp for keys closer than
-//!   [`SLERP_NLERP_THRESHOLD`](armature_math::interpolate::SLERP_NLERP_THRESHOLD)
+//!   [`SLERP_NLERP_THRESHOLD`]
 //!   (the closed form divides by `sin θ ≈ 0`; the two differ by `O(θ³)`, below `f32`
 //!   precision there).
 //! * `CubicSpline`: the Hermite spline
