@@ -91,7 +91,9 @@ impl Binding {
     ///
     /// # Errors
     /// [`AnimationError::BadTarget`], [`AnimationError::BadJointChannel`],
-    /// [`AnimationError::ConflictingChannels`], [`AnimationError::WeightsWidth`].
+    /// [`AnimationError::ConflictingChannels`], [`AnimationError::WeightsWidth`];
+    /// [`AnimationError::Kinematics`] when a clip animates joints and the scene's mimic
+    /// relations are broken (a leader without a joint, a cycle).
     pub fn new(scene: &Scene, clips: &[Clip]) -> Result<Binding> {
         let mut b = Binding {
             slots: Vec::new(),
