@@ -508,66 +508,18 @@ impl Builder<'_> {
         Ok(full)
     }
 
+    /// The copy in this scene of mesh `key` of the glTF file `file`, made once per mesh.
     fn gltf_mesh(&mut self, file: &str, key: &GltfMeshKey, node: &str) -> Result<MeshId, RonError> {
         let full = self.gltf_file(file, node)?;
         let loaded = &self.gltf_files[&full];
-        let index = match key {
-            GltfMeshKey::Index(i) if *i < loaded.meshes.len() => *i,
-            GltfMeshKey::Name(n) => match loaded.meshes.iter().position(|&m| {
-                loaded
-                    .scene
-                    .assets
-                    .meshes
-                    .get(m)
-                    .and_then(|m| m.name.as_deref())
-                    == Some(n.as_str())
-            }) {
-                Some(i) => i,
-                None => {
-                    let names: Vec<String> = loaded
-                        .meshes
-                        .iter()
-                        .enumerate()
-                        .map(|(i, &m)| {
-                            match loaded
-                                .scene
-                                .assets
-                                .meshes
-                                .get(m)
-                                .and_then(|m| m.name.clone())
-                            {
-                                Some(n) => format!("{n:?}"),
-                                None => format!("#{i}"),
-                            }
-                        })
-                        .collect();
-                    return Err(self.invalid(
-                        node,
-                        format!(
-                            "{} has no mesh named {n:?}; its meshes are {}",
-                            full.display(),
-                            names.join(", ")
-                        ),
-                    ));
-                }
-            },
-            GltfMeshKey::Index(i) => {
-                return Err(self.invalid(
-                    node,
-                    format!(
-                        "{} has {} meshes, there is no mesh {i}",
-                        full.display(),
-                        loaded.meshes.len()
-                    ),
-                ));
-            }
-        };
+        let index = mesh_position(loaded, key)
+            .map_err(|problem| self.invalid(node, format!("{} {problem}", full.display())))?;
         if let Some(&m) = self.gltf_meshes.get(&(full.clone(), index)) {
             return Ok(m);
         }
-        let src_id = self.gltf_files[&full].meshes[index];
+        let src_id = loaded.meshes[index];
         let mut copier = AssetCopier::default();
-        let m = copier.mesh(&self.gltf_files[&full].scene, src_id, &mut self.scene);
+        let m = copier.mesh(&loaded.scene, src_id, &mut self.scene);
         self.gltf_meshes.insert((full, index), m);
         Ok(m)
     }
@@ -704,6 +656,45 @@ impl Builder<'_> {
                 MimicFailure::Scene(e) => self.scene_error(&path, e),
             }
         })
+    }
+}
+
+/// The file index of the mesh `key` names in a loaded glTF file; `Err` says what the
+/// file has instead (to follow the file's name in a message).
+fn mesh_position(loaded: &Loaded, key: &GltfMeshKey) -> Result<usize, String> {
+    let name_of = |m: MeshId| {
+        loaded
+            .scene
+            .assets
+            .meshes
+            .get(m)
+            .and_then(|m| m.name.as_deref())
+    };
+    match key {
+        GltfMeshKey::Index(i) if *i < loaded.meshes.len() => Ok(*i),
+        GltfMeshKey::Index(i) => Err(format!(
+            "has {} meshes, there is no mesh {i}",
+            loaded.meshes.len()
+        )),
+        GltfMeshKey::Name(n) => loaded
+            .meshes
+            .iter()
+            .position(|&m| name_of(m) == Some(n.as_str()))
+            .ok_or_else(|| {
+                let names: Vec<String> = loaded
+                    .meshes
+                    .iter()
+                    .enumerate()
+                    .map(|(i, &m)| match name_of(m) {
+                        Some(n) => format!("{n:?}"),
+                        None => format!("#{i}"),
+                    })
+                    .collect();
+                format!(
+                    "has no mesh named {n:?}; its meshes are {}",
+                    names.join(", ")
+                )
+            }),
     }
 }
 
