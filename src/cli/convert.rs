@@ -5,7 +5,9 @@
 //! Built-in shapes become real glTF meshes. glTF → RON keeps the meshes in the glTF file
 //! and refers to them (`Gltf(path:, mesh:)`) when the RON file is written in the glTF
 //! file's folder or above it; elsewhere they are written inline. Joint positions can be
-//! set first with `--joints` (as for `inspect`).
+//! set first with `--joints` (as for `inspect`). glTF output keeps the input's animations
+//! (see `armature_loader::gltf::write`); RON output does not yet, and says so. Whatever is
+//! not written is a `warning:` line naming it.
 
 use std::path::{Component, Path, PathBuf};
 
@@ -88,9 +90,25 @@ pub fn run(args: Args) -> Result<(), CliError> {
                     ),
                 }
             }
+            for (i, clip) in loaded.animations.iter().enumerate() {
+                eprintln!(
+                    "warning: animation {i} {:?} is not written: the RON format has no animations yet",
+                    clip.name()
+                );
+            }
+            for (i, skin) in loaded.skins.iter().enumerate() {
+                eprintln!(
+                    "warning: skin {i} {:?} is not written: the RON format has no skins",
+                    skin.name.as_deref().unwrap_or("")
+                );
+            }
             armature_loader::ron::save(&loaded.scene, &args.output)?
         }
-        _ => armature_loader::gltf::write::write(&loaded.scene, &args.output)?,
+        _ => armature_loader::gltf::write::write_with_animations(
+            &loaded.scene,
+            &loaded.animations,
+            &args.output,
+        )?,
     };
     for w in &warnings {
         eprintln!("warning: {w}");

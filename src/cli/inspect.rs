@@ -1,9 +1,12 @@
-//! `armature inspect FILE [--scene N] [--json] [--allow-outside-root]`.
+//! `armature inspect FILE [--scene N] [--json] [--allow-outside-root] [--joints JSON]
+//! [--animation A [--time T]]`.
 //!
 //! Loads a scene file and prints its hierarchy: a readable tree, or with `--json` one
 //! JSON object on stdout (the machine interface documented in README.md, section
 //! "armature inspect --json"). Warnings go to stderr as `warning: …` lines and into the
-//! JSON's `warnings` array.
+//! JSON's `warnings` array. With `--animation`, the pose is that of the animation at
+//! `--time` (see [`pose`]); node morph weights and skin joint matrices are printed for the
+//! pose shown, the rest pose without `--animation`.
 //!
 //! The output is built from [`NodeRow`]s, one per scene node in depth-first pre-order,
 //! each carrying the node's source index from the loader's [`SourceMap`]; any format the
@@ -19,6 +22,8 @@ use glam::{Affine3A, Mat3A, Mat4};
 use serde_json::{Value, json};
 
 use super::CliError;
+
+mod pose;
 
 /// Arguments of `armature inspect`.
 #[derive(clap::Args)]
@@ -40,6 +45,14 @@ pub struct Args {
     /// floating joint, `[x, y, θ]` for a planar one. Mimic joints follow their leaders.
     #[arg(long, value_name = "JSON")]
     pub joints: Option<String>,
+    /// Show the pose of this animation: a non-negative integer is an animation index,
+    /// anything else the name of the first animation so named.
+    #[arg(long, value_name = "A")]
+    pub animation: Option<String>,
+    /// Seconds into the animation given by --animation (default 0; may be negative, which
+    /// holds the first keys; past the end holds the last).
+    #[arg(long, value_name = "T", allow_hyphen_values = true)]
+    pub time: Option<String>,
 }
 
 /// Runs the subcommand.
@@ -73,11 +86,24 @@ pub fn run(args: Args) -> Result<(), CliError> {
     if let Some(joints) = &args.joints {
         super::joints::apply_json(&mut loaded.scene, joints)?;
     }
+    let posed = match (&args.animation, &args.time) {
+        (Some(a), t) => Some(pose::apply(&mut loaded, a, t.as_deref())?),
+        (None, Some(_)) => return Err("--time needs --animation (which animation to pose)".into()),
+        (None, None) => None,
+    };
     let rows = rows(&loaded.scene, &loaded.nodes, &loaded.meshes);
     let text = if args.json {
-        format!("{}\n", to_json(&args.file, &loaded, &rows))
+        let mut v = to_json(&args.file, &loaded, &rows);
+        if let Some(p) = &posed {
+            v["animation"] = p.to_json();
+        }
+        format!("{v}\n")
     } else {
-        to_tree(&args.file, &loaded, &rows)
+        let mut t = to_tree(&args.file, &loaded, &rows);
+        if let Some(p) = &posed {
+            let _ = writeln!(t, "{}", p.describe());
+        }
+        t
     };
     write_stdout(&text)
 }
@@ -123,6 +149,8 @@ pub struct NodeRow {
     pub camera: Option<usize>,
     /// The file's light index.
     pub light: Option<usize>,
+    /// The morph weights the node draws its mesh with; `None` without morph targets.
+    pub weights: Option<Vec<f32>>,
 }
 
 /// The scene's nodes in depth-first pre-order (roots in order, children in order),
@@ -159,6 +187,7 @@ pub fn rows(
             skin: src.and_then(|s| s.skin),
             camera: src.and_then(|s| s.camera),
             light: src.and_then(|s| s.light),
+            weights: pose::node_weights(scene, id),
         });
     });
     out
@@ -182,6 +211,7 @@ pub fn to_json(file: &Path, loaded: &Loaded, rows: &[NodeRow]) -> Value {
                 "skin": r.skin,
                 "camera": r.camera,
                 "light": r.light,
+                "weights": r.weights,
             })
         })
         .collect();
@@ -194,6 +224,7 @@ pub fn to_json(file: &Path, loaded: &Loaded, rows: &[NodeRow]) -> Value {
         "nodes": nodes,
         "unreachable": loaded.unreachable,
         "warnings": loaded.warnings,
+        "skins": pose::skins_json(loaded),
     })
 }
 
@@ -308,5 +339,6 @@ pub fn to_tree(file: &Path, loaded: &Loaded, rows: &[NodeRow]) -> String {
             loaded.unreachable
         );
     }
+    pose::list_clips_and_skins(&mut s, loaded);
     s
 }

@@ -61,7 +61,7 @@ mod trust;
 #[cfg(feature = "urdf")]
 pub mod urdf;
 
-pub use animation::{Animation, Channel, Interpolation, Keyframes};
+pub use animation::{Channel, Clip, Interpolation, Property, Sampler};
 pub use armature_scenegraph::NodeId;
 pub use error::{LoadError, Result, WriteError};
 pub use gltf::morph::MorphWeights;

@@ -4,7 +4,7 @@ use std::collections::HashMap;
 
 use armature_scenegraph::{MaterialId, MeshId, NodeId, Scene, TextureId};
 
-use crate::animation::Animation;
+use crate::animation::Clip;
 use crate::skin::Skin;
 
 /// The file formats the loader knows.
@@ -168,8 +168,9 @@ pub struct Loaded {
     pub textures: Vec<Option<TextureId>>,
     /// Skins (joints, inverse bind matrices).
     pub skins: Vec<Skin>,
-    /// Animations (keyframes per channel).
-    pub animations: Vec<Animation>,
+    /// Animations, one clip per file animation in file order, bound to the scene's
+    /// nodes (see [`crate::gltf::animation`] for what a glTF file's clips leave out).
+    pub animations: Vec<Clip>,
     /// Problems that did not stop the load (missing images, unknown extensions, …).
     pub warnings: Vec<String>,
 }

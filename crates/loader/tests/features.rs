@@ -498,14 +498,12 @@ fn morph_targets_and_weights() {
     let node = l.nodes.node(0).unwrap();
     assert_eq!(l.scene.get::<MorphWeights>(node).unwrap().0, [0.5, 0.5]);
     // The weights animation has one value per target per keyframe.
-    let ch = &l.animations[0].channels[0];
-    match &ch.values {
-        armature_loader::Keyframes::Weights { targets, values } => {
-            assert_eq!(*targets, 2);
-            assert_eq!(values.len(), ch.times.len() * 2);
-        }
-        other => panic!("{other:?}"),
-    }
+    let ch = &l.animations[0].channels()[0];
+    assert_eq!(ch.property(), armature_loader::Property::Weights);
+    assert_eq!(ch.target(), node);
+    let s = ch.sampler();
+    assert_eq!(s.width(), 2);
+    assert_eq!(s.values().len(), s.key_count() * 2);
 }
 
 #[test]
@@ -526,10 +524,11 @@ fn skins_and_animations_are_parsed() {
     for i in 0..6 {
         let l = load_ok(&dir.join(format!("Animation_Node/Animation_Node_{i:02}.gltf")));
         let a = &l.animations[0];
-        assert!(a.duration > 0.0);
-        for ch in &a.channels {
-            assert_eq!(ch.node, l.nodes.node(ch.target));
-            assert!(ch.times.windows(2).all(|w| w[0] < w[1]));
+        assert!(a.duration() > 0.0);
+        for ch in a.channels() {
+            assert_eq!(l.nodes.index_of(ch.target()), Some(0));
+            let times = ch.sampler().times();
+            assert!(times.windows(2).all(|w| w[0] < w[1]));
         }
     }
 }

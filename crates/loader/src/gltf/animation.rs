@@ -1,111 +1,110 @@
-//! Reading glTF animations into [`Animation`]s (format-neutral data types, also at the
-//! crate root).
+//! Reading glTF animations into [`Clip`]s bound to the loaded nodes.
+//!
+//! Per channel: a channel whose target node was not loaded (it is in no loaded scene) is
+//! ignored, as the glTF specification asks for channels without a target. A sampler that
+//! breaks the keyframe rules — times not finite or not strictly increasing, an output
+//! count that does not fit the input count (× 3 for CUBICSPLINE, × the morph target count
+//! for `weights`), a zero rotation quaternion — is skipped with a warning naming it, and
+//! so is a `weights` channel on a node whose mesh has no morph targets, or a second
+//! channel for the same node property; the file still loads. Accessors that cannot be
+//! read at all (out of bounds, wrong element type) still fail the load. Normalized integer
+//! outputs are decoded by the accessor reader as the specification says (for example
+//! int8 `max(c / 127, −1)`, uint16 `c / 65535`).
 
-use glam::{Quat, Vec3};
-use gltf::animation::{Interpolation as GInterp, Property};
+use std::collections::HashSet;
 
-pub use crate::animation::{Animation, Channel, Interpolation, Keyframes};
+use armature_animation::{
+    AnimationError, Channel, Clip, Interpolation, Property, Sampler, ValueKind,
+};
+use armature_scenegraph::NodeId;
+use gltf::animation::{Interpolation as GInterp, Property as GProperty};
 
-use crate::error::{LoadError, Result};
+use crate::error::Result;
 use crate::gltf::accessor::Reader;
 use crate::loaded::SourceMap;
 
-/// Reads an animation. `targets_of(node)` is the number of morph targets of the node's
-/// mesh (for `weights` channels).
+/// Reads an animation as a clip. `targets_of(node)` is the number of morph targets of the
+/// file node's mesh (the width of a `weights` channel).
 pub fn convert(
     anim: &gltf::Animation<'_>,
     reader: &Reader<'_, '_>,
     nodes: &SourceMap,
     targets_of: impl Fn(usize) -> usize,
     warnings: &mut Vec<String>,
-) -> Result<Animation> {
+) -> Result<Clip> {
+    let a = anim.index();
     let mut channels = Vec::with_capacity(anim.channels().count());
-    let mut duration = 0.0f32;
+    let mut seen: HashSet<(NodeId, Property)> = HashSet::new();
     for ch in anim.channels() {
-        let label = format!("animations[{}].channels[{}]", anim.index(), ch.index());
-        let sampler = ch.sampler();
-        let input = sampler.input();
-        let output = sampler.output();
-        let times = reader.scalars(&input, &format!("{label} sampler input"))?;
-        if times.iter().any(|t| !t.is_finite()) {
-            return Err(LoadError::accessor(
-                input.index(),
-                &label,
-                "keyframe times must be finite",
-            ));
-        }
-        if times.windows(2).any(|w| w[1] <= w[0]) {
-            warnings.push(format!(
-                "{label}: keyframe times are not strictly increasing"
-            ));
-        }
-        let interpolation = match sampler.interpolation() {
-            GInterp::Step => Interpolation::Step,
-            GInterp::Linear => Interpolation::Linear,
-            GInterp::CubicSpline => Interpolation::CubicSpline,
-        };
-        let per_key = if interpolation == Interpolation::CubicSpline {
-            3
-        } else {
-            1
-        };
         let target = ch.target().node().index();
-        let out_usage = format!("{label} sampler output");
-        let values = match ch.target().property() {
-            Property::Translation => Keyframes::Translation(
-                reader
-                    .floats::<3>(&output, &out_usage)?
-                    .into_iter()
-                    .map(Vec3::from_array)
-                    .collect(),
-            ),
-            Property::Scale => Keyframes::Scale(
-                reader
-                    .floats::<3>(&output, &out_usage)?
-                    .into_iter()
-                    .map(Vec3::from_array)
-                    .collect(),
-            ),
-            Property::Rotation => Keyframes::Rotation(
-                reader
-                    .floats::<4>(&output, &out_usage)?
-                    .into_iter()
-                    .map(Quat::from_array)
-                    .collect(),
-            ),
-            Property::MorphTargetWeights => Keyframes::Weights {
-                targets: targets_of(target),
-                values: reader.scalars(&output, &out_usage)?,
+        let Some(node) = nodes.node(target) else {
+            continue;
+        };
+        let sampler = ch.sampler();
+        let label = format!(
+            "animations[{a}].samplers[{}] (channel {}, node {target})",
+            sampler.index(),
+            ch.index()
+        );
+        let (property, kind) = match ch.target().property() {
+            GProperty::Translation => (Property::Translation, ValueKind::Vec3),
+            GProperty::Rotation => (Property::Rotation, ValueKind::Quat),
+            GProperty::Scale => (Property::Scale, ValueKind::Vec3),
+            GProperty::MorphTargetWeights => match targets_of(target) {
+                0 => {
+                    warnings.push(format!(
+                        "{label} is skipped: it animates morph weights but the node's mesh has no morph targets"
+                    ));
+                    continue;
+                }
+                n => (Property::Weights, ValueKind::Scalars(n)),
             },
         };
-        let (len, per_value) = match &values {
-            Keyframes::Translation(v) | Keyframes::Scale(v) => (v.len(), 1),
-            Keyframes::Rotation(v) => (v.len(), 1),
-            Keyframes::Weights { targets, values } => (values.len(), (*targets).max(1)),
-        };
-        let expected = times.len() * per_key * per_value;
-        if len != expected {
-            return Err(LoadError::accessor(
-                output.index(),
-                &out_usage,
-                format!(
-                    "{len} values for {} keyframes (expected {expected})",
-                    times.len()
-                ),
+        if !seen.insert((node, property)) {
+            warnings.push(format!(
+                "animations[{a}].channels[{}] is skipped: an earlier channel already animates the {property} of node {target}",
+                ch.index()
             ));
+            continue;
         }
-        duration = duration.max(times.last().copied().unwrap_or(0.0));
-        channels.push(Channel {
-            target,
-            node: nodes.node(target),
-            interpolation,
-            times,
-            values,
-        });
+        let built = read_sampler(&sampler, reader, kind, &label)?
+            .and_then(|s| Channel::new(node, property, s));
+        match built {
+            Ok(channel) => channels.push(channel),
+            Err(e) => warnings.push(format!("{label} is skipped: {e}")),
+        }
     }
-    Ok(Animation {
-        name: anim.name().map(str::to_owned),
-        channels,
-        duration,
+    let name = anim.name().unwrap_or("");
+    Ok(match Clip::new(name, channels) {
+        Ok(clip) => clip,
+        // Duplicates were skipped above, so this does not happen; never panic on a file.
+        Err(e) => {
+            warnings.push(format!("animations[{a}] is loaded without channels: {e}"));
+            Clip::new(name, Vec::new()).expect("a clip without channels has no duplicates")
+        }
     })
+}
+
+/// The keyframes of a sampler: `Ok(Err(_))` when they break a keyframe rule (the caller
+/// skips the channel), `Err(_)` when an accessor cannot be read.
+fn read_sampler(
+    sampler: &gltf::animation::Sampler<'_>,
+    reader: &Reader<'_, '_>,
+    kind: ValueKind,
+    label: &str,
+) -> Result<std::result::Result<Sampler, AnimationError>> {
+    let interpolation = match sampler.interpolation() {
+        GInterp::Step => Interpolation::Step,
+        GInterp::Linear => Interpolation::Linear,
+        GInterp::CubicSpline => Interpolation::CubicSpline,
+    };
+    let times = reader.scalars(&sampler.input(), &format!("{label} input"))?;
+    let output = sampler.output();
+    let usage = format!("{label} output");
+    let values: Vec<f32> = match kind {
+        ValueKind::Vec3 => reader.floats::<3>(&output, &usage)?.concat(),
+        ValueKind::Quat => reader.floats::<4>(&output, &usage)?.concat(),
+        _ => reader.scalars(&output, &usage)?,
+    };
+    Ok(Sampler::new(interpolation, kind, times, values))
 }

@@ -23,7 +23,7 @@ use std::path::Path;
 
 use armature_scenegraph::{Camera, Light, MaterialId, MeshId, MeshRef, NodeId, Scene, TextureId};
 
-use crate::animation::Animation;
+use crate::animation::Clip;
 
 use crate::error::{LoadError, Result};
 use crate::loaded::{Format, Loaded, NodeSource, SceneInfo, SourceMap};
@@ -99,7 +99,7 @@ pub fn load_from_slice(bytes: &[u8], base: Option<&Path>, opts: &LoadOptions) ->
     )?;
     let skins = doc
         .skins()
-        .map(|s| skin::convert(&s, &reader, &map))
+        .map(|s| skin::convert(&s, &reader, &map, &hierarchy, doc))
         .collect::<Result<Vec<_>>>()?;
     let animations = convert_animations(doc, &reader, &map, &mut warnings)?;
 
@@ -297,14 +297,14 @@ fn attach_components(
     source
 }
 
-/// Every animation; `weights` channels are checked against the morph target count of
-/// their node's mesh.
+/// Every animation as a clip bound to the loaded nodes; `weights` channels take the
+/// morph target count of their node's mesh.
 fn convert_animations(
     doc: &gltf::Document,
     reader: &accessor::Reader<'_, '_>,
     map: &SourceMap,
     warnings: &mut Vec<String>,
-) -> Result<Vec<Animation>> {
+) -> Result<Vec<Clip>> {
     let gnodes: Vec<gltf::Node<'_>> = doc.nodes().collect();
     let targets_of = |node: usize| {
         gnodes[node]

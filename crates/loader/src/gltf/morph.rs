@@ -7,11 +7,7 @@ use glam::Vec3;
 use crate::error::{LoadError, Result};
 use crate::gltf::accessor::Reader;
 
-/// Component: the morph target weights a node draws its mesh with (the node's
-/// `weights`, else the mesh's default weights, else zeros). Animations of the
-/// `weights` path change it.
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct MorphWeights(pub Vec<f32>);
+pub use armature_scenegraph::MorphWeights;
 
 /// Reads the morph targets of a primitive with `vertices` vertices.
 pub fn targets(

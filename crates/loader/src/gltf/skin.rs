@@ -6,10 +6,18 @@ pub use crate::skin::{Skin, SkinRef};
 
 use crate::error::{LoadError, Result};
 use crate::gltf::accessor::Reader;
+use crate::gltf::nodes::{self, Hierarchy};
 use crate::loaded::SourceMap;
 
-/// Reads a skin.
-pub fn convert(skin: &gltf::Skin<'_>, reader: &Reader<'_, '_>, nodes: &SourceMap) -> Result<Skin> {
+/// Reads a skin. Joints outside the loaded scene get their rest world matrix from their
+/// own parent chain in the file (`hierarchy`).
+pub fn convert(
+    skin: &gltf::Skin<'_>,
+    reader: &Reader<'_, '_>,
+    nodes: &SourceMap,
+    hierarchy: &Hierarchy,
+    doc: &gltf::Document,
+) -> Result<Skin> {
     let joints: Vec<usize> = skin.joints().map(|j| j.index()).collect();
     let inverse_bind_matrices = match skin.inverse_bind_matrices() {
         Some(a) => {
@@ -26,11 +34,38 @@ pub fn convert(skin: &gltf::Skin<'_>, reader: &Reader<'_, '_>, nodes: &SourceMap
         }
         None => vec![Mat4::IDENTITY; joints.len()],
     };
+    let joint_nodes: Vec<_> = joints.iter().map(|&j| nodes.node(j)).collect();
+    let unloaded_joint_worlds = joints
+        .iter()
+        .zip(&joint_nodes)
+        .map(|(&j, node)| match node {
+            Some(_) => Ok(None),
+            None => rest_world(doc, hierarchy, j).map(Some),
+        })
+        .collect::<Result<Vec<_>>>()?;
     Ok(Skin {
         name: skin.name().map(str::to_owned),
-        joint_nodes: joints.iter().map(|&j| nodes.node(j)).collect(),
+        joint_nodes,
+        unloaded_joint_worlds,
         joints,
         inverse_bind_matrices,
         skeleton: skin.skeleton().map(|n| n.index()),
     })
+}
+
+/// The world matrix of file node `index` in the file's rest pose: the product of the
+/// locals along its parent chain.
+fn rest_world(doc: &gltf::Document, hierarchy: &Hierarchy, index: usize) -> Result<Mat4> {
+    let mut world = Mat4::IDENTITY;
+    let mut at = Some(index);
+    // The hierarchy is a checked forest, so this walk ends at a root.
+    while let Some(i) = at {
+        let Some(node) = doc.nodes().nth(i) else {
+            break;
+        };
+        let (local, _) = nodes::transform(&node)?;
+        world = local.to_mat4() * world;
+        at = hierarchy.parent.get(i).copied().flatten();
+    }
+    Ok(world)
 }

@@ -5,12 +5,14 @@
 //! local transforms (TRS as TRS, a matrix as `matrix`), meshes (positions, normals,
 //! tangents, texture coordinates, colours, indices, morph targets and default weights),
 //! materials with their textures (re-encoded as PNG) and samplers,
-//! KHR_texture_transform, KHR_materials_unlit, KHR_materials_emissive_strength, cameras
-//! and KHR_lights_punctual lights. Loading the result gives the same world matrices.
+//! KHR_texture_transform, KHR_materials_unlit, KHR_materials_emissive_strength, cameras,
+//! KHR_lights_punctual lights, node morph weights ([`MorphWeights`]) and, with
+//! [`export_with_animations`], animations (see [`animation`](mod@animation)). Loading the
+//! result gives the same world matrices, and the same poses at every animation time.
 //!
-//! Not written (reported in [`Export::warnings`]): skinning attributes (JOINTS_0 and
-//! WEIGHTS_0 need a skin, which lives outside the scene), joints (glTF has none: the node
-//! keeps the joint's current pose) and other components. A per-node
+//! Not written (reported in [`Export::warnings`]): skins (a node's [`SkinRef`] and the
+//! skinning attributes JOINTS_0 and WEIGHTS_0: skins live outside the scene), joints (glTF
+//! has none: the node keeps the joint's current pose) and other components. A per-node
 //! material override ([`MaterialRef`]) has no glTF equivalent; it is written as a copy of
 //! the node's mesh (sharing the accessors) with the override on every primitive.
 
@@ -27,6 +29,11 @@ use serde_json::{Map, Value, json};
 
 use crate::error::WriteError;
 use crate::gltf::glb;
+use crate::skin::SkinRef;
+use armature_animation::Clip;
+use armature_scenegraph::MorphWeights;
+
+mod animation;
 
 /// A scene converted to glTF: the JSON document and its binary buffer.
 #[derive(Clone, Debug)]
@@ -67,6 +74,7 @@ struct Builder {
     nodes: Vec<Value>,
     cameras: Vec<Value>,
     lights: Vec<Value>,
+    animations: Vec<Value>,
 }
 
 impl Builder {
@@ -395,6 +403,12 @@ impl Builder {
         }
         self.node_transform(&mut n, scene.local(id).unwrap_or_default(), i);
         self.node_mesh(&mut n, scene, id, i);
+        self.node_weights(&mut n, scene, id, i);
+        if let Ok(SkinRef(s)) = scene.get::<SkinRef>(id) {
+            self.warnings.push(format!(
+                "node {i}: its skin (skins[{s}] of the source) is not written (skins are not part of the scene); the mesh is written unskinned"
+            ));
+        }
         if scene.has::<armature_kinematics::Joint>(id).unwrap_or(false) {
             self.warnings.push(format!(
                 "node {i}: its joint is not written (glTF has no joints); the node keeps the joint's current pose as a fixed transform"
@@ -479,6 +493,23 @@ impl Builder {
         }
     }
 
+    /// A node's morph weights ([`MorphWeights`]) as its `weights`, when its written mesh
+    /// has that many morph targets; otherwise a warning.
+    fn node_weights(&mut self, n: &mut Map<String, Value>, scene: &Scene, id: NodeId, i: usize) {
+        let Ok(MorphWeights(w)) = scene.get::<MorphWeights>(id) else {
+            return;
+        };
+        let targets = self.written_targets(scene, id);
+        if targets == w.len() && targets > 0 {
+            n.insert("weights".into(), json!(w));
+        } else {
+            self.warnings.push(format!(
+                "node {i}: its {} morph weights are not written: its written mesh has {targets} morph targets",
+                w.len()
+            ));
+        }
+    }
+
     /// The copy of mesh `mi` with material `mat` on every primitive, made once.
     fn mesh_variant(&mut self, mi: usize, mat: usize) -> usize {
         if let Some(&v) = self.mesh_variants.get(&(mi, mat)) {
@@ -516,6 +547,7 @@ impl Builder {
         put("images", self.images);
         put("samplers", self.samplers.iter().map(sampler_json).collect());
         put("cameras", self.cameras);
+        put("animations", self.animations);
         put("accessors", self.accessors);
         put("bufferViews", self.views);
         while self.bin.len() % 4 != 0 {
@@ -545,12 +577,19 @@ fn v3(v: Vec3) -> [f32; 3] {
 /// Converts a scene to a glTF document and binary buffer: materials (with their
 /// textures), then meshes, then nodes in depth-first pre-order with the roots as scene 0.
 pub fn export(scene: &Scene) -> Result<Export, WriteError> {
+    export_with_animations(scene, &[])
+}
+
+/// [`export`], and `clips` (bound to `scene`'s nodes, as a load returns them) as the
+/// document's animations, in order.
+pub fn export_with_animations(scene: &Scene, clips: &[Clip]) -> Result<Export, WriteError> {
     let mut b = Builder::default();
     b.write_materials(scene)?;
     b.write_meshes(scene)?;
     let order: Vec<NodeId> = scene.iter_pre_order().collect();
     let index: HashMap<NodeId, usize> = order.iter().enumerate().map(|(i, &n)| (n, i)).collect();
     b.write_nodes(scene, &order, &index);
+    b.write_animations(scene, clips, &index);
     let roots = scene.roots().map(|r| index[&r]).collect();
     Ok(b.finish(roots))
 }
@@ -715,6 +754,15 @@ const URI_UNSAFE: &percent_encoding::AsciiSet = &percent_encoding::NON_ALPHANUME
 /// Writes a scene to `path`, as `.glb` or `.gltf` (+ `.bin`) by its extension. Returns
 /// the warnings of [`export`].
 pub fn write(scene: &Scene, path: impl AsRef<Path>) -> Result<Vec<String>, WriteError> {
+    write_with_animations(scene, &[], path)
+}
+
+/// [`write`] with `clips` as the document's animations ([`export_with_animations`]).
+pub fn write_with_animations(
+    scene: &Scene,
+    clips: &[Clip],
+    path: impl AsRef<Path>,
+) -> Result<Vec<String>, WriteError> {
     let path = path.as_ref();
     let ext = path
         .extension()
@@ -722,7 +770,7 @@ pub fn write(scene: &Scene, path: impl AsRef<Path>) -> Result<Vec<String>, Write
         .unwrap_or("")
         .to_ascii_lowercase();
     let e = match ext.as_str() {
-        "glb" | "gltf" => export(scene)?,
+        "glb" | "gltf" => export_with_animations(scene, clips)?,
         _ => return Err(WriteError::UnsupportedFormat { extension: ext }),
     };
     if ext == "glb" {

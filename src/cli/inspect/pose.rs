@@ -1,0 +1,222 @@
+//! `inspect --animation A --time T`: choosing a clip, posing the scene with it, and what
+//! is printed about animations, morph weights and skins.
+//!
+//! The pose is made by the animation crate's [`Player`], one layer of the clip at weight
+//! 1, loop mode [`LoopMode::Once`], sought to `T`: before the clip's first keys each
+//! channel holds its first value and after its last keys its last value (glTF's rule), so
+//! a negative `T` shows the first keys. Animated morph weights are stored on their nodes
+//! as [`MorphWeights`].
+
+use std::fmt::Write as _;
+
+use armature_animation::{LoopMode, Player, Property};
+use armature_loader::Loaded;
+use armature_scenegraph::{MeshRef, MorphWeights, NodeId, Scene};
+use glam::Mat4;
+use serde_json::{Value, json};
+
+use super::CliError;
+
+/// The clip a scene was posed with.
+#[derive(Clone, Debug)]
+pub struct Posed {
+    /// The clip's index among the file's animations.
+    pub index: usize,
+    /// Its name (`None` when unnamed).
+    pub name: Option<String>,
+    /// The time asked for, in seconds (as given; the clip is sampled at its `f32`).
+    pub time: f64,
+    /// The clip's duration (its largest key time).
+    pub duration: f32,
+}
+
+impl Posed {
+    /// The top-level `"animation"` object of the JSON output.
+    pub fn to_json(&self) -> Value {
+        json!({
+            "index": self.index,
+            "name": self.name,
+            "time": self.time,
+            "duration": self.duration,
+        })
+    }
+
+    /// One line for the readable tree.
+    pub fn describe(&self) -> String {
+        format!(
+            "posed by animation {} {} at t = {} s (of {} s)",
+            self.index,
+            self.name
+                .as_deref()
+                .map_or("(unnamed)".to_owned(), |n| format!("{n:?}")),
+            self.time,
+            self.duration
+        )
+    }
+}
+
+/// Finds the clip `selector` names (an index, else the first clip of that name).
+fn choose(loaded: &Loaded, selector: &str) -> Result<usize, CliError> {
+    let clips = &loaded.animations;
+    if clips.is_empty() {
+        return Err("--animation: the file has no animations".into());
+    }
+    let available = || {
+        let names: Vec<String> = clips
+            .iter()
+            .enumerate()
+            .map(|(i, c)| match c.name() {
+                "" => i.to_string(),
+                n => format!("{i} {n:?}"),
+            })
+            .collect();
+        names.join(", ")
+    };
+    if let Ok(i) = selector.parse::<usize>() {
+        return if i < clips.len() {
+            Ok(i)
+        } else {
+            Err(format!(
+                "--animation {i}: the file has {} animation(s): {}",
+                clips.len(),
+                available()
+            )
+            .into())
+        };
+    }
+    clips
+        .iter()
+        .position(|c| !c.name().is_empty() && c.name() == selector)
+        .ok_or_else(|| {
+            format!(
+                "--animation {selector:?}: no animation has that name; the file has {}",
+                available()
+            )
+            .into()
+        })
+}
+
+/// Parses `--time` (default 0): a finite number of seconds (finite as an `f32` too).
+fn parse_time(time: Option<&str>) -> Result<f64, CliError> {
+    let Some(text) = time else { return Ok(0.0) };
+    match text.trim().parse::<f64>() {
+        Ok(t) if t.is_finite() && (t as f32).is_finite() => Ok(t),
+        _ => Err(format!("--time {text:?}: expected a finite number of seconds").into()),
+    }
+}
+
+/// Poses `loaded.scene` with the clip `selector` names at `time` and propagates it.
+///
+/// # Errors
+/// No animations, an unknown or out-of-range selector, a time that is not a finite
+/// number, or a clip the player refuses; the message is one line.
+pub fn apply(loaded: &mut Loaded, selector: &str, time: Option<&str>) -> Result<Posed, CliError> {
+    let index = choose(loaded, selector)?;
+    let t = parse_time(time)?;
+    let clip = loaded.animations[index].clone();
+    let posed = Posed {
+        index,
+        name: (!clip.name().is_empty()).then(|| clip.name().to_owned()),
+        time: t,
+        duration: clip.duration(),
+    };
+    let weight_nodes: Vec<NodeId> = clip
+        .channels()
+        .iter()
+        .filter(|c| c.property() == Property::Weights)
+        .map(|c| c.target())
+        .collect();
+    let scene = &mut loaded.scene;
+    let mut player = Player::new(scene, vec![clip])?;
+    let layer = player.add_layer(0)?;
+    player.set_loop_mode(layer, LoopMode::Once)?;
+    player.seek(layer, t as f32)?;
+    player.evaluate();
+    player.apply(scene)?;
+    for node in weight_nodes {
+        if let Some(w) = player.weights(node) {
+            scene.insert(node, MorphWeights(w.to_vec()))?;
+        }
+    }
+    scene.update();
+    Ok(posed)
+}
+
+/// The morph weights a node draws with: its [`MorphWeights`], else its mesh's default
+/// weights, else zeros (one per target of the mesh's first primitive with targets);
+/// `None` when it has no mesh with morph targets.
+pub fn node_weights(scene: &Scene, id: NodeId) -> Option<Vec<f32>> {
+    let MeshRef(mesh_id) = scene.get::<MeshRef>(id).ok()?;
+    let mesh = scene.assets.meshes.get(*mesh_id)?;
+    let targets = mesh
+        .primitives
+        .iter()
+        .map(|p| p.morph_targets.len())
+        .find(|&n| n > 0)?;
+    if let Ok(MorphWeights(w)) = scene.get::<MorphWeights>(id) {
+        return Some(w.clone());
+    }
+    Some(if mesh.weights.is_empty() {
+        vec![0.0; targets]
+    } else {
+        mesh.weights.clone()
+    })
+}
+
+/// The top-level `"skins"` array: every skin in file order with its joint matrices in
+/// the pose shown.
+pub fn skins_json(loaded: &Loaded) -> Value {
+    let skins: Vec<Value> = loaded
+        .skins
+        .iter()
+        .enumerate()
+        .map(|(index, skin)| {
+            // The scene is propagated, so joint nodes have world matrices; a failure would
+            // be a stale id, reported as identity rather than aborting the output.
+            let matrices: Vec<[f32; 16]> = skin
+                .joint_matrices(&loaded.scene)
+                .unwrap_or_else(|_| vec![Mat4::IDENTITY; skin.joints.len()])
+                .iter()
+                .map(Mat4::to_cols_array)
+                .collect();
+            json!({
+                "index": index,
+                "name": skin.name,
+                "joints": skin.joints,
+                "joint_matrices": matrices,
+            })
+        })
+        .collect();
+    Value::Array(skins)
+}
+
+/// The readable tree's lists of clips (name, duration, channel count) and skins; nothing
+/// for a file without either.
+pub fn list_clips_and_skins(s: &mut String, loaded: &Loaded) {
+    if !loaded.animations.is_empty() {
+        let _ = writeln!(s, "animations:");
+        for (i, c) in loaded.animations.iter().enumerate() {
+            let name = match c.name() {
+                "" => "(unnamed)".to_owned(),
+                n => format!("{n:?}"),
+            };
+            let _ = writeln!(
+                s,
+                "  [{i}] {name}  {} s, {} channel{}",
+                c.duration(),
+                c.channels().len(),
+                if c.channels().len() == 1 { "" } else { "s" }
+            );
+        }
+    }
+    if !loaded.skins.is_empty() {
+        let _ = writeln!(s, "skins:");
+        for (i, skin) in loaded.skins.iter().enumerate() {
+            let name = skin
+                .name
+                .as_deref()
+                .map_or("(unnamed)".to_owned(), |n| format!("{n:?}"));
+            let _ = writeln!(s, "  [{i}] {name}  joints {:?}", skin.joints);
+        }
+    }
+}
