@@ -7,18 +7,20 @@
 //! * `fk_all_links`: `Robot::forward_kinematics_into` — every link's world pose from the
 //!   joint positions (sin/cos per revolute joint included);
 //! * `fk_one_link`: `Robot::link_pose` of the tool (ancestors only);
-//! * `scene_set_update`: the scene-graph way, `set_joint_position` on every joint and
-//!   `Scene::update()`;
+//! * `scene_set_update`: the scene-graph way one joint at a time, `set_joint_position` on
+//!   every joint and `Scene::update()`;
+//! * `scene_set_all`: one all-or-nothing `JointIndex::set_joint_positions` call for every
+//!   joint and `Scene::update()` (target: ≤ 5× `fk_all_links`);
 //! * `ik_pose`: one damped-least-squares solve to a full pose from a fixed start.
 //!
 //! A table at the end prints ns per call, ns per movable joint and the ratio to the
-//! baseline. Run: `cargo bench -p armature-scenegraph --bench kinematics`.
+//! baseline. Run: `cargo bench -p armature-kinematics --bench kinematics`.
 
 use std::cell::RefCell;
 use std::hint::black_box;
 use std::time::{Duration, Instant};
 
-use armature_kinematics::{self as kinematics, IkOptions, IkTarget, Joint, Robot};
+use armature_kinematics::{self as kinematics, IkOptions, IkTarget, Joint, JointIndex, Robot};
 use armature_scenegraph::glam::{Affine3A, Vec3};
 use armature_scenegraph::{NodeId, Scene, Transform};
 use criterion::{Criterion, criterion_group};
@@ -160,6 +162,32 @@ fn bench(c: &mut Criterion) {
             }
             let d = t.elapsed();
             record("scene_set_update", d, iters);
+            d
+        })
+    });
+    let index = JointIndex::new(&scene).unwrap();
+    let q_moved: Vec<f32> = q.iter().map(|v| v + 1e-3).collect();
+    let bulk: Vec<Vec<(NodeId, &[f32])>> = [&q[..], &q_moved[..]]
+        .iter()
+        .map(|src| {
+            joint_nodes
+                .iter()
+                .enumerate()
+                .map(|(j, &node)| (node, &src[j..j + 1]))
+                .collect()
+        })
+        .collect();
+    g.bench_function("scene_set_all", |b| {
+        b.iter_custom(|iters| {
+            let t = Instant::now();
+            for k in 0..iters {
+                index
+                    .set_joint_positions(&mut scene, &bulk[(k % 2) as usize])
+                    .unwrap();
+                black_box(scene.update());
+            }
+            let d = t.elapsed();
+            record("scene_set_all", d, iters);
             d
         })
     });

@@ -3,22 +3,24 @@
 //! setter [`JointIndex::set_joint_positions`].
 
 use std::collections::HashMap;
+use std::hash::{BuildHasherDefault, Hasher};
 
 use armature_scenegraph::{NodeId, Scene, Transform};
 
 use crate::KinematicsError;
-use crate::joint::Joint;
+use crate::joint::{Joint, Mimic};
 use crate::mimic::{self, Relation};
 
 /// The joints of a scene, with every mimic chain folded and, per independent joint, the
 /// list of joints that follow it (directly or through other mimic joints).
 ///
-/// Setting a joint then costs that joint and its followers: no scan of the scene's
-/// joints. Like a [`Robot`](crate::Robot), the index is a snapshot of the scene's mimic
-/// structure: build a new one after inserting, removing or re-wiring [`Joint`] components
-/// (positions may change freely). A setter that notices a mismatch (a listed joint gone or
-/// re-wired, a joint the index does not know) refuses with
-/// [`KinematicsError::StaleJointIndex`] and changes nothing.
+/// Setting joints then costs one pass over the scene's joint components (no lookups, no
+/// chain walks) plus the joints written and their followers. Like a
+/// [`Robot`](crate::Robot), the index is a snapshot of the scene's mimic structure; unlike
+/// it, it checks that snapshot on every call: after a [`Joint`] component was inserted,
+/// removed or re-wired (another mimic relation) the setters refuse with
+/// [`KinematicsError::StaleJointIndex`] and change nothing — build a new index then.
+/// Positions may change freely.
 ///
 /// ```
 /// use armature_kinematics::{Joint, JointIndex};
@@ -44,9 +46,9 @@ pub struct JointIndex {
     scene: u32,
     /// Every joint node, in the scene's component order.
     nodes: Vec<NodeId>,
-    slot: HashMap<NodeId, usize>,
-    /// Per joint: the leader node named by its own mimic relation (to notice re-wiring).
-    direct_leader: Vec<Option<NodeId>>,
+    slot: HashMap<NodeId, u32, BuildHasherDefault<IdHasher>>,
+    /// Per joint: its own mimic relation as the scene held it (to notice re-wiring).
+    direct: Vec<Option<Mimic>>,
     /// Per joint: its relation to an independent joint, chains folded.
     folded: Vec<Option<Relation>>,
     /// Followers of joint `i`: `followers[follower_start[i]..follower_start[i + 1]]`.
@@ -54,35 +56,35 @@ pub struct JointIndex {
     followers: Vec<u32>,
 }
 
-/// One checked write: the node, the joint position to store, the local transform.
-type Write = (NodeId, [f32; 7], Transform);
+/// One checked write: the joint's slot in the index, its new position, its node's local.
+type Write = (u32, [f32; 7], Transform);
 
 impl JointIndex {
-    /// Indexes the scene's [`Joint`] components, folding mimic chains in linear time.
+    /// Indexes the scene's [`Joint`] components (one pass), folding mimic chains in linear
+    /// time.
     ///
     /// # Errors
     /// [`KinematicsError::BadMimic`] for a mimic joint whose leader has no joint component
     /// or is not a 1-DoF joint, or for mimic relations forming a cycle.
     pub fn new(scene: &Scene) -> Result<JointIndex, KinematicsError> {
-        let nodes: Vec<NodeId> = scene.iter::<Joint>().map(|(id, _)| id).collect();
-        let slot: HashMap<NodeId, usize> = nodes.iter().enumerate().map(|(i, &n)| (n, i)).collect();
-        let mut direct = Vec::with_capacity(nodes.len());
-        let mut direct_leader = Vec::with_capacity(nodes.len());
-        for &node in &nodes {
-            let joint = scene.get::<Joint>(node)?;
-            let relation = match joint.mimic() {
+        let joints: Vec<(NodeId, &Joint)> = scene.iter::<Joint>().collect();
+        let nodes: Vec<NodeId> = joints.iter().map(|&(n, _)| n).collect();
+        let mut slot = HashMap::with_capacity_and_hasher(nodes.len(), Default::default());
+        slot.extend(nodes.iter().enumerate().map(|(i, &n)| (n, i as u32)));
+        let direct: Vec<Option<Mimic>> = joints.iter().map(|(_, j)| j.mimic()).collect();
+        let mut relations = Vec::with_capacity(joints.len());
+        for &(_, joint) in &joints {
+            relations.push(match joint.mimic() {
                 None => None,
                 Some(m) => Some(Relation {
-                    leader: leader_slot(scene, &slot, joint, m.leader)?,
+                    leader: leader_slot(&joints, &slot, joint, m.leader)?,
                     multiplier: m.multiplier,
                     offset: m.offset,
                 }),
-            };
-            direct.push(relation);
-            direct_leader.push(joint.mimic().map(|m| m.leader));
+            });
         }
-        let folded = mimic::fold(&direct).map_err(|at| KinematicsError::BadMimic {
-            joint: joint_name(scene, nodes[at]),
+        let folded = mimic::fold(&relations).map_err(|at| KinematicsError::BadMimic {
+            joint: joints[at].1.name().to_owned(),
             reason: "the mimic relations form a cycle".to_owned(),
         })?;
         let (follower_start, followers) = follower_lists(&folded);
@@ -90,7 +92,7 @@ impl JointIndex {
             scene: scene.instance_id(),
             nodes,
             slot,
-            direct_leader,
+            direct,
             folded,
             follower_start,
             followers,
@@ -101,13 +103,14 @@ impl JointIndex {
     /// node the index does not know or a mimic joint.
     pub fn followers(&self, leader: NodeId) -> impl Iterator<Item = NodeId> + '_ {
         let list = match self.slot.get(&leader) {
-            Some(&i) => {
-                &self.followers
-                    [self.follower_start[i] as usize..self.follower_start[i + 1] as usize]
-            }
+            Some(&i) => self.followers_of(i as usize),
             None => &[],
         };
         list.iter().map(|&f| self.nodes[f as usize])
+    }
+
+    fn followers_of(&self, i: usize) -> &[u32] {
+        &self.followers[self.follower_start[i] as usize..self.follower_start[i + 1] as usize]
     }
 
     /// Sets the positions of several independent joints at once, each checked against its
@@ -124,18 +127,42 @@ impl JointIndex {
     /// [`KinematicsError::BadMimic`] for a mimic joint (set its leader);
     /// [`KinematicsError::PositionLength`], [`KinematicsError::BadPosition`],
     /// [`KinematicsError::OutOfLimits`] for bad values;
-    /// [`KinematicsError::StaleJointIndex`] when the scene no longer matches the index.
+    /// [`KinematicsError::StaleJointIndex`] when the scene's joints no longer match the
+    /// index.
     pub fn set_joint_positions(
         &self,
         scene: &mut Scene,
         values: &[(NodeId, &[f32])],
     ) -> Result<(), KinematicsError> {
-        let writes = self.check(scene, values)?;
-        for (node, position, local) in writes {
-            scene.get_mut::<Joint>(node)?.store_position(position);
-            scene.set_local(node, local)?;
+        let joints = self.joints(scene)?;
+        let mut writes = Vec::with_capacity(values.len() + self.followers.len());
+        for &(node, q) in values {
+            let Some(&i) = self.slot.get(&node) else {
+                // Not a joint node: let the scene say why (stale id, no joint component).
+                scene.get::<Joint>(node)?;
+                return Err(KinematicsError::StaleJointIndex(format!(
+                    "node {node} has a joint the index does not know"
+                )));
+            };
+            let joint = joints[i as usize];
+            if joint.mimic().is_some() {
+                return Err(KinematicsError::BadMimic {
+                    joint: joint.name().to_owned(),
+                    reason: "a mimic joint follows its leader; set the leader instead".to_owned(),
+                });
+            }
+            let position = joint.checked_position(q)?;
+            writes.push((
+                i,
+                position,
+                joint.local_transform_at(&position).validated()?,
+            ));
+            for &f in self.followers_of(i as usize) {
+                writes.push(self.follower_write(&joints, f, position[0])?);
+            }
         }
-        Ok(())
+        drop(joints);
+        self.write(scene, &writes)
     }
 
     /// Writes every joint node's local transform from its joint (`origin · motion(q)`), a
@@ -143,125 +170,127 @@ impl JointIndex {
     /// were written. Checked before anything is written.
     ///
     /// # Errors
-    /// Scene errors and [`KinematicsError::StaleJointIndex`] as
-    /// [`JointIndex::set_joint_positions`]; a NaN position.
+    /// [`KinematicsError::StaleJointIndex`] as [`JointIndex::set_joint_positions`]; a NaN
+    /// position.
     pub fn apply_all(&self, scene: &mut Scene) -> Result<usize, KinematicsError> {
-        if scene.instance_id() != self.scene {
-            return Err(KinematicsError::StaleJointIndex(
-                "it was built for another scene".to_owned(),
-            ));
-        }
-        let mut writes = Vec::with_capacity(self.nodes.len());
-        for (i, &node) in self.nodes.iter().enumerate() {
+        let joints = self.joints(scene)?;
+        let mut writes = Vec::with_capacity(joints.len());
+        for (i, joint) in joints.iter().enumerate() {
             match self.folded[i] {
                 Some(r) => {
-                    let leader = scene.get::<Joint>(self.nodes[r.leader])?.value();
-                    writes.push(self.follower_write(scene, i, leader)?);
+                    let leader = joints[r.leader].value();
+                    writes.push(self.follower_write(&joints, i as u32, leader)?);
                 }
                 None => {
-                    let joint = scene.get::<Joint>(node)?;
-                    if joint.mimic().is_some() {
-                        return Err(stale(joint));
-                    }
                     let mut position = [0.0; 7];
                     position[..joint.position().len()].copy_from_slice(joint.position());
-                    let local = joint.local_transform_at(&position).validated()?;
-                    writes.push((node, position, local));
+                    writes.push((i as u32, position, local_at(joint, &position)?));
                 }
             }
         }
-        let n = writes.len();
-        for (node, position, local) in writes {
-            scene.get_mut::<Joint>(node)?.store_position(position);
-            scene.set_local(node, local)?;
-        }
-        Ok(n)
+        drop(joints);
+        self.write(scene, &writes)?;
+        Ok(writes.len())
     }
 
-    /// Every write of a [`JointIndex::set_joint_positions`] call, checked, or the first
-    /// error.
-    fn check(
-        &self,
-        scene: &Scene,
-        values: &[(NodeId, &[f32])],
-    ) -> Result<Vec<Write>, KinematicsError> {
+    /// The scene's joints in index order, after checking that they are the ones indexed
+    /// (same nodes, same mimic relations): one pass over the component map.
+    fn joints<'s>(&self, scene: &'s Scene) -> Result<Vec<&'s Joint>, KinematicsError> {
         if scene.instance_id() != self.scene {
             return Err(KinematicsError::StaleJointIndex(
                 "it was built for another scene".to_owned(),
             ));
         }
-        let mut writes = Vec::with_capacity(values.len());
-        for &(node, q) in values {
-            let joint = scene.get::<Joint>(node)?;
-            let Some(&i) = self.slot.get(&node) else {
-                return Err(KinematicsError::StaleJointIndex(format!(
-                    "joint {:?} was added after the index was built",
-                    joint.name()
-                )));
-            };
-            if joint.mimic().is_some() {
-                return Err(KinematicsError::BadMimic {
-                    joint: joint.name().to_owned(),
-                    reason: "a mimic joint follows its leader; set the leader instead".to_owned(),
-                });
-            }
-            if self.direct_leader[i].is_some() {
-                return Err(stale(joint));
-            }
-            let position = joint.checked_position(q)?;
-            let local = joint.local_transform_at(&position).validated()?;
-            writes.push((node, position, local));
-            let start = self.follower_start[i] as usize;
-            let end = self.follower_start[i + 1] as usize;
-            for &f in &self.followers[start..end] {
-                writes.push(self.follower_write(scene, f as usize, position[0])?);
+        let mut it = scene.iter::<Joint>();
+        let mut out = Vec::with_capacity(self.nodes.len());
+        for (i, &node) in self.nodes.iter().enumerate() {
+            match it.next() {
+                Some((id, j)) if id == node && j.mimic() == self.direct[i] => out.push(j),
+                Some((id, j)) if id == node => {
+                    return Err(KinematicsError::StaleJointIndex(format!(
+                        "the mimic relation of joint {:?} changed",
+                        j.name()
+                    )));
+                }
+                _ => {
+                    return Err(KinematicsError::StaleJointIndex(
+                        "joints were removed from the scene".to_owned(),
+                    ));
+                }
             }
         }
-        Ok(writes)
+        if it.next().is_some() {
+            return Err(KinematicsError::StaleJointIndex(
+                "joints were added to the scene".to_owned(),
+            ));
+        }
+        Ok(out)
     }
 
     /// The write for follower `f` when its independent leader is set to `leader_value`.
     fn follower_write(
         &self,
-        scene: &Scene,
-        f: usize,
+        joints: &[&Joint],
+        f: u32,
         leader_value: f32,
     ) -> Result<Write, KinematicsError> {
-        let node = self.nodes[f];
-        let joint = scene.get::<Joint>(node).map_err(|_| {
-            KinematicsError::StaleJointIndex(format!("the follower node {node} lost its joint"))
-        })?;
-        if joint.mimic().map(|m| m.leader) != self.direct_leader[f] {
-            return Err(stale(joint));
-        }
-        let Some(r) = self.folded[f] else {
-            return Err(stale(joint));
-        };
+        let joint = joints[f as usize];
         let mut position = [0.0; 7];
-        position[0] = r.multiplier * leader_value + r.offset;
-        let local = joint.local_transform_at(&position).validated()?;
-        Ok((node, position, local))
+        if let Some(r) = self.folded[f as usize] {
+            position[0] = r.multiplier * leader_value + r.offset;
+        }
+        Ok((f, position, local_at(joint, &position)?))
+    }
+
+    /// Stores checked writes: joint positions in one pass over the component map, then
+    /// the nodes' local transforms. Cannot fail for writes made by this index on an
+    /// unchanged scene (the nodes are live, the transforms validated).
+    fn write(&self, scene: &mut Scene, writes: &[Write]) -> Result<(), KinematicsError> {
+        let mut pending: Vec<Option<[f32; 7]>> = vec![None; self.nodes.len()];
+        for &(i, position, _) in writes {
+            pending[i as usize] = Some(position);
+        }
+        for ((_, joint), p) in scene.iter_mut::<Joint>().zip(&pending) {
+            if let Some(p) = p {
+                joint.store_position(*p);
+            }
+        }
+        for &(i, _, local) in writes {
+            scene.set_local(self.nodes[i as usize], local)?;
+        }
+        Ok(())
     }
 }
 
-fn stale(joint: &Joint) -> KinematicsError {
-    KinematicsError::StaleJointIndex(format!(
-        "the mimic relation of joint {:?} changed after the index was built",
-        joint.name()
-    ))
-}
-
-fn joint_name(scene: &Scene, node: NodeId) -> String {
-    scene
-        .get::<Joint>(node)
-        .map(|j| j.name().to_owned())
-        .unwrap_or_default()
+/// The joint's local transform at `position`, which [`Scene::set_local`] will accept: the
+/// joint's origin was validated when it was set and the motion of finite values is a unit
+/// rotation, so only finiteness (an overflow of a huge value) is left to check — cheaper
+/// than a second [`Transform::validated`] before the scene's own.
+fn local_at(joint: &Joint, position: &[f32; 7]) -> Result<Transform, KinematicsError> {
+    let local = joint.local_transform_at(position);
+    let finite = match local {
+        Transform::Trs {
+            translation,
+            rotation,
+            scale,
+        } => translation.is_finite() && rotation.is_finite() && scale.is_finite(),
+        Transform::Matrix(m) => m.is_finite(),
+    };
+    if finite {
+        Ok(local)
+    } else {
+        Err(KinematicsError::BadPosition {
+            joint: joint.name().to_owned(),
+            values: position[..joint.kind().position_len()].to_vec(),
+            reason: "the position overflows the joint's transform to infinity",
+        })
+    }
 }
 
 /// The index of a mimic joint's leader, which must be a 1-DoF joint.
 fn leader_slot(
-    scene: &Scene,
-    slot: &HashMap<NodeId, usize>,
+    joints: &[(NodeId, &Joint)],
+    slot: &HashMap<NodeId, u32, BuildHasherDefault<IdHasher>>,
     joint: &Joint,
     leader: NodeId,
 ) -> Result<usize, KinematicsError> {
@@ -269,11 +298,12 @@ fn leader_slot(
         joint: joint.name().to_owned(),
         reason,
     };
-    let (Some(&i), Ok(l)) = (slot.get(&leader), scene.get::<Joint>(leader)) else {
+    let Some(&i) = slot.get(&leader) else {
         return Err(bad(format!(
             "its leader (node {leader}) has no joint component"
         )));
     };
+    let l = joints[i as usize].1;
     if l.kind().position_len() != 1 {
         return Err(bad(format!(
             "its leader {:?} is a {} joint, not a 1-DoF one",
@@ -281,7 +311,7 @@ fn leader_slot(
             l.kind()
         )));
     }
-    Ok(i)
+    Ok(i as usize)
 }
 
 /// Per independent joint, the joints that follow it (a compressed adjacency list).
@@ -302,6 +332,31 @@ fn follower_lists(folded: &[Option<Relation>]) -> (Vec<u32>, Vec<u32>) {
         }
     }
     (start, list)
+}
+
+/// A fast hasher for node ids (small integers that are not attacker-chosen): the
+/// multiply-rotate step of rustc's FxHash.
+#[derive(Default, Clone, Copy)]
+struct IdHasher(u64);
+
+impl Hasher for IdHasher {
+    fn write(&mut self, bytes: &[u8]) {
+        for &b in bytes {
+            self.write_u64(b as u64);
+        }
+    }
+
+    fn write_u32(&mut self, n: u32) {
+        self.write_u64(n as u64);
+    }
+
+    fn write_u64(&mut self, n: u64) {
+        self.0 = (self.0.rotate_left(5) ^ n).wrapping_mul(0x51_7c_c1_b7_27_22_0a_95);
+    }
+
+    fn finish(&self) -> u64 {
+        self.0
+    }
 }
 
 /// Sets several joints through a fresh [`JointIndex`] (one pass over the scene's joints):

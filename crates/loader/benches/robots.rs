@@ -8,8 +8,11 @@
 //!   robot's links with the local matrices already computed: the floor;
 //! * `fk_all_links`: `Robot::forward_kinematics_into`, every link's world pose from the
 //!   joint positions (one sin/cos per revolute joint, mimic joints included);
-//! * `scene_set_update`: the scene-graph way, every independent joint through
-//!   `set_joint_position` and `Scene::update()`;
+//! * `scene_set_update`: the scene-graph way one joint at a time, every independent joint
+//!   through `set_joint_position` (which indexes the scene's joints per call) and
+//!   `Scene::update()`;
+//! * `scene_set_all`: the same through a kept `JointIndex`: one all-or-nothing
+//!   `set_joint_positions` call and `Scene::update()` (target: ≤ 5× `fk_all_links`);
 //! * `ik_pose` (UR5 and Panda): one damped-least-squares solve to a reachable full pose.
 //!
 //! The table at the end gives ns per call, ns per movable joint and the ratio to the
@@ -19,7 +22,7 @@ use std::cell::RefCell;
 use std::hint::black_box;
 use std::time::{Duration, Instant};
 
-use armature_kinematics::{self as kinematics, IkOptions, IkTarget, JointKind, Robot};
+use armature_kinematics::{self as kinematics, IkOptions, IkTarget, JointIndex, JointKind, Robot};
 use armature_loader::urdf::{self, UrdfOptions};
 use armature_scenegraph::glam::Affine3A;
 use armature_scenegraph::{NodeId, Transform};
@@ -184,6 +187,30 @@ fn bench(c: &mut Criterion) {
                 d
             })
         });
+        let index = JointIndex::new(&scene).unwrap();
+        let bulk: Vec<Vec<(NodeId, &[f32])>> = [&q, &q2]
+            .iter()
+            .map(|src| {
+                independent
+                    .iter()
+                    .map(|&(node, i, len)| (node, &src[i..i + len]))
+                    .collect()
+            })
+            .collect();
+        g.bench_function("scene_set_all", |b| {
+            b.iter_custom(|iters| {
+                let t = Instant::now();
+                for k in 0..iters {
+                    index
+                        .set_joint_positions(&mut scene, &bulk[(k % 2) as usize])
+                        .unwrap();
+                    black_box(scene.update());
+                }
+                let d = t.elapsed();
+                record(name, "scene_set_all", d, iters, joints);
+                d
+            })
+        });
         if let Some((base, tip)) = ik {
             let chain = robot.chain_by_name(base, tip).unwrap();
             let tip_link = chain.tip();
@@ -226,10 +253,14 @@ fn bench(c: &mut Criterion) {
                 .iter()
                 .find(|e| &e.0 == robot && e.1 == "baseline_loop")
                 .map_or(f64::NAN, |e| e.2.as_nanos() as f64 / e.3 as f64);
-            let extra = if case == "ik_pose" {
-                format!("  ({:.0} solves/s)", 1e9 / ns)
-            } else {
-                String::new()
+            let fk = r
+                .iter()
+                .find(|e| &e.0 == robot && e.1 == "fk_all_links")
+                .map_or(f64::NAN, |e| e.2.as_nanos() as f64 / e.3 as f64);
+            let extra = match case.as_str() {
+                "ik_pose" => format!("  ({:.0} solves/s)", 1e9 / ns),
+                "scene_set_all" => format!("  ({:.2}× fk_all_links)", ns / fk),
+                _ => String::new(),
             };
             println!(
                 "{robot:<8} {case:<18} {ns:>12.1} {:>10.2} {:>11.2}{extra}",

@@ -6,6 +6,7 @@
 
 use std::any::{Any, TypeId, type_name};
 use std::collections::HashMap;
+use std::hash::{BuildHasherDefault, Hasher};
 
 use slotmap::SecondaryMap;
 
@@ -47,7 +48,30 @@ impl<T: Component> Storage for SecondaryMap<NodeKey, T> {
 #[doc(hidden)]
 #[derive(Default)]
 pub struct Components {
-    maps: HashMap<TypeId, Box<dyn Storage>>,
+    maps: HashMap<TypeId, Box<dyn Storage>, BuildHasherDefault<TypeIdHasher>>,
+}
+
+/// A hasher for [`TypeId`] keys: a `TypeId` already is a hash of the type, so its bits
+/// are used as they are (every component access looks its map up by `TypeId`; SipHash
+/// would cost more than the rest of the lookup).
+#[derive(Default)]
+struct TypeIdHasher(u64);
+
+impl Hasher for TypeIdHasher {
+    fn write(&mut self, bytes: &[u8]) {
+        // Not used by `TypeId` today; an FNV-1a fold keeps any other input well spread.
+        for &b in bytes {
+            self.0 = (self.0 ^ b as u64).wrapping_mul(0x100_0000_01b3);
+        }
+    }
+
+    fn write_u64(&mut self, n: u64) {
+        self.0 ^= n;
+    }
+
+    fn finish(&self) -> u64 {
+        self.0
+    }
 }
 
 impl Components {
