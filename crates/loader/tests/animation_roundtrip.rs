@@ -1,0 +1,242 @@
+//! The glTF writer keeps animations: every animated corpus sample (Asset-Generator
+//! `Animation_Node*`, `Animation_NodeMisc*`, `Animation_Skin*`, AnimatedMorphCube,
+//! SimpleMorph) written with its clips and loaded back poses the same at every probe
+//! time (world matrices and morph weights within 1e-6), the clips keep their names,
+//! interpolation and keys, what cannot be written is a warning naming it, and the
+//! Khronos glTF-Validator (when installed) reports no errors on the written files.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use armature_animation::{Channel, Clip, Interpolation, LoopMode, Player, Property, Sampler};
+use armature_loader::gltf::write::{export_with_animations, write_with_animations};
+use armature_loader::{LoadOptions, Loaded, load, load_bytes};
+use armature_scenegraph::{MorphWeights, Scene, Transform};
+use glam::{Mat4, Vec3};
+
+fn animated_samples() -> Option<Vec<PathBuf>> {
+    let root = armature_testdata::shared_dir("gltf-samples")?;
+    let mut files = Vec::new();
+    for folder in ["Animation_Node", "Animation_NodeMisc", "Animation_Skin"] {
+        let mut v: Vec<PathBuf> = std::fs::read_dir(root.join("glTF-Asset-Generator").join(folder))
+            .unwrap()
+            .map(|e| e.unwrap().path())
+            .filter(|p| p.extension().is_some_and(|e| e == "gltf"))
+            .collect();
+        v.sort();
+        files.extend(v);
+    }
+    files.push(root.join("glTF-Sample-Models/AnimatedMorphCube/glTF/AnimatedMorphCube.gltf"));
+    files.push(root.join("glTF-Sample-Models/SimpleMorph/glTF/SimpleMorph.gltf"));
+    Some(files)
+}
+
+fn no_images() -> LoadOptions {
+    LoadOptions {
+        skip_images: true,
+        ..Default::default()
+    }
+}
+
+/// World matrices (pre-order) and morph weights of `loaded` posed by clip `clip` at `t`.
+fn posed(loaded: &mut Loaded, clip: usize, t: f32) -> Vec<(Mat4, Option<Vec<f32>>)> {
+    let mut player = Player::new(&loaded.scene, vec![loaded.animations[clip].clone()]).unwrap();
+    let layer = player.add_layer(0).unwrap();
+    player.set_loop_mode(layer, LoopMode::Once).unwrap();
+    player.seek(layer, t).unwrap();
+    player.evaluate();
+    player.apply(&mut loaded.scene).unwrap();
+    loaded.scene.update();
+    let scene = &loaded.scene;
+    scene
+        .iter_pre_order()
+        .map(|id| {
+            let weights = player.weights(id).map(<[f32]>::to_vec).or_else(|| {
+                scene
+                    .get::<MorphWeights>(id)
+                    .ok()
+                    .map(|w| w.as_slice().to_vec())
+            });
+            (Mat4::from(scene.world(id).unwrap()), weights)
+        })
+        .collect()
+}
+
+fn same_clip(a: &Clip, b: &Clip, what: &str) {
+    assert_eq!(a.name(), b.name(), "{what}");
+    assert_eq!(a.channels().len(), b.channels().len(), "{what}");
+    assert_eq!(a.duration(), b.duration(), "{what}");
+    for (ca, cb) in a.channels().iter().zip(b.channels()) {
+        assert_eq!(ca.property(), cb.property(), "{what}");
+        let (sa, sb) = (ca.sampler(), cb.sampler());
+        assert_eq!(sa.interpolation(), sb.interpolation(), "{what}");
+        assert_eq!(sa.times(), sb.times(), "{what}");
+        assert_eq!(sa.values(), sb.values(), "{what}");
+    }
+}
+
+#[test]
+fn written_clips_load_back_and_pose_the_same() {
+    let Some(files) = animated_samples() else {
+        return;
+    };
+    let mut poses = 0;
+    for file in &files {
+        let name = file.file_name().unwrap().to_string_lossy().into_owned();
+        let original = load(file, &no_images()).unwrap();
+        let export = export_with_animations(&original.scene, &original.animations).unwrap();
+        let glb = export.to_glb().unwrap();
+        let back = load_bytes(&glb, &no_images()).unwrap();
+        assert_eq!(back.animations.len(), original.animations.len(), "{name}");
+        for (a, (ca, cb)) in original.animations.iter().zip(&back.animations).enumerate() {
+            same_clip(ca, cb, &format!("{name} animation {a}"));
+        }
+        for a in 0..original.animations.len() {
+            let d = original.animations[a].duration();
+            for t in [-0.45, 0.0, 0.37 * d, 0.5 * d, 0.81 * d, d, d + 2.0] {
+                let mut x = load(file, &no_images()).unwrap();
+                let mut y = load_bytes(&glb, &no_images()).unwrap();
+                let (px, py) = (posed(&mut x, a, t), posed(&mut y, a, t));
+                assert_eq!(px.len(), py.len(), "{name}");
+                for (i, ((wx, mx), (wy, my))) in px.iter().zip(&py).enumerate() {
+                    assert!(
+                        wx.abs_diff_eq(*wy, 1e-6),
+                        "{name} animation {a} t = {t} node {i}: {wx:?} vs {wy:?}"
+                    );
+                    assert_eq!(mx, my, "{name} animation {a} t = {t} node {i} weights");
+                }
+                poses += 1;
+            }
+        }
+        // Skins are not part of the scene: the writer says so.
+        if !original.skins.is_empty()
+            && original.scene.iter::<armature_loader::SkinRef>().count() > 0
+        {
+            assert!(
+                export.warnings.iter().any(|w| w.contains("skin")),
+                "{name}: {:?}",
+                export.warnings
+            );
+        }
+    }
+    assert_eq!(poses, 21 * 7, "21 animations, 7 times each");
+}
+
+#[test]
+fn what_glb_cannot_hold_is_a_warning_naming_it() {
+    let mut scene = Scene::new();
+    let a = scene.spawn_named("a", None, Transform::IDENTITY).unwrap();
+    let gone = scene
+        .spawn_named("gone", None, Transform::IDENTITY)
+        .unwrap();
+    let slide = Sampler::vec3(
+        Interpolation::Linear,
+        vec![0.0, 1.0],
+        &[Vec3::ZERO, Vec3::X],
+    )
+    .unwrap();
+    let weights = Sampler::scalars(Interpolation::Step, 2, vec![0.0], vec![0.5, 0.5]).unwrap();
+    let clip = Clip::new(
+        "walk",
+        vec![
+            Channel::new(a, Property::Translation, slide.clone()).unwrap(),
+            Channel::new(a, Property::Weights, weights).unwrap(),
+            Channel::new(gone, Property::Translation, slide).unwrap(),
+        ],
+    )
+    .unwrap();
+    scene.despawn(gone).unwrap();
+    let only_gone = Clip::new("empty", vec![]).unwrap();
+    let e = export_with_animations(&scene, &[clip, only_gone]).unwrap();
+    let w = &e.warnings;
+    assert_eq!(w.len(), 3, "{w:?}");
+    assert!(
+        w[0].contains("animation 0 \"walk\" channel 1 (weights)")
+            && w[0].contains("0 morph targets"),
+        "{w:?}"
+    );
+    assert!(
+        w[1].contains("channel 2 (translation)") && w[1].contains("not in the scene"),
+        "{w:?}"
+    );
+    assert!(
+        w[2].contains("animation 1 \"empty\" is not written"),
+        "{w:?}"
+    );
+    let back = load_bytes(&e.to_glb().unwrap(), &LoadOptions::default()).unwrap();
+    assert_eq!(back.animations.len(), 1);
+    assert_eq!(back.animations[0].name(), "walk");
+    assert_eq!(back.animations[0].channels().len(), 1);
+    assert_eq!(
+        back.animations[0].channels()[0].property(),
+        Property::Translation
+    );
+}
+
+/// Where the npm package is, as in `roundtrip.rs`.
+fn validator_node_path() -> Option<PathBuf> {
+    let ws = armature_testdata::workspace_root();
+    let mut candidates = Vec::new();
+    if let Ok(p) = std::env::var("GLTF_VALIDATOR_NODE_PATH") {
+        candidates.push(PathBuf::from(p));
+    }
+    if let Ok(t) = std::env::var("CARGO_TARGET_DIR") {
+        candidates.push(ws.join(t).join("gltf-validator/node_modules"));
+    }
+    candidates.push(ws.join("target/gltf-validator/node_modules"));
+    candidates
+        .into_iter()
+        .find(|p| p.join("gltf-validator").is_dir())
+}
+
+#[test]
+fn validator_accepts_the_written_animations() {
+    let Some(files) = animated_samples() else {
+        return;
+    };
+    let Some(node_path) = validator_node_path() else {
+        eprintln!(
+            "skipping: npm package gltf-validator not installed (npm install --prefix target/gltf-validator gltf-validator@2.0.0-dev.3.10)"
+        );
+        return;
+    };
+    if Command::new("node").arg("--version").output().is_err() {
+        eprintln!("skipping: node not found");
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let mut written = Vec::new();
+    for (i, file) in files.iter().enumerate() {
+        let l = load(file, &no_images()).unwrap();
+        let stem = file.file_stem().unwrap().to_str().unwrap();
+        for ext in ["gltf", "glb"] {
+            let out = dir.path().join(format!("{i}_{stem}.{ext}"));
+            write_with_animations(&l.scene, &l.animations, &out).unwrap();
+            written.push(out);
+        }
+    }
+    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/validator/validate.cjs");
+    let out = Command::new("node")
+        .arg(script)
+        .args(&written)
+        .env("NODE_PATH", &node_path)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = String::from_utf8(out.stdout).unwrap();
+    let mut failures = Vec::new();
+    let mut animated = 0;
+    for line in text.lines() {
+        let r: serde_json::Value = serde_json::from_str(line).unwrap();
+        if r["errors"].as_u64().unwrap() > 0 {
+            failures.push(format!("{}: {}", r["file"], r["messages"]));
+        }
+        animated += 1;
+    }
+    assert_eq!(animated, written.len());
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
