@@ -15,6 +15,10 @@ use armature_scenegraph::light::LightError;
 use armature_scenegraph::mesh::MeshError;
 use armature_scenegraph::shapes::ShapeError;
 
+use crate::trust::{BudgetError, ReadError, TrustError};
+#[cfg(feature = "urdf")]
+use crate::urdf::TooDeep;
+
 /// Why a file could not be loaded.
 ///
 /// Loading never panics; every problem in the input is one of these. Problems that do not
@@ -233,6 +237,11 @@ pub enum LoadError {
         /// The unit of both numbers (`bytes`, `nodes`, `pixels`, …).
         unit: &'static str,
     },
+    /// The load's memory budget
+    /// ([`Limits::max_memory_bytes`](crate::Limits::max_memory_bytes)) would be
+    /// exceeded; checked before the allocation.
+    #[error(transparent)]
+    Budget(#[from] BudgetError),
     /// A RON scene file could not be read (syntax, version, values, glTF references).
     #[error(transparent)]
     Ron(#[from] RonError),
@@ -244,6 +253,51 @@ pub enum LoadError {
 
 /// Shorthand for `Result<T, LoadError>`.
 pub type Result<T, E = LoadError> = std::result::Result<T, E>;
+
+impl From<TrustError> for LoadError {
+    /// A refused reference is [`LoadError::UriRefused`], whatever the format.
+    fn from(e: TrustError) -> Self {
+        match e {
+            TrustError::Bad { reference, reason } => LoadError::BadUri {
+                uri: reference,
+                reason,
+            },
+            TrustError::NoBaseFolder { reference } => LoadError::NoBaseFolder { uri: reference },
+            other => LoadError::UriRefused {
+                uri: other.reference().to_owned(),
+                reason: match other {
+                    TrustError::Refused { reason, .. } => reason,
+                    e => e.to_string(),
+                },
+            },
+        }
+    }
+}
+
+impl From<ReadError> for LoadError {
+    /// An unreadable file is [`LoadError::Io`], one over the size limit
+    /// [`LoadError::LimitExceeded`].
+    fn from(e: ReadError) -> Self {
+        match e {
+            ReadError::Io { path, source } => LoadError::Io { path, source },
+            ReadError::TooLarge {
+                what,
+                path,
+                size,
+                limit,
+            } => LoadError::LimitExceeded {
+                what: format!("{what} {}", path.display()),
+                size,
+                limit,
+                unit: "bytes",
+            },
+            e @ ReadError::NotAFile { .. } => LoadError::Io {
+                path: e.path().to_owned(),
+                source: std::io::Error::new(std::io::ErrorKind::InvalidInput, e.to_string()),
+            },
+        }
+    }
+}
 
 impl LoadError {
     /// An [`LoadError::Io`] for `path`.
@@ -471,6 +525,30 @@ pub enum RonError {
     /// The scene cannot be written as RON.
     #[error("cannot save the scene as RON: {0}")]
     Save(String),
+    /// A path in the file that the trust rules refuse (absolute, `..` leaving the root,
+    /// a link out of it, a URL). See
+    /// [`LoadOptions::allow_outside_root`](crate::LoadOptions::allow_outside_root).
+    #[error("{file}: node {node}: {source}")]
+    Refused {
+        /// The file.
+        file: String,
+        /// The node's path.
+        node: String,
+        /// The refused path and why.
+        #[source]
+        source: TrustError,
+    },
+    /// Building a node would exceed the load's memory budget.
+    #[error("{file}: node {node}: {source}")]
+    Budget {
+        /// The file.
+        file: String,
+        /// The node's path.
+        node: String,
+        /// What needed how much of the budget.
+        #[source]
+        source: BudgetError,
+    },
 }
 
 /// The version a file declared.
@@ -563,4 +641,55 @@ pub enum UrdfError {
         #[source]
         source: SceneError,
     },
+    /// The file is over the size limit or not a regular file.
+    #[error(transparent)]
+    Read(ReadError),
+    /// The XML nests elements deeper than
+    /// [`Limits::max_xml_depth`](crate::Limits::max_xml_depth) (checked before parsing:
+    /// the XML parser recurses once per level).
+    #[error("{file}: {source}")]
+    TooDeep {
+        /// The file.
+        file: String,
+        /// The depth limit and where it was reached.
+        #[source]
+        source: TooDeep,
+    },
+    /// A mesh file a link names was refused by the trust rules, is over a limit, or
+    /// would exceed the memory budget. (A mesh that is missing or in an unsupported
+    /// format is a warning instead.)
+    #[error("{file}: link {link:?}: mesh {mesh:?}: {source}")]
+    Mesh {
+        /// The file.
+        file: String,
+        /// The link's name.
+        link: String,
+        /// The mesh's file name, as written.
+        mesh: String,
+        /// Why.
+        #[source]
+        source: Box<LoadError>,
+    },
+    /// Building a link's node or geometry would exceed the load's memory budget.
+    #[error("{file}: link {link:?}: {source}")]
+    Budget {
+        /// The file.
+        file: String,
+        /// The link's name.
+        link: String,
+        /// What needed how much of the budget.
+        #[source]
+        source: BudgetError,
+    },
+}
+
+#[cfg(feature = "urdf")]
+impl From<ReadError> for UrdfError {
+    /// An unreadable file is [`UrdfError::Io`], one over the limit [`UrdfError::Read`].
+    fn from(e: ReadError) -> Self {
+        match e {
+            ReadError::Io { path, source } => UrdfError::Io { path, source },
+            other => UrdfError::Read(other),
+        }
+    }
 }

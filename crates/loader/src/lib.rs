@@ -11,10 +11,12 @@
 //!   images, and `.glb`. Meshes, materials and textures go into `scene.assets` once and
 //!   nodes refer to them ([`MeshRef`](armature_scenegraph::MeshRef)); cameras and
 //!   KHR_lights_punctual lights are node components; a node `matrix` stays a matrix.
-//! * Loading is safe for untrusted files: external URIs must be relative and stay
-//!   inside the file's folder ([`LoadOptions::allow_outside_root`] lifts that), no
-//!   network access ever, and declared sizes are checked against the data present and
-//!   against [`Limits`] before anything is allocated. Whatever the bytes, the result is
+//! * Loading is safe for untrusted files, in every format: every file a load opens must
+//!   resolve, links followed, inside the trust root (the file's folder, for a URDF its
+//!   package) or a folder the user named ([`LoadOptions::allow_outside_root`] lifts
+//!   that), no network access ever, file sizes are checked before reading, declared
+//!   sizes against the data present and against [`Limits`], and one memory budget per
+//!   load is charged before anything is allocated. Whatever the bytes, the result is
 //!   `Ok` or a typed [`LoadError`], never a panic.
 //! * [`gltf::write`] writes a scene as `.gltf` or `.glb`.
 //! * [`ron`]: Armature's own human-writable scene format (`.ron`): nodes, transforms,
@@ -55,8 +57,6 @@ mod options;
 mod paths;
 pub mod ron;
 mod skin;
-// Wired into every format once the loader refactor lands; until then only its tests use it.
-#[allow(dead_code, unused_imports)]
 mod trust;
 #[cfg(feature = "urdf")]
 pub mod urdf;
@@ -70,3 +70,4 @@ pub use loaded::{Format, Loaded, NodeSource, SceneInfo, SourceMap};
 pub use options::{Limits, LoadOptions, SceneSelection};
 pub use paths::base_folder;
 pub use skin::{Skin, SkinRef};
+pub use trust::{BudgetError, ReadError, TrustError};

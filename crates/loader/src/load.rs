@@ -9,7 +9,8 @@ use crate::options::LoadOptions;
 
 /// Loads a scene file, choosing the format by the file's extension: `.gltf` and `.glb`
 /// (glTF 2.0), `.ron` (Armature's scene format, [`crate::ron`]) and `.urdf` (robots,
-/// `crate::urdf`, feature `urdf`; imported with the default `UrdfOptions`). The
+/// `crate::urdf`, feature `urdf`; imported with `UrdfOptions::for_load(opts)`: these
+/// options' limits, trust rules and package folders). The
 /// extension is case-insensitive; any other is [`LoadError::UnsupportedFormat`].
 ///
 /// External files the scene names resolve relative to the file's folder (see
@@ -24,7 +25,7 @@ pub fn load(path: impl AsRef<Path>, opts: &LoadOptions) -> Result<Loaded> {
         Format::Gltf | Format::Glb => crate::gltf::load(path, opts),
         Format::Ron => crate::ron::load(path, opts),
         #[cfg(feature = "urdf")]
-        Format::Urdf => crate::urdf::load(path, &crate::urdf::UrdfOptions::default())
+        Format::Urdf => crate::urdf::load(path, &crate::urdf::UrdfOptions::for_load(opts))
             .map(crate::urdf::Imported::into_loaded)
             .map_err(Into::into),
         #[cfg(not(feature = "urdf"))]
@@ -60,9 +61,11 @@ pub fn load_bytes_as(
         Format::Gltf | Format::Glb => crate::gltf::load_from_slice(bytes, base, opts),
         Format::Ron => crate::ron::from_bytes(bytes, base, opts),
         #[cfg(feature = "urdf")]
-        Format::Urdf => crate::urdf::from_bytes(bytes, base, &crate::urdf::UrdfOptions::default())
-            .map(crate::urdf::Imported::into_loaded)
-            .map_err(Into::into),
+        Format::Urdf => {
+            crate::urdf::from_bytes(bytes, base, &crate::urdf::UrdfOptions::for_load(opts))
+                .map(crate::urdf::Imported::into_loaded)
+                .map_err(Into::into)
+        }
         #[cfg(not(feature = "urdf"))]
         Format::Urdf => Err(LoadError::UnsupportedFormat {
             extension: "urdf (built without the `urdf` feature)".to_owned(),

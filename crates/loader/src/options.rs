@@ -1,5 +1,6 @@
 //! Options for loading: which scene, where external files may come from, size limits.
 
+use std::collections::HashMap;
 use std::path::PathBuf;
 
 /// Which of a file's scenes to load.
@@ -36,7 +37,8 @@ impl SceneSelection {
 /// allocated, so a small hostile file cannot make the loader allocate gigabytes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Limits {
-    /// Largest file read (the .gltf/.glb itself, and each external buffer or image).
+    /// Largest file read, in every format: the file itself, each glTF buffer or image,
+    /// each URDF mesh (STL, glTF). Checked from the file's size before it is read.
     pub max_file_bytes: u64,
     /// Largest single buffer (`byteLength`).
     pub max_buffer_bytes: u64,
@@ -48,11 +50,18 @@ pub struct Limits {
     pub max_image_dimension: u32,
     /// Most pixels of one image (width × height).
     pub max_image_pixels: u64,
+    /// The memory budget of one load, in bytes: everything the file (and the files it
+    /// names) makes Armature allocate — vertices and indices of shapes and meshes,
+    /// instanced copies, nodes — is charged against it before it is allocated.
+    pub max_memory_bytes: u64,
+    /// Deepest XML element nesting of a URDF file (checked before it is parsed).
+    pub max_xml_depth: usize,
 }
 
 impl Default for Limits {
     /// 1 GiB files and buffers, 2 GiB of buffers in all, 16 million nodes, images up to
-    /// 16384 pixels a side and 64 megapixels.
+    /// 16384 pixels a side and 64 megapixels, a 2 GiB memory budget, XML nested 256
+    /// levels deep.
     fn default() -> Self {
         Limits {
             max_file_bytes: 1 << 30,
@@ -61,15 +70,20 @@ impl Default for Limits {
             max_nodes: 1 << 24,
             max_image_dimension: 16_384,
             max_image_pixels: 64 << 20,
+            max_memory_bytes: 2 << 30,
+            max_xml_depth: 256,
         }
     }
 }
 
 /// How to load a file.
 ///
-/// The defaults are safe for files from untrusted sources: external buffers and images
-/// must lie inside the file's own folder, named by relative URIs; no network access
-/// ever happens.
+/// The defaults are safe for files from untrusted sources: every file a load opens
+/// (glTF buffers and images, RON meshes and includes, URDF meshes) must resolve, links
+/// followed, inside the trust root — the loaded file's folder, or for a URDF its package
+/// (the nearest folder above it holding a `package.xml`) — or inside a folder the user
+/// named ([`LoadOptions::package_paths`], `ROS_PACKAGE_PATH`); no network access ever
+/// happens; sizes are limited by [`Limits`].
 ///
 /// ```
 /// use armature_loader::{LoadOptions, SceneSelection};
@@ -80,15 +94,27 @@ impl Default for Limits {
 pub struct LoadOptions {
     /// Which scene to load.
     pub scene: SceneSelection,
-    /// The folder external URIs must stay inside. `None`: the folder of the loaded file.
+    /// The trust root: the folder every file the load opens must stay inside. `None`:
+    /// the folder of the loaded file (for a URDF, its package: the nearest folder above
+    /// it holding a `package.xml`, else its folder).
     /// When loading from bytes it is also the folder relative URIs resolve against (the
     /// base folder passed to [`load_bytes`](crate::load_bytes) takes precedence for that).
     pub root: Option<PathBuf>,
     /// Lift the trust rules: allow absolute paths, `file:` URIs and `..` leaving the root
     /// folder. Other schemes (`http:`, …) stay refused: there is no network access.
     pub allow_outside_root: bool,
-    /// Size limits.
+    /// Size limits and the memory budget; the same limits apply to every file the load
+    /// opens.
     pub limits: Limits,
+    /// Folders of ROS packages by name, for `package://NAME/…` (the CLI's
+    /// `--package NAME=DIR`). They are the user's own configuration, so files inside
+    /// them are trusted like files inside the root. URDF files loaded through
+    /// [`load`](crate::load) (also from a RON file) resolve packages through them.
+    pub package_paths: HashMap<String, PathBuf>,
+    /// Do not look packages up in `ROS_PACKAGE_PATH`. Off by default: its folders are
+    /// the user's configuration too, searched after [`LoadOptions::package_paths`] and
+    /// trusted like them.
+    pub ignore_ros_package_path: bool,
     /// Do not read or decode images: materials keep their factors but get no textures
     /// (`Loaded::textures` is all `None`), which is faster when only the hierarchy
     /// matters. Off by default: images are decoded into textures.

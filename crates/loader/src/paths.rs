@@ -1,7 +1,7 @@
-//! File paths: the folder a file's relative references resolve against, and resolving
-//! a reference found in a file. Every loader resolves nested file names here.
+//! File paths: the folder a file's relative references resolve against. (Resolving a
+//! reference found in a file, under the trust rules, is `crate::trust`'s job.)
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 /// The folder that a file's relative references resolve against: the file's parent
 /// folder, or `.` when the path has none (a bare file name).
@@ -20,32 +20,9 @@ pub fn base_folder(path: &Path) -> &Path {
     }
 }
 
-/// A file name written in a file, resolved: absolute names as they are, relative ones
-/// against `base` (`None` without a folder to resolve against). No trust rules are
-/// applied here; callers check the name first.
-pub(crate) fn resolve(base: Option<&Path>, name: &str) -> Option<PathBuf> {
-    let p = Path::new(name);
-    if p.is_absolute() {
-        return Some(p.to_owned());
-    }
-    base.map(|b| b.join(p))
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn relative_names_join_the_base_and_absolute_ones_stay() {
-        let base = Path::new("scenes");
-        assert_eq!(
-            resolve(Some(base), "meshes/arm.glb"),
-            Some(PathBuf::from("scenes/meshes/arm.glb"))
-        );
-        assert_eq!(resolve(None, "meshes/arm.glb"), None);
-        let abs = if cfg!(windows) { "C:\\m.glb" } else { "/m.glb" };
-        assert_eq!(resolve(None, abs), Some(PathBuf::from(abs)));
-    }
 
     #[test]
     fn base_folder_of_nested_and_bare_names() {

@@ -808,7 +808,7 @@ fn gltf_meshes_and_subtrees_are_referenced_relative_to_the_file() {
         ),
         (
             r#"(version: 1, nodes: [(name: "x", include: "../parts.glb")])"#,
-            "refused glTF path",
+            "refused \"../parts.glb\": `..` leads outside the root folder",
         ),
         (
             r#"(version: 1, nodes: [(name: "x", include: "missing.gltf")])"#,

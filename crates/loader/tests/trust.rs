@@ -238,3 +238,300 @@ fn image_uris_follow_the_same_rules_and_a_missing_image_is_a_warning() {
     );
     assert_eq!(l.textures, [None]);
 }
+
+// ---------------------------------------------------------------------------------------
+// The same policy for URDF and RON (issue 10): every row of the issue's table that is
+// about files outside the root. The outside file is a FIFO where the platform has one:
+// opening it would block, so a load that finishes proves the file was never opened
+// (`guarded` fails the test after a timeout instead of hanging).
+
+use armature_loader::urdf::{self, UrdfError, UrdfOptions};
+use armature_loader::{TrustError, ron::RonError};
+use std::path::PathBuf;
+use std::time::Duration;
+
+/// A binary STL of one triangle.
+fn stl_triangle() -> Vec<u8> {
+    let mut b = vec![0u8; 80];
+    b.extend_from_slice(&1u32.to_le_bytes());
+    for f in [0f32, 0., 1., 0., 0., 0., 1., 0., 0., 0., 1., 0.] {
+        b.extend_from_slice(&f.to_le_bytes());
+    }
+    b.extend_from_slice(&[0, 0]);
+    b
+}
+
+/// An outside file that must never be opened: a FIFO on Unix (opening it blocks), a
+/// regular STL elsewhere. Returns whether it is a FIFO.
+fn bait(path: &Path) -> bool {
+    std::fs::create_dir_all(path.parent().unwrap()).unwrap();
+    #[cfg(unix)]
+    {
+        if std::process::Command::new("mkfifo")
+            .arg(path)
+            .status()
+            .is_ok_and(|s| s.success())
+        {
+            return true;
+        }
+    }
+    write(path, stl_triangle());
+    false
+}
+
+/// Runs `f` on another thread; fails the test if it has not returned after 20 s (it
+/// opened a FIFO), after unblocking it.
+fn guarded<T: Send + 'static>(fifo: Option<PathBuf>, f: impl FnOnce() -> T + Send + 'static) -> T {
+    let (tx, rx) = std::sync::mpsc::channel();
+    std::thread::spawn(move || {
+        let _ = tx.send(f());
+    });
+    match rx.recv_timeout(Duration::from_secs(20)) {
+        Ok(v) => v,
+        Err(_) => {
+            if let Some(p) = fifo {
+                // Unblock the reader so the thread can end.
+                let _ = std::fs::OpenOptions::new().write(true).open(p);
+            }
+            panic!("the load blocked: it opened the file outside the root");
+        }
+    }
+}
+
+fn urdf_with_mesh(filename: &str) -> String {
+    format!(
+        r#"<robot name="r"><link name="base"><visual><geometry><mesh filename="{filename}"/></geometry></visual></link></robot>"#
+    )
+}
+
+fn no_ros() -> UrdfOptions {
+    UrdfOptions {
+        use_ros_package_path: false,
+        ..Default::default()
+    }
+}
+
+/// The mesh error of a URDF load, unwrapped to the loader error inside it.
+fn mesh_refusal(r: Result<urdf::Imported, UrdfError>) -> LoadError {
+    match r {
+        Err(UrdfError::Mesh { source, .. }) => *source,
+        other => panic!("expected a refused mesh, got {other:?}"),
+    }
+}
+
+#[test]
+fn urdf_meshes_outside_the_root_are_refused_and_never_opened() {
+    let dir = tempfile::tempdir().unwrap();
+    let outside = dir.path().join("outside/x.stl");
+    let is_fifo = bait(&outside);
+    let pkg = dir.path().join("pkg");
+    write(
+        &pkg.join("package.xml"),
+        "<package><name>pkg</name></package>",
+    );
+    let abs = outside.to_str().unwrap().to_owned();
+    for filename in [
+        abs.clone(),
+        format!("file://{abs}"),
+        "../../outside/x.stl".to_owned(),
+        "package://pkg/../outside/x.stl".to_owned(),
+        "package://pkg/../../outside/x.stl".to_owned(),
+    ] {
+        let urdf = pkg.join("urdf/r.urdf");
+        write(&urdf, urdf_with_mesh(&filename));
+        let fifo = is_fifo.then(|| outside.clone());
+        let u = urdf.clone();
+        let e = guarded(fifo.clone(), move || {
+            mesh_refusal(urdf::load(&u, &no_ros()))
+        });
+        match e {
+            LoadError::UriRefused { uri, reason } => {
+                assert_eq!(uri, filename);
+                assert!(reason.contains("allow-outside-root"), "{reason}");
+            }
+            other => panic!("{filename}: {other:?}"),
+        }
+        // Through the dispatcher the same, as a LoadError.
+        let u = urdf.clone();
+        let e = guarded(fifo, move || load(&u, &LoadOptions::default()));
+        assert!(
+            matches!(&e, Err(LoadError::Urdf(UrdfError::Mesh { .. }))),
+            "{filename}: {e:?}"
+        );
+    }
+    // The test is not vacuous: with the rules lifted, a real file there is read and drawn.
+    let real = dir.path().join("outside/real.stl");
+    write(&real, stl_triangle());
+    let urdf = pkg.join("urdf/r.urdf");
+    write(&urdf, urdf_with_mesh(real.to_str().unwrap()));
+    let mut opts = no_ros();
+    opts.load.allow_outside_root = true;
+    let r = urdf::load(&urdf, &opts).unwrap();
+    let mesh = r.scene.get::<armature_scenegraph::MeshRef>(r.root).unwrap();
+    assert_eq!(
+        r.scene.assets.meshes[mesh.0].primitives[0].positions.len(),
+        3
+    );
+}
+
+#[test]
+fn package_resolution_never_walks_above_the_root() {
+    let dir = tempfile::tempdir().unwrap();
+    // A package-looking folder above the URDF's folder, which has no package.xml.
+    write(&dir.path().join("anything/x.stl"), stl_triangle());
+    write(&dir.path().join("x.stl"), stl_triangle());
+    let urdf = dir.path().join("robot/r.urdf");
+    write(&urdf, urdf_with_mesh("package://anything/x.stl"));
+    // Loaded by its absolute path: the package is not found, the mesh is skipped.
+    let abs = urdf.canonicalize().unwrap();
+    let r = urdf::load(&abs, &no_ros()).unwrap();
+    assert_eq!(r.warnings.len(), 1, "{:?}", r.warnings);
+    assert!(
+        r.warnings[0].contains("package \"anything\" not found inside the root folder"),
+        "{:?}",
+        r.warnings
+    );
+    assert!(r.scene.get::<armature_scenegraph::MeshRef>(r.root).is_err());
+    // Naming the folder makes it found (and trusted).
+    let mut opts = no_ros();
+    opts.package_paths
+        .insert("anything".into(), dir.path().join("anything"));
+    let r = urdf::load(&abs, &opts).unwrap();
+    assert!(r.warnings.is_empty(), "{:?}", r.warnings);
+    assert!(r.scene.get::<armature_scenegraph::MeshRef>(r.root).is_ok());
+}
+
+#[test]
+fn ros_package_path_folders_are_trusted_like_named_ones() {
+    let dir = tempfile::tempdir().unwrap();
+    write(&dir.path().join("ws/anything/x.stl"), stl_triangle());
+    let urdf = dir.path().join("robot/r.urdf");
+    write(&urdf, urdf_with_mesh("package://anything/x.stl"));
+    let opts = LoadOptions {
+        ignore_ros_package_path: true,
+        ..Default::default()
+    };
+    let l = load(&urdf, &opts).unwrap();
+    assert!(l.meshes.is_empty());
+    // The dispatcher hands LoadOptions::package_paths to the URDF importer.
+    let opts = LoadOptions {
+        ignore_ros_package_path: true,
+        package_paths: [("anything".to_owned(), dir.path().join("ws/anything"))].into(),
+        ..Default::default()
+    };
+    let l = load(&urdf, &opts).unwrap();
+    assert_eq!(l.meshes.len(), 1, "{:?}", l.warnings);
+}
+
+#[cfg(unix)]
+#[test]
+fn symbolic_links_out_of_the_root_are_refused_in_urdf_and_ron() {
+    let dir = tempfile::tempdir().unwrap();
+    let outside = dir.path().join("outside/a.stl");
+    let is_fifo = bait(&outside);
+    write(
+        &dir.path().join("outside/part.gltf"),
+        gltf_with_buffer("tri.bin"),
+    );
+    write(&dir.path().join("outside/tri.bin"), triangle_bin());
+    let root = dir.path().join("robot");
+    std::fs::create_dir_all(root.join("meshes")).unwrap();
+    std::os::unix::fs::symlink(&outside, root.join("meshes/a.stl")).unwrap();
+    std::os::unix::fs::symlink(dir.path().join("outside"), root.join("link")).unwrap();
+    // URDF: meshes/a.stl -> outside
+    write(&root.join("r.urdf"), urdf_with_mesh("meshes/a.stl"));
+    let fifo = is_fifo.then(|| outside.clone());
+    let u = root.join("r.urdf");
+    let e = guarded(fifo, move || mesh_refusal(urdf::load(&u, &no_ros())));
+    assert!(
+        matches!(&e, LoadError::UriRefused { reason, .. } if reason.contains("symbolic link")),
+        "{e:?}"
+    );
+    // RON: an include and a mesh through link -> ../outside
+    for text in [
+        r#"(version: 1, nodes: [(name: "x", include: "link/part.gltf")])"#,
+        r#"(version: 1, nodes: [(name: "x", mesh: Gltf(path: "link/part.gltf", mesh: 0))])"#,
+    ] {
+        write(&root.join("scene.ron"), text);
+        match load(root.join("scene.ron"), &LoadOptions::default()) {
+            Err(LoadError::Ron(RonError::Refused {
+                source: TrustError::Refused { reference, reason },
+                ..
+            })) => {
+                assert_eq!(reference, "link/part.gltf");
+                assert!(reason.contains("symbolic link"), "{reason}");
+            }
+            other => panic!("{text}: {other:?}"),
+        }
+    }
+    // Lifted, the same include loads (the outside glTF is fine).
+    let ok = load(
+        root.join("scene.ron"),
+        &LoadOptions::default().allowing_outside_root(true),
+    )
+    .unwrap();
+    assert_eq!(ok.meshes.len(), 1);
+}
+
+#[test]
+fn a_ron_include_is_a_gltf_file_never_a_urdf_or_ron_one() {
+    let dir = tempfile::tempdir().unwrap();
+    let outside = dir.path().join("outside/x.stl");
+    let is_fifo = bait(&outside);
+    let root = dir.path().join("scene");
+    // A URDF inside the folder whose mesh points outside: including it cannot inherit
+    // the escape, it is refused as not glTF before anything else is opened.
+    write(
+        &root.join("robot.urdf"),
+        urdf_with_mesh(outside.to_str().unwrap()),
+    );
+    write(
+        &root.join("scene.ron"),
+        r#"(version: 1, nodes: [(name: "r", include: "robot.urdf")])"#,
+    );
+    let fifo = is_fifo.then(|| outside.clone());
+    let p = root.join("scene.ron");
+    let e = guarded(fifo, move || load(&p, &LoadOptions::default()));
+    match e {
+        Err(LoadError::Ron(RonError::Gltf { source, .. })) => {
+            assert!(matches!(*source, LoadError::NotGltf { .. }), "{source:?}")
+        }
+        other => panic!("{other:?}"),
+    }
+}
+
+#[test]
+fn ron_files_including_themselves_or_each_other_are_errors_not_crashes() {
+    let dir = tempfile::tempdir().unwrap();
+    write(
+        &dir.path().join("self.ron"),
+        r#"(version: 1, nodes: [(name: "x", include: "self.ron")])"#,
+    );
+    write(
+        &dir.path().join("a.ron"),
+        r#"(version: 1, nodes: [(name: "a", include: "b.ron")])"#,
+    );
+    write(
+        &dir.path().join("b.ron"),
+        r#"(version: 1, nodes: [(name: "b", include: "a.ron")])"#,
+    );
+    for f in ["self.ron", "a.ron"] {
+        let p = dir.path().join(f);
+        // On a small stack: a recursion would overflow it.
+        let r = std::thread::Builder::new()
+            .stack_size(256 << 10)
+            .spawn(move || load(&p, &LoadOptions::default()).map(|_| ()))
+            .unwrap()
+            .join()
+            .unwrap();
+        match r {
+            Err(LoadError::Ron(RonError::Gltf { source, .. })) => {
+                assert!(
+                    matches!(*source, LoadError::NotGltf { .. }),
+                    "{f}: {source:?}"
+                )
+            }
+            other => panic!("{f}: {other:?}"),
+        }
+    }
+}

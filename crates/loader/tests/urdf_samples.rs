@@ -391,28 +391,50 @@ fn missing_meshes_and_unresolved_packages_are_warnings() {
 }
 
 #[test]
-fn package_paths_resolve_by_folder_and_by_option() {
+fn package_paths_resolve_inside_the_package_and_by_option() {
     let tmp = tempfile::tempdir().unwrap();
     let pkg = tmp.path().join("share/my_robot");
     std::fs::create_dir_all(pkg.join("urdf")).unwrap();
     std::fs::create_dir_all(pkg.join("meshes")).unwrap();
     std::fs::write(pkg.join("meshes/m.stl"), b"").unwrap();
     let urdf_dir = pkg.join("urdf");
-    let opts = UrdfOptions::default();
-    // An ancestor named like the package.
+    let opts = UrdfOptions {
+        use_ros_package_path: false,
+        ..Default::default()
+    };
+    // Without a package.xml the trust root is the URDF's folder: the package folder
+    // above it is not searched.
+    let e = urdf::resolve_package("package://my_robot/meshes/m.stl", Some(&urdf_dir), &opts)
+        .unwrap_err();
+    assert!(e.contains("package \"my_robot\" not found"), "{e}");
+    // With one, the package is the root, found by its folder name.
+    std::fs::write(
+        pkg.join("package.xml"),
+        "<package><name>my_robot</name></package>",
+    )
+    .unwrap();
+    let m = pkg.join("meshes/m.stl").canonicalize().unwrap();
     let p =
         urdf::resolve_package("package://my_robot/meshes/m.stl", Some(&urdf_dir), &opts).unwrap();
-    assert_eq!(p, pkg.join("meshes/m.stl"));
+    assert_eq!(p, m);
     // Three slashes (a leading '/' in the package name) are tolerated.
     let p =
         urdf::resolve_package("package:///my_robot/meshes/m.stl", Some(&urdf_dir), &opts).unwrap();
-    assert_eq!(p, pkg.join("meshes/m.stl"));
+    assert_eq!(p, m);
+    // `..` may not climb out of the package.
+    let e =
+        urdf::resolve_package("package://my_robot/../x.stl", Some(&urdf_dir), &opts).unwrap_err();
+    assert!(e.contains("outside the package"), "{e}");
     // An explicit package folder wins.
-    let mut opts = UrdfOptions::default();
+    let mut opts = opts.clone();
     opts.package_paths
         .insert("other".into(), PathBuf::from("/opt/other"));
     let p = urdf::resolve_package("package://other/x.stl", Some(&urdf_dir), &opts).unwrap();
     assert_eq!(p, PathBuf::from("/opt/other/x.stl"));
+    // file:// and absolute paths only with the trust rules lifted.
+    let e = urdf::resolve_package("file:///abs/x.stl", None, &opts).unwrap_err();
+    assert!(e.contains("absolute paths"), "{e}");
+    opts.load.allow_outside_root = true;
     assert_eq!(
         urdf::resolve_package("file:///abs/x.stl", None, &opts).unwrap(),
         PathBuf::from("/abs/x.stl")

@@ -28,18 +28,37 @@ use crate::animation::Clip;
 use crate::error::{LoadError, Result};
 use crate::loaded::{Format, Loaded, NodeSource, SceneInfo, SourceMap};
 use crate::options::{LoadOptions, SceneSelection};
+use crate::trust::Session;
+use crate::trust::budget::primitive_bytes;
 
 /// Loads a `.gltf` or `.glb` file (by its content, whatever its extension). External
 /// files it names resolve relative to its folder, under the trust rules of
 /// [`LoadOptions`].
 pub fn load(path: &Path, opts: &LoadOptions) -> Result<Loaded> {
-    let bytes = uri::read_file_limited(path, opts.limits.max_file_bytes, "the file")?;
-    load_from_slice(&bytes, Some(crate::paths::base_folder(path)), opts)
+    let session = Session::new(Some(crate::paths::base_folder(path)), opts);
+    load_in(path, opts, &session)
+}
+
+/// Loads a glTF file as part of a load (a RON mesh or include, a URDF visual): under
+/// that load's trust root, limits and memory budget.
+pub(crate) fn load_in(path: &Path, opts: &LoadOptions, session: &Session) -> Result<Loaded> {
+    let bytes = session.read(path, "the glTF file")?;
+    from_slice_in(&bytes, Some(crate::paths::base_folder(path)), opts, session)
 }
 
 /// Loads glTF (JSON or binary) from bytes. `base` is the folder relative URIs resolve
 /// against (normally the file's folder).
 pub fn load_from_slice(bytes: &[u8], base: Option<&Path>, opts: &LoadOptions) -> Result<Loaded> {
+    let session = Session::new(base, opts);
+    from_slice_in(bytes, base, opts, &session)
+}
+
+fn from_slice_in(
+    bytes: &[u8],
+    base: Option<&Path>,
+    opts: &LoadOptions,
+    session: &Session,
+) -> Result<Loaded> {
     let limits = opts.limits;
     if bytes.len() as u64 > limits.max_file_bytes {
         return Err(LoadError::limit(
@@ -61,6 +80,10 @@ pub fn load_from_slice(bytes: &[u8], base: Option<&Path>, opts: &LoadOptions) ->
             "nodes",
         ));
     }
+    session.budget.charge_nodes(
+        || format!("the file's {node_count} nodes"),
+        node_count as u64,
+    )?;
     let hierarchy = nodes::Hierarchy::analyze(doc)?;
     hierarchy.check_scenes(doc)?;
     let (scenes, default_scene) = scene_infos(doc);
@@ -69,7 +92,7 @@ pub fn load_from_slice(bytes: &[u8], base: Option<&Path>, opts: &LoadOptions) ->
 
     let resolver = uri::Resolver {
         base: base.map(Path::to_path_buf).or_else(|| opts.root.clone()),
-        root: opts.root.clone().or_else(|| base.map(Path::to_path_buf)),
+        session,
         options: opts,
     };
     let buffers = document::Buffers::resolve(doc, imported.bin, &resolver)?;
@@ -77,7 +100,7 @@ pub fn load_from_slice(bytes: &[u8], base: Option<&Path>, opts: &LoadOptions) ->
     let mut scene = Scene::with_capacity(node_count);
     let (materials, textures) =
         convert_materials(doc, &mut scene, &resolver, &buffers, opts, &mut warnings)?;
-    let meshes = convert_meshes(doc, &mut scene, &reader, &materials, &mut warnings)?;
+    let meshes = convert_meshes(doc, &mut scene, &reader, &materials, session, &mut warnings)?;
     let components = NodeComponents {
         meshes: &meshes,
         cameras: convert_cameras(doc, &mut warnings),
@@ -173,11 +196,21 @@ fn convert_meshes(
     scene: &mut Scene,
     reader: &accessor::Reader<'_, '_>,
     materials: &[MaterialId],
+    session: &Session,
     warnings: &mut Vec<String>,
 ) -> Result<Vec<MeshId>> {
     let mut meshes = Vec::with_capacity(doc.meshes().len());
     for m in doc.meshes() {
         let mesh = mesh::convert(&m, reader, materials, warnings)?;
+        // Decoded data is bounded by the buffers' limits; the budget counts it too.
+        let bytes = mesh
+            .primitives
+            .iter()
+            .map(primitive_bytes)
+            .fold(0, u64::saturating_add);
+        session
+            .budget
+            .charge(|| format!("meshes[{}]", m.index()), bytes)?;
         meshes.push(scene.assets.meshes.insert(mesh));
     }
     Ok(meshes)

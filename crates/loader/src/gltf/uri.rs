@@ -3,22 +3,24 @@
 //!
 //! * `data:` URIs (base64) are decoded in memory, after checking the decoded size
 //!   against the limits.
-//! * Everything else must be a relative reference to a file inside the root folder (by
-//!   default the loaded file's folder): absolute paths, `file:` URIs and `..` segments
-//!   that climb out of the root are refused with [`LoadError::UriRefused`], unless
-//!   [`LoadOptions::allow_outside_root`] is set. Other schemes (`http:`, `https:`, …) are
-//!   always refused: the loader never touches the network.
+//! * Everything else is percent-decoded and handed to the load's trust policy (the one
+//!   every format shares, `crate::trust`): it must be a relative reference to a file
+//!   inside the trust root (by default the loaded file's folder); absolute paths,
+//!   `file:` URIs and `..` segments that climb out of the root are refused with
+//!   [`LoadError::UriRefused`], unless [`LoadOptions::allow_outside_root`] is set. Other
+//!   schemes (`http:`, `https:`, …) are always refused: the loader never touches the
+//!   network.
 //! * The root check is done twice: lexically on the URI, and on the canonical path of
 //!   the file found, so a symbolic link inside the root cannot lead out of it either.
 
 use std::borrow::Cow;
-use std::io::Read;
-use std::path::{Component, Path, PathBuf};
+use std::path::{Path, PathBuf};
 
 use base64::Engine;
 
 use crate::error::{LoadError, Result};
 use crate::options::LoadOptions;
+use crate::trust::{Reference, Session, read_limited};
 
 /// A URI, classified.
 #[derive(Debug, PartialEq, Eq)]
@@ -41,9 +43,9 @@ pub enum Uri<'a> {
 pub struct Resolver<'o> {
     /// The folder relative URIs resolve against; `None` when loading bytes without one.
     pub base: Option<PathBuf>,
-    /// The folder files must stay inside.
-    pub root: Option<PathBuf>,
-    /// The options (trust rules and limits).
+    /// The load's trust policy, limits and budget.
+    pub(crate) session: &'o Session,
+    /// The options (limits, images).
     pub options: &'o LoadOptions,
 }
 
@@ -67,17 +69,6 @@ pub fn short(uri: &str) -> String {
     }
 }
 
-/// The scheme of a URI (`http` for `http://…`), if it has one.
-fn scheme(uri: &str) -> Option<&str> {
-    let colon = uri.find(':')?;
-    let s = &uri[..colon];
-    let mut chars = s.chars();
-    let first = chars.next()?;
-    (first.is_ascii_alphabetic()
-        && chars.all(|c| c.is_ascii_alphanumeric() || matches!(c, '+' | '-' | '.')))
-    .then_some(s)
-}
-
 /// Classifies a URI and applies the scheme and absolute-path rules (not yet the root
 /// rule, which needs the base folder).
 pub fn classify<'a>(uri: &'a str, allow_outside_root: bool) -> Result<Uri<'a>> {
@@ -98,7 +89,7 @@ pub fn classify<'a>(uri: &'a str, allow_outside_root: bool) -> Result<Uri<'a>> {
     }
     // Strip a fragment or query: they never name a different file.
     let path_part = uri.split(['#', '?']).next().unwrap_or("");
-    match scheme(path_part) {
+    match crate::trust::scheme(path_part) {
         // `C:\…` or `C:/…`: a Windows drive letter, i.e. an absolute path.
         Some(s) if s.len() == 1 && !allow_outside_root => {
             return Err(refused(
@@ -165,34 +156,6 @@ fn decode_path(uri: &str, path: &str) -> Result<String> {
         })
 }
 
-/// `path` with `.` removed and `..` applied lexically; `None` when `..` climbs above
-/// the start of a relative path.
-fn normalize(path: &Path) -> Option<PathBuf> {
-    let mut out = PathBuf::new();
-    let mut depth = 0usize;
-    for c in path.components() {
-        match c {
-            Component::CurDir => {}
-            Component::ParentDir => {
-                if depth == 0 {
-                    if out.has_root() {
-                        continue; // "/.." is "/"
-                    }
-                    return None;
-                }
-                out.pop();
-                depth -= 1;
-            }
-            Component::Normal(n) => {
-                out.push(n);
-                depth += 1;
-            }
-            other => out.push(other.as_os_str()),
-        }
-    }
-    Some(out)
-}
-
 /// The decoded size of a base64 payload, from its length alone.
 fn base64_decoded_len(payload: &str) -> u64 {
     let n = payload.trim_end_matches('=').len() as u64;
@@ -200,64 +163,18 @@ fn base64_decoded_len(payload: &str) -> u64 {
 }
 
 impl Resolver<'_> {
-    /// Resolves a file URI to a path, applying the root rule.
-    pub fn file_path(&self, uri: &str, relative: &Path) -> Result<PathBuf> {
-        let allow = self.options.allow_outside_root;
-        let base = match (&self.base, relative.is_absolute()) {
-            (_, true) => PathBuf::new(),
-            (Some(b), false) => b.clone(),
-            (None, false) => return Err(LoadError::NoBaseFolder { uri: short(uri) }),
+    /// Resolves a file URI (already classified and decoded) to the path to open,
+    /// through the load's trust policy.
+    pub fn file_path(&self, uri: &str, path: &Path) -> Result<PathBuf> {
+        let reference = if path.is_absolute() {
+            Reference::Absolute(path.to_owned())
+        } else {
+            Reference::Relative(path.to_owned())
         };
-        if relative.is_absolute() {
-            return Ok(relative.to_path_buf());
-        }
-        if !allow {
-            // Lexical check: base + path, with `..` applied, must stay inside the root
-            // (the base folder itself when no root was given).
-            let abs = |p: &Path| std::path::absolute(p).ok().and_then(|a| normalize(&a));
-            let root = self.root.as_deref().unwrap_or(&base);
-            let outside = || {
-                refused(
-                    uri,
-                    format!(
-                        "`..` leads outside the root folder {} (pass --allow-outside-root to allow)",
-                        root.display()
-                    ),
-                )
-            };
-            let full = abs(&base.join(relative)).ok_or_else(outside)?;
-            let root_n = abs(root).ok_or_else(outside)?;
-            if !full.starts_with(&root_n) {
-                return Err(outside());
-            }
-            return Ok(full);
-        }
-        Ok(base.join(relative))
-    }
-
-    /// Checks that an existing file really lies inside the root (symbolic links
-    /// followed). Only applies when the trust rules are on.
-    fn check_canonical(&self, uri: &str, path: &Path) -> Result<()> {
-        if self.options.allow_outside_root {
-            return Ok(());
-        }
-        let Some(root) = self.root.as_ref().or(self.base.as_ref()) else {
-            return Ok(());
-        };
-        let (Ok(file), Ok(root_c)) = (path.canonicalize(), root.canonicalize()) else {
-            return Ok(()); // the read that follows reports a missing file
-        };
-        if !file.starts_with(&root_c) {
-            return Err(refused(
-                uri,
-                format!(
-                    "it resolves (through a link) to {}, outside the root folder {}",
-                    file.display(),
-                    root_c.display()
-                ),
-            ));
-        }
-        Ok(())
+        Ok(self
+            .session
+            .policy
+            .resolve(&short(uri), &reference, self.base.as_deref())?)
     }
 
     /// Reads the data a URI names, at most `max` bytes: a data URI is decoded, a file is
@@ -299,7 +216,6 @@ impl Resolver<'_> {
             }
             Uri::File(rel) => {
                 let path = self.file_path(uri, &rel)?;
-                self.check_canonical(uri, &path)?;
                 read_file_limited(&path, max, what)
             }
         }
@@ -314,23 +230,10 @@ impl Resolver<'_> {
     }
 }
 
-/// Reads a whole file after checking that its size is at most `max`.
+/// Reads a whole regular file after checking (from its metadata) that its size is at
+/// most `max`.
 pub fn read_file_limited(path: &Path, max: u64, what: &str) -> Result<Vec<u8>> {
-    let file = std::fs::File::open(path).map_err(|e| LoadError::io(path, e))?;
-    let len = file.metadata().map_err(|e| LoadError::io(path, e))?.len();
-    if len > max {
-        return Err(LoadError::limit(
-            format!("{what} {}", path.display()),
-            len,
-            max,
-            "bytes",
-        ));
-    }
-    let mut data = Vec::with_capacity(len as usize);
-    file.take(max)
-        .read_to_end(&mut data)
-        .map_err(|e| LoadError::io(path, e))?;
-    Ok(data)
+    Ok(read_limited(path, max, what)?)
 }
 
 #[cfg(test)]
@@ -389,16 +292,12 @@ mod tests {
     }
 
     #[test]
-    fn dot_dot_is_checked_lexically() {
-        assert_eq!(
-            normalize(Path::new("a/../b/./c")),
-            Some(PathBuf::from("b/c"))
-        );
-        assert_eq!(normalize(Path::new("a/../../b")), None);
+    fn dot_dot_is_checked_against_the_root() {
         let opts = LoadOptions::default();
+        let session = Session::new(Some(Path::new("/data/models")), &opts);
         let r = Resolver {
             base: Some("/data/models".into()),
-            root: Some("/data/models".into()),
+            session: &session,
             options: &opts,
         };
         assert!(matches!(
@@ -413,7 +312,7 @@ mod tests {
         // A file in a subfolder may climb back up as far as the root.
         let r = Resolver {
             base: Some("/data/models/sub".into()),
-            root: Some("/data/models".into()),
+            session: &session,
             options: &opts,
         };
         assert_eq!(

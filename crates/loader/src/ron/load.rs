@@ -1,7 +1,7 @@
 //! Reading RON scene files.
 
 use std::collections::HashMap;
-use std::path::{Component, Path, PathBuf};
+use std::path::{Path, PathBuf};
 
 use armature_kinematics::{self as kinematics, Joint, JointKind, KinematicsError};
 use armature_scenegraph::shapes::Shape;
@@ -18,30 +18,31 @@ use super::keys::{MaterialKey, ShapeKey};
 use super::{GltfInclude, GltfMesh};
 use crate::asset_copy::AssetCopier;
 use crate::mimic::{self, MimicFailure, PendingMimic};
-use crate::paths::resolve;
+use crate::trust::budget::primitive_bytes;
+use crate::trust::{BudgetError, Reference, Session, TrustError, classify_path};
 use crate::{Format, LoadError, LoadOptions, Loaded, NodeSource, SourceMap};
 
 fn ron_options() -> ::ron::Options {
     ::ron::Options::default().with_default_extension(::ron::extensions::Extensions::IMPLICIT_SOME)
 }
 
-/// Loads a RON scene file. glTF files it names resolve relative to its folder.
+/// Loads a RON scene file. glTF files it names resolve relative to its folder, and must
+/// lie inside the trust root (the file's folder unless [`LoadOptions::root`] says
+/// otherwise). Its size is checked against the limits before it is read.
 pub fn load(path: impl AsRef<Path>, opts: &LoadOptions) -> Result<Loaded, LoadError> {
     let path = path.as_ref();
-    let bytes = std::fs::read(path).map_err(|source| RonError::Io {
-        action: "read",
-        path: path.to_owned(),
-        source,
-    })?;
+    let base = crate::paths::base_folder(path);
+    let session = Session::new(Some(base), opts);
+    let bytes = session.read(path, "the RON file")?;
     let file = path.display().to_string();
     let text = utf8(&bytes, &file)?;
-    parse(text, &file, Some(crate::paths::base_folder(path)), opts)
+    parse(text, &file, Some(base), opts, &session)
 }
 
 /// Loads a RON scene from text. `base` is the folder glTF paths resolve against (`None`:
 /// a file naming a glTF file is an error).
 pub fn from_str(text: &str, base: Option<&Path>, opts: &LoadOptions) -> Result<Loaded, LoadError> {
-    parse(text, "<string>", base, opts)
+    parse(text, "<string>", base, opts, &Session::new(base, opts))
 }
 
 /// Loads a RON scene from bytes, which must be UTF-8 text ([`RonError::NotUtf8`]
@@ -51,7 +52,8 @@ pub(crate) fn from_bytes(
     base: Option<&Path>,
     opts: &LoadOptions,
 ) -> Result<Loaded, LoadError> {
-    parse(utf8(bytes, "<bytes>")?, "<bytes>", base, opts)
+    let session = Session::new(base, opts);
+    parse(utf8(bytes, "<bytes>")?, "<bytes>", base, opts, &session)
 }
 
 fn utf8<'a>(bytes: &'a [u8], file: &str) -> Result<&'a str, RonError> {
@@ -87,12 +89,14 @@ fn parse(
     file: &str,
     base: Option<&Path>,
     opts: &LoadOptions,
+    session: &Session,
 ) -> Result<Loaded, LoadError> {
     let def = parse_file(text, file)?;
     let mut b = Builder {
         file: file.to_owned(),
         base: base.map(Path::to_owned),
         opts,
+        session,
         scene: Scene::new(),
         materials: HashMap::new(),
         shape_meshes: HashMap::new(),
@@ -134,6 +138,8 @@ struct Builder<'a> {
     file: String,
     base: Option<PathBuf>,
     opts: &'a LoadOptions,
+    /// The load's trust policy, limits and memory budget.
+    session: &'a Session,
     scene: Scene,
     /// Materials by their definition, shared between nodes.
     materials: HashMap<MaterialKey, MaterialId>,
@@ -163,6 +169,14 @@ impl Builder<'_> {
 
     fn scene_error(&self, node: &str, source: SceneError) -> RonError {
         RonError::Scene {
+            file: self.file.clone(),
+            node: node.to_owned(),
+            source,
+        }
+    }
+
+    fn budget_error(&self, node: &str, source: BudgetError) -> RonError {
+        RonError::Budget {
             file: self.file.clone(),
             node: node.to_owned(),
             source,
@@ -234,6 +248,10 @@ impl Builder<'_> {
         transform: Transform,
         path: &str,
     ) -> Result<(NodeId, usize), RonError> {
+        self.session
+            .budget
+            .charge_nodes(|| "a node".to_owned(), 1)
+            .map_err(|e| self.budget_error(path, e))?;
         let id = match &def.name {
             Some(n) => self.scene.spawn_named(n.clone(), parent, transform),
             None => self.scene.spawn(parent, transform),
@@ -305,11 +323,18 @@ impl Builder<'_> {
         if let Some(&m) = self.shape_meshes.get(&key) {
             return Ok((m, shape));
         }
-        let mut mesh = shape.mesh().map_err(|source| RonError::Shape {
+        let shape_error = |source| RonError::Shape {
             file: self.file.clone(),
             node: path.to_owned(),
             source,
-        })?;
+        };
+        // Validated (counts checked) and charged to the budget before anything is made.
+        shape.validate().map_err(shape_error)?;
+        self.session
+            .budget
+            .charge(|| format!("a {}", shape.kind_name()), shape.byte_size())
+            .map_err(|e| self.budget_error(path, e))?;
+        let mut mesh = shape.mesh().map_err(shape_error)?;
         for p in &mut mesh.primitives {
             p.material = material;
         }
@@ -448,6 +473,20 @@ impl Builder<'_> {
     }
 
     fn primitive(&mut self, p: &PrimitiveDef, path: &str) -> Result<Primitive, RonError> {
+        let bytes = [
+            (p.positions.len(), 12),
+            (p.normals.len(), 12),
+            (p.uvs.len(), 8),
+            (p.indices.as_ref().map_or(0, Vec::len), 4),
+        ]
+        .iter()
+        .fold(0u64, |sum, &(n, each)| {
+            sum.saturating_add((n as u64).saturating_mul(each))
+        });
+        self.session
+            .budget
+            .charge(|| "an inline primitive".to_owned(), bytes)
+            .map_err(|e| self.budget_error(path, e))?;
         let material = match &p.material {
             Some(m) => Some(self.material(m, path)?),
             None => None,
@@ -476,29 +515,39 @@ impl Builder<'_> {
         Ok(prim)
     }
 
+    /// The path to open for a glTF file the scene names, under the load's trust policy.
     fn checked_path(&self, file: &str, node: &str) -> Result<PathBuf, RonError> {
-        let p = Path::new(file);
-        if !self.opts.allow_outside_root
-            && (p.is_absolute() || p.components().any(|c| matches!(c, Component::ParentDir)))
-        {
-            return Err(self.invalid(
-                node,
-                format!("refused glTF path {file:?}: paths must stay inside the RON file's folder (LoadOptions::allow_outside_root lifts this)"),
-            ));
+        let refused = |source| RonError::Refused {
+            file: self.file.clone(),
+            node: node.to_owned(),
+            source,
+        };
+        let reference = classify_path(file).map_err(refused)?;
+        if let Reference::Package { .. } = reference {
+            return Err(refused(TrustError::Refused {
+                reference: file.to_owned(),
+                reason: "package:// paths are resolved in URDF files only; use a path relative to the RON file".into(),
+            }));
         }
-        resolve(self.base.as_deref(), file).ok_or_else(|| {
-            self.invalid(node, format!("the scene names the glTF file {file:?} but was read from a string without a folder: load it from its path"))
-        })
+        self.session
+            .policy
+            .resolve(file, &reference, self.base.as_deref())
+            .map_err(|e| match e {
+                TrustError::NoBaseFolder { .. } => self.invalid(node, format!("the scene names the glTF file {file:?} but was read from a string without a folder: load it from its path")),
+                e => refused(e),
+            })
     }
 
     fn gltf_file(&mut self, file: &str, node: &str) -> Result<PathBuf, RonError> {
         let full = self.checked_path(file, node)?;
         if !self.gltf_files.contains_key(&full) {
-            let loaded = crate::gltf::load(&full, self.opts).map_err(|e| RonError::Gltf {
-                file: self.file.clone(),
-                node: node.to_owned(),
-                path: full.clone(),
-                source: Box::new(e),
+            let loaded = crate::gltf::load_in(&full, self.opts, self.session).map_err(|e| {
+                RonError::Gltf {
+                    file: self.file.clone(),
+                    node: node.to_owned(),
+                    path: full.clone(),
+                    source: Box::new(e),
+                }
             })?;
             for w in &loaded.warnings {
                 self.warnings.push(format!("{}: {w}", full.display()));
@@ -518,6 +567,19 @@ impl Builder<'_> {
             return Ok(m);
         }
         let src_id = loaded.meshes[index];
+        let bytes = loaded.scene.assets.meshes.get(src_id).map_or(0, |m| {
+            m.primitives
+                .iter()
+                .map(primitive_bytes)
+                .fold(0, u64::saturating_add)
+        });
+        self.session
+            .budget
+            .charge(
+                || format!("a copy of mesh {index} of {}", full.display()),
+                bytes,
+            )
+            .map_err(|e| self.budget_error(node, e))?;
         let mut copier = AssetCopier::default();
         let m = copier.mesh(&loaded.scene, src_id, &mut self.scene);
         self.gltf_meshes.insert((full, index), m);
@@ -539,31 +601,72 @@ impl Builder<'_> {
                 full.display()
             ));
         }
-        let mut copier = AssetCopier::default();
-        let mut roots = Vec::new();
-        let src_roots: Vec<NodeId> = loaded.scene.roots().collect();
-        for r in src_roots {
-            let n = self
-                .copy_subtree(&loaded.scene, r, at, at_index, &mut copier)
-                .map_err(|e| self.scene_error(node, e))?;
-            roots.push(n);
-        }
+        let copied = self.copy_scene(&loaded.scene, at, at_index, &full, node);
         self.gltf_files.insert(full, loaded);
         let include = GltfInclude {
             path: file.to_owned(),
-            roots,
+            roots: copied?,
         };
         self.insert(at, include, node)
     }
 
-    fn copy_subtree(
+    /// Copies every tree of `src` below `at` (iteratively: an included file's depth must
+    /// not drive recursion), charging the nodes and meshes to the budget first; returns
+    /// the copied roots.
+    fn copy_scene(
+        &mut self,
+        src: &Scene,
+        at: NodeId,
+        at_index: usize,
+        full: &Path,
+        node: &str,
+    ) -> Result<Vec<NodeId>, RonError> {
+        let bytes = src.assets.meshes.values().fold(0u64, |sum, m| {
+            m.primitives
+                .iter()
+                .map(primitive_bytes)
+                .fold(sum, u64::saturating_add)
+        });
+        let budget = &self.session.budget;
+        let what = || format!("the copy of {}", full.display());
+        budget
+            .charge_nodes(what, src.node_count() as u64)
+            .and_then(|()| budget.charge(what, bytes))
+            .map_err(|e| self.budget_error(node, e))?;
+        let mut copier = AssetCopier::default();
+        let mut roots = Vec::new();
+        let mut stack: Vec<(NodeId, NodeId, usize)> = src
+            .roots()
+            .collect::<Vec<_>>()
+            .into_iter()
+            .rev()
+            .map(|r| (r, at, at_index))
+            .collect();
+        while let Some((n, parent, parent_index)) = stack.pop() {
+            let (id, index) = self
+                .copy_node(src, n, parent, parent_index, &mut copier)
+                .map_err(|e| self.scene_error(node, e))?;
+            if parent == at {
+                roots.push(id);
+            }
+            let children: Vec<NodeId> = src
+                .children(n)
+                .map_err(|e| self.scene_error(node, e))?
+                .collect();
+            stack.extend(children.into_iter().rev().map(|c| (c, id, index)));
+        }
+        Ok(roots)
+    }
+
+    /// One node of an included scene, with its mesh, material, camera and light.
+    fn copy_node(
         &mut self,
         src: &Scene,
         node: NodeId,
         parent: NodeId,
         parent_index: usize,
         copier: &mut AssetCopier,
-    ) -> Result<NodeId, SceneError> {
+    ) -> Result<(NodeId, usize), SceneError> {
         let local = src.local(node)?;
         let id = match src.name(node)? {
             Some(n) => self.scene.spawn_named(n, Some(parent), local),
@@ -587,11 +690,7 @@ impl Builder<'_> {
         if let Ok(l) = src.get::<Light>(node) {
             self.scene.insert(id, l.clone())?;
         }
-        let children: Vec<NodeId> = src.children(node)?.collect();
-        for c in children {
-            self.copy_subtree(src, c, id, index, copier)?;
-        }
-        Ok(id)
+        Ok((id, index))
     }
 
     fn joint(

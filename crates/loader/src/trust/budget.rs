@@ -49,12 +49,8 @@ impl Budget {
         }
     }
 
-    /// The whole budget.
-    pub fn limit(&self) -> u64 {
-        self.limit
-    }
-
     /// The bytes charged so far.
+    #[cfg(test)]
     pub fn used(&self) -> u64 {
         self.used.get()
     }
@@ -77,6 +73,21 @@ impl Budget {
                 left: self.left(),
                 limit: self.limit,
             }),
+        }
+    }
+
+    /// Checks that `bytes` would fit, without charging them (for transient allocations
+    /// that are freed before the load ends).
+    pub fn fits(&self, what: impl FnOnce() -> String, bytes: u64) -> Result<(), BudgetError> {
+        if bytes <= self.left() {
+            Ok(())
+        } else {
+            Err(BudgetError {
+                what: what(),
+                needed: bytes,
+                left: self.left(),
+                limit: self.limit,
+            })
         }
     }
 

@@ -29,7 +29,10 @@ pub mod budget;
 pub mod package;
 pub mod read;
 
+use std::collections::HashMap;
 use std::path::{Component, Path, PathBuf};
+
+use crate::options::{Limits, LoadOptions};
 
 pub use budget::{Budget, BudgetError};
 pub use package::PackageSearch;
@@ -83,7 +86,7 @@ pub enum TrustError {
     /// `package://NAME/…` names a package found neither in the user-named folders nor
     /// inside the trust root.
     #[error(
-        "package {name:?} of {reference:?} not found inside {root} (name its folder with --package {name}=DIR, UrdfOptions::package_paths or ROS_PACKAGE_PATH)"
+        "package {name:?} not found inside the root folder {root}, for {reference:?} (name its folder with --package {name}=DIR, LoadOptions::package_paths, UrdfOptions::package_paths or ROS_PACKAGE_PATH)"
     )]
     PackageNotFound {
         /// The package's name.
@@ -225,20 +228,17 @@ fn canonical_or_absolute(path: &Path) -> PathBuf {
     path.canonicalize().unwrap_or_else(|_| absolute(path))
 }
 
-/// The folder of a file (`.` for a bare file name): the trust root of a top file.
-pub fn root_for_file(path: &Path) -> PathBuf {
-    match path.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p.to_owned(),
-        _ => PathBuf::from("."),
-    }
+/// The trust root of a URDF file: its package, the nearest folder at or above the
+/// file's own holding a `package.xml`, else the file's folder. Only file metadata is read
+/// on the way up.
+pub fn urdf_root_for_file(path: &Path) -> PathBuf {
+    urdf_root_for_folder(crate::paths::base_folder(path))
 }
 
-/// The trust root of a URDF file: the nearest ancestor folder (the file's own folder
-/// included) holding a `package.xml`, else the file's folder. Only file metadata is
-/// read on the way up.
-pub fn urdf_root_for_file(path: &Path) -> PathBuf {
-    let folder = root_for_file(path);
-    let start = canonical_or_absolute(&folder);
+/// The trust root of URDF text read with `folder` as its base (see
+/// [`urdf_root_for_file`]).
+pub fn urdf_root_for_folder(folder: &Path) -> PathBuf {
+    let start = canonical_or_absolute(folder);
     let mut dir = Some(start.as_path());
     while let Some(d) = dir {
         if d.join("package.xml").is_file() {
@@ -246,16 +246,64 @@ pub fn urdf_root_for_file(path: &Path) -> PathBuf {
         }
         dir = d.parent();
     }
-    folder
+    folder.to_owned()
+}
+
+/// What one load shares with every file it opens, nested ones included: the trust
+/// policy (one root for the whole load), the limits and the memory budget.
+#[derive(Debug)]
+pub(crate) struct Session {
+    /// Where files may come from.
+    pub policy: TrustPolicy,
+    /// The limits of every file.
+    pub limits: Limits,
+    /// The load's memory budget.
+    pub budget: Budget,
+}
+
+impl Session {
+    /// A session with this trust root (`None`: bytes without a folder); packages from
+    /// the options (and `ROS_PACKAGE_PATH` unless they say not to).
+    pub fn new(root: Option<&Path>, opts: &LoadOptions) -> Self {
+        Self::with_packages(
+            root,
+            opts,
+            opts.package_paths.clone(),
+            !opts.ignore_ros_package_path,
+        )
+    }
+
+    /// A session with explicit package folders.
+    pub fn with_packages(
+        root: Option<&Path>,
+        opts: &LoadOptions,
+        packages: HashMap<String, PathBuf>,
+        use_ros_package_path: bool,
+    ) -> Self {
+        let root = opts.root.as_deref().or(root);
+        let policy = TrustPolicy::with_root(root, opts.allow_outside_root)
+            .with_packages(PackageSearch::from_env(packages, use_ros_package_path));
+        Session {
+            policy,
+            limits: opts.limits,
+            budget: Budget::new(opts.limits.max_memory_bytes),
+        }
+    }
+
+    /// Reads a file of at most [`Limits::max_file_bytes`].
+    pub fn read(&self, path: &Path, what: &str) -> Result<Vec<u8>, ReadError> {
+        read_limited(path, self.limits.max_file_bytes, what)
+    }
 }
 
 /// Where a load may read files from: one trust root and the folders the user named.
 #[derive(Clone, Debug)]
 pub struct TrustPolicy {
-    /// The root, absolute and normalised (lexical checks).
-    root: PathBuf,
+    /// The root, absolute and normalised (lexical checks); `None` when loading bytes
+    /// without a folder (only the trusted folders are then inside).
+    root: Option<PathBuf>,
     /// The root, canonical (link checks).
-    root_canonical: PathBuf,
+    root_canonical: Option<PathBuf>,
     /// Folders the user named, each as (absolute, canonical).
     trusted: Vec<(PathBuf, PathBuf)>,
     /// Package search for `package://`.
@@ -266,10 +314,16 @@ pub struct TrustPolicy {
 
 impl TrustPolicy {
     /// A policy with this trust root.
+    #[cfg(test)]
     pub fn new(root: &Path, allow_outside_root: bool) -> Self {
+        Self::with_root(Some(root), allow_outside_root)
+    }
+
+    /// A policy with this trust root, or none (bytes loaded without a folder).
+    pub fn with_root(root: Option<&Path>, allow_outside_root: bool) -> Self {
         TrustPolicy {
-            root: absolute(root),
-            root_canonical: canonical_or_absolute(root),
+            root: root.map(absolute),
+            root_canonical: root.map(canonical_or_absolute),
             trusted: Vec::new(),
             packages: PackageSearch::default(),
             allow_outside_root,
@@ -294,32 +348,20 @@ impl TrustPolicy {
         }
     }
 
-    /// The trust root (absolute).
-    pub fn root(&self) -> &Path {
-        &self.root
-    }
-
-    /// Whether the rules are lifted.
-    pub fn allows_outside_root(&self) -> bool {
-        self.allow_outside_root
-    }
-
-    /// The package search used for `package://`.
-    pub fn packages(&self) -> &PackageSearch {
-        &self.packages
-    }
-
-    /// The same policy for a file loaded from inside this load (an included RON, a glTF
-    /// visual): same root, same trusted folders, same options.
-    pub fn nested(&self) -> Self {
-        self.clone()
+    fn root_display(&self) -> String {
+        match &self.root_canonical {
+            Some(r) => r.display().to_string(),
+            None => "(none: the file was read without a folder)".to_owned(),
+        }
     }
 
     /// Inside the root or a trusted folder, by name (either the folder's own name or
     /// its canonical one: the referring file's folder may be either).
     fn inside_lexically(&self, p: &Path) -> bool {
-        p.starts_with(&self.root)
-            || p.starts_with(&self.root_canonical)
+        [&self.root, &self.root_canonical]
+            .into_iter()
+            .flatten()
+            .any(|r| p.starts_with(r))
             || self
                 .trusted
                 .iter()
@@ -327,7 +369,10 @@ impl TrustPolicy {
     }
 
     fn inside_canonically(&self, p: &Path) -> bool {
-        p.starts_with(&self.root_canonical) || self.trusted.iter().any(|(_, c)| p.starts_with(c))
+        self.root_canonical
+            .as_ref()
+            .is_some_and(|r| p.starts_with(r))
+            || self.trusted.iter().any(|(_, c)| p.starts_with(c))
     }
 
     /// Resolves a reference written inside a file whose folder is `base` (`None`: read
@@ -368,7 +413,7 @@ impl TrustPolicy {
                             written,
                             format!(
                                 "`..` leads outside the root folder {} ({LIFT})",
-                                self.root.display()
+                                self.root_display()
                             ),
                         ));
                     }
@@ -398,7 +443,7 @@ impl TrustPolicy {
             format!(
                 "it resolves (through a symbolic link) to {}, outside the root folder {} ({LIFT})",
                 canonical.display(),
-                self.root_canonical.display()
+                self.root_display()
             ),
         ))
     }
@@ -418,7 +463,13 @@ impl TrustPolicy {
             return Ok(dir.join(rest_n));
         }
         // Inside the root only, never above it.
-        let root = &self.root;
+        let Some(root) = &self.root else {
+            return Err(TrustError::PackageNotFound {
+                name: name.to_owned(),
+                reference: written.to_owned(),
+                root: self.root_display(),
+            });
+        };
         let root_is_package = root.file_name().is_some_and(|f| f == name)
             || package::package_xml_name(root).as_deref() == Some(name);
         if root_is_package {
@@ -434,7 +485,7 @@ impl TrustPolicy {
         Err(TrustError::PackageNotFound {
             name: name.to_owned(),
             reference: written.to_owned(),
-            root: root.display().to_string(),
+            root: self.root_display(),
         })
     }
 }

@@ -69,11 +69,6 @@ impl PackageSearch {
             .chain(self.ros.iter().cloned())
             .collect()
     }
-
-    /// The folders of `ROS_PACKAGE_PATH`, in order.
-    pub fn ros_folders(&self) -> &[PathBuf] {
-        &self.ros
-    }
 }
 
 /// The folders of a `ROS_PACKAGE_PATH` value (`:`-separated; `;` on Windows), empty

@@ -92,12 +92,3 @@ pub fn read_limited(path: &Path, limit: u64, what: &str) -> Result<Vec<u8>, Read
     }
     Ok(data)
 }
-
-/// [`read_limited`] for UTF-8 text; `Ok(Err(e))` when the bytes are not UTF-8.
-pub fn read_text_limited(
-    path: &Path,
-    limit: u64,
-    what: &str,
-) -> Result<Result<String, std::string::FromUtf8Error>, ReadError> {
-    read_limited(path, limit, what).map(String::from_utf8)
-}

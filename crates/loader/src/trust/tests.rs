@@ -277,8 +277,6 @@ fn the_urdf_root_is_the_nearest_package() {
     {
         assert_eq!(root, t.path().join("lone"));
     }
-    assert_eq!(root_for_file(Path::new("r.urdf")), PathBuf::from("."));
-    assert_eq!(root_for_file(Path::new("a/r.urdf")), PathBuf::from("a"));
 }
 
 #[test]

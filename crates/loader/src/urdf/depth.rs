@@ -145,7 +145,10 @@ mod tests {
         assert!(deep.len() < 160_000);
         assert!(check_depth(&deep, 256).is_err());
         // Siblings do not add up.
-        let wide = format!("<robot>{}</robot>", "<link name='a'/><b></b>".repeat(10_000));
+        let wide = format!(
+            "<robot>{}</robot>",
+            "<link name='a'/><b></b>".repeat(10_000)
+        );
         assert_eq!(check_depth(&wide, 2), Ok(()));
         assert!(check_depth(&wide, 1).is_err());
     }
@@ -178,7 +181,16 @@ mod tests {
     #[test]
     fn malformed_text_does_not_panic() {
         for text in [
-            "", "<", "<!--", "<![CDATA[", "<?", "<!DOCTYPE [", "</", "<a b='", "<a", "</a></a>",
+            "",
+            "<",
+            "<!--",
+            "<![CDATA[",
+            "<?",
+            "<!DOCTYPE [",
+            "</",
+            "<a b='",
+            "<a",
+            "</a></a>",
             "\u{e9}<\u{e9}>",
         ] {
             assert_eq!(check_depth(text, 1), Ok(()), "{text:?}");

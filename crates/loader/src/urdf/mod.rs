@@ -16,16 +16,29 @@
 //! its origin applied): boxes, cylinders (URDF cylinders lie along z), spheres and
 //! capsules become [`Shape`] meshes, `.stl` files are read with `stl_io`, `.gltf`/`.glb`
 //! files with this crate's glTF loader. Geometry that cannot be loaded (COLLADA `.dae`,
-//! `.obj`, a missing file) is skipped with a warning in [`Imported::warnings`], never an
-//! error. A link whose visual geometry all failed to load is drawn with its collision
+//! `.obj`, a missing file) is skipped with a warning in [`Imported::warnings`]; a mesh
+//! the trust rules refuse, or one over a limit or the memory budget, is an error
+//! ([`UrdfError::Mesh`]). A link whose visual geometry all failed to load is drawn with its collision
 //! geometry instead (when that loads), with a warning; otherwise collision geometry and
 //! inertia are not loaded.
 //!
-//! `package://NAME/path` resolves through [`UrdfOptions::package_paths`], then the
-//! folders of `ROS_PACKAGE_PATH`, then by walking up from the URDF file's folder: an
-//! ancestor folder that contains `NAME/path`, is itself called `NAME`, or contains
-//! `path` directly (the layout of description packages copied without their package
-//! name, such as example-robot-data's).
+//! Mesh files follow the trust policy every format shares. The trust root of a URDF is
+//! its package: the nearest folder at or above the file's holding a `package.xml`, else
+//! the file's folder. Every mesh must resolve, links followed, inside the root or inside
+//! a folder the user named; absolute paths and `file://` URIs are refused unless
+//! [`LoadOptions::allow_outside_root`](crate::LoadOptions::allow_outside_root) (in
+//! [`UrdfOptions::load`]) is set. `package://NAME/path` resolves through
+//! [`UrdfOptions::package_paths`] (and `load.package_paths`), then the folders of
+//! `ROS_PACKAGE_PATH` — the user's own configuration, so trusted — then inside the root
+//! only: the root itself when it is package `NAME` (by folder name or `package.xml`),
+//! `root/NAME/path`, or `root/path` (description packages copied without their package
+//! folder, such as example-robot-data's). It never walks above the root, and `path` may
+//! not climb out of the package with `..`.
+//!
+//! The same [`Limits`](crate::Limits) apply to the URDF file, its STL meshes and its
+//! glTF visuals (sizes checked before reading; XML nesting checked before parsing), and
+//! one memory budget covers the links, the shapes, the meshes and every copy of a glTF
+//! visual's meshes.
 //!
 //! [`Joint`]: armature_kinematics::Joint
 //! [`Robot::from_scene`]: armature_kinematics::Robot::from_scene
@@ -41,10 +54,16 @@ use armature_scenegraph::shapes::Shape;
 use armature_scenegraph::{
     Material, MaterialId, Mesh, MeshRef, NodeId, Primitive, Scene, SceneError, Transform,
 };
-use glam::{Affine3A, DQuat, EulerRot, Vec2, Vec3, Vec3A, Vec4};
+use glam::{Affine3A, DQuat, EulerRot, Vec3, Vec3A};
 
 use crate::mimic::{self, MimicFailure, PendingMimic};
-use crate::{Format, Loaded, NodeSource, SourceMap};
+use crate::trust::{Session, urdf_root_for_file, urdf_root_for_folder};
+use crate::{Format, LoadOptions, Loaded, NodeSource, SourceMap};
+
+pub mod depth;
+mod mesh_file;
+
+pub use depth::TooDeep;
 
 pub use crate::error::UrdfError;
 
@@ -62,6 +81,9 @@ pub struct UrdfOptions {
     /// root link the local transform `Rx(−90°)`, for viewers that assume y-up. Off by
     /// default: link poses are then exactly those of the URDF (and of Pinocchio, ROS).
     pub y_up: bool,
+    /// Limits, memory budget and trust rules for the URDF and every mesh it names (and
+    /// more package folders, searched after [`UrdfOptions::package_paths`]).
+    pub load: LoadOptions,
 }
 
 impl Default for UrdfOptions {
@@ -71,7 +93,29 @@ impl Default for UrdfOptions {
             load_meshes: true,
             use_ros_package_path: true,
             y_up: false,
+            load: LoadOptions::default(),
         }
+    }
+}
+
+impl UrdfOptions {
+    /// The options [`crate::load`] imports a `.urdf` with: `opts`' limits, trust rules
+    /// and package folders, and `ROS_PACKAGE_PATH` unless
+    /// [`LoadOptions::ignore_ros_package_path`] is set.
+    pub fn for_load(opts: &LoadOptions) -> Self {
+        UrdfOptions {
+            use_ros_package_path: !opts.ignore_ros_package_path,
+            load: opts.clone(),
+            ..UrdfOptions::default()
+        }
+    }
+
+    /// The load session of a URDF whose trust root (unless `load.root` says otherwise)
+    /// is `root`.
+    fn session(&self, root: Option<&Path>) -> Session {
+        let mut packages = self.load.package_paths.clone();
+        packages.extend(self.package_paths.clone());
+        Session::with_packages(root, &self.load, packages, self.use_ros_package_path)
     }
 }
 
@@ -145,15 +189,22 @@ impl Imported {
 }
 
 /// Imports a URDF file; mesh paths resolve relative to its folder (see the module docs).
+///
+/// Its size is checked against [`Limits::max_file_bytes`](crate::Limits::max_file_bytes)
+/// before it is read.
 pub fn load(path: impl AsRef<Path>, opts: &UrdfOptions) -> Result<Imported, UrdfError> {
     let path = path.as_ref();
-    let bytes = std::fs::read(path).map_err(|source| UrdfError::Io {
-        path: path.to_owned(),
-        source,
-    })?;
+    let session = opts.session(Some(&urdf_root_for_file(path)));
+    let bytes = session.read(path, "the URDF file")?;
     let file = path.display().to_string();
     let text = utf8(&bytes, &file)?;
-    import(text, &file, Some(crate::paths::base_folder(path)), opts)
+    import(
+        text,
+        &file,
+        Some(crate::paths::base_folder(path)),
+        opts,
+        &session,
+    )
 }
 
 /// Imports URDF text; `base` is the folder relative mesh paths resolve against.
@@ -162,7 +213,8 @@ pub fn from_str(
     base: Option<&Path>,
     opts: &UrdfOptions,
 ) -> Result<Imported, UrdfError> {
-    import(text, "<string>", base, opts)
+    let session = opts.session(base.map(urdf_root_for_folder).as_deref());
+    import(text, "<string>", base, opts, &session)
 }
 
 /// Imports URDF bytes, which must be UTF-8 text ([`UrdfError::NotUtf8`] otherwise);
@@ -172,7 +224,16 @@ pub fn from_bytes(
     base: Option<&Path>,
     opts: &UrdfOptions,
 ) -> Result<Imported, UrdfError> {
-    import(utf8(bytes, "<bytes>")?, "<bytes>", base, opts)
+    if bytes.len() as u64 > opts.load.limits.max_file_bytes {
+        return Err(UrdfError::Read(crate::trust::ReadError::TooLarge {
+            what: "the URDF text".into(),
+            path: PathBuf::from("<bytes>"),
+            size: bytes.len() as u64,
+            limit: opts.load.limits.max_file_bytes,
+        }));
+    }
+    let session = opts.session(base.map(urdf_root_for_folder).as_deref());
+    import(utf8(bytes, "<bytes>")?, "<bytes>", base, opts, &session)
 }
 
 fn utf8<'a>(bytes: &'a [u8], file: &str) -> Result<&'a str, UrdfError> {
@@ -202,7 +263,15 @@ fn import(
     file: &str,
     base: Option<&Path>,
     opts: &UrdfOptions,
+    session: &Session,
 ) -> Result<Imported, UrdfError> {
+    // urdf-rs recurses once per nesting level: bound the depth before handing it over.
+    depth::check_depth(text, opts.load.limits.max_xml_depth).map_err(|source| {
+        UrdfError::TooDeep {
+            file: file.to_owned(),
+            source,
+        }
+    })?;
     let text = strip_empty_textures(text);
     let robot = urdf_rs::read_from_string(&text).map_err(|source| UrdfError::Parse {
         file: file.to_owned(),
@@ -213,6 +282,7 @@ fn import(
         file: file.to_owned(),
         base: base.map(Path::to_owned),
         opts,
+        session,
         robot: &robot,
         scene: Scene::with_capacity(robot.links.len()),
         materials: HashMap::new(),
@@ -314,6 +384,8 @@ struct Builder<'a> {
     file: String,
     base: Option<PathBuf>,
     opts: &'a UrdfOptions,
+    /// The load's trust policy, limits and memory budget.
+    session: &'a Session,
     robot: &'a urdf_rs::Robot,
     scene: Scene,
     /// Materials by name and colour (bits), shared between links.
@@ -331,6 +403,14 @@ struct Builder<'a> {
 impl Builder<'_> {
     fn scene_error(&self, link: &str, source: SceneError) -> UrdfError {
         UrdfError::Scene {
+            file: self.file.clone(),
+            link: link.to_owned(),
+            source,
+        }
+    }
+
+    fn budget_error(&self, link: &str, source: crate::trust::BudgetError) -> UrdfError {
+        UrdfError::Budget {
             file: self.file.clone(),
             link: link.to_owned(),
             source,
@@ -378,6 +458,10 @@ impl Builder<'_> {
     ) -> Result<NodeId, UrdfError> {
         let robot = self.robot;
         let link = &robot.links[l];
+        self.session
+            .budget
+            .charge_nodes(|| format!("the node of link {:?}", link.name), 1)
+            .map_err(|source| self.budget_error(&link.name, source))?;
         let local = if parent.is_none() && self.opts.y_up {
             Transform::from_rotation(glam::Quat::from_rotation_x(-std::f32::consts::FRAC_PI_2))
         } else {
@@ -399,7 +483,7 @@ impl Builder<'_> {
                 .map_err(|e| self.scene_error(&link.name, e))?;
         }
         if self.opts.load_meshes {
-            self.visuals(link, node);
+            self.visuals(link, node)?;
         }
         Ok(node)
     }
@@ -530,13 +614,13 @@ impl Builder<'_> {
         Some(id)
     }
 
-    fn visuals(&mut self, link: &urdf_rs::Link, node: NodeId) {
+    fn visuals(&mut self, link: &urdf_rs::Link, node: NodeId) -> Result<(), UrdfError> {
         let mut primitives = Vec::new();
         for (vi, v) in link.visual.iter().enumerate() {
             let origin = pose(&v.origin).to_affine();
             let material = self.material(v.material.as_ref(), &link.name);
             let what = format!("link {:?} visual {vi}", link.name);
-            let (prims, fix) = self.geometry(&v.geometry, &what);
+            let (prims, fix) = self.geometry(&v.geometry, &link.name, &what)?;
             let m = origin * fix;
             for (mut p, local) in prims {
                 bake(&mut p, m * local);
@@ -551,7 +635,7 @@ impl Builder<'_> {
         if primitives.is_empty() && !link.visual.is_empty() && !link.collision.is_empty() {
             for (ci, c) in link.collision.iter().enumerate() {
                 let what = format!("link {:?} collision {ci}", link.name);
-                let (prims, fix) = self.geometry(&c.geometry, &what);
+                let (prims, fix) = self.geometry(&c.geometry, &link.name, &what)?;
                 let m = pose(&c.origin).to_affine() * fix;
                 for (mut p, local) in prims {
                     bake(&mut p, m * local);
@@ -572,8 +656,11 @@ impl Builder<'_> {
                 weights: Vec::new(),
             };
             let id = self.scene.assets.meshes.insert(mesh);
-            let _ = self.scene.insert(node, MeshRef(id));
+            self.scene
+                .insert(node, MeshRef(id))
+                .map_err(|e| self.scene_error(&link.name, e))?;
         }
+        Ok(())
     }
 
     /// The primitives of one `<geometry>` (each with its own placement) and the fix-up
@@ -581,154 +668,106 @@ impl Builder<'_> {
     fn geometry(
         &mut self,
         geometry: &urdf_rs::Geometry,
+        link: &str,
         what: &str,
-    ) -> (Vec<(Primitive, Affine3A)>, Affine3A) {
-        match geometry {
+    ) -> Result<(Vec<(Primitive, Affine3A)>, Affine3A), UrdfError> {
+        // Armature's shapes lie along +Y, URDF's along +Z: Rx(90°) maps y to z.
+        let along_z = Affine3A::from_rotation_x(std::f32::consts::FRAC_PI_2);
+        let (shape, fix) = match geometry {
             urdf_rs::Geometry::Box { size } => (
-                self.shape(
-                    Shape::Box {
-                        size: Vec3::new(size[0] as f32, size[1] as f32, size[2] as f32),
-                    },
-                    what,
-                ),
+                Shape::Box {
+                    size: Vec3::new(size[0] as f32, size[1] as f32, size[2] as f32),
+                },
                 Affine3A::IDENTITY,
             ),
             urdf_rs::Geometry::Sphere { radius } => (
-                self.shape(
-                    Shape::Sphere {
-                        radius: *radius as f32,
-                        segments: 32,
-                        rings: 16,
-                    },
-                    what,
-                ),
+                Shape::Sphere {
+                    radius: *radius as f32,
+                    segments: 32,
+                    rings: 16,
+                },
                 Affine3A::IDENTITY,
             ),
-            // Armature's shapes lie along +Y, URDF's along +Z: Rx(90°) maps y to z.
             urdf_rs::Geometry::Cylinder { radius, length } => (
-                self.shape(
-                    Shape::Cylinder {
-                        radius: *radius as f32,
-                        height: *length as f32,
-                        segments: 32,
-                    },
-                    what,
-                ),
-                Affine3A::from_rotation_x(std::f32::consts::FRAC_PI_2),
+                Shape::Cylinder {
+                    radius: *radius as f32,
+                    height: *length as f32,
+                    segments: 32,
+                },
+                along_z,
             ),
             urdf_rs::Geometry::Capsule { radius, length } => (
-                self.shape(
-                    Shape::Capsule {
-                        radius: *radius as f32,
-                        height: *length as f32,
-                        segments: 32,
-                        rings: 8,
-                    },
-                    what,
-                ),
-                Affine3A::from_rotation_x(std::f32::consts::FRAC_PI_2),
+                Shape::Capsule {
+                    radius: *radius as f32,
+                    height: *length as f32,
+                    segments: 32,
+                    rings: 8,
+                },
+                along_z,
             ),
             urdf_rs::Geometry::Mesh { filename, scale } => {
                 let s = scale.map_or(Vec3::ONE, |s| {
                     Vec3::new(s[0] as f32, s[1] as f32, s[2] as f32)
                 });
-                (self.mesh_file(filename, what), Affine3A::from_scale(s))
-            }
-        }
-    }
-
-    fn shape(&mut self, s: Shape, what: &str) -> Vec<(Primitive, Affine3A)> {
-        match s.primitive() {
-            Ok(p) => vec![(p, Affine3A::IDENTITY)],
-            Err(e) => {
-                self.warnings.push(format!("{what}: {e}; skipped"));
-                Vec::new()
-            }
-        }
-    }
-
-    /// The primitives of a mesh file, each with its transform inside the file.
-    fn mesh_file(&mut self, filename: &str, what: &str) -> Vec<(Primitive, Affine3A)> {
-        let path = match resolve_package(filename, self.base.as_deref(), self.opts) {
-            Ok(p) => p,
-            Err(reason) => {
-                self.warnings.push(format!(
-                    "{what}: cannot resolve mesh {filename:?}: {reason}; skipped"
-                ));
-                return Vec::new();
+                let prims = self.mesh_file(filename, link, what)?;
+                return Ok((prims, Affine3A::from_scale(s)));
             }
         };
-        let ext = path
-            .extension()
-            .and_then(|e| e.to_str())
-            .unwrap_or("")
-            .to_ascii_lowercase();
-        match ext.as_str() {
-            "stl" => {
-                if let Some(p) = self.stl_cache.get(&path) {
-                    return vec![(p.clone(), Affine3A::IDENTITY)];
-                }
-                match read_stl(&path) {
-                    Ok(p) => {
-                        self.stl_cache.insert(path, p.clone());
-                        vec![(p, Affine3A::IDENTITY)]
-                    }
-                    Err(e) => {
-                        self.warnings.push(format!(
-                            "{what}: cannot read STL mesh {}: {e}; skipped",
-                            path.display()
-                        ));
-                        Vec::new()
-                    }
-                }
+        Ok((self.shape(shape, link, what)?, fix))
+    }
+
+    /// A shape's primitive, charged to the budget first; an invalid shape is skipped
+    /// with a warning.
+    fn shape(
+        &mut self,
+        s: Shape,
+        link: &str,
+        what: &str,
+    ) -> Result<Vec<(Primitive, Affine3A)>, UrdfError> {
+        if let Err(e) = s.validate() {
+            self.warnings.push(format!("{what}: {e}; skipped"));
+            return Ok(Vec::new());
+        }
+        self.session
+            .budget
+            .charge(|| format!("{what}: a {}", s.kind_name()), s.byte_size())
+            .map_err(|source| self.budget_error(link, source))?;
+        match s.primitive() {
+            Ok(p) => Ok(vec![(p, Affine3A::IDENTITY)]),
+            Err(e) => {
+                self.warnings.push(format!("{what}: {e}; skipped"));
+                Ok(Vec::new())
             }
-            "gltf" | "glb" => match crate::gltf::load(&path, &crate::LoadOptions::default()) {
-                Ok(loaded) => {
-                    let mut out = Vec::new();
-                    let mut copier = crate::asset_copy::AssetCopier::default();
-                    for (id, world) in loaded
-                        .scene
-                        .iter_pre_order()
-                        .map(|id| (id, loaded.scene.world(id)))
-                    {
-                        let (Ok(m), Ok(world)) = (loaded.scene.get::<MeshRef>(id), world) else {
-                            continue;
-                        };
-                        let Some(mesh) = loaded.scene.assets.meshes.get(m.0) else {
-                            continue;
-                        };
-                        for p in &mesh.primitives {
-                            let mut p = p.clone();
-                            p.material = p
-                                .material
-                                .map(|mat| copier.material(&loaded.scene, mat, &mut self.scene));
-                            out.push((p, world));
-                        }
-                    }
-                    out
-                }
-                Err(e) => {
-                    self.warnings.push(format!(
-                        "{what}: cannot load glTF mesh {}: {e}; skipped",
-                        path.display()
-                    ));
-                    Vec::new()
-                }
-            },
-            "dae" => {
-                self.warnings.push(format!(
-                    "{what}: COLLADA mesh {} is not supported (convert it to glTF or STL); skipped",
-                    path.display()
-                ));
-                Vec::new()
+        }
+    }
+
+    /// The primitives of a mesh file, each with its transform inside the file. A file
+    /// that cannot be found or read is skipped with a warning; one the trust rules
+    /// refuse, or over a limit or the budget, is an error.
+    fn mesh_file(
+        &mut self,
+        filename: &str,
+        link: &str,
+        what: &str,
+    ) -> Result<Vec<(Primitive, Affine3A)>, UrdfError> {
+        let mut files = mesh_file::MeshFiles {
+            session: self.session,
+            options: &self.opts.load,
+            stl_cache: &mut self.stl_cache,
+            scene: &mut self.scene,
+        };
+        match files.load(filename, self.base.as_deref()) {
+            Ok(prims) => Ok(prims),
+            Err(mesh_file::Failure::Skip(reason)) => {
+                self.warnings.push(format!("{what}: {reason}; skipped"));
+                Ok(Vec::new())
             }
-            other => {
-                self.warnings.push(format!(
-                    "{what}: mesh format {other:?} of {} is not supported; skipped",
-                    path.display()
-                ));
-                Vec::new()
-            }
+            Err(mesh_file::Failure::Refuse(source)) => Err(UrdfError::Mesh {
+                file: self.file.clone(),
+                link: link.to_owned(),
+                mesh: filename.to_owned(),
+                source: Box::new(source),
+            }),
         }
     }
 }
@@ -786,96 +825,19 @@ fn bake(p: &mut Primitive, m: Affine3A) {
     }
 }
 
-fn read_stl(path: &Path) -> Result<Primitive, String> {
-    let mut f = std::fs::File::open(path).map_err(|e| e.to_string())?;
-    let mesh = stl_io::read_stl(&mut f).map_err(|e| e.to_string())?;
-    let mut positions = Vec::with_capacity(mesh.faces.len() * 3);
-    let mut normals = Vec::with_capacity(mesh.faces.len() * 3);
-    for face in &mesh.faces {
-        let mut corner = [Vec3::ZERO; 3];
-        for (k, &vi) in face.vertices.iter().enumerate() {
-            let v = mesh
-                .vertices
-                .get(vi)
-                .ok_or("a face names a vertex that does not exist")?;
-            corner[k] = Vec3::from(v.0);
-        }
-        let geometric = (corner[1] - corner[0])
-            .cross(corner[2] - corner[0])
-            .normalize_or_zero();
-        let stored = Vec3::from(face.normal.0).normalize_or_zero();
-        // Trust the winding (glTF convention) when the stored normal is missing or odd.
-        let n = if stored.dot(geometric) > 0.0 {
-            stored
-        } else {
-            geometric
-        };
-        positions.extend_from_slice(&corner);
-        normals.extend_from_slice(&[n; 3]);
-    }
-    let count = positions.len() as u32;
-    Ok(Primitive {
-        positions,
-        normals,
-        uvs: Vec::<Vec2>::new(),
-        indices: Some((0..count).collect()),
-        colors: Vec::<Vec4>::new(),
-        ..Default::default()
-    })
-}
-
-/// Resolves a URDF mesh file name: `package://`, `file://`, absolute or relative to the
-/// URDF's folder.
+/// Resolves a URDF mesh file name (`package://`, relative to the URDF's folder
+/// `urdf_dir`, or — when the trust rules are lifted — absolute or `file://`) under the
+/// trust rules of the module docs: the trust root is the package holding `urdf_dir`
+/// (else `urdf_dir`). The returned path is canonical when the file exists. `Err` says
+/// why the name is refused or not found.
 pub fn resolve_package(
     filename: &str,
     urdf_dir: Option<&Path>,
     opts: &UrdfOptions,
 ) -> Result<PathBuf, String> {
-    if let Some(rest) = filename.strip_prefix("package://") {
-        let rest = rest.trim_start_matches('/');
-        let (name, sub) = rest.split_once('/').unwrap_or((rest, ""));
-        if let Some(dir) = opts.package_paths.get(name) {
-            return Ok(dir.join(sub));
-        }
-        if opts.use_ros_package_path {
-            if let Some(paths) = std::env::var_os("ROS_PACKAGE_PATH") {
-                for d in std::env::split_paths(&paths) {
-                    if d.join(name).is_dir() {
-                        return Ok(d.join(name).join(sub));
-                    }
-                    if d.file_name().is_some_and(|f| f == name) {
-                        return Ok(d.join(sub));
-                    }
-                }
-            }
-        }
-        let mut dir = urdf_dir.map(Path::to_owned);
-        while let Some(d) = dir {
-            if d.join(name).join(sub).exists() {
-                return Ok(d.join(name).join(sub));
-            }
-            if d.file_name().is_some_and(|f| f == name) && d.join(sub).exists() {
-                return Ok(d.join(sub));
-            }
-            if !sub.is_empty() && d.join(sub).exists() {
-                return Ok(d.join(sub));
-            }
-            dir = d
-                .parent()
-                .filter(|p| !p.as_os_str().is_empty())
-                .map(Path::to_owned);
-        }
-        return Err(format!(
-            "package {name:?} not found (give it in UrdfOptions::package_paths or ROS_PACKAGE_PATH)"
-        ));
-    }
-    let plain = filename.strip_prefix("file://").unwrap_or(filename);
-    let p = Path::new(plain);
-    if p.is_absolute() {
-        return Ok(p.to_owned());
-    }
-    match urdf_dir {
-        Some(d) => Ok(d.join(p)),
-        None => Err("a relative path, but the URDF was read from a string without a folder".into()),
-    }
+    let session = opts.session(urdf_dir.map(urdf_root_for_folder).as_deref());
+    session
+        .policy
+        .resolve_path(filename, urdf_dir)
+        .map_err(|e| e.to_string())
 }
