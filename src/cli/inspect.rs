@@ -47,7 +47,7 @@ pub struct Args {
     pub joints: Option<String>,
     /// Show the pose of this animation: a non-negative integer is an animation index,
     /// anything else the name of the first animation so named.
-    #[arg(long, value_name = "A")]
+    #[arg(long, value_name = "A", allow_hyphen_values = true)]
     pub animation: Option<String>,
     /// Seconds into the animation given by --animation (default 0; may be negative, which
     /// holds the first keys; past the end holds the last).
