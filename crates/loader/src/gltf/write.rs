@@ -7,8 +7,11 @@
 //! materials with their textures (re-encoded as PNG) and samplers,
 //! KHR_texture_transform, KHR_materials_unlit, KHR_materials_emissive_strength, cameras,
 //! KHR_lights_punctual lights, node morph weights ([`MorphWeights`]) and, with
-//! [`export_with_animations`], animations (see [`animation`](mod@animation)). Loading the
-//! result gives the same world matrices, and the same poses at every animation time.
+//! [`export_with_animations`], animations (one sampler per channel, all floats; a
+//! channel whose node is not in the scene, a joint-position channel, a weights channel
+//! that does not fit its node's mesh and a clip left without channels are not written,
+//! each with a warning naming it). Loading the result gives the same world matrices, and
+//! the same poses at every animation time.
 //!
 //! Not written (reported in [`Export::warnings`]): skins (a node's [`SkinRef`] and the
 //! skinning attributes JOINTS_0 and WEIGHTS_0: skins live outside the scene), joints (glTF
@@ -757,7 +760,7 @@ pub fn write(scene: &Scene, path: impl AsRef<Path>) -> Result<Vec<String>, Write
     write_with_animations(scene, &[], path)
 }
 
-/// [`write`] with `clips` as the document's animations ([`export_with_animations`]).
+/// [`write()`](fn@write) with `clips` as the document's animations ([`export_with_animations`]).
 pub fn write_with_animations(
     scene: &Scene,
     clips: &[Clip],
