@@ -71,7 +71,22 @@ fn same_clip(a: &Clip, b: &Clip, what: &str) {
         let (sa, sb) = (ca.sampler(), cb.sampler());
         assert_eq!(sa.interpolation(), sb.interpolation(), "{what}");
         assert_eq!(sa.times(), sb.times(), "{what}");
-        assert_eq!(sa.values(), sb.values(), "{what}");
+        // Bit for bit, but for rotation keys: the loader normalises them again, which may
+        // move a unit quaternion by an ulp.
+        assert_eq!(sa.values().len(), sb.values().len(), "{what}");
+        let tol = if ca.property() == Property::Rotation {
+            2e-7
+        } else {
+            0.0
+        };
+        for (x, y) in sa.values().iter().zip(sb.values()) {
+            assert!(
+                (x - y).abs() <= tol,
+                "{what}: {:?} vs {:?}",
+                sa.values(),
+                sb.values()
+            );
+        }
     }
 }
 
@@ -239,4 +254,78 @@ fn validator_accepts_the_written_animations() {
     }
     assert_eq!(animated, written.len());
     assert!(failures.is_empty(), "{}", failures.join("\n"));
+}
+
+/// A random sampler: 1–6 keys at increasing times from `start`, `width` numbers per
+/// value (three runs per key for CUBICSPLINE).
+fn arb_sampler(
+    kind: armature_animation::ValueKind,
+) -> impl proptest::strategy::Strategy<Value = Sampler> {
+    use proptest::prelude::*;
+    let interp = prop_oneof![
+        Just(Interpolation::Step),
+        Just(Interpolation::Linear),
+        Just(Interpolation::CubicSpline)
+    ];
+    (
+        interp,
+        0.0f32..3.0,
+        prop::collection::vec(0.01f32..2.0, 1..6),
+    )
+        .prop_flat_map(move |(interp, start, gaps)| {
+            let mut t = start;
+            let times: Vec<f32> = gaps
+                .iter()
+                .map(|g| {
+                    let now = t;
+                    t += g;
+                    now
+                })
+                .collect();
+            let per_key = if interp == Interpolation::CubicSpline {
+                3
+            } else {
+                1
+            };
+            let n = times.len() * per_key * kind.width();
+            // Rotation values away from zero length (the sampler rejects zero quaternions).
+            prop::collection::vec(0.1f32..1.0, n)
+                .prop_map(move |values| Sampler::new(interp, kind, times.clone(), values).unwrap())
+        })
+}
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig { cases: 64, ..Default::default() })]
+
+    /// Any clip of translation, rotation and scale channels is written and read back
+    /// bit for bit (times, values, interpolation, name; rotation keys to an ulp).
+    #[test]
+    fn any_clip_survives_the_writer(
+        t in arb_sampler(armature_animation::ValueKind::Vec3),
+        r in arb_sampler(armature_animation::ValueKind::Quat),
+        s in arb_sampler(armature_animation::ValueKind::Vec3),
+        name in "[a-z]{0,8}",
+    ) {
+        let mut scene = Scene::new();
+        let root = scene.spawn_named("root", None, Transform::IDENTITY).unwrap();
+        let child = scene.spawn_named("child", Some(root), Transform::IDENTITY).unwrap();
+        let clip = Clip::new(
+            name,
+            vec![
+                Channel::new(child, Property::Translation, t).unwrap(),
+                Channel::new(root, Property::Rotation, r).unwrap(),
+                Channel::new(child, Property::Scale, s).unwrap(),
+            ],
+        )
+        .unwrap();
+        let e = export_with_animations(&scene, std::slice::from_ref(&clip)).unwrap();
+        proptest::prop_assert!(e.warnings.is_empty(), "{:?}", e.warnings);
+        let back = load_bytes(&e.to_glb().unwrap(), &LoadOptions::default()).unwrap();
+        proptest::prop_assert_eq!(back.animations.len(), 1);
+        same_clip(&clip, &back.animations[0], "random clip");
+        // The targets are the same nodes (by name).
+        for (a, b) in clip.channels().iter().zip(back.animations[0].channels()) {
+            proptest::prop_assert_eq!(scene.name(a.target()).unwrap(), back.scene.name(b.target()).unwrap());
+        }
+    }
 }
