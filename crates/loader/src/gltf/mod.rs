@@ -69,6 +69,7 @@ fn from_slice_in(
         ));
     }
     let mut warnings = Vec::new();
+    charge_json(bytes, session)?;
     let imported = document::parse(bytes, &mut warnings)?;
     let doc = &imported.document;
     let node_count = doc.nodes().len();
@@ -146,6 +147,29 @@ fn from_slice_in(
         animations,
         warnings,
     })
+}
+
+/// The bytes the parsed JSON document holds per object (measured: a file of a million
+/// empty nodes peaks at about 900 bytes per node with the scene's own
+/// [`Budget::NODE_BYTES`](crate::trust::Budget::NODE_BYTES)).
+const JSON_OBJECT_BYTES: u64 = 640;
+
+/// Charges the JSON document to the budget before it is parsed: at most one object per
+/// `{` (a bound: braces inside strings count too), so a small file of millions of empty
+/// objects is refused before the parser allocates them.
+fn charge_json(bytes: &[u8], session: &Session) -> Result<()> {
+    let json = if glb::is_glb(bytes) {
+        glb::parse(bytes)?.json
+    } else {
+        bytes
+    };
+    let objects = json.iter().filter(|&&b| b == b'{').count() as u64;
+    session.budget.charge_items(
+        || format!("the glTF JSON's {objects} objects"),
+        objects,
+        JSON_OBJECT_BYTES,
+    )?;
+    Ok(())
 }
 
 /// The file's scenes and its default scene (`scene`, else 0 when there are scenes).
