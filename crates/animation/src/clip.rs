@@ -178,6 +178,26 @@ impl Clip {
         })
     }
 
+    /// The same clip with a longer duration: for a file format whose clip length counts
+    /// keys this clip does not hold (glTF's duration covers every sampler of an
+    /// animation, also those whose target node was not loaded). Channels hold their last
+    /// values until then.
+    ///
+    /// # Errors
+    /// [`AnimationError::BadParameter`] when `duration` is not finite or shorter than the
+    /// channels' last key.
+    pub fn with_duration(mut self, duration: f32) -> Result<Clip> {
+        if !duration.is_finite() || duration < self.duration {
+            return Err(AnimationError::BadParameter {
+                what: "a clip duration",
+                requirement: "finite and at least the channels' last key time",
+                value: duration,
+            });
+        }
+        self.duration = duration;
+        Ok(self)
+    }
+
     /// The clip's name (may be empty).
     pub fn name(&self) -> &str {
         &self.name
@@ -246,6 +266,11 @@ mod tests {
                 ..
             })
         ));
+        let longer = clip.clone().with_duration(5.0).unwrap();
+        assert_eq!(longer.duration(), 5.0);
+        assert_eq!(longer.channels(), clip.channels());
+        assert!(clip.clone().with_duration(3.0).is_err());
+        assert!(clip.clone().with_duration(f32::INFINITY).is_err());
         let joint = Sampler::scalars(Interpolation::Linear, 2, vec![0.0], vec![0.0, 0.0]).unwrap();
         assert!(Channel::new(a, Property::JointPosition, joint).is_err());
     }

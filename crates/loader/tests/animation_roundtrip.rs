@@ -162,9 +162,10 @@ fn what_glb_cannot_hold_is_a_warning_naming_it() {
     .unwrap();
     scene.despawn(gone).unwrap();
     let only_gone = Clip::new("empty", vec![]).unwrap();
-    let e = export_with_animations(&scene, &[clip, only_gone]).unwrap();
+    let held = clip.clone().with_duration(3.0).unwrap();
+    let e = export_with_animations(&scene, &[clip, only_gone, held]).unwrap();
     let w = &e.warnings;
-    assert_eq!(w.len(), 3, "{w:?}");
+    assert_eq!(w.len(), 6, "{w:?}");
     assert!(
         w[0].contains("animation 0 \"walk\" channel 1 (weights)")
             && w[0].contains("0 morph targets"),
@@ -178,8 +179,14 @@ fn what_glb_cannot_hold_is_a_warning_naming_it() {
         w[2].contains("animation 1 \"empty\" is not written"),
         "{w:?}"
     );
+    // The clip held to 3 s: the same two channel warnings, then its shorter duration.
+    assert!(
+        w[5].contains("animation 2 \"walk\": its duration 3 s") && w[5].contains("(1 s)"),
+        "{w:?}"
+    );
     let back = load_bytes(&e.to_glb().unwrap(), &LoadOptions::default()).unwrap();
-    assert_eq!(back.animations.len(), 1);
+    assert_eq!(back.animations.len(), 2);
+    assert_eq!(back.animations[1].duration(), 1.0);
     assert_eq!(back.animations[0].name(), "walk");
     assert_eq!(back.animations[0].channels().len(), 1);
     assert_eq!(

@@ -247,7 +247,8 @@ fn every_channel_samples_as_the_specification_says() {
                 loaded_raw.len(),
                 "{name} animation {a}"
             );
-            let duration = loaded_raw
+            // glTF's duration: over every sampler, loaded target or not.
+            let duration = raw
                 .iter()
                 .map(|r| *r.times.last().unwrap())
                 .fold(0.0, f64::max);
@@ -489,31 +490,35 @@ fn normalized_integer_outputs_decode_as_the_specification_says() {
 
 #[test]
 fn bad_samplers_are_skipped_with_a_warning_and_the_file_loads() {
-    // 108: times [0, 1]; 116: times [1, 0.5] (decreasing); 124: three translations.
+    // 108: times [0, 1]; 116: times [1, 0.5] (decreasing); 124: three translations;
+    // 160: times [0, 2.5].
     let mut extra: Vec<u8> = [0f32, 1.0, 1.0, 0.5]
         .iter()
         .flat_map(|f| f.to_le_bytes())
         .collect();
     extra.extend(
-        [1f32, 2., 3., 4., 5., 6., 7., 8., 9.]
+        [1f32, 2., 3., 4., 5., 6., 7., 8., 9., 0., 2.5]
             .iter()
             .flat_map(|f| f.to_le_bytes()),
     );
     let bin = triangle_bin(&extra);
-    let views = r#"{"buffer":0,"byteOffset":108,"byteLength":8},{"buffer":0,"byteOffset":116,"byteLength":8},{"buffer":0,"byteOffset":124,"byteLength":36}"#;
+    let views = r#"{"buffer":0,"byteOffset":108,"byteLength":8},{"buffer":0,"byteOffset":116,"byteLength":8},{"buffer":0,"byteOffset":124,"byteLength":36},{"buffer":0,"byteOffset":160,"byteLength":8}"#;
     let accessors = r#"
         {"bufferView":3,"componentType":5126,"count":2,"type":"SCALAR","min":[0],"max":[1]},
         {"bufferView":4,"componentType":5126,"count":2,"type":"SCALAR","min":[0.5],"max":[1]},
         {"bufferView":5,"componentType":5126,"count":3,"type":"VEC3"},
-        {"bufferView":5,"componentType":5126,"count":2,"type":"VEC3"}"#;
+        {"bufferView":5,"componentType":5126,"count":2,"type":"VEC3"},
+        {"bufferView":6,"componentType":5126,"count":2,"type":"SCALAR","min":[0],"max":[2.5]}"#;
     // Sampler 0: 3 values for 2 keys; sampler 1: decreasing times; sampler 2 is fine; the
-    // channel on node 2 (in no scene) is ignored.
+    // channel on node 2 (in no scene) is ignored, but its sampler 3 (keys up to 2.5 s)
+    // still counts for glTF's duration.
     let animations = r#"{"channels":[
           {"sampler":0,"target":{"node":0,"path":"translation"}},
           {"sampler":1,"target":{"node":0,"path":"scale"}},
           {"sampler":2,"target":{"node":1,"path":"translation"}},
-          {"sampler":2,"target":{"node":2,"path":"translation"}}],
-        "samplers":[{"input":3,"output":5},{"input":4,"output":6},{"input":3,"output":6}]}"#;
+          {"sampler":3,"target":{"node":2,"path":"translation"}}],
+        "samplers":[{"input":3,"output":5},{"input":4,"output":6},{"input":3,"output":6},
+                    {"input":7,"output":6}]}"#;
     let file = handmade(&bin, views, accessors, animations);
     let loaded = load_bytes(&file, &LoadOptions::default()).unwrap();
     let w = &loaded.warnings;
@@ -529,5 +534,6 @@ fn bad_samplers_are_skipped_with_a_warning_and_the_file_loads() {
     let clip = &loaded.animations[0];
     assert_eq!(clip.channels().len(), 1);
     assert_eq!(clip.channels()[0].target(), loaded.nodes.node(1).unwrap());
-    assert_eq!(clip.duration(), 1.0);
+    assert_eq!(clip.channels()[0].sampler().end_time(), 1.0);
+    assert_eq!(clip.duration(), 2.5);
 }

@@ -1,5 +1,8 @@
 //! Reading glTF animations into [`Clip`]s bound to the loaded nodes.
 //!
+//! The clip's duration is glTF's: the largest key time over all the animation's samplers
+//! (also those of channels that are ignored here, but not of skipped samplers).
+//!
 //! Per channel: a channel whose target node was not loaded (it is in no loaded scene) is
 //! ignored, as the glTF specification asks for channels without a target. A sampler that
 //! breaks the keyframe rules — times not finite or not strictly increasing, an output
@@ -75,14 +78,28 @@ pub fn convert(
         }
     }
     let name = anim.name().unwrap_or("");
-    Ok(match Clip::new(name, channels) {
+    let clip = match Clip::new(name, channels) {
         Ok(clip) => clip,
         // Duplicates were skipped above, so this does not happen; never panic on a file.
         Err(e) => {
             warnings.push(format!("animations[{a}] is loaded without channels: {e}"));
             Clip::new(name, Vec::new()).expect("a clip without channels has no duplicates")
         }
-    })
+    };
+    let duration = gltf_duration(anim, reader).max(clip.duration());
+    // At least the channels' last key and finite, so this cannot fail.
+    Ok(clip.clone().with_duration(duration).unwrap_or(clip))
+}
+
+/// glTF's duration of an animation: the largest key time over all its samplers, also
+/// those whose channel targets a node that was not loaded (or no channel at all). Samplers
+/// whose times cannot be read or break the keyframe rules do not count.
+fn gltf_duration(anim: &gltf::Animation<'_>, reader: &Reader<'_, '_>) -> f32 {
+    anim.samplers()
+        .filter_map(|s| reader.scalars(&s.input(), "animation input").ok())
+        .filter(|t| t.iter().all(|x| x.is_finite()) && t.windows(2).all(|w| w[0] < w[1]))
+        .filter_map(|t| t.last().copied())
+        .fold(0.0, f32::max)
 }
 
 /// The keyframes of a sampler: `Ok(Err(_))` when they break a keyframe rule (the caller

@@ -6,7 +6,9 @@
 //! Not written, each with a warning naming it: a channel whose target node is not in the
 //! scene, a joint-position channel (glTF has no joints), a weights channel whose node's
 //! written mesh has a different number of morph targets, and a clip left without
-//! channels (glTF requires at least one).
+//! channels (glTF requires at least one). A clip that lasts longer than its written
+//! channels' last key is written shorter (glTF's duration is its last key), with a
+//! warning.
 
 use std::collections::HashMap;
 
@@ -31,6 +33,7 @@ impl Builder {
             };
             let mut samplers = Vec::new();
             let mut channels = Vec::new();
+            let mut written_end = 0.0f32;
             for (chi, ch) in clip.channels().iter().enumerate() {
                 let what = format!("{label} channel {chi} ({})", ch.property());
                 match self.channel_target(scene, ch, index) {
@@ -40,6 +43,7 @@ impl Builder {
                             "target": {"node": node, "path": path},
                         }));
                         samplers.push(self.sampler(ch));
+                        written_end = written_end.max(ch.sampler().end_time());
                     }
                     Err(reason) => self
                         .warnings
@@ -51,6 +55,12 @@ impl Builder {
                     "{label} is not written: it has no channel glTF can hold (an animation needs at least one)"
                 ));
                 continue;
+            }
+            if clip.duration() > written_end {
+                self.warnings.push(format!(
+                    "{label}: its duration {} s is longer than its written channels' last key ({written_end} s); glTF has no separate duration, so it is written shorter",
+                    clip.duration()
+                ));
             }
             let mut a = json!({"channels": channels, "samplers": samplers});
             if !clip.name().is_empty() {
