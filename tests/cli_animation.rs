@@ -194,6 +194,29 @@ fn skins_list_joint_matrices_of_the_pose() {
     }
 }
 
+/// Animation_Skin_03 has the same joints as Skin_01, but in no scene (only the mesh node
+/// is): their joint matrices still come from their own parent chain.
+#[test]
+fn joints_outside_the_scene_use_their_own_chain() {
+    let (Some(inside), Some(outside)) = (
+        sample("glTF-Asset-Generator/Animation_Skin/Animation_Skin_01.gltf"),
+        sample("glTF-Asset-Generator/Animation_Skin/Animation_Skin_03.gltf"),
+    ) else {
+        return;
+    };
+    let a = json(&["inspect", inside.to_str().unwrap(), "--json"]);
+    let b = json(&["inspect", outside.to_str().unwrap(), "--json"]);
+    assert_eq!(b["unreachable"], serde_json::json!([1, 2]));
+    let (ma, mb) = (
+        &a["skins"][0]["joint_matrices"],
+        &b["skins"][0]["joint_matrices"],
+    );
+    for j in 0..2 {
+        assert!(mat(&ma[j]).abs_diff_eq(mat(&mb[j]), 1e-7), "joint {j}");
+    }
+    assert!(!mat(&mb[1]).abs_diff_eq(Mat4::IDENTITY, 1e-3));
+}
+
 #[test]
 fn the_tree_lists_clips_and_skins() {
     let Some(f) = sample("glTF-Asset-Generator/Animation_Skin/Animation_Skin_01.gltf") else {
