@@ -379,3 +379,40 @@ impl<'b, 'a> Reader<'b, 'a> {
             .collect())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// glTF 2.0 §3.11 "Animations" / §3.6.2.5: int8 `max(c / 127, −1)`, uint8 `c / 255`,
+    /// int16 `max(c / 32767, −1)`, uint16 `c / 65535`, at both ends and in between.
+    #[test]
+    fn normalized_components_decode_as_the_specification_says() {
+        let i8s = [-128i8, -127, -1, 0, 64, 127].map(|c| c as u8);
+        let want = [-1.0, -1.0, -1.0 / 127.0, 0.0, 64.0 / 127.0, 1.0];
+        for (i, w) in want.iter().enumerate() {
+            assert_eq!(comp_f32(DataType::I8, true, &i8s, i), *w);
+        }
+        let u8s = [0u8, 51, 255];
+        for (i, w) in [0.0, 0.2, 1.0].iter().enumerate() {
+            assert_eq!(comp_f32(DataType::U8, true, &u8s, i), *w);
+        }
+        let i16s: Vec<u8> = [-32768i16, -32767, 16384, 32767]
+            .iter()
+            .flat_map(|c| c.to_le_bytes())
+            .collect();
+        for (i, w) in [-1.0, -1.0, 16384.0 / 32767.0, 1.0].iter().enumerate() {
+            assert_eq!(comp_f32(DataType::I16, true, &i16s, i), *w);
+        }
+        let u16s: Vec<u8> = [0u16, 13107, 65535]
+            .iter()
+            .flat_map(|c| c.to_le_bytes())
+            .collect();
+        for (i, w) in [0.0, 0.2, 1.0].iter().enumerate() {
+            assert_eq!(comp_f32(DataType::U16, true, &u16s, i), *w);
+        }
+        // Not normalized: the integer as it is.
+        assert_eq!(comp_f32(DataType::I8, false, &i8s, 0), -128.0);
+        assert_eq!(comp_f32(DataType::U16, false, &u16s, 2), 65535.0);
+    }
+}
