@@ -6,6 +6,12 @@
 //! Cases per shape, all measured in the same run:
 //! * `ideal`: the baseline, a plain loop over pre-sorted flat arrays
 //!   (`world[i] = world[parent[i]] * compose(trs[i])`, glam `Affine3A`), world matrices only;
+//! * `ideal_normals`: the same loop plus each node's normal matrix (inverse-transpose,
+//!   `armature_math::normal_matrix`, stored beside the world matrix): the baseline of the
+//!   default, normals-on cases;
+//! * `bulk_set_all_and_update`: every node's TRS local written through a
+//!   [`PoseWriter`](armature_scenegraph::PoseWriter) by dense index, then `update()` with
+//!   normals (what an animation player that moves everything pays);
 //! * `update_all`: `Scene::update()` when every node is dirty (marking them is not timed);
 //! * `update_all_no_normals`: the same without normal matrices and mirror flags;
 //! * `set_all_and_update`: `set_local` on every node plus `update()` (what an animation
@@ -14,15 +20,18 @@
 //! * `nothing`: `update()` when nothing changed.
 //! * on the 1 M tree also `update_all` on rayon pools of 1 and 2 threads.
 //!
-//! At the end a table prints ns/node and the ratio to `ideal` (means over all timed
-//! iterations). Run: `cargo bench -p armature-scenegraph --bench propagation`.
+//! At the end a table prints ns/node and the ratios to `ideal` and `ideal_normals` (means
+//! over all timed iterations). Everything but the 2-thread case runs on one thread (the
+//! library's cases on a rayon pool of one thread). Run:
+//! `cargo bench -p armature-scenegraph --bench propagation`.
 
 use std::cell::RefCell;
 use std::collections::BTreeMap;
 use std::hint::black_box;
 use std::time::{Duration, Instant};
 
-use armature_scenegraph::glam::{Affine3A, Quat, Vec3};
+use armature_scenegraph::glam::{Affine3A, Mat3A, Quat, Vec3};
+use armature_scenegraph::math::normal_matrix;
 use armature_scenegraph::{NodeId, Scene, Transform};
 use criterion::{Criterion, criterion_group};
 
@@ -168,6 +177,35 @@ fn ideal_kernel(parent: &[u32], trs: &[(Vec3, Quat, Vec3)], world: &mut [Affine3
     }
 }
 
+/// The ideal kernel with normal matrices: compose, multiply by the parent, invert-transpose.
+fn ideal_kernel_normals(
+    parent: &[u32],
+    trs: &[(Vec3, Quat, Vec3)],
+    world: &mut [Affine3A],
+    normal: &mut [Mat3A],
+) {
+    for i in 0..parent.len() {
+        let (t, r, s) = trs[i];
+        let local = Affine3A::from_scale_rotation_translation(s, r, t);
+        let p = parent[i];
+        let w = if p == u32::MAX {
+            local
+        } else {
+            world[p as usize] * local
+        };
+        world[i] = w;
+        normal[i] = normal_matrix(w.matrix3).matrix;
+    }
+}
+
+/// Every node's TRS through the bulk writer, in dense order (`dense` from binding).
+fn bulk_write_all(b: &mut Built, generation: u64, dense: &[usize]) {
+    let mut w = b.scene.pose_writer(generation).expect("order unchanged");
+    for (&i, &(t, r, s)) in dense.iter().zip(&b.trs) {
+        w.set(i, t, r, s).unwrap();
+    }
+}
+
 fn mark_all(b: &mut Built) {
     for (id, t) in b.ids.iter().zip(&b.trs) {
         b.scene
@@ -268,6 +306,22 @@ fn bench_propagation(c: &mut Criterion) {
             })
         });
         black_box(&world);
+        let mut normal = vec![Mat3A::IDENTITY; n];
+        g.bench_function("ideal_normals", |bch| {
+            bch.iter_custom(|iters| {
+                timed(name, "ideal_normals", n, iters, || {
+                    let t = Instant::now();
+                    ideal_kernel_normals(
+                        black_box(&shape.parent),
+                        black_box(&b.trs),
+                        &mut world,
+                        &mut normal,
+                    );
+                    t.elapsed()
+                })
+            })
+        });
+        black_box((&world, &normal));
 
         // Runs on the single-threaded pool, so every ratio compares one thread with one thread.
         for (case, normals) in [("update_all", true), ("update_all_no_normals", false)] {
@@ -294,6 +348,25 @@ fn bench_propagation(c: &mut Criterion) {
                     one.install(|| {
                         let t = Instant::now();
                         mark_all(&mut b);
+                        black_box(b.scene.update());
+                        t.elapsed()
+                    })
+                })
+            })
+        });
+        // Bind once: the dense index of every node (spawned in pre-order: 0, 1, 2, …).
+        let generation = b.scene.order_generation();
+        let dense: Vec<usize> = b
+            .ids
+            .iter()
+            .map(|&id| b.scene.frame().index_of(id).unwrap())
+            .collect();
+        g.bench_function("bulk_set_all_and_update", |bch| {
+            bch.iter_custom(|iters| {
+                timed(name, "bulk_set_all_and_update", n, iters, || {
+                    one.install(|| {
+                        let t = Instant::now();
+                        bulk_write_all(&mut b, generation, &dense);
                         black_box(b.scene.update());
                         t.elapsed()
                     })
@@ -347,8 +420,10 @@ fn bench_propagation(c: &mut Criterion) {
 fn print_table() {
     RESULTS.with(|r| {
         let r = r.borrow();
-        println!("\n| shape | case | time/update | ns/node | ratio to ideal |");
-        println!("|---|---|---:|---:|---:|");
+        println!(
+            "\n| shape | case | time/update | ns/node | ratio to ideal | ratio to ideal_normals |"
+        );
+        println!("|---|---|---:|---:|---:|---:|");
         let mut shapes: Vec<&String> = r.keys().map(|(s, _)| s).collect();
         shapes.dedup();
         for shape in shapes {
@@ -359,8 +434,11 @@ fn print_table() {
             let Some((ideal, _)) = mean("ideal") else {
                 continue;
             };
+            let ideal_n = mean("ideal_normals").map_or(f64::NAN, |m| m.0);
             for case in [
                 "ideal",
+                "ideal_normals",
+                "bulk_set_all_and_update",
                 "update_all",
                 "update_all_no_normals",
                 "set_all_and_update",
@@ -377,8 +455,9 @@ fn print_table() {
                         format!("{:.2} µs", t * 1e6)
                     };
                     println!(
-                        "| {shape} | {case} | {time} | {per_node:.2} | {:.2}× |",
-                        t / ideal
+                        "| {shape} | {case} | {time} | {per_node:.2} | {:.2}× | {:.2}× |",
+                        t / ideal,
+                        t / ideal_n
                     );
                 }
             }

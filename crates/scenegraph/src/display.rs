@@ -81,7 +81,7 @@ impl fmt::Display for Scene {
                     f,
                     "{} {node}: {}",
                     n.name.as_deref().unwrap_or("<unnamed>"),
-                    n.local
+                    self.local_of_key(crate::NodeId::key_of(node))
                 )?;
                 let comps = self.components.names_of(crate::NodeId::key_of(node));
                 if !comps.is_empty() {

@@ -73,6 +73,15 @@ pub enum SceneError {
         /// The number of siblings.
         len: usize,
     },
+    /// A dense propagation index past the end of the order (see
+    /// [`PoseWriter`](crate::PoseWriter)).
+    #[error("dense index {index} is out of range: the propagation order holds {len} nodes")]
+    DenseIndexOutOfRange {
+        /// The requested dense index.
+        index: usize,
+        /// The number of nodes in the order.
+        len: usize,
+    },
 }
 
 /// Shorthand for `Result<T, SceneError>`.

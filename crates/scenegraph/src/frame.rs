@@ -271,6 +271,41 @@ mod tests {
         assert!(n.abs_diff_eq(m.inverse().transpose(), 1e-6));
     }
 
+    /// The mirror flag comes from the normal-matrix result's determinant, which saturates
+    /// instead of rounding to zero: a tiny mirrored scale (det −1e-60, 0 in `f32`
+    /// arithmetic) is mirrored with normals on and off, and so is a huge one.
+    #[test]
+    fn mirror_flags_survive_extreme_scales() {
+        let mut scene = Scene::new();
+        let tiny = scene
+            .spawn(None, Transform::from_scale(Vec3::new(1e-20, 1e-20, -1e-20)))
+            .unwrap();
+        let huge = scene
+            .spawn(None, Transform::from_scale(Vec3::new(-1e20, 1e20, 1e20)))
+            .unwrap();
+        let plain = scene
+            .spawn(None, Transform::from_scale(Vec3::new(1e-20, 1e-20, 1e-20)))
+            .unwrap();
+        // The naive f32 determinant loses the sign of the tiny one.
+        let m = Transform::from_scale(Vec3::new(1e-20, 1e-20, -1e-20)).to_affine();
+        assert_eq!(m.matrix3.determinant(), 0.0);
+        for normals in [true, false] {
+            scene.set_compute_normals(normals);
+            scene
+                .set_local(plain, Transform::from_scale(Vec3::splat(1e-20)))
+                .unwrap();
+            scene.update();
+            assert_eq!(scene.normal_matrices().is_some(), normals);
+            let frame = scene.frame();
+            for (id, mirrored) in [(tiny, true), (huge, true), (plain, false)] {
+                let i = frame.index_of(id).unwrap();
+                assert_eq!(frame.is_mirrored(i), mirrored, "normals {normals}, {id}");
+                assert_eq!(scene.is_mirrored(id).unwrap(), mirrored);
+                assert!(!frame.is_singular(i));
+            }
+        }
+    }
+
     #[test]
     fn changes_follow_updates_and_rebuilds() {
         let mut scene = Scene::new();

@@ -153,12 +153,12 @@ impl Scene {
     /// new local is `node_local · child_local` (TRS when that is exact, else a matrix).
     pub fn despawn(&mut self, id: NodeId) -> Result<()> {
         let k = self.key(id)?;
-        let node_local = self.nodes[k].local.to_affine();
+        let node_local = self.local_of_key(k).to_affine();
         let children = std::mem::take(&mut self.nodes[k].children);
         for &c in &children {
-            let merged = node_local * self.nodes[c].local.to_affine();
+            let merged = node_local * self.local_of_key(c).to_affine();
             let local = self.solved_local(c, merged);
-            self.nodes[c].local = local;
+            self.write_local(c, local);
         }
         let parent = self.nodes[k].parent;
         for &c in &children {
@@ -272,7 +272,7 @@ impl Scene {
     /// The local transform to store for a solved matrix: a matrix stays a matrix, TRS
     /// stays TRS where exact.
     pub(crate) fn solved_local(&self, k: NodeKey, m: glam::Affine3A) -> Transform {
-        if self.nodes[k].local.is_matrix() {
+        if self.local_of_key(k).is_matrix() {
             Transform::Matrix(m)
         } else {
             Transform::fit(m, FIT_TOLERANCE)

@@ -35,7 +35,8 @@ pub struct Axes {
 impl Scene {
     /// The node's local transform.
     pub fn local(&self, id: NodeId) -> Result<Transform> {
-        Ok(self.node(id)?.local)
+        let k = self.key(id)?;
+        Ok(self.local_of_key(k))
     }
 
     /// Sets the node's local transform (validated: no NaN, unit quaternion). Marks the
@@ -108,13 +109,11 @@ impl Scene {
 
     /// Fresh world matrix of a valid key.
     pub(crate) fn world_of_key(&self, k: NodeKey) -> Affine3A {
-        let node = &self.nodes[k];
-        let mut m = node.local.to_affine();
-        let mut up = node.parent;
+        let mut m = self.local_of_key(k).to_affine();
+        let mut up = self.nodes[k].parent;
         while let Some(p) = up {
-            let pn = &self.nodes[p];
-            m = pn.local.to_affine() * m;
-            up = pn.parent;
+            m = self.local_of_key(p).to_affine() * m;
+            up = self.nodes[p].parent;
         }
         m
     }
@@ -217,7 +216,7 @@ impl Scene {
         let mut cur = Some(k);
         while cur != top {
             let c = cur.expect("top is an ancestor of k");
-            m = self.nodes[c].local.to_affine() * m;
+            m = self.local_of_key(c).to_affine() * m;
             cur = self.nodes[c].parent;
         }
         m
@@ -319,7 +318,7 @@ impl Scene {
             });
         }
         let d = pw.inverse().transform_vector3(delta);
-        let local = self.nodes[k].local;
+        let local = self.local_of_key(k);
         self.set_local(id, local.with_translation(local.translation() + d))
     }
 

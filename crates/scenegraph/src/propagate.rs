@@ -30,6 +30,7 @@ use slotmap::{Key, SlotMap};
 use crate::Scene;
 use crate::id::NodeKey;
 use crate::node::{NONE, Node};
+use crate::pose_writer::Trs;
 use crate::transform::Transform;
 
 const FLAG_MIRRORED: u8 = 1;
@@ -70,10 +71,21 @@ pub(crate) struct Propagation {
     skip_normals: bool,
     /// `normal`/`flags` match `world`.
     normals_fresh: bool,
-    keys: Vec<NodeKey>,
+    pub(crate) keys: Vec<NodeKey>,
     parent: Vec<u32>,
-    end: Vec<u32>,
+    pub(crate) end: Vec<u32>,
     local: Vec<Affine3A>,
+    /// Per dense index, a TRS local written by a [`PoseWriter`](crate::PoseWriter); it is
+    /// the node's local (the node's own copy is stale) where `owned` says so, and the
+    /// pass composes it.
+    pub(crate) trs: Vec<Trs>,
+    /// `trs[i]` is the authoritative local of dense node `i` (see [`Scene::local_of_key`]).
+    pub(crate) owned: Vec<bool>,
+    /// Some `owned` entry is set (so a rebuild must copy those locals back first).
+    pub(crate) any_owned: bool,
+    /// Dense range `lo..hi` written by pose writers since the last update (`lo >= hi`:
+    /// none); `hi` covers the written nodes' subtrees.
+    pub(crate) bulk: (u32, u32),
     world: Vec<Affine3A>,
     normal: Vec<Mat3A>,
     flags: Vec<u8>,
@@ -96,6 +108,8 @@ impl Propagation {
         self.parent.reserve(n);
         self.end.reserve(n);
         self.local.reserve(n);
+        self.trs.reserve(n);
+        self.owned.reserve(n);
         self.world.reserve(n);
         self.normal.reserve(n);
         self.flags.reserve(n);
@@ -111,12 +125,32 @@ impl Propagation {
         self.valid && self.propagated
     }
 
+    /// The dense order is current and of `generation` (what a pose writer needs).
+    pub(crate) fn order_is(&self, generation: u64) -> bool {
+        self.valid && self.generation == generation
+    }
+
+    /// The local that a pose writer stored for dense node `dense`, if it is the node's
+    /// current local.
+    #[inline]
+    pub(crate) fn owned_local(&self, dense: u32) -> Option<Transform> {
+        let i = dense as usize;
+        (self.any_owned && self.owned.get(i) == Some(&true)).then(|| self.trs[i].into())
+    }
+
     #[inline]
     pub(crate) fn local_changed(&mut self, dense: u32, local: &Transform) {
-        if !self.valid || dense == NONE {
+        if dense == NONE {
             return;
         }
         let i = dense as usize;
+        // The node's own copy is authoritative again (also before a pending rebuild).
+        if let Some(o) = self.owned.get_mut(i) {
+            *o = false;
+        }
+        if !self.valid {
+            return;
+        }
         self.local[i] = local.to_affine();
         if !self.marked[i] {
             self.marked[i] = true;
@@ -166,7 +200,8 @@ impl Propagation {
         Some(if self.normals_fresh {
             self.flags[i] & FLAG_MIRRORED != 0
         } else {
-            self.world[i].matrix3.determinant() < 0.0
+            // The stored flags' own rule, from the same normal-matrix result.
+            normal_and_flags(&self.world[i]).1 & FLAG_MIRRORED != 0
         })
     }
 
@@ -179,8 +214,26 @@ impl Propagation {
         })
     }
 
+    /// Copies the locals that pose writers own back into their nodes (before the dense
+    /// order is rebuilt). Despawned nodes are skipped: their keys no longer resolve.
+    fn return_owned(&mut self, nodes: &mut SlotMap<NodeKey, Node>) {
+        if !self.any_owned {
+            return;
+        }
+        for (i, owned) in self.owned.iter_mut().enumerate() {
+            if std::mem::take(owned)
+                && let Some(node) = nodes.get_mut(self.keys[i])
+            {
+                node.local = self.trs[i].into();
+            }
+        }
+        self.any_owned = false;
+    }
+
     /// Rebuilds the dense pre-order from the slotmap. Allocates only when the scene grew.
     fn rebuild(&mut self, nodes: &mut SlotMap<NodeKey, Node>, roots: &[NodeKey]) {
+        self.return_owned(nodes);
+        self.bulk = (0, 0);
         let n = nodes.len() + 1;
         self.keys.clear();
         self.parent.clear();
@@ -210,6 +263,9 @@ impl Propagation {
                 self.end[p] = self.end[i];
             }
         }
+        self.trs.resize(n, Trs::IDENTITY);
+        self.owned.clear();
+        self.owned.resize(n, false);
         self.world.resize(n, Affine3A::IDENTITY);
         self.normal.resize(n, Mat3A::IDENTITY);
         self.flags.resize(n, 0);
@@ -267,17 +323,17 @@ impl Propagation {
     fn run_range(&mut self, range: Range<usize>) {
         let (start, end) = (range.start, range.end);
         let parent = &self.parent[start..end];
-        let local = &self.local[start..end];
+        let locals = Locals::new(&self.local, &self.trs, &self.owned, start..end);
         let world = &mut self.world[..end];
         if self.skip_normals {
-            for (k, (&p, l)) in parent.iter().zip(local).enumerate() {
-                world[start + k] = world[p as usize] * *l;
+            for (k, (&p, l)) in parent.iter().zip(locals).enumerate() {
+                world[start + k] = world[p as usize] * l;
             }
         } else {
             let normal = &mut self.normal[start..end];
             let flags = &mut self.flags[start..end];
-            for (k, (&p, l)) in parent.iter().zip(local).enumerate() {
-                let w = world[p as usize] * *l;
+            for (k, (&p, l)) in parent.iter().zip(locals).enumerate() {
+                let w = world[p as usize] * l;
                 world[start + k] = w;
                 let (n, f) = normal_and_flags(&w);
                 normal[k] = n;
@@ -310,7 +366,11 @@ impl Propagation {
                 normal: &mut self.normal[base..n],
                 flags: &mut self.flags[base..n],
             },
-            &self.local,
+            LocalsAll {
+                matrix: &self.local,
+                trs: &self.trs,
+                owned: &self.owned,
+            },
             &self.parent,
             normals,
         );
@@ -338,7 +398,9 @@ impl Propagation {
             self.rebuild(nodes, roots);
             stats.rebuilt = true;
         }
-        if stats.rebuilt || (normals_stale && self.propagated) {
+        let (lo, hi) = std::mem::take(&mut self.bulk);
+        let bulk = lo..hi.max(lo);
+        if stats.rebuilt || (normals_stale && self.propagated) || bulk.len() * 2 > n_total {
             stats.parallel = self.run_all();
             stats.recomputed = n_total - 1;
             self.changed.push(0..n_total - 1);
@@ -349,25 +411,36 @@ impl Propagation {
             self.changed.push(0..n_total - 1);
             self.marked.fill(false);
             self.dirty.clear();
-        } else if !self.dirty.is_empty() {
+        } else if !self.dirty.is_empty() || !bulk.is_empty() {
+            // The pose writers' range first, then the dirty subtrees outside it (a dirty
+            // subtree overlapping it is recomputed again, after it: parents first).
+            if !bulk.is_empty() {
+                self.run_range(bulk.start as usize..bulk.end as usize);
+                self.changed
+                    .push(bulk.start as usize - 1..bulk.end as usize - 1);
+                stats.recomputed += bulk.len();
+            }
+            let inside = |i: u32, end: &[u32]| bulk.contains(&i) && end[i as usize] <= bulk.end;
             self.dirty.sort_unstable();
             let mut covered = 0u32;
             let mut total = 0usize;
             for &i in &self.dirty {
-                if i >= covered {
+                if i >= covered && !inside(i, &self.end) {
                     covered = self.end[i as usize];
                     total += (covered - i) as usize;
                 }
             }
-            stats.recomputed = total;
+            stats.recomputed += total;
             if total * 2 > n_total {
                 stats.parallel = self.run_all();
+                self.changed.clear();
                 self.changed.push(0..n_total - 1);
+                stats.recomputed = n_total - 1;
             } else {
                 let mut covered = 0u32;
                 for d in 0..self.dirty.len() {
                     let i = self.dirty[d];
-                    if i >= covered {
+                    if i >= covered && !inside(i, &self.end) {
                         covered = self.end[i as usize];
                         self.run_range(i as usize..covered as usize);
                         self.changed.push(i as usize - 1..covered as usize - 1);
@@ -410,6 +483,56 @@ fn normal_and_flags(w: &Affine3A) -> (Mat3A, u8) {
     (n.matrix, flags)
 }
 
+/// The locals of a dense range, as the pass reads them: the composed matrix, or the TRS a
+/// pose writer stored, composed here (the ideal kernel's `compose(trs[i])`).
+struct Locals<'a> {
+    matrix: std::slice::Iter<'a, Affine3A>,
+    trs: std::slice::Iter<'a, Trs>,
+    owned: std::slice::Iter<'a, bool>,
+}
+
+impl<'a> Locals<'a> {
+    fn new(matrix: &'a [Affine3A], trs: &'a [Trs], owned: &'a [bool], r: Range<usize>) -> Self {
+        Locals {
+            matrix: matrix[r.clone()].iter(),
+            trs: trs[r.clone()].iter(),
+            owned: owned[r].iter(),
+        }
+    }
+}
+
+impl Iterator for Locals<'_> {
+    type Item = Affine3A;
+
+    #[inline(always)]
+    fn next(&mut self) -> Option<Affine3A> {
+        let m = self.matrix.next()?;
+        let t = self.trs.next()?;
+        Some(if *self.owned.next()? { t.compose() } else { *m })
+    }
+}
+
+/// All dense locals (for the parallel tasks, which index them).
+#[cfg(feature = "parallel")]
+#[derive(Clone, Copy)]
+struct LocalsAll<'a> {
+    matrix: &'a [Affine3A],
+    trs: &'a [Trs],
+    owned: &'a [bool],
+}
+
+#[cfg(feature = "parallel")]
+impl LocalsAll<'_> {
+    #[inline(always)]
+    fn get(&self, j: usize) -> Affine3A {
+        if self.owned[j] {
+            self.trs[j].compose()
+        } else {
+            self.matrix[j]
+        }
+    }
+}
+
 #[cfg(feature = "parallel")]
 struct Out<'a> {
     world: &'a mut [Affine3A],
@@ -425,17 +548,18 @@ fn run_tasks(
     parent_world: &[Affine3A],
     base: usize,
     out: Out<'_>,
-    local: &[Affine3A],
+    local: LocalsAll<'_>,
     parent: &[u32],
     normals: bool,
 ) {
     if let [task] = tasks {
         let pw = parent_world[0];
         let start = task.start as usize;
-        for j in start..task.end as usize {
-            let p = parent[j] as usize;
+        let end = task.end as usize;
+        for (j, &p) in parent.iter().enumerate().take(end).skip(start) {
+            let p = p as usize;
             let pwj = if p < start { pw } else { out.world[p - base] };
-            let w = pwj * local[j];
+            let w = pwj * local.get(j);
             out.world[j - base] = w;
             if normals {
                 let (n, f) = normal_and_flags(&w);

@@ -75,7 +75,7 @@ impl Scene {
                 Step::Enter(k) => {
                     let node = &self.nodes[k];
                     let top = *matrices.last().expect("the stack keeps its base entry");
-                    let world = top * node.local.to_affine();
+                    let world = top * self.local_of_key(k).to_affine();
                     matrices.push(world);
                     let depth = matrices.len() - 2;
                     match visitor.enter(self.id(k), &world, depth) {

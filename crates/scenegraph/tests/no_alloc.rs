@@ -24,6 +24,9 @@ unsafe impl GlobalAlloc for Counting {
 #[global_allocator]
 static GLOBAL: Counting = Counting;
 
+/// The counter is global: tests that count run one at a time.
+static SERIAL: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
 fn allocations_during(f: impl FnOnce()) -> usize {
     let before = ALLOCATIONS.load(Ordering::Relaxed);
     f();
@@ -32,6 +35,7 @@ fn allocations_during(f: impl FnOnce()) -> usize {
 
 #[test]
 fn steady_state_update_does_not_allocate() {
+    let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
     for n in [1_000usize, 40_000] {
         let mut s = Scene::new();
         let mut ids = vec![s.spawn(None, Transform::IDENTITY).unwrap()];
@@ -65,5 +69,57 @@ fn steady_state_update_does_not_allocate() {
             s.update();
         });
         assert_eq!(count, 0, "{n} nodes: update() allocated {count} times");
+    }
+}
+
+#[test]
+fn bulk_writes_and_update_do_not_allocate() {
+    let _serial = SERIAL.lock().unwrap_or_else(|e| e.into_inner());
+    for n in [1_000usize, 40_000] {
+        let mut s = Scene::new();
+        let mut ids = vec![s.spawn(None, Transform::IDENTITY).unwrap()];
+        for i in 1..n {
+            let parent = ids[(i - 1) / 4];
+            ids.push(
+                s.spawn(Some(parent), Transform::from_translation(Vec3::X))
+                    .unwrap(),
+            );
+        }
+        s.update();
+        let generation = s.order_generation();
+        let dense: Vec<usize> = ids
+            .iter()
+            .map(|&id| s.frame().index_of(id).unwrap())
+            .collect();
+        let frame = |s: &mut Scene, k: usize| {
+            let r = Quat::from_rotation_z(k as f32 * 0.01);
+            let mut w = s.pose_writer(generation).unwrap();
+            for (j, &i) in dense.iter().enumerate() {
+                // Every node on most frames, a third of them on the others.
+                if k % 4 != 0 || j % 3 == 0 {
+                    w.set(i, Vec3::X, r, Vec3::ONE).unwrap();
+                }
+            }
+            drop(w);
+            s.update();
+        };
+        for k in 0..10 {
+            frame(&mut s, k);
+        }
+        let count = allocations_during(|| {
+            for k in 10..30 {
+                frame(&mut s, k);
+            }
+        });
+        assert_eq!(
+            count, 0,
+            "{n} nodes: bulk write + update() allocated {count} times"
+        );
+        // The pose is really written: the leaf's world follows the last frame's rotation.
+        let leaf = *ids.last().unwrap();
+        assert_eq!(
+            s.local(leaf).unwrap(),
+            Transform::from_trs(Vec3::X, Quat::from_rotation_z(29.0 * 0.01), Vec3::ONE)
+        );
     }
 }

@@ -14,12 +14,23 @@ use proptest::prelude::*;
 
 #[derive(Clone, Debug)]
 enum Op {
-    Spawn { parent: Option<usize>, t: Transform },
-    SetParent { child: usize, parent: Option<usize> },
-    SetParentInPlace { child: usize, parent: Option<usize> },
+    Spawn {
+        parent: Option<usize>,
+        t: Transform,
+    },
+    SetParent {
+        child: usize,
+        parent: Option<usize>,
+    },
+    SetParentInPlace {
+        child: usize,
+        parent: Option<usize>,
+    },
     Despawn(usize),
     DespawnRecursive(usize),
     SetLocal(usize, Transform),
+    /// TRS locals through a `PoseWriter` (matrix transforms in the list are skipped).
+    BulkSet(Vec<(usize, Transform)>),
     SetWorld(usize, Transform),
     Reorder(usize, usize),
     Update,
@@ -62,6 +73,7 @@ fn arb_op() -> impl Strategy<Value = Op> {
         1 => i().prop_map(Op::Despawn),
         1 => i().prop_map(Op::DespawnRecursive),
         4 => (i(), arb_transform()).prop_map(|(n, t)| Op::SetLocal(n, t)),
+        3 => proptest::collection::vec((i(), arb_transform()), 0..12).prop_map(Op::BulkSet),
         2 => (i(), arb_transform()).prop_map(|(n, t)| Op::SetWorld(n, t)),
         1 => (i(), i()).prop_map(|(n, k)| Op::Reorder(n, k)),
         3 => Just(Op::Update),
@@ -270,6 +282,32 @@ fn run(ops: Vec<Op>) -> Result<(), TestCaseError> {
             Op::SetLocal(i, t) => {
                 let Some(n) = m.pick(i) else { continue };
                 s.set_local(n, t).unwrap();
+                false
+            }
+            Op::BulkSet(writes) => {
+                let targets: Vec<(usize, Transform)> = writes
+                    .into_iter()
+                    .filter(|(_, t)| !t.is_matrix())
+                    .filter_map(|(i, t)| Some((s.frame().index_of(m.pick(i)?)?, t)))
+                    .collect();
+                let generation = s.order_generation();
+                let Some(mut w) = s.pose_writer(generation) else {
+                    // Only a changed topology refuses the writer.
+                    prop_assert!(!s.frame().is_complete());
+                    continue;
+                };
+                for &(i, t) in &targets {
+                    let (tr, r, sc) = t.to_trs();
+                    w.set(i, tr, r, sc).unwrap();
+                }
+                drop(w);
+                for (i, t) in targets.iter().rev() {
+                    // The last write of a node wins, and reads back as written.
+                    let id = s.frame().node_id(*i).unwrap();
+                    if targets.iter().rev().find(|(j, _)| j == i).map(|x| x.1) == Some(*t) {
+                        prop_assert_eq!(s.local(id).unwrap(), t.validated().unwrap());
+                    }
+                }
                 false
             }
             Op::SetWorld(i, t) => {
