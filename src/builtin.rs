@@ -2,10 +2,10 @@
 
 use armature_scenegraph::Scene;
 
-/// The RON text of the lecture robot (`examples/scenes/robot.ron`), embedded.
+/// The RON text of the built-in robot (`examples/scenes/robot.ron`), embedded.
 pub const ROBOT_RON: &str = include_str!("../examples/scenes/robot.ron");
 
-/// The lecture's robot — a base of height 10, an upper arm of length 5 rotated by
+/// The built-in robot — a base of height 10, an upper arm of length 5 rotated by
 /// α = 30° about y, a lower arm rotated by β = −45° about x, and a hand — with visible
 /// primitive geometry and materials, a floor, a sun light and a camera. Joints `alpha`
 /// and `beta` move the arms ([`armature_kinematics`]). Already propagated.

@@ -26,6 +26,7 @@ enum Command {
     /// Render a scene (or the built-in robot) to a PNG image.
     Render(cli::render::Args),
     /// Open a scene in a window: drag to orbit, right-drag or shift-drag to pan, wheel to zoom.
+    #[cfg(feature = "viewer")]
     View(cli::view::Args),
 }
 
@@ -71,6 +72,7 @@ fn main() -> ExitCode {
         Command::Inspect(args) => cli::inspect::run(args),
         Command::Convert(args) => cli::convert::run(args),
         Command::Render(args) => cli::render::run(args),
+        #[cfg(feature = "viewer")]
         Command::View(args) => cli::view::run(args),
     };
     match result {

@@ -4,6 +4,7 @@ pub mod convert;
 pub mod inspect;
 pub mod joints;
 pub mod render;
+#[cfg(feature = "viewer")]
 pub mod view;
 
 /// The error type of the CLI: anything printable on one line.

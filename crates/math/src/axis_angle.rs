@@ -148,7 +148,7 @@ impl AxisAngle {
         })
     }
 
-    /// Rotates `v` with the lecture's closed form
+    /// Rotates `v` with Rodrigues' closed form
     /// `v' = v + sin φ · (r × v) + (1 − cos φ) · r × (r × v)`.
     #[must_use]
     pub fn rotate(self, v: Vec3) -> Vec3 {

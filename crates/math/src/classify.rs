@@ -1,4 +1,5 @@
-//! Classifying transformations: which class of the lecture's hierarchy a matrix is in, and
+//! Classifying transformations: which class of the hierarchy (rigid, similarity, affine,
+//! projective …) a matrix is in, and
 //! what it preserves.
 //!
 //! The hierarchy (each class contains the ones listed under it):

@@ -5,7 +5,7 @@
 //!   along the shorter arc. Constant angular speed; the reference.
 //! * [`nlerp`]: `q(t) = normalize((1−t)·q1 + t·q2)`. Same path as slerp, but the chord is
 //!   traversed at constant speed, so the arc is not: slower at the ends, faster in the
-//!   middle (the lecture's "Geschwindigkeit an den Enden langsamer als in der Mitte").
+//!   middle.
 //! * [`euler_lerp`]: each Euler angle linearly. Neither constant speed nor the shortest
 //!   path: the orientation wanders off the great arc.
 //! * [`matrix_lerp`]: `(1−t)·M1 + t·M2` entry by entry. The result is not even a rotation:

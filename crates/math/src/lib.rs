@@ -1,7 +1,7 @@
-//! The lecture's rotation and transformation mathematics, built on glam.
+//! Rotation and transformation mathematics for scene graphs and robots, built on glam.
 //!
 //! glam's [`glam::Quat`], [`glam::Mat3`], [`glam::Mat3A`], [`glam::Mat4`] and
-//! [`glam::Affine3A`] are the value types; these modules name what the lecture teaches,
+//! [`glam::Affine3A`] are the value types; these modules name the textbook operations,
 //! add what glam leaves out and check what glam assumes. One topic a module:
 //!
 //! | module | topic |

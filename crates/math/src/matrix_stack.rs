@@ -201,7 +201,7 @@ mod tests {
         );
     }
 
-    /// The lecture's example and its state table:
+    /// A worked example and its state table:
     ///
     /// | command          | current        | stack (bottom → top)               |
     /// |------------------|----------------|------------------------------------|

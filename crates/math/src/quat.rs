@@ -6,7 +6,7 @@
 //! follow: the product is associative but **not commutative**.
 //!
 //! glam stores a quaternion as `(x, y, z, w)` = `(a, b, c, w)`; [`from_wv`] and
-//! [`to_wabc`] use the lecture's order `(w, a, b, c)` instead. glam's operators are the
+//! [`to_wabc`] use the textbook order `(w, a, b, c)` instead. glam's operators are the
 //! algebra (`+`, `-`, `q * s`, `q1 * q2` is the Hamilton product); the functions here name
 //! them, add what glam leaves out (a general inverse `q*/|q|²` for non-unit quaternions,
 //! pure quaternions, the sandwich product `q·v·q*` spelled out) and never assume a unit
@@ -44,7 +44,7 @@ pub fn from_wv(w: f32, v: Vec3) -> Quat {
     Quat::from_xyzw(v.x, v.y, v.z, w)
 }
 
-/// The components in the lecture's order `[w, a, b, c]` (glam's is `[x, y, z, w]`).
+/// The components in the textbook order `[w, a, b, c]` (glam's is `[x, y, z, w]`).
 #[inline]
 #[must_use]
 pub fn to_wabc(q: Quat) -> [f32; 4] {
@@ -153,7 +153,7 @@ pub fn is_pure(q: Quat, tolerance: f32) -> bool {
 /// vector part. `q` is normalised first, so any non-zero quaternion works (`q` and `s·q`
 /// rotate alike, for every `s ≠ 0`, negative included).
 ///
-/// This is the lecture's definition, spelled out with two Hamilton products; glam's
+/// This is the textbook definition, spelled out with two Hamilton products; glam's
 /// `q * v` computes the same with fewer operations and is what library code uses.
 ///
 /// # Errors

@@ -4,7 +4,7 @@
 //! general form is `M = T_t·R = [R t; 0ᵀ 1]`, mapping `p ↦ R·p + t`, and its inverse needs
 //! no general matrix inverse: `M⁻¹ = R⁻¹·T_t⁻¹ = Rᵀ·T_{−t} = [Rᵀ −Rᵀt; 0ᵀ 1]`.
 //!
-//! **Order matters** (the lecture's "anatomy of a matrix"):
+//! **Order matters** (the "anatomy" of a rigid transformation matrix):
 //!
 //! * "first rotate, then translate": `M = T·R = [R T; 0 1]`, `p ↦ R·p + T`
 //!   ([`RigidTransform::rotate_then_translate`]). The translation column is `T` itself.

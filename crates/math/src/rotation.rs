@@ -8,8 +8,8 @@
 //!        ⎝ 2(ac − wb)       2(bc + wa)       1 − 2(a² + b²) ⎠
 //! ```
 //!
-//! (the lecture writes the diagonal as `w² + a² − b² − c²` etc., equal for `|q| = 1`; its
-//! slide has sign slips in the off-diagonal terms, the tests here check the formula above
+//! (textbooks also write the diagonal as `w² + a² − b² − c²` etc., equal for `|q| = 1`;
+//! the tests here check the formula above
 //! against the sandwich product `q·v·q*`). glam's `Mat3::from_quat` and
 //! `Quat::from_mat3` do the arithmetic; this module adds the checks glam leaves to the
 //! caller: the quaternion is normalised, and a matrix is only converted when it is a

@@ -9,7 +9,7 @@
 //!
 //! Outside the sphere's silhouette there is no `z`; [`OutsideMode`] selects what happens:
 //!
-//! * [`OutsideMode::ReflectToBack`] (the lecture's): the point is mirrored at the circle
+//! * [`OutsideMode::ReflectToBack`] (the default): the point is mirrored at the circle
 //!   back inwards (distance `d` from the centre becomes `2 − d`) and put on the **back**
 //!   of the sphere (`z < 0`). Continuous at the rim; beyond `d = 2` it stays at the back
 //!   pole `(0, 0, −1)`. Dragging around the rim rotates about the view axis.
@@ -17,7 +17,7 @@
 //!   hyperbolic sheet `z = 1/(2d)`, which meets the sphere smoothly; the point is then
 //!   normalised onto the sphere. Far drags approach rotations about the view axis.
 //!
-//! Improvements from the lecture: a [`Spin`] keeps rotating after release with the last
+//! Beyond the classic trackball: a [`Spin`] keeps rotating after release with the last
 //! angular velocity, damped exponentially, advanced by explicit time steps (no clock is
 //! read here); [`Trackball::with_lock`] restricts rotations to exactly the x, y or z axis.
 //!
@@ -40,7 +40,7 @@ use super::euler::Axis;
 /// What happens when the mouse leaves the sphere's silhouette.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum OutsideMode {
-    /// Mirror inwards at the circle and use the back of the sphere (the lecture's rule).
+    /// Mirror inwards at the circle and use the back of the sphere (the default rule).
     #[default]
     ReflectToBack,
     /// Bell's hyperbolic sheet `z = 1/(2d)` outside `d² = ½`.

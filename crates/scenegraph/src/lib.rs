@@ -1,7 +1,7 @@
 //! # armature-scenegraph
 //!
 //! The core of Armature: an ECS-style node hierarchy with fast transform propagation, on
-//! top of the lecture's rotation and transformation mathematics ([`math`]).
+//! top of rotation and transformation mathematics on glam ([`math`]).
 //!
 //! * [`Scene`] owns the nodes. A [`NodeId`] is a generational slotmap key: a stale or
 //!   foreign id is an error ([`SceneError`]), never a panic or a wrong node.
@@ -13,14 +13,14 @@
 //!   referenced from nodes by the [`MeshRef`] and [`MaterialRef`] components; cameras
 //!   and lights are components too.
 //! * [`Scene::update`] propagates transforms over a dense parent-before-child order with
-//!   dirty tracking ([`propagate`]); [`Scene::traverse`] is the lecture's matrix-stack
+//!   dirty tracking ([`propagate`]); [`Scene::traverse`] is the matrix-stack
 //!   traversal, the reference the fast path is tested against.
 //!
 //! ```
 //! use armature_scenegraph::{Scene, Transform};
 //! use glam::{Quat, Vec3};
 //!
-//! // The lecture's robot: base, upper arm rotated by α about y, lower arm by β about x.
+//! // A small robot: base, upper arm rotated by α about y, lower arm by β about x.
 //! let mut scene = Scene::new();
 //! let base = scene.spawn_named("base", None, Transform::IDENTITY)?;
 //! let upper = scene.spawn_named("upper_arm", Some(base),

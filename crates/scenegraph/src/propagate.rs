@@ -19,7 +19,7 @@
 //!   serial "spine", and runs the tasks on rayon with `join` over split slices (safe code,
 //!   no allocation per frame).
 //!
-//! The reference algorithm, the lecture's matrix stack, is [`Scene::traverse`]; tests
+//! The reference algorithm, the matrix-stack traversal, is [`Scene::traverse`]; tests
 //! check that both give bit-identical matrices.
 
 use std::ops::Range;
@@ -623,7 +623,7 @@ impl Scene {
         self.prop.update(&mut self.nodes, &self.roots)
     }
 
-    /// Propagates with the lecture's reference algorithm instead of the dense fast path:
+    /// Propagates with the reference algorithm instead of the dense fast path:
     /// the depth-first matrix-stack traversal of [`Scene::traverse`], writing every node's
     /// world matrix, normal matrix and mirror flag into the same storage that
     /// [`Scene::update`] fills. Always recomputes every node (it is the reference, not the

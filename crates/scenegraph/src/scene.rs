@@ -18,7 +18,7 @@ use crate::{NodeId, Result, SceneError};
 ///
 /// World matrices are computed by [`Scene::update`] (fast, incremental) and read with
 /// [`Scene::world`]; [`Scene::compute_world`] gives a fresh value at any time by walking the
-/// ancestors, and [`Scene::traverse`] is the lecture's matrix-stack traversal.
+/// ancestors, and [`Scene::traverse`] is the matrix-stack traversal.
 ///
 /// ```
 /// use armature_scenegraph::{Scene, Transform};

@@ -5,7 +5,7 @@
 //! from outside (so the geometric normal of every triangle points outward, the way
 //! glTF and back-face culling expect it).
 //!
-//! Round shapes have **+Y as their axis** (the lecture's and glTF's "up"): a cylinder of
+//! Round shapes have **+Y as their axis** (glTF's "up"): a cylinder of
 //! height `h` spans `y ∈ [-h/2, h/2]`, a cone has its apex at `+h/2`. Loaders for
 //! z-axis conventions (URDF cylinders) rotate them. Texture coordinates follow glTF: `u`
 //! to the right, `v` down, `(0, 0)` at the top left.

@@ -1,4 +1,4 @@
-//! The lecture's reference algorithm: a depth-first traversal over a matrix stack.
+//! The reference algorithm: a depth-first traversal over a matrix stack.
 //!
 //! On the way down each node multiplies its local matrix onto the top of the stack
 //! (`push(top · local)`, OpenGL's `glPushMatrix; glMultMatrix`), the visitor sees the
