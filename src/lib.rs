@@ -9,7 +9,6 @@ pub use armature_kinematics as kinematics;
 pub use armature_loader as loader;
 pub use armature_math as math;
 #[cfg(feature = "render")]
-#[cfg(feature = "render")]
 pub use armature_render as render;
 pub use armature_scenegraph as scenegraph;
 

@@ -73,7 +73,6 @@ fn main() -> ExitCode {
         Command::Convert(args) => cli::convert::run(args),
         Command::Render(args) => cli::render::run(args),
         #[cfg(feature = "viewer")]
-        #[cfg(feature = "viewer")]
         Command::View(args) => cli::view::run(args),
     };
     match result {

@@ -5,7 +5,6 @@ pub mod inspect;
 pub mod joints;
 pub mod render;
 #[cfg(feature = "viewer")]
-#[cfg(feature = "viewer")]
 pub mod view;
 
 /// The error type of the CLI: anything printable on one line.
