@@ -151,13 +151,20 @@ impl Scene {
     /// Despawns one node and its components. Its children take its place in its parent's
     /// child list (or among the roots), in order, **keeping their world pose**: each child's
     /// new local is `node_local · child_local` (TRS when that is exact, else a matrix).
+    ///
+    /// A merged local that is not finite (a huge scale folded into a huge child) is
+    /// [`SceneError::InvalidTransform`] naming the child, and nothing changes.
     pub fn despawn(&mut self, id: NodeId) -> Result<()> {
         let k = self.key(id)?;
         let node_local = self.local_of_key(k).to_affine();
+        // Every new local is solved and checked before anything is written.
+        let mut merged = Vec::with_capacity(self.nodes[k].children.len());
+        for &c in &self.nodes[k].children {
+            let m = node_local * self.local_of_key(c).to_affine();
+            merged.push(self.solved_local(c, m).validated_for(self.id(c))?);
+        }
         let children = std::mem::take(&mut self.nodes[k].children);
-        for &c in &children {
-            let merged = node_local * self.local_of_key(c).to_affine();
-            let local = self.solved_local(c, merged);
+        for (&c, local) in children.iter().zip(merged) {
             self.write_local(c, local);
         }
         let parent = self.nodes[k].parent;
