@@ -4,13 +4,14 @@
 
 use std::process::ExitCode;
 
-use clap::{Parser, Subcommand};
+use clap::error::ErrorKind;
+use clap::{CommandFactory, Parser, Subcommand};
 
 mod cli;
 
 /// Armature: inspect, convert and render scene graphs (glTF 2.0, RON, URDF).
 #[derive(Parser)]
-#[command(name = "armature", version, about)]
+#[command(name = "armature", version, about, arg_required_else_help = true)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -19,16 +20,64 @@ struct Cli {
 #[derive(Subcommand)]
 enum Command {
     /// Print a scene's hierarchy with transforms (or JSON with --json).
+    #[command(after_help = INSPECT_EXAMPLES)]
     Inspect(cli::inspect::Args),
     /// Convert a scene between formats, chosen by the extensions (.gltf/.glb/.ron in,
     /// also .urdf; .gltf/.glb/.ron out).
+    #[command(after_help = CONVERT_EXAMPLES)]
     Convert(cli::convert::Args),
     /// Render a scene (or the built-in robot) to a PNG image.
+    #[command(after_help = RENDER_EXAMPLES)]
     Render(cli::render::Args),
     /// Open a scene in a window: drag to orbit, right-drag or shift-drag to pan, wheel to zoom.
     #[cfg(feature = "viewer")]
+    #[command(after_help = VIEW_EXAMPLES)]
     View(cli::view::Args),
+    /// Print a shell completion script (bash, zsh, fish, elvish, powershell) on stdout.
+    #[command(after_help = COMPLETIONS_EXAMPLES)]
+    Completions(cli::completions::Args),
 }
+
+/// `armature inspect --help`: examples.
+const INSPECT_EXAMPLES: &str = "\
+Examples:
+  armature inspect model.glb                   the tree: names, meshes, cameras, local TRS
+  armature inspect model.gltf --json > m.json  one JSON object (fields: see the README)
+  armature inspect scenes.gltf --scene 1       another scene of the file (index or name)
+  armature inspect robot.urdf --joints '{\"shoulder_pan_joint\": 0.5}'
+  armature inspect Fox.glb --animation Walk --time 0.5";
+
+/// `armature convert --help`: examples.
+const CONVERT_EXAMPLES: &str = "\
+Examples:
+  armature convert model.gltf model.glb        glTF with side files -> one binary .glb
+  armature convert scene.ron scene.glb         RON -> glTF (shapes become meshes)
+  armature convert model.glb model.ron         glTF -> RON (meshes stay in the .glb)
+  armature convert robot.urdf robot.glb --joints '{\"elbow\": 1.2}'";
+
+/// `armature render --help`: examples.
+const RENDER_EXAMPLES: &str = "\
+Examples:
+  armature render -o robot.png                 the built-in robot scene
+  armature render model.glb -o model.png --size 1920x1080 --orbit 35,25
+  armature render model.glb --camera 0 -o camera.png   through the file's first camera
+  armature render model.glb --background '#202020' --normals -o normals.png
+  armature render robot.urdf --software -o robot.png   on Mesa's software driver";
+
+/// `armature view --help`: examples.
+#[cfg(feature = "viewer")]
+const VIEW_EXAMPLES: &str = "\
+Examples:
+  armature view                                the built-in robot scene
+  armature view model.glb --size 1600x900
+  armature view model.glb --screenshot shot.png";
+
+/// `armature completions --help`: examples.
+const COMPLETIONS_EXAMPLES: &str = "\
+Examples:
+  armature completions bash > ~/.local/share/bash-completion/completions/armature
+  armature completions zsh > ~/.zfunc/_armature    (with fpath+=~/.zfunc in ~/.zshrc)
+  armature completions fish > ~/.config/fish/completions/armature.fish";
 
 /// Mesa's drivers print `error: XDG_RUNTIME_DIR is invalid or not set in the environment.`
 /// on stderr when that variable is unset (headless machines, containers, CI), although
@@ -46,6 +95,12 @@ fn main() -> ExitCode {
     quiet_mesa();
     let cli = match Cli::try_parse() {
         Ok(cli) => cli,
+        Err(e) if e.kind() == ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand => {
+            // Bare `armature` (or a subcommand group without its subcommand): the usage,
+            // on stdout, as --help would print it.
+            let _ = Cli::command().print_help();
+            return ExitCode::SUCCESS;
+        }
         Err(e) => {
             // --help and --version are not errors: print them whole.
             if !e.use_stderr() {
@@ -72,6 +127,7 @@ fn main() -> ExitCode {
         Command::Inspect(args) => cli::inspect::run(args),
         Command::Convert(args) => cli::convert::run(args),
         Command::Render(args) => cli::render::run(args),
+        Command::Completions(args) => cli::completions::run(args, &mut Cli::command()),
         #[cfg(feature = "viewer")]
         Command::View(args) => cli::view::run(args),
     };

@@ -1,0 +1,119 @@
+//! The CLI's help surface: bare `armature` prints the usage (exit 0, stdout), every
+//! subcommand's `--help` ends with examples that name it, and `armature completions`
+//! writes scripts that the shells accept and that know every subcommand.
+
+use std::process::{Command, Output, Stdio};
+
+fn armature(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_armature"))
+        .args(args)
+        .output()
+        .expect("the armature binary runs")
+}
+
+fn stdout(out: &Output) -> String {
+    String::from_utf8(out.stdout.clone()).expect("utf-8 stdout")
+}
+
+/// The subcommands a user can type (besides `help`).
+const SUBCOMMANDS: [&str; 5] = ["inspect", "convert", "render", "view", "completions"];
+
+#[test]
+fn bare_armature_prints_the_usage_on_stdout_and_succeeds() {
+    let out = armature(&[]);
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "stderr: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(
+        out.stderr.is_empty(),
+        "nothing on stderr: {:?}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = stdout(&out);
+    assert!(text.contains("Usage: armature <COMMAND>"), "{text}");
+    for sub in SUBCOMMANDS {
+        assert!(
+            text.contains(&format!("\n  {sub} ")),
+            "usage lists {sub}: {text}"
+        );
+    }
+    // The same text as --help.
+    assert_eq!(text, stdout(&armature(&["--help"])));
+}
+
+#[test]
+fn every_subcommand_help_ends_with_examples_of_itself() {
+    for sub in SUBCOMMANDS {
+        let out = armature(&[sub, "--help"]);
+        assert_eq!(out.status.code(), Some(0), "{sub} --help");
+        let text = stdout(&out);
+        let examples = text
+            .split_once("\nExamples:\n")
+            .unwrap_or_else(|| panic!("{sub} --help has an Examples section: {text}"))
+            .1;
+        let lines: Vec<&str> = examples.lines().filter(|l| !l.trim().is_empty()).collect();
+        assert!(lines.len() >= 2, "{sub}: at least two examples: {examples}");
+        for line in lines {
+            assert!(
+                line.trim_start().starts_with(&format!("armature {sub}")),
+                "{sub}: every example runs `armature {sub}`: {line:?}"
+            );
+        }
+    }
+}
+
+#[test]
+fn completions_name_every_subcommand_and_pass_the_shells_syntax_check() {
+    for shell in ["bash", "zsh", "fish", "elvish", "powershell"] {
+        let out = armature(&["completions", shell]);
+        assert_eq!(out.status.code(), Some(0), "completions {shell}");
+        let script = stdout(&out);
+        for sub in SUBCOMMANDS {
+            assert!(script.contains(sub), "{shell} script completes {sub}");
+        }
+        // Flags of the subcommands are there too (fish writes them as `-l NAME`).
+        for flag in ["json", "allow-outside-root", "orbit", "background"] {
+            assert!(script.contains(flag), "{shell} script completes {flag}");
+        }
+    }
+    assert!(stdout(&armature(&["completions", "zsh"])).starts_with("#compdef armature"));
+    assert!(stdout(&armature(&["completions", "fish"])).contains("complete -c armature"));
+    // The shells that are installed parse the script without running it.
+    for (shell, check) in [
+        ("bash", ["-n"]),
+        ("zsh", ["-n"]),
+        ("fish", ["--no-execute"]),
+    ] {
+        let Ok(mut child) = Command::new(shell)
+            .args(check)
+            .stdin(Stdio::piped())
+            .stdout(Stdio::null())
+            .stderr(Stdio::piped())
+            .spawn()
+        else {
+            eprintln!("{shell} is not installed: its syntax check is skipped");
+            continue;
+        };
+        let script = armature(&["completions", shell]).stdout;
+        use std::io::Write;
+        child.stdin.take().unwrap().write_all(&script).unwrap();
+        let result = child.wait_with_output().unwrap();
+        assert!(
+            result.status.success(),
+            "{shell} rejects its completion script: {}",
+            String::from_utf8_lossy(&result.stderr)
+        );
+    }
+}
+
+#[test]
+fn an_unknown_shell_is_one_error_line() {
+    let out = armature(&["completions", "tcsh"]);
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(err.starts_with("error: ") && err.contains("tcsh"), "{err}");
+}
