@@ -1,7 +1,13 @@
 //! Writing a blended pose into the scene.
 //!
-//! Today this goes through the public scene API, one call per animated node:
-//! [`Scene::set_local`] for transform nodes, and for joint nodes one all-or-nothing
+//! Transform nodes are written through the scene's bulk path,
+//! [`PoseWriter`](armature_scenegraph::PoseWriter): the binding keeps every animated
+//! node's dense propagation index together with the scene's order generation, and while
+//! that generation is the scene's, the pose goes straight into the dense arrays by index
+//! (no id lookups; the writer's cheap finite/unit checks only). The player re-reads the
+//! indices when the generation moves on (`Binding::bind_dense`); while the topology has
+//! changed and no update has rebuilt the order yet, the writes fall back to
+//! [`Scene::set_local`], one call per node. Joint nodes go through one all-or-nothing
 //! [`JointIndex::set_joint_positions`](armature_kinematics::JointIndex::set_joint_positions)
 //! (built once when binding), which also moves mimic followers with their leaders.
 //! Joint positions are clamped into the limits the joints had when binding (a cubic
@@ -10,24 +16,57 @@
 //! animated joint). The transform writes run in the
 //! binding's order, the scene's dense propagation order (see [`bind`](crate::bind)).
 //!
-//! `set_local` revalidates every value and looks the id up in the slotmap, although the
-//! player knows its values are valid and its targets fixed. The planned bulk path slots in
-//! here: the binding already records the scene's order generation and sorts its writes
-//! by dense index, so a dense bulk write of the scene graph can take the pose directly
-//! (and the player rebinds when the generation changes).
+//! Checked first, so that an error writes nothing: a non-finite pose value; the
+//! transform targets in the fallback (in the bulk path none can have gone: a despawn
+//! changes the order generation); every animated joint and weights node.
 
 use armature_kinematics::{Joint, KinematicsError};
-use armature_scenegraph::{NodeId, Scene, Transform};
+use armature_scenegraph::{MorphWeights, NodeId, PoseWriter, Scene, Transform};
 use glam::{Quat, Vec3};
 
-use crate::bind::{Binding, NodeWrite};
+use crate::bind::{Binding, FIXED, NodeWrite};
 use crate::error::{AnimationError, Result};
 
 /// Writes `pose` (laid out as `binding.rest()`) into `scene`. Checked first: a node or
 /// joint removed since binding, or a non-finite value, changes nothing.
 pub(crate) fn write_pose(scene: &mut Scene, binding: &Binding, pose: &[f32]) -> Result<()> {
-    check(scene, binding, pose)?;
+    let generation = binding.order_generation();
+    let bulk = binding.dense_complete()
+        && scene.frame().is_complete()
+        && scene.order_generation() == generation;
+    check(scene, binding, pose, !bulk)?;
     write_joints(scene, binding, pose)?;
+    if bulk && let Some(mut writer) = scene.pose_writer(generation) {
+        write_bulk(&mut writer, binding, pose)?;
+    } else {
+        write_each(scene, binding, pose)?;
+    }
+    write_weights(scene, binding, pose);
+    Ok(())
+}
+
+/// The transform writes by dense index (the binding's indices are of the writer's order).
+fn write_bulk(writer: &mut PoseWriter<'_>, binding: &Binding, pose: &[f32]) -> Result<()> {
+    let fixed = binding.fixed();
+    let numbers = |at: u32| -> &[f32] {
+        if at & FIXED == 0 {
+            &pose[at as usize..]
+        } else {
+            &fixed[(at & !FIXED) as usize..]
+        }
+    };
+    for w in binding.dense_writes() {
+        let t = Vec3::from_slice(numbers(w.translation));
+        let r = Quat::from_slice(numbers(w.rotation));
+        let s = Vec3::from_slice(numbers(w.scale));
+        writer.set(w.dense as usize, t, r, s)?;
+    }
+    Ok(())
+}
+
+/// The transform writes through `set_local`, one id lookup each (the order is not the
+/// binding's).
+fn write_each(scene: &mut Scene, binding: &Binding, pose: &[f32]) -> Result<()> {
     for w in binding.writes() {
         if let NodeWrite::Transform {
             node,
@@ -35,6 +74,7 @@ pub(crate) fn write_pose(scene: &mut Scene, binding: &Binding, pose: &[f32]) -> 
             rotation,
             scale,
             rest,
+            ..
         } = *w
         {
             let v3 = |slot: Option<usize>, rest: Vec3| {
@@ -52,6 +92,22 @@ pub(crate) fn write_pose(scene: &mut Scene, binding: &Binding, pose: &[f32]) -> 
         }
     }
     Ok(())
+}
+
+/// Morph weights into each animated node's [`MorphWeights`] component, where renderers and
+/// the CPU deformation read them (in place when the length matches; `check` made sure the
+/// nodes are alive).
+fn write_weights(scene: &mut Scene, binding: &Binding, pose: &[f32]) {
+    for &s in binding.weight_slots() {
+        let slot = &binding.slots()[s];
+        let values = &pose[slot.offset..slot.offset + slot.kind.width()];
+        match scene.get_mut::<MorphWeights>(slot.node) {
+            Ok(w) if w.0.len() == values.len() => w.0.copy_from_slice(values),
+            _ => {
+                scene.insert(slot.node, MorphWeights(values.to_vec())).ok();
+            }
+        }
+    }
 }
 
 /// All joint writes in one checked call (nothing written on error).
@@ -81,16 +137,30 @@ fn write_joints(scene: &mut Scene, binding: &Binding, pose: &[f32]) -> Result<()
         })
 }
 
-fn check(scene: &Scene, binding: &Binding, pose: &[f32]) -> Result<()> {
-    for w in binding.writes() {
+/// Every joint and weights target, and when `transforms` every transform target, still
+/// exists; every pose value is finite.
+fn check(scene: &Scene, binding: &Binding, pose: &[f32], transforms: bool) -> Result<()> {
+    for w in binding
+        .writes()
+        .iter()
+        .filter(|_| transforms || binding.has_joints())
+    {
         let node = w.node();
         let gone = |source| AnimationError::TargetGone { node, source };
         match w {
+            NodeWrite::Transform { .. } if !transforms => {}
             NodeWrite::Transform { .. } => scene.local(node).map(drop).map_err(gone)?,
             NodeWrite::Joint { .. } => scene.get::<Joint>(node).map(drop).map_err(gone)?,
         }
     }
-    if let Some(&value) = pose.iter().find(|v| !v.is_finite()) {
+    for &s in binding.weight_slots() {
+        let node = binding.slots()[s].node;
+        let gone = |source| AnimationError::TargetGone { node, source };
+        scene.local(node).map(drop).map_err(gone)?;
+    }
+    // Branch-free over the buffer (it vectorises); the search only runs on failure.
+    let bad = pose.iter().fold(false, |acc, v| acc | !v.is_finite());
+    if let Some(&value) = pose.iter().find(|v| bad && !v.is_finite()) {
         // Blends of finite keys are finite unless they overflow f32.
         return Err(AnimationError::BadParameter {
             what: "a blended pose value",

@@ -54,6 +54,9 @@ pub(crate) enum NodeWrite {
         rotation: Option<usize>,
         scale: Option<usize>,
         rest: (Vec3, Quat, Vec3),
+        /// The node's dense propagation index in the order of the binding's generation
+        /// (`usize::MAX`: not propagated when binding).
+        dense: usize,
     },
     /// A joint position (the joint component then writes the local), clamped into the
     /// limits the joint had when binding.
@@ -63,6 +66,20 @@ pub(crate) enum NodeWrite {
         limits: Option<(f32, f32)>,
     },
 }
+
+/// One transform write of the bulk path, compact (16 bytes): the dense index and, per
+/// part, where its numbers are: an offset into the pose, or with [`FIXED`] set into the
+/// binding's fixed values (the rest values of unanimated parts).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) struct DenseWrite {
+    pub(crate) dense: u32,
+    pub(crate) translation: u32,
+    pub(crate) rotation: u32,
+    pub(crate) scale: u32,
+}
+
+/// Marks a [`DenseWrite`] offset as one into [`Binding::fixed`].
+pub(crate) const FIXED: u32 = 1 << 31;
 
 impl NodeWrite {
     pub(crate) fn node(&self) -> NodeId {
@@ -84,6 +101,16 @@ pub struct Binding {
     /// The scene's joints and mimic followers, when some clip animates a joint.
     joints: Option<JointIndex>,
     generation: u64,
+    /// Every transform write has a dense index (see [`Binding::bind_dense`]).
+    dense_complete: bool,
+    /// The transform writes as the bulk path runs them, in dense order.
+    dense_writes: Vec<DenseWrite>,
+    /// Rest values of unanimated parts that the bulk path reads (see [`FIXED`]).
+    fixed: Vec<f32>,
+    /// The slots of morph-weights properties.
+    weight_slots: Vec<usize>,
+    /// Some write is a joint.
+    has_joints: bool,
 }
 
 impl Binding {
@@ -103,6 +130,11 @@ impl Binding {
             writes: Vec::new(),
             joints: None,
             generation: scene.order_generation(),
+            dense_complete: false,
+            dense_writes: Vec::new(),
+            fixed: Vec::new(),
+            weight_slots: Vec::new(),
+            has_joints: false,
         };
         for clip in clips {
             let mut per_channel = Vec::with_capacity(clip.channels().len());
@@ -199,6 +231,7 @@ impl Binding {
                     rotation: r,
                     scale: s,
                     rest: scene.local(node)?.to_trs(),
+                    dense: usize::MAX,
                 }),
                 None => {} // weights only: nothing to write into the scene
             }
@@ -210,15 +243,104 @@ impl Binding {
         {
             self.joints = Some(JointIndex::new(scene)?);
         }
-        // Dense propagation order where known (unpropagated nodes last, in id order).
-        self.writes.sort_by_key(|w| {
-            scene
-                .dense_index(w.node())
-                .ok()
-                .flatten()
-                .unwrap_or(usize::MAX)
-        });
+        self.bind_dense(scene);
         Ok(())
+    }
+
+    /// Looks up every written node's dense propagation index in the scene's current
+    /// order, sorts the writes by it (unpropagated nodes last, in id order) and records
+    /// the order generation. Cheap next to binding (one lookup per animated node); the
+    /// player calls it when the scene's order generation moved on.
+    pub(crate) fn bind_dense(&mut self, scene: &Scene) {
+        let frame = scene.frame();
+        for w in &mut self.writes {
+            if let NodeWrite::Transform { node, dense, .. } = w {
+                *dense = frame.index_of(*node).unwrap_or(usize::MAX);
+            }
+        }
+        self.writes
+            .sort_by_key(|w| frame.index_of(w.node()).unwrap_or(usize::MAX));
+        self.dense_complete = self.writes.iter().all(|w| match w {
+            NodeWrite::Transform { dense, .. } => *dense != usize::MAX,
+            NodeWrite::Joint { .. } => true,
+        });
+        self.generation = scene.order_generation();
+        if let Some(joints) = &mut self.joints {
+            joints.refresh_dense(scene);
+        }
+        self.plan_dense();
+    }
+
+    /// Builds [`Self::dense_writes`], [`Self::weight_slots`] and the flags from the
+    /// writes and slots (after binding, rebinding and recapturing rest values).
+    fn plan_dense(&mut self) {
+        self.dense_writes.clear();
+        self.fixed.clear();
+        let mut fixed = std::mem::take(&mut self.fixed);
+        let mut part = |slot: Option<usize>, rest: &[f32], slots: &[Slot]| -> u32 {
+            match slot {
+                Some(s) => slots[s].offset as u32,
+                None => {
+                    let at = fixed.len() as u32 | FIXED;
+                    fixed.extend_from_slice(rest);
+                    at
+                }
+            }
+        };
+        for w in &self.writes {
+            if let NodeWrite::Transform {
+                translation,
+                rotation,
+                scale,
+                rest,
+                dense,
+                ..
+            } = *w
+                && dense != usize::MAX
+            {
+                let dw = DenseWrite {
+                    dense: dense as u32,
+                    translation: part(translation, &rest.0.to_array(), &self.slots),
+                    rotation: part(rotation, &rest.1.to_array(), &self.slots),
+                    scale: part(scale, &rest.2.to_array(), &self.slots),
+                };
+                self.dense_writes.push(dw);
+            }
+        }
+        self.fixed = fixed;
+        self.weight_slots = (0..self.slots.len())
+            .filter(|&s| self.slots[s].property == Property::Weights)
+            .collect();
+        self.has_joints = self
+            .writes
+            .iter()
+            .any(|w| matches!(w, NodeWrite::Joint { .. }));
+    }
+
+    /// The bulk path's transform writes, in dense order (complete when
+    /// [`Self::dense_complete`]).
+    pub(crate) fn dense_writes(&self) -> &[DenseWrite] {
+        &self.dense_writes
+    }
+
+    /// The values that [`DenseWrite`] offsets with [`FIXED`] point into.
+    pub(crate) fn fixed(&self) -> &[f32] {
+        &self.fixed
+    }
+
+    /// The slots of morph-weights properties.
+    pub(crate) fn weight_slots(&self) -> &[usize] {
+        &self.weight_slots
+    }
+
+    /// Some animated node is a joint.
+    pub(crate) fn has_joints(&self) -> bool {
+        self.has_joints
+    }
+
+    /// Every transform write has a dense index of [`Self::order_generation`].
+    pub(crate) fn dense_complete(&self) -> bool {
+        self.dense_complete
     }
 
     /// Reads the rest values again from the scene's current locals and joint positions
@@ -262,6 +384,7 @@ impl Binding {
         }
         self.rest = rest;
         self.writes = writes;
+        self.plan_dense();
         Ok(())
     }
 

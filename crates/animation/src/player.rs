@@ -391,8 +391,8 @@ impl Player {
         for ((ch, cursor), &si) in clip.channels().iter().zip(&mut layer.cursors).zip(slots) {
             let slot = &b.slots()[si];
             let out = &mut self.pose[slot.offset..slot.offset + slot.kind.width()];
-            // Widths were matched when binding, so this cannot fail.
-            let _ = ch.sampler().sample(t, cursor, out);
+            // Widths were matched when binding.
+            ch.sampler().sample_bound(t, cursor, out);
         }
     }
 

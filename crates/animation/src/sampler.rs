@@ -279,6 +279,42 @@ impl Sampler {
         Ok(())
     }
 
+    /// [`Self::sample`] for a caller that matched `out`'s length to [`Self::width`] when
+    /// binding (the player): no length check, and LINEAR translations, scales and
+    /// rotations evaluated inline with fixed widths (the same arithmetic, bit for bit).
+    #[inline]
+    pub(crate) fn sample_bound(&self, t: f32, cursor: &mut Cursor, out: &mut [f32]) {
+        let seg = self.locate(t, cursor);
+        if let (Interpolation::Linear, Segment::Between { k, s, .. }) = (self.interpolation, seg) {
+            match self.kind {
+                ValueKind::Vec3 => {
+                    if let (Some(ab), Some(out)) = (
+                        self.values.get(3 * k..3 * k + 6),
+                        out.first_chunk_mut::<3>(),
+                    ) {
+                        let (a, b) = (Vec3::from_slice(&ab[..3]), Vec3::from_slice(&ab[3..]));
+                        *out = (a + (b - a) * s).to_array();
+                        return;
+                    }
+                }
+                ValueKind::Quat => {
+                    if let (Some(ab), Some(out)) = (
+                        self.values.get(4 * k..4 * k + 8),
+                        out.first_chunk_mut::<4>(),
+                    ) {
+                        let (a, b) = (Quat::from_slice(&ab[..4]), Quat::from_slice(&ab[4..]));
+                        *out = slerp_unit(a, b, s).to_array();
+                        return;
+                    }
+                }
+                _ => {}
+            }
+        }
+        if out.len() == self.width() {
+            self.eval_into(seg, out);
+        }
+    }
+
     /// Samples a [`ValueKind::Vec3`] sampler; `None` for other kinds.
     pub fn sample_vec3(&self, t: f32, cursor: &mut Cursor) -> Option<Vec3> {
         (self.kind == ValueKind::Vec3).then(|| {

@@ -54,6 +54,10 @@ pub struct JointIndex {
     /// Followers of joint `i`: `followers[follower_start[i]..follower_start[i + 1]]`.
     follower_start: Vec<u32>,
     followers: Vec<u32>,
+    /// Per joint: its node's dense propagation index in the order of `generation`
+    /// (`u32::MAX`: not propagated then), for the scene's bulk pose writer.
+    dense: Vec<u32>,
+    generation: u64,
 }
 
 /// One checked write: the joint's slot in the index, its new position, its node's local.
@@ -88,7 +92,7 @@ impl JointIndex {
             reason: "the mimic relations form a cycle".to_owned(),
         })?;
         let (follower_start, followers) = follower_lists(&folded);
-        Ok(JointIndex {
+        let mut index = JointIndex {
             scene: scene.instance_id(),
             nodes,
             slot,
@@ -96,7 +100,28 @@ impl JointIndex {
             folded,
             follower_start,
             followers,
-        })
+            dense: Vec::new(),
+            generation: 0,
+        };
+        index.refresh_dense(scene);
+        Ok(index)
+    }
+
+    /// Reads the joint nodes' dense propagation indices again (after a topology change and
+    /// an update). The setters write joint locals through the scene's bulk
+    /// [`PoseWriter`](armature_scenegraph::PoseWriter) while the scene's
+    /// [order generation](Scene::order_generation) is the one recorded here, and through
+    /// [`Scene::set_local`] (the same result, slower) otherwise.
+    pub fn refresh_dense(&mut self, scene: &Scene) {
+        let frame = scene.frame();
+        self.dense.clear();
+        self.dense.extend(self.nodes.iter().map(|&n| {
+            frame
+                .index_of(n)
+                .and_then(|i| u32::try_from(i).ok())
+                .unwrap_or(u32::MAX)
+        }));
+        self.generation = scene.order_generation();
     }
 
     /// The joints following `leader` (directly or through other mimic joints); none for a
@@ -152,11 +177,7 @@ impl JointIndex {
                 });
             }
             let position = joint.checked_position(q)?;
-            writes.push((
-                i,
-                position,
-                joint.local_transform_at(&position).validated()?,
-            ));
+            writes.push((i, position, local_at(joint, &position)?));
             for &f in self.followers_of(i as usize) {
                 writes.push(self.follower_write(&joints, f, position[0])?);
             }
@@ -255,7 +276,30 @@ impl JointIndex {
                 joint.store_position(*p);
             }
         }
-        for &(i, _, local) in writes {
+        let bulk = scene.frame().is_complete() && scene.order_generation() == self.generation;
+        let mut rest = writes;
+        if bulk && let Some(mut writer) = scene.pose_writer(self.generation) {
+            // TRS locals by dense index, in order, up to the first one the writer cannot
+            // take (a matrix local, an unpropagated node); the rest through set_local, so
+            // a node written twice still gets its last value.
+            let mut done = 0;
+            for &(i, _, local) in writes {
+                let dense = self.dense[i as usize];
+                match local {
+                    Transform::Trs {
+                        translation,
+                        rotation,
+                        scale,
+                    } if dense != u32::MAX => {
+                        writer.set(dense as usize, translation, rotation, scale)?
+                    }
+                    _ => break,
+                }
+                done += 1;
+            }
+            rest = &writes[done..];
+        }
+        for &(i, _, local) in rest {
             scene.set_local(self.nodes[i as usize], local)?;
         }
         Ok(())

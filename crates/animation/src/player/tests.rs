@@ -453,3 +453,106 @@ proptest! {
         prop_assert!(mid.abs_diff_eq(slerp, 1e-5) || mid.abs_diff_eq(-slerp, 1e-5));
     }
 }
+
+/// A clip animating T, R and S of every node of a small tree (uneven key times).
+fn trs_clip(nodes: &[NodeId]) -> Clip {
+    let mut channels = Vec::new();
+    for (i, &n) in nodes.iter().enumerate() {
+        let f = i as f32;
+        let times = vec![0.0, 0.3 + 0.1 * f, 1.1, 2.0];
+        let t = [
+            Vec3::ZERO,
+            Vec3::new(f, 1.0, 0.0),
+            Vec3::Y,
+            Vec3::new(0.0, 0.0, f),
+        ];
+        let r = [0.0, 1.0 + f, -2.0, 0.5].map(Quat::from_rotation_z);
+        let s = [
+            Vec3::ONE,
+            Vec3::splat(2.0),
+            Vec3::new(1.0, -1.0, 0.5),
+            Vec3::ONE,
+        ];
+        let lin = Interpolation::Linear;
+        channels.push(
+            Channel::new(
+                n,
+                Property::Translation,
+                Sampler::vec3(lin, times.clone(), &t).unwrap(),
+            )
+            .unwrap(),
+        );
+        channels.push(
+            Channel::new(
+                n,
+                Property::Rotation,
+                Sampler::quat(lin, times.clone(), &r).unwrap(),
+            )
+            .unwrap(),
+        );
+        channels.push(
+            Channel::new(n, Property::Scale, Sampler::vec3(lin, times, &s).unwrap()).unwrap(),
+        );
+    }
+    Clip::new("trs", channels).unwrap()
+}
+
+fn tree(n: usize) -> (Scene, Vec<NodeId>) {
+    let mut s = Scene::new();
+    let mut ids: Vec<NodeId> = Vec::new();
+    for i in 0..n {
+        let parent = (i > 0).then(|| ids[(i - 1) / 2]);
+        ids.push(
+            s.spawn(parent, Transform::from_translation(Vec3::X))
+                .unwrap(),
+        );
+    }
+    s.update();
+    (s, ids)
+}
+
+/// The bulk path (order unchanged) and the `set_local` fallback (order not yet rebuilt)
+/// write the same locals, and after the update the same worlds, bit for bit; after a
+/// reorder the player rebinds its dense indices and still writes the right nodes.
+#[test]
+fn bulk_and_fallback_writes_agree_and_rebinding_follows_the_order() {
+    let (mut bulk, ids_a) = tree(7);
+    let (mut each, ids_b) = tree(7);
+    let mut pa = Player::new(&bulk, vec![trs_clip(&ids_a)]).unwrap();
+    let mut pb = Player::new(&each, vec![trs_clip(&ids_b)]).unwrap();
+    pa.add_layer(0).unwrap();
+    pb.add_layer(0).unwrap();
+    for step in 0..6 {
+        // B's order is stale when it applies (a spawn since its last update): fallback.
+        let extra_b = each.spawn(None, Transform::IDENTITY).unwrap();
+        pa.update(&mut bulk, 0.37).unwrap();
+        pb.update(&mut each, 0.37).unwrap();
+        let extra_a = bulk.spawn(None, Transform::IDENTITY).unwrap();
+        for (&a, &b) in ids_a.iter().zip(&ids_b) {
+            assert_eq!(
+                bulk.local(a).unwrap(),
+                each.local(b).unwrap(),
+                "step {step}"
+            );
+            // What the player sampled is what the scene holds.
+            let t = pa.value(a, Property::Translation).unwrap();
+            assert_eq!(bulk.local(a).unwrap().translation().to_array(), t);
+        }
+        bulk.update();
+        each.update();
+        for (&a, &b) in ids_a.iter().zip(&ids_b) {
+            assert_eq!(bulk.world(a).unwrap(), each.world(b).unwrap());
+        }
+        // Move the new root first: every dense index shifts by one.
+        bulk.set_sibling_index(extra_a, 0).unwrap();
+        each.set_sibling_index(extra_b, 0).unwrap();
+        bulk.update();
+        each.update();
+    }
+    // The extra roots were never animated.
+    for id in bulk.roots().collect::<Vec<_>>() {
+        if !ids_a.contains(&id) {
+            assert_eq!(bulk.local(id).unwrap(), Transform::IDENTITY);
+        }
+    }
+}

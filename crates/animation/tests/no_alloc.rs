@@ -1,0 +1,80 @@
+//! A whole animated frame — advance, sample, blend, bulk write, propagate with normals —
+//! does not allocate in the steady state.
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use armature_animation::{Channel, Clip, Interpolation, Player, Property, Sampler};
+use armature_scenegraph::{NodeId, Scene, Transform};
+use glam::{Quat, Vec3};
+
+struct Counting;
+static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        ALLOCATIONS.fetch_add(1, Ordering::Relaxed);
+        // SAFETY: forwarded unchanged to the system allocator.
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        // SAFETY: `ptr` came from `alloc` above with the same layout.
+        unsafe { System.dealloc(ptr, layout) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+fn clip(ids: &[NodeId]) -> Clip {
+    let lin = Interpolation::Linear;
+    let mut channels = Vec::new();
+    for (i, &id) in ids.iter().enumerate() {
+        let times = vec![0.0, 0.2 + (i % 7) as f32 * 0.1, 1.5, 2.0];
+        let t = [Vec3::ZERO, Vec3::X, Vec3::Y, Vec3::Z];
+        let r = [0.0, 1.0, 2.0, 3.0].map(Quat::from_rotation_y);
+        let s = [Vec3::ONE, Vec3::splat(1.5), Vec3::splat(0.5), Vec3::ONE];
+        for (property, sampler) in [
+            (Property::Translation, Sampler::vec3(lin, times.clone(), &t)),
+            (Property::Rotation, Sampler::quat(lin, times.clone(), &r)),
+            (Property::Scale, Sampler::vec3(lin, times, &s)),
+        ] {
+            channels.push(Channel::new(id, property, sampler.unwrap()).unwrap());
+        }
+    }
+    Clip::new("all", channels).unwrap()
+}
+
+#[test]
+fn an_animated_frame_does_not_allocate() {
+    let mut scene = Scene::new();
+    let mut ids = vec![scene.spawn(None, Transform::IDENTITY).unwrap()];
+    for i in 1..5_000 {
+        let parent = ids[(i - 1) / 4];
+        ids.push(scene.spawn(Some(parent), Transform::IDENTITY).unwrap());
+    }
+    scene.update();
+    let mut player = Player::new(&scene, vec![clip(&ids), clip(&ids)]).unwrap();
+    let a = player.add_layer(0).unwrap();
+    let b = player.add_layer(1).unwrap();
+    let frame = |player: &mut Player, scene: &mut Scene| {
+        player.update(scene, 1.0 / 60.0).unwrap();
+        scene.update();
+    };
+    for _ in 0..10 {
+        frame(&mut player, &mut scene);
+    }
+    let before = ALLOCATIONS.load(Ordering::Relaxed);
+    for _ in 0..20 {
+        frame(&mut player, &mut scene); // one layer at weight 1: sampled straight
+    }
+    player.set_weight(b, 0.5).unwrap(); // two layers: blended
+    player.set_weight(a, 0.5).unwrap();
+    for _ in 0..20 {
+        frame(&mut player, &mut scene);
+    }
+    let count = ALLOCATIONS.load(Ordering::Relaxed) - before;
+    assert_eq!(count, 0, "an animated frame allocated {count} times");
+    // The frames really moved the nodes.
+    assert_ne!(scene.local(ids[1]).unwrap(), Transform::IDENTITY);
+}
