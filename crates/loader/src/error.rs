@@ -399,14 +399,14 @@ pub enum RonError {
     },
     /// The file has no version or a version this crate does not read.
     #[error(
-        "{file}: unsupported scene format version {version}: this Armature reads version {supported}"
+        "{file}: unsupported scene format version {version}: this Armature reads versions 1 to {supported}"
     )]
     UnsupportedVersion {
         /// The file.
         file: String,
         /// The version found (`None`: the `version` field is missing).
         version: VersionFound,
-        /// The version supported.
+        /// The newest version supported (every version from 1 up to it loads).
         supported: u32,
     },
     /// The file is not UTF-8 text.

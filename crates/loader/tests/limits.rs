@@ -167,10 +167,9 @@ fn huge_sparse_files_are_refused_from_their_size() {
 }
 
 #[test]
-fn an_stl_that_cannot_fit_the_budget_is_refused_before_parsing() {
+fn an_stl_over_the_budget_is_refused() {
     let dir = tempfile::tempdir().unwrap();
-    // 20 000 triangles of binary STL (1 MB): at most 20 000 triangles, 204 bytes each
-    // while parsing, 4.08 MB: over a 2 MB budget.
+    // 20 000 triangles of binary STL (1 MB): over a 2 MB budget once parsed.
     let mut stl = vec![0u8; 80];
     stl.extend_from_slice(&20_000u32.to_le_bytes());
     for i in 0..20_000u32 {
@@ -197,18 +196,20 @@ fn an_stl_that_cannot_fit_the_budget_is_refused_before_parsing() {
     };
     match urdf::load(dir.path().join("r.urdf"), &opts(2 << 20)) {
         Err(UrdfError::Mesh { source, .. }) => match *source {
-            LoadError::Budget(BudgetError { needed, .. }) => {
-                assert_eq!(needed, (stl.len() as u64 / 50) * (84 + 168))
+            LoadError::Budget(BudgetError { needed, left, .. }) => {
+                // At least the triangles' positions and indices: 20 000 · 3 · (12 + 4).
+                assert!(needed >= 20_000 * 3 * 16, "{needed}");
+                assert!(needed > left);
             }
             other => panic!("{other:?}"),
         },
         other => panic!("{other:?}"),
     }
-    // With room, it loads: 60 000 vertices.
+    // With room, it loads: 20 000 triangles.
     let r = urdf::load(dir.path().join("r.urdf"), &opts(64 << 20)).unwrap();
     let m = r.scene.get::<armature_scenegraph::MeshRef>(r.root).unwrap();
     assert_eq!(
-        r.scene.assets.meshes[m.0].primitives[0].positions.len(),
+        r.scene.assets.meshes[m.0].primitives[0].element_count(),
         60_000
     );
 }

@@ -528,12 +528,15 @@ fn syntax_errors_carry_line_column_and_what_was_expected() {
 
 #[test]
 fn versions_are_checked() {
-    let e = ron_err("(version: 2, nodes: [(newfield: 1)])");
+    let e = ron_err("(version: 3, nodes: [(newfield: 1)])");
     assert!(
-        matches!(e, RonError::UnsupportedVersion { supported: 1, .. }),
+        matches!(e, RonError::UnsupportedVersion { supported: 2, .. }),
         "{e}"
     );
-    assert!(e.to_string().contains("version 2"), "{e}");
+    assert!(e.to_string().contains("version 3"), "{e}");
+    assert!(e.to_string().contains("versions 1 to 2"), "{e}");
+    let e = ron_err("(version: 0, nodes: [])");
+    assert!(matches!(e, RonError::UnsupportedVersion { .. }), "{e}");
     let e = ron_err("(nodes: [])");
     assert!(e.to_string().contains("missing: add `version: 1`"), "{e}");
 }

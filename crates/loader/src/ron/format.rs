@@ -1,18 +1,28 @@
-//! The serde types of Armature's RON scene format (version 1). See `docs/ron-format.md`.
+//! The serde types of Armature's RON scene format (version 2; version 1 files, without
+//! `parent`, still load). See `docs/ron-format.md`.
 //!
 //! Values are validated while they are parsed (a zero quaternion, a negative radius, a
 //! zero joint axis), so such errors carry the line and column of the value.
 
 use serde::{Deserialize, Serialize};
 
-/// The format version this crate reads and writes.
-pub const VERSION: u32 = 1;
+/// The newest format version this crate reads and writes. Version 2 added
+/// [`NodeDef::parent`]; the writer writes version 1 unless the scene needs it.
+pub const VERSION: u32 = 2;
+
+/// The oldest format version this crate reads.
+pub const OLDEST_VERSION: u32 = 1;
+
+/// The deepest nesting of `children` the writer writes (root nodes are level 1); a
+/// deeper scene is written flat, every node at the top level naming its `parent`. Well
+/// under the RON reader's recursion limit, so every file the writer writes loads back.
+pub const MAX_NESTING: usize = 16;
 
 /// A whole file.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SceneFile {
-    /// Must be [`VERSION`].
+    /// [`OLDEST_VERSION`] to [`VERSION`].
     pub version: u32,
     /// An optional scene name.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -100,6 +110,11 @@ pub struct NodeDef {
     /// Child nodes.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub children: Vec<NodeDef>,
+    /// Version 2, top-level nodes only: the position in the file's `nodes` list of the
+    /// node this one is a child of (an earlier one). The flat form of deep scenes: a
+    /// 10 000-deep chain is 10 000 top-level nodes, each naming the one before.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub parent: Option<usize>,
 }
 
 /// A rotation: a quaternion, Euler angles in degrees with an explicit order, or an axis

@@ -67,9 +67,7 @@ fn utf8<'a>(bytes: &'a [u8], file: &str) -> Result<&'a str, RonError> {
 pub(crate) fn parse_file(text: &str, file: &str) -> Result<SceneFile, RonError> {
     let opts = ron_options();
     match opts.from_str::<VersionProbe>(text) {
-        Ok(VersionProbe {
-            version: Some(VERSION),
-        }) => {}
+        Ok(VersionProbe { version: Some(v) }) if (OLDEST_VERSION..=VERSION).contains(&v) => {}
         Ok(VersionProbe { version }) => {
             return Err(RonError::UnsupportedVersion {
                 file: file.to_owned(),
@@ -105,12 +103,11 @@ fn parse(
         mimics: Vec::new(),
         joint_nodes: HashMap::new(),
         source: SourceMap::default(),
+        paths: HashMap::new(),
         count: 0,
         warnings: Vec::new(),
     };
-    for (i, n) in def.nodes.iter().enumerate() {
-        b.node(n, None, None, &format!("#{i}"))?;
-    }
+    b.top_level(&def)?;
     b.wire_mimics()?;
     kinematics::apply_joints(&mut b.scene).map_err(|e| b.kinematics_error("(joints)", e))?;
     b.scene.update();
@@ -154,6 +151,8 @@ struct Builder<'a> {
     /// Joint name → node.
     joint_nodes: HashMap<String, NodeId>,
     source: SourceMap,
+    /// Each node's path in messages ([`super::message_path`]).
+    paths: HashMap<NodeId, String>,
     count: usize,
     warnings: Vec<String>,
 }
@@ -199,6 +198,40 @@ impl Builder<'_> {
         }
     }
 
+    /// The file's top-level nodes, in order: roots, or (version 2) children of an
+    /// earlier top-level node named by `parent`.
+    fn top_level(&mut self, file: &SceneFile) -> Result<(), LoadError> {
+        let mut top: Vec<(NodeId, usize)> = Vec::with_capacity(file.nodes.len());
+        for (i, n) in file.nodes.iter().enumerate() {
+            let fallback = format!("#{i}");
+            let parent = match n.parent {
+                None => None,
+                Some(_) if file.version < 2 => {
+                    return Err(self
+                        .invalid(&fallback, "`parent` needs `version: 2`")
+                        .into());
+                }
+                Some(p) => match top.get(p) {
+                    Some(&(id, index)) if p < i => Some((id, index)),
+                    _ => {
+                        return Err(self
+                            .invalid(
+                                &fallback,
+                                format!(
+                                    "`parent: {p}` must name an earlier node of the top-level list (this is node {i})"
+                                ),
+                            )
+                            .into());
+                    }
+                },
+            };
+            let id = self.node(n, parent.map(|p| p.0), parent.map(|p| p.1), &fallback)?;
+            let index = self.source.source(id).map_or(usize::MAX, |s| s.index);
+            top.push((id, index));
+        }
+        Ok(())
+    }
+
     /// Builds the node `def` and its subtree under `parent`; `fallback` names it in
     /// messages when it has no name.
     fn node(
@@ -224,6 +257,14 @@ impl Builder<'_> {
             self.include(id, index, file, &path)?;
         }
         for (i, c) in def.children.iter().enumerate() {
+            if c.parent.is_some() {
+                return Err(self
+                    .invalid(
+                        &path,
+                        "`parent` is for top-level nodes; a nested node's parent is the node it is in",
+                    )
+                    .into());
+            }
             self.node(c, Some(id), Some(index), &format!("#{i}"))?;
         }
         Ok(id)
@@ -233,10 +274,8 @@ impl Builder<'_> {
     /// without a name.
     fn node_path(&self, def: &NodeDef, parent: Option<NodeId>, fallback: &str) -> String {
         let own = def.name.as_deref().unwrap_or(fallback);
-        match parent {
-            Some(p) => format!("{}/{own}", self.scene.path_of(p).unwrap_or_default()),
-            None => own.to_owned(),
-        }
+        let parent = parent.and_then(|p| self.paths.get(&p)).map(String::as_str);
+        super::message_path(parent, own)
     }
 
     /// Spawns the node and records where it came from; returns it and its source index.
@@ -260,6 +299,7 @@ impl Builder<'_> {
         let index = self.count;
         self.count += 1;
         self.source.insert(id, NodeSource::new(index, parent_index));
+        self.paths.insert(id, path.to_owned());
         Ok((id, index))
     }
 

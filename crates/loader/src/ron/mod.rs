@@ -55,6 +55,23 @@ pub use save::{Saved, save, to_string};
 
 use armature_scenegraph::NodeId;
 
+/// How many names a node's path keeps in messages (the last ones, after `…`).
+const MESSAGE_PATH_NAMES: usize = 8;
+
+/// A node's path in messages: `parent/own`, keeping the last
+/// [`MESSAGE_PATH_NAMES`] names so that building it costs the same at any depth (a
+/// path rebuilt from the root for every node is quadratic in a deep chain).
+pub(crate) fn message_path(parent: Option<&str>, own: &str) -> String {
+    let full = match parent {
+        Some(p) => format!("{p}/{own}"),
+        None => return own.to_owned(),
+    };
+    match full.rmatch_indices('/').nth(MESSAGE_PATH_NAMES - 1) {
+        Some((cut, _)) => format!("…{}", &full[cut..]),
+        None => full,
+    }
+}
+
 /// Component: the node's mesh is mesh `mesh` of the glTF file `path` (as written in the
 /// RON file, relative to it). Set by the RON loader; `save` writes it back as
 /// `Gltf(path:, mesh:)`.

@@ -28,17 +28,25 @@ pub struct Saved {
 /// Writes the scene as pretty, stable RON: nodes in hierarchy order, fields in a fixed
 /// order, defaults left out, numbers in the shortest form that reads back to the same
 /// `f32`.
+///
+/// A scene at most [`MAX_NESTING`] levels deep is written nested (`children`), as
+/// version 1; a deeper one flat (every node at the top level, naming its `parent`), as
+/// version 2. Either way the text loads back, however deep the scene: nothing here or
+/// in the reader recurses once per level of the scene.
 pub fn to_string(scene: &Scene) -> Result<Saved, RonError> {
     let mut w = Writer {
         scene,
         warnings: Vec::new(),
     };
-    let mut nodes = Vec::new();
-    for root in scene.roots() {
-        nodes.push(w.node(root)?);
-    }
+    let defs = w.pre_order()?;
+    let deepest = defs.iter().map(|d| d.depth).max().unwrap_or(0);
+    let (version, nodes) = if deepest <= MAX_NESTING {
+        (OLDEST_VERSION, nest(defs))
+    } else {
+        (VERSION, flat(defs))
+    };
     let file = SceneFile {
-        version: VERSION,
+        version,
         name: None,
         nodes,
     };
@@ -72,6 +80,47 @@ struct Writer<'a> {
     warnings: Vec<String>,
 }
 
+/// One written node, in pre-order, before it is nested or flattened.
+struct Written {
+    /// The node, without children.
+    def: NodeDef,
+    /// Its parent's position in the pre-order.
+    parent: Option<usize>,
+    /// 1 for a root.
+    depth: usize,
+}
+
+/// The nested form: each node moved into its parent's `children` (in reverse pre-order,
+/// so every child is complete before it moves; no recursion).
+fn nest(defs: Vec<Written>) -> Vec<NodeDef> {
+    let parents: Vec<Option<usize>> = defs.iter().map(|d| d.parent).collect();
+    let mut slots: Vec<Option<NodeDef>> = defs.into_iter().map(|d| Some(d.def)).collect();
+    let mut roots = Vec::new();
+    for i in (0..slots.len()).rev() {
+        let Some(mut def) = slots[i].take() else {
+            continue;
+        };
+        // Children arrived last first.
+        def.children.reverse();
+        match parents[i].and_then(|p| slots[p].as_mut()) {
+            Some(parent) => parent.children.push(def),
+            None => roots.push(def),
+        }
+    }
+    roots.reverse();
+    roots
+}
+
+/// The flat form: every node at the top level, naming its parent's position.
+fn flat(defs: Vec<Written>) -> Vec<NodeDef> {
+    defs.into_iter()
+        .map(|w| NodeDef {
+            parent: w.parent,
+            ..w.def
+        })
+        .collect()
+}
+
 fn v3(v: Vec3) -> V3 {
     V3(v.to_array())
 }
@@ -84,9 +133,43 @@ impl Writer<'_> {
         ))
     }
 
-    fn node(&mut self, id: NodeId) -> Result<NodeDef, RonError> {
+    /// Every written node in pre-order (included glTF subtrees left out: the include is
+    /// written instead), iteratively.
+    fn pre_order(&mut self) -> Result<Vec<Written>, RonError> {
+        let mut out: Vec<Written> = Vec::with_capacity(self.scene.node_count());
+        // Each node's path in messages, by pre-order position.
+        let mut paths: Vec<String> = Vec::with_capacity(self.scene.node_count());
+        let mut stack: Vec<(NodeId, Option<usize>, usize, usize)> = self
+            .scene
+            .roots()
+            .enumerate()
+            .map(|(i, r)| (r, None, 1, i))
+            .collect();
+        stack.reverse();
+        while let Some((id, parent, depth, position)) = stack.pop() {
+            let own = match self.scene.name(id) {
+                Ok(Some(n)) => n.to_owned(),
+                _ => format!("#{position}"),
+            };
+            let path = super::message_path(parent.map(|p| paths[p].as_str()), &own);
+            let (def, children) = self.node(id, &path)?;
+            let at = out.len();
+            out.push(Written { def, parent, depth });
+            paths.push(path);
+            stack.extend(
+                children
+                    .into_iter()
+                    .enumerate()
+                    .rev()
+                    .map(|(i, c)| (c, Some(at), depth + 1, i)),
+            );
+        }
+        Ok(out)
+    }
+
+    /// The node without its children, and the children to write.
+    fn node(&mut self, id: NodeId, path: &str) -> Result<(NodeDef, Vec<NodeId>), RonError> {
         let s = self.scene;
-        let path = s.path_of(id).unwrap_or_default();
         let e = |e: armature_scenegraph::SceneError| RonError::Save(format!("node {path}: {e}"));
         let mut def = NodeDef {
             name: s.name(id).map_err(e)?.map(str::to_owned),
@@ -158,10 +241,7 @@ impl Writer<'_> {
             .map_err(e)?
             .filter(|c| !skip.contains(c))
             .collect();
-        for c in children {
-            def.children.push(self.node(c)?);
-        }
-        Ok(def)
+        Ok((def, children))
     }
 
     fn material(&mut self, id: MaterialId, path: &str) -> MaterialDef {

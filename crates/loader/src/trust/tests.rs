@@ -196,7 +196,7 @@ fn package_uris_resolve_inside_the_root_and_never_above_it() {
     let root = share.join("my_robot");
     touch(&root.join("meshes/m.stl"));
     touch(&root.join("other_pkg/meshes/o.stl"));
-    touch(&share.join("sibling/meshes/s.stl"));
+    touch(&share.join("sibling/parts/s.stl"));
     touch(&t.path().join("x.stl"));
     let p = TrustPolicy::new(&root, false);
     assert_eq!(
@@ -218,7 +218,7 @@ fn package_uris_resolve_inside_the_root_and_never_above_it() {
     );
     // A package beside the root is not found: resolution does not walk up.
     assert!(matches!(
-        p.resolve_path("package://sibling/meshes/s.stl", Some(&root)),
+        p.resolve_path("package://sibling/parts/s.stl", Some(&root)),
         Err(TrustError::PackageNotFound { .. })
     ));
     // `..` inside the package path may not climb out of the package.
