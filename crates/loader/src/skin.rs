@@ -1,17 +1,23 @@
-//! Skins: the joints a skinned mesh is bound to and their inverse bind matrices, as any
-//! loader produces them, and the joint matrices of a pose ([`Skin::joint_matrices`]).
-//! Vertex blending is the renderer's job; the glTF reader is `gltf::skin`.
+//! Skins as the file has them: the file's joint indices beside the scene's skin.
+//!
+//! The skin a renderer and the CPU deformation use is the scene's
+//! [`armature_scenegraph::Skin`] in [`Assets::skins`](armature_scenegraph::Assets::skins),
+//! referenced from mesh nodes by [`SkinRef`]; [`Skin`] here is the loader's record of
+//! where it came from (file node indices for `inspect` and the writer) and names that
+//! scene skin ([`Skin::id`]). The glTF reader is `gltf::skin`.
 
-use armature_scenegraph::{NodeId, Scene, SceneError};
+use armature_scenegraph::{NodeId, Scene, SceneError, SkinId};
 use glam::Mat4;
 
-/// Component: the node's mesh is skinned by `Loaded::skins[self.0]`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub struct SkinRef(pub usize);
+pub use armature_scenegraph::SkinRef;
 
-/// A skin.
+/// A skin as loaded from a file.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Skin {
+    /// The scene's skin ([`Assets::skins`](armature_scenegraph::Assets::skins)) built from
+    /// this one: the same joints and inverse bind matrices, joints outside the scene as
+    /// [`SkinJoint::Fixed`](armature_scenegraph::SkinJoint::Fixed) rest worlds.
+    pub id: SkinId,
     /// The skin's name.
     pub name: Option<String>,
     /// The joints, as file node indices, in the order JOINTS_0 refers to them.

@@ -123,10 +123,23 @@ fn written_clips_load_back_and_pose_the_same() {
                 poses += 1;
             }
         }
-        // Skins are not part of the scene: the writer says so.
-        if !original.skins.is_empty()
-            && original.scene.iter::<armature_loader::SkinRef>().count() > 0
-        {
+        // Skins are written: the same joint matrices in the loaded-back rest pose (a skin
+        // with joints outside the scene is not, and the writer says so).
+        let in_scene = |l: &armature_loader::Loaded| {
+            l.skins
+                .iter()
+                .filter(|s| s.joint_nodes.iter().all(Option::is_some))
+                .map(|s| s.joint_matrices(&l.scene).unwrap())
+                .collect::<Vec<_>>()
+        };
+        let (sx, sy) = (in_scene(&original), in_scene(&back));
+        assert_eq!(sx.len(), sy.len(), "{name}");
+        for (mx, my) in sx.iter().zip(&sy) {
+            for (x, y) in mx.iter().zip(my) {
+                assert!(x.abs_diff_eq(*y, 1e-6), "{name}: {x} vs {y}");
+            }
+        }
+        if sx.len() < original.skins.len() {
             assert!(
                 export.warnings.iter().any(|w| w.contains("skin")),
                 "{name}: {:?}",

@@ -11,4 +11,6 @@ slotmap::new_key_type! {
     /// Identifies a [`Texture`](crate::Texture) in
     /// [`Assets::textures`](crate::Assets::textures).
     pub struct TextureId;
+    /// Identifies a [`Skin`](crate::skin::Skin) in [`Assets::skins`](crate::Assets::skins).
+    pub struct SkinId;
 }

@@ -30,8 +30,9 @@ use slotmap::{Key, SlotMap};
 
 use crate::material::{Material, Texture};
 use crate::mesh::Mesh;
+use crate::skin::Skin;
 
-pub use crate::asset_id::{MaterialId, MeshId, TextureId};
+pub use crate::asset_id::{MaterialId, MeshId, SkinId, TextureId};
 
 /// The scene's meshes, materials and textures.
 #[derive(Clone, Debug, Default)]
@@ -42,6 +43,8 @@ pub struct Assets {
     pub materials: AssetMap<MaterialId, Material>,
     /// Textures.
     pub textures: AssetMap<TextureId, Texture>,
+    /// Skins (joints and inverse bind matrices of skinned meshes).
+    pub skins: AssetMap<SkinId, Skin>,
 }
 
 #[derive(Clone, Debug)]

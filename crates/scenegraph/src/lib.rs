@@ -44,6 +44,7 @@ mod asset_id;
 pub mod assets;
 pub mod camera;
 pub mod component;
+pub mod deform;
 mod display;
 mod error;
 pub mod frame;
@@ -60,10 +61,11 @@ pub mod propagate;
 pub mod query;
 mod scene;
 pub mod shapes;
+pub mod skin;
 pub mod transform;
 pub mod traverse;
 
-pub use assets::{AssetMap, Assets, MaterialId, MeshId, TextureId};
+pub use assets::{AssetMap, Assets, MaterialId, MeshId, SkinId, TextureId};
 pub use camera::{Camera, Projection};
 pub use component::{Component, Query};
 pub use error::{Result, SceneError};
@@ -77,6 +79,7 @@ pub use pose::Axes;
 pub use pose_writer::PoseWriter;
 pub use propagate::UpdateStats;
 pub use scene::Scene;
+pub use skin::{Skin, SkinJoint, SkinPoses, SkinRef};
 pub use transform::Transform;
 pub use traverse::{Visitor, Walk};
 

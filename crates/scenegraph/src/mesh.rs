@@ -57,6 +57,10 @@ pub struct Primitive {
     pub joints: Vec<[u16; 4]>,
     /// Skinning weights (WEIGHTS_0), or empty.
     pub weights: Vec<Vec4>,
+    /// Joint indices of influences 5–8 (JOINTS_1), or empty.
+    pub joints_1: Vec<[u16; 4]>,
+    /// Weights of influences 5–8 (WEIGHTS_1), or empty.
+    pub weights_1: Vec<Vec4>,
     /// Vertex indices; `None` draws the vertices in order.
     pub indices: Option<Vec<u32>>,
     /// The material, or `None` for the default material.
@@ -187,6 +191,8 @@ impl Primitive {
         check("COLOR_0", self.colors.len())?;
         check("JOINTS_0", self.joints.len())?;
         check("WEIGHTS_0", self.weights.len())?;
+        check("JOINTS_1", self.joints_1.len())?;
+        check("WEIGHTS_1", self.weights_1.len())?;
         for t in &self.morph_targets {
             check("morph target POSITION", t.positions.len())?;
             check("morph target NORMAL", t.normals.len())?;
@@ -221,6 +227,11 @@ impl Primitive {
         Aabb::from_points(self.positions.iter().copied())
     }
 
+    /// `true` when the primitive has skinning influences (JOINTS_0 and WEIGHTS_0).
+    pub fn is_skinned(&self) -> bool {
+        !self.joints.is_empty() && !self.weights.is_empty()
+    }
+
     /// Replaces the primitive by a non-indexed one with one face normal per triangle
     /// (glTF: "flat normals when NORMAL is missing"). Other attributes are unrolled too.
     /// Does nothing for points and lines.
@@ -243,6 +254,8 @@ impl Primitive {
         unroll(&mut self.colors, &order);
         unroll(&mut self.joints, &order);
         unroll(&mut self.weights, &order);
+        unroll(&mut self.joints_1, &order);
+        unroll(&mut self.weights_1, &order);
         for t in &mut self.morph_targets {
             unroll(&mut t.positions, &order);
             unroll(&mut t.normals, &order);
@@ -282,6 +295,15 @@ impl Mesh {
             primitives: vec![primitive],
             weights: Vec::new(),
         }
+    }
+
+    /// The number of morph targets (the most of any primitive).
+    pub fn morph_target_count(&self) -> usize {
+        self.primitives
+            .iter()
+            .map(|p| p.morph_targets.len())
+            .max()
+            .unwrap_or(0)
     }
 
     /// The bounding box of all primitives.

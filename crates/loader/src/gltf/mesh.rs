@@ -94,25 +94,27 @@ fn primitive(
             .map(Vec4::from_array)
             .collect();
     }
-    if let Some(a) = prim.get(&Semantic::Joints(0)) {
-        let joints = reader.uints::<4>(&a, &usage("JOINTS_0"))?;
-        p.joints = Vec::with_capacity(joints.len());
-        for (v, j) in joints.iter().enumerate() {
-            if j.iter().any(|&x| x > u16::MAX as u32) {
-                return Err(LoadError::BadPrimitive {
-                    primitive: label.to_owned(),
-                    reason: format!("JOINTS_0 of vertex {v} is {j:?}, more than 65535 joints"),
-                });
-            }
-            p.joints.push(j.map(|x| x as u16));
+    for set in 0..2u32 {
+        let (joints, weights) = if set == 0 {
+            (&mut p.joints, &mut p.weights)
+        } else {
+            (&mut p.joints_1, &mut p.weights_1)
+        };
+        if let Some(a) = prim.get(&Semantic::Joints(set)) {
+            *joints = read_joints(reader, &a, &usage(&format!("JOINTS_{set}")), label)?;
+        }
+        if let Some(a) = prim.get(&Semantic::Weights(set)) {
+            *weights = reader
+                .floats::<4>(&a, &usage(&format!("WEIGHTS_{set}")))?
+                .into_iter()
+                .map(Vec4::from_array)
+                .collect();
         }
     }
-    if let Some(a) = prim.get(&Semantic::Weights(0)) {
-        p.weights = reader
-            .floats::<4>(&a, &usage("WEIGHTS_0"))?
-            .into_iter()
-            .map(Vec4::from_array)
-            .collect();
+    if prim.get(&Semantic::Joints(2)).is_some() {
+        warnings.push(format!(
+            "{label}: JOINTS_2 and later sets are ignored (at most 8 influences per vertex)"
+        ));
     }
     for (name, len) in [
         ("NORMAL", p.normals.len()),
@@ -121,6 +123,8 @@ fn primitive(
         ("COLOR_0", p.colors.len()),
         ("JOINTS_0", p.joints.len()),
         ("WEIGHTS_0", p.weights.len()),
+        ("JOINTS_1", p.joints_1.len()),
+        ("WEIGHTS_1", p.weights_1.len()),
     ] {
         if len != 0 && len != n {
             return Err(LoadError::BadPrimitive {
@@ -160,6 +164,27 @@ fn primitive(
         reason: e.to_string(),
     })?;
     Ok(Some(p))
+}
+
+/// Reads a JOINTS_n accessor (u8 or u16 in a valid file; larger indices are refused).
+fn read_joints(
+    reader: &Reader<'_, '_>,
+    a: &gltf::Accessor<'_>,
+    usage: &str,
+    label: &str,
+) -> Result<Vec<[u16; 4]>> {
+    let joints = reader.uints::<4>(a, usage)?;
+    let mut out = Vec::with_capacity(joints.len());
+    for (v, j) in joints.iter().enumerate() {
+        if j.iter().any(|&x| x > u16::MAX as u32) {
+            return Err(LoadError::BadPrimitive {
+                primitive: label.to_owned(),
+                reason: format!("{usage} of vertex {v} is {j:?}, more than 65535 joints"),
+            });
+        }
+        out.push(j.map(|x| x as u16));
+    }
+    Ok(out)
 }
 
 /// Converts a glTF primitive mode with its (optional) indices to Armature's list

@@ -123,8 +123,9 @@ fn from_slice_in(
     )?;
     let skins = doc
         .skins()
-        .map(|s| skin::convert(&s, &reader, &map, &hierarchy, doc))
+        .map(|s| skin::convert(&mut scene, &s, &reader, &map, &hierarchy, doc))
         .collect::<Result<Vec<_>>>()?;
+    attach_skins(&mut scene, &map, &skins);
     let animations = convert_animations(doc, &reader, &map, &mut warnings)?;
 
     scene.update();
@@ -316,6 +317,20 @@ fn spawn_nodes(
     Ok(map)
 }
 
+/// Puts a [`skin::SkinRef`] on every loaded node whose glTF node names a skin.
+fn attach_skins(scene: &mut Scene, map: &SourceMap, skins: &[skin::Skin]) {
+    for index in 0..map.source_len() {
+        let Some(id) = map.node(index) else { continue };
+        let Some(s) = map.source(id).and_then(|s| s.skin) else {
+            continue;
+        };
+        if let Some(skin) = skins.get(s) {
+            // The node is alive, so inserting cannot fail.
+            scene.insert(id, skin::SkinRef(skin.id)).ok();
+        }
+    }
+}
+
 /// Puts a node's mesh (with its initial morph weights), skin, camera and light on the
 /// scene node `id`; returns where the node came from.
 fn attach_components(
@@ -336,7 +351,7 @@ fn attach_components(
         source.mesh = Some(m.index());
     }
     if let Some(s) = node.skin() {
-        scene.insert(id, skin::SkinRef(s.index())).ok();
+        // The SkinRef is inserted once the skins are read (`attach_skins`).
         source.skin = Some(s.index());
     }
     if let Some(c) = node.camera() {

@@ -1,5 +1,6 @@
 //! Reading glTF skins into [`Skin`]s (format-neutral data types, also at the crate root).
 
+use armature_scenegraph::{Scene, SkinJoint};
 use glam::Mat4;
 
 pub use crate::skin::{Skin, SkinRef};
@@ -9,9 +10,10 @@ use crate::gltf::accessor::Reader;
 use crate::gltf::nodes::{self, Hierarchy};
 use crate::loaded::SourceMap;
 
-/// Reads a skin. Joints outside the loaded scene get their rest world matrix from their
-/// own parent chain in the file (`hierarchy`).
+/// Reads a skin and stores it in the scene's assets. Joints outside the loaded scene get
+/// their rest world matrix from their own parent chain in the file (`hierarchy`).
 pub fn convert(
+    scene: &mut Scene,
     skin: &gltf::Skin<'_>,
     reader: &Reader<'_, '_>,
     nodes: &SourceMap,
@@ -43,7 +45,22 @@ pub fn convert(
             None => rest_world(doc, hierarchy, j).map(Some),
         })
         .collect::<Result<Vec<_>>>()?;
+    let scene_skin = armature_scenegraph::Skin {
+        name: skin.name().map(str::to_owned),
+        joints: joint_nodes
+            .iter()
+            .zip(&unloaded_joint_worlds)
+            .map(|(node, rest)| match node {
+                Some(id) => SkinJoint::Node(*id),
+                None => SkinJoint::Fixed(rest.unwrap_or(Mat4::IDENTITY)),
+            })
+            .collect(),
+        inverse_bind: inverse_bind_matrices.clone(),
+        skeleton: skin.skeleton().and_then(|n| nodes.node(n.index())),
+    };
+    let id = scene.assets.skins.insert(scene_skin);
     Ok(Skin {
+        id,
         name: skin.name().map(str::to_owned),
         joint_nodes,
         unloaded_joint_worlds,

@@ -6,16 +6,17 @@
 //! tangents, texture coordinates, colours, indices, morph targets and default weights),
 //! materials with their textures (re-encoded as PNG) and samplers,
 //! KHR_texture_transform, KHR_materials_unlit, KHR_materials_emissive_strength, cameras,
-//! KHR_lights_punctual lights, node morph weights ([`MorphWeights`]) and, with
+//! KHR_lights_punctual lights, node morph weights ([`MorphWeights`]), skins (joints,
+//! inverse bind matrices, skeleton, the JOINTS_n/WEIGHTS_n attributes and each node's
+//! [`SkinRef`](armature_scenegraph::SkinRef); see [`skin`](self::skin)) and, with
 //! [`export_with_animations`], animations (one sampler per channel, all floats; a
 //! channel whose node is not in the scene, a joint-position channel, a weights channel
 //! that does not fit its node's mesh and a clip left without channels are not written,
 //! each with a warning naming it). Loading the result gives the same world matrices, and
 //! the same poses at every animation time.
 //!
-//! Not written (reported in [`Export::warnings`]): skins (a node's [`SkinRef`] and the
-//! skinning attributes JOINTS_0 and WEIGHTS_0: skins live outside the scene), joints (glTF
-//! has none: the node keeps the joint's current pose) and other components. A per-node
+//! Not written (reported in [`Export::warnings`]): skins with a joint outside the scene,
+//! joints (glTF has none: the node keeps the joint's current pose) and other components. A per-node
 //! material override ([`MaterialRef`]) has no glTF equivalent; it is written as a copy of
 //! the node's mesh (sharing the accessors) with the override on every primitive.
 
@@ -32,11 +33,11 @@ use serde_json::{Map, Value, json};
 
 use crate::error::WriteError;
 use crate::gltf::glb;
-use crate::skin::SkinRef;
 use armature_animation::Clip;
 use armature_scenegraph::MorphWeights;
 
 mod animation;
+mod skin;
 
 /// A scene converted to glTF: the JSON document and its binary buffer.
 #[derive(Clone, Debug)]
@@ -78,6 +79,8 @@ struct Builder {
     cameras: Vec<Value>,
     lights: Vec<Value>,
     animations: Vec<Value>,
+    skin_index: HashMap<armature_scenegraph::SkinId, usize>,
+    skins: Vec<Value>,
 }
 
 impl Builder {
@@ -338,12 +341,7 @@ impl Builder {
             let c: Vec<[f32; 4]> = p.colors.iter().map(|v| v.to_array()).collect();
             attrs.insert("COLOR_0".into(), json!(self.floats(&c, false)));
         }
-        if !p.joints.is_empty() || !p.weights.is_empty() {
-            self.warnings.push(format!(
-                "mesh {:?} primitive {pi}: JOINTS_0/WEIGHTS_0 are not written (skins are not part of the scene)",
-                mesh.name
-            ));
-        }
+        self.skin_attributes(p, &mut attrs);
         let mut prim = json!({"attributes": attrs, "mode": match p.topology {
             Topology::Points => 0,
             Topology::Lines => 1,
@@ -407,11 +405,7 @@ impl Builder {
         self.node_transform(&mut n, scene.local(id).unwrap_or_default(), i);
         self.node_mesh(&mut n, scene, id, i);
         self.node_weights(&mut n, scene, id, i);
-        if let Ok(SkinRef(s)) = scene.get::<SkinRef>(id) {
-            self.warnings.push(format!(
-                "node {i}: its skin (skins[{s}] of the source) is not written (skins are not part of the scene); the mesh is written unskinned"
-            ));
-        }
+        self.node_skin(&mut n, scene, id, i);
         if scene.has::<armature_kinematics::Joint>(id).unwrap_or(false) {
             self.warnings.push(format!(
                 "node {i}: its joint is not written (glTF has no joints); the node keeps the joint's current pose as a fixed transform"
@@ -550,6 +544,7 @@ impl Builder {
         put("images", self.images);
         put("samplers", self.samplers.iter().map(sampler_json).collect());
         put("cameras", self.cameras);
+        put("skins", self.skins);
         put("animations", self.animations);
         put("accessors", self.accessors);
         put("bufferViews", self.views);
@@ -591,6 +586,7 @@ pub fn export_with_animations(scene: &Scene, clips: &[Clip]) -> Result<Export, W
     b.write_meshes(scene)?;
     let order: Vec<NodeId> = scene.iter_pre_order().collect();
     let index: HashMap<NodeId, usize> = order.iter().enumerate().map(|(i, &n)| (n, i)).collect();
+    b.write_skins(scene, &index);
     b.write_nodes(scene, &order, &index);
     b.write_animations(scene, clips, &index);
     let roots = scene.roots().map(|r| index[&r]).collect();

@@ -1,0 +1,376 @@
+//! Skins: the joints a skinned mesh is bound to, their inverse bind matrices, and the
+//! joint matrices of a pose.
+//!
+//! A [`Skin`] lives once in [`Assets::skins`](crate::Assets::skins) and is used by any
+//! number of mesh nodes through a [`SkinRef`] component. Per the glTF specification a
+//! skinned vertex lands **in world space** at `Σᵢ wᵢ · world(jointᵢ) · inverseBindᵢ · v`:
+//! the skinned mesh node's own transform (and its parents') does not move it. The matrix
+//! `world(jointᵢ) · inverseBindᵢ` is the *joint matrix* ([`Skin::joint_matrices`]).
+//!
+//! [`SkinPoses`] keeps the joint matrices of every skin of a scene and recomputes, after
+//! each [`Scene::update`], only those of skins with a joint inside the ranges the update
+//! rewrote (the frame's [`changes_since`](crate::PropagatedFrame::changes_since)): a
+//! frame in which one character moved recomputes that character's skin.
+//!
+//! ```
+//! use armature_scenegraph::skin::{Skin, SkinJoint};
+//! use armature_scenegraph::{Scene, Transform};
+//! use glam::{Mat4, Vec3};
+//!
+//! let mut scene = Scene::new();
+//! let joint = scene.spawn(None, Transform::from_translation(Vec3::X))?;
+//! scene.update();
+//! let skin = Skin::new(vec![joint], None);
+//! let m = skin.joint_matrices(&scene)?;
+//! assert_eq!(m[0], Mat4::from_translation(Vec3::X)); // identity inverse bind matrix
+//! assert_eq!(skin.joints[0], SkinJoint::Node(joint));
+//! # Ok::<(), armature_scenegraph::SceneError>(())
+//! ```
+
+use std::collections::HashMap;
+use std::ops::Range;
+
+use glam::{Mat3A, Mat4};
+
+use crate::asset_id::SkinId;
+use crate::{FrameChanges, FrameStamp, NodeId, Scene, SceneError};
+
+/// Component: the node's mesh is skinned by this skin of
+/// [`Assets::skins`](crate::Assets::skins).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct SkinRef(pub SkinId);
+
+/// One joint of a skin.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum SkinJoint {
+    /// A node of the scene: its world matrix follows the pose.
+    Node(NodeId),
+    /// A joint that is not a node of the scene (a glTF joint outside the loaded scene):
+    /// its world matrix is fixed, here.
+    Fixed(Mat4),
+}
+
+/// A skin: joints, in the order the vertices' joint indices refer to them, one inverse
+/// bind matrix each, and an optional skeleton root (informative: glTF does not use it to
+/// compute anything).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Skin {
+    /// The skin's name.
+    pub name: Option<String>,
+    /// The joints.
+    pub joints: Vec<SkinJoint>,
+    /// One inverse bind matrix per joint (a missing entry counts as the identity).
+    pub inverse_bind: Vec<Mat4>,
+    /// The skeleton root, if the file names one.
+    pub skeleton: Option<NodeId>,
+}
+
+impl Skin {
+    /// A skin of scene nodes; `inverse_bind` `None` means identity matrices.
+    pub fn new(joints: Vec<NodeId>, inverse_bind: Option<Vec<Mat4>>) -> Skin {
+        let n = joints.len();
+        Skin {
+            name: None,
+            joints: joints.into_iter().map(SkinJoint::Node).collect(),
+            inverse_bind: inverse_bind.unwrap_or_else(|| vec![Mat4::IDENTITY; n]),
+            skeleton: None,
+        }
+    }
+
+    /// The inverse bind matrix of joint `j` (identity past the end of the list).
+    pub fn inverse_bind(&self, j: usize) -> Mat4 {
+        self.inverse_bind.get(j).copied().unwrap_or(Mat4::IDENTITY)
+    }
+
+    /// The joint matrices of the scene's current (propagated) pose:
+    /// `world(joints[j]) · inverse_bind[j]`.
+    ///
+    /// # Errors
+    /// A joint node that is stale or not propagated yet (call [`Scene::update`] first).
+    pub fn joint_matrices(&self, scene: &Scene) -> Result<Vec<Mat4>, SceneError> {
+        self.joints
+            .iter()
+            .enumerate()
+            .map(|(j, joint)| {
+                let world = match joint {
+                    SkinJoint::Node(id) => Mat4::from(scene.world(*id)?),
+                    SkinJoint::Fixed(world) => *world,
+                };
+                Ok(world * self.inverse_bind(j))
+            })
+            .collect()
+    }
+}
+
+/// Whether joint matrices mirror: the sign of the determinant of their 3×3 part.
+///
+/// A skinned triangle's winding on screen follows the blended matrix of its vertices, which
+/// mirrors exactly when the joint matrices it blends do (a blend of matrices that all
+/// mirror mirrors, one of matrices that all keep handedness keeps it). The mesh node's own
+/// world matrix plays no part (skinned vertices ignore it), so a renderer must choose the
+/// front face from this sign, not from the node's mirror flag.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Handedness {
+    /// The majority of the joint matrices have a negative determinant.
+    pub mirrored: bool,
+    /// Some joint matrices mirror and others do not: triangles blending both kinds may
+    /// show their back face (no single winding is right for the whole mesh).
+    pub mixed: bool,
+}
+
+impl Handedness {
+    /// The handedness of `matrices` (not mirrored, not mixed when empty).
+    pub fn of(matrices: &[Mat4]) -> Handedness {
+        let negative = matrices
+            .iter()
+            .filter(|m| Mat3A::from_mat4(**m).determinant() < 0.0)
+            .count();
+        Handedness {
+            mirrored: negative * 2 > matrices.len(),
+            mixed: negative != 0 && negative != matrices.len(),
+        }
+    }
+}
+
+/// The joint matrices of one skin as [`SkinPoses`] keeps them.
+#[derive(Clone, Debug, Default)]
+struct PoseEntry {
+    /// The skin's asset revision they were computed for.
+    revision: u64,
+    /// The dense index of each joint (`None`: fixed, or not a node of the frame).
+    dense: Vec<Option<usize>>,
+    /// The joint matrices.
+    matrices: Vec<Mat4>,
+    handedness: Handedness,
+    /// Joints whose node is stale or not propagated (their world counts as identity).
+    missing: usize,
+    /// Recomputed by the last [`SkinPoses::update`].
+    changed: bool,
+}
+
+/// The joint matrices of every skin of a scene, recomputed only for skins whose joints
+/// moved (see the [module docs](self)). Call [`SkinPoses::update`] once after each
+/// [`Scene::update`]; skipping updates makes the next call recompute everything.
+#[derive(Clone, Debug, Default)]
+pub struct SkinPoses {
+    entries: HashMap<SkinId, PoseEntry>,
+    seen: Option<FrameStamp>,
+    seen_skins: Option<u64>,
+}
+
+/// What one [`SkinPoses::update`] did.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct SkinUpdate {
+    /// Skins whose joint matrices were recomputed.
+    pub recomputed: usize,
+    /// Skins whose [`Handedness`] changed (or that are new).
+    pub handedness_changed: usize,
+}
+
+impl SkinPoses {
+    /// An empty cache.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// Brings the joint matrices up to date with the scene's last propagation: every skin
+    /// after a rebuilt order, a missed update, another scene or a change of the skins
+    /// themselves; otherwise only skins with a joint in a rewritten range.
+    pub fn update(&mut self, scene: &Scene) -> SkinUpdate {
+        let frame = scene.frame();
+        let skins = &scene.assets.skins;
+        let skins_changed = self.seen_skins != Some(skins.last_revision());
+        let changes = frame.changes_since(self.seen);
+        let everything = matches!(changes, FrameChanges::Everything);
+        if skins_changed || everything {
+            self.entries.retain(|id, _| skins.contains_key(*id));
+        }
+        let mut report = SkinUpdate::default();
+        for (id, skin) in skins.iter() {
+            let revision = skins.revision(id).unwrap_or(0);
+            let entry = self.entries.entry(id).or_default();
+            let fresh = entry.revision != revision || entry.dense.len() != skin.joints.len();
+            let moved = match changes {
+                FrameChanges::Everything => true,
+                FrameChanges::Ranges(ranges) => {
+                    !fresh && entry.dense.iter().flatten().any(|&d| in_ranges(d, ranges))
+                }
+            };
+            entry.changed = false;
+            if fresh || everything {
+                entry.revision = revision;
+                entry.dense = skin
+                    .joints
+                    .iter()
+                    .map(|j| match j {
+                        SkinJoint::Node(n) => frame.index_of(*n),
+                        SkinJoint::Fixed(_) => None,
+                    })
+                    .collect();
+            }
+            if fresh || moved {
+                let before = entry.handedness;
+                recompute(entry, skin, &frame);
+                report.recomputed += 1;
+                if fresh || before != entry.handedness {
+                    report.handedness_changed += 1;
+                }
+            }
+        }
+        self.seen = Some(frame.stamp());
+        self.seen_skins = Some(skins.last_revision());
+        report
+    }
+
+    /// The joint matrices of `skin` as of the last update.
+    pub fn matrices(&self, skin: SkinId) -> Option<&[Mat4]> {
+        self.entries.get(&skin).map(|e| e.matrices.as_slice())
+    }
+
+    /// Whether the last update recomputed the joint matrices of `skin`.
+    pub fn changed(&self, skin: SkinId) -> bool {
+        self.entries.get(&skin).is_some_and(|e| e.changed)
+    }
+
+    /// The handedness of `skin`'s joint matrices.
+    pub fn handedness(&self, skin: SkinId) -> Handedness {
+        self.entries
+            .get(&skin)
+            .map(|e| e.handedness)
+            .unwrap_or_default()
+    }
+
+    /// How many joints of `skin` are nodes that are stale or not in the frame (drawn as
+    /// if their world matrix were the identity).
+    pub fn missing_joints(&self, skin: SkinId) -> usize {
+        self.entries.get(&skin).map_or(0, |e| e.missing)
+    }
+
+    /// Forgets everything: the next update recomputes every skin.
+    pub fn invalidate(&mut self) {
+        self.entries.clear();
+        self.seen = None;
+        self.seen_skins = None;
+    }
+}
+
+fn in_ranges(d: usize, ranges: &[Range<usize>]) -> bool {
+    ranges.iter().any(|r| r.contains(&d))
+}
+
+fn recompute(entry: &mut PoseEntry, skin: &Skin, frame: &crate::PropagatedFrame<'_>) {
+    entry.matrices.clear();
+    entry.missing = 0;
+    for (j, joint) in skin.joints.iter().enumerate() {
+        let world = match (joint, entry.dense[j]) {
+            (SkinJoint::Fixed(w), _) => *w,
+            (SkinJoint::Node(_), Some(d)) => frame.world(d).map_or(Mat4::IDENTITY, Mat4::from),
+            (SkinJoint::Node(_), None) => {
+                entry.missing += 1;
+                Mat4::IDENTITY
+            }
+        };
+        entry.matrices.push(world * skin.inverse_bind(j));
+    }
+    entry.handedness = Handedness::of(&entry.matrices);
+    entry.changed = true;
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::Transform;
+    use glam::{Quat, Vec3};
+
+    fn chain() -> (Scene, NodeId, NodeId, NodeId, SkinId, SkinId) {
+        let mut scene = Scene::new();
+        let a = scene.spawn(None, Transform::IDENTITY).unwrap();
+        let b = scene
+            .spawn(Some(a), Transform::from_translation(Vec3::Y))
+            .unwrap();
+        let other = scene
+            .spawn(None, Transform::from_translation(Vec3::Z))
+            .unwrap();
+        let ibm = vec![Mat4::IDENTITY, Mat4::from_translation(-Vec3::Y)];
+        let s1 = scene.assets.skins.insert(Skin::new(vec![a, b], Some(ibm)));
+        let s2 = scene.assets.skins.insert(Skin::new(vec![other], None));
+        scene.update();
+        (scene, a, b, other, s1, s2)
+    }
+
+    #[test]
+    fn joint_matrices_are_world_times_inverse_bind() {
+        let (mut scene, a, _, _, s1, _) = chain();
+        scene
+            .set_local(a, Transform::from_rotation(Quat::from_rotation_z(0.5)))
+            .unwrap();
+        scene.update();
+        let m = scene.assets.skins[s1].joint_matrices(&scene).unwrap();
+        let r = Mat4::from_quat(Quat::from_rotation_z(0.5));
+        assert!(m[0].abs_diff_eq(r, 1e-6));
+        // world(b) = R · T(y); inverse bind T(-y): the joint matrix is R.
+        assert!(m[1].abs_diff_eq(r, 1e-6));
+    }
+
+    #[test]
+    fn only_skins_whose_joints_moved_are_recomputed() {
+        let (mut scene, a, _, other, s1, s2) = chain();
+        let mut poses = SkinPoses::new();
+        let first = poses.update(&scene);
+        assert_eq!(first.recomputed, 2);
+        assert_eq!(poses.update(&scene).recomputed, 0, "nothing moved");
+        scene
+            .set_local(other, Transform::from_translation(Vec3::X))
+            .unwrap();
+        scene.update();
+        assert_eq!(poses.update(&scene).recomputed, 1);
+        assert!(poses.changed(s2) && !poses.changed(s1));
+        assert_eq!(
+            poses.matrices(s2).unwrap()[0],
+            Mat4::from_translation(Vec3::X)
+        );
+        scene
+            .set_local(a, Transform::from_scale(Vec3::new(-1.0, 1.0, 1.0)))
+            .unwrap();
+        scene.update();
+        let u = poses.update(&scene);
+        assert_eq!((u.recomputed, u.handedness_changed), (1, 1));
+        assert!(poses.handedness(s1).mirrored && !poses.handedness(s1).mixed);
+        // An edit of the skin itself is noticed through its revision.
+        scene.assets.skins[s2].inverse_bind[0] = Mat4::from_translation(Vec3::Y);
+        poses.update(&scene);
+        assert_eq!(
+            poses.matrices(s2).unwrap()[0],
+            Mat4::from_translation(Vec3::X + Vec3::Y)
+        );
+    }
+
+    #[test]
+    fn mixed_handedness_is_reported() {
+        let m = [Mat4::IDENTITY, Mat4::from_scale(Vec3::new(-1.0, 1.0, 1.0))];
+        assert_eq!(
+            Handedness::of(&m),
+            Handedness {
+                mirrored: false,
+                mixed: true
+            }
+        );
+    }
+
+    #[test]
+    fn fixed_and_despawned_joints() {
+        let (mut scene, _, _, other, _, s2) = chain();
+        let fixed = Mat4::from_translation(Vec3::ONE);
+        let s3 = scene.assets.skins.insert(Skin {
+            joints: vec![SkinJoint::Fixed(fixed)],
+            ..Default::default()
+        });
+        scene.despawn(other).unwrap();
+        scene.update();
+        let mut poses = SkinPoses::new();
+        poses.update(&scene);
+        assert_eq!(poses.matrices(s3).unwrap()[0], fixed);
+        assert_eq!(poses.missing_joints(s2), 1);
+        assert!(scene.assets.skins[s2].joint_matrices(&scene).is_err());
+    }
+}
