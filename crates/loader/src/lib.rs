@@ -52,6 +52,8 @@ mod error;
 pub mod gltf;
 mod load;
 mod loaded;
+#[cfg(feature = "urdf")]
+pub mod meshes;
 mod mimic;
 mod options;
 mod paths;

@@ -8,9 +8,11 @@ use crate::loaded::{Format, Loaded};
 use crate::options::LoadOptions;
 
 /// Loads a scene file, choosing the format by the file's extension: `.gltf` and `.glb`
-/// (glTF 2.0), `.ron` (Armature's scene format, [`crate::ron`]) and `.urdf` (robots,
+/// (glTF 2.0), `.ron` (Armature's scene format, [`crate::ron`]), `.urdf` (robots,
 /// `crate::urdf`, feature `urdf`; imported with `UrdfOptions::for_load(opts)`: these
-/// options' limits, trust rules and package folders). The
+/// options' limits, trust rules and package folders) and the mesh files `.stl`, `.obj`
+/// and `.dae` (feature `urdf`: one node drawing the file's mesh; COLLADA honours its
+/// `<up_axis>` and `<unit>`, see `crate::meshes`). The
 /// extension is case-insensitive; any other is [`LoadError::UnsupportedFormat`].
 ///
 /// External files the scene names resolve relative to the file's folder (see
@@ -31,6 +33,19 @@ pub fn load(path: impl AsRef<Path>, opts: &LoadOptions) -> Result<Loaded> {
         #[cfg(not(feature = "urdf"))]
         Format::Urdf => Err(LoadError::UnsupportedFormat {
             extension: "urdf (built without the `urdf` feature)".to_owned(),
+        }),
+        #[cfg(feature = "urdf")]
+        Format::Stl | Format::Obj | Format::Collada => {
+            let mesh = crate::meshes::MeshFormat::from_extension(ext).ok_or_else(|| {
+                LoadError::UnsupportedFormat {
+                    extension: ext.to_owned(),
+                }
+            })?;
+            crate::meshes::load_standalone(path, mesh, opts)
+        }
+        #[cfg(not(feature = "urdf"))]
+        Format::Stl | Format::Obj | Format::Collada => Err(LoadError::UnsupportedFormat {
+            extension: format!("{ext} (built without the `urdf` feature)"),
         }),
     }
 }
@@ -69,6 +84,11 @@ pub fn load_bytes_as(
         #[cfg(not(feature = "urdf"))]
         Format::Urdf => Err(LoadError::UnsupportedFormat {
             extension: "urdf (built without the `urdf` feature)".to_owned(),
+        }),
+        Format::Stl | Format::Obj | Format::Collada => Err(LoadError::UnsupportedFormat {
+            extension: format!(
+                "{format:?} from bytes (mesh files open from their path: load(\"part.dae\"))"
+            ),
         }),
     }
 }

@@ -19,6 +19,13 @@ pub enum Format {
     Ron,
     /// A URDF robot description (`.urdf`), see `crate::urdf` (feature `urdf`).
     Urdf,
+    /// An STL mesh (`.stl`, binary or ASCII), opened on its own (feature `urdf`).
+    Stl,
+    /// A Wavefront OBJ mesh (`.obj`), opened on its own (feature `urdf`).
+    Obj,
+    /// A COLLADA mesh (`.dae`), opened on its own: y-up metres, as its `<up_axis>` and
+    /// `<unit>` say (feature `urdf`).
+    Collada,
 }
 
 impl Format {
@@ -29,6 +36,9 @@ impl Format {
             "glb" => Some(Format::Glb),
             "ron" => Some(Format::Ron),
             "urdf" => Some(Format::Urdf),
+            "stl" => Some(Format::Stl),
+            "obj" => Some(Format::Obj),
+            "dae" => Some(Format::Collada),
             _ => None,
         }
     }

@@ -226,21 +226,16 @@ fn every_sample_matches_pinocchio_in_every_configuration() {
 }
 
 #[test]
-fn meshes_load_with_warnings_for_collada() {
+fn collada_and_stl_meshes_load_without_warnings() {
     let Some(dir) = samples() else { return };
-    // UR5: visual meshes are COLLADA: warned about, not fatal.
+    // UR5: visual meshes are COLLADA, drawn (robot_meshes.rs checks their bounds).
     let ur5 = urdf::load(
         dir.join("ur5/robots/ur_description/urdf/ur5_robot.urdf"),
         &UrdfOptions::default(),
     )
     .unwrap();
-    assert!(
-        ur5.warnings
-            .iter()
-            .any(|w| w.contains("COLLADA") && w.contains("base.dae")),
-        "{:?}",
-        ur5.warnings
-    );
+    assert!(ur5.warnings.is_empty(), "{:?}", ur5.warnings);
+    assert_eq!(ur5.scene.iter::<MeshRef>().count(), 7);
     // Solo12: STL meshes through package:// paths.
     let solo = urdf::load(
         dir.join("solo12/robots/solo_description/robots/solo12.urdf"),
@@ -505,28 +500,44 @@ fn gltf_meshes_are_loaded_and_placed_by_the_visual_origin() {
     }
 }
 
-/// UR5's visuals are all COLLADA (not supported): each link is drawn with its STL
-/// collision mesh instead, with a warning saying so, rather than not at all.
+/// A link whose visuals all fail to load (an unknown format) is drawn with its collision
+/// mesh instead, with a warning saying so, rather than not at all.
 #[test]
 fn links_with_unloadable_visuals_fall_back_to_collision_geometry() {
-    let Some(dir) = samples() else { return };
-    let path = dir.join("ur5/robots/ur_description/urdf/ur5_robot.urdf");
-    let robot = urdf::load(&path, &UrdfOptions::default()).unwrap();
-    let drawn = robot.scene.iter::<MeshRef>().count();
-    let fallbacks = robot
-        .warnings
-        .iter()
-        .filter(|w| w.contains("collision geometry is drawn instead"))
-        .count();
-    assert_eq!(fallbacks, 7, "{:#?}", robot.warnings);
-    assert_eq!(
-        drawn, 7,
-        "base, shoulder, upper arm, forearm and three wrist links"
-    );
-    for (_, MeshRef(m)) in robot.scene.iter::<MeshRef>() {
-        let mesh: &Mesh = &robot.scene.assets.meshes[*m];
-        assert!(mesh.primitives.iter().all(|p| !p.positions.is_empty()));
+    let dir = tempfile::tempdir().unwrap();
+    // One binary STL triangle.
+    let mut stl = vec![0u8; 80];
+    stl.extend_from_slice(&1u32.to_le_bytes());
+    stl.extend_from_slice(&[0u8; 12]);
+    for c in [0.0f32, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0] {
+        stl.extend_from_slice(&c.to_le_bytes());
     }
+    stl.extend_from_slice(&[0, 0]);
+    std::fs::write(dir.path().join("c.stl"), stl).unwrap();
+    let text = "<robot name='r'><link name='a'>
+        <visual><geometry><mesh filename='v.ply'/></geometry></visual>
+        <collision><geometry><mesh filename='c.stl'/></geometry></collision></link></robot>";
+    let robot = urdf::from_str(text, Some(dir.path()), &UrdfOptions::default()).unwrap();
+    assert!(
+        robot.warnings.iter().any(|w| w.contains("\"ply\"")),
+        "{:#?}",
+        robot.warnings
+    );
+    assert!(
+        robot
+            .warnings
+            .iter()
+            .any(|w| w.contains("collision geometry is drawn instead")),
+        "{:#?}",
+        robot.warnings
+    );
+    let (_, MeshRef(m)) = robot.scene.iter::<MeshRef>().next().unwrap();
+    let mesh: &Mesh = &robot.scene.assets.meshes[*m];
+    assert_eq!(mesh.primitives.len(), 1);
+    assert_eq!(
+        mesh.primitives[0].positions,
+        vec![Vec3::ZERO, Vec3::X, Vec3::Y]
+    );
 }
 
 #[test]

@@ -478,8 +478,14 @@ impl TrustPolicy {
         if root.join(name).is_dir() {
             return Ok(root.join(name).join(rest_n));
         }
-        // Description packages copied without their package folder (example-robot-data).
-        if !rest_n.as_os_str().is_empty() && root.join(&rest_n).exists() {
+        // Description packages copied without their package folder (example-robot-data);
+        // when the path's first folder is there but the file is not, the file is missing
+        // (reported as such when it is opened), not the package.
+        let first_folder = rest_n
+            .components()
+            .next()
+            .is_some_and(|c| rest_n.components().nth(1).is_some() && root.join(c).is_dir());
+        if !rest_n.as_os_str().is_empty() && (root.join(&rest_n).exists() || first_folder) {
             return Ok(root.join(rest_n));
         }
         Err(TrustError::PackageNotFound {

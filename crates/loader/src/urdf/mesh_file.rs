@@ -1,29 +1,18 @@
 //! The mesh files a URDF names (`<mesh filename=…>`): resolved through the load's trust
-//! policy, read with the load's size limits, and charged to its memory budget — STL with
-//! `stl_io`, glTF with this crate's loader (under the same session), COLLADA and other
-//! formats skipped.
+//! policy, read with the load's size limits, and charged to its memory budget — STL,
+//! OBJ and COLLADA through [`crate::meshes`] (COLLADA as RViz reads it:
+//! [`Frame::AsAuthored`]), glTF with this crate's loader (under the same session).
 
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
 use armature_scenegraph::{MeshRef, Primitive, Scene};
-use glam::{Affine3A, Vec3};
+use glam::Affine3A;
 
 use crate::asset_copy::AssetCopier;
+use crate::meshes::{self, Frame, MeshError, MeshFormat};
 use crate::trust::{ReadError, Session, TrustError};
 use crate::{LoadError, LoadOptions};
-
-/// The bytes one STL triangle holds in the primitive: three positions and normals, and
-/// three indices.
-const STL_TRIANGLE_BYTES: u64 = 3 * (12 + 12) + 3 * 4;
-
-/// What stl_io holds per triangle while parsing (faces, vertices, the vertex map), on
-/// top of the primitive: checked against what is left of the budget, not kept.
-const STL_PARSE_BYTES: u64 = 36 + 36 + 96;
-
-/// The smallest record of one triangle (binary STL: 50 bytes; ASCII facets are longer),
-/// so a file of `n` bytes holds at most `n / 50` triangles.
-const STL_MIN_TRIANGLE_RECORD: u64 = 50;
 
 /// Why a mesh gave no geometry.
 pub(super) enum Failure {
@@ -39,8 +28,8 @@ pub(super) struct MeshFiles<'a> {
     pub session: &'a Session,
     /// Options of nested glTF loads.
     pub options: &'a LoadOptions,
-    /// STL meshes already read, by canonical path.
-    pub stl_cache: &'a mut HashMap<PathBuf, Primitive>,
+    /// Mesh files already read, by canonical path (materials already in `scene`).
+    pub mesh_cache: &'a mut HashMap<PathBuf, Vec<(Primitive, Affine3A)>>,
     /// The scene materials of glTF visuals are copied into.
     pub scene: &'a mut Scene,
 }
@@ -75,48 +64,78 @@ impl MeshFiles<'_> {
             .and_then(|e| e.to_str())
             .unwrap_or("")
             .to_ascii_lowercase();
+        if let Some(format) = MeshFormat::from_extension(&ext) {
+            return self.mesh(filename, &path, format);
+        }
         match ext.as_str() {
-            "stl" => Ok(vec![(self.stl(&path)?, Affine3A::IDENTITY)]),
             "gltf" | "glb" => self.gltf(&path),
-            "dae" => Err(Failure::Skip(format!(
-                "COLLADA mesh {} is not supported (convert it to glTF or STL)",
-                path.display()
-            ))),
             other => Err(Failure::Skip(format!(
-                "mesh format {other:?} of {} is not supported",
+                "mesh format {other:?} of {} is not supported (STL, OBJ, COLLADA and glTF are)",
                 path.display()
             ))),
         }
     }
 
-    /// An STL mesh (read once per file; each use is a copy, charged to the budget).
-    fn stl(&mut self, path: &Path) -> Result<Primitive, Failure> {
+    /// An STL, OBJ or COLLADA mesh (read once per file; each use is a copy, charged to
+    /// the budget). A missing file is reported as missing, with the flag that names a
+    /// package's folder when the reference is `package://`.
+    fn mesh(
+        &mut self,
+        filename: &str,
+        path: &Path,
+        format: MeshFormat,
+    ) -> Result<Vec<(Primitive, Affine3A)>, Failure> {
         let budget = &self.session.budget;
-        let what = || format!("STL mesh {}", path.display());
-        if let Some(p) = self.stl_cache.get(path) {
-            budget
-                .charge_primitive(what, p)
-                .map_err(|e| Failure::Refuse(e.into()))?;
-            return Ok(p.clone());
+        let what = || format!("{} mesh {}", format.name(), path.display());
+        if let Some(parts) = self.mesh_cache.get(path) {
+            for (p, _) in parts {
+                budget
+                    .charge_primitive(what, p)
+                    .map_err(|e| Failure::Refuse(e.into()))?;
+            }
+            return Ok(parts.clone());
         }
-        let bytes = self.session.read(path, "STL mesh").map_err(|e| match e {
-            ReadError::Io { .. } => Failure::Skip(format!("cannot read STL mesh: {e}")),
-            other => Failure::Refuse(other.into()),
+        let bytes = self
+            .session
+            .read(path, &format!("{} mesh", format.name()))
+            .map_err(|e| match e {
+                ReadError::Io { source, .. } if source.kind() == std::io::ErrorKind::NotFound => {
+                    Failure::Skip(missing(filename, path))
+                }
+                ReadError::Io { .. } => Failure::Skip(format!("cannot read mesh: {e}")),
+                other => Failure::Refuse(other.into()),
+            })?;
+        let session = self.session;
+        let mut open = |written: &str, base: &Path| -> Result<Vec<u8>, LoadError> {
+            let nested = session.policy.resolve_path(written, Some(base))?;
+            Ok(session.read(&nested, "material library")?)
+        };
+        let read = meshes::read(
+            &bytes,
+            path,
+            format,
+            Frame::AsAuthored,
+            budget,
+            self.session.limits.max_xml_depth,
+            &mut open,
+        )
+        .map_err(|e| match e {
+            MeshError::Malformed(m) => Failure::Skip(format!(
+                "cannot read {} mesh {}: {m}",
+                format.name(),
+                path.display()
+            )),
+            MeshError::Budget(b) => Failure::Refuse(b.into()),
+            MeshError::Refused(e) => Failure::Refuse(e),
         })?;
-        let most = bytes.len() as u64 / STL_MIN_TRIANGLE_RECORD;
-        budget
-            .fits(
-                what,
-                most.saturating_mul(STL_TRIANGLE_BYTES + STL_PARSE_BYTES),
-            )
-            .map_err(|e| Failure::Refuse(e.into()))?;
-        let p = read_stl(&bytes)
-            .map_err(|e| Failure::Skip(format!("cannot read STL mesh {}: {e}", path.display())))?;
-        budget
-            .charge_primitive(what, &p)
-            .map_err(|e| Failure::Refuse(e.into()))?;
-        self.stl_cache.insert(path.to_owned(), p.clone());
-        Ok(p)
+        let mut out = Vec::with_capacity(read.parts.len());
+        for part in read.parts {
+            let mut p = part.primitive;
+            p.material = part.material.map(|m| self.scene.assets.materials.insert(m));
+            out.push((p, part.placement));
+        }
+        self.mesh_cache.insert(path.to_owned(), out.clone());
+        Ok(out)
     }
 
     /// Every primitive of a glTF visual, once per node that draws it (each copy charged
@@ -157,40 +176,13 @@ impl MeshFiles<'_> {
     }
 }
 
-/// An STL file's triangles as one primitive (flat normals; the stored normal is used
-/// when it agrees with the winding).
-fn read_stl(bytes: &[u8]) -> Result<Primitive, String> {
-    let mut cursor = std::io::Cursor::new(bytes);
-    let mesh = stl_io::read_stl(&mut cursor).map_err(|e| e.to_string())?;
-    let mut positions = Vec::with_capacity(mesh.faces.len() * 3);
-    let mut normals = Vec::with_capacity(mesh.faces.len() * 3);
-    for face in &mesh.faces {
-        let mut corner = [Vec3::ZERO; 3];
-        for (k, &vi) in face.vertices.iter().enumerate() {
-            let v = mesh
-                .vertices
-                .get(vi)
-                .ok_or("a face names a vertex that does not exist")?;
-            corner[k] = Vec3::from(v.0);
-        }
-        let geometric = (corner[1] - corner[0])
-            .cross(corner[2] - corner[0])
-            .normalize_or_zero();
-        let stored = Vec3::from(face.normal.0).normalize_or_zero();
-        // Trust the winding (glTF convention) when the stored normal is missing or odd.
-        let n = if stored.dot(geometric) > 0.0 {
-            stored
-        } else {
-            geometric
-        };
-        positions.extend_from_slice(&corner);
-        normals.extend_from_slice(&[n; 3]);
-    }
-    let count = u32::try_from(positions.len()).map_err(|_| "more than 2³² vertices")?;
-    Ok(Primitive {
-        positions,
-        normals,
-        indices: Some((0..count).collect()),
-        ..Default::default()
-    })
+/// The warning for a mesh file that does not exist.
+fn missing(filename: &str, path: &Path) -> String {
+    let hint = match crate::trust::classify_path(filename) {
+        Ok(crate::trust::Reference::Package { name, .. }) => format!(
+            " (if package {name:?} is elsewhere, name its folder with --package {name}=DIR)"
+        ),
+        _ => String::new(),
+    };
+    format!("mesh file {} does not exist{hint}", path.display())
 }

@@ -14,9 +14,16 @@
 //!
 //! Visual geometry is baked into one mesh per link (each `<visual>` one primitive, with
 //! its origin applied): boxes, cylinders (URDF cylinders lie along z), spheres and
-//! capsules become [`Shape`] meshes, `.stl` files are read with `stl_io`, `.gltf`/`.glb`
-//! files with this crate's glTF loader. Geometry that cannot be loaded (COLLADA `.dae`,
-//! `.obj`, a missing file) is skipped with a warning in [`Imported::warnings`]; a mesh
+//! capsules become [`Shape`] meshes; mesh files are read by [`crate::meshes`] (`.stl`
+//! binary or ASCII, Wavefront `.obj` with its materials, COLLADA `.dae` with its node
+//! hierarchy, transforms and per-material colours) and `.gltf`/`.glb` files by this
+//! crate's glTF loader. COLLADA meshes are read as RViz reads them: the root `<up_axis>`
+//! and `<unit>` are ignored (RViz drops the root transformation,
+//! ros-visualization/rviz#1045; robot descriptions are authored against it, and
+//! yourdfpy/trimesh read raw coordinates too), node transforms are honoured. A part with
+//! a material of its own keeps it; the URDF `<material>` colours the others (as RViz).
+//! Geometry that cannot be loaded (an unknown format, a malformed or missing file) is
+//! skipped with a warning in [`Imported::warnings`]; a mesh
 //! the trust rules refuse, or one over a limit or the memory budget, is an error
 //! ([`UrdfError::Mesh`]). A link whose visual geometry all failed to load is drawn with its collision
 //! geometry instead (when that loads), with a warning; otherwise collision geometry and
@@ -286,7 +293,7 @@ fn import(
         robot: &robot,
         scene: Scene::with_capacity(robot.links.len()),
         materials: HashMap::new(),
-        stl_cache: HashMap::new(),
+        mesh_cache: HashMap::new(),
         links: HashMap::new(),
         joints: HashMap::new(),
         root_nodes: Vec::new(),
@@ -390,7 +397,9 @@ struct Builder<'a> {
     scene: Scene,
     /// Materials by name and colour (bits), shared between links.
     materials: HashMap<(String, Option<[u64; 4]>), MaterialId>,
-    stl_cache: HashMap<PathBuf, Primitive>,
+    /// Mesh files already read (STL, OBJ, COLLADA), by canonical path: their primitives
+    /// (materials already in the scene) and placements inside the file.
+    mesh_cache: HashMap<PathBuf, Vec<(Primitive, Affine3A)>>,
     /// Link name → node.
     links: HashMap<String, NodeId>,
     /// Joint name → the node of its child link.
@@ -624,7 +633,9 @@ impl Builder<'_> {
             let m = origin * fix;
             for (mut p, local) in prims {
                 bake(&mut p, m * local);
-                if p.material.is_none() || material.is_some() {
+                // As RViz: a part with a material of its own (COLLADA, OBJ, glTF) keeps
+                // it; the URDF's material colours the others.
+                if p.material.is_none() {
                     p.material = material;
                 }
                 primitives.push(p);
@@ -753,7 +764,7 @@ impl Builder<'_> {
         let mut files = mesh_file::MeshFiles {
             session: self.session,
             options: &self.opts.load,
-            stl_cache: &mut self.stl_cache,
+            mesh_cache: &mut self.mesh_cache,
             scene: &mut self.scene,
         };
         match files.load(filename, self.base.as_deref()) {
@@ -805,7 +816,7 @@ fn strip_empty_textures(text: &str) -> std::borrow::Cow<'_, str> {
 /// mirrors). A singular `m` (a zero mesh scale) flattens the mesh; normals then go
 /// through the cofactor matrix ([`normal_matrix`]), so those across the flattened axis
 /// survive and the others become zero, never NaN.
-fn bake(p: &mut Primitive, m: Affine3A) {
+pub(crate) fn bake(p: &mut Primitive, m: Affine3A) {
     if m == Affine3A::IDENTITY {
         return;
     }

@@ -1,0 +1,210 @@
+//! Mesh files — STL (binary and ASCII), Wavefront OBJ and COLLADA (`.dae`) — as the
+//! parts of one mesh: primitives, each with its placement inside the file and its own
+//! material, when the file gives one.
+//!
+//! STL and OBJ are parsed by openrr's `mesh-loader` (what urdf-viz uses), COLLADA by
+//! `dae-parser` (a typed COLLADA 1.4 document); this module walks the COLLADA scene
+//! itself, so that node hierarchies and transforms, geometry instanced by several nodes,
+//! `<instance_node>` and one material per `<triangles>`/`<polylist>` group are honoured
+//! (mesh-loader's COLLADA reader keeps one material and one placement per geometry).
+//!
+//! # Frames
+//!
+//! A COLLADA file declares its up axis (`<up_axis>`) and its unit (`<unit meter>`) in
+//! its root `<asset>`. [`Frame::Specification`] honours both, as the COLLADA
+//! specification says (the result is y-up and in metres); it is used for a mesh file
+//! opened on its own. [`Frame::AsAuthored`] ignores both, as RViz does (it drops the
+//! root transformation, ros-visualization/rviz#1045) and with it ros3djs and
+//! yourdfpy/trimesh: robot descriptions are authored and checked against RViz, so every
+//! mesh inside a URDF is read this way. Node transforms are honoured in both.
+//!
+//! # Trust
+//!
+//! The caller reads the file (through the trust policy's bounded read) and passes the
+//! bytes. The only nested file any of these formats opens is an OBJ's `mtllib`, which
+//! goes through the `open` callback (the trust policy, the size limits); COLLADA
+//! references to other documents (`other.dae#node`) and texture images are never
+//! followed. Everything a part holds is charged to the load's memory budget before it is
+//! built, and the transient parse is checked against what is left of it.
+
+mod collada;
+mod standalone;
+mod wavefront;
+
+use std::path::Path;
+
+use armature_scenegraph::{Material, Primitive};
+use glam::{Affine3A, Vec3};
+
+use crate::LoadError;
+use crate::trust::{Budget, BudgetError};
+
+pub(crate) use standalone::load as load_standalone;
+
+/// The mesh file formats read here.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum MeshFormat {
+    /// STL, binary or ASCII (`.stl`).
+    Stl,
+    /// Wavefront OBJ (`.obj`), with its `.mtl` materials.
+    Obj,
+    /// COLLADA (`.dae`).
+    Collada,
+}
+
+impl MeshFormat {
+    /// The format of a file extension (case-insensitive), if it is a mesh format.
+    pub fn from_extension(ext: &str) -> Option<MeshFormat> {
+        match ext.to_ascii_lowercase().as_str() {
+            "stl" => Some(MeshFormat::Stl),
+            "obj" => Some(MeshFormat::Obj),
+            "dae" => Some(MeshFormat::Collada),
+            _ => None,
+        }
+    }
+
+    /// The format's name in messages.
+    pub fn name(self) -> &'static str {
+        match self {
+            MeshFormat::Stl => "STL",
+            MeshFormat::Obj => "OBJ",
+            MeshFormat::Collada => "COLLADA",
+        }
+    }
+}
+
+/// How a COLLADA file's root `<up_axis>` and `<unit>` are read (see the module docs).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Frame {
+    /// Ignore both, as RViz does: the raw coordinates (meshes inside a URDF).
+    AsAuthored,
+    /// Honour both, as the COLLADA specification says: y-up, metres (a mesh file
+    /// opened on its own).
+    Specification,
+}
+
+/// One part of a mesh file.
+#[derive(Clone, Debug)]
+pub struct MeshPart {
+    /// The triangles (flat or smooth normals, as the file has them; `material` unset).
+    pub primitive: Primitive,
+    /// Where the part lies in the file's frame (COLLADA node transforms; identity
+    /// for STL and OBJ).
+    pub placement: Affine3A,
+    /// The file's own material of the part, if it has one.
+    pub material: Option<Material>,
+}
+
+/// A mesh file read: its parts and the problems that did not stop it.
+#[derive(Clone, Debug, Default)]
+pub struct MeshRead {
+    /// The parts, in file order.
+    pub parts: Vec<MeshPart>,
+    /// Problems that did not stop the read (an unsupported transform, a texture not
+    /// loaded, an external reference not followed).
+    pub warnings: Vec<String>,
+}
+
+/// Why a mesh file gave no parts.
+#[derive(Debug)]
+pub enum MeshError {
+    /// The file is malformed or uses what is not supported: the message says what.
+    Malformed(String),
+    /// Over the memory budget.
+    Budget(BudgetError),
+    /// A nested file (OBJ `mtllib`) was refused by the trust rules or a limit.
+    Refused(LoadError),
+}
+
+impl From<BudgetError> for MeshError {
+    fn from(e: BudgetError) -> Self {
+        MeshError::Budget(e)
+    }
+}
+
+/// Opens a file an OBJ names (`mtllib`): the reference as written and the folder it is
+/// relative to, to bytes — through the trust policy and the size limits.
+pub type OpenNested<'a> = dyn FnMut(&str, &Path) -> Result<Vec<u8>, LoadError> + 'a;
+
+/// What the parse of a file of `n` bytes may hold at its peak (DOM, index tables),
+/// per byte of input: checked against what is left of the budget, not kept.
+const PARSE_BYTES_PER_INPUT_BYTE: u64 = 24;
+
+/// The bytes one output vertex holds (position, normal) plus its index.
+const VERTEX_BYTES: u64 = 12 + 12 + 4;
+
+/// Reads a mesh file's bytes. `path` names it in messages and gives the folder of its
+/// nested references; `xml_depth` bounds COLLADA's XML nesting (checked before it is
+/// parsed: the parser recurses once per level).
+pub fn read(
+    bytes: &[u8],
+    path: &Path,
+    format: MeshFormat,
+    frame: Frame,
+    budget: &Budget,
+    xml_depth: usize,
+    open: &mut OpenNested<'_>,
+) -> Result<MeshRead, MeshError> {
+    let what = || format!("parsing {} mesh {}", format.name(), path.display());
+    budget.fits(
+        what,
+        (bytes.len() as u64).saturating_mul(PARSE_BYTES_PER_INPUT_BYTE),
+    )?;
+    match format {
+        MeshFormat::Stl => wavefront::stl(bytes, path, budget),
+        MeshFormat::Obj => wavefront::obj(bytes, path, budget, open),
+        MeshFormat::Collada => collada::read(bytes, path, frame, budget, xml_depth),
+    }
+}
+
+/// Charges a triangle list of `vertices` corners, before it is built.
+fn charge_vertices(budget: &Budget, path: &Path, vertices: usize) -> Result<(), BudgetError> {
+    budget.charge_items(
+        || format!("{vertices} vertices of mesh {}", path.display()),
+        vertices as u64,
+        VERTEX_BYTES,
+    )
+}
+
+/// A triangle-list primitive from corner positions (three per triangle) and, when the
+/// file has them, one normal per corner. A corner's normal is the file's where it is
+/// finite, non-zero and on the side the winding faces (the glTF convention), else the
+/// triangle's flat normal (binary STL files often store zero normals).
+fn triangles(positions: Vec<Vec3>, normals: Option<Vec<Vec3>>) -> Result<Primitive, String> {
+    let count = u32::try_from(positions.len()).map_err(|_| "more than 2³² vertices")?;
+    let stored = normals.filter(|n| n.len() == positions.len());
+    let mut out = Vec::with_capacity(positions.len());
+    for (t, tri) in positions.chunks_exact(3).enumerate() {
+        let flat = (tri[1] - tri[0]).cross(tri[2] - tri[0]).normalize_or_zero();
+        for k in 0..3 {
+            let n = stored
+                .as_ref()
+                .map(|s| s[3 * t + k].normalize_or_zero())
+                .filter(|n| n.is_finite() && (flat == Vec3::ZERO || n.dot(flat) > 0.0))
+                .filter(|n| *n != Vec3::ZERO)
+                .unwrap_or(flat);
+            out.push(n);
+        }
+    }
+    Ok(Primitive {
+        positions,
+        normals: out,
+        indices: Some((0..count).collect()),
+        ..Default::default()
+    })
+}
+
+/// A material of a mesh file: its name and linear RGBA base colour (translucent when
+/// alpha < 1).
+fn material(name: Option<String>, rgba: [f32; 4]) -> Material {
+    let mut m = Material::from_color(Vec3::new(rgba[0], rgba[1], rgba[2]));
+    m.base_color.w = rgba[3];
+    if rgba[3] < 1.0 {
+        m.alpha_mode = armature_scenegraph::AlphaMode::Blend;
+    }
+    m.name = name.filter(|n| !n.is_empty());
+    m
+}
+
+#[cfg(test)]
+mod tests;
