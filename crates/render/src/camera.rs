@@ -59,15 +59,12 @@ pub fn scene_cameras(scene: &Scene) -> Vec<(NodeId, &Camera)> {
 }
 
 /// The box around every drawable node's mesh in world space (as of the last update), or
-/// `None` when nothing is drawn.
+/// `None` when nothing is drawn. Skinned and morphed meshes count in their current pose
+/// ([`armature_scenegraph::deform::node_world_bounds`]).
 pub fn scene_bounds(scene: &Scene) -> Option<Aabb> {
     scene
         .iter::<MeshRef>()
-        .filter_map(|(id, m)| {
-            let mesh = scene.assets.meshes.get(m.0)?;
-            let world = scene.world(id).ok()?;
-            Some(mesh.bounds()?.transformed(&world))
-        })
+        .filter_map(|(id, _)| armature_scenegraph::deform::node_world_bounds(scene, id))
         .reduce(Aabb::union)
 }
 

@@ -5,13 +5,21 @@
 //! lists are concatenated in one small `u32` vertex buffer read per instance.
 //!
 //! The list is rebuilt only when something it depends on changed: the scene's dense order
-//! (a spawn, despawn or re-parent), the set of nodes with [`MeshRef`] / [`MaterialRef`]
-//! or their values (checked each frame by one pass over the components, no allocation), or
-//! a node's mirror state.
+//! (a spawn, despawn or re-parent), the set of nodes with [`MeshRef`] / [`MaterialRef`] /
+//! [`SkinRef`] or their values (checked each frame by one pass over the components, no
+//! allocation), or a node's mirror state.
+//!
+//! Deformed nodes (skinned or morphed, [`crate::deform`]) form their own groups
+//! ([`DrawKey::deformed`]), whose lists hold deformation record indices instead of dense
+//! indices; their `mirrored` is the handedness of their joint matrices when skinned.
 
 use std::collections::BTreeMap;
 
-use armature_scenegraph::{MaterialId, MaterialRef, MeshId, MeshRef, NodeId, Scene};
+use std::collections::HashMap;
+
+use armature_scenegraph::{MaterialId, MaterialRef, MeshId, MeshRef, NodeId, Scene, SkinRef};
+
+use crate::deform::DeformedNode;
 
 /// What a draw call draws: one primitive of one mesh with one material, front faces wound
 /// counter-clockwise (`mirrored == false`) or clockwise.
@@ -24,8 +32,11 @@ pub struct DrawKey {
     /// The material (the node's [`MaterialRef`], else the primitive's), or `None` for the
     /// default material.
     pub material: Option<MaterialId>,
-    /// The nodes' world matrices have a negative determinant.
+    /// The nodes' world matrices (skinned nodes: their joint matrices) have a negative
+    /// determinant.
     pub mirrored: bool,
+    /// The nodes are deformed: drawn by `vs_deformed`, listed by record index.
+    pub deformed: bool,
 }
 
 /// One instanced draw.
@@ -50,6 +61,7 @@ pub struct DrawList {
     pub missing_meshes: usize,
     mesh_refs: Vec<(NodeId, MeshId)>,
     material_refs: Vec<(NodeId, MaterialId)>,
+    skin_refs: Vec<(NodeId, SkinRef)>,
     generation: u64,
 }
 
@@ -57,6 +69,16 @@ impl DrawList {
     /// Buckets the drawable nodes of a propagated scene. `mirrored(dense)` tells whether a
     /// node's world matrix mirrors.
     pub fn build(scene: &Scene, mirrored: impl Fn(usize) -> bool) -> DrawList {
+        Self::build_deformed(scene, mirrored, &HashMap::new())
+    }
+
+    /// As [`DrawList::build`], with the deformed nodes (their record and winding) in
+    /// groups of their own.
+    pub fn build_deformed(
+        scene: &Scene,
+        mirrored: impl Fn(usize) -> bool,
+        deformed: &HashMap<NodeId, DeformedNode>,
+    ) -> DrawList {
         let mut buckets: BTreeMap<DrawKey, Vec<u32>> = BTreeMap::new();
         let mut missing_meshes = 0;
         for (id, (mesh_ref, material_ref)) in scene.query::<(&MeshRef, Option<&MaterialRef>)>() {
@@ -68,7 +90,11 @@ impl DrawList {
                 missing_meshes += 1;
                 continue;
             };
-            let mirrored = mirrored(dense);
+            let d = deformed.get(&id);
+            let (mirrored, entry) = match d {
+                Some(d) => (d.mirrored, d.record),
+                None => (mirrored(dense), dense as u32),
+            };
             for (p, prim) in mesh.primitives.iter().enumerate() {
                 let material = material_override
                     .or(prim.material)
@@ -78,8 +104,9 @@ impl DrawList {
                     primitive: p as u32,
                     material,
                     mirrored,
+                    deformed: d.is_some(),
                 };
-                buckets.entry(key).or_default().push(dense as u32);
+                buckets.entry(key).or_default().push(entry);
             }
         }
         let mut groups = Vec::with_capacity(buckets.len());
@@ -102,6 +129,7 @@ impl DrawList {
                 .iter::<MaterialRef>()
                 .map(|(id, m)| (id, m.0))
                 .collect(),
+            skin_refs: scene.iter::<SkinRef>().map(|(id, s)| (id, *s)).collect(),
             generation: scene.order_generation(),
         }
     }
@@ -131,6 +159,7 @@ impl DrawList {
                 &self.material_refs,
                 scene.iter::<MaterialRef>().map(|(id, m)| (id, &m.0)),
             )
+            && same(&self.skin_refs, scene.iter::<SkinRef>())
     }
 }
 

@@ -59,6 +59,135 @@ pub struct GpuPrimitive {
     pub count: u32,
     /// Points, lines or triangles.
     pub topology: Topology,
+    /// Bind group 3 of the deformed pipelines (counts, skinning influences, morph deltas),
+    /// for primitives of meshes that are skinned or have morph targets.
+    pub deform: Option<wgpu::BindGroup>,
+}
+
+/// A primitive's counts as `vs_deformed` reads them.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct PrimitiveDeform {
+    /// Vertices.
+    pub vertex_count: u32,
+    /// Morph targets.
+    pub target_count: u32,
+    /// 1 when the primitive has skinning influences.
+    pub skinned: u32,
+    /// Padding.
+    pub pad: u32,
+}
+
+/// One vertex's skinning influences as `vs_deformed` reads them (64 bytes), weights
+/// renormalised as [`armature_scenegraph::deform::influences`] does (all zero when the
+/// vertex has no weight: it is then drawn unskinned).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
+pub struct SkinVertex {
+    /// Joints of influences 1–4.
+    pub joints0: [u32; 4],
+    /// Weights of influences 1–4.
+    pub weights0: [f32; 4],
+    /// Joints of influences 5–8.
+    pub joints1: [u32; 4],
+    /// Weights of influences 5–8.
+    pub weights1: [f32; 4],
+}
+
+/// The skinning influences of every vertex of `p` (empty when it is not skinned).
+pub fn skin_vertices(p: &Primitive) -> Vec<SkinVertex> {
+    if !p.is_skinned() {
+        return Vec::new();
+    }
+    (0..p.positions.len())
+        .map(|v| {
+            let mut s = SkinVertex::default();
+            if let Some(inf) = armature_scenegraph::deform::influences(p, v) {
+                for (k, (j, w)) in inf.into_iter().enumerate() {
+                    if k < 4 {
+                        s.joints0[k] = j as u32;
+                        s.weights0[k] = w;
+                    } else {
+                        s.joints1[k - 4] = j as u32;
+                        s.weights1[k - 4] = w;
+                    }
+                }
+            }
+            s
+        })
+        .collect()
+}
+
+/// Morph deltas of `p`, vertex-major: for vertex `v` and target `t`, entry `2 (v T + t)`
+/// is the position delta and the next the normal delta (`T` = target count).
+pub fn morph_deltas(p: &Primitive) -> Vec<[f32; 4]> {
+    let t = p.morph_targets.len();
+    let mut out = vec![[0.0; 4]; p.positions.len() * t * 2];
+    for (ti, target) in p.morph_targets.iter().enumerate() {
+        for (v, d) in target.positions.iter().enumerate() {
+            out[(v * t + ti) * 2] = d.extend(0.0).to_array();
+        }
+        for (v, d) in target.normals.iter().enumerate() {
+            out[(v * t + ti) * 2 + 1] = d.extend(0.0).to_array();
+        }
+    }
+    out
+}
+
+/// `true` when a mesh needs the deformed pipelines for some node: a primitive is skinned
+/// or has morph targets.
+pub fn is_deformable(mesh: &Mesh) -> bool {
+    mesh.primitives
+        .iter()
+        .any(|p| p.is_skinned() || !p.morph_targets.is_empty())
+}
+
+fn deform_bind_group(
+    device: &wgpu::Device,
+    layout: &wgpu::BindGroupLayout,
+    p: &Primitive,
+    label: Option<&str>,
+) -> wgpu::BindGroup {
+    let info = PrimitiveDeform {
+        vertex_count: p.positions.len() as u32,
+        target_count: p.morph_targets.len() as u32,
+        skinned: p.is_skinned() as u32,
+        pad: 0,
+    };
+    let storage = |bytes: &[u8]| {
+        // Bindings may not be empty: one zeroed entry stands for none.
+        let zero = [0u8; 64];
+        device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+            label,
+            contents: if bytes.is_empty() { &zero } else { bytes },
+            usage: wgpu::BufferUsages::STORAGE,
+        })
+    };
+    let info = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+        label,
+        contents: bytemuck::bytes_of(&info),
+        usage: wgpu::BufferUsages::UNIFORM,
+    });
+    let skin = storage(bytemuck::cast_slice(&skin_vertices(p)));
+    let morph = storage(bytemuck::cast_slice(&morph_deltas(p)));
+    device.create_bind_group(&wgpu::BindGroupDescriptor {
+        label,
+        layout,
+        entries: &[
+            wgpu::BindGroupEntry {
+                binding: 0,
+                resource: info.as_entire_binding(),
+            },
+            wgpu::BindGroupEntry {
+                binding: 1,
+                resource: skin.as_entire_binding(),
+            },
+            wgpu::BindGroupEntry {
+                binding: 2,
+                resource: morph.as_entire_binding(),
+            },
+        ],
+    })
 }
 
 impl GpuPrimitive {
@@ -105,7 +234,10 @@ pub fn check_fits(id: MeshId, mesh: &Mesh, limit: u64) -> Result<()> {
             .indices
             .as_ref()
             .map_or(0, |i| (i.len() as u64).saturating_mul(4));
-        let bytes = vbytes.max(ibytes);
+        let mbytes = (p.positions.len() as u64)
+            .saturating_mul(p.morph_targets.len() as u64)
+            .saturating_mul(32);
+        let bytes = vbytes.max(ibytes).max(mbytes);
         if bytes > limit || p.element_count() > u32::MAX as usize {
             return Err(RenderError::MeshTooBig {
                 mesh: mesh_label(id, mesh),
@@ -119,12 +251,19 @@ pub fn check_fits(id: MeshId, mesh: &Mesh, limit: u64) -> Result<()> {
 }
 
 impl GpuMesh {
-    /// Validates and uploads every primitive of `mesh`.
+    /// Validates and uploads every primitive of `mesh`; with `deform_layout`, a mesh that
+    /// [`is_deformable`] also gets each primitive's deformation data (bind group 3).
     ///
     /// # Errors
     /// [`RenderError::InvalidMesh`] for inconsistent data, [`RenderError::MeshTooBig`] when a
     /// buffer would exceed the device's `max_buffer_size` (or the index count `u32::MAX`).
-    pub fn upload(device: &wgpu::Device, id: MeshId, mesh: &Mesh) -> Result<GpuMesh> {
+    pub fn upload(
+        device: &wgpu::Device,
+        id: MeshId,
+        mesh: &Mesh,
+        deform_layout: Option<&wgpu::BindGroupLayout>,
+    ) -> Result<GpuMesh> {
+        let deform_layout = deform_layout.filter(|_| is_deformable(mesh));
         check_fits(id, mesh, device.limits().max_buffer_size)?;
         let mut primitives = Vec::with_capacity(mesh.primitives.len());
         for p in &mesh.primitives {
@@ -151,6 +290,7 @@ impl GpuMesh {
                 indices,
                 count: count as u32,
                 topology: p.topology,
+                deform: deform_layout.map(|l| deform_bind_group(device, l, p, label)),
             }));
         }
         Ok(GpuMesh { primitives })

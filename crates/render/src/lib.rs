@@ -68,6 +68,7 @@
 
 pub mod camera;
 pub mod controller;
+pub mod deform;
 pub mod draw;
 mod error;
 pub mod gpu;

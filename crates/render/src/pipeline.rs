@@ -25,6 +25,9 @@ pub struct PipelineKey {
     pub mask: bool,
     /// Draw triangle edges only.
     pub wireframe: bool,
+    /// Deformed meshes (skinned and/or morphed in the vertex shader, `vs_deformed`, with
+    /// bind groups 2 and 3); `mirrored` then means the joint matrices mirror.
+    pub deformed: bool,
 }
 
 impl PipelineKey {
@@ -63,7 +66,14 @@ pub struct Pipelines {
     /// Group 1: material uniforms and four (texture, sampler) pairs: base colour,
     /// metallic-roughness, occlusion, emissive.
     pub material_layout: wgpu::BindGroupLayout,
+    /// Group 2 of deformed pipelines: joint matrices, morph weights and the per-node
+    /// deformation records (storage buffers, see [`crate::deform`]).
+    pub deform_layout: wgpu::BindGroupLayout,
+    /// Group 3 of deformed pipelines: one primitive's counts (uniform), skinning
+    /// influences and morph deltas (storage buffers).
+    pub primitive_deform_layout: wgpu::BindGroupLayout,
     layout: wgpu::PipelineLayout,
+    deformed_layout: wgpu::PipelineLayout,
     shader: wgpu::ShaderModule,
     format: wgpu::TextureFormat,
     samples: u32,
@@ -128,6 +138,39 @@ impl Pipelines {
             bind_group_layouts: &[Some(&frame_layout), Some(&material_layout)],
             immediate_size: 0,
         });
+        let storage = |binding| wgpu::BindGroupLayoutEntry {
+            binding,
+            visibility: wgpu::ShaderStages::VERTEX,
+            ty: wgpu::BindingType::Buffer {
+                ty: wgpu::BufferBindingType::Storage { read_only: true },
+                has_dynamic_offset: false,
+                min_binding_size: None,
+            },
+            count: None,
+        };
+        let deform_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("armature deform"),
+            entries: &[storage(0), storage(1), storage(2)],
+        });
+        let primitive_deform_layout =
+            device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+                label: Some("armature primitive deform"),
+                entries: &[
+                    uniform(0, wgpu::ShaderStages::VERTEX),
+                    storage(1),
+                    storage(2),
+                ],
+            });
+        let deformed_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("armature deformed"),
+            bind_group_layouts: &[
+                Some(&frame_layout),
+                Some(&material_layout),
+                Some(&deform_layout),
+                Some(&primitive_deform_layout),
+            ],
+            immediate_size: 0,
+        });
         let shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("armature shader"),
             source: wgpu::ShaderSource::Wgsl(include_str!("shader.wgsl").into()),
@@ -135,7 +178,10 @@ impl Pipelines {
         Pipelines {
             frame_layout,
             material_layout,
+            deform_layout,
+            primitive_deform_layout,
             layout,
+            deformed_layout,
             shader,
             format,
             samples,
@@ -155,8 +201,12 @@ impl Pipelines {
 
     /// The pipeline for `key`, made on first use.
     pub fn get(&mut self, device: &wgpu::Device, key: PipelineKey) -> &wgpu::RenderPipeline {
-        let (layout, shader, format, samples) =
-            (&self.layout, &self.shader, self.format, self.samples);
+        let layout = if key.deformed {
+            &self.deformed_layout
+        } else {
+            &self.layout
+        };
+        let (shader, format, samples) = (&self.shader, self.format, self.samples);
         self.cache.entry(key).or_insert_with(|| {
             let flag = |b: bool| if b { 1.0 } else { 0.0 };
             let constants = [
@@ -173,7 +223,11 @@ impl Pipelines {
                 layout: Some(layout),
                 vertex: wgpu::VertexState {
                     module: shader,
-                    entry_point: Some("vs_main"),
+                    entry_point: Some(if key.deformed {
+                        "vs_deformed"
+                    } else {
+                        "vs_main"
+                    }),
                     compilation_options: wgpu::PipelineCompilationOptions::default(),
                     buffers: &[Some(Vertex::LAYOUT), Some(instance_layout)],
                 },
@@ -223,6 +277,7 @@ mod tests {
             blend: false,
             mask: false,
             wireframe: false,
+            deformed: false,
         };
         let plain = key.primitive_state();
         let mirrored = PipelineKey {

@@ -8,6 +8,7 @@ use bytemuck::{Pod, Zeroable};
 use glam::Vec4;
 
 use crate::camera::RenderCamera;
+use crate::deform::Deformation;
 use crate::draw::DrawList;
 use crate::error::{RenderError, Result};
 use crate::gpu_mesh::{GpuMesh, GpuPrimitive};
@@ -105,6 +106,11 @@ pub struct FrameStats {
     pub regrouped: bool,
     /// Drawable nodes whose mesh id is not in the scene's assets (skipped).
     pub missing_meshes: usize,
+    /// Deformed (skinned or morphed) nodes drawn.
+    pub deformed_nodes: usize,
+    /// What is drawn otherwise than the scene means it (a skin whose joints mirror
+    /// differently, joints that are gone, joint indices past the skin), one line each.
+    pub warnings: Vec<String>,
 }
 
 #[repr(C)]
@@ -157,6 +163,9 @@ pub struct Renderer {
     meshes: HashMap<MeshId, CachedMesh>,
     /// `scene.assets.meshes.last_revision()` when the groups were last built.
     seen_meshes: Option<u64>,
+    /// `scene.assets.skins.last_revision()` when the groups were last built.
+    seen_skins: Option<u64>,
+    deform: Deformation,
     instances: InstanceBuffer,
     frame_buffer: wgpu::Buffer,
     frame_bind_group: wgpu::BindGroup,
@@ -252,6 +261,8 @@ impl Renderer {
                 materials,
                 meshes: HashMap::new(),
                 seen_meshes: None,
+                seen_skins: None,
+                deform: Deformation::new(device),
                 instances,
                 frame_buffer,
                 frame_bind_group,
@@ -346,6 +357,8 @@ impl Renderer {
     pub fn clear_cache(&mut self) {
         self.meshes.clear();
         self.seen_meshes = None;
+        self.seen_skins = None;
+        self.deform.clear();
         self.materials.clear();
         self.instances.invalidate();
         self.draw = DrawList::default();
@@ -385,7 +398,14 @@ impl Renderer {
     /// or changed since (by their revision).
     fn regroup(&mut self, scene: &Scene) -> Result<()> {
         let frame = scene.frame();
-        self.draw = DrawList::build(scene, |d| frame.is_mirrored(d));
+        let deformed = self.deform.assign(
+            &self.device,
+            &self.queue,
+            &self.pipelines.deform_layout,
+            scene,
+        );
+        self.draw = DrawList::build_deformed(scene, |d| frame.is_mirrored(d), &deformed);
+        self.seen_skins = Some(scene.assets.skins.last_revision());
         let meshes = &scene.assets.meshes;
         self.meshes.retain(|id, _| meshes.contains_key(*id));
         self.materials.retain_present(scene);
@@ -395,7 +415,12 @@ impl Renderer {
                 continue;
             };
             if self.meshes.get(&id).is_none_or(|c| c.revision != revision) {
-                let gpu = GpuMesh::upload(&self.device, id, mesh)?;
+                let gpu = GpuMesh::upload(
+                    &self.device,
+                    id,
+                    mesh,
+                    Some(&self.pipelines.primitive_deform_layout),
+                )?;
                 self.meshes.insert(id, CachedMesh { revision, gpu });
             }
         }
@@ -492,11 +517,21 @@ impl Renderer {
             );
         }
         let meshes_changed = self.seen_meshes != Some(scene.assets.meshes.last_revision());
-        if sync.mirror_changed || meshes_changed || !self.draw.is_current(scene) {
+        let skins_changed = self.seen_skins != Some(scene.assets.skins.last_revision());
+        let handedness_changed = self.deform.update_poses(scene);
+        if sync.mirror_changed
+            || meshes_changed
+            || skins_changed
+            || handedness_changed
+            || !self.draw.is_current(scene)
+        {
             self.regroup(scene)?;
             stats.regrouped = true;
+        } else {
+            stats.uploaded_bytes += self.deform.upload_changes(scene, &self.queue);
         }
         stats.missing_meshes = self.draw.missing_meshes;
+        stats.warnings = self.deform.warnings().to_vec();
         Ok(stats)
     }
 
@@ -561,6 +596,7 @@ impl Renderer {
                 blend,
                 mask: matches!(m.alpha_mode, AlphaMode::Mask { .. }),
                 wireframe,
+                deformed: g.key.deformed,
             };
             order.push((blend, i, key));
         }
@@ -655,6 +691,14 @@ impl Renderer {
                 let Some(prim) = Self::primitive(&self.meshes, g.key.mesh, g.key.primitive) else {
                     continue;
                 };
+                if g.key.deformed {
+                    let (Some(global), Some(own)) = (self.deform.bind_group(), &prim.deform) else {
+                        continue;
+                    };
+                    pass.set_bind_group(2, global, &[]);
+                    pass.set_bind_group(3, own, &[]);
+                    stats.deformed_nodes += g.count as usize;
+                }
                 pass.set_pipeline(self.pipelines.get(&self.device, key));
                 pass.set_bind_group(1, self.materials.bind_group(g.key.material), &[]);
                 pass.set_vertex_buffer(0, prim.vertices.slice(..));

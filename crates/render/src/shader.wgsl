@@ -103,6 +103,94 @@ fn vs_main(v: VertexIn) -> VertexOut {
     return out;
 }
 
+// Deformed meshes (crate::deform): morph targets, then linear blend skinning.
+// One record per deformed node; `node` of the vertex input indexes these records.
+struct DeformRecord {
+    // The node's dense index (its world and normal matrices, for unskinned primitives).
+    node: u32,
+    // Where the node's skin's joint matrices start in `joint_matrices`.
+    joint_offset: u32,
+    // 1 when the node has a skin.
+    has_skin: u32,
+    // Where the node's morph weights start in `morph_weights` (one per target).
+    weight_offset: u32,
+}
+
+struct PrimitiveDeform {
+    vertex_count: u32,
+    target_count: u32,
+    // 1 when the primitive has JOINTS_0/WEIGHTS_0.
+    skinned: u32,
+    pad: u32,
+}
+
+// Up to eight influences, weights already renormalised on upload (all zero: unskinned).
+struct SkinVertex {
+    joints0: vec4<u32>,
+    weights0: vec4<f32>,
+    joints1: vec4<u32>,
+    weights1: vec4<f32>,
+}
+
+@group(2) @binding(0) var<storage, read> joint_matrices: array<mat4x4<f32>>;
+@group(2) @binding(1) var<storage, read> morph_weights: array<f32>;
+@group(2) @binding(2) var<storage, read> deform_records: array<DeformRecord>;
+@group(3) @binding(0) var<uniform> prim_deform: PrimitiveDeform;
+@group(3) @binding(1) var<storage, read> skin_vertices: array<SkinVertex>;
+// Per vertex, per target: position delta, normal delta (xyz).
+@group(3) @binding(2) var<storage, read> morph_deltas: array<vec4<f32>>;
+
+fn blend_joints(offset: u32, j: vec4<u32>, w: vec4<f32>) -> mat4x4<f32> {
+    return joint_matrices[offset + j.x] * w.x + joint_matrices[offset + j.y] * w.y
+        + joint_matrices[offset + j.z] * w.z + joint_matrices[offset + j.w] * w.w;
+}
+
+@vertex
+fn vs_deformed(v: VertexIn, @builtin(vertex_index) vi: u32) -> VertexOut {
+    let rec = deform_records[v.node];
+    var p = v.position;
+    var n = v.normal;
+    let targets = prim_deform.target_count;
+    for (var t = 0u; t < targets; t++) {
+        let w = morph_weights[rec.weight_offset + t];
+        let base = (vi * targets + t) * 2u;
+        p = p + w * morph_deltas[base].xyz;
+        n = n + w * morph_deltas[base + 1u].xyz;
+    }
+    var world_pos: vec3<f32>;
+    var normal: vec3<f32>;
+    if prim_deform.skinned == 1u && rec.has_skin == 1u {
+        let s = skin_vertices[vi];
+        let total = dot(s.weights0, vec4<f32>(1.0)) + dot(s.weights1, vec4<f32>(1.0));
+        if total > 0.0 {
+            // Skinned vertices land in world space; the node's own matrix is not used.
+            let m = blend_joints(rec.joint_offset, s.joints0, s.weights0)
+                + blend_joints(rec.joint_offset, s.joints1, s.weights1);
+            world_pos = (m * vec4<f32>(p, 1.0)).xyz;
+            let a = m[0].xyz;
+            let b = m[1].xyz;
+            let c = m[2].xyz;
+            // (M⁻¹)ᵀ = cofactor / det: the cofactor matrix times the determinant's sign.
+            let cof = mat3x3<f32>(cross(b, c), cross(c, a), cross(a, b));
+            normal = cof * n * sign(dot(a, cross(b, c)));
+        } else {
+            world_pos = p;
+            normal = n;
+        }
+    } else {
+        let inst = instances[rec.node];
+        world_pos = vec4<f32>(p, 1.0) * inst.world;
+        normal = inst.normal * n;
+    }
+    var out: VertexOut;
+    out.clip = frame.view_proj * vec4<f32>(world_pos, 1.0);
+    out.world_pos = world_pos;
+    out.normal = normal;
+    out.uv = v.uv;
+    out.color = v.color;
+    return out;
+}
+
 fn srgb_encode(c: vec3<f32>) -> vec3<f32> {
     let lo = c * 12.92;
     let hi = 1.055 * pow(c, vec3<f32>(1.0 / 2.4)) - 0.055;
