@@ -326,3 +326,34 @@ fn a_urdf_visual_instancing_one_mesh_thousands_of_times_is_charged_per_copy() {
     assert_eq!(prims.len(), 5000);
     assert_eq!(prims[4999].positions[1].x, 4999.0 + 1.0);
 }
+
+#[test]
+fn a_ron_file_of_many_nodes_is_charged_before_it_is_parsed() {
+    // 100 000 empty nodes in 300 KB.
+    let text = format!("(version: 1, nodes: [{}])", vec!["()"; 100_000].join(","));
+    match quickly(|| ron::from_str(&text, None, &budget(1 << 20))) {
+        Err(LoadError::Ron(RonError::Budget {
+            source: BudgetError { needed, what, .. },
+            ..
+        })) => {
+            // One struct per node and the file's own `(version:`.
+            assert!(what.contains("100001"), "{what}");
+            assert_eq!(needed % 100_001, 0);
+        }
+        other => panic!("{other:?}"),
+    }
+    // Tuples of numbers are not counted: a big inline mesh parses under a small budget.
+    let positions = vec!["(0, 0, 0)"; 30_000].join(",");
+    let text = format!(
+        "(version: 1, nodes: [(name: \"m\", mesh: Inline(primitives: [(positions: [{positions}])]))])"
+    );
+    let l = ron::from_str(&text, None, &budget(4 << 20)).unwrap();
+    assert_eq!(l.meshes.len(), 1);
+    let l = ron::from_str(
+        &format!("(version: 1, nodes: [{}])", vec!["()"; 1000].join(",")),
+        None,
+        &budget(64 << 20),
+    )
+    .unwrap();
+    assert_eq!(l.scene.node_count(), 1000);
+}

@@ -89,6 +89,7 @@ fn parse(
     opts: &LoadOptions,
     session: &Session,
 ) -> Result<Loaded, LoadError> {
+    charge_parse(text, file, session)?;
     let def = parse_file(text, file)?;
     let mut b = Builder {
         file: file.to_owned(),
@@ -796,6 +797,63 @@ impl Builder<'_> {
             }
         })
     }
+}
+
+/// Charges the parsed form of the text to the budget before it is parsed: at most one
+/// node per struct with named fields or empty parentheses (`(name: …`, `()`), each the
+/// size of a [`NodeDef`]. Tuples of numbers (vertices, vectors) are not counted, so
+/// inline mesh data costs nothing extra; a small file of millions of `(),` is refused
+/// before the parser allocates them.
+fn charge_parse(text: &str, file: &str, session: &Session) -> Result<(), RonError> {
+    let structs = count_structs(text.as_bytes());
+    session
+        .budget
+        .charge_items(
+            || format!("parsing {structs} nodes"),
+            structs,
+            std::mem::size_of::<NodeDef>() as u64,
+        )
+        .map_err(|source| RonError::Budget {
+            file: file.to_owned(),
+            node: "(the whole file)".to_owned(),
+            source,
+        })
+}
+
+/// How many `(` open an empty struct or one with a named field (an upper bound on the
+/// nodes, materials, joints, … of a RON text). Linear; braces in strings and comments
+/// count too (a bound either way).
+fn count_structs(b: &[u8]) -> u64 {
+    let mut count = 0u64;
+    let mut i = 0;
+    while i < b.len() {
+        if b[i] != b'(' {
+            i += 1;
+            continue;
+        }
+        i += 1;
+        while i < b.len() && b[i].is_ascii_whitespace() {
+            i += 1;
+        }
+        match b.get(i) {
+            Some(b')') => count += 1,
+            Some(c) if c.is_ascii_alphabetic() || *c == b'_' => {
+                let mut j = i;
+                while j < b.len() && (b[j].is_ascii_alphanumeric() || b[j] == b'_') {
+                    j += 1;
+                }
+                while j < b.len() && b[j].is_ascii_whitespace() {
+                    j += 1;
+                }
+                if b.get(j) == Some(&b':') {
+                    count += 1;
+                }
+                i = j;
+            }
+            _ => {}
+        }
+    }
+    count
 }
 
 /// The file index of the mesh `key` names in a loaded glTF file; `Err` says what the
