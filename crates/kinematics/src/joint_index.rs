@@ -177,9 +177,9 @@ impl JointIndex {
                 });
             }
             let position = joint.checked_position(q)?;
-            writes.push((i, position, local_at(joint, &position)?));
+            push_local(&mut writes, joint, i, position)?;
             for &f in self.followers_of(i as usize) {
-                writes.push(self.follower_write(&joints, f, position[0])?);
+                self.push_follower(&mut writes, &joints, f, position[0])?;
             }
         }
         drop(joints);
@@ -200,12 +200,12 @@ impl JointIndex {
             match self.folded[i] {
                 Some(r) => {
                     let leader = joints[r.leader].value();
-                    writes.push(self.follower_write(&joints, i as u32, leader)?);
+                    self.push_follower(&mut writes, &joints, i as u32, leader)?;
                 }
                 None => {
                     let mut position = [0.0; 7];
                     position[..joint.position().len()].copy_from_slice(joint.position());
-                    writes.push((i as u32, position, local_at(joint, &position)?));
+                    push_local(&mut writes, joint, i as u32, position)?;
                 }
             }
         }
@@ -248,19 +248,21 @@ impl JointIndex {
         Ok(out)
     }
 
-    /// The write for follower `f` when its independent leader is set to `leader_value`.
-    fn follower_write(
+    /// Pushes the write for follower `f` when its independent leader is set to
+    /// `leader_value`.
+    fn push_follower(
         &self,
+        writes: &mut Vec<Write>,
         joints: &[&Joint],
         f: u32,
         leader_value: f32,
-    ) -> Result<Write, KinematicsError> {
+    ) -> Result<(), KinematicsError> {
         let joint = joints[f as usize];
         let mut position = [0.0; 7];
         if let Some(r) = self.folded[f as usize] {
             position[0] = r.multiplier * leader_value + r.offset;
         }
-        Ok((f, position, local_at(joint, &position)?))
+        push_local(writes, joint, f, position)
     }
 
     /// Stores checked writes: joint positions in one pass over the component map, then
@@ -306,28 +308,42 @@ impl JointIndex {
     }
 }
 
-/// The joint's local transform at `position`, which [`Scene::set_local`] will accept: the
-/// joint's origin was validated when it was set and the motion of finite values is a unit
-/// rotation, so only finiteness (an overflow of a huge value) is left to check — cheaper
-/// than a second [`Transform::validated`] before the scene's own.
-fn local_at(joint: &Joint, position: &[f32; 7]) -> Result<Transform, KinematicsError> {
-    let local = joint.local_transform_at(position);
-    let finite = match local {
+/// Pushes joint slot `i`'s write: `position` and the joint's local transform there, which
+/// [`Scene::set_local`] will accept: the joint's origin was validated when it was set and
+/// the motion of finite values is a unit rotation, so only finiteness (an overflow of a
+/// huge value) is left to check — cheaper than a second [`Transform::validated`] before
+/// the scene's own. Built in place: moving the 112-byte write through `Result`s cost more
+/// than computing it.
+#[inline]
+fn push_local(
+    writes: &mut Vec<Write>,
+    joint: &Joint,
+    i: u32,
+    position: [f32; 7],
+) -> Result<(), KinematicsError> {
+    let local = joint.local_transform_at(&position);
+    let finite = match &local {
         Transform::Trs {
             translation,
             rotation,
             scale,
-        } => translation.is_finite() && rotation.is_finite() && scale.is_finite(),
+        } => translation.is_finite() & rotation.is_finite() & scale.is_finite(),
         Transform::Matrix(m) => m.is_finite(),
     };
-    if finite {
-        Ok(local)
-    } else {
-        Err(KinematicsError::BadPosition {
-            joint: joint.name().to_owned(),
-            values: position[..joint.kind().position_len()].to_vec(),
-            reason: "the position overflows the joint's transform to infinity",
-        })
+    if !finite {
+        return Err(overflow(joint, &position));
+    }
+    writes.push((i, position, local));
+    Ok(())
+}
+
+#[cold]
+#[inline(never)]
+fn overflow(joint: &Joint, position: &[f32; 7]) -> KinematicsError {
+    KinematicsError::BadPosition {
+        joint: joint.name().to_owned(),
+        values: position[..joint.kind().position_len()].to_vec(),
+        reason: "the position overflows the joint's transform to infinity",
     }
 }
 
@@ -415,4 +431,76 @@ pub fn set_joint_positions(
     values: &[(NodeId, &[f32])],
 ) -> Result<(), KinematicsError> {
     JointIndex::new(scene)?.set_joint_positions(scene, values)
+}
+
+#[cfg(test)]
+mod tests {
+    use armature_scenegraph::glam::{Quat, Vec3};
+
+    use super::*;
+
+    /// A chain of revolute joints with offsets, every third one a mimic of the previous.
+    fn robot() -> (Scene, Vec<NodeId>) {
+        let mut s = Scene::new();
+        let mut ids: Vec<NodeId> = Vec::new();
+        for k in 0..9 {
+            let n = s.spawn(ids.last().copied(), Transform::IDENTITY).unwrap();
+            let origin = Transform::from_trs(
+                Vec3::new(0.1 * k as f32, 0.3, 0.0),
+                Quat::from_rotation_x(0.2 * k as f32),
+                Vec3::ONE,
+            );
+            let mut joint = Joint::revolute(format!("j{k}"), Vec3::Z, -2.0, 2.0)
+                .unwrap()
+                .with_origin(origin)
+                .unwrap();
+            if k % 3 == 2 {
+                joint = joint.with_mimic(ids[k - 1], -0.5, 0.1).unwrap();
+            }
+            s.insert(n, joint).unwrap();
+            ids.push(n);
+        }
+        s.update();
+        (s, ids)
+    }
+
+    /// The bulk path (order current) and the set_local fallback (a spawn since the last
+    /// update) write the same locals, and after the update the same worlds, bit for bit.
+    #[test]
+    fn bulk_and_fallback_joint_writes_agree() {
+        let (mut bulk, a) = robot();
+        let (mut each, b) = robot();
+        let mut ia = JointIndex::new(&bulk).unwrap();
+        let ib = JointIndex::new(&each).unwrap();
+        for step in 0..4 {
+            let q: Vec<[f32; 1]> = (0..9).map(|k| [0.1 * (k + step) as f32 - 0.4]).collect();
+            let values = |ids: &[NodeId]| -> Vec<(NodeId, &[f32])> {
+                (0..9)
+                    .filter(|k| k % 3 != 2)
+                    .map(|k| (ids[k], &q[k][..]))
+                    .collect()
+            };
+            each.spawn(None, Transform::IDENTITY).unwrap(); // stale order: fallback
+            ia.set_joint_positions(&mut bulk, &values(&a)).unwrap();
+            ib.set_joint_positions(&mut each, &values(&b)).unwrap();
+            bulk.spawn(None, Transform::IDENTITY).unwrap();
+            for (&x, &y) in a.iter().zip(&b) {
+                assert_eq!(bulk.local(x).unwrap(), each.local(y).unwrap());
+                assert_eq!(
+                    bulk.get::<Joint>(x).unwrap().position(),
+                    each.get::<Joint>(y).unwrap().position()
+                );
+            }
+            bulk.update();
+            each.update();
+            for (&x, &y) in a.iter().zip(&b) {
+                assert_eq!(bulk.world(x).unwrap(), each.world(y).unwrap());
+            }
+            // The spawn rebuilt the order: read the dense indices again for the bulk path.
+            ia.refresh_dense(&bulk);
+        }
+        // The mimic follows: j2 = −0.5 · j1 + 0.1 with j1 = 0.1 · (1 + 3) − 0.4 = 0.
+        let j2 = bulk.get::<Joint>(a[2]).unwrap().value();
+        assert!((j2 - 0.1).abs() < 1e-6, "{j2}");
+    }
 }
