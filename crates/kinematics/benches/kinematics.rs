@@ -231,13 +231,17 @@ fn bench(c: &mut Criterion) {
             .iter()
             .find(|(c, _, _)| c == "baseline_loop")
             .map(|(_, d, i)| d.as_nanos() as f64 / *i as f64);
+        let fk = r
+            .iter()
+            .find(|(c, _, _)| c == "fk_all_links")
+            .map_or(f64::NAN, |(_, d, i)| d.as_nanos() as f64 / *i as f64);
         for (case, d, iters) in r.iter() {
             let ns = d.as_nanos() as f64 / *iters as f64;
             let ratio = base.map_or(f64::NAN, |b| ns / b);
-            let extra = if case == "ik_pose" {
-                format!("   ({:.0} solves/s)", 1e9 / ns)
-            } else {
-                String::new()
+            let extra = match case.as_str() {
+                "ik_pose" => format!("   ({:.0} solves/s)", 1e9 / ns),
+                "scene_set_all" => format!("   ({:.2}× fk_all_links)", ns / fk),
+                _ => String::new(),
             };
             println!(
                 "{case:<18} {ns:>12.1} {:>14.2} {ratio:>10.2}{extra}",

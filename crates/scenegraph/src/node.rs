@@ -10,6 +10,9 @@ pub(crate) struct Node {
     pub(crate) name: Option<String>,
     pub(crate) parent: Option<NodeKey>,
     pub(crate) children: Vec<NodeKey>,
+    /// The local transform, unless a [`PoseWriter`](crate::PoseWriter) wrote the node
+    /// since: then the dense copy is the local and this one is stale until the order is
+    /// rebuilt. Read it through [`Scene::local_of_key`](crate::Scene), never directly.
     pub(crate) local: Transform,
     /// Index into the propagation cache's dense arrays, or [`NONE`] when the node was
     /// spawned after the last rebuild of the order.

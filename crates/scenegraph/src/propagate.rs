@@ -461,6 +461,7 @@ impl Propagation {
 impl Propagation {
     fn finish_reference(&mut self) {
         self.updates += 1;
+        self.bulk = (0, 0);
         self.marked.fill(false);
         self.dirty.clear();
         self.changed.clear();
