@@ -11,5 +11,7 @@ fuzz_target!(|data: &[u8]| {
     opts.limits.max_buffer_bytes = 64 << 20;
     opts.limits.max_total_buffer_bytes = 64 << 20;
     opts.limits.max_image_pixels = 4 << 20;
+    // Well under the RSS limit of the documented runs.
+    opts.limits.max_memory_bytes = 256 << 20;
     let _ = load_bytes(data, &opts);
 });

@@ -16,6 +16,8 @@ fuzz_target!(|data: &[u8]| {
     opts.limits.max_buffer_bytes = 64 << 20;
     opts.limits.max_total_buffer_bytes = 64 << 20;
     opts.limits.max_image_pixels = 4 << 20;
+    // Well under the RSS limit of the documented runs.
+    opts.limits.max_memory_bytes = 256 << 20;
     // No folder: includes and glTF meshes are refused, everything else is exercised.
     let Ok(loaded) = ron::from_str(text, None, &opts) else {
         return;
