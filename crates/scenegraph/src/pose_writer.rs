@@ -150,14 +150,14 @@ impl PoseWriter<'_> {
         rotation: Quat,
         scale: Vec3,
     ) -> Result<()> {
-        let i = index.wrapping_add(1);
         let len2 = rotation.length_squared();
-        // One branch for the usual case: finite, unit within float precision.
+        // One branch for the usual case: finite, unit within float precision, in range
+        // (the cache index `index + 1` skips the sentinel at 0 and cannot overflow then).
         let finite = translation.is_finite() & scale.is_finite() & rotation.is_finite();
-        if !(finite && (len2 - 1.0).abs() <= 4.0 * f32::EPSILON && i < self.prop.keys.len()) {
+        if !(finite && (len2 - 1.0).abs() <= 4.0 * f32::EPSILON && index < self.len()) {
             return self.set_slow(index, translation, rotation, scale);
         }
-        self.store(i, translation, rotation, scale);
+        self.store(index + 1, translation, rotation, scale);
         Ok(())
     }
 

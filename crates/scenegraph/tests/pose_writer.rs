@@ -239,10 +239,12 @@ fn bad_values_and_indices_write_nothing() {
             other => panic!("expected InvalidTransform, got {other:?}"),
         }
     }
-    assert_eq!(
-        w.set(3, Vec3::ZERO, Quat::IDENTITY, Vec3::ONE),
-        Err(SceneError::DenseIndexOutOfRange { index: 3, len: 3 })
-    );
+    for index in [3, usize::MAX] {
+        assert_eq!(
+            w.set(index, Vec3::ZERO, Quat::IDENTITY, Vec3::ONE),
+            Err(SceneError::DenseIndexOutOfRange { index, len: 3 })
+        );
+    }
     drop(w);
     let after: Vec<_> = ids.iter().map(|&id| s.local(id).unwrap()).collect();
     assert_eq!(before, after);
