@@ -182,10 +182,14 @@ fn inspect_urdf_with_joints_matches_pinocchio() {
         r#"{"shoulder_pan_joint": 1.0}"#,
     ]);
     assert!(out.status.success());
+    // Its COLLADA visuals load: no warning, every link with a visual draws a mesh.
     assert!(
+        out.stderr.is_empty(),
+        "{}",
         String::from_utf8_lossy(&out.stderr)
-            .contains("warning: link \"base_link\" visual 0: COLLADA mesh")
     );
+    let json: Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert!(!by_name(&json, "base_link")["mesh"].is_null());
 }
 
 #[test]
@@ -315,4 +319,270 @@ fn errors_exit_1_with_one_line() {
         &["convert", robot, out.to_str().unwrap()],
         "writing URDF is not supported",
     );
+}
+
+/// A binary STL of one triangle.
+fn stl_triangle(corners: [[f32; 3]; 3]) -> Vec<u8> {
+    let mut b = vec![0u8; 80];
+    b.extend_from_slice(&1u32.to_le_bytes());
+    b.extend_from_slice(&[0u8; 12]);
+    for c in corners.iter().flatten() {
+        b.extend_from_slice(&c.to_le_bytes());
+    }
+    b.extend_from_slice(&[0, 0]);
+    b
+}
+
+/// A two-link arm whose forearm mesh is `package://parts/m.stl`, 1 m above the base
+/// along z; `j1` (revolute about z, ±1) and `m` (mimics `j1` ×−2).
+const PKG_ARM: &str = "<robot name='arm'>
+  <link name='base'/>
+  <link name='fore'><visual><geometry><mesh filename='package://parts/m.stl'/></geometry></visual></link>
+  <link name='tip'/>
+  <joint name='j1' type='revolute'><parent link='base'/><child link='fore'/>
+    <origin xyz='0 0 1'/><axis xyz='0 0 1'/><limit lower='-1' upper='1' effort='1' velocity='1'/></joint>
+  <joint name='m' type='revolute'><parent link='fore'/><child link='tip'/>
+    <axis xyz='0 0 1'/><limit lower='-3' upper='3' effort='1' velocity='1'/><mimic joint='j1' multiplier='-2'/></joint>
+</robot>";
+
+/// The arm in `robot/`, its mesh in a package folder `parts/` elsewhere.
+fn pkg_arm(tmp: &Path) -> (String, String) {
+    let robot = tmp.join("robot");
+    let parts = tmp.join("elsewhere/parts");
+    std::fs::create_dir_all(&robot).unwrap();
+    std::fs::create_dir_all(&parts).unwrap();
+    std::fs::write(
+        parts.join("m.stl"),
+        stl_triangle([[0., 0., 0.], [1., 0., 0.], [0., 1., 0.]]),
+    )
+    .unwrap();
+    let urdf = robot.join("arm.urdf");
+    std::fs::write(&urdf, PKG_ARM).unwrap();
+    (
+        urdf.to_str().unwrap().to_owned(),
+        format!("parts={}", parts.display()),
+    )
+}
+
+#[test]
+fn package_flags_resolve_meshes_and_quiet_silences_the_warning() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (urdf, package) = pkg_arm(tmp.path());
+    // Without --package: the mesh is skipped with a warning naming the flag.
+    let out = armature(&["inspect", &urdf, "--json"]);
+    assert!(out.status.success());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("warning:") && err.contains("--package parts=DIR"),
+        "{err}"
+    );
+    let json: Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert!(by_name(&json, "fore")["mesh"].is_null());
+    // --quiet: the same, without a line on stderr.
+    let out = armature(&["inspect", &urdf, "--json", "--quiet"]);
+    assert!(out.status.success());
+    assert!(
+        out.stderr.is_empty(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    // --package: resolved, drawn, no warning; on every subcommand that reads files.
+    let out = armature(&["inspect", &urdf, "--json", "--package", &package]);
+    assert!(
+        out.stderr.is_empty(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let json: Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(by_name(&json, "fore")["mesh"], 0);
+    let glb = tmp.path().join("arm.glb");
+    let out = armature(&[
+        "convert",
+        &urdf,
+        glb.to_str().unwrap(),
+        "--package",
+        &package,
+    ]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    // The only warnings: glTF has no joints.
+    assert!(out.status.success(), "{err}");
+    assert!(
+        err.lines()
+            .filter(|l| l.starts_with("warning:"))
+            .all(|l| l.contains("glTF has no joints")),
+        "{err}"
+    );
+    let json = ok_json(&["inspect", glb.to_str().unwrap(), "--json"]);
+    assert_eq!(by_name(&json, "fore")["mesh"], 0);
+    // A bad flag is a usage error naming the form.
+    fails(&["inspect", &urdf, "--package", "parts"], "NAME=DIR");
+}
+
+#[test]
+fn inspect_lists_the_joints_in_the_tree_and_in_json() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (urdf, package) = pkg_arm(tmp.path());
+    let args = [
+        "inspect",
+        urdf.as_str(),
+        "--package",
+        &package,
+        "--joints",
+        r#"{"j1": 0.5}"#,
+    ];
+    let json = ok_json(&[&args[..], &["--json"]].concat());
+    let joints = json["joints"].as_array().unwrap();
+    assert_eq!(joints.len(), 2);
+    let j1 = &joints[0];
+    assert_eq!(j1["name"], "j1");
+    assert_eq!(j1["type"], "revolute");
+    assert_eq!(j1["axis"], serde_json::json!([0.0, 0.0, 1.0]));
+    assert_eq!(
+        (j1["lower"].as_f64(), j1["upper"].as_f64()),
+        (Some(-1.0), Some(1.0))
+    );
+    assert_eq!(j1["position"], serde_json::json!([0.5]));
+    assert!(j1["mimic"].is_null());
+    // Parent and child are node indices of "nodes".
+    let index = |name: &str| by_name(&json, name)["index"].clone();
+    assert_eq!(j1["parent"], index("base"));
+    assert_eq!(j1["child"], index("fore"));
+    let m = &joints[1];
+    assert_eq!(m["mimic"]["joint"], "j1");
+    assert_eq!(m["mimic"]["multiplier"], -2.0);
+    assert_eq!(m["position"], serde_json::json!([-1.0]));
+    assert_eq!(
+        (m["parent"].clone(), m["child"].clone()),
+        (index("fore"), index("tip"))
+    );
+    // The tree: one note per joint.
+    let out = armature(&args);
+    let tree = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        tree.contains(r#"joint "j1" (revolute, axis (0, 0, 1), [-1, 1], q 0.5)"#),
+        "{tree}"
+    );
+    assert!(
+        tree.contains(r#"joint "m" (revolute, axis (0, 0, 1), [-3, 3], q -1, mimics j1 ×-2 +0)"#),
+        "{tree}"
+    );
+}
+
+#[test]
+fn convert_urdf_to_gltf_stands_it_upright_unless_z_up_and_says_what_it_wrote() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (urdf, package) = pkg_arm(tmp.path());
+    let fore_world = |file: &str| {
+        let json = ok_json(&["inspect", file, "--json"]);
+        world(by_name(&json, "fore"))[12..15].to_vec()
+    };
+    for (flags, up) in [
+        (&[][..], [0.0, 1.0, 0.0]),
+        (&["--z-up"][..], [0.0, 0.0, 1.0]),
+    ] {
+        let glb = tmp.path().join("arm.glb");
+        let glb = glb.to_str().unwrap();
+        let out = armature(&[&["convert", &urdf, glb, "--package", &package][..], flags].concat());
+        assert!(out.status.success());
+        let err = String::from_utf8_lossy(&out.stderr);
+        let last = err.lines().last().unwrap_or("");
+        assert_eq!(
+            last,
+            format!("wrote {glb} (3 nodes, 1 meshes, 2 joints, 2 movable)"),
+            "{flags:?}"
+        );
+        // The forearm lies 1 m above the base: +y in glTF, +z with --z-up.
+        assert!(
+            close(&fore_world(glb), &up, 1e-6),
+            "{flags:?}: {:?}",
+            fore_world(glb)
+        );
+    }
+}
+
+/// A COLLADA part in centimetres, z up: one triangle 100 units along x and z.
+const PART_DAE: &str = r##"<?xml version="1.0"?>
+<COLLADA xmlns="http://www.collada.org/2005/11/COLLADASchema" version="1.4.1">
+  <asset><created>2020-01-01T00:00:00</created><modified>2020-01-01T00:00:00</modified>
+    <unit name="centimeter" meter="0.01"/><up_axis>Z_UP</up_axis></asset>
+  <library_geometries><geometry id="g"><mesh>
+    <source id="p"><float_array id="pa" count="9">0 0 0 100 0 0 0 0 100</float_array>
+      <technique_common><accessor source="#pa" count="3" stride="3">
+        <param name="X" type="float"/><param name="Y" type="float"/><param name="Z" type="float"/>
+      </accessor></technique_common></source>
+    <vertices id="v"><input semantic="POSITION" source="#p"/></vertices>
+    <triangles count="1"><input semantic="VERTEX" source="#v" offset="0"/><p>0 1 2</p></triangles>
+  </mesh></geometry></library_geometries>
+  <library_visual_scenes><visual_scene id="s"><node id="n"><instance_geometry url="#g"/></node>
+  </visual_scene></library_visual_scenes>
+  <scene><instance_visual_scene url="#s"/></scene>
+</COLLADA>"##;
+
+#[test]
+fn mesh_files_open_on_their_own() {
+    let tmp = tempfile::tempdir().unwrap();
+    let t = |n: &str| tmp.path().join(n).to_str().unwrap().to_owned();
+    std::fs::write(t("part.dae"), PART_DAE).unwrap();
+    std::fs::write(
+        t("part.stl"),
+        stl_triangle([[0., 0., 0.], [1., 0., 0.], [0., 0., 1.]]),
+    )
+    .unwrap();
+    std::fs::write(
+        t("part.obj"),
+        "mtllib part.mtl\nv 0 0 0\nv 1 0 0\nv 0 0 1\nusemtl red\nf 1 2 3\n",
+    )
+    .unwrap();
+    std::fs::write(t("part.mtl"), "newmtl red\nKd 1 0 0\n").unwrap();
+    for (file, format) in [
+        ("part.dae", "collada"),
+        ("part.stl", "stl"),
+        ("part.obj", "obj"),
+    ] {
+        let json = ok_json(&["inspect", &t(file), "--json"]);
+        assert_eq!(json["format"], format);
+        assert_eq!(json["nodes"][0]["name"], "part");
+        assert_eq!(json["nodes"][0]["mesh"], 0);
+        assert!(json["warnings"].as_array().unwrap().is_empty(), "{json}");
+        // Converted to glTF; the positions survive (COLLADA in y-up metres).
+        let glb = t(&format!("{format}.glb"));
+        let out = armature(&["convert", &t(file), &glb]);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        assert!(
+            String::from_utf8_lossy(&out.stderr)
+                .starts_with(&format!("wrote {glb} (1 nodes, 1 meshes"))
+        );
+        let doc = gltf_positions(&glb);
+        let want: Vec<[f32; 3]> = if format == "collada" {
+            // cm → m, z up → y up: (1, 0, 0) and (0, 1, 0) metres.
+            vec![[0., 0., 0.], [1., 0., 0.], [0., 1., 0.]]
+        } else {
+            vec![[0., 0., 0.], [1., 0., 0.], [0., 0., 1.]]
+        };
+        assert_eq!(doc.len(), 3, "{format}");
+        for (g, w) in doc.iter().zip(&want) {
+            assert!(
+                g.iter().zip(w).all(|(a, b)| (a - b).abs() < 1e-6),
+                "{format}: {doc:?}"
+            );
+        }
+    }
+    // A malformed mesh is one error line.
+    std::fs::write(t("bad.dae"), "<COLLADA version='1.4.1'><nope/></COLLADA>").unwrap();
+    fails(&["inspect", &t("bad.dae")], "COLLADA mesh");
+}
+
+/// The positions of the first primitive of a written .glb, read back by the loader.
+fn gltf_positions(glb: &str) -> Vec<[f32; 3]> {
+    let loaded = armature_loader::load(glb, &armature_loader::LoadOptions::default()).unwrap();
+    let mesh = loaded.scene.assets.meshes.iter().next().unwrap().1;
+    mesh.primitives[0]
+        .positions
+        .iter()
+        .map(|v| v.to_array())
+        .collect()
 }

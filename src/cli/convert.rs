@@ -7,12 +7,18 @@
 //! file's folder or above it; elsewhere they are written inline. Joint positions can be
 //! set first with `--joints` (as for `inspect`). glTF output keeps the input's animations
 //! (see `armature_loader::gltf::write`); RON output does not yet, and says so. Whatever is
-//! not written is a `warning:` line naming it.
+//! not written is a `warning:` line naming it. On success one line on stderr (like
+//! `render`'s) says what was written: `wrote OUT (N nodes, M meshes, J joints, K movable)`.
+//!
+//! URDF is z-up (ROS), glTF y-up by definition: a URDF converted to glTF is turned
+//! upright (each root link gets `Rx(−90°)`, as `render` does); `--z-up` keeps the raw
+//! frame. RON output keeps URDF's frame (it is Armature's own format).
 
 use std::path::{Component, Path, PathBuf};
 
+use armature_kinematics::Joint;
 use armature_loader::ron::{GltfMesh, GltfMeshKey};
-use armature_loader::{Format, LoadOptions};
+use armature_loader::{Format, LoadOptions, Loaded};
 use armature_scenegraph::{MeshRef, NodeId};
 
 use super::CliError;
@@ -30,6 +36,13 @@ pub struct Args {
     /// Let the input name files outside its own folder.
     #[arg(long)]
     pub allow_outside_root: bool,
+    /// URDF to glTF: keep URDF's z-up frame (ROS) instead of turning the robot upright
+    /// (glTF is y-up by definition, so by default each root link gets `Rx(−90°)`).
+    #[arg(long)]
+    pub z_up: bool,
+    /// `--package NAME=DIR`, `--quiet`.
+    #[command(flatten)]
+    pub load: super::load_args::LoadArgs,
 }
 
 /// Runs the subcommand.
@@ -52,14 +65,13 @@ pub fn run(args: Args) -> Result<(), CliError> {
             .into());
         }
     };
-    let opts = LoadOptions {
+    let opts = args.load.apply(LoadOptions {
         allow_outside_root: args.allow_outside_root,
         ..Default::default()
-    };
-    let mut loaded = armature_loader::load(&args.input, &opts)?;
-    for w in &loaded.warnings {
-        eprintln!("warning: {w}");
-    }
+    });
+    let upright = !args.z_up && matches!(out_format, Format::Gltf | Format::Glb);
+    let mut loaded = load(&args.input, &opts, upright)?;
+    args.load.warn(&loaded.warnings);
     if let Some(j) = &args.joints {
         super::joints::apply_json(&mut loaded.scene, j)?;
     }
@@ -83,20 +95,26 @@ pub fn run(args: Args) -> Result<(), CliError> {
                             )?;
                         }
                     }
-                    None => eprintln!(
-                        "warning: {} is not in the folder of {} or below it: its meshes are written inline",
+                    None => args.load.warn([format!(
+                        "{} is not in the folder of {} or below it: its meshes are written inline",
                         args.input.display(),
                         args.output.display()
-                    ),
+                    )]),
                 }
             }
             for (i, clip) in loaded.animations.iter().enumerate() {
+                if args.load.quiet {
+                    break;
+                }
                 eprintln!(
                     "warning: animation {i} {:?} is not written: the RON format has no animations yet",
                     clip.name()
                 );
             }
             for (i, skin) in loaded.skins.iter().enumerate() {
+                if args.load.quiet {
+                    break;
+                }
                 eprintln!(
                     "warning: skin {i} {:?} is not written: the RON format has no skins",
                     skin.name.as_deref().unwrap_or("")
@@ -110,10 +128,42 @@ pub fn run(args: Args) -> Result<(), CliError> {
             &args.output,
         )?,
     };
-    for w in &warnings {
-        eprintln!("warning: {w}");
-    }
+    args.load.warn(&warnings);
+    eprintln!("{}", summary(&args.output, &loaded));
     Ok(())
+}
+
+/// Loads the input; a URDF turned upright (y-up) when `upright`.
+fn load(input: &Path, opts: &LoadOptions, upright: bool) -> Result<Loaded, CliError> {
+    let is_urdf = input
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("urdf"));
+    if is_urdf && upright {
+        let options = armature_loader::urdf::UrdfOptions {
+            y_up: true,
+            ..armature_loader::urdf::UrdfOptions::for_load(opts)
+        };
+        return Ok(armature_loader::urdf::load(input, &options)?.into_loaded());
+    }
+    Ok(armature_loader::load(input, opts)?)
+}
+
+/// The line printed on success: what was written, and its node, mesh and joint counts.
+pub fn summary(output: &Path, loaded: &Loaded) -> String {
+    let scene = &loaded.scene;
+    let joints = scene.iter::<Joint>().count();
+    let movable = scene
+        .iter::<Joint>()
+        .filter(|(_, j)| j.kind().is_movable())
+        .count();
+    format!(
+        "wrote {} ({} nodes, {} meshes, {} joints, {} movable)",
+        output.display(),
+        scene.node_count(),
+        scene.assets.meshes.len(),
+        joints,
+        movable
+    )
 }
 
 /// `input` as a path relative to `output`'s folder, when it lies in that folder or below.

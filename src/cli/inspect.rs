@@ -23,7 +23,8 @@ use serde_json::{Value, json};
 
 use super::CliError;
 
-mod pose;
+pub mod joint_list;
+pub mod pose;
 
 /// Arguments of `armature inspect`.
 #[derive(clap::Args)]
@@ -53,11 +54,14 @@ pub struct Args {
     /// holds the first keys; past the end holds the last).
     #[arg(long, value_name = "T", allow_hyphen_values = true)]
     pub time: Option<String>,
+    /// `--package NAME=DIR`, `--quiet`.
+    #[command(flatten)]
+    pub load: super::load_args::LoadArgs,
 }
 
 /// Runs the subcommand.
 pub fn run(args: Args) -> Result<(), CliError> {
-    let opts = LoadOptions {
+    let opts = args.load.apply(LoadOptions {
         scene: args
             .scene
             .as_deref()
@@ -65,7 +69,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
             .unwrap_or_default(),
         allow_outside_root: args.allow_outside_root,
         ..Default::default()
-    };
+    });
     let mut loaded = armature_loader::load(&args.file, &opts)?;
     if args.scene.is_some()
         && matches!(
@@ -80,9 +84,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
         )
         .into());
     }
-    for w in &loaded.warnings {
-        eprintln!("warning: {w}");
-    }
+    args.load.warn(&loaded.warnings);
     if let Some(joints) = &args.joints {
         super::joints::apply_json(&mut loaded.scene, joints)?;
     }
@@ -225,6 +227,7 @@ pub fn to_json(file: &Path, loaded: &Loaded, rows: &[NodeRow]) -> Value {
         "unreachable": loaded.unreachable,
         "warnings": loaded.warnings,
         "skins": pose::skins_json(loaded),
+        "joints": joint_list::to_json(&loaded.scene, rows),
     })
 }
 
@@ -329,6 +332,9 @@ pub fn to_tree(file: &Path, loaded: &Loaded, rows: &[NodeRow]) -> String {
         }
         if r.det < 0.0 {
             line.push_str("  mirrored");
+        }
+        if let Some(j) = joint_list::describe(&loaded.scene, r.id) {
+            line.push_str(&j);
         }
         let _ = writeln!(s, "{line}  {}", transform_text(&r.local));
     }

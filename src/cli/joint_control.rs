@@ -1,0 +1,174 @@
+//! Moving a robot's joints from the keyboard (`armature view`): one joint is selected,
+//! keys select the next or previous one and move it by a step within its limits; mimic
+//! joints follow their leaders. The readout names the joint and its position (the view
+//! puts it in the title bar). No window here: the viewer feeds it keys.
+
+use armature_kinematics::{self as kinematics, Joint, JointKind, KinematicsError};
+use armature_scenegraph::{NodeId, Scene};
+
+/// Steps across a joint's whole range.
+const STEPS_PER_RANGE: f32 = 40.0;
+
+/// One step of a joint without limits (continuous), in radians: 5°.
+const UNLIMITED_STEP: f32 = std::f32::consts::PI / 36.0;
+
+/// A key's effect on the selected joint.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum JointKey {
+    /// Select the next joint (Tab).
+    Next,
+    /// Select the previous joint (Shift-Tab).
+    Previous,
+    /// Move the selected joint one step up (Up, `+`).
+    Increase,
+    /// Move the selected joint one step down (Down, `-`).
+    Decrease,
+}
+
+/// The joints a keyboard can move: every 1-DoF joint (revolute, continuous,
+/// prismatic) that mimics none, in depth-first order, and which one is selected.
+#[derive(Clone, Debug)]
+pub struct JointControl {
+    joints: Vec<NodeId>,
+    selected: usize,
+}
+
+impl JointControl {
+    /// The scene's movable leader joints; `None` when it has none (not a robot).
+    pub fn new(scene: &Scene) -> Option<Self> {
+        let joints: Vec<NodeId> = scene
+            .iter_pre_order()
+            .filter(|&id| {
+                scene.get::<Joint>(id).is_ok_and(|j| {
+                    j.mimic().is_none()
+                        && matches!(
+                            j.kind(),
+                            JointKind::Revolute | JointKind::Continuous | JointKind::Prismatic
+                        )
+                })
+            })
+            .collect();
+        (!joints.is_empty()).then_some(JointControl {
+            joints,
+            selected: 0,
+        })
+    }
+
+    /// The selected joint's node.
+    pub fn selected(&self) -> NodeId {
+        self.joints[self.selected]
+    }
+
+    /// Applies a key: selects another joint, or moves the selected one a step within
+    /// its limits (mimic joints follow) and updates the scene's world matrices.
+    pub fn press(&mut self, scene: &mut Scene, key: JointKey) -> Result<(), KinematicsError> {
+        let n = self.joints.len();
+        match key {
+            JointKey::Next => self.selected = (self.selected + 1) % n,
+            JointKey::Previous => self.selected = (self.selected + n - 1) % n,
+            JointKey::Increase => self.step(scene, 1.0)?,
+            JointKey::Decrease => self.step(scene, -1.0)?,
+        }
+        Ok(())
+    }
+
+    fn step(&self, scene: &mut Scene, sign: f32) -> Result<(), KinematicsError> {
+        let node = self.selected();
+        let Ok(joint) = scene.get::<Joint>(node) else {
+            return Ok(());
+        };
+        let q = joint.value();
+        let next = match joint.limits() {
+            Some(l) => {
+                let step = (l.upper - l.lower) / STEPS_PER_RANGE;
+                l.clamp(q + sign * step)
+            }
+            None => q + sign * UNLIMITED_STEP,
+        };
+        kinematics::set_joint_positions(scene, &[(node, &[next])])?;
+        scene.update();
+        Ok(())
+    }
+
+    /// `joint I/N NAME = Q rad [LOWER, UPPER]` (metres for a prismatic joint).
+    pub fn readout(&self, scene: &Scene) -> String {
+        let Ok(j) = scene.get::<Joint>(self.selected()) else {
+            return String::new();
+        };
+        let unit = if j.kind() == JointKind::Prismatic {
+            "m"
+        } else {
+            "rad"
+        };
+        let limits = j
+            .limits()
+            .map(|l| format!(" [{:.3}, {:.3}]", l.lower, l.upper))
+            .unwrap_or_default();
+        format!(
+            "joint {}/{} {} = {:.3} {unit}{limits}",
+            self.selected + 1,
+            self.joints.len(),
+            j.name(),
+            j.value()
+        )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const ARM: &str = "<robot name='r'>
+        <link name='a'/><link name='b'/><link name='c'/><link name='d'/>
+        <joint name='j1' type='revolute'><parent link='a'/><child link='b'/><axis xyz='0 0 1'/>
+          <limit lower='-1' upper='1' effort='1' velocity='1'/></joint>
+        <joint name='j2' type='prismatic'><parent link='b'/><child link='c'/><axis xyz='1 0 0'/>
+          <limit lower='0' upper='0.4' effort='1' velocity='1'/></joint>
+        <joint name='m' type='revolute'><parent link='c'/><child link='d'/><axis xyz='0 0 1'/>
+          <limit lower='-3' upper='3' effort='1' velocity='1'/><mimic joint='j1' multiplier='-2'/></joint>
+        </robot>";
+
+    fn value(scene: &Scene, name: &str) -> f32 {
+        let id = kinematics::find_joint(scene, name).unwrap();
+        scene.get::<Joint>(id).unwrap().value()
+    }
+
+    #[test]
+    fn keys_select_move_within_limits_and_mimics_follow() {
+        let mut scene = armature_loader::urdf::from_str(ARM, None, &Default::default())
+            .unwrap()
+            .scene;
+        let mut c = JointControl::new(&scene).unwrap();
+        // The mimic joint is not selectable: two joints.
+        assert_eq!(
+            c.readout(&scene),
+            "joint 1/2 j1 = 0.000 rad [-1.000, 1.000]"
+        );
+        c.press(&mut scene, JointKey::Increase).unwrap();
+        // A step is a 40th of the range: 2 / 40.
+        assert!((value(&scene, "j1") - 0.05).abs() < 1e-6);
+        assert!((value(&scene, "m") + 0.1).abs() < 1e-6, "the mimic follows");
+        for _ in 0..100 {
+            c.press(&mut scene, JointKey::Increase).unwrap();
+        }
+        assert_eq!(value(&scene, "j1"), 1.0, "held at the upper limit");
+        c.press(&mut scene, JointKey::Next).unwrap();
+        c.press(&mut scene, JointKey::Decrease).unwrap();
+        assert_eq!(value(&scene, "j2"), 0.0, "held at the lower limit");
+        c.press(&mut scene, JointKey::Increase).unwrap();
+        assert_eq!(c.readout(&scene), "joint 2/2 j2 = 0.010 m [0.000, 0.400]");
+        // The world matrices follow: c lies 0.01 along x.
+        let cnode = scene.find_by_name("c").unwrap();
+        assert!((scene.world(cnode).unwrap().translation.x - 0.01).abs() < 1e-6);
+        c.press(&mut scene, JointKey::Next).unwrap();
+        assert!(c.readout(&scene).starts_with("joint 1/2 j1"));
+        c.press(&mut scene, JointKey::Previous).unwrap();
+        assert!(c.readout(&scene).starts_with("joint 2/2 j2"));
+    }
+
+    #[test]
+    fn a_scene_without_joints_has_no_control() {
+        let scene = Scene::new();
+        assert!(JointControl::new(&scene).is_none());
+    }
+}

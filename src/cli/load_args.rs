@@ -1,0 +1,90 @@
+//! Flags every subcommand that reads files shares: `--package NAME=DIR` (repeatable:
+//! where `package://NAME/…` mesh paths of a URDF resolve, beside `ROS_PACKAGE_PATH`) and
+//! `--quiet` (no `warning:` lines).
+
+use std::collections::HashMap;
+use std::path::PathBuf;
+
+use armature_loader::LoadOptions;
+
+/// `--package NAME=DIR …` and `--quiet`, flattened into each subcommand's arguments.
+#[derive(clap::Args, Clone, Debug, Default)]
+pub struct LoadArgs {
+    /// The folder of ROS package NAME, for `package://NAME/…` mesh paths (repeatable;
+    /// searched before ROS_PACKAGE_PATH). Files inside it are trusted like the URDF's own.
+    #[arg(long = "package", value_name = "NAME=DIR", value_parser = parse_package)]
+    pub packages: Vec<(String, PathBuf)>,
+    /// Print no warnings (only errors).
+    #[arg(long, short = 'q')]
+    pub quiet: bool,
+}
+
+impl LoadArgs {
+    /// The package folders by name (a later `--package` for the same name wins).
+    pub fn package_paths(&self) -> HashMap<String, PathBuf> {
+        self.packages.iter().cloned().collect()
+    }
+
+    /// `opts` with the package folders added.
+    pub fn apply(&self, mut opts: LoadOptions) -> LoadOptions {
+        opts.package_paths.extend(self.package_paths());
+        opts
+    }
+
+    /// Prints each warning as a `warning:` line on stderr, unless `--quiet`.
+    pub fn warn<S: std::fmt::Display>(&self, warnings: impl IntoIterator<Item = S>) {
+        if self.quiet {
+            return;
+        }
+        for w in warnings {
+            eprintln!("warning: {w}");
+        }
+    }
+}
+
+/// Parses `NAME=DIR`: a package name without `/`, and a folder that exists.
+pub fn parse_package(s: &str) -> Result<(String, PathBuf), String> {
+    let (name, dir) = s.split_once('=').ok_or_else(|| {
+        format!("--package takes NAME=DIR (e.g. my_robot=./src/my_robot), not {s:?}")
+    })?;
+    let name = name.trim();
+    if name.is_empty() || name.contains('/') || name == "." || name == ".." {
+        return Err(format!(
+            "--package {s:?}: the package name must be non-empty and without '/'"
+        ));
+    }
+    let dir = PathBuf::from(dir);
+    if !dir.is_dir() {
+        return Err(format!(
+            "--package {s:?}: {} is not a folder",
+            dir.display()
+        ));
+    }
+    Ok((name.to_owned(), dir))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn packages_parse_and_later_ones_win() {
+        let dir = tempfile::tempdir().unwrap();
+        let d = dir.path().display().to_string();
+        let a = parse_package(&format!("robot={d}")).unwrap();
+        assert_eq!(a, ("robot".to_owned(), dir.path().to_owned()));
+        let args = LoadArgs {
+            packages: vec![
+                ("robot".into(), "/first".into()),
+                ("robot".into(), dir.path().to_owned()),
+            ],
+            quiet: false,
+        };
+        assert_eq!(args.package_paths()["robot"], dir.path());
+        let opts = args.apply(LoadOptions::default());
+        assert_eq!(opts.package_paths.len(), 1);
+        for bad in ["robot", "=x", "a/b=.", &format!("x={d}/missing")] {
+            assert!(parse_package(bad).is_err(), "{bad}");
+        }
+    }
+}
