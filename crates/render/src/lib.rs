@@ -22,6 +22,22 @@
 //!
 //! Embed it with your own device ([`Renderer::new`], [`Renderer::render`] into any
 //! texture view), or let [`HeadlessRenderer`] own a device and hand back images.
+//!
+//! ## Embedding in a host's frame
+//!
+//! A game or tool that owns the window, the surface and its own passes shares its
+//! `wgpu::Device` and `wgpu::Queue` with [`Renderer::new`] (any device with wgpu's
+//! default limits; `POLYGON_MODE_LINE` enables [`ShadingMode::Wireframe`]), draws and
+//! submits its own passes, then calls [`Renderer::render_over`] with the frame's colour
+//! view and its depth buffer. The host provides single-sample targets: colour in the
+//! renderer's format (`Rgba8`/`Bgra8`, sRGB or not, or `Rgba16Float`, `Rgba32Float`,
+//! `Rgb10a2Unorm`), depth as `Depth32Float` ([`pipeline::DEPTH_FORMAT`]) of the same size,
+//! cleared to 1 with the usual 0-near convention; the renderer is made with
+//! `samples: 1`. Armature keeps the host's pixels, depth-tests against the host's depth and
+//! writes its own; it touches nothing else of the host's (pipelines, bind groups, buffers,
+//! encoders), and everything it uploads lives in buffers and textures of its own.
+//! `examples/embed.rs` of the `armature-engine` package is a winit program doing this
+//! every frame.
 //! Every failure is a [`RenderError`] with advice (no adapter: install Mesa's
 //! `mesa-vulkan-drivers`).
 //!
@@ -70,6 +86,7 @@ pub mod camera;
 pub mod controller;
 pub mod deform;
 pub mod draw;
+mod embed;
 mod error;
 pub mod gpu;
 pub mod gpu_mesh;

@@ -10,6 +10,7 @@ use glam::Vec4;
 use crate::camera::RenderCamera;
 use crate::deform::Deformation;
 use crate::draw::DrawList;
+use crate::embed::{self, Load};
 use crate::error::{RenderError, Result};
 use crate::gpu_mesh::{GpuMesh, GpuPrimitive};
 use crate::instances::InstanceBuffer;
@@ -456,6 +457,55 @@ impl Renderer {
         camera: &RenderCamera,
         target: &wgpu::TextureView,
     ) -> Result<FrameStats> {
+        self.frame(scene, camera, target, Load::Clear)
+    }
+
+    /// Draws `scene` over what the host already drew into `target`, in the same frame: the
+    /// colour is kept (no clear, no background), and with `depth` Armature depth-tests its
+    /// surfaces against the host's depth buffer and writes theirs into it, so the host's
+    /// geometry and the scene hide each other correctly; without `depth` the scene is drawn
+    /// on top, depth-tested only against itself.
+    ///
+    /// The host must have submitted its own work for this frame before the call (Armature
+    /// submits one command buffer of its own on the shared queue), and provides:
+    ///
+    /// * `target`: a single-sample view of a 2D texture of this renderer's format (sRGB or
+    ///   not) with `RENDER_ATTACHMENT` usage (a surface texture qualifies);
+    /// * `depth`: a single-sample [`DEPTH_FORMAT`] (`Depth32Float`) texture of the same size
+    ///   with `RENDER_ATTACHMENT` usage, holding depths in wgpu's convention (0 near, 1 far,
+    ///   cleared to 1, `Less`/`LessEqual` tests: Armature uses `LessEqual`);
+    /// * a renderer made with `samples: 1` (multisampled drawing needs its own target:
+    ///   use [`Renderer::render`]).
+    ///
+    /// Armature writes only the colour of the pixels its surfaces cover (blended ones
+    /// without depth writes) and the depth of its opaque surfaces; it leaves the rest of
+    /// both textures, the host's pipelines, bind groups, buffers and encoders untouched.
+    ///
+    /// [`DEPTH_FORMAT`]: crate::pipeline::DEPTH_FORMAT
+    ///
+    /// # Errors
+    /// [`RenderError::IncompatibleTarget`] when the target, the depth buffer or the
+    /// renderer's sample count do not fit (checked before anything is recorded); otherwise
+    /// as [`Renderer::render`].
+    pub fn render_over(
+        &mut self,
+        scene: &Scene,
+        camera: &RenderCamera,
+        target: &wgpu::TextureView,
+        depth: Option<&wgpu::TextureView>,
+    ) -> Result<FrameStats> {
+        embed::check_over(self.format, self.options.samples, target, depth)?;
+        self.frame(scene, camera, target, Load::Over { depth })
+    }
+
+    /// One frame into `target`, clearing it first or drawing over it.
+    fn frame(
+        &mut self,
+        scene: &Scene,
+        camera: &RenderCamera,
+        target: &wgpu::TextureView,
+        load: Load<'_>,
+    ) -> Result<FrameStats> {
         if let Some(reason) = self
             .lost
             .as_ref()
@@ -472,7 +522,7 @@ impl Renderer {
         let size = (size.width, size.height);
         let device = self.device.clone();
         let stats = scoped(&device, "a frame", || {
-            self.render_inner(scene, camera, target, size)
+            self.render_inner(scene, camera, target, size, load)
         })?;
         self.stats = stats.clone();
         Ok(stats)
@@ -485,13 +535,14 @@ impl Renderer {
         camera: &RenderCamera,
         target: &wgpu::TextureView,
         size: (u32, u32),
+        load: Load<'_>,
     ) -> Result<FrameStats> {
         let mut stats = self.sync_scene(scene)?;
         self.prepare_materials(scene)?;
         self.write_frame_uniform(scene, camera, size);
         let order = self.draw_order();
         self.ensure_targets(size);
-        self.encode_and_submit(target, &order, &mut stats);
+        self.encode_and_submit(target, load, &order, &mut stats);
         Ok(stats)
     }
 
@@ -645,6 +696,7 @@ impl Renderer {
     fn encode_and_submit(
         &mut self,
         target: &wgpu::TextureView,
+        load: Load<'_>,
         order: &DrawOrder,
         stats: &mut FrameStats,
     ) {
@@ -668,18 +720,11 @@ impl Renderer {
                     depth_slice: None,
                     resolve_target: resolve,
                     ops: wgpu::Operations {
-                        load: wgpu::LoadOp::Clear(self.clear_color()),
+                        load: load.color(self.clear_color()),
                         store: wgpu::StoreOp::Store,
                     },
                 })],
-                depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
-                    view: &targets.depth,
-                    depth_ops: Some(wgpu::Operations {
-                        load: wgpu::LoadOp::Clear(1.0),
-                        store: wgpu::StoreOp::Discard,
-                    }),
-                    stencil_ops: None,
-                }),
+                depth_stencil_attachment: Some(load.depth(&targets.depth)),
                 timestamp_writes: None,
                 occlusion_query_set: None,
                 multiview_mask: None,
