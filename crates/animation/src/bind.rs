@@ -97,6 +97,9 @@ pub struct Binding {
     lookup: HashMap<(NodeId, Property), usize>,
     /// Per clip, per channel: the slot.
     channel_slots: Vec<Vec<usize>>,
+    /// Per clip, per channel: its slot's offset in the value buffers (what sampling reads,
+    /// 4 bytes a channel instead of the whole slot).
+    channel_offsets: Vec<Vec<u32>>,
     writes: Vec<NodeWrite>,
     /// The scene's joints and mimic followers, when some clip animates a joint.
     joints: Option<JointIndex>,
@@ -127,6 +130,7 @@ impl Binding {
             rest: Vec::new(),
             lookup: HashMap::new(),
             channel_slots: Vec::with_capacity(clips.len()),
+            channel_offsets: Vec::with_capacity(clips.len()),
             writes: Vec::new(),
             joints: None,
             generation: scene.order_generation(),
@@ -147,7 +151,12 @@ impl Binding {
                     ch.sampler().kind(),
                 )?);
             }
+            let offsets = per_channel
+                .iter()
+                .map(|&s| u32::try_from(b.slots[s].offset).unwrap_or(u32::MAX))
+                .collect();
             b.channel_slots.push(per_channel);
+            b.channel_offsets.push(offsets);
         }
         b.build_writes(scene)?;
         Ok(b)
@@ -308,6 +317,10 @@ impl Binding {
             }
         }
         self.fixed = fixed;
+        // Offsets past 2³¹ numbers (8 GiB of keys) do not fit the plan: use set_local.
+        if self.rest.len() >= FIXED as usize || self.fixed.len() >= FIXED as usize {
+            self.dense_complete = false;
+        }
         self.weight_slots = (0..self.slots.len())
             .filter(|&s| self.slots[s].property == Property::Weights)
             .collect();
@@ -421,6 +434,11 @@ impl Binding {
     /// For clip `clip`, the slot of each channel.
     pub(crate) fn channel_slots(&self, clip: usize) -> &[usize] {
         &self.channel_slots[clip]
+    }
+
+    /// For clip `clip`, the value offset of each channel's slot.
+    pub(crate) fn channel_offsets(&self, clip: usize) -> &[u32] {
+        &self.channel_offsets[clip]
     }
 
     pub(crate) fn writes(&self) -> &[NodeWrite] {

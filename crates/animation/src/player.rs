@@ -387,12 +387,14 @@ impl Player {
             self.pose.copy_from_slice(b.rest());
         }
         let t = layer.time(clip.duration());
-        let slots = b.channel_slots(layer.clip);
-        for ((ch, cursor), &si) in clip.channels().iter().zip(&mut layer.cursors).zip(slots) {
-            let slot = &b.slots()[si];
-            let out = &mut self.pose[slot.offset..slot.offset + slot.kind.width()];
+        let offsets = b.channel_offsets(layer.clip);
+        for ((ch, cursor), &o) in clip.channels().iter().zip(&mut layer.cursors).zip(offsets) {
+            let sampler = ch.sampler();
+            let o = o as usize;
             // Widths were matched when binding.
-            ch.sampler().sample_bound(t, cursor, out);
+            if let Some(out) = self.pose.get_mut(o..o + sampler.width()) {
+                sampler.sample_bound(t, cursor, out);
+            }
         }
     }
 
