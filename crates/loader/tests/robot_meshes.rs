@@ -134,3 +134,90 @@ fn a_missing_mesh_file_is_reported_as_missing_not_as_a_missing_package() {
         assert!(w.contains("--package example-robot-data=DIR"), "{w}");
     }
 }
+
+/// Every drawn vertex in world space, node by node in pre-order.
+fn world_vertices(scene: &Scene) -> Vec<Vec3> {
+    let mut out = Vec::new();
+    for id in scene.iter_pre_order() {
+        let (Ok(MeshRef(m)), Ok(world)) = (scene.get::<MeshRef>(id), scene.world(id)) else {
+            continue;
+        };
+        for p in &scene.assets.meshes[*m].primitives {
+            out.extend(p.positions.iter().map(|v| world.transform_point3(*v)));
+        }
+    }
+    out
+}
+
+fn assert_same_vertices(a: &Scene, b: &Scene, what: &str) {
+    let (va, vb) = (world_vertices(a), world_vertices(b));
+    assert_eq!(va.len(), vb.len(), "{what}");
+    let worst = va
+        .iter()
+        .zip(&vb)
+        .map(|(x, y)| (*x - *y).abs().max_element())
+        .fold(0.0f32, f32::max);
+    assert!(worst < 1e-5, "{what}: {worst}");
+}
+
+/// URDF → RON keeps shapes as shapes and mesh files as references: small text, the
+/// same vertices when loaded back.
+#[test]
+fn urdf_links_save_as_ron_parts_and_load_back_the_same() {
+    use armature_loader::ron;
+    let Some(dir) = samples() else { return };
+    // Shapes only: no vertex lists at all.
+    let zoo = urdf::load(
+        dir.join("synthetic/joint_zoo.urdf"),
+        &UrdfOptions::default(),
+    )
+    .unwrap();
+    let text = ron::to_string(&zoo.scene).unwrap().text;
+    assert!(text.contains("Parts(") && text.contains("Box(") && text.contains("Cylinder("));
+    assert!(!text.contains("positions"), "{text}");
+    assert!(text.len() < 20_000, "{} bytes", text.len());
+    let back = ron::from_str(&text, None, &Default::default()).unwrap();
+    assert_same_vertices(&zoo.scene, &back.scene, "joint_zoo");
+
+    // Mesh files outside the RON file's folder are copied beside it.
+    let tmp = tempfile::tempdir().unwrap();
+    let mut solo = urdf::load(
+        dir.join("solo12/robots/solo_description/robots/solo12.urdf"),
+        &UrdfOptions::default(),
+    )
+    .unwrap();
+    let out = tmp.path().join("solo.ron");
+    // Without references (to_string has no folder): the vertices are written.
+    assert!(
+        ron::to_string(&solo.scene)
+            .unwrap()
+            .text
+            .contains("positions")
+    );
+    let copies = ron::reference_mesh_files(&mut solo.scene, &out).unwrap();
+    assert!(!copies.is_empty());
+    assert!(
+        copies
+            .iter()
+            .all(|c| c.starts_with(tmp.path().join("solo_meshes")))
+    );
+    ron::save(&solo.scene, &out).unwrap();
+    let text = std::fs::read_to_string(&out).unwrap();
+    assert!(
+        text.contains("File(") && text.contains("\"solo_meshes/") && !text.contains("positions")
+    );
+    let back = armature_loader::load(&out, &Default::default()).unwrap();
+    assert!(back.warnings.is_empty(), "{:?}", back.warnings);
+    assert_same_vertices(&solo.scene, &back.scene, "solo12");
+    // Saved again beside the copies, the references stay relative and nothing is copied.
+    let mut reloaded = back.scene;
+    let again = tmp.path().join("again.ron");
+    assert!(
+        ron::reference_mesh_files(&mut reloaded, &again)
+            .unwrap()
+            .is_empty()
+    );
+    ron::save(&reloaded, &again).unwrap();
+    let text2 = std::fs::read_to_string(&again).unwrap();
+    assert_eq!(text2, text);
+}

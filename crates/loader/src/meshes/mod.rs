@@ -28,6 +28,7 @@
 //! built, and the transient parse is checked against what is left of it.
 
 mod collada;
+pub mod parts;
 mod standalone;
 mod wavefront;
 
@@ -39,6 +40,7 @@ use glam::{Affine3A, Vec3};
 use crate::LoadError;
 use crate::trust::{Budget, BudgetError};
 
+pub use parts::{MeshParts, PartGeometry, PartSource};
 pub(crate) use standalone::load as load_standalone;
 
 /// The mesh file formats read here.

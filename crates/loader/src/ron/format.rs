@@ -361,6 +361,32 @@ pub enum MeshDef {
         /// Its primitives.
         primitives: Vec<PrimitiveDef>,
     },
+    /// `File(path: "meshes/arm.dae")`: an STL, OBJ or COLLADA file, relative to the RON
+    /// file (under the trust rules, like a glTF path), with its own materials. COLLADA is
+    /// read as in URDF, as RViz reads it: its root `<up_axis>` and `<unit>` are ignored.
+    /// Needs the loader's `urdf` feature.
+    File {
+        /// The mesh file, relative to the RON file.
+        path: String,
+    },
+    /// `Parts([(mesh: Box(size: (1, 1, 1)), matrix: [...]), (mesh: File(path: "a.stl"))])`:
+    /// one mesh assembled from placed built-in shapes and mesh files (what a URDF link's
+    /// visuals become). A part's mesh is a shape or a `File`.
+    Parts(Vec<PartDef>),
+}
+
+/// One part of a [`MeshDef::Parts`] mesh.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PartDef {
+    /// A built-in shape or a `File`.
+    pub mesh: MeshDef,
+    /// Where the part lies in the node's frame: 16 numbers, column-major; none: identity.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub matrix: Option<Vec<f32>>,
+    /// The part's material (a file's parts with a material of their own keep theirs).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub material: Option<MaterialDef>,
 }
 
 /// A glTF mesh by name or by index.

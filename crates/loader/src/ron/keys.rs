@@ -50,7 +50,10 @@ impl ShapeKey {
             MeshDef::Plane { size, subdivisions } => {
                 (5, [b(size.0), b(size.1), 0], [subdivisions, 0])
             }
-            MeshDef::Gltf { .. } | MeshDef::Inline { .. } => return None,
+            MeshDef::Gltf { .. }
+            | MeshDef::Inline { .. }
+            | MeshDef::File { .. }
+            | MeshDef::Parts(_) => return None,
         };
         Some(ShapeKey {
             kind,

@@ -12,6 +12,9 @@ use armature_scenegraph::{
 };
 use glam::{Mat4, Quat, Vec2, Vec3, Vec4};
 
+#[cfg(feature = "urdf")]
+mod parts;
+
 use super::error::{RonError, VersionFound, syntax};
 use super::format::*;
 use super::keys::{MaterialKey, ShapeKey};
@@ -322,6 +325,18 @@ impl Builder<'_> {
                     mesh: mesh.clone(),
                 };
                 self.insert(id, source, path)?;
+            }
+            #[cfg(feature = "urdf")]
+            Some(def @ (MeshDef::File { .. } | MeshDef::Parts(_))) => {
+                let mesh_id = self.parts_mesh(id, def, path)?;
+                self.insert(id, MeshRef(mesh_id), path)?;
+            }
+            #[cfg(not(feature = "urdf"))]
+            Some(MeshDef::File { .. } | MeshDef::Parts(_)) => {
+                return Err(self.invalid(
+                    path,
+                    "File and Parts meshes need the loader's `urdf` feature",
+                ));
             }
             Some(MeshDef::Inline { name, primitives }) => {
                 let mut prims = Vec::with_capacity(primitives.len());
@@ -943,7 +958,10 @@ pub(crate) fn shape_of(def: &MeshDef) -> Option<Shape> {
             size: Vec2::new(size.0, size.1),
             subdivisions,
         },
-        MeshDef::Gltf { .. } | MeshDef::Inline { .. } => return None,
+        MeshDef::Gltf { .. }
+        | MeshDef::Inline { .. }
+        | MeshDef::File { .. }
+        | MeshDef::Parts(_) => return None,
     })
 }
 

@@ -51,6 +51,8 @@ pub use error::{RonError, VersionFound};
 pub use format::GltfMeshKey;
 pub(crate) use load::from_bytes;
 pub use load::{from_str, load};
+#[cfg(feature = "urdf")]
+pub use save::reference_mesh_files;
 pub use save::{Saved, save, to_string};
 
 use armature_scenegraph::NodeId;

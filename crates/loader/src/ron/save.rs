@@ -1,5 +1,11 @@
 //! Writing scenes as RON.
 
+#[cfg(feature = "urdf")]
+mod parts;
+
+#[cfg(feature = "urdf")]
+pub use parts::reference_mesh_files;
+
 use std::collections::HashSet;
 use std::path::Path;
 
@@ -214,6 +220,8 @@ impl Writer<'_> {
             if let Some(m) = material_ref {
                 def.material = Some(self.material(m.0, &path));
             }
+        } else if let Some(parts) = self.parts_def(id, &path) {
+            def.mesh = Some(parts);
         } else if let Some(m) = mesh_ref {
             def.mesh = Some(self.inline(m, &path)?);
             if let Some(m) = material_ref {
@@ -242,6 +250,17 @@ impl Writer<'_> {
             .filter(|c| !skip.contains(c))
             .collect();
         Ok((def, children))
+    }
+
+    /// `Parts([...])` for a URDF link's visuals (see `parts.rs`).
+    fn parts_def(&mut self, id: NodeId, path: &str) -> Option<MeshDef> {
+        #[cfg(feature = "urdf")]
+        return self.mesh_parts(id, path);
+        #[cfg(not(feature = "urdf"))]
+        {
+            let _ = (id, path);
+            None
+        }
     }
 
     fn material(&mut self, id: MaterialId, path: &str) -> MaterialDef {

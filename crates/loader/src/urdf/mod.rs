@@ -63,6 +63,7 @@ use armature_scenegraph::{
 };
 use glam::{Affine3A, DQuat, EulerRot, Vec3, Vec3A};
 
+use crate::meshes::{MeshParts, PartGeometry, PartSource};
 use crate::mimic::{self, MimicFailure, PendingMimic};
 use crate::trust::{Session, urdf_root_for_file, urdf_root_for_folder};
 use crate::{Format, LoadOptions, Loaded, NodeSource, SourceMap};
@@ -625,12 +626,17 @@ impl Builder<'_> {
 
     fn visuals(&mut self, link: &urdf_rs::Link, node: NodeId) -> Result<(), UrdfError> {
         let mut primitives = Vec::new();
+        // Where the mesh comes from, part by part (`None` once a part cannot be named).
+        let mut sources = Some(Vec::new());
         for (vi, v) in link.visual.iter().enumerate() {
             let origin = pose(&v.origin).to_affine();
             let material = self.material(v.material.as_ref(), &link.name);
             let what = format!("link {:?} visual {vi}", link.name);
             let (prims, fix) = self.geometry(&v.geometry, &link.name, &what)?;
             let m = origin * fix;
+            if !prims.is_empty() {
+                self.record_part(&mut sources, &v.geometry, m, material);
+            }
             for (mut p, local) in prims {
                 bake(&mut p, m * local);
                 // As RViz: a part with a material of its own (COLLADA, OBJ, glTF) keeps
@@ -648,6 +654,9 @@ impl Builder<'_> {
                 let what = format!("link {:?} collision {ci}", link.name);
                 let (prims, fix) = self.geometry(&c.geometry, &link.name, &what)?;
                 let m = pose(&c.origin).to_affine() * fix;
+                if !prims.is_empty() {
+                    self.record_part(&mut sources, &c.geometry, m, None);
+                }
                 for (mut p, local) in prims {
                     bake(&mut p, m * local);
                     primitives.push(p);
@@ -670,8 +679,55 @@ impl Builder<'_> {
             self.scene
                 .insert(node, MeshRef(id))
                 .map_err(|e| self.scene_error(&link.name, e))?;
+            if let Some(parts) = sources.filter(|s| !s.is_empty()) {
+                self.scene
+                    .insert(node, MeshParts(parts))
+                    .map_err(|e| self.scene_error(&link.name, e))?;
+            }
         }
         Ok(())
+    }
+
+    /// Records where one loaded `<geometry>` came from (placed by `placement`): a shape,
+    /// or an STL/OBJ/COLLADA file; a glTF visual cannot be named part by part, so the
+    /// link keeps no [`MeshParts`].
+    fn record_part(
+        &self,
+        sources: &mut Option<Vec<PartSource>>,
+        geometry: &urdf_rs::Geometry,
+        placement: Affine3A,
+        material: Option<MaterialId>,
+    ) {
+        let Some(list) = sources.as_mut() else {
+            return;
+        };
+        let geometry = match (shape_of(geometry), geometry) {
+            (Some((shape, _)), _) => Some(PartGeometry::Shape(shape)),
+            (None, urdf_rs::Geometry::Mesh { filename, .. }) => self
+                .session
+                .policy
+                .resolve_path(filename, self.base.as_deref())
+                .ok()
+                .filter(|p| {
+                    p.extension()
+                        .and_then(|e| e.to_str())
+                        .and_then(crate::meshes::MeshFormat::from_extension)
+                        .is_some()
+                })
+                .map(|path| PartGeometry::File {
+                    path,
+                    written: None,
+                }),
+            (None, _) => None,
+        };
+        match geometry {
+            Some(geometry) => list.push(PartSource {
+                placement,
+                geometry,
+                material,
+            }),
+            None => *sources = None,
+        }
     }
 
     /// The primitives of one `<geometry>` (each with its own placement) and the fix-up
@@ -682,47 +738,12 @@ impl Builder<'_> {
         link: &str,
         what: &str,
     ) -> Result<(Vec<(Primitive, Affine3A)>, Affine3A), UrdfError> {
-        // Armature's shapes lie along +Y, URDF's along +Z: Rx(90°) maps y to z.
-        let along_z = Affine3A::from_rotation_x(std::f32::consts::FRAC_PI_2);
-        let (shape, fix) = match geometry {
-            urdf_rs::Geometry::Box { size } => (
-                Shape::Box {
-                    size: Vec3::new(size[0] as f32, size[1] as f32, size[2] as f32),
-                },
-                Affine3A::IDENTITY,
-            ),
-            urdf_rs::Geometry::Sphere { radius } => (
-                Shape::Sphere {
-                    radius: *radius as f32,
-                    segments: 32,
-                    rings: 16,
-                },
-                Affine3A::IDENTITY,
-            ),
-            urdf_rs::Geometry::Cylinder { radius, length } => (
-                Shape::Cylinder {
-                    radius: *radius as f32,
-                    height: *length as f32,
-                    segments: 32,
-                },
-                along_z,
-            ),
-            urdf_rs::Geometry::Capsule { radius, length } => (
-                Shape::Capsule {
-                    radius: *radius as f32,
-                    height: *length as f32,
-                    segments: 32,
-                    rings: 8,
-                },
-                along_z,
-            ),
-            urdf_rs::Geometry::Mesh { filename, scale } => {
-                let s = scale.map_or(Vec3::ONE, |s| {
-                    Vec3::new(s[0] as f32, s[1] as f32, s[2] as f32)
-                });
-                let prims = self.mesh_file(filename, link, what)?;
-                return Ok((prims, Affine3A::from_scale(s)));
-            }
+        let Some((shape, fix)) = shape_of(geometry) else {
+            let urdf_rs::Geometry::Mesh { filename, scale } = geometry else {
+                return Ok((Vec::new(), Affine3A::IDENTITY));
+            };
+            let prims = self.mesh_file(filename, link, what)?;
+            return Ok((prims, mesh_scale(scale)));
         };
         Ok((self.shape(shape, link, what)?, fix))
     }
@@ -781,6 +802,54 @@ impl Builder<'_> {
             }),
         }
     }
+}
+
+/// The built-in shape of a `<geometry>` (`None` for a mesh) and the fix-up from
+/// Armature's shape frame to URDF's.
+fn shape_of(geometry: &urdf_rs::Geometry) -> Option<(Shape, Affine3A)> {
+    // Armature's shapes lie along +Y, URDF's along +Z: Rx(90°) maps y to z.
+    let along_z = Affine3A::from_rotation_x(std::f32::consts::FRAC_PI_2);
+    Some(match geometry {
+        urdf_rs::Geometry::Box { size } => (
+            Shape::Box {
+                size: Vec3::new(size[0] as f32, size[1] as f32, size[2] as f32),
+            },
+            Affine3A::IDENTITY,
+        ),
+        urdf_rs::Geometry::Sphere { radius } => (
+            Shape::Sphere {
+                radius: *radius as f32,
+                segments: 32,
+                rings: 16,
+            },
+            Affine3A::IDENTITY,
+        ),
+        urdf_rs::Geometry::Cylinder { radius, length } => (
+            Shape::Cylinder {
+                radius: *radius as f32,
+                height: *length as f32,
+                segments: 32,
+            },
+            along_z,
+        ),
+        urdf_rs::Geometry::Capsule { radius, length } => (
+            Shape::Capsule {
+                radius: *radius as f32,
+                height: *length as f32,
+                segments: 32,
+                rings: 8,
+            },
+            along_z,
+        ),
+        urdf_rs::Geometry::Mesh { .. } => return None,
+    })
+}
+
+/// A mesh's `scale` attribute as a transform.
+fn mesh_scale(scale: &Option<urdf_rs::Vec3>) -> Affine3A {
+    Affine3A::from_scale(scale.map_or(Vec3::ONE, |s| {
+        Vec3::new(s[0] as f32, s[1] as f32, s[2] as f32)
+    }))
 }
 
 /// Removes `<texture/>` elements without a `filename` (iCub's files have them; urdfdom
