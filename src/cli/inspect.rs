@@ -94,13 +94,14 @@ pub fn run(args: Args) -> Result<(), CliError> {
         (None, None) => None,
     };
     let rows = rows(&loaded.scene, &loaded.nodes, &loaded.meshes);
-    let text = if args.json {
-        let mut v = to_json(&args.file, &loaded, &rows);
+    if args.json {
+        let mut v = to_json_without_nodes(&args.file, &loaded, &rows);
         if let Some(p) = &posed {
             v["animation"] = p.to_json();
         }
-        format!("{v}\n")
-    } else {
+        return write_json_stdout(&v, &rows);
+    }
+    let text = {
         let mut t = to_tree(&args.file, &loaded, &rows);
         if let Some(p) = &posed {
             let _ = writeln!(t, "{}", p.describe());
@@ -195,40 +196,90 @@ pub fn rows(
     out
 }
 
-/// The JSON object of `inspect --json`.
+/// The JSON object of one node in `inspect --json`'s `"nodes"`.
+fn node_json(r: &NodeRow) -> Value {
+    json!({
+        "index": r.index,
+        "name": r.name,
+        "parent": r.parent,
+        "depth": r.depth,
+        "local": r.local.to_mat4().to_cols_array(),
+        "world": Mat4::from(r.world).to_cols_array(),
+        "normal": r.normal.map(|n| n.to_cols_array()),
+        "world_det": r.det,
+        "mesh": r.mesh,
+        "skin": r.skin,
+        "camera": r.camera,
+        "light": r.light,
+        "weights": r.weights,
+    })
+}
+
+/// The JSON object of `inspect --json`, whole (what [`write_json`] writes, as one value).
+#[cfg(test)]
 pub fn to_json(file: &Path, loaded: &Loaded, rows: &[NodeRow]) -> Value {
-    let nodes: Vec<Value> = rows
-        .iter()
-        .map(|r| {
-            json!({
-                "index": r.index,
-                "name": r.name,
-                "parent": r.parent,
-                "depth": r.depth,
-                "local": r.local.to_mat4().to_cols_array(),
-                "world": Mat4::from(r.world).to_cols_array(),
-                "normal": r.normal.map(|n| n.to_cols_array()),
-                "world_det": r.det,
-                "mesh": r.mesh,
-                "skin": r.skin,
-                "camera": r.camera,
-                "light": r.light,
-                "weights": r.weights,
-            })
-        })
-        .collect();
+    let mut v = to_json_without_nodes(file, loaded, rows);
+    v["nodes"] = Value::Array(rows.iter().map(node_json).collect());
+    v
+}
+
+/// [`to_json`] with `"nodes": null` in its place, for [`write_json`] to stream.
+fn to_json_without_nodes(file: &Path, loaded: &Loaded, rows: &[NodeRow]) -> Value {
     json!({
         "file": file.display().to_string(),
         "format": format!("{:?}", loaded.format).to_lowercase(),
         "node_count": loaded.nodes.source_len(),
         "scene_count": loaded.scenes.len(),
         "scene": loaded.scene_index,
-        "nodes": nodes,
+        "nodes": null,
         "unreachable": loaded.unreachable,
         "warnings": loaded.warnings,
         "skins": pose::skins_json(loaded),
         "joints": joint_list::to_json(&loaded.scene, rows),
     })
+}
+
+/// Writes `v` (from [`to_json_without_nodes`]) with the rows' node objects in place of
+/// its `"nodes"`, made and written one at a time: memory stays that of one node's
+/// object, not of the whole output (which is about 1 KB per node). The text is the
+/// same as `format!("{}\n", to_json(…))`.
+fn write_json(out: &mut impl std::io::Write, v: &Value, rows: &[NodeRow]) -> std::io::Result<()> {
+    let Value::Object(map) = v else {
+        return serde_json::to_writer(&mut *out, v).map_err(std::io::Error::other);
+    };
+    out.write_all(b"{")?;
+    for (i, (key, value)) in map.iter().enumerate() {
+        if i > 0 {
+            out.write_all(b",")?;
+        }
+        serde_json::to_writer(&mut *out, key)?;
+        out.write_all(b":")?;
+        if key == "nodes" {
+            out.write_all(b"[")?;
+            for (n, r) in rows.iter().enumerate() {
+                if n > 0 {
+                    out.write_all(b",")?;
+                }
+                serde_json::to_writer(&mut *out, &node_json(r))?;
+            }
+            out.write_all(b"]")?;
+        } else {
+            serde_json::to_writer(&mut *out, value)?;
+        }
+    }
+    out.write_all(b"}\n")
+}
+
+/// [`write_json`] to stdout (buffered); a closed pipe is not an error.
+fn write_json_stdout(v: &Value, rows: &[NodeRow]) -> Result<(), CliError> {
+    use std::io::Write;
+    let mut out = std::io::BufWriter::new(std::io::stdout().lock());
+    match write_json(&mut out, v, rows).and_then(|()| out.flush()) {
+        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => {
+            Err(format!("cannot write to stdout: {e}").into())
+        }
+        _ => Ok(()),
+    }
 }
 
 fn fmt_v(v: &[f32]) -> String {
@@ -347,4 +398,25 @@ pub fn to_tree(file: &Path, loaded: &Loaded, rows: &[NodeRow]) -> String {
     }
     pose::list_clips_and_skins(&mut s, loaded);
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn streamed_json_is_the_same_text_as_the_whole_value() {
+        let gltf = br#"{"asset":{"version":"2.0"},"scenes":[{"nodes":[0]}],
+            "nodes":[{"name":"a","children":[1],"scale":[1e30,1e30,1e30]},
+                     {"name":"b","scale":[1e30,1e30,1e30],"children":[2]},{"translation":[0.1,2,3]}]}"#;
+        let loaded = armature_loader::load_bytes(gltf, &LoadOptions::default()).unwrap();
+        let rows = rows(&loaded.scene, &loaded.nodes, &loaded.meshes);
+        let file = Path::new("x.gltf");
+        let whole = format!("{}\n", to_json(file, &loaded, &rows));
+        let mut streamed = Vec::new();
+        let v = to_json_without_nodes(file, &loaded, &rows);
+        write_json(&mut streamed, &v, &rows).unwrap();
+        assert_eq!(String::from_utf8(streamed).unwrap(), whole);
+        assert!(whole.contains("\"name\":\"b\""), "{whole}");
+    }
 }
