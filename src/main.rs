@@ -26,12 +26,14 @@ enum Command {
     /// also .urdf; .gltf/.glb/.ron out).
     #[command(after_help = CONVERT_EXAMPLES)]
     Convert(cli::convert::Args),
-    /// Render a scene (or the built-in robot) to a PNG image.
+    /// Render a scene (or the built-in robot) to an image (.png, .jpg, .gif), or its
+    /// animation or a robot trajectory to an animated GIF or APNG.
     #[command(after_help = RENDER_EXAMPLES)]
     Render(cli::render::Args),
-    /// Open a scene in a window: drag to orbit, right-drag or shift-drag to pan, wheel to zoom.
+    /// Open a scene in a window and play its animations: drag to orbit, right-drag or
+    /// shift-drag to pan, wheel to zoom, space to pause (every key: --help).
     #[cfg(feature = "viewer")]
-    #[command(after_help = VIEW_EXAMPLES)]
+    #[command(after_help = cli::view::AFTER_HELP)]
     View(cli::view::Args),
     /// Print a shell completion script (bash, zsh, fish, elvish, powershell) on stdout.
     #[command(after_help = COMPLETIONS_EXAMPLES)]
@@ -62,15 +64,10 @@ Examples:
   armature render model.glb -o model.png --size 1920x1080 --orbit 35,25
   armature render model.glb --camera 0 -o camera.png   through the file's first camera
   armature render model.glb --background '#202020' --normals -o normals.png
-  armature render robot.urdf --software -o robot.png   on Mesa's software driver";
-
-/// `armature view --help`: examples.
-#[cfg(feature = "viewer")]
-const VIEW_EXAMPLES: &str = "\
-Examples:
-  armature view                                the built-in robot scene
-  armature view model.glb --size 1600x900
-  armature view model.glb --screenshot shot.png";
+  armature render robot.urdf --software -o robot.png   on Mesa's software driver
+  armature render Fox.glb --animation Walk --time 0.5 -o pose.png
+  armature render Fox.glb --animation 0 --fps 24 --loop -o walk.gif   (.png: APNG)
+  armature render robot.urdf --trajectory run.csv -o run.gif";
 
 /// `armature completions --help`: examples.
 const COMPLETIONS_EXAMPLES: &str = "\

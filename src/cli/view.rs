@@ -1,12 +1,16 @@
-//! `armature view [FILE]`: a window with the scene, turned by a virtual trackball.
+//! `armature view [FILE] [--animation A]`: a window with the scene, turned by a virtual
+//! trackball, playing the file's animations.
 //!
-//! Left drag: orbit. Right drag, middle drag or shift + left drag: pan. Wheel: zoom.
-//! `R`: reset the view. `N`: normals view. `W`: wireframe (where the GPU supports it).
-//! `Esc` or `Q`: close.
+//! The keys and gestures are listed in [`AFTER_HELP`] (`view --help`); what
+//! they do, the animation clock and the flick spin live in [`controls`], which needs no
+//! window. This module feeds it winit's events and a clock, and draws.
 
 use std::path::PathBuf;
 use std::sync::Arc;
+use std::time::Instant;
 
+use armature_animation::{LayerId, LoopMode, Player};
+use armature_math::trackball::Trackball;
 use armature_render::{Gpu, OrbitController, Renderer, RendererOptions, ShadingMode, scene_bounds};
 use armature_scenegraph::{Aabb, Scene};
 use glam::Vec2;
@@ -18,6 +22,23 @@ use winit::keyboard::{Key, ModifiersState, NamedKey};
 use winit::window::{Window, WindowId};
 
 use super::CliError;
+use super::joint_control::{JointControl, JointKey};
+
+pub mod controls;
+
+use controls::{Action, Flick, Playback};
+
+/// `armature view --help` after the options: every key, then examples.
+pub const AFTER_HELP: &str = concat!(
+    controls::keys_help!(),
+    "
+
+Examples:
+  armature view                                the built-in robot scene
+  armature view model.glb --size 1600x900
+  armature view Fox.glb --animation Walk       start with the clip named Walk
+  armature view model.glb --screenshot shot.png"
+);
 
 /// Arguments of `armature view`.
 #[derive(clap::Args)]
@@ -33,6 +54,98 @@ pub struct Args {
     /// Save the last frame drawn to this PNG when the window closes.
     #[arg(long)]
     pub screenshot: Option<PathBuf>,
+    /// Start with this animation: a non-negative integer is an animation index, anything
+    /// else the name of the first animation so named (default: the first).
+    #[arg(long, value_name = "A", allow_hyphen_values = true)]
+    pub animation: Option<String>,
+    /// Joint positions to start from, as a JSON object of joint name → position (as for
+    /// `inspect`). Tab / Shift-Tab select a joint, Up / Down (or + / -) move it within
+    /// its limits; the title bar shows it. Mimic joints follow.
+    #[arg(long, value_name = "JSON")]
+    pub joints: Option<String>,
+    /// `--package NAME=DIR`, `--quiet`.
+    #[command(flatten)]
+    pub load: super::load_args::LoadArgs,
+}
+
+/// The file's clips on the player, one layer each; the current one weighs 1, the others 0.
+struct Animation {
+    player: Player,
+    layers: Vec<LayerId>,
+    playback: Playback,
+    names: Vec<String>,
+}
+
+impl Animation {
+    /// Every clip of `loaded`, starting with the one `selector` names; `None` without clips.
+    fn new(
+        loaded: &armature_loader::Loaded,
+        selector: Option<&str>,
+    ) -> Result<Option<Self>, CliError> {
+        let start = match selector {
+            Some(s) => super::inspect::pose::choose(loaded, s)?,
+            None if loaded.animations.is_empty() => return Ok(None),
+            None => 0,
+        };
+        let clips = loaded.animations.clone();
+        let durations = clips.iter().map(|c| c.duration()).collect();
+        let names = clips
+            .iter()
+            .enumerate()
+            .map(|(i, c)| match c.name() {
+                "" => format!("animation {i}"),
+                n => format!("animation {i} {n:?}"),
+            })
+            .collect();
+        let mut player = Player::new(&loaded.scene, clips)?;
+        let mut layers = Vec::new();
+        for i in 0..loaded.animations.len() {
+            let l = player.add_layer(i)?;
+            // The clock is the Playback's: layers are sought, never advanced.
+            player.set_loop_mode(l, LoopMode::Once)?;
+            player.pause(l)?;
+            layers.push(l);
+        }
+        Ok(Some(Animation {
+            player,
+            layers,
+            playback: Playback::new(durations, start),
+            names,
+        }))
+    }
+
+    /// Poses `scene` at the playback's clip and time, and propagates it.
+    fn pose(&mut self, scene: &mut Scene) -> Result<(), CliError> {
+        let Some(current) = self.playback.current() else {
+            return Ok(());
+        };
+        for (i, &l) in self.layers.iter().enumerate() {
+            self.player
+                .set_weight(l, if i == current { 1.0 } else { 0.0 })?;
+        }
+        self.player
+            .seek(self.layers[current], self.playback.time())?;
+        self.player.evaluate();
+        self.player.apply(scene)?;
+        scene.update();
+        Ok(())
+    }
+
+    /// The window title's part: which clip, and whether it is paused.
+    fn status(&self) -> String {
+        let Some(current) = self.playback.current() else {
+            return String::new();
+        };
+        format!(
+            " — {}{}",
+            self.names[current],
+            if self.playback.is_paused() {
+                " (paused)"
+            } else {
+                ""
+            }
+        )
+    }
 }
 
 #[derive(Clone, Copy, PartialEq)]
@@ -51,6 +164,12 @@ struct Surface {
 
 struct Viewer {
     scene: Scene,
+    /// The robot's joints the keyboard moves (`None`: no movable joint).
+    joints: Option<JointControl>,
+    animation: Option<Animation>,
+    flick: Flick,
+    clock: Instant,
+    last_frame: Option<f64>,
     title: String,
     size: (u32, u32),
     controller: Option<OrbitController>,
@@ -71,9 +190,98 @@ impl Viewer {
         event_loop.exit();
     }
 
+    fn request_redraw(&self) {
+        if let Some(s) = self.state.as_ref() {
+            s.window.request_redraw();
+        }
+    }
+
+    /// Seconds since the viewer started.
+    fn now(&self) -> f64 {
+        self.clock.elapsed().as_secs_f64()
+    }
+
+    fn window_title(&self) -> String {
+        let status = self
+            .animation
+            .as_ref()
+            .map(Animation::status)
+            .unwrap_or_default();
+        let joint = self
+            .joints
+            .as_ref()
+            .map(|j| format!(" — {}", j.readout(&self.scene)))
+            .unwrap_or_default();
+        format!("{}{status}{joint}", self.title)
+    }
+
+    /// Moves the animation clock and the flick spin to now and poses the scene; `true`
+    /// when something keeps moving (the next frame should follow at once).
+    fn step_time(&mut self) -> Result<bool, CliError> {
+        let now = self.now();
+        let dt = self.last_frame.map_or(0.0, |t| (now - t) as f32);
+        self.last_frame = Some(now);
+        if let (Some(q), Some(c)) = (self.flick.advance(dt), self.controller.as_mut()) {
+            c.rotation = controls::turn(c.rotation, q);
+        }
+        let mut moving = self.flick.is_spinning();
+        if let Some(a) = self.animation.as_mut() {
+            a.playback.advance(dt);
+            a.pose(&mut self.scene)?;
+            moving |= a.playback.is_playing();
+        }
+        Ok(moving)
+    }
+
+    /// Does what a key press asks; `false` to close.
+    fn act(&mut self, action: Action) -> bool {
+        if let Some(a) = self.animation.as_mut() {
+            if a.playback.handle(action) {
+                let title = self.window_title();
+                if let Some(s) = self.state.as_ref() {
+                    s.window.set_title(&title);
+                }
+                return true;
+            }
+        }
+        match action {
+            Action::Quit => return false,
+            Action::ResetView => {
+                self.flick.stop();
+                if let Some(c) = self.controller.as_mut() {
+                    c.reset();
+                }
+            }
+            Action::LockAxis(axis) => self.flick.hold_axis(axis),
+            Action::ToggleNormals | Action::ToggleWireframe => {
+                if let Some(s) = self.state.as_mut() {
+                    toggle_shading(&mut s.renderer, action == Action::ToggleWireframe);
+                }
+            }
+            // Playback keys without an animation do nothing.
+            _ => {}
+        }
+        true
+    }
+
+    /// Orbits from `last` to `p` (window pixels), locked to the held axis if any.
+    fn orbit(&mut self, last: Vec2, p: Vec2) {
+        let Some(c) = self.controller.as_mut() else {
+            return;
+        };
+        let Ok(ball) = Trackball::new(c.window.x, c.window.y) else {
+            return;
+        };
+        if let Ok(drag) = ball.with_lock(self.flick.lock()).drag(last, p) {
+            c.rotation = controls::turn(c.rotation, drag.rotation);
+            let now = self.now();
+            self.flick.drag(drag.rotation, now);
+        }
+    }
+
     fn open(&mut self, event_loop: &ActiveEventLoop) -> Result<(), CliError> {
         let attrs = Window::default_attributes()
-            .with_title(&self.title)
+            .with_title(self.window_title())
             .with_inner_size(LogicalSize::new(self.size.0, self.size.1));
         let window = Arc::new(event_loop.create_window(attrs)?);
         let instance = wgpu::Instance::new(wgpu::InstanceDescriptor::new_with_display_handle(
@@ -204,10 +412,13 @@ impl ApplicationHandler for Viewer {
     }
 
     fn window_event(&mut self, event_loop: &ActiveEventLoop, _id: WindowId, event: WindowEvent) {
-        let Some(s) = self.state.as_mut() else { return };
+        if self.state.is_none() {
+            return;
+        }
         match event {
             WindowEvent::CloseRequested => event_loop.exit(),
             WindowEvent::Resized(size) if size.width > 0 && size.height > 0 => {
+                let Some(s) = self.state.as_mut() else { return };
                 s.config.width = size.width;
                 s.config.height = size.height;
                 s.surface.configure(&s.gpu.device, &s.config);
@@ -220,13 +431,17 @@ impl ApplicationHandler for Viewer {
             WindowEvent::CursorMoved { position, .. } => {
                 let p = Vec2::new(position.x as f32, position.y as f32);
                 self.cursor = p;
-                if let (Some((mode, last)), Some(c)) = (self.drag, self.controller.as_mut()) {
+                if let Some((mode, last)) = self.drag {
                     match mode {
-                        Drag::Orbit => c.orbit(last, p),
-                        Drag::Pan => c.pan(last, p),
+                        Drag::Orbit => self.orbit(last, p),
+                        Drag::Pan => {
+                            if let Some(c) = self.controller.as_mut() {
+                                c.pan(last, p);
+                            }
+                        }
                     }
                     self.drag = Some((mode, p));
-                    s.window.request_redraw();
+                    self.request_redraw();
                 }
             }
             WindowEvent::MouseInput { state, button, .. } => {
@@ -236,8 +451,18 @@ impl ApplicationHandler for Viewer {
                     MouseButton::Right | MouseButton::Middle => Some(Drag::Pan),
                     _ => None,
                 };
+                let now = self.now();
+                if let (Some((Drag::Orbit, _)), ElementState::Released) = (self.drag, state) {
+                    self.flick.release(now);
+                    self.request_redraw();
+                }
                 self.drag = match (state, mode) {
-                    (ElementState::Pressed, Some(m)) => Some((m, self.cursor)),
+                    (ElementState::Pressed, Some(m)) => {
+                        if m == Drag::Orbit {
+                            self.flick.press(now);
+                        }
+                        Some((m, self.cursor))
+                    }
                     _ => None,
                 };
             }
@@ -249,62 +474,58 @@ impl ApplicationHandler for Viewer {
                 if let Some(c) = self.controller.as_mut() {
                     c.zoom(steps);
                 }
-                s.window.request_redraw();
+                self.request_redraw();
             }
             WindowEvent::KeyboardInput {
-                event:
-                    KeyEvent {
-                        logical_key,
-                        state: ElementState::Pressed,
-                        ..
-                    },
+                event: KeyEvent {
+                    logical_key, state, ..
+                },
                 ..
             } => {
-                match logical_key.as_ref() {
-                    Key::Named(NamedKey::Escape) => event_loop.exit(),
-                    Key::Character(c) => match c.to_ascii_lowercase().as_str() {
-                        "q" => event_loop.exit(),
-                        "r" => {
-                            if let Some(c) = self.controller.as_mut() {
-                                c.reset();
-                            }
-                        }
-                        "n" => {
-                            let next = match s.renderer.options().shading {
-                                ShadingMode::Normals => ShadingMode::Lit,
-                                _ => ShadingMode::Normals,
-                            };
-                            s.renderer.set_shading(next);
-                        }
-                        "w" => {
-                            if !s.renderer.supports_wireframe() {
-                                eprintln!(
-                                    "wireframe needs the POLYGON_MODE_LINE feature, which this GPU lacks"
-                                );
-                            }
-                            let next = match s.renderer.options().shading {
-                                ShadingMode::Wireframe => ShadingMode::Lit,
-                                _ => ShadingMode::Wireframe,
-                            };
-                            s.renderer.set_shading(next);
-                        }
-                        _ => {}
-                    },
-                    _ => {}
-                }
-                s.window.request_redraw();
-            }
-            WindowEvent::RedrawRequested => {
-                if let Err(e) = self.redraw() {
-                    self.fail(event_loop, e);
+                if let (ElementState::Pressed, Some(j), Some(k)) = (
+                    state,
+                    self.joints.as_mut(),
+                    joint_key_of(&logical_key, self.modifiers.shift_key()),
+                ) {
+                    if let Err(e) = j.press(&mut self.scene, k) {
+                        self.fail(event_loop, e);
+                        return;
+                    }
+                    let title = self.window_title();
+                    if let Some(s) = self.state.as_ref() {
+                        s.window.set_title(&title);
+                    }
+                    self.request_redraw();
                     return;
                 }
+                let Some(key) = key_of(&logical_key) else {
+                    return;
+                };
+                let action = controls::action(key);
+                match (state, action) {
+                    (ElementState::Pressed, Some(a)) if !self.act(a) => {
+                        event_loop.exit();
+                        return;
+                    }
+                    (ElementState::Released, Some(Action::LockAxis(axis))) => {
+                        self.flick.release_axis(axis);
+                    }
+                    _ => {}
+                }
+                self.request_redraw();
+            }
+            WindowEvent::RedrawRequested => {
+                let moving = match self.step_time().and_then(|m| self.redraw().map(|()| m)) {
+                    Ok(m) => m,
+                    Err(e) => {
+                        self.fail(event_loop, e);
+                        return;
+                    }
+                };
                 if self.max_frames.is_some_and(|m| self.frames >= m) {
                     event_loop.exit();
-                } else if self.max_frames.is_some() {
-                    if let Some(s) = self.state.as_ref() {
-                        s.window.request_redraw();
-                    }
+                } else if moving || self.max_frames.is_some() {
+                    self.request_redraw();
                 }
             }
             _ => {}
@@ -312,9 +533,60 @@ impl ApplicationHandler for Viewer {
     }
 }
 
+/// The viewer's key for a winit key, if it is one the viewer knows.
+fn key_of(key: &Key) -> Option<controls::Key> {
+    match key.as_ref() {
+        Key::Named(NamedKey::Escape) => Some(controls::Key::Escape),
+        Key::Named(NamedKey::Space) => Some(controls::Key::Space),
+        Key::Character(" ") => Some(controls::Key::Space),
+        Key::Character(c) => {
+            let mut chars = c.chars();
+            match (chars.next(), chars.next()) {
+                (Some(ch), None) => Some(controls::Key::Char(ch)),
+                _ => None,
+            }
+        }
+        _ => None,
+    }
+}
+
+/// The joint key for a winit key: Tab / Shift-Tab, Up / Down, + / -.
+fn joint_key_of(key: &Key, shift: bool) -> Option<JointKey> {
+    match key.as_ref() {
+        Key::Named(NamedKey::Tab) if shift => Some(JointKey::Previous),
+        Key::Named(NamedKey::Tab) => Some(JointKey::Next),
+        Key::Named(NamedKey::ArrowUp) | Key::Character("+" | "=") => Some(JointKey::Increase),
+        Key::Named(NamedKey::ArrowDown) | Key::Character("-") => Some(JointKey::Decrease),
+        _ => None,
+    }
+}
+
+/// Lit ↔ normals, or lit ↔ wireframe.
+fn toggle_shading(renderer: &mut Renderer, wireframe: bool) {
+    let mode = if wireframe {
+        if !renderer.supports_wireframe() {
+            eprintln!("wireframe needs the POLYGON_MODE_LINE feature, which this GPU lacks");
+        }
+        ShadingMode::Wireframe
+    } else {
+        ShadingMode::Normals
+    };
+    let next = if renderer.options().shading == mode {
+        ShadingMode::Lit
+    } else {
+        mode
+    };
+    renderer.set_shading(next);
+}
+
 /// Runs the subcommand.
 pub fn run(args: Args) -> Result<(), CliError> {
-    let scene = super::render::load_scene(args.file.as_deref())?;
+    let mut loaded = super::render::load(args.file.as_deref(), &args.load, args.joints.as_deref())?;
+    let mut animation = Animation::new(&loaded, args.animation.as_deref())?;
+    if let Some(a) = animation.as_mut() {
+        a.pose(&mut loaded.scene)?;
+    }
+    let scene = loaded.scene;
     let bounds = scene_bounds(&scene).unwrap_or(Aabb {
         min: glam::Vec3::splat(-1.0),
         max: glam::Vec3::splat(1.0),
@@ -326,7 +598,12 @@ pub fn run(args: Args) -> Result<(), CliError> {
     let event_loop = EventLoop::new()
         .map_err(|e| format!("cannot open a window (is a display available?): {e}"))?;
     let mut viewer = Viewer {
+        joints: JointControl::new(&scene),
         scene,
+        animation,
+        flick: Flick::default(),
+        clock: Instant::now(),
+        last_frame: None,
         title,
         size: args.size,
         controller: None,

@@ -56,7 +56,7 @@ impl Posed {
 }
 
 /// Finds the clip `selector` names (an index, else the first clip of that name).
-fn choose(loaded: &Loaded, selector: &str) -> Result<usize, CliError> {
+pub fn choose(loaded: &Loaded, selector: &str) -> Result<usize, CliError> {
     let clips = &loaded.animations;
     if clips.is_empty() {
         return Err("--animation: the file has no animations".into());
@@ -97,7 +97,7 @@ fn choose(loaded: &Loaded, selector: &str) -> Result<usize, CliError> {
 }
 
 /// Parses `--time` (default 0): a finite number of seconds (finite as an `f32` too).
-fn parse_time(time: Option<&str>) -> Result<f64, CliError> {
+pub fn parse_time(time: Option<&str>) -> Result<f64, CliError> {
     let Some(text) = time else { return Ok(0.0) };
     match text.trim().parse::<f64>() {
         Ok(t) if t.is_finite() && (t as f32).is_finite() => Ok(t),

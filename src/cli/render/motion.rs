@@ -1,0 +1,218 @@
+//! What moves in an animated render: one of the file's clips (`--animation`) or a robot
+//! trajectory from CSV (`--trajectory`), posed at clip times, and the frame times of an
+//! animated image.
+//!
+//! Clip time runs from 0 to the clip's duration (its largest key time); before a
+//! channel's first key it holds the first value, after the last key the last (glTF's
+//! rule, and what `inspect --animation --time` shows). The camera that frames the scene
+//! frames the whole motion — the union of the scene's bounds at [`FRAMING_SAMPLES`] + 1
+//! evenly spaced times — so the model moves in a still frame instead of the frame
+//! following the model, and a still at `--time T` is the animation's frame at `T`.
+
+use std::path::Path;
+
+use armature_animation::{Clip, LayerId, LoopMode, Player, Trajectory, TrajectoryInterpolation};
+use armature_loader::Loaded;
+use armature_render::scene_bounds;
+use armature_scenegraph::{Aabb, Scene};
+
+use crate::cli::CliError;
+use crate::cli::inspect::pose;
+
+/// Intervals the clip is divided into to find the box that the whole motion fits in.
+pub const FRAMING_SAMPLES: usize = 64;
+
+/// At most this many frames in one animated image.
+pub const MAX_FRAMES: usize = 10_000;
+
+/// A clip bound to the scene, ready to pose it at any time.
+pub struct Motion {
+    player: Player,
+    layer: LayerId,
+    duration: f32,
+    /// What is played, for messages: `animation 0 "walk"`, `trajectory wave.csv`.
+    pub label: String,
+}
+
+impl Motion {
+    /// The file's clip that `selector` names (a non-negative integer is an index, else
+    /// the first clip of that name; `inspect --animation`'s rule).
+    ///
+    /// # Errors
+    /// No animations, an unknown selector, or a clip the player refuses.
+    pub fn from_file(loaded: &Loaded, selector: &str, looping: bool) -> Result<Motion, CliError> {
+        let index = pose::choose(loaded, selector)?;
+        let clip = loaded.animations[index].clone();
+        let label = match clip.name() {
+            "" => format!("animation {index}"),
+            n => format!("animation {index} {n:?}"),
+        };
+        Motion::new(&loaded.scene, clip, label, looping)
+    }
+
+    /// The trajectory in the CSV file `path` for the joints of `scene`.
+    ///
+    /// # Errors
+    /// The file cannot be read, or a line is wrong (the message names the file and line).
+    pub fn from_trajectory(
+        scene: &Scene,
+        path: &Path,
+        interpolation: TrajectoryInterpolation,
+        looping: bool,
+    ) -> Result<Motion, CliError> {
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+        let trajectory =
+            Trajectory::parse(&text, scene).map_err(|e| format!("{}: {e}", path.display()))?;
+        let name = path
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_default();
+        let clip = trajectory
+            .to_clip(&name, interpolation)
+            .map_err(|e| format!("{}: {e}", path.display()))?;
+        Motion::new(
+            scene,
+            clip,
+            format!("trajectory {}", path.display()),
+            looping,
+        )
+    }
+
+    fn new(scene: &Scene, clip: Clip, label: String, looping: bool) -> Result<Motion, CliError> {
+        let duration = clip.duration();
+        let mut player = Player::new(scene, vec![clip])?;
+        let layer = player.add_layer(0)?;
+        let mode = if looping {
+            LoopMode::Repeat
+        } else {
+            LoopMode::Once
+        };
+        player.set_loop_mode(layer, mode)?;
+        player.pause(layer)?;
+        Ok(Motion {
+            player,
+            layer,
+            duration,
+            label,
+        })
+    }
+
+    /// The clip's duration in seconds.
+    pub fn duration(&self) -> f32 {
+        self.duration
+    }
+
+    /// Poses `scene` at clip time `t` and propagates it.
+    ///
+    /// # Errors
+    /// A non-finite `t`, or an animated node removed since binding.
+    pub fn pose(&mut self, scene: &mut Scene, t: f32) -> Result<(), CliError> {
+        self.player.seek(self.layer, t)?;
+        self.player.evaluate();
+        self.player.apply(scene)?;
+        scene.update();
+        Ok(())
+    }
+
+    /// The box the scene's drawn meshes stay in over the whole clip (see the module
+    /// docs). Leaves the scene posed at the last sample.
+    ///
+    /// # Errors
+    /// As [`Motion::pose`].
+    pub fn bounds(&mut self, scene: &mut Scene) -> Result<Option<Aabb>, CliError> {
+        let mut all: Option<Aabb> = None;
+        for i in 0..=FRAMING_SAMPLES {
+            let t = self.duration * i as f32 / FRAMING_SAMPLES as f32;
+            self.pose(scene, t)?;
+            if let Some(b) = scene_bounds(scene) {
+                all = Some(all.map_or(b, |a| a.union(b)));
+            }
+        }
+        Ok(all)
+    }
+}
+
+/// The frame times of an animated image.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Timeline {
+    /// Seconds of animation shown.
+    pub duration: f32,
+    /// Intervals between frames: `max(1, round(fps · duration))`.
+    pub steps: usize,
+    /// Whether the image repeats: then the last interval leads back to the first frame,
+    /// so there are `steps` frames; played once it ends on the pose at `duration`, one
+    /// frame more.
+    pub looping: bool,
+}
+
+impl Timeline {
+    /// The frames for `fps` frames per second over `duration` seconds.
+    ///
+    /// # Errors
+    /// More than [`MAX_FRAMES`] frames.
+    pub fn new(fps: f32, duration: f32, looping: bool) -> Result<Timeline, CliError> {
+        let steps = ((f64::from(fps) * f64::from(duration)).round() as usize).max(1);
+        let t = Timeline {
+            duration,
+            steps,
+            looping,
+        };
+        if t.frames() > MAX_FRAMES {
+            return Err(format!(
+                "{} frames ({duration} s at {fps} fps) is more than {MAX_FRAMES}: lower --fps or --duration",
+                t.frames()
+            )
+            .into());
+        }
+        Ok(t)
+    }
+
+    /// The number of frames.
+    pub fn frames(&self) -> usize {
+        if self.looping {
+            self.steps
+        } else {
+            self.steps + 1
+        }
+    }
+
+    /// Seconds between frames.
+    pub fn frame_seconds(&self) -> f64 {
+        f64::from(self.duration) / self.steps as f64
+    }
+
+    /// The clip time of frame `i`.
+    pub fn time(&self, i: usize) -> f32 {
+        if i == self.steps {
+            self.duration
+        } else {
+            (f64::from(self.duration) * i as f64 / self.steps as f64) as f32
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn frame_counts_and_times() {
+        let once = Timeline::new(30.0, 2.0, false).unwrap();
+        assert_eq!((once.steps, once.frames()), (60, 61));
+        assert_eq!(once.time(0), 0.0);
+        assert_eq!(once.time(30), 1.0);
+        assert_eq!(once.time(60), 2.0);
+        assert!((once.frame_seconds() - 1.0 / 30.0).abs() < 1e-12);
+        let looped = Timeline::new(10.0, 1.25, true).unwrap();
+        // 12.5 rounds to 13 intervals (round half away from zero), 13 frames.
+        assert_eq!((looped.steps, looped.frames()), (13, 13));
+        assert!((looped.time(12) - 1.25 * 12.0 / 13.0).abs() < 1e-6);
+        // A clip without length still makes one frame.
+        let still = Timeline::new(30.0, 0.0, true).unwrap();
+        assert_eq!(still.frames(), 1);
+        assert_eq!(still.time(0), 0.0);
+        let e = Timeline::new(60.0, 3600.0, false).unwrap_err().to_string();
+        assert!(e.contains("216001 frames") && e.contains("--fps"), "{e}");
+    }
+}

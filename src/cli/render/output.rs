@@ -1,0 +1,389 @@
+//! What `armature render` writes: the image format, chosen by the output's extension and
+//! checked before anything is loaded or drawn, and a file that only appears complete.
+//!
+//! Every image is encoded into a temporary file in the output's own folder
+//! ([`PendingFile`]) and renamed onto the output once it is whole, so a failure at any
+//! point (a GPU error, a full disk, an interrupted run) leaves no file behind and an
+//! existing output untouched.
+
+use std::fs::File;
+use std::io::{BufWriter, Write};
+use std::path::{Path, PathBuf};
+use std::time::Duration;
+
+use image::codecs::gif::{GifEncoder, Repeat};
+use image::codecs::jpeg::JpegEncoder;
+use image::codecs::png::PngEncoder;
+use image::{Delay, ExtendedColorType, Frame, ImageEncoder, RgbaImage};
+
+use crate::cli::CliError;
+
+/// JPEG quality (1–100) of still `.jpg` images.
+const JPEG_QUALITY: u8 = 90;
+
+/// GIF colour quantisation speed (1 = best and slowest … 30): 10 is the `gif` crate's
+/// recommended balance; frames are quantised one by one as they are drawn.
+const GIF_SPEED: i32 = 10;
+
+/// An output image format.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Format {
+    /// `.png`: a still PNG, or an animated PNG (APNG) for an animation.
+    Png,
+    /// `.jpg` / `.jpeg`: a still image without alpha.
+    Jpeg,
+    /// `.gif`: an animated GIF (a still is a one-frame GIF).
+    Gif,
+}
+
+impl Format {
+    /// The format named by `path`'s extension (case-insensitive).
+    ///
+    /// # Errors
+    /// Any other extension, or none: one line naming the formats that can be written.
+    pub fn from_path(path: &Path) -> Result<Format, CliError> {
+        let ext = path
+            .extension()
+            .and_then(|e| e.to_str())
+            .map(str::to_ascii_lowercase);
+        match ext.as_deref() {
+            Some("png") => Ok(Format::Png),
+            Some("jpg" | "jpeg") => Ok(Format::Jpeg),
+            Some("gif") => Ok(Format::Gif),
+            other => Err(format!(
+                "cannot write {}: {}; use .png, .jpg/.jpeg or .gif (animations: .gif or .png)",
+                path.display(),
+                match other {
+                    Some(e) => format!("unknown image format .{e}"),
+                    None => "the name has no extension to choose the image format".to_owned(),
+                }
+            )
+            .into()),
+        }
+    }
+
+    /// Whether the format can hold an animation.
+    pub fn animates(self) -> bool {
+        self != Format::Jpeg
+    }
+}
+
+/// A file being written under a temporary name next to its final path.
+pub struct PendingFile {
+    temp: tempfile::NamedTempFile,
+    path: PathBuf,
+}
+
+impl PendingFile {
+    /// Creates the temporary file in `path`'s folder, so that a missing or read-only
+    /// folder is reported before any work is done, and the final rename stays on one
+    /// file system.
+    ///
+    /// # Errors
+    /// The folder is missing or not writable.
+    pub fn create(path: &Path) -> Result<PendingFile, CliError> {
+        let folder = match path.parent() {
+            Some(p) if !p.as_os_str().is_empty() => p,
+            _ => Path::new("."),
+        };
+        if !folder.is_dir() {
+            return Err(format!(
+                "cannot write {}: the folder {} does not exist",
+                path.display(),
+                folder.display()
+            )
+            .into());
+        }
+        let mut builder = tempfile::Builder::new();
+        builder.prefix(".armature-render-").suffix(".partial");
+        // Temporary files are private (0600); the image gets what a plain create gives
+        // (0666 less the umask), as `image.save` did.
+        #[cfg(unix)]
+        {
+            use std::os::unix::fs::PermissionsExt as _;
+            builder.permissions(std::fs::Permissions::from_mode(0o666));
+        }
+        let temp = builder
+            .tempfile_in(folder)
+            .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+        Ok(PendingFile {
+            temp,
+            path: path.to_owned(),
+        })
+    }
+
+    /// A buffered writer into the temporary file.
+    pub fn writer(&mut self) -> BufWriter<&mut File> {
+        BufWriter::new(self.temp.as_file_mut())
+    }
+
+    /// Renames the finished file onto its final path (replacing what was there).
+    ///
+    /// # Errors
+    /// The rename failed; the temporary file is removed.
+    pub fn commit(self) -> Result<(), CliError> {
+        let path = self.path;
+        self.temp
+            .persist(&path)
+            .map_err(|e| format!("cannot write {}: {}", path.display(), e.error))?;
+        Ok(())
+    }
+
+    /// The final path.
+    pub fn path(&self) -> &Path {
+        &self.path
+    }
+}
+
+/// An encoding error as one line naming the output.
+fn encode_error(path: &Path, e: impl std::fmt::Display) -> CliError {
+    format!("cannot write {}: {e}", path.display()).into()
+}
+
+/// Encodes one still image. JPEG drops the alpha channel; GIF writes one opaque frame.
+///
+/// # Errors
+/// The encoder or the file failed.
+pub fn write_still(
+    file: &mut PendingFile,
+    format: Format,
+    img: &RgbaImage,
+) -> Result<(), CliError> {
+    let path = file.path().to_owned();
+    let mut w = file.writer();
+    let (width, height) = img.dimensions();
+    let result = match format {
+        Format::Png => PngEncoder::new(&mut w).write_image(
+            img.as_raw(),
+            width,
+            height,
+            ExtendedColorType::Rgba8,
+        ),
+        Format::Jpeg => {
+            let rgb = image::DynamicImage::ImageRgba8(img.clone()).to_rgb8();
+            JpegEncoder::new_with_quality(&mut w, JPEG_QUALITY).write_image(
+                rgb.as_raw(),
+                width,
+                height,
+                ExtendedColorType::Rgb8,
+            )
+        }
+        Format::Gif => GifEncoder::new_with_speed(&mut w, GIF_SPEED)
+            .encode_frame(Frame::new(opaque(img.clone()))),
+    };
+    result.map_err(|e| encode_error(&path, e))?;
+    w.flush().map_err(|e| encode_error(&path, e))
+}
+
+/// A window shows an image opaque whatever its alpha; GIF has only on/off transparency,
+/// which would punch holes at anti-aliased edges.
+fn opaque(mut img: RgbaImage) -> RgbaImage {
+    for p in img.pixels_mut() {
+        p.0[3] = 255;
+    }
+    img
+}
+
+/// How an animation is played back.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Playback {
+    /// Frames in the file.
+    pub frames: u32,
+    /// Seconds each frame is shown.
+    pub frame_seconds: f64,
+    /// Repeat forever (else play once).
+    pub looping: bool,
+}
+
+impl Playback {
+    /// The APNG frame delay as a fraction of a second: `1/fps` when that is a whole frame
+    /// rate, else milliseconds.
+    fn apng_delay(&self) -> (u16, u16) {
+        let fps = 1.0 / self.frame_seconds;
+        if (fps - fps.round()).abs() < 1e-6 && (1.0..=65535.0).contains(&fps.round()) {
+            (1, fps.round() as u16)
+        } else {
+            (
+                (self.frame_seconds * 1000.0).round().clamp(1.0, 65535.0) as u16,
+                1000,
+            )
+        }
+    }
+}
+
+enum Encoder<'a> {
+    Gif(GifEncoder<&'a mut dyn Write>),
+    Apng(png::Writer<&'a mut dyn Write>),
+}
+
+/// An animated GIF or APNG being written frame by frame (nothing is kept in memory but
+/// the frame being encoded).
+pub struct AnimationWriter<'a> {
+    encoder: Encoder<'a>,
+    delay: Duration,
+    path: PathBuf,
+}
+
+impl<'a> AnimationWriter<'a> {
+    /// Starts an animation of `width` × `height` frames written to `w` (a
+    /// [`PendingFile::writer`], flushed by the caller after [`AnimationWriter::finish`]);
+    /// `path` is for messages.
+    ///
+    /// # Errors
+    /// A format that cannot animate (JPEG), or the encoder refused the header.
+    pub fn new(
+        w: &'a mut dyn Write,
+        path: &Path,
+        format: Format,
+        (width, height): (u32, u32),
+        playback: Playback,
+    ) -> Result<AnimationWriter<'a>, CliError> {
+        let path = path.to_owned();
+        let encoder = match format {
+            Format::Gif => {
+                let mut e = GifEncoder::new_with_speed(w, GIF_SPEED);
+                if playback.looping {
+                    e.set_repeat(Repeat::Infinite)
+                        .map_err(|e| encode_error(&path, e))?;
+                }
+                Encoder::Gif(e)
+            }
+            Format::Png => {
+                let mut e = png::Encoder::new(w, width, height);
+                e.set_color(png::ColorType::Rgba);
+                e.set_depth(png::BitDepth::Eight);
+                let plays = if playback.looping { 0 } else { 1 };
+                e.set_animated(playback.frames, plays)
+                    .map_err(|e| encode_error(&path, e))?;
+                let (num, den) = playback.apng_delay();
+                e.set_frame_delay(num, den)
+                    .map_err(|e| encode_error(&path, e))?;
+                Encoder::Apng(e.write_header().map_err(|e| encode_error(&path, e))?)
+            }
+            Format::Jpeg => {
+                return Err(format!(
+                    "cannot write {}: JPEG holds no animation; use .gif or .png (APNG), or --time for a still",
+                    path.display()
+                )
+                .into());
+            }
+        };
+        Ok(AnimationWriter {
+            encoder,
+            delay: Duration::from_secs_f64(playback.frame_seconds),
+            path,
+        })
+    }
+
+    /// Appends a frame.
+    ///
+    /// # Errors
+    /// The encoder or the file failed.
+    pub fn push(&mut self, img: RgbaImage) -> Result<(), CliError> {
+        let result = match &mut self.encoder {
+            Encoder::Gif(e) => e
+                .encode_frame(Frame::from_parts(
+                    opaque(img),
+                    0,
+                    0,
+                    Delay::from_saturating_duration(self.delay),
+                ))
+                .map_err(|e| e.to_string()),
+            Encoder::Apng(e) => e.write_image_data(img.as_raw()).map_err(|e| e.to_string()),
+        };
+        result.map_err(|e| encode_error(&self.path, e))
+    }
+
+    /// Writes the trailer (the caller then flushes the writer).
+    ///
+    /// # Errors
+    /// Fewer frames than announced (APNG), or the file failed.
+    pub fn finish(self) -> Result<(), CliError> {
+        match self.encoder {
+            // The GIF encoder writes its one-byte trailer when dropped.
+            Encoder::Gif(e) => {
+                drop(e);
+                Ok(())
+            }
+            Encoder::Apng(e) => e.finish().map_err(|e| encode_error(&self.path, e)),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn formats_come_from_the_extension() {
+        assert_eq!(
+            Format::from_path(Path::new("a/b.PNG")).unwrap(),
+            Format::Png
+        );
+        assert_eq!(
+            Format::from_path(Path::new("b.jpeg")).unwrap(),
+            Format::Jpeg
+        );
+        assert_eq!(Format::from_path(Path::new("b.jpg")).unwrap(), Format::Jpeg);
+        assert_eq!(Format::from_path(Path::new("b.gif")).unwrap(), Format::Gif);
+        let e = Format::from_path(Path::new("b.bmp"))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("unknown image format .bmp"), "{e}");
+        let e = Format::from_path(Path::new("render"))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("no extension"), "{e}");
+        assert!(!Format::Jpeg.animates() && Format::Gif.animates() && Format::Png.animates());
+    }
+
+    #[test]
+    fn apng_delays_are_exact_for_whole_frame_rates() {
+        let p = |s: f64| Playback {
+            frames: 2,
+            frame_seconds: s,
+            looping: false,
+        };
+        assert_eq!(p(1.0 / 30.0).apng_delay(), (1, 30));
+        assert_eq!(p(0.5).apng_delay(), (1, 2));
+        assert_eq!(p(0.4).apng_delay(), (400, 1000));
+        assert_eq!(p(1.0 / 12.5).apng_delay(), (80, 1000));
+    }
+
+    #[test]
+    fn a_pending_file_appears_only_when_committed() {
+        let dir = tempfile::tempdir().unwrap();
+        let out = dir.path().join("x.png");
+        let img = RgbaImage::from_pixel(3, 2, image::Rgba([10, 20, 30, 255]));
+        {
+            let mut f = PendingFile::create(&out).unwrap();
+            write_still(&mut f, Format::Png, &img).unwrap();
+            // Dropped without commit: nothing is left.
+        }
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
+        let mut f = PendingFile::create(&out).unwrap();
+        write_still(&mut f, Format::Png, &img).unwrap();
+        f.commit().unwrap();
+        assert_eq!(image::open(&out).unwrap().to_rgba8(), img);
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
+        let missing = dir.path().join("nope").join("x.png");
+        let e = PendingFile::create(&missing).err().unwrap().to_string();
+        assert!(e.contains("does not exist"), "{e}");
+    }
+
+    #[test]
+    fn jpeg_drops_alpha() {
+        let dir = tempfile::tempdir().unwrap();
+        let out = dir.path().join("x.jpg");
+        let img = RgbaImage::from_pixel(8, 8, image::Rgba([200, 100, 50, 128]));
+        let mut f = PendingFile::create(&out).unwrap();
+        write_still(&mut f, Format::Jpeg, &img).unwrap();
+        f.commit().unwrap();
+        let back = image::open(&out).unwrap();
+        assert_eq!(back.color(), image::ColorType::Rgb8);
+        let p = back.to_rgb8().get_pixel(4, 4).0;
+        for (got, want) in p.iter().zip([200u8, 100, 50]) {
+            assert!(got.abs_diff(want) <= 3, "{p:?}");
+        }
+    }
+}
