@@ -535,3 +535,37 @@ fn ron_files_including_themselves_or_each_other_are_errors_not_crashes() {
         }
     }
 }
+
+#[test]
+fn a_urdf_gltf_visual_reads_its_buffers_under_the_urdf_trust_root() {
+    let dir = tempfile::tempdir().unwrap();
+    let pkg = dir.path().join("pkg");
+    write(
+        &pkg.join("package.xml"),
+        "<package><name>pkg</name></package>",
+    );
+    write(&pkg.join("urdf/r.urdf"), urdf_with_mesh("../meshes/m.gltf"));
+    // The buffer climbs out of the glTF's folder but stays inside the package: fine.
+    write(&pkg.join("shared/tri.bin"), triangle_bin());
+    write(
+        &pkg.join("meshes/m.gltf"),
+        gltf_with_buffer("../shared/tri.bin"),
+    );
+    let r = urdf::load(pkg.join("urdf/r.urdf"), &no_ros()).unwrap();
+    assert!(r.warnings.is_empty(), "{:?}", r.warnings);
+    assert!(r.scene.get::<armature_scenegraph::MeshRef>(r.root).is_ok());
+    // Out of the package: the visual is refused, and the import fails.
+    let outside = dir.path().join("outside/tri.bin");
+    let is_fifo = bait(&outside);
+    write(
+        &pkg.join("meshes/m.gltf"),
+        gltf_with_buffer("../../outside/tri.bin"),
+    );
+    let fifo = is_fifo.then(|| outside.clone());
+    let u = pkg.join("urdf/r.urdf");
+    let e = guarded(fifo, move || mesh_refusal(urdf::load(&u, &no_ros())));
+    match e {
+        LoadError::UriRefused { uri, .. } => assert_eq!(uri, "../../outside/tri.bin"),
+        other => panic!("{other:?}"),
+    }
+}
