@@ -586,3 +586,92 @@ fn gltf_positions(glb: &str) -> Vec<[f32; 3]> {
         .map(|v| v.to_array())
         .collect()
 }
+
+#[test]
+fn convert_urdf_to_ron_keeps_shapes_and_refers_to_mesh_files() {
+    let tmp = tempfile::tempdir().unwrap();
+    // Outputs in a folder beside the package (not above it).
+    std::fs::create_dir(tmp.path().join("out")).unwrap();
+    let t = |n: &str| tmp.path().join("out").join(n).to_str().unwrap().to_owned();
+    // Inside the package: the RON beside the URDF refers to the mesh by relative path.
+    let pkg = tmp.path().join("pkg");
+    std::fs::create_dir_all(pkg.join("meshes")).unwrap();
+    std::fs::write(
+        pkg.join("meshes/m.stl"),
+        stl_triangle([[0., 0., 0.], [1., 0., 0.], [0., 1., 0.]]),
+    )
+    .unwrap();
+    std::fs::write(
+        pkg.join("r.urdf"),
+        "<robot name='r'><link name='a'>
+          <visual><geometry><box size='1 2 3'/></geometry></visual>
+          <visual><origin xyz='0 0 1'/><geometry><mesh filename='meshes/m.stl' scale='2 2 2'/></geometry></visual>
+        </link></robot>",
+    )
+    .unwrap();
+    let urdf = pkg.join("r.urdf");
+    let urdf = urdf.to_str().unwrap();
+    let inside = pkg.join("r.ron");
+    let out = armature(&["convert", urdf, inside.to_str().unwrap()]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let text = std::fs::read_to_string(&inside).unwrap();
+    assert!(
+        text.contains("Box(") && text.contains("File(") && text.contains("path: \"meshes/m.stl\""),
+        "{text}"
+    );
+    assert!(
+        !text.contains("positions") && !pkg.join("r_meshes").exists(),
+        "{text}"
+    );
+    // Elsewhere: the mesh is copied beside the RON, which loads from there.
+    let out = armature(&["convert", urdf, &t("away.ron")]);
+    assert!(out.status.success());
+    let text = std::fs::read_to_string(t("away.ron")).unwrap();
+    assert!(text.contains("path: \"away_meshes/m.stl\""), "{text}");
+    assert!(tmp.path().join("out/away_meshes/m.stl").is_file());
+    // --embed: the vertices instead.
+    let out = armature(&["convert", urdf, &t("embedded.ron"), "--embed"]);
+    assert!(out.status.success());
+    let embedded = std::fs::read_to_string(t("embedded.ron")).unwrap();
+    assert!(embedded.contains("positions") && !embedded.contains("File("));
+    // All three draw the same: the URDF's vertices, as inspect and convert read them.
+    let reference = ok_json(&["inspect", urdf, "--json"]);
+    for ron in [
+        inside.to_str().unwrap().to_owned(),
+        t("away.ron"),
+        t("embedded.ron"),
+    ] {
+        let json = ok_json(&["inspect", &ron, "--json"]);
+        assert!(
+            json["warnings"].as_array().unwrap().is_empty(),
+            "{ron}: {json}"
+        );
+        assert_eq!(json["nodes"][0]["mesh"], 0, "{ron}");
+        assert!(close(
+            &world(&json["nodes"][0]),
+            &world(&reference["nodes"][0]),
+            0.0
+        ));
+        let glb = format!("{ron}.glb");
+        assert!(
+            armature(&["convert", &ron, &glb, "--quiet"])
+                .status
+                .success()
+        );
+        let mut got = gltf_positions(&glb);
+        got.sort_by(|a, b| a.partial_cmp(b).unwrap());
+        let glb_ref = t("reference.glb");
+        assert!(
+            armature(&["convert", urdf, &glb_ref, "--z-up", "--quiet"])
+                .status
+                .success()
+        );
+        let mut want = gltf_positions(&glb_ref);
+        want.sort_by(|a, b| a.partial_cmp(b).unwrap());
+        assert_eq!(got, want, "{ron}");
+    }
+}

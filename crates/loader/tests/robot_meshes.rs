@@ -221,3 +221,29 @@ fn urdf_links_save_as_ron_parts_and_load_back_the_same() {
     let text2 = std::fs::read_to_string(&again).unwrap();
     assert_eq!(text2, text);
 }
+
+/// A RON file's mesh files follow the trust policy like its glTF files.
+#[test]
+fn ron_mesh_files_outside_the_root_are_refused() {
+    let tmp = tempfile::tempdir().unwrap();
+    let inner = tmp.path().join("scene");
+    std::fs::create_dir(&inner).unwrap();
+    for (mesh, needle) in [
+        ("File(path: \"../outside.stl\")", "outside the root"),
+        (
+            "Parts([(mesh: File(path: \"/etc/passwd.stl\"))])",
+            "absolute",
+        ),
+        ("File(path: \"package://p/x.stl\")", "package://"),
+    ] {
+        std::fs::write(tmp.path().join("outside.stl"), b"solid x\nendsolid x\n").unwrap();
+        let ron = inner.join("s.ron");
+        std::fs::write(
+            &ron,
+            format!("(version: 1, nodes: [(name: \"n\", mesh: {mesh})])"),
+        )
+        .unwrap();
+        let err = armature_loader::load(&ron, &Default::default()).unwrap_err();
+        assert!(err.to_string().contains(needle), "{mesh}: {err}");
+    }
+}
