@@ -45,6 +45,10 @@ use glam::{Quat, Vec3};
 
 use crate::error::{AnimationError, Result};
 
+/// A key rotation whose length is within this of 1 is kept as it is instead of being
+/// divided by its length (which can move an already normalised quaternion by an ulp).
+const UNIT_LENGTH_TOLERANCE: f32 = 4.0 * f32::EPSILON;
+
 /// How values between keyframes are found (glTF's `sampler.interpolation`).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum Interpolation {
@@ -144,7 +148,8 @@ impl Sampler {
     /// # Errors
     /// No keys, a non-finite or non-increasing time, a value count that does not fit, a
     /// non-finite value, or a zero rotation quaternion as a key value. Key rotations are
-    /// normalised (tangents are kept as given).
+    /// normalised (tangents are kept as given); one already of unit length within a few
+    /// ulps is kept bit for bit, so normalising twice changes nothing.
     pub fn new(
         interpolation: Interpolation,
         kind: ValueKind,
@@ -183,7 +188,11 @@ impl Sampler {
                 if len <= 1e-12 || len.is_nan() {
                     return Err(AnimationError::ZeroQuaternion { key });
                 }
-                q.copy_from_slice(&(quat / len).to_array());
+                // A key of unit length within rounding is kept bit for bit: normalising
+                // is then idempotent, so a written and read-back key is the same number.
+                if (len - 1.0).abs() > UNIT_LENGTH_TOLERANCE {
+                    q.copy_from_slice(&(quat / len).to_array());
+                }
             }
         }
         Ok(Sampler {

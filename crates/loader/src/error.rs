@@ -430,6 +430,18 @@ pub enum RonError {
         /// What is wrong.
         message: String,
     },
+    /// An animation clip that cannot be bound to the file's nodes (an unknown node, a
+    /// joint channel on a node without a movable joint, weights that do not fit the
+    /// node's mesh, two channels for one property).
+    #[error("{file}: animation {animation}: {message}")]
+    Animation {
+        /// The file.
+        file: String,
+        /// The clip's position and name (`0 "wave"`).
+        animation: String,
+        /// What is wrong, naming the channel.
+        message: String,
+    },
     /// The scene graph refused a node's transform or components (a non-unit quaternion,
     /// a projective matrix).
     #[error("{file}: node {node}: {source}")]

@@ -886,11 +886,36 @@ fn the_documented_example_parses() {
         .filter(|l| !l.trim_start().starts_with("include:"))
         .map(|l| format!("{l}\n"))
         .collect();
-    let s = load_str(&text).unwrap_or_else(|e| panic!("{e}"));
+    let loaded =
+        armature_loader::ron::from_str(&text, None, &opts()).unwrap_or_else(|e| panic!("{e}"));
+    let s = &loaded.scene;
     let arm = s.find_path("base/upper_arm").unwrap();
     assert_eq!(s.get::<Joint>(arm).unwrap().name(), "shoulder");
     assert_eq!(s.get::<Joint>(arm).unwrap().position(), &[0.5]);
-    assert!(s.get::<Light>(s.find_path("base/lamp").unwrap()).is_ok());
+    let lamp = s.find_path("base/lamp").unwrap();
+    assert!(s.get::<Light>(lamp).is_ok());
+    // Its clip: the shoulder joint by the node's name, the lamp by its path.
+    let swing = &loaded.animations[0];
+    assert_eq!((swing.name(), swing.duration()), ("swing", 2.0));
+    let targets: Vec<_> = swing.channels().iter().map(|c| c.target()).collect();
+    assert_eq!(targets, [arm, lamp]);
+
+    // The Animations section's example, inside a file with its node.
+    let section = doc.find("## Animations").unwrap();
+    let start = section + doc[section..].find("```ron\n").unwrap() + 7;
+    let end = start + doc[start..].find("```").unwrap();
+    let file = format!(
+        "(version: 2, nodes: [(name: \"upper_arm\", joint: (type: Revolute, limits: (-1, 1)))],\n{})",
+        &doc[start..end]
+    );
+    let loaded =
+        armature_loader::ron::from_str(&file, None, &opts()).unwrap_or_else(|e| panic!("{e}"));
+    let wave = &loaded.animations[0];
+    assert_eq!((wave.name(), wave.duration()), ("wave", 4.0));
+    assert_eq!(
+        wave.channels()[0].sampler().values(),
+        &[0.0, 0.6, 0.0, -0.6, 0.0]
+    );
 }
 
 #[test]

@@ -69,6 +69,8 @@ fn friendly(rust_name: &str) -> &str {
         "CameraDef" => "a camera",
         "LightDef" => "a light",
         "Rotation" | "RawRotation" => "a rotation",
+        "AnimationDef" => "an animation",
+        "ChannelDef" => "an animation channel",
         other => other,
     }
 }

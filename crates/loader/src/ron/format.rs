@@ -1,13 +1,20 @@
 //! The serde types of Armature's RON scene format (version 2; version 1 files, without
-//! `parent`, still load). See `docs/ron-format.md`.
+//! `parent` and `animations`, still load). See `docs/ron-format.md`.
 //!
 //! Values are validated while they are parsed (a zero quaternion, a negative radius, a
 //! zero joint axis), so such errors carry the line and column of the value.
 
 use serde::{Deserialize, Serialize};
 
+mod animation;
+
+pub use animation::{
+    AnimationDef, ChannelDef, InterpolationDef, KeyValue, NodeRefDef, PropertyDef,
+};
+
 /// The newest format version this crate reads and writes. Version 2 added
-/// [`NodeDef::parent`]; the writer writes version 1 unless the scene needs it.
+/// [`NodeDef::parent`] and [`SceneFile::animations`]; the writer writes version 1 unless
+/// the scene needs them.
 pub const VERSION: u32 = 2;
 
 /// The oldest format version this crate reads.
@@ -30,6 +37,9 @@ pub struct SceneFile {
     /// The root nodes.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub nodes: Vec<NodeDef>,
+    /// Version 2: animation clips, bound to the nodes by name, path or position.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub animations: Vec<AnimationDef>,
 }
 
 /// Just the version, read before the rest so that a newer file gets a clear error.

@@ -12,6 +12,7 @@ use armature_scenegraph::{
 };
 use glam::{Mat4, Quat, Vec2, Vec3, Vec4};
 
+mod animation;
 #[cfg(feature = "urdf")]
 mod parts;
 
@@ -108,6 +109,7 @@ fn parse(
         joint_nodes: HashMap::new(),
         source: SourceMap::default(),
         paths: HashMap::new(),
+        defined: Vec::new(),
         count: 0,
         warnings: Vec::new(),
     };
@@ -115,6 +117,7 @@ fn parse(
     b.wire_mimics()?;
     kinematics::apply_joints(&mut b.scene).map_err(|e| b.kinematics_error("(joints)", e))?;
     b.scene.update();
+    let animations = b.animations(&def)?;
     let materials: Vec<MaterialId> = b.scene.assets.materials.keys().collect();
     let meshes: Vec<MeshId> = b.scene.assets.meshes.keys().collect();
     let textures: Vec<Option<TextureId>> = b.scene.assets.textures.keys().map(Some).collect();
@@ -130,7 +133,7 @@ fn parse(
         materials,
         textures,
         skins: Vec::new(),
-        animations: Vec::new(),
+        animations,
         warnings: b.warnings,
     })
 }
@@ -157,6 +160,9 @@ struct Builder<'a> {
     source: SourceMap,
     /// Each node's path in messages ([`super::message_path`]).
     paths: HashMap<NodeId, String>,
+    /// The file's node definitions in reading order (what an animation's node index
+    /// refers to; included glTF nodes are not among them).
+    defined: Vec<NodeId>,
     count: usize,
     warnings: Vec<String>,
 }
@@ -248,6 +254,7 @@ impl Builder<'_> {
         let path = self.node_path(def, parent, fallback);
         let transform = self.transform(def, &path)?;
         let (id, index) = self.spawn(def, parent, parent_index, transform, &path)?;
+        self.defined.push(id);
         let material = match &def.material {
             Some(m) => Some(self.material(m, &path)?),
             None => None,

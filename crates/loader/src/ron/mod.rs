@@ -46,6 +46,7 @@ pub mod format;
 mod keys;
 mod load;
 mod save;
+mod targets;
 
 pub use error::{RonError, VersionFound};
 pub use format::GltfMeshKey;
@@ -53,7 +54,7 @@ pub(crate) use load::from_bytes;
 pub use load::{from_str, load};
 #[cfg(feature = "urdf")]
 pub use save::reference_mesh_files;
-pub use save::{Saved, save, to_string};
+pub use save::{Saved, save, save_with_animations, to_string, to_string_with_animations};
 
 use armature_scenegraph::NodeId;
 

@@ -1,5 +1,6 @@
 //! Writing scenes as RON.
 
+mod animation;
 #[cfg(feature = "urdf")]
 mod parts;
 
@@ -9,6 +10,7 @@ pub use parts::reference_mesh_files;
 use std::collections::HashSet;
 use std::path::Path;
 
+use armature_animation::Clip;
 use armature_kinematics::{Joint, JointKind};
 use armature_scenegraph::shapes::Shape;
 use armature_scenegraph::{
@@ -40,21 +42,38 @@ pub struct Saved {
 /// version 2. Either way the text loads back, however deep the scene: nothing here or
 /// in the reader recurses once per level of the scene.
 pub fn to_string(scene: &Scene) -> Result<Saved, RonError> {
+    to_string_with_animations(scene, &[])
+}
+
+/// [`to_string`], and `clips` (bound to `scene`'s nodes, as a load returns them) as the
+/// file's `animations`, in order; a file with animations is version 2. Each channel
+/// names its node by its name when no other node has it, else by its path, else by its
+/// position in the file. Channels that cannot be written (a target not in the scene,
+/// morph weights of a mesh written without morph targets) are left out with a warning.
+pub fn to_string_with_animations(scene: &Scene, clips: &[Clip]) -> Result<Saved, RonError> {
     let mut w = Writer {
         scene,
         warnings: Vec::new(),
     };
     let defs = w.pre_order()?;
+    let order: Vec<NodeId> = defs.iter().map(|d| d.id).collect();
+    let animations = animation::animation_defs(scene, clips, &order, &mut w.warnings);
     let deepest = defs.iter().map(|d| d.depth).max().unwrap_or(0);
     let (version, nodes) = if deepest <= MAX_NESTING {
         (OLDEST_VERSION, nest(defs))
     } else {
         (VERSION, flat(defs))
     };
+    let version = if animations.is_empty() {
+        version
+    } else {
+        VERSION
+    };
     let file = SceneFile {
         version,
         name: None,
         nodes,
+        animations,
     };
     let config = ::ron::ser::PrettyConfig::new()
         .indentor("    ")
@@ -72,7 +91,17 @@ pub fn to_string(scene: &Scene) -> Result<Saved, RonError> {
 
 /// Writes the scene to a `.ron` file (see [`to_string`]); returns the warnings.
 pub fn save(scene: &Scene, path: impl AsRef<Path>) -> Result<Vec<String>, RonError> {
-    let saved = to_string(scene)?;
+    save_with_animations(scene, &[], path)
+}
+
+/// Writes the scene and `clips` to a `.ron` file (see [`to_string_with_animations`]);
+/// returns the warnings.
+pub fn save_with_animations(
+    scene: &Scene,
+    clips: &[Clip],
+    path: impl AsRef<Path>,
+) -> Result<Vec<String>, RonError> {
+    let saved = to_string_with_animations(scene, clips)?;
     std::fs::write(path.as_ref(), saved.text).map_err(|source| RonError::Io {
         action: "write",
         path: path.as_ref().to_owned(),
@@ -88,6 +117,8 @@ struct Writer<'a> {
 
 /// One written node, in pre-order, before it is nested or flattened.
 struct Written {
+    /// The scene's node.
+    id: NodeId,
     /// The node, without children.
     def: NodeDef,
     /// Its parent's position in the pre-order.
@@ -160,7 +191,12 @@ impl Writer<'_> {
             let path = super::message_path(parent.map(|p| paths[p].as_str()), &own);
             let (def, children) = self.node(id, &path)?;
             let at = out.len();
-            out.push(Written { def, parent, depth });
+            out.push(Written {
+                id,
+                def,
+                parent,
+                depth,
+            });
             paths.push(path);
             stack.extend(
                 children
@@ -210,7 +246,7 @@ impl Writer<'_> {
                 .and_then(|m| m.primitives.first())
                 .and_then(|p| p.material);
             if let Some(m) = material_ref.map(|m| m.0).or(mat) {
-                def.material = Some(self.material(m, &path));
+                def.material = Some(self.material(m, path));
             }
         } else if let Ok(g) = s.get::<GltfMesh>(id) {
             def.mesh = Some(MeshDef::Gltf {
@@ -218,17 +254,17 @@ impl Writer<'_> {
                 mesh: g.mesh.clone(),
             });
             if let Some(m) = material_ref {
-                def.material = Some(self.material(m.0, &path));
+                def.material = Some(self.material(m.0, path));
             }
-        } else if let Some(parts) = self.parts_def(id, &path) {
+        } else if let Some(parts) = self.parts_def(id, path) {
             def.mesh = Some(parts);
         } else if let Some(m) = mesh_ref {
-            def.mesh = Some(self.inline(m, &path)?);
+            def.mesh = Some(self.inline(m, path)?);
             if let Some(m) = material_ref {
-                def.material = Some(self.material(m.0, &path));
+                def.material = Some(self.material(m.0, path));
             }
         } else if let Some(m) = material_ref {
-            def.material = Some(self.material(m.0, &path));
+            def.material = Some(self.material(m.0, path));
         }
         if let Ok(c) = s.get::<Camera>(id) {
             def.camera = Some(camera_def(c));

@@ -11,6 +11,9 @@ use crate::meshes::{MeshParts, PartGeometry, PartSource};
 use crate::ron::error::RonError;
 use crate::ron::format::{MaterialDef, MeshDef};
 
+/// One part as written: its mesh, placement matrix and material.
+type PartRef<'a> = (&'a MeshDef, Option<&'a Vec<f32>>, Option<&'a MaterialDef>);
+
 impl Builder<'_> {
     /// The mesh of a `File` or `Parts` definition on node `node` (its path `path`).
     pub(super) fn parts_mesh(
@@ -19,7 +22,7 @@ impl Builder<'_> {
         def: &MeshDef,
         path: &str,
     ) -> Result<MeshId, RonError> {
-        let parts: Vec<(&MeshDef, Option<&Vec<f32>>, Option<&MaterialDef>)> = match def {
+        let parts: Vec<PartRef<'_>> = match def {
             MeshDef::Parts(p) => p
                 .iter()
                 .map(|p| (&p.mesh, p.matrix.as_ref(), p.material.as_ref()))
