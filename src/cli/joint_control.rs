@@ -157,9 +157,11 @@ mod tests {
         assert_eq!(value(&scene, "j2"), 0.0, "held at the lower limit");
         c.press(&mut scene, JointKey::Increase).unwrap();
         assert_eq!(c.readout(&scene), "joint 2/2 j2 = 0.010 m [0.000, 0.400]");
-        // The world matrices follow: c lies 0.01 along x.
+        // The world matrices follow: c lies 0.01 along b's x axis, turned 1 rad about z.
         let cnode = scene.find_by_name("c").unwrap();
-        assert!((scene.world(cnode).unwrap().translation.x - 0.01).abs() < 1e-6);
+        let t = scene.world(cnode).unwrap().translation;
+        let want = glam::Vec3A::new(1f32.cos(), 1f32.sin(), 0.0) * 0.01;
+        assert!((t - want).length() < 1e-6, "{t}");
         c.press(&mut scene, JointKey::Next).unwrap();
         assert!(c.readout(&scene).starts_with("joint 1/2 j1"));
         c.press(&mut scene, JointKey::Previous).unwrap();
