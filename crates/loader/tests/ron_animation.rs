@@ -567,3 +567,52 @@ fn value_kinds_follow_the_property_and_width() {
     // Key rotations are normalised when read, as in glTF.
     assert_eq!(ch[1].sampler().values(), &[0.0, 0.0, 0.0, 1.0]);
 }
+
+#[test]
+fn the_example_robot_waves_in_a_seamless_loop_from_its_rest_pose() {
+    let path = armature_testdata::workspace_root().join("examples/scenes/robot.ron");
+    let l = ron::load(&path, &opts()).unwrap();
+    assert_eq!(l.animations.len(), 1);
+    let wave = &l.animations[0];
+    assert_eq!((wave.name(), wave.duration()), ("wave", 3.0));
+    let s = &l.scene;
+    let (upper, lower) = (
+        s.find_by_name("upper_arm").unwrap(),
+        s.find_by_name("lower_arm").unwrap(),
+    );
+    let (alpha, beta) = (30f32.to_radians(), (-45f32).to_radians());
+    let at = |t: f32, node| value_at(&l, 0, t, node, Property::JointPosition)[0];
+    // Starts and ends at the file's rest pose, which loading leaves in place.
+    for t in [0.0, 3.0] {
+        assert!((at(t, upper) - alpha).abs() < 1e-6 && (at(t, lower) - beta).abs() < 1e-6);
+    }
+    assert_eq!(
+        s.get::<armature_kinematics::Joint>(upper)
+            .unwrap()
+            .position(),
+        &[alpha]
+    );
+    // Close to rest + A·sin(2πt/T) everywhere (the spline's error is under 1.5 %
+    // of A), inside the joints' limits, and as fast leaving t = 0 as arriving at t = 3
+    // (a seamless loop).
+    for i in 0..=300 {
+        let t = i as f32 * 0.01;
+        let tau = std::f32::consts::TAU;
+        let (a, b) = (at(t, upper), at(t, lower));
+        assert!(
+            (a - (alpha + 0.35 * (tau * t / 3.0).sin())).abs() < 0.35 * 0.015,
+            "t {t}: {a}"
+        );
+        assert!(
+            (b - (beta + 0.45 * (tau * t).sin())).abs() < 0.45 * 0.015,
+            "t {t}: {b}"
+        );
+        assert!(b.abs() < 2.0943952 && a.abs() < std::f32::consts::PI);
+    }
+    let h = 1e-3;
+    for node in [upper, lower] {
+        let leaving = (at(h, node) - at(0.0, node)) / h;
+        let arriving = (at(3.0, node) - at(3.0 - h, node)) / h;
+        assert!((leaving - arriving).abs() < 0.02, "{leaving} vs {arriving}");
+    }
+}
