@@ -627,3 +627,67 @@ pub fn run(args: Args) -> Result<(), CliError> {
         None => Ok(()),
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use armature_animation::{Channel, Clip, Interpolation, Property, Sampler};
+    use glam::Vec3;
+
+    /// The built-in robot with two clips moving its hand: "up" to (0, 2, 0) and "side"
+    /// to (3, 0, 0) over 1 s from where it rests.
+    fn robot_with_clips() -> (armature_loader::Loaded, armature_scenegraph::NodeId, Vec3) {
+        let mut loaded =
+            super::super::render::load(None, &super::super::load_args::LoadArgs::default(), None)
+                .unwrap();
+        let hand = loaded.scene.find_by_name("hand").unwrap();
+        let rest = loaded.scene.local(hand).unwrap().translation();
+        let clip = |name: &str, to: Vec3| {
+            let s =
+                Sampler::vec3(Interpolation::Linear, vec![0.0, 1.0], &[rest, rest + to]).unwrap();
+            Clip::new(
+                name,
+                vec![Channel::new(hand, Property::Translation, s).unwrap()],
+            )
+            .unwrap()
+        };
+        loaded.animations = vec![
+            clip("up", Vec3::new(0.0, 2.0, 0.0)),
+            clip("side", Vec3::new(3.0, 0.0, 0.0)),
+        ];
+        (loaded, hand, rest)
+    }
+
+    #[test]
+    fn the_viewer_poses_only_the_current_clip_and_follows_switches() {
+        let (mut loaded, hand, rest) = robot_with_clips();
+        let mut a = Animation::new(&loaded, Some("side")).unwrap().unwrap();
+        assert_eq!(a.playback.current(), Some(1));
+        a.playback.advance(0.5);
+        a.pose(&mut loaded.scene).unwrap();
+        let at = |scene: &Scene| scene.local(hand).unwrap().translation();
+        assert!(at(&loaded.scene).abs_diff_eq(rest + Vec3::new(1.5, 0.0, 0.0), 1e-5));
+        assert_eq!(a.status(), " — animation 1 \"side\"");
+        // Back to "up" from its start, then half a second on: only "up" moves the hand.
+        a.playback.handle(Action::PreviousClip);
+        a.playback.advance(0.5);
+        a.pose(&mut loaded.scene).unwrap();
+        assert!(at(&loaded.scene).abs_diff_eq(rest + Vec3::new(0.0, 1.0, 0.0), 1e-5));
+        a.playback.handle(Action::TogglePause);
+        a.playback.advance(0.25);
+        a.playback.handle(Action::StepForward);
+        a.pose(&mut loaded.scene).unwrap();
+        let t = 0.5 + controls::FRAME_STEP;
+        assert!(at(&loaded.scene).abs_diff_eq(rest + Vec3::new(0.0, 2.0 * t, 0.0), 1e-5));
+        assert_eq!(a.status(), " — animation 0 \"up\" (paused)");
+        // An unknown clip is the one-line error of `inspect --animation`; no clips, no
+        // animation.
+        let e = Animation::new(&loaded, Some("wave"))
+            .err()
+            .unwrap()
+            .to_string();
+        assert!(e.contains("no animation has that name"), "{e}");
+        loaded.animations.clear();
+        assert!(Animation::new(&loaded, None).unwrap().is_none());
+    }
+}
