@@ -260,10 +260,7 @@ impl Deformation {
                 bytemuck::cast_slice(&self.records),
             );
         }
-        let skins: Vec<SkinId> = scene.assets.skins.keys().collect();
-        for id in skins {
-            self.write_skin(queue, id);
-        }
+        self.write_skins(scene, queue, |_, _| true);
         self.weights.clear();
         self.upload_weights(scene, queue);
         out
@@ -295,33 +292,43 @@ impl Deformation {
         }
     }
 
-    fn write_skin(&mut self, queue: &wgpu::Queue, id: SkinId) -> u64 {
-        let (Some(&offset), Some(m)) = (self.joint_offsets.get(&id), self.poses.matrices(id))
-        else {
-            return 0;
-        };
-        if m.is_empty() {
-            return 0;
+    /// Writes the joint matrices of the skins `changed` selects, one `write_buffer` per
+    /// run of consecutive skins (skins are laid out in asset order), so a frame in which
+    /// every skin moved is one upload.
+    fn write_skins(
+        &mut self,
+        scene: &Scene,
+        queue: &wgpu::Queue,
+        changed: impl Fn(&SkinPoses, SkinId) -> bool,
+    ) -> u64 {
+        let buffer = &self.joints.buffer;
+        let scratch = &mut self.matrix_scratch;
+        let mut bytes = 0;
+        let mut run_start: Option<u32> = None;
+        scratch.clear();
+        for id in scene.assets.skins.keys() {
+            let (Some(&offset), Some(m)) = (self.joint_offsets.get(&id), self.poses.matrices(id))
+            else {
+                continue;
+            };
+            let contiguous =
+                run_start.is_some_and(|s| s as usize + scratch.len() == offset as usize);
+            if !changed(&self.poses, id) || !contiguous {
+                bytes += flush_run(queue, buffer, scratch, &mut run_start);
+            }
+            if changed(&self.poses, id) {
+                run_start.get_or_insert(offset);
+                scratch.extend(m.iter().map(Mat4::to_cols_array));
+            }
         }
-        self.matrix_scratch.clear();
-        self.matrix_scratch
-            .extend(m.iter().map(Mat4::to_cols_array));
-        let bytes: &[u8] = bytemuck::cast_slice(&self.matrix_scratch);
-        queue.write_buffer(&self.joints.buffer, offset as u64 * 64, bytes);
-        bytes.len() as u64
+        bytes + flush_run(queue, buffer, scratch, &mut run_start)
     }
 
     /// Uploads the joint matrices of skins recomputed by the last
     /// [`Deformation::update_poses`] and the morph weights when one changed; returns the
     /// bytes written.
     pub fn upload_changes(&mut self, scene: &Scene, queue: &wgpu::Queue) -> u64 {
-        let mut bytes = 0;
-        for id in scene.assets.skins.keys() {
-            if self.poses.changed(id) {
-                bytes += self.write_skin(queue, id);
-            }
-        }
-        bytes + self.upload_weights(scene, queue)
+        self.write_skins(scene, queue, |p, id| p.changed(id)) + self.upload_weights(scene, queue)
     }
 
     /// Gathers every deformed node's weights (its [`MorphWeights`], else its mesh's, else
@@ -349,4 +356,24 @@ impl Deformation {
         queue.write_buffer(&self.weight_buffer.buffer, 0, bytes);
         bytes.len() as u64
     }
+}
+
+/// Writes the run of joint matrices in `scratch` at joint `run_start` and empties it.
+fn flush_run(
+    queue: &wgpu::Queue,
+    buffer: &wgpu::Buffer,
+    scratch: &mut Vec<[f32; 16]>,
+    run_start: &mut Option<u32>,
+) -> u64 {
+    let Some(start) = run_start.take() else {
+        return 0;
+    };
+    if scratch.is_empty() {
+        return 0;
+    }
+    let bytes: &[u8] = bytemuck::cast_slice(scratch);
+    queue.write_buffer(buffer, start as u64 * 64, bytes);
+    let n = bytes.len() as u64;
+    scratch.clear();
+    n
 }
