@@ -576,43 +576,47 @@ fn the_example_robot_waves_in_a_seamless_loop_from_its_rest_pose() {
     let wave = &l.animations[0];
     assert_eq!((wave.name(), wave.duration()), ("wave", 3.0));
     let s = &l.scene;
-    let (upper, lower) = (
+    let (arm, hand) = (
         s.find_by_name("upper_arm").unwrap(),
-        s.find_by_name("lower_arm").unwrap(),
+        s.find_by_name("hand").unwrap(),
     );
-    let (alpha, beta) = (30f32.to_radians(), (-45f32).to_radians());
-    let at = |t: f32, node| value_at(&l, 0, t, node, Property::JointPosition)[0];
+    let alpha = 30f32.to_radians();
+    let sweep = |t: f32| value_at(&l, 0, t, arm, Property::JointPosition)[0];
+    // The hand's angle about z (its rotation stays about z).
+    let flap = |t: f32| {
+        let q = value_at(&l, 0, t, hand, Property::Rotation);
+        assert!(q[0] == 0.0 && q[1] == 0.0, "{q:?}");
+        2.0 * q[2].atan2(q[3])
+    };
     // Starts and ends at the file's rest pose, which loading leaves in place.
     for t in [0.0, 3.0] {
-        assert!((at(t, upper) - alpha).abs() < 1e-6 && (at(t, lower) - beta).abs() < 1e-6);
+        assert!((sweep(t) - alpha).abs() < 1e-6 && flap(t).abs() < 1e-6);
     }
     assert_eq!(
-        s.get::<armature_kinematics::Joint>(upper)
-            .unwrap()
-            .position(),
+        s.get::<armature_kinematics::Joint>(arm).unwrap().position(),
         &[alpha]
     );
-    // Close to rest + A·sin(2πt/T) everywhere (the spline's error is under 1.5 %
-    // of A), inside the joints' limits, and as fast leaving t = 0 as arriving at t = 3
-    // (a seamless loop).
+    assert_eq!(s.local(hand).unwrap().to_trs().1, Quat::IDENTITY);
+    // Close to the sines everywhere (the splines' error is under 1.5 % of the
+    // amplitude), inside the joint's limits, and as fast leaving t = 0 as arriving at
+    // t = 3 (a seamless loop).
+    let tau = std::f32::consts::TAU;
+    let forty = 40f32.to_radians();
     for i in 0..=300 {
         let t = i as f32 * 0.01;
-        let tau = std::f32::consts::TAU;
-        let (a, b) = (at(t, upper), at(t, lower));
+        let (a, f) = (sweep(t), flap(t));
+        let a_expected = alpha + 0.6 * (tau * t / 1.5).sin();
+        assert!((a - a_expected).abs() < 0.6 * 0.015, "t {t}: {a}");
         assert!(
-            (a - (alpha + 0.35 * (tau * t / 3.0).sin())).abs() < 0.35 * 0.015,
-            "t {t}: {a}"
+            (f - forty * (tau * t).sin()).abs() < forty * 0.015,
+            "t {t}: {f}"
         );
-        assert!(
-            (b - (beta + 0.45 * (tau * t).sin())).abs() < 0.45 * 0.015,
-            "t {t}: {b}"
-        );
-        assert!(b.abs() < 2.0943952 && a.abs() < std::f32::consts::PI);
+        assert!(a.abs() < std::f32::consts::PI);
     }
     let h = 1e-3;
-    for node in [upper, lower] {
-        let leaving = (at(h, node) - at(0.0, node)) / h;
-        let arriving = (at(3.0, node) - at(3.0 - h, node)) / h;
+    for speed in [&|t| sweep(t), &|t| flap(t)] as [&dyn Fn(f32) -> f32; 2] {
+        let leaving = (speed(h) - speed(0.0)) / h;
+        let arriving = (speed(3.0) - speed(3.0 - h)) / h;
         assert!((leaving - arriving).abs() < 0.02, "{leaving} vs {arriving}");
     }
 }
