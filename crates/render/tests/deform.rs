@@ -254,3 +254,46 @@ fn skinned_winding_follows_the_joint_matrices_not_the_mesh_node() {
     let b = draw(&mut r, &skinned_cube(Transform::IDENTITY, mirror), &camera);
     assert!(common::differing_fraction(&b, &expected_plain, 24) < 0.005);
 }
+
+#[test]
+fn joint_matrices_are_uploaded_only_for_skins_whose_joints_moved() {
+    use armature_scenegraph::Skin;
+    use glam::{Vec3, Vec4};
+    let Some(mut r) = renderer() else { return };
+    let mut scene = Scene::new();
+    let mut mesh = common::unit_cube();
+    let p = &mut mesh.primitives[0];
+    p.joints = vec![[0; 4]; p.positions.len()];
+    p.weights = vec![Vec4::X; p.positions.len()];
+    let m = scene.assets.meshes.insert(mesh);
+    let mut joints = Vec::new();
+    for x in [-1.0, 1.0] {
+        let j = scene
+            .spawn(None, Transform::from_translation(Vec3::X * x))
+            .unwrap();
+        let skin = scene.assets.skins.insert(Skin::new(vec![j], None));
+        let n = scene.spawn(None, Transform::IDENTITY).unwrap();
+        scene.insert(n, MeshRef(m)).unwrap();
+        scene.insert(n, SkinRef(skin)).unwrap();
+        joints.push(j);
+    }
+    scene.update();
+    let camera = RenderCamera::default_for(&scene, W as f32 / H as f32);
+    let first = r.render_only(&scene, &camera).unwrap();
+    assert!(first.regrouped && first.deformed_nodes == 2);
+    // Both skins share one mesh: one instanced draw of two posed instances.
+    assert_eq!((first.draw_calls, first.instances), (1, 2));
+    let idle = r.render_only(&scene, &camera).unwrap();
+    assert_eq!(idle.uploaded_bytes, 0, "nothing moved, nothing uploaded");
+    scene
+        .set_local(
+            joints[1],
+            Transform::from_translation(Vec3::new(1.0, 0.5, 0.0)),
+        )
+        .unwrap();
+    scene.update();
+    let moved = r.render_only(&scene, &camera).unwrap();
+    // One node's matrices (96 bytes) and one skin's one joint matrix (64 bytes).
+    assert_eq!(moved.uploaded_bytes, 96 + 64);
+    assert!(!moved.regrouped);
+}
