@@ -330,8 +330,8 @@ fn same_json(a: &Value, b: &Value, tol: f64, at: &str) -> Result<(), String> {
 }
 
 /// glTF → glTF keeps `inspect --json --animation A --time T` within 1e-6 (all but the
-/// file name and the warnings; skins are not written yet, so on skinned samples the
-/// `skin`/`skins` keys are left out and the writer warns instead).
+/// file name and the warnings), skins and their joint matrices included; the writer has
+/// nothing to warn about on these samples.
 #[test]
 fn convert_round_trip_keeps_the_animated_output() {
     let Some(root) = armature_testdata::shared_dir("gltf-samples") else {
@@ -360,6 +360,18 @@ fn convert_round_trip_keeps_the_animated_output() {
             0,
         ),
         (
+            "glTF-Asset-Generator/Animation_Skin/Animation_Skin_05.gltf",
+            0,
+        ),
+        (
+            "glTF-Asset-Generator/Animation_Skin/Animation_Skin_08.gltf",
+            0,
+        ),
+        (
+            "glTF-Asset-Generator/Animation_Skin/Animation_Skin_06.gltf",
+            0,
+        ),
+        (
             "glTF-Sample-Models/AnimatedMorphCube/glTF/AnimatedMorphCube.gltf",
             0,
         ),
@@ -374,9 +386,8 @@ fn convert_round_trip_keeps_the_animated_output() {
             "{rel}: {}",
             String::from_utf8_lossy(&conv.stderr)
         );
-        let skinned = rel.contains("Skin");
         let warned = String::from_utf8(conv.stderr).unwrap();
-        assert_eq!(skinned, warned.contains("skin"), "{rel}: {warned}");
+        assert!(!warned.contains("skin"), "{rel}: {warned}");
         for t in ["-0.45", "0.3", "1.25", "2.5", "100"] {
             let anim = anim.to_string();
             let args = |f: &PathBuf| {
@@ -395,12 +406,6 @@ fn convert_round_trip_keeps_the_animated_output() {
                 let o = v.as_object_mut().unwrap();
                 o.remove("file");
                 o.remove("warnings");
-                if skinned {
-                    o.remove("skins");
-                    for n in o["nodes"].as_array_mut().unwrap() {
-                        n.as_object_mut().unwrap().remove("skin");
-                    }
-                }
             }
             if let Err(e) = same_json(&a, &b, 1e-6, rel) {
                 panic!("{rel} at t = {t}: {e}");
