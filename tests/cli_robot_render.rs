@@ -108,3 +108,35 @@ fn render_takes_joints_and_packages() {
     assert_eq!(bad.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&bad.stderr).contains("--joints"));
 }
+
+/// `armature render part.dae`: a mesh file draws on its own.
+#[test]
+fn render_draws_a_mesh_file_on_its_own() {
+    let tmp = tempfile::tempdir().unwrap();
+    let stl = tmp.path().join("part.stl");
+    std::fs::write(
+        &stl,
+        stl_triangle([[0., 0., 0.], [1., 0., 0.], [0., 1., 0.]]),
+    )
+    .unwrap();
+    let png = tmp.path().join("part.png");
+    let out = armature(&[
+        "render",
+        stl.to_str().unwrap(),
+        "-o",
+        png.to_str().unwrap(),
+        "--size",
+        "32x24",
+        "--software",
+        "--samples",
+        "1",
+    ]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    if err.contains("no GPU adapter found") && std::env::var_os("CI").is_none() {
+        eprintln!("skipping: no adapter");
+        return;
+    }
+    assert!(out.status.success(), "{err}");
+    assert!(err.contains("1 triangles"), "{err}");
+    assert!(png.is_file());
+}

@@ -128,9 +128,18 @@ impl From<BudgetError> for MeshError {
 /// relative to, to bytes — through the trust policy and the size limits.
 pub type OpenNested<'a> = dyn FnMut(&str, &Path) -> Result<Vec<u8>, LoadError> + 'a;
 
-/// What the parse of a file of `n` bytes may hold at its peak (DOM, index tables),
-/// per byte of input: checked against what is left of the budget, not kept.
-const PARSE_BYTES_PER_INPUT_BYTE: u64 = 24;
+/// What the parse of a file may hold at its peak, per byte of input (checked against
+/// what is left of the budget, not kept): for STL the parser's vertices and faces and
+/// the triangle list made from them, alive together (a 50-byte binary triangle becomes
+/// about 84 bytes in each), an OBJ's tables, a COLLADA file's XML tree and typed
+/// document (measured: a 2 MB UR5 `.dae` needs about 7 bytes per input byte).
+fn parse_bytes_per_input_byte(format: MeshFormat) -> u64 {
+    match format {
+        MeshFormat::Stl => 4,
+        MeshFormat::Obj => 8,
+        MeshFormat::Collada => 24,
+    }
+}
 
 /// The bytes one output vertex holds (position, normal) plus its index.
 const VERTEX_BYTES: u64 = 12 + 12 + 4;
@@ -150,7 +159,7 @@ pub fn read(
     let what = || format!("parsing {} mesh {}", format.name(), path.display());
     budget.fits(
         what,
-        (bytes.len() as u64).saturating_mul(PARSE_BYTES_PER_INPUT_BYTE),
+        (bytes.len() as u64).saturating_mul(parse_bytes_per_input_byte(format)),
     )?;
     match format {
         MeshFormat::Stl => wavefront::stl(bytes, path, budget),
