@@ -38,11 +38,15 @@ pub struct Skin {
 impl Skin {
     /// The joint matrices of the scene's current (propagated) pose:
     /// `world(joints[j]) · inverse_bind_matrices[j]`, where a joint outside the scene uses
-    /// its rest world matrix ([`Skin::unloaded_joint_worlds`]).
+    /// its rest world matrix ([`Skin::unloaded_joint_worlds`]). Computed by the scene's
+    /// skin ([`Skin::id`]) when `scene` holds it, so both always agree.
     ///
     /// # Errors
     /// A joint node that is stale or not propagated yet (call [`Scene::update`] first).
     pub fn joint_matrices(&self, scene: &Scene) -> Result<Vec<Mat4>, SceneError> {
+        if let Some(skin) = scene.assets.skins.get(self.id) {
+            return skin.joint_matrices(scene);
+        }
         self.joint_nodes
             .iter()
             .enumerate()

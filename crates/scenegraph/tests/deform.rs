@@ -10,7 +10,7 @@ use armature_scenegraph::mesh::MorphTarget;
 use armature_scenegraph::{
     Mesh, MeshRef, MorphWeights, NodeId, Primitive, Scene, Skin, SkinRef, Transform,
 };
-use glam::{Mat4, Quat, Vec3, Vec4};
+use glam::{Mat3A, Mat4, Quat, Vec3, Vec4};
 
 /// A strip of 4 vertices along y (y = 0, 1, 2, 3) as two quads, bound to joint 0 below
 /// y = 1.5 and joint 1 above, the middle vertices half and half.
@@ -268,4 +268,55 @@ fn morph_then_skin_with_node_weights_overriding_the_mesh() {
     assert!(m.primitives[0].normals[3].abs_diff_eq(Vec3::new(1.0, 0.5, 0.0).normalize(), 1e-6));
     let b = node_world_bounds(&scene, n).unwrap();
     assert_eq!(b.max, Vec3::new(1.0, 4.0, 0.0));
+}
+
+mod props {
+    use super::*;
+    use proptest::prelude::*;
+
+    fn affine() -> impl Strategy<Value = Mat4> {
+        (
+            prop::array::uniform3(-3.0f32..3.0),
+            prop::array::uniform3(-1.0f32..1.0),
+            0.2f32..3.0,
+            any::<bool>(),
+        )
+            .prop_map(|(t, axis, s, mirror)| {
+                let axis = Vec3::from(axis).try_normalize().unwrap_or(Vec3::Z);
+                let sx = if mirror { -s } else { s };
+                Mat4::from_scale_rotation_translation(
+                    Vec3::new(sx, s, s),
+                    Quat::from_axis_angle(axis, t[0]),
+                    Vec3::from(t),
+                )
+            })
+    }
+
+    proptest! {
+        /// Whatever the eight weights (renormalised), blending one matrix repeated gives
+        /// that matrix: positions move by it, normals by its inverse transpose.
+        #[test]
+        fn blending_one_matrix_is_that_matrix(
+            m in affine(),
+            w in prop::array::uniform8(0.0f32..1.0),
+            v in prop::array::uniform3(-2.0f32..2.0),
+        ) {
+            prop_assume!(w.iter().sum::<f32>() > 0.05);
+            let mut p = Primitive::triangles(vec![Vec3::from(v); 3], vec![0, 1, 2]);
+            p.normals = vec![Vec3::Y; 3];
+            p.joints = vec![[0, 1, 2, 3]; 3];
+            p.joints_1 = vec![[4, 5, 6, 7]; 3];
+            p.weights = vec![Vec4::new(w[0], w[1], w[2], w[3]); 3];
+            p.weights_1 = vec![Vec4::new(w[4], w[5], w[6], w[7]); 3];
+            let joints = [m; 8];
+            let d = deform_primitive(&p, DeformInput { weights: &[], joints: Some(&joints) })
+                .unwrap();
+            let expected = m.transform_point3(Vec3::from(v));
+            prop_assert!(d.positions[0].abs_diff_eq(expected, 1e-4 * expected.length().max(1.0)));
+            let n = (Mat3A::from_mat4(m).inverse().transpose() * Vec3::Y).normalize();
+            prop_assert!(d.normals[0].abs_diff_eq(n, 1e-4));
+            let sum: f32 = influences(&p, 0).unwrap().iter().map(|i| i.1).sum();
+            prop_assert!((sum - 1.0).abs() <= 2e-7 * 8.0 + 1e-6);
+        }
+    }
 }
