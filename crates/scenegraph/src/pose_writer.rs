@@ -18,7 +18,17 @@
 //! * composition moves into the propagation pass: [`Scene::update`] computes
 //!   `world[i] = world[parent[i]] · compose(trs[i])` for written nodes, the ideal kernel;
 //! * dirtiness is one range of dense indices (the written nodes and their subtrees), not a
-//!   list: writing every node makes the next `update()` one full pass.
+//!   list: writing every node makes the next `update()` one full pass;
+//! * **streaming**: when the writer starts on a clean scene (every world matrix that of
+//!   the last update: nothing set or written since) and the writes come in increasing
+//!   dense order, each write is propagated at once — its parent is final — with the same
+//!   arithmetic as the pass (bit-identical), and `update()` has nothing left to do for
+//!   those nodes. Small gaps (up to 64 unwritten nodes) are computed on the way; a write
+//!   out of order, or far ahead, ends streaming for the rest of the writer's life, and
+//!   those writes are marked as above. Consequence: between such a writer and the next
+//!   `update()`, [`Scene::world`] and [`Scene::frame`] already show the new world
+//!   matrices of the streamed nodes (and the old ones of the rest); `update()` then
+//!   reports them as changed, as usual.
 //!
 //! Values are checked, cheaply: every component must be finite and the rotation a unit
 //! quaternion within the tolerance [`Transform::validated`] allows (`|q|² − 1| ≤ 2e-3`),
@@ -93,7 +103,18 @@ pub struct PoseWriter<'a> {
     /// Cache indices (sentinel at 0) written: `lo..hi`, `hi` past the written subtrees.
     lo: u32,
     hi: u32,
+    /// Writes in dense order are propagated right away (see the module docs) while set.
+    streaming: bool,
+    /// The next cache index streaming computes (nodes before it are final).
+    next: u32,
+    /// The end of the subtrees of the streamed writes: descendants from `next` up to it
+    /// still need the pass.
+    stream_end: u32,
 }
+
+/// Unwritten nodes that streaming computes to keep going past a gap in the writes (more
+/// would cost what the writes save when only a few scattered nodes are written).
+const STREAM_GAP: u32 = 64;
 
 impl Scene {
     /// A [`PoseWriter`] for the dense order of `generation`, or `None` when the order is not
@@ -106,11 +127,15 @@ impl Scene {
         }
         // Conservative: a rebuild then scans the owned flags once.
         self.prop.any_owned = true;
+        let start = self.prop.stream_start();
         Some(PoseWriter {
             tag: self.tag,
             prop: &mut self.prop,
             lo: u32::MAX,
             hi: 0,
+            streaming: start.is_some(),
+            next: start.unwrap_or(0),
+            stream_end: 0,
         })
     }
 
@@ -170,6 +195,18 @@ impl PoseWriter<'_> {
         };
         self.prop.owned[i] = true;
         let i32 = i as u32;
+        if self.streaming {
+            if i32 >= self.next && i32 - self.next <= STREAM_GAP {
+                for j in self.next as usize..=i {
+                    self.prop.stream_node(j);
+                }
+                self.next = i32 + 1;
+                self.stream_end = self.stream_end.max(self.prop.end[i]);
+                return;
+            }
+            // Out of order (or far ahead): this write and all later ones are marked.
+            self.streaming = false;
+        }
         self.lo = self.lo.min(i32);
         self.hi = self.hi.max(self.prop.end[i]);
     }
@@ -212,6 +249,14 @@ impl PoseWriter<'_> {
 
 impl Drop for PoseWriter<'_> {
     fn drop(&mut self) {
+        if self.next > 0 {
+            self.prop.streamed = self.next;
+            // The streamed writes' descendants after the prefix are not computed yet.
+            if self.stream_end > self.next {
+                self.lo = self.lo.min(self.next);
+                self.hi = self.hi.max(self.stream_end);
+            }
+        }
         if self.lo < self.hi {
             let (lo, hi) = self.prop.bulk;
             self.prop.bulk = if lo < hi {

@@ -86,6 +86,9 @@ pub(crate) struct Propagation {
     /// Dense range `lo..hi` written by pose writers since the last update (`lo >= hi`:
     /// none); `hi` covers the written nodes' subtrees.
     pub(crate) bulk: (u32, u32),
+    /// Nodes `1..streamed` were propagated by pose writers as they wrote (see
+    /// [`Propagation::stream_start`]) since the last update; 0 or 1: none.
+    pub(crate) streamed: u32,
     world: Vec<Affine3A>,
     normal: Vec<Mat3A>,
     flags: Vec<u8>,
@@ -167,6 +170,40 @@ impl Propagation {
         rebuilt
     }
 
+    /// Where a pose writer may propagate as it writes (the first cache index it may
+    /// compute), or `None`: only when every world matrix is that of the last update (or of
+    /// an earlier writer's streamed prefix), i.e. nothing is dirty, no writer range is
+    /// pending and the normals are current. A writer that writes nodes in dense order from
+    /// there then computes each world (and normal) matrix right away — its parent's is
+    /// final — and `update` has nothing left to do for them.
+    pub(crate) fn stream_start(&self) -> Option<u32> {
+        let normals_ok = self.skip_normals || self.normals_fresh;
+        let clean = self.valid
+            && self.propagated
+            && normals_ok
+            && self.dirty.is_empty()
+            && self.bulk.0 >= self.bulk.1;
+        clean.then_some(self.streamed.max(1))
+    }
+
+    /// Recomputes cache node `j` from its parent's world matrix (final) and its local.
+    #[inline(always)]
+    pub(crate) fn stream_node(&mut self, j: usize) {
+        let p = self.parent[j] as usize;
+        let l = if self.owned[j] {
+            self.trs[j].compose()
+        } else {
+            self.local[j]
+        };
+        let w = self.world[p] * l;
+        self.world[j] = w;
+        if !self.skip_normals {
+            let (n, f) = normal_and_flags(&w);
+            self.normal[j] = n;
+            self.flags[j] = f;
+        }
+    }
+
     /// Stores a world matrix computed elsewhere (the matrix-stack traversal).
     fn store(&mut self, dense: u32, world: Affine3A) {
         let i = dense as usize;
@@ -234,6 +271,7 @@ impl Propagation {
     fn rebuild(&mut self, nodes: &mut SlotMap<NodeKey, Node>, roots: &[NodeKey]) {
         self.return_owned(nodes);
         self.bulk = (0, 0);
+        self.streamed = 0;
         let n = nodes.len() + 1;
         self.keys.clear();
         self.parent.clear();
@@ -400,6 +438,12 @@ impl Propagation {
         }
         let (lo, hi) = std::mem::take(&mut self.bulk);
         let bulk = lo..hi.max(lo);
+        // What pose writers propagated as they wrote is final (and changed).
+        let streamed = std::mem::take(&mut self.streamed).max(1) as usize;
+        if streamed > 1 {
+            self.changed.push(0..streamed - 1);
+            stats.recomputed += streamed - 1;
+        }
         if stats.rebuilt || (normals_stale && self.propagated) || bulk.len() * 2 > n_total {
             stats.parallel = self.run_all();
             stats.recomputed = n_total - 1;
@@ -462,6 +506,7 @@ impl Propagation {
     fn finish_reference(&mut self) {
         self.updates += 1;
         self.bulk = (0, 0);
+        self.streamed = 0;
         self.marked.fill(false);
         self.dirty.clear();
         self.changed.clear();

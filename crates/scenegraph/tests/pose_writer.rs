@@ -329,3 +329,50 @@ fn written_and_set_nodes_mix_in_one_update() {
 fn glam_vec(x: f32, y: f32, z: f32) -> armature_scenegraph::glam::Vec3A {
     armature_scenegraph::glam::Vec3A::new(x, y, z)
 }
+
+/// Streaming: writes in dense order on a clean scene are propagated as they are written;
+/// the descendants of a streamed node that come after the last write are left to
+/// `update()`, which reports everything as changed.
+#[test]
+fn streamed_writes_and_their_descendants() {
+    let (mut s, ids) = chain(5);
+    let generation = s.order_generation();
+    let mut w = s.pose_writer(generation).unwrap();
+    w.set(1, Vec3::Y, Quat::IDENTITY, Vec3::ONE).unwrap();
+    drop(w);
+    // Node 1 is already propagated (its parent was final); node 4 is not yet.
+    assert_eq!(
+        s.world(ids[1]).unwrap().translation,
+        glam_vec(0.0, 1.0, 0.0)
+    );
+    assert_eq!(
+        s.world(ids[4]).unwrap().translation,
+        glam_vec(4.0, 0.0, 0.0)
+    );
+    let stats = s.update();
+    assert_eq!(stats.recomputed, 5);
+    assert_eq!(
+        s.world(ids[4]).unwrap().translation,
+        glam_vec(3.0, 1.0, 0.0)
+    );
+    assert_eq!(
+        s.frame().changed_ranges().iter().map(|r| r.end).max(),
+        Some(5)
+    );
+    // Every node in order: all of it streamed, update() recomputes nothing more.
+    let mut w = s.pose_writer(generation).unwrap();
+    for i in 0..5 {
+        w.set(i, Vec3::Z, Quat::IDENTITY, Vec3::ONE).unwrap();
+    }
+    drop(w);
+    assert_eq!(
+        s.world(ids[4]).unwrap().translation,
+        glam_vec(0.0, 0.0, 5.0)
+    );
+    assert_eq!(s.update().recomputed, 5);
+    assert_eq!(s.frame().changed_ranges(), std::slice::from_ref(&(0..5)));
+    assert_eq!(
+        s.world(ids[4]).unwrap().translation,
+        glam_vec(0.0, 0.0, 5.0)
+    );
+}
