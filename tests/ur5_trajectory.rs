@@ -4,7 +4,7 @@
 //! sample time, and every link's world matrix compared with the CLI's, within 1e-5.
 #![cfg(feature = "cli")]
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use armature_animation::{LayerId, LoopMode, Player, Trajectory, TrajectoryInterpolation};
@@ -47,7 +47,7 @@ fn csv() -> String {
 }
 
 /// `armature inspect ur5 --json --joints {row}`: every node's name and world matrix.
-fn inspect(urdf: &PathBuf, row: &[f32; 6]) -> Vec<(String, [f64; 16])> {
+fn inspect(urdf: &Path, row: &[f32; 6]) -> Vec<(String, [f64; 16])> {
     let joints: serde_json::Map<String, Value> = JOINTS
         .iter()
         .zip(row)

@@ -5,10 +5,12 @@
 //! Built-in shapes become real glTF meshes. glTF → RON keeps the meshes in the glTF file
 //! and refers to them (`Gltf(path:, mesh:)`) when the RON file is written in the glTF
 //! file's folder or above it; elsewhere they are written inline. Joint positions can be
-//! set first with `--joints` (as for `inspect`). glTF output keeps the input's animations
-//! (see `armature_loader::gltf::write`); RON output does not yet, and says so. Whatever is
-//! not written is a `warning:` line naming it. On success one line on stderr (like
-//! `render`'s) says what was written: `wrote OUT (N nodes, M meshes, J joints, K movable)`.
+//! set first with `--joints` (as for `inspect`). Animations are kept both ways: glTF
+//! output writes the input's clips (see `armature_loader::gltf::write`; joint-position
+//! channels, which glTF cannot hold, are warnings naming them), RON output writes them in
+//! its `animations` section (format version 2). Whatever is not written is a `warning:`
+//! line naming it. On success one line on stderr (like `render`'s) says what was
+//! written: `wrote OUT (N nodes, M meshes, J joints, K movable)`.
 //!
 //! URDF is z-up (ROS), glTF y-up by definition: a URDF converted to glTF is turned
 //! upright (each root link gets `Rx(−90°)`, as `render` does); `--z-up` keeps the raw
@@ -114,15 +116,6 @@ pub fn run(args: Args) -> Result<(), CliError> {
             if !args.embed {
                 armature_loader::ron::reference_mesh_files(&mut loaded.scene, &args.output)?;
             }
-            for (i, clip) in loaded.animations.iter().enumerate() {
-                if args.load.quiet {
-                    break;
-                }
-                eprintln!(
-                    "warning: animation {i} {:?} is not written: the RON format has no animations yet",
-                    clip.name()
-                );
-            }
             for (i, skin) in loaded.skins.iter().enumerate() {
                 if args.load.quiet {
                     break;
@@ -132,7 +125,11 @@ pub fn run(args: Args) -> Result<(), CliError> {
                     skin.name.as_deref().unwrap_or("")
                 );
             }
-            armature_loader::ron::save(&loaded.scene, &args.output)?
+            armature_loader::ron::save_with_animations(
+                &loaded.scene,
+                &loaded.animations,
+                &args.output,
+            )?
         }
         _ => armature_loader::gltf::write::write_with_animations(
             &loaded.scene,
