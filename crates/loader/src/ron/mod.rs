@@ -12,6 +12,11 @@
 //! * [`to_string`] / [`save`] write a scene: pretty, stable (the same scene gives the
 //!   same bytes), and `load(save(s))` reproduces `s` exactly — transforms bit for bit,
 //!   shapes as shapes, glTF references as references, other meshes as inline data.
+//! * Version 2 files may have an `animations` section: clips of keyframed channels
+//!   (translation, rotation, scale, morph weights, joint positions) that load into
+//!   [`Loaded::animations`](crate::Loaded::animations), bound to the file's nodes;
+//!   [`to_string_with_animations`] / [`save_with_animations`] write clips back, keys
+//!   bit for bit.
 //!
 //! Nodes loaded from a file keep where their meshes came from in the [`Shape`],
 //! [`GltfMesh`] and [`GltfInclude`] components; `save` writes those back.
