@@ -620,3 +620,80 @@ fn the_example_robot_waves_in_a_seamless_loop_from_its_rest_pose() {
         assert!((leaving - arriving).abs() < 0.02, "{leaving} vs {arriving}");
     }
 }
+
+#[test]
+fn morph_weight_channels_survive_through_gltf_mesh_references() {
+    let Some(root) = armature_testdata::shared_dir("gltf-samples") else {
+        return;
+    };
+    let src = root.join("glTF-Sample-Models/AnimatedMorphCube/glTF/AnimatedMorphCube.gltf");
+    let opts = LoadOptions {
+        skip_images: true,
+        allow_outside_root: true,
+        ..Default::default()
+    };
+    let mut gltf = armature_loader::load(&src, &opts).unwrap();
+    let weights = |l: &Loaded| {
+        l.animations[0]
+            .channels()
+            .iter()
+            .find(|c| c.property() == Property::Weights)
+            .map(|c| (l.scene.path_of(c.target()).unwrap(), c.sampler().clone()))
+    };
+    let before = weights(&gltf).expect("the sample animates morph weights");
+    // Written inline, the mesh loses its morph targets, so the channel is left out.
+    let inline = save(&gltf);
+    assert!(
+        inline
+            .warnings
+            .iter()
+            .any(|w| w.contains("(weights) is not written")),
+        "{:?}",
+        inline.warnings
+    );
+    // Referring to the glTF file's meshes, as `armature convert` does, keeps it.
+    let tmp = tempfile::tempdir().unwrap();
+    let canonical = std::fs::canonicalize(&src).unwrap();
+    let depth = std::fs::canonicalize(tmp.path())
+        .unwrap()
+        .components()
+        .count()
+        - 1;
+    let relative = format!(
+        "{}{}",
+        "../".repeat(depth),
+        canonical.to_str().unwrap().trim_start_matches('/')
+    );
+    let tagged: Vec<(NodeId, usize)> = gltf
+        .scene
+        .iter::<armature_scenegraph::MeshRef>()
+        .filter_map(|(id, m)| gltf.mesh_index(m.0).map(|i| (id, i)))
+        .collect();
+    for (id, index) in tagged {
+        let key = ron::GltfMeshKey::Index(index);
+        let tag = ron::GltfMesh {
+            path: relative.clone(),
+            mesh: key,
+        };
+        gltf.scene.insert(id, tag).unwrap();
+    }
+    let file = tmp.path().join("cube.ron");
+    let warnings = ron::save_with_animations(&gltf.scene, &gltf.animations, &file).unwrap();
+    assert!(
+        !warnings.iter().any(|w| w.contains("weights")),
+        "{warnings:?}"
+    );
+    let back = ron::load(&file, &opts).unwrap();
+    assert_eq!(weights(&back), Some(before));
+    let (node, _) = weights(&back).unwrap();
+    let node = back.scene.find_path(&node).unwrap();
+    let gltf_node = gltf
+        .scene
+        .find_path(&back.scene.path_of(node).unwrap())
+        .unwrap();
+    for t in [0.0, 0.4, 1.1, 9.0] {
+        let a = value_at(&gltf, 0, t, gltf_node, Property::Weights);
+        let b = value_at(&back, 0, t, node, Property::Weights);
+        assert_eq!(a, b, "t {t}");
+    }
+}
