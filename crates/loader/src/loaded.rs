@@ -1,6 +1,8 @@
 //! What a load returns: the [`Scene`] and everything needed to relate it to the file.
 
 use std::collections::HashMap;
+use std::collections::hash_map::Entry;
+use std::hash::{BuildHasherDefault, Hasher};
 
 use armature_scenegraph::{MaterialId, MeshId, NodeId, Scene, TextureId};
 
@@ -79,7 +81,35 @@ impl NodeSource {
 #[derive(Clone, Debug, Default)]
 pub struct SourceMap {
     by_index: Vec<Option<NodeId>>,
-    by_node: HashMap<NodeId, NodeSource>,
+    /// Each scene node's position in `sources` (small entries: the table stays in cache).
+    by_node: HashMap<NodeId, u32, BuildHasherDefault<IdHasher>>,
+    sources: Vec<NodeSource>,
+}
+
+/// A fast hasher for node ids (slot indices, generations and scene tags: small integers
+/// the scene hands out, not chosen by a file), the multiply-rotate step of rustc's FxHash.
+/// SipHash made the map a tenth of a 100 000-node load.
+#[derive(Default, Clone, Copy)]
+struct IdHasher(u64);
+
+impl Hasher for IdHasher {
+    fn write(&mut self, bytes: &[u8]) {
+        for &b in bytes {
+            self.write_u64(u64::from(b));
+        }
+    }
+
+    fn write_u32(&mut self, n: u32) {
+        self.write_u64(u64::from(n));
+    }
+
+    fn write_u64(&mut self, n: u64) {
+        self.0 = (self.0.rotate_left(5) ^ n).wrapping_mul(0x51_7c_c1_b7_27_22_0a_95);
+    }
+
+    fn finish(&self) -> u64 {
+        self.0
+    }
 }
 
 impl SourceMap {
@@ -87,7 +117,8 @@ impl SourceMap {
     pub fn with_source_len(source_nodes: usize) -> Self {
         SourceMap {
             by_index: vec![None; source_nodes],
-            by_node: HashMap::with_capacity(source_nodes),
+            by_node: HashMap::with_capacity_and_hasher(source_nodes, Default::default()),
+            sources: Vec::with_capacity(source_nodes),
         }
     }
 
@@ -98,7 +129,13 @@ impl SourceMap {
             self.by_index.resize(source.index + 1, None);
         }
         self.by_index[source.index] = Some(id);
-        self.by_node.insert(id, source);
+        match self.by_node.entry(id) {
+            Entry::Occupied(at) => self.sources[*at.get() as usize] = source,
+            Entry::Vacant(slot) => {
+                slot.insert(self.sources.len() as u32);
+                self.sources.push(source);
+            }
+        }
     }
 
     /// The scene node made from the file's node `index`; `None` when that node was not
@@ -109,12 +146,12 @@ impl SourceMap {
 
     /// Where the scene node came from.
     pub fn source(&self, id: NodeId) -> Option<&NodeSource> {
-        self.by_node.get(&id)
+        self.by_node.get(&id).map(|&at| &self.sources[at as usize])
     }
 
     /// The file's node index of a scene node.
     pub fn index_of(&self, id: NodeId) -> Option<usize> {
-        self.by_node.get(&id).map(|s| s.index)
+        self.source(id).map(|s| s.index)
     }
 
     /// The number of nodes the file has (loaded or not).
@@ -137,7 +174,7 @@ impl SourceMap {
         self.by_index
             .iter()
             .flatten()
-            .map(|id| (*id, &self.by_node[id]))
+            .map(|&id| (id, &self.sources[self.by_node[&id] as usize]))
     }
 }
 
@@ -205,5 +242,44 @@ impl Loaded {
     /// The file's mesh index of a mesh asset.
     pub fn mesh_index(&self, id: MeshId) -> Option<usize> {
         self.meshes.iter().position(|&m| m == id)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use armature_scenegraph::{Scene, Transform};
+
+    use super::{NodeSource, SourceMap};
+
+    #[test]
+    fn source_map_answers_both_ways_and_a_second_insert_replaces_the_first() {
+        let mut scene = Scene::new();
+        let a = scene.spawn(None, Transform::IDENTITY).unwrap();
+        let b = scene.spawn(Some(a), Transform::IDENTITY).unwrap();
+        let mut map = SourceMap::with_source_len(2);
+        map.insert(a, NodeSource::new(1, None));
+        map.insert(b, NodeSource::new(0, Some(1)));
+        assert_eq!(
+            (map.node(1), map.node(0), map.node(2)),
+            (Some(a), Some(b), None)
+        );
+        assert_eq!(map.index_of(b), Some(0));
+        assert_eq!(map.source(b).unwrap().parent, Some(1));
+        // File order, not insertion order.
+        let order: Vec<_> = map.iter().map(|(id, s)| (id, s.index)).collect();
+        assert_eq!(order, vec![(b, 0), (a, 1)]);
+        // The same node again: its source is replaced, nothing is counted twice.
+        let mut again = NodeSource::new(1, None);
+        again.mesh = Some(7);
+        map.insert(a, again.clone());
+        assert_eq!(map.len(), 2);
+        assert_eq!(map.source(a), Some(&again));
+        // An index past the end grows the table.
+        let c = scene.spawn(None, Transform::IDENTITY).unwrap();
+        map.insert(c, NodeSource::new(5, None));
+        assert_eq!((map.source_len(), map.node(5), map.len()), (6, Some(c), 3));
+        // A node of another scene is not in the map.
+        let other = Scene::new().spawn(None, Transform::IDENTITY).unwrap();
+        assert_eq!(map.source(other), None);
     }
 }

@@ -8,11 +8,17 @@ use gltf::Document;
 
 use crate::error::{LoadError, Result};
 
-/// The parent of every node, after checking that the hierarchy is a forest.
+/// The parent of every node, after checking that the hierarchy is a forest, and every
+/// node's children in one flat table.
 #[derive(Clone, Debug)]
 pub struct Hierarchy {
     /// `parent[i]` is the node whose `children` list node `i`.
     pub parent: Vec<Option<usize>>,
+    /// Node `i`'s children are `children[first_child[i]..first_child[i + 1]]`, in the
+    /// file's order. Read in file order while checking, so walking the tree later does not
+    /// touch each node's parsed JSON (a cache miss per node on large files) again.
+    first_child: Vec<u32>,
+    children: Vec<u32>,
 }
 
 impl Hierarchy {
@@ -20,9 +26,14 @@ impl Hierarchy {
     pub fn analyze(doc: &Document) -> Result<Self> {
         let n = doc.nodes().len();
         let mut parent: Vec<Option<usize>> = vec![None; n];
+        let mut first_child = Vec::with_capacity(n + 1);
+        let mut children = Vec::with_capacity(n);
         for node in doc.nodes() {
+            // `max_nodes` keeps indices far below u32::MAX.
+            first_child.push(children.len() as u32);
             for child in node.children() {
                 let c = child.index();
+                children.push(c as u32);
                 if let Some(first) = parent[c] {
                     return Err(LoadError::TwoParents {
                         node: c,
@@ -54,7 +65,22 @@ impl Hierarchy {
                 state[i] = 2;
             }
         }
-        Ok(Hierarchy { parent })
+        first_child.push(children.len() as u32);
+        Ok(Hierarchy {
+            parent,
+            first_child,
+            children,
+        })
+    }
+
+    /// The children of node `i` (file indices, in the file's order); empty for a node
+    /// index past the end.
+    pub fn children(&self, i: usize) -> impl DoubleEndedIterator<Item = usize> + '_ {
+        let range = match (self.first_child.get(i), self.first_child.get(i + 1)) {
+            (Some(&a), Some(&b)) => a as usize..b as usize,
+            _ => 0..0,
+        };
+        self.children[range].iter().map(|&c| c as usize)
     }
 
     /// Checks that every scene lists only root nodes, each once.
@@ -173,5 +199,32 @@ fn scene_reason(e: &SceneError) -> String {
     match e {
         SceneError::InvalidTransform { reason, .. } => reason.clone(),
         other => other.to_string(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Hierarchy;
+
+    fn doc(json: &str) -> gltf::Document {
+        gltf::Gltf::from_slice(json.as_bytes()).unwrap().document
+    }
+
+    #[test]
+    fn the_children_table_lists_each_nodes_children_in_file_order() {
+        let d = doc(r#"{"asset": {"version": "2.0"}, "nodes": [
+            {"children": [3, 1]}, {}, {"children": [0]}, {"children": [4]}, {}
+        ]}"#);
+        let h = Hierarchy::analyze(&d).unwrap();
+        let table: Vec<Vec<usize>> = (0..5).map(|i| h.children(i).collect()).collect();
+        assert_eq!(table, vec![vec![3, 1], vec![], vec![0], vec![4], vec![]]);
+        // The same as the gltf crate's own lists, and reversible.
+        for node in d.nodes() {
+            let theirs: Vec<usize> = node.children().map(|c| c.index()).collect();
+            assert_eq!(h.children(node.index()).collect::<Vec<_>>(), theirs);
+        }
+        assert_eq!(h.children(0).rev().collect::<Vec<_>>(), vec![1, 3]);
+        assert_eq!(h.children(5).count(), 0, "past the end: no children");
+        assert_eq!(h.parent, vec![Some(2), Some(0), None, Some(0), Some(3)]);
     }
 }
