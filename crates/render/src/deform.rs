@@ -1,7 +1,7 @@
 //! Skinned and morphed nodes on the GPU.
 //!
 //! A node is *deformed* when its mesh has morph targets, or it has a
-//! [`SkinRef`](armature_scenegraph::SkinRef) and a skinned primitive
+//! [`SkinRef`] and a skinned primitive
 //! ([`armature_scenegraph::deform::is_deformed`]). Deformed nodes are drawn by the
 //! `vs_deformed` vertex shader, which does what [`armature_scenegraph::deform`] does on the
 //! CPU: morph, then blend up to eight joint matrices. It reads three storage buffers

@@ -8,7 +8,7 @@
 //!    [`MorphWeights`], else the mesh's default weights, else zeros: [`node_weights`]).
 //! 2. **Skin** (primitives with JOINTS_0/WEIGHTS_0 on a node with a [`SkinRef`]): the
 //!    blended matrix `B = Σᵢ wᵢ · Jᵢ` over up to eight influences (JOINTS_0/WEIGHTS_0 and
-//!    JOINTS_1/WEIGHTS_1), `Jᵢ` the joint matrices ([`Skin::joint_matrices`]); the
+//!    JOINTS_1/WEIGHTS_1), `Jᵢ` the joint matrices ([`Skin::joint_matrices`](crate::Skin::joint_matrices)); the
 //!    position is `B · p` **in world space** (the mesh node's transform does not apply) and
 //!    the normal `(B⁻¹)ᵀ · n` ([`armature_math::normal_matrix`]), normalised.
 //!

@@ -8,7 +8,7 @@
 //! KHR_texture_transform, KHR_materials_unlit, KHR_materials_emissive_strength, cameras,
 //! KHR_lights_punctual lights, node morph weights ([`MorphWeights`]), skins (joints,
 //! inverse bind matrices, skeleton, the JOINTS_n/WEIGHTS_n attributes and each node's
-//! [`SkinRef`](armature_scenegraph::SkinRef); see [`skin`](self::skin)) and, with
+//! [`SkinRef`](armature_scenegraph::SkinRef); see `write/skin.rs`) and, with
 //! [`export_with_animations`], animations (one sampler per channel, all floats; a
 //! channel whose node is not in the scene, a joint-position channel, a weights channel
 //! that does not fit its node's mesh and a clip left without channels are not written,
