@@ -164,13 +164,23 @@ fn charge_json(bytes: &[u8], session: &Session) -> Result<()> {
     } else {
         bytes
     };
-    let objects = json.iter().filter(|&&b| b == b'{').count() as u64;
+    let objects = count_byte(json, b'{');
     session.budget.charge_items(
         || format!("the glTF JSON's {objects} objects"),
         objects,
         JSON_OBJECT_BYTES,
     )?;
     Ok(())
+}
+
+/// How often `byte` occurs in `bytes`: in blocks of 255 with a byte-wide sum, which
+/// vectorises (a plain `filter().count()` over the 12 MB of a 100 000-node file took about
+/// as long as checking its whole hierarchy).
+fn count_byte(bytes: &[u8], byte: u8) -> u64 {
+    bytes
+        .chunks(255)
+        .map(|block| u64::from(block.iter().map(|&b| u8::from(b == byte)).sum::<u8>()))
+        .sum()
 }
 
 /// The file's scenes and its default scene (`scene`, else 0 when there are scenes).
@@ -310,41 +320,42 @@ fn spawn_nodes(
         })?;
         let source = attach_components(scene, id, node, hierarchy.parent[i], components);
         map.insert(id, source);
-        for child in node.children().collect::<Vec<_>>().into_iter().rev() {
-            stack.push((child.index(), Some(id)));
-        }
+        // Children in reverse onto the stack, so they are spawned in the file's order.
+        stack.extend(hierarchy.children(i).rev().map(|child| (child, Some(id))));
     }
     Ok(map)
 }
 
 /// Puts a [`skin::SkinRef`] on every loaded node whose glTF node names a skin, and warns
-/// when that node's mesh has nothing to skin.
+/// when that node's mesh has nothing to skin. (A skinned mesh on a node without a skin is
+/// drawn unskinned, as its bind shape: the writer leaves such nodes when it cannot write a
+/// skin, and says so.)
 fn attach_skins(
     scene: &mut Scene,
     map: &SourceMap,
     skins: &[skin::Skin],
     warnings: &mut Vec<String>,
 ) {
-    for index in 0..map.source_len() {
-        let Some(id) = map.node(index) else { continue };
-        let source = map.source(id);
-        let skinned_mesh = scene
-            .get::<MeshRef>(id)
-            .ok()
-            .and_then(|m| scene.assets.meshes.get(m.0))
-            .map(|m| m.primitives.iter().any(|p| p.is_skinned()));
-        // A skinned mesh on a node without a skin is drawn unskinned, as its bind shape
-        // (the writer leaves such nodes when it cannot write a skin, and says so).
-        let Some(s) = source.and_then(|s| s.skin) else {
+    if skins.is_empty() {
+        return;
+    }
+    for (id, source) in map.iter() {
+        let Some(s) = source.skin else {
             continue;
         };
         if let Some(skin) = skins.get(s) {
             // The node is alive, so inserting cannot fail.
             scene.insert(id, skin::SkinRef(skin.id)).ok();
         }
-        if skinned_mesh != Some(true) {
+        let skinned_mesh = scene
+            .get::<MeshRef>(id)
+            .ok()
+            .and_then(|m| scene.assets.meshes.get(m.0))
+            .is_some_and(|m| m.primitives.iter().any(|p| p.is_skinned()));
+        if !skinned_mesh {
             warnings.push(format!(
-                "nodes[{index}]: has skin {s} but its mesh has no JOINTS_0/WEIGHTS_0; the skin has no effect"
+                "nodes[{}]: has skin {s} but its mesh has no JOINTS_0/WEIGHTS_0; the skin has no effect",
+                source.index
             ));
         }
     }
@@ -455,5 +466,24 @@ fn choose_scene(
                 available: available(),
             }),
         },
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::count_byte;
+
+    #[test]
+    fn count_byte_counts_across_block_boundaries() {
+        assert_eq!(count_byte(b"", b'{'), 0);
+        assert_eq!(count_byte(br#"{"a": {"b": "{"}}"#, b'{'), 3);
+        // 255-byte blocks of nothing but the byte: the byte-wide sums reach 255 exactly.
+        for n in [254, 255, 256, 510, 511, 1000] {
+            assert_eq!(count_byte(&vec![b'{'; n], b'{'), n as u64, "{n} braces");
+        }
+        let mixed: Vec<u8> = (0..10_000u32)
+            .map(|i| if i % 3 == 0 { b'{' } else { b'x' })
+            .collect();
+        assert_eq!(count_byte(&mixed, b'{'), 3334);
     }
 }
