@@ -59,6 +59,39 @@ fn rank(info: &wgpu::AdapterInfo) -> u8 {
     }
 }
 
+/// The backends of `backends` in words ("Vulkan, Metal"), for messages.
+fn backend_names(backends: wgpu::Backends) -> String {
+    use wgpu::Backends as B;
+    let names = [
+        (B::VULKAN, "Vulkan"),
+        (B::METAL, "Metal"),
+        (B::DX12, "DirectX 12"),
+        (B::GL, "OpenGL"),
+        (B::BROWSER_WEBGPU, "WebGPU"),
+    ];
+    let listed: Vec<&str> = names
+        .iter()
+        .filter(|(b, _)| backends.contains(*b))
+        .map(|&(_, name)| name)
+        .collect();
+    if listed.is_empty() {
+        "none".to_owned()
+    } else {
+        listed.join(", ")
+    }
+}
+
+/// A device type in words, for messages.
+fn device_type_name(t: wgpu::DeviceType) -> &'static str {
+    match t {
+        wgpu::DeviceType::Cpu => "software",
+        wgpu::DeviceType::IntegratedGpu => "integrated GPU",
+        wgpu::DeviceType::DiscreteGpu => "discrete GPU",
+        wgpu::DeviceType::VirtualGpu => "virtual GPU",
+        wgpu::DeviceType::Other => "other",
+    }
+}
+
 /// Picks the best adapter `options` allow from `instance`.
 ///
 /// # Errors
@@ -71,8 +104,10 @@ pub fn pick_adapter(instance: &wgpu::Instance, options: &GpuOptions) -> Result<w
     for a in adapters {
         let info = a.get_info();
         found.push(format!(
-            "{} ({:?}, {:?})",
-            info.name, info.backend, info.device_type
+            "{} ({}, {})",
+            info.name,
+            info.backend,
+            device_type_name(info.device_type)
         ));
         if options.software && info.device_type != wgpu::DeviceType::Cpu {
             continue;
@@ -84,8 +119,8 @@ pub fn pick_adapter(instance: &wgpu::Instance, options: &GpuOptions) -> Result<w
     }
     best.map(|(_, a)| a).ok_or_else(|| RenderError::NoAdapter {
         backends: format!(
-            "{:?}{}",
-            options.backends,
+            "{}{}",
+            backend_names(options.backends),
             if options.software {
                 ", software only"
             } else {
@@ -146,4 +181,21 @@ pub fn open_device(adapter: &wgpu::Adapter) -> Result<(wgpu::Device, wgpu::Queue
         adapter: adapter.get_info().name,
         reason: e.to_string(),
     })
+}
+
+#[cfg(test)]
+mod names {
+    use super::{backend_names, device_type_name};
+
+    #[test]
+    fn backends_and_device_types_read_as_words() {
+        assert_eq!(backend_names(wgpu::Backends::VULKAN), "Vulkan");
+        assert_eq!(
+            backend_names(wgpu::Backends::VULKAN | wgpu::Backends::GL),
+            "Vulkan, OpenGL"
+        );
+        assert_eq!(backend_names(wgpu::Backends::empty()), "none");
+        assert_eq!(device_type_name(wgpu::DeviceType::Cpu), "software");
+        assert_eq!(format!("{}", wgpu::Backend::Vulkan), "vulkan");
+    }
 }
