@@ -202,13 +202,34 @@ pub(crate) fn scoped<T>(
     let out = f();
     let v = pollster::block_on(validation.pop());
     let o = pollster::block_on(oom.pop());
-    if let Some(e) = v.or(o) {
+    // Running out of memory comes first: the validation errors that follow it (views of
+    // textures that could not be made) are its consequences.
+    if let Some(e) = o {
         return Err(RenderError::Gpu {
             what,
-            reason: e.to_string(),
+            reason: format!(
+                "out of GPU memory ({}); a smaller image or fewer samples per pixel needs less",
+                one_line(&e.to_string())
+            ),
+        });
+    }
+    if let Some(e) = v {
+        return Err(RenderError::Gpu {
+            what,
+            reason: one_line(&e.to_string()),
         });
     }
     out
+}
+
+/// wgpu's multi-line error text ("Validation Error\n\nCaused by:\n  In …") on one line:
+/// its non-empty lines joined by ": ", without the "Caused by:" headings.
+fn one_line(text: &str) -> String {
+    text.lines()
+        .map(str::trim)
+        .filter(|l| !l.is_empty() && *l != "Caused by:")
+        .collect::<Vec<_>>()
+        .join(": ")
 }
 
 impl Renderer {
@@ -775,5 +796,20 @@ impl Renderer {
     /// The CPU copy of the node matrices as last uploaded, in the scene's dense order.
     pub fn instance_data(&self) -> &[crate::instances::InstanceData] {
         self.instances.data()
+    }
+}
+
+#[cfg(test)]
+mod one_line_tests {
+    use super::one_line;
+
+    #[test]
+    fn wgpu_error_text_becomes_one_line() {
+        let text = "Validation Error\n\nCaused by:\n  In Texture::create_view\n    Texture with 'armature depth' label is invalid\n";
+        assert_eq!(
+            one_line(text),
+            "Validation Error: In Texture::create_view: Texture with 'armature depth' label is invalid"
+        );
+        assert_eq!(one_line("Out of Memory"), "Out of Memory");
     }
 }
