@@ -78,7 +78,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
         )
     {
         return Err(format!(
-            "--scene applies to glTF files; {} is a {:?} file, which has no scenes",
+            "--scene applies to glTF files; {} is a {} file, which has no scenes",
             args.file.display(),
             loaded.format
         )
@@ -332,7 +332,7 @@ pub fn to_tree(file: &Path, loaded: &Loaded, rows: &[NodeRow]) -> String {
     };
     let _ = writeln!(
         s,
-        "{} ({:?}, {scene}, {} of {} nodes, {} meshes, {} materials)",
+        "{} ({}, {scene}, {} of {} nodes, {} meshes, {} materials)",
         file.display(),
         loaded.format,
         rows.len(),

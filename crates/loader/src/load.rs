@@ -87,7 +87,7 @@ pub fn load_bytes_as(
         }),
         Format::Stl | Format::Obj | Format::Collada => Err(LoadError::UnsupportedFormat {
             extension: format!(
-                "{format:?} from bytes (mesh files open from their path: load(\"part.dae\"))"
+                "{format} from bytes (mesh files open from their path: load(\"part.dae\"))"
             ),
         }),
     }

@@ -30,6 +30,22 @@ pub enum Format {
     Collada,
 }
 
+/// The format's usual name, for messages: `glTF`, `GLB`, `RON`, `URDF`, `STL`, `OBJ`,
+/// `COLLADA`.
+impl std::fmt::Display for Format {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Format::Gltf => "glTF",
+            Format::Glb => "GLB",
+            Format::Ron => "RON",
+            Format::Urdf => "URDF",
+            Format::Stl => "STL",
+            Format::Obj => "OBJ",
+            Format::Collada => "COLLADA",
+        })
+    }
+}
+
 impl Format {
     /// The format for a file extension (case-insensitive, without the dot).
     pub fn from_extension(ext: &str) -> Option<Format> {
@@ -250,6 +266,27 @@ mod tests {
     use armature_scenegraph::{Scene, Transform};
 
     use super::{NodeSource, SourceMap};
+
+    #[test]
+    fn formats_display_their_usual_names() {
+        use super::Format;
+        let names: Vec<String> = [
+            Format::Gltf,
+            Format::Glb,
+            Format::Ron,
+            Format::Urdf,
+            Format::Stl,
+            Format::Obj,
+            Format::Collada,
+        ]
+        .iter()
+        .map(ToString::to_string)
+        .collect();
+        assert_eq!(
+            names,
+            ["glTF", "GLB", "RON", "URDF", "STL", "OBJ", "COLLADA"]
+        );
+    }
 
     #[test]
     fn source_map_answers_both_ways_and_a_second_insert_replaces_the_first() {
