@@ -256,9 +256,10 @@ fn bad_input_exits_1_with_one_error_line() {
     )
     .unwrap();
     assert_one_line_error(&armature(&["inspect", cyc.to_str().unwrap()]), "cycle");
-    let other = dir.path().join("scene.obj");
-    std::fs::write(&other, "v 0 0 0").unwrap();
-    assert_one_line_error(&armature(&["inspect", other.to_str().unwrap()]), "obj");
+    // (.obj, .stl and .dae are mesh files Armature reads; .ply is not.)
+    let other = dir.path().join("scene.ply");
+    std::fs::write(&other, "ply\nformat ascii 1.0\nend_header\n").unwrap();
+    assert_one_line_error(&armature(&["inspect", other.to_str().unwrap()]), "ply");
     // Usage errors from the argument parser are one line too.
     assert_one_line_error(&armature(&["render", "--size", "abc"]), "800x600");
     assert_one_line_error(
