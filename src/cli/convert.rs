@@ -32,7 +32,7 @@ use super::CliError;
 /// Arguments of `armature convert`.
 #[derive(clap::Args)]
 pub struct Args {
-    /// The input scene (.gltf, .glb, .ron, .urdf).
+    /// The input scene (.gltf, .glb, .ron, .urdf, or a mesh file: .stl, .obj, .dae).
     pub input: PathBuf,
     /// The output file (.gltf, .glb or .ron).
     pub output: PathBuf,

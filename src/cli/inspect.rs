@@ -29,7 +29,7 @@ pub mod pose;
 /// Arguments of `armature inspect`.
 #[derive(clap::Args)]
 pub struct Args {
-    /// The scene file (.gltf, .glb, .ron, .urdf).
+    /// The scene file (.gltf, .glb, .ron, .urdf, or a mesh file: .stl, .obj, .dae).
     pub file: PathBuf,
     /// Which scene of a glTF file (index or name); default: the file's default scene.
     #[arg(long)]

@@ -33,7 +33,7 @@ pub const DEFAULT_FPS: f32 = 30.0;
 /// Arguments of `armature render`.
 #[derive(clap::Args)]
 pub struct Args {
-    /// The scene file (.gltf, .glb, .ron, .urdf); without one, the built-in robot scene.
+    /// The scene file (.gltf, .glb, .ron, .urdf, or a mesh file: .stl, .obj, .dae); without one, the built-in robot scene.
     pub file: Option<PathBuf>,
     /// The image to write: .png, .jpg/.jpeg (no alpha) or .gif; an animation (without
     /// --time) is written as .gif or as APNG (.png).

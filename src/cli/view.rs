@@ -43,7 +43,7 @@ Examples:
 /// Arguments of `armature view`.
 #[derive(clap::Args)]
 pub struct Args {
-    /// The scene file (.gltf, .glb, .ron, .urdf); without one, the built-in robot scene.
+    /// The scene file (.gltf, .glb, .ron, .urdf, or a mesh file: .stl, .obj, .dae); without one, the built-in robot scene.
     pub file: Option<PathBuf>,
     /// Initial window size, WIDTHxHEIGHT (logical pixels).
     #[arg(long, default_value = "1024x768", value_parser = super::render::parse_size)]
