@@ -403,9 +403,11 @@ impl TrustPolicy {
                 let base = base.ok_or_else(|| TrustError::NoBaseFolder {
                     reference: written.to_owned(),
                 })?;
-                let full = normalize(
-                    &std::path::absolute(base.join(rel)).unwrap_or_else(|_| base.join(rel)),
-                );
+                // `..` is applied the way the operating system applies it: after the
+                // links of the referring file's folder are followed. (Applying it to a
+                // folder reached through a link, such as a linked checkout, would both
+                // refuse files that are inside and name a different file.)
+                let full = normalize(&canonical_or_absolute(base).join(rel));
                 match full {
                     Some(f) if self.allow_outside_root || self.inside_lexically(&f) => f,
                     _ => {

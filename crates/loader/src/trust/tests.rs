@@ -188,6 +188,33 @@ fn symbolic_links_out_of_the_root_are_refused() {
     refused(via.resolve_path("link/x.stl", Some(&t.path().join("root-link"))));
 }
 
+/// A URDF inside a package reached through a folder link (a linked checkout): its
+/// package root is found canonically, and `..` from the file's folder must still land
+/// inside it, as the operating system resolves it.
+#[cfg(unix)]
+#[test]
+fn dot_dot_from_a_folder_reached_through_a_link_stays_inside() {
+    use std::os::unix::fs::symlink;
+    let t = tempfile::tempdir().unwrap();
+    let pkg = t.path().join("real/robot");
+    touch(&pkg.join("package.xml"));
+    touch(&pkg.join("urdf/robot.urdf"));
+    touch(&pkg.join("meshes/a.stl"));
+    touch(&t.path().join("real/outside.stl"));
+    symlink(t.path().join("real"), t.path().join("linked")).unwrap();
+    let base = t.path().join("linked/robot/urdf");
+    let root = urdf_root_for_folder(&base);
+    assert_eq!(root, canon(&pkg));
+    let p = TrustPolicy::new(&root, false);
+    assert_eq!(
+        p.resolve_path("../meshes/a.stl", Some(&base)).unwrap(),
+        canon(&pkg.join("meshes/a.stl"))
+    );
+    // Still refused: climbing out of the package, from either spelling of the folder.
+    refused(p.resolve_path("../../outside.stl", Some(&base)));
+    refused(p.resolve_path("../../outside.stl", Some(&pkg.join("urdf"))));
+}
+
 #[test]
 fn package_uris_resolve_inside_the_root_and_never_above_it() {
     let t = tempfile::tempdir().unwrap();
