@@ -374,6 +374,7 @@ impl Studio<'_> {
         }
         let camera = self.camera(scene)?;
         let (image, stats) = self.renderer.render_with_stats(scene, &camera)?;
+        self.args.load.warn(&stats.warnings);
         output::write_still(&mut file, format, &image)?;
         file.commit()?;
         let (w, h) = self.args.size;
@@ -404,6 +405,8 @@ impl Studio<'_> {
             looping: args.looping,
         };
         let bar = progress_bar(timeline.frames(), &args.output);
+        // What the renderer could not draw right, once each however many frames say it.
+        let mut warned: Vec<String> = Vec::new();
         {
             let mut out = file.writer();
             let mut writer =
@@ -411,7 +414,13 @@ impl Studio<'_> {
             for i in 0..timeline.frames() {
                 m.pose(scene, timeline.time(i))?;
                 let camera = self.camera(scene)?;
-                writer.push(self.renderer.render(scene, &camera)?)?;
+                let (image, stats) = self.renderer.render_with_stats(scene, &camera)?;
+                for w in stats.warnings {
+                    if !warned.contains(&w) {
+                        warned.push(w);
+                    }
+                }
+                writer.push(image)?;
                 if let Some(b) = &bar {
                     b.inc(1);
                 }
@@ -424,6 +433,7 @@ impl Studio<'_> {
         if let Some(b) = bar {
             b.finish_and_clear();
         }
+        args.load.warn(&warned);
         let (w, h) = args.size;
         eprintln!(
             "wrote {} ({w}x{h}, {} frames at {fps} fps, {} s of {}{}, {})",

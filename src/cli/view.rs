@@ -181,6 +181,10 @@ struct Viewer {
     frames: u64,
     max_frames: Option<u64>,
     screenshot: Option<PathBuf>,
+    /// What the renderer said it cannot draw right, printed once each (empty with
+    /// `--quiet`: nothing is collected).
+    warned: Vec<String>,
+    quiet: bool,
     error: Option<CliError>,
 }
 
@@ -376,7 +380,15 @@ impl Viewer {
         let view = frame
             .texture
             .create_view(&wgpu::TextureViewDescriptor::default());
-        s.renderer.render(&self.scene, &c.camera(), &view)?;
+        let stats = s.renderer.render(&self.scene, &c.camera(), &view)?;
+        if !self.quiet {
+            for w in stats.warnings {
+                if !self.warned.contains(&w) {
+                    eprintln!("warning: {w}");
+                    self.warned.push(w);
+                }
+            }
+        }
         self.frames += 1;
         let last = self.max_frames.is_some_and(|m| self.frames >= m);
         if last {
@@ -615,6 +627,8 @@ pub fn run(args: Args) -> Result<(), CliError> {
         frames: 0,
         max_frames: args.frames.or(args.screenshot.as_ref().map(|_| 3)),
         screenshot: args.screenshot,
+        warned: Vec::new(),
+        quiet: args.load.quiet,
         error: None,
     };
     event_loop
