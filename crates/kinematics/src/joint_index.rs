@@ -322,24 +322,28 @@ fn push_local(
     position: [f32; 7],
 ) -> Result<(), KinematicsError> {
     let local = joint.local_transform_at(&position);
-    let finite = match &local {
-        Transform::Trs {
-            translation,
-            rotation,
-            scale,
-        } => translation.is_finite() & rotation.is_finite() & scale.is_finite(),
-        Transform::Matrix(m) => m.is_finite(),
-    };
-    if !finite {
+    if !is_finite(&local) {
         return Err(overflow(joint, &position));
     }
     writes.push((i, position, local));
     Ok(())
 }
 
+/// Every number of `local` is finite (a joint position can overflow its transform).
+pub(crate) fn is_finite(local: &Transform) -> bool {
+    match local {
+        Transform::Trs {
+            translation,
+            rotation,
+            scale,
+        } => translation.is_finite() & rotation.is_finite() & scale.is_finite(),
+        Transform::Matrix(m) => m.is_finite(),
+    }
+}
+
 #[cold]
 #[inline(never)]
-fn overflow(joint: &Joint, position: &[f32; 7]) -> KinematicsError {
+pub(crate) fn overflow(joint: &Joint, position: &[f32; 7]) -> KinematicsError {
     KinematicsError::BadPosition {
         joint: joint.name().to_owned(),
         values: position[..joint.kind().position_len()].to_vec(),

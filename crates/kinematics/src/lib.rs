@@ -72,12 +72,42 @@ pub fn apply_joints(scene: &mut Scene) -> Result<usize, KinematicsError> {
 /// writes its node's local transform, and those of the joints that mimic it. Call
 /// [`Scene::update`] afterwards for world matrices. On error nothing changes.
 ///
-/// Builds a [`JointIndex`] for the call; to set many joints, use [`set_joint_positions`]
-/// or keep a [`JointIndex`].
+/// A joint that no mimic joint follows is written directly (one scan of the joint
+/// components to find that out, no allocation); otherwise the call builds a
+/// [`JointIndex`]. To set many joints, use [`set_joint_positions`] or keep a
+/// [`JointIndex`].
+///
+/// # Errors
+/// A scene error for a stale node or one without a [`Joint`];
+/// [`KinematicsError::BadMimic`] for a mimic joint (set its leader), or for broken mimic
+/// relations among the joints that follow it; the value errors of
+/// [`Joint::set_position`].
 pub fn set_joint_position(
     scene: &mut Scene,
     node: NodeId,
     q: &[f32],
 ) -> Result<(), KinematicsError> {
-    set_joint_positions(scene, &[(node, q)])
+    let followed = scene
+        .iter::<Joint>()
+        .any(|(_, j)| j.mimic().is_some_and(|m| m.leader == node));
+    if followed {
+        return set_joint_positions(scene, &[(node, q)]);
+    }
+    let joint = scene.get::<Joint>(node)?;
+    if joint.mimic().is_some() {
+        return Err(KinematicsError::BadMimic {
+            joint: joint.name().to_owned(),
+            reason: "a mimic joint follows its leader; set the leader instead".to_owned(),
+        });
+    }
+    let position = joint.checked_position(q)?;
+    let local = joint.local_transform_at(&position);
+    if !joint_index::is_finite(&local) {
+        return Err(joint_index::overflow(joint, &position));
+    }
+    // The position is stored only once the local is in (`set_local` checks before it
+    // writes), so a refusal changes nothing.
+    scene.set_local(node, local)?;
+    scene.get_mut::<Joint>(node)?.store_position(position);
+    Ok(())
 }

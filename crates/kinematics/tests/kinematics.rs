@@ -120,6 +120,56 @@ fn lecture_robot_forward_kinematics_by_hand() {
     }
 }
 
+/// A joint nobody mimics is written without a joint index: the result must be the bulk
+/// setter's, bit for bit, and refusals must change nothing.
+#[test]
+fn single_joint_fast_path_equals_the_bulk_setter() {
+    let (mut fast, _, hand) = lecture_robot(Vec3::new(1.0, 2.0, 3.0));
+    let (mut bulk, _, b_hand) = lecture_robot(Vec3::new(1.0, 2.0, 3.0));
+    let (b_upper, b_lower) = (
+        bulk.find_by_name("upper_arm").unwrap(),
+        bulk.find_by_name("lower_arm").unwrap(),
+    );
+    let (upper, lower) = (
+        fast.find_by_name("upper_arm").unwrap(),
+        fast.find_by_name("lower_arm").unwrap(),
+    );
+    for (a, b) in [(0.3f32, -1.2f32), (-2.9, 3.1), (0.0, 0.0)] {
+        kinematics::set_joint_position(&mut fast, upper, &[a]).unwrap();
+        kinematics::set_joint_position(&mut fast, lower, &[b]).unwrap();
+        kinematics::set_joint_positions(&mut bulk, &[(b_upper, &[a]), (b_lower, &[b])]).unwrap();
+        fast.update();
+        bulk.update();
+        assert_eq!(fast.local(upper).unwrap(), bulk.local(b_upper).unwrap());
+        assert_eq!(fast.local(lower).unwrap(), bulk.local(b_lower).unwrap());
+        assert_eq!(fast.world(hand).unwrap(), bulk.world(b_hand).unwrap());
+        assert_eq!(fast.get::<Joint>(lower).unwrap().value(), b);
+    }
+    let before = (
+        fast.local(upper).unwrap(),
+        fast.get::<Joint>(upper).unwrap().value(),
+    );
+    assert!(matches!(
+        kinematics::set_joint_position(&mut fast, upper, &[f32::NAN]),
+        Err(KinematicsError::BadPosition { .. })
+    ));
+    assert!(matches!(
+        kinematics::set_joint_position(&mut fast, upper, &[3.5]),
+        Err(KinematicsError::OutOfLimits { .. })
+    ));
+    assert!(matches!(
+        kinematics::set_joint_position(&mut fast, upper, &[0.1, 0.2]),
+        Err(KinematicsError::PositionLength { .. })
+    ));
+    assert_eq!(
+        (
+            fast.local(upper).unwrap(),
+            fast.get::<Joint>(upper).unwrap().value()
+        ),
+        before
+    );
+}
+
 #[test]
 fn scene_level_joint_setters_write_locals_and_follow_mimics() {
     let (mut scene, base, hand) = lecture_robot(Vec3::ZERO);
