@@ -341,7 +341,7 @@ impl Viewer {
             ));
         }
         eprintln!(
-            "viewing on {} ({:?})",
+            "viewing on {} ({})",
             adapter.get_info().name,
             adapter.get_info().backend
         );
