@@ -161,7 +161,10 @@ fn normal_matrix_rescaled(m: Mat3A) -> NormalMatrix {
 /// sign (mirror or not) always survives.
 #[inline(always)]
 fn invertible_determinant(det: f32, s: Vec3A) -> f32 {
-    let d = (det * (s.x * s.y * s.z)).clamp(-f32::MAX, f32::MAX);
+    // In f64: the product of the scale factors alone can overflow or underflow f32
+    // (1e20 · 1e19 · 1e-9) while det M itself is representable.
+    let d = (f64::from(det) * f64::from(s.x) * f64::from(s.y) * f64::from(s.z))
+        .clamp(-f64::from(f32::MAX), f64::from(f32::MAX)) as f32;
     if d == 0.0 {
         f32::from_bits(1).copysign(det)
     } else {
@@ -480,6 +483,21 @@ mod tests {
         assert!(!n.singular);
         assert_eq!(n.matrix, Mat3A::from_diagonal(Vec3::splat(1e-20)));
         assert_eq!(n.determinant, f32::MAX);
+    }
+
+    /// The scale factors' product overflows f32 (8e19 · 5e18) while det M (1.3e29) does
+    /// not: the determinant must still be det M (found by the forty-decades proptest).
+    #[test]
+    fn determinant_survives_an_overflowing_scale_product() {
+        let m = Mat3A::from_diagonal(Vec3::new(8.13e19, 5.28e18, 2.9e-10));
+        let n = normal_matrix(m);
+        assert!(!n.singular);
+        let want = 8.13e19f64 * 5.28e18 * 2.9e-10;
+        assert!(
+            (f64::from(n.determinant) / want - 1.0).abs() < 1e-6,
+            "{}",
+            n.determinant
+        );
     }
 
     #[test]
