@@ -532,3 +532,43 @@ fn a_trajectory_poses_a_urdf_robot_at_a_still_time() {
     let e = one_line_error(&out);
     assert!(e.contains("line 3, column 2"), "{e}");
 }
+
+/// A skinned mesh is drawn at the animation time asked for: Animation_Skin_01's plane
+/// bends as its joint turns, so the stills at two times differ from each other, and the
+/// bent pose differs from the file drawn without `--animation` (its bind pose).
+#[test]
+fn a_skinned_mesh_is_drawn_at_the_time_asked_for() {
+    let Some(dir) =
+        armature_testdata::shared_dir("gltf-samples/glTF-Asset-Generator/Animation_Skin")
+    else {
+        return;
+    };
+    let file = dir.join("Animation_Skin_01.gltf");
+    let out = tempfile::tempdir().unwrap();
+    let still = |name: &str, extra: &[&str]| -> Option<RgbaImage> {
+        let path = out.path().join(name);
+        let mut args = vec![s(&file), "-o", s(&path)];
+        args.extend_from_slice(extra);
+        render(out.path(), &args)?;
+        Some(image::open(&path).unwrap().to_rgba8())
+    };
+    let Some(rest) = still("rest.png", &[]) else {
+        return;
+    };
+    let t0 = still("t0.png", &["--animation", "0", "--time", "0"]).unwrap();
+    let t1 = still("t1.png", &["--animation", "0", "--time", "1"]).unwrap();
+    let differing = |a: &RgbaImage, b: &RgbaImage| {
+        a.pixels()
+            .zip(b.pixels())
+            .filter(|(p, q)| p.0.iter().zip(q.0).any(|(x, y)| x.abs_diff(y) > 24))
+            .count()
+    };
+    assert!(
+        differing(&t0, &t1) > 20,
+        "the plane does not bend between t = 0 and t = 1"
+    );
+    assert!(
+        differing(&rest, &t1) > 20,
+        "the animated pose looks like the bind pose"
+    );
+}
