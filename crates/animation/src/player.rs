@@ -447,8 +447,9 @@ impl Player {
         Some(&self.pose[s.offset..s.offset + s.kind.width()])
     }
 
-    /// The last evaluated morph weights of `node`, if a clip animates them. (The scene has
-    /// no per-node weights component yet; renderers read them here.)
+    /// The last evaluated morph weights of `node`, if a clip animates them. Applying the
+    /// pose writes them into the node's [`MorphWeights`](armature_scenegraph::MorphWeights)
+    /// component, where renderers read them; this is the player's own copy.
     pub fn weights(&self, node: NodeId) -> Option<&[f32]> {
         self.value(node, Property::Weights)
     }
