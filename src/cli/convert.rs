@@ -10,7 +10,9 @@
 //! channels, which glTF cannot hold, are warnings naming them), RON output writes them in
 //! its `animations` section (format version 2). Whatever is not written is a `warning:`
 //! line naming it. On success one line on stderr (like `render`'s) says what was
-//! written: `wrote OUT (N nodes, M meshes, J joints, K movable)`.
+//! written: `wrote OUT (N nodes, M meshes, J joints, K movable)`; with `--json`, one JSON
+//! object on stdout instead ([`super::report`] has the rule for warnings). `--scene`
+//! picks which scene of a glTF input is converted.
 //!
 //! URDF is z-up (ROS), glTF y-up by definition: a URDF converted to glTF is turned
 //! upright (each root link gets `Rx(−90°)`, as `render` does); `--z-up` keeps the raw
@@ -28,6 +30,8 @@ use armature_loader::{Format, LoadOptions, Loaded};
 use armature_scenegraph::{MeshRef, NodeId};
 
 use super::CliError;
+use super::load_args::SceneArg;
+use super::report::{Report, file_size, format_key, input_summary};
 
 /// Arguments of `armature convert`.
 #[derive(clap::Args)]
@@ -51,6 +55,13 @@ pub struct Args {
     /// file's folder or below, else copied into a folder `<name>_meshes` beside it).
     #[arg(long)]
     pub embed: bool,
+    /// Print one JSON object on stdout that says what was written (path, format, size,
+    /// counts, warnings) instead of the `wrote …` line and `warning:` lines on stderr.
+    #[arg(long)]
+    pub json: bool,
+    /// `--scene N|NAME`.
+    #[command(flatten)]
+    pub scene: SceneArg,
     /// `--package NAME=DIR`, `--quiet`.
     #[command(flatten)]
     pub load: super::load_args::LoadArgs,
@@ -70,19 +81,21 @@ pub fn run(args: Args) -> Result<(), CliError> {
         }
         _ => {
             return Err(format!(
-                "cannot write {:?} files: the output must end in .ron, .gltf or .glb",
-                ext
+                "cannot write {}: the output must end in .ron, .gltf or .glb",
+                args.output.display()
             )
             .into());
         }
     };
-    let opts = args.load.apply(LoadOptions {
+    let mut report = Report::new(args.json, args.load.quiet);
+    let opts = args.scene.apply(args.load.apply(LoadOptions {
         allow_outside_root: args.allow_outside_root,
         ..Default::default()
-    });
+    }));
     let upright = !args.z_up && matches!(out_format, Format::Gltf | Format::Glb);
     let mut loaded = load(&args.input, &opts, upright)?;
-    args.load.warn(&loaded.warnings);
+    args.scene.check(Some(&args.input), &loaded)?;
+    report.warn_all(&loaded.warnings);
     if let Some(j) = &args.joints {
         super::joints::apply_json(&mut loaded.scene, j)?;
     }
@@ -106,24 +119,23 @@ pub fn run(args: Args) -> Result<(), CliError> {
                             )?;
                         }
                     }
-                    None => args.load.warn([format!(
+                    None => report.warn(format!(
                         "{} is not in the folder of {} or below it: its meshes are written inline",
                         args.input.display(),
                         args.output.display()
-                    )]),
+                    )),
                 }
             }
             if !args.embed {
                 armature_loader::ron::reference_mesh_files(&mut loaded.scene, &args.output)?;
             }
             for (i, skin) in loaded.skins.iter().enumerate() {
-                if args.load.quiet {
-                    break;
-                }
-                eprintln!(
-                    "warning: skin {i} {:?} is not written: the RON format has no skins",
-                    skin.name.as_deref().unwrap_or("")
-                );
+                report.warn(match &skin.name {
+                    Some(n) => {
+                        format!("skin {i} {n:?} is not written: the RON format has no skins")
+                    }
+                    None => format!("skin {i} is not written: the RON format has no skins"),
+                });
             }
             armature_loader::ron::save_with_animations(
                 &loaded.scene,
@@ -137,9 +149,12 @@ pub fn run(args: Args) -> Result<(), CliError> {
             &args.output,
         )?,
     };
-    args.load.warn(&warnings);
-    eprintln!("{}", summary(&args.output, &loaded));
-    Ok(())
+    report.warn_all(&warnings);
+    let mut fields = input_summary(Some(&args.input), &loaded);
+    fields.insert("output".into(), args.output.display().to_string().into());
+    fields.insert("output_format".into(), format_key(out_format).into());
+    fields.insert("bytes".into(), file_size(&args.output).into());
+    report.finish(&summary(&args.output, &loaded), fields)
 }
 
 /// Loads the input; a URDF turned upright (y-up) when `upright`.

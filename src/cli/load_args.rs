@@ -1,11 +1,14 @@
 //! Flags every subcommand that reads files shares: `--package NAME=DIR` (repeatable:
 //! where `package://NAME/…` mesh paths of a URDF resolve, beside `ROS_PACKAGE_PATH`) and
-//! `--quiet` (no `warning:` lines).
+//! `--quiet` (no `warning:` lines); and `--scene N|NAME` ([`SceneArg`]) for those that
+//! draw or write one scene of a glTF file.
 
 use std::collections::HashMap;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
-use armature_loader::LoadOptions;
+use armature_loader::{Format, LoadOptions, Loaded, SceneSelection};
+
+use super::CliError;
 
 /// `--package NAME=DIR …` and `--quiet`, flattened into each subcommand's arguments.
 #[derive(clap::Args, Clone, Debug, Default)]
@@ -38,6 +41,54 @@ impl LoadArgs {
         }
         for w in warnings {
             eprintln!("warning: {w}");
+        }
+    }
+}
+
+/// `--scene N|NAME`: which scene of a glTF file, as `inspect --scene` takes it.
+#[derive(clap::Args, Clone, Debug, Default)]
+pub struct SceneArg {
+    /// Which scene of a glTF file (index or name); default: the file's default scene.
+    #[arg(long, value_name = "N|NAME")]
+    pub scene: Option<String>,
+}
+
+impl SceneArg {
+    /// The loader's selection: a non-negative integer is an index, anything else a name
+    /// ([`SceneSelection::parse`]); the file's default scene without `--scene`. A missing
+    /// scene is the loader's one-line error naming the scenes the file has.
+    pub fn selection(&self) -> SceneSelection {
+        self.scene
+            .as_deref()
+            .map(SceneSelection::parse)
+            .unwrap_or_default()
+    }
+
+    /// `opts` selecting this scene.
+    pub fn apply(&self, opts: LoadOptions) -> LoadOptions {
+        opts.with_scene(self.selection())
+    }
+
+    /// Refuses `--scene` for what has no scenes: the built-in scene (`file` is `None`)
+    /// and files of other formats than glTF.
+    ///
+    /// # Errors
+    /// One line naming the file and its format.
+    pub fn check(&self, file: Option<&Path>, loaded: &Loaded) -> Result<(), CliError> {
+        if self.scene.is_none() {
+            return Ok(());
+        }
+        match file {
+            None => {
+                Err("--scene applies to glTF files; the built-in robot scene has no scenes".into())
+            }
+            Some(f) if !matches!(loaded.format, Format::Gltf | Format::Glb) => Err(format!(
+                "--scene applies to glTF files; {} is a {} file, which has no scenes",
+                f.display(),
+                loaded.format
+            )
+            .into()),
+            Some(_) => Ok(()),
         }
     }
 }

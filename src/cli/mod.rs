@@ -1,4 +1,5 @@
-//! One module per subcommand.
+//! One module per subcommand, and what they share: the loading flags ([`load_args`]) and
+//! the success report of `render` and `convert` ([`report`]).
 
 pub mod completions;
 pub mod convert;
@@ -7,6 +8,7 @@ pub mod joint_control;
 pub mod joints;
 pub mod load_args;
 pub mod render;
+pub mod report;
 #[cfg(feature = "viewer")]
 pub mod view;
 

@@ -1,11 +1,14 @@
-//! `armature render [FILE] -o out.png [--size 800x600] [--camera NAME|INDEX]
-//! [--orbit YAW,PITCH] [--background #RRGGBB] [--animation A | --trajectory CSV]
-//! [--time T] [--fps 30] [--duration S] [--loop]`.
+//! `armature render [FILE] -o out.png [--scene N|NAME] [--size 800x600]
+//! [--camera NAME|INDEX] [--orbit YAW,PITCH] [--background #RRGGBB]
+//! [--animation A | --trajectory CSV] [--time T] [--fps 30] [--duration S] [--loop]
+//! [--json]`.
 //!
 //! A still image (`.png`, `.jpg`/`.jpeg` without alpha, a one-frame `.gif`), or with
 //! `--animation`/`--trajectory` and no `--time` an animated GIF or APNG (`.png`). The
 //! output format and the flags are checked before anything is loaded or drawn, and the
 //! file appears only when it is complete ([`output`]); what moves and when is [`motion`].
+//! On success one `wrote …` line on stderr says what was written, or with `--json` one
+//! JSON object on stdout ([`super::report`] has the rule for warnings).
 
 use std::io::{IsTerminal as _, Write as _};
 use std::path::{Path, PathBuf};
@@ -13,13 +16,16 @@ use std::path::{Path, PathBuf};
 use armature_animation::TrajectoryInterpolation;
 use armature_loader::Loaded;
 use armature_render::{
-    CameraSelector, GpuOptions, HeadlessRenderer, RenderCamera, RendererOptions, ShadingMode,
-    scene_bounds, srgb8_to_linear,
+    CameraSelector, Gpu, GpuOptions, HeadlessRenderer, RenderCamera, RendererOptions, ShadingMode,
+    scene_bounds, scene_cameras, srgb8_to_linear,
 };
 use armature_scenegraph::{Aabb, Scene};
+use serde_json::{Map, Value, json};
 
 use super::CliError;
 use super::inspect::pose;
+use super::load_args::{LoadArgs, SceneArg};
+use super::report::{Report, file_size, input_summary};
 
 pub mod motion;
 pub mod output;
@@ -92,9 +98,17 @@ pub struct Args {
     /// `inspect`); mimic joints follow.
     #[arg(long, value_name = "JSON")]
     pub joints: Option<String>,
+    /// Print one JSON object on stdout that says what was written (path, format, size,
+    /// frames, camera, counts, warnings) instead of the `wrote …` line and `warning:`
+    /// lines on stderr.
+    #[arg(long)]
+    pub json: bool,
+    /// `--scene N|NAME`.
+    #[command(flatten)]
+    pub scene: SceneArg,
     /// `--package NAME=DIR`, `--quiet`.
     #[command(flatten)]
-    pub load: super::load_args::LoadArgs,
+    pub load: LoadArgs,
 }
 
 /// Parses `--fps`: a frame rate in (0, 100].
@@ -172,13 +186,33 @@ pub fn parse_color(s: &str) -> Result<[u8; 3], String> {
 /// Loads `file` (any format the loader knows) or the built-in robot scene, propagated,
 /// with its animations. URDF robots are z-up (ROS) while the renderer's cameras are y-up,
 /// so they are loaded turned upright (`UrdfOptions::y_up`). `flags` name package
-/// folders and silence warnings; `joints` (`--joints` JSON) is applied when given.
+/// folders and silence warnings (printed on stderr); `joints` (`--joints` JSON) is
+/// applied when given. The file's default scene; [`load_with`] selects another.
 pub fn load(
     file: Option<&Path>,
-    flags: &super::load_args::LoadArgs,
+    flags: &LoadArgs,
     joints: Option<&str>,
 ) -> Result<Loaded, CliError> {
-    let opts = flags.apply(armature_loader::LoadOptions::default());
+    let mut report = Report::new(false, flags.quiet);
+    load_with(file, flags, &SceneArg::default(), joints, &mut report)
+}
+
+/// [`load`] of the scene `scene` selects (`--scene`), its warnings told to `report`.
+///
+/// # Errors
+/// The file cannot be loaded, has no such scene (the message names those it has), has no
+/// scenes but `--scene` was given, or `joints` is wrong.
+pub fn load_with(
+    file: Option<&Path>,
+    flags: &LoadArgs,
+    scene: &SceneArg,
+    joints: Option<&str>,
+    report: &mut Report,
+) -> Result<Loaded, CliError> {
+    if file.is_none() && scene.scene.is_some() {
+        return Err("--scene applies to glTF files; the built-in robot scene has no scenes".into());
+    }
+    let opts = scene.apply(flags.apply(armature_loader::LoadOptions::default()));
     let is_urdf = file
         .and_then(|p| p.extension())
         .is_some_and(|e| e.eq_ignore_ascii_case("urdf"));
@@ -199,7 +233,8 @@ pub fn load(
                 .map_err(|e| format!("the built-in robot scene: {e}"))?
         }
     };
-    flags.warn(&loaded.warnings);
+    scene.check(file, &loaded)?;
+    report.warn_all(&loaded.warnings);
     if let Some(j) = joints {
         super::joints::apply_json(&mut loaded.scene, j)?;
     }
@@ -273,6 +308,72 @@ fn plan(args: &Args) -> Result<(Format, Shot), CliError> {
     Ok((format, shot))
 }
 
+/// Bytes of memory a headless render of `width`×`height` pixels with `samples` per pixel
+/// needs at the least: the target, the read-back buffer and the image read back (4 bytes a
+/// pixel each), the depth buffer (4 bytes a sample) and, with more than one sample, the
+/// multisampled colour buffer (4 bytes a sample).
+pub fn render_bytes(width: u32, height: u32, samples: u32) -> u64 {
+    let pixels = u64::from(width) * u64::from(height);
+    let samples = u64::from(samples.max(1));
+    let msaa = if samples > 1 { 4 * samples } else { 0 };
+    pixels * (3 * 4 + 4 * samples + msaa)
+}
+
+/// Checks that the device can draw a `width`×`height` image with `samples` per pixel:
+/// each side within its largest texture, the read-back buffer within its largest buffer,
+/// and, on a software adapter (which draws in main memory), [`render_bytes`] within
+/// `available` bytes of free memory when that is known.
+///
+/// # Errors
+/// One line saying which limit the size exceeds, and what to do.
+pub fn check_size(
+    (width, height): (u32, u32),
+    samples: u32,
+    limits: &wgpu::Limits,
+    adapter: &wgpu::AdapterInfo,
+    available: Option<u64>,
+) -> Result<(), String> {
+    const MIB: u64 = 1 << 20;
+    let max = limits.max_texture_dimension_2d;
+    if width > max || height > max {
+        return Err(format!(
+            "cannot render a {width}x{height} image on {}: its images are at most {max} pixels a side; use a smaller --size",
+            adapter.name
+        ));
+    }
+    let row = u64::from(width * 4).div_ceil(u64::from(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT))
+        * u64::from(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT);
+    let readback = row * u64::from(height);
+    if readback > limits.max_buffer_size {
+        return Err(format!(
+            "cannot render a {width}x{height} image on {}: reading it back needs a {} MiB buffer and its buffers are at most {} MiB; use a smaller --size",
+            adapter.name,
+            readback.div_ceil(MIB),
+            limits.max_buffer_size / MIB
+        ));
+    }
+    let need = render_bytes(width, height, samples);
+    let software = adapter.device_type == wgpu::DeviceType::Cpu;
+    if let Some(free) = available.filter(|&free| software && need > free) {
+        let fewer = if samples > 1 { " or --samples 1" } else { "" };
+        return Err(format!(
+            "cannot render a {width}x{height} image with {samples} sample(s) per pixel on {}: that needs about {} MiB of memory and {} MiB are free; use a smaller --size{fewer}",
+            adapter.name,
+            need.div_ceil(MIB),
+            free / MIB
+        ));
+    }
+    Ok(())
+}
+
+/// Free memory in bytes (`MemAvailable` of `/proc/meminfo`), where the system says.
+fn available_memory() -> Option<u64> {
+    let info = std::fs::read_to_string("/proc/meminfo").ok()?;
+    let line = info.lines().find(|l| l.starts_with("MemAvailable:"))?;
+    let kib: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kib * 1024)
+}
+
 /// The renderer the flags ask for.
 fn renderer(args: &Args) -> Result<HeadlessRenderer, CliError> {
     let mut options = RendererOptions {
@@ -292,16 +393,35 @@ fn renderer(args: &Args) -> Result<HeadlessRenderer, CliError> {
     } else {
         GpuOptions::any()
     };
+    let gpu = Gpu::new(&gpu)?;
+    check_size(
+        args.size,
+        args.samples,
+        &gpu.device.limits(),
+        &gpu.adapter.get_info(),
+        available_memory(),
+    )?;
     let (w, h) = args.size;
-    Ok(HeadlessRenderer::new(&gpu, w, h, options)?)
+    Ok(HeadlessRenderer::from_gpu(gpu, w, h, options)?)
 }
 
 /// Runs the subcommand.
 pub fn run(args: Args) -> Result<(), CliError> {
     let (format, shot) = plan(&args)?;
+    let mut report = Report::new(args.json, args.load.quiet);
     let file = PendingFile::create(&args.output)?;
-    let mut loaded = load(args.file.as_deref(), &args.load, args.joints.as_deref())?;
+    let mut loaded = load_with(
+        args.file.as_deref(),
+        &args.load,
+        &args.scene,
+        args.joints.as_deref(),
+        &mut report,
+    )?;
     let mut motion = motion(&args, &loaded)?;
+    let animation = match &args.animation {
+        Some(a) => Some(pose::choose(&loaded, a)?),
+        None => None,
+    };
     let scene = &mut loaded.scene;
     let framing = match motion.as_mut() {
         Some(m) => m.bounds(scene)?,
@@ -312,11 +432,55 @@ pub fn run(args: Args) -> Result<(), CliError> {
         args: &args,
         framing,
     };
-    match (shot, motion) {
-        (Shot::Still(t), motion) => studio.still(scene, motion, t, format, file),
-        (Shot::Animation, Some(m)) => studio.animation(scene, m, format, file),
-        (Shot::Animation, None) => Err("an animation needs --animation or --trajectory".into()),
+    let written = match (shot, motion) {
+        (Shot::Still(t), motion) => studio.still(scene, motion, t, format, file, &mut report)?,
+        (Shot::Animation, Some(m)) => studio.animation(scene, m, format, file, &mut report)?,
+        (Shot::Animation, None) => {
+            return Err("an animation needs --animation or --trajectory".into());
+        }
+    };
+    let mut summary = input_summary(args.file.as_deref(), &loaded);
+    summary.insert("animation".into(), json!(animation));
+    summary.insert(
+        "trajectory".into(),
+        json!(args.trajectory.as_ref().map(|p| p.display().to_string())),
+    );
+    summary.extend(written.fields);
+    report.finish(&written.line, summary)
+}
+
+/// What a run wrote: the `wrote …` line, and the summary's fields about the output.
+struct Written {
+    line: String,
+    fields: Map<String, Value>,
+}
+
+/// The JSON name of what was written: `png`, `jpeg`, `gif`, or `apng` for an animated PNG.
+fn output_format_key(format: Format, animated: bool) -> &'static str {
+    match (format, animated) {
+        (Format::Png, true) => "apng",
+        (Format::Png, false) => "png",
+        (Format::Jpeg, _) => "jpeg",
+        (Format::Gif, _) => "gif",
     }
+}
+
+/// Which camera `camera` is: the file's camera it equals (`"source": "file"`, its index
+/// in hierarchy order as `--camera` counts, and its name or else its node's name), or a
+/// camera framing the scene (`"source": "framed"`).
+fn camera_json(scene: &Scene, camera: &RenderCamera) -> Value {
+    for (i, (id, c)) in scene_cameras(scene).into_iter().enumerate() {
+        let same = RenderCamera::from_scene(scene, &CameraSelector::Index(i))
+            .is_ok_and(|file_camera| file_camera == *camera);
+        if same {
+            let name = c
+                .name
+                .clone()
+                .or_else(|| scene.name(id).ok().flatten().map(str::to_owned));
+            return json!({"source": "file", "index": i, "name": name});
+        }
+    }
+    json!({"source": "framed", "index": null, "name": null})
 }
 
 /// The clip or trajectory the flags name, if any.
@@ -360,6 +524,24 @@ impl Studio<'_> {
         )
     }
 
+    /// The summary's fields every output has.
+    fn output_fields(&self, format: Format, animated: bool) -> Map<String, Value> {
+        let (w, h) = self.args.size;
+        let mut m = Map::new();
+        m.insert(
+            "output".into(),
+            json!(self.args.output.display().to_string()),
+        );
+        m.insert(
+            "output_format".into(),
+            json!(output_format_key(format, animated)),
+        );
+        m.insert("bytes".into(), json!(file_size(&self.args.output)));
+        m.insert("width".into(), json!(w));
+        m.insert("height".into(), json!(h));
+        m
+    }
+
     /// One image, posed at `t` when something moves.
     fn still(
         &mut self,
@@ -368,24 +550,38 @@ impl Studio<'_> {
         t: f32,
         format: Format,
         mut file: PendingFile,
-    ) -> Result<(), CliError> {
+        report: &mut Report,
+    ) -> Result<Written, CliError> {
+        let moving = motion.is_some();
         if let Some(mut m) = motion {
             m.pose(scene, t)?;
         }
         let camera = self.camera(scene)?;
         let (image, stats) = self.renderer.render_with_stats(scene, &camera)?;
-        self.args.load.warn(&stats.warnings);
+        report.warn_all(&stats.warnings);
         output::write_still(&mut file, format, &image)?;
         file.commit()?;
         let (w, h) = self.args.size;
-        eprintln!(
-            "wrote {} ({w}x{h}, {} draw calls, {} triangles, {})",
+        let adapter = self.renderer.adapter_info().name;
+        let line = format!(
+            "wrote {} ({w}x{h}, {} draw calls, {} triangles, {adapter})",
             self.args.output.display(),
             stats.draw_calls,
             stats.triangles,
-            self.renderer.adapter_info().name
         );
-        Ok(())
+        let mut fields = self.output_fields(format, false);
+        fields.extend(json_map(json!({
+            "frames": 1,
+            "fps": null,
+            "duration": null,
+            "looping": false,
+            "time": moving.then_some(t),
+            "camera": camera_json(scene, &camera),
+            "draw_calls": stats.draw_calls,
+            "triangles": stats.triangles,
+            "adapter": adapter,
+        })));
+        Ok(Written { line, fields })
     }
 
     /// Every frame of `m` into an animated GIF or APNG.
@@ -395,7 +591,8 @@ impl Studio<'_> {
         mut m: Motion,
         format: Format,
         mut file: PendingFile,
-    ) -> Result<(), CliError> {
+        report: &mut Report,
+    ) -> Result<Written, CliError> {
         let args = self.args;
         let fps = args.fps.unwrap_or(DEFAULT_FPS);
         let timeline = Timeline::new(fps, args.duration.unwrap_or(m.duration()), args.looping)?;
@@ -407,6 +604,9 @@ impl Studio<'_> {
         let bar = progress_bar(timeline.frames(), &args.output);
         // What the renderer could not draw right, once each however many frames say it.
         let mut warned: Vec<String> = Vec::new();
+        // The first frame's camera, and the most draw calls and triangles of any frame.
+        let mut first_camera = None;
+        let (mut draw_calls, mut triangles) = (0, 0);
         {
             let mut out = file.writer();
             let mut writer =
@@ -414,7 +614,12 @@ impl Studio<'_> {
             for i in 0..timeline.frames() {
                 m.pose(scene, timeline.time(i))?;
                 let camera = self.camera(scene)?;
+                if first_camera.is_none() {
+                    first_camera = Some(camera_json(scene, &camera));
+                }
                 let (image, stats) = self.renderer.render_with_stats(scene, &camera)?;
+                draw_calls = draw_calls.max(stats.draw_calls);
+                triangles = triangles.max(stats.triangles);
                 for w in stats.warnings {
                     if !warned.contains(&w) {
                         warned.push(w);
@@ -433,18 +638,38 @@ impl Studio<'_> {
         if let Some(b) = bar {
             b.finish_and_clear();
         }
-        args.load.warn(&warned);
+        report.warn_all(&warned);
         let (w, h) = args.size;
-        eprintln!(
-            "wrote {} ({w}x{h}, {} frames at {fps} fps, {} s of {}{}, {})",
+        let adapter = self.renderer.adapter_info().name;
+        let line = format!(
+            "wrote {} ({w}x{h}, {} frames at {fps} fps, {} s of {}{}, {adapter})",
             args.output.display(),
             timeline.frames(),
             timeline.duration,
             m.label,
             if args.looping { ", looping" } else { "" },
-            self.renderer.adapter_info().name
         );
-        Ok(())
+        let mut fields = self.output_fields(format, true);
+        fields.extend(json_map(json!({
+            "frames": timeline.frames(),
+            "fps": fps,
+            "duration": timeline.duration,
+            "looping": args.looping,
+            "time": null,
+            "camera": first_camera,
+            "draw_calls": draw_calls,
+            "triangles": triangles,
+            "adapter": adapter,
+        })));
+        Ok(Written { line, fields })
+    }
+}
+
+/// The fields of a JSON object (`v` is one).
+fn json_map(v: Value) -> Map<String, Value> {
+    match v {
+        Value::Object(m) => m,
+        _ => Map::new(),
     }
 }
 
@@ -467,6 +692,62 @@ fn progress_bar(frames: usize, output: &Path) -> Option<indicatif::ProgressBar> 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn adapter(device_type: wgpu::DeviceType) -> wgpu::AdapterInfo {
+        wgpu::AdapterInfo {
+            name: "llvmpipe".into(),
+            ..wgpu::AdapterInfo::new(device_type, wgpu::Backend::Vulkan)
+        }
+    }
+
+    #[test]
+    fn render_bytes_counts_every_buffer() {
+        // 10x10 with 4 samples: target, read-back, image (3 x 4 bytes), depth (4 x 4) and
+        // the multisampled colour (4 x 4): 44 bytes a pixel.
+        assert_eq!(render_bytes(10, 10, 4), 100 * 44);
+        // One sample: no multisampled colour, depth of one sample: 16 bytes a pixel.
+        assert_eq!(render_bytes(10, 10, 1), 100 * 16);
+        // 16384x16384 x 44 bytes does not overflow: 11 GiB.
+        assert_eq!(render_bytes(16384, 16384, 4), 16384 * 16384 * 44);
+    }
+
+    #[test]
+    fn sizes_past_the_device_limits_are_one_line_refusals() {
+        let limits = wgpu::Limits {
+            max_texture_dimension_2d: 16384,
+            max_buffer_size: 256 << 20,
+            ..wgpu::Limits::default()
+        };
+        let gpu = adapter(wgpu::DeviceType::DiscreteGpu);
+        let cpu = adapter(wgpu::DeviceType::Cpu);
+        // Within the side limit, the read-back of 8192 x 8192 x 4 bytes = 256 MiB fits
+        // exactly; one more row does not.
+        assert_eq!(check_size((8192, 8192), 4, &limits, &gpu, Some(0)), Ok(()));
+        let e = check_size((8192, 8193), 4, &limits, &gpu, None).unwrap_err();
+        assert!(
+            e.contains("257 MiB buffer") && e.contains("at most 256 MiB"),
+            "{e}"
+        );
+        let e = check_size((16385, 10), 1, &limits, &gpu, None).unwrap_err();
+        assert!(
+            e.contains("16385x10") && e.contains("at most 16384 pixels a side"),
+            "{e}"
+        );
+        // A software adapter draws in main memory: 1000 x 1000 x 44 bytes = 42 MiB.
+        let need = render_bytes(1000, 1000, 4);
+        assert_eq!(
+            check_size((1000, 1000), 4, &limits, &cpu, Some(need)),
+            Ok(())
+        );
+        let e = check_size((1000, 1000), 4, &limits, &cpu, Some(need - 1)).unwrap_err();
+        assert!(
+            e.contains("about 42 MiB") && e.contains("--samples 1") && !e.contains('\n'),
+            "{e}"
+        );
+        // Free memory unknown, or a GPU (its own memory): not refused up front.
+        assert_eq!(check_size((1000, 1000), 4, &limits, &cpu, None), Ok(()));
+        assert_eq!(check_size((1000, 1000), 4, &limits, &gpu, Some(1)), Ok(()));
+    }
 
     #[test]
     fn argument_parsers() {

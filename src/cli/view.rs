@@ -375,7 +375,11 @@ impl Viewer {
             wgpu::CurrentSurfaceTexture::Timeout | wgpu::CurrentSurfaceTexture::Occluded => {
                 return Ok(());
             }
-            other => return Err(format!("the window's surface failed: {other:?}").into()),
+            wgpu::CurrentSurfaceTexture::Validation => {
+                return Err(
+                    "the window's surface refused the next frame (a validation error)".into(),
+                );
+            }
         };
         let view = frame
             .texture

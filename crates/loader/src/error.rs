@@ -351,7 +351,7 @@ pub enum WriteError {
         extension: String,
     },
     /// A mesh primitive is inconsistent (see `Primitive::validate`).
-    #[error("mesh {mesh:?} primitive {primitive}: {source}")]
+    #[error("mesh {} primitive {primitive}: {source}", .mesh.as_deref().map_or("(unnamed)".to_owned(), |n| format!("{n:?}")))]
     BadMesh {
         /// The mesh's name.
         mesh: Option<String>,
@@ -362,7 +362,7 @@ pub enum WriteError {
         source: MeshError,
     },
     /// A texture could not be encoded as PNG.
-    #[error("texture {texture:?} cannot be encoded: {reason}")]
+    #[error("texture {} cannot be encoded: {reason}", .texture.as_deref().map_or("(unnamed)".to_owned(), |n| format!("{n:?}")))]
     Texture {
         /// The texture's name.
         texture: Option<String>,

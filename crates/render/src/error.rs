@@ -44,7 +44,7 @@ pub enum RenderError {
          most {limit} bytes: split the mesh into smaller primitives"
     )]
     MeshTooBig {
-        /// The mesh's name (or `#` and its id when unnamed).
+        /// The mesh's name (or `(unnamed)`).
         mesh: String,
         /// The primitive's index within the mesh.
         primitive: usize,
@@ -56,7 +56,7 @@ pub enum RenderError {
     /// A mesh primitive's data is inconsistent.
     #[error("mesh {mesh} primitive {primitive} cannot be drawn: {source}")]
     InvalidMesh {
-        /// The mesh's name (or `#` and its id when unnamed).
+        /// The mesh's name (or `(unnamed)`).
         mesh: String,
         /// The primitive's index within the mesh.
         primitive: usize,
@@ -66,7 +66,7 @@ pub enum RenderError {
     /// A texture's pixel data does not match its size, or the size exceeds the device's limit.
     #[error("texture {texture} cannot be uploaded: {reason}")]
     InvalidTexture {
-        /// The texture's name (or `#` and its id when unnamed).
+        /// The texture's name (or `(unnamed)`).
         texture: String,
         /// What is wrong.
         reason: String,

@@ -208,11 +208,11 @@ pub struct GpuMesh {
     pub primitives: Vec<Option<GpuPrimitive>>,
 }
 
-/// A name for messages: the mesh's name, or its id.
-pub(crate) fn mesh_label(id: MeshId, mesh: &Mesh) -> String {
+/// A name for messages: the mesh's name, or `(unnamed)`.
+pub(crate) fn mesh_label(_id: MeshId, mesh: &Mesh) -> String {
     match &mesh.name {
         Some(n) => format!("\"{n}\""),
-        None => format!("#{id:?}"),
+        None => "(unnamed)".to_owned(),
     }
 }
 

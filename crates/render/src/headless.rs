@@ -59,7 +59,11 @@ impl HeadlessRenderer {
         let flag = lost.clone();
         gpu.device.set_device_lost_callback(move |reason, message| {
             if let Ok(mut g) = flag.lock() {
-                *g = Some(format!("{reason:?}: {message}"));
+                *g = Some(if reason == wgpu::DeviceLostReason::Destroyed {
+                    format!("destroyed: {message}")
+                } else {
+                    message
+                });
             }
         });
         let mut renderer =

@@ -102,10 +102,10 @@ pub struct Materials {
     white: wgpu::TextureView,
 }
 
-fn texture_label(id: TextureId, t: &Texture) -> String {
+fn texture_label(_id: TextureId, t: &Texture) -> String {
     match &t.name {
         Some(n) => format!("\"{n}\""),
-        None => format!("#{id:?}"),
+        None => "(unnamed)".to_owned(),
     }
 }
 

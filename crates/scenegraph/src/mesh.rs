@@ -25,6 +25,17 @@ pub enum Topology {
     Triangles,
 }
 
+/// The topology in words, for messages: `points`, `lines`, `triangles`.
+impl std::fmt::Display for Topology {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(match self {
+            Topology::Points => "points",
+            Topology::Lines => "lines",
+            Topology::Triangles => "triangles",
+        })
+    }
+}
+
 /// Displacements of one morph target (empty vectors: the attribute is not displaced).
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct MorphTarget {
@@ -147,7 +158,7 @@ pub enum MeshError {
         vertices: usize,
     },
     /// The number of indices (or vertices) does not fit the topology.
-    #[error("{count} elements do not make whole {topology:?}")]
+    #[error("{count} elements do not make whole {topology}")]
     Incomplete {
         /// The topology.
         topology: Topology,

@@ -27,6 +27,19 @@ struct Packed<'b> {
     bytes: Cow<'b, [u8]>,
 }
 
+/// The accessor's element type as glTF spells it (`SCALAR`, `VEC3`, `MAT4`), for messages.
+fn dims(acc: &Accessor<'_>) -> &'static str {
+    match acc.dimensions() {
+        Dimensions::Scalar => "SCALAR",
+        Dimensions::Vec2 => "VEC2",
+        Dimensions::Vec3 => "VEC3",
+        Dimensions::Vec4 => "VEC4",
+        Dimensions::Mat2 => "MAT2",
+        Dimensions::Mat3 => "MAT3",
+        Dimensions::Mat4 => "MAT4",
+    }
+}
+
 fn comp_size(ty: DataType) -> usize {
     match ty {
         DataType::I8 | DataType::U8 => 1,
@@ -265,10 +278,7 @@ impl<'b, 'a> Reader<'b, 'a> {
             return Err(LoadError::accessor(
                 acc.index(),
                 usage,
-                format!(
-                    "expected {N} components per element, found {:?}",
-                    acc.dimensions()
-                ),
+                format!("expected {N} components per element, found {}", dims(acc)),
             ));
         }
         let elem = N * comp_size(p.ty);
@@ -294,8 +304,8 @@ impl<'b, 'a> Reader<'b, 'a> {
                 acc.index(),
                 usage,
                 format!(
-                    "expected {min} to {N} components per element, found {:?}",
-                    acc.dimensions()
+                    "expected {min} to {N} components per element, found {}",
+                    dims(acc)
                 ),
             ));
         }
@@ -320,10 +330,7 @@ impl<'b, 'a> Reader<'b, 'a> {
             return Err(LoadError::accessor(
                 acc.index(),
                 usage,
-                format!(
-                    "expected {N} components per element, found {:?}",
-                    acc.dimensions()
-                ),
+                format!("expected {N} components per element, found {}", dims(acc)),
             ));
         }
         if p.normalized || !matches!(p.ty, DataType::U8 | DataType::U16 | DataType::U32) {
@@ -369,7 +376,7 @@ impl<'b, 'a> Reader<'b, 'a> {
             return Err(LoadError::accessor(
                 acc.index(),
                 usage,
-                format!("expected MAT4, found {:?}", acc.dimensions()),
+                format!("expected MAT4, found {}", dims(acc)),
             ));
         }
         Ok(self

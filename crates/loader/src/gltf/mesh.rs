@@ -204,7 +204,7 @@ pub fn convert_mode(
             return (topology, list);
         }
         warnings.push(format!(
-            "{label}: {count} elements do not make whole {topology:?}; the last {} are dropped",
+            "{label}: {count} elements do not make whole {topology}; the last {} are dropped",
             count % per
         ));
         let mut l = seq(list);

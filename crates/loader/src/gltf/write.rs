@@ -284,8 +284,10 @@ impl Builder {
             }
             if prims.is_empty() {
                 self.warnings.push(format!(
-                    "mesh {:?} has no drawable primitive and was left out",
+                    "mesh {} has no drawable primitive and was left out",
                     mesh.name
+                        .as_deref()
+                        .map_or("(unnamed)".to_owned(), |n| format!("{n:?}"))
                 ));
                 continue;
             }
@@ -317,8 +319,10 @@ impl Builder {
         })?;
         if p.positions.is_empty() || p.indices.as_ref().is_some_and(Vec::is_empty) {
             self.warnings.push(format!(
-                "mesh {:?} primitive {pi} is empty and was left out",
+                "mesh {} primitive {pi} is empty and was left out",
                 mesh.name
+                    .as_deref()
+                    .map_or("(unnamed)".to_owned(), |n| format!("{n:?}"))
             ));
             return Ok(None);
         }

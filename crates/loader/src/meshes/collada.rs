@@ -117,14 +117,24 @@ fn accept_1_4_0(text: &str) -> Cow<'_, str> {
     }
 }
 
+/// The parser's error in words (it has no `Display`).
+fn dae_error(e: dae_parser::Error) -> String {
+    match e {
+        dae_parser::Error::Minidom(e) => e.to_string(),
+        dae_parser::Error::Other(s) => s.to_owned(),
+        dae_parser::Error::Str(s) => s,
+    }
+}
+
 trait Lenient {
     fn from_str_lenient(text: &str) -> Result<Document, MeshError>;
 }
 
 impl Lenient for Document {
     fn from_str_lenient(text: &str) -> Result<Document, MeshError> {
-        Document::try_from(text.as_bytes())
-            .map_err(|e| MeshError::Malformed(format!("not a valid COLLADA 1.4 file: {e:?}")))
+        Document::try_from(text.as_bytes()).map_err(|e| {
+            MeshError::Malformed(format!("not a valid COLLADA 1.4 file: {}", dae_error(e)))
+        })
     }
 }
 

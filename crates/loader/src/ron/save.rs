@@ -359,7 +359,7 @@ impl Writer<'_> {
         for (i, p) in mesh.primitives.iter().enumerate() {
             if p.topology != armature_scenegraph::Topology::Triangles {
                 self.warnings.push(format!(
-                    "node {path}: primitive {i} is {:?}, not triangles: left out",
+                    "node {path}: primitive {i} is {}, not triangles: left out",
                     p.topology
                 ));
                 continue;

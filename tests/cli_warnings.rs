@@ -1,0 +1,229 @@
+//! Warnings as people read them: files that make the loader, the mesh readers and the
+//! writers warn (a glTF with an unsupported extension, a URDF naming a missing mesh and
+//! a textured material, a RON file including an animated glTF whose
+//! animation is dropped, a glTF converted to RON that loses its textures) print one
+//! `warning: …` line per warning on every subcommand, none of them with a Rust `Debug`
+//! rendering (`Some(…)`, `None`, `{ … }`, `Type::Variant`, `Backends(…)`), and `--quiet`
+//! silences every one of them while the run still succeeds.
+#![cfg(feature = "cli")]
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn armature(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_armature"))
+        .args(args)
+        .output()
+        .expect("the armature binary runs")
+}
+
+/// What a Rust `Debug` rendering leaves in text, and no sentence of ours contains.
+const DEBUG_LIKE: &[&str] = &[
+    "Some(",
+    "None",
+    "{ ",
+    "::",
+    "Backends(",
+    "Ok(",
+    "Err(",
+    "\\\"",
+];
+
+/// `true` when a software Vulkan adapter is missing and its absence may be skipped.
+fn no_adapter(out: &Output) -> bool {
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    if out.status.code() == Some(1) && stderr.contains("no GPU adapter found") {
+        let required = std::env::var("ARMATURE_REQUIRE_SHARED").as_deref() == Ok("1")
+            || std::env::var_os("CI").is_some();
+        assert!(!required, "{stderr}");
+        eprintln!("skipping: {stderr}");
+        return true;
+    }
+    false
+}
+
+/// Runs `args`, which must succeed; returns its warning lines (without `warning: `),
+/// after checking that every stderr line is a warning or the `wrote …` summary and that
+/// no warning reads like a `Debug` value. `None`: no adapter, skipped.
+fn warnings_of(args: &[&str]) -> Option<Vec<String>> {
+    let out = armature(args);
+    if no_adapter(&out) {
+        return None;
+    }
+    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
+    assert!(out.status.success(), "{args:?}: {stderr}");
+    let mut warnings = Vec::new();
+    for line in stderr.lines() {
+        if let Some(w) = line.strip_prefix("warning: ") {
+            for pattern in DEBUG_LIKE {
+                assert!(!w.contains(pattern), "{args:?}: {pattern:?} in {line}");
+            }
+            assert!(!w.trim().is_empty(), "{args:?}: an empty warning");
+            warnings.push(w.to_owned());
+        } else {
+            assert!(line.starts_with("wrote "), "{args:?}: stray line {line:?}");
+        }
+    }
+    Some(warnings)
+}
+
+/// `args` with `--quiet` succeeds and prints no warning (at most the `wrote …` line).
+fn quiet(args: &[&str]) {
+    let mut args = args.to_vec();
+    args.push("--quiet");
+    let out = armature(&args);
+    if no_adapter(&out) {
+        return;
+    }
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{args:?}: {stderr}");
+    assert!(
+        stderr.lines().all(|l| l.starts_with("wrote ")),
+        "{args:?} prints more than the summary: {stderr}"
+    );
+}
+
+/// Each needle is in some warning of `warnings`.
+fn assert_mentions(what: &str, warnings: &[String], needles: &[&str]) {
+    for needle in needles {
+        assert!(
+            warnings.iter().any(|w| w.contains(needle)),
+            "{what}: no warning mentions {needle:?}: {warnings:#?}"
+        );
+    }
+}
+
+/// Every subcommand on `file` warns about each needle, readably, and is silent with
+/// `--quiet`.
+fn check_every_subcommand(file: &Path, out_dir: &Path, needles: &[&str]) {
+    let f = file.to_str().unwrap();
+    let png = out_dir.join("w.png");
+    let glb = out_dir.join("w.glb");
+    let (png, glb) = (png.to_str().unwrap(), glb.to_str().unwrap());
+    let inspect = ["inspect", f];
+    let render = ["render", f, "-o", png, "--size", "16x16", "--software"];
+    let convert = ["convert", f, glb];
+    for args in [&inspect[..], &render[..], &convert[..]] {
+        let Some(w) = warnings_of(args) else { continue };
+        assert_mentions(&format!("{args:?}"), &w, needles);
+        quiet(args);
+    }
+}
+
+fn temp_dir(tag: &str) -> tempfile::TempDir {
+    tempfile::Builder::new()
+        .prefix(&format!("armature-cli-warnings-{tag}-"))
+        .tempdir()
+        .unwrap()
+}
+
+/// A glTF file with one animated node and an extension Armature does not read: its
+/// buffer (beside it, `anim.bin`) holds the key times 0 and 1 and two translations.
+fn animated_gltf(dir: &Path) -> PathBuf {
+    let mut bin = Vec::new();
+    for f in [0.0f32, 1.0, 0.0, 0.0, 0.0, 1.0, 2.0, 3.0] {
+        bin.extend_from_slice(&f.to_le_bytes());
+    }
+    std::fs::write(dir.join("anim.bin"), &bin).unwrap();
+    let path = dir.join("anim.gltf");
+    let text = r#"{
+      "asset": {"version": "2.0"},
+      "extensionsUsed": ["EXT_armature_test_unknown"],
+      "scene": 0,
+      "scenes": [{"nodes": [0]}],
+      "nodes": [{"name": "mover"}],
+      "buffers": [{"uri": "anim.bin", "byteLength": 32}],
+      "bufferViews": [
+        {"buffer": 0, "byteOffset": 0, "byteLength": 8},
+        {"buffer": 0, "byteOffset": 8, "byteLength": 24}
+      ],
+      "accessors": [
+        {"bufferView": 0, "componentType": 5126, "count": 2, "type": "SCALAR",
+         "min": [0], "max": [1]},
+        {"bufferView": 1, "componentType": 5126, "count": 2, "type": "VEC3"}
+      ],
+      "animations": [{
+        "name": "slide",
+        "samplers": [{"input": 0, "output": 1}],
+        "channels": [{"sampler": 0, "target": {"node": 0, "path": "translation"}}]
+      }]
+    }"#;
+    std::fs::write(&path, text).unwrap();
+    path
+}
+
+#[test]
+fn a_gltf_with_an_unsupported_extension() {
+    let dir = temp_dir("gltf");
+    let file = animated_gltf(dir.path());
+    check_every_subcommand(&file, dir.path(), &["EXT_armature_test_unknown"]);
+}
+
+#[test]
+fn a_urdf_with_a_missing_mesh_and_a_texture() {
+    let dir = temp_dir("urdf");
+    let urdf = dir.path().join("robot.urdf");
+    std::fs::write(
+        &urdf,
+        r#"<robot name="r">
+          <link name="base">
+            <visual><geometry><mesh filename="missing_part.stl"/></geometry></visual>
+          </link>
+          <material name="painted"><color rgba="1 0 0 1"/><texture filename="paint.png"/></material>
+          <link name="arm"><visual><geometry><box size="1 1 1"/></geometry>
+            <material name="painted"/></visual></link>
+          <joint name="j" type="revolute">
+            <parent link="base"/><child link="arm"/><axis xyz="0 0 1"/>
+            <limit lower="-1" upper="1" effort="1" velocity="1"/>
+          </joint>
+        </robot>"#,
+    )
+    .unwrap();
+    check_every_subcommand(&urdf, dir.path(), &["missing_part.stl", "has a texture"]);
+}
+
+#[test]
+fn a_ron_file_that_drops_an_included_animation() {
+    let dir = temp_dir("ron");
+    animated_gltf(dir.path());
+    let ron = dir.path().join("scene.ron");
+    std::fs::write(
+        &ron,
+        r#"(version: 2, nodes: [(name: "holder", include: "anim.gltf")])"#,
+    )
+    .unwrap();
+    check_every_subcommand(
+        &ron,
+        dir.path(),
+        &[
+            "animations of included glTF files",
+            "EXT_armature_test_unknown",
+        ],
+    );
+}
+
+#[test]
+fn converting_to_ron_names_what_is_left_out() {
+    let Some(root) = armature_testdata::shared_dir("gltf-samples") else {
+        return;
+    };
+    let dir = temp_dir("to-ron");
+    let file = root.join("glTF-Sample-Models/BoxTextured/glTF/BoxTextured.gltf");
+    let out = dir.path().join("box.ron");
+    let args = ["convert", file.to_str().unwrap(), out.to_str().unwrap()];
+    let w = warnings_of(&args).unwrap();
+    assert_mentions("BoxTextured to RON", &w, &["base colour texture"]);
+    quiet(&args);
+    // A skinned glTF's skins are not written to RON.
+    let skinned = root.join("glTF-Asset-Generator/Animation_Skin/Animation_Skin_01.gltf");
+    if skinned.is_file() {
+        let args = ["convert", skinned.to_str().unwrap(), out.to_str().unwrap()];
+        let w = warnings_of(&args).unwrap();
+        assert_mentions(
+            "Animation_Skin_01 to RON",
+            &w,
+            &["skin 0", "RON format has no skins"],
+        );
+        quiet(&args);
+    }
+}
