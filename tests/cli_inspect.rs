@@ -185,8 +185,14 @@ fn the_tree_shows_names_markers_and_transforms() {
     let out = armature(&["inspect", f.to_str().unwrap()]);
     assert!(out.status.success());
     let text = String::from_utf8(out.stdout).unwrap();
+    // The header and one line per node; then the scene's bounds and the other sections.
     let lines: Vec<&str> = text.lines().collect();
-    assert_eq!(lines.len(), 4, "{text}");
+    let tree = 1 + lines[1..]
+        .iter()
+        .take_while(|l| l.starts_with(['├', '└', '│', ' ']))
+        .count();
+    assert_eq!(tree, 4, "{text}");
+    assert!(lines[4].starts_with("scene bounds "), "{text}");
     assert!(
         lines[1].starts_with("├─ [0]") && lines[1].contains("mesh 0"),
         "{text}"

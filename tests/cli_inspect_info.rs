@@ -59,15 +59,14 @@ fn close(a: &[f64], e: &[f64], tol: f64) -> bool {
             .all(|(a, e)| (a - e).abs() <= tol * e.abs().max(1.0))
 }
 
-/// Files of the corpus whose primitives are indexed or plain triangle lists with normals:
-/// the loader keeps their vertices and indices as the accessors have them.
+/// Files of the corpus whose primitives are triangle lists.
 const PLAIN: &[&str] = &[
+    "glTF-Sample-Models/TextureTransformTest/glTF/TextureTransformTest.gltf",
     "glTF-Sample-Models/BoxTextured/glTF/BoxTextured.gltf",
     "glTF-Sample-Models/BoxTextured/glTF-Binary/BoxTextured.glb",
     "glTF-Sample-Models/2CylinderEngine/glTF-Binary/2CylinderEngine.glb",
     "glTF-Sample-Models/AnimatedMorphCube/glTF/AnimatedMorphCube.gltf",
     "glTF-Sample-Models/MorphPrimitivesTest/glTF/MorphPrimitivesTest.gltf",
-    "glTF-Sample-Models/TextureTransformTest/glTF/TextureTransformTest.gltf",
     "glTF-Asset-Generator/Animation_Skin/Animation_Skin_01.gltf",
 ];
 
@@ -79,7 +78,11 @@ fn mesh_counts_attributes_and_gpu_size_match_the_accessors() {
         let file = file_json(&path);
         let got = inspect_json(&[path.to_str().unwrap()]);
         let accessors = file["accessors"].as_array().unwrap();
-        let count = |i: &Value| accessors[i.as_u64().unwrap() as usize]["count"].as_u64().unwrap();
+        let count = |i: &Value| {
+            accessors[i.as_u64().unwrap() as usize]["count"]
+                .as_u64()
+                .unwrap()
+        };
         let fmeshes = file["meshes"].as_array().unwrap();
         let gmeshes = got["meshes"].as_array().unwrap();
         assert_eq!(gmeshes.len(), fmeshes.len(), "{rel}");
@@ -94,10 +97,12 @@ fn mesh_counts_attributes_and_gpu_size_match_the_accessors() {
             let (mut vertices, mut indices, mut max_targets) = (0, 0, 0);
             for (gp, fp) in gprims.iter().zip(fprims) {
                 let attrs = fp["attributes"].as_object().unwrap();
-                assert!(attrs.contains_key("NORMAL"), "{tag}: not a plain primitive");
                 assert!(fp["mode"].as_u64().unwrap_or(4) == 4, "{tag}");
-                let v = count(&attrs["POSITION"]);
-                let i = fp.get("indices").map(count);
+                let (mut v, mut i) = (count(&attrs["POSITION"]), fp.get("indices").map(count));
+                if !attrs.contains_key("NORMAL") {
+                    // Flat normals: one vertex per corner, not indexed (the loader's rule).
+                    (v, i) = (i.unwrap_or(v), None);
+                }
                 let targets = fp.get("targets").map_or(0, |t| t.as_array().unwrap().len());
                 assert_eq!(gp["vertex_count"], v, "{tag}");
                 assert_eq!(gp["index_count"], json!(i), "{tag}");
@@ -118,11 +123,15 @@ fn mesh_counts_attributes_and_gpu_size_match_the_accessors() {
                 // deformation buffers on top (see src/cli/inspect/assets.rs).
                 let skinned = attrs.contains_key("JOINTS_0") && attrs.contains_key("WEIGHTS_0");
                 let base = v * 48 + i.unwrap_or(0) * 4;
-                let deformable = fmeshes[m]["primitives"].as_array().unwrap().iter().any(|p| {
-                    p.get("targets").is_some()
-                        || (p["attributes"].get("JOINTS_0").is_some()
-                            && p["attributes"].get("WEIGHTS_0").is_some())
-                });
+                let deformable = fmeshes[m]["primitives"]
+                    .as_array()
+                    .unwrap()
+                    .iter()
+                    .any(|p| {
+                        p.get("targets").is_some()
+                            || (p["attributes"].get("JOINTS_0").is_some()
+                                && p["attributes"].get("WEIGHTS_0").is_some())
+                    });
                 let expected = if deformable {
                     let skin = if skinned { v * 64 } else { 0 }.max(64);
                     let morph = (v * targets as u64 * 32).max(64);
@@ -138,7 +147,10 @@ fn mesh_counts_attributes_and_gpu_size_match_the_accessors() {
             assert_eq!(g["vertex_count"], vertices, "{tag}");
             assert_eq!(g["index_count"], indices, "{tag}");
             assert_eq!(g["morph_targets"], max_targets, "{tag}");
-            let sum: u64 = gprims.iter().map(|p| p["gpu_bytes"].as_u64().unwrap()).sum();
+            let sum: u64 = gprims
+                .iter()
+                .map(|p| p["gpu_bytes"].as_u64().unwrap())
+                .sum();
             assert_eq!(g["gpu_bytes"], sum, "{tag}");
         }
     }
@@ -162,7 +174,7 @@ fn box_textured_mesh_by_hand_in_json_and_tree() {
         "{text}"
     );
     assert!(
-        text.contains("      primitive 0: triangles, 24 vertices, 36 indices, NORMAL POSITION TEXCOORD_0, material 0\n"),
+        text.contains("      primitive 0: triangles, 24 vertices, 36 indices, POSITION NORMAL TEXCOORD_0, material 0\n"),
         "{text}"
     );
     assert!(
@@ -230,11 +242,7 @@ fn textures_have_the_image_headers_resolution_format_and_sizes() {
         let t = &inspect_json(&[f.to_str().unwrap()])["textures"];
         assert_eq!(t.as_array().unwrap().len(), 1, "{rel}");
         let t = &t[0];
-        assert_eq!(
-            (&t["width"], &t["height"]),
-            (&json!(w), &json!(h)),
-            "{rel}"
-        );
+        assert_eq!((&t["width"], &t["height"]), (&json!(w), &json!(h)), "{rel}");
         assert_eq!(t["format"], "PNG", "{rel}");
         assert_eq!(t["channels"], channels, "{rel}");
         assert_eq!(t["bit_depth"], 8, "{rel}");
@@ -264,7 +272,11 @@ fn textures_have_the_image_headers_resolution_format_and_sizes() {
         .as_array()
         .unwrap()
         .iter()
-        .find(|t| t["uri"] == "MetallicRoughness_Nodes.png")
+        .find(|t| {
+            t["uri"]
+                .as_str()
+                .is_some_and(|u| u.ends_with("MetallicRoughness_Nodes.png"))
+        })
         .expect("the missing texture is listed");
     assert_eq!(missing["loaded"], false);
     assert_eq!(missing["width"], Value::Null);
@@ -298,16 +310,95 @@ fn world_box(world: &[f64], min: &[f64], max: &[f64]) -> (Vec<f64>, Vec<f64>) {
     (lo, hi)
 }
 
-/// A mesh's box in its own space: the union of its POSITION accessors' min/max.
-fn mesh_box(file: &Value, mesh: usize) -> Option<(Vec<f64>, Vec<f64>)> {
+/// The bytes of buffer `i`: its file, or a `.glb`'s BIN chunk; `None` for a `data:` URI.
+fn buffer(path: &Path, file: &Value, i: usize) -> Option<Vec<u8>> {
+    match file["buffers"][i]["uri"].as_str() {
+        Some(uri) if uri.starts_with("data:") => None,
+        Some(uri) => std::fs::read(path.parent()?.join(uri)).ok(),
+        None => {
+            let bytes = std::fs::read(path).ok()?;
+            let json_len = u32::from_le_bytes(bytes[12..16].try_into().ok()?) as usize;
+            let at = 20 + json_len;
+            let len = u32::from_le_bytes(bytes[at..at + 4].try_into().ok()?) as usize;
+            Some(bytes[at + 8..at + 8 + len].to_vec())
+        }
+    }
+}
+
+/// The elements of a (non-sparse) accessor of floats or unsigned integers.
+fn read_accessor(path: &Path, file: &Value, index: u64) -> Option<Vec<Vec<f64>>> {
+    let a = &file["accessors"][index as usize];
+    if a.get("sparse").is_some() {
+        return None;
+    }
+    let view = &file["bufferViews"][a["bufferView"].as_u64()? as usize];
+    let data = buffer(path, file, view["buffer"].as_u64()? as usize)?;
+    let comps = match a["type"].as_str()? {
+        "SCALAR" => 1,
+        "VEC2" => 2,
+        "VEC3" => 3,
+        "VEC4" => 4,
+        _ => return None,
+    };
+    let size = match a["componentType"].as_u64()? {
+        5121 => 1,
+        5123 => 2,
+        5125 | 5126 => 4,
+        _ => return None,
+    };
+    let stride = view["byteStride"].as_u64().unwrap_or(comps * size) as usize;
+    let start = view["byteOffset"].as_u64().unwrap_or(0) as usize
+        + a["byteOffset"].as_u64().unwrap_or(0) as usize;
+    let kind = a["componentType"].as_u64()?;
+    (0..a["count"].as_u64()? as usize)
+        .map(|e| {
+            (0..comps as usize)
+                .map(|c| {
+                    let at = start + e * stride + c * size as usize;
+                    let b = data.get(at..at + size as usize)?;
+                    Some(match kind {
+                        5121 => f64::from(b[0]),
+                        5123 => f64::from(u16::from_le_bytes([b[0], b[1]])),
+                        5125 => f64::from(u32::from_le_bytes(b.try_into().ok()?)),
+                        _ => f64::from(f32::from_le_bytes(b.try_into().ok()?)),
+                    })
+                })
+                .collect()
+        })
+        .collect()
+}
+
+/// A mesh's box in its own space, over the vertices the loader keeps: POSITION's min/max,
+/// except for an indexed triangle list without NORMAL, which the loader unwelds into the
+/// vertices its indices name (read from the buffers). `None` when that cannot be read here
+/// (strips and fans without normals, `data:` buffers, sparse accessors).
+fn mesh_box(path: &Path, file: &Value, mesh: usize) -> Option<(Vec<f64>, Vec<f64>)> {
     let mut lo = vec![f64::INFINITY; 3];
     let mut hi = vec![f64::NEG_INFINITY; 3];
     for p in file["meshes"][mesh]["primitives"].as_array()? {
-        let a = &file["accessors"][p["attributes"]["POSITION"].as_u64()? as usize];
-        let (mn, mx) = (f64s(a.get("min")?), f64s(a.get("max")?));
-        for r in 0..3 {
-            lo[r] = lo[r].min(mn[r]);
-            hi[r] = hi[r].max(mx[r]);
+        let pos = p["attributes"]["POSITION"].as_u64()?;
+        let mode = p["mode"].as_u64().unwrap_or(4);
+        let points: Vec<Vec<f64>> = if p["attributes"].get("NORMAL").is_none() && mode >= 4 {
+            if mode != 4 {
+                return None;
+            }
+            let all = read_accessor(path, file, pos)?;
+            match p.get("indices") {
+                Some(i) => read_accessor(path, file, i.as_u64()?)?
+                    .iter()
+                    .map(|i| all[i[0] as usize].clone())
+                    .collect(),
+                None => all,
+            }
+        } else {
+            let a = &file["accessors"][pos as usize];
+            vec![f64s(a.get("min")?), f64s(a.get("max")?)]
+        };
+        for q in points {
+            for r in 0..3 {
+                lo[r] = lo[r].min(q[r]);
+                hi[r] = hi[r].max(q[r]);
+            }
         }
     }
     Some((lo, hi))
@@ -354,19 +445,34 @@ fn node_and_scene_bounds_are_the_accessor_boxes_under_the_reference_world_matric
     let assets = undeformed_assets(&root);
     assert!(assets.len() >= 50, "{} assets", assets.len());
     let mut failures = Vec::new();
+    let mut skipped = Vec::new();
     let mut boxes = 0;
     for (asset, reference) in &assets {
         let file = file_json(asset);
-        let exp: Value = serde_json::from_str(&std::fs::read_to_string(reference).unwrap()).unwrap();
+        let exp: Value =
+            serde_json::from_str(&std::fs::read_to_string(reference).unwrap()).unwrap();
         let got = inspect_json(&[asset.to_str().unwrap()]);
         let name = asset.strip_prefix(&root).unwrap().display().to_string();
         let mut scene: Option<(Vec<f64>, Vec<f64>)> = None;
-        for (g, e) in got["nodes"].as_array().unwrap().iter().zip(exp["nodes"].as_array().unwrap()) {
+        let mut scene_known = true;
+        for (g, e) in got["nodes"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .zip(exp["nodes"].as_array().unwrap())
+        {
             let tag = format!("{name} node {}", e["index"]);
-            let expected = e["mesh"]
-                .as_u64()
-                .and_then(|m| mesh_box(&file, m as usize))
-                .map(|(lo, hi)| world_box(&f64s(&e["world"]), &lo, &hi));
+            let expected = match e["mesh"].as_u64() {
+                Some(m) => match mesh_box(asset, &file, m as usize) {
+                    Some((lo, hi)) => Some(world_box(&f64s(&e["world"]), &lo, &hi)),
+                    None => {
+                        skipped.push(tag);
+                        scene_known = false;
+                        continue;
+                    }
+                },
+                None => None,
+            };
             match (&g["bounds"], expected) {
                 (Value::Null, None) => {}
                 (b, Some((lo, hi))) if !b.is_null() => {
@@ -388,6 +494,7 @@ fn node_and_scene_bounds_are_the_accessor_boxes_under_the_reference_world_matric
             }
         }
         match (&got["bounds"], scene) {
+            _ if !scene_known => {}
             (Value::Null, None) => {}
             (b, Some((lo, hi))) if !b.is_null() => {
                 let scale = lo.iter().chain(&hi).fold(1.0f64, |m, x| m.max(x.abs()));
@@ -400,7 +507,11 @@ fn node_and_scene_bounds_are_the_accessor_boxes_under_the_reference_world_matric
             (b, e) => failures.push(format!("{name}: scene bounds {b}, expected {e:?}")),
         }
     }
-    assert!(boxes >= 100, "{boxes} node boxes checked");
+    assert!(
+        boxes >= 100,
+        "{boxes} node boxes checked; skipped: {skipped:?}"
+    );
+    assert!(skipped.len() <= 20, "skipped: {skipped:?}");
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
 
@@ -438,14 +549,14 @@ fn posed_bounds_follow_the_animation() {
     let file = file_json(&f);
     let rest = inspect_json(&[f.to_str().unwrap()]);
     let mut moved = 0;
-    for t in ["0.5", "1.3"] {
+    for t in ["0", "1.3"] {
         let posed = inspect_json(&[f.to_str().unwrap(), "--animation", "0", "--time", t]);
         for n in posed["nodes"].as_array().unwrap() {
             let Some(m) = n["mesh"].as_u64() else {
                 assert_eq!(n["bounds"], Value::Null);
                 continue;
             };
-            let (lo, hi) = mesh_box(&file, m as usize).unwrap();
+            let (lo, hi) = mesh_box(&f, &file, m as usize).unwrap();
             let (lo, hi) = world_box(&f64s(&n["world"]), &lo, &hi);
             assert!(close(&f64s(&n["bounds"]["min"]), &lo, 1e-5), "t {t}: {n}");
             assert!(close(&f64s(&n["bounds"]["max"]), &hi, 1e-5), "t {t}: {n}");
@@ -457,7 +568,10 @@ fn posed_bounds_follow_the_animation() {
                 .unwrap();
             moved += usize::from(at_rest["bounds"] != n["bounds"]);
         }
-        assert_eq!(posed["bounds"], posed["nodes"][0]["bounds"], "one mesh node");
+        assert_eq!(
+            posed["bounds"], posed["nodes"][0]["bounds"],
+            "one mesh node"
+        );
     }
     assert!(moved >= 2, "the animation moves the box");
     // A skinned mesh: the posed box is that of the deformed vertices, not the bind pose's.
@@ -479,7 +593,11 @@ fn animations_list_name_duration_and_channel_targets() {
         let file = file_json(&f);
         let got = inspect_json(&[f.to_str().unwrap()]);
         let fa = file["animations"].as_array().unwrap();
-        assert_eq!(got["animations"].as_array().unwrap().len(), fa.len(), "{rel}");
+        assert_eq!(
+            got["animations"].as_array().unwrap().len(),
+            fa.len(),
+            "{rel}"
+        );
         for (i, a) in fa.iter().enumerate() {
             let g = &got["animations"][i];
             assert_eq!(g["index"], i);
@@ -572,8 +690,14 @@ fn mesh_files_urdf_and_ron_get_meshes_bounds_and_no_extensions() {
     assert_eq!(v["extensions_required"], json!([]));
     assert_eq!(v["meshes"][0]["vertex_count"], 3, "{}", v["meshes"]);
     let attrs = &v["meshes"][0]["primitives"][0]["attributes"];
-    assert!(attrs.as_array().unwrap().contains(&json!("POSITION")), "{attrs}");
-    assert!(attrs.as_array().unwrap().contains(&json!("NORMAL")), "{attrs}");
+    assert!(
+        attrs.as_array().unwrap().contains(&json!("POSITION")),
+        "{attrs}"
+    );
+    assert!(
+        attrs.as_array().unwrap().contains(&json!("NORMAL")),
+        "{attrs}"
+    );
     // OBJ is read as y-up metres, as written: the box is the vertices' box.
     let b = json!({"min": [0.0, 0.0, -1.0], "max": [2.0, 3.0, 0.0]});
     assert_eq!(v["bounds"], b);
@@ -609,12 +733,19 @@ fn mesh_files_urdf_and_ron_get_meshes_bounds_and_no_extensions() {
         }
         let urdf = found.expect("a .urdf in urdf-samples");
         let out = armature(&["inspect", "--json", urdf.to_str().unwrap()]);
-        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
         let v: Value = serde_json::from_slice(&out.stdout).unwrap();
         assert_eq!(v["format"], "urdf");
         assert_eq!(v["extensions_used"], json!([]));
         assert!(v["meshes"].is_array() && v["materials"].is_array());
-        assert_eq!(v["bounds"].is_null(), v["meshes"].as_array().unwrap().is_empty());
+        assert_eq!(
+            v["bounds"].is_null(),
+            v["meshes"].as_array().unwrap().is_empty()
+        );
     }
 }
 

@@ -10,19 +10,32 @@
 //!
 //! The output is built from [`NodeRow`]s, one per scene node in depth-first pre-order,
 //! each carrying the node's source index from the loader's [`SourceMap`]; any format the
-//! loader reads prints the same way.
+//! loader reads prints the same way. After the nodes come the file's meshes, materials and
+//! textures ([`assets`]), animations and skins ([`pose`]), joints ([`joint_list`]) and
+//! glTF extensions ([`extensions`]).
+//!
+//! **Bounds.** Every node that draws geometry has its world-space axis-aligned box
+//! (`"bounds": {"min": [x, y, z], "max": [x, y, z]}` in `--json`, `bounds (…)…(…)` in the
+//! tree), from [`node_world_bounds`], the function the renderer frames with: the mesh's
+//! box transformed by the node's world matrix, or for a skinned or morphed mesh the box
+//! of its deformed vertices. A node without a mesh (or whose mesh has no vertices) has
+//! `"bounds": null`. The top-level `"bounds"` is the union of the nodes' boxes (`null`
+//! when nothing is drawn). With `--animation`, all of these are those of the posed scene.
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use armature_loader::{LoadOptions, Loaded, SceneSelection, SourceMap};
 use armature_math::normal_matrix;
-use armature_scenegraph::{Camera, Light, LightKind, NodeId, Projection, Scene, Transform};
+use armature_scenegraph::deform::node_world_bounds;
+use armature_scenegraph::{Aabb, Camera, Light, LightKind, NodeId, Projection, Scene, Transform};
 use glam::{Affine3A, Mat3A, Mat4};
 use serde_json::{Value, json};
 
 use super::CliError;
 
+pub mod assets;
+pub mod extensions;
 pub mod joint_list;
 pub mod pose;
 
@@ -154,6 +167,9 @@ pub struct NodeRow {
     pub light: Option<usize>,
     /// The morph weights the node draws its mesh with; `None` without morph targets.
     pub weights: Option<Vec<f32>>,
+    /// The world-space box of what the node draws ([`node_world_bounds`]); `None`
+    /// without geometry.
+    pub bounds: Option<Aabb>,
 }
 
 /// The scene's nodes in depth-first pre-order (roots in order, children in order),
@@ -191,6 +207,7 @@ pub fn rows(
             camera: src.and_then(|s| s.camera),
             light: src.and_then(|s| s.light),
             weights: pose::node_weights(scene, id),
+            bounds: node_world_bounds(scene, id),
         });
     });
     out
@@ -212,7 +229,21 @@ fn node_json(r: &NodeRow) -> Value {
         "camera": r.camera,
         "light": r.light,
         "weights": r.weights,
+        "bounds": bounds_json(r.bounds),
     })
+}
+
+/// `{"min": [x, y, z], "max": [x, y, z]}`, or `null`.
+fn bounds_json(b: Option<Aabb>) -> Value {
+    b.map_or(
+        Value::Null,
+        |b| json!({"min": b.min.to_array(), "max": b.max.to_array()}),
+    )
+}
+
+/// The scene's world-space box: the union of the nodes' boxes.
+pub fn scene_bounds(rows: &[NodeRow]) -> Option<Aabb> {
+    rows.iter().filter_map(|r| r.bounds).reduce(Aabb::union)
 }
 
 /// The JSON object of `inspect --json`, whole (what [`write_json`] writes, as one value).
@@ -225,6 +256,7 @@ pub fn to_json(file: &Path, loaded: &Loaded, rows: &[NodeRow]) -> Value {
 
 /// [`to_json`] with `"nodes": null` in its place, for [`write_json`] to stream.
 fn to_json_without_nodes(file: &Path, loaded: &Loaded, rows: &[NodeRow]) -> Value {
+    let (extensions_used, extensions_required) = extensions::json_pair(loaded);
     json!({
         "file": file.display().to_string(),
         "format": format!("{:?}", loaded.format).to_lowercase(),
@@ -236,6 +268,13 @@ fn to_json_without_nodes(file: &Path, loaded: &Loaded, rows: &[NodeRow]) -> Valu
         "warnings": loaded.warnings,
         "skins": pose::skins_json(loaded),
         "joints": joint_list::to_json(&loaded.scene, rows),
+        "bounds": bounds_json(scene_bounds(rows)),
+        "meshes": assets::meshes_json(&assets::meshes(loaded)),
+        "materials": assets::materials_json(loaded),
+        "textures": assets::textures_json(&assets::textures(loaded)),
+        "animations": pose::animations_json(loaded),
+        "extensions_used": extensions_used,
+        "extensions_required": extensions_required,
     })
 }
 
@@ -387,7 +426,11 @@ pub fn to_tree(file: &Path, loaded: &Loaded, rows: &[NodeRow]) -> String {
         if let Some(j) = joint_list::describe(&loaded.scene, r.id) {
             line.push_str(&j);
         }
-        let _ = writeln!(s, "{line}  {}", transform_text(&r.local));
+        let _ = write!(line, "  {}", transform_text(&r.local));
+        if let Some(b) = r.bounds {
+            let _ = write!(line, "  {}", bounds_text(&b));
+        }
+        let _ = writeln!(s, "{line}");
     }
     if !loaded.unreachable.is_empty() {
         let _ = writeln!(
@@ -396,8 +439,29 @@ pub fn to_tree(file: &Path, loaded: &Loaded, rows: &[NodeRow]) -> String {
             loaded.unreachable
         );
     }
+    let _ = writeln!(
+        s,
+        "scene {}",
+        scene_bounds(rows).map_or("bounds: nothing is drawn".to_owned(), |b| bounds_text(&b))
+    );
+    assets::describe(
+        &mut s,
+        loaded,
+        &assets::meshes(loaded),
+        &assets::textures(loaded),
+    );
     pose::list_clips_and_skins(&mut s, loaded);
+    extensions::describe(&mut s, loaded);
     s
+}
+
+/// `bounds (min x, y, z)…(max x, y, z)`.
+fn bounds_text(b: &Aabb) -> String {
+    format!(
+        "bounds {}…{}",
+        fmt_v(&b.min.to_array()),
+        fmt_v(&b.max.to_array())
+    )
 }
 
 #[cfg(test)]

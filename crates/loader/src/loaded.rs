@@ -236,6 +236,10 @@ pub struct Loaded {
     pub animations: Vec<Clip>,
     /// Problems that did not stop the load (missing images, unknown extensions, …).
     pub warnings: Vec<String>,
+    /// What a glTF file says about itself beyond the scene (extensions, image encodings,
+    /// material slots, attribute names: [`GltfSummary`](crate::gltf::summary::GltfSummary));
+    /// `None` for other formats.
+    pub gltf: Option<crate::gltf::summary::GltfSummary>,
 }
 
 impl std::fmt::Debug for Loaded {

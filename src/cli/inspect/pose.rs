@@ -190,7 +190,40 @@ pub fn skins_json(loaded: &Loaded) -> Value {
     Value::Array(skins)
 }
 
-/// The readable tree's lists of clips (name, duration, channel count) and skins; nothing
+/// The top-level `"animations"` array: every clip in file order with its name (`null`
+/// when unnamed), duration in seconds, channel count and channels (the target node's file
+/// index, `null` when it is not loaded, and the animated property: `"translation"`,
+/// `"rotation"`, `"scale"`, `"weights"` or `"joint position"`).
+pub fn animations_json(loaded: &Loaded) -> Value {
+    let clips: Vec<Value> = loaded
+        .animations
+        .iter()
+        .enumerate()
+        .map(|(index, c)| {
+            let channels: Vec<Value> = c
+                .channels()
+                .iter()
+                .map(|ch| {
+                    json!({
+                        "node": loaded.nodes.index_of(ch.target()),
+                        "path": ch.property().name(),
+                    })
+                })
+                .collect();
+            json!({
+                "index": index,
+                "name": (!c.name().is_empty()).then(|| c.name()),
+                "duration": c.duration(),
+                "channel_count": channels.len(),
+                "channels": channels,
+            })
+        })
+        .collect();
+    Value::Array(clips)
+}
+
+/// The readable tree's lists of clips (name, duration, channel count, then the first
+/// channels' targets on a line of their own) and skins; nothing
 /// for a file without either.
 pub fn list_clips_and_skins(s: &mut String, loaded: &Loaded) {
     if !loaded.animations.is_empty() {
@@ -200,13 +233,30 @@ pub fn list_clips_and_skins(s: &mut String, loaded: &Loaded) {
                 "" => "(unnamed)".to_owned(),
                 n => format!("{n:?}"),
             };
+            // The channel targets, the first few: `node 2 rotation, node 3 weights, …`.
+            const SHOWN: usize = 6;
+            let mut targets: Vec<String> = c
+                .channels()
+                .iter()
+                .take(SHOWN)
+                .map(|ch| match loaded.nodes.index_of(ch.target()) {
+                    Some(n) => format!("node {n} {}", ch.property().name()),
+                    None => format!("(unloaded node) {}", ch.property().name()),
+                })
+                .collect();
+            if c.channels().len() > SHOWN {
+                targets.push("…".to_owned());
+            }
             let _ = writeln!(
                 s,
                 "  [{i}] {name}  {} s, {} channel{}",
                 c.duration(),
                 c.channels().len(),
-                if c.channels().len() == 1 { "" } else { "s" }
+                if c.channels().len() == 1 { "" } else { "s" },
             );
+            if !targets.is_empty() {
+                let _ = writeln!(s, "      targets: {}", targets.join(", "));
+            }
         }
     }
     if !loaded.skins.is_empty() {

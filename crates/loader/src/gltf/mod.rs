@@ -16,6 +16,7 @@ pub mod mesh;
 pub mod morph;
 pub mod nodes;
 pub mod skin;
+pub mod summary;
 pub mod uri;
 pub mod write;
 
@@ -147,6 +148,7 @@ fn from_slice_in(
         skins,
         animations,
         warnings,
+        gltf: Some(summary::GltfSummary::of(doc, &buffers, &resolver)),
     })
 }
 

@@ -96,6 +96,7 @@ pub(crate) fn load(
         skins: Vec::new(),
         animations: Vec::new(),
         warnings: read.warnings,
+        gltf: None,
     })
 }
 

@@ -135,6 +135,7 @@ fn parse(
         skins: Vec::new(),
         animations,
         warnings: b.warnings,
+        gltf: None,
     })
 }
 

@@ -192,6 +192,7 @@ impl Imported {
             skins: Vec::new(),
             animations: Vec::new(),
             warnings: self.warnings,
+            gltf: None,
         }
     }
 }

@@ -1,0 +1,538 @@
+//! What `inspect` says about a file's meshes, materials and textures (`"meshes"`,
+//! `"materials"` and `"textures"` in `--json`, sections of the same names in the tree).
+//!
+//! * **Meshes**, by the file's mesh index: per primitive its topology, vertex count, index
+//!   count (`null` when it draws its vertices in order), attribute names, material, morph
+//!   target count and GPU size; per mesh the totals. Counts are those of the loaded
+//!   primitives, as they are drawn: glTF strips, fans and loops are converted to indexed
+//!   lists, and a triangle primitive without `NORMAL` is unwelded for flat normals (one
+//!   vertex per corner, no indices). Attribute names are the file's for glTF (including
+//!   sets Armature does not read, such as `TEXCOORD_1`); for other formats they are the
+//!   glTF names of what the loaded primitive holds.
+//! * **GPU size** ([`gpu_bytes`]): the bytes `armature render` uploads for the primitive,
+//!   once per mesh however many nodes draw it: the vertex buffer (vertices × the
+//!   renderer's 48-byte interleaved vertex: position, normal, texture coordinates, colour),
+//!   the index buffer (indices × 4, `u32`), and for a mesh that is skinned or has morph
+//!   targets the deformation buffers (16 bytes of counts, skinning influences at 64 bytes
+//!   a vertex, morph deltas at 32 bytes a vertex and target; an unused buffer still takes
+//!   64 bytes). Textures are not included (see their `decoded_bytes`).
+//! * **Materials**, by material index: the name and which texture each used slot
+//!   (`baseColor`, `metallicRoughness`, `normal`, `occlusion`, `emissive`) names. For glTF
+//!   the slots are the file's, so a slot whose image is missing still shows.
+//! * **Textures**, by texture index: the image's format, resolution, channels and bit
+//!   depth from its header, its encoded size (the buffer view, `data:` URI or file) and
+//!   its decoded size (`width × height × 4`: the RGBA8 pixels the loader keeps, mip levels
+//!   not counted), and whether it was loaded. Formats other than glTF keep no encoded
+//!   image: their textures have the decoded fields only.
+
+use std::fmt::Write as _;
+use std::mem::size_of;
+
+use armature::render::gpu_mesh::{PrimitiveDeform, SkinVertex, Vertex, is_deformable};
+use armature_loader::Loaded;
+use armature_loader::gltf::summary::{ImageSummary, MaterialSlots};
+use armature_scenegraph::{Material, Mesh, Primitive, TextureId, Topology};
+use serde_json::{Value, json};
+
+/// The smallest storage buffer the renderer creates (an empty one holds 64 zero bytes).
+const MIN_STORAGE_BYTES: u64 = 64;
+
+/// Bytes per vertex and morph target of the renderer's morph deltas (position and normal,
+/// each as four `f32`).
+const MORPH_BYTES_PER_VERTEX_TARGET: u64 = 2 * 16;
+
+/// The bytes `armature render` uploads for primitive `p` of `mesh` (see the
+/// [module docs](self)); 0 for an empty primitive, which is not uploaded.
+pub fn gpu_bytes(mesh: &Mesh, p: &Primitive) -> u64 {
+    let vertices = p.positions.len() as u64;
+    if vertices == 0 || p.element_count() == 0 {
+        return 0;
+    }
+    let mut bytes = vertices * size_of::<Vertex>() as u64
+        + p.indices.as_ref().map_or(0, |i| i.len() as u64 * 4);
+    if is_deformable(mesh) {
+        let skin = if p.is_skinned() {
+            vertices * size_of::<SkinVertex>() as u64
+        } else {
+            0
+        };
+        let morph = vertices * p.morph_targets.len() as u64 * MORPH_BYTES_PER_VERTEX_TARGET;
+        bytes += size_of::<PrimitiveDeform>() as u64
+            + skin.max(MIN_STORAGE_BYTES)
+            + morph.max(MIN_STORAGE_BYTES);
+    }
+    bytes
+}
+
+/// The glTF attribute names of what a loaded primitive holds.
+fn loaded_attributes(p: &Primitive) -> Vec<String> {
+    [
+        ("POSITION", p.positions.len()),
+        ("NORMAL", p.normals.len()),
+        ("TANGENT", p.tangents.len()),
+        ("TEXCOORD_0", p.uvs.len()),
+        ("COLOR_0", p.colors.len()),
+        ("JOINTS_0", p.joints.len()),
+        ("WEIGHTS_0", p.weights.len()),
+        ("JOINTS_1", p.joints_1.len()),
+        ("WEIGHTS_1", p.weights_1.len()),
+    ]
+    .into_iter()
+    .filter(|&(_, n)| n > 0)
+    .map(|(name, _)| name.to_owned())
+    .collect()
+}
+
+fn topology_name(t: Topology) -> &'static str {
+    match t {
+        Topology::Points => "points",
+        Topology::Lines => "lines",
+        Topology::Triangles => "triangles",
+    }
+}
+
+/// One primitive as `inspect` describes it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct PrimitiveInfo {
+    /// Points, lines or triangles.
+    pub topology: &'static str,
+    /// Vertices.
+    pub vertices: u64,
+    /// Indices, `None` when the primitive is not indexed.
+    pub indices: Option<u64>,
+    /// Attribute names.
+    pub attributes: Vec<String>,
+    /// The material's index, `None` for the default material.
+    pub material: Option<usize>,
+    /// Morph targets.
+    pub morph_targets: usize,
+    /// [`gpu_bytes`].
+    pub gpu_bytes: u64,
+}
+
+/// One mesh as `inspect` describes it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct MeshInfo {
+    /// The mesh's index (the file's, or its place in the loader's mesh list).
+    pub index: usize,
+    /// Its name.
+    pub name: Option<String>,
+    /// Its primitives.
+    pub primitives: Vec<PrimitiveInfo>,
+}
+
+impl MeshInfo {
+    /// Vertices of all primitives.
+    pub fn vertices(&self) -> u64 {
+        self.primitives.iter().map(|p| p.vertices).sum()
+    }
+
+    /// Indices of all indexed primitives.
+    pub fn indices(&self) -> u64 {
+        self.primitives.iter().filter_map(|p| p.indices).sum()
+    }
+
+    /// GPU bytes of all primitives.
+    pub fn gpu_bytes(&self) -> u64 {
+        self.primitives.iter().map(|p| p.gpu_bytes).sum()
+    }
+
+    /// The largest morph target count of its primitives.
+    pub fn morph_targets(&self) -> usize {
+        self.primitives
+            .iter()
+            .map(|p| p.morph_targets)
+            .max()
+            .unwrap_or(0)
+    }
+}
+
+/// Every mesh of the load, in the loader's (file) order; a mesh id the scene's assets do
+/// not hold is left out.
+pub fn meshes(loaded: &Loaded) -> Vec<MeshInfo> {
+    let assets = &loaded.scene.assets;
+    loaded
+        .meshes
+        .iter()
+        .enumerate()
+        .filter_map(|(index, &id)| {
+            let mesh = assets.meshes.get(id)?;
+            let file_names = loaded
+                .gltf
+                .as_ref()
+                .and_then(|g| g.attributes.get(index))
+                .filter(|names| names.len() == mesh.primitives.len());
+            let primitives = mesh
+                .primitives
+                .iter()
+                .enumerate()
+                .map(|(i, p)| PrimitiveInfo {
+                    topology: topology_name(p.topology),
+                    vertices: p.positions.len() as u64,
+                    indices: p.indices.as_ref().map(|i| i.len() as u64),
+                    attributes: file_names
+                        .map_or_else(|| loaded_attributes(p), |names| names[i].clone()),
+                    material: p
+                        .material
+                        .and_then(|m| loaded.materials.iter().position(|&x| x == m)),
+                    morph_targets: p.morph_targets.len(),
+                    gpu_bytes: gpu_bytes(mesh, p),
+                })
+                .collect();
+            Some(MeshInfo {
+                index,
+                name: mesh.name.clone(),
+                primitives,
+            })
+        })
+        .collect()
+}
+
+/// The `"meshes"` array of `--json`.
+pub fn meshes_json(meshes: &[MeshInfo]) -> Value {
+    Value::Array(
+        meshes
+            .iter()
+            .map(|m| {
+                json!({
+                    "index": m.index,
+                    "name": m.name,
+                    "primitive_count": m.primitives.len(),
+                    "vertex_count": m.vertices(),
+                    "index_count": m.indices(),
+                    "gpu_bytes": m.gpu_bytes(),
+                    "morph_targets": m.morph_targets(),
+                    "primitives": m.primitives.iter().map(|p| json!({
+                        "topology": p.topology,
+                        "vertex_count": p.vertices,
+                        "index_count": p.indices,
+                        "attributes": p.attributes,
+                        "material": p.material,
+                        "morph_targets": p.morph_targets,
+                        "gpu_bytes": p.gpu_bytes,
+                    })).collect::<Vec<_>>(),
+                })
+            })
+            .collect(),
+    )
+}
+
+/// The texture list `inspect` numbers textures by: the loader's (for glTF and RON, by
+/// file index), else every texture of the scene's assets.
+fn texture_ids(loaded: &Loaded) -> Vec<Option<TextureId>> {
+    if loaded.gltf.is_some() || !loaded.textures.is_empty() {
+        loaded.textures.clone()
+    } else {
+        loaded.scene.assets.textures.keys().map(Some).collect()
+    }
+}
+
+/// A material's used slots with their texture indices: the file's for glTF, else those
+/// of the loaded material.
+fn slots(
+    loaded: &Loaded,
+    index: usize,
+    material: &Material,
+    textures: &[Option<TextureId>],
+) -> Vec<(&'static str, usize)> {
+    let file = loaded.gltf.as_ref().and_then(|g| g.materials.get(index));
+    let slots = match file {
+        Some(s) => *s,
+        None => {
+            let at = |r: &Option<armature_scenegraph::TextureRef>| {
+                r.as_ref()
+                    .and_then(|r| textures.iter().position(|&t| t == Some(r.texture)))
+            };
+            MaterialSlots {
+                base_color: at(&material.base_color_texture),
+                metallic_roughness: at(&material.metallic_roughness_texture),
+                normal: at(&material.normal_texture),
+                occlusion: at(&material.occlusion_texture),
+                emissive: at(&material.emissive_texture),
+            }
+        }
+    };
+    slots
+        .named()
+        .into_iter()
+        .filter_map(|(name, t)| Some((name, t?)))
+        .collect()
+}
+
+/// The `"materials"` array of `--json`: index, name and `"textures"`, an object of used
+/// slot → texture index.
+pub fn materials_json(loaded: &Loaded) -> Value {
+    let textures = texture_ids(loaded);
+    Value::Array(
+        loaded
+            .materials
+            .iter()
+            .enumerate()
+            .filter_map(|(index, &id)| {
+                let m = loaded.scene.assets.materials.get(id)?;
+                let used: serde_json::Map<String, Value> = slots(loaded, index, m, &textures)
+                    .into_iter()
+                    .map(|(slot, t)| (slot.to_owned(), json!(t)))
+                    .collect();
+                Some(json!({"index": index, "name": m.name, "textures": used}))
+            })
+            .collect(),
+    )
+}
+
+/// One texture as `inspect` describes it.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct TextureInfo {
+    /// The texture's index.
+    pub index: usize,
+    /// The texture's (or its image's) name.
+    pub name: Option<String>,
+    /// glTF: the image it shows.
+    pub image: Option<usize>,
+    /// What the file says about that image (glTF only).
+    pub source: Option<ImageSummary>,
+    /// Width and height in pixels.
+    pub size: Option<(u32, u32)>,
+    /// The RGBA8 bytes decoded (`width × height × 4`).
+    pub decoded_bytes: Option<u64>,
+    /// The loader decoded it (it is in the scene's assets).
+    pub loaded: bool,
+}
+
+/// Every texture, by index.
+pub fn textures(loaded: &Loaded) -> Vec<TextureInfo> {
+    texture_ids(loaded)
+        .iter()
+        .enumerate()
+        .map(|(index, id)| {
+            let tex = id.and_then(|id| loaded.scene.assets.textures.get(id));
+            let image = loaded
+                .gltf
+                .as_ref()
+                .and_then(|g| g.texture_images.get(index).copied());
+            let source = loaded
+                .gltf
+                .as_ref()
+                .zip(image)
+                .and_then(|(g, i)| g.images.get(i).cloned());
+            let size = tex
+                .map(|t| (t.width, t.height))
+                .or_else(|| source.as_ref()?.header?.size);
+            TextureInfo {
+                index,
+                name: tex
+                    .and_then(|t| t.name.clone())
+                    .or_else(|| source.as_ref()?.name.clone()),
+                image,
+                decoded_bytes: size.map(|(w, h)| u64::from(w) * u64::from(h) * 4),
+                size,
+                source,
+                loaded: tex.is_some(),
+            }
+        })
+        .collect()
+}
+
+/// The `"textures"` array of `--json`.
+pub fn textures_json(textures: &[TextureInfo]) -> Value {
+    Value::Array(
+        textures
+            .iter()
+            .map(|t| {
+                let src = t.source.as_ref();
+                let header = src.and_then(|s| s.header);
+                json!({
+                    "index": t.index,
+                    "name": t.name,
+                    "image": t.image,
+                    "uri": src.and_then(|s| s.uri.clone()),
+                    "mime_type": src.and_then(|s| s.mime_type.clone()),
+                    "format": header.map(|h| h.format.to_string()),
+                    "width": t.size.map(|s| s.0),
+                    "height": t.size.map(|s| s.1),
+                    "channels": header.and_then(|h| h.channels),
+                    "bit_depth": header.and_then(|h| h.bit_depth),
+                    "encoded_bytes": src.and_then(|s| s.encoded_bytes),
+                    "decoded_bytes": t.decoded_bytes,
+                    "loaded": t.loaded,
+                })
+            })
+            .collect(),
+    )
+}
+
+/// A byte count for people: `512 B`, `1.5 KiB`, `2.25 MiB`.
+pub fn human_bytes(n: u64) -> String {
+    const UNITS: [&str; 4] = ["KiB", "MiB", "GiB", "TiB"];
+    if n < 1024 {
+        return format!("{n} B");
+    }
+    let mut v = n as f64 / 1024.0;
+    let mut unit = 0;
+    while v >= 1024.0 && unit + 1 < UNITS.len() {
+        v /= 1024.0;
+        unit += 1;
+    }
+    let text = format!("{v:.2}");
+    let text = text.trim_end_matches('0').trim_end_matches('.');
+    format!("{text} {}", UNITS[unit])
+}
+
+fn quoted(name: Option<&str>) -> String {
+    name.map_or("(unnamed)".to_owned(), |n| format!("{n:?}"))
+}
+
+fn count(n: u64, one: &str, many: &str) -> String {
+    format!("{n} {}", if n == 1 { one } else { many })
+}
+
+/// The tree's `meshes:`, `materials:` and `textures:` sections (each left out when
+/// empty).
+pub fn describe(s: &mut String, loaded: &Loaded, meshes: &[MeshInfo], textures: &[TextureInfo]) {
+    if !meshes.is_empty() {
+        let _ = writeln!(s, "meshes:");
+    }
+    for m in meshes {
+        let _ = writeln!(
+            s,
+            "  [{}] {}  {}, {}, {}, {} on the GPU{}",
+            m.index,
+            quoted(m.name.as_deref()),
+            count(m.primitives.len() as u64, "primitive", "primitives"),
+            count(m.vertices(), "vertex", "vertices"),
+            count(m.indices(), "index", "indices"),
+            human_bytes(m.gpu_bytes()),
+            match m.morph_targets() {
+                0 => String::new(),
+                n => format!(", {}", count(n as u64, "morph target", "morph targets")),
+            }
+        );
+        for (i, p) in m.primitives.iter().enumerate() {
+            let _ = writeln!(
+                s,
+                "      primitive {i}: {}, {}, {}, {}, {}{}",
+                p.topology,
+                count(p.vertices, "vertex", "vertices"),
+                match p.indices {
+                    Some(n) => count(n, "index", "indices"),
+                    None => "not indexed".to_owned(),
+                },
+                p.attributes.join(" "),
+                p.material
+                    .map_or("default material".to_owned(), |m| format!("material {m}")),
+                match p.morph_targets {
+                    0 => String::new(),
+                    n => format!(", {}", count(n as u64, "morph target", "morph targets")),
+                }
+            );
+        }
+    }
+    let tex_ids = texture_ids(loaded);
+    let materials: Vec<(usize, &Material)> = loaded
+        .materials
+        .iter()
+        .enumerate()
+        .filter_map(|(i, &id)| Some((i, loaded.scene.assets.materials.get(id)?)))
+        .collect();
+    if !materials.is_empty() {
+        let _ = writeln!(s, "materials:");
+    }
+    for (i, m) in materials {
+        let used: Vec<String> = slots(loaded, i, m, &tex_ids)
+            .into_iter()
+            .map(|(slot, t)| format!("{slot} texture {t}"))
+            .collect();
+        let _ = writeln!(
+            s,
+            "  [{i}] {}  {}",
+            quoted(m.name.as_deref()),
+            if used.is_empty() {
+                "no textures".to_owned()
+            } else {
+                used.join(", ")
+            }
+        );
+    }
+    if !textures.is_empty() {
+        let _ = writeln!(s, "textures:");
+    }
+    for t in textures {
+        let src = t.source.as_ref();
+        let header = src.and_then(|s| s.header);
+        let mut parts = Vec::new();
+        if let Some(i) = t.image {
+            parts.push(match src.and_then(|s| s.uri.as_deref()) {
+                Some(uri) => format!("image {i} ({uri})"),
+                None => format!("image {i}"),
+            });
+        }
+        if let Some(h) = header {
+            parts.push(h.format.to_string());
+        }
+        if let Some((w, h)) = t.size {
+            parts.push(format!("{w}×{h}"));
+        }
+        if let Some(h) = header
+            && let (Some(c), Some(d)) = (h.channels, h.bit_depth)
+        {
+            parts.push(format!("{c} channels of {d} bits"));
+        }
+        if let Some(n) = src.and_then(|s| s.encoded_bytes) {
+            parts.push(format!("{} encoded", human_bytes(n)));
+        }
+        if let Some(n) = t.decoded_bytes {
+            parts.push(format!("{} decoded", human_bytes(n)));
+        }
+        if !t.loaded {
+            parts.push("not loaded".to_owned());
+        }
+        let _ = writeln!(
+            s,
+            "  [{}] {}  {}",
+            t.index,
+            quoted(t.name.as_deref()),
+            parts.join(", ")
+        );
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use glam::Vec3;
+
+    #[test]
+    fn gpu_bytes_count_the_renderers_buffers() {
+        // The renderer's sizes this module's docs state.
+        assert_eq!(size_of::<Vertex>(), 48);
+        assert_eq!(size_of::<SkinVertex>(), 64);
+        assert_eq!(size_of::<PrimitiveDeform>(), 16);
+        let tri = Primitive::triangles(vec![Vec3::ZERO, Vec3::X, Vec3::Y], vec![0, 1, 2]);
+        let mesh = Mesh {
+            name: None,
+            primitives: vec![tri.clone()],
+            weights: Vec::new(),
+        };
+        assert_eq!(gpu_bytes(&mesh, &tri), 3 * 48 + 3 * 4);
+        // Two morph targets: 16 of counts + 64 (empty skin buffer) + 3·2·32 of deltas.
+        let mut morphed = tri.clone();
+        morphed.morph_targets = vec![Default::default(); 2];
+        let mesh = Mesh {
+            name: None,
+            primitives: vec![morphed.clone()],
+            weights: Vec::new(),
+        };
+        assert_eq!(gpu_bytes(&mesh, &morphed), 156 + 16 + 64 + 192);
+        let empty = Primitive::default();
+        assert_eq!(gpu_bytes(&mesh, &empty), 0);
+    }
+
+    #[test]
+    fn human_bytes_use_binary_units() {
+        assert_eq!(human_bytes(0), "0 B");
+        assert_eq!(human_bytes(1023), "1023 B");
+        assert_eq!(human_bytes(1024), "1 KiB");
+        assert_eq!(human_bytes(1536), "1.5 KiB");
+        assert_eq!(human_bytes(3 * 1024 * 1024 + 262_144), "3.25 MiB");
+    }
+}
