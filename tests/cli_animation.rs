@@ -406,6 +406,14 @@ fn convert_round_trip_keeps_the_animated_output() {
                 let o = v.as_object_mut().unwrap();
                 o.remove("file");
                 o.remove("warnings");
+                // How images are stored changes (convert writes them into the buffer), and
+                // so do the file's attribute names (convert writes the flat normals made).
+                o.remove("textures");
+                for m in o["meshes"].as_array_mut().unwrap() {
+                    for p in m["primitives"].as_array_mut().unwrap() {
+                        p.as_object_mut().unwrap().remove("attributes");
+                    }
+                }
             }
             if let Err(e) = same_json(&a, &b, 1e-6, rel) {
                 panic!("{rel} at t = {t}: {e}");
