@@ -198,11 +198,12 @@ fn ideal_kernel_normals(
     }
 }
 
-/// Every node's TRS through the bulk writer, in dense order (`dense` from binding).
-fn bulk_write_all(b: &mut Built, generation: u64, dense: &[usize]) {
+/// Every node's TRS through the bulk writer, in dense order (`dense` from binding, kept
+/// as `u32` as the animation player's and the kinematics setter's bindings are).
+fn bulk_write_all(b: &mut Built, generation: u64, dense: &[u32]) {
     let mut w = b.scene.pose_writer(generation).expect("order unchanged");
     for (&i, &(t, r, s)) in dense.iter().zip(&b.trs) {
-        w.set(i, t, r, s).unwrap();
+        w.set(i as usize, t, r, s).unwrap();
     }
 }
 
@@ -356,10 +357,10 @@ fn bench_propagation(c: &mut Criterion) {
         });
         // Bind once: the dense index of every node (spawned in pre-order: 0, 1, 2, …).
         let generation = b.scene.order_generation();
-        let dense: Vec<usize> = b
+        let dense: Vec<u32> = b
             .ids
             .iter()
-            .map(|&id| b.scene.frame().index_of(id).unwrap())
+            .map(|&id| b.scene.frame().index_of(id).unwrap() as u32)
             .collect();
         g.bench_function("bulk_set_all_and_update", |bch| {
             bch.iter_custom(|iters| {

@@ -60,35 +60,47 @@
 
 use glam::{Affine3A, Quat, Vec3};
 
-use crate::propagate::Propagation;
+use crate::propagate::WriteTarget;
 use crate::{Result, Scene, SceneError, Transform};
 
-/// A TRS local as the dense arrays keep it (48 bytes, no enum tag).
+/// A TRS local as the dense arrays keep it: 40 bytes, no enum tag and no padding (the
+/// rotation as four floats, so the struct needs no 16-byte alignment; a writer streams
+/// one per node to memory, and on large scenes every byte of it is bandwidth).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(crate) struct Trs {
-    pub(crate) rotation: Quat,
-    pub(crate) translation: Vec3,
-    pub(crate) scale: Vec3,
+    translation: Vec3,
+    rotation: [f32; 4],
+    scale: Vec3,
 }
 
 impl Trs {
-    pub(crate) const IDENTITY: Trs = Trs {
-        rotation: Quat::IDENTITY,
-        translation: Vec3::ZERO,
-        scale: Vec3::ONE,
-    };
+    pub(crate) const IDENTITY: Trs = Trs::new(Vec3::ZERO, Quat::IDENTITY, Vec3::ONE);
+
+    #[inline(always)]
+    pub(crate) const fn new(translation: Vec3, rotation: Quat, scale: Vec3) -> Trs {
+        Trs {
+            translation,
+            rotation: rotation.to_array(),
+            scale,
+        }
+    }
+
+    #[inline(always)]
+    fn rotation(&self) -> Quat {
+        Quat::from_array(self.rotation)
+    }
 
     /// The matrix, exactly as [`Transform::to_affine`] composes it.
     #[inline(always)]
     pub(crate) fn compose(&self) -> Affine3A {
-        Affine3A::from_scale_rotation_translation(self.scale, self.rotation, self.translation)
+        Affine3A::from_scale_rotation_translation(self.scale, self.rotation(), self.translation)
     }
 }
 
 impl From<Trs> for Transform {
     #[inline]
     fn from(t: Trs) -> Transform {
-        Transform::from_trs(t.translation, t.rotation, t.scale)
+        Transform::from_trs(t.translation, t.rotation(), t.scale)
     }
 }
 
@@ -98,16 +110,26 @@ impl From<Trs> for Transform {
 /// change while it lives. Indices are the public dense indices of
 /// [`PropagatedFrame`](crate::PropagatedFrame) (`0..len()`).
 pub struct PoseWriter<'a> {
-    prop: &'a mut Propagation,
+    target: WriteTarget<'a>,
     tag: crate::id::SceneTag,
     /// Cache indices (sentinel at 0) written: `lo..hi`, `hi` past the written subtrees.
     lo: u32,
     hi: u32,
     /// Writes in dense order are propagated right away (see the module docs) while set.
     streaming: bool,
+    /// The cache index that continues the run of writes, in order and without a gap,
+    /// that streaming started with (0: no such run, or it is over). The usual case, and
+    /// the one [`PoseWriter::set`] checks first: while it lasts, `next` is not kept.
+    run: u32,
+    /// The first cache index streaming computed (0: streaming never started).
+    start: u32,
     /// The next cache index streaming computes (nodes before it are final).
     next: u32,
-    /// The end of the subtrees of the streamed writes: descendants from `next` up to it
+    /// Where streaming first computed an unwritten node (`u32::MAX`: never): every node
+    /// in `start..gap` was written.
+    gap: u32,
+    /// The end of the subtrees of the streamed writes from `gap` on (those before are
+    /// found at the end, from the ancestors of `next`): descendants from `next` up to it
     /// still need the pass.
     stream_end: u32,
 }
@@ -115,6 +137,9 @@ pub struct PoseWriter<'a> {
 /// Unwritten nodes that streaming computes to keep going past a gap in the writes (more
 /// would cost what the writes save when only a few scattered nodes are written).
 const STREAM_GAP: u32 = 64;
+
+/// No gap yet.
+const NO_GAP: u32 = u32::MAX;
 
 impl Scene {
     /// A [`PoseWriter`] for the dense order of `generation`, or `None` when the order is not
@@ -130,11 +155,14 @@ impl Scene {
         let start = self.prop.stream_start();
         Some(PoseWriter {
             tag: self.tag,
-            prop: &mut self.prop,
+            target: self.prop.write_target(),
             lo: u32::MAX,
             hi: 0,
             streaming: start.is_some(),
+            run: start.unwrap_or(0),
+            start: start.unwrap_or(0),
             next: start.unwrap_or(0),
+            gap: NO_GAP,
             stream_end: 0,
         })
     }
@@ -150,7 +178,7 @@ impl Scene {
 impl PoseWriter<'_> {
     /// How many nodes the order holds (valid indices are `0..len()`).
     pub fn len(&self) -> usize {
-        self.prop.keys.len() - 1
+        self.target.keys.len() - 1
     }
 
     /// `true` when the order holds no node.
@@ -175,91 +203,149 @@ impl PoseWriter<'_> {
         rotation: Quat,
         scale: Vec3,
     ) -> Result<()> {
-        let len2 = rotation.length_squared();
         // One branch for the usual case: finite, unit within float precision, in range
         // (the cache index `index + 1` skips the sentinel at 0 and cannot overflow then).
-        let finite = translation.is_finite() & scale.is_finite() & rotation.is_finite();
-        if !(finite && (len2 - 1.0).abs() <= 4.0 * f32::EPSILON && index < self.len()) {
-            return self.set_slow(index, translation, rotation, scale);
+        // Finiteness is read off the composed matrix (which streaming needs anyway), with
+        // a few vector instructions: its translation column is `translation`, and column k
+        // is `scale[k]` times a unit vector, so it is finite only if both are (a rotation
+        // with a NaN or infinite component has a NaN or infinite `len2`). Whatever this
+        // refuses goes through the full checks of `validate_slow`, which decide.
+        let trs = Trs::new(translation, rotation, scale);
+        let local = trs.compose();
+        let len2 = rotation.length_squared();
+        if (len2 - 1.0).abs() <= 4.0 * f32::EPSILON && is_finite(&local) && index < self.len() {
+            self.store(index + 1, trs, local);
+        } else {
+            // By value, so the writer's fields stay in the caller's registers.
+            let trs = validate_slow(
+                self.target.keys,
+                self.tag,
+                index,
+                translation,
+                rotation,
+                scale,
+            )?;
+            self.store(index + 1, trs, trs.compose());
         }
-        self.store(index + 1, translation, rotation, scale);
         Ok(())
     }
 
+    /// Stores `trs` (composed: `local`) at cache index `i`, streaming it when it can.
     #[inline(always)]
-    fn store(&mut self, i: usize, translation: Vec3, rotation: Quat, scale: Vec3) {
-        self.prop.trs[i] = Trs {
-            rotation,
-            translation,
-            scale,
-        };
-        self.prop.owned[i] = true;
+    fn store(&mut self, i: usize, trs: Trs, local: Affine3A) {
         let i32 = i as u32;
+        if i32 == self.run {
+            // The next node of the gap-free run: its parent is final.
+            self.target.store_and_stream(i, trs, local);
+            self.run += 1;
+            return;
+        }
+        self.store_other(i, trs, local);
+    }
+
+    /// [`PoseWriter::store`] past the gap-free run: a gap, an out-of-order write, or no
+    /// streaming.
+    #[inline(always)]
+    fn store_other(&mut self, i: usize, trs: Trs, local: Affine3A) {
+        let i32 = i as u32;
+        if self.run != 0 {
+            self.next = self.run;
+            self.run = 0;
+        }
         if self.streaming {
             if i32 >= self.next && i32 - self.next <= STREAM_GAP {
-                for j in self.next as usize..=i {
-                    self.prop.stream_node(j);
+                if i32 > self.next {
+                    self.gap = self.gap.min(self.next);
+                    for j in self.next as usize..i {
+                        self.target.stream_unwritten(j);
+                    }
+                }
+                self.target.store_and_stream(i, trs, local);
+                // Before the first gap the subtree ends are not needed per write (see Drop).
+                if self.gap != NO_GAP {
+                    self.stream_end = self.stream_end.max(self.target.end[i]);
                 }
                 self.next = i32 + 1;
-                self.stream_end = self.stream_end.max(self.prop.end[i]);
                 return;
             }
             // Out of order (or far ahead): this write and all later ones are marked.
             self.streaming = false;
         }
+        self.target.store(i, trs);
         self.lo = self.lo.min(i32);
-        self.hi = self.hi.max(self.prop.end[i]);
+        self.hi = self.hi.max(self.target.end[i]);
     }
+}
 
-    /// The checks of [`Transform::validated`], with its error messages, and its
-    /// renormalisation of nearly unit quaternions.
-    #[cold]
-    #[inline(never)]
-    fn set_slow(
-        &mut self,
-        index: usize,
-        translation: Vec3,
-        rotation: Quat,
-        scale: Vec3,
-    ) -> Result<()> {
-        let len = self.len();
-        if index >= len {
-            return Err(SceneError::DenseIndexOutOfRange { index, len });
-        }
-        let i = index + 1;
-        let node = crate::NodeId {
-            key: self.prop.keys[i],
-            scene: self.tag,
-        };
+/// Every entry of `m` is finite (`x - x` is 0 for a finite `x`, NaN otherwise).
+#[inline(always)]
+#[allow(clippy::eq_op)] // `x - x` is the point: it is not 0 for infinities and NaN.
+fn is_finite(m: &Affine3A) -> bool {
+    let z = (m.x_axis - m.x_axis)
+        + (m.y_axis - m.y_axis)
+        + (m.z_axis - m.z_axis)
+        + (m.translation - m.translation);
+    z.cmpeq(glam::Vec3A::ZERO).all()
+}
+
+/// The checks of [`Transform::validated`], with its error messages, and its
+/// renormalisation of nearly unit quaternions, for the value of cache index `index + 1`.
+#[cold]
+#[inline(never)]
+fn validate_slow(
+    keys: &[crate::id::NodeKey],
+    tag: crate::id::SceneTag,
+    index: usize,
+    translation: Vec3,
+    rotation: Quat,
+    scale: Vec3,
+) -> Result<Trs> {
+    let len = keys.len() - 1;
+    if index >= len {
+        return Err(SceneError::DenseIndexOutOfRange { index, len });
+    }
+    let node = crate::NodeId {
+        key: keys[index + 1],
+        scene: tag,
+    };
+    Ok(
         match Transform::from_trs(translation, rotation, scale).validated_for(node)? {
             Transform::Trs {
                 translation,
                 rotation,
                 scale,
-            } => self.store(i, translation, rotation, scale),
+            } => Trs::new(translation, rotation, scale),
             // Validation keeps TRS as TRS; were it ever to return a matrix, write its TRS.
             m @ Transform::Matrix(_) => {
                 let (t, r, s) = m.to_trs();
-                self.store(i, t, r, s)
+                Trs::new(t, r, s)
             }
-        }
-        Ok(())
-    }
+        },
+    )
 }
 
 impl Drop for PoseWriter<'_> {
     fn drop(&mut self) {
+        if self.run != 0 {
+            self.next = self.run;
+        }
         if self.next > 0 {
-            self.prop.streamed = self.next;
-            // The streamed writes' descendants after the prefix are not computed yet.
-            if self.stream_end > self.next {
+            *self.target.streamed = self.next;
+            // The streamed writes' descendants after the prefix are not computed yet: those
+            // of the writes from the first gap on end at `stream_end`, and those of the
+            // gap-free run before it are ancestors of `next` (a subtree is contiguous).
+            let upto = self.gap.min(self.next);
+            let end = self
+                .stream_end
+                .max(self.target.ancestors_end(self.next, self.start, upto));
+            if end > self.next {
                 self.lo = self.lo.min(self.next);
-                self.hi = self.hi.max(self.stream_end);
+                self.hi = self.hi.max(end);
             }
         }
         if self.lo < self.hi {
-            let (lo, hi) = self.prop.bulk;
-            self.prop.bulk = if lo < hi {
+            let (lo, hi) = *self.target.bulk;
+            *self.target.bulk = if lo < hi {
                 (lo.min(self.lo), hi.max(self.hi))
             } else {
                 (self.lo, self.hi)

@@ -35,6 +35,10 @@ use crate::transform::Transform;
 
 const FLAG_MIRRORED: u8 = 1;
 const FLAG_SINGULAR: u8 = 2;
+/// `trs[i]` is the authoritative local of dense node `i` (see [`Scene::local_of_key`]):
+/// kept in the flags byte that streaming and the pass write anyway, so marking a written
+/// node costs no store of its own. Every writer of `flags` keeps this bit.
+const FLAG_OWNED: u8 = 4;
 
 /// Scenes smaller than this are always propagated on the calling thread.
 #[cfg(feature = "parallel")]
@@ -76,12 +80,10 @@ pub(crate) struct Propagation {
     pub(crate) end: Vec<u32>,
     local: Vec<Affine3A>,
     /// Per dense index, a TRS local written by a [`PoseWriter`](crate::PoseWriter); it is
-    /// the node's local (the node's own copy is stale) where `owned` says so, and the
-    /// pass composes it.
-    pub(crate) trs: Vec<Trs>,
-    /// `trs[i]` is the authoritative local of dense node `i` (see [`Scene::local_of_key`]).
-    pub(crate) owned: Vec<bool>,
-    /// Some `owned` entry is set (so a rebuild must copy those locals back first).
+    /// the node's local (the node's own copy is stale) where `flags` has [`FLAG_OWNED`],
+    /// and the pass composes it.
+    trs: Vec<Trs>,
+    /// Some [`FLAG_OWNED`] bit is set (so a rebuild must copy those locals back first).
     pub(crate) any_owned: bool,
     /// Dense range `lo..hi` written by pose writers since the last update (`lo >= hi`:
     /// none); `hi` covers the written nodes' subtrees.
@@ -112,7 +114,6 @@ impl Propagation {
         self.end.reserve(n);
         self.local.reserve(n);
         self.trs.reserve(n);
-        self.owned.reserve(n);
         self.world.reserve(n);
         self.normal.reserve(n);
         self.flags.reserve(n);
@@ -138,7 +139,8 @@ impl Propagation {
     #[inline]
     pub(crate) fn owned_local(&self, dense: u32) -> Option<Transform> {
         let i = dense as usize;
-        (self.any_owned && self.owned.get(i) == Some(&true)).then(|| self.trs[i].into())
+        let owned = self.flags.get(i).is_some_and(|f| f & FLAG_OWNED != 0);
+        (self.any_owned && owned).then(|| self.trs[i].into())
     }
 
     #[inline]
@@ -148,8 +150,8 @@ impl Propagation {
         }
         let i = dense as usize;
         // The node's own copy is authoritative again (also before a pending rebuild).
-        if let Some(o) = self.owned.get_mut(i) {
-            *o = false;
+        if let Some(f) = self.flags.get_mut(i) {
+            *f &= !FLAG_OWNED;
         }
         if !self.valid {
             return;
@@ -186,21 +188,21 @@ impl Propagation {
         clean.then_some(self.streamed.max(1))
     }
 
-    /// Recomputes cache node `j` from its parent's world matrix (final) and its local.
-    #[inline(always)]
-    pub(crate) fn stream_node(&mut self, j: usize) {
-        let p = self.parent[j] as usize;
-        let l = if self.owned[j] {
-            self.trs[j].compose()
-        } else {
-            self.local[j]
-        };
-        let w = self.world[p] * l;
-        self.world[j] = w;
-        if !self.skip_normals {
-            let (n, f) = normal_and_flags(&w);
-            self.normal[j] = n;
-            self.flags[j] = f;
+    /// The arrays a pose writer writes and streams into, borrowed apart (so that a
+    /// writer's loop keeps their addresses in registers).
+    pub(crate) fn write_target(&mut self) -> WriteTarget<'_> {
+        WriteTarget {
+            trs: &mut self.trs,
+            flags: &mut self.flags,
+            parent: &self.parent,
+            end: &self.end,
+            local: &self.local,
+            world: &mut self.world,
+            normal: &mut self.normal,
+            normals: !self.skip_normals,
+            keys: &self.keys,
+            bulk: &mut self.bulk,
+            streamed: &mut self.streamed,
         }
     }
 
@@ -210,7 +212,7 @@ impl Propagation {
         self.world[i] = world;
         let (n, f) = normal_and_flags(&world);
         self.normal[i] = n;
-        self.flags[i] = f;
+        self.flags[i] = f | (self.flags[i] & FLAG_OWNED);
     }
 
     #[inline]
@@ -257,10 +259,10 @@ impl Propagation {
         if !self.any_owned {
             return;
         }
-        for (i, owned) in self.owned.iter_mut().enumerate() {
-            if std::mem::take(owned)
-                && let Some(node) = nodes.get_mut(self.keys[i])
-            {
+        for (i, f) in self.flags.iter_mut().enumerate() {
+            let owned = *f & FLAG_OWNED != 0;
+            *f &= !FLAG_OWNED;
+            if owned && let Some(node) = nodes.get_mut(self.keys[i]) {
                 node.local = self.trs[i].into();
             }
         }
@@ -302,10 +304,9 @@ impl Propagation {
             }
         }
         self.trs.resize(n, Trs::IDENTITY);
-        self.owned.clear();
-        self.owned.resize(n, false);
         self.world.resize(n, Affine3A::IDENTITY);
         self.normal.resize(n, Mat3A::IDENTITY);
+        // No FLAG_OWNED is left (`return_owned` above); the rest is recomputed.
         self.flags.resize(n, 0);
         self.marked.clear();
         self.marked.resize(n, false);
@@ -361,21 +362,24 @@ impl Propagation {
     fn run_range(&mut self, range: Range<usize>) {
         let (start, end) = (range.start, range.end);
         let parent = &self.parent[start..end];
-        let locals = Locals::new(&self.local, &self.trs, &self.owned, start..end);
+        let local = &self.local[start..end];
+        let trs = &self.trs[start..end];
         let world = &mut self.world[..end];
+        let flags = &mut self.flags[start..end];
         if self.skip_normals {
-            for (k, (&p, l)) in parent.iter().zip(locals).enumerate() {
-                world[start + k] = world[p as usize] * l;
+            let nodes = parent.iter().zip(local).zip(trs).zip(flags.iter());
+            for (k, (((&p, l), t), &f)) in nodes.enumerate() {
+                world[start + k] = world[p as usize] * local_of(f, l, t);
             }
         } else {
             let normal = &mut self.normal[start..end];
-            let flags = &mut self.flags[start..end];
-            for (k, (&p, l)) in parent.iter().zip(locals).enumerate() {
-                let w = world[p as usize] * l;
+            let nodes = parent.iter().zip(local).zip(trs).zip(flags.iter_mut());
+            for (k, (((&p, l), t), f)) in nodes.enumerate() {
+                let w = world[p as usize] * local_of(*f, l, t);
                 world[start + k] = w;
-                let (n, f) = normal_and_flags(&w);
+                let (n, computed) = normal_and_flags(&w);
                 normal[k] = n;
-                flags[k] = f;
+                *f = computed | (*f & FLAG_OWNED);
             }
         }
     }
@@ -407,7 +411,6 @@ impl Propagation {
             LocalsAll {
                 matrix: &self.local,
                 trs: &self.trs,
-                owned: &self.owned,
             },
             &self.parent,
             normals,
@@ -516,45 +519,114 @@ impl Propagation {
     }
 }
 
+/// What a [`PoseWriter`](crate::PoseWriter) writes into: the dense arrays of
+/// [`Propagation`], borrowed apart ([`Propagation::write_target`]).
+pub(crate) struct WriteTarget<'a> {
+    trs: &'a mut [Trs],
+    flags: &'a mut [u8],
+    parent: &'a [u32],
+    pub(crate) end: &'a [u32],
+    local: &'a [Affine3A],
+    world: &'a mut [Affine3A],
+    normal: &'a mut [Mat3A],
+    normals: bool,
+    pub(crate) keys: &'a [NodeKey],
+    /// [`Propagation::bulk`].
+    pub(crate) bulk: &'a mut (u32, u32),
+    /// [`Propagation::streamed`].
+    pub(crate) streamed: &'a mut u32,
+}
+
+impl WriteTarget<'_> {
+    /// Stores `trs` as the local of cache node `i` (marks it owned) without propagating.
+    #[inline(always)]
+    pub(crate) fn store(&mut self, i: usize, trs: Trs) {
+        self.trs[i] = trs;
+        self.flags[i] |= FLAG_OWNED;
+    }
+
+    /// Stores `trs` as the local of cache node `i` and recomputes the node from its
+    /// parent's world matrix (final) and `local`, `trs` composed: the pass's arithmetic on
+    /// the matrix the writer composed from the values in hand, not read back from the
+    /// store (which may still be waiting for its cache line), and one flags store that
+    /// marks the node owned as well.
+    #[inline(always)]
+    pub(crate) fn store_and_stream(&mut self, i: usize, trs: Trs, local: Affine3A) {
+        self.trs[i] = trs;
+        let w = self.world[self.parent[i] as usize] * local;
+        self.world[i] = w;
+        if self.normals {
+            // Straight into the arrays (a returned tuple would go through the stack).
+            let n = crate::math::normal_matrix(w.matrix3);
+            self.normal[i] = n.matrix;
+            self.flags[i] = flag_bits(&n) | FLAG_OWNED;
+        } else {
+            self.flags[i] |= FLAG_OWNED;
+        }
+    }
+
+    /// Recomputes cache node `j`, not written now, from its parent's world matrix (final)
+    /// and its current local, as the pass would.
+    #[inline]
+    pub(crate) fn stream_unwritten(&mut self, j: usize) {
+        let owned = self.flags[j] & FLAG_OWNED;
+        let w = self.world[self.parent[j] as usize] * local_of(owned, &self.local[j], &self.trs[j]);
+        self.world[j] = w;
+        if self.normals {
+            let (n, f) = normal_and_flags(&w);
+            self.normal[j] = n;
+            self.flags[j] = f | owned;
+        }
+    }
+
+    /// The largest subtree end over the ancestors of cache node `next` in `from..upto`
+    /// (0 when there are none, or `next` is past the order): where the subtrees of nodes
+    /// written in that range end when the writes stopped before `next`.
+    pub(crate) fn ancestors_end(&self, next: u32, from: u32, upto: u32) -> u32 {
+        let mut top = 0;
+        let Some(&p) = self.parent.get(next as usize) else {
+            return 0;
+        };
+        // Pre-order: an ancestor comes before its descendants, so the walk goes down in
+        // index and stops below `from` (at the latest at the sentinel, 0).
+        let mut a = p;
+        while a >= from && a != 0 {
+            if a < upto {
+                top = top.max(self.end[a as usize]);
+            }
+            a = self.parent[a as usize];
+        }
+        top
+    }
+}
+
 #[inline(always)]
 fn normal_and_flags(w: &Affine3A) -> (Mat3A, u8) {
     let n = crate::math::normal_matrix(w.matrix3);
-    let flags = if n.singular {
+    (n.matrix, flag_bits(&n))
+}
+
+/// The mirrored and singular flags of a normal-matrix result.
+#[inline(always)]
+fn flag_bits(n: &crate::math::NormalMatrix) -> u8 {
+    if n.singular {
         FLAG_SINGULAR
     } else if n.determinant < 0.0 {
         FLAG_MIRRORED
     } else {
         0
-    };
-    (n.matrix, flags)
-}
-
-/// The locals of a dense range, as the pass reads them: the composed matrix, or the TRS a
-/// pose writer stored, composed here (the ideal kernel's `compose(trs[i])`).
-struct Locals<'a> {
-    matrix: std::slice::Iter<'a, Affine3A>,
-    trs: std::slice::Iter<'a, Trs>,
-    owned: std::slice::Iter<'a, bool>,
-}
-
-impl<'a> Locals<'a> {
-    fn new(matrix: &'a [Affine3A], trs: &'a [Trs], owned: &'a [bool], r: Range<usize>) -> Self {
-        Locals {
-            matrix: matrix[r.clone()].iter(),
-            trs: trs[r.clone()].iter(),
-            owned: owned[r].iter(),
-        }
     }
 }
 
-impl Iterator for Locals<'_> {
-    type Item = Affine3A;
-
-    #[inline(always)]
-    fn next(&mut self) -> Option<Affine3A> {
-        let m = self.matrix.next()?;
-        let t = self.trs.next()?;
-        Some(if *self.owned.next()? { t.compose() } else { *m })
+/// A node's local as the pass reads it: the composed matrix, or the TRS a pose writer
+/// stored (`flags` has [`FLAG_OWNED`]), composed here (the ideal kernel's
+/// `compose(trs[i])`).
+#[inline(always)]
+fn local_of(flags: u8, matrix: &Affine3A, trs: &Trs) -> Affine3A {
+    if flags & FLAG_OWNED != 0 {
+        trs.compose()
+    } else {
+        *matrix
     }
 }
 
@@ -564,19 +636,6 @@ impl Iterator for Locals<'_> {
 struct LocalsAll<'a> {
     matrix: &'a [Affine3A],
     trs: &'a [Trs],
-    owned: &'a [bool],
-}
-
-#[cfg(feature = "parallel")]
-impl LocalsAll<'_> {
-    #[inline(always)]
-    fn get(&self, j: usize) -> Affine3A {
-        if self.owned[j] {
-            self.trs[j].compose()
-        } else {
-            self.matrix[j]
-        }
-    }
 }
 
 #[cfg(feature = "parallel")]
@@ -605,12 +664,13 @@ fn run_tasks(
         for (j, &p) in parent.iter().enumerate().take(end).skip(start) {
             let p = p as usize;
             let pwj = if p < start { pw } else { out.world[p - base] };
-            let w = pwj * local.get(j);
+            let owned = out.flags[j - base] & FLAG_OWNED;
+            let w = pwj * local_of(owned, &local.matrix[j], &local.trs[j]);
             out.world[j - base] = w;
             if normals {
                 let (n, f) = normal_and_flags(&w);
                 out.normal[j - base] = n;
-                out.flags[j - base] = f;
+                out.flags[j - base] = f | owned;
             }
         }
         return;

@@ -31,6 +31,11 @@ fn arb_trs() -> impl Strategy<Value = Trs> {
 enum Step {
     /// Write these (node, value) pairs: twin A through one PoseWriter, twin B by set_local.
     Write(Vec<(usize, Trs)>),
+    /// The same, in increasing dense order (the writer streams, with gaps).
+    WriteSorted(Vec<(usize, Trs)>),
+    /// The first `values.len()` nodes in dense order, with no gap (the writer's gap-free
+    /// run), stopping wherever the values end.
+    WriteRun(Vec<Trs>),
     /// `set_local` on both (a matrix local on A takes over from a written one).
     SetLocal(usize, Trs, bool),
     Spawn(usize, Trs),
@@ -43,6 +48,8 @@ fn arb_step() -> impl Strategy<Value = Step> {
     let i = || 0usize..1000;
     prop_oneof![
         6 => proptest::collection::vec((i(), arb_trs()), 0..40).prop_map(Step::Write),
+        3 => proptest::collection::vec((i(), arb_trs()), 0..40).prop_map(Step::WriteSorted),
+        3 => proptest::collection::vec(arb_trs(), 0..40).prop_map(Step::WriteRun),
         2 => (i(), arb_trs(), any::<bool>()).prop_map(|(n, t, m)| Step::SetLocal(n, t, m)),
         1 => (i(), arb_trs()).prop_map(|(n, t)| Step::Spawn(n, t)),
         1 => i().prop_map(Step::Despawn),
@@ -85,15 +92,35 @@ impl Twins {
 
     fn step(&mut self, step: Step) -> Result<(), TestCaseError> {
         match step {
-            Step::Write(writes) => {
+            Step::Write(_) | Step::WriteSorted(_) | Step::WriteRun(_) => {
                 let generation = self.a.order_generation();
-                let targets: Vec<(usize, NodeId, Trs)> = writes
-                    .into_iter()
-                    .filter_map(|(i, v)| {
-                        let (ia, ib) = self.pick(i)?;
-                        Some((self.a.frame().index_of(ia)?, ib, v))
-                    })
-                    .collect();
+                let sorted = matches!(step, Step::WriteSorted(_));
+                let mut targets: Vec<(usize, NodeId, Trs)> = match step {
+                    Step::WriteRun(values) => {
+                        let frame = self.a.frame();
+                        let ids: Vec<NodeId> = frame.ids().collect();
+                        values
+                            .into_iter()
+                            .zip(ids)
+                            .filter_map(|(v, ia)| {
+                                let &(_, ib) = self.live.iter().find(|l| l.0 == ia)?;
+                                Some((frame.index_of(ia)?, ib, v))
+                            })
+                            .collect()
+                    }
+                    Step::Write(writes) | Step::WriteSorted(writes) => writes
+                        .into_iter()
+                        .filter_map(|(i, v)| {
+                            let (ia, ib) = self.pick(i)?;
+                            Some((self.a.frame().index_of(ia)?, ib, v))
+                        })
+                        .collect(),
+                    _ => unreachable!(),
+                };
+                if sorted {
+                    // Stable: a node written twice keeps its last value last.
+                    targets.sort_by_key(|t| t.0);
+                }
                 let Some(mut w) = self.a.pose_writer(generation) else {
                     prop_assert!(!self.a.frame().is_complete());
                     return Ok(());
@@ -375,4 +402,201 @@ fn streamed_writes_and_their_descendants() {
         s.world(ids[4]).unwrap().translation,
         glam_vec(0.0, 0.0, 5.0)
     );
+}
+
+/// A writer that writes the first nodes in order, with no gap, and stops: what is left
+/// to `update()` is exactly the part of the written nodes' subtrees after the last write
+/// (found from the ancestors of the next node), nothing of other subtrees.
+#[test]
+fn a_gap_free_run_leaves_only_its_own_subtrees_to_update() {
+    // Two roots with one child each; dense order r1, x, r2, y.
+    let mut s = Scene::new();
+    let r1 = s.spawn(None, Transform::IDENTITY).unwrap();
+    let x = s
+        .spawn(Some(r1), Transform::from_translation(Vec3::X))
+        .unwrap();
+    let r2 = s.spawn(None, Transform::IDENTITY).unwrap();
+    let y = s
+        .spawn(Some(r2), Transform::from_translation(Vec3::Y))
+        .unwrap();
+    s.update();
+    let generation = s.order_generation();
+    let ids: Vec<_> = s.frame().ids().collect();
+    assert_eq!(ids, [r1, x, r2, y]);
+    let up = |v: f32| (Vec3::Z * v, Quat::IDENTITY, Vec3::ONE);
+
+    // r1 and x: both streamed, their subtrees end before r2; update() adds nothing.
+    let mut w = s.pose_writer(generation).unwrap();
+    for (i, (t, r, sc)) in [(0, up(1.0)), (1, up(2.0))] {
+        w.set(i, t, r, sc).unwrap();
+    }
+    drop(w);
+    assert_eq!(s.world(x).unwrap().translation, glam_vec(0.0, 0.0, 3.0));
+    let stats = s.update();
+    assert_eq!(stats.recomputed, 2);
+    assert_eq!(s.frame().changed_ranges(), std::slice::from_ref(&(0..2)));
+    assert_eq!(s.world(y).unwrap().translation, glam_vec(0.0, 1.0, 0.0));
+
+    // r1 alone: x (after the run, in r1's subtree) is left to update(), r2 and y are not.
+    let (t, r, sc) = up(5.0);
+    s.pose_writer(generation).unwrap().set(0, t, r, sc).unwrap();
+    assert_eq!(s.world(x).unwrap().translation, glam_vec(0.0, 0.0, 3.0));
+    let stats = s.update();
+    assert_eq!(stats.recomputed, 2);
+    assert_eq!(s.world(x).unwrap().translation, glam_vec(0.0, 0.0, 7.0));
+    assert_eq!(s.world(y).unwrap().translation, glam_vec(0.0, 1.0, 0.0));
+    let mut changed: Vec<_> = s.frame().changed_ranges().to_vec();
+    changed.sort_by_key(|r| r.start);
+    assert_eq!(changed, [0..1, 1..2]);
+}
+
+/// A gap-free run, then a gap, then a write that ends the stream before its own subtree:
+/// the run's and the later write's subtrees both reach past it and are both finished by
+/// `update()`, giving what `set_local` gives.
+#[test]
+fn a_run_a_gap_and_a_write_then_update() {
+    let (mut s, ids) = chain(6);
+    let (mut t, _) = chain(6);
+    let generation = s.order_generation();
+    let values = [
+        (0, Vec3::Y, 1.0),
+        (1, Vec3::Z, 2.0),
+        (3, Vec3::new(1.0, 2.0, 3.0), 0.5),
+    ];
+    let mut w = s.pose_writer(generation).unwrap();
+    for &(i, tr, sc) in &values {
+        w.set(i, tr, Quat::from_rotation_x(0.25), Vec3::splat(sc))
+            .unwrap();
+    }
+    drop(w);
+    let t_ids: Vec<_> = t.frame().ids().collect();
+    for &(i, tr, sc) in &values {
+        t.set_local(
+            t_ids[i],
+            Transform::from_trs(tr, Quat::from_rotation_x(0.25), Vec3::splat(sc)),
+        )
+        .unwrap();
+    }
+    // Nodes 0..=3 streamed (2 computed on the way), 4 and 5 wait for update().
+    assert_eq!(s.update().recomputed, 6);
+    t.update();
+    for (a, b) in ids.iter().zip(&t_ids) {
+        assert_eq!(s.world(*a).unwrap(), t.world(*b).unwrap());
+        assert_eq!(s.normal_matrix(*a).unwrap(), t.normal_matrix(*b).unwrap());
+    }
+}
+
+/// The fast check of `set` only lets through what the full validation accepts: for
+/// non-finite components in every position, huge and tiny finite ones, and rotations at
+/// and past the unit tolerance, `set` succeeds exactly when `set_local` does and stores
+/// what it stores.
+#[test]
+fn set_accepts_exactly_what_set_local_accepts() {
+    let mut values = Vec::new();
+    let specials = [
+        f32::NAN,
+        f32::INFINITY,
+        f32::NEG_INFINITY,
+        f32::MAX,
+        -f32::MAX,
+        f32::MIN_POSITIVE / 4.0,
+        -0.0,
+    ];
+    for k in 0..3 {
+        for &v in &specials {
+            let mut t = [0.5f32; 3];
+            t[k] = v;
+            let mut sc = [1.5f32; 3];
+            sc[k] = v;
+            let mut q = [0.0, 0.0, 0.0, 1.0];
+            q[k] = v;
+            values.push((Vec3::from(t), Quat::IDENTITY, Vec3::ONE));
+            values.push((Vec3::ZERO, Quat::from_rotation_y(0.7), Vec3::from(sc)));
+            values.push((Vec3::ZERO, Quat::from_array(q), Vec3::ONE));
+        }
+    }
+    // Huge scale on a rotated frame (the composed matrix overflows for f32::MAX), and
+    // rotations at the edges of the fast path's and validation's tolerances.
+    values.push((
+        Vec3::ZERO,
+        Quat::from_rotation_z(0.8),
+        Vec3::splat(f32::MAX),
+    ));
+    for len2 in [1.0 + 4.0 * f32::EPSILON, 1.0 + 1e-5, 1.0 + 2e-3, 1.0 + 3e-3] {
+        values.push((
+            Vec3::ZERO,
+            Quat::from_xyzw(0.0, 0.0, 0.6, 0.8) * len2.sqrt(),
+            Vec3::ONE,
+        ));
+    }
+    for (tr, r, sc) in values {
+        let (mut a, ids_a) = chain(2);
+        let (mut b, ids_b) = chain(2);
+        let generation = a.order_generation();
+        let written = a.pose_writer(generation).unwrap().set(1, tr, r, sc);
+        let set = b.set_local(ids_b[1], Transform::from_trs(tr, r, sc));
+        assert_eq!(
+            written.is_ok(),
+            set.is_ok(),
+            "{tr} {r} {sc}: {written:?} {set:?}"
+        );
+        if let Err(e) = written {
+            assert!(matches!(e, SceneError::InvalidTransform { .. }), "{e:?}");
+        }
+        let (la, lb) = (a.local(ids_a[1]).unwrap(), b.local(ids_b[1]).unwrap());
+        assert_eq!(format!("{la:?}"), format!("{lb:?}"), "{tr} {r} {sc}");
+        a.update();
+        b.update();
+        let (wa, wb) = (a.world(ids_a[1]).unwrap(), b.world(ids_b[1]).unwrap());
+        assert_eq!(format!("{wa:?}"), format!("{wb:?}"), "{tr} {r} {sc}");
+    }
+}
+
+/// The written-local mark lives beside the mirror and singular flags: the reference pass,
+/// normals off and on again, and mirrored or singular written values keep both right.
+#[test]
+fn written_locals_and_flags_survive_every_pass() {
+    let (mut s, ids) = chain(3);
+    let generation = s.order_generation();
+    let mirror = (
+        Vec3::Y,
+        Quat::from_rotation_z(0.5),
+        Vec3::new(-1.0, 2.0, 1.0),
+    );
+    let flat = (Vec3::X, Quat::IDENTITY, Vec3::new(1.0, 0.0, 1.0));
+    let mut w = s.pose_writer(generation).unwrap();
+    w.set(1, mirror.0, mirror.1, mirror.2).unwrap();
+    w.set(2, flat.0, flat.1, flat.2).unwrap();
+    drop(w);
+    let expect = |s: &Scene| {
+        assert_eq!(
+            s.local(ids[1]).unwrap(),
+            Transform::from_trs(mirror.0, mirror.1, mirror.2)
+        );
+        assert_eq!(
+            s.local(ids[2]).unwrap(),
+            Transform::from_trs(flat.0, flat.1, flat.2)
+        );
+        let frame = s.frame();
+        assert!(frame.is_mirrored(1) && !frame.is_singular(1));
+        // Mirrored parent times a flat local: singular (not mirrored).
+        assert!(frame.is_singular(2) && !frame.is_mirrored(2));
+        assert!(!frame.is_mirrored(0) && !frame.is_singular(0));
+    };
+    s.update();
+    expect(&s);
+    s.update_with_matrix_stack();
+    expect(&s);
+    s.set_compute_normals(false);
+    s.set_local(ids[0], Transform::from_translation(Vec3::Z))
+        .unwrap();
+    s.update();
+    expect(&s);
+    s.set_compute_normals(true);
+    s.update();
+    expect(&s);
+    // A rebuild copies them back into the nodes.
+    s.spawn(Some(ids[2]), Transform::IDENTITY).unwrap();
+    s.update();
+    expect(&s);
 }
