@@ -55,7 +55,8 @@ Examples:
   armature convert model.gltf model.glb        glTF with side files -> one binary .glb
   armature convert scene.ron scene.glb         RON -> glTF (shapes become meshes)
   armature convert model.glb model.ron         glTF -> RON (meshes stay in the .glb)
-  armature convert robot.urdf robot.glb --joints '{\"elbow\": 1.2}'";
+  armature convert robot.urdf robot.glb --joints '{\"elbow\": 1.2}'
+  armature convert scenes.gltf second.glb --scene 1 --json   what was written, as JSON";
 
 /// `armature render --help`: examples.
 const RENDER_EXAMPLES: &str = "\
@@ -67,7 +68,8 @@ Examples:
   armature render robot.urdf --software -o robot.png   on Mesa's software driver
   armature render Fox.glb --animation Walk --time 0.5 -o pose.png
   armature render Fox.glb --animation 0 --fps 24 --loop -o walk.gif   (.png: APNG)
-  armature render robot.urdf --trajectory run.csv -o run.gif";
+  armature render robot.urdf --trajectory run.csv -o run.gif
+  armature render scenes.gltf --scene Lobby -o lobby.png --json   a JSON summary on stdout";
 
 /// `armature completions --help`: examples.
 const COMPLETIONS_EXAMPLES: &str = "\

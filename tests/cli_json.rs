@@ -109,6 +109,8 @@ fn render_json_describes_the_builtin_robot_image() {
         "--size",
         "64x48",
         "--software",
+        "--camera",
+        "0",
         "--json",
     ]);
     let Some(v) = json_of(&out) else { return };
@@ -138,7 +140,7 @@ fn render_json_describes_the_builtin_robot_image() {
     assert_eq!(v["animation_count"], 1);
     assert_eq!(v["skin_count"], 0);
     assert!(v["material_count"].as_u64().unwrap() >= 5, "{v}");
-    // The scene's only camera (a camera node named "camera") is the default.
+    // The scene's only camera, a camera node named "camera".
     assert_eq!(v["camera"]["source"], "file");
     assert_eq!(v["camera"]["index"], 0);
     assert_eq!(v["camera"]["name"], "camera");
@@ -259,17 +261,18 @@ fn render_scene_selects_by_index_and_name_and_refuses_a_missing_one() {
         (v["scene"].as_u64(), v["node_count"].as_u64()),
         (Some(0), Some(1))
     );
+    // Scene "first" has no camera: the view frames it.
     assert_eq!(v["camera"]["source"], "framed");
     for which in ["1", "second"] {
-        let v = json_of(&run(&["--scene", which])).unwrap();
+        let v = json_of(&run(&["--scene", which, "--camera", "0"])).unwrap();
         assert_eq!(v["scene"], 1, "{which}");
         assert_eq!(v["node_count"], 3, "{which}");
-        // The scene's first camera in hierarchy order is the default ...
+        // The scene's first camera in hierarchy order ...
         assert_eq!(v["camera"]["source"], "file");
         assert_eq!(v["camera"]["index"], 0);
         assert_eq!(v["camera"]["name"], "near");
     }
-    // ... and --camera picks another by index or by name.
+    // ... and its second, by index or by name.
     for which in ["1", "far"] {
         let v = json_of(&run(&["--scene", "second", "--camera", which])).unwrap();
         assert_eq!(v["camera"]["index"], 1, "{which}");

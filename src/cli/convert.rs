@@ -81,8 +81,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
         }
         _ => {
             return Err(format!(
-                "cannot write {}: the output must end in .ron, .gltf or .glb",
-                args.output.display()
+                "cannot write {ext:?} files: the output must end in .ron, .gltf or .glb"
             )
             .into());
         }

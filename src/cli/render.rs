@@ -16,8 +16,8 @@ use std::path::{Path, PathBuf};
 use armature_animation::TrajectoryInterpolation;
 use armature_loader::Loaded;
 use armature_render::{
-    CameraSelector, Gpu, GpuOptions, HeadlessRenderer, RenderCamera, RendererOptions, ShadingMode,
-    scene_bounds, scene_cameras, srgb8_to_linear,
+    CameraSelector, FrameStats, Gpu, GpuOptions, HeadlessRenderer, RenderCamera, RenderError,
+    RendererOptions, ShadingMode, scene_bounds, scene_cameras, srgb8_to_linear,
 };
 use armature_scenegraph::{Aabb, Scene};
 use serde_json::{Map, Value, json};
@@ -45,7 +45,8 @@ pub struct Args {
     /// --time) is written as .gif or as APNG (.png).
     #[arg(short, long, default_value = "render.png")]
     pub output: PathBuf,
-    /// Image size, WIDTHxHEIGHT.
+    /// Image size, WIDTHxHEIGHT, each side at most 16384 (software drivers draw the
+    /// largest sizes with --samples 1 only).
     #[arg(long, default_value = "800x600", value_parser = parse_size)]
     pub size: (u32, u32),
     /// Draw through the scene's camera with this name or index (hierarchy order). Default:
@@ -366,6 +367,28 @@ pub fn check_size(
     Ok(())
 }
 
+/// A render error as the CLI's one line: when the device ran out of memory for a
+/// `width`×`height` image with `samples` per pixel, the flags that need less (one sample
+/// per pixel needs a quarter of the multisampled buffers' memory; software drivers limit
+/// each buffer's size, so a large multisampled image can fail where a single-sampled one
+/// of the same size is drawn).
+fn out_of_memory_advice(e: RenderError, (width, height): (u32, u32), samples: u32) -> CliError {
+    let oom =
+        matches!(&e, RenderError::Gpu { reason, .. } if reason.starts_with("out of GPU memory"));
+    if !oom {
+        return e.into();
+    }
+    let fewer = if samples > 1 {
+        "--samples 1 (a quarter of the memory) or "
+    } else {
+        ""
+    };
+    format!(
+        "cannot render a {width}x{height} image with {samples} sample(s) per pixel: the device ran out of memory; try {fewer}a smaller --size"
+    )
+    .into()
+}
+
 /// Free memory in bytes (`MemAvailable` of `/proc/meminfo`), where the system says.
 fn available_memory() -> Option<u64> {
     let info = std::fs::read_to_string("/proc/meminfo").ok()?;
@@ -524,6 +547,17 @@ impl Studio<'_> {
         )
     }
 
+    /// One frame and its statistics; running out of memory says which flags need less.
+    fn draw(
+        &mut self,
+        scene: &Scene,
+        camera: &RenderCamera,
+    ) -> Result<(armature_render::image::RgbaImage, FrameStats), CliError> {
+        self.renderer
+            .render_with_stats(scene, camera)
+            .map_err(|e| out_of_memory_advice(e, self.args.size, self.args.samples))
+    }
+
     /// The summary's fields every output has.
     fn output_fields(&self, format: Format, animated: bool) -> Map<String, Value> {
         let (w, h) = self.args.size;
@@ -557,7 +591,7 @@ impl Studio<'_> {
             m.pose(scene, t)?;
         }
         let camera = self.camera(scene)?;
-        let (image, stats) = self.renderer.render_with_stats(scene, &camera)?;
+        let (image, stats) = self.draw(scene, &camera)?;
         report.warn_all(&stats.warnings);
         output::write_still(&mut file, format, &image)?;
         file.commit()?;
@@ -617,7 +651,7 @@ impl Studio<'_> {
                 if first_camera.is_none() {
                     first_camera = Some(camera_json(scene, &camera));
                 }
-                let (image, stats) = self.renderer.render_with_stats(scene, &camera)?;
+                let (image, stats) = self.draw(scene, &camera)?;
                 draw_calls = draw_calls.max(stats.draw_calls);
                 triangles = triangles.max(stats.triangles);
                 for w in stats.warnings {
@@ -698,6 +732,31 @@ mod tests {
             name: "llvmpipe".into(),
             ..wgpu::AdapterInfo::new(device_type, wgpu::Backend::Vulkan)
         }
+    }
+
+    #[test]
+    fn out_of_memory_names_the_flags_that_need_less() {
+        let oom = || RenderError::Gpu {
+            what: "a frame",
+            reason: "out of GPU memory (Out of Memory); a smaller image needs less".into(),
+        };
+        let e = out_of_memory_advice(oom(), (12000, 12000), 4).to_string();
+        assert_eq!(
+            e,
+            "cannot render a 12000x12000 image with 4 sample(s) per pixel: the device ran out of memory; try --samples 1 (a quarter of the memory) or a smaller --size"
+        );
+        let e = out_of_memory_advice(oom(), (16384, 16384), 1).to_string();
+        assert!(
+            e.ends_with("ran out of memory; try a smaller --size"),
+            "{e}"
+        );
+        // Other errors pass through unchanged.
+        let other = RenderError::Gpu {
+            what: "a frame",
+            reason: "a validation error".into(),
+        };
+        let text = other.to_string();
+        assert_eq!(out_of_memory_advice(other, (8, 8), 4).to_string(), text);
     }
 
     #[test]
