@@ -488,6 +488,22 @@ impl Joint {
         Ok(p)
     }
 
+    /// The position [`Joint::checked_position`] returns for `q`, bit for bit, or `None`
+    /// where it returns an error: the bulk setters' fast path, which builds no message (a
+    /// 1-DoF joint costs a length, a finiteness and a limits test).
+    #[inline]
+    pub(crate) fn try_position(&self, q: &[f32]) -> Option<[f32; 7]> {
+        if let [v] = *q
+            && self.kind.position_len() == 1
+        {
+            let ok = v.is_finite() && self.limits.is_none_or(|l| l.contains(v));
+            let mut p = [0.0; 7];
+            p[0] = v;
+            return ok.then_some(p);
+        }
+        self.checked_position(q).ok()
+    }
+
     /// Stores a position made by [`Joint::checked_position`] (or a mimic value).
     pub(crate) fn store_position(&mut self, p: [f32; 7]) {
         self.position = p;
@@ -608,8 +624,13 @@ pub(crate) fn compose(origin: Transform, kind: JointKind, axis: Vec3, q: &[f32])
                 return origin;
             }
             let (t, r) = motion_trs(kind, axis, q);
+            // A rotation about the joint frame's origin leaves the origin's translation.
+            let translation = match kind {
+                JointKind::Revolute | JointKind::Continuous => translation,
+                _ => translation + rotation * (scale * t),
+            };
             Transform::Trs {
-                translation: translation + rotation * (scale * t),
+                translation,
                 rotation: (rotation * r).normalize(),
                 scale,
             }

@@ -1,9 +1,23 @@
 //! Setting joint positions through the scene: [`JointIndex`], an index of a scene's joints
 //! and of the mimic joints following each independent one, and the all-or-nothing bulk
-//! setter [`JointIndex::set_joint_positions`].
+//! setters [`JointIndex::set_joint_positions`] (by node) and
+//! [`JointIndex::set_all_positions`] (every independent joint, in the index's order).
+//!
+//! A call runs in two phases. The check reads the scene only: one pass over the joint
+//! components in the index's order checks that they are still the ones indexed, checks each
+//! new position (length, finiteness, limits) and computes every written node's local
+//! transform (mimic followers from their leaders' new values) into buffers the index keeps
+//! — no allocation, no hashing (a node id finds its joint through a table indexed by the
+//! id's slot). Only when everything passed does the write phase store the positions (a
+//! second pass over the components) and the locals, through the scene's
+//! [`PoseWriter`](armature_scenegraph::PoseWriter) in dense propagation order: on a scene
+//! updated since its last change the writer propagates each local as it is written, so
+//! [`Scene::update`] has little left to do. Any failure of the check hands over to a plain
+//! re-check in the caller's order that builds the error (the first bad value named by
+//! its joint), so the fast path never builds a message.
 
-use std::collections::HashMap;
-use std::hash::{BuildHasherDefault, Hasher};
+use std::ops::Range;
+use std::sync::{Mutex, TryLockError};
 
 use armature_scenegraph::{NodeId, Scene, Transform};
 
@@ -14,13 +28,19 @@ use crate::mimic::{self, Relation};
 /// The joints of a scene, with every mimic chain folded and, per independent joint, the
 /// list of joints that follow it (directly or through other mimic joints).
 ///
-/// Setting joints then costs one pass over the scene's joint components (no lookups, no
-/// chain walks) plus the joints written and their followers. Like a
-/// [`Robot`](crate::Robot), the index is a snapshot of the scene's mimic structure; unlike
-/// it, it checks that snapshot on every call: after a [`Joint`] component was inserted,
-/// removed or re-wired (another mimic relation) the setters refuse with
+/// Setting joints then costs one pass over the scene's joint components to check them (no
+/// lookups, no chain walks, no allocation) plus the joints written and their followers.
+/// Like a [`Robot`](crate::Robot), the index is a snapshot of the scene's mimic structure;
+/// unlike it, it checks that snapshot on every call: after a [`Joint`] component was
+/// inserted, removed or re-wired (another mimic relation) the setters refuse with
 /// [`KinematicsError::StaleJointIndex`] and change nothing — build a new index then.
-/// Positions may change freely.
+/// Positions, limits and origins may change freely, and so may the scene's hierarchy: the
+/// index re-reads its joints' dense propagation indices when the
+/// [order generation](Scene::order_generation) moved on.
+///
+/// The index keeps scratch buffers for the setters behind a lock that is only ever tried
+/// (a call that finds them in use by another thread works on buffers of its own), so the
+/// setters take `&self` and an index can be shared.
 ///
 /// ```
 /// use armature_kinematics::{Joint, JointIndex};
@@ -39,29 +59,143 @@ use crate::mimic::{self, Relation};
 /// // All or nothing: the second value is out of limits, so the first is not written.
 /// assert!(index.set_joint_positions(&mut scene, &[(a, &[0.5]), (a, &[3.0])]).is_err());
 /// assert_eq!(scene.get::<Joint>(a)?.value(), 0.25);
+/// // Every independent joint at once, in the index's order (here only `a`).
+/// assert_eq!(index.position_len(), 1);
+/// index.set_all_positions(&mut scene, &[-0.5])?;
+/// assert_eq!(scene.get::<Joint>(b)?.value(), -0.5);
 /// # Ok::<(), armature_kinematics::KinematicsError>(())
 /// ```
-#[derive(Clone, Debug)]
+#[derive(Debug)]
 pub struct JointIndex {
     scene: u32,
-    /// Every joint node, in the scene's component order.
+    /// Every joint node, in the scene's component order (the index's order).
     nodes: Vec<NodeId>,
-    slot: HashMap<NodeId, u32, BuildHasherDefault<IdHasher>>,
-    /// Per joint: its own mimic relation as the scene held it (to notice re-wiring).
-    direct: Vec<Option<Mimic>>,
-    /// Per joint: its relation to an independent joint, chains folded.
-    folded: Vec<Option<Relation>>,
+    /// Per node slot (the index of [`NodeId::index_and_generation`]): the joint's place in
+    /// `nodes`, or `NONE`. A hit is confirmed by comparing the whole id.
+    by_slot: Vec<u32>,
+    /// Per joint, what the check reads (one array: one bounds check per joint).
+    entries: Vec<Entry>,
     /// Followers of joint `i`: `followers[follower_start[i]..follower_start[i + 1]]`.
     follower_start: Vec<u32>,
     followers: Vec<u32>,
-    /// Per joint: its node's dense propagation index in the order of `generation`
-    /// (`u32::MAX`: not propagated then), for the scene's bulk pose writer.
-    dense: Vec<u32>,
-    generation: u64,
+    position_len: usize,
+    /// The independent joints, in order.
+    independent: Vec<u32>,
+    buffers: Mutex<Buffers>,
 }
 
-/// One checked write: the joint's slot in the index, its new position, its node's local.
-type Write = (u32, [f32; 7], Transform);
+/// "None" for the `u32` tables.
+const NONE: u32 = u32::MAX;
+
+/// One joint of the index.
+#[derive(Clone, Copy, Debug)]
+struct Entry {
+    node: NodeId,
+    /// Its own mimic relation as the scene held it (to notice re-wiring).
+    direct: Option<Mimic>,
+    /// Its relation to an independent joint, chains folded.
+    folded: Option<Relation>,
+    /// Where its values start in [`JointIndex::set_all_positions`]' vector (`NONE` for a
+    /// mimic or fixed joint) and how many it takes (its kind's, when indexed).
+    offset: u32,
+    width: u8,
+}
+
+/// One joint's part of a call.
+#[derive(Clone, Copy, Debug)]
+struct Slot {
+    /// [`JointIndex::set_joint_positions`]: the (last) value naming the joint, or `NONE`.
+    value: u32,
+    /// Written by this call, with this position and local.
+    written: bool,
+    position: [f32; 7],
+    local: Transform,
+}
+
+/// The setters' working memory, sized once (per joint) and reused by every call.
+#[derive(Clone, Debug, Default)]
+struct Buffers {
+    /// The order generation `dense` and `by_dense` were read in (`None`: never).
+    generation: Option<u64>,
+    /// Per joint: its node's dense propagation index then (`NONE`: not propagated).
+    dense: Vec<u32>,
+    /// The propagated joints, by increasing dense index.
+    by_dense: Vec<u32>,
+    /// Per joint: this call's value, position and local.
+    slots: Vec<Slot>,
+    /// Followers placed before their leader in the index: computed after the pass.
+    deferred: Vec<u32>,
+}
+
+impl Buffers {
+    fn for_joints(n: usize) -> Buffers {
+        Buffers {
+            generation: None,
+            dense: vec![NONE; n],
+            by_dense: Vec::with_capacity(n),
+            slots: vec![
+                Slot {
+                    value: NONE,
+                    written: false,
+                    position: [0.0; 7],
+                    local: Transform::IDENTITY,
+                };
+                n
+            ],
+            deferred: Vec::new(),
+        }
+    }
+
+    /// Reads the joint nodes' dense indices in the scene's current order.
+    fn read_dense(&mut self, scene: &Scene, nodes: &[NodeId]) {
+        self.generation = None;
+        let frame = scene.frame();
+        self.dense.clear();
+        self.dense.extend(nodes.iter().map(|&n| {
+            frame
+                .index_of(n)
+                .and_then(|i| u32::try_from(i).ok())
+                .unwrap_or(NONE)
+        }));
+        self.by_dense.clear();
+        self.by_dense
+            .extend((0..nodes.len() as u32).filter(|&i| self.dense[i as usize] != NONE));
+        let dense = &self.dense;
+        self.by_dense.sort_unstable_by_key(|&i| dense[i as usize]);
+        self.generation = Some(scene.order_generation());
+    }
+}
+
+impl Clone for JointIndex {
+    fn clone(&self) -> JointIndex {
+        let buffers = match self.buffers.try_lock() {
+            Ok(b) => b.clone(),
+            Err(TryLockError::Poisoned(p)) => p.into_inner().clone(),
+            Err(TryLockError::WouldBlock) => Buffers::for_joints(self.nodes.len()),
+        };
+        JointIndex {
+            scene: self.scene,
+            nodes: self.nodes.clone(),
+            by_slot: self.by_slot.clone(),
+            entries: self.entries.clone(),
+            follower_start: self.follower_start.clone(),
+            followers: self.followers.clone(),
+            position_len: self.position_len,
+            independent: self.independent.clone(),
+            buffers: Mutex::new(buffers),
+        }
+    }
+}
+
+/// What a setter writes: values by node, or every independent joint's in index order.
+#[derive(Clone, Copy)]
+enum Input<'v> {
+    ByNode(&'v [(NodeId, &'v [f32])]),
+    InOrder(&'v [f32]),
+}
+
+/// The fast check found something wrong; the plain re-check says what.
+struct Refused;
 
 impl JointIndex {
     /// Indexes the scene's [`Joint`] components (one pass), folding mimic chains in linear
@@ -73,15 +207,20 @@ impl JointIndex {
     pub fn new(scene: &Scene) -> Result<JointIndex, KinematicsError> {
         let joints: Vec<(NodeId, &Joint)> = scene.iter::<Joint>().collect();
         let nodes: Vec<NodeId> = joints.iter().map(|&(n, _)| n).collect();
-        let mut slot = HashMap::with_capacity_and_hasher(nodes.len(), Default::default());
-        slot.extend(nodes.iter().enumerate().map(|(i, &n)| (n, i as u32)));
+        let slots = nodes
+            .iter()
+            .map(|n| n.index_and_generation().0 as usize + 1);
+        let mut by_slot = vec![NONE; slots.max().unwrap_or(0)];
+        for (i, n) in nodes.iter().enumerate() {
+            by_slot[n.index_and_generation().0 as usize] = i as u32;
+        }
         let direct: Vec<Option<Mimic>> = joints.iter().map(|(_, j)| j.mimic()).collect();
         let mut relations = Vec::with_capacity(joints.len());
         for &(_, joint) in &joints {
             relations.push(match joint.mimic() {
                 None => None,
                 Some(m) => Some(Relation {
-                    leader: leader_slot(&joints, &slot, joint, m.leader)?,
+                    leader: leader_slot(&joints, &nodes, &by_slot, joint, m.leader)?,
                     multiplier: m.multiplier,
                     offset: m.offset,
                 }),
@@ -92,46 +231,96 @@ impl JointIndex {
             reason: "the mimic relations form a cycle".to_owned(),
         })?;
         let (follower_start, followers) = follower_lists(&folded);
-        let mut index = JointIndex {
+        let width: Vec<u8> = joints
+            .iter()
+            .map(|(_, j)| j.kind().position_len() as u8)
+            .collect();
+        let mut entries = Vec::with_capacity(joints.len());
+        let mut independent = Vec::new();
+        let mut position_len = 0;
+        for (i, r) in folded.iter().enumerate() {
+            let mut offset = NONE;
+            if r.is_none() && width[i] > 0 {
+                offset = position_len as u32;
+                position_len += width[i] as usize;
+                independent.push(i as u32);
+            }
+            entries.push(Entry {
+                node: nodes[i],
+                direct: direct[i],
+                folded: *r,
+                offset,
+                width: width[i],
+            });
+        }
+        let mut buffers = Buffers::for_joints(nodes.len());
+        buffers.read_dense(scene, &nodes);
+        Ok(JointIndex {
             scene: scene.instance_id(),
             nodes,
-            slot,
-            direct,
-            folded,
+            by_slot,
+            entries,
             follower_start,
             followers,
-            dense: Vec::new(),
-            generation: 0,
-        };
-        index.refresh_dense(scene);
-        Ok(index)
+            position_len,
+            independent,
+            buffers: Mutex::new(buffers),
+        })
     }
 
-    /// Reads the joint nodes' dense propagation indices again (after a topology change and
-    /// an update). The setters write joint locals through the scene's bulk
-    /// [`PoseWriter`](armature_scenegraph::PoseWriter) while the scene's
-    /// [order generation](Scene::order_generation) is the one recorded here, and through
+    /// Reads the joint nodes' dense propagation indices again. The setters do it
+    /// themselves when the scene's [order generation](Scene::order_generation) is no
+    /// longer the one last read; this only moves that work out of the next call. They
+    /// write joint locals through the scene's bulk
+    /// [`PoseWriter`](armature_scenegraph::PoseWriter) while the scene's order is current
+    /// (no spawn, despawn or re-link since the last [`Scene::update`]), and through
     /// [`Scene::set_local`] (the same result, slower) otherwise.
     pub fn refresh_dense(&mut self, scene: &Scene) {
-        let frame = scene.frame();
-        self.dense.clear();
-        self.dense.extend(self.nodes.iter().map(|&n| {
-            frame
-                .index_of(n)
-                .and_then(|i| u32::try_from(i).ok())
-                .unwrap_or(u32::MAX)
-        }));
-        self.generation = scene.order_generation();
+        let buffers = self
+            .buffers
+            .get_mut()
+            .unwrap_or_else(|poisoned| poisoned.into_inner());
+        buffers.read_dense(scene, &self.nodes);
+    }
+
+    /// Every joint node, in the index's order (the scene's component order when indexed).
+    pub fn joints(&self) -> &[NodeId] {
+        &self.nodes
+    }
+
+    /// The joints [`JointIndex::set_all_positions`] sets — the independent ones that have a
+    /// position (neither mimic nor fixed) — in the index's order, each with the range of
+    /// its values in the vector that method takes.
+    pub fn independent_joints(&self) -> impl ExactSizeIterator<Item = (NodeId, Range<usize>)> + '_ {
+        self.independent.iter().map(|&i| {
+            let e = &self.entries[i as usize];
+            let range = e.offset as usize..e.offset as usize + e.width as usize;
+            (self.nodes[i as usize], range)
+        })
+    }
+
+    /// How many values [`JointIndex::set_all_positions`] takes: the position lengths of
+    /// the independent joints, added up.
+    pub fn position_len(&self) -> usize {
+        self.position_len
     }
 
     /// The joints following `leader` (directly or through other mimic joints); none for a
     /// node the index does not know or a mimic joint.
     pub fn followers(&self, leader: NodeId) -> impl Iterator<Item = NodeId> + '_ {
-        let list = match self.slot.get(&leader) {
-            Some(&i) => self.followers_of(i as usize),
+        let list = match self.joint_of(leader) {
+            Some(i) => self.followers_of(i),
             None => &[],
         };
         list.iter().map(|&f| self.nodes[f as usize])
+    }
+
+    /// The joint of `node` in the index, if it has one.
+    #[inline]
+    fn joint_of(&self, node: NodeId) -> Option<usize> {
+        let slot = node.index_and_generation().0 as usize;
+        let i = *self.by_slot.get(slot)? as usize;
+        (self.nodes.get(i) == Some(&node)).then_some(i)
     }
 
     fn followers_of(&self, i: usize) -> &[u32] {
@@ -145,13 +334,13 @@ impl JointIndex {
     ///
     /// All or nothing: every node, joint and value is checked before anything is written,
     /// so a rejected call leaves the scene exactly as it was. A node listed twice gets its
-    /// last value.
+    /// last value (both are checked).
     ///
     /// # Errors
-    /// A scene error for a stale node or one without a [`Joint`];
-    /// [`KinematicsError::BadMimic`] for a mimic joint (set its leader);
+    /// For the first bad entry of `values`: a scene error for a stale node or one without
+    /// a [`Joint`]; [`KinematicsError::BadMimic`] for a mimic joint (set its leader);
     /// [`KinematicsError::PositionLength`], [`KinematicsError::BadPosition`],
-    /// [`KinematicsError::OutOfLimits`] for bad values;
+    /// [`KinematicsError::OutOfLimits`] for bad values. Before those,
     /// [`KinematicsError::StaleJointIndex`] when the scene's joints no longer match the
     /// index.
     pub fn set_joint_positions(
@@ -159,31 +348,58 @@ impl JointIndex {
         scene: &mut Scene,
         values: &[(NodeId, &[f32])],
     ) -> Result<(), KinematicsError> {
-        let joints = self.joints(scene)?;
-        let mut writes = Vec::with_capacity(values.len() + self.followers.len());
-        for &(node, q) in values {
-            let Some(&i) = self.slot.get(&node) else {
-                // Not a joint node: let the scene say why (stale id, no joint component).
-                scene.get::<Joint>(node)?;
-                return Err(KinematicsError::StaleJointIndex(format!(
-                    "node {node} has a joint the index does not know"
-                )));
-            };
-            let joint = joints[i as usize];
-            if joint.mimic().is_some() {
-                return Err(KinematicsError::BadMimic {
-                    joint: joint.name().to_owned(),
-                    reason: "a mimic joint follows its leader; set the leader instead".to_owned(),
-                });
+        self.with_buffers(|b| {
+            for slot in &mut b.slots {
+                slot.value = NONE;
             }
-            let position = joint.checked_position(q)?;
-            push_local(&mut writes, joint, i, position)?;
-            for &f in self.followers_of(i as usize) {
-                self.push_follower(&mut writes, &joints, f, position[0])?;
+            let mut repeated = false;
+            for (k, &(node, _)) in values.iter().enumerate() {
+                match self.joint_of(node) {
+                    Some(i) if self.entries[i].direct.is_none() => {
+                        let slot = &mut b.slots[i];
+                        repeated |= slot.value != NONE;
+                        slot.value = k as u32;
+                    }
+                    _ => return Err(self.first_error(scene, values)),
+                }
             }
+            if repeated {
+                // The fast check sees only the last value of a joint: check them all.
+                self.check_plainly(scene, values)?;
+            }
+            self.set(scene, b, Input::ByNode(values))
+        })
+    }
+
+    /// Sets every independent joint at once: `positions` holds their values one after the
+    /// other in the index's order ([`JointIndex::independent_joints`] says which joint
+    /// takes which range; [`JointIndex::position_len`] values in all), each checked as
+    /// [`Joint::set_position`] does. Writes the nodes' local transforms and those of every
+    /// mimic joint (fixed joints, which have no position, are left as they are); call
+    /// [`Scene::update`] afterwards for world matrices. The same result as
+    /// [`JointIndex::set_joint_positions`] with every joint of
+    /// [`JointIndex::independent_joints`] listed, without a node id to look up per joint.
+    ///
+    /// All or nothing, as [`JointIndex::set_joint_positions`].
+    ///
+    /// # Errors
+    /// [`KinematicsError::PositionsLength`] when `positions` does not hold
+    /// [`JointIndex::position_len`] values; [`KinematicsError::StaleJointIndex`] when the
+    /// scene's joints no longer match the index (also when a joint was replaced by one of
+    /// another position length); for the first bad value in order
+    /// [`KinematicsError::BadPosition`] or [`KinematicsError::OutOfLimits`].
+    pub fn set_all_positions(
+        &self,
+        scene: &mut Scene,
+        positions: &[f32],
+    ) -> Result<(), KinematicsError> {
+        if positions.len() != self.position_len {
+            return Err(KinematicsError::PositionsLength {
+                expected: self.position_len,
+                got: positions.len(),
+            });
         }
-        drop(joints);
-        self.write(scene, &writes)
+        self.with_buffers(|b| self.set(scene, b, Input::InOrder(positions)))
     }
 
     /// Writes every joint node's local transform from its joint (`origin · motion(q)`), a
@@ -194,29 +410,185 @@ impl JointIndex {
     /// [`KinematicsError::StaleJointIndex`] as [`JointIndex::set_joint_positions`]; a NaN
     /// position.
     pub fn apply_all(&self, scene: &mut Scene) -> Result<usize, KinematicsError> {
-        let joints = self.joints(scene)?;
-        let mut writes = Vec::with_capacity(joints.len());
-        for (i, joint) in joints.iter().enumerate() {
-            match self.folded[i] {
-                Some(r) => {
-                    let leader = joints[r.leader].value();
-                    self.push_follower(&mut writes, &joints, i as u32, leader)?;
+        self.with_buffers(|b| {
+            let joints = self.current_joints(scene)?;
+            for (i, joint) in joints.iter().enumerate() {
+                let position = match self.entries[i].folded {
+                    Some(r) => follower_position(r, joints[r.leader].value()),
+                    None => {
+                        let mut position = [0.0; 7];
+                        position[..joint.position().len()].copy_from_slice(joint.position());
+                        position
+                    }
+                };
+                let local = joint.local_transform_at(&position);
+                if !is_finite(&local) {
+                    return Err(overflow(joint, &position));
                 }
+                b.slots[i] = Slot {
+                    value: NONE,
+                    written: true,
+                    position,
+                    local,
+                };
+            }
+            drop(joints);
+            self.write(scene, b)?;
+            Ok(self.nodes.len())
+        })
+    }
+
+    /// Runs `f` on the index's buffers, or on fresh ones while another thread holds them.
+    fn with_buffers<T>(&self, f: impl FnOnce(&mut Buffers) -> T) -> T {
+        match self.buffers.try_lock() {
+            Ok(mut b) => f(&mut b),
+            // A panic elsewhere cannot leave them inconsistent: every call resets them.
+            Err(TryLockError::Poisoned(p)) => f(&mut p.into_inner()),
+            Err(TryLockError::WouldBlock) => f(&mut Buffers::for_joints(self.nodes.len())),
+        }
+    }
+
+    /// The check, then (when it passed) the write.
+    fn set(&self, scene: &mut Scene, b: &mut Buffers, input: Input) -> Result<(), KinematicsError> {
+        if self.check(scene, b, input).is_err() {
+            return Err(match input {
+                Input::ByNode(values) => self.first_error(scene, values),
+                Input::InOrder(positions) => self.first_error_in_order(scene, positions),
+            });
+        }
+        self.write(scene, b)
+    }
+
+    /// The fast check: one pass over the joint components in index order, verifying they
+    /// are the indexed ones and computing every written joint's position and local into
+    /// `b.slots` (`written` marks them). Reads the scene only.
+    fn check(&self, scene: &Scene, b: &mut Buffers, input: Input) -> Result<(), Refused> {
+        if scene.instance_id() != self.scene {
+            return Err(Refused);
+        }
+        b.deferred.clear();
+        let slots = &mut b.slots[..];
+        let mut joints = scene.iter::<Joint>();
+        for (i, e) in self.entries.iter().enumerate() {
+            let (id, joint) = joints.next().ok_or(Refused)?;
+            if id != e.node || joint.mimic() != e.direct {
+                return Err(Refused);
+            }
+            let position = match e.folded {
                 None => {
-                    let mut position = [0.0; 7];
-                    position[..joint.position().len()].copy_from_slice(joint.position());
-                    push_local(&mut writes, joint, i as u32, position)?;
+                    let q = match input {
+                        Input::ByNode(values) => match slots[i].value {
+                            NONE => {
+                                slots[i].written = false;
+                                continue;
+                            }
+                            k => values[k as usize].1,
+                        },
+                        Input::InOrder(positions) => {
+                            let width = e.width as usize;
+                            if joint.kind().position_len() != width {
+                                return Err(Refused);
+                            }
+                            if width == 0 {
+                                // A fixed joint: nothing to set.
+                                slots[i].written = false;
+                                continue;
+                            }
+                            let start = e.offset as usize;
+                            &positions[start..start + width]
+                        }
+                    };
+                    joint.try_position(q).ok_or(Refused)?
+                }
+                Some(r) if r.leader < i && slots[r.leader].written => {
+                    follower_position(r, slots[r.leader].position[0])
+                }
+                Some(r) => {
+                    // Before its leader in the index: computed once the leader is.
+                    let later = r.leader > i
+                        && match input {
+                            Input::ByNode(_) => slots[r.leader].value != NONE,
+                            Input::InOrder(_) => true,
+                        };
+                    if later {
+                        b.deferred.push(i as u32);
+                    }
+                    slots[i].written = false;
+                    continue;
+                }
+            };
+            put(&mut slots[i], joint, position)?;
+        }
+        if joints.next().is_some() {
+            return Err(Refused);
+        }
+        for d in 0..b.deferred.len() {
+            let f = b.deferred[d] as usize;
+            let r = self.entries[f].folded.ok_or(Refused)?;
+            if b.slots[r.leader].written {
+                let joint = scene.get::<Joint>(self.nodes[f]).map_err(|_| Refused)?;
+                let position = follower_position(r, b.slots[r.leader].position[0]);
+                put(&mut b.slots[f], joint, position)?;
+            }
+        }
+        Ok(())
+    }
+
+    /// Stores what a passed check computed: joint positions in one pass over the
+    /// component map, then the nodes' locals — through the pose writer in dense order
+    /// (propagated as they are written when the scene was clean), the rest (matrix locals,
+    /// nodes not propagated, a stale order) through `set_local`. Cannot fail for a check
+    /// made on this scene unchanged since (the nodes are live, the transforms finite).
+    fn write(&self, scene: &mut Scene, b: &mut Buffers) -> Result<(), KinematicsError> {
+        for ((_, joint), slot) in scene.iter_mut::<Joint>().zip(&b.slots) {
+            if slot.written {
+                joint.store_position(slot.position);
+            }
+        }
+        let generation = scene.order_generation();
+        let current = scene.frame().is_complete();
+        if current && b.generation != Some(generation) {
+            b.read_dense(scene, &self.nodes);
+        }
+        // TRS locals of propagated nodes through the writer, in dense order; the rest
+        // (matrix locals, nodes not propagated, everything while the order is stale)
+        // through set_local.
+        let mut by_writer = false;
+        let mut rest = false;
+        if current && let Some(mut writer) = scene.pose_writer(generation) {
+            by_writer = true;
+            rest = b.by_dense.len() < self.nodes.len();
+            for &i in &b.by_dense {
+                let slot = &b.slots[i as usize];
+                if !slot.written {
+                    continue;
+                }
+                match slot.local {
+                    Transform::Trs {
+                        translation,
+                        rotation,
+                        scale,
+                    } => writer.set(b.dense[i as usize] as usize, translation, rotation, scale)?,
+                    Transform::Matrix(_) => rest = true,
                 }
             }
         }
-        drop(joints);
-        self.write(scene, &writes)?;
-        Ok(writes.len())
+        if !by_writer || rest {
+            for (i, &node) in self.nodes.iter().enumerate() {
+                let slot = &b.slots[i];
+                let by_set_local =
+                    !by_writer || b.dense[i] == NONE || matches!(slot.local, Transform::Matrix(_));
+                if slot.written && by_set_local {
+                    scene.set_local(node, slot.local)?;
+                }
+            }
+        }
+        Ok(())
     }
 
     /// The scene's joints in index order, after checking that they are the ones indexed
     /// (same nodes, same mimic relations): one pass over the component map.
-    fn joints<'s>(&self, scene: &'s Scene) -> Result<Vec<&'s Joint>, KinematicsError> {
+    fn current_joints<'s>(&self, scene: &'s Scene) -> Result<Vec<&'s Joint>, KinematicsError> {
         if scene.instance_id() != self.scene {
             return Err(KinematicsError::StaleJointIndex(
                 "it was built for another scene".to_owned(),
@@ -226,7 +598,7 @@ impl JointIndex {
         let mut out = Vec::with_capacity(self.nodes.len());
         for (i, &node) in self.nodes.iter().enumerate() {
             match it.next() {
-                Some((id, j)) if id == node && j.mimic() == self.direct[i] => out.push(j),
+                Some((id, j)) if id == node && j.mimic() == self.entries[i].direct => out.push(j),
                 Some((id, j)) if id == node => {
                     return Err(KinematicsError::StaleJointIndex(format!(
                         "the mimic relation of joint {:?} changed",
@@ -248,85 +620,112 @@ impl JointIndex {
         Ok(out)
     }
 
-    /// Pushes the write for follower `f` when its independent leader is set to
-    /// `leader_value`.
-    fn push_follower(
-        &self,
-        writes: &mut Vec<Write>,
-        joints: &[&Joint],
-        f: u32,
-        leader_value: f32,
-    ) -> Result<(), KinematicsError> {
-        let joint = joints[f as usize];
-        let mut position = [0.0; 7];
-        if let Some(r) = self.folded[f as usize] {
-            position[0] = r.multiplier * leader_value + r.offset;
+    /// The error of a refused [`JointIndex::set_joint_positions`] call.
+    #[cold]
+    #[inline(never)]
+    fn first_error(&self, scene: &Scene, values: &[(NodeId, &[f32])]) -> KinematicsError {
+        match self.check_plainly(scene, values) {
+            Err(e) => e,
+            // The fast check refuses exactly what this one does; should they ever
+            // disagree, refusing (with nothing written) is the safe answer.
+            Ok(()) => KinematicsError::StaleJointIndex(
+                "the joints could not be checked against the index".to_owned(),
+            ),
         }
-        push_local(writes, joint, f, position)
     }
 
-    /// Stores checked writes: joint positions in one pass over the component map, then
-    /// the nodes' local transforms. Cannot fail for writes made by this index on an
-    /// unchanged scene (the nodes are live, the transforms validated).
-    fn write(&self, scene: &mut Scene, writes: &[Write]) -> Result<(), KinematicsError> {
-        let mut pending: Vec<Option<[f32; 7]>> = vec![None; self.nodes.len()];
-        for &(i, position, _) in writes {
-            pending[i as usize] = Some(position);
-        }
-        for ((_, joint), p) in scene.iter_mut::<Joint>().zip(&pending) {
-            if let Some(p) = p {
-                joint.store_position(*p);
+    /// The error of a refused [`JointIndex::set_all_positions`] call (of the right length).
+    #[cold]
+    #[inline(never)]
+    fn first_error_in_order(&self, scene: &Scene, positions: &[f32]) -> KinematicsError {
+        let joints = match self.current_joints(scene) {
+            Ok(joints) => joints,
+            Err(e) => return e,
+        };
+        for (joint, e) in joints.iter().zip(&self.entries) {
+            let width = e.width as usize;
+            if e.folded.is_none() && joint.kind().position_len() != width {
+                return KinematicsError::StaleJointIndex(format!(
+                    "joint {:?} takes {} position value(s) now, not {width}",
+                    joint.name(),
+                    joint.kind().position_len(),
+                ));
             }
         }
-        let bulk = scene.frame().is_complete() && scene.order_generation() == self.generation;
-        let mut rest = writes;
-        if bulk && let Some(mut writer) = scene.pose_writer(self.generation) {
-            // TRS locals by dense index, in order, up to the first one the writer cannot
-            // take (a matrix local, an unpropagated node); the rest through set_local, so
-            // a node written twice still gets its last value.
-            let mut done = 0;
-            for &(i, _, local) in writes {
-                let dense = self.dense[i as usize];
-                match local {
-                    Transform::Trs {
-                        translation,
-                        rotation,
-                        scale,
-                    } if dense != u32::MAX => {
-                        writer.set(dense as usize, translation, rotation, scale)?
-                    }
-                    _ => break,
+        let values: Vec<(NodeId, &[f32])> = self
+            .independent_joints()
+            .map(|(node, range)| (node, &positions[range]))
+            .collect();
+        self.first_error(scene, &values)
+    }
+
+    /// Checks `values` one by one in their order, as the setters' contract describes, and
+    /// returns the first error: the reference the fast check must agree with.
+    fn check_plainly(
+        &self,
+        scene: &Scene,
+        values: &[(NodeId, &[f32])],
+    ) -> Result<(), KinematicsError> {
+        let joints = self.current_joints(scene)?;
+        for &(node, q) in values {
+            let Some(i) = self.joint_of(node) else {
+                // Not a joint node: let the scene say why (stale id, no joint component).
+                scene.get::<Joint>(node)?;
+                return Err(KinematicsError::StaleJointIndex(format!(
+                    "node {node} has a joint the index does not know"
+                )));
+            };
+            let joint = joints[i];
+            if joint.mimic().is_some() {
+                return Err(KinematicsError::BadMimic {
+                    joint: joint.name().to_owned(),
+                    reason: "a mimic joint follows its leader; set the leader instead".to_owned(),
+                });
+            }
+            let position = joint.checked_position(q)?;
+            check_local(joint, &position)?;
+            for &f in self.followers_of(i) {
+                let follower = joints[f as usize];
+                if let Some(r) = self.entries[f as usize].folded {
+                    check_local(follower, &follower_position(r, position[0]))?;
                 }
-                done += 1;
             }
-            rest = &writes[done..];
-        }
-        for &(i, _, local) in rest {
-            scene.set_local(self.nodes[i as usize], local)?;
         }
         Ok(())
     }
 }
 
-/// Pushes joint slot `i`'s write: `position` and the joint's local transform there, which
-/// [`Scene::set_local`] will accept: the joint's origin was validated when it was set and
-/// the motion of finite values is a unit rotation, so only finiteness (an overflow of a
-/// huge value) is left to check — cheaper than a second [`Transform::validated`] before
-/// the scene's own. Built in place: moving the 112-byte write through `Result`s cost more
-/// than computing it.
+/// A mimic joint's position when its independent leader is at `leader_value`.
 #[inline]
-fn push_local(
-    writes: &mut Vec<Write>,
-    joint: &Joint,
-    i: u32,
-    position: [f32; 7],
-) -> Result<(), KinematicsError> {
+fn follower_position(r: Relation, leader_value: f32) -> [f32; 7] {
+    let mut position = [0.0; 7];
+    position[0] = r.multiplier * leader_value + r.offset;
+    position
+}
+
+/// Records joint `i`'s write: `position` and the joint's local transform there, which the
+/// scene will accept: the joint's origin was validated when it was set and the motion of
+/// finite values is a unit rotation, so only finiteness (an overflow of a huge value) is
+/// left to check — cheaper than a second [`Transform::validated`] before the scene's own.
+#[inline]
+fn put(slot: &mut Slot, joint: &Joint, position: [f32; 7]) -> Result<(), Refused> {
     let local = joint.local_transform_at(&position);
     if !is_finite(&local) {
-        return Err(overflow(joint, &position));
+        return Err(Refused);
     }
-    writes.push((i, position, local));
+    slot.written = true;
+    slot.position = position;
+    slot.local = local;
     Ok(())
+}
+
+/// The overflow error when the joint's local at `position` is not finite.
+fn check_local(joint: &Joint, position: &[f32; 7]) -> Result<(), KinematicsError> {
+    if is_finite(&joint.local_transform_at(position)) {
+        Ok(())
+    } else {
+        Err(overflow(joint, position))
+    }
 }
 
 /// Every number of `local` is finite (a joint position can overflow its transform).
@@ -354,7 +753,8 @@ pub(crate) fn overflow(joint: &Joint, position: &[f32; 7]) -> KinematicsError {
 /// The index of a mimic joint's leader, which must be a 1-DoF joint.
 fn leader_slot(
     joints: &[(NodeId, &Joint)],
-    slot: &HashMap<NodeId, u32, BuildHasherDefault<IdHasher>>,
+    nodes: &[NodeId],
+    by_slot: &[u32],
     joint: &Joint,
     leader: NodeId,
 ) -> Result<usize, KinematicsError> {
@@ -362,12 +762,16 @@ fn leader_slot(
         joint: joint.name().to_owned(),
         reason,
     };
-    let Some(&i) = slot.get(&leader) else {
+    let i = by_slot
+        .get(leader.index_and_generation().0 as usize)
+        .map(|&i| i as usize)
+        .filter(|&i| nodes.get(i) == Some(&leader));
+    let Some(i) = i else {
         return Err(bad(format!(
             "its leader (node {leader}) has no joint component"
         )));
     };
-    let l = joints[i as usize].1;
+    let l = joints[i].1;
     if l.kind().position_len() != 1 {
         return Err(bad(format!(
             "its leader {:?} is a {} joint, not a 1-DoF one",
@@ -375,7 +779,7 @@ fn leader_slot(
             l.kind()
         )));
     }
-    Ok(i as usize)
+    Ok(i)
 }
 
 /// Per independent joint, the joints that follow it (a compressed adjacency list).
@@ -396,31 +800,6 @@ fn follower_lists(folded: &[Option<Relation>]) -> (Vec<u32>, Vec<u32>) {
         }
     }
     (start, list)
-}
-
-/// A fast hasher for node ids (small integers that are not attacker-chosen): the
-/// multiply-rotate step of rustc's FxHash.
-#[derive(Default, Clone, Copy)]
-struct IdHasher(u64);
-
-impl Hasher for IdHasher {
-    fn write(&mut self, bytes: &[u8]) {
-        for &b in bytes {
-            self.write_u64(b as u64);
-        }
-    }
-
-    fn write_u32(&mut self, n: u32) {
-        self.write_u64(n as u64);
-    }
-
-    fn write_u64(&mut self, n: u64) {
-        self.0 = (self.0.rotate_left(5) ^ n).wrapping_mul(0x51_7c_c1_b7_27_22_0a_95);
-    }
-
-    fn finish(&self) -> u64 {
-        self.0
-    }
 }
 
 /// Sets several joints through a fresh [`JointIndex`] (one pass over the scene's joints):
