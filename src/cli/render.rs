@@ -635,7 +635,12 @@ impl Studio<'_> {
             frame_seconds: timeline.frame_seconds(),
             looping: args.looping,
         };
-        let bar = progress_bar(timeline.frames(), &args.output);
+        // A progress bar on a terminal, but nothing on stderr with --json.
+        let bar = if args.json {
+            None
+        } else {
+            progress_bar(timeline.frames(), &args.output)
+        };
         // What the renderer could not draw right, once each however many frames say it.
         let mut warned: Vec<String> = Vec::new();
         // The first frame's camera, and the most draw calls and triangles of any frame.
