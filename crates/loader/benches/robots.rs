@@ -13,7 +13,13 @@
 //!   `Scene::update()`;
 //! * `scene_set_all`: the same through a kept `JointIndex`: one all-or-nothing
 //!   `set_joint_positions` call and `Scene::update()` (target: ≤ 5× `fk_all_links`);
-//! * `ik_pose` (UR5 and Panda): one damped-least-squares solve to a reachable full pose.
+//! * `scene_set_flat`: the same through `JointIndex::set_all_positions`, every independent
+//!   joint's values in the index's order (no node ids to look up);
+//! * `ik_pose` (UR5 and Panda): one damped-least-squares solve to a reachable full pose;
+//! * `paired`: `fk_all_links`, `scene_set_all` and `scene_set_flat` in turns, 16 calls of
+//!   each per turn, each turn timed: the ratios are printed as the median over the turns
+//!   (with the quartiles). On a machine shared with other work, where the separate cases
+//!   run seconds apart under different load, the paired ratio is the one to trust.
 //!
 //! The table at the end gives ns per call, ns per movable joint and the ratio to the
 //! baseline. Run: `cargo bench -p armature-loader --bench robots`.
@@ -22,7 +28,9 @@ use std::cell::RefCell;
 use std::hint::black_box;
 use std::time::{Duration, Instant};
 
-use armature_kinematics::{self as kinematics, IkOptions, IkTarget, JointIndex, JointKind, Robot};
+use armature_kinematics::{
+    self as kinematics, IkOptions, IkTarget, Joint, JointIndex, JointKind, Robot,
+};
 use armature_loader::urdf::{self, UrdfOptions};
 use armature_scenegraph::glam::Affine3A;
 use armature_scenegraph::{NodeId, Transform};
@@ -30,8 +38,24 @@ use criterion::{Criterion, criterion_group};
 
 type Results = Vec<(String, String, Duration, u64, usize)>;
 
+/// Per robot, per turn of the `paired` case: the times of `fk_all_links`, `scene_set_all`
+/// and `scene_set_flat` for the same number of calls.
+type Turns = Vec<(String, [Duration; 3])>;
+
 thread_local! {
     static RESULTS: RefCell<Results> = const { RefCell::new(Vec::new()) };
+    static TURNS: RefCell<Turns> = const { RefCell::new(Vec::new()) };
+}
+
+/// Calls per case and turn in the `paired` case (enough to make the clock reads
+/// negligible, few enough that a preemption spoils one turn, not the median).
+const TURN: u64 = 16;
+
+/// The median and quartiles of `v` (sorted here).
+fn quartiles(v: &mut [f64]) -> (f64, f64, f64) {
+    v.sort_by(f64::total_cmp);
+    let at = |p: f64| v[((v.len() - 1) as f64 * p).round() as usize];
+    (at(0.25), at(0.5), at(0.75))
 }
 
 fn record(robot: &str, case: &str, d: Duration, iters: u64, joints: usize) {
@@ -211,6 +235,76 @@ fn bench(c: &mut Criterion) {
                 d
             })
         });
+        // The same values laid out as the index orders its independent joints (a joint
+        // the robot does not move, e.g. a fixed one, keeps its position).
+        let flat: Vec<Vec<f32>> = [&q, &q2]
+            .iter()
+            .map(|src| {
+                let mut v = vec![0.0; index.position_len()];
+                for (node, range) in index.independent_joints() {
+                    match independent.iter().find(|e| e.0 == node) {
+                        Some(&(_, i, len)) => v[range].copy_from_slice(&src[i..i + len]),
+                        None => {
+                            v[range].copy_from_slice(scene.get::<Joint>(node).unwrap().position())
+                        }
+                    }
+                }
+                v
+            })
+            .collect();
+        g.bench_function("scene_set_flat", |b| {
+            b.iter_custom(|iters| {
+                let t = Instant::now();
+                for k in 0..iters {
+                    index
+                        .set_all_positions(&mut scene, &flat[(k % 2) as usize])
+                        .unwrap();
+                    black_box(scene.update());
+                }
+                let d = t.elapsed();
+                record(name, "scene_set_flat", d, iters, joints);
+                d
+            })
+        });
+        g.bench_function("paired", |b| {
+            b.iter_custom(|iters| {
+                let mut total = Duration::ZERO;
+                let mut done = 0;
+                while done < iters {
+                    let n = (iters - done).min(TURN);
+                    let t = Instant::now();
+                    for _ in 0..n {
+                        robot
+                            .forward_kinematics_into(black_box(&q), &mut out)
+                            .unwrap();
+                        black_box(&out);
+                    }
+                    let fk = t.elapsed();
+                    let t = Instant::now();
+                    for k in done..done + n {
+                        index
+                            .set_joint_positions(&mut scene, &bulk[(k % 2) as usize])
+                            .unwrap();
+                        black_box(scene.update());
+                    }
+                    let set = t.elapsed();
+                    let t = Instant::now();
+                    for k in done..done + n {
+                        index
+                            .set_all_positions(&mut scene, &flat[(k % 2) as usize])
+                            .unwrap();
+                        black_box(scene.update());
+                    }
+                    let set_flat = t.elapsed();
+                    if n == TURN {
+                        TURNS.with(|t| t.borrow_mut().push((name.to_owned(), [fk, set, set_flat])));
+                    }
+                    total += fk + set + set_flat;
+                    done += n;
+                }
+                total
+            })
+        });
         if let Some((base, tip)) = ik {
             let chain = robot.chain_by_name(base, tip).unwrap();
             let tip_link = chain.tip();
@@ -259,13 +353,40 @@ fn bench(c: &mut Criterion) {
                 .map_or(f64::NAN, |e| e.2.as_nanos() as f64 / e.3 as f64);
             let extra = match case.as_str() {
                 "ik_pose" => format!("  ({:.0} solves/s)", 1e9 / ns),
-                "scene_set_all" => format!("  ({:.2}× fk_all_links)", ns / fk),
+                "scene_set_all" | "scene_set_flat" => format!("  ({:.2}× fk_all_links)", ns / fk),
                 _ => String::new(),
             };
             println!(
                 "{robot:<8} {case:<18} {ns:>12.1} {:>10.2} {:>11.2}{extra}",
                 ns / *joints as f64,
                 ns / base
+            );
+        }
+    });
+    println!(
+        "\npaired turns ({TURN} calls of each case per turn): median ratio to fk_all_links \
+         [quartiles]"
+    );
+    TURNS.with(|t| {
+        let t = t.borrow();
+        for (robot, _, _) in ROBOTS {
+            let turns: Vec<&[Duration; 3]> =
+                t.iter().filter(|e| e.0 == robot).map(|e| &e.1).collect();
+            if turns.is_empty() {
+                continue;
+            }
+            let ratio = |c: usize| -> Vec<f64> {
+                turns
+                    .iter()
+                    .map(|d| d[c].as_secs_f64() / d[0].as_secs_f64())
+                    .collect()
+            };
+            let (a25, a50, a75) = quartiles(&mut ratio(1));
+            let (f25, f50, f75) = quartiles(&mut ratio(2));
+            println!(
+                "{robot:<8} scene_set_all {a50:.2}× [{a25:.2}, {a75:.2}]   \
+                 scene_set_flat {f50:.2}× [{f25:.2}, {f75:.2}]   ({} turns)",
+                turns.len()
             );
         }
     });
