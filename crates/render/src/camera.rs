@@ -68,6 +68,18 @@ pub fn scene_bounds(scene: &Scene) -> Option<Aabb> {
         .reduce(Aabb::union)
 }
 
+/// Which scene camera a frame is drawn through when nobody chose one — Armature's camera
+/// rule: none, the view frames the whole model ([`RenderCamera::framing`] of
+/// [`scene_bounds`]) even when the file has cameras, since a file's camera often shows a
+/// detail, sits inside the model, or was made for another aspect ratio; the file's first
+/// camera only when it is the only sensible view: the scene draws nothing that could be
+/// framed (no drawable node with bounds). A file camera is otherwise used when asked for
+/// (`--camera NAME|INDEX` of `armature render` and `armature view`).
+pub fn default_scene_camera(scene: &Scene) -> Option<CameraSelector> {
+    (scene_bounds(scene).is_none() && !scene_cameras(scene).is_empty())
+        .then_some(CameraSelector::Index(0))
+}
+
 /// The vertical field of view of default cameras: 45°.
 pub const DEFAULT_YFOV: f32 = std::f32::consts::FRAC_PI_4;
 
@@ -276,6 +288,82 @@ mod tests {
             let (x, y, _) = cam.project(b.center(), w, h).unwrap();
             assert!((x - w as f32 / 2.0).abs() < 1e-3 && (y - 50.0).abs() < 1e-3);
         }
+    }
+
+    /// The default framing's margin: every corner of the bounds projects inside the
+    /// image, and the bounds fill a good part of it (the tightest side spans at least
+    /// 70 % of the image, what the 5 % distance margin leaves for boxes seen corner-on).
+    #[test]
+    fn the_default_framing_fits_the_bounds_with_a_margin() {
+        let boxes = [
+            Aabb {
+                min: Vec3::new(-1.0, 0.0, -3.0),
+                max: Vec3::new(2.0, 5.0, 1.0),
+            },
+            Aabb {
+                min: Vec3::splat(-0.01),
+                max: Vec3::splat(0.01),
+            },
+            Aabb {
+                min: Vec3::new(-20.0, -0.1, -20.0),
+                max: Vec3::new(20.0, 17.0, 20.0),
+            },
+        ];
+        let (yaw, pitch) = DEFAULT_ORBIT;
+        for b in boxes {
+            for (w, h) in [(800u32, 600u32), (600, 800), (256, 192)] {
+                let cam = RenderCamera::framing(
+                    &b,
+                    yaw.to_radians(),
+                    pitch.to_radians(),
+                    DEFAULT_YFOV,
+                    w as f32 / h as f32,
+                );
+                let (mut lo, mut hi) = (glam::Vec2::splat(f32::MAX), glam::Vec2::splat(f32::MIN));
+                for c in b.corners() {
+                    let (x, y, z) = cam.project(c, w, h).unwrap();
+                    assert!(
+                        x > 0.0 && x < w as f32 && y > 0.0 && y < h as f32,
+                        "{c} -> {x} {y}"
+                    );
+                    assert!((0.0..1.0).contains(&z));
+                    lo = lo.min(glam::Vec2::new(x, y));
+                    hi = hi.max(glam::Vec2::new(x, y));
+                }
+                let fill = ((hi.x - lo.x) / w as f32).max((hi.y - lo.y) / h as f32);
+                assert!(
+                    (0.7..0.99).contains(&fill),
+                    "{b:?} at {w}x{h}: fills {fill}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn only_a_scene_with_nothing_to_frame_uses_its_camera_by_default() {
+        use armature_scenegraph::{Mesh, Primitive, Transform};
+        let mut scene = Scene::new();
+        let cam = scene.spawn(None, Transform::IDENTITY).unwrap();
+        scene
+            .insert(
+                cam,
+                Camera {
+                    name: None,
+                    projection: persp(),
+                },
+            )
+            .unwrap();
+        scene.update();
+        assert_eq!(default_scene_camera(&scene), Some(CameraSelector::Index(0)));
+        let tri = scene.assets.meshes.insert(Mesh::from_primitive(
+            None,
+            Primitive::triangles(vec![Vec3::ZERO, Vec3::X, Vec3::Y], vec![0, 1, 2]),
+        ));
+        let n = scene.spawn(None, Transform::IDENTITY).unwrap();
+        scene.insert(n, MeshRef(tri)).unwrap();
+        scene.update();
+        assert_eq!(default_scene_camera(&scene), None, "a model to frame");
+        assert_eq!(default_scene_camera(&Scene::new()), None, "no camera");
     }
 
     #[test]

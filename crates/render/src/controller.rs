@@ -64,6 +64,33 @@ impl OrbitController {
         }
     }
 
+    /// A controller for a `width` × `height` pixel window that starts from `camera` (a
+    /// scene camera): same position and rotation, orbiting about the point on its view
+    /// axis nearest the centre of `bounds` (at least a tenth of the bounds' radius ahead).
+    /// Orthographic cameras become perspective ones of [`crate::camera::DEFAULT_YFOV`].
+    pub fn from_camera(camera: &RenderCamera, bounds: &Aabb, width: u32, height: u32) -> Self {
+        let window = Vec2::new(width.max(1) as f32, height.max(1) as f32);
+        let radius = ((bounds.max - bounds.min).length() * 0.5).max(1e-3);
+        let forward = camera.forward();
+        let distance = (bounds.center() - camera.position)
+            .dot(forward)
+            .max(radius * 0.1);
+        let yfov = match camera.projection {
+            armature_scenegraph::Projection::Perspective { yfov, .. } => yfov,
+            armature_scenegraph::Projection::Orthographic { .. } => crate::camera::DEFAULT_YFOV,
+        };
+        let target = camera.position + forward * distance;
+        OrbitController {
+            target,
+            distance,
+            rotation: camera.rotation,
+            yfov,
+            radius,
+            window,
+            home: (target, distance, camera.rotation),
+        }
+    }
+
     /// Follows a window resize.
     pub fn resize(&mut self, width: u32, height: u32) {
         self.window = Vec2::new(width.max(1) as f32, height.max(1) as f32);
@@ -141,6 +168,30 @@ mod tests {
             min: Vec3::splat(-1.0),
             max: Vec3::splat(1.0),
         }
+    }
+
+    #[test]
+    fn starting_from_a_camera_keeps_its_eye_and_direction() {
+        let cam = RenderCamera::look_at(
+            Vec3::new(0.0, 0.0, 10.0),
+            Vec3::new(0.0, 0.0, 0.0),
+            armature_scenegraph::Projection::Perspective {
+                yfov: 0.7,
+                aspect_ratio: None,
+                znear: 0.1,
+                zfar: Some(100.0),
+            },
+        );
+        let b = Aabb {
+            min: Vec3::new(2.0, -1.0, -1.0),
+            max: Vec3::new(4.0, 1.0, 1.0),
+        };
+        let c = OrbitController::from_camera(&cam, &b, 200, 100);
+        assert!(c.eye().abs_diff_eq(cam.position, 1e-5));
+        assert!(c.camera().forward().abs_diff_eq(cam.forward(), 1e-6));
+        // The orbit centre: the point of the view axis nearest the bounds' centre (3, 0, 0).
+        assert!(c.target.abs_diff_eq(Vec3::ZERO, 1e-5), "{}", c.target);
+        assert_eq!(c.yfov, 0.7);
     }
 
     #[test]

@@ -13,7 +13,9 @@
 //! * shading (one WGSL shader, `src/shader.wgsl`): base colour factor × sRGB
 //!   texture × vertex colour, Lambert diffuse + GGX specular (metallic-roughness, with
 //!   its texture, occlusion and emissive textures; normal maps are not drawn), the
-//!   scene's KHR_lights_punctual lights ([`lights`]) or a headlight with ambient, normals
+//!   scene's KHR_lights_punctual lights or, without any, a key/fill/rim rig placed
+//!   relative to the camera with a hemisphere ambient term ([`lights`]), optionally the
+//!   model's shadow from the key light ([`shadow`], [`RendererOptions::shadows`]), normals
 //!   by the normal matrix, sRGB output, depth test, back-face culling unless double-sided,
 //!   mirrored nodes drawn by pipelines whose front face is clockwise ([`pipeline`]), and
 //!   points and lines as such;
@@ -97,6 +99,7 @@ pub mod materials;
 pub mod pipeline;
 pub mod readback;
 pub mod renderer;
+pub mod shadow;
 
 pub use camera::{CameraSelector, RenderCamera, scene_bounds, scene_cameras};
 pub use controller::OrbitController;

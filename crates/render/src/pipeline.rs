@@ -7,7 +7,7 @@ use armature_scenegraph::Topology;
 
 use crate::gpu_mesh::Vertex;
 
-/// The depth buffer's format.
+/// The depth buffer's format (also the shadow map's).
 pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 
 /// What distinguishes one pipeline from another.
@@ -28,9 +28,30 @@ pub struct PipelineKey {
     /// Deformed meshes (skinned and/or morphed in the vertex shader, `vs_deformed`, with
     /// bind groups 2 and 3); `mirrored` then means the joint matrices mirror.
     pub deformed: bool,
+    /// The shadow pass: depth only (no fragment stage), single-sampled, into the shadow
+    /// map from the shadow caster's view, both faces drawn.
+    pub shadow: bool,
 }
 
 impl PipelineKey {
+    /// The shadow pass's pipeline for what this one draws: triangles that are not
+    /// blended cast (one pipeline for culled, mirrored and masked variants alike, since
+    /// the shadow pass draws both faces and no fragments); `None` for the rest.
+    pub fn shadow_caster(&self) -> Option<PipelineKey> {
+        (self.topology == Topology::Triangles && !self.blend && !self.shadow).then_some(
+            PipelineKey {
+                topology: self.topology,
+                cull: false,
+                mirrored: false,
+                blend: false,
+                mask: false,
+                wireframe: false,
+                deformed: self.deformed,
+                shadow: true,
+            },
+        )
+    }
+
     /// The primitive state: the winding that counts as front flips for mirrored nodes, and
     /// the culled face stays the back one.
     pub fn primitive_state(&self) -> wgpu::PrimitiveState {
@@ -47,9 +68,10 @@ impl PipelineKey {
             } else {
                 wgpu::FrontFace::Ccw
             },
-            cull_mode: (tris && self.cull && !self.wireframe).then_some(wgpu::Face::Back),
+            cull_mode: (tris && self.cull && !self.wireframe && !self.shadow)
+                .then_some(wgpu::Face::Back),
             unclipped_depth: false,
-            polygon_mode: if tris && self.wireframe {
+            polygon_mode: if tris && self.wireframe && !self.shadow {
                 wgpu::PolygonMode::Line
             } else {
                 wgpu::PolygonMode::Fill
@@ -61,7 +83,8 @@ impl PipelineKey {
 
 /// The bind group layouts, the shader and the pipelines made so far.
 pub struct Pipelines {
-    /// Group 0: frame uniforms and the instance storage buffer.
+    /// Group 0: frame uniforms, the instance storage buffer, the shadow map and its
+    /// comparison sampler.
     pub frame_layout: wgpu::BindGroupLayout,
     /// Group 1: material uniforms and four (texture, sampler) pairs: base colour,
     /// metallic-roughness, occlusion, emissive.
@@ -106,6 +129,22 @@ impl Pipelines {
                         has_dynamic_offset: false,
                         min_binding_size: None,
                     },
+                    count: None,
+                },
+                wgpu::BindGroupLayoutEntry {
+                    binding: 2,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Texture {
+                        sample_type: wgpu::TextureSampleType::Depth,
+                        view_dimension: wgpu::TextureViewDimension::D2,
+                        multisampled: false,
+                    },
+                    count: None,
+                },
+                wgpu::BindGroupLayoutEntry {
+                    binding: 3,
+                    visibility: wgpu::ShaderStages::FRAGMENT,
+                    ty: wgpu::BindingType::Sampler(wgpu::SamplerBindingType::Comparison),
                     count: None,
                 },
             ],
@@ -199,6 +238,11 @@ impl Pipelines {
         self.cache.is_empty()
     }
 
+    /// The pipeline for `key` if it was made already.
+    pub fn cached(&self, key: PipelineKey) -> Option<&wgpu::RenderPipeline> {
+        self.cache.get(&key)
+    }
+
     /// The pipeline for `key`, made on first use.
     pub fn get(&mut self, device: &wgpu::Device, key: PipelineKey) -> &wgpu::RenderPipeline {
         let layout = if key.deformed {
@@ -213,13 +257,23 @@ impl Pipelines {
                 ("TRIANGLES", flag(key.topology == Topology::Triangles)),
                 ("ALPHA_MASK", flag(key.mask)),
             ];
+            let vertex_constants = [("SHADOW_PASS", flag(key.shadow))];
             let instance_layout = wgpu::VertexBufferLayout {
                 array_stride: 4,
                 step_mode: wgpu::VertexStepMode::Instance,
                 attributes: &wgpu::vertex_attr_array![4 => Uint32],
             };
+            let color_targets = [Some(wgpu::ColorTargetState {
+                format,
+                blend: key.blend.then_some(wgpu::BlendState::ALPHA_BLENDING),
+                write_mask: wgpu::ColorWrites::ALL,
+            })];
             device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-                label: Some("armature pipeline"),
+                label: Some(if key.shadow {
+                    "armature shadow pipeline"
+                } else {
+                    "armature pipeline"
+                }),
                 layout: Some(layout),
                 vertex: wgpu::VertexState {
                     module: shader,
@@ -228,7 +282,10 @@ impl Pipelines {
                     } else {
                         "vs_main"
                     }),
-                    compilation_options: wgpu::PipelineCompilationOptions::default(),
+                    compilation_options: wgpu::PipelineCompilationOptions {
+                        constants: &vertex_constants,
+                        ..Default::default()
+                    },
                     buffers: &[Some(Vertex::LAYOUT), Some(instance_layout)],
                 },
                 primitive: key.primitive_state(),
@@ -237,25 +294,30 @@ impl Pipelines {
                     depth_write_enabled: Some(!key.blend),
                     depth_compare: Some(wgpu::CompareFunction::LessEqual),
                     stencil: wgpu::StencilState::default(),
-                    bias: wgpu::DepthBiasState::default(),
+                    bias: if key.shadow {
+                        // Slope-scaled: steep faces (as the caster sees them) move back most.
+                        wgpu::DepthBiasState {
+                            constant: 0,
+                            slope_scale: 1.5,
+                            clamp: 0.0,
+                        }
+                    } else {
+                        wgpu::DepthBiasState::default()
+                    },
                 }),
                 multisample: wgpu::MultisampleState {
-                    count: samples,
+                    count: if key.shadow { 1 } else { samples },
                     mask: !0,
                     alpha_to_coverage_enabled: false,
                 },
-                fragment: Some(wgpu::FragmentState {
+                fragment: (!key.shadow).then(|| wgpu::FragmentState {
                     module: shader,
                     entry_point: Some("fs_main"),
                     compilation_options: wgpu::PipelineCompilationOptions {
                         constants: &constants,
                         ..Default::default()
                     },
-                    targets: &[Some(wgpu::ColorTargetState {
-                        format,
-                        blend: key.blend.then_some(wgpu::BlendState::ALPHA_BLENDING),
-                        write_mask: wgpu::ColorWrites::ALL,
-                    })],
+                    targets: &color_targets,
                 }),
                 multiview_mask: None,
                 cache: None,
@@ -278,6 +340,7 @@ mod tests {
             mask: false,
             wireframe: false,
             deformed: false,
+            shadow: false,
         };
         let plain = key.primitive_state();
         let mirrored = PipelineKey {
@@ -296,5 +359,14 @@ mod tests {
         .primitive_state();
         assert_eq!(lines.topology, wgpu::PrimitiveTopology::LineList);
         assert_eq!(lines.cull_mode, None);
+        // The shadow pass draws both faces filled, whatever the material says.
+        let shadow = PipelineKey {
+            shadow: true,
+            wireframe: true,
+            ..key
+        }
+        .primitive_state();
+        assert_eq!(shadow.cull_mode, None);
+        assert_eq!(shadow.polygon_mode, wgpu::PolygonMode::Fill);
     }
 }

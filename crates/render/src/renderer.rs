@@ -17,11 +17,13 @@ use crate::instances::InstanceBuffer;
 use crate::lights::{self, GpuLight, MAX_LIGHTS};
 use crate::materials::Materials;
 use crate::pipeline::{DEPTH_FORMAT, PipelineKey, Pipelines};
+use crate::shadow::{ShadowTextures, ShadowView};
 
 /// How surfaces are coloured.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub enum ShadingMode {
-    /// Materials lit by the scene's lights (or the headlight).
+    /// Materials lit by the scene's lights (or the default light rig, see
+    /// [`crate::lights`]).
     #[default]
     Lit,
     /// The world-space normal as colour (`n * 0.5 + 0.5`), for checking normals.
@@ -40,6 +42,10 @@ pub struct RendererOptions {
     pub background: Vec4,
     /// How surfaces are coloured.
     pub shading: ShadingMode,
+    /// Draw the shadow of the model cast by the key light (or the scene's first
+    /// directional light) onto everything it lights, floor included ([`crate::shadow`]):
+    /// one more depth-only pass per frame into a 2048² shadow map. Off by default.
+    pub shadows: bool,
 }
 
 /// The default background: a dark blue-grey (sRGB #30343B).
@@ -51,6 +57,7 @@ impl Default for RendererOptions {
             samples: 1,
             background: srgb8_to_linear(DEFAULT_BACKGROUND),
             shading: ShadingMode::Lit,
+            shadows: false,
         }
     }
 }
@@ -97,6 +104,8 @@ pub struct FrameStats {
     pub instances: usize,
     /// Triangles drawn.
     pub triangles: u64,
+    /// Draw calls of the shadow pass (0 without shadows).
+    pub shadow_draw_calls: usize,
     /// Line segments drawn.
     pub lines: u64,
     /// Points drawn.
@@ -118,10 +127,13 @@ pub struct FrameStats {
 #[derive(Clone, Copy, Pod, Zeroable)]
 struct FrameUniform {
     view_proj: [[f32; 4]; 4],
+    shadow_view_proj: [[f32; 4]; 4],
     camera_pos: [f32; 4],
     camera_dir: [f32; 4],
     ambient: [f32; 4],
+    ground: [f32; 4],
     options: [f32; 4],
+    shadow: [f32; 4],
     lights: [GpuLight; MAX_LIGHTS],
 }
 
@@ -170,6 +182,11 @@ pub struct Renderer {
     instances: InstanceBuffer,
     frame_buffer: wgpu::Buffer,
     frame_bind_group: wgpu::BindGroup,
+    /// Group 0 of the shadow pass: the stand-in in place of the map it writes.
+    shadow_pass_bind_group: wgpu::BindGroup,
+    shadow: ShadowTextures,
+    /// The shadow map holds this frame's shadow (set by `write_frame_uniform`).
+    shadow_active: bool,
     draw: DrawList,
     draw_nodes: wgpu::Buffer,
     draw_nodes_capacity: u64,
@@ -270,8 +287,23 @@ impl Renderer {
                 usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
                 mapped_at_creation: false,
             });
-            let frame_bind_group =
-                Self::frame_bind_group(device, &pipelines, &frame_buffer, &instances);
+            let shadow = ShadowTextures::new(device);
+            let frame_bind_group = Self::frame_bind_group(
+                device,
+                &pipelines,
+                &frame_buffer,
+                &instances,
+                &shadow,
+                false,
+            );
+            let shadow_pass_bind_group = Self::frame_bind_group(
+                device,
+                &pipelines,
+                &frame_buffer,
+                &instances,
+                &shadow,
+                true,
+            );
             let draw_nodes_capacity = 64;
             let draw_nodes = Self::draw_nodes_buffer(device, draw_nodes_capacity);
             Ok(Renderer {
@@ -288,6 +320,9 @@ impl Renderer {
                 instances,
                 frame_buffer,
                 frame_bind_group,
+                shadow_pass_bind_group,
+                shadow,
+                shadow_active: false,
                 draw: DrawList::default(),
                 draw_nodes,
                 draw_nodes_capacity,
@@ -300,14 +335,26 @@ impl Renderer {
         })
     }
 
+    /// Group 0: the frame uniforms, the node matrices and the shadow map (the stand-in
+    /// for the shadow pass, which writes the map, or while there is no map).
     fn frame_bind_group(
         device: &wgpu::Device,
         pipelines: &Pipelines,
         frame: &wgpu::Buffer,
         instances: &InstanceBuffer,
+        shadow: &ShadowTextures,
+        shadow_pass: bool,
     ) -> wgpu::BindGroup {
+        let map = match (&shadow.map, shadow_pass) {
+            (Some(map), false) => map,
+            _ => &shadow.stand_in,
+        };
         device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("armature frame"),
+            label: Some(if shadow_pass {
+                "armature shadow pass"
+            } else {
+                "armature frame"
+            }),
             layout: &pipelines.frame_layout,
             entries: &[
                 wgpu::BindGroupEntry {
@@ -318,8 +365,36 @@ impl Renderer {
                     binding: 1,
                     resource: instances.buffer().as_entire_binding(),
                 },
+                wgpu::BindGroupEntry {
+                    binding: 2,
+                    resource: wgpu::BindingResource::TextureView(map),
+                },
+                wgpu::BindGroupEntry {
+                    binding: 3,
+                    resource: wgpu::BindingResource::Sampler(&shadow.sampler),
+                },
             ],
         })
+    }
+
+    /// Makes both group-0 bind groups again (the instance buffer or the shadow map is new).
+    fn rebind_frame(&mut self) {
+        self.frame_bind_group = Self::frame_bind_group(
+            &self.device,
+            &self.pipelines,
+            &self.frame_buffer,
+            &self.instances,
+            &self.shadow,
+            false,
+        );
+        self.shadow_pass_bind_group = Self::frame_bind_group(
+            &self.device,
+            &self.pipelines,
+            &self.frame_buffer,
+            &self.instances,
+            &self.shadow,
+            true,
+        );
     }
 
     fn draw_nodes_buffer(device: &wgpu::Device, capacity: u64) -> wgpu::Buffer {
@@ -355,6 +430,11 @@ impl Renderer {
     /// Sets the shading mode.
     pub fn set_shading(&mut self, mode: ShadingMode) {
         self.options.shading = mode;
+    }
+
+    /// Turns the model's shadow on or off ([`RendererOptions::shadows`]).
+    pub fn set_shadows(&mut self, on: bool) {
+        self.options.shadows = on;
     }
 
     /// `true` when the device can draw [`ShadingMode::Wireframe`].
@@ -561,6 +641,9 @@ impl Renderer {
         let mut stats = self.sync_scene(scene)?;
         self.prepare_materials(scene)?;
         self.write_frame_uniform(scene, camera, size);
+        if self.shadow_active && self.shadow.ensure_map(&self.device) {
+            self.rebind_frame();
+        }
         let order = self.draw_order();
         self.ensure_targets(size);
         self.encode_and_submit(target, load, &order, &mut stats);
@@ -581,12 +664,7 @@ impl Renderer {
             .sync(&self.device, &self.queue, &scene.frame())?;
         stats.uploaded_bytes = sync.bytes;
         if sync.recreated {
-            self.frame_bind_group = Self::frame_bind_group(
-                &self.device,
-                &self.pipelines,
-                &self.frame_buffer,
-                &self.instances,
-            );
+            self.rebind_frame();
         }
         let meshes_changed = self.seen_meshes != Some(scene.assets.meshes.last_revision());
         let skins_changed = self.seen_skins != Some(scene.assets.skins.last_revision());
@@ -621,10 +699,19 @@ impl Renderer {
         Ok(())
     }
 
-    /// Writes the camera, lights and shading options into the frame uniform buffer.
-    fn write_frame_uniform(&self, scene: &Scene, camera: &RenderCamera, size: (u32, u32)) {
+    /// Writes the camera, lights, the shadow caster's view and the shading options into
+    /// the frame uniform buffer; decides whether this frame draws a shadow.
+    fn write_frame_uniform(&mut self, scene: &Scene, camera: &RenderCamera, size: (u32, u32)) {
         let aspect = size.0 as f32 / size.1.max(1) as f32;
         let lights = lights::collect(scene, camera);
+        let lit = self.options.shading != ShadingMode::Normals;
+        let shadow_view = match (self.options.shadows && lit, lights.shadow_direction()) {
+            (true, Some(d)) => {
+                crate::camera::scene_bounds(scene).and_then(|b| ShadowView::enclosing(&b, d))
+            }
+            _ => None,
+        };
+        self.shadow_active = shadow_view.is_some();
         let flag = |on: bool| if on { 1.0 } else { 0.0 };
         let perspective = matches!(
             camera.projection,
@@ -632,15 +719,20 @@ impl Renderer {
         );
         let mut frame = FrameUniform {
             view_proj: camera.view_projection(aspect).to_cols_array_2d(),
+            shadow_view_proj: shadow_view
+                .map_or(glam::Mat4::IDENTITY, |s| s.view_projection)
+                .to_cols_array_2d(),
             camera_pos: camera.position.extend(flag(perspective)).to_array(),
             camera_dir: camera.forward().extend(0.0).to_array(),
             ambient: lights::ambient_field(&lights).to_array(),
+            ground: lights::ground_field(&lights).to_array(),
             options: [
                 flag(self.options.shading == ShadingMode::Normals),
                 flag(self.encode_srgb),
-                0.0,
+                flag(shadow_view.is_some()),
                 0.0,
             ],
+            shadow: shadow_view.map_or(Vec4::ZERO, |s| s.params).to_array(),
             lights: [GpuLight::default(); MAX_LIGHTS],
         };
         for (dst, src) in frame.lights.iter_mut().zip(&lights.lights) {
@@ -669,12 +761,18 @@ impl Renderer {
                 mask: matches!(m.alpha_mode, AlphaMode::Mask { .. }),
                 wireframe,
                 deformed: g.key.deformed,
+                shadow: false,
             };
             order.push((blend, i, key));
         }
         order.sort_by_key(|&(blend, i, _)| (blend, i));
         for &(_, _, key) in &order {
             self.pipelines.get(&self.device, key);
+            if self.shadow_active {
+                if let Some(k) = key.shadow_caster() {
+                    self.pipelines.get(&self.device, k);
+                }
+            }
         }
         order
     }
@@ -729,6 +827,44 @@ impl Renderer {
             .create_command_encoder(&wgpu::CommandEncoderDescriptor {
                 label: Some("armature frame"),
             });
+        if let (true, Some(map)) = (self.shadow_active, self.shadow.map.as_ref()) {
+            let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
+                label: Some("armature shadow"),
+                color_attachments: &[],
+                depth_stencil_attachment: Some(wgpu::RenderPassDepthStencilAttachment {
+                    view: map,
+                    depth_ops: Some(wgpu::Operations {
+                        load: wgpu::LoadOp::Clear(1.0),
+                        store: wgpu::StoreOp::Store,
+                    }),
+                    stencil_ops: None,
+                }),
+                timestamp_writes: None,
+                occlusion_query_set: None,
+                multiview_mask: None,
+            });
+            pass.set_bind_group(0, &self.shadow_pass_bind_group, &[]);
+            for &(_, i, key) in order {
+                let Some(key) = key.shadow_caster() else {
+                    continue;
+                };
+                let g = self.draw.groups[i];
+                if Self::draw_group(
+                    &mut pass,
+                    &self.pipelines,
+                    &self.meshes,
+                    &self.deform,
+                    &self.materials,
+                    &self.draw_nodes,
+                    g,
+                    key,
+                )
+                .is_some()
+                {
+                    stats.shadow_draw_calls += 1;
+                }
+            }
+        }
         {
             let (view, resolve) = match &targets.msaa {
                 Some(msaa) => (msaa, Some(target)),
@@ -753,34 +889,62 @@ impl Renderer {
             pass.set_bind_group(0, &self.frame_bind_group, &[]);
             for &(_, i, key) in order {
                 let g = self.draw.groups[i];
-                // `draw_order` kept only groups whose primitive is uploaded.
-                let Some(prim) = Self::primitive(&self.meshes, g.key.mesh, g.key.primitive) else {
+                let Some(prim) = Self::draw_group(
+                    &mut pass,
+                    &self.pipelines,
+                    &self.meshes,
+                    &self.deform,
+                    &self.materials,
+                    &self.draw_nodes,
+                    g,
+                    key,
+                ) else {
                     continue;
                 };
                 if g.key.deformed {
-                    let (Some(global), Some(own)) = (self.deform.bind_group(), &prim.deform) else {
-                        continue;
-                    };
-                    pass.set_bind_group(2, global, &[]);
-                    pass.set_bind_group(3, own, &[]);
                     stats.deformed_nodes += g.count as usize;
-                }
-                pass.set_pipeline(self.pipelines.get(&self.device, key));
-                pass.set_bind_group(1, self.materials.bind_group(g.key.material), &[]);
-                pass.set_vertex_buffer(0, prim.vertices.slice(..));
-                let start = g.first as u64 * 4;
-                pass.set_vertex_buffer(1, self.draw_nodes.slice(start..start + g.count as u64 * 4));
-                match &prim.indices {
-                    Some(ib) => {
-                        pass.set_index_buffer(ib.slice(..), wgpu::IndexFormat::Uint32);
-                        pass.draw_indexed(0..prim.count, 0, 0..g.count);
-                    }
-                    None => pass.draw(0..prim.count, 0..g.count),
                 }
                 count_draw(stats, prim, g.count);
             }
         }
         self.queue.submit([encoder.finish()]);
+    }
+
+    /// Records one group's draw with pipeline `key` (its bind groups 1–3, vertex and
+    /// index buffers); the primitive drawn, or `None` when there is nothing to draw
+    /// (`draw_order` kept only groups whose primitive is uploaded).
+    #[allow(clippy::too_many_arguments)]
+    fn draw_group<'m>(
+        pass: &mut wgpu::RenderPass<'_>,
+        pipelines: &Pipelines,
+        meshes: &'m HashMap<MeshId, CachedMesh>,
+        deform: &Deformation,
+        materials: &Materials,
+        draw_nodes: &wgpu::Buffer,
+        g: crate::draw::DrawGroup,
+        key: PipelineKey,
+    ) -> Option<&'m GpuPrimitive> {
+        let prim = Self::primitive(meshes, g.key.mesh, g.key.primitive)?;
+        if g.key.deformed {
+            let (Some(global), Some(own)) = (deform.bind_group(), &prim.deform) else {
+                return None;
+            };
+            pass.set_bind_group(2, global, &[]);
+            pass.set_bind_group(3, own, &[]);
+        }
+        pass.set_pipeline(pipelines.cached(key)?);
+        pass.set_bind_group(1, materials.bind_group(g.key.material), &[]);
+        pass.set_vertex_buffer(0, prim.vertices.slice(..));
+        let start = g.first as u64 * 4;
+        pass.set_vertex_buffer(1, draw_nodes.slice(start..start + g.count as u64 * 4));
+        match &prim.indices {
+            Some(ib) => {
+                pass.set_index_buffer(ib.slice(..), wgpu::IndexFormat::Uint32);
+                pass.draw_indexed(0..prim.count, 0, 0..g.count);
+            }
+            None => pass.draw(0..prim.count, 0..g.count),
+        }
+        Some(prim)
     }
 
     /// The device this renderer draws with.

@@ -1,5 +1,7 @@
-// Armature's one shader: instanced meshes lit by punctual lights with a small
-// metallic-roughness BRDF (GGX specular, Lambert diffuse).
+// Armature's one shader: instanced meshes lit by punctual lights and a hemisphere ambient
+// term with a small metallic-roughness BRDF (GGX specular, Lambert diffuse); one
+// directional light may cast a shadow (a shadow map drawn by the same vertex shaders with
+// SHADOW_PASS, no fragment stage).
 //
 // Light units: the π of the BRDF is folded into the light, so a directional light of
 // intensity 1 on a white Lambert surface facing it gives white (as three.js does).
@@ -20,14 +22,22 @@ struct Light {
 
 struct Frame {
     view_proj: mat4x4<f32>,
+    // World to the shadow map's clip space (the shadow caster's orthographic view).
+    shadow_view_proj: mat4x4<f32>,
     // xyz: camera position; w: 1 perspective, 0 orthographic.
     camera_pos: vec4<f32>,
     // xyz: the camera's viewing direction.
     camera_dir: vec4<f32>,
-    // rgb: ambient light; w: number of lights.
+    // rgb: ambient light from above (hemisphere sky); w: number of lights.
     ambient: vec4<f32>,
-    // x: shading mode (0 lit, 1 normals); y: 1 to encode sRGB in the shader.
+    // rgb: ambient light from below (hemisphere ground); w: the shadow caster's light
+    // index (-1: none).
+    ground: vec4<f32>,
+    // x: shading mode (0 lit, 1 normals); y: 1 to encode sRGB in the shader; z: 1 when
+    // the shadow map holds this frame's shadow.
     options: vec4<f32>,
+    // x: the shadow map's texel size in uv; y: depth bias; z: normal offset (world units).
+    shadow: vec4<f32>,
     lights: array<Light, MAX_LIGHTS>,
 }
 
@@ -53,6 +63,8 @@ struct Material {
 
 @group(0) @binding(0) var<uniform> frame: Frame;
 @group(0) @binding(1) var<storage, read> instances: array<Instance>;
+@group(0) @binding(2) var shadow_map: texture_depth_2d;
+@group(0) @binding(3) var shadow_sampler: sampler_comparison;
 @group(1) @binding(0) var<uniform> material: Material;
 @group(1) @binding(1) var base_texture: texture_2d<f32>;
 @group(1) @binding(2) var base_sampler: sampler;
@@ -73,6 +85,15 @@ override TRIANGLES: bool = true;
 // True for pipelines of alpha-masked materials: only they may discard fragments, so every
 // other pipeline keeps early depth testing.
 override ALPHA_MASK: bool = false;
+// True for the shadow pass: positions go to the shadow caster's clip space.
+override SHADOW_PASS: bool = false;
+
+fn to_clip(world_pos: vec3<f32>) -> vec4<f32> {
+    if SHADOW_PASS {
+        return frame.shadow_view_proj * vec4<f32>(world_pos, 1.0);
+    }
+    return frame.view_proj * vec4<f32>(world_pos, 1.0);
+}
 
 struct VertexIn {
     @location(0) position: vec3<f32>,
@@ -95,7 +116,7 @@ fn vs_main(v: VertexIn) -> VertexOut {
     let inst = instances[v.node];
     let world_pos = vec4<f32>(v.position, 1.0) * inst.world;
     var out: VertexOut;
-    out.clip = frame.view_proj * vec4<f32>(world_pos, 1.0);
+    out.clip = to_clip(world_pos);
     out.world_pos = world_pos;
     out.normal = inst.normal * v.normal;
     out.uv = v.uv;
@@ -183,7 +204,7 @@ fn vs_deformed(v: VertexIn, @builtin(vertex_index) vi: u32) -> VertexOut {
         normal = inst.normal * n;
     }
     var out: VertexOut;
-    out.clip = frame.view_proj * vec4<f32>(world_pos, 1.0);
+    out.clip = to_clip(world_pos);
     out.world_pos = world_pos;
     out.normal = normal;
     out.uv = v.uv;
@@ -216,6 +237,31 @@ fn brdf(n: vec3<f32>, v: vec3<f32>, l: vec3<f32>, diffuse: vec3<f32>, f0: vec3<f
     let specular = f * d * vis;
     let diff = (vec3<f32>(1.0) - f) * diffuse / PI;
     return (diff + specular) * n_l * PI;
+}
+
+// How much of the shadow caster's light reaches `world_pos` (normal `n`): 1 lit, 0 in
+// shadow; a 3×3 percentage-closer filter softens the edge. Outside the shadow map: lit.
+fn shadow_visibility(world_pos: vec3<f32>, n: vec3<f32>) -> f32 {
+    let p = frame.shadow_view_proj * vec4<f32>(world_pos + n * frame.shadow.z, 1.0);
+    let ndc = p.xyz / p.w;
+    let uv = vec2<f32>(ndc.x * 0.5 + 0.5, 0.5 - ndc.y * 0.5);
+    if any(uv < vec2<f32>(0.0)) || any(uv > vec2<f32>(1.0)) || ndc.z > 1.0 || ndc.z < 0.0 {
+        return 1.0;
+    }
+    let depth = ndc.z - frame.shadow.y;
+    var lit = 0.0;
+    for (var y = -1; y <= 1; y++) {
+        for (var x = -1; x <= 1; x++) {
+            let o = vec2<f32>(f32(x), f32(y)) * frame.shadow.x;
+            lit = lit + textureSampleCompareLevel(shadow_map, shadow_sampler, uv + o, depth);
+        }
+    }
+    return lit / 9.0;
+}
+
+// The hemisphere ambient light arriving at a surface with world-space normal `n`.
+fn hemisphere(n: vec3<f32>) -> vec3<f32> {
+    return mix(frame.ground.rgb, frame.ambient.rgb, n.y * 0.5 + 0.5);
 }
 
 @fragment
@@ -295,8 +341,9 @@ fn fs_main(in: VertexOut, @builtin(front_facing) front: bool) -> @location(0) ve
         let a = roughness * roughness;
         let diffuse = base.rgb * (1.0 - metallic);
         let f0 = mix(vec3<f32>(0.04), base.rgb, metallic);
-        var sum = frame.ambient.rgb * (diffuse + f0 * (1.0 - 0.5 * roughness)) * ao;
+        var sum = hemisphere(n) * (diffuse + f0 * (1.0 - 0.5 * roughness)) * ao;
         let count = min(u32(frame.ambient.w), MAX_LIGHTS);
+        let caster = i32(frame.ground.w);
         for (var i = 0u; i < count; i++) {
             let light = frame.lights[i];
             let kind = light.direction.w;
@@ -320,6 +367,9 @@ fn fs_main(in: VertexOut, @builtin(front_facing) front: bool) -> @location(0) ve
                     falloff = falloff * s * s;
                 }
                 radiance = radiance * falloff;
+            }
+            if frame.options.z > 0.5 && i32(i) == caster && dot(n, l) > 0.0 {
+                radiance = radiance * shadow_visibility(in.world_pos, n);
             }
             sum = sum + brdf(n, v, l, diffuse, f0, a) * radiance;
         }

@@ -139,9 +139,32 @@ fn non_uniform_sphere_lit_golden() {
     common::check_golden("ellipsoid", &img);
 }
 
-/// An asymmetric arrangement on the right and its mirror image (scale x by −1) on the left.
+/// An asymmetric arrangement on the right and its mirror image (scale x by −1) on the left,
+/// lit by a directional light in the mirror plane (the default rig is not symmetric about
+/// it: its key light comes from the upper left).
 fn mirrored_twins() -> Scene {
     let mut scene = Scene::new();
+    let sun = scene
+        .spawn(
+            None,
+            Transform::IDENTITY.with_rotation(Quat::from_rotation_arc(
+                Vec3::NEG_Z,
+                Vec3::new(0.0, -0.4, -1.0).normalize(),
+            )),
+        )
+        .unwrap();
+    scene
+        .insert(
+            sun,
+            armature_scenegraph::Light {
+                name: None,
+                color: Vec3::ONE,
+                intensity: 0.9,
+                range: None,
+                kind: armature_scenegraph::LightKind::Directional,
+            },
+        )
+        .unwrap();
     let cube = scene.assets.meshes.insert(common::unit_cube());
     let mat = scene.assets.materials.insert(Material {
         roughness: 0.4,
