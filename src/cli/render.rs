@@ -50,11 +50,18 @@ pub struct Args {
     #[arg(long, default_value = "800x600", value_parser = parse_size)]
     pub size: (u32, u32),
     /// Draw through the scene's camera with this name or index (hierarchy order). Default:
-    /// the scene's first camera, or a camera framing the whole scene when it has none.
+    /// a camera framing the whole model, even when the file has cameras (the file's first
+    /// camera only when the scene has nothing to frame).
     #[arg(long, conflicts_with = "orbit")]
     pub camera: Option<CameraSelector>,
-    /// Frame the whole scene from these orbit angles in degrees, YAW,PITCH (35,25 when the
-    /// scene has no camera).
+    /// Draw the model's shadow, cast by the key light of the default light rig (or the
+    /// file's first directional light) onto the floor and the model itself.
+    #[arg(long, overrides_with = "no_shadow")]
+    pub shadow: bool,
+    /// No shadow (the default).
+    #[arg(long, overrides_with = "shadow")]
+    pub no_shadow: bool,
+    /// Frame the whole scene from these orbit angles in degrees, YAW,PITCH (default 35,25).
     #[arg(long, value_parser = parse_orbit, allow_hyphen_values = true)]
     pub orbit: Option<(f32, f32)>,
     /// Background colour, #RRGGBB (sRGB).
@@ -243,9 +250,11 @@ pub fn load_with(
     Ok(loaded)
 }
 
-/// The camera for `args`: the selected scene camera; else, without `--orbit`, the scene's
-/// first camera; else a camera framing `framing` (default: the scene's bounds) from the
-/// orbit angles.
+/// The camera for `args` (Armature's camera rule,
+/// [`armature_render::camera::default_scene_camera`]): the scene camera `--camera`
+/// selects; else a camera framing `framing` (default: the scene's bounds) from the orbit
+/// angles (`--orbit`, default 35°, 25°), even when the file has cameras; the scene's first
+/// camera only without `--orbit` when the scene has nothing to frame.
 pub fn choose_camera(
     scene: &Scene,
     camera: Option<&CameraSelector>,
@@ -256,8 +265,10 @@ pub fn choose_camera(
     if let Some(which) = camera {
         return Ok(RenderCamera::from_scene(scene, which)?);
     }
-    if orbit.is_none() && !armature_render::scene_cameras(scene).is_empty() {
-        return Ok(RenderCamera::from_scene(scene, &CameraSelector::Index(0))?);
+    if framing.is_none() && orbit.is_none() {
+        if let Some(which) = armature_render::camera::default_scene_camera(scene) {
+            return Ok(RenderCamera::from_scene(scene, &which)?);
+        }
     }
     let (yaw, pitch) = orbit.unwrap_or(armature_render::camera::DEFAULT_ORBIT);
     let bounds = framing.or_else(|| scene_bounds(scene)).unwrap_or(Aabb {
@@ -406,6 +417,7 @@ fn renderer(args: &Args) -> Result<HeadlessRenderer, CliError> {
         } else {
             ShadingMode::Lit
         },
+        shadows: args.shadow && !args.no_shadow,
         ..Default::default()
     };
     if let Some(bg) = args.background {
