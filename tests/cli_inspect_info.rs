@@ -77,6 +77,11 @@ fn mesh_counts_attributes_and_gpu_size_match_the_accessors() {
         let path = root.join(rel);
         let file = file_json(&path);
         let got = inspect_json(&[path.to_str().unwrap()]);
+        // The reference lists the nodes the scene reaches, with their meshes.
+        let reference: Value = serde_json::from_str(
+            &std::fs::read_to_string(root.join("expected").join(format!("{rel}.json"))).unwrap(),
+        )
+        .unwrap();
         let accessors = file["accessors"].as_array().unwrap();
         let count = |i: &Value| {
             accessors[i.as_u64().unwrap() as usize]["count"]
@@ -90,6 +95,13 @@ fn mesh_counts_attributes_and_gpu_size_match_the_accessors() {
             let tag = format!("{rel} mesh {m}");
             assert_eq!(g["index"], m, "{tag}");
             assert_eq!(g["name"], f["name"], "{tag}");
+            let drawn_by = reference["nodes"]
+                .as_array()
+                .unwrap()
+                .iter()
+                .filter(|n| n["mesh"] == m)
+                .count();
+            assert_eq!(g["instances"], drawn_by, "{tag}");
             let fprims = f["primitives"].as_array().unwrap();
             let gprims = g["primitives"].as_array().unwrap();
             assert_eq!(g["primitive_count"], fprims.len(), "{tag}");
@@ -250,6 +262,11 @@ fn textures_have_the_image_headers_resolution_format_and_sizes() {
         assert_eq!(t["decoded_bytes"], u64::from(w) * u64::from(h) * 4, "{rel}");
         assert_eq!(t["loaded"], true, "{rel}");
         assert_eq!(t["image"], 0, "{rel}");
+        assert_eq!(
+            t["used_by"],
+            json!([{"material": 0, "slot": "baseColor"}]),
+            "{rel}"
+        );
         assert_eq!(t["uri"], uri, "{rel}");
     }
     // A JPEG.
@@ -286,7 +303,7 @@ fn textures_have_the_image_headers_resolution_format_and_sizes() {
     let text = String::from_utf8(armature(&["inspect", f.to_str().unwrap()]).stdout).unwrap();
     let (w, h) = image::image_dimensions(&png).unwrap();
     let line = format!(
-        "textures:\n  [0] (unnamed)  image 0 (CesiumLogoFlat.png), PNG, {w}×{h}, {channels} channels of 8 bits, 2.38 KiB encoded, 173.91 KiB decoded\n"
+        "textures:\n  [0] (unnamed)  image 0 (CesiumLogoFlat.png), PNG, {w}×{h}, {channels} channels of 8 bits, 2.38 KiB encoded, 173.91 KiB decoded, used by material 0 baseColor\n"
     );
     assert!(text.contains(&line), "{text}\nshould contain\n{line}");
 }

@@ -3,7 +3,8 @@
 //!
 //! * **Meshes**, by the file's mesh index: per primitive its topology, vertex count, index
 //!   count (`null` when it draws its vertices in order), attribute names, material, morph
-//!   target count and GPU size; per mesh the totals. Counts are those of the loaded
+//!   target count and GPU size; per mesh the totals and how many nodes draw it
+//!   (`instances`). Counts are those of the loaded
 //!   primitives, as they are drawn: glTF strips, fans and loops are converted to indexed
 //!   lists, and a triangle primitive without `NORMAL` is unwelded for flat normals (one
 //!   vertex per corner, no indices). Attribute names are the file's for glTF (including
@@ -22,16 +23,17 @@
 //! * **Textures**, by texture index: the image's format, resolution, channels and bit
 //!   depth from its header, its encoded size (the buffer view, `data:` URI or file) and
 //!   its decoded size (`width × height × 4`: the RGBA8 pixels the loader keeps, mip levels
-//!   not counted), and whether it was loaded. Formats other than glTF keep no encoded
+//!   not counted), whether it was loaded, and which material slots use it. Formats other than glTF keep no encoded
 //!   image: their textures have the decoded fields only.
 
+use std::collections::HashMap;
 use std::fmt::Write as _;
 use std::mem::size_of;
 
 use armature::render::gpu_mesh::{PrimitiveDeform, SkinVertex, Vertex, is_deformable};
 use armature_loader::Loaded;
 use armature_loader::gltf::summary::{ImageSummary, MaterialSlots};
-use armature_scenegraph::{Material, Mesh, Primitive, TextureId, Topology};
+use armature_scenegraph::{Material, Mesh, MeshId, MeshRef, Primitive, TextureId, Topology};
 use serde_json::{Value, json};
 
 /// The smallest storage buffer the renderer creates (an empty one holds 64 zero bytes).
@@ -119,6 +121,8 @@ pub struct MeshInfo {
     pub name: Option<String>,
     /// Its primitives.
     pub primitives: Vec<PrimitiveInfo>,
+    /// How many scene nodes draw it.
+    pub instances: usize,
 }
 
 impl MeshInfo {
@@ -151,6 +155,10 @@ impl MeshInfo {
 /// not hold is left out.
 pub fn meshes(loaded: &Loaded) -> Vec<MeshInfo> {
     let assets = &loaded.scene.assets;
+    let mut instances: HashMap<MeshId, usize> = HashMap::new();
+    for (_, MeshRef(id)) in loaded.scene.iter::<MeshRef>() {
+        *instances.entry(*id).or_default() += 1;
+    }
     loaded
         .meshes
         .iter()
@@ -183,6 +191,7 @@ pub fn meshes(loaded: &Loaded) -> Vec<MeshInfo> {
                 index,
                 name: mesh.name.clone(),
                 primitives,
+                instances: instances.get(&id).copied().unwrap_or(0),
             })
         })
         .collect()
@@ -197,6 +206,7 @@ pub fn meshes_json(meshes: &[MeshInfo]) -> Value {
                 json!({
                     "index": m.index,
                     "name": m.name,
+                    "instances": m.instances,
                     "primitive_count": m.primitives.len(),
                     "vertex_count": m.vertices(),
                     "index_count": m.indices(),
@@ -297,12 +307,25 @@ pub struct TextureInfo {
     pub decoded_bytes: Option<u64>,
     /// The loader decoded it (it is in the scene's assets).
     pub loaded: bool,
+    /// The material slots that use it, as `(material, slot)`.
+    pub used_by: Vec<(usize, &'static str)>,
 }
 
 /// Every texture, by index.
 pub fn textures(loaded: &Loaded) -> Vec<TextureInfo> {
-    texture_ids(loaded)
-        .iter()
+    let ids = texture_ids(loaded);
+    let mut used_by: Vec<Vec<(usize, &'static str)>> = vec![Vec::new(); ids.len()];
+    for (m, &id) in loaded.materials.iter().enumerate() {
+        let Some(material) = loaded.scene.assets.materials.get(id) else {
+            continue;
+        };
+        for (slot, t) in slots(loaded, m, material, &ids) {
+            if let Some(list) = used_by.get_mut(t) {
+                list.push((m, slot));
+            }
+        }
+    }
+    ids.iter()
         .enumerate()
         .map(|(index, id)| {
             let tex = id.and_then(|id| loaded.scene.assets.textures.get(id));
@@ -328,6 +351,7 @@ pub fn textures(loaded: &Loaded) -> Vec<TextureInfo> {
                 size,
                 source,
                 loaded: tex.is_some(),
+                used_by: std::mem::take(&mut used_by[index]),
             }
         })
         .collect()
@@ -355,6 +379,9 @@ pub fn textures_json(textures: &[TextureInfo]) -> Value {
                     "encoded_bytes": src.and_then(|s| s.encoded_bytes),
                     "decoded_bytes": t.decoded_bytes,
                     "loaded": t.loaded,
+                    "used_by": t.used_by.iter().map(|&(material, slot)| {
+                        json!({"material": material, "slot": slot})
+                    }).collect::<Vec<_>>(),
                 })
             })
             .collect(),
@@ -395,7 +422,7 @@ pub fn describe(s: &mut String, loaded: &Loaded, meshes: &[MeshInfo], textures: 
     for m in meshes {
         let _ = writeln!(
             s,
-            "  [{}] {}  {}, {}, {}, {} on the GPU{}",
+            "  [{}] {}  {}, {}, {}, {} on the GPU{}{}",
             m.index,
             quoted(m.name.as_deref()),
             count(m.primitives.len() as u64, "primitive", "primitives"),
@@ -405,6 +432,10 @@ pub fn describe(s: &mut String, loaded: &Loaded, meshes: &[MeshInfo], textures: 
             match m.morph_targets() {
                 0 => String::new(),
                 n => format!(", {}", count(n as u64, "morph target", "morph targets")),
+            },
+            match m.instances {
+                1 => String::new(),
+                n => format!(", drawn by {n} nodes"),
             }
         );
         for (i, p) in m.primitives.iter().enumerate() {
@@ -485,6 +516,14 @@ pub fn describe(s: &mut String, loaded: &Loaded, meshes: &[MeshInfo], textures: 
         }
         if !t.loaded {
             parts.push("not loaded".to_owned());
+        }
+        if !t.used_by.is_empty() {
+            let uses: Vec<String> = t
+                .used_by
+                .iter()
+                .map(|(m, slot)| format!("material {m} {slot}"))
+                .collect();
+            parts.push(format!("used by {}", uses.join(", ")));
         }
         let _ = writeln!(
             s,
