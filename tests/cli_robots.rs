@@ -571,6 +571,25 @@ fn mesh_files_open_on_their_own() {
             );
         }
     }
+    // Named by a bare file name from its own folder, the OBJ still reads its `mtllib`
+    // (the folder of `part.obj` is the empty path, which is the current folder).
+    let out = Command::new(env!("CARGO_BIN_EXE_armature"))
+        .args(["inspect", "part.obj", "--json"])
+        .current_dir(tmp.path())
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let json: Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert!(json["warnings"].as_array().unwrap().is_empty(), "{json}");
+    assert_eq!(
+        json["materials"].as_array().map(Vec::len),
+        Some(1),
+        "{json}"
+    );
     // A malformed mesh is one error line.
     std::fs::write(t("bad.dae"), "<COLLADA version='1.4.1'><nope/></COLLADA>").unwrap();
     fails(&["inspect", &t("bad.dae")], "COLLADA mesh");

@@ -247,3 +247,30 @@ fn ron_mesh_files_outside_the_root_are_refused() {
         assert!(err.to_string().contains(needle), "{mesh}: {err}");
     }
 }
+
+#[test]
+fn a_mesh_files_own_warnings_reach_the_urdf_import() {
+    // An OBJ visual whose material library is missing: the mesh still loads, and the
+    // OBJ reader's warning names the library and the mesh file (once, though two links
+    // use the mesh).
+    let tmp = tempfile::tempdir().unwrap();
+    std::fs::write(
+        tmp.path().join("part.obj"),
+        "mtllib gone.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl red\nf 1 2 3\n",
+    )
+    .unwrap();
+    let urdf = r#"<robot name="r">
+  <link name="a"><visual><geometry><mesh filename="part.obj"/></geometry></visual></link>
+  <link name="b"><visual><geometry><mesh filename="part.obj"/></geometry></visual></link>
+  <joint name="j" type="fixed"><parent link="a"/><child link="b"/></joint>
+</robot>"#;
+    let robot = urdf::from_str(urdf, Some(tmp.path()), &UrdfOptions::default()).unwrap();
+    let about: Vec<&String> = robot
+        .warnings
+        .iter()
+        .filter(|w| w.contains("gone.mtl"))
+        .collect();
+    assert_eq!(about.len(), 1, "{:#?}", robot.warnings);
+    assert!(about[0].contains("part.obj"), "{}", about[0]);
+    assert_eq!(triangles(&robot.scene), 2);
+}

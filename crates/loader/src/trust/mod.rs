@@ -223,8 +223,14 @@ fn absolute(path: &Path) -> PathBuf {
     normalize(&abs).unwrap_or(abs)
 }
 
-/// The canonical form of an existing folder, else its absolute normalised form.
+/// The canonical form of an existing folder, else its absolute normalised form. The empty
+/// path (the folder of a bare file name such as `part.obj`) is the current folder.
 fn canonical_or_absolute(path: &Path) -> PathBuf {
+    let path = if path.as_os_str().is_empty() {
+        Path::new(".")
+    } else {
+        path
+    };
     path.canonicalize().unwrap_or_else(|_| absolute(path))
 }
 

@@ -32,6 +32,9 @@ pub(super) struct MeshFiles<'a> {
     pub mesh_cache: &'a mut HashMap<PathBuf, Vec<(Primitive, Affine3A)>>,
     /// The scene materials of glTF visuals are copied into.
     pub scene: &'a mut Scene,
+    /// The import's warnings: what a mesh file's reader reported (a missing material
+    /// library, a dropped glTF feature), once per file, named by the file's path.
+    pub warnings: &'a mut Vec<String>,
 }
 
 /// Errors the trust rules and limits raise are errors, everything else a warning.
@@ -43,6 +46,14 @@ fn is_refusal(e: &LoadError) -> bool {
 }
 
 impl MeshFiles<'_> {
+    /// Records a mesh file's warning once (a glTF visual used by several links is read
+    /// for each use).
+    fn warn(&mut self, warning: String) {
+        if !self.warnings.contains(&warning) {
+            self.warnings.push(warning);
+        }
+    }
+
     /// The primitives of the mesh `filename` (as written in the URDF, whose folder is
     /// `base`), each with its transform inside the file.
     pub fn load(
@@ -128,6 +139,9 @@ impl MeshFiles<'_> {
             MeshError::Budget(b) => Failure::Refuse(b.into()),
             MeshError::Refused(e) => Failure::Refuse(e),
         })?;
+        for w in &read.warnings {
+            self.warn(format!("{} mesh {}: {w}", format.name(), path.display()));
+        }
         let mut out = Vec::with_capacity(read.parts.len());
         for part in read.parts {
             let mut p = part.primitive;
@@ -152,6 +166,9 @@ impl MeshFiles<'_> {
                 Failure::Skip(format!("cannot load glTF mesh {}: {e}", path.display()))
             }
         })?;
+        for w in &loaded.warnings {
+            self.warn(format!("glTF mesh {}: {w}", path.display()));
+        }
         let mut out = Vec::new();
         let mut copier = AssetCopier::default();
         let src = &loaded.scene;

@@ -788,6 +788,7 @@ impl Builder<'_> {
             options: &self.opts.load,
             mesh_cache: &mut self.mesh_cache,
             scene: &mut self.scene,
+            warnings: &mut self.warnings,
         };
         match files.load(filename, self.base.as_deref()) {
             Ok(prims) => Ok(prims),
