@@ -26,7 +26,7 @@ use super::joint_control::{JointControl, JointKey};
 
 pub mod controls;
 
-use controls::{Action, Flick, Playback};
+use controls::{Action, Flick, Playback, Screenshots};
 
 /// `armature view --help` after the options: every key, then examples.
 pub const AFTER_HELP: &str = concat!(
@@ -37,7 +37,9 @@ Examples:
   armature view                                the built-in robot scene
   armature view model.glb --size 1600x900
   armature view Fox.glb --animation Walk       start with the clip named Walk
-  armature view model.glb --screenshot shot.png"
+  armature view model.glb --screenshot shot.png  P saves shot-1.png, shot-2.png, ...;
+                                               closing saves shot.png
+  armature view model.glb --camera 0           start from the file's first camera"
 );
 
 /// Arguments of `armature view`.
@@ -51,9 +53,18 @@ pub struct Args {
     /// Close after this many frames (for scripted checks and screenshots).
     #[arg(long, hide = true)]
     pub frames: Option<u64>,
-    /// Save the last frame drawn to this PNG when the window closes.
-    #[arg(long)]
+    /// Save the view to this PNG when the window closes; each P press saves a new
+    /// numbered file beside it (shot.png: shot-1.png, shot-2.png, ...).
+    #[arg(long, value_name = "FILE")]
     pub screenshot: Option<PathBuf>,
+    /// Start from the scene's camera with this name or index (hierarchy order) instead of
+    /// a view framing the whole scene (R returns to it).
+    #[arg(long)]
+    pub camera: Option<armature_render::CameraSelector>,
+    /// Draw the model's shadow (cast by the key light, or the file's first directional
+    /// light).
+    #[arg(long)]
+    pub shadow: bool,
     /// Start with this animation: a non-negative integer is an animation index, anything
     /// else the name of the first animation so named (default: the first).
     #[arg(long, value_name = "A", allow_hyphen_values = true)]
@@ -180,7 +191,10 @@ struct Viewer {
     modifiers: ModifiersState,
     frames: u64,
     max_frames: Option<u64>,
-    screenshot: Option<PathBuf>,
+    screenshots: Screenshots,
+    /// The scene camera to start from (`--camera`, or the camera rule's choice).
+    start_camera: Option<armature_render::RenderCamera>,
+    shadows: bool,
     /// What the renderer said it cannot draw right, printed once each (empty with
     /// `--quiet`: nothing is collected).
     warned: Vec<String>,
@@ -192,6 +206,41 @@ impl Viewer {
     fn fail(&mut self, event_loop: &ActiveEventLoop, e: impl Into<CliError>) {
         self.error = Some(e.into());
         event_loop.exit();
+    }
+
+    /// Closes the window, saving the view first when `--screenshot` asks.
+    fn close(&mut self, event_loop: &ActiveEventLoop) {
+        if let Some(path) = self.screenshots.on_close().map(PathBuf::from) {
+            if let Err(e) = self.save(&path) {
+                self.fail(event_loop, e);
+                return;
+            }
+        }
+        event_loop.exit();
+    }
+
+    /// Draws the current view into an image of the window's size and writes it as PNG.
+    fn save(&mut self, path: &std::path::Path) -> Result<(), CliError> {
+        let (Some(s), Some(c)) = (self.state.as_mut(), self.controller.as_ref()) else {
+            return Ok(());
+        };
+        let texture = s.gpu.device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("armature screenshot"),
+            size: wgpu::Extent3d {
+                width: s.config.width.max(1),
+                height: s.config.height.max(1),
+                depth_or_array_layers: 1,
+            },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: s.config.format,
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT | wgpu::TextureUsages::COPY_SRC,
+            view_formats: &[],
+        });
+        let view = texture.create_view(&wgpu::TextureViewDescriptor::default());
+        s.renderer.render(&self.scene, &c.camera(), &view)?;
+        save_frame(&s.gpu, &texture, path)
     }
 
     fn request_redraw(&self) {
@@ -257,6 +306,14 @@ impl Viewer {
                 }
             }
             Action::LockAxis(axis) => self.flick.hold_axis(axis),
+            Action::Screenshot => match self.screenshots.on_press(|p| p.exists()) {
+                Some(path) => {
+                    if let Err(e) = self.save(&path) {
+                        eprintln!("error: {e}");
+                    }
+                }
+                None => eprintln!("start with --screenshot FILE to save screenshots with P"),
+            },
             Action::ToggleNormals | Action::ToggleWireframe => {
                 if let Some(s) = self.state.as_mut() {
                     toggle_shading(&mut s.renderer, action == Action::ToggleWireframe);
@@ -326,9 +383,18 @@ impl Viewer {
             format,
             RendererOptions {
                 samples: 4,
+                shadows: self.shadows,
                 ..Default::default()
             },
         )?;
+        if let (None, Some(cam)) = (self.controller.as_ref(), self.start_camera.as_ref()) {
+            self.controller = Some(OrbitController::from_camera(
+                cam,
+                &self.bounds,
+                width,
+                height,
+            ));
+        }
         if self.controller.is_none() {
             let (yaw, pitch) = armature_render::camera::DEFAULT_ORBIT;
             self.controller = Some(OrbitController::framing(
@@ -394,12 +460,6 @@ impl Viewer {
             }
         }
         self.frames += 1;
-        let last = self.max_frames.is_some_and(|m| self.frames >= m);
-        if last {
-            if let Some(path) = &self.screenshot {
-                save_frame(&s.gpu, &frame.texture, path)?;
-            }
-        }
         s.gpu.queue.present(frame);
         Ok(())
     }
@@ -432,7 +492,7 @@ impl ApplicationHandler for Viewer {
             return;
         }
         match event {
-            WindowEvent::CloseRequested => event_loop.exit(),
+            WindowEvent::CloseRequested => self.close(event_loop),
             WindowEvent::Resized(size) if size.width > 0 && size.height > 0 => {
                 let Some(s) = self.state.as_mut() else { return };
                 s.config.width = size.width;
@@ -520,7 +580,7 @@ impl ApplicationHandler for Viewer {
                 let action = controls::action(key);
                 match (state, action) {
                     (ElementState::Pressed, Some(a)) if !self.act(a) => {
-                        event_loop.exit();
+                        self.close(event_loop);
                         return;
                     }
                     (ElementState::Released, Some(Action::LockAxis(axis))) => {
@@ -539,7 +599,7 @@ impl ApplicationHandler for Viewer {
                     }
                 };
                 if self.max_frames.is_some_and(|m| self.frames >= m) {
-                    event_loop.exit();
+                    self.close(event_loop);
                 } else if moving || self.max_frames.is_some() {
                     self.request_redraw();
                 }
@@ -603,6 +663,14 @@ pub fn run(args: Args) -> Result<(), CliError> {
         a.pose(&mut loaded.scene)?;
     }
     let scene = loaded.scene;
+    let start_camera = match args
+        .camera
+        .clone()
+        .or_else(|| armature_render::camera::default_scene_camera(&scene))
+    {
+        Some(which) => Some(armature_render::RenderCamera::from_scene(&scene, &which)?),
+        None => None,
+    };
     let bounds = scene_bounds(&scene).unwrap_or(Aabb {
         min: glam::Vec3::splat(-1.0),
         max: glam::Vec3::splat(1.0),
@@ -629,8 +697,10 @@ pub fn run(args: Args) -> Result<(), CliError> {
         cursor: Vec2::ZERO,
         modifiers: ModifiersState::default(),
         frames: 0,
-        max_frames: args.frames.or(args.screenshot.as_ref().map(|_| 3)),
-        screenshot: args.screenshot,
+        max_frames: args.frames,
+        screenshots: Screenshots::new(args.screenshot),
+        start_camera,
+        shadows: args.shadow,
         warned: Vec::new(),
         quiet: args.load.quiet,
         error: None,

@@ -1,9 +1,10 @@
 //! The viewer's state that needs no window, so it can be tested: what each key does
-//! ([`action`], and the help text listing every key), animation playback ([`Playback`]), and the trackball's
-//! flick spin and axis lock ([`Flick`]). `view.rs` only turns winit events and a clock
-//! into calls here.
+//! ([`action`], and the help text listing every key), animation playback ([`Playback`]),
+//! the trackball's flick spin and axis lock ([`Flick`]), and which screenshot goes where
+//! ([`Screenshots`]). `view.rs` only turns winit events and a clock into calls here.
 
 use std::collections::VecDeque;
+use std::path::{Path, PathBuf};
 
 use armature_math::Axis;
 use armature_math::trackball::Spin;
@@ -44,7 +45,9 @@ Mouse and keys:
   R                      reset the view (and stop spinning)
   N                      normals view on / off
   W                      wireframe on / off (where the GPU supports it)
-  Esc or Q               close"
+  P                      save a screenshot (with --screenshot shot.png: shot-1.png,
+                         shot-2.png, ... one new file per press)
+  Esc or Q               close (with --screenshot shot.png: saves the view to shot.png)"
     };
 }
 pub(crate) use keys_help;
@@ -83,6 +86,8 @@ pub enum Action {
     StepBack,
     /// Lock orbiting to a view axis while the key is held.
     LockAxis(Axis),
+    /// Save the view to a new numbered screenshot file.
+    Screenshot,
 }
 
 /// The action of pressing `key`, if any.
@@ -95,6 +100,7 @@ pub fn action(key: Key) -> Option<Action> {
             'r' => Action::ResetView,
             'n' => Action::ToggleNormals,
             'w' => Action::ToggleWireframe,
+            'p' => Action::Screenshot,
             '[' => Action::PreviousClip,
             ']' => Action::NextClip,
             ',' => Action::StepBack,
@@ -198,6 +204,54 @@ impl Playback {
         }
         true
     }
+}
+
+/// Where `view --screenshot FILE` saves: the view when the window closes (however it
+/// closes: the window's close button, Esc or Q, or `--frames`) to `FILE` itself, and each
+/// `P` press to a new numbered file beside it (`shot.png`: `shot-1.png`, `shot-2.png`,
+/// …), skipping numbers whose file exists, so no press overwrites an earlier shot.
+/// Without `--screenshot` nothing is saved and `P` says how to ask for it.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct Screenshots {
+    base: Option<PathBuf>,
+    pressed: u32,
+}
+
+impl Screenshots {
+    /// Screenshots to `base` (`None`: none).
+    pub fn new(base: Option<PathBuf>) -> Self {
+        Screenshots { base, pressed: 0 }
+    }
+
+    /// The file the closing view is saved to.
+    pub fn on_close(&self) -> Option<&Path> {
+        self.base.as_deref()
+    }
+
+    /// The file a `P` press saves to: the next numbered name for which `exists` is false.
+    pub fn on_press(&mut self, exists: impl Fn(&Path) -> bool) -> Option<PathBuf> {
+        let base = self.base.as_deref()?;
+        loop {
+            self.pressed += 1;
+            let p = numbered(base, self.pressed);
+            if !exists(&p) || self.pressed == u32::MAX {
+                return Some(p);
+            }
+        }
+    }
+}
+
+/// `shot.png` with `-n` before its extension: `shot-n.png` (`shot-n` without one).
+pub fn numbered(base: &Path, n: u32) -> PathBuf {
+    let stem = base
+        .file_stem()
+        .map(|s| s.to_string_lossy())
+        .unwrap_or_default();
+    let name = match base.extension() {
+        Some(e) => format!("{stem}-{n}.{}", e.to_string_lossy()),
+        None => format!("{stem}-{n}"),
+    };
+    base.with_file_name(name)
 }
 
 /// The camera rotation after the scene turned by `view_rotation` (a trackball drag, in
@@ -342,10 +396,34 @@ mod tests {
             assert!(listed, "{k:?} ({label}) is missing from the help");
             count += 1;
         }
-        // q r n w [ ] , . x y z (and upper-case letters) + space + Esc.
-        assert_eq!(count, 11 + 7 + 2);
+        // q r n w p [ ] , . x y z (and upper-case letters) + space + Esc.
+        assert_eq!(count, 12 + 8 + 2);
+        assert_eq!(action(Key::Char('P')), Some(Action::Screenshot));
         assert_eq!(action(Key::Char('A')), None);
         assert_eq!(action(Key::Char('X')), Some(Action::LockAxis(Axis::X)));
+    }
+
+    #[test]
+    fn screenshots_go_to_the_file_on_close_and_to_new_numbered_files_per_press() {
+        let mut s = Screenshots::new(Some(PathBuf::from("out/shot.png")));
+        assert_eq!(s.on_close(), Some(Path::new("out/shot.png")));
+        let none = |_: &Path| false;
+        assert_eq!(s.on_press(none), Some(PathBuf::from("out/shot-1.png")));
+        assert_eq!(s.on_press(none), Some(PathBuf::from("out/shot-2.png")));
+        // Files from an earlier run are skipped, not overwritten.
+        let taken = |p: &Path| p == Path::new("out/shot-3.png") || p == Path::new("out/shot-4.png");
+        assert_eq!(s.on_press(taken), Some(PathBuf::from("out/shot-5.png")));
+        // Pressing does not change where the closing view goes.
+        assert_eq!(s.on_close(), Some(Path::new("out/shot.png")));
+        assert_eq!(numbered(Path::new("shot"), 7), PathBuf::from("shot-7"));
+        assert_eq!(
+            numbered(Path::new("a.b.png"), 1),
+            PathBuf::from("a.b-1.png")
+        );
+        // Without --screenshot nothing is saved.
+        let mut off = Screenshots::new(None);
+        assert_eq!(off.on_close(), None);
+        assert_eq!(off.on_press(none), None);
     }
 
     #[test]
