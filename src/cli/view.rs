@@ -37,8 +37,7 @@ Examples:
   armature view                                the built-in robot scene
   armature view model.glb --size 1600x900
   armature view Fox.glb --animation Walk       start with the clip named Walk
-  armature view model.glb --screenshot shot.png  P saves shot-1.png, shot-2.png, ...;
-                                               closing saves shot.png
+  armature view model.glb --screenshot shot.png  P: shot-1.png, shot-2.png, ...; close: shot.png
   armature view model.glb --camera 0           start from the file's first camera"
 );
 
