@@ -21,7 +21,9 @@
 //! * on the 1 M tree also `update_all` on rayon pools of 1 and 2 threads.
 //!
 //! At the end a table prints ns/node and the ratios to `ideal` and `ideal_normals` (means
-//! over all timed iterations). Everything but the 2-thread case runs on one thread (the
+//! over all timed iterations), and the same from the fastest single iteration of each case
+//! (`min`): on a machine shared with other work the means include the time the process
+//! waited for a core, the minima hardly. Everything but the 2-thread case runs on one thread (the
 //! library's cases on a rayon pool of one thread). Run:
 //! `cargo bench -p armature-scenegraph --bench propagation`.
 
@@ -164,6 +166,7 @@ fn build(shape: &Shape) -> Built {
     }
 }
 
+#[inline(never)]
 fn ideal_kernel(parent: &[u32], trs: &[(Vec3, Quat, Vec3)], world: &mut [Affine3A]) {
     for i in 0..parent.len() {
         let (t, r, s) = trs[i];
@@ -178,6 +181,7 @@ fn ideal_kernel(parent: &[u32], trs: &[(Vec3, Quat, Vec3)], world: &mut [Affine3
 }
 
 /// The ideal kernel with normal matrices: compose, multiply by the parent, invert-transpose.
+#[inline(never)]
 fn ideal_kernel_normals(
     parent: &[u32],
     trs: &[(Vec3, Quat, Vec3)],
@@ -215,21 +219,25 @@ fn mark_all(b: &mut Built) {
     }
 }
 
-/// Total time, iterations and node count per (shape, case).
-type Results = BTreeMap<(String, String), (Duration, u64, usize)>;
+/// Total time, iterations, node count and fastest iteration per (shape, case).
+type Results = BTreeMap<(String, String), (Duration, u64, usize, Duration)>;
 
 thread_local! {
     static RESULTS: RefCell<Results> = const { RefCell::new(BTreeMap::new()) };
 }
 
-fn record(shape: &str, case: &str, d: Duration, iters: u64, nodes: usize) {
+fn record(shape: &str, case: &str, d: Duration, iters: u64, nodes: usize, min: Duration) {
     RESULTS.with(|r| {
         let mut r = r.borrow_mut();
-        let e = r
-            .entry((shape.to_owned(), case.to_owned()))
-            .or_insert((Duration::ZERO, 0, nodes));
+        let e = r.entry((shape.to_owned(), case.to_owned())).or_insert((
+            Duration::ZERO,
+            0,
+            nodes,
+            Duration::MAX,
+        ));
         e.0 += d;
         e.1 += iters;
+        e.3 = e.3.min(min);
     });
 }
 
@@ -241,10 +249,13 @@ fn timed(
     mut f: impl FnMut() -> Duration,
 ) -> Duration {
     let mut total = Duration::ZERO;
+    let mut min = Duration::MAX;
     for _ in 0..iters {
-        total += f();
+        let d = f();
+        total += d;
+        min = min.min(d);
     }
-    record(shape, case, total, iters, nodes);
+    record(shape, case, total, iters, nodes, min);
     total
 }
 
@@ -422,20 +433,20 @@ fn print_table() {
     RESULTS.with(|r| {
         let r = r.borrow();
         println!(
-            "\n| shape | case | time/update | ns/node | ratio to ideal | ratio to ideal_normals |"
+            "\n| shape | case | time/update | ns/node | ratio to ideal | ratio to ideal_normals | min ns/node | min ratio to ideal_normals |"
         );
-        println!("|---|---|---:|---:|---:|---:|");
+        println!("|---|---|---:|---:|---:|---:|---:|---:|");
         let mut shapes: Vec<&String> = r.keys().map(|(s, _)| s).collect();
         shapes.dedup();
         for shape in shapes {
             let mean = |case: &str| {
                 r.get(&(shape.clone(), case.to_owned()))
-                    .map(|(d, it, n)| (d.as_secs_f64() / *it as f64, *n))
+                    .map(|(d, it, n, min)| (d.as_secs_f64() / *it as f64, *n, min.as_secs_f64()))
             };
-            let Some((ideal, _)) = mean("ideal") else {
+            let Some((ideal, _, _)) = mean("ideal") else {
                 continue;
             };
-            let ideal_n = mean("ideal_normals").map_or(f64::NAN, |m| m.0);
+            let (ideal_n, ideal_n_min) = mean("ideal_normals").map_or((f64::NAN, f64::NAN), |m| (m.0, m.2));
             for case in [
                 "ideal",
                 "ideal_normals",
@@ -448,7 +459,7 @@ fn print_table() {
                 "one_leaf",
                 "nothing",
             ] {
-                if let Some((t, n)) = mean(case) {
+                if let Some((t, n, min)) = mean(case) {
                     let per_node = t * 1e9 / n as f64;
                     let time = if t >= 1e-3 {
                         format!("{:.2} ms", t * 1e3)
@@ -456,9 +467,11 @@ fn print_table() {
                         format!("{:.2} µs", t * 1e6)
                     };
                     println!(
-                        "| {shape} | {case} | {time} | {per_node:.2} | {:.2}× | {:.2}× |",
+                        "| {shape} | {case} | {time} | {per_node:.2} | {:.2}× | {:.2}× | {:.2} | {:.2}× |",
                         t / ideal,
-                        t / ideal_n
+                        t / ideal_n,
+                        min * 1e9 / n as f64,
+                        min / ideal_n_min
                     );
                 }
             }

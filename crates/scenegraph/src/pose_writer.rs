@@ -209,7 +209,8 @@ impl PoseWriter<'_> {
         // a few vector instructions: its translation column is `translation`, and column k
         // is `scale[k]` times a unit vector, so it is finite only if both are (a rotation
         // with a NaN or infinite component has a NaN or infinite `len2`). Whatever this
-        // refuses goes through the full checks of `validate_slow`, which decide.
+        // refuses (huge finite values too) goes through the full checks of
+        // `validate_slow`, which decide.
         let trs = Trs::new(translation, rotation, scale);
         let local = trs.compose();
         let len2 = rotation.length_squared();
@@ -217,14 +218,8 @@ impl PoseWriter<'_> {
             self.store(index + 1, trs, local);
         } else {
             // By value, so the writer's fields stay in the caller's registers.
-            let trs = validate_slow(
-                self.target.keys,
-                self.tag,
-                index,
-                translation,
-                rotation,
-                scale,
-            )?;
+            // (the values as the packed `trs`: the hot path then keeps no other copy).
+            let trs = validate_slow(self.target.keys, self.tag, index, trs)?;
             self.store(index + 1, trs, trs.compose());
         }
         Ok(())
@@ -277,15 +272,14 @@ impl PoseWriter<'_> {
     }
 }
 
-/// Every entry of `m` is finite (`x - x` is 0 for a finite `x`, NaN otherwise).
+/// Every entry of `m` is finite, or `false` (also for some huge finite ones: the caller
+/// then takes the full checks). An infinite or NaN entry makes the sum of the columns
+/// infinite or NaN, and `x - x` is 0 only for a finite `x`.
 #[inline(always)]
 #[allow(clippy::eq_op)] // `x - x` is the point: it is not 0 for infinities and NaN.
 fn is_finite(m: &Affine3A) -> bool {
-    let z = (m.x_axis - m.x_axis)
-        + (m.y_axis - m.y_axis)
-        + (m.z_axis - m.z_axis)
-        + (m.translation - m.translation);
-    z.cmpeq(glam::Vec3A::ZERO).all()
+    let sum = (m.x_axis + m.y_axis) + (m.z_axis + m.translation);
+    (sum - sum).cmpeq(glam::Vec3A::ZERO).all()
 }
 
 /// The checks of [`Transform::validated`], with its error messages, and its
@@ -296,10 +290,9 @@ fn validate_slow(
     keys: &[crate::id::NodeKey],
     tag: crate::id::SceneTag,
     index: usize,
-    translation: Vec3,
-    rotation: Quat,
-    scale: Vec3,
+    trs: Trs,
 ) -> Result<Trs> {
+    let (translation, rotation, scale) = (trs.translation, trs.rotation(), trs.scale);
     let len = keys.len() - 1;
     if index >= len {
         return Err(SceneError::DenseIndexOutOfRange { index, len });

@@ -552,8 +552,9 @@ impl WriteTarget<'_> {
     /// marks the node owned as well.
     #[inline(always)]
     pub(crate) fn store_and_stream(&mut self, i: usize, trs: Trs, local: Affine3A) {
-        self.trs[i] = trs;
+        // The product first, while `local` is still in registers.
         let w = self.world[self.parent[i] as usize] * local;
+        self.trs[i] = trs;
         self.world[i] = w;
         if self.normals {
             // Straight into the arrays (a returned tuple would go through the stack).
