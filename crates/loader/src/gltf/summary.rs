@@ -239,7 +239,9 @@ fn data_uri_head(payload: &str, base64: bool) -> (u64, Vec<u8>) {
         let head = bytes[..bytes.len().min(HEADER_BYTES)].to_vec();
         return (bytes.len() as u64, head);
     }
-    let text = payload.trim_end_matches('=');
+    // Bytes, not characters: a malformed payload may hold non-ASCII text, which must not
+    // be cut inside a character (it then fails to decode, and the header is unknown).
+    let text = payload.trim_end_matches('=').as_bytes();
     let len = text.len() as u64 * 3 / 4;
     // Whole groups of four characters decode on their own.
     let prefix = &text[..text.len().min(HEADER_BYTES / 3 * 4)];
@@ -439,5 +441,10 @@ mod tests {
         assert_eq!(head[..], bytes[..head.len()]);
         let (len, head) = data_uri_head("ab%20c", false);
         assert_eq!((len, head), (4, b"ab c".to_vec()));
+        // Not base64 at all, with multi-byte characters where a prefix would be cut: no
+        // header, no panic.
+        let odd = "é".repeat(HEADER_BYTES);
+        let (_, head) = data_uri_head(&odd, true);
+        assert!(head.is_empty());
     }
 }
