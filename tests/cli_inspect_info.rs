@@ -719,6 +719,18 @@ fn mesh_files_urdf_and_ron_get_meshes_bounds_and_no_extensions() {
     let b = json!({"min": [0.0, 0.0, -1.0], "max": [2.0, 3.0, 0.0]});
     assert_eq!(v["bounds"], b);
     assert_eq!(v["nodes"][0]["bounds"], b);
+    // An ASCII STL of the same triangle: the same box, no extensions.
+    let stl = dir.path().join("tri.stl");
+    std::fs::write(
+        &stl,
+        "solid t\nfacet normal 0 0 1\nouter loop\nvertex 0 0 0\nvertex 2 0 0\nvertex 0 3 -1\nendloop\nendfacet\nendsolid t\n",
+    )
+    .unwrap();
+    let v = inspect_json(&[stl.to_str().unwrap()]);
+    assert_eq!(v["format"], "stl");
+    assert_eq!(v["extensions_used"], json!([]));
+    assert_eq!(v["meshes"][0]["vertex_count"], 3, "{}", v["meshes"]);
+    assert_eq!(v["bounds"], b);
     // A RON scene and a URDF robot: meshes and bounds where they draw something.
     let ws = armature_testdata::workspace_root();
     let ron = ws.join("examples/scenes/robot.ron");
