@@ -3,7 +3,6 @@
 //! `parent`); neither the writer nor the reader recurses once per level; mimic chains
 //! resolve in linear time.
 
-
 use armature_loader::ron::{self, RonError};
 use armature_loader::{LoadError, LoadOptions};
 use armature_scenegraph::glam::Vec3;
