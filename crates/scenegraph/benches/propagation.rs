@@ -23,8 +23,8 @@
 //! At the end a table prints ns/node and the ratios to `ideal` and `ideal_normals` (means
 //! over all timed iterations), and the same from the fastest single iteration of each case
 //! (`min`): on a machine shared with other work the means include the time the process
-//! waited for a core, the minima hardly. Everything but the 2-thread case runs on one thread (the
-//! library's cases on a rayon pool of one thread). Run:
+//! waited for a core, the minima hardly. Everything but the 2-thread case runs on one thread: a
+//! rayon pool of one thread, the kernels included (see `bench_propagation`). Run:
 //! `cargo bench -p armature-scenegraph --bench propagation`.
 
 use std::cell::RefCell;
@@ -307,13 +307,18 @@ fn bench_propagation(c: &mut Criterion) {
         g.measurement_time(Duration::from_secs(if n >= 1_000_000 { 4 } else { 2 }));
         g.warm_up_time(Duration::from_millis(500));
 
+        // The kernels run on the same single-threaded pool as the library's cases, so that
+        // both are scheduled alike (a pool thread woken per iteration is preempted less on
+        // a busy machine than the main thread running flat out).
         let mut world = vec![Affine3A::IDENTITY; n];
         g.bench_function("ideal", |bch| {
             bch.iter_custom(|iters| {
                 timed(name, "ideal", n, iters, || {
-                    let t = Instant::now();
-                    ideal_kernel(black_box(&shape.parent), black_box(&b.trs), &mut world);
-                    t.elapsed()
+                    one.install(|| {
+                        let t = Instant::now();
+                        ideal_kernel(black_box(&shape.parent), black_box(&b.trs), &mut world);
+                        t.elapsed()
+                    })
                 })
             })
         });
@@ -322,14 +327,16 @@ fn bench_propagation(c: &mut Criterion) {
         g.bench_function("ideal_normals", |bch| {
             bch.iter_custom(|iters| {
                 timed(name, "ideal_normals", n, iters, || {
-                    let t = Instant::now();
-                    ideal_kernel_normals(
-                        black_box(&shape.parent),
-                        black_box(&b.trs),
-                        &mut world,
-                        &mut normal,
-                    );
-                    t.elapsed()
+                    one.install(|| {
+                        let t = Instant::now();
+                        ideal_kernel_normals(
+                            black_box(&shape.parent),
+                            black_box(&b.trs),
+                            &mut world,
+                            &mut normal,
+                        );
+                        t.elapsed()
+                    })
                 })
             })
         });
