@@ -23,8 +23,8 @@
 //! At the end a table prints ns/node and the ratios to `ideal` and `ideal_normals` (means
 //! over all timed iterations), and the same from the fastest single iteration of each case
 //! (`min`): on a machine shared with other work the means include the time the process
-//! waited for a core, the minima hardly. Everything but the 2-thread case runs on one thread: a
-//! rayon pool of one thread, the kernels included (see `bench_propagation`). Run:
+//! waited for a core, the minima hardly. Everything but the 2-thread case runs on one
+//! thread: a rayon pool of one thread, the kernels included (see `bench_propagation`). Run:
 //! `cargo bench -p armature-scenegraph --bench propagation`.
 
 use std::cell::RefCell;
