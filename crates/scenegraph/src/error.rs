@@ -73,6 +73,17 @@ pub enum SceneError {
         /// The number of siblings.
         len: usize,
     },
+    /// A [`NodeBatch`](crate::NodeBatch) node names a batch position that is not earlier
+    /// than its own as its parent.
+    #[error(
+        "batch node {position} names batch node {parent} as its parent: a parent must come earlier in the batch"
+    )]
+    BatchParent {
+        /// The position of the node whose parent is wrong.
+        position: usize,
+        /// The position it named.
+        parent: usize,
+    },
     /// A dense propagation index past the end of the order (see
     /// [`PoseWriter`](crate::PoseWriter)).
     #[error("dense index {index} is out of range: the propagation order holds {len} nodes")]

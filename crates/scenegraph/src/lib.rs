@@ -42,6 +42,7 @@
 
 mod asset_id;
 pub mod assets;
+pub mod build;
 pub mod camera;
 pub mod component;
 pub mod deform;
@@ -66,6 +67,7 @@ pub mod transform;
 pub mod traverse;
 
 pub use assets::{AssetMap, Assets, MaterialId, MeshId, SkinId, TextureId};
+pub use build::{BatchParent, NodeBatch};
 pub use camera::{Camera, Projection};
 pub use component::{Component, Query};
 pub use error::{Result, SceneError};

@@ -22,7 +22,9 @@ pub mod write;
 
 use std::path::Path;
 
-use armature_scenegraph::{Camera, Light, MaterialId, MeshId, MeshRef, NodeId, Scene, TextureId};
+use armature_scenegraph::{
+    BatchParent, Camera, Light, MaterialId, MeshId, MeshRef, NodeBatch, NodeId, Scene, TextureId,
+};
 
 use crate::animation::Clip;
 
@@ -86,7 +88,8 @@ fn from_slice_in(
         || format!("the file's {node_count} nodes"),
         node_count as u64,
     )?;
-    let hierarchy = nodes::Hierarchy::analyze(doc)?;
+    let mut table = nodes::NodeTable::read(doc)?;
+    let hierarchy = &table.hierarchy;
     hierarchy.check_scenes(doc)?;
     let (scenes, default_scene) = scene_infos(doc);
     let scene_index = choose_scene(&opts.scene, &scenes, default_scene)?;
@@ -116,7 +119,7 @@ fn from_slice_in(
     };
     let map = spawn_nodes(
         doc,
-        &hierarchy,
+        &mut table,
         &roots,
         &components,
         &mut scene,
@@ -124,7 +127,7 @@ fn from_slice_in(
     )?;
     let skins = doc
         .skins()
-        .map(|s| skin::convert(&mut scene, &s, &reader, &map, &hierarchy, doc))
+        .map(|s| skin::convert(&mut scene, &s, &reader, &map, &table.hierarchy, doc))
         .collect::<Result<Vec<_>>>()?;
     attach_skins(&mut scene, &map, &skins, &mut warnings);
     let animations = convert_animations(doc, &reader, &map, &mut warnings)?;
@@ -296,34 +299,62 @@ struct NodeComponents<'m> {
 
 /// Spawns the nodes reachable from `roots`, depth-first pre-order so that spawning
 /// appends children in file order, with their components; returns the source map.
+///
+/// The nodes come from the compact `table` (read in file order), not from the JSON, and
+/// go into the scene in one [`Scene::spawn_batch`]; a node's transform problem is
+/// reported as it is reached, in the order spawning one by one met them. Components and
+/// the source map are then filled in file order, which reads the table and writes the
+/// map's index table front to back instead of in the tree's order.
 fn spawn_nodes(
     doc: &gltf::Document,
-    hierarchy: &nodes::Hierarchy,
+    table: &mut nodes::NodeTable<'_>,
     roots: &[usize],
     components: &NodeComponents<'_>,
     scene: &mut Scene,
     warnings: &mut Vec<String>,
 ) -> Result<SourceMap> {
-    let gnodes: Vec<gltf::Node<'_>> = doc.nodes().collect();
-    let mut map = SourceMap::with_source_len(gnodes.len());
-    let mut stack: Vec<(usize, Option<NodeId>)> = roots.iter().rev().map(|&r| (r, None)).collect();
+    const UNLOADED: u32 = u32::MAX;
+    let n = table.nodes.len();
+    let mut batch = NodeBatch::with_capacity(n);
+    // Each file node's position in the batch (`max_nodes` keeps it below u32::MAX).
+    let mut position = vec![UNLOADED; n];
+    let mut stack: Vec<(usize, BatchParent)> = roots
+        .iter()
+        .rev()
+        .map(|&r| (r, BatchParent::Root))
+        .collect();
     while let Some((i, parent)) = stack.pop() {
-        let node = &gnodes[i];
-        let (local, warning) = nodes::transform(node)?;
-        warnings.extend(warning);
-        let id = match node.name() {
-            Some(name) => scene.spawn_named(name, parent, local),
-            None => scene.spawn(parent, local),
-        }
-        .map_err(|e| LoadError::InvalidTransform {
-            node: i,
-            reason: e.to_string(),
-            source: Some(e),
-        })?;
-        let source = attach_components(scene, id, node, hierarchy.parent[i], components);
-        map.insert(id, source);
+        table.check(i, warnings)?;
+        let node = &table.nodes[i];
+        let at = batch.push(node.name, parent, node.local);
+        position[i] = at as u32;
         // Children in reverse onto the stack, so they are spawned in the file's order.
-        stack.extend(hierarchy.children(i).rev().map(|child| (child, Some(id))));
+        let children = table.hierarchy.children(i).rev();
+        stack.extend(children.map(|child| (child, BatchParent::Earlier(at))));
+    }
+    // Every transform was checked by `nodes::transform` and every parent is an earlier
+    // batch node, so the scene refuses nothing here; if it did, it says why.
+    let ids = scene.spawn_batch(batch).map_err(|e| LoadError::Invalid {
+        path: "nodes".into(),
+        problem: format!("the scene graph refused the nodes: {e}"),
+    })?;
+    let mut map = SourceMap::with_source_len(n);
+    let index = |x: Option<u32>| x.map(|x| x as usize);
+    for (i, (node, &at)) in table.nodes.iter().zip(&position).enumerate() {
+        if at == UNLOADED {
+            continue;
+        }
+        let id = ids[at as usize];
+        let source = NodeSource {
+            index: i,
+            parent: table.hierarchy.parent[i],
+            mesh: index(node.mesh),
+            skin: index(node.skin),
+            camera: index(node.camera),
+            light: index(node.light),
+        };
+        attach_components(scene, id, doc, &source, components);
+        map.insert(id, source);
     }
     Ok(map)
 }
@@ -363,42 +394,38 @@ fn attach_skins(
     }
 }
 
-/// Puts a node's mesh (with its initial morph weights), skin, camera and light on the
-/// scene node `id`; returns where the node came from.
+/// Puts a node's mesh (with its initial morph weights), camera and light, as `source`
+/// names them, on the scene node `id`. (Its skin is attached by [`attach_skins`] once
+/// the skins are read.)
 fn attach_components(
     scene: &mut Scene,
     id: NodeId,
-    node: &gltf::Node<'_>,
-    parent: Option<usize>,
+    doc: &gltf::Document,
+    source: &NodeSource,
     components: &NodeComponents<'_>,
-) -> NodeSource {
+) {
     // The node is fresh and alive, so inserting its components cannot fail.
-    let mut source = NodeSource::new(node.index(), parent);
-    if let Some(m) = node.mesh() {
-        let mesh_id = components.meshes[m.index()];
+    if let Some(m) = source.mesh {
+        let mesh_id = components.meshes[m];
         scene.insert(id, MeshRef(mesh_id)).ok();
-        if let Some(w) = morph::initial_weights(node, &scene.assets.meshes[mesh_id]) {
+        let weights = doc
+            .nodes()
+            .nth(source.index)
+            .and_then(|node| morph::initial_weights(&node, &scene.assets.meshes[mesh_id]));
+        if let Some(w) = weights {
             scene.insert(id, w).ok();
         }
-        source.mesh = Some(m.index());
     }
-    if let Some(s) = node.skin() {
-        // The SkinRef is inserted once the skins are read (`attach_skins`).
-        source.skin = Some(s.index());
+    if let Some(c) = source.camera
+        && let Some(Some(cam)) = components.cameras.get(c)
+    {
+        scene.insert(id, cam.clone()).ok();
     }
-    if let Some(c) = node.camera() {
-        if let Some(Some(cam)) = components.cameras.get(c.index()) {
-            scene.insert(id, cam.clone()).ok();
-        }
-        source.camera = Some(c.index());
+    if let Some(l) = source.light
+        && let Some(Some(light)) = components.lights.get(l)
+    {
+        scene.insert(id, light.clone()).ok();
     }
-    if let Some(l) = node.light() {
-        if let Some(Some(light)) = components.lights.get(l.index()) {
-            scene.insert(id, light.clone()).ok();
-        }
-        source.light = Some(l.index());
-    }
-    source
 }
 
 /// Every animation as a clip bound to the loaded nodes; `weights` channels take the
@@ -409,10 +436,10 @@ fn convert_animations(
     map: &SourceMap,
     warnings: &mut Vec<String>,
 ) -> Result<Vec<Clip>> {
-    let gnodes: Vec<gltf::Node<'_>> = doc.nodes().collect();
     let targets_of = |node: usize| {
-        gnodes[node]
-            .mesh()
+        doc.nodes()
+            .nth(node)
+            .and_then(|n| n.mesh())
             .map(|m| {
                 m.primitives()
                     .map(|p| p.morph_targets().len())

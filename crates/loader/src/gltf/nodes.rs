@@ -1,6 +1,7 @@
 //! The node hierarchy: checks that `children` form a forest (no node with two parents,
 //! no cycle, scene roots really are roots), finds the nodes each scene reaches, and
-//! converts node transforms (`matrix` kept as a matrix, TRS as TRS).
+//! converts node transforms (`matrix` kept as a matrix, TRS as TRS). [`NodeTable`] reads
+//! all of that, and what each node refers to, in one pass over the file's nodes.
 
 use armature_scenegraph::{SceneError, Transform};
 use glam::{Mat4, Quat, Vec3};
@@ -21,13 +22,61 @@ pub struct Hierarchy {
     children: Vec<u32>,
 }
 
-impl Hierarchy {
-    /// Builds the parent table and rejects two parents and cycles.
-    pub fn analyze(doc: &Document) -> Result<Self> {
+/// What building the scene needs of one node, read from its JSON in [`NodeTable::read`].
+#[derive(Clone, Debug)]
+pub struct NodeEntry<'a> {
+    /// Its local transform, checked ([`transform`]); the identity where the check failed
+    /// (see [`NodeTable::check`]).
+    pub local: Transform,
+    /// Its name.
+    pub name: Option<&'a str>,
+    /// The file's mesh index it draws.
+    pub mesh: Option<u32>,
+    /// The file's skin index.
+    pub skin: Option<u32>,
+    /// The file's camera index.
+    pub camera: Option<u32>,
+    /// The file's KHR_lights_punctual light index.
+    pub light: Option<u32>,
+}
+
+/// A node's transform problem, kept until the node is loaded.
+#[derive(Debug)]
+enum Problem {
+    /// The transform is refused: loading the node fails with this error.
+    Refused(LoadError),
+    /// The rotation was renormalised: this warning is given when the node is loaded.
+    Renormalised(String),
+}
+
+/// Every node of the file read once, in file order (the order their parsed JSON lies in
+/// memory, so the sweep streams): the checked [`Hierarchy`] and a compact [`NodeEntry`]
+/// per node. Building the scene walks this table depth-first instead of the JSON, which
+/// on large files cost a cache miss per node.
+///
+/// A node's transform is converted here but judged when the node is loaded
+/// ([`NodeTable::check`]): a bad transform on a node the chosen scene does not reach
+/// refuses nothing, as before.
+#[derive(Debug)]
+pub struct NodeTable<'a> {
+    /// The checked hierarchy.
+    pub hierarchy: Hierarchy,
+    /// One entry per node, by file index.
+    pub nodes: Vec<NodeEntry<'a>>,
+    /// Transform problems by node index, in increasing order.
+    problems: Vec<(usize, Option<Problem>)>,
+}
+
+impl<'a> NodeTable<'a> {
+    /// Reads every node in file order, rejecting two parents and cycles (as
+    /// [`Hierarchy::analyze`]) and converting every transform.
+    pub fn read(doc: &'a Document) -> Result<Self> {
         let n = doc.nodes().len();
         let mut parent: Vec<Option<usize>> = vec![None; n];
         let mut first_child = Vec::with_capacity(n + 1);
         let mut children = Vec::with_capacity(n);
+        let mut nodes = Vec::with_capacity(n);
+        let mut problems = Vec::new();
         for node in doc.nodes() {
             // `max_nodes` keeps indices far below u32::MAX.
             first_child.push(children.len() as u32);
@@ -43,34 +92,93 @@ impl Hierarchy {
                 }
                 parent[c] = Some(node.index());
             }
-        }
-        // Each node has at most one parent, so walking up from any node either reaches a
-        // root or loops. 0 = unvisited, 1 = on the current walk, 2 = known to reach a root.
-        let mut state = vec![0u8; n];
-        let mut walk = Vec::new();
-        for start in 0..n {
-            let mut at = Some(start);
-            while let Some(i) = at {
-                match state[i] {
-                    2 => break,
-                    1 => return Err(LoadError::Cycle { node: i }),
-                    _ => {
-                        state[i] = 1;
-                        walk.push(i);
-                        at = parent[i];
+            let local = match transform(&node) {
+                Ok((local, warning)) => {
+                    if let Some(w) = warning {
+                        problems.push((node.index(), Some(Problem::Renormalised(w))));
                     }
+                    local
                 }
-            }
-            for i in walk.drain(..) {
-                state[i] = 2;
-            }
+                Err(e) => {
+                    problems.push((node.index(), Some(Problem::Refused(e))));
+                    Transform::IDENTITY
+                }
+            };
+            let index = |i: usize| i as u32;
+            nodes.push(NodeEntry {
+                local,
+                name: node.name(),
+                mesh: node.mesh().map(|m| index(m.index())),
+                skin: node.skin().map(|s| index(s.index())),
+                camera: node.camera().map(|c| index(c.index())),
+                light: node.light().map(|l| index(l.index())),
+            });
         }
         first_child.push(children.len() as u32);
-        Ok(Hierarchy {
-            parent,
-            first_child,
-            children,
+        check_acyclic(&parent)?;
+        Ok(NodeTable {
+            hierarchy: Hierarchy {
+                parent,
+                first_child,
+                children,
+            },
+            nodes,
+            problems,
         })
+    }
+
+    /// Judges node `i`'s transform as it is loaded: its error if it was refused, else
+    /// `Ok`, with the renormalisation warning (given once) pushed onto `warnings`.
+    pub fn check(&mut self, i: usize, warnings: &mut Vec<String>) -> Result<()> {
+        if self.problems.is_empty() {
+            return Ok(());
+        }
+        let Ok(at) = self.problems.binary_search_by_key(&i, |&(n, _)| n) else {
+            return Ok(());
+        };
+        match self.problems[at].1.take() {
+            Some(Problem::Refused(e)) => Err(e),
+            Some(Problem::Renormalised(w)) => {
+                warnings.push(w);
+                Ok(())
+            }
+            None => Ok(()),
+        }
+    }
+}
+
+/// Each node has at most one parent, so walking up from any node either reaches a root
+/// or loops: rejects the loop.
+fn check_acyclic(parent: &[Option<usize>]) -> Result<()> {
+    // 0 = unvisited, 1 = on the current walk, 2 = known to reach a root.
+    let n = parent.len();
+    let mut state = vec![0u8; n];
+    let mut walk = Vec::new();
+    for start in 0..n {
+        let mut at = Some(start);
+        while let Some(i) = at {
+            match state[i] {
+                2 => break,
+                1 => return Err(LoadError::Cycle { node: i }),
+                _ => {
+                    state[i] = 1;
+                    walk.push(i);
+                    at = parent[i];
+                }
+            }
+        }
+        for i in walk.drain(..) {
+            state[i] = 2;
+        }
+    }
+    Ok(())
+}
+
+impl Hierarchy {
+    /// Builds the parent table and rejects two parents and cycles (the hierarchy part of
+    /// [`NodeTable::read`]).
+    pub fn analyze(doc: &Document) -> Result<Self> {
+        NodeTable::read(doc).map(|t| t.hierarchy)
     }
 
     /// The children of node `i` (file indices, in the file's order); empty for a node
@@ -204,7 +312,9 @@ fn scene_reason(e: &SceneError) -> String {
 
 #[cfg(test)]
 mod tests {
-    use super::Hierarchy;
+    use super::{Hierarchy, NodeTable};
+    use crate::error::LoadError;
+    use crate::{LoadOptions, load_bytes};
 
     fn doc(json: &str) -> gltf::Document {
         gltf::Gltf::from_slice(json.as_bytes()).unwrap().document
@@ -226,5 +336,88 @@ mod tests {
         assert_eq!(h.children(0).rev().collect::<Vec<_>>(), vec![1, 3]);
         assert_eq!(h.children(5).count(), 0, "past the end: no children");
         assert_eq!(h.parent, vec![Some(2), Some(0), None, Some(0), Some(3)]);
+    }
+
+    #[test]
+    fn the_table_holds_what_the_json_says_in_file_order() {
+        let d = doc(r#"{"asset": {"version": "2.0"},
+            "nodes": [
+                {"name": "root", "children": [1, 2], "translation": [1, 2, 3]},
+                {"mesh": 0, "skin": 0, "matrix": [2,0,0,0, 0,2,0,0, 0,0,2,0, 4,5,6,1]},
+                {"camera": 0, "rotation": [0, 0, 0, 2]}
+            ],
+            "cameras": [{"type": "perspective", "perspective": {"yfov": 1, "znear": 0.1}}],
+            "meshes": [{"primitives": [{"attributes": {"POSITION": 0}}]}],
+            "skins": [{"joints": [0]}],
+            "accessors": [{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3",
+                "min": [0, 0, 0], "max": [1, 1, 0]}],
+            "bufferViews": [{"buffer": 0, "byteLength": 36}],
+            "buffers": [{"byteLength": 36}]
+        }"#);
+        let mut t = NodeTable::read(&d).unwrap();
+        let names: Vec<_> = t.nodes.iter().map(|e| e.name).collect();
+        assert_eq!(names, [Some("root"), None, None]);
+        let refs: Vec<_> = t
+            .nodes
+            .iter()
+            .map(|e| (e.mesh, e.skin, e.camera, e.light))
+            .collect();
+        assert_eq!(
+            refs,
+            [
+                (None, None, None, None),
+                (Some(0), Some(0), None, None),
+                (None, None, Some(0), None)
+            ]
+        );
+        // The same transforms as converting each node on its own.
+        for node in d.nodes() {
+            let (local, _) = super::transform(&node).unwrap();
+            assert_eq!(t.nodes[node.index()].local, local);
+        }
+        let m = t.nodes[1].local.to_affine();
+        assert_eq!(m.translation, glam::Vec3A::new(4.0, 5.0, 6.0));
+        assert_eq!(m.matrix3.x_axis, glam::Vec3A::new(2.0, 0.0, 0.0));
+        // Node 2's rotation (length 2) was renormalised: one warning, given once.
+        let mut warnings = Vec::new();
+        t.check(0, &mut warnings).unwrap();
+        t.check(2, &mut warnings).unwrap();
+        t.check(2, &mut warnings).unwrap();
+        assert_eq!(warnings.len(), 1, "{warnings:?}");
+        assert!(warnings[0].starts_with("node 2: "), "{warnings:?}");
+        assert_eq!(t.hierarchy.parent, vec![None, Some(0), Some(0)]);
+    }
+
+    fn gltf_with(nodes: &str, scenes: &str) -> Vec<u8> {
+        format!(r#"{{"asset": {{"version": "2.0"}}, "nodes": {nodes}, "scenes": {scenes}}}"#)
+            .into_bytes()
+    }
+
+    #[test]
+    fn transform_problems_are_reported_in_spawn_order_and_only_for_loaded_nodes() {
+        // Depth-first from root 0, whose children are [2, 1]: node 2 is reached before
+        // node 1, so its refusal is the one reported, as when nodes were spawned one by
+        // one.
+        let bad = r#"{"rotation": [0, 0, 0, 0]}"#;
+        let nodes = format!(r#"[{{"children": [2, 1]}}, {bad}, {bad}, {bad}]"#);
+        let bytes = gltf_with(&nodes, r#"[{"nodes": [0]}, {"nodes": [3]}]"#);
+        match load_bytes(&bytes, &LoadOptions::default()) {
+            Err(LoadError::InvalidTransform { node, .. }) => assert_eq!(node, 2),
+            other => panic!("expected node 2's transform refused, got {other:?}"),
+        }
+        // A bad node no loaded scene reaches refuses nothing; its warning is not given.
+        let nodes = r#"[{"children": [2, 1]},
+            {"rotation": [0, 0, 0, 2]}, {"rotation": [0, 0, 3, 0]},
+            {"rotation": [0, 0, 0, 0]}, {"rotation": [0, 5, 0, 0]}]"#;
+        let bytes = gltf_with(nodes, r#"[{"nodes": [0]}, {"nodes": [3, 4]}]"#);
+        let l = load_bytes(&bytes, &LoadOptions::default()).unwrap();
+        assert_eq!(l.scene.node_count(), 3);
+        let renormalised: Vec<&str> = l
+            .warnings
+            .iter()
+            .filter(|w| w.contains("normalised"))
+            .map(|w| &w[..7])
+            .collect();
+        assert_eq!(renormalised, ["node 2:", "node 1:"], "{:?}", l.warnings);
     }
 }
