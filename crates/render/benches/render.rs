@@ -241,7 +241,7 @@ fn bench_fps(c: &mut Criterion) {
         });
     }
     // Where 2CylinderEngine's time goes: the same frame with the cheapest fragment shading
-    // (normals view), and at a sixteenth of the pixels.
+    // (normals view), with the shadow, and at a sixteenth of the pixels.
     if let Some((_, engine)) = scenes.iter().find(|(n, _)| *n == "2CylinderEngine") {
         let camera = RenderCamera::default_for(engine, w as f32 / h as f32);
         r.renderer()
@@ -256,6 +256,19 @@ fn bench_fps(c: &mut Criterion) {
             })
         });
         r.renderer().set_shading(armature_render::ShadingMode::Lit);
+        // The shadow's cost: the same frame with RendererOptions::shadows (one more
+        // depth-only pass of every triangle into a 2048² map, and its 3×3 filter).
+        r.renderer().set_shadows(true);
+        g.bench_function("2CylinderEngine_shadows", |b| {
+            b.iter_custom(|iters| {
+                timed(group, "2CylinderEngine_shadows", iters, || {
+                    let t = Instant::now();
+                    black_box(r.render_only(engine, &camera).unwrap());
+                    t.elapsed()
+                })
+            })
+        });
+        r.renderer().set_shadows(false);
         r.resize(w / 4, h / 4).unwrap();
         g.bench_function("2CylinderEngine_256x192", |b| {
             b.iter_custom(|iters| {
