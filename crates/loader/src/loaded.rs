@@ -1,7 +1,6 @@
 //! What a load returns: the [`Scene`] and everything needed to relate it to the file.
 
 use std::collections::HashMap;
-use std::collections::hash_map::Entry;
 use std::hash::{BuildHasherDefault, Hasher};
 
 use armature_scenegraph::{MaterialId, MeshId, NodeId, Scene, TextureId};
@@ -97,10 +96,20 @@ impl NodeSource {
 #[derive(Clone, Debug, Default)]
 pub struct SourceMap {
     by_index: Vec<Option<NodeId>>,
-    /// Each scene node's position in `sources` (small entries: the table stays in cache).
-    by_node: HashMap<NodeId, u32, BuildHasherDefault<IdHasher>>,
+    /// By a scene node's slot index ([`NodeId::index_and_generation`]), the position in
+    /// `ids`/`sources` of the node in that slot, or [`NO_ENTRY`]: one array write per
+    /// insert and no hashing, since a load's nodes come from one scene whose slots are
+    /// dense.
+    by_slot: Vec<u32>,
+    /// Nodes whose slot `by_slot` already gives to another node (another generation or
+    /// another scene): rare, looked up only when `by_slot` does not match.
+    overflow: HashMap<NodeId, u32, BuildHasherDefault<IdHasher>>,
+    ids: Vec<NodeId>,
     sources: Vec<NodeSource>,
 }
+
+/// An empty `by_slot` entry.
+const NO_ENTRY: u32 = u32::MAX;
 
 /// A fast hasher for node ids (slot indices, generations and scene tags: small integers
 /// the scene hands out, not chosen by a file), the multiply-rotate step of rustc's FxHash.
@@ -133,8 +142,20 @@ impl SourceMap {
     pub fn with_source_len(source_nodes: usize) -> Self {
         SourceMap {
             by_index: vec![None; source_nodes],
-            by_node: HashMap::with_capacity_and_hasher(source_nodes, Default::default()),
+            // A fresh scene's slots start at 1.
+            by_slot: vec![NO_ENTRY; source_nodes + 1],
+            overflow: HashMap::default(),
+            ids: Vec::with_capacity(source_nodes),
             sources: Vec::with_capacity(source_nodes),
+        }
+    }
+
+    /// The position of `id`'s entry in `ids`/`sources`.
+    fn position(&self, id: NodeId) -> Option<usize> {
+        let slot = id.index_and_generation().0 as usize;
+        match self.by_slot.get(slot) {
+            Some(&at) if at != NO_ENTRY && self.ids[at as usize] == id => Some(at as usize),
+            _ => self.overflow.get(&id).map(|&at| at as usize),
         }
     }
 
@@ -145,12 +166,21 @@ impl SourceMap {
             self.by_index.resize(source.index + 1, None);
         }
         self.by_index[source.index] = Some(id);
-        match self.by_node.entry(id) {
-            Entry::Occupied(at) => self.sources[*at.get() as usize] = source,
-            Entry::Vacant(slot) => {
-                slot.insert(self.sources.len() as u32);
-                self.sources.push(source);
-            }
+        if let Some(at) = self.position(id) {
+            self.sources[at] = source;
+            return;
+        }
+        let at = self.sources.len() as u32;
+        self.ids.push(id);
+        self.sources.push(source);
+        let slot = id.index_and_generation().0 as usize;
+        if slot >= self.by_slot.len() {
+            self.by_slot.resize(slot + 1, NO_ENTRY);
+        }
+        if self.by_slot[slot] == NO_ENTRY {
+            self.by_slot[slot] = at;
+        } else {
+            self.overflow.insert(id, at);
         }
     }
 
@@ -162,7 +192,7 @@ impl SourceMap {
 
     /// Where the scene node came from.
     pub fn source(&self, id: NodeId) -> Option<&NodeSource> {
-        self.by_node.get(&id).map(|&at| &self.sources[at as usize])
+        self.position(id).map(|at| &self.sources[at])
     }
 
     /// The file's node index of a scene node.
@@ -177,12 +207,12 @@ impl SourceMap {
 
     /// The number of nodes loaded.
     pub fn len(&self) -> usize {
-        self.by_node.len()
+        self.sources.len()
     }
 
     /// `true` when no node was loaded.
     pub fn is_empty(&self) -> bool {
-        self.by_node.is_empty()
+        self.sources.is_empty()
     }
 
     /// Every loaded node with its source, in the file's node order.
@@ -190,7 +220,7 @@ impl SourceMap {
         self.by_index
             .iter()
             .flatten()
-            .map(|&id| (id, &self.sources[self.by_node[&id] as usize]))
+            .filter_map(|&id| self.position(id).map(|at| (id, &self.sources[at])))
     }
 }
 
@@ -322,5 +352,41 @@ mod tests {
         // A node of another scene is not in the map.
         let other = Scene::new().spawn(None, Transform::IDENTITY).unwrap();
         assert_eq!(map.source(other), None);
+    }
+
+    #[test]
+    fn source_map_keeps_nodes_that_share_a_slot() {
+        // Two scenes' first nodes share slot 1; a respawned slot has a new generation.
+        let mut one = Scene::new();
+        let mut two = Scene::new();
+        let a = one.spawn(None, Transform::IDENTITY).unwrap();
+        let b = two.spawn(None, Transform::IDENTITY).unwrap();
+        assert_eq!(a.index_and_generation().0, b.index_and_generation().0);
+        one.despawn(a).unwrap();
+        let c = one.spawn(None, Transform::IDENTITY).unwrap();
+        assert_eq!(c.index_and_generation().0, a.index_and_generation().0);
+        let mut map = SourceMap::with_source_len(3);
+        map.insert(a, NodeSource::new(0, None));
+        map.insert(b, NodeSource::new(1, None));
+        map.insert(c, NodeSource::new(2, None));
+        assert_eq!(
+            (map.index_of(a), map.index_of(b), map.index_of(c)),
+            (Some(0), Some(1), Some(2))
+        );
+        // Replacing the one in the overflow table replaces it there.
+        map.insert(b, NodeSource::new(1, Some(0)));
+        assert_eq!(map.source(b).unwrap().parent, Some(0));
+        assert_eq!(map.len(), 3);
+        let order: Vec<_> = map.iter().map(|(id, s)| (id, s.index)).collect();
+        assert_eq!(order, vec![(a, 0), (b, 1), (c, 2)]);
+        // A slot far past the scene's size grows the slot table.
+        let mut big = Scene::new();
+        let ids: Vec<_> = (0..40)
+            .map(|_| big.spawn(None, Transform::IDENTITY).unwrap())
+            .collect();
+        let mut small = SourceMap::with_source_len(1);
+        small.insert(ids[39], NodeSource::new(0, None));
+        assert_eq!(small.index_of(ids[39]), Some(0));
+        assert_eq!(small.index_of(ids[38]), None);
     }
 }
