@@ -744,6 +744,45 @@ fn progress_bar(frames: usize, output: &Path) -> Option<indicatif::ProgressBar> 
 mod tests {
     use super::*;
 
+    /// The camera rule: the built-in robot has a camera, yet without --camera the view
+    /// frames the whole scene from 35°, 25°; --camera 0 is the robot's own camera; a scene
+    /// with nothing to frame but a camera is drawn through it.
+    #[test]
+    fn choose_camera_frames_the_model_unless_a_file_camera_is_asked_for() {
+        let robot = load(None, &super::super::load_args::LoadArgs::default(), None)
+            .unwrap()
+            .scene;
+        let own = RenderCamera::from_scene(&robot, &CameraSelector::Index(0)).unwrap();
+        let framed = choose_camera(&robot, None, None, 4.0 / 3.0, None).unwrap();
+        let (yaw, pitch) = armature_render::camera::DEFAULT_ORBIT;
+        let expected = RenderCamera::framing(
+            &scene_bounds(&robot).unwrap(),
+            yaw.to_radians(),
+            pitch.to_radians(),
+            armature_render::camera::DEFAULT_YFOV,
+            4.0 / 3.0,
+        );
+        assert_eq!(framed, expected);
+        assert_ne!(framed, own);
+        let asked = choose_camera(&robot, Some(&CameraSelector::Index(0)), None, 1.0, None);
+        assert_eq!(asked.unwrap(), own);
+        let mut empty = Scene::new();
+        let n = empty
+            .spawn(None, armature_scenegraph::Transform::IDENTITY)
+            .unwrap();
+        let camera = armature_scenegraph::Camera {
+            name: Some("only".into()),
+            projection: own.projection,
+        };
+        empty.insert(n, camera).unwrap();
+        empty.update();
+        let only = choose_camera(&empty, None, None, 1.0, None).unwrap();
+        assert_eq!(
+            only,
+            RenderCamera::from_scene(&empty, &CameraSelector::Index(0)).unwrap()
+        );
+    }
+
     fn adapter(device_type: wgpu::DeviceType) -> wgpu::AdapterInfo {
         wgpu::AdapterInfo {
             name: "llvmpipe".into(),
