@@ -131,3 +131,99 @@ fn bad_arguments_and_files_are_one_line_errors() {
     let e = one_line_error(&out);
     assert!(e.contains("no camera \"nope\""), "{e}");
 }
+
+#[test]
+fn floor_catches_the_shadow_and_framing_still_fits_the_model() {
+    // A unit box floating at y = 2 (its bounds' bottom at 1.5), seen from above.
+    let dir = tempfile::tempdir().unwrap();
+    let ron = dir.path().join("box.ron");
+    std::fs::write(
+        &ron,
+        "(version: 2, nodes: [(name: \"box\", translation: (0, 2, 0), mesh: Box(size: (1, 1, 1)))])",
+    )
+    .unwrap();
+    let render = |name: &str, extra: &[&str]| {
+        let png = dir.path().join(name);
+        let mut args = vec![
+            "render",
+            ron.to_str().unwrap(),
+            "-o",
+            png.to_str().unwrap(),
+            "--size",
+            "96x96",
+            "--software",
+            "--background",
+            "#000000",
+            "--orbit",
+            "20,60",
+            "--json",
+        ];
+        args.extend_from_slice(extra);
+        let out = armature(&args);
+        (out, png)
+    };
+    let (out, plain) = render("plain.png", &[]);
+    if skip_without_adapter(&out) {
+        return;
+    }
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let (out, floor) = render("floor.png", &["--floor"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let json: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    // The floor is not counted as the file's, and the summary says it was drawn.
+    assert_eq!(
+        (json["node_count"].as_u64(), json["floor"].as_bool()),
+        (Some(1), Some(true))
+    );
+    let (out, shadow) = render("shadow.png", &["--floor", "--shadow"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let open = |p: &std::path::Path| armature::render::image::open(p).unwrap().to_rgba8();
+    let (plain, floor, shadow) = (open(&plain), open(&floor), open(&shadow));
+    let lum =
+        |p: &armature::render::image::Rgba<u8>| p.0[..3].iter().map(|&c| u32::from(c)).sum::<u32>();
+    // The camera frames the box alone in both: the pixels the box covers on the black
+    // background are the same set with and without the floor under it (up to edge
+    // pixels, which the floor behind them changes).
+    let box_px = |img: &armature::render::image::RgbaImage,
+                  other: &armature::render::image::RgbaImage| {
+        img.pixels()
+            .zip(other.pixels())
+            .filter(|(a, b)| a == b && lum(a) > 0)
+            .count()
+    };
+    let covered = plain.pixels().filter(|p| lum(p) > 0).count();
+    assert!(covered > 96 * 96 / 20, "the box covers {covered} pixels");
+    assert!(
+        box_px(&plain, &floor) * 10 > covered * 9,
+        "framing changed with --floor"
+    );
+    // The floor fills background pixels; the shadow darkens some of the floor and
+    // nothing is brighter with it.
+    let background =
+        |img: &armature::render::image::RgbaImage| img.pixels().filter(|p| lum(p) == 0).count();
+    assert!(background(&floor) < background(&plain) / 2);
+    let darker = floor
+        .pixels()
+        .zip(shadow.pixels())
+        .filter(|(a, b)| lum(b) + 30 < lum(a))
+        .count();
+    let brighter = floor
+        .pixels()
+        .zip(shadow.pixels())
+        .filter(|(a, b)| lum(b) > lum(a) + 3)
+        .count();
+    assert!(darker > 50, "{darker} pixels darker with the shadow");
+    assert_eq!(brighter, 0);
+}

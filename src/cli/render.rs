@@ -27,6 +27,7 @@ use super::inspect::pose;
 use super::load_args::{LoadArgs, SceneArg};
 use super::report::{Report, file_size, input_summary};
 
+pub mod floor;
 pub mod motion;
 pub mod output;
 
@@ -55,9 +56,14 @@ pub struct Args {
     #[arg(long, conflicts_with = "orbit")]
     pub camera: Option<CameraSelector>,
     /// Draw the model's shadow, cast by the key light of the default light rig (or the
-    /// file's first directional light) onto the floor and the model itself.
+    /// file's first directional light) onto the model itself and the scene's floor (add
+    /// --floor when the file has none).
     #[arg(long, overrides_with = "no_shadow")]
     pub shadow: bool,
+    /// Put a grey floor under the model (touching its lowest point, six times its size),
+    /// to catch its shadow; the camera still frames the model.
+    #[arg(long)]
+    pub floor: bool,
     /// No shadow (the default).
     #[arg(long, overrides_with = "shadow")]
     pub no_shadow: bool,
@@ -192,20 +198,10 @@ pub fn parse_color(s: &str) -> Result<[u8; 3], String> {
 }
 
 /// Loads `file` (any format the loader knows) or the built-in robot scene, propagated,
-/// with its animations. URDF robots are z-up (ROS) while the renderer's cameras are y-up,
-/// so they are loaded turned upright (`UrdfOptions::y_up`). `flags` name package
-/// folders and silence warnings (printed on stderr); `joints` (`--joints` JSON) is
-/// applied when given. The file's default scene; [`load_with`] selects another.
-pub fn load(
-    file: Option<&Path>,
-    flags: &LoadArgs,
-    joints: Option<&str>,
-) -> Result<Loaded, CliError> {
-    let mut report = Report::new(false, flags.quiet);
-    load_with(file, flags, &SceneArg::default(), joints, &mut report)
-}
-
-/// [`load`] of the scene `scene` selects (`--scene`), its warnings told to `report`.
+/// with its animations, the scene `scene` selects (`--scene`; default: the file's default
+/// scene), its warnings told to `report`. URDF robots are z-up (ROS) while the renderer's
+/// cameras are y-up, so they are loaded turned upright (`UrdfOptions::y_up`). `flags` name
+/// package folders and silence warnings; `joints` (`--joints` JSON) is applied when given.
 ///
 /// # Errors
 /// The file cannot be loaded, has no such scene (the message names those it has), has no
@@ -457,11 +453,20 @@ pub fn run(args: Args) -> Result<(), CliError> {
         Some(a) => Some(pose::choose(&loaded, a)?),
         None => None,
     };
+    let mut summary = input_summary(args.file.as_deref(), &loaded);
     let scene = &mut loaded.scene;
-    let framing = match motion.as_mut() {
+    let mut framing = match motion.as_mut() {
         Some(m) => m.bounds(scene)?,
         None => None,
     };
+    if args.floor {
+        // The model's box (over the whole motion when there is one) is what the camera
+        // frames; the floor is added after it is taken, and is not counted in the summary.
+        framing = framing.or_else(|| scene_bounds(scene));
+        if let Some(model) = &framing {
+            floor::add_floor(scene, model)?;
+        }
+    }
     let mut studio = Studio {
         renderer: renderer(&args)?,
         args: &args,
@@ -474,7 +479,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
             return Err("an animation needs --animation or --trajectory".into());
         }
     };
-    let mut summary = input_summary(args.file.as_deref(), &loaded);
+    summary.insert("floor".into(), json!(args.floor));
     summary.insert("animation".into(), json!(animation));
     summary.insert(
         "trajectory".into(),
@@ -749,9 +754,15 @@ mod tests {
     /// with nothing to frame but a camera is drawn through it.
     #[test]
     fn choose_camera_frames_the_model_unless_a_file_camera_is_asked_for() {
-        let robot = load(None, &super::super::load_args::LoadArgs::default(), None)
-            .unwrap()
-            .scene;
+        let robot = load_with(
+            None,
+            &super::super::load_args::LoadArgs::default(),
+            &SceneArg::default(),
+            None,
+            &mut Report::new(false, true),
+        )
+        .unwrap()
+        .scene;
         let own = RenderCamera::from_scene(&robot, &CameraSelector::Index(0)).unwrap();
         let framed = choose_camera(&robot, None, None, 4.0 / 3.0, None).unwrap();
         let (yaw, pitch) = armature_render::camera::DEFAULT_ORBIT;

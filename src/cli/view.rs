@@ -61,9 +61,16 @@ pub struct Args {
     #[arg(long)]
     pub camera: Option<armature_render::CameraSelector>,
     /// Draw the model's shadow (cast by the key light, or the file's first directional
-    /// light).
+    /// light; add --floor when the file has no floor to catch it).
     #[arg(long)]
     pub shadow: bool,
+    /// Put a grey floor under the model (touching its lowest point, six times its size).
+    #[arg(long)]
+    pub floor: bool,
+    /// The scene to show (glTF files with several): index or name; default: the file's
+    /// default scene.
+    #[command(flatten)]
+    pub scene: super::load_args::SceneArg,
     /// Start with this animation: a non-negative integer is an animation index, anything
     /// else the name of the first animation so named (default: the first).
     #[arg(long, value_name = "A", allow_hyphen_values = true)]
@@ -656,12 +663,24 @@ fn toggle_shading(renderer: &mut Renderer, wireframe: bool) {
 
 /// Runs the subcommand.
 pub fn run(args: Args) -> Result<(), CliError> {
-    let mut loaded = super::render::load(args.file.as_deref(), &args.load, args.joints.as_deref())?;
+    let mut report = super::report::Report::new(false, args.load.quiet);
+    let mut loaded = super::render::load_with(
+        args.file.as_deref(),
+        &args.load,
+        &args.scene,
+        args.joints.as_deref(),
+        &mut report,
+    )?;
     let mut animation = Animation::new(&loaded, args.animation.as_deref())?;
     if let Some(a) = animation.as_mut() {
         a.pose(&mut loaded.scene)?;
     }
-    let scene = loaded.scene;
+    let mut scene = loaded.scene;
+    let model_bounds = scene_bounds(&scene);
+    if let (true, Some(model)) = (args.floor, &model_bounds) {
+        // After the camera's box is taken: the view frames the model, not the floor.
+        super::render::floor::add_floor(&mut scene, model)?;
+    }
     let start_camera = match args
         .camera
         .clone()
@@ -670,7 +689,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
         Some(which) => Some(armature_render::RenderCamera::from_scene(&scene, &which)?),
         None => None,
     };
-    let bounds = scene_bounds(&scene).unwrap_or(Aabb {
+    let bounds = model_bounds.unwrap_or(Aabb {
         min: glam::Vec3::splat(-1.0),
         max: glam::Vec3::splat(1.0),
     });
@@ -724,9 +743,14 @@ mod tests {
     /// The built-in robot with two clips moving its hand: "up" to (0, 2, 0) and "side"
     /// to (3, 0, 0) over 1 s from where it rests.
     fn robot_with_clips() -> (armature_loader::Loaded, armature_scenegraph::NodeId, Vec3) {
-        let mut loaded =
-            super::super::render::load(None, &super::super::load_args::LoadArgs::default(), None)
-                .unwrap();
+        let mut loaded = super::super::render::load_with(
+            None,
+            &super::super::load_args::LoadArgs::default(),
+            &Default::default(),
+            None,
+            &mut super::super::report::Report::new(false, true),
+        )
+        .unwrap();
         let hand = loaded.scene.find_by_name("hand").unwrap();
         let rest = loaded.scene.local(hand).unwrap().translation();
         let clip = |name: &str, to: Vec3| {
