@@ -154,12 +154,13 @@ fn scene_selection_and_unreachable_nodes_in_json() {
 }
 
 #[test]
-fn warnings_go_to_stderr_and_into_the_json() {
+fn warnings_go_to_stderr_or_into_the_json() {
     let Some(root) = armature_testdata::shared_dir("gltf-samples") else {
         return;
     };
     let f = root.join("glTF-Asset-Generator/Node_NegativeScale/Node_NegativeScale_00.gltf");
-    let out = armature(&["inspect", "--json", f.to_str().unwrap()]);
+    // The tree: warnings on stderr.
+    let out = armature(&["inspect", f.to_str().unwrap()]);
     assert!(out.status.success());
     let stderr = String::from_utf8(out.stderr).unwrap();
     assert!(
@@ -167,6 +168,14 @@ fn warnings_go_to_stderr_and_into_the_json() {
         "{stderr}"
     );
     assert!(stderr.contains("MetallicRoughness_Nodes.png"));
+    // --json: only in the object (as render and convert --json do).
+    let out = armature(&["inspect", "--json", f.to_str().unwrap()]);
+    assert!(out.status.success());
+    assert!(
+        out.stderr.is_empty(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let v: Value = serde_json::from_slice(&out.stdout).unwrap();
     assert!(
         v["warnings"][0]

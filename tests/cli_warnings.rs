@@ -108,6 +108,27 @@ fn check_every_subcommand(file: &Path, out_dir: &Path, needles: &[&str]) {
         assert_mentions(&format!("{args:?}"), &w, needles);
         quiet(args);
     }
+    // inspect --json: the warnings are in the object, stderr stays empty (as for render
+    // and convert --json).
+    let out = armature(&["inspect", f, "--json"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(
+        out.stderr.is_empty(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let json: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let listed: Vec<String> = json["warnings"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|w| w.as_str().unwrap().to_owned())
+        .collect();
+    assert_mentions("inspect --json", &listed, needles);
 }
 
 fn temp_dir(tag: &str) -> tempfile::TempDir {

@@ -97,7 +97,11 @@ pub fn run(args: Args) -> Result<(), CliError> {
         )
         .into());
     }
-    args.load.warn(&loaded.warnings);
+    // As for render and convert: with --json the warnings are the object's `warnings`
+    // list and nothing goes to stderr.
+    if !args.json {
+        args.load.warn(&loaded.warnings);
+    }
     if let Some(joints) = &args.joints {
         super::joints::apply_json(&mut loaded.scene, joints)?;
     }
