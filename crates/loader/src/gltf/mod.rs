@@ -3,7 +3,8 @@
 //!
 //! One module per concept: [`document`] (parsing, validation, buffers), [`uri`] (the
 //! trust rules), [`glb`] (the binary container), [`accessor`], [`nodes`], [`mesh`],
-//! [`morph`], [`material`], [`camera`], [`light`], [`skin`], [`animation`].
+//! [`morph`], [`material`], [`camera`], [`light`], [`skin`], [`animation`], [`summary`] (what
+//! `inspect` reports of the file itself: extensions, images, material slots).
 
 pub mod accessor;
 pub mod animation;
