@@ -368,18 +368,29 @@ fn pkg_arm(tmp: &Path) -> (String, String) {
 fn package_flags_resolve_meshes_and_quiet_silences_the_warning() {
     let tmp = tempfile::tempdir().unwrap();
     let (urdf, package) = pkg_arm(tmp.path());
-    // Without --package: the mesh is skipped with a warning naming the flag.
-    let out = armature(&["inspect", &urdf, "--json"]);
+    // Without --package: the mesh is skipped with a warning naming the flag (on stderr;
+    // with --json in the object's list instead).
+    let out = armature(&["inspect", &urdf]);
     assert!(out.status.success());
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(
         err.contains("warning:") && err.contains("--package parts=DIR"),
         "{err}"
     );
+    let out = armature(&["inspect", &urdf, "--json"]);
+    assert!(out.status.success());
     let json: Value = serde_json::from_slice(&out.stdout).unwrap();
     assert!(by_name(&json, "fore")["mesh"].is_null());
-    // --quiet: the same, without a line on stderr.
-    let out = armature(&["inspect", &urdf, "--json", "--quiet"]);
+    assert!(
+        json["warnings"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|w| w.as_str().unwrap().contains("--package parts=DIR")),
+        "{json}"
+    );
+    // --quiet: no line on stderr.
+    let out = armature(&["inspect", &urdf, "--quiet"]);
     assert!(out.status.success());
     assert!(
         out.stderr.is_empty(),
