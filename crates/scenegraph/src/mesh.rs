@@ -182,6 +182,32 @@ impl Primitive {
         self.indices.as_ref().map_or(self.positions.len(), Vec::len)
     }
 
+    /// Every vertex attribute the type holds, by its glTF name (`POSITION`, `NORMAL`,
+    /// `TANGENT`, `TEXCOORD_0`, `COLOR_0`, `JOINTS_0`, `WEIGHTS_0`, `JOINTS_1`,
+    /// `WEIGHTS_1`), with how many values this primitive has for it (0: absent).
+    ///
+    /// ```
+    /// use armature_scenegraph::Primitive;
+    /// use glam::Vec3;
+    /// let p = Primitive::triangles(vec![Vec3::ZERO, Vec3::X, Vec3::Y], vec![0, 1, 2]);
+    /// let present: Vec<&str> =
+    ///     p.attribute_lengths().iter().filter(|a| a.1 > 0).map(|a| a.0).collect();
+    /// assert_eq!(present, ["POSITION"]);
+    /// ```
+    pub fn attribute_lengths(&self) -> [(&'static str, usize); 9] {
+        [
+            ("POSITION", self.positions.len()),
+            ("NORMAL", self.normals.len()),
+            ("TANGENT", self.tangents.len()),
+            ("TEXCOORD_0", self.uvs.len()),
+            ("COLOR_0", self.colors.len()),
+            ("JOINTS_0", self.joints.len()),
+            ("WEIGHTS_0", self.weights.len()),
+            ("JOINTS_1", self.joints_1.len()),
+            ("WEIGHTS_1", self.weights_1.len()),
+        ]
+    }
+
     /// Checks attribute lengths, index ranges and whole primitives.
     pub fn validate(&self) -> Result<(), MeshError> {
         let n = self.positions.len();
@@ -196,14 +222,9 @@ impl Primitive {
                 Ok(())
             }
         };
-        check("NORMAL", self.normals.len())?;
-        check("TANGENT", self.tangents.len())?;
-        check("TEXCOORD_0", self.uvs.len())?;
-        check("COLOR_0", self.colors.len())?;
-        check("JOINTS_0", self.joints.len())?;
-        check("WEIGHTS_0", self.weights.len())?;
-        check("JOINTS_1", self.joints_1.len())?;
-        check("WEIGHTS_1", self.weights_1.len())?;
+        for (attribute, len) in self.attribute_lengths() {
+            check(attribute, len)?;
+        }
         for t in &self.morph_targets {
             check("morph target POSITION", t.positions.len())?;
             check("morph target NORMAL", t.normals.len())?;

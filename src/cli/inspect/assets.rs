@@ -68,21 +68,11 @@ pub fn gpu_bytes(mesh: &Mesh, p: &Primitive) -> u64 {
 
 /// The glTF attribute names of what a loaded primitive holds.
 fn loaded_attributes(p: &Primitive) -> Vec<String> {
-    [
-        ("POSITION", p.positions.len()),
-        ("NORMAL", p.normals.len()),
-        ("TANGENT", p.tangents.len()),
-        ("TEXCOORD_0", p.uvs.len()),
-        ("COLOR_0", p.colors.len()),
-        ("JOINTS_0", p.joints.len()),
-        ("WEIGHTS_0", p.weights.len()),
-        ("JOINTS_1", p.joints_1.len()),
-        ("WEIGHTS_1", p.weights_1.len()),
-    ]
-    .into_iter()
-    .filter(|&(_, n)| n > 0)
-    .map(|(name, _)| name.to_owned())
-    .collect()
+    p.attribute_lengths()
+        .into_iter()
+        .filter(|&(_, n)| n > 0)
+        .map(|(name, _)| name.to_owned())
+        .collect()
 }
 
 fn topology_name(t: Topology) -> &'static str {

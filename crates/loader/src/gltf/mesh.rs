@@ -116,16 +116,7 @@ fn primitive(
             "{label}: JOINTS_2 and later sets are ignored (at most 8 influences per vertex)"
         ));
     }
-    for (name, len) in [
-        ("NORMAL", p.normals.len()),
-        ("TANGENT", p.tangents.len()),
-        ("TEXCOORD_0", p.uvs.len()),
-        ("COLOR_0", p.colors.len()),
-        ("JOINTS_0", p.joints.len()),
-        ("WEIGHTS_0", p.weights.len()),
-        ("JOINTS_1", p.joints_1.len()),
-        ("WEIGHTS_1", p.weights_1.len()),
-    ] {
+    for (name, len) in p.attribute_lengths() {
         if len != 0 && len != n {
             return Err(LoadError::BadPrimitive {
                 primitive: label.to_owned(),
