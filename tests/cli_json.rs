@@ -11,24 +11,13 @@ use std::process::{Command, Output};
 
 use serde_json::Value;
 
+use armature_testdata::skip_without_adapter;
+
 fn armature(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_armature"))
         .args(args)
         .output()
         .expect("the armature binary runs")
-}
-
-/// `true` when a software Vulkan adapter is missing and its absence may be skipped.
-fn skip_without_adapter(out: &Output) -> bool {
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    if out.status.code() == Some(1) && stderr.contains("no GPU adapter found") {
-        let required = std::env::var("ARMATURE_REQUIRE_SHARED").as_deref() == Ok("1")
-            || std::env::var_os("CI").is_some();
-        assert!(!required, "{stderr}");
-        eprintln!("skipping: {stderr}");
-        return true;
-    }
-    false
 }
 
 /// The one JSON object of a successful `--json` run (stdout is that object and a newline;

@@ -4,6 +4,8 @@
 
 use std::process::{Command, Output};
 
+use armature_testdata::skip_without_adapter;
+
 fn armature(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_armature"))
         .args(args)
@@ -26,19 +28,6 @@ fn one_line_error(out: &Output) -> String {
         "{stderr}"
     );
     errors[0].to_owned()
-}
-
-/// `true` when a software Vulkan adapter is missing and its absence may be skipped.
-fn skip_without_adapter(out: &Output) -> bool {
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    if out.status.code() == Some(1) && stderr.contains("no GPU adapter found") {
-        let required = std::env::var("ARMATURE_REQUIRE_SHARED").as_deref() == Ok("1")
-            || std::env::var_os("CI").is_some();
-        assert!(!required, "{stderr}");
-        eprintln!("skipping: {stderr}");
-        return true;
-    }
-    false
 }
 
 #[test]

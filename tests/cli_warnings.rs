@@ -10,6 +10,8 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
+use armature_testdata::skip_without_adapter;
+
 fn armature(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_armature"))
         .args(args)
@@ -29,25 +31,12 @@ const DEBUG_LIKE: &[&str] = &[
     "\\\"",
 ];
 
-/// `true` when a software Vulkan adapter is missing and its absence may be skipped.
-fn no_adapter(out: &Output) -> bool {
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    if out.status.code() == Some(1) && stderr.contains("no GPU adapter found") {
-        let required = std::env::var("ARMATURE_REQUIRE_SHARED").as_deref() == Ok("1")
-            || std::env::var_os("CI").is_some();
-        assert!(!required, "{stderr}");
-        eprintln!("skipping: {stderr}");
-        return true;
-    }
-    false
-}
-
 /// Runs `args`, which must succeed; returns its warning lines (without `warning: `),
 /// after checking that every stderr line is a warning or the `wrote …` summary and that
 /// no warning reads like a `Debug` value. `None`: no adapter, skipped.
 fn warnings_of(args: &[&str]) -> Option<Vec<String>> {
     let out = armature(args);
-    if no_adapter(&out) {
+    if skip_without_adapter(&out) {
         return None;
     }
     let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
@@ -72,7 +61,7 @@ fn quiet(args: &[&str]) {
     let mut args = args.to_vec();
     args.push("--quiet");
     let out = armature(&args);
-    if no_adapter(&out) {
+    if skip_without_adapter(&out) {
         return;
     }
     let stderr = String::from_utf8_lossy(&out.stderr);

@@ -1,4 +1,5 @@
-//! Test-only helper: locates the reference data folder `../shared/` beside the checkout.
+//! Test-only helpers: locates the reference data folder `../shared/` beside the checkout,
+//! and says when a missing GPU adapter may be skipped ([`skip_without_adapter`]).
 //!
 //! A user's fresh clone has no `../shared/`; there the tests that need it skip with a
 //! message naming the folder. Under `ARMATURE_REQUIRE_SHARED=1` (set by `.ci/run`) a
@@ -35,4 +36,26 @@ pub fn shared_dir(sub: &str) -> Option<PathBuf> {
         dir.display()
     );
     None
+}
+
+/// `true` when tests must have a GPU adapter (Mesa's software one will do): under
+/// `ARMATURE_REQUIRE_SHARED=1` or in CI (`CI` set), where `.ci/run` installs lavapipe.
+pub fn adapter_required() -> bool {
+    std::env::var("ARMATURE_REQUIRE_SHARED").as_deref() == Ok("1")
+        || std::env::var_os("CI").is_some()
+}
+
+/// For a run of the `armature` binary: `true` (after printing why) when it failed only
+/// because the machine has no GPU adapter, so the test may skip.
+///
+/// # Panics
+/// When the adapter is missing and [`adapter_required`].
+pub fn skip_without_adapter(out: &std::process::Output) -> bool {
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    if out.status.code() == Some(1) && stderr.contains("no GPU adapter found") {
+        assert!(!adapter_required(), "{stderr}");
+        eprintln!("skipping: {stderr}");
+        return true;
+    }
+    false
 }

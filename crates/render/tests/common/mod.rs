@@ -10,10 +10,7 @@ use glam::{Vec2, Vec3};
 use image::RgbaImage;
 
 /// Golden images and the silhouette tests fail instead of skipping without an adapter.
-pub fn adapter_required() -> bool {
-    std::env::var("ARMATURE_REQUIRE_SHARED").as_deref() == Ok("1")
-        || std::env::var_os("CI").is_some()
-}
+pub use armature_testdata::adapter_required;
 
 /// A renderer on Mesa's lavapipe (Vulkan, CPU): the one backend goldens are made with.
 /// `None` (after printing why) when there is none and the adapter is not required.
