@@ -211,6 +211,13 @@ fn bulk_write_all(b: &mut Built, generation: u64, dense: &[u32]) {
     }
 }
 
+/// Every node's TRS through the bulk writer's range write (the values in dense order: the
+/// shapes are spawned in pre-order, so dense index = spawn index).
+fn bulk_write_range(b: &mut Built, generation: u64) {
+    let mut w = b.scene.pose_writer(generation).expect("order unchanged");
+    w.set_range(0, b.trs.iter().copied()).unwrap();
+}
+
 fn mark_all(b: &mut Built) {
     for (id, t) in b.ids.iter().zip(&b.trs) {
         b.scene
@@ -380,6 +387,18 @@ fn bench_propagation(c: &mut Criterion) {
             .iter()
             .map(|&id| b.scene.frame().index_of(id).unwrap() as u32)
             .collect();
+        g.bench_function("bulk_range_and_update", |bch| {
+            bch.iter_custom(|iters| {
+                timed(name, "bulk_range_and_update", n, iters, || {
+                    one.install(|| {
+                        let t = Instant::now();
+                        bulk_write_range(&mut b, generation);
+                        black_box(b.scene.update());
+                        t.elapsed()
+                    })
+                })
+            })
+        });
         g.bench_function("bulk_set_all_and_update", |bch| {
             bch.iter_custom(|iters| {
                 timed(name, "bulk_set_all_and_update", n, iters, || {
@@ -457,6 +476,7 @@ fn print_table() {
             for case in [
                 "ideal",
                 "ideal_normals",
+                "bulk_range_and_update",
                 "bulk_set_all_and_update",
                 "update_all",
                 "update_all_no_normals",

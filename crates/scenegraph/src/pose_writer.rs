@@ -213,8 +213,7 @@ impl PoseWriter<'_> {
         // `validate_slow`, which decide.
         let trs = Trs::new(translation, rotation, scale);
         let local = trs.compose();
-        let len2 = rotation.length_squared();
-        if (len2 - 1.0).abs() <= 4.0 * f32::EPSILON && is_finite(&local) && index < self.len() {
+        if fast_valid(rotation, &local) && index < self.len() {
             self.store(index + 1, trs, local);
         } else {
             // By value, so the writer's fields stay in the caller's registers.
@@ -223,6 +222,47 @@ impl PoseWriter<'_> {
             self.store(index + 1, trs, trs.compose());
         }
         Ok(())
+    }
+
+    /// Sets the locals of the nodes at dense indices `first`, `first + 1`, … from
+    /// `values` (translation, rotation, scale), one after the other: the same as calling
+    /// [`PoseWriter::set`] for each value in turn, with the same validation and the same
+    /// stored bits, but faster when every node is written in dense order (an animation
+    /// player or a simulation that keeps its poses in a dense-ordered buffer): while the
+    /// writes continue the writer's run of streamed nodes, they are propagated in one tight
+    /// loop that keeps the writer's state in registers.
+    ///
+    /// Returns how many values were written.
+    ///
+    /// # Errors
+    /// The first error [`PoseWriter::set`] would give: [`SceneError::DenseIndexOutOfRange`]
+    /// when the values run past `len()`, [`SceneError::InvalidTransform`] for a value that
+    /// is not finite or not a unit rotation. That value and the ones after it are not
+    /// written; the ones before it are (each write is complete on its own, as with `set`).
+    pub fn set_range<I>(&mut self, first: usize, values: I) -> Result<usize>
+    where
+        I: IntoIterator<Item = (Vec3, Quat, Vec3)>,
+    {
+        let mut values = values.into_iter();
+        let mut index = first;
+        loop {
+            // The fast loop, while the values continue the gap-free streamed run.
+            if self.run != 0 && self.run as usize == index + 1 {
+                let (written, rest) = self.target.stream_run(index + 1, &mut values);
+                index += written;
+                self.run += written as u32;
+                match rest {
+                    Some((t, r, s)) => self.set(index, t, r, s)?,
+                    None => return Ok(index - first),
+                }
+            } else {
+                match values.next() {
+                    Some((t, r, s)) => self.set(index, t, r, s)?,
+                    None => return Ok(index - first),
+                }
+            }
+            index += 1;
+        }
     }
 
     /// Stores `trs` (composed: `local`) at cache index `i`, streaming it when it can.
@@ -240,7 +280,7 @@ impl PoseWriter<'_> {
 
     /// [`PoseWriter::store`] past the gap-free run: a gap, an out-of-order write, or no
     /// streaming.
-    #[inline(always)]
+    #[inline(never)]
     fn store_other(&mut self, i: usize, trs: Trs, local: Affine3A) {
         let i32 = i as u32;
         if self.run != 0 {
@@ -270,6 +310,13 @@ impl PoseWriter<'_> {
         self.lo = self.lo.min(i32);
         self.hi = self.hi.max(self.target.end[i]);
     }
+}
+
+/// The writer's fast check: `rotation` is a unit quaternion within float precision and
+/// `local` (composed from it) is finite. `false` sends the value to the full checks.
+#[inline(always)]
+pub(crate) fn fast_valid(rotation: Quat, local: &Affine3A) -> bool {
+    (rotation.length_squared() - 1.0).abs() <= 4.0 * f32::EPSILON && is_finite(local)
 }
 
 /// Every entry of `m` is finite, or `false` (also for some huge finite ones: the caller

@@ -24,7 +24,7 @@
 
 use std::ops::Range;
 
-use glam::{Affine3A, Mat3A};
+use glam::{Affine3A, Mat3A, Quat, Vec3};
 use slotmap::{Key, SlotMap};
 
 use crate::Scene;
@@ -564,6 +564,33 @@ impl WriteTarget<'_> {
         } else {
             self.flags[i] |= FLAG_OWNED;
         }
+    }
+
+    /// Streams the values of `values` into cache nodes `i`, `i + 1`, … as
+    /// [`WriteTarget::store_and_stream`] does, while they pass the writer's fast checks
+    /// (finite, unit rotation within float precision, inside the order). Returns how many
+    /// it wrote and the value it stopped at, if any (for the writer's full path).
+    #[inline]
+    pub(crate) fn stream_run<I>(
+        &mut self,
+        i: usize,
+        values: &mut I,
+    ) -> (usize, Option<(Vec3, Quat, Vec3)>)
+    where
+        I: Iterator<Item = (Vec3, Quat, Vec3)>,
+    {
+        let n = self.keys.len();
+        let mut j = i;
+        for (t, r, s) in values.by_ref() {
+            let trs = Trs::new(t, r, s);
+            let local = trs.compose();
+            if !(j < n && crate::pose_writer::fast_valid(r, &local)) {
+                return (j - i, Some((t, r, s)));
+            }
+            self.store_and_stream(j, trs, local);
+            j += 1;
+        }
+        (j - i, None)
     }
 
     /// Recomputes cache node `j`, not written now, from its parent's world matrix (final)

@@ -94,9 +94,14 @@ fn bulk_writes_and_update_do_not_allocate() {
         let frame = |s: &mut Scene, k: usize| {
             let r = Quat::from_rotation_z(k as f32 * 0.01);
             let mut w = s.pose_writer(generation).unwrap();
+            if k % 4 == 1 {
+                // Every node by one range write, in dense order.
+                let all = std::iter::repeat_n((Vec3::X, r, Vec3::ONE), dense.len());
+                assert_eq!(w.set_range(0, all), Ok(dense.len()));
+            }
             for (j, &i) in dense.iter().enumerate() {
                 // Every node on most frames, a third of them on the others.
-                if k % 4 != 0 || j % 3 == 0 {
+                if k % 4 != 0 && k % 4 != 1 || j % 3 == 0 {
                     w.set(i, Vec3::X, r, Vec3::ONE).unwrap();
                 }
             }

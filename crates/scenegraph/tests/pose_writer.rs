@@ -36,6 +36,10 @@ enum Step {
     /// The first `values.len()` nodes in dense order, with no gap (the writer's gap-free
     /// run), stopping wherever the values end.
     WriteRun(Vec<Trs>),
+    /// Dense indices `start..`: the first `split` values by `set`, the rest by one
+    /// `set_range` (from `start` 0, the range continues the streamed run), stopping at the
+    /// end of the order.
+    WriteRange(usize, usize, Vec<Trs>),
     /// `set_local` on both (a matrix local on A takes over from a written one).
     SetLocal(usize, Trs, bool),
     Spawn(usize, Trs),
@@ -50,6 +54,8 @@ fn arb_step() -> impl Strategy<Value = Step> {
         6 => proptest::collection::vec((i(), arb_trs()), 0..40).prop_map(Step::Write),
         3 => proptest::collection::vec((i(), arb_trs()), 0..40).prop_map(Step::WriteSorted),
         3 => proptest::collection::vec(arb_trs(), 0..40).prop_map(Step::WriteRun),
+        3 => (prop_oneof![Just(0usize), 0usize..60], 0usize..10, proptest::collection::vec(arb_trs(), 0..70))
+            .prop_map(|(start, split, v)| Step::WriteRange(start, split, v)),
         2 => (i(), arb_trs(), any::<bool>()).prop_map(|(n, t, m)| Step::SetLocal(n, t, m)),
         1 => (i(), arb_trs()).prop_map(|(n, t)| Step::Spawn(n, t)),
         1 => i().prop_map(Step::Despawn),
@@ -130,6 +136,35 @@ impl Twins {
                 }
                 drop(w);
                 for &(_, ib, (tr, r, s)) in &targets {
+                    self.b.set_local(ib, Transform::from_trs(tr, r, s)).unwrap();
+                }
+            }
+            Step::WriteRange(start, split, values) => {
+                let generation = self.a.order_generation();
+                let Some(mut w) = self.a.pose_writer(generation) else {
+                    prop_assert!(!self.a.frame().is_complete());
+                    return Ok(());
+                };
+                let len = w.len();
+                let split = split.min(values.len());
+                for (k, &(tr, r, s)) in values[..split].iter().enumerate() {
+                    if start + k < len {
+                        w.set(start + k, tr, r, s).unwrap();
+                    }
+                }
+                let result = w.set_range(start + split, values[split..].iter().copied());
+                if start + values.len() > len && split < values.len() {
+                    // The range stops at the first index past the order.
+                    let index = (start + split).max(len);
+                    prop_assert_eq!(result, Err(SceneError::DenseIndexOutOfRange { index, len }));
+                } else {
+                    prop_assert_eq!(result, Ok(values.len() - split));
+                }
+                let written = values.len().min(len.saturating_sub(start));
+                drop(w);
+                let ids: Vec<NodeId> = self.a.frame().ids().collect();
+                for (&(tr, r, s), ia) in values.iter().zip(ids.iter().skip(start)).take(written) {
+                    let &(_, ib) = self.live.iter().find(|l| l.0 == *ia).unwrap();
                     self.b.set_local(ib, Transform::from_trs(tr, r, s)).unwrap();
                 }
             }
@@ -599,4 +634,75 @@ fn written_locals_and_flags_survive_every_pass() {
     s.spawn(Some(ids[2]), Transform::IDENTITY).unwrap();
     s.update();
     expect(&s);
+}
+
+#[test]
+fn set_range_stops_at_the_first_bad_value_and_keeps_the_ones_before() {
+    let (mut s, ids) = chain(5);
+    let generation = s.order_generation();
+    let good = |x: f32| (Vec3::new(x, 0.0, 0.0), Quat::IDENTITY, Vec3::ONE);
+    let bad = (Vec3::ZERO, Quat::from_xyzw(0.0, 0.0, 0.0, 2.0), Vec3::ONE);
+    let mut w = s.pose_writer(generation).unwrap();
+    match w.set_range(0, [good(1.0), good(2.0), bad, good(4.0)]) {
+        Err(SceneError::InvalidTransform { node, .. }) => assert_eq!(node, Some(ids[2])),
+        other => panic!("expected InvalidTransform for the third value, got {other:?}"),
+    }
+    drop(w);
+    s.update();
+    let x = |s: &Scene, i: usize| s.world(ids[i]).unwrap().translation.x;
+    // Written: 1 and 2; the bad value and the one after it are not (the chain's own
+    // locals are one unit along x each).
+    assert_eq!([0, 1, 2, 3, 4].map(|i| x(&s, i)), [1.0, 3.0, 4.0, 5.0, 6.0]);
+
+    // Past the end: the values inside the order are written, then the error names the
+    // first index outside it.
+    let generation = s.order_generation();
+    let mut w = s.pose_writer(generation).unwrap();
+    assert_eq!(
+        w.set_range(3, [good(0.5), good(0.5), good(0.5)]),
+        Err(SceneError::DenseIndexOutOfRange { index: 5, len: 5 })
+    );
+    assert_eq!(w.set_range(5, std::iter::empty()), Ok(0));
+    drop(w);
+    s.update();
+    assert_eq!([x(&s, 3), x(&s, 4)], [4.5, 5.0]);
+}
+
+#[test]
+fn set_range_renormalises_nearly_unit_rotations_and_keeps_streaming() {
+    let (mut s, ids) = chain(4);
+    let (mut t, _) = chain(4);
+    let q = Quat::from_xyzw(0.0, 0.0, 0.6, 0.8005);
+    let values = [
+        (Vec3::X, Quat::IDENTITY, Vec3::ONE),
+        (Vec3::Y, q, Vec3::splat(2.0)),
+        (Vec3::Z, Quat::from_rotation_x(0.3), Vec3::ONE),
+        (Vec3::ONE, Quat::IDENTITY, Vec3::splat(0.5)),
+    ];
+    let generation = s.order_generation();
+    assert_eq!(
+        s.pose_writer(generation)
+            .unwrap()
+            .set_range(0, values)
+            .unwrap(),
+        4
+    );
+    let generation = t.order_generation();
+    let mut w = t.pose_writer(generation).unwrap();
+    for (i, &(tr, r, sc)) in values.iter().enumerate() {
+        w.set(i, tr, r, sc).unwrap();
+    }
+    drop(w);
+    // Every node was streamed as written: the update has nothing left to compute.
+    assert_eq!(s.update().recomputed, t.update().recomputed);
+    let tids: Vec<NodeId> = t.frame().ids().collect();
+    for (a, b) in ids.iter().zip(&tids) {
+        assert_eq!(s.local(*a).unwrap(), t.local(*b).unwrap());
+        assert_eq!(s.world(*a).unwrap(), t.world(*b).unwrap());
+        assert_eq!(s.normal_matrix(*a).unwrap(), t.normal_matrix(*b).unwrap());
+    }
+    let expected = Transform::from_trs(Vec3::Y, q, Vec3::splat(2.0))
+        .validated()
+        .unwrap();
+    assert_eq!(s.local(ids[1]).unwrap(), expected);
 }
