@@ -4,6 +4,10 @@
 //! `../shared/gltf-samples/.../2CylinderEngine.glb`. After the runs it prints the ratio
 //! of each pair's median times (see BENCHMARKS.md).
 //!
+//! `paired` (per input): the parse and the load in alternating turns, each timed; it
+//! prints the median of the per-turn ratios load / parse with its quartiles. On a shared machine, where the separate criterion cases
+//! run seconds apart under different load, the paired ratio is the one to trust.
+//!
 //! `cargo bench -p armature-loader --bench load`
 
 use std::path::PathBuf;
@@ -81,8 +85,39 @@ fn bench(c: &mut Criterion) {
         g.bench_function("armature_load", |b| {
             b.iter(|| load_bytes(std::hint::black_box(bytes), &LoadOptions::default()).unwrap())
         });
+        g.bench_function("paired", |b| {
+            b.iter_custom(|iters| (0..iters).map(|_| paired_turn(name, bytes)).sum())
+        });
         g.finish();
     }
+}
+
+thread_local! {
+    /// Per input: the ratio load / parse of every paired turn.
+    static PAIRED: std::cell::RefCell<Vec<(String, Vec<f64>)>> =
+        const { std::cell::RefCell::new(Vec::new()) };
+}
+
+/// One turn of the `paired` case: the parse, then the load, each timed; records the
+/// ratio and returns the turn's time.
+fn paired_turn(name: &str, bytes: &[u8]) -> Duration {
+    use std::hint::black_box;
+    use std::time::Instant;
+    let t = Instant::now();
+    black_box(gltf::Gltf::from_slice(black_box(bytes)).unwrap());
+    let parse = t.elapsed();
+    let t = Instant::now();
+    black_box(load_bytes(black_box(bytes), &LoadOptions::default()).unwrap());
+    let load = t.elapsed();
+    let ratio = load.as_secs_f64() / parse.as_secs_f64();
+    PAIRED.with(|r| {
+        let mut r = r.borrow_mut();
+        match r.iter_mut().find(|e| e.0 == name) {
+            Some(e) => e.1.push(ratio),
+            None => r.push((name.to_owned(), vec![ratio])),
+        }
+    });
+    parse + load
 }
 
 /// The second baseline: the gltf crate parses, then its readers decode every
@@ -151,4 +186,19 @@ fn main() {
             );
         }
     }
+    PAIRED.with(|r| {
+        let mut r = r.borrow_mut();
+        if !r.is_empty() {
+            println!("\npaired turns (warm-up included), load / parse: median [quartiles] (turns)");
+        }
+        for (name, ratios) in r.iter_mut() {
+            ratios.sort_by(f64::total_cmp);
+            let at = |p: f64| ratios[((ratios.len() - 1) as f64 * p).round() as usize];
+            let (lo, median, hi) = (at(0.25), at(0.5), at(0.75));
+            println!(
+                "{name}: {median:.3}× [{lo:.3}, {hi:.3}] ({} turns)",
+                ratios.len()
+            );
+        }
+    });
 }

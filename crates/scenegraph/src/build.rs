@@ -154,7 +154,7 @@ impl Scene {
                 Checked::Batch(p) => Some(keys[p]),
             };
             let key = self.nodes.insert(Node {
-                name: entry.name.map(str::to_owned),
+                name: entry.name.map(compact_str::CompactString::from),
                 parent,
                 children: Vec::with_capacity(count as usize),
                 local: entry.local,

@@ -38,7 +38,7 @@ impl Scene {
         let parent = parent.map(|p| self.key(p)).transpose()?;
         let local = local.validated()?;
         let key = self.nodes.insert(Node {
-            name,
+            name: name.map(Into::into),
             parent,
             children: Vec::new(),
             local,

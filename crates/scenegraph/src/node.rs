@@ -7,7 +7,9 @@ use crate::transform::Transform;
 /// One node's hierarchy data. Transforms and components live beside it.
 #[derive(Clone, Debug)]
 pub(crate) struct Node {
-    pub(crate) name: Option<String>,
+    /// Short names (up to 24 bytes, as most files' are) are kept inline: a large file's
+    /// nodes then cost no allocation each for their names.
+    pub(crate) name: Option<compact_str::CompactString>,
     pub(crate) parent: Option<NodeKey>,
     pub(crate) children: Vec<NodeKey>,
     /// The local transform, unless a [`PoseWriter`](crate::PoseWriter) wrote the node

@@ -142,7 +142,7 @@ impl Scene {
         while let Some(k) = cur {
             let node = &self.nodes[k];
             parts.push(match &node.name {
-                Some(n) => n.clone(),
+                Some(n) => n.to_string(),
                 None => format!(
                     "#{}",
                     self.siblings(node.parent)

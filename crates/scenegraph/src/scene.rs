@@ -138,7 +138,7 @@ impl Scene {
     /// Sets or clears the node's name.
     pub fn set_name(&mut self, id: NodeId, name: Option<impl Into<String>>) -> Result<()> {
         let k = self.key(id)?;
-        self.nodes[k].name = name.map(Into::into);
+        self.nodes[k].name = name.map(|n| n.into().into());
         Ok(())
     }
 

@@ -285,7 +285,13 @@ pub fn transform(node: &gltf::Node<'_>) -> Result<(Transform, Option<String>)> {
                     "NaN or infinite translation, rotation or scale".into(),
                 ));
             }
-            let len = q.length();
+            // The usual case, a unit quaternion to float precision, is kept as it is (as
+            // `Transform::validated` keeps it); anything else is divided by its length.
+            let len2 = q.length_squared();
+            if (len2 - 1.0).abs() <= 4.0 * f32::EPSILON {
+                return Ok((Transform::from_trs(t, q, s), None));
+            }
+            let len = len2.sqrt();
             if len < 1e-6 {
                 return Err(invalid(format!(
                     "the rotation quaternion {rotation:?} has length {len}, it must be a unit quaternion"
