@@ -28,7 +28,10 @@
 //!   those writes are marked as above. Consequence: between such a writer and the next
 //!   `update()`, [`Scene::world`] and [`Scene::frame`] already show the new world
 //!   matrices of the streamed nodes (and the old ones of the rest); `update()` then
-//!   reports them as changed, as usual.
+//!   reports them as changed, as usual;
+//! * **ranges**: a caller that holds its values in dense order (a whole pose, a slice of
+//!   one) writes them with one [`PoseWriter::set_range`] call, the same writes as `set`
+//!   one by one, streamed by a tighter loop.
 //!
 //! Values are checked, cheaply: every component must be finite and the rotation a unit
 //! quaternion within the tolerance [`Transform::validated`] allows (`|q|² − 1| ≤ 2e-3`),
@@ -233,6 +236,28 @@ impl PoseWriter<'_> {
     /// loop that keeps the writer's state in registers.
     ///
     /// Returns how many values were written.
+    ///
+    /// ```
+    /// use armature_scenegraph::{Scene, Transform};
+    /// use glam::{Quat, Vec3};
+    ///
+    /// let mut scene = Scene::new();
+    /// let root = scene.spawn(None, Transform::IDENTITY)?;
+    /// let arm = scene.spawn(Some(root), Transform::IDENTITY)?;
+    /// scene.update();
+    /// let generation = scene.order_generation();
+    /// // A pose in dense order (here: root 0, arm 1), written in one call.
+    /// let pose = [
+    ///     (Vec3::Y, Quat::IDENTITY, Vec3::ONE),
+    ///     (Vec3::X, Quat::from_rotation_z(0.5), Vec3::ONE),
+    /// ];
+    /// let mut writer = scene.pose_writer(generation).expect("the order is unchanged");
+    /// assert_eq!(writer.set_range(0, pose)?, 2);
+    /// drop(writer);
+    /// scene.update();
+    /// assert_eq!(scene.world(arm)?.translation, glam::Vec3A::new(1.0, 1.0, 0.0));
+    /// # Ok::<(), armature_scenegraph::SceneError>(())
+    /// ```
     ///
     /// # Errors
     /// The first error [`PoseWriter::set`] would give: [`SceneError::DenseIndexOutOfRange`]
