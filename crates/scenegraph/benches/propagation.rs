@@ -12,6 +12,8 @@
 //! * `bulk_set_all_and_update`: every node's TRS local written through a
 //!   [`PoseWriter`](armature_scenegraph::PoseWriter) by dense index, then `update()` with
 //!   normals (what an animation player that moves everything pays);
+//! * `bulk_range_and_update`: the same values in one `PoseWriter::set_range` call (a
+//!   caller that keeps a whole pose in dense order), then `update()`;
 //! * `update_all`: `Scene::update()` when every node is dirty (marking them is not timed);
 //! * `update_all_no_normals`: the same without normal matrices and mirror flags;
 //! * `set_all_and_update`: `set_local` on every node plus `update()` (what an animation
@@ -21,9 +23,10 @@
 //! * on the 1 M tree also `update_all` on rayon pools of 1 and 2 threads.
 //!
 //! At the end a table prints ns/node and the ratios to `ideal` and `ideal_normals` (means
-//! over all timed iterations), and the same from the fastest single iteration of each case
-//! (`min`): on a machine shared with other work the means include the time the process
-//! waited for a core, the minima hardly. Everything but the 2-thread case runs on one
+//! over all timed iterations, warm-up included), then the same from the median iteration
+//! and from the fastest single iteration of each case (`min`): on a machine shared with
+//! other work the means include the time the process waited for a core, the medians and
+//! minima hardly. Everything but the 2-thread case runs on one
 //! thread: a rayon pool of one thread, the kernels included (see `bench_propagation`). Run:
 //! `cargo bench -p armature-scenegraph --bench propagation`.
 
@@ -226,14 +229,15 @@ fn mark_all(b: &mut Built) {
     }
 }
 
-/// Total time, iterations, node count and fastest iteration per (shape, case).
-type Results = BTreeMap<(String, String), (Duration, u64, usize, Duration)>;
+/// Per (shape, case): total time, iterations, node count, fastest iteration and every
+/// iteration's time in nanoseconds (for the median).
+type Results = BTreeMap<(String, String), (Duration, u64, usize, Duration, Vec<f32>)>;
 
 thread_local! {
     static RESULTS: RefCell<Results> = const { RefCell::new(BTreeMap::new()) };
 }
 
-fn record(shape: &str, case: &str, d: Duration, iters: u64, nodes: usize, min: Duration) {
+fn record(shape: &str, case: &str, nodes: usize, times: &[Duration]) {
     RESULTS.with(|r| {
         let mut r = r.borrow_mut();
         let e = r.entry((shape.to_owned(), case.to_owned())).or_insert((
@@ -241,10 +245,14 @@ fn record(shape: &str, case: &str, d: Duration, iters: u64, nodes: usize, min: D
             0,
             nodes,
             Duration::MAX,
+            Vec::new(),
         ));
-        e.0 += d;
-        e.1 += iters;
-        e.3 = e.3.min(min);
+        for &d in times {
+            e.0 += d;
+            e.3 = e.3.min(d);
+            e.4.push(d.as_nanos() as f32);
+        }
+        e.1 += times.len() as u64;
     });
 }
 
@@ -255,15 +263,9 @@ fn timed(
     iters: u64,
     mut f: impl FnMut() -> Duration,
 ) -> Duration {
-    let mut total = Duration::ZERO;
-    let mut min = Duration::MAX;
-    for _ in 0..iters {
-        let d = f();
-        total += d;
-        min = min.min(d);
-    }
-    record(shape, case, total, iters, nodes, min);
-    total
+    let times: Vec<Duration> = (0..iters).map(|_| f()).collect();
+    record(shape, case, nodes, &times);
+    times.iter().sum()
 }
 
 fn shapes() -> Vec<Shape> {
@@ -459,20 +461,27 @@ fn print_table() {
     RESULTS.with(|r| {
         let r = r.borrow();
         println!(
-            "\n| shape | case | time/update | ns/node | ratio to ideal | ratio to ideal_normals | min ns/node | min ratio to ideal_normals |"
+            "\n| shape | case | time/update | ns/node | ratio to ideal | ratio to ideal_normals | median ns/node | median ratio to ideal_normals | min ns/node | min ratio to ideal_normals |"
         );
-        println!("|---|---|---:|---:|---:|---:|---:|---:|");
+        println!("|---|---|---:|---:|---:|---:|---:|---:|---:|---:|");
         let mut shapes: Vec<&String> = r.keys().map(|(s, _)| s).collect();
         shapes.dedup();
         for shape in shapes {
-            let mean = |case: &str| {
+            // (mean, nodes, min, median), in seconds.
+            let stats = |case: &str| {
                 r.get(&(shape.clone(), case.to_owned()))
-                    .map(|(d, it, n, min)| (d.as_secs_f64() / *it as f64, *n, min.as_secs_f64()))
+                    .map(|(d, it, n, min, samples)| {
+                        let mut v = samples.clone();
+                        v.sort_by(f32::total_cmp);
+                        let median = f64::from(v[v.len() / 2]) * 1e-9;
+                        (d.as_secs_f64() / *it as f64, *n, min.as_secs_f64(), median)
+                    })
             };
-            let Some((ideal, _, _)) = mean("ideal") else {
+            let Some((ideal, ..)) = stats("ideal") else {
                 continue;
             };
-            let (ideal_n, ideal_n_min) = mean("ideal_normals").map_or((f64::NAN, f64::NAN), |m| (m.0, m.2));
+            let (ideal_n, ideal_n_min, ideal_n_median) = stats("ideal_normals")
+                .map_or((f64::NAN, f64::NAN, f64::NAN), |m| (m.0, m.2, m.3));
             for case in [
                 "ideal",
                 "ideal_normals",
@@ -486,7 +495,7 @@ fn print_table() {
                 "one_leaf",
                 "nothing",
             ] {
-                if let Some((t, n, min)) = mean(case) {
+                if let Some((t, n, min, median)) = stats(case) {
                     let per_node = t * 1e9 / n as f64;
                     let time = if t >= 1e-3 {
                         format!("{:.2} ms", t * 1e3)
@@ -494,9 +503,11 @@ fn print_table() {
                         format!("{:.2} µs", t * 1e6)
                     };
                     println!(
-                        "| {shape} | {case} | {time} | {per_node:.2} | {:.2}× | {:.2}× | {:.2} | {:.2}× |",
+                        "| {shape} | {case} | {time} | {per_node:.2} | {:.2}× | {:.2}× | {:.2} | {:.2}× | {:.2} | {:.2}× |",
                         t / ideal,
                         t / ideal_n,
+                        median * 1e9 / n as f64,
+                        median / ideal_n_median,
                         min * 1e9 / n as f64,
                         min / ideal_n_min
                     );

@@ -214,16 +214,31 @@ impl PoseWriter<'_> {
         // with a NaN or infinite component has a NaN or infinite `len2`). Whatever this
         // refuses (huge finite values too) goes through the full checks of
         // `validate_slow`, which decide.
-        let trs = Trs::new(translation, rotation, scale);
-        let local = trs.compose();
+        // (`Trs::compose` of these values, without building the packed value first: on
+        // the hot path it goes straight from registers into the store.)
+        let local = Affine3A::from_scale_rotation_translation(scale, rotation, translation);
         if fast_valid(rotation, &local) && index < self.len() {
-            self.store(index + 1, trs, local);
+            let i = index + 1;
+            if i as u32 == self.run {
+                // The next node of the gap-free run: its parent is final.
+                let trs = Trs::new(translation, rotation, scale);
+                self.target.store_and_stream(i, trs, local);
+                self.run += 1;
+            } else {
+                self.store_other(i, &Trs::new(translation, rotation, scale), &local);
+            }
+            Ok(())
         } else {
-            // By value, so the writer's fields stay in the caller's registers.
-            // (the values as the packed `trs`: the hot path then keeps no other copy).
-            let trs = validate_slow(self.target.keys, self.tag, index, trs)?;
-            self.store(index + 1, trs, trs.compose());
+            self.set_slow(index, Trs::new(translation, rotation, scale))
         }
+    }
+
+    /// [`PoseWriter::set`] for values the fast check sends to the full checks.
+    #[cold]
+    #[inline(never)]
+    fn set_slow(&mut self, index: usize, trs: Trs) -> Result<()> {
+        let trs = validate_slow(self.target.keys, self.tag, index, trs)?;
+        self.store(index + 1, trs, trs.compose());
         Ok(())
     }
 
@@ -300,13 +315,13 @@ impl PoseWriter<'_> {
             self.run += 1;
             return;
         }
-        self.store_other(i, trs, local);
+        self.store_other(i, &trs, &local);
     }
 
     /// [`PoseWriter::store`] past the gap-free run: a gap, an out-of-order write, or no
     /// streaming.
     #[inline(never)]
-    fn store_other(&mut self, i: usize, trs: Trs, local: Affine3A) {
+    fn store_other(&mut self, i: usize, trs: &Trs, local: &Affine3A) {
         let i32 = i as u32;
         if self.run != 0 {
             self.next = self.run;
@@ -320,7 +335,7 @@ impl PoseWriter<'_> {
                         self.target.stream_unwritten(j);
                     }
                 }
-                self.target.store_and_stream(i, trs, local);
+                self.target.store_and_stream(i, *trs, *local);
                 // Before the first gap the subtree ends are not needed per write (see Drop).
                 if self.gap != NO_GAP {
                     self.stream_end = self.stream_end.max(self.target.end[i]);
@@ -331,7 +346,7 @@ impl PoseWriter<'_> {
             // Out of order (or far ahead): this write and all later ones are marked.
             self.streaming = false;
         }
-        self.target.store(i, trs);
+        self.target.store(i, *trs);
         self.lo = self.lo.min(i32);
         self.hi = self.hi.max(self.target.end[i]);
     }
