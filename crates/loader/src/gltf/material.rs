@@ -15,6 +15,7 @@ use gltf::texture::{MagFilter, MinFilter, WrappingMode};
 
 use crate::error::{LoadError, Result};
 use crate::gltf::document::Buffers;
+use crate::gltf::summary::ImageRead;
 use crate::gltf::uri::{self, Resolver};
 use crate::options::Limits;
 
@@ -29,6 +30,11 @@ pub struct Textures<'r, 'o, 'b, 'a> {
     /// Decoded images by image index (textures sharing an image decode it once), with
     /// the same three states.
     pub images: Vec<Option<Option<Rc<Decoded>>>>,
+    /// By image index, the size and header of each image whose encoded bytes were read
+    /// (also when they did not decode), for the file's
+    /// [`GltfSummary`](crate::gltf::summary::GltfSummary), which then does not read the
+    /// image again; `None` for an image not read.
+    pub reads: Vec<Option<ImageRead>>,
 }
 
 /// A decoded image: width, height, RGBA8 pixels.
@@ -73,8 +79,9 @@ impl Textures<'_, '_, '_, '_> {
     }
 
     /// Decodes an image; `Ok(None)` (with a warning) when it is missing or undecodable.
+    /// Once its bytes are read, their size and header go into `reads`.
     fn decode(
-        &self,
+        &mut self,
         image: &gltf::Image<'_>,
         warnings: &mut Vec<String>,
     ) -> Result<Option<Decoded>> {
@@ -105,6 +112,9 @@ impl Textures<'_, '_, '_, '_> {
                 }
             }
         };
+        if let Some(slot) = self.reads.get_mut(image.index()) {
+            *slot = Some(ImageRead::of_loaded(image, &bytes));
+        }
         match decode_image(&bytes, mime.as_deref(), limits) {
             Ok(img) => Ok(Some(img)),
             Err(DecodeFailure::Limit(e)) => Err(e),

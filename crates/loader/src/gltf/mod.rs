@@ -104,7 +104,7 @@ fn from_slice_in(
     let buffers = document::Buffers::resolve(doc, imported.bin, &resolver)?;
     let reader = accessor::Reader::new(&buffers, limits);
     let mut scene = Scene::with_capacity(node_count);
-    let (materials, textures) =
+    let (materials, textures, image_reads) =
         convert_materials(doc, &mut scene, &resolver, &buffers, opts, &mut warnings)?;
     let meshes = convert_meshes(doc, &mut scene, &reader, &materials, session, &mut warnings)?;
     let components = NodeComponents {
@@ -152,7 +152,12 @@ fn from_slice_in(
         skins,
         animations,
         warnings,
-        gltf: Some(summary::GltfSummary::of(doc, &buffers, &resolver)),
+        gltf: Some(summary::GltfSummary::with_reads(
+            doc,
+            &buffers,
+            &resolver,
+            &image_reads,
+        )),
     })
 }
 
@@ -205,9 +210,18 @@ fn scene_infos(doc: &gltf::Document) -> (Vec<SceneInfo>, Option<usize>) {
     (scenes, default_scene)
 }
 
+/// The material ids and texture ids by file index, and what was read of each image by
+/// image index.
+type ConvertedMaterials = (
+    Vec<MaterialId>,
+    Vec<Option<TextureId>>,
+    Vec<Option<summary::ImageRead>>,
+);
+
 /// Every material into `scene.assets` (and, through them, the textures they use, each
-/// image decoded once unless `skip_images`); returns the material ids by file index and
-/// the texture ids by file index.
+/// image decoded once unless `skip_images`); returns the material ids by file index, the
+/// texture ids by file index and, by image index, what was read of each image (for the
+/// summary, which then does not read it again).
 fn convert_materials(
     doc: &gltf::Document,
     scene: &mut Scene,
@@ -215,12 +229,13 @@ fn convert_materials(
     buffers: &document::Buffers<'_>,
     opts: &LoadOptions,
     warnings: &mut Vec<String>,
-) -> Result<(Vec<MaterialId>, Vec<Option<TextureId>>)> {
+) -> Result<ConvertedMaterials> {
     let mut textures = material::Textures {
         resolver,
         buffers,
         slots: vec![None; doc.textures().len()],
         images: vec![None; doc.images().len()],
+        reads: vec![None; doc.images().len()],
     };
     let mut materials = Vec::with_capacity(doc.materials().len());
     for m in doc.materials() {
@@ -228,7 +243,7 @@ fn convert_materials(
         materials.push(scene.assets.materials.insert(mat));
     }
     let texture_ids = textures.slots.iter().map(|s| s.flatten()).collect();
-    Ok((materials, texture_ids))
+    Ok((materials, texture_ids, textures.reads))
 }
 
 /// Every mesh into `scene.assets`, each once; returns the ids by file index.

@@ -6,9 +6,12 @@
 //!
 //! The summary is made once per load from the already parsed document: no second parse,
 //! and no image is decoded for it. An image's encoding is read from its header, the first
-//! [`HEADER_BYTES`] bytes at most: from its buffer view, from the start of its `data:`
-//! URI, or from its file (opened through the load's trust policy; not at all under
-//! [`LoadOptions::skip_images`](crate::LoadOptions::skip_images)). An image that cannot be
+//! [`HEADER_BYTES`] bytes at most. An image the load read to decode it (a texture's
+//! image, unless [`LoadOptions::skip_images`](crate::LoadOptions::skip_images)) is not
+//! read again: the load hands over its size and header ([`ImageRead`], made from the
+//! bytes it read). Any other image is read here: from its buffer view, from the start of
+//! its `data:` URI, or from its file (opened through the load's trust policy; not at all
+//! under `skip_images`). Either way the values are the same. An image that cannot be
 //! read or recognised gets `None` in the fields it could not fill; the load itself reports
 //! missing images of the materials it converts.
 
@@ -129,16 +132,69 @@ pub struct ImageHeader {
     pub bit_depth: Option<u8>,
 }
 
+/// What a load learnt of one image from the encoded bytes it read to decode it: the
+/// values [`GltfSummary::of`] would otherwise read from the image's source itself.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct ImageRead {
+    /// The encoded size in bytes ([`ImageSummary::encoded_bytes`]).
+    pub encoded_bytes: u64,
+    /// The header ([`ImageSummary::header`]).
+    pub header: Option<ImageHeader>,
+}
+
+impl ImageRead {
+    /// The size and header of `image` from `bytes`, its encoded bytes as the load read
+    /// them: the buffer view's bytes, the whole decoded `data:` payload, or the whole
+    /// file. Only the head is looked at (nothing is decoded), and exactly the head the
+    /// summary would read itself: the first [`HEADER_BYTES`] of a view or a file; of a
+    /// `data:` URI what [`GltfSummary::of`] decodes of its start (whole base64 groups, the
+    /// payload trimmed as there), so both ways give equal values.
+    pub fn of_loaded(image: &gltf::Image<'_>, bytes: &[u8]) -> Self {
+        let data = match image.source() {
+            gltf::image::Source::Uri { uri, .. } => match uri::classify(uri, true) {
+                Ok(Uri::Data {
+                    payload, base64, ..
+                }) => Some((payload, base64)),
+                _ => None,
+            },
+            gltf::image::Source::View { .. } => None,
+        };
+        let (encoded_bytes, head) = match data {
+            Some((payload, base64)) => data_uri_head_of_loaded(payload, base64, bytes),
+            None => (bytes.len() as u64, &bytes[..bytes.len().min(HEADER_BYTES)]),
+        };
+        ImageRead {
+            encoded_bytes,
+            header: read_header(head),
+        }
+    }
+}
+
 impl GltfSummary {
     /// Summarises `doc`; images are found through `buffers` and `resolver` as the load
-    /// finds them.
+    /// finds them, and their headers read from there.
     pub fn of(doc: &gltf::Document, buffers: &Buffers<'_>, resolver: &Resolver<'_>) -> Self {
+        Self::with_reads(doc, buffers, resolver, &[])
+    }
+
+    /// Summarises `doc` as [`GltfSummary::of`] does, but takes the size and header of
+    /// image `i` from `reads[i]` when that is `Some` (what the load read to decode it)
+    /// instead of reading the image again; images without one are read as there.
+    pub fn with_reads(
+        doc: &gltf::Document,
+        buffers: &Buffers<'_>,
+        resolver: &Resolver<'_>,
+        reads: &[Option<ImageRead>],
+    ) -> Self {
         GltfSummary {
             extensions_used: doc.extensions_used().map(str::to_owned).collect(),
             extensions_required: doc.extensions_required().map(str::to_owned).collect(),
             images: doc
                 .images()
-                .map(|i| image_summary(&i, buffers, resolver))
+                .map(|i| {
+                    let read = reads.get(i.index()).copied().flatten();
+                    image_summary(&i, buffers, resolver, read)
+                })
                 .collect(),
             texture_images: doc.textures().map(|t| t.source().index()).collect(),
             materials: doc.materials().map(|m| material_slots(&m)).collect(),
@@ -173,18 +229,29 @@ fn material_slots(m: &gltf::Material<'_>) -> MaterialSlots {
     }
 }
 
+/// One image's summary; its size and header come from `read` when the load read the
+/// image, else from its source.
 fn image_summary(
     image: &gltf::Image<'_>,
     buffers: &Buffers<'_>,
     resolver: &Resolver<'_>,
+    read: Option<ImageRead>,
 ) -> ImageSummary {
     let mut out = ImageSummary {
         name: image.name().map(str::to_owned),
         ..Default::default()
     };
+    let fill = |out: &mut ImageSummary, read: ImageRead| {
+        out.encoded_bytes = Some(read.encoded_bytes);
+        out.header = read.header;
+    };
     match image.source() {
         gltf::image::Source::View { view, mime_type } => {
             out.mime_type = Some(mime_type.to_owned());
+            if let Some(read) = read {
+                fill(&mut out, read);
+                return out;
+            }
             out.encoded_bytes = Some(view.length() as u64);
             if let Ok(bytes) = buffers.view(&view) {
                 out.header = read_header(&bytes[..bytes.len().min(HEADER_BYTES)]);
@@ -202,24 +269,35 @@ fn image_summary(
                     if out.mime_type.is_none() && !mime.is_empty() {
                         out.mime_type = Some(mime.to_owned());
                     }
+                    if let Some(read) = read {
+                        fill(&mut out, read);
+                        return out;
+                    }
+                    count_own_read();
                     let (len, head) = data_uri_head(payload, base64);
                     out.encoded_bytes = Some(len);
                     out.header = read_header(&head);
                 }
                 Ok(Uri::File(rel)) => {
                     out.uri = Some(uri::short(uri));
+                    if let Some(read) = read {
+                        fill(&mut out, read);
+                        return out;
+                    }
                     if !resolver.options.skip_images
                         && let Ok(path) = resolver.file_path(uri, &rel)
-                        && let Ok(file) = std::fs::File::open(path)
                     {
-                        out.encoded_bytes = file.metadata().ok().map(|m| m.len());
-                        let mut head = Vec::new();
-                        if file
-                            .take(HEADER_BYTES as u64)
-                            .read_to_end(&mut head)
-                            .is_ok()
-                        {
-                            out.header = read_header(&head);
+                        count_own_read();
+                        if let Ok(file) = std::fs::File::open(path) {
+                            out.encoded_bytes = file.metadata().ok().map(|m| m.len());
+                            let mut head = Vec::new();
+                            if file
+                                .take(HEADER_BYTES as u64)
+                                .read_to_end(&mut head)
+                                .is_ok()
+                            {
+                                out.header = read_header(&head);
+                            }
                         }
                     }
                 }
@@ -228,6 +306,19 @@ fn image_summary(
         }
     }
     out
+}
+
+#[cfg(test)]
+thread_local! {
+    /// Test-only: how many times this thread's summaries read an image from its source
+    /// themselves (a file opened, or the head of a `data:` URI decoded).
+    static OWN_READS: std::cell::Cell<usize> = const { std::cell::Cell::new(0) };
+}
+
+/// Counts one read of an image by the summary itself (for the tests; nothing otherwise).
+fn count_own_read() {
+    #[cfg(test)]
+    OWN_READS.with(|n| n.set(n.get() + 1));
 }
 
 /// The decoded length of a `data:` payload and its first [`HEADER_BYTES`] bytes at most
@@ -253,6 +344,34 @@ fn data_uri_head(payload: &str, base64: bool) -> (u64, Vec<u8>) {
     );
     let head = engine.decode(prefix).unwrap_or_default();
     (len, head)
+}
+
+/// What [`data_uri_head`] gives for a `data:` payload, taken from `decoded`, the whole
+/// payload as the load decoded it (percent-decoded untrimmed, or base64-decoded):
+/// nothing is decoded again.
+///
+/// Equal by construction: percent-decoding maps whitespace at the ends of the payload to
+/// the same bytes at the ends of its output (whitespace is never part of an escape), so
+/// trimming it there is cutting those bytes off; base64 decodes each group of four
+/// characters to three bytes on its own, so the groups `data_uri_head` decodes are the
+/// first bytes of the whole. A `decoded` that is not what the payload decodes to (it
+/// cannot be, from the load) still gives some head and length, never a panic.
+fn data_uri_head_of_loaded<'d>(payload: &str, base64: bool, decoded: &'d [u8]) -> (u64, &'d [u8]) {
+    let trimmed = payload.trim();
+    if !base64 {
+        let lead = payload.len() - payload.trim_start().len();
+        let trail = payload.trim_start().len() - trimmed.len();
+        let end = decoded
+            .len()
+            .saturating_sub(trail)
+            .max(lead.min(decoded.len()));
+        let bytes = &decoded[lead.min(end)..end];
+        return (bytes.len() as u64, &bytes[..bytes.len().min(HEADER_BYTES)]);
+    }
+    let text = trimmed.trim_end_matches('=').as_bytes();
+    let len = text.len() as u64 * 3 / 4;
+    let prefix = text.len().min(HEADER_BYTES / 3 * 4) / 4 * 3;
+    (len, &decoded[..decoded.len().min(prefix)])
 }
 
 /// Recognises an image by its magic bytes and reads what its header says (PNG `IHDR` and
@@ -446,5 +565,256 @@ mod tests {
         let odd = "é".repeat(HEADER_BYTES);
         let (_, head) = data_uri_head(&odd, true);
         assert!(head.is_empty());
+    }
+
+    use std::path::Path;
+
+    use crate::gltf::document;
+    use crate::options::LoadOptions;
+    use crate::trust::Session;
+
+    fn own_reads() -> usize {
+        OWN_READS.with(|n| n.get())
+    }
+
+    fn encode(img: image::DynamicImage, format: image::ImageFormat) -> Vec<u8> {
+        let mut out = std::io::Cursor::new(Vec::new());
+        img.write_to(&mut out, format).unwrap();
+        out.into_inner()
+    }
+
+    /// Pixels that do not compress (a linear congruential sequence).
+    fn noise(n: usize) -> Vec<u8> {
+        let mut x = 12345u32;
+        (0..n)
+            .map(|_| {
+                x = x.wrapping_mul(1_103_515_245).wrapping_add(12345);
+                (x >> 16) as u8
+            })
+            .collect()
+    }
+
+    /// The summary [`GltfSummary::of`] makes of the file on its own, reading every image
+    /// from its source.
+    fn own_summary(path: &Path, opts: &LoadOptions) -> GltfSummary {
+        let bytes = std::fs::read(path).unwrap();
+        let imported = document::parse(&bytes, &mut Vec::new()).unwrap();
+        let base = path.parent().unwrap();
+        let session = Session::new(Some(base), opts);
+        let resolver = Resolver {
+            base: Some(base.to_path_buf()),
+            session: &session,
+            options: opts,
+        };
+        let buffers = Buffers::resolve(&imported.document, imported.bin, &resolver).unwrap();
+        GltfSummary::of(&imported.document, &buffers, &resolver)
+    }
+
+    /// The images: 0 `big.png` (over [`HEADER_BYTES`]), 1 `photo.jpg`, 2 a base64 `data:`
+    /// PNG, 3 `unused.png` (no texture shows it), 4 a PNG in a buffer view, 5
+    /// `missing.png` (no such file), 6 `broken.png` (a PNG header, then garbage). Every
+    /// image but 3 is a material's texture.
+    fn write_fixture(dir: &Path) -> std::path::PathBuf {
+        let big = image::RgbaImage::from_raw(256, 256, noise(256 * 256 * 4)).unwrap();
+        let big = encode(big.into(), image::ImageFormat::Png);
+        assert!(big.len() > HEADER_BYTES, "{}", big.len());
+        std::fs::write(dir.join("big.png"), &big).unwrap();
+        let photo = image::RgbImage::from_raw(40, 30, noise(40 * 30 * 3)).unwrap();
+        let photo = encode(photo.into(), image::ImageFormat::Jpeg);
+        std::fs::write(dir.join("photo.jpg"), photo).unwrap();
+        let grey = image::GrayImage::from_raw(5, 7, noise(35)).unwrap();
+        std::fs::write(
+            dir.join("unused.png"),
+            encode(grey.into(), image::ImageFormat::Png),
+        )
+        .unwrap();
+        let mut broken = png(2, &[]);
+        broken.extend(b"not a zlib stream at all");
+        std::fs::write(dir.join("broken.png"), broken).unwrap();
+        let b64 = |b: &[u8]| base64::engine::general_purpose::STANDARD.encode(b);
+        let small = image::RgbImage::from_raw(4, 4, noise(48)).unwrap();
+        let small = encode(small.into(), image::ImageFormat::Png);
+        let viewed = image::RgbaImage::from_raw(3, 9, noise(108)).unwrap();
+        let viewed = encode(viewed.into(), image::ImageFormat::Png);
+        let json = format!(
+            r#"{{
+  "asset": {{"version": "2.0"}},
+  "scene": 0, "scenes": [{{"nodes": [0]}}], "nodes": [{{"name": "n"}}],
+  "buffers": [{{"byteLength": {len}, "uri": "data:application/octet-stream;base64,{view}"}}],
+  "bufferViews": [{{"buffer": 0, "byteLength": {len}}}],
+  "images": [
+    {{"uri": "big.png"}},
+    {{"uri": "photo.jpg", "mimeType": "image/jpeg"}},
+    {{"uri": "data:image/png;base64,{small}"}},
+    {{"uri": "unused.png"}},
+    {{"bufferView": 0, "mimeType": "image/png"}},
+    {{"uri": "missing.png"}},
+    {{"uri": "broken.png"}}
+  ],
+  "textures": [
+    {{"source": 0}}, {{"source": 1}}, {{"source": 2}},
+    {{"source": 4}}, {{"source": 5}}, {{"source": 6}}, {{"source": 0}}
+  ],
+  "materials": [
+    {{"pbrMetallicRoughness": {{"baseColorTexture": {{"index": 0}}}},
+      "normalTexture": {{"index": 1}}, "emissiveTexture": {{"index": 2}}}},
+    {{"pbrMetallicRoughness": {{"baseColorTexture": {{"index": 3}},
+                                "metallicRoughnessTexture": {{"index": 5}}}},
+      "occlusionTexture": {{"index": 4}}, "emissiveTexture": {{"index": 6}}}}
+  ]
+}}"#,
+            len = viewed.len(),
+            view = b64(&viewed),
+            small = b64(&small),
+        );
+        let path = dir.join("images.gltf");
+        std::fs::write(&path, json).unwrap();
+        path
+    }
+
+    #[test]
+    fn a_load_hands_its_image_reads_to_the_summary() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = write_fixture(dir.path());
+        let opts = LoadOptions::default();
+
+        let before = own_reads();
+        let loaded = crate::gltf::load(&path, &opts).unwrap();
+        // The summary read only what the load did not: the image no texture shows (3)
+        // and the missing file (5, which the load could not read either).
+        assert_eq!(own_reads() - before, 2);
+        let summary = loaded.gltf.clone().unwrap();
+        // Textures 4 and 5 (missing, broken) failed; the others decoded.
+        let decoded: Vec<bool> = loaded.textures.iter().map(Option::is_some).collect();
+        assert_eq!(decoded, [true, true, true, true, false, false, true]);
+        assert_eq!(loaded.warnings.len(), 2, "{:?}", loaded.warnings);
+
+        // Every value equals the summary's own reading of each image.
+        let before = own_reads();
+        let own = own_summary(&path, &opts);
+        assert_eq!(
+            own_reads() - before,
+            6,
+            "files 0, 1, 3, 5, 6 and data URI 2"
+        );
+        assert_eq!(summary, own);
+
+        // And the header is the file's own, computed on its bytes.
+        for (i, file) in [(0, "big.png"), (1, "photo.jpg"), (6, "broken.png")] {
+            let bytes = std::fs::read(dir.path().join(file)).unwrap();
+            let image = &summary.images[i];
+            assert_eq!(image.encoded_bytes, Some(bytes.len() as u64), "{file}");
+            let head = &bytes[..bytes.len().min(HEADER_BYTES)];
+            assert_eq!(image.header, read_header(head), "{file}");
+            assert_eq!(image.uri.as_deref(), Some(file));
+        }
+        let header = |i: usize| {
+            let h = summary.images[i].header.unwrap();
+            (h.format, h.size, h.channels, h.bit_depth)
+        };
+        use ImageFormat::{Jpeg, Png};
+        assert_eq!(header(0), (Png, Some((256, 256)), Some(4), Some(8)));
+        assert_eq!(header(1), (Jpeg, Some((40, 30)), Some(3), Some(8)));
+        assert_eq!(header(2), (Png, Some((4, 4)), Some(3), Some(8)));
+        assert_eq!(header(3), (Png, Some((5, 7)), Some(1), Some(8)));
+        assert_eq!(header(4), (Png, Some((3, 9)), Some(4), Some(8)));
+        assert_eq!(header(6), (Png, Some((300, 200)), Some(3), Some(8)));
+        assert_eq!(summary.images[5].header, None);
+        assert_eq!(summary.images[5].encoded_bytes, None);
+        assert_eq!(summary.images[2].mime_type.as_deref(), Some("image/png"));
+    }
+
+    #[test]
+    fn skipping_images_the_summary_reads_them_as_before() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = write_fixture(dir.path());
+        let opts = LoadOptions {
+            skip_images: true,
+            ..Default::default()
+        };
+        let before = own_reads();
+        let skipped = crate::gltf::load(&path, &opts).unwrap();
+        // Only the data: URI's head is decoded; files are not opened at all.
+        assert_eq!(own_reads() - before, 1);
+        let skipped = skipped.gltf.unwrap();
+        assert_eq!(skipped, own_summary(&path, &opts));
+        let full = crate::gltf::load(&path, &LoadOptions::default()).unwrap();
+        let full = full.gltf.unwrap();
+        for (i, (s, f)) in skipped.images.iter().zip(&full.images).enumerate() {
+            if [2, 4].contains(&i) {
+                assert_eq!(s, f, "images[{i}]");
+            } else {
+                assert_eq!((s.encoded_bytes, s.header), (None, None), "images[{i}]");
+                assert_eq!(
+                    (&s.name, &s.uri, &s.mime_type),
+                    (&f.name, &f.uri, &f.mime_type)
+                );
+            }
+        }
+        assert_eq!(
+            (
+                &skipped.texture_images,
+                &skipped.materials,
+                &skipped.attributes
+            ),
+            (&full.texture_images, &full.materials, &full.attributes)
+        );
+    }
+
+    #[test]
+    fn data_uri_heads_from_the_loads_bytes_equal_the_summarys_own() {
+        let opts = LoadOptions::default();
+        let session = Session::new(None, &opts);
+        let resolver = Resolver {
+            base: None,
+            session: &session,
+            options: &opts,
+        };
+        let b64 = &base64::engine::general_purpose::STANDARD;
+        let lens = [
+            0, 1, 2, 3, 4, 5, 6, 7, 100, 65_533, 65_534, 65_535, 65_536, 65_537,
+        ];
+        let mut payloads: Vec<(String, bool)> = Vec::new();
+        for n in lens.into_iter().chain([65_538, 100_000]) {
+            let text = b64.encode(noise(n));
+            payloads.push((text.trim_end_matches('=').to_owned(), true));
+            payloads.push((format!(" \n{text}\t "), true));
+            payloads.push((text, true));
+        }
+        for p in [
+            "",
+            "   ",
+            "abc",
+            " ab%20c ",
+            "%20x%20",
+            "\u{2003}%C3%A9\u{2003}",
+            "%2",
+            "a %",
+        ] {
+            payloads.push((p.to_owned(), false));
+        }
+        let long: String = "%41b".repeat(HEADER_BYTES / 2 + 3);
+        payloads.push((format!("  {long} "), false));
+        for (payload, base64) in &payloads {
+            let uri = if *base64 {
+                format!("data:image/png;base64,{payload}")
+            } else {
+                format!("data:image/png,{payload}")
+            };
+            // What the load decodes: the whole payload.
+            let decoded = resolver.read(&uri, u64::MAX, "test").unwrap();
+            let (len, head) = data_uri_head(payload, *base64);
+            let (loaded_len, loaded_head) = data_uri_head_of_loaded(payload, *base64, &decoded);
+            let what = &payload[..payload.len().min(20)];
+            assert_eq!(loaded_len, len, "{what:?} ({} chars)", payload.len());
+            assert_eq!(loaded_head, &head[..], "{what:?} ({} chars)", payload.len());
+        }
+        // Bytes that are not the payload's (never from the load): no panic.
+        for decoded in [&b""[..], b"x", &[7; 10]] {
+            for payload in ["  abc  ", "QUJD", "     "] {
+                data_uri_head_of_loaded(payload, false, decoded);
+                data_uri_head_of_loaded(payload, true, decoded);
+            }
+        }
     }
 }
