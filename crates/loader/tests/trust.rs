@@ -569,3 +569,31 @@ fn a_urdf_gltf_visual_reads_its_buffers_under_the_urdf_trust_root() {
         other => panic!("{other:?}"),
     }
 }
+
+#[test]
+fn an_image_uri_naming_a_fifo_or_a_folder_is_not_opened_for_the_summary() {
+    // Inside the root, so trusted: the load's own read refuses what is not a regular
+    // file, and the summary must not open it either (a FIFO would block).
+    let dir = tempfile::tempdir().unwrap();
+    let fifo_path = dir.path().join("tex/pipe.png");
+    let is_fifo = bait(&fifo_path);
+    std::fs::create_dir_all(dir.path().join("tex/folder.png")).unwrap();
+    let gltf = dir.path().join("scene.gltf");
+    write(
+        &gltf,
+        r#"{"asset": {"version": "2.0"},
+            "images": [{"uri": "tex/pipe.png"}, {"uri": "tex/folder.png"}],
+            "nodes": [{}], "scenes": [{"nodes": [0]}], "scene": 0}"#,
+    );
+    let fifo = is_fifo.then(|| fifo_path.clone());
+    let g = gltf.clone();
+    let loaded = guarded(fifo, move || load(&g, &LoadOptions::default()))
+        .expect("images no texture uses do not fail the load");
+    let summary = loaded.gltf.expect("a glTF load has a summary");
+    for image in &summary.images {
+        if is_fifo || image.uri.as_deref() == Some("tex/folder.png") {
+            assert_eq!(image.encoded_bytes, None, "{image:?}");
+            assert_eq!(image.header, None, "{image:?}");
+        }
+    }
+}

@@ -286,6 +286,9 @@ fn image_summary(
                     }
                     if !resolver.options.skip_images
                         && let Ok(path) = resolver.file_path(uri, &rel)
+                        // Regular files only: opening a FIFO would block, and a directory's
+                        // size is no image's.
+                        && std::fs::metadata(&path).is_ok_and(|m| m.is_file())
                     {
                         count_own_read();
                         if let Ok(file) = std::fs::File::open(path) {
