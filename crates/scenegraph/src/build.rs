@@ -135,13 +135,17 @@ impl Scene {
                     return Err(SceneError::BatchParent { position, parent });
                 }
             };
-            entry.local = entry.local.validated().map_err(|e| match e {
-                SceneError::InvalidTransform { node, reason } => SceneError::InvalidTransform {
-                    node,
-                    reason: format!("batch node {position}: {reason}"),
-                },
-                other => other,
-            })?;
+            // Most batches hold values already checked (a loader's): those pass as they
+            // are, without a round trip through `validated`'s result.
+            if !entry.local.is_valid_as_is() {
+                entry.local = entry.local.validated().map_err(|e| match e {
+                    SceneError::InvalidTransform { node, reason } => SceneError::InvalidTransform {
+                        node,
+                        reason: format!("batch node {position}: {reason}"),
+                    },
+                    other => other,
+                })?;
+            }
             parents.push(parent);
         }
         // Nothing below can fail.

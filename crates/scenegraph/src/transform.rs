@@ -224,6 +224,25 @@ impl Transform {
         }
     }
 
+    /// `true` when [`Transform::validated`] returns the value unchanged for sure: every
+    /// component finite and, for TRS, a rotation of unit length to within 4 ulp (as
+    /// `validated` keeps it). `false` says nothing: `validated` decides.
+    #[inline]
+    pub(crate) fn is_valid_as_is(&self) -> bool {
+        match self {
+            Transform::Trs {
+                translation,
+                rotation,
+                scale,
+            } => {
+                translation.is_finite()
+                    && scale.is_finite()
+                    && (rotation.length_squared() - 1.0).abs() <= 4.0 * f32::EPSILON
+            }
+            Transform::Matrix(m) => m.is_finite(),
+        }
+    }
+
     /// The TRS form of `m` if it has one that reproduces `m` to within `tolerance`
     /// (relative to the size of `m`'s columns); otherwise `m` as a matrix. Used when a
     /// solved local transform should stay TRS where that is exact.
