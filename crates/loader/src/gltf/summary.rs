@@ -683,9 +683,10 @@ mod tests {
 
         let before = own_reads();
         let loaded = crate::gltf::load(&path, &opts).unwrap();
-        // The summary read only what the load did not: the image no texture shows (3)
-        // and the missing file (5, which the load could not read either).
-        assert_eq!(own_reads() - before, 2);
+        // The summary read only what the load did not: the image no texture shows (3).
+        // The missing file (5, which the load could not read either) is not a regular
+        // file, so the summary does not try to open it.
+        assert_eq!(own_reads() - before, 1);
         let summary = loaded.gltf.clone().unwrap();
         // Textures 4 and 5 (missing, broken) failed; the others decoded.
         let decoded: Vec<bool> = loaded.textures.iter().map(Option::is_some).collect();
@@ -697,8 +698,8 @@ mod tests {
         let own = own_summary(&path, &opts);
         assert_eq!(
             own_reads() - before,
-            6,
-            "files 0, 1, 3, 5, 6 and data URI 2"
+            5,
+            "files 0, 1, 3, 6 and data URI 2 (5 is missing: not opened)"
         );
         assert_eq!(summary, own);
 
