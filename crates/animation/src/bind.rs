@@ -13,8 +13,11 @@
 //! rotation and scale (a matrix local is decomposed with
 //! [`Transform::to_trs`](armature_scenegraph::Transform::to_trs), so an animated node with
 //! a sheared local loses its shear — glTF forbids animating matrix nodes for that reason),
-//! the joint's current position, and zero morph weights (set others with
-//! [`Player::set_rest_weights`](crate::Player::set_rest_weights)).
+//! the joint's current position, and the node's current morph weights: its
+//! [`MorphWeights`] component (a loaded glTF node's own weights, else its mesh's), else
+//! its mesh's default weights, else zeros, fitted to the channels' width (extra values
+//! dropped, missing ones and non-finite ones zero). Set others with
+//! [`Player::set_rest_weights`](crate::Player::set_rest_weights).
 //!
 //! The nodes to write are kept sorted by their dense propagation index (when the scene was
 //! propagated) together with the scene's order generation at bind time: the frame's
@@ -24,7 +27,7 @@
 use std::collections::HashMap;
 
 use armature_kinematics::{Joint, JointIndex, JointKind};
-use armature_scenegraph::{NodeId, Scene};
+use armature_scenegraph::{MeshRef, MorphWeights, NodeId, Scene};
 use glam::{Quat, Vec3};
 
 use crate::clip::{Clip, Property};
@@ -198,7 +201,7 @@ impl Binding {
             Property::Translation => t.to_array().to_vec(),
             Property::Rotation => r.to_array().to_vec(),
             Property::Scale => s.to_array().to_vec(),
-            Property::Weights => vec![0.0; kind.width()],
+            Property::Weights => rest_weights(scene, node, kind.width()),
             Property::JointPosition => joint_rest(scene, clip, channel, node, kind)?,
         };
         let slot = self.slots.len();
@@ -455,6 +458,30 @@ impl Binding {
     pub fn order_generation(&self) -> u64 {
         self.generation
     }
+}
+
+/// The weights `node` draws with now, as `width` rest values: its [`MorphWeights`], else
+/// its mesh's default weights, else zeros; cut or padded with zeros to `width`, a
+/// non-finite value read as zero (a rest value must be a valid pose value).
+fn rest_weights(scene: &Scene, node: NodeId, width: usize) -> Vec<f32> {
+    let own = scene
+        .get::<MorphWeights>(node)
+        .ok()
+        .map(MorphWeights::as_slice);
+    let mesh = || {
+        let MeshRef(id) = *scene.get::<MeshRef>(node).ok()?;
+        Some(scene.assets.meshes.get(id)?.weights.as_slice())
+    };
+    let current = own.or_else(mesh).unwrap_or(&[]);
+    (0..width)
+        .map(|i| {
+            current
+                .get(i)
+                .copied()
+                .filter(|w| w.is_finite())
+                .unwrap_or(0.0)
+        })
+        .collect()
 }
 
 fn joint_error(clip: &Clip, channel: usize, node: NodeId, reason: String) -> AnimationError {

@@ -464,8 +464,8 @@ impl Player {
         self.binding.recapture_rest(scene)
     }
 
-    /// Sets the rest weights of `node` (used where no layer animates them; zeros by
-    /// default), for example the mesh's default weights.
+    /// Sets the rest weights of `node` (used where no layer animates them; by default
+    /// the weights the node had when binding, see [`bind`](crate::bind)).
     ///
     /// # Errors
     /// [`AnimationError::BadParameter`] when no clip animates the node's weights, the
