@@ -9,7 +9,6 @@
 use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
-use std::time::Duration;
 
 use image::codecs::gif::{GifEncoder, Repeat};
 use image::codecs::jpeg::JpegEncoder;
@@ -211,6 +210,42 @@ impl Playback {
     }
 }
 
+/// GIF frame delays, in the whole centiseconds GIF holds, whose running sum follows the
+/// animation's clock: frame `k` ends at `round(100·(k+1)·frame_seconds)` cs, so at 30 fps
+/// the delays run 3, 4, 3, 3, 4, 3, … and the 121 frames of a 4 s clip last 4.03 s (the
+/// same 3 cs each, 1/30 s rounded down, played them in 3.63 s). Each delay is at least
+/// 1 cs (viewers treat 0 as "as fast as you like" or as 10 cs), so above 100 fps the
+/// image runs long.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct GifClock {
+    /// Centiseconds a frame lasts, unrounded.
+    frame_cs: f64,
+    /// Frames given a delay so far.
+    frames: u64,
+    /// The sum of their delays, in centiseconds.
+    shown: u64,
+}
+
+impl GifClock {
+    fn new(frame_seconds: f64) -> GifClock {
+        GifClock {
+            frame_cs: frame_seconds * 100.0,
+            frames: 0,
+            shown: 0,
+        }
+    }
+
+    /// The next frame's delay in centiseconds (1 to 65535).
+    fn next_delay(&mut self) -> u16 {
+        self.frames += 1;
+        // A float-to-integer cast saturates (and reads NaN as 0).
+        let end = (self.frame_cs * self.frames as f64).round() as u64;
+        let delay = end.saturating_sub(self.shown).clamp(1, u64::from(u16::MAX));
+        self.shown += delay;
+        delay as u16
+    }
+}
+
 enum Encoder<'a> {
     Gif(GifEncoder<&'a mut dyn Write>),
     Apng(png::Writer<&'a mut dyn Write>),
@@ -220,7 +255,7 @@ enum Encoder<'a> {
 /// the frame being encoded).
 pub struct AnimationWriter<'a> {
     encoder: Encoder<'a>,
-    delay: Duration,
+    gif_clock: GifClock,
     path: PathBuf,
 }
 
@@ -270,7 +305,7 @@ impl<'a> AnimationWriter<'a> {
         };
         Ok(AnimationWriter {
             encoder,
-            delay: Duration::from_secs_f64(playback.frame_seconds),
+            gif_clock: GifClock::new(playback.frame_seconds),
             path,
         })
     }
@@ -281,14 +316,12 @@ impl<'a> AnimationWriter<'a> {
     /// The encoder or the file failed.
     pub fn push(&mut self, img: RgbaImage) -> Result<(), CliError> {
         let result = match &mut self.encoder {
-            Encoder::Gif(e) => e
-                .encode_frame(Frame::from_parts(
-                    opaque(img),
-                    0,
-                    0,
-                    Delay::from_saturating_duration(self.delay),
-                ))
-                .map_err(|e| e.to_string()),
+            Encoder::Gif(e) => {
+                let cs = u32::from(self.gif_clock.next_delay());
+                let delay = Delay::from_numer_denom_ms(cs * 10, 1);
+                e.encode_frame(Frame::from_parts(opaque(img), 0, 0, delay))
+                    .map_err(|e| e.to_string())
+            }
             Encoder::Apng(e) => e.write_image_data(img.as_raw()).map_err(|e| e.to_string()),
         };
         result.map_err(|e| encode_error(&self.path, e))
@@ -348,6 +381,64 @@ mod tests {
         assert_eq!(p(0.5).apng_delay(), (1, 2));
         assert_eq!(p(0.4).apng_delay(), (400, 1000));
         assert_eq!(p(1.0 / 12.5).apng_delay(), (80, 1000));
+    }
+
+    /// Writes a GIF of `frames` tiny frames `frame_seconds` apart and reads its delays
+    /// back (centiseconds).
+    fn written_gif_delays(frames: u32, frame_seconds: f64) -> Vec<u32> {
+        let mut bytes = Vec::new();
+        let playback = Playback {
+            frames,
+            frame_seconds,
+            looping: true,
+        };
+        let path = Path::new("x.gif");
+        let mut w = AnimationWriter::new(&mut bytes, path, Format::Gif, (2, 2), playback).unwrap();
+        for i in 0..frames {
+            let c = (i % 256) as u8;
+            w.push(RgbaImage::from_pixel(2, 2, image::Rgba([c, 0, 0, 255])))
+                .unwrap();
+        }
+        w.finish().unwrap();
+        let decoder = image::codecs::gif::GifDecoder::new(std::io::Cursor::new(bytes)).unwrap();
+        use image::AnimationDecoder as _;
+        decoder
+            .into_frames()
+            .map(|f| {
+                let (ms, den) = f.unwrap().delay().numer_denom_ms();
+                assert_eq!((den, ms % 10), (1, 0), "whole centiseconds");
+                ms / 10
+            })
+            .collect()
+    }
+
+    #[test]
+    fn gif_delays_add_up_to_the_animations_length() {
+        // A 4 s clip at 30 fps played once: 121 frames, 4.03 s (not 121 × 3 cs = 3.63 s).
+        let delays = written_gif_delays(121, 1.0 / 30.0);
+        assert_eq!(delays.len(), 121);
+        assert_eq!(delays[..6], [3, 4, 3, 3, 4, 3]);
+        for (frames, fps) in [
+            (121u32, 30.0f64),
+            (60, 24.0),
+            (50, 12.5),
+            (97, 60.0),
+            (7, 3.0),
+        ] {
+            let delays = written_gif_delays(frames, 1.0 / fps);
+            let sum: u32 = delays.iter().sum();
+            let want = (100.0 * f64::from(frames) / fps).round() as u32;
+            assert!(
+                sum.abs_diff(want) <= 1,
+                "{frames} at {fps} fps: {sum} cs, not {want}"
+            );
+            assert!(delays.iter().all(|&d| d > 0), "{delays:?}");
+        }
+        // Faster than GIF can show (or a still of no length): 1 cs each, never 0.
+        assert!(written_gif_delays(5, 1.0 / 240.0).iter().all(|&d| d == 1));
+        assert_eq!(written_gif_delays(1, 0.0), [1]);
+        let mut slow = GifClock::new(1000.0);
+        assert_eq!(slow.next_delay(), u16::MAX);
     }
 
     #[test]
