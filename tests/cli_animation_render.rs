@@ -561,3 +561,34 @@ fn a_skinned_mesh_is_drawn_at_the_time_asked_for() {
         "the animated pose looks like the bind pose"
     );
 }
+
+#[test]
+fn a_clip_of_no_length_is_one_frame_looping_or_not() {
+    // The Asset-Generator's Animation_NodeMisc_03: one translation key, a clip of 0 s.
+    let Some(src) =
+        armature_testdata::shared_dir("gltf-samples/glTF-Asset-Generator/Animation_NodeMisc")
+    else {
+        return;
+    };
+    let file = src.join("Animation_NodeMisc_03.gltf");
+    let dir = tempfile::tempdir().unwrap();
+    for (name, looping) in [("once.gif", false), ("loop.gif", true), ("once.png", false)] {
+        let out_path = dir.path().join(name);
+        let mut args = vec![s(&file), "--animation", "0", "-o", s(&out_path)];
+        if looping {
+            args.push("--loop");
+        }
+        let Some(out) = render(dir.path(), &args) else {
+            return;
+        };
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(stderr.contains("1 frame at 30 fps, 0 s of"), "{stderr}");
+        let frames = if name.ends_with(".gif") {
+            gif_frames(&out_path)
+        } else {
+            apng_frames(&out_path)
+        };
+        assert_eq!(frames.len(), 1, "{name}");
+        assert!(frames[0].delay().numer_denom_ms().0 > 0, "{name}");
+    }
+}

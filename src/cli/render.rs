@@ -698,9 +698,10 @@ impl Studio<'_> {
         let (w, h) = args.size;
         let adapter = self.renderer.adapter_info().name;
         let line = format!(
-            "wrote {} ({w}x{h}, {} frames at {fps} fps, {} s of {}{}, {adapter})",
+            "wrote {} ({w}x{h}, {} frame{} at {fps} fps, {} s of {}{}, {adapter})",
             args.output.display(),
             timeline.frames(),
+            if timeline.frames() == 1 { "" } else { "s" },
             timeline.duration,
             m.label,
             if args.looping { ", looping" } else { "" },
