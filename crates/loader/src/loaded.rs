@@ -6,7 +6,7 @@ use std::hash::{BuildHasherDefault, Hasher};
 use armature_scenegraph::{MaterialId, MeshId, NodeId, Scene, TextureId};
 
 use crate::animation::Clip;
-use crate::skin::Skin;
+use crate::skin::{Skin, UnloadedRig};
 
 /// The file formats the loader knows.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -289,6 +289,26 @@ impl std::fmt::Debug for Loaded {
 }
 
 impl Loaded {
+    /// The rig that animates the skin joints outside the loaded scene (see
+    /// [`UnloadedRig`]); `None` when every joint is loaded or the format has no skins.
+    pub fn unloaded_rig(&self) -> Option<&UnloadedRig> {
+        UnloadedRig::of(&self.skins)
+    }
+
+    /// Poses every skin's joints outside the loaded scene at `time` (seconds) of
+    /// animation `animation` (an index of [`Loaded::animations`]; `None`: the rest pose),
+    /// through [`Loaded::unloaded_rig`] ([`Skin::pose_unloaded_joints`]). Pose the loaded
+    /// nodes with the same clip (its player) and propagate for the whole pose; nothing
+    /// changes when every joint is loaded.
+    pub fn pose_unloaded_joints(&mut self, animation: Option<usize>, time: f32) {
+        let Some(rig) = self.skins.iter().find_map(|s| s.unloaded_rig.clone()) else {
+            return;
+        };
+        for skin in &mut self.skins {
+            skin.pose_unloaded_joints(&mut self.scene, &rig, animation, time);
+        }
+    }
+
     /// The file's mesh index of a mesh asset.
     pub fn mesh_index(&self, id: MeshId) -> Option<usize> {
         self.meshes.iter().position(|&m| m == id)

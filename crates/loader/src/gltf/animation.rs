@@ -1,18 +1,31 @@
 //! Reading glTF animations into [`Clip`]s bound to the loaded nodes.
 //!
 //! The clip's duration is glTF's: the largest key time over all the animation's samplers
-//! (also those of channels that are ignored here, but not of skipped samplers).
+//! (also those of channels that are ignored here, but not of skipped samplers). An
+//! animation keeps its index even when none of its channels is loaded: its clip then has
+//! no channels and that duration.
 //!
-//! Per channel: a channel whose target node was not loaded (it is in no loaded scene) is
-//! ignored, as the glTF specification asks for channels without a target. A sampler that
-//! breaks the keyframe rules — times not finite or not strictly increasing, an output
-//! count that does not fit the input count (× 3 for CUBICSPLINE, × the morph target count
-//! for `weights`), a zero rotation quaternion — is skipped with a warning naming it, and
-//! so is a `weights` channel on a node whose mesh has no morph targets, or a second
-//! channel for the same node property; the file still loads. Accessors that cannot be
-//! read at all (out of bounds, wrong element type) still fail the load. Normalized integer
-//! outputs are decoded by the accessor reader as the specification says (for example
-//! int8 `max(c / 127, −1)`, uint16 `c / 65535`).
+//! Per channel, two cases the clip leaves out, each with one warning naming the
+//! animation (index and name) and the channel's index in the file:
+//! - a channel whose `target` has no `node` (glTF allows it: an extension may define the
+//!   target) is removed from the document when it is parsed
+//!   ([`document::parse`](crate::gltf::document::parse)), since the `gltf` crate cannot
+//!   read it: *"channel 2 has no target node; ignored"*;
+//! - a channel whose target node is outside the loaded scene (the file has it, the
+//!   chosen scene does not reach it) is not in the clip, since the clip animates the
+//!   scene: *"channel 1 targets node 5, which is outside the loaded scene"*. Its
+//!   translation, rotation or scale is still kept when that node is a skin joint outside
+//!   the scene or one of its ancestors ([`UnloadedRig`](crate::skin::UnloadedRig)), so
+//!   that such a joint's world matrix can be evaluated at a time of the clip.
+//!
+//! A sampler that breaks the keyframe rules — times not finite or not strictly
+//! increasing, an output count that does not fit the input count (× 3 for CUBICSPLINE,
+//! × the morph target count for `weights`), a zero rotation quaternion — is skipped with
+//! a warning naming it, and so is a `weights` channel on a node whose mesh has no morph
+//! targets, or a second channel for the same node property; the file still loads.
+//! Accessors that cannot be read at all (out of bounds, wrong element type) still fail
+//! the load. Normalized integer outputs are decoded by the accessor reader as the
+//! specification says (for example int8 `max(c / 127, −1)`, uint16 `c / 65535`).
 
 use std::collections::HashSet;
 
@@ -24,6 +37,7 @@ use gltf::animation::{Interpolation as GInterp, Property as GProperty};
 
 use crate::error::Result;
 use crate::gltf::accessor::Reader;
+use crate::gltf::document;
 use crate::loaded::SourceMap;
 
 /// Reads an animation as a clip. `targets_of(node)` is the number of morph targets of the
@@ -40,14 +54,19 @@ pub fn convert(
     let mut seen: HashSet<(NodeId, Property)> = HashSet::new();
     for ch in anim.channels() {
         let target = ch.target().node().index();
+        // The channel's index in the file (channels without a target were removed).
+        let c = document::file_channel_index(anim.extras(), ch.index());
         let Some(node) = nodes.node(target) else {
+            warnings.push(format!(
+                "{}: channel {c} targets node {target}, which is outside the loaded scene; it is not part of the clip",
+                describe(anim)
+            ));
             continue;
         };
         let sampler = ch.sampler();
         let label = format!(
-            "animations[{a}].samplers[{}] (channel {}, node {target})",
+            "animations[{a}].samplers[{}] (channel {c}, node {target})",
             sampler.index(),
-            ch.index()
         );
         let (property, kind) = match ch.target().property() {
             GProperty::Translation => (Property::Translation, ValueKind::Vec3),
@@ -65,8 +84,7 @@ pub fn convert(
         };
         if !seen.insert((node, property)) {
             warnings.push(format!(
-                "animations[{a}].channels[{}] is skipped: an earlier channel already animates the {property} of node {target}",
-                ch.index()
+                "animations[{a}].channels[{c}] is skipped: an earlier channel already animates the {property} of node {target}",
             ));
             continue;
         }
@@ -91,6 +109,14 @@ pub fn convert(
     Ok(clip.clone().with_duration(duration).unwrap_or(clip))
 }
 
+/// `animation 0 ("walk")`, `animation 1 (unnamed)`: how warnings name an animation.
+pub fn describe(anim: &gltf::Animation<'_>) -> String {
+    match anim.name() {
+        Some(n) => format!("animation {} ({n:?})", anim.index()),
+        None => format!("animation {} (unnamed)", anim.index()),
+    }
+}
+
 /// glTF's duration of an animation: the largest key time over all its samplers, also
 /// those whose channel targets a node that was not loaded (or no channel at all). Samplers
 /// whose times cannot be read or break the keyframe rules do not count.
@@ -104,7 +130,7 @@ fn gltf_duration(anim: &gltf::Animation<'_>, reader: &Reader<'_, '_>) -> f32 {
 
 /// The keyframes of a sampler: `Ok(Err(_))` when they break a keyframe rule (the caller
 /// skips the channel), `Err(_)` when an accessor cannot be read.
-fn read_sampler(
+pub(crate) fn read_sampler(
     sampler: &gltf::animation::Sampler<'_>,
     reader: &Reader<'_, '_>,
     kind: ValueKind,

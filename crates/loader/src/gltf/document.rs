@@ -62,7 +62,19 @@ pub fn parse<'a>(bytes: &'a [u8], warnings: &mut Vec<String>) -> Result<Imported
         }
         (body, None, false)
     };
-    let root = gltf::json::Root::from_slice(json).map_err(|e| json_error(&e))?;
+    let root = match gltf::json::Root::from_slice(json) {
+        Ok(root) => root,
+        // Only a parse that failed for want of a `node` pays for looking for channels
+        // without a target node (serde stops at the first error in the text, so any other
+        // problem lies after that channel).
+        Err(e) => match missing_node(&e)
+            .then(|| without_targetless_channels(json, warnings))
+            .flatten()
+        {
+            Some(reparsed) => reparsed?,
+            None => return Err(json_error(&e)),
+        },
+    };
     check_version(&root.asset.version)?;
     if let Some(ext) = root
         .extensions_required
@@ -174,6 +186,118 @@ fn precheck(root: &gltf::json::Root) -> Result<()> {
         }
     }
     Ok(())
+}
+
+/// The key under which [`without_targetless_channels`] records, in an animation's
+/// `extras`, the file indices of the channels it removed from that animation (a JSON
+/// array of integers, increasing), so that later messages can name channels by their
+/// index in the file ([`file_channel_index`]). The animation's own `extras`, which the
+/// loader does not read, are replaced.
+pub const DROPPED_CHANNELS_KEY: &str = "armature:dropped_channels";
+
+/// The fallback for a document the `gltf` crate refused: glTF 2.0 makes an animation
+/// channel's `target.node` optional (an extension may define the target), the `gltf`
+/// crate requires it. When the JSON has channels whose `target` has no `node`, they are
+/// removed (one warning each, naming the animation and the channel's index in the file),
+/// the document is parsed again and `Some` of that result is returned; `None` when the
+/// JSON has no such channel (or is not JSON at all), so the caller returns its original
+/// error. Animations keep their indices, even one left without channels; the removed
+/// channels' indices are recorded under [`DROPPED_CHANNELS_KEY`].
+fn without_targetless_channels(
+    json: &[u8],
+    warnings: &mut Vec<String>,
+) -> Option<Result<gltf::json::Root>> {
+    use serde_json::Value;
+    let mut value: Value = serde_json::from_slice(json).ok()?;
+    let animations = value.get_mut("animations")?.as_array_mut()?;
+    let mut dropped_warnings = Vec::new();
+    for (a, anim) in animations.iter_mut().enumerate() {
+        let Some(anim) = anim.as_object_mut() else {
+            continue;
+        };
+        let name = match anim.get("name").and_then(Value::as_str) {
+            Some(n) => format!("{n:?}"),
+            None => "unnamed".to_owned(),
+        };
+        let Some(channels) = anim.get_mut("channels").and_then(Value::as_array_mut) else {
+            continue;
+        };
+        let targetless = |ch: &Value| {
+            ch.get("target")
+                .and_then(Value::as_object)
+                .is_some_and(|t| !t.contains_key("node"))
+        };
+        let dropped: Vec<usize> = (0..channels.len())
+            .filter(|&c| targetless(&channels[c]))
+            .collect();
+        if dropped.is_empty() {
+            continue;
+        }
+        channels.retain(|ch| !targetless(ch));
+        for &c in &dropped {
+            dropped_warnings.push(format!(
+                "animation {a} ({name}): channel {c} has no target node; ignored"
+            ));
+        }
+        anim.insert(
+            "extras".to_owned(),
+            serde_json::json!({ DROPPED_CHANNELS_KEY: dropped }),
+        );
+    }
+    if dropped_warnings.is_empty() {
+        return None;
+    }
+    let count = dropped_warnings.len();
+    warnings.extend(dropped_warnings);
+    // Serialising a `Value` cannot fail (its keys are strings).
+    let bytes = serde_json::to_vec(&value).ok()?;
+    Some(gltf::json::Root::from_slice(&bytes).map_err(|e| {
+        // The re-serialised text has other lines and columns than the file's.
+        let message = match json_error(&e) {
+            LoadError::Json { message, .. } => message,
+            other => return other,
+        };
+        LoadError::Invalid {
+            path: "(document)".into(),
+            problem: format!(
+                "{message} (found after ignoring {count} animation channel(s) without a target node, so the file's line is not known)"
+            ),
+        }
+    }))
+}
+
+/// `true` for serde's error for an object without a `node` field.
+fn missing_node(e: &serde_json::Error) -> bool {
+    e.classify() == serde_json::error::Category::Data
+        && e.to_string().starts_with("missing field `node`")
+}
+
+/// The file's index of channel `index` of an animation, given the animation's `extras`
+/// (where [`without_targetless_channels`] records the channels it removed): `index` itself
+/// for an animation nothing was removed from.
+pub fn file_channel_index(extras: &gltf::json::Extras, index: usize) -> usize {
+    let Some(raw) = extras else {
+        return index;
+    };
+    // Cheap for the usual extras, which do not name the key.
+    if !raw.get().contains(DROPPED_CHANNELS_KEY) {
+        return index;
+    }
+    let Ok(serde_json::Value::Object(map)) = serde_json::from_str(raw.get()) else {
+        return index;
+    };
+    let Some(dropped) = map.get(DROPPED_CHANNELS_KEY).and_then(|d| d.as_array()) else {
+        return index;
+    };
+    // `dropped` is increasing: each removed channel at or before the running file index
+    // moves it one further.
+    let mut file = index;
+    for d in dropped.iter().filter_map(serde_json::Value::as_u64) {
+        if d as usize <= file {
+            file += 1;
+        }
+    }
+    file
 }
 
 fn check_version(version: &str) -> Result<()> {

@@ -1,17 +1,25 @@
 //! Reading glTF skins into [`Skin`]s (format-neutral data types, also at the crate root).
 
+use std::collections::HashSet;
+use std::sync::Arc;
+
+use armature_animation::{Property, ValueKind};
 use armature_scenegraph::{Scene, SkinJoint};
 use glam::Mat4;
+use gltf::animation::Property as GProperty;
 
-pub use crate::skin::{Skin, SkinRef};
+pub use crate::skin::{RigNode, Skin, SkinRef, UnboundChannel, UnloadedRig};
 
 use crate::error::{LoadError, Result};
 use crate::gltf::accessor::Reader;
+use crate::gltf::animation::read_sampler;
 use crate::gltf::nodes::{self, Hierarchy};
 use crate::loaded::SourceMap;
 
 /// Reads a skin and stores it in the scene's assets. Joints outside the loaded scene get
-/// their rest world matrix from their own parent chain in the file (`hierarchy`).
+/// their rest world matrix from their own parent chain in the file (`hierarchy`). The
+/// file's first skin also gets the [`UnloadedRig`] of every skin's joints outside the
+/// scene ([`Skin::unloaded_rig`]).
 pub fn convert(
     scene: &mut Scene,
     skin: &gltf::Skin<'_>,
@@ -58,6 +66,11 @@ pub fn convert(
         inverse_bind: inverse_bind_matrices.clone(),
         skeleton: skin.skeleton().and_then(|n| nodes.node(n.index())),
     };
+    let unloaded_rig = if skin.index() == 0 {
+        unloaded_rig(doc, reader, nodes, hierarchy)?.map(Arc::new)
+    } else {
+        None
+    };
     let id = scene.assets.skins.insert(scene_skin);
     Ok(Skin {
         id,
@@ -67,7 +80,87 @@ pub fn convert(
         joints,
         inverse_bind_matrices,
         skeleton: skin.skeleton().map(|n| n.index()),
+        unloaded_rig,
     })
+}
+
+/// The rig of every skin's joints outside the loaded scene: those joints and their
+/// ancestors (none of which is loaded: the scene holds whole trees), with every
+/// animation's translation, rotation and scale channels that target them; `None` when
+/// every joint is loaded. A channel whose keyframes break a rule or cannot be read is left
+/// out (the load does not fail for a channel it does not play); the animations' reader
+/// warns about every channel outside the scene.
+fn unloaded_rig(
+    doc: &gltf::Document,
+    reader: &Reader<'_, '_>,
+    nodes: &SourceMap,
+    hierarchy: &Hierarchy,
+) -> Result<Option<UnloadedRig>> {
+    let mut member = vec![false; doc.nodes().len()];
+    let mut rig_nodes = Vec::new();
+    for skin in doc.skins() {
+        for joint in skin.joints() {
+            let mut at = Some(joint.index());
+            // Each node is walked once: a chain stops at a node already taken.
+            while let Some(i) = at {
+                if nodes.node(i).is_some() || member.get(i).is_none_or(|&m| m) {
+                    break;
+                }
+                member[i] = true;
+                let Some(node) = doc.nodes().nth(i) else {
+                    break;
+                };
+                let (rest, _) = nodes::transform(&node)?;
+                let parent = hierarchy.parent.get(i).copied().flatten();
+                rig_nodes.push(RigNode {
+                    index: i,
+                    parent,
+                    rest,
+                });
+                at = parent;
+            }
+        }
+    }
+    if rig_nodes.is_empty() {
+        return Ok(None);
+    }
+    let animations = doc
+        .animations()
+        .map(|anim| {
+            let mut seen = HashSet::new();
+            anim.channels()
+                .filter_map(|ch| {
+                    let node = ch.target().node().index();
+                    if !member.get(node).copied().unwrap_or(false) {
+                        return None;
+                    }
+                    let (property, kind) = match ch.target().property() {
+                        GProperty::Translation => (Property::Translation, ValueKind::Vec3),
+                        GProperty::Rotation => (Property::Rotation, ValueKind::Quat),
+                        GProperty::Scale => (Property::Scale, ValueKind::Vec3),
+                        GProperty::MorphTargetWeights => return None,
+                    };
+                    if !seen.insert((node, property)) {
+                        return None;
+                    }
+                    let label = format!(
+                        "animations[{}].samplers[{}] (node {node}, outside the loaded scene)",
+                        anim.index(),
+                        ch.sampler().index()
+                    );
+                    let sampler = read_sampler(&ch.sampler(), reader, kind, &label)
+                        .ok()?
+                        .ok()?;
+                    Some(UnboundChannel {
+                        node,
+                        property,
+                        sampler,
+                    })
+                })
+                .collect()
+        })
+        .collect();
+    Ok(Some(UnloadedRig::new(rig_nodes, animations)))
 }
 
 /// The world matrix of file node `index` in the file's rest pose: the product of the
