@@ -59,6 +59,57 @@ fn close(a: &[f64], e: &[f64], tol: f64) -> bool {
             .all(|(a, e)| (a - e).abs() <= tol * e.abs().max(1.0))
 }
 
+/// The bytes of an accessor's elements, packed: `count × components × component size`
+/// (what `gltf-transform inspect` adds up, the byte length of each accessor's array).
+fn accessor_bytes(a: &Value) -> u64 {
+    let components = match a["type"].as_str().unwrap() {
+        "SCALAR" => 1,
+        "VEC2" => 2,
+        "VEC3" => 3,
+        "VEC4" | "MAT2" => 4,
+        "MAT3" => 9,
+        "MAT4" => 16,
+        t => panic!("accessor type {t}"),
+    };
+    let component = match a["componentType"].as_u64().unwrap() {
+        5120 | 5121 => 1,
+        5122 | 5123 => 2,
+        5125 | 5126 => 4,
+        c => panic!("component type {c}"),
+    };
+    a["count"].as_u64().unwrap() * components * component
+}
+
+/// The accessor indices a primitive uses: attributes, morph targets, indices.
+fn primitive_accessors(p: &Value) -> Vec<u64> {
+    let mut out: Vec<u64> = p["attributes"]
+        .as_object()
+        .unwrap()
+        .values()
+        .map(|a| a.as_u64().unwrap())
+        .collect();
+    for t in p
+        .get("targets")
+        .and_then(Value::as_array)
+        .into_iter()
+        .flatten()
+    {
+        out.extend(t.as_object().unwrap().values().map(|a| a.as_u64().unwrap()));
+    }
+    out.extend(p.get("indices").and_then(Value::as_u64));
+    out
+}
+
+/// The summed bytes of the accessors, each counted once.
+fn unique_bytes(file: &Value, accessors: impl IntoIterator<Item = u64>) -> u64 {
+    let mut seen = std::collections::BTreeSet::new();
+    accessors
+        .into_iter()
+        .filter(|&a| seen.insert(a))
+        .map(|a| accessor_bytes(&file["accessors"][a as usize]))
+        .sum()
+}
+
 /// Files of the corpus whose primitives are triangle lists.
 const PLAIN: &[&str] = &[
     "glTF-Sample-Models/TextureTransformTest/glTF/TextureTransformTest.gltf",
@@ -107,17 +158,29 @@ fn mesh_counts_attributes_and_gpu_size_match_the_accessors() {
             assert_eq!(g["primitive_count"], fprims.len(), "{tag}");
             assert_eq!(gprims.len(), fprims.len(), "{tag}");
             let (mut vertices, mut indices, mut max_targets) = (0, 0, 0);
+            let (mut file_vertices, mut file_indices) = (0, 0);
             for (gp, fp) in gprims.iter().zip(fprims) {
                 let attrs = fp["attributes"].as_object().unwrap();
                 assert!(fp["mode"].as_u64().unwrap_or(4) == 4, "{tag}");
-                let (mut v, mut i) = (count(&attrs["POSITION"]), fp.get("indices").map(count));
+                let (fv, fi) = (count(&attrs["POSITION"]), fp.get("indices").map(count));
+                // The file's counts, as gltf-transform reports them.
+                assert_eq!(gp["vertex_count"], fv, "{tag}");
+                assert_eq!(gp["index_count"], json!(fi), "{tag}");
+                assert_eq!(
+                    gp["size_bytes"],
+                    unique_bytes(&file, primitive_accessors(fp)),
+                    "{tag}"
+                );
+                file_vertices += fv;
+                file_indices += fi.unwrap_or(0);
+                let (mut v, mut i) = (fv, fi);
                 if !attrs.contains_key("NORMAL") {
                     // Flat normals: one vertex per corner, not indexed (the loader's rule).
                     (v, i) = (i.unwrap_or(v), None);
                 }
                 let targets = fp.get("targets").map_or(0, |t| t.as_array().unwrap().len());
-                assert_eq!(gp["vertex_count"], v, "{tag}");
-                assert_eq!(gp["index_count"], json!(i), "{tag}");
+                assert_eq!(gp["drawn_vertex_count"], v, "{tag}");
+                assert_eq!(gp["drawn_index_count"], json!(i), "{tag}");
                 assert_eq!(gp["morph_targets"], targets, "{tag}");
                 assert_eq!(gp["material"], fp["material"], "{tag}");
                 assert_eq!(gp["topology"], "triangles", "{tag}");
@@ -156,8 +219,15 @@ fn mesh_counts_attributes_and_gpu_size_match_the_accessors() {
                 indices += i.unwrap_or(0);
                 max_targets = max_targets.max(targets);
             }
-            assert_eq!(g["vertex_count"], vertices, "{tag}");
-            assert_eq!(g["index_count"], indices, "{tag}");
+            assert_eq!(g["vertex_count"], file_vertices, "{tag}");
+            assert_eq!(g["index_count"], file_indices, "{tag}");
+            assert_eq!(g["drawn_vertex_count"], vertices, "{tag}");
+            assert_eq!(g["drawn_index_count"], indices, "{tag}");
+            assert_eq!(
+                g["size_bytes"],
+                unique_bytes(&file, fprims.iter().flat_map(primitive_accessors)),
+                "{tag}"
+            );
             assert_eq!(g["morph_targets"], max_targets, "{tag}");
             let sum: u64 = gprims
                 .iter()
@@ -168,20 +238,176 @@ fn mesh_counts_attributes_and_gpu_size_match_the_accessors() {
     }
 }
 
+/// Every primitive mode, with and without indices (`Mesh_PrimitiveMode_*`), and a sparse
+/// `POSITION` (SimpleSparseAccessor): the counts are the file's accessors' counts, the
+/// size their packed bytes; the drawn counts are the converted lists' (strips, fans and
+/// loops become indexed lists, then a triangle list without `NORMAL` is unwelded).
+#[test]
+fn file_counts_and_sizes_for_every_primitive_mode() {
+    let Some(root) = samples() else { return };
+    let mut files: Vec<PathBuf> = (0..=15)
+        .map(|n| {
+            root.join(format!(
+                "glTF-Asset-Generator/Mesh_PrimitiveMode/Mesh_PrimitiveMode_{n:02}.gltf"
+            ))
+        })
+        .collect();
+    files.push(
+        root.join(
+            "glTF-Sample-Models/SimpleSparseAccessor/glTF-Embedded/SimpleSparseAccessor.gltf",
+        ),
+    );
+    let mut modes = std::collections::BTreeSet::new();
+    for path in &files {
+        let file = file_json(path);
+        let got = inspect_json(&[path.to_str().unwrap()]);
+        let count = |i: u64| file["accessors"][i as usize]["count"].as_u64().unwrap();
+        for (m, f) in file["meshes"].as_array().unwrap().iter().enumerate() {
+            let g = &got["meshes"][m];
+            let tag = format!("{} mesh {m}", path.display());
+            let fprims = f["primitives"].as_array().unwrap();
+            for (p, fp) in fprims.iter().enumerate() {
+                let gp = &g["primitives"][p];
+                let vertices = count(fp["attributes"]["POSITION"].as_u64().unwrap());
+                let indices = fp.get("indices").and_then(Value::as_u64).map(count);
+                assert_eq!(gp["vertex_count"], vertices, "{tag}");
+                assert_eq!(gp["index_count"], json!(indices), "{tag}");
+                let size = unique_bytes(&file, primitive_accessors(fp));
+                assert_eq!(gp["size_bytes"], size, "{tag}");
+                // What is drawn: the corners of the converted list.
+                let mode = fp["mode"].as_u64().unwrap_or(4);
+                modes.insert(mode);
+                let n = indices.unwrap_or(vertices);
+                let corners = match mode {
+                    0 | 1 | 4 => n,
+                    2 => 2 * n,
+                    3 => 2 * (n - 1),
+                    5 | 6 => 3 * (n - 2),
+                    _ => unreachable!(),
+                };
+                let drawn = gp["drawn_index_count"]
+                    .as_u64()
+                    .unwrap_or_else(|| gp["drawn_vertex_count"].as_u64().unwrap());
+                assert_eq!(drawn, corners, "{tag} mode {mode}");
+                let flat = mode >= 4 && fp["attributes"].get("NORMAL").is_none();
+                if flat {
+                    assert_eq!(gp["drawn_vertex_count"], corners, "{tag}");
+                    assert_eq!(gp["drawn_index_count"], Value::Null, "{tag}");
+                }
+            }
+            assert_eq!(
+                g["size_bytes"],
+                unique_bytes(&file, fprims.iter().flat_map(primitive_accessors)),
+                "{tag}"
+            );
+        }
+    }
+    assert_eq!(modes.len(), 7, "every mode: {modes:?}");
+}
+
+/// A skinned triangle list without `NORMAL`: the file's 6 vertices and 12 indices, the
+/// 12 unwelded corners drawn; the size is that of its five accessors.
+#[test]
+fn animation_skin_01_counts_by_hand_in_json_and_tree() {
+    let Some(root) = samples() else { return };
+    let f = root.join("glTF-Asset-Generator/Animation_Skin/Animation_Skin_01.gltf");
+    let v = inspect_json(&[f.to_str().unwrap()]);
+    let m = &v["meshes"][0];
+    let p = &m["primitives"][0];
+    // POSITION and COLOR_0 (6 × VEC3 f32), indices (12 u32), WEIGHTS_0 (6 × VEC4 f32),
+    // JOINTS_0 (6 × VEC4 u16).
+    let size = 6 * 12 + 6 * 12 + 12 * 4 + 6 * 16 + 6 * 8;
+    for g in [m, p] {
+        assert_eq!(g["vertex_count"], 6, "{g}");
+        assert_eq!(g["drawn_vertex_count"], 12, "{g}");
+        assert_eq!(g["size_bytes"], size, "{g}");
+        // 12 skinned vertices: 48 + 64 bytes each, 16 of counts, an empty morph buffer.
+        assert_eq!(g["gpu_bytes"], 12 * 48 + 16 + 12 * 64 + 64, "{g}");
+    }
+    assert_eq!(
+        (&m["index_count"], &m["drawn_index_count"]),
+        (&json!(12), &json!(0))
+    );
+    assert_eq!(
+        (&p["index_count"], &p["drawn_index_count"]),
+        (&json!(12), &Value::Null)
+    );
+    let out = armature(&["inspect", f.to_str().unwrap()]);
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert!(
+        text.contains(
+            "  [0] (unnamed)  1 primitive, 6 vertices, 12 indices (drawn: 12 vertices, 0 indices), 336 B of accessors, 1.39 KiB on the GPU\n"
+        ),
+        "{text}"
+    );
+    assert!(
+        text.contains(
+            "      primitive 0: triangles, 6 vertices, 12 indices (drawn: 12 vertices, not indexed), POSITION COLOR_0 JOINTS_0 WEIGHTS_0, material 0\n"
+        ),
+        "{text}"
+    );
+}
+
+/// The mesh objects keep every key they had, beside the new ones.
+#[test]
+fn mesh_json_keeps_its_keys() {
+    let Some(root) = samples() else { return };
+    let f = root.join("glTF-Sample-Models/BoxTextured/glTF/BoxTextured.gltf");
+    let v = inspect_json(&[f.to_str().unwrap()]);
+    let keys = |v: &Value| -> Vec<String> { v.as_object().unwrap().keys().cloned().collect() };
+    let mesh = keys(&v["meshes"][0]);
+    for k in [
+        "index",
+        "name",
+        "instances",
+        "primitive_count",
+        "vertex_count",
+        "index_count",
+        "gpu_bytes",
+        "morph_targets",
+        "primitives",
+        "drawn_vertex_count",
+        "drawn_index_count",
+        "size_bytes",
+    ] {
+        assert!(mesh.iter().any(|m| m == k), "{k} in {mesh:?}");
+    }
+    let prim = keys(&v["meshes"][0]["primitives"][0]);
+    for k in [
+        "topology",
+        "vertex_count",
+        "index_count",
+        "attributes",
+        "material",
+        "morph_targets",
+        "gpu_bytes",
+        "drawn_vertex_count",
+        "drawn_index_count",
+        "size_bytes",
+    ] {
+        assert!(prim.iter().any(|m| m == k), "{k} in {prim:?}");
+    }
+}
+
 #[test]
 fn box_textured_mesh_by_hand_in_json_and_tree() {
     let Some(root) = samples() else { return };
     let f = root.join("glTF-Sample-Models/BoxTextured/glTF/BoxTextured.gltf");
     let v = inspect_json(&[f.to_str().unwrap()]);
-    // 24 vertices (4 per face), 36 indices (2 triangles per face): 24·48 + 36·4 bytes.
+    // 24 vertices (4 per face), 36 indices (2 triangles per face): 24·48 + 36·4 bytes on
+    // the GPU; in the file 36 u16 indices, 24 × (position, normal: 12 bytes; uv: 8).
     assert_eq!(v["meshes"][0]["vertex_count"], 24);
     assert_eq!(v["meshes"][0]["index_count"], 36);
+    assert_eq!(v["meshes"][0]["drawn_vertex_count"], 24);
+    assert_eq!(v["meshes"][0]["drawn_index_count"], 36);
     assert_eq!(v["meshes"][0]["gpu_bytes"], 24 * 48 + 36 * 4);
+    assert_eq!(v["meshes"][0]["size_bytes"], 36 * 2 + 24 * (12 + 12 + 8));
+    assert_eq!(v["meshes"][0]["size_bytes"], 840);
     let out = armature(&["inspect", f.to_str().unwrap()]);
     let text = String::from_utf8(out.stdout).unwrap();
     assert!(
         text.contains(
-            "meshes:\n  [0] \"Mesh\"  1 primitive, 24 vertices, 36 indices, 1.27 KiB on the GPU\n"
+            "meshes:\n  [0] \"Mesh\"  1 primitive, 24 vertices, 36 indices, 840 B of accessors, 1.27 KiB on the GPU\n"
         ),
         "{text}"
     );
@@ -637,6 +863,39 @@ fn animations_list_name_duration_and_channel_targets() {
     }
 }
 
+/// The tree prints a clip's duration in the shortest text that reads back as the same
+/// `f32`: AnimatedMorphCube's last key is 4.19999743 (not 4.2, which is another `f32`).
+#[test]
+fn tree_durations_are_the_shortest_round_trip_text() {
+    let Some(root) = samples() else { return };
+    let f = root.join("glTF-Sample-Models/AnimatedMorphCube/glTF/AnimatedMorphCube.gltf");
+    let file = file_json(&f);
+    let input = file["animations"][0]["samplers"][0]["input"]
+        .as_u64()
+        .unwrap();
+    let max = f64s(&file["accessors"][input as usize]["max"])[0] as f32;
+    let out = armature(&["inspect", f.to_str().unwrap()]);
+    let text = String::from_utf8(out.stdout).unwrap();
+    let line = text
+        .lines()
+        .find(|l| l.starts_with("  [0] \"Square\"  "))
+        .unwrap_or_else(|| panic!("{text}"));
+    let shown = line
+        .strip_prefix("  [0] \"Square\"  ")
+        .and_then(|l| l.split_once(" s, "))
+        .map(|(d, _)| d)
+        .unwrap_or_else(|| panic!("{line}"));
+    assert_eq!(shown.parse::<f32>().unwrap(), max, "{line}");
+    assert_ne!(max, 4.2f32);
+    // No text with fewer significant digits reads back as the same value.
+    let digits = shown.chars().filter(char::is_ascii_digit).count();
+    for p in 0..digits - 1 {
+        let shorter = format!("{max:.p$e}");
+        assert_ne!(shorter.parse::<f32>().unwrap(), max, "{shorter} is shorter");
+    }
+    assert_eq!(shown, "4.1999974");
+}
+
 #[test]
 fn extensions_used_and_required_with_support() {
     let Some(root) = samples() else { return };
@@ -706,6 +965,12 @@ fn mesh_files_urdf_and_ron_get_meshes_bounds_and_no_extensions() {
     assert_eq!(v["extensions_used"], json!([]));
     assert_eq!(v["extensions_required"], json!([]));
     assert_eq!(v["meshes"][0]["vertex_count"], 3, "{}", v["meshes"]);
+    // Not glTF: the file's counts are the loaded ones, and there are no accessors.
+    for m in [&v["meshes"][0], &v["meshes"][0]["primitives"][0]] {
+        assert_eq!(m["drawn_vertex_count"], m["vertex_count"], "{m}");
+        assert_eq!(m["drawn_index_count"], m["index_count"], "{m}");
+        assert_eq!(m["size_bytes"], Value::Null, "{m}");
+    }
     let attrs = &v["meshes"][0]["primitives"][0]["attributes"];
     assert!(
         attrs.as_array().unwrap().contains(&json!("POSITION")),

@@ -1,15 +1,26 @@
 //! What `inspect` says about a file's meshes, materials and textures (`"meshes"`,
 //! `"materials"` and `"textures"` in `--json`, sections of the same names in the tree).
 //!
-//! * **Meshes**, by the file's mesh index: per primitive its topology, vertex count, index
-//!   count (`null` when it draws its vertices in order), attribute names, material, morph
-//!   target count and GPU size; per mesh the totals and how many nodes draw it
-//!   (`instances`). Counts are those of the loaded
-//!   primitives, as they are drawn: glTF strips, fans and loops are converted to indexed
-//!   lists, and a triangle primitive without `NORMAL` is unwelded for flat normals (one
-//!   vertex per corner, no indices). Attribute names are the file's for glTF (including
-//!   sets Armature does not read, such as `TEXCOORD_1`); for other formats they are the
-//!   glTF names of what the loaded primitive holds.
+//! * **Meshes**, by the file's mesh index: per primitive its topology (as drawn), vertex
+//!   count, index count (`null` when it draws its vertices in order), the same two counts
+//!   as drawn, attribute names, material, morph target count, size in the file and GPU
+//!   size; per mesh the totals and how many nodes draw it (`instances`). For glTF the
+//!   vertex and index counts are the file's, as `gltf-transform inspect` reports them: the
+//!   `POSITION` accessor's `count` and the index accessor's `count`. The *drawn* counts
+//!   are those of the loaded primitives, which can differ: strips, fans and loops are
+//!   converted to indexed lists, and a triangle primitive without `NORMAL` is unwelded for
+//!   flat normals (one vertex per corner, no indices). For other formats (OBJ, STL, RON,
+//!   URDF meshes) both are the loaded counts. Attribute names are the file's for glTF
+//!   (including sets Armature does not read, such as `TEXCOORD_1`); for other formats
+//!   they are the glTF names of what the loaded primitive holds.
+//! * **Size** (`size_bytes`, glTF only, else `null`): the bytes of the accessors the
+//!   primitive uses (its attributes, its morph targets' `POSITION`, `NORMAL` and
+//!   `TANGENT`, and its indices), each `count × components × component size` (packed, as
+//!   `gltf-transform` holds them: a buffer view's stride is not counted, a sparse accessor
+//!   counts as the whole array it stands for). A mesh's size counts an accessor that
+//!   several of its primitives share once, so it can be less than the sum of its
+//!   primitives'; this is `gltf-transform inspect`'s mesh `size`
+//!   ([`GltfSummary::mesh_bytes`](armature_loader::gltf::summary::GltfSummary::mesh_bytes)).
 //! * **GPU size** ([`gpu_bytes`]): the bytes `armature render` uploads for the primitive,
 //!   once per mesh however many nodes draw it: the vertex buffer (vertices × the
 //!   renderer's 48-byte interleaved vertex: position, normal, texture coordinates, colour),
@@ -86,12 +97,19 @@ fn topology_name(t: Topology) -> &'static str {
 /// One primitive as `inspect` describes it.
 #[derive(Clone, Debug, PartialEq)]
 pub struct PrimitiveInfo {
-    /// Points, lines or triangles.
+    /// Points, lines or triangles (as drawn).
     pub topology: &'static str,
-    /// Vertices.
+    /// Vertices: for glTF the `POSITION` accessor's count, else as loaded.
     pub vertices: u64,
-    /// Indices, `None` when the primitive is not indexed.
+    /// Indices (for glTF the index accessor's count, else as loaded), `None` when the
+    /// primitive is not indexed.
     pub indices: Option<u64>,
+    /// Vertices of the loaded primitive, as drawn.
+    pub drawn_vertices: u64,
+    /// Indices of the loaded primitive, as drawn; `None` when it is not indexed.
+    pub drawn_indices: Option<u64>,
+    /// The bytes of the accessors it uses (glTF only; see the [module docs](self)).
+    pub size_bytes: Option<u64>,
     /// Attribute names.
     pub attributes: Vec<String>,
     /// The material's index, `None` for the default material.
@@ -113,6 +131,8 @@ pub struct MeshInfo {
     pub primitives: Vec<PrimitiveInfo>,
     /// How many scene nodes draw it.
     pub instances: usize,
+    /// The bytes of the accessors its primitives use, a shared one once (glTF only).
+    pub size_bytes: Option<u64>,
 }
 
 impl MeshInfo {
@@ -124,6 +144,16 @@ impl MeshInfo {
     /// Indices of all indexed primitives.
     pub fn indices(&self) -> u64 {
         self.primitives.iter().filter_map(|p| p.indices).sum()
+    }
+
+    /// Vertices of all primitives as drawn.
+    pub fn drawn_vertices(&self) -> u64 {
+        self.primitives.iter().map(|p| p.drawn_vertices).sum()
+    }
+
+    /// Indices of all primitives as drawn.
+    pub fn drawn_indices(&self) -> u64 {
+        self.primitives.iter().filter_map(|p| p.drawn_indices).sum()
     }
 
     /// GPU bytes of all primitives.
@@ -160,21 +190,34 @@ pub fn meshes(loaded: &Loaded) -> Vec<MeshInfo> {
                 .as_ref()
                 .and_then(|g| g.attributes.get(index))
                 .filter(|names| names.len() == mesh.primitives.len());
+            let file_counts = loaded
+                .gltf
+                .as_ref()
+                .and_then(|g| g.primitives.get(index))
+                .filter(|counts| counts.len() == mesh.primitives.len());
             let primitives = mesh
                 .primitives
                 .iter()
                 .enumerate()
-                .map(|(i, p)| PrimitiveInfo {
-                    topology: topology_name(p.topology),
-                    vertices: p.positions.len() as u64,
-                    indices: p.indices.as_ref().map(|i| i.len() as u64),
-                    attributes: file_names
-                        .map_or_else(|| loaded_attributes(p), |names| names[i].clone()),
-                    material: p
-                        .material
-                        .and_then(|m| loaded.materials.iter().position(|&x| x == m)),
-                    morph_targets: p.morph_targets.len(),
-                    gpu_bytes: gpu_bytes(mesh, p),
+                .map(|(i, p)| {
+                    let drawn_vertices = p.positions.len() as u64;
+                    let drawn_indices = p.indices.as_ref().map(|i| i.len() as u64);
+                    let file = file_counts.map(|c| &c[i]);
+                    PrimitiveInfo {
+                        topology: topology_name(p.topology),
+                        vertices: file.map_or(drawn_vertices, |c| c.vertices),
+                        indices: file.map_or(drawn_indices, |c| c.indices),
+                        drawn_vertices,
+                        drawn_indices,
+                        size_bytes: file.map(|c| c.bytes()),
+                        attributes: file_names
+                            .map_or_else(|| loaded_attributes(p), |names| names[i].clone()),
+                        material: p
+                            .material
+                            .and_then(|m| loaded.materials.iter().position(|&x| x == m)),
+                        morph_targets: p.morph_targets.len(),
+                        gpu_bytes: gpu_bytes(mesh, p),
+                    }
                 })
                 .collect();
             Some(MeshInfo {
@@ -182,6 +225,7 @@ pub fn meshes(loaded: &Loaded) -> Vec<MeshInfo> {
                 name: mesh.name.clone(),
                 primitives,
                 instances: instances.get(&id).copied().unwrap_or(0),
+                size_bytes: file_counts.and_then(|_| loaded.gltf.as_ref()?.mesh_bytes(index)),
             })
         })
         .collect()
@@ -200,15 +244,21 @@ pub fn meshes_json(meshes: &[MeshInfo]) -> Value {
                     "primitive_count": m.primitives.len(),
                     "vertex_count": m.vertices(),
                     "index_count": m.indices(),
+                    "drawn_vertex_count": m.drawn_vertices(),
+                    "drawn_index_count": m.drawn_indices(),
+                    "size_bytes": m.size_bytes,
                     "gpu_bytes": m.gpu_bytes(),
                     "morph_targets": m.morph_targets(),
                     "primitives": m.primitives.iter().map(|p| json!({
                         "topology": p.topology,
                         "vertex_count": p.vertices,
                         "index_count": p.indices,
+                        "drawn_vertex_count": p.drawn_vertices,
+                        "drawn_index_count": p.drawn_indices,
                         "attributes": p.attributes,
                         "material": p.material,
                         "morph_targets": p.morph_targets,
+                        "size_bytes": p.size_bytes,
                         "gpu_bytes": p.gpu_bytes,
                     })).collect::<Vec<_>>(),
                 })
@@ -410,14 +460,27 @@ pub fn describe(s: &mut String, loaded: &Loaded, meshes: &[MeshInfo], textures: 
         let _ = writeln!(s, "meshes:");
     }
     for m in meshes {
+        let drawn = if (m.drawn_vertices(), m.drawn_indices()) == (m.vertices(), m.indices()) {
+            String::new()
+        } else {
+            format!(
+                " (drawn: {}, {})",
+                count(m.drawn_vertices(), "vertex", "vertices"),
+                count(m.drawn_indices(), "index", "indices")
+            )
+        };
         let _ = writeln!(
             s,
-            "  [{}] {}  {}, {}, {}, {} on the GPU{}{}",
+            "  [{}] {}  {}, {}, {}{drawn}, {}{} on the GPU{}{}",
             m.index,
             quoted(m.name.as_deref()),
             count(m.primitives.len() as u64, "primitive", "primitives"),
             count(m.vertices(), "vertex", "vertices"),
             count(m.indices(), "index", "indices"),
+            m.size_bytes.map_or(String::new(), |n| format!(
+                "{} of accessors, ",
+                human_bytes(n)
+            )),
             human_bytes(m.gpu_bytes()),
             match m.morph_targets() {
                 0 => String::new(),
@@ -428,16 +491,26 @@ pub fn describe(s: &mut String, loaded: &Loaded, meshes: &[MeshInfo], textures: 
                 n => format!(", drawn by {n} nodes"),
             }
         );
+        let indices = |n: Option<u64>| match n {
+            Some(n) => count(n, "index", "indices"),
+            None => "not indexed".to_owned(),
+        };
         for (i, p) in m.primitives.iter().enumerate() {
+            let drawn = if (p.drawn_vertices, p.drawn_indices) == (p.vertices, p.indices) {
+                String::new()
+            } else {
+                format!(
+                    " (drawn: {}, {})",
+                    count(p.drawn_vertices, "vertex", "vertices"),
+                    indices(p.drawn_indices)
+                )
+            };
             let _ = writeln!(
                 s,
-                "      primitive {i}: {}, {}, {}, {}, {}{}",
+                "      primitive {i}: {}, {}, {}{drawn}, {}, {}{}",
                 p.topology,
                 count(p.vertices, "vertex", "vertices"),
-                match p.indices {
-                    Some(n) => count(n, "index", "indices"),
-                    None => "not indexed".to_owned(),
-                },
+                indices(p.indices),
                 p.attributes.join(" "),
                 p.material
                     .map_or("default material".to_owned(), |m| format!("material {m}")),

@@ -2,7 +2,9 @@
 //! does not keep, for tools that describe files (`armature inspect`): the extensions it
 //! uses and requires, each image's encoding (format, resolution, channels, bit depth and
 //! encoded size), which image each texture shows, which texture each material slot names,
-//! and each primitive's attribute names as the file spells them.
+//! and each primitive's attribute names as the file spells them, with its vertex and index
+//! counts and the accessors it uses ([`PrimitiveCounts`]: the file's numbers, before the
+//! loader converts strips and fans or unwelds for flat normals).
 //!
 //! The summary is made once per load from the already parsed document: no second parse,
 //! and no image is decoded for it. An image's encoding is read from its header, the first
@@ -46,6 +48,85 @@ pub struct GltfSummary {
     /// `POSITION`, `NORMAL`, `TEXCOORD_0`, `JOINTS_0`, `_CUSTOM`, … as the file names them
     /// (including sets Armature does not read, such as `TEXCOORD_1`).
     pub attributes: Vec<Vec<Vec<String>>>,
+    /// For every mesh (by mesh index), the counts and accessors of each primitive the
+    /// loader keeps, in the order of [`attributes`](Self::attributes).
+    pub primitives: Vec<Vec<PrimitiveCounts>>,
+}
+
+/// What a glTF primitive's accessors declare: counts and sizes from the document alone
+/// (no buffer is read).
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct PrimitiveCounts {
+    /// The `POSITION` accessor's `count`.
+    pub vertices: u64,
+    /// The index accessor's `count`; `None` when the primitive is not indexed.
+    pub indices: Option<u64>,
+    /// Every accessor the primitive uses, each once: its attributes (as `gltf` lists them),
+    /// its morph targets' `POSITION`, `NORMAL` and `TANGENT`, then its indices.
+    pub accessors: Vec<AccessorSize>,
+}
+
+/// One accessor and the bytes its elements take.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub struct AccessorSize {
+    /// The accessor's index.
+    pub index: usize,
+    /// `count × components × component size`: the elements tightly packed, whatever the
+    /// buffer view's stride (and for a sparse accessor, or one without a buffer view, the
+    /// whole array it stands for). This is what `gltf-transform inspect` adds up as a
+    /// mesh's size (the byte length of each accessor's array).
+    pub bytes: u64,
+}
+
+impl AccessorSize {
+    /// The size of `a`.
+    pub fn of(a: &gltf::Accessor<'_>) -> Self {
+        AccessorSize {
+            index: a.index(),
+            bytes: a.count() as u64
+                * a.dimensions().multiplicity() as u64
+                * a.data_type().size() as u64,
+        }
+    }
+}
+
+impl PrimitiveCounts {
+    /// The counts of `p`.
+    pub fn of(p: &gltf::Primitive<'_>) -> Self {
+        let mut accessors: Vec<AccessorSize> = Vec::new();
+        let mut add = |a: gltf::Accessor<'_>| {
+            let a = AccessorSize::of(&a);
+            if !accessors.iter().any(|x| x.index == a.index) {
+                accessors.push(a);
+            }
+        };
+        for (_, a) in p.attributes() {
+            add(a);
+        }
+        for t in p.morph_targets() {
+            for a in [t.positions(), t.normals(), t.tangents()]
+                .into_iter()
+                .flatten()
+            {
+                add(a);
+            }
+        }
+        if let Some(a) = p.indices() {
+            add(a);
+        }
+        PrimitiveCounts {
+            vertices: p
+                .get(&gltf::Semantic::Positions)
+                .map_or(0, |a| a.count() as u64),
+            indices: p.indices().map(|a| a.count() as u64),
+            accessors,
+        }
+    }
+
+    /// The bytes of the primitive's accessors (each counted once).
+    pub fn bytes(&self) -> u64 {
+        self.accessors.iter().map(|a| a.bytes).sum()
+    }
 }
 
 /// The texture index each slot of a material names (`None`: the slot is not used).
@@ -207,7 +288,32 @@ impl GltfSummary {
                         .collect()
                 })
                 .collect(),
+            primitives: doc
+                .meshes()
+                .map(|m| {
+                    m.primitives()
+                        .filter(|p| p.get(&gltf::Semantic::Positions).is_some())
+                        .map(|p| PrimitiveCounts::of(&p))
+                        .collect()
+                })
+                .collect(),
         }
+    }
+
+    /// The bytes of mesh `mesh`'s accessors as `gltf-transform inspect` counts a mesh's
+    /// size: every accessor its kept primitives use, an accessor that several of them
+    /// share counted once; `None` for a mesh index the file does not have.
+    pub fn mesh_bytes(&self, mesh: usize) -> Option<u64> {
+        let prims = self.primitives.get(mesh)?;
+        let mut seen = std::collections::HashSet::new();
+        Some(
+            prims
+                .iter()
+                .flat_map(|p| &p.accessors)
+                .filter(|a| seen.insert(a.index))
+                .map(|a| a.bytes)
+                .sum(),
+        )
     }
 
     /// `true` when Armature reads (or may safely ignore) the extension's data.
@@ -568,6 +674,91 @@ mod tests {
         let odd = "é".repeat(HEADER_BYTES);
         let (_, head) = data_uri_head(&odd, true);
         assert!(head.is_empty());
+    }
+
+    #[test]
+    fn primitive_counts_are_the_accessors_counts_and_packed_sizes() {
+        // Mesh 0: two primitives sharing POSITION (0) and NORMAL (1); the first indexed
+        // by u16 (2), with a morph target (3); the second a strip, not indexed, with
+        // u8×4 JOINTS (4) in a strided view and a sparse accessor without a view (5).
+        // Mesh 1 reuses accessor 0.
+        let json = r#"{
+  "asset": {"version": "2.0"},
+  "buffers": [{"byteLength": 2048, "uri": "data:application/octet-stream;base64,DATA"}],
+  "bufferViews": [{"buffer": 0, "byteLength": 1024},
+                  {"buffer": 0, "byteOffset": 1024, "byteLength": 1024, "byteStride": 16}],
+  "accessors": [
+    {"bufferView": 0, "componentType": 5126, "count": 6, "type": "VEC3",
+     "min": [0, 0, 0], "max": [1, 1, 1]},
+    {"bufferView": 0, "componentType": 5126, "count": 6, "type": "VEC3"},
+    {"bufferView": 0, "componentType": 5123, "count": 12, "type": "SCALAR"},
+    {"bufferView": 0, "componentType": 5126, "count": 6, "type": "VEC3"},
+    {"bufferView": 1, "componentType": 5121, "count": 6, "type": "VEC4"},
+    {"componentType": 5126, "count": 6, "type": "VEC2",
+     "sparse": {"count": 1, "indices": {"bufferView": 0, "componentType": 5125},
+                "values": {"bufferView": 0, "byteOffset": 4}}}
+  ],
+  "meshes": [
+    {"primitives": [
+      {"attributes": {"POSITION": 0, "NORMAL": 1}, "indices": 2,
+       "targets": [{"POSITION": 3}]},
+      {"attributes": {"POSITION": 0, "NORMAL": 1, "JOINTS_0": 4, "TEXCOORD_0": 5},
+       "mode": 5}
+    ]},
+    {"primitives": [{"attributes": {"POSITION": 0}}]}
+  ]
+}"#
+        .replace(
+            "DATA",
+            &base64::engine::general_purpose::STANDARD.encode([0u8; 2048]),
+        );
+        let imported = document::parse(json.as_bytes(), &mut Vec::new()).unwrap();
+        let doc = &imported.document;
+        let opts = LoadOptions::default();
+        let session = Session::new(None, &opts);
+        let resolver = Resolver {
+            base: None,
+            session: &session,
+            options: &opts,
+        };
+        let buffers = Buffers::resolve(doc, imported.bin, &resolver).unwrap();
+        let counts: Vec<Vec<PrimitiveCounts>> = doc
+            .meshes()
+            .map(|m| {
+                m.primitives()
+                    .filter(|p| p.get(&gltf::Semantic::Positions).is_some())
+                    .map(|p| PrimitiveCounts::of(&p))
+                    .collect()
+            })
+            .collect();
+        let size = |index, bytes| AccessorSize { index, bytes };
+        let first = &counts[0][0];
+        assert_eq!((first.vertices, first.indices), (6, Some(12)));
+        assert_eq!(
+            first.accessors,
+            [size(0, 72), size(1, 72), size(3, 72), size(2, 24)]
+        );
+        assert_eq!(first.bytes(), 240);
+        let strip = &counts[0][1];
+        assert_eq!((strip.vertices, strip.indices), (6, None));
+        // Packed, not strided: 6 × 4 × 1 bytes; sparse: the whole 6 × 2 × 4.
+        let mut sizes = strip.accessors.clone();
+        sizes.sort_by_key(|a| a.index);
+        assert_eq!(sizes, [size(0, 72), size(1, 72), size(4, 24), size(5, 48)]);
+        assert_eq!(
+            counts[1],
+            [PrimitiveCounts {
+                vertices: 6,
+                indices: None,
+                accessors: vec![size(0, 72)],
+            }]
+        );
+        // The summary holds the same, and a mesh counts a shared accessor once.
+        let summary = GltfSummary::of(doc, &buffers, &resolver);
+        assert_eq!(summary.primitives, counts);
+        assert_eq!(summary.mesh_bytes(0), Some(72 + 72 + 72 + 24 + 24 + 48));
+        assert_eq!(summary.mesh_bytes(1), Some(72));
+        assert_eq!(summary.mesh_bytes(2), None);
     }
 
     use std::path::Path;
