@@ -158,3 +158,35 @@ fn the_robot_clip_reaches_gltf_without_its_joint_channel_and_back() {
     );
     assert!(!text.contains("property: Joint"), "{text}");
 }
+
+/// An output path without an extension: one error line that says which extensions
+/// there are, and nothing is written.
+#[test]
+fn an_output_without_an_extension_names_the_formats() {
+    let tmp = tempfile::tempdir().unwrap();
+    let robot = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/scenes/robot.ron");
+    let o = tmp.path().join("o");
+    let out = armature(&["convert", robot.to_str().unwrap(), o.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(
+        err,
+        format!(
+            "error: cannot tell the output format of {:?}: give it an extension (.gltf, .glb or .ron)\n",
+            o.display().to_string()
+        )
+    );
+    assert!(!o.exists());
+    let dot = tmp.path().join("o.");
+    let out = armature(&["convert", robot.to_str().unwrap(), dot.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("cannot tell the output format of"), "{err}");
+    // An extension that is not a format still says which ones are.
+    let obj = tmp.path().join("o.obj");
+    let out = armature(&["convert", robot.to_str().unwrap(), obj.to_str().unwrap()]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("cannot write \"obj\" files: the output must end in .ron, .gltf or .glb"),
+        "{err}"
+    );
+}

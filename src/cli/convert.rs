@@ -69,12 +69,16 @@ pub struct Args {
 
 /// Runs the subcommand.
 pub fn run(args: Args) -> Result<(), CliError> {
-    let ext = args
-        .output
-        .extension()
-        .and_then(|e| e.to_str())
-        .unwrap_or("");
-    let out_format = match Format::from_extension(ext) {
+    // `o` and `o.` name no format.
+    let Some(ext) = args.output.extension().filter(|e| !e.is_empty()) else {
+        return Err(format!(
+            "cannot tell the output format of {:?}: give it an extension (.gltf, .glb or .ron)",
+            args.output.display().to_string()
+        )
+        .into());
+    };
+    let ext = ext.to_string_lossy();
+    let out_format = match Format::from_extension(&ext) {
         Some(f @ (Format::Gltf | Format::Glb | Format::Ron)) => f,
         Some(Format::Urdf) => {
             return Err("writing URDF is not supported: convert to .ron, .gltf or .glb".into());
