@@ -5,7 +5,8 @@
 //! 1, loop mode [`LoopMode::Once`], sought to `T`: before the clip's first keys each
 //! channel holds its first value and after its last keys its last value (glTF's rule), so
 //! a negative `T` shows the first keys. Animated morph weights are stored on their nodes
-//! as [`MorphWeights`].
+//! as [`MorphWeights`]. Skin joints outside the loaded scene are posed with the same clip
+//! at `T` through their own parent chain in the file ([`Loaded::pose_unloaded_joints`]).
 
 use std::fmt::Write as _;
 
@@ -139,6 +140,9 @@ pub fn apply(loaded: &mut Loaded, selector: &str, time: Option<&str>) -> Result<
         }
     }
     scene.update();
+    // Skin joints outside the scene follow their own parent chain in the file, posed by
+    // the clip's channels the load could not bind to scene nodes.
+    loaded.pose_unloaded_joints(Some(index), t as f32);
     Ok(posed)
 }
 
@@ -164,7 +168,8 @@ pub fn node_weights(scene: &Scene, id: NodeId) -> Option<Vec<f32>> {
 }
 
 /// The top-level `"skins"` array: every skin in file order with its joint matrices in
-/// the pose shown.
+/// the pose shown (a joint outside the scene posed by [`apply`] through its own parent
+/// chain, see [`Loaded::pose_unloaded_joints`]).
 pub fn skins_json(loaded: &Loaded) -> Value {
     let skins: Vec<Value> = loaded
         .skins

@@ -1,0 +1,216 @@
+//! Animation channels the loaded scene cannot play, through the command line: `inspect
+//! --json --animation A --time T` poses a skin joint outside the scene through its own
+//! parent chain; a channel without a target node no longer fails `inspect`; `convert`
+//! passes on the warning for a channel whose target is outside the loaded scene (on
+//! stderr, and in the `--json` warnings list).
+#![cfg(feature = "cli")]
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use serde_json::{Value, json};
+
+fn armature(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_armature"))
+        .args(args)
+        .output()
+        .expect("the binary runs")
+}
+
+fn succeeds(args: &[&str]) -> Output {
+    let out = armature(args);
+    assert!(
+        out.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    out
+}
+
+fn temp_dir() -> tempfile::TempDir {
+    tempfile::Builder::new()
+        .prefix("armature-cli-animation-targets-")
+        .tempdir()
+        .unwrap()
+}
+
+fn floats(v: &[f32]) -> Vec<u8> {
+    v.iter().flat_map(|f| f.to_le_bytes()).collect()
+}
+
+/// Writes `rig.gltf` (and its buffer `rig.bin`) into `dir`: scene 0 holds only the mesh
+/// node 0 with skin 0, whose only joint, node 2 (translation (0, 2, 0)), and its parent
+/// node 1 (translation (1, 0, 0)) form scene 1. Animation 0 "move" moves node 1:
+/// translation (1, 0, 0) → (3, 0, 0) and rotation identity → 90° about z, LINEAR over
+/// [0, 1]. The inverse bind matrix is T(−1, −2, 0), the inverse of the joint's rest world.
+/// `edit` changes the JSON before it is written.
+fn write_rig(dir: &Path, edit: impl FnOnce(&mut Value)) -> PathBuf {
+    let h = std::f32::consts::FRAC_1_SQRT_2;
+    let mut bin = Vec::new();
+    bin.extend(floats(&[0., 0., 0., 1., 0., 0., 0., 1., 0.])); // 0: positions
+    bin.extend([0u8; 12]); // 36: joints
+    bin.extend(floats(&[1., 0., 0., 0., 1., 0., 0., 0., 1., 0., 0., 0.])); // 48: weights
+    #[rustfmt::skip]
+    bin.extend(floats(&[ // 96: inverse bind matrix
+        1., 0., 0., 0.,  0., 1., 0., 0.,  0., 0., 1., 0.,  -1., -2., 0., 1.,
+    ]));
+    bin.extend(floats(&[0., 1.])); // 160: times
+    bin.extend(floats(&[1., 0., 0., 3., 0., 0.])); // 168: translations
+    bin.extend(floats(&[0., 0., 0., 1., 0., 0., h, h])); // 192: rotations
+    std::fs::write(dir.join("rig.bin"), &bin).unwrap();
+    let view =
+        |offset: usize, len: usize| json!({"buffer": 0, "byteOffset": offset, "byteLength": len});
+    let mut v = json!({
+        "asset": {"version": "2.0"},
+        "scene": 0,
+        "scenes": [{"nodes": [0]}, {"nodes": [1]}],
+        "nodes": [
+            {"name": "body", "mesh": 0, "skin": 0},
+            {"name": "hip", "translation": [1, 0, 0], "children": [2]},
+            {"name": "joint", "translation": [0, 2, 0]}
+        ],
+        "meshes": [{"primitives": [{"attributes": {"POSITION": 0, "JOINTS_0": 1, "WEIGHTS_0": 2}}]}],
+        "skins": [{"joints": [2], "inverseBindMatrices": 3}],
+        "animations": [{
+            "name": "move",
+            "channels": [
+                {"sampler": 0, "target": {"node": 1, "path": "translation"}},
+                {"sampler": 1, "target": {"node": 1, "path": "rotation"}}
+            ],
+            "samplers": [{"input": 4, "output": 5}, {"input": 4, "output": 6}]
+        }],
+        "accessors": [
+            {"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3", "min": [0, 0, 0], "max": [1, 1, 0]},
+            {"bufferView": 1, "componentType": 5121, "count": 3, "type": "VEC4"},
+            {"bufferView": 2, "componentType": 5126, "count": 3, "type": "VEC4"},
+            {"bufferView": 3, "componentType": 5126, "count": 1, "type": "MAT4"},
+            {"bufferView": 4, "componentType": 5126, "count": 2, "type": "SCALAR", "min": [0], "max": [1]},
+            {"bufferView": 5, "componentType": 5126, "count": 2, "type": "VEC3"},
+            {"bufferView": 6, "componentType": 5126, "count": 2, "type": "VEC4"}
+        ],
+        "bufferViews": [view(0, 36), view(36, 12), view(48, 48), view(96, 64), view(160, 8), view(168, 24), view(192, 32)],
+        "buffers": [{"byteLength": bin.len(), "uri": "rig.bin"}]
+    });
+    edit(&mut v);
+    let path = dir.join("rig.gltf");
+    std::fs::write(&path, serde_json::to_string_pretty(&v).unwrap()).unwrap();
+    path
+}
+
+/// `inspect FILE --json [--animation A --time T]`: skin 0's joint matrix 0.
+fn joint_matrix(file: &Path, pose: Option<(&str, &str)>) -> Vec<f64> {
+    let mut args = vec!["inspect", file.to_str().unwrap(), "--json"];
+    if let Some((a, t)) = pose {
+        args.extend(["--animation", a, "--time", t]);
+    }
+    let out = succeeds(&args);
+    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["skins"][0]["joints"], json!([2]));
+    v["skins"][0]["joint_matrices"][0]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect()
+}
+
+fn assert_close(a: &[f64], b: &[f64], what: &str) {
+    assert!(
+        a.len() == b.len() && a.iter().zip(b).all(|(x, y)| (x - y).abs() < 1e-5),
+        "{what}: {a:?} != {b:?}"
+    );
+}
+
+const IDENTITY: [f64; 16] = [
+    1., 0., 0., 0., 0., 1., 0., 0., 0., 0., 1., 0., 0., 0., 0., 1.,
+];
+
+#[test]
+fn inspect_poses_a_joint_outside_the_scene_through_its_own_parent_chain() {
+    let dir = temp_dir();
+    let file = write_rig(dir.path(), |_| {});
+    // Rest: the inverse bind matrix undoes the joint's world.
+    assert_close(&joint_matrix(&file, None), &IDENTITY, "rest");
+    // t = 0.5: hip T(2, 0, 0)·Rz(45°); joint matrix T(2,0,0)·Rz(45°)·T(0,2,0)·T(−1,−2,0)
+    // = T(2,0,0)·Rz(45°)·T(−1,0,0): columns (c, s), (−s, c), translation (2 − c, −s).
+    let c = std::f64::consts::FRAC_1_SQRT_2;
+    #[rustfmt::skip]
+    let half = [
+        c, c, 0., 0.,
+        -c, c, 0., 0.,
+        0., 0., 1., 0.,
+        2. - c, -c, 0., 1.,
+    ];
+    assert_close(
+        &joint_matrix(&file, Some(("move", "0.5"))),
+        &half,
+        "t = 0.5",
+    );
+    // After the last key: T(3,0,0)·Rz(90°)·T(−1,0,0).
+    #[rustfmt::skip]
+    let end = [
+        0., 1., 0., 0.,
+        -1., 0., 0., 0.,
+        0., 0., 1., 0.,
+        3., -1., 0., 1.,
+    ];
+    assert_close(&joint_matrix(&file, Some(("0", "4"))), &end, "t = 4");
+    // Before the first key: the first keys, the rest pose here.
+    assert_close(
+        &joint_matrix(&file, Some(("0", "-0.45"))),
+        &IDENTITY,
+        "t = -0.45",
+    );
+}
+
+#[test]
+fn inspect_reads_a_file_with_a_channel_without_a_target_node() {
+    let dir = temp_dir();
+    let file = write_rig(dir.path(), |v| {
+        let channels = v["animations"][0]["channels"].as_array_mut().unwrap();
+        channels.push(json!({"sampler": 0, "target": {"path": "scale"}}));
+    });
+    let f = file.to_str().unwrap();
+    let out = succeeds(&["inspect", f]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        stderr.contains(r#"animation 0 ("move"): channel 2 has no target node; ignored"#),
+        "{stderr}"
+    );
+    // The remaining channels still pose the joint.
+    let m = joint_matrix(&file, Some(("move", "4")));
+    assert_close(&m[12..14], &[3., -1.], "t = 4");
+}
+
+#[test]
+fn convert_passes_on_the_warning_for_a_channel_outside_the_loaded_scene() {
+    let dir = temp_dir();
+    let file = write_rig(dir.path(), |_| {});
+    let out_glb = dir.path().join("out.glb");
+    let (f, o) = (file.to_str().unwrap(), out_glb.to_str().unwrap());
+    let needles = [
+        r#"animation 0 ("move"): channel 0 targets node 1, which is outside the loaded scene"#,
+        r#"animation 0 ("move"): channel 1 targets node 1, which is outside the loaded scene"#,
+    ];
+    let out = succeeds(&["convert", f, o]);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    for n in needles {
+        assert_eq!(stderr.matches(n).count(), 1, "{n}: {stderr}");
+    }
+    assert!(out_glb.exists());
+    let out = succeeds(&["convert", f, o, "--json"]);
+    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let listed: Vec<&str> = v["warnings"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter_map(Value::as_str)
+        .collect();
+    for n in needles {
+        assert_eq!(
+            listed.iter().filter(|w| w.contains(n)).count(),
+            1,
+            "{n}: {listed:?}"
+        );
+    }
+}
