@@ -9,7 +9,7 @@
 //! animation (index and name) and the channel's index in the file:
 //! - a channel whose `target` has no `node` (glTF allows it: an extension may define the
 //!   target) is removed from the document when it is parsed
-//!   ([`document::parse`](crate::gltf::document::parse)), since the `gltf` crate cannot
+//!   ([`document::parse`]), since the `gltf` crate cannot
 //!   read it: *"channel 2 has no target node; ignored"*;
 //! - a channel whose target node is outside the loaded scene (the file has it, the
 //!   chosen scene does not reach it) is not in the clip, since the clip animates the

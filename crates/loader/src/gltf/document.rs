@@ -188,11 +188,11 @@ fn precheck(root: &gltf::json::Root) -> Result<()> {
     Ok(())
 }
 
-/// The key under which [`without_targetless_channels`] records, in an animation's
-/// `extras`, the file indices of the channels it removed from that animation (a JSON
-/// array of integers, increasing), so that later messages can name channels by their
-/// index in the file ([`file_channel_index`]). The animation's own `extras`, which the
-/// loader does not read, are replaced.
+/// The key under which [`parse`], when it removes channels without a target node,
+/// records in an animation's `extras` the file indices of the channels it removed from
+/// that animation (a JSON array of integers, increasing), so that later messages can name
+/// channels by their index in the file ([`file_channel_index`]). The animation's own
+/// `extras`, which the loader does not read, are replaced.
 pub const DROPPED_CHANNELS_KEY: &str = "armature:dropped_channels";
 
 /// The fallback for a document the `gltf` crate refused: glTF 2.0 makes an animation
@@ -273,7 +273,7 @@ fn missing_node(e: &serde_json::Error) -> bool {
 }
 
 /// The file's index of channel `index` of an animation, given the animation's `extras`
-/// (where [`without_targetless_channels`] records the channels it removed): `index` itself
+/// (where [`parse`] records the channels without a target node it removed): `index` itself
 /// for an animation nothing was removed from.
 pub fn file_channel_index(extras: &gltf::json::Extras, index: usize) -> usize {
     let Some(raw) = extras else {
