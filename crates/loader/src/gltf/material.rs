@@ -87,6 +87,16 @@ impl Textures<'_, '_, '_, '_> {
     ) -> Result<Option<Decoded>> {
         let limits = &self.resolver.options.limits;
         let label = format!("images[{}]", image.index());
+        // The image as the warnings name it: its index and where its bytes are.
+        let named = match image.source() {
+            gltf::image::Source::Uri { uri, .. } if uri.starts_with("data:") => {
+                format!("{label} (a data: URI)")
+            }
+            gltf::image::Source::Uri { uri, .. } => format!("{label} ({})", uri::short(uri)),
+            gltf::image::Source::View { view, .. } => {
+                format!("{label} (in bufferViews[{}])", view.index())
+            }
+        };
         let (bytes, mime) = match image.source() {
             gltf::image::Source::View { view, mime_type } => (
                 self.buffers.view(&view)?.to_vec(),
@@ -102,8 +112,7 @@ impl Textures<'_, '_, '_, '_> {
                     ),
                     Err(LoadError::Io { path, source }) => {
                         warnings.push(format!(
-                            "{label} ({}): cannot read {}: {source}; materials using it fall back to their factors",
-                            uri::short(uri),
+                            "{named}: cannot read {}: {source}; materials using it fall back to their factors",
                             path.display()
                         ));
                         return Ok(None);
@@ -120,7 +129,7 @@ impl Textures<'_, '_, '_, '_> {
             Err(DecodeFailure::Limit(e)) => Err(e),
             Err(DecodeFailure::Undecodable(reason)) => {
                 warnings.push(format!(
-                    "{label}: {reason}; materials using it fall back to their factors"
+                    "{named}: {reason}; materials using it fall back to their factors"
                 ));
                 Ok(None)
             }
@@ -132,8 +141,42 @@ impl Textures<'_, '_, '_, '_> {
 pub enum DecodeFailure {
     /// It is larger than the limits allow (an error).
     Limit(LoadError),
-    /// It is not a readable PNG or JPEG (a warning).
+    /// It is not a readable PNG or JPEG (a warning): why, in words of our own (never
+    /// the decoder's internal description).
     Undecodable(String),
+}
+
+/// The name of a format this loader decodes, for messages.
+fn format_name(format: image::ImageFormat) -> &'static str {
+    match format {
+        image::ImageFormat::Png => "PNG",
+        image::ImageFormat::Jpeg => "JPEG",
+        _ => "image",
+    }
+}
+
+/// Why `bytes`, read as `format`, did not decode: a sentence of our own from the error's
+/// kind. The decoders' own messages are left out: they are their internal state
+/// (`Format error decoding Png: ChunkType { type: garb, … }`), which a user cannot act
+/// on.
+fn undecodable_reason(e: &image::ImageError, format: image::ImageFormat, bytes: &[u8]) -> String {
+    use image::ImageError as E;
+    let name = format_name(format);
+    // Bytes of another format than the declared media type.
+    let other = image::guess_format(bytes).ok().filter(|&g| g != format);
+    let why = match (e, other) {
+        (E::Limits(_), _) => {
+            format!("decoding this {name} image needs more memory than the image limits allow")
+        }
+        (E::Unsupported(_), _) => "this image format or feature is not supported".to_owned(),
+        (_, Some(found)) => match format_name(found) {
+            "image" => format!("the bytes are in another image format, not {name}"),
+            found => format!("the bytes are {found}, not {name}"),
+        },
+        // Decoding errors, and I/O errors (reading past the end of the bytes).
+        _ => format!("the {name} data is corrupt or truncated"),
+    };
+    format!("cannot decode the image: {why}")
 }
 
 /// Decodes PNG or JPEG bytes to RGBA8, checking the dimensions in the header against
@@ -155,7 +198,7 @@ pub fn decode_image(
         )));
     };
     let undecodable =
-        |e: image::ImageError| DecodeFailure::Undecodable(format!("cannot decode the image: {e}"));
+        |e: image::ImageError| DecodeFailure::Undecodable(undecodable_reason(&e, format, bytes));
     let (w, h) = image::ImageReader::with_format(Cursor::new(bytes), format)
         .into_dimensions()
         .map_err(undecodable)?;
