@@ -109,7 +109,11 @@ pub struct LoadOptions {
     /// Folders of ROS packages by name, for `package://NAME/…` (the CLI's
     /// `--package NAME=DIR`). They are the user's own configuration, so files inside
     /// them are trusted like files inside the root. URDF files loaded through
-    /// [`load`](crate::load) (also from a RON file) resolve packages through them.
+    /// [`load`](crate::load) (also from a RON file) resolve packages through them. A
+    /// package found neither here, nor in `ROS_PACKAGE_PATH`, nor inside the root is
+    /// [`TrustError::PackageNotFound`](crate::TrustError::PackageNotFound) (for a URDF
+    /// mesh, a warning and the mesh is skipped); its message names the CLI's
+    /// `--package NAME=DIR`, which sets this map.
     pub package_paths: HashMap<String, PathBuf>,
     /// Do not look packages up in `ROS_PACKAGE_PATH`. Off by default: its folders are
     /// the user's configuration too, searched after [`LoadOptions::package_paths`] and

@@ -85,8 +85,16 @@ pub enum TrustError {
     },
     /// `package://NAME/…` names a package found neither in the user-named folders nor
     /// inside the trust root.
+    ///
+    /// The message gives the command line's remedies (`--package NAME=DIR`, or the
+    /// `ROS_PACKAGE_PATH` environment variable). A library user names the folder in
+    /// [`LoadOptions::package_paths`](crate::LoadOptions::package_paths) or
+    /// `UrdfOptions::package_paths` (with the `urdf` feature), or leaves
+    /// `ROS_PACKAGE_PATH` on (it is unless
+    /// [`LoadOptions::ignore_ros_package_path`](crate::LoadOptions::ignore_ros_package_path)
+    /// or `UrdfOptions::use_ros_package_path` says otherwise).
     #[error(
-        "package {name:?} not found inside the root folder {root}, for {reference:?} (name its folder with --package {name}=DIR, LoadOptions::package_paths, UrdfOptions::package_paths or ROS_PACKAGE_PATH)"
+        "package {name:?} not found inside the root folder {root}, for {reference:?} (name its folder with --package {name}=DIR, or add the folder that holds it to ROS_PACKAGE_PATH)"
     )]
     PackageNotFound {
         /// The package's name.

@@ -78,7 +78,12 @@ pub use crate::error::UrdfError;
 /// Settings of the URDF importer.
 #[derive(Clone, Debug)]
 pub struct UrdfOptions {
-    /// Folders of ROS packages by package name, for `package://NAME/…` mesh paths.
+    /// Folders of ROS packages by package name, for `package://NAME/…` mesh paths (a
+    /// name here wins over the same name in [`LoadOptions::package_paths`]). A mesh
+    /// whose package is found neither here, nor there, nor in `ROS_PACKAGE_PATH`, nor
+    /// inside the root is skipped with a warning
+    /// ([`TrustError::PackageNotFound`](crate::TrustError::PackageNotFound)'s message,
+    /// which names `--package NAME=DIR`, the command line's way to set this).
     pub package_paths: HashMap<String, PathBuf>,
     /// Load visual geometry (default). Off: only links and joints, which is faster for
     /// kinematics.
