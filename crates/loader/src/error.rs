@@ -500,7 +500,7 @@ pub enum RonError {
     },
     /// A joint (or mimic relation) the kinematics refuse: a zero axis, bad limits, a
     /// position outside them, a mimic cycle.
-    #[error("{file}: node {node}: {source}")]
+    #[error("{file}: node {node}: {}", kinematics_message(source))]
     Kinematics {
         /// The file.
         file: String,
@@ -563,6 +563,32 @@ pub enum RonError {
     },
 }
 
+/// The kinematics' message for a joint a file defines, with an axis or a position
+/// written as the messages write vectors, `(0, 0, 0)` (the kinematics' own messages
+/// print them as Rust debug output, `[0.0, 0.0, 0.0]`).
+fn kinematics_message(e: &KinematicsError) -> String {
+    match e {
+        KinematicsError::BadAxis {
+            joint,
+            axis: [x, y, z],
+        } => format!(
+            "joint {joint:?}: the axis ({x}, {y}, {z}) cannot be normalised (zero length or NaN)"
+        ),
+        KinematicsError::BadPosition {
+            joint,
+            values,
+            reason,
+        } => {
+            let values: Vec<String> = values.iter().map(f32::to_string).collect();
+            format!(
+                "joint {joint:?}: position ({}) is not valid: {reason}",
+                values.join(", ")
+            )
+        }
+        other => other.to_string(),
+    }
+}
+
 /// The version a file declared.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum VersionFound {
@@ -604,8 +630,10 @@ pub enum UrdfError {
         #[source]
         source: std::str::Utf8Error,
     },
-    /// The XML is malformed or does not follow the URDF schema.
-    #[error("{file}: not a valid URDF: {source}")]
+    /// The XML is malformed or does not follow the URDF schema. The message is the XML
+    /// reader's, without the prefixes that name its error types (`custom: `,
+    /// `ParseFloatError: `, …).
+    #[error("{file}: not a valid URDF: {}", urdf_parse_message(source))]
     Parse {
         /// The file.
         file: String,
@@ -634,7 +662,7 @@ pub enum UrdfError {
     },
     /// A joint or mimic relation the kinematics refuse: a zero axis, bad limits, a mimic
     /// of a multi-DoF joint, a mimic cycle. The kinematics' message names the joint.
-    #[error("{file}: {source}")]
+    #[error("{file}: {}", kinematics_message(source))]
     Kinematics {
         /// The file.
         file: String,
@@ -693,6 +721,41 @@ pub enum UrdfError {
         #[source]
         source: BudgetError,
     },
+}
+
+/// urdf-rs's message for a parse error, on one line and without the prefixes its XML
+/// reader (serde-xml-rs) puts before the message of each of its error variants: they
+/// name Rust error types (`custom: unknown variant …`, `ParseFloatError: invalid float
+/// literal`), which tell a user nothing.
+#[cfg(feature = "urdf")]
+fn urdf_parse_message(e: &urdf_rs::UrdfError) -> String {
+    /// serde-xml-rs's prefixes, and what (if anything) says the same in words.
+    const PREFIXES: &[(&str, &str)] = &[
+        ("custom: ", ""),
+        ("IO error: ", ""),
+        ("FromUtf8Error: ", "the text is not UTF-8: "),
+        ("ParseIntError: ", "a value is not an integer: "),
+        ("ParseFloatError: ", "a value is not a number: "),
+        ("ParseBoolError: ", "a value is not true or false: "),
+        ("Syntax: ", "XML syntax: "),
+        ("Writer: ", ""),
+    ];
+    let text = e.to_string();
+    let mut rest = text.trim();
+    let mut out = String::new();
+    // The prefixes can nest (a custom error wrapping another error's text).
+    while let Some((prefix, words)) = PREFIXES.iter().find(|(p, _)| rest.starts_with(p)) {
+        rest = rest[prefix.len()..].trim_start();
+        if !out.ends_with(words) {
+            out.push_str(words);
+        }
+    }
+    out.push_str(rest);
+    out.lines()
+        .map(str::trim)
+        .filter(|l| !l.is_empty())
+        .collect::<Vec<_>>()
+        .join(" ")
 }
 
 #[cfg(feature = "urdf")]
