@@ -117,3 +117,67 @@ fn an_unknown_shell_is_one_error_line() {
     assert_eq!(err.lines().count(), 1, "{err}");
     assert!(err.starts_with("error: ") && err.contains("tcsh"), "{err}");
 }
+
+/// The keys named in the keys column of the help's lines: `Up or +, Down or -` names
+/// `Up`, `+`, `Down` and `-`; `Tab and shift + Tab` names `Tab` and `shift + Tab`;
+/// `hold X, Y or Z` names `X`, `Y` and `Z`.
+fn help_keys(help: &str) -> Vec<String> {
+    let mut keys = Vec::new();
+    for line in help.lines() {
+        let column = line.trim_start().split("  ").next().unwrap_or("");
+        for a in column.split(" and ") {
+            for b in a.split(", ") {
+                for c in b.split(" or ") {
+                    keys.push(c.trim_start_matches("hold ").to_owned());
+                }
+            }
+        }
+    }
+    keys
+}
+
+#[test]
+fn view_help_lists_every_key_the_viewer_handles() {
+    let out = armature(&["view", "--help"]);
+    assert_eq!(out.status.code(), Some(0), "view --help");
+    let text = stdout(&out);
+    let keys = text
+        .split_once("Mouse and keys:\n")
+        .and_then(|(_, rest)| rest.split_once("\nExamples:\n"))
+        .unwrap_or_else(|| panic!("view --help lists the keys before the examples: {text}"))
+        .0;
+    let listed = help_keys(keys);
+    // Every key src/cli/view.rs handles: controls::action's keys (letters upper case),
+    // and the joint keys.
+    for key in [
+        "Esc",
+        "Q",
+        "R",
+        "N",
+        "W",
+        "P",
+        "X",
+        "Y",
+        "Z",
+        "space",
+        "[",
+        "]",
+        ",",
+        ".",
+        "Tab",
+        "shift + Tab",
+        "Up",
+        "Down",
+        "+",
+        "=",
+        "-",
+    ] {
+        assert!(
+            listed.iter().any(|k| k == key),
+            "{key:?} is missing from view --help: {keys}"
+        );
+    }
+    for gesture in ["left drag", "right/middle drag", "wheel"] {
+        assert!(keys.contains(gesture), "{gesture}: {keys}");
+    }
+}

@@ -28,9 +28,13 @@ pub mod controls;
 
 use controls::{Action, Flick, Playback, Screenshots};
 
-/// `armature view --help` after the options: every key, then examples.
+/// `armature view --help` after the options: every key (the window-free keys of
+/// [`controls`], then the joint keys of [`JOINT_KEYS`] that line leaves out), then
+/// examples.
 pub const AFTER_HELP: &str = concat!(
     controls::keys_help!(),
+    "
+  =                      as + (the same key without shift)",
     "
 
 Examples:
@@ -632,15 +636,63 @@ fn key_of(key: &Key) -> Option<controls::Key> {
     }
 }
 
-/// The joint key for a winit key: Tab / Shift-Tab, Up / Down, + / -.
+/// A key as winit reports it, in [`JOINT_KEYS`].
+#[derive(Clone, Copy, Debug)]
+enum Press {
+    /// A named key (Tab, the arrows).
+    Named(NamedKey),
+    /// A key that types this text.
+    Character(&'static str),
+}
+
+/// Every joint key: the key, whether Shift must be held (`Some(true)`), must not be
+/// (`Some(false)`) or does not matter (`None`), what it does, and its name in
+/// [`AFTER_HELP`] (a test checks that the help lists each).
+const JOINT_KEYS: [(Press, Option<bool>, JointKey, &str); 7] = [
+    (
+        Press::Named(NamedKey::Tab),
+        Some(true),
+        JointKey::Previous,
+        "shift + Tab",
+    ),
+    (
+        Press::Named(NamedKey::Tab),
+        Some(false),
+        JointKey::Next,
+        "Tab",
+    ),
+    (
+        Press::Named(NamedKey::ArrowUp),
+        None,
+        JointKey::Increase,
+        "Up",
+    ),
+    (Press::Character("+"), None, JointKey::Increase, "+"),
+    // `+` without Shift on most layouts.
+    (Press::Character("="), None, JointKey::Increase, "="),
+    (
+        Press::Named(NamedKey::ArrowDown),
+        None,
+        JointKey::Decrease,
+        "Down",
+    ),
+    (Press::Character("-"), None, JointKey::Decrease, "-"),
+];
+
+/// The joint key for a winit key (see [`JOINT_KEYS`]).
 fn joint_key_of(key: &Key, shift: bool) -> Option<JointKey> {
-    match key.as_ref() {
-        Key::Named(NamedKey::Tab) if shift => Some(JointKey::Previous),
-        Key::Named(NamedKey::Tab) => Some(JointKey::Next),
-        Key::Named(NamedKey::ArrowUp) | Key::Character("+" | "=") => Some(JointKey::Increase),
-        Key::Named(NamedKey::ArrowDown) | Key::Character("-") => Some(JointKey::Decrease),
-        _ => None,
-    }
+    let key = key.as_ref();
+    JOINT_KEYS
+        .iter()
+        .find(|(press, needs_shift, _, _)| {
+            let same = match (*press, &key) {
+                (Press::Named(a), Key::Named(b)) => a == *b,
+                (Press::Character(a), Key::Character(b)) => a == *b,
+                _ => false,
+            };
+            same && needs_shift.is_none_or(|s| s == shift)
+        })
+        .map(|&(_, _, action, _)| action)
 }
 
 /// Lit ↔ normals, or lit ↔ wireframe.
@@ -767,6 +819,75 @@ mod tests {
             clip("side", Vec3::new(3.0, 0.0, 0.0)),
         ];
         (loaded, hand, rest)
+    }
+
+    /// The keys named in the keys column of a help line: `Up or +, Down or -` names
+    /// `Up`, `+`, `Down` and `-`; `Tab and shift + Tab` names `Tab` and `shift + Tab`;
+    /// `hold X, Y or Z` names `X`, `Y` and `Z`.
+    fn help_keys(help: &str) -> Vec<String> {
+        let mut keys = Vec::new();
+        for line in help.lines() {
+            let column = line.trim_start().split("  ").next().unwrap_or("");
+            for a in column.split(" and ") {
+                for b in a.split(", ") {
+                    for c in b.split(" or ") {
+                        keys.push(c.trim_start_matches("hold ").to_owned());
+                    }
+                }
+            }
+        }
+        keys
+    }
+
+    #[test]
+    fn the_help_lists_every_key_the_viewer_handles() {
+        let listed = help_keys(AFTER_HELP);
+        let mut count = 0;
+        for (press, shift, action, label) in JOINT_KEYS {
+            assert!(
+                listed.iter().any(|k| k == label),
+                "{label} is not in the help"
+            );
+            // The table is what the viewer reads.
+            let key = match press {
+                Press::Named(n) => Key::Named(n),
+                Press::Character(c) => Key::Character(c.into()),
+            };
+            assert_eq!(
+                joint_key_of(&key, shift.unwrap_or(false)),
+                Some(action),
+                "{label}"
+            );
+            count += 1;
+        }
+        assert_eq!(count, 7);
+        assert_eq!(
+            joint_key_of(&Key::Character("=".into()), false),
+            Some(JointKey::Increase)
+        );
+        assert_eq!(joint_key_of(&Key::Character("a".into()), false), None);
+        // And the keys of `controls::action`, through `key_of`, as a window delivers them.
+        let window_keys = (' '..='~')
+            .map(|c| Key::Character(c.to_string().into()))
+            .chain([Key::Named(NamedKey::Escape), Key::Named(NamedKey::Space)]);
+        for key in window_keys {
+            let Some(k) = key_of(&key) else { continue };
+            if controls::action(k).is_none() {
+                continue;
+            }
+            let label = match k {
+                controls::Key::Space => "space".to_owned(),
+                controls::Key::Escape => "Esc".to_owned(),
+                controls::Key::Char(c) => c.to_ascii_uppercase().to_string(),
+            };
+            assert!(
+                listed.contains(&label),
+                "{key:?} ({label}) is not in the help"
+            );
+            count += 1;
+        }
+        // q r n w p [ ] , . x y z and their upper case, space twice (" " and Space), Esc.
+        assert_eq!(count, 7 + 12 + 8 + 2 + 1);
     }
 
     #[test]
