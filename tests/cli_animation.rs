@@ -407,11 +407,20 @@ fn convert_round_trip_keeps_the_animated_output() {
                 o.remove("file");
                 o.remove("warnings");
                 // How images are stored changes (convert writes them into the buffer), and
-                // so do the file's attribute names (convert writes the flat normals made).
+                // so do the file's attribute names, counts and accessor sizes (convert
+                // writes the meshes as drawn: with the flat normals made, unwelded). The
+                // drawn counts and GPU sizes must still agree.
                 o.remove("textures");
+                let file_keys = ["attributes", "vertex_count", "index_count", "size_bytes"];
                 for m in o["meshes"].as_array_mut().unwrap() {
+                    let m = m.as_object_mut().unwrap();
+                    for key in file_keys {
+                        m.remove(key);
+                    }
                     for p in m["primitives"].as_array_mut().unwrap() {
-                        p.as_object_mut().unwrap().remove("attributes");
+                        for key in file_keys {
+                            p.as_object_mut().unwrap().remove(key);
+                        }
                     }
                 }
             }

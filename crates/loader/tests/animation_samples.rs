@@ -510,8 +510,8 @@ fn bad_samplers_are_skipped_with_a_warning_and_the_file_loads() {
         {"bufferView":5,"componentType":5126,"count":2,"type":"VEC3"},
         {"bufferView":6,"componentType":5126,"count":2,"type":"SCALAR","min":[0],"max":[2.5]}"#;
     // Sampler 0: 3 values for 2 keys; sampler 1: decreasing times; sampler 2 is fine; the
-    // channel on node 2 (in no scene) is ignored, but its sampler 3 (keys up to 2.5 s)
-    // still counts for glTF's duration.
+    // channel on node 2 (in no scene) is not part of the clip (with a warning saying so),
+    // but its sampler 3 (keys up to 2.5 s) still counts for glTF's duration.
     let animations = r#"{"channels":[
           {"sampler":0,"target":{"node":0,"path":"translation"}},
           {"sampler":1,"target":{"node":0,"path":"scale"}},
@@ -522,13 +522,17 @@ fn bad_samplers_are_skipped_with_a_warning_and_the_file_loads() {
     let file = handmade(&bin, views, accessors, animations);
     let loaded = load_bytes(&file, &LoadOptions::default()).unwrap();
     let w = &loaded.warnings;
-    assert_eq!(w.len(), 2, "{w:?}");
+    assert_eq!(w.len(), 3, "{w:?}");
     assert!(
         w[0].contains("animations[0].samplers[0]") && w[0].contains("skipped"),
         "{w:?}"
     );
     assert!(
         w[1].contains("animations[0].samplers[1]") && w[1].contains("increasing"),
+        "{w:?}"
+    );
+    assert!(
+        w[2].contains("channel 3 targets node 2") && w[2].contains("outside the loaded scene"),
         "{w:?}"
     );
     let clip = &loaded.animations[0];
