@@ -8,7 +8,10 @@ use armature_scenegraph::{NodeId, SceneError};
 #[non_exhaustive]
 pub enum KinematicsError {
     /// A joint axis of zero length, NaN or infinity.
-    #[error("joint {joint:?}: the axis {axis:?} cannot be normalised (zero length or NaN)")]
+    #[error(
+        "joint {joint:?}: the axis {} cannot be normalised (zero length or NaN)",
+        tuple(axis)
+    )]
     BadAxis {
         /// The joint's name.
         joint: String,
@@ -40,7 +43,7 @@ pub enum KinematicsError {
         got: usize,
     },
     /// A NaN or infinite position, or a zero quaternion for a floating joint.
-    #[error("joint {joint:?}: position {values:?} is not valid: {reason}")]
+    #[error("joint {joint:?}: position {} is not valid: {reason}", tuple(values))]
     BadPosition {
         /// The joint's name.
         joint: String,
@@ -125,4 +128,11 @@ pub enum KinematicsError {
     /// A scene operation failed.
     #[error(transparent)]
     Scene(#[from] SceneError),
+}
+
+/// Numbers as messages write them: `(0, 0, 1)` (Rust's shortest float text, no `Debug`
+/// brackets).
+fn tuple(values: &[f32]) -> String {
+    let parts: Vec<String> = values.iter().map(f32::to_string).collect();
+    format!("({})", parts.join(", "))
 }
