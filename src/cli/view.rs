@@ -23,6 +23,7 @@ use winit::window::{Window, WindowId};
 
 use super::CliError;
 use super::joint_control::{JointControl, JointKey};
+use super::render::output::{Format, PendingFile, write_still};
 
 pub mod controls;
 
@@ -354,7 +355,11 @@ impl Viewer {
         let attrs = Window::default_attributes()
             .with_title(self.window_title())
             .with_inner_size(LogicalSize::new(self.size.0, self.size.1));
-        let window = Arc::new(event_loop.create_window(attrs)?);
+        let window = Arc::new(
+            event_loop
+                .create_window(attrs)
+                .map_err(|e| format!("cannot open a window: {}", winit_reason(&e)))?,
+        );
         let instance = wgpu::Instance::new(wgpu::InstanceDescriptor::new_with_display_handle(
             Box::new(event_loop.owned_display_handle()),
         ));
@@ -475,6 +480,23 @@ impl Viewer {
     }
 }
 
+/// A winit error's reason without the source location winit puts in front of OS errors
+/// (`os error at /path/to/winit/src/…/mod.rs:765: <reason>`).
+fn winit_reason(e: &dyn std::fmt::Display) -> String {
+    let text = e.to_string();
+    match text.find("os error at ") {
+        Some(at) => {
+            let rest = &text[at + "os error at ".len()..];
+            // The location ends with `:<line>: `.
+            match rest.find(": ") {
+                Some(end) => format!("{}{}", &text[..at], &rest[end + 2..]),
+                None => text,
+            }
+        }
+        None => text,
+    }
+}
+
 /// Copies a presented texture back (the render crate's readback) and writes it as PNG.
 fn save_frame(gpu: &Gpu, texture: &wgpu::Texture, path: &std::path::Path) -> Result<(), CliError> {
     let mut img = armature_render::readback::read_texture(&gpu.device, &gpu.queue, texture)?;
@@ -482,8 +504,12 @@ fn save_frame(gpu: &Gpu, texture: &wgpu::Texture, path: &std::path::Path) -> Res
     for p in img.pixels_mut() {
         p.0[3] = 255;
     }
-    img.save(path)
-        .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+    // As `render` writes: the format by extension (JPEG without alpha), into a temporary
+    // file renamed onto `path` when whole, so a failure leaves no file behind.
+    let format = Format::from_path(path)?;
+    let mut file = PendingFile::create(path)?;
+    write_still(&mut file, format, &img)?;
+    file.commit()?;
     eprintln!("wrote {}", path.display());
     Ok(())
 }
@@ -715,6 +741,12 @@ fn toggle_shading(renderer: &mut Renderer, wireframe: bool) {
 
 /// Runs the subcommand.
 pub fn run(args: Args) -> Result<(), CliError> {
+    // The screenshot's format and folder are checked before anything is loaded or a
+    // window opens, as `render` checks its output.
+    if let Some(path) = &args.screenshot {
+        Format::from_path(path)?;
+        drop(PendingFile::create(path)?);
+    }
     let mut report = super::report::Report::new(false, args.load.quiet);
     let mut loaded = super::render::load_with(
         args.file.as_deref(),
@@ -749,8 +781,12 @@ pub fn run(args: Args) -> Result<(), CliError> {
         Some(f) => format!("armature view: {}", f.display()),
         None => "armature view: built-in robot".to_owned(),
     };
-    let event_loop = EventLoop::new()
-        .map_err(|e| format!("cannot open a window (is a display available?): {e}"))?;
+    let event_loop = EventLoop::new().map_err(|e| {
+        format!(
+            "cannot open a window (is a display available?): {}",
+            winit_reason(&e)
+        )
+    })?;
     let mut viewer = Viewer {
         joints: JointControl::new(&scene),
         scene,
@@ -788,6 +824,16 @@ pub fn run(args: Args) -> Result<(), CliError> {
 
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn winit_reasons_lose_their_source_location() {
+        let e = "os error at /root/.cargo/registry/src/x/winit-0.30.13/src/platform_impl/linux/mod.rs:765: neither WAYLAND_DISPLAY nor DISPLAY is set";
+        assert_eq!(
+            super::winit_reason(&e),
+            "neither WAYLAND_DISPLAY nor DISPLAY is set"
+        );
+        assert_eq!(super::winit_reason(&"no location"), "no location");
+    }
+
     use super::*;
     use armature_animation::{Channel, Clip, Interpolation, Property, Sampler};
     use glam::Vec3;
