@@ -214,3 +214,43 @@ fn convert_passes_on_the_warning_for_a_channel_outside_the_loaded_scene() {
         );
     }
 }
+
+#[test]
+fn render_poses_a_joint_outside_the_scene_too() {
+    let dir = temp_dir();
+    let file = write_rig(dir.path(), |_| {});
+    let frame = |t: &str| {
+        let out = dir.path().join(format!("t{t}.png"));
+        let run = armature(&[
+            "render",
+            file.to_str().unwrap(),
+            "--animation",
+            "0",
+            "--time",
+            t,
+            "--size",
+            "64x64",
+            "-o",
+            out.to_str().unwrap(),
+        ]);
+        if armature_testdata::skip_without_adapter(&run) {
+            return None;
+        }
+        assert!(
+            run.status.success(),
+            "{}",
+            String::from_utf8_lossy(&run.stderr)
+        );
+        Some(image::open(&out).unwrap().to_rgba8())
+    };
+    // The camera frames the whole motion, so both stills share it; the triangle, skinned
+    // to the out-of-scene joint, moves between them (it stood still at its rest pose).
+    let (Some(a), Some(b)) = (frame("0"), frame("1")) else {
+        return;
+    };
+    let differing = a.pixels().zip(b.pixels()).filter(|(p, q)| p != q).count();
+    assert!(
+        differing > 20,
+        "the joint moved the triangle: {differing} pixels differ"
+    );
+}

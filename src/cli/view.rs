@@ -24,6 +24,7 @@ use winit::window::{Window, WindowId};
 use super::CliError;
 use super::joint_control::{JointControl, JointKey};
 use super::render::output::{Format, PendingFile, write_still};
+use armature_loader::gltf::skin::UnloadedRig;
 
 pub mod controls;
 
@@ -96,6 +97,9 @@ struct Animation {
     layers: Vec<LayerId>,
     playback: Playback,
     names: Vec<String>,
+    /// Skin joints outside the loaded scene, posed with the current clip through their own
+    /// parent chain in the file: the rig and the file's skins.
+    unloaded: Option<(Arc<UnloadedRig>, Vec<armature_loader::Skin>)>,
 }
 
 impl Animation {
@@ -133,6 +137,11 @@ impl Animation {
             layers,
             playback: Playback::new(durations, start),
             names,
+            unloaded: loaded
+                .skins
+                .iter()
+                .find_map(|s| s.unloaded_rig.clone())
+                .map(|rig| (rig, loaded.skins.clone())),
         }))
     }
 
@@ -149,6 +158,11 @@ impl Animation {
             .seek(self.layers[current], self.playback.time())?;
         self.player.evaluate();
         self.player.apply(scene)?;
+        if let Some((rig, skins)) = &mut self.unloaded {
+            for skin in skins {
+                skin.pose_unloaded_joints(scene, rig, Some(current), self.playback.time());
+            }
+        }
         scene.update();
         Ok(())
     }

@@ -12,7 +12,11 @@
 use std::path::Path;
 
 use armature_animation::{Clip, LayerId, LoopMode, Player, Trajectory, TrajectoryInterpolation};
+use std::sync::Arc;
+
 use armature_loader::Loaded;
+use armature_loader::Skin;
+use armature_loader::gltf::skin::UnloadedRig;
 use armature_render::scene_bounds;
 use armature_scenegraph::{Aabb, Scene};
 
@@ -30,6 +34,9 @@ pub struct Motion {
     player: Player,
     layer: LayerId,
     duration: f32,
+    /// Skin joints outside the loaded scene, posed with the clip through their own parent
+    /// chain in the file: the rig, the file's animation index and the file's skins.
+    unloaded: Option<(Arc<UnloadedRig>, usize, Vec<Skin>)>,
     /// What is played, for messages: `animation 0 "walk"`, `trajectory wave.csv`.
     pub label: String,
 }
@@ -47,7 +54,13 @@ impl Motion {
             "" => format!("animation {index}"),
             n => format!("animation {index} {n:?}"),
         };
-        Motion::new(&loaded.scene, clip, label, looping)
+        let mut motion = Motion::new(&loaded.scene, clip, label, looping)?;
+        motion.unloaded = loaded
+            .skins
+            .iter()
+            .find_map(|s| s.unloaded_rig.clone())
+            .map(|rig| (rig, index, loaded.skins.clone()));
+        Ok(motion)
     }
 
     /// The trajectory in the CSV file `path` for the joints of `scene`.
@@ -94,6 +107,7 @@ impl Motion {
             player,
             layer,
             duration,
+            unloaded: None,
             label,
         })
     }
@@ -111,6 +125,11 @@ impl Motion {
         self.player.seek(self.layer, t)?;
         self.player.evaluate();
         self.player.apply(scene)?;
+        if let Some((rig, animation, skins)) = &mut self.unloaded {
+            for skin in skins {
+                skin.pose_unloaded_joints(scene, rig, Some(*animation), t);
+            }
+        }
         scene.update();
         Ok(())
     }
