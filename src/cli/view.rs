@@ -138,9 +138,8 @@ impl Animation {
             playback: Playback::new(durations, start),
             names,
             unloaded: loaded
-                .skins
-                .iter()
-                .find_map(|s| s.unloaded_rig.clone())
+                .unloaded_rig
+                .clone()
                 .map(|rig| (rig, loaded.skins.clone())),
         }))
     }

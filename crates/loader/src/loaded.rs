@@ -261,6 +261,10 @@ pub struct Loaded {
     pub textures: Vec<Option<TextureId>>,
     /// Skins (joints, inverse bind matrices).
     pub skins: Vec<Skin>,
+    /// What animates the skin joints outside the loaded scene (see [`UnloadedRig`]):
+    /// one for the whole load, however many skins share those joints; `None` when every
+    /// joint is loaded or the format has no skins.
+    pub unloaded_rig: Option<std::sync::Arc<UnloadedRig>>,
     /// Animations, one clip per file animation in file order, bound to the scene's
     /// nodes (see [`crate::gltf::animation`] for what a glTF file's clips leave out).
     pub animations: Vec<Clip>,
@@ -292,7 +296,7 @@ impl Loaded {
     /// The rig that animates the skin joints outside the loaded scene (see
     /// [`UnloadedRig`]); `None` when every joint is loaded or the format has no skins.
     pub fn unloaded_rig(&self) -> Option<&UnloadedRig> {
-        UnloadedRig::of(&self.skins)
+        self.unloaded_rig.as_deref()
     }
 
     /// Poses every skin's joints outside the loaded scene at `time` (seconds) of
@@ -301,7 +305,7 @@ impl Loaded {
     /// nodes with the same clip (its player) and propagate for the whole pose; nothing
     /// changes when every joint is loaded.
     pub fn pose_unloaded_joints(&mut self, animation: Option<usize>, time: f32) {
-        let Some(rig) = self.skins.iter().find_map(|s| s.unloaded_rig.clone()) else {
+        let Some(rig) = self.unloaded_rig.clone() else {
             return;
         };
         for skin in &mut self.skins {

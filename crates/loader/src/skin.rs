@@ -6,8 +6,6 @@
 //! where it came from (file node indices for `inspect` and the writer) and names that
 //! scene skin ([`Skin::id`]). The glTF reader is `gltf::skin`.
 
-use std::sync::Arc;
-
 use armature_animation::{Cursor, Property, Sampler};
 use armature_scenegraph::{NodeId, Scene, SceneError, SkinId, SkinJoint, Transform};
 use glam::Mat4;
@@ -38,11 +36,6 @@ pub struct Skin {
     pub inverse_bind_matrices: Vec<Mat4>,
     /// The skeleton root (file node index), if given.
     pub skeleton: Option<usize>,
-    /// What it takes to animate the joints outside the loaded scene: held by the file's
-    /// first skin only, for every skin of the file (so that it is kept once however many
-    /// skins share those joints); `None` on the others, and when no skin has a joint
-    /// outside the scene. Find it with [`UnloadedRig::of`].
-    pub unloaded_rig: Option<Arc<UnloadedRig>>,
 }
 
 /// An animation channel the load could not bind because its target node is outside the
@@ -108,11 +101,6 @@ impl UnloadedRig {
             })
             .collect();
         rig
-    }
-
-    /// The rig of a load: the one its first skin holds (see [`Skin::unloaded_rig`]).
-    pub fn of(skins: &[Skin]) -> Option<&UnloadedRig> {
-        skins.iter().find_map(|s| s.unloaded_rig.as_deref())
     }
 
     /// The nodes, by increasing file index.

@@ -56,9 +56,8 @@ impl Motion {
         };
         let mut motion = Motion::new(&loaded.scene, clip, label, looping)?;
         motion.unloaded = loaded
-            .skins
-            .iter()
-            .find_map(|s| s.unloaded_rig.clone())
+            .unloaded_rig
+            .clone()
             .map(|rig| (rig, index, loaded.skins.clone()));
         Ok(motion)
     }

@@ -131,6 +131,11 @@ fn from_slice_in(
         .map(|s| skin::convert(&mut scene, &s, &reader, &map, &table.hierarchy, doc))
         .collect::<Result<Vec<_>>>()?;
     attach_skins(&mut scene, &map, &skins, &mut warnings);
+    let unloaded_rig = if skins.is_empty() {
+        None
+    } else {
+        skin::unloaded_rig(doc, &reader, &map, &table.hierarchy)?.map(std::sync::Arc::new)
+    };
     let animations = convert_animations(doc, &reader, &map, &mut warnings)?;
 
     scene.update();
@@ -150,6 +155,7 @@ fn from_slice_in(
         materials,
         textures,
         skins,
+        unloaded_rig,
         animations,
         warnings,
         gltf: Some(summary::GltfSummary::with_reads(

@@ -1,7 +1,6 @@
 //! Reading glTF skins into [`Skin`]s (format-neutral data types, also at the crate root).
 
 use std::collections::HashSet;
-use std::sync::Arc;
 
 use armature_animation::{Property, ValueKind};
 use armature_scenegraph::{Scene, SkinJoint};
@@ -17,9 +16,8 @@ use crate::gltf::nodes::{self, Hierarchy};
 use crate::loaded::SourceMap;
 
 /// Reads a skin and stores it in the scene's assets. Joints outside the loaded scene get
-/// their rest world matrix from their own parent chain in the file (`hierarchy`). The
-/// file's first skin also gets the [`UnloadedRig`] of every skin's joints outside the
-/// scene ([`Skin::unloaded_rig`]).
+/// their rest world matrix from their own parent chain in the file (`hierarchy`); the
+/// load's [`UnloadedRig`] ([`Loaded::unloaded_rig`](crate::Loaded::unloaded_rig)) animates them.
 pub fn convert(
     scene: &mut Scene,
     skin: &gltf::Skin<'_>,
@@ -66,11 +64,6 @@ pub fn convert(
         inverse_bind: inverse_bind_matrices.clone(),
         skeleton: skin.skeleton().and_then(|n| nodes.node(n.index())),
     };
-    let unloaded_rig = if skin.index() == 0 {
-        unloaded_rig(doc, reader, nodes, hierarchy)?.map(Arc::new)
-    } else {
-        None
-    };
     let id = scene.assets.skins.insert(scene_skin);
     Ok(Skin {
         id,
@@ -80,7 +73,6 @@ pub fn convert(
         joints,
         inverse_bind_matrices,
         skeleton: skin.skeleton().map(|n| n.index()),
-        unloaded_rig,
     })
 }
 
@@ -90,7 +82,7 @@ pub fn convert(
 /// every joint is loaded. A channel whose keyframes break a rule or cannot be read is left
 /// out (the load does not fail for a channel it does not play); the animations' reader
 /// warns about every channel outside the scene.
-fn unloaded_rig(
+pub(crate) fn unloaded_rig(
     doc: &gltf::Document,
     reader: &Reader<'_, '_>,
     nodes: &SourceMap,

@@ -94,6 +94,7 @@ pub(crate) fn load(
         materials,
         textures: Vec::new(),
         skins: Vec::new(),
+        unloaded_rig: None,
         animations: Vec::new(),
         warnings: read.warnings,
         gltf: None,

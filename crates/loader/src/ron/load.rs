@@ -133,6 +133,7 @@ fn parse(
         materials,
         textures,
         skins: Vec::new(),
+        unloaded_rig: None,
         animations,
         warnings: b.warnings,
         gltf: None,

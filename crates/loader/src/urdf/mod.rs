@@ -195,6 +195,7 @@ impl Imported {
             materials,
             textures: Vec::new(),
             skins: Vec::new(),
+            unloaded_rig: None,
             animations: Vec::new(),
             warnings: self.warnings,
             gltf: None,
