@@ -21,7 +21,7 @@
 //! * [`gltf::write`] writes a scene as `.gltf` or `.glb`.
 //! * [`ron`]: Armature's own human-writable scene format (`.ron`): nodes, transforms,
 //!   built-in shapes, glTF mesh references and includes, materials, cameras, lights and
-//!   robot joints; [`ron::save`] writes it back exactly (see `docs/ron-format.md`).
+//!   robot joints; [`ron::save`] writes it back exactly (see [the format reference](crate::ron::format_reference)).
 //! * `urdf` (feature `urdf`, on by default): URDF robots (`.urdf`), one node per link with
 //!   a [`Joint`](armature_kinematics::Joint) component per joint.
 //!

@@ -874,10 +874,9 @@ proptest! {
 
 #[test]
 fn the_documented_example_parses() {
-    let doc = std::fs::read_to_string(
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/ron-format.md"),
-    )
-    .unwrap();
+    let doc =
+        std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/ron-format.md"))
+            .unwrap();
     let start = doc.find("```ron\n").unwrap() + 7;
     let end = start + doc[start..].find("```").unwrap();
     // The example's glTF include names a file that does not exist here.

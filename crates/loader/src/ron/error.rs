@@ -6,7 +6,7 @@
 //! ``Expected struct `SceneFile` but found `Scene` ``, `data did not match any variant of
 //! untagged enum PositionDef`), and Rust API paths (`ron::Options::recursion_limit`).
 //! [`syntax`] rewords every message in the format's own vocabulary (`a node`, `the scene
-//! file`, see `docs/ron-format.md`); what is accepted does not change.
+//! file`, see [the format reference](crate::ron::format_reference)); what is accepted does not change.
 
 pub use crate::error::{RonError, VersionFound};
 

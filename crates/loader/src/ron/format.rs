@@ -1,5 +1,5 @@
 //! The serde types of Armature's RON scene format (version 2; version 1 files, without
-//! `parent` and `animations`, still load). See `docs/ron-format.md`.
+//! `parent` and `animations`, still load). See [the format reference](crate::ron::format_reference).
 //!
 //! Values are validated while they are parsed (a zero quaternion, a negative radius, a
 //! zero joint axis), so such errors carry the line and column of the value.

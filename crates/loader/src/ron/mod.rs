@@ -5,7 +5,7 @@
 //! `AxisAngle(axis: (…), degrees: …)`; scale; or a `matrix`), components (a mesh — a
 //! built-in shape, `Gltf(path:, mesh:)` or inline data —, a material, a camera, a light,
 //! a joint) and children, and may `include` a glTF file as a subtree. Paths are relative
-//! to the RON file. `docs/ron-format.md` describes every field with an annotated example.
+//! to the RON file. [The format reference](format_reference) describes every field with an annotated example.
 //!
 //! * [`load`] / [`from_str`] read a file into a [`Loaded`] (the scene already
 //!   propagated). Errors carry the file, line and column ([`RonError`]).
@@ -48,6 +48,12 @@
 
 mod error;
 pub mod format;
+
+/// The RON scene format, field by field, with an annotated example (also in the
+/// repository as `crates/loader/docs/ron-format.md`).
+#[doc = include_str!("../../docs/ron-format.md")]
+pub mod format_reference {}
+
 mod keys;
 mod load;
 mod save;

@@ -1,5 +1,5 @@
 //! The serde types of the `animations` section (format version 2): clips of keyframed
-//! channels, each animating one property of one node. See `docs/ron-format.md`.
+//! channels, each animating one property of one node. See [the format reference](crate::ron::format_reference).
 //!
 //! A channel's keyframes are checked while it is parsed — times finite and strictly
 //! increasing, every value with the same number of components and the number the
