@@ -34,63 +34,11 @@ fn temp_dir() -> tempfile::TempDir {
         .unwrap()
 }
 
-fn floats(v: &[f32]) -> Vec<u8> {
-    v.iter().flat_map(|f| f.to_le_bytes()).collect()
-}
-
-/// Writes `rig.gltf` (and its buffer `rig.bin`) into `dir`: scene 0 holds only the mesh
-/// node 0 with skin 0, whose only joint, node 2 (translation (0, 2, 0)), and its parent
-/// node 1 (translation (1, 0, 0)) form scene 1. Animation 0 "move" moves node 1:
-/// translation (1, 0, 0) → (3, 0, 0) and rotation identity → 90° about z, LINEAR over
-/// [0, 1]. The inverse bind matrix is T(−1, −2, 0), the inverse of the joint's rest world.
-/// `edit` changes the JSON before it is written.
+/// Writes the shared out-of-scene rig ([`armature_testdata::rig`]) into `dir` as
+/// `rig.gltf` with its buffer `rig.bin`; `edit` changes the JSON before it is written.
 fn write_rig(dir: &Path, edit: impl FnOnce(&mut Value)) -> PathBuf {
-    let h = std::f32::consts::FRAC_1_SQRT_2;
-    let mut bin = Vec::new();
-    bin.extend(floats(&[0., 0., 0., 1., 0., 0., 0., 1., 0.])); // 0: positions
-    bin.extend([0u8; 12]); // 36: joints
-    bin.extend(floats(&[1., 0., 0., 0., 1., 0., 0., 0., 1., 0., 0., 0.])); // 48: weights
-    #[rustfmt::skip]
-    bin.extend(floats(&[ // 96: inverse bind matrix
-        1., 0., 0., 0.,  0., 1., 0., 0.,  0., 0., 1., 0.,  -1., -2., 0., 1.,
-    ]));
-    bin.extend(floats(&[0., 1.])); // 160: times
-    bin.extend(floats(&[1., 0., 0., 3., 0., 0.])); // 168: translations
-    bin.extend(floats(&[0., 0., 0., 1., 0., 0., h, h])); // 192: rotations
-    std::fs::write(dir.join("rig.bin"), &bin).unwrap();
-    let view =
-        |offset: usize, len: usize| json!({"buffer": 0, "byteOffset": offset, "byteLength": len});
-    let mut v = json!({
-        "asset": {"version": "2.0"},
-        "scene": 0,
-        "scenes": [{"nodes": [0]}, {"nodes": [1]}],
-        "nodes": [
-            {"name": "body", "mesh": 0, "skin": 0},
-            {"name": "hip", "translation": [1, 0, 0], "children": [2]},
-            {"name": "joint", "translation": [0, 2, 0]}
-        ],
-        "meshes": [{"primitives": [{"attributes": {"POSITION": 0, "JOINTS_0": 1, "WEIGHTS_0": 2}}]}],
-        "skins": [{"joints": [2], "inverseBindMatrices": 3}],
-        "animations": [{
-            "name": "move",
-            "channels": [
-                {"sampler": 0, "target": {"node": 1, "path": "translation"}},
-                {"sampler": 1, "target": {"node": 1, "path": "rotation"}}
-            ],
-            "samplers": [{"input": 4, "output": 5}, {"input": 4, "output": 6}]
-        }],
-        "accessors": [
-            {"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3", "min": [0, 0, 0], "max": [1, 1, 0]},
-            {"bufferView": 1, "componentType": 5121, "count": 3, "type": "VEC4"},
-            {"bufferView": 2, "componentType": 5126, "count": 3, "type": "VEC4"},
-            {"bufferView": 3, "componentType": 5126, "count": 1, "type": "MAT4"},
-            {"bufferView": 4, "componentType": 5126, "count": 2, "type": "SCALAR", "min": [0], "max": [1]},
-            {"bufferView": 5, "componentType": 5126, "count": 2, "type": "VEC3"},
-            {"bufferView": 6, "componentType": 5126, "count": 2, "type": "VEC4"}
-        ],
-        "bufferViews": [view(0, 36), view(36, 12), view(48, 48), view(96, 64), view(160, 8), view(168, 24), view(192, 32)],
-        "buffers": [{"byteLength": bin.len(), "uri": "rig.bin"}]
-    });
+    std::fs::write(dir.join("rig.bin"), armature_testdata::rig::rig_bin()).unwrap();
+    let mut v = armature_testdata::rig::rig_json(Some("rig.bin"));
     edit(&mut v);
     let path = dir.join("rig.gltf");
     std::fs::write(&path, serde_json::to_string_pretty(&v).unwrap()).unwrap();

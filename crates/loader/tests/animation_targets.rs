@@ -9,91 +9,15 @@ use std::f32::consts::FRAC_1_SQRT_2;
 use armature_loader::gltf::skin::UnloadedRig;
 use armature_loader::{LoadError, LoadOptions, Loaded, load_bytes};
 use base64::Engine;
-use glam::{Mat4, Quat, Vec3};
+use glam::{Mat4, Vec3};
 use serde_json::{Value, json};
 
-/// Little-endian bytes of `f32`s.
-fn floats(v: &[f32]) -> Vec<u8> {
-    v.iter().flat_map(|f| f.to_le_bytes()).collect()
-}
+use armature_testdata::rig::{rig_bin as rigged_bin, rig_json};
 
-/// The binary data of [`rigged`]: one buffer, views in this order (byte offsets in the
-/// comments).
-fn rigged_bin() -> Vec<u8> {
-    let mut bin = Vec::new();
-    // 0: positions, 3 × VEC3 (36 bytes).
-    bin.extend(floats(&[0., 0., 0., 1., 0., 0., 0., 1., 0.]));
-    // 36: joints, 3 × u8 VEC4 (12 bytes).
-    bin.extend([0u8; 12]);
-    // 48: weights, 3 × VEC4 (48 bytes).
-    bin.extend(floats(&[1., 0., 0., 0., 1., 0., 0., 0., 1., 0., 0., 0.]));
-    // 96: the inverse bind matrix of the joint: its rest world is T(1, 2, 0) (64 bytes).
-    bin.extend(floats(
-        &Mat4::from_translation(Vec3::new(-1., -2., 0.)).to_cols_array(),
-    ));
-    // 160: key times 0 and 1 (8 bytes).
-    bin.extend(floats(&[0., 1.]));
-    // 168: translations (1, 0, 0) → (3, 0, 0) (24 bytes).
-    bin.extend(floats(&[1., 0., 0., 3., 0., 0.]));
-    // 192: rotations identity → 90° about z (32 bytes).
-    let q = Quat::from_rotation_z(std::f32::consts::FRAC_PI_2);
-    bin.extend(floats(&[0., 0., 0., 1., q.x, q.y, q.z, q.w]));
-    bin
-}
-
-/// A hand-made skinned file: scene 0 holds only the mesh node 0 (skin 0); the skin's
-/// only joint, node 2 ("joint", translation (0, 2, 0)), and its parent node 1 ("hip",
-/// translation (1, 0, 0)) are the tree of scene 1, outside scene 0. Animation 0 "move"
-/// moves the hip: translation (1, 0, 0) → (3, 0, 0) and rotation identity → 90° about z,
-/// LINEAR over t ∈ [0, 1]. `uri` is the buffer's URI (`None`: the GLB BIN chunk).
+/// The shared out-of-scene rig ([`armature_testdata::rig`]); `uri` is the buffer's URI
+/// (`None`: the GLB BIN chunk).
 fn rigged(uri: Option<String>) -> Value {
-    let bin = rigged_bin();
-    let mut buffer = json!({"byteLength": bin.len()});
-    if let Some(uri) = uri {
-        buffer["uri"] = json!(uri);
-    }
-    json!({
-        "asset": {"version": "2.0"},
-        "scene": 0,
-        "scenes": [{"nodes": [0]}, {"nodes": [1]}],
-        "nodes": [
-            {"name": "body", "mesh": 0, "skin": 0},
-            {"name": "hip", "translation": [1, 0, 0], "children": [2]},
-            {"name": "joint", "translation": [0, 2, 0]}
-        ],
-        "meshes": [{"primitives": [{"attributes": {"POSITION": 0, "JOINTS_0": 1, "WEIGHTS_0": 2}}]}],
-        "skins": [{"joints": [2], "inverseBindMatrices": 3}],
-        "animations": [{
-            "name": "move",
-            "channels": [
-                {"sampler": 0, "target": {"node": 1, "path": "translation"}},
-                {"sampler": 1, "target": {"node": 1, "path": "rotation"}}
-            ],
-            "samplers": [
-                {"input": 4, "output": 5, "interpolation": "LINEAR"},
-                {"input": 4, "output": 6, "interpolation": "LINEAR"}
-            ]
-        }],
-        "accessors": [
-            {"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3", "min": [0, 0, 0], "max": [1, 1, 0]},
-            {"bufferView": 1, "componentType": 5121, "count": 3, "type": "VEC4"},
-            {"bufferView": 2, "componentType": 5126, "count": 3, "type": "VEC4"},
-            {"bufferView": 3, "componentType": 5126, "count": 1, "type": "MAT4"},
-            {"bufferView": 4, "componentType": 5126, "count": 2, "type": "SCALAR", "min": [0], "max": [1]},
-            {"bufferView": 5, "componentType": 5126, "count": 2, "type": "VEC3"},
-            {"bufferView": 6, "componentType": 5126, "count": 2, "type": "VEC4"}
-        ],
-        "bufferViews": [
-            {"buffer": 0, "byteOffset": 0, "byteLength": 36},
-            {"buffer": 0, "byteOffset": 36, "byteLength": 12},
-            {"buffer": 0, "byteOffset": 48, "byteLength": 48},
-            {"buffer": 0, "byteOffset": 96, "byteLength": 64},
-            {"buffer": 0, "byteOffset": 160, "byteLength": 8},
-            {"buffer": 0, "byteOffset": 168, "byteLength": 24},
-            {"buffer": 0, "byteOffset": 192, "byteLength": 32}
-        ],
-        "buffers": [buffer]
-    })
+    rig_json(uri.as_deref())
 }
 
 /// [`rigged`] as a `.gltf` with its buffer in a data URI.

@@ -1,9 +1,12 @@
 //! Test-only helpers: locates the reference data folder `../shared/` beside the checkout,
-//! and says when a missing GPU adapter may be skipped ([`skip_without_adapter`]).
+//! says when a missing GPU adapter may be skipped ([`skip_without_adapter`]), and holds
+//! hand-made fixtures shared by several crates' tests ([`rig`]).
 //!
 //! A user's fresh clone has no `../shared/`; there the tests that need it skip with a
 //! message naming the folder. Under `ARMATURE_REQUIRE_SHARED=1` (set by `.ci/run`) a
 //! missing folder fails the test instead.
+
+pub mod rig;
 
 use std::path::{Path, PathBuf};
 
