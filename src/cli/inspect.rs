@@ -114,14 +114,14 @@ pub fn run(args: Args) -> Result<(), CliError> {
     if args.json {
         let mut v = to_json_without_nodes(&args.file, &loaded, &rows);
         if let Some(p) = &posed {
-            v["animation"] = p.to_json();
+            v["animation"] = pose::pose_json(p);
         }
         return write_json_stdout(&v, &rows);
     }
     let text = {
         let mut t = to_tree(&args.file, &loaded, &rows);
         if let Some(p) = &posed {
-            let _ = writeln!(t, "{}", p.describe());
+            let _ = writeln!(t, "{}", pose::describe(p));
         }
         t
     };

@@ -9,7 +9,7 @@ use std::path::PathBuf;
 use std::sync::Arc;
 use std::time::Instant;
 
-use armature_animation::{LayerId, LoopMode, Player};
+use armature_loader::ClipPose;
 use armature_math::trackball::Trackball;
 use armature_render::{Gpu, OrbitController, Renderer, RendererOptions, ShadingMode, scene_bounds};
 use armature_scenegraph::{Aabb, Scene};
@@ -24,7 +24,6 @@ use winit::window::{Window, WindowId};
 use super::CliError;
 use super::joint_control::{JointControl, JointKey};
 use super::render::output::{Format, PendingFile, write_still};
-use armature_loader::gltf::skin::UnloadedRig;
 
 pub mod controls;
 
@@ -91,15 +90,15 @@ pub struct Args {
     pub load: super::load_args::LoadArgs,
 }
 
-/// The file's clips on the player, one layer each; the current one weighs 1, the others 0.
+/// The file's clips, each bound once ([`ClipPose`]); the playback says which is shown.
 struct Animation {
-    player: Player,
-    layers: Vec<LayerId>,
+    clips: Vec<ClipPose>,
     playback: Playback,
     names: Vec<String>,
-    /// Skin joints outside the loaded scene, posed with the current clip through their own
-    /// parent chain in the file: the rig and the file's skins.
-    unloaded: Option<(Arc<UnloadedRig>, Vec<armature_loader::Skin>)>,
+    /// The file's skins, whose joints outside the loaded scene the clips pose.
+    skins: Vec<armature_loader::Skin>,
+    /// The clip posed last, put back to rest when another is shown.
+    last: Option<usize>,
 }
 
 impl Animation {
@@ -113,7 +112,7 @@ impl Animation {
             None if loaded.animations.is_empty() => return Ok(None),
             None => 0,
         };
-        let clips = loaded.animations.clone();
+        let clips = &loaded.animations;
         let durations = clips.iter().map(|c| c.duration()).collect();
         let names = clips
             .iter()
@@ -123,24 +122,17 @@ impl Animation {
                 n => format!("animation {i} {n:?}"),
             })
             .collect();
-        let mut player = Player::new(&loaded.scene, clips)?;
-        let mut layers = Vec::new();
-        for i in 0..loaded.animations.len() {
-            let l = player.add_layer(i)?;
-            // The clock is the Playback's: layers are sought, never advanced.
-            player.set_loop_mode(l, LoopMode::Once)?;
-            player.pause(l)?;
-            layers.push(l);
-        }
+        // The clock is the Playback's: clips are sought, played once.
+        let clips = (0..clips.len())
+            .map(|i| ClipPose::new(loaded, i, false))
+            .collect::<Result<_, _>>()
+            .map_err(super::inspect::pose::flag_error)?;
         Ok(Some(Animation {
-            player,
-            layers,
+            clips,
             playback: Playback::new(durations, start),
             names,
-            unloaded: loaded
-                .unloaded_rig
-                .clone()
-                .map(|rig| (rig, loaded.skins.clone())),
+            skins: loaded.skins.clone(),
+            last: None,
         }))
     }
 
@@ -149,21 +141,12 @@ impl Animation {
         let Some(current) = self.playback.current() else {
             return Ok(());
         };
-        for (i, &l) in self.layers.iter().enumerate() {
-            self.player
-                .set_weight(l, if i == current { 1.0 } else { 0.0 })?;
+        if let Some(last) = self.last.filter(|&l| l != current) {
+            self.clips[last].rest_parts(scene, &mut self.skins)?;
         }
-        self.player
-            .seek(self.layers[current], self.playback.time())?;
-        self.player.evaluate();
-        self.player.apply(scene)?;
-        if let Some((rig, skins)) = &mut self.unloaded {
-            for skin in skins {
-                skin.pose_unloaded_joints(scene, rig, Some(current), self.playback.time());
-            }
-        }
-        scene.update();
-        Ok(())
+        self.last = Some(current);
+        let time = self.playback.time();
+        Ok(self.clips[current].pose_parts(scene, &mut self.skins, time)?)
     }
 
     /// The window title's part: which clip, and whether it is paused.

@@ -10,7 +10,6 @@ mod common;
 
 use std::path::{Path, PathBuf};
 
-use armature_animation::Player;
 use armature_render::{HeadlessRenderer, RenderCamera};
 use armature_scenegraph::deform::{deformed_mesh, is_deformed};
 use armature_scenegraph::{MaterialRef, MeshRef, NodeId, Scene, SkinRef, Transform};
@@ -25,18 +24,12 @@ fn samples() -> Option<PathBuf> {
 
 /// The file's scene with its first animation (if any) applied at `time`.
 fn posed(path: &Path, time: Option<f32>) -> Scene {
-    let loaded = armature_loader::load(path, &armature_loader::LoadOptions::default())
+    let mut loaded = armature_loader::load(path, &armature_loader::LoadOptions::default())
         .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    let mut scene = loaded.scene;
-    if let (Some(t), Some(clip)) = (time, loaded.animations.into_iter().next()) {
-        let mut player = Player::new(&scene, vec![clip]).unwrap();
-        let layer = player.add_layer(0).unwrap();
-        player.seek(layer, t).unwrap();
-        player.evaluate();
-        player.apply(&mut scene).unwrap();
+    if let (Some(t), false) = (time, loaded.animations.is_empty()) {
+        loaded.pose(0, f64::from(t)).unwrap();
     }
-    scene.update();
-    scene
+    loaded.scene
 }
 
 /// The deformed nodes of `scene`.

@@ -1,100 +1,53 @@
 //! `inspect --animation A --time T`: choosing a clip, posing the scene with it, and what
 //! is printed about animations, morph weights and skins.
 //!
-//! The pose is made by the animation crate's [`Player`], one layer of the clip at weight
-//! 1, loop mode [`LoopMode::Once`], sought to `T`: before the clip's first keys each
-//! channel holds its first value and after its last keys its last value (glTF's rule), so
-//! a negative `T` shows the first keys. Animated morph weights are stored on their nodes
-//! as [`MorphWeights`]. Skin joints outside the loaded scene are posed with the same clip
-//! at `T` through their own parent chain in the file ([`Loaded::pose_unloaded_joints`]).
+//! The pose is [`Loaded::pose`]'s (see [`armature_loader::pose`]).
 
 use std::fmt::Write as _;
 
-use armature_animation::{LoopMode, Player, Property};
-use armature_loader::Loaded;
+use armature_loader::{Loaded, PoseError, PoseInfo};
 use armature_scenegraph::{MeshRef, MorphWeights, NodeId, Scene};
 use glam::Mat4;
 use serde_json::{Value, json};
 
 use super::CliError;
 
-/// The clip a scene was posed with.
-#[derive(Clone, Debug)]
-pub struct Posed {
-    /// The clip's index among the file's animations.
-    pub index: usize,
-    /// Its name (`None` when unnamed).
-    pub name: Option<String>,
-    /// The time asked for, in seconds (as given; the clip is sampled at its `f32`).
-    pub time: f64,
-    /// The clip's duration (its largest key time).
-    pub duration: f32,
+/// One line for the readable tree about the clip the scene was posed with.
+pub fn describe(p: &PoseInfo) -> String {
+    format!(
+        "posed by animation {} {} at t = {} s (of {} s)",
+        p.index,
+        p.name
+            .as_deref()
+            .map_or("(unnamed)".to_owned(), |n| format!("{n:?}")),
+        p.time,
+        p.duration
+    )
 }
 
-impl Posed {
-    /// The top-level `"animation"` object of the JSON output.
-    pub fn to_json(&self) -> Value {
-        json!({
-            "index": self.index,
-            "name": self.name,
-            "time": self.time,
-            "duration": self.duration,
-        })
-    }
+/// The top-level `"animation"` object of the JSON output.
+pub fn pose_json(p: &PoseInfo) -> Value {
+    json!({
+        "index": p.index,
+        "name": p.name,
+        "time": p.time,
+        "duration": p.duration,
+    })
+}
 
-    /// One line for the readable tree.
-    pub fn describe(&self) -> String {
-        format!(
-            "posed by animation {} {} at t = {} s (of {} s)",
-            self.index,
-            self.name
-                .as_deref()
-                .map_or("(unnamed)".to_owned(), |n| format!("{n:?}")),
-            self.time,
-            self.duration
-        )
+/// A [`PoseError`] as the CLI's one line about `--animation` or `--time`.
+pub fn flag_error(e: PoseError) -> CliError {
+    match e {
+        PoseError::NoAnimations => "--animation: the file has no animations".into(),
+        PoseError::NonFiniteTime(_) => format!("--time: {e}").into(),
+        PoseError::NoSuchIndex { .. } | PoseError::NoSuchName { .. } => format!("--{e}").into(),
+        e => e.to_string().into(),
     }
 }
 
 /// Finds the clip `selector` names (an index, else the first clip of that name).
 pub fn choose(loaded: &Loaded, selector: &str) -> Result<usize, CliError> {
-    let clips = &loaded.animations;
-    if clips.is_empty() {
-        return Err("--animation: the file has no animations".into());
-    }
-    let available = || {
-        let names: Vec<String> = clips
-            .iter()
-            .enumerate()
-            .map(|(i, c)| match c.name() {
-                "" => i.to_string(),
-                n => format!("{i} {n:?}"),
-            })
-            .collect();
-        names.join(", ")
-    };
-    if let Ok(i) = selector.parse::<usize>() {
-        return if i < clips.len() {
-            Ok(i)
-        } else {
-            Err(format!(
-                "--animation {i}: the file has {} animation(s): {}",
-                clips.len(),
-                available()
-            )
-            .into())
-        };
-    }
-    clips
-        .iter()
-        .position(|c| !c.name().is_empty() && c.name() == selector)
-        .ok_or_else(|| {
-            format!(
-                "--animation {selector:?}: no animation has that name; the file has {}",
-                available()
-            )
-            .into()
-        })
+    loaded.find_animation(selector).map_err(flag_error)
 }
 
 /// Parses `--time` (default 0): a finite number of seconds (finite as an `f32` too).
@@ -106,44 +59,19 @@ pub fn parse_time(time: Option<&str>) -> Result<f64, CliError> {
     }
 }
 
-/// Poses `loaded.scene` with the clip `selector` names at `time` and propagates it.
+/// Poses `loaded` with the clip `selector` names at `time` ([`Loaded::pose`]).
 ///
 /// # Errors
 /// No animations, an unknown or out-of-range selector, a time that is not a finite
 /// number, or a clip the player refuses; the message is one line.
-pub fn apply(loaded: &mut Loaded, selector: &str, time: Option<&str>) -> Result<Posed, CliError> {
+pub fn apply(
+    loaded: &mut Loaded,
+    selector: &str,
+    time: Option<&str>,
+) -> Result<PoseInfo, CliError> {
     let index = choose(loaded, selector)?;
     let t = parse_time(time)?;
-    let clip = loaded.animations[index].clone();
-    let posed = Posed {
-        index,
-        name: (!clip.name().is_empty()).then(|| clip.name().to_owned()),
-        time: t,
-        duration: clip.duration(),
-    };
-    let weight_nodes: Vec<NodeId> = clip
-        .channels()
-        .iter()
-        .filter(|c| c.property() == Property::Weights)
-        .map(|c| c.target())
-        .collect();
-    let scene = &mut loaded.scene;
-    let mut player = Player::new(scene, vec![clip])?;
-    let layer = player.add_layer(0)?;
-    player.set_loop_mode(layer, LoopMode::Once)?;
-    player.seek(layer, t as f32)?;
-    player.evaluate();
-    player.apply(scene)?;
-    for node in weight_nodes {
-        if let Some(w) = player.weights(node) {
-            scene.insert(node, MorphWeights(w.to_vec()))?;
-        }
-    }
-    scene.update();
-    // Skin joints outside the scene follow their own parent chain in the file, posed by
-    // the clip's channels the load could not bind to scene nodes.
-    loaded.pose_unloaded_joints(Some(index), t as f32);
-    Ok(posed)
+    loaded.pose(index, t).map_err(flag_error)
 }
 
 /// The morph weights a node draws with: its [`MorphWeights`], else its mesh's default

@@ -11,12 +11,8 @@
 
 use std::path::Path;
 
-use armature_animation::{Clip, LayerId, LoopMode, Player, Trajectory, TrajectoryInterpolation};
-use std::sync::Arc;
-
-use armature_loader::Loaded;
-use armature_loader::Skin;
-use armature_loader::gltf::skin::UnloadedRig;
+use armature_animation::{Trajectory, TrajectoryInterpolation};
+use armature_loader::{ClipPose, Loaded, Skin};
 use armature_render::scene_bounds;
 use armature_scenegraph::{Aabb, Scene};
 
@@ -31,12 +27,9 @@ pub const MAX_FRAMES: usize = 10_000;
 
 /// A clip bound to the scene, ready to pose it at any time.
 pub struct Motion {
-    player: Player,
-    layer: LayerId,
-    duration: f32,
-    /// Skin joints outside the loaded scene, posed with the clip through their own parent
-    /// chain in the file: the rig, the file's animation index and the file's skins.
-    unloaded: Option<(Arc<UnloadedRig>, usize, Vec<Skin>)>,
+    clip: ClipPose,
+    /// The file's skins, whose joints outside the loaded scene the clip poses.
+    skins: Vec<Skin>,
     /// What is played, for messages: `animation 0 "walk"`, `trajectory wave.csv`.
     pub label: String,
 }
@@ -49,17 +42,15 @@ impl Motion {
     /// No animations, an unknown selector, or a clip the player refuses.
     pub fn from_file(loaded: &Loaded, selector: &str, looping: bool) -> Result<Motion, CliError> {
         let index = pose::choose(loaded, selector)?;
-        let clip = loaded.animations[index].clone();
-        let label = match clip.name() {
+        let label = match loaded.animations[index].name() {
             "" => format!("animation {index}"),
             n => format!("animation {index} {n:?}"),
         };
-        let mut motion = Motion::new(&loaded.scene, clip, label, looping)?;
-        motion.unloaded = loaded
-            .unloaded_rig
-            .clone()
-            .map(|rig| (rig, index, loaded.skins.clone()));
-        Ok(motion)
+        Ok(Motion {
+            clip: ClipPose::new(loaded, index, looping).map_err(pose::flag_error)?,
+            skins: loaded.skins.clone(),
+            label,
+        })
     }
 
     /// The trajectory in the CSV file `path` for the joints of `scene`.
@@ -83,54 +74,24 @@ impl Motion {
         let clip = trajectory
             .to_clip(&name, interpolation)
             .map_err(|e| format!("{}: {e}", path.display()))?;
-        Motion::new(
-            scene,
-            clip,
-            format!("trajectory {}", path.display()),
-            looping,
-        )
-    }
-
-    fn new(scene: &Scene, clip: Clip, label: String, looping: bool) -> Result<Motion, CliError> {
-        let duration = clip.duration();
-        let mut player = Player::new(scene, vec![clip])?;
-        let layer = player.add_layer(0)?;
-        let mode = if looping {
-            LoopMode::Repeat
-        } else {
-            LoopMode::Once
-        };
-        player.set_loop_mode(layer, mode)?;
-        player.pause(layer)?;
         Ok(Motion {
-            player,
-            layer,
-            duration,
-            unloaded: None,
-            label,
+            clip: ClipPose::from_clip(scene, clip, looping).map_err(pose::flag_error)?,
+            skins: Vec::new(),
+            label: format!("trajectory {}", path.display()),
         })
     }
 
     /// The clip's duration in seconds.
     pub fn duration(&self) -> f32 {
-        self.duration
+        self.clip.duration()
     }
 
-    /// Poses `scene` at clip time `t` and propagates it.
+    /// Poses `scene` at clip time `t` and propagates it ([`ClipPose::pose_parts`]).
     ///
     /// # Errors
     /// A non-finite `t`, or an animated node removed since binding.
     pub fn pose(&mut self, scene: &mut Scene, t: f32) -> Result<(), CliError> {
-        self.player.seek(self.layer, t)?;
-        self.player.evaluate();
-        self.player.apply(scene)?;
-        if let Some((rig, animation, skins)) = &mut self.unloaded {
-            for skin in skins {
-                skin.pose_unloaded_joints(scene, rig, Some(*animation), t);
-            }
-        }
-        scene.update();
-        Ok(())
+        Ok(self.clip.pose_parts(scene, &mut self.skins, t)?)
     }
 
     /// The box the scene's drawn meshes stay in over the whole clip (see the module
@@ -141,7 +102,7 @@ impl Motion {
     pub fn bounds(&mut self, scene: &mut Scene) -> Result<Option<Aabb>, CliError> {
         let mut all: Option<Aabb> = None;
         for i in 0..=FRAMING_SAMPLES {
-            let t = self.duration * i as f32 / FRAMING_SAMPLES as f32;
+            let t = self.duration() * i as f32 / FRAMING_SAMPLES as f32;
             self.pose(scene, t)?;
             if let Some(b) = scene_bounds(scene) {
                 all = Some(all.map_or(b, |a| a.union(b)));
