@@ -14,6 +14,7 @@
 //! | [`animation`] | `armature-animation` | clips, sampling, a blending player, trajectories |
 //! | [`loader`] | `armature-loader` | glTF/GLB, URDF, RON, OBJ/STL/COLLADA meshes, and writing back out |
 //! | `render` (feature `render`) | `armature-render` | headless or in-window drawing with wgpu |
+//! | [`inspect`] | `armature-loader` | a loaded file described: `armature inspect`'s JSON and tree |
 //!
 //! ## Features
 //!
@@ -45,6 +46,7 @@
 //! ```
 
 pub mod builtin;
+pub mod inspect;
 
 pub use armature_animation as animation;
 pub use armature_kinematics as kinematics;

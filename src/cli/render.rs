@@ -23,7 +23,7 @@ use armature_scenegraph::{Aabb, Scene};
 use serde_json::{Map, Value, json};
 
 use super::CliError;
-use super::inspect::pose;
+use super::inspect as pose;
 use super::load_args::{LoadArgs, SceneArg};
 use super::report::{Report, file_size, input_summary};
 

@@ -108,7 +108,7 @@ impl Animation {
         selector: Option<&str>,
     ) -> Result<Option<Self>, CliError> {
         let start = match selector {
-            Some(s) => super::inspect::pose::choose(loaded, s)?,
+            Some(s) => super::inspect::choose(loaded, s)?,
             None if loaded.animations.is_empty() => return Ok(None),
             None => 0,
         };
@@ -126,7 +126,7 @@ impl Animation {
         let clips = (0..clips.len())
             .map(|i| ClipPose::new(loaded, i, false))
             .collect::<Result<_, _>>()
-            .map_err(super::inspect::pose::flag_error)?;
+            .map_err(super::inspect::flag_error)?;
         Ok(Some(Animation {
             clips,
             playback: Playback::new(durations, start),

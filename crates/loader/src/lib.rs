@@ -50,6 +50,7 @@ mod animation;
 mod asset_copy;
 mod error;
 pub mod gltf;
+pub mod inspect;
 mod load;
 mod loaded;
 #[cfg(feature = "urdf")]

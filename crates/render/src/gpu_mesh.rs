@@ -142,6 +142,52 @@ pub fn is_deformable(mesh: &Mesh) -> bool {
         .any(|p| p.is_skinned() || !p.morph_targets.is_empty())
 }
 
+/// The smallest storage buffer the renderer creates: bindings may not be empty, so an
+/// unused skin or morph buffer holds one zeroed 64-byte entry.
+pub const MIN_STORAGE_BYTES: u64 = 64;
+
+/// Bytes per vertex and morph target of the morph deltas (position and normal, each as
+/// four `f32`).
+pub const MORPH_BYTES_PER_VERTEX_TARGET: u64 = 2 * 16;
+
+/// The bytes [`GpuMesh::upload`] uploads for each primitive of `mesh` (in its order):
+/// the vertex buffer (vertices × the 48-byte [`Vertex`]), the index buffer (indices × 4,
+/// `u32`), and for a mesh that [`is_deformable`] the deformation buffers (the 16-byte
+/// [`PrimitiveDeform`], skinning influences at 64 bytes a vertex ([`SkinVertex`]), morph
+/// deltas at [`MORPH_BYTES_PER_VERTEX_TARGET`] a vertex and target, each at least
+/// [`MIN_STORAGE_BYTES`]); 0 for an empty primitive, which is not uploaded. Once per
+/// mesh, however many nodes draw it; linear in the primitives.
+pub fn upload_bytes(mesh: &Mesh) -> Vec<u64> {
+    let deformable = is_deformable(mesh);
+    mesh.primitives
+        .iter()
+        .map(|p| primitive_upload_bytes(p, deformable))
+        .collect()
+}
+
+/// [`upload_bytes`] of one primitive, `deformable` telling whether its mesh is.
+fn primitive_upload_bytes(p: &Primitive, deformable: bool) -> u64 {
+    use std::mem::size_of;
+    let vertices = p.positions.len() as u64;
+    if vertices == 0 || p.element_count() == 0 {
+        return 0;
+    }
+    let mut bytes = vertices.saturating_mul(size_of::<Vertex>() as u64)
+        + p.indices.as_ref().map_or(0, |i| i.len() as u64 * 4);
+    if deformable {
+        let skin = if p.is_skinned() {
+            vertices * size_of::<SkinVertex>() as u64
+        } else {
+            0
+        };
+        let morph = vertices * p.morph_targets.len() as u64 * MORPH_BYTES_PER_VERTEX_TARGET;
+        bytes += size_of::<PrimitiveDeform>() as u64
+            + skin.max(MIN_STORAGE_BYTES)
+            + morph.max(MIN_STORAGE_BYTES);
+    }
+    bytes
+}
+
 fn deform_bind_group(
     device: &wgpu::Device,
     layout: &wgpu::BindGroupLayout,
@@ -156,7 +202,7 @@ fn deform_bind_group(
     };
     let storage = |bytes: &[u8]| {
         // Bindings may not be empty: one zeroed entry stands for none.
-        let zero = [0u8; 64];
+        let zero = [0u8; MIN_STORAGE_BYTES as usize];
         device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
             label,
             contents: if bytes.is_empty() { &zero } else { bytes },
@@ -236,7 +282,7 @@ pub fn check_fits(id: MeshId, mesh: &Mesh, limit: u64) -> Result<()> {
             .map_or(0, |i| (i.len() as u64).saturating_mul(4));
         let mbytes = (p.positions.len() as u64)
             .saturating_mul(p.morph_targets.len() as u64)
-            .saturating_mul(32);
+            .saturating_mul(MORPH_BYTES_PER_VERTEX_TARGET);
         let bytes = vbytes.max(ibytes).max(mbytes);
         if bytes > limit || p.element_count() > u32::MAX as usize {
             return Err(RenderError::MeshTooBig {

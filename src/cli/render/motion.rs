@@ -17,7 +17,7 @@ use armature_render::scene_bounds;
 use armature_scenegraph::{Aabb, Scene};
 
 use crate::cli::CliError;
-use crate::cli::inspect::pose;
+use crate::cli::inspect as pose;
 
 /// Intervals the clip is divided into to find the box that the whole motion fits in.
 pub const FRAMING_SAMPLES: usize = 64;

@@ -20,8 +20,8 @@
 //!   counts as the whole array it stands for). A mesh's size counts an accessor that
 //!   several of its primitives share once, so it can be less than the sum of its
 //!   primitives'; this is `gltf-transform inspect`'s mesh `size`
-//!   ([`GltfSummary::mesh_bytes`](armature_loader::gltf::summary::GltfSummary::mesh_bytes)).
-//! * **GPU size** ([`gpu_bytes`]): the bytes `armature render` uploads for the primitive,
+//!   ([`GltfSummary::mesh_bytes`](crate::gltf::summary::GltfSummary::mesh_bytes)).
+//! * **GPU size** ([`UploadBytes`], when given): the bytes the renderer uploads for the primitive,
 //!   once per mesh however many nodes draw it: the vertex buffer (vertices × the
 //!   renderer's 48-byte interleaved vertex: position, normal, texture coordinates, colour),
 //!   the index buffer (indices × 4, `u32`), and for a mesh that is skinned or has morph
@@ -39,43 +39,16 @@
 
 use std::collections::HashMap;
 use std::fmt::Write as _;
-use std::mem::size_of;
 
-use armature::render::gpu_mesh::{PrimitiveDeform, SkinVertex, Vertex, is_deformable};
-use armature_loader::Loaded;
-use armature_loader::gltf::summary::{ImageSummary, MaterialSlots};
 use armature_scenegraph::{Material, Mesh, MeshId, MeshRef, Primitive, TextureId, Topology};
 use serde_json::{Value, json};
 
-/// The smallest storage buffer the renderer creates (an empty one holds 64 zero bytes).
-const MIN_STORAGE_BYTES: u64 = 64;
+use crate::Loaded;
+use crate::gltf::summary::{ImageSummary, MaterialSlots};
 
-/// Bytes per vertex and morph target of the renderer's morph deltas (position and normal,
-/// each as four `f32`).
-const MORPH_BYTES_PER_VERTEX_TARGET: u64 = 2 * 16;
-
-/// The bytes `armature render` uploads for primitive `p` of `mesh` (see the
-/// [module docs](self)); 0 for an empty primitive, which is not uploaded.
-pub fn gpu_bytes(mesh: &Mesh, p: &Primitive) -> u64 {
-    let vertices = p.positions.len() as u64;
-    if vertices == 0 || p.element_count() == 0 {
-        return 0;
-    }
-    let mut bytes = vertices * size_of::<Vertex>() as u64
-        + p.indices.as_ref().map_or(0, |i| i.len() as u64 * 4);
-    if is_deformable(mesh) {
-        let skin = if p.is_skinned() {
-            vertices * size_of::<SkinVertex>() as u64
-        } else {
-            0
-        };
-        let morph = vertices * p.morph_targets.len() as u64 * MORPH_BYTES_PER_VERTEX_TARGET;
-        bytes += size_of::<PrimitiveDeform>() as u64
-            + skin.max(MIN_STORAGE_BYTES)
-            + morph.max(MIN_STORAGE_BYTES);
-    }
-    bytes
-}
+/// The bytes a renderer uploads for each primitive of a mesh, in its order (the render
+/// crate's `armature_render::gpu_mesh::upload_bytes`), for the `gpu_bytes` fields.
+pub type UploadBytes = fn(&Mesh) -> Vec<u64>;
 
 /// The glTF attribute names of what a loaded primitive holds.
 fn loaded_attributes(p: &Primitive) -> Vec<String> {
@@ -116,8 +89,9 @@ pub struct PrimitiveInfo {
     pub material: Option<usize>,
     /// Morph targets.
     pub morph_targets: usize,
-    /// [`gpu_bytes`].
-    pub gpu_bytes: u64,
+    /// The bytes the renderer uploads for it ([`UploadBytes`]); `None` when no
+    /// renderer's sizes were given.
+    pub gpu_bytes: Option<u64>,
 }
 
 /// One mesh as `inspect` describes it.
@@ -156,8 +130,8 @@ impl MeshInfo {
         self.primitives.iter().filter_map(|p| p.drawn_indices).sum()
     }
 
-    /// GPU bytes of all primitives.
-    pub fn gpu_bytes(&self) -> u64 {
+    /// GPU bytes of all primitives (`None` without a renderer's sizes).
+    pub fn gpu_bytes(&self) -> Option<u64> {
         self.primitives.iter().map(|p| p.gpu_bytes).sum()
     }
 
@@ -173,7 +147,8 @@ impl MeshInfo {
 
 /// Every mesh of the load, in the loader's (file) order; a mesh id the scene's assets do
 /// not hold is left out.
-pub fn meshes(loaded: &Loaded) -> Vec<MeshInfo> {
+/// `upload` gives the GPU sizes (`None`: unknown).
+pub fn meshes(loaded: &Loaded, upload: Option<UploadBytes>) -> Vec<MeshInfo> {
     let assets = &loaded.scene.assets;
     let mut instances: HashMap<MeshId, usize> = HashMap::new();
     for (_, MeshRef(id)) in loaded.scene.iter::<MeshRef>() {
@@ -195,6 +170,7 @@ pub fn meshes(loaded: &Loaded) -> Vec<MeshInfo> {
                 .as_ref()
                 .and_then(|g| g.primitives.get(index))
                 .filter(|counts| counts.len() == mesh.primitives.len());
+            let gpu = upload.map(|f| f(mesh));
             let primitives = mesh
                 .primitives
                 .iter()
@@ -216,7 +192,7 @@ pub fn meshes(loaded: &Loaded) -> Vec<MeshInfo> {
                             .material
                             .and_then(|m| loaded.materials.iter().position(|&x| x == m)),
                         morph_targets: p.morph_targets.len(),
-                        gpu_bytes: gpu_bytes(mesh, p),
+                        gpu_bytes: gpu.as_ref().and_then(|g| g.get(i).copied()),
                     }
                 })
                 .collect();
@@ -469,19 +445,24 @@ pub fn describe(s: &mut String, loaded: &Loaded, meshes: &[MeshInfo], textures: 
                 count(m.drawn_indices(), "index", "indices")
             )
         };
+        let sizes: Vec<String> = [
+            m.size_bytes
+                .map(|n| format!("{} of accessors", human_bytes(n))),
+            m.gpu_bytes()
+                .map(|n| format!("{} on the GPU", human_bytes(n))),
+        ]
+        .into_iter()
+        .flatten()
+        .collect();
         let _ = writeln!(
             s,
-            "  [{}] {}  {}, {}, {}{drawn}, {}{} on the GPU{}{}",
+            "  [{}] {}  {}, {}, {}{drawn}{}{}{}",
             m.index,
             quoted(m.name.as_deref()),
             count(m.primitives.len() as u64, "primitive", "primitives"),
             count(m.vertices(), "vertex", "vertices"),
             count(m.indices(), "index", "indices"),
-            m.size_bytes.map_or(String::new(), |n| format!(
-                "{} of accessors, ",
-                human_bytes(n)
-            )),
-            human_bytes(m.gpu_bytes()),
+            sizes.iter().map(|t| format!(", {t}")).collect::<String>(),
             match m.morph_targets() {
                 0 => String::new(),
                 n => format!(", {}", count(n as u64, "morph target", "morph targets")),
@@ -601,33 +582,6 @@ pub fn describe(s: &mut String, loaded: &Loaded, meshes: &[MeshInfo], textures: 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use glam::Vec3;
-
-    #[test]
-    fn gpu_bytes_count_the_renderers_buffers() {
-        // The renderer's sizes this module's docs state.
-        assert_eq!(size_of::<Vertex>(), 48);
-        assert_eq!(size_of::<SkinVertex>(), 64);
-        assert_eq!(size_of::<PrimitiveDeform>(), 16);
-        let tri = Primitive::triangles(vec![Vec3::ZERO, Vec3::X, Vec3::Y], vec![0, 1, 2]);
-        let mesh = Mesh {
-            name: None,
-            primitives: vec![tri.clone()],
-            weights: Vec::new(),
-        };
-        assert_eq!(gpu_bytes(&mesh, &tri), 3 * 48 + 3 * 4);
-        // Two morph targets: 16 of counts + 64 (empty skin buffer) + 3·2·32 of deltas.
-        let mut morphed = tri.clone();
-        morphed.morph_targets = vec![Default::default(); 2];
-        let mesh = Mesh {
-            name: None,
-            primitives: vec![morphed.clone()],
-            weights: Vec::new(),
-        };
-        assert_eq!(gpu_bytes(&mesh, &morphed), 156 + 16 + 64 + 192);
-        let empty = Primitive::default();
-        assert_eq!(gpu_bytes(&mesh, &empty), 0);
-    }
 
     #[test]
     fn human_bytes_use_binary_units() {

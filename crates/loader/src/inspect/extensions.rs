@@ -1,14 +1,14 @@
 //! The glTF extensions a file uses and requires (`"extensions_used"` and
 //! `"extensions_required"` in `--json`, each entry `{"name", "supported"}`; two lines of
 //! the tree). `supported` means Armature reads the extension's data or may safely ignore
-//! it ([`SUPPORTED_EXTENSIONS`](armature_loader::gltf::document::SUPPORTED_EXTENSIONS));
+//! it ([`SUPPORTED_EXTENSIONS`](crate::gltf::document::SUPPORTED_EXTENSIONS));
 //! a file requiring an unsupported one does not load at all. Formats other than glTF have
 //! no extensions: both lists are empty.
 
 use std::fmt::Write as _;
 
-use armature_loader::Loaded;
-use armature_loader::gltf::summary::GltfSummary;
+use crate::Loaded;
+use crate::gltf::summary::GltfSummary;
 use serde_json::{Value, json};
 
 /// The extensions used and required, each with whether Armature supports it.

@@ -1,16 +1,13 @@
-//! `inspect --animation A --time T`: choosing a clip, posing the scene with it, and what
-//! is printed about animations, morph weights and skins.
-//!
-//! The pose is [`Loaded::pose`]'s (see [`armature_loader::pose`]).
+//! What an [`Inspection`](super::Inspection) says about animations, morph weights and
+//! skins, and about the clip a scene was posed with ([`Loaded::pose`]).
 
 use std::fmt::Write as _;
 
-use armature_loader::{Loaded, PoseError, PoseInfo};
+use crate::Loaded;
+use crate::pose::PoseInfo;
 use armature_scenegraph::{MeshRef, MorphWeights, NodeId, Scene};
 use glam::Mat4;
 use serde_json::{Value, json};
-
-use super::CliError;
 
 /// One line for the readable tree about the clip the scene was posed with.
 pub fn describe(p: &PoseInfo) -> String {
@@ -35,45 +32,6 @@ pub fn pose_json(p: &PoseInfo) -> Value {
     })
 }
 
-/// A [`PoseError`] as the CLI's one line about `--animation` or `--time`.
-pub fn flag_error(e: PoseError) -> CliError {
-    match e {
-        PoseError::NoAnimations => "--animation: the file has no animations".into(),
-        PoseError::NonFiniteTime(_) => format!("--time: {e}").into(),
-        PoseError::NoSuchIndex { .. } | PoseError::NoSuchName { .. } => format!("--{e}").into(),
-        e => e.to_string().into(),
-    }
-}
-
-/// Finds the clip `selector` names (an index, else the first clip of that name).
-pub fn choose(loaded: &Loaded, selector: &str) -> Result<usize, CliError> {
-    loaded.find_animation(selector).map_err(flag_error)
-}
-
-/// Parses `--time` (default 0): a finite number of seconds (finite as an `f32` too).
-pub fn parse_time(time: Option<&str>) -> Result<f64, CliError> {
-    let Some(text) = time else { return Ok(0.0) };
-    match text.trim().parse::<f64>() {
-        Ok(t) if t.is_finite() && (t as f32).is_finite() => Ok(t),
-        _ => Err(format!("--time {text:?}: expected a finite number of seconds").into()),
-    }
-}
-
-/// Poses `loaded` with the clip `selector` names at `time` ([`Loaded::pose`]).
-///
-/// # Errors
-/// No animations, an unknown or out-of-range selector, a time that is not a finite
-/// number, or a clip the player refuses; the message is one line.
-pub fn apply(
-    loaded: &mut Loaded,
-    selector: &str,
-    time: Option<&str>,
-) -> Result<PoseInfo, CliError> {
-    let index = choose(loaded, selector)?;
-    let t = parse_time(time)?;
-    loaded.pose(index, t).map_err(flag_error)
-}
-
 /// The morph weights a node draws with: its [`MorphWeights`], else its mesh's default
 /// weights, else zeros (one per target of the mesh's first primitive with targets);
 /// `None` when it has no mesh with morph targets.
@@ -95,32 +53,80 @@ pub fn node_weights(scene: &Scene, id: NodeId) -> Option<Vec<f32>> {
     })
 }
 
+/// One skin's object of the top-level `"skins"` array, without its joint matrices
+/// (`"joint_matrices": null`, filled by the caller).
+fn skin_head(index: usize, skin: &crate::Skin) -> Value {
+    json!({
+        "index": index,
+        "name": skin.name,
+        "joints": skin.joints,
+        "joint_matrices": null,
+    })
+}
+
+/// A skin's joint matrices in the pose shown; the scene is propagated, so a failure
+/// would be a stale id, reported as identity rather than aborting the output.
+fn joint_matrices(loaded: &Loaded, skin: &crate::Skin) -> Vec<Mat4> {
+    skin.joint_matrices(&loaded.scene)
+        .unwrap_or_else(|_| vec![Mat4::IDENTITY; skin.joints.len()])
+}
+
 /// The top-level `"skins"` array: every skin in file order with its joint matrices in
-/// the pose shown (a joint outside the scene posed by [`apply`] through its own parent
-/// chain, see [`Loaded::pose_unloaded_joints`]).
+/// the pose shown (a joint outside the scene posed through its own parent chain, see
+/// [`Loaded::pose_unloaded_joints`]).
 pub fn skins_json(loaded: &Loaded) -> Value {
     let skins: Vec<Value> = loaded
         .skins
         .iter()
         .enumerate()
         .map(|(index, skin)| {
-            // The scene is propagated, so joint nodes have world matrices; a failure would
-            // be a stale id, reported as identity rather than aborting the output.
-            let matrices: Vec<[f32; 16]> = skin
-                .joint_matrices(&loaded.scene)
-                .unwrap_or_else(|_| vec![Mat4::IDENTITY; skin.joints.len()])
+            let mut v = skin_head(index, skin);
+            v["joint_matrices"] = joint_matrices(loaded, skin)
                 .iter()
                 .map(Mat4::to_cols_array)
-                .collect();
-            json!({
-                "index": index,
-                "name": skin.name,
-                "joints": skin.joints,
-                "joint_matrices": matrices,
-            })
+                .collect::<Vec<_>>()
+                .into();
+            v
         })
         .collect();
     Value::Array(skins)
+}
+
+/// Writes [`skins_json`]'s text, one joint matrix at a time (a skin of a million joints
+/// holds its matrices, 64 bytes each, not a JSON value per number).
+pub(crate) fn write_skins(out: &mut impl std::io::Write, loaded: &Loaded) -> std::io::Result<()> {
+    out.write_all(b"[")?;
+    for (index, skin) in loaded.skins.iter().enumerate() {
+        if index > 0 {
+            out.write_all(b",")?;
+        }
+        let Value::Object(head) = skin_head(index, skin) else {
+            continue;
+        };
+        out.write_all(b"{")?;
+        for (i, (key, value)) in head.iter().enumerate() {
+            if i > 0 {
+                out.write_all(b",")?;
+            }
+            serde_json::to_writer(&mut *out, key)?;
+            out.write_all(b":")?;
+            if key != "joint_matrices" {
+                serde_json::to_writer(&mut *out, value)?;
+                continue;
+            }
+            out.write_all(b"[")?;
+            for (j, m) in joint_matrices(loaded, skin).iter().enumerate() {
+                if j > 0 {
+                    out.write_all(b",")?;
+                }
+                // As a JSON value holds an f32: widened to f64.
+                serde_json::to_writer(&mut *out, &m.to_cols_array().map(f64::from))?;
+            }
+            out.write_all(b"]")?;
+        }
+        out.write_all(b"}")?;
+    }
+    out.write_all(b"]")
 }
 
 /// The top-level `"animations"` array: every clip in file order with its name (`null`
