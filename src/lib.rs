@@ -15,6 +15,7 @@
 //! | [`loader`] | `armature-loader` | glTF/GLB, URDF, RON, OBJ/STL/COLLADA meshes, and writing back out |
 //! | `render` (feature `render`) | `armature-render` | headless or in-window drawing with wgpu |
 //! | [`inspect`] | `armature-loader` | a loaded file described: `armature inspect`'s JSON and tree |
+//! | `still` (feature `render`) | `armature-render` | a still image drawn as `armature render` draws it |
 //!
 //! ## Features
 //!
@@ -47,6 +48,8 @@
 
 pub mod builtin;
 pub mod inspect;
+#[cfg(feature = "render")]
+pub mod still;
 
 pub use armature_animation as animation;
 pub use armature_kinematics as kinematics;

@@ -9,7 +9,7 @@
 
 use std::path::PathBuf;
 
-use armature_loader::{LoadOptions, Loaded, PoseError, PoseInfo, SceneSelection};
+use armature_loader::{Loaded, PoseError, PoseInfo};
 
 use super::CliError;
 
@@ -18,16 +18,9 @@ use super::CliError;
 pub struct Args {
     /// The scene file (.gltf, .glb, .ron, .urdf, or a mesh file: .stl, .obj, .dae).
     pub file: PathBuf,
-    /// Which scene of a glTF file (index or name); default: the file's default scene.
-    #[arg(long)]
-    pub scene: Option<String>,
     /// Print one JSON object instead of a tree.
     #[arg(long)]
     pub json: bool,
-    /// Let the file name buffers and images outside its own folder (absolute paths,
-    /// `file:` URIs, `..`). Off by default: files from others cannot read your files.
-    #[arg(long)]
-    pub allow_outside_root: bool,
     /// Joint positions to set before printing, as a JSON object of joint name →
     /// position: a number (radians or metres), `[x, y, z, qx, qy, qz, qw]` for a
     /// floating joint, `[x, y, θ]` for a planar one. Mimic joints follow their leaders.
@@ -41,36 +34,14 @@ pub struct Args {
     /// holds the first keys; past the end holds the last).
     #[arg(long, value_name = "T", allow_hyphen_values = true)]
     pub time: Option<String>,
-    /// `--package NAME=DIR`, `--quiet`.
+    /// `--package NAME=DIR`, `--allow-outside-root`, `--scene N|NAME`, `--quiet`.
     #[command(flatten)]
     pub load: super::load_args::LoadArgs,
 }
 
 /// Runs the subcommand.
 pub fn run(args: Args) -> Result<(), CliError> {
-    let opts = args.load.apply(LoadOptions {
-        scene: args
-            .scene
-            .as_deref()
-            .map(SceneSelection::parse)
-            .unwrap_or_default(),
-        allow_outside_root: args.allow_outside_root,
-        ..Default::default()
-    });
-    let mut loaded = armature_loader::load(&args.file, &opts)?;
-    if args.scene.is_some()
-        && matches!(
-            loaded.format,
-            armature_loader::Format::Ron | armature_loader::Format::Urdf
-        )
-    {
-        return Err(format!(
-            "--scene applies to glTF files; {} is a {} file, which has no scenes",
-            args.file.display(),
-            loaded.format
-        )
-        .into());
-    }
+    let mut loaded = args.load.load(Some(&args.file), false)?;
     // As for render and convert: with --json the warnings are the object's `warnings`
     // list and nothing goes to stderr.
     if !args.json {

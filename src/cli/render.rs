@@ -13,21 +13,22 @@
 use std::io::{IsTerminal as _, Write as _};
 use std::path::{Path, PathBuf};
 
+use armature::still::{StillError, StillOptions, headless, motion_bounds, render_pose};
 use armature_animation::TrajectoryInterpolation;
 use armature_loader::Loaded;
+use armature_render::floor::add_floor;
 use armature_render::{
-    CameraSelector, FrameStats, Gpu, GpuOptions, HeadlessRenderer, RenderCamera, RenderError,
-    RendererOptions, ShadingMode, scene_bounds, scene_cameras, srgb8_to_linear,
+    CameraSelector, HeadlessRenderer, RenderCamera, RenderError, SizeLimit, scene_bounds,
+    scene_cameras,
 };
 use armature_scenegraph::{Aabb, Scene};
 use serde_json::{Map, Value, json};
 
 use super::CliError;
 use super::inspect as pose;
-use super::load_args::{LoadArgs, SceneArg};
+use super::load_args::LoadArgs;
 use super::report::{Report, file_size, input_summary};
 
-pub mod floor;
 pub mod motion;
 pub mod output;
 
@@ -117,10 +118,7 @@ pub struct Args {
     /// lines on stderr.
     #[arg(long)]
     pub json: bool,
-    /// `--scene N|NAME`.
-    #[command(flatten)]
-    pub scene: SceneArg,
-    /// `--package NAME=DIR`, `--quiet`.
+    /// `--package NAME=DIR`, `--allow-outside-root`, `--scene N|NAME`, `--quiet`.
     #[command(flatten)]
     pub load: LoadArgs,
 }
@@ -198,10 +196,10 @@ pub fn parse_color(s: &str) -> Result<[u8; 3], String> {
 }
 
 /// Loads `file` (any format the loader knows) or the built-in robot scene, propagated,
-/// with its animations, the scene `scene` selects (`--scene`; default: the file's default
-/// scene), its warnings told to `report`. URDF robots are z-up (ROS) while the renderer's
-/// cameras are y-up, so they are loaded turned upright (`UrdfOptions::y_up`). `flags` name
-/// package folders and silence warnings; `joints` (`--joints` JSON) is applied when given.
+/// with its animations, the scene `--scene` selects, its warnings told to `report`. URDF
+/// robots are z-up (ROS) while the renderer's cameras are y-up, so they are loaded turned
+/// upright ([`LoadOptions::y_up`](armature_loader::LoadOptions::y_up)); `joints`
+/// (`--joints` JSON) is applied when given.
 ///
 /// # Errors
 /// The file cannot be loaded, has no such scene (the message names those it has), has no
@@ -209,35 +207,18 @@ pub fn parse_color(s: &str) -> Result<[u8; 3], String> {
 pub fn load_with(
     file: Option<&Path>,
     flags: &LoadArgs,
-    scene: &SceneArg,
     joints: Option<&str>,
     report: &mut Report,
 ) -> Result<Loaded, CliError> {
-    if file.is_none() && scene.scene.is_some() {
-        return Err("--scene applies to glTF files; the built-in robot scene has no scenes".into());
-    }
-    let opts = scene.apply(flags.apply(armature_loader::LoadOptions::default()));
-    let is_urdf = file
-        .and_then(|p| p.extension())
-        .is_some_and(|e| e.eq_ignore_ascii_case("urdf"));
     let mut loaded = match file {
-        Some(path) if is_urdf => {
-            let options = armature_loader::urdf::UrdfOptions {
-                y_up: true,
-                ..armature_loader::urdf::UrdfOptions::for_load(&opts)
-            };
-            armature_loader::urdf::load(path, &options)
-                .map_err(|e| format!("cannot load {}: {e}", path.display()))?
-                .into_loaded()
+        Some(path) => {
+            let loaded = armature_loader::load(path, &flags.options(true))
+                .map_err(|e| format!("cannot load {}: {e}", path.display()))?;
+            flags.check_scene(path, &loaded)?;
+            loaded
         }
-        Some(path) => armature_loader::load(path, &opts)
-            .map_err(|e| format!("cannot load {}: {e}", path.display()))?,
-        None => {
-            armature_loader::ron::from_str(armature::builtin::ROBOT_RON, None, &Default::default())
-                .map_err(|e| format!("the built-in robot scene: {e}"))?
-        }
+        None => flags.load(None, true)?,
     };
-    scene.check(file, &loaded)?;
     report.warn_all(&loaded.warnings);
     if let Some(j) = joints {
         super::joints::apply_json(&mut loaded.scene, j)?;
@@ -246,45 +227,11 @@ pub fn load_with(
     Ok(loaded)
 }
 
-/// The camera for `args` (Armature's camera rule,
-/// [`armature_render::camera::default_scene_camera`]): the scene camera `--camera`
-/// selects; else a camera framing `framing` (default: the scene's bounds) from the orbit
-/// angles (`--orbit`, default 35°, 25°), even when the file has cameras; the scene's first
-/// camera only without `--orbit` when the scene has nothing to frame.
-pub fn choose_camera(
-    scene: &Scene,
-    camera: Option<&CameraSelector>,
-    orbit: Option<(f32, f32)>,
-    aspect: f32,
-    framing: Option<Aabb>,
-) -> Result<RenderCamera, CliError> {
-    if let Some(which) = camera {
-        return Ok(RenderCamera::from_scene(scene, which)?);
-    }
-    if framing.is_none() && orbit.is_none() {
-        if let Some(which) = armature_render::camera::default_scene_camera(scene) {
-            return Ok(RenderCamera::from_scene(scene, &which)?);
-        }
-    }
-    let (yaw, pitch) = orbit.unwrap_or(armature_render::camera::DEFAULT_ORBIT);
-    let bounds = framing.or_else(|| scene_bounds(scene)).unwrap_or(Aabb {
-        min: glam::Vec3::splat(-1.0),
-        max: glam::Vec3::splat(1.0),
-    });
-    Ok(RenderCamera::framing(
-        &bounds,
-        yaw.to_radians(),
-        pitch.to_radians(),
-        armature_render::camera::DEFAULT_YFOV,
-        aspect,
-    ))
-}
-
 /// What a run draws: one image, or an animation.
 #[derive(Clone, Copy, Debug, PartialEq)]
 enum Shot {
     /// One image; with a motion, posed at this time (0 without `--time`).
-    Still(f32),
+    Still(f64),
     /// Every frame of the motion.
     Animation,
 }
@@ -297,7 +244,7 @@ fn plan(args: &Args) -> Result<(Format, Shot), CliError> {
         Some(_) if !moving => {
             return Err("--time needs --animation or --trajectory (what to pose)".into());
         }
-        Some(t) => Shot::Still(pose::parse_time(Some(t))? as f32),
+        Some(t) => Shot::Still(pose::parse_time(Some(t))?),
         None if moving => Shot::Animation,
         None => Shot::Still(0.0),
     };
@@ -316,124 +263,40 @@ fn plan(args: &Args) -> Result<(Format, Shot), CliError> {
     Ok((format, shot))
 }
 
-/// Bytes of memory a headless render of `width`×`height` pixels with `samples` per pixel
-/// needs at the least: the target, the read-back buffer and the image read back (4 bytes a
-/// pixel each), the depth buffer (4 bytes a sample) and, with more than one sample, the
-/// multisampled colour buffer (4 bytes a sample).
-pub fn render_bytes(width: u32, height: u32, samples: u32) -> u64 {
-    let pixels = u64::from(width) * u64::from(height);
-    let samples = u64::from(samples.max(1));
-    let msaa = if samples > 1 { 4 * samples } else { 0 };
-    pixels * (3 * 4 + 4 * samples + msaa)
+/// A render error as the CLI's one line: an image too large, or a device out of memory,
+/// with the flags that need less (one sample per pixel needs a quarter of the
+/// multisampled buffers' memory).
+fn size_advice(e: RenderError, samples: u32) -> CliError {
+    let fewer = if samples > 1 { " or --samples 1" } else { "" };
+    match e {
+        RenderError::ImageTooBig {
+            limit: SizeLimit::Side { .. } | SizeLimit::Buffer { .. },
+            ..
+        } => format!("{e}; use a smaller --size").into(),
+        RenderError::ImageTooBig { .. } => format!("{e}; use a smaller --size{fewer}").into(),
+        RenderError::OutOfMemory { .. } => format!("{e}; try a smaller --size{fewer}").into(),
+        e => e.into(),
+    }
 }
 
-/// Checks that the device can draw a `width`×`height` image with `samples` per pixel:
-/// each side within its largest texture, the read-back buffer within its largest buffer,
-/// and, on a software adapter (which draws in main memory), [`render_bytes`] within
-/// `available` bytes of free memory when that is known.
-///
-/// # Errors
-/// One line saying which limit the size exceeds, and what to do.
-pub fn check_size(
-    (width, height): (u32, u32),
-    samples: u32,
-    limits: &wgpu::Limits,
-    adapter: &wgpu::AdapterInfo,
-    available: Option<u64>,
-) -> Result<(), String> {
-    const MIB: u64 = 1 << 20;
-    let max = limits.max_texture_dimension_2d;
-    if width > max || height > max {
-        return Err(format!(
-            "cannot render a {width}x{height} image on {}: its images are at most {max} pixels a side; use a smaller --size",
-            adapter.name
-        ));
+impl Args {
+    /// The library's options for these flags; `animation` and `time` as chosen.
+    fn still_options(&self, animation: Option<usize>, time: f64) -> StillOptions {
+        StillOptions {
+            width: self.size.0,
+            height: self.size.1,
+            camera: self.camera.clone(),
+            orbit: self.orbit,
+            background: self.background,
+            normals: self.normals,
+            samples: self.samples,
+            software: self.software,
+            shadow: self.shadow && !self.no_shadow,
+            floor: self.floor,
+            animation,
+            time,
+        }
     }
-    let row = u64::from(width * 4).div_ceil(u64::from(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT))
-        * u64::from(wgpu::COPY_BYTES_PER_ROW_ALIGNMENT);
-    let readback = row * u64::from(height);
-    if readback > limits.max_buffer_size {
-        return Err(format!(
-            "cannot render a {width}x{height} image on {}: reading it back needs a {} MiB buffer and its buffers are at most {} MiB; use a smaller --size",
-            adapter.name,
-            readback.div_ceil(MIB),
-            limits.max_buffer_size / MIB
-        ));
-    }
-    let need = render_bytes(width, height, samples);
-    let software = adapter.device_type == wgpu::DeviceType::Cpu;
-    if let Some(free) = available.filter(|&free| software && need > free) {
-        let fewer = if samples > 1 { " or --samples 1" } else { "" };
-        return Err(format!(
-            "cannot render a {width}x{height} image with {samples} sample(s) per pixel on {}: that needs about {} MiB of memory and {} MiB are free; use a smaller --size{fewer}",
-            adapter.name,
-            need.div_ceil(MIB),
-            free / MIB
-        ));
-    }
-    Ok(())
-}
-
-/// A render error as the CLI's one line: when the device ran out of memory for a
-/// `width`×`height` image with `samples` per pixel, the flags that need less (one sample
-/// per pixel needs a quarter of the multisampled buffers' memory; software drivers limit
-/// each buffer's size, so a large multisampled image can fail where a single-sampled one
-/// of the same size is drawn).
-fn out_of_memory_advice(e: RenderError, (width, height): (u32, u32), samples: u32) -> CliError {
-    let oom =
-        matches!(&e, RenderError::Gpu { reason, .. } if reason.starts_with("out of GPU memory"));
-    if !oom {
-        return e.into();
-    }
-    let fewer = if samples > 1 {
-        "--samples 1 (a quarter of the memory) or "
-    } else {
-        ""
-    };
-    format!(
-        "cannot render a {width}x{height} image with {samples} sample(s) per pixel: the device ran out of memory; try {fewer}a smaller --size"
-    )
-    .into()
-}
-
-/// Free memory in bytes (`MemAvailable` of `/proc/meminfo`), where the system says.
-fn available_memory() -> Option<u64> {
-    let info = std::fs::read_to_string("/proc/meminfo").ok()?;
-    let line = info.lines().find(|l| l.starts_with("MemAvailable:"))?;
-    let kib: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
-    Some(kib * 1024)
-}
-
-/// The renderer the flags ask for.
-fn renderer(args: &Args) -> Result<HeadlessRenderer, CliError> {
-    let mut options = RendererOptions {
-        samples: args.samples,
-        shading: if args.normals {
-            ShadingMode::Normals
-        } else {
-            ShadingMode::Lit
-        },
-        shadows: args.shadow && !args.no_shadow,
-        ..Default::default()
-    };
-    if let Some(bg) = args.background {
-        options.background = srgb8_to_linear(bg);
-    }
-    let gpu = if args.software {
-        GpuOptions::software_vulkan()
-    } else {
-        GpuOptions::any()
-    };
-    let gpu = Gpu::new(&gpu)?;
-    check_size(
-        args.size,
-        args.samples,
-        &gpu.device.limits(),
-        &gpu.adapter.get_info(),
-        available_memory(),
-    )?;
-    let (w, h) = args.size;
-    Ok(HeadlessRenderer::from_gpu(gpu, w, h, options)?)
 }
 
 /// Runs the subcommand.
@@ -444,37 +307,39 @@ pub fn run(args: Args) -> Result<(), CliError> {
     let mut loaded = load_with(
         args.file.as_deref(),
         &args.load,
-        &args.scene,
         args.joints.as_deref(),
         &mut report,
     )?;
-    let mut motion = motion(&args, &loaded)?;
+    let motion = motion(&args, &loaded)?;
     let animation = match &args.animation {
         Some(a) => Some(pose::choose(&loaded, a)?),
         None => None,
     };
     let mut summary = input_summary(args.file.as_deref(), &loaded);
-    let scene = &mut loaded.scene;
-    let mut framing = match motion.as_mut() {
-        Some(m) => m.bounds(scene)?,
-        None => None,
-    };
-    if args.floor {
-        // The model's box (over the whole motion when there is one) is what the camera
-        // frames; the floor is added after it is taken, and is not counted in the summary.
-        framing = framing.or_else(|| scene_bounds(scene));
-        if let Some(model) = &framing {
-            floor::add_floor(scene, model)?;
-        }
-    }
-    let mut studio = Studio {
-        renderer: renderer(&args)?,
-        args: &args,
-        framing,
-    };
     let written = match (shot, motion) {
-        (Shot::Still(t), motion) => studio.still(scene, motion, t, format, file, &mut report)?,
-        (Shot::Animation, Some(m)) => studio.animation(scene, m, format, file, &mut report)?,
+        (Shot::Still(t), motion) => {
+            still(&args, &mut loaded, motion, t, format, file, &mut report)?
+        }
+        (Shot::Animation, Some(mut m)) => {
+            let (scene, skins) = (&mut loaded.scene, &mut loaded.skins[..]);
+            let mut framing = motion_bounds(&mut m.clip, scene, skins)?;
+            if args.floor {
+                // The camera frames the model; the floor is added after its box is
+                // taken, and is not counted in the summary.
+                framing = framing.or_else(|| scene_bounds(scene));
+                if let Some(model) = &framing {
+                    add_floor(scene, model)?;
+                }
+            }
+            let renderer = headless(&args.still_options(None, 0.0))
+                .map_err(|e| size_advice(e, args.samples))?;
+            let mut studio = Studio {
+                renderer,
+                args: &args,
+                framing,
+            };
+            studio.animation(&mut loaded, m, format, file, &mut report)?
+        }
         (Shot::Animation, None) => {
             return Err("an animation needs --animation or --trajectory".into());
         }
@@ -487,6 +352,70 @@ pub fn run(args: Args) -> Result<(), CliError> {
     );
     summary.extend(written.fields);
     report.finish(&written.line, summary)
+}
+
+/// The summary's fields every output has.
+fn output_fields(args: &Args, format: Format, animated: bool) -> Map<String, Value> {
+    let (w, h) = args.size;
+    let mut m = Map::new();
+    m.insert("output".into(), json!(args.output.display().to_string()));
+    m.insert(
+        "output_format".into(),
+        json!(output_format_key(format, animated)),
+    );
+    m.insert("bytes".into(), json!(file_size(&args.output)));
+    m.insert("width".into(), json!(w));
+    m.insert("height".into(), json!(h));
+    m
+}
+
+/// One image ([`armature::still::render_pose`]), posed at `t` when something moves.
+fn still(
+    args: &Args,
+    loaded: &mut Loaded,
+    motion: Option<Motion>,
+    t: f64,
+    format: Format,
+    mut file: PendingFile,
+    report: &mut Report,
+) -> Result<Written, CliError> {
+    let moving = motion.is_some();
+    let mut clip = motion.map(|m| m.clip);
+    let options = args.still_options(None, t);
+    let shot = render_pose(
+        &mut loaded.scene,
+        &mut loaded.skins,
+        clip.as_mut(),
+        &options,
+    )
+    .map_err(|e| match e {
+        StillError::Render(e) => size_advice(e, args.samples),
+        e => e.into(),
+    })?;
+    report.warn_all(&shot.stats.warnings);
+    output::write_still(&mut file, format, &shot.image)?;
+    file.commit()?;
+    let (w, h) = args.size;
+    let line = format!(
+        "wrote {} ({w}x{h}, {} draw calls, {} triangles, {})",
+        args.output.display(),
+        shot.stats.draw_calls,
+        shot.stats.triangles,
+        shot.adapter,
+    );
+    let mut fields = output_fields(args, format, false);
+    fields.extend(json_map(json!({
+        "frames": 1,
+        "fps": null,
+        "duration": null,
+        "looping": false,
+        "time": moving.then_some(t as f32),
+        "camera": camera_json(&loaded.scene, &shot.camera),
+        "draw_calls": shot.stats.draw_calls,
+        "triangles": shot.stats.triangles,
+        "adapter": shot.adapter,
+    })));
+    Ok(Written { line, fields })
 }
 
 /// What a run wrote: the `wrote …` line, and the summary's fields about the output.
@@ -555,90 +484,19 @@ struct Studio<'a> {
 impl Studio<'_> {
     fn camera(&self, scene: &Scene) -> Result<RenderCamera, CliError> {
         let (w, h) = self.args.size;
-        choose_camera(
+        Ok(RenderCamera::choose(
             scene,
             self.args.camera.as_ref(),
             self.args.orbit,
             w as f32 / h as f32,
             self.framing,
-        )
-    }
-
-    /// One frame and its statistics; running out of memory says which flags need less.
-    fn draw(
-        &mut self,
-        scene: &Scene,
-        camera: &RenderCamera,
-    ) -> Result<(armature_render::image::RgbaImage, FrameStats), CliError> {
-        self.renderer
-            .render_with_stats(scene, camera)
-            .map_err(|e| out_of_memory_advice(e, self.args.size, self.args.samples))
-    }
-
-    /// The summary's fields every output has.
-    fn output_fields(&self, format: Format, animated: bool) -> Map<String, Value> {
-        let (w, h) = self.args.size;
-        let mut m = Map::new();
-        m.insert(
-            "output".into(),
-            json!(self.args.output.display().to_string()),
-        );
-        m.insert(
-            "output_format".into(),
-            json!(output_format_key(format, animated)),
-        );
-        m.insert("bytes".into(), json!(file_size(&self.args.output)));
-        m.insert("width".into(), json!(w));
-        m.insert("height".into(), json!(h));
-        m
-    }
-
-    /// One image, posed at `t` when something moves.
-    fn still(
-        &mut self,
-        scene: &mut Scene,
-        motion: Option<Motion>,
-        t: f32,
-        format: Format,
-        mut file: PendingFile,
-        report: &mut Report,
-    ) -> Result<Written, CliError> {
-        let moving = motion.is_some();
-        if let Some(mut m) = motion {
-            m.pose(scene, t)?;
-        }
-        let camera = self.camera(scene)?;
-        let (image, stats) = self.draw(scene, &camera)?;
-        report.warn_all(&stats.warnings);
-        output::write_still(&mut file, format, &image)?;
-        file.commit()?;
-        let (w, h) = self.args.size;
-        let adapter = self.renderer.adapter_info().name;
-        let line = format!(
-            "wrote {} ({w}x{h}, {} draw calls, {} triangles, {adapter})",
-            self.args.output.display(),
-            stats.draw_calls,
-            stats.triangles,
-        );
-        let mut fields = self.output_fields(format, false);
-        fields.extend(json_map(json!({
-            "frames": 1,
-            "fps": null,
-            "duration": null,
-            "looping": false,
-            "time": moving.then_some(t),
-            "camera": camera_json(scene, &camera),
-            "draw_calls": stats.draw_calls,
-            "triangles": stats.triangles,
-            "adapter": adapter,
-        })));
-        Ok(Written { line, fields })
+        )?)
     }
 
     /// Every frame of `m` into an animated GIF or APNG.
     fn animation(
         &mut self,
-        scene: &mut Scene,
+        loaded: &mut Loaded,
         mut m: Motion,
         format: Format,
         mut file: PendingFile,
@@ -668,12 +526,17 @@ impl Studio<'_> {
             let mut writer =
                 AnimationWriter::new(&mut out, &args.output, format, args.size, playback)?;
             for i in 0..timeline.frames() {
-                m.pose(scene, timeline.time(i))?;
+                m.clip
+                    .pose_parts(&mut loaded.scene, &mut loaded.skins, timeline.time(i))?;
+                let scene = &loaded.scene;
                 let camera = self.camera(scene)?;
                 if first_camera.is_none() {
                     first_camera = Some(camera_json(scene, &camera));
                 }
-                let (image, stats) = self.draw(scene, &camera)?;
+                let (image, stats) = self
+                    .renderer
+                    .render_with_stats(scene, &camera)
+                    .map_err(|e| size_advice(e, self.args.samples))?;
                 draw_calls = draw_calls.max(stats.draw_calls);
                 triangles = triangles.max(stats.triangles);
                 for w in stats.warnings {
@@ -706,7 +569,7 @@ impl Studio<'_> {
             m.label,
             if args.looping { ", looping" } else { "" },
         );
-        let mut fields = self.output_fields(format, true);
+        let mut fields = output_fields(args, format, true);
         fields.extend(json_map(json!({
             "frames": timeline.frames(),
             "fps": fps,
@@ -750,132 +613,6 @@ fn progress_bar(frames: usize, output: &Path) -> Option<indicatif::ProgressBar> 
 mod tests {
     use super::*;
 
-    /// The camera rule: the built-in robot has a camera, yet without --camera the view
-    /// frames the whole scene from 35°, 25°; --camera 0 is the robot's own camera; a scene
-    /// with nothing to frame but a camera is drawn through it.
-    #[test]
-    fn choose_camera_frames_the_model_unless_a_file_camera_is_asked_for() {
-        let robot = load_with(
-            None,
-            &super::super::load_args::LoadArgs::default(),
-            &SceneArg::default(),
-            None,
-            &mut Report::new(false, true),
-        )
-        .unwrap()
-        .scene;
-        let own = RenderCamera::from_scene(&robot, &CameraSelector::Index(0)).unwrap();
-        let framed = choose_camera(&robot, None, None, 4.0 / 3.0, None).unwrap();
-        let (yaw, pitch) = armature_render::camera::DEFAULT_ORBIT;
-        let expected = RenderCamera::framing(
-            &scene_bounds(&robot).unwrap(),
-            yaw.to_radians(),
-            pitch.to_radians(),
-            armature_render::camera::DEFAULT_YFOV,
-            4.0 / 3.0,
-        );
-        assert_eq!(framed, expected);
-        assert_ne!(framed, own);
-        let asked = choose_camera(&robot, Some(&CameraSelector::Index(0)), None, 1.0, None);
-        assert_eq!(asked.unwrap(), own);
-        let mut empty = Scene::new();
-        let n = empty
-            .spawn(None, armature_scenegraph::Transform::IDENTITY)
-            .unwrap();
-        let camera = armature_scenegraph::Camera {
-            name: Some("only".into()),
-            projection: own.projection,
-        };
-        empty.insert(n, camera).unwrap();
-        empty.update();
-        let only = choose_camera(&empty, None, None, 1.0, None).unwrap();
-        assert_eq!(
-            only,
-            RenderCamera::from_scene(&empty, &CameraSelector::Index(0)).unwrap()
-        );
-    }
-
-    fn adapter(device_type: wgpu::DeviceType) -> wgpu::AdapterInfo {
-        wgpu::AdapterInfo {
-            name: "llvmpipe".into(),
-            ..wgpu::AdapterInfo::new(device_type, wgpu::Backend::Vulkan)
-        }
-    }
-
-    #[test]
-    fn out_of_memory_names_the_flags_that_need_less() {
-        let oom = || RenderError::Gpu {
-            what: "a frame",
-            reason: "out of GPU memory (Out of Memory); a smaller image needs less".into(),
-        };
-        let e = out_of_memory_advice(oom(), (12000, 12000), 4).to_string();
-        assert_eq!(
-            e,
-            "cannot render a 12000x12000 image with 4 sample(s) per pixel: the device ran out of memory; try --samples 1 (a quarter of the memory) or a smaller --size"
-        );
-        let e = out_of_memory_advice(oom(), (16384, 16384), 1).to_string();
-        assert!(
-            e.ends_with("ran out of memory; try a smaller --size"),
-            "{e}"
-        );
-        // Other errors pass through unchanged.
-        let other = RenderError::Gpu {
-            what: "a frame",
-            reason: "a validation error".into(),
-        };
-        let text = other.to_string();
-        assert_eq!(out_of_memory_advice(other, (8, 8), 4).to_string(), text);
-    }
-
-    #[test]
-    fn render_bytes_counts_every_buffer() {
-        // 10x10 with 4 samples: target, read-back, image (3 x 4 bytes), depth (4 x 4) and
-        // the multisampled colour (4 x 4): 44 bytes a pixel.
-        assert_eq!(render_bytes(10, 10, 4), 100 * 44);
-        // One sample: no multisampled colour, depth of one sample: 16 bytes a pixel.
-        assert_eq!(render_bytes(10, 10, 1), 100 * 16);
-        // 16384x16384 x 44 bytes does not overflow: 11 GiB.
-        assert_eq!(render_bytes(16384, 16384, 4), 16384 * 16384 * 44);
-    }
-
-    #[test]
-    fn sizes_past_the_device_limits_are_one_line_refusals() {
-        let limits = wgpu::Limits {
-            max_texture_dimension_2d: 16384,
-            max_buffer_size: 256 << 20,
-            ..wgpu::Limits::default()
-        };
-        let gpu = adapter(wgpu::DeviceType::DiscreteGpu);
-        let cpu = adapter(wgpu::DeviceType::Cpu);
-        // Within the side limit, the read-back of 8192 x 8192 x 4 bytes = 256 MiB fits
-        // exactly; one more row does not.
-        assert_eq!(check_size((8192, 8192), 4, &limits, &gpu, Some(0)), Ok(()));
-        let e = check_size((8192, 8193), 4, &limits, &gpu, None).unwrap_err();
-        assert!(
-            e.contains("257 MiB buffer") && e.contains("at most 256 MiB"),
-            "{e}"
-        );
-        let e = check_size((16385, 10), 1, &limits, &gpu, None).unwrap_err();
-        assert!(
-            e.contains("16385x10") && e.contains("at most 16384 pixels a side"),
-            "{e}"
-        );
-        // A software adapter draws in main memory: 1000 x 1000 x 44 bytes = 42 MiB.
-        let need = render_bytes(1000, 1000, 4);
-        assert_eq!(
-            check_size((1000, 1000), 4, &limits, &cpu, Some(need)),
-            Ok(())
-        );
-        let e = check_size((1000, 1000), 4, &limits, &cpu, Some(need - 1)).unwrap_err();
-        assert!(
-            e.contains("about 42 MiB") && e.contains("--samples 1") && !e.contains('\n'),
-            "{e}"
-        );
-        // Free memory unknown, or a GPU (its own memory): not refused up front.
-        assert_eq!(check_size((1000, 1000), 4, &limits, &cpu, None), Ok(()));
-        assert_eq!(check_size((1000, 1000), 4, &limits, &gpu, Some(1)), Ok(()));
-    }
-
     #[test]
     fn argument_parsers() {
         assert_eq!(parse_size("800x600"), Ok((800, 600)));
@@ -885,5 +622,24 @@ mod tests {
         assert_eq!(parse_color("#30343b"), Ok([0x30, 0x34, 0x3b]));
         assert_eq!(parse_color("FF0000"), Ok([255, 0, 0]));
         assert!(parse_color("#12345").is_err() && parse_color("#gg0000").is_err());
+    }
+
+    #[test]
+    fn out_of_memory_names_the_flags_that_need_less() {
+        let oom = || RenderError::OutOfMemory {
+            what: "a frame",
+            reason: "Out of Memory".into(),
+        };
+        let e = size_advice(oom(), 4).to_string();
+        assert!(
+            e.ends_with("needs less; try a smaller --size or --samples 1"),
+            "{e}"
+        );
+        let e = size_advice(oom(), 1).to_string();
+        assert!(e.ends_with("try a smaller --size"), "{e}");
+        // Other errors pass through unchanged.
+        let other = RenderError::NonFiniteBounds;
+        let text = other.to_string();
+        assert_eq!(size_advice(other, 4).to_string(), text);
     }
 }

@@ -72,10 +72,6 @@ pub struct Args {
     /// Put a grey floor under the model (touching its lowest point, six times its size).
     #[arg(long)]
     pub floor: bool,
-    /// The scene to show (glTF files with several): index or name; default: the file's
-    /// default scene.
-    #[command(flatten)]
-    pub scene: super::load_args::SceneArg,
     /// Start with this animation: a non-negative integer is an animation index, anything
     /// else the name of the first animation so named (default: the first).
     #[arg(long, value_name = "A", allow_hyphen_values = true)]
@@ -85,7 +81,7 @@ pub struct Args {
     /// its limits; the title bar shows it. Mimic joints follow.
     #[arg(long, value_name = "JSON")]
     pub joints: Option<String>,
-    /// `--package NAME=DIR`, `--quiet`.
+    /// `--package NAME=DIR`, `--allow-outside-root`, `--scene N|NAME`, `--quiet`.
     #[command(flatten)]
     pub load: super::load_args::LoadArgs,
 }
@@ -747,7 +743,6 @@ pub fn run(args: Args) -> Result<(), CliError> {
     let mut loaded = super::render::load_with(
         args.file.as_deref(),
         &args.load,
-        &args.scene,
         args.joints.as_deref(),
         &mut report,
     )?;
@@ -759,7 +754,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
     let model_bounds = scene_bounds(&scene);
     if let (true, Some(model)) = (args.floor, &model_bounds) {
         // After the camera's box is taken: the view frames the model, not the floor.
-        super::render::floor::add_floor(&mut scene, model)?;
+        armature_render::floor::add_floor(&mut scene, model)?;
     }
     let start_camera = match args
         .camera
@@ -840,7 +835,6 @@ mod tests {
         let mut loaded = super::super::render::load_with(
             None,
             &super::super::load_args::LoadArgs::default(),
-            &Default::default(),
             None,
             &mut super::super::report::Report::new(false, true),
         )

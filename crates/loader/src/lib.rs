@@ -60,6 +60,7 @@ mod options;
 mod paths;
 pub mod pose;
 pub mod ron;
+pub mod save;
 mod skin;
 mod trust;
 #[cfg(feature = "urdf")]
@@ -74,5 +75,6 @@ pub use loaded::{Format, Loaded, NodeSource, SceneInfo, SourceMap};
 pub use options::{Limits, LoadOptions, SceneSelection};
 pub use paths::base_folder;
 pub use pose::{ClipPose, PoseError, PoseInfo};
+pub use save::{SaveError, SaveOptions, save};
 pub use skin::{Skin, SkinRef};
 pub use trust::{BudgetError, ReadError, TrustError};

@@ -123,12 +123,24 @@ pub struct LoadOptions {
     /// (`Loaded::textures` is all `None`), which is faster when only the hierarchy
     /// matters. Off by default: images are decoded into textures.
     pub skip_images: bool,
+    /// Turn a z-up file upright, so that +y is up as in glTF and the renderer's cameras:
+    /// a URDF (ROS's z-up convention) gets `Rx(−90°)` on each root link
+    /// ([`UrdfOptions::y_up`](crate::urdf::UrdfOptions::y_up)). Formats that are y-up
+    /// already (glTF, RON, STL/OBJ/COLLADA as loaded) are unchanged. Off by default: link
+    /// poses are exactly the file's. `armature render`, `view` and `convert` to glTF set it.
+    pub y_up: bool,
 }
 
 impl LoadOptions {
     /// The options with another scene selection.
     pub fn with_scene(mut self, scene: SceneSelection) -> Self {
         self.scene = scene;
+        self
+    }
+
+    /// The options turning z-up files upright (see [`LoadOptions::y_up`]).
+    pub fn with_y_up(mut self, y_up: bool) -> Self {
+        self.y_up = y_up;
         self
     }
 

@@ -196,6 +196,44 @@ impl RenderCamera {
         )
     }
 
+    /// Armature's camera rule (`armature render` and `view`): the scene camera `camera`
+    /// selects; else a camera framing `framing` (default: [`scene_bounds`]) from the
+    /// orbit angles `orbit` in degrees (default [`DEFAULT_ORBIT`]), even when the file has
+    /// cameras; the scene's first camera ([`default_scene_camera`]) only without `orbit`
+    /// when the scene has nothing to frame.
+    ///
+    /// # Errors
+    /// [`RenderError::NoSuchCamera`] for a selector the scene has no camera for.
+    pub fn choose(
+        scene: &Scene,
+        camera: Option<&CameraSelector>,
+        orbit: Option<(f32, f32)>,
+        aspect: f32,
+        framing: Option<Aabb>,
+    ) -> Result<Self> {
+        if let Some(which) = camera {
+            return RenderCamera::from_scene(scene, which);
+        }
+        if framing.is_none()
+            && orbit.is_none()
+            && let Some(which) = default_scene_camera(scene)
+        {
+            return RenderCamera::from_scene(scene, &which);
+        }
+        let (yaw, pitch) = orbit.unwrap_or(DEFAULT_ORBIT);
+        let bounds = framing.or_else(|| scene_bounds(scene)).unwrap_or(Aabb {
+            min: Vec3::splat(-1.0),
+            max: Vec3::splat(1.0),
+        });
+        Ok(RenderCamera::framing(
+            &bounds,
+            yaw.to_radians(),
+            pitch.to_radians(),
+            DEFAULT_YFOV,
+            aspect,
+        ))
+    }
+
     /// The view matrix (world to camera).
     pub fn view(&self) -> Mat4 {
         Mat4::from_rotation_translation(self.rotation, self.position).inverse()

@@ -30,7 +30,34 @@ pub enum RenderError {
     /// The device was lost (driver reset, GPU removed, out of memory); create a new renderer.
     #[error("the GPU device was lost: {0}; create a new renderer (and device) to continue")]
     DeviceLost(String),
-    /// wgpu reported a validation or out-of-memory error for a frame or an upload.
+    /// The device ran out of memory for a frame or an upload.
+    #[error(
+        "the GPU ran out of memory for {what} ({reason}); a smaller image or fewer samples per pixel needs less"
+    )]
+    OutOfMemory {
+        /// What was being done.
+        what: &'static str,
+        /// wgpu's message.
+        reason: String,
+    },
+    /// An image larger than the device or the process's memory can hold, refused before
+    /// anything is allocated ([`crate::budget::check_image_size`]).
+    #[error(
+        "cannot render a {width}x{height} image with {samples} sample(s) per pixel on {adapter}: {limit}"
+    )]
+    ImageTooBig {
+        /// Width in pixels.
+        width: u32,
+        /// Height in pixels.
+        height: u32,
+        /// Samples per pixel.
+        samples: u32,
+        /// The adapter's name.
+        adapter: String,
+        /// The limit exceeded.
+        limit: SizeLimit,
+    },
+    /// wgpu reported a validation error for a frame or an upload.
     #[error("the GPU rejected {what}: {reason}")]
     Gpu {
         /// What was being done.
@@ -123,7 +150,68 @@ pub enum RenderError {
     /// A scene query failed (stale node id).
     #[error(transparent)]
     Scene(#[from] SceneError),
+    /// A floor or a framing asked for around bounds that are not finite.
+    #[error("the model's bounds are not finite")]
+    NonFiniteBounds,
 }
 
 /// `Result` with [`RenderError`].
 pub type Result<T, E = RenderError> = std::result::Result<T, E>;
+
+/// Which limit an image exceeds ([`RenderError::ImageTooBig`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SizeLimit {
+    /// A side past the device's largest texture.
+    Side {
+        /// The largest side, in pixels.
+        max: u32,
+    },
+    /// The read-back buffer past the device's largest buffer.
+    Buffer {
+        /// Bytes needed.
+        need: u64,
+        /// The largest buffer, in bytes.
+        max: u64,
+    },
+    /// More than the system's free memory (a software adapter draws in main memory).
+    Memory {
+        /// Bytes needed.
+        need: u64,
+        /// Bytes free.
+        free: u64,
+    },
+    /// More than the process may still map under its address-space limit (`ulimit -v`).
+    AddressSpace {
+        /// Bytes needed.
+        need: u64,
+        /// Bytes left under the limit.
+        left: u64,
+    },
+}
+
+impl std::fmt::Display for SizeLimit {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        const MIB: u64 = 1 << 20;
+        match *self {
+            SizeLimit::Side { max } => write!(f, "its images are at most {max} pixels a side"),
+            SizeLimit::Buffer { need, max } => write!(
+                f,
+                "reading it back needs a {} MiB buffer and its buffers are at most {} MiB",
+                need.div_ceil(MIB),
+                max / MIB
+            ),
+            SizeLimit::Memory { need, free } => write!(
+                f,
+                "that needs about {} MiB of memory and {} MiB are free",
+                need.div_ceil(MIB),
+                free / MIB
+            ),
+            SizeLimit::AddressSpace { need, left } => write!(
+                f,
+                "that needs about {} MiB of memory and the process's address-space limit (ulimit -v) leaves {} MiB",
+                need.div_ceil(MIB),
+                left / MIB
+            ),
+        }
+    }
+}

@@ -33,6 +33,7 @@ pub struct HeadlessRenderer {
     view: wgpu::TextureView,
     readback: Readback,
     lost: Arc<Mutex<Option<String>>>,
+    samples: u32,
 }
 
 impl HeadlessRenderer {
@@ -50,11 +51,15 @@ impl HeadlessRenderer {
         Self::from_gpu(Gpu::new(gpu)?, width, height, options)
     }
 
-    /// As [`HeadlessRenderer::new`] on an opened device.
+    /// As [`HeadlessRenderer::new`] on an opened device. The size is checked first
+    /// against the device's limits and the memory the process may use
+    /// ([`check_image_size`](crate::budget::check_image_size)).
     ///
     /// # Errors
-    /// [`RenderError::InvalidSize`], [`RenderError::Gpu`].
+    /// [`RenderError::InvalidSize`], [`RenderError::ImageTooBig`], [`RenderError::Gpu`].
     pub fn from_gpu(gpu: Gpu, width: u32, height: u32, options: RendererOptions) -> Result<Self> {
+        let samples = options.samples;
+        Self::check(&gpu, (width, height), samples)?;
         let lost = Arc::new(Mutex::new(None));
         let flag = lost.clone();
         gpu.device.set_device_lost_callback(move |reason, message| {
@@ -78,7 +83,18 @@ impl HeadlessRenderer {
             view,
             readback,
             lost,
+            samples,
         })
+    }
+
+    fn check(gpu: &Gpu, size: (u32, u32), samples: u32) -> Result<()> {
+        crate::budget::check_image_size(
+            size,
+            samples,
+            &gpu.device.limits(),
+            &gpu.adapter.get_info(),
+            &crate::budget::HostMemory::query(),
+        )
     }
 
     fn make_target(
@@ -116,9 +132,10 @@ impl HeadlessRenderer {
     /// Changes the image size.
     ///
     /// # Errors
-    /// [`RenderError::InvalidSize`].
+    /// [`RenderError::InvalidSize`], [`RenderError::ImageTooBig`].
     pub fn resize(&mut self, width: u32, height: u32) -> Result<()> {
         if (width, height) != self.size {
+            Self::check(&self.gpu, (width, height), self.samples)?;
             let (t, v, b) = Self::make_target(&self.gpu.device, width, height)?;
             (self.target, self.view, self.readback) = (t, v, b);
             self.size = (width, height);

@@ -84,12 +84,14 @@
 //! [`Scene::update`]: armature_scenegraph::Scene::update
 //! [`Scene::changed_ranges`]: armature_scenegraph::Scene::changed_ranges
 
+pub mod budget;
 pub mod camera;
 pub mod controller;
 pub mod deform;
 pub mod draw;
 mod embed;
 mod error;
+pub mod floor;
 pub mod gpu;
 pub mod gpu_mesh;
 pub mod headless;
@@ -103,7 +105,7 @@ pub mod shadow;
 
 pub use camera::{CameraSelector, RenderCamera, scene_bounds, scene_cameras};
 pub use controller::OrbitController;
-pub use error::{RenderError, Result};
+pub use error::{RenderError, Result, SizeLimit};
 pub use gpu::{Gpu, GpuOptions};
 pub use headless::HeadlessRenderer;
 pub use renderer::{FrameStats, Renderer, RendererOptions, ShadingMode, srgb8_to_linear};

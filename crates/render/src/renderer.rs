@@ -222,12 +222,9 @@ pub(crate) fn scoped<T>(
     // Running out of memory comes first: the validation errors that follow it (views of
     // textures that could not be made) are its consequences.
     if let Some(e) = o {
-        return Err(RenderError::Gpu {
+        return Err(RenderError::OutOfMemory {
             what,
-            reason: format!(
-                "out of GPU memory ({}); a smaller image or fewer samples per pixel needs less",
-                one_line(&e.to_string())
-            ),
+            reason: one_line(&e.to_string()),
         });
     }
     if let Some(e) = v {

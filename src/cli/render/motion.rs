@@ -5,31 +5,26 @@
 //! Clip time runs from 0 to the clip's duration (its largest key time); before a
 //! channel's first key it holds the first value, after the last key the last (glTF's
 //! rule, and what `inspect --animation --time` shows). The camera that frames the scene
-//! frames the whole motion — the union of the scene's bounds at [`FRAMING_SAMPLES`] + 1
-//! evenly spaced times — so the model moves in a still frame instead of the frame
-//! following the model, and a still at `--time T` is the animation's frame at `T`.
+//! frames the whole motion ([`armature::still::motion_bounds`]), so the model moves in a
+//! still frame instead of the frame following the model, and a still at `--time T` is
+//! the animation's frame at `T`.
 
 use std::path::Path;
 
 use armature_animation::{Trajectory, TrajectoryInterpolation};
-use armature_loader::{ClipPose, Loaded, Skin};
-use armature_render::scene_bounds;
-use armature_scenegraph::{Aabb, Scene};
+use armature_loader::{ClipPose, Loaded};
+use armature_scenegraph::Scene;
 
 use crate::cli::CliError;
 use crate::cli::inspect as pose;
-
-/// Intervals the clip is divided into to find the box that the whole motion fits in.
-pub const FRAMING_SAMPLES: usize = 64;
 
 /// At most this many frames in one animated image.
 pub const MAX_FRAMES: usize = 10_000;
 
 /// A clip bound to the scene, ready to pose it at any time.
 pub struct Motion {
-    clip: ClipPose,
-    /// The file's skins, whose joints outside the loaded scene the clip poses.
-    skins: Vec<Skin>,
+    /// The clip, bound to the scene.
+    pub clip: ClipPose,
     /// What is played, for messages: `animation 0 "walk"`, `trajectory wave.csv`.
     pub label: String,
 }
@@ -48,7 +43,6 @@ impl Motion {
         };
         Ok(Motion {
             clip: ClipPose::new(loaded, index, looping).map_err(pose::flag_error)?,
-            skins: loaded.skins.clone(),
             label,
         })
     }
@@ -76,7 +70,6 @@ impl Motion {
             .map_err(|e| format!("{}: {e}", path.display()))?;
         Ok(Motion {
             clip: ClipPose::from_clip(scene, clip, looping).map_err(pose::flag_error)?,
-            skins: Vec::new(),
             label: format!("trajectory {}", path.display()),
         })
     }
@@ -84,31 +77,6 @@ impl Motion {
     /// The clip's duration in seconds.
     pub fn duration(&self) -> f32 {
         self.clip.duration()
-    }
-
-    /// Poses `scene` at clip time `t` and propagates it ([`ClipPose::pose_parts`]).
-    ///
-    /// # Errors
-    /// A non-finite `t`, or an animated node removed since binding.
-    pub fn pose(&mut self, scene: &mut Scene, t: f32) -> Result<(), CliError> {
-        Ok(self.clip.pose_parts(scene, &mut self.skins, t)?)
-    }
-
-    /// The box the scene's drawn meshes stay in over the whole clip (see the module
-    /// docs). Leaves the scene posed at the last sample.
-    ///
-    /// # Errors
-    /// As [`Motion::pose`].
-    pub fn bounds(&mut self, scene: &mut Scene) -> Result<Option<Aabb>, CliError> {
-        let mut all: Option<Aabb> = None;
-        for i in 0..=FRAMING_SAMPLES {
-            let t = self.duration() * i as f32 / FRAMING_SAMPLES as f32;
-            self.pose(scene, t)?;
-            if let Some(b) = scene_bounds(scene) {
-                all = Some(all.map_or(b, |a| a.union(b)));
-            }
-        }
-        Ok(all)
     }
 }
 

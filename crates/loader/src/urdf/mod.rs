@@ -112,12 +112,13 @@ impl Default for UrdfOptions {
 }
 
 impl UrdfOptions {
-    /// The options [`crate::load`] imports a `.urdf` with: `opts`' limits, trust rules
-    /// and package folders, and `ROS_PACKAGE_PATH` unless
+    /// The options [`crate::load`] imports a `.urdf` with: `opts`' limits, trust rules,
+    /// package folders and [`LoadOptions::y_up`], and `ROS_PACKAGE_PATH` unless
     /// [`LoadOptions::ignore_ros_package_path`] is set.
     pub fn for_load(opts: &LoadOptions) -> Self {
         UrdfOptions {
             use_ros_package_path: !opts.ignore_ros_package_path,
+            y_up: opts.y_up,
             load: opts.clone(),
             ..UrdfOptions::default()
         }

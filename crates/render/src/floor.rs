@@ -1,5 +1,5 @@
-//! `--floor`: a ground plane under the model, to catch its shadow (`--shadow`) and to
-//! show where it stands.
+//! A ground plane under the model (`armature render --floor`), to catch its shadow and
+//! to show where it stands.
 //!
 //! The floor is a grey square in the XZ plane (the renderer's world is y-up) whose top
 //! touches the lowest point of the model's bounds, centred under the model and
@@ -11,7 +11,7 @@ use armature_scenegraph::shapes::Shape;
 use armature_scenegraph::{Aabb, Material, MeshRef, NodeId, Scene, Transform};
 use glam::{Vec2, Vec3, Vec4};
 
-use crate::cli::CliError;
+use crate::error::{RenderError, Result};
 
 /// The floor's side, in units of the model's largest extent.
 pub const FLOOR_SPAN: f32 = 6.0;
@@ -23,12 +23,11 @@ const FLOOR_COLOR: Vec4 = Vec4::new(0.35, 0.35, 0.33, 1.0);
 /// `floor`, and propagates it.
 ///
 /// # Errors
-/// The bounds are not finite, or the scene refuses the node (it never should for a
-/// root with a finite local).
-pub fn add_floor(scene: &mut Scene, model: &Aabb) -> Result<NodeId, CliError> {
+/// [`RenderError::NonFiniteBounds`]; the scene is unchanged then.
+pub fn add_floor(scene: &mut Scene, model: &Aabb) -> Result<NodeId> {
     let extent = (model.max - model.min).max_element();
     if !extent.is_finite() || !model.min.is_finite() {
-        return Err("--floor: the model's bounds are not finite".into());
+        return Err(RenderError::NonFiniteBounds);
     }
     // A point or a flat model still gets a floor of a visible size.
     let side = FLOOR_SPAN * extent.max(1e-3);
@@ -37,9 +36,9 @@ pub fn add_floor(scene: &mut Scene, model: &Aabb) -> Result<NodeId, CliError> {
         size: Vec2::splat(side),
         subdivisions: 1,
     };
-    let mut mesh = shape
-        .mesh()
-        .map_err(|e| format!("--floor: cannot make the floor: {e}"))?;
+    let Ok(mut mesh) = shape.mesh() else {
+        return Err(RenderError::NonFiniteBounds);
+    };
     let material = scene.assets.materials.insert(Material {
         name: Some("floor".into()),
         base_color: FLOOR_COLOR,
@@ -52,23 +51,33 @@ pub fn add_floor(scene: &mut Scene, model: &Aabb) -> Result<NodeId, CliError> {
     }
     let mesh = scene.assets.meshes.insert(mesh);
     let at = Vec3::new(center.x, model.min.y, center.z);
-    let node = scene
-        .spawn(None, Transform::from_translation(at))
-        .map_err(|e| format!("--floor: {e}"))?;
-    scene
-        .insert(node, MeshRef(mesh))
-        .map_err(|e| format!("--floor: {e}"))?;
-    scene
-        .set_name(node, Some("floor"))
-        .map_err(|e| format!("--floor: {e}"))?;
+    let node = scene.spawn(None, Transform::from_translation(at))?;
+    scene.insert(node, MeshRef(mesh))?;
+    scene.set_name(node, Some("floor"))?;
     scene.update();
     Ok(node)
+}
+
+/// Removes a floor [`add_floor`] added (its node, mesh and material) and propagates.
+///
+/// # Errors
+/// `floor` is not a node of `scene`.
+pub fn remove_floor(scene: &mut Scene, floor: NodeId) -> Result<()> {
+    let MeshRef(mesh) = *scene.get::<MeshRef>(floor)?;
+    scene.despawn(floor)?;
+    if let Some(m) = scene.assets.meshes.remove(mesh) {
+        for material in m.primitives.iter().filter_map(|p| p.material) {
+            scene.assets.materials.remove(material);
+        }
+    }
+    scene.update();
+    Ok(())
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use armature_render::scene_bounds;
+    use crate::scene_bounds;
 
     #[test]
     fn the_floor_touches_the_bottom_of_the_model_and_spans_it() {
@@ -86,6 +95,9 @@ mod tests {
         assert!((b.min.z - (3.5 - 12.0)).abs() < 1e-5, "{b:?}");
         assert!((b.max.z - (3.5 + 12.0)).abs() < 1e-5, "{b:?}");
         assert_eq!(scene.name(node).unwrap(), Some("floor"));
+        remove_floor(&mut scene, node).unwrap();
+        assert_eq!(scene.node_count(), 0);
+        assert!(scene.assets.meshes.is_empty() && scene.assets.materials.is_empty());
     }
 
     #[test]
