@@ -411,7 +411,31 @@ fn convert_round_trip_keeps_the_animated_output() {
                 // writes the meshes as drawn: with the flat normals made, unwelded). The
                 // drawn counts and GPU sizes must still agree.
                 o.remove("textures");
-                let file_keys = ["attributes", "vertex_count", "index_count", "size_bytes"];
+                // The writer and the file's gltf-transform counts (of the unwelded meshes,
+                // of the animations' accessors as written) are the output's own.
+                for key in [
+                    "generator",
+                    "copyright",
+                    "render_vertex_count",
+                    "upload_vertex_count",
+                    "upload_naive_vertex_count",
+                ] {
+                    o.remove(key);
+                }
+                for a in o["animations"].as_array_mut().unwrap() {
+                    for key in ["sampler_count", "keyframe_count", "size_bytes"] {
+                        a.as_object_mut().unwrap().remove(key);
+                    }
+                }
+                let file_keys = [
+                    "attributes",
+                    "vertex_count",
+                    "index_count",
+                    "size_bytes",
+                    "gl_primitives",
+                    "index_type",
+                    "mode",
+                ];
                 for m in o["meshes"].as_array_mut().unwrap() {
                     let m = m.as_object_mut().unwrap();
                     for key in file_keys {

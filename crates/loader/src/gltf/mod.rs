@@ -10,6 +10,7 @@ pub mod accessor;
 pub mod animation;
 pub mod camera;
 pub mod document;
+pub mod file_stats;
 pub mod glb;
 pub mod light;
 pub mod material;

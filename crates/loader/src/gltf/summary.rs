@@ -51,6 +51,8 @@ pub struct GltfSummary {
     /// For every mesh (by mesh index), the counts and accessors of each primitive the
     /// loader keeps, in the order of [`attributes`](Self::attributes).
     pub primitives: Vec<Vec<PrimitiveCounts>>,
+    /// What `gltf-transform inspect` counts ([`FileStats`](super::file_stats::FileStats)).
+    pub stats: super::file_stats::FileStats,
 }
 
 /// What a glTF primitive's accessors declare: counts and sizes from the document alone
@@ -297,6 +299,7 @@ impl GltfSummary {
                         .collect()
                 })
                 .collect(),
+            stats: super::file_stats::FileStats::of(doc),
         }
     }
 

@@ -103,8 +103,8 @@ pub struct MeshInfo {
     pub name: Option<String>,
     /// Its primitives.
     pub primitives: Vec<PrimitiveInfo>,
-    /// How many scene nodes draw it.
-    pub instances: usize,
+    /// What `gltf-transform inspect` says of it.
+    pub tally: MeshTally,
     /// The bytes of the accessors its primitives use, a shared one once (glTF only).
     pub size_bytes: Option<u64>,
 }
@@ -145,6 +145,139 @@ impl MeshInfo {
     }
 }
 
+/// A mesh as `gltf-transform inspect` counts it (its rules; for formats other than glTF
+/// the same rules over the loaded primitives, whose attributes are `f32` but
+/// `JOINTS_n:u16`).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct MeshTally {
+    /// Distinct primitive modes in order of first appearance, joined by `, `.
+    pub mode: String,
+    /// Points, lines or triangles drawn, summed over the primitives (may be fractional).
+    pub gl_primitives: f64,
+    /// Distinct index types of the indexed primitives, sorted and joined by `, `; `None`
+    /// when none is indexed.
+    pub index_type: Option<String>,
+    /// Distinct `SEMANTIC:type` strings over the primitives, sorted by character code.
+    pub attributes: Vec<String>,
+    /// Vertices: the counts of the distinct `POSITION` accessors, summed.
+    pub vertices: u64,
+    /// Nodes that use the mesh (for glTF, in the whole file).
+    pub instances: usize,
+}
+
+/// `a, b, c` of the distinct strings, in order of first appearance.
+fn distinct_joined<'a>(items: impl Iterator<Item = &'a str>) -> String {
+    let mut seen: Vec<&str> = Vec::new();
+    for i in items {
+        if !seen.contains(&i) {
+            seen.push(i);
+        }
+    }
+    seen.join(", ")
+}
+
+/// The sorted distinct strings.
+fn sorted_distinct(items: impl Iterator<Item = String>) -> Vec<String> {
+    let set: std::collections::BTreeSet<String> = items.collect();
+    set.into_iter().collect()
+}
+
+impl MeshTally {
+    /// From the file's primitives, used by `instances` nodes.
+    pub fn of_file(file: &[crate::gltf::file_stats::PrimitiveStats], instances: usize) -> Self {
+        let mut positions = std::collections::HashSet::new();
+        let index_types = sorted_distinct(
+            file.iter()
+                .filter_map(|p| Some(p.indices.as_ref()?.1.clone())),
+        );
+        MeshTally {
+            mode: distinct_joined(file.iter().map(|p| p.mode)),
+            gl_primitives: file.iter().map(|p| p.gl_primitives()).sum(),
+            index_type: (!index_types.is_empty()).then(|| index_types.join(", ")),
+            attributes: sorted_distinct(file.iter().flat_map(|p| p.attributes.iter().cloned())),
+            vertices: file
+                .iter()
+                .filter_map(|p| p.position)
+                .filter(|(a, _)| positions.insert(*a))
+                .map(|(_, n)| n)
+                .sum(),
+            instances,
+        }
+    }
+
+    /// From the loaded primitives, used by `instances` scene nodes.
+    fn of_loaded(mesh: &Mesh, prims: &[PrimitiveInfo], instances: usize) -> Self {
+        let file: Vec<crate::gltf::file_stats::PrimitiveStats> = mesh
+            .primitives
+            .iter()
+            .zip(prims)
+            .enumerate()
+            .map(|(i, (p, info))| crate::gltf::file_stats::PrimitiveStats {
+                mode: match p.topology {
+                    Topology::Triangles => "TRIANGLES",
+                    Topology::Lines => "LINES",
+                    Topology::Points => "POINTS",
+                },
+                position: Some((i, info.drawn_vertices)),
+                indices: info.drawn_indices.map(|n| (n, "u32".to_owned())),
+                attributes: info
+                    .attributes
+                    .iter()
+                    .map(|a| {
+                        let ty = if a.starts_with("JOINTS_") {
+                            "u16"
+                        } else {
+                            "f32"
+                        };
+                        format!("{a}:{ty}")
+                    })
+                    .collect(),
+            })
+            .collect();
+        Self::of_file(&file, instances)
+    }
+}
+
+/// The scene's vertex counts as `gltf-transform inspect`'s SCENES table has them:
+/// `(render, upload, upload naive)` over the nodes `mesh_of_row` names (file mesh
+/// indices): the vertices drawn per instance (indices, else positions), the distinct
+/// `POSITION` accessors, and the positions of the distinct meshes.
+pub fn scene_vertex_counts(
+    loaded: &Loaded,
+    meshes: &[MeshInfo],
+    rows: &[usize],
+) -> (u64, u64, u64) {
+    let file = loaded.gltf.as_ref().map(|g| &g.stats.meshes);
+    let (mut render, mut upload, mut naive) = (0, 0, 0);
+    let mut seen_meshes = std::collections::HashSet::new();
+    let mut seen_positions = std::collections::HashSet::new();
+    for &m in rows {
+        let first = seen_meshes.insert(m);
+        if let Some(prims) = file.and_then(|f| f.get(m)) {
+            render += prims.iter().map(|p| p.render_vertices()).sum::<u64>();
+            for (a, n) in prims.iter().filter_map(|p| p.position) {
+                if first {
+                    naive += n;
+                }
+                if seen_positions.insert(a) {
+                    upload += n;
+                }
+            }
+        } else if let Some(info) = meshes.iter().find(|i| i.index == m) {
+            render += info
+                .primitives
+                .iter()
+                .map(|p| p.drawn_indices.unwrap_or(p.drawn_vertices))
+                .sum::<u64>();
+            if first {
+                naive += info.drawn_vertices();
+                upload += info.drawn_vertices();
+            }
+        }
+    }
+    (render, upload, naive)
+}
+
 /// Every mesh of the load, in the loader's (file) order; a mesh id the scene's assets do
 /// not hold is left out.
 /// `upload` gives the GPU sizes (`None`: unknown).
@@ -171,7 +304,7 @@ pub fn meshes(loaded: &Loaded, upload: Option<UploadBytes>) -> Vec<MeshInfo> {
                 .and_then(|g| g.primitives.get(index))
                 .filter(|counts| counts.len() == mesh.primitives.len());
             let gpu = upload.map(|f| f(mesh));
-            let primitives = mesh
+            let primitives: Vec<PrimitiveInfo> = mesh
                 .primitives
                 .iter()
                 .enumerate()
@@ -196,11 +329,21 @@ pub fn meshes(loaded: &Loaded, upload: Option<UploadBytes>) -> Vec<MeshInfo> {
                     }
                 })
                 .collect();
+            let scene_instances = instances.get(&id).copied().unwrap_or(0);
+            let tally = match loaded.gltf.as_ref().and_then(|g| {
+                Some((
+                    g.stats.meshes.get(index)?,
+                    *g.stats.mesh_instances.get(index)?,
+                ))
+            }) {
+                Some((file, instances)) => MeshTally::of_file(file, instances),
+                None => MeshTally::of_loaded(mesh, &primitives, scene_instances),
+            };
             Some(MeshInfo {
                 index,
                 name: mesh.name.clone(),
                 primitives,
-                instances: instances.get(&id).copied().unwrap_or(0),
+                tally,
                 size_bytes: file_counts.and_then(|_| loaded.gltf.as_ref()?.mesh_bytes(index)),
             })
         })
@@ -216,9 +359,13 @@ pub fn meshes_json(meshes: &[MeshInfo]) -> Value {
                 json!({
                     "index": m.index,
                     "name": m.name,
-                    "instances": m.instances,
+                    "instances": m.tally.instances,
                     "primitive_count": m.primitives.len(),
-                    "vertex_count": m.vertices(),
+                    "mode": m.tally.mode,
+                    "gl_primitives": m.tally.gl_primitives,
+                    "index_type": m.tally.index_type,
+                    "attributes": m.tally.attributes,
+                    "vertex_count": m.tally.vertices,
                     "index_count": m.indices(),
                     "drawn_vertex_count": m.drawn_vertices(),
                     "drawn_index_count": m.drawn_indices(),
@@ -300,10 +447,70 @@ pub fn materials_json(loaded: &Loaded) -> Value {
                     .into_iter()
                     .map(|(slot, t)| (slot.to_owned(), json!(t)))
                     .collect();
-                Some(json!({"index": index, "name": m.name, "textures": used}))
+                let instances = loaded
+                    .gltf
+                    .as_ref()
+                    .and_then(|g| g.stats.material_instances.get(index).copied())
+                    .unwrap_or_else(|| loaded_material_instances(loaded, id));
+                Some(json!({
+                    "index": index,
+                    "name": m.name,
+                    "textures": used,
+                    "instances": instances,
+                    "alpha_mode": match m.alpha_mode {
+                        armature_scenegraph::AlphaMode::Opaque => "OPAQUE",
+                        armature_scenegraph::AlphaMode::Mask { .. } => "MASK",
+                        armature_scenegraph::AlphaMode::Blend => "BLEND",
+                    },
+                    "double_sided": m.double_sided,
+                    "base_color_factor": m.base_color.to_array(),
+                    "metallic_factor": m.metallic,
+                    "roughness_factor": m.roughness,
+                    "emissive_factor": m.emissive.to_array(),
+                }))
             })
             .collect(),
     )
+}
+
+/// Distinct loaded primitives that use material `id`.
+fn loaded_material_instances(loaded: &Loaded, id: armature_scenegraph::MaterialId) -> usize {
+    loaded
+        .scene
+        .assets
+        .meshes
+        .iter()
+        .flat_map(|(_, m)| &m.primitives)
+        .filter(|p| p.material == Some(id))
+        .count()
+}
+
+/// `gltf-transform`'s `gpuSize` of an image: the RGBA8 mip chain down to 1×1 of its
+/// size, for a PNG or JPEG (by `mimeType`, else the URI's extension); `None` otherwise.
+pub fn gpu_size(image: &ImageSummary) -> Option<u64> {
+    let by_uri = image.uri.as_deref().and_then(|u| {
+        let ext = u.rsplit('.').next()?.to_ascii_lowercase();
+        Some(match ext.as_str() {
+            "png" => "image/png",
+            "jpg" | "jpeg" => "image/jpeg",
+            _ => return None,
+        })
+    });
+    let mime = image.mime_type.as_deref().or(by_uri)?;
+    if mime != "image/png" && mime != "image/jpeg" {
+        return None;
+    }
+    let (mut w, mut h) = image
+        .header?
+        .size
+        .map(|(w, h)| (u64::from(w), u64::from(h)))?;
+    let mut bytes = 0;
+    while w > 1 || h > 1 {
+        bytes += w * h * 4;
+        w = (w / 2).max(1);
+        h = (h / 2).max(1);
+    }
+    Some(bytes + 4)
 }
 
 /// One texture as `inspect` describes it.
@@ -325,6 +532,10 @@ pub struct TextureInfo {
     pub loaded: bool,
     /// The material slots that use it, as `(material, slot)`.
     pub used_by: Vec<(usize, &'static str)>,
+    /// `gltf-transform`'s slots of its image (`baseColorTexture`, …; distinct, in order).
+    pub slots: Vec<&'static str>,
+    /// `gltf-transform`'s instances of its image: distinct materials using it.
+    pub instances: usize,
 }
 
 /// Every texture, by index.
@@ -354,6 +565,11 @@ pub fn textures(loaded: &Loaded) -> Vec<TextureInfo> {
                 .as_ref()
                 .zip(image)
                 .and_then(|(g, i)| g.images.get(i).cloned());
+            let uses = loaded
+                .gltf
+                .as_ref()
+                .zip(image)
+                .and_then(|(g, i)| g.stats.images.get(i));
             let size = tex
                 .map(|t| (t.width, t.height))
                 .or_else(|| source.as_ref()?.header?.size);
@@ -367,10 +583,33 @@ pub fn textures(loaded: &Loaded) -> Vec<TextureInfo> {
                 size,
                 source,
                 loaded: tex.is_some(),
+                slots: uses.map_or_else(
+                    || used_by[index].iter().map(|&(_, s)| gltf_slot(s)).collect(),
+                    |u| u.slots.clone(),
+                ),
+                instances: uses.map_or_else(
+                    || {
+                        let mut m: Vec<usize> = used_by[index].iter().map(|&(m, _)| m).collect();
+                        m.dedup();
+                        m.len()
+                    },
+                    |u| u.materials,
+                ),
                 used_by: std::mem::take(&mut used_by[index]),
             }
         })
         .collect()
+}
+
+/// The glTF property name of a slot (`baseColor` → `baseColorTexture`).
+fn gltf_slot(slot: &str) -> &'static str {
+    match slot {
+        "baseColor" => "baseColorTexture",
+        "metallicRoughness" => "metallicRoughnessTexture",
+        "normal" => "normalTexture",
+        "occlusion" => "occlusionTexture",
+        _ => "emissiveTexture",
+    }
 }
 
 /// The `"textures"` array of `--json`.
@@ -395,6 +634,9 @@ pub fn textures_json(textures: &[TextureInfo]) -> Value {
                     "encoded_bytes": src.and_then(|s| s.encoded_bytes),
                     "decoded_bytes": t.decoded_bytes,
                     "loaded": t.loaded,
+                    "slots": t.slots,
+                    "instances": t.instances,
+                    "gpu_size_bytes": src.and_then(gpu_size),
                     "used_by": t.used_by.iter().map(|&(material, slot)| {
                         json!({"material": material, "slot": slot})
                     }).collect::<Vec<_>>(),
@@ -460,14 +702,14 @@ pub fn describe(s: &mut String, loaded: &Loaded, meshes: &[MeshInfo], textures: 
             m.index,
             quoted(m.name.as_deref()),
             count(m.primitives.len() as u64, "primitive", "primitives"),
-            count(m.vertices(), "vertex", "vertices"),
+            count(m.tally.vertices, "vertex", "vertices"),
             count(m.indices(), "index", "indices"),
             sizes.iter().map(|t| format!(", {t}")).collect::<String>(),
             match m.morph_targets() {
                 0 => String::new(),
                 n => format!(", {}", count(n as u64, "morph target", "morph targets")),
             },
-            match m.instances {
+            match m.tally.instances {
                 1 => String::new(),
                 n => format!(", drawn by {n} nodes"),
             }

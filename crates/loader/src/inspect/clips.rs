@@ -149,11 +149,24 @@ pub fn animations_json(loaded: &Loaded) -> Value {
                     })
                 })
                 .collect();
+            // gltf-transform's counts are the file's (the loaded clip may have fewer
+            // channels: those of nodes outside the scene); other formats: the clip's.
+            let file = loaded
+                .gltf
+                .as_ref()
+                .and_then(|g| g.stats.animations.get(index));
             json!({
                 "index": index,
                 "name": (!c.name().is_empty()).then(|| c.name()),
                 "duration": c.duration(),
-                "channel_count": channels.len(),
+                "channel_count": file.map_or(channels.len(), |f| f.channels),
+                "sampler_count": file.map_or(channels.len(), |f| f.samplers),
+                "keyframe_count": file.map_or_else(
+                    || c.channels().iter().map(|ch| ch.sampler().times().len() as u64).sum(),
+                    |f| f.keyframes,
+                ),
+                "size_bytes": file.map(|f| f.bytes),
+                "loaded_channel_count": channels.len(),
                 "channels": channels,
             })
         })

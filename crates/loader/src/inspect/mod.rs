@@ -231,6 +231,9 @@ impl<'a> Inspection<'a> {
         let loaded = self.loaded;
         let rows = &self.rows;
         let (extensions_used, extensions_required) = extensions::json_pair(loaded);
+        let mesh_rows: Vec<usize> = rows.iter().filter_map(|r| r.mesh).collect();
+        let (render, upload, naive) = assets::scene_vertex_counts(loaded, &self.meshes, &mesh_rows);
+        let stats = loaded.gltf.as_ref().map(|g| &g.stats);
         let mut v = json!({
             "file": self.file,
             "format": format!("{:?}", loaded.format).to_lowercase(),
@@ -243,6 +246,11 @@ impl<'a> Inspection<'a> {
             "skins": null,
             "joints": joints::to_json(&loaded.scene, rows),
             "bounds": bounds_json(scene_bounds(rows)),
+            "render_vertex_count": render,
+            "upload_vertex_count": upload,
+            "upload_naive_vertex_count": naive,
+            "generator": stats.and_then(|s| s.generator.clone()),
+            "copyright": stats.and_then(|s| s.copyright.clone()),
             "meshes": assets::meshes_json(&self.meshes),
             "materials": assets::materials_json(loaded),
             "textures": assets::textures_json(&self.textures),
