@@ -301,12 +301,35 @@ impl<'a> Inspection<'a> {
     }
 }
 
+/// `(x, y, z)` rounded to 5 decimals (in `f64`: a finite `f32` above ~3.4e33 would
+/// overflow to `inf` scaled by 1e5 in `f32`).
 fn fmt_v(v: &[f32]) -> String {
     let parts: Vec<String> = v
         .iter()
-        .map(|x| format!("{}", (x * 1e5).round() / 1e5 + 0.0))
+        .map(|&x| {
+            let r = ((f64::from(x) * 1e5).round() / 1e5) as f32;
+            format!("{}", if r.is_finite() { r + 0.0 } else { x })
+        })
         .collect();
     format!("({})", parts.join(", "))
+}
+
+/// Deepest level the tree indents (3 characters a level); deeper nodes show their depth
+/// as a number instead (`[depth 40]`), so a 30 000-deep file prints lines of bounded width.
+pub const MAX_INDENT_DEPTH: usize = 32;
+
+/// For each row, whether no later sibling follows it (one backward pass).
+fn last_siblings(rows: &[NodeRow]) -> Vec<bool> {
+    // `seen[d]`: a row at depth d follows, with no shallower row in between.
+    let mut seen: Vec<bool> = Vec::new();
+    let mut last = vec![true; rows.len()];
+    for (i, r) in rows.iter().enumerate().rev() {
+        seen.truncate(r.depth + 1);
+        seen.resize(r.depth + 1, false);
+        last[i] = !seen[r.depth];
+        seen[r.depth] = true;
+    }
+    last
 }
 
 fn transform_text(t: &Transform) -> String {
@@ -363,16 +386,17 @@ impl Inspection<'_> {
         );
         // `open[d]`: at depth d a later sibling follows, so draw a vertical bar there.
         let mut open: Vec<bool> = Vec::new();
-        for (i, r) in rows.iter().enumerate() {
-            let last = !rows[i + 1..]
-                .iter()
-                .take_while(|n| n.depth >= r.depth)
-                .any(|n| n.depth == r.depth);
+        let lasts = last_siblings(rows);
+        for (r, &last) in rows.iter().zip(&lasts) {
             open.truncate(r.depth);
             let mut line: String = open
                 .iter()
+                .take(MAX_INDENT_DEPTH)
                 .map(|&o| if o { "│  " } else { "   " })
                 .collect();
+            if r.depth > MAX_INDENT_DEPTH {
+                let _ = write!(line, "[depth {}] ", r.depth);
+            }
             line.push_str(if last { "└─ " } else { "├─ " });
             open.push(!last);
             let _ = write!(
@@ -448,6 +472,36 @@ fn bounds_text(b: &Aabb) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn large_values_print_finite_and_deep_trees_keep_their_width() {
+        assert_eq!(
+            fmt_v(&[1e35, -3e38, 0.123_456_7]),
+            format!("({}, {}, 0.12346)", 1e35f32, -3e38f32)
+        );
+        assert!(!fmt_v(&[f32::MAX]).contains("inf"));
+        // A chain of 100 nodes: depth 99 is shown as a number, the line stays short.
+        let mut nodes = Vec::new();
+        for i in 0..100 {
+            nodes.push(if i < 99 {
+                format!("{{\"children\":[{}]}}", i + 1)
+            } else {
+                "{}".to_owned()
+            });
+        }
+        let gltf = format!(
+            "{{\"asset\":{{\"version\":\"2.0\"}},\"scenes\":[{{\"nodes\":[0]}}],\"nodes\":[{}]}}",
+            nodes.join(",")
+        );
+        let loaded = crate::load_bytes(gltf.as_bytes(), &crate::LoadOptions::default()).unwrap();
+        let tree = Inspection::new("deep.gltf", &loaded).to_tree();
+        let line = tree.lines().find(|l| l.contains("[99] ")).unwrap();
+        assert!(line.contains("[depth 99] └─ [99]"), "{line}");
+        assert!(line.chars().count() < 3 * MAX_INDENT_DEPTH + 120, "{line}");
+        // Siblings: only the last of each parent's children gets └─.
+        let rows = rows(&loaded.scene, &loaded.nodes, &loaded.meshes);
+        assert!(last_siblings(&rows).iter().all(|&l| l));
+    }
 
     #[test]
     fn streamed_json_is_the_same_text_as_the_whole_value() {
