@@ -12,6 +12,7 @@ pub mod camera;
 pub mod document;
 pub mod file_stats;
 pub mod glb;
+pub mod image_header;
 pub mod light;
 pub mod material;
 pub mod mesh;

@@ -674,6 +674,13 @@ fn count(n: u64, one: &str, many: &str) -> String {
 /// The tree's `meshes:`, `materials:` and `textures:` sections (each left out when
 /// empty).
 pub fn describe(s: &mut String, loaded: &Loaded, meshes: &[MeshInfo], textures: &[TextureInfo]) {
+    describe_meshes(s, meshes);
+    describe_materials(s, loaded);
+    describe_textures(s, textures);
+}
+
+/// The tree's `meshes:` section.
+fn describe_meshes(s: &mut String, meshes: &[MeshInfo]) {
     if !meshes.is_empty() {
         let _ = writeln!(s, "meshes:");
     }
@@ -744,6 +751,10 @@ pub fn describe(s: &mut String, loaded: &Loaded, meshes: &[MeshInfo], textures: 
             );
         }
     }
+}
+
+/// The tree's `materials:` section.
+fn describe_materials(s: &mut String, loaded: &Loaded) {
     let tex_ids = texture_ids(loaded);
     let materials: Vec<(usize, &Material)> = loaded
         .materials
@@ -770,6 +781,10 @@ pub fn describe(s: &mut String, loaded: &Loaded, meshes: &[MeshInfo], textures: 
             }
         );
     }
+}
+
+/// The tree's `textures:` section.
+fn describe_textures(s: &mut String, textures: &[TextureInfo]) {
     if !textures.is_empty() {
         let _ = writeln!(s, "textures:");
     }
