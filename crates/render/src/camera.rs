@@ -3,7 +3,7 @@
 use std::fmt;
 use std::str::FromStr;
 
-use armature_scenegraph::{Aabb, Camera, MeshRef, NodeId, Projection, Scene};
+use armature_scenegraph::{Aabb, Camera, NodeId, Projection, Scene};
 use glam::{Affine3A, Mat4, Quat, Vec3};
 
 use crate::error::{RenderError, Result};
@@ -58,14 +58,11 @@ pub fn scene_cameras(scene: &Scene) -> Vec<(NodeId, &Camera)> {
         .collect()
 }
 
-/// The box around every drawable node's mesh in world space (as of the last update), or
-/// `None` when nothing is drawn. Skinned and morphed meshes count in their current pose
-/// ([`armature_scenegraph::deform::node_world_bounds`]).
+/// The exact box around every vertex the scene draws, in world space (as of the last
+/// update), or `None` when nothing is drawn: [`Scene::bounds`] (skinned and morphed
+/// meshes in their current pose), what the default camera frames.
 pub fn scene_bounds(scene: &Scene) -> Option<Aabb> {
-    scene
-        .iter::<MeshRef>()
-        .filter_map(|(id, _)| armature_scenegraph::deform::node_world_bounds(scene, id))
-        .reduce(Aabb::union)
+    scene.bounds()
 }
 
 /// Which scene camera a frame is drawn through when nobody chose one — Armature's camera
@@ -341,7 +338,7 @@ mod tests {
 
     #[test]
     fn only_a_scene_with_nothing_to_frame_uses_its_camera_by_default() {
-        use armature_scenegraph::{Mesh, Primitive, Transform};
+        use armature_scenegraph::{Mesh, MeshRef, Primitive, Transform};
         let mut scene = Scene::new();
         let cam = scene.spawn(None, Transform::IDENTITY).unwrap();
         scene

@@ -706,9 +706,9 @@ impl Renderer {
         let lights = lights::collect(scene, camera);
         let lit = self.options.shading != ShadingMode::Normals;
         let shadow_view = match (self.options.shadows && lit, lights.shadow_direction()) {
-            (true, Some(d)) => {
-                crate::camera::scene_bounds(scene).and_then(|b| ShadowView::enclosing(&b, d))
-            }
+            (true, Some(d)) => scene
+                .culling_bounds()
+                .and_then(|b| ShadowView::enclosing(&b, d)),
             _ => None,
         };
         self.shadow_active = shadow_view.is_some();

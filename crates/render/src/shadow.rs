@@ -7,7 +7,7 @@
 //! not applied to the shadow); blended surfaces, points and lines cast none.
 //!
 //! The light's view is orthographic and encloses the bounding sphere of the scene's
-//! drawable bounds ([`crate::scene_bounds`]), so every caster and receiver fits in the map;
+//! conservative drawable bounds ([`Scene::culling_bounds`](armature_scenegraph::Scene::culling_bounds), cheap every frame), so every caster and receiver fits in the map;
 //! a surface outside the map is lit. Acne is held off by a slope-scaled depth bias when
 //! drawing the map, a depth bias of about one texel in the comparison and a normal offset
 //! of one and a half texels, all in proportion to the scene's size.

@@ -296,16 +296,10 @@ pub fn deformed_mesh(scene: &Scene, node: NodeId) -> Result<(Mesh, Affine3A), De
     Ok((out, placement))
 }
 
-/// The world-space bounds of what `node` draws in the current pose: for a deformed mesh
-/// the bounds of its deformed vertices, otherwise the mesh's bounds transformed by the
-/// node's world matrix. `None` without a mesh (or before propagation).
+/// The exact world-space bounds of what `node` draws in the current pose:
+/// [`Scene::node_bounds`] (every referenced vertex, deformed meshes posed), `None` where
+/// that is `Ok(None)` or an error. [`Scene::node_culling_bounds`] is the cheaper
+/// conservative box.
 pub fn node_world_bounds(scene: &Scene, node: NodeId) -> Option<Aabb> {
-    let MeshRef(mesh_id) = *scene.get::<MeshRef>(node).ok()?;
-    let mesh = scene.assets.meshes.get(mesh_id)?;
-    let world = scene.world(node).ok()?;
-    if !is_deformed(scene, node, mesh) {
-        return Some(mesh.bounds()?.transformed(&world));
-    }
-    let (deformed, placement) = deformed_mesh(scene, node).ok()?;
-    Some(deformed.bounds()?.transformed(&placement))
+    scene.node_bounds(node).ok().flatten()
 }

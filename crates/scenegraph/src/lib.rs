@@ -42,6 +42,7 @@
 
 mod asset_id;
 pub mod assets;
+pub mod bounds;
 pub mod build;
 pub mod camera;
 pub mod component;

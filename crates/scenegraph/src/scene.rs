@@ -47,6 +47,8 @@ pub struct Scene {
     pub(crate) prop: Propagation,
     /// The meshes, materials and textures that nodes refer to.
     pub assets: crate::Assets,
+    /// Hull points of meshes asked for their exact bounds ([`crate::bounds`]).
+    pub(crate) hulls: crate::bounds::HullCache,
 }
 
 impl Default for Scene {
@@ -65,6 +67,7 @@ impl Scene {
             components: Components::default(),
             prop: Propagation::default(),
             assets: crate::Assets::default(),
+            hulls: crate::bounds::HullCache::default(),
         }
     }
 
