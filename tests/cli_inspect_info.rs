@@ -683,7 +683,7 @@ fn undeformed_assets(root: &Path) -> Vec<(PathBuf, PathBuf)> {
 }
 
 #[test]
-fn node_and_scene_bounds_are_the_accessor_boxes_under_the_reference_world_matrices() {
+fn node_and_scene_bounds_lie_in_the_accessor_boxes_under_the_reference_world_matrices() {
     let Some(root) = samples() else { return };
     let assets = undeformed_assets(&root);
     assert!(assets.len() >= 50, "{} assets", assets.len());
@@ -722,8 +722,11 @@ fn node_and_scene_bounds_are_the_accessor_boxes_under_the_reference_world_matric
                     boxes += 1;
                     let scale = lo.iter().chain(&hi).fold(1.0f64, |m, x| m.max(x.abs()));
                     let (gl, gh) = (f64s(&b["min"]), f64s(&b["max"]));
-                    if !close(&gl, &lo, 1e-5 * scale) || !close(&gh, &hi, 1e-5 * scale) {
-                        failures.push(format!("{tag}: bounds {b}, expected {lo:?} {hi:?}"));
+                    // Exact bounds (every vertex) lie inside the accessor box's world box
+                    // (equal for a box mesh; crates/loader/tests/exact_bounds.rs compares
+                    // the exact values with gltf-transform's).
+                    if !inside(&gl, &gh, &lo, &hi, 1e-5 * scale) {
+                        failures.push(format!("{tag}: bounds {b}, outside {lo:?} {hi:?}"));
                     }
                     scene = Some(match scene {
                         None => (lo, hi),
@@ -741,10 +744,8 @@ fn node_and_scene_bounds_are_the_accessor_boxes_under_the_reference_world_matric
             (Value::Null, None) => {}
             (b, Some((lo, hi))) if !b.is_null() => {
                 let scale = lo.iter().chain(&hi).fold(1.0f64, |m, x| m.max(x.abs()));
-                if !close(&f64s(&b["min"]), &lo, 1e-5 * scale)
-                    || !close(&f64s(&b["max"]), &hi, 1e-5 * scale)
-                {
-                    failures.push(format!("{name}: scene bounds {b}, expected {lo:?} {hi:?}"));
+                if !inside(&f64s(&b["min"]), &f64s(&b["max"]), &lo, &hi, 1e-5 * scale) {
+                    failures.push(format!("{name}: scene bounds {b}, outside {lo:?} {hi:?}"));
                 }
             }
             (b, e) => failures.push(format!("{name}: scene bounds {b}, expected {e:?}")),
@@ -1061,4 +1062,9 @@ fn walk_files(dir: &Path) -> Vec<PathBuf> {
     }
     out.sort();
     out
+}
+
+/// `[gl, gh]` lies inside `[lo, hi]` (within `tol`) and is not empty.
+fn inside(gl: &[f64], gh: &[f64], lo: &[f64], hi: &[f64], tol: f64) -> bool {
+    (0..3).all(|k| gl[k] >= lo[k] - tol && gh[k] <= hi[k] + tol && gl[k] <= gh[k])
 }

@@ -17,7 +17,7 @@ use armature_scenegraph::shapes::ShapeError;
 
 use crate::trust::{BudgetError, ReadError, TrustError};
 #[cfg(feature = "urdf")]
-use crate::urdf::TooDeep;
+use crate::xml_depth::TooDeep;
 
 /// Why a file could not be loaded.
 ///

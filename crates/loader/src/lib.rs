@@ -62,6 +62,7 @@ mod skin;
 mod trust;
 #[cfg(feature = "urdf")]
 pub mod urdf;
+pub mod xml_depth;
 
 pub use animation::{Channel, Clip, Interpolation, Property, Sampler};
 pub use armature_scenegraph::NodeId;

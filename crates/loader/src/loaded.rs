@@ -293,6 +293,31 @@ impl std::fmt::Debug for Loaded {
 }
 
 impl Loaded {
+    /// The one constructor every format's load ends with: `scene` (already propagated),
+    /// read as `format`, its nodes related to the file by `nodes`; the file's meshes,
+    /// materials and textures are the scene's assets in slot order (their insertion
+    /// order). No scenes, skins, animations or warnings: a format that has them sets
+    /// those fields on the result (`Loaded { animations, ..Loaded::new(..) }`).
+    pub fn new(scene: Scene, format: Format, nodes: SourceMap) -> Loaded {
+        Loaded {
+            meshes: scene.assets.meshes.keys().collect(),
+            materials: scene.assets.materials.keys().collect(),
+            textures: scene.assets.textures.keys().map(Some).collect(),
+            scene,
+            format,
+            scenes: Vec::new(),
+            default_scene: None,
+            scene_index: None,
+            nodes,
+            unreachable: Vec::new(),
+            skins: Vec::new(),
+            unloaded_rig: None,
+            animations: Vec::new(),
+            warnings: Vec::new(),
+            gltf: None,
+        }
+    }
+
     /// The rig that animates the skin joints outside the loaded scene (see
     /// [`UnloadedRig`]); `None` when every joint is loaded or the format has no skins.
     pub fn unloaded_rig(&self) -> Option<&UnloadedRig> {

@@ -5,6 +5,8 @@
 //! tools ignore skins and morph targets, so posed files are only checked against the
 //! conservative box.
 
+#![allow(clippy::excessive_precision)] // reference values as the tools printed them
+
 use armature_loader::{LoadOptions, load};
 use armature_scenegraph::{Aabb, MeshRef, SkinRef};
 use glam::Vec3;

@@ -42,6 +42,7 @@
 
 mod asset_id;
 pub mod assets;
+mod bake;
 pub mod bounds;
 pub mod build;
 pub mod camera;
@@ -66,6 +67,7 @@ pub mod shapes;
 pub mod skin;
 pub mod transform;
 pub mod traverse;
+mod trs;
 
 pub use assets::{AssetMap, Assets, MaterialId, MeshId, SkinId, TextureId};
 pub use build::{BatchParent, NodeBatch};

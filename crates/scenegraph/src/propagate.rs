@@ -30,8 +30,8 @@ use slotmap::{Key, SlotMap};
 use crate::Scene;
 use crate::id::NodeKey;
 use crate::node::{NONE, Node};
-use crate::pose_writer::Trs;
 use crate::transform::Transform;
+use crate::trs::Trs;
 
 const FLAG_MIRRORED: u8 = 1;
 const FLAG_SINGULAR: u8 = 2;
@@ -584,7 +584,7 @@ impl WriteTarget<'_> {
         for (t, r, s) in values.by_ref() {
             let trs = Trs::new(t, r, s);
             let local = trs.compose();
-            if !(j < n && crate::pose_writer::fast_valid(r, &local)) {
+            if !(j < n && crate::trs::fast_valid(r, &local)) {
                 return (j - i, Some((t, r, s)));
             }
             self.store_and_stream(j, trs, local);

@@ -139,18 +139,17 @@ fn from_slice_in(
     let animations = convert_animations(doc, &reader, &map, &mut warnings)?;
 
     scene.update();
+    let format = if imported.is_glb {
+        Format::Glb
+    } else {
+        Format::Gltf
+    };
     Ok(Loaded {
-        scene,
-        format: if imported.is_glb {
-            Format::Glb
-        } else {
-            Format::Gltf
-        },
         scenes,
         default_scene,
         scene_index,
-        nodes: map,
         unreachable,
+        // By file index, which the slot order need not be (an image that failed is None).
         meshes,
         materials,
         textures,
@@ -164,6 +163,7 @@ fn from_slice_in(
             &resolver,
             &image_reads,
         )),
+        ..Loaded::new(scene, format, map)
     })
 }
 

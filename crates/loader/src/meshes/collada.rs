@@ -35,7 +35,7 @@ pub(super) fn read(
     let malformed = |m: String| MeshError::Malformed(m);
     let text = std::str::from_utf8(bytes)
         .map_err(|e| malformed(format!("a COLLADA file must be UTF-8 text: {e}")))?;
-    crate::urdf::depth::check_depth(text, xml_depth).map_err(|e| malformed(e.to_string()))?;
+    crate::xml_depth::check_depth(text, xml_depth).map_err(|e| malformed(e.to_string()))?;
     let doc = Document::from_str_lenient(&accept_1_4_0(text))?;
     let maps = doc.local_maps();
     let nodes = node_index(&doc);

@@ -49,7 +49,7 @@ pub(crate) fn load(
     let mut primitives = Vec::with_capacity(read.parts.len());
     for part in read.parts {
         let mut p = part.primitive;
-        crate::urdf::bake(&mut p, part.placement);
+        p.bake(part.placement);
         if let Some(m) = part.material {
             let key = (m.name.clone(), m.base_color.to_array().map(f32::to_bits));
             let id = *shared.entry(key).or_insert_with(|| {
@@ -78,27 +78,17 @@ pub(crate) fn load(
     let mut source = NodeSource::new(0, None);
     source.mesh = (!meshes.is_empty()).then_some(0);
     nodes.insert(node, source);
-    Ok(Loaded {
-        scene,
-        format: match format {
-            MeshFormat::Stl => Format::Stl,
-            MeshFormat::Obj => Format::Obj,
-            MeshFormat::Collada => Format::Collada,
-        },
-        scenes: Vec::new(),
-        default_scene: None,
-        scene_index: None,
-        nodes,
-        unreachable: Vec::new(),
-        meshes,
-        materials,
-        textures: Vec::new(),
-        skins: Vec::new(),
-        unloaded_rig: None,
-        animations: Vec::new(),
+    let format = match format {
+        MeshFormat::Stl => Format::Stl,
+        MeshFormat::Obj => Format::Obj,
+        MeshFormat::Collada => Format::Collada,
+    };
+    let loaded = Loaded {
         warnings: read.warnings,
-        gltf: None,
-    })
+        ..Loaded::new(scene, format, nodes)
+    };
+    debug_assert!(loaded.meshes == meshes && loaded.materials == materials);
+    Ok(loaded)
 }
 
 /// A mesh file's error as a [`LoadError`].

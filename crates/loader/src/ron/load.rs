@@ -8,7 +8,7 @@ use armature_scenegraph::shapes::Shape;
 use armature_scenegraph::{
     AlphaMode, Camera, Component as SceneComponent, Light, LightKind, Material, MaterialId,
     MaterialRef, Mesh, MeshId, MeshRef, NodeId, Primitive, Projection, Scene, SceneError,
-    TextureId, Transform,
+    Transform,
 };
 use glam::{Mat4, Quat, Vec2, Vec3, Vec4};
 
@@ -118,25 +118,10 @@ fn parse(
     kinematics::apply_joints(&mut b.scene).map_err(|e| b.kinematics_error("(joints)", e))?;
     b.scene.update();
     let animations = b.animations(&def)?;
-    let materials: Vec<MaterialId> = b.scene.assets.materials.keys().collect();
-    let meshes: Vec<MeshId> = b.scene.assets.meshes.keys().collect();
-    let textures: Vec<Option<TextureId>> = b.scene.assets.textures.keys().map(Some).collect();
     Ok(Loaded {
-        scene: b.scene,
-        format: Format::Ron,
-        scenes: Vec::new(),
-        default_scene: None,
-        scene_index: None,
-        nodes: b.source,
-        unreachable: Vec::new(),
-        meshes,
-        materials,
-        textures,
-        skins: Vec::new(),
-        unloaded_rig: None,
         animations,
         warnings: b.warnings,
-        gltf: None,
+        ..Loaded::new(b.scene, Format::Ron, b.source)
     })
 }
 

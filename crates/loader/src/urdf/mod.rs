@@ -56,19 +56,19 @@ use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
 use armature_kinematics::{self as kinematics, Joint, JointKind, KinematicsError, Robot};
-use armature_math::normal_matrix;
 use armature_scenegraph::shapes::Shape;
 use armature_scenegraph::{
     Material, MaterialId, Mesh, MeshRef, NodeId, Primitive, Scene, SceneError, Transform,
 };
-use glam::{Affine3A, DQuat, EulerRot, Vec3, Vec3A};
+use glam::{Affine3A, DQuat, EulerRot, Vec3};
 
 use crate::meshes::{MeshParts, PartGeometry, PartSource};
 use crate::mimic::{self, MimicFailure, PendingMimic};
 use crate::trust::{Session, urdf_root_for_file, urdf_root_for_folder};
 use crate::{Format, LoadOptions, Loaded, NodeSource, SourceMap};
 
-pub mod depth;
+/// The XML depth guard, format-neutral since COLLADA uses it too: [`crate::xml_depth`].
+pub use crate::xml_depth as depth;
 mod mesh_file;
 
 pub use depth::TooDeep;
@@ -181,24 +181,9 @@ impl Imported {
                 .and_then(|p| index.get(&p).copied());
             nodes.insert(id, NodeSource::new(i, parent));
         }
-        let meshes = self.scene.assets.meshes.keys().collect();
-        let materials = self.scene.assets.materials.keys().collect();
         Loaded {
-            scene: self.scene,
-            format: Format::Urdf,
-            scenes: Vec::new(),
-            default_scene: None,
-            scene_index: None,
-            nodes,
-            unreachable: Vec::new(),
-            meshes,
-            materials,
-            textures: Vec::new(),
-            skins: Vec::new(),
-            unloaded_rig: None,
-            animations: Vec::new(),
             warnings: self.warnings,
-            gltf: None,
+            ..Loaded::new(self.scene, Format::Urdf, nodes)
         }
     }
 }
@@ -645,7 +630,7 @@ impl Builder<'_> {
                 self.record_part(&mut sources, &v.geometry, m, material);
             }
             for (mut p, local) in prims {
-                bake(&mut p, m * local);
+                p.bake(m * local);
                 // As RViz: a part with a material of its own (COLLADA, OBJ, glTF) keeps
                 // it; the URDF's material colours the others.
                 if p.material.is_none() {
@@ -665,7 +650,7 @@ impl Builder<'_> {
                     self.record_part(&mut sources, &c.geometry, m, None);
                 }
                 for (mut p, local) in prims {
-                    bake(&mut p, m * local);
+                    p.bake(m * local);
                     primitives.push(p);
                 }
             }
@@ -887,30 +872,6 @@ fn strip_empty_textures(text: &str) -> std::borrow::Cow<'_, str> {
     }
     out.push_str(rest);
     std::borrow::Cow::Owned(out)
-}
-
-/// Transforms a primitive's positions and normals by `m` (reversing the winding when `m`
-/// mirrors). A singular `m` (a zero mesh scale) flattens the mesh; normals then go
-/// through the cofactor matrix ([`normal_matrix`]), so those across the flattened axis
-/// survive and the others become zero, never NaN.
-pub(crate) fn bake(p: &mut Primitive, m: Affine3A) {
-    if m == Affine3A::IDENTITY {
-        return;
-    }
-    let n = normal_matrix(m.matrix3);
-    for v in &mut p.positions {
-        *v = m.transform_point3(*v);
-    }
-    for v in &mut p.normals {
-        *v = Vec3::from(n.matrix * Vec3A::from(*v)).normalize_or_zero();
-    }
-    if n.determinant < 0.0 {
-        if let Some(idx) = &mut p.indices {
-            for t in idx.chunks_exact_mut(3) {
-                t.swap(1, 2);
-            }
-        }
-    }
 }
 
 /// Resolves a URDF mesh file name (`package://`, relative to the URDF's folder

@@ -57,7 +57,7 @@ impl Builder<'_> {
                             Some(m) => Some(self.scene.assets.materials.insert(m)),
                             None => material,
                         };
-                        crate::urdf::bake(&mut p, placement * part.placement);
+                        p.bake(placement * part.placement);
                         primitives.push(p);
                     }
                     PartGeometry::File {
@@ -89,7 +89,7 @@ impl Builder<'_> {
                         source,
                     })?;
                     p.material = material;
-                    crate::urdf::bake(&mut p, placement);
+                    p.bake(placement);
                     primitives.push(p);
                     PartGeometry::Shape(shape)
                 }

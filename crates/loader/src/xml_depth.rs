@@ -1,6 +1,7 @@
-//! A linear pre-check of XML element nesting, run before the text is handed to urdf-rs
-//! (whose parser, tree and deserializer recurse once per nesting level, so a small file
-//! of 20 000 nested elements would overflow the stack).
+//! A linear pre-check of XML element nesting, format-neutral: run before URDF text is
+//! handed to urdf-rs and COLLADA text to dae-parser (whose parsers, trees and
+//! deserializers recurse once per nesting level, so a small file of 20 000 nested
+//! elements would overflow the stack).
 //!
 //! The scan counts start and end tags and skips what cannot hold elements: comments,
 //! CDATA sections, processing instructions, the DOCTYPE (with its internal subset), and
