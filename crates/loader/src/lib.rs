@@ -52,7 +52,7 @@ mod error;
 pub mod gltf;
 mod load;
 mod loaded;
-#[cfg(feature = "urdf")]
+#[cfg(feature = "mesh-files")]
 pub mod meshes;
 mod mimic;
 mod options;

@@ -11,7 +11,7 @@ use crate::options::LoadOptions;
 /// (glTF 2.0), `.ron` (Armature's scene format, [`crate::ron`]), `.urdf` (robots,
 /// `crate::urdf`, feature `urdf`; imported with `UrdfOptions::for_load(opts)`: these
 /// options' limits, trust rules and package folders) and the mesh files `.stl`, `.obj`
-/// and `.dae` (feature `urdf`: one node drawing the file's mesh; COLLADA honours its
+/// and `.dae` (feature `mesh-files`, on with `urdf`: one node drawing the file's mesh; COLLADA honours its
 /// `<up_axis>` and `<unit>`, see `crate::meshes`). The
 /// extension is case-insensitive; any other is [`LoadError::UnsupportedFormat`].
 ///
@@ -34,7 +34,7 @@ pub fn load(path: impl AsRef<Path>, opts: &LoadOptions) -> Result<Loaded> {
         Format::Urdf => Err(LoadError::UnsupportedFormat {
             extension: "urdf (built without the `urdf` feature)".to_owned(),
         }),
-        #[cfg(feature = "urdf")]
+        #[cfg(feature = "mesh-files")]
         Format::Stl | Format::Obj | Format::Collada => {
             let mesh = crate::meshes::MeshFormat::from_extension(ext).ok_or_else(|| {
                 LoadError::UnsupportedFormat {
@@ -43,9 +43,9 @@ pub fn load(path: impl AsRef<Path>, opts: &LoadOptions) -> Result<Loaded> {
             })?;
             crate::meshes::load_standalone(path, mesh, opts)
         }
-        #[cfg(not(feature = "urdf"))]
+        #[cfg(not(feature = "mesh-files"))]
         Format::Stl | Format::Obj | Format::Collada => Err(LoadError::UnsupportedFormat {
-            extension: format!("{ext} (built without the `urdf` feature)"),
+            extension: format!("{ext} (built without the `mesh-files` feature)"),
         }),
     }
 }

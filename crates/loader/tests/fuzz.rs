@@ -46,7 +46,7 @@ fn seeds() -> Vec<(Vec<u8>, Option<PathBuf>)> {
         "bufferViews":[{"buffer":0,"byteLength":8},{"buffer":0,"byteOffset":8,"byteLength":16}],
         "buffers":[{"byteLength":24,"uri":"data:application/octet-stream;base64,AAAAAAAAgD8AAAAAAAD/fwAAAAAAAP9/"}]}"#;
     out.push((lights.to_vec(), None));
-    let glb = armature_loader::gltf::glb::build(json, Some(&[0; 36])).unwrap();
+    let glb = armature_loader::gltf::build_glb(json, Some(&[0; 36])).unwrap();
     out.push((glb, None));
     out
 }

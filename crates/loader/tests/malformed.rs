@@ -295,7 +295,7 @@ fn sparse_indices_out_of_range_are_rejected() {
 #[test]
 fn truncated_and_inconsistent_glb() {
     let json = base().to_string();
-    let good = armature_loader::gltf::glb::build(json.as_bytes(), None).unwrap();
+    let good = armature_loader::gltf::build_glb(json.as_bytes(), None).unwrap();
     assert!(load_bytes(&good, &LoadOptions::default()).is_ok());
     for n in [4, 11, 12, 19, good.len() - 1] {
         match load_bytes(&good[..n], &LoadOptions::default()) {
@@ -327,7 +327,7 @@ fn truncated_and_inconsistent_glb() {
     // A buffer naming the BIN chunk of a .glb without one.
     let mut v = base();
     v["buffers"][0] = json!({"byteLength": 44});
-    let glb = armature_loader::gltf::glb::build(v.to_string().as_bytes(), None).unwrap();
+    let glb = armature_loader::gltf::build_glb(v.to_string().as_bytes(), None).unwrap();
     assert!(matches!(
         load_bytes(&glb, &LoadOptions::default()),
         Err(LoadError::BufferTooShort { available: 0, .. })

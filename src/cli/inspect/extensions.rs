@@ -1,7 +1,7 @@
 //! The glTF extensions a file uses and requires (`"extensions_used"` and
 //! `"extensions_required"` in `--json`, each entry `{"name", "supported"}`; two lines of
 //! the tree). `supported` means Armature reads the extension's data or may safely ignore
-//! it ([`SUPPORTED_EXTENSIONS`](armature_loader::gltf::document::SUPPORTED_EXTENSIONS));
+//! it ([`SUPPORTED_EXTENSIONS`](armature_loader::gltf::SUPPORTED_EXTENSIONS));
 //! a file requiring an unsupported one does not load at all. Formats other than glTF have
 //! no extensions: both lists are empty.
 

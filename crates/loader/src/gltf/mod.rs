@@ -1,25 +1,34 @@
 //! glTF 2.0: loading `.gltf`/`.glb` into a [`Scene`], and
 //! writing scenes back ([`write`](mod@write)).
 //!
-//! One module per concept: [`document`] (parsing, validation, buffers), [`uri`] (the
-//! trust rules), [`glb`] (the binary container), [`accessor`], [`nodes`], [`mesh`],
-//! [`morph`], [`material`], [`camera`], [`light`], [`skin`], [`animation`], [`summary`] (what
-//! `inspect` reports of the file itself: extensions, images, material slots).
+//! The public surface: [`load`] and [`load_from_slice`] (also through [`crate::load`]), the
+//! writer ([`write`](mod@write)), what a load reports ([`summary`], [`skin`],
+//! [`animation`], [`morph`]), the conversions of single objects ([`mesh`], [`material`],
+//! [`camera`], [`light`]), the extensions understood ([`SUPPORTED_EXTENSIONS`]) and the
+//! `.glb` container ([`is_glb`], [`build_glb`]).
+//!
+//! Crate-private, one module per concept: `document` (parsing, validation, buffers),
+//! `uri` (data URIs, percent-decoding, the trust rules), `glb` (the binary container),
+//! `accessor` (strided, sparse, normalized reads), `nodes` (the forest checks and the
+//! node table the scene is built from).
 
-pub mod accessor;
+pub(crate) mod accessor;
 pub mod animation;
 pub mod camera;
-pub mod document;
-pub mod glb;
+pub(crate) mod document;
+pub(crate) mod glb;
 pub mod light;
 pub mod material;
 pub mod mesh;
 pub mod morph;
-pub mod nodes;
+pub(crate) mod nodes;
 pub mod skin;
 pub mod summary;
-pub mod uri;
+pub(crate) mod uri;
 pub mod write;
+
+pub use document::SUPPORTED_EXTENSIONS;
+pub use glb::{build as build_glb, is_glb};
 
 use std::path::Path;
 

@@ -374,7 +374,7 @@ pub enum MeshDef {
     /// `File(path: "meshes/arm.dae")`: an STL, OBJ or COLLADA file, relative to the RON
     /// file (under the trust rules, like a glTF path), with its own materials. COLLADA is
     /// read as in URDF, as RViz reads it: its root `<up_axis>` and `<unit>` are ignored.
-    /// Needs the loader's `urdf` feature.
+    /// Needs the loader's `mesh-files` feature (on with `urdf`).
     File {
         /// The mesh file, relative to the RON file.
         path: String,

@@ -13,7 +13,7 @@ use armature_scenegraph::{
 use glam::{Mat4, Quat, Vec2, Vec3, Vec4};
 
 mod animation;
-#[cfg(feature = "urdf")]
+#[cfg(feature = "mesh-files")]
 mod parts;
 
 use super::error::{RonError, VersionFound, syntax};
@@ -320,16 +320,16 @@ impl Builder<'_> {
                 };
                 self.insert(id, source, path)?;
             }
-            #[cfg(feature = "urdf")]
+            #[cfg(feature = "mesh-files")]
             Some(def @ (MeshDef::File { .. } | MeshDef::Parts(_))) => {
                 let mesh_id = self.parts_mesh(id, def, path)?;
                 self.insert(id, MeshRef(mesh_id), path)?;
             }
-            #[cfg(not(feature = "urdf"))]
+            #[cfg(not(feature = "mesh-files"))]
             Some(MeshDef::File { .. } | MeshDef::Parts(_)) => {
                 return Err(self.invalid(
                     path,
-                    "File and Parts meshes need the loader's `urdf` feature",
+                    "File and Parts meshes need the loader's `mesh-files` feature (on with `urdf`)",
                 ));
             }
             Some(MeshDef::Inline { name, primitives }) => {

@@ -63,7 +63,7 @@ pub use error::{RonError, VersionFound};
 pub use format::GltfMeshKey;
 pub(crate) use load::from_bytes;
 pub use load::{from_str, load};
-#[cfg(feature = "urdf")]
+#[cfg(feature = "mesh-files")]
 pub use save::reference_mesh_files;
 pub use save::{Saved, save, save_with_animations, to_string, to_string_with_animations};
 

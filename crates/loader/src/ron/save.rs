@@ -1,10 +1,10 @@
 //! Writing scenes as RON.
 
 mod animation;
-#[cfg(feature = "urdf")]
+#[cfg(feature = "mesh-files")]
 mod parts;
 
-#[cfg(feature = "urdf")]
+#[cfg(feature = "mesh-files")]
 pub use parts::reference_mesh_files;
 
 use std::collections::HashSet;
@@ -290,9 +290,9 @@ impl Writer<'_> {
 
     /// `Parts([...])` for a URDF link's visuals (see `parts.rs`).
     fn parts_def(&mut self, id: NodeId, path: &str) -> Option<MeshDef> {
-        #[cfg(feature = "urdf")]
+        #[cfg(feature = "mesh-files")]
         return self.mesh_parts(id, path);
-        #[cfg(not(feature = "urdf"))]
+        #[cfg(not(feature = "mesh-files"))]
         {
             let _ = (id, path);
             None

@@ -78,6 +78,7 @@ impl Budget {
 
     /// Checks that `bytes` would fit, without charging them (for transient allocations
     /// that are freed before the load ends).
+    #[cfg(feature = "mesh-files")]
     pub fn fits(&self, what: impl FnOnce() -> String, bytes: u64) -> Result<(), BudgetError> {
         if bytes <= self.left() {
             Ok(())
@@ -112,6 +113,7 @@ impl Budget {
     }
 
     /// Charges a copy of `p` (what cloning it allocates).
+    #[cfg(feature = "mesh-files")]
     pub fn charge_primitive(
         &self,
         what: impl FnOnce() -> String,

@@ -245,12 +245,14 @@ fn canonical_or_absolute(path: &Path) -> PathBuf {
 /// The trust root of a URDF file: its package, the nearest folder at or above the
 /// file's own holding a `package.xml`, else the file's folder. Only file metadata is read
 /// on the way up.
+#[cfg(feature = "urdf")]
 pub fn urdf_root_for_file(path: &Path) -> PathBuf {
     urdf_root_for_folder(crate::paths::base_folder(path))
 }
 
 /// The trust root of URDF text read with `folder` as its base (see
 /// [`urdf_root_for_file`]).
+#[cfg(feature = "urdf")]
 pub fn urdf_root_for_folder(folder: &Path) -> PathBuf {
     let start = canonical_or_absolute(folder);
     let mut dir = Some(start.as_path());
@@ -441,6 +443,7 @@ impl TrustPolicy {
     }
 
     /// Classifies a plain path reference ([`classify_path`]) and resolves it.
+    #[cfg(feature = "mesh-files")]
     pub fn resolve_path(&self, written: &str, base: Option<&Path>) -> Result<PathBuf, TrustError> {
         self.resolve(written, &classify_path(written)?, base)
     }
