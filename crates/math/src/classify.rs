@@ -300,40 +300,12 @@ fn classify<const D: usize, const N: usize>(
     h: [[f64; N]; N],
     tolerance: f32,
 ) -> Result<Classification, MathError> {
-    if !(tolerance.is_finite() && tolerance >= 0.0) {
-        return Err(MathError::InvalidParameter {
-            name: "tolerance",
-            value: tolerance,
-            expected: "a finite number >= 0",
-        });
-    }
-    if h.iter().flatten().any(|v| !v.is_finite()) {
-        return Err(MathError::NonFinite {
-            what: "matrix entry",
-        });
-    }
+    let (norm, full_det) = checked::<N>(&h, tolerance)?;
     let tol = f64::from(tolerance);
-    let norm = h.iter().flatten().map(|v| v * v).sum::<f64>().sqrt();
-    let full_det = det(h);
-    if norm == 0.0 || full_det.abs() <= 1e-12 * norm.powi(N as i32) {
-        return Err(MathError::SingularMatrix {
-            determinant: full_det as f32,
-        });
-    }
     let w = h[D][D];
     let projective_row = (0..D).map(|c| h[D][c].abs()).fold(0.0, f64::max);
     if w.abs() <= f64::EPSILON * norm || projective_row > tol * w.abs() {
-        let hn = full_det / norm.powi(N as i32);
-        return Ok(Classification {
-            class: TransformClass::Projective,
-            linear_class: TransformClass::Projective,
-            preserves: Preserved {
-                orientation: false,
-                ..TransformClass::Projective.preserves()
-            },
-            uniform_scale: None,
-            determinant: hn as f32,
-        });
+        return Ok(projective(full_det / norm.powi(N as i32)));
     }
     // Affine: normalise to w = 1 and split into linear part L and translation t.
     let mut l = [[0.0f64; D]; D];
@@ -344,67 +316,10 @@ fn classify<const D: usize, const N: usize>(
         }
         t_max = t_max.max((h[r][D] / w).abs());
     }
-    let has_translation = t_max > tol;
-    let det_l = det(l);
-
-    // Conformal test: LᵀL = s²·I.
-    let g = mul(&transpose(&l), &l);
-    let s2 = (0..D).map(|i| g[i][i]).sum::<f64>() / D as f64;
-    let mut dev = g;
-    for (i, row) in dev.iter_mut().enumerate() {
-        row[i] -= s2;
-    }
-    let conformal = max_abs(&dev) <= 2.0 * tol * s2;
-    let s = s2.sqrt();
-    let orthogonal = conformal && (s - 1.0).abs() <= tol;
-
-    let mut eye = [[0.0f64; D]; D];
-    for (i, row) in eye.iter_mut().enumerate() {
-        row[i] = 1.0;
-    }
-    let near = |a: &[[f64; D]; D], b: &[[f64; D]; D], scale: f64| {
-        let mut m = 0.0f64;
-        for r in 0..D {
-            for c in 0..D {
-                m = m.max((a[r][c] - b[r][c]).abs());
-            }
-        }
-        m <= tol * scale
-    };
-    let is_identity = near(&l, &eye, 1.0);
-    let mut s_eye = eye;
-    for (i, row) in s_eye.iter_mut().enumerate() {
-        row[i] = s;
-    }
-    let is_uniform = conformal && det_l > 0.0 && near(&l, &s_eye, s);
-    let scale = max_abs(&l).max(f64::MIN_POSITIVE);
-    let diagonal = (0..D).all(|r| (0..D).all(|c| r == c || l[r][c].abs() <= tol * scale));
-    let mut n = l;
-    for (i, row) in n.iter_mut().enumerate() {
-        row[i] -= 1.0;
-    }
-    let n_norm = max_abs(&n);
-    let shear = n_norm > tol && max_abs(&mul(&n, &n)) <= tol * n_norm * n_norm.max(1.0);
-
+    let tests = LinearTests::of(&l, tol);
+    let linear_class = tests.class();
     use TransformClass as C;
-    let linear_class = if is_identity {
-        C::Identity
-    } else if orthogonal && det_l > 0.0 {
-        C::Rotation
-    } else if orthogonal {
-        C::Reflection
-    } else if is_uniform {
-        C::UniformScaling
-    } else if conformal {
-        C::Similarity
-    } else if diagonal {
-        C::Scaling
-    } else if shear {
-        C::Shear
-    } else {
-        C::Linear
-    };
-    let class = if !has_translation {
+    let class = if t_max <= tol {
         linear_class
     } else {
         match linear_class {
@@ -418,18 +333,137 @@ fn classify<const D: usize, const N: usize>(
         class,
         linear_class,
         preserves: Preserved {
-            lengths: orthogonal,
-            angles: conformal,
-            length_ratios: conformal,
+            lengths: tests.orthogonal,
+            angles: tests.conformal,
+            length_ratios: tests.conformal,
             parallelism: true,
             ratios_along_lines: true,
             collinearity: true,
             cross_ratio: true,
-            orientation: det_l > 0.0,
+            orientation: tests.det > 0.0,
         },
-        uniform_scale: conformal.then_some(s as f32),
-        determinant: det_l as f32,
+        uniform_scale: tests.conformal.then_some(tests.scale as f32),
+        determinant: tests.det as f32,
     })
+}
+
+/// The input checks of [`classify`]: a valid tolerance, finite entries, an invertible
+/// matrix. Returns the matrix's Frobenius norm and determinant.
+fn checked<const N: usize>(h: &[[f64; N]; N], tolerance: f32) -> Result<(f64, f64), MathError> {
+    if !(tolerance.is_finite() && tolerance >= 0.0) {
+        return Err(MathError::InvalidParameter {
+            name: "tolerance",
+            value: tolerance,
+            expected: "a finite number >= 0",
+        });
+    }
+    if h.iter().flatten().any(|v| !v.is_finite()) {
+        return Err(MathError::NonFinite {
+            what: "matrix entry",
+        });
+    }
+    let norm = h.iter().flatten().map(|v| v * v).sum::<f64>().sqrt();
+    let full_det = det(*h);
+    if norm == 0.0 || full_det.abs() <= 1e-12 * norm.powi(N as i32) {
+        return Err(MathError::SingularMatrix {
+            determinant: full_det as f32,
+        });
+    }
+    Ok((norm, full_det))
+}
+
+/// The classification of a projective map with normalised determinant `det`.
+fn projective(det: f64) -> Classification {
+    Classification {
+        class: TransformClass::Projective,
+        linear_class: TransformClass::Projective,
+        preserves: Preserved {
+            orientation: false,
+            ..TransformClass::Projective.preserves()
+        },
+        uniform_scale: None,
+        determinant: det as f32,
+    }
+}
+
+/// What the tests on an affine map's linear part `L` found.
+struct LinearTests {
+    det: f64,
+    /// `LᵀL = s²·I`.
+    conformal: bool,
+    /// Conformal with `s = 1`.
+    orthogonal: bool,
+    /// `s` (meaningful when conformal).
+    scale: f64,
+    identity: bool,
+    /// `L = s·I`, `s > 0`.
+    uniform: bool,
+    diagonal: bool,
+    /// `L = I + N` with `N² = 0`, `N ≠ 0`.
+    shear: bool,
+}
+
+impl LinearTests {
+    fn of<const D: usize>(l: &[[f64; D]; D], tol: f64) -> Self {
+        let det_l = det(*l);
+        let g = mul(&transpose(l), l);
+        let s2 = (0..D).map(|i| g[i][i]).sum::<f64>() / D as f64;
+        let mut dev = g;
+        for (i, row) in dev.iter_mut().enumerate() {
+            row[i] -= s2;
+        }
+        let conformal = max_abs(&dev) <= 2.0 * tol * s2;
+        let s = s2.sqrt();
+        let near_diagonal = |d: f64, scale: f64| {
+            let mut m = 0.0f64;
+            for (r, row) in l.iter().enumerate() {
+                for (c, v) in row.iter().enumerate() {
+                    let e = if r == c { d } else { 0.0 };
+                    m = m.max((v - e).abs());
+                }
+            }
+            m <= tol * scale
+        };
+        let largest = max_abs(l).max(f64::MIN_POSITIVE);
+        let diagonal = (0..D).all(|r| (0..D).all(|c| r == c || l[r][c].abs() <= tol * largest));
+        let mut n = *l;
+        for (i, row) in n.iter_mut().enumerate() {
+            row[i] -= 1.0;
+        }
+        let n_norm = max_abs(&n);
+        LinearTests {
+            det: det_l,
+            conformal,
+            orthogonal: conformal && (s - 1.0).abs() <= tol,
+            scale: s,
+            identity: near_diagonal(1.0, 1.0),
+            uniform: conformal && det_l > 0.0 && near_diagonal(s, s),
+            diagonal,
+            shear: n_norm > tol && max_abs(&mul(&n, &n)) <= tol * n_norm * n_norm.max(1.0),
+        }
+    }
+
+    /// The most specific class of the linear part.
+    fn class(&self) -> TransformClass {
+        use TransformClass as C;
+        if self.identity {
+            C::Identity
+        } else if self.orthogonal && self.det > 0.0 {
+            C::Rotation
+        } else if self.orthogonal {
+            C::Reflection
+        } else if self.uniform {
+            C::UniformScaling
+        } else if self.conformal {
+            C::Similarity
+        } else if self.diagonal {
+            C::Scaling
+        } else if self.shear {
+            C::Shear
+        } else {
+            C::Linear
+        }
+    }
 }
 
 #[cfg(test)]
