@@ -113,11 +113,11 @@ pub enum RenderError {
         /// The cameras there are, as text.
         available: String,
     },
-    /// Reading the rendered image back failed.
     /// [`Renderer::render_over`](crate::Renderer::render_over) cannot draw into the
     /// host's target or depth buffer (the reason says which requirement fails).
     #[error("cannot draw over the host's target: {0}")]
     IncompatibleTarget(String),
+    /// Reading the rendered image back failed.
     #[error("could not read the rendered image back: {0}")]
     Readback(String),
     /// A scene query failed (stale node id).

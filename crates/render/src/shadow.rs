@@ -97,7 +97,7 @@ fn depth_texture(device: &wgpu::Device, size: u32, label: &str) -> wgpu::Texture
 
 impl ShadowTextures {
     /// The stand-in and the sampler; no map yet.
-    pub fn new(device: &wgpu::Device) -> Self {
+    pub(crate) fn new(device: &wgpu::Device) -> Self {
         ShadowTextures {
             map: None,
             stand_in: depth_texture(device, 1, "armature shadow stand-in"),
@@ -114,7 +114,7 @@ impl ShadowTextures {
     }
 
     /// Makes the map if it is not there yet; `true` when it was made now.
-    pub fn ensure_map(&mut self, device: &wgpu::Device) -> bool {
+    pub(crate) fn ensure_map(&mut self, device: &wgpu::Device) -> bool {
         if self.map.is_some() {
             return false;
         }

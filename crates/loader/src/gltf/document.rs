@@ -24,7 +24,7 @@ pub const SUPPORTED_EXTENSIONS: &[&str] = &[
 ];
 
 /// A parsed and validated document with its binary chunk.
-pub struct Imported<'a> {
+pub(crate) struct Imported<'a> {
     /// The validated document.
     pub document: Document,
     /// The `.glb` BIN chunk, if any.
@@ -34,7 +34,7 @@ pub struct Imported<'a> {
 }
 
 /// Parses `.gltf` JSON or a `.glb` container and validates the document.
-pub fn parse<'a>(bytes: &'a [u8], warnings: &mut Vec<String>) -> Result<Imported<'a>> {
+pub(crate) fn parse<'a>(bytes: &'a [u8], warnings: &mut Vec<String>) -> Result<Imported<'a>> {
     let (json, bin, is_glb) = if glb::is_glb(bytes) {
         let g = glb::parse(bytes)?;
         (g.json, g.bin, true)
@@ -193,7 +193,7 @@ fn precheck(root: &gltf::json::Root) -> Result<()> {
 /// that animation (a JSON array of integers, increasing), so that later messages can name
 /// channels by their index in the file ([`file_channel_index`]). The animation's own
 /// `extras`, which the loader does not read, are replaced.
-pub const DROPPED_CHANNELS_KEY: &str = "armature:dropped_channels";
+pub(crate) const DROPPED_CHANNELS_KEY: &str = "armature:dropped_channels";
 
 /// The fallback for a document the `gltf` crate refused: glTF 2.0 makes an animation
 /// channel's `target.node` optional (an extension may define the target), the `gltf`
@@ -275,7 +275,7 @@ fn missing_node(e: &serde_json::Error) -> bool {
 /// The file's index of channel `index` of an animation, given the animation's `extras`
 /// (where [`parse`] records the channels without a target node it removed): `index` itself
 /// for an animation nothing was removed from.
-pub fn file_channel_index(extras: &gltf::json::Extras, index: usize) -> usize {
+pub(crate) fn file_channel_index(extras: &gltf::json::Extras, index: usize) -> usize {
     let Some(raw) = extras else {
         return index;
     };

@@ -8,15 +8,15 @@
 use crate::error::{LoadError, Result};
 
 /// `glTF` as a little-endian u32.
-pub const MAGIC: [u8; 4] = *b"glTF";
+pub(crate) const MAGIC: [u8; 4] = *b"glTF";
 /// Chunk type of the JSON chunk.
-pub const CHUNK_JSON: u32 = 0x4E4F_534A;
+pub(crate) const CHUNK_JSON: u32 = 0x4E4F_534A;
 /// Chunk type of the binary chunk.
-pub const CHUNK_BIN: u32 = 0x004E_4942;
+pub(crate) const CHUNK_BIN: u32 = 0x004E_4942;
 
 /// The chunks of a `.glb`, borrowed from its bytes.
 #[derive(Clone, Copy, Debug)]
-pub struct Glb<'a> {
+pub(crate) struct Glb<'a> {
     /// The JSON chunk's bytes (may end with space padding).
     pub json: &'a [u8],
     /// The BIN chunk's bytes, if there is one.
@@ -40,7 +40,7 @@ pub fn is_glb(bytes: &[u8]) -> bool {
 }
 
 /// Splits a `.glb` into its chunks, checking the header and every length.
-pub fn parse(bytes: &[u8]) -> Result<Glb<'_>> {
+pub(crate) fn parse(bytes: &[u8]) -> Result<Glb<'_>> {
     if !is_glb(bytes) {
         return Err(bad("the file does not start with the magic \"glTF\""));
     }

@@ -24,7 +24,7 @@ pub struct Hierarchy {
 
 /// What building the scene needs of one node, read from its JSON in [`NodeTable::read`].
 #[derive(Clone, Debug)]
-pub struct NodeEntry<'a> {
+pub(crate) struct NodeEntry<'a> {
     /// Its local transform, checked ([`transform`]); the identity where the check failed
     /// (see [`NodeTable::check`]).
     pub local: Transform,
@@ -58,7 +58,7 @@ enum Problem {
 /// ([`NodeTable::check`]): a bad transform on a node the chosen scene does not reach
 /// refuses nothing, as before.
 #[derive(Debug)]
-pub struct NodeTable<'a> {
+pub(crate) struct NodeTable<'a> {
     /// The checked hierarchy.
     pub hierarchy: Hierarchy,
     /// One entry per node, by file index.
@@ -70,7 +70,7 @@ pub struct NodeTable<'a> {
 impl<'a> NodeTable<'a> {
     /// Reads every node in file order, rejecting two parents and cycles (as
     /// [`Hierarchy::analyze`]) and converting every transform.
-    pub fn read(doc: &'a Document) -> Result<Self> {
+    pub(crate) fn read(doc: &'a Document) -> Result<Self> {
         let n = doc.nodes().len();
         let mut parent: Vec<Option<usize>> = vec![None; n];
         let mut first_child = Vec::with_capacity(n + 1);
@@ -129,7 +129,7 @@ impl<'a> NodeTable<'a> {
 
     /// Judges node `i`'s transform as it is loaded: its error if it was refused, else
     /// `Ok`, with the renormalisation warning (given once) pushed onto `warnings`.
-    pub fn check(&mut self, i: usize, warnings: &mut Vec<String>) -> Result<()> {
+    pub(crate) fn check(&mut self, i: usize, warnings: &mut Vec<String>) -> Result<()> {
         if self.problems.is_empty() {
             return Ok(());
         }
@@ -254,7 +254,7 @@ impl Hierarchy {
 
 /// The node's local transform: a `matrix` stays a [`Transform::Matrix`], TRS stays TRS.
 /// Returns a warning when the rotation had to be renormalised.
-pub fn transform(node: &gltf::Node<'_>) -> Result<(Transform, Option<String>)> {
+pub(crate) fn transform(node: &gltf::Node<'_>) -> Result<(Transform, Option<String>)> {
     let idx = node.index();
     let invalid = |reason: String| LoadError::InvalidTransform {
         node: idx,

@@ -24,7 +24,7 @@ use crate::trust::{Reference, Session, read_limited};
 
 /// A URI, classified.
 #[derive(Debug, PartialEq, Eq)]
-pub enum Uri<'a> {
+pub(crate) enum Uri<'a> {
     /// `data:[mime][;base64],payload`.
     Data {
         /// The media type (may be empty).
@@ -57,7 +57,7 @@ fn refused(uri: &str, reason: impl Into<String>) -> LoadError {
 }
 
 /// The URI for messages: data URIs are cut after their header.
-pub fn short(uri: &str) -> String {
+pub(crate) fn short(uri: &str) -> String {
     if uri.len() > 80 {
         let cut = (0..=80)
             .rev()
@@ -71,7 +71,7 @@ pub fn short(uri: &str) -> String {
 
 /// Classifies a URI and applies the scheme and absolute-path rules (not yet the root
 /// rule, which needs the base folder).
-pub fn classify<'a>(uri: &'a str, allow_outside_root: bool) -> Result<Uri<'a>> {
+pub(crate) fn classify<'a>(uri: &'a str, allow_outside_root: bool) -> Result<Uri<'a>> {
     if let Some(rest) = uri.strip_prefix("data:") {
         let (header, payload) = rest.split_once(',').ok_or_else(|| LoadError::BadUri {
             uri: short(uri),
@@ -232,7 +232,7 @@ impl Resolver<'_> {
 
 /// Reads a whole regular file after checking (from its metadata) that its size is at
 /// most `max`.
-pub fn read_file_limited(path: &Path, max: u64, what: &str) -> Result<Vec<u8>> {
+pub(crate) fn read_file_limited(path: &Path, max: u64, what: &str) -> Result<Vec<u8>> {
     Ok(read_limited(path, max, what)?)
 }
 

@@ -124,7 +124,7 @@ impl Budget {
 }
 
 /// The bytes a primitive's arrays hold (saturating: never wraps).
-pub fn primitive_bytes(p: &Primitive) -> u64 {
+pub(crate) fn primitive_bytes(p: &Primitive) -> u64 {
     fn bytes<T>(v: &[T]) -> u64 {
         (v.len() as u64).saturating_mul(std::mem::size_of::<T>() as u64)
     }

@@ -25,22 +25,24 @@
 //! size is checked from its metadata before anything is read or allocated) and
 //! [`budget`] (one memory budget per load).
 
-pub mod budget;
-pub mod package;
-pub mod read;
+pub(crate) mod budget;
+pub(crate) mod package;
+pub(crate) mod read;
 
 use std::collections::HashMap;
 use std::path::{Component, Path, PathBuf};
 
 use crate::options::{Limits, LoadOptions};
 
-pub use budget::{Budget, BudgetError};
-pub use package::PackageSearch;
-pub use read::{ReadError, read_limited};
+pub(crate) use budget::Budget;
+pub use budget::BudgetError;
+pub(crate) use package::PackageSearch;
+pub use read::ReadError;
+pub(crate) use read::read_limited;
 
 /// A reference to another file, as written inside a file, classified.
 #[derive(Clone, Debug, PartialEq, Eq)]
-pub enum Reference {
+pub(crate) enum Reference {
     /// A path relative to the referring file's folder.
     Relative(PathBuf),
     /// An absolute path (also a `file:` URI or a Windows drive path).
@@ -128,7 +130,7 @@ impl TrustError {
 const LIFT: &str = "pass --allow-outside-root (LoadOptions::allow_outside_root) to allow it";
 
 /// The scheme of a URI (`http` for `http://…`), if it has one.
-pub fn scheme(reference: &str) -> Option<&str> {
+pub(crate) fn scheme(reference: &str) -> Option<&str> {
     let colon = reference.find(':')?;
     let s = &reference[..colon];
     let mut chars = s.chars();
@@ -141,7 +143,7 @@ pub fn scheme(reference: &str) -> Option<&str> {
 /// Classifies a plain path reference (URDF `filename`, RON paths): no percent-decoding.
 /// `file:` URIs become [`Reference::Absolute`]; every scheme other than `file:` and
 /// `package:` is refused here, whatever the options.
-pub fn classify_path(reference: &str) -> Result<Reference, TrustError> {
+pub(crate) fn classify_path(reference: &str) -> Result<Reference, TrustError> {
     if reference.is_empty() {
         return Err(TrustError::Bad {
             reference: String::new(),
@@ -199,7 +201,7 @@ pub fn classify_path(reference: &str) -> Result<Reference, TrustError> {
 
 /// `path` with `.` removed and `..` applied lexically; `None` when `..` climbs above the
 /// start of a relative path (`/..` is `/`).
-pub fn normalize(path: &Path) -> Option<PathBuf> {
+pub(crate) fn normalize(path: &Path) -> Option<PathBuf> {
     let mut out = PathBuf::new();
     let mut depth = 0usize;
     for c in path.components() {
@@ -246,14 +248,14 @@ fn canonical_or_absolute(path: &Path) -> PathBuf {
 /// file's own holding a `package.xml`, else the file's folder. Only file metadata is read
 /// on the way up.
 #[cfg(feature = "urdf")]
-pub fn urdf_root_for_file(path: &Path) -> PathBuf {
+pub(crate) fn urdf_root_for_file(path: &Path) -> PathBuf {
     urdf_root_for_folder(crate::paths::base_folder(path))
 }
 
 /// The trust root of URDF text read with `folder` as its base (see
 /// [`urdf_root_for_file`]).
 #[cfg(feature = "urdf")]
-pub fn urdf_root_for_folder(folder: &Path) -> PathBuf {
+pub(crate) fn urdf_root_for_folder(folder: &Path) -> PathBuf {
     let start = canonical_or_absolute(folder);
     let mut dir = Some(start.as_path());
     while let Some(d) = dir {
@@ -280,7 +282,7 @@ pub(crate) struct Session {
 impl Session {
     /// A session with this trust root (`None`: bytes without a folder); packages from
     /// the options (and `ROS_PACKAGE_PATH` unless they say not to).
-    pub fn new(root: Option<&Path>, opts: &LoadOptions) -> Self {
+    pub(crate) fn new(root: Option<&Path>, opts: &LoadOptions) -> Self {
         Self::with_packages(
             root,
             opts,
@@ -290,7 +292,7 @@ impl Session {
     }
 
     /// A session with explicit package folders.
-    pub fn with_packages(
+    pub(crate) fn with_packages(
         root: Option<&Path>,
         opts: &LoadOptions,
         packages: HashMap<String, PathBuf>,
@@ -307,14 +309,14 @@ impl Session {
     }
 
     /// Reads a file of at most [`Limits::max_file_bytes`].
-    pub fn read(&self, path: &Path, what: &str) -> Result<Vec<u8>, ReadError> {
+    pub(crate) fn read(&self, path: &Path, what: &str) -> Result<Vec<u8>, ReadError> {
         read_limited(path, self.limits.max_file_bytes, what)
     }
 }
 
 /// Where a load may read files from: one trust root and the folders the user named.
 #[derive(Clone, Debug)]
-pub struct TrustPolicy {
+pub(crate) struct TrustPolicy {
     /// The root, absolute and normalised (lexical checks); `None` when loading bytes
     /// without a folder (only the trusted folders are then inside).
     root: Option<PathBuf>,
@@ -331,12 +333,12 @@ pub struct TrustPolicy {
 impl TrustPolicy {
     /// A policy with this trust root.
     #[cfg(test)]
-    pub fn new(root: &Path, allow_outside_root: bool) -> Self {
+    pub(crate) fn new(root: &Path, allow_outside_root: bool) -> Self {
         Self::with_root(Some(root), allow_outside_root)
     }
 
     /// A policy with this trust root, or none (bytes loaded without a folder).
-    pub fn with_root(root: Option<&Path>, allow_outside_root: bool) -> Self {
+    pub(crate) fn with_root(root: Option<&Path>, allow_outside_root: bool) -> Self {
         TrustPolicy {
             root: root.map(absolute),
             root_canonical: root.map(canonical_or_absolute),
@@ -348,7 +350,7 @@ impl TrustPolicy {
 
     /// The policy with `package://` resolved through `packages`; every folder they name
     /// becomes trusted.
-    pub fn with_packages(mut self, packages: PackageSearch) -> Self {
+    pub(crate) fn with_packages(mut self, packages: PackageSearch) -> Self {
         for d in packages.folders() {
             self.trust(&d);
         }
@@ -357,7 +359,7 @@ impl TrustPolicy {
     }
 
     /// Trusts one more folder the user named.
-    pub fn trust(&mut self, folder: &Path) {
+    pub(crate) fn trust(&mut self, folder: &Path) {
         let pair = (absolute(folder), canonical_or_absolute(folder));
         if !self.trusted.contains(&pair) {
             self.trusted.push(pair);
@@ -397,7 +399,7 @@ impl TrustPolicy {
     /// When the file exists, the returned path is canonical (links followed) and was
     /// checked to lie inside the root or a trusted folder. When it does not exist, the
     /// lexical path is returned, so that opening it reports the missing file.
-    pub fn resolve(
+    pub(crate) fn resolve(
         &self,
         written: &str,
         reference: &Reference,
@@ -444,7 +446,11 @@ impl TrustPolicy {
 
     /// Classifies a plain path reference ([`classify_path`]) and resolves it.
     #[cfg(feature = "mesh-files")]
-    pub fn resolve_path(&self, written: &str, base: Option<&Path>) -> Result<PathBuf, TrustError> {
+    pub(crate) fn resolve_path(
+        &self,
+        written: &str,
+        base: Option<&Path>,
+    ) -> Result<PathBuf, TrustError> {
         self.resolve(written, &classify_path(written)?, base)
     }
 

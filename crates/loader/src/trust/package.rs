@@ -14,7 +14,7 @@ use std::path::{Path, PathBuf};
 
 /// The user-named package folders.
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
-pub struct PackageSearch {
+pub(crate) struct PackageSearch {
     /// Package folders by name (searched first).
     named: HashMap<String, PathBuf>,
     /// The folders of `ROS_PACKAGE_PATH`, in order.
@@ -24,7 +24,7 @@ pub struct PackageSearch {
 impl PackageSearch {
     /// Named package folders, and the value of `ROS_PACKAGE_PATH` (`None`: not set, or
     /// not to be used).
-    pub fn new(named: HashMap<String, PathBuf>, ros_package_path: Option<&OsStr>) -> Self {
+    pub(crate) fn new(named: HashMap<String, PathBuf>, ros_package_path: Option<&OsStr>) -> Self {
         PackageSearch {
             named,
             ros: ros_package_path
@@ -35,7 +35,7 @@ impl PackageSearch {
 
     /// Named package folders, and `ROS_PACKAGE_PATH` from the environment when
     /// `use_ros_package_path` is set.
-    pub fn from_env(named: HashMap<String, PathBuf>, use_ros_package_path: bool) -> Self {
+    pub(crate) fn from_env(named: HashMap<String, PathBuf>, use_ros_package_path: bool) -> Self {
         let env: Option<OsString> = use_ros_package_path
             .then(|| std::env::var_os("ROS_PACKAGE_PATH"))
             .flatten();
@@ -43,7 +43,7 @@ impl PackageSearch {
     }
 
     /// The folder of package `name`, if the user named one.
-    pub fn find(&self, name: &str) -> Option<PathBuf> {
+    pub(crate) fn find(&self, name: &str) -> Option<PathBuf> {
         if let Some(d) = self.named.get(name) {
             return Some(d.clone());
         }
@@ -60,7 +60,7 @@ impl PackageSearch {
 
     /// Every folder the user named (package folders and `ROS_PACKAGE_PATH` entries):
     /// the folders trusted besides the root.
-    pub fn folders(&self) -> Vec<PathBuf> {
+    pub(crate) fn folders(&self) -> Vec<PathBuf> {
         let mut named: Vec<(&String, &PathBuf)> = self.named.iter().collect();
         named.sort();
         named
@@ -73,7 +73,7 @@ impl PackageSearch {
 
 /// The folders of a `ROS_PACKAGE_PATH` value (`:`-separated; `;` on Windows), empty
 /// entries dropped.
-pub fn parse_ros_package_path(value: &OsStr) -> Vec<PathBuf> {
+pub(crate) fn parse_ros_package_path(value: &OsStr) -> Vec<PathBuf> {
     std::env::split_paths(value)
         .filter(|p| !p.as_os_str().is_empty())
         .collect()
@@ -81,7 +81,7 @@ pub fn parse_ros_package_path(value: &OsStr) -> Vec<PathBuf> {
 
 /// The `<name>` a folder's `package.xml` declares, if it has one (read with a small size
 /// limit; anything unreadable counts as no name).
-pub fn package_xml_name(folder: &Path) -> Option<String> {
+pub(crate) fn package_xml_name(folder: &Path) -> Option<String> {
     let bytes = super::read_limited(&folder.join("package.xml"), 1 << 20, "package.xml").ok()?;
     let text = std::str::from_utf8(&bytes).ok()?;
     let start = text.find("<name>")? + "<name>".len();

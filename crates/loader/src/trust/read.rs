@@ -56,7 +56,7 @@ impl ReadError {
 }
 
 /// Reads a whole regular file of at most `limit` bytes. `what` names it in errors.
-pub fn read_limited(path: &Path, limit: u64, what: &str) -> Result<Vec<u8>, ReadError> {
+pub(crate) fn read_limited(path: &Path, limit: u64, what: &str) -> Result<Vec<u8>, ReadError> {
     let io = |source| ReadError::Io {
         path: path.to_owned(),
         source,

@@ -56,7 +56,7 @@ impl MeshFiles<'_> {
 
     /// The primitives of the mesh `filename` (as written in the URDF, whose folder is
     /// `base`), each with its transform inside the file.
-    pub fn load(
+    pub(crate) fn load(
         &mut self,
         filename: &str,
         base: Option<&Path>,

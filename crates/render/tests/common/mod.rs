@@ -10,11 +10,15 @@ use glam::{Vec2, Vec3};
 use image::RgbaImage;
 
 /// Golden images and the silhouette tests fail instead of skipping without an adapter.
-pub use armature_testdata::adapter_required;
+pub(crate) use armature_testdata::adapter_required;
 
 /// A renderer on Mesa's lavapipe (Vulkan, CPU): the one backend goldens are made with.
 /// `None` (after printing why) when there is none and the adapter is not required.
-pub fn software(width: u32, height: u32, options: RendererOptions) -> Option<HeadlessRenderer> {
+pub(crate) fn software(
+    width: u32,
+    height: u32,
+    options: RendererOptions,
+) -> Option<HeadlessRenderer> {
     match HeadlessRenderer::new(&GpuOptions::software_vulkan(), width, height, options) {
         Ok(r) => Some(r),
         Err(e @ RenderError::NoAdapter { .. }) => {
@@ -29,7 +33,7 @@ pub fn software(width: u32, height: u32, options: RendererOptions) -> Option<Hea
 }
 
 /// Options for exact pixel tests: no multisampling, black background.
-pub fn exact() -> RendererOptions {
+pub(crate) fn exact() -> RendererOptions {
     RendererOptions {
         samples: 1,
         background: glam::Vec4::new(0.0, 0.0, 0.0, 1.0),
@@ -44,7 +48,7 @@ fn golden_path(name: &str) -> PathBuf {
 }
 
 /// The fraction of pixels of which some channel differs by more than `tolerance`.
-pub fn differing_fraction(a: &RgbaImage, b: &RgbaImage, tolerance: u8) -> f64 {
+pub(crate) fn differing_fraction(a: &RgbaImage, b: &RgbaImage, tolerance: u8) -> f64 {
     assert_eq!(a.dimensions(), b.dimensions(), "image sizes differ");
     let bad = a
         .pixels()
@@ -57,7 +61,7 @@ pub fn differing_fraction(a: &RgbaImage, b: &RgbaImage, tolerance: u8) -> f64 {
 /// Compares `img` with `tests/golden/<name>.png`: at most 0.5 % of the pixels may differ
 /// by more than 8 levels in a channel. `ARMATURE_UPDATE_GOLDEN=1` rewrites the golden; a
 /// missing golden is written (and fails under CI). A mismatch leaves `<name>.new.png`.
-pub fn check_golden(name: &str, img: &RgbaImage) {
+pub(crate) fn check_golden(name: &str, img: &RgbaImage) {
     let path = golden_path(name);
     let update = std::env::var("ARMATURE_UPDATE_GOLDEN").as_deref() == Ok("1");
     if update || !path.exists() {
@@ -84,7 +88,7 @@ pub fn check_golden(name: &str, img: &RgbaImage) {
     }
 }
 /// The unit cube [-0.5, 0.5]³ with one normal per face (24 vertices, 12 triangles, CCW).
-pub fn unit_cube() -> Mesh {
+pub(crate) fn unit_cube() -> Mesh {
     // (normal, u, v) with u × v = normal: corners in (u, v) order run counter-clockwise.
     let faces = [
         (Vec3::X, Vec3::NEG_Z, Vec3::Y),
@@ -114,7 +118,7 @@ pub fn unit_cube() -> Mesh {
 }
 
 /// A UV sphere of radius `r` with `seg` segments and `rings` rings, analytic normals.
-pub fn uv_sphere(r: f32, seg: u32, rings: u32) -> Mesh {
+pub(crate) fn uv_sphere(r: f32, seg: u32, rings: u32) -> Mesh {
     let mut positions = Vec::new();
     let mut normals = Vec::new();
     let mut uvs = Vec::new();
