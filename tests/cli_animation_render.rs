@@ -44,20 +44,6 @@ fn render(dir: &Path, args: &[&str]) -> Option<Output> {
     Some(out)
 }
 
-/// The one `error:` line of a failed run.
-fn one_line_error(out: &Output) -> String {
-    assert_eq!(out.status.code(), Some(1), "{out:?}");
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    let lines: Vec<&str> = stderr
-        .lines()
-        .filter(|l| !l.starts_with("warning: "))
-        .collect();
-    assert_eq!(lines.len(), 1, "{stderr}");
-    assert!(lines[0].starts_with("error: "), "{stderr}");
-    assert!(!stderr.contains("panicked"), "{stderr}");
-    lines[0].to_owned()
-}
-
 /// The Asset-Generator's Animation_Node_00: one textured mesh whose translation goes
 /// x = −0.1 → 0.1 → −0.1 at t = 0, 1, 2 s (LINEAR).
 fn node_00() -> Option<PathBuf> {
@@ -303,7 +289,7 @@ fn formats_and_flags_are_checked_before_anything_is_loaded() {
     let out = |name: &str| d.join(name).to_str().unwrap().to_owned();
     // The input does not exist, yet the output's format is what is reported: it was
     // checked first.
-    let e = one_line_error(&armature(
+    let e = armature_testdata::one_line_error(&armature(
         d,
         &[
             "render",
@@ -315,9 +301,12 @@ fn formats_and_flags_are_checked_before_anything_is_loaded() {
         ],
     ));
     assert!(e.contains("unknown image format .bmp"), "{e}");
-    let e = one_line_error(&armature(d, &["render", s(&missing), "-o", &out("clip")]));
+    let e = armature_testdata::one_line_error(&armature(
+        d,
+        &["render", s(&missing), "-o", &out("clip")],
+    ));
     assert!(e.contains("no extension"), "{e}");
-    let e = one_line_error(&armature(
+    let e = armature_testdata::one_line_error(&armature(
         d,
         &[
             "render",
@@ -329,12 +318,12 @@ fn formats_and_flags_are_checked_before_anything_is_loaded() {
         ],
     ));
     assert!(e.contains("JPEG holds no animation"), "{e}");
-    let e = one_line_error(&armature(
+    let e = armature_testdata::one_line_error(&armature(
         d,
         &["render", s(&missing), "--fps", "12", "-o", &out("x.png")],
     ));
     assert!(e.contains("--fps, --duration and --loop"), "{e}");
-    let e = one_line_error(&armature(
+    let e = armature_testdata::one_line_error(&armature(
         d,
         &["render", s(&missing), "--time", "1", "-o", &out("x.png")],
     ));
@@ -342,7 +331,7 @@ fn formats_and_flags_are_checked_before_anything_is_loaded() {
         e.contains("--time needs --animation or --trajectory"),
         "{e}"
     );
-    let e = one_line_error(&armature(
+    let e = armature_testdata::one_line_error(&armature(
         d,
         &[
             "render",
@@ -355,7 +344,7 @@ fn formats_and_flags_are_checked_before_anything_is_loaded() {
         ],
     ));
     assert!(e.contains("finite number of seconds"), "{e}");
-    let e = one_line_error(&armature(
+    let e = armature_testdata::one_line_error(&armature(
         d,
         &[
             "render",
@@ -369,7 +358,7 @@ fn formats_and_flags_are_checked_before_anything_is_loaded() {
     ));
     assert!(e.contains("fps must be"), "{e}");
     let nowhere = d.join("no-such-folder").join("x.gif");
-    let e = one_line_error(&armature(
+    let e = armature_testdata::one_line_error(&armature(
         d,
         &["render", "--trajectory", "t.csv", "-o", s(&nowhere)],
     ));
@@ -384,7 +373,7 @@ fn a_failure_after_the_checks_leaves_no_file_and_keeps_an_existing_one() {
     let d = dir.path();
     let gif = d.join("clip.gif");
     // The file has one animation: index 3 fails once the file is loaded.
-    let e = one_line_error(&armature(
+    let e = armature_testdata::one_line_error(&armature(
         d,
         &[
             "render",
@@ -399,7 +388,7 @@ fn a_failure_after_the_checks_leaves_no_file_and_keeps_an_existing_one() {
     assert!(e.contains("--animation 3: the file has 1 animation"), "{e}");
     assert!(outputs(d).is_empty(), "{:?}", outputs(d));
     std::fs::write(&gif, b"old").unwrap();
-    one_line_error(&armature(
+    armature_testdata::one_line_error(&armature(
         d,
         &[
             "render",
@@ -467,7 +456,7 @@ fn a_trajectory_animates_the_builtin_robot_and_errors_name_the_line() {
                 "--software",
             ],
         );
-        let e = one_line_error(&out);
+        let e = armature_testdata::one_line_error(&out);
         assert!(
             e.contains(needle) && e.contains("wave.csv"),
             "{text:?}: {e}"
@@ -518,7 +507,7 @@ fn a_trajectory_poses_a_urdf_robot_at_a_still_time() {
             s(&d.join("x.gif")),
         ],
     );
-    let e = one_line_error(&out);
+    let e = armature_testdata::one_line_error(&out);
     assert!(e.contains("line 3, column 2"), "{e}");
 }
 

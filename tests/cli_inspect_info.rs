@@ -28,10 +28,6 @@ fn inspect_json(args: &[&str]) -> Value {
     serde_json::from_slice(&out.stdout).unwrap()
 }
 
-fn samples() -> Option<PathBuf> {
-    armature_testdata::shared_dir("gltf-samples")
-}
-
 /// The JSON of a `.gltf`, or the JSON chunk of a `.glb` (12-byte header, then the first
 /// chunk: length, type `JSON`, data).
 fn file_json(path: &Path) -> Value {
@@ -123,7 +119,9 @@ const PLAIN: &[&str] = &[
 
 #[test]
 fn mesh_counts_attributes_and_gpu_size_match_the_accessors() {
-    let Some(root) = samples() else { return };
+    let Some(root) = armature_testdata::gltf_samples() else {
+        return;
+    };
     for rel in PLAIN {
         let path = root.join(rel);
         let file = file_json(&path);
@@ -244,7 +242,9 @@ fn mesh_counts_attributes_and_gpu_size_match_the_accessors() {
 /// loops become indexed lists, then a triangle list without `NORMAL` is unwelded).
 #[test]
 fn file_counts_and_sizes_for_every_primitive_mode() {
-    let Some(root) = samples() else { return };
+    let Some(root) = armature_testdata::gltf_samples() else {
+        return;
+    };
     let mut files: Vec<PathBuf> = (0..=15)
         .map(|n| {
             root.join(format!(
@@ -309,7 +309,9 @@ fn file_counts_and_sizes_for_every_primitive_mode() {
 /// 12 unwelded corners drawn; the size is that of its five accessors.
 #[test]
 fn animation_skin_01_counts_by_hand_in_json_and_tree() {
-    let Some(root) = samples() else { return };
+    let Some(root) = armature_testdata::gltf_samples() else {
+        return;
+    };
     let f = root.join("glTF-Asset-Generator/Animation_Skin/Animation_Skin_01.gltf");
     let v = inspect_json(&[f.to_str().unwrap()]);
     let m = &v["meshes"][0];
@@ -351,7 +353,9 @@ fn animation_skin_01_counts_by_hand_in_json_and_tree() {
 /// The mesh objects keep every key they had, beside the new ones.
 #[test]
 fn mesh_json_keeps_its_keys() {
-    let Some(root) = samples() else { return };
+    let Some(root) = armature_testdata::gltf_samples() else {
+        return;
+    };
     let f = root.join("glTF-Sample-Models/BoxTextured/glTF/BoxTextured.gltf");
     let v = inspect_json(&[f.to_str().unwrap()]);
     let keys = |v: &Value| -> Vec<String> { v.as_object().unwrap().keys().cloned().collect() };
@@ -391,7 +395,9 @@ fn mesh_json_keeps_its_keys() {
 
 #[test]
 fn box_textured_mesh_by_hand_in_json_and_tree() {
-    let Some(root) = samples() else { return };
+    let Some(root) = armature_testdata::gltf_samples() else {
+        return;
+    };
     let f = root.join("glTF-Sample-Models/BoxTextured/glTF/BoxTextured.gltf");
     let v = inspect_json(&[f.to_str().unwrap()]);
     // 24 vertices (4 per face), 36 indices (2 triangles per face): 24·48 + 36·4 bytes on
@@ -423,7 +429,9 @@ fn box_textured_mesh_by_hand_in_json_and_tree() {
 
 #[test]
 fn materials_name_the_files_slots() {
-    let Some(root) = samples() else { return };
+    let Some(root) = armature_testdata::gltf_samples() else {
+        return;
+    };
     let slot_paths = [
         ("baseColor", "/pbrMetallicRoughness/baseColorTexture/index"),
         (
@@ -465,7 +473,9 @@ fn materials_name_the_files_slots() {
 
 #[test]
 fn textures_have_the_image_headers_resolution_format_and_sizes() {
-    let Some(root) = samples() else { return };
+    let Some(root) = armature_testdata::gltf_samples() else {
+        return;
+    };
     let png = root.join("glTF-Sample-Models/BoxTextured/glTF/CesiumLogoFlat.png");
     let (w, h) = image::image_dimensions(&png).unwrap();
     let png_len = std::fs::metadata(&png).unwrap().len();
@@ -684,7 +694,9 @@ fn undeformed_assets(root: &Path) -> Vec<(PathBuf, PathBuf)> {
 
 #[test]
 fn node_and_scene_bounds_lie_in_the_accessor_boxes_under_the_reference_world_matrices() {
-    let Some(root) = samples() else { return };
+    let Some(root) = armature_testdata::gltf_samples() else {
+        return;
+    };
     let assets = undeformed_assets(&root);
     assert!(assets.len() >= 50, "{} assets", assets.len());
     let mut failures = Vec::new();
@@ -761,7 +773,9 @@ fn node_and_scene_bounds_lie_in_the_accessor_boxes_under_the_reference_world_mat
 
 #[test]
 fn box_bounds_by_hand() {
-    let Some(root) = samples() else { return };
+    let Some(root) = armature_testdata::gltf_samples() else {
+        return;
+    };
     // BoxTextured: the unit cube about the origin under a root matrix that turns it
     // (y, z) → (−z, y): still the cube [−0.5, 0.5]³; the root has no mesh.
     let f = root.join("glTF-Sample-Models/BoxTextured/glTF/BoxTextured.gltf");
@@ -786,7 +800,9 @@ fn box_bounds_by_hand() {
 
 #[test]
 fn posed_bounds_follow_the_animation() {
-    let Some(root) = samples() else { return };
+    let Some(root) = armature_testdata::gltf_samples() else {
+        return;
+    };
     // Animation_Node_00 animates a node's transform: its box at t is the mesh's box under
     // the posed world matrix, and differs from the rest pose's.
     let f = root.join("glTF-Asset-Generator/Animation_Node/Animation_Node_00.gltf");
@@ -827,7 +843,9 @@ fn posed_bounds_follow_the_animation() {
 
 #[test]
 fn animations_list_name_duration_and_channel_targets() {
-    let Some(root) = samples() else { return };
+    let Some(root) = armature_testdata::gltf_samples() else {
+        return;
+    };
     for rel in [
         "glTF-Asset-Generator/Animation_Node/Animation_Node_00.gltf",
         "glTF-Asset-Generator/Animation_Skin/Animation_Skin_01.gltf",
@@ -868,7 +886,9 @@ fn animations_list_name_duration_and_channel_targets() {
 /// `f32`: AnimatedMorphCube's last key is 4.19999743 (not 4.2, which is another `f32`).
 #[test]
 fn tree_durations_are_the_shortest_round_trip_text() {
-    let Some(root) = samples() else { return };
+    let Some(root) = armature_testdata::gltf_samples() else {
+        return;
+    };
     let f = root.join("glTF-Sample-Models/AnimatedMorphCube/glTF/AnimatedMorphCube.gltf");
     let file = file_json(&f);
     let input = file["animations"][0]["samplers"][0]["input"]
@@ -899,7 +919,9 @@ fn tree_durations_are_the_shortest_round_trip_text() {
 
 #[test]
 fn extensions_used_and_required_with_support() {
-    let Some(root) = samples() else { return };
+    let Some(root) = armature_testdata::gltf_samples() else {
+        return;
+    };
     let f = root.join("glTF-Sample-Models/TextureTransformTest/glTF/TextureTransformTest.gltf");
     let file = file_json(&f);
     let v = inspect_json(&[f.to_str().unwrap()]);

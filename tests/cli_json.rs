@@ -37,15 +37,11 @@ fn json_of(out: &Output) -> Option<Value> {
     Some(serde_json::from_str(&stdout).unwrap())
 }
 
-/// The one `error:` line of a failed run, after checking stdout is empty.
+/// The CLI's one-line error ([`armature_testdata::one_line_error`]), and no JSON on
+/// stdout.
 fn one_line_error(out: &Output) -> String {
-    assert_eq!(out.status.code(), Some(1), "{out:?}");
     assert!(out.stdout.is_empty(), "no JSON on failure: {out:?}");
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    let lines: Vec<&str> = stderr.lines().collect();
-    assert_eq!(lines.len(), 1, "{stderr}");
-    assert!(lines[0].starts_with("error: "), "{stderr}");
-    lines[0].to_owned()
+    armature_testdata::one_line_error(out)
 }
 
 fn temp_dir(tag: &str) -> tempfile::TempDir {

@@ -14,22 +14,6 @@ fn armature(args: &[&str]) -> Output {
         .expect("the armature binary runs")
 }
 
-/// The one `error:` line of a failed run.
-fn one_line_error(out: &Output) -> String {
-    assert_eq!(out.status.code(), Some(1), "{out:?}");
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    let errors: Vec<&str> = stderr
-        .lines()
-        .filter(|l| l.starts_with("error: "))
-        .collect();
-    assert_eq!(errors.len(), 1, "{stderr}");
-    assert!(
-        !stderr.contains("panicked") && !stderr.contains("backtrace"),
-        "{stderr}"
-    );
-    errors[0].to_owned()
-}
-
 #[test]
 fn renders_the_builtin_robot_to_a_png_of_the_requested_size() {
     let dir = std::env::temp_dir().join(format!("armature-cli-render-{}", std::process::id()));
@@ -85,9 +69,15 @@ fn renders_the_builtin_robot_to_a_png_of_the_requested_size() {
 
 #[test]
 fn bad_arguments_and_files_are_one_line_errors() {
-    let e = one_line_error(&armature(&["render", "--size", "800", "-o", "/tmp/x.png"]));
+    let e = armature_testdata::one_line_error(&armature(&[
+        "render",
+        "--size",
+        "800",
+        "-o",
+        "/tmp/x.png",
+    ]));
     assert!(e.contains("800x600"), "{e}");
-    let e = one_line_error(&armature(&[
+    let e = armature_testdata::one_line_error(&armature(&[
         "render",
         "--background",
         "#12",
@@ -95,9 +85,15 @@ fn bad_arguments_and_files_are_one_line_errors() {
         "/tmp/x.png",
     ]));
     assert!(e.contains("#RRGGBB"), "{e}");
-    let e = one_line_error(&armature(&["render", "--orbit", "10", "-o", "/tmp/x.png"]));
+    let e = armature_testdata::one_line_error(&armature(&[
+        "render",
+        "--orbit",
+        "10",
+        "-o",
+        "/tmp/x.png",
+    ]));
     assert!(e.contains("YAW,PITCH"), "{e}");
-    let e = one_line_error(&armature(&[
+    let e = armature_testdata::one_line_error(&armature(&[
         "render",
         "/nonexistent/scene.gltf",
         "-o",
@@ -117,7 +113,7 @@ fn bad_arguments_and_files_are_one_line_errors() {
     if skip_without_adapter(&out) {
         return;
     }
-    let e = one_line_error(&out);
+    let e = armature_testdata::one_line_error(&out);
     assert!(e.contains("no camera \"nope\""), "{e}");
 }
 

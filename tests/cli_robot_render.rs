@@ -11,18 +11,6 @@ fn armature(args: &[&str]) -> Output {
         .expect("the binary runs")
 }
 
-/// A binary STL of one triangle.
-fn stl_triangle(corners: [[f32; 3]; 3]) -> Vec<u8> {
-    let mut b = vec![0u8; 80];
-    b.extend_from_slice(&1u32.to_le_bytes());
-    b.extend_from_slice(&[0u8; 12]);
-    for c in corners.iter().flatten() {
-        b.extend_from_slice(&c.to_le_bytes());
-    }
-    b.extend_from_slice(&[0, 0]);
-    b
-}
-
 /// A one-joint arm in `robot/` whose mesh is `package://parts/m.stl`, in a package
 /// folder elsewhere; returns the URDF and the `--package` value.
 fn pkg_arm(tmp: &Path) -> (String, String) {
@@ -32,7 +20,7 @@ fn pkg_arm(tmp: &Path) -> (String, String) {
     std::fs::create_dir_all(&parts).unwrap();
     std::fs::write(
         parts.join("m.stl"),
-        stl_triangle([[0., 0., 0.], [1., 0., 0.], [0., 1., 0.]]),
+        armature_testdata::stl_triangle([[0., 0., 0.], [1., 0., 0.], [0., 1., 0.]]),
     )
     .unwrap();
     let urdf = robot.join("arm.urdf");
@@ -116,7 +104,7 @@ fn render_draws_a_mesh_file_on_its_own() {
     let stl = tmp.path().join("part.stl");
     std::fs::write(
         &stl,
-        stl_triangle([[0., 0., 0.], [1., 0., 0.], [0., 1., 0.]]),
+        armature_testdata::stl_triangle([[0., 0., 0.], [1., 0., 0.], [0., 1., 0.]]),
     )
     .unwrap();
     let png = tmp.path().join("part.png");

@@ -321,18 +321,6 @@ fn errors_exit_1_with_one_line() {
     );
 }
 
-/// A binary STL of one triangle.
-fn stl_triangle(corners: [[f32; 3]; 3]) -> Vec<u8> {
-    let mut b = vec![0u8; 80];
-    b.extend_from_slice(&1u32.to_le_bytes());
-    b.extend_from_slice(&[0u8; 12]);
-    for c in corners.iter().flatten() {
-        b.extend_from_slice(&c.to_le_bytes());
-    }
-    b.extend_from_slice(&[0, 0]);
-    b
-}
-
 /// A two-link arm whose forearm mesh is `package://parts/m.stl`, 1 m above the base
 /// along z; `j1` (revolute about z, ±1) and `m` (mimics `j1` ×−2).
 const PKG_ARM: &str = "<robot name='arm'>
@@ -353,7 +341,7 @@ fn pkg_arm(tmp: &Path) -> (String, String) {
     std::fs::create_dir_all(&parts).unwrap();
     std::fs::write(
         parts.join("m.stl"),
-        stl_triangle([[0., 0., 0.], [1., 0., 0.], [0., 1., 0.]]),
+        armature_testdata::stl_triangle([[0., 0., 0.], [1., 0., 0.], [0., 1., 0.]]),
     )
     .unwrap();
     let urdf = robot.join("arm.urdf");
@@ -536,7 +524,7 @@ fn mesh_files_open_on_their_own() {
     std::fs::write(t("part.dae"), PART_DAE).unwrap();
     std::fs::write(
         t("part.stl"),
-        stl_triangle([[0., 0., 0.], [1., 0., 0.], [0., 0., 1.]]),
+        armature_testdata::stl_triangle([[0., 0., 0.], [1., 0., 0.], [0., 0., 1.]]),
     )
     .unwrap();
     std::fs::write(
@@ -628,7 +616,7 @@ fn convert_urdf_to_ron_keeps_shapes_and_refers_to_mesh_files() {
     std::fs::create_dir_all(pkg.join("meshes")).unwrap();
     std::fs::write(
         pkg.join("meshes/m.stl"),
-        stl_triangle([[0., 0., 0.], [1., 0., 0.], [0., 1., 0.]]),
+        armature_testdata::stl_triangle([[0., 0., 0.], [1., 0., 0.], [0., 1., 0.]]),
     )
     .unwrap();
     std::fs::write(

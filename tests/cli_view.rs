@@ -13,14 +13,6 @@ fn armature(args: &[&str]) -> Output {
         .expect("the armature binary runs")
 }
 
-fn one_line_error(out: &Output) -> String {
-    assert_eq!(out.status.code(), Some(1), "{out:?}");
-    let err = String::from_utf8_lossy(&out.stderr).into_owned();
-    assert_eq!(err.lines().count(), 1, "one line: {err}");
-    assert!(err.starts_with("error: "), "{err}");
-    err
-}
-
 #[test]
 fn a_screenshot_format_that_cannot_be_written_is_refused_before_the_window() {
     let dir = tempfile::tempdir().unwrap();
@@ -29,7 +21,11 @@ fn a_screenshot_format_that_cannot_be_written_is_refused_before_the_window() {
         ("shot", "no extension"),
     ] {
         let path = dir.path().join(name);
-        let err = one_line_error(&armature(&["view", "--screenshot", path.to_str().unwrap()]));
+        let err = armature_testdata::one_line_error(&armature(&[
+            "view",
+            "--screenshot",
+            path.to_str().unwrap(),
+        ]));
         assert!(err.contains(says), "{name}: {err}");
         assert!(err.contains(".png"), "names what can be written: {err}");
         assert!(!err.contains("window"), "checked before any window: {err}");
@@ -46,7 +42,11 @@ fn a_screenshot_format_that_cannot_be_written_is_refused_before_the_window() {
 fn a_screenshot_in_a_missing_folder_is_refused_before_the_window() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("nodir/shot.png");
-    let err = one_line_error(&armature(&["view", "--screenshot", path.to_str().unwrap()]));
+    let err = armature_testdata::one_line_error(&armature(&[
+        "view",
+        "--screenshot",
+        path.to_str().unwrap(),
+    ]));
     assert!(err.contains("does not exist"), "{err}");
     assert!(!err.contains("window"), "{err}");
 }
@@ -59,7 +59,7 @@ fn no_display_is_one_line_without_source_locations() {
         eprintln!("a display is available: skipping the no-display check");
         return;
     }
-    let err = one_line_error(&out);
+    let err = armature_testdata::one_line_error(&out);
     assert!(!err.contains(".rs:"), "no Rust source paths: {err}");
     assert!(!err.contains("registry"), "{err}");
 }

@@ -3,17 +3,12 @@
 //! 1 mm at the same joint configurations (fixtures/robot_bounds.json, made by
 //! fixtures/robot_bounds.py).
 
-use std::path::PathBuf;
 
 use armature_kinematics::{self as kinematics, Joint};
 use armature_loader::urdf::{self, UrdfOptions};
 use armature_scenegraph::glam::Vec3;
 use armature_scenegraph::{MeshRef, NodeId, Scene};
 use serde_json::Value;
-
-fn samples() -> Option<PathBuf> {
-    armature_testdata::shared_dir("urdf-samples")
-}
 
 fn fixture() -> Value {
     let text = include_str!("fixtures/robot_bounds.json");
@@ -62,7 +57,9 @@ fn pose(scene: &mut Scene, joints: &serde_json::Map<String, Value>) {
 
 #[test]
 fn collada_robots_draw_their_visuals_within_a_millimetre_of_yourdfpy() {
-    let Some(dir) = samples() else { return };
+    let Some(dir) = armature_testdata::urdf_samples() else {
+        return;
+    };
     let fixture = fixture();
     let mut failures = Vec::new();
     for (name, entry) in fixture["robots"].as_object().unwrap() {
@@ -107,7 +104,9 @@ fn collada_robots_draw_their_visuals_within_a_millimetre_of_yourdfpy() {
 /// file — the package resolved — with the flag that names a package folder.
 #[test]
 fn a_missing_mesh_file_is_reported_as_missing_not_as_a_missing_package() {
-    let Some(dir) = samples() else { return };
+    let Some(dir) = armature_testdata::urdf_samples() else {
+        return;
+    };
     let romeo = dir.join("romeo/robots/romeo_description/urdf");
     let text = std::fs::read_to_string(romeo.join("romeo.urdf")).unwrap();
     // Drop the visuals, so the collision fallback tries the missing files.
@@ -165,7 +164,9 @@ fn assert_same_vertices(a: &Scene, b: &Scene, what: &str) {
 #[test]
 fn urdf_links_save_as_ron_parts_and_load_back_the_same() {
     use armature_loader::ron;
-    let Some(dir) = samples() else { return };
+    let Some(dir) = armature_testdata::urdf_samples() else {
+        return;
+    };
     // Shapes only: no vertex lists at all.
     let zoo = urdf::load(
         dir.join("synthetic/joint_zoo.urdf"),

@@ -250,17 +250,6 @@ use armature_loader::{TrustError, ron::RonError};
 use std::path::PathBuf;
 use std::time::Duration;
 
-/// A binary STL of one triangle.
-fn stl_triangle() -> Vec<u8> {
-    let mut b = vec![0u8; 80];
-    b.extend_from_slice(&1u32.to_le_bytes());
-    for f in [0f32, 0., 1., 0., 0., 0., 1., 0., 0., 0., 1., 0.] {
-        b.extend_from_slice(&f.to_le_bytes());
-    }
-    b.extend_from_slice(&[0, 0]);
-    b
-}
-
 /// An outside file that must never be opened: a FIFO on Unix (opening it blocks), a
 /// regular STL elsewhere. Returns whether it is a FIFO.
 fn bait(path: &Path) -> bool {
@@ -275,7 +264,10 @@ fn bait(path: &Path) -> bool {
             return true;
         }
     }
-    write(path, stl_triangle());
+    write(
+        path,
+        armature_testdata::stl_triangle([[0., 0., 0.], [1., 0., 0.], [0., 1., 0.]]),
+    );
     false
 }
 
@@ -361,7 +353,10 @@ fn urdf_meshes_outside_the_root_are_refused_and_never_opened() {
     }
     // The test is not vacuous: with the rules lifted, a real file there is read and drawn.
     let real = dir.path().join("outside/real.stl");
-    write(&real, stl_triangle());
+    write(
+        &real,
+        armature_testdata::stl_triangle([[0., 0., 0.], [1., 0., 0.], [0., 1., 0.]]),
+    );
     let urdf = pkg.join("urdf/r.urdf");
     write(&urdf, urdf_with_mesh(real.to_str().unwrap()));
     let mut opts = no_ros();
@@ -378,8 +373,14 @@ fn urdf_meshes_outside_the_root_are_refused_and_never_opened() {
 fn package_resolution_never_walks_above_the_root() {
     let dir = tempfile::tempdir().unwrap();
     // A package-looking folder above the URDF's folder, which has no package.xml.
-    write(&dir.path().join("anything/x.stl"), stl_triangle());
-    write(&dir.path().join("x.stl"), stl_triangle());
+    write(
+        &dir.path().join("anything/x.stl"),
+        armature_testdata::stl_triangle([[0., 0., 0.], [1., 0., 0.], [0., 1., 0.]]),
+    );
+    write(
+        &dir.path().join("x.stl"),
+        armature_testdata::stl_triangle([[0., 0., 0.], [1., 0., 0.], [0., 1., 0.]]),
+    );
     let urdf = dir.path().join("robot/r.urdf");
     write(&urdf, urdf_with_mesh("package://anything/x.stl"));
     // Loaded by its absolute path: the package is not found, the mesh is skipped.
@@ -404,7 +405,10 @@ fn package_resolution_never_walks_above_the_root() {
 #[test]
 fn ros_package_path_folders_are_trusted_like_named_ones() {
     let dir = tempfile::tempdir().unwrap();
-    write(&dir.path().join("ws/anything/x.stl"), stl_triangle());
+    write(
+        &dir.path().join("ws/anything/x.stl"),
+        armature_testdata::stl_triangle([[0., 0., 0.], [1., 0., 0.], [0., 1., 0.]]),
+    );
     let urdf = dir.path().join("robot/r.urdf");
     write(&urdf, urdf_with_mesh("package://anything/x.stl"));
     let opts = LoadOptions {

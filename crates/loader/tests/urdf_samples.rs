@@ -9,10 +9,6 @@ use armature_scenegraph::glam::{Affine3A, Mat4, Vec3};
 use armature_scenegraph::{Mesh, MeshRef};
 use serde_json::Value;
 
-fn samples() -> Option<PathBuf> {
-    armature_testdata::shared_dir("urdf-samples")
-}
-
 fn expected_files(dir: &Path) -> Vec<PathBuf> {
     let mut out = Vec::new();
     let mut stack = vec![dir.join("expected")];
@@ -47,7 +43,9 @@ fn no_meshes() -> UrdfOptions {
 
 #[test]
 fn every_sample_matches_pinocchio_in_every_configuration() {
-    let Some(dir) = samples() else { return };
+    let Some(dir) = armature_testdata::urdf_samples() else {
+        return;
+    };
     let files = expected_files(&dir);
     assert!(
         files.len() >= 32,
@@ -227,7 +225,9 @@ fn every_sample_matches_pinocchio_in_every_configuration() {
 
 #[test]
 fn collada_and_stl_meshes_load_without_warnings() {
-    let Some(dir) = samples() else { return };
+    let Some(dir) = armature_testdata::urdf_samples() else {
+        return;
+    };
     // UR5: visual meshes are COLLADA, drawn (robot_meshes.rs checks their bounds).
     let ur5 = urdf::load(
         dir.join("ur5/robots/ur_description/urdf/ur5_robot.urdf"),
@@ -278,7 +278,9 @@ fn collada_and_stl_meshes_load_without_warnings() {
 
 #[test]
 fn the_generic_loader_dispatches_urdf() {
-    let Some(dir) = samples() else { return };
+    let Some(dir) = armature_testdata::urdf_samples() else {
+        return;
+    };
     let loaded =
         armature_loader::load(dir.join("synthetic/joint_zoo.urdf"), &Default::default()).unwrap();
     assert_eq!(loaded.format, armature_loader::Format::Urdf);
@@ -442,7 +444,9 @@ fn package_paths_resolve_inside_the_package_and_by_option() {
 
 #[test]
 fn y_up_turns_the_root_only() {
-    let Some(dir) = samples() else { return };
+    let Some(dir) = armature_testdata::urdf_samples() else {
+        return;
+    };
     let path = dir.join("ur5/robots/ur_description/urdf/ur5_robot.urdf");
     let z_up = urdf::load(&path, &no_meshes()).unwrap();
     let y_up = urdf::load(

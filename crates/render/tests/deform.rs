@@ -8,7 +8,7 @@
 
 mod common;
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use armature_animation::Player;
 use armature_render::{HeadlessRenderer, RenderCamera};
@@ -18,10 +18,6 @@ use image::RgbaImage;
 
 const W: u32 = 128;
 const H: u32 = 96;
-
-fn samples() -> Option<PathBuf> {
-    armature_testdata::shared_dir("gltf-samples")
-}
 
 /// The file's scene with its first animation (if any) applied at `time`.
 fn posed(path: &Path, time: Option<f32>) -> Scene {
@@ -134,7 +130,9 @@ fn renderer() -> Option<HeadlessRenderer> {
 
 #[test]
 fn skins_match_the_cpu_reference() {
-    let Some(dir) = samples() else { return };
+    let Some(dir) = armature_testdata::gltf_samples() else {
+        return;
+    };
     let Some(mut r) = renderer() else { return };
     let times = [None, Some(0.0), Some(0.7), Some(1.6), Some(3.3)];
     for k in 0..10 {
@@ -155,7 +153,9 @@ fn skins_match_the_cpu_reference() {
 
 #[test]
 fn skin_component_types_match_the_cpu_reference() {
-    let Some(dir) = samples() else { return };
+    let Some(dir) = armature_testdata::gltf_samples() else {
+        return;
+    };
     let Some(mut r) = renderer() else { return };
     for k in 0..4 {
         let file = dir.join(format!(
@@ -171,7 +171,9 @@ fn skin_component_types_match_the_cpu_reference() {
 
 #[test]
 fn morph_targets_match_the_cpu_reference() {
-    let Some(dir) = samples() else { return };
+    let Some(dir) = armature_testdata::gltf_samples() else {
+        return;
+    };
     let Some(mut r) = renderer() else { return };
     let m = dir.join("glTF-Sample-Models");
     let cases = [

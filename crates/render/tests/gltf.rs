@@ -3,15 +3,10 @@
 
 mod common;
 
-use std::path::PathBuf;
 
 use armature_render::{CameraSelector, RenderCamera, RendererOptions};
 use armature_scenegraph::{Light, LightKind, MeshRef, Projection, Scene, Transform};
 use glam::Vec3;
-
-fn samples() -> Option<PathBuf> {
-    armature_testdata::shared_dir("gltf-samples")
-}
 
 fn load(path: &std::path::Path) -> Scene {
     let mut scene = armature_loader::load(path, &armature_loader::LoadOptions::default())
@@ -23,7 +18,9 @@ fn load(path: &std::path::Path) -> Scene {
 
 #[test]
 fn simple_meshes_draws_one_mesh_twice_in_one_call() {
-    let Some(dir) = samples() else { return };
+    let Some(dir) = armature_testdata::gltf_samples() else {
+        return;
+    };
     let scene = load(&dir.join("glTF-Sample-Models/SimpleMeshes/glTF-Embedded/SimpleMeshes.gltf"));
     let meshes: Vec<_> = scene.iter::<MeshRef>().map(|(_, m)| m.0).collect();
     assert_eq!(meshes.len(), 2);
@@ -102,7 +99,9 @@ fn camera() -> RenderCamera {
 
 #[test]
 fn negative_scale_is_lit_as_the_mirror_image_of_its_twin() {
-    let Some(dir) = samples() else { return };
+    let Some(dir) = armature_testdata::gltf_samples() else {
+        return;
+    };
     let Some(mut r) = common::software(128, 128, common::exact()) else {
         return;
     };
@@ -138,7 +137,9 @@ fn negative_scale_is_lit_as_the_mirror_image_of_its_twin() {
 
 #[test]
 fn two_cylinder_engine_golden() {
-    let Some(dir) = samples() else { return };
+    let Some(dir) = armature_testdata::gltf_samples() else {
+        return;
+    };
     let scene =
         load(&dir.join("glTF-Sample-Models/2CylinderEngine/glTF-Binary/2CylinderEngine.glb"));
     let Some(mut r) = common::software(256, 192, RendererOptions::default()) else {
@@ -159,7 +160,9 @@ fn two_cylinder_engine_golden() {
 
 #[test]
 fn the_scenes_perspective_and_orthographic_cameras_frame_what_they_project() {
-    let Some(dir) = samples() else { return };
+    let Some(dir) = armature_testdata::gltf_samples() else {
+        return;
+    };
     let scene = load(&dir.join("glTF-Sample-Models/Cameras/glTF/Cameras.gltf"));
     let Some(mut r) = common::software(96, 96, common::exact()) else {
         return;

@@ -62,3 +62,48 @@ pub fn skip_without_adapter(out: &std::process::Output) -> bool {
     }
     false
 }
+
+/// `../shared/gltf-samples` ([`shared_dir`]).
+pub fn gltf_samples() -> Option<PathBuf> {
+    shared_dir("gltf-samples")
+}
+
+/// `../shared/urdf-samples` ([`shared_dir`]).
+pub fn urdf_samples() -> Option<PathBuf> {
+    shared_dir("urdf-samples")
+}
+
+/// A binary STL of one triangle with these corners (normal left zero, as many exporters
+/// write it).
+pub fn stl_triangle(corners: [[f32; 3]; 3]) -> Vec<u8> {
+    let mut b = vec![0u8; 80];
+    b.extend_from_slice(&1u32.to_le_bytes());
+    b.extend_from_slice(&[0u8; 12]);
+    for c in corners.iter().flatten() {
+        b.extend_from_slice(&c.to_le_bytes());
+    }
+    b.extend_from_slice(&[0, 0]);
+    b
+}
+
+/// For a failed run of the `armature` binary: asserts the CLI's error contract — exit
+/// status 1, no panic or backtrace, and exactly one `error: ` line on stderr besides any
+/// `warning: ` lines — and returns that line.
+///
+/// # Panics
+/// When the run breaks the contract.
+pub fn one_line_error(out: &std::process::Output) -> String {
+    assert_eq!(out.status.code(), Some(1), "{out:?}");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        !stderr.contains("panicked") && !stderr.contains("backtrace"),
+        "{stderr}"
+    );
+    let lines: Vec<&str> = stderr
+        .lines()
+        .filter(|l| !l.starts_with("warning: "))
+        .collect();
+    assert_eq!(lines.len(), 1, "one line: {stderr}");
+    assert!(lines[0].starts_with("error: "), "{stderr}");
+    lines[0].to_owned()
+}
