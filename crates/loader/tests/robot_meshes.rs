@@ -3,7 +3,6 @@
 //! 1 mm at the same joint configurations (fixtures/robot_bounds.json, made by
 //! fixtures/robot_bounds.py).
 
-
 use armature_kinematics::{self as kinematics, Joint};
 use armature_loader::urdf::{self, UrdfOptions};
 use armature_scenegraph::glam::Vec3;

@@ -3,7 +3,6 @@
 
 mod common;
 
-
 use armature_render::{CameraSelector, RenderCamera, RendererOptions};
 use armature_scenegraph::{Light, LightKind, MeshRef, Projection, Scene, Transform};
 use glam::Vec3;
