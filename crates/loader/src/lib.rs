@@ -53,7 +53,7 @@ pub mod gltf;
 pub mod inspect;
 mod load;
 mod loaded;
-#[cfg(feature = "urdf")]
+#[cfg(feature = "mesh-files")]
 pub mod meshes;
 mod mimic;
 mod options;
@@ -65,6 +65,7 @@ mod skin;
 mod trust;
 #[cfg(feature = "urdf")]
 pub mod urdf;
+pub mod xml_depth;
 
 pub use animation::{Channel, Clip, Interpolation, Property, Sampler};
 pub use armature_scenegraph::NodeId;

@@ -7,7 +7,7 @@
 //! not applied to the shadow); blended surfaces, points and lines cast none.
 //!
 //! The light's view is orthographic and encloses the bounding sphere of the scene's
-//! drawable bounds ([`crate::scene_bounds`]), so every caster and receiver fits in the map;
+//! conservative drawable bounds ([`Scene::culling_bounds`](armature_scenegraph::Scene::culling_bounds), cheap every frame), so every caster and receiver fits in the map;
 //! a surface outside the map is lit. Acne is held off by a slope-scaled depth bias when
 //! drawing the map, a depth bias of about one texel in the comparison and a normal offset
 //! of one and a half texels, all in proportion to the scene's size.
@@ -97,7 +97,7 @@ fn depth_texture(device: &wgpu::Device, size: u32, label: &str) -> wgpu::Texture
 
 impl ShadowTextures {
     /// The stand-in and the sampler; no map yet.
-    pub fn new(device: &wgpu::Device) -> Self {
+    pub(crate) fn new(device: &wgpu::Device) -> Self {
         ShadowTextures {
             map: None,
             stand_in: depth_texture(device, 1, "armature shadow stand-in"),
@@ -114,7 +114,7 @@ impl ShadowTextures {
     }
 
     /// Makes the map if it is not there yet; `true` when it was made now.
-    pub fn ensure_map(&mut self, device: &wgpu::Device) -> bool {
+    pub(crate) fn ensure_map(&mut self, device: &wgpu::Device) -> bool {
         if self.map.is_some() {
             return false;
         }

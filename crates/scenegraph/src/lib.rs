@@ -42,6 +42,8 @@
 
 mod asset_id;
 pub mod assets;
+mod bake;
+pub mod bounds;
 pub mod build;
 pub mod camera;
 pub mod component;
@@ -65,6 +67,7 @@ pub mod shapes;
 pub mod skin;
 pub mod transform;
 pub mod traverse;
+mod trs;
 
 pub use assets::{AssetMap, Assets, MaterialId, MeshId, SkinId, TextureId};
 pub use build::{BatchParent, NodeBatch};

@@ -8,12 +8,12 @@ use armature_scenegraph::shapes::Shape;
 use armature_scenegraph::{
     AlphaMode, Camera, Component as SceneComponent, Light, LightKind, Material, MaterialId,
     MaterialRef, Mesh, MeshId, MeshRef, NodeId, Primitive, Projection, Scene, SceneError,
-    TextureId, Transform,
+    Transform,
 };
 use glam::{Mat4, Quat, Vec2, Vec3, Vec4};
 
 mod animation;
-#[cfg(feature = "urdf")]
+#[cfg(feature = "mesh-files")]
 mod parts;
 
 use super::error::{RonError, VersionFound, syntax};
@@ -118,25 +118,10 @@ fn parse(
     kinematics::apply_joints(&mut b.scene).map_err(|e| b.kinematics_error("(joints)", e))?;
     b.scene.update();
     let animations = b.animations(&def)?;
-    let materials: Vec<MaterialId> = b.scene.assets.materials.keys().collect();
-    let meshes: Vec<MeshId> = b.scene.assets.meshes.keys().collect();
-    let textures: Vec<Option<TextureId>> = b.scene.assets.textures.keys().map(Some).collect();
     Ok(Loaded {
-        scene: b.scene,
-        format: Format::Ron,
-        scenes: Vec::new(),
-        default_scene: None,
-        scene_index: None,
-        nodes: b.source,
-        unreachable: Vec::new(),
-        meshes,
-        materials,
-        textures,
-        skins: Vec::new(),
-        unloaded_rig: None,
         animations,
         warnings: b.warnings,
-        gltf: None,
+        ..Loaded::new(b.scene, Format::Ron, b.source)
     })
 }
 
@@ -335,16 +320,16 @@ impl Builder<'_> {
                 };
                 self.insert(id, source, path)?;
             }
-            #[cfg(feature = "urdf")]
+            #[cfg(feature = "mesh-files")]
             Some(def @ (MeshDef::File { .. } | MeshDef::Parts(_))) => {
                 let mesh_id = self.parts_mesh(id, def, path)?;
                 self.insert(id, MeshRef(mesh_id), path)?;
             }
-            #[cfg(not(feature = "urdf"))]
+            #[cfg(not(feature = "mesh-files"))]
             Some(MeshDef::File { .. } | MeshDef::Parts(_)) => {
                 return Err(self.invalid(
                     path,
-                    "File and Parts meshes need the loader's `urdf` feature",
+                    "File and Parts meshes need the loader's `mesh-files` feature (on with `urdf`)",
                 ));
             }
             Some(MeshDef::Inline { name, primitives }) => {

@@ -78,6 +78,7 @@ impl Budget {
 
     /// Checks that `bytes` would fit, without charging them (for transient allocations
     /// that are freed before the load ends).
+    #[cfg(feature = "mesh-files")]
     pub fn fits(&self, what: impl FnOnce() -> String, bytes: u64) -> Result<(), BudgetError> {
         if bytes <= self.left() {
             Ok(())
@@ -112,6 +113,7 @@ impl Budget {
     }
 
     /// Charges a copy of `p` (what cloning it allocates).
+    #[cfg(feature = "mesh-files")]
     pub fn charge_primitive(
         &self,
         what: impl FnOnce() -> String,
@@ -122,7 +124,7 @@ impl Budget {
 }
 
 /// The bytes a primitive's arrays hold (saturating: never wraps).
-pub fn primitive_bytes(p: &Primitive) -> u64 {
+pub(crate) fn primitive_bytes(p: &Primitive) -> u64 {
     fn bytes<T>(v: &[T]) -> u64 {
         (v.len() as u64).saturating_mul(std::mem::size_of::<T>() as u64)
     }
