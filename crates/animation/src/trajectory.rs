@@ -5,9 +5,10 @@
 //! joint (radians for revolute and continuous joints, scene units for prismatic ones).
 //! Fields are separated by commas and trimmed; blank lines are skipped (but counted for
 //! line numbers); there is no quoting, so joint names cannot contain commas. A name means
-//! the first joint of that name in the scene ([`find_joint`]). Only 1-value
-//! joints (revolute, prismatic, continuous) can be columns; mimic joints follow their
-//! leaders and are not columns.
+//! the first joint of that name in the scene
+//! ([`find_joint`](armature_kinematics::find_joint)). Only 1-value joints (revolute,
+//! prismatic, continuous) can be columns; mimic joints follow their leaders and are not
+//! columns.
 //!
 //! Every problem is an error naming the 1-based line (and column, 1-based, counting the
 //! time column as 1): an empty file, a header not starting with `time`, a joint name the
@@ -45,7 +46,9 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
-use armature_kinematics::{Joint, find_joint};
+use std::collections::{HashMap, HashSet};
+
+use armature_kinematics::Joint;
 use armature_scenegraph::{NodeId, Scene};
 
 use crate::clip::{Channel, Clip, Property};
@@ -234,8 +237,8 @@ fn parse_header(line: usize, header: &str, scene: &Scene) -> Result<Header> {
             line,
             Some(1),
             format!(
-                "the header starts with {:?}; it must be `time,<joint name>,...`",
-                fields[0]
+                "the header starts with {}; it must be `time,<joint name>,...`",
+                quote(fields[0])
             ),
         ));
     }
@@ -248,17 +251,30 @@ fn parse_header(line: usize, header: &str, scene: &Scene) -> Result<Header> {
     }
     let mut joints: Vec<(String, NodeId)> = Vec::with_capacity(fields.len() - 1);
     let mut limits = Vec::with_capacity(fields.len() - 1);
+    // One pass over the scene's joints and a set of the names seen: a header of 100 000
+    // columns is linear, not a scan of the joints (and of the columns) per column. The
+    // first joint of a name wins, as in `find_joint`.
+    let mut by_name: HashMap<&str, NodeId> = HashMap::new();
+    for (id, joint) in scene.iter::<Joint>() {
+        by_name.entry(joint.name()).or_insert(id);
+    }
+    let mut seen: HashSet<&str> = HashSet::with_capacity(fields.len() - 1);
     for (i, &name) in fields.iter().enumerate().skip(1) {
         let column = Some(i + 1);
-        if joints.iter().any(|(n, _)| n == name) {
-            return Err(err(line, column, format!("joint {name:?} appears twice")));
+        if !seen.insert(name) {
+            return Err(err(
+                line,
+                column,
+                format!("joint {} appears twice", quote(name)),
+            ));
         }
-        let node = find_joint(scene, name).ok_or_else(|| {
+        let node = by_name.get(name).copied().ok_or_else(|| {
             err(
                 line,
                 column,
                 format!(
-                    "the robot has no joint named {name:?}{}",
+                    "the robot has no joint named {}{}",
+                    quote(name),
                     known_joints(scene)
                 ),
             )
@@ -269,7 +285,8 @@ fn parse_header(line: usize, header: &str, scene: &Scene) -> Result<Header> {
                 line,
                 column,
                 format!(
-                    "joint {name:?} is {}, with {} position values; only revolute, prismatic and continuous joints (one value) can be columns",
+                    "joint {} is {}, with {} position values; only revolute, prismatic and continuous joints (one value) can be columns",
+                    quote(name),
                     joint.kind(),
                     joint.kind().position_len()
                 ),
@@ -279,7 +296,10 @@ fn parse_header(line: usize, header: &str, scene: &Scene) -> Result<Header> {
             return Err(err(
                 line,
                 column,
-                format!("joint {name:?} mimics another joint and follows it; drop its column"),
+                format!(
+                    "joint {} mimics another joint and follows it; drop its column",
+                    quote(name)
+                ),
             ));
         }
         limits.push(joint.limits().map(|l| (l.lower, l.upper)));
@@ -312,15 +332,25 @@ fn known_joints(scene: &Scene) -> String {
 fn number(line: usize, column: usize, field: &str) -> Result<f32> {
     let v: f32 = field
         .parse()
-        .map_err(|_| err(line, Some(column), format!("{field:?} is not a number")))?;
+        .map_err(|_| err(line, Some(column), format!("{} is not a number", quote(field))))?;
     if !v.is_finite() {
         return Err(err(
             line,
             Some(column),
-            format!("{field:?} is not a finite number"),
+            format!("{} is not a finite number", quote(field)),
         ));
     }
     Ok(v)
+}
+
+/// A field of the file as messages quote it: as `{:?}` does, but at most 80 characters
+/// of it (a 100 MB line is not echoed back whole).
+fn quote(field: &str) -> String {
+    const MOST: usize = 80;
+    match field.char_indices().nth(MOST) {
+        None => format!("{field:?}"),
+        Some((cut, _)) => format!("{:?}… ({} bytes)", &field[..cut], field.len()),
+    }
 }
 
 fn err(line: usize, column: Option<usize>, reason: impl Into<String>) -> AnimationError {

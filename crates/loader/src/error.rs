@@ -249,6 +249,17 @@ pub enum LoadError {
     #[cfg(feature = "urdf")]
     #[error(transparent)]
     Urdf(#[from] UrdfError),
+    /// A problem inside `file`, whose own message does not name it: what
+    /// [`load`](crate::load) returns for such a problem (and a mesh file for a nested file
+    /// it names). [`LoadError::cause`] is the problem itself.
+    #[error("{}: {source}", file.display())]
+    InFile {
+        /// The file the problem is in (or the file that named the refused one).
+        file: PathBuf,
+        /// The problem.
+        #[source]
+        source: Box<LoadError>,
+    },
 }
 
 /// Shorthand for `Result<T, LoadError>`.
@@ -300,6 +311,29 @@ impl From<ReadError> for LoadError {
 }
 
 impl LoadError {
+    /// The problem itself: the error inside any [`LoadError::InFile`] (for matching on
+    /// what went wrong, whichever file it is in).
+    pub fn cause(&self) -> &LoadError {
+        let mut e = self;
+        while let LoadError::InFile { source, .. } = e {
+            e = source;
+        }
+        e
+    }
+
+    /// The error naming `file`: as it is when its message names the file already, else
+    /// wrapped in [`LoadError::InFile`].
+    pub fn in_file(self, file: &std::path::Path) -> LoadError {
+        if self.to_string().contains(&file.display().to_string()) {
+            self
+        } else {
+            LoadError::InFile {
+                file: file.to_owned(),
+                source: Box::new(self),
+            }
+        }
+    }
+
     /// An [`LoadError::Io`] for `path`.
     pub fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
         LoadError::Io {
@@ -766,5 +800,33 @@ impl From<ReadError> for UrdfError {
             ReadError::Io { path, source } => UrdfError::Io { path, source },
             other => UrdfError::Read(other),
         }
+    }
+}
+
+/// The most characters of a file's text an error message quotes.
+pub(crate) const QUOTED_INPUT_CHARS: usize = 80;
+
+/// `text` quoted as `{:?}` does, but at most `max_chars` characters of it (then `…` and
+/// the length of the whole): a message never echoes a 100 MB line or a run of NUL bytes
+/// back whole.
+pub(crate) fn quote_input(text: &str, max_chars: usize) -> String {
+    match text.char_indices().nth(max_chars) {
+        None => format!("{text:?}"),
+        Some((cut, _)) => format!("{:?}… ({} bytes)", &text[..cut], text.len()),
+    }
+}
+
+#[cfg(test)]
+mod quote_tests {
+    use super::quote_input;
+
+    #[test]
+    fn quotes_short_text_whole_and_long_text_cut() {
+        assert_eq!(quote_input("joint_1", 80), "\"joint_1\"");
+        assert_eq!(quote_input(&"x".repeat(100), 4), "\"xxxx\"… (100 bytes)");
+        // Cut on a character boundary.
+        assert_eq!(quote_input("ééé", 2), "\"éé\"… (6 bytes)");
+        let nul = "\0".repeat(1 << 20);
+        assert!(quote_input(&nul, 80).len() < 600);
     }
 }

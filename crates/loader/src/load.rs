@@ -17,8 +17,15 @@ use crate::options::LoadOptions;
 ///
 /// External files the scene names resolve relative to the file's folder (see
 /// [`base_folder`](crate::base_folder)), under the trust rules of [`LoadOptions`].
+///
+/// Every error names the file: a problem whose message does not is
+/// [`LoadError::InFile`] ([`LoadError::cause`] is the problem itself).
 pub fn load(path: impl AsRef<Path>, opts: &LoadOptions) -> Result<Loaded> {
     let path = path.as_ref();
+    load_by_extension(path, opts).map_err(|e| e.in_file(path))
+}
+
+fn load_by_extension(path: &Path, opts: &LoadOptions) -> Result<Loaded> {
     let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("");
     let format = Format::from_extension(ext).ok_or_else(|| LoadError::UnsupportedFormat {
         extension: ext.to_owned(),

@@ -383,7 +383,15 @@ impl Spin {
         } else {
             -(-k * dt).exp_m1() / k
         };
-        let angle = self.speed * travelled;
+        // In f64 and reduced to one turn: speed × time may overflow f32 (3e38 rad/s for
+        // 10 s), and the rotation of an angle that overflowed would be NaN.
+        // (The product of two f32 is exact in f64, so an angle under a turn is as before.)
+        let angle = f64::from(self.speed) * f64::from(travelled);
+        let angle = if angle.abs() > std::f64::consts::TAU {
+            angle % std::f64::consts::TAU
+        } else {
+            angle
+        } as f32;
         let next = Spin {
             speed: self.speed * decay,
             ..self
@@ -396,6 +404,18 @@ impl Spin {
 mod tests {
     use super::*;
     use crate::quat;
+
+    /// Speed × time overflowing f32 still gives a finite unit rotation.
+    #[test]
+    fn spin_advance_with_an_overflowing_angle_stays_finite() {
+        let spin = Spin::new(Vec3::Z, 3.0e38, 0.0).unwrap();
+        let (q, next) = spin.advance(10.0).unwrap();
+        assert!(q.is_finite() && (q.length() - 1.0).abs() < 1e-5, "{q:?}");
+        assert_eq!(next.speed(), 3.0e38);
+        // An angle under a turn is what it was.
+        let (q, _) = Spin::new(Vec3::Z, 1.0, 0.0).unwrap().advance(0.5).unwrap();
+        assert_eq!(q, Quat::from_axis_angle(Vec3::Z, 0.5));
+    }
     use proptest::prelude::*;
     use std::f32::consts::{FRAC_PI_2, PI};
 

@@ -3,6 +3,9 @@
 //! anything is allocated.
 
 use std::borrow::Cow;
+use std::cell::RefCell;
+use std::collections::HashMap;
+use std::rc::Rc;
 
 use glam::Mat4;
 use gltf::Accessor;
@@ -11,11 +14,35 @@ use gltf::accessor::{DataType, Dimensions};
 use crate::error::{LoadError, Result};
 use crate::gltf::document::Buffers;
 use crate::options::Limits;
+use crate::trust::Budget;
 
-/// Reads accessors out of resolved buffers.
+/// Reads accessors out of resolved buffers. What it decodes is checked against the
+/// load's budget before it is allocated (the callers charge what they keep), and
+/// [`Reader::shared_floats`] decodes an accessor once for the whole load.
 pub struct Reader<'b, 'a> {
     buffers: &'b Buffers<'a>,
     limits: Limits,
+    budget: &'b Budget,
+    shared: RefCell<HashMap<usize, Rc<[f32]>>>,
+}
+
+/// `len` bytes at `start` of a sparse accessor's indices or values, bounds-checked.
+fn sparse_slice<'d>(
+    data: &'d [u8],
+    start: u64,
+    len: u64,
+    what: impl FnOnce() -> String,
+) -> Result<&'d [u8]> {
+    let end = start.saturating_add(len);
+    if end > data.len() as u64 {
+        return Err(LoadError::OutOfBounds {
+            what: what(),
+            start,
+            end,
+            len: data.len() as u64,
+        });
+    }
+    Ok(&data[start as usize..end as usize])
 }
 
 /// An accessor's elements, tightly packed (sparse values applied).
@@ -114,13 +141,24 @@ fn comp_u32(ty: DataType, b: &[u8], i: usize) -> Option<u32> {
 }
 
 impl<'b, 'a> Reader<'b, 'a> {
-    /// A reader over resolved buffers.
-    pub fn new(buffers: &'b Buffers<'a>, limits: Limits) -> Self {
-        Reader { buffers, limits }
+    /// A reader over resolved buffers, checking what it decodes against `budget`.
+    pub fn new(buffers: &'b Buffers<'a>, limits: Limits, budget: &'b Budget) -> Self {
+        Reader {
+            buffers,
+            limits,
+            budget,
+            shared: RefCell::new(HashMap::new()),
+        }
+    }
+
+    /// Checks that `bytes` more for accessor `idx` fit in what is left of the budget.
+    fn fits(&self, idx: usize, usage: &str, bytes: u64) -> Result<()> {
+        self.budget
+            .fits(|| format!("accessors[{idx}] ({usage})"), bytes)?;
+        Ok(())
     }
 
     fn packed(&self, acc: &Accessor<'_>, usage: &str) -> Result<Packed<'b>> {
-        let idx = acc.index();
         let ty = acc.data_type();
         let dims = acc.dimensions();
         let comps = multiplicity(dims);
@@ -130,144 +168,204 @@ impl<'b, 'a> Reader<'b, 'a> {
             (Dimensions::Mat2, 1) | (Dimensions::Mat3, 1 | 2)
         ) {
             return Err(LoadError::accessor(
-                idx,
+                acc.index(),
                 usage,
                 "matrices of 8- or 16-bit components (with column padding) are not supported",
             ));
         }
         let elem = comps * csize;
-        let count = acc.count();
-        let total = (count as u64).saturating_mul(elem as u64);
-        let mut bytes: Cow<'b, [u8]> = match acc.view() {
-            Some(view) => {
-                let data = self.buffers.view(&view)?;
-                let stride = view.stride().unwrap_or(elem);
-                if stride < elem {
-                    return Err(LoadError::accessor(
-                        idx,
-                        usage,
-                        format!(
-                            "bufferViews[{}].byteStride {stride} is smaller than one element ({elem} bytes)",
-                            view.index()
-                        ),
-                    ));
-                }
-                let start = acc.offset() as u64;
-                let span = if count == 0 {
-                    0
-                } else {
-                    (stride as u64)
-                        .checked_mul(count as u64 - 1)
-                        .and_then(|s| s.checked_add(elem as u64))
-                        .unwrap_or(u64::MAX)
-                };
-                let end = start.saturating_add(span);
-                if end > data.len() as u64 {
-                    return Err(LoadError::OutOfBounds {
-                        what: format!(
-                            "accessors[{idx}] ({usage}) in bufferViews[{}]",
-                            view.index()
-                        ),
-                        start,
-                        end,
-                        len: data.len() as u64,
-                    });
-                }
-                let data = &data[start as usize..end as usize];
-                if stride == elem {
-                    Cow::Borrowed(data)
-                } else {
-                    let mut out = Vec::with_capacity(total as usize);
-                    for i in 0..count {
-                        out.extend_from_slice(&data[i * stride..i * stride + elem]);
-                    }
-                    Cow::Owned(out)
-                }
-            }
-            None => {
-                // No buffer view: all zeros (then usually sparse). Nothing backs the
-                // declared count, so it is bounded by the buffer limit.
-                if total > self.limits.max_buffer_bytes {
-                    return Err(LoadError::limit(
-                        format!("accessors[{idx}] ({usage}) without a buffer view"),
-                        total,
-                        self.limits.max_buffer_bytes,
-                        "bytes",
-                    ));
-                }
-                Cow::Owned(vec![0; total as usize])
-            }
+        let mut bytes = match acc.view() {
+            Some(view) => self.viewed(acc, &view, usage, elem)?,
+            None => self.zeros(acc, usage, elem)?,
         };
         if let Some(sparse) = acc.sparse() {
-            let n = sparse.count();
-            if n > count {
-                return Err(LoadError::accessor(
-                    idx,
-                    usage,
-                    format!("sparse.count {n} exceeds the accessor's count {count}"),
-                ));
-            }
-            let iv = sparse.indices();
-            let isize = match iv.index_type() {
-                gltf::accessor::sparse::IndexType::U8 => 1,
-                gltf::accessor::sparse::IndexType::U16 => 2,
-                gltf::accessor::sparse::IndexType::U32 => 4,
-            };
-            let idata = self.buffers.view(&iv.view())?;
-            let istart = iv.offset() as u64;
-            let iend = istart.saturating_add(n as u64 * isize as u64);
-            if iend > idata.len() as u64 {
-                return Err(LoadError::OutOfBounds {
-                    what: format!("accessors[{idx}].sparse.indices"),
-                    start: istart,
-                    end: iend,
-                    len: idata.len() as u64,
-                });
-            }
-            let vv = sparse.values();
-            let vdata = self.buffers.view(&vv.view())?;
-            let vstart = vv.offset() as u64;
-            let vend = vstart.saturating_add(n as u64 * elem as u64);
-            if vend > vdata.len() as u64 {
-                return Err(LoadError::OutOfBounds {
-                    what: format!("accessors[{idx}].sparse.values"),
-                    start: vstart,
-                    end: vend,
-                    len: vdata.len() as u64,
-                });
-            }
-            let ib = &idata[istart as usize..iend as usize];
-            let vb = &vdata[vstart as usize..vend as usize];
-            let out = bytes.to_mut();
-            for k in 0..n {
-                let target = match isize {
-                    1 => ib[k] as usize,
-                    2 => u16::from_le_bytes([ib[2 * k], ib[2 * k + 1]]) as usize,
-                    _ => {
-                        u32::from_le_bytes([ib[4 * k], ib[4 * k + 1], ib[4 * k + 2], ib[4 * k + 3]])
-                            as usize
-                    }
-                };
-                if target >= count {
-                    return Err(LoadError::accessor(
-                        idx,
-                        usage,
-                        format!(
-                            "sparse index {target} (entry {k}) is out of range for {count} elements"
-                        ),
-                    ));
-                }
-                out[target * elem..(target + 1) * elem]
-                    .copy_from_slice(&vb[k * elem..(k + 1) * elem]);
-            }
+            self.apply_sparse(acc, &sparse, usage, elem, &mut bytes)?;
         }
         Ok(Packed {
             ty,
             normalized: acc.normalized(),
             comps,
-            count,
+            count: acc.count(),
             bytes,
         })
+    }
+
+    /// The elements of an accessor with a buffer view, packed (borrowed when they are
+    /// already, else copied out of the stride).
+    fn viewed(
+        &self,
+        acc: &Accessor<'_>,
+        view: &gltf::buffer::View<'_>,
+        usage: &str,
+        elem: usize,
+    ) -> Result<Cow<'b, [u8]>> {
+        let idx = acc.index();
+        let count = acc.count();
+        let data = self.buffers.view(view)?;
+        let stride = view.stride().unwrap_or(elem);
+        if stride < elem {
+            return Err(LoadError::accessor(
+                idx,
+                usage,
+                format!(
+                    "bufferViews[{}].byteStride {stride} is smaller than one element ({elem} bytes)",
+                    view.index()
+                ),
+            ));
+        }
+        let start = acc.offset() as u64;
+        let span = if count == 0 {
+            0
+        } else {
+            (stride as u64)
+                .checked_mul(count as u64 - 1)
+                .and_then(|s| s.checked_add(elem as u64))
+                .unwrap_or(u64::MAX)
+        };
+        let end = start.saturating_add(span);
+        if end > data.len() as u64 {
+            return Err(LoadError::OutOfBounds {
+                what: format!(
+                    "accessors[{idx}] ({usage}) in bufferViews[{}]",
+                    view.index()
+                ),
+                start,
+                end,
+                len: data.len() as u64,
+            });
+        }
+        let data = &data[start as usize..end as usize];
+        if stride == elem {
+            return Ok(Cow::Borrowed(data));
+        }
+        let total = count * elem;
+        self.fits(idx, usage, total as u64)?;
+        let mut out = Vec::with_capacity(total);
+        for i in 0..count {
+            out.extend_from_slice(&data[i * stride..i * stride + elem]);
+        }
+        Ok(Cow::Owned(out))
+    }
+
+    /// The elements of an accessor without a buffer view: all zeros (then usually
+    /// sparse). Nothing in the file backs the declared count, so it is bounded by the
+    /// buffer limit and checked against the budget before it is allocated.
+    fn zeros(&self, acc: &Accessor<'_>, usage: &str, elem: usize) -> Result<Cow<'b, [u8]>> {
+        let idx = acc.index();
+        let total = (acc.count() as u64).saturating_mul(elem as u64);
+        if total > self.limits.max_buffer_bytes {
+            return Err(LoadError::limit(
+                format!("accessors[{idx}] ({usage}) without a buffer view"),
+                total,
+                self.limits.max_buffer_bytes,
+                "bytes",
+            ));
+        }
+        self.fits(idx, usage, total)?;
+        Ok(Cow::Owned(vec![0; total as usize]))
+    }
+
+    /// Substitutes an accessor's sparse values into its packed elements.
+    fn apply_sparse(
+        &self,
+        acc: &Accessor<'_>,
+        sparse: &gltf::accessor::sparse::Sparse<'_>,
+        usage: &str,
+        elem: usize,
+        bytes: &mut Cow<'b, [u8]>,
+    ) -> Result<()> {
+        let idx = acc.index();
+        let count = acc.count();
+        let n = sparse.count();
+        if n > count {
+            return Err(LoadError::accessor(
+                idx,
+                usage,
+                format!("sparse.count {n} exceeds the accessor's count {count}"),
+            ));
+        }
+        let iv = sparse.indices();
+        let isize = match iv.index_type() {
+            gltf::accessor::sparse::IndexType::U8 => 1,
+            gltf::accessor::sparse::IndexType::U16 => 2,
+            gltf::accessor::sparse::IndexType::U32 => 4,
+        };
+        let idata = self.buffers.view(&iv.view())?;
+        let ib = sparse_slice(
+            idata,
+            iv.offset() as u64,
+            n as u64 * isize as u64,
+            || format!("accessors[{idx}].sparse.indices"),
+        )?;
+        let vv = sparse.values();
+        let vdata = self.buffers.view(&vv.view())?;
+        let vb = sparse_slice(
+            vdata,
+            vv.offset() as u64,
+            n as u64 * elem as u64,
+            || format!("accessors[{idx}].sparse.values"),
+        )?;
+        if matches!(bytes, Cow::Borrowed(_)) {
+            self.fits(idx, usage, bytes.len() as u64)?;
+        }
+        let out = bytes.to_mut();
+        for k in 0..n {
+            let target = match isize {
+                1 => ib[k] as usize,
+                2 => u16::from_le_bytes([ib[2 * k], ib[2 * k + 1]]) as usize,
+                _ => u32::from_le_bytes([ib[4 * k], ib[4 * k + 1], ib[4 * k + 2], ib[4 * k + 3]])
+                    as usize,
+            };
+            if target >= count {
+                return Err(LoadError::accessor(
+                    idx,
+                    usage,
+                    format!("sparse index {target} (entry {k}) is out of range for {count} elements"),
+                ));
+            }
+            out[target * elem..(target + 1) * elem].copy_from_slice(&vb[k * elem..(k + 1) * elem]);
+        }
+        Ok(())
+    }
+
+    /// Charges `bytes` of decoded data the load keeps (`what` names it in the error).
+    pub fn charge_copy(&self, what: &str, bytes: u64) -> Result<()> {
+        self.budget.charge(|| what.to_owned(), bytes)?;
+        Ok(())
+    }
+
+    /// An accessor's elements as flat floats (`comps` per element), decoded once per
+    /// accessor for the whole load and shared (4 000 animation samplers reading one input
+    /// accessor decode it once). The decoded floats are charged to the budget once.
+    pub fn shared_floats(&self, acc: &Accessor<'_>, usage: &str, comps: usize) -> Result<Rc<[f32]>> {
+        if multiplicity(acc.dimensions()) != comps {
+            return Err(LoadError::accessor(
+                acc.index(),
+                usage,
+                format!(
+                    "expected {comps} component(s) per element, found {}",
+                    dims(acc)
+                ),
+            ));
+        }
+        if let Some(v) = self.shared.borrow().get(&acc.index()) {
+            return Ok(v.clone());
+        }
+        let p = self.packed(acc, usage)?;
+        let floats = (p.count as u64).saturating_mul(comps as u64);
+        self.budget.charge_items(
+            || format!("accessors[{}] ({usage})", acc.index()),
+            floats,
+            4,
+        )?;
+        let (ty, normalized) = (p.ty, p.normalized);
+        let v: Rc<[f32]> = p
+            .bytes
+            .chunks_exact(comps * comp_size(ty))
+            .flat_map(|e| (0..comps).map(move |i| comp_f32(ty, normalized, e, i)))
+            .collect();
+        self.shared.borrow_mut().insert(acc.index(), v.clone());
+        Ok(v)
     }
 
     /// Reads an accessor of `N` components per element as floats (integers are
@@ -282,6 +380,7 @@ impl<'b, 'a> Reader<'b, 'a> {
             ));
         }
         let elem = N * comp_size(p.ty);
+        self.fits(acc.index(), usage, (p.count * size_of::<[u32; N]>()) as u64)?;
         let mut out = Vec::with_capacity(p.count);
         for e in p.bytes.chunks_exact(elem) {
             out.push(std::array::from_fn(|i| comp_f32(p.ty, p.normalized, e, i)));
@@ -310,6 +409,7 @@ impl<'b, 'a> Reader<'b, 'a> {
             ));
         }
         let elem = p.comps * comp_size(p.ty);
+        self.fits(acc.index(), usage, (p.count * size_of::<[f32; N]>()) as u64)?;
         let mut out = Vec::with_capacity(p.count);
         for e in p.bytes.chunks_exact(elem) {
             out.push(std::array::from_fn(|i| {
@@ -345,6 +445,7 @@ impl<'b, 'a> Reader<'b, 'a> {
             ));
         }
         let elem = N * comp_size(p.ty);
+        self.fits(acc.index(), usage, (p.count * size_of::<[u32; N]>()) as u64)?;
         let mut out = Vec::with_capacity(p.count);
         for e in p.bytes.chunks_exact(elem) {
             out.push(std::array::from_fn(|i| comp_u32(p.ty, e, i).unwrap_or(0)));

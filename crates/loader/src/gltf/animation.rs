@@ -122,7 +122,7 @@ pub fn describe(anim: &gltf::Animation<'_>) -> String {
 /// whose times cannot be read or break the keyframe rules do not count.
 fn gltf_duration(anim: &gltf::Animation<'_>, reader: &Reader<'_, '_>) -> f32 {
     anim.samplers()
-        .filter_map(|s| reader.scalars(&s.input(), "animation input").ok())
+        .filter_map(|s| reader.shared_floats(&s.input(), "animation input", 1).ok())
         .filter(|t| t.iter().all(|x| x.is_finite()) && t.windows(2).all(|w| w[0] < w[1]))
         .filter_map(|t| t.last().copied())
         .fold(0.0, f32::max)
@@ -141,13 +141,18 @@ pub(crate) fn read_sampler(
         GInterp::Linear => Interpolation::Linear,
         GInterp::CubicSpline => Interpolation::CubicSpline,
     };
-    let times = reader.scalars(&sampler.input(), &format!("{label} input"))?;
+    // Decoded once per accessor (samplers may share them); this sampler's own copies
+    // are charged to the budget before they are made.
+    let usage = format!("{label} input");
+    let times = reader.shared_floats(&sampler.input(), &usage, 1)?;
     let output = sampler.output();
     let usage = format!("{label} output");
-    let values: Vec<f32> = match kind {
-        ValueKind::Vec3 => reader.floats::<3>(&output, &usage)?.concat(),
-        ValueKind::Quat => reader.floats::<4>(&output, &usage)?.concat(),
-        _ => reader.scalars(&output, &usage)?,
+    let comps = match kind {
+        ValueKind::Vec3 => 3,
+        ValueKind::Quat => 4,
+        _ => 1,
     };
-    Ok(Sampler::new(interpolation, kind, times, values))
+    let values = reader.shared_floats(&output, &usage, comps)?;
+    reader.charge_copy(&usage, (times.len() + values.len()) as u64 * 4)?;
+    Ok(Sampler::new(interpolation, kind, times.to_vec(), values.to_vec()))
 }

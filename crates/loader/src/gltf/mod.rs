@@ -102,11 +102,12 @@ fn from_slice_in(
         options: opts,
     };
     let buffers = document::Buffers::resolve(doc, imported.bin, &resolver)?;
-    let reader = accessor::Reader::new(&buffers, limits);
+    let reader = accessor::Reader::new(&buffers, limits, &session.budget);
     let mut scene = Scene::with_capacity(node_count);
     let (materials, textures, image_reads) =
         convert_materials(doc, &mut scene, &resolver, &buffers, opts, &mut warnings)?;
     let meshes = convert_meshes(doc, &mut scene, &reader, &materials, session, &mut warnings)?;
+    charge_morph_weights(doc, &scene, &meshes, session)?;
     let components = NodeComponents {
         meshes: &meshes,
         cameras: convert_cameras(doc, &mut warnings),
@@ -276,6 +277,39 @@ fn convert_meshes(
         meshes.push(scene.assets.meshes.insert(mesh));
     }
     Ok(meshes)
+}
+
+/// Charges the morph weights every node drawing a mesh with morph targets gets (its own
+/// vector, one weight per target: [`morph::initial_weights`]), before any is made. Every
+/// node of the file is counted, loaded or not: a bound.
+fn charge_morph_weights(
+    doc: &gltf::Document,
+    scene: &Scene,
+    meshes: &[MeshId],
+    session: &Session,
+) -> Result<()> {
+    let mut weights: u64 = 0;
+    for node in doc.nodes() {
+        let Some(mesh) = node.mesh().and_then(|m| meshes.get(m.index())) else {
+            continue;
+        };
+        let targets = scene.assets.meshes[*mesh]
+            .primitives
+            .iter()
+            .map(|p| p.morph_targets.len())
+            .max()
+            .unwrap_or(0);
+        if targets > 0 {
+            let own = node.weights().map_or(0, <[f32]>::len);
+            weights = weights.saturating_add(targets.max(own) as u64);
+        }
+    }
+    session.budget.charge_items(
+        || format!("the morph weights of the file's nodes ({weights} weights)"),
+        weights,
+        4,
+    )?;
+    Ok(())
 }
 
 /// Every camera, converted once per file object; `None` (with a warning) for one that

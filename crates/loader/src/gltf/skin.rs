@@ -1,6 +1,6 @@
 //! Reading glTF skins into [`Skin`]s (format-neutral data types, also at the crate root).
 
-use std::collections::HashSet;
+use std::collections::{HashMap, HashSet};
 
 use armature_animation::{Property, ValueKind};
 use armature_scenegraph::{Scene, SkinJoint};
@@ -31,6 +31,8 @@ pub fn convert(
         Some(a) => {
             let usage = format!("skins[{}].inverseBindMatrices", skin.index());
             let m = reader.mat4s(&a, &usage)?;
+            // Kept twice: by the scene's skin and by the loaded one.
+            reader.charge_copy(&usage, 2 * (m.len() * size_of::<Mat4>()) as u64)?;
             if m.len() < joints.len() {
                 return Err(LoadError::accessor(
                     a.index(),
@@ -43,12 +45,13 @@ pub fn convert(
         None => vec![Mat4::IDENTITY; joints.len()],
     };
     let joint_nodes: Vec<_> = joints.iter().map(|&j| nodes.node(j)).collect();
+    let mut worlds = HashMap::new();
     let unloaded_joint_worlds = joints
         .iter()
         .zip(&joint_nodes)
         .map(|(&j, node)| match node {
             Some(_) => Ok(None),
-            None => rest_world(doc, hierarchy, j).map(Some),
+            None => rest_world(doc, hierarchy, j, &mut worlds).map(Some),
         })
         .collect::<Result<Vec<_>>>()?;
     let scene_skin = armature_scenegraph::Skin {
@@ -156,18 +159,34 @@ pub(crate) fn unloaded_rig(
 }
 
 /// The world matrix of file node `index` in the file's rest pose: the product of the
-/// locals along its parent chain.
-fn rest_world(doc: &gltf::Document, hierarchy: &Hierarchy, index: usize) -> Result<Mat4> {
+/// locals along its parent chain. `worlds` keeps every node's world matrix computed so far,
+/// so that the joints of a skin together walk each node once (10 000 joints in a chain: a
+/// linear walk, not a quadratic one).
+fn rest_world(
+    doc: &gltf::Document,
+    hierarchy: &Hierarchy,
+    index: usize,
+    worlds: &mut HashMap<usize, Mat4>,
+) -> Result<Mat4> {
+    // Up to the first node known (or past the root), then down, composing.
+    let mut chain = Vec::new();
     let mut world = Mat4::IDENTITY;
     let mut at = Some(index);
     // The hierarchy is a checked forest, so this walk ends at a root.
     while let Some(i) = at {
-        let Some(node) = doc.nodes().nth(i) else {
+        if let Some(w) = worlds.get(&i) {
+            world = *w;
             break;
-        };
-        let (local, _) = nodes::transform(&node)?;
-        world = local.to_mat4() * world;
+        }
+        chain.push(i);
         at = hierarchy.parent.get(i).copied().flatten();
+    }
+    for &i in chain.iter().rev() {
+        if let Some(node) = doc.nodes().nth(i) {
+            let (local, _) = nodes::transform(&node)?;
+            world *= local.to_mat4();
+        }
+        worlds.insert(i, world);
     }
     Ok(world)
 }

@@ -36,6 +36,7 @@ pub(super) fn read(
     let text = std::str::from_utf8(bytes)
         .map_err(|e| malformed(format!("a COLLADA file must be UTF-8 text: {e}")))?;
     crate::urdf::depth::check_depth(text, xml_depth).map_err(|e| malformed(e.to_string()))?;
+    check_declared_sizes(text, budget, path)?;
     let doc = Document::from_str_lenient(&accept_1_4_0(text))?;
     let maps = doc.local_maps();
     let nodes = node_index(&doc);
@@ -95,6 +96,61 @@ pub(super) fn read(
         }
     }
     Ok(walker.read)
+}
+
+/// The attributes whose numbers dae-parser trusts before reading the data they describe:
+/// `<float_array count>` (and the other arrays') is its allocation's capacity, and
+/// `<accessor count stride offset>` are multiplied unchecked.
+const SIZE_ATTRIBUTES: [&str; 3] = ["count", "stride", "offset"];
+
+/// Checks every `count`, `stride` and `offset` attribute before dae-parser sees them: each
+/// at most the file's length (an array of `count` elements needs at least that many bytes
+/// of text; accessors index those arrays), so that its preallocation stays within a few
+/// bytes per input byte and its `offset + stride × count` cannot overflow; the declared
+/// array elements together are checked against what is left of the budget.
+fn check_declared_sizes(text: &str, budget: &Budget, path: &Path) -> Result<(), MeshError> {
+    let bytes = text.as_bytes();
+    let most = bytes.len() as u64;
+    let mut declared: u64 = 0;
+    for (eq, _) in text.match_indices('=') {
+        let name_end = bytes[..eq]
+            .iter()
+            .rposition(|b| !b.is_ascii_whitespace())
+            .map_or(0, |i| i + 1);
+        let name_start = bytes[..name_end]
+            .iter()
+            .rposition(|b| !(b.is_ascii_alphanumeric() || *b == b'_' || *b == b'-' || *b == b':'))
+            .map_or(0, |i| i + 1);
+        let name = &text[name_start..name_end];
+        if !SIZE_ATTRIBUTES.contains(&name) {
+            continue;
+        }
+        let rest = text[eq + 1..].trim_start();
+        let Some(quote) = rest.chars().next().filter(|c| *c == '"' || *c == '\'') else {
+            continue;
+        };
+        let value = rest[1..].split(quote).next().unwrap_or("");
+        let digits = value.strip_prefix('+').unwrap_or(value);
+        if digits.is_empty() || !digits.bytes().all(|b| b.is_ascii_digit()) {
+            continue; // Not a number: dae-parser refuses it.
+        }
+        let n = digits.parse::<u64>().unwrap_or(u64::MAX);
+        if n > most {
+            return Err(MeshError::Malformed(format!(
+                "{name}=\"{}\" is larger than the file ({most} bytes)",
+                crate::error::quote_input(digits, 24)
+            )));
+        }
+        if name == "count" {
+            declared = declared.saturating_add(n);
+        }
+    }
+    // Each declared element as its parser holds it (a float, or a name's `String`).
+    budget.fits(
+        || format!("the declared arrays of COLLADA mesh {}", path.display()),
+        declared.saturating_mul(24),
+    )?;
+    Ok(())
 }
 
 /// dae-parser reads COLLADA 1.4.1 only; 1.4.0 files (Romeo's, Blender 2.49's) have the
@@ -292,8 +348,16 @@ impl<'d> Walker<'_, 'd> {
                 let idx = &*g.data.prim;
                 let mut out = Vec::new();
                 let mut start = 0usize;
+                let held = tuples(idx, g.inputs.stride);
                 for &vc in g.data.vcount.iter() {
                     let vc = vc as usize;
+                    // Checked before any triangle of the polygon is made: a <vcount>
+                    // summing past <p> (or wrapping) is refused, not expanded.
+                    if vc > held - start {
+                        return Err(MeshError::Malformed(format!(
+                            "<polylist> <vcount> needs more than the {held} vertices its <p> holds"
+                        )));
+                    }
                     for k in 1..vc.saturating_sub(1) {
                         out.push((idx, [start, start + k, start + k + 1]));
                     }

@@ -131,12 +131,13 @@ pub type OpenNested<'a> = dyn FnMut(&str, &Path) -> Result<Vec<u8>, LoadError> +
 /// What the parse of a file may hold at its peak, per byte of input (checked against
 /// what is left of the budget, not kept): for STL the parser's vertices and faces and
 /// the triangle list made from them, alive together (a 50-byte binary triangle becomes
-/// about 84 bytes in each), an OBJ's tables, a COLLADA file's XML tree and typed
+/// about 84 bytes in each), an OBJ's tables (measured: a file of faces, `f 1 2 3` lines,
+/// peaks at about 15 bytes per input byte in mesh-loader), a COLLADA file's XML tree and typed
 /// document (measured: a 2 MB UR5 `.dae` needs about 7 bytes per input byte).
 fn parse_bytes_per_input_byte(format: MeshFormat) -> u64 {
     match format {
         MeshFormat::Stl => 4,
-        MeshFormat::Obj => 8,
+        MeshFormat::Obj => 16,
         MeshFormat::Collada => 24,
     }
 }
@@ -157,15 +158,17 @@ pub fn read(
     open: &mut OpenNested<'_>,
 ) -> Result<MeshRead, MeshError> {
     let what = || format!("parsing {} mesh {}", format.name(), path.display());
-    budget.fits(
-        what,
-        (bytes.len() as u64).saturating_mul(parse_bytes_per_input_byte(format)),
-    )?;
-    match format {
+    // Charged while the parse lives, so that the parts built from it (charged too) fit
+    // beside it; given back when it is dropped.
+    let parse = (bytes.len() as u64).saturating_mul(parse_bytes_per_input_byte(format));
+    budget.charge(what, parse)?;
+    let read = match format {
         MeshFormat::Stl => wavefront::stl(bytes, path, budget),
         MeshFormat::Obj => wavefront::obj(bytes, path, budget, open),
         MeshFormat::Collada => collada::read(bytes, path, frame, budget, xml_depth),
-    }
+    };
+    budget.refund(parse);
+    read
 }
 
 /// Charges a triangle list of `vertices` corners, before it is built.

@@ -106,7 +106,8 @@ pub(crate) fn into_load_error(e: MeshError, format: MeshFormat, path: &Path) -> 
     match e {
         MeshError::Malformed(reason) => mesh_problem(format, path, reason),
         MeshError::Budget(b) => LoadError::Budget(b),
-        MeshError::Refused(e) => e,
+        // The refused file is named by the mesh file: name that one too.
+        MeshError::Refused(e) => e.in_file(path),
     }
 }
 

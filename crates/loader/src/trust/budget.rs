@@ -76,6 +76,12 @@ impl Budget {
         }
     }
 
+    /// Gives back `bytes` charged earlier for a transient allocation that is freed now
+    /// (a parser's tables while the result is built from them).
+    pub fn refund(&self, bytes: u64) {
+        self.used.set(self.used.get().saturating_sub(bytes));
+    }
+
     /// Checks that `bytes` would fit, without charging them (for transient allocations
     /// that are freed before the load ends).
     pub fn fits(&self, what: impl FnOnce() -> String, bytes: u64) -> Result<(), BudgetError> {

@@ -40,7 +40,7 @@ pub(super) struct MeshFiles<'a> {
 /// Errors the trust rules and limits raise are errors, everything else a warning.
 fn is_refusal(e: &LoadError) -> bool {
     matches!(
-        e,
+        e.cause(),
         LoadError::UriRefused { .. } | LoadError::LimitExceeded { .. } | LoadError::Budget(_)
     )
 }
