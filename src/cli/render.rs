@@ -396,8 +396,19 @@ fn out_of_memory_advice(e: RenderError, (width, height): (u32, u32), samples: u3
     .into()
 }
 
-/// Free memory in bytes (`MemAvailable` of `/proc/meminfo`), where the system says.
+/// Free memory in bytes (`MemAvailable` of `/proc/meminfo`), where the system says, and
+/// at most the loader's share of the process's address-space limit (`ulimit -v`), so that
+/// an image the allocator would refuse is refused here, in one line.
 fn available_memory() -> Option<u64> {
+    let free = meminfo_available();
+    match (free, armature_loader::address_space_budget()) {
+        (Some(f), Some(a)) => Some(f.min(a)),
+        (f, a) => f.or(a),
+    }
+}
+
+/// `MemAvailable` of `/proc/meminfo`, in bytes.
+fn meminfo_available() -> Option<u64> {
     let info = std::fs::read_to_string("/proc/meminfo").ok()?;
     let line = info.lines().find(|l| l.starts_with("MemAvailable:"))?;
     let kib: u64 = line.split_whitespace().nth(1)?.parse().ok()?;

@@ -126,6 +126,17 @@ pub enum KinematicsError {
         found: &'static str,
     },
     /// A scene operation failed.
+    /// An [`IkOptions`](crate::IkOptions) field out of its range (a NaN or negative
+    /// damping or tolerance, a NaN or non-positive `max_step`).
+    #[error("IK option {option} = {value} is not valid: it must be {expected}")]
+    BadIkOption {
+        /// The field's name.
+        option: &'static str,
+        /// Its value.
+        value: f32,
+        /// What it must be.
+        expected: &'static str,
+    },
     #[error(transparent)]
     Scene(#[from] SceneError),
 }

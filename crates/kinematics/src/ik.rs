@@ -175,6 +175,56 @@ impl Default for IkOptions {
     }
 }
 
+impl IkOptions {
+    /// Checks every field: `damping`, the tolerances and `orientation_weight` finite and
+    /// at least 0, `max_step` finite and above 0. Both solvers call it first: a NaN
+    /// damping or a zero `max_step` would never move the chain and report "not
+    /// converged".
+    ///
+    /// # Errors
+    /// [`KinematicsError::BadIkOption`] naming the first field out of range.
+    pub fn validate(&self) -> Result<(), KinematicsError> {
+        let at_least_zero = "a finite number >= 0";
+        let checks = [
+            ("damping", self.damping, self.damping >= 0.0, at_least_zero),
+            (
+                "position_tolerance",
+                self.position_tolerance,
+                self.position_tolerance >= 0.0,
+                at_least_zero,
+            ),
+            (
+                "orientation_tolerance",
+                self.orientation_tolerance,
+                self.orientation_tolerance >= 0.0,
+                at_least_zero,
+            ),
+            (
+                "orientation_weight",
+                self.orientation_weight,
+                self.orientation_weight >= 0.0,
+                at_least_zero,
+            ),
+            (
+                "max_step",
+                self.max_step,
+                self.max_step > 0.0,
+                "a finite number > 0 (radians or scene units per iteration)",
+            ),
+        ];
+        for (option, value, in_range, expected) in checks {
+            if !(value.is_finite() && in_range) {
+                return Err(KinematicsError::BadIkOption {
+                    option,
+                    value,
+                    expected,
+                });
+            }
+        }
+        Ok(())
+    }
+}
+
 /// The outcome of an IK solve. The robot keeps the best positions found either way.
 /// `iterations` counts every iteration, restarts included.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -346,6 +396,7 @@ impl Robot {
     ) -> Result<IkResult, KinematicsError> {
         self.check_chain(chain)?;
         target.validate()?;
+        options.validate()?;
         let mut best = self.solve_once(chain, target, options);
         if best.converged || options.restarts == 0 {
             return Ok(best);
@@ -541,6 +592,7 @@ impl Robot {
     ) -> Result<IkResult, KinematicsError> {
         self.check_chain(chain)?;
         IkTarget::Position(target).validate()?;
+        options.validate()?;
         let mut poses = vec![Affine3A::IDENTITY; self.model.len()];
         let t = Vec3A::from(target);
         let mut iterations = 0;
@@ -549,6 +601,11 @@ impl Robot {
         while err > options.position_tolerance && iterations < options.max_iterations {
             iterations += 1;
             let before = err;
+            // From the tip up, a joint's move carries only the links below it, which are
+            // done for this sweep: the joints still to move keep their poses, and the tip
+            // moves rigidly with each joint. So the tip is updated in place and one FK pass
+            // per sweep is enough (linear in the chain, not quadratic).
+            let mut tip = poses[chain.tip].translation;
             for &(link, _, _) in chain.contrib.iter().rev() {
                 let Some(ji) = self.links[link].joint else {
                     continue;
@@ -559,10 +616,9 @@ impl Robot {
                 };
                 let m = &self.model[link];
                 let pose = poses[link];
-                let tip = poses[chain.tip].translation;
+                let a = (pose.matrix3 * m.axis).normalize_or_zero();
                 let delta = match m.motion {
                     Motion::Revolute => {
-                        let a = (pose.matrix3 * m.axis).normalize_or_zero();
                         let from = tip - pose.translation;
                         let to = t - pose.translation;
                         let (f, g) = (from - a * a.dot(from), to - a * a.dot(to));
@@ -571,19 +627,25 @@ impl Robot {
                         }
                         a.dot(f.cross(g)).atan2(f.dot(g))
                     }
-                    Motion::Prismatic => {
-                        let a = (pose.matrix3 * m.axis).normalize_or_zero();
-                        a.dot(t - tip)
-                    }
+                    Motion::Prismatic => a.dot(t - tip),
                     _ => continue,
                 };
-                let mut v = self.q[qi] + delta;
+                let old = self.q[qi];
+                let mut v = old + delta;
                 if let Some(l) = j.limits {
                     v = l.clamp(v);
                 }
                 self.q[qi] = v;
-                fk(&self.model, self.base, &self.q, &mut poses);
+                let moved = v - old;
+                tip = match m.motion {
+                    Motion::Revolute => {
+                        let turn = glam::Quat::from_axis_angle(Vec3::from(a), moved);
+                        pose.translation + turn * (tip - pose.translation)
+                    }
+                    _ => tip + a * moved,
+                };
             }
+            fk(&self.model, self.base, &self.q, &mut poses);
             err = (t - poses[chain.tip].translation).length();
             if err >= before - 1e-9 {
                 break;

@@ -457,8 +457,12 @@ impl Joint {
             if len.is_nan() || len <= 1e-6 {
                 return Err(bad("the quaternion [qx, qy, qz, qw] has zero length"));
             }
-            let n = quat / len;
-            out[3..7].copy_from_slice(&n.to_array());
+            // A quaternion already unit (to f32 rounding) is kept as given: normalising
+            // is idempotent, so a saved position reads back bit for bit (dividing by a
+            // length of 1 ± 1 ulp again and again drifts).
+            if !is_unit(quat) {
+                out[3..7].copy_from_slice(&(quat / len).to_array());
+            }
         }
         Ok(out)
     }
@@ -581,9 +585,18 @@ pub fn motion(kind: JointKind, axis: Vec3, q: &[f32]) -> Affine3A {
     }
 }
 
-/// The normalised quaternion, or the identity for a zero or non-finite one.
+/// Whether `q` has length 1 to f32 rounding (as the axes of [`Joint::new`] are judged).
+fn is_unit(q: Quat) -> bool {
+    (q.length_squared() - 1.0).abs() <= 4.0 * f32::EPSILON
+}
+
+/// The normalised quaternion (as it is when already unit), or the identity for a zero or
+/// non-finite one.
 fn unit_quat(x: f32, y: f32, z: f32, w: f32) -> Quat {
     let q = Quat::from_xyzw(x, y, z, w);
+    if is_unit(q) {
+        return q;
+    }
     let len = q.length();
     if len > 1e-12 && len.is_finite() {
         q / len

@@ -70,6 +70,7 @@ pub use gltf::morph::MorphWeights;
 pub use load::{load, load_bytes, load_bytes_as, sniff};
 pub use loaded::{Format, Loaded, NodeSource, SceneInfo, SourceMap};
 pub use options::{Limits, LoadOptions, SceneSelection};
+pub use options::{ADDRESS_SPACE_SHARE, address_space_budget, address_space_limit};
 pub use paths::base_folder;
 pub use skin::{Skin, SkinRef};
 pub use trust::{BudgetError, ReadError, TrustError};

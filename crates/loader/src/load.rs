@@ -26,6 +26,38 @@ pub fn load(path: impl AsRef<Path>, opts: &LoadOptions) -> Result<Loaded> {
 }
 
 fn load_by_extension(path: &Path, opts: &LoadOptions) -> Result<Loaded> {
+    load_format(path, opts).and_then(finite_worlds)
+}
+
+/// The loaded scene when every world matrix is finite; else the error naming the node
+/// where the product of its (finite) locals overflows `f32` (a scale of 3e38 under a
+/// scale of 10): finite in, finite out.
+fn finite_worlds(loaded: Loaded) -> Result<Loaded> {
+    let scene = &loaded.scene;
+    let Some(bad) = scene.world_matrices().iter().position(|w| !w.is_finite()) else {
+        return Ok(loaded);
+    };
+    let Some(id) = scene.propagated_ids().nth(bad) else {
+        return Ok(loaded);
+    };
+    let source = scene.world(id).err();
+    let culprit = match &source {
+        Some(armature_scenegraph::SceneError::InvalidTransform { node: Some(n), .. }) => *n,
+        _ => id,
+    };
+    let node = loaded
+        .nodes
+        .index_of(culprit)
+        .or_else(|| loaded.nodes.index_of(id))
+        .unwrap_or(0);
+    Err(LoadError::InvalidTransform {
+        node,
+        reason: "its transforms are finite, but its world matrix (their product with its ancestors') overflows".to_owned(),
+        source,
+    })
+}
+
+fn load_format(path: &Path, opts: &LoadOptions) -> Result<Loaded> {
     let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("");
     let format = Format::from_extension(ext).ok_or_else(|| LoadError::UnsupportedFormat {
         extension: ext.to_owned(),
@@ -73,7 +105,17 @@ pub fn load_bytes(bytes: &[u8], opts: &LoadOptions) -> Result<Loaded> {
 }
 
 /// Loads bytes of a known format. `base` is the folder relative URIs resolve against.
+/// A scene whose world matrices overflow is refused, naming the node.
 pub fn load_bytes_as(
+    bytes: &[u8],
+    format: Format,
+    base: Option<&Path>,
+    opts: &LoadOptions,
+) -> Result<Loaded> {
+    load_bytes_format(bytes, format, base, opts).and_then(finite_worlds)
+}
+
+fn load_bytes_format(
     bytes: &[u8],
     format: Format,
     base: Option<&Path>,

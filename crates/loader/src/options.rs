@@ -58,10 +58,35 @@ pub struct Limits {
     pub max_xml_depth: usize,
 }
 
+/// The share of the process's address-space limit (`RLIMIT_AS`, `ulimit -v`) the default
+/// memory budget may take: the rest is the program's own, the allocator's and the
+/// transient parses' (a load that would pass the limit is refused, not aborted).
+pub const ADDRESS_SPACE_SHARE: f64 = 0.6;
+
+/// The process's soft address-space limit in bytes (`RLIMIT_AS`, set by `ulimit -v`), or
+/// `None` when there is none or it is not known (read from `/proc/self/limits` on Linux).
+pub fn address_space_limit() -> Option<u64> {
+    let limits = std::fs::read_to_string("/proc/self/limits").ok()?;
+    parse_address_space_limit(&limits)
+}
+
+/// The soft limit of the `Max address space` line of a `/proc/self/limits` text.
+fn parse_address_space_limit(limits: &str) -> Option<u64> {
+    let line = limits.lines().find(|l| l.starts_with("Max address space"))?;
+    let soft = line["Max address space".len()..].split_whitespace().next()?;
+    soft.parse().ok()
+}
+
+/// [`ADDRESS_SPACE_SHARE`] of the address-space limit, when there is one.
+pub fn address_space_budget() -> Option<u64> {
+    address_space_limit().map(|l| (l as f64 * ADDRESS_SPACE_SHARE) as u64)
+}
+
 impl Default for Limits {
     /// 1 GiB files and buffers, 2 GiB of buffers in all, 16 million nodes, images up to
-    /// 16384 pixels a side and 64 megapixels, a 2 GiB memory budget, XML nested 256
-    /// levels deep.
+    /// 16384 pixels a side and 64 megapixels, a 2 GiB memory budget (at most
+    /// [`ADDRESS_SPACE_SHARE`] of the process's address-space limit, when it has one:
+    /// [`address_space_budget`]), XML nested 256 levels deep.
     fn default() -> Self {
         Limits {
             max_file_bytes: 1 << 30,
@@ -70,7 +95,7 @@ impl Default for Limits {
             max_nodes: 1 << 24,
             max_image_dimension: 16_384,
             max_image_pixels: 64 << 20,
-            max_memory_bytes: 2 << 30,
+            max_memory_bytes: address_space_budget().map_or(2 << 30, |b| b.min(2 << 30)),
             max_xml_depth: 256,
         }
     }
@@ -136,5 +161,21 @@ impl LoadOptions {
     pub fn allowing_outside_root(mut self, allow: bool) -> Self {
         self.allow_outside_root = allow;
         self
+    }
+}
+
+#[cfg(test)]
+mod address_space_tests {
+    use super::parse_address_space_limit;
+
+    #[test]
+    fn reads_the_soft_address_space_limit() {
+        let limits = "Limit                     Soft Limit           Hard Limit           Units\n\
+                      Max stack size            8388608              unlimited            bytes\n\
+                      Max address space         2048000000           unlimited            bytes\n";
+        assert_eq!(parse_address_space_limit(limits), Some(2_048_000_000));
+        let unlimited = "Max address space         unlimited            unlimited            bytes\n";
+        assert_eq!(parse_address_space_limit(unlimited), None);
+        assert_eq!(parse_address_space_limit(""), None);
     }
 }

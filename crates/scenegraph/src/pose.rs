@@ -65,11 +65,46 @@ impl Scene {
     /// The world matrix computed by the last [`Scene::update`]. A node spawned since then
     /// has none ([`SceneError::NotPropagated`]); a node whose local (or an ancestor's)
     /// changed since then still returns the old value. See [`Scene::compute_world`].
+    ///
+    /// Finite locals whose product overflows `f32` (a scale of 3e38 under a scale of 10)
+    /// give no matrix: [`SceneError::InvalidTransform`] naming the highest node on the
+    /// path whose world matrix overflows, as [`Scene::compute_world`] does.
     pub fn world(&self, id: NodeId) -> Result<Affine3A> {
         let node = self.node(id)?;
-        self.prop
+        let world = self
+            .prop
             .world(node.dense)
-            .ok_or(SceneError::NotPropagated(id))
+            .ok_or(SceneError::NotPropagated(id))?;
+        if !world.is_finite() {
+            return Err(self.overflow(id));
+        }
+        Ok(world)
+    }
+
+    /// The error for a node whose world matrix is not finite although every local is:
+    /// names the highest node of its path whose fresh world matrix overflows.
+    fn overflow(&self, id: NodeId) -> SceneError {
+        let mut path = Vec::new();
+        let mut at = self.key(id).ok();
+        while let Some(k) = at {
+            path.push(k);
+            at = self.nodes[k].parent;
+        }
+        let mut world = Affine3A::IDENTITY;
+        let mut culprit = id;
+        for &k in path.iter().rev() {
+            world *= self.local_of_key(k).to_affine();
+            if !world.is_finite() {
+                culprit = self.id(k);
+                break;
+            }
+        }
+        SceneError::InvalidTransform {
+            node: Some(culprit),
+            reason: format!(
+                "the world matrix overflows: the local transforms on the path to node {culprit} are finite but their product is not (world of node {id} asked)"
+            ),
+        }
     }
 
     /// The normal matrix `(M⁻¹)ᵀ` of the world matrix from the last update (see
@@ -102,9 +137,16 @@ impl Scene {
     }
 
     /// A fresh world matrix: the product of the locals from the root down to the node.
+    ///
+    /// A product that overflows `f32` is [`SceneError::InvalidTransform`] naming the
+    /// node where it overflows (as [`Scene::world`] reports it).
     pub fn compute_world(&self, id: NodeId) -> Result<Affine3A> {
         let k = self.key(id)?;
-        Ok(self.world_of_key(k))
+        let world = self.world_of_key(k);
+        if !world.is_finite() {
+            return Err(self.overflow(id));
+        }
+        Ok(world)
     }
 
     /// Fresh world matrix of a valid key.

@@ -517,7 +517,11 @@ impl Builder<'_> {
             ),
             metallic: c(m.metallic, "metallic")?,
             roughness: c(m.roughness, "roughness")?,
-            emissive: Vec3::new(m.emissive.0, m.emissive.1, m.emissive.2),
+            emissive: Vec3::new(
+                c(m.emissive.0, "emissive")?,
+                c(m.emissive.1, "emissive")?,
+                c(m.emissive.2, "emissive")?,
+            ),
             emissive_strength: c(m.emissive_strength, "emissive_strength")?,
             alpha_mode: match m.alpha {
                 AlphaDef::Opaque => AlphaMode::Opaque,
@@ -828,8 +832,18 @@ impl Builder<'_> {
 /// size of a [`NodeDef`]. Tuples of numbers (vertices, vectors) are not counted, so
 /// inline mesh data costs nothing extra; a small file of millions of `(),` is refused
 /// before the parser allocates them.
+///
+/// Animation keyframe values are charged too: each number of a `values: [...]` list is
+/// its own `KeyValue` (a vector and its heap block, [`KEY_VALUE_BYTES`]), so an 80 MB file of keyframes is refused before it is
+/// parsed rather than exhausting memory.
 fn charge_parse(text: &str, file: &str, session: &Session) -> Result<(), RonError> {
     let structs = count_structs(text.as_bytes());
+    let keys = count_key_values(text.as_bytes());
+    let refused = |source| RonError::Budget {
+        file: file.to_owned(),
+        node: "(the whole file)".to_owned(),
+        source,
+    };
     session
         .budget
         .charge_items(
@@ -837,11 +851,71 @@ fn charge_parse(text: &str, file: &str, session: &Session) -> Result<(), RonErro
             structs,
             std::mem::size_of::<NodeDef>() as u64,
         )
-        .map_err(|source| RonError::Budget {
-            file: file.to_owned(),
-            node: "(the whole file)".to_owned(),
-            source,
-        })
+        .map_err(refused)?;
+    session
+        .budget
+        .charge_items(
+            || format!("parsing {keys} keyframe numbers"),
+            keys,
+            KEY_VALUE_BYTES,
+        )
+        .map_err(refused)
+}
+
+/// What one keyframe number holds once parsed: a `Vec<f32>` and its smallest heap block.
+const KEY_VALUE_BYTES: u64 = 24 + 32;
+
+/// How many numbers the `values: [...]` lists of a RON text hold (an upper bound: every
+/// run of digits inside such a list counts, also in comments). Linear.
+fn count_key_values(b: &[u8]) -> u64 {
+    const KEY: &[u8] = b"values";
+    let mut count = 0u64;
+    let mut i = 0;
+    while i + KEY.len() <= b.len() {
+        if &b[i..i + KEY.len()] != KEY {
+            i += 1;
+            continue;
+        }
+        let mut j = i + KEY.len();
+        while j < b.len() && b[j].is_ascii_whitespace() {
+            j += 1;
+        }
+        if b.get(j) != Some(&b':') {
+            i = j.max(i + 1);
+            continue;
+        }
+        j += 1;
+        while j < b.len() && b[j].is_ascii_whitespace() {
+            j += 1;
+        }
+        if b.get(j) != Some(&b'[') {
+            i = j;
+            continue;
+        }
+        // To the matching `]`, counting the starts of digit runs.
+        let mut depth = 0usize;
+        let mut in_number = false;
+        while j < b.len() {
+            match b[j] {
+                b'[' => depth += 1,
+                b']' => {
+                    depth -= 1;
+                    if depth == 0 {
+                        break;
+                    }
+                }
+                _ => {}
+            }
+            let digit = b[j].is_ascii_alphanumeric() || b[j] == b'.';
+            if digit && !in_number {
+                count += 1;
+            }
+            in_number = digit;
+            j += 1;
+        }
+        i = j;
+    }
+    count
 }
 
 /// How many `(` open an empty struct or one with a named field (an upper bound on the

@@ -11,6 +11,7 @@ use super::{Writer, shape_def};
 use crate::meshes::{MeshParts, PartGeometry};
 use crate::ron::error::RonError;
 use crate::ron::format::{MeshDef, PartDef};
+use crate::trust::{TrustPolicy, normalize};
 
 impl Writer<'_> {
     /// `Parts([...])` for a node with [`MeshParts`]; `None` (the vertices are written
@@ -39,8 +40,10 @@ impl Writer<'_> {
 /// Makes every mesh file of the scene's [`MeshParts`] referable from a RON file to be
 /// written at `ron_path`, so that it loads under the trust policy wherever it is: a
 /// file inside the RON file's folder (or below) by its relative path; any other is
-/// copied into the folder `<stem>_meshes` beside the RON file (an OBJ with its `.mtl`
-/// of the same name) and referred to there. Returns the files copied.
+/// copied into the folder `<stem>_meshes` beside the RON file and referred to there; an
+/// OBJ with the material libraries its `mtllib` lines name, as a load reads them: under
+/// the trust policy, inside the OBJ's folder (links followed), never a file no `mtllib`
+/// names. Returns the files copied.
 pub fn reference_mesh_files(scene: &mut Scene, ron_path: &Path) -> Result<Vec<PathBuf>, RonError> {
     let io = |action: &'static str, path: &Path| {
         let path = path.to_owned();
@@ -61,6 +64,7 @@ pub fn reference_mesh_files(scene: &mut Scene, ron_path: &Path) -> Result<Vec<Pa
     let mut copied: HashMap<PathBuf, String> = HashMap::new();
     let mut taken: HashMap<String, PathBuf> = HashMap::new();
     let mut copies = Vec::new();
+    let mut copied_libraries: HashMap<PathBuf, PathBuf> = HashMap::new();
     let nodes: Vec<NodeId> = scene.iter::<MeshParts>().map(|(id, _)| id).collect();
     for id in nodes {
         let Ok(parts) = scene.get_mut::<MeshParts>(id) else {
@@ -84,15 +88,21 @@ pub fn reference_mesh_files(scene: &mut Scene, ron_path: &Path) -> Result<Vec<Pa
             let dest = dest_dir.join(&name);
             std::fs::copy(&*path, &dest).map_err(io("copy", path))?;
             copies.push(dest);
-            let mtl = path.with_extension("mtl");
             if path
                 .extension()
                 .is_some_and(|e| e.eq_ignore_ascii_case("obj"))
-                && mtl.is_file()
             {
-                if let Some(m) = mtl.file_name() {
-                    let mtl_dest = dest_dir.join(m);
-                    std::fs::copy(&mtl, &mtl_dest).map_err(io("copy", &mtl))?;
+                for (rel, source) in material_libraries(path) {
+                    let mtl_dest = dest_dir.join(&rel);
+                    match copied_libraries.get(&mtl_dest) {
+                        // Another OBJ's library of that name is there already.
+                        Some(_) => continue,
+                        None => copied_libraries.insert(mtl_dest.clone(), source.clone()),
+                    };
+                    if let Some(parent) = mtl_dest.parent() {
+                        std::fs::create_dir_all(parent).map_err(io("create", parent))?;
+                    }
+                    std::fs::copy(&source, &mtl_dest).map_err(io("copy", &source))?;
                     copies.push(mtl_dest);
                 }
             }
@@ -102,6 +112,42 @@ pub fn reference_mesh_files(scene: &mut Scene, ron_path: &Path) -> Result<Vec<Pa
         }
     }
     Ok(copies)
+}
+
+/// The material libraries the OBJ file `obj` names (`mtllib NAME`) that resolve, under
+/// the trust policy rooted at the OBJ's folder, to files inside it: each as the path it
+/// has relative to the OBJ (where a copy of the OBJ finds it) and the file to copy.
+/// Libraries refused or missing are left out (the load refused or skipped them too).
+fn material_libraries(obj: &Path) -> Vec<(PathBuf, PathBuf)> {
+    let Some(folder) = obj.parent() else {
+        return Vec::new();
+    };
+    let Ok(text) = std::fs::read(obj) else {
+        return Vec::new();
+    };
+    let policy = TrustPolicy::with_root(Some(folder), false);
+    let mut out = Vec::new();
+    for line in text.split(|&b| b == b'\n') {
+        let line = String::from_utf8_lossy(line);
+        let Some(name) = line.trim().strip_prefix("mtllib") else {
+            continue;
+        };
+        if !name.starts_with(char::is_whitespace) {
+            continue;
+        }
+        let name = name.trim();
+        let Some(rel) = normalize(Path::new(name)).filter(|r| {
+            r.components().all(|c| matches!(c, Component::Normal(_)))
+                && r.components().next().is_some()
+        }) else {
+            continue;
+        };
+        match policy.resolve_path(name, Some(folder)) {
+            Ok(source) if source.is_file() => out.push((rel, source)),
+            _ => {}
+        }
+    }
+    out
 }
 
 /// `path` relative to `dir`, `/`-separated, when it lies inside it.
