@@ -27,7 +27,7 @@
 //! the load. Normalized integer outputs are decoded by the accessor reader as the
 //! specification says (for example int8 `max(c / 127, −1)`, uint16 `c / 65535`).
 
-use std::collections::HashSet;
+use std::collections::{HashMap, HashSet};
 
 use armature_animation::{
     AnimationError, Channel, Clip, Interpolation, Property, Sampler, ValueKind,
@@ -120,12 +120,23 @@ pub fn describe(anim: &gltf::Animation<'_>) -> String {
 /// glTF's duration of an animation: the largest key time over all its samplers, also
 /// those whose channel targets a node that was not loaded (or no channel at all). Samplers
 /// whose times cannot be read or break the keyframe rules do not count.
+///
+/// Each input accessor is read and checked once, however many samplers share it.
 fn gltf_duration(anim: &gltf::Animation<'_>, reader: &Reader<'_, '_>) -> f32 {
-    anim.samplers()
-        .filter_map(|s| reader.shared_floats(&s.input(), "animation input", 1).ok())
-        .filter(|t| t.iter().all(|x| x.is_finite()) && t.windows(2).all(|w| w[0] < w[1]))
-        .filter_map(|t| t.last().copied())
-        .fold(0.0, f32::max)
+    let mut last_key: HashMap<usize, Option<f32>> = HashMap::new();
+    let mut duration = 0.0f32;
+    for s in anim.samplers() {
+        let input = s.input();
+        let last = *last_key.entry(input.index()).or_insert_with(|| {
+            let t = reader.shared_floats(&input, "animation input", 1).ok()?;
+            let keyframes = t.iter().all(|x| x.is_finite()) && t.windows(2).all(|w| w[0] < w[1]);
+            keyframes.then(|| t.last().copied()).flatten()
+        });
+        if let Some(last) = last {
+            duration = duration.max(last);
+        }
+    }
+    duration
 }
 
 /// The keyframes of a sampler: `Ok(Err(_))` when they break a keyframe rule (the caller

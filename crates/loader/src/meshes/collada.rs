@@ -106,8 +106,9 @@ const SIZE_ATTRIBUTES: [&str; 3] = ["count", "stride", "offset"];
 /// Checks every `count`, `stride` and `offset` attribute before dae-parser sees them: each
 /// at most the file's length (an array of `count` elements needs at least that many bytes
 /// of text; accessors index those arrays), so that its preallocation stays within a few
-/// bytes per input byte and its `offset + stride × count` cannot overflow; the declared
-/// array elements together are checked against what is left of the budget.
+/// bytes per input byte and its `offset + stride × count` cannot overflow; each
+/// `<vcount>`'s sum at most the file's length too (dae-parser adds it up in `u32`); the
+/// declared array elements together are checked against what is left of the budget.
 fn check_declared_sizes(text: &str, budget: &Budget, path: &Path) -> Result<(), MeshError> {
     let bytes = text.as_bytes();
     let most = bytes.len() as u64;
@@ -144,6 +145,29 @@ fn check_declared_sizes(text: &str, budget: &Budget, path: &Path) -> Result<(), 
         if name == "count" {
             declared = declared.saturating_add(n);
         }
+    }
+    // dae-parser sums a <vcount> in u32 (a panic when it wraps, in debug builds) and a
+    // polygon list's corners are <p> entries: their sum is at most the file's length.
+    let mut rest = text;
+    while let Some(open) = rest.find("<vcount") {
+        let after = &rest[open..];
+        let Some(start) = after.find('>') else { break };
+        let body = &after[start + 1..];
+        let end = body.find('<').unwrap_or(body.len());
+        let mut sum: u64 = 0;
+        for n in body[..end].split_ascii_whitespace() {
+            // Digits past u64 are over any file; anything else dae-parser refuses.
+            let digits = n.bytes().all(|b| b.is_ascii_digit());
+            let v = n.parse::<u64>().unwrap_or(if digits { u64::MAX } else { 0 });
+            sum = sum.saturating_add(v);
+        }
+        if sum > most {
+            return Err(MeshError::Malformed(format!(
+                "a <vcount> sums to {} corners, more than the file has bytes ({most})",
+                if sum == u64::MAX { "over 2⁶⁴".to_owned() } else { sum.to_string() }
+            )));
+        }
+        rest = &body[end..];
     }
     // Each declared element as its parser holds it (a float, or a name's `String`).
     budget.fits(
