@@ -330,9 +330,13 @@ fn known_joints(scene: &Scene) -> String {
 }
 
 fn number(line: usize, column: usize, field: &str) -> Result<f32> {
-    let v: f32 = field
-        .parse()
-        .map_err(|_| err(line, Some(column), format!("{} is not a number", quote(field))))?;
+    let v: f32 = field.parse().map_err(|_| {
+        err(
+            line,
+            Some(column),
+            format!("{} is not a number", quote(field)),
+        )
+    })?;
     if !v.is_finite() {
         return Err(err(
             line,

@@ -825,3 +825,147 @@ fn base_and_kind_errors_say_what_is_wrong() {
         Err(KinematicsError::JointKindChanged { .. })
     ));
 }
+
+/// Issue 20: IK options out of range are refused with a typed error naming the field,
+/// before anything moves.
+#[test]
+fn ik_options_out_of_range_are_refused() {
+    let (scene, base) = seven_dof(PI);
+    let mut robot = Robot::from_scene(&scene, base).unwrap();
+    let chain = robot.chain_by_name("base", "tool").unwrap();
+    let before = robot.positions().to_vec();
+    let target = Vec3::new(0.2, 0.1, 0.8);
+    let bad = [
+        (
+            "damping",
+            IkOptions {
+                damping: f32::NAN,
+                ..IkOptions::default()
+            },
+        ),
+        (
+            "damping",
+            IkOptions {
+                damping: -1.0,
+                ..IkOptions::default()
+            },
+        ),
+        (
+            "max_step",
+            IkOptions {
+                max_step: f32::NAN,
+                ..IkOptions::default()
+            },
+        ),
+        (
+            "max_step",
+            IkOptions {
+                max_step: 0.0,
+                ..IkOptions::default()
+            },
+        ),
+        (
+            "position_tolerance",
+            IkOptions {
+                position_tolerance: f32::NAN,
+                ..IkOptions::default()
+            },
+        ),
+    ];
+    for (field, options) in bad {
+        for result in [
+            robot.solve_ik(&chain, IkTarget::Position(target), &options),
+            robot.solve_ccd(&chain, target, &options),
+        ] {
+            match result {
+                Err(KinematicsError::BadIkOption { option, .. }) => assert_eq!(option, field),
+                other => panic!("{field}: expected BadIkOption, got {other:?}"),
+            }
+        }
+        assert_eq!(robot.positions(), &before[..]);
+    }
+    assert!(IkOptions::default().validate().is_ok());
+}
+
+/// Issue 20: one CCD sweep moves the tip along with each joint instead of running FK
+/// after every joint, so a sweep over a 30 000-joint chain is linear (it was n²: 31 s).
+#[test]
+fn ccd_over_a_long_chain_is_linear_per_sweep() {
+    const N: usize = 30_000;
+    let mut s = Scene::new();
+    let base = s.spawn_named("base", None, Transform::IDENTITY).unwrap();
+    let mut parent = base;
+    for i in 0..N {
+        let n = s.spawn(Some(parent), Transform::IDENTITY).unwrap();
+        let axis = if i % 2 == 0 { Vec3::Z } else { Vec3::X };
+        s.insert(
+            n,
+            Joint::revolute(format!("j{i}"), axis, -PI, PI)
+                .unwrap()
+                .with_origin(Transform::from_translation(Vec3::Y * 0.001))
+                .unwrap(),
+        )
+        .unwrap();
+        parent = n;
+    }
+    let tip = s
+        .spawn_named("tip", Some(parent), Transform::IDENTITY)
+        .unwrap();
+    kinematics::apply_joints(&mut s).unwrap();
+    let mut robot = Robot::from_scene(&s, base).unwrap();
+    let chain = robot.chain_by_name("base", "tip").unwrap();
+    let options = IkOptions {
+        max_iterations: 2,
+        ..IkOptions::default()
+    };
+    let target = Vec3::new(5.0, 20.0, 3.0);
+    let start = std::time::Instant::now();
+    let r = robot.solve_ccd(&chain, target, &options).unwrap();
+    assert!(
+        start.elapsed() < std::time::Duration::from_secs(20),
+        "{:?}",
+        start.elapsed()
+    );
+    assert!(r.iterations >= 1);
+    // The error it reports improved on the straight chain's, and it is the FK's: the
+    // tip's world position after the positions are written back.
+    assert!(r.position_error < (target - Vec3::new(0.0, N as f32 * 0.001, 0.0)).length());
+    robot.apply(&mut s).unwrap();
+    s.update();
+    let world = s.world(tip).unwrap().translation;
+    assert!(
+        ((target - Vec3::from(world)).length() - r.position_error).abs() < 1e-2,
+        "{} vs {}",
+        (target - Vec3::from(world)).length(),
+        r.position_error
+    );
+}
+
+/// Issue 20: a floating joint's unit quaternion is kept as given, so a position read back
+/// from a file does not drift by an ulp on every load.
+#[test]
+fn floating_joint_quaternions_are_normalised_idempotently() {
+    let q = Quat::from_euler(armature_scenegraph::glam::EulerRot::XYZ, 0.3, -1.1, 2.0);
+    let mut joint = Joint::floating("free");
+    let position = [1.0, 2.0, 3.0, q.x, q.y, q.z, q.w];
+    joint.set_position(&position).unwrap();
+    assert_eq!(
+        joint
+            .position()
+            .iter()
+            .map(|v| v.to_bits())
+            .collect::<Vec<_>>(),
+        position.iter().map(|v| v.to_bits()).collect::<Vec<_>>()
+    );
+    // Again and again: nothing changes.
+    for _ in 0..10 {
+        let p = joint.position().to_vec();
+        joint.set_position(&p).unwrap();
+        assert_eq!(joint.position(), &p[..]);
+    }
+    // A quaternion that is not unit is normalised.
+    joint
+        .set_position(&[0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 2.0])
+        .unwrap();
+    assert_eq!(&joint.position()[3..], &[0.0, 0.0, 0.0, 1.0]);
+}

@@ -38,7 +38,8 @@ pub enum LoadError {
     },
     /// The file's extension names no format this loader reads.
     #[error(
-        "unsupported file format {extension:?}: Armature reads .gltf, .glb, .ron and .urdf files"
+        "unsupported file format {}: Armature reads .gltf, .glb, .ron and .urdf files",
+        quote_input(extension, QUOTED_INPUT_CHARS)
     )]
     UnsupportedFormat {
         /// The extension (without the dot), or an empty string when there is none.
@@ -61,7 +62,10 @@ pub enum LoadError {
         message: String,
     },
     /// The asset declares a glTF version other than 2.x.
-    #[error("unsupported glTF version {version:?}: only glTF 2.x is supported")]
+    #[error(
+        "unsupported glTF version {}: only glTF 2.x is supported",
+        quote_input(version, QUOTED_INPUT_CHARS)
+    )]
     UnsupportedVersion {
         /// The `asset.version` string.
         version: String,
@@ -199,7 +203,7 @@ pub enum LoadError {
     /// An external URI that the trust rules refuse (absolute path, a scheme other than
     /// `data:`, or `..` leaving the root folder). See
     /// [`LoadOptions::allow_outside_root`](crate::LoadOptions::allow_outside_root).
-    #[error("refused URI {uri:?}: {reason}")]
+    #[error("refused URI {}: {reason}", quote_input(uri, QUOTED_INPUT_CHARS))]
     UriRefused {
         /// The URI as written in the file.
         uri: String,
@@ -207,7 +211,7 @@ pub enum LoadError {
         reason: String,
     },
     /// A URI that is not valid (bad percent-encoding, bad base64 in a data URI, …).
-    #[error("bad URI {uri:?}: {reason}")]
+    #[error("bad URI {}: {reason}", quote_input(uri, QUOTED_INPUT_CHARS))]
     BadUri {
         /// The URI (data URIs shortened).
         uri: String,
@@ -217,7 +221,8 @@ pub enum LoadError {
     /// Loading from bytes, the file names an external resource but no folder was given
     /// to resolve it against.
     #[error(
-        "the file refers to the external file {uri:?}, but it was loaded from bytes without a folder: use load() on the path, or LoadOptions::root"
+        "the file refers to the external file {}, but it was loaded from bytes without a folder: use load() on the path, or LoadOptions::root",
+        quote_input(uri, QUOTED_INPUT_CHARS)
     )]
     NoBaseFolder {
         /// The URI.
@@ -685,7 +690,7 @@ pub enum UrdfError {
     },
     /// A joint that URDF import cannot represent (a spherical joint, a mimic of a joint
     /// that does not exist).
-    #[error("{file}: joint {joint:?}: {message}")]
+    #[error("{file}: joint {}: {message}", quote_input(joint, QUOTED_INPUT_CHARS))]
     Joint {
         /// The file.
         file: String,
@@ -705,7 +710,7 @@ pub enum UrdfError {
         source: KinematicsError,
     },
     /// The scene graph refused a link's node or component.
-    #[error("{file}: link {link:?}: {source}")]
+    #[error("{file}: link {}: {source}", quote_input(link, QUOTED_INPUT_CHARS))]
     Scene {
         /// The file.
         file: String,
@@ -732,7 +737,11 @@ pub enum UrdfError {
     /// A mesh file a link names was refused by the trust rules, is over a limit, or
     /// would exceed the memory budget. (A mesh that is missing or in an unsupported
     /// format is a warning instead.)
-    #[error("{file}: link {link:?}: mesh {mesh:?}: {source}")]
+    #[error(
+        "{file}: link {}: mesh {}: {source}",
+        quote_input(link, QUOTED_INPUT_CHARS),
+        quote_input(mesh, QUOTED_INPUT_CHARS)
+    )]
     Mesh {
         /// The file.
         file: String,
@@ -745,7 +754,7 @@ pub enum UrdfError {
         source: Box<LoadError>,
     },
     /// Building a link's node or geometry would exceed the load's memory budget.
-    #[error("{file}: link {link:?}: {source}")]
+    #[error("{file}: link {}: {source}", quote_input(link, QUOTED_INPUT_CHARS))]
     Budget {
         /// The file.
         file: String,

@@ -72,8 +72,12 @@ pub fn address_space_limit() -> Option<u64> {
 
 /// The soft limit of the `Max address space` line of a `/proc/self/limits` text.
 fn parse_address_space_limit(limits: &str) -> Option<u64> {
-    let line = limits.lines().find(|l| l.starts_with("Max address space"))?;
-    let soft = line["Max address space".len()..].split_whitespace().next()?;
+    let line = limits
+        .lines()
+        .find(|l| l.starts_with("Max address space"))?;
+    let soft = line["Max address space".len()..]
+        .split_whitespace()
+        .next()?;
     soft.parse().ok()
 }
 
@@ -174,7 +178,8 @@ mod address_space_tests {
                       Max stack size            8388608              unlimited            bytes\n\
                       Max address space         2048000000           unlimited            bytes\n";
         assert_eq!(parse_address_space_limit(limits), Some(2_048_000_000));
-        let unlimited = "Max address space         unlimited            unlimited            bytes\n";
+        let unlimited =
+            "Max address space         unlimited            unlimited            bytes\n";
         assert_eq!(parse_address_space_limit(unlimited), None);
         assert_eq!(parse_address_space_limit(""), None);
     }

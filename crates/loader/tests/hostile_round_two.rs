@@ -71,8 +71,7 @@ fn triangle_geometry(float_count: &str, accessor: &str, group: &str) -> String {
 }
 
 const ONE_NODE: &str = r##"<node id="n"><instance_geometry url="#g"/></node>"##;
-const TRIANGLES: &str =
-    r##"<triangles count="1"><input semantic="VERTEX" source="#v" offset="0"/><p>0 1 2</p></triangles>"##;
+const TRIANGLES: &str = r##"<triangles count="1"><input semantic="VERTEX" source="#v" offset="0"/><p>0 1 2</p></triangles>"##;
 
 #[test]
 fn collada_array_counts_are_checked_before_dae_parser_preallocates() {
@@ -159,7 +158,10 @@ fn an_obj_file_of_faces_is_checked_for_its_parse_at_sixteen_bytes_per_byte() {
 fn a_standalone_obj_whose_material_library_is_refused_names_the_obj() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("part.obj");
-    write(&path, "mtllib /etc/passwd\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
+    write(
+        &path,
+        "mtllib /etc/passwd\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n",
+    );
     let e = load(&path, &LoadOptions::default()).unwrap_err();
     let m = one_line_naming(&e, &path);
     assert!(m.contains("/etc/passwd"), "{m}");
@@ -177,14 +179,19 @@ fn gltf_errors_name_the_file_and_cause_is_the_problem() {
     write(&path, doc.to_string());
     let e = load(&path, &LoadOptions::default()).unwrap_err();
     let m = one_line_naming(&e, &path);
-    assert!(m.ends_with("the node hierarchy has a cycle through node 0"), "{m}");
+    assert!(
+        m.ends_with("the node hierarchy has a cycle through node 0"),
+        "{m}"
+    );
     assert!(matches!(e.cause(), LoadError::Cycle { node: 0 }), "{e:?}");
     // A message that names the file already is not wrapped again.
     let missing = dir.path().join("missing.gltf");
     let e = load(&missing, &LoadOptions::default()).unwrap_err();
     assert!(matches!(e, LoadError::Io { .. }), "{e:?}");
     assert_eq!(
-        e.to_string().matches(&missing.display().to_string()).count(),
+        e.to_string()
+            .matches(&missing.display().to_string())
+            .count(),
         1
     );
 }

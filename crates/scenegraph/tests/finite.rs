@@ -1,6 +1,7 @@
 //! Finite in, finite out (issue 10): an operation whose result would not be finite is an
 //! error that changes nothing, and a world matrix that overflows in `update()` is
-//! flagged like a singular one, with a finite normal matrix.
+//! flagged like a singular one, with a finite normal matrix, and is an error naming the
+//! node where it overflows when asked for (issue 20).
 
 use armature_scenegraph::glam::{Affine3A, Vec3};
 use armature_scenegraph::{Scene, SceneError, Transform};
@@ -56,7 +57,18 @@ fn locals_that_multiply_past_f32_are_accepted_but_their_world_is_flagged() {
         .unwrap();
     s.update();
     for id in [b, c] {
-        let w: Affine3A = s.world(id).unwrap();
+        // Issue 20: the world matrix is not given out; both the propagated and the fresh
+        // one are the same error, naming the node where the product overflows (b).
+        for result in [s.world(id), s.compute_world(id)] {
+            match result {
+                Err(SceneError::InvalidTransform { node, reason }) => {
+                    assert_eq!(node, Some(b));
+                    assert!(reason.contains("overflows"), "{reason}");
+                }
+                other => panic!("expected the overflow named, got {other:?}"),
+            }
+        }
+        let w: Affine3A = s.world_matrices()[s.propagated_ids().position(|n| n == id).unwrap()];
         assert!(!w.is_finite(), "the world overflows");
         assert!(
             s.is_singular(id).unwrap(),

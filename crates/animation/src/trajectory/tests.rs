@@ -187,3 +187,62 @@ proptest! {
         prop_assert!(e.to_string().contains(&named), "{}", e);
     }
 }
+
+/// Issue 20: a header of 40 000 columns is parsed in linear time (a scan of the joints
+/// and of the columns per column took 15 s), the first joint of a name still wins, and a
+/// repeated column is still found.
+#[test]
+fn a_wide_header_is_linear() {
+    const N: usize = 40_000;
+    let mut s = Scene::new();
+    let mut parent = s.spawn(None, Transform::IDENTITY).unwrap();
+    for i in 0..N {
+        let n = s.spawn(Some(parent), Transform::IDENTITY).unwrap();
+        s.insert(n, Joint::continuous(format!("j{i}"), Vec3::Z).unwrap())
+            .unwrap();
+        parent = n;
+    }
+    let names: Vec<String> = (0..N).map(|i| format!("j{i}")).collect();
+    let header = format!("time,{}", names.join(","));
+    let row = format!("0{}", ",0.5".repeat(N));
+    let start = std::time::Instant::now();
+    let t = Trajectory::parse(&format!("{header}\n{row}\n"), &s).unwrap();
+    assert!(
+        start.elapsed() < std::time::Duration::from_secs(10),
+        "{:?}",
+        start.elapsed()
+    );
+    assert_eq!(t.joints().len(), N);
+    assert_eq!(t.joints()[N - 1].1, find_joint_for_test(&s, "j39999"));
+    let e = error_of_in(&format!("{header},j7\n{row},0\n"), &s);
+    assert_eq!(at(&e), (1, Some(N + 2)));
+    assert!(e.to_string().contains("\"j7\" appears twice"), "{e}");
+}
+
+fn find_joint_for_test(s: &Scene, name: &str) -> NodeId {
+    armature_kinematics::find_joint(s, name).unwrap()
+}
+
+fn error_of_in(csv: &str, s: &Scene) -> AnimationError {
+    Trajectory::parse(csv, s).unwrap_err()
+}
+
+/// Issue 20: messages quote at most 80 characters of a field: a 1 MB header field or a
+/// field of NUL bytes is not echoed back whole.
+#[test]
+fn messages_quote_at_most_eighty_characters_of_a_field() {
+    let (s, _, _) = robot();
+    let long = "x".repeat(1 << 20);
+    let nul = "\0".repeat(1 << 20);
+    for csv in [
+        format!("{long},shoulder\n0,0\n"),
+        format!("{nul}\n"),
+        format!("time,{long}\n0,0\n"),
+        format!("time,shoulder\n0,{long}\n"),
+        format!("time,shoulder,shoulder{long}\n0,0,0\n"),
+    ] {
+        let m = Trajectory::parse(&csv, &s).unwrap_err().to_string();
+        assert!(m.len() < 600, "{} bytes: {}", m.len(), &m[..200]);
+        assert!(m.contains("(1048576 bytes)") || m.contains("bytes)"), "{m}");
+    }
+}

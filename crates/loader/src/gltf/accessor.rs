@@ -291,20 +291,14 @@ impl<'b, 'a> Reader<'b, 'a> {
             gltf::accessor::sparse::IndexType::U32 => 4,
         };
         let idata = self.buffers.view(&iv.view())?;
-        let ib = sparse_slice(
-            idata,
-            iv.offset() as u64,
-            n as u64 * isize as u64,
-            || format!("accessors[{idx}].sparse.indices"),
-        )?;
+        let ib = sparse_slice(idata, iv.offset() as u64, n as u64 * isize as u64, || {
+            format!("accessors[{idx}].sparse.indices")
+        })?;
         let vv = sparse.values();
         let vdata = self.buffers.view(&vv.view())?;
-        let vb = sparse_slice(
-            vdata,
-            vv.offset() as u64,
-            n as u64 * elem as u64,
-            || format!("accessors[{idx}].sparse.values"),
-        )?;
+        let vb = sparse_slice(vdata, vv.offset() as u64, n as u64 * elem as u64, || {
+            format!("accessors[{idx}].sparse.values")
+        })?;
         if matches!(bytes, Cow::Borrowed(_)) {
             self.fits(idx, usage, bytes.len() as u64)?;
         }
@@ -320,7 +314,9 @@ impl<'b, 'a> Reader<'b, 'a> {
                 return Err(LoadError::accessor(
                     idx,
                     usage,
-                    format!("sparse index {target} (entry {k}) is out of range for {count} elements"),
+                    format!(
+                        "sparse index {target} (entry {k}) is out of range for {count} elements"
+                    ),
                 ));
             }
             out[target * elem..(target + 1) * elem].copy_from_slice(&vb[k * elem..(k + 1) * elem]);
@@ -337,7 +333,12 @@ impl<'b, 'a> Reader<'b, 'a> {
     /// An accessor's elements as flat floats (`comps` per element), decoded once per
     /// accessor for the whole load and shared (4 000 animation samplers reading one input
     /// accessor decode it once). The decoded floats are charged to the budget once.
-    pub fn shared_floats(&self, acc: &Accessor<'_>, usage: &str, comps: usize) -> Result<Rc<[f32]>> {
+    pub fn shared_floats(
+        &self,
+        acc: &Accessor<'_>,
+        usage: &str,
+        comps: usize,
+    ) -> Result<Rc<[f32]>> {
         if multiplicity(acc.dimensions()) != comps {
             return Err(LoadError::accessor(
                 acc.index(),

@@ -165,5 +165,10 @@ pub(crate) fn read_sampler(
     };
     let values = reader.shared_floats(&output, &usage, comps)?;
     reader.charge_copy(&usage, (times.len() + values.len()) as u64 * 4)?;
-    Ok(Sampler::new(interpolation, kind, times.to_vec(), values.to_vec()))
+    Ok(Sampler::new(
+        interpolation,
+        kind,
+        times.to_vec(),
+        values.to_vec(),
+    ))
 }

@@ -158,13 +158,19 @@ fn check_declared_sizes(text: &str, budget: &Budget, path: &Path) -> Result<(), 
         for n in body[..end].split_ascii_whitespace() {
             // Digits past u64 are over any file; anything else dae-parser refuses.
             let digits = n.bytes().all(|b| b.is_ascii_digit());
-            let v = n.parse::<u64>().unwrap_or(if digits { u64::MAX } else { 0 });
+            let v = n
+                .parse::<u64>()
+                .unwrap_or(if digits { u64::MAX } else { 0 });
             sum = sum.saturating_add(v);
         }
         if sum > most {
             return Err(MeshError::Malformed(format!(
                 "a <vcount> sums to {} corners, more than the file has bytes ({most})",
-                if sum == u64::MAX { "over 2⁶⁴".to_owned() } else { sum.to_string() }
+                if sum == u64::MAX {
+                    "over 2⁶⁴".to_owned()
+                } else {
+                    sum.to_string()
+                }
             )));
         }
         rest = &body[end..];
@@ -266,7 +272,8 @@ impl<'d> Walker<'_, 'd> {
             }
             Url::Other(u) => {
                 self.read.warnings.push(format!(
-                    "the {what} {u:?} is in another file, which is not opened; skipped"
+                    "the {what} {} is in another file, which is not opened; skipped",
+                    q(u)
                 ));
                 None
             }
@@ -306,8 +313,8 @@ impl<'d> Walker<'_, 'd> {
                 }
                 DaeTransform::Skew(_) => {
                     self.read.warnings.push(format!(
-                        "node {:?}: <skew> is not supported; ignored",
-                        node.id.as_deref().or(node.name.as_deref()).unwrap_or("")
+                        "node {}: <skew> is not supported; ignored",
+                        q(node.id.as_deref().or(node.name.as_deref()).unwrap_or(""))
                     ));
                     Affine3A::IDENTITY
                 }
@@ -316,8 +323,8 @@ impl<'d> Walker<'_, 'd> {
         }
         if !m.is_finite() {
             return Err(MeshError::Malformed(format!(
-                "node {:?} has a non-finite transform",
-                node.id.as_deref().or(node.name.as_deref()).unwrap_or("")
+                "node {} has a non-finite transform",
+                q(node.id.as_deref().or(node.name.as_deref()).unwrap_or(""))
             )));
         }
         Ok(m)
@@ -606,16 +613,16 @@ fn vec3_at(
             .ok_or_else(|| bad(format!("the index list ends before index {at}")))? as usize;
     let Some(ArrayElement::Float(array)) = &source.array else {
         return Err(bad(format!(
-            "source {:?} has no float array",
-            source.id.as_deref().unwrap_or("")
+            "source {} has no float array",
+            q(source.id.as_deref().unwrap_or(""))
         )));
     };
     let acc = &source.accessor;
     if element >= acc.count {
         return Err(bad(format!(
-            "index {element} is past the {} elements of source {:?}",
+            "index {element} is past the {} elements of source {}",
             acc.count,
-            source.id.as_deref().unwrap_or("")
+            q(source.id.as_deref().unwrap_or(""))
         )));
     }
     let start = element
@@ -628,8 +635,8 @@ fn vec3_at(
         .filter(|v| v.len() == 3)
         .ok_or_else(|| {
             bad(format!(
-                "element {element} of source {:?} is past the end of its array",
-                source.id.as_deref().unwrap_or("")
+                "element {element} of source {} is past the end of its array",
+                q(source.id.as_deref().unwrap_or(""))
             ))
         })?;
     let v = Vec3::new(v[0], v[1], v[2]);
@@ -637,4 +644,9 @@ fn vec3_at(
         return Err(bad("a vertex is not finite".into()));
     }
     Ok(v)
+}
+
+/// An id from the file as messages quote it (at most 80 characters of it).
+fn q(id: &str) -> String {
+    crate::error::quote_input(id, crate::error::QUOTED_INPUT_CHARS)
 }

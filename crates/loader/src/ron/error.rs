@@ -24,6 +24,8 @@ pub(crate) fn syntax(file: &str, e: ::ron::error::SpannedError) -> RonError {
 /// ron's error in the format's words.
 fn message(code: &::ron::Error) -> String {
     use ::ron::Error as E;
+    // What the file wrote, quoted (at most 80 characters of it).
+    let q = |found: &str| crate::error::quote_input(found, crate::error::QUOTED_INPUT_CHARS);
     let outer_name = |o: &Option<String>| match o.as_deref() {
         Some(o) => format!(" in {}", noun(o)),
         None => String::new(),
@@ -42,7 +44,8 @@ fn message(code: &::ron::Error) -> String {
             outer,
         } => {
             format!(
-                "unknown field {found:?}{}, expected one of {}",
+                "unknown field {}{}, expected one of {}",
+                q(found),
                 outer_name(outer),
                 list(expected)
             )
@@ -59,7 +62,8 @@ fn message(code: &::ron::Error) -> String {
             outer,
         } => {
             format!(
-                "unknown variant {found:?}{}, expected one of {}",
+                "unknown variant {}{}, expected one of {}",
+                q(found),
                 outer_name(outer),
                 list(expected)
             )
@@ -67,7 +71,8 @@ fn message(code: &::ron::Error) -> String {
         // The name before a `(` is the Rust type's name when given at all; the format
         // writes its structures without one.
         E::ExpectedDifferentStructName { expected, found } => format!(
-            "unexpected name `{found}` before the `(` of {}: the format writes it without a name, as `(…)`",
+            "unexpected name {} before the `(` of {}: the format writes it without a name, as `(…)`",
+            q(found),
             noun(expected)
         ),
         E::ExpectedNamedStructLike("") => "expected opening `(`, with no name before it".to_owned(),
@@ -76,8 +81,8 @@ fn message(code: &::ron::Error) -> String {
             format!("expected a name before the `(` of {}", noun(name))
         }
         E::ExpectedStructLikeEnd => "expected closing `)`".to_owned(),
-        E::SuggestRawIdentifier(found) => format!("expected a name but found {found:?}"),
-        E::InvalidIdentifier(found) => format!("{found:?} is not a valid name"),
+        E::SuggestRawIdentifier(found) => format!("expected a name but found {}", q(found)),
+        E::InvalidIdentifier(found) => format!("{} is not a valid name", q(found)),
         E::ExceededRecursionLimit => "the file nests values too deeply for the RON reader \
              (deep node hierarchies can be written flat, each top-level node naming its \
              `parent`)"
@@ -85,7 +90,11 @@ fn message(code: &::ron::Error) -> String {
         E::UnclosedLineComment => "unclosed line comment".to_owned(),
         E::ExpectedRawValue => "expected a value".to_owned(),
         E::InvalidValueForType { expected, found } => {
-            format!("expected {} but found {found}", serde_words(expected))
+            format!(
+                "expected {} but found {}",
+                serde_words(expected),
+                cut(found)
+            )
         }
         E::ExpectedDifferentLength { expected, found } => {
             let found = match found {
@@ -97,9 +106,19 @@ fn message(code: &::ron::Error) -> String {
         }
         // serde's messages, and the format's own (a bad quaternion, bad keyframes),
         // which are sentences already.
-        E::Message(m) => serde_words(m),
+        E::Message(m) => cut(&serde_words(m)),
         // ron's messages without names in them (`Expected comma`).
         other => lowercase_first(&other.to_string()),
+    }
+}
+
+/// `text` cut after 160 characters (then `…`): serde's and ron's descriptions of what
+/// was found quote the file's strings whole.
+fn cut(text: &str) -> String {
+    const MOST: usize = 160;
+    match text.char_indices().nth(MOST) {
+        None => text.to_owned(),
+        Some((at, _)) => format!("{}…", &text[..at]),
     }
 }
 

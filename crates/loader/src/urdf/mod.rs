@@ -355,24 +355,28 @@ impl<'r> LinkTree<'r> {
         let mut joint_names = HashMap::new();
         for (ji, j) in robot.joints.iter().enumerate() {
             if joint_names.insert(j.name.as_str(), ji).is_some() {
-                return Err(structure(format!("two joints are named {:?}", j.name)));
+                return Err(structure(format!("two joints are named {}", q(&j.name))));
             }
             let p = *link_index.get(j.parent.link.as_str()).ok_or_else(|| {
                 structure(format!(
-                    "joint {:?} names the parent link {:?}, which does not exist",
-                    j.name, j.parent.link
+                    "joint {} names the parent link {}, which does not exist",
+                    q(&j.name),
+                    q(&j.parent.link)
                 ))
             })?;
             let c = *link_index.get(j.child.link.as_str()).ok_or_else(|| {
                 structure(format!(
-                    "joint {:?} names the child link {:?}, which does not exist",
-                    j.name, j.child.link
+                    "joint {} names the child link {}, which does not exist",
+                    q(&j.name),
+                    q(&j.child.link)
                 ))
             })?;
             if let Some(other) = parent_joint[c] {
                 return Err(structure(format!(
-                    "link {:?} is the child of two joints, {:?} and {:?}",
-                    j.child.link, robot.joints[other].name, j.name
+                    "link {} is the child of two joints, {} and {}",
+                    q(&j.child.link),
+                    q(&robot.joints[other].name),
+                    q(&j.name)
                 )));
             }
             parent_joint[c] = Some(ji);
@@ -527,7 +531,10 @@ impl Builder<'_> {
                 MimicFailure::UnknownLeader { leader, .. } => UrdfError::Joint {
                     file: self.file.clone(),
                     joint,
-                    message: format!("it mimics {leader:?}, which is not a joint of this robot"),
+                    message: format!(
+                        "it mimics {}, which is not a joint of this robot",
+                        q(&leader)
+                    ),
                 },
                 MimicFailure::Kinematics(e) => self.kinematics_error(e),
                 MimicFailure::Scene(source) => UrdfError::Scene {
@@ -928,4 +935,9 @@ pub fn resolve_package(
         .policy
         .resolve_path(filename, urdf_dir)
         .map_err(|e| e.to_string())
+}
+
+/// A name from the file as messages quote it (at most 80 characters of it).
+fn q(name: &str) -> String {
+    crate::error::quote_input(name, crate::error::QUOTED_INPUT_CHARS)
 }
