@@ -263,20 +263,23 @@ fn multiple_scenes_default_and_selection() {
         .collect();
     assert_eq!(roots0, l0.scenes[0].roots);
     assert!(l0.unreachable.is_empty());
-    match load(
+    // load() names the file around the problem (LoadError::InFile); cause() is the
+    // problem itself.
+    let e = load(
         &p,
         &LoadOptions::default().with_scene(SceneSelection::Index(2)),
-    ) {
-        Err(LoadError::NoSuchScene { wanted, .. }) => assert_eq!(wanted, "2"),
+    )
+    .unwrap_err();
+    match e.cause() {
+        LoadError::NoSuchScene { wanted, .. } => assert_eq!(wanted, "2"),
         other => panic!("{other:?}"),
     }
-    assert!(matches!(
-        load(
-            &p,
-            &LoadOptions::default().with_scene(SceneSelection::Name("nope".into()))
-        ),
-        Err(LoadError::NoSuchScene { .. })
-    ));
+    let e = load(
+        &p,
+        &LoadOptions::default().with_scene(SceneSelection::Name("nope".into())),
+    )
+    .unwrap_err();
+    assert!(matches!(e.cause(), LoadError::NoSuchScene { .. }));
 }
 
 #[test]

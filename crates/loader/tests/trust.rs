@@ -31,8 +31,18 @@ fn write(path: &Path, bytes: impl AsRef<[u8]>) {
     std::fs::write(path, bytes).unwrap();
 }
 
+/// The problem itself: load() names the file around it ([`LoadError::InFile`]).
+fn cause(
+    r: Result<armature_loader::Loaded, LoadError>,
+) -> Result<armature_loader::Loaded, LoadError> {
+    r.map_err(|e| match e {
+        LoadError::InFile { source, .. } => *source,
+        e => e,
+    })
+}
+
 fn refused(r: Result<armature_loader::Loaded, LoadError>, uri: &str) {
-    match r {
+    match cause(r) {
         Err(LoadError::UriRefused { uri: u, reason }) => {
             assert_eq!(u, uri);
             let msg = LoadError::UriRefused { uri: u, reason }.to_string();
@@ -184,7 +194,7 @@ fn a_missing_buffer_file_is_an_io_error_naming_the_path() {
         &dir.path().join("model.gltf"),
         gltf_with_buffer("nothere.bin"),
     );
-    match load(dir.path().join("model.gltf"), &LoadOptions::default()) {
+    match cause(load(dir.path().join("model.gltf"), &LoadOptions::default())) {
         Err(LoadError::Io { path, .. }) => assert!(path.ends_with("nothere.bin")),
         other => panic!("{other:?}"),
     }

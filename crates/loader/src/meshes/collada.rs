@@ -95,7 +95,11 @@ pub(super) fn read(
             }
         }
     }
-    Ok(walker.read)
+    let mut read = walker.read;
+    if read.parts.len() > super::MERGE_ABOVE_PARTS {
+        read.parts = super::merge_parts(read.parts)?;
+    }
+    Ok(read)
 }
 
 /// The attributes whose numbers dae-parser trusts before reading the data they describe:

@@ -171,6 +171,59 @@ pub fn read(
     read
 }
 
+/// Above this many parts, a file's parts are merged into one per material
+/// ([`merge_parts`]): a COLLADA file instancing one node a million times (through
+/// `<instance_node>` doubling at every level) would otherwise give a mesh of a million
+/// primitives, each its own GPU buffers and draw call.
+const MERGE_ABOVE_PARTS: usize = 256;
+
+/// The parts merged into one per material, each part's placement baked into its
+/// vertices (the merged part's placement is the identity). Refused when a merged part
+/// would have more than 2³² vertices.
+fn merge_parts(parts: Vec<MeshPart>) -> Result<Vec<MeshPart>, MeshError> {
+    type Key = Option<(Option<String>, [u32; 4])>;
+    let mut merged: Vec<MeshPart> = Vec::new();
+    let mut index: std::collections::HashMap<Key, usize> = std::collections::HashMap::new();
+    for part in parts {
+        let key = part
+            .material
+            .as_ref()
+            .map(|m| (m.name.clone(), m.base_color.to_array().map(f32::to_bits)));
+        let mut p = part.primitive;
+        crate::urdf::bake(&mut p, part.placement);
+        let at = *index.entry(key).or_insert_with(|| {
+            merged.push(MeshPart {
+                primitive: Primitive {
+                    indices: Some(Vec::new()),
+                    ..Default::default()
+                },
+                placement: Affine3A::IDENTITY,
+                material: part.material.clone(),
+            });
+            merged.len() - 1
+        });
+        let into = &mut merged[at].primitive;
+        let base = u32::try_from(into.positions.len())
+            .ok()
+            .filter(|b| {
+                b.checked_add(p.positions.len() as u32).is_some()
+                    && p.positions.len() <= u32::MAX as usize
+            })
+            .ok_or_else(|| {
+                MeshError::Malformed("the merged parts have more than 2³² vertices".into())
+            })?;
+        let own: Vec<u32> = p
+            .indices
+            .take()
+            .unwrap_or_else(|| (0..p.positions.len() as u32).collect());
+        let indices = into.indices.get_or_insert_with(Vec::new);
+        indices.extend(own.iter().map(|i| i + base));
+        into.positions.append(&mut p.positions);
+        into.normals.append(&mut p.normals);
+    }
+    Ok(merged)
+}
+
 /// Charges a triangle list of `vertices` corners, before it is built.
 fn charge_vertices(budget: &Budget, path: &Path, vertices: usize) -> Result<(), BudgetError> {
     budget.charge_items(
