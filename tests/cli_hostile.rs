@@ -167,11 +167,11 @@ fn a_trajectory_over_the_size_limit_is_refused_from_its_size() {
 #[test]
 fn under_an_address_space_limit_the_budget_refuses_what_the_allocator_could_not_hold() {
     let dir = tempfile::tempdir().unwrap();
-    // About 1.5 GB of vertices and indices: within the 2 GiB default budget, over 60 %
-    // of a 2 GB address space.
+    // Two planes of about 0.94 GB of vertices and indices each: within the 2 GiB
+    // default budget, over 60 % of a 2 GB address space.
     std::fs::write(
         dir.path().join("plane.ron"),
-        "(version: 1, nodes: [(name: \"floor\", mesh: Plane(size: (1, 1), subdivisions: 5200))])",
+        "(version: 1, nodes: [(name: \"floor\", mesh: Plane(size: (1, 1), subdivisions: 4095)), (name: \"wall\", mesh: Plane(size: (1, 1), subdivisions: 4094))])",
     )
     .unwrap();
     let bin = env!("CARGO_BIN_EXE_armature");

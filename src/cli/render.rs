@@ -230,8 +230,8 @@ pub fn load_with(
                 .map_err(|e| format!("cannot load {}: {e}", path.display()))?
                 .into_loaded()
         }
-        Some(path) => armature_loader::load(path, &opts)
-            .map_err(|e| format!("cannot load {}: {e}", path.display()))?,
+        // The loader's errors name the file already.
+        Some(path) => armature_loader::load(path, &opts)?,
         None => {
             armature_loader::ron::from_str(armature::builtin::ROBOT_RON, None, &Default::default())
                 .map_err(|e| format!("the built-in robot scene: {e}"))?

@@ -374,6 +374,18 @@ fn ron_emissive_must_be_finite() {
 }
 
 #[test]
+fn gltf_material_factors_past_f32_are_refused() {
+    // 1e300 is a valid JSON number and infinity as an f32: `convert` would write null.
+    let file = json!({
+        "asset": {"version": "2.0"},
+        "materials": [{"emissiveFactor": [0.0, 1e300, 0.0]}],
+    })
+    .to_string();
+    let e = load_bytes(file.as_bytes(), &LoadOptions::default()).unwrap_err();
+    assert!(e.to_string().contains("materials[0].emissiveFactor"), "{e}");
+}
+
+#[test]
 fn world_matrices_that_overflow_are_refused_naming_the_node() {
     // Finite scales whose product overflows f32: 3e38 × 10.
     let file = json!({
@@ -455,4 +467,42 @@ fn the_default_budget_is_at_most_the_address_space_share() {
     if let Some(share) = armature_loader::address_space_budget() {
         assert!(limits.max_memory_bytes <= share);
     }
+}
+
+#[test]
+fn a_collada_file_of_many_instances_is_one_primitive_per_material() {
+    // Each node instances the next twice, 12 deep: 4 096 placed copies of one triangle.
+    let mut nodes = String::new();
+    for i in 1..12 {
+        nodes.push_str(&format!(
+            r##"<node id="n{i}"><translate>1 0 0</translate><instance_node url="#n{}"/><instance_node url="#n{}"/></node>"##,
+            i + 1,
+            i + 1
+        ));
+    }
+    nodes.push_str(r##"<node id="n12"><instance_geometry url="#g"/></node>"##);
+    let text = dae(
+        &triangle_geometry("9", r#"count="3" stride="3""#, TRIANGLES),
+        r##"<node id="n0"><instance_node url="#n1"/><instance_node url="#n1"/></node>"##,
+    )
+    .replace(
+        "<library_visual_scenes>",
+        &format!("<library_nodes>{nodes}</library_nodes><library_visual_scenes>"),
+    );
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("many.dae");
+    write(&path, text);
+    let loaded = within(20, || load(&path, &LoadOptions::default())).unwrap();
+    let mesh = &loaded.scene.assets.meshes[loaded.meshes[0]];
+    assert_eq!(mesh.primitives.len(), 1);
+    let p = &mesh.primitives[0];
+    assert_eq!(p.positions.len(), 4096 * 3);
+    assert_eq!(p.indices.as_ref().unwrap().len(), 4096 * 3);
+    // Every copy is placed: 11 translations of 1 along x, so each triangle starts at
+    // x = 11.
+    assert!(
+        p.positions
+            .chunks(3)
+            .all(|t| t[0].x == 11.0 && t[1].x == 12.0)
+    );
 }

@@ -316,6 +316,36 @@ pub fn convert(
         Some(o) => slot(Some(o.texture()), o.tex_coord(), None)?,
         None => None,
     };
+    // JSON numbers past f32 (1e300) read as infinity: finite in, finite out.
+    let factors = [
+        (
+            "pbrMetallicRoughness.baseColorFactor",
+            pbr.base_color_factor().to_vec(),
+        ),
+        (
+            "pbrMetallicRoughness.metallicFactor",
+            vec![pbr.metallic_factor()],
+        ),
+        (
+            "pbrMetallicRoughness.roughnessFactor",
+            vec![pbr.roughness_factor()],
+        ),
+        ("emissiveFactor", m.emissive_factor().to_vec()),
+        (
+            "extensions.KHR_materials_emissive_strength.emissiveStrength",
+            vec![m.emissive_strength().unwrap_or(1.0)],
+        ),
+        ("alphaCutoff", vec![m.alpha_cutoff().unwrap_or(0.5)]),
+    ];
+    for (field, values) in factors {
+        if !values.iter().all(|v| v.is_finite()) {
+            return Err(LoadError::Invalid {
+                path: format!("materials[{}].{field}", m.index().unwrap_or(0)),
+                problem: "the factor is not a finite number (too large for a 32-bit float?)"
+                    .to_owned(),
+            });
+        }
+    }
     Ok(Material {
         name: m.name().map(str::to_owned),
         base_color: Vec4::from_array(pbr.base_color_factor()),
