@@ -131,7 +131,7 @@ fn a_wrapping_vcount_sum_is_refused_before_any_triangle_is_made() {
 }
 
 #[test]
-fn an_obj_file_of_faces_is_checked_for_its_parse_at_sixteen_bytes_per_byte() {
+fn an_obj_file_of_faces_is_checked_for_its_parse_at_twenty_bytes_per_byte() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("faces.obj");
     let mut text = String::from("v 0 0 0\nv 1 0 0\nv 0 1 0\n");
@@ -140,8 +140,8 @@ fn an_obj_file_of_faces_is_checked_for_its_parse_at_sixteen_bytes_per_byte() {
     }
     write(&path, &text);
     let len = text.len() as u64;
-    // Over 8 bytes per input byte (the old estimate) but under the measured 15: refused
-    // before mesh-loader runs.
+    // Between the old estimate (8 bytes per input byte) and the measured 15 of a file of
+    // faces: refused before mesh-loader runs.
     let e = load(&path, &budget(12 * len)).unwrap_err();
     assert!(
         matches!(e.cause(), LoadError::Budget(b) if b.what.starts_with("parsing OBJ mesh")),

@@ -132,12 +132,13 @@ pub type OpenNested<'a> = dyn FnMut(&str, &Path) -> Result<Vec<u8>, LoadError> +
 /// what is left of the budget, not kept): for STL the parser's vertices and faces and
 /// the triangle list made from them, alive together (a 50-byte binary triangle becomes
 /// about 84 bytes in each), an OBJ's tables (measured: a file of faces, `f 1 2 3` lines,
-/// peaks at about 15 bytes per input byte in mesh-loader), a COLLADA file's XML tree and typed
+/// peaks at about 15 bytes per input byte in mesh-loader, one long polygon at about 20,
+/// besides the triangles built from them), a COLLADA file's XML tree and typed
 /// document (measured: a 2 MB UR5 `.dae` needs about 7 bytes per input byte).
 fn parse_bytes_per_input_byte(format: MeshFormat) -> u64 {
     match format {
         MeshFormat::Stl => 4,
-        MeshFormat::Obj => 16,
+        MeshFormat::Obj => 20,
         MeshFormat::Collada => 24,
     }
 }
