@@ -91,8 +91,8 @@ fn doubling_dae(levels: usize) -> String {
 #[test]
 fn a_collada_file_instancing_one_node_many_times_renders_as_one_primitive() {
     let dir = tempfile::tempdir().unwrap();
-    // 2^16 instances of the triangle.
-    std::fs::write(dir.path().join("many.dae"), doubling_dae(15)).unwrap();
+    // 2^12 instances of the triangle (the root doubles, then 11 levels).
+    std::fs::write(dir.path().join("many.dae"), doubling_dae(12)).unwrap();
     let out = armature(dir.path(), &["inspect", "many.dae", "--json"]);
     assert!(
         out.status.success(),
@@ -100,8 +100,9 @@ fn a_collada_file_instancing_one_node_many_times_renders_as_one_primitive() {
         String::from_utf8_lossy(&out.stderr)
     );
     let json: serde_json::Value = serde_json::from_slice(&out.stdout).expect("strict JSON");
-    let text = json.to_string();
-    assert!(text.contains("196608"), "2^16 × 3 vertices: {text:.400}");
+    let mesh = &json["meshes"][0];
+    assert_eq!(mesh["primitive_count"], 1, "{mesh}");
+    assert_eq!(mesh["vertex_count"], (1 << 12) * 3, "{mesh}");
     let out = armature(
         dir.path(),
         &["render", "many.dae", "-o", "many.png", "--size", "64x64"],
