@@ -1,7 +1,8 @@
 //! Fuzz target: glTF animations, skins and morph targets. Any bytes given to
 //! `armature_loader::load_bytes` must give `Ok` or a typed `Err`; a scene that loads is
 //! played: every clip sampled at a few times (clamped and past its end), applied and
-//! propagated, and every skin's joint matrices computed, never a panic.
+//! propagated, every skin's joint matrices and the out-of-scene rig's world matrices
+//! computed, never a panic.
 #![no_main]
 
 use armature_animation::Player;
@@ -34,7 +35,12 @@ fuzz_target!(|data: &[u8]| {
             }
         }
     }
+    for skin in &loaded.skins {
+        let _ = skin.joint_matrices(&loaded.scene);
+    }
     if let Some(rig) = &loaded.unloaded_rig {
-        let _ = rig.joint_matrices(&loaded.scene);
+        for node in rig.nodes().iter().take(64) {
+            let _ = rig.world(node.index, Some(0), 0.5);
+        }
     }
 });
