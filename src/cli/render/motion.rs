@@ -225,39 +225,6 @@ impl Timeline {
     }
 }
 
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn frame_counts_and_times() {
-        let once = Timeline::new(30.0, 2.0, false).unwrap();
-        assert_eq!((once.steps, once.frames()), (60, 61));
-        assert_eq!(once.time(0), 0.0);
-        assert_eq!(once.time(30), 1.0);
-        assert_eq!(once.time(60), 2.0);
-        assert!((once.frame_seconds() - 1.0 / 30.0).abs() < 1e-12);
-        let looped = Timeline::new(10.0, 1.25, true).unwrap();
-        // 12.5 rounds to 13 intervals (round half away from zero), 13 frames.
-        assert_eq!((looped.steps, looped.frames()), (13, 13));
-        assert!((looped.time(12) - 1.25 * 12.0 / 13.0).abs() < 1e-6);
-        // A clip without length makes exactly one frame, looping or not, shown 1/fps.
-        for looping in [true, false] {
-            let still = Timeline::new(30.0, 0.0, looping).unwrap();
-            assert_eq!(still.frames(), 1, "looping: {looping}");
-            assert_eq!(still.time(0), 0.0);
-            assert!((still.frame_seconds() - 1.0 / 30.0).abs() < 1e-12);
-        }
-        // A length too short for one interval still makes one: 1 frame, or 2 played once.
-        let short = Timeline::new(30.0, 0.01, true).unwrap();
-        assert_eq!((short.steps, short.frames()), (1, 1));
-        let short = Timeline::new(30.0, 0.01, false).unwrap();
-        assert_eq!((short.frames(), short.time(1)), (2, 0.01));
-        let e = Timeline::new(60.0, 3600.0, false).unwrap_err().to_string();
-        assert!(e.contains("216001 frames") && e.contains("--fps"), "{e}");
-    }
-}
-
 /// The bytes of memory a trajectory holds per byte of its CSV text at the most: the text,
 /// its parsed samples (an `f32` for every two or more bytes) and the clip's channels.
 const TRAJECTORY_BYTES_PER_BYTE: u64 = 8;
@@ -299,4 +266,37 @@ fn read_trajectory(path: &Path) -> Result<String, CliError> {
         )
         .into()
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn frame_counts_and_times() {
+        let once = Timeline::new(30.0, 2.0, false).unwrap();
+        assert_eq!((once.steps, once.frames()), (60, 61));
+        assert_eq!(once.time(0), 0.0);
+        assert_eq!(once.time(30), 1.0);
+        assert_eq!(once.time(60), 2.0);
+        assert!((once.frame_seconds() - 1.0 / 30.0).abs() < 1e-12);
+        let looped = Timeline::new(10.0, 1.25, true).unwrap();
+        // 12.5 rounds to 13 intervals (round half away from zero), 13 frames.
+        assert_eq!((looped.steps, looped.frames()), (13, 13));
+        assert!((looped.time(12) - 1.25 * 12.0 / 13.0).abs() < 1e-6);
+        // A clip without length makes exactly one frame, looping or not, shown 1/fps.
+        for looping in [true, false] {
+            let still = Timeline::new(30.0, 0.0, looping).unwrap();
+            assert_eq!(still.frames(), 1, "looping: {looping}");
+            assert_eq!(still.time(0), 0.0);
+            assert!((still.frame_seconds() - 1.0 / 30.0).abs() < 1e-12);
+        }
+        // A length too short for one interval still makes one: 1 frame, or 2 played once.
+        let short = Timeline::new(30.0, 0.01, true).unwrap();
+        assert_eq!((short.steps, short.frames()), (1, 1));
+        let short = Timeline::new(30.0, 0.01, false).unwrap();
+        assert_eq!((short.frames(), short.time(1)), (2, 0.01));
+        let e = Timeline::new(60.0, 3600.0, false).unwrap_err().to_string();
+        assert!(e.contains("216001 frames") && e.contains("--fps"), "{e}");
+    }
 }

@@ -27,12 +27,7 @@ pub struct Reader<'b, 'a> {
 }
 
 /// `len` bytes at `start` of a sparse accessor's indices or values, bounds-checked.
-fn sparse_slice(
-    data: &[u8],
-    start: u64,
-    len: u64,
-    what: impl FnOnce() -> String,
-) -> Result<&[u8]> {
+fn sparse_slice(data: &[u8], start: u64, len: u64, what: impl FnOnce() -> String) -> Result<&[u8]> {
     let end = start.saturating_add(len);
     if end > data.len() as u64 {
         return Err(LoadError::OutOfBounds {
