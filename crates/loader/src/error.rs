@@ -825,9 +825,51 @@ pub(crate) fn quote_input(text: &str, max_chars: usize) -> String {
     }
 }
 
+/// A dependency's message on one line: line breaks, tabs and other control characters
+/// (which XML and OBJ parsers copy from the file) become spaces, runs of spaces one, and
+/// the whole is cut after 240 characters. A refusal is one line.
+pub(crate) fn one_line(message: &str) -> String {
+    const MOST: usize = 240;
+    let mut out = String::with_capacity(message.len().min(MOST + 4));
+    let mut space = false;
+    for (n, c) in message.chars().enumerate() {
+        if n >= MOST {
+            out.push('…');
+            break;
+        }
+        if c.is_whitespace() || c.is_control() {
+            if !space && !out.is_empty() {
+                out.push(' ');
+            }
+            space = true;
+        } else {
+            out.push(c);
+            space = false;
+        }
+    }
+    out.truncate(out.trim_end().len());
+    out
+}
+
 #[cfg(test)]
 mod quote_tests {
     use super::quote_input;
+
+    /// Found by the `load_collada` fuzz target: an XML error quoting the file across a
+    /// line break made a two-line refusal.
+    #[test]
+    fn dependency_messages_are_put_on_one_line() {
+        use super::one_line;
+        let xml = "ill-formed document: expected `</up_axis>`, but `</up_\">s>\n    <polylist count=\"1\">` was found";
+        let line = one_line(xml);
+        assert!(!line.contains('\n'), "{line}");
+        assert_eq!(
+            line,
+            "ill-formed document: expected `</up_axis>`, but `</up_\">s> <polylist count=\"1\">` was found"
+        );
+        assert_eq!(one_line("a\0\0\tb\r\n"), "a b");
+        assert_eq!(one_line(&"x".repeat(1000)).chars().count(), 241);
+    }
 
     #[test]
     fn quotes_short_text_whole_and_long_text_cut() {

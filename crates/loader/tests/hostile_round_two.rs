@@ -506,3 +506,22 @@ fn a_collada_file_of_many_instances_is_one_primitive_per_material() {
             .all(|t| t[0].x == 11.0 && t[1].x == 12.0)
     );
 }
+
+/// Found by the `load_collada` fuzz target (a mutated seed): the XML parser's message
+/// quotes the file across a line break; the refusal is still one line.
+#[test]
+fn a_collada_xml_error_quoting_a_line_break_is_one_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("broken.dae");
+    let text = dae(
+        &triangle_geometry("9", r#"count="3" stride="3""#, TRIANGLES),
+        ONE_NODE,
+    )
+    .replace(
+        "</up_axis>",
+        "</up_\">s>\n    <polylist count=\"1\"><input semantic\">",
+    );
+    write(&path, text);
+    let e = load(&path, &LoadOptions::default()).unwrap_err();
+    one_line_naming(&e, &path);
+}

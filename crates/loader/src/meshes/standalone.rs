@@ -114,6 +114,7 @@ pub(crate) fn into_load_error(e: MeshError, format: MeshFormat, path: &Path) -> 
 fn mesh_problem(format: MeshFormat, path: &Path, reason: String) -> LoadError {
     LoadError::BadPrimitive {
         primitive: format!("{} mesh {}", format.name(), path.display()),
-        reason,
+        // The parsers quote the file, line breaks included: one line.
+        reason: crate::error::one_line(&reason),
     }
 }

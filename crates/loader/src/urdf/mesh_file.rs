@@ -132,9 +132,10 @@ impl MeshFiles<'_> {
         )
         .map_err(|e| match e {
             MeshError::Malformed(m) => Failure::Skip(format!(
-                "cannot read {} mesh {}: {m}",
+                "cannot read {} mesh {}: {}",
                 format.name(),
-                path.display()
+                path.display(),
+                crate::error::one_line(&m)
             )),
             MeshError::Budget(b) => Failure::Refuse(b.into()),
             MeshError::Refused(e) => Failure::Refuse(e),
