@@ -71,8 +71,8 @@ fn message(code: &::ron::Error) -> String {
         // The name before a `(` is the Rust type's name when given at all; the format
         // writes its structures without one.
         E::ExpectedDifferentStructName { expected, found } => format!(
-            "unexpected name {} before the `(` of {}: the format writes it without a name, as `(…)`",
-            q(found),
+            "unexpected name `{}` before the `(` of {}: the format writes it without a name, as `(…)`",
+            crate::error::quote_input(found, crate::error::QUOTED_INPUT_CHARS).trim_matches('"'),
             noun(expected)
         ),
         E::ExpectedNamedStructLike("") => "expected opening `(`, with no name before it".to_owned(),
