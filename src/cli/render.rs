@@ -210,15 +210,8 @@ pub fn load_with(
     joints: Option<&str>,
     report: &mut Report,
 ) -> Result<Loaded, CliError> {
-    let mut loaded = match file {
-        Some(path) => {
-            let loaded = armature_loader::load(path, &flags.options(true))
-                .map_err(|e| format!("cannot load {}: {e}", path.display()))?;
-            flags.check_scene(path, &loaded)?;
-            loaded
-        }
-        None => flags.load(None, true)?,
-    };
+    // The loader's errors name the file.
+    let mut loaded = flags.load(file, true)?;
     report.warn_all(&loaded.warnings);
     if let Some(j) = joints {
         super::joints::apply_json(&mut loaded.scene, j)?;

@@ -38,7 +38,8 @@ pub enum LoadError {
     },
     /// The file's extension names no format this loader reads.
     #[error(
-        "unsupported file format {extension:?}: Armature reads .gltf, .glb, .ron and .urdf files"
+        "unsupported file format {}: Armature reads .gltf, .glb, .ron and .urdf files",
+        quote_input(extension, QUOTED_INPUT_CHARS)
     )]
     UnsupportedFormat {
         /// The extension (without the dot), or an empty string when there is none.
@@ -61,7 +62,10 @@ pub enum LoadError {
         message: String,
     },
     /// The asset declares a glTF version other than 2.x.
-    #[error("unsupported glTF version {version:?}: only glTF 2.x is supported")]
+    #[error(
+        "unsupported glTF version {}: only glTF 2.x is supported",
+        quote_input(version, QUOTED_INPUT_CHARS)
+    )]
     UnsupportedVersion {
         /// The `asset.version` string.
         version: String,
@@ -199,7 +203,7 @@ pub enum LoadError {
     /// An external URI that the trust rules refuse (absolute path, a scheme other than
     /// `data:`, or `..` leaving the root folder). See
     /// [`LoadOptions::allow_outside_root`](crate::LoadOptions::allow_outside_root).
-    #[error("refused URI {uri:?}: {reason}")]
+    #[error("refused URI {}: {reason}", quote_input(uri, QUOTED_INPUT_CHARS))]
     UriRefused {
         /// The URI as written in the file.
         uri: String,
@@ -207,7 +211,7 @@ pub enum LoadError {
         reason: String,
     },
     /// A URI that is not valid (bad percent-encoding, bad base64 in a data URI, …).
-    #[error("bad URI {uri:?}: {reason}")]
+    #[error("bad URI {}: {reason}", quote_input(uri, QUOTED_INPUT_CHARS))]
     BadUri {
         /// The URI (data URIs shortened).
         uri: String,
@@ -217,7 +221,8 @@ pub enum LoadError {
     /// Loading from bytes, the file names an external resource but no folder was given
     /// to resolve it against.
     #[error(
-        "the file refers to the external file {uri:?}, but it was loaded from bytes without a folder: use load() on the path, or LoadOptions::root"
+        "the file refers to the external file {}, but it was loaded from bytes without a folder: use load() on the path, or LoadOptions::root",
+        quote_input(uri, QUOTED_INPUT_CHARS)
     )]
     NoBaseFolder {
         /// The URI.
@@ -249,6 +254,17 @@ pub enum LoadError {
     #[cfg(feature = "urdf")]
     #[error(transparent)]
     Urdf(#[from] UrdfError),
+    /// A problem inside `file`, whose own message does not name it: what
+    /// [`load`](crate::load) returns for such a problem (and a mesh file for a nested file
+    /// it names). [`LoadError::cause`] is the problem itself.
+    #[error("{}: {source}", file.display())]
+    InFile {
+        /// The file the problem is in (or the file that named the refused one).
+        file: PathBuf,
+        /// The problem.
+        #[source]
+        source: Box<LoadError>,
+    },
 }
 
 /// Shorthand for `Result<T, LoadError>`.
@@ -300,6 +316,29 @@ impl From<ReadError> for LoadError {
 }
 
 impl LoadError {
+    /// The problem itself: the error inside any [`LoadError::InFile`] (for matching on
+    /// what went wrong, whichever file it is in).
+    pub fn cause(&self) -> &LoadError {
+        let mut e = self;
+        while let LoadError::InFile { source, .. } = e {
+            e = source;
+        }
+        e
+    }
+
+    /// The error naming `file`: as it is when its message names the file already, else
+    /// wrapped in [`LoadError::InFile`].
+    pub fn in_file(self, file: &std::path::Path) -> LoadError {
+        if self.to_string().contains(&file.display().to_string()) {
+            self
+        } else {
+            LoadError::InFile {
+                file: file.to_owned(),
+                source: Box::new(self),
+            }
+        }
+    }
+
     /// An [`LoadError::Io`] for `path`.
     pub fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
         LoadError::Io {
@@ -651,7 +690,7 @@ pub enum UrdfError {
     },
     /// A joint that URDF import cannot represent (a spherical joint, a mimic of a joint
     /// that does not exist).
-    #[error("{file}: joint {joint:?}: {message}")]
+    #[error("{file}: joint {}: {message}", quote_input(joint, QUOTED_INPUT_CHARS))]
     Joint {
         /// The file.
         file: String,
@@ -671,7 +710,7 @@ pub enum UrdfError {
         source: KinematicsError,
     },
     /// The scene graph refused a link's node or component.
-    #[error("{file}: link {link:?}: {source}")]
+    #[error("{file}: link {}: {source}", quote_input(link, QUOTED_INPUT_CHARS))]
     Scene {
         /// The file.
         file: String,
@@ -698,7 +737,11 @@ pub enum UrdfError {
     /// A mesh file a link names was refused by the trust rules, is over a limit, or
     /// would exceed the memory budget. (A mesh that is missing or in an unsupported
     /// format is a warning instead.)
-    #[error("{file}: link {link:?}: mesh {mesh:?}: {source}")]
+    #[error(
+        "{file}: link {}: mesh {}: {source}",
+        quote_input(link, QUOTED_INPUT_CHARS),
+        quote_input(mesh, QUOTED_INPUT_CHARS)
+    )]
     Mesh {
         /// The file.
         file: String,
@@ -711,7 +754,7 @@ pub enum UrdfError {
         source: Box<LoadError>,
     },
     /// Building a link's node or geometry would exceed the load's memory budget.
-    #[error("{file}: link {link:?}: {source}")]
+    #[error("{file}: link {}: {source}", quote_input(link, QUOTED_INPUT_CHARS))]
     Budget {
         /// The file.
         file: String,
@@ -766,5 +809,75 @@ impl From<ReadError> for UrdfError {
             ReadError::Io { path, source } => UrdfError::Io { path, source },
             other => UrdfError::Read(other),
         }
+    }
+}
+
+/// The most characters of a file's text an error message quotes.
+pub(crate) const QUOTED_INPUT_CHARS: usize = 80;
+
+/// `text` quoted as `{:?}` does, but at most `max_chars` characters of it (then `…` and
+/// the length of the whole): a message never echoes a 100 MB line or a run of NUL bytes
+/// back whole.
+pub(crate) fn quote_input(text: &str, max_chars: usize) -> String {
+    match text.char_indices().nth(max_chars) {
+        None => format!("{text:?}"),
+        Some((cut, _)) => format!("{:?}… ({} bytes)", &text[..cut], text.len()),
+    }
+}
+
+/// A dependency's message on one line: line breaks, tabs and other control characters
+/// (which XML and OBJ parsers copy from the file) become spaces, runs of spaces one, and
+/// the whole is cut after 240 characters. A refusal is one line.
+pub(crate) fn one_line(message: &str) -> String {
+    const MOST: usize = 240;
+    let mut out = String::with_capacity(message.len().min(MOST + 4));
+    let mut space = false;
+    for (n, c) in message.chars().enumerate() {
+        if n >= MOST {
+            out.push('…');
+            break;
+        }
+        if c.is_whitespace() || c.is_control() {
+            if !space && !out.is_empty() {
+                out.push(' ');
+            }
+            space = true;
+        } else {
+            out.push(c);
+            space = false;
+        }
+    }
+    out.truncate(out.trim_end().len());
+    out
+}
+
+#[cfg(test)]
+mod quote_tests {
+    use super::quote_input;
+
+    /// Found by the `load_collada` fuzz target: an XML error quoting the file across a
+    /// line break made a two-line refusal.
+    #[test]
+    fn dependency_messages_are_put_on_one_line() {
+        use super::one_line;
+        let xml = "ill-formed document: expected `</up_axis>`, but `</up_\">s>\n    <polylist count=\"1\">` was found";
+        let line = one_line(xml);
+        assert!(!line.contains('\n'), "{line}");
+        assert_eq!(
+            line,
+            "ill-formed document: expected `</up_axis>`, but `</up_\">s> <polylist count=\"1\">` was found"
+        );
+        assert_eq!(one_line("a\0\0\tb\r\n"), "a b");
+        assert_eq!(one_line(&"x".repeat(1000)).chars().count(), 241);
+    }
+
+    #[test]
+    fn quotes_short_text_whole_and_long_text_cut() {
+        assert_eq!(quote_input("joint_1", 80), "\"joint_1\"");
+        assert_eq!(quote_input(&"x".repeat(100), 4), "\"xxxx\"… (100 bytes)");
+        // Cut on a character boundary.
+        assert_eq!(quote_input("ééé", 2), "\"éé\"… (6 bytes)");
+        let nul = "\0".repeat(1 << 20);
+        assert!(quote_input(&nul, 80).len() < 600);
     }
 }

@@ -36,6 +36,7 @@ pub(super) fn read(
     let text = std::str::from_utf8(bytes)
         .map_err(|e| malformed(format!("a COLLADA file must be UTF-8 text: {e}")))?;
     crate::xml_depth::check_depth(text, xml_depth).map_err(|e| malformed(e.to_string()))?;
+    check_declared_sizes(text, budget, path)?;
     let doc = Document::from_str_lenient(&accept_1_4_0(text))?;
     let maps = doc.local_maps();
     let nodes = node_index(&doc);
@@ -94,7 +95,96 @@ pub(super) fn read(
             }
         }
     }
-    Ok(walker.read)
+    let mut read = walker.read;
+    if read.parts.len() > super::MERGE_ABOVE_PARTS {
+        read.parts = super::merge_parts(read.parts)?;
+    }
+    Ok(read)
+}
+
+/// The attributes whose numbers dae-parser trusts before reading the data they describe:
+/// `<float_array count>` (and the other arrays') is its allocation's capacity, and
+/// `<accessor count stride offset>` are multiplied unchecked.
+const SIZE_ATTRIBUTES: [&str; 3] = ["count", "stride", "offset"];
+
+/// Checks every `count`, `stride` and `offset` attribute before dae-parser sees them: each
+/// at most the file's length (an array of `count` elements needs at least that many bytes
+/// of text; accessors index those arrays), so that its preallocation stays within a few
+/// bytes per input byte and its `offset + stride × count` cannot overflow; each
+/// `<vcount>`'s sum at most the file's length too (dae-parser adds it up in `u32`); the
+/// declared array elements together are checked against what is left of the budget.
+fn check_declared_sizes(text: &str, budget: &Budget, path: &Path) -> Result<(), MeshError> {
+    let bytes = text.as_bytes();
+    let most = bytes.len() as u64;
+    let mut declared: u64 = 0;
+    for (eq, _) in text.match_indices('=') {
+        let name_end = bytes[..eq]
+            .iter()
+            .rposition(|b| !b.is_ascii_whitespace())
+            .map_or(0, |i| i + 1);
+        let name_start = bytes[..name_end]
+            .iter()
+            .rposition(|b| !(b.is_ascii_alphanumeric() || *b == b'_' || *b == b'-' || *b == b':'))
+            .map_or(0, |i| i + 1);
+        let name = &text[name_start..name_end];
+        if !SIZE_ATTRIBUTES.contains(&name) {
+            continue;
+        }
+        let rest = text[eq + 1..].trim_start();
+        let Some(quote) = rest.chars().next().filter(|c| *c == '"' || *c == '\'') else {
+            continue;
+        };
+        let value = rest[1..].split(quote).next().unwrap_or("");
+        let digits = value.strip_prefix('+').unwrap_or(value);
+        if digits.is_empty() || !digits.bytes().all(|b| b.is_ascii_digit()) {
+            continue; // Not a number: dae-parser refuses it.
+        }
+        let n = digits.parse::<u64>().unwrap_or(u64::MAX);
+        if n > most {
+            return Err(MeshError::Malformed(format!(
+                "{name}=\"{}\" is larger than the file ({most} bytes)",
+                crate::error::quote_input(digits, 24)
+            )));
+        }
+        if name == "count" {
+            declared = declared.saturating_add(n);
+        }
+    }
+    // dae-parser sums a <vcount> in u32 (a panic when it wraps, in debug builds) and a
+    // polygon list's corners are <p> entries: their sum is at most the file's length.
+    let mut rest = text;
+    while let Some(open) = rest.find("<vcount") {
+        let after = &rest[open..];
+        let Some(start) = after.find('>') else { break };
+        let body = &after[start + 1..];
+        let end = body.find('<').unwrap_or(body.len());
+        let mut sum: u64 = 0;
+        for n in body[..end].split_ascii_whitespace() {
+            // Digits past u64 are over any file; anything else dae-parser refuses.
+            let digits = n.bytes().all(|b| b.is_ascii_digit());
+            let v = n
+                .parse::<u64>()
+                .unwrap_or(if digits { u64::MAX } else { 0 });
+            sum = sum.saturating_add(v);
+        }
+        if sum > most {
+            return Err(MeshError::Malformed(format!(
+                "a <vcount> sums to {} corners, more than the file has bytes ({most})",
+                if sum == u64::MAX {
+                    "over 2⁶⁴".to_owned()
+                } else {
+                    sum.to_string()
+                }
+            )));
+        }
+        rest = &body[end..];
+    }
+    // Each declared element as its parser holds it (a float, or a name's `String`).
+    budget.fits(
+        || format!("the declared arrays of COLLADA mesh {}", path.display()),
+        declared.saturating_mul(24),
+    )?;
+    Ok(())
 }
 
 /// dae-parser reads COLLADA 1.4.1 only; 1.4.0 files (Romeo's, Blender 2.49's) have the
@@ -186,7 +276,8 @@ impl<'d> Walker<'_, 'd> {
             }
             Url::Other(u) => {
                 self.read.warnings.push(format!(
-                    "the {what} {u:?} is in another file, which is not opened; skipped"
+                    "the {what} {} is in another file, which is not opened; skipped",
+                    q(u)
                 ));
                 None
             }
@@ -226,8 +317,8 @@ impl<'d> Walker<'_, 'd> {
                 }
                 DaeTransform::Skew(_) => {
                     self.read.warnings.push(format!(
-                        "node {:?}: <skew> is not supported; ignored",
-                        node.id.as_deref().or(node.name.as_deref()).unwrap_or("")
+                        "node {}: <skew> is not supported; ignored",
+                        q(node.id.as_deref().or(node.name.as_deref()).unwrap_or(""))
                     ));
                     Affine3A::IDENTITY
                 }
@@ -236,8 +327,8 @@ impl<'d> Walker<'_, 'd> {
         }
         if !m.is_finite() {
             return Err(MeshError::Malformed(format!(
-                "node {:?} has a non-finite transform",
-                node.id.as_deref().or(node.name.as_deref()).unwrap_or("")
+                "node {} has a non-finite transform",
+                q(node.id.as_deref().or(node.name.as_deref()).unwrap_or(""))
             )));
         }
         Ok(m)
@@ -292,8 +383,16 @@ impl<'d> Walker<'_, 'd> {
                 let idx = &*g.data.prim;
                 let mut out = Vec::new();
                 let mut start = 0usize;
+                let held = tuples(idx, g.inputs.stride);
                 for &vc in g.data.vcount.iter() {
                     let vc = vc as usize;
+                    // Checked before any triangle of the polygon is made: a <vcount>
+                    // summing past <p> (or wrapping) is refused, not expanded.
+                    if vc > held - start {
+                        return Err(MeshError::Malformed(format!(
+                            "<polylist> <vcount> needs more than the {held} vertices its <p> holds"
+                        )));
+                    }
                     for k in 1..vc.saturating_sub(1) {
                         out.push((idx, [start, start + k, start + k + 1]));
                     }
@@ -518,16 +617,16 @@ fn vec3_at(
             .ok_or_else(|| bad(format!("the index list ends before index {at}")))? as usize;
     let Some(ArrayElement::Float(array)) = &source.array else {
         return Err(bad(format!(
-            "source {:?} has no float array",
-            source.id.as_deref().unwrap_or("")
+            "source {} has no float array",
+            q(source.id.as_deref().unwrap_or(""))
         )));
     };
     let acc = &source.accessor;
     if element >= acc.count {
         return Err(bad(format!(
-            "index {element} is past the {} elements of source {:?}",
+            "index {element} is past the {} elements of source {}",
             acc.count,
-            source.id.as_deref().unwrap_or("")
+            q(source.id.as_deref().unwrap_or(""))
         )));
     }
     let start = element
@@ -540,8 +639,8 @@ fn vec3_at(
         .filter(|v| v.len() == 3)
         .ok_or_else(|| {
             bad(format!(
-                "element {element} of source {:?} is past the end of its array",
-                source.id.as_deref().unwrap_or("")
+                "element {element} of source {} is past the end of its array",
+                q(source.id.as_deref().unwrap_or(""))
             ))
         })?;
     let v = Vec3::new(v[0], v[1], v[2]);
@@ -549,4 +648,9 @@ fn vec3_at(
         return Err(bad("a vertex is not finite".into()));
     }
     Ok(v)
+}
+
+/// An id from the file as messages quote it (at most 80 characters of it).
+fn q(id: &str) -> String {
+    crate::error::quote_input(id, crate::error::QUOTED_INPUT_CHARS)
 }

@@ -131,12 +131,14 @@ pub type OpenNested<'a> = dyn FnMut(&str, &Path) -> Result<Vec<u8>, LoadError> +
 /// What the parse of a file may hold at its peak, per byte of input (checked against
 /// what is left of the budget, not kept): for STL the parser's vertices and faces and
 /// the triangle list made from them, alive together (a 50-byte binary triangle becomes
-/// about 84 bytes in each), an OBJ's tables, a COLLADA file's XML tree and typed
+/// about 84 bytes in each), an OBJ's tables (measured: a file of faces, `f 1 2 3` lines,
+/// peaks at about 15 bytes per input byte in mesh-loader, one long polygon at about 20,
+/// besides the triangles built from them), a COLLADA file's XML tree and typed
 /// document (measured: a 2 MB UR5 `.dae` needs about 7 bytes per input byte).
 fn parse_bytes_per_input_byte(format: MeshFormat) -> u64 {
     match format {
         MeshFormat::Stl => 4,
-        MeshFormat::Obj => 8,
+        MeshFormat::Obj => 20,
         MeshFormat::Collada => 24,
     }
 }
@@ -157,15 +159,70 @@ pub fn read(
     open: &mut OpenNested<'_>,
 ) -> Result<MeshRead, MeshError> {
     let what = || format!("parsing {} mesh {}", format.name(), path.display());
-    budget.fits(
-        what,
-        (bytes.len() as u64).saturating_mul(parse_bytes_per_input_byte(format)),
-    )?;
-    match format {
+    // Charged while the parse lives, so that the parts built from it (charged too) fit
+    // beside it; given back when it is dropped.
+    let parse = (bytes.len() as u64).saturating_mul(parse_bytes_per_input_byte(format));
+    budget.charge(what, parse)?;
+    let read = match format {
         MeshFormat::Stl => wavefront::stl(bytes, path, budget),
         MeshFormat::Obj => wavefront::obj(bytes, path, budget, open),
         MeshFormat::Collada => collada::read(bytes, path, frame, budget, xml_depth),
+    };
+    budget.refund(parse);
+    read
+}
+
+/// Above this many parts, a file's parts are merged into one per material
+/// ([`merge_parts`]): a COLLADA file instancing one node a million times (through
+/// `<instance_node>` doubling at every level) would otherwise give a mesh of a million
+/// primitives, each its own GPU buffers and draw call.
+const MERGE_ABOVE_PARTS: usize = 256;
+
+/// The parts merged into one per material, each part's placement baked into its
+/// vertices (the merged part's placement is the identity). Refused when a merged part
+/// would have more than 2³² vertices.
+fn merge_parts(parts: Vec<MeshPart>) -> Result<Vec<MeshPart>, MeshError> {
+    type Key = Option<(Option<String>, [u32; 4])>;
+    let mut merged: Vec<MeshPart> = Vec::new();
+    let mut index: std::collections::HashMap<Key, usize> = std::collections::HashMap::new();
+    for part in parts {
+        let key = part
+            .material
+            .as_ref()
+            .map(|m| (m.name.clone(), m.base_color.to_array().map(f32::to_bits)));
+        let mut p = part.primitive;
+        p.bake(part.placement);
+        let at = *index.entry(key).or_insert_with(|| {
+            merged.push(MeshPart {
+                primitive: Primitive {
+                    indices: Some(Vec::new()),
+                    ..Default::default()
+                },
+                placement: Affine3A::IDENTITY,
+                material: part.material.clone(),
+            });
+            merged.len() - 1
+        });
+        let into = &mut merged[at].primitive;
+        let base = u32::try_from(into.positions.len())
+            .ok()
+            .filter(|b| {
+                b.checked_add(p.positions.len() as u32).is_some()
+                    && p.positions.len() <= u32::MAX as usize
+            })
+            .ok_or_else(|| {
+                MeshError::Malformed("the merged parts have more than 2³² vertices".into())
+            })?;
+        let own: Vec<u32> = p
+            .indices
+            .take()
+            .unwrap_or_else(|| (0..p.positions.len() as u32).collect());
+        let indices = into.indices.get_or_insert_with(Vec::new);
+        indices.extend(own.iter().map(|i| i + base));
+        into.positions.append(&mut p.positions);
+        into.normals.append(&mut p.normals);
     }
+    Ok(merged)
 }
 
 /// Charges a triangle list of `vertices` corners, before it is built.

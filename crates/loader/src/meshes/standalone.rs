@@ -96,13 +96,15 @@ pub(crate) fn into_load_error(e: MeshError, format: MeshFormat, path: &Path) -> 
     match e {
         MeshError::Malformed(reason) => mesh_problem(format, path, reason),
         MeshError::Budget(b) => LoadError::Budget(b),
-        MeshError::Refused(e) => e,
+        // The refused file is named by the mesh file: name that one too.
+        MeshError::Refused(e) => e.in_file(path),
     }
 }
 
 fn mesh_problem(format: MeshFormat, path: &Path, reason: String) -> LoadError {
     LoadError::BadPrimitive {
         primitive: format!("{} mesh {}", format.name(), path.display()),
-        reason,
+        // The parsers quote the file, line breaks included: one line.
+        reason: crate::error::one_line(&reason),
     }
 }
