@@ -249,6 +249,10 @@ pub enum LoadError {
     #[cfg(feature = "urdf")]
     #[error(transparent)]
     Urdf(#[from] UrdfError),
+    /// A xacro file could not be expanded (its message names the file and line).
+    #[cfg(feature = "urdf")]
+    #[error(transparent)]
+    Xacro(#[from] crate::xacro::XacroError),
 }
 
 /// Shorthand for `Result<T, LoadError>`.

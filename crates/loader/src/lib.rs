@@ -24,6 +24,8 @@
 //!   robot joints; [`ron::save`] writes it back exactly (see [the format reference](crate::ron::format_reference)).
 //! * `urdf` (feature `urdf`, on by default): URDF robots (`.urdf`), one node per link with
 //!   a [`Joint`](armature_kinematics::Joint) component per joint.
+//! * `xacro` (feature `urdf`): `.xacro` robot descriptions, expanded natively as ROS
+//!   xacro 2.x expands them (`xacro::expand`), then loaded as URDF.
 //!
 //! ```
 //! use armature_loader::{load_bytes, LoadOptions};
@@ -62,6 +64,8 @@ mod skin;
 mod trust;
 #[cfg(feature = "urdf")]
 pub mod urdf;
+#[cfg(feature = "urdf")]
+pub mod xacro;
 
 pub use animation::{Channel, Clip, Interpolation, Property, Sampler};
 pub use armature_scenegraph::NodeId;

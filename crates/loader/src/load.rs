@@ -12,7 +12,9 @@ use crate::options::LoadOptions;
 /// `crate::urdf`, feature `urdf`; imported with `UrdfOptions::for_load(opts)`: these
 /// options' limits, trust rules and package folders) and the mesh files `.stl`, `.obj`
 /// and `.dae` (feature `urdf`: one node drawing the file's mesh; COLLADA honours its
-/// `<up_axis>` and `<unit>`, see `crate::meshes`). The
+/// `<up_axis>` and `<unit>`, see `crate::meshes`), and `.xacro` (feature `urdf`:
+/// expanded as ROS xacro does with [`LoadOptions::xacro_args`], see `crate::xacro`,
+/// then imported as URDF). The
 /// extension is case-insensitive; any other is [`LoadError::UnsupportedFormat`].
 ///
 /// External files the scene names resolve relative to the file's folder (see
@@ -20,6 +22,10 @@ use crate::options::LoadOptions;
 pub fn load(path: impl AsRef<Path>, opts: &LoadOptions) -> Result<Loaded> {
     let path = path.as_ref();
     let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("");
+    #[cfg(feature = "urdf")]
+    if ext.eq_ignore_ascii_case("xacro") {
+        return crate::xacro::load(path, opts);
+    }
     let format = Format::from_extension(ext).ok_or_else(|| LoadError::UnsupportedFormat {
         extension: ext.to_owned(),
     })?;

@@ -1,6 +1,6 @@
 //! Options for loading: which scene, where external files may come from, size limits.
 
-use std::collections::HashMap;
+use std::collections::{BTreeMap, HashMap};
 use std::path::PathBuf;
 
 /// Which of a file's scenes to load.
@@ -123,6 +123,11 @@ pub struct LoadOptions {
     /// (`Loaded::textures` is all `None`), which is faster when only the hierarchy
     /// matters. Off by default: images are decoded into textures.
     pub skip_images: bool,
+    /// Arguments of a xacro file (`$(arg NAME)`), by name: the CLI's
+    /// `--xacro-arg NAME=VALUE`. They win over the defaults of the file's `xacro:arg`
+    /// declarations, as `name:=value` does on ROS xacro's command line. Only `.xacro`
+    /// files read them.
+    pub xacro_args: BTreeMap<String, String>,
 }
 
 impl LoadOptions {
