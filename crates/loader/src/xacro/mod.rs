@@ -22,7 +22,8 @@
 //!   `load_yaml` opens must lie inside the root or a package folder found this way
 //!   ([`LoadOptions::allow_outside_root`] lifts that).
 //! * Bounded: macros nest at most 1000 levels (ROS xacro stops at about 247), at most
-//!   4096 files are read, the expansion holds at most 2²⁰ elements and is charged to
+//!   4096 files are read and includes nest at most 100 levels (a file may include
+//!   itself while a condition stops it), the expansion holds at most 2²⁰ elements and is charged to
 //!   the load's memory budget ([`Limits::max_memory_bytes`](crate::Limits)); a macro
 //!   calling itself forever, an include cycle or an exponential blow-up is an error.
 //! * Errors ([`XacroError`]) name the file, the line and the property or macro.

@@ -19,6 +19,8 @@ use crate::trust::{Budget, PackageSearch};
 pub(crate) const MAX_MACRO_DEPTH: usize = 1000;
 /// Most files one expansion may include (or load with `load_yaml`).
 pub(crate) const MAX_INCLUDES: usize = 4096;
+/// Deepest nesting of includes (a file may include itself while a condition stops it).
+pub(crate) const MAX_INCLUDE_DEPTH: usize = 100;
 /// Most elements and text nodes one expansion may produce.
 pub(crate) const MAX_NODES: u64 = 1 << 20;
 /// Longest string one value may be, in bytes.
@@ -367,7 +369,9 @@ impl<'a> Processor<'a> {
         if !text.contains('$') {
             return Ok(text.to_owned());
         }
-        Ok(self.eval_text(text, symbols)?.to_py_str())
+        let s = self.eval_text(text, symbols)?.to_py_str();
+        self.charge_text(s.len())?;
+        Ok(s)
     }
 
     fn required<'e>(&self, c: &'e Element, name: &str) -> R<&'e str> {
@@ -534,20 +538,26 @@ impl<'a> Processor<'a> {
                 continue;
             }
             let canonical = file.canonicalize().unwrap_or_else(|_| file.clone());
-            if self.include_stack.contains(&canonical) {
-                let chain: Vec<String> = self
+            if self.include_stack.len() >= MAX_INCLUDE_DEPTH {
+                // A file may include itself while a condition stops it; nesting this
+                // deep is a cycle.
+                let again = self.include_stack.contains(&canonical);
+                let mut chain: Vec<String> = self
                     .include_stack
                     .iter()
-                    .chain(std::iter::once(&canonical))
+                    .rev()
+                    .take(3)
                     .map(|p| {
                         p.file_name()
                             .map_or_else(String::new, |f| f.to_string_lossy().into_owned())
                     })
                     .collect();
+                chain.reverse();
                 return Err(self.fail(format!(
-                    "include cycle: {} includes itself ({})",
-                    file.display(),
-                    chain.join(" -> ")
+                    "includes nested more than {MAX_INCLUDE_DEPTH} levels deep{} (… {} -> {})",
+                    if again { ": an include cycle" } else { "" },
+                    chain.join(" -> "),
+                    name
                 )));
             }
             let text = self.read_file(&file, Path::new(&name), "the included file")?;

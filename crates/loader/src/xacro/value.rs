@@ -5,6 +5,7 @@
 use std::fmt::Write as _;
 use std::rc::Rc;
 
+use super::process::MAX_TEXT;
 use super::scope::Scope;
 use super::xml::Element;
 
@@ -116,8 +117,13 @@ impl Value {
         }
     }
 
-    /// `repr(value)`.
+    /// `repr(value)`. Stops once `out` is longer than the longest value allowed
+    /// ([`MAX_TEXT`]): the caller refuses what is that long (a YAML alias bomb prints
+    /// to terabytes).
     pub(crate) fn write_repr(&self, out: &mut String) {
+        if out.len() > MAX_TEXT {
+            return;
+        }
         match self {
             Value::None => out.push_str("None"),
             Value::Bool(true) => out.push_str("True"),

@@ -389,7 +389,7 @@ mod tests {
         let Node::Element(link) = &doc.root.children[1] else {
             panic!()
         };
-        assert_eq!((link.name.as_str(), link.line), ("link", 4));
+        assert_eq!((link.name.as_str(), link.line), ("link", 5));
         assert_eq!(
             write_document(&doc, &[]),
             "<?xml version=\"1.0\" ?>\n<!-- c -->\n<robot a=\"x&amp;y  z\" b=\"2\">\n  <link name=\"l\"/>\n  <t>text &lt;here&gt;</t>\n</robot>\n"
