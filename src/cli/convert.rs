@@ -38,7 +38,7 @@ use super::report::{Report, file_size, format_key, input_summary};
 pub struct Args {
     /// The input scene (.gltf, .glb, .ron, .urdf, or a mesh file: .stl, .obj, .dae).
     pub input: PathBuf,
-    /// The output file (.gltf, .glb or .ron).
+    /// The output file (.gltf, .glb or .ron; .urdf for a .xacro input: the expansion).
     pub output: PathBuf,
     /// Joint positions to set before writing, as a JSON object of joint name → position.
     #[arg(long, value_name = "JSON")]
@@ -78,6 +78,9 @@ pub fn run(args: Args) -> Result<(), CliError> {
         .into());
     };
     let ext = ext.to_string_lossy();
+    if ext.eq_ignore_ascii_case("urdf") && is_xacro(&args.input) {
+        return write_xacro_expansion(&args);
+    }
     let out_format = match Format::from_extension(&ext) {
         Some(f @ (Format::Gltf | Format::Glb | Format::Ron)) => f,
         Some(Format::Urdf) => {
@@ -157,6 +160,43 @@ pub fn run(args: Args) -> Result<(), CliError> {
     fields.insert("output".into(), args.output.display().to_string().into());
     fields.insert("output_format".into(), format_key(out_format).into());
     fields.insert("bytes".into(), file_size(&args.output).into());
+    report.finish(&summary(&args.output, &loaded), fields)
+}
+
+fn is_xacro(input: &Path) -> bool {
+    input
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("xacro"))
+}
+
+/// `convert robot.urdf.xacro robot.urdf`: writes the expansion, what ROS's `xacro`
+/// prints (the URDF is checked by importing it first, without meshes).
+fn write_xacro_expansion(args: &Args) -> Result<(), CliError> {
+    let mut report = Report::new(args.json, args.load.quiet);
+    let opts = args.load.apply(LoadOptions {
+        allow_outside_root: args.allow_outside_root,
+        ..Default::default()
+    });
+    let expansion = armature_loader::xacro::expand(&args.input, &opts)?;
+    report.warn_all(&expansion.warnings);
+    let check = armature_loader::urdf::UrdfOptions {
+        load_meshes: false,
+        ..armature_loader::urdf::UrdfOptions::for_load(&opts)
+    };
+    let imported = armature_loader::urdf::from_str(
+        &expansion.urdf,
+        Some(armature_loader::base_folder(&args.input)),
+        &check,
+    )
+    .map_err(|e| format!("{}: the expansion is not a valid URDF: {e}", args.input.display()))?;
+    std::fs::write(&args.output, &expansion.urdf)
+        .map_err(|e| format!("cannot write {}: {e}", args.output.display()))?;
+    let loaded = imported.into_loaded();
+    let mut fields = input_summary(Some(&args.input), &loaded);
+    fields.insert("output".into(), args.output.display().to_string().into());
+    fields.insert("output_format".into(), "urdf".into());
+    fields.insert("bytes".into(), file_size(&args.output).into());
+    fields.insert("files_read".into(), expansion.files.len().into());
     report.finish(&summary(&args.output, &loaded), fields)
 }
 

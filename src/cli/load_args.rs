@@ -20,6 +20,10 @@ pub struct LoadArgs {
     /// Print no warnings (only errors).
     #[arg(long, short = 'q')]
     pub quiet: bool,
+    /// An argument of a .xacro file, as `NAME:=VALUE` on ROS xacro's command line
+    /// (repeatable; it wins over the file's `xacro:arg` default).
+    #[arg(long = "xacro-arg", value_name = "NAME=VALUE", value_parser = parse_xacro_arg)]
+    pub xacro_args: Vec<(String, String)>,
 }
 
 impl LoadArgs {
@@ -31,6 +35,7 @@ impl LoadArgs {
     /// `opts` with the package folders added.
     pub fn apply(&self, mut opts: LoadOptions) -> LoadOptions {
         opts.package_paths.extend(self.package_paths());
+        opts.xacro_args.extend(self.xacro_args.iter().cloned());
         opts
     }
 
@@ -114,6 +119,21 @@ pub fn parse_package(s: &str) -> Result<(String, PathBuf), String> {
     Ok((name.to_owned(), dir))
 }
 
+/// Parses `--xacro-arg NAME=VALUE` (also `NAME:=VALUE`, as ROS xacro writes it).
+pub fn parse_xacro_arg(s: &str) -> Result<(String, String), String> {
+    let (name, value) = s
+        .split_once(":=")
+        .or_else(|| s.split_once('='))
+        .ok_or_else(|| format!("--xacro-arg takes NAME=VALUE (e.g. prefix=left_), not {s:?}"))?;
+    let name = name.trim();
+    if name.is_empty() || name.contains(char::is_whitespace) {
+        return Err(format!(
+            "--xacro-arg {s:?}: the argument name must be non-empty and without spaces"
+        ));
+    }
+    Ok((name.to_owned(), value.to_owned()))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -130,10 +150,15 @@ mod tests {
                 ("robot".into(), dir.path().to_owned()),
             ],
             quiet: false,
+            xacro_args: vec![("a".into(), "1".into()), ("a".into(), "2".into())],
         };
         assert_eq!(args.package_paths()["robot"], dir.path());
         let opts = args.apply(LoadOptions::default());
         assert_eq!(opts.package_paths.len(), 1);
+        assert_eq!(opts.xacro_args["a"], "2", "a later --xacro-arg wins");
+        assert_eq!(parse_xacro_arg("x:=a=b").unwrap(), ("x".into(), "a=b".into()));
+        assert_eq!(parse_xacro_arg("xyz=0 0 1").unwrap(), ("xyz".into(), "0 0 1".into()));
+        assert!(parse_xacro_arg("novalue").is_err() && parse_xacro_arg("=1").is_err());
         for bad in ["robot", "=x", "a/b=.", &format!("x={d}/missing")] {
             assert!(parse_package(bad).is_err(), "{bad}");
         }

@@ -139,25 +139,37 @@ fn expand_charged(
     })
 }
 
-/// Expands a xacro file and imports the result as URDF ([`crate::load`] of `.xacro`):
-/// mesh paths resolve against the xacro file's folder, under the same trust root; the
-/// URDF import gets what is left of the memory budget.
+/// Expands a xacro file and imports the result as URDF ([`crate::urdf::load`] for
+/// xacro): `opts.load` gives the arguments, packages, trust rules and limits; mesh paths
+/// resolve against the xacro file's folder, under the same trust root; the URDF import
+/// gets what is left of the memory budget. The expansion's warnings come first in
+/// [`Imported::warnings`](crate::urdf::Imported::warnings).
 #[cfg(feature = "urdf")]
-pub(crate) fn load(path: &Path, opts: &LoadOptions) -> Result<Loaded, LoadError> {
-    let (expansion, used) = expand_charged(path, opts, &|name| std::env::var(name).ok())?;
+pub fn load_urdf(
+    path: impl AsRef<Path>,
+    opts: &crate::urdf::UrdfOptions,
+) -> Result<crate::urdf::Imported, LoadError> {
+    let path = path.as_ref();
+    let (expansion, used) = expand_charged(path, &opts.load, &|name| std::env::var(name).ok())?;
     let mut urdf_opts = opts.clone();
-    urdf_opts.limits.max_memory_bytes = opts.limits.max_memory_bytes.saturating_sub(used);
-    if urdf_opts.root.is_none() {
-        urdf_opts.root = Some(crate::trust::urdf_root_for_file(path));
+    let limits = &mut urdf_opts.load.limits;
+    limits.max_memory_bytes = limits.max_memory_bytes.saturating_sub(used);
+    if urdf_opts.load.root.is_none() {
+        urdf_opts.load.root = Some(crate::trust::urdf_root_for_file(path));
     }
-    let imported = crate::urdf::from_str(
+    let mut imported = crate::urdf::from_str(
         &expansion.urdf,
         Some(crate::paths::base_folder(path)),
-        &crate::urdf::UrdfOptions::for_load(&urdf_opts),
+        &urdf_opts,
     )?;
-    let mut loaded = imported.into_loaded();
     let mut warnings = expansion.warnings;
-    warnings.append(&mut loaded.warnings);
-    loaded.warnings = warnings;
-    Ok(loaded)
+    warnings.append(&mut imported.warnings);
+    imported.warnings = warnings;
+    Ok(imported)
+}
+
+/// [`crate::load`] of a `.xacro` file.
+#[cfg(feature = "urdf")]
+pub(crate) fn load(path: &Path, opts: &LoadOptions) -> Result<Loaded, LoadError> {
+    load_urdf(path, &crate::urdf::UrdfOptions::for_load(opts)).map(crate::urdf::Imported::into_loaded)
 }
