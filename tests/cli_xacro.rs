@@ -33,7 +33,12 @@ fn ok(out: &Output) -> String {
 
 /// Exit status 1 and one `error:` line containing `needle`.
 fn one_error_line(out: &Output, needle: &str) -> String {
-    assert_eq!(out.status.code(), Some(1), "{}", String::from_utf8_lossy(&out.stderr));
+    assert_eq!(
+        out.status.code(),
+        Some(1),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let err = String::from_utf8_lossy(&out.stderr);
     let lines: Vec<&str> = err.lines().filter(|l| !l.starts_with("warning:")).collect();
     assert_eq!(lines.len(), 1, "one error line: {err}");
@@ -62,9 +67,16 @@ fn convert_writes_the_expansion_as_urdf() {
     );
     ok(&out);
     let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(stderr.contains("wrote") && stderr.contains("88 nodes"), "{stderr}");
+    assert!(
+        stderr.contains("wrote") && stderr.contains("88 nodes"),
+        "{stderr}"
+    );
     let written = std::fs::read_to_string(&out_file).unwrap();
-    assert!(written.starts_with("<?xml version=\"1.0\" ?>\n<!-- ="), "{}", &written[..80]);
+    assert!(
+        written.starts_with("<?xml version=\"1.0\" ?>\n<!-- ="),
+        "{}",
+        &written[..80]
+    );
     // The same links as ROS xacro's expansion, in the same order.
     let links = |s: &str| -> Vec<String> {
         s.match_indices("<link name=\"")
@@ -77,7 +89,10 @@ fn convert_writes_the_expansion_as_urdf() {
     let expected = std::fs::read_to_string(dir.join("expected/pr2.urdf")).unwrap();
     assert_eq!(links(&written), links(&expected));
     // The written URDF loads as URDF.
-    let out = armature(&["inspect", out_file.to_str().unwrap(), "--json", "--quiet"], &[]);
+    let out = armature(
+        &["inspect", out_file.to_str().unwrap(), "--json", "--quiet"],
+        &[],
+    );
     let v: Value = serde_json::from_str(&ok(&out)).unwrap();
     assert_eq!(v["nodes"].as_array().unwrap().len(), 88);
 }
@@ -128,9 +143,17 @@ fn inspect_takes_xacro_args_and_finds_packages_through_ros_package_path() {
             .iter()
             .find(|n| n["name"] == name)
             .unwrap_or_else(|| panic!("no node {name}"));
-        for (a, b) in node["world"].as_array().unwrap().iter().zip(l["world"].as_array().unwrap()) {
+        for (a, b) in node["world"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .zip(l["world"].as_array().unwrap())
+        {
             let (a, b) = (a.as_f64().unwrap(), b.as_f64().unwrap());
-            assert!((a - b).abs() <= 1e-5 * b.abs().max(1.0), "{name}: {a} vs {b}");
+            assert!(
+                (a - b).abs() <= 1e-5 * b.abs().max(1.0),
+                "{name}: {a} vs {b}"
+            );
         }
     }
     // Without the package folder, $(find) names the flags that supply it.
@@ -178,7 +201,11 @@ fn malformed_files_are_one_line_naming_file_and_line() {
             line.contains(&format!("{file}.urdf.xacro:")) || file == "missing_include",
             "{line}"
         );
-        assert!(start.elapsed() < Duration::from_secs(20), "{file} took {:?}", start.elapsed());
+        assert!(
+            start.elapsed() < Duration::from_secs(20),
+            "{file} took {:?}",
+            start.elapsed()
+        );
     }
 }
 
@@ -195,21 +222,42 @@ fn hostile_files_are_refused_quickly() {
     let recursion = write(
         tmp.path(),
         "r.urdf.xacro",
-        &format!("<robot {ns} name=\"r\">\n<xacro:macro name=\"m\"><xacro:m/></xacro:macro>\n<xacro:m/></robot>"),
+        &format!(
+            "<robot {ns} name=\"r\">\n<xacro:macro name=\"m\"><xacro:m/></xacro:macro>\n<xacro:m/></robot>"
+        ),
     );
-    let mut laughs = format!("<robot {ns} name=\"r\"><xacro:macro name=\"l0\"><link name=\"x\"/><link name=\"x\"/><link name=\"x\"/><link name=\"x\"/><link name=\"x\"/><link name=\"x\"/><link name=\"x\"/><link name=\"x\"/><link name=\"x\"/><link name=\"x\"/></xacro:macro>\n");
+    let mut laughs = format!(
+        "<robot {ns} name=\"r\"><xacro:macro name=\"l0\"><link name=\"x\"/><link name=\"x\"/><link name=\"x\"/><link name=\"x\"/><link name=\"x\"/><link name=\"x\"/><link name=\"x\"/><link name=\"x\"/><link name=\"x\"/><link name=\"x\"/></xacro:macro>\n"
+    );
     for i in 1..12 {
         let p = i - 1;
-        laughs.push_str(&format!("<xacro:macro name=\"l{i}\">{}</xacro:macro>\n", format!("<xacro:l{p}/>").repeat(10)));
+        laughs.push_str(&format!(
+            "<xacro:macro name=\"l{i}\">{}</xacro:macro>\n",
+            format!("<xacro:l{p}/>").repeat(10)
+        ));
     }
     laughs.push_str("<xacro:l11/></robot>");
     let laughs = write(tmp.path(), "l.urdf.xacro", &laughs);
-    let cycle = write(tmp.path(), "c.urdf.xacro", &format!("<robot {ns} name=\"r\"><xacro:include filename=\"c.urdf.xacro\"/></robot>"));
+    let cycle = write(
+        tmp.path(),
+        "c.urdf.xacro",
+        &format!("<robot {ns} name=\"r\"><xacro:include filename=\"c.urdf.xacro\"/></robot>"),
+    );
     let sub = tmp.path().join("pkg");
     std::fs::create_dir(&sub).unwrap();
     write(&sub, "package.xml", "<package><name>pkg</name></package>");
-    write(tmp.path(), "secret.xacro", &format!("<robot {ns}><link name=\"s\"/></robot>"));
-    let outside = write(&sub, "o.urdf.xacro", &format!("<robot {ns} name=\"r\">\n\n<xacro:include filename=\"../secret.xacro\"/></robot>"));
+    write(
+        tmp.path(),
+        "secret.xacro",
+        &format!("<robot {ns}><link name=\"s\"/></robot>"),
+    );
+    let outside = write(
+        &sub,
+        "o.urdf.xacro",
+        &format!(
+            "<robot {ns} name=\"r\">\n\n<xacro:include filename=\"../secret.xacro\"/></robot>"
+        ),
+    );
     for (file, needle) in [
         (&recursion, "r.urdf.xacro:2:"),
         (&laughs, "elements"),
@@ -219,13 +267,34 @@ fn hostile_files_are_refused_quickly() {
         let start = Instant::now();
         let out = armature(&["inspect", file.to_str().unwrap()], &[]);
         one_error_line(&out, needle);
-        assert!(start.elapsed() < Duration::from_secs(20), "{needle}: {:?}", start.elapsed());
+        assert!(
+            start.elapsed() < Duration::from_secs(20),
+            "{needle}: {:?}",
+            start.elapsed()
+        );
     }
     // --allow-outside-root lifts the trust rule.
-    let out = armature(&["inspect", outside.to_str().unwrap(), "--allow-outside-root", "--json", "--quiet"], &[]);
+    let out = armature(
+        &[
+            "inspect",
+            outside.to_str().unwrap(),
+            "--allow-outside-root",
+            "--json",
+            "--quiet",
+        ],
+        &[],
+    );
     ok(&out);
     // A bad --xacro-arg is a usage error.
-    let out = armature(&["inspect", recursion.to_str().unwrap(), "--xacro-arg", "novalue"], &[]);
+    let out = armature(
+        &[
+            "inspect",
+            recursion.to_str().unwrap(),
+            "--xacro-arg",
+            "novalue",
+        ],
+        &[],
+    );
     assert!(!out.status.success());
     assert!(String::from_utf8_lossy(&out.stderr).contains("NAME=VALUE"));
 }

@@ -188,7 +188,12 @@ fn write_xacro_expansion(args: &Args) -> Result<(), CliError> {
         Some(armature_loader::base_folder(&args.input)),
         &check,
     )
-    .map_err(|e| format!("{}: the expansion is not a valid URDF: {e}", args.input.display()))?;
+    .map_err(|e| {
+        format!(
+            "{}: the expansion is not a valid URDF: {e}",
+            args.input.display()
+        )
+    })?;
     std::fs::write(&args.output, &expansion.urdf)
         .map_err(|e| format!("cannot write {}: {e}", args.output.display()))?;
     let loaded = imported.into_loaded();

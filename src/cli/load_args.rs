@@ -156,8 +156,14 @@ mod tests {
         let opts = args.apply(LoadOptions::default());
         assert_eq!(opts.package_paths.len(), 1);
         assert_eq!(opts.xacro_args["a"], "2", "a later --xacro-arg wins");
-        assert_eq!(parse_xacro_arg("x:=a=b").unwrap(), ("x".into(), "a=b".into()));
-        assert_eq!(parse_xacro_arg("xyz=0 0 1").unwrap(), ("xyz".into(), "0 0 1".into()));
+        assert_eq!(
+            parse_xacro_arg("x:=a=b").unwrap(),
+            ("x".into(), "a=b".into())
+        );
+        assert_eq!(
+            parse_xacro_arg("xyz=0 0 1").unwrap(),
+            ("xyz".into(), "0 0 1".into())
+        );
         assert!(parse_xacro_arg("novalue").is_err() && parse_xacro_arg("=1").is_err());
         for bad in ["robot", "=x", "a/b=.", &format!("x={d}/missing")] {
             assert!(parse_package(bad).is_err(), "{bad}");

@@ -137,7 +137,10 @@ fn diff(e: &Canon, a: &Canon, path: &str) -> Option<String> {
         }
     }
     if !toks_eq(&e.text, &a.text) {
-        return Some(format!("{here}/text(): {:?} expected, got {:?}", e.text, a.text));
+        return Some(format!(
+            "{here}/text(): {:?} expected, got {:?}",
+            e.text, a.text
+        ));
     }
     for (x, y) in e.children.iter().zip(&a.children) {
         if let Some(d) = diff(x, y, &here) {
@@ -155,11 +158,7 @@ fn diff(e: &Canon, a: &Canon, path: &str) -> Option<String> {
 }
 
 /// The options and environment of a case (`find`, `args`, `env`, `flags`).
-fn case_options(
-    dir: &Path,
-    cases: &Value,
-    case: &Value,
-) -> (LoadOptions, HashMap<String, String>) {
+fn case_options(dir: &Path, cases: &Value, case: &Value) -> (LoadOptions, HashMap<String, String>) {
     let description = &cases["descriptions"][case["description"].as_str().unwrap()];
     let mut opts = LoadOptions {
         ignore_ros_package_path: true,
@@ -237,8 +236,7 @@ fn every_case_expands_as_ros_xacro_does() {
         .unwrap_or_else(|e| panic!("{id}: {e}"));
         for config in ["zero", "1", "2"] {
             let exp: Value = serde_json::from_str(
-                &std::fs::read_to_string(dir.join(format!("expected/{id}.{config}.json")))
-                    .unwrap(),
+                &std::fs::read_to_string(dir.join(format!("expected/{id}.{config}.json"))).unwrap(),
             )
             .unwrap();
             let mut robot = imported.robot().unwrap();

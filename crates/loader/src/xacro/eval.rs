@@ -32,15 +32,59 @@ const MATH_CONSTS: &[(&str, f64)] = &[
 ];
 
 const MATH_FUNCS: &[&str] = &[
-    "math.acos", "math.acosh", "math.asin", "math.asinh", "math.atan", "math.atan2",
-    "math.atanh", "math.ceil", "math.copysign", "math.cos", "math.cosh", "math.degrees",
-    "math.erf", "math.erfc", "math.exp", "math.expm1", "math.fabs", "math.factorial",
-    "math.floor", "math.fmod", "math.gamma", "math.gcd", "math.hypot", "math.isclose",
-    "math.isfinite", "math.isinf", "math.isnan", "math.ldexp", "math.log", "math.log10",
-    "math.log1p", "math.log2", "math.pow", "math.radians", "math.remainder", "math.sin",
-    "math.sinh", "math.sqrt", "math.tan", "math.tanh", "math.trunc", "math.dist",
-    "math.prod", "math.fsum", "math.lgamma", "math.modf", "math.frexp", "math.cbrt",
-    "math.exp2", "math.lcm", "math.comb", "math.perm", "math.isqrt",
+    "math.acos",
+    "math.acosh",
+    "math.asin",
+    "math.asinh",
+    "math.atan",
+    "math.atan2",
+    "math.atanh",
+    "math.ceil",
+    "math.copysign",
+    "math.cos",
+    "math.cosh",
+    "math.degrees",
+    "math.erf",
+    "math.erfc",
+    "math.exp",
+    "math.expm1",
+    "math.fabs",
+    "math.factorial",
+    "math.floor",
+    "math.fmod",
+    "math.gamma",
+    "math.gcd",
+    "math.hypot",
+    "math.isclose",
+    "math.isfinite",
+    "math.isinf",
+    "math.isnan",
+    "math.ldexp",
+    "math.log",
+    "math.log10",
+    "math.log1p",
+    "math.log2",
+    "math.pow",
+    "math.radians",
+    "math.remainder",
+    "math.sin",
+    "math.sinh",
+    "math.sqrt",
+    "math.tan",
+    "math.tanh",
+    "math.trunc",
+    "math.dist",
+    "math.prod",
+    "math.fsum",
+    "math.lgamma",
+    "math.modf",
+    "math.frexp",
+    "math.cbrt",
+    "math.exp2",
+    "math.lcm",
+    "math.comb",
+    "math.perm",
+    "math.isqrt",
 ];
 
 const GLOBAL_FUNCS: &[&str] = &[
@@ -48,20 +92,59 @@ const GLOBAL_FUNCS: &[&str] = &[
 ];
 
 const PYTHON_FUNCS: &[&str] = &[
-    "python.list", "python.dict", "python.map", "python.len", "python.str", "python.float",
-    "python.int", "python.min", "python.max", "python.round", "python.abs", "python.all",
-    "python.any", "python.divmod", "python.enumerate", "python.filter", "python.ord",
-    "python.repr", "python.reversed", "python.set", "python.sum", "python.tuple",
-    "python.zip", "python.sorted", "python.range", "python.bool", "python.chr",
-    "python.isinstance", "python.type", "python.hash", "python.frozenset",
+    "python.list",
+    "python.dict",
+    "python.map",
+    "python.len",
+    "python.str",
+    "python.float",
+    "python.int",
+    "python.min",
+    "python.max",
+    "python.round",
+    "python.abs",
+    "python.all",
+    "python.any",
+    "python.divmod",
+    "python.enumerate",
+    "python.filter",
+    "python.ord",
+    "python.repr",
+    "python.reversed",
+    "python.set",
+    "python.sum",
+    "python.tuple",
+    "python.zip",
+    "python.sorted",
+    "python.range",
+    "python.bool",
+    "python.chr",
+    "python.isinstance",
+    "python.type",
+    "python.hash",
+    "python.frozenset",
 ];
 
 const XACRO_FUNCS: &[&str] = &[
-    "xacro.load_yaml", "xacro.abs_filename", "xacro.dotify", "xacro.arg", "xacro.message",
-    "xacro.warning", "xacro.error", "xacro.print_location", "xacro.fatal", "xacro.tokenize",
+    "xacro.load_yaml",
+    "xacro.abs_filename",
+    "xacro.dotify",
+    "xacro.arg",
+    "xacro.message",
+    "xacro.warning",
+    "xacro.error",
+    "xacro.print_location",
+    "xacro.fatal",
+    "xacro.tokenize",
 ];
 
-const EVAL_FUNCS: &[&str] = &["eval.arg", "eval.env", "eval.optenv", "eval.find", "eval.dirname"];
+const EVAL_FUNCS: &[&str] = &[
+    "eval.arg",
+    "eval.env",
+    "eval.optenv",
+    "eval.find",
+    "eval.dirname",
+];
 
 fn find_static(list: &'static [&'static str], name: &str) -> Option<&'static str> {
     list.iter().copied().find(|f| *f == name)
@@ -148,9 +231,7 @@ impl Processor<'_> {
                     continue;
                 }
                 // `\$[^{($]+` or a lone `$` at the end.
-                let len = 1 + rest[1..]
-                    .find(['{', '(', '$'])
-                    .unwrap_or(rest.len() - 1);
+                let len = 1 + rest[1..].find(['{', '(', '$']).unwrap_or(rest.len() - 1);
                 if len == 1 && rest.len() > 1 {
                     return Err(self.fail(format!("invalid expression: {rest}")));
                 }
@@ -313,10 +394,9 @@ impl Processor<'_> {
                             .ok_or_else(|| self.fail("integer overflow"))?,
                     ),
                     None => {
-                        return Err(self.fail(format!(
-                            "bad operand type for unary -: '{}'",
-                            v.type_name()
-                        )));
+                        return Err(
+                            self.fail(format!("bad operand type for unary -: '{}'", v.type_name()))
+                        );
                     }
                 },
             },
@@ -324,10 +404,9 @@ impl Processor<'_> {
                 v @ (Value::Float(_) | Value::Int(_)) => v,
                 Value::Bool(b) => Value::Int(i64::from(b)),
                 v => {
-                    return Err(self.fail(format!(
-                        "bad operand type for unary +: '{}'",
-                        v.type_name()
-                    )));
+                    return Err(
+                        self.fail(format!("bad operand type for unary +: '{}'", v.type_name()))
+                    );
                 }
             },
             Expr::Not(x) => Value::Bool(!self.eval(x, env)?.truthy()),
@@ -409,11 +488,8 @@ impl Processor<'_> {
 
     fn attr(&mut self, t: Value, name: &str) -> R<Value> {
         match &t {
-            Value::Module(m) => {
-                module_attr(m, name).ok_or_else(|| {
-                    self.fail(format!("module '{m}' has no attribute '{name}'"))
-                })
-            }
+            Value::Module(m) => module_attr(m, name)
+                .ok_or_else(|| self.fail(format!("module '{m}' has no attribute '{name}'"))),
             Value::Ns(scope) => {
                 let scope = scope.clone();
                 self.lookup(&scope, name)?
@@ -436,10 +512,27 @@ impl Processor<'_> {
             Value::Str(_)
                 if matches!(
                     name,
-                    "split" | "rsplit" | "strip" | "lstrip" | "rstrip" | "lower" | "upper"
-                        | "replace" | "startswith" | "endswith" | "join" | "find" | "count"
-                        | "format" | "capitalize" | "title" | "isdigit" | "isalpha"
-                        | "zfill" | "index" | "splitlines"
+                    "split"
+                        | "rsplit"
+                        | "strip"
+                        | "lstrip"
+                        | "rstrip"
+                        | "lower"
+                        | "upper"
+                        | "replace"
+                        | "startswith"
+                        | "endswith"
+                        | "join"
+                        | "find"
+                        | "count"
+                        | "format"
+                        | "capitalize"
+                        | "title"
+                        | "isdigit"
+                        | "isalpha"
+                        | "zfill"
+                        | "index"
+                        | "splitlines"
                 ) =>
             {
                 Ok(Value::Method(Rc::new((t.clone(), name.to_owned()))))
@@ -505,10 +598,7 @@ impl Processor<'_> {
                 self.lookup(&scope, &name)?
                     .ok_or_else(|| self.fail(format!("name '{name}' is not defined")))
             }
-            _ => Err(self.fail(format!(
-                "'{}' object is not subscriptable",
-                t.type_name()
-            ))),
+            _ => Err(self.fail(format!("'{}' object is not subscriptable", t.type_name()))),
         }
     }
 
@@ -545,20 +635,23 @@ impl Processor<'_> {
         };
         match t {
             Value::List(items) => Ok(Value::List(Rc::new(
-                pick(items.len()).into_iter().map(|i| items[i].clone()).collect(),
+                pick(items.len())
+                    .into_iter()
+                    .map(|i| items[i].clone())
+                    .collect(),
             ))),
             Value::Tuple(items) => Ok(Value::Tuple(Rc::new(
-                pick(items.len()).into_iter().map(|i| items[i].clone()).collect(),
+                pick(items.len())
+                    .into_iter()
+                    .map(|i| items[i].clone())
+                    .collect(),
             ))),
             Value::Str(s) => {
                 let chars: Vec<char> = s.chars().collect();
                 let out: String = pick(chars.len()).into_iter().map(|i| chars[i]).collect();
                 Ok(Value::str(&out))
             }
-            _ => Err(self.fail(format!(
-                "'{}' object is not subscriptable",
-                t.type_name()
-            ))),
+            _ => Err(self.fail(format!("'{}' object is not subscriptable", t.type_name()))),
         }
     }
 
@@ -597,7 +690,9 @@ impl Processor<'_> {
             }
             (BinOp::Add, Value::List(x), Value::List(y)) => {
                 self.charge_text((x.len() + y.len()) * 16)?;
-                return Ok(Value::List(Rc::new(x.iter().chain(y.iter()).cloned().collect())));
+                return Ok(Value::List(Rc::new(
+                    x.iter().chain(y.iter()).cloned().collect(),
+                )));
             }
             (BinOp::Add, Value::Tuple(x), Value::Tuple(y)) => {
                 self.charge_text((x.len() + y.len()) * 16)?;
@@ -622,8 +717,7 @@ impl Processor<'_> {
                     }
                     Value::List(l) | Value::Tuple(l) => {
                         self.charge_text(l.len().saturating_mul(count).saturating_mul(16))?;
-                        let v: Vec<Value> =
-                            (0..count).flat_map(|_| l.iter().cloned()).collect();
+                        let v: Vec<Value> = (0..count).flat_map(|_| l.iter().cloned()).collect();
                         Ok(if matches!(seq, Value::List(_)) {
                             Value::List(Rc::new(v))
                         } else {
@@ -639,7 +733,8 @@ impl Processor<'_> {
             _ => {}
         }
         if let (Some(x), Some(y)) = (a.as_int(), b.as_int()) {
-            let overflow = || self.fail("integer overflow (Python's big integers are not supported)");
+            let overflow =
+                || self.fail("integer overflow (Python's big integers are not supported)");
             return Ok(match op {
                 BinOp::Add => Value::Int(x.checked_add(y).ok_or_else(overflow)?),
                 BinOp::Sub => Value::Int(x.checked_sub(y).ok_or_else(overflow)?),
@@ -668,9 +763,7 @@ impl Processor<'_> {
                         let e = u32::try_from(y).map_err(|_| overflow())?;
                         Value::Int(x.checked_pow(e).ok_or_else(overflow)?)
                     } else if x == 0 {
-                        return Err(self.fail(
-                            "0.0 cannot be raised to a negative power",
-                        ));
+                        return Err(self.fail("0.0 cannot be raised to a negative power"));
                     } else {
                         Value::Float((x as f64).powf(y as f64))
                     }
@@ -701,7 +794,11 @@ impl Processor<'_> {
                     return Err(self.fail("float modulo"));
                 }
                 let r = x % y;
-                if r != 0.0 && (r < 0.0) != (y < 0.0) { r + y } else { r }
+                if r != 0.0 && (r < 0.0) != (y < 0.0) {
+                    r + y
+                } else {
+                    r
+                }
             }
             BinOp::Pow => {
                 if x == 0.0 && y < 0.0 {
@@ -755,7 +852,10 @@ impl Processor<'_> {
                 'r' => v.write_repr(&mut out),
                 'd' | 'i' => {
                     let f = v.as_f64().ok_or_else(|| {
-                        self.fail(format!("%d format: a number is required, not {}", v.type_name()))
+                        self.fail(format!(
+                            "%d format: a number is required, not {}",
+                            v.type_name()
+                        ))
                     })?;
                     out.push_str(&format!("{}", f.trunc() as i64));
                 }
@@ -772,9 +872,7 @@ impl Processor<'_> {
                     out.push_str(&float_repr(f));
                 }
                 other => {
-                    return Err(self.fail(format!(
-                        "unsupported format character '{other}'"
-                    )));
+                    return Err(self.fail(format!("unsupported format character '{other}'")));
                 }
             }
         }
@@ -802,9 +900,7 @@ impl Processor<'_> {
                             )));
                         }
                     },
-                    Value::List(items) | Value::Tuple(items) => {
-                        items.iter().any(|v| py_eq(v, a))
-                    }
+                    Value::List(items) | Value::Tuple(items) => items.iter().any(|v| py_eq(v, a)),
                     Value::Dict(d) => d.get(a).is_some(),
                     Value::Ns(s) => s.contains(&a.to_py_str()),
                     _ => {
@@ -886,9 +982,8 @@ impl Processor<'_> {
     }
 
     fn num(&self, v: &Value, f: &str) -> R<f64> {
-        v.as_f64().ok_or_else(|| {
-            self.fail(format!("{f}(): must be real number, not {}", v.type_name()))
-        })
+        v.as_f64()
+            .ok_or_else(|| self.fail(format!("{f}(): must be real number, not {}", v.type_name())))
     }
 
     fn call(
@@ -901,10 +996,7 @@ impl Processor<'_> {
         match f {
             Value::Func(name) => self.call_builtin(name, args, kwargs, env),
             Value::Method(m) => self.call_method(&m.0, &m.1, args, kwargs),
-            other => Err(self.fail(format!(
-                "'{}' object is not callable",
-                other.type_name()
-            ))),
+            other => Err(self.fail(format!("'{}' object is not callable", other.type_name()))),
         }
     }
 
@@ -960,10 +1052,9 @@ impl Processor<'_> {
                     Value::List(l) | Value::Tuple(l) => l.len(),
                     Value::Dict(d) => d.entries.len(),
                     v => {
-                        return Err(self.fail(format!(
-                            "object of type '{}' has no len()",
-                            v.type_name()
-                        )));
+                        return Err(
+                            self.fail(format!("object of type '{}' has no len()", v.type_name()))
+                        );
                     }
                 };
                 Value::Int(n as i64)
@@ -998,7 +1089,9 @@ impl Processor<'_> {
                     };
                     let t = s.trim().replace('_', "");
                     let t = if base == 16 {
-                        t.trim_start_matches("0x").trim_start_matches("0X").to_owned()
+                        t.trim_start_matches("0x")
+                            .trim_start_matches("0X")
+                            .to_owned()
                     } else {
                         t
                     };
@@ -1007,9 +1100,7 @@ impl Processor<'_> {
                         .filter(|b| (2..=36).contains(b))
                         .and_then(|b| i64::from_str_radix(&t, b).ok())
                         .ok_or_else(|| {
-                            self.fail(format!(
-                                "invalid literal for int() with base {base}: '{s}'"
-                            ))
+                            self.fail(format!("invalid literal for int() with base {base}: '{s}'"))
                         })?;
                     return Ok(Value::Int(v));
                 }
@@ -1160,10 +1251,8 @@ impl Processor<'_> {
                     return Err(self.fail("map() must have at least two arguments."));
                 }
                 let f = args.remove(0);
-                let lists: Vec<Vec<Value>> = args
-                    .iter()
-                    .map(|a| self.iterate(a))
-                    .collect::<R<_>>()?;
+                let lists: Vec<Vec<Value>> =
+                    args.iter().map(|a| self.iterate(a)).collect::<R<_>>()?;
                 let n = lists.iter().map(Vec::len).min().unwrap_or(0);
                 let mut out = Vec::with_capacity(n);
                 for i in 0..n {
@@ -1234,7 +1323,8 @@ impl Processor<'_> {
                     return Err(self.fail("range() arg 3 must not be zero"));
                 }
                 let n = if step > 0 {
-                    (stop - start).max(0).div_euclid(step) + i64::from((stop - start).max(0) % step != 0)
+                    (stop - start).max(0).div_euclid(step)
+                        + i64::from((stop - start).max(0) % step != 0)
                 } else {
                     (start - stop).max(0).div_euclid(-step)
                         + i64::from((start - stop).max(0) % (-step) != 0)
@@ -1252,21 +1342,19 @@ impl Processor<'_> {
                     items
                         .into_iter()
                         .enumerate()
-                        .map(|(i, v)| {
-                            Value::Tuple(Rc::new(vec![Value::Int(start + i as i64), v]))
-                        })
+                        .map(|(i, v)| Value::Tuple(Rc::new(vec![Value::Int(start + i as i64), v])))
                         .collect(),
                 ))
             }
             "zip" => {
-                let lists: Vec<Vec<Value>> = args
-                    .iter()
-                    .map(|a| self.iterate(a))
-                    .collect::<R<_>>()?;
+                let lists: Vec<Vec<Value>> =
+                    args.iter().map(|a| self.iterate(a)).collect::<R<_>>()?;
                 let n = lists.iter().map(Vec::len).min().unwrap_or(0);
                 Value::List(Rc::new(
                     (0..n)
-                        .map(|i| Value::Tuple(Rc::new(lists.iter().map(|l| l[i].clone()).collect())))
+                        .map(|i| {
+                            Value::Tuple(Rc::new(lists.iter().map(|l| l[i].clone()).collect()))
+                        })
                         .collect(),
                 ))
             }
@@ -1304,7 +1392,12 @@ impl Processor<'_> {
             }
             "abs_filename" => {
                 self.arity("abs_filename", &args, 1, 1)?;
-                Value::str(&self.abs_filename(&args[0].to_py_str()).display().to_string())
+                Value::str(
+                    &self
+                        .abs_filename(&args[0].to_py_str())
+                        .display()
+                        .to_string(),
+                )
             }
             "dotify" => {
                 self.arity("dotify", &args, 1, 1)?;
@@ -1386,9 +1479,9 @@ impl Processor<'_> {
 
     fn call_math(&mut self, m: &str, args: &[Value]) -> R<Value> {
         let n = |i: usize| -> R<f64> {
-            let v = args.get(i).ok_or_else(|| {
-                self.fail(format!("math.{m}() is missing an argument"))
-            })?;
+            let v = args
+                .get(i)
+                .ok_or_else(|| self.fail(format!("math.{m}() is missing an argument")))?;
             self.num(v, m)
         };
         let domain = |x: f64| -> R<Value> {
@@ -1528,13 +1621,14 @@ impl Processor<'_> {
             }
             "prod" | "fsum" => {
                 let items = self.iterate(args.first().unwrap_or(&Value::None))?;
-                let mut acc = if m == "prod" { Value::Int(1) } else { Value::Float(0.0) };
+                let mut acc = if m == "prod" {
+                    Value::Int(1)
+                } else {
+                    Value::Float(0.0)
+                };
                 for v in items {
-                    acc = self.binary(
-                        if m == "prod" { BinOp::Mul } else { BinOp::Add },
-                        &acc,
-                        &v,
-                    )?;
+                    acc =
+                        self.binary(if m == "prod" { BinOp::Mul } else { BinOp::Add }, &acc, &v)?;
                 }
                 acc
             }
@@ -1548,7 +1642,10 @@ impl Processor<'_> {
             }
             "modf" => {
                 let x = n(0)?;
-                Value::Tuple(Rc::new(vec![Value::Float(x.fract()), Value::Float(x.trunc())]))
+                Value::Tuple(Rc::new(vec![
+                    Value::Float(x.fract()),
+                    Value::Float(x.trunc()),
+                ]))
             }
             _ => return Err(self.fail(format!("math.{m}() is not supported"))),
         })
@@ -1583,7 +1680,8 @@ impl Processor<'_> {
                                     let mut out = Vec::new();
                                     let mut rest = s.trim_start();
                                     while !rest.is_empty() && (out.len() as i64) < max {
-                                        let end = rest.find(char::is_whitespace).unwrap_or(rest.len());
+                                        let end =
+                                            rest.find(char::is_whitespace).unwrap_or(rest.len());
                                         out.push(rest[..end].to_owned());
                                         rest = rest[end..].trim_start();
                                     }
@@ -1634,7 +1732,9 @@ impl Processor<'_> {
                     "capitalize" => {
                         let mut c = s.chars();
                         Value::str(&match c.next() {
-                            Some(f) => f.to_uppercase().collect::<String>() + &c.as_str().to_lowercase(),
+                            Some(f) => {
+                                f.to_uppercase().collect::<String>() + &c.as_str().to_lowercase()
+                            }
                             None => String::new(),
                         })
                     }
@@ -1712,7 +1812,9 @@ impl Processor<'_> {
                             s.matches(p.as_str()).count() as i64
                         })
                     }
-                    "isdigit" => Value::Bool(!s.is_empty() && s.chars().all(|c| c.is_ascii_digit())),
+                    "isdigit" => {
+                        Value::Bool(!s.is_empty() && s.chars().all(|c| c.is_ascii_digit()))
+                    }
                     "isalpha" => Value::Bool(!s.is_empty() && s.chars().all(char::is_alphabetic)),
                     "zfill" => {
                         let w = args.first().and_then(Value::as_int).unwrap_or(0).max(0) as usize;
@@ -1742,9 +1844,9 @@ impl Processor<'_> {
                             if c == b'}' {
                                 return Err(self.fail("Single '}' encountered in format string"));
                             }
-                            let end = rest[i..]
-                                .find('}')
-                                .ok_or_else(|| self.fail("Single '{' encountered in format string"))?;
+                            let end = rest[i..].find('}').ok_or_else(|| {
+                                self.fail("Single '{' encountered in format string")
+                            })?;
                             let field = &rest[i + 1..i + end];
                             let (key, spec) = field.split_once(':').unwrap_or((field, ""));
                             let v = if key.is_empty() {
@@ -1755,8 +1857,13 @@ impl Processor<'_> {
                             } else {
                                 kw(key)
                             }
-                            .ok_or_else(|| self.fail(format!("Replacement index {key} out of range")))?;
-                            match (spec.strip_prefix('.').and_then(|p| p.strip_suffix('f')), v.as_f64()) {
+                            .ok_or_else(|| {
+                                self.fail(format!("Replacement index {key} out of range"))
+                            })?;
+                            match (
+                                spec.strip_prefix('.').and_then(|p| p.strip_suffix('f')),
+                                v.as_f64(),
+                            ) {
                                 (Some(p), Some(f)) => {
                                     let p: usize = p.parse().unwrap_or(6);
                                     out.push_str(&format!("{f:.p$}"));
@@ -1777,10 +1884,9 @@ impl Processor<'_> {
                     "index" => match items.iter().position(|v| py_eq(v, &args[0])) {
                         Some(i) => Value::Int(i as i64),
                         None => {
-                            return Err(self.fail(format!(
-                                "{} is not in list",
-                                args[0].to_py_str()
-                            )));
+                            return Err(
+                                self.fail(format!("{} is not in list", args[0].to_py_str()))
+                            );
                         }
                     },
                     _ => Value::Int(items.iter().filter(|v| py_eq(v, &args[0])).count() as i64),

@@ -77,26 +77,24 @@ pub(crate) enum Expr {
 }
 
 const KEYWORDS: &[&str] = &[
-    "False", "None", "True", "and", "as", "assert", "async", "await", "break", "class",
-    "continue", "def", "del", "elif", "else", "except", "finally", "for", "from", "global",
-    "if", "import", "in", "is", "lambda", "nonlocal", "not", "or", "pass", "raise", "return",
-    "try", "while", "with", "yield",
+    "False", "None", "True", "and", "as", "assert", "async", "await", "break", "class", "continue",
+    "def", "del", "elif", "else", "except", "finally", "for", "from", "global", "if", "import",
+    "in", "is", "lambda", "nonlocal", "not", "or", "pass", "raise", "return", "try", "while",
+    "with", "yield",
 ];
 
 /// Whether `name` is a Python identifier that is not a keyword (what xacro accepts as a
 /// property name).
 pub(crate) fn is_identifier(name: &str) -> bool {
     let mut chars = name.chars();
-    chars
-        .next()
-        .is_some_and(|c| c.is_alphabetic() || c == '_')
+    chars.next().is_some_and(|c| c.is_alphabetic() || c == '_')
         && chars.all(|c| c.is_alphanumeric() || c == '_')
         && !KEYWORDS.contains(&name)
 }
 
 const OPS: &[&str] = &[
-    "**", "//", "==", "!=", "<=", ">=", "<<", ">>", "->", ":=", "+", "-", "*", "/", "%", "<",
-    ">", "(", ")", "[", "]", "{", "}", ",", ":", ".", "=", "~", "&", "|", "^", "@", ";",
+    "**", "//", "==", "!=", "<=", ">=", "<<", ">>", "->", ":=", "+", "-", "*", "/", "%", "<", ">",
+    "(", ")", "[", "]", "{", "}", ",", ":", ".", "=", "~", "&", "|", "^", "@", ";",
 ];
 
 fn lex(src: &str) -> Result<Vec<Tok>, String> {
@@ -116,14 +114,13 @@ fn lex(src: &str) -> Result<Vec<Tok>, String> {
         // String literals, with optional prefixes r/b/u.
         let (prefix_len, raw) = match c {
             b'r' | b'R' if matches!(b.get(i + 1), Some(b'\'' | b'"')) => (1, true),
-            b'u' | b'U' | b'b' | b'B' if matches!(b.get(i + 1), Some(b'\'' | b'"')) => {
-                (1, false)
-            }
+            b'u' | b'U' | b'b' | b'B' if matches!(b.get(i + 1), Some(b'\'' | b'"')) => (1, false),
             _ => (0, false),
         };
         if matches!(b.get(i + prefix_len), Some(b'\'' | b'"')) {
             let q = b[i + prefix_len];
-            let triple = b.get(i + prefix_len + 1) == Some(&q) && b.get(i + prefix_len + 2) == Some(&q);
+            let triple =
+                b.get(i + prefix_len + 1) == Some(&q) && b.get(i + prefix_len + 2) == Some(&q);
             let mut j = i + prefix_len + if triple { 3 } else { 1 };
             let mut s = String::new();
             loop {
@@ -289,6 +286,9 @@ pub(crate) fn parse(src: &str) -> Result<Expr, String> {
     Ok(e)
 }
 
+/// Positional and keyword arguments of a call.
+type CallArgs = (Vec<Expr>, Vec<(String, Expr)>);
+
 struct Parser {
     toks: Vec<Tok>,
     pos: usize,
@@ -341,7 +341,10 @@ impl Parser {
         if self.eat_op(op) {
             Ok(())
         } else {
-            Err(format!("invalid syntax: expected {op:?} at {}", self.describe()))
+            Err(format!(
+                "invalid syntax: expected {op:?} at {}",
+                self.describe()
+            ))
         }
     }
 
@@ -529,7 +532,12 @@ impl Parser {
                         self.pos += 1;
                         e = Expr::Attr(Box::new(e), n);
                     }
-                    _ => return Err(format!("invalid syntax: a name must follow '.', not {}", self.describe())),
+                    _ => {
+                        return Err(format!(
+                            "invalid syntax: a name must follow '.', not {}",
+                            self.describe()
+                        ));
+                    }
                 }
             } else if self.eat_op("(") {
                 self.enter()?;
@@ -546,7 +554,7 @@ impl Parser {
         }
     }
 
-    fn call_args(&mut self) -> Result<(Vec<Expr>, Vec<(String, Expr)>), String> {
+    fn call_args(&mut self) -> Result<CallArgs, String> {
         let mut args = Vec::new();
         let mut kwargs = Vec::new();
         while !self.eat_op(")") {
@@ -597,7 +605,10 @@ impl Parser {
                 continue;
             }
             if parts[k].is_some() {
-                return Err(format!("invalid syntax in subscript at {}", self.describe()));
+                return Err(format!(
+                    "invalid syntax in subscript at {}",
+                    self.describe()
+                ));
             }
             parts[k] = Some(Box::new(self.expr_list()?));
         }
@@ -778,7 +789,17 @@ mod tests {
         ] {
             parse(src).unwrap_or_else(|e| panic!("{src}: {e}"));
         }
-        for bad in ["", "1 +", "a if b", "(1", "lambda: 1", "x = 1", "1 2", "'abc", "09"] {
+        for bad in [
+            "",
+            "1 +",
+            "a if b",
+            "(1",
+            "lambda: 1",
+            "x = 1",
+            "1 2",
+            "'abc",
+            "09",
+        ] {
             assert!(parse(bad).is_err(), "{bad}");
         }
         let deep = "(".repeat(1000) + "1" + &")".repeat(1000);

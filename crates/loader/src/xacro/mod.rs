@@ -171,5 +171,6 @@ pub fn load_urdf(
 /// [`crate::load`] of a `.xacro` file.
 #[cfg(feature = "urdf")]
 pub(crate) fn load(path: &Path, opts: &LoadOptions) -> Result<Loaded, LoadError> {
-    load_urdf(path, &crate::urdf::UrdfOptions::for_load(opts)).map(crate::urdf::Imported::into_loaded)
+    load_urdf(path, &crate::urdf::UrdfOptions::for_load(opts))
+        .map(crate::urdf::Imported::into_loaded)
 }

@@ -17,9 +17,7 @@ impl Processor<'_> {
         }
         if let Some(body) = s.strip_prefix("$(eval ").and_then(|b| b.strip_suffix(')')) {
             if body.contains("__") {
-                return Err(
-                    self.fail("$(eval ...) may not contain double underscore expressions")
-                );
+                return Err(self.fail("$(eval ...) may not contain double underscore expressions"));
             }
             let v = self.eval_source(body, Env::Args)?;
             return Ok(v.to_py_str());
@@ -74,30 +72,27 @@ impl Processor<'_> {
                 }
                 "arg" => {
                     if args.is_empty() {
-                        return Err(self.fail(format!(
-                            "$(arg var) must specify a variable name [{a}]"
-                        )));
+                        return Err(
+                            self.fail(format!("$(arg var) must specify a variable name [{a}]"))
+                        );
                     }
                     if args.len() > 1 {
-                        return Err(
-                            self.fail(format!("$(arg var) may only specify one arg [{a}]"))
-                        );
+                        return Err(self.fail(format!("$(arg var) may only specify one arg [{a}]")));
                     }
                     match self.args.get(args[0]) {
                         Some(v) => v.clone(),
                         None => {
-                            return Err(self.fail(format!(
-                                "Undefined substitution argument {}",
-                                args[0]
-                            )));
+                            return Err(
+                                self.fail(format!("Undefined substitution argument {}", args[0]))
+                            );
                         }
                     }
                 }
                 "find" => {
                     if args.len() != 1 {
-                        return Err(self.fail(format!(
-                            "$(find pkg) accepts exactly one argument [{a}]"
-                        )));
+                        return Err(
+                            self.fail(format!("$(find pkg) accepts exactly one argument [{a}]"))
+                        );
                     }
                     self.find_package(args[0])?
                 }

@@ -113,12 +113,16 @@ fn properties_print_as_python_str() {
         r#"<a><the_foo result="42"/></a>"#
     );
     assert_eq!(
-        x(r#"<f v="${0.9 / 2 - 0.2}"/><g v="${1. + sin(pi)}"/><h v="${1e-5}" i="${2*3.0}" j="${10**2 > 1}"/>"#),
+        x(
+            r#"<f v="${0.9 / 2 - 0.2}"/><g v="${1. + sin(pi)}"/><h v="${1e-5}" i="${2*3.0}" j="${10**2 > 1}"/>"#
+        ),
         r#"<a><f v="0.25"/><g v="1.0000000000000002"/><h i="6.0" j="True" v="1e-05"/></a>"#
     );
     // A property `value="true"` prints as True; numbers keep their type.
     assert_eq!(
-        x(r#"<xacro:property name="t" value="true"/><xacro:property name="f" value="1.23"/><xacro:property name="i" value="123"/><xacro:property name="s" value="1_2_3"/>float=${f+1} int=${i+1} string=${s} t=${t}"#),
+        x(
+            r#"<xacro:property name="t" value="true"/><xacro:property name="f" value="1.23"/><xacro:property name="i" value="123"/><xacro:property name="s" value="1_2_3"/>float=${f+1} int=${i+1} string=${s} t=${t}"#
+        ),
         "<a>float=2.23 int=124 string=1_2_3 t=True</a>"
     );
     assert_eq!(
@@ -130,11 +134,15 @@ fn properties_print_as_python_str() {
 #[test]
 fn iterable_literals() {
     assert_eq!(
-        x(r#"<xacro:property name="l" value="${[0, 1+1, 2]}"/><xacro:property name="t" value="${(0,1+1,2)}"/><xacro:property name="d" value="${dict(a=0, b=1+1, c=2)}"/><a list="${l}" tuple="${t}" dict="${d}" i="${l[-1]}" s="${'a b c'.split()[1:]}"/>"#),
+        x(
+            r#"<xacro:property name="l" value="${[0, 1+1, 2]}"/><xacro:property name="t" value="${(0,1+1,2)}"/><xacro:property name="d" value="${dict(a=0, b=1+1, c=2)}"/><a list="${l}" tuple="${t}" dict="${d}" i="${l[-1]}" s="${'a b c'.split()[1:]}"/>"#
+        ),
         r#"<a><a dict="{'a': 0, 'b': 2, 'c': 2}" i="2" list="[0, 2, 2]" s="['b', 'c']" tuple="(0, 2, 2)"/></a>"#
     );
     assert_eq!(
-        x(r#"<xacro:property name="abc" value="${[1,2,3]}"/><xacro:property name="xyz" value="${[abc[i]*abc[i] for i in [0,1,2]]}"/>${xyz}"#),
+        x(
+            r#"<xacro:property name="abc" value="${[1,2,3]}"/><xacro:property name="xyz" value="${[abc[i]*abc[i] for i in [0,1,2]]}"/>${xyz}"#
+        ),
         "<a>[1, 4, 9]</a>"
     );
 }
@@ -142,7 +150,9 @@ fn iterable_literals() {
 #[test]
 fn expressions_of_the_python_subset() {
     assert_eq!(
-        x(r#"<e a="${7 // 2} ${-7 // 2} ${7 % -3} ${2 ** -1} ${2 ** 10}" b="${'x' if 1 > 2 else 'y'}" c="${'ab' in 'cabd' and not False}" d="${radians(180)} ${degrees(pi)}" e="${min(3, 1, 2)} ${max([1.5, 2])} ${round(2.5)} ${round(0.125, 2)} ${python.abs(-3)}" f="${len('abc') + int('4') + float('0.5')}" g="${str(1.0) + '!'}" h="${math.atan2(1, 1) * 4 == pi}" i="${None} ${1 == 1.0} ${3 != 3}"/>"#),
+        x(
+            r#"<e a="${7 // 2} ${-7 // 2} ${7 % -3} ${2 ** -1} ${2 ** 10}" b="${'x' if 1 > 2 else 'y'}" c="${'ab' in 'cabd' and not False}" d="${radians(180)} ${degrees(pi)}" e="${min(3, 1, 2)} ${max([1.5, 2])} ${round(2.5)} ${round(0.125, 2)} ${python.abs(-3)}" f="${len('abc') + int('4') + float('0.5')}" g="${str(1.0) + '!'}" h="${math.atan2(1, 1) * 4 == pi}" i="${None} ${1 == 1.0} ${3 != 3}"/>"#
+        ),
         r#"<a><e a="3 -4 -2 0.5 1024" b="y" c="True" d="3.141592653589793 180.0" e="1 2 2 0.12 3" f="7.5" g="1.0!" h="True" i="None True False"/></a>"#
     );
     // `abs` is not one of xacro's global names (python.abs is).
@@ -168,29 +178,48 @@ fn dollar_escapes_and_lone_dollars() {
 fn lazy_properties() {
     // Used before its dependency is defined.
     assert_eq!(
-        x(r#"<xacro:property name="a2" value="${2*a}"/><xacro:property name="a" value="42"/><a doubled="${a2}"/>"#),
+        x(
+            r#"<xacro:property name="a2" value="${2*a}"/><xacro:property name="a" value="42"/><a doubled="${a2}"/>"#
+        ),
         r#"<a><a doubled="84"/></a>"#
     );
-    let e = err(r#"<xacro:property name="a" value="${a2}"/><xacro:property name="a2" value="${2*a}"/><a doubled="${a2}"/>"#);
-    assert!(e.contains("circular variable definition: a2 -> a -> a2"), "{e}");
+    let e = err(
+        r#"<xacro:property name="a" value="${a2}"/><xacro:property name="a2" value="${2*a}"/><a doubled="${a2}"/>"#,
+    );
+    assert!(
+        e.contains("circular variable definition: a2 -> a -> a2"),
+        "{e}"
+    );
     // An unused invalid one is fine.
-    assert_eq!(x(r#"<xacro:property name="bad" value="${)(}"/><b/>"#), "<a><b/></a>");
+    assert_eq!(
+        x(r#"<xacro:property name="bad" value="${)(}"/><b/>"#),
+        "<a><b/></a>"
+    );
     // lazy_eval="false" reads the old value.
     assert_eq!(
-        x(r#"<xacro:property name="s" value="AbCd"/><xacro:property name="s" value="${s.lower()}" lazy_eval="false"/>${s}"#),
+        x(
+            r#"<xacro:property name="s" value="AbCd"/><xacro:property name="s" value="${s.lower()}" lazy_eval="false"/>${s}"#
+        ),
         "<a>abcd</a>"
     );
-    assert!(err(r#"<xacro:property name="s" value="1"/><xacro:property name="s" value="${s*2}"/>${s}"#).contains("circular"));
+    assert!(
+        err(r#"<xacro:property name="s" value="1"/><xacro:property name="s" value="${s*2}"/>${s}"#)
+            .contains("circular")
+    );
 }
 
 #[test]
 fn property_scopes_parent_and_global() {
     assert_eq!(
-        x(r#"<xacro:macro name="foo" params="factor"><xacro:property name="foo" value="${21*factor}" scope="parent"/></xacro:macro><xacro:foo factor="2"/><a foo="${foo}"/>"#),
+        x(
+            r#"<xacro:macro name="foo" params="factor"><xacro:property name="foo" value="${21*factor}" scope="parent"/></xacro:macro><xacro:foo factor="2"/><a foo="${foo}"/>"#
+        ),
         r#"<a><a foo="42"/></a>"#
     );
     assert_eq!(
-        x(r#"<xacro:macro name="foo" params="factor"><xacro:macro name="bar"><xacro:property name="foo" value="${21*factor}" scope="global"/></xacro:macro><xacro:bar/></xacro:macro><xacro:foo factor="2"/><a foo="${foo}"/>"#),
+        x(
+            r#"<xacro:macro name="foo" params="factor"><xacro:macro name="bar"><xacro:property name="foo" value="${21*factor}" scope="global"/></xacro:macro><xacro:bar/></xacro:macro><xacro:foo factor="2"/><a foo="${foo}"/>"#
+        ),
         r#"<a><a foo="42"/></a>"#
     );
 }
@@ -198,11 +227,15 @@ fn property_scopes_parent_and_global() {
 #[test]
 fn default_and_removed_properties() {
     assert_eq!(
-        x(r#"<xacro:property name="prop" default="false"/><xacro:unless value="${prop}"><foo/><xacro:property name="prop" value="true"/></xacro:unless><xacro:unless value="${prop}"><foo/></xacro:unless>"#),
+        x(
+            r#"<xacro:property name="prop" default="false"/><xacro:unless value="${prop}"><foo/><xacro:property name="prop" value="true"/></xacro:unless><xacro:unless value="${prop}"><foo/></xacro:unless>"#
+        ),
         "<a><foo/></a>"
     );
     assert_eq!(
-        x(r#"<xacro:property name="p" default="1st"/><xacro:property name="p" remove="true"/><xacro:property name="p" default="2nd"/>${p}"#),
+        x(
+            r#"<xacro:property name="p" default="1st"/><xacro:property name="p" remove="true"/><xacro:property name="p" default="2nd"/>${p}"#
+        ),
         "<a>2nd</a>"
     );
     assert!(err(r#"<xacro:property name="1a" value="1"/>"#).contains("valid python identifiers"));
@@ -212,20 +245,28 @@ fn default_and_removed_properties() {
 #[test]
 fn macros_with_defaults_blocks_and_forwarding() {
     assert_eq!(
-        x(r#"<xacro:macro name="m" params="num"><test number="${num}"/></xacro:macro><xacro:m num="100"/>"#),
+        x(
+            r#"<xacro:macro name="m" params="num"><test number="${num}"/></xacro:macro><xacro:m num="100"/>"#
+        ),
         r#"<a><test number="100"/></a>"#
     );
     assert_eq!(
-        x(r#"<xacro:macro name="foo" params="a='1 -2' c=3"><bar a="${a}" c="${c}"/></xacro:macro><xacro:foo/>"#),
+        x(
+            r#"<xacro:macro name="foo" params="a='1 -2' c=3"><bar a="${a}" c="${c}"/></xacro:macro><xacro:foo/>"#
+        ),
         r#"<a><bar a="1 -2" c="3"/></a>"#
     );
     assert_eq!(
-        x(r#"<xacro:macro name="fixed_link" params="parent_link:=base_link child_link *joint_pose"><link name="${child_link}"/><joint name="${child_link}_joint" type="fixed"><xacro:insert_block name="joint_pose"/><parent link="${parent_link}"/></joint></xacro:macro><xacro:fixed_link child_link="foo"><origin xyz="0 0 0" rpy="0 0 0"/></xacro:fixed_link>"#),
+        x(
+            r#"<xacro:macro name="fixed_link" params="parent_link:=base_link child_link *joint_pose"><link name="${child_link}"/><joint name="${child_link}_joint" type="fixed"><xacro:insert_block name="joint_pose"/><parent link="${parent_link}"/></joint></xacro:macro><xacro:fixed_link child_link="foo"><origin xyz="0 0 0" rpy="0 0 0"/></xacro:fixed_link>"#
+        ),
         r#"<a><link name="foo"/><joint name="foo_joint" type="fixed"><origin rpy="0 0 0" xyz="0 0 0"/><parent link="base_link"/></joint></a>"#
     );
     for fwd in ["", "|", "|6"] {
         assert_eq!(
-            x(&format!(r#"<xacro:property name="arg" value="42"/><xacro:macro name="foo" params="arg:=^{fwd}">${{arg}}</xacro:macro><xacro:foo/>"#)),
+            x(&format!(
+                r#"<xacro:property name="arg" value="42"/><xacro:macro name="foo" params="arg:=^{fwd}">${{arg}}</xacro:macro><xacro:foo/>"#
+            )),
             "<a>42</a>"
         );
     }
@@ -235,45 +276,71 @@ fn macros_with_defaults_blocks_and_forwarding() {
     );
     // Defaults are evaluated in the caller's scope, at the call.
     assert_eq!(
-        x(r#"<xacro:macro name="foo" params="arg:=${2*foo}"><xacro:property name="foo" value="-"/><f val="${arg}"/></xacro:macro><xacro:property name="foo" value="${3*7}"/><xacro:foo/><xacro:property name="foo" value="*"/><xacro:foo/>"#),
+        x(
+            r#"<xacro:macro name="foo" params="arg:=${2*foo}"><xacro:property name="foo" value="-"/><f val="${arg}"/></xacro:macro><xacro:property name="foo" value="${3*7}"/><xacro:foo/><xacro:property name="foo" value="*"/><xacro:foo/>"#
+        ),
         r#"<a><f val="42"/><f val="**"/></a>"#
     );
     // No double evaluation of parameters.
     assert_eq!(
-        x(r#"<xacro:macro name="foo" params="a b:=${a} c:=$${a}"> a=${a} b=${b} c=${c} </xacro:macro><xacro:property name="a" value="1"/><xacro:property name="d" value="$${a}"/><d d="${d}"><xacro:foo a="2"/></d>"#),
+        x(
+            r#"<xacro:macro name="foo" params="a b:=${a} c:=$${a}"> a=${a} b=${b} c=${c} </xacro:macro><xacro:property name="a" value="1"/><xacro:property name="d" value="$${a}"/><d d="${d}"><xacro:foo a="2"/></d>"#
+        ),
         r#"<a><d d="${a}">a=2 b=1 c=${a}</d></a>"#
     );
     // A lone ${} keeps its type: a list parameter.
     assert_eq!(
-        x(r#"<xacro:macro name="foo" params="lst">${lst[-1]}</xacro:macro><xacro:foo lst="${[1,2,3]}"/>"#),
+        x(
+            r#"<xacro:macro name="foo" params="lst">${lst[-1]}</xacro:macro><xacro:foo lst="${[1,2,3]}"/>"#
+        ),
         "<a>3</a>"
     );
-    assert!(err(r#"<xacro:macro name="m" params="a b"><x/></xacro:macro><xacro:m a="1"/>"#).contains("Undefined parameters [b]"));
-    assert!(err(r#"<xacro:macro name="m" params="a"><x/></xacro:macro><xacro:m a="1" c="2"/>"#).contains("Invalid parameter \"c\""));
-    assert!(err(r#"<xacro:macro name="m" params="*b"><x/></xacro:macro><xacro:m/>"#).contains("Not enough blocks"));
-    assert!(err(r#"<xacro:macro name="m"><x/></xacro:macro><xacro:m><y/></xacro:m>"#).contains("Unused block \"y\""));
+    assert!(
+        err(r#"<xacro:macro name="m" params="a b"><x/></xacro:macro><xacro:m a="1"/>"#)
+            .contains("Undefined parameters [b]")
+    );
+    assert!(
+        err(r#"<xacro:macro name="m" params="a"><x/></xacro:macro><xacro:m a="1" c="2"/>"#)
+            .contains("Invalid parameter \"c\"")
+    );
+    assert!(
+        err(r#"<xacro:macro name="m" params="*b"><x/></xacro:macro><xacro:m/>"#)
+            .contains("Not enough blocks")
+    );
+    assert!(
+        err(r#"<xacro:macro name="m"><x/></xacro:macro><xacro:m><y/></xacro:m>"#)
+            .contains("Unused block \"y\"")
+    );
     assert!(err(r#"<xacro:macro name="call"><x/></xacro:macro>"#).contains("call"));
 }
 
 #[test]
 fn blocks_inserted_and_nested() {
     assert_eq!(
-        x(r#"<xacro:macro name="inner" params="*the_block"><in_the_inner><xacro:insert_block name="the_block"/></in_the_inner></xacro:macro><xacro:macro name="outer" params="*the_block"><in_the_outer><xacro:inner><xacro:insert_block name="the_block"/></xacro:inner></in_the_outer></xacro:macro><xacro:outer><woot/></xacro:outer>"#),
+        x(
+            r#"<xacro:macro name="inner" params="*the_block"><in_the_inner><xacro:insert_block name="the_block"/></in_the_inner></xacro:macro><xacro:macro name="outer" params="*the_block"><in_the_outer><xacro:inner><xacro:insert_block name="the_block"/></xacro:inner></in_the_outer></xacro:macro><xacro:outer><woot/></xacro:outer>"#
+        ),
         "<a><in_the_outer><in_the_inner><woot/></in_the_inner></in_the_outer></a>"
     );
     for (a, b) in [("1", "2"), ("2", "1")] {
         assert_eq!(
-            x(&format!(r#"<xacro:macro name="foo" params="*block{a} *block{b}"><xacro:insert_block name="block1"/><xacro:insert_block name="block2"/></xacro:macro><xacro:foo><block1/><block2/></xacro:foo>"#)),
+            x(&format!(
+                r#"<xacro:macro name="foo" params="*block{a} *block{b}"><xacro:insert_block name="block1"/><xacro:insert_block name="block2"/></xacro:macro><xacro:foo><block1/><block2/></xacro:foo>"#
+            )),
             format!("<a><block{a}/><block{b}/></a>")
         );
     }
     // ** inserts the block's children; a block property.
     assert_eq!(
-        x(r#"<xacro:macro name="m" params="**c"><w><xacro:insert_block name="c"/><xacro:insert_block name="c"/></w></xacro:macro><xacro:m><c><p/><q/></c></xacro:m>"#),
+        x(
+            r#"<xacro:macro name="m" params="**c"><w><xacro:insert_block name="c"/><xacro:insert_block name="c"/></w></xacro:macro><xacro:m><c><p/><q/></c></xacro:m>"#
+        ),
         "<a><w><p/><q/><p/><q/></w></a>"
     );
     assert_eq!(
-        x(r#"<xacro:macro name="bar">bar</xacro:macro><xacro:property name="val" value="2"/><xacro:property name="some_block"><some_block attr="${val}"><xacro:bar/></some_block></xacro:property><foo><xacro:insert_block name="some_block"/></foo>"#),
+        x(
+            r#"<xacro:macro name="bar">bar</xacro:macro><xacro:property name="val" value="2"/><xacro:property name="some_block"><some_block attr="${val}"><xacro:bar/></some_block></xacro:property><foo><xacro:insert_block name="some_block"/></foo>"#
+        ),
         r#"<a><foo><some_block attr="2">bar</some_block></foo></a>"#
     );
 }
@@ -281,16 +348,22 @@ fn blocks_inserted_and_nested() {
 #[test]
 fn macros_are_dynamically_scoped_and_redefinable() {
     assert_eq!(
-        x(r#"<xacro:property name="prop" value="outer"/><xacro:macro name="foo"><outer prop="${prop}"/><xacro:property name="prop" value="inner"/><xacro:macro name="foo"><inner prop="${prop}"/></xacro:macro><xacro:foo/></xacro:macro><xacro:foo/><xacro:foo/>"#),
+        x(
+            r#"<xacro:property name="prop" value="outer"/><xacro:macro name="foo"><outer prop="${prop}"/><xacro:property name="prop" value="inner"/><xacro:macro name="foo"><inner prop="${prop}"/></xacro:macro><xacro:foo/></xacro:macro><xacro:foo/><xacro:foo/>"#
+        ),
         r#"<a><outer prop="outer"/><inner prop="inner"/><outer prop="outer"/><inner prop="inner"/></a>"#
     );
     assert_eq!(
-        x(r#"<xacro:property name="foo" value="1.0"/><xacro:macro name="m" params="foo"><a foo="${foo}"/></xacro:macro><xacro:m foo="1 ${foo}"/><xacro:property name="foo" value="2.0"/><xacro:macro name="m" params="foo"><b bar="${foo}"/></xacro:macro><xacro:m foo="2 ${foo}"/>"#),
+        x(
+            r#"<xacro:property name="foo" value="1.0"/><xacro:macro name="m" params="foo"><a foo="${foo}"/></xacro:macro><xacro:m foo="1 ${foo}"/><xacro:property name="foo" value="2.0"/><xacro:macro name="m" params="foo"><b bar="${foo}"/></xacro:macro><xacro:m foo="2 ${foo}"/>"#
+        ),
         r#"<a><a foo="1 1.0"/><b bar="2 2.0"/></a>"#
     );
     for (var, out) in [("foo", "<a>foo</a>"), ("bar", "<b>bar</b>")] {
         assert_eq!(
-            x(&format!(r#"<xacro:macro name="foo"><a>foo</a></xacro:macro><xacro:macro name="bar"><b>bar</b></xacro:macro><xacro:property name="var" value="{var}"/><xacro:call macro="${{var}}"/>"#)),
+            x(&format!(
+                r#"<xacro:macro name="foo"><a>foo</a></xacro:macro><xacro:macro name="bar"><b>bar</b></xacro:macro><xacro:property name="var" value="{var}"/><xacro:call macro="${{var}}"/>"#
+            )),
             format!("<a>{out}</a>")
         );
     }
@@ -302,10 +375,14 @@ fn macros_are_dynamically_scoped_and_redefinable() {
 #[test]
 fn conditionals() {
     assert_eq!(
-        x(r#"<xacro:if value="false"><a/></xacro:if><xacro:if value="true"><b/></xacro:if><xacro:unless value="0"><c/></xacro:unless><xacro:if value="${3*0.0}"><d/></xacro:if><xacro:if value="${3*0.1}"><e/></xacro:if><xacro:if value="1"><xacro:if value="0"><f/></xacro:if></xacro:if><xacro:if value="${'a' == 'a'}"><g/></xacro:if>"#),
+        x(
+            r#"<xacro:if value="false"><a/></xacro:if><xacro:if value="true"><b/></xacro:if><xacro:unless value="0"><c/></xacro:unless><xacro:if value="${3*0.0}"><d/></xacro:if><xacro:if value="${3*0.1}"><e/></xacro:if><xacro:if value="1"><xacro:if value="0"><f/></xacro:if></xacro:if><xacro:if value="${'a' == 'a'}"><g/></xacro:if>"#
+        ),
         "<a><b/><c/><e/><g/></a>"
     );
-    assert!(err(r#"<xacro:if value="nonsense"><a/></xacro:if>"#).contains("not a boolean expression"));
+    assert!(
+        err(r#"<xacro:if value="nonsense"><a/></xacro:if>"#).contains("not a boolean expression")
+    );
     assert!(err(r#"<xacro:if value="1.0"><a/></xacro:if>"#).contains("not a boolean"));
     // `xacro:if` opens no scope.
     assert_eq!(
@@ -321,11 +398,15 @@ fn conditionals() {
 #[test]
 fn elements_and_attributes() {
     assert_eq!(
-        x(r#"<xacro:macro name="foo" params="name"><xacro:element xacro:name="${name}"/></xacro:macro><xacro:foo name="A"/><xacro:foo name="B"/>"#),
+        x(
+            r#"<xacro:macro name="foo" params="name"><xacro:element xacro:name="${name}"/></xacro:macro><xacro:foo name="A"/><xacro:foo name="B"/>"#
+        ),
         "<a><A/><B/></a>"
     );
     assert_eq!(
-        x(r#"<xacro:macro name="foo" params="name value"><tag><xacro:attribute name="${name}" value="${value}"/></tag></xacro:macro><xacro:foo name="A" value="foo"/><xacro:foo name="B" value="bar"/>"#),
+        x(
+            r#"<xacro:macro name="foo" params="name value"><tag><xacro:attribute name="${name}" value="${value}"/></tag></xacro:macro><xacro:foo name="A" value="foo"/><xacro:foo name="B" value="bar"/>"#
+        ),
         r#"<a><tag A="foo"/><tag B="bar"/></a>"#
     );
 }
@@ -333,37 +414,59 @@ fn elements_and_attributes() {
 #[test]
 fn args_and_substitutions() {
     let case = Case::new().arg("sub_arg", "my_arg").arg("var", "xacro");
-    assert_eq!(xc(&case, r#"<f v="$(arg sub_arg)"/>"#), r#"<a><f v="my_arg"/></a>"#);
+    assert_eq!(
+        xc(&case, r#"<f v="$(arg sub_arg)"/>"#),
+        r#"<a><f v="my_arg"/></a>"#
+    );
     assert_eq!(xc(&case, "${2*'$(arg var)'}"), "<a>xacroxacro</a>");
     assert_eq!(xc(&case, "$(arg ${'v'+'ar'})"), "<a>xacro</a>");
     assert_eq!(
-        x(r#"<xacro:arg name="foo" default="0.5"/><xacro:arg name="bar" default="$(arg foo)"/><xacro:property name="prop" value="$(arg bar)"/><a prop="${prop-0.3}"/>"#),
+        x(
+            r#"<xacro:arg name="foo" default="0.5"/><xacro:arg name="bar" default="$(arg foo)"/><xacro:property name="prop" value="$(arg bar)"/><a prop="${prop-0.3}"/>"#
+        ),
         r#"<a><a prop="0.2"/></a>"#
     );
-    assert_eq!(x(r#"<xacro:arg name="foo" default="bar"/>${xacro.arg('foo')}"#), "<a>bar</a>");
+    assert_eq!(
+        x(r#"<xacro:arg name="foo" default="bar"/>${xacro.arg('foo')}"#),
+        "<a>bar</a>"
+    );
     // The command line wins over the first declaration, which wins over later ones.
     let case = Case::new().arg("foo", "cli");
-    assert_eq!(xc(&case, r#"<xacro:arg name="foo" default="x"/>$(arg foo)"#), "<a>cli</a>");
     assert_eq!(
-        x(r#"<xacro:arg name="foo" default="first"/><xacro:arg name="foo" default="second"/>$(arg foo)"#),
+        xc(&case, r#"<xacro:arg name="foo" default="x"/>$(arg foo)"#),
+        "<a>cli</a>"
+    );
+    assert_eq!(
+        x(
+            r#"<xacro:arg name="foo" default="first"/><xacro:arg name="foo" default="second"/>$(arg foo)"#
+        ),
         "<a>first</a>"
     );
     assert!(err(r#"<a arg="$(arg foo)"/>"#).contains("Undefined substitution argument foo"));
     // $(eval) over typed args.
     let case = Case::new().arg("n", "2").arg("f", "0.5").arg("b", "true");
     assert_eq!(
-        xc(&case, r#"<e v="$(eval n * 3 + f)" w="$(eval 'yes' if b else 'no')" z="$(eval n == 2)"/>"#),
+        xc(
+            &case,
+            r#"<e v="$(eval n * 3 + f)" w="$(eval 'yes' if b else 'no')" z="$(eval n == 2)"/>"#
+        ),
         r#"<a><e v="6.5" w="yes" z="True"/></a>"#
     );
     // env / optenv.
     let mut case = Case::new();
     case.env.insert("SITE".into(), "lab".into());
     assert_eq!(
-        xc(&case, r#"<e a="$(env SITE)" b="$(optenv SITE x)" c="$(optenv NOPE default words)"/>"#),
+        xc(
+            &case,
+            r#"<e a="$(env SITE)" b="$(optenv SITE x)" c="$(optenv NOPE default words)"/>"#
+        ),
         r#"<a><e a="lab" b="lab" c="default words"/></a>"#
     );
     let e = case.run(&format!("<a {NS}>$(env NOPE)</a>")).unwrap_err();
-    assert!(e.message.contains("environment variable 'NOPE' is not set"), "{e}");
+    assert!(
+        e.message.contains("environment variable 'NOPE' is not set"),
+        "{e}"
+    );
     assert!(err("$(dirname)").contains("dirname"));
     assert!(err("$(bogus x)").contains("Unknown substitution command"));
 }
@@ -385,7 +488,9 @@ fn find_resolves_packages_absolute_without_trailing_slash() {
         canon(&out),
         format!(r#"<a><p d="{}"/><part/></a>"#, dir.display())
     );
-    let e = case.run(&format!("<a {NS}>$(find nowhere)</a>")).unwrap_err();
+    let e = case
+        .run(&format!("<a {NS}>$(find nowhere)</a>"))
+        .unwrap_err();
     assert!(e.message.contains("--package nowhere=DIR"), "{e}");
 }
 
@@ -399,12 +504,18 @@ fn includes_relative_namespaced_and_in_macros() {
         .file("part.xacro", &format!(r#"<a {NS}><caller_relative/></a>"#))
         .file("sub/part.xacro", &format!(r#"<a {NS}><definer_relative/></a>"#));
     assert_eq!(
-        xc(&case, r#"<xacro:property name="var" value="main"/><xacro:include filename="include1.xacro" ns="A"/><xacro:include filename="include2.xacro" ns="B"/><xacro:A.foo/><xacro:B.foo/><main var="${var}" A="${2*A.var}" B="${B.var+1}"/>"#),
+        xc(
+            &case,
+            r#"<xacro:property name="var" value="main"/><xacro:include filename="include1.xacro" ns="A"/><xacro:include filename="include2.xacro" ns="B"/><xacro:A.foo/><xacro:B.foo/><main var="${var}" A="${2*A.var}" B="${B.var+1}"/>"#
+        ),
         r#"<a><inc1/><inc2/><main A="2" B="3" var="main"/></a>"#
     );
     // Arguments of a namespaced macro see the namespace's properties.
     assert_eq!(
-        xc(&case, r#"<xacro:include filename="./include2.xacro" ns="B"/><xacro:property name="ext" value="main"/><xacro:property name="var" value="main"/><xacro:B.bar arg="${ext}"/><xacro:B.bar arg="${var}"/><xacro:B.bar arg="${inner}"/>"#),
+        xc(
+            &case,
+            r#"<xacro:include filename="./include2.xacro" ns="B"/><xacro:property name="ext" value="main"/><xacro:property name="var" value="main"/><xacro:B.bar arg="${ext}"/><xacro:B.bar arg="${var}"/><xacro:B.bar arg="${inner}"/>"#
+        ),
         r#"<a><a arg="main" ext="main" var="2"/><a arg="2" ext="main" var="2"/><a arg="int" ext="main" var="2"/></a>"#
     );
     // Namespace declarations of included roots move up.
@@ -417,14 +528,33 @@ fn includes_relative_namespaced_and_in_macros() {
     );
     // A relative include inside a macro resolves against the calling file.
     assert_eq!(
-        xc(&case, r#"<xacro:include filename="sub/inner.xacro"/><xacro:m/>"#),
+        xc(
+            &case,
+            r#"<xacro:include filename="sub/inner.xacro"/><xacro:m/>"#
+        ),
         "<a><caller_relative/></a>"
     );
     // Wildcards and optional includes.
-    assert_eq!(xc(&case, r#"<xacro:include filename="include*.xacro"/><xacro:foo/>"#), "<a><inc2/></a>");
-    assert_eq!(xc(&case, r#"<xacro:include filename="missing.xacro" optional="true"/>"#), "<a/>");
-    let e = case.run(&format!(r#"<a {NS}>
-<xacro:include filename="missing.xacro"/></a>"#)).unwrap_err();
+    assert_eq!(
+        xc(
+            &case,
+            r#"<xacro:include filename="include*.xacro"/><xacro:foo/>"#
+        ),
+        "<a><inc2/></a>"
+    );
+    assert_eq!(
+        xc(
+            &case,
+            r#"<xacro:include filename="missing.xacro" optional="true"/>"#
+        ),
+        "<a/>"
+    );
+    let e = case
+        .run(&format!(
+            r#"<a {NS}>
+<xacro:include filename="missing.xacro"/></a>"#
+        ))
+        .unwrap_err();
     assert_eq!(e.line, 2);
     assert!(e.message.contains("No such file or directory"), "{e}");
 }
@@ -436,19 +566,27 @@ fn yaml_with_units_dotted_access_and_lists() {
         "a: !degrees 2*90\nb: !radians 0.5*pi\nc: 42\nd: {x: 1.5, y: [1, 2, three]}\ne: yes\nf: 1e3\ng: !inches 10\nh: !millimeters 5\n",
     );
     assert_eq!(
-        xc(&case, r#"<xacro:property name="v" value="${xacro.load_yaml('c.yaml')}"/><values a="${v.a}" b="${v['b']}" c="${v.c}" d="${v.d.x}" y="${v.d.y[2]}" e="${v.e}" f="${v.f}" g="${v.g}" h="${v.h}" k="${'c' in v}"/>"#),
+        xc(
+            &case,
+            r#"<xacro:property name="v" value="${xacro.load_yaml('c.yaml')}"/><values a="${v.a}" b="${v['b']}" c="${v.c}" d="${v.d.x}" y="${v.d.y[2]}" e="${v.e}" f="${v.f}" g="${v.g}" h="${v.h}" k="${'c' in v}"/>"#
+        ),
         format!(
             r#"<a><values a="{}" b="{}" c="42" d="1.5" e="True" f="1e3" g="0.254" h="0.005" k="True" y="three"/></a>"#,
             super::value::float_repr(std::f64::consts::PI),
             super::value::float_repr(0.5 * std::f64::consts::PI)
         )
     );
-    let e = xc_err(&case, r#"<xacro:property name="v" value="${xacro.load_yaml('c.yaml')}"/>${v.nokey}"#);
+    let e = xc_err(
+        &case,
+        r#"<xacro:property name="v" value="${xacro.load_yaml('c.yaml')}"/>${v.nokey}"#,
+    );
     assert!(e.contains("no key 'nokey'"), "{e}");
 }
 
 fn xc_err(case: &Case, body: &str) -> String {
-    case.run(&format!("<a {NS}>{body}</a>")).unwrap_err().to_string()
+    case.run(&format!("<a {NS}>{body}</a>"))
+        .unwrap_err()
+        .to_string()
 }
 
 #[test]
@@ -480,7 +618,10 @@ fn eval_comments() {
     let out = Case::new()
         .run(&format!(r#"<a {NS}><xacro:property name="p" value="1"/><!-- xacro:eval-comments --><!-- p=${{p}} --><b/><!-- p=${{p}} --></a>"#))
         .unwrap();
-    assert!(out.contains("<!-- p=1 -->") && out.contains("<!-- p=${p} -->"), "{out}");
+    assert!(
+        out.contains("<!-- p=1 -->") && out.contains("<!-- p=${p} -->"),
+        "{out}"
+    );
 }
 
 #[test]
@@ -489,7 +630,10 @@ fn output_is_what_xacro_prints() {
         .run(&format!("<robot {NS} name=\"r\">\n  <!-- kept -->\n\n  <!-- dropped with the property -->\n  <xacro:property name=\"l\" value=\"0.5\"/>\n  <link name=\"a\"><visual><geometry><box size=\"${{l}} 1 1\"/></geometry></visual></link>\n  <t>text</t>\n</robot>\n"))
         .unwrap();
     let body = out.split_once("-->\n").map(|(_, b)| b).unwrap();
-    assert!(out.starts_with("<?xml version=\"1.0\" ?>\n<!-- ====="), "{out}");
+    assert!(
+        out.starts_with("<?xml version=\"1.0\" ?>\n<!-- ====="),
+        "{out}"
+    );
     assert!(
         out.ends_with("<robot name=\"r\">\n  <!-- kept -->\n  <link name=\"a\">\n    <visual>\n      <geometry>\n        <box size=\"0.5 1 1\"/>\n      </geometry>\n    </visual>\n  </link>\n  <t>text</t>\n</robot>\n"),
         "{body}"
@@ -500,7 +644,10 @@ fn output_is_what_xacro_prints() {
 fn hostile_documents_fail_quickly_in_one_line() {
     // A macro calling itself forever.
     let e = err(r#"<xacro:macro name="m"><xacro:m/></xacro:macro><xacro:m/>"#);
-    assert!(e.contains("nested more than 1000 levels") && !e.contains('\n'), "{e}");
+    assert!(
+        e.contains("nested more than 1000 levels") && !e.contains('\n'),
+        "{e}"
+    );
     // ROS xacro allows about 247 levels: so do we (and more).
     let mut body = String::from(
         r#"<xacro:macro name="down" params="n"><xacro:if value="${n > 0}"><l n="${n}"/><xacro:down n="${n-1}"/></xacro:if></xacro:macro><xacro:down n="300"/>"#,
@@ -508,7 +655,9 @@ fn hostile_documents_fail_quickly_in_one_line() {
     let out = x(&body);
     assert_eq!(out.matches("<l ").count(), 300);
     // A billion laughs of macros.
-    body = String::from(r#"<xacro:macro name="l0"><x/><x/><x/><x/><x/><x/><x/><x/><x/><x/></xacro:macro>"#);
+    body = String::from(
+        r#"<xacro:macro name="l0"><x/><x/><x/><x/><x/><x/><x/><x/><x/><x/></xacro:macro>"#,
+    );
     for i in 1..10 {
         let p = i - 1;
         body.push_str(&format!(
@@ -537,7 +686,10 @@ fn hostile_documents_fail_quickly_in_one_line() {
 #[test]
 fn include_cycles_and_files_outside_the_root_are_refused() {
     let case = Case::new()
-        .file("cycle.xacro", &format!(r#"<a {NS}><xacro:include filename="cycle.xacro"/></a>"#))
+        .file(
+            "cycle.xacro",
+            &format!(r#"<a {NS}><xacro:include filename="cycle.xacro"/></a>"#),
+        )
         .file("root/package.xml", "<package><name>p</name></package>");
     let e = xc_err(&case, r#"<xacro:include filename="cycle.xacro"/>"#);
     assert!(e.contains("include cycle") && !e.contains('\n'), "{e}");
@@ -545,25 +697,45 @@ fn include_cycles_and_files_outside_the_root_are_refused() {
     let outside = case.path().join("outside.xacro");
     std::fs::write(&outside, format!("<a {NS}><secret/></a>")).unwrap();
     let top = case.path().join("root/robot.urdf.xacro");
-    std::fs::write(&top, format!(r#"<a {NS}><xacro:include filename="../outside.xacro"/></a>"#)).unwrap();
+    std::fs::write(
+        &top,
+        format!(r#"<a {NS}><xacro:include filename="../outside.xacro"/></a>"#),
+    )
+    .unwrap();
     let e = expand_with_env(&top, &case.opts, |_| None).unwrap_err();
     assert!(e.message.contains("outside the root folder"), "{e}");
     let lifted = LoadOptions {
         allow_outside_root: true,
         ..case.opts.clone()
     };
-    assert!(expand_with_env(&top, &lifted, |_| None).unwrap().urdf.contains("<secret/>"));
+    assert!(
+        expand_with_env(&top, &lifted, |_| None)
+            .unwrap()
+            .urdf
+            .contains("<secret/>")
+    );
     // Absolute paths too (unless in a package folder the user named).
-    std::fs::write(&top, format!(r#"<a {NS}><xacro:include filename="{}"/></a>"#, outside.display())).unwrap();
+    std::fs::write(
+        &top,
+        format!(
+            r#"<a {NS}><xacro:include filename="{}"/></a>"#,
+            outside.display()
+        ),
+    )
+    .unwrap();
     assert!(expand_with_env(&top, &case.opts, |_| None).is_err());
     let mut named = case.opts.clone();
-    named.package_paths.insert("o".into(), case.path().to_owned());
+    named
+        .package_paths
+        .insert("o".into(), case.path().to_owned());
     assert!(expand_with_env(&top, &named, |_| None).is_ok());
 }
 
 #[test]
 fn errors_name_file_line_and_macro() {
-    let src = format!("<a {NS}>\n<xacro:macro name=\"wheel\" params=\"r\">\n  <w r=\"${{r * k}}\"/>\n</xacro:macro>\n<xacro:wheel r=\"1\"/>\n</a>");
+    let src = format!(
+        "<a {NS}>\n<xacro:macro name=\"wheel\" params=\"r\">\n  <w r=\"${{r * k}}\"/>\n</xacro:macro>\n<xacro:wheel r=\"1\"/>\n</a>"
+    );
     let e = Case::new().run(&src).unwrap_err();
     assert_eq!(e.line, 3, "{e}");
     assert!(e.file.ends_with("robot.urdf.xacro"));
@@ -573,6 +745,8 @@ fn errors_name_file_line_and_macro() {
             && e.message.contains("in macro \"wheel\""),
         "{e}"
     );
-    let e = Case::new().run(&format!("<a {NS}>\n\n<b>\n</a>")).unwrap_err();
+    let e = Case::new()
+        .run(&format!("<a {NS}>\n\n<b>\n</a>"))
+        .unwrap_err();
     assert!(e.message.contains("XML"), "{e}");
 }

@@ -275,8 +275,7 @@ pub(crate) fn py_eq(a: &Value, b: &Value) -> bool {
         }
         (Value::Dict(x), Value::Dict(y)) => {
             x.entries.len() == y.entries.len()
-                && x
-                    .entries
+                && x.entries
                     .iter()
                     .all(|(k, v)| y.get(k).is_some_and(|w| py_eq(v, w)))
         }
@@ -333,7 +332,10 @@ pub(crate) fn parse_py_float(s: &str) -> Option<f64> {
         || !body
             .chars()
             .all(|c| c.is_ascii_digit() || matches!(c, '.' | 'e' | 'E' | '+' | '-' | '_'))
-        || !body.chars().next().is_some_and(|c| c.is_ascii_digit() || c == '.')
+        || !body
+            .chars()
+            .next()
+            .is_some_and(|c| c.is_ascii_digit() || c == '.')
     {
         return None;
     }
@@ -370,7 +372,7 @@ mod tests {
             (123456789012345.6, "123456789012345.6"),
             (0.1 + 0.2, "0.30000000000000004"),
             (-0.5, "-0.5"),
-            (3.141592653589793, "3.141592653589793"),
+            (std::f64::consts::PI, "3.141592653589793"),
             (1e22, "1e+22"),
             (2.5e-7, "2.5e-07"),
             (-0.0, "-0.0"),

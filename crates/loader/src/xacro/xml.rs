@@ -81,9 +81,8 @@ pub(crate) fn parse(text: &str, file: u32, max_depth: usize) -> Result<Document,
     let line_starts: Vec<usize> = std::iter::once(0)
         .chain(text.match_indices('\n').map(|(i, _)| i + 1))
         .collect();
-    let line_of = |pos: usize| -> u32 {
-        (line_starts.partition_point(|&s| s <= pos)).max(1) as u32
-    };
+    let line_of =
+        |pos: usize| -> u32 { (line_starts.partition_point(|&s| s <= pos)).max(1) as u32 };
     let mut reader = quick_xml::Reader::from_str(text);
     let config = reader.config_mut();
     config.check_end_names = true;
@@ -100,7 +99,11 @@ pub(crate) fn parse(text: &str, file: u32, max_depth: usize) -> Result<Document,
             err(line_of(pos), format!("not well-formed XML: {e}"))
         })?;
         let line = line_of(start);
-        let push_node = |stack: &mut Vec<Element>, before: &mut Vec<Node>, after: &mut Vec<Node>, root: &Option<Element>, node: Node| {
+        let push_node = |stack: &mut Vec<Element>,
+                         before: &mut Vec<Node>,
+                         after: &mut Vec<Node>,
+                         root: &Option<Element>,
+                         node: Node| {
             match stack.last_mut() {
                 Some(parent) => parent.children.push(node),
                 None if root.is_none() => before.push(node),
@@ -159,9 +162,10 @@ pub(crate) fn parse(text: &str, file: u32, max_depth: usize) -> Result<Document,
                 }
             }
             Event::Text(t) => {
-                let raw = std::str::from_utf8(&t)
-                    .map_err(|_| err(line, "text is not UTF-8".into()))?;
-                let value = unescape(&raw.replace("\r\n", "\n"), false).map_err(|m| err(line, m))?;
+                let raw =
+                    std::str::from_utf8(&t).map_err(|_| err(line, "text is not UTF-8".into()))?;
+                let value =
+                    unescape(&raw.replace("\r\n", "\n"), false).map_err(|m| err(line, m))?;
                 if stack.is_empty() {
                     if !value.trim().is_empty() {
                         return Err(err(line, "text outside the root element".into()));
@@ -189,11 +193,20 @@ pub(crate) fn parse(text: &str, file: u32, max_depth: usize) -> Result<Document,
                 let raw = std::str::from_utf8(&c)
                     .map_err(|_| err(line, "a comment is not UTF-8".into()))?
                     .to_owned();
-                push_node(&mut stack, &mut before, &mut after, &root, Node::Comment(raw));
+                push_node(
+                    &mut stack,
+                    &mut before,
+                    &mut after,
+                    &root,
+                    Node::Comment(raw),
+                );
             }
             Event::Decl(_) | Event::PI(_) => {}
             Event::DocType(_) => {
-                return Err(err(line, "a DOCTYPE is not allowed in a xacro file (no entity definitions)".into()));
+                return Err(err(
+                    line,
+                    "a DOCTYPE is not allowed in a xacro file (no entity definitions)".into(),
+                ));
             }
             Event::Eof => break,
         }

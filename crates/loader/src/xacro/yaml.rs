@@ -45,9 +45,9 @@ impl Processor<'_> {
         let mut documents = 0;
         let mut events = 0usize;
         loop {
-            let (event, mark) = parser.next_token().map_err(|e| {
-                self.fail(format!("{file}: bad YAML: {e}"))
-            })?;
+            let (event, mark) = parser
+                .next_token()
+                .map_err(|e| self.fail(format!("{file}: bad YAML: {e}")))?;
             events += 1;
             if events > MAX_YAML_EVENTS {
                 return Err(self.fail(format!("{file}: the YAML file has too many values")));
@@ -65,9 +65,10 @@ impl Processor<'_> {
                     continue;
                 }
                 Event::StreamStart | Event::DocumentEnd | Event::Nothing => continue,
-                Event::Alias(id) => anchors.get(&id).cloned().ok_or_else(|| {
-                    self.fail(format!("{file}:{line}: unknown YAML alias"))
-                })?,
+                Event::Alias(id) => anchors
+                    .get(&id)
+                    .cloned()
+                    .ok_or_else(|| self.fail(format!("{file}:{line}: unknown YAML alias")))?,
                 Event::Scalar(text, style, anchor, tag) => {
                     let v = self.scalar(&text, style, tag.as_ref(), file, line)?;
                     if anchor > 0 {
@@ -167,16 +168,15 @@ impl Processor<'_> {
             };
             if let Some(factor) = unit {
                 let v = self.eval_source(text, Env::Globals).map_err(|mut e| {
-                    e.message = format!("{file}:{line}: invalid expression: {text} ({})", e.message);
+                    e.message =
+                        format!("{file}:{line}: invalid expression: {text} ({})", e.message);
                     e
                 })?;
                 let x = match &v {
                     Value::Str(s) => super::value::parse_py_float(s),
                     v => v.as_f64(),
                 }
-                .ok_or_else(|| {
-                    self.fail(format!("{file}:{line}: {name} {text}: not a number"))
-                })?;
+                .ok_or_else(|| self.fail(format!("{file}:{line}: {name} {text}: not a number")))?;
                 return Ok(Value::Float(x * factor));
             }
             return match name.as_str() {
