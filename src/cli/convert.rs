@@ -84,7 +84,10 @@ pub fn run(args: Args) -> Result<(), CliError> {
     let out_format = match Format::from_extension(&ext) {
         Some(f @ (Format::Gltf | Format::Glb | Format::Ron)) => f,
         Some(Format::Urdf) => {
-            return Err("writing URDF is not supported: convert to .ron, .gltf or .glb".into());
+            return Err(
+                "writing URDF is not supported (only a .xacro input writes its expansion): convert to .ron, .gltf or .glb"
+                    .into(),
+            );
         }
         _ => {
             return Err(format!(
@@ -170,7 +173,8 @@ fn is_xacro(input: &Path) -> bool {
 }
 
 /// `convert robot.urdf.xacro robot.urdf`: writes the expansion, what ROS's `xacro`
-/// prints (the URDF is checked by importing it first, without meshes).
+/// prints. The counts come from importing it (without meshes); an expansion that is
+/// not a URDF robot (xacro also writes other XML) is still written, with a warning.
 fn write_xacro_expansion(args: &Args) -> Result<(), CliError> {
     let mut report = Report::new(args.json, args.load.quiet);
     let opts = args.load.apply(LoadOptions {
@@ -187,22 +191,27 @@ fn write_xacro_expansion(args: &Args) -> Result<(), CliError> {
         &expansion.urdf,
         Some(armature_loader::base_folder(&args.input)),
         &check,
-    )
-    .map_err(|e| {
-        format!(
-            "{}: the expansion is not a valid URDF: {e}",
-            args.input.display()
-        )
-    })?;
+    );
     std::fs::write(&args.output, &expansion.urdf)
         .map_err(|e| format!("cannot write {}: {e}", args.output.display()))?;
-    let loaded = imported.into_loaded();
-    let mut fields = input_summary(Some(&args.input), &loaded);
+    let mut fields = serde_json::Map::new();
+    let line = match imported {
+        Ok(imported) => {
+            let loaded = imported.into_loaded();
+            fields = input_summary(Some(&args.input), &loaded);
+            summary(&args.output, &loaded)
+        }
+        Err(e) => {
+            report.warn(format!("the expansion is not a URDF robot: {e}"));
+            fields.insert("file".into(), args.input.display().to_string().into());
+            format!("wrote {} (the xacro expansion)", args.output.display())
+        }
+    };
     fields.insert("output".into(), args.output.display().to_string().into());
     fields.insert("output_format".into(), "urdf".into());
     fields.insert("bytes".into(), file_size(&args.output).into());
     fields.insert("files_read".into(), expansion.files.len().into());
-    report.finish(&summary(&args.output, &loaded), fields)
+    report.finish(&line, fields)
 }
 
 /// Loads the input; a URDF turned upright (y-up) when `upright`.
