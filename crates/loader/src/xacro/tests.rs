@@ -750,3 +750,108 @@ fn errors_name_file_line_and_macro() {
         .unwrap_err();
     assert!(e.message.contains("XML"), "{e}");
 }
+
+/// Two documents mixing most constructs, against what ROS xacro 2.2.0 (PyPI) printed
+/// for them (comments dropped).
+#[test]
+fn matches_ros_xacro_on_mixed_documents() {
+    let case = Case::new();
+    let got = case.run(r##"<?xml version="1.0"?>
+<robot xmlns:xacro="http://www.ros.org/wiki/xacro" name="t">
+  <xacro:property name="a" value="${[1, 2.5, 'x']}"/>
+  <xacro:property name="d" value="${dict(k=1.0, j=[True, None])}"/>
+  <link name="l1"><v a="${a}" d="${d}" s="${'%s_%d' % ('p', 3)}" r="${round(2.675, 2)} ${round(-0.5)} ${int(-2.7)} ${7.0 // 2} ${-7 % 3} ${2**0.5}"/></link>
+  <xacro:macro name="m" params="n:=3 *b **c">
+    <xacro:if value="${n}"><g n="${n}"><xacro:insert_block name="b"/><xacro:insert_block name="c"/></g></xacro:if>
+  </xacro:macro>
+  <xacro:m n="0"><b1/><c1><i/><j/></c1></xacro:m>
+  <xacro:m><b2/><c2><k/></c2></xacro:m>
+  <e v="${1e16} ${1e-4} ${0.1*3} ${1/3} ${10/2} ${float('inf')} ${-1e300*1e300} ${abs(-0.0) if False else -0.0}"/>
+  <xacro:element xacro:name="${'dyn' + str(1)}" q="${a[1]*2}"><xacro:attribute name="z" value="${len(a)}"/></xacro:element>
+  <s t="${'a b  c'.split(' ')} ${' x '.strip()} ${'abc'[::-1]} ${'abc'[1:]} ${[x*2 for x in range(3)]} ${sorted([3,1,2])} ${max(1, 2.0)} ${min('b', 'a')}"/>
+  <c v="${1 &lt; 2 &lt; 3} ${1 == 1.0} ${'a' not in 'xyz'} ${not 0} ${None is None} ${(1,) + (2,)} ${[1] * 3}"/>
+  <m v="${math.floor(2.5)} ${math.ceil(2.1)} ${math.sqrt(2)} ${math.fabs(-3)} ${math.pow(2, 3)} ${math.hypot(3, 4)} ${atan2(1, 2)} ${math.log(8, 2)} ${math.exp(1)}"/>
+</robot>
+"##).unwrap();
+    assert_eq!(
+        canon(&got),
+        canon(
+            r##"<robot name="t">
+  <link name="l1">
+    <v a="[1, 2.5, 'x']" d="{'k': 1.0, 'j': [True, None]}" r="2.67 0 -2 3.0 2 1.4142135623730951" s="p_3"/>
+  </link>
+  <g n="3">
+    <b2/>
+    <k/>
+  </g>
+  <e v="1e+16 0.0001 0.30000000000000004 0.3333333333333333 5.0 inf -inf -0.0"/>
+  <dyn1 q="5.0" z="3"/>
+  <s t="['a', 'b', '', 'c'] x cba bc [0, 2, 4] [1, 2, 3] 2.0 a"/>
+  <c v="True True True True True (1, 2) [1, 1, 1]"/>
+  <m v="2 3 1.4142135623730951 3.0 8.0 5.0 0.4636476090008061 3.0 2.718281828459045"/>
+</robot>"##
+        )
+    );
+    let case = Case::new()
+        .file(
+            "inc.xacro",
+            r##"<r xmlns:xacro="http://www.ros.org/wiki/xacro" xmlns:g="http://g">
+  <xacro:property name="p" value="${q * 2}"/>
+  <xacro:macro name="mm" params="x"><inc x="${x}" p="${p}" q="${q}"/></xacro:macro>
+</r>
+"##,
+        )
+        .file(
+            "y.yaml",
+            r##"j1: {lower: !degrees -90, upper: 1.5e+0, name: "j1", en: yes, n: ~, o: 010}
+list: [1, 2.0, three, 4e3]
+"##,
+        );
+    let got = case.run(r##"<?xml version="1.0"?>
+<robot xmlns:xacro="http://www.ros.org/wiki/xacro" name="t2">
+  <xacro:arg name="n" default="2"/>
+  <xacro:arg name="f" default="0.5"/>
+  <xacro:property name="q" value="3"/>
+  <xacro:include filename="inc.xacro" ns="ns1"/>
+  <xacro:ns1.mm x="${q}"/>
+  <a v="${ns1.p}" e="$(eval n * f + 1)" o="$(optenv NOPE_23 a b)" w="${xacro.warning('hi')}x"/>
+  <xacro:property name="blk"><b1 v="${q}"/><b2/></xacro:property>
+  <h><xacro:insert_block name="blk"/></h>
+  <xacro:property name="y" value="${xacro.load_yaml('y.yaml')}"/>
+  <yy l="${y.j1.lower}" u="${y['j1']['upper']}" on="${y.j1.en}" n="${y.j1.n}" o="${y.j1.o}" list="${y.list}" k="${'j1' in y}"/>
+  <!-- xacro:eval-comments -->
+  <!-- q is ${q} -->
+  <xacro:macro name="rec" params="d"><xacro:if value="${d > 0}"><lvl d="${d}"/><xacro:rec d="${d-1}"/></xacro:if></xacro:macro>
+  <xacro:rec d="3"/>
+  <xacro:property name="mname" value="rec"/>
+  <xacro:call macro="${mname}" d="1"/>
+  <xacro:macro name="sc"><xacro:property name="out" value="${q+1}" scope="parent"/><xacro:property name="gl" value="g" scope="global"/></xacro:macro>
+  <xacro:sc/>
+  <s out="${out}" gl="${gl}" t="${True}" l="$${x}" m="$$(y)"/>
+  <xacro:property name="lz" value="${never_defined}"/>
+  <xacro:property name="cnt" value="1"/>
+  <xacro:property name="cnt" value="${cnt + 1}" lazy_eval="false"/>
+  <c v="${cnt}" pyabs="${python.abs(-2)}" rng="${list(python.range(2))}"/>
+</robot>
+"##).unwrap();
+    assert_eq!(
+        canon(&got),
+        canon(
+            r##"<robot name="t2" xmlns:g="http://g">
+  <inc p="6" q="3" x="3"/>
+  <a e="2.0" o="a b" v="6" w="x"/>
+  <h>
+    <b1 v="3"/>
+    <b2/>
+  </h>
+  <yy k="True" l="-1.5707963267948966" list="[1, 2.0, 'three', '4e3']" n="None" o="8" on="True" u="1.5"/>
+  <lvl d="3"/>
+  <lvl d="2"/>
+  <lvl d="1"/>
+  <lvl d="1"/>
+  <s gl="g" l="${x}" m="$(y)" out="4" t="True"/>
+  <c pyabs="2" rng="[0, 1]" v="2"/>
+</robot>"##
+        )
+    );
+}
