@@ -22,7 +22,7 @@ use super::report::{Report, file_size, format_key, input_summary};
 pub struct Args {
     /// The input scene (.gltf, .glb, .ron, .urdf, or a mesh file: .stl, .obj, .dae).
     pub input: PathBuf,
-    /// The output file (.gltf, .glb or .ron).
+    /// The output file (.gltf, .glb or .ron; .urdf for a .xacro input: the expansion).
     pub output: PathBuf,
     /// Joint positions to set before writing, as a JSON object of joint name → position.
     #[arg(long, value_name = "JSON")]
@@ -47,6 +47,14 @@ pub struct Args {
 
 /// Runs the subcommand.
 pub fn run(args: Args) -> Result<(), CliError> {
+    if is_xacro(&args.input)
+        && args
+            .output
+            .extension()
+            .is_some_and(|e| e.eq_ignore_ascii_case("urdf"))
+    {
+        return write_xacro_expansion(&args);
+    }
     let out_format = armature_loader::save::output_format(&args.output)?;
     let mut report = Report::new(args.json, args.load.quiet);
     let upright = !args.z_up && matches!(out_format, Format::Gltf | Format::Glb);
@@ -63,6 +71,51 @@ pub fn run(args: Args) -> Result<(), CliError> {
     fields.insert("output_format".into(), format_key(out_format).into());
     fields.insert("bytes".into(), file_size(&args.output).into());
     report.finish(&summary(&args.output, &loaded), fields)
+}
+
+fn is_xacro(input: &Path) -> bool {
+    input
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("xacro"))
+}
+
+/// `convert robot.urdf.xacro robot.urdf`: writes the expansion, what ROS's `xacro`
+/// prints. The counts come from importing it (without meshes); an expansion that is
+/// not a URDF robot (xacro also writes other XML) is still written, with a warning.
+fn write_xacro_expansion(args: &Args) -> Result<(), CliError> {
+    let mut report = Report::new(args.json, args.load.quiet);
+    let opts = args.load.options(false);
+    let expansion = armature_loader::xacro::expand(&args.input, &opts)?;
+    report.warn_all(&expansion.warnings);
+    let check = armature_loader::urdf::UrdfOptions {
+        load_meshes: false,
+        ..armature_loader::urdf::UrdfOptions::for_load(&opts)
+    };
+    let imported = armature_loader::urdf::from_str(
+        &expansion.urdf,
+        Some(armature_loader::base_folder(&args.input)),
+        &check,
+    );
+    std::fs::write(&args.output, &expansion.urdf)
+        .map_err(|e| format!("cannot write {}: {e}", args.output.display()))?;
+    let mut fields = serde_json::Map::new();
+    let line = match imported {
+        Ok(imported) => {
+            let loaded = imported.into_loaded();
+            fields = input_summary(Some(&args.input), &loaded);
+            summary(&args.output, &loaded)
+        }
+        Err(e) => {
+            report.warn(format!("the expansion is not a URDF robot: {e}"));
+            fields.insert("file".into(), args.input.display().to_string().into());
+            format!("wrote {} (the xacro expansion)", args.output.display())
+        }
+    };
+    fields.insert("output".into(), args.output.display().to_string().into());
+    fields.insert("output_format".into(), "urdf".into());
+    fields.insert("bytes".into(), file_size(&args.output).into());
+    fields.insert("files_read".into(), expansion.files.len().into());
+    report.finish(&line, fields)
 }
 
 /// The line printed on success: what was written, and its node, mesh and joint counts.

@@ -265,6 +265,10 @@ pub enum LoadError {
         #[source]
         source: Box<LoadError>,
     },
+    /// A xacro file could not be expanded (its message names the file and line).
+    #[cfg(feature = "urdf")]
+    #[error(transparent)]
+    Xacro(#[from] crate::xacro::XacroError),
 }
 
 /// Shorthand for `Result<T, LoadError>`.

@@ -1,6 +1,6 @@
 //! Options for loading: which scene, where external files may come from, size limits.
 
-use std::collections::HashMap;
+use std::collections::{BTreeMap, HashMap};
 use std::path::PathBuf;
 
 /// Which of a file's scenes to load.
@@ -158,6 +158,11 @@ pub struct LoadOptions {
     /// already (glTF, RON, STL/OBJ/COLLADA as loaded) are unchanged. Off by default: link
     /// poses are exactly the file's. `armature render`, `view` and `convert` to glTF set it.
     pub y_up: bool,
+    /// Arguments of a xacro file (`$(arg NAME)`), by name: the CLI's
+    /// `--xacro-arg NAME=VALUE`. They win over the defaults of the file's `xacro:arg`
+    /// declarations, as `name:=value` does on ROS xacro's command line. Only `.xacro`
+    /// files read them.
+    pub xacro_args: BTreeMap<String, String>,
 }
 
 impl LoadOptions {
