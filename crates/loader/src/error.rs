@@ -249,6 +249,10 @@ pub enum LoadError {
     #[cfg(feature = "urdf")]
     #[error(transparent)]
     Urdf(#[from] UrdfError),
+    /// An MJCF model could not be loaded.
+    #[cfg(feature = "mjcf")]
+    #[error(transparent)]
+    Mjcf(#[from] crate::mjcf::MjcfError),
 }
 
 /// Shorthand for `Result<T, LoadError>`.

@@ -24,6 +24,9 @@
 //!   robot joints; [`ron::save`] writes it back exactly (see [the format reference](crate::ron::format_reference)).
 //! * `urdf` (feature `urdf`, on by default): URDF robots (`.urdf`), one node per link with
 //!   a [`Joint`](armature_kinematics::Joint) component per joint.
+//! * `mjcf` (feature `mjcf`, on by default): MuJoCo MJCF models (`<mujoco>` files, `.xml`
+//!   or `.mjcf`), one node per body posed exactly as MuJoCo's `mj_kinematics`, set from
+//!   MuJoCo's qpos vector or a keyframe (`mjcf::set_qpos`, `mjcf::set_keyframe`).
 //!
 //! ```
 //! use armature_loader::{load_bytes, LoadOptions};
@@ -55,6 +58,8 @@ mod loaded;
 #[cfg(feature = "urdf")]
 pub mod meshes;
 mod mimic;
+#[cfg(feature = "mjcf")]
+pub mod mjcf;
 mod options;
 mod paths;
 pub mod ron;

@@ -20,6 +20,10 @@ use crate::options::LoadOptions;
 pub fn load(path: impl AsRef<Path>, opts: &LoadOptions) -> Result<Loaded> {
     let path = path.as_ref();
     let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("");
+    #[cfg(feature = "mjcf")]
+    if ext.eq_ignore_ascii_case("xml") {
+        return load_xml(path, opts);
+    }
     let format = Format::from_extension(ext).ok_or_else(|| LoadError::UnsupportedFormat {
         extension: ext.to_owned(),
     })?;
@@ -46,6 +50,36 @@ pub fn load(path: impl AsRef<Path>, opts: &LoadOptions) -> Result<Loaded> {
         #[cfg(not(feature = "urdf"))]
         Format::Stl | Format::Obj | Format::Collada => Err(LoadError::UnsupportedFormat {
             extension: format!("{ext} (built without the `urdf` feature)"),
+        }),
+        #[cfg(feature = "mjcf")]
+        Format::Mjcf => crate::mjcf::load(path, opts),
+        #[cfg(not(feature = "mjcf"))]
+        Format::Mjcf => Err(LoadError::UnsupportedFormat {
+            extension: format!("{ext} (built without the `mjcf` feature)"),
+        }),
+    }
+}
+
+/// A `.xml` file, by its root element: `<mujoco>` is MJCF, `<robot>` URDF.
+#[cfg(feature = "mjcf")]
+fn load_xml(path: &Path, opts: &LoadOptions) -> Result<Loaded> {
+    use std::io::Read as _;
+    let mut head = Vec::with_capacity(4096);
+    std::fs::File::open(path)
+        .and_then(|f| f.take(64 << 10).read_to_end(&mut head))
+        .map_err(|e| LoadError::io(path, e))?;
+    match crate::mjcf::root_element(&head).as_deref() {
+        Some("mujoco") => crate::mjcf::load(path, opts),
+        Some("robot") => crate::urdf::load(path, &crate::urdf::UrdfOptions::for_load(opts))
+            .map(crate::urdf::Imported::into_loaded)
+            .map_err(Into::into),
+        root => Err(LoadError::UnsupportedFormat {
+            extension: match root {
+                Some(r) => format!(
+                    "xml with the root element <{r}> (a .xml file loads as MJCF when its root is <mujoco>, as URDF when it is <robot>)"
+                ),
+                None => "xml without a root element".to_owned(),
+            },
         }),
     }
 }
@@ -90,6 +124,24 @@ pub fn load_bytes_as(
                 "{format} from bytes (mesh files open from their path: load(\"part.dae\"))"
             ),
         }),
+        #[cfg(feature = "mjcf")]
+        Format::Mjcf => {
+            let text = std::str::from_utf8(bytes).map_err(|e| crate::mjcf::MjcfError::Invalid {
+                file: "<bytes>".into(),
+                line: 0,
+                element: "the file".into(),
+                message: format!("not UTF-8 text: {e}"),
+            })?;
+            let mut o = opts.clone();
+            if o.root.is_none() {
+                o.root = base.map(Path::to_owned);
+            }
+            crate::mjcf::from_str(text, base, &o)
+        }
+        #[cfg(not(feature = "mjcf"))]
+        Format::Mjcf => Err(LoadError::UnsupportedFormat {
+            extension: "mjcf (built without the `mjcf` feature)".to_owned(),
+        }),
     }
 }
 
@@ -101,6 +153,8 @@ pub fn sniff(bytes: &[u8]) -> Option<Format> {
     let body = bytes.strip_prefix(b"\xEF\xBB\xBF").unwrap_or(bytes);
     match body.iter().find(|b| !b.is_ascii_whitespace()) {
         Some(b'{') => Some(Format::Gltf),
+        #[cfg(feature = "mjcf")]
+        Some(b'<') if crate::mjcf::is_mjcf(body) => Some(Format::Mjcf),
         _ => None,
     }
 }

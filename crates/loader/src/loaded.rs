@@ -27,6 +27,9 @@ pub enum Format {
     /// A COLLADA mesh (`.dae`), opened on its own: y-up metres, as its `<up_axis>` and
     /// `<unit>` say (feature `urdf`).
     Collada,
+    /// A MuJoCo MJCF model (`.mjcf`, or `.xml` whose root element is `<mujoco>`), see
+    /// `crate::mjcf` (feature `mjcf`).
+    Mjcf,
 }
 
 /// The format's usual name, for messages: `glTF`, `GLB`, `RON`, `URDF`, `STL`, `OBJ`,
@@ -41,6 +44,7 @@ impl std::fmt::Display for Format {
             Format::Stl => "STL",
             Format::Obj => "OBJ",
             Format::Collada => "COLLADA",
+            Format::Mjcf => "MJCF",
         })
     }
 }
@@ -56,6 +60,7 @@ impl Format {
             "stl" => Some(Format::Stl),
             "obj" => Some(Format::Obj),
             "dae" => Some(Format::Collada),
+            "mjcf" => Some(Format::Mjcf),
             _ => None,
         }
     }

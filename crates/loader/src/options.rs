@@ -123,6 +123,10 @@ pub struct LoadOptions {
     /// (`Loaded::textures` is all `None`), which is faster when only the hierarchy
     /// matters. Off by default: images are decoded into textures.
     pub skip_images: bool,
+    /// The geom groups of an MJCF model to draw (MuJoCo's `group`, e.g. `[0, 1, 2]`; the
+    /// CLI's `--mjcf-groups`). `None` (default): every group. Geoms of other groups
+    /// keep their nodes but draw nothing.
+    pub mjcf_groups: Option<Vec<i32>>,
 }
 
 impl LoadOptions {

@@ -1,0 +1,229 @@
+//! The MJCF samples of `../shared/mjcf-samples` against MuJoCo's own body poses (MuJoCo
+//! 4.2.0, `mj_kinematics`) at every configuration listed, and the generated cases in
+//! `tests/data/mjcf_random.json` (more random qpos per sample, from the same MuJoCo):
+//! every body's world pose within 1e-5 through the scene (single precision), and within
+//! 1e-9 through `MjcfModel::world_poses` (double precision). Joints (order, qpos
+//! addresses, ranges, qpos0) and keyframes are compared too.
+
+#![cfg(feature = "mjcf")]
+
+use std::path::Path;
+
+use armature_loader::mjcf::{self, MjcfModel};
+use armature_loader::{LoadOptions, Loaded};
+use armature_scenegraph::{NodeId, Scene};
+use serde_json::Value;
+
+fn samples() -> Option<std::path::PathBuf> {
+    armature_testdata::shared_dir("mjcf-samples")
+}
+
+fn load(path: &Path) -> Loaded {
+    armature_loader::load(path, &LoadOptions::default())
+        .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
+
+/// The node named `name` among the children of `parent` that is a body node.
+fn child_named(scene: &Scene, model: &MjcfModel, parent: NodeId, name: &str) -> NodeId {
+    let bodies: Vec<NodeId> = (0..model.bodies().len())
+        .filter_map(|i| model.body_node(i))
+        .collect();
+    let found: Vec<NodeId> = scene
+        .children(parent)
+        .unwrap()
+        .filter(|&c| scene.name(c).unwrap() == Some(name))
+        .collect();
+    assert!(!found.is_empty(), "no child {name:?}");
+    // The body comes before a geom or site of the same name.
+    assert!(
+        bodies.contains(&found[0]),
+        "{name:?}: the first child so named is the body"
+    );
+    found[0]
+}
+
+fn numbers(v: &Value) -> Vec<f64> {
+    v.as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect()
+}
+
+/// Poses the scene as `args` say (the `armature inspect` arguments of the case).
+fn pose(loaded: &mut Loaded, args: &[Value], qpos: &[f64]) {
+    let args: Vec<&str> = args.iter().map(|a| a.as_str().unwrap()).collect();
+    match args.as_slice() {
+        [] => {}
+        ["--keyframe", k] => mjcf::set_keyframe(&mut loaded.scene, k).unwrap(),
+        ["--qpos", q] => {
+            let q: Vec<f64> = serde_json::from_str(q).unwrap();
+            assert_eq!(q, qpos);
+            mjcf::set_qpos(&mut loaded.scene, &q).unwrap();
+        }
+        other => panic!("unknown case arguments {other:?}"),
+    }
+    loaded.scene.update();
+}
+
+fn check_case(loaded: &mut Loaded, case: &Value, what: &str) -> usize {
+    let qpos = numbers(&case["qpos"]);
+    pose(loaded, case["args"].as_array().unwrap(), &qpos);
+    let model = mjcf::model(&loaded.scene).unwrap().clone();
+    let exact = model.world_poses(&qpos).unwrap();
+    let scene = &loaded.scene;
+    let world_node = model.body_node(0).unwrap();
+    assert_eq!(scene.name(world_node).unwrap(), Some("world"));
+    let mut nodes = vec![world_node];
+    let mut checked = 0;
+    for (i, b) in case["bodies"].as_array().unwrap().iter().enumerate() {
+        let name = b["name"].as_str().unwrap();
+        let expected = numbers(&b["world"]);
+        let node = if i == 0 {
+            world_node
+        } else {
+            let parent = b["parent"].as_str().unwrap();
+            let pi = model
+                .bodies()
+                .iter()
+                .position(|x| x.name == parent)
+                .unwrap();
+            child_named(scene, &model, nodes[pi], name)
+        };
+        assert_eq!(model.bodies()[i].name, name, "{what}: body order");
+        nodes.push(node);
+        if i == 0 {
+            nodes.pop();
+        }
+        let got = glam::Mat4::from(scene.world(node).unwrap()).to_cols_array();
+        let e64 = exact[i].to_cols_array();
+        for k in 0..16 {
+            let tol = if (12..15).contains(&k) {
+                1e-5 * expected[k].abs().max(1.0)
+            } else {
+                1e-5
+            };
+            assert!(
+                (got[k] as f64 - expected[k]).abs() <= tol,
+                "{what}: body {name:?} entry {k}: {} vs MuJoCo's {}",
+                got[k],
+                expected[k]
+            );
+            assert!(
+                (e64[k] - expected[k]).abs() <= 1e-9 * expected[k].abs().max(1.0),
+                "{what}: body {name:?} entry {k} (double precision): {} vs MuJoCo's {}",
+                e64[k],
+                expected[k]
+            );
+        }
+        checked += 1;
+    }
+    checked
+}
+
+fn check_model(root: &Path, expected: &Value) -> usize {
+    let file = root.join(expected["model"].as_str().unwrap());
+    let mut loaded = load(&file);
+    assert_eq!(loaded.format, armature_loader::Format::Mjcf);
+    let model = mjcf::model(&loaded.scene).unwrap().clone();
+    let what = file.display().to_string();
+    assert_eq!(
+        model.nq() as u64,
+        expected["nq"].as_u64().unwrap(),
+        "{what}: nq"
+    );
+    assert_eq!(
+        model.bodies().len() as u64,
+        expected["nbody"].as_u64().unwrap(),
+        "{what}"
+    );
+    let joints = expected["joints"].as_array().unwrap();
+    assert_eq!(model.joints().len(), joints.len(), "{what}: joints");
+    for (j, e) in model.joints().iter().zip(joints) {
+        assert_eq!(j.name.as_deref(), e["name"].as_str(), "{what}");
+        assert_eq!(j.kind.name(), e["type"].as_str().unwrap(), "{what}");
+        assert_eq!(model.bodies()[j.body].name, e["body"].as_str().unwrap());
+        assert_eq!(j.qpos_adr as u64, e["qpos_adr"].as_u64().unwrap());
+        let q0 = numbers(&e["qpos0"]);
+        assert_eq!(j.qpos0.len(), q0.len());
+        for (a, b) in j.qpos0.iter().zip(&q0) {
+            assert!(
+                (a - b).abs() < 1e-9,
+                "{what}: joint {:?} qpos0 {a} vs {b}",
+                j.name
+            );
+        }
+        match (&j.range, e["range"].as_array()) {
+            (None, None) => {}
+            (Some(r), Some(er)) => {
+                for (a, b) in r.iter().zip(er) {
+                    assert!(
+                        (a - b.as_f64().unwrap()).abs() < 1e-9,
+                        "{what}: {:?} range",
+                        j.name
+                    );
+                }
+            }
+            (r, er) => panic!("{what}: joint {:?}: range {r:?} vs {er:?}", j.name),
+        }
+    }
+    let keys = expected["keyframes"].as_array().unwrap();
+    assert_eq!(model.keyframes().len(), keys.len(), "{what}: keyframes");
+    for (k, e) in model.keyframes().iter().zip(keys) {
+        assert_eq!(k.name.as_deref(), e["name"].as_str());
+        let q = numbers(&e["qpos"]);
+        assert!(
+            k.qpos.iter().zip(&q).all(|(a, b)| (a - b).abs() < 1e-9),
+            "{what}: key {:?}",
+            k.name
+        );
+    }
+    let mut checked = 0;
+    for case in expected["cases"].as_array().unwrap() {
+        let label = format!("{what} ({})", case["label"].as_str().unwrap());
+        checked += check_case(&mut loaded, case, &label);
+    }
+    checked
+}
+
+#[test]
+fn every_sample_matches_mujoco_at_every_listed_qpos() {
+    let Some(root) = samples() else { return };
+    let mut files = Vec::new();
+    let mut stack = vec![root.join("expected")];
+    while let Some(d) = stack.pop() {
+        for e in std::fs::read_dir(&d).unwrap() {
+            let p = e.unwrap().path();
+            if p.is_dir() {
+                stack.push(p);
+            } else if p.extension().is_some_and(|x| x == "json") {
+                files.push(p);
+            }
+        }
+    }
+    files.sort();
+    assert_eq!(files.len(), 13, "the README lists 13 models");
+    let mut bodies = 0;
+    for f in &files {
+        let expected: Value = serde_json::from_str(&std::fs::read_to_string(f).unwrap()).unwrap();
+        bodies += check_model(&root, &expected);
+    }
+    assert!(bodies > 400, "{bodies} body poses compared");
+}
+
+#[test]
+fn generated_random_configurations_match_mujoco() {
+    let Some(root) = samples() else { return };
+    let data = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/mjcf_random.json");
+    let all: Value = serde_json::from_str(&std::fs::read_to_string(data).unwrap()).unwrap();
+    let mut bodies = 0;
+    for m in all["models"].as_array().unwrap() {
+        let file = root.join(m["model"].as_str().unwrap());
+        let mut loaded = load(&file);
+        for case in m["cases"].as_array().unwrap() {
+            let label = format!("{} ({})", file.display(), case["label"].as_str().unwrap());
+            bodies += check_case(&mut loaded, case, &label);
+        }
+    }
+    assert!(bodies > 500, "{bodies} body poses compared");
+}
