@@ -99,6 +99,10 @@ pub fn run(args: Args) -> Result<(), CliError> {
     let mut loaded = load(&args.input, &opts, upright)?;
     args.scene.check(Some(&args.input), &loaded)?;
     report.warn_all(&loaded.warnings);
+    args.load.mjcf.pose(Some(&args.input), &mut loaded)?;
+    if upright {
+        super::load_args::upright_mjcf(&mut loaded);
+    }
     if let Some(j) = &args.joints {
         super::joints::apply_json(&mut loaded.scene, j)?;
     }

@@ -87,7 +87,9 @@ pub fn run(args: Args) -> Result<(), CliError> {
     if args.scene.is_some()
         && matches!(
             loaded.format,
-            armature_loader::Format::Ron | armature_loader::Format::Urdf
+            armature_loader::Format::Ron
+                | armature_loader::Format::Urdf
+                | armature_loader::Format::Mjcf
         )
     {
         return Err(format!(
@@ -102,6 +104,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
     if !args.json {
         args.load.warn(&loaded.warnings);
     }
+    args.load.mjcf.pose(Some(&args.file), &mut loaded)?;
     if let Some(joints) = &args.joints {
         super::joints::apply_json(&mut loaded.scene, joints)?;
     }

@@ -20,6 +20,96 @@ pub struct LoadArgs {
     /// Print no warnings (only errors).
     #[arg(long, short = 'q')]
     pub quiet: bool,
+    /// `--qpos`, `--keyframe`, `--mjcf-groups` (MJCF models).
+    #[command(flatten)]
+    pub mjcf: MjcfArgs,
+}
+
+/// The MJCF flags: `--qpos '[…]'`, `--keyframe NAME|INDEX` and `--mjcf-groups 0,1,2`.
+#[derive(clap::Args, Clone, Debug, Default)]
+pub struct MjcfArgs {
+    /// MJCF: pose the model at MuJoCo's qpos, a JSON array of nq numbers in qpos order
+    /// (hinge radians, slide metres, ball [w,x,y,z], free [x,y,z,w,x,y,z]), whatever
+    /// <compiler angle> says. Default: qpos0 (every body at its XML pose).
+    #[arg(long, value_name = "JSON", allow_hyphen_values = true)]
+    pub qpos: Option<String>,
+    /// MJCF: pose the model at a <keyframe> key, by name, else by index.
+    #[arg(long, value_name = "NAME|INDEX", conflicts_with = "qpos")]
+    pub keyframe: Option<String>,
+    /// MJCF: draw only the geoms of these groups (e.g. 0,1,2); default: every group.
+    #[arg(long = "mjcf-groups", value_name = "G,G,...", value_parser = parse_groups)]
+    pub mjcf_groups: Option<MjcfGroups>,
+}
+
+/// Turns an MJCF model from MuJoCo's z-up to glTF's y-up (its `world` node gets
+/// `Rx(−90°)`, as a URDF's root link for drawing); other formats are left alone.
+pub fn upright_mjcf(loaded: &mut Loaded) {
+    if loaded.format != Format::Mjcf {
+        return;
+    }
+    let world = armature_loader::mjcf::model(&loaded.scene).and_then(|m| m.body_node(0));
+    if let Some(world) = world {
+        let r = armature_scenegraph::Transform::from_rotation(glam::Quat::from_rotation_x(
+            -std::f32::consts::FRAC_PI_2,
+        ));
+        if loaded.scene.set_local(world, r).is_ok() {
+            loaded.scene.update();
+        }
+    }
+}
+
+/// The geom groups of `--mjcf-groups`.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct MjcfGroups(pub Vec<i32>);
+
+/// Parses `0,1,2` (integers separated by commas).
+pub fn parse_groups(s: &str) -> Result<MjcfGroups, String> {
+    s.split(',')
+        .map(|g| {
+            g.trim().parse::<i32>().map_err(|_| {
+                format!(
+                    "--mjcf-groups takes geom groups separated by commas (e.g. 0,1,2), not {s:?}"
+                )
+            })
+        })
+        .collect::<Result<Vec<_>, _>>()
+        .map(MjcfGroups)
+}
+
+impl MjcfArgs {
+    /// Poses an MJCF model at `--qpos` or `--keyframe` (and updates its world
+    /// matrices); nothing without them.
+    ///
+    /// # Errors
+    /// One line: a flag given for a file that is not MJCF, a qpos that is not a JSON
+    /// array of nq numbers, an unknown keyframe (the message names those there are).
+    pub fn pose(&self, file: Option<&Path>, loaded: &mut Loaded) -> Result<(), CliError> {
+        let flag = match (&self.qpos, &self.keyframe, &self.mjcf_groups) {
+            (Some(_), _, _) => "--qpos",
+            (None, Some(_), _) => "--keyframe",
+            (None, None, Some(_)) => "--mjcf-groups",
+            (None, None, None) => return Ok(()),
+        };
+        if loaded.format != Format::Mjcf {
+            let what = match file {
+                Some(f) => format!("{} is a {} file", f.display(), loaded.format),
+                None => "the built-in robot scene is not one".to_owned(),
+            };
+            return Err(format!("{flag} applies to MJCF models (<mujoco> files); {what}").into());
+        }
+        if let Some(q) = &self.qpos {
+            let qpos: Vec<f64> = serde_json::from_str(q).map_err(|_| {
+                format!("--qpos takes a JSON array of numbers (MuJoCo's qpos), not {q:?}")
+            })?;
+            armature_loader::mjcf::set_qpos(&mut loaded.scene, &qpos)
+                .map_err(|e| format!("--qpos: {e}"))?;
+        } else if let Some(k) = &self.keyframe {
+            armature_loader::mjcf::set_keyframe(&mut loaded.scene, k)
+                .map_err(|e| format!("--keyframe: {e}"))?;
+        }
+        loaded.scene.update();
+        Ok(())
+    }
 }
 
 impl LoadArgs {
@@ -31,6 +121,7 @@ impl LoadArgs {
     /// `opts` with the package folders added.
     pub fn apply(&self, mut opts: LoadOptions) -> LoadOptions {
         opts.package_paths.extend(self.package_paths());
+        opts.mjcf_groups = self.mjcf.mjcf_groups.clone().map(|g| g.0);
         opts
     }
 
@@ -130,12 +221,22 @@ mod tests {
                 ("robot".into(), dir.path().to_owned()),
             ],
             quiet: false,
+            ..Default::default()
         };
         assert_eq!(args.package_paths()["robot"], dir.path());
         let opts = args.apply(LoadOptions::default());
         assert_eq!(opts.package_paths.len(), 1);
         for bad in ["robot", "=x", "a/b=.", &format!("x={d}/missing")] {
             assert!(parse_package(bad).is_err(), "{bad}");
+        }
+    }
+
+    #[test]
+    fn mjcf_groups_parse() {
+        assert_eq!(parse_groups("0,1, 2").unwrap(), MjcfGroups(vec![0, 1, 2]));
+        assert_eq!(parse_groups("3").unwrap(), MjcfGroups(vec![3]));
+        for bad in ["", "0,,1", "a", "1.5"] {
+            assert!(parse_groups(bad).is_err(), "{bad}");
         }
     }
 }

@@ -239,6 +239,8 @@ pub fn load_with(
     };
     scene.check(file, &loaded)?;
     report.warn_all(&loaded.warnings);
+    flags.mjcf.pose(file, &mut loaded)?;
+    super::load_args::upright_mjcf(&mut loaded);
     if let Some(j) = joints {
         super::joints::apply_json(&mut loaded.scene, j)?;
     }

@@ -72,6 +72,16 @@ fn check_case(loaded: &mut Loaded, case: &Value, what: &str) -> usize {
     let model = mjcf::model(&loaded.scene).unwrap().clone();
     let exact = model.world_poses(&qpos).unwrap();
     let scene = &loaded.scene;
+    // The Armature joints (what --joints and the viewer move) agree with the pose.
+    for &(ji, node) in model.armature_joints() {
+        let joint = scene.get::<armature_kinematics::Joint>(node).unwrap();
+        let local = scene.local(node).unwrap().to_affine();
+        assert!(
+            joint.local_transform().to_affine().abs_diff_eq(local, 2e-5),
+            "{what}: joint {:?}",
+            model.joints()[ji].name
+        );
+    }
     let world_node = model.body_node(0).unwrap();
     assert_eq!(scene.name(world_node).unwrap(), Some("world"));
     let mut nodes = vec![world_node];

@@ -103,6 +103,8 @@ use crate::{Format, LoadError, LoadOptions, Loaded, NodeSource, SourceMap};
 pub struct MjcfModel {
     compiled: model::Compiled,
     body_nodes: Vec<NodeId>,
+    /// The joints that are Armature [`Joint`](armature_kinematics::Joint) components.
+    armature_joints: Vec<(usize, NodeId)>,
 }
 
 impl MjcfModel {
@@ -134,6 +136,17 @@ impl MjcfModel {
     /// The keyframes, each qpos completed from qpos0.
     pub fn keyframes(&self) -> &[Keyframe] {
         &self.compiled.keyframes
+    }
+
+    /// The joints that are Armature [`Joint`](armature_kinematics::Joint) components
+    /// (so `--joints`, inspect's joint list and the viewer's joint keys see them), as
+    /// (index into [`MjcfModel::joints`], the body node carrying it): a body's only
+    /// joint when it is a hinge or slide about the body origin (the Armature position is
+    /// the qpos value), or the free joint of a child of the world (floating, position
+    /// `x y z qx qy qz qw`). Bodies with several joints, ball joints and hinges about an
+    /// anchor off the body origin are posed through qpos only.
+    pub fn armature_joints(&self) -> &[(usize, NodeId)] {
+        &self.armature_joints
     }
 
     /// The scene node of body `index` (0: the world node).
@@ -232,6 +245,24 @@ impl MjcfModel {
                 .map_err(|e| {
                     MjcfError::Pose(format!("body {:?}: {e}", self.compiled.bodies[i].name))
                 })?;
+        }
+        // The Armature joints show the same configuration.
+        for &(ji, node) in &self.armature_joints {
+            let j = &self.compiled.joints[ji];
+            let a = j.qpos_adr;
+            let q = &qpos[a..a + j.kind.nq()];
+            let position: Vec<f32> = match j.kind {
+                JointType::Free => {
+                    let r = orientation::normalize4([q[3], q[4], q[5], q[6]]);
+                    [q[0], q[1], q[2], r.x, r.y, r.z, r.w]
+                        .map(|v| v as f32)
+                        .to_vec()
+                }
+                _ => q.iter().map(|&v| v as f32).collect(),
+            };
+            if let Ok(joint) = scene.get_mut::<armature_kinematics::Joint>(node) {
+                let _ = joint.set_position_unchecked(&position);
+            }
         }
         Ok(())
     }
@@ -394,6 +425,7 @@ fn import(
     let model = MjcfModel {
         compiled,
         body_nodes: built.body_nodes,
+        armature_joints: built.armature_joints,
     };
     scene
         .insert(world_node, model)

@@ -1,1 +1,686 @@
+//! Unit tests of the MJCF importer: structure and naming, defaults and frames, joints
+//! and qpos by hand, includes, meshes, errors and hostile input.
 
+use std::f64::consts::FRAC_PI_2;
+use std::path::Path;
+
+use armature_kinematics::{Joint, JointKind};
+use armature_scenegraph::{MeshRef, NodeId, Scene};
+use glam::{DVec3, Vec3, Vec3A};
+
+use super::*;
+use crate::{LoadError, LoadOptions};
+
+fn load_str(xml: &str) -> Loaded {
+    from_str(xml, None, &LoadOptions::default()).unwrap_or_else(|e| panic!("{e}"))
+}
+
+fn err_str(xml: &str) -> String {
+    match from_str(xml, None, &LoadOptions::default()) {
+        Ok(_) => panic!("loaded: {xml}"),
+        Err(e) => e.to_string(),
+    }
+}
+
+fn node(scene: &Scene, parent: NodeId, name: &str) -> NodeId {
+    scene
+        .children(parent)
+        .unwrap()
+        .find(|&c| scene.name(c).unwrap() == Some(name))
+        .unwrap_or_else(|| panic!("no child {name:?}"))
+}
+
+fn names(scene: &Scene, parent: NodeId) -> Vec<String> {
+    scene
+        .children(parent)
+        .unwrap()
+        .map(|c| scene.name(c).unwrap().unwrap().to_owned())
+        .collect()
+}
+
+fn world_pos(l: &Loaded, id: NodeId) -> Vec3A {
+    l.scene.world(id).unwrap().translation
+}
+
+fn near(a: Vec3A, b: [f32; 3]) -> bool {
+    (a - Vec3A::from(b)).length() < 1e-5
+}
+
+#[test]
+fn structure_and_names() {
+    let l = load_str(
+        r#"<mujoco model="m"><worldbody>
+            <geom type="plane" size="1 1 0.1"/>
+            <body name="torso" pos="0 0 1">
+              <geom name="torso" size="0.1"/>
+              <geom type="box" size="0.1 0.2 0.3"/>
+              <site name="hand"/>
+              <site/>
+              <body name="arm"><geom size="0.05"/></body>
+            </body>
+          </worldbody></mujoco>"#,
+    );
+    let s = &l.scene;
+    let m = model(s).unwrap();
+    assert_eq!(m.name(), Some("m"));
+    let world = m.body_node(0).unwrap();
+    assert_eq!(s.roots().collect::<Vec<_>>(), vec![world]);
+    assert_eq!(s.name(world).unwrap(), Some("world"));
+    assert_eq!(names(s, world), ["torso", "world/geom0"]);
+    let torso = node(s, world, "torso");
+    // Child bodies first, then geoms, then sites; the body comes before its namesake geom.
+    assert_eq!(
+        names(s, torso),
+        ["arm", "torso", "torso/geom1", "hand", "torso/site1"]
+    );
+    assert_eq!(names(s, node(s, torso, "arm")), ["arm/geom0"]);
+    assert!(near(world_pos(&l, torso), [0.0, 0.0, 1.0]));
+    assert_eq!(l.format, crate::Format::Mjcf);
+    // Geoms draw, sites and bodies do not.
+    let geom = s.children(torso).unwrap().nth(2).unwrap();
+    assert!(s.has::<MeshRef>(geom).unwrap());
+    assert!(!s.has::<MeshRef>(torso).unwrap());
+    assert!(!s.has::<MeshRef>(node(s, torso, "hand")).unwrap());
+}
+
+#[test]
+fn defaults_classes_childclass_and_frames() {
+    let l = load_str(
+        r#"<mujoco>
+          <compiler angle="radian"/>
+          <default>
+            <joint type="slide" axis="1 0 0"/>
+            <default class="a"><joint axis="0 1 0" range="-1 1"/>
+              <default class="b"><joint type="hinge" ref="0.5"/></default>
+            </default>
+          </default>
+          <worldbody>
+            <body name="p" childclass="b">
+              <joint name="j0"/>
+              <body name="q"><joint name="j1" class="a"/><joint name="j2" type="ball" range="0 1"/></body>
+              <frame pos="1 0 0" euler="0 0 1.5707963267948966" childclass="a">
+                <body name="r" pos="1 0 0"><joint name="j3" pos="0 1 0"/></body>
+              </frame>
+            </body>
+            <body name="s" class="a"><body name="t"><joint name="j4"/>
+              <frame euler="0 0 1.5707963267948966" pos="0 0 1"><joint name="jf" axis="1 0 0" pos="1 0 0"/></frame>
+            </body></body>
+          </worldbody></mujoco>"#,
+    );
+    let m = model(&l.scene).unwrap();
+    let j = |n: &str| {
+        m.joints()
+            .iter()
+            .find(|j| j.name.as_deref() == Some(n))
+            .unwrap()
+    };
+    // childclass b applies to the body's own joint: hinge, y axis, ref, range inherited.
+    assert_eq!(j("j0").kind, JointType::Hinge);
+    assert_eq!(j("j0").axis, [0.0, 1.0, 0.0]);
+    assert_eq!(j("j0").qpos0, [0.5]);
+    assert_eq!(j("j0").range, Some([-1.0, 1.0]));
+    // Its own class a: a slide (from main), y axis.
+    assert_eq!(j("j1").kind, JointType::Slide);
+    assert_eq!(j("j1").qpos0, [0.0]);
+    assert_eq!(j("j2").kind, JointType::Ball);
+    assert_eq!(j("j2").axis, [0.0, 0.0, 1.0]);
+    // The frame's childclass a reaches the body inside it: slide, y axis (in r's own
+    // frame: the frame placed r, not r's joints).
+    assert_eq!(j("j3").kind, JointType::Slide);
+    assert_eq!(j("j3").axis, [0.0, 1.0, 0.0]);
+    // A joint inside a frame: the frame turns its axis and moves its anchor.
+    let a = DVec3::from(j("jf").axis);
+    assert!((a - DVec3::new(0.0, 1.0, 0.0)).length() < 1e-12, "{a}");
+    let p = DVec3::from(j("jf").pos);
+    assert!((p - DVec3::new(0.0, 1.0, 1.0)).length() < 1e-12, "{p}");
+    // A body's class is its children's default when it has no childclass.
+    assert_eq!(j("j4").kind, JointType::Slide);
+    assert_eq!(j("j4").axis, [0.0, 1.0, 0.0]);
+    // qpos order: bodies in pre-order, joints in order: p, q, q, r, t.
+    let order: Vec<&str> = m
+        .joints()
+        .iter()
+        .map(|j| j.name.as_deref().unwrap())
+        .collect();
+    assert_eq!(order, ["j0", "j1", "j2", "j3", "j4", "jf"]);
+    let adr: Vec<usize> = m.joints().iter().map(|j| j.qpos_adr).collect();
+    assert_eq!(adr, [0, 1, 2, 6, 7, 8]);
+    assert_eq!(m.nq(), 9);
+    // The frame composes onto the body: frame (1,0,0) turned 90° about z, body at
+    // (1,0,0) in it → (1,1,0) in p.
+    let p = m.body_node(1).unwrap();
+    let r = node(&l.scene, p, "r");
+    assert!(near(world_pos(&l, r), [1.0, 1.0, 0.0]));
+}
+
+#[test]
+fn joint_motion_by_hand() {
+    // Hinge about y through (0, 0, 0.5) with ref 90°: at qpos0 the body is at its XML
+    // pose; at q = ref + 90° the body origin swings from 0.5 below the anchor to 0.5 in −x.
+    let xml = r#"<mujoco><worldbody>
+        <body name="a" pos="0 0 1">
+          <joint name="h" axis="0 1 0" pos="0 0 0.5" ref="90"/>
+          <body name="b" pos="0 0 -1"><joint name="s" type="slide" axis="0 0 2" ref="0.25"/></body>
+        </body>
+        <body name="f" pos="1 2 3"><freejoint name="free"/></body>
+      </worldbody></mujoco>"#;
+    let mut l = load_str(xml);
+    let m = model(&l.scene).unwrap().clone();
+    assert_eq!(m.qpos0()[..2], [FRAC_PI_2, 0.25]);
+    assert_eq!(m.qpos0()[2..], [1.0, 2.0, 3.0, 1.0, 0.0, 0.0, 0.0]);
+    let (a, b, f) = (
+        m.body_node(1).unwrap(),
+        m.body_node(2).unwrap(),
+        m.body_node(3).unwrap(),
+    );
+    assert!(near(world_pos(&l, a), [0.0, 0.0, 1.0]));
+    assert!(near(world_pos(&l, b), [0.0, 0.0, 0.0]));
+    set_qpos(
+        &mut l.scene,
+        &[FRAC_PI_2 * 2.0, 0.75, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 2.0],
+    )
+    .unwrap();
+    l.scene.update();
+    assert!(near(world_pos(&l, a), [-0.5, 0.0, 1.5]));
+    // b: 1 below a, then 0.5 along the (unit) axis; a turned by 90° about y: a's −z
+    // is world +x... a's frame: x→−z, z→x. b at a + R·(0, 0, −1 + 0.5) = a + (−0.5, 0, 0).
+    assert!(near(world_pos(&l, b), [-1.0, 0.0, 1.5]));
+    // Free: quaternion (0, 0, 0, 2) normalised: 180° about z, at the origin.
+    let w = l.scene.world(f).unwrap();
+    assert!(near(w.translation, [0.0, 0.0, 0.0]));
+    assert!(
+        w.transform_vector3a(Vec3A::X)
+            .abs_diff_eq(Vec3A::NEG_X, 1e-6)
+    );
+}
+
+#[test]
+fn armature_joints_agree_with_qpos() {
+    let xml = r#"<mujoco><worldbody>
+        <body name="a" pos="0 0 1" euler="10 20 30">
+          <joint name="h" axis="1 1 0" range="-90 90" ref="15"/>
+          <body name="b" pos="0.3 0 0"><joint name="s" type="slide" axis="0 1 1" ref="0.1"/>
+            <body name="c"><joint name="c1"/><joint name="c2" axis="1 0 0"/></body>
+            <body name="d"><joint name="anchored" pos="0 0 1"/></body>
+          </body>
+        </body>
+        <body name="f" pos="1 2 3"><freejoint name="free"/></body>
+      </worldbody></mujoco>"#;
+    let mut l = load_str(xml);
+    let m = model(&l.scene).unwrap().clone();
+    let names: Vec<String> = m
+        .armature_joints()
+        .iter()
+        .map(|&(j, _)| m.joints()[j].name.clone().unwrap())
+        .collect();
+    assert_eq!(
+        names,
+        ["h", "s", "free"],
+        "several joints or an anchor: qpos only"
+    );
+    let kind = |n: &str| {
+        l.scene
+            .iter::<Joint>()
+            .find(|(_, j)| j.name() == n)
+            .map(|(_, j)| j.kind())
+    };
+    assert_eq!(kind("h"), Some(JointKind::Revolute));
+    assert_eq!(kind("s"), Some(JointKind::Prismatic));
+    assert_eq!(kind("free"), Some(JointKind::Floating));
+    let qpos = [0.4, -0.2, 0.1, 0.2, 0.3, 1.0, 2.0, 3.0, 0.0, 1.0, 0.0, 0.0];
+    assert_eq!(qpos.len(), m.nq());
+    set_qpos(&mut l.scene, &qpos).unwrap();
+    for &(ji, node) in m.armature_joints() {
+        let joint = l.scene.get::<Joint>(node).unwrap();
+        let local = l.scene.local(node).unwrap().to_affine();
+        assert!(
+            joint.local_transform().to_affine().abs_diff_eq(local, 1e-5),
+            "joint {:?}",
+            m.joints()[ji].name
+        );
+        if m.joints()[ji].kind != JointType::Free {
+            assert_eq!(joint.position()[0], qpos[m.joints()[ji].qpos_adr] as f32);
+        }
+    }
+    // And at qpos0, the Armature position is qpos0 (ref, not 0).
+    let l = load_str(xml);
+    let h = l
+        .scene
+        .iter::<Joint>()
+        .find(|(_, j)| j.name() == "h")
+        .unwrap()
+        .1;
+    assert!((h.value() - 15f32.to_radians()).abs() < 1e-6);
+    let a = model(&l.scene).unwrap().body_node(1).unwrap();
+    assert!(
+        h.local_transform()
+            .to_affine()
+            .abs_diff_eq(l.scene.local(a).unwrap().to_affine(), 1e-6)
+    );
+}
+
+#[test]
+fn fromto_geoms() {
+    let l = load_str(
+        r#"<mujoco><worldbody><body name="b">
+          <geom name="c" type="capsule" fromto="0 0 0 0 0 -2" size="0.1"/>
+          <geom name="x" type="box" fromto="0 0 0 2 0 0" size="0.1"/>
+        </body></worldbody></mujoco>"#,
+    );
+    let m = model(&l.scene).unwrap();
+    let b = m.body_node(1).unwrap();
+    let c = node(&l.scene, b, "c");
+    let w = l.scene.world(c).unwrap();
+    assert!(near(w.translation, [0.0, 0.0, -1.0]));
+    // The geom's z is MuJoCo's `from − to` direction: (0, 0, 2), so +z.
+    assert!(w.transform_vector3a(Vec3A::Z).abs_diff_eq(Vec3A::Z, 1e-6));
+    let x = node(&l.scene, b, "x");
+    let wx = l.scene.world(x).unwrap();
+    assert!(
+        wx.transform_vector3a(Vec3A::Z)
+            .abs_diff_eq(Vec3A::NEG_X, 1e-6)
+    );
+    let bounds = |id| armature_scenegraph::deform::node_world_bounds(&l.scene, id).unwrap();
+    let bc = bounds(c);
+    assert!(
+        (bc.min.z + 2.1).abs() < 1e-4 && (bc.max.z - 0.1).abs() < 1e-4,
+        "{bc:?}"
+    );
+    // A box by fromto: half-sizes (0.1, 0.1, half-length 1), along x.
+    let bx = bounds(node(&l.scene, b, "x"));
+    assert!(
+        (bx.max.x - 2.0).abs() < 1e-5 && bx.min.x.abs() < 1e-5,
+        "{bx:?}"
+    );
+    assert!(
+        (bx.max.y - 0.1).abs() < 1e-5 && (bx.max.z - 0.1).abs() < 1e-5,
+        "{bx:?}"
+    );
+}
+
+#[test]
+fn colours_from_rgba_material_or_grey() {
+    let l = load_str(
+        r#"<mujoco>
+          <asset><material name="red" rgba="1 0 0 1"/></asset>
+          <worldbody>
+            <geom name="a" size="1" material="red"/>
+            <geom name="b" size="1" material="red" rgba="0 0 1 0.5"/>
+            <geom name="c" size="1"/>
+          </worldbody></mujoco>"#,
+    );
+    let s = &l.scene;
+    let world = model(s).unwrap().body_node(0).unwrap();
+    let colour = |n: &str| {
+        let MeshRef(m) = *s.get::<MeshRef>(node(s, world, n)).unwrap();
+        let mat = s.assets.meshes[m].primitives[0].material.unwrap();
+        s.assets.materials[mat].base_color.to_array()
+    };
+    assert_eq!(colour("a"), [1.0, 0.0, 0.0, 1.0]);
+    assert_eq!(colour("b"), [0.0, 0.0, 1.0, 0.5]);
+    assert_eq!(colour("c"), [0.5, 0.5, 0.5, 1.0]);
+}
+
+#[test]
+fn geom_groups_choose_what_is_drawn() {
+    let xml = r#"<mujoco><worldbody>
+        <geom name="g0" size="1"/><geom name="g3" size="1" group="3"/>
+      </worldbody></mujoco>"#;
+    let opts = LoadOptions {
+        mjcf_groups: Some(vec![0, 1, 2]),
+        ..Default::default()
+    };
+    let l = from_str(xml, None, &opts).unwrap();
+    let s = &l.scene;
+    let w = model(s).unwrap().body_node(0).unwrap();
+    assert!(s.has::<MeshRef>(node(s, w, "g0")).unwrap());
+    assert!(
+        !s.has::<MeshRef>(node(s, w, "g3")).unwrap(),
+        "node kept, not drawn"
+    );
+    let all = load_str(xml);
+    let w = model(&all.scene).unwrap().body_node(0).unwrap();
+    assert!(all.scene.has::<MeshRef>(node(&all.scene, w, "g3")).unwrap());
+}
+
+#[test]
+fn qpos_and_keyframes() {
+    let xml = r#"<mujoco><worldbody>
+        <body name="a"><joint name="h" ref="30"/><joint name="s" type="slide"/></body>
+      </worldbody>
+      <keyframe><key name="k" qpos="0.1"/><key/></keyframe></mujoco>"#;
+    let mut l = load_str(xml);
+    let m = model(&l.scene).unwrap().clone();
+    assert_eq!(m.keyframes()[0].qpos, [0.1, 0.0]);
+    assert_eq!(m.keyframes()[1].qpos, m.qpos0());
+    assert_eq!(m.keyframe("k").unwrap().qpos, [0.1, 0.0]);
+    assert_eq!(m.keyframe("1").unwrap().name, None);
+    let e = m.keyframe("nope").unwrap_err().to_string();
+    assert!(e.contains("\"nope\"") && e.contains("0 \"k\", 1"), "{e}");
+    let a = m.body_node(1).unwrap();
+    let before = l.scene.local(a).unwrap();
+    for bad in [vec![0.0], vec![0.0, f64::NAN], vec![0.0; 3]] {
+        assert!(matches!(
+            set_qpos(&mut l.scene, &bad),
+            Err(MjcfError::Pose(_))
+        ));
+        assert_eq!(
+            l.scene.local(a).unwrap(),
+            before,
+            "a refused qpos changes nothing"
+        );
+    }
+    assert!(set_keyframe(&mut l.scene, "x").is_err());
+    set_keyframe(&mut l.scene, "k").unwrap();
+    assert!(model(&l.scene).is_some(), "the model stays on the scene");
+    assert!(matches!(
+        set_qpos(&mut Scene::new(), &[]),
+        Err(MjcfError::NoModel)
+    ));
+}
+
+#[test]
+fn bad_input_is_one_line_naming_file_and_element() {
+    let cases = [
+        (
+            r#"<mujoco><worldbody><body name="b"><joint name="j" type="screw"/></body></worldbody></mujoco>"#,
+            r#"<joint name="j">: unknown joint type "screw""#,
+        ),
+        (
+            r#"<mujoco><worldbody><body name="b" quat="1 0 0"/></worldbody></mujoco>"#,
+            r#"<body name="b">: quat takes 4 numbers, not 3"#,
+        ),
+        (
+            r#"<mujoco><worldbody><body name="b" quat="1 0 0 0" euler="0 0 1"/></worldbody></mujoco>"#,
+            "multiple orientation specifiers",
+        ),
+        (
+            r#"<mujoco><worldbody><body name="b" quat="0 0 0 0"/></worldbody></mujoco>"#,
+            "zero quaternion",
+        ),
+        (
+            r#"<mujoco><worldbody><geom class="nope"/></worldbody></mujoco>"#,
+            r#"unknown default class "nope""#,
+        ),
+        (
+            r#"<mujoco><worldbody><joint/></worldbody></mujoco>"#,
+            "world body cannot have joints",
+        ),
+        (r#"<mujoco><compiler angle="grad"/></mujoco>"#, "angle is"),
+        (r#"<mujoco><compiler eulerseq="xyw"/></mujoco>"#, "eulerseq"),
+        (
+            r#"<mujoco><worldbody><body><joint type="ball"/><joint/></body></worldbody></mujoco>"#,
+            "ball followed by rotation",
+        ),
+        (
+            r#"<mujoco><worldbody><body><freejoint/><joint/></body></worldbody></mujoco>"#,
+            "free joint must be the only joint",
+        ),
+        (
+            r#"<mujoco><worldbody><geom type="sphere" fromto="0 0 0 1 0 0"/></worldbody></mujoco>"#,
+            "fromto requires",
+        ),
+        (
+            r#"<mujoco><worldbody><body pos="1 x 0"/></worldbody></mujoco>"#,
+            "not a finite number",
+        ),
+        (
+            r#"<robot name="r"/>"#,
+            "root element of an MJCF file is <mujoco>",
+        ),
+        (r#"<mujoco><worldbody></mujoco>"#, "malformed XML"),
+        (
+            r#"<mujoco><worldbody/><keyframe><key qpos="1 2"/></keyframe></mujoco>"#,
+            "more than the model's nq = 0",
+        ),
+        (
+            r#"<mujoco><compiler autolimits="false"/><worldbody><body><joint range="0 1"/></body></worldbody></mujoco>"#,
+            "range but no limited",
+        ),
+    ];
+    for (xml, expected) in cases {
+        let e = err_str(xml);
+        assert!(e.contains(expected), "{e}\n  does not contain {expected:?}");
+        assert!(e.starts_with("<string>:"), "{e}: names the file");
+        assert!(!e.contains('\n'), "{e}: one line");
+    }
+}
+
+fn write(dir: &Path, name: &str, text: &str) {
+    let p = dir.join(name);
+    std::fs::create_dir_all(p.parent().unwrap()).unwrap();
+    std::fs::write(p, text).unwrap();
+}
+
+fn load_file(path: &Path) -> Result<Loaded, LoadError> {
+    crate::load(path, &LoadOptions::default())
+}
+
+#[test]
+fn includes_are_relative_to_the_main_file_and_cycles_refused() {
+    let d = tempfile::tempdir().unwrap();
+    let root = d.path();
+    write(
+        root,
+        "main.xml",
+        r#"<mujoco><include file="parts/a.xml"/><worldbody><body name="m"><include file="parts/body.xml"/></body></worldbody></mujoco>"#,
+    );
+    // a.xml includes parts/b.xml: relative to the main file's folder, not a.xml's.
+    write(
+        root,
+        "parts/a.xml",
+        r#"<mujoco><include file="parts/b.xml"/></mujoco>"#,
+    );
+    write(
+        root,
+        "parts/b.xml",
+        r#"<mujoco><default><joint type="slide"/></default></mujoco>"#,
+    );
+    write(
+        root,
+        "parts/body.xml",
+        r#"<mujoco><joint name="j"/><geom size="1"/></mujoco>"#,
+    );
+    let l = load_file(&root.join("main.xml")).unwrap();
+    let m = model(&l.scene).unwrap();
+    assert_eq!(m.joints()[0].kind, JointType::Slide);
+    assert_eq!(m.joints()[0].name.as_deref(), Some("j"));
+
+    write(
+        root,
+        "cycle.xml",
+        r#"<mujoco><include file="c2.xml"/></mujoco>"#,
+    );
+    write(
+        root,
+        "c2.xml",
+        r#"<mujoco><include file="cycle.xml"/></mujoco>"#,
+    );
+    let e = load_file(&root.join("cycle.xml")).unwrap_err().to_string();
+    assert!(
+        e.contains("include cycle") && e.contains("c2.xml:1: <include file=\"cycle.xml\">"),
+        "{e}"
+    );
+
+    write(
+        root,
+        "missing.xml",
+        r#"<mujoco><include file="nope.xml"/></mujoco>"#,
+    );
+    let e = load_file(&root.join("missing.xml"))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("missing.xml:1: <include file=\"nope.xml\">") && e.contains("does not exist"),
+        "{e}"
+    );
+
+    write(
+        root,
+        "out.xml",
+        r#"<mujoco><include file="../elsewhere.xml"/></mujoco>"#,
+    );
+    let e = load_file(&root.join("out.xml")).unwrap_err().to_string();
+    assert!(
+        e.contains("<include file=\"../elsewhere.xml\">") && e.contains("refused"),
+        "{e}"
+    );
+}
+
+#[test]
+fn xml_extension_is_sniffed_and_mjcf_extension_known() {
+    let d = tempfile::tempdir().unwrap();
+    write(
+        d.path(),
+        "a.xml",
+        "<?xml version='1.0'?>\n<!-- x -->\n<mujoco><worldbody/></mujoco>",
+    );
+    write(d.path(), "b.MJCF", "<mujoco/>");
+    write(d.path(), "c.xml", "<scene/>");
+    assert_eq!(
+        load_file(&d.path().join("a.xml")).unwrap().format,
+        crate::Format::Mjcf
+    );
+    assert_eq!(
+        load_file(&d.path().join("b.MJCF")).unwrap().format,
+        crate::Format::Mjcf
+    );
+    let e = load_file(&d.path().join("c.xml")).unwrap_err().to_string();
+    assert!(e.contains("<scene>"), "{e}");
+    assert!(is_mjcf(
+        b"\xEF\xBB\xBF <?xml?><!DOCTYPE x><mujoco model='x'>"
+    ));
+    assert!(!is_mjcf(b"<mujocoX/>"));
+    let l = crate::load_bytes(
+        b"<mujoco><worldbody><body name='b'/></worldbody></mujoco>",
+        &LoadOptions::default(),
+    )
+    .unwrap();
+    assert_eq!(l.format, crate::Format::Mjcf);
+}
+
+#[test]
+fn stl_meshes_with_scale_refpos_refquat_and_trust() {
+    let d = tempfile::tempdir().unwrap();
+    let root = d.path();
+    let stl = "solid t\nfacet normal 0 0 1\nouter loop\nvertex 1 0 0\nvertex 2 0 0\nvertex 1 1 0\nendloop\nendfacet\nendsolid t\n";
+    write(root, "assets/tri.stl", stl);
+    write(
+        root,
+        "m.xml",
+        r#"<mujoco><compiler meshdir="assets"/>
+          <asset><mesh file="tri.stl" scale="2 3 1" refpos="1 0 0" refquat="0.7071067811865476 0 0 0.7071067811865476"/></asset>
+          <worldbody><geom name="g" type="mesh" mesh="tri" pos="0 0 5"/></worldbody></mujoco>"#,
+    );
+    let l = load_file(&root.join("m.xml")).unwrap();
+    let s = &l.scene;
+    let w = model(s).unwrap().body_node(0).unwrap();
+    let g = node(s, w, "g");
+    let MeshRef(mesh) = *s.get::<MeshRef>(g).unwrap();
+    let mut got: Vec<[i32; 3]> = s.assets.meshes[mesh].primitives[0]
+        .positions
+        .iter()
+        .map(|p| (*p * 1000.0).round().as_ivec3().to_array())
+        .collect();
+    got.sort_unstable();
+    got.dedup();
+    // v' = scale ⊙ (R(refquat)ᵀ (v − refpos)), R = 90° about z: Rᵀ(x, y) = (y, −x).
+    // (1,0,0) → (0,0) → (0,0,0); (2,0,0) → (1,0) → (0,−1) → (0,−3); (1,1,0) → (0,1) → (1,0) → (2,0).
+    assert_eq!(got, [[0, -3000, 0], [0, 0, 0], [2000, 0, 0]]);
+    let _ = Vec3::ZERO;
+
+    // A mesh outside the root is refused, naming the file and the element.
+    write(
+        root,
+        "bad.xml",
+        r#"<mujoco><asset><mesh name="x" file="../../etc/x.stl"/></asset><worldbody><geom type="mesh" mesh="x"/></worldbody></mujoco>"#,
+    );
+    let e = load_file(&root.join("bad.xml")).unwrap_err().to_string();
+    assert!(
+        e.contains("bad.xml:1: <mesh name=\"x\">") && e.contains("refused"),
+        "{e}"
+    );
+    // A missing mesh file is a warning.
+    write(
+        root,
+        "missing.xml",
+        r#"<mujoco><asset><mesh name="x" file="gone.stl"/></asset><worldbody><geom type="mesh" mesh="x"/></worldbody></mujoco>"#,
+    );
+    let l = load_file(&root.join("missing.xml")).unwrap();
+    assert!(
+        l.warnings.iter().any(|w| w.contains("gone.stl")),
+        "{:?}",
+        l.warnings
+    );
+}
+
+#[test]
+fn hostile_input() {
+    // Deep nesting: refused before it is parsed further.
+    let deep = format!(
+        "<mujoco><worldbody>{}{}</worldbody></mujoco>",
+        "<body>".repeat(500),
+        "</body>".repeat(500)
+    );
+    assert!(err_str(&deep).contains("deeper than"));
+    // A budget too small for the tree.
+    let opts = LoadOptions {
+        limits: crate::Limits {
+            max_memory_bytes: 100,
+            ..Default::default()
+        },
+        ..Default::default()
+    };
+    let e = from_str(
+        "<mujoco><worldbody><geom size='1'/></worldbody></mujoco>",
+        None,
+        &opts,
+    )
+    .unwrap_err();
+    assert!(
+        matches!(e, LoadError::Mjcf(MjcfError::Budget { .. })),
+        "{e}"
+    );
+    // Includes that multiply (each file includes the next twice) run into the budget.
+    let d = tempfile::tempdir().unwrap();
+    for i in 0..40 {
+        write(
+            d.path(),
+            &format!("f{i}.xml"),
+            &format!(
+                "<mujoco><include file=\"f{0}.xml\"/><include file=\"f{0}.xml\"/></mujoco>",
+                i + 1
+            ),
+        );
+    }
+    write(
+        d.path(),
+        "f40.xml",
+        "<mujoco><worldbody><geom size='1'/></worldbody></mujoco>",
+    );
+    let opts = LoadOptions {
+        limits: crate::Limits {
+            max_memory_bytes: 64 << 20,
+            ..Default::default()
+        },
+        ..Default::default()
+    };
+    let e = crate::load(d.path().join("f0.xml"), &opts).unwrap_err();
+    assert!(
+        matches!(e, LoadError::Mjcf(MjcfError::Budget { .. })),
+        "{e}"
+    );
+    // Garbage never panics.
+    for bad in [
+        "",
+        "<",
+        "<mujoco",
+        "<mujoco><worldbody><body pos='nan nan nan'/></worldbody></mujoco>",
+        "\u{0}\u{1}",
+    ] {
+        assert!(
+            from_str(bad, None, &LoadOptions::default()).is_err(),
+            "{bad:?}"
+        );
+    }
+}
