@@ -1,0 +1,335 @@
+//! The CLI on MJCF models: `inspect --json` with `--qpos` and `--keyframe` against
+//! MuJoCo's body poses in `../shared/mjcf-samples`, `--joints` on MJCF joints,
+//! `--mjcf-groups`, `convert model.xml out.glb`, and one-line errors.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use serde_json::Value;
+
+fn armature(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_armature"))
+        .args(args)
+        .output()
+        .expect("the binary runs")
+}
+
+fn ok_json(args: &[&str]) -> Value {
+    let out = armature(args);
+    assert!(
+        out.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).unwrap()
+}
+
+fn fails(args: &[&str], needle: &str) -> String {
+    let out = armature(args);
+    assert_eq!(out.status.code(), Some(1), "{args:?} should fail");
+    assert!(out.stdout.is_empty());
+    let err = String::from_utf8_lossy(&out.stderr).into_owned();
+    let lines: Vec<&str> = err.lines().filter(|l| !l.starts_with("warning:")).collect();
+    assert_eq!(lines.len(), 1, "one error line: {err}");
+    assert!(
+        lines[0].starts_with("error: ") && lines[0].contains(needle),
+        "{args:?}: {err} should mention {needle:?}"
+    );
+    assert!(!err.contains("panicked") && !err.contains("backtrace"));
+    err
+}
+
+fn samples() -> Option<PathBuf> {
+    armature_testdata::shared_dir("mjcf-samples")
+}
+
+fn numbers(v: &Value) -> Vec<f64> {
+    v.as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect()
+}
+
+/// The node index of each body of `bodies` (MuJoCo's list): the node of that name
+/// whose parent is the parent body's node.
+fn body_nodes(out: &Value, bodies: &[Value]) -> Vec<usize> {
+    let nodes = out["nodes"].as_array().unwrap();
+    let mut found: Vec<usize> = Vec::new();
+    for (i, b) in bodies.iter().enumerate() {
+        let name = b["name"].as_str().unwrap();
+        let parent = if i == 0 {
+            None
+        } else {
+            let p = b["parent"].as_str().unwrap();
+            let pi = bodies.iter().position(|x| x["name"] == p).unwrap();
+            Some(nodes[found[pi]]["index"].as_u64().unwrap())
+        };
+        let k = nodes
+            .iter()
+            .position(|n| n["name"] == name && n["parent"].as_u64() == parent)
+            .unwrap_or_else(|| panic!("no node {name:?} under {parent:?}"));
+        found.push(k);
+    }
+    found
+}
+
+fn assert_poses(out: &Value, case: &Value, what: &str) {
+    let bodies = case["bodies"].as_array().unwrap();
+    let nodes = out["nodes"].as_array().unwrap();
+    for (b, k) in bodies.iter().zip(body_nodes(out, bodies)) {
+        let got = numbers(&nodes[k]["world"]);
+        let expected = numbers(&b["world"]);
+        for i in 0..16 {
+            let tol = if (12..15).contains(&i) {
+                1e-5 * expected[i].abs().max(1.0)
+            } else {
+                1e-5
+            };
+            assert!(
+                (got[i] - expected[i]).abs() <= tol,
+                "{what}: body {} entry {i}: {} vs MuJoCo's {}",
+                b["name"],
+                got[i],
+                expected[i]
+            );
+        }
+    }
+}
+
+#[test]
+fn inspect_matches_mujoco_for_every_sample_case() {
+    let Some(root) = samples() else { return };
+    let mut models = 0;
+    let mut stack = vec![root.join("expected")];
+    while let Some(d) = stack.pop() {
+        for e in std::fs::read_dir(&d).unwrap() {
+            let p = e.unwrap().path();
+            if p.is_dir() {
+                stack.push(p);
+                continue;
+            }
+            let expected: Value =
+                serde_json::from_str(&std::fs::read_to_string(&p).unwrap()).unwrap();
+            let model = root.join(expected["model"].as_str().unwrap());
+            let model = model.to_str().unwrap();
+            for case in expected["cases"].as_array().unwrap() {
+                let mut args = vec!["inspect", "--json", model];
+                let extra: Vec<&str> = case["args"]
+                    .as_array()
+                    .unwrap()
+                    .iter()
+                    .map(|a| a.as_str().unwrap())
+                    .collect();
+                args.extend(&extra);
+                let out = ok_json(&args);
+                assert_eq!(out["format"], "mjcf");
+                assert_poses(&out, case, &format!("{model} {}", case["label"]));
+            }
+            models += 1;
+        }
+    }
+    assert_eq!(models, 13);
+}
+
+#[test]
+fn keyframes_by_name_with_spaces_and_by_index() {
+    let Some(root) = samples() else { return };
+    let model = root.join("menagerie/shadow_hand/right_hand_keyframes.xml");
+    let model = model.to_str().unwrap();
+    let expected: Value = serde_json::from_str(
+        &std::fs::read_to_string(
+            root.join("expected/menagerie/shadow_hand/right_hand_keyframes.xml.json"),
+        )
+        .unwrap(),
+    )
+    .unwrap();
+    let keys = expected["keyframes"].as_array().unwrap();
+    let named = keys
+        .iter()
+        .find(|k| k["name"].as_str().is_some_and(|n| n.contains(' ')))
+        .expect("a keyframe name with a space");
+    let name = named["name"].as_str().unwrap();
+    let by_name = ok_json(&["inspect", "--json", model, "--keyframe", name]);
+    let index = named["index"].as_u64().unwrap().to_string();
+    let by_index = ok_json(&["inspect", "--json", model, "--keyframe", &index]);
+    let qpos = serde_json::to_string(&named["qpos"]).unwrap();
+    let by_qpos = ok_json(&["inspect", "--json", model, "--qpos", &qpos]);
+    assert_eq!(by_name["nodes"], by_index["nodes"]);
+    for (a, b) in by_name["nodes"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .zip(by_qpos["nodes"].as_array().unwrap())
+    {
+        let (a, b) = (numbers(&a["world"]), numbers(&b["world"]));
+        assert!(a.iter().zip(&b).all(|(x, y)| (x - y).abs() < 1e-6));
+    }
+    fails(
+        &["inspect", model, "--keyframe", "no such key"],
+        "keyframe \"no such key\": the model's keyframes are 0 ",
+    );
+}
+
+fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
+    let p = dir.join(name);
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+const ARM: &str = r#"<mujoco model="arm">
+  <worldbody>
+    <geom name="floor" type="plane" size="1 1 0.1"/>
+    <body name="upper" pos="0 0 1">
+      <joint name="shoulder" axis="0 1 0" range="-90 90"/>
+      <geom name="upper" type="capsule" fromto="0 0 0 0.5 0 0" size="0.05"/>
+      <geom type="sphere" size="0.08" group="3"/>
+      <body name="lower" pos="0.5 0 0">
+        <joint name="elbow" axis="0 1 0"/>
+        <geom type="box" size="0.2 0.03 0.03" pos="0.2 0 0"/>
+      </body>
+    </body>
+  </worldbody>
+  <keyframe><key name="bent" qpos="0 1.5707963267948966"/></keyframe>
+</mujoco>"#;
+
+fn node<'a>(out: &'a Value, name: &str) -> &'a Value {
+    out["nodes"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|n| n["name"] == name)
+        .unwrap()
+}
+
+#[test]
+fn joints_groups_and_convert() {
+    let d = tempfile::tempdir().unwrap();
+    let f = write(d.path(), "arm.xml", ARM);
+    let f = f.to_str().unwrap();
+    let out = ok_json(&["inspect", "--json", f]);
+    let joints: Vec<&str> = out["joints"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|j| j["name"].as_str().unwrap())
+        .collect();
+    assert_eq!(joints, ["shoulder", "elbow"]);
+    assert_eq!(out["joints"][0]["type"], "revolute");
+    assert_eq!(out["joints"][1]["type"], "continuous");
+    // --joints moves MJCF joints by name, as --qpos does.
+    let by_joints = ok_json(&[
+        "inspect",
+        "--json",
+        f,
+        "--joints",
+        r#"{"elbow": 1.5707963267948966}"#,
+    ]);
+    let by_key = ok_json(&["inspect", "--json", f, "--keyframe", "bent"]);
+    let (a, b) = (
+        numbers(&node(&by_joints, "lower")["world"]),
+        numbers(&node(&by_key, "lower")["world"]),
+    );
+    assert!(a.iter().zip(&b).all(|(x, y)| (x - y).abs() < 1e-6));
+    // The elbow turned by 90° about y: the lower arm's x axis points down (−z).
+    let w = numbers(&node(&by_key, "lower")["world"]);
+    assert!((w[2] + 1.0).abs() < 1e-6, "{w:?}");
+    // --qpos then --joints: --joints wins for the joints it names.
+    let both = ok_json(&[
+        "inspect",
+        "--json",
+        f,
+        "--qpos",
+        "[0.5, 0.0]",
+        "--joints",
+        r#"{"elbow": 1.5707963267948966}"#,
+    ]);
+    assert!((numbers(&node(&both, "upper")["world"])[0] - 0.5f64.cos()).abs() < 1e-6);
+    // Groups: the group-3 sphere keeps its node but draws nothing.
+    let all = ok_json(&["inspect", "--json", f]);
+    let some = ok_json(&["inspect", "--json", f, "--mjcf-groups", "0,1,2"]);
+    assert_eq!(
+        all["nodes"].as_array().unwrap().len(),
+        some["nodes"].as_array().unwrap().len()
+    );
+    assert!(node(&all, "upper/geom1")["mesh"].is_number());
+    assert!(node(&some, "upper/geom1")["mesh"].is_null());
+    // convert writes a glTF scene.
+    let glb = d.path().join("arm.glb");
+    let out = armature(&["convert", f, glb.to_str().unwrap(), "--keyframe", "bent"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let back = ok_json(&["inspect", "--json", glb.to_str().unwrap()]);
+    assert_eq!(back["format"], "glb");
+    let names: Vec<&str> = back["nodes"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter_map(|n| n["name"].as_str())
+        .collect();
+    for n in ["world", "upper", "lower", "floor", "lower/geom0"] {
+        assert!(names.contains(&n), "{n} in {names:?}");
+    }
+    // An .mjcf file loads the same.
+    let m = write(d.path(), "arm.mjcf", ARM);
+    let out = ok_json(&["inspect", "--json", m.to_str().unwrap()]);
+    assert_eq!(out["format"], "mjcf");
+}
+
+#[test]
+fn errors_are_one_line() {
+    let d = tempfile::tempdir().unwrap();
+    let f = write(d.path(), "arm.xml", ARM);
+    let f = f.to_str().unwrap();
+    fails(&["inspect", f, "--qpos", "[1, 2, 3]"], "model's nq is 2");
+    fails(
+        &["inspect", f, "--qpos", "1, 2"],
+        "--qpos takes a JSON array",
+    );
+    fails(&["inspect", f, "--keyframe", "x"], "keyframe \"x\"");
+    fails(&["inspect", f, "--mjcf-groups", "a"], "--mjcf-groups");
+    let bad = write(
+        d.path(),
+        "bad.xml",
+        "<mujoco>\n<worldbody>\n<body name=\"b\">\n<joint name=\"j\" type=\"screw\"/>\n</body></worldbody></mujoco>",
+    );
+    let e = fails(
+        &["inspect", bad.to_str().unwrap()],
+        "unknown joint type \"screw\"",
+    );
+    assert!(e.contains("bad.xml:4: <joint name=\"j\">"), "{e}");
+    let q3 = write(
+        d.path(),
+        "q3.xml",
+        "<mujoco><worldbody><body name=\"b\" quat=\"1 0 0\"/></worldbody></mujoco>",
+    );
+    fails(
+        &["inspect", q3.to_str().unwrap()],
+        "q3.xml:1: <body name=\"b\">: quat takes 4 numbers, not 3",
+    );
+    let inc = write(
+        d.path(),
+        "inc.xml",
+        "<mujoco><include file=\"gone.xml\"/></mujoco>",
+    );
+    fails(
+        &["inspect", inc.to_str().unwrap()],
+        "<include file=\"gone.xml\">",
+    );
+    let gltf = Path::new(env!("CARGO_MANIFEST_DIR")).join("examples/scenes");
+    if let Some(any) = std::fs::read_dir(&gltf).ok().and_then(|mut r| {
+        r.find_map(|e| {
+            e.ok()
+                .map(|e| e.path())
+                .filter(|p| p.extension().is_some_and(|x| x == "ron"))
+        })
+    }) {
+        fails(
+            &["inspect", any.to_str().unwrap(), "--qpos", "[]"],
+            "--qpos applies to MJCF models",
+        );
+    }
+}
