@@ -249,10 +249,17 @@ pub enum LoadError {
     #[cfg(feature = "urdf")]
     #[error(transparent)]
     Urdf(#[from] UrdfError),
-    /// An MJCF model could not be loaded.
+    /// An MJCF model could not be loaded (boxed: it keeps the other variants small).
     #[cfg(feature = "mjcf")]
     #[error(transparent)]
-    Mjcf(#[from] crate::mjcf::MjcfError),
+    Mjcf(Box<crate::mjcf::MjcfError>),
+}
+
+#[cfg(feature = "mjcf")]
+impl From<crate::mjcf::MjcfError> for LoadError {
+    fn from(e: crate::mjcf::MjcfError) -> Self {
+        LoadError::Mjcf(Box::new(e))
+    }
 }
 
 /// Shorthand for `Result<T, LoadError>`.

@@ -31,7 +31,7 @@ pub enum MjcfError {
         /// The element naming the file.
         element: String,
         /// The trust rule that refused it.
-        source: TrustError,
+        source: Box<TrustError>,
     },
     /// The load's memory budget would be exceeded.
     #[error("{file}: {source}")]

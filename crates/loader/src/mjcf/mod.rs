@@ -105,6 +105,8 @@ pub struct MjcfModel {
     body_nodes: Vec<NodeId>,
     /// The joints that are Armature [`Joint`](armature_kinematics::Joint) components.
     armature_joints: Vec<(usize, NodeId)>,
+    /// Reused pose buffers of [`set_qpos`] (local, world).
+    scratch: (Vec<model::Pose>, Vec<model::Pose>),
 }
 
 impl MjcfModel {
@@ -251,17 +253,20 @@ impl MjcfModel {
             let j = &self.compiled.joints[ji];
             let a = j.qpos_adr;
             let q = &qpos[a..a + j.kind.nq()];
-            let position: Vec<f32> = match j.kind {
+            let mut position = [0.0f32; 7];
+            let n = match j.kind {
                 JointType::Free => {
                     let r = orientation::normalize4([q[3], q[4], q[5], q[6]]);
-                    [q[0], q[1], q[2], r.x, r.y, r.z, r.w]
-                        .map(|v| v as f32)
-                        .to_vec()
+                    position = [q[0], q[1], q[2], r.x, r.y, r.z, r.w].map(|v| v as f32);
+                    7
                 }
-                _ => q.iter().map(|&v| v as f32).collect(),
+                _ => {
+                    position[0] = q[0] as f32;
+                    1
+                }
             };
             if let Ok(joint) = scene.get_mut::<armature_kinematics::Joint>(node) {
-                let _ = joint.set_position_unchecked(&position);
+                let _ = joint.set_position_unchecked(&position[..n]);
             }
         }
         Ok(())
@@ -282,8 +287,10 @@ pub fn model(scene: &Scene) -> Option<&MjcfModel> {
 /// [`MjcfError::NoModel`] for a scene not loaded from MJCF; [`MjcfError::Pose`] for a
 /// qpos of the wrong length or with a non-finite value.
 pub fn set_qpos(scene: &mut Scene, qpos: &[f64]) -> Result<(), MjcfError> {
-    let (node, model) = take(scene)?;
-    let result = model.apply(scene, qpos);
+    let (node, mut model) = take(scene)?;
+    let mut scratch = std::mem::take(&mut model.scratch);
+    let result = model.apply_with(scene, qpos, &mut scratch);
+    model.scratch = scratch;
     put_back(scene, node, model);
     result
 }
@@ -426,6 +433,7 @@ fn import(
         compiled,
         body_nodes: built.body_nodes,
         armature_joints: built.armature_joints,
+        scratch: (Vec::new(), Vec::new()),
     };
     scene
         .insert(world_node, model)

@@ -675,11 +675,11 @@ impl Build<'_> {
     }
 }
 
+/// Mesh assets and material colours, by name.
+type Assets = (HashMap<String, MeshAsset>, HashMap<String, [f32; 4]>);
+
 /// The `<mesh>` and `<material>` assets (with their classes' defaults).
-fn assets(
-    doc: &Document,
-    defaults: &Defaults,
-) -> Result<(HashMap<String, MeshAsset>, HashMap<String, [f32; 4]>), MjcfError> {
+fn assets(doc: &Document, defaults: &Defaults) -> Result<Assets, MjcfError> {
     let mut meshes = HashMap::new();
     let mut materials = HashMap::new();
     for section in doc.root.children.iter().filter(|c| c.name == "asset") {

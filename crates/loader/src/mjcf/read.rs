@@ -229,7 +229,7 @@ impl Includes<'_> {
             file: self.files[inc.file].clone(),
             line: inc.line,
             element: describe(inc),
-            source,
+            source: Box::new(source),
         };
         let policy = &self.session.policy;
         let main = policy

@@ -406,7 +406,7 @@ impl<'a> Builder<'a> {
             file: file_name.clone(),
             line: asset.line,
             element: asset.element.clone(),
-            source,
+            source: Box::new(source),
         };
         let Some(file) = &asset.file else {
             let why = if asset.inline {
@@ -428,10 +428,7 @@ impl<'a> Builder<'a> {
             .session
             .policy
             .resolve_path(&written, self.doc.main_dir.as_deref())
-            .map_err(|e| match e {
-                e @ TrustError::NoBaseFolder { .. } => refused(e),
-                e => refused(e),
-            })?;
+            .map_err(refused)?;
         let ext = path
             .extension()
             .and_then(|e| e.to_str())
