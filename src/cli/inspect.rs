@@ -47,6 +47,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
     if !args.json {
         args.load.warn(&loaded.warnings);
     }
+    args.load.mjcf.pose(Some(&args.file), &mut loaded)?;
     if let Some(joints) = &args.joints {
         super::joints::apply_json(&mut loaded.scene, joints)?;
     }

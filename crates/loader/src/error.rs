@@ -269,6 +269,17 @@ pub enum LoadError {
     #[cfg(feature = "urdf")]
     #[error(transparent)]
     Xacro(#[from] crate::xacro::XacroError),
+    /// An MJCF model could not be loaded (boxed: it keeps the other variants small).
+    #[cfg(feature = "mjcf")]
+    #[error(transparent)]
+    Mjcf(Box<crate::mjcf::MjcfError>),
+}
+
+#[cfg(feature = "mjcf")]
+impl From<crate::mjcf::MjcfError> for LoadError {
+    fn from(e: crate::mjcf::MjcfError) -> Self {
+        LoadError::Mjcf(Box::new(e))
+    }
 }
 
 /// Shorthand for `Result<T, LoadError>`.

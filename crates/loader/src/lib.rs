@@ -26,6 +26,9 @@
 //!   a [`Joint`](armature_kinematics::Joint) component per joint.
 //! * `xacro` (feature `urdf`): `.xacro` robot descriptions, expanded natively as ROS
 //!   xacro 2.x expands them (`xacro::expand`), then loaded as URDF.
+//! * `mjcf` (feature `mjcf`, on by default): MuJoCo MJCF models (`<mujoco>` files, `.xml`
+//!   or `.mjcf`), one node per body posed exactly as MuJoCo's `mj_kinematics`, set from
+//!   MuJoCo's qpos vector or a keyframe (`mjcf::set_qpos`, `mjcf::set_keyframe`).
 //!
 //! ```
 //! use armature_loader::{load_bytes, LoadOptions};
@@ -58,6 +61,8 @@ mod loaded;
 #[cfg(feature = "mesh-files")]
 pub mod meshes;
 mod mimic;
+#[cfg(feature = "mjcf")]
+pub mod mjcf;
 mod options;
 mod paths;
 pub mod pose;

@@ -163,6 +163,10 @@ pub struct LoadOptions {
     /// declarations, as `name:=value` does on ROS xacro's command line. Only `.xacro`
     /// files read them.
     pub xacro_args: BTreeMap<String, String>,
+    /// The geom groups of an MJCF model to draw (MuJoCo's `group`, e.g. `[0, 1, 2]`; the
+    /// CLI's `--mjcf-groups`). `None` (default): every group. Geoms of other groups
+    /// keep their nodes but draw nothing.
+    pub mjcf_groups: Option<Vec<i32>>,
 }
 
 impl LoadOptions {
