@@ -72,9 +72,9 @@ mod skin;
 mod trust;
 #[cfg(feature = "urdf")]
 pub mod urdf;
-pub mod xml_depth;
 #[cfg(feature = "urdf")]
 pub mod xacro;
+pub mod xml_depth;
 
 pub use animation::{Channel, Clip, Interpolation, Property, Sampler};
 pub use armature_scenegraph::NodeId;

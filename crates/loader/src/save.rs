@@ -34,7 +34,9 @@ pub enum SaveError {
     #[error("cannot tell the output format of {0:?}: give it an extension (.gltf, .glb or .ron)")]
     NoExtension(String),
     /// The output names a format that is read but not written.
-    #[error("writing URDF is not supported (only a .xacro input writes its expansion): convert to .ron, .gltf or .glb")]
+    #[error(
+        "writing URDF is not supported (only a .xacro input writes its expansion): convert to .ron, .gltf or .glb"
+    )]
     Urdf,
     /// The output names no format.
     #[error("cannot write {0:?} files: the output must end in .ron, .gltf or .glb")]

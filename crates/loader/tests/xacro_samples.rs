@@ -41,7 +41,9 @@ fn canon(xml: &str) -> Canon {
                     if k == "xmlns" || k.starts_with("xmlns:") {
                         continue;
                     }
-                    let v = a.normalized_value(quick_xml::XmlVersion::Implicit1_0).unwrap();
+                    let v = a
+                        .normalized_value(quick_xml::XmlVersion::Implicit1_0)
+                        .unwrap();
                     attrs.insert(k, v.split_whitespace().map(str::to_owned).collect());
                 }
                 let el = Canon {
