@@ -2,7 +2,6 @@
 //! and saved files.
 
 use armature::scenegraph::Aabb;
-use armature::scenegraph::deform::node_world_bounds;
 use numpy::PyArray1;
 use pyo3::prelude::*;
 
@@ -12,19 +11,14 @@ use crate::scene::PyScene;
 impl PyScene {
     /// The scene's world-space bounds in the current pose, as `inspect --json` "bounds":
     /// `(min, max)`, two numpy float32 arrays of shape (3,), or None when nothing is
-    /// drawn.
+    /// drawn. Tight: the box of every vertex drawn, in world space (skinned and morphed
+    /// meshes as posed).
     fn bounds<'py>(
         &self,
         py: Python<'py>,
     ) -> Option<(Bound<'py, PyArray1<f32>>, Bound<'py, PyArray1<f32>>)> {
         let s = self.state.scene();
-        let b: Option<Aabb> = py.detach(|| {
-            self.state
-                .order
-                .iter()
-                .filter_map(|&id| node_world_bounds(s, id))
-                .reduce(Aabb::union)
-        });
+        let b: Option<Aabb> = py.detach(|| s.bounds());
         b.map(|b| {
             (
                 PyArray1::from_slice(py, &b.min.to_array()),
