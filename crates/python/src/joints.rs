@@ -205,11 +205,12 @@ impl PyScene {
 
 /// The positions of `q`'s joints must be 1-DoF for `forward_kinematics`.
 pub fn check_one_dof(table: &JointTable) -> PyResult<()> {
-    match table
-        .movable
-        .iter()
-        .find(|e| !matches!(e.kind, JointKind::Revolute | JointKind::Continuous | JointKind::Prismatic))
-    {
+    match table.movable.iter().find(|e| {
+        !matches!(
+            e.kind,
+            JointKind::Revolute | JointKind::Continuous | JointKind::Prismatic
+        )
+    }) {
         Some(e) => Err(value_error(format!(
             "forward_kinematics takes 1-DoF joints only; joint {:?} is {}",
             e.name, e.kind

@@ -8,7 +8,12 @@ use pyo3::prelude::*;
 /// Writes `m` row-major into `out` (16 values).
 #[inline]
 pub fn affine_rows(m: &Affine3A, out: &mut [f32]) {
-    let c = [m.matrix3.x_axis, m.matrix3.y_axis, m.matrix3.z_axis, m.translation];
+    let c = [
+        m.matrix3.x_axis,
+        m.matrix3.y_axis,
+        m.matrix3.z_axis,
+        m.translation,
+    ];
     for r in 0..3 {
         for (k, col) in c.iter().enumerate() {
             out[r * 4 + k] = col[r];

@@ -242,7 +242,10 @@ impl PyScene {
         let s = self.state.scene();
         let n = self.state.order.len();
         let mut out = vec![0.0f32; n * 9];
-        match s.normal_matrices().filter(|m| m.len() == n && self.state.dense()) {
+        match s
+            .normal_matrices()
+            .filter(|m| m.len() == n && self.state.dense())
+        {
             Some(dense) => {
                 for (m, o) in dense.iter().zip(out.chunks_exact_mut(9)) {
                     mat3_rows(m, o);
