@@ -286,3 +286,52 @@ def test_save_writes_what_loads_back(tmp_path):
     for bad in ("x.urdf", "x.txt", "noext"):
         with pytest.raises(ValueError):
             s.save(tmp_path / bad)
+
+
+def render_or_skip(s: armature.Scene, *args, **kw):
+    import os
+
+    try:
+        return s.render(*args, **kw)
+    except RuntimeError as e:
+        if "adapter" in str(e) and not (os.environ.get("ARMATURE_REQUIRE_SHARED") == "1" or os.environ.get("CI")):
+            pytest.skip(f"no GPU adapter: {e}")
+        raise
+
+
+@pytest.mark.parametrize(
+    "rel,flags,kw",
+    [
+        ("gltf-samples/glTF-Sample-Models/BoxTextured/glTF/BoxTextured.gltf", [], {}),
+        (
+            "gltf-samples/glTF-Sample-Models/AnimatedMorphCube/glTF/AnimatedMorphCube.gltf",
+            ["--orbit", "-20,40", "--background", "#ffffff", "--animation", "0", "--time", "1"],
+            {"orbit": (-20, 40), "background": (255, 255, 255)},
+        ),
+        ("urdf-samples/synthetic/joint_zoo.urdf", ["--background", "#102030"], {"background": "#102030"}),
+    ],
+)
+def test_render_draws_what_the_cli_draws(tmp_path, rel, flags, kw):
+    from conftest import cli, read_png
+
+    path = shared(rel.split("/")[0]).parent / rel
+    s = armature.load(path, quiet=True)
+    if "--animation" in flags:
+        s.pose(0, 1.0)
+    before = s.world_matrices()
+    img = render_or_skip(s, 96, 64, **kw)
+    assert img.dtype == np.uint8 and img.shape == (64, 96, 4)
+    np.testing.assert_array_equal(s.world_matrices(), before)
+    out = tmp_path / "cli.png"
+    import subprocess
+
+    r = subprocess.run(
+        [str(cli()), "render", str(path), "-o", str(out), "--size", "96x64", "--quiet", *flags],
+        capture_output=True,
+        text=True,
+    )
+    assert r.returncode == 0, r.stderr
+    want = read_png(out)
+    diff = np.abs(img.astype(int) - want.astype(int))
+    assert diff.max() <= 3, f"{(diff > 3).sum()} pixels differ, max {diff.max()}"
+    assert len(np.unique(img.reshape(-1, 4), axis=0)) > 10  # something is drawn
