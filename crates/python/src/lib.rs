@@ -22,6 +22,7 @@
 use pyo3::prelude::*;
 
 pub mod animation;
+pub mod bench;
 pub mod errors;
 pub mod fk;
 pub mod joints;
@@ -39,5 +40,8 @@ fn _armature(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("LoadWarning", py.get_type::<errors::LoadWarning>())?;
     m.add_class::<scene::PyScene>()?;
     m.add_function(wrap_pyfunction!(load::load, m)?)?;
+    m.add_function(wrap_pyfunction!(bench::bench_fk_all_links, m)?)?;
+    m.add_function(wrap_pyfunction!(bench::bench_robot_joint_order, m)?)?;
+    m.add_function(wrap_pyfunction!(bench::bench_load, m)?)?;
     Ok(())
 }

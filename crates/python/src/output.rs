@@ -78,6 +78,7 @@ impl ColorArg {
     }
 }
 
+#[cfg(feature = "render")]
 /// The camera `armature render` uses: the scene camera `camera` selects; else a camera
 /// framing the scene's bounds from the orbit angles (default 35°, 25°), even when the file
 /// has cameras; the scene's first camera only without `orbit` when there is nothing to
@@ -112,6 +113,7 @@ fn choose_camera(
     ))
 }
 
+#[cfg(feature = "render")]
 /// Draws `scene` once with a fresh headless renderer (any adapter, Mesa's software ones
 /// included): 4 samples per pixel, lit, as `armature render` draws a still.
 fn draw(
@@ -132,6 +134,50 @@ fn draw(
     let mut renderer = HeadlessRenderer::new(&GpuOptions::any(), size.0, size.1, options)?;
     let camera = choose_camera(scene, camera, orbit, size.0 as f32 / size.1 as f32)?;
     Ok(renderer.render(scene, &camera)?.into_raw())
+}
+
+
+/// The pixels of [`PyScene::render`] (RGBA rows, top to bottom).
+#[cfg(feature = "render")]
+fn render_pixels(
+    state: &mut State,
+    (width, height): (u32, u32),
+    camera: Option<CameraArg>,
+    orbit: Option<(f32, f32)>,
+    background: Option<[u8; 3]>,
+) -> Result<Vec<u8>, RenderError> {
+    let camera = camera.map(|c| match c {
+        CameraArg::Index(i) => CameraSelector::Index(i),
+        CameraArg::Name(n) => CameraSelector::Name(n),
+    });
+    let draw_it = |s: &State| {
+        draw(
+            s.scene(),
+            (width, height),
+            camera.as_ref(),
+            orbit,
+            background,
+        )
+    };
+    // URDF is z-up, the renderer's world y-up: the robot is drawn upright, as the CLI
+    // loads a URDF to draw it.
+    if state.loaded.format == Format::Urdf {
+        upright(state, draw_it)
+    } else {
+        draw_it(state)
+    }
+}
+
+/// Without the `render` feature there is no renderer.
+#[cfg(not(feature = "render"))]
+fn render_pixels(
+    _: &mut State,
+    _: (u32, u32),
+    _: Option<CameraArg>,
+    _: Option<(f32, f32)>,
+    _: Option<[u8; 3]>,
+) -> Result<Vec<u8>, String> {
+    Err("this build of armature has no renderer (crate feature `render`)".to_owned())
 }
 
 #[pymethods]
@@ -169,29 +215,8 @@ impl PyScene {
             return Err(value_error("render: orbit angles must be finite"));
         }
         let background = background.map(|c| c.rgb()).transpose()?;
-        let camera = camera.map(|c| match c {
-            CameraArg::Index(i) => CameraSelector::Index(i),
-            CameraArg::Name(n) => CameraSelector::Name(n),
-        });
         let state = &mut self.state;
-        let pixels = py.detach(|| {
-            let draw_it = |s: &State| {
-                draw(
-                    s.scene(),
-                    (width, height),
-                    camera.as_ref(),
-                    orbit,
-                    background,
-                )
-            };
-            // URDF is z-up, the renderer's world y-up: the robot is drawn upright, as the
-            // CLI loads a URDF to draw it.
-            if state.loaded.format == Format::Urdf {
-                upright(state, draw_it)
-            } else {
-                draw_it(state)
-            }
-        });
+        let pixels = py.detach(|| render_pixels(state, (width, height), camera, orbit, background));
         let pixels = pixels.map_err(runtime_error)?;
         array(py, pixels, &[height as usize, width as usize, 4])
     }
