@@ -1,8 +1,10 @@
 //! Animation from Python: the clip names, `pose(animation, time)` (the pose of
-//! `armature inspect --animation A --time T`), morph weights and skin joint matrices.
+//! `armature inspect --animation A --time T`: the loader's [`Loaded::pose`]), morph
+//! weights and skin joint matrices.
+//!
+//! [`Loaded::pose`]: armature::loader::Loaded::pose
 
-use armature::animation::{LoopMode, Player, Property};
-use armature::scenegraph::{MeshRef, MorphWeights, NodeId, Scene};
+use armature::scenegraph::{MeshRef, NodeId, Scene, deform};
 use numpy::PyArray1;
 use pyo3::exceptions::{PyIndexError, PyKeyError, PyTypeError};
 use pyo3::prelude::*;
@@ -11,18 +13,8 @@ use crate::errors::value_error;
 use crate::matrices::{array, mat4_rows};
 use crate::scene::{PyScene, State};
 
-/// The clip a scene was posed with, for `inspect()["animation"]`.
-#[derive(Clone, Debug)]
-pub struct Posed {
-    /// The clip's index among the file's animations.
-    pub index: usize,
-    /// Its name (`None` when unnamed).
-    pub name: Option<String>,
-    /// The time asked for, in seconds.
-    pub time: f64,
-    /// The clip's duration (its largest key time).
-    pub duration: f32,
-}
+/// The clip and time a scene was posed with (`inspect()["animation"]`).
+pub type Posed = armature::loader::PoseInfo;
 
 /// The clip `animation` names: an index (negative counts from the end) or the name of
 /// the first clip so named.
@@ -77,65 +69,16 @@ fn choose(state: &State, animation: &Bound<'_, PyAny>) -> PyResult<usize> {
     ))
 }
 
-/// Poses `state`'s scene with clip `index` at `time`, as `inspect --animation --time`:
-/// the clip's player (one layer, weight 1, played once, sought to `time`: before the
-/// first keys each channel holds its first value, after the last its last), animated
-/// morph weights stored on their nodes, then propagation, then the skin joints outside
-/// the loaded scene posed by their own parent chain.
-fn apply_clip(state: &mut State, index: usize, time: f32) -> Result<(), String> {
-    let clip = state.loaded.animations[index].clone();
-    let weight_nodes: Vec<NodeId> = clip
-        .channels()
-        .iter()
-        .filter(|c| c.property() == Property::Weights)
-        .map(|c| c.target())
-        .collect();
-    let scene = &mut state.loaded.scene;
-    let err = |e: &dyn std::fmt::Display| e.to_string();
-    let mut player = Player::new(scene, vec![clip]).map_err(|e| err(&e))?;
-    let layer = player.add_layer(0).map_err(|e| err(&e))?;
-    player
-        .set_loop_mode(layer, LoopMode::Once)
-        .map_err(|e| err(&e))?;
-    player.seek(layer, time).map_err(|e| err(&e))?;
-    player.evaluate();
-    player.apply(scene).map_err(|e| err(&e))?;
-    for node in weight_nodes {
-        if let Some(w) = player.weights(node) {
-            scene
-                .insert(node, MorphWeights(w.to_vec()))
-                .map_err(|e| err(&e))?;
-        }
-    }
-    state.update();
-    state.loaded.pose_unloaded_joints(Some(index), time);
-    Ok(())
-}
-
-/// The morph weights `id` draws with (its animated weights, else its mesh's default
-/// weights, else zeros); empty without morph targets.
+/// The morph weights `id` draws with (the scene graph's [`deform::node_weights`]: its
+/// animated weights, else its mesh's default weights, else zeros); empty without a mesh
+/// with morph targets.
 fn node_weights(scene: &Scene, id: NodeId) -> Vec<f32> {
     let Ok(MeshRef(mesh_id)) = scene.get::<MeshRef>(id) else {
         return Vec::new();
     };
-    let Some(mesh) = scene.assets.meshes.get(*mesh_id) else {
-        return Vec::new();
-    };
-    let Some(targets) = mesh
-        .primitives
-        .iter()
-        .map(|p| p.morph_targets.len())
-        .find(|&n| n > 0)
-    else {
-        return Vec::new();
-    };
-    if let Ok(MorphWeights(w)) = scene.get::<MorphWeights>(id) {
-        return w.clone();
-    }
-    if mesh.weights.is_empty() {
-        vec![0.0; targets]
-    } else {
-        mesh.weights.clone()
+    match scene.assets.meshes.get(*mesh_id) {
+        Some(mesh) if mesh.morph_target_count() > 0 => deform::node_weights(scene, id, mesh),
+        _ => Vec::new(),
     }
 }
 
@@ -167,15 +110,14 @@ impl PyScene {
             )));
         }
         let state = &mut self.state;
-        py.detach(|| apply_clip(state, index, time as f32))
+        let info = py
+            .detach(|| {
+                let info = state.loaded.pose(index, time)?;
+                state.update();
+                Ok::<_, armature::loader::PoseError>(info)
+            })
             .map_err(value_error)?;
-        let clip = &self.state.loaded.animations[index];
-        self.state.posed = Some(Posed {
-            index,
-            name: (!clip.name().is_empty()).then(|| clip.name().to_owned()),
-            time,
-            duration: clip.duration(),
-        });
+        self.state.posed = Some(info);
         // The clip may have moved fixed transforms: rebuild the kinematic model.
         self.fk = crate::fk::FkCache::new();
         Ok(())

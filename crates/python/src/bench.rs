@@ -89,7 +89,7 @@ pub fn bench_load(py: Python<'_>, path: PathBuf, rounds: usize) -> PyResult<f64>
             best = best.min(t.elapsed().as_nanos() as f64);
             drop(std::hint::black_box(loaded));
         }
-        Ok(best)
+        Ok::<f64, String>(best)
     })
     .map_err(load_error)
 }

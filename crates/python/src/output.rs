@@ -136,7 +136,6 @@ fn draw(
     Ok(renderer.render(scene, &camera)?.into_raw())
 }
 
-
 /// The pixels of [`PyScene::render`] (RGBA rows, top to bottom).
 #[cfg(feature = "render")]
 fn render_pixels(

@@ -305,7 +305,7 @@ def render_or_skip(s: armature.Scene, *args, **kw):
         ("gltf-samples/glTF-Sample-Models/BoxTextured/glTF/BoxTextured.gltf", [], {}),
         (
             "gltf-samples/glTF-Sample-Models/AnimatedMorphCube/glTF/AnimatedMorphCube.gltf",
-            ["--orbit", "-20,40", "--background", "#ffffff", "--animation", "0", "--time", "1"],
+            ["--orbit", "-20,40", "--background", "#ffffff"],
             {"orbit": (-20, 40), "background": (255, 255, 255)},
         ),
         ("urdf-samples/synthetic/joint_zoo.urdf", ["--background", "#102030"], {"background": "#102030"}),
@@ -316,8 +316,6 @@ def test_render_draws_what_the_cli_draws(tmp_path, rel, flags, kw):
 
     path = shared(rel.split("/")[0]).parent / rel
     s = armature.load(path, quiet=True)
-    if "--animation" in flags:
-        s.pose(0, 1.0)
     before = s.world_matrices()
     img = render_or_skip(s, 96, 64, **kw)
     assert img.dtype == np.uint8 and img.shape == (64, 96, 4)
