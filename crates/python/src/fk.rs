@@ -78,7 +78,7 @@ impl FkModel {
     /// World matrices (row-major, 16 per node) of every node for each row of `q`
     /// (`columns` values per row), on rayon's pool.
     fn run(&self, q: &[f32], columns: usize) -> Vec<f32> {
-        let rows = if columns == 0 { 0 } else { q.len() / columns };
+        let rows = q.len().checked_div(columns).unwrap_or(0);
         let per = self.nodes * 16;
         let mut out = vec![0.0f32; rows * per];
         if per == 0 {

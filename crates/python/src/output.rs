@@ -18,16 +18,16 @@ use crate::errors::{runtime_error, value_error};
 use crate::matrices::array;
 use crate::scene::{PyScene, State};
 
+/// `(min, max)` corners of a box, as numpy float32 arrays of shape (3,).
+type MinMax<'py> = (Bound<'py, PyArray1<f32>>, Bound<'py, PyArray1<f32>>);
+
 #[pymethods]
 impl PyScene {
     /// The scene's world-space bounds in the current pose, as `inspect --json` "bounds":
     /// `(min, max)`, two numpy float32 arrays of shape (3,), or None when nothing is
     /// drawn. Tight: the box of every vertex drawn, in world space (skinned and morphed
     /// meshes as posed).
-    fn bounds<'py>(
-        &self,
-        py: Python<'py>,
-    ) -> Option<(Bound<'py, PyArray1<f32>>, Bound<'py, PyArray1<f32>>)> {
+    fn bounds<'py>(&self, py: Python<'py>) -> Option<MinMax<'py>> {
         let s = self.state.scene();
         let b: Option<Aabb> = py.detach(|| s.bounds());
         b.map(|b| {
