@@ -323,3 +323,25 @@ impl PyScene {
         })
     }
 }
+
+#[pymethods]
+impl PyScene {
+    /// The `armature inspect --json` document of the scene in its current state, as a
+    /// dict with the same keys and values (the library's `armature::inspect`, written as
+    /// the CLI writes it and read back with `json.loads`): `"file"` is the path as given
+    /// to `load`; after `pose()` it has the `"animation"` block that `--animation A --time
+    /// T` prints; joint positions set with `set_joints` are those shown.
+    fn inspect<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        let state = &self.state;
+        let text = py
+            .detach(|| {
+                let doc = armature::inspect::inspection(state.file.clone(), &state.loaded)
+                    .posed(state.posed.clone());
+                let mut out = Vec::new();
+                doc.write_json(&mut out).map(|()| out)
+            })
+            .map_err(runtime_error)?;
+        let text = String::from_utf8(text).map_err(runtime_error)?;
+        py.import("json")?.call_method1("loads", (text,))
+    }
+}
