@@ -158,6 +158,32 @@ impl PyScene {
         array(py, out, &[m.len(), 4, 4])
     }
 
+    /// The joints of skin `skin` as indices into `names` (numpy int32, shape (J,), in the
+    /// skin's joint order, the rows of `skin_joint_matrices`); -1 for a joint outside the
+    /// loaded scene (posed through its own parent chain in the file).
+    fn skin_joints<'py>(
+        &self,
+        py: Python<'py>,
+        skin: usize,
+    ) -> PyResult<Bound<'py, PyArray1<i32>>> {
+        let skins = &self.state.loaded.skins;
+        let s = skins.get(skin).ok_or_else(|| {
+            PyIndexError::new_err(format!(
+                "skin {skin} is out of range: the file has {} skin(s)",
+                skins.len()
+            ))
+        })?;
+        let joints: Vec<i32> = s
+            .joint_nodes
+            .iter()
+            .map(|n| {
+                n.and_then(|id| self.state.position(id))
+                    .map_or(-1, |i| i as i32)
+            })
+            .collect();
+        Ok(PyArray1::from_vec(py, joints))
+    }
+
     /// The number of skins in the file.
     #[getter]
     fn skin_count(&self) -> usize {

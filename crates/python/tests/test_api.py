@@ -251,7 +251,9 @@ def test_pose_morph_weights_and_skins_match_inspect_animation():
             np.testing.assert_allclose(s.world_matrices()[i], col_major(n["world"]), atol=1e-6)
             want = n["weights"] or []
             np.testing.assert_allclose(s.morph_weights(i), want, atol=1e-6)
+        file_to_position = {n["index"]: i for i, n in enumerate(ref["nodes"])}
         for k, skin in enumerate(ref["skins"]):
+            assert s.skin_joints(k).tolist() == [file_to_position.get(j, -1) for j in skin["joints"]]
             got = s.skin_joint_matrices(k)
             assert got.shape == (len(skin["joints"]), 4, 4)
             for j, m in enumerate(skin["joint_matrices"]):

@@ -105,6 +105,8 @@ class Scene:
         """Poses the scene as `inspect --animation A --time T` does."""
     def morph_weights(self, node: _NodeRef) -> npt.NDArray[np.float32]:
         """(k,) morph weights the node draws with; empty without morph targets."""
+    def skin_joints(self, skin: int) -> npt.NDArray[np.int32]:
+        """(J,) the skin's joints as indices into `names`; -1 for one outside the scene."""
     def skin_joint_matrices(self, skin: int) -> npt.NDArray[np.float32]:
         """(J, 4, 4) world(joint) @ inverse_bind of skin `skin`, row-major."""
 
