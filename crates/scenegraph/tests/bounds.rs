@@ -149,7 +149,12 @@ fn a_rotated_cube_is_boxed_by_its_corners_not_its_rotated_box() {
     );
     let b = scene.node_bounds(node).unwrap().unwrap();
     let h = 0.5 * 2f32.sqrt();
-    assert!((b.max - Vec3::new(1.0 + h, -2.0 + h, 3.5)).abs().max_element() < 1e-5);
+    assert!(
+        (b.max - Vec3::new(1.0 + h, -2.0 + h, 3.5))
+            .abs()
+            .max_element()
+            < 1e-5
+    );
     // The box of the rotated box is the same here (a cube's corners are its vertices)...
     let c = scene.node_culling_bounds(node).unwrap();
     assert!((c.max - b.max).abs().max_element() < 1e-5);
@@ -236,7 +241,10 @@ fn stale_and_unpropagated_nodes_are_errors_and_meshless_nodes_draw_nothing() {
     // Out-of-range indices and non-finite positions never panic.
     let mut p = Primitive::triangles(vec![Vec3::ZERO, Vec3::X, Vec3::NAN], vec![0, 1, 7]);
     let (scene, node) = one_node(Mesh::from_primitive(None, p.clone()), Transform::IDENTITY);
-    assert_eq!(scene.node_bounds(node).unwrap().unwrap().max, Vec3::new(2.0, -2.0, 3.0));
+    assert_eq!(
+        scene.node_bounds(node).unwrap().unwrap().max,
+        Vec3::new(2.0, -2.0, 3.0)
+    );
     p.indices = None;
     let (scene, node) = one_node(Mesh::from_primitive(None, p), Transform::IDENTITY);
     for _ in 0..2 {
