@@ -4,6 +4,7 @@
 use std::path::{Path, PathBuf};
 
 use armature::loader::{Format, gltf, ron};
+#[cfg(feature = "render")]
 use armature::render::{
     self, CameraSelector, GpuOptions, HeadlessRenderer, RenderCamera, RenderError, RendererOptions,
     ShadingMode, scene_bounds, srgb8_to_linear,
