@@ -37,12 +37,29 @@ ROMEO = ROOT.parent / "shared/urdf-samples/romeo/robots/romeo_description/urdf/r
 
 
 def best(f, rounds):
+    """The fastest of `rounds` calls of `f`, in ns; what `f` returns is freed after the
+    clock stops (as the Rust baselines drop their results untimed)."""
     t = math.inf
     for _ in range(rounds):
         t0 = time.perf_counter_ns()
-        f()
+        kept = f()
         t = min(t, time.perf_counter_ns() - t0)
+        del kept
     return t
+
+
+def paired(py, rust, turns):
+    """The median and quartiles over `turns` alternating turns of the ratio py / rust
+    (each a time of one call): on a shared machine the load changes between separate
+    measurements, less within one turn."""
+    r = []
+    for _ in range(turns):
+        a = best(py, 1)
+        b = rust()
+        r.append(a / b)
+    r.sort()
+    q = lambda p: r[round((len(r) - 1) * p)]  # noqa: E731
+    return q(0.25), q(0.5), q(0.75)
 
 
 def romeo():
@@ -64,7 +81,8 @@ def fk_case(b, rounds):
     cols = [s.joint_names.index(n) for n in order]
     q_robot = np.ascontiguousarray(q[:, cols], dtype=np.float32)
     rust = native._bench_fk_all_links(s, q_robot, rounds)
-    return py, rust
+    pair = paired(lambda: s.forward_kinematics(q), lambda: b * native._bench_fk_all_links(s, q_robot, 1), 3 * rounds)
+    return py, rust, pair
 
 
 def pinocchio_case(b, rounds):
@@ -146,12 +164,13 @@ def load_case(rounds):
 
         def py():
             s = armature.load(path, quiet=True)
-            s.world_matrices()
+            return s, s.world_matrices()
 
         py()
         t_py = best(py, rounds)
         t_rust = native._bench_load(path, rounds)
-    return t_py, t_rust
+        pair = paired(py, lambda: native._bench_load(path, 1), rounds)
+    return t_py, t_rust, pair
 
 
 def main():
@@ -164,7 +183,7 @@ def main():
         print(json.dumps(fk_case(args.batch, args.rounds)))
         return
     load_before = os.getloadavg()
-    py, rust = fk_case(args.batch, args.rounds)
+    py, rust, fk_pair = fk_case(args.batch, args.rounds)
     one = subprocess.run(
         [sys.executable, __file__, "--fk-only", "--rounds", str(args.rounds), "--batch", str(args.batch)],
         env={**os.environ, "RAYON_NUM_THREADS": "1"},
@@ -172,30 +191,30 @@ def main():
         text=True,
         check=True,
     )
-    py1, rust1 = json.loads(one.stdout)
+    py1, rust1, fk1_pair = json.loads(one.stdout)
     pin = pinocchio_case(args.batch, args.rounds)
     ydf = yourdfpy_case(min(args.batch, 200), max(1, args.rounds // 3))
-    t_load_py, t_load_rust = load_case(args.rounds)
+    t_load_py, t_load_rust, load_pair = load_case(args.rounds)
     load_after = os.getloadavg()
     threads = os.environ.get("RAYON_NUM_THREADS") or str(os.cpu_count())
     print(f"armature {armature.__version__}, Python {sys.version.split()[0]}, numpy {np.__version__}, {os.cpu_count()} CPUs")
     print(f"load average before {load_before[0]:.2f}, after {load_after[0]:.2f} (1 min)")
     print()
-    print("| case | ns per configuration (or per load) | ratio |")
-    print("|---|---|---|")
-    print(f"| Rust `fk_all_links` (Romeo, 1 thread), baseline | {rust:.0f} | 1.00 |")
-    print(f"| `forward_kinematics`, B = {args.batch}, rayon on {threads} threads | {py:.0f} | {py / rust:.2f}× Rust |")
-    print(f"| `forward_kinematics`, B = {args.batch}, RAYON_NUM_THREADS=1 (Rust baseline that run: {rust1:.0f}) | {py1:.0f} | {py1 / rust1:.2f}× Rust |")
+    print("| case | ns per configuration (or per load), best of the rounds | ratio of the bests | paired ratio: median (quartiles) |")
+    print("|---|---|---|---|")
+    print(f"| Rust `fk_all_links` (Romeo, 1 thread), baseline | {rust:.0f} | 1.00 | |")
+    print(f"| `forward_kinematics`, B = {args.batch}, rayon on {threads} threads | {py:.0f} | {py / rust:.2f}× Rust | {fk_pair[1]:.2f} ({fk_pair[0]:.2f}–{fk_pair[2]:.2f}) |")
+    print(f"| `forward_kinematics`, B = {args.batch}, RAYON_NUM_THREADS=1 (Rust baseline that run: {rust1:.0f}) | {py1:.0f} | {py1 / rust1:.2f}× Rust | {fk1_pair[1]:.2f} ({fk1_pair[0]:.2f}–{fk1_pair[2]:.2f}) |")
     if pin:
-        print(f"| Pinocchio {pin[1]} loop: `forwardKinematics` + `updateFramePlacements` | {pin[0]:.0f} | {pin[0] / py:.1f}× slower than `forward_kinematics` |")
+        print(f"| Pinocchio {pin[1]} loop: `forwardKinematics` + `updateFramePlacements` | {pin[0]:.0f} | {pin[0] / py:.1f}× slower than `forward_kinematics` | |")
     else:
-        print("| Pinocchio | not installed (`pip install pin`) | |")
+        print("| Pinocchio | not installed (`pip install pin`) | | |")
     if ydf:
-        print(f"| yourdfpy {ydf[1]} loop: `update_cfg` (200 configurations) | {ydf[0]:.0f} | {ydf[0] / py:.0f}× slower than `forward_kinematics` |")
+        print(f"| yourdfpy {ydf[1]} loop: `update_cfg` (200 configurations) | {ydf[0]:.0f} | {ydf[0] / py:.0f}× slower than `forward_kinematics` | |")
     else:
-        print("| yourdfpy | not installed (`pip install yourdfpy`) | |")
-    print(f"| Rust `armature_loader::load`, 100 000-node glTF, baseline | {t_load_rust:.0f} | 1.00 |")
-    print(f"| `armature.load` + `world_matrices()`, same file | {t_load_py:.0f} | {t_load_py / t_load_rust:.2f}× Rust |")
+        print("| yourdfpy | not installed (`pip install yourdfpy`) | | |")
+    print(f"| Rust `armature_loader::load`, 100 000-node glTF, baseline | {t_load_rust:.0f} | 1.00 | |")
+    print(f"| `armature.load` + `world_matrices()`, same file | {t_load_py:.0f} | {t_load_py / t_load_rust:.2f}× Rust | {load_pair[1]:.2f} ({load_pair[0]:.2f}–{load_pair[2]:.2f}) |")
 
 
 if __name__ == "__main__":

@@ -17,6 +17,10 @@ use crate::joints::{JointTable, check_one_dof, real_array};
 use crate::matrices::{affine_rows, array};
 use crate::scene::{PyScene, State};
 
+/// The fewest link poses (rows × nodes) worth spreading over rayon's pool (about 0.15 ms
+/// of work).
+const PARALLEL_MIN_POSES: usize = 16_384;
+
 /// One tree of the scene as a [`Robot`], and where its links and positions go.
 struct Part {
     robot: Robot,
@@ -113,6 +117,16 @@ impl FkModel {
             )
         };
         if columns == 0 {
+            return out;
+        }
+        // Handing rows to the pool costs a wake-up of its threads (tens of µs on a quiet
+        // machine, milliseconds on a loaded one): small batches, and a pool of one
+        // thread, run here on the calling thread.
+        if rayon::current_num_threads() == 1 || rows * self.nodes < PARALLEL_MIN_POSES {
+            let mut scratch = init();
+            for pair in out.chunks_exact_mut(per).zip(q.chunks_exact(columns)) {
+                work(&mut scratch, pair);
+            }
             return out;
         }
         out.par_chunks_mut(per)
