@@ -3,13 +3,12 @@
 
 use std::path::{Path, PathBuf};
 
-use armature::loader::{Format, gltf, ron};
+use armature::loader::{self, Format, SaveError, SaveOptions};
 #[cfg(feature = "render")]
-use armature::render::{
-    self, CameraSelector, GpuOptions, HeadlessRenderer, RenderCamera, RenderError, RendererOptions,
-    ShadingMode, scene_bounds, srgb8_to_linear,
-};
+use armature::render::CameraSelector;
 use armature::scenegraph::{Aabb, NodeId, Transform};
+#[cfg(feature = "render")]
+use armature::still::{StillError, StillOptions, render_still};
 use glam::Affine3A;
 use numpy::PyArray1;
 use pyo3::exceptions::PyOSError;
@@ -79,65 +78,9 @@ impl ColorArg {
     }
 }
 
-#[cfg(feature = "render")]
-/// The camera `armature render` uses: the scene camera `camera` selects; else a camera
-/// framing the scene's bounds from the orbit angles (default 35°, 25°), even when the file
-/// has cameras; the scene's first camera only without `orbit` when there is nothing to
-/// frame.
-fn choose_camera(
-    scene: &armature::scenegraph::Scene,
-    camera: Option<&CameraSelector>,
-    orbit: Option<(f32, f32)>,
-    aspect: f32,
-) -> Result<RenderCamera, RenderError> {
-    if let Some(which) = camera {
-        return RenderCamera::from_scene(scene, which);
-    }
-    let framing = scene_bounds(scene);
-    if framing.is_none()
-        && orbit.is_none()
-        && let Some(which) = render::camera::default_scene_camera(scene)
-    {
-        return RenderCamera::from_scene(scene, &which);
-    }
-    let (yaw, pitch) = orbit.unwrap_or(render::camera::DEFAULT_ORBIT);
-    let bounds = framing.unwrap_or(Aabb {
-        min: glam::Vec3::splat(-1.0),
-        max: glam::Vec3::splat(1.0),
-    });
-    Ok(RenderCamera::framing(
-        &bounds,
-        yaw.to_radians(),
-        pitch.to_radians(),
-        render::camera::DEFAULT_YFOV,
-        aspect,
-    ))
-}
-
-#[cfg(feature = "render")]
-/// Draws `scene` once with a fresh headless renderer (any adapter, Mesa's software ones
-/// included): 4 samples per pixel, lit, as `armature render` draws a still.
-fn draw(
-    scene: &armature::scenegraph::Scene,
-    size: (u32, u32),
-    camera: Option<&CameraSelector>,
-    orbit: Option<(f32, f32)>,
-    background: Option<[u8; 3]>,
-) -> Result<Vec<u8>, RenderError> {
-    let mut options = RendererOptions {
-        samples: 4,
-        shading: ShadingMode::Lit,
-        ..Default::default()
-    };
-    if let Some(bg) = background {
-        options.background = srgb8_to_linear(bg);
-    }
-    let mut renderer = HeadlessRenderer::new(&GpuOptions::any(), size.0, size.1, options)?;
-    let camera = choose_camera(scene, camera, orbit, size.0 as f32 / size.1 as f32)?;
-    Ok(renderer.render(scene, &camera)?.into_raw())
-}
-
-/// The pixels of [`PyScene::render`] (RGBA rows, top to bottom).
+/// The pixels of [`PyScene::render`] (RGBA rows, top to bottom): the library's
+/// [`render_still`](armature::still::render_still), as `armature render` draws a still
+/// (of the posed clip at its time, framing the whole clip, when `pose()` was called).
 #[cfg(feature = "render")]
 fn render_pixels(
     state: &mut State,
@@ -145,22 +88,27 @@ fn render_pixels(
     camera: Option<CameraArg>,
     orbit: Option<(f32, f32)>,
     background: Option<[u8; 3]>,
-) -> Result<Vec<u8>, RenderError> {
-    let camera = camera.map(|c| match c {
-        CameraArg::Index(i) => CameraSelector::Index(i),
-        CameraArg::Name(n) => CameraSelector::Name(n),
-    });
-    let draw_it = |s: &State| {
-        draw(
-            s.scene(),
-            (width, height),
-            camera.as_ref(),
-            orbit,
-            background,
-        )
+) -> Result<Vec<u8>, StillError> {
+    let options = StillOptions {
+        width,
+        height,
+        camera: camera.map(|c| match c {
+            CameraArg::Index(i) => CameraSelector::Index(i),
+            CameraArg::Name(n) => CameraSelector::Name(n),
+        }),
+        orbit,
+        background,
+        animation: state.posed.as_ref().map(|p| p.index),
+        time: state.posed.as_ref().map_or(0.0, |p| p.time),
+        ..StillOptions::default()
+    };
+    let draw_it = |s: &mut State| {
+        let still = render_still(&mut s.loaded, &options)?;
+        s.update();
+        Ok(still.image.into_raw())
     };
     // URDF is z-up, the renderer's world y-up: the robot is drawn upright, as the CLI
-    // loads a URDF to draw it.
+    // loads a URDF to draw it (`LoadOptions::y_up`).
     if state.loaded.format == Format::Urdf {
         upright(state, draw_it)
     } else {
@@ -182,8 +130,10 @@ fn render_pixels(
 
 #[pymethods]
 impl PyScene {
-    /// Renders the scene in its current pose as `armature render` draws a still: numpy
-    /// uint8 of shape (height, width, 4), RGBA (sRGB), rows top to bottom.
+    /// Renders the scene as `armature render` draws a still (the library's
+    /// `armature::still::render_still`): numpy uint8 of shape (height, width, 4), RGBA
+    /// (sRGB), rows top to bottom. After `pose(A, T)` it is the still of
+    /// `armature render --animation A --time T` (the camera frames the whole clip).
     ///
     /// `camera`: a scene camera by index (hierarchy order) or name; default a camera
     /// framing the whole scene from `orbit` = (yaw, pitch) in degrees (default 35, 25).
@@ -224,7 +174,7 @@ impl PyScene {
 
 /// Turns each root of a URDF scene upright (y-up, `Rx(−90°)` before its local) for `f`,
 /// as the CLI does to draw or write a robot as glTF, then puts the roots back.
-fn upright<T>(state: &mut State, f: impl FnOnce(&State) -> T) -> T {
+fn upright<T>(state: &mut State, f: impl FnOnce(&mut State) -> T) -> T {
     let roots: Vec<(NodeId, Transform)> = {
         let s = state.scene();
         s.roots()
@@ -247,56 +197,22 @@ fn upright<T>(state: &mut State, f: impl FnOnce(&State) -> T) -> T {
     out
 }
 
-/// Writes the scene (current pose, animations) to `path` as `armature convert` writes:
-/// glTF (`.gltf` + `.bin`, `.glb`; a URDF robot turned upright, as glTF is y-up) or RON
-/// (`.ron`; URDF mesh files referred to by relative path or copied beside it).
-fn save_to(state: &mut State, path: &Path) -> Result<Vec<String>, String> {
-    let ext = path
-        .extension()
-        .map(|e| e.to_string_lossy().to_ascii_lowercase())
-        .unwrap_or_default();
-    match Format::from_extension(&ext) {
-        Some(Format::Gltf | Format::Glb) => {
-            let write = |s: &State| {
-                gltf::write::write_with_animations(s.scene(), &s.loaded.animations, path)
-                    .map_err(|e| e.to_string())
-            };
-            if state.loaded.format == Format::Urdf {
-                upright(state, write)
-            } else {
-                write(state)
-            }
-        }
-        Some(Format::Ron) => {
-            ron::reference_mesh_files(&mut state.loaded.scene, path).map_err(|e| e.to_string())?;
-            let mut warnings: Vec<String> = state
-                .loaded
-                .skins
-                .iter()
-                .enumerate()
-                .map(|(i, skin)| match &skin.name {
-                    Some(n) => {
-                        format!("skin {i} {n:?} is not written: the RON format has no skins")
-                    }
-                    None => format!("skin {i} is not written: the RON format has no skins"),
-                })
-                .collect();
-            warnings.extend(
-                ron::save_with_animations(state.scene(), &state.loaded.animations, path)
-                    .map_err(|e| e.to_string())?,
-            );
-            Ok(warnings)
-        }
-        Some(Format::Urdf) => {
-            Err("writing URDF is not supported: convert to .ron, .gltf or .glb".to_owned())
-        }
-        _ if ext.is_empty() => Err(format!(
-            "cannot tell the output format of {:?}: give it an extension (.gltf, .glb or .ron)",
-            path.display().to_string()
-        )),
-        _ => Err(format!(
-            "cannot write {ext:?} files: the output must end in .ron, .gltf or .glb"
-        )),
+/// Writes the scene (current pose, animations) to `path` as `armature convert` writes
+/// (the loader's [`save`](armature::loader::save())): glTF (`.gltf` + `.bin`, `.glb`; a URDF
+/// robot turned upright, as glTF is y-up) or RON (`.ron`; mesh files referred to by
+/// relative path or copied beside it, a glTF input's meshes referred to in it).
+fn save_to(state: &mut State, path: &Path) -> Result<Vec<String>, SaveError> {
+    let format = loader::save::output_format(path)?;
+    let input = PathBuf::from(&state.file);
+    let write = |s: &mut State| {
+        let out = loader::save(&mut s.loaded, Some(&input), path, &SaveOptions::default());
+        s.update();
+        out
+    };
+    if state.loaded.format == Format::Urdf && matches!(format, Format::Gltf | Format::Glb) {
+        upright(state, write)
+    } else {
+        write(state)
     }
 }
 
@@ -310,17 +226,12 @@ impl PyScene {
     /// (`.urdf` included), OSError when the file cannot be written. The GIL is released
     /// while writing.
     fn save(&mut self, py: Python<'_>, path: PathBuf) -> PyResult<Vec<String>> {
-        let ext_ok = path
-            .extension()
-            .and_then(|e| Format::from_extension(&e.to_string_lossy()))
-            .is_some_and(|f| matches!(f, Format::Gltf | Format::Glb | Format::Ron));
         let state = &mut self.state;
-        py.detach(|| save_to(state, &path)).map_err(|e| {
-            if ext_ok {
-                PyOSError::new_err(e)
-            } else {
+        py.detach(|| save_to(state, &path)).map_err(|e| match e {
+            SaveError::NoExtension(_) | SaveError::Urdf | SaveError::Unsupported(_) => {
                 value_error(e)
             }
+            e => PyOSError::new_err(e.to_string()),
         })
     }
 }

@@ -311,6 +311,11 @@ def render_or_skip(s: armature.Scene, *args, **kw):
             {"orbit": (-20, 40), "background": (255, 255, 255)},
         ),
         ("urdf-samples/synthetic/joint_zoo.urdf", ["--background", "#102030"], {"background": "#102030"}),
+        (
+            "gltf-samples/glTF-Asset-Generator/Animation_Skin/Animation_Skin_06.gltf",
+            ["--animation", "0", "--time", "0.7"],
+            {},
+        ),
     ],
 )
 def test_render_draws_what_the_cli_draws(tmp_path, rel, flags, kw):
@@ -318,6 +323,9 @@ def test_render_draws_what_the_cli_draws(tmp_path, rel, flags, kw):
 
     path = shared(rel.split("/")[0]).parent / rel
     s = armature.load(path, quiet=True)
+    if "--animation" in flags:
+        # A posed scene is drawn as `render --animation A --time T` draws it.
+        s.pose(0, 0.7)
     before = s.world_matrices()
     img = render_or_skip(s, 96, 64, **kw)
     assert img.dtype == np.uint8 and img.shape == (64, 96, 4)

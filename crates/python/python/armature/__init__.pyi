@@ -120,6 +120,7 @@ class Scene:
         orbit: Optional[Tuple[float, float]] = None,
         background: Optional[Union[str, Tuple[int, int, int]]] = None,
     ) -> npt.NDArray[np.uint8]:
-        """(height, width, 4) RGBA image, as `armature render` draws a still."""
+        """(height, width, 4) RGBA image, as `armature render` draws a still (after
+        `pose(A, T)`: as `render --animation A --time T`)."""
     def save(self, path: _Path) -> List[str]:
         """Writes .gltf, .glb or .ron as `armature convert` does; returns its warnings."""
