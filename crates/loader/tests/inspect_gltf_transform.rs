@@ -8,7 +8,7 @@ use serde_json::{Value, json};
 
 fn doc(rel: &str) -> Option<Value> {
     let dir = armature_testdata::shared_dir("gltf-samples")?;
-    let loaded = load(&dir.join(rel), &LoadOptions::default()).unwrap();
+    let loaded = load(dir.join(rel), &LoadOptions::default()).unwrap();
     Some(Inspection::new(rel, &loaded).to_json())
 }
 
