@@ -12,7 +12,7 @@
 //! ```no_run
 //! use armature::loader::{load, LoadOptions};
 //! use armature::still::{render_still, StillOptions};
-//! let mut loaded = load("Fox.glb".as_ref(), &LoadOptions::default())?;
+//! let mut loaded = load("Fox.glb", &LoadOptions::default())?;
 //! let options = StillOptions { animation: Some(0), time: 0.5, floor: true, ..Default::default() };
 //! let still = render_still(&mut loaded, &options)?;
 //! still.image.save("fox.png")?;
