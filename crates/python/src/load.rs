@@ -75,8 +75,7 @@ pub fn load(
         ..Default::default()
     };
     opts.package_paths.extend(packages);
-    let xacro_args = xacro_args.unwrap_or_default();
-    let _ = &xacro_args; // XACRO-WIRE: opts.xacro_args = xacro_args;
+    opts.xacro_args.extend(xacro_args.unwrap_or_default());
     let file = path.display().to_string();
     let state = py
         .detach(|| {
