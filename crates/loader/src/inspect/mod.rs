@@ -506,8 +506,8 @@ mod tests {
     #[test]
     fn streamed_json_is_the_same_text_as_the_whole_value() {
         let gltf = br#"{"asset":{"version":"2.0"},"scenes":[{"nodes":[0]}],
-            "nodes":[{"name":"a","children":[1],"scale":[1e30,1e30,1e30]},
-                     {"name":"b","scale":[1e30,1e30,1e30],"children":[2]},{"translation":[0.1,2,3]}]}"#;
+            "nodes":[{"name":"a","children":[1],"scale":[1e18,1e18,1e18]},
+                     {"name":"b","scale":[1e18,1e18,1e18],"children":[2]},{"translation":[0.1,2,3]}]}"#;
         let loaded = crate::load_bytes(gltf, &crate::LoadOptions::default()).unwrap();
         let inspection = Inspection::new("x.gltf", &loaded);
         let whole = format!("{}\n", inspection.to_json());

@@ -638,7 +638,7 @@ fn hostile_input() {
     )
     .unwrap_err();
     assert!(
-        matches!(&e, LoadError::Mjcf(m) if matches!(**m, MjcfError::Budget { .. })),
+        matches!(e.cause(), LoadError::Mjcf(m) if matches!(**m, MjcfError::Budget { .. })),
         "{e}"
     );
     // Includes that multiply (each file includes the next twice) run into the budget.
@@ -667,7 +667,7 @@ fn hostile_input() {
     };
     let e = crate::load(d.path().join("f0.xml"), &opts).unwrap_err();
     assert!(
-        matches!(&e, LoadError::Mjcf(m) if matches!(**m, MjcfError::Budget { .. })),
+        matches!(e.cause(), LoadError::Mjcf(m) if matches!(**m, MjcfError::Budget { .. })),
         "{e}"
     );
     // Garbage never panics.

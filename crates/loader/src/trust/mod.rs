@@ -386,6 +386,19 @@ impl TrustPolicy {
                 .any(|(a, c)| p.starts_with(a) || p.starts_with(c))
     }
 
+    /// Inside a package folder the policy accepts: a folder the user named (`--package`,
+    /// `ROS_PACKAGE_PATH`) or a root that is a ROS package (it holds a `package.xml`).
+    fn inside_package_folder(&self, p: &Path) -> bool {
+        let root_is_package = |r: &PathBuf| r.join("package.xml").is_file() && p.starts_with(r);
+        self.trusted
+            .iter()
+            .any(|(a, c)| p.starts_with(a) || p.starts_with(c))
+            || [&self.root, &self.root_canonical]
+                .into_iter()
+                .flatten()
+                .any(root_is_package)
+    }
+
     fn inside_canonically(&self, p: &Path) -> bool {
         self.root_canonical
             .as_ref()
@@ -406,17 +419,20 @@ impl TrustPolicy {
         base: Option<&Path>,
     ) -> Result<PathBuf, TrustError> {
         let lexical = match reference {
-            Reference::Absolute(p) => {
-                if !self.allow_outside_root {
+            Reference::Absolute(p) if self.allow_outside_root => return Ok(p.clone()),
+            Reference::Absolute(p) => match normalize(p) {
+                // What xacro's `$(find PKG)` writes: an absolute path under a package
+                // folder the policy accepts is inside, absolute or not.
+                Some(n) if self.inside_package_folder(&n) => n,
+                _ => {
                     return Err(TrustError::refused(
                         written,
                         format!(
-                            "absolute paths and file: URIs are not allowed inside a file (use a path relative to it, or {LIFT})"
+                            "absolute paths and file: URIs are not allowed inside a file, except under a ROS package folder (use a path relative to it, or {LIFT})"
                         ),
                     ));
                 }
-                return Ok(p.clone());
-            }
+            },
             Reference::Relative(rel) => {
                 let base = base.ok_or_else(|| TrustError::NoBaseFolder {
                     reference: written.to_owned(),

@@ -146,6 +146,52 @@ fn absolute_paths_and_file_uris_are_refused_unless_allowed() {
 }
 
 #[test]
+fn absolute_paths_under_a_package_folder_are_inside() {
+    // What xacro's `$(find PKG)/meshes/a.stl` expands to: an absolute path under a package
+    // folder the policy accepts (a root holding package.xml, or a folder the user named).
+    let t = tempfile::tempdir().unwrap();
+    let pkg = t.path().join("my_robot");
+    let other = t.path().join("other_pkg");
+    let outside = t.path().join("secret");
+    for d in [&pkg, &other, &outside] {
+        std::fs::create_dir_all(d).unwrap();
+    }
+    std::fs::write(
+        pkg.join("package.xml"),
+        "<package><name>my_robot</name></package>",
+    )
+    .unwrap();
+    let (inside, named, secret) = (
+        pkg.join("a.stl"),
+        other.join("b.stl"),
+        outside.join("c.stl"),
+    );
+    for f in [&inside, &named, &secret] {
+        touch(f);
+    }
+    let mut p = TrustPolicy::new(&pkg, false);
+    p.trust(&other);
+    for (file, ok) in [(&inside, true), (&named, true), (&secret, false)] {
+        let abs = file.to_str().unwrap().to_owned();
+        for written in [abs.clone(), format!("file://{abs}")] {
+            match p.resolve_path(&written, Some(&pkg)) {
+                Ok(path) => {
+                    assert!(ok, "{written} must be refused");
+                    assert_eq!(path, file.canonicalize().unwrap());
+                }
+                Err(e) => {
+                    assert!(!ok, "{written}: {e}");
+                    assert!(e.to_string().contains("absolute paths"), "{e}");
+                }
+            }
+        }
+    }
+    // `..` out of the package is still refused when written absolutely.
+    let sneaky = format!("{}/../secret/c.stl", pkg.display());
+    assert!(p.resolve_path(&sneaky, Some(&pkg)).is_err());
+}
+
+#[test]
 fn relative_references_need_a_base_folder() {
     let t = tempfile::tempdir().unwrap();
     let p = TrustPolicy::new(t.path(), false);
