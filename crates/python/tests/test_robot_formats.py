@@ -45,15 +45,20 @@ def test_xacro_with_args_equals_ros_expansion(case_id, monkeypatch):
     assert s.joint_names == ref.joint_names
 
 
-def test_xacro_args_change_the_robot():
+def test_xacro_args_change_the_robot(monkeypatch):
     root = shared("xacro-samples")
     cases = json.loads((root / "cases.json").read_text())
-    case = _case(cases, "r6bot_prefixed")
+    case = _case(cases, "zoo_a_variant")
+    for name, value in case["env"].items():
+        monkeypatch.setenv(name, value)
     desc = cases["descriptions"][case["description"]]
     packages = {name: str(root / d) for name, d in desc["packages"].items()}
-    prefixed = armature.load(root / case["file"], packages=packages, xacro_args={"prefix": "r6_"}, quiet=True)
+    variant = armature.load(root / case["file"], packages=packages, xacro_args=case["args"], quiet=True)
     plain = armature.load(root / case["file"], packages=packages, quiet=True)
-    assert [n for n in prefixed.names if n] == ["r6_" + n for n in plain.names if n]
+    ref = armature.load(root / "expected" / "zoo_a_variant.urdf", packages=packages, quiet=True)
+    assert variant.names == ref.names
+    assert variant.names != plain.names
+    assert any(n.startswith(case["args"]["prefix"]) for n in variant.names)
 
 
 def test_mjcf_bodies_at_mujoco_qpos0():
