@@ -30,7 +30,8 @@ use super::load_args::LoadArgs;
 use super::report::{Report, file_size, input_summary};
 
 pub mod motion;
-pub mod output;
+/// Image files (formats, stills, GIF/APNG, files that appear when whole): the render crate's.
+pub use armature_render::output;
 
 use motion::{Motion, Timeline};
 use output::{AnimationWriter, Format, PendingFile, Playback};

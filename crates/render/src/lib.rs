@@ -20,7 +20,8 @@
 //!   mirrored nodes drawn by pipelines whose front face is clockwise ([`pipeline`]), and
 //!   points and lines as such;
 //! * cameras ([`camera`]): the scene's cameras by index or name, or one framing the
-//!   scene's bounds; [`OrbitController`] turns one with a virtual trackball.
+//!   scene's bounds; [`OrbitController`] turns one with a virtual trackball;
+//! * image files: PNG, JPEG, animated GIF and APNG ([`output`]).
 //!
 //! Embed it with your own device ([`Renderer::new`], [`Renderer::render`] into any
 //! texture view), or let [`HeadlessRenderer`] own a device and hand back images.
@@ -98,6 +99,7 @@ pub mod headless;
 pub mod instances;
 pub mod lights;
 pub mod materials;
+pub mod output;
 pub mod pipeline;
 pub mod readback;
 pub mod renderer;

@@ -1,10 +1,34 @@
-//! What `armature render` writes: the image format, chosen by the output's extension and
-//! checked before anything is loaded or drawn, and a file that only appears complete.
+//! Image files: the format of a path ([`Format`], by its extension), still images
+//! ([`write_still`]), animated GIF and APNG written frame by frame ([`AnimationWriter`],
+//! with [`Playback`]'s timing), and a file that only appears complete ([`PendingFile`]).
 //!
 //! Every image is encoded into a temporary file in the output's own folder
 //! ([`PendingFile`]) and renamed onto the output once it is whole, so a failure at any
 //! point (a GPU error, a full disk, an interrupted run) leaves no file behind and an
-//! existing output untouched.
+//! existing output untouched. `armature render` and `armature view` write through this
+//! module; a host writes the images of a [`HeadlessRenderer`](crate::HeadlessRenderer) the
+//! same way:
+//!
+//! ```
+//! use armature_render::image::{Rgba, RgbaImage};
+//! use armature_render::output::{AnimationWriter, Format, PendingFile, Playback};
+//!
+//! let dir = tempfile::tempdir()?;
+//! let path = dir.path().join("spin.gif");
+//! let format = Format::from_path(&path)?;
+//! let mut file = PendingFile::create(&path)?;
+//! let playback = Playback { frames: 2, frame_seconds: 0.5, looping: true };
+//! {
+//!     let mut out = file.writer();
+//!     let mut gif = AnimationWriter::new(&mut out, &path, format, (4, 4), playback)?;
+//!     gif.push(RgbaImage::from_pixel(4, 4, Rgba([255, 0, 0, 255])))?;
+//!     gif.push(RgbaImage::from_pixel(4, 4, Rgba([0, 0, 255, 255])))?;
+//!     gif.finish()?;
+//! }
+//! file.commit()?;
+//! assert!(path.exists());
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
 
 use std::fs::File;
 use std::io::{BufWriter, Write};
@@ -15,7 +39,44 @@ use image::codecs::jpeg::JpegEncoder;
 use image::codecs::png::PngEncoder;
 use image::{Delay, ExtendedColorType, Frame, ImageEncoder, RgbaImage};
 
-use crate::cli::CliError;
+/// Why an image file cannot be written; every message names the file.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum OutputError {
+    /// The path's extension names no format that can be written.
+    #[error(
+        "cannot write {}: {reason}; use .png, .jpg/.jpeg or .gif (animations: .gif or .png)",
+        path.display()
+    )]
+    UnknownFormat {
+        /// The output.
+        path: PathBuf,
+        /// `unknown image format .bmp`, or that the name has no extension.
+        reason: String,
+    },
+    /// The output's folder does not exist.
+    #[error("cannot write {}: the folder {} does not exist", path.display(), folder.display())]
+    NoFolder {
+        /// The output.
+        path: PathBuf,
+        /// Its folder.
+        folder: PathBuf,
+    },
+    /// An animation was asked of a format without animations (JPEG).
+    #[error("cannot write {}: JPEG holds no animation; use .gif or .png (APNG)", path.display())]
+    NotAnimated {
+        /// The output.
+        path: PathBuf,
+    },
+    /// The encoder or the file system failed.
+    #[error("cannot write {}: {reason}", path.display())]
+    Write {
+        /// The output.
+        path: PathBuf,
+        /// What failed.
+        reason: String,
+    },
+}
 
 /// JPEG quality (1–100) of still `.jpg` images.
 const JPEG_QUALITY: u8 = 90;
@@ -40,7 +101,7 @@ impl Format {
     ///
     /// # Errors
     /// Any other extension, or none: one line naming the formats that can be written.
-    pub fn from_path(path: &Path) -> Result<Format, CliError> {
+    pub fn from_path(path: &Path) -> Result<Format, OutputError> {
         let ext = path
             .extension()
             .and_then(|e| e.to_str())
@@ -49,15 +110,13 @@ impl Format {
             Some("png") => Ok(Format::Png),
             Some("jpg" | "jpeg") => Ok(Format::Jpeg),
             Some("gif") => Ok(Format::Gif),
-            other => Err(format!(
-                "cannot write {}: {}; use .png, .jpg/.jpeg or .gif (animations: .gif or .png)",
-                path.display(),
-                match other {
+            other => Err(OutputError::UnknownFormat {
+                path: path.to_owned(),
+                reason: match other {
                     Some(e) => format!("unknown image format .{e}"),
                     None => "the name has no extension to choose the image format".to_owned(),
-                }
-            )
-            .into()),
+                },
+            }),
         }
     }
 
@@ -80,18 +139,16 @@ impl PendingFile {
     ///
     /// # Errors
     /// The folder is missing or not writable.
-    pub fn create(path: &Path) -> Result<PendingFile, CliError> {
+    pub fn create(path: &Path) -> Result<PendingFile, OutputError> {
         let folder = match path.parent() {
             Some(p) if !p.as_os_str().is_empty() => p,
             _ => Path::new("."),
         };
         if !folder.is_dir() {
-            return Err(format!(
-                "cannot write {}: the folder {} does not exist",
-                path.display(),
-                folder.display()
-            )
-            .into());
+            return Err(OutputError::NoFolder {
+                path: path.to_owned(),
+                folder: folder.to_owned(),
+            });
         }
         let mut builder = tempfile::Builder::new();
         builder.prefix(".armature-render-").suffix(".partial");
@@ -104,7 +161,7 @@ impl PendingFile {
         }
         let temp = builder
             .tempfile_in(folder)
-            .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+            .map_err(|e| encode_error(path, e))?;
         Ok(PendingFile {
             temp,
             path: path.to_owned(),
@@ -120,11 +177,11 @@ impl PendingFile {
     ///
     /// # Errors
     /// The rename failed; the temporary file is removed.
-    pub fn commit(self) -> Result<(), CliError> {
+    pub fn commit(self) -> Result<(), OutputError> {
         let path = self.path;
         self.temp
             .persist(&path)
-            .map_err(|e| format!("cannot write {}: {}", path.display(), e.error))?;
+            .map_err(|e| encode_error(&path, e.error))?;
         Ok(())
     }
 
@@ -135,8 +192,11 @@ impl PendingFile {
 }
 
 /// An encoding error as one line naming the output.
-fn encode_error(path: &Path, e: impl std::fmt::Display) -> CliError {
-    format!("cannot write {}: {e}", path.display()).into()
+fn encode_error(path: &Path, e: impl std::fmt::Display) -> OutputError {
+    OutputError::Write {
+        path: path.to_owned(),
+        reason: e.to_string(),
+    }
 }
 
 /// Encodes one still image. JPEG drops the alpha channel; GIF writes one opaque frame.
@@ -147,7 +207,7 @@ pub fn write_still(
     file: &mut PendingFile,
     format: Format,
     img: &RgbaImage,
-) -> Result<(), CliError> {
+) -> Result<(), OutputError> {
     let path = file.path().to_owned();
     let mut w = file.writer();
     let (width, height) = img.dimensions();
@@ -272,7 +332,7 @@ impl<'a> AnimationWriter<'a> {
         format: Format,
         (width, height): (u32, u32),
         playback: Playback,
-    ) -> Result<AnimationWriter<'a>, CliError> {
+    ) -> Result<AnimationWriter<'a>, OutputError> {
         let path = path.to_owned();
         let encoder = match format {
             Format::Gif => {
@@ -296,11 +356,7 @@ impl<'a> AnimationWriter<'a> {
                 Encoder::Apng(e.write_header().map_err(|e| encode_error(&path, e))?)
             }
             Format::Jpeg => {
-                return Err(format!(
-                    "cannot write {}: JPEG holds no animation; use .gif or .png (APNG), or --time for a still",
-                    path.display()
-                )
-                .into());
+                return Err(OutputError::NotAnimated { path });
             }
         };
         Ok(AnimationWriter {
@@ -314,7 +370,7 @@ impl<'a> AnimationWriter<'a> {
     ///
     /// # Errors
     /// The encoder or the file failed.
-    pub fn push(&mut self, img: RgbaImage) -> Result<(), CliError> {
+    pub fn push(&mut self, img: RgbaImage) -> Result<(), OutputError> {
         let result = match &mut self.encoder {
             Encoder::Gif(e) => {
                 let cs = u32::from(self.gif_clock.next_delay());
@@ -331,7 +387,7 @@ impl<'a> AnimationWriter<'a> {
     ///
     /// # Errors
     /// Fewer frames than announced (APNG), or the file failed.
-    pub fn finish(self) -> Result<(), CliError> {
+    pub fn finish(self) -> Result<(), OutputError> {
         match self.encoder {
             // The GIF encoder writes its one-byte trailer when dropped.
             Encoder::Gif(e) => {
@@ -368,6 +424,51 @@ mod tests {
             .to_string();
         assert!(e.contains("no extension"), "{e}");
         assert!(!Format::Jpeg.animates() && Format::Gif.animates() && Format::Png.animates());
+        let playback = Playback {
+            frames: 1,
+            frame_seconds: 0.1,
+            looping: false,
+        };
+        let mut sink = Vec::new();
+        let e = AnimationWriter::new(&mut sink, Path::new("a.jpg"), Format::Jpeg, (2, 2), playback)
+            .err()
+            .unwrap();
+        assert!(matches!(e, OutputError::NotAnimated { .. }), "{e}");
+        assert_eq!(
+            e.to_string(),
+            "cannot write a.jpg: JPEG holds no animation; use .gif or .png (APNG)"
+        );
+    }
+
+    #[test]
+    fn an_apng_reads_back_frame_by_frame() {
+        let mut bytes = Vec::new();
+        let playback = Playback {
+            frames: 3,
+            frame_seconds: 0.5,
+            looping: true,
+        };
+        let path = Path::new("x.png");
+        let mut w = AnimationWriter::new(&mut bytes, path, Format::Png, (2, 1), playback).unwrap();
+        for c in [10u8, 20, 30] {
+            w.push(RgbaImage::from_pixel(2, 1, image::Rgba([c, 0, 0, 255])))
+                .unwrap();
+        }
+        w.finish().unwrap();
+        let decoder = image::codecs::png::PngDecoder::new(std::io::Cursor::new(bytes)).unwrap();
+        assert!(decoder.is_apng().unwrap());
+        use image::AnimationDecoder as _;
+        let frames: Vec<_> = decoder
+            .apng()
+            .unwrap()
+            .into_frames()
+            .map(|f| f.unwrap())
+            .collect();
+        assert_eq!(frames.len(), 3);
+        for (f, c) in frames.iter().zip([10u8, 20, 30]) {
+            assert_eq!(f.buffer().get_pixel(1, 0).0, [c, 0, 0, 255]);
+            assert_eq!(f.delay().numer_denom_ms(), (500, 1));
+        }
     }
 
     #[test]
