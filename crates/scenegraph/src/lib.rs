@@ -58,6 +58,7 @@ pub mod material;
 pub mod mesh;
 pub mod morph;
 mod node;
+pub mod pick;
 pub mod pose;
 pub mod pose_writer;
 pub mod propagate;

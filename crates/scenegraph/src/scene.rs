@@ -49,6 +49,8 @@ pub struct Scene {
     pub assets: crate::Assets,
     /// Hull points of meshes asked for their exact bounds ([`crate::bounds`]).
     pub(crate) hulls: crate::bounds::HullCache,
+    /// Triangle hierarchies of meshes that were picked ([`crate::pick`]).
+    pub(crate) bvhs: crate::pick::BvhCache,
 }
 
 impl Default for Scene {
@@ -68,6 +70,7 @@ impl Scene {
             prop: Propagation::default(),
             assets: crate::Assets::default(),
             hulls: crate::bounds::HullCache::default(),
+            bvhs: crate::pick::BvhCache::default(),
         }
     }
 
