@@ -208,27 +208,11 @@ impl RenderCamera {
         aspect: f32,
         framing: Option<Aabb>,
     ) -> Result<Self> {
-        if let Some(which) = camera {
-            return RenderCamera::from_scene(scene, which);
-        }
-        if framing.is_none()
-            && orbit.is_none()
-            && let Some(which) = default_scene_camera(scene)
-        {
-            return RenderCamera::from_scene(scene, &which);
-        }
-        let (yaw, pitch) = orbit.unwrap_or(DEFAULT_ORBIT);
-        let bounds = framing.or_else(|| scene_bounds(scene)).unwrap_or(Aabb {
-            min: Vec3::splat(-1.0),
-            max: Vec3::splat(1.0),
-        });
-        Ok(RenderCamera::framing(
-            &bounds,
-            yaw.to_radians(),
-            pitch.to_radians(),
-            DEFAULT_YFOV,
-            aspect,
-        ))
+        let view = crate::views::ViewOptions {
+            orbit,
+            ..Default::default()
+        };
+        RenderCamera::choose_view(scene, camera, &view, aspect, framing)
     }
 
     /// The view matrix (world to camera).

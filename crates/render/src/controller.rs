@@ -35,6 +35,9 @@ pub struct OrbitController {
     pub radius: f32,
     /// The window size in pixels.
     pub window: Vec2,
+    /// Draw with an orthographic projection showing what the perspective one shows at
+    /// the target's depth (zoom still changes `distance`).
+    pub ortho: bool,
     home: (Vec3, f32, Quat),
 }
 
@@ -49,8 +52,20 @@ impl OrbitController {
         width: u32,
         height: u32,
     ) -> Self {
+        OrbitController::framing_rotation(bounds, orbit_rotation(yaw, pitch), yfov, width, height)
+    }
+
+    /// A controller framing `bounds` from the camera-to-world `rotation` (a
+    /// [named view](crate::views::NamedView::rotation)), as
+    /// [`RenderCamera::framing_rotation`] does for a perspective camera.
+    pub fn framing_rotation(
+        bounds: &Aabb,
+        rotation: Quat,
+        yfov: f32,
+        width: u32,
+        height: u32,
+    ) -> Self {
         let window = Vec2::new(width.max(1) as f32, height.max(1) as f32);
-        let rotation = orbit_rotation(yaw, pitch);
         let (target, distance, radius) =
             framing_distance(bounds, rotation, yfov, window.x / window.y);
         OrbitController {
@@ -60,8 +75,15 @@ impl OrbitController {
             yfov,
             radius,
             window,
+            ortho: false,
             home: (target, distance, rotation),
         }
+    }
+
+    /// The controller drawing orthographically (`true`) or in perspective.
+    pub fn with_ortho(mut self, ortho: bool) -> Self {
+        self.ortho = ortho;
+        self
     }
 
     /// A controller for a `width` × `height` pixel window that starts from `camera` (a
@@ -87,6 +109,7 @@ impl OrbitController {
             yfov,
             radius,
             window,
+            ortho: false,
             home: (target, distance, camera.rotation),
         }
     }
@@ -147,6 +170,10 @@ impl OrbitController {
 
     /// The camera to draw with.
     pub fn camera(&self) -> RenderCamera {
+        if self.ortho {
+            let half = (self.yfov * 0.5).tan() * self.distance;
+            return RenderCamera::orthographic(self.target, self.rotation, half, self.radius);
+        }
         let mut projection = perspective_for(self.distance, self.radius, self.yfov);
         if let armature_scenegraph::Projection::Perspective { znear, .. } = &mut projection {
             *znear = znear.min(self.distance * 0.5);
@@ -239,5 +266,29 @@ mod tests {
         assert!(c.distance < home.distance);
         c.reset();
         assert_eq!(c, home);
+    }
+
+    #[test]
+    fn an_orthographic_controller_shows_what_perspective_shows_at_the_target() {
+        let (w, h) = (200, 100);
+        let persp = OrbitController::framing(&unit_box(), 0.5, 0.3, 0.8, w, h);
+        let ortho = persp.with_ortho(true);
+        assert!(matches!(
+            ortho.camera().projection,
+            armature_scenegraph::Projection::Orthographic { .. }
+        ));
+        // A point in the target's plane lands on the same pixel in both.
+        let p = persp.target + persp.rotation * Vec3::new(0.3, -0.2, 0.0);
+        let a = persp.camera().project(p, w, h).unwrap();
+        let b = ortho.camera().project(p, w, h).unwrap();
+        assert!(
+            (a.0 - b.0).abs() < 1e-2 && (a.1 - b.1).abs() < 1e-2,
+            "{a:?} {b:?}"
+        );
+        // Zooming in magnifies it.
+        let mut zoomed = ortho;
+        zoomed.zoom(2.0);
+        let c = zoomed.camera().project(p, w, h).unwrap();
+        assert!((c.0 - 100.0).abs() > (b.0 - 100.0).abs());
     }
 }

@@ -20,7 +20,8 @@
 //!   mirrored nodes drawn by pipelines whose front face is clockwise ([`pipeline`]), and
 //!   points and lines as such;
 //! * cameras ([`camera`]): the scene's cameras by index or name, or one framing the
-//!   scene's bounds; [`OrbitController`] turns one with a virtual trackball;
+//!   scene's bounds; [`OrbitController`] turns one with a virtual trackball; named views,
+//!   orthographic framing and turntables ([`views`]);
 //! * image files: PNG, JPEG, animated GIF and APNG ([`output`]).
 //!
 //! Embed it with your own device ([`Renderer::new`], [`Renderer::render`] into any
@@ -104,6 +105,7 @@ pub mod pipeline;
 pub mod readback;
 pub mod renderer;
 pub mod shadow;
+pub mod views;
 
 pub use camera::{CameraSelector, RenderCamera, scene_bounds, scene_cameras};
 pub use controller::OrbitController;

@@ -430,9 +430,15 @@ mod tests {
             looping: false,
         };
         let mut sink = Vec::new();
-        let e = AnimationWriter::new(&mut sink, Path::new("a.jpg"), Format::Jpeg, (2, 2), playback)
-            .err()
-            .unwrap();
+        let e = AnimationWriter::new(
+            &mut sink,
+            Path::new("a.jpg"),
+            Format::Jpeg,
+            (2, 2),
+            playback,
+        )
+        .err()
+        .unwrap();
         assert!(matches!(e, OutputError::NotAnimated { .. }), "{e}");
         assert_eq!(
             e.to_string(),
