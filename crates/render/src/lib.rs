@@ -22,7 +22,8 @@
 //! * cameras ([`camera`]): the scene's cameras by index or name, or one framing the
 //!   scene's bounds; [`OrbitController`] turns one with a virtual trackball; named views,
 //!   orthographic framing and turntables ([`views`]);
-//! * image files: PNG, JPEG, animated GIF and APNG ([`output`]).
+//! * image files: PNG, JPEG, animated GIF and APNG ([`output`]);
+//! * helpers over the model: each node's axes and a ground grid ([`overlay`]).
 //!
 //! Embed it with your own device ([`Renderer::new`], [`Renderer::render`] into any
 //! texture view), or let [`HeadlessRenderer`] own a device and hand back images.
@@ -101,6 +102,7 @@ pub mod instances;
 pub mod lights;
 pub mod materials;
 pub mod output;
+pub mod overlay;
 pub mod pipeline;
 pub mod readback;
 pub mod renderer;
