@@ -2,12 +2,16 @@
 //! ([`render_still`]), and the pieces `render` and `view` share: the renderer the
 //! options ask for ([`headless`]) and the box a whole clip stays in ([`motion_bounds`]).
 //!
-//! The rule: the camera frames the model ([`RenderCamera::choose`]: the orbit angles,
-//! default 35°, 25°, even when the file has cameras, unless a file camera is asked for);
-//! with an animation, it frames the whole clip (the union of the scene's bounds at
-//! [`FRAMING_SAMPLES`] + 1 evenly spaced times), so a still at time `t` is the animated
-//! render's frame at `t`; a floor ([`armature_render::floor`]) is put under the model
-//! after the framing box is taken, and removed again afterwards.
+//! The rule: the camera frames the model ([`RenderCamera::choose_view`]: the orbit angles,
+//! default 35°, 25°, or a named view in the model's frame ([`model_frame`]), perspective
+//! or orthographic, even when the file has cameras, unless a file camera is asked for);
+//! with an animation it frames the pose at the still's time, or with
+//! [`StillOptions::frame_motion`] the whole clip (the union of the scene's bounds at
+//! [`FRAMING_SAMPLES`] + 1 evenly spaced times, what animated renders frame), so that
+//! still is the animated render's frame at `t`; a floor ([`armature_render::floor`]),
+//! axes and a grid ([`armature_render::overlay`]) are put in after the framing box is
+//! taken ([`add_helpers`]), and removed again afterwards. [`render_turntable`] draws the
+//! frames of one orbit about the model.
 //!
 //! ```no_run
 //! use armature::loader::{load, LoadOptions};
@@ -19,14 +23,16 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
-use armature_loader::{ClipPose, Loaded, PoseError, Skin};
+use armature_loader::{ClipPose, Format, Loaded, PoseError, Skin};
 use armature_render::floor::{add_floor, remove_floor};
 use armature_render::image::RgbaImage;
+use armature_render::overlay::{Overlay, add_axes, add_grid};
+use armature_render::views::{ModelFrame, NamedView, ViewOptions, turntable_cameras};
 use armature_render::{
     CameraSelector, FrameStats, Gpu, GpuOptions, HeadlessRenderer, RenderCamera, RenderError,
     RendererOptions, ShadingMode, scene_bounds, srgb8_to_linear,
 };
-use armature_scenegraph::{Aabb, Scene};
+use armature_scenegraph::{Aabb, NodeId, Scene};
 
 /// Intervals a clip is divided into to find the box the whole motion fits in.
 pub const FRAMING_SAMPLES: usize = 64;
@@ -59,6 +65,19 @@ pub struct StillOptions {
     pub animation: Option<usize>,
     /// Seconds into the animation (`--time`; default 0).
     pub time: f64,
+    /// A named view in the model's frame instead of the orbit angles (`--view`).
+    pub view: Option<NamedView>,
+    /// An orthographic projection (`--ortho`).
+    pub ortho: bool,
+    /// The model's frame named views are taken in ([`model_frame`]; default glTF's).
+    pub frame: ModelFrame,
+    /// With an animation, frame the whole clip instead of the pose at `time`
+    /// (`--frame motion`).
+    pub frame_motion: bool,
+    /// Draw each node's frame as red-green-blue axes (`--axes`).
+    pub axes: bool,
+    /// Draw a ground grid under the model (`--grid`).
+    pub grid: bool,
 }
 
 impl Default for StillOptions {
@@ -76,7 +95,24 @@ impl Default for StillOptions {
             floor: false,
             animation: None,
             time: 0.0,
+            view: None,
+            ortho: false,
+            frame: ModelFrame::Y_UP,
+            frame_motion: false,
+            axes: false,
+            grid: false,
         }
+    }
+}
+
+/// The frame named views are taken in for a file of `format` as `armature render` loads
+/// it (z-up robots turned upright, `LoadOptions::y_up`): URDF and MJCF robots face their
+/// +x with z up (ROS REP 103, [`ModelFrame::UPRIGHT_ROBOT`]), the rest glTF's (+Y up, the
+/// front facing +Z, [`ModelFrame::Y_UP`]).
+pub fn model_frame(format: Format) -> ModelFrame {
+    match format {
+        Format::Urdf | Format::Mjcf => ModelFrame::UPRIGHT_ROBOT,
+        _ => ModelFrame::Y_UP,
     }
 }
 
@@ -97,6 +133,82 @@ impl StillOptions {
             options.background = srgb8_to_linear(bg);
         }
         options
+    }
+
+    /// Where the framing camera looks from (orbit, named view, projection).
+    pub fn view_options(&self) -> ViewOptions {
+        ViewOptions {
+            orbit: self.orbit,
+            view: self.view,
+            frame: self.frame,
+            ortho: self.ortho,
+        }
+    }
+
+    /// Whether a floor, axes or a grid are to be added ([`add_helpers`]).
+    fn helpers(&self) -> bool {
+        self.floor || self.axes || self.grid
+    }
+}
+
+/// What [`add_helpers`] put into a scene.
+#[derive(Debug, Default)]
+#[must_use = "the helpers stay in the scene until removed"]
+pub struct Helpers {
+    floor: Option<NodeId>,
+    overlays: Vec<Overlay>,
+}
+
+impl Helpers {
+    /// Takes them out of the scene again.
+    ///
+    /// # Errors
+    /// A helper's node was removed meanwhile.
+    pub fn remove(self, scene: &mut Scene) -> Result<(), RenderError> {
+        for o in self.overlays.into_iter().rev() {
+            o.remove(scene)?;
+        }
+        match self.floor {
+            Some(f) => remove_floor(scene, f),
+            None => Ok(()),
+        }
+    }
+}
+
+/// Adds what `options` asks for around `model` (the box the camera frames): each node's
+/// axes first (so the others get none), then the floor and the grid.
+///
+/// # Errors
+/// Bounds that are not finite; the scene is unchanged then.
+pub fn add_helpers(
+    scene: &mut Scene,
+    model: &Aabb,
+    options: &StillOptions,
+) -> Result<Helpers, RenderError> {
+    fn fill(
+        scene: &mut Scene,
+        model: &Aabb,
+        options: &StillOptions,
+        helpers: &mut Helpers,
+    ) -> Result<(), RenderError> {
+        if options.axes {
+            helpers.overlays.push(add_axes(scene, model)?);
+        }
+        if options.floor {
+            helpers.floor = Some(add_floor(scene, model)?);
+        }
+        if options.grid {
+            helpers.overlays.push(add_grid(scene, model)?);
+        }
+        Ok(())
+    }
+    let mut helpers = Helpers::default();
+    match fill(scene, model, options, &mut helpers) {
+        Ok(()) => Ok(helpers),
+        Err(e) => {
+            helpers.remove(scene)?;
+            Err(e)
+        }
     }
 }
 
@@ -191,38 +303,92 @@ pub fn render_pose(
     clip: Option<&mut ClipPose>,
     options: &StillOptions,
 ) -> Result<Still, StillError> {
+    let mut framing = pose_at(scene, skins, clip, options)?;
+    let mut helpers = None;
+    if options.helpers() {
+        // The camera frames the model; the helpers come after its box is taken.
+        framing = framing.or_else(|| scene_bounds(scene));
+        if let Some(model) = &framing {
+            helpers = Some(add_helpers(scene, model, options)?);
+        }
+    }
+    let drawn = draw(scene, options, framing);
+    if let Some(h) = helpers {
+        h.remove(scene)?;
+    }
+    drawn
+}
+
+/// Poses `clip` (if any) at `options.time`; the whole motion's box when
+/// [`StillOptions::frame_motion`] asks for it.
+fn pose_at(
+    scene: &mut Scene,
+    skins: &mut [Skin],
+    clip: Option<&mut ClipPose>,
+    options: &StillOptions,
+) -> Result<Option<Aabb>, PoseError> {
     let mut framing = None;
     if let Some(clip) = clip {
         let time = options.time as f32;
         if !options.time.is_finite() || !time.is_finite() {
-            return Err(PoseError::NonFiniteTime(options.time).into());
+            return Err(PoseError::NonFiniteTime(options.time));
         }
-        framing = motion_bounds(clip, scene, skins)?;
+        if options.frame_motion {
+            framing = motion_bounds(clip, scene, skins)?;
+        }
         clip.pose_parts(scene, skins, time)?;
     }
-    let mut floor = None;
-    if options.floor {
-        // The camera frames the model; the floor comes after its box is taken.
-        framing = framing.or_else(|| scene_bounds(scene));
-        if let Some(model) = &framing {
-            floor = Some(add_floor(scene, model)?);
+    Ok(framing)
+}
+
+/// Draws `frames` images of one orbit about the model (see
+/// [`armature_render::views::turntable_cameras`]: the view `options` asks for turned by
+/// `360° · i / frames` about the model's up axis), the scene posed as [`render_pose`]
+/// poses it, with the helpers `options` asks for; each image goes to `each` with its
+/// index and statistics as soon as it is drawn. The scene is left posed, the helpers
+/// removed. Returns the adapter's name.
+///
+/// # Errors
+/// A time that is not finite, a render error, or the first error `each` returns.
+pub fn render_turntable<E: From<StillError>>(
+    scene: &mut Scene,
+    skins: &mut [Skin],
+    clip: Option<&mut ClipPose>,
+    options: &StillOptions,
+    frames: usize,
+    mut each: impl FnMut(usize, RgbaImage, FrameStats) -> Result<(), E>,
+) -> Result<String, E> {
+    let framing = pose_at(scene, skins, clip, options).map_err(StillError::from)?;
+    let model = framing.or_else(|| scene_bounds(scene)).unwrap_or(Aabb {
+        min: glam::Vec3::splat(-1.0),
+        max: glam::Vec3::splat(1.0),
+    });
+    let mut renderer = headless(options).map_err(StillError::from)?;
+    let aspect = options.width as f32 / options.height as f32;
+    let cameras = turntable_cameras(&model, &options.view_options(), frames, aspect);
+    let helpers = add_helpers(scene, &model, options).map_err(StillError::from)?;
+    let mut result = Ok(());
+    for (i, camera) in cameras.iter().enumerate() {
+        result = match renderer.render_with_stats(scene, camera) {
+            Ok((image, stats)) => each(i, image, stats),
+            Err(e) => Err(StillError::from(e).into()),
+        };
+        if result.is_err() {
+            break;
         }
     }
-    let drawn = draw(scene, options, framing);
-    if let Some(node) = floor {
-        remove_floor(scene, node)?;
-    }
-    drawn
+    helpers.remove(scene).map_err(StillError::from)?;
+    result.map(|()| renderer.adapter_info().name)
 }
 
 /// The still of `scene` as posed, the camera framing `framing` (or the scene).
 fn draw(scene: &Scene, options: &StillOptions, framing: Option<Aabb>) -> Result<Still, StillError> {
     let mut renderer = headless(options)?;
     let aspect = options.width as f32 / options.height as f32;
-    let camera = RenderCamera::choose(
+    let camera = RenderCamera::choose_view(
         scene,
         options.camera.as_ref(),
-        options.orbit,
+        &options.view_options(),
         aspect,
         framing,
     )?;

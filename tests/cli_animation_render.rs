@@ -153,8 +153,8 @@ fn an_apng_plays_once_to_the_last_pose_and_its_frames_are_the_stills() {
     // 2 s at 5 fps, played once: 10 intervals, 11 frames ending on the pose at 2 s.
     assert_eq!(frames.len(), 11);
     assert_eq!(frames[0].delay().numer_denom_ms(), (200, 1));
-    // A still at --time is the animation's frame at that time, pixel for pixel (both
-    // frame the clip's whole motion the same way).
+    // A still at --time with --frame motion is the animation's frame at that time, pixel
+    // for pixel (both frame the clip's whole motion the same way).
     let still = dir.path().join("still.png");
     let args = [
         s(&file),
@@ -162,6 +162,8 @@ fn an_apng_plays_once_to_the_last_pose_and_its_frames_are_the_stills() {
         "0",
         "--time",
         "0.6",
+        "--frame",
+        "motion",
         "-o",
         s(&still),
     ];
@@ -177,6 +179,8 @@ fn an_apng_plays_once_to_the_last_pose_and_its_frames_are_the_stills() {
         "0",
         "--time",
         "-0.45",
+        "--frame",
+        "motion",
         "-o",
         s(&early),
     ];

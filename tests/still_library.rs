@@ -106,3 +106,171 @@ fn a_still_of_an_animation_is_posed_at_its_time_and_a_file_camera_can_be_asked_f
         Err(StillError::Pose(_))
     ));
 }
+
+/// Issue 21: a still of an animation frames the pose drawn; `frame_motion` frames the
+/// whole clip (what the animated output frames).
+#[test]
+fn a_still_frames_its_pose_unless_the_whole_motion_is_asked_for() {
+    use armature::loader::ClipPose;
+    use armature::still::motion_bounds;
+    let options = StillOptions {
+        width: 32,
+        height: 24,
+        samples: 1,
+        software: true,
+        animation: Some(0),
+        time: 0.5,
+        ..Default::default()
+    };
+    let mut loaded = robot();
+    let Some(posed) = still(&mut loaded, &options) else {
+        return;
+    };
+    let pose_box = scene_bounds(&loaded.scene).unwrap();
+    let want = RenderCamera::choose(&loaded.scene, None, None, 32.0 / 24.0, Some(pose_box));
+    assert_eq!(posed.camera, want.unwrap());
+    let mut clip = ClipPose::new(&loaded, 0, false).unwrap();
+    let whole = motion_bounds(&mut clip, &mut loaded.scene, &mut loaded.skins)
+        .unwrap()
+        .unwrap();
+    assert_ne!(
+        whole, pose_box,
+        "the clip moves the arm out of the pose's box"
+    );
+    let motion = StillOptions {
+        frame_motion: true,
+        ..options
+    };
+    let s = still(&mut loaded, &motion).unwrap();
+    let want = RenderCamera::choose(&loaded.scene, None, None, 32.0 / 24.0, Some(whole));
+    assert_eq!(s.camera, want.unwrap());
+}
+
+/// Issue 21: `--view`/`--ortho` through the library: the camera looks from the named
+/// side of the model's frame, orthographically.
+#[test]
+fn a_named_orthographic_view_looks_from_that_side() {
+    use armature::render::views::{ModelFrame, NamedView};
+    use armature::scenegraph::Projection;
+    let mut loaded = robot();
+    let options = StillOptions {
+        width: 32,
+        height: 24,
+        samples: 1,
+        software: true,
+        view: Some(NamedView::Left),
+        ortho: true,
+        ..Default::default()
+    };
+    let Some(s) = still(&mut loaded, &options) else {
+        return;
+    };
+    assert!(matches!(
+        s.camera.projection,
+        Projection::Orthographic { .. }
+    ));
+    // The model's left is glTF's +X: the camera looks down −X.
+    assert!(s.camera.forward().abs_diff_eq(glam::Vec3::NEG_X, 1e-6));
+    assert_eq!(
+        s.camera.rotation,
+        NamedView::Left.rotation(&ModelFrame::Y_UP)
+    );
+    // A robot's frame: URDF and MJCF face their +x, drawn upright.
+    use armature::loader::Format;
+    assert_eq!(
+        armature::still::model_frame(Format::Urdf),
+        ModelFrame::UPRIGHT_ROBOT
+    );
+    assert_eq!(armature::still::model_frame(Format::Glb), ModelFrame::Y_UP);
+}
+
+/// Pixels that are the x axis's red (unlit linear (0.9, 0.05, 0.05): sRGB about
+/// (243, 63, 63)).
+fn axis_red(img: &armature::render::image::RgbaImage) -> usize {
+    img.pixels()
+        .filter(|p| p.0[0] > 200 && p.0[1] < 110 && p.0[2] < 110)
+        .count()
+}
+
+/// Issue 21: axes and a grid are drawn, then taken out of the scene again.
+#[test]
+fn axes_and_a_grid_are_drawn_and_removed_again() {
+    let mut loaded = robot();
+    let nodes = loaded.scene.node_count();
+    let meshes = loaded.scene.assets.meshes.len();
+    let options = StillOptions {
+        width: 160,
+        height: 120,
+        samples: 1,
+        software: true,
+        background: Some([255, 255, 255]),
+        ..Default::default()
+    };
+    let Some(plain) = still(&mut loaded, &options) else {
+        return;
+    };
+    let helped = StillOptions {
+        axes: true,
+        grid: true,
+        ..options.clone()
+    };
+    let s = still(&mut loaded, &helped).unwrap();
+    assert!(
+        axis_red(&s.image) > axis_red(&plain.image) + 20,
+        "{} red pixels with axes, {} without",
+        axis_red(&s.image),
+        axis_red(&plain.image)
+    );
+    // The framing is the model's, not the helpers'.
+    assert_eq!(s.camera, plain.camera);
+    assert_eq!(loaded.scene.node_count(), nodes);
+    assert_eq!(loaded.scene.assets.meshes.len(), meshes);
+}
+
+/// Issue 21: a turntable is `frames` images, each from another side, the scene left as
+/// it was.
+#[test]
+fn a_turntable_draws_every_frame_from_another_side() {
+    use armature::still::render_turntable;
+    let mut loaded = robot();
+    let nodes = loaded.scene.node_count();
+    let options = StillOptions {
+        width: 48,
+        height: 36,
+        samples: 1,
+        software: true,
+        axes: true,
+        ..Default::default()
+    };
+    let mut images = Vec::new();
+    let result = render_turntable::<StillError>(
+        &mut loaded.scene,
+        &mut loaded.skins,
+        None,
+        &options,
+        4,
+        |i, image, stats| {
+            assert_eq!(i, images.len());
+            assert!(stats.draw_calls > 0);
+            images.push(image);
+            Ok(())
+        },
+    );
+    match result {
+        Err(StillError::Render(e @ RenderError::NoAdapter { .. }))
+            if !armature_testdata::adapter_required() =>
+        {
+            eprintln!("skipping: {e}");
+            return;
+        }
+        r => assert!(!r.unwrap().is_empty(), "the adapter's name"),
+    }
+    assert_eq!(images.len(), 4);
+    for w in images.windows(2) {
+        assert_ne!(
+            w[0], w[1],
+            "consecutive frames see the model from other sides"
+        );
+    }
+    assert_eq!(loaded.scene.node_count(), nodes);
+}

@@ -13,10 +13,12 @@
 use std::io::{IsTerminal as _, Write as _};
 use std::path::{Path, PathBuf};
 
-use armature::still::{StillError, StillOptions, headless, motion_bounds, render_pose};
+use armature::still::{
+    StillError, StillOptions, add_helpers, headless, model_frame, motion_bounds, render_pose,
+    render_turntable,
+};
 use armature_animation::TrajectoryInterpolation;
 use armature_loader::Loaded;
-use armature_render::floor::add_floor;
 use armature_render::{
     CameraSelector, HeadlessRenderer, RenderCamera, RenderError, SizeLimit, scene_bounds,
     scene_cameras,
@@ -72,6 +74,30 @@ pub struct Args {
     /// Frame the whole scene from these orbit angles in degrees, YAW,PITCH (default 35,25).
     #[arg(long, value_parser = parse_orbit, allow_hyphen_values = true)]
     pub orbit: Option<(f32, f32)>,
+    /// Frame the model from one side, in its own frame: front, back, left, right, top,
+    /// bottom or iso (robots, URDF/MJCF: x forward, y left, z up; glTF: front +Z, up +Y).
+    #[arg(long, value_name = "SIDE", conflicts_with_all = ["orbit", "camera"])]
+    pub view: Option<armature_render::views::NamedView>,
+    /// An orthographic projection (no perspective), framed as the default camera.
+    #[arg(long, conflicts_with = "camera")]
+    pub ortho: bool,
+    /// An animated .gif or .png (APNG) orbiting the model once about its up axis in
+    /// SECONDS (default 6), from the --orbit/--view angle; with --animation or
+    /// --trajectory, of the pose at --time.
+    #[arg(long, value_name = "SECONDS", num_args = 0..=1, default_missing_value = "6",
+          value_parser = parse_duration, conflicts_with = "camera")]
+    pub turntable: Option<f32>,
+    /// What a still of --animation/--trajectory frames: `pose` (the pose at --time, the
+    /// default) or `motion` (the whole clip, as animated output does).
+    #[arg(long, value_enum, value_name = "WHAT")]
+    pub frame: Option<Framing>,
+    /// Draw each link's / node's frame as red (x), green (y) and blue (z) axes.
+    #[arg(long)]
+    pub axes: bool,
+    /// Draw a ground grid under the model (lines on round multiples of about a tenth of
+    /// its size, through the origin).
+    #[arg(long)]
+    pub grid: bool,
     /// Background colour, #RRGGBB (sRGB).
     #[arg(long, value_parser = parse_color)]
     pub background: Option<[u8; 3]>,
@@ -122,6 +148,15 @@ pub struct Args {
     /// `--package NAME=DIR`, `--allow-outside-root`, `--scene N|NAME`, `--quiet`.
     #[command(flatten)]
     pub load: LoadArgs,
+}
+
+/// What a still of a motion frames (`--frame`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum Framing {
+    /// The pose drawn.
+    Pose,
+    /// The whole clip.
+    Motion,
 }
 
 /// Parses `--fps`: a frame rate in (0, 100].
@@ -230,26 +265,41 @@ enum Shot {
     Still(f64),
     /// Every frame of the motion.
     Animation,
+    /// One orbit of this many seconds about the model, posed at this time.
+    Turntable(f64, f32),
 }
 
 /// Checks the output format and the flags against each other, before any work.
 fn plan(args: &Args) -> Result<(Format, Shot), CliError> {
     let format = Format::from_path(&args.output)?;
     let moving = args.animation.is_some() || args.trajectory.is_some();
-    let shot = match &args.time {
-        Some(_) if !moving => {
+    let shot = match (&args.time, args.turntable) {
+        (Some(_), _) if !moving => {
             return Err("--time needs --animation or --trajectory (what to pose)".into());
         }
-        Some(t) => Shot::Still(pose::parse_time(Some(t))?),
-        None if moving => Shot::Animation,
-        None => Shot::Still(0.0),
+        (Some(t), None) => Shot::Still(pose::parse_time(Some(t))?),
+        (Some(t), Some(s)) => Shot::Turntable(pose::parse_time(Some(t))?, s),
+        (None, Some(_)) if moving => {
+            return Err("--turntable orbits one pose: add --time T to choose it".into());
+        }
+        (None, Some(s)) => Shot::Turntable(0.0, s),
+        (None, None) if moving => Shot::Animation,
+        (None, None) => Shot::Still(0.0),
     };
-    if shot != Shot::Animation && (args.fps.is_some() || args.duration.is_some() || args.looping) {
+    let turntable = matches!(shot, Shot::Turntable(..));
+    if args.frame.is_some() && !(moving && matches!(shot, Shot::Still(_))) {
+        return Err(
+            "--frame chooses what a still of --animation/--trajectory --time T frames".into(),
+        );
+    }
+    if shot != Shot::Animation
+        && (args.duration.is_some() || args.looping || (args.fps.is_some() && !turntable))
+    {
         return Err(
             "--fps, --duration and --loop shape an animation: use them with --animation or --trajectory and without --time".into(),
         );
     }
-    if shot == Shot::Animation && !format.animates() {
+    if (shot == Shot::Animation || turntable) && !format.animates() {
         return Err(format!(
             "cannot write {}: JPEG holds no animation; use .gif or .png (APNG), or --time for a still",
             args.output.display()
@@ -276,8 +326,14 @@ fn size_advice(e: RenderError, samples: u32) -> CliError {
 }
 
 impl Args {
-    /// The library's options for these flags; `animation` and `time` as chosen.
-    fn still_options(&self, animation: Option<usize>, time: f64) -> StillOptions {
+    /// The library's options for these flags; `animation` and `time` as chosen, named
+    /// views in the frame of a file of `format`.
+    fn still_options(
+        &self,
+        animation: Option<usize>,
+        time: f64,
+        format: armature_loader::Format,
+    ) -> StillOptions {
         StillOptions {
             width: self.size.0,
             height: self.size.1,
@@ -291,6 +347,12 @@ impl Args {
             floor: self.floor,
             animation,
             time,
+            view: self.view,
+            ortho: self.ortho,
+            frame: model_frame(format),
+            frame_motion: self.frame == Some(Framing::Motion),
+            axes: self.axes,
+            grid: self.grid,
         }
     }
 }
@@ -317,24 +379,29 @@ pub fn run(args: Args) -> Result<(), CliError> {
             still(&args, &mut loaded, motion, t, format, file, &mut report)?
         }
         (Shot::Animation, Some(mut m)) => {
+            let options = args.still_options(None, 0.0, loaded.format);
             let (scene, skins) = (&mut loaded.scene, &mut loaded.skins[..]);
             let mut framing = motion_bounds(&mut m.clip, scene, skins)?;
-            if args.floor {
-                // The camera frames the model; the floor is added after its box is
-                // taken, and is not counted in the summary.
+            if args.floor || args.axes || args.grid {
+                // The camera frames the model; the floor, axes and grid are added after
+                // its box is taken, and are not counted in the summary.
                 framing = framing.or_else(|| scene_bounds(scene));
                 if let Some(model) = &framing {
-                    add_floor(scene, model)?;
+                    drop(add_helpers(scene, model, &options)?);
                 }
             }
-            let renderer = headless(&args.still_options(None, 0.0))
-                .map_err(|e| size_advice(e, args.samples))?;
+            let renderer = headless(&options).map_err(|e| size_advice(e, args.samples))?;
             let mut studio = Studio {
                 renderer,
                 args: &args,
+                options,
                 framing,
             };
             studio.animation(&mut loaded, m, format, file, &mut report)?
+        }
+        (Shot::Turntable(t, seconds), motion) => {
+            let options = args.still_options(None, t, loaded.format);
+            turntable(&args, &options, &mut loaded, motion, seconds, format, file)?
         }
         (Shot::Animation, None) => {
             return Err("an animation needs --animation or --trajectory".into());
@@ -377,7 +444,7 @@ fn still(
 ) -> Result<Written, CliError> {
     let moving = motion.is_some();
     let mut clip = motion.map(|m| m.clip);
-    let options = args.still_options(None, t);
+    let options = args.still_options(None, t, loaded.format);
     let shot = render_pose(
         &mut loaded.scene,
         &mut loaded.skins,
@@ -473,6 +540,7 @@ fn motion(args: &Args, loaded: &Loaded) -> Result<Option<Motion>, CliError> {
 struct Studio<'a> {
     renderer: HeadlessRenderer,
     args: &'a Args,
+    options: StillOptions,
     /// The motion's bounds; `None`: the scene's bounds when drawn.
     framing: Option<Aabb>,
 }
@@ -480,10 +548,10 @@ struct Studio<'a> {
 impl Studio<'_> {
     fn camera(&self, scene: &Scene) -> Result<RenderCamera, CliError> {
         let (w, h) = self.args.size;
-        Ok(RenderCamera::choose(
+        Ok(RenderCamera::choose_view(
             scene,
             self.args.camera.as_ref(),
-            self.args.orbit,
+            &self.options.view_options(),
             w as f32 / h as f32,
             self.framing,
         )?)
@@ -579,6 +647,81 @@ impl Studio<'_> {
         })));
         Ok(Written { line, fields })
     }
+}
+
+/// One orbit about the model ([`render_turntable`]) into a looping GIF or APNG.
+fn turntable(
+    args: &Args,
+    options: &StillOptions,
+    loaded: &mut Loaded,
+    motion: Option<Motion>,
+    seconds: f32,
+    format: Format,
+    mut file: PendingFile,
+) -> Result<Written, CliError> {
+    let fps = args.fps.unwrap_or(DEFAULT_FPS);
+    let timeline = Timeline::new(fps, seconds, true)?;
+    let frames = timeline.frames();
+    let playback = Playback {
+        frames: frames as u32,
+        frame_seconds: timeline.frame_seconds(),
+        looping: true,
+    };
+    let bar = if args.json {
+        None
+    } else {
+        progress_bar(frames, &args.output)
+    };
+    let (mut draw_calls, mut triangles) = (0, 0);
+    let mut clip = motion.map(|m| m.clip);
+    let adapter = {
+        let mut out = file.writer();
+        let mut writer = AnimationWriter::new(&mut out, &args.output, format, args.size, playback)?;
+        let (scene, skins) = (&mut loaded.scene, &mut loaded.skins[..]);
+        let adapter = render_turntable(
+            scene,
+            skins,
+            clip.as_mut(),
+            options,
+            frames,
+            |_, image, stats| {
+                draw_calls = draw_calls.max(stats.draw_calls);
+                triangles = triangles.max(stats.triangles);
+                if let Some(b) = &bar {
+                    b.inc(1);
+                }
+                writer.push(image).map_err(CliError::from)
+            },
+        )
+        .map_err(|e| match e.downcast::<StillError>() {
+            Ok(e) => match *e {
+                StillError::Render(e) => size_advice(e, args.samples),
+                e => e.into(),
+            },
+            Err(e) => e,
+        })?;
+        writer.finish()?;
+        out.flush()
+            .map_err(|e| format!("cannot write {}: {e}", args.output.display()))?;
+        adapter
+    };
+    file.commit()?;
+    if let Some(b) = bar {
+        b.finish_and_clear();
+    }
+    let (w, h) = args.size;
+    let line = format!(
+        "wrote {} ({w}x{h}, {frames} frames at {fps} fps, a {seconds} s turntable, looping, {adapter})",
+        args.output.display(),
+    );
+    let mut fields = output_fields(args, format, true);
+    fields.extend(json_map(json!({
+        "frames": frames, "fps": fps, "duration": seconds, "looping": true,
+        "time": clip.is_some().then_some(options.time as f32), "turntable": seconds,
+        "camera": {"source": "turntable", "index": null, "name": null},
+        "draw_calls": draw_calls, "triangles": triangles, "adapter": adapter,
+    })));
+    Ok(Written { line, fields })
 }
 
 /// The fields of a JSON object (`v` is one).

@@ -35,7 +35,8 @@ use controls::{Action, Flick, Playback, Screenshots};
 pub const AFTER_HELP: &str = concat!(
     controls::keys_help!(),
     "
-  =                      as + (the same key without shift)",
+  =                      as + (the same key without shift)
+  left click             print what is under the pointer (node, triangle, point)",
     "
 
 Examples:
@@ -43,7 +44,8 @@ Examples:
   armature view model.glb --size 1600x900
   armature view Fox.glb --animation Walk       start with the clip named Walk
   armature view model.glb --screenshot shot.png  P: shot-1.png, shot-2.png, ...; close: shot.png
-  armature view model.glb --camera 0           start from the file's first camera"
+  armature view model.glb --camera 0           start from the file's first camera
+  armature view robot.urdf --view front --ortho --axes --grid"
 );
 
 /// Arguments of `armature view`.
@@ -65,6 +67,19 @@ pub struct Args {
     /// a view framing the whole scene (R returns to it).
     #[arg(long)]
     pub camera: Option<armature_render::CameraSelector>,
+    /// Start from one side of the model, in its own frame: front, back, left, right,
+    /// top, bottom or iso (robots: x forward, z up; glTF: front +Z, up +Y).
+    #[arg(long, value_name = "SIDE", conflicts_with = "camera")]
+    pub view: Option<armature_render::views::NamedView>,
+    /// An orthographic projection (no perspective).
+    #[arg(long)]
+    pub ortho: bool,
+    /// Draw each link's / node's frame as red (x), green (y) and blue (z) axes.
+    #[arg(long)]
+    pub axes: bool,
+    /// Draw a ground grid under the model.
+    #[arg(long)]
+    pub grid: bool,
     /// Draw the model's shadow (cast by the key light, or the file's first directional
     /// light; add --floor when the file has no floor to catch it).
     #[arg(long)]
@@ -197,6 +212,11 @@ struct Viewer {
     screenshots: Screenshots,
     /// The scene camera to start from (`--camera`, or the camera rule's choice).
     start_camera: Option<armature_render::RenderCamera>,
+    /// Else the rotation to frame the model from (`--view`, or the default orbit).
+    start_rotation: glam::Quat,
+    ortho: bool,
+    /// Where the left button went down, to tell a click (a pick) from a drag.
+    press: Option<Vec2>,
     shadows: bool,
     /// What the renderer said it cannot draw right, printed once each (empty with
     /// `--quiet`: nothing is collected).
@@ -328,6 +348,24 @@ impl Viewer {
         true
     }
 
+    /// Prints what is under the pointer ([`Scene::pick`]).
+    fn pick(&self) {
+        let (Some(s), Some(c)) = (self.state.as_ref(), self.controller.as_ref()) else {
+            return;
+        };
+        let ray = c.camera().pixel_ray(
+            self.cursor.x,
+            self.cursor.y,
+            s.config.width,
+            s.config.height,
+        );
+        match ray.map(|r| self.scene.pick(&r)) {
+            Some(Ok(Some(hit))) => println!("{}", describe_hit(&self.scene, &hit)),
+            Some(Ok(None)) | None => println!("picked nothing"),
+            Some(Err(e)) => eprintln!("error: cannot pick: {e}"),
+        }
+    }
+
     /// Orbits from `last` to `p` (window pixels), locked to the held axis if any.
     fn orbit(&mut self, last: Vec2, p: Vec2) {
         let Some(c) = self.controller.as_mut() else {
@@ -395,23 +433,22 @@ impl Viewer {
             },
         )?;
         if let (None, Some(cam)) = (self.controller.as_ref(), self.start_camera.as_ref()) {
-            self.controller = Some(OrbitController::from_camera(
-                cam,
-                &self.bounds,
-                width,
-                height,
-            ));
+            self.controller = Some(
+                OrbitController::from_camera(cam, &self.bounds, width, height)
+                    .with_ortho(self.ortho),
+            );
         }
         if self.controller.is_none() {
-            let (yaw, pitch) = armature_render::camera::DEFAULT_ORBIT;
-            self.controller = Some(OrbitController::framing(
-                &self.bounds,
-                yaw.to_radians(),
-                pitch.to_radians(),
-                armature_render::camera::DEFAULT_YFOV,
-                width,
-                height,
-            ));
+            self.controller = Some(
+                OrbitController::framing_rotation(
+                    &self.bounds,
+                    self.start_rotation,
+                    armature_render::camera::DEFAULT_YFOV,
+                    width,
+                    height,
+                )
+                .with_ortho(self.ortho),
+            );
         }
         eprintln!(
             "viewing on {} ({})",
@@ -556,6 +593,18 @@ impl ApplicationHandler for Viewer {
                     _ => None,
                 };
                 let now = self.now();
+                // A left press and release without moving (a click) picks.
+                let left = button == MouseButton::Left;
+                if left && state == ElementState::Pressed {
+                    self.press = Some(self.cursor);
+                } else if left
+                    && self
+                        .press
+                        .take()
+                        .is_some_and(|p| p.distance(self.cursor) < 4.0)
+                {
+                    self.pick();
+                }
                 if let (Some((Drag::Orbit, _)), ElementState::Released) = (self.drag, state) {
                     self.flick.release(now);
                     self.request_redraw();
@@ -713,6 +762,21 @@ fn joint_key_of(key: &Key, shift: bool) -> Option<JointKey> {
         .map(|&(_, _, action, _)| action)
 }
 
+/// One line saying what a click hit: the node (by name, else its place in the
+/// hierarchy), the primitive and triangle, the point, the normal and the distance.
+fn describe_hit(scene: &Scene, hit: &armature_scenegraph::pick::Hit) -> String {
+    let node = match scene.name(hit.node).ok().flatten() {
+        Some(n) => format!("{n:?}"),
+        None => format!("node {:?}", hit.node),
+    };
+    let [x, y, z] = hit.point.to_array();
+    let [nx, ny, nz] = hit.normal.to_array();
+    format!(
+        "picked {node}: primitive {}, triangle {}, at ({x:.4}, {y:.4}, {z:.4}), normal ({nx:.3}, {ny:.3}, {nz:.3}), {:.4} from the eye",
+        hit.primitive, hit.triangle, hit.distance
+    )
+}
+
 /// Lit ↔ normals, or lit ↔ wireframe.
 fn toggle_shading(renderer: &mut Renderer, wireframe: bool) {
     let mode = if wireframe {
@@ -750,17 +814,29 @@ pub fn run(args: Args) -> Result<(), CliError> {
     if let Some(a) = animation.as_mut() {
         a.pose(&mut loaded.scene)?;
     }
+    let view = armature_render::views::ViewOptions {
+        view: args.view,
+        frame: armature::still::model_frame(loaded.format),
+        ..Default::default()
+    };
     let mut scene = loaded.scene;
     let model_bounds = scene_bounds(&scene);
-    if let (true, Some(model)) = (args.floor, &model_bounds) {
-        // After the camera's box is taken: the view frames the model, not the floor.
-        armature_render::floor::add_floor(&mut scene, model)?;
+    if let Some(model) = &model_bounds {
+        // After the camera's box is taken: the view frames the model, not the helpers.
+        let helpers = armature::still::StillOptions {
+            floor: args.floor,
+            axes: args.axes,
+            grid: args.grid,
+            ..Default::default()
+        };
+        drop(armature::still::add_helpers(&mut scene, model, &helpers)?);
     }
-    let start_camera = match args
-        .camera
-        .clone()
-        .or_else(|| armature_render::camera::default_scene_camera(&scene))
-    {
+    let file_camera = args.camera.clone().or_else(|| {
+        (args.view.is_none() && !args.ortho)
+            .then(|| armature_render::camera::default_scene_camera(&scene))
+            .flatten()
+    });
+    let start_camera = match file_camera {
         Some(which) => Some(armature_render::RenderCamera::from_scene(&scene, &which)?),
         None => None,
     };
@@ -797,6 +873,9 @@ pub fn run(args: Args) -> Result<(), CliError> {
         max_frames: args.frames,
         screenshots: Screenshots::new(args.screenshot),
         start_camera,
+        start_rotation: view.rotation(),
+        ortho: args.ortho,
+        press: None,
         shadows: args.shadow,
         warned: Vec::new(),
         quiet: args.load.quiet,
