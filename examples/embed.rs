@@ -1,21 +1,24 @@
 //! Embedding Armature in a host application that owns everything: the winit window, the
-//! wgpu instance, device, queue and surface, the depth buffer and a render pass of its own
-//! (a clear and a ground grid). Each frame the host moves nodes of its scene, calls
-//! `Scene::update`, draws its pass, and lets Armature draw the scene into the same
-//! surface texture and depth buffer with `Renderer::render_over`, so the grid and the
-//! robot arm hide each other correctly.
+//! wgpu instance, device, queue and surface, the depth buffer (in a format the host
+//! chose, `Depth24Plus` here) and a render pass of its own (a clear and a ground grid).
+//! The host loads a glTF file with Armature's loader; each frame it poses the file's
+//! first animation (if any), draws its pass, and lets Armature draw the model into the
+//! same surface texture and depth buffer with `Renderer::render_over`, so the grid and
+//! the model hide each other correctly, the camera circling the model.
 //!
-//! Run: `cargo run --release --example embed` (needs a display; Esc closes). An optional
-//! argument stops after that many frames: `cargo run --example embed -- 120`.
+//! Run: `cargo run --release --example embed -- [MODEL.gltf|.glb] [FRAMES]` (needs a
+//! display; Esc closes). Without a model it loads 2CylinderEngine from the sample folder
+//! beside the project (`../shared/gltf-samples`); FRAMES stops after that many frames.
 
 use std::sync::Arc;
 use std::time::Instant;
 
+use armature::loader::{ClipPose, LoadOptions, Loaded};
+use armature::render::camera::DEFAULT_YFOV;
 use armature::render::wgpu;
 use armature::render::{RenderCamera, Renderer, RendererOptions};
-use armature::scenegraph::glam::{Mat4, Quat, Vec3};
-use armature::scenegraph::shapes::Shape;
-use armature::scenegraph::{MeshRef, NodeId, Projection, Scene, Transform};
+use armature::scenegraph::glam::Mat4;
+use armature::scenegraph::{Aabb, Scene};
 use winit::application::ApplicationHandler;
 use winit::dpi::{LogicalSize, PhysicalSize};
 use winit::event::{ElementState, KeyEvent, WindowEvent};
@@ -25,8 +28,9 @@ use winit::window::{Window, WindowId};
 
 type Error = Box<dyn std::error::Error>;
 
-/// The host's depth format: Armature depth-tests against it, so it is Armature's.
-const DEPTH_FORMAT: wgpu::TextureFormat = armature::render::pipeline::DEPTH_FORMAT;
+/// The host's depth format, its own choice: Armature is made for it
+/// (`RendererOptions::depth_format`) and depth-tests against the host's buffer.
+const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth24Plus;
 
 /// The host's own pass: a grid of lines on the ground plane, in world space, drawn with
 /// the same view-projection matrix as Armature's camera and writing depth.
@@ -52,7 +56,9 @@ struct Grid {
 }
 
 impl Grid {
-    fn new(device: &wgpu::Device, format: wgpu::TextureFormat) -> Grid {
+    /// A grid of 21 × 21 lines under `model` (at its lowest point), a tenth of its
+    /// largest side apart.
+    fn new(device: &wgpu::Device, format: wgpu::TextureFormat, model: &Aabb) -> Grid {
         use wgpu::util::DeviceExt;
         let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("host grid"),
@@ -92,14 +98,17 @@ impl Grid {
             multiview_mask: None,
             cache: None,
         });
+        let cell = (model.max - model.min).max_element().max(1e-3) / 10.0;
+        let (c, y) = (model.center(), model.min.y);
         let mut lines: Vec<[f32; 3]> = Vec::new();
         for i in -10..=10 {
-            let c = i as f32;
+            let d = i as f32 * cell;
+            let e = 10.0 * cell;
             lines.extend([
-                [c, 0.0, -10.0],
-                [c, 0.0, 10.0],
-                [-10.0, 0.0, c],
-                [10.0, 0.0, c],
+                [c.x + d, y, c.z - e],
+                [c.x + d, y, c.z + e],
+                [c.x - e, y, c.z + d],
+                [c.x + e, y, c.z + d],
             ]);
         }
         let vertices = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
@@ -168,7 +177,7 @@ fn depth_buffer(device: &wgpu::Device, width: u32, height: u32) -> wgpu::Texture
 }
 
 impl Host {
-    fn open(event_loop: &ActiveEventLoop) -> Result<Host, Error> {
+    fn open(event_loop: &ActiveEventLoop, model: &Aabb) -> Result<Host, Error> {
         let attrs = Window::default_attributes()
             .with_title("Armature embedded in a host")
             .with_inner_size(LogicalSize::new(960, 640));
@@ -200,12 +209,13 @@ impl Host {
             config.format,
             RendererOptions {
                 samples: 1, // drawing over the host's single-sample target
+                depth_format: DEPTH_FORMAT,
                 ..Default::default()
             },
         )?;
         Ok(Host {
             depth: depth_buffer(&device, config.width, config.height),
-            grid: Grid::new(&device, config.format),
+            grid: Grid::new(&device, config.format, model),
             window,
             surface,
             config,
@@ -293,63 +303,46 @@ impl Host {
     }
 }
 
-/// The host's scene: a small arm (base, upper arm, forearm) it animates itself.
-struct Arm {
-    scene: Scene,
-    shoulder: NodeId,
-    elbow: NodeId,
+/// The host's model: a glTF file as Armature loads it, its first animation looping.
+struct Model {
+    loaded: Loaded,
+    clip: Option<ClipPose>,
+    /// The box the camera frames and the grid lies under (the rest pose's).
+    bounds: Aabb,
 }
 
-impl Arm {
-    fn new() -> Result<Arm, Error> {
-        let mut scene = Scene::new();
-        let part = |scene: &mut Scene, parent, at: Vec3, size: Vec3| -> Result<NodeId, Error> {
-            let node = scene.spawn(parent, Transform::from_translation(at))?;
-            let mesh = scene.assets.meshes.insert(Shape::cuboid(size).mesh()?);
-            // The box hangs above its joint.
-            let body = scene.spawn(
-                Some(node),
-                Transform::from_translation(Vec3::Y * size.y * 0.5),
-            )?;
-            scene.insert(body, MeshRef(mesh))?;
-            Ok(node)
+impl Model {
+    fn load(path: &str) -> Result<Model, Error> {
+        let loaded = armature::loader::load(path, &LoadOptions::default())?;
+        for w in &loaded.warnings {
+            eprintln!("warning: {w}");
+        }
+        let clip = match loaded.animations.is_empty() {
+            true => None,
+            false => Some(ClipPose::new(&loaded, 0, true)?),
         };
-        let base = part(&mut scene, None, Vec3::ZERO, Vec3::new(1.5, 0.5, 1.5))?;
-        let shoulder = part(
-            &mut scene,
-            Some(base),
-            Vec3::Y * 0.5,
-            Vec3::new(0.4, 2.0, 0.4),
-        )?;
-        let elbow = part(
-            &mut scene,
-            Some(shoulder),
-            Vec3::Y * 2.0,
-            Vec3::new(0.3, 1.5, 0.3),
-        )?;
-        Ok(Arm {
-            scene,
-            shoulder,
-            elbow,
+        let bounds = loaded
+            .scene
+            .bounds()
+            .ok_or_else(|| format!("{path} draws nothing"))?;
+        Ok(Model {
+            loaded,
+            clip,
+            bounds,
         })
     }
 
-    /// Moves the joints for time `t` (seconds) and propagates.
+    /// Poses the animation at time `t` (seconds) and propagates.
     fn pose(&mut self, t: f32) -> Result<(), Error> {
-        let shoulder =
-            Quat::from_rotation_y(t * 0.7) * Quat::from_rotation_z(0.6 * (t * 1.3).sin());
-        let elbow = Quat::from_rotation_z(0.9 + 0.6 * (t * 2.1).sin());
-        let s = self.scene.local(self.shoulder)?.with_rotation(shoulder);
-        let e = self.scene.local(self.elbow)?.with_rotation(elbow);
-        self.scene.set_local(self.shoulder, s)?;
-        self.scene.set_local(self.elbow, e)?;
-        self.scene.update();
+        if let Some(clip) = &mut self.clip {
+            clip.pose(&mut self.loaded, t)?;
+        }
         Ok(())
     }
 }
 
 struct App {
-    arm: Arm,
+    model: Model,
     host: Option<Host>,
     start: Instant,
     frames: u64,
@@ -362,18 +355,12 @@ impl App {
         let Some(host) = self.host.as_mut() else {
             return Ok(());
         };
-        self.arm.pose(self.start.elapsed().as_secs_f32())?;
-        let camera = RenderCamera::look_at(
-            Vec3::new(5.0, 4.0, 7.0),
-            Vec3::new(0.0, 1.5, 0.0),
-            Projection::Perspective {
-                yfov: 0.8,
-                aspect_ratio: None,
-                znear: 0.1,
-                zfar: Some(100.0),
-            },
-        );
-        host.draw(&self.arm.scene, &camera)?;
+        let t = self.start.elapsed().as_secs_f32();
+        self.model.pose(t)?;
+        // The camera circles the model, 25° above it, framing its rest box.
+        let aspect = host.config.width as f32 / host.config.height.max(1) as f32;
+        let camera = RenderCamera::framing(&self.model.bounds, t * 0.4, 0.45, DEFAULT_YFOV, aspect);
+        host.draw(&self.model.loaded.scene, &camera)?;
         host.window.request_redraw();
         self.frames += 1;
         Ok(())
@@ -383,7 +370,7 @@ impl App {
 impl ApplicationHandler for App {
     fn resumed(&mut self, event_loop: &ActiveEventLoop) {
         if self.host.is_none() {
-            match Host::open(event_loop) {
+            match Host::open(event_loop, &self.model.bounds) {
                 Ok(host) => {
                     host.window.request_redraw();
                     self.host = Some(host);
@@ -427,13 +414,23 @@ impl ApplicationHandler for App {
 }
 
 fn main() -> Result<(), Error> {
-    let max_frames = match std::env::args().nth(1) {
-        Some(n) => Some(n.parse().map_err(|_| format!("not a frame count: {n}"))?),
-        None => None,
-    };
+    // A model, then a frame count, both optional.
+    let mut model = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../shared/gltf-samples/glTF-Sample-Models/2CylinderEngine/glTF-Binary/2CylinderEngine.glb"
+    )
+    .to_owned();
+    let mut max_frames = None;
+    for arg in std::env::args().skip(1) {
+        match arg.parse::<u64>() {
+            Ok(n) => max_frames = Some(n),
+            Err(_) => model = arg,
+        }
+    }
+    let model = Model::load(&model)?;
     let event_loop = EventLoop::new()?;
     let mut app = App {
-        arm: Arm::new()?,
+        model,
         host: None,
         start: Instant::now(),
         frames: 0,

@@ -5,7 +5,7 @@
 //! [`Renderer::render_over`]: crate::Renderer::render_over
 
 use crate::error::{RenderError, Result};
-use crate::pipeline::DEPTH_FORMAT;
+use crate::renderer::RendererOptions;
 
 /// What a frame does with the target's contents.
 #[derive(Clone, Copy)]
@@ -50,13 +50,16 @@ impl<'a> Load<'a> {
 
 /// Checks that Armature can draw over `target` (and test against `depth`): one sample per
 /// pixel on both sides, the renderer's colour format (sRGB or not), render-attachment
-/// usage, and a [`DEPTH_FORMAT`] depth buffer of the target's size.
+/// usage, and a depth buffer of the target's size in the renderer's
+/// [`RendererOptions::depth_format`] (default
+/// [`DEPTH_FORMAT`](crate::pipeline::DEPTH_FORMAT)).
 pub(crate) fn check_over(
+    options: &RendererOptions,
     format: wgpu::TextureFormat,
-    samples: u32,
     target: &wgpu::TextureView,
     depth: Option<&wgpu::TextureView>,
 ) -> Result<()> {
+    let samples = options.samples;
     let refuse = |reason: String| Err(RenderError::IncompatibleTarget(reason));
     if samples != 1 {
         return refuse(format!(
@@ -88,10 +91,12 @@ pub(crate) fn check_over(
         return Ok(());
     };
     let d = depth.texture();
-    if d.format() != DEPTH_FORMAT {
+    if d.format() != options.depth_format {
         return refuse(format!(
-            "the depth buffer is {:?}; Armature tests against {DEPTH_FORMAT:?}",
-            d.format()
+            "the depth buffer is {:?} but the renderer was made for {:?} \
+             (RendererOptions::depth_format)",
+            d.format(),
+            options.depth_format
         ));
     }
     if d.sample_count() != 1 {

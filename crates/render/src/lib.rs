@@ -36,7 +36,8 @@
 //! submits its own passes, then calls [`Renderer::render_over`] with the frame's colour
 //! view and its depth buffer. The host provides single-sample targets: colour in the
 //! renderer's format (`Rgba8`/`Bgra8`, sRGB or not, or `Rgba16Float`, `Rgba32Float`,
-//! `Rgb10a2Unorm`), depth as `Depth32Float` ([`pipeline::DEPTH_FORMAT`]) of the same size,
+//! `Rgb10a2Unorm`), depth in the host's format ([`RendererOptions::depth_format`]: `Depth32Float`
+//! by default, or `Depth24Plus`, `Depth24PlusStencil8`, `Depth16Unorm`, …) of the same size,
 //! cleared to 1 with the usual 0-near convention; the renderer is made with
 //! `samples: 1`. Armature keeps the host's pixels, depth-tests against the host's depth and
 //! writes its own; it touches nothing else of the host's (pipelines, bind groups, buffers,

@@ -99,6 +99,8 @@ pub struct Pipelines {
     deformed_layout: wgpu::PipelineLayout,
     shader: wgpu::ShaderModule,
     format: wgpu::TextureFormat,
+    /// The depth format of the colour passes (the shadow pass keeps [`DEPTH_FORMAT`]).
+    depth: wgpu::TextureFormat,
     samples: u32,
     cache: HashMap<PipelineKey, wgpu::RenderPipeline>,
 }
@@ -190,6 +192,17 @@ impl Pipelines {
     /// Compiles the shader and makes the layouts for targets of `format` with `samples`
     /// samples per pixel.
     pub fn new(device: &wgpu::Device, format: wgpu::TextureFormat, samples: u32) -> Self {
+        Pipelines::with_depth(device, format, DEPTH_FORMAT, samples)
+    }
+
+    /// [`Pipelines::new`] testing depth in `depth` (a format with a depth aspect) instead
+    /// of [`DEPTH_FORMAT`].
+    pub fn with_depth(
+        device: &wgpu::Device,
+        format: wgpu::TextureFormat,
+        depth: wgpu::TextureFormat,
+        samples: u32,
+    ) -> Self {
         let frame_layout = frame_layout(device);
         let material_layout = material_layout(device);
         let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
@@ -233,6 +246,7 @@ impl Pipelines {
             deformed_layout,
             shader,
             format,
+            depth,
             samples,
             cache: HashMap::new(),
         }
@@ -261,6 +275,7 @@ impl Pipelines {
             &self.layout
         };
         let (shader, format, samples) = (&self.shader, self.format, self.samples);
+        let depth = if key.shadow { DEPTH_FORMAT } else { self.depth };
         self.cache.entry(key).or_insert_with(|| {
             let flag = |b: bool| if b { 1.0 } else { 0.0 };
             let constants = [
@@ -300,7 +315,7 @@ impl Pipelines {
                 },
                 primitive: key.primitive_state(),
                 depth_stencil: Some(wgpu::DepthStencilState {
-                    format: DEPTH_FORMAT,
+                    format: depth,
                     depth_write_enabled: Some(!key.blend),
                     depth_compare: Some(wgpu::CompareFunction::LessEqual),
                     stencil: wgpu::StencilState::default(),

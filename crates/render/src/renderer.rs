@@ -46,6 +46,12 @@ pub struct RendererOptions {
     /// directional light) onto everything it lights, floor included ([`crate::shadow`]):
     /// one more depth-only pass per frame into a 2048² shadow map. Off by default.
     pub shadows: bool,
+    /// The depth format the renderer draws and tests with (its own depth buffer, and a
+    /// host's in [`Renderer::render_over`]): any format with a depth aspect —
+    /// `Depth16Unorm`, `Depth24Plus`, `Depth24PlusStencil8`, `Depth32Float` (the default,
+    /// [`DEPTH_FORMAT`]) or `Depth32FloatStencil8` (a device feature); a stencil aspect is
+    /// left as the host wrote it.
+    pub depth_format: wgpu::TextureFormat,
 }
 
 /// The default background: a dark blue-grey (sRGB #30343B).
@@ -58,6 +64,7 @@ impl Default for RendererOptions {
             background: srgb8_to_linear(DEFAULT_BACKGROUND),
             shading: ShadingMode::Lit,
             shadows: false,
+            depth_format: DEPTH_FORMAT,
         }
     }
 }
@@ -273,9 +280,15 @@ impl Renderer {
         options: RendererOptions,
     ) -> Result<Self> {
         let encode_srgb = check_format(format)?;
+        if !options.depth_format.has_depth_aspect() {
+            return Err(RenderError::IncompatibleTarget(format!(
+                "{:?} is not a depth format; use Depth32Float, Depth24Plus, Depth24PlusStencil8 or Depth16Unorm",
+                options.depth_format
+            )));
+        }
         let samples = if options.samples > 1 { 4 } else { 1 };
         scoped(device, "the renderer's shader and layouts", || {
-            let pipelines = Pipelines::new(device, format, samples);
+            let pipelines = Pipelines::with_depth(device, format, options.depth_format, samples);
             let materials = Materials::new(device, queue, &pipelines.material_layout);
             let instances = InstanceBuffer::new(device, 64);
             let frame_buffer = device.create_buffer(&wgpu::BufferDescriptor {
@@ -488,7 +501,7 @@ impl Renderer {
         };
         self.targets = Some(Targets {
             size,
-            depth: make(DEPTH_FORMAT, "armature depth"),
+            depth: make(self.options.depth_format, "armature depth"),
             msaa: (samples > 1).then(|| make(self.format, "armature msaa")),
         });
     }
@@ -569,7 +582,8 @@ impl Renderer {
     ///
     /// * `target`: a single-sample view of a 2D texture of this renderer's format (sRGB or
     ///   not) with `RENDER_ATTACHMENT` usage (a surface texture qualifies);
-    /// * `depth`: a single-sample [`DEPTH_FORMAT`] (`Depth32Float`) texture of the same size
+    /// * `depth`: a single-sample texture of [`RendererOptions::depth_format`] (default
+    ///   [`DEPTH_FORMAT`], `Depth32Float`; the host chooses it) of the same size
     ///   with `RENDER_ATTACHMENT` usage, holding depths in wgpu's convention (0 near, 1 far,
     ///   cleared to 1, `Less`/`LessEqual` tests: Armature uses `LessEqual`);
     /// * a renderer made with `samples: 1` (multisampled drawing needs its own target:
@@ -592,7 +606,7 @@ impl Renderer {
         target: &wgpu::TextureView,
         depth: Option<&wgpu::TextureView>,
     ) -> Result<FrameStats> {
-        embed::check_over(self.format, self.options.samples, target, depth)?;
+        embed::check_over(&self.options, self.format, target, depth)?;
         self.frame(scene, camera, target, Load::Over { depth })
     }
 

@@ -49,6 +49,7 @@ fn gpu() -> Option<Gpu> {
 
 /// What the host made: its colour target and depth buffer.
 struct HostFrame {
+    depth_format: wgpu::TextureFormat,
     color: wgpu::Texture,
     color_view: wgpu::TextureView,
     depth_view: wgpu::TextureView,
@@ -71,10 +72,11 @@ fn texture(gpu: &Gpu, format: wgpu::TextureFormat, size: u32, samples: u32) -> w
     })
 }
 
-fn host_frame(gpu: &Gpu) -> HostFrame {
+fn host_frame(gpu: &Gpu, depth_format: wgpu::TextureFormat) -> HostFrame {
     let color = texture(gpu, FORMAT, SIZE, 1);
-    let depth = texture(gpu, DEPTH_FORMAT, SIZE, 1);
+    let depth = texture(gpu, depth_format, SIZE, 1);
     HostFrame {
+        depth_format,
         color_view: color.create_view(&Default::default()),
         depth_view: depth.create_view(&Default::default()),
         color,
@@ -99,7 +101,7 @@ fn host_pass(gpu: &Gpu, frame: &HostFrame) {
         },
         primitive: wgpu::PrimitiveState::default(),
         depth_stencil: Some(wgpu::DepthStencilState {
-            format: DEPTH_FORMAT,
+            format: frame.depth_format,
             depth_write_enabled: Some(true),
             depth_compare: Some(wgpu::CompareFunction::Less),
             stencil: Default::default(),
@@ -236,7 +238,7 @@ fn armature_draws_over_the_hosts_pass_depth_tested_against_the_hosts_depth() {
     let Some(gpu) = gpu() else { return };
     let (scene, camera) = cube_scene();
     let p = probes(&camera);
-    let frame = host_frame(&gpu);
+    let frame = host_frame(&gpu, DEPTH_FORMAT);
     host_pass(&gpu, &frame);
     let mut renderer = normals_renderer(&gpu, 1);
     let stats = renderer
@@ -305,7 +307,7 @@ fn without_the_hosts_depth_the_scene_is_drawn_on_top_of_the_hosts_pixels() {
     let Some(gpu) = gpu() else { return };
     let (scene, camera) = cube_scene();
     let p = probes(&camera);
-    let frame = host_frame(&gpu);
+    let frame = host_frame(&gpu, DEPTH_FORMAT);
     host_pass(&gpu, &frame);
     let mut renderer = normals_renderer(&gpu, 1);
     renderer
@@ -334,7 +336,7 @@ fn without_the_hosts_depth_the_scene_is_drawn_on_top_of_the_hosts_pixels() {
 fn unfit_targets_are_refused_before_anything_is_drawn() {
     let Some(gpu) = gpu() else { return };
     let (scene, camera) = cube_scene();
-    let frame = host_frame(&gpu);
+    let frame = host_frame(&gpu, DEPTH_FORMAT);
     host_pass(&gpu, &frame);
     let before = read_texture(&gpu.device, &gpu.queue, &frame.color).unwrap();
 
@@ -374,4 +376,61 @@ fn unfit_targets_are_refused_before_anything_is_drawn() {
     // Nothing was drawn into the host's target.
     let after = read_texture(&gpu.device, &gpu.queue, &frame.color).unwrap();
     assert_eq!(after.as_raw(), before.as_raw());
+}
+
+/// The host keeps its own depth format: the renderer is made for it
+/// (`RendererOptions::depth_format`) and depth-tests against the host's buffer as with
+/// the default `Depth32Float`; a format without depth is refused when the renderer is made.
+#[test]
+fn the_host_chooses_its_depth_format() {
+    let Some(gpu) = gpu() else { return };
+    let (scene, camera) = cube_scene();
+    let p = probes(&camera);
+    for depth in [
+        wgpu::TextureFormat::Depth24Plus,
+        wgpu::TextureFormat::Depth24PlusStencil8,
+        wgpu::TextureFormat::Depth16Unorm,
+    ] {
+        let frame = host_frame(&gpu, depth);
+        host_pass(&gpu, &frame);
+        let options = RendererOptions {
+            samples: 1,
+            shading: ShadingMode::Normals,
+            depth_format: depth,
+            ..Default::default()
+        };
+        let mut renderer =
+            Renderer::with_options(&gpu.device, &gpu.queue, FORMAT, options).unwrap();
+        renderer
+            .render_over(&scene, &camera, &frame.color_view, Some(&frame.depth_view))
+            .unwrap();
+        let img = read_texture(&gpu.device, &gpu.queue, &frame.color).unwrap();
+        let what = format!("{depth:?}");
+        assert_near(
+            pixel(&img, p.face_right.0, p.face_right.1),
+            FACE_PLUS_Z,
+            &what,
+        );
+        assert_near(pixel(&img, p.face_left.0, p.face_left.1), RED, &what);
+        // Its own depth buffer (a plain render) is of that format too.
+        let own = texture(&gpu, FORMAT, SIZE, 1);
+        renderer
+            .render(&scene, &camera, &own.create_view(&Default::default()))
+            .unwrap();
+        let img = read_texture(&gpu.device, &gpu.queue, &own).unwrap();
+        assert_near(
+            pixel(&img, p.face_left.0, p.face_left.1),
+            FACE_PLUS_Z,
+            &what,
+        );
+    }
+    let options = RendererOptions {
+        samples: 1,
+        depth_format: wgpu::TextureFormat::Rgba8Unorm,
+        ..Default::default()
+    };
+    let e = Renderer::with_options(&gpu.device, &gpu.queue, FORMAT, options)
+        .err()
+        .unwrap();
+    assert!(matches!(e, RenderError::IncompatibleTarget(_)), "{e}");
 }
