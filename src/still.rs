@@ -10,7 +10,7 @@
 //! [`FRAMING_SAMPLES`] + 1 evenly spaced times, what animated renders frame), so that
 //! still is the animated render's frame at `t`; a floor ([`armature_render::floor`]),
 //! axes and a grid ([`armature_render::overlay`]) are put in after the framing box is
-//! taken ([`add_helpers`]), and removed again afterwards. [`render_turntable`] draws the
+//! taken ([`add_helpers`](armature_render::overlay::add_helpers)), and removed again afterwards. [`render_turntable`] draws the
 //! frames of one orbit about the model.
 //!
 //! ```no_run
@@ -24,15 +24,14 @@
 //! ```
 
 use armature_loader::{ClipPose, Format, Loaded, PoseError, Skin};
-use armature_render::floor::{add_floor, remove_floor};
 use armature_render::image::RgbaImage;
-use armature_render::overlay::{Overlay, add_axes, add_grid};
+use armature_render::overlay::{Extras, add_helpers};
 use armature_render::views::{ModelFrame, NamedView, ViewOptions, turntable_cameras};
 use armature_render::{
     CameraSelector, FrameStats, Gpu, GpuOptions, HeadlessRenderer, RenderCamera, RenderError,
     RendererOptions, ShadingMode, scene_bounds, srgb8_to_linear,
 };
-use armature_scenegraph::{Aabb, NodeId, Scene};
+use armature_scenegraph::{Aabb, Scene};
 
 /// Intervals a clip is divided into to find the box the whole motion fits in.
 pub const FRAMING_SAMPLES: usize = 64;
@@ -145,69 +144,12 @@ impl StillOptions {
         }
     }
 
-    /// Whether a floor, axes or a grid are to be added ([`add_helpers`]).
-    fn helpers(&self) -> bool {
-        self.floor || self.axes || self.grid
-    }
-}
-
-/// What [`add_helpers`] put into a scene.
-#[derive(Debug, Default)]
-#[must_use = "the helpers stay in the scene until removed"]
-pub struct Helpers {
-    floor: Option<NodeId>,
-    overlays: Vec<Overlay>,
-}
-
-impl Helpers {
-    /// Takes them out of the scene again.
-    ///
-    /// # Errors
-    /// A helper's node was removed meanwhile.
-    pub fn remove(self, scene: &mut Scene) -> Result<(), RenderError> {
-        for o in self.overlays.into_iter().rev() {
-            o.remove(scene)?;
-        }
-        match self.floor {
-            Some(f) => remove_floor(scene, f),
-            None => Ok(()),
-        }
-    }
-}
-
-/// Adds what `options` asks for around `model` (the box the camera frames): each node's
-/// axes first (so the others get none), then the floor and the grid.
-///
-/// # Errors
-/// Bounds that are not finite; the scene is unchanged then.
-pub fn add_helpers(
-    scene: &mut Scene,
-    model: &Aabb,
-    options: &StillOptions,
-) -> Result<Helpers, RenderError> {
-    fn fill(
-        scene: &mut Scene,
-        model: &Aabb,
-        options: &StillOptions,
-        helpers: &mut Helpers,
-    ) -> Result<(), RenderError> {
-        if options.axes {
-            helpers.overlays.push(add_axes(scene, model)?);
-        }
-        if options.floor {
-            helpers.floor = Some(add_floor(scene, model)?);
-        }
-        if options.grid {
-            helpers.overlays.push(add_grid(scene, model)?);
-        }
-        Ok(())
-    }
-    let mut helpers = Helpers::default();
-    match fill(scene, model, options, &mut helpers) {
-        Ok(()) => Ok(helpers),
-        Err(e) => {
-            helpers.remove(scene)?;
-            Err(e)
+    /// The floor, axes and grid to add ([`add_helpers`]).
+    pub fn helpers(&self) -> Extras {
+        Extras {
+            floor: self.floor,
+            axes: self.axes,
+            grid: self.grid,
         }
     }
 }
@@ -305,11 +247,11 @@ pub fn render_pose(
 ) -> Result<Still, StillError> {
     let mut framing = pose_at(scene, skins, clip, options)?;
     let mut helpers = None;
-    if options.helpers() {
+    if options.helpers().any() {
         // The camera frames the model; the helpers come after its box is taken.
         framing = framing.or_else(|| scene_bounds(scene));
         if let Some(model) = &framing {
-            helpers = Some(add_helpers(scene, model, options)?);
+            helpers = Some(add_helpers(scene, model, options.helpers())?);
         }
     }
     let drawn = draw(scene, options, framing);
@@ -366,7 +308,7 @@ pub fn render_turntable<E: From<StillError>>(
     let mut renderer = headless(options).map_err(StillError::from)?;
     let aspect = options.width as f32 / options.height as f32;
     let cameras = turntable_cameras(&model, &options.view_options(), frames, aspect);
-    let helpers = add_helpers(scene, &model, options).map_err(StillError::from)?;
+    let helpers = add_helpers(scene, &model, options.helpers()).map_err(StillError::from)?;
     let mut result = Ok(());
     for (i, camera) in cameras.iter().enumerate() {
         result = match renderer.render_with_stats(scene, camera) {

@@ -212,3 +212,84 @@ fn floor_catches_the_shadow_and_framing_still_fits_the_model() {
     assert!(darker > 50, "{darker} pixels darker with the shadow");
     assert_eq!(brighter, 0);
 }
+
+/// Issue 21's flags are parsed and reach the library: a turntable is a looping GIF of
+/// `fps × seconds` frames, `--view`/`--ortho`/`--axes`/`--grid` draw a still, and the
+/// combinations that make no sense are one-line errors.
+#[test]
+fn turntable_views_axes_and_grid_from_the_command_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let gif = dir.path().join("spin.gif");
+    let small = ["--size", "40x30", "--samples", "1", "--software"];
+    let mut args = vec![
+        "render",
+        "-o",
+        gif.to_str().unwrap(),
+        "--turntable",
+        "1",
+        "--fps",
+        "4",
+    ];
+    args.extend(small);
+    let out = armature(&args);
+    if skip_without_adapter(&out) {
+        return;
+    }
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        stderr.contains("4 frames at 4 fps, a 1 s turntable, looping"),
+        "{stderr}"
+    );
+    use image::AnimationDecoder as _;
+    let file = std::io::BufReader::new(std::fs::File::open(&gif).unwrap());
+    let frames = image::codecs::gif::GifDecoder::new(file)
+        .unwrap()
+        .into_frames()
+        .collect_frames()
+        .unwrap();
+    assert_eq!(frames.len(), 4);
+    assert_ne!(frames[0].buffer(), frames[1].buffer());
+    let png = dir.path().join("front.png");
+    let mut args = vec![
+        "render",
+        "-o",
+        png.to_str().unwrap(),
+        "--view",
+        "front",
+        "--ortho",
+    ];
+    args.extend(["--axes", "--grid", "--json"]);
+    args.extend(small);
+    let out = armature(&args);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert_eq!(image::open(&png).unwrap().width(), 40);
+    for (bad, want) in [
+        (vec!["--view", "side"], "unknown view \"side\""),
+        (
+            vec!["--view", "top", "--orbit", "1,2"],
+            "cannot be used with",
+        ),
+        (vec!["--animation", "0", "--turntable"], "add --time T"),
+        (vec!["--frame", "motion"], "--frame chooses"),
+        (
+            vec!["--turntable", "2", "--duration", "1"],
+            "--fps, --duration and --loop",
+        ),
+    ] {
+        let mut args = vec!["render", "-o", png.to_str().unwrap()];
+        args.extend(bad);
+        let out = armature(&args);
+        assert_eq!(out.status.code(), Some(1), "{args:?}");
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert!(stderr.contains(want), "{args:?}: {stderr}");
+    }
+}

@@ -14,8 +14,7 @@ use std::io::{IsTerminal as _, Write as _};
 use std::path::{Path, PathBuf};
 
 use armature::still::{
-    StillError, StillOptions, add_helpers, headless, model_frame, motion_bounds, render_pose,
-    render_turntable,
+    StillError, StillOptions, headless, model_frame, motion_bounds, render_pose, render_turntable,
 };
 use armature_animation::TrajectoryInterpolation;
 use armature_loader::Loaded;
@@ -387,7 +386,11 @@ pub fn run(args: Args) -> Result<(), CliError> {
                 // its box is taken, and are not counted in the summary.
                 framing = framing.or_else(|| scene_bounds(scene));
                 if let Some(model) = &framing {
-                    drop(add_helpers(scene, model, &options)?);
+                    drop(armature_render::overlay::add_helpers(
+                        scene,
+                        model,
+                        options.helpers(),
+                    )?);
                 }
             }
             let renderer = headless(&options).map_err(|e| size_advice(e, args.samples))?;

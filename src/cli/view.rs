@@ -823,13 +823,14 @@ pub fn run(args: Args) -> Result<(), CliError> {
     let model_bounds = scene_bounds(&scene);
     if let Some(model) = &model_bounds {
         // After the camera's box is taken: the view frames the model, not the helpers.
-        let helpers = armature::still::StillOptions {
+        let extras = armature_render::overlay::Extras {
             floor: args.floor,
             axes: args.axes,
             grid: args.grid,
-            ..Default::default()
         };
-        drop(armature::still::add_helpers(&mut scene, model, &helpers)?);
+        drop(armature_render::overlay::add_helpers(
+            &mut scene, model, extras,
+        )?);
     }
     let file_camera = args.camera.clone().or_else(|| {
         (args.view.is_none() && !args.ortho)

@@ -238,6 +238,76 @@ pub fn add_grid(scene: &mut Scene, model: &Aabb) -> Result<Overlay> {
     })
 }
 
+/// Which helpers [`add_helpers`] adds (`--floor`, `--axes`, `--grid`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Extras {
+    /// A floor under the model ([`crate::floor`]).
+    pub floor: bool,
+    /// Each node's axes ([`add_axes`]).
+    pub axes: bool,
+    /// A ground grid ([`add_grid`]).
+    pub grid: bool,
+}
+
+impl Extras {
+    /// Whether any is asked for.
+    pub fn any(self) -> bool {
+        self.floor || self.axes || self.grid
+    }
+}
+
+/// What [`add_helpers`] put into a scene.
+#[derive(Debug, Default)]
+#[must_use = "the helpers stay in the scene until removed"]
+pub struct Helpers {
+    floor: Option<NodeId>,
+    overlays: Vec<Overlay>,
+}
+
+impl Helpers {
+    /// Takes them out of the scene again (and propagates).
+    ///
+    /// # Errors
+    /// A helper's node was removed meanwhile.
+    pub fn remove(self, scene: &mut Scene) -> Result<()> {
+        for o in self.overlays.into_iter().rev() {
+            o.remove(scene)?;
+        }
+        match self.floor {
+            Some(f) => crate::floor::remove_floor(scene, f),
+            None => Ok(()),
+        }
+    }
+}
+
+/// Adds what `extras` asks for around `model` (the box the camera frames): each node's
+/// axes first (so the floor and the grid get none), then the floor and the grid.
+///
+/// # Errors
+/// Bounds that are not finite; the scene is unchanged then.
+pub fn add_helpers(scene: &mut Scene, model: &Aabb, extras: Extras) -> Result<Helpers> {
+    fn fill(scene: &mut Scene, model: &Aabb, extras: Extras, helpers: &mut Helpers) -> Result<()> {
+        if extras.axes {
+            helpers.overlays.push(add_axes(scene, model)?);
+        }
+        if extras.floor {
+            helpers.floor = Some(crate::floor::add_floor(scene, model)?);
+        }
+        if extras.grid {
+            helpers.overlays.push(add_grid(scene, model)?);
+        }
+        Ok(())
+    }
+    let mut helpers = Helpers::default();
+    match fill(scene, model, extras, &mut helpers) {
+        Ok(()) => Ok(helpers),
+        Err(e) => {
+            helpers.remove(scene)?;
+            Err(e)
+        }
+    }
+}
+
 /// The linear colours of the x, y and z axes (red, green, blue).
 pub const AXIS_COLOURS: [Vec4; 3] = [
     Vec4::new(0.9, 0.05, 0.05, 1.0),
