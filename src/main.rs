@@ -69,6 +69,8 @@ Examples:
   armature render Fox.glb --animation Walk --time 0.5 -o pose.png
   armature render Fox.glb --animation 0 --fps 24 --loop -o walk.gif   (.png: APNG)
   armature render robot.urdf --trajectory run.csv -o run.gif
+  armature render robot.urdf --view front --ortho --axes --grid -o front.png
+  armature render model.glb --turntable 6 -o spin.gif   one orbit, looping (.png: APNG)
   armature render scenes.gltf --scene Lobby -o lobby.png --json   a JSON summary on stdout";
 
 /// `armature completions --help`: examples.

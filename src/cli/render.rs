@@ -1,6 +1,7 @@
 //! `armature render [FILE] -o out.png [--scene N|NAME] [--size 800x600]
 //! [--camera NAME|INDEX] [--orbit YAW,PITCH] [--background #RRGGBB]
 //! [--animation A | --trajectory CSV] [--time T] [--fps 30] [--duration S] [--loop]
+//! [--view SIDE] [--ortho] [--turntable [S]] [--frame pose|motion] [--axes] [--grid]
 //! [--json]`.
 //!
 //! A still image (`.png`, `.jpg`/`.jpeg` without alpha, a one-frame `.gif`), or with
