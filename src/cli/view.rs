@@ -1007,6 +1007,22 @@ mod tests {
     }
 
     #[test]
+    fn a_click_through_the_middle_of_the_view_names_what_it_hits() {
+        let scene = armature::builtin::robot_scene();
+        let bounds = scene_bounds(&scene).unwrap();
+        let c = OrbitController::framing(&bounds, 0.0, 0.0, 0.8, 200, 100);
+        let ray = c.camera().pixel_ray(100.0, 50.0, 200, 100).unwrap();
+        let hit = scene.pick(&ray).unwrap().unwrap();
+        let line = describe_hit(&scene, &hit);
+        let name = scene.name(hit.node).unwrap().unwrap();
+        assert!(
+            line.starts_with(&format!("picked {name:?}: primitive 0, triangle ")),
+            "{line}"
+        );
+        assert!(line.ends_with("from the eye"), "{line}");
+    }
+
+    #[test]
     fn the_viewer_poses_only_the_current_clip_and_follows_switches() {
         let (mut loaded, hand, rest) = robot_with_clips();
         let mut a = Animation::new(&loaded, Some("side")).unwrap().unwrap();
