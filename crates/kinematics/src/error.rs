@@ -18,6 +18,14 @@ pub enum KinematicsError {
         /// The axis given.
         axis: [f32; 3],
     },
+    /// A joint anchor with a NaN or infinite coordinate.
+    #[error("joint {joint:?}: the anchor {} must be finite", tuple(anchor))]
+    BadAnchor {
+        /// The joint's name.
+        joint: String,
+        /// The anchor given.
+        anchor: [f32; 3],
+    },
     /// Limits with `lower > upper`, NaN, or limits on a joint type that has none.
     #[error("joint {joint:?}: invalid limits [{lower}, {upper}]: {reason}")]
     BadLimits {

@@ -353,11 +353,17 @@ impl Robot {
                 };
                 parent * m.origin
             };
+            // Rotations turn about the anchor, which the joint's motion leaves in place.
+            let pivot = if m.anchor == Vec3A::ZERO {
+                pose.translation
+            } else {
+                pose.transform_point3a(m.anchor)
+            };
             match m.motion {
                 Motion::Fixed => {}
                 Motion::Revolute => {
                     let a = (pose.matrix3 * m.axis).normalize_or_zero();
-                    add(first, a.cross(tip - pose.translation), a, mult);
+                    add(first, a.cross(tip - pivot), a, mult);
                 }
                 Motion::Prismatic => {
                     let a = (pose.matrix3 * m.axis).normalize_or_zero();
@@ -369,7 +375,7 @@ impl Robot {
                     add(first, f.matrix3 * Vec3A::from(u), Vec3A::ZERO, 1.0);
                     add(first + 1, f.matrix3 * Vec3A::from(v), Vec3A::ZERO, 1.0);
                     let n = (f.matrix3 * m.axis).normalize_or_zero();
-                    add(first + 2, n.cross(tip - pose.translation), n, 1.0);
+                    add(first + 2, n.cross(tip - pivot), n, 1.0);
                 }
                 Motion::Floating => {
                     let f = frame();
@@ -377,7 +383,14 @@ impl Robot {
                         let e = f.matrix3.col(k);
                         add(first + k, e, Vec3A::ZERO, 1.0);
                         let a = e.normalize_or_zero();
-                        add(first + 3 + k, a.cross(tip - pose.translation), a, 1.0);
+                        add(first + 3 + k, a.cross(tip - pivot), a, 1.0);
+                    }
+                }
+                Motion::Ball => {
+                    let f = frame();
+                    for k in 0..3 {
+                        let a = f.matrix3.col(k).normalize_or_zero();
+                        add(first + k, a.cross(tip - pivot), a, 1.0);
                     }
                 }
             }
@@ -566,6 +579,12 @@ impl Robot {
                     let r = (Quat::from_scaled_axis(d) * r).normalize();
                     q[qi + 3..qi + 7].copy_from_slice(&r.to_array());
                 }
+                JointKind::Ball => {
+                    let d = Vec3::new(step[col] as f32, step[col + 1] as f32, step[col + 2] as f32);
+                    let r = Quat::from_xyzw(q[qi], q[qi + 1], q[qi + 2], q[qi + 3]).normalize();
+                    let r = (Quat::from_scaled_axis(d) * r).normalize();
+                    q[qi..qi + 4].copy_from_slice(&r.to_array());
+                }
                 _ => {
                     for k in 0..n {
                         q[qi + k] += step[col + k] as f32;
@@ -617,10 +636,15 @@ impl Robot {
                 let m = &self.model[link];
                 let pose = poses[link];
                 let a = (pose.matrix3 * m.axis).normalize_or_zero();
+                let pivot = if m.anchor == Vec3A::ZERO {
+                    pose.translation
+                } else {
+                    pose.transform_point3a(m.anchor)
+                };
                 let delta = match m.motion {
                     Motion::Revolute => {
-                        let from = tip - pose.translation;
-                        let to = t - pose.translation;
+                        let from = tip - pivot;
+                        let to = t - pivot;
                         let (f, g) = (from - a * a.dot(from), to - a * a.dot(to));
                         if f.length_squared() < 1e-12 || g.length_squared() < 1e-12 {
                             continue;
@@ -640,7 +664,7 @@ impl Robot {
                 tip = match m.motion {
                     Motion::Revolute => {
                         let turn = glam::Quat::from_axis_angle(Vec3::from(a), moved);
-                        pose.translation + turn * (tip - pose.translation)
+                        pivot + turn * (tip - pivot)
                     }
                     _ => tip + a * moved,
                 };

@@ -5,7 +5,7 @@ use glam::{Affine3A, Quat, Vec3};
 use super::KinematicsError;
 use armature_scenegraph::{NodeId, Transform};
 
-/// The kind of a joint, as URDF defines them.
+/// The kind of a joint: URDF's six, and MuJoCo's ball joint.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum JointKind {
     /// No motion: the link is rigidly attached (position length 0).
@@ -24,35 +24,52 @@ pub enum JointKind {
     /// x and y are the joint frame's; for another axis `n` they are the images of x and y
     /// under the shortest rotation taking `+Z` to `n`.
     Planar,
+    /// A spherical joint (MuJoCo's `ball`): a rotation given as a unit quaternion
+    /// `[qx, qy, qz, qw]` (length 4, 3 degrees of freedom), about the joint's
+    /// [anchor](Joint::anchor).
+    Ball,
 }
 
 impl JointKind {
     /// Every kind, in declaration order.
-    pub const ALL: [JointKind; 6] = [
+    pub const ALL: [JointKind; 7] = [
         JointKind::Fixed,
         JointKind::Revolute,
         JointKind::Continuous,
         JointKind::Prismatic,
         JointKind::Floating,
         JointKind::Planar,
+        JointKind::Ball,
     ];
 
-    /// How many numbers a position of this kind has (0, 1, 3 or 7).
+    /// How many numbers a position of this kind has (0, 1, 3, 4 or 7).
     pub const fn position_len(self) -> usize {
         match self {
             JointKind::Fixed => 0,
             JointKind::Revolute | JointKind::Continuous | JointKind::Prismatic => 1,
             JointKind::Planar => 3,
+            JointKind::Ball => 4,
             JointKind::Floating => 7,
         }
     }
 
     /// Degrees of freedom (the size of a velocity): like [`Self::position_len`] except
-    /// that a floating joint has 6.
+    /// that a floating joint has 6 and a ball joint 3.
     pub const fn dof(self) -> usize {
         match self {
             JointKind::Floating => 6,
+            JointKind::Ball => 3,
             k => k.position_len(),
+        }
+    }
+
+    /// Where the unit quaternion `[qx, qy, qz, qw]` starts in a position of this kind
+    /// (floating: 3, ball: 0), `None` for the kinds without one.
+    pub const fn quaternion_start(self) -> Option<usize> {
+        match self {
+            JointKind::Floating => Some(3),
+            JointKind::Ball => Some(0),
+            _ => None,
         }
     }
 
@@ -69,11 +86,14 @@ impl JointKind {
     /// `true` for the kinds whose joint axis matters (revolute, continuous, prismatic,
     /// planar).
     pub const fn uses_axis(self) -> bool {
-        !matches!(self, JointKind::Fixed | JointKind::Floating)
+        !matches!(
+            self,
+            JointKind::Fixed | JointKind::Floating | JointKind::Ball
+        )
     }
 
-    /// The URDF name: `"fixed"`, `"revolute"`, `"continuous"`, `"prismatic"`,
-    /// `"floating"`, `"planar"`.
+    /// The name: URDF's `"fixed"`, `"revolute"`, `"continuous"`, `"prismatic"`,
+    /// `"floating"`, `"planar"`, and `"ball"`.
     pub const fn name(self) -> &'static str {
         match self {
             JointKind::Fixed => "fixed",
@@ -82,10 +102,11 @@ impl JointKind {
             JointKind::Prismatic => "prismatic",
             JointKind::Floating => "floating",
             JointKind::Planar => "planar",
+            JointKind::Ball => "ball",
         }
     }
 
-    /// The kind of a URDF name (see [`Self::name`]).
+    /// The kind of a name (see [`Self::name`]).
     pub fn from_name(name: &str) -> Option<JointKind> {
         JointKind::ALL.into_iter().find(|k| k.name() == name)
     }
@@ -131,9 +152,12 @@ pub struct Mimic {
 
 /// Component: the joint that connects a node (a robot link) to its parent.
 ///
-/// The node's local transform is `origin · motion(q)`: the origin places the joint frame
-/// in the parent's frame, and the motion moves the link in the joint frame (a rotation
-/// about or a translation along the unit axis, a planar or a free motion). The local is
+/// The node's local transform is `origin · pivot(motion(q))`: the origin places the joint
+/// frame in the parent's frame, and the motion moves the link in the joint frame (a
+/// rotation about or a translation along the unit axis, a planar, ball or free motion).
+/// `pivot(M) = T(anchor) · M · T(−anchor)` makes rotations turn about the
+/// [anchor](Joint::anchor), a point of the joint frame (MuJoCo's joint `pos`; zero, so
+/// no change, for URDF, whose joint frame is the link frame). The local is
 /// written from the joint by [`set_joint_position`](super::set_joint_position),
 /// [`apply_joints`](super::apply_joints) or [`Robot::apply`](super::Robot::apply), before
 /// propagation.
@@ -160,6 +184,7 @@ pub struct Joint {
     kind: JointKind,
     axis: Vec3,
     origin: Transform,
+    anchor: Vec3,
     position: [f32; 7],
     limits: Option<Limits>,
     velocity_limit: Option<f32>,
@@ -168,6 +193,7 @@ pub struct Joint {
 }
 
 const ZERO_POSITION: [f32; 7] = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0];
+const BALL_ZERO: [f32; 7] = [0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0];
 
 impl Joint {
     /// A joint of any kind with the given axis (normalised; ignored by fixed and floating
@@ -197,14 +223,17 @@ impl Joint {
             Vec3::X
         };
         let mut position = [0.0; 7];
-        if kind == JointKind::Floating {
-            position = ZERO_POSITION;
+        match kind {
+            JointKind::Floating => position = ZERO_POSITION,
+            JointKind::Ball => position = BALL_ZERO,
+            _ => {}
         }
         Ok(Joint {
             name,
             kind,
             axis,
             origin: Transform::IDENTITY,
+            anchor: Vec3::ZERO,
             position,
             limits: None,
             velocity_limit: None,
@@ -252,6 +281,39 @@ impl Joint {
     /// A planar joint moving in the plane perpendicular to `normal`.
     pub fn planar(name: impl Into<String>, normal: Vec3) -> Result<Joint, KinematicsError> {
         Joint::new(name, JointKind::Planar, normal)
+    }
+
+    /// A ball (spherical) joint, turning about its anchor (see [`Joint::with_anchor`]).
+    pub fn ball(name: impl Into<String>) -> Joint {
+        Joint::new(name, JointKind::Ball, Vec3::X).expect("ball joints have no axis to check")
+    }
+
+    /// Sets the anchor: the point of the joint frame that rotations turn about (see
+    /// [`Joint::set_anchor`]).
+    pub fn with_anchor(mut self, anchor: Vec3) -> Result<Joint, KinematicsError> {
+        self.set_anchor(anchor)?;
+        Ok(self)
+    }
+
+    /// The anchor: the point of the joint frame (in its coordinates) that the joint's
+    /// rotation turns about; zero (the joint frame's origin) unless set. A translation
+    /// does not depend on it.
+    pub fn anchor(&self) -> Vec3 {
+        self.anchor
+    }
+
+    /// Sets the anchor (finite). The node's local becomes
+    /// `origin · T(anchor) · motion(q) · T(−anchor)`: a hinge about an axis through the
+    /// anchor, a ball about the anchor (MuJoCo's joint `pos`).
+    pub fn set_anchor(&mut self, anchor: Vec3) -> Result<(), KinematicsError> {
+        if !anchor.is_finite() {
+            return Err(KinematicsError::BadAnchor {
+                joint: self.name.clone(),
+                anchor: anchor.to_array(),
+            });
+        }
+        self.anchor = anchor;
+        Ok(())
     }
 
     /// Sets the origin: the joint frame in the parent's frame (validated).
@@ -417,10 +479,11 @@ impl Joint {
     }
 
     /// The zero ("neutral") position of the kind: zeros, and the identity quaternion for
-    /// a floating joint.
+    /// a floating or ball joint.
     pub fn neutral_position(kind: JointKind) -> &'static [f32] {
         match kind {
             JointKind::Floating => &ZERO_POSITION,
+            JointKind::Ball => &BALL_ZERO[..4],
             k => &[0.0; 7][..k.position_len()],
         }
     }
@@ -451,8 +514,8 @@ impl Joint {
         }
         let mut out = [0.0; 7];
         out[..q.len()].copy_from_slice(q);
-        if self.kind == JointKind::Floating {
-            let quat = Quat::from_xyzw(q[3], q[4], q[5], q[6]);
+        if let Some(s) = self.kind.quaternion_start() {
+            let quat = Quat::from_xyzw(q[s], q[s + 1], q[s + 2], q[s + 3]);
             let len = quat.length();
             if len.is_nan() || len <= 1e-6 {
                 return Err(bad("the quaternion [qx, qy, qz, qw] has zero length"));
@@ -461,7 +524,7 @@ impl Joint {
             // is idempotent, so a saved position reads back bit for bit (dividing by a
             // length of 1 ± 1 ulp again and again drifts).
             if !is_unit(quat) {
-                out[3..7].copy_from_slice(&(quat / len).to_array());
+                out[s..s + 4].copy_from_slice(&(quat / len).to_array());
             }
         }
         Ok(out)
@@ -519,6 +582,7 @@ impl Joint {
             self.origin,
             self.kind,
             self.axis,
+            self.anchor,
             &p[..self.kind.position_len()],
         )
     }
@@ -546,15 +610,23 @@ impl Joint {
         Ok(())
     }
 
-    /// The motion at the current position, in the joint frame.
+    /// The motion at the current position, in the joint frame, about the anchor:
+    /// `T(anchor) · motion(q) · T(−anchor)`.
     pub fn motion(&self) -> Affine3A {
-        motion(self.kind, self.axis, self.position())
+        pivot(motion(self.kind, self.axis, self.position()), self.anchor)
     }
 
-    /// The node's local transform for the current position: `origin · motion(q)`. Stays
-    /// TRS when the origin is TRS with a uniform scale (the usual case), else a matrix.
+    /// The node's local transform for the current position: `origin · T(anchor) ·
+    /// motion(q) · T(−anchor)`. Stays TRS when the origin is TRS with a uniform scale
+    /// (the usual case), else a matrix.
     pub fn local_transform(&self) -> Transform {
-        compose(self.origin, self.kind, self.axis, self.position())
+        compose(
+            self.origin,
+            self.kind,
+            self.axis,
+            self.anchor,
+            self.position(),
+        )
     }
 }
 
@@ -582,6 +654,20 @@ pub fn motion(kind: JointKind, axis: Vec3, q: &[f32]) -> Affine3A {
             let t = u * v(0) + w * v(1);
             Affine3A::from_rotation_translation(Quat::from_axis_angle(axis, v(2)), t)
         }
+        JointKind::Ball => Affine3A::from_quat(unit_quat(v(0), v(1), v(2), v(3))),
+    }
+}
+
+/// `T(anchor) · m · T(−anchor)`: the motion `m` about the point `anchor` (`m` itself for
+/// a zero anchor).
+pub fn pivot(m: Affine3A, anchor: Vec3) -> Affine3A {
+    if anchor == Vec3::ZERO {
+        return m;
+    }
+    let a = glam::Vec3A::from(anchor);
+    Affine3A {
+        matrix3: m.matrix3,
+        translation: m.translation + a - m.matrix3 * a,
     }
 }
 
@@ -621,12 +707,19 @@ fn motion_trs(kind: JointKind, axis: Vec3, q: &[f32]) -> (Vec3, Quat) {
             let (u, w) = plane_basis(axis);
             (u * v(0) + w * v(1), Quat::from_axis_angle(axis, v(2)))
         }
+        JointKind::Ball => (Vec3::ZERO, unit_quat(v(0), v(1), v(2), v(3))),
     }
 }
 
-/// `origin · motion(q)` as a transform: TRS when the origin is TRS with a uniform scale,
-/// a matrix otherwise.
-pub(crate) fn compose(origin: Transform, kind: JointKind, axis: Vec3, q: &[f32]) -> Transform {
+/// `origin · T(anchor) · motion(q) · T(−anchor)` as a transform: TRS when the origin is
+/// TRS with a uniform scale, a matrix otherwise.
+pub(crate) fn compose(
+    origin: Transform,
+    kind: JointKind,
+    axis: Vec3,
+    anchor: Vec3,
+    q: &[f32],
+) -> Transform {
     match origin {
         Transform::Trs {
             translation,
@@ -636,10 +729,15 @@ pub(crate) fn compose(origin: Transform, kind: JointKind, axis: Vec3, q: &[f32])
             if kind == JointKind::Fixed {
                 return origin;
             }
-            let (t, r) = motion_trs(kind, axis, q);
+            let (mut t, r) = motion_trs(kind, axis, q);
             // A rotation about the joint frame's origin leaves the origin's translation.
             let translation = match kind {
-                JointKind::Revolute | JointKind::Continuous => translation,
+                _ if anchor != Vec3::ZERO => {
+                    // T(a) · T(t) R · T(−a) = T(t + a − R a) R
+                    t += anchor - r * anchor;
+                    translation + rotation * (scale * t)
+                }
+                JointKind::Revolute | JointKind::Continuous | JointKind::Ball => translation,
                 _ => translation + rotation * (scale * t),
             };
             Transform::Trs {
@@ -648,7 +746,7 @@ pub(crate) fn compose(origin: Transform, kind: JointKind, axis: Vec3, q: &[f32])
                 scale,
             }
         }
-        _ => Transform::Matrix(origin.to_affine() * motion(kind, axis, q)),
+        _ => Transform::Matrix(origin.to_affine() * pivot(motion(kind, axis, q), anchor)),
     }
 }
 
@@ -733,7 +831,12 @@ mod tests {
                 .is_err()
         );
         assert_eq!(JointKind::from_name("planar"), Some(JointKind::Planar));
-        assert_eq!(JointKind::from_name("ball"), None);
+        assert_eq!(JointKind::from_name("ball"), Some(JointKind::Ball));
+        assert_eq!(JointKind::from_name("spherical"), None);
+        assert!(matches!(
+            Joint::ball("b").with_anchor(Vec3::new(0.0, f32::INFINITY, 0.0)),
+            Err(KinematicsError::BadAnchor { .. })
+        ));
     }
 
     #[test]
@@ -788,5 +891,87 @@ mod tests {
             .with_origin(sheared)
             .unwrap();
         assert!(j.local_transform().is_matrix());
+    }
+
+    #[test]
+    fn anchored_motions_turn_about_the_anchor() {
+        // A hinge about z through (1, 0, 0): the joint frame's origin goes to (1, −1, 0)
+        // at 90°; the anchor itself stays.
+        let mut j = Joint::continuous("h", Vec3::Z)
+            .unwrap()
+            .with_anchor(Vec3::X)
+            .unwrap();
+        j.set_position(&[FRAC_PI_2]).unwrap();
+        let m = j.motion();
+        assert!(
+            m.transform_point3(Vec3::ZERO)
+                .abs_diff_eq(Vec3::new(1.0, -1.0, 0.0), 1e-6)
+        );
+        assert!(m.transform_point3(Vec3::X).abs_diff_eq(Vec3::X, 1e-6));
+        // A ball ([qx, qy, qz, qw]) about (0, 0, 1): 90° about x takes the origin to
+        // (0, 1, 1); an unnormalised quaternion is normalised by `set_position`.
+        let mut b = Joint::ball("b").with_anchor(Vec3::Z).unwrap();
+        assert_eq!(b.position(), &[0.0, 0.0, 0.0, 1.0]);
+        assert_eq!(b.position(), Joint::neutral_position(JointKind::Ball));
+        b.set_position(&[2.0, 0.0, 0.0, 2.0]).unwrap();
+        let r = std::f32::consts::FRAC_1_SQRT_2;
+        assert!((b.position()[0] - r).abs() < 1e-6 && (b.position()[3] - r).abs() < 1e-6);
+        assert!(
+            b.motion()
+                .transform_point3(Vec3::ZERO)
+                .abs_diff_eq(Vec3::new(0.0, 1.0, 1.0), 1e-6)
+        );
+        assert!(b.set_position(&[0.0; 4]).is_err(), "zero quaternion");
+        assert!(b.set_position(&[0.0; 3]).is_err(), "a ball takes 4 numbers");
+        // A translation ignores the anchor.
+        let mut p = Joint::prismatic("p", Vec3::Y, -1.0, 1.0)
+            .unwrap()
+            .with_anchor(Vec3::new(3.0, 4.0, 5.0))
+            .unwrap();
+        p.set_position(&[0.5]).unwrap();
+        assert_eq!(
+            p.motion().transform_point3(Vec3::ZERO),
+            Vec3::new(0.0, 0.5, 0.0)
+        );
+    }
+
+    #[test]
+    fn anchored_locals_stay_trs_and_equal_origin_times_pivoted_motion() {
+        let origin = Transform::from_trs(
+            Vec3::new(0.5, -1.0, 2.0),
+            Quat::from_rotation_y(0.7),
+            Vec3::splat(1.5),
+        );
+        let anchor = Vec3::new(0.3, -0.2, 0.9);
+        for kind in JointKind::ALL {
+            let mut j = Joint::new("j", kind, Vec3::new(1.0, 2.0, 2.0))
+                .unwrap()
+                .with_origin(origin)
+                .unwrap()
+                .with_anchor(anchor)
+                .unwrap();
+            let q: Vec<f32> = (0..kind.position_len())
+                .map(|i| 0.1 + 0.2 * i as f32)
+                .collect();
+            j.set_position(&q).unwrap();
+            let local = j.local_transform();
+            assert!(!local.is_matrix(), "{kind}");
+            let pivoted = Affine3A::from_translation(anchor)
+                * motion(kind, j.axis(), j.position())
+                * Affine3A::from_translation(-anchor);
+            let expected = origin.to_affine() * pivoted;
+            assert!(local.to_affine().abs_diff_eq(expected, 1e-5), "{kind}");
+            let matrix = compose(
+                Transform::Matrix(origin.to_affine()),
+                kind,
+                j.axis(),
+                anchor,
+                j.position(),
+            );
+            assert!(
+                matrix.to_affine().abs_diff_eq(expected, 1e-5),
+                "{kind} (matrix)"
+            );
+        }
     }
 }

@@ -1,8 +1,10 @@
 //! Articulated robots: joints, forward and inverse kinematics.
 //!
 //! * [`Joint`] is a component on a link node: fixed, revolute, continuous, prismatic,
-//!   floating or planar, with an origin, a position, limits and an optional mimic
-//!   relation. The node's local transform is `origin · motion(q)`;
+//!   floating, planar or ball, with an origin, an anchor (the point rotations turn
+//!   about, MuJoCo's joint `pos`; zero for URDF), a position, limits and an optional
+//!   mimic relation. The node's local transform is `origin · T(anchor) · motion(q) ·
+//!   T(−anchor)`;
 //!   [`set_joint_position`], the all-or-nothing [`set_joint_positions`] (through a
 //!   [`JointIndex`] of mimic followers) and [`apply_joints`] write it into the scene.
 //! * [`Robot`] is a kinematic view of a subtree: its movable joints in a stable order, one
@@ -46,7 +48,7 @@ mod robot;
 
 pub use error::KinematicsError;
 pub use ik::{Chain, IkOptions, IkResult, IkTarget, Jacobian};
-pub use joint::{Joint, JointKind, Limits, Mimic, motion, plane_basis};
+pub use joint::{Joint, JointKind, Limits, Mimic, motion, pivot, plane_basis};
 pub use joint_index::{JointIndex, set_joint_positions};
 pub use robot::{JointInfo, LinkInfo, Robot, RobotMimic};
 

@@ -5,7 +5,7 @@ use std::collections::HashMap;
 use glam::{Affine3A, Mat3A, Vec3, Vec3A};
 
 use super::KinematicsError;
-use super::joint::{Joint, JointKind, Limits, motion};
+use super::joint::{Joint, JointKind, Limits, motion, pivot};
 use crate::mimic::{self, Relation};
 use armature_scenegraph::{NodeId, Scene, Transform};
 
@@ -19,6 +19,7 @@ pub(crate) enum Motion {
     Prismatic,
     Floating,
     Planar,
+    Ball,
 }
 
 /// One link of the flat, parent-before-child model that forward kinematics runs over.
@@ -35,6 +36,10 @@ pub(crate) struct LinkModel {
     dir: Vec3A,
     /// The unit joint axis in the joint frame.
     pub(crate) axis: Vec3A,
+    /// The anchor rotations turn about, in the joint frame (zero for URDF), and
+    /// `origin.matrix3 · anchor`.
+    pub(crate) anchor: Vec3A,
+    anchor_in_parent: Vec3A,
     /// The parent link's index, or `NONE` for the robot's root link.
     pub(crate) parent: u32,
     pub(crate) motion: Motion,
@@ -46,14 +51,16 @@ pub(crate) struct LinkModel {
 }
 
 impl LinkModel {
-    fn new(origin: Affine3A, kind: JointKind, axis: Vec3, parent: u32) -> LinkModel {
+    fn new(origin: Affine3A, kind: JointKind, axis: Vec3, anchor: Vec3, parent: u32) -> LinkModel {
         let motion = match kind {
             JointKind::Fixed => Motion::Fixed,
             JointKind::Revolute | JointKind::Continuous => Motion::Revolute,
             JointKind::Prismatic => Motion::Prismatic,
             JointKind::Floating => Motion::Floating,
             JointKind::Planar => Motion::Planar,
+            JointKind::Ball => Motion::Ball,
         };
+        let anchor = Vec3A::from(anchor);
         let k = Vec3A::from(axis);
         let o = origin.matrix3;
         // R(k, a) = cos a · I + sin a · [k]× + (1 − cos a) · k kᵀ
@@ -70,6 +77,8 @@ impl LinkModel {
             rot_sin: o * cross,
             dir: o * k,
             axis: k,
+            anchor,
+            anchor_in_parent: o * anchor,
             parent,
             motion,
             q: 0,
@@ -87,9 +96,15 @@ impl LinkModel {
                 let a = q[self.q as usize] * self.mult + self.offset;
                 let (s, c) = a.sin_cos();
                 let m = self.rot_const + self.rot_cos * c + self.rot_sin * s;
+                // origin · T(a) R T(−a): the anchor stays where the origin puts it.
+                let translation = if self.anchor == Vec3A::ZERO {
+                    self.origin.translation
+                } else {
+                    self.origin.translation + self.anchor_in_parent - m * self.anchor
+                };
                 Affine3A {
                     matrix3: m,
-                    translation: self.origin.translation,
+                    translation,
                 }
             }
             Motion::Prismatic => {
@@ -100,11 +115,18 @@ impl LinkModel {
             }
             Motion::Floating => {
                 let i = self.q as usize;
-                self.origin * motion(JointKind::Floating, Vec3::X, &q[i..i + 7])
+                let m = motion(JointKind::Floating, Vec3::X, &q[i..i + 7]);
+                self.origin * pivot(m, self.anchor.into())
             }
             Motion::Planar => {
                 let i = self.q as usize;
-                self.origin * motion(JointKind::Planar, self.axis.into(), &q[i..i + 3])
+                let m = motion(JointKind::Planar, self.axis.into(), &q[i..i + 3]);
+                self.origin * pivot(m, self.anchor.into())
+            }
+            Motion::Ball => {
+                let i = self.q as usize;
+                let m = motion(JointKind::Ball, Vec3::X, &q[i..i + 4]);
+                self.origin * pivot(m, self.anchor.into())
             }
         }
     }
@@ -298,12 +320,13 @@ impl Robot {
         self.q.len()
     }
 
-    /// The robot's neutral positions: zeros, identity quaternions for floating joints.
+    /// The robot's neutral positions: zeros, identity quaternions for floating and ball
+    /// joints.
     pub fn neutral_positions(&self) -> Vec<f32> {
         let mut q = vec![0.0; self.q.len()];
         for j in &self.joints {
-            if let (Some(i), JointKind::Floating) = (j.q_index, j.kind) {
-                q[i + 6] = 1.0;
+            if let (Some(i), Some(s)) = (j.q_index, j.kind.quaternion_start()) {
+                q[i + s + 3] = 1.0;
             }
         }
         q
@@ -606,7 +629,13 @@ impl Parts {
             joint: None,
         };
         let fixed = |origin: Transform| {
-            LinkModel::new(origin.to_affine(), JointKind::Fixed, Vec3::X, parent_u32)
+            LinkModel::new(
+                origin.to_affine(),
+                JointKind::Fixed,
+                Vec3::X,
+                Vec3::ZERO,
+                parent_u32,
+            )
         };
         match joint {
             Some(j) if j.kind().is_movable() => {
@@ -623,7 +652,13 @@ impl Parts {
 
     /// Records movable joint `j` moving link `link`; returns the link's model.
     fn add_joint(&mut self, j: &Joint, link: usize, parent: u32) -> LinkModel {
-        let mut m = LinkModel::new(j.origin().to_affine(), j.kind(), j.axis(), parent);
+        let mut m = LinkModel::new(
+            j.origin().to_affine(),
+            j.kind(),
+            j.axis(),
+            j.anchor(),
+            parent,
+        );
         let ji = self.joints.len();
         let q_index = if let Some(mim) = j.mimic() {
             self.mimics

@@ -969,3 +969,129 @@ fn floating_joint_quaternions_are_normalised_idempotently() {
         .unwrap();
     assert_eq!(&joint.position()[3..], &[0.0, 0.0, 0.0, 1.0]);
 }
+
+/// A chain with an anchored hinge, an anchored ball and an anchored slide (MuJoCo's
+/// joints, whose `pos` is off the body origin).
+fn anchored_chain() -> (Scene, NodeId) {
+    let mut s = Scene::new();
+    let base = s.spawn_named("base", None, Transform::IDENTITY).unwrap();
+    let a = s.spawn_named("a", Some(base), Transform::IDENTITY).unwrap();
+    s.insert(
+        a,
+        Joint::revolute("hinge", Vec3::Y, -PI, PI)
+            .unwrap()
+            .with_origin(Transform::from_translation(Vec3::new(0.0, 0.0, 0.5)))
+            .unwrap()
+            .with_anchor(Vec3::new(0.1, 0.0, 0.3))
+            .unwrap(),
+    )
+    .unwrap();
+    let b = s.spawn_named("b", Some(a), Transform::IDENTITY).unwrap();
+    s.insert(
+        b,
+        Joint::ball("ball")
+            .with_origin(Transform::from_translation(Vec3::new(0.0, 0.0, 0.4)))
+            .unwrap()
+            .with_anchor(Vec3::new(0.0, 0.05, -0.1))
+            .unwrap(),
+    )
+    .unwrap();
+    let c = s.spawn_named("c", Some(b), Transform::IDENTITY).unwrap();
+    s.insert(
+        c,
+        Joint::prismatic("slide", Vec3::Z, -1.0, 1.0)
+            .unwrap()
+            .with_origin(Transform::from_translation(Vec3::new(0.0, 0.0, 0.3)))
+            .unwrap()
+            .with_anchor(Vec3::X)
+            .unwrap(),
+    )
+    .unwrap();
+    s.spawn_named(
+        "tip",
+        Some(c),
+        Transform::from_translation(Vec3::new(0.2, 0.0, 0.1)),
+    )
+    .unwrap();
+    kinematics::apply_joints(&mut s).unwrap();
+    (s, base)
+}
+
+#[test]
+fn anchored_and_ball_joints_in_fk_jacobian_and_ik() {
+    let (mut s, base) = anchored_chain();
+    let mut robot = Robot::from_scene(&s, base).unwrap();
+    assert_eq!(robot.position_len(), 6);
+    assert_eq!(
+        robot.neutral_positions(),
+        vec![0.0, 0.0, 0.0, 0.0, 1.0, 0.0]
+    );
+    let r = Quat::from_euler(glam::EulerRot::XYZ, 0.4, -0.3, 0.9);
+    let q0 = [0.7, r.x, r.y, r.z, r.w, 0.25];
+    robot.set_positions(&q0).unwrap();
+    // Robot FK = the scene's propagation of the joints' locals.
+    robot.apply(&mut s).unwrap();
+    s.update();
+    for (i, link) in robot.links().iter().enumerate() {
+        let w = s.world(link.node).unwrap();
+        assert!(close(robot.link_pose(i), w, 1e-5), "{:?}", link.name);
+    }
+    // By hand: the hinge's anchor (0.1, 0, 0.8) in the base stays put.
+    let a = robot.link_pose(robot.link("a").unwrap());
+    let anchor = a.transform_point3(Vec3::new(0.1, 0.0, 0.3));
+    assert!(
+        anchor.abs_diff_eq(Vec3::new(0.1, 0.0, 0.8), 1e-6),
+        "{anchor}"
+    );
+    // The Jacobian (3 ball columns) against finite differences.
+    let chain = robot.chain_by_name("base", "tip").unwrap();
+    assert_eq!(chain.variables().len(), 5);
+    let jac = robot.jacobian(&chain).unwrap();
+    let tip = chain.tip();
+    let p0 = robot.link_pose(tip);
+    let h = 1e-3;
+    for c in 0..5 {
+        let mut q = q0;
+        match c {
+            0 => q[0] += h,
+            1..=3 => {
+                let mut d = Vec3::ZERO;
+                d[c - 1] = h;
+                // A ball column turns about the joint frame's axis k.
+                let turned = (Quat::from_scaled_axis(d) * r).normalize();
+                q[1..5].copy_from_slice(&turned.to_array());
+            }
+            _ => q[5] += h,
+        }
+        robot.set_positions(&q).unwrap();
+        let p1 = robot.link_pose(tip);
+        let lin = (Vec3::from(p1.translation) - Vec3::from(p0.translation)) / h;
+        assert!(
+            lin.abs_diff_eq(jac.linear(c), 3e-3),
+            "column {c}: {lin} vs {}",
+            jac.linear(c)
+        );
+        let (_, r0, _) = p0.to_scale_rotation_translation();
+        let (_, r1, _) = p1.to_scale_rotation_translation();
+        let w = (r1 * r0.inverse()).to_scaled_axis() / h;
+        assert!(
+            w.abs_diff_eq(jac.angular(c), 3e-3),
+            "column {c}: {w} vs {}",
+            jac.angular(c)
+        );
+    }
+    robot.set_positions(&q0).unwrap();
+    // IK through the ball: a reachable target (the pose at other positions).
+    let r2 = Quat::from_euler(glam::EulerRot::XYZ, -0.2, 0.5, 0.1);
+    robot
+        .set_positions(&[0.2, r2.x, r2.y, r2.z, r2.w, -0.1])
+        .unwrap();
+    let target = Vec3::from(robot.link_pose(tip).translation);
+    robot.set_positions(&q0).unwrap();
+    let result = robot
+        .solve_ik(&chain, IkTarget::Position(target), &IkOptions::default())
+        .unwrap();
+    assert!(result.converged, "{result:?}");
+    let qn = robot.positions();
+    assert!((Quat::from_xyzw(qn[1], qn[2], qn[3], qn[4]).length() - 1.0).abs() < 1e-5);
+}

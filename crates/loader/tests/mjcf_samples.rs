@@ -69,8 +69,59 @@ fn pose(loaded: &mut Loaded, args: &[Value], qpos: &[f64]) {
 fn check_case(loaded: &mut Loaded, case: &Value, what: &str) -> usize {
     let qpos = numbers(&case["qpos"]);
     pose(loaded, case["args"].as_array().unwrap(), &qpos);
+    let n = compare(loaded, case, what, &qpos);
+    // The scene's qpos reads back as set (quaternions normalised).
+    let model = mjcf::model(&loaded.scene).unwrap();
+    let back = model.qpos(&loaded.scene);
+    assert_eq!(back.len(), qpos.len());
+    for ji in 0..model.joints().len() {
+        let (a, b) = (
+            model.joint_position(ji, &back).unwrap(),
+            model.joint_position(ji, &qpos).unwrap(),
+        );
+        let near = a
+            .iter()
+            .zip(&b)
+            .all(|(x, y)| (x - y).abs() <= 1e-6 * y.abs().max(1.0));
+        assert!(near, "{what}: joint {ji}: {a:?} vs {b:?}");
+    }
+    n
+}
+
+/// Poses through the joint API: qpos with every Armature joint's values at qpos0 (the
+/// bodies with several joints take the case's), then each Armature joint set to the
+/// case's value with `set_joint_positions` (MuJoCo allows values outside a range: those
+/// are stored unchecked and written with `apply_joints`); then compares with MuJoCo.
+fn check_case_through_joints(loaded: &mut Loaded, case: &Value, what: &str) -> usize {
+    use armature_kinematics::{Joint, apply_joints, set_joint_positions};
+    let qpos = numbers(&case["qpos"]);
     let model = mjcf::model(&loaded.scene).unwrap().clone();
-    let exact = model.world_poses(&qpos).unwrap();
+    let mut mixed = qpos.clone();
+    for &(ji, _) in model.armature_joints() {
+        let j = &model.joints()[ji];
+        mixed[j.qpos_adr..j.qpos_adr + j.kind.nq()].copy_from_slice(&j.qpos0);
+    }
+    mjcf::set_qpos(&mut loaded.scene, &mixed).unwrap();
+    let values: Vec<(NodeId, Vec<f32>)> = model
+        .armature_joints()
+        .iter()
+        .map(|&(ji, node)| (node, model.joint_position(ji, &qpos).unwrap()))
+        .collect();
+    let writes: Vec<(NodeId, &[f32])> = values.iter().map(|(n, v)| (*n, v.as_slice())).collect();
+    if set_joint_positions(&mut loaded.scene, &writes).is_err() {
+        for (node, v) in &values {
+            let j = loaded.scene.get_mut::<Joint>(*node).unwrap();
+            j.set_position_unchecked(v).unwrap();
+        }
+        apply_joints(&mut loaded.scene).unwrap();
+    }
+    loaded.scene.update();
+    compare(loaded, case, &format!("{what} through the joints"), &qpos)
+}
+
+fn compare(loaded: &mut Loaded, case: &Value, what: &str, qpos: &[f64]) -> usize {
+    let model = mjcf::model(&loaded.scene).unwrap().clone();
+    let exact = model.world_poses(qpos).unwrap();
     let scene = &loaded.scene;
     // The Armature joints (what --joints and the viewer move) agree with the pose.
     for &(ji, node) in model.armature_joints() {
@@ -192,6 +243,7 @@ fn check_model(root: &Path, expected: &Value) -> usize {
     for case in expected["cases"].as_array().unwrap() {
         let label = format!("{what} ({})", case["label"].as_str().unwrap());
         checked += check_case(&mut loaded, case, &label);
+        check_case_through_joints(&mut loaded, case, &label);
     }
     checked
 }
@@ -219,6 +271,15 @@ fn every_sample_matches_mujoco_at_every_listed_qpos() {
         bodies += check_model(&root, &expected);
     }
     assert!(bodies > 400, "{bodies} body poses compared");
+    // Every joint of a body with one joint is an Armature joint: the joint API moved
+    // them all (the Panda's 9, the Go2's free joint and 12 hinges, ...).
+    let panda = load(&root.join("menagerie/franka_emika_panda/scene.xml"));
+    let m = mjcf::model(&panda.scene).unwrap();
+    assert_eq!(m.armature_joints().len(), 9);
+    let humanoid = load(&root.join("dm_control/suite/humanoid.xml"));
+    let m = mjcf::model(&humanoid.scene).unwrap();
+    let single = m.bodies().iter().filter(|b| b.joints.len() == 1).count();
+    assert_eq!(m.armature_joints().len(), single);
 }
 
 #[test]
@@ -233,6 +294,7 @@ fn generated_random_configurations_match_mujoco() {
         for case in m["cases"].as_array().unwrap() {
             let label = format!("{} ({})", file.display(), case["label"].as_str().unwrap());
             bodies += check_case(&mut loaded, case, &label);
+            check_case_through_joints(&mut loaded, case, &label);
         }
     }
     assert!(bodies > 500, "{bodies} body poses compared");

@@ -17,6 +17,7 @@ pub fn kind_name(kind: JointKind) -> &'static str {
         JointKind::Prismatic => "prismatic",
         JointKind::Floating => "floating",
         JointKind::Planar => "planar",
+        JointKind::Ball => "ball",
     }
 }
 

@@ -76,6 +76,7 @@
 
 mod defaults;
 mod error;
+mod joints;
 mod model;
 mod orientation;
 mod qpos;
@@ -88,7 +89,7 @@ mod xml;
 use std::collections::HashMap;
 use std::path::Path;
 
-use armature_scenegraph::{NodeId, Scene};
+use armature_scenegraph::{NodeId, Scene, Transform};
 
 pub use error::MjcfError;
 pub use model::{JointType, Keyframe, MjcfBody, MjcfJoint};
@@ -105,6 +106,8 @@ pub struct MjcfModel {
     body_nodes: Vec<NodeId>,
     /// The joints that are Armature [`Joint`](armature_kinematics::Joint) components.
     armature_joints: Vec<(usize, NodeId)>,
+    /// The qpos last set through [`set_qpos`] or [`set_keyframe`] (qpos0 at first).
+    qpos: Vec<f64>,
     /// Reused pose buffers of [`set_qpos`] (local, world).
     scratch: (Vec<model::Pose>, Vec<model::Pose>),
 }
@@ -141,14 +144,86 @@ impl MjcfModel {
     }
 
     /// The joints that are Armature [`Joint`](armature_kinematics::Joint) components
-    /// (so `--joints`, inspect's joint list and the viewer's joint keys see them), as
-    /// (index into [`MjcfModel::joints`], the body node carrying it): a body's only
-    /// joint when it is a hinge or slide about the body origin (the Armature position is
-    /// the qpos value), or the free joint of a child of the world (floating, position
-    /// `x y z qx qy qz qw`). Bodies with several joints, ball joints and hinges about an
-    /// anchor off the body origin are posed through qpos only.
+    /// (so `--joints`, inspect's joint list, the viewer's joint keys and Python see
+    /// them), as (index into [`MjcfModel::joints`], the body node carrying it): the only
+    /// joint of a body, whatever its type and anchor (hinge: revolute or continuous,
+    /// slide: prismatic, ball: ball, free: floating; the Armature position is the qpos
+    /// value, quaternions in Armature's `x y z w` order, see [`MjcfModel::joint_position`]).
+    /// The joints of a body with several joints are posed through qpos only.
     pub fn armature_joints(&self) -> &[(usize, NodeId)] {
         &self.armature_joints
+    }
+
+    /// The Armature joint node of MJCF joint `joint` (an index into
+    /// [`MjcfModel::joints`]), when it is one (see [`MjcfModel::armature_joints`]).
+    pub fn joint_node(&self, joint: usize) -> Option<NodeId> {
+        self.armature_joints
+            .iter()
+            .find(|&&(j, _)| j == joint)
+            .map(|&(_, n)| n)
+    }
+
+    /// The Armature position of MJCF joint `joint` at `qpos` (the one mapping from
+    /// qpos to joint positions: hinge and slide `[q]`, ball `[qx, qy, qz, qw]` from
+    /// qpos `w x y z`, free `[x, y, z, qx, qy, qz, qw]` from `x y z w qx qy qz`,
+    /// quaternions normalised). `None` for an index out of range or a short qpos.
+    pub fn joint_position(&self, joint: usize, qpos: &[f64]) -> Option<Vec<f32>> {
+        let j = self.compiled.joints.get(joint)?;
+        let q = qpos.get(j.qpos_adr..j.qpos_adr + j.kind.nq())?;
+        let (p, n) = joints::position_of_qpos(j.kind, q);
+        Some(p[..n].to_vec())
+    }
+
+    /// The Armature joint name of every MJCF joint, in qpos order (the joint's name,
+    /// else `<body>/joint<k>`).
+    pub fn joint_names(&self) -> Vec<String> {
+        self.compiled
+            .joints
+            .iter()
+            .enumerate()
+            .map(|(ji, j)| {
+                let b = &self.compiled.bodies[j.body];
+                joints::joint_name(j, b, ji - b.joints.start)
+            })
+            .collect()
+    }
+
+    /// A name for each qpos entry: the joint's name for hinge and slide, and
+    /// `NAME[w]`, `NAME[x]`, … for the components of ball (`w x y z`) and free
+    /// (`x y z qw qx qy qz`) joints.
+    pub fn qpos_names(&self) -> Vec<String> {
+        let mut out = Vec::with_capacity(self.nq());
+        for (j, name) in self.compiled.joints.iter().zip(self.joint_names()) {
+            let parts: &[&str] = match j.kind {
+                JointType::Hinge | JointType::Slide => &[],
+                JointType::Ball => &["w", "x", "y", "z"],
+                JointType::Free => &["x", "y", "z", "qw", "qx", "qy", "qz"],
+            };
+            if parts.is_empty() {
+                out.push(name);
+            } else {
+                out.extend(parts.iter().map(|p| format!("{name}[{p}]")));
+            }
+        }
+        out
+    }
+
+    /// The scene's current qpos: the one last set with [`set_qpos`] or
+    /// [`set_keyframe`] (qpos0 after loading), with the values of the Armature joints
+    /// (which `--joints`, the viewer or Python may have moved since) read back from
+    /// their [`Joint`](armature_kinematics::Joint) components (the inverse of
+    /// [`MjcfModel::joint_position`]).
+    pub fn qpos(&self, scene: &Scene) -> Vec<f64> {
+        let mut q = self.qpos.clone();
+        q.resize(self.nq(), 0.0);
+        for &(ji, node) in &self.armature_joints {
+            let j = &self.compiled.joints[ji];
+            if let Ok(joint) = scene.get::<armature_kinematics::Joint>(node) {
+                let a = j.qpos_adr;
+                joints::qpos_of_position(j.kind, joint.position(), &mut q[a..a + j.kind.nq()]);
+            }
+        }
+        q
     }
 
     /// The scene node of body `index` (0: the world node).
@@ -248,23 +323,12 @@ impl MjcfModel {
                     MjcfError::Pose(format!("body {:?}: {e}", self.compiled.bodies[i].name))
                 })?;
         }
-        // The Armature joints show the same configuration.
+        // The Armature joints show the same configuration (MuJoCo's qpos may lie
+        // outside a joint's range: stored as given, as MuJoCo keeps it).
         for &(ji, node) in &self.armature_joints {
             let j = &self.compiled.joints[ji];
             let a = j.qpos_adr;
-            let q = &qpos[a..a + j.kind.nq()];
-            let mut position = [0.0f32; 7];
-            let n = match j.kind {
-                JointType::Free => {
-                    let r = orientation::normalize4([q[3], q[4], q[5], q[6]]);
-                    position = [q[0], q[1], q[2], r.x, r.y, r.z, r.w].map(|v| v as f32);
-                    7
-                }
-                _ => {
-                    position[0] = q[0] as f32;
-                    1
-                }
-            };
+            let (position, n) = joints::position_of_qpos(j.kind, &qpos[a..a + j.kind.nq()]);
             if let Ok(joint) = scene.get_mut::<armature_kinematics::Joint>(node) {
                 let _ = joint.set_position_unchecked(&position[..n]);
             }
@@ -291,6 +355,10 @@ pub fn set_qpos(scene: &mut Scene, qpos: &[f64]) -> Result<(), MjcfError> {
     let mut scratch = std::mem::take(&mut model.scratch);
     let result = model.apply_with(scene, qpos, &mut scratch);
     model.scratch = scratch;
+    if result.is_ok() {
+        model.qpos.clear();
+        model.qpos.extend_from_slice(qpos);
+    }
     put_back(scene, node, model);
     result
 }
@@ -301,12 +369,16 @@ pub fn set_qpos(scene: &mut Scene, qpos: &[f64]) -> Result<(), MjcfError> {
 /// # Errors
 /// As [`set_qpos`], and [`MjcfError::Pose`] for an unknown keyframe.
 pub fn set_keyframe(scene: &mut Scene, key: &str) -> Result<(), MjcfError> {
-    let (node, model) = take(scene)?;
+    let (node, mut model) = take(scene)?;
     let result = model
         .keyframe(key)
         .map(|k| k.qpos.clone())
-        .and_then(|q| model.apply(scene, &q));
+        .and_then(|q| model.apply(scene, &q).map(|()| q));
+    if let Ok(q) = &result {
+        model.qpos.clone_from(q);
+    }
     put_back(scene, node, model);
+    let result = result.map(|_| ());
     result
 }
 
@@ -430,6 +502,7 @@ fn import(
     let mut scene = built.scene;
     let world_node = built.body_nodes[0];
     let model = MjcfModel {
+        qpos: compiled.qpos0.clone(),
         compiled,
         body_nodes: built.body_nodes,
         armature_joints: built.armature_joints,
@@ -438,6 +511,16 @@ fn import(
     scene
         .insert(world_node, model)
         .map_err(|e| MjcfError::Pose(e.to_string()))?;
+    if opts.y_up {
+        // MuJoCo is z-up: the world node turns the model upright (+y up), as a URDF's
+        // root links are turned (`LoadOptions::y_up`); body poses relative to the world
+        // node stay MuJoCo's.
+        let upright =
+            Transform::from_rotation(glam::Quat::from_rotation_x(-std::f32::consts::FRAC_PI_2));
+        scene
+            .set_local(world_node, upright)
+            .map_err(|e| MjcfError::Pose(e.to_string()))?;
+    }
     scene.update();
     Ok(into_loaded(scene, warnings))
 }

@@ -12,12 +12,10 @@ use armature_scenegraph::{
 use glam::{Affine3A, Quat, Vec2, Vec3};
 
 use super::MjcfError;
-use super::model::{Compiled, GeomDef, GeomKind, JointType, Pose};
+use super::model::{Compiled, GeomDef, GeomKind, Pose};
 use super::read::Document;
 use crate::meshes::{self, Frame, MeshError, MeshFormat};
 use crate::trust::{ReadError, Session, TrustError};
-use armature_kinematics::{Joint, JointKind};
-use glam::DVec3;
 
 /// Half-size of a plane MuJoCo draws as infinite (size 0).
 const INFINITE_PLANE_HALF: f32 = 10.0;
@@ -37,7 +35,8 @@ pub(crate) struct Built {
     pub(crate) scene: Scene,
     /// Each body's node, by body index.
     pub(crate) body_nodes: Vec<NodeId>,
-    /// The MJCF joints that are Armature [`Joint`] components: (joint index, node).
+    /// The MJCF joints that are Armature [`Joint`](armature_kinematics::Joint) components:
+    /// (joint index, node).
     pub(crate) armature_joints: Vec<(usize, NodeId)>,
     pub(crate) warnings: Vec<String>,
 }
@@ -117,7 +116,7 @@ impl<'a> Builder<'a> {
         }
         let mut armature_joints = Vec::new();
         for (i, b) in m.bodies.iter().enumerate() {
-            let Some(joint) = self.armature_joint(i) else {
+            let Some(joint) = super::joints::armature_joint(b, &m.joints[b.joints.clone()]) else {
                 continue;
             };
             let ji = b.joints.start;
@@ -160,68 +159,6 @@ impl<'a> Builder<'a> {
             armature_joints,
             warnings: self.warnings,
         })
-    }
-
-    /// The Armature joint of body `i`, when its motion is one: a single hinge or slide
-    /// whose anchor is the body origin (revolute when limited, else continuous;
-    /// prismatic), or a single free joint of a child of the world (floating). Its
-    /// position is MuJoCo's qpos value (`ref` is folded into the origin), so `--joints`
-    /// and qpos agree. Bodies with several joints, ball joints and hinges about an
-    /// anchor off the body origin move through qpos only.
-    fn armature_joint(&self, i: usize) -> Option<Joint> {
-        let m = self.model;
-        let b = &m.bodies[i];
-        let [j] = &m.joints[b.joints.clone()] else {
-            return None;
-        };
-        let name = j
-            .name
-            .clone()
-            .unwrap_or_else(|| format!("{}/joint0", b.name));
-        let axis = DVec3::from(j.axis);
-        let axis32 = axis.as_vec3();
-        let joint = match j.kind {
-            JointType::Free if b.parent == Some(0) => {
-                let mut joint = Joint::floating(name);
-                let q = &j.qpos0;
-                let p = [q[0], q[1], q[2], q[4], q[5], q[6], q[3]].map(|v| v as f32);
-                joint.set_position_unchecked(&p).ok()?;
-                return Some(joint);
-            }
-            JointType::Hinge | JointType::Slide if j.pos == [0.0; 3] => {
-                let r = j.qpos0[0];
-                let (kind, undo_ref) = if j.kind == JointType::Hinge {
-                    let kind = if j.range.is_some() {
-                        JointKind::Revolute
-                    } else {
-                        JointKind::Continuous
-                    };
-                    let undo = Pose {
-                        pos: DVec3::ZERO,
-                        quat: glam::DQuat::from_axis_angle(axis, -r),
-                    };
-                    (kind, undo)
-                } else {
-                    let undo = Pose {
-                        pos: -axis * r,
-                        quat: glam::DQuat::IDENTITY,
-                    };
-                    (JointKind::Prismatic, undo)
-                };
-                let origin = transform(&b.pose.then(&undo_ref));
-                let mut joint = Joint::new(name, kind, axis32)
-                    .ok()?
-                    .with_origin(origin)
-                    .ok()?;
-                if let (Some([lo, hi]), true) = (j.range, kind.can_have_limits()) {
-                    joint = joint.with_limits(lo as f32, hi as f32).ok()?;
-                }
-                joint.set_position_unchecked(&[r as f32]).ok()?;
-                joint
-            }
-            _ => return None,
-        };
-        Some(joint)
     }
 
     fn where_(&self, g: &GeomDef) -> String {

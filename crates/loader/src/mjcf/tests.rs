@@ -215,8 +215,8 @@ fn armature_joints_agree_with_qpos() {
         .collect();
     assert_eq!(
         names,
-        ["h", "s", "free"],
-        "several joints or an anchor: qpos only"
+        ["h", "s", "anchored", "free"],
+        "a body's only joint, anchored or not, is an Armature joint; several: qpos only"
     );
     let kind = |n: &str| {
         l.scene
@@ -227,6 +227,7 @@ fn armature_joints_agree_with_qpos() {
     assert_eq!(kind("h"), Some(JointKind::Revolute));
     assert_eq!(kind("s"), Some(JointKind::Prismatic));
     assert_eq!(kind("free"), Some(JointKind::Floating));
+    assert_eq!(kind("anchored"), Some(JointKind::Continuous));
     let qpos = [0.4, -0.2, 0.1, 0.2, 0.3, 1.0, 2.0, 3.0, 0.0, 1.0, 0.0, 0.0];
     assert_eq!(qpos.len(), m.nq());
     set_qpos(&mut l.scene, &qpos).unwrap();
@@ -683,4 +684,114 @@ fn hostile_input() {
             "{bad:?}"
         );
     }
+}
+
+/// The node of the Armature joint named `name`.
+fn joint_node(scene: &Scene, name: &str) -> NodeId {
+    armature_kinematics::find_joint(scene, name).unwrap_or_else(|| panic!("no joint {name:?}"))
+}
+
+#[test]
+fn anchored_hinge_and_ball_by_hand_through_the_joint_api() {
+    // A hinge about y through (0, 0, 0.5) of a body at (0, 0, 1); a ball about (0, 0, 1)
+    // of a body at (1, 0, 0) (children of the world, so local = world).
+    let xml = r#"<mujoco><worldbody>
+        <body name="arm" pos="0 0 1">
+          <joint name="shoulder" axis="0 1 0" pos="0 0 0.5" ref="30"/>
+        </body>
+        <body name="b" pos="1 0 0"><joint name="ball" type="ball" pos="0 0 1"/></body>
+      </worldbody></mujoco>"#;
+    let mut l = load_str(xml);
+    let m = model(&l.scene).unwrap().clone();
+    assert_eq!(m.armature_joints().len(), 2);
+    let (arm, b) = (m.body_node(1).unwrap(), m.body_node(2).unwrap());
+    // At qpos0 (hinge at its ref, ball at the identity) the bodies sit at their XML pose.
+    let p = l.scene.world(arm).unwrap().translation;
+    assert!(p.abs_diff_eq(Vec3A::new(0.0, 0.0, 1.0), 1e-6), "{p}");
+    let s = joint_node(&l.scene, "shoulder");
+    let ball = joint_node(&l.scene, "ball");
+    assert_eq!((s, ball), (arm, b), "the joints are on the body nodes");
+    let j = l.scene.get::<Joint>(ball).unwrap();
+    assert_eq!(j.kind(), JointKind::Ball);
+    assert_eq!(j.anchor(), Vec3::new(0.0, 0.0, 1.0));
+    assert_eq!(j.position(), &[0.0, 0.0, 0.0, 1.0]);
+    // Hinge q = ref + 90°: the origin swings from 0.5 below the anchor (0, 0, 1.5) to
+    // 0.5 in −x (Ry(90°) takes −z to −x). Ball: 90° about x ([qx, qy, qz, qw]): the
+    // origin, 1 below the anchor (1, 0, 1), goes to 1 in +y: (1, 1, 1).
+    let h = (30f32 + 90.0).to_radians();
+    let r = std::f32::consts::FRAC_1_SQRT_2;
+    armature_kinematics::set_joint_positions(&mut l.scene, &[(s, &[h]), (ball, &[r, 0.0, 0.0, r])])
+        .unwrap();
+    l.scene.update();
+    let w = l.scene.world(arm).unwrap();
+    assert!(
+        w.translation.abs_diff_eq(Vec3A::new(-0.5, 0.0, 1.5), 1e-6),
+        "{}",
+        w.translation
+    );
+    assert!(w.transform_vector3a(Vec3A::Z).abs_diff_eq(Vec3A::X, 1e-6));
+    let w = l.scene.world(b).unwrap();
+    assert!(
+        w.translation.abs_diff_eq(Vec3A::new(1.0, 1.0, 1.0), 1e-6),
+        "{}",
+        w.translation
+    );
+    assert!(w.transform_vector3a(Vec3A::Y).abs_diff_eq(Vec3A::Z, 1e-6));
+    // The same through qpos (ball w x y z), and the qpos read back from the joints.
+    let mj = m.qpos(&l.scene);
+    assert!((mj[0] - f64::from(h)).abs() < 1e-6);
+    assert!(
+        mj[1..]
+            .iter()
+            .zip([r, r, 0.0, 0.0])
+            .all(|(a, b)| (a - f64::from(b)).abs() < 1e-6),
+        "{mj:?}"
+    );
+    let mut l2 = load_str(xml);
+    set_qpos(&mut l2.scene, &mj).unwrap();
+    l2.scene.update();
+    let m2 = model(&l2.scene).unwrap();
+    for i in 1..3 {
+        let (a, b) = (m.body_node(i).unwrap(), m2.body_node(i).unwrap());
+        let (wa, wb) = (l.scene.world(a).unwrap(), l2.scene.world(b).unwrap());
+        assert!(wa.abs_diff_eq(wb, 1e-6), "body {i}: {wa:?} vs {wb:?}");
+    }
+    assert_eq!(
+        m.qpos_names(),
+        ["shoulder", "ball[w]", "ball[x]", "ball[y]", "ball[z]"]
+    );
+}
+
+#[test]
+fn two_anchored_hinges_in_one_body_by_hand() {
+    // Two hinges about z in one body at the origin, through (1, 0, 0) then (0, 1, 0):
+    // MuJoCo turns the body about the first, then about the second anchor as moved.
+    let xml = r#"<mujoco><compiler angle="radian"/><worldbody>
+        <body name="b"><joint name="h1" axis="0 0 1" pos="1 0 0"/>
+          <joint name="h2" axis="0 0 1" pos="0 1 0"/></body>
+      </worldbody></mujoco>"#;
+    let mut l = load_str(xml);
+    set_qpos(&mut l.scene, &[FRAC_PI_2, FRAC_PI_2]).unwrap();
+    l.scene.update();
+    let b = model(&l.scene).unwrap().body_node(1).unwrap();
+    // h1: the origin turns 90° about (1, 0, 0): to (1, −1, 0), frame turned 90°.
+    // h2: its anchor (0, 1, 0) of the body is now at (1, −1, 0) + Rz(90°)(0, 1, 0) =
+    // (0, −1, 0); the origin, at −Rz(90°)(0, 1, 0) = (1, 0, 0) from it, turns to
+    // (0, 1, 0) from it: (0, 0, 0), frame turned 180°.
+    let w = l.scene.world(b).unwrap();
+    assert!(
+        w.translation.abs_diff_eq(Vec3A::ZERO, 1e-6),
+        "{}",
+        w.translation
+    );
+    assert!(
+        w.transform_vector3a(Vec3A::X)
+            .abs_diff_eq(Vec3A::NEG_X, 1e-6)
+    );
+    let m = model(&l.scene).unwrap();
+    assert!(
+        m.armature_joints().is_empty(),
+        "a body with two joints: qpos only"
+    );
+    assert_eq!(m.qpos(&l.scene), [FRAC_PI_2, FRAC_PI_2]);
 }

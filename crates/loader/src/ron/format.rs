@@ -632,6 +632,8 @@ pub enum JointType {
     Prismatic,
     Floating,
     Planar,
+    /// A ball (spherical) joint: position `[qx, qy, qz, qw]`, about its `anchor`.
+    Ball,
 }
 
 fn x_axis() -> V3 {
@@ -681,6 +683,10 @@ pub struct JointDef {
     /// The axis (or plane normal), default `(1, 0, 0)` as in URDF.
     #[serde(default = "x_axis", skip_serializing_if = "is_x_axis")]
     pub axis: V3,
+    /// The point of the joint frame rotations turn about (MuJoCo's joint `pos`); default
+    /// zero, the joint frame's origin.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub anchor: Option<V3>,
     /// `(lower, upper)` position limits.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub limits: Option<(f32, f32)>,

@@ -771,12 +771,16 @@ impl Builder<'_> {
             JointType::Prismatic => JointKind::Prismatic,
             JointType::Floating => JointKind::Floating,
             JointType::Planar => JointKind::Planar,
+            JointType::Ball => JointKind::Ball,
         };
         let bad = |e: KinematicsError| self.kinematics_error(path, e);
         let mut joint = Joint::new(name, kind, Vec3::from(j.axis.0))
             .map_err(bad)?
             .with_origin(origin)
             .map_err(bad)?;
+        if let Some(a) = &j.anchor {
+            joint = joint.with_anchor(Vec3::from(a.0)).map_err(bad)?;
+        }
         if let Some((lower, upper)) = j.limits {
             joint = joint.with_limits(lower, upper).map_err(bad)?;
         }

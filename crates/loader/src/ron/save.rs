@@ -410,6 +410,7 @@ impl Writer<'_> {
             JointKind::Prismatic => JointType::Prismatic,
             JointKind::Floating => JointType::Floating,
             JointKind::Planar => JointType::Planar,
+            JointKind::Ball => JointType::Ball,
         };
         let mimic = match j.mimic() {
             Some(m) => {
@@ -441,6 +442,7 @@ impl Writer<'_> {
             } else {
                 V3([1.0, 0.0, 0.0])
             },
+            anchor: (j.anchor() != Vec3::ZERO).then(|| V3(j.anchor().to_array())),
             limits: j.limits().map(|l| (l.lower, l.upper)),
             velocity: j.velocity_limit(),
             effort: j.effort_limit(),
