@@ -378,8 +378,7 @@ pub fn set_keyframe(scene: &mut Scene, key: &str) -> Result<(), MjcfError> {
         model.qpos.clone_from(q);
     }
     put_back(scene, node, model);
-    let result = result.map(|_| ());
-    result
+    result.map(|_| ())
 }
 
 fn take(scene: &mut Scene) -> Result<(NodeId, MjcfModel), MjcfError> {
