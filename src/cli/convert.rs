@@ -61,9 +61,6 @@ pub fn run(args: Args) -> Result<(), CliError> {
     let mut loaded = args.load.load(Some(&args.input), upright)?;
     report.warn_all(&loaded.warnings);
     args.load.mjcf.pose(Some(&args.input), &mut loaded)?;
-    if upright {
-        super::load_args::upright_mjcf(&mut loaded);
-    }
     if let Some(j) = &args.joints {
         super::joints::apply_json(&mut loaded.scene, j)?;
     }

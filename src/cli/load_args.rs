@@ -52,23 +52,6 @@ pub struct MjcfArgs {
     pub mjcf_groups: Option<MjcfGroups>,
 }
 
-/// Turns an MJCF model from MuJoCo's z-up to glTF's y-up (its `world` node gets
-/// `Rx(−90°)`, as a URDF's root link for drawing); other formats are left alone.
-pub fn upright_mjcf(loaded: &mut Loaded) {
-    if loaded.format != Format::Mjcf {
-        return;
-    }
-    let world = armature_loader::mjcf::model(&loaded.scene).and_then(|m| m.body_node(0));
-    if let Some(world) = world {
-        let r = armature_scenegraph::Transform::from_rotation(glam::Quat::from_rotation_x(
-            -std::f32::consts::FRAC_PI_2,
-        ));
-        if loaded.scene.set_local(world, r).is_ok() {
-            loaded.scene.update();
-        }
-    }
-}
-
 /// The geom groups of `--mjcf-groups`.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct MjcfGroups(pub Vec<i32>);

@@ -214,7 +214,6 @@ pub fn load_with(
     let mut loaded = flags.load(file, true)?;
     report.warn_all(&loaded.warnings);
     flags.mjcf.pose(file, &mut loaded)?;
-    super::load_args::upright_mjcf(&mut loaded);
     if let Some(j) = joints {
         super::joints::apply_json(&mut loaded.scene, j)?;
     }

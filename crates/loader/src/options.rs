@@ -154,7 +154,8 @@ pub struct LoadOptions {
     pub skip_images: bool,
     /// Turn a z-up file upright, so that +y is up as in glTF and the renderer's cameras:
     /// a URDF (ROS's z-up convention) gets `Rx(−90°)` on each root link
-    /// ([`UrdfOptions::y_up`](crate::urdf::UrdfOptions::y_up)). Formats that are y-up
+    /// ([`UrdfOptions::y_up`](crate::urdf::UrdfOptions::y_up)), an MJCF model (MuJoCo is
+    /// z-up too) on its `world` node. Formats that are y-up
     /// already (glTF, RON, STL/OBJ/COLLADA as loaded) are unchanged. Off by default: link
     /// poses are exactly the file's. `armature render`, `view` and `convert` to glTF set it.
     pub y_up: bool,

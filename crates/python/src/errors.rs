@@ -28,6 +28,13 @@ pyo3::create_exception!(
     "A problem that did not stop a load (a missing image, an unknown extension, ...)."
 );
 
+pyo3::create_exception!(
+    armature,
+    QposError,
+    PyValueError,
+    "An MJCF qpos was refused (wrong length, a NaN or infinite value); the scene is unchanged."
+);
+
 /// A `ValueError` with `message`.
 pub fn value_error(message: impl std::fmt::Display) -> PyErr {
     PyValueError::new_err(message.to_string())

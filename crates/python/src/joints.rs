@@ -165,7 +165,7 @@ impl PyScene {
                 .map(|j| j.position().to_vec())
                 .unwrap_or_default();
             match e.kind {
-                JointKind::Planar | JointKind::Floating => {
+                JointKind::Planar | JointKind::Floating | JointKind::Ball => {
                     d.set_item(&e.name, PyArray1::from_vec(py, p))?
                 }
                 _ => d.set_item(

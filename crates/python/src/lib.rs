@@ -28,6 +28,7 @@ pub mod fk;
 pub mod joints;
 pub mod load;
 pub mod matrices;
+pub mod mjcf;
 pub mod output;
 pub mod scene;
 
@@ -38,6 +39,7 @@ fn _armature(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add("LoadError", py.get_type::<errors::LoadError>())?;
     m.add("LoadWarning", py.get_type::<errors::LoadWarning>())?;
+    m.add("QposError", py.get_type::<errors::QposError>())?;
     m.add_class::<scene::PyScene>()?;
     m.add_function(wrap_pyfunction!(load::load, m)?)?;
     m.add_function(wrap_pyfunction!(bench::bench_fk_all_links, m)?)?;

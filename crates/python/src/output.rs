@@ -107,9 +107,9 @@ fn render_pixels(
         s.update();
         Ok(still.image.into_raw())
     };
-    // URDF is z-up, the renderer's world y-up: the robot is drawn upright, as the CLI
+    // URDF and MJCF are z-up, the renderer's world y-up: the robot is drawn upright, as the CLI
     // loads a URDF to draw it (`LoadOptions::y_up`).
-    if state.loaded.format == Format::Urdf {
+    if matches!(state.loaded.format, Format::Urdf | Format::Mjcf) {
         upright(state, draw_it)
     } else {
         draw_it(state)
@@ -137,7 +137,7 @@ impl PyScene {
     ///
     /// `camera`: a scene camera by index (hierarchy order) or name; default a camera
     /// framing the whole scene from `orbit` = (yaw, pitch) in degrees (default 35, 25).
-    /// `background`: "#RRGGBB" or (r, g, b). A URDF robot is drawn upright (y-up), as the
+    /// `background`: "#RRGGBB" or (r, g, b). A URDF robot or MJCF model is drawn upright (y-up), as the
     /// CLI draws it; the scene itself stays z-up. Uses any GPU adapter, Mesa's software
     /// ones (lavapipe, llvmpipe) included; RuntimeError when there is none. The GIL is
     /// released while drawing.
@@ -209,7 +209,9 @@ fn save_to(state: &mut State, path: &Path) -> Result<Vec<String>, SaveError> {
         s.update();
         out
     };
-    if state.loaded.format == Format::Urdf && matches!(format, Format::Gltf | Format::Glb) {
+    if matches!(state.loaded.format, Format::Urdf | Format::Mjcf)
+        && matches!(format, Format::Gltf | Format::Glb)
+    {
         upright(state, write)
     } else {
         write(state)

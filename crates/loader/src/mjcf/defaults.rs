@@ -14,6 +14,24 @@ use super::orientation::{ATTRIBUTES, Orientation};
 use super::read::Document;
 use super::xml::Element;
 
+/// What MuJoCo's parser refuses in a default class even when no element uses it: an
+/// unknown joint type, a `quat` that is not 4 finite numbers.
+fn check_default_element(doc: &Document, c: &Element) -> Result<(), MjcfError> {
+    if c.name == "joint"
+        && let Some(t) = c.attr("type")
+        && !matches!(t, "hinge" | "slide" | "ball" | "free")
+    {
+        return Err(doc.invalid(
+            c,
+            format!("unknown joint type {t:?} (hinge, slide, ball or free)"),
+        ));
+    }
+    Attrs::own(c)
+        .exact::<4>("quat")
+        .map_err(|m| doc.invalid(c, m))?;
+    Ok(())
+}
+
 /// One class: per element kind (`joint`, `geom`, `site`, `mesh`, `material`, …) the
 /// attributes it sets.
 #[derive(Clone, Debug, Default)]
@@ -57,6 +75,7 @@ impl Defaults {
         mut class: Class,
     ) -> Result<(), MjcfError> {
         for c in el.children.iter().filter(|c| c.name != "default") {
+            check_default_element(doc, c)?;
             let attrs = class.kinds.entry(c.name.clone()).or_default();
             for (k, v) in &c.attrs {
                 match attrs.iter_mut().find(|(key, _)| key == k) {

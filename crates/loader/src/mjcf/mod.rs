@@ -37,6 +37,19 @@
 //! writes each body node's local transform. The model travels with the scene: it is
 //! an [`MjcfModel`] component on the `world` node ([`model`]).
 //!
+//! **Armature joints.** A body's only joint, whatever its type and anchor, is also the
+//! [`Joint`](armature_kinematics::Joint) of the body's node (hinge: revolute when
+//! limited, else continuous; slide: prismatic; ball: ball; free: floating), with the
+//! joint's `pos` as its [anchor](armature_kinematics::Joint::anchor) and the qpos
+//! value(s) as its position (quaternions in Armature's `x y z w` order), so
+//! `--joints`, inspect's joint list, the viewer's joint keys and Python's `set_joints`
+//! move it exactly as qpos does. [`MjcfModel::joint_position`] and [`MjcfModel::qpos`]
+//! are the one mapping between the two. The joints of a body with several joints move
+//! through qpos only (see ARCHITECTURE.md, "Deliberately left out").
+//!
+//! **Up axis.** With [`LoadOptions::y_up`](crate::LoadOptions::y_up) the `world` node
+//! is `Rx(−90°)` (MuJoCo is z-up, glTF y-up); bodies keep MuJoCo's poses under it.
+//!
 //! **Geometry.** Plane, sphere, capsule, ellipsoid, cylinder and box geoms (MuJoCo's
 //! half-sizes, `fromto`) become shape meshes; mesh geoms read their STL or OBJ file
 //! through [`crate::meshes`] with the mesh's `scale`, `refpos` and `refquat` (relative

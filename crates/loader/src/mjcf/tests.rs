@@ -795,3 +795,108 @@ fn two_anchored_hinges_in_one_body_by_hand() {
     );
     assert_eq!(m.qpos(&l.scene), [FRAC_PI_2, FRAC_PI_2]);
 }
+
+#[test]
+fn y_up_turns_the_world_node_upright() {
+    let xml = r#"<mujoco><worldbody>
+        <body name="a" pos="1 2 3"><joint type="slide" axis="0 0 1"/></body>
+      </worldbody></mujoco>"#;
+    let opts = LoadOptions::default().with_y_up(true);
+    let mut l = from_str(xml, None, &opts).unwrap();
+    let a = model(&l.scene).unwrap().body_node(1).unwrap();
+    // Rx(−90°): (x, y, z) → (x, z, −y).
+    let p = l.scene.world(a).unwrap().translation;
+    assert!(p.abs_diff_eq(Vec3A::new(1.0, 3.0, -2.0), 1e-6), "{p}");
+    // Posing keeps the world node's turn: the slide along MuJoCo's z is along +y.
+    set_qpos(&mut l.scene, &[0.5]).unwrap();
+    l.scene.update();
+    let p = l.scene.world(a).unwrap().translation;
+    assert!(p.abs_diff_eq(Vec3A::new(1.0, 3.5, -2.0), 1e-6), "{p}");
+    // Without it the poses are MuJoCo's.
+    let l = from_str(xml, None, &LoadOptions::default()).unwrap();
+    let a = model(&l.scene).unwrap().body_node(1).unwrap();
+    assert_eq!(
+        l.scene.world(a).unwrap().translation,
+        Vec3A::new(1.0, 2.0, 3.0)
+    );
+}
+
+#[test]
+fn the_issues_errors_name_the_file_and_element_inside_includes_too() {
+    let d = tempfile::tempdir().unwrap();
+    let root = d.path();
+    let one_line = |e: &str| assert!(!e.contains('\n'), "{e}: one line");
+    // (main file, included file, what the message holds)
+    let cases: [(&str, &str, &[&str]); 7] = [
+        (
+            r#"<mujoco><include file="inc.xml"/><worldbody/></mujoco>"#,
+            r#"<mujoco><default><default class="c"><geom quat="1 0 0"/></default></default></mujoco>"#,
+            &["inc.xml:1: <geom>", "quat takes 4 numbers, not 3"],
+        ),
+        // An unknown joint type inside an included body, and in a default class.
+        (
+            r#"<mujoco><worldbody><body name="b"><include file="inc.xml"/></body></worldbody></mujoco>"#,
+            "<mujoco>\n<joint name=\"j\" type=\"screw\"/></mujoco>",
+            &[
+                "inc.xml:2: <joint name=\"j\">",
+                "unknown joint type \"screw\"",
+            ],
+        ),
+        (
+            r#"<mujoco><include file="inc.xml"/><worldbody/></mujoco>"#,
+            r#"<mujoco><default><joint type="cylindrical"/></default></mujoco>"#,
+            &["inc.xml:1: <joint", "unknown joint type \"cylindrical\""],
+        ),
+        // A quat of three numbers on an included geom and on a site.
+        (
+            r#"<mujoco><worldbody><include file="inc.xml"/></worldbody></mujoco>"#,
+            r#"<mujoco><geom name="g" size="1" quat="1 0 0"/></mujoco>"#,
+            &[
+                "inc.xml:1: <geom name=\"g\">",
+                "quat takes 4 numbers, not 3",
+            ],
+        ),
+        (
+            r#"<mujoco><worldbody><site name="s" quat="0 1 0"/></worldbody></mujoco>"#,
+            "<mujoco/>",
+            &[
+                "main.xml:1: <site name=\"s\">",
+                "quat takes 4 numbers, not 3",
+            ],
+        ),
+        // A missing include inside an include; a file including itself.
+        (
+            r#"<mujoco><include file="inc.xml"/></mujoco>"#,
+            r#"<mujoco><include file="gone.xml"/></mujoco>"#,
+            &["inc.xml:1: <include file=\"gone.xml\">", "does not exist"],
+        ),
+        (
+            r#"<mujoco><include file="inc.xml"/></mujoco>"#,
+            r#"<mujoco><include file="inc.xml"/></mujoco>"#,
+            &["inc.xml:1: <include file=\"inc.xml\">", "include cycle"],
+        ),
+    ];
+    for (main, inc, needles) in cases {
+        write(root, "main.xml", main);
+        write(root, "inc.xml", inc);
+        let e = load_file(&root.join("main.xml")).unwrap_err().to_string();
+        for n in needles {
+            assert!(e.contains(n), "{e}\n  does not contain {n:?}");
+        }
+        one_line(&e);
+    }
+    // A mesh outside the root: through meshdir, and by an absolute path.
+    write(root, "m/ok.stl", "solid x\nendsolid x\n");
+    for (meshdir, file) in [("../", "x.stl"), ("", "/etc/passwd.stl")] {
+        let xml = format!(
+            r#"<mujoco><compiler meshdir="{meshdir}"/><asset><mesh name="x" file="{file}"/></asset><worldbody><geom type="mesh" mesh="x"/></worldbody></mujoco>"#
+        );
+        write(root, "main.xml", &xml);
+        let e = load_file(&root.join("main.xml")).unwrap_err().to_string();
+        assert!(
+            e.contains("main.xml:1: <mesh name=\"x\">") && e.contains("refused"),
+            "{e}"
+        );
+        one_line(&e);
+    }
+}

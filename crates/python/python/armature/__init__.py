@@ -13,6 +13,6 @@ in ``Scene.names``. Matrices are row-major float32 arrays in the column-vector c
 never a view of the scene.
 """
 
-from ._armature import LoadError, LoadWarning, Scene, __version__, load
+from ._armature import LoadError, LoadWarning, QposError, Scene, __version__, load
 
-__all__ = ["LoadError", "LoadWarning", "Scene", "__version__", "load"]
+__all__ = ["LoadError", "LoadWarning", "QposError", "Scene", "__version__", "load"]

@@ -26,6 +26,9 @@ class LoadError(ValueError):
 class LoadWarning(UserWarning):
     """A problem that did not stop a load (issued through `warnings`)."""
 
+class QposError(ValueError):
+    """An MJCF qpos was refused (wrong length, NaN or infinite); the scene is unchanged."""
+
 def load(
     path: _Path,
     *,
@@ -93,6 +96,35 @@ class Scene:
     def forward_kinematics(self, q: npt.ArrayLike) -> npt.NDArray[np.float32]:
         """(B, n) positions in `joint_names` order -> (B, N, 4, 4) world matrices. 1-DoF
         joints only. Does not change the scene; parallel over rows, GIL released."""
+
+    # MJCF (ValueError on a scene that is not MJCF)
+    @property
+    def nq(self) -> int:
+        """The length of MuJoCo's qpos."""
+    @property
+    def qpos0(self) -> npt.NDArray[np.float64]:
+        """(nq,) MuJoCo's qpos0: every body at its XML pose."""
+    @property
+    def qpos(self) -> npt.NDArray[np.float64]:
+        """(nq,) the current qpos (the last set_qpos/set_keyframe, joints moved by
+        set_joints read back; quaternions unit, w x y z)."""
+    @property
+    def qpos_names(self) -> List[str]:
+        """A name per qpos entry: the joint's, or NAME[w], NAME[x], ... for ball and free
+        joints."""
+    @property
+    def mjcf_joint_names(self) -> List[str]:
+        """Every MJCF joint in qpos order ("BODY/joint<k>" for an unnamed one)."""
+    @property
+    def keyframe_names(self) -> List[Optional[str]]:
+        """The <keyframe> keys' names in file order (None for an unnamed key)."""
+    def set_qpos(self, qpos: npt.ArrayLike) -> None:
+        """Poses the model at MuJoCo's qpos (nq numbers: hinge radians, slide metres,
+        ball w x y z, free x y z w x y z). All or nothing: QposError for a wrong length or
+        a NaN/infinite value."""
+    def set_keyframe(self, key: Union[int, str]) -> None:
+        """Poses the model at a <keyframe> key by name or index; KeyError (naming the
+        keys) for an unknown one."""
 
     # animation
     @property
