@@ -273,6 +273,26 @@ fn joints_groups_and_convert() {
     for n in ["world", "upper", "lower", "floor", "lower/geom0"] {
         assert!(names.contains(&n), "{n} in {names:?}");
     }
+    // glTF is y-up: the library's LoadOptions::y_up turned the world node Rx(−90°)
+    // (MuJoCo's z is glTF's y); --z-up keeps MuJoCo's axes.
+    let rx = [
+        1.0, 0.0, 0.0, 0.0, 0.0, 0.0, -1.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0,
+    ];
+    let w = numbers(&node(&back, "world")["world"]);
+    assert!(w.iter().zip(rx).all(|(a, b)| (a - b).abs() < 1e-6), "{w:?}");
+    let zup = d.path().join("arm_z.glb");
+    let out = armature(&["convert", f, zup.to_str().unwrap(), "--z-up"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let back = ok_json(&["inspect", "--json", zup.to_str().unwrap()]);
+    let w = numbers(&node(&back, "world")["world"]);
+    let id = [
+        1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0,
+    ];
+    assert!(w.iter().zip(id).all(|(a, b)| (a - b).abs() < 1e-6), "{w:?}");
     // An .mjcf file loads the same.
     let m = write(d.path(), "arm.mjcf", ARM);
     let out = ok_json(&["inspect", "--json", m.to_str().unwrap()]);
