@@ -900,3 +900,33 @@ fn the_issues_errors_name_the_file_and_element_inside_includes_too() {
         one_line(&e);
     }
 }
+
+#[test]
+fn ball_and_anchored_joints_survive_a_ron_round_trip() {
+    let xml = r#"<mujoco><worldbody>
+        <body name="a" pos="0 0 1"><joint name="h" axis="0 1 0" pos="0 0 0.5" range="-90 90"/>
+          <body name="b" pos="1 0 0"><joint name="ball" type="ball" pos="0 0.2 0"/></body>
+        </body>
+      </worldbody></mujoco>"#;
+    let mut l = load_str(xml);
+    let r = std::f64::consts::FRAC_1_SQRT_2;
+    set_qpos(&mut l.scene, &[0.3, r, 0.0, r, 0.0]).unwrap();
+    l.scene.update();
+    let d = tempfile::tempdir().unwrap();
+    let out = d.path().join("m.ron");
+    crate::save(&mut l, None, &out, &crate::SaveOptions::default()).unwrap();
+    let back = crate::load(&out, &LoadOptions::default()).unwrap();
+    for name in ["h", "ball"] {
+        let (a, b) = (joint_node(&l.scene, name), joint_node(&back.scene, name));
+        let (ja, jb) = (
+            l.scene.get::<Joint>(a).unwrap(),
+            back.scene.get::<Joint>(b).unwrap(),
+        );
+        assert_eq!(ja.kind(), jb.kind(), "{name}");
+        assert_eq!(ja.anchor(), jb.anchor(), "{name}");
+        assert_eq!(ja.limits(), jb.limits(), "{name}");
+        assert_eq!(ja.position(), jb.position(), "{name}");
+        let (wa, wb) = (l.scene.world(a).unwrap(), back.scene.world(b).unwrap());
+        assert!(wa.abs_diff_eq(wb, 1e-5), "{name}: {wa:?} vs {wb:?}");
+    }
+}
