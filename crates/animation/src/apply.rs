@@ -4,10 +4,16 @@
 //! [`PoseWriter`](armature_scenegraph::PoseWriter): the binding keeps every animated
 //! node's dense propagation index together with the scene's order generation, and while
 //! that generation is the scene's, the pose goes straight into the dense arrays by index
-//! (no id lookups; the writer's cheap finite/unit checks only). The player re-reads the
-//! indices when the generation moves on (`Binding::bind_dense`); while the topology has
-//! changed and no update has rebuilt the order yet, the writes fall back to
-//! [`Scene::set_local`], one call per node. Joint nodes go through one all-or-nothing
+//! (no id lookups; the writer's cheap finite/unit checks only). Before every write,
+//! [`Player::apply`](crate::Player::apply) compares the binding's generation with the
+//! scene's and, when the scene's dense order was rebuilt since (the player was built
+//! before the scene's first [`Scene::update`], or a spawn, despawn, re-link or reorder was
+//! propagated since), looks the indices up again (`Binding::bind_dense`: one lookup per
+//! animated node and a sort, only on such frames), so the bulk path is kept for the
+//! player's whole life. Only while the topology has changed and no update has rebuilt the
+//! order yet (the frame between a spawn and the next update) do the writes fall back to
+//! [`Scene::set_local`], one call per node; [`Player::last_write`](crate::Player::last_write)
+//! tells which path the last frame took. Joint nodes go through one all-or-nothing
 //! [`JointIndex::set_joint_positions`](armature_kinematics::JointIndex::set_joint_positions)
 //! (built once when binding), which also moves mimic followers with their leaders.
 //! Joint positions are clamped into the limits the joints had when binding (a cubic
@@ -27,22 +33,44 @@ use glam::{Quat, Vec3};
 use crate::bind::{Binding, FIXED, NodeWrite};
 use crate::error::{AnimationError, Result};
 
+/// How [`Player::apply`](crate::Player::apply) wrote the transforms of a frame.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum WritePath {
+    /// By dense index through the scene's [`PoseWriter`] (the fast path).
+    Dense,
+    /// Through [`Scene::set_local`], one id lookup per node: the scene's dense order was
+    /// out of date (a topology change that no [`Scene::update`] has propagated yet).
+    PerNode,
+}
+
+/// Re-reads the binding's dense indices when the scene's dense order is built and is not
+/// the one the binding recorded; returns whether it did.
+pub(crate) fn refresh_dense(scene: &Scene, binding: &mut Binding) -> bool {
+    if scene.order_generation() != binding.order_generation() && scene.frame().is_complete() {
+        binding.bind_dense(scene);
+        return true;
+    }
+    false
+}
+
 /// Writes `pose` (laid out as `binding.rest()`) into `scene`. Checked first: a node or
 /// joint removed since binding, or a non-finite value, changes nothing.
-pub(crate) fn write_pose(scene: &mut Scene, binding: &Binding, pose: &[f32]) -> Result<()> {
+pub(crate) fn write_pose(scene: &mut Scene, binding: &Binding, pose: &[f32]) -> Result<WritePath> {
     let generation = binding.order_generation();
     let bulk = binding.dense_complete()
         && scene.frame().is_complete()
         && scene.order_generation() == generation;
     check(scene, binding, pose, !bulk)?;
     write_joints(scene, binding, pose)?;
-    if bulk && let Some(mut writer) = scene.pose_writer(generation) {
+    let path = if bulk && let Some(mut writer) = scene.pose_writer(generation) {
         write_bulk(&mut writer, binding, pose)?;
+        WritePath::Dense
     } else {
         write_each(scene, binding, pose)?;
-    }
+        WritePath::PerNode
+    };
     write_weights(scene, binding, pose);
-    Ok(())
+    Ok(path)
 }
 
 /// The transform writes by dense index (the binding's indices are of the writer's order).

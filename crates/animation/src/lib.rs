@@ -52,6 +52,7 @@ pub mod player;
 pub mod sampler;
 pub mod trajectory;
 
+pub use apply::WritePath;
 pub use bind::{Binding, Slot};
 pub use clip::{Channel, Clip, Property};
 pub use error::{AnimationError, Result};

@@ -9,7 +9,7 @@
 
 use armature_scenegraph::{NodeId, Scene};
 
-use crate::apply::write_pose;
+use crate::apply::{WritePath, refresh_dense, write_pose};
 use crate::bind::Binding;
 use crate::blend::Accumulator;
 use crate::clip::{Clip, Property};
@@ -137,6 +137,8 @@ pub struct Player {
     acc: Accumulator,
     pose: Vec<f32>,
     scratch: Vec<f32>,
+    last_write: Option<WritePath>,
+    rebinds: u64,
 }
 
 impl Player {
@@ -160,6 +162,8 @@ impl Player {
             binding,
             layers: Vec::new(),
             fades: Vec::new(),
+            last_write: None,
+            rebinds: 0,
         })
     }
 
@@ -422,11 +426,35 @@ impl Player {
     /// overshoot them between samples) with their nodes' locals. Call
     /// [`Scene::update`] afterwards.
     ///
+    /// The transforms go through the scene's bulk path by dense index whenever the
+    /// scene's dense order is built: when it was rebuilt since the player last looked
+    /// (the player was made before the scene's first update, or a topology change was
+    /// propagated since), the player first looks its nodes' dense indices up again (see
+    /// [`apply`](crate::apply)). [`Player::last_write`] tells which path was taken.
+    ///
     /// # Errors
     /// [`AnimationError::TargetGone`] when an animated node or its joint was removed
     /// since binding (checked first: the scene is unchanged).
-    pub fn apply(&self, scene: &mut Scene) -> Result<()> {
-        write_pose(scene, &self.binding, &self.pose)
+    pub fn apply(&mut self, scene: &mut Scene) -> Result<()> {
+        if refresh_dense(scene, &mut self.binding) {
+            self.rebinds += 1;
+        }
+        self.last_write = Some(write_pose(scene, &self.binding, &self.pose)?);
+        Ok(())
+    }
+
+    /// How the last successful [`Player::apply`] wrote the transforms (`None` before the
+    /// first): [`WritePath::Dense`] is the fast path by dense index,
+    /// [`WritePath::PerNode`] the `set_local` fallback of a frame whose topology change no
+    /// update has propagated yet. A cheap check for tests and profiling.
+    pub fn last_write(&self) -> Option<WritePath> {
+        self.last_write
+    }
+
+    /// How many times [`Player::apply`] looked the dense indices up again because the
+    /// scene's dense order had been rebuilt (diagnostics).
+    pub fn rebind_count(&self) -> u64 {
+        self.rebinds
     }
 
     /// [`Self::advance`], [`Self::evaluate`], [`Self::apply`].

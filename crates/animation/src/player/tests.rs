@@ -527,6 +527,8 @@ fn bulk_and_fallback_writes_agree_and_rebinding_follows_the_order() {
         let extra_b = each.spawn(None, Transform::IDENTITY).unwrap();
         pa.update(&mut bulk, 0.37).unwrap();
         pb.update(&mut each, 0.37).unwrap();
+        assert_eq!(pa.last_write(), Some(WritePath::Dense), "step {step}");
+        assert_eq!(pb.last_write(), Some(WritePath::PerNode), "step {step}");
         let extra_a = bulk.spawn(None, Transform::IDENTITY).unwrap();
         for (&a, &b) in ids_a.iter().zip(&ids_b) {
             assert_eq!(
@@ -555,4 +557,85 @@ fn bulk_and_fallback_writes_agree_and_rebinding_follows_the_order() {
             assert_eq!(bulk.local(id).unwrap(), Transform::IDENTITY);
         }
     }
+}
+
+/// The fast path is kept in every order of construction: a player built before the
+/// scene's first update, and one used after a spawn and a despawn (which restore the same
+/// tree but rebuild the dense order), write by dense index again once an update has
+/// rebuilt the order; only the frame in between falls back to `set_local`. Both paths
+/// write what a player built on the propagated scene writes, bit for bit.
+#[test]
+fn the_dense_path_is_kept_after_topology_changes() {
+    let build = || {
+        let mut s = Scene::new();
+        let mut ids: Vec<NodeId> = Vec::new();
+        for i in 0..7 {
+            let parent = (i > 0).then(|| ids[(i - 1) / 2]);
+            ids.push(
+                s.spawn(parent, Transform::from_translation(Vec3::X))
+                    .unwrap(),
+            );
+        }
+        (s, ids)
+    };
+    // `early`: the player before the first update; `late`: the reference, after it.
+    let (mut early, ids_e) = build();
+    let mut pe = Player::new(&early, vec![trs_clip(&ids_e)]).unwrap();
+    let (mut late, ids_l) = build();
+    late.update();
+    let mut pl = Player::new(&late, vec![trs_clip(&ids_l)]).unwrap();
+    pe.add_layer(0).unwrap();
+    pl.add_layer(0).unwrap();
+    assert_eq!(pe.last_write(), None);
+    let same = |a: &Scene, b: &Scene| {
+        for (&x, &y) in ids_e.iter().zip(&ids_l) {
+            assert_eq!(a.local(x).unwrap(), b.local(y).unwrap());
+            assert_eq!(a.world(x).unwrap(), b.world(y).unwrap());
+        }
+    };
+    // Frame 1: no order yet, so the per-node fallback.
+    pe.update(&mut early, 0.25).unwrap();
+    pl.update(&mut late, 0.25).unwrap();
+    assert_eq!(pe.last_write(), Some(WritePath::PerNode));
+    assert_eq!(pl.last_write(), Some(WritePath::Dense));
+    early.update();
+    late.update();
+    same(&early, &late);
+    // Frame 2: the order exists now, and the early player uses it.
+    pe.update(&mut early, 0.25).unwrap();
+    pl.update(&mut late, 0.25).unwrap();
+    assert_eq!(pe.last_write(), Some(WritePath::Dense));
+    assert_eq!(pe.rebind_count(), 1);
+    early.update();
+    late.update();
+    same(&early, &late);
+    // A spawn and a despawn: the same tree, a rebuilt order.
+    for (scene, ids) in [(&mut early, &ids_e), (&mut late, &ids_l)] {
+        let extra = scene.spawn(Some(ids[3]), Transform::IDENTITY).unwrap();
+        scene.update();
+        scene.despawn(extra).unwrap();
+        scene.update();
+    }
+    for player in [&mut pe, &mut pl] {
+        player.advance(0.3).unwrap();
+        player.evaluate();
+    }
+    pe.apply(&mut early).unwrap();
+    pl.apply(&mut late).unwrap();
+    assert_eq!(pe.last_write(), Some(WritePath::Dense));
+    assert_eq!(pl.last_write(), Some(WritePath::Dense));
+    assert_eq!((pe.rebind_count(), pl.rebind_count()), (2, 1));
+    early.update();
+    late.update();
+    same(&early, &late);
+    // And many frames later it is still the dense path, with no further rebinds.
+    for _ in 0..5 {
+        pe.update(&mut early, 0.1).unwrap();
+        pl.update(&mut late, 0.1).unwrap();
+        early.update();
+        late.update();
+    }
+    assert_eq!(pe.last_write(), Some(WritePath::Dense));
+    assert_eq!(pe.rebind_count(), 2);
+    same(&early, &late);
 }
