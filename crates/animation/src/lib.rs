@@ -13,6 +13,7 @@
 //!   play/pause/seek and crossfades, blended by the rule of [`blend`] (weighted sums;
 //!   rotations sign-corrected, summed and normalised) and written into the scene
 //!   ([`apply`]) through a [`Binding`] made once ([`bind`]).
+//! * [`slerp`]: the trigonometry-free slerp LINEAR rotations use, with its error bound.
 //! * [`trajectory`]: joint trajectories from CSV (`time,<joint>,...`) as clips of
 //!   joint-position channels.
 //!
@@ -50,6 +51,7 @@ pub mod clip;
 pub mod error;
 pub mod player;
 pub mod sampler;
+pub mod slerp;
 pub mod trajectory;
 
 pub use apply::WritePath;

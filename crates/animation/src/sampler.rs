@@ -14,11 +14,10 @@
 //!   one-key sampler is constant. Times need not start at 0.
 //! * `Step`: the value of the last key at or before `t`.
 //! * `Linear`: `(1−s)·v_k + s·v_{k+1}` with `s = (t − t_k)/(t_{k+1} − t_k)`; rotations by
-//!   slerp along the shorter arc (`v_{k+1}` negated when `v_k·v_{k+1} < 0`), with a
-//!   normalised lerp for keys closer than
-//!   [`SLERP_NLERP_THRESHOLD`]
-//!   (the closed form divides by `sin θ ≈ 0`; the two differ by `O(θ³)`, below `f32`
-//!   precision there).
+//!   slerp along the shorter arc (`v_{k+1}` negated when `v_k·v_{k+1} < 0`), evaluated
+//!   without trigonometry by [`slerp`](crate::slerp): within
+//!   [`SLERP_MAX_ERROR`](crate::slerp::SLERP_MAX_ERROR) (1e-6) per component of the exact
+//!   slerp, for every angle (keys nearly equal included).
 //! * `CubicSpline`: the Hermite spline
 //!   `p(s) = (2s³−3s²+1)·v_k + t_d(s³−2s²+s)·b_k + (−2s³+3s²)·v_{k+1} + t_d(s³−s²)·a_{k+1}`
 //!   with `t_d = t_{k+1} − t_k`, `b_k` the out-tangent of key `k` and `a_{k+1}` the
@@ -40,7 +39,6 @@
 //! # Ok::<(), armature_animation::AnimationError>(())
 //! ```
 
-use armature_math::interpolate::SLERP_NLERP_THRESHOLD;
 use glam::{Quat, Vec3};
 
 use crate::error::{AnimationError, Result};
@@ -342,8 +340,8 @@ impl Sampler {
         })
     }
 
-    /// Finds the segment of `t`, trying the cursor's segment and the next one before a
-    /// binary search.
+    /// Finds the segment of `t`, trying the cursor's segment, the next one and the first
+    /// one (a looping clip that wrapped) before a binary search.
     fn locate(&self, t: f32, cursor: &mut Cursor) -> Segment {
         let times = &self.times;
         let n = times.len();
@@ -359,6 +357,9 @@ impl Sampler {
             c
         } else if c + 2 < n && times[c + 1] <= t && t < times[c + 2] {
             c + 1
+        } else if t < times[1] {
+            // A looping clip wrapped around to its start.
+            0
         } else {
             times.partition_point(|&x| x <= t) - 1
         };
@@ -444,22 +445,13 @@ fn normalized_or(q: Quat, fallback: Quat) -> Quat {
     }
 }
 
-/// Slerp of two unit quaternions along the shorter arc (glTF Appendix C), as
-/// [`armature_math::interpolate::slerp`] computes it but without its input validation
-/// and `Result`: keys are checked and normalised when a [`Sampler`] is built, and this
-/// runs once per rotation channel per frame.
+/// Slerp of two unit quaternions along the shorter arc (glTF Appendix C), without
+/// trigonometry: [`crate::slerp::slerp`], within [`crate::slerp::SLERP_MAX_ERROR`] per
+/// component of the exact result (keys are checked and normalised when a [`Sampler`] is
+/// built, and this runs once per rotation channel per frame).
 #[inline]
 pub(crate) fn slerp_unit(a: Quat, b: Quat, s: f32) -> Quat {
-    let b = if a.dot(b) < 0.0 { -b } else { b };
-    // The 4-D angle between a and b, robustly (acos of the dot loses digits near 0).
-    let theta = 2.0 * (a - b).length().atan2((a + b).length());
-    let q = if theta < SLERP_NLERP_THRESHOLD {
-        a + (b - a) * s
-    } else {
-        let inv = 1.0 / theta.sin();
-        a * (((1.0 - s) * theta).sin() * inv) + b * ((s * theta).sin() * inv)
-    };
-    q.normalize()
+    crate::slerp::slerp(a, b, s)
 }
 
 fn check_times(times: &[f32]) -> Result<()> {

@@ -102,7 +102,7 @@ fn linear_rotation_is_slerp_on_the_shorter_arc() {
         );
         assert!((got.length() - 1.0).abs() < 1e-6);
     }
-    // Nearly equal keys take the nlerp path and stay between them.
+    // Nearly equal keys (the closed form's 0/0) interpolate between them.
     let c = a * Quat::from_rotation_x(1e-6);
     let s = Sampler::quat(Interpolation::Linear, vec![0.0, 1.0], &[a, c]).unwrap();
     let got = s.sample_quat(0.5, &mut Cursor::default()).unwrap();
