@@ -184,6 +184,11 @@ pub enum AnimationError {
         /// What changed.
         reason: String,
     },
+    /// A dense binding needs the scene's dense order, which is out of date.
+    #[error(
+        "the scene's dense order is out of date (never updated, or a spawn, despawn or re-link since the last update): call Scene::update() first, then bind"
+    )]
+    OrderOutOfDate,
     /// A scene operation failed.
     #[error(transparent)]
     Scene(#[from] SceneError),

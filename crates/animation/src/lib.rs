@@ -13,6 +13,10 @@
 //!   play/pause/seek and crossfades, blended by the rule of [`blend`] (weighted sums;
 //!   rotations sign-corrected, summed and normalised) and written into the scene
 //!   ([`apply`]) through a [`Binding`] made once ([`bind`]).
+//! * [`DenseClip`] ([`dense`]): one clip sampled straight into the caller's dense pose
+//!   buffer (one `(t, r, s)` row per animated node in the scene's dense order), written
+//!   through the scene's bulk [`PoseWriter::set_range`](armature_scenegraph::PoseWriter::set_range).
+//! * [`parallel`]: how sampling is split over rayon's pool (the library starts no threads).
 //! * [`slerp`]: the trigonometry-free slerp LINEAR rotations use, with its error bound.
 //! * [`trajectory`]: joint trajectories from CSV (`time,<joint>,...`) as clips of
 //!   joint-position channels.
@@ -48,7 +52,9 @@ pub mod apply;
 pub mod bind;
 pub mod blend;
 pub mod clip;
+pub mod dense;
 pub mod error;
+pub mod parallel;
 pub mod player;
 pub mod sampler;
 pub mod slerp;
@@ -57,6 +63,7 @@ pub mod trajectory;
 pub use apply::WritePath;
 pub use bind::{Binding, Slot};
 pub use clip::{Channel, Clip, Property};
+pub use dense::DenseClip;
 pub use error::{AnimationError, Result};
 pub use player::{Layer, LayerId, LoopMode, Player};
 pub use sampler::{Cursor, Interpolation, Sampler, ValueKind};

@@ -6,6 +6,12 @@
 //! [`blend`](crate::blend)) and [`Player::apply`] (write the pose into the scene), or
 //! all three with [`Player::update`]; then [`Scene::update`] propagates. Sampling and
 //! blending allocate nothing: every buffer is sized when the player is built.
+//!
+//! A single layer at weight 1 (the usual frame) is sampled straight into the pose, on
+//! rayon's pool by ranges of channels when the clip is large (see
+//! [`parallel`](crate::parallel); bit for bit the serial result; on a pool of one
+//! thread, or below the threshold, on the calling thread). Blending several layers runs
+//! on the calling thread.
 
 use armature_scenegraph::{NodeId, Scene};
 
@@ -14,6 +20,7 @@ use crate::bind::Binding;
 use crate::blend::Accumulator;
 use crate::clip::{Clip, Property};
 use crate::error::{AnimationError, Result};
+use crate::parallel::for_each_range;
 use crate::sampler::Cursor;
 
 /// What a layer's time does at the ends of its clip.
@@ -139,6 +146,10 @@ pub struct Player {
     scratch: Vec<f32>,
     last_write: Option<WritePath>,
     rebinds: u64,
+    /// Per clip: its channels' value offsets increase with the channel index, so that
+    /// ranges of channels write disjoint ranges of the pose (what parallel sampling
+    /// needs; true for the first clip of every player, whose channels made the slots).
+    ordered: Vec<bool>,
 }
 
 impl Player {
@@ -154,7 +165,11 @@ impl Player {
             .map(|s| s.kind.width())
             .max()
             .unwrap_or(0);
+        let ordered = (0..clips.len())
+            .map(|c| binding.channel_offsets(c).windows(2).all(|w| w[0] < w[1]))
+            .collect();
         Ok(Player {
+            ordered,
             pose: binding.rest().to_vec(),
             scratch: vec![0.0; widest],
             acc: Accumulator::default(),
@@ -392,13 +407,27 @@ impl Player {
         }
         let t = layer.time(clip.duration());
         let offsets = b.channel_offsets(layer.clip);
-        for ((ch, cursor), &o) in clip.channels().iter().zip(&mut layer.cursors).zip(offsets) {
-            let sampler = ch.sampler();
-            let o = o as usize;
-            // Widths were matched when binding.
-            if let Some(out) = self.pose.get_mut(o..o + sampler.width()) {
-                sampler.sample_bound(t, cursor, out);
+        let channels = clip.channels();
+        let sample = |first: usize, cursors: &mut [Cursor], out: &mut [f32], base: usize| {
+            for (k, cursor) in cursors.iter_mut().enumerate() {
+                let (Some(ch), Some(&o)) = (channels.get(first + k), offsets.get(first + k)) else {
+                    continue;
+                };
+                let sampler = ch.sampler();
+                let o = o as usize - base;
+                // Widths were matched when binding.
+                if let Some(out) = out.get_mut(o..o + sampler.width()) {
+                    sampler.sample_bound(t, cursor, out);
+                }
             }
+        };
+        if self.ordered[layer.clip] {
+            // Ranges of channels write disjoint ranges of the pose: on rayon's pool when
+            // the clip is large (bit for bit the serial result, see `parallel`).
+            let start = |i: usize| offsets[i] as usize;
+            for_each_range(&mut layer.cursors, &mut self.pose, &start, &sample);
+        } else {
+            sample(0, &mut layer.cursors, &mut self.pose, 0);
         }
     }
 
