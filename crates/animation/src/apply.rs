@@ -56,13 +56,28 @@ pub(crate) fn refresh_dense(scene: &Scene, binding: &mut Binding) -> bool {
 /// Writes `pose` (laid out as `binding.rest()`) into `scene`. Checked first: a node or
 /// joint removed since binding, or a non-finite value, changes nothing.
 pub(crate) fn write_pose(scene: &mut Scene, binding: &Binding, pose: &[f32]) -> Result<WritePath> {
-    let generation = binding.order_generation();
+    let bulk = check_pose(scene, binding, pose)?;
+    write_checked(scene, binding, pose, bulk)
+}
+
+/// The checks of [`write_pose`], without writing; returns whether the bulk path applies.
+pub(crate) fn check_pose(scene: &Scene, binding: &Binding, pose: &[f32]) -> Result<bool> {
     let bulk = binding.dense_complete()
         && scene.frame().is_complete()
-        && scene.order_generation() == generation;
+        && scene.order_generation() == binding.order_generation();
     check(scene, binding, pose, !bulk)?;
+    Ok(bulk)
+}
+
+/// The writes of [`write_pose`], after [`check_pose`] passed on the same scene state.
+pub(crate) fn write_checked(
+    scene: &mut Scene,
+    binding: &Binding,
+    pose: &[f32],
+    bulk: bool,
+) -> Result<WritePath> {
     write_joints(scene, binding, pose)?;
-    let path = if bulk && let Some(mut writer) = scene.pose_writer(generation) {
+    let path = if bulk && let Some(mut writer) = scene.pose_writer(binding.order_generation()) {
         write_bulk(&mut writer, binding, pose)?;
         WritePath::Dense
     } else {

@@ -13,6 +13,8 @@
 //!   play/pause/seek and crossfades, blended by the rule of [`blend`] (weighted sums;
 //!   rotations sign-corrected, summed and normalised) and written into the scene
 //!   ([`apply`]) through a [`Binding`] made once ([`bind`]).
+//! * [`Crowd`] ([`crowd`]): many players over one scene (one per character), sampled in
+//!   parallel and written in the scene's dense order in one pass.
 //! * [`DenseClip`] ([`dense`]): one clip sampled straight into the caller's dense pose
 //!   buffer (one `(t, r, s)` row per animated node in the scene's dense order), written
 //!   through the scene's bulk [`PoseWriter::set_range`](armature_scenegraph::PoseWriter::set_range).
@@ -52,6 +54,7 @@ pub mod apply;
 pub mod bind;
 pub mod blend;
 pub mod clip;
+pub mod crowd;
 pub mod dense;
 pub mod error;
 pub mod parallel;
@@ -63,6 +66,7 @@ pub mod trajectory;
 pub use apply::WritePath;
 pub use bind::{Binding, Slot};
 pub use clip::{Channel, Clip, Property};
+pub use crowd::Crowd;
 pub use dense::DenseClip;
 pub use error::{AnimationError, Result};
 pub use player::{Layer, LayerId, LoopMode, Player};

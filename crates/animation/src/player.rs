@@ -15,7 +15,7 @@
 
 use armature_scenegraph::{NodeId, Scene};
 
-use crate::apply::{WritePath, refresh_dense, write_pose};
+use crate::apply::{WritePath, check_pose, refresh_dense, write_checked, write_pose};
 use crate::bind::Binding;
 use crate::blend::Accumulator;
 use crate::clip::{Clip, Property};
@@ -470,6 +470,32 @@ impl Player {
         }
         self.last_write = Some(write_pose(scene, &self.binding, &self.pose)?);
         Ok(())
+    }
+
+    /// The first half of [`Player::apply`]: refreshes the dense indices and checks the
+    /// pose against the scene; returns whether the bulk path applies.
+    pub(crate) fn check_apply(&mut self, scene: &Scene) -> Result<bool> {
+        if refresh_dense(scene, &mut self.binding) {
+            self.rebinds += 1;
+        }
+        check_pose(scene, &self.binding, &self.pose)
+    }
+
+    /// The second half of [`Player::apply`], after [`Player::check_apply`] passed.
+    pub(crate) fn apply_checked(&mut self, scene: &mut Scene, bulk: bool) -> Result<()> {
+        self.last_write = Some(write_checked(scene, &self.binding, &self.pose, bulk)?);
+        Ok(())
+    }
+
+    /// The dense index of the first node the bulk path writes (`None`: no transform
+    /// written by dense index), for writing many players in dense order.
+    pub(crate) fn first_dense(&self) -> Option<u32> {
+        self.binding.dense_writes().first().map(|w| w.dense)
+    }
+
+    /// How many channels the player's clips have in all (what sampling costs).
+    pub(crate) fn channel_count(&self) -> usize {
+        self.clips.iter().map(|c| c.channels().len()).sum()
     }
 
     /// How the last successful [`Player::apply`] wrote the transforms (`None` before the

@@ -220,3 +220,91 @@ proptest! {
         }
     }
 }
+
+/// `n` characters, each a root with a 4-ary skeleton of `joints` nodes, a player each.
+fn characters(n: usize, joints: usize, seed: u64) -> (Scene, Vec<Vec<NodeId>>, Vec<Player>) {
+    let mut s = Scene::new();
+    let mut all = Vec::new();
+    for _ in 0..n {
+        let mut ids: Vec<NodeId> = Vec::new();
+        for i in 0..joints {
+            let parent = (i > 0).then(|| ids[(i - 1) / 4]);
+            ids.push(
+                s.spawn(parent, Transform::from_translation(Vec3::Y))
+                    .unwrap(),
+            );
+        }
+        all.push(ids);
+    }
+    s.update();
+    let players = all
+        .iter()
+        .enumerate()
+        .map(|(c, ids)| {
+            let mut p = Player::new(&s, vec![clip(ids, seed ^ c as u64, 1)]).unwrap();
+            let layer = p.add_layer(0).unwrap();
+            p.set_speed(layer, 0.5 + (c % 5) as f32 * 0.25).unwrap();
+            p
+        })
+        .collect();
+    (s, all, players)
+}
+
+/// A crowd on two threads (sampled in parallel, written in dense order, pushed in
+/// reverse) moves every character exactly as its player alone on one thread does.
+#[test]
+fn a_crowd_is_its_players_one_by_one_bit_for_bit() {
+    let n = PARALLEL_MIN_ITEMS / (3 * 9) + 40; // characters of 9 joints: above the threshold
+    let (mut a, _, players_a) = characters(n, 9, 11);
+    let (mut b, _, players_b) = characters(n, 9, 11);
+    let mut crowd = armature_animation::Crowd::new();
+    for p in players_a.into_iter().rev() {
+        crowd.push(p);
+    }
+    let mut alone = players_b;
+    let (one, two) = (pool(1), pool(2));
+    for dt in [0.1, 0.33, 0.02, 0.7] {
+        two.install(|| crowd.update(&mut a, dt)).unwrap();
+        one.install(|| {
+            for p in &mut alone {
+                p.update(&mut b, dt).unwrap();
+            }
+        });
+        a.update();
+        b.update();
+        assert_eq!(worlds(&a), worlds(&b));
+    }
+    assert!(
+        crowd
+            .players()
+            .iter()
+            .all(|p| p.last_write() == Some(armature_animation::WritePath::Dense))
+    );
+}
+
+/// A removed target in one character rejects the crowd's frame before anything is written.
+#[test]
+fn a_crowd_frame_with_a_gone_target_changes_nothing() {
+    let (mut s, ids, players) = characters(4, 5, 3);
+    let mut crowd = armature_animation::Crowd::new();
+    for p in players {
+        crowd.push(p);
+    }
+    crowd.update(&mut s, 0.2).unwrap();
+    s.update();
+    s.despawn(ids[2][4]).unwrap();
+    s.update();
+    let before: Vec<Transform> = ids[..2]
+        .iter()
+        .flatten()
+        .map(|&i| s.local(i).unwrap())
+        .collect();
+    let err = crowd.update(&mut s, 0.3).unwrap_err();
+    assert!(matches!(err, AnimationError::TargetGone { .. }), "{err}");
+    let after: Vec<Transform> = ids[..2]
+        .iter()
+        .flatten()
+        .map(|&i| s.local(i).unwrap())
+        .collect();
+    assert_eq!(before, after);
+}
