@@ -1,0 +1,308 @@
+//! Every frame at the speed of a flat loop (issue 26): the animated 100 000-node frame in
+//! every order of construction, the dense sampling path, the bulk write, on one and two
+//! threads, each against its ideal loop in the same run.
+//!
+//! Workload (`common`): a 4-ary tree of 100 000 nodes, T, R and S LINEAR channels of 8
+//! uneven keys per node (300 000 channels). Cases:
+//! * `ideal`: the baseline, the plain loop over flat arrays — per node, binary-search each
+//!   channel's key, lerp/slerp (the closed form with libm's `atan2`/`sin`), compose,
+//!   multiply by the parent's world, normal matrix (one thread);
+//! * `ideal_kernel`: the ideal *kernel* with normals, reading a dense TRS buffer sampled
+//!   beforehand (compose, parent multiply, normal matrix; one thread): the baseline of the
+//!   bulk write;
+//! * `frame`: `Player::update` + `Scene::update()` with normals, the player built after the
+//!   scene's first update;
+//! * `frame_early`: the same with a player built *before* the first update, used after a
+//!   spawn and a despawn (the orders of construction the fast path used to lose);
+//! * `dense_frame`: `DenseClip::sample` + `DenseClip::write` + `Scene::update()`;
+//! * `bulk_write`: `DenseClip::write` of the buffer sampled beforehand + `Scene::update()`
+//!   (the user's dense buffer handed to `set_range`);
+//! * `evaluate`: `Player::evaluate` alone;
+//! * `…_2t`: the same on a rayon pool of two threads (the others run on a pool of one).
+//!
+//! Measurement: every case through criterion, then **paired, interleaved rounds**: each
+//! round runs every case once, in turn, and the table gives per case the median time and
+//! the median over rounds of its ratio to the baseline of the same round (what counts on
+//! a shared machine). The work split of the parallel sampling is printed per thread
+//! count. Run: `cargo bench -p armature-animation --bench frame -- --warm-up-time 1
+//! --measurement-time 3` (`FRAME_ROUNDS` sets the number of paired rounds, default 40).
+
+use std::hint::black_box;
+use std::time::{Duration, Instant};
+
+use armature_animation::parallel::work_split;
+use armature_animation::{DenseClip, Player, dense::Row};
+use armature_math::normal_matrix;
+use armature_scenegraph::{Scene, Transform};
+use criterion::{Criterion, criterion_group};
+use glam::{Affine3A, Mat3A};
+
+mod common;
+use common::{DT, NODES, Tracks, build_with, ideal};
+
+/// The ideal kernel with normals over a dense TRS buffer.
+#[inline(never)]
+fn ideal_kernel(parent: &[u32], trs: &[Row], world: &mut [Affine3A], normal: &mut [Mat3A]) {
+    for i in 0..parent.len() {
+        let (t, r, s) = trs[i];
+        let local = Affine3A::from_scale_rotation_translation(s, r, t);
+        let p = parent[i];
+        let w = if p == u32::MAX {
+            local
+        } else {
+            world[p as usize] * local
+        };
+        world[i] = w;
+        normal[i] = normal_matrix(w.matrix3).matrix;
+    }
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Case {
+    Ideal,
+    IdealKernel,
+    Frame,
+    FrameEarly,
+    Frame2t,
+    DenseFrame,
+    DenseFrame2t,
+    BulkWrite,
+    BulkWrite2t,
+    Evaluate,
+    Evaluate2t,
+}
+
+const CASES: [(Case, &str); 11] = [
+    (Case::Ideal, "ideal"),
+    (Case::IdealKernel, "ideal_kernel"),
+    (Case::Frame, "frame"),
+    (Case::FrameEarly, "frame_early"),
+    (Case::Frame2t, "frame_2t"),
+    (Case::DenseFrame, "dense_frame"),
+    (Case::DenseFrame2t, "dense_frame_2t"),
+    (Case::BulkWrite, "bulk_write"),
+    (Case::BulkWrite2t, "bulk_write_2t"),
+    (Case::Evaluate, "evaluate"),
+    (Case::Evaluate2t, "evaluate_2t"),
+];
+
+struct State {
+    one: rayon::ThreadPool,
+    two: rayon::ThreadPool,
+    scene: Scene,
+    parent: Vec<u32>,
+    tracks: Vec<Tracks>,
+    duration: f32,
+    t: f32,
+    world: Vec<Affine3A>,
+    normal: Vec<Mat3A>,
+    late: Player,
+    early: Player,
+    dense: DenseClip,
+    pose: Vec<Row>,
+    /// Sampled once, for the bulk write and the ideal kernel.
+    fixed: Vec<Row>,
+}
+
+fn setup() -> State {
+    let pool = |n| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build()
+            .unwrap()
+    };
+    // The early player: built on a scene that was never updated.
+    let (mut scene, parent, tracks, clip) = build_with(false);
+    let duration = clip.duration();
+    let mut early = Player::new(&scene, vec![clip.clone()]).unwrap();
+    early.add_layer(0).unwrap();
+    early.update(&mut scene, DT).unwrap();
+    scene.update();
+    // A spawn and a despawn: the same tree, a rebuilt order.
+    let root = scene.roots().next().unwrap();
+    let extra = scene.spawn(Some(root), Transform::IDENTITY).unwrap();
+    scene.update();
+    scene.despawn(extra).unwrap();
+    scene.update();
+    let mut late = Player::new(&scene, vec![clip.clone()]).unwrap();
+    late.add_layer(0).unwrap();
+    let mut dense = DenseClip::new(&scene, clip).unwrap();
+    let mut fixed = dense.rest_pose();
+    dense.sample(0.7, &mut fixed).unwrap();
+    let pose = dense.rest_pose();
+    State {
+        one: pool(1),
+        two: pool(2),
+        scene,
+        parent,
+        tracks,
+        duration,
+        t: 0.0,
+        world: vec![Affine3A::IDENTITY; NODES],
+        normal: vec![Mat3A::IDENTITY; NODES],
+        late,
+        early,
+        dense,
+        pose,
+        fixed,
+    }
+}
+
+fn run(case: Case, st: &mut State) -> Duration {
+    st.t = (st.t + DT) % st.duration;
+    let t = st.t;
+    let two = matches!(
+        case,
+        Case::Frame2t | Case::DenseFrame2t | Case::BulkWrite2t | Case::Evaluate2t
+    );
+    let pool = if two { &st.two } else { &st.one };
+    let State {
+        scene,
+        parent,
+        tracks,
+        world,
+        normal,
+        late,
+        early,
+        dense,
+        pose,
+        fixed,
+        ..
+    } = st;
+    pool.install(|| match case {
+        Case::Ideal => {
+            let start = Instant::now();
+            ideal(black_box(parent), black_box(tracks), t, world, normal);
+            start.elapsed()
+        }
+        Case::IdealKernel => {
+            let start = Instant::now();
+            ideal_kernel(black_box(parent), black_box(fixed), world, normal);
+            start.elapsed()
+        }
+        Case::Frame | Case::Frame2t | Case::FrameEarly => {
+            let player = if case == Case::FrameEarly {
+                early
+            } else {
+                late
+            };
+            let start = Instant::now();
+            player.update(scene, DT).unwrap();
+            black_box(scene.update());
+            start.elapsed()
+        }
+        Case::DenseFrame | Case::DenseFrame2t => {
+            let start = Instant::now();
+            dense.sample(t, pose).unwrap();
+            let mut writer = scene.pose_writer(dense.order_generation()).unwrap();
+            dense.write(&mut writer, pose).unwrap();
+            drop(writer);
+            black_box(scene.update());
+            start.elapsed()
+        }
+        Case::BulkWrite | Case::BulkWrite2t => {
+            let start = Instant::now();
+            let mut writer = scene.pose_writer(dense.order_generation()).unwrap();
+            dense.write(&mut writer, fixed).unwrap();
+            drop(writer);
+            black_box(scene.update());
+            start.elapsed()
+        }
+        Case::Evaluate | Case::Evaluate2t => {
+            late.advance(DT).unwrap();
+            let start = Instant::now();
+            late.evaluate();
+            start.elapsed()
+        }
+    })
+}
+
+fn bench_frame(c: &mut Criterion) {
+    let mut st = setup();
+    let mut g = c.benchmark_group("frame_100k");
+    g.sample_size(10);
+    for (case, name) in CASES {
+        g.bench_function(name, |b| {
+            b.iter_custom(|iters| (0..iters).map(|_| run(case, &mut st)).sum())
+        });
+    }
+    g.finish();
+    // The early player really is on the fast path.
+    assert_eq!(
+        st.early.last_write(),
+        Some(armature_animation::WritePath::Dense)
+    );
+    paired(&mut st);
+}
+
+fn median(v: &mut [f64]) -> f64 {
+    v.sort_by(f64::total_cmp);
+    v[v.len() / 2]
+}
+
+fn paired(st: &mut State) {
+    let rounds: usize = std::env::var("FRAME_ROUNDS")
+        .ok()
+        .and_then(|r| r.parse().ok())
+        .unwrap_or(40);
+    let mut times = vec![Vec::with_capacity(rounds); CASES.len()];
+    for _ in 0..rounds {
+        for (k, (case, _)) in CASES.iter().enumerate() {
+            times[k].push(run(*case, st).as_secs_f64());
+        }
+    }
+    let base = |name: &str| match name {
+        "bulk_write" | "bulk_write_2t" => 1,
+        _ => 0,
+    };
+    println!(
+        "\n| case ({NODES} nodes, T+R+S LINEAR, 8 keys; {rounds} paired rounds) | median ms | ns/node | median paired ratio | to |"
+    );
+    println!("|---|---:|---:|---:|---|");
+    for (k, (_, name)) in CASES.iter().enumerate() {
+        let b = base(name);
+        let mut ratios: Vec<f64> = times[k].iter().zip(&times[b]).map(|(x, y)| x / y).collect();
+        let m = median(&mut times[k].clone());
+        println!(
+            "| {name} | {:.2} | {:.1} | {:.2}× | {} |",
+            m * 1e3,
+            m * 1e9 / NODES as f64,
+            median(&mut ratios),
+            CASES[b].1
+        );
+    }
+    // Two threads against one, paired.
+    for (two, one) in [
+        ("frame_2t", "frame"),
+        ("dense_frame_2t", "dense_frame"),
+        ("bulk_write_2t", "bulk_write"),
+        ("evaluate_2t", "evaluate"),
+    ] {
+        let k = |n: &str| CASES.iter().position(|c| c.1 == n).unwrap();
+        let mut r: Vec<f64> = times[k(one)]
+            .iter()
+            .zip(&times[k(two)])
+            .map(|(a, b)| a / b)
+            .collect();
+        println!(
+            "speed-up of {two} over {one}: {:.2}× (median of paired rounds)",
+            median(&mut r)
+        );
+    }
+    println!("\nwork split of the parallel sampling (tasks × largest task):");
+    for threads in [1, 2, 4, 8, 16] {
+        let p = work_split(3 * NODES, threads);
+        let d = work_split(NODES, threads);
+        println!(
+            "  {threads:>2} threads: player {} × {} channels, dense clip {} × {} rows",
+            p.tasks, p.task_items, d.tasks, d.task_items
+        );
+    }
+}
+
+criterion_group!(benches, bench_frame);
+
+fn main() {
+    benches();
+    Criterion::default().configure_from_args().final_summary();
+}
