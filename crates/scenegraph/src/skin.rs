@@ -135,6 +135,8 @@ impl Handedness {
 /// The joint matrices of one skin as [`SkinPoses`] keeps them.
 #[derive(Clone, Debug, Default)]
 struct PoseEntry {
+    /// The skin.
+    id: SkinId,
     /// The skin's asset revision they were computed for.
     revision: u64,
     /// The dense index of each joint (`None`: fixed, or not a node of the frame).
@@ -146,14 +148,29 @@ struct PoseEntry {
     missing: usize,
     /// Recomputed by the last [`SkinPoses::update`].
     changed: bool,
+    /// To recompute in this update (`fresh`: new, or its skin was edited).
+    pending: bool,
+    fresh: bool,
+    /// The last recomputation changed the handedness (or the entry was fresh).
+    handedness_changed: bool,
 }
+
+/// Below this many joints to recompute, an update stays on the calling thread.
+#[cfg(feature = "parallel")]
+const PARALLEL_MIN_JOINTS: usize = 8 * 1024;
 
 /// The joint matrices of every skin of a scene, recomputed only for skins whose joints
 /// moved (see the [module docs](self)). Call [`SkinPoses::update`] once after each
 /// [`Scene::update`]; skipping updates makes the next call recompute everything.
+///
+/// With the `parallel` feature, an update that recomputes many joints (a crowd) does so
+/// on rayon's pool by ranges of skins, bit for bit the serial result (each skin's matrices
+/// are computed alone); the entries are kept in a vector (and an id → entry map), so an
+/// update allocates nothing once every skin has its entry.
 #[derive(Clone, Debug, Default)]
 pub struct SkinPoses {
-    entries: HashMap<SkinId, PoseEntry>,
+    entries: Vec<PoseEntry>,
+    index: HashMap<SkinId, usize>,
     seen: Option<FrameStamp>,
     seen_skins: Option<u64>,
 }
@@ -183,12 +200,26 @@ impl SkinPoses {
         let changes = frame.changes_since(self.seen);
         let everything = matches!(changes, FrameChanges::Everything);
         if skins_changed || everything {
-            self.entries.retain(|id, _| skins.contains_key(*id));
+            self.entries.retain(|e| skins.contains_key(e.id));
+            self.index.clear();
+            let ids = self.entries.iter().enumerate().map(|(i, e)| (e.id, i));
+            self.index.extend(ids);
         }
-        let mut report = SkinUpdate::default();
+        let mut pending_joints = 0usize;
         for (id, skin) in skins.iter() {
             let revision = skins.revision(id).unwrap_or(0);
-            let entry = self.entries.entry(id).or_default();
+            let i = match self.index.get(&id) {
+                Some(&i) => i,
+                None => {
+                    self.entries.push(PoseEntry {
+                        id,
+                        ..PoseEntry::default()
+                    });
+                    self.index.insert(id, self.entries.len() - 1);
+                    self.entries.len() - 1
+                }
+            };
+            let entry = &mut self.entries[i];
             let fresh = entry.revision != revision || entry.dense.len() != skin.joints.len();
             let moved = match changes {
                 FrameChanges::Everything => true,
@@ -197,25 +228,52 @@ impl SkinPoses {
                 }
             };
             entry.changed = false;
+            entry.pending = fresh || moved;
+            entry.fresh = fresh;
             if fresh || everything {
                 entry.revision = revision;
-                entry.dense = skin
-                    .joints
-                    .iter()
-                    .map(|j| match j {
-                        SkinJoint::Node(n) => frame.index_of(*n),
-                        SkinJoint::Fixed(_) => None,
-                    })
-                    .collect();
+                entry.dense.clear();
+                entry.dense.extend(skin.joints.iter().map(|j| match j {
+                    SkinJoint::Node(n) => frame.index_of(*n),
+                    SkinJoint::Fixed(_) => None,
+                }));
             }
-            if fresh || moved {
+            if entry.pending {
+                pending_joints += skin.joints.len();
+            }
+        }
+        let worlds = frame.world_matrices();
+        let work = |entry: &mut PoseEntry| {
+            if let (true, Some(skin)) = (entry.pending, skins.get(entry.id)) {
                 let before = entry.handedness;
-                recompute(entry, skin, &frame);
-                report.recomputed += 1;
-                if fresh || before != entry.handedness {
-                    report.handedness_changed += 1;
-                }
+                recompute(entry, skin, worlds);
+                entry.handedness_changed = entry.fresh || before != entry.handedness;
             }
+        };
+        #[cfg(feature = "parallel")]
+        if pending_joints >= PARALLEL_MIN_JOINTS && rayon::current_num_threads() > 1 {
+            use rayon::prelude::*;
+            // Ranges of skins of about 2 048 joints or more, at least four per thread.
+            let per_skin = pending_joints.div_ceil(self.entries.len().max(1)).max(1);
+            let target = pending_joints
+                .div_ceil(4 * rayon::current_num_threads())
+                .max(2048);
+            self.entries
+                .par_iter_mut()
+                .with_min_len((target / per_skin).max(1))
+                .for_each(work);
+        } else {
+            self.entries.iter_mut().for_each(work);
+        }
+        #[cfg(not(feature = "parallel"))]
+        {
+            let _ = pending_joints;
+            self.entries.iter_mut().for_each(work);
+        }
+        let mut report = SkinUpdate::default();
+        for e in self.entries.iter().filter(|e| e.pending) {
+            report.recomputed += 1;
+            report.handedness_changed += usize::from(e.handedness_changed);
         }
         self.seen = Some(frame.stamp());
         self.seen_skins = Some(skins.last_revision());
@@ -224,33 +282,37 @@ impl SkinPoses {
 
     /// The joint matrices of `skin` as of the last update.
     pub fn matrices(&self, skin: SkinId) -> Option<&[Mat4]> {
-        self.entries.get(&skin).map(|e| e.matrices.as_slice())
+        self.entry(skin).map(|e| e.matrices.as_slice())
     }
 
     /// Whether the last update recomputed the joint matrices of `skin`.
     pub fn changed(&self, skin: SkinId) -> bool {
-        self.entries.get(&skin).is_some_and(|e| e.changed)
+        self.entry(skin).is_some_and(|e| e.changed)
     }
 
     /// The handedness of `skin`'s joint matrices.
     pub fn handedness(&self, skin: SkinId) -> Handedness {
-        self.entries
-            .get(&skin)
-            .map(|e| e.handedness)
-            .unwrap_or_default()
+        self.entry(skin).map(|e| e.handedness).unwrap_or_default()
     }
 
     /// How many joints of `skin` are nodes that are stale or not in the frame (drawn as
     /// if their world matrix were the identity).
     pub fn missing_joints(&self, skin: SkinId) -> usize {
-        self.entries.get(&skin).map_or(0, |e| e.missing)
+        self.entry(skin).map_or(0, |e| e.missing)
     }
 
     /// Forgets everything: the next update recomputes every skin.
     pub fn invalidate(&mut self) {
         self.entries.clear();
+        self.index.clear();
         self.seen = None;
         self.seen_skins = None;
+    }
+}
+
+impl SkinPoses {
+    fn entry(&self, skin: SkinId) -> Option<&PoseEntry> {
+        self.index.get(&skin).and_then(|&i| self.entries.get(i))
     }
 }
 
@@ -258,13 +320,15 @@ fn in_ranges(d: usize, ranges: &[Range<usize>]) -> bool {
     ranges.iter().any(|r| r.contains(&d))
 }
 
-fn recompute(entry: &mut PoseEntry, skin: &Skin, frame: &crate::PropagatedFrame<'_>) {
+fn recompute(entry: &mut PoseEntry, skin: &Skin, worlds: &[glam::Affine3A]) {
     entry.matrices.clear();
     entry.missing = 0;
     for (j, joint) in skin.joints.iter().enumerate() {
         let world = match (joint, entry.dense[j]) {
             (SkinJoint::Fixed(w), _) => *w,
-            (SkinJoint::Node(_), Some(d)) => frame.world(d).map_or(Mat4::IDENTITY, Mat4::from),
+            (SkinJoint::Node(_), Some(d)) => {
+                worlds.get(d).map_or(Mat4::IDENTITY, |&w| Mat4::from(w))
+            }
             (SkinJoint::Node(_), None) => {
                 entry.missing += 1;
                 Mat4::IDENTITY
@@ -372,5 +436,49 @@ mod tests {
         assert_eq!(poses.matrices(s3).unwrap()[0], fixed);
         assert_eq!(poses.missing_joints(s2), 1);
         assert!(scene.assets.skins[s2].joint_matrices(&scene).is_err());
+    }
+
+    /// A crowd's update recomputed on two threads (by ranges of skins) gives the serial
+    /// matrices and report bit for bit.
+    #[test]
+    fn many_skins_on_two_threads_match_one() {
+        let mut scene = Scene::new();
+        for c in 0..200 {
+            let mut joints = vec![
+                scene
+                    .spawn(None, Transform::from_translation(Vec3::X * c as f32))
+                    .unwrap(),
+            ];
+            for j in 1..50 {
+                let parent = joints[(j - 1) / 3];
+                let local =
+                    Transform::from_trs(Vec3::Y, Quat::from_rotation_z(0.01 * j as f32), Vec3::ONE);
+                joints.push(scene.spawn(Some(parent), local).unwrap());
+            }
+            let ibm = joints
+                .iter()
+                .map(|_| Mat4::from_translation(-Vec3::Y))
+                .collect();
+            scene.assets.skins.insert(Skin::new(joints, Some(ibm)));
+        }
+        scene.update();
+        let pool = |n| {
+            rayon::ThreadPoolBuilder::new()
+                .num_threads(n)
+                .build()
+                .unwrap()
+        };
+        let (mut one, mut two) = (SkinPoses::new(), SkinPoses::new());
+        let r1 = pool(1).install(|| one.update(&scene));
+        let r2 = pool(2).install(|| two.update(&scene));
+        assert_eq!(r1, r2);
+        assert_eq!(r1.recomputed, 200);
+        for (id, skin) in scene.assets.skins.iter() {
+            assert_eq!(one.matrices(id), two.matrices(id));
+            assert_eq!(
+                one.matrices(id).unwrap(),
+                skin.joint_matrices(&scene).unwrap().as_slice()
+            );
+        }
     }
 }
