@@ -7,6 +7,8 @@
 //! * `ideal`: the baseline, the plain loop over flat arrays — per node, binary-search each
 //!   channel's key, lerp/slerp (the closed form with libm's `atan2`/`sin`), compose,
 //!   multiply by the parent's world, normal matrix (one thread);
+//! * `ideal_fast_slerp`: the same loop with the library's trigonometry-free slerp (the
+//!   player's own arithmetic: the floor a flat loop reaches with it);
 //! * `ideal_kernel`: the ideal *kernel* with normals, reading a dense TRS buffer sampled
 //!   beforehand (compose, parent multiply, normal matrix; one thread): the baseline of the
 //!   bulk write;
@@ -38,7 +40,7 @@ use criterion::{Criterion, criterion_group};
 use glam::{Affine3A, Mat3A};
 
 mod common;
-use common::{DT, NODES, Tracks, build_with, ideal};
+use common::{DT, NODES, Tracks, build_with, ideal, ideal_fast};
 
 /// The ideal kernel with normals over a dense TRS buffer.
 #[inline(never)]
@@ -60,6 +62,7 @@ fn ideal_kernel(parent: &[u32], trs: &[Row], world: &mut [Affine3A], normal: &mu
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum Case {
     Ideal,
+    IdealFast,
     IdealKernel,
     Frame,
     FrameEarly,
@@ -72,8 +75,9 @@ enum Case {
     Evaluate2t,
 }
 
-const CASES: [(Case, &str); 11] = [
+const CASES: [(Case, &str); 12] = [
     (Case::Ideal, "ideal"),
+    (Case::IdealFast, "ideal_fast_slerp"),
     (Case::IdealKernel, "ideal_kernel"),
     (Case::Frame, "frame"),
     (Case::FrameEarly, "frame_early"),
@@ -175,6 +179,11 @@ fn run(case: Case, st: &mut State) -> Duration {
             ideal(black_box(parent), black_box(tracks), t, world, normal);
             start.elapsed()
         }
+        Case::IdealFast => {
+            let start = Instant::now();
+            ideal_fast(black_box(parent), black_box(tracks), t, world, normal);
+            start.elapsed()
+        }
         Case::IdealKernel => {
             let start = Instant::now();
             ideal_kernel(black_box(parent), black_box(fixed), world, normal);
@@ -246,29 +255,34 @@ fn paired(st: &mut State) {
         .and_then(|r| r.parse().ok())
         .unwrap_or(40);
     let mut times = vec![Vec::with_capacity(rounds); CASES.len()];
+    println!("\nload before the paired rounds: {}", load());
     for _ in 0..rounds {
         for (k, (case, _)) in CASES.iter().enumerate() {
             times[k].push(run(*case, st).as_secs_f64());
         }
     }
     let base = |name: &str| match name {
-        "bulk_write" | "bulk_write_2t" => 1,
+        "bulk_write" | "bulk_write_2t" => 2,
         _ => 0,
     };
     println!(
-        "\n| case ({NODES} nodes, T+R+S LINEAR, 8 keys; {rounds} paired rounds) | median ms | ns/node | median paired ratio | to |"
+        "\n| case ({NODES} nodes, T+R+S LINEAR, 8 keys; {rounds} paired rounds) | median ms | ns/node | median paired ratio | to | ratio to ideal_fast_slerp |"
     );
-    println!("|---|---:|---:|---:|---|");
+    println!("|---|---:|---:|---:|---|---:|");
+    let paired_ratio = |k: usize, b: usize| {
+        let mut r: Vec<f64> = times[k].iter().zip(&times[b]).map(|(x, y)| x / y).collect();
+        median(&mut r)
+    };
     for (k, (_, name)) in CASES.iter().enumerate() {
         let b = base(name);
-        let mut ratios: Vec<f64> = times[k].iter().zip(&times[b]).map(|(x, y)| x / y).collect();
         let m = median(&mut times[k].clone());
         println!(
-            "| {name} | {:.2} | {:.1} | {:.2}× | {} |",
+            "| {name} | {:.2} | {:.1} | {:.2}× | {} | {:.2}× |",
             m * 1e3,
             m * 1e9 / NODES as f64,
-            median(&mut ratios),
-            CASES[b].1
+            paired_ratio(k, b),
+            CASES[b].1,
+            paired_ratio(k, 1)
         );
     }
     // Two threads against one, paired.
@@ -289,6 +303,7 @@ fn paired(st: &mut State) {
             median(&mut r)
         );
     }
+    println!("load after the paired rounds: {}", load());
     println!("\nwork split of the parallel sampling (tasks × largest task):");
     for threads in [1, 2, 4, 8, 16] {
         let p = work_split(3 * NODES, threads);
@@ -298,6 +313,13 @@ fn paired(st: &mut State) {
             p.tasks, p.task_items, d.tasks, d.task_items
         );
     }
+}
+
+/// The load average (`/proc/loadavg`), to print beside the figures.
+fn load() -> String {
+    std::fs::read_to_string("/proc/loadavg")
+        .map(|l| l.split_whitespace().take(3).collect::<Vec<_>>().join(" "))
+        .unwrap_or_else(|_| "unknown".to_owned())
 }
 
 criterion_group!(benches, bench_frame);

@@ -123,6 +123,36 @@ pub fn slerp(times: &[f32; KEYS], v: &[Quat; KEYS], t: f32) -> Quat {
     q.normalize()
 }
 
+/// The ideal loop with the library's trigonometry-free slerp instead of the closed form
+/// (the same flat loop, the same slerp arithmetic as the player).
+#[inline(never)]
+pub fn ideal_fast(
+    parent: &[u32],
+    tracks: &[Tracks],
+    t: f32,
+    world: &mut [Affine3A],
+    normal: &mut [Mat3A],
+) {
+    for i in 0..parent.len() {
+        let tr = &tracks[i];
+        let (k, s) = segment(&tr.r_times, t);
+        let r = armature_animation::slerp::slerp(tr.r[k], tr.r[k + 1], s);
+        let local = Affine3A::from_scale_rotation_translation(
+            lerp3(&tr.s_times, &tr.s, t),
+            r,
+            lerp3(&tr.t_times, &tr.t, t),
+        );
+        let p = parent[i];
+        let w = if p == u32::MAX {
+            local
+        } else {
+            world[p as usize] * local
+        };
+        world[i] = w;
+        normal[i] = normal_matrix(w.matrix3).matrix;
+    }
+}
+
 #[inline(never)]
 pub fn ideal(
     parent: &[u32],
