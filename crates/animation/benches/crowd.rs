@@ -140,7 +140,9 @@ fn characters(rng: &mut Rng) -> (Scene, Vec<Clip>, Flat) {
     let mut skins = Vec::new();
     for c in 0..CHARACTERS {
         let place = Vec3::new((c % 40) as f32, 0.0, (c / 40) as f32);
-        let root = scene.spawn(None, Transform::from_translation(place)).unwrap();
+        let root = scene
+            .spawn(None, Transform::from_translation(place))
+            .unwrap();
         f.root_world.push(Affine3A::from_translation(place));
         let mut ids: Vec<NodeId> = Vec::with_capacity(JOINTS);
         let mut channels = Vec::with_capacity(JOINTS);
@@ -214,7 +216,10 @@ fn setup() -> State {
 fn run(case: Case, st: &mut State) -> Duration {
     st.t = (st.t + DT) % st.duration;
     let t = st.t;
-    let two = matches!(case, Case::Crowd2t | Case::CrowdSample2t | Case::SkinPoses2t);
+    let two = matches!(
+        case,
+        Case::Crowd2t | Case::CrowdSample2t | Case::SkinPoses2t
+    );
     let pool = if two { &st.two } else { &st.one };
     let State {
         flat: f,
