@@ -19,6 +19,10 @@
 //! place. Normalized integer weights (u8, u16) are decoded by the loader (`c / 255`,
 //! `c / 65535`); joint indices are u8 or u16 in the file and `u16` here.
 //!
+//! With the `parallel` feature, primitives of 16 384 vertices or more are skinned on
+//! rayon's pool by ranges of vertices (bit for bit the serial result; an error names the
+//! first bad vertex, as serially). The library starts no threads of its own.
+//!
 //! ```
 //! use armature_scenegraph::deform::{deform_primitive, DeformInput};
 //! use armature_scenegraph::Primitive;
@@ -190,12 +194,10 @@ pub fn deform_primitive(p: &Primitive, input: DeformInput<'_>) -> Result<Deforme
                 });
             }
         }
-        for (v, pos) in positions.iter_mut().enumerate() {
-            let m = Affine3A::from_mat4(skin_matrix(p, v, joints)?);
-            *pos = m.transform_point3(*pos);
-            if let Some(nv) = normals.get_mut(v) {
-                *nv = (normal_matrix(m.matrix3).matrix * *nv).normalize_or_zero();
-            }
+        if skin_parallel(&mut positions, &mut normals, p, joints).is_err() {
+            // Report the first bad vertex, as the serial loop does (errors are rare).
+            (positions, normals) = morph(p, input.weights);
+            skin_range(0, &mut positions, &mut normals, p, joints)?;
         }
     } else {
         for nv in &mut normals {
@@ -207,6 +209,63 @@ pub fn deform_primitive(p: &Primitive, input: DeformInput<'_>) -> Result<Deforme
         normals,
         world_space: skinned.is_some(),
     })
+}
+
+/// Skins vertices `first..first + positions.len()` in place (`normals`: the same vertices'
+/// normals, or fewer).
+fn skin_range(
+    first: usize,
+    positions: &mut [Vec3],
+    normals: &mut [Vec3],
+    p: &Primitive,
+    joints: &[Mat4],
+) -> Result<(), DeformError> {
+    for (k, pos) in positions.iter_mut().enumerate() {
+        let m = Affine3A::from_mat4(skin_matrix(p, first + k, joints)?);
+        *pos = m.transform_point3(*pos);
+        if let Some(nv) = normals.get_mut(k) {
+            *nv = (normal_matrix(m.matrix3).matrix * *nv).normalize_or_zero();
+        }
+    }
+    Ok(())
+}
+
+/// Meshes of fewer vertices are skinned on the calling thread.
+#[cfg(feature = "parallel")]
+const PARALLEL_MIN_VERTICES: usize = 16 * 1024;
+
+/// [`skin_range`] over all vertices: on rayon's pool by ranges of vertices (at least
+/// 2 048, four per thread) for large meshes with the `parallel` feature, bit for bit the
+/// serial result (every vertex is computed alone). An error is some bad vertex, not
+/// necessarily the first (the caller then reruns serially).
+fn skin_parallel(
+    positions: &mut [Vec3],
+    normals: &mut [Vec3],
+    p: &Primitive,
+    joints: &[Mat4],
+) -> Result<(), DeformError> {
+    #[cfg(feature = "parallel")]
+    {
+        let n = positions.len();
+        let threads = rayon::current_num_threads();
+        let aligned = normals.len() == n || normals.is_empty();
+        if n >= PARALLEL_MIN_VERTICES && threads > 1 && aligned {
+            use rayon::prelude::*;
+            let chunk = n.div_ceil(4 * threads).max(2048);
+            if normals.is_empty() {
+                return positions
+                    .par_chunks_mut(chunk)
+                    .enumerate()
+                    .try_for_each(|(c, pos)| skin_range(c * chunk, pos, &mut [], p, joints));
+            }
+            return positions
+                .par_chunks_mut(chunk)
+                .zip(normals.par_chunks_mut(chunk))
+                .enumerate()
+                .try_for_each(|(c, (pos, nrm))| skin_range(c * chunk, pos, nrm, p, joints));
+        }
+    }
+    skin_range(0, positions, normals, p, joints)
 }
 
 /// The morph weights `node` draws `mesh` with: its [`MorphWeights`], else the mesh's

@@ -320,3 +320,66 @@ mod props {
         }
     }
 }
+
+/// A large skinned primitive (above the parallel threshold) deforms on two threads bit
+/// for bit as on one, and a bad joint index reports the first bad vertex either way.
+#[test]
+fn large_meshes_deform_in_parallel_as_serially() {
+    let n = 40_000;
+    let positions: Vec<Vec3> = (0..n)
+        .map(|i| Vec3::new((i % 97) as f32 * 0.1, (i / 97) as f32 * 0.01, 0.5))
+        .collect();
+    let mut p = Primitive::triangles(positions, vec![0, 1, 2]);
+    p.normals = (0..n)
+        .map(|i| Vec3::new(1.0, (i % 5) as f32, 0.5).normalize())
+        .collect();
+    p.joints = (0..n)
+        .map(|i| [(i % 3) as u16, ((i + 1) % 3) as u16, 0, 0])
+        .collect();
+    p.weights = (0..n)
+        .map(|i| Vec4::new(0.3 + (i % 7) as f32 * 0.1, 0.2, 0.0, 0.0))
+        .collect();
+    let joints = [
+        Mat4::from_rotation_z(0.4),
+        Mat4::from_scale_rotation_translation(
+            Vec3::new(1.0, -2.0, 0.5),
+            Quat::from_rotation_x(1.0),
+            Vec3::Y,
+        ),
+        Mat4::from_translation(Vec3::new(3.0, 0.0, -1.0)),
+    ];
+    let input = DeformInput {
+        weights: &[],
+        joints: Some(&joints),
+    };
+    let pool = |t| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(t)
+            .build()
+            .unwrap()
+    };
+    let one = pool(1).install(|| deform_primitive(&p, input)).unwrap();
+    let two = pool(2).install(|| deform_primitive(&p, input)).unwrap();
+    assert_eq!(one, two);
+    // The serial reference, vertex by vertex.
+    let v = 31_337;
+    let m = deform::skin_matrix(&p, v, &joints).unwrap();
+    assert_eq!(
+        one.positions[v],
+        glam::Affine3A::from_mat4(m).transform_point3(p.positions[v])
+    );
+    // Bad joint indices in two places: the first is reported, on any pool.
+    p.joints[25_000] = [7, 0, 0, 0];
+    p.joints[39_000] = [9, 0, 0, 0];
+    for t in [1, 2] {
+        let err = pool(t).install(|| deform_primitive(&p, input)).unwrap_err();
+        assert_eq!(
+            err,
+            DeformError::JointOutOfRange {
+                vertex: 25_000,
+                joint: 7,
+                joints: 3
+            }
+        );
+    }
+}
