@@ -26,6 +26,10 @@ unsafe impl GlobalAlloc for Counting {
 #[global_allocator]
 static GLOBAL: Counting = Counting;
 
+/// The counter is process-wide: the tests take turns, so that one's setup is not counted
+/// in the other's frames.
+static ONE_AT_A_TIME: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
 fn clip(ids: &[NodeId]) -> Clip {
     let lin = Interpolation::Linear;
     let mut channels = Vec::new();
@@ -47,6 +51,7 @@ fn clip(ids: &[NodeId]) -> Clip {
 
 #[test]
 fn an_animated_frame_does_not_allocate() {
+    let _turn = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
     let mut scene = Scene::new();
     let mut ids = vec![scene.spawn(None, Transform::IDENTITY).unwrap()];
     for i in 1..5_000 {
@@ -77,4 +82,54 @@ fn an_animated_frame_does_not_allocate() {
     assert_eq!(count, 0, "an animated frame allocated {count} times");
     // The frames really moved the nodes.
     assert_ne!(scene.local(ids[1]).unwrap(), Transform::IDENTITY);
+}
+
+/// A crowd frame (sampled on rayon's pool by ranges of players when the pool has more
+/// than one thread) and a dense clip's frame (sample, write, update) allocate nothing in
+/// the steady state either.
+#[test]
+fn crowd_and_dense_frames_do_not_allocate() {
+    let _turn = ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner());
+    let mut scene = Scene::new();
+    let mut crowd = armature_animation::Crowd::new();
+    let mut all = Vec::new();
+    let mut characters = Vec::new();
+    for _ in 0..700 {
+        let mut ids = vec![scene.spawn(None, Transform::IDENTITY).unwrap()];
+        for i in 1..5 {
+            let parent = ids[(i - 1) / 2];
+            ids.push(scene.spawn(Some(parent), Transform::IDENTITY).unwrap());
+        }
+        all.extend_from_slice(&ids);
+        characters.push(ids);
+    }
+    scene.update();
+    for ids in &characters {
+        let mut p = Player::new(&scene, vec![clip(ids)]).unwrap();
+        p.add_layer(0).unwrap();
+        crowd.push(p);
+    }
+    let mut dense = armature_animation::DenseClip::new(&scene, clip(&all)).unwrap();
+    let mut pose = dense.rest_pose();
+    let mut t = 0.0;
+    let mut frame = |crowd: &mut armature_animation::Crowd, scene: &mut Scene| {
+        crowd.update(scene, 1.0 / 60.0).unwrap();
+        scene.update();
+        t += 0.01;
+        dense.sample(t, &mut pose).unwrap();
+        let mut writer = scene.pose_writer(dense.order_generation()).unwrap();
+        dense.write(&mut writer, &pose).unwrap();
+        drop(writer);
+        scene.update();
+    };
+    for _ in 0..10 {
+        frame(&mut crowd, &mut scene);
+    }
+    let before = ALLOCATIONS.load(Ordering::Relaxed);
+    for _ in 0..20 {
+        frame(&mut crowd, &mut scene);
+    }
+    let count = ALLOCATIONS.load(Ordering::Relaxed) - before;
+    assert_eq!(count, 0, "a crowd + dense frame allocated {count} times");
+    assert_ne!(scene.local(characters[3][2]).unwrap(), Transform::IDENTITY);
 }
