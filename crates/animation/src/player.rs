@@ -6,14 +6,21 @@
 //! [`blend`](crate::blend)) and [`Player::apply`] (write the pose into the scene), or
 //! all three with [`Player::update`]; then [`Scene::update`] propagates. Sampling and
 //! blending allocate nothing: every buffer is sized when the player is built.
+//!
+//! A single layer at weight 1 (the usual frame) is sampled straight into the pose, on
+//! rayon's pool by ranges of channels when the clip is large (see
+//! [`parallel`](crate::parallel); bit for bit the serial result; on a pool of one
+//! thread, or below the threshold, on the calling thread). Blending several layers runs
+//! on the calling thread.
 
 use armature_scenegraph::{NodeId, Scene};
 
-use crate::apply::write_pose;
+use crate::apply::{WritePath, check_pose, refresh_dense, write_checked, write_pose};
 use crate::bind::Binding;
 use crate::blend::Accumulator;
 use crate::clip::{Clip, Property};
 use crate::error::{AnimationError, Result};
+use crate::parallel::for_each_range;
 use crate::sampler::Cursor;
 
 /// What a layer's time does at the ends of its clip.
@@ -137,6 +144,12 @@ pub struct Player {
     acc: Accumulator,
     pose: Vec<f32>,
     scratch: Vec<f32>,
+    last_write: Option<WritePath>,
+    rebinds: u64,
+    /// Per clip: its channels' value offsets increase with the channel index, so that
+    /// ranges of channels write disjoint ranges of the pose (what parallel sampling
+    /// needs; true for the first clip of every player, whose channels made the slots).
+    ordered: Vec<bool>,
 }
 
 impl Player {
@@ -152,7 +165,11 @@ impl Player {
             .map(|s| s.kind.width())
             .max()
             .unwrap_or(0);
+        let ordered = (0..clips.len())
+            .map(|c| binding.channel_offsets(c).windows(2).all(|w| w[0] < w[1]))
+            .collect();
         Ok(Player {
+            ordered,
             pose: binding.rest().to_vec(),
             scratch: vec![0.0; widest],
             acc: Accumulator::default(),
@@ -160,6 +177,8 @@ impl Player {
             binding,
             layers: Vec::new(),
             fades: Vec::new(),
+            last_write: None,
+            rebinds: 0,
         })
     }
 
@@ -388,13 +407,27 @@ impl Player {
         }
         let t = layer.time(clip.duration());
         let offsets = b.channel_offsets(layer.clip);
-        for ((ch, cursor), &o) in clip.channels().iter().zip(&mut layer.cursors).zip(offsets) {
-            let sampler = ch.sampler();
-            let o = o as usize;
-            // Widths were matched when binding.
-            if let Some(out) = self.pose.get_mut(o..o + sampler.width()) {
-                sampler.sample_bound(t, cursor, out);
+        let channels = clip.channels();
+        let sample = |first: usize, cursors: &mut [Cursor], out: &mut [f32], base: usize| {
+            for (k, cursor) in cursors.iter_mut().enumerate() {
+                let (Some(ch), Some(&o)) = (channels.get(first + k), offsets.get(first + k)) else {
+                    continue;
+                };
+                let sampler = ch.sampler();
+                let o = o as usize - base;
+                // Widths were matched when binding.
+                if let Some(out) = out.get_mut(o..o + sampler.width()) {
+                    sampler.sample_bound(t, cursor, out);
+                }
             }
+        };
+        if self.ordered[layer.clip] {
+            // Ranges of channels write disjoint ranges of the pose: on rayon's pool when
+            // the clip is large (bit for bit the serial result, see `parallel`).
+            let start = |i: usize| offsets[i] as usize;
+            for_each_range(&mut layer.cursors, &mut self.pose, &start, &sample);
+        } else {
+            sample(0, &mut layer.cursors, &mut self.pose, 0);
         }
     }
 
@@ -422,11 +455,61 @@ impl Player {
     /// overshoot them between samples) with their nodes' locals. Call
     /// [`Scene::update`] afterwards.
     ///
+    /// The transforms go through the scene's bulk path by dense index whenever the
+    /// scene's dense order is built: when it was rebuilt since the player last looked
+    /// (the player was made before the scene's first update, or a topology change was
+    /// propagated since), the player first looks its nodes' dense indices up again (see
+    /// [`apply`](crate::apply)). [`Player::last_write`] tells which path was taken.
+    ///
     /// # Errors
     /// [`AnimationError::TargetGone`] when an animated node or its joint was removed
     /// since binding (checked first: the scene is unchanged).
-    pub fn apply(&self, scene: &mut Scene) -> Result<()> {
-        write_pose(scene, &self.binding, &self.pose)
+    pub fn apply(&mut self, scene: &mut Scene) -> Result<()> {
+        if refresh_dense(scene, &mut self.binding) {
+            self.rebinds += 1;
+        }
+        self.last_write = Some(write_pose(scene, &self.binding, &self.pose)?);
+        Ok(())
+    }
+
+    /// The first half of [`Player::apply`]: refreshes the dense indices and checks the
+    /// pose against the scene; returns whether the bulk path applies.
+    pub(crate) fn check_apply(&mut self, scene: &Scene) -> Result<bool> {
+        if refresh_dense(scene, &mut self.binding) {
+            self.rebinds += 1;
+        }
+        check_pose(scene, &self.binding, &self.pose)
+    }
+
+    /// The second half of [`Player::apply`], after [`Player::check_apply`] passed.
+    pub(crate) fn apply_checked(&mut self, scene: &mut Scene, bulk: bool) -> Result<()> {
+        self.last_write = Some(write_checked(scene, &self.binding, &self.pose, bulk)?);
+        Ok(())
+    }
+
+    /// The dense index of the first node the bulk path writes (`None`: no transform
+    /// written by dense index), for writing many players in dense order.
+    pub(crate) fn first_dense(&self) -> Option<u32> {
+        self.binding.dense_writes().first().map(|w| w.dense)
+    }
+
+    /// How many channels the player's clips have in all (what sampling costs).
+    pub(crate) fn channel_count(&self) -> usize {
+        self.clips.iter().map(|c| c.channels().len()).sum()
+    }
+
+    /// How the last successful [`Player::apply`] wrote the transforms (`None` before the
+    /// first): [`WritePath::Dense`] is the fast path by dense index,
+    /// [`WritePath::PerNode`] the `set_local` fallback of a frame whose topology change no
+    /// update has propagated yet. A cheap check for tests and profiling.
+    pub fn last_write(&self) -> Option<WritePath> {
+        self.last_write
+    }
+
+    /// How many times [`Player::apply`] looked the dense indices up again because the
+    /// scene's dense order had been rebuilt (diagnostics).
+    pub fn rebind_count(&self) -> u64 {
+        self.rebinds
     }
 
     /// [`Self::advance`], [`Self::evaluate`], [`Self::apply`].
