@@ -4,7 +4,8 @@
 //! the time in seconds (strictly increasing, need not start at 0) and one position per
 //! joint (radians for revolute and continuous joints, scene units for prismatic ones).
 //! Fields are separated by commas and trimmed; blank lines are skipped (but counted for
-//! line numbers); there is no quoting, so joint names cannot contain commas. A name means
+//! line numbers); a UTF-8 byte-order mark before the header (what spreadsheet exports
+//! write) is skipped; there is no quoting, so joint names cannot contain commas. A name means
 //! the first joint of that name in the scene
 //! ([`find_joint`](armature_kinematics::find_joint)). Only 1-value joints (revolute,
 //! prismatic, continuous) can be columns; mimic joints follow their leaders and are not
@@ -80,6 +81,7 @@ impl Trajectory {
     /// # Errors
     /// [`AnimationError::Trajectory`] or [`AnimationError::OutOfLimits`], naming the line.
     pub fn parse(text: &str, scene: &Scene) -> Result<Trajectory> {
+        let text = text.strip_prefix('\u{feff}').unwrap_or(text);
         let mut lines = text
             .lines()
             .enumerate()

@@ -246,3 +246,16 @@ fn messages_quote_at_most_eighty_characters_of_a_field() {
         assert!(m.contains("(1048576 bytes)") || m.contains("bytes)"), "{m}");
     }
 }
+
+/// Issue 21: a spreadsheet export starts with a UTF-8 byte-order mark; it is skipped,
+/// and the header's first field is still `time` (a BOM later in the text is not).
+#[test]
+fn a_byte_order_mark_before_the_header_is_skipped() {
+    let (s, a, _) = robot();
+    let t = Trajectory::parse("\u{feff}time,shoulder\n0,0.5\n1,1.5\n", &s).unwrap();
+    assert_eq!(t.times(), &[0.0, 1.0]);
+    assert_eq!(t.row(1).unwrap(), &[1.5]);
+    assert_eq!(t.joints()[0], ("shoulder".to_owned(), a));
+    let e = Trajectory::parse("time,shoulder\n\u{feff}0,0.5\n", &s).unwrap_err();
+    assert_eq!(at(&e), (2, Some(1)), "{e}");
+}
