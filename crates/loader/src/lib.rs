@@ -65,6 +65,7 @@ mod mimic;
 pub mod mjcf;
 mod options;
 mod paths;
+pub mod json;
 pub mod pose;
 pub mod ron;
 pub mod save;

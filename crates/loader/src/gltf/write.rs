@@ -565,7 +565,8 @@ impl Builder {
             doc["extensionsUsed"] = json!(self.extensions.iter().collect::<Vec<_>>());
         }
         Export {
-            json: doc,
+            // f32s (accessor bounds, transforms, factors) in their shortest form.
+            json: crate::json::shortened(doc),
             bin: self.bin,
             warnings: self.warnings,
         }

@@ -18,7 +18,7 @@ pub fn describe(p: &PoseInfo) -> String {
             .as_deref()
             .map_or("(unnamed)".to_owned(), |n| format!("{n:?}")),
         p.time,
-        p.duration
+        super::fmt_x(p.duration)
     )
 }
 
@@ -111,7 +111,7 @@ pub(crate) fn write_skins(out: &mut impl std::io::Write, loaded: &Loaded) -> std
             serde_json::to_writer(&mut *out, key)?;
             out.write_all(b":")?;
             if key != "joint_matrices" {
-                serde_json::to_writer(&mut *out, value)?;
+                crate::json::write(&mut *out, value)?;
                 continue;
             }
             out.write_all(b"[")?;
@@ -119,8 +119,9 @@ pub(crate) fn write_skins(out: &mut impl std::io::Write, loaded: &Loaded) -> std
                 if j > 0 {
                     out.write_all(b",")?;
                 }
-                // As a JSON value holds an f32: widened to f64.
-                serde_json::to_writer(&mut *out, &m.to_cols_array().map(f64::from))?;
+                // As `to_json` writes an f32: its shortest form (`crate::json`).
+                let shortest = m.to_cols_array().map(|x| crate::json::shortest_f32(x.into()));
+                serde_json::to_writer(&mut *out, &shortest)?;
             }
             out.write_all(b"]")?;
         }
@@ -202,7 +203,7 @@ pub fn list_clips_and_skins(s: &mut String, loaded: &Loaded) {
             let _ = writeln!(
                 s,
                 "  [{i}] {name}  {} s, {} channel{}",
-                c.duration(),
+                super::fmt_x(c.duration()),
                 c.channels().len(),
                 if c.channels().len() == 1 { "" } else { "s" },
             );

@@ -222,7 +222,8 @@ impl<'a> Inspection<'a> {
         let mut v = self.head();
         v["nodes"] = Value::Array(self.rows.iter().map(node_json).collect());
         v["skins"] = clips::skins_json(self.loaded);
-        v
+        // f32s in their shortest form (0.04, not 0.03999999910593033).
+        crate::json::shortened(v)
     }
 
     /// The document with `"nodes"` and `"skins"` null, for [`Inspection::write_json`]
@@ -273,7 +274,7 @@ impl<'a> Inspection<'a> {
     pub fn write_json(&self, out: &mut impl std::io::Write) -> std::io::Result<()> {
         let map = match self.head() {
             Value::Object(map) => map,
-            other => return Ok(serde_json::to_writer(&mut *out, &other)?),
+            other => return crate::json::write(&mut *out, &other),
         };
         out.write_all(b"{")?;
         for (i, (key, value)) in map.iter().enumerate() {
@@ -289,12 +290,12 @@ impl<'a> Inspection<'a> {
                         if n > 0 {
                             out.write_all(b",")?;
                         }
-                        serde_json::to_writer(&mut *out, &node_json(r))?;
+                        crate::json::write(&mut *out, &node_json(r))?;
                     }
                     out.write_all(b"]")?;
                 }
                 "skins" => clips::write_skins(out, self.loaded)?,
-                _ => serde_json::to_writer(&mut *out, value)?,
+                _ => crate::json::write(&mut *out, value)?,
             }
         }
         out.write_all(b"}\n")
@@ -304,14 +305,15 @@ impl<'a> Inspection<'a> {
 /// `(x, y, z)` rounded to 5 decimals (in `f64`: a finite `f32` above ~3.4e33 would
 /// overflow to `inf` scaled by 1e5 in `f32`).
 fn fmt_v(v: &[f32]) -> String {
-    let parts: Vec<String> = v
-        .iter()
-        .map(|&x| {
-            let r = ((f64::from(x) * 1e5).round() / 1e5) as f32;
-            format!("{}", if r.is_finite() { r + 0.0 } else { x })
-        })
-        .collect();
+    let parts: Vec<String> = v.iter().map(|&x| fmt_x(x)).collect();
     format!("({})", parts.join(", "))
+}
+
+/// One number of the tree rounded to 5 decimals (`4.2`, not the `4.1999974` of a clip
+/// whose last key is that `f32`), as [`fmt_v`] rounds each coordinate.
+pub(crate) fn fmt_x(x: f32) -> String {
+    let r = ((f64::from(x) * 1e5).round() / 1e5) as f32;
+    format!("{}", if r.is_finite() { r + 0.0 } else { x })
 }
 
 /// Deepest level the tree indents (3 characters a level); deeper nodes show their depth
@@ -515,5 +517,8 @@ mod tests {
         inspection.write_json(&mut streamed).unwrap();
         assert_eq!(String::from_utf8(streamed).unwrap(), whole);
         assert!(whole.contains("\"name\":\"b\""), "{whole}");
+        // Issue 21: the f32 0.1 is written 0.1 (not its widened 0.10000000149011612).
+        assert!(whole.contains(",0.1,2.0,3.0,1.0]"), "{whole}");
+        assert!(!whole.contains("0.10000000149011612"), "{whole}");
     }
 }
