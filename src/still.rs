@@ -49,7 +49,7 @@ pub struct StillOptions {
     pub normals: bool,
     /// Samples per pixel, 1 or 4 (default 4).
     pub samples: u32,
-    /// Use Mesa's software Vulkan driver even when a GPU is present (`--software`).
+    /// Use a software adapter (Mesa's Vulkan lavapipe, else its OpenGL llvmpipe) even when a GPU is present (`--software`).
     pub software: bool,
     /// Draw the model's shadow (`--shadow`).
     pub shadow: bool,
@@ -132,7 +132,7 @@ pub enum StillError {
 /// No adapter, or a size the device or the memory cannot hold.
 pub fn headless(options: &StillOptions) -> Result<HeadlessRenderer, RenderError> {
     let gpu = if options.software {
-        GpuOptions::software_vulkan()
+        GpuOptions::software()
     } else {
         GpuOptions::any()
     };

@@ -80,7 +80,7 @@ pub struct Args {
     /// Samples per pixel: 1 or 4.
     #[arg(long, default_value_t = 4, value_parser = clap::builder::ValueParser::new(parse_samples))]
     pub samples: u32,
-    /// Use Mesa's software Vulkan driver (lavapipe) even when a GPU is present.
+    /// Use a software driver (Mesa's Vulkan lavapipe, else its OpenGL llvmpipe) even when a GPU is present.
     #[arg(long)]
     pub software: bool,
     /// Animate with this clip of the file: a non-negative integer is an animation index,

@@ -11,7 +11,7 @@ pub enum RenderError {
     /// No adapter matched the requested backends (and, for the software path, device type).
     #[error(
         "no GPU adapter found (backends {backends}{found}): install Mesa's software drivers: \
-         apt-get install mesa-vulkan-drivers"
+         apt-get install mesa-vulkan-drivers (Vulkan), or libegl1 libgl1-mesa-dri (OpenGL)"
     )]
     NoAdapter {
         /// The backends that were searched, as text.

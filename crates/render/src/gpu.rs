@@ -21,6 +21,16 @@ impl GpuOptions {
         }
     }
 
+    /// Any software (CPU) adapter of any backend: Mesa's Vulkan lavapipe when it is
+    /// installed, else its OpenGL llvmpipe (what `--software` asks for). Among software
+    /// adapters Vulkan is preferred, then the others in [`backend_rank`]'s order.
+    pub fn software() -> Self {
+        GpuOptions {
+            backends: wgpu::Backends::all(),
+            software: true,
+        }
+    }
+
     /// Mesa's software Vulkan driver (lavapipe) only: what golden-image tests pin.
     pub fn software_vulkan() -> Self {
         GpuOptions {
@@ -49,8 +59,26 @@ pub struct Gpu {
     pub queue: wgpu::Queue,
 }
 
-fn rank(info: &wgpu::AdapterInfo) -> u8 {
-    match info.device_type {
+/// How an adapter is ranked (lower is better): by its device type (hardware first),
+/// then by its backend ([`backend_rank`]).
+fn rank(info: &wgpu::AdapterInfo) -> (u8, u8) {
+    (device_rank(info.device_type), backend_rank(info.backend))
+}
+
+/// The order of backends among adapters of one device type: Vulkan, Metal, DirectX 12,
+/// then OpenGL (which wgpu supports least completely), then the rest.
+fn backend_rank(backend: wgpu::Backend) -> u8 {
+    match backend {
+        wgpu::Backend::Vulkan => 0,
+        wgpu::Backend::Metal => 1,
+        wgpu::Backend::Dx12 => 2,
+        wgpu::Backend::Gl => 3,
+        _ => 4,
+    }
+}
+
+fn device_rank(device_type: wgpu::DeviceType) -> u8 {
+    match device_type {
         wgpu::DeviceType::DiscreteGpu => 0,
         wgpu::DeviceType::IntegratedGpu => 1,
         wgpu::DeviceType::VirtualGpu => 2,
@@ -100,7 +128,7 @@ fn device_type_name(t: wgpu::DeviceType) -> &'static str {
 pub fn pick_adapter(instance: &wgpu::Instance, options: &GpuOptions) -> Result<wgpu::Adapter> {
     let adapters = pollster::block_on(instance.enumerate_adapters(options.backends));
     let mut found = Vec::new();
-    let mut best: Option<(u8, wgpu::Adapter)> = None;
+    let mut best: Option<((u8, u8), wgpu::Adapter)> = None;
     for a in adapters {
         let info = a.get_info();
         found.push(format!(
@@ -187,6 +215,7 @@ pub fn open_device(adapter: &wgpu::Adapter) -> Result<(wgpu::Device, wgpu::Queue
 mod names {
     use super::{backend_names, device_type_name};
 
+
     #[test]
     fn backends_and_device_types_read_as_words() {
         assert_eq!(backend_names(wgpu::Backends::VULKAN), "Vulkan");
@@ -197,5 +226,19 @@ mod names {
         assert_eq!(backend_names(wgpu::Backends::empty()), "none");
         assert_eq!(device_type_name(wgpu::DeviceType::Cpu), "software");
         assert_eq!(format!("{}", wgpu::Backend::Vulkan), "vulkan");
+    }
+
+    /// Issue 21: `--software` takes whichever software adapter exists; with both, Mesa's
+    /// Vulkan lavapipe wins over its OpenGL llvmpipe, and hardware over either.
+    #[test]
+    fn software_prefers_vulkan_and_accepts_gl() {
+        use wgpu::{Backend, DeviceType};
+        let key = |t, b| (super::device_rank(t), super::backend_rank(b));
+        assert!(key(DeviceType::Cpu, Backend::Vulkan) < key(DeviceType::Cpu, Backend::Gl));
+        assert!(key(DeviceType::IntegratedGpu, Backend::Gl) < key(DeviceType::Cpu, Backend::Vulkan));
+        assert!(key(DeviceType::DiscreteGpu, Backend::Vulkan) < key(DeviceType::DiscreteGpu, Backend::Gl));
+        let software = super::GpuOptions::software();
+        assert!(software.software);
+        assert!(software.backends.contains(wgpu::Backends::VULKAN | wgpu::Backends::GL));
     }
 }

@@ -41,7 +41,7 @@
 //! `examples/embed.rs` of the `armature-engine` package is a winit program doing this
 //! every frame.
 //! Every failure is a [`RenderError`] with advice (no adapter: install Mesa's
-//! `mesa-vulkan-drivers`).
+//! `mesa-vulkan-drivers` or its OpenGL drivers; [`GpuOptions::software`] takes either).
 //!
 //! Choosing the camera and predicting where a point lands needs no GPU:
 //!
