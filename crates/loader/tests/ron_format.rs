@@ -528,13 +528,20 @@ fn syntax_errors_carry_line_column_and_what_was_expected() {
 
 #[test]
 fn versions_are_checked() {
-    let e = ron_err("(version: 3, nodes: [(newfield: 1)])");
+    let e = ron_err("(version: 4, nodes: [(newfield: 1)])");
     assert!(
-        matches!(e, RonError::UnsupportedVersion { supported: 2, .. }),
+        matches!(e, RonError::UnsupportedVersion { supported: 3, .. }),
         "{e}"
     );
-    assert!(e.to_string().contains("version 3"), "{e}");
-    assert!(e.to_string().contains("versions 1 to 2"), "{e}");
+    assert!(e.to_string().contains("version 4"), "{e}");
+    assert!(e.to_string().contains("versions 1 to 3"), "{e}");
+    // Shared meshes (issue 21) need version 3, and name an inline mesh of `meshes`.
+    let e = ron_err("(version: 2, meshes: [Box(size: (1, 1, 1))], nodes: [])").to_string();
+    assert!(e.contains("need `version: 3`"), "{e}");
+    let e = ron_err("(version: 3, meshes: [Box(size: (1, 1, 1))], nodes: [(mesh: Shared(0))])");
+    assert!(e.to_string().contains("names no inline mesh"), "{e}");
+    let e = ron_err("(version: 3, nodes: [(mesh: Shared(2))])");
+    assert!(e.to_string().contains("`Shared(2)`"), "{e}");
     let e = ron_err("(version: 0, nodes: [])");
     assert!(matches!(e, RonError::UnsupportedVersion { .. }), "{e}");
     let e = ron_err("(nodes: [])");

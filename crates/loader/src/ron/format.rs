@@ -15,7 +15,7 @@ pub use animation::{
 /// The newest format version this crate reads and writes. Version 2 added
 /// [`NodeDef::parent`] and [`SceneFile::animations`]; the writer writes version 1 unless
 /// the scene needs them.
-pub const VERSION: u32 = 2;
+pub const VERSION: u32 = 3;
 
 /// The oldest format version this crate reads.
 pub const OLDEST_VERSION: u32 = 1;
@@ -40,6 +40,10 @@ pub struct SceneFile {
     /// Version 2: animation clips, bound to the nodes by name, path or position.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub animations: Vec<AnimationDef>,
+    /// Version 3: meshes several nodes draw, written once (each an `Inline` mesh); a
+    /// node draws one with `mesh: Shared(index)`.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub meshes: Vec<MeshDef>,
 }
 
 /// Just the version, read before the rest so that a newer file gets a clear error.
@@ -371,9 +375,12 @@ pub enum MeshDef {
         /// Its primitives.
         primitives: Vec<PrimitiveDef>,
     },
+    /// `Shared(3)`: the mesh at this index of the file's `meshes` (version 3), one mesh
+    /// however many nodes draw it.
+    Shared(usize),
     /// `File(path: "meshes/arm.dae")`: an STL, OBJ or COLLADA file, relative to the RON
     /// file (under the trust rules, like a glTF path), with its own materials. COLLADA is
-    /// read as in URDF, as RViz reads it: its root `<up_axis>` and `<unit>` are ignored.
+    /// read as in URDF, as RViz reads it: its root `<unit>` is kept, its `<up_axis>` ignored.
     /// Needs the loader's `mesh-files` feature (on with `urdf`).
     File {
         /// The mesh file, relative to the RON file.

@@ -52,6 +52,7 @@ impl ShapeKey {
             }
             MeshDef::Gltf { .. }
             | MeshDef::Inline { .. }
+            | MeshDef::Shared(_)
             | MeshDef::File { .. }
             | MeshDef::Parts(_) => return None,
         };

@@ -94,8 +94,18 @@ fn parse(
     session: &Session,
 ) -> Result<Loaded, LoadError> {
     charge_parse(text, file, session)?;
-    let def = parse_file(text, file)?;
+    let mut def = parse_file(text, file)?;
+    if !def.meshes.is_empty() && def.version < 3 {
+        return Err(RonError::Invalid {
+            file: file.to_owned(),
+            node: "(meshes)".to_owned(),
+            message: "shared `meshes` need `version: 3`".to_owned(),
+        }
+        .into());
+    }
     let mut b = Builder {
+        shared_defs: std::mem::take(&mut def.meshes),
+        shared_meshes: HashMap::new(),
         file: file.to_owned(),
         base: base.map(Path::to_owned),
         opts,
@@ -140,6 +150,9 @@ struct Builder<'a> {
     gltf_files: HashMap<PathBuf, Loaded>,
     /// Copied glTF meshes by (file, index).
     gltf_meshes: HashMap<(PathBuf, usize), MeshId>,
+    /// The file's shared meshes (`meshes`, version 3), and those built, by index.
+    shared_defs: Vec<MeshDef>,
+    shared_meshes: HashMap<usize, MeshId>,
     /// Mimic relations, with the follower's node path.
     mimics: Vec<PendingMimic<String>>,
     /// Joint name → node.
@@ -333,16 +346,28 @@ impl Builder<'_> {
                 ));
             }
             Some(MeshDef::Inline { name, primitives }) => {
-                let mut prims = Vec::with_capacity(primitives.len());
-                for (i, p) in primitives.iter().enumerate() {
-                    prims.push(self.primitive(p, &format!("{path} (primitive {i})"))?);
-                }
-                let mesh = Mesh {
-                    name: name.clone(),
-                    primitives: prims,
-                    weights: Vec::new(),
+                let mesh_id = self.inline_mesh(name, primitives, path)?;
+                self.insert(id, MeshRef(mesh_id), path)?;
+            }
+            Some(&MeshDef::Shared(i)) => {
+                let mesh_id = match self.shared_meshes.get(&i) {
+                    Some(&m) => m,
+                    None => {
+                        // Built once, then found above: the definition is not needed again.
+                        let def = self.shared_defs.get_mut(i);
+                        let def = def.map(|d| std::mem::replace(d, MeshDef::Shared(i)));
+                        let Some(MeshDef::Inline { name, primitives }) = def else {
+                            let n = self.shared_defs.len();
+                            let e = format!(
+                                "`Shared({i})` names no inline mesh of the file's `meshes` ({n} of them)"
+                            );
+                            return Err(self.invalid(path, e));
+                        };
+                        let m = self.inline_mesh(&name, &primitives, path)?;
+                        self.shared_meshes.insert(i, m);
+                        m
+                    }
                 };
-                let mesh_id = self.scene.assets.meshes.insert(mesh);
                 self.insert(id, MeshRef(mesh_id), path)?;
             }
             Some(shape_def) => {
@@ -358,6 +383,25 @@ impl Builder<'_> {
             self.insert(id, MaterialRef(m), path)?;
         }
         Ok(())
+    }
+
+    /// An inline mesh's primitives, built (and charged) into a new scene mesh.
+    fn inline_mesh(
+        &mut self,
+        name: &Option<String>,
+        primitives: &[PrimitiveDef],
+        path: &str,
+    ) -> Result<MeshId, RonError> {
+        let mut prims = Vec::with_capacity(primitives.len());
+        for (i, p) in primitives.iter().enumerate() {
+            prims.push(self.primitive(p, &format!("{path} (primitive {i})"))?);
+        }
+        let mesh = Mesh {
+            name: name.clone(),
+            primitives: prims,
+            weights: Vec::new(),
+        };
+        Ok(self.scene.assets.meshes.insert(mesh))
     }
 
     /// The mesh of a built-in shape with `material`, made once per (shape, material).
@@ -1028,6 +1072,7 @@ pub(crate) fn shape_of(def: &MeshDef) -> Option<Shape> {
         },
         MeshDef::Gltf { .. }
         | MeshDef::Inline { .. }
+        | MeshDef::Shared(_)
         | MeshDef::File { .. }
         | MeshDef::Parts(_) => return None,
     })

@@ -7,15 +7,15 @@ mod parts;
 #[cfg(feature = "mesh-files")]
 pub use parts::reference_mesh_files;
 
-use std::collections::HashSet;
+use std::collections::{HashMap, HashSet};
 use std::path::Path;
 
 use armature_animation::Clip;
 use armature_kinematics::{Joint, JointKind};
 use armature_scenegraph::shapes::Shape;
 use armature_scenegraph::{
-    AlphaMode, Camera, Light, LightKind, Material, MaterialId, MaterialRef, MeshRef, NodeId,
-    Projection, Scene, Transform,
+    AlphaMode, Camera, Light, LightKind, Material, MaterialId, MaterialRef, MeshId, MeshRef,
+    NodeId, Projection, Scene, Transform,
 };
 use glam::{Mat4, Quat, Vec3};
 
@@ -51,9 +51,17 @@ pub fn to_string(scene: &Scene) -> Result<Saved, RonError> {
 /// position in the file. Channels that cannot be written (a target not in the scene,
 /// morph weights of a mesh written without morph targets) are left out with a warning.
 pub fn to_string_with_animations(scene: &Scene, clips: &[Clip]) -> Result<Saved, RonError> {
+    // Meshes that several nodes draw inline are written once, in `meshes` (version 3).
+    let mut uses: HashMap<MeshId, usize> = HashMap::new();
+    for (_, m) in scene.iter::<MeshRef>() {
+        *uses.entry(m.0).or_default() += 1;
+    }
     let mut w = Writer {
         scene,
         warnings: Vec::new(),
+        uses,
+        shared: HashMap::new(),
+        meshes: Vec::new(),
     };
     let defs = w.pre_order()?;
     let order: Vec<NodeId> = defs.iter().map(|d| d.id).collect();
@@ -62,18 +70,16 @@ pub fn to_string_with_animations(scene: &Scene, clips: &[Clip]) -> Result<Saved,
     let (version, nodes) = if deepest <= MAX_NESTING {
         (OLDEST_VERSION, nest(defs))
     } else {
-        (VERSION, flat(defs))
+        (2, flat(defs))
     };
-    let version = if animations.is_empty() {
-        version
-    } else {
-        VERSION
-    };
+    let version = if animations.is_empty() { version } else { 2 };
+    let version = if w.meshes.is_empty() { version } else { 3 };
     let file = SceneFile {
         version,
         name: None,
         nodes,
         animations,
+        meshes: std::mem::take(&mut w.meshes),
     };
     let config = ::ron::ser::PrettyConfig::new()
         .indentor("    ")
@@ -113,6 +119,12 @@ pub fn save_with_animations(
 struct Writer<'a> {
     scene: &'a Scene,
     warnings: Vec<String>,
+    /// How many nodes draw each mesh.
+    uses: HashMap<MeshId, usize>,
+    /// Meshes drawn by several nodes, by their index in `meshes`.
+    shared: HashMap<MeshId, usize>,
+    /// The file's shared meshes (`meshes`).
+    meshes: Vec<MeshDef>,
 }
 
 /// One written node, in pre-order, before it is nested or flattened.
@@ -259,7 +271,7 @@ impl Writer<'_> {
         } else if let Some(parts) = self.parts_def(id, path) {
             def.mesh = Some(parts);
         } else if let Some(m) = mesh_ref {
-            def.mesh = Some(self.inline(m, path)?);
+            def.mesh = Some(self.inline_or_shared(m, path)?);
             if let Some(m) = material_ref {
                 def.material = Some(self.material(m.0, path));
             }
@@ -347,6 +359,21 @@ impl Writer<'_> {
             double_sided: m.double_sided,
             unlit: m.unlit,
         }
+    }
+
+    /// The mesh inline, or when several nodes draw it `Shared(i)` (written once, at the
+    /// first use).
+    fn inline_or_shared(&mut self, m: MeshRef, path: &str) -> Result<MeshDef, RonError> {
+        if self.uses.get(&m.0).copied().unwrap_or(0) < 2 {
+            return self.inline(m, path);
+        }
+        if let Some(&i) = self.shared.get(&m.0) {
+            return Ok(MeshDef::Shared(i));
+        }
+        let def = self.inline(m, path)?;
+        self.meshes.push(def);
+        self.shared.insert(m.0, self.meshes.len() - 1);
+        Ok(MeshDef::Shared(self.meshes.len() - 1))
     }
 
     fn inline(&mut self, m: MeshRef, path: &str) -> Result<MeshDef, RonError> {
