@@ -21,18 +21,10 @@ pub fn apply_json(scene: &mut Scene, json: &str) -> Result<(), CliError> {
     // Resolve the names here; the values are checked by the bulk setter.
     let mut writes = Vec::with_capacity(map.len());
     for (name, v) in &map {
-        let node = kinematics::find_joint(scene, name).ok_or_else(|| {
-            let mut names: Vec<&str> = scene
-                .iter::<Joint>()
-                .filter(|(_, j)| j.kind().is_movable())
-                .map(|(_, j)| j.name())
-                .collect();
-            names.sort_unstable();
-            format!(
-                "--joints: the scene has no joint named {name:?} (movable joints: {})",
-                names.join(", ")
-            )
-        })?;
+        let node = kinematics::find_joint(scene, name)
+            .filter(|&n| scene.get::<Joint>(n).is_ok_and(|j| j.kind().is_movable()))
+            .filter(|&n| scene.get::<Joint>(n).is_ok_and(|j| j.mimic().is_none()))
+            .ok_or_else(|| format!("--joints: {}", kinematics::unsettable_joint(scene, name)))?;
         let values: Vec<f32> = match v {
             Value::Number(n) => vec![n.as_f64().unwrap_or(f64::NAN) as f32],
             Value::Array(a) => a

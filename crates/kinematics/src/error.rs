@@ -148,3 +148,17 @@ fn tuple(values: &[f32]) -> String {
     let parts: Vec<String> = values.iter().map(f32::to_string).collect();
     format!("({})", parts.join(", "))
 }
+
+impl KinematicsError {
+    /// The refusal to set the mimic joint `joint` directly, naming the joint it follows
+    /// (`leader`, when known) as the one to set instead.
+    pub(crate) fn mimic_is_not_set(joint: &str, leader: Option<&str>) -> Self {
+        KinematicsError::BadMimic {
+            joint: joint.to_owned(),
+            reason: match leader {
+                Some(l) => format!("it mimics {l:?} and follows it; set {l:?} instead"),
+                None => "a mimic joint follows its leader; set the leader instead".to_owned(),
+            },
+        }
+    }
+}

@@ -676,11 +676,9 @@ impl JointIndex {
                 )));
             };
             let joint = joints[i];
-            if joint.mimic().is_some() {
-                return Err(KinematicsError::BadMimic {
-                    joint: joint.name().to_owned(),
-                    reason: "a mimic joint follows its leader; set the leader instead".to_owned(),
-                });
+            if let Some(m) = joint.mimic() {
+                let leader = self.joint_of(m.leader).map(|l| joints[l].name());
+                return Err(KinematicsError::mimic_is_not_set(joint.name(), leader));
             }
             let position = joint.checked_position(q)?;
             check_local(joint, &position)?;

@@ -60,6 +60,58 @@ pub fn find_joint(scene: &Scene, name: &str) -> Option<NodeId> {
         .map(|(id, _)| id)
 }
 
+/// The names of the joints a user can set (movable and not mimic joints, which follow
+/// their leaders), sorted: what messages list when a name is not one of them.
+pub fn settable_joint_names(scene: &Scene) -> Vec<&str> {
+    let mut names: Vec<&str> = scene
+        .iter::<Joint>()
+        .filter(|(_, j)| j.kind().is_movable() && j.mimic().is_none())
+        .map(|(_, j)| j.name())
+        .collect();
+    names.sort_unstable();
+    names
+}
+
+/// Why `name` cannot be set, for a message: `"the scene has no joint named …
+/// (movable joints: a, b)"`, or that it has no movable joint at all, or that `name` is
+/// fixed, or a mimic joint following the joint named as the one to set instead.
+///
+/// ```
+/// use armature_kinematics::{Joint, unsettable_joint};
+/// use armature_scenegraph::{Scene, Transform};
+/// let mut scene = Scene::new();
+/// let a = scene.spawn(None, Transform::IDENTITY)?;
+/// scene.insert(a, Joint::revolute("elbow", glam::Vec3::Z, -1.0, 1.0)?)?;
+/// let b = scene.spawn(Some(a), Transform::IDENTITY)?;
+/// scene.insert(b, Joint::revolute("finger", glam::Vec3::Z, -1.0, 1.0)?.with_mimic(a, 1.0, 0.0)?)?;
+/// assert_eq!(unsettable_joint(&scene, "wrist"), "the scene has no joint named \"wrist\" (movable joints: elbow)");
+/// assert_eq!(unsettable_joint(&scene, "finger"), "joint \"finger\" mimics \"elbow\" and follows it: set \"elbow\" instead");
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+pub fn unsettable_joint(scene: &Scene, name: &str) -> String {
+    if let Some(node) = find_joint(scene, name)
+        && let Ok(joint) = scene.get::<Joint>(node)
+    {
+        if let Some(m) = joint.mimic() {
+            return match scene.get::<Joint>(m.leader).ok().map(Joint::name) {
+                Some(l) => format!("joint {name:?} mimics {l:?} and follows it: set {l:?} instead"),
+                None => format!("joint {name:?} is a mimic joint: set the joint it follows"),
+            };
+        }
+        if !joint.kind().is_movable() {
+            return format!("joint {name:?} is fixed: it has no position to set");
+        }
+    }
+    let names = settable_joint_names(scene);
+    if names.is_empty() {
+        return format!("the scene has no joint named {name:?} (it has no movable joints)");
+    }
+    format!(
+        "the scene has no joint named {name:?} (movable joints: {})",
+        names.join(", ")
+    )
+}
+
 /// Writes every joint node's local transform from its joint (`origin · motion(q)`),
 /// updating mimic joints' positions from their leaders first (chains folded in linear
 /// time). Loaders call it after building a robot; returns how many nodes were written.
@@ -94,11 +146,9 @@ pub fn set_joint_position(
         return set_joint_positions(scene, &[(node, q)]);
     }
     let joint = scene.get::<Joint>(node)?;
-    if joint.mimic().is_some() {
-        return Err(KinematicsError::BadMimic {
-            joint: joint.name().to_owned(),
-            reason: "a mimic joint follows its leader; set the leader instead".to_owned(),
-        });
+    if let Some(m) = joint.mimic() {
+        let leader = scene.get::<Joint>(m.leader).ok().map(Joint::name);
+        return Err(KinematicsError::mimic_is_not_set(joint.name(), leader));
     }
     let position = joint.checked_position(q)?;
     let local = joint.local_transform_at(&position);

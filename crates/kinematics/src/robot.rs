@@ -401,10 +401,11 @@ impl Robot {
     ) -> Result<(), KinematicsError> {
         let j = self.joint_info(joint)?;
         let Some(i) = j.q_index else {
-            return Err(KinematicsError::BadMimic {
-                joint: j.name.clone(),
-                reason: "a mimic joint follows its leader; set the leader instead".to_owned(),
-            });
+            let leader = j.mimic.and_then(|m| self.joints().get(m.leader));
+            return Err(KinematicsError::mimic_is_not_set(
+                &j.name,
+                leader.map(|l| l.name.as_str()),
+            ));
         };
         let n = j.kind.position_len();
         let mut v = values.to_vec();

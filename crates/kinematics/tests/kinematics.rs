@@ -197,10 +197,15 @@ fn scene_level_joint_setters_write_locals_and_follow_mimics() {
         kinematics::set_joint_position(&mut scene, upper, &[4.0]),
         Err(KinematicsError::OutOfLimits { .. })
     ));
-    assert!(matches!(
-        kinematics::set_joint_position(&mut scene, lower, &[0.0]),
-        Err(KinematicsError::BadMimic { .. })
-    ));
+    let refused = kinematics::set_joint_position(&mut scene, lower, &[0.0]).unwrap_err();
+    assert!(matches!(refused, KinematicsError::BadMimic { .. }));
+    // Issue 21: the refusal names the leader to set instead (both scene setters).
+    let leader = kinematics::set_joint_positions(&mut scene, &[(lower, &[0.0][..])]).unwrap_err();
+    for e in [refused, leader] {
+        let want = "set \"alpha\" instead";
+        assert!(e.to_string().contains(want), "{e}");
+    }
+    assert_eq!(kinematics::settable_joint_names(&scene), ["alpha"]);
     assert!(
         kinematics::set_joint_position(&mut scene, base, &[0.0]).is_err(),
         "no joint on the base"
