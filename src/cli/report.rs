@@ -69,7 +69,7 @@ impl Report {
         }
         let mut summary = summary;
         summary.insert("warnings".into(), json!(self.warnings));
-        let text = format!("{}\n", armature_loader::json::shortened(Value::Object(summary)));
+        let text = format!("{}\n", armature_loader::json::shortened(summary.into()));
         let mut out = std::io::stdout().lock();
         match out.write_all(text.as_bytes()).and_then(|()| out.flush()) {
             Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => {

@@ -215,7 +215,6 @@ pub fn open_device(adapter: &wgpu::Adapter) -> Result<(wgpu::Device, wgpu::Queue
 mod names {
     use super::{backend_names, device_type_name};
 
-
     #[test]
     fn backends_and_device_types_read_as_words() {
         assert_eq!(backend_names(wgpu::Backends::VULKAN), "Vulkan");
@@ -235,10 +234,19 @@ mod names {
         use wgpu::{Backend, DeviceType};
         let key = |t, b| (super::device_rank(t), super::backend_rank(b));
         assert!(key(DeviceType::Cpu, Backend::Vulkan) < key(DeviceType::Cpu, Backend::Gl));
-        assert!(key(DeviceType::IntegratedGpu, Backend::Gl) < key(DeviceType::Cpu, Backend::Vulkan));
-        assert!(key(DeviceType::DiscreteGpu, Backend::Vulkan) < key(DeviceType::DiscreteGpu, Backend::Gl));
+        assert!(
+            key(DeviceType::IntegratedGpu, Backend::Gl) < key(DeviceType::Cpu, Backend::Vulkan)
+        );
+        assert!(
+            key(DeviceType::DiscreteGpu, Backend::Vulkan)
+                < key(DeviceType::DiscreteGpu, Backend::Gl)
+        );
         let software = super::GpuOptions::software();
         assert!(software.software);
-        assert!(software.backends.contains(wgpu::Backends::VULKAN | wgpu::Backends::GL));
+        assert!(
+            software
+                .backends
+                .contains(wgpu::Backends::VULKAN | wgpu::Backends::GL)
+        );
     }
 }

@@ -120,7 +120,9 @@ pub(crate) fn write_skins(out: &mut impl std::io::Write, loaded: &Loaded) -> std
                     out.write_all(b",")?;
                 }
                 // As `to_json` writes an f32: its shortest form (`crate::json`).
-                let shortest = m.to_cols_array().map(|x| crate::json::shortest_f32(x.into()));
+                let shortest = m
+                    .to_cols_array()
+                    .map(|x| crate::json::shortest_f32(x.into()));
                 serde_json::to_writer(&mut *out, &shortest)?;
             }
             out.write_all(b"]")?;
