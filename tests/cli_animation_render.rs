@@ -385,7 +385,10 @@ fn a_failure_after_the_checks_leaves_no_file_and_keeps_an_existing_one() {
             "--software",
         ],
     ));
-    assert!(e.contains("--animation 3: the file has 1 animation"), "{e}");
+    assert!(
+        e.contains("--animation 3: out of range; the file has 1 animation"),
+        "{e}"
+    );
     assert!(outputs(d).is_empty(), "{:?}", outputs(d));
     std::fs::write(&gif, b"old").unwrap();
     armature_testdata::one_line_error(&armature(

@@ -125,6 +125,6 @@ fn render_draws_a_mesh_file_on_its_own() {
         return;
     }
     assert!(out.status.success(), "{err}");
-    assert!(err.contains("1 triangles"), "{err}");
+    assert!(err.contains("1 triangle,"), "{err}");
     assert!(png.is_file());
 }

@@ -38,12 +38,18 @@ pub enum LoadError {
     },
     /// The file's extension names no format this loader reads.
     #[error(
-        "unsupported file format {}: Armature reads .gltf, .glb, .ron and .urdf files",
+        "unsupported file format {}: Armature reads .gltf, .glb, .ron, .urdf, .xacro, MJCF .xml and the mesh files .stl, .obj and .dae",
         quote_input(extension, QUOTED_INPUT_CHARS)
     )]
     UnsupportedFormat {
         /// The extension (without the dot), or an empty string when there is none.
         extension: String,
+    },
+    /// The path names a folder, not a file.
+    #[error("{} is a folder, not a scene file: name a file in it (.gltf, .glb, .ron, .urdf, .xacro, .xml, .stl, .obj, .dae)", path.display())]
+    IsAFolder {
+        /// The folder.
+        path: PathBuf,
     },
     /// The bytes are neither a binary glTF (`glTF` magic) nor a JSON object.
     #[error("not a glTF file: {reason}")]

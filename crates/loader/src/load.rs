@@ -60,6 +60,11 @@ fn finite_worlds(loaded: Loaded) -> Result<Loaded> {
 }
 
 fn load_format(path: &Path, opts: &LoadOptions) -> Result<Loaded> {
+    if path.is_dir() {
+        return Err(LoadError::IsAFolder {
+            path: path.to_owned(),
+        });
+    }
     let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("");
     #[cfg(feature = "urdf")]
     if ext.eq_ignore_ascii_case("xacro") {

@@ -51,7 +51,7 @@ pub enum PoseError {
     #[error("the file has no animations")]
     NoAnimations,
     /// An animation index past the end.
-    #[error("animation {index}: the file has {count} animation(s): {available}")]
+    #[error("animation {index}: out of range; the file has {}: {available}", animations(*count))]
     NoSuchIndex {
         /// The index asked for.
         index: usize,
@@ -61,10 +61,12 @@ pub enum PoseError {
         available: String,
     },
     /// No animation has the name asked for.
-    #[error("animation {name:?}: no animation has that name; the file has {available}")]
+    #[error("animation {name:?}: no animation has that name; the file has {}: {available}", animations(*count))]
     NoSuchName {
         /// The name asked for.
         name: String,
+        /// How many animations the file has.
+        count: usize,
         /// The animations, `0 "walk", 1, …`.
         available: String,
     },
@@ -87,6 +89,14 @@ pub struct PoseInfo {
     pub time: f64,
     /// The clip's duration (its largest key time).
     pub duration: f32,
+}
+
+/// `1 animation`, `2 animations`.
+fn animations(count: usize) -> String {
+    match count {
+        1 => "1 animation".to_owned(),
+        n => format!("{n} animations"),
+    }
 }
 
 /// `0 "walk", 1, 2 "run"`: the clips by index and name, for messages.
@@ -122,6 +132,7 @@ impl Loaded {
             .position(|c| !c.name().is_empty() && c.name() == selector)
             .ok_or_else(|| PoseError::NoSuchName {
                 name: selector.to_owned(),
+                count: clips.len(),
                 available: available(clips),
             })
     }

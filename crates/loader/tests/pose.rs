@@ -34,12 +34,12 @@ fn choosing_a_clip_by_index_or_name() {
     );
     assert_eq!(
         e.to_string(),
-        "animation 1: the file has 1 animation(s): 0 \"move\""
+        "animation 1: out of range; the file has 1 animation: 0 \"move\""
     );
     let e = loaded.find_animation("walk").unwrap_err().to_string();
     assert_eq!(
         e,
-        "animation \"walk\": no animation has that name; the file has 0 \"move\""
+        "animation \"walk\": no animation has that name; the file has 1 animation: 0 \"move\""
     );
     let empty = load_bytes(br#"{"asset":{"version":"2.0"}}"#, &LoadOptions::default()).unwrap();
     assert_eq!(empty.find_animation("0"), Err(PoseError::NoAnimations));

@@ -302,6 +302,18 @@ impl<'a> Inspection<'a> {
     }
 }
 
+/// `1 mesh`, `2 meshes`: a count and its noun, singular for exactly one (for the lines
+/// the CLI and the tree print).
+///
+/// ```
+/// use armature_loader::inspect::count;
+/// assert_eq!(count(1, "draw call", "draw calls"), "1 draw call");
+/// assert_eq!(count(0, "mesh", "meshes"), "0 meshes");
+/// ```
+pub fn count(n: usize, one: &str, many: &str) -> String {
+    format!("{n} {}", if n == 1 { one } else { many })
+}
+
 /// `(x, y, z)` rounded to 5 decimals (in `f64`: a finite `f32` above ~3.4e33 would
 /// overflow to `inf` scaled by 1e5 in `f32`).
 fn fmt_v(v: &[f32]) -> String {
@@ -378,13 +390,13 @@ impl Inspection<'_> {
         };
         let _ = writeln!(
             s,
-            "{} ({}, {scene}, {} of {} nodes, {} meshes, {} materials)",
+            "{} ({}, {scene}, {} of {}, {}, {})",
             file,
             loaded.format,
             rows.len(),
-            loaded.nodes.source_len(),
-            loaded.meshes.len(),
-            loaded.materials.len()
+            count(loaded.nodes.source_len(), "node", "nodes"),
+            count(loaded.meshes.len(), "mesh", "meshes"),
+            count(loaded.materials.len(), "material", "materials")
         );
         // `open[d]`: at depth d a later sibling follows, so draw a vertical bar there.
         let mut open: Vec<bool> = Vec::new();
