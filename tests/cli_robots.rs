@@ -485,11 +485,7 @@ fn convert_urdf_to_gltf_stands_it_upright_unless_z_up_and_says_what_it_wrote() {
         assert!(out.status.success());
         let err = String::from_utf8_lossy(&out.stderr);
         let last = err.lines().last().unwrap_or("");
-        assert_eq!(
-            last,
-            format!("wrote {glb} (3 nodes, 1 meshes, 2 joints, 2 movable)"),
-            "{flags:?}"
-        );
+        assert_eq!(last, format!("wrote {glb} (3 nodes, 1 mesh)"), "{flags:?}");
         // The forearm lies 1 m above the base: +y in glTF, +z with --z-up.
         assert!(
             close(&fore_world(glb), &up, 1e-6),
@@ -553,7 +549,7 @@ fn mesh_files_open_on_their_own() {
         );
         assert!(
             String::from_utf8_lossy(&out.stderr)
-                .starts_with(&format!("wrote {glb} (1 nodes, 1 meshes"))
+                .starts_with(&format!("wrote {glb} (1 node, 1 mesh)"))
         );
         let doc = gltf_positions(&glb);
         let want: Vec<[f32; 3]> = if format == "collada" {

@@ -2,8 +2,8 @@
 //!
 //! Loads the input (as every subcommand does, [`super::load_args`]), sets `--joints`, and
 //! writes it with [`armature_loader::save`] (its docs say what is kept and what is a
-//! warning). On success one line on stderr says what was written: `wrote OUT (N nodes,
-//! M meshes, J joints, K movable)`; with `--json`, one JSON object on stdout instead
+//! warning). On success one line on stderr says what was written
+//! ([`armature_loader::save::summary`]); with `--json`, one JSON object on stdout instead
 //! ([`super::report`] has the rule for warnings). URDF is z-up (ROS), glTF y-up by
 //! definition: a URDF converted to glTF is loaded turned upright
 //! ([`armature_loader::LoadOptions::y_up`]); `--z-up` keeps the raw frame. RON output
@@ -11,8 +11,7 @@
 
 use std::path::{Path, PathBuf};
 
-use armature_kinematics::Joint;
-use armature_loader::{Format, Loaded, SaveOptions};
+use armature_loader::{Format, SaveOptions};
 
 use super::CliError;
 use super::report::{Report, file_size, format_key, input_summary};
@@ -74,7 +73,10 @@ pub fn run(args: Args) -> Result<(), CliError> {
     fields.insert("output".into(), args.output.display().to_string().into());
     fields.insert("output_format".into(), format_key(out_format).into());
     fields.insert("bytes".into(), file_size(&args.output).into());
-    report.finish(&summary(&args.output, &loaded), fields)
+    report.finish(
+        &armature_loader::save::summary(&args.output, &loaded),
+        fields,
+    )
 }
 
 fn is_xacro(input: &Path) -> bool {
@@ -100,6 +102,9 @@ fn write_xacro_expansion(args: &Args) -> Result<(), CliError> {
         Some(armature_loader::base_folder(&args.input)),
         &check,
     );
+    if armature_loader::save::same_file(&args.input, &args.output) {
+        return Err(armature_loader::SaveError::SameFile(args.input.clone()).into());
+    }
     std::fs::write(&args.output, &expansion.urdf)
         .map_err(|e| format!("cannot write {}: {e}", args.output.display()))?;
     let mut fields = serde_json::Map::new();
@@ -107,7 +112,7 @@ fn write_xacro_expansion(args: &Args) -> Result<(), CliError> {
         Ok(imported) => {
             let loaded = imported.into_loaded();
             fields = input_summary(Some(&args.input), &loaded);
-            summary(&args.output, &loaded)
+            armature_loader::save::summary(&args.output, &loaded)
         }
         Err(e) => {
             report.warn(format!("the expansion is not a URDF robot: {e}"));
@@ -120,22 +125,4 @@ fn write_xacro_expansion(args: &Args) -> Result<(), CliError> {
     fields.insert("bytes".into(), file_size(&args.output).into());
     fields.insert("files_read".into(), expansion.files.len().into());
     report.finish(&line, fields)
-}
-
-/// The line printed on success: what was written, and its node, mesh and joint counts.
-pub fn summary(output: &Path, loaded: &Loaded) -> String {
-    let scene = &loaded.scene;
-    let joints = scene.iter::<Joint>().count();
-    let movable = scene
-        .iter::<Joint>()
-        .filter(|(_, j)| j.kind().is_movable())
-        .count();
-    format!(
-        "wrote {} ({} nodes, {} meshes, {} joints, {} movable)",
-        output.display(),
-        scene.node_count(),
-        scene.assets.meshes.len(),
-        joints,
-        movable
-    )
 }

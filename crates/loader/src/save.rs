@@ -50,6 +50,18 @@ pub enum SaveError {
     /// Tagging the scene's meshes failed.
     #[error(transparent)]
     Scene(#[from] SceneError),
+    /// The output is the input file (the same file once links are resolved): writing it
+    /// would destroy what is being read.
+    #[error("{} is the input file: writing it would overwrite the scene being converted; choose another output", .0.display())]
+    SameFile(std::path::PathBuf),
+}
+
+/// Whether `a` and `b` name the same existing file (after resolving links and `..`).
+pub fn same_file(a: &Path, b: &Path) -> bool {
+    match (std::fs::canonicalize(a), std::fs::canonicalize(b)) {
+        (Ok(a), Ok(b)) => a == b,
+        _ => false,
+    }
 }
 
 /// The format `output`'s extension names: glTF, GLB or RON.
@@ -74,14 +86,19 @@ pub fn output_format(output: &Path) -> Result<Format, SaveError> {
 /// line each. glTF → RON tags the scene's mesh nodes with their glTF source.
 ///
 /// # Errors
-/// [`output_format`]'s, or the writer's.
+/// [`output_format`]'s, [`SaveError::SameFile`] when `output` is `input` (nothing is
+/// written then), or the writer's.
 pub fn save(
     loaded: &mut Loaded,
     input: Option<&Path>,
     output: &Path,
     options: &SaveOptions,
 ) -> Result<Vec<String>, SaveError> {
-    if output_format(output)? != Format::Ron {
+    let format = output_format(output)?;
+    if let Some(input) = input.filter(|i| same_file(i, output)) {
+        return Err(SaveError::SameFile(input.to_owned()));
+    }
+    if format != Format::Ron {
         return Ok(crate::gltf::write::write_with_animations(
             &loaded.scene,
             &loaded.animations,
@@ -116,6 +133,30 @@ pub fn save(
         output,
     )?);
     Ok(warnings)
+}
+
+/// The line `armature convert` prints on success: what was written to `output`, and its
+/// node, mesh and joint counts (no joints for glTF, which cannot hold them: [`save`]'s
+/// warnings say so), e.g. `wrote arm.ron (4 nodes, 1 mesh, 3 joints, 3 movable)`.
+pub fn summary(output: &Path, loaded: &Loaded) -> String {
+    use crate::inspect::count;
+    let scene = &loaded.scene;
+    let joints = scene.iter::<armature_kinematics::Joint>().count();
+    let movable = scene
+        .iter::<armature_kinematics::Joint>()
+        .filter(|(_, j)| j.kind().is_movable())
+        .count();
+    let gltf = matches!(output_format(output), Ok(Format::Gltf | Format::Glb));
+    let joints = match gltf {
+        true => String::new(),
+        false => format!(", {}, {movable} movable", count(joints, "joint", "joints")),
+    };
+    format!(
+        "wrote {} ({}, {}{joints})",
+        output.display(),
+        count(scene.node_count(), "node", "nodes"),
+        count(scene.assets.meshes.len(), "mesh", "meshes"),
+    )
 }
 
 /// Tags every mesh node with its mesh in the glTF file `rel` (relative to the output).

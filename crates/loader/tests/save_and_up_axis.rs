@@ -40,7 +40,7 @@ fn save_writes_gltf_and_ron_and_names_refused_outputs() {
     assert_eq!(
         warnings,
         [
-            "node 1: its joint is not written (glTF has no joints); the node keeps the joint's current pose as a fixed transform"
+            "1 joint is not written (glTF has no joints): each node keeps its joint's current pose as a fixed transform"
         ]
     );
     let back = load(&glb, &LoadOptions::default()).unwrap();

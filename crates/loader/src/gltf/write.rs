@@ -78,6 +78,8 @@ struct Builder {
     nodes: Vec<Value>,
     cameras: Vec<Value>,
     lights: Vec<Value>,
+    /// The joints glTF cannot hold, and how many of them are movable: one warning.
+    joints_dropped: (usize, usize),
     animations: Vec<Value>,
     skin_index: HashMap<armature_scenegraph::SkinId, usize>,
     skins: Vec<Value>,
@@ -410,10 +412,9 @@ impl Builder {
         self.node_mesh(&mut n, scene, id, i);
         self.node_weights(&mut n, scene, id, i);
         self.node_skin(&mut n, scene, id, i);
-        if scene.has::<armature_kinematics::Joint>(id).unwrap_or(false) {
-            self.warnings.push(format!(
-                "node {i}: its joint is not written (glTF has no joints); the node keeps the joint's current pose as a fixed transform"
-            ));
+        if let Ok(j) = scene.get::<armature_kinematics::Joint>(id) {
+            self.joints_dropped.0 += 1;
+            self.joints_dropped.1 += usize::from(j.kind().is_movable());
         }
         if let Ok(c) = scene.get::<Camera>(id) {
             n.insert("camera".into(), json!(self.cameras.len()));
@@ -531,6 +532,21 @@ impl Builder {
     /// The finished document: scene 0 with `roots`, every non-empty array, buffer 0
     /// (padded to 4 bytes) and the extensions used.
     fn finish(mut self, roots: Vec<usize>) -> Export {
+        if let (joints @ 1.., movable) = self.joints_dropped {
+            let (n, verb) = if joints == 1 {
+                ("joint", "is")
+            } else {
+                ("joints", "are")
+            };
+            let of = if movable > 0 {
+                format!(" ({movable} movable)")
+            } else {
+                String::new()
+            };
+            self.warnings.push(format!(
+                "{joints} {n}{of} {verb} not written (glTF has no joints): each node keeps its joint's current pose as a fixed transform"
+            ));
+        }
         let mut doc = json!({
             "asset": {"version": "2.0", "generator": concat!("Armature ", env!("CARGO_PKG_VERSION"))},
             "scene": 0,
