@@ -123,6 +123,16 @@ pub enum StillError {
     /// The renderer refused (no adapter, a size too large, out of memory, …).
     #[error(transparent)]
     Render(#[from] RenderError),
+    /// The scene draws nothing (no mesh of it loaded: the warnings say why): no blank image.
+    #[error("nothing to draw: the scene has no geometry (no mesh of it was loaded)")]
+    NothingToDraw,
+}
+
+/// `Ok` when the scene draws something, else [`StillError::NothingToDraw`].
+pub fn check_drawable(scene: &Scene) -> Result<(), StillError> {
+    scene_bounds(scene)
+        .map(drop)
+        .ok_or(StillError::NothingToDraw)
 }
 
 /// A headless renderer of `options`' size, samples, shading and adapter; the size is
@@ -191,6 +201,7 @@ pub fn render_pose(
     clip: Option<&mut ClipPose>,
     options: &StillOptions,
 ) -> Result<Still, StillError> {
+    check_drawable(scene)?;
     let mut framing = None;
     if let Some(clip) = clip {
         let time = options.time as f32;

@@ -61,7 +61,8 @@ fn size_of(p: &Path) -> u64 {
 
 /// A glTF file with two named scenes and two named cameras: scene "first" holds the
 /// node `a`; scene "second" holds `b` with the children `c` (camera "near") and `d`
-/// (camera "far").
+/// (camera "far"); `a` and `b` draw one triangle (a render with nothing to draw is an
+/// error).
 fn two_scene_gltf(dir: &Path) -> PathBuf {
     let path = dir.join("two_scenes.gltf");
     let text = r#"{
@@ -69,11 +70,17 @@ fn two_scene_gltf(dir: &Path) -> PathBuf {
       "scene": 0,
       "scenes": [{"name": "first", "nodes": [0]}, {"name": "second", "nodes": [1]}],
       "nodes": [
-        {"name": "a"},
-        {"name": "b", "children": [2, 3]},
+        {"name": "a", "mesh": 0},
+        {"name": "b", "mesh": 0, "children": [2, 3]},
         {"name": "c", "camera": 0, "translation": [0, 0, 5]},
         {"name": "d", "camera": 1, "translation": [0, 0, 9]}
       ],
+      "meshes": [{"primitives": [{"attributes": {"POSITION": 0}}]}],
+      "accessors": [{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3",
+                     "min": [0, 0, 0], "max": [1, 1, 0]}],
+      "bufferViews": [{"buffer": 0, "byteLength": 36}],
+      "buffers": [{"byteLength": 36,
+                   "uri": "data:application/octet-stream;base64,AAAAAAAAAAAAAAAAAACAPwAAAAAAAAAAAAAAAAAAgD8AAAAA"}],
       "cameras": [
         {"name": "near", "type": "perspective", "perspective": {"yfov": 0.8, "znear": 0.1}},
         {"name": "far", "type": "perspective", "perspective": {"yfov": 0.5, "znear": 0.1}}
@@ -375,7 +382,7 @@ fn convert_json_describes_what_was_written_and_scene_selects() {
     assert_eq!(v["output_format"], "gltf");
     assert_eq!(v["bytes"], size_of(&out_path));
     assert_eq!(v["node_count"], 3);
-    assert_eq!(v["mesh_count"], 0);
+    assert_eq!(v["mesh_count"], 1);
     assert_eq!(v["warnings"], serde_json::json!([]));
     // The file written holds scene "second": three nodes, two cameras.
     let written: Value =

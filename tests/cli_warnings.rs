@@ -96,7 +96,10 @@ fn warnings_of(args: &[&str]) -> Option<Vec<String>> {
         return None;
     }
     let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
-    assert!(out.status.success(), "{args:?}: {stderr}");
+    assert!(
+        out.status.success() || nothing_drawn(&stderr),
+        "{args:?}: {stderr}"
+    );
     let mut warnings = Vec::new();
     for line in stderr.lines() {
         if let Some(w) = line.strip_prefix("warning: ") {
@@ -104,10 +107,21 @@ fn warnings_of(args: &[&str]) -> Option<Vec<String>> {
             assert!(!w.trim().is_empty(), "{args:?}: an empty warning");
             warnings.push(w.to_owned());
         } else {
-            assert!(line.starts_with("wrote "), "{args:?}: stray line {line:?}");
+            assert!(
+                line.starts_with("wrote ") || nothing_drawn(line),
+                "{args:?}: stray line {line:?}"
+            );
         }
     }
     Some(warnings)
+}
+
+/// A render of a scene that draws nothing fails (issue 21) after its warnings: those
+/// files' warnings are still checked.
+fn nothing_drawn(stderr: &str) -> bool {
+    stderr
+        .lines()
+        .any(|l| l.starts_with("error: nothing to draw"))
 }
 
 /// `args` with `--quiet` succeeds and prints no warning (at most the `wrote …` line).
@@ -119,9 +133,14 @@ fn quiet(args: &[&str]) {
         return;
     }
     let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(out.status.success(), "{args:?}: {stderr}");
     assert!(
-        stderr.lines().all(|l| l.starts_with("wrote ")),
+        out.status.success() || nothing_drawn(&stderr),
+        "{args:?}: {stderr}"
+    );
+    assert!(
+        stderr
+            .lines()
+            .all(|l| l.starts_with("wrote ") || nothing_drawn(l)),
         "{args:?} prints more than the summary: {stderr}"
     );
 }
@@ -347,7 +366,7 @@ fn a_missing_ros_package_names_the_flag_and_the_environment_variable() {
     assert_eq!(warnings.len(), 1, "{stderr}");
     assert_readable(&["inspect", f], warnings[0]);
     for needle in [
-        "package \"nopkg\" not found",
+        "package `nopkg` not found",
         "--package nopkg=DIR",
         "ROS_PACKAGE_PATH",
     ] {

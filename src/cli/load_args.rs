@@ -1,12 +1,13 @@
 //! The loading flags every subcommand that reads a file shares: `--package NAME=DIR`
 //! (repeatable: where `package://NAME/…` mesh paths of a URDF resolve, beside
-//! `ROS_PACKAGE_PATH`), `--allow-outside-root`, `--scene N|NAME` and `--quiet` (no
-//! `warning:` lines).
+//! `ROS_PACKAGE_PATH`), `--allow-outside-root`, `--scene N|NAME`, `--quiet` (no
+//! `warning:` lines), and for URDF `--collada-up-axis` and `--collision`.
 
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
-use armature_loader::{Format, LoadOptions, Loaded, SceneSelection};
+use armature_loader::{ColladaUpAxis, Format, LoadOptions, Loaded, SceneSelection};
+use clap::builder::{PossibleValuesParser, TypedValueParser as _};
 
 use super::CliError;
 
@@ -31,6 +32,13 @@ pub struct LoadArgs {
     /// (repeatable; it wins over the file's `xacro:arg` default).
     #[arg(long = "xacro-arg", value_name = "NAME=VALUE", value_parser = parse_xacro_arg)]
     pub xacro_args: Vec<(String, String)>,
+    /// URDF: COLLADA meshes declaring a non-z up axis are drawn raw as in RViz (`rviz`) or
+    /// turned z-up as the COLLADA specification says (`honor`); both keep their unit.
+    #[arg(long, value_name = "rviz|honor", default_value = "rviz", value_parser = PossibleValuesParser::new(["rviz", "honor"]).map(|s| if s == "honor" { ColladaUpAxis::Honor } else { ColladaUpAxis::Rviz }))]
+    pub collada_up_axis: ColladaUpAxis,
+    /// URDF: draw each link's collision geometry instead of its visual geometry.
+    #[arg(long)]
+    pub collision: bool,
     /// `--qpos`, `--keyframe`, `--mjcf-groups` (MJCF models).
     #[command(flatten)]
     pub mjcf: MjcfArgs,
@@ -141,6 +149,8 @@ impl LoadArgs {
                 .unwrap_or_default(),
             allow_outside_root: self.allow_outside_root,
             y_up,
+            collada_up_axis: self.collada_up_axis,
+            collision: self.collision,
             ..LoadOptions::default()
         };
         opts.package_paths.extend(self.package_paths());

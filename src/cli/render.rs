@@ -201,6 +201,9 @@ pub fn parse_color(s: &str) -> Result<[u8; 3], String> {
 /// upright ([`LoadOptions::y_up`](armature_loader::LoadOptions::y_up)); `joints`
 /// (`--joints` JSON) is applied when given.
 ///
+/// Joints whose zero lies outside their limits start mid-range
+/// ([`armature_loader::joint_range`]); the second value names them.
+///
 /// # Errors
 /// The file cannot be loaded, has no such scene (the message names those it has), has no
 /// scenes but `--scene` was given, or `joints` is wrong.
@@ -209,17 +212,19 @@ pub fn load_with(
     flags: &LoadArgs,
     joints: Option<&str>,
     report: &mut Report,
-) -> Result<Loaded, CliError> {
+) -> Result<(Loaded, Vec<String>), CliError> {
     // The loader's errors name the file.
     let mut loaded = flags.load(file, true)?;
+    let centred = armature_loader::joint_range::start_mid_range(&mut loaded)?;
     report.warn_all(&loaded.warnings);
+    armature::still::check_drawable(&loaded.scene)?;
     flags.mjcf.pose(file, &mut loaded)?;
     super::load_args::upright_mjcf(&mut loaded);
     if let Some(j) = joints {
         super::joints::apply_json(&mut loaded.scene, j)?;
     }
     loaded.scene.update();
-    Ok(loaded)
+    Ok((loaded, centred))
 }
 
 /// What a run draws: one image, or an animation.
@@ -299,7 +304,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
     let (format, shot) = plan(&args)?;
     let mut report = Report::new(args.json, args.load.quiet);
     let file = PendingFile::create(&args.output)?;
-    let mut loaded = load_with(
+    let (mut loaded, centred) = load_with(
         args.file.as_deref(),
         &args.load,
         args.joints.as_deref(),
@@ -346,7 +351,9 @@ pub fn run(args: Args) -> Result<(), CliError> {
         json!(args.trajectory.as_ref().map(|p| p.display().to_string())),
     );
     summary.extend(written.fields);
-    report.finish(&written.line, summary)
+    summary.insert("joints_started_mid_range".into(), json!(centred));
+    let mid = armature_loader::joint_range::summary_note(&centred);
+    report.finish(&format!("{}{mid}", written.line), summary)
 }
 
 /// The summary's fields every output has.
@@ -392,10 +399,10 @@ fn still(
     file.commit()?;
     let (w, h) = args.size;
     let line = format!(
-        "wrote {} ({w}x{h}, {} draw calls, {} triangles, {})",
+        "wrote {} ({w}x{h}, {}, {}, {})",
         args.output.display(),
-        shot.stats.draw_calls,
-        shot.stats.triangles,
+        armature_loader::inspect::count(shot.stats.draw_calls, "draw call", "draw calls"),
+        armature_loader::inspect::count(shot.stats.triangles as usize, "triangle", "triangles"),
         shot.adapter,
     );
     let mut fields = output_fields(args, format, false);

@@ -740,12 +740,17 @@ pub fn run(args: Args) -> Result<(), CliError> {
         drop(PendingFile::create(path)?);
     }
     let mut report = super::report::Report::new(false, args.load.quiet);
-    let mut loaded = super::render::load_with(
+    let (mut loaded, centred) = super::render::load_with(
         args.file.as_deref(),
         &args.load,
         args.joints.as_deref(),
         &mut report,
     )?;
+    report.warn_all(
+        centred
+            .iter()
+            .map(|j| format!("{j}: its limits exclude 0 (mid-range)")),
+    );
     let mut animation = Animation::new(&loaded, args.animation.as_deref())?;
     if let Some(a) = animation.as_mut() {
         a.pose(&mut loaded.scene)?;
@@ -838,7 +843,8 @@ mod tests {
             None,
             &mut super::super::report::Report::new(false, true),
         )
-        .unwrap();
+        .unwrap()
+        .0;
         let hand = loaded.scene.find_by_name("hand").unwrap();
         let rest = loaded.scene.local(hand).unwrap().translation();
         let clip = |name: &str, to: Vec3| {

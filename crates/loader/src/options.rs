@@ -32,6 +32,24 @@ impl SceneSelection {
     }
 }
 
+/// How the COLLADA meshes of a URDF (or xacro) robot are turned, when they declare an up
+/// axis (`<up_axis>`) other than URDF's z: the CLI's `--collada-up-axis rviz|honor`.
+/// Both keep the file's `<unit>` scale; a mesh file opened on its own always honours
+/// both (glTF's y-up, metres).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum ColladaUpAxis {
+    /// Ignore the declared up axis and draw the raw coordinates, as RViz does (its mesh
+    /// loader drops the root rotation since 1.13.23): what robot descriptions are checked
+    /// against, and so what most of them need (the Kinova Mico meshes declare `Y_UP`
+    /// precisely because RViz ignores it, kinova-ros#49).
+    #[default]
+    Rviz,
+    /// Turn each mesh from its declared up axis to z-up, as the COLLADA specification,
+    /// OpenSceneGraph (gepetto-viewer) and Blender do: what meshes exported y-up without
+    /// that in mind need (example-robot-data's iCub).
+    Honor,
+}
+
 /// Upper bounds on what a file may make the loader allocate. Every declared size is
 /// checked against these (and against the data actually present) before anything is
 /// allocated, so a small hostile file cannot make the loader allocate gigabytes.
@@ -167,6 +185,14 @@ pub struct LoadOptions {
     /// CLI's `--mjcf-groups`). `None` (default): every group. Geoms of other groups
     /// keep their nodes but draw nothing.
     pub mjcf_groups: Option<Vec<i32>>,
+    /// How a URDF's COLLADA meshes that declare a non-z up axis are turned (default: as
+    /// RViz, raw coordinates); see [`ColladaUpAxis`].
+    pub collada_up_axis: ColladaUpAxis,
+    /// Draw each URDF link's collision geometry instead of its visual geometry (the
+    /// CLI's `--collision`, the first thing RViz and urdf-viz users toggle). Off by
+    /// default: visuals are drawn and collision meshes are not read (except for a link
+    /// whose visuals all fail to load, drawn with its collision geometry when that loads).
+    pub collision: bool,
 }
 
 impl LoadOptions {

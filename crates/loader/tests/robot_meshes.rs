@@ -64,8 +64,18 @@ fn collada_robots_draw_their_visuals_within_a_millimetre_of_yourdfpy() {
     for (name, entry) in fixture["robots"].as_object().unwrap() {
         let path = dir.join(entry["urdf"].as_str().unwrap());
         let mut robot = urdf::load(&path, &UrdfOptions::default()).unwrap();
-        // Every visual loads: no fallback to collision geometry, no warning.
-        assert!(robot.warnings.is_empty(), "{name}: {:#?}", robot.warnings);
+        // Every visual loads: no fallback to collision geometry, no warning but iCub's
+        // hint that its meshes declare Y_UP (drawn raw, as RViz and yourdfpy do).
+        let hints = usize::from(name == "icub");
+        assert_eq!(robot.warnings.len(), hints, "{name}: {:#?}", robot.warnings);
+        assert!(
+            robot
+                .warnings
+                .iter()
+                .all(|w| w.contains("--collada-up-axis honor")),
+            "{name}: {:#?}",
+            robot.warnings
+        );
         // The same triangles as trimesh (COLLADA polygons fanned into triangles).
         assert_eq!(
             triangles(&robot.scene),
@@ -99,8 +109,8 @@ fn collada_robots_draw_their_visuals_within_a_millimetre_of_yourdfpy() {
 }
 
 /// Romeo's collision meshes are missing from the samples: with the visuals loaded they
-/// are not needed; asked for (a URDF naming only them), each is reported as a missing
-/// file — the package resolved — with the flag that names a package folder.
+/// are not needed (nor told about, issue 21); drawn (`collision`), each is reported as a
+/// missing file — the package resolved — with the flag that names a package folder.
 #[test]
 fn a_missing_mesh_file_is_reported_as_missing_not_as_a_missing_package() {
     let Some(dir) = armature_testdata::urdf_samples() else {
@@ -108,18 +118,15 @@ fn a_missing_mesh_file_is_reported_as_missing_not_as_a_missing_package() {
     };
     let romeo = dir.join("romeo/robots/romeo_description/urdf");
     let text = std::fs::read_to_string(romeo.join("romeo.urdf")).unwrap();
-    // Drop the visuals, so the collision fallback tries the missing files.
-    let mut stripped = String::new();
-    let mut rest = text.as_str();
-    while let Some(i) = rest.find("<visual") {
-        stripped.push_str(&rest[..i]);
-        let end = rest[i..].find("</visual>").unwrap() + i + "</visual>".len();
-        // Keep an unloadable visual so the link falls back to its collision geometry.
-        stripped.push_str("<visual><geometry><mesh filename=\"x.unknown\"/></geometry></visual>");
-        rest = &rest[end..];
-    }
-    stripped.push_str(rest);
-    let robot = urdf::from_str(&stripped, Some(&romeo), &UrdfOptions::default()).unwrap();
+    let quiet = urdf::from_str(&text, Some(&romeo), &UrdfOptions::default()).unwrap();
+    assert!(
+        !quiet.warnings.iter().any(|w| w.contains("collision")),
+        "{:#?}",
+        quiet.warnings
+    );
+    let mut opts = UrdfOptions::default();
+    opts.load.collision = true;
+    let robot = urdf::from_str(&text, Some(&romeo), &opts).unwrap();
     let missing: Vec<&String> = robot
         .warnings
         .iter()

@@ -398,7 +398,8 @@ fn package_resolution_never_walks_above_the_root() {
     let r = urdf::load(&abs, &no_ros()).unwrap();
     assert_eq!(r.warnings.len(), 1, "{:?}", r.warnings);
     assert!(
-        r.warnings[0].contains("package \"anything\" not found inside the root folder"),
+        r.warnings[0]
+            .contains("1 mesh of package `anything` not found: pass --package anything=DIR"),
         "{:?}",
         r.warnings
     );

@@ -378,8 +378,9 @@ fn missing_meshes_and_unresolved_packages_are_warnings() {
     let dir = std::env::temp_dir();
     let r = urdf::from_str(text, Some(&dir), &UrdfOptions::default()).unwrap();
     assert_eq!(r.warnings.len(), 2, "{:?}", r.warnings);
-    assert!(r.warnings[0].contains("package \"nowhere\" not found"));
-    assert!(r.warnings[1].contains("missing.stl"));
+    // The missing file first, then (at the end, one line per package) the package.
+    assert!(r.warnings[0].contains("missing.stl"));
+    assert!(r.warnings[1].contains("1 mesh of package `nowhere` not found"));
     let mesh = &r.scene.assets.meshes[r.scene.get::<MeshRef>(r.root).unwrap().0];
     assert_eq!(mesh.primitives.len(), 1, "the box is still there");
     let mat = &r.scene.assets.materials[mesh.primitives[0].material.unwrap()];

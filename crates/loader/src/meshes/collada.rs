@@ -41,7 +41,7 @@ pub(super) fn read(
     let maps = doc.local_maps();
     let nodes = node_index(&doc);
     let root = match frame {
-        Frame::AsAuthored => Affine3A::IDENTITY,
+        Frame::Rviz => Affine3A::from_scale(Vec3::splat(unit_metres(&doc)?)),
         Frame::Specification => root_transform(&doc)?,
     };
     let mut walker = Walker {
@@ -96,6 +96,11 @@ pub(super) fn read(
         }
     }
     let mut read = walker.read;
+    read.up_axis = Some(match doc.asset.up_axis {
+        UpAxis::XUp => super::UpAxis::X,
+        UpAxis::YUp => super::UpAxis::Y,
+        UpAxis::ZUp => super::UpAxis::Z,
+    });
     if read.parts.len() > super::MERGE_ABOVE_PARTS {
         read.parts = super::merge_parts(read.parts)?;
     }
@@ -228,14 +233,20 @@ impl Lenient for Document {
     }
 }
 
-/// The root `<asset>`'s unit and up axis as a transform to y-up metres.
-fn root_transform(doc: &Document) -> Result<Affine3A, MeshError> {
+/// The root `<asset>`'s unit in metres (`<unit meter>`, 1 when absent).
+fn unit_metres(doc: &Document) -> Result<f32, MeshError> {
     let unit = doc.asset.unit.meter;
     if !(unit.is_finite() && unit > 0.0) {
         return Err(MeshError::Malformed(format!(
             "<unit meter=\"{unit}\">: the unit must be a positive number of metres"
         )));
     }
+    Ok(unit)
+}
+
+/// The root `<asset>`'s unit and up axis as a transform to y-up metres.
+fn root_transform(doc: &Document) -> Result<Affine3A, MeshError> {
+    let unit = unit_metres(doc)?;
     let up = match doc.asset.up_axis {
         UpAxis::YUp => Affine3A::IDENTITY,
         // Z up → Y up: (x, y, z) → (x, z, −y).

@@ -13,10 +13,13 @@
 //! A COLLADA file declares its up axis (`<up_axis>`) and its unit (`<unit meter>`) in
 //! its root `<asset>`. [`Frame::Specification`] honours both, as the COLLADA
 //! specification says (the result is y-up and in metres); it is used for a mesh file
-//! opened on its own. [`Frame::AsAuthored`] ignores both, as RViz does (it drops the
-//! root transformation, ros-visualization/rviz#1045) and with it ros3djs and
-//! yourdfpy/trimesh: robot descriptions are authored and checked against RViz, so every
-//! mesh inside a URDF is read this way. Node transforms are honoured in both.
+//! opened on its own. [`Frame::Rviz`] keeps the unit's scale but ignores the up axis, as
+//! RViz's mesh loader does since 1.13.23 (`buildMesh` decomposes assimp's root
+//! transformation, drops its rotation and keeps its scaling and position,
+//! ros-visualization/rviz#1685 and its fix-up): robot descriptions are authored and
+//! checked against RViz, so every mesh inside a URDF or MJCF model is read this way, and
+//! [`MeshRead::up_axis`] says what the file declared, for the URDF importer's
+//! [`ColladaUpAxis`](crate::ColladaUpAxis) policy. Node transforms are honoured in both.
 //!
 //! # Trust
 //!
@@ -78,8 +81,9 @@ impl MeshFormat {
 /// How a COLLADA file's root `<up_axis>` and `<unit>` are read (see the module docs).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Frame {
-    /// Ignore both, as RViz does: the raw coordinates (meshes inside a URDF).
-    AsAuthored,
+    /// Keep the unit's scale, ignore the up axis, as RViz does: the raw coordinates in
+    /// metres (meshes inside a URDF).
+    Rviz,
     /// Honour both, as the COLLADA specification says: y-up, metres (a mesh file
     /// opened on its own).
     Specification,
@@ -105,6 +109,48 @@ pub struct MeshRead {
     /// Problems that did not stop the read (an unsupported transform, a texture not
     /// loaded, an external reference not followed).
     pub warnings: Vec<String>,
+    /// The up axis a COLLADA file declares (`<up_axis>`, Y when absent); `None` for STL
+    /// and OBJ, which declare none.
+    pub up_axis: Option<UpAxis>,
+}
+
+/// A COLLADA file's declared up axis.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum UpAxis {
+    /// `X_UP`.
+    X,
+    /// `Y_UP` (COLLADA's default).
+    Y,
+    /// `Z_UP`, as URDF and ROS.
+    Z,
+}
+
+impl UpAxis {
+    /// The name the file writes: `X_UP`, `Y_UP`, `Z_UP`.
+    pub fn name(self) -> &'static str {
+        match self {
+            UpAxis::X => "X_UP",
+            UpAxis::Y => "Y_UP",
+            UpAxis::Z => "Z_UP",
+        }
+    }
+
+    /// The rotation from a file declaring this up axis to a z-up frame (URDF's), by the
+    /// COLLADA specification's axes: Y_UP has +x right, +y up, +z toward the viewer
+    /// (z-up: +x right, +z up, −y toward the viewer), so `(x, y, z) → (x, −z, y)`,
+    /// `Rx(90°)`; X_UP has −y right, +x up, +z toward the viewer, so
+    /// `(x, y, z) → (−y, −z, x)`; Z_UP is the identity.
+    pub fn to_z_up(self) -> Affine3A {
+        use std::f32::consts::FRAC_PI_2;
+        match self {
+            UpAxis::Z => Affine3A::IDENTITY,
+            UpAxis::Y => Affine3A::from_rotation_x(FRAC_PI_2),
+            // X up → Y up is Rz(90°): (x, y, z) → (−y, x, z); then Y up → Z up.
+            UpAxis::X => {
+                Affine3A::from_rotation_x(FRAC_PI_2) * Affine3A::from_rotation_z(FRAC_PI_2)
+            }
+        }
+    }
 }
 
 /// Why a mesh file gave no parts.

@@ -36,7 +36,7 @@ pub struct PartSource {
 pub enum PartGeometry {
     /// A built-in shape.
     Shape(Shape),
-    /// An STL, OBJ or COLLADA file (COLLADA read as RViz does, [`Frame::AsAuthored`]).
+    /// An STL, OBJ or COLLADA file (COLLADA read as RViz does, [`Frame::Rviz`]).
     File {
         /// The file, resolved (canonical).
         path: PathBuf,
@@ -63,7 +63,7 @@ pub(crate) fn read_file(path: &Path, session: &Session) -> Result<MeshRead, Load
         &bytes,
         path,
         format,
-        Frame::AsAuthored,
+        Frame::Rviz,
         &session.budget,
         session.limits.max_xml_depth,
         &mut open,

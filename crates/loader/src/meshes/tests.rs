@@ -56,11 +56,11 @@ fn binary_stl(tris: &[[[f32; 3]; 3]]) -> Vec<u8> {
 
 #[test]
 fn ascii_and_binary_stl_give_the_same_triangle() {
-    let a = read_as(ASCII_STL.as_bytes(), "t.stl", Frame::AsAuthored).unwrap();
+    let a = read_as(ASCII_STL.as_bytes(), "t.stl", Frame::Rviz).unwrap();
     let b = read_as(
         &binary_stl(&[[[0., 0., 0.], [1., 0., 0.], [0., 2., 0.]]]),
         "t.stl",
-        Frame::AsAuthored,
+        Frame::Rviz,
     )
     .unwrap();
     for r in [&a, &b] {
@@ -79,7 +79,7 @@ fn ascii_and_binary_stl_give_the_same_triangle() {
 fn a_binary_stl_whose_header_starts_with_solid_is_read_as_binary() {
     let mut b = binary_stl(&[[[0., 0., 0.], [1., 0., 0.], [0., 2., 0.]]]);
     b[..11].copy_from_slice(b"solid part ");
-    let r = read_as(&b, "t.stl", Frame::AsAuthored).unwrap();
+    let r = read_as(&b, "t.stl", Frame::Rviz).unwrap();
     assert_eq!(
         placed(&r),
         vec![Vec3::ZERO, Vec3::X, Vec3::new(0.0, 2.0, 0.0)]
@@ -91,7 +91,7 @@ fn a_truncated_binary_stl_is_malformed() {
     let mut b = binary_stl(&[[[0., 0., 0.], [1., 0., 0.], [0., 2., 0.]]]);
     b.truncate(100);
     assert!(matches!(
-        read_as(&b, "t.stl", Frame::AsAuthored),
+        read_as(&b, "t.stl", Frame::Rviz),
         Err(MeshError::Malformed(_))
     ));
 }
@@ -109,7 +109,7 @@ fn obj_parts_take_their_mtl_colours_through_the_open_callback() {
         obj,
         Path::new("dir/part.obj"),
         MeshFormat::Obj,
-        Frame::AsAuthored,
+        Frame::Rviz,
         &Budget::new(1 << 30),
         256,
         &mut open,
@@ -137,7 +137,7 @@ fn an_obj_whose_mtl_is_refused_is_refused() {
         obj,
         Path::new("dir/part.obj"),
         MeshFormat::Obj,
-        Frame::AsAuthored,
+        Frame::Rviz,
         &Budget::new(1 << 30),
         256,
         &mut open,
@@ -198,7 +198,7 @@ fn close(a: Vec3, b: Vec3) -> bool {
 
 #[test]
 fn collada_nodes_place_each_instance_and_groups_keep_their_materials() {
-    let r = read_as(dae("Z_UP", "0.01").as_bytes(), "d.dae", Frame::AsAuthored).unwrap();
+    let r = read_as(dae("Z_UP", "0.01").as_bytes(), "d.dae", Frame::Rviz).unwrap();
     // Two instances × two groups.
     assert_eq!(r.parts.len(), 4);
     let colors: Vec<Option<glam::Vec4>> = r
@@ -219,7 +219,8 @@ fn collada_nodes_place_each_instance_and_groups_keep_their_materials() {
         r.parts[0].material.as_ref().unwrap().name.as_deref(),
         Some("Red")
     );
-    // Under the parent: Rz(90°) then +10 x: (1,0,0) → (10,1,0); (0,1,0) → (9,0,0).
+    // Under the parent: Rz(90°) then +10 x: (1,0,0) → (10,1,0); (0,1,0) → (9,0,0);
+    // then the file's unit, centimetres (as RViz, the unit is kept; the up axis is not).
     let p = &r.parts[0];
     let world: Vec<Vec3> = p
         .primitive
@@ -227,37 +228,61 @@ fn collada_nodes_place_each_instance_and_groups_keep_their_materials() {
         .iter()
         .map(|v| p.placement.transform_point3(*v))
         .collect();
-    assert!(close(world[0], Vec3::new(10., 0., 0.)));
-    assert!(close(world[1], Vec3::new(10., 1., 0.)));
-    assert!(close(world[2], Vec3::new(9., 0., 0.)));
+    assert!(close(world[0], Vec3::new(10., 0., 0.) * 0.01));
+    assert!(close(world[1], Vec3::new(10., 1., 0.) * 0.01));
+    assert!(close(world[2], Vec3::new(9., 0., 0.) * 0.01));
     // The matrix is written row by row: scale 2, then +5 y.
     let p = &r.parts[3];
     let v = p.placement.transform_point3(p.primitive.positions[2]);
-    assert!(close(v, Vec3::new(0., 5., 2.)), "{v}");
+    assert!(close(v, Vec3::new(0., 5., 2.) * 0.01), "{v}");
+    assert_eq!(r.up_axis, Some(UpAxis::Z));
 }
 
 #[test]
-fn collada_unit_and_up_axis_are_ignored_as_authored_and_honoured_by_the_specification() {
+fn collada_unit_is_kept_as_rviz_keeps_it_and_the_up_axis_honoured_by_the_specification() {
     let text = dae("Z_UP", "0.01");
-    let raw = placed(&read_as(text.as_bytes(), "d.dae", Frame::AsAuthored).unwrap());
+    let raw = placed(&read_as(text.as_bytes(), "d.dae", Frame::Rviz).unwrap());
     let spec = placed(&read_as(text.as_bytes(), "d.dae", Frame::Specification).unwrap());
+    let unscaled = placed(&read_as(dae("Z_UP", "1").as_bytes(), "d.dae", Frame::Rviz).unwrap());
     assert_eq!(raw.len(), spec.len());
-    for (r, s) in raw.iter().zip(&spec) {
-        // Centimetres to metres, z up to y up: (x, y, z) → (x, z, −y) / 100.
-        let want = Vec3::new(r.x, r.z, -r.y) * 0.01;
+    for ((r, s), u) in raw.iter().zip(&spec).zip(&unscaled) {
+        // RViz: centimetres to metres, the axes as written.
+        assert!(close(*r, *u * 0.01), "{r} vs {u}");
+        // The specification: z up to y up too: (x, y, z) → (x, z, −y).
+        let want = Vec3::new(r.x, r.z, -r.y);
         assert!(close(*s, want), "{s} vs {want}");
     }
     let y_up =
         placed(&read_as(dae("Y_UP", "1").as_bytes(), "d.dae", Frame::Specification).unwrap());
-    let y_raw = placed(&read_as(dae("Y_UP", "1").as_bytes(), "d.dae", Frame::AsAuthored).unwrap());
+    let y_raw = placed(&read_as(dae("Y_UP", "1").as_bytes(), "d.dae", Frame::Rviz).unwrap());
     assert_eq!(y_up, y_raw);
+}
+
+/// The turn `--collada-up-axis honor` gives a mesh inside a URDF, by the COLLADA
+/// specification's axes: Y_UP's up (+y) becomes +z and its viewer axis (+z) −y; X_UP's
+/// up (+x) becomes +z and its right (−y) +x.
+#[test]
+fn declared_up_axes_turn_to_z_up() {
+    let y = UpAxis::Y.to_z_up();
+    assert!(close(y.transform_vector3(Vec3::Y), Vec3::Z));
+    assert!(close(y.transform_vector3(Vec3::Z), -Vec3::Y));
+    assert!(close(y.transform_vector3(Vec3::X), Vec3::X));
+    let x = UpAxis::X.to_z_up();
+    assert!(close(x.transform_vector3(Vec3::X), Vec3::Z));
+    assert!(close(x.transform_vector3(-Vec3::Y), Vec3::X));
+    assert!(close(x.transform_vector3(Vec3::Z), -Vec3::Y));
+    assert_eq!(UpAxis::Z.to_z_up(), glam::Affine3A::IDENTITY);
+    let read = read_as(dae("Y_UP", "1").as_bytes(), "d.dae", Frame::Rviz).unwrap();
+    assert_eq!(read.up_axis.map(UpAxis::name), Some("Y_UP"));
+    let stl = read_as(ASCII_STL.as_bytes(), "t.stl", Frame::Rviz).unwrap();
+    assert_eq!(stl.up_axis, None);
 }
 
 #[test]
 fn collada_1_4_0_reads_like_1_4_1() {
     let text = dae("Y_UP", "1").replace("version=\"1.4.1\"", "version=\"1.4.0\"");
     assert_eq!(
-        read_as(text.as_bytes(), "d.dae", Frame::AsAuthored)
+        read_as(text.as_bytes(), "d.dae", Frame::Rviz)
             .unwrap()
             .parts
             .len(),
@@ -269,14 +294,14 @@ fn collada_1_4_0_reads_like_1_4_1() {
 fn collada_bad_indices_and_cycles_are_malformed_not_panics() {
     let text = dae("Y_UP", "1").replace("<p>0 1 2</p>", "<p>0 1 9</p>");
     assert!(matches!(
-        read_as(text.as_bytes(), "d.dae", Frame::AsAuthored),
+        read_as(text.as_bytes(), "d.dae", Frame::Rviz),
         Err(MeshError::Malformed(m)) if m.contains("index 9")
     ));
     let cyclic = dae("Y_UP", "1").replace(
         r##"<node id="scaled">"##,
         r##"<node id="loop"><instance_node url="#loop"/></node><node id="scaled">"##,
     );
-    let r = read_as(cyclic.as_bytes(), "d.dae", Frame::AsAuthored);
+    let r = read_as(cyclic.as_bytes(), "d.dae", Frame::Rviz);
     assert!(matches!(
         r,
         Err(MeshError::Malformed(m)) if m.contains("instance_node")
@@ -287,7 +312,7 @@ fn collada_bad_indices_and_cycles_are_malformed_not_panics() {
         "</a>".repeat(300)
     );
     assert!(matches!(
-        read_as(deep.as_bytes(), "d.dae", Frame::AsAuthored),
+        read_as(deep.as_bytes(), "d.dae", Frame::Rviz),
         Err(MeshError::Malformed(_))
     ));
 }
@@ -299,7 +324,7 @@ fn the_budget_is_checked_before_parsing_and_building() {
         text.as_bytes(),
         Path::new("d.dae"),
         MeshFormat::Collada,
-        Frame::AsAuthored,
+        Frame::Rviz,
         &Budget::new(1000),
         256,
         &mut no_nested,

@@ -27,6 +27,7 @@ pub(super) fn stl(bytes: &[u8], path: &Path, budget: &Budget) -> Result<MeshRead
     parts(scene, path, budget, false).map(|parts| MeshRead {
         parts,
         warnings: Vec::new(),
+        up_axis: None,
     })
 }
 
@@ -73,7 +74,11 @@ pub(super) fn obj(
         return Err(MeshError::Refused(e));
     }
     let scene = scene.map_err(|e| MeshError::Malformed(format!("not a valid OBJ file: {e}")))?;
-    parts(scene, path, budget, true).map(|parts| MeshRead { parts, warnings })
+    parts(scene, path, budget, true).map(|parts| MeshRead {
+        parts,
+        warnings,
+        up_axis: None,
+    })
 }
 
 /// mesh-loader's meshes as parts (its `materials[i]` belongs to `meshes[i]`). Faces

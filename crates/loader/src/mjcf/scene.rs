@@ -471,7 +471,7 @@ impl<'a> Builder<'a> {
             &bytes,
             &path,
             format,
-            Frame::AsAuthored,
+            Frame::Rviz,
             &session.budget,
             session.limits.max_xml_depth,
             &mut open,

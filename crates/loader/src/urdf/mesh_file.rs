@@ -1,7 +1,7 @@
 //! The mesh files a URDF names (`<mesh filename=…>`): resolved through the load's trust
 //! policy, read with the load's size limits, and charged to its memory budget — STL,
 //! OBJ and COLLADA through [`crate::meshes`] (COLLADA as RViz reads it:
-//! [`Frame::AsAuthored`]), glTF with this crate's loader (under the same session).
+//! [`Frame::Rviz`], its declared up axis reported for the importer's policy), glTF with this crate's loader (under the same session).
 
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
@@ -10,7 +10,7 @@ use armature_scenegraph::{MeshRef, Primitive, Scene};
 use glam::Affine3A;
 
 use crate::asset_copy::AssetCopier;
-use crate::meshes::{self, Frame, MeshError, MeshFormat};
+use crate::meshes::{self, Frame, MeshError, MeshFormat, UpAxis};
 use crate::trust::{ReadError, Session, TrustError};
 use crate::{LoadError, LoadOptions};
 
@@ -18,6 +18,9 @@ use crate::{LoadError, LoadOptions};
 pub(super) enum Failure {
     /// Not found, unreadable or unsupported: skipped with this warning.
     Skip(String),
+    /// Its package (this name) is found nowhere: skipped, and counted for one warning
+    /// per package.
+    NoPackage(String),
     /// Refused by the trust rules, over a limit, or over the budget: an error.
     Refuse(LoadError),
 }
@@ -35,6 +38,8 @@ pub(super) struct MeshFiles<'a> {
     /// The import's warnings: what a mesh file's reader reported (a missing material
     /// library, a dropped glTF feature), once per file, named by the file's path.
     pub warnings: &'a mut Vec<String>,
+    /// The up axis each COLLADA file read declares, by canonical path.
+    pub up_axes: &'a mut HashMap<PathBuf, UpAxis>,
 }
 
 /// Errors the trust rules and limits raise are errors, everything else a warning.
@@ -55,15 +60,17 @@ impl MeshFiles<'_> {
     }
 
     /// The primitives of the mesh `filename` (as written in the URDF, whose folder is
-    /// `base`), each with its transform inside the file.
+    /// `base`), each with its transform inside the file, and the up axis the file
+    /// declares (COLLADA only).
     pub(crate) fn load(
         &mut self,
         filename: &str,
         base: Option<&Path>,
-    ) -> Result<Vec<(Primitive, Affine3A)>, Failure> {
+    ) -> Result<(Vec<(Primitive, Affine3A)>, Option<UpAxis>), Failure> {
         let path = match self.session.policy.resolve_path(filename, base) {
             Ok(p) => p,
-            Err(e @ (TrustError::PackageNotFound { .. } | TrustError::NoBaseFolder { .. })) => {
+            Err(TrustError::PackageNotFound { name, .. }) => return Err(Failure::NoPackage(name)),
+            Err(e @ TrustError::NoBaseFolder { .. }) => {
                 return Err(Failure::Skip(format!(
                     "cannot resolve mesh {filename:?}: {e}"
                 )));
@@ -76,10 +83,11 @@ impl MeshFiles<'_> {
             .unwrap_or("")
             .to_ascii_lowercase();
         if let Some(format) = MeshFormat::from_extension(&ext) {
-            return self.mesh(filename, &path, format);
+            let prims = self.mesh(filename, &path, format)?;
+            return Ok((prims, self.up_axes.get(&path).copied()));
         }
         match ext.as_str() {
-            "gltf" | "glb" => self.gltf(&path),
+            "gltf" | "glb" => self.gltf(&path).map(|prims| (prims, None)),
             other => Err(Failure::Skip(format!(
                 "mesh format {other:?} of {} is not supported (STL, OBJ, COLLADA and glTF are)",
                 path.display()
@@ -125,7 +133,7 @@ impl MeshFiles<'_> {
             &bytes,
             path,
             format,
-            Frame::AsAuthored,
+            Frame::Rviz,
             budget,
             self.session.limits.max_xml_depth,
             &mut open,
@@ -142,6 +150,9 @@ impl MeshFiles<'_> {
         })?;
         for w in &read.warnings {
             self.warn(format!("{} mesh {}: {w}", format.name(), path.display()));
+        }
+        if let Some(up) = read.up_axis {
+            self.up_axes.insert(path.to_owned(), up);
         }
         let mut out = Vec::with_capacity(read.parts.len());
         for part in read.parts {

@@ -17,17 +17,22 @@
 //! capsules become [`Shape`] meshes; mesh files are read by [`crate::meshes`] (`.stl`
 //! binary or ASCII, Wavefront `.obj` with its materials, COLLADA `.dae` with its node
 //! hierarchy, transforms and per-material colours) and `.gltf`/`.glb` files by this
-//! crate's glTF loader. COLLADA meshes are read as RViz reads them: the root `<up_axis>`
-//! and `<unit>` are ignored (RViz drops the root transformation,
-//! ros-visualization/rviz#1045; robot descriptions are authored against it, and
-//! yourdfpy/trimesh read raw coordinates too), node transforms are honoured. A part with
-//! a material of its own keeps it; the URDF `<material>` colours the others (as RViz).
+//! crate's glTF loader. COLLADA meshes are read as RViz reads them (its mesh loader
+//! since 1.13.23): the root `<unit>` scale is kept, the root `<up_axis>` rotation dropped
+//! (robot descriptions are authored against RViz), node transforms are honoured;
+//! [`LoadOptions::collada_up_axis`](crate::LoadOptions::collada_up_axis) `Honor` turns
+//! each mesh from its declared up axis to z-up instead, and under the default one warning
+//! counts the meshes that declare another axis than z and names `--collada-up-axis`. A
+//! part with a material of its own keeps it; the URDF `<material>` colours the others
+//! (as RViz). With [`LoadOptions::collision`](crate::LoadOptions::collision) each link
+//! draws its collision geometry instead of its visuals.
 //! Geometry that cannot be loaded (an unknown format, a malformed or missing file) is
-//! skipped with a warning in [`Imported::warnings`]; a mesh
+//! skipped with a warning in [`Imported::warnings`] (the meshes of a package found
+//! nowhere in one warning per package); a mesh
 //! the trust rules refuse, or one over a limit or the memory budget, is an error
 //! ([`UrdfError::Mesh`]). A link whose visual geometry all failed to load is drawn with its collision
-//! geometry instead (when that loads), with a warning; otherwise collision geometry and
-//! inertia are not loaded.
+//! geometry instead (when that loads), with a warning; otherwise collision geometry (unless
+//! drawn) and inertia are not loaded, and collision meshes that fail to load are not told.
 //!
 //! Mesh files follow the trust policy every format shares. The trust root of a URDF is
 //! its package: the nearest folder at or above the file's holding a `package.xml`, else
@@ -292,11 +297,19 @@ fn import(
         joints: HashMap::new(),
         root_nodes: Vec::new(),
         warnings: Vec::new(),
+        up_axes: HashMap::new(),
+        skipped: Skipped::default(),
+        quiet_failures: false,
     };
     b.spawn_links(&tree)?;
+    b.skipped
+        .summarise(opts.load.collada_up_axis, &mut b.warnings);
     b.wire_mimics()?;
     kinematics::apply_joints(&mut b.scene).map_err(|e| b.kinematics_error(e))?;
     b.scene.update();
+    let outside = crate::joint_range::zero_outside_limits(&b.scene);
+    b.warnings
+        .extend(outside.iter().map(crate::joint_range::warning));
     Ok(Imported {
         scene: b.scene,
         name: robot.name.clone(),
@@ -405,6 +418,52 @@ struct Builder<'a> {
     /// The root links' nodes, in file order.
     root_nodes: Vec<NodeId>,
     warnings: Vec<String>,
+    /// The up axis each COLLADA file read declares, by canonical path.
+    up_axes: HashMap<PathBuf, crate::meshes::UpAxis>,
+    /// What is told once for the whole robot rather than per mesh.
+    skipped: Skipped,
+    /// Meshes that fail to load are not told (the collision geometry tried for a link
+    /// whose visuals all failed: it is drawn only when it loads).
+    quiet_failures: bool,
+}
+
+/// What the import tells in one line each at the end instead of once per mesh: the
+/// meshes of each package that was found nowhere, and the COLLADA meshes whose declared
+/// up axis is not URDF's z (by axis).
+#[derive(Default)]
+struct Skipped {
+    /// Package name → how many meshes of it were skipped.
+    packages: std::collections::BTreeMap<String, usize>,
+    /// Declared up axis (not z) → how many drawn meshes declare it.
+    up_axes: std::collections::BTreeMap<&'static str, usize>,
+}
+
+impl Skipped {
+    /// The summary lines, added to `warnings`.
+    fn summarise(&self, policy: crate::ColladaUpAxis, warnings: &mut Vec<String>) {
+        for (name, &n) in &self.packages {
+            let meshes = if n == 1 {
+                "1 mesh"
+            } else {
+                &format!("{n} meshes")
+            };
+            warnings.push(format!(
+                "{meshes} of package `{name}` not found: pass --package {name}=DIR or set ROS_PACKAGE_PATH"
+            ));
+        }
+        if policy == crate::ColladaUpAxis::Rviz {
+            for (axis, &n) in &self.up_axes {
+                let (meshes, verb) = if n == 1 {
+                    ("1 COLLADA mesh", "declares")
+                } else {
+                    (&*format!("{n} COLLADA meshes"), "declare")
+                };
+                warnings.push(format!(
+                    "{meshes} {verb} {axis}, ignored as RViz ignores it (raw coordinates); if the robot looks broken apart, try --collada-up-axis honor"
+                ));
+            }
+        }
+    }
 }
 
 impl Builder<'_> {
@@ -628,14 +687,32 @@ impl Builder<'_> {
         let mut primitives = Vec::new();
         // Where the mesh comes from, part by part (`None` once a part cannot be named).
         let mut sources = Some(Vec::new());
-        for (vi, v) in link.visual.iter().enumerate() {
-            let origin = pose(&v.origin).to_affine();
-            let material = self.material(v.material.as_ref(), &link.name);
-            let what = format!("link {:?} visual {vi}", link.name);
-            let (prims, fix) = self.geometry(&v.geometry, &link.name, &what)?;
+        // What is drawn: the visual elements, or with `collision` the collision ones.
+        let drawn: Vec<(
+            &urdf_rs::Pose,
+            &urdf_rs::Geometry,
+            Option<&urdf_rs::Material>,
+        )> = if self.opts.load.collision {
+            let c = link.collision.iter();
+            c.map(|c| (&c.origin, &c.geometry, None)).collect()
+        } else {
+            let v = link.visual.iter();
+            v.map(|v| (&v.origin, &v.geometry, v.material.as_ref()))
+                .collect()
+        };
+        let kind = if self.opts.load.collision {
+            "collision"
+        } else {
+            "visual"
+        };
+        for (vi, (origin, geometry, material)) in drawn.into_iter().enumerate() {
+            let origin = pose(origin).to_affine();
+            let material = self.material(material, &link.name);
+            let what = format!("link {:?} {kind} {vi}", link.name);
+            let (prims, fix) = self.geometry(geometry, &link.name, &what)?;
             let m = origin * fix;
             if !prims.is_empty() {
-                self.record_part(&mut sources, &v.geometry, m, material);
+                self.record_part(&mut sources, geometry, m, material);
             }
             for (mut p, local) in prims {
                 p.bake(m * local);
@@ -648,8 +725,11 @@ impl Builder<'_> {
             }
         }
         // A link whose visual geometry all failed to load (typically COLLADA) is drawn with
-        // its collision geometry, when that loads, so the robot is not invisible.
-        if primitives.is_empty() && !link.visual.is_empty() && !link.collision.is_empty() {
+        // its collision geometry, when that loads, so the robot is not invisible; what
+        // fails to load of it is not drawn, so not told either.
+        let fallback = !self.opts.load.collision && !link.visual.is_empty();
+        if primitives.is_empty() && fallback && !link.collision.is_empty() {
+            self.quiet_failures = true;
             for (ci, c) in link.collision.iter().enumerate() {
                 let what = format!("link {:?} collision {ci}", link.name);
                 let (prims, fix) = self.geometry(&c.geometry, &link.name, &what)?;
@@ -662,6 +742,7 @@ impl Builder<'_> {
                     primitives.push(p);
                 }
             }
+            self.quiet_failures = false;
             if !primitives.is_empty() {
                 self.warnings.push(format!(
                     "link {:?}: no visual geometry could be loaded; its collision geometry is drawn instead",
@@ -742,8 +823,16 @@ impl Builder<'_> {
             let urdf_rs::Geometry::Mesh { filename, scale } = geometry else {
                 return Ok((Vec::new(), Affine3A::IDENTITY));
             };
-            let prims = self.mesh_file(filename, link, what)?;
-            return Ok((prims, mesh_scale(scale)));
+            let (prims, up) = self.mesh_file(filename, link, what)?;
+            let up = up.filter(|&u| u != crate::meshes::UpAxis::Z && !prims.is_empty());
+            let turn = match (up, self.opts.load.collada_up_axis) {
+                (Some(u), crate::ColladaUpAxis::Honor) => u.to_z_up(),
+                _ => Affine3A::IDENTITY,
+            };
+            if let Some(u) = up {
+                *self.skipped.up_axes.entry(u.name()).or_default() += 1;
+            }
+            return Ok((prims, mesh_scale(scale) * turn));
         };
         Ok((self.shape(shape, link, what)?, fix))
     }
@@ -781,19 +870,28 @@ impl Builder<'_> {
         filename: &str,
         link: &str,
         what: &str,
-    ) -> Result<Vec<(Primitive, Affine3A)>, UrdfError> {
+    ) -> Result<(Vec<(Primitive, Affine3A)>, Option<crate::meshes::UpAxis>), UrdfError> {
         let mut files = mesh_file::MeshFiles {
             session: self.session,
             options: &self.opts.load,
             mesh_cache: &mut self.mesh_cache,
             scene: &mut self.scene,
             warnings: &mut self.warnings,
+            up_axes: &mut self.up_axes,
         };
         match files.load(filename, self.base.as_deref()) {
-            Ok(prims) => Ok(prims),
+            Ok(found) => Ok(found),
             Err(mesh_file::Failure::Skip(reason)) => {
-                self.warnings.push(format!("{what}: {reason}; skipped"));
-                Ok(Vec::new())
+                if !self.quiet_failures {
+                    self.warnings.push(format!("{what}: {reason}; skipped"));
+                }
+                Ok((Vec::new(), None))
+            }
+            Err(mesh_file::Failure::NoPackage(name)) => {
+                if !self.quiet_failures {
+                    *self.skipped.packages.entry(name).or_default() += 1;
+                }
+                Ok((Vec::new(), None))
             }
             Err(mesh_file::Failure::Refuse(source)) => Err(UrdfError::Mesh {
                 file: self.file.clone(),
