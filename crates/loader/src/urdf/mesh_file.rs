@@ -14,6 +14,10 @@ use crate::meshes::{self, Frame, MeshError, MeshFormat, UpAxis};
 use crate::trust::{ReadError, Session, TrustError};
 use crate::{LoadError, LoadOptions};
 
+/// A mesh file's primitives, each with its transform inside the file, and the up axis
+/// the file declares (COLLADA only).
+pub(super) type Found = (Vec<(Primitive, Affine3A)>, Option<UpAxis>);
+
 /// Why a mesh gave no geometry.
 pub(super) enum Failure {
     /// Not found, unreadable or unsupported: skipped with this warning.
@@ -62,11 +66,7 @@ impl MeshFiles<'_> {
     /// The primitives of the mesh `filename` (as written in the URDF, whose folder is
     /// `base`), each with its transform inside the file, and the up axis the file
     /// declares (COLLADA only).
-    pub(crate) fn load(
-        &mut self,
-        filename: &str,
-        base: Option<&Path>,
-    ) -> Result<(Vec<(Primitive, Affine3A)>, Option<UpAxis>), Failure> {
+    pub(crate) fn load(&mut self, filename: &str, base: Option<&Path>) -> Result<Found, Failure> {
         let path = match self.session.policy.resolve_path(filename, base) {
             Ok(p) => p,
             Err(TrustError::PackageNotFound { name, .. }) => return Err(Failure::NoPackage(name)),

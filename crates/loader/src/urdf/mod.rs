@@ -870,7 +870,7 @@ impl Builder<'_> {
         filename: &str,
         link: &str,
         what: &str,
-    ) -> Result<(Vec<(Primitive, Affine3A)>, Option<crate::meshes::UpAxis>), UrdfError> {
+    ) -> Result<mesh_file::Found, UrdfError> {
         let mut files = mesh_file::MeshFiles {
             session: self.session,
             options: &self.opts.load,
