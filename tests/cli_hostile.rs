@@ -134,7 +134,7 @@ fn a_collada_file_instancing_one_node_many_times_renders_as_one_primitive() {
 }
 
 const ARM: &str = r#"<robot name="arm">
-  <link name="base"/><link name="upper"/>
+  <link name="base"><visual><geometry><box size="1 1 1"/></geometry></visual></link><link name="upper"/>
   <joint name="shoulder" type="revolute">
     <parent link="base"/><child link="upper"/><axis xyz="0 0 1"/>
     <limit lower="-2" upper="2" effort="1" velocity="1"/>

@@ -882,10 +882,11 @@ fn animations_list_name_duration_and_channel_targets() {
     }
 }
 
-/// The tree prints a clip's duration in the shortest text that reads back as the same
-/// `f32`: AnimatedMorphCube's last key is 4.19999743 (not 4.2, which is another `f32`).
+/// The tree prints a clip's duration rounded to 5 decimals, as it prints transforms
+/// (issue 21: AnimatedMorphCube's last key, the `f32` 4.19999743, reads `4.2 s`, not
+/// `4.1999974 s`); the JSON keeps the exact `f32`, in its shortest round-trip text.
 #[test]
-fn tree_durations_are_the_shortest_round_trip_text() {
+fn tree_durations_are_rounded_and_json_durations_exact() {
     let Some(root) = armature_testdata::gltf_samples() else {
         return;
     };
@@ -906,15 +907,14 @@ fn tree_durations_are_the_shortest_round_trip_text() {
         .and_then(|l| l.split_once(" s, "))
         .map(|(d, _)| d)
         .unwrap_or_else(|| panic!("{line}"));
-    assert_eq!(shown.parse::<f32>().unwrap(), max, "{line}");
+    assert_eq!(shown, "4.2", "{line}");
     assert_ne!(max, 4.2f32);
-    // No text with fewer significant digits reads back as the same value.
-    let digits = shown.chars().filter(char::is_ascii_digit).count();
-    for p in 0..digits - 1 {
-        let shorter = format!("{max:.p$e}");
-        assert_ne!(shorter.parse::<f32>().unwrap(), max, "{shorter} is shorter");
-    }
-    assert_eq!(shown, "4.1999974");
+    let out = armature(&["inspect", f.to_str().unwrap(), "--json"]);
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert!(text.contains("\"duration\":4.1999974"), "{text}");
+    let json: Value = serde_json::from_str(&text).unwrap();
+    let duration = json["animations"][0]["duration"].as_f64().unwrap() as f32;
+    assert_eq!(duration, max);
 }
 
 #[test]
