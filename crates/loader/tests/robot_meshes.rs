@@ -66,15 +66,17 @@ fn collada_robots_draw_their_visuals_within_a_millimetre_of_yourdfpy() {
         let mut robot = urdf::load(&path, &UrdfOptions::default()).unwrap();
         // Every visual loads: no fallback to collision geometry, no warning but iCub's
         // hint that its meshes declare Y_UP (drawn raw, as RViz and yourdfpy do).
+        // (Joints whose zero is outside their limits are told too: not about meshes.)
         let hints = usize::from(name == "icub");
-        assert_eq!(robot.warnings.len(), hints, "{name}: {:#?}", robot.warnings);
+        let meshes: Vec<&String> = robot
+            .warnings
+            .iter()
+            .filter(|w| !w.starts_with("joint "))
+            .collect();
+        assert_eq!(meshes.len(), hints, "{name}: {meshes:#?}");
         assert!(
-            robot
-                .warnings
-                .iter()
-                .all(|w| w.contains("--collada-up-axis honor")),
-            "{name}: {:#?}",
-            robot.warnings
+            meshes.iter().all(|w| w.contains("--collada-up-axis honor")),
+            "{name}: {meshes:#?}"
         );
         // The same triangles as trimesh (COLLADA polygons fanned into triangles).
         assert_eq!(
