@@ -54,7 +54,7 @@ pub struct StillOptions {
     pub normals: bool,
     /// Samples per pixel, 1 or 4 (default 4).
     pub samples: u32,
-    /// Use Mesa's software Vulkan driver even when a GPU is present (`--software`).
+    /// Use a software adapter (Mesa's Vulkan lavapipe, else its OpenGL llvmpipe) even when a GPU is present (`--software`).
     pub software: bool,
     /// Draw the model's shadow (`--shadow`).
     pub shadow: bool,
@@ -177,6 +177,16 @@ pub enum StillError {
     /// The renderer refused (no adapter, a size too large, out of memory, …).
     #[error(transparent)]
     Render(#[from] RenderError),
+    /// The scene draws nothing (no mesh of it loaded: the warnings say why): no blank image.
+    #[error("nothing to draw: the scene has no geometry (no mesh of it was loaded)")]
+    NothingToDraw,
+}
+
+/// `Ok` when the scene draws something, else [`StillError::NothingToDraw`].
+pub fn check_drawable(scene: &Scene) -> Result<(), StillError> {
+    scene_bounds(scene)
+        .map(drop)
+        .ok_or(StillError::NothingToDraw)
 }
 
 /// A headless renderer of `options`' size, samples, shading and adapter; the size is
@@ -186,7 +196,7 @@ pub enum StillError {
 /// No adapter, or a size the device or the memory cannot hold.
 pub fn headless(options: &StillOptions) -> Result<HeadlessRenderer, RenderError> {
     let gpu = if options.software {
-        GpuOptions::software_vulkan()
+        GpuOptions::software()
     } else {
         GpuOptions::any()
     };
@@ -245,6 +255,7 @@ pub fn render_pose(
     clip: Option<&mut ClipPose>,
     options: &StillOptions,
 ) -> Result<Still, StillError> {
+    check_drawable(scene)?;
     let mut framing = pose_at(scene, skins, clip, options)?;
     let mut helpers = None;
     if options.helpers().any() {
@@ -300,6 +311,7 @@ pub fn render_turntable<E: From<StillError>>(
     frames: usize,
     mut each: impl FnMut(usize, RgbaImage, FrameStats) -> Result<(), E>,
 ) -> Result<String, E> {
+    check_drawable(scene)?;
     let framing = pose_at(scene, skins, clip, options).map_err(StillError::from)?;
     let model = framing.or_else(|| scene_bounds(scene)).unwrap_or(Aabb {
         min: glam::Vec3::splat(-1.0),

@@ -56,6 +56,8 @@ mod asset_copy;
 mod error;
 pub mod gltf;
 pub mod inspect;
+pub mod joint_range;
+pub mod json;
 mod load;
 mod loaded;
 #[cfg(feature = "mesh-files")]
@@ -83,7 +85,7 @@ pub use gltf::morph::MorphWeights;
 pub use load::{load, load_bytes, load_bytes_as, sniff};
 pub use loaded::{Format, Loaded, NodeSource, SceneInfo, SourceMap};
 pub use options::{ADDRESS_SPACE_SHARE, address_space_budget, address_space_limit};
-pub use options::{Limits, LoadOptions, SceneSelection};
+pub use options::{ColladaUpAxis, Limits, LoadOptions, SceneSelection};
 pub use paths::base_folder;
 pub use pose::{ClipPose, PoseError, PoseInfo};
 pub use save::{SaveError, SaveOptions, save};

@@ -408,7 +408,7 @@ impl<'a> Builder<'a> {
             &bytes,
             &path,
             format,
-            Frame::AsAuthored,
+            Frame::Rviz,
             &session.budget,
             session.limits.max_xml_depth,
             &mut open,
