@@ -104,6 +104,12 @@ pub(crate) fn parse<'a>(bytes: &'a [u8], warnings: &mut Vec<String>) -> Result<I
     // here needs them (bounds are computed from the data): a warning, not an error.
     errors.retain(|(path, error)| {
         let p = path.as_str();
+        // The gltf crate refuses every required extension it has no feature for
+        // (KHR_mesh_quantization among them); which ones Armature reads was decided
+        // above, from its own table.
+        if p.starts_with("extensionsRequired[") && *error == validation::Error::Unsupported {
+            return false;
+        }
         let lenient = *error == validation::Error::Missing && (p.ends_with("\"POSITION\"].min") || p.ends_with("\"POSITION\"].max"));
         if lenient {
             warnings.push(format!("{p} is missing (required by glTF for POSITION accessors); bounds are computed from the data"));
