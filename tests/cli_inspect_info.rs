@@ -935,14 +935,12 @@ fn extensions_used_and_required_with_support() {
     assert_eq!(names, want);
     assert_eq!(
         v["extensions_used"][0],
-        json!({"name": "KHR_texture_transform", "supported": true})
+        json!({"name": "KHR_texture_transform", "supported": true, "status": "read", "reason": null})
     );
     assert_eq!(v["extensions_required"], json!([]));
     let text = String::from_utf8(armature(&["inspect", f.to_str().unwrap()]).stdout).unwrap();
     assert!(
-        text.contains(
-            "extensions used: KHR_texture_transform (supported)\nextensions required: none\n"
-        ),
+        text.contains("extensions used: KHR_texture_transform (read)\nextensions required: none\n"),
         "{text}"
     );
 }
@@ -960,12 +958,13 @@ fn an_unsupported_extension_is_listed_as_such() {
     let v = inspect_json(&[f.to_str().unwrap()]);
     assert_eq!(
         v["extensions_used"],
-        json!([{"name": "EXT_made_up", "supported": false},
-               {"name": "KHR_materials_unlit", "supported": true}])
+        json!([{"name": "EXT_made_up", "supported": false, "status": "ignored",
+                "reason": "it is not known to Armature"},
+               {"name": "KHR_materials_unlit", "supported": true, "status": "read", "reason": null}])
     );
     assert_eq!(
         v["extensions_required"],
-        json!([{"name": "KHR_materials_unlit", "supported": true}])
+        json!([{"name": "KHR_materials_unlit", "supported": true, "status": "read", "reason": null}])
     );
     // No geometry at all.
     assert_eq!(v["bounds"], Value::Null);

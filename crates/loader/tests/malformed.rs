@@ -106,8 +106,9 @@ fn version_and_required_extensions_are_checked() {
         Err(LoadError::UnsupportedVersion { .. })
     ));
     match with(|v| v["extensionsRequired"] = json!(["KHR_draco_mesh_compression"])) {
-        Err(LoadError::UnsupportedExtension { extension }) => {
-            assert_eq!(extension, "KHR_draco_mesh_compression")
+        Err(LoadError::UnsupportedExtension { extension, reason }) => {
+            assert_eq!(extension, "KHR_draco_mesh_compression");
+            assert!(!reason.is_empty());
         }
         other => panic!("{other:?}"),
     }

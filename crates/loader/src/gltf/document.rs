@@ -11,17 +11,10 @@ use gltf::Document;
 use gltf::json::validation;
 
 use crate::error::{LoadError, Result};
+use crate::gltf::extensions::{self, Support};
 use crate::gltf::glb;
+use crate::gltf::meshopt;
 use crate::gltf::uri::Resolver;
-
-/// Extensions whose data the loader understands (or that change nothing it reads).
-pub const SUPPORTED_EXTENSIONS: &[&str] = &[
-    "KHR_lights_punctual",
-    "KHR_materials_emissive_strength",
-    "KHR_materials_unlit",
-    "KHR_texture_transform",
-    "KHR_mesh_quantization",
-];
 
 /// A parsed and validated document with its binary chunk.
 pub(crate) struct Imported<'a> {
@@ -76,19 +69,18 @@ pub(crate) fn parse<'a>(bytes: &'a [u8], warnings: &mut Vec<String>) -> Result<I
         },
     };
     check_version(&root.asset.version)?;
-    if let Some(ext) = root
-        .extensions_required
-        .iter()
-        .find(|e| !SUPPORTED_EXTENSIONS.contains(&e.as_str()))
-    {
-        return Err(LoadError::UnsupportedExtension {
-            extension: ext.clone(),
-        });
+    for ext in &root.extensions_required {
+        if let Support::NotRead(why) = extensions::support(ext) {
+            return Err(LoadError::UnsupportedExtension {
+                extension: ext.clone(),
+                reason: why.to_owned(),
+            });
+        }
     }
     for ext in &root.extensions_used {
-        if !SUPPORTED_EXTENSIONS.contains(&ext.as_str()) {
+        if let Support::NotRead(why) = extensions::support(ext) {
             warnings.push(format!(
-                "extension {ext} is used by the file but not supported; its data is ignored"
+                "extension {ext} is used by the file but not read ({why}); its data is ignored"
             ));
         }
     }
@@ -375,9 +367,15 @@ fn validation_error(e: gltf::Error) -> LoadError {
     }
 }
 
-/// The data of every buffer, each exactly `byteLength` bytes long.
+/// The data of every buffer, each exactly `byteLength` bytes long (a meshopt fallback
+/// buffer: empty, never read), and the decoded data of the compressed buffer views.
 pub struct Buffers<'a> {
     data: Vec<Cow<'a, [u8]>>,
+    /// Which buffers are meshopt fallbacks (no data to read).
+    fallback: Vec<bool>,
+    /// EXT_meshopt_compression views by view index, decoded (4-byte words, the view's
+    /// `byteLength` of them in bytes).
+    decoded: std::collections::HashMap<usize, Vec<u32>>,
 }
 
 impl<'a> Buffers<'a> {
@@ -408,8 +406,19 @@ impl<'a> Buffers<'a> {
             ));
         }
         let mut data = Vec::with_capacity(doc.buffers().len());
+        let mut fallback = Vec::with_capacity(doc.buffers().len());
         for b in doc.buffers() {
             let declared = b.length() as u64;
+            let is_fallback = meshopt::is_fallback(&b);
+            fallback.push(is_fallback);
+            if is_fallback
+                && matches!(b.source(), gltf::buffer::Source::Bin)
+                && (bin.is_none() || b.index() != 0)
+            {
+                // A meshopt fallback with no data: its views are decoded, never read.
+                data.push(Cow::Borrowed(&[][..]));
+                continue;
+            }
             let bytes: Cow<'a, [u8]> = match b.source() {
                 gltf::buffer::Source::Bin => {
                     match bin {
@@ -451,11 +460,111 @@ impl<'a> Buffers<'a> {
             };
             data.push(bytes);
         }
-        Ok(Buffers { data })
+        let mut buffers = Buffers {
+            data,
+            fallback,
+            decoded: std::collections::HashMap::new(),
+        };
+        buffers.decode_meshopt(doc, resolver)?;
+        Ok(buffers)
+    }
+
+    /// Decodes every EXT_meshopt_compression view, each checked against the limits and
+    /// charged to the budget before it is allocated. (Without the `meshopt` feature the
+    /// views are read from their buffer, which then must hold real data: a fallback
+    /// buffer without any refuses them in [`Buffers::view`].)
+    fn decode_meshopt(&mut self, doc: &Document, resolver: &Resolver<'_>) -> Result<()> {
+        for view in doc.views() {
+            let Some(c) = meshopt::parse(&view, self.data.len())? else {
+                continue;
+            };
+            let i = view.index();
+            let decoded = c.decoded_len();
+            if decoded != view.length() as u64 {
+                return Err(LoadError::Meshopt {
+                    view: i,
+                    reason: format!(
+                        "count × byteStride is {} × {} = {decoded} bytes, but the view's byteLength is {}",
+                        c.count,
+                        c.stride,
+                        view.length()
+                    ),
+                });
+            }
+            if !cfg!(feature = "meshopt") {
+                continue;
+            }
+            let limits = &resolver.options.limits;
+            if decoded > limits.max_buffer_bytes {
+                return Err(LoadError::limit(
+                    format!(
+                        "bufferViews[{i}] decoded ({meshopt_name})",
+                        meshopt_name = meshopt::NAME
+                    ),
+                    decoded,
+                    limits.max_buffer_bytes,
+                    "bytes",
+                ));
+            }
+            resolver.session.budget.charge(
+                || format!("bufferViews[{i}] decoded ({})", meshopt::NAME),
+                decoded,
+            )?;
+            let buffer = self.data.get(c.buffer).map(|d| &**d).unwrap_or(&[]);
+            let end = c.offset.saturating_add(c.length);
+            if end > buffer.len() as u64 {
+                return Err(LoadError::OutOfBounds {
+                    what: format!("bufferViews[{i}].extensions.{}", meshopt::NAME),
+                    start: c.offset,
+                    end,
+                    len: buffer.len() as u64,
+                });
+            }
+            #[cfg(feature = "meshopt")]
+            {
+                let source = &buffer[c.offset as usize..end as usize];
+                let words = meshopt::decode(i, &c, source)?;
+                self.decoded.insert(i, words);
+            }
+        }
+        Ok(())
+    }
+
+    /// `true` when buffer view `index` was stored EXT_meshopt_compression-compressed
+    /// and decoded.
+    pub fn is_decoded(&self, index: usize) -> bool {
+        self.decoded.contains_key(&index)
     }
 
     /// The bytes of a buffer view, checked against its buffer.
     pub fn view(&self, view: &gltf::buffer::View<'_>) -> Result<&[u8]> {
+        if let Some(words) = self.decoded.get(&view.index()) {
+            let bytes: &[u8] = bytemuck::cast_slice(words);
+            return Ok(&bytes[..view.length().min(bytes.len())]);
+        }
+        if self
+            .fallback
+            .get(view.buffer().index())
+            .copied()
+            .unwrap_or(false)
+            && self
+                .data
+                .get(view.buffer().index())
+                .is_some_and(|d| d.is_empty())
+        {
+            return Err(LoadError::Meshopt {
+                view: view.index(),
+                reason: format!(
+                    "its data lies in buffers[{}], a fallback buffer without data, and {}",
+                    view.buffer().index(),
+                    if cfg!(feature = "meshopt") {
+                        "the view is not compressed"
+                    } else {
+                        "this build has no meshopt decoder (the `meshopt` cargo feature is off)"
+                    }
+                ),
+            });
+        }
         let buffer = self
             .data
             .get(view.buffer().index())

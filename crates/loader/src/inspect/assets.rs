@@ -107,6 +107,9 @@ pub struct MeshInfo {
     pub tally: MeshTally,
     /// The bytes of the accessors its primitives use, a shared one once (glTF only).
     pub size_bytes: Option<u64>,
+    /// The extension its data is stored compressed with (`EXT_meshopt_compression`,
+    /// `KHR_draco_mesh_compression`); `None` when it is not (glTF only).
+    pub compression: Option<&'static str>,
 }
 
 impl MeshInfo {
@@ -345,6 +348,10 @@ pub fn meshes(loaded: &Loaded, upload: Option<UploadBytes>) -> Vec<MeshInfo> {
                 primitives,
                 tally,
                 size_bytes: file_counts.and_then(|_| loaded.gltf.as_ref()?.mesh_bytes(index)),
+                compression: loaded
+                    .gltf
+                    .as_ref()
+                    .and_then(|g| g.mesh_compression.get(index).copied().flatten()),
             })
         })
         .collect()
@@ -371,6 +378,7 @@ pub fn meshes_json(meshes: &[MeshInfo]) -> Value {
                     "drawn_index_count": m.drawn_indices(),
                     "size_bytes": m.size_bytes,
                     "gpu_bytes": m.gpu_bytes(),
+                    "compression": m.compression,
                     "morph_targets": m.morph_targets(),
                     "primitives": m.primitives.iter().map(|p| json!({
                         "topology": p.topology,
@@ -699,6 +707,7 @@ fn describe_meshes(s: &mut String, meshes: &[MeshInfo]) {
                 .map(|n| format!("{} of accessors", human_bytes(n))),
             m.gpu_bytes()
                 .map(|n| format!("{} on the GPU", human_bytes(n))),
+            m.compression.map(|c| format!("stored with {c}")),
         ]
         .into_iter()
         .flatten()

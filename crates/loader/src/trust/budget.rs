@@ -84,7 +84,6 @@ impl Budget {
 
     /// Checks that `bytes` would fit, without charging them (for transient allocations
     /// that are freed before the load ends).
-    #[cfg(feature = "mesh-files")]
     pub fn fits(&self, what: impl FnOnce() -> String, bytes: u64) -> Result<(), BudgetError> {
         if bytes <= self.left() {
             Ok(())
