@@ -36,6 +36,10 @@ pub struct Args {
     /// file's folder or below, else copied into a folder `<name>_meshes` beside it).
     #[arg(long)]
     pub embed: bool,
+    /// glTF output: compress the geometry and animation data with
+    /// EXT_meshopt_compression (meshoptimizer's codecs, lossless on Armature's floats).
+    #[arg(long)]
+    pub meshopt: bool,
     /// Print one JSON object on stdout that says what was written (path, format, size,
     /// counts, warnings) instead of the `wrote …` line and `warning:` lines on stderr.
     #[arg(long)]
@@ -67,7 +71,10 @@ pub fn run(args: Args) -> Result<(), CliError> {
     if let Some(j) = &args.joints {
         super::joints::apply_json(&mut loaded.scene, j)?;
     }
-    let options = SaveOptions { embed: args.embed };
+    let options = SaveOptions {
+        embed: args.embed,
+        meshopt: args.meshopt,
+    };
     let warnings = armature_loader::save(&mut loaded, Some(&args.input), &args.output, &options)?;
     report.warn_all(&warnings);
     let mut fields = input_summary(Some(&args.input), &loaded);

@@ -24,6 +24,9 @@ pub struct LoadArgs {
     /// Which scene of a glTF file (index or name); default: the file's default scene.
     #[arg(long, value_name = "N|NAME")]
     pub scene: Option<String>,
+    /// A glTF file's material variant (KHR_materials_variants) to draw or write, by name.
+    #[arg(long, value_name = "NAME")]
+    pub variant: Option<String>,
     /// Print no warnings (only errors).
     #[arg(long, short = 'q')]
     pub quiet: bool,
@@ -141,6 +144,7 @@ impl LoadArgs {
                 .unwrap_or_default(),
             allow_outside_root: self.allow_outside_root,
             y_up,
+            variant: self.variant.clone(),
             ..LoadOptions::default()
         };
         opts.package_paths.extend(self.package_paths());

@@ -71,10 +71,12 @@ pub enum LoadError {
         version: String,
     },
     /// The file uses an extension listed in `extensionsRequired` that Armature cannot load.
-    #[error("the file requires the extension {extension}, which Armature does not support")]
+    #[error("the file requires the extension {extension}, which Armature does not read: {reason}")]
     UnsupportedExtension {
         /// The extension's name.
         extension: String,
+        /// Why it is not read ([`crate::gltf::extensions`]).
+        reason: String,
     },
     /// A binary glTF container whose header or chunks are cut off or inconsistent.
     #[error("bad .glb container: {reason}")]
@@ -121,6 +123,23 @@ pub enum LoadError {
         end: u64,
         /// Bytes available.
         len: u64,
+    },
+    /// A KHR_materials_variants variant asked for by name that the file does not have.
+    #[error("no material variant {wanted:?}: {available}")]
+    NoSuchVariant {
+        /// The name asked for.
+        wanted: String,
+        /// What the file has.
+        available: String,
+    },
+    /// An EXT_meshopt_compression buffer view that cannot be decoded (a bad extension
+    /// object, a stream cut short or malformed, a size that does not match the view).
+    #[error("bufferViews[{view}] (EXT_meshopt_compression): {reason}")]
+    Meshopt {
+        /// The buffer view's index.
+        view: usize,
+        /// What is wrong.
+        reason: String,
     },
     /// An accessor cannot be read as what it is used for.
     #[error("bad accessor {accessor} ({usage}): {reason}")]
@@ -389,6 +408,10 @@ impl LoadError {
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum WriteError {
+    /// EXT_meshopt_compression could not be written: meshoptimizer refused the data, or
+    /// this build has no encoder (the `meshopt` cargo feature is off).
+    #[error("cannot write EXT_meshopt_compression: {0}")]
+    Meshopt(String),
     /// The output file could not be written.
     #[error("cannot write {}: {source}", path.display())]
     Io {
@@ -843,6 +866,7 @@ pub(crate) fn quote_input(text: &str, max_chars: usize) -> String {
 /// A dependency's message on one line: line breaks, tabs and other control characters
 /// (which XML and OBJ parsers copy from the file) become spaces, runs of spaces one, and
 /// the whole is cut after 240 characters. A refusal is one line.
+#[cfg_attr(not(feature = "mesh-files"), allow(dead_code))]
 pub(crate) fn one_line(message: &str) -> String {
     const MOST: usize = 240;
     let mut out = String::with_capacity(message.len().min(MOST + 4));

@@ -69,6 +69,7 @@ pub mod pose;
 pub mod ron;
 pub mod save;
 mod skin;
+pub mod tangents;
 mod trust;
 #[cfg(feature = "urdf")]
 pub mod urdf;

@@ -167,6 +167,12 @@ pub struct LoadOptions {
     /// CLI's `--mjcf-groups`). `None` (default): every group. Geoms of other groups
     /// keep their nodes but draw nothing.
     pub mjcf_groups: Option<Vec<i32>>,
+    /// A glTF file's KHR_materials_variants variant to load with (the CLI's
+    /// `--variant NAME`; [`Loaded::apply_variant`](crate::Loaded::apply_variant) switches
+    /// later). `None` (default): the default materials. A glTF file without that variant
+    /// fails to load ([`LoadError::NoSuchVariant`](crate::LoadError::NoSuchVariant)); other
+    /// formats have no variants and ignore it.
+    pub variant: Option<String>,
 }
 
 impl LoadOptions {

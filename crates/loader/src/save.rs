@@ -24,6 +24,9 @@ pub struct SaveOptions {
     /// RON output: write the vertices of mesh files (STL, OBJ, COLLADA) into the file
     /// instead of referring to them.
     pub embed: bool,
+    /// glTF output: compress the geometry and animation data with EXT_meshopt_compression
+    /// ([`Export::compress_meshopt`](crate::gltf::write::Export::compress_meshopt)).
+    pub meshopt: bool,
 }
 
 /// Why a loaded file could not be saved.
@@ -82,10 +85,11 @@ pub fn save(
     options: &SaveOptions,
 ) -> Result<Vec<String>, SaveError> {
     if output_format(output)? != Format::Ron {
-        return Ok(crate::gltf::write::write_with_animations(
+        return Ok(crate::gltf::write::write_compressed(
             &loaded.scene,
             &loaded.animations,
             output,
+            options.meshopt,
         )?);
     }
     let mut warnings = Vec::new();
@@ -101,6 +105,8 @@ pub fn save(
             )),
         }
     }
+    // Without the mesh-files readers there are no mesh files to refer to.
+    #[cfg(feature = "mesh-files")]
     if !options.embed {
         crate::ron::reference_mesh_files(&mut loaded.scene, output)?;
     }

@@ -4,7 +4,7 @@
 //! The public surface: [`load`] and [`load_from_slice`] (also through [`crate::load`]), the
 //! writer ([`write`](mod@write)), what a load reports ([`summary`], [`skin`],
 //! [`animation`], [`morph`]), the conversions of single objects ([`mesh`], [`material`],
-//! [`camera`], [`light`]), the extensions understood ([`SUPPORTED_EXTENSIONS`]) and the
+//! [`camera`], [`light`]), the extensions known and what this build does with them ([`extensions`]) and the
 //! `.glb` container ([`is_glb`], [`build_glb`]).
 //!
 //! Crate-private, one module per concept: `document` (parsing, validation, buffers),
@@ -16,20 +16,22 @@ pub(crate) mod accessor;
 pub mod animation;
 pub mod camera;
 pub(crate) mod document;
+pub mod extensions;
 pub mod file_stats;
 pub(crate) mod glb;
 pub mod image_header;
 pub mod light;
 pub mod material;
 pub mod mesh;
+pub mod meshopt;
 pub mod morph;
 pub(crate) mod nodes;
 pub mod skin;
 pub mod summary;
 pub(crate) mod uri;
+pub mod variants;
 pub mod write;
 
-pub use document::SUPPORTED_EXTENSIONS;
 pub use glb::{build as build_glb, is_glb};
 
 use std::path::Path;
@@ -150,13 +152,14 @@ fn from_slice_in(
     };
     let animations = convert_animations(doc, &reader, &map, &mut warnings)?;
 
+    let variants = variants::read(doc, &materials, &meshes, &mut warnings);
     scene.update();
     let format = if imported.is_glb {
         Format::Glb
     } else {
         Format::Gltf
     };
-    Ok(Loaded {
+    let mut loaded = Loaded {
         scenes,
         default_scene,
         scene_index,
@@ -169,14 +172,16 @@ fn from_slice_in(
         unloaded_rig,
         animations,
         warnings,
-        gltf: Some(summary::GltfSummary::with_reads(
-            doc,
-            &buffers,
-            &resolver,
-            &image_reads,
-        )),
+        gltf: Some(summary::GltfSummary {
+            variants,
+            ..summary::GltfSummary::with_reads(doc, &buffers, &resolver, &image_reads)
+        }),
         ..Loaded::new(scene, format, map)
-    })
+    };
+    if let Some(name) = &opts.variant {
+        loaded.apply_variant(Some(name))?;
+    }
+    Ok(loaded)
 }
 
 /// The bytes the parsed JSON document holds per object (measured: a file of a million
@@ -275,7 +280,8 @@ fn convert_meshes(
 ) -> Result<Vec<MeshId>> {
     let mut meshes = Vec::with_capacity(doc.meshes().len());
     for m in doc.meshes() {
-        let mesh = mesh::convert(&m, reader, materials, warnings)?;
+        let mut mesh = mesh::convert(&m, reader, materials, warnings)?;
+        crate::tangents::for_normal_maps(&mut mesh, m.index(), &scene.assets, warnings);
         // Decoded data is bounded by the buffers' limits; the budget counts it too.
         let bytes = mesh
             .primitives

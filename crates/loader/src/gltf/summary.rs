@@ -21,7 +21,7 @@ use std::io::Read;
 
 use base64::Engine;
 
-use crate::gltf::document::{Buffers, SUPPORTED_EXTENSIONS};
+use crate::gltf::document::Buffers;
 use crate::gltf::uri::{self, Resolver, Uri};
 
 pub use super::image_header::{ImageFormat, ImageHeader, read_header};
@@ -55,6 +55,11 @@ pub struct GltfSummary {
     pub primitives: Vec<Vec<PrimitiveCounts>>,
     /// What `gltf-transform inspect` counts ([`FileStats`](super::file_stats::FileStats)).
     pub stats: super::file_stats::FileStats,
+    /// For every mesh (by mesh index), the extension its data is stored compressed with
+    /// ([`mesh_compression`](super::extensions::mesh_compression)); `None`: uncompressed.
+    pub mesh_compression: Vec<Option<&'static str>>,
+    /// The file's KHR_materials_variants (`None` when it has none); the load fills it in.
+    pub variants: Option<super::variants::MaterialVariants>,
 }
 
 /// What a glTF primitive's accessors declare: counts and sizes from the document alone
@@ -264,6 +269,11 @@ impl GltfSummary {
                 })
                 .collect(),
             stats: super::file_stats::FileStats::of(doc),
+            mesh_compression: doc
+                .meshes()
+                .map(|m| super::extensions::mesh_compression(&m))
+                .collect(),
+            variants: None,
         }
     }
 
@@ -283,9 +293,10 @@ impl GltfSummary {
         )
     }
 
-    /// `true` when Armature reads (or may safely ignore) the extension's data.
+    /// `true` when this build of Armature reads the extension's data
+    /// ([`extensions::is_read`](crate::gltf::extensions::is_read)).
     pub fn is_supported(extension: &str) -> bool {
-        SUPPORTED_EXTENSIONS.contains(&extension)
+        crate::gltf::extensions::is_read(extension)
     }
 }
 

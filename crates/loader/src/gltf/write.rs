@@ -37,6 +37,8 @@ use armature_animation::Clip;
 use armature_scenegraph::MorphWeights;
 
 mod animation;
+#[cfg(feature = "meshopt")]
+mod meshopt;
 mod skin;
 
 /// A scene converted to glTF: the JSON document and its binary buffer.
@@ -766,6 +768,21 @@ pub fn write_with_animations(
     clips: &[Clip],
     path: impl AsRef<Path>,
 ) -> Result<Vec<String>, WriteError> {
+    write_compressed(scene, clips, path, false)
+}
+
+/// [`write_with_animations`], with the geometry and animation data EXT_meshopt_compression
+/// compressed when `meshopt` ([`Export::compress_meshopt`]).
+///
+/// # Errors
+/// Those of [`write_with_animations`]; [`WriteError::Meshopt`] when `meshopt` is asked
+/// of a build without the `meshopt` feature.
+pub fn write_compressed(
+    scene: &Scene,
+    clips: &[Clip],
+    path: impl AsRef<Path>,
+    meshopt: bool,
+) -> Result<Vec<String>, WriteError> {
     let path = path.as_ref();
     let ext = path
         .extension()
@@ -776,6 +793,16 @@ pub fn write_with_animations(
         "glb" | "gltf" => export_with_animations(scene, clips)?,
         _ => return Err(WriteError::UnsupportedFormat { extension: ext }),
     };
+    #[cfg(feature = "meshopt")]
+    let mut e = e;
+    if meshopt {
+        #[cfg(feature = "meshopt")]
+        e.compress_meshopt()?;
+        #[cfg(not(feature = "meshopt"))]
+        return Err(WriteError::Meshopt(
+            "this build has no meshopt encoder (the `meshopt` cargo feature is off)".into(),
+        ));
+    }
     if ext == "glb" {
         e.write_glb(path)?;
     } else {

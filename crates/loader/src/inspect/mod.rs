@@ -257,6 +257,7 @@ impl<'a> Inspection<'a> {
             "animations": clips::animations_json(loaded),
             "extensions_used": extensions_used,
             "extensions_required": extensions_required,
+            "variants": extensions::variants_json(loaded),
         });
         if let Some(p) = &self.pose {
             v["animation"] = clips::pose_json(p);
@@ -453,6 +454,7 @@ impl Inspection<'_> {
         assets::describe(&mut s, loaded, &self.meshes, &self.textures);
         clips::list_clips_and_skins(&mut s, loaded);
         extensions::describe(&mut s, loaded);
+        extensions::describe_variants(&mut s, loaded);
         if let Some(p) = &self.pose {
             let _ = writeln!(s, "{}", clips::describe(p));
         }
