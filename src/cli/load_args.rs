@@ -25,6 +25,9 @@ pub struct LoadArgs {
     /// Which scene of a glTF file (index or name); default: the file's default scene.
     #[arg(long, value_name = "N|NAME")]
     pub scene: Option<String>,
+    /// A glTF file's material variant (KHR_materials_variants) to draw or write, by name.
+    #[arg(long, value_name = "NAME")]
+    pub variant: Option<String>,
     /// Print no warnings (only errors).
     #[arg(long, short = 'q')]
     pub quiet: bool,
@@ -134,6 +137,7 @@ impl LoadArgs {
             y_up,
             collada_up_axis: self.collada_up_axis,
             collision: self.collision,
+            variant: self.variant.clone(),
             ..LoadOptions::default()
         };
         opts.package_paths.extend(self.package_paths());

@@ -194,6 +194,12 @@ pub struct LoadOptions {
     /// default: visuals are drawn and collision meshes are not read (except for a link
     /// whose visuals all fail to load, drawn with its collision geometry when that loads).
     pub collision: bool,
+    /// A glTF file's KHR_materials_variants variant to load with (the CLI's
+    /// `--variant NAME`; [`Loaded::apply_variant`](crate::Loaded::apply_variant) switches
+    /// later). `None` (default): the default materials. A glTF file without that variant
+    /// fails to load ([`LoadError::NoSuchVariant`](crate::LoadError::NoSuchVariant)); other
+    /// formats have no variants and ignore it.
+    pub variant: Option<String>,
 }
 
 impl LoadOptions {
