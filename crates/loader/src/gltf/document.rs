@@ -21,6 +21,12 @@ pub const SUPPORTED_EXTENSIONS: &[&str] = &[
     "KHR_materials_unlit",
     "KHR_texture_transform",
     "KHR_mesh_quantization",
+    #[cfg(feature = "draco")]
+    "KHR_draco_mesh_compression",
+    #[cfg(feature = "ktx2")]
+    "KHR_texture_basisu",
+    #[cfg(feature = "webp")]
+    "EXT_texture_webp",
 ];
 
 /// A parsed and validated document with its binary chunk.
@@ -62,7 +68,7 @@ pub(crate) fn parse<'a>(bytes: &'a [u8], warnings: &mut Vec<String>) -> Result<I
         }
         (body, None, false)
     };
-    let root = match gltf::json::Root::from_slice(json) {
+    let mut root = match gltf::json::Root::from_slice(json) {
         Ok(root) => root,
         // Only a parse that failed for want of a `node` pays for looking for channels
         // without a target node (serde stops at the first error in the text, so any other
@@ -92,6 +98,7 @@ pub(crate) fn parse<'a>(bytes: &'a [u8], warnings: &mut Vec<String>) -> Result<I
             ));
         }
     }
+    crate::gltf::codecs::use_extension_sources(&mut root)?;
     precheck(&root)?;
     let mut errors = Vec::new();
     {
@@ -100,6 +107,8 @@ pub(crate) fn parse<'a>(bytes: &'a [u8], warnings: &mut Vec<String>) -> Result<I
             errors.push((path(), error))
         });
     }
+    // What the gltf crate refuses of the compression extensions this build reads.
+    crate::gltf::codecs::drop_inapplicable(&root, &mut errors);
     // POSITION accessors must declare min/max, but many exporters omit them and nothing
     // here needs them (bounds are computed from the data): a warning, not an error.
     errors.retain(|(path, error)| {

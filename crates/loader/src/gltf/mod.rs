@@ -15,6 +15,7 @@
 pub(crate) mod accessor;
 pub mod animation;
 pub mod camera;
+pub mod codecs;
 pub(crate) mod document;
 pub mod file_stats;
 pub(crate) mod glb;
