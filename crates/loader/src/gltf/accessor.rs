@@ -24,7 +24,14 @@ pub struct Reader<'b, 'a> {
     limits: Limits,
     budget: &'b Budget,
     shared: RefCell<HashMap<usize, Rc<[f32]>>>,
+    /// Accessors whose data was decoded from elsewhere (KHR_draco_mesh_compression), by
+    /// index: read from here instead of their (absent) buffer view.
+    decoded: &'b std::collections::BTreeMap<usize, Vec<u8>>,
 }
+
+/// No decoded accessors.
+static NOTHING_DECODED: std::collections::BTreeMap<usize, Vec<u8>> =
+    std::collections::BTreeMap::new();
 
 /// `len` bytes at `start` of a sparse accessor's indices or values, bounds-checked.
 fn sparse_slice(data: &[u8], start: u64, len: u64, what: impl FnOnce() -> String) -> Result<&[u8]> {
@@ -143,7 +150,14 @@ impl<'b, 'a> Reader<'b, 'a> {
             limits,
             budget,
             shared: RefCell::new(HashMap::new()),
+            decoded: &NOTHING_DECODED,
         }
+    }
+
+    /// The reader, reading the accessors in `decoded` (packed elements by accessor index,
+    /// from a compression extension) from there.
+    pub fn with_decoded(self, decoded: &'b std::collections::BTreeMap<usize, Vec<u8>>) -> Self {
+        Reader { decoded, ..self }
     }
 
     /// Checks that `bytes` more for accessor `idx` fit in what is left of the budget.
@@ -169,9 +183,10 @@ impl<'b, 'a> Reader<'b, 'a> {
             ));
         }
         let elem = comps * csize;
-        let mut bytes = match acc.view() {
-            Some(view) => self.viewed(acc, &view, usage, elem)?,
-            None => self.zeros(acc, usage, elem)?,
+        let mut bytes = match (self.decoded.get(&acc.index()), acc.view()) {
+            (Some(decoded), _) => Cow::Borrowed(decoded.as_slice()),
+            (None, Some(view)) => self.viewed(acc, &view, usage, elem)?,
+            (None, None) => self.zeros(acc, usage, elem)?,
         };
         if let Some(sparse) = acc.sparse() {
             self.apply_sparse(acc, &sparse, usage, elem, &mut bytes)?;

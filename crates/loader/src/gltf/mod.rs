@@ -17,6 +17,8 @@ pub mod animation;
 pub mod camera;
 pub mod codecs;
 pub(crate) mod document;
+#[cfg(feature = "draco")]
+pub mod draco;
 pub mod file_stats;
 pub(crate) mod glb;
 pub mod image_header;
@@ -115,6 +117,10 @@ fn from_slice_in(
     };
     let buffers = document::Buffers::resolve(doc, imported.bin, &resolver)?;
     let reader = accessor::Reader::new(&buffers, limits, &session.budget);
+    #[cfg(feature = "draco")]
+    let draco = draco::decode_all(doc, &buffers, &limits, &session.budget)?;
+    #[cfg(feature = "draco")]
+    let reader = reader.with_decoded(&draco);
     let mut scene = Scene::with_capacity(node_count);
     let (materials, textures, image_reads) =
         convert_materials(doc, &mut scene, &resolver, &buffers, opts, &mut warnings)?;
