@@ -151,6 +151,7 @@ fn format_name(format: image::ImageFormat) -> &'static str {
     match format {
         image::ImageFormat::Png => "PNG",
         image::ImageFormat::Jpeg => "JPEG",
+        image::ImageFormat::WebP => "WebP",
         _ => "image",
     }
 }
@@ -189,6 +190,9 @@ pub fn decode_image(
     let format = match mime {
         Some("image/png") => Some(image::ImageFormat::Png),
         Some("image/jpeg") => Some(image::ImageFormat::Jpeg),
+        // EXT_texture_webp (image's image-webp decoder, lossy and lossless, with alpha).
+        #[cfg(feature = "webp")]
+        Some("image/webp") => Some(image::ImageFormat::WebP),
         _ => image::guess_format(bytes).ok(),
     };
     let Some(format) = format else {

@@ -125,3 +125,13 @@ for (const name of ['engine_draco_edgebreaker.glb', 'box_draco_sequential.glb', 
   }));
 }
 fs.writeFileSync(out('draco_reference.json'), JSON.stringify(reference, null, 1) + '\n');
+
+// --- What libwebp (through sharp) decodes of the lossy WebP --------------------------
+// The independent decode tests/compressed_textures.rs compares image-webp's with.
+{
+  const doc = await io.read(out('box_webp_lossy.glb'));
+  const webp = doc.getRoot().listTextures()[0].getImage();
+  const { data, info } = await sharp(webp).ensureAlpha().raw().toBuffer({ resolveWithObject: true });
+  const decoded = await sharp(data, { raw: { width: info.width, height: info.height, channels: 4 } }).png().toBuffer();
+  fs.writeFileSync(out('webp_lossy_by_libwebp.png'), decoded);
+}
