@@ -196,7 +196,27 @@ fn make_sampler(device: &wgpu::Device, key: Sampler) -> wgpu::Sampler {
     })
 }
 
-/// Uploads a texture (sRGB or linear) with a full mip chain (box-filtered on the CPU).
+/// A texture's full mip chain down to 1×1, base first: the file's own levels
+/// (`Texture::mip_levels`, a KTX 2 texture's) as long as each has its size, the rest
+/// box-filtered on the CPU from the last of them.
+fn mip_chain(t: &Texture, srgb: bool) -> Vec<(u32, u32, Vec<u8>)> {
+    let mut levels = vec![(t.width, t.height, t.rgba8.clone())];
+    for (i, level) in t.mip_levels.iter().enumerate() {
+        let (w, h) = ((t.width >> (i + 1)).max(1), (t.height >> (i + 1)).max(1));
+        let (lw, lh) = levels.last().map_or((1, 1), |l| (l.0, l.1));
+        if (lw == 1 && lh == 1) || level.len() != w as usize * h as usize * 4 {
+            break;
+        }
+        levels.push((w, h, level.clone()));
+    }
+    while let Some(&(w, h, ref last)) = levels.last().filter(|l| l.0 > 1 || l.1 > 1) {
+        let next = downsample(last, w, h, srgb);
+        levels.push(((w / 2).max(1), (h / 2).max(1), next));
+    }
+    levels
+}
+
+/// Uploads a texture (sRGB or linear) with a full mip chain (see [`mip_chain`]).
 fn upload_texture(
     device: &wgpu::Device,
     queue: &wgpu::Queue,
@@ -224,11 +244,7 @@ fn upload_texture(
             t.height
         )));
     }
-    let mut levels = vec![(t.width, t.height, t.rgba8.clone())];
-    while let Some(&(w, h, ref last)) = levels.last().filter(|l| l.0 > 1 || l.1 > 1) {
-        let next = downsample(last, w, h, srgb);
-        levels.push(((w / 2).max(1), (h / 2).max(1), next));
-    }
+    let levels = mip_chain(t, srgb);
     let mut data = Vec::with_capacity(levels.iter().map(|l| l.2.len()).sum());
     for l in &levels {
         data.extend_from_slice(&l.2);
@@ -451,5 +467,27 @@ mod tests {
         assert_eq!(downsample(&src, 2, 2, false), vec![128, 128, 128, 255]);
         // Odd sizes round down; a 1×3 column keeps its width.
         assert_eq!(downsample(&[10; 12], 1, 3, false).len(), 4);
+    }
+
+    #[test]
+    fn a_files_own_mip_levels_are_kept_and_the_chain_completed() {
+        let texture = |mip_levels: Vec<Vec<u8>>| Texture {
+            name: None,
+            width: 4,
+            height: 2,
+            rgba8: vec![255; 4 * 2 * 4],
+            mip_levels,
+            sampler: Default::default(),
+        };
+        // 4×2 → 2×1 (the file's, unlike a filter of the base) → 1×1 (made from it).
+        let chain = mip_chain(&texture(vec![vec![7; 2 * 4]]), false);
+        let sizes: Vec<(u32, u32)> = chain.iter().map(|l| (l.0, l.1)).collect();
+        assert_eq!(sizes, [(4, 2), (2, 1), (1, 1)]);
+        assert_eq!(chain[1].2, vec![7; 8]);
+        assert_eq!(chain[2].2, vec![7; 4]);
+        // A level of the wrong size ends the file's levels there; none: all made.
+        let made = mip_chain(&texture(vec![]), false);
+        assert_eq!(mip_chain(&texture(vec![vec![7; 5]]), false), made);
+        assert_eq!(made[1].2, vec![255; 8]);
     }
 }

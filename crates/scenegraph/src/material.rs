@@ -189,6 +189,10 @@ pub struct Texture {
     pub height: u32,
     /// `width * height * 4` bytes.
     pub rgba8: Vec<u8>,
+    /// The mip levels below the base that the file gave (a KTX 2 texture's), each
+    /// `max(1, w >> i) × max(1, h >> i) × 4` bytes for level `i = 1, 2, …`; empty when the
+    /// renderer is to make them (PNG, JPEG, WebP).
+    pub mip_levels: Vec<Vec<u8>>,
     /// Sampler settings.
     pub sampler: Sampler,
 }

@@ -37,8 +37,9 @@ pub struct Textures<'r, 'o, 'b, 'a> {
     pub reads: Vec<Option<ImageRead>>,
 }
 
-/// A decoded image: width, height, RGBA8 pixels.
-pub type Decoded = (u32, u32, Vec<u8>);
+/// A decoded image: width, height, RGBA8 pixels, and the mip levels below the base the
+/// file gave (KTX 2; empty for PNG, JPEG and WebP, whose levels the renderer makes).
+pub type Decoded = (u32, u32, Vec<u8>, Vec<Vec<u8>>);
 
 impl Textures<'_, '_, '_, '_> {
     /// The texture asset for a glTF texture, decoding its image the first time.
@@ -69,6 +70,7 @@ impl Textures<'_, '_, '_, '_> {
                 width: d.0,
                 height: d.1,
                 rgba8: d.2.clone(),
+                mip_levels: d.3.clone(),
                 sampler: sampler(&tex.sampler()),
             })
         });
@@ -124,7 +126,16 @@ impl Textures<'_, '_, '_, '_> {
         if let Some(slot) = self.reads.get_mut(image.index()) {
             *slot = Some(ImageRead::of_loaded(image, &bytes));
         }
-        match decode_image(&bytes, mime.as_deref(), limits) {
+        #[cfg(feature = "ktx2")]
+        let decoded = if super::texture_codecs::is_ktx2(&bytes, mime.as_deref()) {
+            super::texture_codecs::decode_ktx2(&bytes, limits).map(|t| t.into_decoded())
+        } else {
+            decode_image(&bytes, mime.as_deref(), limits).map(|(w, h, p)| (w, h, p, Vec::new()))
+        };
+        #[cfg(not(feature = "ktx2"))]
+        let decoded =
+            decode_image(&bytes, mime.as_deref(), limits).map(|(w, h, p)| (w, h, p, Vec::new()));
+        match decoded {
             Ok(img) => Ok(Some(img)),
             Err(DecodeFailure::Limit(e)) => Err(e),
             Err(DecodeFailure::Undecodable(reason)) => {

@@ -29,6 +29,8 @@ pub mod morph;
 pub(crate) mod nodes;
 pub mod skin;
 pub mod summary;
+#[cfg(feature = "ktx2")]
+pub mod texture_codecs;
 pub(crate) mod uri;
 pub mod write;
 
