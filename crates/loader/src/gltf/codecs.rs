@@ -130,6 +130,24 @@ pub(crate) fn use_extension_sources(root: &mut Root) -> Result<()> {
     Ok(())
 }
 
+/// For every mesh (by mesh index), the compression extension any of its primitives
+/// carries (`KHR_draco_mesh_compression`), whether or not this build reads it; `None` for
+/// a mesh of plain accessors.
+pub fn mesh_compression(doc: &gltf::Document) -> Vec<Option<String>> {
+    const MESH_COMPRESSION: &[&str] = &["KHR_draco_mesh_compression"];
+    doc.meshes()
+        .map(|m| {
+            m.primitives().find_map(|p| {
+                let ext = p.extensions()?;
+                MESH_COMPRESSION
+                    .iter()
+                    .find(|name| ext.contains_key(**name))
+                    .map(|name| (*name).to_owned())
+            })
+        })
+        .collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

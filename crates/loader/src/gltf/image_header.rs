@@ -33,13 +33,17 @@ impl std::fmt::Display for ImageFormat {
 pub struct ImageHeader {
     /// The format, from the magic bytes.
     pub format: ImageFormat,
-    /// Width and height in pixels (`None` for WebP and KTX 2, whose headers are not read).
+    /// Width and height in pixels (`None` for WebP, whose header is not read).
     pub size: Option<(u32, u32)>,
     /// Channels: 1 grey, 2 grey + alpha, 3 RGB, 4 RGBA (a PNG palette or colour key with
     /// `tRNS` counts its alpha; a JPEG has 1, 3 or 4 components).
     pub channels: Option<u8>,
     /// Bits per channel (PNG: 1–16; JPEG: 8 or 12).
     pub bit_depth: Option<u8>,
+    /// A KTX 2 image's Basis Universal codec as `gltf-transform inspect` names it (its
+    /// texture's `compression`): `ETC1S` or `UASTC`, from the data format descriptor's
+    /// colour model; `None` for other formats and other colour models.
+    pub compression: Option<&'static str>,
 }
 
 /// Recognises an image by its magic bytes and reads what its header says (PNG `IHDR` and
@@ -56,14 +60,46 @@ pub fn read_header(bytes: &[u8]) -> Option<ImageHeader> {
         size: None,
         channels: None,
         bit_depth: None,
+        compression: None,
     };
     if bytes.len() >= 12 && &bytes[..4] == b"RIFF" && &bytes[8..12] == b"WEBP" {
         return Some(bare(ImageFormat::Webp));
     }
     if bytes.starts_with(b"\xABKTX 20\xBB\r\n\x1a\n") {
-        return Some(bare(ImageFormat::Ktx2));
+        return Some(ktx2_header(bytes));
     }
     None
+}
+
+fn le32(b: &[u8], at: usize) -> Option<u32> {
+    Some(u32::from_le_bytes(
+        b.get(at..at.checked_add(4)?)?.try_into().ok()?,
+    ))
+}
+
+/// KTX 2: `pixelWidth` and `pixelHeight` (bytes 20 and 24; a 1-D image's height of 0 is
+/// 1) and the colour model of the first descriptor block (at `dfdByteOffset` + 12: the
+/// descriptor's total size, the block's two header words, then the model byte): 163 is
+/// ETC1S, 166 UASTC.
+fn ktx2_header(b: &[u8]) -> ImageHeader {
+    let size = le32(b, 20)
+        .zip(le32(b, 24))
+        .filter(|&(w, _)| w > 0)
+        .map(|(w, h)| (w, h.max(1)));
+    let model = le32(b, 48)
+        .and_then(|dfd| (dfd as usize).checked_add(12))
+        .and_then(|at| b.get(at).copied());
+    ImageHeader {
+        format: ImageFormat::Ktx2,
+        size,
+        channels: None,
+        bit_depth: None,
+        compression: match model {
+            Some(163) => Some("ETC1S"),
+            Some(166) => Some("UASTC"),
+            _ => None,
+        },
+    }
 }
 
 fn be32(b: &[u8], at: usize) -> Option<u32> {
@@ -82,6 +118,7 @@ fn png_header(b: &[u8]) -> ImageHeader {
         size: None,
         channels: None,
         bit_depth: None,
+        compression: None,
     };
     if b.get(12..16) != Some(b"IHDR") {
         return h;
@@ -130,6 +167,7 @@ fn jpeg_header(b: &[u8]) -> ImageHeader {
         size: None,
         channels: None,
         bit_depth: None,
+        compression: None,
     };
     let mut at = 2usize;
     while at + 4 <= b.len() {

@@ -55,6 +55,10 @@ pub struct GltfSummary {
     pub primitives: Vec<Vec<PrimitiveCounts>>,
     /// What `gltf-transform inspect` counts ([`FileStats`](super::file_stats::FileStats)).
     pub stats: super::file_stats::FileStats,
+    /// For every mesh (by mesh index), the compression extension of its primitives
+    /// (`KHR_draco_mesh_compression`), `None` when none is compressed
+    /// ([`codecs::mesh_compression`](super::codecs::mesh_compression)).
+    pub mesh_compression: Vec<Option<String>>,
 }
 
 /// What a glTF primitive's accessors declare: counts and sizes from the document alone
@@ -264,6 +268,7 @@ impl GltfSummary {
                 })
                 .collect(),
             stats: super::file_stats::FileStats::of(doc),
+            mesh_compression: super::codecs::mesh_compression(doc),
         }
     }
 

@@ -107,6 +107,9 @@ pub struct MeshInfo {
     pub tally: MeshTally,
     /// The bytes of the accessors its primitives use, a shared one once (glTF only).
     pub size_bytes: Option<u64>,
+    /// The mesh compression extension its primitives' data comes through
+    /// (`KHR_draco_mesh_compression`), `None` for plain accessors (glTF only).
+    pub compression: Option<String>,
 }
 
 impl MeshInfo {
@@ -345,6 +348,10 @@ pub fn meshes(loaded: &Loaded, upload: Option<UploadBytes>) -> Vec<MeshInfo> {
                 primitives,
                 tally,
                 size_bytes: file_counts.and_then(|_| loaded.gltf.as_ref()?.mesh_bytes(index)),
+                compression: loaded
+                    .gltf
+                    .as_ref()
+                    .and_then(|g| g.mesh_compression.get(index).cloned().flatten()),
             })
         })
         .collect()
@@ -372,6 +379,7 @@ pub fn meshes_json(meshes: &[MeshInfo]) -> Value {
                     "size_bytes": m.size_bytes,
                     "gpu_bytes": m.gpu_bytes(),
                     "morph_targets": m.morph_targets(),
+                    "compression": m.compression,
                     "primitives": m.primitives.iter().map(|p| json!({
                         "topology": p.topology,
                         "vertex_count": p.vertices,
@@ -637,6 +645,8 @@ pub fn textures_json(textures: &[TextureInfo]) -> Value {
                     "slots": t.slots,
                     "instances": t.instances,
                     "gpu_size_bytes": src.and_then(gpu_size),
+                    // gltf-transform's: the KTX 2 codec, "" for other images.
+                    "compression": header.map(|h| h.compression.unwrap_or("")),
                     "used_by": t.used_by.iter().map(|&(material, slot)| {
                         json!({"material": material, "slot": slot})
                     }).collect::<Vec<_>>(),
@@ -699,6 +709,9 @@ fn describe_meshes(s: &mut String, meshes: &[MeshInfo]) {
                 .map(|n| format!("{} of accessors", human_bytes(n))),
             m.gpu_bytes()
                 .map(|n| format!("{} on the GPU", human_bytes(n))),
+            m.compression
+                .as_ref()
+                .map(|c| format!("compressed with {c}")),
         ]
         .into_iter()
         .flatten()
@@ -799,7 +812,10 @@ fn describe_textures(s: &mut String, textures: &[TextureInfo]) {
             });
         }
         if let Some(h) = header {
-            parts.push(h.format.to_string());
+            parts.push(match h.compression {
+                Some(c) => format!("{} ({c})", h.format),
+                None => h.format.to_string(),
+            });
         }
         if let Some((w, h)) = t.size {
             parts.push(format!("{w}×{h}"));
