@@ -105,9 +105,10 @@ fn version_and_required_extensions_are_checked() {
         with(|v| v["asset"]["version"] = json!("1.0")),
         Err(LoadError::UnsupportedVersion { .. })
     ));
-    match with(|v| v["extensionsRequired"] = json!(["KHR_draco_mesh_compression"])) {
+    // (KHR_draco_mesh_compression, which this test used, is read now: issue 25.)
+    match with(|v| v["extensionsRequired"] = json!(["EXT_not_an_extension"])) {
         Err(LoadError::UnsupportedExtension { extension }) => {
-            assert_eq!(extension, "KHR_draco_mesh_compression")
+            assert_eq!(extension, "EXT_not_an_extension")
         }
         other => panic!("{other:?}"),
     }
