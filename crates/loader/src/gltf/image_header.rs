@@ -77,10 +77,10 @@ fn le32(b: &[u8], at: usize) -> Option<u32> {
     ))
 }
 
-/// KTX 2: `pixelWidth` and `pixelHeight` (bytes 20 and 24; a 1-D image's height of 0 is
-/// 1) and the colour model of the first descriptor block (at `dfdByteOffset` + 12: the
-/// descriptor's total size, the block's two header words, then the model byte): 163 is
-/// ETC1S, 166 UASTC.
+/// KTX 2: `pixelWidth` and `pixelHeight` (bytes 20 and 24; a 1-D image's height of 0
+/// counts as one row) and the colour model of the first descriptor block (at
+/// `dfdByteOffset` + 12: the descriptor's total size, the block's two header words, then
+/// the model byte): 163 is ETC1S, 166 UASTC.
 fn ktx2_header(b: &[u8]) -> ImageHeader {
     let size = le32(b, 20)
         .zip(le32(b, 24))
