@@ -55,7 +55,7 @@ pub(crate) fn parse<'a>(bytes: &'a [u8], warnings: &mut Vec<String>) -> Result<I
         }
         (body, None, false)
     };
-    let root = match gltf::json::Root::from_slice(json) {
+    let mut root = match gltf::json::Root::from_slice(json) {
         Ok(root) => root,
         // Only a parse that failed for want of a `node` pays for looking for channels
         // without a target node (serde stops at the first error in the text, so any other
@@ -84,6 +84,7 @@ pub(crate) fn parse<'a>(bytes: &'a [u8], warnings: &mut Vec<String>) -> Result<I
             ));
         }
     }
+    crate::gltf::codecs::use_extension_sources(&mut root)?;
     precheck(&root)?;
     let mut errors = Vec::new();
     {
@@ -92,6 +93,8 @@ pub(crate) fn parse<'a>(bytes: &'a [u8], warnings: &mut Vec<String>) -> Result<I
             errors.push((path(), error))
         });
     }
+    // What the gltf crate refuses of the compression extensions this build reads.
+    crate::gltf::codecs::drop_inapplicable(&root, &mut errors);
     // POSITION accessors must declare min/max, but many exporters omit them and nothing
     // here needs them (bounds are computed from the data): a warning, not an error.
     errors.retain(|(path, error)| {

@@ -92,6 +92,27 @@ pub const EXTENSIONS: &[Extension] = &[
         "EXT_meshopt_compression",
         "this build has no meshopt decoder (the `meshopt` cargo feature is off)",
     ),
+    #[cfg(feature = "draco")]
+    read("KHR_draco_mesh_compression"),
+    #[cfg(not(feature = "draco"))]
+    not_read(
+        "KHR_draco_mesh_compression",
+        "this build has no Draco decoder (the `draco` cargo feature is off)",
+    ),
+    #[cfg(feature = "ktx2")]
+    read("KHR_texture_basisu"),
+    #[cfg(not(feature = "ktx2"))]
+    not_read(
+        "KHR_texture_basisu",
+        "this build has no KTX2/Basis transcoder (the `ktx2` cargo feature is off)",
+    ),
+    #[cfg(feature = "webp")]
+    read("EXT_texture_webp"),
+    #[cfg(not(feature = "webp"))]
+    not_read(
+        "EXT_texture_webp",
+        "this build has no WebP decoder (the `webp` cargo feature is off)",
+    ),
     read("KHR_materials_variants"),
     not_read(
         "KHR_materials_pbrSpecularGlossiness",

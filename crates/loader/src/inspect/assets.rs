@@ -645,6 +645,8 @@ pub fn textures_json(textures: &[TextureInfo]) -> Value {
                     "slots": t.slots,
                     "instances": t.instances,
                     "gpu_size_bytes": src.and_then(gpu_size),
+                    // gltf-transform's: the KTX 2 codec, "" for other images.
+                    "compression": header.map(|h| h.compression.unwrap_or("")),
                     "used_by": t.used_by.iter().map(|&(material, slot)| {
                         json!({"material": material, "slot": slot})
                     }).collect::<Vec<_>>(),
@@ -808,7 +810,10 @@ fn describe_textures(s: &mut String, textures: &[TextureInfo]) {
             });
         }
         if let Some(h) = header {
-            parts.push(h.format.to_string());
+            parts.push(match h.compression {
+                Some(c) => format!("{} ({c})", h.format),
+                None => h.format.to_string(),
+            });
         }
         if let Some((w, h)) = t.size {
             parts.push(format!("{w}×{h}"));
