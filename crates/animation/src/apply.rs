@@ -33,7 +33,7 @@ pub(crate) fn write_pose(scene: &mut Scene, binding: &Binding, pose: &[f32]) -> 
     let generation = binding.order_generation();
     let bulk = binding.dense_complete()
         && scene.frame().is_complete()
-        && scene.order_generation() == generation;
+        && scene.frame().order_generation() == generation;
     check(scene, binding, pose, !bulk)?;
     write_joints(scene, binding, pose)?;
     if bulk && let Some(mut writer) = scene.pose_writer(generation) {

@@ -136,7 +136,7 @@ impl Binding {
             channel_offsets: Vec::with_capacity(clips.len()),
             writes: Vec::new(),
             joints: None,
-            generation: scene.order_generation(),
+            generation: scene.frame().order_generation(),
             dense_complete: false,
             dense_writes: Vec::new(),
             fixed: Vec::new(),
@@ -276,7 +276,7 @@ impl Binding {
             NodeWrite::Transform { dense, .. } => *dense != usize::MAX,
             NodeWrite::Joint { .. } => true,
         });
-        self.generation = scene.order_generation();
+        self.generation = scene.frame().order_generation();
         if let Some(joints) = &mut self.joints {
             joints.refresh_dense(scene);
         }

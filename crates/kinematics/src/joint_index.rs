@@ -36,7 +36,7 @@ use crate::mimic::{self, Relation};
 /// [`KinematicsError::StaleJointIndex`] and change nothing — build a new index then.
 /// Positions, limits and origins may change freely, and so may the scene's hierarchy: the
 /// index re-reads its joints' dense propagation indices when the
-/// [order generation](Scene::order_generation) moved on.
+/// [order generation](armature_scenegraph::PropagatedFrame::order_generation) moved on.
 ///
 /// The index keeps scratch buffers for the setters behind a lock that is only ever tried
 /// (a call that finds them in use by another thread works on buffers of its own), so the
@@ -162,7 +162,7 @@ impl Buffers {
             .extend((0..nodes.len() as u32).filter(|&i| self.dense[i as usize] != NONE));
         let dense = &self.dense;
         self.by_dense.sort_unstable_by_key(|&i| dense[i as usize]);
-        self.generation = Some(scene.order_generation());
+        self.generation = Some(scene.frame().order_generation());
     }
 }
 
@@ -269,7 +269,7 @@ impl JointIndex {
     }
 
     /// Reads the joint nodes' dense propagation indices again. The setters do it
-    /// themselves when the scene's [order generation](Scene::order_generation) is no
+    /// themselves when the scene's [order generation](armature_scenegraph::PropagatedFrame::order_generation) is no
     /// longer the one last read; this only moves that work out of the next call. They
     /// write joint locals through the scene's bulk
     /// [`PoseWriter`](armature_scenegraph::PoseWriter) while the scene's order is current
@@ -545,7 +545,7 @@ impl JointIndex {
                 joint.store_position(slot.position);
             }
         }
-        let generation = scene.order_generation();
+        let generation = scene.frame().order_generation();
         let current = scene.frame().is_complete();
         if current && b.generation != Some(generation) {
             b.read_dense(scene, &self.nodes);

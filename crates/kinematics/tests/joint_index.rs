@@ -570,7 +570,7 @@ fn a_kept_index_follows_topology_changes() {
     let kept = &mut mixed();
     let index = JointIndex::new(&kept.scene).unwrap();
     let cloned = index.clone();
-    let generation0 = kept.scene.order_generation();
+    let generation0 = kept.scene.frame().order_generation();
     for step in 0..6 {
         // The same topology change in both scenes (nodes at the same positions of `all`).
         for m in [&mut *reference, &mut *kept] {
@@ -617,5 +617,5 @@ fn a_kept_index_follows_topology_changes() {
         );
         assert_eq!(first_difference(&got, &want), None, "step {step}");
     }
-    assert_ne!(kept.scene.order_generation(), generation0);
+    assert_ne!(kept.scene.frame().order_generation(), generation0);
 }

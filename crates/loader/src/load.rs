@@ -36,10 +36,15 @@ fn load_by_extension(path: &Path, opts: &LoadOptions) -> Result<Loaded> {
 /// scale of 10): finite in, finite out.
 fn finite_worlds(loaded: Loaded) -> Result<Loaded> {
     let scene = &loaded.scene;
-    let Some(bad) = scene.world_matrices().iter().position(|w| !w.is_finite()) else {
+    let Some(bad) = scene
+        .frame()
+        .world_matrices()
+        .iter()
+        .position(|w| !w.is_finite())
+    else {
         return Ok(loaded);
     };
-    let Some(id) = scene.propagated_ids().nth(bad) else {
+    let Some(id) = scene.frame().ids().nth(bad) else {
         return Ok(loaded);
     };
     let source = scene.world(id).err();

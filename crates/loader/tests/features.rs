@@ -360,7 +360,10 @@ fn box_textured_in_three_containers_is_the_same() {
         (Format::Gltf, Format::Glb, Format::Gltf)
     );
     for other in [&b, &c] {
-        assert_eq!(a.scene.world_matrices(), other.scene.world_matrices());
+        assert_eq!(
+            a.scene.frame().world_matrices(),
+            other.scene.frame().world_matrices()
+        );
         let (ma, mo) = (
             &a.scene.assets.meshes[a.meshes[0]],
             &other.scene.assets.meshes[other.meshes[0]],

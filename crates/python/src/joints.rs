@@ -46,9 +46,8 @@ impl JointTable {
             .iter::<Joint>()
             .map(|(id, j)| {
                 let at = scene
-                    .dense_index(id)
-                    .ok()
-                    .flatten()
+                    .frame()
+                    .index_of(id)
                     .filter(|&i| order.get(i) == Some(&id))
                     .or_else(|| order.iter().position(|&n| n == id))
                     .unwrap_or(usize::MAX);

@@ -26,7 +26,7 @@ pub struct State {
     /// the scene's dense propagation arrays.
     pub order: Vec<NodeId>,
     /// The scene's dense order generation when `order` was taken: while it is the same,
-    /// `Scene::world_matrices` lists the nodes in `order` and `Scene::dense_index` is a
+    /// `Scene::frame().world_matrices()` lists the nodes in `order` and `index_of` is a
     /// position in it.
     pub generation: u64,
     /// The joints in `order`.
@@ -39,8 +39,8 @@ impl State {
     /// The state of a freshly loaded file (propagates it if it is not).
     pub fn new(mut loaded: Loaded, file: String) -> State {
         loaded.scene.update();
-        let order: Vec<NodeId> = loaded.scene.propagated_ids().collect();
-        let generation = loaded.scene.order_generation();
+        let order: Vec<NodeId> = loaded.scene.frame().ids().collect();
+        let generation = loaded.scene.frame().order_generation();
         let joints = JointTable::new(&loaded.scene, &order);
         State {
             loaded,
@@ -61,19 +61,23 @@ impl State {
     /// adds or removes nodes, so it always does).
     pub fn update(&mut self) {
         self.loaded.scene.update();
-        debug_assert_eq!(self.loaded.scene.order_generation(), self.generation);
+        debug_assert_eq!(
+            self.loaded.scene.frame().order_generation(),
+            self.generation
+        );
     }
 
     /// `true` while the scene's dense arrays are in `order`.
     fn dense(&self) -> bool {
         let s = self.scene();
-        s.order_generation() == self.generation && s.world_matrices().len() == self.order.len()
+        s.frame().order_generation() == self.generation
+            && s.frame().world_matrices().len() == self.order.len()
     }
 
     /// The position of `id` in `order`.
     pub fn position(&self, id: NodeId) -> Option<usize> {
         if self.dense() {
-            return self.scene().dense_index(id).ok().flatten();
+            return self.scene().frame().index_of(id);
         }
         self.order.iter().position(|&n| n == id)
     }
@@ -117,6 +121,7 @@ impl State {
         if self.dense() {
             for (m, o) in self
                 .scene()
+                .frame()
                 .world_matrices()
                 .iter()
                 .zip(out.chunks_exact_mut(16))
@@ -243,6 +248,7 @@ impl PyScene {
         let n = self.state.order.len();
         let mut out = vec![0.0f32; n * 9];
         match s
+            .frame()
             .normal_matrices()
             .filter(|m| m.len() == n && self.state.dense())
         {

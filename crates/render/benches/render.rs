@@ -121,12 +121,12 @@ fn bench_extract(c: &mut Criterion) {
     g.measurement_time(Duration::from_secs(3));
     g.warm_up_time(Duration::from_millis(500));
 
-    let mut copy = vec![Affine3A::IDENTITY; scene.world_matrices().len()];
+    let mut copy = vec![Affine3A::IDENTITY; scene.frame().world_matrices().len()];
     g.bench_function("copy_baseline", |b| {
         b.iter_custom(|iters| {
             timed(group, "copy_baseline", iters, || {
                 let t = Instant::now();
-                copy.copy_from_slice(black_box(scene.world_matrices()));
+                copy.copy_from_slice(black_box(scene.frame().world_matrices()));
                 black_box(&copy);
                 t.elapsed()
             })

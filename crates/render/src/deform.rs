@@ -196,7 +196,7 @@ impl Deformation {
             let Some(mesh) = scene.assets.meshes.get(mesh_ref.0) else {
                 continue;
             };
-            let Ok(Some(dense)) = scene.dense_index(id) else {
+            let Some(dense) = scene.frame().index_of(id) else {
                 continue;
             };
             if !is_deformable(mesh) || !is_deformed(scene, id, mesh) {

@@ -83,7 +83,7 @@ impl DrawList {
         let mut missing_meshes = 0;
         for (id, (mesh_ref, material_ref)) in scene.query::<(&MeshRef, Option<&MaterialRef>)>() {
             let material_override = material_ref.map(|m| m.0);
-            let Ok(Some(dense)) = scene.dense_index(id) else {
+            let Some(dense) = scene.frame().index_of(id) else {
                 continue;
             };
             let Some(mesh) = scene.assets.meshes.get(mesh_ref.0) else {
@@ -130,7 +130,7 @@ impl DrawList {
                 .map(|(id, m)| (id, m.0))
                 .collect(),
             skin_refs: scene.iter::<SkinRef>().map(|(id, s)| (id, *s)).collect(),
-            generation: scene.order_generation(),
+            generation: scene.frame().order_generation(),
         }
     }
 
@@ -150,7 +150,7 @@ impl DrawList {
             }
             e.next().is_none()
         }
-        self.generation == scene.order_generation()
+        self.generation == scene.frame().order_generation()
             && same(
                 &self.mesh_refs,
                 scene.iter::<MeshRef>().map(|(id, m)| (id, &m.0)),
@@ -201,7 +201,7 @@ mod tests {
         assert_eq!(list.groups.len(), 3);
         assert_eq!(list.groups.iter().map(|g| g.count).sum::<u32>(), 5);
         assert!(list.is_current(&scene));
-        let n = scene.propagated_ids().next().unwrap();
+        let n = scene.frame().ids().next().unwrap();
         scene.insert(n, MaterialRef(red)).unwrap();
         assert!(!list.is_current(&scene));
         let list = DrawList::build(&scene, |_| false);

@@ -6,8 +6,10 @@
 //!
 //! * every mesh is uploaded once ([`gpu_mesh`]) and drawn instanced;
 //! * all node matrices live in one storage buffer in the scene's dense order
-//!   ([`instances`]), written once per frame and only where [`Scene::changed_ranges`]
-//!   says something moved;
+//!   ([`instances`]), written once per frame and only where the scene's
+//!   [`frame`](armature_scenegraph::Scene::frame)'s
+//!   [`changed_ranges`](armature_scenegraph::PropagatedFrame::changed_ranges) say something
+//!   moved;
 //! * draw calls are one per distinct (mesh primitive, material, mirrored) group
 //!   ([`draw`]), whatever the number of nodes, and [`FrameStats`] counts them;
 //! * shading (one WGSL shader, `src/shader.wgsl`): base colour factor × sRGB
@@ -82,7 +84,6 @@
 //! ```
 //!
 //! [`Scene::update`]: armature_scenegraph::Scene::update
-//! [`Scene::changed_ranges`]: armature_scenegraph::Scene::changed_ranges
 
 pub mod budget;
 pub mod camera;

@@ -147,7 +147,7 @@ pub fn collect(scene: &Scene, camera: &RenderCamera) -> FrameLights {
     let mut placed: Vec<(usize, &Light, glam::Affine3A)> = scene
         .iter::<Light>()
         .filter_map(|(id, light)| {
-            let order = scene.dense_index(id).ok()??;
+            let order = scene.frame().index_of(id)?;
             Some((order, light, scene.world(id).ok()?))
         })
         .collect();

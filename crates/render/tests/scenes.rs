@@ -130,7 +130,7 @@ fn non_uniform_sphere_lit_golden() {
         roughness: 0.35,
         ..Material::from_color(Vec3::new(0.2, 0.45, 0.8))
     });
-    let node = scene.propagated_ids().next().unwrap();
+    let node = scene.frame().ids().next().unwrap();
     scene.insert(node, MaterialRef(mat)).unwrap();
     let Some(mut r) = common::software(SIZE, SIZE, RendererOptions::default()) else {
         return;
@@ -308,7 +308,7 @@ fn only_changed_matrices_are_uploaded() {
         return;
     };
     let mut scene = grid(&[(0, 0, false, 10)], 1, 1);
-    let ids: Vec<_> = scene.propagated_ids().collect();
+    let ids: Vec<_> = scene.frame().ids().collect();
     let child = scene
         .spawn(Some(ids[3]), Transform::from_translation(Vec3::Y))
         .unwrap();
@@ -332,7 +332,7 @@ fn only_changed_matrices_are_uploaded() {
     scene.update();
     let moved = r.render_only(&scene, &camera).unwrap();
     assert_eq!(moved.uploaded_bytes, 2 * stride);
-    let d = scene.dense_index(child).unwrap().unwrap();
+    let d = scene.frame().index_of(child).unwrap();
     let expected = scene.world(child).unwrap();
     assert_eq!(
         r.renderer().instance_data()[d].world_rows[1][3],

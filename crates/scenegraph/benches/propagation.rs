@@ -383,7 +383,7 @@ fn bench_propagation(c: &mut Criterion) {
             })
         });
         // Bind once: the dense index of every node (spawned in pre-order: 0, 1, 2, …).
-        let generation = b.scene.order_generation();
+        let generation = b.scene.frame().order_generation();
         let dense: Vec<u32> = b
             .ids
             .iter()

@@ -8,7 +8,7 @@
 //! [`PoseWriter`] then writes by index:
 //!
 //! * the writer is handed out only while the dense order is the one the caller bound to
-//!   ([`Scene::pose_writer`] takes the [`order_generation`](Scene::order_generation) the
+//!   ([`Scene::pose_writer`] takes the [`order_generation`](crate::PropagatedFrame::order_generation) the
 //!   caller recorded, and refuses after any topology change), so an index always names
 //!   the node it named when binding;
 //! * the value goes into one dense TRS array; the node's own copy is left stale and the
@@ -107,7 +107,7 @@ const NO_GAP: u32 = u32::MAX;
 impl Scene {
     /// A [`PoseWriter`] for the dense order of `generation`, or `None` when the order is not
     /// that one (a spawn, despawn, re-link or reorder happened since the caller recorded
-    /// [`Scene::order_generation`], or the order was never built): then call
+    /// [`PropagatedFrame::order_generation`](crate::PropagatedFrame::order_generation), or the order was never built): then call
     /// [`Scene::update`], look the dense indices up again and ask with the new generation.
     pub fn pose_writer(&mut self, generation: u64) -> Option<PoseWriter<'_>> {
         if !self.prop.order_is(generation) {
@@ -220,7 +220,7 @@ impl PoseWriter<'_> {
     /// let root = scene.spawn(None, Transform::IDENTITY)?;
     /// let arm = scene.spawn(Some(root), Transform::IDENTITY)?;
     /// scene.update();
-    /// let generation = scene.order_generation();
+    /// let generation = scene.frame().order_generation();
     /// // A pose in dense order (here: root 0, arm 1), written in one call.
     /// let pose = [
     ///     (Vec3::Y, Quat::IDENTITY, Vec3::ONE),

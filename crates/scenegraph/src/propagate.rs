@@ -790,9 +790,12 @@ impl Scene {
         }
     }
 
-    /// The world matrices of the last update in dense depth-first pre-order (the order of
-    /// [`Scene::propagated_ids`]). Empty before the first update.
-    pub fn world_matrices(&self) -> &[Affine3A] {
+    // The dense state below is read through one door, [`Scene::frame`]
+    // ([`PropagatedFrame`](crate::PropagatedFrame)); these are its crate-private sources.
+
+    /// The world matrices of the last update in dense depth-first pre-order. Empty before
+    /// the first update.
+    pub(crate) fn world_matrices(&self) -> &[Affine3A] {
         if self.prop.propagated {
             &self.prop.world[1..]
         } else {
@@ -801,7 +804,7 @@ impl Scene {
     }
 
     /// The ids of the nodes of [`Scene::world_matrices`], in the same order.
-    pub fn propagated_ids(&self) -> impl ExactSizeIterator<Item = crate::NodeId> + '_ {
+    pub(crate) fn propagated_ids(&self) -> impl ExactSizeIterator<Item = crate::NodeId> + '_ {
         let keys: &[NodeKey] = if self.prop.propagated {
             &self.prop.keys[1..]
         } else {
@@ -820,39 +823,29 @@ impl Scene {
     }
 
     /// The node's position in [`Scene::world_matrices`], if it was propagated.
-    pub fn dense_index(&self, id: crate::NodeId) -> crate::Result<Option<usize>> {
+    pub(crate) fn dense_index(&self, id: crate::NodeId) -> crate::Result<Option<usize>> {
         let node = self.node(id)?;
         Ok(self.prop.index(node.dense).map(|i| i - 1))
     }
 
-    /// The ranges of [`Scene::world_matrices`] that the last update rewrote (for uploading
-    /// only what changed).
-    pub fn changed_ranges(&self) -> &[Range<usize>] {
+    /// The ranges of [`Scene::world_matrices`] that the last update rewrote.
+    pub(crate) fn changed_ranges(&self) -> &[Range<usize>] {
         &self.prop.changed
     }
 
-    /// A counter that increases whenever the dense order is rebuilt; dense indices from an
-    /// older generation are invalid.
-    pub fn order_generation(&self) -> u64 {
+    /// A counter that increases whenever the dense order is rebuilt.
+    pub(crate) fn order_generation(&self) -> u64 {
         self.prop.generation
     }
 
-    /// A counter that increases by one with every [`Scene::update`] (and
-    /// [`Scene::update_with_matrix_stack`]). A consumer of
-    /// [`Scene::changed_ranges`] (a renderer uploading only what changed) compares it with
-    /// the count it last saw: one more means the ranges describe everything that changed
-    /// since; more than one means an update was missed and everything must be re-read.
-    /// [`Scene::frame`]'s [`changes_since`](crate::PropagatedFrame::changes_since) makes
-    /// that decision.
-    pub fn update_count(&self) -> u64 {
+    /// A counter that increases by one with every update (either algorithm).
+    pub(crate) fn update_count(&self) -> u64 {
         self.prop.updates
     }
 
-    /// The normal matrices of the last update, in the order of [`Scene::world_matrices`],
-    /// or `None` when they were not computed (see [`Scene::set_compute_normals`]; then use
-    /// [`Scene::normal_matrix`], which computes them on request). A singular world matrix
-    /// has its cofactor matrix here, as [`Scene::normal_matrix`] returns.
-    pub fn normal_matrices(&self) -> Option<&[Mat3A]> {
+    /// The stored normal matrices of the last update, or `None` when they were not
+    /// computed.
+    pub(crate) fn normal_matrices(&self) -> Option<&[Mat3A]> {
         (self.prop.propagated && self.prop.normals_fresh).then(|| &self.prop.normal[1..])
     }
 }
@@ -875,20 +868,20 @@ mod dense_accessor_tests {
                 Transform::from_rotation(Quat::from_rotation_z(0.3)),
             )
             .unwrap();
-        assert_eq!(scene.update_count(), 0);
-        assert!(scene.normal_matrices().is_none());
+        assert_eq!(scene.frame().update_count(), 0);
+        assert!(scene.frame().normal_matrices().is_none());
         scene.update();
-        assert_eq!(scene.update_count(), 1);
-        let normals = scene.normal_matrices().unwrap();
+        assert_eq!(scene.frame().update_count(), 1);
+        let normals = scene.frame().normal_matrices().unwrap();
         for id in [a, b] {
-            let i = scene.dense_index(id).unwrap().unwrap();
+            let i = scene.frame().index_of(id).unwrap();
             assert_eq!(normals[i], scene.normal_matrix(id).unwrap());
             let m = scene.world(id).unwrap().matrix3;
             assert!(normals[i].abs_diff_eq(m.inverse().transpose(), 1e-6));
         }
         scene.set_compute_normals(false);
         scene.update();
-        assert_eq!(scene.update_count(), 2);
-        assert!(scene.normal_matrices().is_none());
+        assert_eq!(scene.frame().update_count(), 2);
+        assert!(scene.frame().normal_matrices().is_none());
     }
 }

@@ -68,7 +68,8 @@ fn locals_that_multiply_past_f32_are_accepted_but_their_world_is_flagged() {
                 other => panic!("expected the overflow named, got {other:?}"),
             }
         }
-        let w: Affine3A = s.world_matrices()[s.propagated_ids().position(|n| n == id).unwrap()];
+        let w: Affine3A =
+            s.frame().world_matrices()[s.frame().ids().position(|n| n == id).unwrap()];
         assert!(!w.is_finite(), "the world overflows");
         assert!(
             s.is_singular(id).unwrap(),

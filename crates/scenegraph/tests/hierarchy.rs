@@ -270,7 +270,7 @@ fn sibling_order_can_be_changed() {
     assert!(s.insert_child(Some(root), 4, a2).is_err());
     s.update();
     assert_eq!(
-        names(&s, s.propagated_ids()),
+        names(&s, s.frame().ids()),
         ["root", "b", "b1", "a2", "a", "a1"]
     );
 }

@@ -86,7 +86,7 @@ fn bulk_writes_and_update_do_not_allocate() {
             );
         }
         s.update();
-        let generation = s.order_generation();
+        let generation = s.frame().order_generation();
         let dense: Vec<usize> = ids
             .iter()
             .map(|&id| s.frame().index_of(id).unwrap())

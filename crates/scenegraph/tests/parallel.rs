@@ -91,7 +91,10 @@ fn matrix_stack_reference_writes_the_same_results() {
         reference.update_with_matrix_stack().recomputed,
         reference.node_count()
     );
-    assert_eq!(fast.world_matrices(), reference.world_matrices());
+    assert_eq!(
+        fast.frame().world_matrices(),
+        reference.frame().world_matrices()
+    );
     for (&a, &b) in fast_ids.iter().zip(&ref_ids).step_by(97) {
         assert_eq!(
             fast.normal_matrix(a).unwrap(),
@@ -107,5 +110,8 @@ fn matrix_stack_reference_writes_the_same_results() {
     fast.set_local(fast_ids[5], trs(1)).unwrap();
     assert!(reference.update().recomputed < reference.node_count());
     fast.update();
-    assert_eq!(fast.world_matrices(), reference.world_matrices());
+    assert_eq!(
+        fast.frame().world_matrices(),
+        reference.frame().world_matrices()
+    );
 }

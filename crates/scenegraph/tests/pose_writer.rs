@@ -99,7 +99,7 @@ impl Twins {
     fn step(&mut self, step: Step) -> Result<(), TestCaseError> {
         match step {
             Step::Write(_) | Step::WriteSorted(_) | Step::WriteRun(_) => {
-                let generation = self.a.order_generation();
+                let generation = self.a.frame().order_generation();
                 let sorted = matches!(step, Step::WriteSorted(_));
                 let mut targets: Vec<(usize, NodeId, Trs)> = match step {
                     Step::WriteRun(values) => {
@@ -140,7 +140,7 @@ impl Twins {
                 }
             }
             Step::WriteRange(start, split, values) => {
-                let generation = self.a.order_generation();
+                let generation = self.a.frame().order_generation();
                 let Some(mut w) = self.a.pose_writer(generation) else {
                     prop_assert!(!self.a.frame().is_complete());
                     return Ok(());
@@ -281,7 +281,7 @@ fn chain(n: usize) -> (Scene, Vec<NodeId>) {
 #[test]
 fn bad_values_and_indices_write_nothing() {
     let (mut s, ids) = chain(3);
-    let generation = s.order_generation();
+    let generation = s.frame().order_generation();
     let before: Vec<_> = ids.iter().map(|&id| s.local(id).unwrap()).collect();
     let mut w = s.pose_writer(generation).unwrap();
     assert_eq!(w.len(), 3);
@@ -317,7 +317,7 @@ fn bad_values_and_indices_write_nothing() {
 fn nearly_unit_rotations_are_renormalised_as_set_local_does() {
     let (mut s, ids) = chain(2);
     let q = Quat::from_xyzw(0.0, 0.0, 0.6, 0.8005);
-    let generation = s.order_generation();
+    let generation = s.frame().order_generation();
     s.pose_writer(generation)
         .unwrap()
         .set(1, Vec3::ONE, q, Vec3::ONE)
@@ -332,7 +332,7 @@ fn nearly_unit_rotations_are_renormalised_as_set_local_does() {
 #[test]
 fn a_changed_order_refuses_the_writer_and_written_locals_survive_the_rebuild() {
     let (mut s, ids) = chain(3);
-    let generation = s.order_generation();
+    let generation = s.frame().order_generation();
     let v = (
         Vec3::new(1.0, 2.0, 3.0),
         Quat::from_rotation_y(0.5),
@@ -346,9 +346,9 @@ fn a_changed_order_refuses_the_writer_and_written_locals_survive_the_rebuild() {
     let extra = s.spawn(Some(ids[0]), Transform::IDENTITY).unwrap();
     assert!(s.pose_writer(generation).is_none());
     s.update();
-    assert_ne!(s.order_generation(), generation);
+    assert_ne!(s.frame().order_generation(), generation);
     assert!(s.pose_writer(generation).is_none());
-    assert!(s.pose_writer(s.order_generation()).is_some());
+    assert!(s.pose_writer(s.frame().order_generation()).is_some());
     let written = Transform::from_trs(v.0, v.1, v.2);
     assert_eq!(s.local(ids[2]).unwrap(), written);
     // World of the written leaf: identity root, X, then the written local.
@@ -369,7 +369,7 @@ fn a_changed_order_refuses_the_writer_and_written_locals_survive_the_rebuild() {
 #[test]
 fn written_and_set_nodes_mix_in_one_update() {
     let (mut s, ids) = chain(6);
-    let generation = s.order_generation();
+    let generation = s.frame().order_generation();
     let mut w = s.pose_writer(generation).unwrap();
     w.set(4, Vec3::Z, Quat::IDENTITY, Vec3::ONE).unwrap();
     drop(w);
@@ -398,7 +398,7 @@ fn glam_vec(x: f32, y: f32, z: f32) -> armature_scenegraph::glam::Vec3A {
 #[test]
 fn streamed_writes_and_their_descendants() {
     let (mut s, ids) = chain(5);
-    let generation = s.order_generation();
+    let generation = s.frame().order_generation();
     let mut w = s.pose_writer(generation).unwrap();
     w.set(1, Vec3::Y, Quat::IDENTITY, Vec3::ONE).unwrap();
     drop(w);
@@ -455,7 +455,7 @@ fn a_gap_free_run_leaves_only_its_own_subtrees_to_update() {
         .spawn(Some(r2), Transform::from_translation(Vec3::Y))
         .unwrap();
     s.update();
-    let generation = s.order_generation();
+    let generation = s.frame().order_generation();
     let ids: Vec<_> = s.frame().ids().collect();
     assert_eq!(ids, [r1, x, r2, y]);
     let up = |v: f32| (Vec3::Z * v, Quat::IDENTITY, Vec3::ONE);
@@ -492,7 +492,7 @@ fn a_gap_free_run_leaves_only_its_own_subtrees_to_update() {
 fn a_run_a_gap_and_a_write_then_update() {
     let (mut s, ids) = chain(6);
     let (mut t, _) = chain(6);
-    let generation = s.order_generation();
+    let generation = s.frame().order_generation();
     let values = [
         (0, Vec3::Y, 1.0),
         (1, Vec3::Z, 2.0),
@@ -567,7 +567,7 @@ fn set_accepts_exactly_what_set_local_accepts() {
     for (tr, r, sc) in values {
         let (mut a, ids_a) = chain(2);
         let (mut b, ids_b) = chain(2);
-        let generation = a.order_generation();
+        let generation = a.frame().order_generation();
         let written = a.pose_writer(generation).unwrap().set(1, tr, r, sc);
         let set = b.set_local(ids_b[1], Transform::from_trs(tr, r, sc));
         assert_eq!(
@@ -592,7 +592,7 @@ fn set_accepts_exactly_what_set_local_accepts() {
 #[test]
 fn written_locals_and_flags_survive_every_pass() {
     let (mut s, ids) = chain(3);
-    let generation = s.order_generation();
+    let generation = s.frame().order_generation();
     let mirror = (
         Vec3::Y,
         Quat::from_rotation_z(0.5),
@@ -639,7 +639,7 @@ fn written_locals_and_flags_survive_every_pass() {
 #[test]
 fn set_range_stops_at_the_first_bad_value_and_keeps_the_ones_before() {
     let (mut s, ids) = chain(5);
-    let generation = s.order_generation();
+    let generation = s.frame().order_generation();
     let good = |x: f32| (Vec3::new(x, 0.0, 0.0), Quat::IDENTITY, Vec3::ONE);
     let bad = (Vec3::ZERO, Quat::from_xyzw(0.0, 0.0, 0.0, 2.0), Vec3::ONE);
     let mut w = s.pose_writer(generation).unwrap();
@@ -656,7 +656,7 @@ fn set_range_stops_at_the_first_bad_value_and_keeps_the_ones_before() {
 
     // Past the end: the values inside the order are written, then the error names the
     // first index outside it.
-    let generation = s.order_generation();
+    let generation = s.frame().order_generation();
     let mut w = s.pose_writer(generation).unwrap();
     assert_eq!(
         w.set_range(3, [good(0.5), good(0.5), good(0.5)]),
@@ -679,7 +679,7 @@ fn set_range_renormalises_nearly_unit_rotations_and_keeps_streaming() {
         (Vec3::Z, Quat::from_rotation_x(0.3), Vec3::ONE),
         (Vec3::ONE, Quat::IDENTITY, Vec3::splat(0.5)),
     ];
-    let generation = s.order_generation();
+    let generation = s.frame().order_generation();
     assert_eq!(
         s.pose_writer(generation)
             .unwrap()
@@ -687,7 +687,7 @@ fn set_range_renormalises_nearly_unit_rotations_and_keeps_streaming() {
             .unwrap(),
         4
     );
-    let generation = t.order_generation();
+    let generation = t.frame().order_generation();
     let mut w = t.pose_writer(generation).unwrap();
     for (i, &(tr, r, sc)) in values.iter().enumerate() {
         w.set(i, tr, r, sc).unwrap();

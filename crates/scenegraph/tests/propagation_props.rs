@@ -290,7 +290,7 @@ fn run(ops: Vec<Op>) -> Result<(), TestCaseError> {
                     .filter(|(_, t)| !t.is_matrix())
                     .filter_map(|(i, t)| Some((s.frame().index_of(m.pick(i)?)?, t)))
                     .collect();
-                let generation = s.order_generation();
+                let generation = s.frame().order_generation();
                 let Some(mut w) = s.pose_writer(generation) else {
                     // Only a changed topology refuses the writer.
                     prop_assert!(!s.frame().is_complete());
