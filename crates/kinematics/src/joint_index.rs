@@ -19,7 +19,7 @@
 use std::ops::Range;
 use std::sync::{Mutex, TryLockError};
 
-use armature_scenegraph::{NodeId, Scene, Transform};
+use armature_scenegraph::{NodeId, NodeTable, Scene, Transform};
 
 use crate::KinematicsError;
 use crate::joint::{Joint, Mimic};
@@ -68,11 +68,9 @@ use crate::mimic::{self, Relation};
 #[derive(Debug)]
 pub struct JointIndex {
     scene: u32,
-    /// Every joint node, in the scene's component order (the index's order).
-    nodes: Vec<NodeId>,
-    /// Per node slot (the index of [`NodeId::index_and_generation`]): the joint's place in
-    /// `nodes`, or `NONE`. A hit is confirmed by comparing the whole id.
-    by_slot: Vec<u32>,
+    /// Every joint node, in the scene's component order (the index's order), found by its
+    /// slot (a hit is confirmed by the whole id: stale and foreign ids miss).
+    nodes: NodeTable,
     /// Per joint, what the check reads (one array: one bounds check per joint).
     entries: Vec<Entry>,
     /// Followers of joint `i`: `followers[follower_start[i]..follower_start[i + 1]]`.
@@ -176,7 +174,6 @@ impl Clone for JointIndex {
         JointIndex {
             scene: self.scene,
             nodes: self.nodes.clone(),
-            by_slot: self.by_slot.clone(),
             entries: self.entries.clone(),
             follower_start: self.follower_start.clone(),
             followers: self.followers.clone(),
@@ -206,21 +203,15 @@ impl JointIndex {
     /// or is not a 1-DoF joint, or for mimic relations forming a cycle.
     pub fn new(scene: &Scene) -> Result<JointIndex, KinematicsError> {
         let joints: Vec<(NodeId, &Joint)> = scene.iter::<Joint>().collect();
-        let nodes: Vec<NodeId> = joints.iter().map(|&(n, _)| n).collect();
-        let slots = nodes
-            .iter()
-            .map(|n| n.index_and_generation().0 as usize + 1);
-        let mut by_slot = vec![NONE; slots.max().unwrap_or(0)];
-        for (i, n) in nodes.iter().enumerate() {
-            by_slot[n.index_and_generation().0 as usize] = i as u32;
-        }
+        let table: NodeTable = joints.iter().map(|&(n, _)| n).collect();
+        let nodes = table.ids();
         let direct: Vec<Option<Mimic>> = joints.iter().map(|(_, j)| j.mimic()).collect();
         let mut relations = Vec::with_capacity(joints.len());
         for &(_, joint) in &joints {
             relations.push(match joint.mimic() {
                 None => None,
                 Some(m) => Some(Relation {
-                    leader: leader_slot(&joints, &nodes, &by_slot, joint, m.leader)?,
+                    leader: leader_slot(&joints, &table, joint, m.leader)?,
                     multiplier: m.multiplier,
                     offset: m.offset,
                 }),
@@ -254,11 +245,10 @@ impl JointIndex {
             });
         }
         let mut buffers = Buffers::for_joints(nodes.len());
-        buffers.read_dense(scene, &nodes);
+        buffers.read_dense(scene, nodes);
         Ok(JointIndex {
             scene: scene.instance_id(),
-            nodes,
-            by_slot,
+            nodes: table,
             entries,
             follower_start,
             followers,
@@ -280,12 +270,12 @@ impl JointIndex {
             .buffers
             .get_mut()
             .unwrap_or_else(|poisoned| poisoned.into_inner());
-        buffers.read_dense(scene, &self.nodes);
+        buffers.read_dense(scene, self.nodes.ids());
     }
 
     /// Every joint node, in the index's order (the scene's component order when indexed).
     pub fn joints(&self) -> &[NodeId] {
-        &self.nodes
+        self.nodes.ids()
     }
 
     /// The joints [`JointIndex::set_all_positions`] sets — the independent ones that have a
@@ -295,7 +285,7 @@ impl JointIndex {
         self.independent.iter().map(|&i| {
             let e = &self.entries[i as usize];
             let range = e.offset as usize..e.offset as usize + e.width as usize;
-            (self.nodes[i as usize], range)
+            (self.nodes.ids()[i as usize], range)
         })
     }
 
@@ -312,15 +302,13 @@ impl JointIndex {
             Some(i) => self.followers_of(i),
             None => &[],
         };
-        list.iter().map(|&f| self.nodes[f as usize])
+        list.iter().map(|&f| self.nodes.ids()[f as usize])
     }
 
     /// The joint of `node` in the index, if it has one.
     #[inline]
     fn joint_of(&self, node: NodeId) -> Option<usize> {
-        let slot = node.index_and_generation().0 as usize;
-        let i = *self.by_slot.get(slot)? as usize;
-        (self.nodes.get(i) == Some(&node)).then_some(i)
+        self.nodes.position(node)
     }
 
     fn followers_of(&self, i: usize) -> &[u32] {
@@ -526,7 +514,9 @@ impl JointIndex {
             let f = b.deferred[d] as usize;
             let r = self.entries[f].folded.ok_or(Refused)?;
             if b.slots[r.leader].written {
-                let joint = scene.get::<Joint>(self.nodes[f]).map_err(|_| Refused)?;
+                let joint = scene
+                    .get::<Joint>(self.nodes.ids()[f])
+                    .map_err(|_| Refused)?;
                 let position = follower_position(r, b.slots[r.leader].position[0]);
                 put(&mut b.slots[f], joint, position)?;
             }
@@ -548,7 +538,7 @@ impl JointIndex {
         let generation = scene.frame().order_generation();
         let current = scene.frame().is_complete();
         if current && b.generation != Some(generation) {
-            b.read_dense(scene, &self.nodes);
+            b.read_dense(scene, self.nodes.ids());
         }
         // TRS locals of propagated nodes through the writer, in dense order; the rest
         // (matrix locals, nodes not propagated, everything while the order is stale)
@@ -574,7 +564,7 @@ impl JointIndex {
             }
         }
         if !by_writer || rest {
-            for (i, &node) in self.nodes.iter().enumerate() {
+            for (i, &node) in self.nodes.ids().iter().enumerate() {
                 let slot = &b.slots[i];
                 let by_set_local =
                     !by_writer || b.dense[i] == NONE || matches!(slot.local, Transform::Matrix(_));
@@ -596,7 +586,7 @@ impl JointIndex {
         }
         let mut it = scene.iter::<Joint>();
         let mut out = Vec::with_capacity(self.nodes.len());
-        for (i, &node) in self.nodes.iter().enumerate() {
+        for (i, &node) in self.nodes.ids().iter().enumerate() {
             match it.next() {
                 Some((id, j)) if id == node && j.mimic() == self.entries[i].direct => out.push(j),
                 Some((id, j)) if id == node => {
@@ -753,8 +743,7 @@ pub(crate) fn overflow(joint: &Joint, position: &[f32; 7]) -> KinematicsError {
 /// The index of a mimic joint's leader, which must be a 1-DoF joint.
 fn leader_slot(
     joints: &[(NodeId, &Joint)],
-    nodes: &[NodeId],
-    by_slot: &[u32],
+    nodes: &NodeTable,
     joint: &Joint,
     leader: NodeId,
 ) -> Result<usize, KinematicsError> {
@@ -762,11 +751,7 @@ fn leader_slot(
         joint: joint.name().to_owned(),
         reason,
     };
-    let i = by_slot
-        .get(leader.index_and_generation().0 as usize)
-        .map(|&i| i as usize)
-        .filter(|&i| nodes.get(i) == Some(&leader));
-    let Some(i) = i else {
+    let Some(i) = nodes.position(leader) else {
         return Err(bad(format!(
             "its leader (node {leader}) has no joint component"
         )));
@@ -845,6 +830,92 @@ mod tests {
         }
         s.update();
         (s, ids)
+    }
+
+    /// Ids the index does not hold — a despawned joint's, its slot's new tenant's, another
+    /// scene's node sharing a slot — are never taken for an indexed joint (the slot table
+    /// confirms the whole id): the setters refuse with the scene's own error and write
+    /// nothing, and such a node has no followers.
+    #[test]
+    fn stale_and_foreign_ids_are_refused_by_the_slot_table() {
+        let (mut s, ids) = robot();
+        let index = JointIndex::new(&s).unwrap();
+        let extra = s.spawn(None, Transform::IDENTITY).unwrap();
+        s.despawn(extra).unwrap();
+        let tenant = s.spawn(None, Transform::IDENTITY).unwrap();
+        assert_eq!(
+            tenant.index_and_generation().0,
+            extra.index_and_generation().0
+        );
+        let mut other = Scene::new();
+        let foreign = other.spawn(None, Transform::IDENTITY).unwrap();
+        assert_eq!(
+            foreign.index_and_generation().0,
+            ids[0].index_and_generation().0
+        );
+        let before: Vec<f32> = ids
+            .iter()
+            .map(|&n| s.get::<Joint>(n).unwrap().value())
+            .collect();
+        let refused = |r: Result<(), KinematicsError>| match r {
+            Err(e) => e.to_string(),
+            Ok(()) => panic!("accepted"),
+        };
+        assert_eq!(
+            refused(index.set_joint_positions(&mut s, &[(ids[0], &[0.1]), (extra, &[0.2])])),
+            format!(
+                "node {extra} no longer exists (it was despawned); ids of despawned nodes stay invalid"
+            ),
+        );
+        let missing = refused(index.set_joint_positions(&mut s, &[(tenant, &[0.2])]));
+        assert!(
+            missing.starts_with(&format!("node {tenant} has no "))
+                && missing.ends_with("Joint component"),
+            "{missing}"
+        );
+        assert_eq!(
+            refused(index.set_joint_positions(&mut s, &[(foreign, &[0.2])])),
+            format!(
+                "node {foreign} belongs to a different scene; use ids only with the scene that created them"
+            ),
+        );
+        let after: Vec<f32> = ids
+            .iter()
+            .map(|&n| s.get::<Joint>(n).unwrap().value())
+            .collect();
+        assert_eq!(after, before);
+        for id in [extra, tenant, foreign] {
+            assert_eq!(index.followers(id).count(), 0);
+        }
+        assert_eq!(index.followers(ids[1]).collect::<Vec<_>>(), [ids[2]]);
+        // A mimic whose leader is a despawned node: the leader is not found by its slot.
+        let mut m = Scene::new();
+        let gone = m.spawn(None, Transform::IDENTITY).unwrap();
+        m.insert(gone, Joint::continuous("gone", Vec3::Z).unwrap())
+            .unwrap();
+        let follower = m.spawn(None, Transform::IDENTITY).unwrap();
+        m.insert(
+            follower,
+            Joint::continuous("f", Vec3::Z)
+                .unwrap()
+                .with_mimic(gone, 1.0, 0.0)
+                .unwrap(),
+        )
+        .unwrap();
+        m.despawn(gone).unwrap();
+        let reborn = m.spawn(None, Transform::IDENTITY).unwrap();
+        m.insert(reborn, Joint::continuous("reborn", Vec3::Z).unwrap())
+            .unwrap();
+        assert_eq!(
+            reborn.index_and_generation().0,
+            gone.index_and_generation().0
+        );
+        assert_eq!(
+            JointIndex::new(&m).unwrap_err().to_string(),
+            format!(
+                "joint \"f\": bad mimic relation: its leader (node {gone}) has no joint component"
+            )
+        );
     }
 
     /// The bulk path (order current) and the set_local fallback (a spawn since the last

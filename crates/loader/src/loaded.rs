@@ -1,9 +1,6 @@
 //! What a load returns: the [`Scene`] and everything needed to relate it to the file.
 
-use std::collections::HashMap;
-use std::hash::{BuildHasherDefault, Hasher};
-
-use armature_scenegraph::{MaterialId, MeshId, NodeId, Scene, TextureId};
+use armature_scenegraph::{MaterialId, MeshId, NodeId, NodeTable, Scene, TextureId};
 
 use crate::animation::Clip;
 use crate::skin::{Skin, UnloadedRig};
@@ -101,45 +98,11 @@ impl NodeSource {
 #[derive(Clone, Debug, Default)]
 pub struct SourceMap {
     by_index: Vec<Option<NodeId>>,
-    /// By a scene node's slot index ([`NodeId::index_and_generation`]), the position in
-    /// `ids`/`sources` of the node in that slot, or [`NO_ENTRY`]: one array write per
-    /// insert and no hashing, since a load's nodes come from one scene whose slots are
-    /// dense.
-    by_slot: Vec<u32>,
-    /// Nodes whose slot `by_slot` already gives to another node (another generation or
-    /// another scene): rare, looked up only when `by_slot` does not match.
-    overflow: HashMap<NodeId, u32, BuildHasherDefault<IdHasher>>,
-    ids: Vec<NodeId>,
+    /// The loaded nodes, found by slot ([`NodeTable`]: one array read, no hashing, since a
+    /// load's nodes come from one scene whose slots are dense); a node's position there
+    /// is its place in `sources`.
+    nodes: NodeTable,
     sources: Vec<NodeSource>,
-}
-
-/// An empty `by_slot` entry.
-const NO_ENTRY: u32 = u32::MAX;
-
-/// A fast hasher for node ids (slot indices, generations and scene tags: small integers
-/// the scene hands out, not chosen by a file), the multiply-rotate step of rustc's FxHash.
-/// SipHash made the map a tenth of a 100 000-node load.
-#[derive(Default, Clone, Copy)]
-struct IdHasher(u64);
-
-impl Hasher for IdHasher {
-    fn write(&mut self, bytes: &[u8]) {
-        for &b in bytes {
-            self.write_u64(u64::from(b));
-        }
-    }
-
-    fn write_u32(&mut self, n: u32) {
-        self.write_u64(u64::from(n));
-    }
-
-    fn write_u64(&mut self, n: u64) {
-        self.0 = (self.0.rotate_left(5) ^ n).wrapping_mul(0x51_7c_c1_b7_27_22_0a_95);
-    }
-
-    fn finish(&self) -> u64 {
-        self.0
-    }
 }
 
 impl SourceMap {
@@ -147,21 +110,14 @@ impl SourceMap {
     pub fn with_source_len(source_nodes: usize) -> Self {
         SourceMap {
             by_index: vec![None; source_nodes],
-            // A fresh scene's slots start at 1.
-            by_slot: vec![NO_ENTRY; source_nodes + 1],
-            overflow: HashMap::default(),
-            ids: Vec::with_capacity(source_nodes),
+            nodes: NodeTable::with_capacity(source_nodes),
             sources: Vec::with_capacity(source_nodes),
         }
     }
 
-    /// The position of `id`'s entry in `ids`/`sources`.
+    /// The position of `id`'s entry in `sources`.
     fn position(&self, id: NodeId) -> Option<usize> {
-        let slot = id.index_and_generation().0 as usize;
-        match self.by_slot.get(slot) {
-            Some(&at) if at != NO_ENTRY && self.ids[at as usize] == id => Some(at as usize),
-            _ => self.overflow.get(&id).map(|&at| at as usize),
-        }
+        self.nodes.position(id)
     }
 
     /// Records that the scene node `id` came from `source`. Grows the index table when
@@ -171,21 +127,9 @@ impl SourceMap {
             self.by_index.resize(source.index + 1, None);
         }
         self.by_index[source.index] = Some(id);
-        if let Some(at) = self.position(id) {
-            self.sources[at] = source;
-            return;
-        }
-        let at = self.sources.len() as u32;
-        self.ids.push(id);
-        self.sources.push(source);
-        let slot = id.index_and_generation().0 as usize;
-        if slot >= self.by_slot.len() {
-            self.by_slot.resize(slot + 1, NO_ENTRY);
-        }
-        if self.by_slot[slot] == NO_ENTRY {
-            self.by_slot[slot] = at;
-        } else {
-            self.overflow.insert(id, at);
+        match self.nodes.insert(id) {
+            (at, false) => self.sources[at] = source,
+            (_, true) => self.sources.push(source),
         }
     }
 

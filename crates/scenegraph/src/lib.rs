@@ -15,6 +15,11 @@
 //! * [`Scene::update`] propagates transforms over a dense parent-before-child order with
 //!   dirty tracking ([`propagate`]); [`Scene::traverse`] is the matrix-stack
 //!   traversal, the reference the fast path is tested against.
+//! * What the last update produced in dense order (world and normal matrices, flags, ids,
+//!   changed ranges, the order generation) is read through one door, [`Scene::frame`]
+//!   ([`PropagatedFrame`]); per-node lookups go through [`Scene::world`] and friends.
+//! * Tables that relate nodes to data of their own find a node by its slot with
+//!   [`NodeTable`] (stale and foreign ids miss).
 //!
 //! ```
 //! use armature_scenegraph::{Scene, Transform};
@@ -58,6 +63,7 @@ pub mod material;
 pub mod mesh;
 pub mod morph;
 mod node;
+pub mod node_table;
 pub mod pose;
 pub mod pose_writer;
 pub mod propagate;
@@ -80,6 +86,7 @@ pub use light::{Light, LightKind};
 pub use material::{AlphaMode, Material, MaterialRef, Texture, TextureRef};
 pub use mesh::{Aabb, Mesh, MeshRef, Primitive, Topology};
 pub use morph::MorphWeights;
+pub use node_table::NodeTable;
 pub use pose::Axes;
 pub use pose_writer::PoseWriter;
 pub use propagate::UpdateStats;
