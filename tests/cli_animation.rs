@@ -5,16 +5,15 @@
 //! tree's clip and skin lists, and a glTF → glTF round trip that keeps the output.
 
 use std::path::PathBuf;
-use std::process::{Command, Output};
+use std::process::Output;
+
+use armature_testdata::armature_cli;
 
 use glam::{Mat4, Quat, Vec3};
 use serde_json::Value;
 
 fn armature(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_armature"))
-        .args(args)
-        .output()
-        .expect("the armature binary runs")
+    armature_cli!().run(args)
 }
 
 fn sample(rel: &str) -> Option<PathBuf> {
@@ -22,13 +21,7 @@ fn sample(rel: &str) -> Option<PathBuf> {
 }
 
 fn json(args: &[&str]) -> Value {
-    let out = armature(args);
-    assert!(
-        out.status.success(),
-        "{args:?}: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).unwrap()
+    armature_cli!().json(args)
 }
 
 fn mat(v: &Value) -> Mat4 {
@@ -255,15 +248,8 @@ fn the_tree_lists_clips_and_skins() {
 
 fn fails_with_one_line(args: &[&str], needle: &str) {
     let out = armature(args);
-    assert_eq!(out.status.code(), Some(1), "{args:?}");
     assert!(out.stdout.is_empty(), "{args:?}");
-    let err = String::from_utf8(out.stderr).unwrap();
-    let lines: Vec<&str> = err.lines().collect();
-    assert_eq!(lines.len(), 1, "{args:?}: {err}");
-    assert!(
-        lines[0].starts_with("error: ") && lines[0].contains(needle),
-        "{args:?}: {err}"
-    );
+    armature_testdata::sole_error_line(&out, needle);
 }
 
 #[test]

@@ -4,7 +4,9 @@
 //! that name their line. Rendering runs on the software adapter (lavapipe), small images.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
+
+use armature_testdata::armature_cli;
 
 use armature::loader::{LoadOptions, gltf::write};
 use armature::scenegraph::{Camera, Projection, Transform};
@@ -18,12 +20,10 @@ const SIZE: &str = "96x72";
 use armature_testdata::skip_without_adapter;
 
 fn armature(dir: &Path, args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_armature"))
-        .args(args)
+    armature_cli!()
         .env("XDG_RUNTIME_DIR", dir)
         .env("RUST_BACKTRACE", "1")
-        .output()
-        .expect("the armature binary runs")
+        .run(args)
 }
 
 /// `armature render <args> --software --size 96x72`, which must succeed (`None`: no

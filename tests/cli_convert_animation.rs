@@ -5,25 +5,18 @@
 #![cfg(feature = "cli")]
 
 use std::path::Path;
-use std::process::{Command, Output};
+use std::process::Output;
+
+use armature_testdata::armature_cli;
 
 use serde_json::Value;
 
 fn armature(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_armature"))
-        .args(args)
-        .output()
-        .expect("the binary runs")
+    armature_cli!().run(args)
 }
 
 fn succeeds(args: &[&str]) -> Output {
-    let out = armature(args);
-    assert!(
-        out.status.success(),
-        "{args:?}: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    out
+    armature_cli!().succeed(args)
 }
 
 /// A node of `inspect --json`: its name, local and world matrices.

@@ -4,11 +4,10 @@
 
 use std::process::{Command, Output, Stdio};
 
+use armature_testdata::armature_cli;
+
 fn armature(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_armature"))
-        .args(args)
-        .output()
-        .expect("the armature binary runs")
+    armature_cli!().run(args)
 }
 
 fn stdout(out: &Output) -> String {

@@ -8,25 +8,17 @@
 use std::path::Path;
 use std::process::{Command, Output};
 
+use armature_testdata::armature_cli;
+
 use armature_testdata::skip_without_adapter;
 
 fn armature(dir: &Path, args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_armature"))
-        .current_dir(dir)
-        .args(args)
-        .output()
-        .expect("the armature binary runs")
+    armature_cli!().current_dir(dir).run(args)
 }
 
 /// The run failed with one `error:` line naming `file`; returns the line.
 fn refused_naming(out: &Output, file: &str) -> String {
-    let stderr = String::from_utf8_lossy(&out.stderr).into_owned();
-    assert_eq!(out.status.code(), Some(1), "{stderr}");
-    let lines: Vec<&str> = stderr.lines().collect();
-    assert_eq!(lines.len(), 1, "{stderr}");
-    assert!(lines[0].starts_with("error: "), "{stderr}");
-    assert!(lines[0].contains(file), "{stderr} does not name {file}");
-    lines[0].to_owned()
+    armature_testdata::sole_error_line(out, file)
 }
 
 #[test]

@@ -3,16 +3,14 @@
 //! and the error contract (exit code 1, one `error:` line on stderr, no backtrace).
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
+
+use armature_testdata::armature_cli;
 
 use serde_json::Value;
 
 fn armature(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_armature"))
-        .args(args)
-        .env("RUST_BACKTRACE", "1")
-        .output()
-        .expect("the armature binary runs")
+    armature_cli!().env("RUST_BACKTRACE", "1").run(args)
 }
 
 fn expected_files(dir: &Path, out: &mut Vec<PathBuf>) {
@@ -227,17 +225,8 @@ fn the_tree_shows_names_markers_and_transforms() {
 }
 
 fn assert_one_line_error(out: &Output, needle: &str) {
-    assert_eq!(out.status.code(), Some(1), "{out:?}");
     assert!(out.stdout.is_empty(), "nothing on stdout");
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    let lines: Vec<&str> = stderr.lines().collect();
-    assert_eq!(lines.len(), 1, "exactly one line: {stderr}");
-    assert!(lines[0].starts_with("error: "), "{stderr}");
-    assert!(
-        lines[0].contains(needle),
-        "{stderr} should mention {needle}"
-    );
-    assert!(!stderr.contains("panicked") && !stderr.contains("backtrace"));
+    armature_testdata::sole_error_line(out, needle);
 }
 
 #[test]

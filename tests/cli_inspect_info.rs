@@ -5,15 +5,14 @@
 //! world matrices in `../shared/gltf-samples/expected/`, or hand computation.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
+
+use armature_testdata::armature_cli;
 
 use serde_json::{Value, json};
 
 fn armature(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_armature"))
-        .args(args)
-        .output()
-        .expect("the armature binary runs")
+    armature_cli!().run(args)
 }
 
 fn inspect_json(args: &[&str]) -> Value {

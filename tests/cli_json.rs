@@ -7,17 +7,16 @@
 #![cfg(feature = "cli")]
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
+
+use armature_testdata::armature_cli;
 
 use serde_json::Value;
 
 use armature_testdata::skip_without_adapter;
 
 fn armature(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_armature"))
-        .args(args)
-        .output()
-        .expect("the armature binary runs")
+    armature_cli!().run(args)
 }
 
 /// The one JSON object of a successful `--json` run (stdout is that object and a newline;

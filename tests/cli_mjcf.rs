@@ -3,45 +3,28 @@
 //! `--mjcf-groups`, `convert model.xml out.glb`, and one-line errors.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
+
+use armature_testdata::armature_cli;
 
 use serde_json::Value;
 
 fn armature(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_armature"))
-        .args(args)
-        .output()
-        .expect("the binary runs")
+    armature_cli!().run(args)
 }
 
 fn ok_json(args: &[&str]) -> Value {
-    let out = armature(args);
-    assert!(
-        out.status.success(),
-        "{args:?}: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).unwrap()
+    armature_cli!().json(args)
 }
 
 fn fails(args: &[&str], needle: &str) -> String {
     let out = armature(args);
-    assert_eq!(out.status.code(), Some(1), "{args:?} should fail");
-    assert!(out.stdout.is_empty());
-    let err = String::from_utf8_lossy(&out.stderr).into_owned();
-    let lines: Vec<&str> = err.lines().filter(|l| !l.starts_with("warning:")).collect();
-    assert_eq!(lines.len(), 1, "one error line: {err}");
-    assert!(
-        lines[0].starts_with("error: ") && lines[0].contains(needle),
-        "{args:?}: {err} should mention {needle:?}"
-    );
-    assert!(!err.contains("panicked") && !err.contains("backtrace"));
-    err
+    assert!(out.stdout.is_empty(), "{args:?}");
+    armature_testdata::error_line(&out, needle);
+    String::from_utf8_lossy(&out.stderr).into_owned()
 }
 
-fn samples() -> Option<PathBuf> {
-    armature_testdata::shared_dir("mjcf-samples")
-}
+use armature_testdata::mjcf_samples as samples;
 
 fn numbers(v: &Value) -> Vec<f64> {
     v.as_array()

@@ -2,16 +2,14 @@
 //! software adapter, picks scene cameras, and keeps the error contract (exit code 1, one
 //! `error:` line on stderr).
 
-use std::process::{Command, Output};
+use std::process::Output;
+
+use armature_testdata::armature_cli;
 
 use armature_testdata::skip_without_adapter;
 
 fn armature(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_armature"))
-        .args(args)
-        .env("RUST_BACKTRACE", "1")
-        .output()
-        .expect("the armature binary runs")
+    armature_cli!().env("RUST_BACKTRACE", "1").run(args)
 }
 
 #[test]

@@ -2,13 +2,12 @@
 //! `--quiet` (the shared flags of every subcommand that reads files).
 
 use std::path::Path;
-use std::process::{Command, Output};
+use std::process::Output;
+
+use armature_testdata::armature_cli;
 
 fn armature(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_armature"))
-        .args(args)
-        .output()
-        .expect("the binary runs")
+    armature_cli!().run(args)
 }
 
 /// A one-joint arm in `robot/` whose mesh is `package://parts/m.stl`, in a package

@@ -2,38 +2,22 @@
 //! trips, and error exit codes.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
+
+use armature_testdata::armature_cli;
 
 use serde_json::Value;
 
 fn armature(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_armature"))
-        .args(args)
-        .output()
-        .expect("the binary runs")
+    armature_cli!().run(args)
 }
 
 fn ok_json(args: &[&str]) -> Value {
-    let out = armature(args);
-    assert!(
-        out.status.success(),
-        "{args:?}: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).unwrap()
+    armature_cli!().json(args)
 }
 
 fn fails(args: &[&str], needle: &str) {
-    let out = armature(args);
-    assert_eq!(out.status.code(), Some(1), "{args:?} should fail");
-    let err = String::from_utf8_lossy(&out.stderr);
-    let lines: Vec<&str> = err.lines().filter(|l| !l.starts_with("warning:")).collect();
-    assert_eq!(lines.len(), 1, "one error line: {err}");
-    assert!(
-        lines[0].starts_with("error: ") && lines[0].contains(needle),
-        "{args:?}: {err} should mention {needle:?}"
-    );
-    assert!(!err.contains("panicked") && !err.contains("backtrace"));
+    armature_testdata::error_line(&armature(args), needle);
 }
 
 fn scenes() -> PathBuf {
@@ -572,17 +556,9 @@ fn mesh_files_open_on_their_own() {
     }
     // Named by a bare file name from its own folder, the OBJ still reads its `mtllib`
     // (the folder of `part.obj` is the empty path, which is the current folder).
-    let out = Command::new(env!("CARGO_BIN_EXE_armature"))
-        .args(["inspect", "part.obj", "--json"])
+    let json = armature_cli!()
         .current_dir(tmp.path())
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let json: Value = serde_json::from_slice(&out.stdout).unwrap();
+        .json(["inspect", "part.obj", "--json"]);
     assert!(json["warnings"].as_array().unwrap().is_empty(), "{json}");
     assert_eq!(
         json["materials"].as_array().map(Vec::len),

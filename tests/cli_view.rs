@@ -2,15 +2,15 @@
 //! cannot be written is one line and exit 1 at once, with no file left behind (these run
 //! without a display: the checks come before the window).
 
-use std::process::{Command, Output};
+use std::process::Output;
+
+use armature_testdata::armature_cli;
 
 fn armature(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_armature"))
-        .args(args)
+    armature_cli!()
         .env_remove("DISPLAY")
         .env_remove("WAYLAND_DISPLAY")
-        .output()
-        .expect("the armature binary runs")
+        .run(args)
 }
 
 #[test]

@@ -11,15 +11,14 @@
 #![cfg(feature = "cli")]
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
+
+use armature_testdata::armature_cli;
 
 use armature_testdata::skip_without_adapter;
 
 fn armature(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_armature"))
-        .args(args)
-        .output()
-        .expect("the armature binary runs")
+    armature_cli!().run(args)
 }
 
 /// What a Rust `Debug` rendering leaves in text, and no sentence of ours contains.
@@ -333,11 +332,9 @@ fn a_missing_ros_package_names_the_flag_and_the_environment_variable() {
     .unwrap();
     // A ROS_PACKAGE_PATH of the machine running the tests must not find it.
     let f = urdf.to_str().unwrap();
-    let out = Command::new(env!("CARGO_BIN_EXE_armature"))
-        .args(["inspect", f])
+    let out = armature_cli!()
         .env_remove("ROS_PACKAGE_PATH")
-        .output()
-        .unwrap();
+        .run(["inspect", f]);
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(out.status.success(), "{stderr}");
     let warnings: Vec<&str> = stderr

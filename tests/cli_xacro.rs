@@ -4,23 +4,19 @@
 //! every malformed or hostile file is one error line naming its file and line.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
+
+use armature_testdata::armature_cli;
 use std::time::{Duration, Instant};
 
 use serde_json::Value;
 
 fn armature(args: &[&str], env: &[(&str, &str)]) -> Output {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_armature"));
-    c.args(args).env_remove("ROS_PACKAGE_PATH");
-    for (k, v) in env {
-        c.env(k, v);
-    }
-    c.output().expect("the binary runs")
+    let cli = armature_cli!().env_remove("ROS_PACKAGE_PATH");
+    env.iter().fold(cli, |c, (k, v)| c.env(k, v)).run(args)
 }
 
-fn samples() -> Option<PathBuf> {
-    armature_testdata::shared_dir("xacro-samples").map(|d| d.canonicalize().unwrap())
-}
+use armature_testdata::xacro_samples as samples;
 
 fn ok(out: &Output) -> String {
     assert!(
@@ -33,21 +29,7 @@ fn ok(out: &Output) -> String {
 
 /// Exit status 1 and one `error:` line containing `needle`.
 fn one_error_line(out: &Output, needle: &str) -> String {
-    assert_eq!(
-        out.status.code(),
-        Some(1),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let err = String::from_utf8_lossy(&out.stderr);
-    let lines: Vec<&str> = err.lines().filter(|l| !l.starts_with("warning:")).collect();
-    assert_eq!(lines.len(), 1, "one error line: {err}");
-    assert!(
-        lines[0].starts_with("error: ") && lines[0].contains(needle),
-        "{err} should mention {needle:?}"
-    );
-    assert!(!err.contains("panicked"));
-    lines[0].to_owned()
+    armature_testdata::error_line(out, needle)
 }
 
 #[test]

@@ -7,9 +7,7 @@ use std::path::{Path, PathBuf};
 use armature::loader::{LoadOptions, load};
 use serde_json::Value;
 
-fn samples() -> Option<PathBuf> {
-    armature_testdata::shared_dir("gltf-samples")
-}
+use armature_testdata::gltf_samples as samples;
 
 /// Every `expected/**.json` with the sample it describes.
 fn references(dir: &Path) -> Vec<(PathBuf, PathBuf)> {

@@ -5,11 +5,11 @@
 #![cfg(feature = "cli")]
 
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 use armature_animation::{LayerId, LoopMode, Player, Trajectory, TrajectoryInterpolation};
 use armature_kinematics::Joint;
 use armature_loader::{LoadOptions, Loaded};
+use armature_testdata::armature_cli;
 use glam::Mat4;
 use serde_json::Value;
 
@@ -53,17 +53,14 @@ fn inspect(urdf: &Path, row: &[f32; 6]) -> Vec<(String, [f64; 16])> {
         .zip(row)
         .map(|(j, v)| (j.to_string(), Value::from(*v as f64)))
         .collect();
-    let out = Command::new(env!("CARGO_BIN_EXE_armature"))
-        .args(["inspect", urdf.to_str().unwrap(), "--json", "--joints"])
-        .arg(Value::Object(joints).to_string())
-        .output()
-        .expect("the binary runs");
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let json: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let joints = Value::Object(joints).to_string();
+    let json = armature_cli!().json([
+        "inspect",
+        urdf.to_str().unwrap(),
+        "--json",
+        "--joints",
+        &joints,
+    ]);
     json["nodes"]
         .as_array()
         .unwrap()

@@ -15,7 +15,6 @@
 //! Run: `cargo bench -p armature-loader --bench xacro`.
 
 use std::hint::black_box;
-use std::path::PathBuf;
 use std::time::Instant;
 
 use armature_loader::LoadOptions;
@@ -23,10 +22,7 @@ use armature_loader::urdf::{self, UrdfOptions};
 use armature_loader::xacro;
 use criterion::{Criterion, criterion_group};
 
-fn samples() -> Option<PathBuf> {
-    let d = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared/xacro-samples");
-    d.canonicalize().ok()
-}
+use armature_testdata::xacro_samples as samples;
 
 fn bench(c: &mut Criterion) {
     let Some(dir) = samples() else {

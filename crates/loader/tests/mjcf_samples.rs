@@ -14,9 +14,7 @@ use armature_loader::{LoadOptions, Loaded};
 use armature_scenegraph::{NodeId, Scene};
 use serde_json::Value;
 
-fn samples() -> Option<std::path::PathBuf> {
-    armature_testdata::shared_dir("mjcf-samples")
-}
+use armature_testdata::mjcf_samples as samples;
 
 fn load(path: &Path) -> Loaded {
     armature_loader::load(path, &LoadOptions::default())

@@ -5,7 +5,7 @@
 //! case is one line of error while its twin expands.
 
 use std::collections::{BTreeMap, HashMap};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use armature_loader::LoadOptions;
 use armature_loader::urdf::{self, UrdfOptions};
@@ -14,9 +14,7 @@ use armature_scenegraph::glam::Mat4;
 use quick_xml::events::Event;
 use serde_json::Value;
 
-fn samples() -> Option<PathBuf> {
-    armature_testdata::shared_dir("xacro-samples").map(|d| d.canonicalize().unwrap())
-}
+use armature_testdata::xacro_samples as samples;
 
 /// A canonical element: tag, attributes (tokens), text tokens, child elements.
 #[derive(Debug)]

@@ -1,12 +1,17 @@
 //! Test-only helpers: locates the reference data folder `../shared/` beside the checkout,
-//! says when a missing GPU adapter may be skipped ([`skip_without_adapter`]), and holds
-//! hand-made fixtures shared by several crates' tests ([`rig`]).
+//! says when a missing GPU adapter may be skipped ([`skip_without_adapter`]), runs the
+//! built `armature` binary with an explicit environment ([`cli`]), checks the CLI's
+//! error contract ([`one_line_error`]), and holds hand-made fixtures shared by several
+//! crates' tests ([`rig`], [`stl_triangle`]).
 //!
 //! A user's fresh clone has no `../shared/`; there the tests that need it skip with a
 //! message naming the folder. Under `ARMATURE_REQUIRE_SHARED=1` (set by `.ci/run`) a
 //! missing folder fails the test instead.
 
+pub mod cli;
 pub mod rig;
+
+pub use cli::Cli;
 
 use std::path::{Path, PathBuf};
 
@@ -73,6 +78,17 @@ pub fn urdf_samples() -> Option<PathBuf> {
     shared_dir("urdf-samples")
 }
 
+/// `../shared/mjcf-samples` ([`shared_dir`]).
+pub fn mjcf_samples() -> Option<PathBuf> {
+    shared_dir("mjcf-samples")
+}
+
+/// `../shared/xacro-samples` ([`shared_dir`]), canonical: the xacro references spell
+/// absolute paths through it.
+pub fn xacro_samples() -> Option<PathBuf> {
+    shared_dir("xacro-samples").map(|d| d.canonicalize().expect("the folder exists"))
+}
+
 /// A binary STL of one triangle with these corners (normal left zero, as many exporters
 /// write it).
 pub fn stl_triangle(corners: [[f32; 3]; 3]) -> Vec<u8> {
@@ -106,4 +122,26 @@ pub fn one_line_error(out: &std::process::Output) -> String {
     assert_eq!(lines.len(), 1, "one line: {stderr}");
     assert!(lines[0].starts_with("error: "), "{stderr}");
     lines[0].to_owned()
+}
+
+/// [`one_line_error`], and the line mentions `needle`.
+///
+/// # Panics
+/// When the run breaks the contract or the line does not mention `needle`.
+pub fn error_line(out: &std::process::Output, needle: &str) -> String {
+    let line = one_line_error(out);
+    assert!(line.contains(needle), "{line:?} should mention {needle:?}");
+    line
+}
+
+/// [`error_line`], and stderr holds nothing else: no warning either.
+///
+/// # Panics
+/// When the run breaks the contract, the line does not mention `needle` or stderr has
+/// other lines.
+pub fn sole_error_line(out: &std::process::Output, needle: &str) -> String {
+    let line = error_line(out, needle);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(stderr.lines().count(), 1, "only the error line: {stderr}");
+    line
 }
