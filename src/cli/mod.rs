@@ -4,7 +4,6 @@
 pub mod completions;
 pub mod convert;
 pub mod inspect;
-pub mod joint_control;
 pub mod joints;
 pub mod load_args;
 pub mod render;

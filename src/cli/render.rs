@@ -32,7 +32,7 @@ use super::report::{Report, file_size, input_summary};
 pub mod motion;
 pub mod output;
 
-use motion::{Motion, Timeline};
+use motion::Motion;
 use output::{AnimationWriter, Format, PendingFile, Playback};
 
 /// Frames per second of an animation without `--fps`.
@@ -499,7 +499,7 @@ impl Studio<'_> {
     ) -> Result<Written, CliError> {
         let args = self.args;
         let fps = args.fps.unwrap_or(DEFAULT_FPS);
-        let timeline = Timeline::new(fps, args.duration.unwrap_or(m.duration()), args.looping)?;
+        let timeline = motion::timeline(fps, args.duration.unwrap_or(m.duration()), args.looping)?;
         let playback = Playback {
             frames: timeline.frames() as u32,
             frame_seconds: timeline.frame_seconds(),

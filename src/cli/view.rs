@@ -9,7 +9,7 @@ use std::path::PathBuf;
 use std::sync::Arc;
 use std::time::Instant;
 
-use armature_loader::ClipPose;
+use armature_loader::ClipSet;
 use armature_math::trackball::Trackball;
 use armature_render::{Gpu, OrbitController, Renderer, RendererOptions, ShadingMode, scene_bounds};
 use armature_scenegraph::{Aabb, Scene};
@@ -22,8 +22,8 @@ use winit::keyboard::{Key, ModifiersState, NamedKey};
 use winit::window::{Window, WindowId};
 
 use super::CliError;
-use super::joint_control::{JointControl, JointKey};
 use super::render::output::{Format, PendingFile, write_still};
+use armature_kinematics::joint_control::{JointControl, JointKey};
 
 pub mod controls;
 
@@ -86,15 +86,10 @@ pub struct Args {
     pub load: super::load_args::LoadArgs,
 }
 
-/// The file's clips, each bound once ([`ClipPose`]); the playback says which is shown.
+/// The file's clips ([`ClipSet`]); the playback says which is shown.
 struct Animation {
-    clips: Vec<ClipPose>,
+    clips: ClipSet,
     playback: Playback,
-    names: Vec<String>,
-    /// The file's skins, whose joints outside the loaded scene the clips pose.
-    skins: Vec<armature_loader::Skin>,
-    /// The clip posed last, put back to rest when another is shown.
-    last: Option<usize>,
 }
 
 impl Animation {
@@ -108,41 +103,18 @@ impl Animation {
             None if loaded.animations.is_empty() => return Ok(None),
             None => 0,
         };
-        let clips = &loaded.animations;
-        let durations = clips.iter().map(|c| c.duration()).collect();
-        let names = clips
-            .iter()
-            .enumerate()
-            .map(|(i, c)| match c.name() {
-                "" => format!("animation {i}"),
-                n => format!("animation {i} {n:?}"),
-            })
-            .collect();
         // The clock is the Playback's: clips are sought, played once.
-        let clips = (0..clips.len())
-            .map(|i| ClipPose::new(loaded, i, false))
-            .collect::<Result<_, _>>()
-            .map_err(super::inspect::flag_error)?;
-        Ok(Some(Animation {
-            clips,
-            playback: Playback::new(durations, start),
-            names,
-            skins: loaded.skins.clone(),
-            last: None,
-        }))
+        let clips = ClipSet::new(loaded).map_err(super::inspect::flag_error)?;
+        let playback = Playback::new(clips.durations(), start);
+        Ok(Some(Animation { clips, playback }))
     }
 
     /// Poses `scene` at the playback's clip and time, and propagates it.
     fn pose(&mut self, scene: &mut Scene) -> Result<(), CliError> {
-        let Some(current) = self.playback.current() else {
-            return Ok(());
-        };
-        if let Some(last) = self.last.filter(|&l| l != current) {
-            self.clips[last].rest_parts(scene, &mut self.skins)?;
+        match self.playback.current() {
+            Some(current) => Ok(self.clips.pose(scene, current, self.playback.time())?),
+            None => Ok(()),
         }
-        self.last = Some(current);
-        let time = self.playback.time();
-        Ok(self.clips[current].pose_parts(scene, &mut self.skins, time)?)
     }
 
     /// The window title's part: which clip, and whether it is paused.
@@ -152,7 +124,7 @@ impl Animation {
         };
         format!(
             " — {}{}",
-            self.names[current],
+            self.clips.label(current),
             if self.playback.is_paused() {
                 " (paused)"
             } else {

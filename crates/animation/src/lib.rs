@@ -50,6 +50,7 @@ pub mod clip;
 pub mod error;
 pub mod player;
 pub mod sampler;
+pub mod timeline;
 pub mod trajectory;
 
 pub use bind::{Binding, Slot};

@@ -40,6 +40,7 @@
 mod error;
 mod ik;
 mod joint;
+pub mod joint_control;
 mod joint_index;
 mod mimic;
 mod robot;

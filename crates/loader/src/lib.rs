@@ -85,7 +85,7 @@ pub use loaded::{Format, Loaded, NodeSource, SceneInfo, SourceMap};
 pub use options::{ADDRESS_SPACE_SHARE, address_space_budget, address_space_limit};
 pub use options::{Limits, LoadOptions, SceneSelection};
 pub use paths::base_folder;
-pub use pose::{ClipPose, PoseError, PoseInfo};
+pub use pose::{ClipPose, ClipSet, PoseError, PoseInfo};
 pub use save::{SaveError, SaveOptions, save};
 pub use skin::{Skin, SkinRef};
 pub use trust::{BudgetError, ReadError, TrustError};

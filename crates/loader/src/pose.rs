@@ -301,3 +301,156 @@ impl ClipPose {
         Ok(())
     }
 }
+
+/// Every clip of a loaded file bound once ([`ClipPose`], played once), one of them shown
+/// at a time: a viewer's switchable animations. Showing another clip first puts what the
+/// previous one animated back at rest, so a clip never leaves its pose on nodes the next
+/// one does not animate.
+#[derive(Debug)]
+pub struct ClipSet {
+    clips: Vec<ClipPose>,
+    /// The file's skins, whose joints outside the loaded scene the clips pose.
+    skins: Vec<Skin>,
+    /// The clip posed last.
+    last: Option<usize>,
+    /// The clips as [`PoseError::NoSuchIndex`] lists them.
+    available: String,
+}
+
+impl ClipSet {
+    /// Every clip of `loaded` (none for a file without animations).
+    ///
+    /// # Errors
+    /// A clip the player refuses.
+    pub fn new(loaded: &Loaded) -> Result<ClipSet, PoseError> {
+        let clips = (0..loaded.animations.len())
+            .map(|i| ClipPose::new(loaded, i, false))
+            .collect::<Result<_, _>>()?;
+        Ok(ClipSet {
+            clips,
+            skins: loaded.skins.clone(),
+            last: None,
+            available: available(&loaded.animations),
+        })
+    }
+
+    /// How many clips there are.
+    pub fn len(&self) -> usize {
+        self.clips.len()
+    }
+
+    /// `true` without clips.
+    pub fn is_empty(&self) -> bool {
+        self.clips.is_empty()
+    }
+
+    /// Each clip's duration in seconds, in the file's order.
+    pub fn durations(&self) -> Vec<f32> {
+        self.clips.iter().map(ClipPose::duration).collect()
+    }
+
+    /// How a person names clip `i`: `animation 1 "Walk"`, or `animation 1` when unnamed.
+    pub fn label(&self, i: usize) -> String {
+        match self.clips.get(i).and_then(|c| c.name.as_deref()) {
+            Some(name) => format!("animation {i} {name:?}"),
+            None => format!("animation {i}"),
+        }
+    }
+
+    /// Poses `scene` with clip `clip` at `time` and propagates it, after putting the
+    /// clip shown before back at rest when it was another one.
+    ///
+    /// # Errors
+    /// [`PoseError::NoSuchIndex`] for a clip past the end; as [`ClipPose::pose_parts`].
+    pub fn pose(&mut self, scene: &mut Scene, clip: usize, time: f32) -> Result<(), PoseError> {
+        if clip >= self.clips.len() {
+            return Err(PoseError::NoSuchIndex {
+                index: clip,
+                count: self.clips.len(),
+                available: self.available.clone(),
+            });
+        }
+        if let Some(last) = self.last.filter(|&l| l != clip) {
+            self.clips[last].rest_parts(scene, &mut self.skins)?;
+        }
+        self.last = Some(clip);
+        self.clips[clip].pose_parts(scene, &mut self.skins, time)
+    }
+}
+
+#[cfg(test)]
+mod clip_set_tests {
+    use armature_scenegraph::Transform;
+    use glam::Vec3;
+
+    use super::*;
+    use crate::{Channel, Format, Interpolation, Property, Sampler, SourceMap};
+
+    /// A hand at (0, 1, 0) and two clips moving it over 1 s: "up" by (0, 2, 0), an
+    /// unnamed one by (3, 0, 0).
+    fn two_clips() -> (Loaded, armature_scenegraph::NodeId, Vec3) {
+        let mut scene = Scene::new();
+        let rest = Vec3::Y;
+        let hand = scene
+            .spawn(None, Transform::from_translation(rest))
+            .unwrap();
+        let clip = |name: &str, to: Vec3| {
+            let s =
+                Sampler::vec3(Interpolation::Linear, vec![0.0, 1.0], &[rest, rest + to]).unwrap();
+            Clip::new(
+                name,
+                vec![Channel::new(hand, Property::Translation, s).unwrap()],
+            )
+            .unwrap()
+        };
+        let mut loaded = Loaded::new(scene, Format::Ron, SourceMap::default());
+        loaded.animations = vec![
+            clip("up", Vec3::new(0.0, 2.0, 0.0)),
+            clip("", Vec3::X * 3.0),
+        ];
+        (loaded, hand, rest)
+    }
+
+    #[test]
+    fn shows_one_clip_at_a_time_and_rests_the_one_before() {
+        let (mut loaded, hand, rest) = two_clips();
+        let mut set = ClipSet::new(&loaded).unwrap();
+        assert_eq!((set.len(), set.durations()), (2, vec![1.0, 1.0]));
+        assert_eq!(
+            (set.label(0), set.label(1)),
+            ("animation 0 \"up\"".to_owned(), "animation 1".to_owned())
+        );
+        let at = |l: &Loaded| l.scene.local(hand).unwrap().translation();
+        set.pose(&mut loaded.scene, 1, 0.5).unwrap();
+        assert!(at(&loaded).abs_diff_eq(rest + Vec3::new(1.5, 0.0, 0.0), 1e-6));
+        // "up" at 0.25 s: the other clip's x offset is gone, not kept.
+        set.pose(&mut loaded.scene, 0, 0.25).unwrap();
+        assert!(at(&loaded).abs_diff_eq(rest + Vec3::new(0.0, 0.5, 0.0), 1e-6));
+        assert!(
+            loaded
+                .scene
+                .world(hand)
+                .unwrap()
+                .translation
+                .abs_diff_eq((rest + Vec3::new(0.0, 0.5, 0.0)).into(), 1e-6)
+        );
+        let e = set.pose(&mut loaded.scene, 2, 0.0).unwrap_err();
+        assert!(
+            matches!(
+                e,
+                PoseError::NoSuchIndex {
+                    index: 2,
+                    count: 2,
+                    ..
+                }
+            ),
+            "{e}"
+        );
+        assert!(matches!(
+            set.pose(&mut loaded.scene, 0, f32::NAN),
+            Err(PoseError::NonFiniteTime(_))
+        ));
+        loaded.animations.clear();
+        assert!(ClipSet::new(&loaded).unwrap().is_empty());
+    }
+}

@@ -11,6 +11,7 @@
 
 use std::path::Path;
 
+use armature_animation::timeline::Timeline;
 use armature_animation::{Trajectory, TrajectoryInterpolation};
 use armature_loader::{ClipPose, Loaded};
 use armature_scenegraph::Scene;
@@ -79,79 +80,17 @@ impl Motion {
     }
 }
 
-/// The frame times of an animated image: `round(fps · duration)` frames when it repeats,
-/// one more (ending on the last pose) when played once, at least one; a clip of no length
-/// is one frame either way (its only pose, shown for `1/fps`).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Timeline {
-    /// Seconds of animation shown.
-    pub duration: f32,
-    /// Intervals between frames: `max(1, round(fps · duration))`, and 0 when `duration`
-    /// is 0 (a single frame).
-    pub steps: usize,
-    /// Whether the image repeats: then the last interval leads back to the first frame,
-    /// so there are `steps` frames; played once it ends on the pose at `duration`, one
-    /// frame more.
-    pub looping: bool,
-    /// Frames per second (how long a single frame of a clip without length is shown).
-    fps: f32,
-}
-
-impl Timeline {
-    /// The frames for `fps` frames per second over `duration` seconds.
-    ///
-    /// # Errors
-    /// More than [`MAX_FRAMES`] frames.
-    pub fn new(fps: f32, duration: f32, looping: bool) -> Result<Timeline, CliError> {
-        let steps = if duration > 0.0 {
-            ((f64::from(fps) * f64::from(duration)).round() as usize).max(1)
-        } else {
-            0
-        };
-        let t = Timeline {
-            duration,
-            steps,
-            looping,
-            fps,
-        };
-        if t.frames() > MAX_FRAMES {
-            return Err(format!(
-                "{} frames ({duration} s at {fps} fps) is more than {MAX_FRAMES}: lower --fps or --duration",
-                t.frames()
-            )
-            .into());
-        }
-        Ok(t)
+/// [`Timeline::new`], refused over [`MAX_FRAMES`] frames.
+pub fn timeline(fps: f32, duration: f32, looping: bool) -> Result<Timeline, CliError> {
+    let t = Timeline::new(fps, duration, looping);
+    if t.frames() > MAX_FRAMES {
+        return Err(format!(
+            "{} frames ({duration} s at {fps} fps) is more than {MAX_FRAMES}: lower --fps or --duration",
+            t.frames()
+        )
+        .into());
     }
-
-    /// The number of frames (at least one).
-    pub fn frames(&self) -> usize {
-        if self.steps == 0 {
-            1
-        } else if self.looping {
-            self.steps
-        } else {
-            self.steps + 1
-        }
-    }
-
-    /// Seconds between frames (`1/fps` for the single frame of a clip without length).
-    pub fn frame_seconds(&self) -> f64 {
-        if self.steps == 0 {
-            1.0 / f64::from(self.fps)
-        } else {
-            f64::from(self.duration) / self.steps as f64
-        }
-    }
-
-    /// The clip time of frame `i`.
-    pub fn time(&self, i: usize) -> f32 {
-        if i == self.steps {
-            self.duration
-        } else {
-            (f64::from(self.duration) * i as f64 / self.steps as f64) as f32
-        }
-    }
+    Ok(t)
 }
 
 /// The bytes of memory a trajectory holds per byte of its CSV text at the most: the text,
@@ -202,30 +141,9 @@ mod tests {
     use super::*;
 
     #[test]
-    fn frame_counts_and_times() {
-        let once = Timeline::new(30.0, 2.0, false).unwrap();
-        assert_eq!((once.steps, once.frames()), (60, 61));
-        assert_eq!(once.time(0), 0.0);
-        assert_eq!(once.time(30), 1.0);
-        assert_eq!(once.time(60), 2.0);
-        assert!((once.frame_seconds() - 1.0 / 30.0).abs() < 1e-12);
-        let looped = Timeline::new(10.0, 1.25, true).unwrap();
-        // 12.5 rounds to 13 intervals (round half away from zero), 13 frames.
-        assert_eq!((looped.steps, looped.frames()), (13, 13));
-        assert!((looped.time(12) - 1.25 * 12.0 / 13.0).abs() < 1e-6);
-        // A clip without length makes exactly one frame, looping or not, shown 1/fps.
-        for looping in [true, false] {
-            let still = Timeline::new(30.0, 0.0, looping).unwrap();
-            assert_eq!(still.frames(), 1, "looping: {looping}");
-            assert_eq!(still.time(0), 0.0);
-            assert!((still.frame_seconds() - 1.0 / 30.0).abs() < 1e-12);
-        }
-        // A length too short for one interval still makes one: 1 frame, or 2 played once.
-        let short = Timeline::new(30.0, 0.01, true).unwrap();
-        assert_eq!((short.steps, short.frames()), (1, 1));
-        let short = Timeline::new(30.0, 0.01, false).unwrap();
-        assert_eq!((short.frames(), short.time(1)), (2, 0.01));
-        let e = Timeline::new(60.0, 3600.0, false).unwrap_err().to_string();
+    fn more_frames_than_an_image_may_hold_are_refused() {
+        assert_eq!(timeline(30.0, 2.0, false).unwrap().frames(), 61);
+        let e = timeline(60.0, 3600.0, false).unwrap_err().to_string();
         assert!(e.contains("216001 frames") && e.contains("--fps"), "{e}");
     }
 }
