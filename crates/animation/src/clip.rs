@@ -5,44 +5,9 @@ use armature_scenegraph::NodeId;
 use crate::error::{AnimationError, Result};
 use crate::sampler::{Sampler, ValueKind};
 
-/// What a channel animates on its target node.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
-pub enum Property {
-    /// The local translation (a [`ValueKind::Vec3`] sampler).
-    Translation,
-    /// The local rotation (a [`ValueKind::Quat`] sampler).
-    Rotation,
-    /// The local scale (a [`ValueKind::Vec3`] sampler).
-    Scale,
-    /// Morph target weights ([`ValueKind::Scalars`], one per target).
-    Weights,
-    /// The position of the node's [`Joint`](armature_kinematics::Joint):
-    /// [`ValueKind::Scalars`] of 1 (revolute, prismatic, continuous) or 3 (planar), or
-    /// [`ValueKind::Floating`].
-    JointPosition,
-}
+pub use crate::property::Property;
 
 impl Property {
-    /// The lower-case name (`"translation"`, `"rotation"`, `"scale"`, `"weights"`,
-    /// `"joint position"`).
-    pub const fn name(self) -> &'static str {
-        match self {
-            Property::Translation => "translation",
-            Property::Rotation => "rotation",
-            Property::Scale => "scale",
-            Property::Weights => "weights",
-            Property::JointPosition => "joint position",
-        }
-    }
-
-    /// `true` for translation, rotation and scale (the parts of a local transform).
-    pub const fn is_transform(self) -> bool {
-        matches!(
-            self,
-            Property::Translation | Property::Rotation | Property::Scale
-        )
-    }
-
     fn accepts(self, kind: ValueKind) -> std::result::Result<(), &'static str> {
         let ok = match self {
             Property::Translation | Property::Scale => kind == ValueKind::Vec3,

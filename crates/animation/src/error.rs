@@ -3,7 +3,7 @@
 use armature_kinematics::KinematicsError;
 use armature_scenegraph::{NodeId, SceneError};
 
-use crate::clip::Property;
+use crate::property::Property;
 
 /// Why an animation operation was rejected. A rejected operation changes nothing (no
 /// sampler, clip, player state or scene is modified).

@@ -49,6 +49,7 @@ pub mod blend;
 pub mod clip;
 pub mod error;
 pub mod player;
+mod property;
 pub mod sampler;
 pub mod timeline;
 pub mod trajectory;

@@ -268,7 +268,7 @@ pub enum LoadError {
     /// A xacro file could not be expanded (its message names the file and line).
     #[cfg(feature = "urdf")]
     #[error(transparent)]
-    Xacro(#[from] crate::xacro::XacroError),
+    Xacro(#[from] XacroError),
     /// An MJCF model could not be loaded (boxed: it keeps the other variants small).
     #[cfg(feature = "mjcf")]
     #[error(transparent)]
@@ -864,6 +864,21 @@ pub(crate) fn one_line(message: &str) -> String {
     }
     out.truncate(out.trim_end().len());
     out
+}
+
+/// Why a xacro file could not be expanded: the file and line of the element being
+/// processed, and what went wrong (naming the property, macro or argument involved,
+/// and the macro being expanded). Also `crate::xacro::XacroError`.
+#[cfg(feature = "urdf")]
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("{}:{line}: {message}", file.display())]
+pub struct XacroError {
+    /// The xacro (or included) file.
+    pub file: PathBuf,
+    /// The 1-based line of the element (0 when unknown).
+    pub line: u32,
+    /// What is wrong.
+    pub message: String,
 }
 
 #[cfg(test)]

@@ -56,19 +56,8 @@ use crate::error::LoadError;
 use crate::loaded::Loaded;
 use crate::options::LoadOptions;
 
-/// Why a xacro file could not be expanded: the file and line of the element being
-/// processed, and what went wrong (naming the property, macro or argument involved,
-/// and the macro being expanded).
-#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
-#[error("{}:{line}: {message}", file.display())]
-pub struct XacroError {
-    /// The xacro (or included) file.
-    pub file: PathBuf,
-    /// The 1-based line of the element (0 when unknown).
-    pub line: u32,
-    /// What is wrong.
-    pub message: String,
-}
+// The error type lives beside the other nested load errors (`LoadError::Xacro` holds it).
+pub use crate::error::XacroError;
 
 /// The result of expanding a xacro file.
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
