@@ -2,6 +2,11 @@
 //!
 //! Every failure prints one line (`error: …`) on stderr and exits with status 1.
 
+// The binary has no public API: its modules' `pub` is visibility between the CLI's own
+// modules (`src/cli/*`), so `unreachable_pub` (on for every package, for the libraries'
+// sake) says nothing here. The facade's library (`src/lib.rs`) keeps the lint.
+#![allow(unreachable_pub)]
+
 use std::process::ExitCode;
 
 use clap::error::ErrorKind;
