@@ -1,9 +1,10 @@
 //! Running a built binary (the `armature` CLI) from a test, with the environment the test
 //! needs spelled out: [`Cli`] is a small builder over [`Command`], and [`armature_cli!`]
 //! makes one for the facade's `armature` binary (`CARGO_BIN_EXE_armature` is known only
-//! inside the facade's integration tests, so the macro expands there).
+//! inside the facade's integration tests, so the macro expands there; this example is
+//! not compiled here for that reason, the facade's `tests/cli_*.rs` are its users).
 //!
-//! ```no_run
+//! ```ignore
 //! use armature_testdata::armature_cli;
 //!
 //! // A plain run, and one that keeps the machine's ROS packages out of it.
