@@ -46,7 +46,7 @@ pub enum WritePath {
 /// Re-reads the binding's dense indices when the scene's dense order is built and is not
 /// the one the binding recorded; returns whether it did.
 pub(crate) fn refresh_dense(scene: &Scene, binding: &mut Binding) -> bool {
-    if scene.order_generation() != binding.order_generation() && scene.frame().is_complete() {
+    if scene.frame().order_generation() != binding.order_generation() && scene.frame().is_complete() {
         binding.bind_dense(scene);
         return true;
     }
@@ -64,7 +64,7 @@ pub(crate) fn write_pose(scene: &mut Scene, binding: &Binding, pose: &[f32]) -> 
 pub(crate) fn check_pose(scene: &Scene, binding: &Binding, pose: &[f32]) -> Result<bool> {
     let bulk = binding.dense_complete()
         && scene.frame().is_complete()
-        && scene.order_generation() == binding.order_generation();
+        && scene.frame().order_generation() == binding.order_generation();
     check(scene, binding, pose, !bulk)?;
     Ok(bulk)
 }

@@ -59,8 +59,10 @@ pub mod dense;
 pub mod error;
 pub mod parallel;
 pub mod player;
+mod property;
 pub mod sampler;
 pub mod slerp;
+pub mod timeline;
 pub mod trajectory;
 
 pub use apply::WritePath;

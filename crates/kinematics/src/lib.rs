@@ -42,6 +42,7 @@
 mod error;
 mod ik;
 mod joint;
+pub mod joint_control;
 mod joint_index;
 mod mimic;
 mod robot;

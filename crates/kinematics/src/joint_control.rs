@@ -1,10 +1,27 @@
-//! Moving a robot's joints from the keyboard (`armature view`): one joint is selected,
-//! keys select the next or previous one and move it by a step within its limits; mimic
-//! joints follow their leaders. The readout names the joint and its position (the view
-//! puts it in the title bar). No window here: the viewer feeds it keys.
+//! Moving a robot's joints from a keyboard (as `armature view` does): one joint is
+//! selected, keys select the next or previous one and move it by a step within its
+//! limits; mimic joints follow their leaders. The readout names the joint and its
+//! position (the viewer puts it in its title bar). No window here: a viewer feeds it keys.
+//!
+//! ```
+//! use armature_kinematics::joint_control::{JointControl, JointKey};
+//! use armature_kinematics::Joint;
+//! use armature_scenegraph::{Scene, Transform};
+//! use glam::Vec3;
+//!
+//! let mut scene = Scene::new();
+//! let base = scene.spawn(None, Transform::IDENTITY)?;
+//! let arm = scene.spawn(Some(base), Transform::IDENTITY)?;
+//! scene.insert(arm, Joint::revolute("shoulder", Vec3::Z, -1.0, 1.0)?)?;
+//! let mut keys = JointControl::new(&scene).expect("a movable joint");
+//! keys.press(&mut scene, JointKey::Increase)?; // a 40th of the range: 0.05 rad
+//! assert_eq!(keys.readout(&scene), "joint 1/1 shoulder = 0.050 rad [-1.000, 1.000]");
+//! # Ok::<(), armature_kinematics::KinematicsError>(())
+//! ```
 
-use armature_kinematics::{self as kinematics, Joint, JointKind, KinematicsError};
 use armature_scenegraph::{NodeId, Scene};
+
+use crate::{Joint, JointKind, KinematicsError};
 
 /// Steps across a joint's whole range.
 const STEPS_PER_RANGE: f32 = 40.0;
@@ -72,6 +89,7 @@ impl JointControl {
         Ok(())
     }
 
+    /// Moves the selected joint one step (`sign` ±1) within its limits.
     fn step(&self, scene: &mut Scene, sign: f32) -> Result<(), KinematicsError> {
         let node = self.selected();
         let Ok(joint) = scene.get::<Joint>(node) else {
@@ -85,7 +103,7 @@ impl JointControl {
             }
             None => q + sign * UNLIMITED_STEP,
         };
-        kinematics::set_joint_positions(scene, &[(node, &[next])])?;
+        crate::set_joint_positions(scene, &[(node, &[next])])?;
         scene.update();
         Ok(())
     }
@@ -116,28 +134,41 @@ impl JointControl {
 
 #[cfg(test)]
 mod tests {
-    use super::*;
+    use glam::Vec3;
 
-    const ARM: &str = "<robot name='r'>
-        <link name='a'/><link name='b'/><link name='c'/><link name='d'/>
-        <joint name='j1' type='revolute'><parent link='a'/><child link='b'/><axis xyz='0 0 1'/>
-          <limit lower='-1' upper='1' effort='1' velocity='1'/></joint>
-        <joint name='j2' type='prismatic'><parent link='b'/><child link='c'/><axis xyz='1 0 0'/>
-          <limit lower='0' upper='0.4' effort='1' velocity='1'/></joint>
-        <joint name='m' type='revolute'><parent link='c'/><child link='d'/><axis xyz='0 0 1'/>
-          <limit lower='-3' upper='3' effort='1' velocity='1'/><mimic joint='j1' multiplier='-2'/></joint>
-        </robot>";
+    use super::*;
+    use crate::find_joint;
+    use armature_scenegraph::Transform;
+
+    /// a -> b (j1: revolute about z, ±1) -> c (j2: prismatic along x, [0, 0.4]) -> d (m:
+    /// revolute, mimics j1 × −2).
+    fn arm() -> Scene {
+        let mut s = Scene::new();
+        let a = s.spawn_named("a", None, Transform::IDENTITY).unwrap();
+        let b = s.spawn_named("b", Some(a), Transform::IDENTITY).unwrap();
+        let c = s.spawn_named("c", Some(b), Transform::IDENTITY).unwrap();
+        let d = s.spawn_named("d", Some(c), Transform::IDENTITY).unwrap();
+        s.insert(b, Joint::revolute("j1", Vec3::Z, -1.0, 1.0).unwrap())
+            .unwrap();
+        s.insert(c, Joint::prismatic("j2", Vec3::X, 0.0, 0.4).unwrap())
+            .unwrap();
+        let m = Joint::revolute("m", Vec3::Z, -3.0, 3.0)
+            .unwrap()
+            .with_mimic(b, -2.0, 0.0)
+            .unwrap();
+        s.insert(d, m).unwrap();
+        s.update();
+        s
+    }
 
     fn value(scene: &Scene, name: &str) -> f32 {
-        let id = kinematics::find_joint(scene, name).unwrap();
+        let id = find_joint(scene, name).unwrap();
         scene.get::<Joint>(id).unwrap().value()
     }
 
     #[test]
     fn keys_select_move_within_limits_and_mimics_follow() {
-        let mut scene = armature_loader::urdf::from_str(ARM, None, &Default::default())
-            .unwrap()
-            .scene;
+        let mut scene = arm();
         let mut c = JointControl::new(&scene).unwrap();
         // The mimic joint is not selectable: two joints.
         assert_eq!(
