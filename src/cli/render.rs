@@ -670,7 +670,7 @@ fn turntable(
     mut file: PendingFile,
 ) -> Result<Written, CliError> {
     let fps = args.fps.unwrap_or(DEFAULT_FPS);
-    let timeline = Timeline::new(fps, seconds, true)?;
+    let timeline = motion::timeline(fps, seconds, true)?;
     let frames = timeline.frames();
     let playback = Playback {
         frames: frames as u32,

@@ -46,7 +46,8 @@ pub enum WritePath {
 /// Re-reads the binding's dense indices when the scene's dense order is built and is not
 /// the one the binding recorded; returns whether it did.
 pub(crate) fn refresh_dense(scene: &Scene, binding: &mut Binding) -> bool {
-    if scene.frame().order_generation() != binding.order_generation() && scene.frame().is_complete() {
+    if scene.frame().order_generation() != binding.order_generation() && scene.frame().is_complete()
+    {
         binding.bind_dense(scene);
         return true;
     }

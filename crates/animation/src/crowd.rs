@@ -147,7 +147,7 @@ impl Crowd {
     /// As [`Player::apply`]; every player is checked before any writes, so a removed
     /// target or a non-finite pose value changes nothing.
     pub fn apply(&mut self, scene: &mut Scene) -> Result<()> {
-        let generation = scene.order_generation();
+        let generation = scene.frame().order_generation();
         for (p, bulk) in self.players.iter_mut().zip(&mut self.bulk) {
             *bulk = p.check_apply(scene)?;
         }

@@ -17,9 +17,9 @@ pub mod animation;
 pub mod camera;
 pub mod codecs;
 pub(crate) mod document;
-pub mod extensions;
 #[cfg(feature = "draco")]
 pub mod draco;
+pub mod extensions;
 pub mod file_stats;
 pub(crate) mod glb;
 pub mod image_header;
