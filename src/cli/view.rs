@@ -515,6 +515,45 @@ fn save_frame(gpu: &Gpu, texture: &wgpu::Texture, path: &std::path::Path) -> Res
     Ok(())
 }
 
+impl Viewer {
+    /// A mouse button: starts or ends an orbit or pan drag (a flick on release), and a
+    /// left click that did not move picks.
+    fn mouse_input(&mut self, state: ElementState, button: MouseButton) {
+        let mode = match button {
+            MouseButton::Left if self.modifiers.shift_key() => Some(Drag::Pan),
+            MouseButton::Left => Some(Drag::Orbit),
+            MouseButton::Right | MouseButton::Middle => Some(Drag::Pan),
+            _ => None,
+        };
+        let now = self.now();
+        // A left press and release without moving (a click) picks.
+        let left = button == MouseButton::Left;
+        if left && state == ElementState::Pressed {
+            self.press = Some(self.cursor);
+        } else if left
+            && self
+                .press
+                .take()
+                .is_some_and(|p| p.distance(self.cursor) < 4.0)
+        {
+            self.pick();
+        }
+        if let (Some((Drag::Orbit, _)), ElementState::Released) = (self.drag, state) {
+            self.flick.release(now);
+            self.request_redraw();
+        }
+        self.drag = match (state, mode) {
+            (ElementState::Pressed, Some(m)) => {
+                if m == Drag::Orbit {
+                    self.flick.press(now);
+                }
+                Some((m, self.cursor))
+            }
+            _ => None,
+        };
+    }
+}
+
 impl ApplicationHandler for Viewer {
     fn resumed(&mut self, event_loop: &ActiveEventLoop) {
         if self.state.is_none() {
@@ -557,40 +596,7 @@ impl ApplicationHandler for Viewer {
                     self.request_redraw();
                 }
             }
-            WindowEvent::MouseInput { state, button, .. } => {
-                let mode = match button {
-                    MouseButton::Left if self.modifiers.shift_key() => Some(Drag::Pan),
-                    MouseButton::Left => Some(Drag::Orbit),
-                    MouseButton::Right | MouseButton::Middle => Some(Drag::Pan),
-                    _ => None,
-                };
-                let now = self.now();
-                // A left press and release without moving (a click) picks.
-                let left = button == MouseButton::Left;
-                if left && state == ElementState::Pressed {
-                    self.press = Some(self.cursor);
-                } else if left
-                    && self
-                        .press
-                        .take()
-                        .is_some_and(|p| p.distance(self.cursor) < 4.0)
-                {
-                    self.pick();
-                }
-                if let (Some((Drag::Orbit, _)), ElementState::Released) = (self.drag, state) {
-                    self.flick.release(now);
-                    self.request_redraw();
-                }
-                self.drag = match (state, mode) {
-                    (ElementState::Pressed, Some(m)) => {
-                        if m == Drag::Orbit {
-                            self.flick.press(now);
-                        }
-                        Some((m, self.cursor))
-                    }
-                    _ => None,
-                };
-            }
+            WindowEvent::MouseInput { state, button, .. } => self.mouse_input(state, button),
             WindowEvent::MouseWheel { delta, .. } => {
                 let steps = match delta {
                     MouseScrollDelta::LineDelta(_, y) => y,

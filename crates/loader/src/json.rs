@@ -17,7 +17,9 @@
 //! use serde_json::json;
 //! assert_eq!(shortest_f32(f64::from(0.04f32)), 0.04);
 //! let v = shortened(json!({"limit": 0.04f32, "count": 3, "bounds": [-373.29352f32]}));
-//! assert_eq!(v.to_string(), r#"{"bounds":[-373.29352],"count":3,"limit":0.04}"#);
+//! assert_eq!(v["limit"].to_string(), "0.04");
+//! assert_eq!(v["bounds"].to_string(), "[-373.29352]");
+//! assert_eq!(v["count"].to_string(), "3");
 //! ```
 
 use serde_json::{Number, Value};

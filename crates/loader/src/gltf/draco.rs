@@ -162,17 +162,14 @@ impl Target<'_> {
     }
 }
 
-#[allow(clippy::too_many_arguments)]
-fn decode_primitive(
-    prim: &gltf::Primitive<'_>,
+/// The accessors a Draco primitive decodes into (its Draco attributes, then its indices)
+/// and its vertex count, after the checks that need no data: TRIANGLES with indices, every
+/// Draco attribute one of the primitive's, equal counts, whole triangles.
+fn targets<'a>(
+    prim: &gltf::Primitive<'a>,
     ext: &Extension,
-    views: &[gltf::buffer::View<'_>],
     path: &str,
-    buffers: &Buffers<'_>,
-    limits: &Limits,
-    budget: &Budget,
-    out: &mut DecodedAccessors,
-) -> Result<()> {
+) -> Result<(Vec<Target<'a>>, u64)> {
     if prim.mode() != Mode::Triangles {
         return Err(invalid(
             path,
@@ -239,6 +236,21 @@ fn decode_primitive(
         draco_id: None,
         name: "indices".to_owned(),
     });
+    Ok((targets, points))
+}
+
+#[allow(clippy::too_many_arguments)]
+fn decode_primitive(
+    prim: &gltf::Primitive<'_>,
+    ext: &Extension,
+    views: &[gltf::buffer::View<'_>],
+    path: &str,
+    buffers: &Buffers<'_>,
+    limits: &Limits,
+    budget: &Budget,
+    out: &mut DecodedAccessors,
+) -> Result<()> {
+    let (targets, points) = targets(prim, ext, path)?;
     // Declared sizes against the limits and the budget, before any decoding.
     let mut total = 0u64;
     for t in &targets {
