@@ -205,11 +205,11 @@ impl Viewer {
 
     /// Closes the window, saving the view first when `--screenshot` asks.
     fn close(&mut self, event_loop: &ActiveEventLoop) {
-        if let Some(path) = self.screenshots.on_close().map(PathBuf::from) {
-            if let Err(e) = self.save(&path) {
-                self.fail(event_loop, e);
-                return;
-            }
+        if let Some(path) = self.screenshots.on_close().map(PathBuf::from)
+            && let Err(e) = self.save(&path)
+        {
+            self.fail(event_loop, e);
+            return;
         }
         event_loop.exit();
     }
@@ -283,14 +283,14 @@ impl Viewer {
 
     /// Does what a key press asks; `false` to close.
     fn act(&mut self, action: Action) -> bool {
-        if let Some(a) = self.animation.as_mut() {
-            if a.playback.handle(action) {
-                let title = self.window_title();
-                if let Some(s) = self.state.as_ref() {
-                    s.window.set_title(&title);
-                }
-                return true;
+        if let Some(a) = self.animation.as_mut()
+            && a.playback.handle(action)
+        {
+            let title = self.window_title();
+            if let Some(s) = self.state.as_ref() {
+                s.window.set_title(&title);
             }
+            return true;
         }
         match action {
             Action::Quit => return false,
@@ -556,10 +556,10 @@ impl Viewer {
 
 impl ApplicationHandler for Viewer {
     fn resumed(&mut self, event_loop: &ActiveEventLoop) {
-        if self.state.is_none() {
-            if let Err(e) = self.open(event_loop) {
-                self.fail(event_loop, e);
-            }
+        if self.state.is_none()
+            && let Err(e) = self.open(event_loop)
+        {
+            self.fail(event_loop, e);
         }
     }
 

@@ -132,16 +132,16 @@ impl Trajectory {
             .enumerate()
             .map(|(i, f)| number(line, i + 1, f));
         let time = values.next().expect("the row has a time field")?;
-        if let Some(&previous) = self.times.last() {
-            if time <= previous {
-                return Err(err(
-                    line,
-                    Some(1),
-                    format!(
-                        "time {time} is not after the previous sample's {previous}: times must increase"
-                    ),
-                ));
-            }
+        if let Some(&previous) = self.times.last()
+            && time <= previous
+        {
+            return Err(err(
+                line,
+                Some(1),
+                format!(
+                    "time {time} is not after the previous sample's {previous}: times must increase"
+                ),
+            ));
         }
         let start = self.positions.len();
         for (j, value) in values.enumerate() {
@@ -152,18 +152,18 @@ impl Trajectory {
                     return Err(e);
                 }
             };
-            if let Some((lower, upper)) = limits[j] {
-                if !(lower..=upper).contains(&value) {
-                    self.positions.truncate(start);
-                    return Err(AnimationError::OutOfLimits {
-                        line,
-                        column: j + 2,
-                        joint: self.joints[j].0.clone(),
-                        value,
-                        lower,
-                        upper,
-                    });
-                }
+            if let Some((lower, upper)) = limits[j]
+                && !(lower..=upper).contains(&value)
+            {
+                self.positions.truncate(start);
+                return Err(AnimationError::OutOfLimits {
+                    line,
+                    column: j + 2,
+                    joint: self.joints[j].0.clone(),
+                    value,
+                    lower,
+                    upper,
+                });
             }
             self.positions.push(value);
         }

@@ -1303,11 +1303,10 @@ mod tests {
                 for p in pts {
                     let hp = HPoint::from_euclidean(p).unwrap();
                     prop_assert!(c.contains(hp, 1e-4), "{:?} at {p}", c.coefficients());
-                    if c.rank(1e-4) == 3 {
-                        if let Ok(t) = c.tangent_at(hp) {
+                    if c.rank(1e-4) == 3
+                        && let Ok(t) = c.tangent_at(hp) {
                             prop_assert!(c.dual().is_tangent(t, 1e-3));
                         }
-                    }
                 }
             }
         }

@@ -779,10 +779,10 @@ impl Renderer {
         order.sort_by_key(|&(blend, i, _)| (blend, i));
         for &(_, _, key) in &order {
             self.pipelines.get(&self.device, key);
-            if self.shadow_active {
-                if let Some(k) = key.shadow_caster() {
-                    self.pipelines.get(&self.device, k);
-                }
+            if self.shadow_active
+                && let Some(k) = key.shadow_caster()
+            {
+                self.pipelines.get(&self.device, k);
             }
         }
         order

@@ -220,10 +220,8 @@ fn drop_interior(points: &mut Vec<Vec3A>) {
                 } else {
                     side.iter().all(|&s| s >= -tol)
                 };
-                if face {
-                    if let Some(t) = tetrahedron(c, a, b, d) {
-                        tets.push(t);
-                    }
+                if face && let Some(t) = tetrahedron(c, a, b, d) {
+                    tets.push(t);
                 }
             }
         }

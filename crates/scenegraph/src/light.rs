@@ -104,16 +104,14 @@ impl Light {
             inner_cone_angle,
             outer_cone_angle,
         } = self.kind
-        {
-            if !(0.0 <= inner_cone_angle
+            && !(0.0 <= inner_cone_angle
                 && inner_cone_angle < outer_cone_angle
                 && outer_cone_angle <= std::f32::consts::FRAC_PI_2)
-            {
-                return Err(LightError::ConeAngles {
-                    inner_cone_angle,
-                    outer_cone_angle,
-                });
-            }
+        {
+            return Err(LightError::ConeAngles {
+                inner_cone_angle,
+                outer_cone_angle,
+            });
         }
         Ok(())
     }

@@ -230,14 +230,14 @@ impl Primitive {
             check("morph target NORMAL", t.normals.len())?;
             check("morph target TANGENT", t.tangents.len())?;
         }
-        if let Some(idx) = &self.indices {
-            if let Some((at, &index)) = idx.iter().enumerate().find(|&(_, &i)| i as usize >= n) {
-                return Err(MeshError::IndexOutOfRange {
-                    index,
-                    at,
-                    vertices: n,
-                });
-            }
+        if let Some(idx) = &self.indices
+            && let Some((at, &index)) = idx.iter().enumerate().find(|&(_, &i)| i as usize >= n)
+        {
+            return Err(MeshError::IndexOutOfRange {
+                index,
+                at,
+                vertices: n,
+            });
         }
         let count = self.element_count();
         let per = match self.topology {
@@ -245,7 +245,7 @@ impl Primitive {
             Topology::Lines => 2,
             Topology::Triangles => 3,
         };
-        if count % per != 0 {
+        if !count.is_multiple_of(per) {
             return Err(MeshError::Incomplete {
                 topology: self.topology,
                 count,

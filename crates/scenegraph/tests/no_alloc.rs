@@ -49,7 +49,7 @@ fn steady_state_update_does_not_allocate() {
         let frame = |s: &mut Scene, k: usize| {
             let angle = k as f32 * 0.01;
             for (i, &id) in ids.iter().enumerate() {
-                if i % 3 == k % 3 || k % 5 == 0 {
+                if i % 3 == k % 3 || k.is_multiple_of(5) {
                     s.set_local(id, Transform::from_rotation(Quat::from_rotation_z(angle)))
                         .unwrap();
                 }
@@ -101,7 +101,7 @@ fn bulk_writes_and_update_do_not_allocate() {
             }
             for (j, &i) in dense.iter().enumerate() {
                 // Every node on most frames, a third of them on the others.
-                if k % 4 != 0 && k % 4 != 1 || j % 3 == 0 {
+                if !k.is_multiple_of(4) && k % 4 != 1 || j % 3 == 0 {
                     w.set(i, Vec3::X, r, Vec3::ONE).unwrap();
                 }
             }

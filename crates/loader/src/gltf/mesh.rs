@@ -191,7 +191,7 @@ pub fn convert_mode(
     let seq = |indices: Option<Vec<u32>>| indices.unwrap_or_else(|| (0..vertices as u32).collect());
     let mut trim = |topology: Topology, per: usize, list: Option<Vec<u32>>| {
         let count = list.as_ref().map_or(vertices, Vec::len);
-        if count % per == 0 {
+        if count.is_multiple_of(per) {
             return (topology, list);
         }
         warnings.push(format!(

@@ -162,7 +162,7 @@ fn check_layout(c: &Compressed) -> std::result::Result<(), String> {
     let stride = c.stride;
     match c.mode {
         Mode::Attributes => {
-            if stride == 0 || stride > 256 || stride % 4 != 0 {
+            if stride == 0 || stride > 256 || !stride.is_multiple_of(4) {
                 return Err(format!(
                     "ATTRIBUTES needs a byteStride that is a multiple of 4 from 4 to 256, found {stride}"
                 ));
@@ -175,7 +175,7 @@ fn check_layout(c: &Compressed) -> std::result::Result<(), String> {
                     c.mode
                 ));
             }
-            if c.mode == Mode::Triangles && c.count % 3 != 0 {
+            if c.mode == Mode::Triangles && !c.count.is_multiple_of(3) {
                 return Err(format!(
                     "TRIANGLES needs a count that is a multiple of 3, found {}",
                     c.count
@@ -190,7 +190,7 @@ fn check_layout(c: &Compressed) -> std::result::Result<(), String> {
         Filter::None => true,
         Filter::Octahedral | Filter::Color => stride == 4 || stride == 8,
         Filter::Quaternion => stride == 8,
-        Filter::Exponential => stride % 4 == 0,
+        Filter::Exponential => stride.is_multiple_of(4),
     };
     if !ok {
         return Err(format!(

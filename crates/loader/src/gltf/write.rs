@@ -90,7 +90,7 @@ struct Builder {
 impl Builder {
     /// Appends bytes as a new buffer view (4-byte aligned) and returns its index.
     fn view(&mut self, bytes: &[u8], target: Option<u32>) -> usize {
-        while self.bin.len() % 4 != 0 {
+        while !self.bin.len().is_multiple_of(4) {
             self.bin.push(0);
         }
         let mut v = json!({"buffer": 0, "byteOffset": self.bin.len(), "byteLength": bytes.len()});
@@ -570,7 +570,7 @@ impl Builder {
         put("animations", self.animations);
         put("accessors", self.accessors);
         put("bufferViews", self.views);
-        while self.bin.len() % 4 != 0 {
+        while !self.bin.len().is_multiple_of(4) {
             self.bin.push(0);
         }
         if !self.bin.is_empty() {

@@ -176,10 +176,10 @@ fn global(name: &str) -> Option<Value> {
 }
 
 fn module_attr(module: &str, name: &str) -> Option<Value> {
-    if module == "math" {
-        if let Some((_, v)) = MATH_CONSTS.iter().find(|(n, _)| *n == name) {
-            return Some(Value::Float(*v));
-        }
+    if module == "math"
+        && let Some((_, v)) = MATH_CONSTS.iter().find(|(n, _)| *n == name)
+    {
+        return Some(Value::Float(*v));
     }
     let list = match module {
         "math" => MATH_FUNCS,
@@ -496,10 +496,10 @@ impl Processor<'_> {
                     .ok_or_else(|| self.fail(format!("name '{name}' is not defined")))
             }
             Value::Dict(d) => {
-                if d.dotted {
-                    if let Some(v) = d.get(&Value::str(name)) {
-                        return Ok(v.clone());
-                    }
+                if d.dotted
+                    && let Some(v) = d.get(&Value::str(name))
+                {
+                    return Ok(v.clone());
                 }
                 if matches!(name, "get" | "keys" | "values" | "items") {
                     return Ok(Value::Method(Rc::new((t.clone(), name.to_owned()))));
@@ -1162,10 +1162,10 @@ impl Processor<'_> {
                         Value::Int(x.round_ties_even() as i64)
                     }
                     Some(n) => {
-                        if let Value::Int(i) = args[0] {
-                            if n >= 0 {
-                                return Ok(Value::Int(i));
-                            }
+                        if let Value::Int(i) = args[0]
+                            && n >= 0
+                        {
+                            return Ok(Value::Int(i));
                         }
                         if n >= 0 && x.is_finite() {
                             let s = format!("{:.*}", n.min(300) as usize, x);

@@ -375,10 +375,10 @@ fn write_element(out: &mut String, e: &Element, indent: &str) {
     out.push_str(">\n");
     let inner = format!("{indent}  ");
     for c in &e.children {
-        if let Node::Text(t) = c {
-            if t.chars().all(char::is_whitespace) {
-                continue;
-            }
+        if let Node::Text(t) = c
+            && t.chars().all(char::is_whitespace)
+        {
+            continue;
         }
         write_node(out, c, &inner);
     }

@@ -105,7 +105,7 @@ fn plans(doc: &Value) -> Vec<Option<Plan>> {
                 Some(&triangles) if elem == 2 || elem == 4 => Some(Plan::Indices {
                     stride: elem,
                     count,
-                    triangles: triangles && count % 3 == 0,
+                    triangles: triangles && count.is_multiple_of(3),
                 }),
                 Some(_) => None,
                 None if elem % 4 == 0 && elem <= 256 => Some(Plan::Attributes {
@@ -182,7 +182,7 @@ impl Export {
         let mut any = false;
         let views = self.json["bufferViews"].as_array_mut();
         for (v, view) in views.into_iter().flatten().enumerate() {
-            while packed.len() % 4 != 0 {
+            while !packed.len().is_multiple_of(4) {
                 packed.push(0);
             }
             let offset = view["byteOffset"].as_u64().unwrap_or(0) as usize;
@@ -227,7 +227,7 @@ impl Export {
         if !any {
             return Ok(());
         }
-        while packed.len() % 4 != 0 {
+        while !packed.len().is_multiple_of(4) {
             packed.push(0);
         }
         self.json["buffers"] = json!([
