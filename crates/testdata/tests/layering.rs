@@ -11,8 +11,8 @@
 //! * **no library function over 120 lines** (from `fn` to its closing brace; `#[test]`
 //!   functions and `#[cfg(test)]` modules excluded).
 //!
-//! What is known and not yet fixed is listed below ([`KNOWN_EDGES`], [`KNOWN_LONG`]) with
-//! its size, so the tests fail on anything new or grown; the lists only ever shrink.
+//! What is known and not yet fixed is listed below ([`KNOWN_EDGES`]), so the test fails on
+//! anything new; the list only ever shrinks.
 //!
 //! Each rule is tested first on a small crate written by the test, so that a checker that
 //! cannot fail fails here.
@@ -34,17 +34,6 @@ const MAX_FN_LINES: usize = 120;
 const KNOWN_EDGES: [(&str, &str, &str); 2] = [
     ("loader/src/lib.rs", "error", "mjcf"),
     ("loader/src/lib.rs", "loaded", "gltf"),
-];
-
-/// Functions over the limit, not yet split, with their length today (file, name, lines):
-/// the xacro interpreter's big matches (issue 23).
-const KNOWN_LONG: [(&str, &str, usize); 6] = [
-    ("crates/loader/src/xacro/eval.rs", "eval", 164),
-    ("crates/loader/src/xacro/eval.rs", "binary", 148),
-    ("crates/loader/src/xacro/eval.rs", "call_builtin", 461),
-    ("crates/loader/src/xacro/eval.rs", "call_math", 173),
-    ("crates/loader/src/xacro/eval.rs", "call_method", 262),
-    ("crates/loader/src/xacro/xml.rs", "parse", 150),
 ];
 
 /// One crate's module tree as the checks need it.
@@ -501,13 +490,7 @@ fn no_library_function_over_120_lines() {
                 .unwrap_or(&file)
                 .to_string_lossy()
                 .into_owned();
-            let known = KNOWN_LONG
-                .iter()
-                .find(|(f, fname, _)| *f == rel && *fname == name);
-            match known {
-                Some(&(_, _, most)) if n <= most => {}
-                _ => found.push(format!("{rel}:{line} {name} ({n} lines)")),
-            }
+            found.push(format!("{rel}:{line} {name} ({n} lines)"));
         }
     }
     assert!(

@@ -87,144 +87,188 @@ pub(crate) fn parse(text: &str, file: u32, max_depth: usize) -> Result<Document,
     let config = reader.config_mut();
     config.check_end_names = true;
     config.check_comments = false;
-    let mut stack: Vec<Element> = Vec::new();
-    let mut before = Vec::new();
-    let mut after = Vec::new();
-    let mut root: Option<Element> = None;
+    let mut tree = TreeBuilder {
+        file,
+        max_depth,
+        stack: Vec::new(),
+        before: Vec::new(),
+        after: Vec::new(),
+        root: None,
+    };
     loop {
         let start = reader.buffer_position() as usize;
-        let err = |line: u32, message: String| ParseError { line, message };
         let event = reader.read_event().map_err(|e| {
             let pos = reader.error_position() as usize;
             err(line_of(pos), format!("not well-formed XML: {e}"))
         })?;
-        let line = line_of(start);
-        let push_node = |stack: &mut Vec<Element>,
-                         before: &mut Vec<Node>,
-                         after: &mut Vec<Node>,
-                         root: &Option<Element>,
-                         node: Node| {
-            match stack.last_mut() {
-                Some(parent) => parent.children.push(node),
-                None if root.is_none() => before.push(node),
-                None => after.push(node),
-            }
-        };
+        if matches!(event, Event::Eof) {
+            break;
+        }
+        tree.event(event, line_of(start))?;
+    }
+    tree.finish()
+}
+
+fn err(line: u32, message: String) -> ParseError {
+    ParseError { line, message }
+}
+
+/// The document read so far: the open elements, the nodes around the root, the root.
+struct TreeBuilder {
+    file: u32,
+    max_depth: usize,
+    stack: Vec<Element>,
+    before: Vec<Node>,
+    after: Vec<Node>,
+    root: Option<Element>,
+}
+
+impl TreeBuilder {
+    /// Takes one event read at `line` (any but `Eof`).
+    fn event(&mut self, event: Event<'_>, line: u32) -> Result<(), ParseError> {
         match event {
             Event::Start(ref s) | Event::Empty(ref s) => {
-                let empty = matches!(event, Event::Empty(_));
-                let name = std::str::from_utf8(s.name().as_ref())
-                    .map_err(|_| err(line, "an element name is not UTF-8".into()))?
-                    .to_owned();
-                let mut attrs: Vec<(String, String)> = Vec::new();
-                for a in s.attributes().with_checks(true) {
-                    let a = a.map_err(|e| err(line, format!("bad attribute in <{name}>: {e}")))?;
-                    let key = std::str::from_utf8(a.key.as_ref())
-                        .map_err(|_| err(line, "an attribute name is not UTF-8".into()))?
-                        .to_owned();
-                    let raw = std::str::from_utf8(&a.value)
-                        .map_err(|_| err(line, "an attribute value is not UTF-8".into()))?;
-                    let value = unescape(raw, true).map_err(|m| err(line, m))?;
-                    attrs.push((key, value));
-                }
-                let el = Element {
-                    name,
-                    attrs,
-                    children: Vec::new(),
-                    file,
-                    line,
-                };
-                if root.is_some() && stack.is_empty() {
-                    return Err(err(line, "junk after the document's root element".into()));
-                }
-                if empty {
-                    match stack.last_mut() {
-                        Some(parent) => parent.children.push(Node::Element(el)),
-                        None => root = Some(el),
-                    }
-                } else {
-                    if stack.len() >= max_depth {
-                        return Err(err(
-                            line,
-                            format!("elements are nested more than {max_depth} levels deep"),
-                        ));
-                    }
-                    stack.push(el);
-                }
+                let el = element(s, self.file, line)?;
+                self.open(el, matches!(event, Event::Empty(_)))
             }
             Event::End(_) => {
-                let Some(el) = stack.pop() else {
+                let Some(el) = self.stack.pop() else {
                     return Err(err(line, "unexpected closing tag".into()));
                 };
-                match stack.last_mut() {
-                    Some(parent) => parent.children.push(Node::Element(el)),
-                    None => root = Some(el),
-                }
+                self.close(el);
+                Ok(())
             }
             Event::Text(t) => {
                 let raw =
                     std::str::from_utf8(&t).map_err(|_| err(line, "text is not UTF-8".into()))?;
                 let value =
                     unescape(&raw.replace("\r\n", "\n"), false).map_err(|m| err(line, m))?;
-                if stack.is_empty() {
+                if self.stack.is_empty() {
                     if !value.trim().is_empty() {
                         return Err(err(line, "text outside the root element".into()));
                     }
-                    continue;
+                    return Ok(());
                 }
-                push_text(&mut stack, value);
+                push_text(&mut self.stack, value);
+                Ok(())
             }
             Event::GeneralRef(r) => {
                 let raw = std::str::from_utf8(&r)
                     .map_err(|_| err(line, "an entity name is not UTF-8".into()))?;
                 let value = unescape(&format!("&{raw};"), false).map_err(|m| err(line, m))?;
-                if stack.is_empty() {
+                if self.stack.is_empty() {
                     return Err(err(line, "text outside the root element".into()));
                 }
-                push_text(&mut stack, value);
+                push_text(&mut self.stack, value);
+                Ok(())
             }
             Event::CData(c) => {
                 let raw = std::str::from_utf8(&c)
                     .map_err(|_| err(line, "CDATA is not UTF-8".into()))?
                     .to_owned();
-                push_node(&mut stack, &mut before, &mut after, &root, Node::CData(raw));
+                self.push_node(Node::CData(raw));
+                Ok(())
             }
             Event::Comment(c) => {
                 let raw = std::str::from_utf8(&c)
                     .map_err(|_| err(line, "a comment is not UTF-8".into()))?
                     .to_owned();
-                push_node(
-                    &mut stack,
-                    &mut before,
-                    &mut after,
-                    &root,
-                    Node::Comment(raw),
-                );
+                self.push_node(Node::Comment(raw));
+                Ok(())
             }
-            Event::Decl(_) | Event::PI(_) => {}
-            Event::DocType(_) => {
-                return Err(err(
-                    line,
-                    "a DOCTYPE is not allowed in a xacro file (no entity definitions)".into(),
-                ));
-            }
-            Event::Eof => break,
+            Event::Decl(_) | Event::PI(_) | Event::Eof => Ok(()),
+            Event::DocType(_) => Err(err(
+                line,
+                "a DOCTYPE is not allowed in a xacro file (no entity definitions)".into(),
+            )),
         }
     }
-    if let Some(open) = stack.last() {
-        return Err(ParseError {
-            line: open.line,
-            message: format!("not well-formed XML: <{}> is never closed", open.name),
-        });
+
+    /// A start tag (`empty`: `<x/>`, closed at once).
+    fn open(&mut self, el: Element, empty: bool) -> Result<(), ParseError> {
+        if self.root.is_some() && self.stack.is_empty() {
+            return Err(err(
+                el.line,
+                "junk after the document's root element".into(),
+            ));
+        }
+        if empty {
+            self.close(el);
+        } else {
+            if self.stack.len() >= self.max_depth {
+                let max_depth = self.max_depth;
+                return Err(err(
+                    el.line,
+                    format!("elements are nested more than {max_depth} levels deep"),
+                ));
+            }
+            self.stack.push(el);
+        }
+        Ok(())
     }
-    let root = root.ok_or(ParseError {
-        line: 1,
-        message: "not well-formed XML: no root element".into(),
-    })?;
-    Ok(Document {
-        before,
-        root,
-        after,
+
+    /// A finished element: its parent's child, or the root.
+    fn close(&mut self, el: Element) {
+        match self.stack.last_mut() {
+            Some(parent) => parent.children.push(Node::Element(el)),
+            None => self.root = Some(el),
+        }
+    }
+
+    /// A comment or CDATA: inside the open element, or before or after the root.
+    fn push_node(&mut self, node: Node) {
+        match self.stack.last_mut() {
+            Some(parent) => parent.children.push(node),
+            None if self.root.is_none() => self.before.push(node),
+            None => self.after.push(node),
+        }
+    }
+
+    fn finish(self) -> Result<Document, ParseError> {
+        if let Some(open) = self.stack.last() {
+            return Err(ParseError {
+                line: open.line,
+                message: format!("not well-formed XML: <{}> is never closed", open.name),
+            });
+        }
+        let root = self.root.ok_or(ParseError {
+            line: 1,
+            message: "not well-formed XML: no root element".into(),
+        })?;
+        Ok(Document {
+            before: self.before,
+            root,
+            after: self.after,
+        })
+    }
+}
+
+/// A start tag's element: its name and unescaped attributes, no children yet.
+fn element(
+    s: &quick_xml::events::BytesStart<'_>,
+    file: u32,
+    line: u32,
+) -> Result<Element, ParseError> {
+    let name = std::str::from_utf8(s.name().as_ref())
+        .map_err(|_| err(line, "an element name is not UTF-8".into()))?
+        .to_owned();
+    let mut attrs: Vec<(String, String)> = Vec::new();
+    for a in s.attributes().with_checks(true) {
+        let a = a.map_err(|e| err(line, format!("bad attribute in <{name}>: {e}")))?;
+        let key = std::str::from_utf8(a.key.as_ref())
+            .map_err(|_| err(line, "an attribute name is not UTF-8".into()))?
+            .to_owned();
+        let raw = std::str::from_utf8(&a.value)
+            .map_err(|_| err(line, "an attribute value is not UTF-8".into()))?;
+        let value = unescape(raw, true).map_err(|m| err(line, m))?;
+        attrs.push((key, value));
+    }
+    Ok(Element {
+        name,
+        attrs,
+        children: Vec::new(),
+        file,
+        line,
     })
 }
 
