@@ -55,6 +55,7 @@ mod animation;
 mod asset_copy;
 mod error;
 pub mod gltf;
+mod gltf_summary;
 pub mod inspect;
 pub mod joint_range;
 pub mod json;

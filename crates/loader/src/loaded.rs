@@ -222,7 +222,7 @@ pub struct Loaded {
     /// What a glTF file says about itself beyond the scene (extensions, image encodings,
     /// material slots, attribute names: [`GltfSummary`](crate::gltf::summary::GltfSummary));
     /// `None` for other formats.
-    pub gltf: Option<crate::gltf::summary::GltfSummary>,
+    pub gltf: Option<crate::gltf_summary::GltfSummary>,
 }
 
 impl std::fmt::Debug for Loaded {

@@ -11,9 +11,6 @@
 //! * **no library function over 120 lines** (from `fn` to its closing brace; `#[test]`
 //!   functions and `#[cfg(test)]` modules excluded).
 //!
-//! What is known and not yet fixed is listed below ([`KNOWN_EDGES`]), so the test fails on
-//! anything new; the list only ever shrinks.
-//!
 //! Each rule is tested first on a small crate written by the test, so that a checker that
 //! cannot fail fails here.
 
@@ -25,16 +22,6 @@ use syn::visit::Visit;
 
 /// The longest function the brief allows, in lines.
 const MAX_FN_LINES: usize = 120;
-
-/// Edges left out of the circle check until they are broken: (crate root, from, to).
-/// Each closes a circle through the loader's format folders: `LoadError::Mjcf` holds
-/// `mjcf::MjcfError` (move it beside the other nested errors in `error.rs`), and
-/// `Loaded::gltf` holds `gltf::summary::GltfSummary` (its data types want a leaf module
-/// outside `gltf/`, the computation staying there).
-const KNOWN_EDGES: [(&str, &str, &str); 2] = [
-    ("loader/src/lib.rs", "error", "mjcf"),
-    ("loader/src/lib.rs", "loaded", "gltf"),
-];
 
 /// One crate's module tree as the checks need it.
 #[derive(Default)]
@@ -464,16 +451,7 @@ fn crate_roots() -> Vec<(String, PathBuf)> {
 fn no_import_circle_across_a_crates_folders() {
     let mut found = Vec::new();
     for (name, root) in crate_roots() {
-        let mut scan = scan_crate(&root);
-        for (krate, from, to) in KNOWN_EDGES {
-            if krate == name {
-                let known = scan.edges.get_mut(from).and_then(|e| e.remove(to));
-                assert!(
-                    known.is_some(),
-                    "{name}: {from} -> {to} is gone: strike it from KNOWN_EDGES"
-                );
-            }
-        }
+        let scan = scan_crate(&root);
         found.extend(describe_circles(&name, &scan));
     }
     assert!(found.is_empty(), "import circles:\n{}", found.join("\n"));

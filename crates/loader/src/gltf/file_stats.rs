@@ -10,38 +10,7 @@ use std::collections::HashSet;
 use gltf::accessor::DataType;
 use gltf::mesh::Mode;
 
-/// The file's numbers beside what the loader keeps (see the [module docs](self)).
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct FileStats {
-    /// `asset.generator`.
-    pub generator: Option<String>,
-    /// `asset.copyright`.
-    pub copyright: Option<String>,
-    /// For every mesh, its primitives (all of them, in file order).
-    pub meshes: Vec<Vec<PrimitiveStats>>,
-    /// For every mesh, how many nodes of the whole file use it.
-    pub mesh_instances: Vec<usize>,
-    /// For every material, how many distinct primitives use it.
-    pub material_instances: Vec<usize>,
-    /// For every image, the material slots that show it and how many materials.
-    pub images: Vec<ImageUses>,
-    /// For every animation, its counts.
-    pub animations: Vec<AnimationStats>,
-}
-
-/// One primitive as `gltf-transform` counts it.
-#[derive(Clone, Debug, Default, PartialEq, Eq)]
-pub struct PrimitiveStats {
-    /// `POINTS`, `LINES`, `LINE_LOOP`, `LINE_STRIP`, `TRIANGLES`, `TRIANGLE_STRIP` or
-    /// `TRIANGLE_FAN`.
-    pub mode: &'static str,
-    /// The `POSITION` accessor's index and count.
-    pub position: Option<(usize, u64)>,
-    /// The index accessor's count and type label (`u8`, `u16`, `u32`).
-    pub indices: Option<(u64, String)>,
-    /// `SEMANTIC:type` of each attribute (`NORMAL:f32`, `WEIGHTS_0:u8_norm`).
-    pub attributes: Vec<String>,
-}
+pub use crate::gltf_summary::{AnimationStats, FileStats, ImageUses, PrimitiveStats};
 
 impl PrimitiveStats {
     /// Its `glPrimitives`: points, lines or triangles drawn (fractional when the count is
@@ -70,29 +39,6 @@ impl PrimitiveStats {
             .or(self.position.map(|p| p.1))
             .unwrap_or(0)
     }
-}
-
-/// Where an image is used (`gltf-transform`'s texture `slots` and `instances`).
-#[derive(Clone, Debug, Default, PartialEq, Eq)]
-pub struct ImageUses {
-    /// Distinct slot names in order of first use (`baseColorTexture`, `emissiveTexture`,
-    /// `normalTexture`, `occlusionTexture`, `metallicRoughnessTexture`).
-    pub slots: Vec<&'static str>,
-    /// Distinct materials that use it.
-    pub materials: usize,
-}
-
-/// One animation as `gltf-transform` counts it.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub struct AnimationStats {
-    /// Channels in the file.
-    pub channels: usize,
-    /// Samplers in the file.
-    pub samplers: usize,
-    /// The samplers' input counts, summed.
-    pub keyframes: u64,
-    /// Bytes of the distinct input and output accessors.
-    pub bytes: u64,
 }
 
 /// `f32`, `u32`, `u16`, `u8`, `i16`, `i8`, with `_norm` when normalized.

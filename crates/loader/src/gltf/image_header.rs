@@ -4,18 +4,7 @@
 //! depth. Every read is bounds-checked: a truncated or hostile header gives `None` fields,
 //! never a panic.
 
-/// An encoded image format, recognised by its first bytes.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub enum ImageFormat {
-    /// PNG.
-    Png,
-    /// JPEG.
-    Jpeg,
-    /// WebP (`EXT_texture_webp`).
-    Webp,
-    /// KTX 2 (`KHR_texture_basisu`).
-    Ktx2,
-}
+pub use crate::gltf_summary::{ImageFormat, ImageHeader};
 
 impl std::fmt::Display for ImageFormat {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
@@ -26,24 +15,6 @@ impl std::fmt::Display for ImageFormat {
             ImageFormat::Ktx2 => "KTX2",
         })
     }
-}
-
-/// What an image header says.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct ImageHeader {
-    /// The format, from the magic bytes.
-    pub format: ImageFormat,
-    /// Width and height in pixels (`None` for WebP, whose header is not read).
-    pub size: Option<(u32, u32)>,
-    /// Channels: 1 grey, 2 grey + alpha, 3 RGB, 4 RGBA (a PNG palette or colour key with
-    /// `tRNS` counts its alpha; a JPEG has 1, 3 or 4 components).
-    pub channels: Option<u8>,
-    /// Bits per channel (PNG: 1–16; JPEG: 8 or 12).
-    pub bit_depth: Option<u8>,
-    /// A KTX 2 image's Basis Universal codec as `gltf-transform inspect` names it (its
-    /// texture's `compression`): `ETC1S` or `UASTC`, from the data format descriptor's
-    /// colour model; `None` for other formats and other colour models.
-    pub compression: Option<&'static str>,
 }
 
 /// Recognises an image by its magic bytes and reads what its header says (PNG `IHDR` and

@@ -25,67 +25,14 @@ use crate::gltf::document::Buffers;
 use crate::gltf::uri::{self, Resolver, Uri};
 
 pub use super::image_header::{ImageFormat, ImageHeader, read_header};
+pub use crate::gltf_summary::{
+    AccessorSize, GltfSummary, ImageRead, ImageSummary, MaterialSlots, PrimitiveCounts,
+};
 
 /// At most this many bytes of an image are read for its header (PNG: the chunks before
 /// the first `IDAT`; JPEG: the segments before the frame header, which EXIF data can push
 /// tens of kilobytes in).
 pub const HEADER_BYTES: usize = 64 * 1024;
-
-/// What a glTF file says about its extensions, images, textures, material slots and
-/// primitive attributes (see the [module docs](self)).
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct GltfSummary {
-    /// The file's `extensionsUsed`, in its order.
-    pub extensions_used: Vec<String>,
-    /// The file's `extensionsRequired`, in its order.
-    pub extensions_required: Vec<String>,
-    /// Every image, by image index.
-    pub images: Vec<ImageSummary>,
-    /// For every texture (by texture index), the image it shows.
-    pub texture_images: Vec<usize>,
-    /// For every material (by material index), the texture each slot names.
-    pub materials: Vec<MaterialSlots>,
-    /// For every mesh (by mesh index), the attribute names of each primitive the loader
-    /// keeps (those with a `POSITION`), in the order of the loaded mesh's primitives:
-    /// `POSITION`, `NORMAL`, `TEXCOORD_0`, `JOINTS_0`, `_CUSTOM`, … as the file names them
-    /// (including sets Armature does not read, such as `TEXCOORD_1`).
-    pub attributes: Vec<Vec<Vec<String>>>,
-    /// For every mesh (by mesh index), the counts and accessors of each primitive the
-    /// loader keeps, in the order of [`attributes`](Self::attributes).
-    pub primitives: Vec<Vec<PrimitiveCounts>>,
-    /// What `gltf-transform inspect` counts ([`FileStats`](super::file_stats::FileStats)).
-    pub stats: super::file_stats::FileStats,
-    /// For every mesh (by mesh index), the extension its data is stored compressed with
-    /// ([`mesh_compression`](super::extensions::mesh_compression)); `None`: uncompressed.
-    pub mesh_compression: Vec<Option<&'static str>>,
-    /// The file's KHR_materials_variants (`None` when it has none); the load fills it in.
-    pub variants: Option<super::variants::MaterialVariants>,
-}
-
-/// What a glTF primitive's accessors declare: counts and sizes from the document alone
-/// (no buffer is read).
-#[derive(Clone, Debug, Default, PartialEq, Eq)]
-pub struct PrimitiveCounts {
-    /// The `POSITION` accessor's `count`.
-    pub vertices: u64,
-    /// The index accessor's `count`; `None` when the primitive is not indexed.
-    pub indices: Option<u64>,
-    /// Every accessor the primitive uses, each once: its attributes (as `gltf` lists them),
-    /// its morph targets' `POSITION`, `NORMAL` and `TANGENT`, then its indices.
-    pub accessors: Vec<AccessorSize>,
-}
-
-/// One accessor and the bytes its elements take.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
-pub struct AccessorSize {
-    /// The accessor's index.
-    pub index: usize,
-    /// `count × components × component size`: the elements tightly packed, whatever the
-    /// buffer view's stride (and for a sparse accessor, or one without a buffer view, the
-    /// whole array it stands for). This is what `gltf-transform inspect` adds up as a
-    /// mesh's size (the byte length of each accessor's array).
-    pub bytes: u64,
-}
 
 impl AccessorSize {
     /// The size of `a`.
@@ -138,21 +85,6 @@ impl PrimitiveCounts {
     }
 }
 
-/// The texture index each slot of a material names (`None`: the slot is not used).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub struct MaterialSlots {
-    /// `pbrMetallicRoughness.baseColorTexture`.
-    pub base_color: Option<usize>,
-    /// `pbrMetallicRoughness.metallicRoughnessTexture`.
-    pub metallic_roughness: Option<usize>,
-    /// `normalTexture`.
-    pub normal: Option<usize>,
-    /// `occlusionTexture`.
-    pub occlusion: Option<usize>,
-    /// `emissiveTexture`.
-    pub emissive: Option<usize>,
-}
-
 impl MaterialSlots {
     /// The slots by their glTF names (`baseColor`, `metallicRoughness`, `normal`,
     /// `occlusion`, `emissive`), in that order.
@@ -165,33 +97,6 @@ impl MaterialSlots {
             ("emissive", self.emissive),
         ]
     }
-}
-
-/// One image of the file, as far as its declaration and header tell.
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct ImageSummary {
-    /// The image's name.
-    pub name: Option<String>,
-    /// Its URI for messages when it is a file (`None` for a buffer view; a `data:` URI is
-    /// cut after its header).
-    pub uri: Option<String>,
-    /// The declared `mimeType` (or the `data:` URI's media type).
-    pub mime_type: Option<String>,
-    /// The encoded size in bytes: the buffer view's length, the decoded length of the
-    /// `data:` URI, or the file's size; `None` when the file could not be opened.
-    pub encoded_bytes: Option<u64>,
-    /// The header's description, `None` when the header was not read or not recognised.
-    pub header: Option<ImageHeader>,
-}
-
-/// What a load learnt of one image from the encoded bytes it read to decode it: the
-/// values [`GltfSummary::of`] would otherwise read from the image's source itself.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct ImageRead {
-    /// The encoded size in bytes ([`ImageSummary::encoded_bytes`]).
-    pub encoded_bytes: u64,
-    /// The header ([`ImageSummary::header`]).
-    pub header: Option<ImageHeader>,
 }
 
 impl ImageRead {

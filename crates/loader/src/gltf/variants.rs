@@ -13,33 +13,10 @@ use serde_json::Value;
 
 use crate::Loaded;
 use crate::error::{LoadError, Result};
+pub use crate::gltf_summary::{MaterialVariants, PrimitiveVariants};
 
 /// The extension's name.
 pub const NAME: &str = "KHR_materials_variants";
-
-/// A file's material variants.
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct MaterialVariants {
-    /// The variants' names, by variant index (an unnamed one is `variant N`).
-    pub names: Vec<String>,
-    /// Every loaded primitive with at least one mapping.
-    pub primitives: Vec<PrimitiveVariants>,
-    /// The variant applied now (`None`: the default materials).
-    pub active: Option<usize>,
-}
-
-/// The materials one primitive takes.
-#[derive(Clone, Debug, PartialEq)]
-pub struct PrimitiveVariants {
-    /// The mesh (scene asset).
-    pub mesh: MeshId,
-    /// The primitive's position in the loaded mesh.
-    pub primitive: usize,
-    /// Its material without a variant.
-    pub default: Option<MaterialId>,
-    /// By variant index, the material the variant gives it (`None`: the default).
-    pub by_variant: Vec<Option<MaterialId>>,
-}
 
 /// Reads the file's variants and mappings (`None` when it has none). `materials` and
 /// `meshes` are the loaded assets by file index.

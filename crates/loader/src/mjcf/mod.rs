@@ -88,7 +88,6 @@
 //! ```
 
 mod defaults;
-mod error;
 mod joints;
 mod model;
 mod orientation;
@@ -104,7 +103,7 @@ use std::path::Path;
 
 use armature_scenegraph::{NodeId, Scene, Transform};
 
-pub use error::MjcfError;
+pub use crate::error::MjcfError;
 pub use model::{JointType, Keyframe, MjcfBody, MjcfJoint};
 
 use crate::trust::Session;
