@@ -407,6 +407,7 @@ fn world_matrices_that_overflow_are_refused_naming_the_node() {
     assert!(e.to_string().contains("overflows"), "{e}");
 }
 
+#[cfg(feature = "urdf")] // a URDF robot
 /// An OBJ in `meshes/` with the material library it names, a second `.mtl` beside it that
 /// no OBJ names (a link to a file outside the root), and a URDF using the OBJ.
 fn robot_with_obj(dir: &Path, secret: &Path) -> PathBuf {
@@ -426,6 +427,7 @@ fn robot_with_obj(dir: &Path, secret: &Path) -> PathBuf {
     urdf
 }
 
+#[cfg(feature = "urdf")]
 #[test]
 fn converting_copies_only_the_material_libraries_the_obj_names() {
     let dir = tempfile::tempdir().unwrap();

@@ -460,8 +460,10 @@ impl TrustPolicy {
         self.canonical_inside(written, lexical)
     }
 
-    /// Classifies a plain path reference ([`classify_path`]) and resolves it.
-    #[cfg(feature = "mesh-files")]
+    /// Classifies a plain path reference ([`classify_path`]) and resolves it. (The
+    /// mesh-file readers use it; the trust tests check path resolution through it in
+    /// every build.)
+    #[cfg(any(feature = "mesh-files", test))]
     pub(crate) fn resolve_path(
         &self,
         written: &str,

@@ -238,6 +238,7 @@ fn symbolic_links_out_of_the_root_are_refused() {
 /// package root is found canonically, and `..` from the file's folder must still land
 /// inside it, as the operating system resolves it.
 #[cfg(unix)]
+#[cfg(feature = "urdf")] // the URDF trust root
 #[test]
 fn dot_dot_from_a_folder_reached_through_a_link_stays_inside() {
     use std::os::unix::fs::symlink;
@@ -328,6 +329,7 @@ fn package_xml_names_the_root_package() {
     );
 }
 
+#[cfg(feature = "urdf")] // the URDF trust root
 #[test]
 fn the_urdf_root_is_the_nearest_package() {
     let t = tempfile::tempdir().unwrap();
