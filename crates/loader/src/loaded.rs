@@ -354,37 +354,21 @@ mod tests {
 
     #[test]
     fn source_map_keeps_nodes_that_share_a_slot() {
-        // Two scenes' first nodes share slot 1; a respawned slot has a new generation.
-        let mut one = Scene::new();
-        let mut two = Scene::new();
-        let a = one.spawn(None, Transform::IDENTITY).unwrap();
-        let b = two.spawn(None, Transform::IDENTITY).unwrap();
+        // Two scenes' first nodes share slot 1: the second goes to the node table's
+        // overflow (stale and respawned ids, and slots past the end, are the table's own
+        // tests in armature-scenegraph's node_table.rs).
+        let a = Scene::new().spawn(None, Transform::IDENTITY).unwrap();
+        let b = Scene::new().spawn(None, Transform::IDENTITY).unwrap();
         assert_eq!(a.index_and_generation().0, b.index_and_generation().0);
-        one.despawn(a).unwrap();
-        let c = one.spawn(None, Transform::IDENTITY).unwrap();
-        assert_eq!(c.index_and_generation().0, a.index_and_generation().0);
-        let mut map = SourceMap::with_source_len(3);
+        let mut map = SourceMap::with_source_len(2);
         map.insert(a, NodeSource::new(0, None));
         map.insert(b, NodeSource::new(1, None));
-        map.insert(c, NodeSource::new(2, None));
-        assert_eq!(
-            (map.index_of(a), map.index_of(b), map.index_of(c)),
-            (Some(0), Some(1), Some(2))
-        );
+        assert_eq!((map.index_of(a), map.index_of(b)), (Some(0), Some(1)));
         // Replacing the one in the overflow table replaces it there.
         map.insert(b, NodeSource::new(1, Some(0)));
         assert_eq!(map.source(b).unwrap().parent, Some(0));
-        assert_eq!(map.len(), 3);
+        assert_eq!(map.len(), 2);
         let order: Vec<_> = map.iter().map(|(id, s)| (id, s.index)).collect();
-        assert_eq!(order, vec![(a, 0), (b, 1), (c, 2)]);
-        // A slot far past the scene's size grows the slot table.
-        let mut big = Scene::new();
-        let ids: Vec<_> = (0..40)
-            .map(|_| big.spawn(None, Transform::IDENTITY).unwrap())
-            .collect();
-        let mut small = SourceMap::with_source_len(1);
-        small.insert(ids[39], NodeSource::new(0, None));
-        assert_eq!(small.index_of(ids[39]), Some(0));
-        assert_eq!(small.index_of(ids[38]), None);
+        assert_eq!(order, vec![(a, 0), (b, 1)]);
     }
 }

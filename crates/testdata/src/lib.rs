@@ -68,6 +68,25 @@ pub fn skip_without_adapter(out: &std::process::Output) -> bool {
     false
 }
 
+/// For a run of the `armature` binary that must succeed, such as a `render`: `false` when
+/// it failed only for want of a GPU adapter ([`skip_without_adapter`]: the test skips);
+/// otherwise `true` once it has succeeded.
+///
+/// # Panics
+/// When it failed otherwise (its stderr is the message), or the adapter is missing and
+/// [`adapter_required`].
+pub fn succeeded_on_adapter(out: &std::process::Output) -> bool {
+    if skip_without_adapter(out) {
+        return false;
+    }
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    true
+}
+
 /// `../shared/gltf-samples` ([`shared_dir`]).
 pub fn gltf_samples() -> Option<PathBuf> {
     shared_dir("gltf-samples")
