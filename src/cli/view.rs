@@ -27,7 +27,8 @@ use armature_kinematics::joint_control::{JointControl, JointKey};
 
 pub mod controls;
 
-use controls::{Action, Flick, Playback, Screenshots};
+use armature_math::flick::Flick;
+use controls::{Action, Playback, Screenshots};
 
 /// `armature view --help` after the options: every key (the window-free keys of
 /// [`controls`], then the joint keys of [`JOINT_KEYS`] that line leaves out), then

@@ -73,6 +73,7 @@ pub mod ron;
 pub mod save;
 mod skin;
 pub mod tangents;
+pub mod trajectory;
 mod trust;
 #[cfg(feature = "urdf")]
 pub mod urdf;

@@ -34,6 +34,7 @@ pub mod axis_angle;
 pub mod classify;
 pub mod error;
 pub mod euler;
+pub mod flick;
 pub mod interpolate;
 pub mod matrix_stack;
 pub mod normal;

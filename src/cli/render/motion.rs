@@ -11,9 +11,9 @@
 
 use std::path::Path;
 
+use armature_animation::TrajectoryInterpolation;
 use armature_animation::timeline::Timeline;
-use armature_animation::{Trajectory, TrajectoryInterpolation};
-use armature_loader::{ClipPose, Loaded};
+use armature_loader::{ClipPose, Loaded, trajectory};
 use armature_scenegraph::Scene;
 
 use crate::cli::CliError;
@@ -48,7 +48,8 @@ impl Motion {
         })
     }
 
-    /// The trajectory in the CSV file `path` for the joints of `scene`.
+    /// The trajectory in the CSV file `path` for the joints of `scene`
+    /// ([`armature_loader::trajectory::load`], within the loader's default limits).
     ///
     /// # Errors
     /// The file cannot be read, or a line is wrong (the message names the file and line).
@@ -58,16 +59,9 @@ impl Motion {
         interpolation: TrajectoryInterpolation,
         looping: bool,
     ) -> Result<Motion, CliError> {
-        let text = read_trajectory(path)?;
-        let trajectory =
-            Trajectory::parse(&text, scene).map_err(|e| format!("{}: {e}", path.display()))?;
-        let name = path
-            .file_stem()
-            .map(|s| s.to_string_lossy().into_owned())
-            .unwrap_or_default();
-        let clip = trajectory
-            .to_clip(&name, interpolation)
-            .map_err(|e| format!("{}: {e}", path.display()))?;
+        let limits = armature_loader::Limits::default();
+        let clip =
+            trajectory::load(path, scene, interpolation, &limits).map_err(|e| e.to_string())?;
         Ok(Motion {
             clip: ClipPose::from_clip(scene, clip, looping).map_err(pose::flag_error)?,
             label: format!("trajectory {}", path.display()),
@@ -91,49 +85,6 @@ pub fn timeline(fps: f32, duration: f32, looping: bool) -> Result<Timeline, CliE
         .into());
     }
     Ok(t)
-}
-
-/// The bytes of memory a trajectory holds per byte of its CSV text at the most: the text,
-/// its parsed samples (an `f32` for every two or more bytes) and the clip's channels.
-const TRAJECTORY_BYTES_PER_BYTE: u64 = 8;
-
-/// Reads a trajectory CSV file within the loader's default limits: at most
-/// `max_file_bytes`, and its parse within the default memory budget (which takes the
-/// process's address-space limit into account). Checked from the file's size before it
-/// is read, and the read stops at the limit (a file growing meanwhile is not read whole).
-fn read_trajectory(path: &Path) -> Result<String, CliError> {
-    use std::io::Read;
-    let limits = armature_loader::Limits::default();
-    let most = limits
-        .max_file_bytes
-        .min(limits.max_memory_bytes / TRAJECTORY_BYTES_PER_BYTE);
-    let cannot = |e: std::io::Error| format!("cannot read {}: {e}", path.display());
-    let file = std::fs::File::open(path).map_err(cannot)?;
-    let size = file.metadata().map_err(cannot)?.len();
-    let too_big = |size: u64| {
-        format!(
-            "{}: the trajectory is {size} bytes, over the limit of {most} bytes for a trajectory file",
-            path.display()
-        )
-    };
-    if size > most {
-        return Err(too_big(size).into());
-    }
-    let mut bytes = Vec::with_capacity(size as usize);
-    file.take(most + 1)
-        .read_to_end(&mut bytes)
-        .map_err(cannot)?;
-    if bytes.len() as u64 > most {
-        return Err(too_big(bytes.len() as u64).into());
-    }
-    String::from_utf8(bytes).map_err(|e| {
-        format!(
-            "{}: a trajectory must be UTF-8 text (byte {} is not)",
-            path.display(),
-            e.utf8_error().valid_up_to()
-        )
-        .into()
-    })
 }
 
 #[cfg(test)]
