@@ -76,6 +76,17 @@ pub fn warning(j: &OutsideZero) -> String {
     )
 }
 
+/// The warning a reader gives for a joint whose stated position (a RON `position`,
+/// written from an MJCF qpos outside a joint's range, which MuJoCo allows) lies outside
+/// its limits: the position is kept as written, as the URDF importer keeps a zero
+/// outside the limits. Limits bound what is set (`set_joints`, the viewer's keys), not
+/// what a file states.
+pub fn position_warning(joint: &str, value: f32, lower: f32, upper: f32) -> String {
+    format!(
+        "joint {joint:?}: its position {value} lies outside its limits [{lower}, {upper}]; it is kept as written"
+    )
+}
+
 /// Moves every joint of [`zero_outside_limits`] to the middle of its range (mimic joints
 /// follow), updates the world matrices, and removes those joints' [`warning`]s from
 /// `loaded.warnings`. Returns `name = middle` for each joint moved, in scene order.

@@ -50,6 +50,28 @@ pub enum ColladaUpAxis {
     Honor,
 }
 
+impl std::str::FromStr for ColladaUpAxis {
+    type Err = String;
+
+    /// `rviz` or `honor` (the CLI's `--collada-up-axis` values); anything else is an
+    /// error naming both.
+    ///
+    /// ```
+    /// use armature_loader::ColladaUpAxis;
+    /// assert_eq!("honor".parse::<ColladaUpAxis>(), Ok(ColladaUpAxis::Honor));
+    /// assert!("z".parse::<ColladaUpAxis>().unwrap_err().contains("rviz or honor"));
+    /// ```
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "rviz" => Ok(ColladaUpAxis::Rviz),
+            "honor" => Ok(ColladaUpAxis::Honor),
+            _ => Err(format!(
+                "the COLLADA up-axis policy is rviz or honor (as --collada-up-axis), not {s:?}"
+            )),
+        }
+    }
+}
+
 /// Upper bounds on what a file may make the loader allocate. Every declared size is
 /// checked against these (and against the data actually present) before anything is
 /// allocated, so a small hostile file cannot make the loader allocate gigabytes.

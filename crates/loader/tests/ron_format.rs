@@ -635,11 +635,6 @@ fn invalid_values_name_the_node() {
             Kind::Kinematics,
         ),
         (
-            "(version: 1, nodes: [(name: \"j\", joint: (type: Revolute, limits: (-1, 1), position: 2))])",
-            "outside the limits",
-            Kind::Kinematics,
-        ),
-        (
             "(version: 1, nodes: [(name: \"j\", joint: (type: Floating, position: [1, 2]))])",
             "takes 7 position value(s), got 2",
             Kind::Kinematics,

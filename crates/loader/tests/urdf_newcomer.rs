@@ -242,3 +242,53 @@ fn ron_with_inline_meshes_writes_each_shared_mesh_once() {
     let near = |x: Vec3, y: Vec3| (x - y).abs().max_element() < 1e-3;
     assert!(near(a.min, b.min) && near(a.max, b.max), "{a:?} vs {b:?}");
 }
+
+/// An MJCF model posed at a qpos outside its joints' ranges (MuJoCo does not enforce
+/// `range` on qpos) writes a RON file that reads back at the same pose: the reader keeps
+/// a stated position outside the limits, with one warning per joint, as the URDF
+/// importer keeps a zero outside the limits.
+#[cfg(feature = "mjcf")]
+#[test]
+fn mjcf_qpos_outside_the_ranges_round_trips_through_ron() {
+    use armature_kinematics::Joint;
+    let xml = r#"<mujoco><worldbody>
+      <body name="arm" pos="0 0 1"><joint name="hinge" type="hinge" axis="0 0 1" range="-30 30" limited="true"/>
+        <geom type="box" size=".1 .2 .3"/>
+        <body name="slider" pos="1 0 0"><joint name="slide" type="slide" axis="1 0 0" range="0 0.1" limited="true"/>
+          <geom type="sphere" size=".1"/></body></body>
+    </worldbody></mujoco>"#;
+    let opts = LoadOptions::default();
+    let mut loaded = armature_loader::mjcf::from_str(xml, None, &opts).unwrap();
+    // 1 rad is past 30°, 0.5 m past 0.1 m.
+    armature_loader::mjcf::set_qpos(&mut loaded.scene, &[1.0, 0.5]).unwrap();
+    loaded.scene.update();
+    let text = armature_loader::ron::to_string(&loaded.scene).unwrap().text;
+    let back = armature_loader::ron::from_str(&text, None, &opts).unwrap();
+    for (name, value) in [("hinge", 1.0f32), ("slide", 0.5)] {
+        let node = armature_kinematics::find_joint(&back.scene, name).unwrap();
+        let j = back.scene.get::<Joint>(node).unwrap();
+        assert_eq!(j.value(), value, "{name}");
+        let src = loaded
+            .scene
+            .world(armature_kinematics::find_joint(&loaded.scene, name).unwrap())
+            .unwrap();
+        assert!(back.scene.world(node).unwrap().abs_diff_eq(src, 1e-6), "{name}");
+        let told: Vec<_> = back
+            .warnings
+            .iter()
+            .filter(|w| w.starts_with(&format!("joint {name:?}: its position {value} lies outside its limits")))
+            .collect();
+        assert_eq!(told.len(), 1, "{name}: {:?}", back.warnings);
+    }
+    assert_eq!(back.warnings.len(), 2, "{:?}", back.warnings);
+    // The slider sits 1 m + 0.5 m along the arm turned by 1 rad about z, 1 m up.
+    let slider = back.scene.find_by_name("slider").unwrap();
+    let at = back.scene.world(slider).unwrap().translation;
+    let expected = Vec3::new(1.5 * 1f32.cos(), 1.5 * 1f32.sin(), 1.0);
+    assert!(close(Vec3::from(at), expected), "{at} vs {expected}");
+    // Inside the limits nothing is told; a position that is not a number is still refused.
+    let ok = "(version: 1, nodes: [(name: \"j\", joint: (type: Revolute, limits: (-1, 1), position: 0.5))])";
+    assert!(armature_loader::ron::from_str(ok, None, &opts).unwrap().warnings.is_empty());
+    let bad = "(version: 1, nodes: [(name: \"j\", joint: (type: Revolute, limits: (-1, 1), position: inf))])";
+    assert!(armature_loader::ron::from_str(bad, None, &opts).is_err());
+}

@@ -6,8 +6,6 @@
 //! order of `inspect --json` "joints" (the depth-first node order); mimic joints follow
 //! their leaders and are not set directly.
 
-use std::collections::HashMap;
-
 use armature::kinematics::{self, Joint, JointKind};
 use armature::scenegraph::{NodeId, Scene};
 use numpy::{PyArray1, PyArrayMethods};
@@ -34,9 +32,6 @@ pub struct JointEntry {
 pub struct JointTable {
     /// The movable, non-mimic joints.
     pub movable: Vec<JointEntry>,
-    /// Every joint's name → its kind and whether it is a mimic joint, for error messages
-    /// (the first joint of a name wins, as `armature::kinematics::find_joint`).
-    pub all: HashMap<String, (NodeId, JointKind, bool)>,
 }
 
 impl JointTable {
@@ -57,10 +52,6 @@ impl JointTable {
         joints.sort_by_key(|j| j.0);
         let mut table = JointTable::default();
         for (_, id, j) in joints {
-            table
-                .all
-                .entry(j.name().to_owned())
-                .or_insert((id, j.kind(), j.mimic().is_some()));
             if j.kind().is_movable() && j.mimic().is_none() {
                 table.movable.push(JointEntry {
                     name: j.name().to_owned(),
@@ -73,27 +64,14 @@ impl JointTable {
     }
 
     /// The movable non-mimic joint named `name`, or a `ValueError` saying why there is
-    /// none (no such joint, a fixed joint, a mimic joint).
-    fn settable(&self, name: &str) -> PyResult<&JointEntry> {
-        if let Some(e) = self.movable.iter().find(|e| e.name == name) {
-            return Ok(e);
-        }
-        Err(value_error(match self.all.get(name) {
-            Some((_, _, true)) => format!(
-                "joint {name:?} is a mimic joint: it follows its leader; set the leader instead"
-            ),
-            Some((_, JointKind::Fixed, _)) => {
-                format!("joint {name:?} is a fixed joint: it has no position to set")
-            }
-            _ => format!(
-                "the scene has no joint named {name:?} (movable joints: {})",
-                self.movable
-                    .iter()
-                    .map(|e| e.name.as_str())
-                    .collect::<Vec<_>>()
-                    .join(", ")
-            ),
-        }))
+    /// none in the library's words ([`kinematics::unsettable_joint`], as the CLI says
+    /// it): no such joint (listing the movable ones, or saying there are none), a fixed
+    /// joint, or a mimic joint (naming the leader to set instead).
+    fn settable(&self, scene: &Scene, name: &str) -> PyResult<&JointEntry> {
+        self.movable
+            .iter()
+            .find(|e| e.name == name)
+            .ok_or_else(|| value_error(kinematics::unsettable_joint(scene, name)))
     }
 }
 
@@ -187,7 +165,7 @@ impl PyScene {
             let name: String = k
                 .extract()
                 .map_err(|_| value_error("set_joints: joint names must be strings"))?;
-            let entry = self.state.joints.settable(&name)?;
+            let entry = self.state.joints.settable(&self.state.loaded.scene, &name)?;
             writes.push((entry.node, joint_values(&name, &v)?));
         }
         let state = &mut self.state;

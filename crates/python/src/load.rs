@@ -1,11 +1,12 @@
 //! `armature.load(path, *, scene=None, packages=None, allow_outside_root=False,
-//! xacro_args=None, quiet=False)`: the CLI's loading, as one call of
+//! xacro_args=None, quiet=False, variant=None, collada_up_axis="rviz", collision=False,
+//! mjcf_groups=None)`: the CLI's loading, as one call of
 //! [`armature::loader::load`] with the same [`LoadOptions`] the CLI's flags build.
 
 use std::collections::{BTreeMap, HashMap};
 use std::path::PathBuf;
 
-use armature::loader::{self, Format, LoadOptions, SceneSelection};
+use armature::loader::{self, ColladaUpAxis, Format, LoadOptions, SceneSelection};
 use pyo3::prelude::*;
 
 use crate::errors::{load_error, warn_all};
@@ -47,12 +48,18 @@ fn check_packages(packages: &HashMap<String, PathBuf>) -> PyResult<()> {
 /// `--package NAME=DIR`). `allow_outside_root`: let the file name files outside its own
 /// folder (`--allow-outside-root`). `xacro_args`: dict of xacro arguments for `.xacro`
 /// files. `quiet`: do not issue the load's warnings as `armature.LoadWarning` (they are
-/// in `Scene.warnings` either way).
+/// in `Scene.warnings` either way). `variant`: a glTF file's material variant
+/// (`--variant`). `collada_up_axis`: `"rviz"` (default) or `"honor"`, how a URDF's
+/// COLLADA meshes declaring a non-z up axis are turned (`--collada-up-axis`).
+/// `collision`: a URDF's links carry their collision geometry instead of their visuals
+/// (`--collision`). `mjcf_groups`: an MJCF model's geom groups to keep (`--mjcf-groups`;
+/// refused for other files, as the CLI refuses it).
 ///
 /// Raises `armature.LoadError` (a ValueError) whose `str()` is the CLI's one-line message.
 /// The GIL is released while the file is read.
 #[pyfunction]
-#[pyo3(signature = (path, *, scene = None, packages = None, allow_outside_root = false, xacro_args = None, quiet = false))]
+#[pyo3(signature = (path, *, scene = None, packages = None, allow_outside_root = false, xacro_args = None, quiet = false, variant = None, collada_up_axis = "rviz", collision = false, mjcf_groups = None))]
+#[allow(clippy::too_many_arguments)] // Python's keyword arguments, one per CLI flag
 pub fn load(
     py: Python<'_>,
     path: PathBuf,
@@ -61,7 +68,14 @@ pub fn load(
     allow_outside_root: bool,
     xacro_args: Option<BTreeMap<String, String>>,
     quiet: bool,
+    variant: Option<String>,
+    collada_up_axis: &str,
+    collision: bool,
+    mjcf_groups: Option<Vec<i32>>,
 ) -> PyResult<PyScene> {
+    let collada_up_axis: ColladaUpAxis = collada_up_axis
+        .parse()
+        .map_err(|e| load_error(format!("collada_up_axis: {e}")))?;
     let packages = packages.unwrap_or_default();
     check_packages(&packages)?;
     let selection = match &scene {
@@ -72,8 +86,13 @@ pub fn load(
     let mut opts = LoadOptions {
         scene: selection,
         allow_outside_root,
+        variant,
+        collada_up_axis,
+        collision,
         ..Default::default()
     };
+    let groups = mjcf_groups.is_some();
+    opts.mjcf_groups = mjcf_groups;
     opts.package_paths.extend(packages);
     opts.xacro_args.extend(xacro_args.unwrap_or_default());
     let file = path.display().to_string();
@@ -83,6 +102,13 @@ pub fn load(
             if scene.is_some() && !matches!(loaded.format, Format::Gltf | Format::Glb) {
                 return Err(format!(
                     "--scene applies to glTF files; {} is a {} file, which has no scenes",
+                    path.display(),
+                    loaded.format
+                ));
+            }
+            if groups && loaded.format != Format::Mjcf {
+                return Err(format!(
+                    "mjcf_groups applies to MJCF models (<mujoco> files); {} is a {} file",
                     path.display(),
                     loaded.format
                 ));

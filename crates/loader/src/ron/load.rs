@@ -476,7 +476,8 @@ impl Builder<'_> {
         origin: Transform,
         path: &str,
     ) -> Result<(), RonError> {
-        let joint = self.joint(j, def, origin, path)?;
+        let (joint, outside) = self.joint(j, def, origin, path)?;
+        self.warnings.extend(outside);
         if self.joint_nodes.contains_key(joint.name()) {
             return Err(self.invalid(
                 path,
@@ -797,7 +798,7 @@ impl Builder<'_> {
         node: &NodeDef,
         origin: Transform,
         path: &str,
-    ) -> Result<Joint, RonError> {
+    ) -> Result<(Joint, Option<String>), RonError> {
         let name = j
             .name
             .clone()
@@ -830,8 +831,28 @@ impl Builder<'_> {
         }
         joint.set_velocity_limit(j.velocity);
         joint.set_effort_limit(j.effort);
+        // A stated position outside the limits is state, not an error: it is kept and
+        // told, as the URDF importer keeps a zero outside the limits (and MuJoCo a qpos
+        // outside a range), so every pose the writer writes reads back.
+        let mut outside = None;
         if let Some(p) = &j.position {
-            joint.set_position(&p.values()).map_err(bad)?;
+            match joint.set_position(&p.values()) {
+                Err(KinematicsError::OutOfLimits {
+                    value,
+                    lower,
+                    upper,
+                    ..
+                }) => {
+                    joint.set_position_unchecked(&p.values()).map_err(bad)?;
+                    outside = Some(crate::joint_range::position_warning(
+                        joint.name(),
+                        value,
+                        lower,
+                        upper,
+                    ));
+                }
+                r => r.map_err(bad)?,
+            }
         }
         if j.mimic.is_some() && kind.position_len() != 1 {
             return Err(self.invalid(
@@ -839,7 +860,7 @@ impl Builder<'_> {
                 format!("a {kind} joint cannot mimic another joint (only 1-DoF joints can)"),
             ));
         }
-        Ok(joint)
+        Ok((joint, outside))
     }
 
     /// Points every mimicking joint at its leader, now that all joints exist.

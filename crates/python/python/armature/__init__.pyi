@@ -8,7 +8,7 @@ Matrices are row-major float32 arrays in the column-vector convention
 """
 
 import os
-from typing import Any, Dict, List, Mapping, Optional, Sequence, Tuple, Union
+from typing import Any, Dict, List, Literal, Mapping, Optional, Sequence, Tuple, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -37,6 +37,10 @@ def load(
     allow_outside_root: bool = False,
     xacro_args: Optional[Mapping[str, str]] = None,
     quiet: bool = False,
+    variant: Optional[str] = None,
+    collada_up_axis: Literal["rviz", "honor"] = "rviz",
+    collision: bool = False,
+    mjcf_groups: Optional[Sequence[int]] = None,
 ) -> Scene:
     """Loads any file the `armature` CLI reads (glTF, GLB, RON, URDF, STL, OBJ, DAE).
 
@@ -44,7 +48,13 @@ def load(
     `package://NAME/...` (as `--package NAME=DIR`). `allow_outside_root`: let the file
     name files outside its folder. `xacro_args`: arguments of a `.xacro` file. `quiet`:
     do not issue warnings as `LoadWarning` (they are in `Scene.warnings` either way).
-    Raises `LoadError`. Releases the GIL while loading.
+    `variant`: a glTF material variant by name (`--variant`). `collada_up_axis`: how a
+    URDF's COLLADA meshes declaring a non-z up axis are turned: "rviz" draws them raw
+    as RViz does, "honor" turns them z-up (`--collada-up-axis`). `collision`: a URDF's
+    links carry their collision geometry instead of their visuals (`--collision`).
+    `mjcf_groups`: the geom groups of an MJCF model to keep (`--mjcf-groups`).
+    Raises `LoadError` (also for a bad `collada_up_axis`, or `mjcf_groups` for a file
+    that is not MJCF). Releases the GIL while loading.
     """
 
 class Scene:
