@@ -272,11 +272,18 @@ fn mjcf_qpos_outside_the_ranges_round_trips_through_ron() {
             .scene
             .world(armature_kinematics::find_joint(&loaded.scene, name).unwrap())
             .unwrap();
-        assert!(back.scene.world(node).unwrap().abs_diff_eq(src, 1e-6), "{name}");
+        assert!(
+            back.scene.world(node).unwrap().abs_diff_eq(src, 1e-6),
+            "{name}"
+        );
         let told: Vec<_> = back
             .warnings
             .iter()
-            .filter(|w| w.starts_with(&format!("joint {name:?}: its position {value} lies outside its limits")))
+            .filter(|w| {
+                w.starts_with(&format!(
+                    "joint {name:?}: its position {value} lies outside its limits"
+                ))
+            })
             .collect();
         assert_eq!(told.len(), 1, "{name}: {:?}", back.warnings);
     }
@@ -288,7 +295,12 @@ fn mjcf_qpos_outside_the_ranges_round_trips_through_ron() {
     assert!(close(Vec3::from(at), expected), "{at} vs {expected}");
     // Inside the limits nothing is told; a position that is not a number is still refused.
     let ok = "(version: 1, nodes: [(name: \"j\", joint: (type: Revolute, limits: (-1, 1), position: 0.5))])";
-    assert!(armature_loader::ron::from_str(ok, None, &opts).unwrap().warnings.is_empty());
+    assert!(
+        armature_loader::ron::from_str(ok, None, &opts)
+            .unwrap()
+            .warnings
+            .is_empty()
+    );
     let bad = "(version: 1, nodes: [(name: \"j\", joint: (type: Revolute, limits: (-1, 1), position: inf))])";
     assert!(armature_loader::ron::from_str(bad, None, &opts).is_err());
 }

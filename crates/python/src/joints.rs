@@ -165,7 +165,10 @@ impl PyScene {
             let name: String = k
                 .extract()
                 .map_err(|_| value_error("set_joints: joint names must be strings"))?;
-            let entry = self.state.joints.settable(&self.state.loaded.scene, &name)?;
+            let entry = self
+                .state
+                .joints
+                .settable(&self.state.loaded.scene, &name)?;
             writes.push((entry.node, joint_values(&name, &v)?));
         }
         let state = &mut self.state;
