@@ -58,6 +58,8 @@ pub mod gltf;
 pub mod inspect;
 pub mod joint_range;
 pub mod json;
+#[cfg(feature = "urdf")]
+pub mod link_geometry;
 mod load;
 mod loaded;
 #[cfg(feature = "mesh-files")]

@@ -304,3 +304,160 @@ fn mjcf_qpos_outside_the_ranges_round_trips_through_ron() {
     let bad = "(version: 1, nodes: [(name: \"j\", joint: (type: Revolute, limits: (-1, 1), position: inf))])";
     assert!(armature_loader::ron::from_str(bad, None, &opts).is_err());
 }
+
+/// A robot whose links have: both kinds (`base`), visuals only (`arm`), collision only
+/// (`tool`).
+const KINDS: &str = r#"<robot name="kinds">
+  <link name="base">
+    <visual><geometry><box size="1 1 1"/></geometry></visual>
+    <collision><origin xyz="0 0 1"/><geometry><box size="4 2 2"/></geometry></collision>
+  </link>
+  <link name="arm"><visual><geometry><sphere radius="0.5"/></geometry></visual></link>
+  <link name="tool"><collision><geometry><box size="1 1 1"/></geometry></collision></link>
+  <joint name="j" type="revolute"><parent link="base"/><child link="arm"/><origin xyz="0 0 5"/>
+    <axis xyz="0 0 1"/><limit lower="-1" upper="1" effort="1" velocity="1"/></joint>
+  <joint name="k" type="fixed"><parent link="arm"/><child link="tool"/><origin xyz="0 0 2"/></joint>
+</robot>"#;
+
+/// The view's collision key, without a window: visual → collision (loaded on a thread of
+/// its own, the first time) → both → visual, each link's mesh exactly the kind asked for.
+#[test]
+fn the_collision_key_cycles_visual_collision_and_both() {
+    use armature_loader::link_geometry::{COLLISION_COLOR, GeometryToggle, LinkGeometry, Toggled};
+    use armature_scenegraph::{AlphaMode, MeshRef, Scene};
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("kinds.urdf");
+    std::fs::write(&path, KINDS).unwrap();
+    let opts = LoadOptions::default();
+    let mut loaded = load(&path, &opts).unwrap();
+    let node = |s: &Scene, n: &str| s.find_by_name(n).unwrap();
+    let mesh = |s: &Scene, n: &str| s.get::<MeshRef>(node(s, n)).ok().map(|m| m.0);
+    let bounds = |s: &Scene, n: &str| s.node_bounds(node(s, n)).unwrap().map(|b| (b.min, b.max));
+    let visual = ["base", "arm", "tool"].map(|n| mesh(&loaded.scene, n));
+    assert!(visual[0].is_some() && visual[1].is_some() && visual[2].is_none());
+    let mut toggle = GeometryToggle::new(&loaded, &path, &opts).unwrap();
+    assert_eq!(toggle.shown(), LinkGeometry::Visual);
+    let s = &mut loaded.scene;
+    // The first press starts the load and returns: nothing changes until it is done.
+    assert_eq!(toggle.press(s), Toggled::Loading(LinkGeometry::Collision));
+    assert!(toggle.is_loading());
+    assert_eq!(["base", "arm", "tool"].map(|n| mesh(s, n)), visual);
+    assert_eq!(
+        toggle.wait(s),
+        Some(Toggled::Shown(LinkGeometry::Collision))
+    );
+    assert!(!toggle.is_loading() && toggle.poll(s).is_none());
+    let base = bounds(s, "base").unwrap();
+    assert!(
+        close(base.0, Vec3::new(-2.0, -1.0, 0.0)) && close(base.1, Vec3::new(2.0, 1.0, 2.0)),
+        "{base:?}"
+    );
+    assert_eq!(mesh(s, "arm"), None, "the arm has no collision geometry");
+    let tool = bounds(s, "tool").unwrap();
+    assert!(close(tool.0, Vec3::new(-0.5, -0.5, 6.5)), "{tool:?}");
+    // Both: the visual primitives, then the collision ones, translucent orange.
+    assert_eq!(toggle.press(s), Toggled::Shown(LinkGeometry::Both));
+    let both = &s.assets.meshes[mesh(s, "base").unwrap()];
+    let vis = &s.assets.meshes[visual[0].unwrap()];
+    assert_eq!(both.primitives.len(), vis.primitives.len() + 1);
+    assert_eq!(both.primitives[0].positions, vis.primitives[0].positions);
+    let tint = &s.assets.materials[both.primitives.last().unwrap().material.unwrap()];
+    assert_eq!(
+        (tint.base_color, tint.alpha_mode),
+        (COLLISION_COLOR, AlphaMode::Blend)
+    );
+    let base = bounds(s, "base").unwrap();
+    assert!(
+        close(base.0, Vec3::new(-2.0, -1.0, -0.5)) && close(base.1, Vec3::new(2.0, 1.0, 2.0)),
+        "{base:?}"
+    );
+    assert_eq!(mesh(s, "arm"), visual[1]);
+    assert!(mesh(s, "tool").is_some());
+    // And back: the very meshes of the load.
+    assert_eq!(toggle.press(s), Toggled::Shown(LinkGeometry::Visual));
+    assert_eq!(["base", "arm", "tool"].map(|n| mesh(s, n)), visual);
+    // Not a URDF robot: no toggle.
+    let ron = armature_loader::ron::from_str("(version: 1, nodes: [(name: \"a\")])", None, &opts)
+        .unwrap();
+    assert!(GeometryToggle::new(&ron, &path, &opts).is_none());
+}
+
+/// Loaded with `--collision`, the first press shows both (the visuals loaded in the
+/// background); presses during the load choose what is shown when it is done; a load
+/// that fails is told, once per press, and the scene keeps what it draws.
+#[test]
+fn the_collision_key_from_collision_geometry_and_a_failed_load() {
+    use armature_loader::link_geometry::{GeometryToggle, LinkGeometry, Toggled};
+    use armature_scenegraph::MeshRef;
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("kinds.urdf");
+    std::fs::write(&path, KINDS).unwrap();
+    let opts = LoadOptions {
+        collision: true,
+        ..LoadOptions::default()
+    };
+    let mut loaded = load(&path, &opts).unwrap();
+    let s = &mut loaded.scene;
+    let base = s.find_by_name("base").unwrap();
+    let collision = s.get::<MeshRef>(base).unwrap().0;
+    let mut toggle = GeometryToggle::new(&loaded, &path, &opts).unwrap();
+    let s = &mut loaded.scene;
+    assert_eq!(toggle.shown(), LinkGeometry::Collision);
+    assert_eq!(toggle.press(s), Toggled::Loading(LinkGeometry::Both));
+    assert_eq!(toggle.press(s), Toggled::Loading(LinkGeometry::Visual));
+    assert_eq!(toggle.wait(s), Some(Toggled::Shown(LinkGeometry::Visual)));
+    let b = s.node_bounds(base).unwrap().unwrap();
+    assert!(close(b.max, Vec3::splat(0.5)), "{b:?}");
+    assert_eq!(toggle.press(s), Toggled::Shown(LinkGeometry::Collision));
+    assert_eq!(s.get::<MeshRef>(base).unwrap().0, collision);
+    // The file is gone before the first press: the load fails, nothing changes.
+    let mut loaded = load(&path, &LoadOptions::default()).unwrap();
+    let mut toggle = GeometryToggle::new(&loaded, &path, &LoadOptions::default()).unwrap();
+    std::fs::remove_file(&path).unwrap();
+    let s = &mut loaded.scene;
+    let base = s.find_by_name("base").unwrap();
+    let before = s.get::<MeshRef>(base).unwrap().0;
+    assert_eq!(toggle.press(s), Toggled::Loading(LinkGeometry::Collision));
+    let Some(Toggled::Failed(e)) = toggle.wait(s) else {
+        panic!("the load did not fail")
+    };
+    assert!(e.contains("kinds.urdf"), "{e}");
+    assert_eq!(toggle.press(s), Toggled::Failed(e));
+    assert_eq!(toggle.shown(), LinkGeometry::Visual);
+    assert_eq!(s.get::<MeshRef>(base).unwrap().0, before);
+}
+
+/// The switch refuses a second load with other links, and a kind not attached yet,
+/// leaving the scene as it was.
+#[test]
+fn the_geometry_switch_refuses_other_links_and_kinds_not_loaded() {
+    use armature_loader::link_geometry::{GeometrySwitch, LinkGeometry, LinkGeometryError};
+    use armature_loader::urdf::UrdfOptions;
+    let opts = LoadOptions::default();
+    let mut loaded = armature_loader::urdf::from_str(KINDS, None, &UrdfOptions::for_load(&opts))
+        .unwrap()
+        .into_loaded();
+    let mut switch = GeometrySwitch::new(&loaded, &opts).unwrap();
+    assert!(matches!(
+        switch.show(&mut loaded.scene, LinkGeometry::Both),
+        Err(LinkGeometryError::NotAttached(LinkGeometry::Both))
+    ));
+    let other = armature_loader::urdf::from_str(
+        ICUB_LIKE,
+        None,
+        &UrdfOptions::for_load(&switch.other_options(&opts)),
+    )
+    .unwrap()
+    .into_loaded();
+    let meshes = loaded.scene.assets.meshes.len();
+    assert!(matches!(
+        switch.attach(&mut loaded.scene, &other),
+        Err(LinkGeometryError::OtherLinks { .. })
+    ));
+    assert_eq!(loaded.scene.assets.meshes.len(), meshes);
+    assert!(!switch.is_attached());
+    // Showing the kind loaded needs nothing attached.
+    switch
+        .show(&mut loaded.scene, LinkGeometry::Visual)
+        .unwrap();
+}
