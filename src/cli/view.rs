@@ -10,6 +10,7 @@ use std::sync::Arc;
 use std::time::Instant;
 
 use armature_loader::ClipSet;
+use armature_loader::link_geometry::{self, GeometryToggle};
 use armature_math::trackball::Trackball;
 use armature_render::{Gpu, OrbitController, Renderer, RendererOptions, ShadingMode, scene_bounds};
 use armature_scenegraph::{Aabb, Scene};
@@ -137,15 +138,8 @@ impl Animation {
         let Some(current) = self.playback.current() else {
             return String::new();
         };
-        format!(
-            " — {}{}",
-            self.clips.label(current),
-            if self.playback.is_paused() {
-                " (paused)"
-            } else {
-                ""
-            }
-        )
+        let paused = self.playback.is_paused().then_some(" (paused)");
+        format!(" — {}{}", self.clips.label(current), paused.unwrap_or(""))
     }
 }
 
@@ -167,6 +161,8 @@ struct Viewer {
     scene: Scene,
     /// The robot's joints the keyboard moves (`None`: no movable joint).
     joints: Option<JointControl>,
+    /// C's visual / collision / both switch (`None`: not a URDF robot).
+    geometry: Option<GeometryToggle>,
     animation: Option<Animation>,
     flick: Flick,
     clock: Instant,
@@ -260,7 +256,15 @@ impl Viewer {
             .as_ref()
             .map(|j| format!(" — {}", j.readout(&self.scene)))
             .unwrap_or_default();
-        format!("{}{status}{joint}", self.title)
+        let shown = self.geometry.as_ref().map(GeometryToggle::status);
+        format!("{}{status}{joint}{}", self.title, shown.unwrap_or_default())
+    }
+
+    /// Shows [`Viewer::window_title`] in the title bar.
+    fn retitle(&self) {
+        if let Some(s) = self.state.as_ref() {
+            s.window.set_title(&self.window_title());
+        }
     }
 
     /// Moves the animation clock and the flick spin to now and poses the scene; `true`
@@ -273,6 +277,13 @@ impl Viewer {
             c.rotation = controls::turn(c.rotation, q);
         }
         let mut moving = self.flick.is_spinning();
+        if let Some(g) = self.geometry.as_mut() {
+            moving |= g.is_loading();
+            if let Some(t) = g.poll(&mut self.scene) {
+                println!("{t}");
+                self.retitle();
+            }
+        }
         if let Some(a) = self.animation.as_mut() {
             a.playback.advance(dt);
             a.pose(&mut self.scene)?;
@@ -286,10 +297,7 @@ impl Viewer {
         if let Some(a) = self.animation.as_mut()
             && a.playback.handle(action)
         {
-            let title = self.window_title();
-            if let Some(s) = self.state.as_ref() {
-                s.window.set_title(&title);
-            }
+            self.retitle();
             return true;
         }
         match action {
@@ -309,6 +317,14 @@ impl Viewer {
                 }
                 None => eprintln!("start with --screenshot FILE to save screenshots with P"),
             },
+            Action::ToggleGeometry => {
+                let said = self.geometry.as_mut().map(|g| g.press(&mut self.scene));
+                println!(
+                    "{}",
+                    said.map_or(link_geometry::NOT_A_ROBOT.into(), |t| t.to_string())
+                );
+                self.retitle();
+            }
             Action::ToggleNormals | Action::ToggleWireframe => {
                 if let Some(s) = self.state.as_mut() {
                     toggle_shading(&mut s.renderer, action == Action::ToggleWireframe);
@@ -622,10 +638,7 @@ impl ApplicationHandler for Viewer {
                         self.fail(event_loop, e);
                         return;
                     }
-                    let title = self.window_title();
-                    if let Some(s) = self.state.as_ref() {
-                        s.window.set_title(&title);
-                    }
+                    self.retitle();
                     self.request_redraw();
                     return;
                 }
@@ -802,6 +815,8 @@ pub fn run(args: Args) -> Result<(), CliError> {
         frame: armature::still::model_frame(loaded.format),
         ..Default::default()
     };
+    let geometry = (args.file.as_deref())
+        .and_then(|f| GeometryToggle::new(&loaded, f, &args.load.options(true)));
     let mut scene = loaded.scene;
     let model_bounds = scene_bounds(&scene);
     if let Some(model) = &model_bounds {
@@ -840,6 +855,7 @@ pub fn run(args: Args) -> Result<(), CliError> {
     })?;
     let mut viewer = Viewer {
         joints: JointControl::new(&scene),
+        geometry,
         scene,
         animation,
         flick: Flick::default(),
@@ -986,8 +1002,8 @@ mod tests {
             );
             count += 1;
         }
-        // q r n w p [ ] , . x y z and their upper case, space twice (" " and Space), Esc.
-        assert_eq!(count, 7 + 12 + 8 + 2 + 1);
+        // q r n w p c [ ] , . x y z and their upper case, space twice (" " and Space), Esc.
+        assert_eq!(count, 7 + 13 + 9 + 2 + 1);
     }
 
     #[test]

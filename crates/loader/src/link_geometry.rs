@@ -279,6 +279,22 @@ pub enum Toggled {
     Failed(String),
 }
 
+/// The line a viewer prints: `showing the collision geometry`, `loading the collision
+/// geometry (shown when ready)`, `cannot load the other geometry: …`.
+impl std::fmt::Display for Toggled {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Toggled::Shown(k) => write!(f, "showing the {k} geometry"),
+            Toggled::Loading(k) => write!(f, "loading the {k} geometry (shown when ready)"),
+            Toggled::Failed(e) => write!(f, "cannot load the other geometry: {e}"),
+        }
+    }
+}
+
+/// What the toggle key says for a scene that is not a URDF robot.
+pub const NOT_A_ROBOT: &str =
+    "C switches a URDF robot between visual, collision and both; this scene is not a URDF robot";
+
 /// The viewer's collision key, without a window: each [`GeometryToggle::press`] moves
 /// to the next [`LinkGeometry`]; the first press that needs the other kind starts its
 /// load on a thread of its own and returns at once, and [`GeometryToggle::poll`] (once
@@ -313,6 +329,16 @@ impl GeometryToggle {
     /// The kind drawn now.
     pub fn shown(&self) -> LinkGeometry {
         self.switch.shown()
+    }
+
+    /// A window title's part: empty for the visuals, else ` — collision` (or what is
+    /// being loaded: ` — loading visual + collision…`).
+    pub fn status(&self) -> String {
+        match (&self.pending, self.shown()) {
+            (Some((wanted, _)), _) => format!(" — loading {wanted}…"),
+            (None, LinkGeometry::Visual) => String::new(),
+            (None, k) => format!(" — {k}"),
+        }
     }
 
     /// Whether the other kind is being loaded.

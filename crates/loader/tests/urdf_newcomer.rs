@@ -339,7 +339,14 @@ fn the_collision_key_cycles_visual_collision_and_both() {
     assert_eq!(toggle.shown(), LinkGeometry::Visual);
     let s = &mut loaded.scene;
     // The first press starts the load and returns: nothing changes until it is done.
-    assert_eq!(toggle.press(s), Toggled::Loading(LinkGeometry::Collision));
+    assert_eq!(toggle.status(), "");
+    let t = toggle.press(s);
+    assert_eq!(t, Toggled::Loading(LinkGeometry::Collision));
+    assert_eq!(
+        t.to_string(),
+        "loading the collision geometry (shown when ready)"
+    );
+    assert_eq!(toggle.status(), " — loading collision…");
     assert!(toggle.is_loading());
     assert_eq!(["base", "arm", "tool"].map(|n| mesh(s, n)), visual);
     assert_eq!(
@@ -357,6 +364,7 @@ fn the_collision_key_cycles_visual_collision_and_both() {
     assert!(close(tool.0, Vec3::new(-0.5, -0.5, 6.5)), "{tool:?}");
     // Both: the visual primitives, then the collision ones, translucent orange.
     assert_eq!(toggle.press(s), Toggled::Shown(LinkGeometry::Both));
+    assert_eq!(toggle.status(), " — visual + collision");
     let both = &s.assets.meshes[mesh(s, "base").unwrap()];
     let vis = &s.assets.meshes[visual[0].unwrap()];
     assert_eq!(both.primitives.len(), vis.primitives.len() + 1);
@@ -422,6 +430,11 @@ fn the_collision_key_from_collision_geometry_and_a_failed_load() {
         panic!("the load did not fail")
     };
     assert!(e.contains("kinds.urdf"), "{e}");
+    let said = Toggled::Failed(e.clone()).to_string();
+    assert!(
+        said.starts_with("cannot load the other geometry: "),
+        "{said}"
+    );
     assert_eq!(toggle.press(s), Toggled::Failed(e));
     assert_eq!(toggle.shown(), LinkGeometry::Visual);
     assert_eq!(s.get::<MeshRef>(base).unwrap().0, before);

@@ -45,6 +45,7 @@ Mouse and keys:
   R                      reset the view (and stop spinning)
   N                      normals view on / off
   W                      wireframe on / off (where the GPU supports it)
+  C                      URDF robots: visual / collision / both geometry (as --collision)
   P                      save a screenshot (with --screenshot shot.png: shot-1.png,
                          shot-2.png, ... one new file per press)
   Esc or Q               close (with --screenshot shot.png: saves the view to shot.png)"
@@ -88,6 +89,8 @@ pub enum Action {
     LockAxis(Axis),
     /// Save the view to a new numbered screenshot file.
     Screenshot,
+    /// Visual → collision → both geometry (URDF robots).
+    ToggleGeometry,
 }
 
 /// The action of pressing `key`, if any.
@@ -101,6 +104,7 @@ pub fn action(key: Key) -> Option<Action> {
             'n' => Action::ToggleNormals,
             'w' => Action::ToggleWireframe,
             'p' => Action::Screenshot,
+            'c' => Action::ToggleGeometry,
             '[' => Action::PreviousClip,
             ']' => Action::NextClip,
             ',' => Action::StepBack,
@@ -396,9 +400,10 @@ mod tests {
             assert!(listed, "{k:?} ({label}) is missing from the help");
             count += 1;
         }
-        // q r n w p [ ] , . x y z (and upper-case letters) + space + Esc.
-        assert_eq!(count, 12 + 8 + 2);
+        // q r n w p c [ ] , . x y z (and upper-case letters) + space + Esc.
+        assert_eq!(count, 13 + 9 + 2);
         assert_eq!(action(Key::Char('P')), Some(Action::Screenshot));
+        assert_eq!(action(Key::Char('C')), Some(Action::ToggleGeometry));
         assert_eq!(action(Key::Char('A')), None);
         assert_eq!(action(Key::Char('X')), Some(Action::LockAxis(Axis::X)));
     }
