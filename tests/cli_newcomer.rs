@@ -406,3 +406,54 @@ fn a_trajectory_with_a_byte_order_mark_is_read() {
     }
     assert!(out.status.success(), "{}", stderr(&out));
 }
+
+/// `convert model.xml out.ron --qpos …` with a qpos outside a joint's range (which MuJoCo
+/// allows) writes a RON file that loads back at that pose, with a warning for the joint.
+#[test]
+fn an_mjcf_qpos_outside_a_range_converts_to_ron_and_loads_back() {
+    let dir = tempfile::tempdir().unwrap();
+    let xml = dir.path().join("arm.xml");
+    std::fs::write(
+        &xml,
+        r#"<mujoco><worldbody><body name="arm"><joint name="hinge" axis="0 0 1" range="-30 30" limited="true"/>
+          <geom type="box" size=".1 .2 .3"/><body name="tip" pos="1 0 0"><geom type="sphere" size=".1"/></body></body>
+        </worldbody></mujoco>"#,
+    )
+    .unwrap();
+    let ron = dir.path().join("arm.ron");
+    ok(&["convert", s(&xml), s(&ron), "--qpos", "[1.0]"]);
+    let out = ok(&["inspect", "--json", s(&ron)]);
+    let doc: Value = serde_json::from_slice(&out.stdout).unwrap();
+    let hinge = doc["joints"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|j| j["name"] == "hinge")
+        .unwrap();
+    assert_eq!(hinge["position"][0].as_f64(), Some(1.0), "{hinge}");
+    let warnings = doc["warnings"].to_string();
+    assert!(
+        warnings.contains("its position 1 lies outside its limits"),
+        "{warnings}"
+    );
+    // The tip is where MuJoCo puts it: 1 m along the arm turned by 1 rad.
+    let tip = ok_json(&["inspect", "--json", s(&xml), "--qpos", "[1.0]"]);
+    let world = |d: &Value| -> Vec<f64> {
+        let tip = d["nodes"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|n| n["name"] == "tip");
+        let m = tip.unwrap()["world"].as_array().unwrap().clone();
+        m.iter().map(|v| v.as_f64().unwrap()).collect()
+    };
+    let (a, b) = (world(&doc), world(&tip));
+    assert!(
+        a.iter().zip(&b).all(|(x, y)| (x - y).abs() < 1e-6),
+        "{a:?} vs {b:?}"
+    );
+    assert!(
+        (a[12] - 1f64.cos()).abs() < 1e-6 && (a[13] - 1f64.sin()).abs() < 1e-6,
+        "{a:?}"
+    );
+}
