@@ -59,6 +59,8 @@ mod gltf_summary;
 pub mod inspect;
 pub mod joint_range;
 pub mod json;
+#[cfg(feature = "urdf")]
+pub mod link_geometry;
 mod load;
 mod loaded;
 #[cfg(feature = "mesh-files")]
