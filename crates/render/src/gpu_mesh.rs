@@ -1,5 +1,8 @@
 //! Meshes on the GPU: one interleaved vertex buffer and one index buffer per primitive,
-//! uploaded once per [`MeshId`] and shared by every node that draws the mesh.
+//! uploaded once per [`MeshId`] and shared by every node that draws the mesh; a primitive
+//! with tangents (TANGENT, or MikkTSpace tangents made at load for its normal map) also
+//! gets a tangent stream of its own (vertex buffer 2, drawn by the `*_tangent` vertex
+//! shaders), so primitives without tangents keep their 48-byte vertices and pipelines.
 
 use armature_scenegraph::{Mesh, MeshId, Primitive, Topology};
 use bytemuck::{Pod, Zeroable};
@@ -62,6 +65,8 @@ pub struct GpuPrimitive {
     /// Bind group 3 of the deformed pipelines (counts, skinning influences, morph deltas),
     /// for primitives of meshes that are skinned or have morph targets.
     pub deform: Option<wgpu::BindGroup>,
+    /// The tangent stream ([`tangent_stream`]), for primitives with tangents.
+    pub tangents: Option<wgpu::Buffer>,
 }
 
 /// A primitive's counts as `vs_deformed` reads them.
@@ -74,8 +79,8 @@ pub struct PrimitiveDeform {
     pub target_count: u32,
     /// 1 when the primitive has skinning influences.
     pub skinned: u32,
-    /// Padding.
-    pub pad: u32,
+    /// Morph delta entries per vertex and target ([`morph_stride`]).
+    pub morph_stride: u32,
 }
 
 /// One vertex's skinning influences as `vs_deformed` reads them (64 bytes), weights
@@ -118,20 +123,36 @@ pub fn skin_vertices(p: &Primitive) -> Vec<SkinVertex> {
         .collect()
 }
 
-/// Morph deltas of `p`, vertex-major: for vertex `v` and target `t`, entry `2 (v T + t)`
-/// is the position delta and the next the normal delta (`T` = target count).
+/// Morph deltas of `p`, vertex-major: for vertex `v` and target `t`, entry `S (v T + t)`
+/// is the position delta, the next the normal delta and, when [`morphs_tangents`], the
+/// next the tangent delta (`T` = target count, `S` = [`morph_stride`]).
 pub fn morph_deltas(p: &Primitive) -> Vec<[f32; 4]> {
     let t = p.morph_targets.len();
-    let mut out = vec![[0.0; 4]; p.positions.len() * t * 2];
+    let s = morph_stride(p) as usize;
+    let mut out = vec![[0.0; 4]; p.positions.len() * t * s];
     for (ti, target) in p.morph_targets.iter().enumerate() {
-        for (v, d) in target.positions.iter().enumerate() {
-            out[(v * t + ti) * 2] = d.extend(0.0).to_array();
-        }
-        for (v, d) in target.normals.iter().enumerate() {
-            out[(v * t + ti) * 2 + 1] = d.extend(0.0).to_array();
+        let attributes = [&target.positions, &target.normals, &target.tangents];
+        for (k, deltas) in attributes.into_iter().take(s).enumerate() {
+            for (v, d) in deltas.iter().enumerate().take(p.positions.len()) {
+                out[(v * t + ti) * s + k] = d.extend(0.0).to_array();
+            }
         }
     }
     out
+}
+
+/// Bytes of morph deltas per vertex and target of `p`.
+fn morph_bytes_per_vertex_target(p: &Primitive) -> u64 {
+    if morphs_tangents(p) {
+        MORPH_BYTES_PER_VERTEX_TARGET + MORPH_TANGENT_BYTES_PER_VERTEX_TARGET
+    } else {
+        MORPH_BYTES_PER_VERTEX_TARGET
+    }
+}
+
+/// Morph delta entries per vertex and target: 2 (position, normal), 3 with tangents.
+pub fn morph_stride(p: &Primitive) -> u32 {
+    if morphs_tangents(p) { 3 } else { 2 }
 }
 
 /// `true` when a mesh needs the deformed pipelines for some node: a primitive is skinned
@@ -142,6 +163,36 @@ pub fn is_deformable(mesh: &Mesh) -> bool {
         .any(|p| p.is_skinned() || !p.morph_targets.is_empty())
 }
 
+/// A primitive's tangents as vertex buffer 2 reads them: xyz the tangent, w the
+/// bitangent sign (±1), 16 bytes a vertex; empty for primitives that are not triangles or
+/// have no (or inconsistent) tangents.
+pub fn tangent_stream(p: &Primitive) -> Vec<[f32; 4]> {
+    if !has_tangent_stream(p) {
+        return Vec::new();
+    }
+    p.tangents.iter().map(|t| t.to_array()).collect()
+}
+
+/// `true` when `p` gets a tangent stream: triangles with one tangent per vertex.
+pub fn has_tangent_stream(p: &Primitive) -> bool {
+    p.topology == Topology::Triangles
+        && !p.positions.is_empty()
+        && p.tangents.len() == p.positions.len()
+}
+
+/// The layout of the tangent stream (vertex buffer 2, shader location 5).
+pub const TANGENT_LAYOUT: wgpu::VertexBufferLayout<'static> = wgpu::VertexBufferLayout {
+    array_stride: 16,
+    step_mode: wgpu::VertexStepMode::Vertex,
+    attributes: &wgpu::vertex_attr_array![5 => Float32x4],
+};
+
+/// `true` when the morph deltas of `p` carry tangent deltas too (a third entry per vertex
+/// and target): it has a tangent stream and some target displaces TANGENT.
+pub fn morphs_tangents(p: &Primitive) -> bool {
+    has_tangent_stream(p) && p.morph_targets.iter().any(|t| !t.tangents.is_empty())
+}
+
 /// The smallest storage buffer the renderer creates: bindings may not be empty, so an
 /// unused skin or morph buffer holds one zeroed 64-byte entry.
 pub const MIN_STORAGE_BYTES: u64 = 64;
@@ -150,12 +201,20 @@ pub const MIN_STORAGE_BYTES: u64 = 64;
 /// four `f32`).
 pub const MORPH_BYTES_PER_VERTEX_TARGET: u64 = 2 * 16;
 
+/// Bytes per vertex and morph target that tangent deltas add ([`morphs_tangents`]).
+pub const MORPH_TANGENT_BYTES_PER_VERTEX_TARGET: u64 = 16;
+
+/// Bytes per vertex of the tangent stream ([`tangent_stream`]).
+pub const TANGENT_BYTES_PER_VERTEX: u64 = 16;
+
 /// The bytes [`GpuMesh::upload`] uploads for each primitive of `mesh` (in its order):
 /// the vertex buffer (vertices × the 48-byte [`Vertex`]), the index buffer (indices × 4,
-/// `u32`), and for a mesh that [`is_deformable`] the deformation buffers (the 16-byte
-/// [`PrimitiveDeform`], skinning influences at 64 bytes a vertex ([`SkinVertex`]), morph
-/// deltas at [`MORPH_BYTES_PER_VERTEX_TARGET`] a vertex and target, each at least
-/// [`MIN_STORAGE_BYTES`]); 0 for an empty primitive, which is not uploaded. Once per
+/// `u32`), the tangent stream at [`TANGENT_BYTES_PER_VERTEX`] a vertex for primitives
+/// with tangents, and for a mesh that [`is_deformable`] the deformation buffers (the
+/// 16-byte [`PrimitiveDeform`], skinning influences at 64 bytes a vertex
+/// ([`SkinVertex`]), morph deltas at [`MORPH_BYTES_PER_VERTEX_TARGET`] a vertex and
+/// target, plus [`MORPH_TANGENT_BYTES_PER_VERTEX_TARGET`] when [`morphs_tangents`], each
+/// at least [`MIN_STORAGE_BYTES`]); 0 for an empty primitive, which is not uploaded. Once per
 /// mesh, however many nodes draw it; linear in the primitives.
 pub fn upload_bytes(mesh: &Mesh) -> Vec<u64> {
     let deformable = is_deformable(mesh);
@@ -174,13 +233,16 @@ fn primitive_upload_bytes(p: &Primitive, deformable: bool) -> u64 {
     }
     let mut bytes = vertices.saturating_mul(size_of::<Vertex>() as u64)
         + p.indices.as_ref().map_or(0, |i| i.len() as u64 * 4);
+    if has_tangent_stream(p) {
+        bytes += vertices * TANGENT_BYTES_PER_VERTEX;
+    }
     if deformable {
         let skin = if p.is_skinned() {
             vertices * size_of::<SkinVertex>() as u64
         } else {
             0
         };
-        let morph = vertices * p.morph_targets.len() as u64 * MORPH_BYTES_PER_VERTEX_TARGET;
+        let morph = vertices * p.morph_targets.len() as u64 * morph_bytes_per_vertex_target(p);
         bytes += size_of::<PrimitiveDeform>() as u64
             + skin.max(MIN_STORAGE_BYTES)
             + morph.max(MIN_STORAGE_BYTES);
@@ -198,7 +260,7 @@ fn deform_bind_group(
         vertex_count: p.positions.len() as u32,
         target_count: p.morph_targets.len() as u32,
         skinned: p.is_skinned() as u32,
-        pad: 0,
+        morph_stride: morph_stride(p),
     };
     let storage = |bytes: &[u8]| {
         // Bindings may not be empty: one zeroed entry stands for none.
@@ -282,7 +344,7 @@ pub fn check_fits(id: MeshId, mesh: &Mesh, limit: u64) -> Result<()> {
             .map_or(0, |i| (i.len() as u64).saturating_mul(4));
         let mbytes = (p.positions.len() as u64)
             .saturating_mul(p.morph_targets.len() as u64)
-            .saturating_mul(MORPH_BYTES_PER_VERTEX_TARGET);
+            .saturating_mul(morph_bytes_per_vertex_target(p));
         let bytes = vbytes.max(ibytes).max(mbytes);
         if bytes > limit || p.element_count() > u32::MAX as usize {
             return Err(RenderError::MeshTooBig {
@@ -331,12 +393,20 @@ impl GpuMesh {
                     usage: wgpu::BufferUsages::INDEX,
                 })
             });
+            let tangents = has_tangent_stream(p).then(|| {
+                device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+                    label,
+                    contents: bytemuck::cast_slice(&tangent_stream(p)),
+                    usage: wgpu::BufferUsages::VERTEX,
+                })
+            });
             primitives.push(Some(GpuPrimitive {
                 vertices,
                 indices,
                 count: count as u32,
                 topology: p.topology,
                 deform: deform_layout.map(|l| deform_bind_group(device, l, p, label)),
+                tangents,
             }));
         }
         Ok(GpuMesh { primitives })
@@ -359,6 +429,45 @@ mod tests {
         assert_eq!(v[2].color, [1.0, 0.0, 0.0, 1.0]);
         p.colors.clear();
         assert_eq!(interleave(&p)[0].color, [1.0; 4]);
+    }
+
+    #[test]
+    fn tangents_get_their_own_stream_and_morph_deltas_a_third_entry() {
+        use armature_scenegraph::mesh::MorphTarget;
+        let mut p = Primitive::triangles(vec![Vec3::ZERO, Vec3::X, Vec3::Y], vec![0, 1, 2]);
+        let plain = primitive_upload_bytes(&p, false);
+        assert!(!has_tangent_stream(&p));
+        p.tangents = vec![Vec4::new(1.0, 0.0, 0.0, -1.0); 3];
+        assert_eq!(tangent_stream(&p)[2], [1.0, 0.0, 0.0, -1.0]);
+        assert_eq!(primitive_upload_bytes(&p, false), plain + 3 * 16);
+        // Targets without TANGENT deltas keep two entries per vertex and target.
+        p.morph_targets = vec![MorphTarget {
+            positions: vec![Vec3::Z; 3],
+            normals: Vec::new(),
+            tangents: Vec::new(),
+        }];
+        assert_eq!(morph_stride(&p), 2);
+        assert_eq!(morph_deltas(&p).len(), 3 * 2);
+        p.morph_targets.push(MorphTarget {
+            positions: Vec::new(),
+            normals: vec![Vec3::X; 3],
+            tangents: vec![Vec3::new(0.0, 2.0, 0.0); 3],
+        });
+        assert_eq!(morph_stride(&p), 3);
+        let d = morph_deltas(&p);
+        assert_eq!(d.len(), 3 * 2 * 3);
+        // Vertex 1, target 0: position Z; target 1: normal X, tangent 2Y.
+        assert_eq!(d[3 * 2], [0.0, 0.0, 1.0, 0.0]);
+        assert_eq!(d[(2 + 1) * 3 + 1], [1.0, 0.0, 0.0, 0.0]);
+        assert_eq!(d[(2 + 1) * 3 + 2], [0.0, 2.0, 0.0, 0.0]);
+        assert_eq!(
+            primitive_upload_bytes(&p, true),
+            plain + 3 * 16 + 16 + MIN_STORAGE_BYTES + 3 * 2 * 48
+        );
+        // Lines have no tangent frame.
+        p.topology = Topology::Lines;
+        assert!(!has_tangent_stream(&p));
+        assert_eq!(morph_stride(&p), 2);
     }
 
     #[test]

@@ -11,7 +11,7 @@ use wgpu::util::DeviceExt;
 use crate::error::{RenderError, Result};
 
 /// The texture slots a material binds, in binding order.
-pub const SLOTS: usize = 4;
+pub const SLOTS: usize = 5;
 /// Slot of the base colour texture (sRGB).
 pub const BASE: usize = 0;
 /// Slot of the metallic-roughness texture (linear; G roughness, B metallic).
@@ -20,8 +20,10 @@ pub const METALLIC_ROUGHNESS: usize = 1;
 pub const OCCLUSION: usize = 2;
 /// Slot of the emissive texture (sRGB).
 pub const EMISSIVE: usize = 3;
+/// Slot of the tangent-space normal map (linear; RGB the normal, `2 c − 1`).
+pub const NORMAL: usize = 4;
 
-/// A material as the shader reads it (224 bytes).
+/// A material as the shader reads it (256 bytes).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
 pub struct MaterialUniform {
@@ -33,8 +35,10 @@ pub struct MaterialUniform {
     pub params: [f32; 4],
     /// alpha mode (0 opaque, 1 mask, 2 blend), double-sided (0/1), occlusion strength.
     pub flags: [f32; 4],
-    /// Per slot: 1 when its texture is bound.
+    /// Per slot but the normal map's: 1 when its texture is bound.
     pub textured: [f32; 4],
+    /// The normal map: 1 when bound, its `scale` (x and y of the sampled normal).
+    pub normal: [f32; 4],
     /// Per slot: the texture transform's two rows acting on (u, v, 1).
     pub uv: [[[f32; 4]; 2]; SLOTS],
 }
@@ -45,6 +49,7 @@ fn slot_refs(m: &Material) -> [Option<TextureRef>; SLOTS] {
         m.metallic_roughness_texture,
         m.occlusion_texture,
         m.emissive_texture,
+        m.normal_texture,
     ]
 }
 
@@ -78,7 +83,13 @@ impl MaterialUniform {
             emissive: (m.emissive * m.emissive_strength).extend(0.0).to_array(),
             params: [m.metallic, m.roughness, cutoff, on(m.unlit)],
             flags: [mode, on(m.double_sided), m.occlusion_strength, 0.0],
-            textured: textured.map(on),
+            textured: [
+                on(textured[BASE]),
+                on(textured[METALLIC_ROUGHNESS]),
+                on(textured[OCCLUSION]),
+                on(textured[EMISSIVE]),
+            ],
+            normal: [on(textured[NORMAL]), m.normal_scale, 0.0, 0.0],
             uv,
         }
     }

@@ -5,7 +5,7 @@ use std::collections::HashMap;
 
 use armature_scenegraph::Topology;
 
-use crate::gpu_mesh::Vertex;
+use crate::gpu_mesh::{TANGENT_LAYOUT, Vertex};
 
 /// The depth buffer's format (also the shadow map's).
 pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
@@ -31,6 +31,10 @@ pub struct PipelineKey {
     /// The shadow pass: depth only (no fragment stage), single-sampled, into the shadow
     /// map from the shadow caster's view, both faces drawn.
     pub shadow: bool,
+    /// The primitive has a tangent stream (vertex buffer 2,
+    /// [`crate::gpu_mesh::tangent_stream`]): drawn by `vs_main_tangent` or
+    /// `vs_deformed_tangent`, which pass the tangent frame on for normal maps.
+    pub tangents: bool,
 }
 
 impl PipelineKey {
@@ -48,6 +52,7 @@ impl PipelineKey {
                 wireframe: false,
                 deformed: self.deformed,
                 shadow: true,
+                tangents: false,
             },
         )
     }
@@ -86,8 +91,8 @@ pub struct Pipelines {
     /// Group 0: frame uniforms, the instance storage buffer, the shadow map and its
     /// comparison sampler.
     pub frame_layout: wgpu::BindGroupLayout,
-    /// Group 1: material uniforms and four (texture, sampler) pairs: base colour,
-    /// metallic-roughness, occlusion, emissive.
+    /// Group 1: material uniforms and five (texture, sampler) pairs: base colour,
+    /// metallic-roughness, occlusion, emissive, normal.
     pub material_layout: wgpu::BindGroupLayout,
     /// Group 2 of deformed pipelines: joint matrices, morph weights and the per-node
     /// deformation records (storage buffers, see [`crate::deform`]).
@@ -288,6 +293,11 @@ impl Pipelines {
                 step_mode: wgpu::VertexStepMode::Instance,
                 attributes: &wgpu::vertex_attr_array![4 => Uint32],
             };
+            let buffers = [
+                Some(Vertex::LAYOUT),
+                Some(instance_layout),
+                Some(TANGENT_LAYOUT),
+            ];
             let color_targets = [Some(wgpu::ColorTargetState {
                 format,
                 blend: key.blend.then_some(wgpu::BlendState::ALPHA_BLENDING),
@@ -302,16 +312,17 @@ impl Pipelines {
                 layout: Some(layout),
                 vertex: wgpu::VertexState {
                     module: shader,
-                    entry_point: Some(if key.deformed {
-                        "vs_deformed"
-                    } else {
-                        "vs_main"
+                    entry_point: Some(match (key.deformed, key.tangents) {
+                        (false, false) => "vs_main",
+                        (false, true) => "vs_main_tangent",
+                        (true, false) => "vs_deformed",
+                        (true, true) => "vs_deformed_tangent",
                     }),
                     compilation_options: wgpu::PipelineCompilationOptions {
                         constants: &vertex_constants,
                         ..Default::default()
                     },
-                    buffers: &[Some(Vertex::LAYOUT), Some(instance_layout)],
+                    buffers: &buffers[..if key.tangents { 3 } else { 2 }],
                 },
                 primitive: key.primitive_state(),
                 depth_stencil: Some(wgpu::DepthStencilState {
@@ -366,6 +377,7 @@ mod tests {
             wireframe: false,
             deformed: false,
             shadow: false,
+            tangents: false,
         };
         let plain = key.primitive_state();
         let mirrored = PipelineKey {

@@ -773,6 +773,7 @@ impl Renderer {
                 wireframe,
                 deformed: g.key.deformed,
                 shadow: false,
+                tangents: prim.tangents.is_some(),
             };
             order.push((blend, i, key));
         }
@@ -948,6 +949,9 @@ impl Renderer {
         pass.set_vertex_buffer(0, prim.vertices.slice(..));
         let start = g.first as u64 * 4;
         pass.set_vertex_buffer(1, draw_nodes.slice(start..start + g.count as u64 * 4));
+        if key.tangents {
+            pass.set_vertex_buffer(2, prim.tangents.as_ref()?.slice(..));
+        }
         match &prim.indices {
             Some(ib) => {
                 pass.set_index_buffer(ib.slice(..), wgpu::IndexFormat::Uint32);

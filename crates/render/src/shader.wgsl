@@ -57,8 +57,10 @@ struct Material {
     flags: vec4<f32>,
     // Per texture slot (base colour, metallic-roughness, occlusion, emissive): 1 when bound.
     textured: vec4<f32>,
+    // The normal map (slot 4): x 1 when bound, y its scale.
+    normal_map: vec4<f32>,
     // Per slot: the texture transform's first two rows, acting on (u, v, 1).
-    uv: array<vec4<f32>, 8>,
+    uv: array<vec4<f32>, 10>,
 }
 
 @group(0) @binding(0) var<uniform> frame: Frame;
@@ -74,6 +76,8 @@ struct Material {
 @group(1) @binding(6) var occlusion_sampler: sampler;
 @group(1) @binding(7) var emissive_texture: texture_2d<f32>;
 @group(1) @binding(8) var emissive_sampler: sampler;
+@group(1) @binding(9) var normal_texture: texture_2d<f32>;
+@group(1) @binding(10) var normal_sampler: sampler;
 
 fn slot_uv(slot: u32, uv: vec2<f32>) -> vec2<f32> {
     let p = vec3<f32>(uv, 1.0);
@@ -109,10 +113,25 @@ struct VertexOut {
     @location(1) normal: vec3<f32>,
     @location(2) uv: vec2<f32>,
     @location(3) color: vec4<f32>,
+    // xyz: the world-space tangent (zero: none); w: the bitangent sign, with the
+    // transform's handedness folded in.
+    @location(4) tangent: vec4<f32>,
 }
 
-@vertex
-fn vs_main(v: VertexIn) -> VertexOut {
+// The sign of a 3×3 determinant from its rows or columns (1 for zero).
+fn handedness(a: vec3<f32>, b: vec3<f32>, c: vec3<f32>) -> f32 {
+    return select(1.0, -1.0, dot(a, cross(b, c)) < 0.0);
+}
+
+// A tangent (xyz, bitangent sign w) carried by the node's world matrix: the direction by
+// the matrix itself (tangents are surface directions, as in the glTF sample viewer), the
+// sign flipped where the matrix mirrors, since N·n × M·t then points the other way.
+fn node_tangent(inst: Instance, t: vec4<f32>) -> vec4<f32> {
+    let dir = vec4<f32>(t.xyz, 0.0) * inst.world;
+    return vec4<f32>(dir, t.w * handedness(inst.world[0].xyz, inst.world[1].xyz, inst.world[2].xyz));
+}
+
+fn static_vertex(v: VertexIn) -> VertexOut {
     let inst = instances[v.node];
     let world_pos = vec4<f32>(v.position, 1.0) * inst.world;
     var out: VertexOut;
@@ -121,6 +140,19 @@ fn vs_main(v: VertexIn) -> VertexOut {
     out.normal = inst.normal * v.normal;
     out.uv = v.uv;
     out.color = v.color;
+    out.tangent = vec4<f32>(0.0);
+    return out;
+}
+
+@vertex
+fn vs_main(v: VertexIn) -> VertexOut {
+    return static_vertex(v);
+}
+
+@vertex
+fn vs_main_tangent(v: VertexIn, @location(5) tangent: vec4<f32>) -> VertexOut {
+    var out = static_vertex(v);
+    out.tangent = node_tangent(instances[v.node], tangent);
     return out;
 }
 
@@ -142,7 +174,8 @@ struct PrimitiveDeform {
     target_count: u32,
     // 1 when the primitive has JOINTS_0/WEIGHTS_0.
     skinned: u32,
-    pad: u32,
+    // Entries of `morph_deltas` per vertex and target: 2, or 3 with tangent deltas.
+    morph_stride: u32,
 }
 
 // Up to eight influences, weights already renormalised on upload (all zero: unskinned).
@@ -158,7 +191,8 @@ struct SkinVertex {
 @group(2) @binding(2) var<storage, read> deform_records: array<DeformRecord>;
 @group(3) @binding(0) var<uniform> prim_deform: PrimitiveDeform;
 @group(3) @binding(1) var<storage, read> skin_vertices: array<SkinVertex>;
-// Per vertex, per target: position delta, normal delta (xyz).
+// Per vertex, per target: position delta, normal delta, tangent delta (xyz; the last only
+// when morph_stride is 3).
 @group(3) @binding(2) var<storage, read> morph_deltas: array<vec4<f32>>;
 
 fn blend_joints(offset: u32, j: vec4<u32>, w: vec4<f32>) -> mat4x4<f32> {
@@ -166,20 +200,27 @@ fn blend_joints(offset: u32, j: vec4<u32>, w: vec4<f32>) -> mat4x4<f32> {
         + joint_matrices[offset + j.z] * w.z + joint_matrices[offset + j.w] * w.w;
 }
 
-@vertex
-fn vs_deformed(v: VertexIn, @builtin(vertex_index) vi: u32) -> VertexOut {
+// Morphs, then skins one vertex (its tangent too when `t.xyz` is not zero), as
+// armature_scenegraph::deform does on the CPU.
+fn deformed_vertex(v: VertexIn, vi: u32, t0: vec4<f32>) -> VertexOut {
     let rec = deform_records[v.node];
     var p = v.position;
     var n = v.normal;
+    var t = t0.xyz;
     let targets = prim_deform.target_count;
-    for (var t = 0u; t < targets; t++) {
-        let w = morph_weights[rec.weight_offset + t];
-        let base = (vi * targets + t) * 2u;
+    let stride = prim_deform.morph_stride;
+    for (var k = 0u; k < targets; k++) {
+        let w = morph_weights[rec.weight_offset + k];
+        let base = (vi * targets + k) * stride;
         p = p + w * morph_deltas[base].xyz;
         n = n + w * morph_deltas[base + 1u].xyz;
+        if stride == 3u {
+            t = t + w * morph_deltas[base + 2u].xyz;
+        }
     }
     var world_pos: vec3<f32>;
     var normal: vec3<f32>;
+    var tangent: vec4<f32>;
     if prim_deform.skinned == 1u && rec.has_skin == 1u {
         let s = skin_vertices[vi];
         let total = dot(s.weights0, vec4<f32>(1.0)) + dot(s.weights1, vec4<f32>(1.0));
@@ -194,14 +235,17 @@ fn vs_deformed(v: VertexIn, @builtin(vertex_index) vi: u32) -> VertexOut {
             // (M⁻¹)ᵀ = cofactor / det: the cofactor matrix times the determinant's sign.
             let cof = mat3x3<f32>(cross(b, c), cross(c, a), cross(a, b));
             normal = cof * n * sign(dot(a, cross(b, c)));
+            tangent = vec4<f32>((m * vec4<f32>(t, 0.0)).xyz, t0.w * handedness(a, b, c));
         } else {
             world_pos = p;
             normal = n;
+            tangent = vec4<f32>(t, t0.w);
         }
     } else {
         let inst = instances[rec.node];
         world_pos = vec4<f32>(p, 1.0) * inst.world;
         normal = inst.normal * n;
+        tangent = node_tangent(inst, vec4<f32>(t, t0.w));
     }
     var out: VertexOut;
     out.clip = to_clip(world_pos);
@@ -209,7 +253,24 @@ fn vs_deformed(v: VertexIn, @builtin(vertex_index) vi: u32) -> VertexOut {
     out.normal = normal;
     out.uv = v.uv;
     out.color = v.color;
+    out.tangent = tangent;
     return out;
+}
+
+@vertex
+fn vs_deformed(v: VertexIn, @builtin(vertex_index) vi: u32) -> VertexOut {
+    var out = deformed_vertex(v, vi, vec4<f32>(0.0));
+    out.tangent = vec4<f32>(0.0);
+    return out;
+}
+
+@vertex
+fn vs_deformed_tangent(
+    v: VertexIn,
+    @builtin(vertex_index) vi: u32,
+    @location(5) tangent: vec4<f32>,
+) -> VertexOut {
+    return deformed_vertex(v, vi, tangent);
 }
 
 fn srgb_encode(c: vec3<f32>) -> vec3<f32> {
@@ -259,6 +320,25 @@ fn shadow_visibility(world_pos: vec3<f32>, n: vec3<f32>) -> f32 {
     return lit / 9.0;
 }
 
+// The normal `n` (unit, world space, front face) bent by a tangent-space normal map texel
+// (`texel` in 0..1, `2 texel - 1` the normal, its x and y times `scale`), with the tangent
+// frame made orthonormal about `n` (Gram-Schmidt) and the bitangent `sign(w) n × t`
+// (glTF 2.0, 3.9.3). Without a usable tangent `n` is kept.
+fn normal_mapped(n: vec3<f32>, tangent: vec4<f32>, texel: vec3<f32>, scale: f32) -> vec3<f32> {
+    let t0 = tangent.xyz - n * dot(n, tangent.xyz);
+    if dot(t0, t0) <= 1e-12 {
+        return n;
+    }
+    let t = normalize(t0);
+    let b = cross(n, t) * select(1.0, -1.0, tangent.w < 0.0);
+    let m = (texel * 2.0 - vec3<f32>(1.0)) * vec3<f32>(scale, scale, 1.0);
+    let mapped = t * m.x + b * m.y + n * m.z;
+    if dot(mapped, mapped) <= 1e-12 {
+        return n;
+    }
+    return normalize(mapped);
+}
+
 // The hemisphere ambient light arriving at a surface with world-space normal `n`.
 fn hemisphere(n: vec3<f32>) -> vec3<f32> {
     return mix(frame.ground.rgb, frame.ambient.rgb, n.y * 0.5 + 0.5);
@@ -285,6 +365,10 @@ fn fs_main(in: VertexOut, @builtin(front_facing) front: bool) -> @location(0) ve
     if material.textured.w > 0.5 {
         emissive_texel = textureSample(emissive_texture, emissive_sampler, slot_uv(3u, in.uv));
     }
+    var normal_texel = vec4<f32>(0.5, 0.5, 1.0, 1.0);
+    if material.normal_map.x > 0.5 {
+        normal_texel = textureSample(normal_texture, normal_sampler, slot_uv(4u, in.uv));
+    }
 
     var base = material.base_color * in.color * texel;
     if ALPHA_MASK && base.a < material.params.z {
@@ -302,7 +386,11 @@ fn fs_main(in: VertexOut, @builtin(front_facing) front: bool) -> @location(0) ve
     let has_normal = dot(n, n) > 1e-12;
     if has_normal {
         n = normalize(n);
-        // A double-sided material shows its back face with the normal turned around.
+        if material.normal_map.x > 0.5 {
+            n = normal_mapped(n, in.tangent, normal_texel.xyz, material.normal_map.y);
+        }
+        // A double-sided material shows its back face with the normal turned around (the
+        // whole tangent frame turns, as in the glTF sample viewer).
         if !front {
             n = -n;
         }

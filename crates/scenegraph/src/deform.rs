@@ -38,7 +38,7 @@
 //! ```
 
 use armature_math::normal_matrix;
-use glam::{Affine3A, Mat4, Vec3};
+use glam::{Affine3A, Mat3A, Mat4, Vec3, Vec4};
 
 use crate::mesh::{Aabb, Mesh, MeshRef, Primitive};
 use crate::morph::MorphWeights;
@@ -335,6 +335,13 @@ pub fn deformed_mesh(scene: &Scene, node: NodeId) -> Result<(Mesh, Affine3A), De
         )?;
         dst.positions = d.positions;
         dst.normals = d.normals;
+        dst.tangents = deform_tangents(
+            src,
+            DeformInput {
+                weights: &weights,
+                joints: joints.as_deref(),
+            },
+        )?;
         if skinned && !d.world_space {
             let nm = normal_matrix(world.matrix3).matrix;
             for p in &mut dst.positions {
@@ -342,6 +349,9 @@ pub fn deformed_mesh(scene: &Scene, node: NodeId) -> Result<(Mesh, Affine3A), De
             }
             for n in &mut dst.normals {
                 *n = (nm * *n).normalize_or_zero();
+            }
+            for t in &mut dst.tangents {
+                *t = carry_tangent(world.matrix3, *t);
             }
         }
         dst.morph_targets.clear();
@@ -361,4 +371,49 @@ pub fn deformed_mesh(scene: &Scene, node: NodeId) -> Result<(Mesh, Affine3A), De
 /// conservative box.
 pub fn node_world_bounds(scene: &Scene, node: NodeId) -> Option<Aabb> {
     scene.node_bounds(node).ok().flatten()
+}
+
+/// The tangents of `p` (xyz, bitangent sign w) morphed by the targets' TANGENT deltas,
+/// then, when skinned, carried by each vertex's blended matrix `B` as surface directions
+/// (`B · t`, normalised), with `w` flipped where `B` mirrors (`(B⁻¹)ᵀ n × B t` then points
+/// against `B b`): what the renderer's vertex shader does for normal maps. Empty when
+/// `p` has no tangents.
+///
+/// # Errors
+/// [`DeformError::JointOutOfRange`].
+pub fn deform_tangents(p: &Primitive, input: DeformInput<'_>) -> Result<Vec<Vec4>, DeformError> {
+    if p.tangents.len() != p.positions.len() {
+        return Ok(Vec::new());
+    }
+    let mut out = p.tangents.clone();
+    for (t, &w) in p.morph_targets.iter().zip(input.weights) {
+        if w == 0.0 {
+            continue;
+        }
+        for (x, d) in out.iter_mut().zip(&t.tangents) {
+            *x += (*d * w).extend(0.0);
+        }
+    }
+    match input.joints.filter(|_| p.is_skinned()) {
+        Some(joints) => {
+            for (v, t) in out.iter_mut().enumerate() {
+                let m = Affine3A::from_mat4(skin_matrix(p, v, joints)?);
+                *t = carry_tangent(m.matrix3, *t);
+            }
+        }
+        None => {
+            for t in &mut out {
+                *t = t.truncate().normalize_or_zero().extend(t.w);
+            }
+        }
+    }
+    Ok(out)
+}
+
+/// A tangent carried by the linear map `m`: `m · t` normalised, `w` times the sign of
+/// `det m`.
+fn carry_tangent(m: Mat3A, t: Vec4) -> Vec4 {
+    let dir = (m * t.truncate()).normalize_or_zero();
+    let sign = if m.determinant() < 0.0 { -1.0 } else { 1.0 };
+    dir.extend(t.w * sign)
 }

@@ -383,3 +383,57 @@ fn large_meshes_deform_in_parallel_as_serially() {
         );
     }
 }
+
+#[test]
+fn tangents_are_morphed_then_carried_by_the_skin_with_the_mirror_in_w() {
+    let mut p = Primitive::triangles(vec![Vec3::ZERO, Vec3::X, Vec3::Y], vec![0, 1, 2]);
+    p.tangents = vec![Vec4::new(1.0, 0.0, 0.0, 1.0); 3];
+    p.morph_targets = vec![MorphTarget {
+        positions: Vec::new(),
+        normals: Vec::new(),
+        tangents: vec![Vec3::new(-1.0, 1.0, 0.0); 3],
+    }];
+    // Morphed at half weight: (0.5, 0.5, 0) normalised, w kept.
+    let half = deform::deform_tangents(
+        &p,
+        DeformInput {
+            weights: &[0.5],
+            joints: None,
+        },
+    )
+    .unwrap();
+    let r = std::f32::consts::FRAC_1_SQRT_2;
+    assert!(half[1].abs_diff_eq(Vec4::new(r, r, 0.0, 1.0), 1e-6));
+    // Fully morphed (+y), then skinned by a mirror x → −x with a quarter turn about z:
+    // the direction is the matrix times +y, and w flips with the mirror.
+    p.joints = vec![[0; 4]; 3];
+    p.weights = vec![Vec4::X; 3];
+    let m = Mat4::from_quat(Quat::from_rotation_z(std::f32::consts::FRAC_PI_2))
+        * Mat4::from_scale(Vec3::new(-1.0, 1.0, 1.0));
+    let skinned = deform::deform_tangents(
+        &p,
+        DeformInput {
+            weights: &[1.0],
+            joints: Some(&[m]),
+        },
+    )
+    .unwrap();
+    assert!(
+        skinned[0].abs_diff_eq(Vec4::new(-1.0, 0.0, 0.0, -1.0), 1e-6),
+        "{}",
+        skinned[0]
+    );
+    // No tangents: none out.
+    p.tangents.clear();
+    assert!(
+        deform::deform_tangents(
+            &p,
+            DeformInput {
+                weights: &[1.0],
+                joints: None
+            }
+        )
+        .unwrap()
+        .is_empty()
+    );
+}
