@@ -194,7 +194,15 @@ fn mesh_counts_attributes_and_gpu_size_match_the_accessors() {
                 // Not deformed: 48-byte vertices and u32 indices; skinned or morphed: the
                 // deformation buffers on top (see src/cli/inspect/assets.rs).
                 let skinned = attrs.contains_key("JOINTS_0") && attrs.contains_key("WEIGHTS_0");
-                let base = v * 48 + i.unwrap_or(0) * 4;
+                // Triangles with TANGENT: a 16-byte tangent stream, and 16 bytes more per
+                // vertex and target when a target moves TANGENT (armature_render::gpu_mesh).
+                let tangents = attrs.contains_key("TANGENT");
+                let base = v * 48 + i.unwrap_or(0) * 4 + if tangents { v * 16 } else { 0 };
+                let morphs_tangents = tangents
+                    && fp["targets"]
+                        .as_array()
+                        .is_some_and(|t| t.iter().any(|t| t.get("TANGENT").is_some()));
+                let per_target = if morphs_tangents { 48 } else { 32 };
                 let deformable = fmeshes[m]["primitives"]
                     .as_array()
                     .unwrap()
@@ -206,7 +214,7 @@ fn mesh_counts_attributes_and_gpu_size_match_the_accessors() {
                     });
                 let expected = if deformable {
                     let skin = if skinned { v * 64 } else { 0 }.max(64);
-                    let morph = (v * targets as u64 * 32).max(64);
+                    let morph = (v * targets as u64 * per_target).max(64);
                     base + 16 + skin + morph
                 } else {
                     base

@@ -165,7 +165,8 @@ pub fn pick_adapter(instance: &wgpu::Instance, options: &GpuOptions) -> Result<w
 
 impl Gpu {
     /// Opens the best adapter `options` allow, with the adapter's own limits and the
-    /// optional features the renderer uses when present (`POLYGON_MODE_LINE`).
+    /// optional features the renderer uses when present (`POLYGON_MODE_LINE`, texture
+    /// compression).
     ///
     /// # Errors
     /// [`RenderError::NoAdapter`], [`RenderError::RequestDevice`].
@@ -193,12 +194,14 @@ impl Gpu {
     }
 }
 
-/// Opens a device on `adapter` with its limits and `POLYGON_MODE_LINE` when available.
+/// Opens a device on `adapter` with its limits, and `POLYGON_MODE_LINE` and the texture
+/// compression features ([`crate::basis::COMPRESSION_FEATURES`]) when available.
 ///
 /// # Errors
 /// [`RenderError::RequestDevice`].
 pub fn open_device(adapter: &wgpu::Adapter) -> Result<(wgpu::Device, wgpu::Queue)> {
-    let features = adapter.features() & wgpu::Features::POLYGON_MODE_LINE;
+    let features = adapter.features()
+        & (wgpu::Features::POLYGON_MODE_LINE | crate::basis::COMPRESSION_FEATURES);
     pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
         label: Some("armature"),
         required_features: features,

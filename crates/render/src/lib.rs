@@ -89,6 +89,7 @@
 //!
 //! [`Scene::update`]: armature_scenegraph::Scene::update
 
+pub mod basis;
 pub mod budget;
 pub mod camera;
 pub mod controller;

@@ -109,6 +109,9 @@ pub struct Materials {
     materials: HashMap<MaterialId, GpuMaterial>,
     /// Uploaded textures by (id, sRGB), with the revision they were uploaded from.
     textures: HashMap<(TextureId, bool), (u64, wgpu::TextureView)>,
+    /// The format each uploaded texture has on the GPU (RGBA8, or a block format for KTX 2:
+    /// [`crate::basis`]).
+    formats: HashMap<(TextureId, bool), wgpu::TextureFormat>,
     samplers: HashMap<Sampler, wgpu::Sampler>,
     white: wgpu::TextureView,
 }
@@ -227,14 +230,16 @@ fn mip_chain(t: &Texture, srgb: bool) -> Vec<(u32, u32, Vec<u8>)> {
     levels
 }
 
-/// Uploads a texture (sRGB or linear) with a full mip chain (see [`mip_chain`]).
+/// Uploads a texture (sRGB or linear) with a full mip chain (see [`mip_chain`]), or a KTX 2
+/// one block-compressed where the device allows ([`crate::basis::upload`]); the view and
+/// the format on the GPU.
 fn upload_texture(
     device: &wgpu::Device,
     queue: &wgpu::Queue,
     id: TextureId,
     t: &Texture,
     srgb: bool,
-) -> Result<wgpu::TextureView> {
+) -> Result<(wgpu::TextureView, wgpu::TextureFormat)> {
     let max = device.limits().max_texture_dimension_2d;
     let bad = |reason: String| RenderError::InvalidTexture {
         texture: texture_label(id, t),
@@ -255,11 +260,22 @@ fn upload_texture(
             t.height
         )));
     }
+    if let Some((texture, format)) = crate::basis::upload(device, queue, t, srgb) {
+        return Ok((
+            texture.create_view(&wgpu::TextureViewDescriptor::default()),
+            format,
+        ));
+    }
     let levels = mip_chain(t, srgb);
     let mut data = Vec::with_capacity(levels.iter().map(|l| l.2.len()).sum());
     for l in &levels {
         data.extend_from_slice(&l.2);
     }
+    let format = if srgb {
+        wgpu::TextureFormat::Rgba8UnormSrgb
+    } else {
+        wgpu::TextureFormat::Rgba8Unorm
+    };
     let texture = device.create_texture_with_data(
         queue,
         &wgpu::TextureDescriptor {
@@ -272,18 +288,17 @@ fn upload_texture(
             mip_level_count: levels.len() as u32,
             sample_count: 1,
             dimension: wgpu::TextureDimension::D2,
-            format: if srgb {
-                wgpu::TextureFormat::Rgba8UnormSrgb
-            } else {
-                wgpu::TextureFormat::Rgba8Unorm
-            },
+            format,
             usage: wgpu::TextureUsages::TEXTURE_BINDING,
             view_formats: &[],
         },
         wgpu::util::TextureDataOrder::LayerMajor,
         &data,
     );
-    Ok(texture.create_view(&wgpu::TextureViewDescriptor::default()))
+    Ok((
+        texture.create_view(&wgpu::TextureViewDescriptor::default()),
+        format,
+    ))
 }
 
 impl Materials {
@@ -323,6 +338,7 @@ impl Materials {
             default,
             materials: HashMap::new(),
             textures: HashMap::new(),
+            formats: HashMap::new(),
             samplers,
             white,
         }
@@ -421,8 +437,9 @@ impl Materials {
             let key = (tref.texture, slot_srgb(i));
             let revision = revisions[i].unwrap_or_default();
             if self.textures.get(&key).is_none_or(|(r, _)| *r != revision) {
-                let view = upload_texture(device, queue, tref.texture, t, key.1)?;
+                let (view, format) = upload_texture(device, queue, tref.texture, t, key.1)?;
                 self.textures.insert(key, (revision, view));
+                self.formats.insert(key, format);
             }
             samplers[i] = t.sampler;
             present[i] = true;
@@ -449,10 +466,17 @@ impl Materials {
             .map_or(&self.default.source, |g| &g.source)
     }
 
+    /// The format texture `id` was uploaded in, as sRGB (colour slots) or linear data;
+    /// `None` when it is not uploaded that way.
+    pub fn texture_format(&self, id: TextureId, srgb: bool) -> Option<wgpu::TextureFormat> {
+        self.formats.get(&(id, srgb)).copied()
+    }
+
     /// Drops every uploaded material and texture.
     pub fn clear(&mut self) {
         self.materials.clear();
         self.textures.clear();
+        self.formats.clear();
     }
 
     /// Drops materials and textures no longer in the scene's assets.
@@ -460,6 +484,8 @@ impl Materials {
         self.materials
             .retain(|id, _| scene.assets.materials.contains_key(*id));
         self.textures
+            .retain(|(id, _), _| scene.assets.textures.contains_key(*id));
+        self.formats
             .retain(|(id, _), _| scene.assets.textures.contains_key(*id));
     }
 }
@@ -489,6 +515,7 @@ mod tests {
             rgba8: vec![255; 4 * 2 * 4],
             mip_levels,
             sampler: Default::default(),
+            basis: None,
         };
         // 4×2 → 2×1 (the file's, unlike a filter of the base) → 1×1 (made from it).
         let chain = mip_chain(&texture(vec![vec![7; 2 * 4]]), false);

@@ -459,6 +459,17 @@ impl Renderer {
         &self.stats
     }
 
+    /// The format texture `id` is on the GPU in, read as sRGB (`srgb`: base colour and
+    /// emissive slots) or linear data: RGBA8, or a block format for a KTX 2 texture
+    /// ([`crate::basis`]); `None` when no drawn material uploaded it that way.
+    pub fn texture_format(
+        &self,
+        id: armature_scenegraph::TextureId,
+        srgb: bool,
+    ) -> Option<wgpu::TextureFormat> {
+        self.materials.texture_format(id, srgb)
+    }
+
     /// The draw groups of the last frame.
     pub fn draw_list(&self) -> &DrawList {
         &self.draw

@@ -38,6 +38,7 @@ fn normal_texture(n: Vec3) -> Texture {
         rgba8: texel.repeat(16),
         mip_levels: Vec::new(),
         sampler: Default::default(),
+        basis: None,
     }
 }
 

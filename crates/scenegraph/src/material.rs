@@ -195,4 +195,8 @@ pub struct Texture {
     pub mip_levels: Vec<Vec<u8>>,
     /// Sampler settings.
     pub sampler: Sampler,
+    /// KHR_texture_basisu: the KTX 2 file (Basis Universal) that `rgba8` and `mip_levels`
+    /// were transcoded from, kept so a renderer can transcode it to a GPU block format
+    /// (BC7, ASTC, ETC2) instead of uploading RGBA8; `None` for other images.
+    pub basis: Option<std::sync::Arc<[u8]>>,
 }

@@ -37,9 +37,16 @@ pub struct Textures<'r, 'o, 'b, 'a> {
     pub reads: Vec<Option<ImageRead>>,
 }
 
-/// A decoded image: width, height, RGBA8 pixels, and the mip levels below the base the
-/// file gave (KTX 2; empty for PNG, JPEG and WebP, whose levels the renderer makes).
-pub type Decoded = (u32, u32, Vec<u8>, Vec<Vec<u8>>);
+/// A decoded image: width, height, RGBA8 pixels, the mip levels below the base the file
+/// gave (KTX 2; empty for PNG, JPEG and WebP, whose levels the renderer makes), and a KTX 2
+/// file's own bytes (`Texture::basis`).
+pub type Decoded = (
+    u32,
+    u32,
+    Vec<u8>,
+    Vec<Vec<u8>>,
+    Option<std::sync::Arc<[u8]>>,
+);
 
 impl Textures<'_, '_, '_, '_> {
     /// The texture asset for a glTF texture, decoding its image the first time.
@@ -72,6 +79,7 @@ impl Textures<'_, '_, '_, '_> {
                 rgba8: d.2.clone(),
                 mip_levels: d.3.clone(),
                 sampler: sampler(&tex.sampler()),
+                basis: d.4.clone(),
             })
         });
         if let Some(slot) = self.slots.get_mut(i) {
@@ -128,13 +136,14 @@ impl Textures<'_, '_, '_, '_> {
         }
         #[cfg(feature = "ktx2")]
         let decoded = if super::texture_codecs::is_ktx2(&bytes, mime.as_deref()) {
-            super::texture_codecs::decode_ktx2(&bytes, limits).map(|t| t.into_decoded())
+            super::texture_codecs::decode_ktx2(&bytes, limits).map(|t| t.into_decoded(&bytes))
         } else {
-            decode_image(&bytes, mime.as_deref(), limits).map(|(w, h, p)| (w, h, p, Vec::new()))
+            decode_image(&bytes, mime.as_deref(), limits)
+                .map(|(w, h, p)| (w, h, p, Vec::new(), None))
         };
         #[cfg(not(feature = "ktx2"))]
-        let decoded =
-            decode_image(&bytes, mime.as_deref(), limits).map(|(w, h, p)| (w, h, p, Vec::new()));
+        let decoded = decode_image(&bytes, mime.as_deref(), limits)
+            .map(|(w, h, p)| (w, h, p, Vec::new(), None));
         match decoded {
             Ok(img) => Ok(Some(img)),
             Err(DecodeFailure::Limit(e)) => Err(e),

@@ -107,11 +107,12 @@ pub struct Transcoded {
 
 impl Transcoded {
     /// The base level, its size and the levels below it, as the loader's textures keep
-    /// them.
-    pub fn into_decoded(mut self) -> super::material::Decoded {
+    /// them, with the file's own bytes `ktx2` (kept for a renderer that transcodes them to
+    /// a GPU block format: `Texture::basis`).
+    pub fn into_decoded(mut self, ktx2: &[u8]) -> super::material::Decoded {
         let below = self.levels.split_off(1.min(self.levels.len()));
         let base = self.levels.pop().unwrap_or_default();
-        (self.width, self.height, base, below)
+        (self.width, self.height, base, below, Some(ktx2.into()))
     }
 }
 
