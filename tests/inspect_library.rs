@@ -98,10 +98,11 @@ fn a_posed_document_has_the_animation_block_and_the_posed_weights() {
     let w = floats(&doc["nodes"][0]["weights"]);
     assert!((w[0] - 0.003_174).abs() < 1e-5 && w[1] == 0.0, "{w:?}");
     assert!(inspection.to_tree().contains("posed by animation 0"));
-    // GPU sizes with the render feature: 24 vertices · 48 + 36 indices · 4, plus the
-    // deformation buffers (16 + 64 + 24 · 2 · 32).
+    // GPU sizes with the render feature: 24 vertices · 48 + 36 indices · 4, the tangent
+    // stream (24 · 16: the cube has TANGENT), plus the deformation buffers (16 + 64 +
+    // 24 · 2 · 48: both targets move TANGENT too).
     assert_eq!(
         doc["meshes"][0]["gpu_bytes"],
-        24 * 48 + 36 * 4 + 16 + 64 + 24 * 2 * 32
+        24 * 48 + 36 * 4 + 24 * 16 + 16 + 64 + 24 * 2 * 48
     );
 }
