@@ -11,7 +11,7 @@ use wgpu::util::DeviceExt;
 use crate::error::{RenderError, Result};
 
 /// The texture slots a material binds, in binding order.
-pub const SLOTS: usize = 4;
+pub const SLOTS: usize = 5;
 /// Slot of the base colour texture (sRGB).
 pub const BASE: usize = 0;
 /// Slot of the metallic-roughness texture (linear; G roughness, B metallic).
@@ -20,8 +20,10 @@ pub const METALLIC_ROUGHNESS: usize = 1;
 pub const OCCLUSION: usize = 2;
 /// Slot of the emissive texture (sRGB).
 pub const EMISSIVE: usize = 3;
+/// Slot of the tangent-space normal map (linear; RGB the normal, `2 c − 1`).
+pub const NORMAL: usize = 4;
 
-/// A material as the shader reads it (224 bytes).
+/// A material as the shader reads it (256 bytes).
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, PartialEq, Pod, Zeroable)]
 pub struct MaterialUniform {
@@ -33,8 +35,10 @@ pub struct MaterialUniform {
     pub params: [f32; 4],
     /// alpha mode (0 opaque, 1 mask, 2 blend), double-sided (0/1), occlusion strength.
     pub flags: [f32; 4],
-    /// Per slot: 1 when its texture is bound.
+    /// Per slot but the normal map's: 1 when its texture is bound.
     pub textured: [f32; 4],
+    /// The normal map: 1 when bound, its `scale` (x and y of the sampled normal).
+    pub normal: [f32; 4],
     /// Per slot: the texture transform's two rows acting on (u, v, 1).
     pub uv: [[[f32; 4]; 2]; SLOTS],
 }
@@ -45,6 +49,7 @@ fn slot_refs(m: &Material) -> [Option<TextureRef>; SLOTS] {
         m.metallic_roughness_texture,
         m.occlusion_texture,
         m.emissive_texture,
+        m.normal_texture,
     ]
 }
 
@@ -78,7 +83,13 @@ impl MaterialUniform {
             emissive: (m.emissive * m.emissive_strength).extend(0.0).to_array(),
             params: [m.metallic, m.roughness, cutoff, on(m.unlit)],
             flags: [mode, on(m.double_sided), m.occlusion_strength, 0.0],
-            textured: textured.map(on),
+            textured: [
+                on(textured[BASE]),
+                on(textured[METALLIC_ROUGHNESS]),
+                on(textured[OCCLUSION]),
+                on(textured[EMISSIVE]),
+            ],
+            normal: [on(textured[NORMAL]), m.normal_scale, 0.0, 0.0],
             uv,
         }
     }
@@ -98,6 +109,9 @@ pub struct Materials {
     materials: HashMap<MaterialId, GpuMaterial>,
     /// Uploaded textures by (id, sRGB), with the revision they were uploaded from.
     textures: HashMap<(TextureId, bool), (u64, wgpu::TextureView)>,
+    /// The format each uploaded texture has on the GPU (RGBA8, or a block format for KTX 2:
+    /// [`crate::basis`]).
+    formats: HashMap<(TextureId, bool), wgpu::TextureFormat>,
     samplers: HashMap<Sampler, wgpu::Sampler>,
     white: wgpu::TextureView,
 }
@@ -216,14 +230,16 @@ fn mip_chain(t: &Texture, srgb: bool) -> Vec<(u32, u32, Vec<u8>)> {
     levels
 }
 
-/// Uploads a texture (sRGB or linear) with a full mip chain (see [`mip_chain`]).
+/// Uploads a texture (sRGB or linear) with a full mip chain (see [`mip_chain`]), or a KTX 2
+/// one block-compressed where the device allows ([`crate::basis::upload`]); the view and
+/// the format on the GPU.
 fn upload_texture(
     device: &wgpu::Device,
     queue: &wgpu::Queue,
     id: TextureId,
     t: &Texture,
     srgb: bool,
-) -> Result<wgpu::TextureView> {
+) -> Result<(wgpu::TextureView, wgpu::TextureFormat)> {
     let max = device.limits().max_texture_dimension_2d;
     let bad = |reason: String| RenderError::InvalidTexture {
         texture: texture_label(id, t),
@@ -244,11 +260,22 @@ fn upload_texture(
             t.height
         )));
     }
+    if let Some((texture, format)) = crate::basis::upload(device, queue, t, srgb) {
+        return Ok((
+            texture.create_view(&wgpu::TextureViewDescriptor::default()),
+            format,
+        ));
+    }
     let levels = mip_chain(t, srgb);
     let mut data = Vec::with_capacity(levels.iter().map(|l| l.2.len()).sum());
     for l in &levels {
         data.extend_from_slice(&l.2);
     }
+    let format = if srgb {
+        wgpu::TextureFormat::Rgba8UnormSrgb
+    } else {
+        wgpu::TextureFormat::Rgba8Unorm
+    };
     let texture = device.create_texture_with_data(
         queue,
         &wgpu::TextureDescriptor {
@@ -261,18 +288,17 @@ fn upload_texture(
             mip_level_count: levels.len() as u32,
             sample_count: 1,
             dimension: wgpu::TextureDimension::D2,
-            format: if srgb {
-                wgpu::TextureFormat::Rgba8UnormSrgb
-            } else {
-                wgpu::TextureFormat::Rgba8Unorm
-            },
+            format,
             usage: wgpu::TextureUsages::TEXTURE_BINDING,
             view_formats: &[],
         },
         wgpu::util::TextureDataOrder::LayerMajor,
         &data,
     );
-    Ok(texture.create_view(&wgpu::TextureViewDescriptor::default()))
+    Ok((
+        texture.create_view(&wgpu::TextureViewDescriptor::default()),
+        format,
+    ))
 }
 
 impl Materials {
@@ -312,6 +338,7 @@ impl Materials {
             default,
             materials: HashMap::new(),
             textures: HashMap::new(),
+            formats: HashMap::new(),
             samplers,
             white,
         }
@@ -410,8 +437,9 @@ impl Materials {
             let key = (tref.texture, slot_srgb(i));
             let revision = revisions[i].unwrap_or_default();
             if self.textures.get(&key).is_none_or(|(r, _)| *r != revision) {
-                let view = upload_texture(device, queue, tref.texture, t, key.1)?;
+                let (view, format) = upload_texture(device, queue, tref.texture, t, key.1)?;
                 self.textures.insert(key, (revision, view));
+                self.formats.insert(key, format);
             }
             samplers[i] = t.sampler;
             present[i] = true;
@@ -438,10 +466,17 @@ impl Materials {
             .map_or(&self.default.source, |g| &g.source)
     }
 
+    /// The format texture `id` was uploaded in, as sRGB (colour slots) or linear data;
+    /// `None` when it is not uploaded that way.
+    pub fn texture_format(&self, id: TextureId, srgb: bool) -> Option<wgpu::TextureFormat> {
+        self.formats.get(&(id, srgb)).copied()
+    }
+
     /// Drops every uploaded material and texture.
     pub fn clear(&mut self) {
         self.materials.clear();
         self.textures.clear();
+        self.formats.clear();
     }
 
     /// Drops materials and textures no longer in the scene's assets.
@@ -449,6 +484,8 @@ impl Materials {
         self.materials
             .retain(|id, _| scene.assets.materials.contains_key(*id));
         self.textures
+            .retain(|(id, _), _| scene.assets.textures.contains_key(*id));
+        self.formats
             .retain(|(id, _), _| scene.assets.textures.contains_key(*id));
     }
 }
@@ -478,6 +515,7 @@ mod tests {
             rgba8: vec![255; 4 * 2 * 4],
             mip_levels,
             sampler: Default::default(),
+            basis: None,
         };
         // 4×2 → 2×1 (the file's, unlike a filter of the base) → 1×1 (made from it).
         let chain = mip_chain(&texture(vec![vec![7; 2 * 4]]), false);

@@ -459,6 +459,17 @@ impl Renderer {
         &self.stats
     }
 
+    /// The format texture `id` is on the GPU in, read as sRGB (`srgb`: base colour and
+    /// emissive slots) or linear data: RGBA8, or a block format for a KTX 2 texture
+    /// ([`crate::basis`]); `None` when no drawn material uploaded it that way.
+    pub fn texture_format(
+        &self,
+        id: armature_scenegraph::TextureId,
+        srgb: bool,
+    ) -> Option<wgpu::TextureFormat> {
+        self.materials.texture_format(id, srgb)
+    }
+
     /// The draw groups of the last frame.
     pub fn draw_list(&self) -> &DrawList {
         &self.draw
@@ -773,6 +784,7 @@ impl Renderer {
                 wireframe,
                 deformed: g.key.deformed,
                 shadow: false,
+                tangents: prim.tangents.is_some(),
             };
             order.push((blend, i, key));
         }
@@ -948,6 +960,9 @@ impl Renderer {
         pass.set_vertex_buffer(0, prim.vertices.slice(..));
         let start = g.first as u64 * 4;
         pass.set_vertex_buffer(1, draw_nodes.slice(start..start + g.count as u64 * 4));
+        if key.tangents {
+            pass.set_vertex_buffer(2, prim.tangents.as_ref()?.slice(..));
+        }
         match &prim.indices {
             Some(ib) => {
                 pass.set_index_buffer(ib.slice(..), wgpu::IndexFormat::Uint32);
