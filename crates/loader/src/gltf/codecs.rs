@@ -1,6 +1,6 @@
 //! What the compression extensions of this build need from the document before it is
-//! validated: the extensions themselves ([`READ`], by cargo feature: `draco`, `ktx2`,
-//! `webp`), the `gltf` crate's validation not refusing them when they are required, and
+//! validated: the `gltf` crate's validation not refusing those it reads (which ones, by
+//! cargo feature, is the one extensions table's answer: [`extensions::is_read`]), and
 //! textures drawing the image of their `KHR_texture_basisu`/`EXT_texture_webp` extension.
 //!
 //! Such a texture usually has no `source` of its own (gltf-transform writes none: the
@@ -14,25 +14,11 @@ use gltf::json::{Index, Root};
 use serde_json::Value;
 
 use crate::error::{LoadError, Result};
-
-/// The compression extensions this build reads.
-pub const READ: &[&str] = &[
-    #[cfg(feature = "draco")]
-    "KHR_draco_mesh_compression",
-    #[cfg(feature = "ktx2")]
-    "KHR_texture_basisu",
-    #[cfg(feature = "webp")]
-    "EXT_texture_webp",
-];
+use crate::gltf::extensions;
 
 /// The texture extensions whose `source` replaces the texture's own, in order of
-/// preference.
-const TEXTURE_EXTENSIONS: &[&str] = &[
-    #[cfg(feature = "ktx2")]
-    "KHR_texture_basisu",
-    #[cfg(feature = "webp")]
-    "EXT_texture_webp",
-];
+/// preference, when this build reads them ([`extensions::is_read`]).
+const TEXTURE_EXTENSIONS: &[&str] = &["KHR_texture_basisu", "EXT_texture_webp"];
 
 /// Removes the `gltf` crate's validation errors that do not apply to the compression
 /// extensions this build reads: a required extension it does not know itself
@@ -92,13 +78,13 @@ fn decoded_accessors(root: &Root) -> std::collections::BTreeSet<usize> {
 }
 
 /// `true` for the `gltf` crate's validation error that a required extension is not among
-/// its own (`extensionsRequired[i] = "NAME"`) when NAME is one of [`READ`]: this build
-/// reads it, so the error does not apply.
+/// its own (`extensionsRequired[i] = "NAME"`) when this build reads NAME
+/// ([`extensions::is_read`]), so the error does not apply.
 pub(crate) fn is_required_error(path: &str) -> bool {
     path.strip_prefix("extensionsRequired[")
         .and_then(|rest| rest.split_once("] = \""))
         .and_then(|(_, name)| name.strip_suffix('"'))
-        .is_some_and(|name| READ.contains(&name))
+        .is_some_and(extensions::is_read)
 }
 
 /// Makes every texture with a texture extension this build reads show that extension's
@@ -111,6 +97,7 @@ pub(crate) fn use_extension_sources(root: &mut Root) -> Result<()> {
         };
         let found = TEXTURE_EXTENSIONS
             .iter()
+            .filter(|&&name| extensions::is_read(name))
             .find_map(|&name| Some((name, ext.others.get(name)?)));
         let Some((name, value)) = found else {
             continue;
@@ -136,14 +123,27 @@ mod tests {
 
     #[test]
     fn only_required_extensions_this_build_reads_are_let_through() {
-        for name in READ {
-            assert!(is_required_error(&format!(
-                "extensionsRequired[3] = \"{name}\""
-            )));
+        let required =
+            |name: &str| is_required_error(&format!("extensionsRequired[3] = \"{name}\""));
+        for (name, feature) in [
+            ("KHR_draco_mesh_compression", cfg!(feature = "draco")),
+            ("KHR_texture_basisu", cfg!(feature = "ktx2")),
+            ("EXT_texture_webp", cfg!(feature = "webp")),
+            ("EXT_meshopt_compression", cfg!(feature = "meshopt")),
+        ] {
+            assert_eq!(required(name), feature, "{name}");
         }
-        assert!(!is_required_error(
-            "extensionsRequired[0] = \"EXT_meshopt_compression\""
-        ));
+        // Every extension the table reads, and only those.
+        for e in extensions::EXTENSIONS {
+            assert_eq!(
+                required(e.name),
+                e.support == extensions::Support::Read,
+                "{}",
+                e.name
+            );
+        }
+        assert!(!required("KHR_materials_clearcoat"));
+        assert!(!required("EXT_made_up"));
         assert!(!is_required_error("textures[0].source"));
         assert!(!is_required_error("extensionsRequired[0]"));
     }
