@@ -19,8 +19,9 @@
 //!   ([`draco_core::decode_limits::DecodeLimits`]) so that a bitstream claiming more points
 //!   or faces than the accessors declare stops before it allocates; the decoder sees only
 //!   the bytes of its buffer view;
-//! * only `TRIANGLES` primitives with indices are read (the extension's decoded data is a
-//!   triangle list); anything else is an error naming the primitive.
+//! * `TRIANGLES` and `TRIANGLE_STRIP` primitives are read, indexed or not, and `POINTS`
+//!   primitives as Draco point clouds ([`modes`] says how each reads the decoded data);
+//!   any other mode is an error naming the primitive.
 
 use std::collections::BTreeMap;
 
@@ -32,13 +33,15 @@ use draco_core::geometry_indices::PointIndex;
 use draco_core::mesh::Mesh as DracoMesh;
 use draco_core::mesh_decoder::MeshDecoder;
 use gltf::accessor::{DataType, Dimensions};
-use gltf::mesh::Mode;
 use serde_json::Value;
 
 use crate::error::{LoadError, Result};
 use crate::gltf::document::Buffers;
 use crate::options::Limits;
 use crate::trust::Budget;
+
+mod modes;
+use modes::Layout;
 
 /// The extension's name.
 pub const EXTENSION: &str = "KHR_draco_mesh_compression";
@@ -162,29 +165,16 @@ impl Target<'_> {
     }
 }
 
-/// The accessors a Draco primitive decodes into (its Draco attributes, then its indices)
-/// and its vertex count, after the checks that need no data: TRIANGLES with indices, every
-/// Draco attribute one of the primitive's, equal counts, whole triangles.
+/// The accessors a Draco primitive decodes into (its Draco attributes, then its indices
+/// when it has them), its vertex count and its [`Layout`], after the checks that need no
+/// data: a mode Draco data is read for, every Draco attribute one of the primitive's,
+/// equal counts, whole triangles.
 fn targets<'a>(
     prim: &gltf::Primitive<'a>,
     ext: &Extension,
     path: &str,
-) -> Result<(Vec<Target<'a>>, u64)> {
-    if prim.mode() != Mode::Triangles {
-        return Err(invalid(
-            path,
-            format!(
-                "Draco data is read for TRIANGLES primitives only, this one is {:?}",
-                prim.mode()
-            ),
-        ));
-    }
-    let Some(indices) = prim.indices() else {
-        return Err(invalid(
-            path,
-            "a Draco-compressed primitive needs an \"indices\" accessor for its decoded faces",
-        ));
-    };
+) -> Result<(Vec<Target<'a>>, u64, Layout)> {
+    let layout = modes::layout(prim.mode(), prim.indices().is_some(), path)?;
     let mut targets = Vec::with_capacity(ext.attributes.len() + 1);
     for (name, id) in &ext.attributes {
         let Some(accessor) = prim
@@ -222,11 +212,23 @@ fn targets<'a>(
             ),
         ));
     }
+    if layout == Layout::Unindexed && points % 3 != 0 {
+        return Err(invalid(
+            path,
+            format!(
+                "the accessors of a non-indexed Draco primitive declare {points} vertices, not \
+                 a whole number of decoded triangles (one vertex a corner)"
+            ),
+        ));
+    }
+    let Some(indices) = prim.indices() else {
+        return Ok((targets, points, layout));
+    };
     if indices.count() % 3 != 0 {
         return Err(invalid(
             path,
             format!(
-                "the indices accessor's count {} is not a whole number of triangles",
+                "the indices accessor's count {} is not a whole number of decoded triangles",
                 indices.count()
             ),
         ));
@@ -236,7 +238,7 @@ fn targets<'a>(
         draco_id: None,
         name: "indices".to_owned(),
     });
-    Ok((targets, points))
+    Ok((targets, points, layout))
 }
 
 #[allow(clippy::too_many_arguments)]
@@ -250,7 +252,7 @@ fn decode_primitive(
     budget: &Budget,
     out: &mut DecodedAccessors,
 ) -> Result<()> {
-    let (targets, points) = targets(prim, ext, path)?;
+    let (targets, points, layout) = targets(prim, ext, path)?;
     // Declared sizes against the limits and the budget, before any decoding.
     let mut total = 0u64;
     for t in &targets {
@@ -271,7 +273,12 @@ fn decode_primitive(
     }
     budget.charge(|| format!("{path} (decoded Draco data)"), total)?;
     let data = buffers.view(&views[ext.view])?;
-    let faces = targets.last().map_or(0, |t| t.accessor.count() as u64 / 3);
+    let faces = match layout {
+        Layout::Indexed => targets.last().map_or(0, |t| t.accessor.count() as u64 / 3),
+        Layout::Unindexed => points / 3,
+        Layout::Points => 0,
+    };
+    modes::check_geometry(layout, data, path)?;
     // Every value Draco decodes is at most 8 bytes (a 64-bit type) a component.
     let components: u64 = targets
         .iter()
@@ -282,13 +289,16 @@ fn decode_primitive(
     ceilings.max_points = points;
     ceilings.max_faces = faces;
     ceilings.max_decoded_bytes = components.saturating_mul(8);
-    let patched = if ext.attributes.is_empty() {
+    let patched = if ext.attributes.is_empty() && layout == Layout::Indexed {
         with_point_count(data, points)
     } else {
         None
     };
     let mesh = decode_mesh(patched.as_deref().unwrap_or(data), ceilings, path)?;
-    if mesh.num_points() as u64 != points && !ext.attributes.is_empty() {
+    if layout != Layout::Unindexed
+        && mesh.num_points() as u64 != points
+        && !ext.attributes.is_empty()
+    {
         return Err(invalid(
             path,
             format!(
@@ -300,17 +310,27 @@ fn decode_primitive(
     if mesh.num_faces() as u64 != faces {
         return Err(invalid(
             path,
-            format!(
-                "the Draco data decodes to {} triangles but the indices accessor declares {faces} ({} indices)",
-                mesh.num_faces(),
-                faces * 3
-            ),
+            modes::faces_mismatch(layout, mesh.num_faces(), faces),
         ));
     }
+    // The decoded faces' corners, for a primitive that un-indexes them.
+    let corners: Vec<u32> = match layout {
+        Layout::Unindexed => mesh.faces().iter().flatten().map(|c| c.0).collect(),
+        Layout::Indexed | Layout::Points => Vec::new(),
+    };
     for t in &targets {
         let bytes = match t.draco_id {
             Some(id) => attribute_bytes(&mesh, id, &t.accessor, path, &t.name)?,
             None => index_bytes(&mesh, &t.accessor, points, path)?,
+        };
+        let bytes = match layout {
+            Layout::Unindexed => {
+                let elem =
+                    multiplicity(t.accessor.dimensions()) * comp_size(t.accessor.data_type());
+                modes::unindex(&bytes, elem, &corners)
+                    .ok_or_else(|| invalid(path, modes::corner_outside(mesh.num_points())))?
+            }
+            Layout::Indexed | Layout::Points => bytes,
         };
         match out.get(&t.accessor.index()) {
             Some(earlier) if *earlier != bytes => {
