@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""Writes the seed inputs of the issue-20 fuzz targets into seeds/<target>/ (run from
+"""Writes the seed inputs of the issue-20 and issue-25 fuzz targets into seeds/<target>/ (run from
 crates/loader/fuzz/): small real files from ../shared where they exist, hand-written
 ones otherwise, and the animated glTF samples (.gltf + .bin) packed as .glb, so that
 load_bytes (which has no folder) can read their buffers."""
@@ -129,4 +129,11 @@ for g in [samples / "AnimatedMorphCube/glTF/AnimatedMorphCube.gltf",
           samples / "MorphPrimitivesTest/glTF/MorphPrimitivesTest.gltf"]:
     if g.exists():
         put("load_gltf_animated", g.stem + ".glb", glb(g))
+# load_gltf_compressed (issue 25): the compressed fixtures of the loader's tests, every
+# .glb under 64 KiB (meshopt, quantized, Draco of each mode, KTX2 ETC1S/UASTC, WebP).
+TESTS = pathlib.Path("../tests")
+for folder in [TESTS / "compressed", TESTS / "data/compressed"]:
+    for g in sorted(folder.glob("*.glb")):
+        if g.stat().st_size <= 65536:
+            put("load_gltf_compressed", g.name, g.read_bytes())
 print("seeds:", {p.name: len(list(p.iterdir())) for p in SEEDS.iterdir()})
