@@ -90,7 +90,7 @@ pub use morph::MorphWeights;
 pub use node_table::NodeTable;
 pub use pose::Axes;
 pub use pose_writer::PoseWriter;
-pub use propagate::UpdateStats;
+pub use propagate::{ParallelPlan, UpdateStats};
 pub use scene::Scene;
 pub use skin::{Skin, SkinJoint, SkinPoses, SkinRef};
 pub use transform::Transform;

@@ -265,6 +265,70 @@ impl PoseWriter<'_> {
         }
     }
 
+    /// [`PoseWriter::set_range`] of `len` values given by index: node `first + k` gets
+    /// `value(k)`. The same writes, stored bits, results and errors as
+    /// `set_range(first, (0..len).map(value))`, and on rayon's pool when it pays: with the
+    /// `parallel` feature, a pool of more than one thread, at least 16 384 values, and the
+    /// writes continuing the writer's run of streamed nodes (a writer on a clean scene,
+    /// written in dense order from its first node, as an animation player or a dense pose
+    /// buffer writes). Then every value is checked first, in parallel (finite, at most
+    /// 1e30 in magnitude, a unit rotation within float precision), and the nodes are
+    /// written and propagated by the tasks of the scene's propagation plan (see
+    /// [`Scene::parallel_plan`]), bit for bit what the serial writes give: each node's
+    /// world matrix depends only on its value and its parent's. A value that fails those
+    /// checks (an error, or a rotation the full checks renormalise) sends the whole range
+    /// through the serial path, which then writes what `set_range` writes. `value` may be
+    /// called more than once per index, from several threads; it should be a plain read.
+    ///
+    /// Returns how many values were written (`len` on success).
+    ///
+    /// ```
+    /// use armature_scenegraph::{Scene, Transform};
+    /// use glam::{Quat, Vec3};
+    ///
+    /// let mut scene = Scene::new();
+    /// let root = scene.spawn(None, Transform::IDENTITY)?;
+    /// let arm = scene.spawn(Some(root), Transform::IDENTITY)?;
+    /// scene.update();
+    /// let pose = [
+    ///     (Vec3::Y, Quat::IDENTITY, Vec3::ONE),
+    ///     (Vec3::X, Quat::from_rotation_z(0.5), Vec3::ONE),
+    /// ];
+    /// let mut writer = scene.pose_writer(scene.frame().order_generation()).unwrap();
+    /// assert_eq!(writer.set_range_par(0, pose.len(), |k| pose[k])?, 2);
+    /// drop(writer);
+    /// scene.update();
+    /// assert_eq!(scene.world(arm)?.translation, glam::Vec3A::new(1.0, 1.0, 0.0));
+    /// # Ok::<(), armature_scenegraph::SceneError>(())
+    /// ```
+    ///
+    /// # Errors
+    /// As [`PoseWriter::set_range`] (the values before the failing one are written).
+    pub fn set_range_par<F>(&mut self, first: usize, len: usize, value: F) -> Result<usize>
+    where
+        F: Fn(usize) -> (Vec3, Quat, Vec3) + Sync,
+    {
+        #[cfg(feature = "parallel")]
+        if self.parallel_fits(first, len) && all_strict(len, &value) {
+            let a = first + 1;
+            if self.target.stream_parallel(a, a + len, &value) {
+                self.run = (a + len) as u32;
+                return Ok(len);
+            }
+        }
+        self.set_range(first, (0..len).map(value))
+    }
+
+    /// Whether [`PoseWriter::set_range_par`] may write `first..first + len` in parallel.
+    #[cfg(feature = "parallel")]
+    fn parallel_fits(&self, first: usize, len: usize) -> bool {
+        len >= crate::propagate::PARALLEL_MIN_NODES
+            && first.checked_add(len).is_some_and(|end| end <= self.len())
+            && self.run != 0
+            && self.run as usize == first + 1
+            && rayon::current_num_threads() > 1
+    }
+
     /// Stores `trs` (composed: `local`) at cache index `i`, streaming it when it can.
     #[inline(always)]
     fn store(&mut self, i: usize, trs: Trs, local: Affine3A) {
@@ -310,6 +374,23 @@ impl PoseWriter<'_> {
         self.lo = self.lo.min(i32);
         self.hi = self.hi.max(self.target.end[i]);
     }
+}
+
+/// Every value of `value(0..len)` passes [`strict_valid`](crate::trs::strict_valid),
+/// checked on rayon's pool (no allocation).
+#[cfg(feature = "parallel")]
+fn all_strict<F>(len: usize, value: &F) -> bool
+where
+    F: Fn(usize) -> (Vec3, Quat, Vec3) + Sync,
+{
+    use rayon::prelude::*;
+    (0..len)
+        .into_par_iter()
+        .with_min_len(crate::propagate::MIN_TASK_NODES)
+        .all(|k| {
+            let (t, r, s) = value(k);
+            crate::trs::strict_valid(t, r, s)
+        })
 }
 
 /// The checks of [`Transform::validated`], with its error messages, and its

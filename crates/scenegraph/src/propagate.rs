@@ -42,10 +42,15 @@ const FLAG_OWNED: u8 = 4;
 
 /// Scenes smaller than this are always propagated on the calling thread.
 #[cfg(feature = "parallel")]
-const PARALLEL_MIN_NODES: usize = 16 * 1024;
+pub(crate) const PARALLEL_MIN_NODES: usize = 16 * 1024;
 /// The smallest range of nodes worth a rayon task.
 #[cfg(feature = "parallel")]
-const MIN_TASK_NODES: usize = 4096;
+pub(crate) const MIN_TASK_NODES: usize = 4096;
+/// The plan aims at this many tasks (of at least [`MIN_TASK_NODES`] each): enough for
+/// rayon's work stealing to even out uneven subtrees on many cores (a task of 4 096 nodes
+/// costs about 0.1 ms, its scheduling about a microsecond).
+#[cfg(feature = "parallel")]
+const TARGET_TASKS: usize = 256;
 
 /// What one [`Scene::update`] did.
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
@@ -59,9 +64,10 @@ pub struct UpdateStats {
 }
 
 #[derive(Clone, Copy, Debug)]
-struct Task {
+pub(crate) struct Task {
     start: u32,
     end: u32,
+    #[cfg_attr(not(feature = "parallel"), allow(dead_code))]
     parent: u32,
 }
 
@@ -203,6 +209,9 @@ impl Propagation {
             keys: &self.keys,
             bulk: &mut self.bulk,
             streamed: &mut self.streamed,
+            spine: &self.spine,
+            tasks: &self.tasks,
+            task_parent_world: &mut self.task_parent_world,
         }
     }
 
@@ -328,7 +337,7 @@ impl Propagation {
             if n < PARALLEL_MIN_NODES {
                 return;
             }
-            let target = (n / 64).max(MIN_TASK_NODES) as u32;
+            let target = (n / TARGET_TASKS).max(MIN_TASK_NODES) as u32;
             let mut i = 1u32;
             while (i as usize) < n {
                 let size = self.end[i as usize] - i;
@@ -399,22 +408,47 @@ impl Propagation {
         };
         let base = first.start as usize;
         let n = self.world.len();
-        run_tasks(
+        let (local, parent) = (&self.local[..], &self.parent[..]);
+        let out = Out {
+            world: &mut self.world[base..n],
+            normal: &mut self.normal[base..n],
+            flags: &mut self.flags[base..n],
+            trs: &mut self.trs[base..n],
+        };
+        split_tasks(
             &self.tasks,
             &self.task_parent_world,
             base,
-            Out {
-                world: &mut self.world[base..n],
-                normal: &mut self.normal[base..n],
-                flags: &mut self.flags[base..n],
+            out,
+            &|task, pw, base, out| {
+                let (start, end) = (task.start as usize, task.end as usize);
+                for (j, &p) in parent.iter().enumerate().take(end).skip(start) {
+                    let p = p as usize;
+                    let pwj = if p < start { pw } else { out.world[p - base] };
+                    let owned = out.flags[j - base] & FLAG_OWNED;
+                    let w = pwj * local_of(owned, &local[j], &out.trs[j - base]);
+                    out.world[j - base] = w;
+                    if normals {
+                        let (n, f) = normal_and_flags(&w);
+                        out.normal[j - base] = n;
+                        out.flags[j - base] = f | owned;
+                    }
+                }
             },
-            LocalsAll {
-                matrix: &self.local,
-                trs: &self.trs,
-            },
-            &self.parent,
-            normals,
         );
+    }
+
+    /// How [`Scene::update`] splits a full pass of the current order (see
+    /// [`Scene::parallel_plan`]).
+    fn parallel_plan(&self) -> ParallelPlan {
+        let sizes = self.tasks.iter().map(|t| (t.end - t.start) as usize);
+        ParallelPlan {
+            nodes: self.keys.len().saturating_sub(1),
+            spine: self.spine.len(),
+            tasks: self.tasks.len(),
+            largest_task: sizes.clone().max().unwrap_or(0),
+            smallest_task: sizes.min().unwrap_or(0),
+        }
     }
 
     fn run_all(&mut self) -> bool {
@@ -535,6 +569,13 @@ pub(crate) struct WriteTarget<'a> {
     pub(crate) bulk: &'a mut (u32, u32),
     /// [`Propagation::streamed`].
     pub(crate) streamed: &'a mut u32,
+    /// The parallel plan ([`Propagation::plan`]), for `WriteTarget::stream_parallel`.
+    #[cfg_attr(not(feature = "parallel"), allow(dead_code))]
+    spine: &'a [u32],
+    #[cfg_attr(not(feature = "parallel"), allow(dead_code))]
+    tasks: &'a [Task],
+    #[cfg_attr(not(feature = "parallel"), allow(dead_code))]
+    task_parent_world: &'a mut [Affine3A],
 }
 
 impl WriteTarget<'_> {
@@ -591,6 +632,78 @@ impl WriteTarget<'_> {
             j += 1;
         }
         (j - i, None)
+    }
+
+    /// Streams cache nodes `a..b` on rayon's pool, node `j` from `value(j - a)`, as
+    /// [`WriteTarget::store_and_stream`] one after the other would (bit for bit: each
+    /// node's result depends only on its value and its parent's world matrix). Nodes before
+    /// `a` must be final and every value must pass [`strict_valid`](crate::trs::strict_valid).
+    /// On the calling thread first: the nodes before the first task of the plan that starts
+    /// in `a..b` (the rest of a task begun before `a`, spine nodes) and the spine nodes
+    /// between the tasks; then the tasks, clipped at `b`, in parallel. Returns `false`
+    /// (nothing written) when fewer than two tasks start in `a..b`: then stream serially.
+    #[cfg(feature = "parallel")]
+    pub(crate) fn stream_parallel<F>(&mut self, a: usize, b: usize, value: &F) -> bool
+    where
+        F: Fn(usize) -> (Vec3, Quat, Vec3) + Sync,
+    {
+        let tasks: &[Task] = self.tasks;
+        let first = tasks.partition_point(|t| (t.start as usize) < a);
+        let last = tasks.partition_point(|t| (t.start as usize) < b);
+        if last < first + 2 || b > self.keys.len() {
+            return false;
+        }
+        let tasks = &tasks[first..last];
+        let p0 = tasks[0].start as usize;
+        for j in a..p0 {
+            self.stream_value(j, value(j - a));
+        }
+        let spine: &[u32] = self.spine;
+        let s0 = spine.partition_point(|&i| (i as usize) < p0);
+        for &i in spine[s0..].iter().take_while(|&&i| (i as usize) < b) {
+            let i = i as usize;
+            self.stream_value(i, value(i - a));
+        }
+        let parent_world = &mut self.task_parent_world[first..last];
+        for (w, t) in parent_world.iter_mut().zip(tasks) {
+            *w = self.world[t.parent as usize];
+        }
+        let (parent, normals) = (self.parent, self.normals);
+        let out = Out {
+            world: &mut self.world[p0..b],
+            normal: &mut self.normal[p0..b],
+            flags: &mut self.flags[p0..b],
+            trs: &mut self.trs[p0..b],
+        };
+        split_tasks(tasks, parent_world, p0, out, &|task, pw, base, out| {
+            let (start, end) = (task.start as usize, (task.end as usize).min(b));
+            for (j, &p) in parent.iter().enumerate().take(end).skip(start) {
+                let (t, r, s) = value(j - a);
+                let trs = Trs::new(t, r, s);
+                let p = p as usize;
+                let pwj = if p < start { pw } else { out.world[p - base] };
+                // `store_and_stream`'s arithmetic and stores.
+                let w = pwj * trs.compose();
+                out.trs[j - base] = trs;
+                out.world[j - base] = w;
+                if normals {
+                    let n = crate::math::normal_matrix(w.matrix3);
+                    out.normal[j - base] = n.matrix;
+                    out.flags[j - base] = flag_bits(&n) | FLAG_OWNED;
+                } else {
+                    out.flags[j - base] |= FLAG_OWNED;
+                }
+            }
+        });
+        true
+    }
+
+    /// [`WriteTarget::store_and_stream`] of a value that passed the writer's checks.
+    #[cfg(feature = "parallel")]
+    #[inline]
+    fn stream_value(&mut self, j: usize, (t, r, s): (Vec3, Quat, Vec3)) {
+        let trs = Trs::new(t, r, s);
+        self.store_and_stream(j, trs, trs.compose());
     }
 
     /// Recomputes cache node `j`, not written now, from its parent's world matrix (final)
@@ -658,90 +771,90 @@ fn local_of(flags: u8, matrix: &Affine3A, trs: &Trs) -> Affine3A {
     }
 }
 
-/// All dense locals (for the parallel tasks, which index them).
-#[cfg(feature = "parallel")]
-#[derive(Clone, Copy)]
-struct LocalsAll<'a> {
-    matrix: &'a [Affine3A],
-    trs: &'a [Trs],
-}
-
+/// The dense arrays a parallel task writes, from dense index `base` on.
 #[cfg(feature = "parallel")]
 struct Out<'a> {
     world: &'a mut [Affine3A],
     normal: &'a mut [Mat3A],
     flags: &'a mut [u8],
+    trs: &'a mut [Trs],
 }
 
-/// Runs `tasks` (sorted, disjoint) whose nodes lie in `out`, which starts at dense index
-/// `base`, splitting both in halves with `rayon::join`.
 #[cfg(feature = "parallel")]
-fn run_tasks(
-    tasks: &[Task],
-    parent_world: &[Affine3A],
-    base: usize,
-    out: Out<'_>,
-    local: LocalsAll<'_>,
-    parent: &[u32],
-    normals: bool,
-) {
-    if let [task] = tasks {
-        let pw = parent_world[0];
-        let start = task.start as usize;
-        let end = task.end as usize;
-        for (j, &p) in parent.iter().enumerate().take(end).skip(start) {
-            let p = p as usize;
-            let pwj = if p < start { pw } else { out.world[p - base] };
-            let owned = out.flags[j - base] & FLAG_OWNED;
-            let w = pwj * local_of(owned, &local.matrix[j], &local.trs[j]);
-            out.world[j - base] = w;
-            if normals {
-                let (n, f) = normal_and_flags(&w);
-                out.normal[j - base] = n;
-                out.flags[j - base] = f | owned;
-            }
-        }
+impl<'a> Out<'a> {
+    /// The part before `at` (relative to the start) and the part from it.
+    fn split_at(self, at: usize) -> (Out<'a>, Out<'a>) {
+        let (wl, wr) = self.world.split_at_mut(at);
+        let (nl, nr) = self.normal.split_at_mut(at);
+        let (fl, fr) = self.flags.split_at_mut(at);
+        let (tl, tr) = self.trs.split_at_mut(at);
+        (
+            Out {
+                world: wl,
+                normal: nl,
+                flags: fl,
+                trs: tl,
+            },
+            Out {
+                world: wr,
+                normal: nr,
+                flags: fr,
+                trs: tr,
+            },
+        )
+    }
+}
+
+/// Runs `kernel(task, world of its parent, base, out)` for each of `tasks` (sorted,
+/// disjoint) whose nodes lie in `out`, which starts at dense index `base`, halving both
+/// with `rayon::join` (at the task boundary nearest the middle node: subtrees are uneven,
+/// and halves of equal work keep the steals few).
+#[cfg(feature = "parallel")]
+fn split_tasks<K>(tasks: &[Task], parent_world: &[Affine3A], base: usize, out: Out<'_>, kernel: &K)
+where
+    K: Fn(&Task, Affine3A, usize, Out<'_>) + Sync,
+{
+    let (Some(first), Some(last)) = (tasks.first(), tasks.last()) else {
+        return;
+    };
+    if tasks.len() == 1 {
+        kernel(first, parent_world[0], base, out);
         return;
     }
-    let mid = tasks.len() / 2;
+    let half = first.start + (last.end - first.start) / 2;
+    let mid = tasks
+        .partition_point(|t| t.end <= half)
+        .clamp(1, tasks.len() - 1);
     let split = tasks[mid].start as usize - base;
-    let (wl, wr) = out.world.split_at_mut(split);
-    let (nl, nr) = out.normal.split_at_mut(split);
-    let (fl, fr) = out.flags.split_at_mut(split);
+    let (ol, or) = out.split_at(split);
     let (tl, tr) = tasks.split_at(mid);
     let (pl, pr) = parent_world.split_at(mid);
     rayon::join(
-        || {
-            run_tasks(
-                tl,
-                pl,
-                base,
-                Out {
-                    world: wl,
-                    normal: nl,
-                    flags: fl,
-                },
-                local,
-                parent,
-                normals,
-            )
-        },
-        || {
-            run_tasks(
-                tr,
-                pr,
-                base + split,
-                Out {
-                    world: wr,
-                    normal: nr,
-                    flags: fr,
-                },
-                local,
-                parent,
-                normals,
-            )
-        },
+        || split_tasks(tl, pl, base, ol, kernel),
+        || split_tasks(tr, pr, base + split, or, kernel),
     );
+}
+
+/// How a full propagation pass of the current dense order is split across rayon's pool
+/// ([`Scene::parallel_plan`]): a serial *spine* of the nodes whose subtrees are too large
+/// for one task (propagated first, on the calling thread), then *tasks*, contiguous
+/// ranges of sibling subtrees with a common parent, run in parallel. The plan depends on
+/// the tree only, not on the number of threads: about 256 tasks of at least 4 096 nodes,
+/// so that work stealing evens out uneven subtrees on up to a few dozen cores. Scenes of
+/// fewer than 16 384 nodes (or built without the `parallel` feature) have no tasks and
+/// always propagate on the calling thread; so do pools of one thread.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct ParallelPlan {
+    /// Nodes in the order.
+    pub nodes: usize,
+    /// Nodes on the serial spine.
+    pub spine: usize,
+    /// Parallel tasks (0: the pass is serial).
+    pub tasks: usize,
+    /// Nodes in the largest task.
+    pub largest_task: usize,
+    /// Nodes in the smallest task.
+    pub smallest_task: usize,
 }
 
 impl Scene {
@@ -787,6 +900,18 @@ impl Scene {
             if !on {
                 self.prop.normals_fresh = false;
             }
+        }
+    }
+
+    /// How [`Scene::update`] (and a large [`PoseWriter::set_range_par`](crate::PoseWriter::set_range_par))
+    /// splits the current dense order across rayon's pool: the serial spine and the
+    /// parallel tasks (see [`ParallelPlan`]). All zero before the first update and after a
+    /// topology change that no update has propagated yet.
+    pub fn parallel_plan(&self) -> ParallelPlan {
+        if self.prop.valid {
+            self.prop.parallel_plan()
+        } else {
+            ParallelPlan::default()
         }
     }
 

@@ -55,6 +55,21 @@ pub(crate) fn fast_valid(rotation: Quat, local: &Affine3A) -> bool {
     (rotation.length_squared() - 1.0).abs() <= 4.0 * f32::EPSILON && is_finite(local)
 }
 
+/// A check at least as strict as [`fast_valid`] that needs no composed matrix (for a
+/// pass over many values before any is written): the same unit test of `rotation`, and
+/// every component of `translation` and `scale` at most 1e30 in magnitude (NaN fails).
+/// The composed matrix then has entries below about 1.000001e30 (a unit rotation's
+/// matrix entries are at most 1 + 8ε), so the sum [`is_finite`] takes is finite and
+/// `fast_valid` holds.
+#[cfg(feature = "parallel")]
+#[inline(always)]
+pub(crate) fn strict_valid(translation: Vec3, rotation: Quat, scale: Vec3) -> bool {
+    const LIMIT: Vec3 = Vec3::splat(1e30);
+    (rotation.length_squared() - 1.0).abs() <= 4.0 * f32::EPSILON
+        && translation.abs().cmple(LIMIT).all()
+        && scale.abs().cmple(LIMIT).all()
+}
+
 /// Every entry of `m` is finite, or `false` (also for some huge finite ones: the caller
 /// then takes the full checks). An infinite or NaN entry makes the sum of the columns
 /// infinite or NaN, and `x - x` is 0 only for a finite `x`.

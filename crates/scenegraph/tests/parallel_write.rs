@@ -1,0 +1,201 @@
+//! `PoseWriter::set_range_par` on pools of one and two threads gives bit for bit what the
+//! serial `set_range` gives: the same stored locals, world and normal matrices, flags,
+//! results and errors, and the same scene after the next `update()`.
+
+#![cfg(feature = "parallel")]
+
+use armature_scenegraph::glam::{Quat, Vec3};
+use armature_scenegraph::{NodeId, Scene, SceneError, Transform};
+use proptest::prelude::*;
+
+type Row = (Vec3, Quat, Vec3);
+
+/// A deterministic generator (xorshift), so a case's seed names its whole scene.
+struct Rng(u64);
+impl Rng {
+    fn next(&mut self) -> u64 {
+        self.0 ^= self.0 << 13;
+        self.0 ^= self.0 >> 7;
+        self.0 ^= self.0 << 17;
+        self.0
+    }
+    fn f(&mut self, lo: f32, hi: f32) -> f32 {
+        lo + (hi - lo) * ((self.next() >> 40) as f32 / (1u64 << 24) as f32)
+    }
+    fn row(&mut self) -> Row {
+        let axis = Vec3::new(self.f(-1.0, 1.0), self.f(-1.0, 1.0), self.f(-1.0, 1.0))
+            .try_normalize()
+            .unwrap_or(Vec3::Z);
+        let s = Vec3::new(self.f(0.5, 1.5), self.f(0.5, 1.5), self.f(-1.5, 1.5));
+        (
+            Vec3::new(self.f(-1.0, 1.0), self.f(-1.0, 1.0), self.f(-1.0, 1.0)),
+            Quat::from_axis_angle(axis, self.f(-3.0, 3.0)),
+            s,
+        )
+    }
+}
+
+/// A random forest of `n` nodes: node `i`'s parent is one of the `width` nodes before it
+/// (0: a new root now and then), so the shape runs from chains (`width` 1) to bushes.
+fn scene(seed: u64, n: usize, width: usize) -> (Scene, Vec<NodeId>) {
+    let mut rng = Rng(seed | 1);
+    let mut s = Scene::new();
+    let mut ids: Vec<NodeId> = Vec::with_capacity(n);
+    for i in 0..n {
+        let parent = if i == 0 || rng.next().is_multiple_of(5000) {
+            None
+        } else {
+            let back = (rng.next() as usize % width.min(i)) + 1;
+            Some(ids[i - back])
+        };
+        let (t, r, sc) = rng.row();
+        ids.push(s.spawn(parent, Transform::from_trs(t, r, sc)).unwrap());
+    }
+    s.update();
+    (s, ids)
+}
+
+/// What a writer left: every local, world, normal matrix and mirror flag, in dense order.
+fn state(s: &Scene) -> Vec<(Transform, [f32; 12], [f32; 9], bool)> {
+    let frame = s.frame();
+    (0..frame.len())
+        .map(|i| {
+            let id = frame.node_id(i).unwrap();
+            (
+                s.local(id).unwrap(),
+                s.world(id).unwrap().to_cols_array(),
+                s.normal_matrix(id).unwrap().to_cols_array(),
+                s.is_mirrored(id).unwrap(),
+            )
+        })
+        .collect()
+}
+
+/// Writes `rows[..head]` with `set_range`, then `rows[head..head + len]` either with
+/// `set_range_par` or with `set_range`, then `rows[head + len..]` one by one; returns the
+/// range write's result, the state with the writer dropped, and the state after update.
+#[allow(clippy::type_complexity)]
+fn write(
+    s: &mut Scene,
+    rows: &[Row],
+    head: usize,
+    len: usize,
+    parallel: bool,
+) -> (
+    Result<usize, SceneError>,
+    Vec<(Transform, [f32; 12], [f32; 9], bool)>,
+    Vec<(Transform, [f32; 12], [f32; 9], bool)>,
+) {
+    let mut w = s.pose_writer(s.frame().order_generation()).unwrap();
+    w.set_range(0, rows[..head].iter().copied()).unwrap();
+    let range = &rows[head..head + len];
+    let result = if parallel {
+        w.set_range_par(head, len, |k| range[k])
+    } else {
+        w.set_range(head, range.iter().copied())
+    };
+    if result.is_ok() {
+        for (k, &(t, r, sc)) in rows.iter().enumerate().skip(head + len) {
+            w.set(k, t, r, sc).unwrap();
+        }
+    }
+    drop(w);
+    let written = state(s);
+    s.update();
+    (result, written, state(s))
+}
+
+#[derive(Clone, Copy, Debug)]
+enum Spoil {
+    None,
+    /// A NaN translation at this fraction of the range.
+    Nan(f32),
+    /// A rotation off unit by 1e-4 (renormalised by the full checks).
+    NearlyUnit(f32),
+}
+
+fn arb_spoil() -> impl Strategy<Value = Spoil> {
+    prop_oneof![
+        3 => Just(Spoil::None),
+        1 => (0.0f32..1.0).prop_map(Spoil::Nan),
+        1 => (0.0f32..1.0).prop_map(Spoil::NearlyUnit),
+    ]
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 10, ..ProptestConfig::default() })]
+
+    #[test]
+    fn parallel_range_writes_match_serial_bit_for_bit(
+        seed in any::<u64>(),
+        n in 17_000usize..32_000,
+        width in prop_oneof![Just(1usize), 2usize..8, 8usize..200],
+        head in 0.0f32..0.3,
+        len in 0.5f32..1.0,
+        spoil in arb_spoil(),
+        threads in 1usize..=2,
+    ) {
+        let (mut serial, _) = scene(seed, n, width);
+        let (mut parallel, _) = scene(seed, n, width);
+        let mut rng = Rng(seed ^ 0x9e37_79b9_7f4a_7c15);
+        let mut rows: Vec<Row> = (0..n).map(|_| rng.row()).collect();
+        let head = (head * n as f32) as usize;
+        let len = (((n - head) as f32 * len) as usize).max(1);
+        let at = |f: f32| head + ((len - 1) as f32 * f) as usize;
+        match spoil {
+            Spoil::None => {}
+            Spoil::Nan(f) => rows[at(f)].0.y = f32::NAN,
+            Spoil::NearlyUnit(f) => rows[at(f)].1 = rows[at(f)].1 * 1.000_05,
+        }
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        let expected = write(&mut serial, &rows, head, len, false);
+        let got = pool.install(|| write(&mut parallel, &rows, head, len, true));
+        // The same result (the error names the same node: NodeIds of twin scenes differ
+        // only in their scene tag, which `Debug` leaves out).
+        prop_assert_eq!(format!("{:?}", got.0), format!("{:?}", expected.0));
+        prop_assert!(got.1 == expected.1, "the written state differs");
+        prop_assert!(got.2 == expected.2, "the state after update() differs");
+    }
+}
+
+#[test]
+fn a_large_range_takes_the_parallel_plan_and_matches_the_traversal() {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(2)
+        .build()
+        .unwrap();
+    pool.install(|| {
+        let (mut s, _) = scene(7, 50_000, 4);
+        let plan = s.parallel_plan();
+        assert!(
+            plan.tasks >= 2 && plan.largest_task <= 50_000 / 4,
+            "{plan:?}"
+        );
+        assert_eq!(plan.nodes, 50_000);
+        let mut rng = Rng(11);
+        let rows: Vec<Row> = (0..50_000).map(|_| rng.row()).collect();
+        let mut w = s.pose_writer(s.frame().order_generation()).unwrap();
+        assert_eq!(w.set_range_par(0, rows.len(), |k| rows[k]), Ok(50_000));
+        drop(w);
+        // Streamed as written: the update has nothing left to compute.
+        let stats = s.update();
+        assert_eq!(stats.recomputed, 50_000);
+        // The reference traversal from the written locals gives the same matrices.
+        let mut n = 0;
+        s.traverse(|id, world, _| {
+            assert_eq!(&s.world(id).unwrap(), world, "node {id}");
+            let normal = armature_scenegraph::math::normal_matrix(world.matrix3).matrix;
+            assert_eq!(s.normal_matrix(id).unwrap(), normal, "normal of {id}");
+            n += 1;
+        });
+        assert_eq!(n, 50_000);
+        let frame = s.frame();
+        for (i, row) in rows.iter().enumerate().step_by(997) {
+            let id = frame.node_id(i).unwrap();
+            assert_eq!(
+                s.local(id).unwrap(),
+                Transform::from_trs(row.0, row.1, row.2)
+            );
+        }
+    });
+}
