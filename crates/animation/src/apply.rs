@@ -89,7 +89,9 @@ pub(crate) fn write_checked(
     Ok(path)
 }
 
-/// The transform writes by dense index (the binding's indices are of the writer's order).
+/// The transform writes by dense index (the binding's indices are of the writer's order),
+/// one range write per run of consecutive dense indices: on rayon's pool for a long run
+/// ([`PoseWriter::set_range_par`], bit for bit the serial writes).
 fn write_bulk(writer: &mut PoseWriter<'_>, binding: &Binding, pose: &[f32]) -> Result<()> {
     let fixed = binding.fixed();
     let numbers = |at: u32| -> &[f32] {
@@ -99,11 +101,16 @@ fn write_bulk(writer: &mut PoseWriter<'_>, binding: &Binding, pose: &[f32]) -> R
             &fixed[(at & !FIXED) as usize..]
         }
     };
-    for w in binding.dense_writes() {
-        let t = Vec3::from_slice(numbers(w.translation));
-        let r = Quat::from_slice(numbers(w.rotation));
-        let s = Vec3::from_slice(numbers(w.scale));
-        writer.set(w.dense as usize, t, r, s)?;
+    for run in binding.dense_runs() {
+        let value = |k: usize| {
+            let w = &run[k];
+            (
+                Vec3::from_slice(numbers(w.translation)),
+                Quat::from_slice(numbers(w.rotation)),
+                Vec3::from_slice(numbers(w.scale)),
+            )
+        };
+        writer.set_range_par(run[0].dense as usize, run.len(), value)?;
     }
     Ok(())
 }

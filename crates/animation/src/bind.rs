@@ -111,6 +111,9 @@ pub struct Binding {
     dense_complete: bool,
     /// The transform writes as the bulk path runs them, in dense order.
     dense_writes: Vec<DenseWrite>,
+    /// Runs of consecutive dense indices in `dense_writes`: `start..end` of its entries
+    /// (the bulk path writes each with one range write).
+    dense_runs: Vec<(u32, u32)>,
     /// Rest values of unanimated parts that the bulk path reads (see [`FIXED`]).
     fixed: Vec<f32>,
     /// The slots of morph-weights properties.
@@ -139,6 +142,7 @@ impl Binding {
             generation: scene.frame().order_generation(),
             dense_complete: false,
             dense_writes: Vec::new(),
+            dense_runs: Vec::new(),
             fixed: Vec::new(),
             weight_slots: Vec::new(),
             has_joints: false,
@@ -320,6 +324,18 @@ impl Binding {
             }
         }
         self.fixed = fixed;
+        self.dense_runs.clear();
+        for (k, w) in self.dense_writes.iter().enumerate() {
+            let k = k as u32;
+            match self.dense_runs.last_mut() {
+                Some((start, end))
+                    if self.dense_writes[*start as usize].dense + (*end - *start) == w.dense =>
+                {
+                    *end = k + 1;
+                }
+                _ => self.dense_runs.push((k, k + 1)),
+            }
+        }
         // Offsets past 2³¹ numbers (8 GiB of keys) do not fit the plan: use set_local.
         if self.rest.len() >= FIXED as usize || self.fixed.len() >= FIXED as usize {
             self.dense_complete = false;
@@ -337,6 +353,14 @@ impl Binding {
     /// [`Self::dense_complete`]).
     pub(crate) fn dense_writes(&self) -> &[DenseWrite] {
         &self.dense_writes
+    }
+
+    /// [`Self::dense_writes`] as runs of consecutive dense indices (`start..end` of its
+    /// entries).
+    pub(crate) fn dense_runs(&self) -> impl Iterator<Item = &[DenseWrite]> + '_ {
+        self.dense_runs
+            .iter()
+            .map(|&(a, b)| &self.dense_writes[a as usize..b as usize])
     }
 
     /// The values that [`DenseWrite`] offsets with [`FIXED`] point into.

@@ -33,7 +33,9 @@
 
 use glam::Quat;
 
+use crate::Channel;
 use crate::bind::Slot;
+use crate::sampler::Cursor;
 
 /// The blended rotation of weighted unit quaternions by the rule of the
 /// [module docs](self) (without a rest value): sign-corrected against the first, summed,
@@ -74,18 +76,94 @@ pub(crate) struct Accumulator {
 }
 
 impl Accumulator {
-    pub(crate) fn reset(&mut self, slots: usize, values: usize) {
-        self.sum.clear();
+    /// Sizes the buffers for `slots` slots of `values` numbers in all (their contents are
+    /// whatever they were: [`AccView::clear`] zeroes them).
+    pub(crate) fn size(&mut self, slots: usize, values: usize) {
         self.sum.resize(values, 0.0);
-        self.weight.clear();
         self.weight.resize(slots, 0.0);
         self.reference.resize(slots, Quat::IDENTITY);
     }
 
-    /// Adds `w · value` to slot `index` (`value` has the slot's width, `w > 0`).
+    /// All slots, to accumulate into or to split into ranges of slots.
+    pub(crate) fn view(&mut self) -> AccView<'_> {
+        AccView {
+            sum: &mut self.sum,
+            weight: &mut self.weight,
+            reference: &mut self.reference,
+            slot_base: 0,
+            value_base: 0,
+        }
+    }
+
+    #[cfg(test)]
+    fn reset(&mut self, slots: usize, values: usize) {
+        self.size(slots, values);
+        self.view().clear();
+    }
+
+    #[cfg(test)]
+    fn add(&mut self, index: usize, slot: &Slot, value: &[f32], w: f32) {
+        self.view().add(index, slot, value, w);
+    }
+
+    #[cfg(test)]
+    fn finish(&mut self, slots: &[Slot], rest: &[f32], out: &mut [f32]) {
+        self.view().finish(slots, rest, out);
+    }
+}
+
+/// A contiguous range of an [`Accumulator`]'s slots (from slot `slot_base`, whose numbers
+/// start at `value_base`): ranges of slots accumulate and finish independently.
+pub(crate) struct AccView<'a> {
+    sum: &'a mut [f32],
+    weight: &'a mut [f32],
+    reference: &'a mut [Quat],
+    slot_base: usize,
+    value_base: usize,
+}
+
+impl<'a> AccView<'a> {
+    /// How many slots the view holds.
+    fn len(&self) -> usize {
+        self.weight.len()
+    }
+
+    /// No contribution yet.
+    pub(crate) fn clear(&mut self) {
+        self.sum.fill(0.0);
+        self.weight.fill(0.0);
+    }
+
+    /// The slots before `slot` (an index of the whole accumulator, inside the view, whose
+    /// numbers start at `value`) and the ones from it.
+    fn split_at(self, slot: usize, value: usize) -> (AccView<'a>, AccView<'a>) {
+        let (s, v) = (slot - self.slot_base, value - self.value_base);
+        let (sl, sr) = self.sum.split_at_mut(v);
+        let (wl, wr) = self.weight.split_at_mut(s);
+        let (rl, rr) = self.reference.split_at_mut(s);
+        (
+            AccView {
+                sum: sl,
+                weight: wl,
+                reference: rl,
+                ..self
+            },
+            AccView {
+                sum: sr,
+                weight: wr,
+                reference: rr,
+                slot_base: slot,
+                value_base: value,
+            },
+        )
+    }
+
+    /// Adds `w · value` to slot `index` (of the whole accumulator, inside the view;
+    /// `value` has the slot's width, `w > 0`).
     #[inline]
     pub(crate) fn add(&mut self, index: usize, slot: &Slot, value: &[f32], w: f32) {
-        let sum = &mut self.sum[slot.offset..slot.offset + value.len()];
+        let (index, offset) = (index - self.slot_base, slot.offset - self.value_base);
+        let sum = &mut self.sum[offset..offset + value.len()];
         let first = self.weight[index] == 0.0;
         self.weight[index] += w;
         match slot.kind.rotation_offset() {
@@ -109,15 +187,14 @@ impl Accumulator {
         }
     }
 
-    /// Writes every slot's blended value into `out` (the layout of `rest`).
+    /// Writes the blended value of every slot of the view into `out` (the view's part of
+    /// a buffer laid out as `rest`; `slots` and `rest` are the whole binding's).
     pub(crate) fn finish(&self, slots: &[Slot], rest: &[f32], out: &mut [f32]) {
-        for (index, slot) in slots.iter().enumerate() {
+        let mine = &slots[self.slot_base..self.slot_base + self.len()];
+        for (index, slot) in mine.iter().enumerate() {
             let range = slot.offset..slot.offset + slot.kind.width();
-            let (sum, rest, out) = (
-                &self.sum[range.clone()],
-                &rest[range.clone()],
-                &mut out[range],
-            );
+            let local = range.start - self.value_base..range.end - self.value_base;
+            let (sum, rest, out) = (&self.sum[local.clone()], &rest[range], &mut out[local]);
             let w = self.weight[index];
             if w == 0.0 {
                 out.copy_from_slice(rest);
@@ -139,6 +216,98 @@ impl Accumulator {
             }
         }
     }
+}
+
+/// At most this many layers of positive weight are blended on rayon's pool (more blend
+/// on the calling thread: each parallel task keeps every layer's share on its stack).
+pub(crate) const MAX_PARALLEL_LAYERS: usize = 8;
+
+/// One layer's share of a blend: its channels (with their slots and cursors) whose slots
+/// lie in a range of slots, its weight and its clip time.
+#[derive(Debug, Default)]
+pub(crate) struct LayerPart<'a> {
+    pub(crate) channels: &'a [Channel],
+    /// Per channel, its slot (increasing for a part that is split).
+    pub(crate) slots: &'a [usize],
+    pub(crate) cursors: &'a mut [Cursor],
+    pub(crate) weight: f32,
+    pub(crate) time: f32,
+}
+
+/// Samples `part`'s channels and adds them into `view`. `out` is the view's part of the
+/// pose, used as the scratch space of each sample (the blend's `finish` overwrites it).
+pub(crate) fn accumulate(
+    part: &mut LayerPart<'_>,
+    slots: &[Slot],
+    view: &mut AccView<'_>,
+    out: &mut [f32],
+) {
+    let channels = part.channels.iter().zip(part.cursors.iter_mut());
+    for ((ch, cursor), &si) in channels.zip(part.slots) {
+        let slot = &slots[si];
+        let o = slot.offset - view.value_base;
+        let Some(value) = out.get_mut(o..o + slot.kind.width()) else {
+            continue;
+        };
+        // Widths were matched when binding, so this cannot fail.
+        if ch.sampler().sample(part.time, cursor, value).is_ok() {
+            view.add(si, slot, value, part.weight);
+        }
+    }
+}
+
+/// Blends `parts` (at most [`MAX_PARALLEL_LAYERS`], each with increasing slots) over the
+/// slots of `view` into `out` (its part of the pose), halving the slots with `rayon::join`
+/// down to ranges of at most `limit` slots: every slot's contributions come in layer
+/// order either way, so this is bit for bit the serial blend.
+pub(crate) fn blend_split(
+    parts: &mut [LayerPart<'_>],
+    slots: &[Slot],
+    rest: &[f32],
+    mut view: AccView<'_>,
+    out: &mut [f32],
+    limit: usize,
+) {
+    let n = view.len();
+    if n <= limit.max(1) || n < 2 {
+        view.clear();
+        for part in parts.iter_mut() {
+            accumulate(part, slots, &mut view, out);
+        }
+        view.finish(slots, rest, out);
+        return;
+    }
+    let mid = view.slot_base + n / 2;
+    let value_mid = slots[mid].offset;
+    let mut left: [LayerPart<'_>; MAX_PARALLEL_LAYERS] = Default::default();
+    let mut right: [LayerPart<'_>; MAX_PARALLEL_LAYERS] = Default::default();
+    for ((part, l), r) in parts.iter_mut().zip(&mut left).zip(&mut right) {
+        let c = part.slots.partition_point(|&s| s < mid);
+        let (channels, part_slots) = (part.channels, part.slots);
+        let (cl, cr) = std::mem::take(&mut part.cursors).split_at_mut(c);
+        let (weight, time) = (part.weight, part.time);
+        *l = LayerPart {
+            channels: &channels[..c],
+            slots: &part_slots[..c],
+            cursors: cl,
+            weight,
+            time,
+        };
+        *r = LayerPart {
+            channels: &channels[c..],
+            slots: &part_slots[c..],
+            cursors: cr,
+            weight,
+            time,
+        };
+    }
+    let count = parts.len().min(MAX_PARALLEL_LAYERS);
+    let (ol, or) = out.split_at_mut(value_mid - view.value_base);
+    let (vl, vr) = view.split_at(mid, value_mid);
+    rayon::join(
+        || blend_split(&mut left[..count], slots, rest, vl, ol, limit),
+        || blend_split(&mut right[..count], slots, rest, vr, or, limit),
+    );
 }
 
 #[cfg(test)]

@@ -10,8 +10,9 @@
 //! buffer once with [`DenseClip::rest_pose`]). The buffer is the caller's: read it, blend
 //! it, change it, then hand it to the scene's [`PoseWriter`] with [`DenseClip::write`],
 //! which writes each run of consecutive dense indices with one
-//! [`PoseWriter::set_range`] call (the ideal kernel's loop: compose, multiply by the
-//! parent's world, normal matrix, streamed as it writes).
+//! [`PoseWriter::set_range_par`] call (the ideal kernel's loop: compose, multiply by the
+//! parent's world, normal matrix, streamed as it writes; on rayon's pool by the scene's
+//! propagation tasks for long runs).
 //!
 //! Large clips are sampled on rayon's pool by ranges of rows (see
 //! [`parallel`](crate::parallel)): bit for bit the serial result.
@@ -192,7 +193,7 @@ impl DenseClip {
     }
 
     /// The runs of consecutive dense indices: `(first dense index, rows)`; a pose is
-    /// written as one [`PoseWriter::set_range`] per run.
+    /// written as one [`PoseWriter::set_range_par`] per run.
     pub fn runs(&self) -> impl ExactSizeIterator<Item = (usize, std::ops::Range<usize>)> + '_ {
         self.runs.iter().map(|&(first, a, b)| (first, a..b))
     }
@@ -234,7 +235,8 @@ impl DenseClip {
     }
 
     /// Writes `pose` (as [`Self::sample`] fills it) through `writer`, one
-    /// [`PoseWriter::set_range`] per run of consecutive dense indices. The writer must be
+    /// [`PoseWriter::set_range_par`] per run of consecutive dense indices (on rayon's pool
+    /// for long runs, bit for bit the serial writes). The writer must be
     /// of [`Self::order_generation`] (rebind after a topology change); returns how many
     /// rows were written.
     ///
@@ -251,7 +253,8 @@ impl DenseClip {
         }
         let mut written = 0;
         for &(first, a, b) in &self.runs {
-            written += writer.set_range(first, pose[a..b].iter().copied())?;
+            let rows = &pose[a..b];
+            written += writer.set_range_par(first, rows.len(), |k| rows[k])?;
         }
         Ok(written)
     }

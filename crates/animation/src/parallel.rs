@@ -52,7 +52,8 @@ pub fn work_split(items: usize, threads: usize) -> WorkSplit {
     }
 }
 
-fn task_limit(items: usize, threads: usize) -> usize {
+/// The largest range [`for_each_range`] leaves whole on `threads` threads.
+pub(crate) fn task_limit(items: usize, threads: usize) -> usize {
     items.div_ceil(4 * threads).max(MIN_TASK_ITEMS)
 }
 

@@ -11,16 +11,19 @@
 //! rayon's pool by ranges of channels when the clip is large (see
 //! [`parallel`](crate::parallel); bit for bit the serial result; on a pool of one
 //! thread, or below the threshold, on the calling thread). Blending several layers runs
-//! on the calling thread.
+//! on the pool too, by ranges of slots (each task samples every layer's channels of its
+//! slots and blends them, in layer order: bit for bit the serial blend), for up to
+//! eight layers of positive weight whose clips' channels follow the slot order (more
+//! layers, or a later clip with channels in another order, blend on the calling thread).
 
 use armature_scenegraph::{NodeId, Scene};
 
 use crate::apply::{WritePath, check_pose, refresh_dense, write_checked, write_pose};
 use crate::bind::Binding;
-use crate::blend::Accumulator;
+use crate::blend::{Accumulator, LayerPart, MAX_PARALLEL_LAYERS, accumulate, blend_split};
 use crate::clip::{Clip, Property};
 use crate::error::{AnimationError, Result};
-use crate::parallel::for_each_range;
+use crate::parallel::{PARALLEL_MIN_ITEMS, for_each_range, task_limit};
 use crate::sampler::Cursor;
 
 /// What a layer's time does at the ends of its clip.
@@ -143,7 +146,6 @@ pub struct Player {
     fades: Vec<Fade>,
     acc: Accumulator,
     pose: Vec<f32>,
-    scratch: Vec<f32>,
     last_write: Option<WritePath>,
     rebinds: u64,
     /// Per clip: its channels' value offsets increase with the channel index, so that
@@ -159,19 +161,12 @@ impl Player {
     /// As [`Binding::new`].
     pub fn new(scene: &Scene, clips: Vec<Clip>) -> Result<Player> {
         let binding = Binding::new(scene, &clips)?;
-        let widest = binding
-            .slots()
-            .iter()
-            .map(|s| s.kind.width())
-            .max()
-            .unwrap_or(0);
         let ordered = (0..clips.len())
             .map(|c| binding.channel_offsets(c).windows(2).all(|w| w[0] < w[1]))
             .collect();
         Ok(Player {
             ordered,
             pose: binding.rest().to_vec(),
-            scratch: vec![0.0; widest],
             acc: Accumulator::default(),
             clips,
             binding,
@@ -433,21 +428,53 @@ impl Player {
 
     fn evaluate_blended(&mut self) {
         let b = &self.binding;
-        self.acc.reset(b.slots().len(), b.value_len());
+        let slots = b.slots();
+        self.acc.size(slots.len(), b.value_len());
+        let active = || self.layers.iter().filter(|l| l.weight > 0.0);
+        let channels: usize = active().map(|l| self.clips[l.clip].channels().len()).sum();
+        let threads = rayon::current_num_threads();
+        let split = threads > 1
+            && channels >= PARALLEL_MIN_ITEMS
+            && slots.len() >= 2
+            && active().count() <= MAX_PARALLEL_LAYERS
+            && active().all(|l| self.ordered[l.clip]);
+        let mut parts: [LayerPart<'_>; MAX_PARALLEL_LAYERS] = Default::default();
+        let mut view = self.acc.view();
+        if !split {
+            view.clear();
+        }
+        let mut count = 0;
         for layer in self.layers.iter_mut().filter(|l| l.weight > 0.0) {
             let clip = &self.clips[layer.clip];
-            let t = layer.time(clip.duration());
-            let slots = b.channel_slots(layer.clip);
-            for ((ch, cursor), &si) in clip.channels().iter().zip(&mut layer.cursors).zip(slots) {
-                let slot = &b.slots()[si];
-                let out = &mut self.scratch[..slot.kind.width()];
-                // Widths were matched when binding, so this cannot fail.
-                if ch.sampler().sample(t, cursor, out).is_ok() {
-                    self.acc.add(si, slot, out, layer.weight);
-                }
+            let time = layer.time(clip.duration());
+            let mut part = LayerPart {
+                channels: clip.channels(),
+                slots: b.channel_slots(layer.clip),
+                cursors: &mut layer.cursors,
+                weight: layer.weight,
+                time,
+            };
+            if split {
+                parts[count] = part;
+                count += 1;
+            } else {
+                accumulate(&mut part, slots, &mut view, &mut self.pose);
             }
         }
-        self.acc.finish(b.slots(), b.rest(), &mut self.pose);
+        if split {
+            // Ranges of slots, on rayon's pool (bit for bit the serial blend).
+            let limit = task_limit(slots.len(), threads);
+            blend_split(
+                &mut parts[..count],
+                slots,
+                b.rest(),
+                view,
+                &mut self.pose,
+                limit,
+            );
+        } else {
+            view.finish(slots, b.rest(), &mut self.pose);
+        }
     }
 
     /// Writes the last evaluated pose into the scene: local transforms of animated nodes,

@@ -308,3 +308,62 @@ fn a_crowd_frame_with_a_gone_target_changes_nothing() {
         .collect();
     assert_eq!(before, after);
 }
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(6))]
+
+    /// Blending on two threads (ranges of slots) and the parallel pose write (ranges of
+    /// dense nodes, above the scene's threshold of 16 384) give the serial result bit for
+    /// bit: the blended pose, the written locals and the world matrices, frame after
+    /// frame, for one layer at weight 1 and for blends of two and three layers.
+    #[test]
+    fn parallel_blending_and_writes_are_bit_identical_to_serial(
+        seed in any::<u64>(),
+        n in 17_000usize..22_000,
+        dt in 0.01f32..0.7,
+        weights in prop::collection::vec(0.0f32..1.5, 3),
+        every in prop_oneof![3 => Just(1usize), 1 => Just(2usize)],
+    ) {
+        let (one, two) = (pool(1), pool(2));
+        let (mut a, ids_a) = tree(n);
+        let (mut b, ids_b) = tree(n);
+        a.update();
+        b.update();
+        let clips = |ids: &[NodeId]| {
+            (0..3).map(|k| clip(ids, seed.wrapping_add(k), every)).collect::<Vec<_>>()
+        };
+        let mut pa = Player::new(&a, clips(&ids_a)).unwrap();
+        let mut pb = Player::new(&b, clips(&ids_b)).unwrap();
+        let mut layers = Vec::new();
+        for p in [&mut pa, &mut pb] {
+            for c in 0..3 {
+                let layer = p.add_layer(c).unwrap();
+                // Frames 0–1: the first layer alone at weight 1; then the blend.
+                p.set_weight(layer, if c == 0 { 1.0 } else { 0.0 }).unwrap();
+                layers.push(layer);
+            }
+        }
+        for f in 0..4 {
+            if f == 2 {
+                for p in [&mut pa, &mut pb] {
+                    for (&layer, &w) in layers.iter().zip(&weights) {
+                        p.set_weight(layer, w).unwrap();
+                    }
+                }
+            }
+            one.install(|| pa.update(&mut a, dt)).unwrap();
+            two.install(|| pb.update(&mut b, dt)).unwrap();
+            prop_assert_eq!(pa.last_write(), Some(armature_animation::WritePath::Dense));
+            for (&x, &y) in ids_a.iter().zip(&ids_b).step_by(every) {
+                prop_assert_eq!(pa.value(x, Property::Rotation), pb.value(y, Property::Rotation));
+                prop_assert_eq!(pa.value(x, Property::Scale), pb.value(y, Property::Scale));
+            }
+            a.update();
+            b.update();
+            for (&x, &y) in ids_a.iter().zip(&ids_b) {
+                prop_assert_eq!(a.local(x).unwrap(), b.local(y).unwrap());
+            }
+            prop_assert!(worlds(&a) == worlds(&b), "frame {}", f);
+        }
+    }
+}
