@@ -30,7 +30,11 @@ use armature_kinematics::{Joint, KinematicsError};
 use armature_scenegraph::{MorphWeights, NodeId, PoseWriter, Scene, Transform};
 use glam::{Quat, Vec3};
 
-use crate::bind::{Binding, FIXED, NodeWrite};
+use crate::bind::{Binding, DenseWrite, FIXED, NodeWrite};
+
+/// Runs of at least this many dense indices go through [`PoseWriter::set_range_par`] on a
+/// pool of more than one thread (the scene's own threshold for writing in parallel).
+const PARALLEL_WRITE_MIN: usize = 16 * 1024;
 use crate::error::{AnimationError, Result};
 
 /// How [`Player::apply`](crate::Player::apply) wrote the transforms of a frame.
@@ -101,16 +105,25 @@ fn write_bulk(writer: &mut PoseWriter<'_>, binding: &Binding, pose: &[f32]) -> R
             &fixed[(at & !FIXED) as usize..]
         }
     };
+    let value = |w: &DenseWrite| {
+        (
+            Vec3::from_slice(numbers(w.translation)),
+            Quat::from_slice(numbers(w.rotation)),
+            Vec3::from_slice(numbers(w.scale)),
+        )
+    };
+    let threads = rayon::current_num_threads();
     for run in binding.dense_runs() {
-        let value = |k: usize| {
-            let w = &run[k];
-            (
-                Vec3::from_slice(numbers(w.translation)),
-                Quat::from_slice(numbers(w.rotation)),
-                Vec3::from_slice(numbers(w.scale)),
-            )
-        };
-        writer.set_range_par(run[0].dense as usize, run.len(), value)?;
+        if threads > 1 && run.len() >= PARALLEL_WRITE_MIN {
+            writer.set_range_par(run[0].dense as usize, run.len(), |k| value(&run[k]))?;
+        } else {
+            // Short runs (a crowd's characters) and one thread: `set` by index, the
+            // writer's tightest path for them.
+            for w in run {
+                let (t, r, s) = value(w);
+                writer.set(w.dense as usize, t, r, s)?;
+            }
+        }
     }
     Ok(())
 }
