@@ -20,6 +20,9 @@
 //! * `bulk_write`: `DenseClip::write` of the buffer sampled beforehand + `Scene::update()`
 //!   (the user's dense buffer handed to `set_range`);
 //! * `evaluate`: `Player::evaluate` alone;
+//! * `blend`: a frame (`Player::update` + `Scene::update()`) of a player blending two
+//!   layers of the clip at weight ½ each, half a clip apart (twice the sampling, the
+//!   blend by ranges of slots);
 //! * `…_2t`: the same on a rayon pool of two threads (the others run on a pool of one).
 //!
 //! Measurement: every case through criterion, then **paired, interleaved rounds**: each
@@ -73,9 +76,11 @@ enum Case {
     BulkWrite2t,
     Evaluate,
     Evaluate2t,
+    Blend,
+    Blend2t,
 }
 
-const CASES: [(Case, &str); 12] = [
+const CASES: [(Case, &str); 14] = [
     (Case::Ideal, "ideal"),
     (Case::IdealFast, "ideal_fast_slerp"),
     (Case::IdealKernel, "ideal_kernel"),
@@ -88,6 +93,8 @@ const CASES: [(Case, &str); 12] = [
     (Case::BulkWrite2t, "bulk_write_2t"),
     (Case::Evaluate, "evaluate"),
     (Case::Evaluate2t, "evaluate_2t"),
+    (Case::Blend, "blend"),
+    (Case::Blend2t, "blend_2t"),
 ];
 
 struct State {
@@ -102,6 +109,7 @@ struct State {
     normal: Vec<Mat3A>,
     late: Player,
     early: Player,
+    blend: Player,
     dense: DenseClip,
     pose: Vec<Row>,
     /// Sampled once, for the bulk write and the ideal kernel.
@@ -130,6 +138,12 @@ fn setup() -> State {
     scene.update();
     let mut late = Player::new(&scene, vec![clip.clone()]).unwrap();
     late.add_layer(0).unwrap();
+    let mut blend = Player::new(&scene, vec![clip.clone()]).unwrap();
+    for (k, weight) in [(0.0, 0.5), (0.5, 0.5)] {
+        let layer = blend.add_layer(0).unwrap();
+        blend.set_weight(layer, weight).unwrap();
+        blend.seek(layer, k * duration).unwrap();
+    }
     let mut dense = DenseClip::new(&scene, clip).unwrap();
     let mut fixed = dense.rest_pose();
     dense.sample(0.7, &mut fixed).unwrap();
@@ -146,6 +160,7 @@ fn setup() -> State {
         normal: vec![Mat3A::IDENTITY; NODES],
         late,
         early,
+        blend,
         dense,
         pose,
         fixed,
@@ -157,7 +172,7 @@ fn run(case: Case, st: &mut State) -> Duration {
     let t = st.t;
     let two = matches!(
         case,
-        Case::Frame2t | Case::DenseFrame2t | Case::BulkWrite2t | Case::Evaluate2t
+        Case::Frame2t | Case::DenseFrame2t | Case::BulkWrite2t | Case::Evaluate2t | Case::Blend2t
     );
     let pool = if two { &st.two } else { &st.one };
     let State {
@@ -168,6 +183,7 @@ fn run(case: Case, st: &mut State) -> Duration {
         normal,
         late,
         early,
+        blend,
         dense,
         pose,
         fixed,
@@ -189,11 +205,11 @@ fn run(case: Case, st: &mut State) -> Duration {
             ideal_kernel(black_box(parent), black_box(fixed), world, normal);
             start.elapsed()
         }
-        Case::Frame | Case::Frame2t | Case::FrameEarly => {
-            let player = if case == Case::FrameEarly {
-                early
-            } else {
-                late
+        Case::Frame | Case::Frame2t | Case::FrameEarly | Case::Blend | Case::Blend2t => {
+            let player = match case {
+                Case::FrameEarly => early,
+                Case::Blend | Case::Blend2t => blend,
+                _ => late,
             };
             let start = Instant::now();
             player.update(scene, DT).unwrap();
@@ -291,6 +307,7 @@ fn paired(st: &mut State) {
         ("dense_frame_2t", "dense_frame"),
         ("bulk_write_2t", "bulk_write"),
         ("evaluate_2t", "evaluate"),
+        ("blend_2t", "blend"),
     ] {
         let k = |n: &str| CASES.iter().position(|c| c.1 == n).unwrap();
         let mut r: Vec<f64> = times[k(one)]
@@ -304,13 +321,25 @@ fn paired(st: &mut State) {
         );
     }
     println!("load after the paired rounds: {}", load());
-    println!("\nwork split of the parallel sampling (tasks × largest task):");
+    work_splits(&st.scene);
+}
+
+/// The work split per thread count (tasks × largest task), for checking the scaling claim
+/// on a bigger machine (see BENCHMARKS.md).
+fn work_splits(scene: &Scene) {
+    let plan = scene.parallel_plan();
+    println!(
+        "\nwork split: propagation and the pose write (whatever the thread count): {} serial spine nodes, then {} tasks of {}–{} nodes ({} nodes)",
+        plan.spine, plan.tasks, plan.smallest_task, plan.largest_task, plan.nodes
+    );
+    println!("work split of sampling and blending (tasks × largest task):");
     for threads in [1, 2, 4, 8, 16] {
         let p = work_split(3 * NODES, threads);
         let d = work_split(NODES, threads);
+        // Blending splits the slots (3 per node here) with the same rule.
         println!(
-            "  {threads:>2} threads: player {} × {} channels, dense clip {} × {} rows",
-            p.tasks, p.task_items, d.tasks, d.task_items
+            "  {threads:>2} threads: player sampling {} × {} channels, blending {} × {} slots, dense clip {} × {} rows",
+            p.tasks, p.task_items, p.tasks, p.task_items, d.tasks, d.task_items
         );
     }
 }

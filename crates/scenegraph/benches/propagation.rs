@@ -452,9 +452,71 @@ fn bench_propagation(c: &mut Criterion) {
                     })
                 });
             }
+            paired_threads(&mut b, &one, &two);
         }
         g.finish();
     }
+}
+
+/// Every node's TRS through `PoseWriter::set_range_par` (on the current pool).
+fn bulk_write_range_par(b: &mut Built, generation: u64) {
+    let mut w = b.scene.pose_writer(generation).expect("order unchanged");
+    let trs = &b.trs;
+    w.set_range_par(0, trs.len(), |k| trs[k]).unwrap();
+}
+
+/// Paired, interleaved rounds on the 1 M tree: each round runs `update_all` and
+/// `set_range_par` + `update()` once on one thread and once on two; prints the median
+/// paired speed-ups and the work split (`PROP_ROUNDS` rounds, default 20).
+fn paired_threads(b: &mut Built, one: &rayon::ThreadPool, two: &rayon::ThreadPool) {
+    let rounds: usize = std::env::var("PROP_ROUNDS")
+        .ok()
+        .and_then(|r| r.parse().ok())
+        .unwrap_or(20);
+    let generation = b.scene.frame().order_generation();
+    let mut times = [const { Vec::new() }; 4];
+    let load = || std::fs::read_to_string("/proc/loadavg").unwrap_or_default();
+    println!("\nload before the paired thread rounds: {}", load().trim());
+    for _ in 0..rounds {
+        for (k, pool) in [one, two].into_iter().enumerate() {
+            mark_all(b);
+            let t = Instant::now();
+            pool.install(|| black_box(b.scene.update()));
+            times[k].push(t.elapsed().as_secs_f64());
+            let t = Instant::now();
+            pool.install(|| {
+                bulk_write_range_par(b, generation);
+                black_box(b.scene.update())
+            });
+            times[2 + k].push(t.elapsed().as_secs_f64());
+        }
+    }
+    println!("load after: {}", load().trim());
+    let median = |mut v: Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        v[v.len() / 2]
+    };
+    let speedup = |a: &[f64], b: &[f64]| median(a.iter().zip(b).map(|(x, y)| x / y).collect());
+    println!(
+        "tree4_1m, {rounds} paired rounds: update_all {:.2} ms on 1 thread, {:.2} ms on 2: speed-up {:.2}×; set_range_par + update {:.2} ms on 1 thread, {:.2} ms on 2: speed-up {:.2}×",
+        median(times[0].clone()) * 1e3,
+        median(times[1].clone()) * 1e3,
+        speedup(&times[0], &times[1]),
+        median(times[2].clone()) * 1e3,
+        median(times[3].clone()) * 1e3,
+        speedup(&times[2], &times[3]),
+    );
+    let plan = b.scene.parallel_plan();
+    println!(
+        "work split (the same for every thread count): {} serial spine nodes, {} tasks of {}–{} nodes ({} nodes); on 2 threads ~{} tasks a thread, on 16 ~{}",
+        plan.spine,
+        plan.tasks,
+        plan.smallest_task,
+        plan.largest_task,
+        plan.nodes,
+        plan.tasks / 2,
+        plan.tasks / 16
+    );
 }
 
 fn print_table() {
