@@ -31,7 +31,11 @@
 //!   reports them as changed, as usual;
 //! * **ranges**: a caller that holds its values in dense order (a whole pose, a slice of
 //!   one) writes them with one [`PoseWriter::set_range`] call, the same writes as `set`
-//!   one by one, streamed by a tighter loop.
+//!   one by one, streamed by a tighter loop;
+//! * **parallel ranges**: [`PoseWriter::set_range_par`] takes the values by index and,
+//!   for a long streamed run on a pool of several threads, writes and propagates them by
+//!   the tasks of the scene's propagation plan ([`Scene::parallel_plan`]) on rayon's
+//!   pool, bit for bit what `set_range` gives.
 //!
 //! Values are checked, cheaply: every component must be finite and the rotation a unit
 //! quaternion within the tolerance [`Transform::validated`] allows (`|q|² − 1| ≤ 2e-3`),
