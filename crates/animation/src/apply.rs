@@ -30,7 +30,11 @@ use armature_kinematics::{Joint, KinematicsError};
 use armature_scenegraph::{MorphWeights, NodeId, PoseWriter, Scene, Transform};
 use glam::{Quat, Vec3};
 
-use crate::bind::{Binding, FIXED, NodeWrite};
+use crate::bind::{Binding, DenseWrite, FIXED, NodeWrite};
+
+/// Runs of at least this many dense indices go through [`PoseWriter::set_range_par`] on a
+/// pool of more than one thread (the scene's own threshold for writing in parallel).
+const PARALLEL_WRITE_MIN: usize = 16 * 1024;
 use crate::error::{AnimationError, Result};
 
 /// How [`Player::apply`](crate::Player::apply) wrote the transforms of a frame.
@@ -89,7 +93,9 @@ pub(crate) fn write_checked(
     Ok(path)
 }
 
-/// The transform writes by dense index (the binding's indices are of the writer's order).
+/// The transform writes by dense index (the binding's indices are of the writer's order),
+/// one range write per run of consecutive dense indices: on rayon's pool for a long run
+/// ([`PoseWriter::set_range_par`], bit for bit the serial writes).
 fn write_bulk(writer: &mut PoseWriter<'_>, binding: &Binding, pose: &[f32]) -> Result<()> {
     let fixed = binding.fixed();
     let numbers = |at: u32| -> &[f32] {
@@ -99,11 +105,25 @@ fn write_bulk(writer: &mut PoseWriter<'_>, binding: &Binding, pose: &[f32]) -> R
             &fixed[(at & !FIXED) as usize..]
         }
     };
-    for w in binding.dense_writes() {
-        let t = Vec3::from_slice(numbers(w.translation));
-        let r = Quat::from_slice(numbers(w.rotation));
-        let s = Vec3::from_slice(numbers(w.scale));
-        writer.set(w.dense as usize, t, r, s)?;
+    let value = |w: &DenseWrite| {
+        (
+            Vec3::from_slice(numbers(w.translation)),
+            Quat::from_slice(numbers(w.rotation)),
+            Vec3::from_slice(numbers(w.scale)),
+        )
+    };
+    let threads = rayon::current_num_threads();
+    for run in binding.dense_runs() {
+        if threads > 1 && run.len() >= PARALLEL_WRITE_MIN {
+            writer.set_range_par(run[0].dense as usize, run.len(), |k| value(&run[k]))?;
+        } else {
+            // Short runs (a crowd's characters) and one thread: `set` by index, the
+            // writer's tightest path for them.
+            for w in run {
+                let (t, r, s) = value(w);
+                writer.set(w.dense as usize, t, r, s)?;
+            }
+        }
     }
     Ok(())
 }
