@@ -209,6 +209,12 @@ impl FileStats {
                 mesh_instances[m.index()] += 1;
             }
         }
+        Self::with_mesh_instances(doc, mesh_instances)
+    }
+
+    /// [`FileStats::of`] with the mesh instances already counted (the load counts them
+    /// from its node table instead of sweeping the parsed nodes again).
+    pub(crate) fn with_mesh_instances(doc: &gltf::Document, mesh_instances: Vec<usize>) -> Self {
         let mut material_instances = vec![0; doc.materials().len()];
         for m in doc.meshes() {
             for p in m.primitives() {

@@ -129,7 +129,7 @@ fn from_slice_in(
     let (materials, textures, image_reads) =
         convert_materials(doc, &mut scene, &resolver, &buffers, opts, &mut warnings)?;
     let meshes = convert_meshes(doc, &mut scene, &reader, &materials, session, &mut warnings)?;
-    charge_morph_weights(doc, &scene, &meshes, session)?;
+    charge_morph_weights(&table, &scene, &meshes, session)?;
     let components = NodeComponents {
         meshes: &meshes,
         cameras: convert_cameras(doc, &mut warnings),
@@ -162,6 +162,8 @@ fn from_slice_in(
     let animations = convert_animations(doc, &reader, &map, &mut warnings)?;
 
     let variants = variants::read(doc, &materials, &meshes, &mut warnings);
+    let stats =
+        file_stats::FileStats::with_mesh_instances(doc, table.mesh_instances(doc.meshes().len()));
     scene.update();
     let format = if imported.is_glb {
         Format::Glb
@@ -183,7 +185,7 @@ fn from_slice_in(
         warnings,
         gltf: Some(summary::GltfSummary {
             variants,
-            ..summary::GltfSummary::with_reads(doc, &buffers, &resolver, &image_reads)
+            ..summary::GltfSummary::with_stats(doc, &buffers, &resolver, &image_reads, stats)
         }),
         ..Loaded::new(scene, format, map)
     };
@@ -309,25 +311,30 @@ fn convert_meshes(
 /// vector, one weight per target: [`morph::initial_weights`]), before any is made. Every
 /// node of the file is counted, loaded or not: a bound.
 fn charge_morph_weights(
-    doc: &gltf::Document,
+    table: &nodes::NodeTable<'_>,
     scene: &Scene,
     meshes: &[MeshId],
     session: &Session,
 ) -> Result<()> {
+    // Targets per mesh once, then the node table (not the JSON) node by node.
+    let targets: Vec<u64> = meshes
+        .iter()
+        .map(|&mesh| {
+            scene.assets.meshes[mesh]
+                .primitives
+                .iter()
+                .map(|p| p.morph_targets.len() as u64)
+                .max()
+                .unwrap_or(0)
+        })
+        .collect();
     let mut weights: u64 = 0;
-    for node in doc.nodes() {
-        let Some(mesh) = node.mesh().and_then(|m| meshes.get(m.index())) else {
+    for node in &table.nodes {
+        let Some(&t) = node.mesh.and_then(|m| targets.get(m as usize)) else {
             continue;
         };
-        let targets = scene.assets.meshes[*mesh]
-            .primitives
-            .iter()
-            .map(|p| p.morph_targets.len())
-            .max()
-            .unwrap_or(0);
-        if targets > 0 {
-            let own = node.weights().map_or(0, <[f32]>::len);
-            weights = weights.saturating_add(targets.max(own) as u64);
+        if t > 0 {
+            weights = weights.saturating_add(t.max(u64::from(node.weights)));
         }
     }
     session.budget.charge_items(
@@ -490,10 +497,13 @@ fn attach_components(
     if let Some(m) = source.mesh {
         let mesh_id = components.meshes[m];
         scene.insert(id, MeshRef(mesh_id)).ok();
-        let weights = doc
-            .nodes()
-            .nth(source.index)
-            .and_then(|node| morph::initial_weights(&node, &scene.assets.meshes[mesh_id]));
+        let mesh = &scene.assets.meshes[mesh_id];
+        // The node's JSON is touched again only for a mesh with morph targets.
+        let morphed = mesh.primitives.iter().any(|p| !p.morph_targets.is_empty());
+        let weights = morphed
+            .then(|| doc.nodes().nth(source.index))
+            .flatten()
+            .and_then(|node| morph::initial_weights(&node, mesh));
         if let Some(w) = weights {
             scene.insert(id, w).ok();
         }

@@ -38,6 +38,8 @@ pub(crate) struct NodeEntry<'a> {
     pub camera: Option<u32>,
     /// The file's KHR_lights_punctual light index.
     pub light: Option<u32>,
+    /// How many morph weights the node itself lists (`weights`; 0 without).
+    pub weights: u32,
 }
 
 /// A node's transform problem, kept until the node is loaded.
@@ -112,6 +114,7 @@ impl<'a> NodeTable<'a> {
                 skin: node.skin().map(|s| index(s.index())),
                 camera: node.camera().map(|c| index(c.index())),
                 light: node.light().map(|l| index(l.index())),
+                weights: node.weights().map_or(0, |w| index(w.len())),
             });
         }
         first_child.push(children.len() as u32);
@@ -125,6 +128,18 @@ impl<'a> NodeTable<'a> {
             nodes,
             problems,
         })
+    }
+
+    /// How many nodes of the whole file draw each mesh (`meshes` of them), from the
+    /// table instead of another sweep over the parsed JSON.
+    pub(crate) fn mesh_instances(&self, meshes: usize) -> Vec<usize> {
+        let mut count = vec![0; meshes];
+        for m in self.nodes.iter().filter_map(|n| n.mesh) {
+            if let Some(c) = count.get_mut(m as usize) {
+                *c += 1;
+            }
+        }
+        count
     }
 
     /// Judges node `i`'s transform as it is loaded: its error if it was refused, else
@@ -342,6 +357,34 @@ mod tests {
         assert_eq!(h.children(0).rev().collect::<Vec<_>>(), vec![1, 3]);
         assert_eq!(h.children(5).count(), 0, "past the end: no children");
         assert_eq!(h.parent, vec![Some(2), Some(0), None, Some(0), Some(3)]);
+    }
+
+    #[test]
+    fn the_tables_counts_equal_a_sweep_of_the_documents_nodes() {
+        // Node 3 is in no scene: instances count every node of the file, as
+        // gltf-transform does (and as `FileStats::of` counts from the JSON).
+        let d = doc(r#"{"asset": {"version": "2.0"}, "scenes": [{"nodes": [0]}],
+            "nodes": [
+                {"mesh": 1, "children": [1]}, {"mesh": 0, "weights": [0.5, 0.25]},
+                {"mesh": 1, "weights": [1]}, {"mesh": 1}, {}
+            ],
+            "meshes": [{"primitives": [{"attributes": {"POSITION": 0}}]},
+                       {"primitives": [{"attributes": {"POSITION": 0}}]}],
+            "accessors": [{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3",
+                "min": [0, 0, 0], "max": [1, 1, 0]}],
+            "bufferViews": [{"buffer": 0, "byteLength": 36}],
+            "buffers": [{"byteLength": 36}]
+        }"#);
+        let t = NodeTable::read(&d).unwrap();
+        assert_eq!(t.mesh_instances(2), [1, 3]);
+        assert_eq!(
+            t.mesh_instances(2),
+            crate::gltf::file_stats::FileStats::of(&d).mesh_instances
+        );
+        let weights: Vec<u32> = t.nodes.iter().map(|e| e.weights).collect();
+        assert_eq!(weights, [0, 2, 1, 0, 0]);
+        // A mesh index past the count given is not counted (nor a panic).
+        assert_eq!(t.mesh_instances(1), [1]);
     }
 
     #[test]

@@ -238,6 +238,19 @@ impl GltfSummary {
         resolver: &Resolver<'_>,
         reads: &[Option<ImageRead>],
     ) -> Self {
+        let stats = super::file_stats::FileStats::of(doc);
+        Self::with_stats(doc, buffers, resolver, reads, stats)
+    }
+
+    /// [`GltfSummary::with_reads`] with the file's statistics already made (the load
+    /// counts the mesh instances from its node table).
+    pub(crate) fn with_stats(
+        doc: &gltf::Document,
+        buffers: &Buffers<'_>,
+        resolver: &Resolver<'_>,
+        reads: &[Option<ImageRead>],
+        stats: super::file_stats::FileStats,
+    ) -> Self {
         GltfSummary {
             extensions_used: doc.extensions_used().map(str::to_owned).collect(),
             extensions_required: doc.extensions_required().map(str::to_owned).collect(),
@@ -268,7 +281,7 @@ impl GltfSummary {
                         .collect()
                 })
                 .collect(),
-            stats: super::file_stats::FileStats::of(doc),
+            stats,
             mesh_compression: doc
                 .meshes()
                 .map(|m| super::extensions::mesh_compression(&m))
