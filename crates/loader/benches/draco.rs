@@ -10,8 +10,9 @@
 //!
 //! `cargo bench -p armature-loader --bench draco`
 
+use std::hint::black_box;
 use std::path::PathBuf;
-use std::time::Duration;
+use std::time::{Duration, Instant};
 
 use armature_loader::{LoadOptions, load_bytes};
 use criterion::{Criterion, criterion_group};
@@ -108,6 +109,33 @@ fn bench(c: &mut Criterion) {
         g.bench_function("armature_load_uncompressed", |b| {
             b.iter(|| load_bytes(std::hint::black_box(&plain), &LoadOptions::default()).unwrap())
         });
+        // Paired turns: the uncompressed load, the decode alone, the Draco load, each
+        // timed; the ratios Draco load / uncompressed load and (Draco load − decode) /
+        // uncompressed load (what the load adds beyond the decoder) per turn.
+        g.bench_function("paired", |b| {
+            b.iter_custom(|iters| {
+                (0..iters)
+                    .map(|_| {
+                        let t = Instant::now();
+                        black_box(load_bytes(black_box(&plain), &LoadOptions::default()).unwrap());
+                        let plain_t = t.elapsed();
+                        let t = Instant::now();
+                        black_box(decode_all(black_box(&bin), &ranges, &mut mesh));
+                        let decode_t = t.elapsed();
+                        let t = Instant::now();
+                        black_box(load_bytes(black_box(&glb), &LoadOptions::default()).unwrap());
+                        let draco_t = t.elapsed();
+                        let p = plain_t.as_secs_f64();
+                        let d = draco_t.as_secs_f64();
+                        PAIRED.with(|r| {
+                            r.borrow_mut()
+                                .push((d / p, (d - decode_t.as_secs_f64()) / p))
+                        });
+                        plain_t + decode_t + draco_t
+                    })
+                    .sum()
+            })
+        });
     } else {
         eprintln!("skipping the uncompressed load: ../shared/gltf-samples not found");
     }
@@ -116,6 +144,19 @@ fn bench(c: &mut Criterion) {
         "{} Draco views, {bytes} decoded bytes (attributes at the decoder's stride, faces as u32)",
         ranges.len()
     );
+}
+
+thread_local! {
+    /// Per paired turn: Draco load / uncompressed load, and (Draco load − decode) /
+    /// uncompressed load.
+    static PAIRED: std::cell::RefCell<Vec<(f64, f64)>> = const { std::cell::RefCell::new(Vec::new()) };
+}
+
+/// The lower quartile, median and upper quartile of `v` (sorted in place; not empty).
+fn quartiles(v: &mut [f64]) -> (f64, f64, f64) {
+    v.sort_by(f64::total_cmp);
+    let at = |p: f64| v[((v.len() - 1) as f64 * p).round() as usize];
+    (at(0.25), at(0.5), at(0.75))
 }
 
 criterion_group!(benches, bench);
@@ -158,4 +199,17 @@ fn main() {
             plain / 1e6
         );
     }
+    PAIRED.with(|r| {
+        let r = r.borrow();
+        if r.is_empty() {
+            return;
+        }
+        let (mut whole, mut beyond): (Vec<f64>, Vec<f64>) = r.iter().copied().unzip();
+        let (a, m, b) = quartiles(&mut whole);
+        let (c, n, d) = quartiles(&mut beyond);
+        println!(
+            "paired turns (warm-up included, {} turns): Draco load / uncompressed load {m:.2}× [{a:.2}, {b:.2}]; (Draco load − decode) / uncompressed load {n:.2}× [{c:.2}, {d:.2}]",
+            r.len()
+        );
+    });
 }

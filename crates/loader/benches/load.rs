@@ -15,45 +15,8 @@ use std::time::Duration;
 
 use armature_loader::{LoadOptions, load_bytes};
 use criterion::{Criterion, criterion_group};
-use serde_json::json;
-
-/// A 100 000-node glTF: a 4-ary tree of TRS and matrix nodes, every 10th drawing one
-/// shared triangle mesh.
-fn generated(n: usize) -> Vec<u8> {
-    let mut nodes = Vec::with_capacity(n);
-    let mut children: Vec<Vec<usize>> = vec![Vec::new(); n];
-    for i in 1..n {
-        children[(i - 1) / 4].push(i);
-    }
-    for (i, c) in children.into_iter().enumerate() {
-        let f = i as f32;
-        let mut node = if i % 7 == 3 {
-            json!({"matrix": [1, 0, 0, 0, 0, 0, -1, 0, 0, 1, 0, 0, f * 0.01, 0.5, 0, 1]})
-        } else {
-            let (s, c) = (f * 0.001).sin_cos();
-            json!({"translation": [0.1, f * 0.001, 0.2], "rotation": [0, s, 0, c], "scale": [1, 1, 1]})
-        };
-        node["name"] = json!(format!("node{i}"));
-        if !c.is_empty() {
-            node["children"] = json!(c);
-        }
-        if i % 10 == 0 {
-            node["mesh"] = json!(0);
-        }
-        nodes.push(node);
-    }
-    let doc = json!({
-        "asset": {"version": "2.0"},
-        "scene": 0,
-        "scenes": [{"nodes": [0]}],
-        "nodes": nodes,
-        "meshes": [{"primitives": [{"attributes": {"POSITION": 0}}]}],
-        "accessors": [{"bufferView": 0, "componentType": 5126, "count": 3, "type": "VEC3", "min": [0, 0, 0], "max": [1, 1, 0]}],
-        "bufferViews": [{"buffer": 0, "byteLength": 36}],
-        "buffers": [{"byteLength": 36, "uri": "data:application/octet-stream;base64,AAAAAAAAAAAAAAAAAACAPwAAAAAAAAAAAAAAAAAAgD8AAAAA"}]
-    });
-    serde_json::to_vec(&doc).unwrap()
-}
+mod common;
+use common::{generated, median_ns};
 
 fn engine() -> Option<Vec<u8>> {
     let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared/gltf-samples");
@@ -147,23 +110,6 @@ fn parse_and_read(bytes: &[u8]) -> usize {
 }
 
 criterion_group!(benches, bench);
-
-/// The median of a finished benchmark, from criterion's estimates file.
-fn median_ns(group: &str, id: &str) -> Option<f64> {
-    let target = std::env::var("CARGO_TARGET_DIR")
-        .map(PathBuf::from)
-        .unwrap_or_else(|_| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../target"));
-    let text = std::fs::read_to_string(
-        target
-            .join("criterion")
-            .join(group)
-            .join(id)
-            .join("new/estimates.json"),
-    )
-    .ok()?;
-    let v: serde_json::Value = serde_json::from_str(&text).ok()?;
-    v["median"]["point_estimate"].as_f64()
-}
 
 fn main() {
     benches();
