@@ -91,6 +91,24 @@ pub enum KinematicsError {
     /// No joint of that name in the robot.
     #[error("no joint named {0:?} in the robot")]
     UnknownJoint(String),
+    /// A [`JointId`](crate::JointId) past the joints its node carries.
+    #[error("the node of joint {first:?} carries {count} joint(s): it has no joint #{index}")]
+    NoStackedJoint {
+        /// The name of the node's first joint.
+        first: String,
+        /// The index asked for.
+        index: usize,
+        /// How many joints the node carries.
+        count: usize,
+    },
+    /// A joint that cannot be stacked onto a node's joints.
+    #[error("joint {joint:?} cannot be stacked onto a node's joints: {reason}")]
+    BadStack {
+        /// The joint's name.
+        joint: String,
+        /// Why not.
+        reason: &'static str,
+    },
     /// No link of that name (or index) in the robot.
     #[error("no link {0} in the robot")]
     UnknownLink(String),

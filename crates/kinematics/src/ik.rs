@@ -33,8 +33,9 @@ pub struct Chain {
     path: Vec<usize>,
     /// The variables: (joint index, degree of freedom), column order.
     vars: Vec<(usize, usize)>,
-    /// For each movable link on the path: (link, first column, multiplier).
-    contrib: Vec<(usize, usize, f32)>,
+    /// For each movable joint on the path (a link's stacked joints one by one): (link,
+    /// joint index, first column, multiplier).
+    contrib: Vec<(usize, usize, usize, f32)>,
     /// The robot's link count when the chain was made (a guard against mixing robots).
     link_count: usize,
 }
@@ -275,23 +276,25 @@ impl Robot {
         let mut vars: Vec<(usize, usize)> = Vec::new();
         let mut contrib = Vec::new();
         for &link in &path {
-            let Some(ji) = self.links[link].joint else {
+            let Some(start) = self.links[link].joint else {
                 continue;
             };
-            let j = &self.joints[ji];
-            let (leader, mult) = match j.mimic {
-                Some(m) => (m.leader, m.multiplier),
-                None => (ji, 1.0),
-            };
-            let first = match vars.iter().position(|&(v, _)| v == leader) {
-                Some(c) => c,
-                None => {
-                    let c = vars.len();
-                    vars.extend((0..self.joints[leader].kind.dof()).map(|d| (leader, d)));
-                    c
-                }
-            };
-            contrib.push((link, first, mult));
+            let on_link = self.joints[start..].iter().take_while(|j| j.link == link);
+            for (ji, j) in (start..).zip(on_link) {
+                let (leader, mult) = match j.mimic {
+                    Some(m) => (m.leader, m.multiplier),
+                    None => (ji, 1.0),
+                };
+                let first = match vars.iter().position(|&(v, _)| v == leader) {
+                    Some(c) => c,
+                    None => {
+                        let c = vars.len();
+                        vars.extend((0..self.joints[leader].kind.dof()).map(|d| (leader, d)));
+                        c
+                    }
+                };
+                contrib.push((link, ji, first, mult));
+            }
         }
         Ok(Chain {
             base,
@@ -342,17 +345,11 @@ impl Robot {
                 c[k + 3] += mult * ang[k];
             }
         };
-        for &(link, first, mult) in &chain.contrib {
-            let m = &self.model[link];
-            let pose = poses[link];
-            let frame = || {
-                let parent = if m.parent == u32::MAX {
-                    self.base
-                } else {
-                    poses[m.parent as usize]
-                };
-                parent * m.origin
-            };
+        for &(link, ji, first, mult) in &chain.contrib {
+            let stage = self.joints[ji].index;
+            let (before, pose) = self.stage_frames(link, stage, poses);
+            let m = self.model[link].stage(stage);
+            let frame = || before * m.origin;
             // Rotations turn about the anchor, which the joint's motion leaves in place.
             let pivot = if m.anchor == Vec3A::ZERO {
                 pose.translation
@@ -625,16 +622,13 @@ impl Robot {
             // moves rigidly with each joint. So the tip is updated in place and one FK pass
             // per sweep is enough (linear in the chain, not quadratic).
             let mut tip = poses[chain.tip].translation;
-            for &(link, _, _) in chain.contrib.iter().rev() {
-                let Some(ji) = self.links[link].joint else {
-                    continue;
-                };
+            for &(link, ji, _, _) in chain.contrib.iter().rev() {
                 let j = &self.joints[ji];
                 let (Some(qi), None) = (j.q_index, j.mimic) else {
                     continue;
                 };
-                let m = &self.model[link];
-                let pose = poses[link];
+                let (_, pose) = self.stage_frames(link, j.index, &poses);
+                let m = self.model[link].stage(j.index);
                 let a = (pose.matrix3 * m.axis).normalize_or_zero();
                 let pivot = if m.anchor == Vec3A::ZERO {
                     pose.translation

@@ -162,6 +162,14 @@ pub struct Mimic {
 /// [`apply_joints`](super::apply_joints) or [`Robot::apply`](super::Robot::apply), before
 /// propagation.
 ///
+/// A node may carry several joints (MuJoCo's bodies with two or three hinges): the
+/// component is the node's first joint and holds the others, in order, as its
+/// [stacked](Joint::stacked) joints. Each stacked joint has its own origin (relative to
+/// the frame the previous joints moved), anchor, axis, limits and position, and the
+/// node's local is the product `L₀ · L₁ · …` of their locals `Lₖ = originₖ ·
+/// pivot(motionₖ(qₖ))`. A joint is named in the scene by a [`JointId`](super::JointId):
+/// its node and its place among the node's joints (0 for the component itself).
+///
 /// Positions have three setters: [`Joint::set_position`] rejects values outside the
 /// limits with a typed error, [`Joint::set_position_clamped`] clamps them into the limits
 /// and [`Joint::set_position_unchecked`] stores them as given (for simulation code that
@@ -190,6 +198,9 @@ pub struct Joint {
     velocity_limit: Option<f32>,
     effort_limit: Option<f32>,
     mimic: Option<Mimic>,
+    /// The node's further joints, applied after this one in order (see
+    /// [`Joint::with_stacked`]); empty for URDF.
+    stacked: Vec<Joint>,
 }
 
 const ZERO_POSITION: [f32; 7] = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0];
@@ -239,6 +250,7 @@ impl Joint {
             velocity_limit: None,
             effort_limit: None,
             mimic: None,
+            stacked: Vec::new(),
         })
     }
 
@@ -451,6 +463,9 @@ impl Joint {
                 joint: self.name.clone(),
                 reason: reason.to_owned(),
             };
+            if !self.stacked.is_empty() {
+                return Err(bad("a node carrying several joints cannot mimic"));
+            }
             if self.kind.position_len() != 1 {
                 return Err(bad(
                     "only revolute, continuous and prismatic joints can mimic another joint",
@@ -578,13 +593,162 @@ impl Joint {
 
     /// The local transform at position `p` instead of the current one.
     pub(crate) fn local_transform_at(&self, p: &[f32; 7]) -> Transform {
-        compose(
+        let own = compose(
             self.origin,
             self.kind,
             self.axis,
             self.anchor,
             &p[..self.kind.position_len()],
-        )
+        );
+        if self.stacked.is_empty() {
+            own
+        } else {
+            self.then_stacked(own)
+        }
+    }
+
+    /// `own · L₁ · L₂ · …`: the stacked joints' locals composed onto the first's.
+    #[cold]
+    fn then_stacked(&self, own: Transform) -> Transform {
+        self.stacked.iter().fold(own, |acc, j| {
+            let l = j.local_transform();
+            match (acc, l) {
+                (
+                    Transform::Trs {
+                        translation: t0,
+                        rotation: r0,
+                        scale: s0,
+                    },
+                    Transform::Trs {
+                        translation: t1,
+                        rotation: r1,
+                        scale: s1,
+                    },
+                ) if s0.x == s0.y && s0.y == s0.z && s1 == Vec3::ONE => Transform::Trs {
+                    translation: t0 + r0 * (s0 * t1),
+                    rotation: (r0 * r1).normalize(),
+                    scale: s0,
+                },
+                _ => Transform::Matrix(acc.to_affine() * l.to_affine()),
+            }
+        })
+    }
+
+    /// Appends a joint to the node's joints: `next` moves the node after this joint (and
+    /// the joints stacked before it), in the frame they moved it to, through its own
+    /// origin, anchor and motion (see the type's docs). Mimic relations stay between
+    /// whole nodes: neither this joint nor `next` may mimic, and `next` may not carry
+    /// stacked joints of its own.
+    ///
+    /// ```
+    /// use armature_kinematics::Joint;
+    /// use glam::Vec3;
+    /// // A hip: a hinge about x, then one about z, both about the point (0, 0, 0.1).
+    /// let hip = Joint::revolute("hip_x", Vec3::X, -1.0, 1.0)?
+    ///     .with_anchor(Vec3::new(0.0, 0.0, 0.1))?
+    ///     .with_stacked(Joint::continuous("hip_z", Vec3::Z)?.with_anchor(Vec3::new(0.0, 0.0, 0.1))?)?;
+    /// assert_eq!(hip.joint_count(), 2);
+    /// assert_eq!(hip.joint(1).unwrap().name(), "hip_z");
+    /// # Ok::<(), armature_kinematics::KinematicsError>(())
+    /// ```
+    ///
+    /// # Errors
+    /// [`KinematicsError::BadStack`] for a fixed or mimic `next`, one with stacked joints, or
+    /// a mimic joint `self`.
+    pub fn with_stacked(mut self, next: Joint) -> Result<Joint, KinematicsError> {
+        let bad = |reason: &'static str| KinematicsError::BadStack {
+            joint: next.name.clone(),
+            reason,
+        };
+        if !next.kind.is_movable() {
+            return Err(bad("a fixed joint adds nothing to a node's joints"));
+        }
+        if next.mimic.is_some() || self.mimic.is_some() {
+            return Err(bad("mimic joints cannot share a node with other joints"));
+        }
+        if !next.stacked.is_empty() {
+            return Err(bad("it carries stacked joints of its own"));
+        }
+        if !self.kind.is_movable() {
+            return Err(bad("the node's first joint is fixed"));
+        }
+        self.stacked.push(next);
+        Ok(self)
+    }
+
+    /// The joints stacked after this one on its node, in order (empty for URDF).
+    pub fn stacked(&self) -> &[Joint] {
+        &self.stacked
+    }
+
+    /// How many joints the node carries: 1 and the stacked ones.
+    pub fn joint_count(&self) -> usize {
+        1 + self.stacked.len()
+    }
+
+    /// The node's joint `index`: 0 this one, `k` its k-th stacked joint.
+    pub fn joint(&self, index: usize) -> Option<&Joint> {
+        match index {
+            0 => Some(self),
+            k => self.stacked.get(k - 1),
+        }
+    }
+
+    /// This joint and its stacked ones, in order.
+    pub fn joints(&self) -> impl DoubleEndedIterator<Item = &Joint> + '_ {
+        std::iter::once(self).chain(self.stacked.iter())
+    }
+
+    /// The node's joint `index` mutably, for [`Joint::set_position`] and its siblings
+    /// (the stacked joints keep their place; a stacked joint cannot become a mimic one).
+    pub(crate) fn joint_mut(&mut self, index: usize) -> Option<&mut Joint> {
+        match index {
+            0 => Some(self),
+            k => self.stacked.get_mut(k - 1),
+        }
+    }
+
+    /// Sets the position of the node's joint `index` (0: this one), checked as
+    /// [`Joint::set_position`] does. The node's local is not written: use
+    /// [`set_joints`](super::set_joints) for that.
+    ///
+    /// # Errors
+    /// [`KinematicsError::NoStackedJoint`] for an index past [`Joint::joint_count`]; the
+    /// errors of [`Joint::set_position`].
+    pub fn set_position_of(&mut self, index: usize, q: &[f32]) -> Result<(), KinematicsError> {
+        self.stacked_err(index)?;
+        self.joint_mut(index)
+            .ok_or(KinematicsError::UnknownJoint(String::new()))?
+            .set_position(q)
+    }
+
+    /// Like [`Joint::set_position_of`] without the limits (see
+    /// [`Joint::set_position_unchecked`]).
+    ///
+    /// # Errors
+    /// As [`Joint::set_position_unchecked`], and an index past [`Joint::joint_count`].
+    pub fn set_position_of_unchecked(
+        &mut self,
+        index: usize,
+        q: &[f32],
+    ) -> Result<(), KinematicsError> {
+        self.stacked_err(index)?;
+        self.joint_mut(index)
+            .ok_or(KinematicsError::UnknownJoint(String::new()))?
+            .set_position_unchecked(q)
+    }
+
+    /// [`KinematicsError::NoStackedJoint`] for an index past [`Joint::joint_count`].
+    pub(crate) fn stacked_err(&self, index: usize) -> Result<(), KinematicsError> {
+        if index < self.joint_count() {
+            Ok(())
+        } else {
+            Err(KinematicsError::NoStackedJoint {
+                first: self.name.clone(),
+                index,
+                count: self.joint_count(),
+            })
+        }
     }
 
     /// Sets the position, clamping it into the limits. Returns `true` when it had to
@@ -617,16 +781,21 @@ impl Joint {
     }
 
     /// The node's local transform for the current position: `origin · T(anchor) ·
-    /// motion(q) · T(−anchor)`. Stays TRS when the origin is TRS with a uniform scale
+    /// motion(q) · T(−anchor)`, then the [stacked](Joint::stacked) joints' locals. Stays TRS when the origin is TRS with a uniform scale
     /// (the usual case), else a matrix.
     pub fn local_transform(&self) -> Transform {
-        compose(
+        let own = compose(
             self.origin,
             self.kind,
             self.axis,
             self.anchor,
             self.position(),
-        )
+        );
+        if self.stacked.is_empty() {
+            own
+        } else {
+            self.then_stacked(own)
+        }
     }
 }
 

@@ -19,9 +19,9 @@
 //! # Ok::<(), armature_kinematics::KinematicsError>(())
 //! ```
 
-use armature_scenegraph::{NodeId, Scene};
+use armature_scenegraph::Scene;
 
-use crate::{Joint, JointKind, KinematicsError};
+use crate::{Joint, JointId, JointKind, KinematicsError, get_joint};
 
 /// Steps across a joint's whole range.
 const STEPS_PER_RANGE: f32 = 40.0;
@@ -43,25 +43,28 @@ pub enum JointKey {
 }
 
 /// The joints a keyboard can move: every 1-DoF joint (revolute, continuous,
-/// prismatic) that mimics none, in depth-first order, and which one is selected.
+/// prismatic) that mimics none, in depth-first order (a node's
+/// [stacked](Joint::stacked) joints after its first), and which one is selected.
 #[derive(Clone, Debug)]
 pub struct JointControl {
-    joints: Vec<NodeId>,
+    joints: Vec<JointId>,
     selected: usize,
 }
 
 impl JointControl {
     /// The scene's movable leader joints; `None` when it has none (not a robot).
     pub fn new(scene: &Scene) -> Option<Self> {
-        let joints: Vec<NodeId> = scene
+        let joints: Vec<JointId> = scene
             .iter_pre_order()
-            .filter(|&id| {
-                scene.get::<Joint>(id).is_ok_and(|j| {
-                    j.mimic().is_none()
+            .filter_map(|node| Some((node, scene.get::<Joint>(node).ok()?)))
+            .flat_map(|(node, first)| {
+                (0..).zip(first.joints()).filter_map(move |(index, j)| {
+                    let keyed = j.mimic().is_none()
                         && matches!(
                             j.kind(),
                             JointKind::Revolute | JointKind::Continuous | JointKind::Prismatic
-                        )
+                        );
+                    keyed.then_some(JointId { node, index })
                 })
             })
             .collect();
@@ -71,8 +74,8 @@ impl JointControl {
         })
     }
 
-    /// The selected joint's node.
-    pub fn selected(&self) -> NodeId {
+    /// The selected joint.
+    pub fn selected(&self) -> JointId {
         self.joints[self.selected]
     }
 
@@ -91,8 +94,8 @@ impl JointControl {
 
     /// Moves the selected joint one step (`sign` ±1) within its limits.
     fn step(&self, scene: &mut Scene, sign: f32) -> Result<(), KinematicsError> {
-        let node = self.selected();
-        let Ok(joint) = scene.get::<Joint>(node) else {
+        let id = self.selected();
+        let Ok(joint) = get_joint(scene, id) else {
             return Ok(());
         };
         let q = joint.value();
@@ -103,14 +106,14 @@ impl JointControl {
             }
             None => q + sign * UNLIMITED_STEP,
         };
-        crate::set_joint_positions(scene, &[(node, &[next])])?;
+        crate::set_joints(scene, &[(id, &[next])])?;
         scene.update();
         Ok(())
     }
 
     /// `joint I/N NAME = Q rad [LOWER, UPPER]` (metres for a prismatic joint).
     pub fn readout(&self, scene: &Scene) -> String {
-        let Ok(j) = scene.get::<Joint>(self.selected()) else {
+        let Ok(j) = get_joint(scene, self.selected()) else {
             return String::new();
         };
         let unit = if j.kind() == JointKind::Prismatic {
@@ -197,6 +200,35 @@ mod tests {
         assert!(c.readout(&scene).starts_with("joint 1/2 j1"));
         c.press(&mut scene, JointKey::Previous).unwrap();
         assert!(c.readout(&scene).starts_with("joint 2/2 j2"));
+    }
+
+    #[test]
+    fn stacked_joints_have_keys_of_their_own() {
+        let mut s = Scene::new();
+        let hip = s.spawn_named("hip", None, Transform::IDENTITY).unwrap();
+        let joints = Joint::revolute("hx", Vec3::X, -1.0, 1.0)
+            .unwrap()
+            .with_stacked(Joint::revolute("hz", Vec3::Z, -2.0, 2.0).unwrap())
+            .unwrap();
+        s.insert(hip, joints).unwrap();
+        s.update();
+        let mut c = JointControl::new(&s).unwrap();
+        c.press(&mut s, JointKey::Next).unwrap();
+        assert_eq!(c.readout(&s), "joint 2/2 hz = 0.000 rad [-2.000, 2.000]");
+        assert_eq!(
+            c.selected(),
+            JointId {
+                node: hip,
+                index: 1
+            }
+        );
+        c.press(&mut s, JointKey::Increase).unwrap(); // a 40th of 4 rad
+        assert_eq!(c.readout(&s), "joint 2/2 hz = 0.100 rad [-2.000, 2.000]");
+        // The node turned 0.1 rad about z; hx stayed at 0.
+        let x = s.world(hip).unwrap().transform_vector3a(glam::Vec3A::X);
+        let want = glam::Vec3A::new(0.1f32.cos(), 0.1f32.sin(), 0.0);
+        assert!((x - want).length() < 1e-6, "{x}");
+        assert_eq!(value(&s, "hx"), 0.0);
     }
 
     #[test]

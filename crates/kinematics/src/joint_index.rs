@@ -21,9 +21,9 @@ use std::sync::{Mutex, TryLockError};
 
 use armature_scenegraph::{NodeId, NodeTable, Scene, Transform};
 
-use crate::KinematicsError;
 use crate::joint::{Joint, Mimic};
 use crate::mimic::{self, Relation};
+use crate::{JointId, KinematicsError};
 
 /// The joints of a scene, with every mimic chain folded and, per independent joint, the
 /// list of joints that follow it (directly or through other mimic joints).
@@ -79,6 +79,9 @@ pub struct JointIndex {
     position_len: usize,
     /// The independent joints, in order.
     independent: Vec<u32>,
+    /// Whether some node carries [stacked](Joint::stacked) joints (then
+    /// [`JointIndex::set_all_positions`] goes through [`JointIndex::set_joints`]).
+    stacked: bool,
     buffers: Mutex<Buffers>,
 }
 
@@ -179,6 +182,7 @@ impl Clone for JointIndex {
             followers: self.followers.clone(),
             position_len: self.position_len,
             independent: self.independent.clone(),
+            stacked: self.stacked,
             buffers: Mutex::new(buffers),
         }
     }
@@ -224,8 +228,9 @@ impl JointIndex {
         let (follower_start, followers) = follower_lists(&folded);
         let width: Vec<u8> = joints
             .iter()
-            .map(|(_, j)| j.kind().position_len() as u8)
+            .map(|(_, j)| j.joints().map(|j| j.kind().position_len() as u8).sum())
             .collect();
+        let stacked = joints.iter().any(|(_, j)| j.joint_count() > 1);
         let mut entries = Vec::with_capacity(joints.len());
         let mut independent = Vec::new();
         let mut position_len = 0;
@@ -254,6 +259,7 @@ impl JointIndex {
             followers,
             position_len,
             independent,
+            stacked,
             buffers: Mutex::new(buffers),
         })
     }
@@ -280,7 +286,8 @@ impl JointIndex {
 
     /// The joints [`JointIndex::set_all_positions`] sets — the independent ones that have a
     /// position (neither mimic nor fixed) — in the index's order, each with the range of
-    /// its values in the vector that method takes.
+    /// its values in the vector that method takes (a node carrying
+    /// [stacked](Joint::stacked) joints: all of its joints' values, in order).
     pub fn independent_joints(&self) -> impl ExactSizeIterator<Item = (NodeId, Range<usize>)> + '_ {
         self.independent.iter().map(|&i| {
             let e = &self.entries[i as usize];
@@ -387,7 +394,33 @@ impl JointIndex {
                 got: positions.len(),
             });
         }
+        if self.stacked {
+            return self.set_all_stacked(scene, positions);
+        }
         self.with_buffers(|b| self.set(scene, b, Input::InOrder(positions)))
+    }
+
+    /// [`JointIndex::set_all_positions`] for a scene with stacked joints: every joint of
+    /// every independent node through [`JointIndex::set_joints`].
+    fn set_all_stacked(&self, scene: &mut Scene, positions: &[f32]) -> Result<(), KinematicsError> {
+        let mut values: Vec<(JointId, &[f32])> = Vec::new();
+        for (node, range) in self.independent_joints() {
+            let joint = scene.get::<Joint>(node)?;
+            let mut at = range.start;
+            for (index, j) in joint.joints().enumerate() {
+                let n = j.kind().position_len();
+                let end = (at + n).min(range.end);
+                values.push((JointId::new(node, index), &positions[at..end]));
+                at = end;
+            }
+            if at != range.end {
+                return Err(KinematicsError::StaleJointIndex(format!(
+                    "joint {:?} takes other position values now",
+                    joint.name()
+                )));
+            }
+        }
+        self.set_joints(scene, &values)
     }
 
     /// Writes every joint node's local transform from its joint (`origin · motion(q)`), a

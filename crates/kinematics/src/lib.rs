@@ -7,6 +7,11 @@
 //!   T(−anchor)`;
 //!   [`set_joint_position`], the all-or-nothing [`set_joint_positions`] (through a
 //!   [`JointIndex`] of mimic followers) and [`apply_joints`] write it into the scene.
+//! * A node may carry several joints composed in order (MuJoCo's bodies with two or three
+//!   hinges): the [`Joint`] component is the first and holds the others as its
+//!   [stacked](Joint::stacked) joints. A [`JointId`] (node, index among the node's joints)
+//!   names any joint; [`set_joints`] and [`find_joint_id`] take and give it. One joint per
+//!   node (URDF) is `JointId::from(node)` and stays on the node setters' fast path.
 //! * [`Robot`] is a kinematic view of a subtree: its movable joints in a stable order, one
 //!   position vector, and forward kinematics over a flat parent-before-child array, fast
 //!   enough for control loops (no scene update, no hashing).
@@ -43,6 +48,7 @@ mod error;
 mod ik;
 mod joint;
 pub mod joint_control;
+mod joint_id;
 mod joint_index;
 mod mimic;
 mod robot;
@@ -50,24 +56,22 @@ mod robot;
 pub use error::KinematicsError;
 pub use ik::{Chain, IkOptions, IkResult, IkTarget, Jacobian};
 pub use joint::{Joint, JointKind, Limits, Mimic, motion, pivot, plane_basis};
+pub use joint_id::{JointId, find_joint_id, get_joint, joint_ids, set_joints};
 pub use joint_index::{JointIndex, set_joint_positions};
 pub use robot::{JointInfo, LinkInfo, Robot, RobotMimic};
 
 use armature_scenegraph::{NodeId, Scene};
 
-/// The node carrying the joint named `name` (the first in slot order).
+/// The node carrying the joint named `name` (the first in slot order), stacked joints
+/// included: [`find_joint_id`] says which of the node's joints it is.
 pub fn find_joint(scene: &Scene, name: &str) -> Option<NodeId> {
-    scene
-        .iter::<Joint>()
-        .find(|(_, j)| j.name() == name)
-        .map(|(id, _)| id)
+    find_joint_id(scene, name).map(|id| id.node)
 }
 
 /// The names of the joints a user can set (movable and not mimic joints, which follow
 /// their leaders), sorted: what messages list when a name is not one of them.
 pub fn settable_joint_names(scene: &Scene) -> Vec<&str> {
-    let mut names: Vec<&str> = scene
-        .iter::<Joint>()
+    let mut names: Vec<&str> = joint_ids(scene)
         .filter(|(_, j)| j.kind().is_movable() && j.mimic().is_none())
         .map(|(_, j)| j.name())
         .collect();
@@ -92,8 +96,8 @@ pub fn settable_joint_names(scene: &Scene) -> Vec<&str> {
 /// # Ok::<(), Box<dyn std::error::Error>>(())
 /// ```
 pub fn unsettable_joint(scene: &Scene, name: &str) -> String {
-    if let Some(node) = find_joint(scene, name)
-        && let Ok(joint) = scene.get::<Joint>(node)
+    if let Some(id) = find_joint_id(scene, name)
+        && let Ok(joint) = get_joint(scene, id)
     {
         if let Some(m) = joint.mimic() {
             return match scene.get::<Joint>(m.leader).ok().map(Joint::name) {

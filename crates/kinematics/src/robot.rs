@@ -48,6 +48,9 @@ pub(crate) struct LinkModel {
     /// `value = q[self.q] · mult + offset` (1 and 0 unless the joint mimics).
     pub(crate) mult: f32,
     pub(crate) offset: f32,
+    /// The node's stacked joints, applied after this one (empty for URDF): the local is
+    /// `own · stack[0] · stack[1] · …`.
+    pub(crate) stack: Box<[LinkModel]>,
 }
 
 impl LinkModel {
@@ -84,12 +87,38 @@ impl LinkModel {
             q: 0,
             mult: 1.0,
             offset: 0.0,
+            stack: Box::default(),
         }
     }
 
-    /// The link's local transform for the positions `q`.
+    /// The link's local transform for the positions `q` (its stacked joints included).
     #[inline(always)]
     pub(crate) fn local(&self, q: &[f32]) -> Affine3A {
+        let own = self.own_local(q);
+        if self.stack.is_empty() {
+            own
+        } else {
+            self.stacked_local(own, q)
+        }
+    }
+
+    /// `own · stack[0](q) · stack[1](q) · …`.
+    #[inline(never)]
+    fn stacked_local(&self, own: Affine3A, q: &[f32]) -> Affine3A {
+        self.stack.iter().fold(own, |acc, s| acc * s.own_local(q))
+    }
+
+    /// The model of the link's joint `stage` (0: the first, `k`: `stack[k - 1]`).
+    pub(crate) fn stage(&self, stage: usize) -> &LinkModel {
+        match stage {
+            0 => self,
+            k => &self.stack[k - 1],
+        }
+    }
+
+    /// The local transform of this joint alone (without the stacked ones).
+    #[inline(always)]
+    pub(crate) fn own_local(&self, q: &[f32]) -> Affine3A {
         match self.motion {
             Motion::Fixed => self.origin,
             Motion::Revolute => {
@@ -141,7 +170,8 @@ pub struct LinkInfo {
     pub node: NodeId,
     /// The parent link, `None` for the robot's root.
     pub parent: Option<usize>,
-    /// The movable joint moving this link ([`Robot::joints`] index), if any.
+    /// The movable joint moving this link ([`Robot::joints`] index), if any; the first
+    /// of them when the node carries stacked joints (the others follow it).
     pub joint: Option<usize>,
 }
 
@@ -168,6 +198,10 @@ pub struct JointInfo {
     pub axis: Vec3,
     /// The link it moves ([`Robot::links`] index).
     pub link: usize,
+    /// Its place among the joints of the link's node ([`JointId::index`](crate::JointId):
+    /// 0 unless the node carries [stacked](Joint::stacked) joints). The joints of one link
+    /// are consecutive in [`Robot::joints`].
+    pub index: usize,
     /// Where its values start in [`Robot::positions`]; `None` for a mimic joint, which
     /// takes no values of its own.
     pub q_index: Option<usize>,
@@ -533,12 +567,24 @@ impl Robot {
     /// [`Scene::update`] afterwards for the world matrices. The scene is checked first: a
     /// missing node or joint, or a NaN written by an unchecked setter, changes nothing.
     pub fn apply(&self, scene: &mut Scene) -> Result<(), KinematicsError> {
-        let mut writes = Vec::with_capacity(self.joints.len());
+        let mut writes: Vec<(NodeId, Joint)> = Vec::with_capacity(self.joints.len());
         for (ji, j) in self.joints.iter().enumerate() {
             let node = self.links[j.link].node;
             let values = self.joint_position(ji)?;
-            let mut joint = scene.get::<Joint>(node)?.clone();
-            check_kind(node, j.kind, &joint)?;
+            if j.index == 0 {
+                writes.push((node, scene.get::<Joint>(node)?.clone()));
+            }
+            let joint = match writes.last_mut() {
+                Some((n, joint)) if *n == node => joint,
+                _ => {
+                    return Err(KinematicsError::JointKindChanged {
+                        node,
+                        expected: j.kind.name(),
+                        found: "another joint",
+                    });
+                }
+            };
+            check_kind(node, j.kind, joint.joint(j.index))?;
             if values.iter().any(|v| !v.is_finite()) {
                 return Err(KinematicsError::BadPosition {
                     joint: j.name.clone(),
@@ -546,11 +592,14 @@ impl Robot {
                     reason: "NaN or infinite value",
                 });
             }
-            joint.set_position_unchecked(&values)?;
-            let local = joint.local_transform().validated()?;
-            writes.push((node, joint, local));
+            joint.set_position_of_unchecked(j.index, &values)?;
         }
-        for (node, joint, local) in writes {
+        let mut checked = Vec::with_capacity(writes.len());
+        for (node, joint) in writes {
+            let local = joint.local_transform().validated()?;
+            checked.push((node, joint, local));
+        }
+        for (node, joint, local) in checked {
             *scene.get_mut::<Joint>(node)? = joint;
             scene.set_local(node, local)?;
         }
@@ -564,7 +613,9 @@ impl Robot {
             if let Some(i) = j.q_index {
                 let node = self.links[j.link].node;
                 let joint = scene.get::<Joint>(node)?;
+                let joint = joint.joint(j.index);
                 check_kind(node, j.kind, joint)?;
+                let Some(joint) = joint else { continue };
                 let p = joint.position();
                 q[i..i + p.len()].copy_from_slice(p);
             }
@@ -583,16 +634,49 @@ impl Robot {
     }
 }
 
+impl Robot {
+    /// The world frames around joint `stage` of link `link` at the current positions,
+    /// from the forward-kinematics `poses`: before the joint (the parent's pose and the
+    /// link's earlier joints) and after its motion. For a link with one joint, the
+    /// parent's pose and `poses[link]`.
+    pub(crate) fn stage_frames(
+        &self,
+        link: usize,
+        stage: usize,
+        poses: &[Affine3A],
+    ) -> (Affine3A, Affine3A) {
+        let m = &self.model[link];
+        let parent = if m.parent == NONE {
+            self.base
+        } else {
+            poses[m.parent as usize]
+        };
+        if m.stack.is_empty() {
+            return (parent, poses[link]);
+        }
+        let mut before = parent;
+        let mut after = parent * m.own_local(&self.q);
+        for s in &m.stack[..stage.min(m.stack.len())] {
+            before = after;
+            after = after * s.own_local(&self.q);
+        }
+        (before, after)
+    }
+}
+
 /// The scene's joint on `node` must still be of the kind the robot was built with.
-fn check_kind(node: NodeId, expected: JointKind, joint: &Joint) -> Result<(), KinematicsError> {
-    if joint.kind() == expected {
-        Ok(())
-    } else {
-        Err(KinematicsError::JointKindChanged {
+fn check_kind(
+    node: NodeId,
+    expected: JointKind,
+    joint: Option<&Joint>,
+) -> Result<(), KinematicsError> {
+    match joint {
+        Some(j) if j.kind() == expected => Ok(()),
+        _ => Err(KinematicsError::JointKindChanged {
             node,
             expected: expected.name(),
-            found: joint.kind().name(),
-        })
+            found: joint.map_or("no joint", |j| j.kind().name()),
+        }),
     }
 }
 
@@ -641,7 +725,11 @@ impl Parts {
         match joint {
             Some(j) if j.kind().is_movable() => {
                 info.joint = Some(self.joints.len());
-                let model = self.add_joint(j, i, parent_u32);
+                let mut model = self.add_joint(j, i, 0, parent_u32);
+                model.stack = (1..)
+                    .zip(j.stacked())
+                    .map(|(k, s)| self.add_joint(s, i, k, NONE))
+                    .collect();
                 self.model.push(model);
             }
             Some(j) => self.model.push(fixed(j.origin())),
@@ -652,7 +740,7 @@ impl Parts {
     }
 
     /// Records movable joint `j` moving link `link`; returns the link's model.
-    fn add_joint(&mut self, j: &Joint, link: usize, parent: u32) -> LinkModel {
+    fn add_joint(&mut self, j: &Joint, link: usize, index: usize, parent: u32) -> LinkModel {
         let mut m = LinkModel::new(
             j.origin().to_affine(),
             j.kind(),
@@ -676,6 +764,7 @@ impl Parts {
             kind: j.kind(),
             axis: j.axis(),
             link,
+            index,
             q_index,
             limits: j.limits(),
             mimic: None,
@@ -690,6 +779,7 @@ impl Parts {
             .joints
             .iter()
             .enumerate()
+            .filter(|(_, j)| j.index == 0)
             .map(|(ji, j)| (self.links[j.link].node, ji))
             .collect();
         let mut direct: Vec<Option<Relation>> = vec![None; self.joints.len()];
