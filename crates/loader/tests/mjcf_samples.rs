@@ -86,12 +86,13 @@ fn check_case(loaded: &mut Loaded, case: &Value, what: &str) -> usize {
     n
 }
 
-/// Poses through the joint API: qpos with every Armature joint's values at qpos0 (the
-/// bodies with several joints take the case's), then each Armature joint set to the
-/// case's value with `set_joint_positions` (MuJoCo allows values outside a range: those
-/// are stored unchecked and written with `apply_joints`); then compares with MuJoCo.
+/// Poses through the joint API: qpos with every Armature joint's values at qpos0 (a
+/// free joint below a body, which is none, would take the case's), then each Armature
+/// joint — a body's stacked joints included — set by its name to the case's value with
+/// `set_joints` (MuJoCo allows values outside a range: those are stored unchecked and
+/// written with `apply_joints`); then compares with MuJoCo.
 fn check_case_through_joints(loaded: &mut Loaded, case: &Value, what: &str) -> usize {
-    use armature_kinematics::{Joint, apply_joints, set_joint_positions};
+    use armature_kinematics::{JointId, apply_joints, find_joint_id, set_joints};
     let qpos = numbers(&case["qpos"]);
     let model = mjcf::model(&loaded.scene).unwrap().clone();
     let mut mixed = qpos.clone();
@@ -100,16 +101,24 @@ fn check_case_through_joints(loaded: &mut Loaded, case: &Value, what: &str) -> u
         mixed[j.qpos_adr..j.qpos_adr + j.kind.nq()].copy_from_slice(&j.qpos0);
     }
     mjcf::set_qpos(&mut loaded.scene, &mixed).unwrap();
-    let values: Vec<(NodeId, Vec<f32>)> = model
+    let names = model.joint_names();
+    let values: Vec<(JointId, Vec<f32>)> = model
         .armature_joints()
         .iter()
-        .map(|&(ji, node)| (node, model.joint_position(ji, &qpos).unwrap()))
+        .map(|&(ji, id)| {
+            // The name finds the same joint id the model lists.
+            assert_eq!(find_joint_id(&loaded.scene, &names[ji]), Some(id), "{what}");
+            (id, model.joint_position(ji, &qpos).unwrap())
+        })
         .collect();
-    let writes: Vec<(NodeId, &[f32])> = values.iter().map(|(n, v)| (*n, v.as_slice())).collect();
-    if set_joint_positions(&mut loaded.scene, &writes).is_err() {
-        for (node, v) in &values {
-            let j = loaded.scene.get_mut::<Joint>(*node).unwrap();
-            j.set_position_unchecked(v).unwrap();
+    let writes: Vec<(JointId, &[f32])> = values.iter().map(|(n, v)| (*n, v.as_slice())).collect();
+    if set_joints(&mut loaded.scene, &writes).is_err() {
+        for (id, v) in &values {
+            let j = loaded
+                .scene
+                .get_mut::<armature_kinematics::Joint>(id.node)
+                .unwrap();
+            j.set_position_of_unchecked(id.index, v).unwrap();
         }
         apply_joints(&mut loaded.scene).unwrap();
     }
@@ -122,9 +131,9 @@ fn compare(loaded: &mut Loaded, case: &Value, what: &str, qpos: &[f64]) -> usize
     let exact = model.world_poses(qpos).unwrap();
     let scene = &loaded.scene;
     // The Armature joints (what --joints and the viewer move) agree with the pose.
-    for &(ji, node) in model.armature_joints() {
-        let joint = scene.get::<armature_kinematics::Joint>(node).unwrap();
-        let local = scene.local(node).unwrap().to_affine();
+    for &(ji, id) in model.armature_joints() {
+        let joint = scene.get::<armature_kinematics::Joint>(id.node).unwrap();
+        let local = scene.local(id.node).unwrap().to_affine();
         assert!(
             joint.local_transform().to_affine().abs_diff_eq(local, 2e-5),
             "{what}: joint {:?}",
@@ -269,15 +278,28 @@ fn every_sample_matches_mujoco_at_every_listed_qpos() {
         bodies += check_model(&root, &expected);
     }
     assert!(bodies > 400, "{bodies} body poses compared");
-    // Every joint of a body with one joint is an Armature joint: the joint API moved
-    // them all (the Panda's 9, the Go2's free joint and 12 hinges, ...).
+    // Every joint is an Armature joint: the joint API moved them all (the Panda's 9,
+    // the Go2's free joint and 12 hinges, the humanoid's 22 with its 2-3 hinges per hip,
+    // abdomen and foot).
     let panda = load(&root.join("menagerie/franka_emika_panda/scene.xml"));
     let m = mjcf::model(&panda.scene).unwrap();
     assert_eq!(m.armature_joints().len(), 9);
     let humanoid = load(&root.join("dm_control/suite/humanoid.xml"));
     let m = mjcf::model(&humanoid.scene).unwrap();
-    let single = m.bodies().iter().filter(|b| b.joints.len() == 1).count();
-    assert_eq!(m.armature_joints().len(), single);
+    assert_eq!(m.armature_joints().len(), m.joints().len());
+    assert_eq!(m.joints().len(), 22);
+    let stacked = m
+        .armature_joints()
+        .iter()
+        .filter(|(_, id)| id.index > 0)
+        .count();
+    let extra: usize = m
+        .bodies()
+        .iter()
+        .map(|b| b.joints.len().saturating_sub(1))
+        .sum();
+    assert_eq!(stacked, extra);
+    assert!(stacked >= 9, "{stacked} stacked joints");
 }
 
 #[test]
@@ -296,4 +318,77 @@ fn generated_random_configurations_match_mujoco() {
         }
     }
     assert!(bodies > 500, "{bodies} body poses compared");
+}
+
+/// The humanoid's joints, by name, against its qpos: for random qpos (the free joint
+/// anywhere, every hinge within its range), `set_qpos` and setting each joint by its
+/// name with `set_joints` (one call per joint, in a shuffled order) give the same world
+/// matrix for every node (bodies, geoms and sites) to 1e-5, and the same qpos read back.
+mod qpos_and_joints_by_name {
+    use super::*;
+    use armature_kinematics::{find_joint_id, set_joints};
+    use proptest::prelude::*;
+
+    fn humanoid() -> Option<Loaded> {
+        let root = samples()?;
+        Some(load(&root.join("dm_control/suite/humanoid.xml")))
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig::with_cases(24))]
+
+        #[test]
+        fn give_identical_poses(
+            unit in prop::collection::vec(0.0f64..1.0, 22),
+            pos in prop::array::uniform3(-2.0f64..2.0),
+            quat in prop::array::uniform4(-1.0f64..1.0),
+            shuffle in any::<u64>(),
+        ) {
+            let Some(mut by_qpos) = humanoid() else { return Ok(()) };
+            let mut by_name = humanoid().unwrap();
+            let model = mjcf::model(&by_qpos.scene).unwrap().clone();
+            prop_assume!(quat.iter().map(|v| v * v).sum::<f64>() > 1e-3);
+            let mut qpos = model.qpos0().to_vec();
+            for (ji, j) in model.joints().iter().enumerate() {
+                let a = j.qpos_adr;
+                match j.kind {
+                    mjcf::JointType::Free => {
+                        qpos[a..a + 3].copy_from_slice(&pos);
+                        qpos[a + 3..a + 7].copy_from_slice(&quat);
+                    }
+                    _ => {
+                        let [lo, hi] = j.range.unwrap_or([-3.0, 3.0]);
+                        qpos[a] = lo + (hi - lo) * unit[ji];
+                    }
+                }
+            }
+            mjcf::set_qpos(&mut by_qpos.scene, &qpos).unwrap();
+            by_qpos.scene.update();
+            let names = model.joint_names();
+            let mut order: Vec<usize> = (0..names.len()).collect();
+            let mut s = shuffle;
+            for i in (1..order.len()).rev() {
+                s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                order.swap(i, (s >> 33) as usize % (i + 1));
+            }
+            for ji in order {
+                let id = find_joint_id(&by_name.scene, &names[ji]).unwrap();
+                let value = model.joint_position(ji, &qpos).unwrap();
+                set_joints(&mut by_name.scene, &[(id, &value)]).unwrap();
+            }
+            by_name.scene.update();
+            let (a, b) = (&by_qpos.scene, &by_name.scene);
+            for (na, nb) in a.iter_pre_order().zip(b.iter_pre_order()) {
+                let (wa, wb) = (a.world(na).unwrap(), b.world(nb).unwrap());
+                prop_assert!(wa.abs_diff_eq(wb, 1e-5), "{:?}: {:?} vs {:?}", a.name(na), wa, wb);
+            }
+            // The qpos read back: the same joint positions (quaternions normalised).
+            let (qa, qb) = (mjcf::model(a).unwrap().qpos(a), mjcf::model(b).unwrap().qpos(b));
+            for ji in 0..names.len() {
+                let (x, y) = (model.joint_position(ji, &qa).unwrap(), model.joint_position(ji, &qb).unwrap());
+                let near = x.iter().zip(&y).all(|(u, v)| (u - v).abs() < 1e-6);
+                prop_assert!(near, "joint {}: {:?} vs {:?}", names[ji], x, y);
+            }
+        }
+    }
 }

@@ -1,10 +1,12 @@
 //! MJCF joints as Armature [`Joint`]s, and the one mapping between MuJoCo's qpos and the
 //! Armature joint positions.
 //!
-//! A body's single MJCF joint becomes the [`Joint`] component of the body's node, with
-//! exactly MuJoCo's motion: the joint's origin is the body's pose in its parent (with
-//! `ref` undone), its [anchor](Joint::anchor) the joint's `pos`, and its position the
-//! qpos value(s) themselves:
+//! A body's MJCF joints become the [`Joint`] component of the body's node, the first
+//! joint the component itself and the others [stacked](Joint::stacked) after it in
+//! document order, with exactly MuJoCo's motion: the first joint's origin is the body's
+//! pose in its parent (with `ref` undone), a stacked joint's origin only its own `ref`
+//! undone, each joint's [anchor](Joint::anchor) its `pos`, and its position the qpos
+//! value(s) themselves:
 //!
 //! | MJCF | Armature kind | position from qpos |
 //! |---|---|---|
@@ -69,25 +71,36 @@ pub(crate) fn joint_name(j: &MjcfJoint, body: &MjcfBody, k: usize) -> String {
         .unwrap_or_else(|| format!("{}/joint{k}", body.name))
 }
 
-/// The Armature joint of body `body` (its pose in its parent `body.pose`), when the
-/// body has exactly one MJCF joint; `None` for a body without joints (welded), with
-/// several (moved through qpos only), or a free joint below another body (MuJoCo
-/// refuses those).
+/// The Armature joint of body `body` (its pose in its parent `body.pose`): its first
+/// MJCF joint, with the body's other joints [stacked](Joint::stacked) after it in
+/// document order; `None` for a body without joints (welded) or a free joint below
+/// another body (MuJoCo refuses those).
 pub(crate) fn armature_joint(body: &MjcfBody, joints: &[MjcfJoint]) -> Option<Joint> {
-    let [j] = joints else {
-        return None;
-    };
-    let name = joint_name(j, body, 0);
+    let (first, rest) = joints.split_first()?;
+    let mut joint = one_joint(body, first, 0, body.pose)?;
+    for (k, j) in (1..).zip(rest) {
+        // A stacked joint's origin is the identity with its own `ref` undone.
+        joint = joint
+            .with_stacked(one_joint(body, j, k, Pose::IDENTITY)?)
+            .ok()?;
+    }
+    Some(joint)
+}
+
+/// Body `body`'s joint `k`, `j`, as an Armature joint whose origin is `origin` with
+/// the joint's `ref` undone.
+fn one_joint(body: &MjcfBody, j: &MjcfJoint, k: usize, origin: Pose) -> Option<Joint> {
+    let name = joint_name(j, body, k);
     let axis = DVec3::from(j.axis);
     let anchor = DVec3::from(j.pos);
     let (kind, origin) = match j.kind {
         JointType::Free => {
-            if body.parent != Some(0) {
+            if body.parent != Some(0) || k > 0 {
                 return None;
             }
             (JointKind::Floating, Pose::IDENTITY)
         }
-        JointType::Ball => (JointKind::Ball, body.pose),
+        JointType::Ball => (JointKind::Ball, origin),
         JointType::Hinge => {
             let kind = if j.range.is_some() {
                 JointKind::Revolute
@@ -100,14 +113,14 @@ pub(crate) fn armature_joint(body: &MjcfBody, joints: &[MjcfJoint]) -> Option<Jo
                 pos: anchor - quat * anchor,
                 quat,
             };
-            (kind, body.pose.then(&undo))
+            (kind, origin.then(&undo))
         }
         JointType::Slide => {
             let undo = Pose {
                 pos: -axis * j.qpos0[0],
                 quat: DQuat::IDENTITY,
             };
-            (JointKind::Prismatic, body.pose.then(&undo))
+            (JointKind::Prismatic, origin.then(&undo))
         }
     };
     let axis32 = if kind.uses_axis() {

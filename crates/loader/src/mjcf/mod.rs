@@ -37,15 +37,18 @@
 //! writes each body node's local transform. The model travels with the scene: it is
 //! an [`MjcfModel`] component on the `world` node ([`model`]).
 //!
-//! **Armature joints.** A body's only joint, whatever its type and anchor, is also the
-//! [`Joint`](armature_kinematics::Joint) of the body's node (hinge: revolute when
-//! limited, else continuous; slide: prismatic; ball: ball; free: floating), with the
-//! joint's `pos` as its [anchor](armature_kinematics::Joint::anchor) and the qpos
-//! value(s) as its position (quaternions in Armature's `x y z w` order), so
-//! `--joints`, inspect's joint list, the viewer's joint keys and Python's `set_joints`
-//! move it exactly as qpos does. [`MjcfModel::joint_position`] and [`MjcfModel::qpos`]
-//! are the one mapping between the two. The joints of a body with several joints move
-//! through qpos only (see ARCHITECTURE.md, "Deliberately left out").
+//! **Armature joints.** Every MJCF joint, whatever its type and anchor, is also an
+//! Armature joint (hinge: revolute when limited, else continuous; slide: prismatic;
+//! ball: ball; free: floating), with the joint's `pos` as its
+//! [anchor](armature_kinematics::Joint::anchor) and the qpos value(s) as its position
+//! (quaternions in Armature's `x y z w` order): a body's first joint is the
+//! [`Joint`](armature_kinematics::Joint) component of the body's node and its other
+//! joints are [stacked](armature_kinematics::Joint::stacked) after it in document
+//! order, composing as MuJoCo composes them, each named by a
+//! [`JointId`](armature_kinematics::JointId) (node, index). So `--joints`, inspect's
+//! joint list, the viewer's joint keys and Python's `set_joints` move every joint
+//! exactly as qpos does. [`MjcfModel::joint_position`] and [`MjcfModel::qpos`] are the
+//! one mapping between the two.
 //!
 //! **Up axis.** With [`LoadOptions::y_up`](crate::LoadOptions::y_up) the `world` node
 //! is `Rx(−90°)` (MuJoCo is z-up, glTF y-up); bodies keep MuJoCo's poses under it.
@@ -102,6 +105,7 @@ mod xml;
 use std::collections::HashMap;
 use std::path::Path;
 
+use armature_kinematics::JointId;
 use armature_scenegraph::{NodeId, Scene, Transform};
 
 pub use error::MjcfError;
@@ -117,8 +121,8 @@ use crate::{Format, LoadError, LoadOptions, Loaded, NodeSource, SourceMap};
 pub struct MjcfModel {
     compiled: model::Compiled,
     body_nodes: Vec<NodeId>,
-    /// The joints that are Armature [`Joint`](armature_kinematics::Joint) components.
-    armature_joints: Vec<(usize, NodeId)>,
+    /// The joints that are Armature joints, with their ids.
+    armature_joints: Vec<(usize, JointId)>,
     /// The qpos last set through [`set_qpos`] or [`set_keyframe`] (qpos0 at first).
     qpos: Vec<f64>,
     /// Reused pose buffers of [`set_qpos`] (local, world).
@@ -156,24 +160,33 @@ impl MjcfModel {
         &self.compiled.keyframes
     }
 
-    /// The joints that are Armature [`Joint`](armature_kinematics::Joint) components
-    /// (so `--joints`, inspect's joint list, the viewer's joint keys and Python see
-    /// them), as (index into [`MjcfModel::joints`], the body node carrying it): the only
-    /// joint of a body, whatever its type and anchor (hinge: revolute or continuous,
-    /// slide: prismatic, ball: ball, free: floating; the Armature position is the qpos
-    /// value, quaternions in Armature's `x y z w` order, see [`MjcfModel::joint_position`]).
-    /// The joints of a body with several joints are posed through qpos only.
-    pub fn armature_joints(&self) -> &[(usize, NodeId)] {
+    /// The joints that are Armature joints (so `--joints`, inspect's joint list, the
+    /// viewer's joint keys and Python see them), in qpos order, as (index into
+    /// [`MjcfModel::joints`], its [`JointId`]: the body node and the joint's place among
+    /// the body's joints). Every joint of a body is one, whatever its type and anchor
+    /// (hinge: revolute or continuous, slide: prismatic, ball: ball, free: floating;
+    /// the Armature position is the qpos value, quaternions in Armature's `x y z w`
+    /// order, see [`MjcfModel::joint_position`]): the body's first joint is its node's
+    /// [`Joint`](armature_kinematics::Joint) component, the others are
+    /// [stacked](armature_kinematics::Joint::stacked) after it in document order. Only a
+    /// free joint below another body (which MuJoCo refuses) is left out.
+    pub fn armature_joints(&self) -> &[(usize, JointId)] {
         &self.armature_joints
     }
 
-    /// The Armature joint node of MJCF joint `joint` (an index into
-    /// [`MjcfModel::joints`]), when it is one (see [`MjcfModel::armature_joints`]).
-    pub fn joint_node(&self, joint: usize) -> Option<NodeId> {
+    /// The Armature joint of MJCF joint `joint` (an index into [`MjcfModel::joints`]),
+    /// when it is one (see [`MjcfModel::armature_joints`]).
+    pub fn joint_id(&self, joint: usize) -> Option<JointId> {
         self.armature_joints
             .iter()
             .find(|&&(j, _)| j == joint)
-            .map(|&(_, n)| n)
+            .map(|&(_, id)| id)
+    }
+
+    /// The body node carrying MJCF joint `joint`, when it is an Armature joint (see
+    /// [`MjcfModel::joint_id`], which also says which of the node's joints it is).
+    pub fn joint_node(&self, joint: usize) -> Option<NodeId> {
+        self.joint_id(joint).map(|id| id.node)
     }
 
     /// The Armature position of MJCF joint `joint` at `qpos` (the one mapping from
@@ -223,17 +236,21 @@ impl MjcfModel {
 
     /// The scene's current qpos: the one last set with [`set_qpos`] or
     /// [`set_keyframe`] (qpos0 after loading), with the values of the Armature joints
-    /// (which `--joints`, the viewer or Python may have moved since) read back from
-    /// their [`Joint`](armature_kinematics::Joint) components (the inverse of
-    /// [`MjcfModel::joint_position`]).
+    /// that `--joints`, the viewer or Python moved since read back from their
+    /// [`Joint`](armature_kinematics::Joint)s (the inverse of
+    /// [`MjcfModel::joint_position`], in single precision).
     pub fn qpos(&self, scene: &Scene) -> Vec<f64> {
         let mut q = self.qpos.clone();
         q.resize(self.nq(), 0.0);
-        for &(ji, node) in &self.armature_joints {
+        for &(ji, id) in &self.armature_joints {
             let j = &self.compiled.joints[ji];
-            if let Ok(joint) = scene.get::<armature_kinematics::Joint>(node) {
-                let a = j.qpos_adr;
-                joints::qpos_of_position(j.kind, joint.position(), &mut q[a..a + j.kind.nq()]);
+            if let Ok(joint) = armature_kinematics::get_joint(scene, id) {
+                let (a, n) = (j.qpos_adr, j.kind.nq());
+                // A joint not moved since keeps the qpos's double-precision values.
+                let (stored, len) = joints::position_of_qpos(j.kind, &q[a..a + n]);
+                if joint.position() != &stored[..len] {
+                    joints::qpos_of_position(j.kind, joint.position(), &mut q[a..a + n]);
+                }
             }
         }
         q
@@ -338,12 +355,12 @@ impl MjcfModel {
         }
         // The Armature joints show the same configuration (MuJoCo's qpos may lie
         // outside a joint's range: stored as given, as MuJoCo keeps it).
-        for &(ji, node) in &self.armature_joints {
+        for &(ji, id) in &self.armature_joints {
             let j = &self.compiled.joints[ji];
             let a = j.qpos_adr;
             let (position, n) = joints::position_of_qpos(j.kind, &qpos[a..a + j.kind.nq()]);
-            if let Ok(joint) = scene.get_mut::<armature_kinematics::Joint>(node) {
-                let _ = joint.set_position_unchecked(&position[..n]);
+            if let Ok(joint) = scene.get_mut::<armature_kinematics::Joint>(id.node) {
+                let _ = joint.set_position_of_unchecked(id.index, &position[..n]);
             }
         }
         Ok(())

@@ -5,6 +5,7 @@
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 
+use armature_kinematics::JointId;
 use armature_scenegraph::shapes::Shape;
 use armature_scenegraph::{
     Material, MaterialId, Mesh, MeshRef, NodeId, Primitive, Scene, Transform,
@@ -37,7 +38,7 @@ pub(crate) struct Built {
     pub(crate) body_nodes: Vec<NodeId>,
     /// The MJCF joints that are Armature [`Joint`](armature_kinematics::Joint) components:
     /// (joint index, node).
-    pub(crate) armature_joints: Vec<(usize, NodeId)>,
+    pub(crate) armature_joints: Vec<(usize, JointId)>,
     pub(crate) warnings: Vec<String>,
 }
 
@@ -119,11 +120,13 @@ impl<'a> Builder<'a> {
             let Some(joint) = super::joints::armature_joint(b, &m.joints[b.joints.clone()]) else {
                 continue;
             };
-            let ji = b.joints.start;
+            let count = joint.joint_count();
             self.scene
                 .insert(body_nodes[i], joint)
                 .map_err(|e| self.scene_error(e))?;
-            armature_joints.push((ji, body_nodes[i]));
+            for k in 0..count {
+                armature_joints.push((b.joints.start + k, JointId::new(body_nodes[i], k)));
+            }
         }
         let mut counts = vec![(0usize, 0usize); m.bodies.len()];
         for g in &m.geoms {

@@ -4,7 +4,7 @@
 use std::f64::consts::FRAC_PI_2;
 use std::path::Path;
 
-use armature_kinematics::{Joint, JointKind};
+use armature_kinematics::{Joint, JointId, JointKind};
 use armature_scenegraph::{MeshRef, NodeId, Scene};
 use glam::{DVec3, Vec3, Vec3A};
 
@@ -215,8 +215,17 @@ fn armature_joints_agree_with_qpos() {
         .collect();
     assert_eq!(
         names,
-        ["h", "s", "anchored", "free"],
-        "a body's only joint, anchored or not, is an Armature joint; several: qpos only"
+        ["h", "s", "c1", "c2", "anchored", "free"],
+        "every joint, anchored or not, several in a body or one, is an Armature joint"
+    );
+    let c = m.body_node(3).unwrap();
+    assert_eq!(
+        m.armature_joints()[2..4]
+            .iter()
+            .map(|&(_, id)| id)
+            .collect::<Vec<_>>(),
+        [JointId::new(c, 0), JointId::new(c, 1)],
+        "c2 is stacked on c1, on body c's node"
     );
     let kind = |n: &str| {
         l.scene
@@ -231,7 +240,8 @@ fn armature_joints_agree_with_qpos() {
     let qpos = [0.4, -0.2, 0.1, 0.2, 0.3, 1.0, 2.0, 3.0, 0.0, 1.0, 0.0, 0.0];
     assert_eq!(qpos.len(), m.nq());
     set_qpos(&mut l.scene, &qpos).unwrap();
-    for &(ji, node) in m.armature_joints() {
+    for &(ji, id) in m.armature_joints() {
+        let node = id.node;
         let joint = l.scene.get::<Joint>(node).unwrap();
         let local = l.scene.local(node).unwrap().to_affine();
         assert!(
@@ -240,7 +250,10 @@ fn armature_joints_agree_with_qpos() {
             m.joints()[ji].name
         );
         if m.joints()[ji].kind != JointType::Free {
-            assert_eq!(joint.position()[0], qpos[m.joints()[ji].qpos_adr] as f32);
+            let p = armature_kinematics::get_joint(&l.scene, id)
+                .unwrap()
+                .position()[0];
+            assert_eq!(p, qpos[m.joints()[ji].qpos_adr] as f32);
         }
     }
     // And at qpos0, the Armature position is qpos0 (ref, not 0).
@@ -789,11 +802,39 @@ fn two_anchored_hinges_in_one_body_by_hand() {
             .abs_diff_eq(Vec3A::NEG_X, 1e-6)
     );
     let m = model(&l.scene).unwrap();
-    assert!(
-        m.armature_joints().is_empty(),
-        "a body with two joints: qpos only"
-    );
     assert_eq!(m.qpos(&l.scene), [FRAC_PI_2, FRAC_PI_2]);
+    // The same through the joint API: h2 is stacked on h1, both found by name.
+    let mut j = load_str(xml);
+    let ids = ["h1", "h2"].map(|n| armature_kinematics::find_joint_id(&j.scene, n).unwrap());
+    let node = model(&j.scene).unwrap().body_node(1).unwrap();
+    assert_eq!(ids, [JointId::new(node, 0), JointId::new(node, 1)]);
+    armature_kinematics::set_joints(
+        &mut j.scene,
+        &[(ids[0], &[FRAC_PI_2 as f32]), (ids[1], &[FRAC_PI_2 as f32])],
+    )
+    .unwrap();
+    j.scene.update();
+    let wj = j.scene.world(node).unwrap();
+    assert!(
+        wj.translation.abs_diff_eq(Vec3A::ZERO, 1e-6),
+        "{}",
+        wj.translation
+    );
+    assert!(
+        wj.transform_vector3a(Vec3A::X)
+            .abs_diff_eq(Vec3A::NEG_X, 1e-6)
+    );
+    // Only h2 at 90°: about (0, 1, 0) alone, the origin goes to (1, 1, 0).
+    armature_kinematics::set_joints(&mut j.scene, &[(ids[0], &[0.0])]).unwrap();
+    j.scene.update();
+    let p = j.scene.world(node).unwrap().translation;
+    assert!(p.abs_diff_eq(Vec3A::new(1.0, 1.0, 0.0), 1e-6), "{p}");
+    // And the qpos reads back from the joints.
+    let back = model(&j.scene).unwrap().qpos(&j.scene);
+    assert!(
+        (back[0] - 0.0).abs() < 1e-7 && (back[1] - FRAC_PI_2).abs() < 1e-6,
+        "{back:?}"
+    );
 }
 
 #[test]
