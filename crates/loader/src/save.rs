@@ -147,11 +147,16 @@ pub fn save(
 pub fn summary(output: &Path, loaded: &Loaded) -> String {
     use crate::inspect::count;
     let scene = &loaded.scene;
-    let joints = scene.iter::<armature_kinematics::Joint>().count();
+    // A node's stacked joints (MJCF) count, one by one.
+    let joints: usize = scene
+        .iter::<armature_kinematics::Joint>()
+        .map(|(_, j)| j.joint_count())
+        .sum();
     let movable = scene
         .iter::<armature_kinematics::Joint>()
         .filter(|(_, j)| j.kind().is_movable())
-        .count();
+        .map(|(_, j)| j.joint_count())
+        .sum::<usize>();
     let gltf = matches!(output_format(output), Ok(Format::Gltf | Format::Glb));
     let joints = match gltf {
         true => String::new(),

@@ -25,14 +25,17 @@ fn leader_name(scene: &Scene, leader: NodeId) -> Option<String> {
     scene.get::<Joint>(leader).ok().map(|j| j.name().to_owned())
 }
 
-/// Every joint, in the rows' (depth-first) order: the `"joints"` list of `--json`.
+/// Every joint, in the rows' (depth-first) order, a node's stacked joints (MJCF bodies
+/// with several joints) after its first, each with the same parent and child: the
+/// `"joints"` list of `--json`.
 pub fn to_json(scene: &Scene, rows: &[NodeRow]) -> Value {
     let joints: Vec<Value> = rows
         .iter()
-        .filter_map(|r| {
-            let j = scene.get::<Joint>(r.id).ok()?;
+        .filter_map(|r| Some((r, scene.get::<Joint>(r.id).ok()?)))
+        .flat_map(|(r, first)| first.joints().map(move |j| (r, j)))
+        .map(|(r, j)| {
             let limits = j.limits();
-            Some(json!({
+            json!({
                 "name": j.name(),
                 "type": kind_name(j.kind()),
                 "axis": j.axis().to_array(),
@@ -46,7 +49,7 @@ pub fn to_json(scene: &Scene, rows: &[NodeRow]) -> Value {
                 })),
                 "parent": r.parent,
                 "child": r.index,
-            }))
+            })
         })
         .collect();
     Value::Array(joints)
@@ -57,9 +60,14 @@ fn num(x: f32) -> String {
 }
 
 /// The tree's note on a node carrying a joint: `joint NAME (TYPE, axis (x, y, z),
-/// [lower, upper], q …, mimics LEADER ×m +o)`; `None` for a node without a joint.
+/// [lower, upper], q …, mimics LEADER ×m +o)`, one such note per joint for a node with
+/// stacked joints; `None` for a node without a joint.
 pub fn describe(scene: &Scene, id: NodeId) -> Option<String> {
-    let j = scene.get::<Joint>(id).ok()?;
+    let first = scene.get::<Joint>(id).ok()?;
+    Some(first.joints().map(|j| describe_one(scene, j)).collect())
+}
+
+fn describe_one(scene: &Scene, j: &Joint) -> String {
     let mut parts = vec![kind_name(j.kind()).to_owned()];
     if j.kind().uses_axis() {
         let a = j.axis();
@@ -80,5 +88,5 @@ pub fn describe(scene: &Scene, id: NodeId) -> Option<String> {
             (m.offset * 1e5).round() / 1e5 + 0.0
         ));
     }
-    Some(format!("  joint {:?} ({})", j.name(), parts.join(", ")))
+    format!("  joint {:?} ({})", j.name(), parts.join(", "))
 }

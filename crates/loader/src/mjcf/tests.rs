@@ -971,3 +971,71 @@ fn ball_and_anchored_joints_survive_a_ron_round_trip() {
         assert!(wa.abs_diff_eq(wb, 1e-5), "{name}: {wa:?} vs {wb:?}");
     }
 }
+
+#[test]
+fn inspect_lists_a_bodys_stacked_joints() {
+    let xml = r#"<mujoco><compiler angle="radian"/><worldbody>
+        <body name="hip" pos="0 0 1"><joint name="hip_x" axis="1 0 0" range="-1 1"/>
+          <joint name="hip_z" axis="0 0 1" pos="0 0 0.1"/>
+          <joint name="hip_s" type="slide" axis="0 1 0"/></body>
+      </worldbody></mujoco>"#;
+    let mut l = load_str(xml);
+    let id = armature_kinematics::find_joint_id(&l.scene, "hip_z").unwrap();
+    armature_kinematics::set_joints(&mut l.scene, &[(id, &[0.5])]).unwrap();
+    let inspection = crate::inspect::Inspection::new("hip.xml", &l);
+    let json = inspection.to_json();
+    let joints = json["joints"].as_array().unwrap();
+    let names: Vec<&str> = joints.iter().map(|j| j["name"].as_str().unwrap()).collect();
+    assert_eq!(names, ["hip_x", "hip_z", "hip_s"]);
+    let types: Vec<&str> = joints.iter().map(|j| j["type"].as_str().unwrap()).collect();
+    assert_eq!(types, ["revolute", "continuous", "prismatic"]);
+    assert_eq!(joints[1]["position"], serde_json::json!([0.5]));
+    assert_eq!(joints[0]["child"], joints[2]["child"], "one body node");
+    let tree = inspection.to_tree();
+    let line = tree
+        .lines()
+        .find(|l| l.contains("joint \"hip_x\""))
+        .unwrap();
+    assert!(
+        line.contains("joint \"hip_z\" (continuous, axis (0, 0, 1), q 0.5)")
+            && line.contains("joint \"hip_s\" (prismatic"),
+        "{line}"
+    );
+}
+
+#[test]
+fn stacked_joints_go_to_ron_welded_at_their_pose_with_a_warning() {
+    // RON holds one joint per node: a body with two joints keeps its pose, not its joints.
+    let xml = r#"<mujoco><worldbody>
+        <body name="a" pos="0 0 1"><joint name="h1" axis="0 1 0" pos="0 0 0.5"/>
+          <joint name="h2" axis="1 0 0" pos="0.2 0 0"/>
+          <body name="b" pos="1 0 0"><joint name="h3" axis="0 0 1"/></body>
+        </body>
+      </worldbody></mujoco>"#;
+    let mut l = load_str(xml);
+    set_qpos(&mut l.scene, &[0.3, -0.4, 0.5]).unwrap();
+    l.scene.update();
+    let saved = crate::ron::to_string(&l.scene).unwrap();
+    assert!(
+        saved
+            .warnings
+            .iter()
+            .any(|w| w.contains("h1, h2") && w.contains("current pose")),
+        "{:?}",
+        saved.warnings
+    );
+    let d = tempfile::tempdir().unwrap();
+    let out = d.path().join("m.ron");
+    std::fs::write(&out, &saved.text).unwrap();
+    let back = crate::load(&out, &LoadOptions::default()).unwrap();
+    assert!(armature_kinematics::find_joint(&back.scene, "h1").is_none());
+    assert!(armature_kinematics::find_joint(&back.scene, "h3").is_some());
+    for name in ["a", "b"] {
+        let (a, b) = (
+            l.scene.find_by_name(name).unwrap(),
+            back.scene.find_by_name(name).unwrap(),
+        );
+        let (wa, wb) = (l.scene.world(a).unwrap(), back.scene.world(b).unwrap());
+        assert!(wa.abs_diff_eq(wb, 1e-5), "{name}: {wa:?} vs {wb:?}");
+    }
+}

@@ -229,7 +229,17 @@ impl Writer<'_> {
             name: s.name(id).map_err(e)?.map(str::to_owned),
             ..Default::default()
         };
-        let joint = s.get::<Joint>(id).ok();
+        let mut joint = s.get::<Joint>(id).ok();
+        if let Some(j) = joint.filter(|j| j.joint_count() > 1) {
+            // RON holds one joint per node: a node carrying stacked joints (an MJCF body
+            // with several) is written welded at its current pose.
+            let names: Vec<&str> = j.joints().map(Joint::name).collect();
+            self.warnings.push(format!(
+                "node {path}: RON holds one joint per node; its joints {} are written as its current pose",
+                names.join(", ")
+            ));
+            joint = None;
+        }
         let transform = match joint {
             Some(j) => j.origin(),
             None => s.local(id).map_err(e)?,
