@@ -336,3 +336,75 @@ fn errors_are_one_line() {
         );
     }
 }
+
+/// Every humanoid joint (the hips' three hinges, the abdomen's and feet's two, stacked on
+/// one body node each) through `--joints` by name gives the poses `--qpos` gives, and
+/// inspect lists all 22 joints.
+#[test]
+fn joints_of_bodies_with_several_joints_through_the_cli() {
+    let Some(root) = samples() else { return };
+    let file = root.join("dm_control/suite/humanoid.xml");
+    let loaded = armature::loader::load(&file, &armature::loader::LoadOptions::default()).unwrap();
+    let model = armature::loader::mjcf::model(&loaded.scene).unwrap();
+    // A configuration inside every range: hinges at 30 % of their range, the free
+    // joint moved and turned.
+    let mut qpos = model.qpos0().to_vec();
+    for j in model.joints() {
+        let a = j.qpos_adr;
+        match j.range {
+            Some([lo, hi]) => qpos[a] = lo + 0.3 * (hi - lo),
+            None if j.kind == armature::loader::mjcf::JointType::Free => {
+                qpos[a..a + 7].copy_from_slice(&[0.1, -0.2, 1.1, 0.9, 0.1, 0.3, -0.2]);
+            }
+            None => qpos[a] = 0.4,
+        }
+    }
+    let mut joints = serde_json::Map::new();
+    for (ji, name) in model.joint_names().into_iter().enumerate() {
+        let p = model.joint_position(ji, &qpos).unwrap();
+        let v: Value = if p.len() == 1 { p[0].into() } else { p.into() };
+        joints.insert(name, v);
+    }
+    let f = file.to_str().unwrap();
+    let q = serde_json::to_string(&qpos).unwrap();
+    let j = Value::Object(joints).to_string();
+    let by_qpos = ok_json(&["inspect", "--json", f, "--qpos", &q]);
+    let by_joints = ok_json(&["inspect", "--json", f, "--joints", &j]);
+    let listed: Vec<&str> = by_joints["joints"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|j| j["name"].as_str().unwrap())
+        .collect();
+    assert_eq!(listed.len(), 22);
+    for name in [
+        "right_hip_x",
+        "right_hip_z",
+        "right_hip_y",
+        "abdomen_y",
+        "left_ankle_x",
+    ] {
+        assert!(listed.contains(&name), "{name} in {listed:?}");
+    }
+    let (a, b) = (
+        by_qpos["nodes"].as_array().unwrap(),
+        by_joints["nodes"].as_array().unwrap(),
+    );
+    assert_eq!(a.len(), b.len());
+    for (na, nb) in a.iter().zip(b) {
+        let (wa, wb) = (numbers(&na["world"]), numbers(&nb["world"]));
+        let near = wa.iter().zip(&wb).all(|(x, y)| (x - y).abs() < 1e-5);
+        assert!(near, "{}: {wa:?} vs {wb:?}", na["name"]);
+    }
+    // A stacked joint out of its range is refused by name, in one line.
+    fails(
+        &[
+            "inspect",
+            "--json",
+            f,
+            "--joints",
+            r#"{"right_hip_z": 5.0}"#,
+        ],
+        "right_hip_z",
+    );
+}

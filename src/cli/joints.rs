@@ -1,6 +1,6 @@
 //! `--joints JSON`: setting joint positions by name from the command line.
 
-use armature_kinematics::{self as kinematics, Joint};
+use armature_kinematics as kinematics;
 use armature_scenegraph::Scene;
 use serde_json::Value;
 
@@ -21,9 +21,10 @@ pub fn apply_json(scene: &mut Scene, json: &str) -> Result<(), CliError> {
     // Resolve the names here; the values are checked by the bulk setter.
     let mut writes = Vec::with_capacity(map.len());
     for (name, v) in &map {
-        let node = kinematics::find_joint(scene, name)
-            .filter(|&n| scene.get::<Joint>(n).is_ok_and(|j| j.kind().is_movable()))
-            .filter(|&n| scene.get::<Joint>(n).is_ok_and(|j| j.mimic().is_none()))
+        // Any joint by name, a node's stacked joints (MJCF) included.
+        let node = kinematics::find_joint_id(scene, name)
+            .filter(|&id| kinematics::get_joint(scene, id).is_ok_and(|j| j.kind().is_movable()))
+            .filter(|&id| kinematics::get_joint(scene, id).is_ok_and(|j| j.mimic().is_none()))
             .ok_or_else(|| format!("--joints: {}", kinematics::unsettable_joint(scene, name)))?;
         let values: Vec<f32> = match v {
             Value::Number(n) => vec![n.as_f64().unwrap_or(f64::NAN) as f32],
@@ -41,10 +42,10 @@ pub fn apply_json(scene: &mut Scene, json: &str) -> Result<(), CliError> {
         };
         writes.push((node, values));
     }
-    let values: Vec<(armature_scenegraph::NodeId, &[f32])> =
+    let values: Vec<(kinematics::JointId, &[f32])> =
         writes.iter().map(|(n, v)| (*n, v.as_slice())).collect();
     // All or nothing: the library checks every joint and value before it writes.
-    kinematics::set_joint_positions(scene, &values).map_err(|e| format!("--joints: {e}"))?;
+    kinematics::set_joints(scene, &values).map_err(|e| format!("--joints: {e}"))?;
     scene.update();
     Ok(())
 }

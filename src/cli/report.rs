@@ -92,11 +92,13 @@ pub fn format_key(format: Format) -> String {
 /// animations.
 pub fn input_summary(file: Option<&Path>, loaded: &Loaded) -> Map<String, Value> {
     let scene = &loaded.scene;
-    let joints = scene.iter::<Joint>().count();
+    // A node's stacked joints (MJCF) count, one by one.
+    let joints: usize = scene.iter::<Joint>().map(|(_, j)| j.joint_count()).sum();
     let movable = scene
         .iter::<Joint>()
         .filter(|(_, j)| j.kind().is_movable())
-        .count();
+        .map(|(_, j)| j.joint_count())
+        .sum::<usize>();
     let v = json!({
         "file": file.map(|f| f.display().to_string()),
         "format": format_key(loaded.format),

@@ -1,6 +1,7 @@
 //! Robot joints from Python: `joint_names`, `joint_limits`, `joint_positions` and the
 //! all-or-nothing `set_joints`, over armature-kinematics' [`Joint`] components and
-//! [`set_joint_positions`].
+//! [`set_joints`](kinematics::set_joints) (a node's stacked joints, as an MJCF body with
+//! several joints has, each by its own name).
 //!
 //! The joints listed are the movable, non-mimic ones (the independent joints), in the
 //! order of `inspect --json` "joints" (the depth-first node order); mimic joints follow
@@ -8,7 +9,7 @@
 
 use std::collections::HashMap;
 
-use armature::kinematics::{self, Joint, JointKind};
+use armature::kinematics::{self, Joint, JointId, JointKind};
 use armature::scenegraph::{NodeId, Scene};
 use numpy::{PyArray1, PyArrayMethods};
 use pyo3::prelude::*;
@@ -25,8 +26,18 @@ pub struct JointEntry {
     pub name: String,
     /// The node it moves.
     pub node: NodeId,
+    /// Its place among the node's joints (0 unless the node carries stacked joints, as
+    /// an MJCF body with several joints does).
+    pub index: usize,
     /// Its kind.
     pub kind: JointKind,
+}
+
+impl JointEntry {
+    /// The joint's id (node, index among the node's joints).
+    pub fn id(&self) -> JointId {
+        JointId::new(self.node, self.index)
+    }
 }
 
 /// The scene's joints in the depth-first node order.
@@ -42,29 +53,32 @@ pub struct JointTable {
 impl JointTable {
     /// The joints of `scene`, its nodes listed in `order`.
     pub fn new(scene: &Scene, order: &[NodeId]) -> JointTable {
-        let mut joints: Vec<(usize, NodeId, &Joint)> = scene
-            .iter::<Joint>()
-            .map(|(id, j)| {
+        let mut joints: Vec<(usize, JointId, &Joint)> = kinematics::joint_ids(scene)
+            .map(|(jid, j)| {
+                let id = jid.node;
                 let at = scene
                     .frame()
                     .index_of(id)
                     .filter(|&i| order.get(i) == Some(&id))
                     .or_else(|| order.iter().position(|&n| n == id))
                     .unwrap_or(usize::MAX);
-                (at, id, j)
+                (at, jid, j)
             })
             .collect();
+        // Stable: a node's stacked joints stay in their order.
         joints.sort_by_key(|j| j.0);
         let mut table = JointTable::default();
         for (_, id, j) in joints {
-            table
-                .all
-                .entry(j.name().to_owned())
-                .or_insert((id, j.kind(), j.mimic().is_some()));
+            table.all.entry(j.name().to_owned()).or_insert((
+                id.node,
+                j.kind(),
+                j.mimic().is_some(),
+            ));
             if j.kind().is_movable() && j.mimic().is_none() {
                 table.movable.push(JointEntry {
                     name: j.name().to_owned(),
-                    node: id,
+                    node: id.node,
+                    index: id.index,
                     kind: j.kind(),
                 });
             }
@@ -143,7 +157,9 @@ impl PyScene {
         let s = self.state.scene();
         let mut out = Vec::with_capacity(self.state.joints.movable.len() * 2);
         for e in &self.state.joints.movable {
-            let limits = s.get::<Joint>(e.node).ok().and_then(Joint::limits);
+            let limits = kinematics::get_joint(s, e.id())
+                .ok()
+                .and_then(Joint::limits);
             match limits {
                 Some(l) => out.extend([f64::from(l.lower), f64::from(l.upper)]),
                 None => out.extend([f64::NEG_INFINITY, f64::INFINITY]),
@@ -159,8 +175,7 @@ impl PyScene {
         let s = self.state.scene();
         let d = PyDict::new(py);
         for e in &self.state.joints.movable {
-            let p = s
-                .get::<Joint>(e.node)
+            let p = kinematics::get_joint(s, e.id())
                 .map(|j| j.position().to_vec())
                 .unwrap_or_default();
             match e.kind {
@@ -182,19 +197,19 @@ impl PyScene {
     /// All or nothing: a ValueError naming the joint for an unknown, fixed, mimic or
     /// out-of-limits joint or a bad value, and then the scene is unchanged.
     fn set_joints(&mut self, py: Python<'_>, mapping: &Bound<'_, PyDict>) -> PyResult<()> {
-        let mut writes: Vec<(NodeId, Vec<f32>)> = Vec::with_capacity(mapping.len());
+        let mut writes: Vec<(JointId, Vec<f32>)> = Vec::with_capacity(mapping.len());
         for (k, v) in mapping.iter() {
             let name: String = k
                 .extract()
                 .map_err(|_| value_error("set_joints: joint names must be strings"))?;
             let entry = self.state.joints.settable(&name)?;
-            writes.push((entry.node, joint_values(&name, &v)?));
+            writes.push((entry.id(), joint_values(&name, &v)?));
         }
         let state = &mut self.state;
         py.detach(|| {
-            let values: Vec<(NodeId, &[f32])> =
+            let values: Vec<(JointId, &[f32])> =
                 writes.iter().map(|(n, v)| (*n, v.as_slice())).collect();
-            kinematics::set_joint_positions(&mut state.loaded.scene, &values)?;
+            kinematics::set_joints(&mut state.loaded.scene, &values)?;
             state.update();
             Ok::<(), kinematics::KinematicsError>(())
         })

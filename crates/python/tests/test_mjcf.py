@@ -112,6 +112,41 @@ def test_joints_of_mjcf_bodies_move_as_qpos_does():
     np.testing.assert_allclose(s.qpos, q, atol=1e-6)
 
 
+def test_joints_of_bodies_with_several_joints_move_as_qpos_does():
+    """The humanoid's hips (three hinges), abdomen and feet (two) are Armature joints
+    too, stacked on their body's node: `set_joints` by name, one joint at a time, gives
+    the poses `set_qpos` gives, and `qpos` reads back the same vector."""
+    root = shared("mjcf-samples")
+    s = armature.load(root / "dm_control/suite/humanoid.xml", quiet=True)
+    assert s.joint_names == s.mjcf_joint_names
+    assert len(s.joint_names) == 22
+    limits = s.joint_limits
+    q = np.array(s.qpos0)
+    values = {}
+    at = 0
+    for name, (lo, hi) in zip(s.joint_names, limits):
+        if name == s.joint_names[0]:  # the free joint: x y z, w x y z
+            q[:7] = [0.1, -0.2, 1.1, 0.8, 0.2, 0.4, -0.4]
+            values[name] = [0.1, -0.2, 1.1, 0.2, 0.4, -0.4, 0.8]
+            at = 7
+            continue
+        v = lo + 0.7 * (hi - lo) if np.isfinite(lo) else 0.3
+        q[at] = v
+        values[name] = v
+        at += 1
+    by_qpos = armature.load(root / "dm_control/suite/humanoid.xml", quiet=True)
+    by_qpos.set_qpos(q)
+    for name in reversed(s.joint_names):
+        s.set_joints({name: values[name]})
+    np.testing.assert_allclose(s.world_matrices(), by_qpos.world_matrices(), atol=1e-5)
+    np.testing.assert_allclose(_unit(s, s.qpos), _unit(s, q), atol=1e-6)
+    # All or nothing: a stacked hinge out of its range changes nothing.
+    before = s.world_matrices()
+    with pytest.raises(ValueError, match="right_hip_y"):
+        s.set_joints({"abdomen_z": 0.1, "right_hip_y": 9.0})
+    np.testing.assert_array_equal(s.world_matrices(), before)
+
+
 def test_set_qpos_is_all_or_nothing_with_typed_errors():
     root = shared("mjcf-samples")
     s = armature.load(root / "dm_control/suite/humanoid.xml", quiet=True)
