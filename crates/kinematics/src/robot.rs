@@ -658,7 +658,7 @@ impl Robot {
         let mut after = parent * m.own_local(&self.q);
         for s in &m.stack[..stage.min(m.stack.len())] {
             before = after;
-            after = after * s.own_local(&self.q);
+            after *= s.own_local(&self.q);
         }
         (before, after)
     }

@@ -384,10 +384,10 @@ mod qpos_and_joints_by_name {
             }
             // The qpos read back: the same joint positions (quaternions normalised).
             let (qa, qb) = (mjcf::model(a).unwrap().qpos(a), mjcf::model(b).unwrap().qpos(b));
-            for ji in 0..names.len() {
+            for (ji, name) in names.iter().enumerate() {
                 let (x, y) = (model.joint_position(ji, &qa).unwrap(), model.joint_position(ji, &qb).unwrap());
                 let near = x.iter().zip(&y).all(|(u, v)| (u - v).abs() < 1e-6);
-                prop_assert!(near, "joint {}: {:?} vs {:?}", names[ji], x, y);
+                prop_assert!(near, "joint {}: {:?} vs {:?}", name, x, y);
             }
         }
     }
