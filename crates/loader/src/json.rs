@@ -57,14 +57,37 @@ pub fn shortened(mut value: Value) -> Value {
     value
 }
 
-/// Writes `value`'s compact JSON text ([`shortened`] first) to `out`.
+/// Writes `value`'s compact JSON text to `out`, exactly the text of [`shortened`]`(value)`,
+/// without copying `value`: a number that is exactly an `f32` is printed as that `f32`
+/// (its shortest round-trip decimal) while it is written.
 ///
 /// # Errors
 /// `out`'s.
 pub fn write(out: &mut impl std::io::Write, value: &Value) -> std::io::Result<()> {
-    let mut v = value.clone();
-    shorten(&mut v);
-    serde_json::to_writer(out, &v).map_err(std::io::Error::from)
+    use serde::Serialize;
+    let mut serializer = serde_json::Serializer::with_formatter(out, ShortF32);
+    value
+        .serialize(&mut serializer)
+        .map_err(std::io::Error::from)
+}
+
+/// serde_json's compact formatter, printing an `f64` that is exactly a finite `f32` with
+/// the `f32`'s shortest round-trip digits (the rule of [`shortest_f32`]).
+struct ShortF32;
+
+impl serde_json::ser::Formatter for ShortF32 {
+    fn write_f64<W: ?Sized + std::io::Write>(
+        &mut self,
+        writer: &mut W,
+        value: f64,
+    ) -> std::io::Result<()> {
+        let narrow = value as f32;
+        if value.is_finite() && f64::from(narrow) == value {
+            serde_json::ser::CompactFormatter.write_f32(writer, narrow)
+        } else {
+            serde_json::ser::CompactFormatter.write_f64(writer, value)
+        }
+    }
 }
 
 #[cfg(test)]
@@ -114,6 +137,19 @@ mod tests {
             let text = shortened(json!(x)).to_string();
             let back: f32 = text.parse().unwrap();
             prop_assert_eq!(back.to_bits(), x.to_bits(), "{}", text);
+        }
+
+        /// [`write`] prints exactly what [`shortened`] gives, for f32s, genuine f64s
+        /// and integers alike.
+        #[test]
+        fn write_prints_what_shortened_gives(bits in any::<u32>(), wide in any::<u64>(), n in any::<i64>()) {
+            let x = f32::from_bits(bits);
+            let y = f64::from_bits(wide);
+            prop_assume!(x.is_finite() && y.is_finite());
+            let value = json!({"f32": x, "f64": y, "int": n, "list": [x, y, 0.04f32]});
+            let mut text = Vec::new();
+            write(&mut text, &value).unwrap();
+            prop_assert_eq!(String::from_utf8(text).unwrap(), shortened(value).to_string());
         }
     }
 }
