@@ -31,8 +31,12 @@ pub fn shortest_f32(x: f64) -> f64 {
     if !x.is_finite() || f64::from(narrow) != x {
         return x;
     }
-    // `Display` of an `f32` is its shortest round-trip decimal; it always parses.
-    narrow.to_string().parse::<f64>().unwrap_or(x)
+    // ryu's text of an `f32` is its shortest round-trip decimal (no allocation); it
+    // always parses.
+    ryu::Buffer::new()
+        .format_finite(narrow)
+        .parse::<f64>()
+        .unwrap_or(x)
 }
 
 /// Rewrites every floating-point number of `value` (recursively) by [`shortest_f32`].
@@ -71,8 +75,8 @@ pub fn write(out: &mut impl std::io::Write, value: &Value) -> std::io::Result<()
         .map_err(std::io::Error::from)
 }
 
-/// serde_json's compact formatter, printing an `f64` that is exactly a finite `f32` with
-/// the `f32`'s shortest round-trip digits (the rule of [`shortest_f32`]).
+/// serde_json's compact formatter, printing every `f64` through [`shortest_f32`] (so an
+/// `f64` that is exactly a finite `f32` gets the `f32`'s shortest round-trip digits).
 struct ShortF32;
 
 impl serde_json::ser::Formatter for ShortF32 {
@@ -81,12 +85,7 @@ impl serde_json::ser::Formatter for ShortF32 {
         writer: &mut W,
         value: f64,
     ) -> std::io::Result<()> {
-        let narrow = value as f32;
-        if value.is_finite() && f64::from(narrow) == value {
-            serde_json::ser::CompactFormatter.write_f32(writer, narrow)
-        } else {
-            serde_json::ser::CompactFormatter.write_f64(writer, value)
-        }
+        serde_json::ser::CompactFormatter.write_f64(writer, shortest_f32(value))
     }
 }
 
