@@ -4,7 +4,7 @@
 //! asserts the typed refusal (and, where the point is that nothing big was allocated or
 //! walked, that it comes at once), or the bounded result.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::time::{Duration, Instant};
 
 use armature_loader::{LoadError, LoadOptions, load, load_bytes};
@@ -410,7 +410,7 @@ fn world_matrices_that_overflow_are_refused_naming_the_node() {
 #[cfg(feature = "urdf")] // a URDF robot
 /// An OBJ in `meshes/` with the material library it names, a second `.mtl` beside it that
 /// no OBJ names (a link to a file outside the root), and a URDF using the OBJ.
-fn robot_with_obj(dir: &Path, secret: &Path) -> PathBuf {
+fn robot_with_obj(dir: &Path, secret: &Path) -> std::path::PathBuf {
     let meshes = dir.join("robot/meshes");
     write(
         &meshes.join("arm.obj"),
