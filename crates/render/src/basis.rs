@@ -19,7 +19,6 @@
 //! the size of their blocks, and a panic inside it is caught and means RGBA8.
 
 use armature_scenegraph::Texture;
-use wgpu::util::DeviceExt;
 
 /// Texel blocks of every format chosen here: 4×4.
 pub const BLOCK: u32 = 4;
@@ -188,23 +187,12 @@ pub fn upload(
 ) -> Option<(wgpu::Texture, wgpu::TextureFormat)> {
     let format = block_format(device.features(), srgb, codec(t)?)?;
     let levels = transcode(t, format).ok()?;
-    let texture = device.create_texture_with_data(
+    let texture = crate::materials::create_2d(
+        device,
         queue,
-        &wgpu::TextureDescriptor {
-            label: t.name.as_deref(),
-            size: wgpu::Extent3d {
-                width: t.width,
-                height: t.height,
-                depth_or_array_layers: 1,
-            },
-            mip_level_count: levels.len() as u32,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format,
-            usage: wgpu::TextureUsages::TEXTURE_BINDING,
-            view_formats: &[],
-        },
-        wgpu::util::TextureDataOrder::LayerMajor,
+        t,
+        levels.len() as u32,
+        format,
         &levels.concat(),
     );
     Some((texture, format))

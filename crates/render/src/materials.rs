@@ -233,6 +233,37 @@ fn mip_chain(t: &Texture, srgb: bool) -> Vec<(u32, u32, Vec<u8>)> {
 /// Uploads a texture (sRGB or linear) with a full mip chain (see [`mip_chain`]), or a KTX 2
 /// one block-compressed where the device allows ([`crate::basis::upload`]); the view and
 /// the format on the GPU.
+/// A sampled 2D texture of `t`'s size with `mip_levels` levels of `format`, filled from
+/// `data` (the levels one after another, largest first).
+pub(crate) fn create_2d(
+    device: &wgpu::Device,
+    queue: &wgpu::Queue,
+    t: &Texture,
+    mip_levels: u32,
+    format: wgpu::TextureFormat,
+    data: &[u8],
+) -> wgpu::Texture {
+    device.create_texture_with_data(
+        queue,
+        &wgpu::TextureDescriptor {
+            label: t.name.as_deref(),
+            size: wgpu::Extent3d {
+                width: t.width,
+                height: t.height,
+                depth_or_array_layers: 1,
+            },
+            mip_level_count: mip_levels,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format,
+            usage: wgpu::TextureUsages::TEXTURE_BINDING,
+            view_formats: &[],
+        },
+        wgpu::util::TextureDataOrder::LayerMajor,
+        data,
+    )
+}
+
 fn upload_texture(
     device: &wgpu::Device,
     queue: &wgpu::Queue,
@@ -276,25 +307,7 @@ fn upload_texture(
     } else {
         wgpu::TextureFormat::Rgba8Unorm
     };
-    let texture = device.create_texture_with_data(
-        queue,
-        &wgpu::TextureDescriptor {
-            label: t.name.as_deref(),
-            size: wgpu::Extent3d {
-                width: t.width,
-                height: t.height,
-                depth_or_array_layers: 1,
-            },
-            mip_level_count: levels.len() as u32,
-            sample_count: 1,
-            dimension: wgpu::TextureDimension::D2,
-            format,
-            usage: wgpu::TextureUsages::TEXTURE_BINDING,
-            view_formats: &[],
-        },
-        wgpu::util::TextureDataOrder::LayerMajor,
-        &data,
-    );
+    let texture = create_2d(device, queue, t, levels.len() as u32, format, &data);
     Ok((
         texture.create_view(&wgpu::TextureViewDescriptor::default()),
         format,
