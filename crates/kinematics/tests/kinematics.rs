@@ -1,6 +1,8 @@
 //! Joints, the Robot view, forward kinematics by hand, Jacobians by finite differences,
 //! and inverse kinematics.
 
+mod common;
+
 use std::f32::consts::{FRAC_PI_2, PI};
 
 use armature_kinematics::{
@@ -381,21 +383,7 @@ fn jacobian_matches_finite_differences() {
         q[c] += h;
         robot.set_positions(&q).unwrap();
         let p1 = robot.link_pose(tip);
-        let lin = (Vec3::from(p1.translation) - Vec3::from(p0.translation)) / h;
-        assert!(
-            lin.abs_diff_eq(jac.linear(c), 2e-3),
-            "column {c}: {lin} vs {}",
-            jac.linear(c)
-        );
-        // Angular: R1·R0ᵀ ≈ I + [ω h]×
-        let (_, r0, _) = p0.to_scale_rotation_translation();
-        let (_, r1, _) = p1.to_scale_rotation_translation();
-        let w = (r1 * r0.inverse()).to_scaled_axis() / h;
-        assert!(
-            w.abs_diff_eq(jac.angular(c), 2e-3),
-            "column {c}: {w} vs {}",
-            jac.angular(c)
-        );
+        common::assert_column_matches(&jac, c, p0, p1, h, 2e-3);
     }
 }
 
@@ -1070,20 +1058,7 @@ fn anchored_and_ball_joints_in_fk_jacobian_and_ik() {
         }
         robot.set_positions(&q).unwrap();
         let p1 = robot.link_pose(tip);
-        let lin = (Vec3::from(p1.translation) - Vec3::from(p0.translation)) / h;
-        assert!(
-            lin.abs_diff_eq(jac.linear(c), 3e-3),
-            "column {c}: {lin} vs {}",
-            jac.linear(c)
-        );
-        let (_, r0, _) = p0.to_scale_rotation_translation();
-        let (_, r1, _) = p1.to_scale_rotation_translation();
-        let w = (r1 * r0.inverse()).to_scaled_axis() / h;
-        assert!(
-            w.abs_diff_eq(jac.angular(c), 3e-3),
-            "column {c}: {w} vs {}",
-            jac.angular(c)
-        );
+        common::assert_column_matches(&jac, c, p0, p1, h, 3e-3);
     }
     robot.set_positions(&q0).unwrap();
     // IK through the ball: a reachable target (the pose at other positions).

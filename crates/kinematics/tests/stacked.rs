@@ -3,6 +3,8 @@
 //! `JointIndex::set_all_positions` against setting each joint, and `Robot` (FK against the
 //! scene, the Jacobian against finite differences, IK and CCD through a stacked node).
 
+mod common;
+
 use std::f32::consts::FRAC_PI_2;
 
 use armature_kinematics::{
@@ -226,20 +228,7 @@ fn robot_lists_stacked_joints_and_its_fk_jacobian_and_ik_go_through_them() {
         q[c] += h;
         robot.set_positions(&q).unwrap();
         let p1 = robot.link_pose(tip);
-        let lin = (Vec3::from(p1.translation) - Vec3::from(p0.translation)) / h;
-        assert!(
-            lin.abs_diff_eq(jac.linear(c), 3e-3),
-            "column {c}: {lin} vs {}",
-            jac.linear(c)
-        );
-        let (_, r0, _) = p0.to_scale_rotation_translation();
-        let (_, r1, _) = p1.to_scale_rotation_translation();
-        let w = (r1 * r0.inverse()).to_scaled_axis() / h;
-        assert!(
-            w.abs_diff_eq(jac.angular(c), 3e-3),
-            "column {c}: {w} vs {}",
-            jac.angular(c)
-        );
+        common::assert_column_matches(&jac, c, p0, p1, h, 3e-3);
     }
     // IK and CCD reach a pose made by other positions.
     robot.set_positions(&[0.2, -0.4, 0.3, 0.5]).unwrap();
