@@ -4,6 +4,7 @@
 //! naming it; and a skin joint outside the scene is still posed by the clip through its
 //! own parent chain ([`UnloadedRig`], [`Loaded::pose_unloaded_joints`]).
 
+use armature_testdata::glb;
 use std::f32::consts::FRAC_1_SQRT_2;
 
 use armature_loader::gltf::skin::UnloadedRig;
@@ -24,30 +25,6 @@ fn rigged(uri: Option<String>) -> Value {
 fn rigged_gltf() -> Value {
     let data = base64::engine::general_purpose::STANDARD.encode(rigged_bin());
     rigged(Some(format!("data:application/octet-stream;base64,{data}")))
-}
-
-/// A `.glb` of `json` with `bin` as its BIN chunk.
-fn glb(json: &Value, bin: &[u8]) -> Vec<u8> {
-    let mut j = json.to_string().into_bytes();
-    while !j.len().is_multiple_of(4) {
-        j.push(b' ');
-    }
-    let mut b = bin.to_vec();
-    while !b.len().is_multiple_of(4) {
-        b.push(0);
-    }
-    let total = 12 + 8 + j.len() + 8 + b.len();
-    let mut out = Vec::with_capacity(total);
-    out.extend(b"glTF");
-    out.extend(2u32.to_le_bytes());
-    out.extend((total as u32).to_le_bytes());
-    out.extend((j.len() as u32).to_le_bytes());
-    out.extend(0x4E4F_534Au32.to_le_bytes());
-    out.extend(j);
-    out.extend((b.len() as u32).to_le_bytes());
-    out.extend(0x004E_4942u32.to_le_bytes());
-    out.extend(b);
-    out
 }
 
 fn load(v: &Value) -> Result<Loaded, LoadError> {
@@ -133,7 +110,7 @@ fn a_channel_without_a_target_node_is_ignored_with_a_warning() {
 fn a_glb_with_a_channel_without_a_target_node_loads_too() {
     let mut v = with_targetless_channels();
     v["buffers"] = json!([{"byteLength": rigged_bin().len()}]);
-    let bytes = glb(&v, &rigged_bin());
+    let bytes = glb::join(&v, &rigged_bin());
     let l = load_bytes(&bytes, &LoadOptions::default()).unwrap();
     assert_eq!(l.format, armature_loader::Format::Glb);
     assert_eq!(

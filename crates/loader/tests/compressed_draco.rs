@@ -4,6 +4,7 @@
 //! bounds within the quantisation error; hostile Draco data is a one-line typed error.
 #![cfg(feature = "draco")]
 
+use armature_testdata::glb;
 use std::path::{Path, PathBuf};
 
 use armature_loader::gltf::load_from_slice;
@@ -317,38 +318,6 @@ fn a_sparse_attribute_stays_outside_the_draco_data() {
     compare(&draco, &orig, 14);
 }
 
-/// The fixture's JSON and binary chunk, to make hostile variants of.
-fn glb_parts(bytes: &[u8]) -> (Value, Vec<u8>) {
-    let json_len = u32::from_le_bytes(bytes[12..16].try_into().unwrap()) as usize;
-    let json: Value = serde_json::from_slice(&bytes[20..20 + json_len]).unwrap();
-    let bin_at = 20 + json_len;
-    let bin_len = u32::from_le_bytes(bytes[bin_at..bin_at + 4].try_into().unwrap()) as usize;
-    (json, bytes[bin_at + 8..bin_at + 8 + bin_len].to_vec())
-}
-
-fn glb(json: &Value, bin: &[u8]) -> Vec<u8> {
-    let mut j = serde_json::to_vec(json).unwrap();
-    while !j.len().is_multiple_of(4) {
-        j.push(b' ');
-    }
-    let mut b = bin.to_vec();
-    while !b.len().is_multiple_of(4) {
-        b.push(0);
-    }
-    let total = 12 + 8 + j.len() + 8 + b.len();
-    let mut out = Vec::with_capacity(total);
-    out.extend_from_slice(b"glTF");
-    out.extend_from_slice(&2u32.to_le_bytes());
-    out.extend_from_slice(&(total as u32).to_le_bytes());
-    out.extend_from_slice(&(j.len() as u32).to_le_bytes());
-    out.extend_from_slice(b"JSON");
-    out.extend_from_slice(&j);
-    out.extend_from_slice(&(b.len() as u32).to_le_bytes());
-    out.extend_from_slice(b"BIN\0");
-    out.extend_from_slice(&b);
-    out
-}
-
 fn load_err(bytes: &[u8]) -> LoadError {
     match load_from_slice(bytes, None, &LoadOptions::default()) {
         Ok(_) => panic!("a hostile file loaded"),
@@ -374,13 +343,13 @@ fn draco_view(json: &Value) -> usize {
 #[test]
 fn truncated_draco_data_is_a_typed_error() {
     let bytes = std::fs::read(fixture("box_draco_sequential.glb")).unwrap();
-    let (mut json, bin) = glb_parts(&bytes);
+    let (mut json, bin) = glb::split(&bytes);
     let v = draco_view(&json);
     let len = json["bufferViews"][v]["byteLength"].as_u64().unwrap();
     // Every cut of the bitstream: an error, never a panic or a partial mesh.
     for cut in [0, 1, 4, 8, 11, 16, len / 3, len / 2, len - 8, len - 1] {
         json["bufferViews"][v]["byteLength"] = cut.into();
-        let e = load_err(&glb(&json, &bin));
+        let e = load_err(&glb::join(&json, &bin));
         assert_one_line(&e, &["KHR_draco_mesh_compression"]);
     }
 }
@@ -388,7 +357,7 @@ fn truncated_draco_data_is_a_typed_error() {
 #[test]
 fn corrupted_draco_data_never_panics() {
     let bytes = std::fs::read(fixture("box_draco_sequential.glb")).unwrap();
-    let (json, bin) = glb_parts(&bytes);
+    let (json, bin) = glb::split(&bytes);
     let v = draco_view(&json);
     let at = json["bufferViews"][v]["byteOffset"].as_u64().unwrap_or(0) as usize;
     let len = json["bufferViews"][v]["byteLength"].as_u64().unwrap() as usize;
@@ -398,7 +367,7 @@ fn corrupted_draco_data_never_panics() {
         for value in [bin[at + i] ^ 0x5A, 0xFF] {
             let mut b = bin.clone();
             b[at + i] = value;
-            if let Err(e) = load_from_slice(&glb(&json, &b), None, &LoadOptions::default()) {
+            if let Err(e) = load_from_slice(&glb::join(&json, &b), None, &LoadOptions::default()) {
                 assert!(!e.to_string().contains('\n'), "{e}");
             }
         }
@@ -408,7 +377,7 @@ fn corrupted_draco_data_never_panics() {
 #[test]
 fn huge_declared_counts_are_refused_before_decoding() {
     let bytes = std::fs::read(fixture("box_draco_sequential.glb")).unwrap();
-    let (mut json, bin) = glb_parts(&bytes);
+    let (mut json, bin) = glb::split(&bytes);
     let pos = json["meshes"][0]["primitives"][0]["attributes"]["POSITION"]
         .as_u64()
         .unwrap() as usize;
@@ -420,7 +389,7 @@ fn huge_declared_counts_are_refused_before_decoding() {
     {
         json["accessors"][a.as_u64().unwrap() as usize]["count"] = (1u64 << 31).into();
     }
-    let e = load_err(&glb(&json, &bin));
+    let e = load_err(&glb::join(&json, &bin));
     assert!(
         matches!(
             e.cause(),
@@ -438,22 +407,22 @@ fn huge_declared_counts_are_refused_before_decoding() {
     {
         json["accessors"][a.as_u64().unwrap() as usize]["count"] = 1000.into();
     }
-    let e = load_err(&glb(&json, &bin));
+    let e = load_err(&glb::join(&json, &bin));
     assert_one_line(&e, &["KHR_draco_mesh_compression", "decodes to"]);
 }
 
 #[test]
 fn a_draco_attribute_id_the_data_lacks_is_a_typed_error() {
     let bytes = std::fs::read(fixture("box_draco_sequential.glb")).unwrap();
-    let (mut json, bin) = glb_parts(&bytes);
+    let (mut json, bin) = glb::split(&bytes);
     json["meshes"][0]["primitives"][0]["extensions"]["KHR_draco_mesh_compression"]["attributes"]
         ["NORMAL"] = 77.into();
-    let e = load_err(&glb(&json, &bin));
+    let e = load_err(&glb::join(&json, &bin));
     assert_one_line(&e, &["attributes.NORMAL", "no attribute with id 77"]);
     // And a bufferView that does not exist.
     json["meshes"][0]["primitives"][0]["extensions"]["KHR_draco_mesh_compression"]["bufferView"] =
         99.into();
-    let e = load_err(&glb(&json, &bin));
+    let e = load_err(&glb::join(&json, &bin));
     assert!(
         matches!(e.cause(), LoadError::IndexOutOfRange { .. }),
         "{e}"

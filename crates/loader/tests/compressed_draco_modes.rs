@@ -7,6 +7,7 @@
 //! the modes Draco data is not read for are one-line errors.
 #![cfg(feature = "draco")]
 
+use armature_testdata::glb;
 use std::path::{Path, PathBuf};
 
 use armature_loader::gltf::load_from_slice;
@@ -241,39 +242,12 @@ fn non_indexed_triangles_are_unindexed_from_the_decoded_faces() {
 
 // --- What is not read: one clear line each -----------------------------------------------
 
-fn glb_parts(bytes: &[u8]) -> (Value, Vec<u8>) {
-    let json_len = u32::from_le_bytes(bytes[12..16].try_into().unwrap()) as usize;
-    let json: Value = serde_json::from_slice(&bytes[20..20 + json_len]).unwrap();
-    let bin_at = 20 + json_len;
-    let bin_len = u32::from_le_bytes(bytes[bin_at..bin_at + 4].try_into().unwrap()) as usize;
-    (json, bytes[bin_at + 8..bin_at + 8 + bin_len].to_vec())
-}
-
-fn glb(json: &Value, bin: &[u8]) -> Vec<u8> {
-    let mut j = serde_json::to_vec(json).unwrap();
-    while !j.len().is_multiple_of(4) {
-        j.push(b' ');
-    }
-    let total = 12 + 8 + j.len() + 8 + bin.len();
-    let mut out = Vec::with_capacity(total);
-    out.extend_from_slice(b"glTF");
-    out.extend_from_slice(&2u32.to_le_bytes());
-    out.extend_from_slice(&(total as u32).to_le_bytes());
-    out.extend_from_slice(&(j.len() as u32).to_le_bytes());
-    out.extend_from_slice(b"JSON");
-    out.extend_from_slice(&j);
-    out.extend_from_slice(&(bin.len() as u32).to_le_bytes());
-    out.extend_from_slice(b"BIN\0");
-    out.extend_from_slice(bin);
-    out
-}
-
 fn parts(name: &str) -> (Value, Vec<u8>) {
-    glb_parts(&std::fs::read(fixture(name)).unwrap())
+    glb::split(&std::fs::read(fixture(name)).unwrap())
 }
 
 fn load_err(json: &Value, bin: &[u8]) -> LoadError {
-    match load_from_slice(&glb(json, bin), None, &LoadOptions::default()) {
+    match load_from_slice(&glb::join(json, bin), None, &LoadOptions::default()) {
         Ok(_) => panic!("a file Draco data is not read for loaded"),
         Err(e) => e,
     }
@@ -395,7 +369,7 @@ fn truncated_or_corrupted_point_clouds_never_panic() {
         for i in (at..at + len).step_by(3) {
             let mut b = bin.clone();
             b[i] ^= 0x5a;
-            let _ = load_from_slice(&glb(&json, &b), None, &LoadOptions::default());
+            let _ = load_from_slice(&glb::join(&json, &b), None, &LoadOptions::default());
         }
     }
 }

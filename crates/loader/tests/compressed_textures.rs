@@ -5,6 +5,7 @@
 //! them. The textures are referenced only from the extension's `source` (no PNG fallback).
 //! Decoded pixels are compared with the PNG original.
 
+use armature_testdata::glb;
 use std::path::{Path, PathBuf};
 
 use armature_loader::gltf::load_from_slice;
@@ -104,43 +105,11 @@ fn lossy_webp_is_close_to_the_png_with_its_alpha() {
     assert!(alpha <= 2, "alpha differs by up to {alpha}");
 }
 
-/// The bytes of image 0 of a `.glb` fixture, with its JSON and binary chunk.
-fn glb_parts(bytes: &[u8]) -> (Value, Vec<u8>) {
-    let json_len = u32::from_le_bytes(bytes[12..16].try_into().unwrap()) as usize;
-    let json: Value = serde_json::from_slice(&bytes[20..20 + json_len]).unwrap();
-    let at = 20 + json_len;
-    let len = u32::from_le_bytes(bytes[at..at + 4].try_into().unwrap()) as usize;
-    (json, bytes[at + 8..at + 8 + len].to_vec())
-}
-
 fn image_range(json: &Value) -> std::ops::Range<usize> {
     let v = json["images"][0]["bufferView"].as_u64().unwrap() as usize;
     let view = &json["bufferViews"][v];
     let at = view["byteOffset"].as_u64().unwrap_or(0) as usize;
     at..at + view["byteLength"].as_u64().unwrap() as usize
-}
-
-fn glb(json: &Value, bin: &[u8]) -> Vec<u8> {
-    let mut j = serde_json::to_vec(json).unwrap();
-    j.resize(j.len().div_ceil(4) * 4, b' ');
-    let mut b = bin.to_vec();
-    b.resize(b.len().div_ceil(4) * 4, 0);
-    let total = 28 + j.len() + b.len();
-    let mut out = Vec::with_capacity(total);
-    for part in [
-        &b"glTF"[..],
-        &2u32.to_le_bytes(),
-        &(total as u32).to_le_bytes(),
-        &(j.len() as u32).to_le_bytes(),
-        b"JSON",
-        &j,
-        &(b.len() as u32).to_le_bytes(),
-        b"BIN\0",
-        &b,
-    ] {
-        out.extend_from_slice(part);
-    }
-    out
 }
 
 #[cfg(feature = "ktx2")]
@@ -260,7 +229,7 @@ mod ktx2 {
         }
         // The file says sRGB and which codec, as the transcoder read it.
         let bytes = std::fs::read(fixture(name)).unwrap();
-        let (json, bin) = glb_parts(&bytes);
+        let (json, bin) = glb::split(&bytes);
         let img = &bin[image_range(&json)];
         let tr = decode_ktx2(img, &Limits::default()).unwrap_or_else(|_| panic!("{name}"));
         assert_eq!(tr.codec, codec);
@@ -282,7 +251,7 @@ mod ktx2 {
     /// The KTX 2 bytes of a fixture with `edit` applied to them, loaded.
     fn load_edited(name: &str, edit: impl Fn(&mut Vec<u8>)) -> Result<Loaded, LoadError> {
         let bytes = std::fs::read(fixture(name)).unwrap();
-        let (mut json, bin) = glb_parts(&bytes);
+        let (mut json, bin) = glb::split(&bytes);
         let range = image_range(&json);
         let mut img = bin[range.clone()].to_vec();
         edit(&mut img);
@@ -297,7 +266,7 @@ mod ktx2 {
         }
         out.extend_from_slice(tail);
         json["buffers"][0]["byteLength"] = out.len().into();
-        load_from_slice(&glb(&json, &out), None, &LoadOptions::default())
+        load_from_slice(&glb::join(&json, &out), None, &LoadOptions::default())
     }
 
     fn put32(b: &mut [u8], at: usize, v: u32) {
@@ -316,7 +285,7 @@ mod ktx2 {
         }
         // Straight to the decoder: the limits stop it at the header.
         let bytes = std::fs::read(fixture("box_ktx2_etc1s.glb")).unwrap();
-        let (json, bin) = glb_parts(&bytes);
+        let (json, bin) = glb::split(&bytes);
         let mut img = bin[image_range(&json)].to_vec();
         put32(&mut img, 20, 100_000);
         put32(&mut img, 24, 100_000);
@@ -366,7 +335,7 @@ mod ktx2 {
     fn truncated_and_corrupted_ktx2_never_panics() {
         for name in ["box_ktx2_uastc.glb", "box_ktx2_etc1s.glb"] {
             let bytes = std::fs::read(fixture(name)).unwrap();
-            let (json, bin) = glb_parts(&bytes);
+            let (json, bin) = glb::split(&bytes);
             let img = bin[image_range(&json)].to_vec();
             let limits = Limits::default();
             for cut in [0, 11, 12, 79, 80, 100, img.len() / 2, img.len() - 1] {

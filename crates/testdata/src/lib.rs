@@ -2,13 +2,14 @@
 //! says when a missing GPU adapter may be skipped ([`skip_without_adapter`]), runs the
 //! built `armature` binary with an explicit environment ([`cli`]), checks the CLI's
 //! error contract ([`one_line_error`]), and holds hand-made fixtures shared by several
-//! crates' tests ([`rig`], [`stl_triangle`]).
+//! crates' tests ([`rig`], [`stl_triangle`], [`glb`]).
 //!
 //! A user's fresh clone has no `../shared/`; there the tests that need it skip with a
 //! message naming the folder. Under `ARMATURE_REQUIRE_SHARED=1` (set by `.ci/run`) a
 //! missing folder fails the test instead.
 
 pub mod cli;
+pub mod glb;
 pub mod rig;
 
 pub use cli::Cli;
