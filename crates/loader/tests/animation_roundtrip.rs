@@ -5,8 +5,11 @@
 //! interpolation and keys, what cannot be written is a warning naming it, and the
 //! Khronos glTF-Validator (when installed) reports no errors on the written files.
 
-use std::path::{Path, PathBuf};
-use std::process::Command;
+mod validator;
+
+use validator::Validator;
+
+use std::path::PathBuf;
 
 use armature_animation::{Channel, Clip, Interpolation, LoopMode, Player, Property, Sampler};
 use armature_loader::gltf::write::{export_with_animations, write_with_animations};
@@ -208,37 +211,14 @@ fn what_glb_cannot_hold_is_a_warning_naming_it() {
     );
 }
 
-/// Where the npm package is, as in `roundtrip.rs`.
-fn validator_node_path() -> Option<PathBuf> {
-    let ws = armature_testdata::workspace_root();
-    let mut candidates = Vec::new();
-    if let Ok(p) = std::env::var("GLTF_VALIDATOR_NODE_PATH") {
-        candidates.push(PathBuf::from(p));
-    }
-    if let Ok(t) = std::env::var("CARGO_TARGET_DIR") {
-        candidates.push(ws.join(t).join("gltf-validator/node_modules"));
-    }
-    candidates.push(ws.join("target/gltf-validator/node_modules"));
-    candidates
-        .into_iter()
-        .find(|p| p.join("gltf-validator").is_dir())
-}
-
 #[test]
 fn validator_accepts_the_written_animations() {
     let Some(files) = animated_samples() else {
         return;
     };
-    let Some(node_path) = validator_node_path() else {
-        eprintln!(
-            "skipping: npm package gltf-validator not installed (npm install --prefix target/gltf-validator gltf-validator@2.0.0-dev.3.10)"
-        );
+    let Some(validator) = Validator::find() else {
         return;
     };
-    if Command::new("node").arg("--version").output().is_err() {
-        eprintln!("skipping: node not found");
-        return;
-    }
     let dir = tempfile::tempdir().unwrap();
     let mut written = Vec::new();
     for (i, file) in files.iter().enumerate() {
@@ -250,29 +230,12 @@ fn validator_accepts_the_written_animations() {
             written.push(out);
         }
     }
-    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/validator/validate.cjs");
-    let out = Command::new("node")
-        .arg(script)
-        .args(&written)
-        .env("NODE_PATH", &node_path)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let text = String::from_utf8(out.stdout).unwrap();
-    let mut failures = Vec::new();
-    let mut animated = 0;
-    for line in text.lines() {
-        let r: serde_json::Value = serde_json::from_str(line).unwrap();
-        if r["errors"].as_u64().unwrap() > 0 {
-            failures.push(format!("{}: {}", r["file"], r["messages"]));
-        }
-        animated += 1;
-    }
-    assert_eq!(animated, written.len());
+    let reports = validator.reports(&written);
+    let failures: Vec<String> = reports
+        .iter()
+        .filter(|r| r["errors"].as_u64().unwrap() > 0)
+        .map(|r| format!("{}: {}", r["file"], r["messages"]))
+        .collect();
     assert!(failures.is_empty(), "{}", failures.join("\n"));
 }
 

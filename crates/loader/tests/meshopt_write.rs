@@ -5,8 +5,11 @@
 //! accepts them (when its npm package is installed, as `.ci/run` does).
 #![cfg(feature = "meshopt")]
 
+mod validator;
+
+use validator::Validator;
+
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 use armature_loader::gltf::write::{self, Export};
 use armature_loader::{LoadOptions, Loaded, load};
@@ -128,23 +131,9 @@ fn written_meshopt_files_load_back_as_written() {
     }
 }
 
-/// `$GLTF_VALIDATOR_NODE_PATH`, else `target/gltf-validator/node_modules`.
-fn validator_node_path() -> Option<PathBuf> {
-    let ws = armature_testdata::workspace_root();
-    let mut candidates = Vec::new();
-    if let Ok(p) = std::env::var("GLTF_VALIDATOR_NODE_PATH") {
-        candidates.push(PathBuf::from(p));
-    }
-    candidates.push(ws.join("target/gltf-validator/node_modules"));
-    candidates
-        .into_iter()
-        .find(|p| p.join("gltf-validator").is_dir())
-}
-
 #[test]
 fn the_validator_accepts_written_meshopt_files() {
-    let Some(node_path) = validator_node_path() else {
-        eprintln!("skipping: npm package gltf-validator not installed");
+    let Some(validator) = Validator::find() else {
         return;
     };
     let Some(root) = armature_testdata::shared_dir("gltf-samples") else {
@@ -159,22 +148,8 @@ fn the_validator_accepts_written_meshopt_files() {
         files.push(path.clone());
         files.push(path.with_extension("gltf"));
     }
-    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/validator/validate.cjs");
-    let out = Command::new("node")
-        .arg(script)
-        .args(&files)
-        .env("NODE_PATH", &node_path)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let text = String::from_utf8(out.stdout).unwrap();
-    assert_eq!(text.lines().count(), files.len());
-    for line in text.lines() {
-        let r: serde_json::Value = serde_json::from_str(line).unwrap();
-        assert_eq!(r["errors"], 0, "{line}");
+    let reports = validator.reports(&files);
+    for r in &reports {
+        assert_eq!(r["errors"], 0, "{r}");
     }
 }

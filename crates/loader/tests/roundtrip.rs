@@ -4,8 +4,11 @@
 //! lights. The written files are also checked by the Khronos glTF-Validator when node
 //! and the npm package `gltf-validator` are available (see `validator_accepts_…`).
 
+mod validator;
+
+use validator::Validator;
+
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 use armature_loader::gltf::write::{self, export};
 use armature_loader::{LoadOptions, Loaded, load, load_bytes};
@@ -287,36 +290,11 @@ fn write_chooses_the_container_by_extension() {
     assert_same(&s, &l.scene, "b.gltf");
 }
 
-/// Where the npm package is: `$GLTF_VALIDATOR_NODE_PATH`, else
-/// `<target dir>/gltf-validator/node_modules` (install with
-/// `npm install --prefix target/gltf-validator gltf-validator`).
-fn validator_node_path() -> Option<PathBuf> {
-    let ws = armature_testdata::workspace_root();
-    let mut candidates = Vec::new();
-    if let Ok(p) = std::env::var("GLTF_VALIDATOR_NODE_PATH") {
-        candidates.push(PathBuf::from(p));
-    }
-    if let Ok(t) = std::env::var("CARGO_TARGET_DIR") {
-        candidates.push(ws.join(t).join("gltf-validator/node_modules"));
-    }
-    candidates.push(ws.join("target/gltf-validator/node_modules"));
-    candidates
-        .into_iter()
-        .find(|p| p.join("gltf-validator").is_dir())
-}
-
 #[test]
 fn validator_accepts_the_written_files() {
-    let Some(node_path) = validator_node_path() else {
-        eprintln!(
-            "skipping: npm package gltf-validator not installed (npm install --prefix target/gltf-validator gltf-validator)"
-        );
+    let Some(validator) = Validator::find() else {
         return;
     };
-    if Command::new("node").arg("--version").output().is_err() {
-        eprintln!("skipping: node not found");
-        return;
-    }
     let dir = tempfile::tempdir().unwrap();
     let mut written = Vec::new();
     let s = sample_scene();
@@ -342,37 +320,16 @@ fn validator_accepts_the_written_files() {
         written.push(glb);
         written.push(gltf);
     }
-    let script = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/validator/validate.cjs");
-    let out = Command::new("node")
-        .arg(script)
-        .args(&written)
-        .env("NODE_PATH", &node_path)
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "validator script failed: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let text = String::from_utf8(out.stdout).unwrap();
-    let mut failures = Vec::new();
-    let mut count = 0;
-    for line in text.lines() {
-        let r: serde_json::Value = serde_json::from_str(line).unwrap();
-        count += 1;
-        let file = r["file"].as_str().unwrap();
-        if r["errors"].as_u64().unwrap() > 0 {
-            failures.push(format!("{file}: {}", r["messages"]));
-        }
-    }
-    assert_eq!(count, written.len());
-    let warnings: u64 = text
-        .lines()
-        .map(|l| {
-            serde_json::from_str::<serde_json::Value>(l).unwrap()["warnings"]
-                .as_u64()
-                .unwrap()
-        })
+    let reports = validator.reports(&written);
+    let failures: Vec<String> = reports
+        .iter()
+        .filter(|r| r["errors"].as_u64().unwrap() > 0)
+        .map(|r| format!("{}: {}", r["file"].as_str().unwrap(), r["messages"]))
+        .collect();
+    let count = reports.len();
+    let warnings: u64 = reports
+        .iter()
+        .map(|r| r["warnings"].as_u64().unwrap())
         .sum();
     eprintln!(
         "gltf-validator: {count} written files, 0 errors allowed, {warnings} warnings in all"
