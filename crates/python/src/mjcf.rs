@@ -112,21 +112,7 @@ impl PyScene {
     fn set_keyframe(&mut self, py: Python<'_>, key: &Bound<'_, PyAny>) -> PyResult<()> {
         let model = self.mjcf_model()?;
         let keys = model.keyframes();
-        let available = || {
-            let names: Vec<String> = keys
-                .iter()
-                .enumerate()
-                .map(|(i, k)| match &k.name {
-                    Some(n) => format!("{i} {n:?}"),
-                    None => i.to_string(),
-                })
-                .collect();
-            if names.is_empty() {
-                "the model has no keyframes".to_owned()
-            } else {
-                format!("the model's keyframes are {}", names.join(", "))
-            }
-        };
+        let available = || model.keyframes_available();
         let wrong_type =
             || PyTypeError::new_err("a keyframe is given by its name (str) or index (int)");
         if key.extract::<bool>().is_ok() {

@@ -274,7 +274,19 @@ impl MjcfModel {
         {
             return Ok(k);
         }
-        let names: Vec<String> = keys
+        Err(MjcfError::Pose(format!(
+            "keyframe {key:?}: {}",
+            self.keyframes_available()
+        )))
+    }
+
+    /// The keyframes there are, for a message about an unknown one: "the model's
+    /// keyframes are 0 \"home\", 1" (index, and name where it has one), or "the model has
+    /// no keyframes".
+    pub fn keyframes_available(&self) -> String {
+        let names: Vec<String> = self
+            .compiled
+            .keyframes
             .iter()
             .enumerate()
             .map(|(i, k)| match &k.name {
@@ -282,14 +294,11 @@ impl MjcfModel {
                 None => i.to_string(),
             })
             .collect();
-        Err(MjcfError::Pose(if names.is_empty() {
-            format!("keyframe {key:?}: the model has no keyframes")
+        if names.is_empty() {
+            "the model has no keyframes".to_owned()
         } else {
-            format!(
-                "keyframe {key:?}: the model's keyframes are {}",
-                names.join(", ")
-            )
-        }))
+            format!("the model's keyframes are {}", names.join(", "))
+        }
     }
 
     /// Every body's world pose at `qpos` as a column-major 4×4 matrix (MuJoCo's
