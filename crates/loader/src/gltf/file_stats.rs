@@ -58,7 +58,9 @@ pub fn type_label(a: &gltf::Accessor<'_>) -> String {
     }
 }
 
-fn mode_label(mode: Mode) -> &'static str {
+/// glTF's name of a primitive mode (`"TRIANGLES"`, `"LINE_STRIP"`, …), as the
+/// specification and gltf-transform spell it.
+pub(crate) fn mode_label(mode: Mode) -> &'static str {
     match mode {
         Mode::Points => "POINTS",
         Mode::Lines => "LINES",

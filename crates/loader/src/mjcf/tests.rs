@@ -371,7 +371,10 @@ fn qpos_and_keyframes() {
     assert_eq!(m.keyframe("1").unwrap().name, None);
     let e = m.keyframe("nope").unwrap_err().to_string();
     assert!(e.contains("\"nope\"") && e.contains("0 \"k\", 1"), "{e}");
-    assert_eq!(m.keyframes_available(), "the model's keyframes are 0 \"k\", 1");
+    assert_eq!(
+        m.keyframes_available(),
+        "the model's keyframes are 0 \"k\", 1"
+    );
     let none = load_str(r#"<mujoco><worldbody><body/></worldbody></mujoco>"#);
     let none = model(&none.scene).unwrap();
     assert_eq!(none.keyframes_available(), "the model has no keyframes");

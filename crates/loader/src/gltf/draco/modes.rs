@@ -24,6 +24,7 @@
 use gltf::mesh::Mode;
 
 use crate::error::{LoadError, Result};
+use crate::gltf::file_stats::mode_label;
 
 /// How a Draco primitive's accessors are filled from the decoded geometry.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -34,18 +35,6 @@ pub(super) enum Layout {
     Unindexed,
     /// A point cloud's points are the vertices; no indices, no faces.
     Points,
-}
-
-fn mode_name(mode: Mode) -> &'static str {
-    match mode {
-        Mode::Points => "POINTS",
-        Mode::Lines => "LINES",
-        Mode::LineLoop => "LINE_LOOP",
-        Mode::LineStrip => "LINE_STRIP",
-        Mode::Triangles => "TRIANGLES",
-        Mode::TriangleStrip => "TRIANGLE_STRIP",
-        Mode::TriangleFan => "TRIANGLE_FAN",
-    }
 }
 
 /// The layout of a Draco primitive of `mode`, `indexed` when it has an `indices`
@@ -66,7 +55,7 @@ pub(super) fn layout(mode: Mode, indexed: bool, path: &str) -> Result<Layout> {
             problem: format!(
                 "Draco data is read for TRIANGLES, TRIANGLE_STRIP and POINTS primitives only \
                  (Draco has no encoding for lines or fans), this one is {}",
-                mode_name(other)
+                mode_label(other)
             ),
         }),
     }
