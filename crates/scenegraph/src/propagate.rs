@@ -100,6 +100,7 @@ pub(crate) struct Propagation {
     world: Vec<Affine3A>,
     normal: Vec<Mat3A>,
     flags: Vec<u8>,
+    /// Per dense index: the node is in `dirty`.
     marked: Vec<bool>,
     dirty: Vec<u32>,
     changed: Vec<Range<usize>>,
@@ -393,8 +394,11 @@ impl Propagation {
         }
     }
 
+    /// The full pass on rayon's pool: the spine on the calling thread, then the tasks; with
+    /// `clear_marked`, [`Propagation::marked`] is reset beside the tasks (a job that the
+    /// other threads take first), not after them on the calling thread.
     #[cfg(feature = "parallel")]
-    fn run_parallel(&mut self) {
+    fn run_parallel(&mut self, clear_marked: bool) {
         let normals = !self.skip_normals;
         for s in 0..self.spine.len() {
             let i = self.spine[s] as usize;
@@ -404,6 +408,9 @@ impl Propagation {
             self.task_parent_world[t] = self.world[task.parent as usize];
         }
         let Some(first) = self.tasks.first() else {
+            if clear_marked {
+                self.marked.fill(false);
+            }
             return;
         };
         let base = first.start as usize;
@@ -415,27 +422,26 @@ impl Propagation {
             flags: &mut self.flags[base..n],
             trs: &mut self.trs[base..n],
         };
-        split_tasks(
-            &self.tasks,
-            &self.task_parent_world,
-            base,
-            out,
-            &|task, pw, base, out| {
+        let (tasks, parent_world) = (&self.tasks[..], &self.task_parent_world[..]);
+        let pass = || {
+            split_tasks(tasks, parent_world, base, out, &|task, pw, base, out| {
                 let (start, end) = (task.start as usize, task.end as usize);
-                for (j, &p) in parent.iter().enumerate().take(end).skip(start) {
-                    let p = p as usize;
-                    let pwj = if p < start { pw } else { out.world[p - base] };
-                    let owned = out.flags[j - base] & FLAG_OWNED;
-                    let w = pwj * local_of(owned, &local[j], &out.trs[j - base]);
-                    out.world[j - base] = w;
-                    if normals {
-                        let (n, f) = normal_and_flags(&w);
-                        out.normal[j - base] = n;
-                        out.flags[j - base] = f | owned;
-                    }
-                }
-            },
-        );
+                run_task(
+                    start,
+                    pw,
+                    normals,
+                    &parent[start..end],
+                    &local[start..end],
+                    out.trim(start - base, end - base),
+                );
+            });
+        };
+        if clear_marked {
+            let marked = &mut self.marked;
+            rayon::join(pass, || marked.fill(false));
+        } else {
+            pass();
+        }
     }
 
     /// How [`Scene::update`] splits a full pass of the current order (see
@@ -451,14 +457,20 @@ impl Propagation {
         }
     }
 
-    fn run_all(&mut self) -> bool {
+    /// The full pass (in parallel when the plan has tasks and the pool several threads);
+    /// with `clear_marked`, also resets [`Propagation::marked`]. Returns whether it ran in
+    /// parallel.
+    fn run_all(&mut self, clear_marked: bool) -> bool {
         let n = self.keys.len();
         #[cfg(feature = "parallel")]
         if !self.tasks.is_empty() && n >= PARALLEL_MIN_NODES && rayon::current_num_threads() > 1 {
-            self.run_parallel();
+            self.run_parallel(clear_marked);
             return true;
         }
         self.run_range(1..n);
+        if clear_marked {
+            self.marked.fill(false);
+        }
         false
     }
 
@@ -482,15 +494,14 @@ impl Propagation {
             stats.recomputed += streamed - 1;
         }
         if stats.rebuilt || (normals_stale && self.propagated) || bulk.len() * 2 > n_total {
-            stats.parallel = self.run_all();
+            stats.parallel = self.run_all(false);
             stats.recomputed = n_total - 1;
             self.changed.push(0..n_total - 1);
         } else if self.dirty.len() * 2 > n_total {
             // Most nodes were set one by one: a full pass is cheaper than sorting them.
-            stats.parallel = self.run_all();
+            stats.parallel = self.run_all(true);
             stats.recomputed = n_total - 1;
             self.changed.push(0..n_total - 1);
-            self.marked.fill(false);
             self.dirty.clear();
         } else if !self.dirty.is_empty() || !bulk.is_empty() {
             // The pose writers' range first, then the dirty subtrees outside it (a dirty
@@ -513,7 +524,7 @@ impl Propagation {
             }
             stats.recomputed += total;
             if total * 2 > n_total {
-                stats.parallel = self.run_all();
+                stats.parallel = self.run_all(false);
                 self.changed.clear();
                 self.changed.push(0..n_total - 1);
                 stats.recomputed = n_total - 1;
@@ -771,6 +782,47 @@ fn local_of(flags: u8, matrix: &Affine3A, trs: &Trs) -> Affine3A {
     }
 }
 
+/// Recomputes one task of the plan, dense nodes `start..start + parent.len()` (`parent`,
+/// `local` and `out` are the task's own slices), whose nodes' parents are either inside it
+/// or its common parent, of world matrix `pw`: the arithmetic of [`Propagation::run_range`]
+/// (bit for bit) in a loop over the task's slices alone, so that the only index the loop
+/// checks is the parent's.
+#[cfg(feature = "parallel")]
+#[inline(always)]
+fn run_task(
+    start: usize,
+    pw: Affine3A,
+    normals: bool,
+    parent: &[u32],
+    local: &[Affine3A],
+    out: Out<'_>,
+) {
+    let len = parent.len();
+    let local = &local[..len];
+    let world = &mut out.world[..len];
+    let trs = &out.trs[..len];
+    let flags = &mut out.flags[..len];
+    if normals {
+        let normal = &mut out.normal[..len];
+        for k in 0..len {
+            let p = parent[k] as usize;
+            let pwk = if p < start { pw } else { world[p - start] };
+            let owned = flags[k] & FLAG_OWNED;
+            let w = pwk * local_of(owned, &local[k], &trs[k]);
+            world[k] = w;
+            let (n, f) = normal_and_flags(&w);
+            normal[k] = n;
+            flags[k] = f | owned;
+        }
+    } else {
+        for k in 0..len {
+            let p = parent[k] as usize;
+            let pwk = if p < start { pw } else { world[p - start] };
+            world[k] = pwk * local_of(flags[k], &local[k], &trs[k]);
+        }
+    }
+}
+
 /// The dense arrays a parallel task writes, from dense index `base` on.
 #[cfg(feature = "parallel")]
 struct Out<'a> {
@@ -782,6 +834,16 @@ struct Out<'a> {
 
 #[cfg(feature = "parallel")]
 impl<'a> Out<'a> {
+    /// Relative indices `from..to` only.
+    fn trim(self, from: usize, to: usize) -> Out<'a> {
+        Out {
+            world: &mut self.world[from..to],
+            normal: &mut self.normal[from..to],
+            flags: &mut self.flags[from..to],
+            trs: &mut self.trs[from..to],
+        }
+    }
+
     /// The part before `at` (relative to the start) and the part from it.
     fn split_at(self, at: usize) -> (Out<'a>, Out<'a>) {
         let (wl, wr) = self.world.split_at_mut(at);
