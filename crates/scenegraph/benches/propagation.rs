@@ -29,6 +29,13 @@
 //! minima hardly. Everything but the 2-thread case runs on one
 //! thread: a rayon pool of one thread, the kernels included (see `bench_propagation`). Run:
 //! `cargo bench -p armature-scenegraph --bench propagation`.
+//!
+//! After the 1 M tree's cases, paired rounds run `update_all` (and `set_range_par` +
+//! `update()`) on one and two threads alternately in one process, beside three ceiling
+//! kernels of the same bytes without a tree (see `Ceiling`): the machine's own two-thread
+//! speed-up for memory bandwidth, for the pass's arithmetic on those bytes and for the
+//! arithmetic alone. `PROP_ROUNDS=N` sets the rounds (default 20); `PROP_PAIRED_ONLY=1`
+//! runs only those rounds (no criterion cases, no other shapes).
 
 use std::cell::RefCell;
 use std::collections::BTreeMap;
@@ -307,6 +314,13 @@ fn bench_propagation(c: &mut Criterion) {
         .num_threads(2)
         .build()
         .unwrap();
+    if std::env::var_os("PROP_PAIRED_ONLY").is_some() {
+        // Only the paired 1- and 2-thread rounds on the 1 M tree (the quiet-machine check).
+        let shape = shapes().into_iter().find(|s| s.name == "tree4_1m").unwrap();
+        let mut b = build(&shape);
+        paired_threads(&mut b, &shape.parent, &one, &two);
+        return;
+    }
     for shape in shapes() {
         let n = shape.parent.len();
         let name = shape.name;
@@ -452,7 +466,7 @@ fn bench_propagation(c: &mut Criterion) {
                     })
                 });
             }
-            paired_threads(&mut b, &one, &two);
+            paired_threads(&mut b, &shape.parent, &one, &two);
         }
         g.finish();
     }
@@ -465,46 +479,275 @@ fn bulk_write_range_par(b: &mut Built, generation: u64) {
     w.set_range_par(0, trs.len(), |k| trs[k]).unwrap();
 }
 
-/// Paired, interleaved rounds on the 1 M tree: each round runs `update_all` and
-/// `set_range_par` + `update()` once on one thread and once on two; prints the median
-/// paired speed-ups and the work split (`PROP_ROUNDS` rounds, default 20).
-fn paired_threads(b: &mut Built, one: &rayon::ThreadPool, two: &rayon::ThreadPool) {
+/// The machine's own two-thread ceiling for a pass over the 1 M tree's bytes: arrays of
+/// the sizes `update_all` reads (parent 4 B, composed local 64 B, flags 1 B a node) and
+/// writes (world 64 B, normal 48 B, flags), and three kernels over them that have no tree
+/// in them, so that they split perfectly into two halves:
+/// * `stream`: copies the bytes (world = local, normal = its 3×3 part, flags from parent):
+///   memory bandwidth alone;
+/// * `flat`: the pass's arithmetic on the same bytes (world = W · local, its normal matrix
+///   and flags) with one fixed parent `W`: the pass without its dependency on the tree,
+///   on two threads in two halves, and in as many equal tasks as the plan has (and 64,
+///   the old n/64 split's count, and 1 024), halved with `rayon::join` as the library
+///   halves its task list: what the task count costs or gains by itself;
+/// * `in_cache`: `flat` on 4 096 nodes per thread (about 0.7 MB, inside each core's L2),
+///   repeated to the same node count: the arithmetic alone, i.e. whether the two virtual
+///   CPUs are two whole cores.
+struct Ceiling {
+    parent: Vec<u32>,
+    local: Vec<Affine3A>,
+    world: Vec<Affine3A>,
+    normal: Vec<Mat3A>,
+    flags: Vec<u8>,
+}
+
+/// Nodes per thread of the `in_cache` kernel.
+const IN_CACHE: usize = 4096;
+
+impl Ceiling {
+    fn new(b: &Built, parent: &[u32]) -> Ceiling {
+        let n = parent.len();
+        Ceiling {
+            parent: parent.to_vec(),
+            local: b
+                .trs
+                .iter()
+                .map(|&(t, r, s)| Affine3A::from_scale_rotation_translation(s, r, t))
+                .collect(),
+            world: vec![Affine3A::IDENTITY; n],
+            normal: vec![Mat3A::IDENTITY; n],
+            flags: vec![0; n],
+        }
+    }
+
+    /// `kernel` over all nodes on the calling thread (`threads` = 1) or, from inside a
+    /// pool of two, over `tasks` equal ranges, halved with `rayon::join` as the library
+    /// halves its plan's task list.
+    fn run(&mut self, threads: usize, tasks: usize, kernel: Kernel) {
+        let (p, l) = (&self.parent[..], &self.local[..]);
+        let (w, nm, f) = (
+            &mut self.world[..],
+            &mut self.normal[..],
+            &mut self.flags[..],
+        );
+        if threads == 1 {
+            kernel(p, l, w, nm, f);
+        } else {
+            split(tasks, kernel, p, l, w, nm, f);
+        }
+    }
+
+    /// `flat` over the first [`IN_CACHE`] nodes (thread 0) or the next (thread 1), repeated
+    /// until as many nodes as the tree has are computed.
+    fn run_in_cache(&mut self, threads: usize) {
+        let reps = self.parent.len() / IN_CACHE;
+        let (p, l) = (&self.parent[..], &self.local[..]);
+        let (w, nm, f) = (
+            &mut self.world[..],
+            &mut self.normal[..],
+            &mut self.flags[..],
+        );
+        let (p0, p1) = p[..2 * IN_CACHE].split_at(IN_CACHE);
+        let (l0, l1) = l[..2 * IN_CACHE].split_at(IN_CACHE);
+        let (w0, w1) = w[..2 * IN_CACHE].split_at_mut(IN_CACHE);
+        let (n0, n1) = nm[..2 * IN_CACHE].split_at_mut(IN_CACHE);
+        let (f0, f1) = f[..2 * IN_CACHE].split_at_mut(IN_CACHE);
+        if threads == 1 {
+            for _ in 0..reps {
+                flat_kernel(p0, l0, w0, n0, f0);
+            }
+            return;
+        }
+        rayon::join(
+            || (0..reps / 2).for_each(|_| flat_kernel(p0, l0, w0, n0, f0)),
+            || (0..reps - reps / 2).for_each(|_| flat_kernel(p1, l1, w1, n1, f1)),
+        );
+    }
+}
+
+/// A ceiling kernel: reads parent, local and flags, writes world, normal and flags.
+type Kernel = fn(&[u32], &[Affine3A], &mut [Affine3A], &mut [Mat3A], &mut [u8]);
+
+/// `kernel` over `tasks` equal ranges of the slices, halved recursively with `rayon::join`.
+fn split(
+    tasks: usize,
+    kernel: Kernel,
+    p: &[u32],
+    l: &[Affine3A],
+    w: &mut [Affine3A],
+    nm: &mut [Mat3A],
+    f: &mut [u8],
+) {
+    if tasks <= 1 {
+        kernel(p, l, w, nm, f);
+        return;
+    }
+    let left = tasks / 2;
+    let h = p.len() * left / tasks;
+    let (p0, p1) = p.split_at(h);
+    let (l0, l1) = l.split_at(h);
+    let (w0, w1) = w.split_at_mut(h);
+    let (n0, n1) = nm.split_at_mut(h);
+    let (f0, f1) = f.split_at_mut(h);
+    rayon::join(
+        || split(left, kernel, p0, l0, w0, n0, f0),
+        || split(tasks - left, kernel, p1, l1, w1, n1, f1),
+    );
+}
+
+#[inline(never)]
+fn stream_kernel(
+    parent: &[u32],
+    local: &[Affine3A],
+    world: &mut [Affine3A],
+    normal: &mut [Mat3A],
+    flags: &mut [u8],
+) {
+    let nodes = parent.iter().zip(local).zip(world).zip(normal).zip(flags);
+    for ((((&p, l), w), nm), f) in nodes {
+        *w = *l;
+        *nm = l.matrix3;
+        *f = (*f & 4) | (p as u8 & 3);
+    }
+}
+
+#[inline(never)]
+fn flat_kernel(
+    parent: &[u32],
+    local: &[Affine3A],
+    world: &mut [Affine3A],
+    normal: &mut [Mat3A],
+    flags: &mut [u8],
+) {
+    let root = Affine3A::from_rotation_translation(Quat::from_rotation_y(0.5), Vec3::X);
+    let nodes = parent.iter().zip(local).zip(world).zip(normal).zip(flags);
+    for ((((&p, l), w), nm), f) in nodes {
+        let wk = if p == u32::MAX { *l } else { root * *l };
+        *w = wk;
+        let n = normal_matrix(wk.matrix3);
+        *nm = n.matrix;
+        *f = (*f & 4) | u8::from(n.singular) << 1 | u8::from(n.determinant < 0.0);
+    }
+}
+
+/// Paired, interleaved rounds on the 1 M tree: each round runs every case once on one
+/// thread and once on two (which pool goes first alternates from round to round):
+/// `update_all`, `set_range_par` + `update()`, the ceiling kernels of [`Ceiling`] and
+/// `update_all` again right after them (the pool's threads awake, not after tens of
+/// milliseconds of marking). Prints the median times, the median paired speed-ups,
+/// `update_all`'s speed-up as a share of each ceiling's and the work split (`PROP_ROUNDS`
+/// rounds, default 20).
+fn paired_threads(b: &mut Built, parent: &[u32], one: &rayon::ThreadPool, two: &rayon::ThreadPool) {
     let rounds: usize = std::env::var("PROP_ROUNDS")
         .ok()
         .and_then(|r| r.parse().ok())
         .unwrap_or(20);
     let generation = b.scene.frame().order_generation();
-    let mut times = [const { Vec::new() }; 4];
+    let mut ceiling = Ceiling::new(b, parent);
+    let plan_tasks = b.scene.parallel_plan().tasks.max(2);
+    let flat_plan = format!("ceiling: flat in {plan_tasks} tasks (the plan's count)");
+    let cases = [
+        "update_all",
+        "set_range_par + update",
+        "ceiling: stream (bandwidth)",
+        "ceiling: flat (same bytes and arithmetic, no tree)",
+        &flat_plan,
+        "ceiling: flat in 64 tasks (the old n/64 split)",
+        "ceiling: flat in 1 024 tasks",
+        "ceiling: in_cache (arithmetic only)",
+        "update_all, pool awake (the same full pass right after the ceilings' jobs)",
+    ];
+    // times[case][threads - 1]
+    let mut times = [const { [const { Vec::new() }; 2] }; 9];
     let load = || std::fs::read_to_string("/proc/loadavg").unwrap_or_default();
     println!("\nload before the paired thread rounds: {}", load().trim());
-    for _ in 0..rounds {
-        for (k, pool) in [one, two].into_iter().enumerate() {
+    for round in 0..rounds {
+        let order = if round % 2 == 0 { [1, 2] } else { [2, 1] };
+        for threads in order {
+            let pool = if threads == 1 { one } else { two };
+            let k = threads - 1;
             mark_all(b);
             let t = Instant::now();
             pool.install(|| black_box(b.scene.update()));
-            times[k].push(t.elapsed().as_secs_f64());
+            times[0][k].push(t.elapsed().as_secs_f64());
             let t = Instant::now();
             pool.install(|| {
                 bulk_write_range_par(b, generation);
                 black_box(b.scene.update())
             });
-            times[2 + k].push(t.elapsed().as_secs_f64());
+            times[1][k].push(t.elapsed().as_secs_f64());
+            for (case, tasks, kernel) in [
+                (2, 2, stream_kernel as Kernel),
+                (3, 2, flat_kernel),
+                (4, plan_tasks, flat_kernel),
+                (5, 64, flat_kernel),
+                (6, 1024, flat_kernel),
+            ] {
+                let t = Instant::now();
+                pool.install(|| ceiling.run(threads, tasks, kernel));
+                times[case][k].push(t.elapsed().as_secs_f64());
+            }
+            let t = Instant::now();
+            pool.install(|| ceiling.run_in_cache(threads));
+            times[7][k].push(t.elapsed().as_secs_f64());
+            // Normals turned off and on again: the next update is a full pass with normals,
+            // as `update_all`'s, without marking every node first (so the pool's threads
+            // have not gone to sleep during tens of milliseconds of `set_local`).
+            b.scene.set_compute_normals(false);
+            b.scene.set_compute_normals(true);
+            let t = Instant::now();
+            let stats = pool.install(|| black_box(b.scene.update()));
+            times[8][k].push(t.elapsed().as_secs_f64());
+            assert_eq!(stats.recomputed, parent.len());
+            black_box((&ceiling.world, &ceiling.normal, &ceiling.flags));
         }
     }
     println!("load after: {}", load().trim());
-    let median = |mut v: Vec<f64>| {
+    let median = |v: &[f64]| {
+        let mut v = v.to_vec();
         v.sort_by(f64::total_cmp);
         v[v.len() / 2]
     };
-    let speedup = |a: &[f64], b: &[f64]| median(a.iter().zip(b).map(|(x, y)| x / y).collect());
+    let speedup = |c: &[Vec<f64>; 2]| {
+        let ratios: Vec<f64> = c[0].iter().zip(&c[1]).map(|(x, y)| x / y).collect();
+        median(&ratios)
+    };
     println!(
-        "tree4_1m, {rounds} paired rounds: update_all {:.2} ms on 1 thread, {:.2} ms on 2: speed-up {:.2}×; set_range_par + update {:.2} ms on 1 thread, {:.2} ms on 2: speed-up {:.2}×",
-        median(times[0].clone()) * 1e3,
-        median(times[1].clone()) * 1e3,
-        speedup(&times[0], &times[1]),
-        median(times[2].clone()) * 1e3,
-        median(times[3].clone()) * 1e3,
-        speedup(&times[2], &times[3]),
+        "\ntree4_1m, {rounds} paired rounds (1 and 2 threads alternately; medians):\n\n| case | 1 thread | 2 threads | paired speed-up | speed-up of the medians |\n|---|---:|---:|---:|---:|"
+    );
+    for (case, t) in cases.iter().zip(&times) {
+        let (m1, m2) = (median(&t[0]), median(&t[1]));
+        println!(
+            "| {case} | {:.2} ms | {:.2} ms | {:.2}× | {:.2}× |",
+            m1 * 1e3,
+            m2 * 1e3,
+            speedup(t),
+            m1 / m2
+        );
+    }
+    let ours = speedup(&times[0]);
+    let share = |c: usize| {
+        let ceiling = speedup(&times[c]);
+        format!(
+            "{:.0} % of {}'s {ceiling:.2}×",
+            100.0 * (ours - 1.0) / (ceiling - 1.0),
+            cases[c].trim_start_matches("ceiling: ")
+        )
+    };
+    println!(
+        "\nupdate_all's paired two-thread speed-up {ours:.2}×, as a share of each ceiling's gain over one thread ((ours - 1) / (ceiling - 1)): {}; {}; {}; {}",
+        share(2),
+        share(3),
+        share(4),
+        share(7)
+    );
+    println!(
+        "one-thread update_all at {:.2}× the flat kernel's one-thread time; {:.1} GB/s of the pass's bytes on one thread, {:.1} on two (181 B a node read or written, not counting the write-allocate reads); the stream ceiling moves {:.1} GB/s on one thread, {:.1} on two",
+        median(&times[0][0]) / median(&times[3][0]),
+        181e-3 / median(&times[0][0]) * parent.len() as f64 * 1e-6,
+        181e-3 / median(&times[0][1]) * parent.len() as f64 * 1e-6,
+        181e-3 / median(&times[2][0]) * parent.len() as f64 * 1e-6,
+        181e-3 / median(&times[2][1]) * parent.len() as f64 * 1e-6,
     );
     let plan = b.scene.parallel_plan();
     println!(
@@ -522,6 +765,9 @@ fn paired_threads(b: &mut Built, one: &rayon::ThreadPool, two: &rayon::ThreadPoo
 fn print_table() {
     RESULTS.with(|r| {
         let r = r.borrow();
+        if r.is_empty() {
+            return;
+        }
         println!(
             "\n| shape | case | time/update | ns/node | ratio to ideal | ratio to ideal_normals | median ns/node | median ratio to ideal_normals | min ns/node | min ratio to ideal_normals |"
         );
