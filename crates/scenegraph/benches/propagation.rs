@@ -34,8 +34,9 @@
 //! `update()`) on one and two threads alternately in one process, beside three ceiling
 //! kernels of the same bytes without a tree (see `Ceiling`): the machine's own two-thread
 //! speed-up for memory bandwidth, for the pass's arithmetic on those bytes and for the
-//! arithmetic alone. `PROP_ROUNDS=N` sets the rounds (default 20); `PROP_PAIRED_ONLY=1`
-//! runs only those rounds (no criterion cases, no other shapes).
+//! arithmetic alone. `PROP_ROUNDS=N` sets the rounds (default 20; `PROP_MAX_SECONDS=S`
+//! stops them early once S seconds are spent); `PROP_PAIRED_ONLY=1` runs only those rounds
+//! (no criterion cases, no other shapes).
 
 use std::cell::RefCell;
 use std::collections::BTreeMap;
@@ -636,7 +637,7 @@ fn flat_kernel(
 /// `update_all` again right after them (the pool's threads awake, not after tens of
 /// milliseconds of marking). Prints the median times, the median paired speed-ups,
 /// `update_all`'s speed-up as a share of each ceiling's and the work split (`PROP_ROUNDS`
-/// rounds, default 20).
+/// rounds, default 20, fewer when `PROP_MAX_SECONDS` is set and spent).
 fn paired_threads(b: &mut Built, parent: &[u32], one: &rayon::ThreadPool, two: &rayon::ThreadPool) {
     let rounds: usize = std::env::var("PROP_ROUNDS")
         .ok()
@@ -661,7 +662,18 @@ fn paired_threads(b: &mut Built, parent: &[u32], one: &rayon::ThreadPool, two: &
     let mut times = [const { [const { Vec::new() }; 2] }; 9];
     let load = || std::fs::read_to_string("/proc/loadavg").unwrap_or_default();
     println!("\nload before the paired thread rounds: {}", load().trim());
+    // `PROP_MAX_SECONDS`: stop after an odd round (both orders equally often) once spent.
+    let budget = std::env::var("PROP_MAX_SECONDS")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .map(Duration::from_secs_f64);
+    let started = Instant::now();
+    let mut done = 0;
     for round in 0..rounds {
+        if round % 2 == 0 && budget.is_some_and(|b| started.elapsed() > b) {
+            break;
+        }
+        done += 1;
         let order = if round % 2 == 0 { [1, 2] } else { [2, 1] };
         for threads in order {
             let pool = if threads == 1 { one } else { two };
@@ -713,7 +725,7 @@ fn paired_threads(b: &mut Built, parent: &[u32], one: &rayon::ThreadPool, two: &
         median(&ratios)
     };
     println!(
-        "\ntree4_1m, {rounds} paired rounds (1 and 2 threads alternately; medians):\n\n| case | 1 thread | 2 threads | paired speed-up | speed-up of the medians |\n|---|---:|---:|---:|---:|"
+        "\ntree4_1m, {done} paired rounds (1 and 2 threads alternately; medians):\n\n| case | 1 thread | 2 threads | paired speed-up | speed-up of the medians |\n|---|---:|---:|---:|---:|"
     );
     for (case, t) in cases.iter().zip(&times) {
         let (m1, m2) = (median(&t[0]), median(&t[1]));
@@ -728,11 +740,14 @@ fn paired_threads(b: &mut Built, parent: &[u32], one: &rayon::ThreadPool, two: &
     let ours = speedup(&times[0]);
     let share = |c: usize| {
         let ceiling = speedup(&times[c]);
-        format!(
-            "{:.0} % of {}'s {ceiling:.2}×",
-            100.0 * (ours - 1.0) / (ceiling - 1.0),
-            cases[c].trim_start_matches("ceiling: ")
-        )
+        let name = cases[c].trim_start_matches("ceiling: ");
+        if ceiling < 1.05 {
+            // No gain to share: the machine gave this kernel no second core.
+            format!("– of {name}'s {ceiling:.2}×")
+        } else {
+            let share = 100.0 * (ours - 1.0) / (ceiling - 1.0);
+            format!("{share:.0} % of {name}'s {ceiling:.2}×")
+        }
     };
     println!(
         "\nupdate_all's paired two-thread speed-up {ours:.2}×, as a share of each ceiling's gain over one thread ((ours - 1) / (ceiling - 1)): {}; {}; {}; {}",
