@@ -35,7 +35,11 @@
 //! * **parallel ranges**: [`PoseWriter::set_range_par`] takes the values by index and,
 //!   for a long streamed run on a pool of several threads, writes and propagates them by
 //!   the tasks of the scene's propagation plan ([`Scene::parallel_plan`]) on rayon's
-//!   pool, bit for bit what `set_range` gives.
+//!   pool, bit for bit what `set_range` gives; [`PoseWriter::set_range_par_each`] does
+//!   the same in one pass over the values, each checked by the task that writes it (for
+//!   values valid by construction, such as an animation player's samples; a refused value
+//!   is skipped, its node keeps its local, and the writes go on, where `set_range` and
+//!   `set_range_par` stop at it).
 //!
 //! Values are checked, cheaply: every component must be finite and the rotation a unit
 //! quaternion within the tolerance [`Transform::validated`] allows (`|q|² − 1| ≤ 2e-3`),
@@ -315,12 +319,107 @@ impl PoseWriter<'_> {
         #[cfg(feature = "parallel")]
         if self.parallel_fits(first, len) && all_strict(len, &value) {
             let a = first + 1;
-            if self.target.stream_parallel(a, a + len, &value) {
+            if self.target.stream_parallel(a, a + len, &|k| Some(value(k))) {
                 self.run = (a + len) as u32;
                 return Ok(len);
             }
         }
         self.set_range(first, (0..len).map(value))
+    }
+
+    /// Writes node `first + k` from `value(k)` for every `k` in `0..len`, as calling
+    /// [`PoseWriter::set`] for each index in turn **and going on past a refused value**
+    /// would: every value that passes `set`'s checks is written (the same stored bits as
+    /// `set`, including its renormalisation of nearly unit rotations), every refused one
+    /// is not (its node keeps its local), and the error is that of the first refused
+    /// value. One pass over the values: with the `parallel` feature, on a pool of more
+    /// than one thread, for at least 16 384 values continuing the writer's run of streamed
+    /// nodes (as for [`PoseWriter::set_range_par`]), each task of the scene's propagation
+    /// plan checks each value as it writes and propagates it, instead of a parallel pass
+    /// that checks every value before anything is written. Bit for bit the serial result
+    /// either way (each node's world matrix depends only on its value and its parent's).
+    ///
+    /// For values that are valid by construction (an animation player's samples of
+    /// validated, finite keys, whose finiteness it checked while sampling): a failure then
+    /// cannot happen, and the check costs no pass of its own. Where a rejected range must
+    /// stop at the first bad value, as [`PoseWriter::set_range`] does, use
+    /// [`PoseWriter::set_range_par`]. `value` may be called more than once per index, from
+    /// several threads; it should be a plain read.
+    ///
+    /// ```
+    /// use armature_scenegraph::{Scene, SceneError, Transform};
+    /// use glam::{Quat, Vec3};
+    ///
+    /// let mut scene = Scene::new();
+    /// let root = scene.spawn(None, Transform::IDENTITY)?;
+    /// let arm = scene.spawn(Some(root), Transform::IDENTITY)?;
+    /// scene.update();
+    /// let pose = [
+    ///     (Vec3::NAN, Quat::IDENTITY, Vec3::ONE), // refused: the root keeps its local
+    ///     (Vec3::X, Quat::IDENTITY, Vec3::ONE),
+    /// ];
+    /// let mut writer = scene.pose_writer(scene.frame().order_generation()).unwrap();
+    /// let result = writer.set_range_par_each(0, pose.len(), |k| pose[k]);
+    /// assert!(matches!(result, Err(SceneError::InvalidTransform { .. })));
+    /// drop(writer);
+    /// scene.update();
+    /// assert_eq!(scene.local(root)?, Transform::IDENTITY);
+    /// assert_eq!(scene.world(arm)?.translation, glam::Vec3A::X);
+    /// # Ok::<(), SceneError>(())
+    /// ```
+    ///
+    /// # Errors
+    /// [`SceneError::DenseIndexOutOfRange`] when the values run past `len()` (those
+    /// indices are not written), [`SceneError::InvalidTransform`] for the first value that
+    /// is not finite or not a unit rotation.
+    pub fn set_range_par_each<F>(&mut self, first: usize, len: usize, value: F) -> Result<usize>
+    where
+        F: Fn(usize) -> (Vec3, Quat, Vec3) + Sync,
+    {
+        #[cfg(feature = "parallel")]
+        if self.parallel_fits(first, len) {
+            use std::sync::atomic::{AtomicUsize, Ordering};
+            let (keys, tag) = (self.target.keys, self.tag);
+            let refused = AtomicUsize::new(usize::MAX);
+            // `set`'s decision for one value, without its state: the fast check, else the
+            // full checks and their renormalisation.
+            let checked = |k: usize| {
+                let (t, r, s) = value(k);
+                let local = Affine3A::from_scale_rotation_translation(s, r, t);
+                if fast_valid(r, &local) {
+                    return Some((t, r, s));
+                }
+                match validate_slow(keys, tag, first + k, Trs::new(t, r, s)) {
+                    Ok(trs) => Some((trs.translation, trs.rotation(), trs.scale)),
+                    Err(_) => {
+                        refused.fetch_min(k, Ordering::Relaxed);
+                        None
+                    }
+                }
+            };
+            let a = first + 1;
+            if self.target.stream_parallel(a, a + len, &checked) {
+                self.run = (a + len) as u32;
+                return match refused.into_inner() {
+                    usize::MAX => Ok(len),
+                    k => {
+                        let (t, r, s) = value(k);
+                        validate_slow(keys, tag, first + k, Trs::new(t, r, s)).map(|_| len)
+                    }
+                };
+            }
+        }
+        let mut error = None;
+        for k in 0..len {
+            let (t, r, s) = value(k);
+            if let Err(e) = self.set(first + k, t, r, s) {
+                if matches!(e, SceneError::DenseIndexOutOfRange { .. }) {
+                    return Err(error.unwrap_or(e));
+                }
+                error.get_or_insert(e);
+            }
+        }
+        error.map_or(Ok(len), Err)
     }
 
     /// Whether [`PoseWriter::set_range_par`] may write `first..first + len` in parallel.

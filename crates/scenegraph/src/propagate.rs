@@ -637,7 +637,9 @@ impl WriteTarget<'_> {
     /// Streams cache nodes `a..b` on rayon's pool, node `j` from `value(j - a)`, as
     /// [`WriteTarget::store_and_stream`] one after the other would (bit for bit: each
     /// node's result depends only on its value and its parent's world matrix). Nodes before
-    /// `a` must be final and every value must pass [`strict_valid`](crate::trs::strict_valid).
+    /// `a` must be final and every value must be one the writer stores as given (it passed
+    /// its checks); a `None` value leaves the node's local as it is and recomputes the node
+    /// as [`WriteTarget::stream_unwritten`] does (a value the writer's checks refused).
     /// On the calling thread first: the nodes before the first task of the plan that starts
     /// in `a..b` (the rest of a task begun before `a`, spine nodes) and the spine nodes
     /// between the tasks; then the tasks, clipped at `b`, in parallel. Returns `false`
@@ -645,7 +647,7 @@ impl WriteTarget<'_> {
     #[cfg(feature = "parallel")]
     pub(crate) fn stream_parallel<F>(&mut self, a: usize, b: usize, value: &F) -> bool
     where
-        F: Fn(usize) -> (Vec3, Quat, Vec3) + Sync,
+        F: Fn(usize) -> Option<(Vec3, Quat, Vec3)> + Sync,
     {
         let tasks: &[Task] = self.tasks;
         let first = tasks.partition_point(|t| (t.start as usize) < a);
@@ -668,7 +670,7 @@ impl WriteTarget<'_> {
         for (w, t) in parent_world.iter_mut().zip(tasks) {
             *w = self.world[t.parent as usize];
         }
-        let (parent, normals) = (self.parent, self.normals);
+        let (parent, local, normals) = (self.parent, self.local, self.normals);
         let out = Out {
             world: &mut self.world[p0..b],
             normal: &mut self.normal[p0..b],
@@ -678,10 +680,21 @@ impl WriteTarget<'_> {
         split_tasks(tasks, parent_world, p0, out, &|task, pw, base, out| {
             let (start, end) = (task.start as usize, (task.end as usize).min(b));
             for (j, &p) in parent.iter().enumerate().take(end).skip(start) {
-                let (t, r, s) = value(j - a);
-                let trs = Trs::new(t, r, s);
                 let p = p as usize;
                 let pwj = if p < start { pw } else { out.world[p - base] };
+                let Some((t, r, s)) = value(j - a) else {
+                    // Refused: the node keeps its local (`stream_unwritten`'s arithmetic).
+                    let owned = out.flags[j - base] & FLAG_OWNED;
+                    let w = pwj * local_of(owned, &local[j], &out.trs[j - base]);
+                    out.world[j - base] = w;
+                    if normals {
+                        let (n, f) = normal_and_flags(&w);
+                        out.normal[j - base] = n;
+                        out.flags[j - base] = f | owned;
+                    }
+                    continue;
+                };
+                let trs = Trs::new(t, r, s);
                 // `store_and_stream`'s arithmetic and stores.
                 let w = pwj * trs.compose();
                 out.trs[j - base] = trs;
@@ -698,10 +711,15 @@ impl WriteTarget<'_> {
         true
     }
 
-    /// [`WriteTarget::store_and_stream`] of a value that passed the writer's checks.
+    /// [`WriteTarget::store_and_stream`] of a value that passed the writer's checks
+    /// (`None`: [`WriteTarget::stream_unwritten`]).
     #[cfg(feature = "parallel")]
     #[inline]
-    fn stream_value(&mut self, j: usize, (t, r, s): (Vec3, Quat, Vec3)) {
+    fn stream_value(&mut self, j: usize, value: Option<(Vec3, Quat, Vec3)>) {
+        let Some((t, r, s)) = value else {
+            self.stream_unwritten(j);
+            return;
+        };
         let trs = Trs::new(t, r, s);
         self.store_and_stream(j, trs, trs.compose());
     }

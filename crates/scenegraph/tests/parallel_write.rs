@@ -199,3 +199,106 @@ fn a_large_range_takes_the_parallel_plan_and_matches_the_traversal() {
         }
     });
 }
+
+/// Writes `rows[..head]` with `set_range`, then `rows[head..head + len]` either with
+/// `set_range_par_each` or, the reference, with `set` for each index in turn going on
+/// past refused values, then `rows[head + len..]` one by one; returns the range write's
+/// result (the reference's: its first error), the state with the writer dropped, and the
+/// state after update.
+#[allow(clippy::type_complexity)]
+fn write_each(
+    s: &mut Scene,
+    rows: &[Row],
+    head: usize,
+    len: usize,
+    parallel: bool,
+) -> (
+    Result<usize, SceneError>,
+    Vec<(Transform, [f32; 12], [f32; 9], bool)>,
+    Vec<(Transform, [f32; 12], [f32; 9], bool)>,
+) {
+    let mut w = s.pose_writer(s.frame().order_generation()).unwrap();
+    w.set_range(0, rows[..head].iter().copied()).unwrap();
+    let range = &rows[head..head + len];
+    let result = if parallel {
+        w.set_range_par_each(head, len, |k| range[k])
+    } else {
+        let mut first = None;
+        for (k, &(t, r, sc)) in range.iter().enumerate() {
+            if let Err(e) = w.set(head + k, t, r, sc) {
+                first.get_or_insert(e);
+            }
+        }
+        first.map_or(Ok(len), Err)
+    };
+    for (k, &(t, r, sc)) in rows.iter().enumerate().skip(head + len) {
+        w.set(k, t, r, sc).unwrap();
+    }
+    drop(w);
+    let written = state(s);
+    s.update();
+    (result, written, state(s))
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 10, ..ProptestConfig::default() })]
+
+    /// The one-pass write (each value checked by the task that writes it) gives bit for
+    /// bit what `set` gives index by index, going on past refused values: the same stored
+    /// locals (refused nodes keep theirs, nearly unit rotations renormalised, huge finite
+    /// values stored), matrices and flags, the first refusal's error, and the same scene
+    /// after `update()`; on pools of one and two threads.
+    #[test]
+    fn one_pass_range_writes_match_set_one_by_one(
+        seed in any::<u64>(),
+        n in 17_000usize..32_000,
+        width in prop_oneof![Just(1usize), 2usize..8, 8usize..200],
+        head in 0.0f32..0.3,
+        len in 0.5f32..1.0,
+        spoils in prop::collection::vec((0u8..4, 0.0f32..1.0), 0..4),
+        threads in 1usize..=2,
+    ) {
+        let (mut serial, _) = scene(seed, n, width);
+        let (mut parallel, _) = scene(seed, n, width);
+        let mut rng = Rng(seed ^ 0x9e37_79b9_7f4a_7c15);
+        let mut rows: Vec<Row> = (0..n).map(|_| rng.row()).collect();
+        let head = (head * n as f32) as usize;
+        let len = (((n - head) as f32 * len) as usize).max(1);
+        for &(kind, f) in &spoils {
+            let at = head + ((len - 1) as f32 * f) as usize;
+            match kind {
+                0 => rows[at].0.y = f32::NAN,
+                1 => rows[at].1 *= 1.000_05,
+                2 => rows[at].2.x = f32::INFINITY,
+                // Finite but past the strict check's 1e30: stored as given.
+                _ => rows[at].0.x = 3e31,
+            }
+        }
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        let expected = write_each(&mut serial, &rows, head, len, false);
+        let got = pool.install(|| write_each(&mut parallel, &rows, head, len, true));
+        prop_assert_eq!(format!("{:?}", got.0), format!("{:?}", expected.0));
+        prop_assert!(got.1 == expected.1, "the written state differs");
+        prop_assert!(got.2 == expected.2, "the state after update() differs");
+    }
+}
+
+/// A one-pass write past the end writes what fits and names the first index past it.
+#[test]
+fn a_one_pass_write_past_the_end_is_refused_by_index() {
+    let (mut s, _) = scene(3, 100, 4);
+    let rows = vec![(Vec3::X, Quat::IDENTITY, Vec3::ONE); 10];
+    let mut w = s.pose_writer(s.frame().order_generation()).unwrap();
+    assert_eq!(
+        w.set_range_par_each(95, 10, |k| rows[k]),
+        Err(SceneError::DenseIndexOutOfRange {
+            index: 100,
+            len: 100
+        })
+    );
+    drop(w);
+    s.update();
+    let frame = s.frame();
+    let last = frame.node_id(99).unwrap();
+    assert_eq!(s.local(last).unwrap(), Transform::from_translation(Vec3::X));
+}
