@@ -22,9 +22,10 @@
 //! animated joint). The transform writes run in the
 //! binding's order, the scene's dense propagation order (see [`bind`](crate::bind)).
 //!
-//! Checked first, so that an error writes nothing: a non-finite pose value; the
-//! transform targets in the fallback (in the bulk path none can have gone: a despawn
-//! changes the order generation); every animated joint and weights node.
+//! Checked first, so that an error writes nothing: a non-finite pose value (for a
+//! single layer, checked while sampling, see [`player`](crate::player)); the transform
+//! targets in the fallback (in the bulk path none can have gone: a despawn changes the
+//! order generation); every animated joint and weights node.
 
 use armature_kinematics::{Joint, KinematicsError};
 use armature_scenegraph::{MorphWeights, NodeId, PoseWriter, Scene, Transform};
@@ -59,18 +60,29 @@ pub(crate) fn refresh_dense(scene: &Scene, binding: &mut Binding) -> bool {
 }
 
 /// Writes `pose` (laid out as `binding.rest()`) into `scene`. Checked first: a node or
-/// joint removed since binding, or a non-finite value, changes nothing.
-pub(crate) fn write_pose(scene: &mut Scene, binding: &Binding, pose: &[f32]) -> Result<WritePath> {
-    let bulk = check_pose(scene, binding, pose)?;
+/// joint removed since binding, or a non-finite value, changes nothing (`finite`: the
+/// caller already knows every value to be finite, as sampling checks it).
+pub(crate) fn write_pose(
+    scene: &mut Scene,
+    binding: &Binding,
+    pose: &[f32],
+    finite: bool,
+) -> Result<WritePath> {
+    let bulk = check_pose(scene, binding, pose, finite)?;
     write_checked(scene, binding, pose, bulk)
 }
 
 /// The checks of [`write_pose`], without writing; returns whether the bulk path applies.
-pub(crate) fn check_pose(scene: &Scene, binding: &Binding, pose: &[f32]) -> Result<bool> {
+pub(crate) fn check_pose(
+    scene: &Scene,
+    binding: &Binding,
+    pose: &[f32],
+    finite: bool,
+) -> Result<bool> {
     let bulk = binding.dense_complete()
         && scene.frame().is_complete()
         && scene.frame().order_generation() == binding.order_generation();
-    check(scene, binding, pose, !bulk)?;
+    check(scene, binding, pose, !bulk, finite)?;
     Ok(bulk)
 }
 
@@ -95,7 +107,12 @@ pub(crate) fn write_checked(
 
 /// The transform writes by dense index (the binding's indices are of the writer's order),
 /// one range write per run of consecutive dense indices: on rayon's pool for a long run
-/// ([`PoseWriter::set_range_par`], bit for bit the serial writes).
+/// ([`PoseWriter::set_range_par_each`], bit for bit the serial writes, each value checked
+/// by the task that writes it: one pass over the pose). The pose was checked finite
+/// before anything is written, and a finite pose is never refused: its rotations are
+/// unit (every sampler normalises what it returns, and the blend renormalises), and the
+/// writer's full checks accept any finite translation and scale. So the all-or-nothing
+/// promise of [`write_pose`] holds without a second pass over the values.
 fn write_bulk(writer: &mut PoseWriter<'_>, binding: &Binding, pose: &[f32]) -> Result<()> {
     let fixed = binding.fixed();
     let numbers = |at: u32| -> &[f32] {
@@ -115,7 +132,7 @@ fn write_bulk(writer: &mut PoseWriter<'_>, binding: &Binding, pose: &[f32]) -> R
     let threads = rayon::current_num_threads();
     for run in binding.dense_runs() {
         if threads > 1 && run.len() >= PARALLEL_WRITE_MIN {
-            writer.set_range_par(run[0].dense as usize, run.len(), |k| value(&run[k]))?;
+            writer.set_range_par_each(run[0].dense as usize, run.len(), |k| value(&run[k]))?;
         } else {
             // Short runs (a crowd's characters) and one thread: `set` by index, the
             // writer's tightest path for them.
@@ -202,13 +219,20 @@ fn write_joints(scene: &mut Scene, binding: &Binding, pose: &[f32]) -> Result<()
 }
 
 /// Every joint and weights target, and when `transforms` every transform target, still
-/// exists; every pose value is finite.
-fn check(scene: &Scene, binding: &Binding, pose: &[f32], transforms: bool) -> Result<()> {
-    for w in binding
-        .writes()
-        .iter()
-        .filter(|_| transforms || binding.has_joints())
-    {
+/// exists; every pose value is finite (known already when `finite`).
+fn check(
+    scene: &Scene,
+    binding: &Binding,
+    pose: &[f32],
+    transforms: bool,
+    finite: bool,
+) -> Result<()> {
+    let writes = if transforms || binding.has_joints() {
+        binding.writes()
+    } else {
+        &[]
+    };
+    for w in writes {
         let node = w.node();
         let gone = |source| AnimationError::TargetGone { node, source };
         match w {
@@ -221,6 +245,9 @@ fn check(scene: &Scene, binding: &Binding, pose: &[f32], transforms: bool) -> Re
         let node = binding.slots()[s].node;
         let gone = |source| AnimationError::TargetGone { node, source };
         scene.local(node).map(drop).map_err(gone)?;
+    }
+    if finite {
+        return Ok(());
     }
     // Branch-free over the buffer (it vectorises); the search only runs on failure.
     let bad = pose.iter().fold(false, |acc, v| acc | !v.is_finite());

@@ -230,20 +230,26 @@ impl DenseClip {
             for (p, row) in plan.iter_mut().zip(out) {
                 sample_row(channels, time, p, row);
             }
+            true
         });
         Ok(())
     }
 
     /// Writes `pose` (as [`Self::sample`] fills it) through `writer`, one
-    /// [`PoseWriter::set_range_par`] per run of consecutive dense indices (on rayon's pool
-    /// for long runs, bit for bit the serial writes). The writer must be
-    /// of [`Self::order_generation`] (rebind after a topology change); returns how many
-    /// rows were written.
+    /// [`PoseWriter::set_range_par_each`] per run of consecutive dense indices (on rayon's
+    /// pool for long runs, each row checked by the task that writes it: one pass over the
+    /// pose, bit for bit the serial writes). The writer must be of
+    /// [`Self::order_generation`] (rebind after a topology change); returns how many rows
+    /// were written.
     ///
     /// # Errors
     /// [`AnimationError::OutputLength`] for a pose of the wrong length (nothing written);
-    /// the writer's errors ([`SceneError::InvalidTransform`] for a value that is not
-    /// finite or not a unit rotation): the rows before it are written, as with `set_range`.
+    /// the writer's errors ([`SceneError::InvalidTransform`] for a row that is not finite
+    /// or not a unit rotation, naming the first such row's node): every other row is
+    /// written, and each refused row's node keeps its local. Rows that
+    /// [`Self::sample`] fills from the clip are never refused (the keys are finite,
+    /// rotations come out normalised) unless a translation or scale overflows `f32`
+    /// between two keys.
     pub fn write(&self, writer: &mut PoseWriter<'_>, pose: &[Row]) -> Result<usize> {
         if pose.len() != self.plan.len() {
             return Err(AnimationError::OutputLength {
@@ -251,12 +257,17 @@ impl DenseClip {
                 got: pose.len(),
             });
         }
-        let mut written = 0;
+        let (mut written, mut error) = (0, None);
         for &(first, a, b) in &self.runs {
             let rows = &pose[a..b];
-            written += writer.set_range_par(first, rows.len(), |k| rows[k])?;
+            match writer.set_range_par_each(first, rows.len(), |k| rows[k]) {
+                Ok(n) => written += n,
+                Err(e) => {
+                    error.get_or_insert(e);
+                }
+            }
         }
-        Ok(written)
+        error.map_or(Ok(written), |e| Err(e.into()))
     }
 }
 

@@ -62,21 +62,22 @@ pub(crate) fn task_limit(items: usize, threads: usize) -> usize {
 /// `start(i)` is where item `i`'s output starts in `out` (non-decreasing in `i`, the
 /// first item's at `0` or later); each range gets the part of `out` from its first
 /// item's start to the next range's first item's start (the last: to the end), and
-/// `out_base` is that part's position in `out`.
-pub(crate) fn for_each_range<I, O, S, F>(items: &mut [I], out: &mut [O], start: &S, f: &F)
+/// `out_base` is that part's position in `out`. Returns whether every call of `f`
+/// returned `true` (a check the ranges make of what they wrote, such as finiteness,
+/// folded into the same pass).
+pub(crate) fn for_each_range<I, O, S, F>(items: &mut [I], out: &mut [O], start: &S, f: &F) -> bool
 where
     I: Send,
     O: Send,
     S: Fn(usize) -> usize + Sync,
-    F: Fn(usize, &mut [I], &mut [O], usize) + Sync,
+    F: Fn(usize, &mut [I], &mut [O], usize) -> bool + Sync,
 {
     let n = items.len();
     let threads = rayon::current_num_threads();
     if n < PARALLEL_MIN_ITEMS || threads <= 1 {
-        f(0, items, out, 0);
-        return;
+        return f(0, items, out, 0);
     }
-    split(0, items, 0, out, task_limit(n, threads), start, f);
+    split(0, items, 0, out, task_limit(n, threads), start, f)
 }
 
 fn split<I, O, S, F>(
@@ -87,25 +88,26 @@ fn split<I, O, S, F>(
     limit: usize,
     start: &S,
     f: &F,
-) where
+) -> bool
+where
     I: Send,
     O: Send,
     S: Fn(usize) -> usize + Sync,
-    F: Fn(usize, &mut [I], &mut [O], usize) + Sync,
+    F: Fn(usize, &mut [I], &mut [O], usize) -> bool + Sync,
 {
     let n = items.len();
     if n <= limit {
-        f(first, items, out, base);
-        return;
+        return f(first, items, out, base);
     }
     let mid = n.div_ceil(2);
     let at = start(first + mid).clamp(base, base + out.len());
     let (il, ir) = items.split_at_mut(mid);
     let (ol, or) = out.split_at_mut(at - base);
-    rayon::join(
+    let (l, r) = rayon::join(
         || split(first, il, base, ol, limit, start, f),
         || split(first + mid, ir, at, or, limit, start, f),
     );
+    l & r
 }
 
 #[cfg(test)]
@@ -138,7 +140,8 @@ mod tests {
         // Item i writes i + 1 into its two output slots.
         let mut items: Vec<u32> = (0..n as u32).collect();
         let mut out = vec![0u32; 2 * n];
-        pool.install(|| {
+        // Every range reports whether it holds item 12 345: exactly one does.
+        let all = pool.install(|| {
             for_each_range(
                 &mut items,
                 &mut out,
@@ -150,9 +153,17 @@ mod tests {
                         out[o + 1] = *item + 1;
                         *item = u32::MAX;
                     }
+                    !(first..first + items.len()).contains(&12_345)
                 },
             )
         });
+        assert!(!all, "one range's false is the result");
+        assert!(pool.install(|| for_each_range(
+            &mut items,
+            &mut out,
+            &|i| 2 * i,
+            &|_, _, _, _| true
+        )));
         assert!(items.iter().all(|&i| i == u32::MAX));
         assert!(
             out.iter()

@@ -15,6 +15,19 @@
 //! slots and blends them, in layer order: bit for bit the serial blend), for up to
 //! eight layers of positive weight whose clips' channels follow the slot order (more
 //! layers, or a later clip with channels in another order, blend on the calling thread).
+//!
+//! **One pass over the pose.** Every sampler's keys are finite (checked when it is
+//! built) and every rotation it returns is unit (keys are normalised, LINEAR slerps unit
+//! keys, STEP returns a key, CUBICSPLINE normalises its result), so a sampled pose is
+//! finite with unit rotations by construction — unless a translation, scale or weight
+//! overflows `f32` between two keys (keys near ±3e38). The single-layer path checks
+//! finiteness as it samples, in the same task and while the values are in registers, so
+//! [`Player::apply`] makes no pass of its own over the pose; the scene's pose write then
+//! checks each value in the task that writes and propagates it
+//! ([`PoseWriter::set_range_par_each`](armature_scenegraph::PoseWriter::set_range_par_each)),
+//! and never refuses a finite pose. A pose that did overflow is refused by `apply` before
+//! anything is written, as before. A blended pose is checked by `apply` (a blend of large
+//! values with large weights can overflow).
 
 use armature_scenegraph::{NodeId, Scene};
 
@@ -152,6 +165,9 @@ pub struct Player {
     /// ranges of channels write disjoint ranges of the pose (what parallel sampling
     /// needs; true for the first clip of every player, whose channels made the slots).
     ordered: Vec<bool>,
+    /// Every value of `pose` is known to be finite (checked while sampling it), so that
+    /// `apply` skips its own check of the pose.
+    finite: bool,
 }
 
 impl Player {
@@ -166,6 +182,7 @@ impl Player {
             .collect();
         Ok(Player {
             ordered,
+            finite: false,
             pose: binding.rest().to_vec(),
             acc: Accumulator::default(),
             clips,
@@ -403,7 +420,12 @@ impl Player {
         let t = layer.time(clip.duration());
         let offsets = b.channel_offsets(layer.clip);
         let channels = clip.channels();
+        // Each range also checks that what it sampled is finite, in the same pass (the
+        // values are still in registers): then `apply` needs no pass of its own over the
+        // pose. Rest values are finite by construction (validated locals and joint
+        // positions, sanitised weights).
         let sample = |first: usize, cursors: &mut [Cursor], out: &mut [f32], base: usize| {
+            let mut bad = false;
             for (k, cursor) in cursors.iter_mut().enumerate() {
                 let (Some(ch), Some(&o)) = (channels.get(first + k), offsets.get(first + k)) else {
                     continue;
@@ -413,20 +435,24 @@ impl Player {
                 // Widths were matched when binding.
                 if let Some(out) = out.get_mut(o..o + sampler.width()) {
                     sampler.sample_bound(t, cursor, out);
+                    bad |= out.iter().fold(false, |acc, v| acc | !v.is_finite());
                 }
             }
+            !bad
         };
-        if self.ordered[layer.clip] {
+        self.finite = if self.ordered[layer.clip] {
             // Ranges of channels write disjoint ranges of the pose: on rayon's pool when
             // the clip is large (bit for bit the serial result, see `parallel`).
             let start = |i: usize| offsets[i] as usize;
-            for_each_range(&mut layer.cursors, &mut self.pose, &start, &sample);
+            for_each_range(&mut layer.cursors, &mut self.pose, &start, &sample)
         } else {
-            sample(0, &mut layer.cursors, &mut self.pose, 0);
-        }
+            sample(0, &mut layer.cursors, &mut self.pose, 0)
+        };
     }
 
     fn evaluate_blended(&mut self) {
+        // A blend of finite values can overflow: `apply` checks the pose.
+        self.finite = false;
         let b = &self.binding;
         let slots = b.slots();
         self.acc.size(slots.len(), b.value_len());
@@ -495,7 +521,7 @@ impl Player {
         if refresh_dense(scene, &mut self.binding) {
             self.rebinds += 1;
         }
-        self.last_write = Some(write_pose(scene, &self.binding, &self.pose)?);
+        self.last_write = Some(write_pose(scene, &self.binding, &self.pose, self.finite)?);
         Ok(())
     }
 
@@ -505,7 +531,7 @@ impl Player {
         if refresh_dense(scene, &mut self.binding) {
             self.rebinds += 1;
         }
-        check_pose(scene, &self.binding, &self.pose)
+        check_pose(scene, &self.binding, &self.pose, self.finite)
     }
 
     /// The second half of [`Player::apply`], after [`Player::check_apply`] passed.
