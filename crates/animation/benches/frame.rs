@@ -23,6 +23,11 @@
 //! * `blend`: a frame (`Player::update` + `Scene::update()`) of a player blending two
 //!   layers of the clip at weight ½ each, half a clip apart (twice the sampling, the
 //!   blend by ranges of slots);
+//! * `ideal_sample`: the ideal loop's sampling alone (binary search, lerp, the library's
+//!   slerp) over the flat arrays into a dense TRS buffer, and `ideal_sample_2t` the same
+//!   loop cut in halves on two threads: the machine's own ceiling for sampling on two
+//!   threads (no library code: if this flat loop does not reach 2×, neither can the
+//!   player, whose sampling reads more memory per channel);
 //! * `…_2t`: the same on a rayon pool of two threads (the others run on a pool of one).
 //!
 //! Measurement: every case through criterion, then **paired, interleaved rounds**: each
@@ -43,7 +48,37 @@ use criterion::{Criterion, criterion_group};
 use glam::{Affine3A, Mat3A};
 
 mod common;
-use common::{DT, NODES, Tracks, build_with, ideal, ideal_fast};
+use common::{DT, NODES, Tracks, build_with, ideal, ideal_fast, lerp3, segment};
+
+/// The ideal loop's sampling alone, into a dense TRS buffer (`tracks` and `out` the same
+/// length).
+#[inline(never)]
+fn ideal_sample(tracks: &[Tracks], t: f32, out: &mut [Row]) {
+    for (tr, row) in tracks.iter().zip(out) {
+        let (k, s) = segment(&tr.r_times, t);
+        let r = armature_animation::slerp::slerp(tr.r[k], tr.r[k + 1], s);
+        *row = (
+            lerp3(&tr.t_times, &tr.t, t),
+            r,
+            lerp3(&tr.s_times, &tr.s, t),
+        );
+    }
+}
+
+/// [`ideal_sample`] cut into halves down to `NODES / 8` rows, on rayon's pool.
+fn ideal_sample_split(tracks: &[Tracks], t: f32, out: &mut [Row]) {
+    if tracks.len() <= NODES / 8 {
+        ideal_sample(tracks, t, out);
+        return;
+    }
+    let mid = tracks.len() / 2;
+    let (tl, tr) = tracks.split_at(mid);
+    let (ol, or) = out.split_at_mut(mid);
+    rayon::join(
+        || ideal_sample_split(tl, t, ol),
+        || ideal_sample_split(tr, t, or),
+    );
+}
 
 /// The ideal kernel with normals over a dense TRS buffer.
 #[inline(never)]
@@ -78,9 +113,11 @@ enum Case {
     Evaluate2t,
     Blend,
     Blend2t,
+    IdealSample,
+    IdealSample2t,
 }
 
-const CASES: [(Case, &str); 14] = [
+const CASES: [(Case, &str); 16] = [
     (Case::Ideal, "ideal"),
     (Case::IdealFast, "ideal_fast_slerp"),
     (Case::IdealKernel, "ideal_kernel"),
@@ -95,6 +132,8 @@ const CASES: [(Case, &str); 14] = [
     (Case::Evaluate2t, "evaluate_2t"),
     (Case::Blend, "blend"),
     (Case::Blend2t, "blend_2t"),
+    (Case::IdealSample, "ideal_sample"),
+    (Case::IdealSample2t, "ideal_sample_2t"),
 ];
 
 struct State {
@@ -172,7 +211,12 @@ fn run(case: Case, st: &mut State) -> Duration {
     let t = st.t;
     let two = matches!(
         case,
-        Case::Frame2t | Case::DenseFrame2t | Case::BulkWrite2t | Case::Evaluate2t | Case::Blend2t
+        Case::Frame2t
+            | Case::DenseFrame2t
+            | Case::BulkWrite2t
+            | Case::Evaluate2t
+            | Case::Blend2t
+            | Case::IdealSample2t
     );
     let pool = if two { &st.two } else { &st.one };
     let State {
@@ -203,6 +247,11 @@ fn run(case: Case, st: &mut State) -> Duration {
         Case::IdealKernel => {
             let start = Instant::now();
             ideal_kernel(black_box(parent), black_box(fixed), world, normal);
+            start.elapsed()
+        }
+        Case::IdealSample | Case::IdealSample2t => {
+            let start = Instant::now();
+            ideal_sample_split(black_box(tracks), t, pose);
             start.elapsed()
         }
         Case::Frame | Case::Frame2t | Case::FrameEarly | Case::Blend | Case::Blend2t => {
@@ -308,6 +357,7 @@ fn paired(st: &mut State) {
         ("bulk_write_2t", "bulk_write"),
         ("evaluate_2t", "evaluate"),
         ("blend_2t", "blend"),
+        ("ideal_sample_2t", "ideal_sample"),
     ] {
         let k = |n: &str| CASES.iter().position(|c| c.1 == n).unwrap();
         let mut r: Vec<f64> = times[k(one)]
