@@ -381,10 +381,15 @@ impl PoseWriter<'_> {
             use std::sync::atomic::{AtomicUsize, Ordering};
             let (keys, tag) = (self.target.keys, self.tag);
             let refused = AtomicUsize::new(usize::MAX);
-            // `set`'s decision for one value, without its state: the fast check, else the
-            // full checks and their renormalisation.
+            // `set`'s decision for one value, without its state: the strict check (it
+            // implies `set`'s fast check and needs no composed matrix, which the task
+            // composes anyway), else the fast check, else the full checks and their
+            // renormalisation.
             let checked = |k: usize| {
                 let (t, r, s) = value(k);
+                if crate::trs::strict_valid(t, r, s) {
+                    return Some((t, r, s));
+                }
                 let local = Affine3A::from_scale_rotation_translation(s, r, t);
                 if fast_valid(r, &local) {
                     return Some((t, r, s));
