@@ -55,8 +55,9 @@ fn clip(ids: &[NodeId]) -> Clip {
 }
 
 /// On a pool of two threads, a large player's frame (parallel sampling, parallel blending
-/// by ranges of slots, the parallel pose write by ranges of dense nodes) allocates nothing
-/// in the steady state.
+/// by ranges of slots, the parallel pose write by ranges of dense nodes) and a dense
+/// clip's frame (sampling by rows, the one-pass write) allocate nothing in the steady
+/// state.
 #[test]
 fn a_parallel_frame_does_not_allocate() {
     let pool = rayon::ThreadPoolBuilder::new()
@@ -102,5 +103,22 @@ fn a_parallel_frame_does_not_allocate() {
             Some(armature_animation::WritePath::Dense)
         );
         assert_ne!(scene.local(ids[1]).unwrap(), Transform::IDENTITY);
+        // The dense path: parallel sampling by rows, the one-pass parallel write.
+        let mut dense = armature_animation::DenseClip::new(&scene, clip(&ids)).unwrap();
+        let mut pose = dense.rest_pose();
+        let mut dense_frames = |scene: &mut Scene| {
+            for f in 0..5 {
+                dense.sample(f as f32 * 0.1, &mut pose).unwrap();
+                let mut writer = scene.pose_writer(dense.order_generation()).unwrap();
+                assert_eq!(dense.write(&mut writer, &pose).unwrap(), ids.len());
+                drop(writer);
+                scene.update();
+            }
+        };
+        dense_frames(&mut scene);
+        let before = ALLOCATIONS.load(Ordering::Relaxed);
+        dense_frames(&mut scene);
+        let count = ALLOCATIONS.load(Ordering::Relaxed) - before;
+        assert_eq!(count, 0, "a parallel dense frame allocated {count} times");
     });
 }
