@@ -28,6 +28,9 @@
 //!   loop cut in halves on two threads: the machine's own ceiling for sampling on two
 //!   threads (no library code: if this flat loop does not reach 2×, neither can the
 //!   player, whose sampling reads more memory per channel);
+//! * `ideal_kernel_2t`: the ideal kernel on two threads (the root, then its child subtrees
+//!   cut in two halves, each a plain loop): the kernel's own ceiling on two threads,
+//!   beside `bulk_write_2t`;
 //! * `…_2t`: the same on a rayon pool of two threads (the others run on a pool of one).
 //!
 //! Measurement: every case through criterion, then **paired, interleaved rounds**: each
@@ -97,6 +100,54 @@ fn ideal_kernel(parent: &[u32], trs: &[Row], world: &mut [Affine3A], normal: &mu
     }
 }
 
+/// [`ideal_kernel`] of nodes `base..base + world.len()` (`world` and `normal` hold just
+/// those), whose parents are among them or the root (node 0, of world matrix `root`).
+#[inline(never)]
+fn ideal_kernel_part(
+    parent: &[u32],
+    trs: &[Row],
+    base: usize,
+    root: Affine3A,
+    world: &mut [Affine3A],
+    normal: &mut [Mat3A],
+) {
+    for k in 0..world.len() {
+        let i = base + k;
+        let (t, r, s) = trs[i];
+        let local = Affine3A::from_scale_rotation_translation(s, r, t);
+        let p = parent[i] as usize;
+        let w = if p < base {
+            root * local
+        } else {
+            world[p - base] * local
+        };
+        world[k] = w;
+        normal[k] = normal_matrix(w.matrix3).matrix;
+    }
+}
+
+/// [`ideal_kernel`] on two threads: the root, then its child subtrees cut at the child
+/// nearest the middle (`mid`), each half a plain loop (the ideal kernel's own ceiling on
+/// two threads, beside the pose write's).
+fn ideal_kernel_2t(
+    parent: &[u32],
+    trs: &[Row],
+    mid: usize,
+    world: &mut [Affine3A],
+    normal: &mut [Mat3A],
+) {
+    let (t, r, s) = trs[0];
+    let root = Affine3A::from_scale_rotation_translation(s, r, t);
+    world[0] = root;
+    normal[0] = normal_matrix(root.matrix3).matrix;
+    let (wl, wr) = world[1..].split_at_mut(mid - 1);
+    let (nl, nr) = normal[1..].split_at_mut(mid - 1);
+    rayon::join(
+        || ideal_kernel_part(parent, trs, 1, root, wl, nl),
+        || ideal_kernel_part(parent, trs, mid, root, wr, nr),
+    );
+}
+
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum Case {
     Ideal,
@@ -115,9 +166,10 @@ enum Case {
     Blend2t,
     IdealSample,
     IdealSample2t,
+    IdealKernel2t,
 }
 
-const CASES: [(Case, &str); 16] = [
+const CASES: [(Case, &str); 17] = [
     (Case::Ideal, "ideal"),
     (Case::IdealFast, "ideal_fast_slerp"),
     (Case::IdealKernel, "ideal_kernel"),
@@ -134,6 +186,7 @@ const CASES: [(Case, &str); 16] = [
     (Case::Blend2t, "blend_2t"),
     (Case::IdealSample, "ideal_sample"),
     (Case::IdealSample2t, "ideal_sample_2t"),
+    (Case::IdealKernel2t, "ideal_kernel_2t"),
 ];
 
 struct State {
@@ -153,6 +206,8 @@ struct State {
     pose: Vec<Row>,
     /// Sampled once, for the bulk write and the ideal kernel.
     fixed: Vec<Row>,
+    /// The root's child nearest the middle of the order (where `ideal_kernel_2t` cuts).
+    root_mid: usize,
 }
 
 fn setup() -> State {
@@ -187,6 +242,11 @@ fn setup() -> State {
     let mut fixed = dense.rest_pose();
     dense.sample(0.7, &mut fixed).unwrap();
     let pose = dense.rest_pose();
+    // Pre-order: the root's children start its subtrees; cut at the one nearest the middle.
+    let root_mid = (1..NODES)
+        .filter(|&i| parent[i] == 0)
+        .min_by_key(|&i| i.abs_diff(NODES / 2))
+        .unwrap();
     State {
         one: pool(1),
         two: pool(2),
@@ -203,6 +263,7 @@ fn setup() -> State {
         dense,
         pose,
         fixed,
+        root_mid,
     }
 }
 
@@ -217,6 +278,7 @@ fn run(case: Case, st: &mut State) -> Duration {
             | Case::Evaluate2t
             | Case::Blend2t
             | Case::IdealSample2t
+            | Case::IdealKernel2t
     );
     let pool = if two { &st.two } else { &st.one };
     let State {
@@ -231,6 +293,7 @@ fn run(case: Case, st: &mut State) -> Duration {
         dense,
         pose,
         fixed,
+        root_mid,
         ..
     } = st;
     pool.install(|| match case {
@@ -247,6 +310,12 @@ fn run(case: Case, st: &mut State) -> Duration {
         Case::IdealKernel => {
             let start = Instant::now();
             ideal_kernel(black_box(parent), black_box(fixed), world, normal);
+            start.elapsed()
+        }
+        Case::IdealKernel2t => {
+            let mid = *root_mid;
+            let start = Instant::now();
+            ideal_kernel_2t(black_box(parent), black_box(fixed), mid, world, normal);
             start.elapsed()
         }
         Case::IdealSample | Case::IdealSample2t => {
@@ -301,6 +370,20 @@ fn bench_frame(c: &mut Criterion) {
         });
     }
     g.finish();
+    // The two-thread ideal kernel computes the one-thread kernel's matrices.
+    let State {
+        two,
+        parent,
+        fixed,
+        world,
+        normal,
+        root_mid,
+        ..
+    } = &mut st;
+    ideal_kernel(parent, fixed, world, normal);
+    let expected = (world.clone(), normal.clone());
+    two.install(|| ideal_kernel_2t(parent, fixed, *root_mid, world, normal));
+    assert!(*world == expected.0 && *normal == expected.1);
     // The early player really is on the fast path.
     assert_eq!(
         st.early.last_write(),
@@ -327,7 +410,7 @@ fn paired(st: &mut State) {
         }
     }
     let base = |name: &str| match name {
-        "bulk_write" | "bulk_write_2t" => 2,
+        "bulk_write" | "bulk_write_2t" | "ideal_kernel_2t" => 2,
         _ => 0,
     };
     println!(
@@ -358,6 +441,7 @@ fn paired(st: &mut State) {
         ("evaluate_2t", "evaluate"),
         ("blend_2t", "blend"),
         ("ideal_sample_2t", "ideal_sample"),
+        ("ideal_kernel_2t", "ideal_kernel"),
     ] {
         let k = |n: &str| CASES.iter().position(|c| c.1 == n).unwrap();
         let mut r: Vec<f64> = times[k(one)]
