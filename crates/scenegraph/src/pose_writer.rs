@@ -414,15 +414,25 @@ impl PoseWriter<'_> {
                 };
             }
         }
-        let mut error = None;
-        for k in 0..len {
-            let (t, r, s) = value(k);
-            if let Err(e) = self.set(first + k, t, r, s) {
-                if matches!(e, SceneError::DenseIndexOutOfRange { .. }) {
+        // Serially: `set_range`'s tight loop, started again after each refused value (the
+        // last value it took is the one it refused).
+        let (mut error, mut from) = (None, 0);
+        while from < len {
+            let mut next = from;
+            let values = (from..len).map(|k| {
+                next = k + 1;
+                value(k)
+            });
+            match self.set_range(first + from, values) {
+                Ok(_) => break,
+                Err(e @ SceneError::DenseIndexOutOfRange { .. }) => {
                     return Err(error.unwrap_or(e));
                 }
-                error.get_or_insert(e);
+                Err(e) => {
+                    error.get_or_insert(e);
+                }
             }
+            from = next;
         }
         error.map_or(Ok(len), Err)
     }
