@@ -210,3 +210,60 @@ fn a_dense_write_with_bad_rows_writes_the_others() {
     }
     assert!(results[0] == results[1], "two threads differ from one");
 }
+
+/// A clip of LINEAR translations on every node, ordinary keys except for a few nodes whose
+/// keys are near ±3e38 (their interpolation overflows between the keys).
+fn far_clip(ids: &[NodeId], far: &[usize]) -> Clip {
+    let channels = ids
+        .iter()
+        .enumerate()
+        .map(|(i, &id)| {
+            let x = if far.contains(&i) {
+                3e38
+            } else {
+                1.0 + (i % 5) as f32
+            };
+            let keys = [Vec3::splat(-x), Vec3::new(x, 0.5, -x)];
+            let sampler = Sampler::vec3(Interpolation::Linear, vec![0.0, 0.8], &keys).unwrap();
+            Channel::new(id, Property::Translation, sampler).unwrap()
+        })
+        .collect();
+    Clip::new("far", channels).unwrap()
+}
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig::with_cases(6))]
+
+    /// With or without overflowing nodes, at any time: a frame on two threads gives what
+    /// it gives on one (the same error, or the same scene), and a refused frame leaves the
+    /// scene as it was.
+    #[test]
+    fn refusals_and_writes_are_the_same_on_one_and_two_threads(
+        far in proptest::collection::vec(0..N, 0..3),
+        dts in proptest::collection::vec(0.0f32..0.5, 3),
+    ) {
+        let (one, two) = (pool(1), pool(2));
+        let (mut a, ids_a) = tree(N);
+        let (mut b, ids_b) = tree(N);
+        let mut pa = Player::new(&a, vec![far_clip(&ids_a, &far)]).unwrap();
+        let mut pb = Player::new(&b, vec![far_clip(&ids_b, &far)]).unwrap();
+        pa.add_layer(0).unwrap();
+        pb.add_layer(0).unwrap();
+        for (f, &dt) in dts.iter().enumerate() {
+            let before = state(&b);
+            let ra = one.install(|| pa.update(&mut a, dt));
+            let rb = two.install(|| pb.update(&mut b, dt));
+            proptest::prop_assert_eq!(
+                format!("{:?}", ra.as_ref().err()),
+                format!("{:?}", rb.as_ref().err()),
+                "frame {}", f
+            );
+            a.update();
+            b.update();
+            if rb.is_err() {
+                proptest::prop_assert!(state(&b) == before, "frame {}: the scene changed", f);
+            }
+            proptest::prop_assert!(state(&a) == state(&b), "frame {}", f);
+        }
+    }
+}
