@@ -23,6 +23,14 @@
 //! * `blend`: a frame (`Player::update` + `Scene::update()`) of a player blending two
 //!   layers of the clip at weight ½ each, half a clip apart (twice the sampling, the
 //!   blend by ranges of slots);
+//! * `ideal_sample`: the ideal loop's sampling alone (binary search, lerp, the library's
+//!   slerp) over the flat arrays into a dense TRS buffer, and `ideal_sample_2t` the same
+//!   loop cut in halves on two threads: the machine's own ceiling for sampling on two
+//!   threads (no library code: if this flat loop does not reach 2×, neither can the
+//!   player, whose sampling reads more memory per channel);
+//! * `ideal_kernel_2t`: the ideal kernel on two threads (the root, then its child subtrees
+//!   cut in two halves, each a plain loop): the kernel's own ceiling on two threads,
+//!   beside `bulk_write_2t`;
 //! * `…_2t`: the same on a rayon pool of two threads (the others run on a pool of one).
 //!
 //! Measurement: every case through criterion, then **paired, interleaved rounds**: each
@@ -43,7 +51,37 @@ use criterion::{Criterion, criterion_group};
 use glam::{Affine3A, Mat3A};
 
 mod common;
-use common::{DT, NODES, Tracks, build_with, ideal, ideal_fast};
+use common::{DT, NODES, Tracks, build_with, ideal, ideal_fast, lerp3, segment};
+
+/// The ideal loop's sampling alone, into a dense TRS buffer (`tracks` and `out` the same
+/// length).
+#[inline(never)]
+fn ideal_sample(tracks: &[Tracks], t: f32, out: &mut [Row]) {
+    for (tr, row) in tracks.iter().zip(out) {
+        let (k, s) = segment(&tr.r_times, t);
+        let r = armature_animation::slerp::slerp(tr.r[k], tr.r[k + 1], s);
+        *row = (
+            lerp3(&tr.t_times, &tr.t, t),
+            r,
+            lerp3(&tr.s_times, &tr.s, t),
+        );
+    }
+}
+
+/// [`ideal_sample`] cut into halves down to `NODES / 8` rows, on rayon's pool.
+fn ideal_sample_split(tracks: &[Tracks], t: f32, out: &mut [Row]) {
+    if tracks.len() <= NODES / 8 {
+        ideal_sample(tracks, t, out);
+        return;
+    }
+    let mid = tracks.len() / 2;
+    let (tl, tr) = tracks.split_at(mid);
+    let (ol, or) = out.split_at_mut(mid);
+    rayon::join(
+        || ideal_sample_split(tl, t, ol),
+        || ideal_sample_split(tr, t, or),
+    );
+}
 
 /// The ideal kernel with normals over a dense TRS buffer.
 #[inline(never)]
@@ -62,6 +100,54 @@ fn ideal_kernel(parent: &[u32], trs: &[Row], world: &mut [Affine3A], normal: &mu
     }
 }
 
+/// [`ideal_kernel`] of nodes `base..base + world.len()` (`world` and `normal` hold just
+/// those), whose parents are among them or the root (node 0, of world matrix `root`).
+#[inline(never)]
+fn ideal_kernel_part(
+    parent: &[u32],
+    trs: &[Row],
+    base: usize,
+    root: Affine3A,
+    world: &mut [Affine3A],
+    normal: &mut [Mat3A],
+) {
+    for k in 0..world.len() {
+        let i = base + k;
+        let (t, r, s) = trs[i];
+        let local = Affine3A::from_scale_rotation_translation(s, r, t);
+        let p = parent[i] as usize;
+        let w = if p < base {
+            root * local
+        } else {
+            world[p - base] * local
+        };
+        world[k] = w;
+        normal[k] = normal_matrix(w.matrix3).matrix;
+    }
+}
+
+/// [`ideal_kernel`] on two threads: the root, then its child subtrees cut at the child
+/// nearest the middle (`mid`), each half a plain loop (the ideal kernel's own ceiling on
+/// two threads, beside the pose write's).
+fn ideal_kernel_2t(
+    parent: &[u32],
+    trs: &[Row],
+    mid: usize,
+    world: &mut [Affine3A],
+    normal: &mut [Mat3A],
+) {
+    let (t, r, s) = trs[0];
+    let root = Affine3A::from_scale_rotation_translation(s, r, t);
+    world[0] = root;
+    normal[0] = normal_matrix(root.matrix3).matrix;
+    let (wl, wr) = world[1..].split_at_mut(mid - 1);
+    let (nl, nr) = normal[1..].split_at_mut(mid - 1);
+    rayon::join(
+        || ideal_kernel_part(parent, trs, 1, root, wl, nl),
+        || ideal_kernel_part(parent, trs, mid, root, wr, nr),
+    );
+}
+
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 enum Case {
     Ideal,
@@ -78,9 +164,12 @@ enum Case {
     Evaluate2t,
     Blend,
     Blend2t,
+    IdealSample,
+    IdealSample2t,
+    IdealKernel2t,
 }
 
-const CASES: [(Case, &str); 14] = [
+const CASES: [(Case, &str); 17] = [
     (Case::Ideal, "ideal"),
     (Case::IdealFast, "ideal_fast_slerp"),
     (Case::IdealKernel, "ideal_kernel"),
@@ -95,6 +184,9 @@ const CASES: [(Case, &str); 14] = [
     (Case::Evaluate2t, "evaluate_2t"),
     (Case::Blend, "blend"),
     (Case::Blend2t, "blend_2t"),
+    (Case::IdealSample, "ideal_sample"),
+    (Case::IdealSample2t, "ideal_sample_2t"),
+    (Case::IdealKernel2t, "ideal_kernel_2t"),
 ];
 
 struct State {
@@ -114,6 +206,8 @@ struct State {
     pose: Vec<Row>,
     /// Sampled once, for the bulk write and the ideal kernel.
     fixed: Vec<Row>,
+    /// The root's child nearest the middle of the order (where `ideal_kernel_2t` cuts).
+    root_mid: usize,
 }
 
 fn setup() -> State {
@@ -148,6 +242,11 @@ fn setup() -> State {
     let mut fixed = dense.rest_pose();
     dense.sample(0.7, &mut fixed).unwrap();
     let pose = dense.rest_pose();
+    // Pre-order: the root's children start its subtrees; cut at the one nearest the middle.
+    let root_mid = (1..NODES)
+        .filter(|&i| parent[i] == 0)
+        .min_by_key(|&i| i.abs_diff(NODES / 2))
+        .unwrap();
     State {
         one: pool(1),
         two: pool(2),
@@ -164,6 +263,7 @@ fn setup() -> State {
         dense,
         pose,
         fixed,
+        root_mid,
     }
 }
 
@@ -172,7 +272,13 @@ fn run(case: Case, st: &mut State) -> Duration {
     let t = st.t;
     let two = matches!(
         case,
-        Case::Frame2t | Case::DenseFrame2t | Case::BulkWrite2t | Case::Evaluate2t | Case::Blend2t
+        Case::Frame2t
+            | Case::DenseFrame2t
+            | Case::BulkWrite2t
+            | Case::Evaluate2t
+            | Case::Blend2t
+            | Case::IdealSample2t
+            | Case::IdealKernel2t
     );
     let pool = if two { &st.two } else { &st.one };
     let State {
@@ -187,6 +293,7 @@ fn run(case: Case, st: &mut State) -> Duration {
         dense,
         pose,
         fixed,
+        root_mid,
         ..
     } = st;
     pool.install(|| match case {
@@ -203,6 +310,17 @@ fn run(case: Case, st: &mut State) -> Duration {
         Case::IdealKernel => {
             let start = Instant::now();
             ideal_kernel(black_box(parent), black_box(fixed), world, normal);
+            start.elapsed()
+        }
+        Case::IdealKernel2t => {
+            let mid = *root_mid;
+            let start = Instant::now();
+            ideal_kernel_2t(black_box(parent), black_box(fixed), mid, world, normal);
+            start.elapsed()
+        }
+        Case::IdealSample | Case::IdealSample2t => {
+            let start = Instant::now();
+            ideal_sample_split(black_box(tracks), t, pose);
             start.elapsed()
         }
         Case::Frame | Case::Frame2t | Case::FrameEarly | Case::Blend | Case::Blend2t => {
@@ -252,6 +370,20 @@ fn bench_frame(c: &mut Criterion) {
         });
     }
     g.finish();
+    // The two-thread ideal kernel computes the one-thread kernel's matrices.
+    let State {
+        two,
+        parent,
+        fixed,
+        world,
+        normal,
+        root_mid,
+        ..
+    } = &mut st;
+    ideal_kernel(parent, fixed, world, normal);
+    let expected = (world.clone(), normal.clone());
+    two.install(|| ideal_kernel_2t(parent, fixed, *root_mid, world, normal));
+    assert!(*world == expected.0 && *normal == expected.1);
     // The early player really is on the fast path.
     assert_eq!(
         st.early.last_write(),
@@ -278,7 +410,7 @@ fn paired(st: &mut State) {
         }
     }
     let base = |name: &str| match name {
-        "bulk_write" | "bulk_write_2t" => 2,
+        "bulk_write" | "bulk_write_2t" | "ideal_kernel_2t" => 2,
         _ => 0,
     };
     println!(
@@ -308,6 +440,8 @@ fn paired(st: &mut State) {
         ("bulk_write_2t", "bulk_write"),
         ("evaluate_2t", "evaluate"),
         ("blend_2t", "blend"),
+        ("ideal_sample_2t", "ideal_sample"),
+        ("ideal_kernel_2t", "ideal_kernel"),
     ] {
         let k = |n: &str| CASES.iter().position(|c| c.1 == n).unwrap();
         let mut r: Vec<f64> = times[k(one)]
