@@ -13,10 +13,10 @@
 //!   (for deformed meshes the box of the deformed vertices). They always contain the exact
 //!   box, cost eight points per node, and are what the renderer's shadow map encloses.
 //!
-//! Exact bounds cost no more than needed: a mesh asked for a second time (another node
-//! using it, or the same node again after it moved) gets its [`HullPoints`] computed once
-//! and kept in the scene, keyed by the mesh's asset revision (so an edited mesh is
-//! recomputed): the distinct referenced positions minus those strictly inside the convex
+//! Exact bounds cost no more than needed: a mesh asked for often
+//! ([`HULL_AFTER_REQUESTS`] times: other nodes using it, or the same node again after it
+//! moved) gets its [`HullPoints`] computed once and kept in the scene, keyed by the
+//! mesh's asset revision (so an edited mesh is recomputed): the distinct referenced positions minus those strictly inside the convex
 //! hull of their extreme points, which can never be extreme under an affine map. Every
 //! later box of that mesh transforms only those points.
 //!
@@ -128,13 +128,15 @@ impl HullPoints {
                 finite: false,
             };
         }
-        // Distinct positions (glTF repeats a position per normal or uv seam).
-        let bits = |p: &Vec3A| p.to_array().map(f32::to_bits);
-        points.sort_unstable_by_key(bits);
-        points.dedup_by_key(|p| bits(p));
+        // The interior filter first (it is linear), then distinct positions among the
+        // survivors (glTF repeats a position per normal or uv seam): sorting only what
+        // is left.
         if points.len() > SMALL {
             drop_interior(&mut points);
         }
+        let bits = |p: &Vec3A| p.to_array().map(f32::to_bits);
+        points.sort_unstable_by_key(bits);
+        points.dedup_by_key(|p| bits(p));
         HullPoints {
             points,
             finite: true,
@@ -202,7 +204,7 @@ fn drop_interior(points: &mut Vec<Vec3A>) {
     let margin = scale * 1e-5;
     // Tetrahedra (c, a, b, d) over the triangles of extreme points that support them all
     // (hull faces): as planes (unit outward normal, offset), four a tetrahedron.
-    let mut tets: Vec<[(Vec3A, f32); 4]> = Vec::new();
+    let mut tets: Vec<(f32, [(Vec3A, f32); 4])> = Vec::new();
     for i in 0..e.len() {
         for j in i + 1..e.len() {
             for k in j + 1..e.len() {
@@ -214,14 +216,16 @@ fn drop_interior(points: &mut Vec<Vec3A>) {
                 }
                 let n = n / len;
                 let off = n.dot(a);
-                let side: Vec<f32> = e.iter().map(|q| n.dot(*q) - off).collect();
-                let face = if side.iter().all(|&s| s <= tol) {
-                    true
-                } else {
-                    side.iter().all(|&s| s >= -tol)
-                };
+                let (mut below, mut above) = (true, true);
+                for q in &e {
+                    let side = n.dot(*q) - off;
+                    below &= side <= tol;
+                    above &= side >= -tol;
+                }
+                let face = below || above;
                 if face && let Some(t) = tetrahedron(c, a, b, d) {
-                    tets.push(t);
+                    // Six times the volume: the face's doubled area times the apex's height.
+                    tets.push((len * (n.dot(c) - off).abs(), t));
                 }
             }
         }
@@ -229,6 +233,9 @@ fn drop_interior(points: &mut Vec<Vec3A>) {
     if tets.is_empty() {
         return;
     }
+    // Largest first: most interior points are found inside one of the first few.
+    tets.sort_unstable_by(|a, b| b.0.total_cmp(&a.0));
+    let tets: Vec<[(Vec3A, f32); 4]> = tets.into_iter().map(|(_, t)| t).collect();
     points.retain(|p| {
         !tets
             .iter()
@@ -340,26 +347,40 @@ pub(crate) struct HullCache {
 
 #[derive(Debug)]
 enum Entry {
-    /// Asked for once at this revision: computed directly, no hull kept yet.
-    Seen(u64),
+    /// Asked for this many times at this revision, each answered by a direct pass; no
+    /// hull kept yet.
+    Seen(u64, u32),
     /// The hull points of this revision.
     Hull(u64, Arc<HullPoints>),
 }
 
+/// How many direct passes over a mesh's vertices answer its requests (per mesh revision)
+/// before its [`HullPoints`] are built and kept. Building them costs tens of direct passes
+/// (`cargo bench -p armature-loader --bench bounds`), so a mesh asked for a few times
+/// (a one-off `inspect`, a mesh drawn by two nodes) is cheapest without them; one asked
+/// for again and again (framing every frame, a Python loop, a mesh instanced many times)
+/// pays for them after this many requests, and every later box transforms only the
+/// hull points. Both paths give the same box to the bit.
+pub const HULL_AFTER_REQUESTS: u32 = 16;
+
 impl HullCache {
-    /// The hull points of `mesh` when it was asked for before at this revision, else
-    /// `None` (and the request is remembered, so the next one builds them).
+    /// The hull points of `mesh` once it has been asked for [`HULL_AFTER_REQUESTS`] times
+    /// at this revision, else `None` (and the request is counted).
     fn get(&self, scene: &Scene, id: MeshId, mesh: &Mesh) -> Option<Arc<HullPoints>> {
         let revision = scene.assets.meshes.revision(id)?;
         let mut map = self.entries.lock().unwrap_or_else(PoisonError::into_inner);
         if map.len() > 2 * scene.assets.meshes.len() + 16 {
             map.retain(|k, _| scene.assets.meshes.contains_key(*k));
         }
-        match map.get(&id) {
+        match map.get_mut(&id) {
             Some(Entry::Hull(r, h)) if *r == revision => return Some(h.clone()),
-            Some(Entry::Seen(r)) if *r == revision => {}
+            Some(Entry::Seen(r, n)) if *r == revision && *n + 1 >= HULL_AFTER_REQUESTS => {}
+            Some(Entry::Seen(r, n)) if *r == revision => {
+                *n += 1;
+                return None;
+            }
             _ => {
-                map.insert(id, Entry::Seen(revision));
+                map.insert(id, Entry::Seen(revision, 1));
                 return None;
             }
         }

@@ -70,7 +70,7 @@ fn transform() -> impl Strategy<Value = Transform> {
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(96))]
 
-    /// First call (direct), second call (hull points kept), and the f64 reference agree;
+    /// The direct passes, the hull points kept after them, and the f64 reference agree;
     /// the culling box contains the exact one; unreferenced vertices do not count.
     #[test]
     fn exact_bounds_are_every_referenced_vertex(
@@ -94,10 +94,12 @@ proptest! {
         let world = scene.world(node).unwrap();
         let r = reference(&prims, &world).unwrap();
         let first = scene.node_bounds(node).unwrap().unwrap();
-        let second = scene.node_bounds(node).unwrap().unwrap();
         close(first, r, 30.0);
-        // The hull points give the same box to the bit.
-        prop_assert_eq!(first, second);
+        // Direct passes until the hull points are built, then the hull points: the same
+        // box to the bit.
+        for _ in 1..=armature_scenegraph::bounds::HULL_AFTER_REQUESTS {
+            prop_assert_eq!(scene.node_bounds(node).unwrap().unwrap(), first);
+        }
         prop_assert_eq!(HullPoints::from_mesh(&mesh).transformed_bounds(&world), Some(first));
         let c = scene.node_culling_bounds(node).unwrap();
         prop_assert!(c.min.cmple(first.min + 1e-4).all() && c.max.cmpge(first.max - 1e-4).all());
