@@ -85,9 +85,23 @@ impl serde_json::ser::Formatter for ShortF32 {
         writer: &mut W,
         value: f64,
     ) -> std::io::Result<()> {
+        let narrow = value as f32;
+        if f64::from(narrow) == value && (value == 0.0 || FIXED_BOTH.contains(&value.abs())) {
+            // An f32 in the magnitudes both of zmij's layouts print in fixed notation
+            // (f32: decimal exponents -6..=12, f64: -5..=15; serde_json prints its f64s with
+            // zmij): the f32's shortest digits are those of the f64 nearest them (a
+            // decimal of at most 9 digits reads back through f64 unchanged), so printing
+            // the f32 is the text `shortest_f32` gives, without formatting it, parsing
+            // it back and formatting it again.
+            return writer.write_all(zmij::Buffer::new().format_finite(narrow).as_bytes());
+        }
         serde_json::ser::CompactFormatter.write_f64(writer, shortest_f32(value))
     }
 }
+
+/// The magnitudes printed straight from the `f32` (see `ShortF32::write_f64`), kept clear of
+/// both layouts' switches to exponent notation by a decade on each side.
+const FIXED_BOTH: std::ops::Range<f64> = 1e-4..1e12;
 
 #[cfg(test)]
 mod tests {
@@ -136,6 +150,20 @@ mod tests {
             let text = shortened(json!(x)).to_string();
             let back: f32 = text.parse().unwrap();
             prop_assert_eq!(back.to_bits(), x.to_bits(), "{}", text);
+        }
+
+        /// [`write`] prints what [`shortened`] gives for f32s of every magnitude, the
+        /// fast path's edges (1e-4, 1e12) and both exponent switches included.
+        #[test]
+        fn write_matches_shortened_across_magnitudes(exp in -45i32..39, mantissa in 1.0f64..10.0, neg in any::<bool>()) {
+            let x = (mantissa * 10f64.powi(exp)) as f32;
+            let x = if neg { -x } else { x };
+            prop_assume!(x.is_finite());
+            for y in [x, f32::from_bits(x.to_bits().wrapping_add(1)), f32::from_bits(x.to_bits().wrapping_sub(1))] {
+                let mut text = Vec::new();
+                write(&mut text, &json!(y)).unwrap();
+                prop_assert_eq!(String::from_utf8(text).unwrap(), shortened(json!(y)).to_string());
+            }
         }
 
         /// [`write`] prints exactly what [`shortened`] gives, for f32s, genuine f64s
