@@ -30,7 +30,7 @@
 use std::collections::HashMap;
 use std::ops::Range;
 
-use glam::{Mat3A, Mat4};
+use glam::{Affine3A, Mat3A, Mat4};
 
 use crate::asset_id::SkinId;
 use crate::{FrameChanges, FrameStamp, NodeId, Scene, SceneError};
@@ -141,6 +141,9 @@ struct PoseEntry {
     revision: u64,
     /// The dense index of each joint (`None`: fixed, or not a node of the frame).
     dense: Vec<Option<usize>>,
+    /// Per joint, what its inverse bind matrix is (for the affine product and the
+    /// handedness without a determinant per joint), as of `revision`.
+    bind: Vec<BindKind>,
     /// The joint matrices.
     matrices: Vec<Mat4>,
     handedness: Handedness,
@@ -230,6 +233,12 @@ impl SkinPoses {
             entry.changed = false;
             entry.pending = fresh || moved;
             entry.fresh = fresh;
+            if fresh {
+                entry.bind.clear();
+                entry
+                    .bind
+                    .extend((0..skin.joints.len()).map(|j| BindKind::of(&skin.inverse_bind(j))));
+            }
             if fresh || everything {
                 entry.revision = revision;
                 entry.dense.clear();
@@ -242,11 +251,10 @@ impl SkinPoses {
                 pending_joints += skin.joints.len();
             }
         }
-        let worlds = frame.world_matrices();
         let work = |entry: &mut PoseEntry| {
             if let (true, Some(skin)) = (entry.pending, skins.get(entry.id)) {
                 let before = entry.handedness;
-                recompute(entry, skin, worlds);
+                recompute(entry, skin, &frame);
                 entry.handedness_changed = entry.fresh || before != entry.handedness;
             }
         };
@@ -320,23 +328,107 @@ fn in_ranges(d: usize, ranges: &[Range<usize>]) -> bool {
     ranges.iter().any(|r| r.contains(&d))
 }
 
-fn recompute(entry: &mut PoseEntry, skin: &Skin, worlds: &[glam::Affine3A]) {
+/// What an inverse bind matrix is, for [`recompute`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum BindKind {
+    /// Affine (last row exactly `0 0 0 1`, finite), determinant of its 3×3 part > 0.
+    Keeps,
+    /// Affine, determinant < 0: it flips the joint's handedness.
+    Mirrors,
+    /// Affine, determinant 0: the joint matrix is flat (mirrors neither way).
+    Flat,
+    /// Not affine (or not finite): the joint matrix is a full `Mat4` product, its
+    /// handedness a determinant.
+    General,
+}
+
+impl BindKind {
+    fn of(m: &Mat4) -> BindKind {
+        let affine = m.row(3) == glam::Vec4::W && m.is_finite();
+        if !affine {
+            return BindKind::General;
+        }
+        let det = Mat3A::from_mat4(*m).determinant();
+        if det > 0.0 {
+            BindKind::Keeps
+        } else if det < 0.0 {
+            BindKind::Mirrors
+        } else {
+            BindKind::Flat
+        }
+    }
+}
+
+/// Recomputes `entry`'s joint matrices and handedness from the frame's world matrices.
+///
+/// A joint matrix whose inverse bind matrix is affine (glTF's are: a skin's inverse bind
+/// matrices are rigid or scaled transforms) is the product of two [`Affine3A`]s (36
+/// multiplies instead of the 64 of `Mat4 · Mat4`), bit for bit the `Mat4` product (the
+/// terms it leaves out are `± 0` times finite numbers; only the sign of a zero can
+/// differ, and `-0.0 == 0.0`). Its handedness is the world matrix's mirror flag, which
+/// propagation stored (the sign of the determinant of the world matrix, without a
+/// determinant per joint here), combined with the inverse bind matrix's (computed once per
+/// skin revision): `det(W · B) = det(W) · det(B)`. A joint whose world matrix propagation
+/// flags singular counts as not mirroring (its determinant is zero up to rounding, so its
+/// sign says nothing). Other joints (fixed joints, general inverse bind matrices) take the
+/// `Mat4` product and its determinant.
+fn recompute(entry: &mut PoseEntry, skin: &Skin, frame: &crate::PropagatedFrame<'_>) {
+    let worlds = frame.world_matrices();
+    // The stored flags are current exactly when the normals are (else a flag lookup
+    // would compute the whole normal matrix: a determinant is cheaper then).
+    let flags = frame.normal_matrices().is_some();
     entry.matrices.clear();
     entry.missing = 0;
+    let mut negative = 0usize;
     for (j, joint) in skin.joints.iter().enumerate() {
-        let world = match (joint, entry.dense[j]) {
-            (SkinJoint::Fixed(w), _) => *w,
-            (SkinJoint::Node(_), Some(d)) => {
-                worlds.get(d).map_or(Mat4::IDENTITY, |&w| Mat4::from(w))
+        let ibm = skin.inverse_bind(j);
+        let kind = entry.bind.get(j).copied().unwrap_or(BindKind::General);
+        let (world, dense) = match (joint, entry.dense[j]) {
+            (SkinJoint::Fixed(w), _) => {
+                let m = *w * ibm;
+                negative += usize::from(Mat3A::from_mat4(m).determinant() < 0.0);
+                entry.matrices.push(m);
+                continue;
             }
+            (SkinJoint::Node(_), Some(d)) => match worlds.get(d) {
+                Some(&w) => (w, Some(d)),
+                None => (Affine3A::IDENTITY, None),
+            },
             (SkinJoint::Node(_), None) => {
                 entry.missing += 1;
-                Mat4::IDENTITY
+                (Affine3A::IDENTITY, None)
             }
         };
-        entry.matrices.push(world * skin.inverse_bind(j));
+        let (m, mirrors) = match (kind, dense) {
+            (BindKind::General, _) => {
+                let m = Mat4::from(world) * ibm;
+                (m, Mat3A::from_mat4(m).determinant() < 0.0)
+            }
+            (kind, dense) => {
+                let m = Mat4::from(world * Affine3A::from_mat4(ibm));
+                let mirrors = match (dense, flags) {
+                    (Some(d), true) => {
+                        let world_mirrors = frame.is_mirrored(d);
+                        match kind {
+                            BindKind::Keeps => world_mirrors,
+                            BindKind::Mirrors => !world_mirrors && !frame.is_singular(d),
+                            _ => false,
+                        }
+                    }
+                    // No stored flag (the identity, or normals off): the determinant.
+                    _ => Mat3A::from_mat4(m).determinant() < 0.0,
+                };
+                (m, mirrors)
+            }
+        };
+        negative += usize::from(mirrors);
+        entry.matrices.push(m);
     }
-    entry.handedness = Handedness::of(&entry.matrices);
+    let n = entry.matrices.len();
+    entry.handedness = Handedness {
+        mirrored: negative * 2 > n,
+        mixed: negative != 0 && negative != n,
+    };
     entry.changed = true;
 }
 
@@ -479,6 +571,153 @@ mod tests {
                 one.matrices(id).unwrap(),
                 skin.joint_matrices(&scene).unwrap().as_slice()
             );
+        }
+    }
+
+    /// A skeleton in a mirroring parent: every joint's world matrix mirrors (propagation's
+    /// flag), and the joint matrices' handedness follows the flag combined with the
+    /// inverse bind matrices' own: a mirrored bind matrix on a mirrored skeleton keeps
+    /// handedness, one on a plain skeleton mirrors, a mix is mixed; each case agrees
+    /// with the determinants of the `Mat4` path.
+    #[test]
+    fn a_mirrored_skeletons_handedness_comes_from_the_flags() {
+        let mut scene = Scene::new();
+        let flip = Transform::from_scale(Vec3::new(-1.0, 1.0, 1.0));
+        let mirror = scene.spawn(None, flip).unwrap();
+        let plain = scene.spawn(None, Transform::IDENTITY).unwrap();
+        let bone = |scene: &mut Scene, parent| {
+            let local = Transform::from_trs(Vec3::Y, Quat::from_rotation_x(0.3), Vec3::ONE);
+            scene.spawn(Some(parent), local).unwrap()
+        };
+        let m1 = bone(&mut scene, mirror);
+        let m2 = bone(&mut scene, m1);
+        let p1 = bone(&mut scene, plain);
+        let p2 = bone(&mut scene, p1);
+        let ibm_flip =
+            Mat4::from_scale(Vec3::new(1.0, -1.0, 1.0)) * Mat4::from_translation(-Vec3::Y);
+        let ibm = Mat4::from_translation(-Vec3::Y);
+        let skins = &mut scene.assets.skins;
+        let mirrored = skins.insert(Skin::new(vec![m1, m2], Some(vec![ibm, ibm])));
+        let undone = skins.insert(Skin::new(vec![m1, m2], Some(vec![ibm_flip, ibm_flip])));
+        let flipped = skins.insert(Skin::new(vec![p1, p2], Some(vec![ibm_flip, ibm_flip])));
+        let mixed = skins.insert(Skin::new(vec![p1, m2, p2], Some(vec![ibm; 3])));
+        let plain_skin = skins.insert(Skin::new(vec![p1, p2], None));
+        scene.update();
+        let frame = scene.frame();
+        assert!(frame.is_mirrored(frame.index_of(m2).unwrap()));
+        assert!(!frame.is_mirrored(frame.index_of(p2).unwrap()));
+        let mut poses = SkinPoses::new();
+        poses.update(&scene);
+        let h = |mirrored, mixed| Handedness { mirrored, mixed };
+        for (skin, expected) in [
+            (mirrored, h(true, false)),
+            (undone, h(false, false)),
+            (flipped, h(true, false)),
+            (mixed, h(false, true)),
+            (plain_skin, h(false, false)),
+        ] {
+            assert_eq!(poses.handedness(skin), expected);
+            let old = scene.assets.skins[skin].joint_matrices(&scene).unwrap();
+            assert_eq!(Handedness::of(&old), expected);
+            assert_eq!(poses.matrices(skin).unwrap(), old.as_slice());
+        }
+        // With normals off there are no stored flags: the determinants decide, alike.
+        scene.set_compute_normals(false);
+        scene.set_local(p1, flip).unwrap();
+        scene.update();
+        poses.update(&scene);
+        assert_eq!(poses.handedness(flipped), h(false, false));
+        assert_eq!(poses.handedness(plain_skin), h(true, false));
+    }
+
+    /// A projective inverse bind matrix (not affine) takes the full `Mat4` product.
+    #[test]
+    fn a_general_inverse_bind_matrix_takes_the_mat4_product() {
+        let mut scene = Scene::new();
+        let a = scene
+            .spawn(None, Transform::from_translation(Vec3::X))
+            .unwrap();
+        let mut ibm = Mat4::from_scale(Vec3::new(1.0, 1.0, -1.0));
+        ibm.x_axis.w = 0.5;
+        let s = scene
+            .assets
+            .skins
+            .insert(Skin::new(vec![a], Some(vec![ibm])));
+        scene.update();
+        let mut poses = SkinPoses::new();
+        poses.update(&scene);
+        let expected = Mat4::from_translation(Vec3::X) * ibm;
+        assert_eq!(poses.matrices(s).unwrap(), &[expected]);
+        assert_eq!(poses.matrices(s).unwrap()[0].x_axis.w, 0.5);
+        assert!(poses.handedness(s).mirrored);
+    }
+
+    mod affine_product {
+        use super::*;
+        use proptest::prelude::*;
+
+        fn transform() -> impl Strategy<Value = (Vec3, Quat, Vec3)> {
+            let v = || -4.0f32..4.0;
+            let scale = || prop_oneof![0.25f32..3.0, -3.0f32..-0.25];
+            (
+                (v(), v(), v()),
+                (v(), v(), v(), 0.1f32..3.0),
+                (scale(), scale(), scale()),
+            )
+                .prop_map(|((x, y, z), (ax, ay, az, angle), (sx, sy, sz))| {
+                    let axis = Vec3::new(ax, ay, az).try_normalize().unwrap_or(Vec3::Z);
+                    (
+                        Vec3::new(x, y, z),
+                        Quat::from_axis_angle(axis, angle),
+                        Vec3::new(sx, sy, sz),
+                    )
+                })
+        }
+
+        proptest! {
+            #![proptest_config(ProptestConfig::with_cases(64))]
+            /// Random chains with mirroring scales and random affine inverse bind
+            /// matrices: `SkinPoses` (affine products, handedness from the flags) gives
+            /// the `Mat4` path's matrices (`Skin::joint_matrices`) bit for bit (as floats
+            /// compare) and its handedness, on pools of one and two threads.
+            #[test]
+            fn affine_joint_matrices_are_the_mat4_ones(
+                locals in proptest::collection::vec(transform(), 1..24),
+                binds in proptest::collection::vec(transform(), 24),
+                skins in 1usize..8,
+            ) {
+                let mut scene = Scene::new();
+                let mut ids: Vec<NodeId> = Vec::new();
+                for (k, &(t, r, s)) in locals.iter().enumerate() {
+                    let parent = (k > 0).then(|| ids[(k - 1) / 2]);
+                    ids.push(scene.spawn(parent, Transform::from_trs(t, r, s)).unwrap());
+                }
+                let mut skin_ids = Vec::new();
+                for k in 0..skins {
+                    // Different joint subsets and orders per skin.
+                    let joints: Vec<NodeId> =
+                        ids.iter().copied().skip(k % ids.len()).chain(ids.iter().copied().take(k)).collect();
+                    let ibm = binds
+                        .iter()
+                        .cycle()
+                        .skip(k)
+                        .take(joints.len())
+                        .map(|&(t, r, s)| Mat4::from_scale_rotation_translation(s, r, t))
+                        .collect();
+                    skin_ids.push(scene.assets.skins.insert(Skin::new(joints, Some(ibm))));
+                }
+                scene.update();
+                let pool = |n| rayon::ThreadPoolBuilder::new().num_threads(n).build().unwrap();
+                for threads in [1, 2] {
+                    let mut poses = SkinPoses::new();
+                    pool(threads).install(|| poses.update(&scene));
+                    for &id in &skin_ids {
+                        let old = scene.assets.skins[id].joint_matrices(&scene).unwrap();
+                        prop_assert_eq!(poses.matrices(id).unwrap(), old.as_slice());
+                        prop_assert_eq!(poses.handedness(id), Handedness::of(&old));
+                    }
+                }
+            }
         }
     }
 }
