@@ -1,5 +1,7 @@
 //! Clips: named sets of channels played together, one channel per animated property.
 
+use std::sync::Arc;
+
 use armature_scenegraph::NodeId;
 
 use crate::error::{AnimationError, Result};
@@ -112,7 +114,12 @@ impl Clip {
     /// # Errors
     /// [`AnimationError::DuplicateChannel`] when two channels animate the same property
     /// of the same node (glTF forbids it too: which one would win?).
-    pub fn new(name: impl Into<String>, channels: Vec<Channel>) -> Result<Clip> {
+    ///
+    /// The channels' keyframes are copied into one block of numbers for the whole clip,
+    /// channel after channel (each sampler's times, then its values), which the samplers
+    /// then share: sampling the clip reads one contiguous run of memory (see
+    /// [`Sampler`]'s storage).
+    pub fn new(name: impl Into<String>, mut channels: Vec<Channel>) -> Result<Clip> {
         let name = name.into();
         let mut seen: Vec<(NodeId, Property, usize)> = channels
             .iter()
@@ -136,6 +143,7 @@ impl Clip {
             .iter()
             .map(|c| c.sampler.end_time())
             .fold(0.0f32, f32::max);
+        pack(&mut channels);
         Ok(Clip {
             name,
             duration,
@@ -176,6 +184,23 @@ impl Clip {
     /// The channels.
     pub fn channels(&self) -> &[Channel] {
         &self.channels
+    }
+}
+
+/// Copies the keyframes of `channels` into one block, in channel order, and points each
+/// sampler at its part of it.
+fn pack(channels: &mut [Channel]) {
+    let total = channels.iter().map(|c| c.sampler.block_len()).sum();
+    let mut keys = Vec::with_capacity(total);
+    for c in channels.iter() {
+        keys.extend_from_slice(c.sampler.block());
+    }
+    let keys: Arc<[f32]> = keys.into();
+    let mut at = 0;
+    for c in channels.iter_mut() {
+        let len = c.sampler.block_len();
+        c.sampler = c.sampler.repacked(&keys, at);
+        at += len;
     }
 }
 
@@ -238,5 +263,71 @@ mod tests {
         assert!(clip.clone().with_duration(f32::INFINITY).is_err());
         let joint = Sampler::scalars(Interpolation::Linear, 2, vec![0.0], vec![0.0, 0.0]).unwrap();
         assert!(Channel::new(a, Property::JointPosition, joint).is_err());
+    }
+
+    /// A clip's samplers read their keys from one block, channel after channel, and
+    /// sample exactly as the samplers they were built from.
+    #[test]
+    fn a_clips_keys_are_one_block() {
+        use crate::Cursor;
+        let mut scene = Scene::new();
+        let a = scene.spawn(None, Transform::IDENTITY).unwrap();
+        let b = scene.spawn(None, Transform::IDENTITY).unwrap();
+        let t = Sampler::vec3(
+            Interpolation::CubicSpline,
+            vec![0.0, 2.0],
+            &[Vec3::X, Vec3::ZERO, Vec3::Y, Vec3::Z, Vec3::ONE, -Vec3::X],
+        )
+        .unwrap();
+        let r = Sampler::quat(
+            Interpolation::Linear,
+            vec![0.5, 1.0, 3.0],
+            &[
+                Quat::IDENTITY,
+                Quat::from_rotation_y(1.0),
+                Quat::from_rotation_x(2.0),
+            ],
+        )
+        .unwrap();
+        let w = Sampler::scalars(Interpolation::Step, 2, vec![0.25], vec![0.5, 0.75]).unwrap();
+        let alone = [t.clone(), r.clone(), w.clone()];
+        let clip = Clip::new(
+            "packed",
+            vec![
+                Channel::new(a, Property::Translation, t).unwrap(),
+                Channel::new(a, Property::Rotation, r).unwrap(),
+                Channel::new(b, Property::Weights, w).unwrap(),
+            ],
+        )
+        .unwrap();
+        let blocks: Vec<&[f32]> = clip
+            .channels()
+            .iter()
+            .map(|c| c.sampler().block())
+            .collect();
+        // One allocation: each block starts where the previous one ends.
+        for pair in blocks.windows(2) {
+            let end = pair[0].as_ptr_range().end;
+            assert_eq!(end, pair[1].as_ptr());
+        }
+        assert_eq!(
+            blocks.iter().map(|b| b.len()).sum::<usize>(),
+            2 + 18 + 3 + 12 + 1 + 2
+        );
+        for (c, s) in clip.channels().iter().zip(&alone) {
+            assert_eq!(c.sampler(), s);
+            assert_eq!(c.sampler().times(), s.times());
+            assert_eq!(c.sampler().values(), s.values());
+            let (mut c1, mut c2) = (Cursor::new(), Cursor::new());
+            for k in 0..40 {
+                let time = k as f32 * 0.1 - 0.5;
+                let (mut x, mut y) = (vec![0.0; s.width()], vec![0.0; s.width()]);
+                c.sampler().sample(time, &mut c1, &mut x).unwrap();
+                s.sample(time, &mut c2, &mut y).unwrap();
+                assert_eq!(x, y, "at {time}");
+                c.sampler().sample_bound(time, &mut c1, &mut x);
+                assert_eq!(x, y, "bound, at {time}");
+            }
+        }
     }
 }

@@ -39,6 +39,8 @@
 //! # Ok::<(), armature_animation::AnimationError>(())
 //! ```
 
+use std::sync::Arc;
+
 use glam::{Quat, Vec3};
 
 use crate::error::{AnimationError, Result};
@@ -131,12 +133,42 @@ enum Segment {
 }
 
 /// Keyframe times and values with an interpolation mode. See the [module docs](self).
-#[derive(Clone, Debug, PartialEq)]
+///
+/// Storage: the times and then the values, in one shared block of numbers (`keys`,
+/// from `start` on): a sampler built alone owns a block of its own (one heap block, not
+/// one for the times and one for the values), and [`Clip::new`](crate::Clip::new) packs
+/// the blocks of all its channels one after the other into one block for the clip, so
+/// that sampling a clip reads one contiguous run of memory, channel after channel, as a
+/// flat loop over inline arrays does. Cloning a sampler (or a clip) shares the block.
+#[derive(Clone)]
 pub struct Sampler {
     interpolation: Interpolation,
     kind: ValueKind,
-    times: Vec<f32>,
-    values: Vec<f32>,
+    keys: Arc<[f32]>,
+    /// Where this sampler's times start in `keys`; its values follow them.
+    start: usize,
+    /// How many keys (at least 1).
+    count: usize,
+}
+
+impl PartialEq for Sampler {
+    fn eq(&self, other: &Sampler) -> bool {
+        self.interpolation == other.interpolation
+            && self.kind == other.kind
+            && self.times() == other.times()
+            && self.values() == other.values()
+    }
+}
+
+impl std::fmt::Debug for Sampler {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Sampler")
+            .field("interpolation", &self.interpolation)
+            .field("kind", &self.kind)
+            .field("times", &self.times())
+            .field("values", &self.values())
+            .finish()
+    }
 }
 
 impl Sampler {
@@ -193,12 +225,50 @@ impl Sampler {
                 }
             }
         }
+        let count = times.len();
+        let mut keys = times;
+        keys.extend_from_slice(&values);
         Ok(Sampler {
             interpolation,
             kind,
-            times,
-            values,
+            keys: keys.into(),
+            start: 0,
+            count,
         })
+    }
+
+    /// How many numbers this sampler keeps in its block: the times and the values.
+    pub(crate) fn block_len(&self) -> usize {
+        self.count + self.values_len()
+    }
+
+    /// The sampler's times and values, as one run of numbers (what [`Sampler::repacked`]
+    /// copies).
+    pub(crate) fn block(&self) -> &[f32] {
+        &self.keys[self.start..self.start + self.block_len()]
+    }
+
+    /// The same sampler reading its times and values from `keys` at `start` (where the
+    /// caller copied [`Sampler::block`]).
+    pub(crate) fn repacked(&self, keys: &Arc<[f32]>, start: usize) -> Sampler {
+        debug_assert_eq!(&keys[start..start + self.block_len()], self.block());
+        Sampler {
+            interpolation: self.interpolation,
+            kind: self.kind,
+            keys: Arc::clone(keys),
+            start,
+            count: self.count,
+        }
+    }
+
+    /// How many numbers the values take (with tangents for `CubicSpline`).
+    fn values_len(&self) -> usize {
+        let per_key = if self.interpolation == Interpolation::CubicSpline {
+            3 * self.kind.width()
+        } else {
+            self.kind.width()
+        };
+        self.count * per_key
     }
 
     /// A translation or scale sampler.
@@ -239,34 +309,37 @@ impl Sampler {
     }
 
     /// The keyframe times, strictly increasing.
+    #[inline]
     pub fn times(&self) -> &[f32] {
-        &self.times
+        &self.keys[self.start..self.start + self.count]
     }
 
     /// All values, flat (with tangents for `CubicSpline`).
+    #[inline]
     pub fn values(&self) -> &[f32] {
-        &self.values
+        let at = self.start + self.count;
+        &self.keys[at..at + self.values_len()]
     }
 
     /// The number of keyframes (at least 1).
     pub fn key_count(&self) -> usize {
-        self.times.len()
+        self.count
     }
 
     /// The last keyframe time.
     pub fn end_time(&self) -> f32 {
-        self.times[self.times.len() - 1]
+        self.times()[self.count - 1]
     }
 
     /// The value of key `k` (without tangents), or `None` past the last key.
     pub fn key_value(&self, k: usize) -> Option<&[f32]> {
-        (k < self.times.len()).then(|| self.value(k))
+        (k < self.count).then(|| self.value(k))
     }
 
     /// The key whose segment `[t_k, t_{k+1})` contains `t`, by binary search: `None`
     /// before the first key, the last key at or after it.
     pub fn key_index(&self, t: f32) -> Option<usize> {
-        self.times.partition_point(|&x| x <= t).checked_sub(1)
+        self.times().partition_point(|&x| x <= t).checked_sub(1)
     }
 
     /// Samples at time `t` into `out` (exactly [`Self::width`] numbers). A NaN `t`
@@ -293,22 +366,22 @@ impl Sampler {
     pub(crate) fn sample_bound(&self, t: f32, cursor: &mut Cursor, out: &mut [f32]) {
         let seg = self.locate(t, cursor);
         if let (Interpolation::Linear, Segment::Between { k, s, .. }) = (self.interpolation, seg) {
+            // Linear values start right after the times.
+            let values = &self.keys[self.start + self.count..];
             match self.kind {
                 ValueKind::Vec3 => {
-                    if let (Some(ab), Some(out)) = (
-                        self.values.get(3 * k..3 * k + 6),
-                        out.first_chunk_mut::<3>(),
-                    ) {
+                    if let (Some(ab), Some(out)) =
+                        (values.get(3 * k..3 * k + 6), out.first_chunk_mut::<3>())
+                    {
                         let (a, b) = (Vec3::from_slice(&ab[..3]), Vec3::from_slice(&ab[3..]));
                         *out = (a + (b - a) * s).to_array();
                         return;
                     }
                 }
                 ValueKind::Quat => {
-                    if let (Some(ab), Some(out)) = (
-                        self.values.get(4 * k..4 * k + 8),
-                        out.first_chunk_mut::<4>(),
-                    ) {
+                    if let (Some(ab), Some(out)) =
+                        (values.get(4 * k..4 * k + 8), out.first_chunk_mut::<4>())
+                    {
                         let (a, b) = (Quat::from_slice(&ab[..4]), Quat::from_slice(&ab[4..]));
                         *out = slerp_unit(a, b, s).to_array();
                         return;
@@ -343,7 +416,7 @@ impl Sampler {
     /// Finds the segment of `t`, trying the cursor's segment, the next one and the first
     /// one (a looping clip that wrapped) before a binary search.
     fn locate(&self, t: f32, cursor: &mut Cursor) -> Segment {
-        let times = &self.times;
+        let times = self.times();
         let n = times.len();
         if n == 1 || t <= times[0] || t.is_nan() {
             return Segment::Key(0);
@@ -383,14 +456,14 @@ impl Sampler {
         } else {
             k * w
         };
-        &self.values[start..start + w]
+        &self.values()[start..start + w]
     }
 
     /// `CubicSpline` only: the in-tangent (`which = 0`) or out-tangent (`which = 2`).
     fn tangent(&self, k: usize, which: usize) -> &[f32] {
         let w = self.width();
         let start = (3 * k + which) * w;
-        &self.values[start..start + w]
+        &self.values()[start..start + w]
     }
 
     fn eval_into(&self, seg: Segment, out: &mut [f32]) {
