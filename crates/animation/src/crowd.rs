@@ -16,6 +16,15 @@
 //!    scene's pose writer streams from one player to the next: the writes and the
 //!    propagation of the whole crowd are one pass over the dense arrays, as for one
 //!    big player, and the following [`Scene::update`] has little or nothing left to do.
+//!    On a pool of several threads that pass runs in parallel: one
+//!    [`PoseWriter::set_sparse_par`](armature_scenegraph::PoseWriter::set_sparse_par)
+//!    over the dense span the characters cover, split by the scene's propagation plan
+//!    into tasks of many whole characters (a character's subtree is contiguous, so each
+//!    task writes its own disjoint dense range; the unanimated character roots between
+//!    the runs are recomputed from their locals). It is taken when every player writes
+//!    only transforms by dense index, the players' dense ranges do not interleave and
+//!    the span holds at least 16 384 nodes; the results, stored bits and errors are the
+//!    serial writes' (a proptest on pools of one and two threads).
 //!
 //! Why not one player with a layer per character: a player's layers blend into *one*
 //! pose over the union of their channels, so every character would pay for every other
@@ -49,7 +58,10 @@
 //! ```
 
 use armature_scenegraph::Scene;
+use glam::{Quat, Vec3};
 use rayon::prelude::*;
+
+use crate::bind::FIXED;
 
 use crate::error::{AnimationError, Result};
 use crate::parallel::{MIN_TASK_ITEMS, PARALLEL_MIN_ITEMS};
@@ -66,7 +78,24 @@ pub struct Crowd {
     /// Per player, whether its bulk path applies this frame (reused, no allocation).
     bulk: Vec<bool>,
     channels: usize,
+    /// The one-pass write's map from a dense index (from `span.0`) to the player and
+    /// dense write that sets it ([`NONE`]: not written), for `table_generation`.
+    table: Vec<(u32, u32)>,
+    /// The dense span `lo..hi` the players' writes cover, and whether the one-pass
+    /// write applies to this layout (no two players' ranges interleave).
+    span: (usize, usize),
+    one_pass: bool,
+    table_generation: Option<u64>,
+    /// The last successful [`Crowd::apply`] wrote in one parallel pass.
+    wrote_one_pass: bool,
 }
+
+/// No player writes this dense index.
+const NONE: u32 = u32::MAX;
+
+/// The one-pass parallel write is taken for spans of at least this many nodes (the
+/// scene's own threshold for propagating in parallel).
+const ONE_PASS_MIN: usize = 16 * 1024;
 
 impl Crowd {
     /// An empty crowd.
@@ -80,6 +109,7 @@ impl Crowd {
         self.players.push(player);
         self.bulk.push(false);
         self.generation = None;
+        self.table_generation = None;
         self.players.len() - 1
     }
 
@@ -99,6 +129,9 @@ impl Crowd {
     }
 
     /// One player, to change its layers, weights, speeds or crossfades.
+    ///
+    /// (A player's targets and dense indices are fixed when it is built and follow the
+    /// scene's order on their own, so handing it out does not disturb the crowd's write.)
     pub fn player_mut(&mut self, index: usize) -> Option<&mut Player> {
         self.players.get_mut(index)
     }
@@ -148,8 +181,11 @@ impl Crowd {
     /// target or a non-finite pose value changes nothing.
     pub fn apply(&mut self, scene: &mut Scene) -> Result<()> {
         let generation = scene.frame().order_generation();
+        let mut dense_only = true;
         for (p, bulk) in self.players.iter_mut().zip(&mut self.bulk) {
             *bulk = p.check_apply(scene)?;
+            let b = p.binding();
+            dense_only &= *bulk && !b.has_joints() && b.weight_slots().is_empty();
         }
         if self.generation != Some(generation) || self.order.len() != self.players.len() {
             self.order.clear();
@@ -159,9 +195,110 @@ impl Crowd {
                 .sort_by_key(|&i| players[i].first_dense().unwrap_or(u32::MAX));
             self.generation = Some(generation);
         }
+        if dense_only && rayon::current_num_threads() > 1 {
+            if self.table_generation != Some(generation) {
+                self.build_table();
+                self.table_generation = Some(generation);
+            }
+            if self.one_pass && self.span.1 - self.span.0 >= ONE_PASS_MIN {
+                self.write_one_pass(scene, generation)?;
+                self.wrote_one_pass = true;
+                return Ok(());
+            }
+        }
         for &i in &self.order {
             self.players[i].apply_checked(scene, self.bulk[i])?;
         }
+        self.wrote_one_pass = false;
+        Ok(())
+    }
+
+    /// Whether the last successful [`Crowd::apply`] wrote every player in one
+    /// [`PoseWriter::set_sparse_par`](armature_scenegraph::PoseWriter::set_sparse_par)
+    /// pass (see the [module docs](self)) rather than player by player (diagnostics, as
+    /// [`Player::last_write`]). The pass itself still writes serially when the scene's
+    /// writer finds it does not pay.
+    pub fn wrote_one_pass(&self) -> bool {
+        self.wrote_one_pass
+    }
+
+    /// Maps every dense index of the players' span to its player and dense write, in the
+    /// players' write order; `one_pass` is cleared when two players' ranges interleave
+    /// (then the serial writes' order is not the dense order).
+    fn build_table(&mut self) {
+        let mut lo = usize::MAX;
+        let mut hi = 0;
+        for p in &self.players {
+            if let (Some(a), Some(b)) = (
+                p.binding().dense_writes().first(),
+                p.binding().dense_writes().last(),
+            ) {
+                lo = lo.min(a.dense as usize);
+                hi = hi.max(b.dense as usize + 1);
+            }
+        }
+        self.table.clear();
+        self.one_pass = lo < hi;
+        if !self.one_pass {
+            self.span = (0, 0);
+            return;
+        }
+        self.span = (lo, hi);
+        self.table.resize(hi - lo, (NONE, NONE));
+        let mut end = lo;
+        for &i in &self.order {
+            let writes = self.players[i].binding().dense_writes();
+            let Some(first) = writes.first() else {
+                continue;
+            };
+            // Sorted by first dense index: the ranges interleave when one starts before
+            // the previous one ended.
+            self.one_pass &= first.dense as usize >= end;
+            for (w, write) in writes.iter().enumerate() {
+                self.table[write.dense as usize - lo] = (i as u32, w as u32);
+                end = end.max(write.dense as usize + 1);
+            }
+        }
+    }
+
+    /// Every player's transforms by dense index through one writer, in one
+    /// [`PoseWriter::set_sparse_par`](armature_scenegraph::PoseWriter::set_sparse_par)
+    /// over the players' span (the caller checked every player and built the table).
+    fn write_one_pass(&mut self, scene: &mut Scene, generation: u64) -> Result<()> {
+        let Some(mut writer) = scene.pose_writer(generation) else {
+            // Not reached: every player's bulk path applied, so the order is this one.
+            for &i in &self.order {
+                self.players[i].apply_checked(scene, self.bulk[i])?;
+            }
+            return Ok(());
+        };
+        let (players, table) = (&self.players, &self.table);
+        let value = |k: usize| {
+            let (p, w) = table[k];
+            if p == NONE {
+                return None;
+            }
+            let player = &players[p as usize];
+            let binding = player.binding();
+            let write = &binding.dense_writes()[w as usize];
+            let (pose, fixed) = (player.pose(), binding.fixed());
+            let numbers = |at: u32| -> &[f32] {
+                if at & FIXED == 0 {
+                    &pose[at as usize..]
+                } else {
+                    &fixed[(at & !FIXED) as usize..]
+                }
+            };
+            Some((
+                Vec3::from_slice(numbers(write.translation)),
+                Quat::from_slice(numbers(write.rotation)),
+                Vec3::from_slice(numbers(write.scale)),
+            ))
+        };
+        let (lo, hi) = self.span;
+        writer.set_sparse_par(lo, hi - lo, value)?;
+        drop(writer);
+        self.players.iter_mut().for_each(Player::wrote_dense);
         Ok(())
     }
 

@@ -620,5 +620,18 @@ fn check(value: f32, what: &'static str, requirement: &'static str, ok: bool) ->
     }
 }
 
+/// For [`Crowd`](crate::Crowd)'s one-pass parallel write of many players.
+impl Player {
+    /// The last evaluated pose, laid out as [`Binding::rest`].
+    pub(crate) fn pose(&self) -> &[f32] {
+        &self.pose
+    }
+
+    /// Records that a crowd wrote this player's pose by dense index.
+    pub(crate) fn wrote_dense(&mut self) {
+        self.last_write = Some(WritePath::Dense);
+    }
+}
+
 #[cfg(test)]
 mod tests;

@@ -461,3 +461,99 @@ impl Drop for PoseWriter<'_> {
         }
     }
 }
+
+/// Sparse writes of a dense range (a crowd), see [`PoseWriter::set_sparse_par`].
+impl PoseWriter<'_> {
+    /// Writes node `first + k` for each `k` in `0..len` where `value(k)` is
+    /// `Some((translation, rotation, scale))`, and leaves the others as they are: the same
+    /// writes, stored bits, results and errors as calling [`PoseWriter::set`] for each
+    /// `Some` value in increasing order, on rayon's pool when it pays (as
+    /// [`PoseWriter::set_range_par`]: the `parallel` feature, a pool of more than one
+    /// thread, a range of at least 16 384 nodes continuing the writer's run of streamed
+    /// nodes, and every value passing the strict check). Then the range is written and
+    /// propagated by the tasks of the scene's propagation plan, a node that is not
+    /// written recomputed from its own local, as the serial writer computes the gaps it
+    /// streams over. This writes poses that are kept apart but lie in dense order one
+    /// after the other (a crowd's characters: each a run of joints under an unwritten
+    /// root) in one parallel pass. `value` may be called more than once per index, from
+    /// several threads; it should be a plain read.
+    ///
+    /// Returns how many values were written.
+    ///
+    /// ```
+    /// use armature_scenegraph::{Scene, Transform};
+    /// use glam::{Quat, Vec3};
+    ///
+    /// let mut scene = Scene::new();
+    /// let root = scene.spawn(None, Transform::from_translation(Vec3::Z))?;
+    /// let arm = scene.spawn(Some(root), Transform::IDENTITY)?;
+    /// scene.update();
+    /// let arm_pose = (Vec3::X, Quat::IDENTITY, Vec3::ONE);
+    /// let mut writer = scene.pose_writer(scene.frame().order_generation()).unwrap();
+    /// // Dense order: root 0 (kept), arm 1 (written).
+    /// assert_eq!(writer.set_sparse_par(0, 2, |k| (k == 1).then_some(arm_pose))?, 1);
+    /// drop(writer);
+    /// scene.update();
+    /// assert_eq!(scene.world(arm)?.translation, glam::Vec3A::new(1.0, 0.0, 1.0));
+    /// # Ok::<(), armature_scenegraph::SceneError>(())
+    /// ```
+    ///
+    /// # Errors
+    /// As [`PoseWriter::set`], for the first value it refuses (the values before it are
+    /// written).
+    pub fn set_sparse_par<F>(&mut self, first: usize, len: usize, value: F) -> Result<usize>
+    where
+        F: Fn(usize) -> Option<(Vec3, Quat, Vec3)> + Sync,
+    {
+        #[cfg(feature = "parallel")]
+        {
+            // Unwritten nodes between the streamed run and `first` (a crowd's first
+            // root) join the range as nodes to keep: the serial writes would stream over
+            // that gap the same way.
+            let lead = (first + 1)
+                .checked_sub(self.run as usize)
+                .filter(|&lead| self.run != 0 && lead <= STREAM_GAP as usize)
+                .unwrap_or(0);
+            let value = |k: usize| if k < lead { None } else { value(k - lead) };
+            if self.parallel_fits(first - lead, len + lead)
+                && let Some(written) = count_strict(len + lead, &value)
+            {
+                let a = first + 1 - lead;
+                if self
+                    .target
+                    .stream_parallel_sparse(a, a + lead + len, &value)
+                {
+                    self.run = (a + lead + len) as u32;
+                    return Ok(written);
+                }
+            }
+        }
+        let mut written = 0;
+        for k in 0..len {
+            if let Some((t, r, s)) = value(k) {
+                self.set(first + k, t, r, s)?;
+                written += 1;
+            }
+        }
+        Ok(written)
+    }
+}
+
+/// How many of `value(0..len)` are `Some`, when every one of them passes
+/// [`strict_valid`](crate::trs::strict_valid) (`None` otherwise), checked on rayon's
+/// pool.
+#[cfg(feature = "parallel")]
+fn count_strict<F>(len: usize, value: &F) -> Option<usize>
+where
+    F: Fn(usize) -> Option<(Vec3, Quat, Vec3)> + Sync,
+{
+    use rayon::prelude::*;
+    (0..len)
+        .into_par_iter()
+        .with_min_len(crate::propagate::MIN_TASK_NODES)
+        .map(|k| match value(k) {
+            None => Some(0),
+            Some((t, r, s)) => crate::trs::strict_valid(t, r, s).then_some(1),
+        })
+        .try_reduce(|| 0, |x, y| Some(x + y))
+}

@@ -975,6 +975,90 @@ impl Scene {
     }
 }
 
+/// Sparse parallel streaming (a crowd's characters: written joints between unwritten
+/// character roots), for [`PoseWriter::set_sparse_par`](crate::PoseWriter::set_sparse_par).
+#[cfg(feature = "parallel")]
+impl WriteTarget<'_> {
+    /// [`WriteTarget::stream_parallel`] where `value(j - a)` is `None` for a node that is
+    /// not written: it is recomputed from its current local, as
+    /// [`WriteTarget::stream_unwritten`] does (bit for bit what the serial writer's gap
+    /// path and the pass compute). Every `Some` value must pass
+    /// [`strict_valid`](crate::trs::strict_valid). Returns `false` (nothing written) when
+    /// fewer than two tasks of the plan start in `a..b`.
+    pub(crate) fn stream_parallel_sparse<F>(&mut self, a: usize, b: usize, value: &F) -> bool
+    where
+        F: Fn(usize) -> Option<(Vec3, Quat, Vec3)> + Sync,
+    {
+        let tasks: &[Task] = self.tasks;
+        let first = tasks.partition_point(|t| (t.start as usize) < a);
+        let last = tasks.partition_point(|t| (t.start as usize) < b);
+        if last < first + 2 || b > self.keys.len() {
+            return false;
+        }
+        let tasks = &tasks[first..last];
+        let p0 = tasks[0].start as usize;
+        let serial = |target: &mut Self, j: usize| match value(j - a) {
+            Some(v) => target.stream_value(j, v),
+            None => target.stream_unwritten(j),
+        };
+        for j in a..p0 {
+            serial(self, j);
+        }
+        let spine: &[u32] = self.spine;
+        let s0 = spine.partition_point(|&i| (i as usize) < p0);
+        for &i in spine[s0..].iter().take_while(|&&i| (i as usize) < b) {
+            serial(self, i as usize);
+        }
+        let parent_world = &mut self.task_parent_world[first..last];
+        for (w, t) in parent_world.iter_mut().zip(tasks) {
+            *w = self.world[t.parent as usize];
+        }
+        let (parent, local, normals) = (self.parent, self.local, self.normals);
+        let out = Out {
+            world: &mut self.world[p0..b],
+            normal: &mut self.normal[p0..b],
+            flags: &mut self.flags[p0..b],
+            trs: &mut self.trs[p0..b],
+        };
+        split_tasks(tasks, parent_world, p0, out, &|task, pw, base, out| {
+            let (start, end) = (task.start as usize, (task.end as usize).min(b));
+            for (j, &p) in parent.iter().enumerate().take(end).skip(start) {
+                let p = p as usize;
+                let pwj = if p < start { pw } else { out.world[p - base] };
+                let k = j - base;
+                match value(j - a) {
+                    Some((t, r, s)) => {
+                        // `store_and_stream`'s arithmetic and stores.
+                        let trs = Trs::new(t, r, s);
+                        let w = pwj * trs.compose();
+                        out.trs[k] = trs;
+                        out.world[k] = w;
+                        if normals {
+                            let n = crate::math::normal_matrix(w.matrix3);
+                            out.normal[k] = n.matrix;
+                            out.flags[k] = flag_bits(&n) | FLAG_OWNED;
+                        } else {
+                            out.flags[k] |= FLAG_OWNED;
+                        }
+                    }
+                    None => {
+                        // `stream_unwritten`'s.
+                        let owned = out.flags[k] & FLAG_OWNED;
+                        let w = pwj * local_of(owned, &local[j], &out.trs[k]);
+                        out.world[k] = w;
+                        if normals {
+                            let (n, f) = normal_and_flags(&w);
+                            out.normal[k] = n;
+                            out.flags[k] = f | owned;
+                        }
+                    }
+                }
+            }
+        });
+        true
+    }
+}
+
 #[cfg(test)]
 mod dense_accessor_tests {
     use glam::{Quat, Vec3};

@@ -1,0 +1,193 @@
+//! A crowd's one-pass write ([`Crowd::apply`] on a pool of several threads: one
+//! `PoseWriter::set_sparse_par` over the characters' dense span, in tasks of whole
+//! characters) against the serial writes, player by player on a pool of one thread: the
+//! same locals, world and normal matrices, bit for bit, and the same errors.
+
+use armature_animation::{Channel, Clip, Crowd, Interpolation, Player, Property, Sampler};
+use armature_scenegraph::{NodeId, Scene, Transform};
+use glam::{Quat, Vec3};
+use proptest::prelude::*;
+
+/// A small deterministic generator (xorshift).
+struct Rng(u64);
+impl Rng {
+    fn f(&mut self) -> f32 {
+        self.0 ^= self.0 << 13;
+        self.0 ^= self.0 >> 7;
+        self.0 ^= self.0 << 17;
+        (self.0 >> 40) as f32 / (1u64 << 24) as f32
+    }
+    fn v(&mut self, lo: f32, hi: f32) -> Vec3 {
+        Vec3::new(self.f(), self.f(), self.f()) * (hi - lo) + Vec3::splat(lo)
+    }
+    fn q(&mut self) -> Quat {
+        let axis = self.v(-1.0, 1.0).try_normalize().unwrap_or(Vec3::Z);
+        Quat::from_axis_angle(axis, 6.0 * self.f() - 3.0)
+    }
+    fn times(&mut self, n: usize) -> Vec<f32> {
+        let mut t = vec![0.0];
+        for _ in 1..n {
+            let last = *t.last().unwrap();
+            t.push(last + 0.1 + self.f());
+        }
+        t
+    }
+}
+
+fn pool(threads: usize) -> rayon::ThreadPool {
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap()
+}
+
+/// `characters` characters: an unanimated root (some mirrored, some given as a matrix),
+/// then a ternary skeleton of 20–60 joints with rotation channels on every joint and
+/// translation and scale channels on some; every `bystander`-th character is followed by
+/// an unanimated root of its own. With [`Odd::Huge`], one character's translation keys
+/// are beyond the writer's strict check (finite, so the crowd's check passes): the
+/// parallel pass must then fall back to the serial writes; with [`Odd::Overflow`] they
+/// overflow when interpolated (the crowd's check refuses the frame).
+fn crowd(seed: u64, characters: usize, bystander: usize, odd: Odd) -> (Scene, Crowd, Vec<NodeId>) {
+    let mut rng = Rng(seed | 1);
+    let mut scene = Scene::new();
+    let mut clips = Vec::new();
+    let mut all = Vec::new();
+    let lin = Interpolation::Linear;
+    for c in 0..characters {
+        let place = rng.v(-50.0, 50.0);
+        let root_local = match c % 3 {
+            0 => Transform::from_translation(place),
+            1 => Transform::from_trs(place, rng.q(), Vec3::new(-1.0, 1.0, 1.0)),
+            _ => Transform::Matrix(glam::Affine3A::from_translation(place)),
+        };
+        let root = scene.spawn(None, root_local).unwrap();
+        all.push(root);
+        let joints = 20 + (rng.f() * 40.0) as usize;
+        let mut ids: Vec<NodeId> = Vec::new();
+        let mut channels = Vec::new();
+        for j in 0..joints {
+            let parent = if j == 0 { root } else { ids[(j - 1) / 3] };
+            let rest = Transform::from_trs(Vec3::Y * 0.1, rng.q(), Vec3::ONE);
+            let id = scene.spawn(Some(parent), rest).unwrap();
+            ids.push(id);
+            let k = 2 + (rng.f() * 6.0) as usize;
+            let r: Vec<Quat> = (0..k).map(|_| rng.q()).collect();
+            let rotation = Sampler::quat(lin, rng.times(k), &r).unwrap();
+            channels.push(Channel::new(id, Property::Rotation, rotation).unwrap());
+            if j % 4 == 1 {
+                let mut t: Vec<Vec3> = (0..k).map(|_| rng.v(-1.0, 1.0)).collect();
+                let mut times = rng.times(k);
+                if c == characters / 2 {
+                    match odd {
+                        Odd::None => {}
+                        Odd::Huge => t[k - 1] = Vec3::splat(3e30),
+                        Odd::Overflow => {
+                            t = vec![Vec3::splat(-3e38), Vec3::splat(3e38)];
+                            times = vec![0.0, 100.0];
+                        }
+                    }
+                }
+                let translation = Sampler::vec3(lin, times, &t).unwrap();
+                channels.push(Channel::new(id, Property::Translation, translation).unwrap());
+            }
+            if j % 5 == 2 {
+                let s: Vec<Vec3> = (0..k).map(|_| rng.v(0.5, 1.5)).collect();
+                let scale = Sampler::vec3(lin, rng.times(k), &s).unwrap();
+                channels.push(Channel::new(id, Property::Scale, scale).unwrap());
+            }
+        }
+        all.extend_from_slice(&ids);
+        clips.push(Clip::new(format!("c{c}"), channels).unwrap());
+        if c % bystander == 0 {
+            all.push(
+                scene
+                    .spawn(None, Transform::from_translation(place))
+                    .unwrap(),
+            );
+        }
+    }
+    scene.update();
+    let mut crowd = Crowd::new();
+    for (c, clip) in clips.into_iter().enumerate() {
+        let mut p = Player::new(&scene, vec![clip]).unwrap();
+        let layer = p.add_layer(0).unwrap();
+        p.set_speed(layer, 0.5 + (c % 4) as f32 * 0.25).unwrap();
+        crowd.push(p);
+    }
+    (scene, crowd, all)
+}
+
+#[derive(Clone, Copy, Debug)]
+enum Odd {
+    None,
+    Huge,
+    Overflow,
+}
+
+/// Everything a frame leaves in the scene, as bits: locals, world and normal matrices.
+fn state(scene: &Scene) -> Vec<u32> {
+    let frame = scene.frame();
+    let mut out = Vec::new();
+    for m in frame.world_matrices() {
+        out.extend(m.to_cols_array().map(f32::to_bits));
+    }
+    for m in frame.normal_matrices().unwrap() {
+        out.extend(m.to_cols_array().map(f32::to_bits));
+    }
+    for id in frame.ids() {
+        let (t, r, s) = scene.local(id).unwrap().to_trs();
+        out.extend(t.to_array().map(f32::to_bits));
+        out.extend(r.to_array().map(f32::to_bits));
+        out.extend(s.to_array().map(f32::to_bits));
+    }
+    out
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(4))]
+    #[test]
+    fn one_pass_writes_are_the_serial_writes_bit_for_bit(
+        seed in any::<u64>(),
+        bystander in 1usize..6,
+        huge in proptest::bool::weighted(0.25),
+        dts in proptest::collection::vec(0.01f32..0.8, 3),
+    ) {
+        // About 40 nodes a character: 450 characters are above the 16 384-node threshold.
+        let odd = if huge { Odd::Huge } else { Odd::None };
+        let (mut a, mut crowd_a, _) = crowd(seed, 450, bystander, odd);
+        let (mut b, mut crowd_b, _) = crowd(seed, 450, bystander, odd);
+        let (one, two) = (pool(1), pool(2));
+        for &dt in &dts {
+            let ra = two.install(|| crowd_a.update(&mut a, dt));
+            let rb = one.install(|| crowd_b.update(&mut b, dt));
+            prop_assert_eq!(format!("{ra:?}"), format!("{rb:?}"));
+            prop_assert!(crowd_a.wrote_one_pass() && !crowd_b.wrote_one_pass());
+            // Before the update too: what the writes streamed is the same.
+            prop_assert!(state(&a) == state(&b));
+            two.install(|| a.update());
+            one.install(|| b.update());
+            prop_assert!(state(&a) == state(&b));
+        }
+        prop_assert!(crowd_a
+            .players()
+            .iter()
+            .all(|p| p.last_write() == Some(armature_animation::WritePath::Dense)));
+    }
+}
+
+/// A pose value that overflows in one character rejects the whole frame on either path,
+/// with the same error, before anything is written.
+#[test]
+fn a_bad_value_is_refused_alike_on_both_paths() {
+    let (mut a, mut crowd_a, _) = crowd(7, 450, 3, Odd::Overflow);
+    let (mut b, mut crowd_b, _) = crowd(7, 450, 3, Odd::Overflow);
+    let before = state(&a);
+    let (one, two) = (pool(1), pool(2));
+    let ra = two.install(|| crowd_a.update(&mut a, 0.3)).unwrap_err();
+    let rb = one.install(|| crowd_b.update(&mut b, 0.3)).unwrap_err();
+    assert_eq!(format!("{ra:?}"), format!("{rb:?}"));
+    assert!(ra.to_string().contains("finite"), "{ra}");
+    assert_eq!(state(&a), before);
+    assert_eq!(state(&b), before);
+}
