@@ -12,7 +12,8 @@
 //! * `crowd`: `Crowd::update` (players sampled in parallel ranges, written in dense
 //!   order), `Scene::update()`, `SkinPoses::update`;
 //! * `crowd_sample`, `crowd_write`, `skin_poses`: the crowd frame's three parts alone
-//!   (`crowd_write` = `Crowd::apply` + `Scene::update()`);
+//!   (`crowd_write` = `Crowd::apply` + `Scene::update()`; on two threads `Crowd::apply`
+//!   writes every character in one parallel pass, `PoseWriter::set_sparse_par`);
 //! * `…_2t`: on a rayon pool of two threads (the others on a pool of one).
 //!
 //! Paired, interleaved rounds as in the `frame` bench. Run:
@@ -90,11 +91,12 @@ enum Case {
     CrowdSample,
     CrowdSample2t,
     CrowdWrite,
+    CrowdWrite2t,
     SkinPoses,
     SkinPoses2t,
 }
 
-const CASES: [(Case, &str); 10] = [
+const CASES: [(Case, &str); 11] = [
     (Case::Flat, "flat"),
     (Case::FlatFast, "flat_fast_slerp"),
     (Case::Players, "players"),
@@ -103,6 +105,7 @@ const CASES: [(Case, &str); 10] = [
     (Case::CrowdSample, "crowd_sample"),
     (Case::CrowdSample2t, "crowd_sample_2t"),
     (Case::CrowdWrite, "crowd_write"),
+    (Case::CrowdWrite2t, "crowd_write_2t"),
     (Case::SkinPoses, "skin_poses"),
     (Case::SkinPoses2t, "skin_poses_2t"),
 ];
@@ -218,7 +221,7 @@ fn run(case: Case, st: &mut State) -> Duration {
     let t = st.t;
     let two = matches!(
         case,
-        Case::Crowd2t | Case::CrowdSample2t | Case::SkinPoses2t
+        Case::Crowd2t | Case::CrowdSample2t | Case::CrowdWrite2t | Case::SkinPoses2t
     );
     let pool = if two { &st.two } else { &st.one };
     let State {
@@ -259,7 +262,7 @@ fn run(case: Case, st: &mut State) -> Duration {
             crowd.evaluate(DT).unwrap();
             start.elapsed()
         }
-        Case::CrowdWrite => {
+        Case::CrowdWrite | Case::CrowdWrite2t => {
             let start = Instant::now();
             crowd.apply(crowd_scene).unwrap();
             crowd_scene.update();
@@ -332,6 +335,7 @@ fn bench_crowd(c: &mut Criterion) {
     for (two, one) in [
         ("crowd_2t", "crowd"),
         ("crowd_sample_2t", "crowd_sample"),
+        ("crowd_write_2t", "crowd_write"),
         ("skin_poses_2t", "skin_poses"),
     ] {
         println!(
@@ -344,6 +348,16 @@ fn bench_crowd(c: &mut Criterion) {
         let s = work_split(CHARACTERS * JOINTS, threads);
         println!("  {threads:>2} threads: {} × {}", s.tasks, s.task_items);
     }
+    let plan = st.crowd_scene.parallel_plan();
+    println!(
+        "work split of the crowd's one-pass write and propagation (any thread count): {} serial spine nodes, {} tasks of {}–{} nodes ({} nodes; whole characters of {} nodes)",
+        plan.spine,
+        plan.tasks,
+        plan.smallest_task,
+        plan.largest_task,
+        plan.nodes,
+        JOINTS + 1
+    );
 }
 
 criterion_group!(benches, bench_crowd);

@@ -16,15 +16,16 @@
 //!    scene's pose writer streams from one player to the next: the writes and the
 //!    propagation of the whole crowd are one pass over the dense arrays, as for one
 //!    big player, and the following [`Scene::update`] has little or nothing left to do.
-//!    On a pool of several threads that pass runs in parallel: one
+//!    For a large crowd that pass is one
 //!    [`PoseWriter::set_sparse_par`](armature_scenegraph::PoseWriter::set_sparse_par)
 //!    over the dense span the characters cover, split by the scene's propagation plan
 //!    into tasks of many whole characters (a character's subtree is contiguous, so each
 //!    task writes its own disjoint dense range; the unanimated character roots between
-//!    the runs are recomputed from their locals). It is taken when every player writes
-//!    only transforms by dense index, the players' dense ranges do not interleave and
-//!    the span holds at least 16 384 nodes; the results, stored bits and errors are the
-//!    serial writes' (a proptest on pools of one and two threads).
+//!    the runs are recomputed from their locals), run on rayon's pool (in turn on a pool
+//!    of one thread). It is taken when every player writes only transforms by dense
+//!    index, the players' dense ranges do not interleave and the span holds at least
+//!    16 384 nodes; the results, stored bits and errors are those of the players' own
+//!    serial writes (a proptest on pools of one and two threads).
 //!
 //! Why not one player with a layer per character: a player's layers blend into *one*
 //! pose over the union of their channels, so every character would pay for every other
@@ -195,7 +196,7 @@ impl Crowd {
                 .sort_by_key(|&i| players[i].first_dense().unwrap_or(u32::MAX));
             self.generation = Some(generation);
         }
-        if dense_only && rayon::current_num_threads() > 1 {
+        if dense_only {
             if self.table_generation != Some(generation) {
                 self.build_table();
                 self.table_generation = Some(generation);

@@ -1,6 +1,6 @@
-//! A crowd's one-pass write ([`Crowd::apply`] on a pool of several threads: one
-//! `PoseWriter::set_sparse_par` over the characters' dense span, in tasks of whole
-//! characters) against the serial writes, player by player on a pool of one thread: the
+//! A crowd's one-pass write ([`Crowd::apply`]: one `PoseWriter::set_sparse_par` over the
+//! characters' dense span, in tasks of whole characters) on pools of two and one threads
+//! against the players' own serial writes, player by player on a pool of one thread: the
 //! same locals, world and normal matrices, bit for bit, and the same errors.
 
 use armature_animation::{Channel, Clip, Crowd, Interpolation, Player, Property, Sampler};
@@ -48,11 +48,10 @@ fn pool(threads: usize) -> rayon::ThreadPool {
 /// are beyond the writer's strict check (finite, so the crowd's check passes): the
 /// parallel pass must then fall back to the serial writes; with [`Odd::Overflow`] they
 /// overflow when interpolated (the crowd's check refuses the frame).
-fn crowd(seed: u64, characters: usize, bystander: usize, odd: Odd) -> (Scene, Crowd, Vec<NodeId>) {
+fn characters(seed: u64, characters: usize, bystander: usize, odd: Odd) -> (Scene, Vec<Player>) {
     let mut rng = Rng(seed | 1);
     let mut scene = Scene::new();
     let mut clips = Vec::new();
-    let mut all = Vec::new();
     let lin = Interpolation::Linear;
     for c in 0..characters {
         let place = rng.v(-50.0, 50.0);
@@ -62,7 +61,6 @@ fn crowd(seed: u64, characters: usize, bystander: usize, odd: Odd) -> (Scene, Cr
             _ => Transform::Matrix(glam::Affine3A::from_translation(place)),
         };
         let root = scene.spawn(None, root_local).unwrap();
-        all.push(root);
         let joints = 20 + (rng.f() * 40.0) as usize;
         let mut ids: Vec<NodeId> = Vec::new();
         let mut channels = Vec::new();
@@ -97,25 +95,31 @@ fn crowd(seed: u64, characters: usize, bystander: usize, odd: Odd) -> (Scene, Cr
                 channels.push(Channel::new(id, Property::Scale, scale).unwrap());
             }
         }
-        all.extend_from_slice(&ids);
         clips.push(Clip::new(format!("c{c}"), channels).unwrap());
         if c % bystander == 0 {
-            all.push(
-                scene
-                    .spawn(None, Transform::from_translation(place))
-                    .unwrap(),
-            );
+            scene
+                .spawn(None, Transform::from_translation(place))
+                .unwrap();
         }
     }
     scene.update();
-    let mut crowd = Crowd::new();
+    let mut players = Vec::new();
     for (c, clip) in clips.into_iter().enumerate() {
         let mut p = Player::new(&scene, vec![clip]).unwrap();
         let layer = p.add_layer(0).unwrap();
         p.set_speed(layer, 0.5 + (c % 4) as f32 * 0.25).unwrap();
+        players.push(p);
+    }
+    (scene, players)
+}
+
+fn crowd(players: Vec<Player>) -> Crowd {
+    let mut crowd = Crowd::new();
+    // Pushed in reverse: the crowd writes in dense order whatever the push order.
+    for p in players.into_iter().rev() {
         crowd.push(p);
     }
-    (scene, crowd, all)
+    crowd
 }
 
 #[derive(Clone, Copy, Debug)]
@@ -155,24 +159,37 @@ proptest! {
     ) {
         // About 40 nodes a character: 450 characters are above the 16 384-node threshold.
         let odd = if huge { Odd::Huge } else { Odd::None };
-        let (mut a, mut crowd_a, _) = crowd(seed, 450, bystander, odd);
-        let (mut b, mut crowd_b, _) = crowd(seed, 450, bystander, odd);
+        let (mut a, players_a) = characters(seed, 450, bystander, odd);
+        let (mut b, players_b) = characters(seed, 450, bystander, odd);
+        let (mut c, mut alone) = characters(seed, 450, bystander, odd);
+        let (mut crowd_a, mut crowd_b) = (crowd(players_a), crowd(players_b));
         let (one, two) = (pool(1), pool(2));
         for &dt in &dts {
-            let ra = two.install(|| crowd_a.update(&mut a, dt));
-            let rb = one.install(|| crowd_b.update(&mut b, dt));
-            prop_assert_eq!(format!("{ra:?}"), format!("{rb:?}"));
-            prop_assert!(crowd_a.wrote_one_pass() && !crowd_b.wrote_one_pass());
+            two.install(|| crowd_a.update(&mut a, dt)).unwrap();
+            one.install(|| crowd_b.update(&mut b, dt)).unwrap();
+            one.install(|| {
+                for p in &mut alone {
+                    p.update(&mut c, dt).unwrap();
+                }
+            });
+            prop_assert!(crowd_a.wrote_one_pass() && crowd_b.wrote_one_pass());
             // Before the update too: what the writes streamed is the same.
-            prop_assert!(state(&a) == state(&b));
+            let reference = state(&c);
+            prop_assert!(state(&a) == reference);
+            prop_assert!(state(&b) == reference);
             two.install(|| a.update());
             one.install(|| b.update());
-            prop_assert!(state(&a) == state(&b));
+            one.install(|| c.update());
+            let reference = state(&c);
+            prop_assert!(state(&a) == reference);
+            prop_assert!(state(&b) == reference);
         }
-        prop_assert!(crowd_a
-            .players()
-            .iter()
-            .all(|p| p.last_write() == Some(armature_animation::WritePath::Dense)));
+        for crowd in [&crowd_a, &crowd_b] {
+            prop_assert!(crowd
+                .players()
+                .iter()
+                .all(|p| p.last_write() == Some(armature_animation::WritePath::Dense)));
+        }
     }
 }
 
@@ -180,8 +197,9 @@ proptest! {
 /// with the same error, before anything is written.
 #[test]
 fn a_bad_value_is_refused_alike_on_both_paths() {
-    let (mut a, mut crowd_a, _) = crowd(7, 450, 3, Odd::Overflow);
-    let (mut b, mut crowd_b, _) = crowd(7, 450, 3, Odd::Overflow);
+    let (mut a, players_a) = characters(7, 450, 3, Odd::Overflow);
+    let (mut b, players_b) = characters(7, 450, 3, Odd::Overflow);
+    let (mut crowd_a, mut crowd_b) = (crowd(players_a), crowd(players_b));
     let before = state(&a);
     let (one, two) = (pool(1), pool(2));
     let ra = two.install(|| crowd_a.update(&mut a, 0.3)).unwrap_err();

@@ -76,7 +76,7 @@ fn a_crowd_frame_on_two_threads_does_not_allocate() {
             scene.assets.skins.insert(Skin::new(ids.clone(), None));
         }
         let mut poses = SkinPoses::new();
-        let mut frame = |crowd: &mut Crowd, scene: &mut Scene, poses: &mut SkinPoses| {
+        let frame = |crowd: &mut Crowd, scene: &mut Scene, poses: &mut SkinPoses| {
             crowd.update(scene, 1.0 / 60.0).unwrap();
             scene.update();
             poses.update(scene);

@@ -468,12 +468,12 @@ impl PoseWriter<'_> {
     /// `Some((translation, rotation, scale))`, and leaves the others as they are: the same
     /// writes, stored bits, results and errors as calling [`PoseWriter::set`] for each
     /// `Some` value in increasing order, on rayon's pool when it pays (as
-    /// [`PoseWriter::set_range_par`]: the `parallel` feature, a pool of more than one
-    /// thread, a range of at least 16 384 nodes continuing the writer's run of streamed
-    /// nodes, and every value passing the strict check). Then the range is written and
-    /// propagated by the tasks of the scene's propagation plan, a node that is not
-    /// written recomputed from its own local, as the serial writer computes the gaps it
-    /// streams over. This writes poses that are kept apart but lie in dense order one
+    /// [`PoseWriter::set_range_par`]: the `parallel` feature, a range of at least 16 384
+    /// nodes continuing the writer's run of streamed nodes, or starting a few unwritten
+    /// nodes after it, and every value passing the strict check; on a pool of one thread
+    /// too, where the tasks run in turn). Then the range is written and propagated by the
+    /// tasks of the scene's propagation plan, a node that is not written recomputed from
+    /// its own local, as the serial writer computes the gaps it streams over. This writes poses that are kept apart but lie in dense order one
     /// after the other (a crowd's characters: each a run of joints under an unwritten
     /// root) in one parallel pass. `value` may be called more than once per index, from
     /// several threads; it should be a plain read.
@@ -515,7 +515,7 @@ impl PoseWriter<'_> {
                 .filter(|&lead| self.run != 0 && lead <= STREAM_GAP as usize)
                 .unwrap_or(0);
             let value = |k: usize| if k < lead { None } else { value(k - lead) };
-            if self.parallel_fits(first - lead, len + lead)
+            if self.sparse_fits(first - lead, len + lead)
                 && let Some(written) = count_strict(len + lead, &value)
             {
                 let a = first + 1 - lead;
@@ -536,6 +536,21 @@ impl PoseWriter<'_> {
             }
         }
         Ok(written)
+    }
+}
+
+#[cfg(feature = "parallel")]
+impl PoseWriter<'_> {
+    /// Whether [`PoseWriter::set_sparse_par`] may write `first..first + len` by the
+    /// plan's tasks: [`PoseWriter::set_range_par`]'s conditions, on any pool. On a pool
+    /// of one thread the tasks run one after the other: the tasks' tight loop then beats
+    /// the writer's per-index path over the gaps between sparse runs (every write after
+    /// a gap takes the writer's out-of-line path).
+    fn sparse_fits(&self, first: usize, len: usize) -> bool {
+        len >= crate::propagate::PARALLEL_MIN_NODES
+            && first.checked_add(len).is_some_and(|end| end <= self.len())
+            && self.run != 0
+            && self.run as usize == first + 1
     }
 }
 
