@@ -22,7 +22,8 @@
 //!    into tasks of many whole characters (a character's subtree is contiguous, so each
 //!    task writes its own disjoint dense range; the unanimated character roots between
 //!    the runs are recomputed from their locals), run on rayon's pool (in turn on a pool
-//!    of one thread). It is taken when every player writes only transforms by dense
+//!    of one thread), reading the poses from a staging buffer in dense order that one
+//!    sequential pass gathers from the players' poses (40 bytes a node). It is taken when every player writes only transforms by dense
 //!    index, the players' dense ranges do not interleave and the span holds at least
 //!    16 384 nodes; the results, stored bits and errors are those of the players' own
 //!    serial writes (a proptest on pools of one and two threads).
@@ -79,9 +80,12 @@ pub struct Crowd {
     /// Per player, whether its bulk path applies this frame (reused, no allocation).
     bulk: Vec<bool>,
     channels: usize,
-    /// The one-pass write's map from a dense index (from `span.0`) to the player and
-    /// dense write that sets it ([`NONE`]: not written), for `table_generation`.
-    table: Vec<(u32, u32)>,
+    /// The one-pass write's staging buffer: per dense index from `span.0`, the
+    /// translation, rotation and scale a player writes there this frame (gathered from
+    /// the players' poses in one sequential pass: the parallel write then reads one
+    /// contiguous buffer), and whether some player writes it (for `table_generation`).
+    staging: Vec<[f32; 10]>,
+    written: Vec<bool>,
     /// The dense span `lo..hi` the players' writes cover, and whether the one-pass
     /// write applies to this layout (no two players' ranges interleave).
     span: (usize, usize),
@@ -90,9 +94,6 @@ pub struct Crowd {
     /// The last successful [`Crowd::apply`] wrote in one parallel pass.
     wrote_one_pass: bool,
 }
-
-/// No player writes this dense index.
-const NONE: u32 = u32::MAX;
 
 /// The one-pass parallel write is taken for spans of at least this many nodes (the
 /// scene's own threshold for propagating in parallel).
@@ -223,9 +224,9 @@ impl Crowd {
         self.wrote_one_pass
     }
 
-    /// Maps every dense index of the players' span to its player and dense write, in the
-    /// players' write order; `one_pass` is cleared when two players' ranges interleave
-    /// (then the serial writes' order is not the dense order).
+    /// Sizes the staging buffer to the players' span and marks the dense indices they
+    /// write; `one_pass` is cleared when two players' ranges interleave (then the serial
+    /// writes' order is not the dense order).
     fn build_table(&mut self) {
         let mut lo = usize::MAX;
         let mut hi = 0;
@@ -238,14 +239,16 @@ impl Crowd {
                 hi = hi.max(b.dense as usize + 1);
             }
         }
-        self.table.clear();
+        self.staging.clear();
+        self.written.clear();
         self.one_pass = lo < hi;
         if !self.one_pass {
             self.span = (0, 0);
             return;
         }
         self.span = (lo, hi);
-        self.table.resize(hi - lo, (NONE, NONE));
+        self.staging.resize(hi - lo, [0.0; 10]);
+        self.written.resize(hi - lo, false);
         let mut end = lo;
         for &i in &self.order {
             let writes = self.players[i].binding().dense_writes();
@@ -255,8 +258,8 @@ impl Crowd {
             // Sorted by first dense index: the ranges interleave when one starts before
             // the previous one ended.
             self.one_pass &= first.dense as usize >= end;
-            for (w, write) in writes.iter().enumerate() {
-                self.table[write.dense as usize - lo] = (i as u32, w as u32);
+            for write in writes {
+                self.written[write.dense as usize - lo] = true;
                 end = end.max(write.dense as usize + 1);
             }
         }
@@ -264,7 +267,8 @@ impl Crowd {
 
     /// Every player's transforms by dense index through one writer, in one
     /// [`PoseWriter::set_sparse_par`](armature_scenegraph::PoseWriter::set_sparse_par)
-    /// over the players' span (the caller checked every player and built the table).
+    /// over the players' span, read from the staging buffer the poses are gathered into
+    /// first (the caller checked every player and sized the buffer).
     fn write_one_pass(&mut self, scene: &mut Scene, generation: u64) -> Result<()> {
         let Some(mut writer) = scene.pose_writer(generation) else {
             // Not reached: every player's bulk path applied, so the order is this one.
@@ -273,15 +277,10 @@ impl Crowd {
             }
             return Ok(());
         };
-        let (players, table) = (&self.players, &self.table);
-        let value = |k: usize| {
-            let (p, w) = table[k];
-            if p == NONE {
-                return None;
-            }
-            let player = &players[p as usize];
+        let lo = self.span.0;
+        for &i in &self.order {
+            let player = &self.players[i];
             let binding = player.binding();
-            let write = &binding.dense_writes()[w as usize];
             let (pose, fixed) = (player.pose(), binding.fixed());
             let numbers = |at: u32| -> &[f32] {
                 if at & FIXED == 0 {
@@ -290,11 +289,23 @@ impl Crowd {
                     &fixed[(at & !FIXED) as usize..]
                 }
             };
-            Some((
-                Vec3::from_slice(numbers(write.translation)),
-                Quat::from_slice(numbers(write.rotation)),
-                Vec3::from_slice(numbers(write.scale)),
-            ))
+            for w in binding.dense_writes() {
+                let out = &mut self.staging[w.dense as usize - lo];
+                out[..3].copy_from_slice(&numbers(w.translation)[..3]);
+                out[3..7].copy_from_slice(&numbers(w.rotation)[..4]);
+                out[7..].copy_from_slice(&numbers(w.scale)[..3]);
+            }
+        }
+        let (staging, written) = (&self.staging, &self.written);
+        let value = |k: usize| {
+            written[k].then(|| {
+                let v = &staging[k];
+                (
+                    Vec3::new(v[0], v[1], v[2]),
+                    Quat::from_xyzw(v[3], v[4], v[5], v[6]),
+                    Vec3::new(v[7], v[8], v[9]),
+                )
+            })
         };
         let (lo, hi) = self.span;
         writer.set_sparse_par(lo, hi - lo, value)?;
