@@ -473,10 +473,15 @@ impl PoseWriter<'_> {
     /// nodes after it, and every value passing the strict check; on a pool of one thread
     /// too, where the tasks run in turn). Then the range is written and propagated by the
     /// tasks of the scene's propagation plan, a node that is not written recomputed from
-    /// its own local, as the serial writer computes the gaps it streams over. This writes poses that are kept apart but lie in dense order one
-    /// after the other (a crowd's characters: each a run of joints under an unwritten
-    /// root) in one parallel pass. `value` may be called more than once per index, from
-    /// several threads; it should be a plain read.
+    /// its own local, as the serial writer computes the gaps it streams over. This writes
+    /// poses that are kept apart but lie in dense order one after the other (a crowd's
+    /// characters: each a run of joints under an unwritten root) in one parallel pass.
+    /// Every node of the range is then streamed, written or not: until the next
+    /// [`Scene::update`] the frame already shows the new world matrices of all of them,
+    /// also past a run of more than 64 unwritten nodes or after the last written one,
+    /// which serial writes leave to the update (after it the scene is the same either
+    /// way). `value` may be called more than once per index, from several threads; it
+    /// should be a plain read.
     ///
     /// Returns how many values were written.
     ///
