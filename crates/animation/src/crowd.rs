@@ -22,8 +22,9 @@
 //!    into tasks of many whole characters (a character's subtree is contiguous, so each
 //!    task writes its own disjoint dense range; the unanimated character roots between
 //!    the runs are recomputed from their locals), run on rayon's pool (in turn on a pool
-//!    of one thread), reading the poses from a staging buffer in dense order that one
-//!    sequential pass gathers from the players' poses (40 bytes a node). It is taken when every player writes only transforms by dense
+//!    of one thread), reading the poses from a staging buffer in dense order that is
+//!    gathered from the players' poses first (40 bytes a node; by halves of the players
+//!    on the pool). It is taken when every player writes only transforms by dense
 //!    index, the players' dense ranges do not interleave and the span holds at least
 //!    16 384 nodes; the results, stored bits and errors are those of the players' own
 //!    serial writes (a proptest on pools of one and two threads).
@@ -278,24 +279,7 @@ impl Crowd {
             return Ok(());
         };
         let lo = self.span.0;
-        for &i in &self.order {
-            let player = &self.players[i];
-            let binding = player.binding();
-            let (pose, fixed) = (player.pose(), binding.fixed());
-            let numbers = |at: u32| -> &[f32] {
-                if at & FIXED == 0 {
-                    &pose[at as usize..]
-                } else {
-                    &fixed[(at & !FIXED) as usize..]
-                }
-            };
-            for w in binding.dense_writes() {
-                let out = &mut self.staging[w.dense as usize - lo];
-                out[..3].copy_from_slice(&numbers(w.translation)[..3]);
-                out[3..7].copy_from_slice(&numbers(w.rotation)[..4]);
-                out[7..].copy_from_slice(&numbers(w.scale)[..3]);
-            }
-        }
+        gather(&self.players, &self.order, &mut self.staging, lo);
         let (staging, written) = (&self.staging, &self.written);
         let value = |k: usize| {
             written[k].then(|| {
@@ -321,5 +305,48 @@ impl Crowd {
     pub fn update(&mut self, scene: &mut Scene, dt: f32) -> Result<()> {
         self.evaluate(dt)?;
         self.apply(scene)
+    }
+}
+
+/// Below this many players, [`gather`] copies on the calling thread.
+const GATHER_MIN_PLAYERS: usize = 128;
+
+/// Copies the transforms of the players `order` names (sorted by first dense index, their
+/// dense ranges not interleaved) into `staging`, which starts at dense index `base`: by
+/// halves of the players on rayon's pool for many players (each half writes only its own
+/// part of `staging`, split at the first dense index of the right half's first player).
+fn gather(players: &[Player], order: &[usize], staging: &mut [[f32; 10]], base: usize) {
+    if order.len() >= GATHER_MIN_PLAYERS && rayon::current_num_threads() > 1 {
+        let mid = order.len() / 2;
+        let first = players[order[mid]].binding().dense_writes().first();
+        let at = first
+            .map_or(staging.len(), |w| (w.dense as usize).saturating_sub(base))
+            .min(staging.len());
+        let (left, right) = staging.split_at_mut(at);
+        rayon::join(
+            || gather(players, &order[..mid], left, base),
+            || gather(players, &order[mid..], right, base + at),
+        );
+        return;
+    }
+    for &i in order {
+        let player = &players[i];
+        let binding = player.binding();
+        let (pose, fixed) = (player.pose(), binding.fixed());
+        let numbers = |at: u32| -> &[f32] {
+            if at & FIXED == 0 {
+                &pose[at as usize..]
+            } else {
+                &fixed[(at & !FIXED) as usize..]
+            }
+        };
+        for w in binding.dense_writes() {
+            let Some(out) = staging.get_mut((w.dense as usize).wrapping_sub(base)) else {
+                continue;
+            };
+            out[..3].copy_from_slice(&numbers(w.translation)[..3]);
+            out[3..7].copy_from_slice(&numbers(w.rotation)[..4]);
+            out[7..].copy_from_slice(&numbers(w.scale)[..3]);
+        }
     }
 }
