@@ -638,10 +638,7 @@ impl PoseWriter<'_> {
                 && let Some(written) = count_strict(len + lead, &value)
             {
                 let a = first + 1 - lead;
-                if self
-                    .target
-                    .stream_parallel_sparse(a, a + lead + len, &value)
-                {
+                if self.target.stream_parallel(a, a + lead + len, &value) {
                     self.run = (a + lead + len) as u32;
                     return Ok(written);
                 }
