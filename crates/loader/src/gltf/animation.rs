@@ -9,13 +9,13 @@
 //! animation (index and name) and the channel's index in the file:
 //! - a channel whose `target` has no `node` (glTF allows it: an extension may define the
 //!   target) is removed from the document when it is parsed
-//!   ([`document::parse`]), since the `gltf` crate cannot
+//!   (`document::parse`), since the `gltf` crate cannot
 //!   read it: *"channel 2 has no target node; ignored"*;
 //! - a channel whose target node is outside the loaded scene (the file has it, the
 //!   chosen scene does not reach it) is not in the clip, since the clip animates the
 //!   scene: *"channel 1 targets node 5, which is outside the loaded scene"*. Its
 //!   translation, rotation or scale is still kept when that node is a skin joint outside
-//!   the scene or one of its ancestors ([`UnloadedRig`](crate::skin::UnloadedRig)), so
+//!   the scene or one of its ancestors (`UnloadedRig`), so
 //!   that such a joint's world matrix can be evaluated at a time of the clip.
 //!
 //! A sampler that breaks the keyframe rules — times not finite or not strictly

@@ -5,7 +5,7 @@
 //!
 //! Such a texture usually has no `source` of its own (gltf-transform writes none: the
 //! extension is required and has no PNG fallback). A client that reads the extension must
-//! use the extension's `source`, so [`use_extension_sources`] makes it the texture's
+//! use the extension's `source`, so `use_extension_sources` makes it the texture's
 //! `source` before anything else reads the document; every later step (the material's
 //! texture, the summary's image of each texture, inspect) then sees the KTX 2 or WebP
 //! image, whose bytes the image decoder recognises by their media type and magic.
@@ -20,22 +20,20 @@ use crate::gltf::extensions;
 /// preference, when this build reads them ([`extensions::is_read`]).
 const TEXTURE_EXTENSIONS: &[&str] = &["KHR_texture_basisu", "EXT_texture_webp"];
 
-/// Removes the `gltf` crate's validation errors that do not apply to the compression
-/// extensions this build reads: a required extension it does not know itself
-/// ([`is_required_error`]), and an accessor with neither a buffer view nor sparse values
+/// Removes the `gltf` crate's validation error that does not apply to the compression
+/// extensions this build reads: an accessor with neither a buffer view nor sparse values
 /// when a Draco primitive decodes its data (glTF lets an accessor go without a buffer view;
-/// the `gltf` crate does not).
+/// the `gltf` crate does not). (Its errors for required extensions it does not know
+/// itself are dropped by the document's parse, which has already refused every required
+/// extension this build does not read, from the extensions table.)
 pub(crate) fn drop_inapplicable(
     root: &Root,
     errors: &mut Vec<(gltf::json::Path, gltf::json::validation::Error)>,
 ) {
     let decoded = decoded_accessors(root);
     errors.retain(|(path, error)| {
-        let path = path.as_str();
-        if is_required_error(path) {
-            return false;
-        }
         let accessor = path
+            .as_str()
             .strip_prefix("accessors[")
             .and_then(|rest| rest.strip_suffix("].bufferView"))
             .and_then(|i| i.parse::<usize>().ok());
@@ -77,16 +75,6 @@ fn decoded_accessors(root: &Root) -> std::collections::BTreeSet<usize> {
     out
 }
 
-/// `true` for the `gltf` crate's validation error that a required extension is not among
-/// its own (`extensionsRequired[i] = "NAME"`) when this build reads NAME
-/// ([`extensions::is_read`]), so the error does not apply.
-pub(crate) fn is_required_error(path: &str) -> bool {
-    path.strip_prefix("extensionsRequired[")
-        .and_then(|rest| rest.split_once("] = \""))
-        .and_then(|(_, name)| name.strip_suffix('"'))
-        .is_some_and(extensions::is_read)
-}
-
 /// Makes every texture with a texture extension this build reads show that extension's
 /// image (`extensions.NAME.source`). An extension `source` naming no image is an error.
 pub(crate) fn use_extension_sources(root: &mut Root) -> Result<()> {
@@ -121,30 +109,44 @@ pub(crate) fn use_extension_sources(root: &mut Root) -> Result<()> {
 mod tests {
     use super::*;
 
+    /// A document requiring `name` parses when this build reads the extension and is
+    /// refused, naming it, when it does not: the `gltf` crate's own "not supported" for a
+    /// required extension it does not know is dropped by the parse (no second check here).
+    fn parses_requiring(name: &str) -> std::result::Result<(), LoadError> {
+        let json = format!(
+            r#"{{"asset":{{"version":"2.0"}},"extensionsUsed":["{name}"],"extensionsRequired":["{name}"]}}"#
+        );
+        crate::gltf::document::parse(json.as_bytes(), &mut Vec::new()).map(|_| ())
+    }
+
     #[test]
     fn only_required_extensions_this_build_reads_are_let_through() {
-        let required =
-            |name: &str| is_required_error(&format!("extensionsRequired[3] = \"{name}\""));
         for (name, feature) in [
             ("KHR_draco_mesh_compression", cfg!(feature = "draco")),
             ("KHR_texture_basisu", cfg!(feature = "ktx2")),
             ("EXT_texture_webp", cfg!(feature = "webp")),
             ("EXT_meshopt_compression", cfg!(feature = "meshopt")),
+            ("KHR_mesh_quantization", true),
         ] {
-            assert_eq!(required(name), feature, "{name}");
+            assert_eq!(parses_requiring(name).is_ok(), feature, "{name}");
         }
         // Every extension the table reads, and only those.
         for e in extensions::EXTENSIONS {
+            let result = parses_requiring(e.name);
             assert_eq!(
-                required(e.name),
+                result.is_ok(),
                 e.support == extensions::Support::Read,
-                "{}",
+                "{}: {result:?}",
                 e.name
             );
         }
-        assert!(!required("KHR_materials_clearcoat"));
-        assert!(!required("EXT_made_up"));
-        assert!(!is_required_error("textures[0].source"));
-        assert!(!is_required_error("extensionsRequired[0]"));
+        for name in ["KHR_materials_clearcoat_made_up", "EXT_made_up"] {
+            match parses_requiring(name) {
+                Err(LoadError::UnsupportedExtension { extension, .. }) => {
+                    assert_eq!(extension, name)
+                }
+                other => panic!("{name}: {other:?}"),
+            }
+        }
     }
 }

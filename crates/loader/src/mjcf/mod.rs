@@ -45,7 +45,7 @@
 //! [`Joint`](armature_kinematics::Joint) component of the body's node and its other
 //! joints are [stacked](armature_kinematics::Joint::stacked) after it in document
 //! order, composing as MuJoCo composes them, each named by a
-//! [`JointId`](armature_kinematics::JointId) (node, index). So `--joints`, inspect's
+//! [`JointId`] (node, index). So `--joints`, inspect's
 //! joint list, the viewer's joint keys and Python's `set_joints` move every joint
 //! exactly as qpos does. [`MjcfModel::joint_position`] and [`MjcfModel::qpos`] are the
 //! one mapping between the two.

@@ -84,7 +84,7 @@ pub struct MjcfJoint {
     pub name: Option<String>,
     /// Its type.
     pub kind: JointType,
-    /// The index of its body in [`MjcfModel::bodies`].
+    /// The index of its body in [`MjcfModel::bodies`](super::MjcfModel::bodies).
     pub body: usize,
     /// Where its values start in qpos.
     pub qpos_adr: usize,
@@ -106,7 +106,7 @@ pub struct MjcfBody {
     pub name: String,
     /// The parent body's index (`None` for the world).
     pub parent: Option<usize>,
-    /// The joints of the body, as indices into [`MjcfModel::joints`] (consecutive, in
+    /// The joints of the body, as indices into [`MjcfModel::joints`](super::MjcfModel::joints) (consecutive, in
     /// document order).
     pub joints: std::ops::Range<usize>,
     pub(crate) pose: Pose,

@@ -167,8 +167,13 @@ fn encode(plan: &Plan, data: &[u8]) -> Result<Vec<u8>, WriteError> {
 }
 
 impl Export {
-    /// Rewrites the export with EXT_meshopt_compression (see the [module docs](self)).
-    /// A scene without buffer data is left as it is.
+    /// Rewrites the export with EXT_meshopt_compression (meshoptimizer 1.3's encoders,
+    /// vertex codec version 0, index codec version 1): every buffer view holding one
+    /// accessor's tightly packed elements is compressed (triangle-list indices with the
+    /// TRIANGLES codec, other indices with INDICES, everything else with ATTRIBUTES and no
+    /// filter, so the floats are kept exactly); the views then lie in a fallback buffer
+    /// without data, and the extension is used and required. A scene without buffer data
+    /// is left as it is.
     ///
     /// # Errors
     /// [`WriteError::Meshopt`] when meshoptimizer refuses data (it does not for what
