@@ -7,12 +7,15 @@
 //!   meshoptimizer's decoder, the filter), against `baseline_memcpy`, copying the same
 //!   number of output bytes. Throughput is output bytes per second, on one core.
 //! - `load_meshopt` against `load_uncompressed`: the whole Armature load of the two files,
-//!   paired turns (uncompressed, then compressed, each timed) for the ratio.
+//!   paired turns (uncompressed, then compressed, each timed) for the ratio: `paired` on
+//!   rayon's global pool (the views decode in parallel), `paired_1t` inside a one-thread
+//!   pool (the serial decode).
 //!
 //! `cargo bench -p armature-loader --bench meshopt`; after the runs it prints the table of
 //! BENCHMARKS.md ("glTF as it is shipped").
 
 use std::path::PathBuf;
+use std::sync::Mutex;
 use std::time::{Duration, Instant};
 
 use armature_loader::gltf::meshopt::{self, Compressed, Mode};
@@ -62,8 +65,35 @@ fn views<'a>(json: &Value, bin: &'a [u8], mode: Mode) -> Vec<(Compressed, &'a [u
     out
 }
 
-thread_local! {
-    static PAIRED: std::cell::RefCell<Vec<f64>> = const { std::cell::RefCell::new(Vec::new()) };
+/// The paired ratios: on the global pool, and inside a one-thread pool (whose turns run on
+/// that pool's thread).
+static PAIRED: Mutex<Vec<f64>> = Mutex::new(Vec::new());
+static PAIRED_1T: Mutex<Vec<f64>> = Mutex::new(Vec::new());
+
+/// Paired turns: the uncompressed load then the compressed one, each timed, the ratio of
+/// each turn pushed to `ratios`.
+fn paired_turns(
+    iters: u64,
+    uncompressed: &[u8],
+    compressed: &[u8],
+    opts: &LoadOptions,
+    ratios: &Mutex<Vec<f64>>,
+) -> Duration {
+    (0..iters)
+        .map(|_| {
+            let t = Instant::now();
+            std::hint::black_box(load_bytes(uncompressed, opts).unwrap());
+            let plain = t.elapsed();
+            let t = Instant::now();
+            std::hint::black_box(load_bytes(compressed, opts).unwrap());
+            let packed = t.elapsed();
+            ratios
+                .lock()
+                .unwrap()
+                .push(packed.as_secs_f64() / plain.as_secs_f64());
+            plain + packed
+        })
+        .sum()
 }
 
 fn bench(c: &mut Criterion) {
@@ -128,22 +158,15 @@ fn bench(c: &mut Criterion) {
         b.iter(|| load_bytes(std::hint::black_box(&compressed), &opts).unwrap())
     });
     g.bench_function("paired", |b| {
+        b.iter_custom(|iters| paired_turns(iters, &uncompressed, &compressed, &opts, &PAIRED))
+    });
+    let one = rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build()
+        .unwrap();
+    g.bench_function("paired_1t", |b| {
         b.iter_custom(|iters| {
-            (0..iters)
-                .map(|_| {
-                    let t = Instant::now();
-                    std::hint::black_box(load_bytes(&uncompressed, &opts).unwrap());
-                    let plain = t.elapsed();
-                    let t = Instant::now();
-                    std::hint::black_box(load_bytes(&compressed, &opts).unwrap());
-                    let packed = t.elapsed();
-                    PAIRED.with(|p| {
-                        p.borrow_mut()
-                            .push(packed.as_secs_f64() / plain.as_secs_f64())
-                    });
-                    plain + packed
-                })
-                .sum()
+            one.install(|| paired_turns(iters, &uncompressed, &compressed, &opts, &PAIRED_1T))
         })
     });
     g.finish();
@@ -213,19 +236,27 @@ fn main() {
             b / a
         );
     }
-    PAIRED.with(|p| {
-        let mut r = p.borrow_mut();
-        if r.is_empty() {
-            return;
+    for (ratios, pool) in [
+        (
+            &PAIRED,
+            format!("rayon's pool, {} threads", rayon::current_num_threads()),
+        ),
+        (&PAIRED_1T, "one thread".to_owned()),
+    ] {
+        {
+            let mut r = ratios.lock().unwrap();
+            if r.is_empty() {
+                continue;
+            }
+            r.sort_by(f64::total_cmp);
+            let at = |q: f64| r[((r.len() - 1) as f64 * q).round() as usize];
+            println!(
+                "paired turns ({pool}), meshopt / uncompressed: median {:.3}× [{:.3}, {:.3}] ({} turns)",
+                at(0.5),
+                at(0.25),
+                at(0.75),
+                r.len()
+            );
         }
-        r.sort_by(f64::total_cmp);
-        let at = |q: f64| r[((r.len() - 1) as f64 * q).round() as usize];
-        println!(
-            "paired turns, meshopt / uncompressed: median {:.3}× [{:.3}, {:.3}] ({} turns)",
-            at(0.5),
-            at(0.25),
-            at(0.75),
-            r.len()
-        );
-    });
+    }
 }

@@ -376,9 +376,12 @@ pub struct Buffers<'a> {
     data: Vec<Cow<'a, [u8]>>,
     /// Which buffers are meshopt fallbacks (no data to read).
     fallback: Vec<bool>,
-    /// EXT_meshopt_compression views by view index, decoded (4-byte words, the view's
-    /// `byteLength` of them in bytes).
-    decoded: std::collections::HashMap<usize, Vec<u32>>,
+    /// EXT_meshopt_compression views by view index, decoded: the views' words (4-byte
+    /// aligned for the filters), one after another in one allocation, ...
+    decoded: Vec<u32>,
+    /// ... and, by view index, where each decoded view's words start in it and its
+    /// `byteLength` (`None` for a view that is not decoded; empty without any).
+    decoded_at: Vec<Option<(usize, usize)>>,
 }
 
 impl<'a> Buffers<'a> {
@@ -466,7 +469,8 @@ impl<'a> Buffers<'a> {
         let mut buffers = Buffers {
             data,
             fallback,
-            decoded: std::collections::HashMap::new(),
+            decoded: Vec::new(),
+            decoded_at: Vec::new(),
         };
         buffers.decode_meshopt(doc, resolver)?;
         Ok(buffers)
@@ -476,74 +480,110 @@ impl<'a> Buffers<'a> {
     /// charged to the budget before it is allocated. (Without the `meshopt` feature the
     /// views are read from their buffer, which then must hold real data: a fallback
     /// buffer without any refuses them in [`Buffers::view`].)
+    ///
+    /// The checks run first, view by view in document order, up to the first that fails;
+    /// then the views before it are decoded straight into one allocation (no zeroing, no
+    /// copy), in parallel on rayon's current pool when there is enough to decode, and the
+    /// first decoding error in view order is returned before the check error: the serial
+    /// result either way (`meshopt::decode_all`).
     fn decode_meshopt(&mut self, doc: &Document, resolver: &Resolver<'_>) -> Result<()> {
+        let mut jobs = Vec::new();
+        let mut check_failed = None;
         for view in doc.views() {
-            let Some(c) = meshopt::parse(&view, self.data.len())? else {
-                continue;
-            };
-            let i = view.index();
-            let decoded = c.decoded_len();
-            if decoded != view.length() as u64 {
-                return Err(LoadError::Meshopt {
-                    view: i,
-                    reason: format!(
-                        "count × byteStride is {} × {} = {decoded} bytes, but the view's byteLength is {}",
-                        c.count,
-                        c.stride,
-                        view.length()
-                    ),
-                });
-            }
-            if !cfg!(feature = "meshopt") {
-                continue;
-            }
-            let limits = &resolver.options.limits;
-            if decoded > limits.max_buffer_bytes {
-                return Err(LoadError::limit(
-                    format!(
-                        "bufferViews[{i}] decoded ({meshopt_name})",
-                        meshopt_name = meshopt::NAME
-                    ),
-                    decoded,
-                    limits.max_buffer_bytes,
-                    "bytes",
-                ));
-            }
-            resolver.session.budget.charge(
-                || format!("bufferViews[{i}] decoded ({})", meshopt::NAME),
-                decoded,
-            )?;
-            let buffer = self.data.get(c.buffer).map(|d| &**d).unwrap_or(&[]);
-            let end = c.offset.saturating_add(c.length);
-            if end > buffer.len() as u64 {
-                return Err(LoadError::OutOfBounds {
-                    what: format!("bufferViews[{i}].extensions.{}", meshopt::NAME),
-                    start: c.offset,
-                    end,
-                    len: buffer.len() as u64,
-                });
-            }
-            #[cfg(feature = "meshopt")]
-            {
-                let source = &buffer[c.offset as usize..end as usize];
-                let words = meshopt::decode(i, &c, source)?;
-                self.decoded.insert(i, words);
+            match self.check_meshopt(&view, resolver) {
+                Ok(Some(job)) => jobs.push(job),
+                Ok(None) => {}
+                Err(e) => {
+                    check_failed = Some(e);
+                    break;
+                }
             }
         }
-        Ok(())
+        if !jobs.is_empty() {
+            #[cfg(feature = "meshopt")]
+            {
+                let (words, at) = meshopt::decode_all(&jobs, |c| {
+                    let source = &self.data[c.buffer];
+                    &source[c.offset as usize..(c.offset + c.length) as usize]
+                })?;
+                self.decoded = words;
+                self.decoded_at = vec![None; doc.views().len()];
+                for ((view, _), place) in jobs.iter().zip(at) {
+                    self.decoded_at[*view] = Some(place);
+                }
+            }
+        }
+        check_failed.map_or(Ok(()), Err)
+    }
+
+    /// The checks of one view before it is decoded: its extension, its decoded size
+    /// against its `byteLength`, the limits and the budget (charged), its compressed range
+    /// against its buffer. `None` for a view that is not compressed, or when this build
+    /// has no decoder.
+    fn check_meshopt(
+        &self,
+        view: &gltf::buffer::View<'_>,
+        resolver: &Resolver<'_>,
+    ) -> Result<Option<(usize, meshopt::Compressed)>> {
+        let Some(c) = meshopt::parse(view, self.data.len())? else {
+            return Ok(None);
+        };
+        let i = view.index();
+        let decoded = c.decoded_len();
+        if decoded != view.length() as u64 {
+            return Err(LoadError::Meshopt {
+                view: i,
+                reason: format!(
+                    "count × byteStride is {} × {} = {decoded} bytes, but the view's byteLength is {}",
+                    c.count,
+                    c.stride,
+                    view.length()
+                ),
+            });
+        }
+        if !cfg!(feature = "meshopt") {
+            return Ok(None);
+        }
+        let limits = &resolver.options.limits;
+        if decoded > limits.max_buffer_bytes {
+            return Err(LoadError::limit(
+                format!(
+                    "bufferViews[{i}] decoded ({meshopt_name})",
+                    meshopt_name = meshopt::NAME
+                ),
+                decoded,
+                limits.max_buffer_bytes,
+                "bytes",
+            ));
+        }
+        resolver.session.budget.charge(
+            || format!("bufferViews[{i}] decoded ({})", meshopt::NAME),
+            decoded,
+        )?;
+        let buffer = self.data.get(c.buffer).map(|d| &**d).unwrap_or(&[]);
+        let end = c.offset.saturating_add(c.length);
+        if end > buffer.len() as u64 {
+            return Err(LoadError::OutOfBounds {
+                what: format!("bufferViews[{i}].extensions.{}", meshopt::NAME),
+                start: c.offset,
+                end,
+                len: buffer.len() as u64,
+            });
+        }
+        Ok(Some((i, c)))
     }
 
     /// `true` when buffer view `index` was stored EXT_meshopt_compression-compressed
     /// and decoded.
     pub fn is_decoded(&self, index: usize) -> bool {
-        self.decoded.contains_key(&index)
+        self.decoded_at.get(index).is_some_and(Option::is_some)
     }
 
     /// The bytes of a buffer view, checked against its buffer.
     pub fn view(&self, view: &gltf::buffer::View<'_>) -> Result<&[u8]> {
-        if let Some(words) = self.decoded.get(&view.index()) {
-            let bytes: &[u8] = bytemuck::cast_slice(words);
-            return Ok(&bytes[..view.length().min(bytes.len())]);
+        if let Some(&Some((start, len))) = self.decoded_at.get(view.index()) {
+            let bytes: &[u8] = bytemuck::cast_slice(&self.decoded[start..]);
+            return Ok(&bytes[..len.min(bytes.len())]);
         }
         if self
             .fallback

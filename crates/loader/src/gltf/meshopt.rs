@@ -13,7 +13,7 @@
 //! - the decoder sees only the bytes of its compressed range
 //!   (`buffer`/`byteOffset`/`byteLength` of the extension), bounds-checked;
 //! - a fallback buffer (`"EXT_meshopt_compression": {"fallback": true}`, a `byteLength`
-//!   and no data) is never read: [`is_fallback`] tells [`Buffers`](super::document::Buffers)
+//!   and no data) is never read: [`is_fallback`] tells the document's `Buffers`
 //!   to leave it empty.
 //!
 //! Index data decodes to the view's own index size; attribute data keeps the encoded
@@ -201,27 +201,67 @@ fn check_layout(c: &Compressed) -> std::result::Result<(), String> {
     Ok(())
 }
 
+/// The number of 4-byte words [`decode_into`] needs for `c`: `count × byteStride` bytes
+/// rounded up (`None` when that overflows).
+pub fn decoded_words(c: &Compressed) -> Option<usize> {
+    c.count.checked_mul(c.stride).map(|len| len.div_ceil(4))
+}
+
 /// Decodes `source` (exactly the extension's compressed range) into `count × byteStride`
 /// bytes, filtered. The caller has checked the decoded size against the limits and the
 /// budget. The words are the storage (4-byte aligned for the filters); the decoded bytes
 /// are their first `count × byteStride` bytes.
 #[cfg(feature = "meshopt")]
 pub fn decode(view: usize, c: &Compressed, source: &[u8]) -> Result<Vec<u32>> {
+    check_layout(c).map_err(|reason| bad(view, reason))?;
+    let words = decoded_words(c).ok_or_else(|| bad(view, "count × byteStride overflows"))?;
+    let mut out = Vec::with_capacity(words);
+    decode_into(view, c, source, &mut out.spare_capacity_mut()[..words])?;
+    // SAFETY: `decode_into` succeeded, so it initialised all `words` words.
+    unsafe { out.set_len(words) };
+    Ok(out)
+}
+
+/// Decodes `source` like [`decode`], straight into `dst`, which must be exactly
+/// [`decoded_words`] long (uninitialised storage is fine: the decoder writes every decoded
+/// byte and the padding of the last word is zeroed first). On success every word of `dst`
+/// is initialised; on an error its contents are unspecified.
+#[cfg(feature = "meshopt")]
+pub fn decode_into(
+    view: usize,
+    c: &Compressed,
+    source: &[u8],
+    dst: &mut [std::mem::MaybeUninit<u32>],
+) -> Result<()> {
     use meshopt::ffi;
     check_layout(c).map_err(|reason| bad(view, reason))?;
     let len = c
         .count
         .checked_mul(c.stride)
         .ok_or_else(|| bad(view, "count × byteStride overflows"))?;
-    let mut words = vec![0u32; len.div_ceil(4)];
-    if c.count == 0 {
-        return Ok(words);
+    if dst.len() != len.div_ceil(4) {
+        return Err(bad(
+            view,
+            format!(
+                "internal: {} words of storage for {len} decoded bytes",
+                dst.len()
+            ),
+        ));
     }
-    let dst = words.as_mut_ptr().cast::<std::ffi::c_void>();
-    // SAFETY: `dst` holds at least `count × stride` bytes (`words` has `len / 4` rounded
-    // up words), `source` is a live slice of `source.len()` bytes, and the layout
-    // preconditions the decoders `assert` were checked by `check_layout`. meshoptimizer's
-    // decoders read only `source` and write only `count × stride` bytes of `dst`.
+    if let Some(last) = dst.last_mut() {
+        // The bytes past `count × stride` in the last word (index data of an odd count of
+        // 16-bit indices), which the decoder does not write.
+        last.write(0);
+    }
+    if c.count == 0 {
+        return Ok(());
+    }
+    let dst = dst.as_mut_ptr().cast::<std::ffi::c_void>();
+    // SAFETY: `dst` holds `count × stride` bytes rounded up to words (checked above),
+    // `source` is a live slice of `source.len()` bytes, and the layout preconditions the
+    // decoders `assert` were checked by `check_layout`. meshoptimizer's decoders read only
+    // `source` and write only `count × stride` bytes of `dst` (all of them on success:
+    // the vertex codec writes every byte of every vertex, the index codecs every index).
     let code = unsafe {
         match c.mode {
             Mode::Attributes => ffi::meshopt_decodeVertexBuffer(
@@ -257,8 +297,9 @@ pub fn decode(view: usize, c: &Compressed, source: &[u8]) -> Result<Vec<u32>> {
         return Err(bad(view, format!("{why} (meshopt error {code})")));
     }
     // SAFETY: the filters rewrite `count` elements of `stride` bytes in place, all inside
-    // `words`; the strides were checked against each filter's rule, and `words` is 4-byte
-    // aligned for their 16- and 32-bit accesses.
+    // `dst` and all initialised by the decoder; the strides were checked against each
+    // filter's rule, and `dst` is 4-byte aligned for their 16- and 32-bit accesses. The
+    // filter runs right after its view's decode, while the view is in cache.
     unsafe {
         match c.filter {
             Filter::None => {}
@@ -268,7 +309,62 @@ pub fn decode(view: usize, c: &Compressed, source: &[u8]) -> Result<Vec<u32>> {
             Filter::Color => ffi::meshopt_decodeFilterColor(dst, c.count, c.stride),
         }
     }
-    Ok(words)
+    Ok(())
+}
+
+/// Where a decoded view lies in [`decode_all`]'s words: its first word and its length in
+/// bytes.
+pub type Place = (usize, usize);
+
+/// Below this many decoded bytes in all (or with fewer than two views) the views are
+/// decoded on the calling thread: a pool's hand-off costs more than it wins.
+#[cfg(feature = "meshopt")]
+const PARALLEL_MIN_BYTES: usize = 64 * 1024;
+
+/// Decodes the checked views `jobs` (view index, extension; [`Compressed::buffer`],
+/// `offset` and `length` already checked against the buffers, whose compressed bytes
+/// `source` gives) one after another into one allocation: the words of all views, and for
+/// each job where its words start and its decoded byte length. Views decode straight into
+/// their place (no zeroing, no copy), in parallel on rayon's current pool when there are
+/// two or more and 64 KiB to decode; each view's bytes are the same either
+/// way, and the error is the first failing view's in `jobs` order.
+#[cfg(feature = "meshopt")]
+pub fn decode_all<'s>(
+    jobs: &[(usize, Compressed)],
+    source: impl Fn(&Compressed) -> &'s [u8] + Sync,
+) -> Result<(Vec<u32>, Vec<Place>)> {
+    let mut places = Vec::with_capacity(jobs.len());
+    let mut total = 0usize;
+    for (view, c) in jobs {
+        let words = decoded_words(c).ok_or_else(|| bad(*view, "count × byteStride overflows"))?;
+        places.push((total, c.count * c.stride));
+        total = total
+            .checked_add(words)
+            .ok_or_else(|| bad(*view, "the decoded views together overflow"))?;
+    }
+    let mut out: Vec<u32> = Vec::with_capacity(total);
+    let mut slots = Vec::with_capacity(jobs.len());
+    let mut rest = &mut out.spare_capacity_mut()[..total];
+    for (_, c) in jobs {
+        let (slot, tail) = std::mem::take(&mut rest).split_at_mut(decoded_words(c).unwrap_or(0));
+        slots.push(slot);
+        rest = tail;
+    }
+    let bytes = total.saturating_mul(4);
+    let decode = |((view, c), slot): (&(usize, Compressed), &mut [std::mem::MaybeUninit<u32>])| {
+        decode_into(*view, c, source(c), slot)
+    };
+    if jobs.len() >= 2 && bytes >= PARALLEL_MIN_BYTES && rayon::current_num_threads() > 1 {
+        use rayon::prelude::*;
+        let results: Vec<Result<()>> = jobs.par_iter().zip(slots).map(decode).collect();
+        results.into_iter().collect::<Result<()>>()?;
+    } else {
+        jobs.iter().zip(slots).try_for_each(decode)?;
+    }
+    // SAFETY: every job's `decode_into` succeeded, so each initialised all the words of its
+    // slot, and the slots tile the first `total` words of the capacity.
+    unsafe { out.set_len(total) };
+    Ok((out, places))
 }
 
 #[cfg(test)]
