@@ -12,6 +12,7 @@
 
 use std::hint::black_box;
 use std::path::PathBuf;
+use std::sync::Mutex;
 use std::time::{Duration, Instant};
 
 use armature_loader::{LoadOptions, load_bytes};
@@ -109,31 +110,26 @@ fn bench(c: &mut Criterion) {
         g.bench_function("armature_load_uncompressed", |b| {
             b.iter(|| load_bytes(std::hint::black_box(&plain), &LoadOptions::default()).unwrap())
         });
-        // Paired turns: the uncompressed load, the decode alone, the Draco load, each
-        // timed; the ratios Draco load / uncompressed load and (Draco load − decode) /
-        // uncompressed load (what the load adds beyond the decoder) per turn.
+        // Paired turns: the uncompressed load, the decode alone (serial), the Draco load,
+        // each timed; the ratios Draco load / uncompressed load and (Draco load − decode) /
+        // uncompressed load (what the load adds beyond the decoder) per turn. `paired` on
+        // rayon's global pool (the primitives decode in parallel: the second ratio is then
+        // what the load adds beyond a serial decode, below 1 when the parallel decode wins),
+        // `paired_1t` inside a one-thread pool (everything serial).
         g.bench_function("paired", |b| {
             b.iter_custom(|iters| {
-                (0..iters)
-                    .map(|_| {
-                        let t = Instant::now();
-                        black_box(load_bytes(black_box(&plain), &LoadOptions::default()).unwrap());
-                        let plain_t = t.elapsed();
-                        let t = Instant::now();
-                        black_box(decode_all(black_box(&bin), &ranges, &mut mesh));
-                        let decode_t = t.elapsed();
-                        let t = Instant::now();
-                        black_box(load_bytes(black_box(&glb), &LoadOptions::default()).unwrap());
-                        let draco_t = t.elapsed();
-                        let p = plain_t.as_secs_f64();
-                        let d = draco_t.as_secs_f64();
-                        PAIRED.with(|r| {
-                            r.borrow_mut()
-                                .push((d / p, (d - decode_t.as_secs_f64()) / p))
-                        });
-                        plain_t + decode_t + draco_t
-                    })
-                    .sum()
+                paired_turns(iters, &plain, &glb, &bin, &ranges, &mut mesh, &PAIRED)
+            })
+        });
+        let one = rayon::ThreadPoolBuilder::new()
+            .num_threads(1)
+            .build()
+            .unwrap();
+        g.bench_function("paired_1t", |b| {
+            b.iter_custom(|iters| {
+                one.install(|| {
+                    paired_turns(iters, &plain, &glb, &bin, &ranges, &mut mesh, &PAIRED_1T)
+                })
             })
         });
     } else {
@@ -146,10 +142,44 @@ fn bench(c: &mut Criterion) {
     );
 }
 
-thread_local! {
-    /// Per paired turn: Draco load / uncompressed load, and (Draco load − decode) /
-    /// uncompressed load.
-    static PAIRED: std::cell::RefCell<Vec<(f64, f64)>> = const { std::cell::RefCell::new(Vec::new()) };
+type Ratios = Mutex<Vec<(f64, f64)>>;
+
+/// Per paired turn: Draco load / uncompressed load, and (Draco load − decode) /
+/// uncompressed load (on the global pool, and inside a one-thread pool, whose turns run on
+/// that pool's thread).
+static PAIRED: Ratios = Mutex::new(Vec::new());
+static PAIRED_1T: Ratios = Mutex::new(Vec::new());
+
+/// `iters` paired turns (see `bench`), their ratios pushed to `ratios`.
+fn paired_turns(
+    iters: u64,
+    plain: &[u8],
+    glb: &[u8],
+    bin: &[u8],
+    ranges: &[std::ops::Range<usize>],
+    mesh: &mut Mesh,
+    ratios: &Ratios,
+) -> Duration {
+    (0..iters)
+        .map(|_| {
+            let t = Instant::now();
+            black_box(load_bytes(black_box(plain), &LoadOptions::default()).unwrap());
+            let plain_t = t.elapsed();
+            let t = Instant::now();
+            black_box(decode_all(black_box(bin), ranges, mesh));
+            let decode_t = t.elapsed();
+            let t = Instant::now();
+            black_box(load_bytes(black_box(glb), &LoadOptions::default()).unwrap());
+            let draco_t = t.elapsed();
+            let p = plain_t.as_secs_f64();
+            let d = draco_t.as_secs_f64();
+            ratios
+                .lock()
+                .unwrap()
+                .push((d / p, (d - decode_t.as_secs_f64()) / p));
+            plain_t + decode_t + draco_t
+        })
+        .sum()
 }
 
 /// The lower quartile, median and upper quartile of `v` (sorted in place; not empty).
@@ -199,17 +229,25 @@ fn main() {
             plain / 1e6
         );
     }
-    PAIRED.with(|r| {
-        let r = r.borrow();
-        if r.is_empty() {
-            return;
+    for (ratios, pool) in [
+        (
+            &PAIRED,
+            format!("rayon's pool, {} threads", rayon::current_num_threads()),
+        ),
+        (&PAIRED_1T, "one thread".to_owned()),
+    ] {
+        {
+            let r = ratios.lock().unwrap();
+            if r.is_empty() {
+                continue;
+            }
+            let (mut whole, mut beyond): (Vec<f64>, Vec<f64>) = r.iter().copied().unzip();
+            let (a, m, b) = quartiles(&mut whole);
+            let (c, n, d) = quartiles(&mut beyond);
+            println!(
+                "paired turns ({pool}; warm-up included, {} turns): Draco load / uncompressed load {m:.2}× [{a:.2}, {b:.2}]; (Draco load − serial decode) / uncompressed load {n:.2}× [{c:.2}, {d:.2}]",
+                r.len()
+            );
         }
-        let (mut whole, mut beyond): (Vec<f64>, Vec<f64>) = r.iter().copied().unzip();
-        let (a, m, b) = quartiles(&mut whole);
-        let (c, n, d) = quartiles(&mut beyond);
-        println!(
-            "paired turns (warm-up included, {} turns): Draco load / uncompressed load {m:.2}× [{a:.2}, {b:.2}]; (Draco load − decode) / uncompressed load {n:.2}× [{c:.2}, {d:.2}]",
-            r.len()
-        );
-    });
+    }
 }

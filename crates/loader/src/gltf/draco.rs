@@ -1,6 +1,6 @@
 //! KHR_draco_mesh_compression: Draco-compressed primitives, decoded with `draco-core`
 //! (pure Rust; see ARCHITECTURE.md, "Compressed glTF: the decoders") into the packed bytes
-//! of the accessors they stand for, which [`Reader`](crate::gltf::accessor::Reader) then
+//! of the accessors they stand for, which the accessor `Reader` then
 //! reads like any other accessor.
 //!
 //! What the extension says, and what is checked:
@@ -20,7 +20,7 @@
 //!   or faces than the accessors declare stops before it allocates; the decoder sees only
 //!   the bytes of its buffer view;
 //! * `TRIANGLES` and `TRIANGLE_STRIP` primitives are read, indexed or not, and `POINTS`
-//!   primitives as Draco point clouds ([`modes`] says how each reads the decoded data);
+//!   primitives as Draco point clouds (`modes` says how each reads the decoded data);
 //!   any other mode is an error naming the primitive.
 
 use std::collections::BTreeMap;
@@ -124,29 +124,88 @@ fn multiplicity(d: Dimensions) -> usize {
     }
 }
 
+/// Below this many compressed bytes in all (and with fewer than two primitives) the
+/// primitives are decoded on the calling thread: a pool's hand-off costs more than it wins.
+const PARALLEL_MIN_BYTES: usize = 16 * 1024;
+
 /// Decodes every Draco-compressed primitive of the document into the packed data of the
 /// accessors it stands for. Each accessor's declared size is charged to `budget` (the
 /// decoded data lives for the load) before its primitive is decoded.
+///
+/// The checks that need no decoded data (the extension object, the targets, the limits and
+/// the budget) run first, in document order, on the calling thread; the primitives up to
+/// the first that fails them are then decoded, in parallel on rayon's current pool when
+/// there are at least two of them and [`PARALLEL_MIN_BYTES`] of compressed data, and their
+/// results taken in document order. The result, data or error, is the serial one: the
+/// error of the first failing primitive in document order (a decoding error of an earlier
+/// primitive before a check error of a later one), the same decoded bytes either way.
+/// (Only the budget differs after an error: a later primitive's checks may have been
+/// charged when an earlier one then fails to decode; the load fails either way.)
 pub(crate) fn decode_all(
     doc: &gltf::Document,
     buffers: &Buffers<'_>,
     limits: &Limits,
     budget: &Budget,
 ) -> Result<DecodedAccessors> {
-    let mut out = DecodedAccessors::new();
     let views: Vec<gltf::buffer::View<'_>> = doc.views().collect();
-    for mesh in doc.meshes() {
+    let mut jobs = Vec::new();
+    let mut check_failed = None;
+    'meshes: for mesh in doc.meshes() {
         for prim in mesh.primitives() {
             let path = path(mesh.index(), prim.index());
-            let Some(ext) = extension(&prim, &path, views.len())? else {
-                continue;
-            };
-            decode_primitive(
-                &prim, &ext, &views, &path, buffers, limits, budget, &mut out,
-            )?;
+            match prepare(&prim, path, &views, buffers, limits, budget) {
+                Ok(Some(job)) => jobs.push(job),
+                Ok(None) => {}
+                Err(e) => {
+                    check_failed = Some(e);
+                    break 'meshes;
+                }
+            }
         }
     }
-    Ok(out)
+    let mut out = DecodedAccessors::new();
+    let compressed: usize = jobs.iter().map(|j| j.data.len()).sum();
+    if jobs.len() >= 2 && compressed >= PARALLEL_MIN_BYTES && rayon::current_num_threads() > 1 {
+        use rayon::prelude::*;
+        let decoded: Vec<Result<Vec<Decoded>>> = jobs.par_iter().map(Job::decode).collect();
+        for (job, result) in jobs.iter().zip(decoded) {
+            merge(&mut out, job, result?)?;
+        }
+    } else {
+        for job in &jobs {
+            merge(&mut out, job, job.decode()?)?;
+        }
+    }
+    match check_failed {
+        Some(e) => Err(e),
+        None => Ok(out),
+    }
+}
+
+/// One decoded accessor of a primitive: its index and its packed bytes.
+type Decoded = (usize, Vec<u8>);
+
+/// Adds a primitive's decoded accessors to `out`; an accessor two primitives decode must
+/// decode to the same bytes.
+fn merge(out: &mut DecodedAccessors, job: &Job<'_, '_>, decoded: Vec<Decoded>) -> Result<()> {
+    for ((index, bytes), t) in decoded.into_iter().zip(&job.targets) {
+        match out.get(&index) {
+            Some(earlier) if *earlier != bytes => {
+                return Err(invalid(
+                    &job.path,
+                    format!(
+                        "accessors[{index}] ({}) is decoded by two Draco primitives with different data",
+                        t.name
+                    ),
+                ));
+            }
+            Some(_) => {}
+            None => {
+                out.insert(index, bytes);
+            }
+        }
+    }
+    Ok(())
 }
 
 /// One accessor the Draco data fills: its index, element layout and declared count.
@@ -241,18 +300,36 @@ fn targets<'a>(
     Ok((targets, points, layout))
 }
 
-#[allow(clippy::too_many_arguments)]
-fn decode_primitive(
-    prim: &gltf::Primitive<'_>,
-    ext: &Extension,
+/// A Draco primitive that passed the checks needing no decoded data, ready to decode
+/// (on any thread: it holds no budget).
+struct Job<'a, 'b> {
+    path: String,
+    targets: Vec<Target<'a>>,
+    points: u64,
+    faces: u64,
+    layout: Layout,
+    /// The Draco bitstream (the buffer view's bytes).
+    data: &'b [u8],
+    /// Attribute-less indexed data with its point count patched in.
+    patched: Option<Vec<u8>>,
+    ceilings: DecodeLimits,
+    has_attributes: bool,
+}
+
+/// The checks of a primitive that need no decoded data, and its budget charge, in
+/// document order; `None` for a primitive without the extension.
+fn prepare<'a, 'b>(
+    prim: &gltf::Primitive<'a>,
+    path: String,
     views: &[gltf::buffer::View<'_>],
-    path: &str,
-    buffers: &Buffers<'_>,
+    buffers: &'b Buffers<'_>,
     limits: &Limits,
     budget: &Budget,
-    out: &mut DecodedAccessors,
-) -> Result<()> {
-    let (targets, points, layout) = targets(prim, ext, path)?;
+) -> Result<Option<Job<'a, 'b>>> {
+    let Some(ext) = extension(prim, &path, views.len())? else {
+        return Ok(None);
+    };
+    let (targets, points, layout) = targets(prim, &ext, &path)?;
     // Declared sizes against the limits and the budget, before any decoding.
     let mut total = 0u64;
     for t in &targets {
@@ -278,7 +355,7 @@ fn decode_primitive(
         Layout::Unindexed => points / 3,
         Layout::Points => 0,
     };
-    modes::check_geometry(layout, data, path)?;
+    modes::check_geometry(layout, data, &path)?;
     // Every value Draco decodes is at most 8 bytes (a 64-bit type) a component.
     let components: u64 = targets
         .iter()
@@ -294,62 +371,65 @@ fn decode_primitive(
     } else {
         None
     };
-    let mesh = decode_mesh(patched.as_deref().unwrap_or(data), ceilings, path)?;
-    if layout != Layout::Unindexed
-        && mesh.num_points() as u64 != points
-        && !ext.attributes.is_empty()
-    {
-        return Err(invalid(
-            path,
-            format!(
-                "the Draco data decodes to {} vertices but the attribute accessors declare {points}",
-                mesh.num_points()
-            ),
-        ));
-    }
-    if mesh.num_faces() as u64 != faces {
-        return Err(invalid(
-            path,
-            modes::faces_mismatch(layout, mesh.num_faces(), faces),
-        ));
-    }
-    // The decoded faces' corners, for a primitive that un-indexes them.
-    let corners: Vec<u32> = match layout {
-        Layout::Unindexed => mesh.faces().iter().flatten().map(|c| c.0).collect(),
-        Layout::Indexed | Layout::Points => Vec::new(),
-    };
-    for t in &targets {
-        let bytes = match t.draco_id {
-            Some(id) => attribute_bytes(&mesh, id, &t.accessor, path, &t.name)?,
-            None => index_bytes(&mesh, &t.accessor, points, path)?,
-        };
-        let bytes = match layout {
-            Layout::Unindexed => {
-                let elem =
-                    multiplicity(t.accessor.dimensions()) * comp_size(t.accessor.data_type());
-                modes::unindex(&bytes, elem, &corners)
-                    .ok_or_else(|| invalid(path, modes::corner_outside(mesh.num_points())))?
-            }
-            Layout::Indexed | Layout::Points => bytes,
-        };
-        match out.get(&t.accessor.index()) {
-            Some(earlier) if *earlier != bytes => {
-                return Err(invalid(
-                    path,
-                    format!(
-                        "accessors[{}] ({}) is decoded by two Draco primitives with different data",
-                        t.accessor.index(),
-                        t.name
-                    ),
-                ));
-            }
-            Some(_) => {}
-            None => {
-                out.insert(t.accessor.index(), bytes);
-            }
+    Ok(Some(Job {
+        path,
+        targets,
+        points,
+        faces,
+        layout,
+        data,
+        patched,
+        ceilings,
+        has_attributes: !ext.attributes.is_empty(),
+    }))
+}
+
+impl Job<'_, '_> {
+    /// Decodes the bitstream and packs each target accessor's bytes, in target order.
+    fn decode(&self) -> Result<Vec<Decoded>> {
+        let (path, points, layout) = (self.path.as_str(), self.points, self.layout);
+        let data = self.patched.as_deref().unwrap_or(self.data);
+        let mesh = decode_mesh(data, self.ceilings, path)?;
+        if layout != Layout::Unindexed && mesh.num_points() as u64 != points && self.has_attributes
+        {
+            return Err(invalid(
+                path,
+                format!(
+                    "the Draco data decodes to {} vertices but the attribute accessors declare {points}",
+                    mesh.num_points()
+                ),
+            ));
         }
+        if mesh.num_faces() as u64 != self.faces {
+            return Err(invalid(
+                path,
+                modes::faces_mismatch(layout, mesh.num_faces(), self.faces),
+            ));
+        }
+        // The decoded faces' corners, for a primitive that un-indexes them.
+        let corners: Vec<u32> = match layout {
+            Layout::Unindexed => mesh.faces().iter().flatten().map(|c| c.0).collect(),
+            Layout::Indexed | Layout::Points => Vec::new(),
+        };
+        let mut out = Vec::with_capacity(self.targets.len());
+        for t in &self.targets {
+            let bytes = match t.draco_id {
+                Some(id) => attribute_bytes(&mesh, id, &t.accessor, path, &t.name)?,
+                None => index_bytes(&mesh, &t.accessor, points, path)?,
+            };
+            let bytes = match layout {
+                Layout::Unindexed => {
+                    let elem =
+                        multiplicity(t.accessor.dimensions()) * comp_size(t.accessor.data_type());
+                    modes::unindex(&bytes, elem, &corners)
+                        .ok_or_else(|| invalid(path, modes::corner_outside(mesh.num_points())))?
+                }
+                Layout::Indexed | Layout::Points => bytes,
+            };
+            out.push((t.accessor.index(), bytes));
+        }
+        Ok(out)
     }
-    Ok(())
 }
 
 /// A Draco mesh with no attributes (gltf-transform writes one for a primitive whose only
@@ -560,19 +640,31 @@ fn attribute_bytes(
     let source_float = matches!(ty, DracoType::Float32 | DracoType::Float64);
     let elem = comps * comp_size(target);
     let points = mesh.num_points();
+    let value_bytes = size * comps;
+    let outside = |p: usize| {
+        invalid(
+            &here(),
+            format!("the Draco data maps vertex {p} to a value it does not hold"),
+        )
+    };
+    // The common case (what gltf-transform writes: dequantised floats into a float
+    // accessor, or integers of the accessor's own type, one value a point in point order):
+    // the values already are the accessor's packed bytes.
+    if same_type(ty, target) && stride == value_bytes && attribute.is_mapping_identity() {
+        let len = points * value_bytes;
+        return match data.get(..len) {
+            Some(bytes) => Ok(bytes.to_vec()),
+            None => Err(outside(data.len() / value_bytes)),
+        };
+    }
     let mut out = Vec::with_capacity(points * elem);
     for p in 0..points {
         let value = attribute.mapped_index(PointIndex(p as u32)).0 as usize;
         let at = value
             .checked_mul(stride)
-            .filter(|&s| s.saturating_add(size * comps) <= data.len())
-            .ok_or_else(|| {
-                invalid(
-                    &here(),
-                    format!("the Draco data maps vertex {p} to a value it does not hold"),
-                )
-            })?;
-        let bytes = &data[at..at + size * comps];
+            .filter(|&s| s.saturating_add(value_bytes) <= data.len())
+            .ok_or_else(|| outside(p))?;
+        let bytes = &data[at..at + value_bytes];
         if same_type(ty, target) {
             out.extend_from_slice(bytes);
         } else {
@@ -606,24 +698,26 @@ fn index_bytes(
         }
     };
     let points = accessor_vertices;
-    let mut out = Vec::with_capacity(mesh.num_faces() * 3 * comp_size(ty));
-    for (f, face) in mesh.faces().iter().enumerate() {
-        for corner in face {
-            let i = u64::from(corner.0);
-            if i > max || i >= points {
-                return Err(invalid(
-                    path,
-                    format!(
-                        "decoded triangle {f} uses vertex {i}, outside the {points} vertices or the {ty:?} index type"
-                    ),
-                ));
-            }
-            match ty {
-                DataType::U8 => out.push(i as u8),
-                DataType::U16 => out.extend_from_slice(&(i as u16).to_le_bytes()),
-                _ => out.extend_from_slice(&(i as u32).to_le_bytes()),
-            }
-        }
+    // Every corner below the vertex count and the index type's maximum, checked before
+    // any is written (the first offending one named, triangle by triangle).
+    let bound = points.min(max.saturating_add(1));
+    if let Some((f, i)) = mesh.faces().iter().enumerate().find_map(|(f, face)| {
+        face.iter()
+            .map(|c| u64::from(c.0))
+            .find(|&i| i >= bound)
+            .map(|i| (f, i))
+    }) {
+        return Err(invalid(
+            path,
+            format!(
+                "decoded triangle {f} uses vertex {i}, outside the {points} vertices or the {ty:?} index type"
+            ),
+        ));
     }
-    Ok(out)
+    let corners = mesh.faces().iter().flatten().map(|c| c.0);
+    Ok(match ty {
+        DataType::U8 => corners.map(|i| i as u8).collect(),
+        DataType::U16 => corners.flat_map(|i| (i as u16).to_le_bytes()).collect(),
+        _ => corners.flat_map(u32::to_le_bytes).collect(),
+    })
 }
