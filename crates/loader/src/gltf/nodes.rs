@@ -73,48 +73,61 @@ impl<'a> NodeTable<'a> {
     /// Reads every node in file order, rejecting two parents and cycles (as
     /// [`Hierarchy::analyze`]) and converting every transform.
     pub(crate) fn read(doc: &'a Document) -> Result<Self> {
-        let n = doc.nodes().len();
+        // The parsed JSON nodes themselves, not the `gltf` crate's wrappers: validation
+        // has checked every index they hold, and each wrapper call (`children()`,
+        // `mesh()`, `light()`, ...) would build an iterator or look its target up again.
+        let json = &doc.as_json().nodes;
+        let n = json.len();
         let mut parent: Vec<Option<usize>> = vec![None; n];
         let mut first_child = Vec::with_capacity(n + 1);
         let mut children = Vec::with_capacity(n);
         let mut nodes = Vec::with_capacity(n);
         let mut problems = Vec::new();
-        for node in doc.nodes() {
+        for (i, node) in json.iter().enumerate() {
             // `max_nodes` keeps indices far below u32::MAX.
             first_child.push(children.len() as u32);
-            for child in node.children() {
-                let c = child.index();
-                children.push(c as u32);
-                if let Some(first) = parent[c] {
+            for child in node.children.as_deref().unwrap_or_default() {
+                let c = child.value();
+                // Validation checked the index; a bad one is still an error, not a panic.
+                let Some(slot) = parent.get_mut(c) else {
+                    return Err(LoadError::IndexOutOfRange {
+                        path: format!("nodes[{i}].children"),
+                    });
+                };
+                if let Some(first) = *slot {
                     return Err(LoadError::TwoParents {
                         node: c,
                         first,
-                        second: node.index(),
+                        second: i,
                     });
                 }
-                parent[c] = Some(node.index());
+                *slot = Some(i);
+                children.push(c as u32);
             }
-            let local = match transform(&node) {
+            let local = match transform_json(i, node) {
                 Ok((local, warning)) => {
                     if let Some(w) = warning {
-                        problems.push((node.index(), Some(Problem::Renormalised(w))));
+                        problems.push((i, Some(Problem::Renormalised(w))));
                     }
                     local
                 }
                 Err(e) => {
-                    problems.push((node.index(), Some(Problem::Refused(e))));
+                    problems.push((i, Some(Problem::Refused(e))));
                     Transform::IDENTITY
                 }
             };
             let index = |i: usize| i as u32;
+            let light = node.extensions.as_ref();
             nodes.push(NodeEntry {
                 local,
-                name: node.name(),
-                mesh: node.mesh().map(|m| index(m.index())),
-                skin: node.skin().map(|s| index(s.index())),
-                camera: node.camera().map(|c| index(c.index())),
-                light: node.light().map(|l| index(l.index())),
-                weights: node.weights().map_or(0, |w| index(w.len())),
+                name: node.name.as_deref(),
+                mesh: node.mesh.map(|m| index(m.value())),
+                skin: node.skin.map(|s| index(s.value())),
+                camera: node.camera.map(|c| index(c.value())),
+                light: light
+                    .and_then(|e| e.khr_lights_punctual.as_ref())
+                    .map(|l| index(l.light.value())),
+                weights: node.weights.as_ref().map_or(0, |w| index(w.len())),
             });
         }
         first_child.push(children.len() as u32);
@@ -270,7 +283,27 @@ impl Hierarchy {
 /// The node's local transform: a `matrix` stays a [`Transform::Matrix`], TRS stays TRS.
 /// Returns a warning when the rotation had to be renormalised.
 pub(crate) fn transform(node: &gltf::Node<'_>) -> Result<(Transform, Option<String>)> {
-    let idx = node.index();
+    let (matrix, t, r, s) = match node.transform() {
+        gltf::scene::Transform::Matrix { matrix } => (Some(matrix), [0.0; 3], [0.0; 4], [0.0; 3]),
+        gltf::scene::Transform::Decomposed {
+            translation,
+            rotation,
+            scale,
+        } => (None, translation, rotation, scale),
+    };
+    let json = gltf::json::Node {
+        matrix: matrix.map(|m| Mat4::from_cols_array_2d(&m).to_cols_array()),
+        translation: Some(t),
+        rotation: Some(gltf::json::scene::UnitQuaternion(r)),
+        scale: Some(s),
+        ..Default::default()
+    };
+    transform_json(node.index(), &json)
+}
+
+/// [`transform`] of the parsed JSON node `idx`, by the `gltf` crate's `Node::transform`
+/// rules: a `matrix` wins, missing TRS parts are the identity's.
+fn transform_json(idx: usize, node: &gltf::json::Node) -> Result<(Transform, Option<String>)> {
     let invalid = |reason: String| LoadError::InvalidTransform {
         node: idx,
         reason,
@@ -281,17 +314,16 @@ pub(crate) fn transform(node: &gltf::Node<'_>) -> Result<(Transform, Option<Stri
         reason: scene_reason(&e),
         source: Some(e),
     };
-    match node.transform() {
-        gltf::scene::Transform::Matrix { matrix } => {
-            let m = Mat4::from_cols_array_2d(&matrix);
+    match node.matrix {
+        Some(matrix) => {
+            let m = Mat4::from_cols_array(&matrix);
             let t = Transform::from_mat4(m).map_err(refused)?;
             Ok((t, None))
         }
-        gltf::scene::Transform::Decomposed {
-            translation,
-            rotation,
-            scale,
-        } => {
+        None => {
+            let translation = node.translation.unwrap_or([0.0; 3]);
+            let rotation = node.rotation.unwrap_or_default().0;
+            let scale = node.scale.unwrap_or([1.0; 3]);
             let t = Vec3::from_array(translation);
             let s = Vec3::from_array(scale);
             let q = Quat::from_array(rotation);
@@ -435,6 +467,49 @@ mod tests {
         assert_eq!(warnings.len(), 1, "{warnings:?}");
         assert!(warnings[0].starts_with("node 2: "), "{warnings:?}");
         assert_eq!(t.hierarchy.parent, vec![None, Some(0), Some(0)]);
+    }
+
+    #[test]
+    fn the_table_reads_the_json_as_the_gltf_crates_accessors_do() {
+        // Lights, weights, matrices and partial TRS, each against the `gltf` crate's own
+        // wrappers (the table reads the parsed JSON directly).
+        let d = doc(
+            r#"{"asset": {"version": "2.0"}, "extensionsUsed": ["KHR_lights_punctual"],
+            "extensions": {"KHR_lights_punctual": {"lights": [
+                {"type": "point"}, {"type": "directional"}]}},
+            "nodes": [
+                {"children": [1, 2], "extensions": {"KHR_lights_punctual": {"light": 1}}},
+                {"scale": [2, 3, 4], "weights": [0.5, 0.5, 0.5]},
+                {"matrix": [1,0,0,0, 0,0,-1,0, 0,1,0,0, 7,8,9,1],
+                 "extensions": {"KHR_lights_punctual": {"light": 0}}},
+                {"translation": [1, 2, 3], "rotation": [0, 0.6, 0, 0.8]}
+            ]}"#,
+        );
+        let t = NodeTable::read(&d).unwrap();
+        for node in d.nodes() {
+            let e = &t.nodes[node.index()];
+            assert_eq!(e.light, node.light().map(|l| l.index() as u32));
+            assert_eq!(e.weights as usize, node.weights().map_or(0, <[f32]>::len));
+            let theirs = glam::Mat4::from_cols_array_2d(&node.transform().matrix());
+            let ours = glam::Mat4::from(e.local.to_affine());
+            assert!(ours.abs_diff_eq(theirs, 1e-6), "node {}", node.index());
+        }
+        let lights: Vec<_> = t.nodes.iter().map(|e| e.light).collect();
+        assert_eq!(lights, [Some(1), None, Some(0), None]);
+    }
+
+    #[test]
+    fn a_child_index_past_the_end_is_an_error_even_unvalidated() {
+        // Validation refuses it first in a load; the table does not rely on that.
+        let root = gltf::json::Root::from_slice(
+            br#"{"asset": {"version": "2.0"}, "nodes": [{"children": [5]}]}"#,
+        )
+        .unwrap();
+        let d = gltf::Document::from_json_without_validation(root);
+        match NodeTable::read(&d) {
+            Err(LoadError::IndexOutOfRange { path }) => assert_eq!(path, "nodes[0].children"),
+            other => panic!("expected an index error, got {other:?}"),
+        }
     }
 
     fn gltf_with(nodes: &str, scenes: &str) -> Vec<u8> {
