@@ -316,7 +316,7 @@ fn charge_morph_weights(
     meshes: &[MeshId],
     session: &Session,
 ) -> Result<()> {
-    // Targets per mesh once, then the node table (not the JSON) node by node.
+    // Targets per mesh once, then the node table's per-mesh counts (not the JSON).
     let targets: Vec<u64> = meshes
         .iter()
         .map(|&mesh| {
@@ -328,15 +328,7 @@ fn charge_morph_weights(
                 .unwrap_or(0)
         })
         .collect();
-    let mut weights: u64 = 0;
-    for node in &table.nodes {
-        let Some(&t) = node.mesh.and_then(|m| targets.get(m as usize)) else {
-            continue;
-        };
-        if t > 0 {
-            weights = weights.saturating_add(t.max(u64::from(node.weights)));
-        }
-    }
+    let weights = table.morph_weights(&targets);
     session.budget.charge_items(
         || format!("the morph weights of the file's nodes ({weights} weights)"),
         weights,

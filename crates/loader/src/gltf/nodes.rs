@@ -38,8 +38,6 @@ pub(crate) struct NodeEntry<'a> {
     pub camera: Option<u32>,
     /// The file's KHR_lights_punctual light index.
     pub light: Option<u32>,
-    /// How many morph weights the node itself lists (`weights`; 0 without).
-    pub weights: u32,
 }
 
 /// A node's transform problem, kept until the node is loaded.
@@ -67,6 +65,11 @@ pub(crate) struct NodeTable<'a> {
     pub nodes: Vec<NodeEntry<'a>>,
     /// Transform problems by node index, in increasing order.
     problems: Vec<(usize, Option<Problem>)>,
+    /// How many nodes of the file draw each mesh, by mesh index (counted in the sweep,
+    /// so neither the morph-weight charge nor the statistics sweep the table again).
+    instances: Vec<u32>,
+    /// (mesh, `weights` length) of every node that draws a mesh and lists weights.
+    weighted: Vec<(u32, u32)>,
 }
 
 impl<'a> NodeTable<'a> {
@@ -83,6 +86,8 @@ impl<'a> NodeTable<'a> {
         let mut children = Vec::with_capacity(n);
         let mut nodes = Vec::with_capacity(n);
         let mut problems = Vec::new();
+        let mut instances = vec![0u32; doc.as_json().meshes.len()];
+        let mut weighted = Vec::new();
         for (i, node) in json.iter().enumerate() {
             // `max_nodes` keeps indices far below u32::MAX.
             first_child.push(children.len() as u32);
@@ -117,6 +122,15 @@ impl<'a> NodeTable<'a> {
                 }
             };
             let index = |i: usize| i as u32;
+            let weights = node.weights.as_ref().map_or(0, |w| index(w.len()));
+            if let Some(m) = node.mesh.map(|m| m.value()) {
+                if let Some(count) = instances.get_mut(m) {
+                    *count += 1;
+                }
+                if weights > 0 {
+                    weighted.push((index(m), weights));
+                }
+            }
             let light = node.extensions.as_ref();
             nodes.push(NodeEntry {
                 local,
@@ -127,7 +141,6 @@ impl<'a> NodeTable<'a> {
                 light: light
                     .and_then(|e| e.khr_lights_punctual.as_ref())
                     .map(|l| index(l.light.value())),
-                weights: node.weights.as_ref().map_or(0, |w| index(w.len())),
             });
         }
         first_child.push(children.len() as u32);
@@ -140,19 +153,38 @@ impl<'a> NodeTable<'a> {
             },
             nodes,
             problems,
+            instances,
+            weighted,
         })
     }
 
     /// How many nodes of the whole file draw each mesh (`meshes` of them), from the
     /// table instead of another sweep over the parsed JSON.
     pub(crate) fn mesh_instances(&self, meshes: usize) -> Vec<usize> {
-        let mut count = vec![0; meshes];
-        for m in self.nodes.iter().filter_map(|n| n.mesh) {
-            if let Some(c) = count.get_mut(m as usize) {
-                *c += 1;
+        let mut count: Vec<usize> = self.instances.iter().map(|&c| c as usize).collect();
+        count.resize(meshes, 0);
+        count
+    }
+
+    /// The morph weights every node of the file drawing a mesh with morph targets gets:
+    /// per such node, the larger of its mesh's target count (`targets`, by mesh index)
+    /// and the length of its own `weights`. Saturates (the budget then refuses it).
+    pub(crate) fn morph_weights(&self, targets: &[u64]) -> u64 {
+        let target = |m: usize| targets.get(m).copied().unwrap_or(0);
+        let mut total = self
+            .instances
+            .iter()
+            .enumerate()
+            .map(|(m, &count)| u64::from(count).saturating_mul(target(m)))
+            .fold(0u64, u64::saturating_add);
+        // Nodes listing more weights than their mesh has targets get their own count.
+        for &(m, w) in &self.weighted {
+            let t = target(m as usize);
+            if t > 0 && u64::from(w) > t {
+                total = total.saturating_add(u64::from(w) - t);
             }
         }
-        count
+        total
     }
 
     /// Judges node `i`'s transform as it is loaded: its error if it was refused, else
@@ -413,8 +445,36 @@ mod tests {
             t.mesh_instances(2),
             crate::gltf::file_stats::FileStats::of(&d).mesh_instances
         );
-        let weights: Vec<u32> = t.nodes.iter().map(|e| e.weights).collect();
-        assert_eq!(weights, [0, 2, 1, 0, 0]);
+        assert_eq!(
+            t.weighted,
+            [(0, 2), (1, 1)],
+            "(mesh, weights) of nodes 1 and 2"
+        );
+        // Mesh 0 with 3 targets: node 1 (2 weights) gets 3; mesh 1 with 1 target: nodes
+        // 0, 2 (1 weight) and 3 get 1 each. Without targets no node gets any.
+        assert_eq!(t.morph_weights(&[3, 1]), 3 + 3);
+        // Mesh 0 without targets, mesh 1 with 0 targets: none.
+        assert_eq!(t.morph_weights(&[0, 0]), 0);
+        // Node 1's 2 weights beat mesh 0's 1 target.
+        assert_eq!(t.morph_weights(&[1, 0]), 2);
+        // The same as counting node by node through the gltf crate.
+        for targets in [[3u64, 1], [1, 4], [2, 0], [0, 2]] {
+            let by_node: u64 = d
+                .nodes()
+                .filter_map(|n| {
+                    let w = n.weights().map_or(0, |w| w.len() as u64);
+                    Some((targets[n.mesh()?.index()], w))
+                })
+                .filter(|&(t, _)| t > 0)
+                .map(|(t, w)| t.max(w))
+                .sum();
+            assert_eq!(t.morph_weights(&targets), by_node, "{targets:?}");
+        }
+        assert_eq!(
+            t.morph_weights(&[u64::MAX, u64::MAX]),
+            u64::MAX,
+            "saturates"
+        );
         // A mesh index past the count given is not counted (nor a panic).
         assert_eq!(t.mesh_instances(1), [1]);
     }
@@ -489,7 +549,6 @@ mod tests {
         for node in d.nodes() {
             let e = &t.nodes[node.index()];
             assert_eq!(e.light, node.light().map(|l| l.index() as u32));
-            assert_eq!(e.weights as usize, node.weights().map_or(0, <[f32]>::len));
             let theirs = glam::Mat4::from_cols_array_2d(&node.transform().matrix());
             let ours = glam::Mat4::from(e.local.to_affine());
             assert!(ours.abs_diff_eq(theirs, 1e-6), "node {}", node.index());
