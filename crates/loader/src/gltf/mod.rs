@@ -421,7 +421,7 @@ fn spawn_nodes(
     })?;
     let mut map = SourceMap::with_source_len(n);
     let index = |x: Option<u32>| x.map(|x| x as usize);
-    for (i, (node, &at)) in table.nodes.iter().zip(&position).enumerate() {
+    for (i, (node, &at)) in table.refs.iter().zip(&position).enumerate() {
         if at == UNLOADED {
             continue;
         }

@@ -30,6 +30,13 @@ pub(crate) struct NodeEntry<'a> {
     pub local: Transform,
     /// Its name.
     pub name: Option<&'a str>,
+}
+
+/// What one node refers to by file index, read in [`NodeTable::read`]. Kept apart from
+/// its [`NodeEntry`]: the depth-first spawn reads only the entries, the file-order pass
+/// that attaches components and fills the source map only these.
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct NodeRefs {
     /// The file's mesh index it draws.
     pub mesh: Option<u32>,
     /// The file's skin index.
@@ -51,7 +58,7 @@ enum Problem {
 
 /// Every node of the file read once, in file order (the order their parsed JSON lies in
 /// memory, so the sweep streams): the checked [`Hierarchy`] and a compact [`NodeEntry`]
-/// per node. Building the scene walks this table depth-first instead of the JSON, which
+/// and [`NodeRefs`] per node. Building the scene walks this table depth-first instead of the JSON, which
 /// on large files cost a cache miss per node.
 ///
 /// A node's transform is converted here but judged when the node is loaded
@@ -63,6 +70,8 @@ pub(crate) struct NodeTable<'a> {
     pub hierarchy: Hierarchy,
     /// One entry per node, by file index.
     pub nodes: Vec<NodeEntry<'a>>,
+    /// What each node refers to, by file index.
+    pub refs: Vec<NodeRefs>,
     /// Transform problems by node index, in increasing order.
     problems: Vec<(usize, Option<Problem>)>,
     /// How many nodes of the file draw each mesh, by mesh index (counted in the sweep,
@@ -85,6 +94,7 @@ impl<'a> NodeTable<'a> {
         let mut first_child = Vec::with_capacity(n + 1);
         let mut children = Vec::with_capacity(n);
         let mut nodes = Vec::with_capacity(n);
+        let mut refs = Vec::with_capacity(n);
         let mut problems = Vec::new();
         let mut instances = vec![0u32; doc.as_json().meshes.len()];
         let mut weighted = Vec::new();
@@ -135,6 +145,8 @@ impl<'a> NodeTable<'a> {
             nodes.push(NodeEntry {
                 local,
                 name: node.name.as_deref(),
+            });
+            refs.push(NodeRefs {
                 mesh: node.mesh.map(|m| index(m.value())),
                 skin: node.skin.map(|s| index(s.value())),
                 camera: node.camera.map(|c| index(c.value())),
@@ -152,6 +164,7 @@ impl<'a> NodeTable<'a> {
                 children,
             },
             nodes,
+            refs,
             problems,
             instances,
             weighted,
@@ -499,7 +512,7 @@ mod tests {
         let names: Vec<_> = t.nodes.iter().map(|e| e.name).collect();
         assert_eq!(names, [Some("root"), None, None]);
         let refs: Vec<_> = t
-            .nodes
+            .refs
             .iter()
             .map(|e| (e.mesh, e.skin, e.camera, e.light))
             .collect();
@@ -548,12 +561,13 @@ mod tests {
         let t = NodeTable::read(&d).unwrap();
         for node in d.nodes() {
             let e = &t.nodes[node.index()];
-            assert_eq!(e.light, node.light().map(|l| l.index() as u32));
+            let light = t.refs[node.index()].light;
+            assert_eq!(light, node.light().map(|l| l.index() as u32));
             let theirs = glam::Mat4::from_cols_array_2d(&node.transform().matrix());
             let ours = glam::Mat4::from(e.local.to_affine());
             assert!(ours.abs_diff_eq(theirs, 1e-6), "node {}", node.index());
         }
-        let lights: Vec<_> = t.nodes.iter().map(|e| e.light).collect();
+        let lights: Vec<_> = t.refs.iter().map(|e| e.light).collect();
         assert_eq!(lights, [Some(1), None, Some(0), None]);
     }
 
