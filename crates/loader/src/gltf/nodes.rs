@@ -30,6 +30,13 @@ pub(crate) struct NodeEntry<'a> {
     pub local: Transform,
     /// Its name.
     pub name: Option<&'a str>,
+}
+
+/// What one node refers to by file index, read in [`NodeTable::read`]. Kept apart from
+/// its [`NodeEntry`]: the depth-first spawn reads only the entries, the file-order pass
+/// that attaches components and fills the source map only these.
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct NodeRefs {
     /// The file's mesh index it draws.
     pub mesh: Option<u32>,
     /// The file's skin index.
@@ -38,8 +45,6 @@ pub(crate) struct NodeEntry<'a> {
     pub camera: Option<u32>,
     /// The file's KHR_lights_punctual light index.
     pub light: Option<u32>,
-    /// How many morph weights the node itself lists (`weights`; 0 without).
-    pub weights: u32,
 }
 
 /// A node's transform problem, kept until the node is loaded.
@@ -53,7 +58,7 @@ enum Problem {
 
 /// Every node of the file read once, in file order (the order their parsed JSON lies in
 /// memory, so the sweep streams): the checked [`Hierarchy`] and a compact [`NodeEntry`]
-/// per node. Building the scene walks this table depth-first instead of the JSON, which
+/// and [`NodeRefs`] per node. Building the scene walks this table depth-first instead of the JSON, which
 /// on large files cost a cache miss per node.
 ///
 /// A node's transform is converted here but judged when the node is loaded
@@ -65,56 +70,89 @@ pub(crate) struct NodeTable<'a> {
     pub hierarchy: Hierarchy,
     /// One entry per node, by file index.
     pub nodes: Vec<NodeEntry<'a>>,
+    /// What each node refers to, by file index.
+    pub refs: Vec<NodeRefs>,
     /// Transform problems by node index, in increasing order.
     problems: Vec<(usize, Option<Problem>)>,
+    /// How many nodes of the file draw each mesh, by mesh index (counted in the sweep,
+    /// so neither the morph-weight charge nor the statistics sweep the table again).
+    instances: Vec<u32>,
+    /// (mesh, `weights` length) of every node that draws a mesh and lists weights.
+    weighted: Vec<(u32, u32)>,
 }
 
 impl<'a> NodeTable<'a> {
     /// Reads every node in file order, rejecting two parents and cycles (as
     /// [`Hierarchy::analyze`]) and converting every transform.
     pub(crate) fn read(doc: &'a Document) -> Result<Self> {
-        let n = doc.nodes().len();
+        // The parsed JSON nodes themselves, not the `gltf` crate's wrappers: validation
+        // has checked every index they hold, and each wrapper call (`children()`,
+        // `mesh()`, `light()`, ...) would build an iterator or look its target up again.
+        let json = &doc.as_json().nodes;
+        let n = json.len();
         let mut parent: Vec<Option<usize>> = vec![None; n];
         let mut first_child = Vec::with_capacity(n + 1);
         let mut children = Vec::with_capacity(n);
         let mut nodes = Vec::with_capacity(n);
+        let mut refs = Vec::with_capacity(n);
         let mut problems = Vec::new();
-        for node in doc.nodes() {
+        let mut instances = vec![0u32; doc.as_json().meshes.len()];
+        let mut weighted = Vec::new();
+        for (i, node) in json.iter().enumerate() {
             // `max_nodes` keeps indices far below u32::MAX.
             first_child.push(children.len() as u32);
-            for child in node.children() {
-                let c = child.index();
-                children.push(c as u32);
-                if let Some(first) = parent[c] {
+            for child in node.children.as_deref().unwrap_or_default() {
+                let c = child.value();
+                // Validation checked the index; a bad one is still an error, not a panic.
+                let Some(slot) = parent.get_mut(c) else {
+                    return Err(LoadError::IndexOutOfRange {
+                        path: format!("nodes[{i}].children"),
+                    });
+                };
+                if let Some(first) = *slot {
                     return Err(LoadError::TwoParents {
                         node: c,
                         first,
-                        second: node.index(),
+                        second: i,
                     });
                 }
-                parent[c] = Some(node.index());
+                *slot = Some(i);
+                children.push(c as u32);
             }
-            let local = match transform(&node) {
+            let local = match transform_json(i, node) {
                 Ok((local, warning)) => {
                     if let Some(w) = warning {
-                        problems.push((node.index(), Some(Problem::Renormalised(w))));
+                        problems.push((i, Some(Problem::Renormalised(w))));
                     }
                     local
                 }
                 Err(e) => {
-                    problems.push((node.index(), Some(Problem::Refused(e))));
+                    problems.push((i, Some(Problem::Refused(e))));
                     Transform::IDENTITY
                 }
             };
             let index = |i: usize| i as u32;
+            let weights = node.weights.as_ref().map_or(0, |w| index(w.len()));
+            if let Some(m) = node.mesh.map(|m| m.value()) {
+                if let Some(count) = instances.get_mut(m) {
+                    *count += 1;
+                }
+                if weights > 0 {
+                    weighted.push((index(m), weights));
+                }
+            }
+            let light = node.extensions.as_ref();
             nodes.push(NodeEntry {
                 local,
-                name: node.name(),
-                mesh: node.mesh().map(|m| index(m.index())),
-                skin: node.skin().map(|s| index(s.index())),
-                camera: node.camera().map(|c| index(c.index())),
-                light: node.light().map(|l| index(l.index())),
-                weights: node.weights().map_or(0, |w| index(w.len())),
+                name: node.name.as_deref(),
+            });
+            refs.push(NodeRefs {
+                mesh: node.mesh.map(|m| index(m.value())),
+                skin: node.skin.map(|s| index(s.value())),
+                camera: node.camera.map(|c| index(c.value())),
+                light: light
+                    .and_then(|e| e.khr_lights_punctual.as_ref())
+                    .map(|l| index(l.light.value())),
             });
         }
         first_child.push(children.len() as u32);
@@ -126,20 +164,40 @@ impl<'a> NodeTable<'a> {
                 children,
             },
             nodes,
+            refs,
             problems,
+            instances,
+            weighted,
         })
     }
 
     /// How many nodes of the whole file draw each mesh (`meshes` of them), from the
     /// table instead of another sweep over the parsed JSON.
     pub(crate) fn mesh_instances(&self, meshes: usize) -> Vec<usize> {
-        let mut count = vec![0; meshes];
-        for m in self.nodes.iter().filter_map(|n| n.mesh) {
-            if let Some(c) = count.get_mut(m as usize) {
-                *c += 1;
+        let mut count: Vec<usize> = self.instances.iter().map(|&c| c as usize).collect();
+        count.resize(meshes, 0);
+        count
+    }
+
+    /// The morph weights every node of the file drawing a mesh with morph targets gets:
+    /// per such node, the larger of its mesh's target count (`targets`, by mesh index)
+    /// and the length of its own `weights`. Saturates (the budget then refuses it).
+    pub(crate) fn morph_weights(&self, targets: &[u64]) -> u64 {
+        let target = |m: usize| targets.get(m).copied().unwrap_or(0);
+        let mut total = self
+            .instances
+            .iter()
+            .enumerate()
+            .map(|(m, &count)| u64::from(count).saturating_mul(target(m)))
+            .fold(0u64, u64::saturating_add);
+        // Nodes listing more weights than their mesh has targets get their own count.
+        for &(m, w) in &self.weighted {
+            let t = target(m as usize);
+            if t > 0 && u64::from(w) > t {
+                total = total.saturating_add(u64::from(w) - t);
             }
         }
-        count
+        total
     }
 
     /// Judges node `i`'s transform as it is loaded: its error if it was refused, else
@@ -270,7 +328,27 @@ impl Hierarchy {
 /// The node's local transform: a `matrix` stays a [`Transform::Matrix`], TRS stays TRS.
 /// Returns a warning when the rotation had to be renormalised.
 pub(crate) fn transform(node: &gltf::Node<'_>) -> Result<(Transform, Option<String>)> {
-    let idx = node.index();
+    let (matrix, t, r, s) = match node.transform() {
+        gltf::scene::Transform::Matrix { matrix } => (Some(matrix), [0.0; 3], [0.0; 4], [0.0; 3]),
+        gltf::scene::Transform::Decomposed {
+            translation,
+            rotation,
+            scale,
+        } => (None, translation, rotation, scale),
+    };
+    let json = gltf::json::Node {
+        matrix: matrix.map(|m| Mat4::from_cols_array_2d(&m).to_cols_array()),
+        translation: Some(t),
+        rotation: Some(gltf::json::scene::UnitQuaternion(r)),
+        scale: Some(s),
+        ..Default::default()
+    };
+    transform_json(node.index(), &json)
+}
+
+/// [`transform`] of the parsed JSON node `idx`, by the `gltf` crate's `Node::transform`
+/// rules: a `matrix` wins, missing TRS parts are the identity's.
+fn transform_json(idx: usize, node: &gltf::json::Node) -> Result<(Transform, Option<String>)> {
     let invalid = |reason: String| LoadError::InvalidTransform {
         node: idx,
         reason,
@@ -281,17 +359,16 @@ pub(crate) fn transform(node: &gltf::Node<'_>) -> Result<(Transform, Option<Stri
         reason: scene_reason(&e),
         source: Some(e),
     };
-    match node.transform() {
-        gltf::scene::Transform::Matrix { matrix } => {
-            let m = Mat4::from_cols_array_2d(&matrix);
+    match node.matrix {
+        Some(matrix) => {
+            let m = Mat4::from_cols_array(&matrix);
             let t = Transform::from_mat4(m).map_err(refused)?;
             Ok((t, None))
         }
-        gltf::scene::Transform::Decomposed {
-            translation,
-            rotation,
-            scale,
-        } => {
+        None => {
+            let translation = node.translation.unwrap_or([0.0; 3]);
+            let rotation = node.rotation.unwrap_or_default().0;
+            let scale = node.scale.unwrap_or([1.0; 3]);
             let t = Vec3::from_array(translation);
             let s = Vec3::from_array(scale);
             let q = Quat::from_array(rotation);
@@ -381,8 +458,36 @@ mod tests {
             t.mesh_instances(2),
             crate::gltf::file_stats::FileStats::of(&d).mesh_instances
         );
-        let weights: Vec<u32> = t.nodes.iter().map(|e| e.weights).collect();
-        assert_eq!(weights, [0, 2, 1, 0, 0]);
+        assert_eq!(
+            t.weighted,
+            [(0, 2), (1, 1)],
+            "(mesh, weights) of nodes 1 and 2"
+        );
+        // Mesh 0 with 3 targets: node 1 (2 weights) gets 3; mesh 1 with 1 target: nodes
+        // 0, 2 (1 weight) and 3 get 1 each. Without targets no node gets any.
+        assert_eq!(t.morph_weights(&[3, 1]), 3 + 3);
+        // Mesh 0 without targets, mesh 1 with 0 targets: none.
+        assert_eq!(t.morph_weights(&[0, 0]), 0);
+        // Node 1's 2 weights beat mesh 0's 1 target.
+        assert_eq!(t.morph_weights(&[1, 0]), 2);
+        // The same as counting node by node through the gltf crate.
+        for targets in [[3u64, 1], [1, 4], [2, 0], [0, 2]] {
+            let by_node: u64 = d
+                .nodes()
+                .filter_map(|n| {
+                    let w = n.weights().map_or(0, |w| w.len() as u64);
+                    Some((targets[n.mesh()?.index()], w))
+                })
+                .filter(|&(t, _)| t > 0)
+                .map(|(t, w)| t.max(w))
+                .sum();
+            assert_eq!(t.morph_weights(&targets), by_node, "{targets:?}");
+        }
+        assert_eq!(
+            t.morph_weights(&[u64::MAX, u64::MAX]),
+            u64::MAX,
+            "saturates"
+        );
         // A mesh index past the count given is not counted (nor a panic).
         assert_eq!(t.mesh_instances(1), [1]);
     }
@@ -407,7 +512,7 @@ mod tests {
         let names: Vec<_> = t.nodes.iter().map(|e| e.name).collect();
         assert_eq!(names, [Some("root"), None, None]);
         let refs: Vec<_> = t
-            .nodes
+            .refs
             .iter()
             .map(|e| (e.mesh, e.skin, e.camera, e.light))
             .collect();
@@ -435,6 +540,49 @@ mod tests {
         assert_eq!(warnings.len(), 1, "{warnings:?}");
         assert!(warnings[0].starts_with("node 2: "), "{warnings:?}");
         assert_eq!(t.hierarchy.parent, vec![None, Some(0), Some(0)]);
+    }
+
+    #[test]
+    fn the_table_reads_the_json_as_the_gltf_crates_accessors_do() {
+        // Lights, weights, matrices and partial TRS, each against the `gltf` crate's own
+        // wrappers (the table reads the parsed JSON directly).
+        let d = doc(
+            r#"{"asset": {"version": "2.0"}, "extensionsUsed": ["KHR_lights_punctual"],
+            "extensions": {"KHR_lights_punctual": {"lights": [
+                {"type": "point"}, {"type": "directional"}]}},
+            "nodes": [
+                {"children": [1, 2], "extensions": {"KHR_lights_punctual": {"light": 1}}},
+                {"scale": [2, 3, 4], "weights": [0.5, 0.5, 0.5]},
+                {"matrix": [1,0,0,0, 0,0,-1,0, 0,1,0,0, 7,8,9,1],
+                 "extensions": {"KHR_lights_punctual": {"light": 0}}},
+                {"translation": [1, 2, 3], "rotation": [0, 0.6, 0, 0.8]}
+            ]}"#,
+        );
+        let t = NodeTable::read(&d).unwrap();
+        for node in d.nodes() {
+            let e = &t.nodes[node.index()];
+            let light = t.refs[node.index()].light;
+            assert_eq!(light, node.light().map(|l| l.index() as u32));
+            let theirs = glam::Mat4::from_cols_array_2d(&node.transform().matrix());
+            let ours = glam::Mat4::from(e.local.to_affine());
+            assert!(ours.abs_diff_eq(theirs, 1e-6), "node {}", node.index());
+        }
+        let lights: Vec<_> = t.refs.iter().map(|e| e.light).collect();
+        assert_eq!(lights, [Some(1), None, Some(0), None]);
+    }
+
+    #[test]
+    fn a_child_index_past_the_end_is_an_error_even_unvalidated() {
+        // Validation refuses it first in a load; the table does not rely on that.
+        let root = gltf::json::Root::from_slice(
+            br#"{"asset": {"version": "2.0"}, "nodes": [{"children": [5]}]}"#,
+        )
+        .unwrap();
+        let d = gltf::Document::from_json_without_validation(root);
+        match NodeTable::read(&d) {
+            Err(LoadError::IndexOutOfRange { path }) => assert_eq!(path, "nodes[0].children"),
+            other => panic!("expected an index error, got {other:?}"),
+        }
     }
 
     fn gltf_with(nodes: &str, scenes: &str) -> Vec<u8> {
