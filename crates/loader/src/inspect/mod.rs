@@ -318,15 +318,30 @@ pub fn count(n: usize, one: &str, many: &str) -> String {
 /// `(x, y, z)` rounded to 5 decimals (in `f64`: a finite `f32` above ~3.4e33 would
 /// overflow to `inf` scaled by 1e5 in `f32`).
 fn fmt_v(v: &[f32]) -> String {
-    let parts: Vec<String> = v.iter().map(|&x| fmt_x(x)).collect();
-    format!("({})", parts.join(", "))
+    let mut out = String::with_capacity(2 + 12 * v.len());
+    out.push('(');
+    for (i, &x) in v.iter().enumerate() {
+        if i > 0 {
+            out.push_str(", ");
+        }
+        push_x(&mut out, x);
+    }
+    out.push(')');
+    out
 }
 
 /// One number of the tree rounded to 5 decimals (`4.2`, not the `4.1999974` of a clip
 /// whose last key is that `f32`), as [`fmt_v`] rounds each coordinate.
 pub(crate) fn fmt_x(x: f32) -> String {
+    let mut out = String::new();
+    push_x(&mut out, x);
+    out
+}
+
+/// [`fmt_x`] appended to `out`.
+fn push_x(out: &mut String, x: f32) {
     let r = ((f64::from(x) * 1e5).round() / 1e5) as f32;
-    format!("{}", if r.is_finite() { r + 0.0 } else { x })
+    let _ = write!(out, "{}", if r.is_finite() { r + 0.0 } else { x });
 }
 
 /// Deepest level the tree indents (3 characters a level); deeper nodes show their depth
@@ -404,11 +419,11 @@ impl Inspection<'_> {
         let lasts = last_siblings(rows);
         for (r, &last) in rows.iter().zip(&lasts) {
             open.truncate(r.depth);
-            let mut line: String = open
-                .iter()
-                .take(MAX_INDENT_DEPTH)
-                .map(|&o| if o { "│  " } else { "   " })
-                .collect();
+            // Straight into the text: no line of its own to copy.
+            let line = &mut s;
+            for &o in open.iter().take(MAX_INDENT_DEPTH) {
+                line.push_str(if o { "│  " } else { "   " });
+            }
             if r.depth > MAX_INDENT_DEPTH {
                 let _ = write!(line, "[depth {}] ", r.depth);
             }
@@ -451,7 +466,7 @@ impl Inspection<'_> {
             if let Some(b) = r.bounds {
                 let _ = write!(line, "  {}", bounds_text(&b));
             }
-            let _ = writeln!(s, "{line}");
+            line.push('\n');
         }
         if !loaded.unreachable.is_empty() {
             let _ = writeln!(
