@@ -360,4 +360,20 @@ mod ktx2 {
             assert!(decoded > 0 && decoded < 2 * img.len(), "{name}: {decoded}");
         }
     }
+
+    /// Found by the `load_gltf_compressed` fuzz target (2026-12-25): an ETC1S image whose
+    /// slice data drives basisu 0.1.0's index decoding (`etc1s.rs`, `decode_slice_indices`)
+    /// past `u32` — a panic where overflow checks are on (these tests, the fuzz build),
+    /// wrapped arithmetic otherwise. The panic is the transcoder's, inside the loader's
+    /// `catch_unwind`: the texture is left out with a warning naming the Basis data, and
+    /// the box loads.
+    #[test]
+    fn a_transcoder_overflow_is_a_texture_left_out() {
+        let bytes = std::fs::read(fixture("fuzz_etc1s_index_overflow.glb")).unwrap();
+        let l = load_from_slice(&bytes, None, &LoadOptions::default()).unwrap();
+        assert_eq!(l.textures[0], None);
+        let w = l.warnings.join("\n");
+        assert!(w.contains("KTX 2") && w.contains("Basis data is corrupt"), "{w}");
+        assert_eq!(l.scene.assets.meshes.len(), 1);
+    }
 }

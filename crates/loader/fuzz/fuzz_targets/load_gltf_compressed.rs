@@ -5,10 +5,25 @@
 //! that loads has finite bounds for every primitive's vertices it indexes.
 #![no_main]
 
+use std::sync::Once;
+
 use armature_loader::{LoadOptions, load_bytes};
 use libfuzzer_sys::fuzz_target;
 
+static QUIET_CAUGHT_PANICS: Once = Once::new();
+
 fuzz_target!(|data: &[u8]| {
+    // The loader runs the third-party image transcoders (basisu, ktx2) inside
+    // `catch_unwind` and turns their panics into a texture left out with a warning. The
+    // hook libfuzzer-sys installs aborts on every panic, caught or not; this one only
+    // notes where it was. A panic that escapes `load_bytes` still aborts the run:
+    // libfuzzer-sys aborts when the target unwinds.
+    QUIET_CAUGHT_PANICS.call_once(|| {
+        std::panic::set_hook(Box::new(|info| {
+            let at = info.location().map(|l| format!("{}:{}", l.file(), l.line()));
+            eprintln!("panic at {} (caught inside the loader?)", at.unwrap_or_default());
+        }))
+    });
     // Tight limits keep each run fast; the checks they exercise are the same.
     let mut opts = LoadOptions::default();
     opts.limits.max_buffer_bytes = 64 << 20;
