@@ -373,7 +373,10 @@ mod ktx2 {
         let l = load_from_slice(&bytes, None, &LoadOptions::default()).unwrap();
         assert_eq!(l.textures[0], None);
         let w = l.warnings.join("\n");
-        assert!(w.contains("KTX 2") && w.contains("Basis data is corrupt"), "{w}");
+        assert!(
+            w.contains("KTX 2") && w.contains("Basis data is corrupt"),
+            "{w}"
+        );
         assert_eq!(l.scene.assets.meshes.len(), 1);
     }
 }
