@@ -3,36 +3,13 @@
 //! against the players' own serial writes, player by player on a pool of one thread: the
 //! same locals, world and normal matrices, bit for bit, and the same errors.
 
+mod common;
+
 use armature_animation::{Channel, Clip, Crowd, Interpolation, Player, Property, Sampler};
 use armature_scenegraph::{NodeId, Scene, Transform};
+use common::Rng;
 use glam::{Quat, Vec3};
 use proptest::prelude::*;
-
-/// A small deterministic generator (xorshift).
-struct Rng(u64);
-impl Rng {
-    fn f(&mut self) -> f32 {
-        self.0 ^= self.0 << 13;
-        self.0 ^= self.0 >> 7;
-        self.0 ^= self.0 << 17;
-        (self.0 >> 40) as f32 / (1u64 << 24) as f32
-    }
-    fn v(&mut self, lo: f32, hi: f32) -> Vec3 {
-        Vec3::new(self.f(), self.f(), self.f()) * (hi - lo) + Vec3::splat(lo)
-    }
-    fn q(&mut self) -> Quat {
-        let axis = self.v(-1.0, 1.0).try_normalize().unwrap_or(Vec3::Z);
-        Quat::from_axis_angle(axis, 6.0 * self.f() - 3.0)
-    }
-    fn times(&mut self, n: usize) -> Vec<f32> {
-        let mut t = vec![0.0];
-        for _ in 1..n {
-            let last = *t.last().unwrap();
-            t.push(last + 0.1 + self.f());
-        }
-        t
-    }
-}
 
 fn pool(threads: usize) -> rayon::ThreadPool {
     rayon::ThreadPoolBuilder::new()
